@@ -1,0 +1,3 @@
+coplan_core_library(coplan_agent_core core/src/sensor.cpp)
+target_include_directories(coplan_agent_core PUBLIC core/include)
+target_link_libraries(coplan_agent_core PUBLIC coplan_common_core)

@@ -1,0 +1,104 @@
+// Truth fields that simulated sensors sample: an analytic Gaussian puff and a
+// finite-difference advection-diffusion-decay simulator. Both return C2-smooth
+// values and derivatives at arbitrary points.
+#pragma once
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coplan/grid.hpp"
+#include "coplan/spline.hpp"
+
+namespace coplan {
+
+class FieldSource {
+ public:
+  virtual ~FieldSource() = default;
+  // Truth at position (x, y) m and time t s (derivatives in units/m, units/m^2).
+  virtual FieldSample Sample(double x, double y, double t) = 0;
+  // Background level the excess is measured against (units).
+  virtual double ambient() const = 0;
+};
+
+// Gaussian release (instantaneous at t = 0) in free space with uniform drift and decay:
+//   c(r,t) = ambient + A s0^2/s(t)^2 exp(-|r - r0 - v t|^2 / (2 s(t)^2)) exp(-lambda t),
+//   s(t)^2 = s0^2 + 2 D t.
+struct PuffOptions {
+  double amplitude = 8000.0;      // peak excess at t = 0, units
+  double x0_m = 1.2, y0_m = 2.1;  // release position, m
+  double sigma_m = 0.25;          // initial Gaussian sigma, m
+  double diffusivity_m2_s = 0.004;
+  double vx_m_s = 0.0, vy_m_s = 0.0;
+  double decay_1_s = 0.0;
+  double ambient = 0.0;
+  bool IsValid(std::string* error) const;
+};
+
+class AnalyticPuff : public FieldSource {
+ public:
+  explicit AnalyticPuff(const PuffOptions& o) : o_(o) {}
+  FieldSample Sample(double x, double y, double t) override;
+  double ambient() const override { return o_.ambient; }
+
+ private:
+  PuffOptions o_;
+};
+
+// Continuous Gaussian source term s(r,t) = rate exp(-|r-rs|^2/(2 sigma^2)) for t in [t_start, t_end).
+struct ContinuousSource {
+  double rate_per_s = 0.0;  // units/s at the source centre; 0 = no source
+  double x_m = 0, y_m = 0, sigma_m = 0.1;
+  double t_start_s = 0, t_end_s = 1e300;
+};
+
+// dz/dt = D lap z - v . grad z - lambda z + s(r,t) on [0,Lx]x[0,Ly], Dirichlet boundary
+// held at ambient, initial field ambient + Gaussian release; explicit central differences
+// with automatic sub-stepping; snapshots every output_dt, cubic B-spline in space and
+// Catmull-Rom in time between snapshots.
+struct PdeFieldOptions {
+  double lx_m = 3.5, ly_m = 3.5;
+  int nx = 141, ny = 141;  // simulation nodes (finer than the map by default)
+  double diffusivity_m2_s = 0.004;
+  double vx_m_s = 0.0, vy_m_s = 0.0, decay_1_s = 0.0;
+  double ambient = 0.0;
+  double release_amplitude = 8000.0;  // 0 = no instantaneous release
+  double release_x_m = 1.2, release_y_m = 2.1, release_sigma_m = 0.25;
+  ContinuousSource source;
+  double output_dt_s = 1.0;  // snapshot interval (normally the scenario's ts)
+  double safety = 0.9;       // fraction of the explicit stability limit used
+  bool IsValid(std::string* error) const;
+};
+
+class PdeField : public FieldSource {
+ public:
+  explicit PdeField(const PdeFieldOptions& o);
+  FieldSample Sample(double x, double y, double t) override;
+  double ambient() const override { return o_.ambient; }
+  // Raw simulation state at snapshot n (advancing the simulation as needed).
+  const std::vector<double>& Snapshot(int n);
+  const GridGeometry& geometry() const { return g_; }
+  int substeps_per_output() const { return substeps_; }
+
+ private:
+  void Reset();
+  void AdvanceTo(int n);
+  const BSpline2D& Spline(int n);
+
+  PdeFieldOptions o_;
+  GridGeometry g_;
+  ModelOperator op_;
+  int substeps_ = 1;
+  double sub_dt_ = 0;
+  int current_ = 0;              // snapshot index held in z_
+  std::vector<double> z_, scratch_, src_;
+  struct Snap {
+    int n;
+    std::vector<double> z;
+    BSpline2D spline;
+    bool fitted = false;
+  };
+  std::deque<Snap> window_;  // recent snapshots, oldest first
+};
+
+}  // namespace coplan

@@ -1,0 +1,39 @@
+// C2-smooth interpolation of gridded data: tensor-product natural cubic B-spline.
+// (Bilinear sampling has zero curvature inside each cell and ruins Laplacian estimates.)
+#pragma once
+#include <vector>
+
+#include "coplan/grid.hpp"
+
+namespace coplan {
+
+// Value and derivatives up to second order at a point.
+struct FieldSample {
+  double z = 0, zx = 0, zy = 0;      // units, units/m
+  double zxx = 0, zxy = 0, zyy = 0;  // units/m^2
+  double lap() const { return zxx + zyy; }
+};
+
+class BSpline2D {
+ public:
+  // Fits interpolating coefficients (natural end conditions) to node values.
+  void Fit(const GridGeometry& g, const std::vector<double>& values);
+  // Value and derivatives at (x, y); points outside the grid are clamped onto it.
+  FieldSample Eval(double x, double y) const;
+  const GridGeometry& geometry() const { return g_; }
+
+ private:
+  GridGeometry g_;
+  int cx_ = 0;                // coefficient row length (nx + 2)
+  std::vector<double> c_;     // (ny+2) x (nx+2) coefficients, ghost layer included
+  std::vector<double> work_;  // scratch for the tridiagonal solves
+};
+
+// Solves the interpolation system c[k-1] + 4 c[k] + c[k+1] = 6 f[k] with natural ends,
+// writing n+2 coefficients (ghosts at both ends) with stride `stride`.
+void FitNaturalBSpline1D(const double* f, int n, int fstride, double* c, int cstride, std::vector<double>* work);
+
+// Local bicubic (Catmull-Rom, C1) value and gradient from grid values: cheap probe of a map.
+FieldSample CatmullRomProbe(const GridGeometry& g, const std::vector<double>& values, double x, double y);
+
+}  // namespace coplan

@@ -1,0 +1,141 @@
+#include "coplan/field_source.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace coplan {
+namespace {
+constexpr size_t kWindow = 6;  // snapshots kept for Catmull-Rom in time (needs 4)
+
+bool Fail(std::string* error, const std::string& msg) {
+  if (error) *error = msg;
+  return false;
+}
+}  // namespace
+
+bool PuffOptions::IsValid(std::string* error) const {
+  if (!(sigma_m > 0)) return Fail(error, "sigma_m must be > 0");
+  if (!(diffusivity_m2_s >= 0)) return Fail(error, "diffusivity_m2_s must be >= 0");
+  return true;
+}
+
+FieldSample AnalyticPuff::Sample(double x, double y, double t) {
+  const double s2 = o_.sigma_m * o_.sigma_m + 2.0 * o_.diffusivity_m2_s * t;
+  const double dx = x - o_.x0_m - o_.vx_m_s * t, dy = y - o_.y0_m - o_.vy_m_s * t;
+  const double amp = o_.amplitude * (o_.sigma_m * o_.sigma_m / s2) * std::exp(-o_.decay_1_s * t);
+  const double g = amp * std::exp(-(dx * dx + dy * dy) / (2.0 * s2));
+  FieldSample s;
+  s.z = o_.ambient + g;
+  s.zx = -g * dx / s2;
+  s.zy = -g * dy / s2;
+  s.zxx = g * (dx * dx / (s2 * s2) - 1.0 / s2);
+  s.zyy = g * (dy * dy / (s2 * s2) - 1.0 / s2);
+  s.zxy = g * dx * dy / (s2 * s2);
+  return s;
+}
+
+bool PdeFieldOptions::IsValid(std::string* error) const {
+  if (!(lx_m > 0 && ly_m > 0)) return Fail(error, "domain size must be > 0");
+  if (nx < 4 || ny < 4) return Fail(error, "nx and ny must be >= 4");
+  if (!(diffusivity_m2_s >= 0)) return Fail(error, "diffusivity_m2_s must be >= 0");
+  if (!(output_dt_s > 0)) return Fail(error, "output_dt_s must be > 0");
+  if (!(safety > 0 && safety <= 1)) return Fail(error, "safety must be in (0,1]");
+  if (!(release_sigma_m > 0)) return Fail(error, "release_sigma_m must be > 0");
+  return true;
+}
+
+PdeField::PdeField(const PdeFieldOptions& o) : o_(o) {
+  g_ = GridGeometry::Spanning(o.lx_m, o.ly_m, o.nx, o.ny);
+  op_.terms = {Term::kLap, Term::kZx, Term::kZy, Term::kZ};
+  op_.theta = {o.diffusivity_m2_s, -o.vx_m_s, -o.vy_m_s, -o.decay_1_s};
+  const double dt_max = StableExplicitStep(g_, op_, 0.0, 0.0, o.safety);
+  substeps_ = std::max(1, static_cast<int>(std::ceil(o.output_dt_s / dt_max)));
+  sub_dt_ = o.output_dt_s / substeps_;
+  Reset();
+}
+
+void PdeField::Reset() {
+  z_.assign(static_cast<size_t>(g_.size()), o_.ambient);
+  src_.assign(static_cast<size_t>(g_.size()), 0.0);
+  for (int j = 0; j < g_.ny; ++j) {
+    for (int i = 0; i < g_.nx; ++i) {
+      if (i == 0 || j == 0 || i == g_.nx - 1 || j == g_.ny - 1) continue;  // Dirichlet boundary
+      const double dx = g_.x(i) - o_.release_x_m, dy = g_.y(j) - o_.release_y_m;
+      const double s2 = o_.release_sigma_m * o_.release_sigma_m;
+      z_[j * g_.nx + i] += o_.release_amplitude * std::exp(-(dx * dx + dy * dy) / (2 * s2));
+      const double ex = g_.x(i) - o_.source.x_m, ey = g_.y(j) - o_.source.y_m;
+      const double q2 = o_.source.sigma_m * o_.source.sigma_m;
+      src_[j * g_.nx + i] = o_.source.rate_per_s * std::exp(-(ex * ex + ey * ey) / (2 * q2));
+    }
+  }
+  current_ = 0;
+  window_.clear();
+  window_.push_back(Snap{0, z_, BSpline2D(), false});
+}
+
+void PdeField::AdvanceTo(int n) {
+  if (n < window_.front().n) Reset();  // asked for the past: replay deterministically
+  while (current_ < n) {
+    const double t0 = current_ * o_.output_dt_s;
+    // Source on/off is decided per sub-step at the sub-step's start time.
+    std::vector<double>* zp = &z_;
+    for (int s = 0; s < substeps_; ++s) {
+      const double ts = t0 + s * sub_dt_;
+      const bool on = o_.source.rate_per_s != 0.0 && ts >= o_.source.t_start_s && ts < o_.source.t_end_s;
+      ExplicitSteps(g_, op_, sub_dt_, 1, on ? &src_ : nullptr, zp, &scratch_);
+    }
+    ++current_;
+    window_.push_back(Snap{current_, z_, BSpline2D(), false});
+    if (window_.size() > kWindow) window_.pop_front();
+  }
+}
+
+const std::vector<double>& PdeField::Snapshot(int n) {
+  if (n < 0) n = 0;
+  AdvanceTo(n);
+  for (auto& s : window_)
+    if (s.n == n) return s.z;
+  Reset();
+  AdvanceTo(n);
+  return window_.back().z;
+}
+
+const BSpline2D& PdeField::Spline(int n) {
+  Snapshot(n);
+  for (auto& s : window_) {
+    if (s.n == n) {
+      if (!s.fitted) {
+        s.spline.Fit(g_, s.z);
+        s.fitted = true;
+      }
+      return s.spline;
+    }
+  }
+  return window_.back().spline;  // unreachable: Snapshot(n) leaves n in the window
+}
+
+FieldSample PdeField::Sample(double x, double y, double t) {
+  const double s = std::max(t, 0.0) / o_.output_dt_s;
+  const int n = static_cast<int>(std::floor(s + 1e-9));
+  const double u = s - n;
+  if (std::abs(u) < 1e-9) return Spline(n).Eval(x, y);
+  // Catmull-Rom in time over snapshots n-1..n+2 (one-sided at the start).
+  AdvanceTo(n + 2);
+  const FieldSample p0 = Spline(std::max(n - 1, 0)).Eval(x, y);
+  const FieldSample p1 = Spline(n).Eval(x, y);
+  const FieldSample p2 = Spline(n + 1).Eval(x, y);
+  const FieldSample p3 = Spline(n + 2).Eval(x, y);
+  const double u2 = u * u, u3 = u2 * u;
+  const double w0 = 0.5 * (-u3 + 2 * u2 - u), w1 = 0.5 * (3 * u3 - 5 * u2 + 2);
+  const double w2 = 0.5 * (-3 * u3 + 4 * u2 + u), w3 = 0.5 * (u3 - u2);
+  FieldSample r;
+  r.z = w0 * p0.z + w1 * p1.z + w2 * p2.z + w3 * p3.z;
+  r.zx = w0 * p0.zx + w1 * p1.zx + w2 * p2.zx + w3 * p3.zx;
+  r.zy = w0 * p0.zy + w1 * p1.zy + w2 * p2.zy + w3 * p3.zy;
+  r.zxx = w0 * p0.zxx + w1 * p1.zxx + w2 * p2.zxx + w3 * p3.zxx;
+  r.zxy = w0 * p0.zxy + w1 * p1.zxy + w2 * p2.zxy + w3 * p3.zxy;
+  r.zyy = w0 * p0.zyy + w1 * p1.zyy + w2 * p2.zyy + w3 * p3.zyy;
+  return r;
+}
+
+}  // namespace coplan

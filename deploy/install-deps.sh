@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package that coplan's build, tests and main job need.
+# Idempotent: apt-get skips what is already installed. Run as root (or via sudo).
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+PKGS=(
+  build-essential cmake pkg-config
+  # DDS vendors (both are compiled into every program)
+  libfastrtps-dev libfastcdr-dev fastddsgen
+  cyclonedds-dev cyclonedds-tools
+  # numerics, config schema, tests, benchmarks
+  libeigen3-dev libprotobuf-dev protobuf-compiler
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # CLI parsing and JSON (header-only, well-kept)
+  libcli11-dev nlohmann-json3-dev
+  # network namespaces for DDS tests
+  iproute2 util-linux procps
+)
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${PKGS[@]}"

@@ -1,0 +1,3 @@
+coplan_core_library(coplan_fusion_core core/src/cooperative_kf.cpp core/src/rls.cpp)
+target_include_directories(coplan_fusion_core PUBLIC core/include)
+target_link_libraries(coplan_fusion_core PUBLIC coplan_common_core)

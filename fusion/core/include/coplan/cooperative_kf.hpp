@@ -1,0 +1,139 @@
+// Cooperative Kalman filter at the centre of a sensor formation
+// (You & Wu, Section VI, eq. 17-21; after Zhang & Leonard, IEEE TAC 55(3) 2010).
+//
+// State (11): x = [z, z_x, z_y, h_xx, h_xy, h_yy, z_t, z_tx, z_ty] at (r_c^k, t_k) plus nothing
+// else: a local space-time model z(r_c + d, t_k + tau) ~ z + g.d + d'Hd/2 + tau (z_t + g_t.d).
+// The paper's X(k) = [z, grad z] at (r_c^k, k) and (r_c^k, k-1) is a linear map of it
+// (z(k-1) = z - ts z_t, grad z(k-1) = grad z - ts g_t, H(k-1) = H), published with its
+// covariance. Differences from the paper, and why:
+//  - the Hessian is a state (the paper feeds an external H-hat into eq. 21), so lap z comes
+//    with a covariance;
+//  - the time derivative is a state with a random-walk model instead of the identified model
+//    (the paper's U(k)): z-hat(k) - z-hat(k-1) is then a smoothed, data-driven estimate that
+//    does not feed theta-hat back into the regression that estimates it.
+// Prediction from k to k+1 with Delta = r_c^{k+1} - r_c^k (eq. 17-20):
+//   (1) z   += Delta.g + Delta'H Delta/2 + ts (z_t + g_t.Delta)     g += H Delta + ts g_t
+//       z_t += g_t.Delta                                              H, g_t unchanged
+//   (2) P = F P F' + Q   (random walks on H, z_t, g_t; truncation noise on z, g)
+// Update with the N readings of step k (eq. 21), one scalar at a time:
+//   (3) h = [1, d_x, d_y, d_x^2/2, d_x d_y, d_y^2/2, 0, 0, 0], d = r_i^k - r_c^k
+//   (4) s = h P h' + R;  Mahalanobis gate nu^2/s <= gate^2 against the prior, else the reading
+//       is left out (unless most readings fail: then the prior is wrong and all are used)
+//   (5) K = P h' / s;  x += K nu;  P = (I - K h) P (I - K h)' + K R K'  (Joseph form)
+// Fixed-lag smoothing for identification (Rauch-Tung-Striebel over the last L steps):
+//   (6) C_j = P_j F_{j+1}' (P^-_{j+1})^-1,  x^s_j = x_j + C_j (x^s_{j+1} - x^-_{j+1}),
+//       P^s_j = P_j + C_j (P^s_{j+1} - P^-_{j+1}) C_j'
+// The identifier regresses on the smoothed estimate at k - L: two-sided, so the time
+// derivative and the Laplacian carry no filter lag, and their errors are smaller.
+#pragma once
+#include <Eigen/Dense>
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "coplan/terms.hpp"
+
+namespace coplan {
+
+struct CooperativeKfOptions {
+  double ts_s = 1.0;               // sampling interval, s
+  double sensor_noise_std = 20.0;  // reading noise sigma, field units
+  // Process noise per step (standard deviations).
+  double q_z = 2.0;          // model error on z, units
+  double q_grad = 5.0;       // units/m
+  double q_grad_rel = 0.02;  // relative to |grad z-hat|
+  double q_hess = 50.0;      // units/m^2
+  double q_hess_rel = 0.05;  // relative to |H-hat|
+  double q_zt = 0.05;        // random walk of dz/dt, units/s per step
+  double q_zt_rel = 0.05;    // relative to |z_t-hat|
+  double q_gt = 0.5;         // random walk of d(grad z)/dt, units/m/s per step
+  // Initial standard deviations.
+  double init_std_z = 200.0, init_std_grad = 2000.0, init_std_hess = 2e4;
+  double init_std_zt = 50.0, init_std_gt = 200.0;
+  double gate_sigma = 5.0;   // Mahalanobis gate on each innovation (sigmas); <= 0 disables
+  int smoother_lag = 10;     // L, steps of fixed-lag smoothing for the identifier (0 = off)
+  bool IsValid(std::string* error) const;
+};
+
+// Checks a formation's slot offsets (m, relative to its centroid): N >= 3, and z, grad z and
+// lap z estimable from one snapshot of readings. Returns false with the reason.
+bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string* error);
+
+struct CenterEstimate {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // r_c^k, m
+  // Local quadratic at (r_c^k, k) and at (r_c^k, k-1), with covariances.
+  Eigen::Matrix<double, 6, 1> q_now = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> q_prev = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 12, 12> cov = Eigen::Matrix<double, 12, 12>::Zero();
+  double z_t = 0;         // dz/dt at (r_c^k, k), units/s
+  double z_t_std = 0;
+  int step = 0;           // filter step this estimate belongs to
+  double shift_m = 0;     // |r_c^k - r_c^{k-1}|, m (0 when the formation held still)
+  bool has_prev = false;  // false at the first step
+  LocalState Now() const;
+  LocalState Prev() const;
+};
+
+struct KfStatus {
+  long long accepted = 0;
+  long long rejected_nonfinite = 0;
+  long long rejected_gate = 0;
+  long long gate_overridden = 0;  // steps where most readings failed the gate (prior wrong, not outliers)
+  long long resets = 0;  // numerical faults that forced a re-initialisation
+};
+
+class CooperativeKf {
+ public:
+  static constexpr int kStates = 9;
+  using VecX = Eigen::Matrix<double, kStates, 1>;
+  using MatX = Eigen::Matrix<double, kStates, kStates>;
+
+  explicit CooperativeKf(const CooperativeKfOptions& o) : o_(o), hist_(static_cast<size_t>(std::max(0, o.smoother_lag)) + 1) {}
+  // One step: positions r_i^k (m) and readings p_i (units). Non-finite readings/positions are
+  // skipped and counted. Never throws.
+  void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings);
+  const CenterEstimate& estimate() const { return est_; }
+  // Smoothed estimate of step (steps() - L); valid when smoothed_valid(). With L = 0 it is the
+  // filtered estimate.
+  const CenterEstimate& smoothed() const { return smoothed_; }
+  bool smoothed_valid() const { return smoothed_valid_; }
+  // Filter steps taken since initialisation (0 at the first step).
+  int steps() const { return steps_; }
+  const KfStatus& status() const { return status_; }
+  bool initialized() const { return initialized_; }
+
+ private:
+  void Initialize(const Eigen::Vector2d& center, double z0);
+  void Predict(const Eigen::Vector2d& new_center);
+  bool PassesGate(const Eigen::Vector2d& d, double reading) const;
+  void UpdateScalar(const Eigen::Vector2d& d, double reading);
+  void Publish(const Eigen::Vector2d& center);
+  CenterEstimate MakeEstimate(const Eigen::Vector2d& center, const VecX& x, const MatX& P, int step,
+                              double shift_m) const;
+  void Smooth();
+
+  CooperativeKfOptions o_;
+  bool initialized_ = false;
+  int steps_ = 0;
+  VecX x_ = VecX::Zero();
+  MatX P_ = MatX::Zero();
+  Eigen::Vector2d center_ = Eigen::Vector2d::Zero();
+  double last_shift_m_ = 0;
+  CenterEstimate est_;
+  CenterEstimate smoothed_;
+  bool smoothed_valid_ = false;
+  // Ring of the last L+1 steps: filtered x, P, and the prediction into the next step.
+  struct Hist {
+    VecX x, xpred_next;
+    MatX P, Ppred_next, F_next;
+    Eigen::Vector2d center;
+    double shift_m = 0;
+    int step = -1;
+  };
+  std::vector<Hist> hist_;
+  int hist_count_ = 0;
+  KfStatus status_;
+  std::vector<int> gate_fail_;  // per reading: 0 ok, 1 gate, 2 non-finite (capacity reused)
+};
+
+}  // namespace coplan

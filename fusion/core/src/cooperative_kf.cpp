@@ -1,0 +1,284 @@
+#include "coplan/cooperative_kf.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace coplan {
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// Row of the second-order Taylor expansion about the centre (eq. 21): z(r_c + d).
+Eigen::Matrix<double, 1, 6> TaylorRow(const Eigen::Vector2d& d) {
+  Eigen::Matrix<double, 1, 6> h;
+  h << 1.0, d.x(), d.y(), 0.5 * d.x() * d.x(), d.x() * d.y(), 0.5 * d.y() * d.y();
+  return h;
+}
+
+LocalState ToLocal(const Vec6& q) {
+  LocalState s;
+  s.z = q(0);
+  s.zx = q(1);
+  s.zy = q(2);
+  s.lap = q(3) + q(5);
+  return s;
+}
+
+bool Fail(std::string* error, const std::string& msg) {
+  if (error) *error = msg;
+  return false;
+}
+
+}  // namespace
+
+bool CooperativeKfOptions::IsValid(std::string* error) const {
+  if (!(ts_s > 0)) return Fail(error, "ts must be > 0");
+  if (!(sensor_noise_std > 0)) return Fail(error, "sensor noise std must be > 0 (use a small value for noise-free data)");
+  if (!(q_z >= 0 && q_grad >= 0 && q_hess >= 0 && q_grad_rel >= 0 && q_hess_rel >= 0 && q_zt >= 0 && q_zt_rel >= 0 && q_gt >= 0))
+    return Fail(error, "process noise values must be >= 0");
+  if (!(init_std_z > 0 && init_std_grad > 0 && init_std_hess > 0 && init_std_zt > 0 && init_std_gt > 0)) return Fail(error, "initial std values must be > 0");
+  return true;
+}
+
+bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string* error) {
+  const int n = static_cast<int>(offsets.size());
+  if (n < 3) return Fail(error, "a formation needs at least 3 agents, got " + std::to_string(n));
+  Eigen::MatrixXd A(n, 6);
+  for (int i = 0; i < n; ++i) A.row(i) = TaylorRow(offsets[i]);
+  // A linear functional c'q is estimable from one snapshot iff c lies in the row space of A.
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A.transpose());
+  auto estimable = [&](const Vec6& c) {
+    const Eigen::VectorXd w = cod.solve(c);
+    return (A.transpose() * w - c).norm() <= 1e-8 * std::max(1.0, c.norm());
+  };
+  Vec6 cz = Vec6::Zero(), cgx = Vec6::Zero(), cgy = Vec6::Zero(), clap = Vec6::Zero();
+  cz(0) = 1;
+  cgx(1) = 1;
+  cgy(2) = 1;
+  clap(3) = 1;
+  clap(5) = 1;
+  if (!estimable(cgx) || !estimable(cgy))
+    return Fail(error, "formation is degenerate: the gradient is not observable (agents collinear or coincident)");
+  if (!estimable(clap) || !estimable(cz)) {
+    std::ostringstream os;
+    os << "formation makes z and lap z indistinguishable (e.g. all agents on one circle about the centre): "
+          "sum z_i = N z_c + (N a^2/4) lap z; put one agent at the centre or use offsets at different radii";
+    return Fail(error, os.str());
+  }
+  return true;
+}
+
+LocalState CenterEstimate::Now() const { return ToLocal(q_now); }
+LocalState CenterEstimate::Prev() const { return ToLocal(q_prev); }
+
+void CooperativeKf::Initialize(const Eigen::Vector2d& center, double z0) {
+  x_.setZero();
+  x_(0) = z0;
+  P_.setZero();
+  const double sz = o_.init_std_z, sg = o_.init_std_grad, sh = o_.init_std_hess;
+  const double szt = o_.init_std_zt, sgt = o_.init_std_gt;
+  P_.diagonal() << sz * sz, sg * sg, sg * sg, sh * sh, sh * sh, sh * sh, szt * szt, sgt * sgt, sgt * sgt;
+  center_ = center;
+  initialized_ = true;
+  steps_ = 0;
+  hist_count_ = 0;
+  smoothed_valid_ = false;
+  last_shift_m_ = 0;
+}
+
+void CooperativeKf::Predict(const Eigen::Vector2d& new_center) {
+  const Eigen::Vector2d D = new_center - center_;
+  last_shift_m_ = D.norm();
+  const double ts = o_.ts_s;
+  // (1) F: space shift by Delta and time shift by ts of the local space-time model.
+  MatX F = MatX::Identity();
+  F.block<1, 6>(0, 0) = TaylorRow(D);
+  F(0, 6) = ts;
+  F(0, 7) = ts * D.x();
+  F(0, 8) = ts * D.y();
+  F(1, 3) = D.x();
+  F(1, 4) = D.y();
+  F(2, 4) = D.x();
+  F(2, 5) = D.y();
+  F(1, 7) = ts;
+  F(2, 8) = ts;
+  F(6, 7) = D.x();
+  F(6, 8) = D.y();
+  x_ = F * x_;
+  // (2) process noise, partly relative to the current estimates (the field spans decades).
+  const double gnorm = std::hypot(x_(1), x_(2));
+  const double hnorm = std::sqrt(x_(3) * x_(3) + 2 * x_(4) * x_(4) + x_(5) * x_(5));
+  const double sg = o_.q_grad + o_.q_grad_rel * gnorm;
+  const double sh = o_.q_hess + o_.q_hess_rel * hnorm;
+  const double szt = o_.q_zt + o_.q_zt_rel * std::abs(x_(6));
+  MatX Q = MatX::Zero();
+  Q.diagonal() << o_.q_z * o_.q_z, sg * sg, sg * sg, sh * sh, sh * sh, sh * sh, szt * szt, o_.q_gt * o_.q_gt,
+      o_.q_gt * o_.q_gt;
+  P_ = F * P_ * F.transpose() + Q;
+  P_ = 0.5 * (P_ + P_.transpose());
+  center_ = new_center;
+  // The previous step's record gets the prediction it made into this one (for the smoother).
+  Hist& h = hist_[static_cast<size_t>(steps_) % hist_.size()];
+  h.F_next = F;
+  h.xpred_next = x_;
+  h.Ppred_next = P_;
+}
+
+bool CooperativeKf::PassesGate(const Eigen::Vector2d& d, double reading) const {
+  Eigen::Matrix<double, 1, kStates> h = Eigen::Matrix<double, 1, kStates>::Zero();
+  h.head<6>() = TaylorRow(d);
+  const double nu = reading - h.dot(x_);
+  const double s = h.dot(P_ * h.transpose()) + o_.sensor_noise_std * o_.sensor_noise_std;
+  return nu * nu <= o_.gate_sigma * o_.gate_sigma * s;
+}
+
+void CooperativeKf::UpdateScalar(const Eigen::Vector2d& d, double reading) {
+  Eigen::Matrix<double, 1, kStates> h = Eigen::Matrix<double, 1, kStates>::Zero();
+  h.head<6>() = TaylorRow(d);  // (3)
+  const double R = o_.sensor_noise_std * o_.sensor_noise_std;
+  const double nu = reading - h.dot(x_);
+  const VecX Ph = P_ * h.transpose();
+  const double s = h.dot(Ph) + R;  // (4)
+  if (!(s > 0) || !std::isfinite(s)) {
+    ++status_.rejected_nonfinite;
+    return;
+  }
+  const VecX K = Ph / s;  // (5)
+  x_ += K * nu;
+  // Joseph form for a rank-1 update: (I-Kh)P(I-Kh)' + K R K' = P - K(hP) - (hP)'K' + K (hPh') K' + K R K'.
+  P_ = P_ - K * Ph.transpose() - Ph * K.transpose() + (s * K) * K.transpose();
+  P_ = 0.5 * (P_ + P_.transpose());
+  ++status_.accepted;
+}
+
+CenterEstimate CooperativeKf::MakeEstimate(const Eigen::Vector2d& center, const VecX& x, const MatX& P, int step,
+                                           double shift_m) const {
+  // [q(k); q(k-1)] = T x with z(k-1) = z - ts z_t, g(k-1) = g - ts g_t, H(k-1) = H.
+  Eigen::Matrix<double, 12, kStates> T = Eigen::Matrix<double, 12, kStates>::Zero();
+  T.block<6, 6>(0, 0).setIdentity();
+  T.block<6, 6>(6, 0).setIdentity();
+  T(6, 6) = -o_.ts_s;
+  T(7, 7) = -o_.ts_s;
+  T(8, 8) = -o_.ts_s;
+  const Eigen::Matrix<double, 12, 1> q = T * x;
+  CenterEstimate e;
+  e.center = center;
+  e.q_now = q.head<6>();
+  e.q_prev = q.tail<6>();
+  e.cov = T * P * T.transpose();
+  e.z_t = x(6);
+  e.z_t_std = std::sqrt(std::max(P(6, 6), 0.0));
+  e.step = step;
+  e.shift_m = shift_m;
+  e.has_prev = step > 0;
+  return e;
+}
+
+void CooperativeKf::Publish(const Eigen::Vector2d& center) {
+  est_ = MakeEstimate(center, x_, P_, steps_, last_shift_m_);
+  // Record this step for the smoother.
+  const size_t cap = hist_.size();
+  Hist& h = hist_[static_cast<size_t>(steps_) % cap];
+  h.x = x_;
+  h.P = P_;
+  h.center = center;
+  h.shift_m = last_shift_m_;
+  h.step = steps_;
+  hist_count_ = std::min<int>(hist_count_ + 1, static_cast<int>(cap));
+  Smooth();
+}
+
+void CooperativeKf::Smooth() {
+  const int L = std::max(0, o_.smoother_lag);
+  smoothed_valid_ = hist_count_ > L;
+  if (!smoothed_valid_) return;
+  const size_t cap = hist_.size();
+  VecX xs = x_;
+  MatX Ps = P_;
+  // (6) backward over j = k-1 .. k-L.
+  for (int j = steps_ - 1; j >= steps_ - L; --j) {
+    const Hist& h = hist_[static_cast<size_t>(j) % cap];
+    Eigen::LDLT<MatX> ldlt(h.Ppred_next);
+    const MatX C = ldlt.solve(h.F_next * h.P).transpose();  // P F' (P^-)^-1, P^- symmetric
+    xs = h.x + C * (xs - h.xpred_next);
+    Ps = h.P + C * (Ps - h.Ppred_next) * C.transpose();
+    Ps = 0.5 * (Ps + Ps.transpose());
+  }
+  const Hist& oldest = hist_[static_cast<size_t>(steps_ - L) % cap];
+  if (!xs.allFinite() || !Ps.allFinite()) {
+    smoothed_valid_ = false;
+    return;
+  }
+  smoothed_ = MakeEstimate(oldest.center, xs, Ps, steps_ - L, oldest.shift_m);
+}
+
+void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) {
+  // r_c^k = mean of the agents' positions (all reported positions, finite ones only).
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  int nc = 0;
+  double zsum = 0.0;
+  int nz = 0;
+  for (size_t i = 0; i < positions.size(); ++i) {
+    if (!positions[i].allFinite()) continue;
+    c += positions[i];
+    ++nc;
+    if (i < readings.size() && std::isfinite(readings[i])) {
+      zsum += readings[i];
+      ++nz;
+    }
+  }
+  if (nc == 0) {
+    status_.rejected_nonfinite += static_cast<long long>(positions.size());
+    return;
+  }
+  c /= nc;
+  if (!initialized_) {
+    if (nz == 0) {
+      status_.rejected_nonfinite += static_cast<long long>(readings.size());
+      return;
+    }
+    Initialize(c, zsum / nz);
+  } else {
+    Predict(c);
+    ++steps_;
+  }
+  // Gate against the prior: a reading is an outlier only if most of the formation agrees with
+  // the prior. When more than half fail, the prior is what is wrong (model mismatch, e.g. a
+  // fresh plume): the gate is overridden for this step and the event counted.
+  const size_t n = std::min(positions.size(), readings.size());
+  gate_fail_.assign(n, 0);
+  int fails = 0, usable = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!positions[i].allFinite() || !std::isfinite(readings[i])) {
+      ++status_.rejected_nonfinite;
+      gate_fail_[i] = 2;
+      continue;
+    }
+    ++usable;
+    if (o_.gate_sigma > 0 && steps_ > 0 && !PassesGate(positions[i] - c, readings[i])) {
+      gate_fail_[i] = 1;
+      ++fails;
+    }
+  }
+  const bool override_gate = fails > 0 && 2 * fails > usable;
+  if (override_gate) ++status_.gate_overridden;
+  for (size_t i = 0; i < n; ++i) {
+    if (gate_fail_[i] == 2) continue;
+    if (gate_fail_[i] == 1 && !override_gate) {
+      ++status_.rejected_gate;
+      continue;
+    }
+    UpdateScalar(positions[i] - c, readings[i]);
+  }
+  // Numerical fault: reset rather than publish garbage.
+  bool ok = x_.allFinite() && P_.allFinite();
+  for (int i = 0; ok && i < kStates; ++i) ok = P_(i, i) > 0;
+  if (!ok) {
+    ++status_.resets;
+    Initialize(c, nz > 0 ? zsum / nz : 0.0);
+  }
+  Publish(c);
+}
+
+}  // namespace coplan

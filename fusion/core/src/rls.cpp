@@ -1,0 +1,140 @@
+#include "coplan/rls.hpp"
+
+#include <cmath>
+
+namespace coplan {
+
+bool RlsOptions::IsValid(size_t n, std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(forgetting > 0 && forgetting <= 1)) return fail("forgetting must be in (0, 1]");
+  if (!(compensation >= 0 && compensation <= 1)) return fail("compensation must be in [0, 1]");
+  if (!prior_mean.empty() && prior_mean.size() != n) return fail("prior_mean needs one value per term");
+  if (!prior_std.empty() && prior_std.size() != n) return fail("prior_std needs one value per term");
+  for (double s : prior_std)
+    if (!(s > 0)) return fail("prior_std values must be > 0");
+  if (warmup_steps < 1) return fail("warmup_steps must be >= 1");
+  if (!(min_equation_std > 0)) return fail("min_equation_std must be > 0");
+  if (n < 1 || n > static_cast<size_t>(kMaxTerms)) return fail("between 1 and 8 terms are supported");
+  return true;
+}
+
+RlsRow MakeRlsRow(const CenterEstimate& e, const std::vector<Term>& terms, double ts, bool trapezoid) {
+  const int m = static_cast<int>(terms.size());
+  RlsRow r;
+  r.phi.resize(m);
+  r.cov_phi.resize(m, m);
+  r.cov_phi_y.resize(m);
+  const LocalState now = e.Now(), prev = e.Prev();
+  const double w_now = trapezoid ? 0.5 : 0.0, w_prev = trapezoid ? 0.5 : 1.0;
+  r.y = e.q_now(0) - e.q_prev(0);
+  // l = L x: (z, z_x, z_y, lap) of the current block, then of the previous block; y = (e0 - e6)' x.
+  Eigen::Matrix<double, 8, 12> L = Eigen::Matrix<double, 8, 12>::Zero();
+  for (int b = 0; b < 2; ++b) {
+    L(4 * b + 0, 6 * b + 0) = 1;
+    L(4 * b + 1, 6 * b + 1) = 1;
+    L(4 * b + 2, 6 * b + 2) = 1;
+    L(4 * b + 3, 6 * b + 3) = 1;
+    L(4 * b + 3, 6 * b + 5) = 1;
+  }
+  Eigen::Matrix<double, 12, 1> a = Eigen::Matrix<double, 12, 1>::Zero();
+  a(0) = 1;
+  a(6) = -1;
+  Eigen::Matrix<double, Eigen::Dynamic, 8, 0, kMaxTerms, 8> G(m, 8);
+  for (int i = 0; i < m; ++i) {
+    r.phi(i) = ts * (w_now * EvalTerm(terms[i], now) + w_prev * EvalTerm(terms[i], prev));
+    const auto Jn = TermJacobian(terms[i], now);
+    const auto Jp = TermJacobian(terms[i], prev);
+    for (int c = 0; c < 4; ++c) {
+      G(i, c) = ts * w_now * Jn[c];
+      G(i, 4 + c) = ts * w_prev * Jp[c];
+    }
+  }
+  const Eigen::Matrix<double, 8, 8> Pl = L * e.cov * L.transpose();
+  const Eigen::Matrix<double, 8, 1> ply = L * e.cov * a;
+  r.cov_phi = G * Pl * G.transpose();
+  r.cov_phi_y = G * ply;
+  r.var_y = a.dot(e.cov * a);
+  return r;
+}
+
+Rls::Rls(const std::vector<Term>& terms, const RlsOptions& o) : terms_(terms), o_(o) {
+  const int m = static_cast<int>(terms.size());
+  A0_ = ThetaMat::Zero(m, m);
+  b0_ = ThetaVec::Zero(m);
+  for (int i = 0; i < m; ++i) {
+    const double s = o.prior_std.empty() ? 1.0 : o.prior_std[i];
+    A0_(i, i) = 1.0 / (s * s);
+    b0_(i) = A0_(i, i) * (o.prior_mean.empty() ? 0.0 : o.prior_mean[i]);
+  }
+  A_ = A0_;
+  b_ = b0_;
+  C_ = ThetaMat::Zero(m, m);
+  c_ = ThetaVec::Zero(m);
+  theta_ = ThetaVec::Zero(m);
+  cov_ = ThetaMat::Zero(m, m);
+  Solve();
+}
+
+void Rls::Update(const CenterEstimate& e, double ts_s) {
+  if (!e.has_prev || e.step < o_.warmup_steps) {
+    ++status_.skipped;
+    return;
+  }
+  if (o_.stationary_rows_only && e.shift_m > o_.stationary_tolerance_m) {
+    ++status_.skipped_moving;
+    return;
+  }
+  Update(MakeRlsRow(e, terms_, ts_s, o_.trapezoid));
+}
+
+void Rls::Update(const RlsRow& row) {
+  if (!row.phi.allFinite() || !std::isfinite(row.y) || !row.cov_phi.allFinite() || !row.cov_phi_y.allFinite() ||
+      !std::isfinite(row.var_y)) {
+    ++status_.skipped;
+    return;
+  }
+  const double lam = o_.forgetting;
+  double w = 1.0;
+  if (o_.weighted) {
+    // (1) variance of the equation error y - phi' theta at the current theta-hat.
+    double v = row.var_y + theta_.dot(row.cov_phi * theta_) - 2.0 * theta_.dot(row.cov_phi_y);
+    v = std::max(v, o_.min_equation_std * o_.min_equation_std);
+    w = 1.0 / v;
+  }
+  A_ = lam * A_ + (1.0 - lam) * A0_ + w * row.phi * row.phi.transpose();  // (2)
+  b_ = lam * b_ + (1.0 - lam) * b0_ + w * row.phi * row.y;
+  C_ = lam * C_ + w * row.cov_phi;  // (3)
+  c_ = lam * c_ + w * row.cov_phi_y;
+  ++status_.updates;
+  Solve();
+}
+
+void Rls::Solve() {
+  // (4) with the compensation scaled back until A - alpha C keeps a positive-definite margin:
+  // its smallest eigenvalue at least kMargin of A's (A >= A0 > 0 always).
+  constexpr double kMargin = 1e-3;
+  const double a0 = o_.compensation;
+  const double alphas[] = {a0, 0.5 * a0, 0.25 * a0, 0.0};
+  const double floor_eig = kMargin * Eigen::SelfAdjointEigenSolver<ThetaMat>(A_, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  for (double alpha : alphas) {
+    if (!o_.bias_compensation && alpha > 0) continue;
+    const ThetaMat M = A_ - alpha * C_;
+    if (alpha > 0) {
+      const double mineig = Eigen::SelfAdjointEigenSolver<ThetaMat>(M, Eigen::EigenvaluesOnly).eigenvalues()(0);
+      if (!(mineig > floor_eig)) {
+        continue;
+      }
+    }
+    Eigen::LLT<ThetaMat> llt(M);
+    if (llt.info() != Eigen::Success) continue;
+    theta_ = llt.solve(b_ - alpha * c_);
+    cov_ = llt.solve(ThetaMat::Identity(A_.rows(), A_.cols()));
+    if (alpha < a0 && o_.bias_compensation) ++status_.compensation_scaled;
+    return;
+  }
+}
+
+}  // namespace coplan

@@ -1,0 +1,3 @@
+coplan_core_library(coplan_mapper_core core/src/observer.cpp)
+target_include_directories(coplan_mapper_core PUBLIC core/include)
+target_link_libraries(coplan_mapper_core PUBLIC coplan_common_core)

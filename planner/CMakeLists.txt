@@ -1,0 +1,2 @@
+coplan_core_library(coplan_planner_core core/src/planner.cpp)
+target_include_directories(coplan_planner_core PUBLIC core/include)

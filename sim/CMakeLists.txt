@@ -1,0 +1,3 @@
+coplan_core_library(coplan_sim_core core/src/closed_loop.cpp)
+target_include_directories(coplan_sim_core PUBLIC core/include)
+target_link_libraries(coplan_sim_core PUBLIC coplan_fusion_core coplan_mapper_core coplan_planner_core coplan_agent_core)
