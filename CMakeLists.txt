@@ -26,6 +26,8 @@ add_subdirectory(mapper)
 add_subdirectory(planner)
 add_subdirectory(agent)
 add_subdirectory(sim)
+add_subdirectory(common/config)
+add_subdirectory(common/io)
 
 if(COPLAN_BUILD_TESTS)
   enable_testing()

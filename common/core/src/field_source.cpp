@@ -13,6 +13,12 @@ bool Fail(std::string* error, const std::string& msg) {
 }
 }  // namespace
 
+void FieldSource::SampleGrid(const GridGeometry& g, double t, std::vector<double>* out) {
+  out->resize(static_cast<size_t>(g.size()));
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) (*out)[static_cast<size_t>(j) * g.nx + i] = Sample(g.x(i), g.y(j), t).z;
+}
+
 bool PuffOptions::IsValid(std::string* error) const {
   if (!(sigma_m > 0)) return Fail(error, "sigma_m must be > 0");
   if (!(diffusivity_m2_s >= 0)) return Fail(error, "diffusivity_m2_s must be >= 0");
@@ -112,6 +118,26 @@ const BSpline2D& PdeField::Spline(int n) {
     }
   }
   return window_.back().spline;  // unreachable: Snapshot(n) leaves n in the window
+}
+
+void PdeField::SampleGrid(const GridGeometry& g, double t, std::vector<double>* out) {
+  const double s = std::max(t, 0.0) / o_.output_dt_s;
+  const int n = static_cast<int>(std::floor(s + 1e-9));
+  // Integer refinement with coincident origins: node (i, j) of g is node (ri, rj) of the simulation.
+  const double rx = g.dx / g_.dx, ry = g.dy / g_.dy;
+  const int ix = static_cast<int>(std::lround(rx)), iy = static_cast<int>(std::lround(ry));
+  const bool aligned = std::abs(s - n) < 1e-9 && ix >= 1 && iy >= 1 && std::abs(rx - ix) < 1e-9 &&
+                       std::abs(ry - iy) < 1e-9 && std::abs(g.x0 - g_.x0) < 1e-12 && std::abs(g.y0 - g_.y0) < 1e-12 &&
+                       (g.nx - 1) * ix <= g_.nx - 1 && (g.ny - 1) * iy <= g_.ny - 1;
+  if (!aligned) {
+    FieldSource::SampleGrid(g, t, out);
+    return;
+  }
+  const std::vector<double>& z = Snapshot(n);
+  out->resize(static_cast<size_t>(g.size()));
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      (*out)[static_cast<size_t>(j) * g.nx + i] = z[static_cast<size_t>(j * iy) * g_.nx + i * ix];
 }
 
 FieldSample PdeField::Sample(double x, double y, double t) {

@@ -68,69 +68,98 @@ double StableExplicitStep(const GridGeometry& g, const ModelOperator& op, double
   return safety * limit;
 }
 
-void ApplyModelOperator(const GridGeometry& g, const ModelOperator& op, const std::vector<double>& z,
-                        std::vector<double>* out) {
-  const int nx = g.nx, ny = g.ny;
-  out->assign(z.size(), 0.0);
-  double c_lap = 0, c_x = 0, c_y = 0, c_z = 0;
+namespace {
+
+// Five-point stencil weights of the linear part of the operator, and whether nonlinear terms exist.
+struct Stencil {
+  double wc = 0, we = 0, ww = 0, wn = 0, ws = 0;
   bool nonlinear = false;
+};
+
+Stencil MakeStencil(const GridGeometry& g, const ModelOperator& op) {
+  double c_lap = 0, c_x = 0, c_y = 0, c_z = 0;
+  Stencil st;
   for (size_t i = 0; i < op.terms.size(); ++i) {
     switch (op.terms[i]) {
       case Term::kLap: c_lap += op.theta[i]; break;
       case Term::kZx: c_x += op.theta[i]; break;
       case Term::kZy: c_y += op.theta[i]; break;
       case Term::kZ: c_z += op.theta[i]; break;
-      default: nonlinear = true;
+      default: st.nonlinear = true;
     }
   }
   const double ix2 = 1.0 / (g.dx * g.dx), iy2 = 1.0 / (g.dy * g.dy);
   const double i2x = 0.5 / g.dx, i2y = 0.5 / g.dy;
-  // Linear fast path written as one stencil: the coefficients of the 5 nodes.
-  const double wc = c_z - 2 * c_lap * (ix2 + iy2);
-  const double we = c_lap * ix2 + c_x * i2x, ww = c_lap * ix2 - c_x * i2x;
-  const double wn = c_lap * iy2 + c_y * i2y, ws = c_lap * iy2 - c_y * i2y;
-  double* o = out->data();
-  const double* zp = z.data();
+  st.wc = c_z - 2 * c_lap * (ix2 + iy2);
+  st.we = c_lap * ix2 + c_x * i2x;
+  st.ww = c_lap * ix2 - c_x * i2x;
+  st.wn = c_lap * iy2 + c_y * i2y;
+  st.ws = c_lap * iy2 - c_y * i2y;
+  return st;
+}
+
+// Nonlinear part of the operator at interior node c (central differences).
+double NonlinearPart(const GridGeometry& g, const ModelOperator& op, const double* zp, int c) {
+  const int nx = g.nx;
+  LocalState s;
+  s.z = zp[c];
+  s.zx = (zp[c + 1] - zp[c - 1]) * (0.5 / g.dx);
+  s.zy = (zp[c + nx] - zp[c - nx]) * (0.5 / g.dy);
+  s.lap = (zp[c + 1] - 2 * zp[c] + zp[c - 1]) / (g.dx * g.dx) + (zp[c + nx] - 2 * zp[c] + zp[c - nx]) / (g.dy * g.dy);
+  double f = 0.0;
+  for (size_t t = 0; t < op.terms.size(); ++t)
+    if (!TermIsLinear(op.terms[t])) f += op.theta[t] * EvalTerm(op.terms[t], s);
+  return f;
+}
+
+// out[c] = a * in[c] + b * (op(in)[c] + q[c]) over interior nodes.
+void StencilPass(const GridGeometry& g, const ModelOperator& op, const Stencil& st, double a, double b,
+                 const double* in, const double* q, double* out) {
+  const int nx = g.nx, ny = g.ny;
   for (int j = 1; j < ny - 1; ++j) {
-    const double* row = zp + j * nx;
+    const double* row = in + j * nx;
     const double* up = row + nx;
     const double* dn = row - nx;
-    double* orow = o + j * nx;
+    double* orow = out + j * nx;
+    const double* qrow = q ? q + j * nx : nullptr;
     for (int i = 1; i < nx - 1; ++i) {
-      orow[i] = wc * row[i] + we * row[i + 1] + ww * row[i - 1] + wn * up[i] + ws * dn[i];
+      double f = st.wc * row[i] + st.we * row[i + 1] + st.ww * row[i - 1] + st.wn * up[i] + st.ws * dn[i];
+      if (qrow) f += qrow[i];
+      orow[i] = a * row[i] + b * f;
     }
+    if (st.nonlinear)
+      for (int i = 1; i < nx - 1; ++i) orow[i] += b * NonlinearPart(g, op, in, j * nx + i);
   }
-  if (!nonlinear) return;
-  for (int j = 1; j < ny - 1; ++j) {
-    for (int i = 1; i < nx - 1; ++i) {
-      const int c = j * nx + i;
-      LocalState s;
-      s.z = zp[c];
-      s.zx = (zp[c + 1] - zp[c - 1]) * i2x;
-      s.zy = (zp[c + nx] - zp[c - nx]) * i2y;
-      s.lap = (zp[c + 1] - 2 * zp[c] + zp[c - 1]) * ix2 + (zp[c + nx] - 2 * zp[c] + zp[c - nx]) * iy2;
-      double f = 0.0;
-      for (size_t t = 0; t < op.terms.size(); ++t)
-        if (!TermIsLinear(op.terms[t])) f += op.theta[t] * EvalTerm(op.terms[t], s);
-      o[c] += f;
-    }
-  }
+}
+
+}  // namespace
+
+void ApplyModelOperator(const GridGeometry& g, const ModelOperator& op, const std::vector<double>& z,
+                        std::vector<double>* out) {
+  out->assign(z.size(), 0.0);
+  StencilPass(g, op, MakeStencil(g, op), 0.0, 1.0, z.data(), nullptr, out->data());
 }
 
 void ExplicitSteps(const GridGeometry& g, const ModelOperator& op, double dt, int n,
                    const std::vector<double>* source, std::vector<double>* z, std::vector<double>* scratch) {
+  // Ping-pong between z and scratch; boundary nodes (Dirichlet) are copied once and never written.
+  if (scratch->size() != z->size()) scratch->assign(z->size(), 0.0);
   const int nx = g.nx, ny = g.ny;
+  double* zp = z->data();
+  double* sp = scratch->data();
+  for (int i = 0; i < nx; ++i) {
+    sp[i] = zp[i];
+    sp[(ny - 1) * nx + i] = zp[(ny - 1) * nx + i];
+  }
+  for (int j = 0; j < ny; ++j) {
+    sp[j * nx] = zp[j * nx];
+    sp[j * nx + nx - 1] = zp[j * nx + nx - 1];
+  }
+  const Stencil st = MakeStencil(g, op);
+  const double* q = source ? source->data() : nullptr;
   for (int s = 0; s < n; ++s) {
-    ApplyModelOperator(g, op, *z, scratch);
-    double* zp = z->data();
-    const double* f = scratch->data();
-    const double* q = source ? source->data() : nullptr;
-    for (int j = 1; j < ny - 1; ++j) {
-      for (int i = 1; i < nx - 1; ++i) {
-        const int c = j * nx + i;
-        zp[c] += dt * (q ? f[c] + q[c] : f[c]);
-      }
-    }
+    StencilPass(g, op, st, 1.0, dt, z->data(), q, scratch->data());
+    z->swap(*scratch);
   }
 }
 

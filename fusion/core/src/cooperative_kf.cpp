@@ -58,8 +58,15 @@ bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string*
   cgy(2) = 1;
   clap(3) = 1;
   clap(5) = 1;
-  if (!estimable(cgx) || !estimable(cgy))
-    return Fail(error, "formation is degenerate: the gradient is not observable (agents collinear or coincident)");
+  // The gradient needs offsets spanning the plane; with fewer than 6 agents it is separated from
+  // the Hessian only over several steps (the filter carries it), so only the span is checked.
+  Eigen::MatrixXd D(n, 2);
+  for (int i = 0; i < n; ++i) D.row(i) = offsets[i].transpose();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(D);
+  if (svd.singularValues()(1) <= 1e-9 * std::max(1.0, svd.singularValues()(0)))
+    return Fail(error, "formation is degenerate: offsets are collinear or coincident, the gradient is not observable");
+  (void)cgx;
+  (void)cgy;
   if (!estimable(clap) || !estimable(cz)) {
     std::ostringstream os;
     os << "formation makes z and lap z indistinguishable (e.g. all agents on one circle about the centre): "

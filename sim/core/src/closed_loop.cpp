@@ -37,16 +37,16 @@ void CombineParameters(const std::vector<const Rls*>& rls, ThetaVec* theta) {
   else *theta = rls[0]->theta();
 }
 
-MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t) {
+MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t,
+                  std::vector<double>* scratch) {
+  truth->SampleGrid(g, t, scratch);
   double se = 0, sx = 0;
   const double amb = truth->ambient();
-  for (int j = 0; j < g.ny; ++j) {
-    for (int i = 0; i < g.nx; ++i) {
-      const double z = truth->Sample(g.x(i), g.y(j), t).z;
-      const double d = map[static_cast<size_t>(j) * g.nx + i] - z;
-      se += d * d;
-      sx += (z - amb) * (z - amb);
-    }
+  for (size_t c = 0; c < map.size(); ++c) {
+    const double z = (*scratch)[c];
+    const double d = map[c] - z;
+    se += d * d;
+    sx += (z - amb) * (z - amb);
   }
   MapScore s;
   const double n = static_cast<double>(g.size());
@@ -98,7 +98,7 @@ void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row) {
     }
     // 3. probe the map before injection, score it, then inject and advance.
     MapScore score;
-    if (scoring_) score = ScoreMap(observer_.geometry(), observer_.values(), scoring_, t);
+    if (scoring_) score = ScoreMap(observer_.geometry(), observer_.values(), scoring_, t, &truth_grid_);
     std::vector<FieldSample> probes(nf);
     for (size_t f = 0; f < nf; ++f) {
       const CenterEstimate& e = kf_[f]->estimate();

@@ -19,6 +19,8 @@ class FieldSource {
   virtual FieldSample Sample(double x, double y, double t) = 0;
   // Background level the excess is measured against (units).
   virtual double ambient() const = 0;
+  // Values at every node of g at time t (row-major); the default samples node by node.
+  virtual void SampleGrid(const GridGeometry& g, double t, std::vector<double>* out);
 };
 
 // Gaussian release (instantaneous at t = 0) in free space with uniform drift and decay:
@@ -75,6 +77,8 @@ class PdeField : public FieldSource {
   explicit PdeField(const PdeFieldOptions& o);
   FieldSample Sample(double x, double y, double t) override;
   double ambient() const override { return o_.ambient; }
+  // Reads node values directly when g's nodes are simulation nodes and t is a snapshot time.
+  void SampleGrid(const GridGeometry& g, double t, std::vector<double>* out) override;
   // Raw simulation state at snapshot n (advancing the simulation as needed).
   const std::vector<double>& Snapshot(int n);
   const GridGeometry& geometry() const { return g_; }

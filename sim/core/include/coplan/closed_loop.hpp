@@ -61,7 +61,8 @@ struct TraceRow {
 struct MapScore {
   double rmse = 0, rmse_rel = 0;
 };
-MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t_s);
+MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t_s,
+                  std::vector<double>* scratch);
 
 class ClosedLoop {
  public:
@@ -87,6 +88,7 @@ class ClosedLoop {
   std::vector<FormationController> formation_;
   std::vector<std::vector<Eigen::Vector2d>> agents_;
   std::vector<std::vector<SimulatedSensor>> sensors_;
+  std::vector<double> truth_grid_;
 };
 
 }  // namespace coplan

@@ -1,0 +1,24 @@
+// Process conventions shared by every coplan program:
+//   exit 0 success (and --help/--version), 1 runtime failure, 2 bad configuration or input.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+namespace coplan {
+
+constexpr int kExitOk = 0;
+constexpr int kExitRuntime = 1;
+constexpr int kExitConfig = 2;
+
+// An input error found after parsing (bad value of an option, bad sample): exit 2.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Parses argv with CLI11 (--help/--version print and exit 0; parse errors exit 2 with a
+// one-line message), then runs body; ConfigError/InputError -> 2, other exceptions -> 1.
+int RunMain(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
+
+}  // namespace coplan

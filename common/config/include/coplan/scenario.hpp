@@ -1,0 +1,39 @@
+// Scenario loading (JSON validated against the Protobuf schema), --set overrides, range
+// validation with the key's path, and conversion into the pure cores' options.
+#pragma once
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "coplan/closed_loop.hpp"
+#include "coplan/field_source.hpp"
+#include "scenario.pb.h"
+
+namespace coplan {
+
+// A configuration error: the message names the file and key; programs exit 2 on it.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Reads and parses a JSON scenario (throws ConfigError naming the file and the key).
+config::Scenario LoadScenarioFile(const std::string& path);
+config::Scenario ParseScenarioJson(const std::string& json, const std::string& origin);
+// Applies "dotted.key=value" (repeated fields: "formations.0.center_x_m=1", lists "model.terms=lap,z_x").
+void ApplyOverride(config::Scenario* s, const std::string& assignment);
+// Range and consistency checks; throws ConfigError("key: reason").
+void ValidateScenario(const config::Scenario& s);
+// Load + overrides + validation in one call (what every program does at start-up).
+config::Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides);
+
+// Conversions into the cores (the scenario must be valid).
+LoopOptions ToLoopOptions(const config::Scenario& s);
+std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s);
+// Known truth of theta per term (NaN where not known) for simulated fields.
+std::vector<double> TruthTheta(const config::Scenario& s);
+std::vector<std::string> TermList(const config::Scenario& s);
+std::vector<Eigen::Vector2d> FormationOffsets(const config::Formation& f);
+
+}  // namespace coplan

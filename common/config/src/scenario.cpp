@@ -1,0 +1,405 @@
+#include "coplan/scenario.hpp"
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace coplan {
+namespace pb = google::protobuf;
+
+namespace {
+
+[[noreturn]] void Fail(const std::string& key, const std::string& why) { throw ConfigError(key + ": " + why); }
+
+std::vector<std::string> Split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream is(s);
+  while (std::getline(is, cur, sep)) out.push_back(cur);
+  return out;
+}
+
+double ParseDouble(const std::string& key, const std::string& v) {
+  try {
+    size_t pos = 0;
+    const double d = std::stod(v, &pos);
+    if (pos != v.size()) throw std::invalid_argument(v);
+    return d;
+  } catch (const std::exception&) {
+    Fail(key, "'" + v + "' is not a number");
+  }
+}
+
+long long ParseInt(const std::string& key, const std::string& v) {
+  try {
+    size_t pos = 0;
+    const long long d = std::stoll(v, &pos);
+    if (pos != v.size()) throw std::invalid_argument(v);
+    return d;
+  } catch (const std::exception&) {
+    Fail(key, "'" + v + "' is not an integer");
+  }
+}
+
+void SetScalar(pb::Message* m, const pb::FieldDescriptor* f, const std::string& key, const std::string& v) {
+  const pb::Reflection* r = m->GetReflection();
+  const bool rep = f->is_repeated();
+  auto each = [&](auto fn) {
+    if (!rep) return fn(v, -1);
+    r->ClearField(m, f);
+    for (const std::string& item : Split(v, ',')) fn(item, 0);
+  };
+  switch (f->cpp_type()) {
+    case pb::FieldDescriptor::CPPTYPE_DOUBLE:
+      each([&](const std::string& s, int a) { a < 0 ? r->SetDouble(m, f, ParseDouble(key, s)) : r->AddDouble(m, f, ParseDouble(key, s)); });
+      break;
+    case pb::FieldDescriptor::CPPTYPE_FLOAT:
+      each([&](const std::string& s, int a) { a < 0 ? r->SetFloat(m, f, static_cast<float>(ParseDouble(key, s))) : r->AddFloat(m, f, static_cast<float>(ParseDouble(key, s))); });
+      break;
+    case pb::FieldDescriptor::CPPTYPE_INT32: {
+      each([&](const std::string& s, int a) {
+        const long long x = ParseInt(key, s);
+        if (x < std::numeric_limits<int32_t>::min() || x > std::numeric_limits<int32_t>::max()) Fail(key, "out of range for int32");
+        a < 0 ? r->SetInt32(m, f, static_cast<int32_t>(x)) : r->AddInt32(m, f, static_cast<int32_t>(x));
+      });
+      break;
+    }
+    case pb::FieldDescriptor::CPPTYPE_UINT64:
+      each([&](const std::string& s, int a) {
+        const long long x = ParseInt(key, s);
+        if (x < 0) Fail(key, "must be >= 0");
+        a < 0 ? r->SetUInt64(m, f, static_cast<uint64_t>(x)) : r->AddUInt64(m, f, static_cast<uint64_t>(x));
+      });
+      break;
+    case pb::FieldDescriptor::CPPTYPE_BOOL:
+      each([&](const std::string& s, int a) {
+        if (s != "true" && s != "false") Fail(key, "'" + s + "' is not true or false");
+        a < 0 ? r->SetBool(m, f, s == "true") : r->AddBool(m, f, s == "true");
+      });
+      break;
+    case pb::FieldDescriptor::CPPTYPE_STRING:
+      each([&](const std::string& s, int a) { a < 0 ? r->SetString(m, f, s) : r->AddString(m, f, s); });
+      break;
+    default:
+      Fail(key, "cannot be set with --set (type not supported)");
+  }
+}
+
+}  // namespace
+
+config::Scenario ParseScenarioJson(const std::string& json, const std::string& origin) {
+  config::Scenario s;
+  pb::util::JsonParseOptions opt;
+  opt.ignore_unknown_fields = false;
+  const auto st = pb::util::JsonStringToMessage(json, &s, opt);
+  if (!st.ok()) {
+    std::string msg(st.message());
+    throw ConfigError(origin + ": " + msg);
+  }
+  return s;
+}
+
+config::Scenario LoadScenarioFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseScenarioJson(ss.str(), path);
+}
+
+void ApplyOverride(config::Scenario* s, const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) Fail("--set " + assignment, "expected dotted.key=value");
+  const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  pb::Message* m = s;
+  const std::vector<std::string> parts = Split(key, '.');
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const pb::Descriptor* d = m->GetDescriptor();
+    const pb::FieldDescriptor* f = d->FindFieldByName(parts[i]);
+    if (!f) Fail(key, "unknown key '" + parts[i] + "' in " + d->name());
+    const pb::Reflection* r = m->GetReflection();
+    const bool last = i + 1 == parts.size();
+    if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+      if (last) Fail(key, "is a section, not a value");
+      if (f->is_repeated()) {
+        if (i + 1 >= parts.size()) Fail(key, "needs an index");
+        const long long idx = ParseInt(key, parts[i + 1]);
+        const int size = r->FieldSize(*m, f);
+        if (idx < 0 || idx > size) Fail(key, "index " + parts[i + 1] + " out of range (have " + std::to_string(size) + ")");
+        m = idx == size ? r->AddMessage(m, f) : r->MutableRepeatedMessage(m, f, static_cast<int>(idx));
+        ++i;
+        if (i + 1 == parts.size()) Fail(key, "is a section, not a value");
+      } else {
+        m = r->MutableMessage(m, f);
+      }
+      continue;
+    }
+    if (!last) Fail(key, "'" + parts[i] + "' is a value, not a section");
+    SetScalar(m, f, key, value);
+  }
+}
+
+void ValidateScenario(const config::Scenario& s) {
+  auto pos = [](const std::string& k, double v) {
+    if (!(v > 0) || !std::isfinite(v)) Fail(k, "must be > 0, got " + std::to_string(v));
+  };
+  auto nonneg = [](const std::string& k, double v) {
+    if (!(v >= 0)) Fail(k, "must be >= 0, got " + std::to_string(v));
+  };
+  auto in01 = [](const std::string& k, double v, bool open_low) {
+    if (!(open_low ? v > 0 : v >= 0) || !(v <= 1)) Fail(k, std::string("must be in ") + (open_low ? "(0, 1]" : "[0, 1]") + ", got " + std::to_string(v));
+  };
+  pos("domain.lx_m", s.domain().lx_m());
+  pos("domain.ly_m", s.domain().ly_m());
+  pos("time.ts_s", s.time().ts_s());
+  if (s.time().steps() < 1) Fail("time.steps", "must be >= 1");
+  const auto& f = s.field();
+  if (f.kind() != "pde" && f.kind() != "puff") Fail("field.kind", "unknown kind '" + f.kind() + "' (known: pde, puff)");
+  nonneg("field.diffusivity_m2_s", f.diffusivity_m2_s());
+  pos("field.release.sigma_m", f.release().sigma_m());
+  pos("field.source.sigma_m", f.source().sigma_m());
+  if (f.nx() < 4 || f.ny() < 4) Fail("field.nx", "pde grid needs >= 4 nodes per axis");
+  in01("field.safety", f.safety(), true);
+  nonneg("sensor.noise_std", s.sensor().noise_std());
+  pos("agent.speed_m_s", s.agent().speed_m_s());
+  // Terms.
+  const auto terms = TermList(s);
+  if (terms.size() > static_cast<size_t>(kMaxTerms)) Fail("model.terms", "at most 8 terms");
+  for (size_t i = 0; i < terms.size(); ++i) {
+    Term t;
+    if (!ParseTerm(terms[i], &t)) {
+      std::string known;
+      for (const auto& n : TermNames()) known += (known.empty() ? "" : ", ") + n;
+      Fail("model.terms[" + std::to_string(i) + "]", "unknown term '" + terms[i] + "' (known: " + known + ")");
+    }
+  }
+  if (s.model().prior_mean_size() && static_cast<size_t>(s.model().prior_mean_size()) != terms.size())
+    Fail("model.prior_mean", "needs one value per term");
+  if (s.model().prior_std_size() && static_cast<size_t>(s.model().prior_std_size()) != terms.size())
+    Fail("model.prior_std", "needs one value per term");
+  for (int i = 0; i < s.model().prior_std_size(); ++i) pos("model.prior_std[" + std::to_string(i) + "]", s.model().prior_std(i));
+  // Fusion.
+  const auto& fu = s.fusion();
+  if (fu.mode() != "central") Fail("fusion.mode", "unknown mode '" + fu.mode() + "' (known: central)");
+  nonneg("fusion.q_z", fu.q_z());
+  nonneg("fusion.q_grad", fu.q_grad());
+  nonneg("fusion.q_grad_rel", fu.q_grad_rel());
+  nonneg("fusion.q_hess", fu.q_hess());
+  nonneg("fusion.q_hess_rel", fu.q_hess_rel());
+  nonneg("fusion.q_zt", fu.q_zt());
+  nonneg("fusion.q_zt_rel", fu.q_zt_rel());
+  nonneg("fusion.q_gt", fu.q_gt());
+  nonneg("fusion.gate_sigma", fu.gate_sigma());
+  if (fu.smoother_lag() < 0 || fu.smoother_lag() > 100) Fail("fusion.smoother_lag", "must be in [0, 100]");
+  pos("fusion.init_std_z", fu.init_std_z());
+  pos("fusion.init_std_grad", fu.init_std_grad());
+  pos("fusion.init_std_hess", fu.init_std_hess());
+  // RLS.
+  in01("rls.forgetting", s.rls().forgetting(), true);
+  in01("rls.compensation", s.rls().compensation(), false);
+  if (s.rls().warmup_steps() < 1) Fail("rls.warmup_steps", "must be >= 1");
+  // Observer.
+  const auto& ob = s.observer();
+  if (ob.nx() < 4 || ob.ny() < 4) Fail("observer.nx", "map grid needs >= 4 nodes per axis");
+  if (ob.substeps() < 0) Fail("observer.substeps", "must be >= 0 (0 = automatic)");
+  in01("observer.safety", ob.safety(), true);
+  nonneg("observer.max_diffusivity", ob.max_diffusivity());
+  pos("observer.kernel_radius_m", ob.kernel_radius_m());
+  in01("observer.gain", ob.gain(), true);
+  if (ob.injection() != "taylor" && ob.injection() != "value") Fail("observer.injection", "unknown '" + ob.injection() + "' (known: taylor, value)");
+  // Planner.
+  const auto& pl = s.planner();
+  if (pl.law() != "ascend" && pl.law() != "descend" && pl.law() != "lawnmower")
+    Fail("planner.law", "unknown law '" + pl.law() + "' (known: ascend, descend, lawnmower)");
+  nonneg("planner.gain_x", pl.gain_x());
+  nonneg("planner.gain_y", pl.gain_y());
+  nonneg("planner.max_step_m", pl.max_step_m());
+  nonneg("planner.min_step_m", pl.min_step_m());
+  nonneg("planner.margin_m", pl.margin_m());
+  pos("planner.lawnmower_spacing_m", pl.lawnmower_spacing_m());
+  // Formations.
+  const LoopOptions lo = ToLoopOptions(s);
+  for (size_t i = 0; i < lo.formations.size(); ++i) {
+    const std::string key = "formations[" + std::to_string(i) + "]";
+    std::string why;
+    if (!ValidateFormation(lo.formations[i].offsets, &why)) Fail(key + ".offsets", why);
+    PlannerOptions po = lo.planner;
+    po.formation_radius_m = FormationController(lo.formations[i].offsets).radius();
+    if (!po.IsValid(&why)) Fail(key, why);
+    if (po.max_step_m <= 0) Fail("planner.max_step_m", "the formation spin uses the whole speed budget: lower formations.spin_rad_per_step or raise agent.speed_m_s");
+    const Eigen::Vector2d c = lo.formations[i].start_center;
+    if (!(c.x() >= 0 && c.x() <= s.domain().lx_m() && c.y() >= 0 && c.y() <= s.domain().ly_m()))
+      Fail(key + ".center_x_m", "initial centre outside the domain");
+  }
+  std::string why;
+  if (!lo.observer.IsValid(&why)) Fail(why.find("substeps") != std::string::npos ? "observer.substeps" : "observer", why);
+  if (!lo.kf.IsValid(&why)) Fail(lo.kf.sensor_noise_std > 0 ? "fusion" : "sensor.noise_std", why);
+  if (!lo.rls.IsValid(lo.terms.size(), &why)) Fail("rls", why);
+}
+
+config::Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  config::Scenario s = LoadScenarioFile(path);
+  for (const auto& o : overrides) ApplyOverride(&s, o);
+  ValidateScenario(s);
+  return s;
+}
+
+std::vector<std::string> TermList(const config::Scenario& s) {
+  std::vector<std::string> t(s.model().terms().begin(), s.model().terms().end());
+  if (t.empty()) t.push_back("lap");
+  return t;
+}
+
+std::vector<Eigen::Vector2d> FormationOffsets(const config::Formation& f) {
+  std::vector<Eigen::Vector2d> off;
+  if (f.offsets_size() == 0) {
+    const double a = f.radius_m();
+    off = {{0, 0}, {a, 0}, {-0.5 * a, 0.5 * std::sqrt(3.0) * a}, {-0.5 * a, -0.5 * std::sqrt(3.0) * a}};
+  } else {
+    for (const auto& o : f.offsets()) off.emplace_back(o.x_m(), o.y_m());
+    // Offsets are about the centroid: r_c = mean(r_i).
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    for (const auto& o : off) m += o;
+    m /= static_cast<double>(off.size());
+    for (auto& o : off) o -= m;
+  }
+  return off;
+}
+
+std::vector<double> TruthTheta(const config::Scenario& s) {
+  const auto& f = s.field();
+  std::vector<double> th;
+  for (const auto& name : TermList(s)) {
+    double v = std::numeric_limits<double>::quiet_NaN();
+    if (name == "lap") v = f.diffusivity_m2_s();
+    else if (name == "z_x") v = -f.vx_m_s();
+    else if (name == "z_y") v = -f.vy_m_s();
+    else if (name == "z") v = -f.decay_1_s();
+    else v = 0.0;  // nonlinear terms are absent from the simulated fields
+    th.push_back(v);
+  }
+  return th;
+}
+
+LoopOptions ToLoopOptions(const config::Scenario& s) {
+  LoopOptions o;
+  o.ts_s = s.time().ts_s();
+  o.steps = s.time().steps();
+  o.seed = s.seed();
+  o.agent_speed_m_s = s.agent().speed_m_s();
+  o.sensor.noise_std = s.sensor().noise_std();
+  o.sensor.saturation = s.sensor().saturation();
+  o.terms.clear();
+  for (const auto& n : TermList(s)) {
+    Term t = Term::kLap;
+    ParseTerm(n, &t);
+    o.terms.push_back(t);
+  }
+  o.theta_truth = TruthTheta(s);
+  std::vector<config::Formation> forms(s.formations().begin(), s.formations().end());
+  if (forms.empty()) forms.emplace_back();
+  double max_spin_speed = 0.0;
+  for (const auto& f : forms) {
+    FormationSpec fs;
+    fs.start_center = Eigen::Vector2d(f.center_x_m(), f.center_y_m());
+    fs.offsets = FormationOffsets(f);
+    fs.spin_rad_per_step = f.spin_rad_per_step();
+    max_spin_speed = std::max(max_spin_speed, std::abs(f.spin_rad_per_step()) * FormationController(fs.offsets).radius());
+    o.formations.push_back(fs);
+  }
+  const auto& fu = s.fusion();
+  o.kf.ts_s = o.ts_s;
+  // The filter's reading noise: the sensor's, floored so a noise-free run stays well posed.
+  o.kf.sensor_noise_std = std::max(s.sensor().noise_std(), 1.0);
+  o.kf.q_z = fu.q_z();
+  o.kf.q_grad = fu.q_grad();
+  o.kf.q_grad_rel = fu.q_grad_rel();
+  o.kf.q_hess = fu.q_hess();
+  o.kf.q_hess_rel = fu.q_hess_rel();
+  o.kf.q_zt = fu.q_zt();
+  o.kf.q_zt_rel = fu.q_zt_rel();
+  o.kf.q_gt = fu.q_gt();
+  o.kf.gate_sigma = fu.gate_sigma();
+  o.kf.smoother_lag = fu.smoother_lag();
+  o.kf.init_std_z = fu.init_std_z();
+  o.kf.init_std_grad = fu.init_std_grad();
+  o.kf.init_std_hess = fu.init_std_hess();
+  const auto& r = s.rls();
+  o.rls.forgetting = r.forgetting();
+  o.rls.bias_compensation = r.bias_compensation();
+  o.rls.compensation = r.compensation();
+  o.rls.weighted = r.weighted();
+  o.rls.trapezoid = r.trapezoid();
+  o.rls.warmup_steps = r.warmup_steps();
+  o.rls.stationary_rows_only = r.stationary_rows_only();
+  o.rls.prior_mean.assign(s.model().prior_mean().begin(), s.model().prior_mean().end());
+  o.rls.prior_std.assign(s.model().prior_std().begin(), s.model().prior_std().end());
+  const auto& ob = s.observer();
+  o.observer.grid = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), ob.nx(), ob.ny());
+  o.observer.ts_s = o.ts_s;
+  o.observer.ambient = s.field().ambient();
+  o.observer.substeps = ob.substeps();
+  o.observer.safety = ob.safety();
+  o.observer.max_diffusivity = ob.max_diffusivity();
+  o.observer.kernel_radius_m = ob.kernel_radius_m();
+  o.observer.gain = ob.gain();
+  o.observer.taylor_injection = ob.injection() == "taylor";
+  const auto& pl = s.planner();
+  o.planner.law = pl.law() == "descend" ? MotionLaw::kDescend : pl.law() == "lawnmower" ? MotionLaw::kLawnmower : MotionLaw::kAscend;
+  o.planner.gain_x = pl.gain_x();
+  o.planner.gain_y = pl.gain_y();
+  o.planner.max_step_m = pl.max_step_m() > 0 ? pl.max_step_m() : 0.9 * o.agent_speed_m_s * o.ts_s - max_spin_speed;
+  o.planner.min_step_m = std::min(pl.min_step_m(), std::max(o.planner.max_step_m, 0.0));
+  o.planner.lx_m = s.domain().lx_m();
+  o.planner.ly_m = s.domain().ly_m();
+  o.planner.margin_m = pl.margin_m();
+  o.planner.lawnmower_spacing_m = pl.lawnmower_spacing_m();
+  o.planner.dwell = pl.dwell();
+  return o;
+}
+
+std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
+  const auto& f = s.field();
+  if (f.kind() == "puff") {
+    PuffOptions p;
+    p.amplitude = f.release().amplitude();
+    p.x0_m = f.release().x_m();
+    p.y0_m = f.release().y_m();
+    p.sigma_m = f.release().sigma_m();
+    p.diffusivity_m2_s = f.diffusivity_m2_s();
+    p.vx_m_s = f.vx_m_s();
+    p.vy_m_s = f.vy_m_s();
+    p.decay_1_s = f.decay_1_s();
+    p.ambient = f.ambient();
+    return std::make_unique<AnalyticPuff>(p);
+  }
+  PdeFieldOptions p;
+  p.lx_m = s.domain().lx_m();
+  p.ly_m = s.domain().ly_m();
+  p.nx = f.nx();
+  p.ny = f.ny();
+  p.diffusivity_m2_s = f.diffusivity_m2_s();
+  p.vx_m_s = f.vx_m_s();
+  p.vy_m_s = f.vy_m_s();
+  p.decay_1_s = f.decay_1_s();
+  p.ambient = f.ambient();
+  p.release_amplitude = f.release().amplitude();
+  p.release_x_m = f.release().x_m();
+  p.release_y_m = f.release().y_m();
+  p.release_sigma_m = f.release().sigma_m();
+  p.source.rate_per_s = f.source().rate_per_s();
+  p.source.x_m = f.source().x_m();
+  p.source.y_m = f.source().y_m();
+  p.source.sigma_m = f.source().sigma_m();
+  p.source.t_start_s = f.source().t_start_s();
+  p.source.t_end_s = f.source().t_end_s();
+  p.output_dt_s = s.time().ts_s();
+  p.safety = f.safety();
+  return std::make_unique<PdeField>(p);
+}
+
+}  // namespace coplan

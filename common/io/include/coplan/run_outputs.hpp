@@ -1,0 +1,39 @@
+// Run outputs shared by coplan-sim and coplan-mapper: DIR/trace.csv and DIR/summary.json.
+#pragma once
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "coplan/closed_loop.hpp"
+
+namespace coplan {
+
+class TraceWriter {
+ public:
+  // Opens DIR/trace.csv (creating DIR) and writes the header; throws std::runtime_error.
+  TraceWriter(const std::string& dir, const std::vector<std::string>& term_names);
+  void Write(const TraceRow& r);
+  void Flush() { out_.flush(); }
+
+ private:
+  std::ofstream out_;
+};
+
+struct RunSummary {
+  int steps = 0;
+  std::vector<std::string> terms;
+  std::vector<double> theta_estimate;  // final theta-hat (formations combined)
+  std::vector<double> theta_truth;     // NaN = unknown (written as null)
+  double rmse_initial = 0, rmse_final = 0, rmse_final_rel = 0;
+  double rmse_rel_mean = 0;            // time-averaged relative RMSE
+  double wall_s = 0;
+  std::string scenario;
+  std::vector<std::pair<std::string, double>> extra;  // further numeric figures (counters)
+};
+
+void WriteSummary(const std::string& dir, const RunSummary& s);
+
+// Formats a double so that it reads back to the same value (17 significant digits).
+std::string ExactNumber(double v);
+
+}  // namespace coplan

@@ -1,0 +1,66 @@
+#include "coplan/run_outputs.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace coplan {
+
+std::string ExactNumber(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+namespace {
+std::string JsonNumber(double v) { return std::isfinite(v) ? ExactNumber(v) : "null"; }
+std::string JsonString(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+}  // namespace
+
+TraceWriter::TraceWriter(const std::string& dir, const std::vector<std::string>& terms) {
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/trace.csv";
+  out_.open(path);
+  if (!out_) throw std::runtime_error("cannot write " + path);
+  out_ << "step,t_s,formation,center_x_m,center_y_m,z_hat,z_bar,error,rmse,rmse_rel";
+  for (const auto& t : terms) out_ << ",theta_" << t;
+  out_ << "\n";
+}
+
+void TraceWriter::Write(const TraceRow& r) {
+  out_ << r.step << ',' << ExactNumber(r.t_s) << ',' << r.formation << ',' << ExactNumber(r.center.x()) << ','
+       << ExactNumber(r.center.y()) << ',' << ExactNumber(r.z_hat) << ',' << ExactNumber(r.z_bar) << ','
+       << ExactNumber(r.error) << ',' << ExactNumber(r.rmse) << ',' << ExactNumber(r.rmse_rel);
+  for (double t : r.theta) out_ << ',' << ExactNumber(t);
+  out_ << '\n';
+}
+
+void WriteSummary(const std::string& dir, const RunSummary& s) {
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/summary.json";
+  std::ofstream o(path);
+  if (!o) throw std::runtime_error("cannot write " + path);
+  o << "{\n  \"scenario\": " << JsonString(s.scenario) << ",\n  \"steps\": " << s.steps << ",\n  \"terms\": [";
+  for (size_t i = 0; i < s.terms.size(); ++i) o << (i ? ", " : "") << JsonString(s.terms[i]);
+  o << "],\n  \"theta\": {";
+  for (size_t i = 0; i < s.terms.size(); ++i) {
+    const double est = i < s.theta_estimate.size() ? s.theta_estimate[i] : NAN;
+    const double tru = i < s.theta_truth.size() ? s.theta_truth[i] : NAN;
+    o << (i ? ", " : "") << JsonString(s.terms[i]) << ": {\"estimate\": " << JsonNumber(est) << ", \"truth\": " << JsonNumber(tru) << "}";
+  }
+  o << "},\n  \"rmse\": {\"initial\": " << JsonNumber(s.rmse_initial) << ", \"final\": " << JsonNumber(s.rmse_final)
+    << ", \"final_rel\": " << JsonNumber(s.rmse_final_rel) << ", \"mean_rel\": " << JsonNumber(s.rmse_rel_mean) << "},\n";
+  for (const auto& kv : s.extra) o << "  " << JsonString(kv.first) << ": " << JsonNumber(kv.second) << ",\n";
+  o << "  \"wall_s\": " << JsonNumber(s.wall_s) << "\n}\n";
+}
+
+}  // namespace coplan
