@@ -197,27 +197,61 @@ void CooperativeKf::Publish(const Eigen::Vector2d& center) {
 }
 
 void CooperativeKf::Smooth() {
+  // The identifier's row pairs smoothed steps j-1 and j (j = k - L): it needs L+1 backward steps.
   const int L = std::max(0, o_.smoother_lag);
-  smoothed_valid_ = hist_count_ > L;
+  smoothed_valid_ = hist_count_ >= L + 2;
   if (!smoothed_valid_) return;
   const size_t cap = hist_.size();
-  VecX xs = x_;
-  MatX Ps = P_;
-  // (6) backward over j = k-1 .. k-L.
-  for (int j = steps_ - 1; j >= steps_ - L; --j) {
+  VecX xs = x_, xs_j = x_;
+  MatX Ps = P_, Ps_j = P_, C = MatX::Identity();
+  // (6) backward over j = k-1 .. k-L-1.
+  for (int j = steps_ - 1; j >= steps_ - L - 1; --j) {
+    if (j == steps_ - L - 1) {
+      xs_j = xs;
+      Ps_j = Ps;
+    }
     const Hist& h = hist_[static_cast<size_t>(j) % cap];
     Eigen::LDLT<MatX> ldlt(h.Ppred_next);
-    const MatX C = ldlt.solve(h.F_next * h.P).transpose();  // P F' (P^-)^-1, P^- symmetric
+    C = ldlt.solve(h.F_next * h.P).transpose();  // P F' (P^-)^-1, P^- symmetric
     xs = h.x + C * (xs - h.xpred_next);
     Ps = h.P + C * (Ps - h.Ppred_next) * C.transpose();
     Ps = 0.5 * (Ps + Ps.transpose());
   }
-  const Hist& oldest = hist_[static_cast<size_t>(steps_ - L) % cap];
-  if (!xs.allFinite() || !Ps.allFinite()) {
+  if (!xs.allFinite() || !Ps.allFinite() || !xs_j.allFinite()) {
     smoothed_valid_ = false;
     return;
   }
-  smoothed_ = MakeEstimate(oldest.center, xs, Ps, steps_ - L, oldest.shift_m);
+  const Hist& hj = hist_[static_cast<size_t>(steps_ - L) % cap];
+  const Hist& hp = hist_[static_cast<size_t>(steps_ - L - 1) % cap];
+  // Pair (x_j, x_{j-1}) with the lag-one smoothed cross-covariance Cov(x_{j-1}, x_j) = C_{j-1} P^s_j.
+  Eigen::Matrix<double, 2 * kStates, 2 * kStates> cov;
+  cov.topLeftCorner<kStates, kStates>() = Ps_j;
+  cov.bottomRightCorner<kStates, kStates>() = Ps;
+  cov.bottomLeftCorner<kStates, kStates>() = C * Ps_j;
+  cov.topRightCorner<kStates, kStates>() = (C * Ps_j).transpose();
+  // q(k) = first six states at r_c^j; q(k-1) = the previous step's quadratic shifted to r_c^j.
+  const Eigen::Vector2d D = hj.center - hp.center;
+  Eigen::Matrix<double, 12, 2 * kStates> J = Eigen::Matrix<double, 12, 2 * kStates>::Zero();
+  J.block<6, 6>(0, 0).setIdentity();
+  Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Identity();
+  S.row(0) = TaylorRow(D);
+  S(1, 3) = D.x();
+  S(1, 4) = D.y();
+  S(2, 4) = D.x();
+  S(2, 5) = D.y();
+  J.block<6, 6>(6, kStates) = S;
+  Eigen::Matrix<double, 2 * kStates, 1> xx;
+  xx << xs_j, xs;
+  const Eigen::Matrix<double, 12, 1> q = J * xx;
+  smoothed_.center = hj.center;
+  smoothed_.q_now = q.head<6>();
+  smoothed_.q_prev = q.tail<6>();
+  smoothed_.cov = J * cov * J.transpose();
+  smoothed_.z_t = xs_j(6);
+  smoothed_.z_t_std = std::sqrt(std::max(Ps_j(6, 6), 0.0));
+  smoothed_.step = steps_ - L;
+  smoothed_.shift_m = hj.shift_m;
+  smoothed_.has_prev = true;
 }
 
 void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) {

@@ -79,8 +79,13 @@ void GlobalObserver::Step(const std::vector<Term>& terms, const ThetaVec& theta,
   // (2) propagation with theta-hat (D clamped), stable sub-steps.
   op_.terms = terms;
   op_.theta.assign(theta.data(), theta.data() + theta.size());
-  for (size_t i = 0; i < terms.size(); ++i)
-    if (terms[i] == Term::kLap) op_.theta[i] = std::min(std::max(op_.theta[i], 0.0), o_.max_diffusivity);
+  for (size_t i = 0; i < terms.size(); ++i) {
+    double& th = op_.theta[i];
+    if (!std::isfinite(th)) th = 0.0;  // a faulty estimate must not poison the map
+    if (terms[i] == Term::kLap) th = std::min(std::max(th, 0.0), o_.max_diffusivity);
+    if (terms[i] == Term::kZx || terms[i] == Term::kZy) th = std::min(std::max(th, -o_.max_speed), o_.max_speed);
+    if (terms[i] == Term::kZ) th = std::min(th, 0.0);  // growth would blow the map up; decay only
+  }
   int n = o_.substeps;
   if (n == 0) {
     double zmax = 0.0;

@@ -23,8 +23,10 @@
 // Fixed-lag smoothing for identification (Rauch-Tung-Striebel over the last L steps):
 //   (6) C_j = P_j F_{j+1}' (P^-_{j+1})^-1,  x^s_j = x_j + C_j (x^s_{j+1} - x^-_{j+1}),
 //       P^s_j = P_j + C_j (P^s_{j+1} - P^-_{j+1}) C_j'
-// The identifier regresses on the smoothed estimate at k - L: two-sided, so the time
-// derivative and the Laplacian carry no filter lag, and their errors are smaller.
+// The identifier regresses on the smoothed pair (j-1, j), j = k - L, with the lag-one smoothed
+// cross-covariance C_{j-1} P^s_j: z-hat(r_c^j, j) - z-hat(r_c^j, j-1) is then the smoothed
+// difference of the two steps' own estimates (not the model's derivative state), two-sided,
+// with no filter lag.
 #pragma once
 #include <Eigen/Dense>
 #include <algorithm>
@@ -88,13 +90,13 @@ class CooperativeKf {
   using VecX = Eigen::Matrix<double, kStates, 1>;
   using MatX = Eigen::Matrix<double, kStates, kStates>;
 
-  explicit CooperativeKf(const CooperativeKfOptions& o) : o_(o), hist_(static_cast<size_t>(std::max(0, o.smoother_lag)) + 1) {}
+  explicit CooperativeKf(const CooperativeKfOptions& o) : o_(o), hist_(static_cast<size_t>(std::max(0, o.smoother_lag)) + 2) {}
   // One step: positions r_i^k (m) and readings p_i (units). Non-finite readings/positions are
   // skipped and counted. Never throws.
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings);
   const CenterEstimate& estimate() const { return est_; }
-  // Smoothed estimate of step (steps() - L); valid when smoothed_valid(). With L = 0 it is the
-  // filtered estimate.
+  // Smoothed pair of steps (j-1, j), j = steps() - L, as a CenterEstimate at r_c^j; valid when
+  // smoothed_valid(). With L = 0, step j is filtered and j-1 smoothed by one step.
   const CenterEstimate& smoothed() const { return smoothed_; }
   bool smoothed_valid() const { return smoothed_valid_; }
   // Filter steps taken since initialisation (0 at the first step).
@@ -122,7 +124,7 @@ class CooperativeKf {
   CenterEstimate est_;
   CenterEstimate smoothed_;
   bool smoothed_valid_ = false;
-  // Ring of the last L+1 steps: filtered x, P, and the prediction into the next step.
+  // Ring of the last L+2 steps: filtered x, P, and the prediction into the next step.
   struct Hist {
     VecX x, xpred_next;
     MatX P, Ppred_next, F_next;

@@ -9,7 +9,8 @@
 //   (2) propagation: z-bar += dt sum_i theta_i phi_i(z-bar) over n sub-steps of ts (the model
 //       term of the injected field reproduces the paper's phi(z-hat) - phi(z-bar) correction).
 // The diffusion coefficient used is clamped to [0, max_diffusivity] (a negative estimate
-// would run the heat equation backward) and sub-steps keep the explicit scheme stable.
+// would run the heat equation backward), advection to [-max_speed, max_speed], decay to <= 0,
+// and sub-steps keep the explicit scheme stable.
 #pragma once
 #include <Eigen/Core>
 #include <string>
@@ -29,6 +30,7 @@ struct ObserverOptions {
   int max_substeps = 2000;       // cap for automatic sub-stepping
   double safety = 0.9;           // fraction of the explicit stability limit
   double max_diffusivity = 0.05; // m^2/s, clamp on the identified D used by the map
+  double max_speed = 0.05;       // m/s, clamp on each identified advection component
   double kernel_radius_m = 0.35; // support radius a of the injection kernel
   double gain = 0.8;             // injection gain g in (0, 1]
   bool taylor_injection = true;  // false = inject the centre value only
