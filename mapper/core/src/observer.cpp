@@ -47,6 +47,12 @@ GlobalObserver::GlobalObserver(const ObserverOptions& o) : o_(o) {
   scratch_.assign(z_.size(), 0.0);
 }
 
+bool GlobalObserver::SetValues(const std::vector<double>& z) {
+  if (z.size() != z_.size()) return false;
+  z_ = z;
+  return true;
+}
+
 FieldSample GlobalObserver::Probe(double x, double y) const { return CatmullRomProbe(o_.grid, z_, x, y); }
 
 void GlobalObserver::Step(const std::vector<Term>& terms, const ThetaVec& theta,

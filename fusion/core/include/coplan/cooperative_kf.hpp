@@ -102,6 +102,8 @@ class CooperativeKf {
   // Filter steps taken since initialisation (0 at the first step).
   int steps() const { return steps_; }
   const KfStatus& status() const { return status_; }
+  // Filter state covariance (9x9, symmetric positive definite).
+  const MatX& covariance() const { return P_; }
   bool initialized() const { return initialized_; }
 
  private:

@@ -52,6 +52,8 @@ class GlobalObserver {
   // One step k -> k+1: inject at every centre, then propagate with theta-hat.
   void Step(const std::vector<Term>& terms, const ThetaVec& theta, const std::vector<Injection>& injections);
   const std::vector<double>& values() const { return z_; }
+  // Replaces the map (warm start from a prior map); size must match the grid.
+  bool SetValues(const std::vector<double>& z);
   const GridGeometry& geometry() const { return o_.grid; }
   int last_substeps() const { return last_substeps_; }
   // Number of sub-steps a fixed configuration needs for diffusivity d (for validation).

@@ -1,0 +1,69 @@
+#include <gtest/gtest.h>
+
+#include "coplan/scenario.hpp"
+
+namespace coplan {
+namespace {
+
+std::string Scenario(const std::string& body) { return "{" + body + "}"; }
+
+void ExpectConfigError(const std::string& json, const std::string& needle) {
+  try {
+    config::Scenario s = ParseScenarioJson(json, "test.json");
+    ValidateScenario(s);
+    FAIL() << "accepted: " << json;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(Scenario, DefaultsAreValidAndDocumented) {
+  const config::Scenario s = ParseScenarioJson("{}", "empty");
+  ValidateScenario(s);
+  const LoopOptions o = ToLoopOptions(s);
+  EXPECT_EQ(o.steps, 575);
+  EXPECT_EQ(o.formations.size(), 1u);
+  EXPECT_EQ(o.formations[0].offsets.size(), 4u);
+  EXPECT_DOUBLE_EQ(o.observer.grid.dx, 3.5 / 70);
+}
+
+TEST(Scenario, ShippedScenariosLoad) {
+  for (const char* name : {"default", "advection", "two_formations"}) {
+    const config::Scenario s = LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/" + name + ".json", {});
+    EXPECT_EQ(s.name(), name);
+  }
+}
+
+TEST(Scenario, UnknownKeyWrongTypeAndBadValuesNameTheCulprit) {
+  ExpectConfigError(Scenario(R"("planer": {})"), "planer");
+  ExpectConfigError(Scenario(R"("time": {"steps": "many"})"), "test.json");
+  ExpectConfigError(Scenario(R"("time": {"ts_s": -1})"), "time.ts_s");
+  ExpectConfigError(Scenario(R"("sensor": {"noise_std": -3})"), "sensor.noise_std");
+  ExpectConfigError(Scenario(R"("planner": {"gain_x": -1})"), "planner.gain_x");
+  ExpectConfigError(Scenario(R"("model": {"terms": ["lap", "curl"]})"), "model.terms[1]");
+  ExpectConfigError(Scenario(R"("formations": [{"offsets": [{"x_m": 0.1}, {"x_m": -0.1}]}])"), "at least 3");
+  ExpectConfigError(Scenario(R"("formations": [{"offsets": [{"x_m": 0.3}, {"x_m": -0.3}, {"y_m": 0.3}, {"y_m": -0.3}]}])"),
+                    "formations[0].offsets");
+  ExpectConfigError(Scenario(R"("observer": {"substeps": 1})"), "observer.substeps");
+  ExpectConfigError(Scenario(R"("field": {"kind": "lava"})"), "field.kind");
+}
+
+TEST(Scenario, OverridesSetNestedRepeatedAndListValues) {
+  config::Scenario s = ParseScenarioJson("{}", "t");
+  ApplyOverride(&s, "time.steps=10");
+  ApplyOverride(&s, "formations.0.center_x_m=1.5");
+  ApplyOverride(&s, "model.terms=lap,z_x");
+  ApplyOverride(&s, "rls.bias_compensation=false");
+  EXPECT_EQ(s.time().steps(), 10);
+  EXPECT_DOUBLE_EQ(s.formations(0).center_x_m(), 1.5);
+  EXPECT_EQ(s.model().terms_size(), 2);
+  EXPECT_FALSE(s.rls().bias_compensation());
+  EXPECT_THROW(ApplyOverride(&s, "time.stepz=3"), ConfigError);
+  EXPECT_THROW(ApplyOverride(&s, "time.steps=abc"), ConfigError);
+  EXPECT_THROW(ApplyOverride(&s, "time=3"), ConfigError);
+  EXPECT_THROW(ApplyOverride(&s, "noequals"), ConfigError);
+  EXPECT_THROW(ApplyOverride(&s, "formations.5.center_x_m=1"), ConfigError);
+}
+
+}  // namespace
+}  // namespace coplan

@@ -1,0 +1,87 @@
+#include "coplan/field_source.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace coplan {
+namespace {
+
+TEST(AnalyticPuff, DerivativesMatchFiniteDifferencesAndSatisfyThePde) {
+  PuffOptions o;
+  o.vx_m_s = 0.003;
+  o.vy_m_s = -0.002;
+  o.decay_1_s = 0.001;
+  AnalyticPuff p(o);
+  const double x = 1.45, y = 1.9, t = 40.0, h = 1e-4;
+  const FieldSample s = p.Sample(x, y, t);
+  // h = 1e-4 on a field of scale 0.5 m: relative truncation ~ (h/0.5)^2 = 4e-8.
+  constexpr double kRel = 1e-5;
+  auto z = [&](double a, double b, double c) { return p.Sample(a, b, c).z; };
+  EXPECT_NEAR(s.zx, (z(x + h, y, t) - z(x - h, y, t)) / (2 * h), kRel * std::abs(s.zx) + 1e-6);
+  EXPECT_NEAR(s.zxx, (z(x + h, y, t) - 2 * s.z + z(x - h, y, t)) / (h * h), kRel * 100 * std::abs(s.zxx) + 1e-3);
+  // dz/dt = D lap z - v.grad z - lambda z (the puff is an exact solution).
+  const double dt = 1e-3;
+  const double zt = (z(x, y, t + dt) - z(x, y, t - dt)) / (2 * dt);
+  const double rhs = o.diffusivity_m2_s * s.lap() - o.vx_m_s * s.zx - o.vy_m_s * s.zy - o.decay_1_s * s.z;
+  EXPECT_NEAR(zt, rhs, 1e-4 * std::abs(rhs) + 1e-6);
+}
+
+TEST(PdeField, MatchesTheAnalyticPuffWhileFarFromTheBoundary) {
+  // Release in the middle of a big domain: until the plume reaches the walls, the Dirichlet
+  // problem and the free-space solution agree up to discretisation error.
+  PdeFieldOptions o;
+  o.lx_m = o.ly_m = 4.0;
+  o.nx = o.ny = 161;
+  o.release_x_m = o.release_y_m = 2.0;
+  o.release_sigma_m = 0.25;
+  o.vx_m_s = 0.002;
+  PdeField pde(o);
+  PuffOptions a;
+  a.x0_m = a.y0_m = 2.0;
+  a.sigma_m = 0.25;
+  a.vx_m_s = 0.002;
+  a.diffusivity_m2_s = o.diffusivity_m2_s;
+  AnalyticPuff puff(a);
+  // dx = 0.025 m: second-order FD error ~ (dx/sigma)^2/12 ~ 1e-3 of the peak, ~1 % of lap.
+  constexpr double kValueRel = 3e-3, kLapRel = 3e-2;
+  const double t = 30.0;
+  const double peak = puff.Sample(2.0 + 0.002 * t, 2.0, t).z;
+  for (double dx : {0.0, 0.2, -0.35}) {
+    const FieldSample p = pde.Sample(2.06 + dx, 2.0 + 0.5 * dx, t);
+    const FieldSample q = puff.Sample(2.06 + dx, 2.0 + 0.5 * dx, t);
+    EXPECT_NEAR(p.z, q.z, kValueRel * peak);
+    EXPECT_NEAR(p.lap(), q.lap(), kLapRel * std::abs(puff.Sample(2.06, 2.0, t).lap()));
+  }
+  // Between snapshots the time interpolation is smooth and bounded by its neighbours' trend.
+  const double mid = pde.Sample(2.06, 2.0, t + 0.5).z;
+  EXPECT_LT(mid, pde.Sample(2.06, 2.0, t).z);
+  EXPECT_GT(mid, pde.Sample(2.06, 2.0, t + 1.0).z);
+  EXPECT_GT(pde.substeps_per_output(), 1);  // the stable step is shorter than ts here
+}
+
+TEST(PdeField, ContinuousSourceAddsMass) {
+  PdeFieldOptions o;
+  o.release_amplitude = 0.0;
+  o.source.rate_per_s = 10.0;
+  o.source.x_m = o.source.y_m = 1.75;
+  o.source.sigma_m = 0.1;
+  o.source.t_end_s = 20.0;
+  PdeField f(o);
+  EXPECT_DOUBLE_EQ(f.Sample(1.75, 1.75, 0.0).z, 0.0);
+  const double z20 = f.Sample(1.75, 1.75, 20.0).z;
+  EXPECT_GT(z20, 10.0);  // ~rate * t reduced by diffusion
+  EXPECT_LT(f.Sample(1.75, 1.75, 40.0).z, z20);  // switched off: it spreads and falls
+}
+
+TEST(PdeField, AskingForThePastReplaysDeterministically) {
+  PdeFieldOptions o;
+  o.nx = o.ny = 41;
+  PdeField f(o);
+  const double a = f.Sample(1.3, 2.0, 3.0).z;
+  f.Sample(1.3, 2.0, 30.0);
+  EXPECT_EQ(f.Sample(1.3, 2.0, 3.0).z, a);
+}
+
+}  // namespace
+}  // namespace coplan

@@ -1,0 +1,163 @@
+#include "coplan/cooperative_kf.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "coplan/sensor.hpp"
+
+namespace coplan {
+namespace {
+
+// A quadratic field in space, linear in time: the filter's model is exact for it.
+struct Quadratic {
+  double z0 = 500, gx = 120, gy = -80, hxx = -900, hxy = 150, hyy = -600, zt = -2.0;
+  double operator()(const Eigen::Vector2d& r, double t) const {
+    return z0 + gx * r.x() + gy * r.y() + 0.5 * (hxx * r.x() * r.x() + 2 * hxy * r.x() * r.y() + hyy * r.y() * r.y()) + zt * t;
+  }
+};
+
+std::vector<Eigen::Vector2d> Triangle(double a) {
+  return {{0, 0}, {a, 0}, {-0.5 * a, 0.5 * std::sqrt(3.0) * a}, {-0.5 * a, -0.5 * std::sqrt(3.0) * a}};
+}
+
+// The filter covariance is symmetric positive definite; the published 12x12 covariance of the
+// (k, k-1) pair is a linear image of it, positive semi-definite (rank 9).
+void ExpectSpd(const CooperativeKf& kf) {
+  const Eigen::MatrixXd P = kf.covariance();
+  EXPECT_LT((P - P.transpose()).norm(), 1e-12 * P.norm());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P);
+  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);
+  const Eigen::MatrixXd C = kf.estimate().cov;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ec(C);
+  EXPECT_GT(ec.eigenvalues().minCoeff(), -1e-9 * C.norm());
+}
+
+TEST(FormationValidation, RefusesConcyclicCollinearAndTooSmall) {
+  std::string why;
+  EXPECT_TRUE(ValidateFormation(Triangle(0.3), &why)) << why;
+  const std::vector<Eigen::Vector2d> square = {{0.3, 0}, {-0.3, 0}, {0, 0.3}, {0, -0.3}};
+  EXPECT_FALSE(ValidateFormation(square, &why));
+  EXPECT_NE(why.find("one circle"), std::string::npos) << why;
+  const std::vector<Eigen::Vector2d> line = {{0, 0}, {0.1, 0}, {0.2, 0}, {-0.3, 0}};
+  EXPECT_FALSE(ValidateFormation(line, &why));
+  EXPECT_FALSE(ValidateFormation({{0, 0}, {0.1, 0}}, &why));
+  EXPECT_NE(why.find("at least 3"), std::string::npos);
+}
+
+TEST(CooperativeKf, StaticFormationRecoversValueLaplacianAndTimeDerivative) {
+  // Readings carry 1 unit of noise; after 200 steps the estimates average it down.
+  CooperativeKfOptions o;
+  o.sensor_noise_std = 1.0;
+  o.q_hess_rel = o.q_grad_rel = o.q_zt_rel = 0.0;
+  CooperativeKf kf(o);
+  Quadratic f;
+  GaussianStream noise(7);
+  const Eigen::Vector2d c(0.2, -0.1);
+  for (int k = 0; k < 200; ++k) {
+    std::vector<Eigen::Vector2d> pos;
+    std::vector<double> rd;
+    for (const auto& d : Triangle(0.3)) {
+      pos.push_back(c + d);
+      rd.push_back(f(c + d, k) + noise.Next());
+    }
+    kf.Step(pos, rd);
+  }
+  const CenterEstimate& e = kf.estimate();
+  const double lap = f.hxx + f.hyy;
+  // Tolerances: 5 sigma of the reported posterior, which the test also checks is small.
+  const double sz = std::sqrt(e.cov(0, 0)), sl = std::sqrt(e.cov(3, 3) + e.cov(5, 5) + 2 * e.cov(3, 5));
+  EXPECT_LT(sz, 1.0);
+  EXPECT_LT(sl, 50.0);
+  EXPECT_NEAR(e.q_now(0), f(c, 199), 5 * sz);
+  EXPECT_NEAR(e.Now().lap, lap, 5 * sl);
+  EXPECT_NEAR(e.z_t, f.zt, 5 * e.z_t_std + 0.05);
+  ExpectSpd(kf);
+  EXPECT_EQ(kf.status().rejected_gate, 0);
+}
+
+TEST(CooperativeKf, MovingSpinningFormationAlsoRecoversTheGradient) {
+  CooperativeKfOptions o;
+  o.sensor_noise_std = 0.5;
+  o.q_hess_rel = o.q_grad_rel = o.q_zt_rel = 0.0;
+  CooperativeKf kf(o);
+  Quadratic f;
+  GaussianStream noise(3);
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector2d c(0.3 * std::cos(0.02 * k), 0.3 * std::sin(0.02 * k));
+    const double a = 0.1 * k;
+    std::vector<Eigen::Vector2d> pos;
+    std::vector<double> rd;
+    for (const auto& d : Triangle(0.3)) {
+      const Eigen::Vector2d r = c + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y());
+      pos.push_back(r);
+      rd.push_back(f(r, k) + 0.5 * noise.Next());
+    }
+    kf.Step(pos, rd);
+  }
+  const CenterEstimate& e = kf.estimate();
+  const Eigen::Vector2d c = e.center;
+  // Gradient of the quadratic at the centre; 5 reported sigmas.
+  const double gx = f.gx + f.hxx * c.x() + f.hxy * c.y(), gy = f.gy + f.hxy * c.x() + f.hyy * c.y();
+  EXPECT_NEAR(e.q_now(1), gx, 5 * std::sqrt(e.cov(1, 1)));
+  EXPECT_NEAR(e.q_now(2), gy, 5 * std::sqrt(e.cov(2, 2)));
+  EXPECT_LT(std::sqrt(e.cov(1, 1)), 15.0);  // converged: 1 % of |grad z|
+  ExpectSpd(kf);
+}
+
+TEST(CooperativeKf, NonFiniteReadingsAndOutliersAreLeftOutAndCounted) {
+  CooperativeKfOptions o;
+  o.sensor_noise_std = 1.0;
+  CooperativeKf kf(o);
+  Quadratic f;
+  const Eigen::Vector2d c(0, 0);
+  for (int k = 0; k < 50; ++k) {
+    std::vector<Eigen::Vector2d> pos;
+    std::vector<double> rd;
+    for (const auto& d : Triangle(0.3)) {
+      pos.push_back(c + d);
+      rd.push_back(f(c + d, k));
+    }
+    if (k == 30) rd[1] = std::nan("");
+    if (k == 40) rd[2] += 1e4;  // a gross outlier: one reading of four
+    if (k == 45) pos[3] = Eigen::Vector2d(INFINITY, 0);
+    kf.Step(pos, rd);
+  }
+  EXPECT_EQ(kf.status().rejected_nonfinite, 2);
+  EXPECT_EQ(kf.status().rejected_gate, 1);
+  EXPECT_NEAR(kf.estimate().q_now(0), f(c, 49), 1.0);
+  ExpectSpd(kf);
+}
+
+TEST(CooperativeKf, SmoothedPairDifferenceIsTheFieldChange) {
+  CooperativeKfOptions o;
+  o.sensor_noise_std = 1.0;
+  o.smoother_lag = 5;
+  CooperativeKf kf(o);
+  Quadratic f;
+  GaussianStream noise(11);
+  int valid = 0;
+  for (int k = 0; k < 120; ++k) {
+    const Eigen::Vector2d c(0.01 * (k / 2), 0.0);  // moves every other step
+    std::vector<Eigen::Vector2d> pos;
+    std::vector<double> rd;
+    for (const auto& d : Triangle(0.3)) {
+      pos.push_back(c + d);
+      rd.push_back(f(c + d, k) + noise.Next());
+    }
+    kf.Step(pos, rd);
+    if (!kf.smoothed_valid()) continue;
+    ++valid;
+    const CenterEstimate& s = kf.smoothed();
+    EXPECT_EQ(s.step, k - 5);
+    if (k > 60) {
+      // y = z(r_c^j, j) - z(r_c^j, j-1) = zt * ts for this field; 5 sigma of its reported variance.
+      const double var_y = s.cov(0, 0) + s.cov(6, 6) - 2 * s.cov(0, 6);
+      EXPECT_NEAR(s.q_now(0) - s.q_prev(0), f.zt, 5 * std::sqrt(var_y) + 1e-6);
+    }
+  }
+  EXPECT_EQ(valid, 120 - 6);
+}
+
+}  // namespace
+}  // namespace coplan

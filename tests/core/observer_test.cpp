@@ -1,0 +1,94 @@
+#include "coplan/observer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "coplan/field_source.hpp"
+
+namespace coplan {
+namespace {
+
+ObserverOptions Options() {
+  ObserverOptions o;
+  o.grid = GridGeometry::Spanning(6.0, 6.0, 121, 121);
+  return o;
+}
+
+std::vector<double> Sampled(const GridGeometry& g, AnalyticPuff& p, double t) {
+  std::vector<double> v(g.size());
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) v[j * g.nx + i] = p.Sample(g.x(i), g.y(j), t).z;
+  return v;
+}
+
+TEST(GlobalObserver, PropagatesTheAnalyticSolutionWithTheTrueModel) {
+  PuffOptions po;
+  po.x0_m = po.y0_m = 3.0;
+  po.sigma_m = 0.3;
+  po.vx_m_s = 0.003;
+  AnalyticPuff puff(po);
+  ObserverOptions o = Options();
+  GlobalObserver obs(o);
+  ASSERT_TRUE(obs.SetValues(Sampled(o.grid, puff, 10.0)));
+  const std::vector<Term> terms = {Term::kLap, Term::kZx};
+  ThetaVec th(2);
+  th << po.diffusivity_m2_s, -po.vx_m_s;
+  for (int k = 0; k < 30; ++k) obs.Step(terms, th, {});
+  // dx = 0.05, sigma >= 0.3: FD error ~ (dx/sigma)^2/12 of the peak ~ 0.2 %; allow 1 %.
+  constexpr double kRel = 1e-2;
+  const auto truth = Sampled(o.grid, puff, 40.0);  // the plume stays 4.7 sigma from the walls
+  const double peak = *std::max_element(truth.begin(), truth.end());
+  double worst = 0;
+  for (size_t c = 0; c < truth.size(); ++c) worst = std::max(worst, std::abs(truth[c] - obs.values()[c]));
+  EXPECT_LT(worst, kRel * peak);
+  EXPECT_GT(obs.last_substeps(), 1);
+}
+
+TEST(GlobalObserver, InjectionWithUnitGainSetsTheCentreToTheEstimate) {
+  ObserverOptions o = Options();
+  o.gain = 1.0;
+  GlobalObserver obs(o);
+  Injection in;
+  in.center = Eigen::Vector2d(1.5, 2.5);  // a grid node (dx = 0.05)
+  in.z = 321.0;
+  in.zx = 10.0;
+  ThetaVec th = ThetaVec::Zero(1);  // no propagation: only the injection acts
+  obs.Step({Term::kLap}, th, {in});
+  EXPECT_NEAR(obs.Probe(1.5, 2.5).z, 321.0, 1e-9);
+  EXPECT_DOUBLE_EQ(obs.Probe(3.5, 0.5).z, 0.0);  // outside the kernel support: untouched
+}
+
+TEST(GlobalObserver, StaysBoundedWithAHugeOrInvalidDiffusivity) {
+  ObserverOptions o = Options();
+  GlobalObserver obs(o);
+  Injection in;
+  in.center = Eigen::Vector2d(3.0, 3.0);
+  in.z = 1000.0;
+  obs.Step({Term::kLap}, ThetaVec::Zero(1), {in});
+  ThetaVec th(1);
+  th << 5.0;  // clamped to max_diffusivity; sub-stepping keeps it stable
+  for (int k = 0; k < 20; ++k) obs.Step({Term::kLap}, th, {});
+  th << std::nan("");
+  obs.Step({Term::kLap}, th, {});
+  for (double v : obs.values()) {
+    ASSERT_TRUE(std::isfinite(v));
+    EXPECT_LE(v, 1000.0 + 1e-9);  // maximum principle
+    EXPECT_GE(v, -1e-9);
+  }
+}
+
+TEST(ObserverOptions, RefusesAnUnstableFixedSubstepCount) {
+  ObserverOptions o = Options();
+  o.substeps = 1;
+  o.max_diffusivity = 0.05;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("unstable"), std::string::npos) << why;
+  o.substeps = GlobalObserver::RequiredSubsteps(o, 0.05);
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+}
+
+}  // namespace
+}  // namespace coplan

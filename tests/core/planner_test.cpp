@@ -1,0 +1,110 @@
+#include "coplan/planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace coplan {
+namespace {
+
+PlannerOptions Options(MotionLaw law) {
+  PlannerOptions o;
+  o.law = law;
+  o.dwell = false;
+  o.gain_x = o.gain_y = 1e-6;
+  o.min_step_m = 0.0;
+  return o;
+}
+
+TEST(Planner, DescendStepIsMinusKTimesErrorTimesErrorGradient) {
+  Planner p(Options(MotionLaw::kDescend));
+  PlannerInput in;
+  in.center = Eigen::Vector2d(1.5, 1.5);
+  in.z_hat = 150;
+  in.z_bar = 50;  // e = 100
+  in.grad_hat = Eigen::Vector2d(100, -50);
+  in.grad_bar = Eigen::Vector2d(0, 50);  // e_r = (100, -100)
+  const PlannerStep s = p.Plan(in);
+  // -K e e_r = -1e-6 * 100 * (100, -100) = (-0.01, 0.01): inside the step limits, not clamped.
+  EXPECT_NEAR(s.next_center.x() - 1.5, -0.01, 1e-15);
+  EXPECT_NEAR(s.next_center.y() - 1.5, 0.01, 1e-15);
+  EXPECT_FALSE(s.clamped);
+  EXPECT_FALSE(s.stall_rule);
+  // The motion term of the Lyapunov difference (14) is -K e^2 |e_r|^2 <= 0.
+  const Eigen::Vector2d er = in.grad_hat - in.grad_bar;
+  EXPECT_LT(100.0 * er.dot(s.next_center - in.center), 0.0);
+}
+
+TEST(Planner, AscendGoesTheOtherWayAndStepsAreClamped) {
+  PlannerOptions o = Options(MotionLaw::kAscend);
+  o.gain_x = o.gain_y = 1.0;  // huge: the step limit must act
+  Planner p(o);
+  PlannerInput in;
+  in.center = Eigen::Vector2d(1.5, 1.5);
+  in.z_hat = 150;
+  in.grad_hat = Eigen::Vector2d(100, 0);
+  const PlannerStep s = p.Plan(in);
+  EXPECT_TRUE(s.clamped);
+  EXPECT_NEAR((s.next_center - in.center).norm(), o.max_step_m, 1e-12);
+  EXPECT_GT(s.next_center.x(), 1.5);  // e e_r > 0: ascend moves along +x
+}
+
+TEST(Planner, NeverStallsWhenTheLawVanishes) {
+  PlannerOptions o = Options(MotionLaw::kAscend);
+  o.min_step_m = 0.02;
+  Planner p(o);
+  PlannerInput in;
+  in.center = Eigen::Vector2d(1.0, 1.0);  // zero error, zero gradient
+  for (int k = 0; k < 50; ++k) {
+    const PlannerStep s = p.Plan(in);
+    EXPECT_TRUE(s.stall_rule);
+    EXPECT_GE((s.next_center - in.center).norm(), o.min_step_m - 1e-12);
+    in.center = s.next_center;
+  }
+}
+
+TEST(Planner, KeepsTheFormationInsideTheDomainAndDwellsWhenAsked) {
+  PlannerOptions o = Options(MotionLaw::kAscend);
+  o.dwell = true;
+  Planner p(o);
+  PlannerInput in;
+  in.center = Eigen::Vector2d(0.45, 3.0);
+  in.grad_hat = Eigen::Vector2d(-1e3, 1e3);
+  in.z_hat = 1e3;
+  for (int k = 0; k < 100; ++k) {
+    const PlannerStep s = p.Plan(in);
+    if (k % 2 == 0) EXPECT_EQ(s.next_center, in.center);  // dwell step
+    EXPECT_TRUE((s.next_center.array() >= p.lower().array() - 1e-12).all());
+    EXPECT_TRUE((s.next_center.array() <= p.upper().array() + 1e-12).all());
+    in.center = s.next_center;
+  }
+}
+
+TEST(Planner, LawnmowerMovesAtTheStepLimitAndSweepsTheDomain) {
+  PlannerOptions o = Options(MotionLaw::kLawnmower);
+  Planner p(o);
+  PlannerInput in;
+  in.center = p.lower();
+  double ymax = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const PlannerStep s = p.Plan(in);
+    EXPECT_LE((s.next_center - in.center).norm(), o.max_step_m + 1e-12);
+    in.center = s.next_center;
+    ymax = std::max(ymax, in.center.y());
+  }
+  EXPECT_GT(ymax, p.upper().y() - o.lawnmower_spacing_m);
+}
+
+TEST(Agents, MoveAtMostTheSpeedLimitAndFormationSlotsAreAssigned) {
+  const Eigen::Vector2d a(0, 0), b(1, 0);
+  EXPECT_NEAR((MoveToward(a, b, 0.05, 1.0) - a).norm(), 0.05, 1e-15);
+  EXPECT_EQ(MoveToward(a, Eigen::Vector2d(0.01, 0), 0.05, 1.0), Eigen::Vector2d(0.01, 0));
+  FormationController fc({{0, 0}, {0.3, 0}, {-0.15, 0.26}});
+  // Agents listed in a shuffled order relative to the slots get the matching slots.
+  fc.Assign({{-0.15, 0.26}, {0, 0}, {0.3, 0}}, Eigen::Vector2d(0, 0));
+  EXPECT_EQ(fc.slots(), (std::vector<int>{2, 0, 1}));
+  EXPECT_NEAR((fc.Waypoint(0, Eigen::Vector2d(1, 1)) - Eigen::Vector2d(0.85, 1.26)).norm(), 0, 1e-12);
+}
+
+}  // namespace
+}  // namespace coplan

@@ -1,0 +1,101 @@
+#include "coplan/rls.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "coplan/sensor.hpp"
+
+namespace coplan {
+namespace {
+
+RlsRow Row(const std::vector<double>& phi, double y, double var_phi = 0.0, double var_y = 1.0) {
+  RlsRow r;
+  const int m = static_cast<int>(phi.size());
+  r.phi.resize(m);
+  for (int i = 0; i < m; ++i) r.phi(i) = phi[i];
+  r.y = y;
+  r.cov_phi = ThetaMat::Identity(m, m) * var_phi;
+  r.cov_phi_y = ThetaVec::Zero(m);
+  r.var_y = var_y;
+  return r;
+}
+
+TEST(Rls, ExactLinearDataGivesExactParameters) {
+  const std::vector<Term> terms = {Term::kLap, Term::kZx, Term::kZy};
+  RlsOptions o;
+  o.prior_std = {1e3, 1e3, 1e3};  // weak prior: its pull is ~1e-6 of the data's information
+  Rls rls(terms, o);
+  const double th[] = {0.004, -0.003, 0.002};
+  GaussianStream g(5);
+  for (int k = 0; k < 200; ++k) {
+    const std::vector<double> phi = {100 * g.Next(), 50 * g.Next(), 50 * g.Next()};
+    rls.Update(Row(phi, th[0] * phi[0] + th[1] * phi[1] + th[2] * phi[2]));
+  }
+  constexpr double kTol = 1e-9;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rls.theta()(i), th[i], kTol);
+}
+
+TEST(Rls, BiasCompensationRemovesTheErrorsInVariablesBias) {
+  // y = theta * phi_true + e, regressor observed with noise of known variance:
+  // plain LS converges to theta * var(phi)/(var(phi)+var(noise)) = theta/2 here.
+  const double theta = 0.004, sphi = 1000.0, snoise = 1000.0, sy = 0.5;
+  RlsOptions plain;
+  plain.bias_compensation = false;
+  RlsOptions bc;
+  bc.compensation = 1.0;
+  Rls a({Term::kLap}, plain), b({Term::kLap}, bc);
+  GaussianStream g(9);
+  for (int k = 0; k < 20000; ++k) {
+    const double phi = sphi * g.Next();
+    const double y = theta * phi + sy * g.Next();
+    const double obs = phi + snoise * g.Next();
+    a.Update(Row({obs}, y, snoise * snoise, sy * sy));
+    b.Update(Row({obs}, y, snoise * snoise, sy * sy));
+  }
+  // Plain RLS is biased by about half; the compensated estimate is within 5 % (sampling error
+  // of 2e4 rows with this noise is ~1 %).
+  EXPECT_NEAR(a.theta()(0), theta / 2, 0.1 * theta);
+  EXPECT_NEAR(b.theta()(0), theta, 0.05 * theta);
+  EXPECT_GT(std::abs(a.theta()(0) - theta), 5 * std::abs(b.theta()(0) - theta));
+}
+
+TEST(Rls, CovarianceStaysBoundedByThePriorUnderForgettingWithoutExcitation) {
+  RlsOptions o;
+  o.forgetting = 0.95;
+  o.prior_std = {0.01};
+  Rls rls({Term::kLap}, o);
+  for (int k = 0; k < 2000; ++k) rls.Update(Row({0.0}, 0.0));
+  EXPECT_LE(rls.covariance()(0, 0), 0.01 * 0.01 * (1 + 1e-12));
+  EXPECT_TRUE(rls.theta().allFinite());
+}
+
+TEST(Rls, ParameterLyapunovTermNeverIncreasesOnExactData) {
+  // V_theta(k) = dTheta' R^-1(k) dTheta is non-increasing for exact rows (eq. 8, lambda = 1).
+  RlsOptions o;
+  o.weighted = false;
+  o.bias_compensation = false;
+  Rls rls({Term::kLap, Term::kZx}, o);
+  const double th[] = {0.004, -0.003};
+  GaussianStream g(2);
+  double prev = 1e300;
+  for (int k = 0; k < 300; ++k) {
+    const std::vector<double> phi = {10 * g.Next(), 5 * g.Next()};
+    rls.Update(Row(phi, th[0] * phi[0] + th[1] * phi[1]));
+    ThetaVec d(2);
+    d << th[0] - rls.theta()(0), th[1] - rls.theta()(1);
+    const double v = d.dot(rls.information() * d);
+    EXPECT_LE(v, prev * (1 + 1e-9) + 1e-18) << "step " << k;
+    prev = v;
+  }
+}
+
+TEST(Rls, NonFiniteRowsAreSkipped) {
+  Rls rls({Term::kLap}, RlsOptions{});
+  rls.Update(Row({std::nan("")}, 1.0));
+  EXPECT_EQ(rls.status().skipped, 1);
+  EXPECT_EQ(rls.status().updates, 0);
+}
+
+}  // namespace
+}  // namespace coplan
