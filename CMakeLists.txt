@@ -20,7 +20,9 @@ include(cmake/CoreCheck.cmake)
 
 add_compile_definitions(COPLAN_VERSION="${PROJECT_VERSION}")
 
+add_subdirectory(idl)
 add_subdirectory(common)
+add_subdirectory(common/transport)
 add_subdirectory(fusion)
 add_subdirectory(mapper)
 add_subdirectory(planner)
@@ -28,6 +30,7 @@ add_subdirectory(agent)
 add_subdirectory(sim)
 add_subdirectory(common/config)
 add_subdirectory(common/io)
+add_subdirectory(tools)
 
 if(COPLAN_BUILD_TESTS)
   enable_testing()

@@ -3,8 +3,12 @@ include(GoogleTest)
 
 # coplan_test(name SOURCES... LIBS ... [LABELS ...])
 function(coplan_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "NETNS" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
+  if(T_NETNS)
+    # Every test process in its own network namespace (loopback only); must be set before discovery.
+    set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/dds/netns_run.sh)
+  endif()
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              COPLAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -18,3 +22,6 @@ coplan_test(core_test
 coplan_test(config_test SOURCES config/config_test.cpp LIBS coplan_config LABELS config)
 coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp LIBS coplan_config coplan_io LABELS sim)
 add_dependencies(sim_test coplan-sim)
+
+# DDS tests: each test process runs in its own network namespace (loopback only).
+coplan_test(interop_test NETNS SOURCES dds/interop_test.cpp LIBS coplan_transport LABELS interop dds)

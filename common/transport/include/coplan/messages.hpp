@@ -1,0 +1,86 @@
+// Plain C++ mirrors of the IDL types in idl/coplan.idl: what application code sees. The
+// per-vendor adapters convert to and from the generated types; nothing here includes DDS.
+// Each type's fields are listed once (COPLAN_FIELDS_<Type>), and that list drives the
+// declarations, the vendor conversions, equality and the JSON codec.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace coplan {
+namespace wire {
+
+using Quadratic6 = std::array<double, 6>;
+using CovUpper78 = std::array<double, 78>;
+using Info9 = std::array<double, 9>;
+using InfoUpper45 = std::array<double, 45>;
+using Doubles = std::vector<double>;
+using Floats = std::vector<float>;
+
+#define COPLAN_FIELDS_Measurement(X)                                                                  \
+  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
+  X(double, y_m) X(double, value) X(double, noise_std) X(bool, valid)
+#define COPLAN_FIELDS_AgentStatus(X)                                                                  \
+  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
+  X(double, y_m) X(double, speed_limit_m_s) X(uint32_t, rejected_waypoints) X(uint32_t, missed_steps) \
+  X(uint8_t, health)
+#define COPLAN_FIELDS_CenterEstimate(X)                                                             \
+  X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, center_x_m)             \
+  X(double, center_y_m) X(Quadratic6, q_now) X(Quadratic6, q_prev) X(CovUpper78, cov_upper)        \
+  X(double, z_t) X(double, z_t_std) X(bool, has_prev) X(bool, valid) X(uint32_t, rejected_readings)
+#define COPLAN_FIELDS_Parameters(X)                                                                  \
+  X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(std::string, terms) X(Doubles, theta) \
+  X(Doubles, cov) X(uint32_t, updates) X(bool, valid)
+#define COPLAN_FIELDS_MapProbe(X)                                                                 \
+  X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) \
+  X(double, z_bar) X(double, z_bar_x) X(double, z_bar_y)
+#define COPLAN_FIELDS_FieldMap(X)                                                                       \
+  X(int32_t, map_id) X(int32_t, step) X(int64_t, stamp_ns) X(uint32_t, nx) X(uint32_t, ny) X(double, x0_m) \
+  X(double, y0_m) X(double, dx_m) X(double, dy_m) X(std::string, units) X(Floats, values)
+#define COPLAN_FIELDS_Waypoint(X)                                                                    \
+  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
+  X(double, y_m) X(double, max_speed_m_s)
+#define COPLAN_FIELDS_ConsensusMsg(X)                                                                  \
+  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int32_t, iteration) X(int64_t, stamp_ns) \
+  X(Info9, info_vector) X(InfoUpper45, info_matrix) X(Doubles, theta)
+
+// X-macro over all types: X(Type).
+#define COPLAN_ALL_TYPES(X) \
+  X(Measurement) X(AgentStatus) X(CenterEstimate) X(Parameters) X(MapProbe) X(FieldMap) X(Waypoint) X(ConsensusMsg)
+
+#define COPLAN_DECLARE_FIELD(T, n) T n{};
+#define COPLAN_EQ_FIELD(T, n) &&a.n == b.n
+#define COPLAN_DECLARE_TYPE(Type)                                                                    \
+  struct Type {                                                                                      \
+    COPLAN_FIELDS_##Type(COPLAN_DECLARE_FIELD)                                                       \
+  };                                                                                                 \
+  inline bool operator==(const Type& a, const Type& b) { return true COPLAN_FIELDS_##Type(COPLAN_EQ_FIELD); } \
+  inline bool operator!=(const Type& a, const Type& b) { return !(a == b); }
+COPLAN_ALL_TYPES(COPLAN_DECLARE_TYPE)
+#undef COPLAN_DECLARE_TYPE
+#undef COPLAN_EQ_FIELD
+#undef COPLAN_DECLARE_FIELD
+
+enum class TopicKind { kMeasurement, kAgentStatus, kCenterEstimate, kParameters, kMapProbe, kFieldMap, kWaypoint, kConsensusMsg };
+constexpr int kTopicKinds = 8;
+
+template <class T>
+struct Traits;
+#define COPLAN_TRAITS(Type)                                            \
+  template <>                                                          \
+  struct Traits<Type> {                                                \
+    static constexpr TopicKind kind = TopicKind::k##Type;              \
+    static constexpr const char* type_name = "coplan::msg::" #Type;    \
+    static constexpr const char* topic = "coplan/" #Type;              \
+  };
+COPLAN_ALL_TYPES(COPLAN_TRAITS)
+#undef COPLAN_TRAITS
+
+// Topic and type names by kind; ParseTopic accepts "Measurement" or "coplan/Measurement".
+const char* TopicName(TopicKind k);
+const char* TypeName(TopicKind k);
+bool ParseTopic(const std::string& name, TopicKind* k);
+
+}  // namespace wire
+}  // namespace coplan

@@ -1,0 +1,22 @@
+// The one QoS table: every topic's QoS, applied identically by both vendor backends.
+#pragma once
+#include "coplan/messages.hpp"
+
+namespace coplan {
+
+struct TopicQos {
+  bool reliable = true;
+  bool transient_local = false;  // late joiners get the last sample per instance
+  int depth = 8;                 // KEEP_LAST depth per instance
+  int max_instances = 128;       // keyed topics: >= 64 agents with headroom
+  int max_samples_per_instance = 8;
+  bool large = false;            // ~1 MiB samples: asynchronous publishing, short heartbeat
+};
+
+const TopicQos& QosFor(wire::TopicKind k);
+
+// Shared transport sizing for both vendors.
+constexpr int kSocketBufferBytes = 8 * 1024 * 1024;  // asked for; the OS may cap (net.core.rmem_max)
+constexpr int kHeartbeatPeriodMs = 100;              // reliable writers: timely repair of large samples
+
+}  // namespace coplan

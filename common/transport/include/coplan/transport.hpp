@@ -1,0 +1,218 @@
+// Vendor-neutral DDS transport: a participant, typed writers and typed readers over the plain
+// structs of messages.hpp. Two backends (Fast DDS, Cyclone DDS) are compiled into every
+// program and chosen at run time. Loopback only unless interfaces are given.
+#pragma once
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "coplan/messages.hpp"
+#include "coplan/qos.hpp"
+
+namespace coplan {
+
+enum class Vendor { kFast, kCyclone };
+bool ParseVendor(const std::string& s, Vendor* v);
+const char* VendorName(Vendor v);
+
+class TransportError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct TransportOptions {
+  Vendor vendor = Vendor::kFast;
+  int domain_id = 0;  // 0..232 (RTPS port mapping limit)
+  // Network interfaces by IPv4 address (e.g. "10.0.0.2"). Empty = loopback only (127.0.0.1).
+  std::vector<std::string> interfaces;
+  // Unicast discovery peers (IPv4 addresses). Empty = 127.0.0.1 when on loopback.
+  std::vector<std::string> peers;
+  std::string name = "coplan";  // participant name (shows in discovery tools)
+  bool IsValid(std::string* error) const;
+};
+
+// Backend-side handles (type-erased; implemented per vendor).
+class WriterImpl {
+ public:
+  virtual ~WriterImpl() = default;
+  virtual bool Write(const void* sample) = 0;
+  virtual int Matched() = 0;
+  // Blocks until every matched reliable reader acknowledged what was written, or timeout.
+  virtual bool WaitForAcks(std::chrono::milliseconds timeout) = 0;
+};
+class ReaderImpl {
+ public:
+  virtual ~ReaderImpl() = default;
+  virtual int Matched() = 0;
+  // Drains the middleware's reader cache into on_sample (also done by the data listener; the
+  // two never run at once, so delivery order is kept). Guards against a missed notification.
+  virtual void Poll() = 0;
+};
+struct DiscoveredTopic {
+  std::string topic, type;
+  bool operator==(const DiscoveredTopic& o) const { return topic == o.topic && type == o.type; }
+};
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  // on_match is called (from a middleware thread) whenever the matched count may have changed.
+  virtual std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, std::function<void()> on_match) = 0;
+  // on_sample receives a pointer to the plain struct of kind k, valid during the call.
+  virtual std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, std::function<void(const void*)> on_sample,
+                                                   std::function<void()> on_match) = 0;
+  virtual std::vector<DiscoveredTopic> Topics() = 0;
+};
+
+std::unique_ptr<Backend> MakeFastBackend(const TransportOptions& o);
+std::unique_ptr<Backend> MakeCycloneBackend(const TransportOptions& o);
+
+// Waits on a condition under a mutex with a deadline (the one wait primitive of the transport).
+class Signal {
+ public:
+  void Notify() {
+    { std::lock_guard<std::mutex> l(m_); ++gen_; }
+    cv_.notify_all();
+  }
+  template <class Pred>
+  bool WaitFor(std::chrono::milliseconds timeout, Pred pred) {
+    std::unique_lock<std::mutex> l(m_);
+    return cv_.wait_for(l, timeout, [&] { return pred(); });
+  }
+  std::mutex& mutex() { return m_; }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  long long gen_ = 0;
+};
+
+template <class T>
+class Writer {
+ public:
+  explicit Writer(std::unique_ptr<WriterImpl> impl, std::shared_ptr<Signal> match)
+      : impl_(std::move(impl)), match_(std::move(match)) {}
+  bool Write(const T& s) { return impl_->Write(&s); }
+  int Matched() { return impl_->Matched(); }
+  bool WaitForAcks(std::chrono::milliseconds timeout) { return impl_->WaitForAcks(timeout); }
+  // Waits until at least n readers are matched.
+  bool WaitForMatched(int n, std::chrono::milliseconds timeout) {
+    return match_->WaitFor(timeout, [&] { return impl_->Matched() >= n; });
+  }
+
+ private:
+  std::unique_ptr<WriterImpl> impl_;
+  std::shared_ptr<Signal> match_;
+};
+
+template <class T>
+class Reader {
+ public:
+  // Samples are queued (up to max_queue, oldest dropped and counted) and, if set, passed to cb.
+  struct State {
+    Signal signal;
+    std::deque<T> queue;
+    size_t max_queue = 4096;
+    long long dropped = 0;
+    std::function<void(const T&)> cb;
+  };
+  Reader(std::shared_ptr<State> st, std::shared_ptr<Signal> match) : st_(std::move(st)), match_(std::move(match)) {}
+  void Attach(std::unique_ptr<ReaderImpl> impl) { impl_ = std::move(impl); }
+  int Matched() { return impl_->Matched(); }
+  bool WaitForMatched(int n, std::chrono::milliseconds timeout) {
+    return match_->WaitFor(timeout, [&] { return impl_->Matched() >= n; });
+  }
+  // Takes the oldest queued sample, waiting up to timeout for one.
+  bool Take(T* out, std::chrono::milliseconds timeout) {
+    return TakeIf(out, timeout, [](const T&) { return true; });
+  }
+  // Takes the oldest queued sample that satisfies pred (others stay queued), waiting up to
+  // timeout; the middleware cache is drained every kPollPeriod while waiting.
+  template <class Pred>
+  bool TakeIf(T* out, std::chrono::milliseconds timeout, Pred pred) {
+    constexpr std::chrono::milliseconds kPollPeriod{20};
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    bool found = false;
+    auto scan = [&] {
+      for (auto it = st_->queue.begin(); it != st_->queue.end(); ++it) {
+        if (pred(*it)) {
+          *out = std::move(*it);
+          st_->queue.erase(it);
+          found = true;
+          return true;
+        }
+      }
+      return false;
+    };
+    for (;;) {
+      const auto now = std::chrono::steady_clock::now();
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
+      if (st_->signal.WaitFor(std::max(std::chrono::milliseconds(0), std::min(left, kPollPeriod)), scan)) return true;
+      if (now >= deadline) return found;
+      impl_->Poll();
+    }
+  }
+  long long dropped() {
+    std::lock_guard<std::mutex> g(st_->signal.mutex());
+    return st_->dropped;
+  }
+
+ private:
+  std::shared_ptr<State> st_;
+  std::shared_ptr<Signal> match_;
+  std::unique_ptr<ReaderImpl> impl_;
+};
+
+class Participant {
+ public:
+  // Throws TransportError (bad options, middleware refused).
+  explicit Participant(const TransportOptions& o);
+  ~Participant();
+  const TransportOptions& options() const { return o_; }
+
+  template <class T>
+  std::unique_ptr<Writer<T>> CreateWriter() {
+    auto match = std::make_shared<Signal>();
+    auto impl = backend_->CreateWriter(wire::Traits<T>::kind, [match] { match->Notify(); });
+    return std::make_unique<Writer<T>>(std::move(impl), match);
+  }
+
+  template <class T>
+  std::unique_ptr<Reader<T>> CreateReader(std::function<void(const T&)> cb = nullptr) {
+    auto st = std::make_shared<typename Reader<T>::State>();
+    st->cb = std::move(cb);
+    auto match = std::make_shared<Signal>();
+    auto reader = std::make_unique<Reader<T>>(st, match);
+    reader->Attach(backend_->CreateReader(
+        wire::Traits<T>::kind,
+        [st](const void* p) {
+          const T& s = *static_cast<const T*>(p);
+          if (st->cb) st->cb(s);
+          {
+            std::lock_guard<std::mutex> g(st->signal.mutex());
+            if (st->queue.size() >= st->max_queue) {
+              st->queue.pop_front();
+              ++st->dropped;
+            }
+            st->queue.push_back(s);
+          }
+          st->signal.Notify();
+        },
+        [match] { match->Notify(); }));
+    return reader;
+  }
+
+  // Topics seen on the domain (own and remote), as discovered so far.
+  std::vector<DiscoveredTopic> Topics() { return backend_->Topics(); }
+
+ private:
+  TransportOptions o_;
+  std::unique_ptr<Backend> backend_;
+};
+
+}  // namespace coplan

@@ -1,0 +1,268 @@
+// Cyclone DDS 0.10 backend (C API). The domain is created with an explicit configuration:
+// the selected interfaces only (loopback by default, with multicast forced on since Linux's lo
+// has no MULTICAST flag), unicast peers, a high participant-index limit, large socket buffers,
+// and XCDR1 on every writer.
+#include <dds/dds.h>
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "coplan.h"
+#include "coplan/transport.hpp"
+
+namespace coplan {
+namespace {
+
+// ---- plain <-> Cyclone conversions, driven by the field lists ------------------------------
+// Outgoing samples point into the plain struct (no copies); they live only during dds_write.
+template <class A, class B>
+void Out(const A& from, B& to) { to = static_cast<B>(from); }
+template <class T, size_t N>
+void Out(const std::array<T, N>& from, T (&to)[N]) { std::copy(from.begin(), from.end(), to); }
+inline void Out(const std::vector<double>& from, dds_sequence_double& to) {
+  to._buffer = const_cast<double*>(from.data());
+  to._length = to._maximum = static_cast<uint32_t>(from.size());
+  to._release = false;
+}
+inline void Out(const std::vector<float>& from, dds_sequence_float& to) {
+  to._buffer = const_cast<float*>(from.data());
+  to._length = to._maximum = static_cast<uint32_t>(from.size());
+  to._release = false;
+}
+inline void Out(const std::string& from, char*& to) { to = const_cast<char*>(from.c_str()); }
+
+template <class A, class B>
+void In(const A& from, B& to) { to = static_cast<B>(from); }
+template <class T, size_t N>
+void In(const T (&from)[N], std::array<T, N>& to) { std::copy(from, from + N, to.begin()); }
+inline void In(const dds_sequence_double& from, std::vector<double>& to) { to.assign(from._buffer, from._buffer + from._length); }
+inline void In(const dds_sequence_float& from, std::vector<float>& to) { to.assign(from._buffer, from._buffer + from._length); }
+inline void In(char* const& from, std::string& to) { to = from ? from : ""; }
+
+#define COPLAN_TO_CYC(T, n) Out(src.n, dst.n);
+#define COPLAN_FROM_CYC(T, n) In(src.n, dst.n);
+#define COPLAN_CONVERTERS(Type)                                                                        \
+  void ToVendor(const wire::Type& src, coplan_msg_##Type& dst) { COPLAN_FIELDS_##Type(COPLAN_TO_CYC) } \
+  void FromVendor(const coplan_msg_##Type& src, wire::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_FROM_CYC) }
+COPLAN_ALL_TYPES(COPLAN_CONVERTERS)
+#undef COPLAN_CONVERTERS
+
+struct KindOps {
+  const dds_topic_descriptor_t* desc;
+  std::function<dds_return_t(dds_entity_t, const void*)> write;
+  std::function<void(dds_entity_t, const std::function<void(const void*)>&)> take_all;
+};
+
+template <class Plain, class Vendor>
+KindOps MakeOps(const dds_topic_descriptor_t* desc) {
+  KindOps ops;
+  ops.desc = desc;
+  ops.write = [](dds_entity_t w, const void* p) {
+    Vendor v{};
+    ToVendor(*static_cast<const Plain*>(p), v);
+    return dds_write(w, &v);
+  };
+  ops.take_all = [](dds_entity_t r, const std::function<void(const void*)>& cb) {
+    constexpr int kBatch = 16;
+    void* samples[kBatch] = {nullptr};
+    dds_sample_info_t infos[kBatch];
+    for (;;) {
+      const dds_return_t n = dds_take(r, samples, infos, kBatch, kBatch);  // loaned samples
+      if (n <= 0) break;
+      for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        Plain p;
+        FromVendor(*static_cast<const Vendor*>(samples[i]), p);
+        cb(&p);
+      }
+      dds_return_loan(r, samples, n);
+      if (n < kBatch) break;
+    }
+  };
+  return ops;
+}
+
+const KindOps& Ops(wire::TopicKind k) {
+  static const KindOps ops[wire::kTopicKinds] = {
+#define COPLAN_OPS(Type) MakeOps<wire::Type, coplan_msg_##Type>(&coplan_msg_##Type##_desc),
+      COPLAN_ALL_TYPES(COPLAN_OPS)
+#undef COPLAN_OPS
+  };
+  return ops[static_cast<int>(k)];
+}
+
+dds_qos_t* MakeQos(const TopicQos& t, bool writer) {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, t.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_SECS(10));
+  dds_qset_durability(q, t.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, t.depth);
+  dds_qset_resource_limits(q, t.max_instances * t.max_samples_per_instance, t.max_instances, t.max_samples_per_instance);
+  if (writer) {
+    dds_qset_writer_data_lifecycle(q, true);
+    if (t.transient_local) dds_qset_durability_service(q, 0, DDS_HISTORY_KEEP_LAST, t.depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  }
+  const dds_data_representation_id_t rep[] = {DDS_DATA_REPRESENTATION_XCDR1};
+  dds_qset_data_representation(q, 1, rep);
+  return q;
+}
+
+struct Callbacks {
+  wire::TopicKind kind;
+  std::function<void(const void*)> sample;
+  std::function<void()> match;
+  std::atomic<int> matched{0};
+  std::mutex drain;  // the listener and Poll() never drain at once
+};
+
+void OnData(dds_entity_t r, void* arg) {
+  auto* cb = static_cast<Callbacks*>(arg);
+  std::lock_guard<std::mutex> g(cb->drain);
+  Ops(cb->kind).take_all(r, cb->sample);
+}
+void OnSubMatched(dds_entity_t, const dds_subscription_matched_status_t s, void* arg) {
+  auto* cb = static_cast<Callbacks*>(arg);
+  cb->matched = static_cast<int>(s.current_count);
+  if (cb->match) cb->match();
+}
+void OnPubMatched(dds_entity_t, const dds_publication_matched_status_t s, void* arg) {
+  auto* cb = static_cast<Callbacks*>(arg);
+  cb->matched = static_cast<int>(s.current_count);
+  if (cb->match) cb->match();
+}
+
+class CycWriter : public WriterImpl {
+ public:
+  CycWriter(dds_entity_t w, std::unique_ptr<Callbacks> cb, wire::TopicKind k) : w_(w), cb_(std::move(cb)), kind_(k) {}
+  ~CycWriter() override { dds_delete(w_); }
+  bool Write(const void* s) override { return Ops(kind_).write(w_, s) == DDS_RETCODE_OK; }
+  int Matched() override { return cb_->matched; }
+  bool WaitForAcks(std::chrono::milliseconds t) override { return dds_wait_for_acks(w_, DDS_MSECS(t.count())) == DDS_RETCODE_OK; }
+
+ private:
+  dds_entity_t w_;
+  std::unique_ptr<Callbacks> cb_;
+  wire::TopicKind kind_;
+};
+
+class CycReader : public ReaderImpl {
+ public:
+  CycReader(dds_entity_t r, std::unique_ptr<Callbacks> cb) : r_(r), cb_(std::move(cb)) {}
+  ~CycReader() override { dds_delete(r_); }
+  int Matched() override { return cb_->matched; }
+  void Poll() override { OnData(r_, cb_.get()); }
+
+ private:
+  dds_entity_t r_;
+  std::unique_ptr<Callbacks> cb_;
+};
+
+std::string Config(const TransportOptions& o) {
+  std::ostringstream x;
+  x << "<CycloneDDS><Domain id=\"any\"><General><Interfaces>";
+  if (o.interfaces.empty()) {
+    x << "<NetworkInterface address=\"127.0.0.1\" multicast=\"true\"/>";
+  } else {
+    for (const auto& i : o.interfaces) x << "<NetworkInterface address=\"" << i << "\" multicast=\"default\"/>";
+  }
+  x << "</Interfaces><AllowMulticast>true</AllowMulticast></General>";
+  x << "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>119</MaxAutoParticipantIndex><Peers>";
+  const std::vector<std::string> peers = o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
+  for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";
+  x << "</Peers></Discovery>";
+  x << "<Internal><SocketReceiveBufferSize min=\"default\" max=\"" << kSocketBufferBytes << "B\"/>"
+    << "<SocketSendBufferSize min=\"default\" max=\"" << kSocketBufferBytes << "B\"/></Internal>";
+  x << "</Domain></CycloneDDS>";
+  return x.str();
+}
+
+class CycloneBackend : public Backend {
+ public:
+  explicit CycloneBackend(const TransportOptions& o) {
+    const std::string cfg = Config(o);
+    domain_ = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), cfg.c_str());
+    if (domain_ < 0 && domain_ != DDS_RETCODE_PRECONDITION_NOT_MET)
+      throw TransportError(std::string("Cyclone DDS: cannot create domain: ") + dds_strretcode(domain_));
+    pp_ = dds_create_participant(static_cast<dds_domainid_t>(o.domain_id), nullptr, nullptr);
+    if (pp_ < 0) throw TransportError(std::string("Cyclone DDS: cannot create participant: ") + dds_strretcode(pp_));
+    pub_reader_ = dds_create_reader(pp_, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+    sub_reader_ = dds_create_reader(pp_, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+  }
+  ~CycloneBackend() override {
+    dds_delete(pp_);
+    if (domain_ > 0) dds_delete(domain_);
+  }
+
+  dds_entity_t TopicFor(wire::TopicKind k) {
+    std::lock_guard<std::mutex> g(m_);
+    auto it = topics_.find(k);
+    if (it != topics_.end()) return it->second;
+    const dds_entity_t t = dds_create_topic(pp_, Ops(k).desc, wire::TopicName(k), nullptr, nullptr);
+    if (t < 0) throw TransportError(std::string("Cyclone DDS: cannot create topic ") + wire::TopicName(k) + ": " + dds_strretcode(t));
+    topics_[k] = t;
+    return t;
+  }
+
+  std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, std::function<void()> on_match) override {
+    auto cb = std::make_unique<Callbacks>();
+    cb->kind = k;
+    cb->match = std::move(on_match);
+    dds_qos_t* q = MakeQos(QosFor(k), true);
+    dds_listener_t* l = dds_create_listener(cb.get());
+    dds_lset_publication_matched(l, OnPubMatched);
+    const dds_entity_t w = dds_create_writer(pp_, TopicFor(k), q, l);
+    dds_delete_listener(l);
+    dds_delete_qos(q);
+    if (w < 0) throw TransportError(std::string("Cyclone DDS: cannot create writer on ") + wire::TopicName(k) + ": " + dds_strretcode(w));
+    return std::make_unique<CycWriter>(w, std::move(cb), k);
+  }
+
+  std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, std::function<void(const void*)> on_sample,
+                                           std::function<void()> on_match) override {
+    auto cb = std::make_unique<Callbacks>();
+    cb->kind = k;
+    cb->sample = std::move(on_sample);
+    cb->match = std::move(on_match);
+    dds_qos_t* q = MakeQos(QosFor(k), false);
+    dds_listener_t* l = dds_create_listener(cb.get());
+    dds_lset_data_available(l, OnData);
+    dds_lset_subscription_matched(l, OnSubMatched);
+    const dds_entity_t r = dds_create_reader(pp_, TopicFor(k), q, l);
+    dds_delete_listener(l);
+    dds_delete_qos(q);
+    if (r < 0) throw TransportError(std::string("Cyclone DDS: cannot create reader on ") + wire::TopicName(k) + ": " + dds_strretcode(r));
+    return std::make_unique<CycReader>(r, std::move(cb));
+  }
+
+  std::vector<DiscoveredTopic> Topics() override {
+    std::lock_guard<std::mutex> g(m_);
+    for (dds_entity_t rd : {pub_reader_, sub_reader_}) {
+      void* samples[32] = {nullptr};
+      dds_sample_info_t infos[32];
+      const dds_return_t n = dds_read(rd, samples, infos, 32, 32);
+      for (int i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+        seen_.insert({e->topic_name ? e->topic_name : "", e->type_name ? e->type_name : ""});
+      }
+      if (n > 0) dds_return_loan(rd, samples, n);
+    }
+    std::vector<DiscoveredTopic> out;
+    for (const auto& t : seen_) out.push_back({t.first, t.second});
+    return out;
+  }
+
+ private:
+  dds_entity_t domain_ = 0, pp_ = 0, pub_reader_ = 0, sub_reader_ = 0;
+  std::mutex m_;
+  std::map<wire::TopicKind, dds_entity_t> topics_;
+  std::set<std::pair<std::string, std::string>> seen_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> MakeCycloneBackend(const TransportOptions& o) { return std::make_unique<CycloneBackend>(o); }
+
+}  // namespace coplan

@@ -1,0 +1,288 @@
+// Fast DDS 2.9 backend. Transports are set in code (no XML profiles): UDPv4 only, bound to the
+// selected interfaces (loopback by default), big socket buffers, unicast initial peers.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "coplan/transport.hpp"
+#include "coplanPubSubTypes.h"
+
+namespace coplan {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+
+// ---- plain <-> Fast conversions, driven by the field lists ---------------------------------
+template <class A, class B>
+void Copy(const A& from, B& to) { to = static_cast<B>(from); }
+template <class T, size_t N>
+void Copy(const std::array<T, N>& from, std::array<T, N>& to) { to = from; }
+template <class T>
+void Copy(const std::vector<T>& from, std::vector<T>& to) { to = from; }
+inline void Copy(const std::string& from, std::string& to) { to = from; }
+
+#define COPLAN_TO_FAST(T, n) Copy(src.n, dst.n());
+#define COPLAN_FROM_FAST(T, n) Copy(src.n(), dst.n);
+#define COPLAN_CONVERTERS(Type)                                                                   \
+  void ToVendor(const wire::Type& src, coplan::msg::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_TO_FAST) } \
+  void FromVendor(const coplan::msg::Type& src, wire::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_FROM_FAST) }
+COPLAN_ALL_TYPES(COPLAN_CONVERTERS)
+#undef COPLAN_CONVERTERS
+
+// ---- per-kind type support ------------------------------------------------------------------
+struct KindOps {
+  std::function<fdds::TypeSupport()> make_type;
+  std::function<bool(fdds::DataWriter*, const void*)> write;
+  std::function<void(fdds::DataReader*, const std::function<void(const void*)>&)> take_all;
+};
+
+template <class Plain, class Vendor, class PubSub>
+KindOps MakeOps() {
+  KindOps ops;
+  ops.make_type = [] { return fdds::TypeSupport(new PubSub()); };
+  ops.write = [](fdds::DataWriter* w, const void* p) {
+    Vendor v;
+    ToVendor(*static_cast<const Plain*>(p), v);
+    return w->write(&v);  // DataWriter::write(void*) returns bool in Fast DDS 2.9
+  };
+  ops.take_all = [](fdds::DataReader* r, const std::function<void(const void*)>& cb) {
+    Vendor v;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&v, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      Plain p;
+      FromVendor(v, p);
+      cb(&p);
+    }
+  };
+  return ops;
+}
+
+const KindOps& Ops(wire::TopicKind k) {
+  static const KindOps ops[wire::kTopicKinds] = {
+#define COPLAN_OPS(Type) MakeOps<wire::Type, coplan::msg::Type, coplan::msg::Type##PubSubType>(),
+      COPLAN_ALL_TYPES(COPLAN_OPS)
+#undef COPLAN_OPS
+  };
+  return ops[static_cast<int>(k)];
+}
+
+// ---- listeners -------------------------------------------------------------------------------
+class WriterListener : public fdds::DataWriterListener {
+ public:
+  explicit WriterListener(std::function<void()> f) : f_(std::move(f)) {}
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched_ = s.current_count;
+    if (f_) f_();
+  }
+  std::atomic<int> matched_{0};
+
+ private:
+  std::function<void()> f_;
+};
+
+class ReaderListener : public fdds::DataReaderListener {
+ public:
+  ReaderListener(wire::TopicKind k, std::function<void(const void*)> s, std::function<void()> m)
+      : kind_(k), sample_(std::move(s)), match_(std::move(m)) {}
+  void on_data_available(fdds::DataReader* r) override { Drain(r); }
+  void Drain(fdds::DataReader* r) {
+    std::lock_guard<std::mutex> g(drain_);
+    Ops(kind_).take_all(r, sample_);
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
+    matched_ = s.current_count;
+    if (match_) match_();
+  }
+  std::atomic<int> matched_{0};
+
+ private:
+  std::mutex drain_;
+  wire::TopicKind kind_;
+  std::function<void(const void*)> sample_;
+  std::function<void()> match_;
+};
+
+class ParticipantListener : public fdds::DomainParticipantListener {
+ public:
+  void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
+    Add(info.info.topicName().to_string(), info.info.typeName().to_string());
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*, frtps::ReaderDiscoveryInfo&& info) override {
+    Add(info.info.topicName().to_string(), info.info.typeName().to_string());
+  }
+  std::vector<DiscoveredTopic> Topics() {
+    std::lock_guard<std::mutex> g(m_);
+    std::vector<DiscoveredTopic> out;
+    for (const auto& t : seen_) out.push_back({t.first, t.second});
+    return out;
+  }
+
+ private:
+  void Add(const std::string& t, const std::string& ty) {
+    std::lock_guard<std::mutex> g(m_);
+    seen_.insert({t, ty});
+  }
+  std::mutex m_;
+  std::set<std::pair<std::string, std::string>> seen_;
+};
+
+// ---- QoS from the table ----------------------------------------------------------------------
+template <class Q>
+void ApplyCommon(const TopicQos& t, Q& q) {
+  q.reliability().kind = t.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = t.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = t.depth;
+  q.resource_limits().max_instances = t.max_instances;
+  q.resource_limits().max_samples_per_instance = t.max_samples_per_instance;
+  q.resource_limits().max_samples = t.max_instances * t.max_samples_per_instance;
+}
+
+class FastWriter : public WriterImpl {
+ public:
+  FastWriter(fdds::Publisher* pub, fdds::DataWriter* w, std::unique_ptr<WriterListener> l, wire::TopicKind k)
+      : pub_(pub), w_(w), l_(std::move(l)), kind_(k) {}
+  ~FastWriter() override {
+    w_->set_listener(nullptr);
+    pub_->delete_datawriter(w_);
+  }
+  bool Write(const void* s) override { return Ops(kind_).write(w_, s); }
+  int Matched() override { return l_->matched_; }
+  bool WaitForAcks(std::chrono::milliseconds t) override {
+    const auto ms = t.count();
+    return w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<int32_t>(ms / 1000),
+                                                                       static_cast<uint32_t>((ms % 1000) * 1000000))) ==
+           ReturnCode_t::RETCODE_OK;
+  }
+
+ private:
+  fdds::Publisher* pub_;
+  fdds::DataWriter* w_;
+  std::unique_ptr<WriterListener> l_;
+  wire::TopicKind kind_;
+};
+
+class FastReader : public ReaderImpl {
+ public:
+  FastReader(fdds::Subscriber* sub, fdds::DataReader* r, std::unique_ptr<ReaderListener> l)
+      : sub_(sub), r_(r), l_(std::move(l)) {}
+  ~FastReader() override {
+    r_->set_listener(nullptr);
+    sub_->delete_datareader(r_);
+  }
+  int Matched() override { return l_->matched_; }
+  void Poll() override { l_->Drain(r_); }
+
+ private:
+  fdds::Subscriber* sub_;
+  fdds::DataReader* r_;
+  std::unique_ptr<ReaderListener> l_;
+};
+
+class FastBackend : public Backend {
+ public:
+  explicit FastBackend(const TransportOptions& o) {
+    fdds::DomainParticipantQos pq;
+    pq.name(o.name);
+    pq.transport().use_builtin_transports = false;  // no SHM: it leaves files behind when killed
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->sendBufferSize = kSocketBufferBytes;
+    udp->receiveBufferSize = kSocketBufferBytes;
+    udp->maxInitialPeersRange = 120;  // unicast discovery probes this many participant ids per peer
+    const std::vector<std::string> ifs = o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.interfaces;
+    for (const auto& i : ifs) udp->interfaceWhiteList.push_back(i);
+    pq.transport().user_transports.push_back(udp);
+    const std::vector<std::string> peers = o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
+    for (const auto& p : peers) {
+      frtps::Locator_t loc;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p);
+      pq.wire_protocol().builtin.initialPeersList.push_back(loc);
+    }
+    listener_ = std::make_unique<ParticipantListener>();
+    fdds::StatusMask mask = fdds::StatusMask::none();
+    p_ = fdds::DomainParticipantFactory::get_instance()->create_participant(o.domain_id, pq, listener_.get(), mask);
+    if (!p_) throw TransportError("Fast DDS: cannot create a participant on domain " + std::to_string(o.domain_id));
+    pub_ = p_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    sub_ = p_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (!pub_ || !sub_) throw TransportError("Fast DDS: cannot create publisher/subscriber");
+  }
+
+  ~FastBackend() override {
+    p_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(p_);
+  }
+
+  fdds::Topic* TopicFor(wire::TopicKind k) {
+    std::lock_guard<std::mutex> g(m_);
+    auto it = topics_.find(k);
+    if (it != topics_.end()) return it->second;
+    fdds::TypeSupport ts = Ops(k).make_type();
+    ts.register_type(p_);
+    fdds::Topic* t = p_->create_topic(wire::TopicName(k), ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw TransportError(std::string("Fast DDS: cannot create topic ") + wire::TopicName(k));
+    topics_[k] = t;
+    return t;
+  }
+
+  std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, std::function<void()> on_match) override {
+    const TopicQos& t = QosFor(k);
+    fdds::DataWriterQos q = pub_->get_default_datawriter_qos();
+    ApplyCommon(t, q);
+    q.representation().m_value.clear();
+    q.representation().m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, kHeartbeatPeriodMs * 1000000u);
+    if (t.large) q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+    auto l = std::make_unique<WriterListener>(std::move(on_match));
+    fdds::DataWriter* w = pub_->create_datawriter(TopicFor(k), q, l.get(), fdds::StatusMask::publication_matched());
+    if (!w) throw TransportError(std::string("Fast DDS: cannot create writer on ") + wire::TopicName(k));
+    return std::make_unique<FastWriter>(pub_, w, std::move(l), k);
+  }
+
+  std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, std::function<void(const void*)> on_sample,
+                                           std::function<void()> on_match) override {
+    const TopicQos& t = QosFor(k);
+    fdds::DataReaderQos q = sub_->get_default_datareader_qos();
+    ApplyCommon(t, q);
+    q.type_consistency().representation.m_value.clear();
+    q.type_consistency().representation.m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
+    auto l = std::make_unique<ReaderListener>(k, std::move(on_sample), std::move(on_match));
+    fdds::DataReader* r = sub_->create_datareader(
+        TopicFor(k), q, l.get(), fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
+    if (!r) throw TransportError(std::string("Fast DDS: cannot create reader on ") + wire::TopicName(k));
+    return std::make_unique<FastReader>(sub_, r, std::move(l));
+  }
+
+  std::vector<DiscoveredTopic> Topics() override { return listener_->Topics(); }
+
+ private:
+  std::unique_ptr<ParticipantListener> listener_;
+  fdds::DomainParticipant* p_ = nullptr;
+  fdds::Publisher* pub_ = nullptr;
+  fdds::Subscriber* sub_ = nullptr;
+  std::mutex m_;
+  std::map<wire::TopicKind, fdds::Topic*> topics_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> MakeFastBackend(const TransportOptions& o) { return std::make_unique<FastBackend>(o); }
+
+}  // namespace coplan

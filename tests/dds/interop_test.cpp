@@ -1,0 +1,128 @@
+// Interop matrix: every IDL type, all four vendor directions, field-by-field equality; keyed
+// types with 32 live instances; a 512x512 FieldMap (1 MiB) delivered intact 20 times in a row.
+// Each test process runs in its own network namespace (netns_run.sh), loopback only.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "coplan/json_codec.hpp"
+#include "coplan/transport.hpp"
+#include "dds_test_util.hpp"
+
+namespace coplan {
+namespace {
+
+using namespace std::chrono_literals;
+using coplan::testing::MakeSample;
+using coplan::testing::SetKey;
+
+// Generous: discovery on a loaded 2-core CI machine. Waits end as soon as the event happens.
+constexpr auto kMatchTimeout = 20000ms;
+constexpr auto kSampleTimeout = 20000ms;
+
+struct Direction {
+  Vendor writer, reader;
+};
+
+std::string Name(const ::testing::TestParamInfo<Direction>& i) {
+  return std::string(VendorName(i.param.writer)) + "_to_" + VendorName(i.param.reader);
+}
+
+TransportOptions Opt(Vendor v, int domain) {
+  TransportOptions o;
+  o.vendor = v;
+  o.domain_id = domain;
+  o.name = std::string("interop-") + VendorName(v);
+  return o;
+}
+
+class Interop : public ::testing::TestWithParam<Direction> {};
+
+template <class T>
+void RoundTrip(const Direction& d, int domain) {
+  Participant pw(Opt(d.writer, domain)), pr(Opt(d.reader, domain));
+  auto reader = pr.CreateReader<T>();
+  auto writer = pw.CreateWriter<T>();
+  ASSERT_TRUE(writer->WaitForMatched(1, kMatchTimeout)) << "writer never matched";
+  ASSERT_TRUE(reader->WaitForMatched(1, kMatchTimeout)) << "reader never matched";
+  // 32 live instances (keys 0..31), each sample different.
+  constexpr int kInstances = 32;
+  std::vector<T> sent;
+  for (int k = 0; k < kInstances; ++k) {
+    T s = MakeSample<T>(1000 + k);
+    SetKey(s, k);
+    sent.push_back(s);
+    ASSERT_TRUE(writer->Write(s));
+  }
+  std::vector<bool> got(kInstances, false);
+  for (int n = 0; n < kInstances; ++n) {
+    T r;
+    ASSERT_TRUE(reader->Take(&r, kSampleTimeout)) << "only " << n << " of " << kInstances << " samples arrived";
+    int key = -1;
+    for (int k = 0; k < kInstances; ++k)
+      if (sent[k] == r) key = k;
+    ASSERT_GE(key, 0) << "received a sample that differs from every sent one: " << ToJson(r);
+    EXPECT_FALSE(got[key]) << "duplicate";
+    got[key] = true;
+  }
+}
+
+#define COPLAN_INTEROP_TEST(Type, dom)                  \
+  TEST_P(Interop, Type) {                              \
+    RoundTrip<wire::Type>(GetParam(), dom);            \
+  }
+COPLAN_INTEROP_TEST(Measurement, 11)
+COPLAN_INTEROP_TEST(AgentStatus, 12)
+COPLAN_INTEROP_TEST(CenterEstimate, 13)
+COPLAN_INTEROP_TEST(Parameters, 14)
+COPLAN_INTEROP_TEST(MapProbe, 15)
+COPLAN_INTEROP_TEST(FieldMap, 16)
+COPLAN_INTEROP_TEST(Waypoint, 17)
+COPLAN_INTEROP_TEST(ConsensusMsg, 18)
+
+TEST_P(Interop, LargeFieldMapTwentyInARow) {
+  const Direction d = GetParam();
+  Participant pw(Opt(d.writer, 20)), pr(Opt(d.reader, 20));
+  auto reader = pr.CreateReader<wire::FieldMap>();
+  auto writer = pw.CreateWriter<wire::FieldMap>();
+  ASSERT_TRUE(writer->WaitForMatched(1, kMatchTimeout));
+  ASSERT_TRUE(reader->WaitForMatched(1, kMatchTimeout));
+  constexpr int kN = 512, kMaps = 20;
+  for (int m = 0; m < kMaps; ++m) {
+    wire::FieldMap map;
+    map.map_id = 0;
+    map.step = m;
+    map.nx = map.ny = kN;
+    map.dx_m = map.dy_m = 3.5 / (kN - 1);
+    map.units = "ppm";
+    map.values.resize(static_cast<size_t>(kN) * kN);
+    for (size_t i = 0; i < map.values.size(); ++i) map.values[i] = static_cast<float>((i * 2654435761u + m) % 10007);
+    ASSERT_TRUE(writer->Write(map));
+    // Keep-last depth 2: wait for each map before the next, so none is replaced in the cache.
+    wire::FieldMap got;
+    ASSERT_TRUE(reader->Take(&got, kSampleTimeout)) << "map " << m << " did not arrive";
+    ASSERT_EQ(got.values.size(), map.values.size());
+    EXPECT_TRUE(got == map) << "map " << m << " corrupted";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDirections, Interop,
+                         ::testing::Values(Direction{Vendor::kFast, Vendor::kFast}, Direction{Vendor::kCyclone, Vendor::kCyclone},
+                                           Direction{Vendor::kFast, Vendor::kCyclone}, Direction{Vendor::kCyclone, Vendor::kFast}),
+                         Name);
+
+TEST(TransportOptions, RefusesBadDomainAndAddresses) {
+  TransportOptions o;
+  o.domain_id = 233;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("233"), std::string::npos);
+  o.domain_id = 0;
+  o.interfaces = {"eth0"};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THROW(Participant{o}, TransportError);
+}
+
+}  // namespace
+}  // namespace coplan
