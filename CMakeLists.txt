@@ -30,6 +30,7 @@ add_subdirectory(agent)
 add_subdirectory(sim)
 add_subdirectory(common/config)
 add_subdirectory(common/io)
+add_subdirectory(common/node)
 add_subdirectory(tools)
 
 if(COPLAN_BUILD_TESTS)

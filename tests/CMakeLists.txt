@@ -25,3 +25,5 @@ add_dependencies(sim_test coplan-sim)
 
 # DDS tests: each test process runs in its own network namespace (loopback only).
 coplan_test(interop_test NETNS SOURCES dds/interop_test.cpp LIBS coplan_transport LABELS interop dds)
+coplan_test(topic_tool_test NETNS SOURCES dds/topic_tool_test.cpp LIBS coplan_transport LABELS dds)
+add_dependencies(topic_tool_test coplan-topic)

@@ -1,0 +1,28 @@
+// coplan-topic: inspect and poke coplan topics, like `ros2 topic`.
+#include "topic_tool.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Inspect coplan DDS topics", "coplan-topic"};
+  app.require_subcommand(1);
+  coplan::TopicArgs a;
+  auto* echo = app.add_subcommand("echo", "print received samples as JSON lines");
+  echo->add_option("topic", a.topic, "topic, e.g. Measurement or coplan/Measurement")->required();
+  echo->add_option("--count", a.count, "stop after N samples")->check(CLI::NonNegativeNumber);
+  echo->add_option("--timeout", a.timeout_s, "give up after S seconds (exit 1)")->check(CLI::NonNegativeNumber);
+  coplan::AddTransportOptions(*echo, &a.transport);
+  auto* pub = app.add_subcommand("pub", "publish one sample given as JSON");
+  pub->add_option("topic", a.topic, "topic")->required();
+  pub->add_option("json", a.json, "sample as a JSON object (fields as in the IDL)")->required();
+  pub->add_option("--wait-readers", a.wait_readers, "matched readers to wait for")->check(CLI::NonNegativeNumber);
+  pub->add_option("--timeout", a.timeout_s, "seconds to wait for readers (default 10)")->check(CLI::NonNegativeNumber);
+  coplan::AddTransportOptions(*pub, &a.transport);
+  auto* list = app.add_subcommand("list", "list topics discovered on the domain");
+  list->add_option("--duration", a.duration_s, "listen for S seconds")->check(CLI::NonNegativeNumber);
+  list->add_option("--expect", a.expect, "stop as soon as N topics are known")->check(CLI::NonNegativeNumber);
+  coplan::AddTransportOptions(*list, &a.transport);
+  return coplan::RunMain(app, argc, argv, [&] {
+    if (echo->parsed()) return coplan::TopicEcho(a);
+    if (pub->parsed()) return coplan::TopicPub(a);
+    return coplan::TopicList(a);
+  });
+}
