@@ -36,7 +36,10 @@ void EchoSeesPub(const std::string& echo_vendor, const std::string& pub_vendor, 
                    std::to_string(domain) + ".txt & E=$!; " + kTool + " pub Measurement '" + json + "' --dds " + pub_vendor + d +
                    " --timeout 30; P=$?; wait $E; R=$?; cat /tmp/coplan_echo_" + std::to_string(domain) + ".txt; exit $((P + R)))");
   ASSERT_EQ(o.rc, 0) << o.text;
-  const std::string line = o.text.substr(0, o.text.find('\n'));
+  // The echoed JSON line (pub may add a note on stderr).
+  const size_t at = o.text.find("\n{");
+  const size_t b = o.text.rfind('{', 0) == 0 ? 0 : (at == std::string::npos ? 0 : at + 1);
+  const std::string line = o.text.substr(b, o.text.find('\n', b) - b);
   EXPECT_TRUE(coplan::FromJson<coplan::wire::Measurement>(line) == coplan::FromJson<coplan::wire::Measurement>(json)) << o.text;
 }
 
