@@ -27,3 +27,10 @@ add_dependencies(sim_test coplan-sim)
 coplan_test(interop_test NETNS SOURCES dds/interop_test.cpp LIBS coplan_transport LABELS interop dds)
 coplan_test(topic_tool_test NETNS SOURCES dds/topic_tool_test.cpp LIBS coplan_transport LABELS dds)
 add_dependencies(topic_tool_test coplan-topic)
+
+# The pure-core rule can fail: a core that links Protobuf must not configure.
+add_test(NAME CoreCheck.RefusesACoreLinkingProtobuf
+         COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/cmake/bad_core -B ${CMAKE_CURRENT_BINARY_DIR}/bad_core
+                 -DCOPLAN_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+set_tests_properties(CoreCheck.RefusesACoreLinkingProtobuf PROPERTIES
+  PASS_REGULAR_EXPRESSION "pure core 'bad_core' links 'protobuf::libprotobuf'" LABELS build)

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Installs the Debian packages, builds, and runs the main job: the default scenario.
+# Outputs go to out/default/ (trace.csv, summary.json).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+deploy/install-deps.sh
+deploy/build.sh
+OUT=${OUT:-out/default}
+if [ -x build/launch/coplan-launch ]; then
+  build/launch/coplan-launch --config deploy/scenarios/default.json --out "$OUT" "$@"
+else
+  build/sim/coplan-sim --config deploy/scenarios/default.json --out "$OUT" "$@"
+fi
+echo "outputs: $OUT/ (trace.csv, summary.json)"

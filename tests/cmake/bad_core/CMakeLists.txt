@@ -1,0 +1,11 @@
+# A pure core that links Protobuf: configuring this must fail (checked by CTest).
+cmake_minimum_required(VERSION 3.20)
+project(bad_core CXX)
+find_package(Eigen3 REQUIRED NO_MODULE)
+include(${COPLAN_SOURCE_DIR}/cmake/CoreCheck.cmake)
+add_library(protobuf_stub INTERFACE)
+add_library(protobuf::libprotobuf ALIAS protobuf_stub)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/x.cpp "int x() { return 1; }\n")
+coplan_core_library(bad_core ${CMAKE_CURRENT_BINARY_DIR}/x.cpp)
+target_link_libraries(bad_core PRIVATE protobuf::libprotobuf)
+coplan_check_pure_cores()
