@@ -1,2 +1,3 @@
 coplan_core_library(coplan_planner_core core/src/planner.cpp)
 target_include_directories(coplan_planner_core PUBLIC core/include)
+target_link_libraries(coplan_planner_core PUBLIC coplan_fusion_core)

@@ -41,10 +41,7 @@ int RunSim(const SimArgs& a) {
   });
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.rmse_rel_mean = rel_n ? rel_sum / rel_n : NAN;
-  std::vector<const Rls*> rls;
-  for (size_t f = 0; f < lo.formations.size(); ++f) rls.push_back(&loop.rls(f));
-  ThetaVec th;
-  CombineParameters(rls, &th);
+  const ThetaVec th = loop.FusedTheta();
   sum.theta_estimate.assign(th.data(), th.data() + th.size());
   long long gate = 0, nonfinite = 0;
   for (size_t f = 0; f < lo.formations.size(); ++f) {

@@ -25,10 +25,7 @@ Result RunScenario(const std::string& name, const std::vector<std::string>& sets
     r.final_rel = row.rmse_rel;
     r.max_lyapunov_motion = std::max(r.max_lyapunov_motion, row.lyapunov_motion);
   });
-  std::vector<const Rls*> rls;
-  for (size_t f = 0; f < lo.formations.size(); ++f) rls.push_back(&loop.rls(f));
-  ThetaVec th;
-  CombineParameters(rls, &th);
+  const ThetaVec th = loop.FusedTheta();
   r.theta.assign(th.data(), th.data() + th.size());
   return r;
 }

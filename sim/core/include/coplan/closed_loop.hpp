@@ -11,11 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "coplan/cooperative_kf.hpp"
 #include "coplan/field_source.hpp"
-#include "coplan/observer.hpp"
-#include "coplan/planner.hpp"
-#include "coplan/rls.hpp"
+#include "coplan/formation_fusion.hpp"
+#include "coplan/formation_planner.hpp"
+#include "coplan/mapper_core.hpp"
 #include "coplan/sensor.hpp"
 
 namespace coplan {
@@ -42,9 +41,6 @@ struct LoopOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Information-weighted fusion of several formations' theta-hat for the shared map.
-void CombineParameters(const std::vector<const Rls*>& rls, ThetaVec* theta);
-
 struct TraceRow {
   int step = 0;
   double t_s = 0;
@@ -57,12 +53,8 @@ struct TraceRow {
   double lyapunov_motion = 0;  // first-order motion term of (14): e e_r . (r^{k+1} - r^k)
 };
 
-// Map scoring against a truth: RMSE over the grid, and relative to the RMS excess.
-struct MapScore {
-  double rmse = 0, rmse_rel = 0;
-};
-MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t_s,
-                  std::vector<double>* scratch);
+// Initial agent positions of a formation (slot order).
+std::vector<Eigen::Vector2d> InitialPositions(const FormationSpec& f);
 
 class ClosedLoop {
  public:
@@ -71,9 +63,11 @@ class ClosedLoop {
   ClosedLoop(const LoopOptions& o, FieldSource* truth, FieldSource* scoring);
   // Runs every step, calling on_row for each formation's row.
   void Run(const std::function<void(const TraceRow&)>& on_row);
-  const GlobalObserver& observer() const { return observer_; }
-  const Rls& rls(size_t f) const { return *rls_[f]; }
-  const CooperativeKf& kf(size_t f) const { return *kf_[f]; }
+  const GlobalObserver& observer() const { return mapper_.observer(); }
+  const Rls& rls(size_t f) const { return fusion_[f]->rls(); }
+  const CooperativeKf& kf(size_t f) const { return fusion_[f]->kf(); }
+  // Fused theta-hat of the formations (what the map uses).
+  ThetaVec FusedTheta() const;
   // Agent positions of formation f (current).
   const std::vector<Eigen::Vector2d>& agents(size_t f) const { return agents_[f]; }
 
@@ -81,14 +75,11 @@ class ClosedLoop {
   LoopOptions o_;
   FieldSource* truth_;
   FieldSource* scoring_;
-  GlobalObserver observer_;
-  std::vector<std::unique_ptr<CooperativeKf>> kf_;
-  std::vector<std::unique_ptr<Rls>> rls_;
-  std::vector<std::unique_ptr<Planner>> planner_;
-  std::vector<FormationController> formation_;
+  MapperCore mapper_;
+  std::vector<std::unique_ptr<FormationFusion>> fusion_;
+  std::vector<std::unique_ptr<FormationPlanner>> planner_;
   std::vector<std::vector<Eigen::Vector2d>> agents_;
   std::vector<std::vector<SimulatedSensor>> sensors_;
-  std::vector<double> truth_grid_;
 };
 
 }  // namespace coplan

@@ -1,0 +1,45 @@
+// The mapper stage (what coplan-mapper runs and coplan-sim runs in-process): probe the map at
+// every formation centre before injection, score it against a truth, fuse the formations'
+// theta-hat, inject and advance.
+#pragma once
+#include <vector>
+
+#include "coplan/cooperative_kf.hpp"
+#include "coplan/field_source.hpp"
+#include "coplan/observer.hpp"
+
+namespace coplan {
+
+// Information-weighted fusion of several formations' theta-hat (covariances as weights); with
+// one formation it returns its theta-hat unchanged.
+void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out);
+
+struct MapScore {
+  double rmse = 0, rmse_rel = 0;
+};
+// RMSE over the grid against the truth at t, and relative to the RMS excess over ambient.
+MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t_s,
+                  std::vector<double>* scratch);
+
+Injection ToInjection(const CenterEstimate& e);
+
+class MapperCore {
+ public:
+  MapperCore(const ObserverOptions& o, const std::vector<Term>& terms) : observer_(o), terms_(terms) {}
+  FieldSample Probe(const Eigen::Vector2d& c) const { return observer_.Probe(c.x(), c.y()); }
+  MapScore Score(FieldSource* truth, double t_s) { return ScoreMap(observer_.geometry(), observer_.values(), truth, t_s, &scratch_); }
+  // Injects every formation's estimate and advances with the fused theta-hat.
+  void Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,
+               const std::vector<ThetaMat>& cov);
+  const GlobalObserver& observer() const { return observer_; }
+  const ThetaVec& fused_theta() const { return fused_; }
+
+ private:
+  GlobalObserver observer_;
+  std::vector<Term> terms_;
+  std::vector<double> scratch_;
+  std::vector<Injection> injections_;
+  ThetaVec fused_;
+};
+
+}  // namespace coplan

@@ -1,0 +1,65 @@
+#include "coplan/mapper_core.hpp"
+
+#include <cmath>
+
+namespace coplan {
+
+void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out) {
+  if (theta.size() == 1) {
+    *out = theta[0];
+    return;
+  }
+  const Eigen::Index m = theta[0].size();
+  ThetaMat info = ThetaMat::Zero(m, m);
+  ThetaVec b = ThetaVec::Zero(m);
+  for (size_t f = 0; f < theta.size(); ++f) {
+    Eigen::LLT<ThetaMat> llt(cov[f]);
+    if (llt.info() != Eigen::Success || !theta[f].allFinite()) continue;
+    const ThetaMat I = llt.solve(ThetaMat::Identity(m, m));
+    info += I;
+    b += I * theta[f];
+  }
+  Eigen::LLT<ThetaMat> llt(info);
+  *out = llt.info() == Eigen::Success ? ThetaVec(llt.solve(b)) : theta[0];
+}
+
+MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t,
+                  std::vector<double>* scratch) {
+  truth->SampleGrid(g, t, scratch);
+  double se = 0, sx = 0;
+  const double amb = truth->ambient();
+  for (size_t c = 0; c < map.size(); ++c) {
+    const double z = (*scratch)[c];
+    const double d = map[c] - z;
+    se += d * d;
+    sx += (z - amb) * (z - amb);
+  }
+  MapScore s;
+  const double n = static_cast<double>(g.size());
+  s.rmse = std::sqrt(se / n);
+  const double rms = std::sqrt(sx / n);
+  s.rmse_rel = rms > 0 ? s.rmse / rms : (s.rmse > 0 ? 1e300 : 0.0);
+  return s;
+}
+
+Injection ToInjection(const CenterEstimate& e) {
+  Injection in;
+  in.center = e.center;
+  in.z = e.q_now(0);
+  in.zx = e.q_now(1);
+  in.zy = e.q_now(2);
+  in.hxx = e.q_now(3);
+  in.hxy = e.q_now(4);
+  in.hyy = e.q_now(5);
+  return in;
+}
+
+void MapperCore::Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,
+                         const std::vector<ThetaMat>& cov) {
+  injections_.resize(estimates.size());
+  for (size_t f = 0; f < estimates.size(); ++f) injections_[f] = ToInjection(estimates[f]);
+  CombineParameters(theta, cov, &fused_);
+  observer_.Step(terms_, fused_, injections_);
+}
+
+}  // namespace coplan
