@@ -18,6 +18,8 @@ find_package(Threads REQUIRED)
 
 include(cmake/CoreCheck.cmake)
 
+# Every program lands in build/bin (coplan-launch finds its siblings there).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 add_compile_definitions(COPLAN_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(idl)
@@ -32,6 +34,7 @@ add_subdirectory(common/config)
 add_subdirectory(common/io)
 add_subdirectory(common/node)
 add_subdirectory(tools)
+add_subdirectory(launch)
 
 if(COPLAN_BUILD_TESTS)
   enable_testing()

@@ -6,9 +6,9 @@ cd "$(dirname "$0")/.."
 deploy/install-deps.sh
 deploy/build.sh
 OUT=${OUT:-out/default}
-if [ -x build/launch/coplan-launch ]; then
-  build/launch/coplan-launch --config deploy/scenarios/default.json --out "$OUT" "$@"
+if [ -x build/bin/coplan-launch ]; then
+  build/bin/coplan-launch --config deploy/scenarios/default.json --out "$OUT" "$@"
 else
-  build/sim/coplan-sim --config deploy/scenarios/default.json --out "$OUT" "$@"
+  build/bin/coplan-sim --config deploy/scenarios/default.json --out "$OUT" "$@"
 fi
 echo "outputs: $OUT/ (trace.csv, summary.json)"

@@ -24,7 +24,7 @@ coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp LIBS copla
 add_dependencies(sim_test coplan-sim)
 
 # DDS tests: each test process runs in its own network namespace (loopback only).
-coplan_test(interop_test NETNS SOURCES dds/interop_test.cpp LIBS coplan_transport LABELS interop dds)
+coplan_test(interop_test NETNS SOURCES dds/interop_test.cpp LIBS coplan_transport LABELS interop)
 coplan_test(topic_tool_test NETNS SOURCES dds/topic_tool_test.cpp LIBS coplan_transport LABELS dds)
 add_dependencies(topic_tool_test coplan-topic)
 
@@ -34,3 +34,5 @@ add_test(NAME CoreCheck.RefusesACoreLinkingProtobuf
                  -DCOPLAN_SOURCE_DIR=${PROJECT_SOURCE_DIR})
 set_tests_properties(CoreCheck.RefusesACoreLinkingProtobuf PROPERTIES
   PASS_REGULAR_EXPRESSION "pure core 'bad_core' links 'protobuf::libprotobuf'" LABELS build)
+coplan_test(equivalence_test NETNS SOURCES dds/equivalence_test.cpp LABELS equivalence)
+add_dependencies(equivalence_test coplan-launch coplan-sim)

@@ -10,7 +10,7 @@
 
 namespace {
 
-const std::string kTool = std::string(COPLAN_BINARY_DIR) + "/tools/coplan-topic";
+const std::string kTool = std::string(COPLAN_BINARY_DIR) + "/bin/coplan-topic";
 
 struct Out {
   int rc;

@@ -8,7 +8,7 @@
 
 namespace {
 
-const std::string kSim = std::string(COPLAN_BINARY_DIR) + "/sim/coplan-sim";
+const std::string kSim = std::string(COPLAN_BINARY_DIR) + "/bin/coplan-sim";
 const std::string kScenarios = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/";
 
 int RunSim(const std::string& args, std::string* err = nullptr) {

@@ -221,6 +221,13 @@ void ValidateScenario(const config::Scenario& s) {
   nonneg("planner.min_step_m", pl.min_step_m());
   nonneg("planner.margin_m", pl.margin_m());
   pos("planner.lawnmower_spacing_m", pl.lawnmower_spacing_m());
+  // Runtime.
+  const auto& rt = s.runtime();
+  if (rt.mode() != "lockstep" && rt.mode() != "realtime") Fail("runtime.mode", "unknown mode '" + rt.mode() + "' (known: lockstep, realtime)");
+  pos("runtime.rate", rt.rate());
+  pos("runtime.agent_timeout_s", rt.agent_timeout_s());
+  pos("runtime.step_timeout_s", rt.step_timeout_s());
+  if (rt.map_every() < 1) Fail("runtime.map_every", "must be >= 1");
   // Formations.
   const LoopOptions lo = ToLoopOptions(s);
   for (size_t i = 0; i < lo.formations.size(); ++i) {

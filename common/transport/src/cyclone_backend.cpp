@@ -32,6 +32,11 @@ inline void Out(const std::vector<float>& from, dds_sequence_float& to) {
   to._length = to._maximum = static_cast<uint32_t>(from.size());
   to._release = false;
 }
+inline void Out(const std::vector<int32_t>& from, dds_sequence_int32& to) {
+  to._buffer = const_cast<int32_t*>(from.data());
+  to._length = to._maximum = static_cast<uint32_t>(from.size());
+  to._release = false;
+}
 inline void Out(const std::string& from, char*& to) { to = const_cast<char*>(from.c_str()); }
 
 template <class A, class B>
@@ -40,6 +45,7 @@ template <class T, size_t N>
 void In(const T (&from)[N], std::array<T, N>& to) { std::copy(from, from + N, to.begin()); }
 inline void In(const dds_sequence_double& from, std::vector<double>& to) { to.assign(from._buffer, from._buffer + from._length); }
 inline void In(const dds_sequence_float& from, std::vector<float>& to) { to.assign(from._buffer, from._buffer + from._length); }
+inline void In(const dds_sequence_int32& from, std::vector<int32_t>& to) { to.assign(from._buffer, from._buffer + from._length); }
 inline void In(char* const& from, std::string& to) { to = from ? from : ""; }
 
 #define COPLAN_TO_CYC(T, n) Out(src.n, dst.n);
@@ -167,7 +173,10 @@ std::string Config(const TransportOptions& o) {
   } else {
     for (const auto& i : o.interfaces) x << "<NetworkInterface address=\"" << i << "\" multicast=\"default\"/>";
   }
-  x << "</Interfaces><AllowMulticast>true</AllowMulticast></General>";
+  // Multicast for participant discovery only: user data goes unicast. (Fast DDS 2.9 as built
+  // by Debian asserts in its statistics module when it sends user data to a multicast
+  // locator a Cyclone reader advertises: seen as an abort of a Fast writer in mixed runs.)
+  x << "</Interfaces><AllowMulticast>spdp</AllowMulticast></General>";
   x << "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>119</MaxAutoParticipantIndex><Peers>";
   const std::vector<std::string> peers = o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
   for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";

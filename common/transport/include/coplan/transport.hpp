@@ -2,6 +2,7 @@
 // structs of messages.hpp. Two backends (Fast DDS, Cyclone DDS) are compiled into every
 // program and chosen at run time. Loopback only unless interfaces are given.
 #pragma once
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -156,6 +157,14 @@ class Reader {
       if (now >= deadline) return found;
       impl_->Poll();
     }
+  }
+  // Removes every queued sample that satisfies pred; returns how many.
+  template <class Pred>
+  size_t Discard(Pred pred) {
+    std::lock_guard<std::mutex> g(st_->signal.mutex());
+    const size_t before = st_->queue.size();
+    st_->queue.erase(std::remove_if(st_->queue.begin(), st_->queue.end(), pred), st_->queue.end());
+    return before - st_->queue.size();
   }
   long long dropped() {
     std::lock_guard<std::mutex> g(st_->signal.mutex());

@@ -1,0 +1,86 @@
+// coplan-agent: one robot. Simulated sensor sampling the scenario's truth field (same seed ->
+// same readings as coplan-sim), single-integrator motion toward the latest waypoint.
+#include "agent_node.hpp"
+
+#include <cmath>
+#include <iostream>
+
+#include "coplan/node.hpp"
+#include "coplan/sensor.hpp"
+
+namespace coplan {
+
+int RunAgent(const NodeArgs& a, int id, bool rejoin) {
+  Node node(a, "coplan-agent-" + std::to_string(id));
+  const LoopOptions& lo = node.loop();
+  const auto layout = AgentLayout(lo);
+  if (id < 0 || id >= static_cast<int>(layout.size()))
+    throw InputError("--id " + std::to_string(id) + ": the scenario has agents 0.." + std::to_string(layout.size() - 1));
+  const AgentRef me = layout[id];
+  auto truth = MakeFieldSource(node.scenario());
+  SimulatedSensor sensor(truth.get(), lo.sensor, AgentSeed(lo.seed, me.formation, me.slot));
+  Eigen::Vector2d pos = InitialPositions(lo.formations[me.formation])[me.slot];
+
+  auto meas = node.dds().CreateWriter<wire::Measurement>();
+  auto status = node.dds().CreateWriter<wire::AgentStatus>();
+  auto wps = node.dds().CreateReader<wire::Waypoint>();
+  wire::AgentStatus st;
+  st.agent_id = id;
+  st.formation_id = me.formation;
+  st.speed_limit_m_s = lo.agent_speed_m_s;
+
+  int k0 = 0;
+  if (rejoin) {
+    // A restarted agent takes up from the latest waypoint addressed to it (transient-local).
+    wire::Waypoint w;
+    if (!wps->TakeIf(&w, node.WaitFor(0, 0) + node.agent_timeout(), [&](const wire::Waypoint& x) { return x.agent_id == id; }))
+      throw std::runtime_error("rejoin: no waypoint for agent " + std::to_string(id) + " arrived");
+    while (wps->TakeIf(&w, std::chrono::milliseconds(200), [&](const wire::Waypoint& x) { return x.agent_id == id; })) {}
+    k0 = w.step;
+    pos = Eigen::Vector2d(w.x_m, w.y_m);
+    // The sensor's noise stream is per call: replay the draws of the steps it missed.
+    for (int k = 0; k < k0; ++k) sensor.Measure(pos.x(), pos.y(), k * lo.ts_s);
+    std::cerr << "coplan-agent " << id << ": rejoined at step " << k0 << "\n";
+  }
+  Eigen::Vector2d target = pos;
+  for (int k = k0; k < lo.steps; ++k) {
+    if (node.realtime()) node.SleepUntil(k, 0.0);
+    wire::Measurement m;
+    m.agent_id = id;
+    m.formation_id = me.formation;
+    m.step = k;
+    m.stamp_ns = node.Stamp(k);
+    m.x_m = pos.x();
+    m.y_m = pos.y();
+    m.value = sensor.Measure(pos.x(), pos.y(), k * lo.ts_s);
+    m.noise_std = lo.sensor.noise_std;
+    m.valid = std::isfinite(m.value);
+    meas->Write(m);
+    st.step = k;
+    st.stamp_ns = m.stamp_ns;
+    st.x_m = pos.x();
+    st.y_m = pos.y();
+    status->Write(st);
+    // Waypoint for k+1: in lockstep wait for it; in realtime take it if it came by the next tick.
+    wire::Waypoint w;
+    auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step == k + 1; };
+    const auto wait = node.realtime() ? node.WaitFor(k, 1.0) : node.WaitFor(k, 0);
+    if (wps->TakeIf(&w, wait, mine)) {
+      if (std::isfinite(w.x_m) && std::isfinite(w.y_m)) target = Eigen::Vector2d(w.x_m, w.y_m);
+      else ++st.rejected_waypoints;
+    } else {
+      ++st.missed_steps;
+      if (!node.realtime()) throw std::runtime_error("no waypoint for step " + std::to_string(k + 1) + " within runtime.step_timeout_s");
+    }
+    // Drop waypoints of steps already past (others' or stale ones).
+    wps->Discard([&](const wire::Waypoint& x) { return x.agent_id != id || x.step <= k + 1; });
+    pos = MoveToward(pos, target, lo.agent_speed_m_s, lo.ts_s);
+  }
+  st.health = 0;
+  status->Write(st);
+  meas->WaitForAcks(std::chrono::seconds(2));
+  status->WaitForAcks(std::chrono::seconds(2));
+  return kExitOk;
+}
+
+}  // namespace coplan

@@ -1,0 +1,70 @@
+// What every coplan process shares: its command line (scenario, overrides, transport, mode,
+// schedule), the loaded scenario, the participant, the step clock, and wire conversions.
+#pragma once
+#include <chrono>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "coplan/closed_loop.hpp"
+#include "coplan/node_cli.hpp"
+#include "coplan/rls.hpp"
+#include "coplan/scenario.hpp"
+#include "coplan/transport.hpp"
+
+namespace coplan {
+
+struct NodeArgs {
+  std::string config;
+  std::vector<std::string> overrides;
+  TransportCli transport;
+  std::string mode;        // overrides runtime.mode when set
+  long long start_ns = 0;  // realtime: wall-clock time of step 0 (ns since the Unix epoch); 0 = now + 1 s
+};
+
+void AddNodeOptions(CLI::App& app, NodeArgs* a);
+
+// Which formation and slot each global agent id is (ids count formations in order).
+struct AgentRef {
+  int formation = 0, slot = 0;
+};
+std::vector<AgentRef> AgentLayout(const LoopOptions& lo);
+std::vector<int> AgentsOf(const LoopOptions& lo, int formation);
+
+class Node {
+ public:
+  Node(const NodeArgs& a, const std::string& name);
+  const config::Scenario& scenario() const { return sc_; }
+  const LoopOptions& loop() const { return lo_; }
+  Participant& dds() { return *p_; }
+  bool realtime() const { return realtime_; }
+  int steps() const { return lo_.steps; }
+  // Realtime schedule: wall-clock instant of step k at phase (0 = start of the step, 1 = next).
+  std::chrono::system_clock::time_point At(int k, double phase) const;
+  void SleepUntil(int k, double phase) const { std::this_thread::sleep_until(At(k, phase)); }
+  // Stamp of step k: its simulated time in lockstep, the schedule in realtime (ns).
+  long long Stamp(int k) const;
+  // How long to wait for the input of step k: until the phase deadline (realtime) or the
+  // runtime.step_timeout_s (lockstep).
+  std::chrono::milliseconds WaitFor(int k, double phase) const;
+  std::chrono::milliseconds agent_timeout() const;
+
+ private:
+  config::Scenario sc_;
+  LoopOptions lo_;
+  bool realtime_ = false;
+  double period_s_ = 1.0;
+  std::chrono::system_clock::time_point epoch_;
+  std::unique_ptr<Participant> p_;
+};
+
+// Core <-> wire.
+wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, long long stamp_ns, uint32_t rejected,
+                            const std::vector<int32_t>& lost);
+CenterEstimate FromWire(const wire::CenterEstimate& w);
+wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step, long long stamp_ns);
+// False (and nothing usable) when the sample's sizes do not fit or values are not finite.
+bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov);
+
+}  // namespace coplan

@@ -1,0 +1,130 @@
+#include "coplan/node.hpp"
+
+#include <cmath>
+
+namespace coplan {
+
+void AddNodeOptions(CLI::App& app, NodeArgs* a) {
+  app.add_option("--config", a->config, "scenario JSON file")->required()->check(CLI::ExistingFile);
+  app.add_option("--set", a->overrides, "override a scenario key: dotted.key=value (repeatable)");
+  app.add_option("--mode", a->mode, "lockstep or realtime (default: runtime.mode)")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--start-ns", a->start_ns, "realtime: wall-clock time of step 0, ns since the Unix epoch");
+  AddTransportOptions(app, &a->transport);
+}
+
+std::vector<AgentRef> AgentLayout(const LoopOptions& lo) {
+  std::vector<AgentRef> out;
+  for (size_t f = 0; f < lo.formations.size(); ++f)
+    for (size_t i = 0; i < lo.formations[f].offsets.size(); ++i) out.push_back({static_cast<int>(f), static_cast<int>(i)});
+  return out;
+}
+
+std::vector<int> AgentsOf(const LoopOptions& lo, int formation) {
+  std::vector<int> ids;
+  const auto layout = AgentLayout(lo);
+  for (size_t a = 0; a < layout.size(); ++a)
+    if (layout[a].formation == formation) ids.push_back(static_cast<int>(a));
+  return ids;
+}
+
+Node::Node(const NodeArgs& a, const std::string& name) {
+  std::vector<std::string> sets = a.overrides;
+  if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
+  sc_ = LoadScenario(a.config, sets);
+  lo_ = ToLoopOptions(sc_);
+  realtime_ = sc_.runtime().mode() == "realtime";
+  period_s_ = lo_.ts_s / sc_.runtime().rate();
+  epoch_ = a.start_ns > 0 ? std::chrono::system_clock::time_point(std::chrono::nanoseconds(a.start_ns))
+                          : std::chrono::system_clock::now() + std::chrono::seconds(1);
+  p_ = std::make_unique<Participant>(ToTransportOptions(a.transport, name));
+}
+
+std::chrono::system_clock::time_point Node::At(int k, double phase) const {
+  return epoch_ + std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                      std::chrono::duration<double>((k + phase) * period_s_));
+}
+
+long long Node::Stamp(int k) const {
+  if (!realtime_) return static_cast<long long>(std::llround(k * lo_.ts_s * 1e9));
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(At(k, 0).time_since_epoch()).count();
+}
+
+std::chrono::milliseconds Node::WaitFor(int k, double phase) const {
+  if (!realtime_) return std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().step_timeout_s()));
+  const auto left = At(k, phase) - std::chrono::system_clock::now();
+  return std::max(std::chrono::milliseconds(0), std::chrono::duration_cast<std::chrono::milliseconds>(left));
+}
+
+std::chrono::milliseconds Node::agent_timeout() const {
+  return std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().agent_timeout_s()));
+}
+
+wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, long long stamp, uint32_t rejected,
+                            const std::vector<int32_t>& lost) {
+  wire::CenterEstimate w;
+  w.formation_id = formation;
+  w.step = e.step;
+  w.stamp_ns = stamp;
+  w.center_x_m = e.center.x();
+  w.center_y_m = e.center.y();
+  for (int i = 0; i < 6; ++i) {
+    w.q_now[i] = e.q_now(i);
+    w.q_prev[i] = e.q_prev(i);
+  }
+  int n = 0;
+  for (int r = 0; r < 12; ++r)
+    for (int c = r; c < 12; ++c) w.cov_upper[n++] = e.cov(r, c);
+  w.z_t = e.z_t;
+  w.z_t_std = e.z_t_std;
+  w.has_prev = e.has_prev;
+  w.valid = e.q_now.allFinite();
+  w.rejected_readings = rejected;
+  w.lost_agents = lost;
+  return w;
+}
+
+CenterEstimate FromWire(const wire::CenterEstimate& w) {
+  CenterEstimate e;
+  e.center = Eigen::Vector2d(w.center_x_m, w.center_y_m);
+  for (int i = 0; i < 6; ++i) {
+    e.q_now(i) = w.q_now[i];
+    e.q_prev(i) = w.q_prev[i];
+  }
+  int n = 0;
+  for (int r = 0; r < 12; ++r)
+    for (int c = r; c < 12; ++c) e.cov(r, c) = e.cov(c, r) = w.cov_upper[n++];
+  e.z_t = w.z_t;
+  e.z_t_std = w.z_t_std;
+  e.has_prev = w.has_prev;
+  e.step = w.step;
+  return e;
+}
+
+wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step, long long stamp) {
+  wire::Parameters w;
+  w.formation_id = formation;
+  w.step = step;
+  w.stamp_ns = stamp;
+  for (size_t i = 0; i < terms.size(); ++i) w.terms += (i ? "," : "") + terms[i];
+  const ThetaVec& th = rls.theta();
+  const ThetaMat& c = rls.covariance();
+  w.theta.assign(th.data(), th.data() + th.size());
+  for (Eigen::Index r = 0; r < c.rows(); ++r)
+    for (Eigen::Index q = 0; q < c.cols(); ++q) w.cov.push_back(c(r, q));
+  w.updates = static_cast<uint32_t>(rls.status().updates);
+  w.valid = th.allFinite();
+  return w;
+}
+
+bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov) {
+  const Eigen::Index m = static_cast<Eigen::Index>(w.theta.size());
+  if (m < 1 || m > kMaxTerms || w.cov.size() != static_cast<size_t>(m * m)) return false;
+  theta->resize(m);
+  cov->resize(m, m);
+  for (Eigen::Index i = 0; i < m; ++i) (*theta)(i) = w.theta[i];
+  for (Eigen::Index r = 0; r < m; ++r)
+    for (Eigen::Index c = 0; c < m; ++c) (*cov)(r, c) = w.cov[static_cast<size_t>(r * m + c)];
+  return theta->allFinite() && cov->allFinite();
+}
+
+}  // namespace coplan

@@ -1,0 +1,87 @@
+// coplan-fusion: the cooperative KF + RLS of one formation over DDS.
+#include "fusion_node.hpp"
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <set>
+
+#include "coplan/formation_fusion.hpp"
+
+namespace coplan {
+
+int RunFusion(const NodeArgs& a, int formation) {
+  Node node(a, "coplan-fusion-" + std::to_string(formation));
+  const LoopOptions& lo = node.loop();
+  if (formation < 0 || formation >= static_cast<int>(lo.formations.size()))
+    throw InputError("--formation " + std::to_string(formation) + ": the scenario has formations 0.." +
+                     std::to_string(lo.formations.size() - 1));
+  const std::vector<int> ids = AgentsOf(lo, formation);
+  const std::vector<std::string> terms = TermList(node.scenario());
+  FormationFusion fusion(lo.kf, lo.terms, lo.rls);
+  auto meas = node.dds().CreateReader<wire::Measurement>();
+  auto est_w = node.dds().CreateWriter<wire::CenterEstimate>();
+  auto par_w = node.dds().CreateWriter<wire::Parameters>();
+
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Vector2d> pos(ids.size());
+  std::vector<double> val(ids.size());
+  std::set<int> lost;  // agents given up on (lockstep): not waited for again until they speak
+  long long late = 0;
+  for (int k = 0; k < lo.steps; ++k) {
+    std::fill(pos.begin(), pos.end(), Eigen::Vector2d(nan, nan));
+    std::fill(val.begin(), val.end(), nan);
+    std::vector<bool> have(ids.size(), false);
+    size_t got = 0;
+    auto slot_of = [&](int agent) -> int {
+      for (size_t i = 0; i < ids.size(); ++i)
+        if (ids[i] == agent) return static_cast<int>(i);
+      return -1;
+    };
+    auto want = [&](const wire::Measurement& m) { return m.formation_id == formation && m.step == k; };
+    // Lockstep: wait for every live agent, lost ones only briefly; realtime: until the deadline.
+    while (got < ids.size()) {
+      const bool only_lost_missing = [&] {
+        for (size_t i = 0; i < ids.size(); ++i)
+          if (!have[i] && !lost.count(ids[i])) return false;
+        return true;
+      }();
+      std::chrono::milliseconds wait = node.realtime() ? node.WaitFor(k, 0.35)
+                                       : only_lost_missing ? std::chrono::milliseconds(0) : node.agent_timeout();
+      wire::Measurement m;
+      if (!meas->TakeIf(&m, wait, want)) break;
+      const int i = slot_of(m.agent_id);
+      if (i < 0 || have[i]) continue;
+      have[i] = true;
+      ++got;
+      lost.erase(m.agent_id);
+      if (m.valid) {
+        pos[i] = Eigen::Vector2d(m.x_m, m.y_m);
+        val[i] = m.value;
+      } else {
+        pos[i] = Eigen::Vector2d(m.x_m, m.y_m);
+      }
+    }
+    meas->Discard([&](const wire::Measurement& m) { return m.formation_id != formation; });
+    late += static_cast<long long>(meas->Discard([&](const wire::Measurement& m) { return m.step <= k; }));
+    std::vector<int32_t> lost_now;
+    for (size_t i = 0; i < ids.size(); ++i) {
+      if (have[i]) continue;
+      lost_now.push_back(ids[i]);
+      if (!lost.count(ids[i]) && !node.realtime())
+        std::cerr << "coplan-fusion " << formation << ": agent " << ids[i] << " silent at step " << k << ", going on without it\n";
+      if (!node.realtime()) lost.insert(ids[i]);
+    }
+    fusion.Step(pos, val);
+    const KfStatus& ks = fusion.kf().status();
+    est_w->Write(ToWire(fusion.estimate(), formation, node.Stamp(k),
+                        static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now));
+    par_w->Write(ToWire(fusion.rls(), terms, formation, k, node.Stamp(k)));
+  }
+  est_w->WaitForAcks(std::chrono::seconds(2));
+  par_w->WaitForAcks(std::chrono::seconds(2));
+  if (late > 0) std::cerr << "coplan-fusion " << formation << ": " << late << " late measurement(s) dropped\n";
+  return kExitOk;
+}
+
+}  // namespace coplan

@@ -1,0 +1,236 @@
+#include "launcher.hpp"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <thread>
+
+namespace coplan {
+namespace {
+
+std::atomic<int> g_signal{0};
+void OnSignal(int s) { g_signal = s; }
+
+struct Child {
+  std::string role;  // agent, fusion, mapper, planner
+  int index = 0;     // agent id or formation
+  pid_t pid = -1;
+  bool done = false;
+  int status = 0;
+  bool killed_by_us = false;
+};
+
+std::string SelfDir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("cannot find the coplan binaries (readlink /proc/self/exe)");
+  buf[n] = 0;
+  return std::filesystem::path(buf).parent_path().string();
+}
+
+pid_t Spawn(const std::vector<std::string>& argv) {
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the launcher
+    if (getppid() != parent) _exit(1);
+    signal(SIGINT, SIG_IGN);  // the launcher forwards signals itself
+    std::vector<char*> args;
+    for (const auto& s : argv) args.push_back(const_cast<char*>(s.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "coplan-launch: cannot run %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+bool ParseAt(const std::string& s, int* id, int* step) {
+  const size_t at = s.find('@');
+  if (at == std::string::npos) return false;
+  try {
+    *id = std::stoi(s.substr(0, at));
+    *step = std::stoi(s.substr(at + 1));
+  } catch (...) {
+    return false;
+  }
+  return *id >= 0 && *step >= 0;
+}
+
+std::string Describe(const Child& c) { return "coplan-" + c.role + (c.role == "mapper" ? "" : " " + std::to_string(c.index)); }
+
+}  // namespace
+
+int RunLaunch(const LaunchArgs& a) {
+  // Validate the whole scenario once, before anything starts (exit 2 on a bad config).
+  std::vector<std::string> sets = a.overrides;
+  if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
+  const config::Scenario sc = LoadScenario(a.config, sets);
+  const LoopOptions lo = ToLoopOptions(sc);
+  const auto layout = AgentLayout(lo);
+  std::map<int, int> kill_at, restart_at;
+  for (const auto& s : a.kill_agents) {
+    int id, step;
+    if (!ParseAt(s, &id, &step) || id >= static_cast<int>(layout.size())) throw InputError("--kill-agent " + s + ": expected ID@STEP with a known agent id");
+    kill_at[id] = step;
+  }
+  for (const auto& s : a.restart_agents) {
+    int id, step;
+    if (!ParseAt(s, &id, &step) || id >= static_cast<int>(layout.size())) throw InputError("--restart-agent " + s + ": expected ID@STEP with a known agent id");
+    restart_at[id] = step;
+  }
+  std::filesystem::create_directories(a.out);
+  const std::string bin = SelfDir();
+  const bool realtime = sc.runtime().mode() == "realtime";
+  const long long start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                 (std::chrono::system_clock::now() + std::chrono::seconds(2)).time_since_epoch())
+                                 .count();
+  auto common = [&](const std::string& vendor) {
+    std::vector<std::string> v = {"--config", a.config, "--dds", vendor, "--domain", std::to_string(a.domain)};
+    for (const auto& s : sets) {
+      v.push_back("--set");
+      v.push_back(s);
+    }
+    if (realtime) {
+      v.push_back("--start-ns");
+      v.push_back(std::to_string(start_ns));
+    }
+    return v;
+  };
+  const std::string agent_vendor = a.dds == "mixed" ? "cyclone" : a.dds;
+  const std::string core_vendor = a.dds == "mixed" ? "fast" : a.dds;
+  auto command = [&](const std::string& role, int index, bool rejoin) {
+    std::vector<std::string> v = {bin + "/coplan-" + role};
+    const auto c = common(role == "agent" ? agent_vendor : core_vendor);
+    v.insert(v.end(), c.begin(), c.end());
+    if (role == "agent") {
+      v.push_back("--id");
+      v.push_back(std::to_string(index));
+      if (rejoin) v.push_back("--rejoin");
+    } else if (role == "mapper") {
+      v.push_back("--out");
+      v.push_back(a.out);
+    } else {
+      v.push_back("--formation");
+      v.push_back(std::to_string(index));
+    }
+    return v;
+  };
+
+  signal(SIGINT, OnSignal);
+  signal(SIGTERM, OnSignal);
+  std::vector<Child> children;
+  children.push_back({"mapper", 0});
+  for (size_t f = 0; f < lo.formations.size(); ++f) {
+    children.push_back({"fusion", static_cast<int>(f)});
+    children.push_back({"planner", static_cast<int>(f)});
+  }
+  for (size_t id = 0; id < layout.size(); ++id) children.push_back({"agent", static_cast<int>(id)});
+  for (auto& c : children) c.pid = Spawn(command(c.role, c.index, false));
+  std::cerr << "coplan-launch: " << children.size() << " processes (" << layout.size() << " agents, " << lo.formations.size()
+            << " formations), dds " << a.dds << ", " << sc.runtime().mode() << ", outputs in " << a.out << "\n";
+
+  // Fault injection watches the agents' status (on their vendor).
+  std::unique_ptr<Participant> watch;
+  std::unique_ptr<Reader<wire::AgentStatus>> status;
+  if (!kill_at.empty() || !restart_at.empty()) {
+    TransportCli t;
+    t.dds = agent_vendor;
+    t.domain = a.domain;
+    watch = std::make_unique<Participant>(ToTransportOptions(t, "coplan-launch"));
+    status = watch->CreateReader<wire::AgentStatus>();
+  }
+  std::map<int, int> formation_step;  // highest step any agent of a formation reported
+  bool failed = false, stop_sent = false;
+  auto signal_all = [&](int sig) {
+    for (auto& c : children)
+      if (!c.done && c.pid > 0) kill(c.pid, sig);
+  };
+  std::chrono::steady_clock::time_point grace_end{};
+  for (;;) {
+    if (g_signal && !stop_sent) {
+      std::cerr << "coplan-launch: signal " << g_signal << ", stopping every process\n";
+      signal_all(g_signal);
+      stop_sent = true;
+      failed = true;
+      grace_end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    }
+    if (status) {
+      wire::AgentStatus s;
+      while (status->Take(&s, std::chrono::milliseconds(0))) {
+        formation_step[s.formation_id] = std::max(formation_step[s.formation_id], s.step);
+        auto it = kill_at.find(s.agent_id);
+        if (it != kill_at.end() && s.step >= it->second) {
+          for (auto& c : children)
+            if (c.role == "agent" && c.index == s.agent_id && !c.done) {
+              std::cerr << "coplan-launch: fault injection: killing agent " << s.agent_id << " at step " << s.step << "\n";
+              c.killed_by_us = true;
+              kill(c.pid, SIGKILL);
+            }
+          kill_at.erase(it);
+        }
+      }
+      for (auto it = restart_at.begin(); it != restart_at.end();) {
+        const AgentRef ref = layout[it->first];
+        bool dead = false;
+        for (auto& c : children) dead |= c.role == "agent" && c.index == it->first && c.done;
+        if (dead && formation_step[ref.formation] >= it->second) {
+          std::cerr << "coplan-launch: fault injection: restarting agent " << it->first << "\n";
+          children.push_back({"agent", it->first});
+          children.back().pid = Spawn(command("agent", it->first, true));
+          it = restart_at.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    // Reap.
+    bool all_done = true, mapper_done = false;
+    for (auto& c : children) {
+      if (!c.done) {
+        int st = 0;
+        const pid_t r = waitpid(c.pid, &st, WNOHANG);
+        if (r == c.pid) {
+          c.done = true;
+          c.status = st;
+          const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+          const bool agent_killed = c.role == "agent" && WIFSIGNALED(st);
+          if (!ok && agent_killed) {
+            std::cerr << "coplan-launch: " << Describe(c) << " was killed (signal " << WTERMSIG(st) << "); the others go on\n";
+          } else if (!ok && !stop_sent) {
+            std::cerr << "coplan-launch: " << Describe(c) << " failed ("
+                      << (WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st)) : "signal " + std::to_string(WTERMSIG(st)))
+                      << "); stopping the run\n";
+            failed = true;
+            signal_all(SIGTERM);
+            stop_sent = true;
+            grace_end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+          }
+        }
+      }
+      all_done &= c.done;
+      mapper_done |= c.role == "mapper" && c.done && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
+    }
+    if (all_done) break;
+    if (mapper_done && grace_end == std::chrono::steady_clock::time_point{}) grace_end = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+    if (grace_end != std::chrono::steady_clock::time_point{} && std::chrono::steady_clock::now() > grace_end) {
+      signal_all(SIGKILL);  // stragglers after the grace period
+      grace_end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // reap/poll period
+  }
+  if (failed) return kExitRuntime;
+  std::cerr << "coplan-launch: done; outputs in " << a.out << "/ (trace.csv, summary.json)\n";
+  return kExitOk;
+}
+
+}  // namespace coplan

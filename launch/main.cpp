@@ -1,0 +1,16 @@
+#include "launcher.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Starts every coplan process of a scenario on this host", "coplan-launch"};
+  coplan::LaunchArgs a;
+  app.add_option("--config", a.config, "scenario JSON file")->required()->check(CLI::ExistingFile);
+  app.add_option("--out", a.out, "output directory")->required();
+  app.add_option("--set", a.overrides, "override a scenario key: dotted.key=value (repeatable)");
+  app.add_option("--dds", a.dds, "fast, cyclone, or mixed (agents on Cyclone, the rest on Fast DDS)")
+      ->check(CLI::IsMember({"fast", "cyclone", "mixed"}));
+  app.add_option("--mode", a.mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--kill-agent", a.kill_agents, "fault injection: ID@STEP kills agent ID when it reports STEP");
+  app.add_option("--restart-agent", a.restart_agents, "fault injection: ID@STEP restarts agent ID (rejoin) at STEP");
+  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });
+}

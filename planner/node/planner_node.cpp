@@ -1,0 +1,54 @@
+// coplan-planner: motion law and formation control of one formation over DDS.
+#include "planner_node.hpp"
+
+#include <cmath>
+
+#include "coplan/formation_planner.hpp"
+
+namespace coplan {
+
+int RunPlanner(const NodeArgs& a, int formation) {
+  Node node(a, "coplan-planner-" + std::to_string(formation));
+  const LoopOptions& lo = node.loop();
+  if (formation < 0 || formation >= static_cast<int>(lo.formations.size()))
+    throw InputError("--formation " + std::to_string(formation) + ": the scenario has formations 0.." +
+                     std::to_string(lo.formations.size() - 1));
+  const FormationSpec& fs = lo.formations[formation];
+  const std::vector<int> ids = AgentsOf(lo, formation);
+  FormationPlanner planner(lo.planner, fs.offsets, fs.start_center, fs.spin_rad_per_step);
+  auto est_r = node.dds().CreateReader<wire::CenterEstimate>();
+  auto probe_r = node.dds().CreateReader<wire::MapProbe>();
+  auto wp_w = node.dds().CreateWriter<wire::Waypoint>();
+  std::vector<Eigen::Vector2d> wps;
+  long long held = 0;
+  for (int k = 0; k < lo.steps; ++k) {
+    wire::CenterEstimate we;
+    wire::MapProbe pr;
+    const bool have_e = est_r->TakeIf(&we, node.WaitFor(k, 0.85), [&](const wire::CenterEstimate& x) { return x.formation_id == formation && x.step == k; });
+    const bool have_p = have_e && probe_r->TakeIf(&pr, node.WaitFor(k, 0.85), [&](const wire::MapProbe& x) { return x.formation_id == formation && x.step == k; });
+    est_r->Discard([&](const wire::CenterEstimate& x) { return x.formation_id != formation || x.step <= k; });
+    probe_r->Discard([&](const wire::MapProbe& x) { return x.formation_id != formation || x.step <= k; });
+    if (!have_e || !have_p) {
+      if (!node.realtime()) throw std::runtime_error("planner " + std::to_string(formation) + ": no input for step " + std::to_string(k));
+      ++held;  // realtime: no new waypoints this step; the agents keep their last target
+      continue;
+    }
+    const CenterEstimate e = FromWire(we);
+    planner.Plan(k, ToPlannerInput(e, pr.z_bar, Eigen::Vector2d(pr.z_bar_x, pr.z_bar_y)), &wps);
+    for (size_t i = 0; i < ids.size(); ++i) {
+      wire::Waypoint w;
+      w.agent_id = ids[i];
+      w.formation_id = formation;
+      w.step = k + 1;
+      w.stamp_ns = node.Stamp(k + 1);
+      w.x_m = wps[i].x();
+      w.y_m = wps[i].y();
+      w.max_speed_m_s = lo.agent_speed_m_s;
+      wp_w->Write(w);
+    }
+  }
+  wp_w->WaitForAcks(std::chrono::seconds(2));
+  return kExitOk;
+}
+
+}  // namespace coplan
