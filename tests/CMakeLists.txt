@@ -1,9 +1,10 @@
 find_package(GTest REQUIRED)
+find_package(nlohmann_json REQUIRED)
 include(GoogleTest)
 
 # coplan_test(name SOURCES... LIBS ... [LABELS ...])
 function(coplan_test name)
-  cmake_parse_arguments(T "NETNS" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "NETNS;SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   if(T_NETNS)
     # Every test process in its own network namespace (loopback only); must be set before discovery.
@@ -12,7 +13,11 @@ function(coplan_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              COPLAN_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  set(serial FALSE)
+  if(T_SERIAL)
+    set(serial TRUE)  # wall-clock deadlines: not run beside other tests on a 2-core machine
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial})
 endfunction()
 
 coplan_test(core_test
@@ -36,3 +41,5 @@ set_tests_properties(CoreCheck.RefusesACoreLinkingProtobuf PROPERTIES
   PASS_REGULAR_EXPRESSION "pure core 'bad_core' links 'protobuf::libprotobuf'" LABELS build)
 coplan_test(equivalence_test NETNS SOURCES dds/equivalence_test.cpp LABELS equivalence)
 add_dependencies(equivalence_test coplan-launch coplan-sim)
+coplan_test(launch_test NETNS SERIAL SOURCES dds/launch_test.cpp LIBS nlohmann_json::nlohmann_json LABELS launch)
+add_dependencies(launch_test coplan-launch)

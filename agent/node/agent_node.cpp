@@ -31,15 +31,23 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin) {
 
   int k0 = 0;
   if (rejoin) {
-    // A restarted agent takes up from the latest waypoint addressed to it (transient-local).
+    // A restarted agent takes up from the latest waypoint addressed to it (transient-local),
+    // catching up until no newer one is queued (sampling a simulated truth up to the current
+    // step takes time while the mission goes on).
+    auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id; };
     wire::Waypoint w;
-    if (!wps->TakeIf(&w, node.WaitFor(0, 0) + node.agent_timeout(), [&](const wire::Waypoint& x) { return x.agent_id == id; }))
+    if (!wps->TakeIf(&w, node.agent_timeout(), mine))
       throw std::runtime_error("rejoin: no waypoint for agent " + std::to_string(id) + " arrived");
-    while (wps->TakeIf(&w, std::chrono::milliseconds(200), [&](const wire::Waypoint& x) { return x.agent_id == id; })) {}
-    k0 = w.step;
-    pos = Eigen::Vector2d(w.x_m, w.y_m);
-    // The sensor's noise stream is per call: replay the draws of the steps it missed.
-    for (int k = 0; k < k0; ++k) sensor.Measure(pos.x(), pos.y(), k * lo.ts_s);
+    int replayed = 0;
+    for (;;) {
+      while (wps->TakeIf(&w, std::chrono::milliseconds(0), mine)) {}  // the newest queued
+      const int target_step = node.realtime() ? std::max(w.step, node.NextStep()) : w.step;
+      if (target_step <= k0 && replayed > 0) break;
+      k0 = target_step;
+      pos = Eigen::Vector2d(w.x_m, w.y_m);
+      // One noise draw per step: replay the draws of the steps missed, so the stream stays aligned.
+      for (; replayed < k0; ++replayed) sensor.Measure(pos.x(), pos.y(), replayed * lo.ts_s);
+    }
     std::cerr << "coplan-agent " << id << ": rejoined at step " << k0 << "\n";
   }
   Eigen::Vector2d target = pos;

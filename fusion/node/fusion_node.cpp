@@ -63,6 +63,10 @@ int RunFusion(const NodeArgs& a, int formation) {
       }
     }
     meas->Discard([&](const wire::Measurement& m) { return m.formation_id != formation; });
+    // A lost agent that speaks again (a restarted agent rejoining) is waited for from now on.
+    meas->ForEach([&](const wire::Measurement& m) {
+      if (lost.erase(m.agent_id)) std::cerr << "coplan-fusion " << formation << ": agent " << m.agent_id << " is back (step " << m.step << ")\n";
+    });
     late += static_cast<long long>(meas->Discard([&](const wire::Measurement& m) { return m.step <= k; }));
     std::vector<int32_t> lost_now;
     for (size_t i = 0; i < ids.size(); ++i) {

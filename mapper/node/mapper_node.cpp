@@ -47,11 +47,15 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir) {
   auto probe_w = node.dds().CreateWriter<wire::MapProbe>();
   auto map_w = node.dds().CreateWriter<wire::FieldMap>();
   TraceWriter trace(out_dir, terms);
+  const auto layout = AgentLayout(lo);
+  auto layout_formation = [&](int id) { return id >= 0 && id < static_cast<int>(layout.size()) ? layout[id].formation : -1; };
 
   std::vector<CenterEstimate> est(nf);
   std::vector<ThetaVec> theta(nf, ThetaVec::Zero(static_cast<Eigen::Index>(terms.size())));
   std::vector<ThetaMat> cov(nf, ThetaMat::Identity(static_cast<Eigen::Index>(terms.size()), static_cast<Eigen::Index>(terms.size())));
-  std::map<int, int> lost_since;  // agent -> first step it was missing
+  std::map<int, int> lost_since;   // agent -> first step it was missing
+  std::map<int, int> back_since;   // agent -> first step it was heard again after being lost
+  long long missing_readings = 0;
   long long missing_estimates = 0, missing_parameters = 0, bad_parameters = 0;
   RunSummary sum;
   sum.scenario = node.scenario().name();
@@ -68,7 +72,16 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir) {
       wire::CenterEstimate we;
       if (est_r->TakeIf(&we, node.WaitFor(k, 0.6), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
         est[f] = FromWire(we);
-        for (int32_t id : we.lost_agents) lost_since.emplace(id, k);
+        missing_readings += static_cast<long long>(we.lost_agents.size());
+        for (int32_t id : we.lost_agents) {
+          lost_since.emplace(id, k);
+          back_since.erase(id);
+        }
+        for (const auto& kv : lost_since) {
+          bool missing = false;
+          for (int32_t id : we.lost_agents) missing |= id == kv.first;
+          if (!missing && layout_formation(kv.first) == f) back_since.emplace(kv.first, k);
+        }
       } else {
         ++missing_estimates;
         if (!node.realtime()) throw std::runtime_error("no CenterEstimate of formation " + std::to_string(f) + " for step " + std::to_string(k));
@@ -144,9 +157,13 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir) {
                {"missing_estimates", static_cast<double>(missing_estimates)},
                {"missing_parameters", static_cast<double>(missing_parameters)},
                {"bad_parameters", static_cast<double>(bad_parameters)},
+               {"missing_readings", static_cast<double>(missing_readings)},
                {"agent_missed_waypoints", missed},
                {"lost_agents", static_cast<double>(lost_since.size())}};
-  for (const auto& kv : lost_since) sum.extra.push_back({"lost_agent_" + std::to_string(kv.first) + "_from_step", static_cast<double>(kv.second)});
+  for (const auto& kv : lost_since) {
+    sum.extra.push_back({"lost_agent_" + std::to_string(kv.first) + "_from_step", static_cast<double>(kv.second)});
+    if (back_since.count(kv.first)) sum.extra.push_back({"lost_agent_" + std::to_string(kv.first) + "_back_at_step", static_cast<double>(back_since[kv.first])});
+  }
   trace.Flush();
   WriteSummary(out_dir, sum);
   probe_w->WaitForAcks(std::chrono::seconds(2));

@@ -44,6 +44,11 @@ std::chrono::system_clock::time_point Node::At(int k, double phase) const {
                       std::chrono::duration<double>((k + phase) * period_s_));
 }
 
+int Node::NextStep() const {
+  const double s = std::chrono::duration<double>(std::chrono::system_clock::now() - epoch_).count() / period_s_;
+  return std::max(0, static_cast<int>(std::floor(s)) + 1);
+}
+
 long long Node::Stamp(int k) const {
   if (!realtime_) return static_cast<long long>(std::llround(k * lo_.ts_s * 1e9));
   return std::chrono::duration_cast<std::chrono::nanoseconds>(At(k, 0).time_since_epoch()).count();

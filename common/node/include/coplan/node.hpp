@@ -43,6 +43,8 @@ class Node {
   // Realtime schedule: wall-clock instant of step k at phase (0 = start of the step, 1 = next).
   std::chrono::system_clock::time_point At(int k, double phase) const;
   void SleepUntil(int k, double phase) const { std::this_thread::sleep_until(At(k, phase)); }
+  // Realtime: the step whose start is the next one after now.
+  int NextStep() const;
   // Stamp of step k: its simulated time in lockstep, the schedule in realtime (ns).
   long long Stamp(int k) const;
   // How long to wait for the input of step k: until the phase deadline (realtime) or the

@@ -158,6 +158,12 @@ class Reader {
       impl_->Poll();
     }
   }
+  // Calls f on every queued sample (under the queue's lock; f must not call back into the reader).
+  template <class F>
+  void ForEach(F f) {
+    std::lock_guard<std::mutex> g(st_->signal.mutex());
+    for (const T& s : st_->queue) f(s);
+  }
   // Removes every queued sample that satisfies pred; returns how many.
   template <class Pred>
   size_t Discard(Pred pred) {

@@ -1,0 +1,138 @@
+// coplan-launch as a user runs it: realtime mode, agents killed and restarted, signals, and
+// nothing left behind. Runs inside this test's private network namespace.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+namespace {
+
+const std::string kBin = std::string(COPLAN_BINARY_DIR) + "/bin/";
+const std::string kScenarios = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/";
+constexpr double kD = 0.004;
+constexpr double kDTol = 0.10;  // estimation-core tolerance on D (noisy default)
+
+// A private copy of the scenario, so this test's processes can be told apart from others'.
+std::string PrivateScenario(const std::string& name, const std::string& tag) {
+  const std::string dir = ::testing::TempDir() + "/coplan_launch_" + tag;
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name + ".json";
+  std::filesystem::copy_file(kScenarios + name + ".json", path, std::filesystem::copy_options::overwrite_existing);
+  return path;
+}
+
+int Shell(const std::string& cmd) {
+  const int rc = std::system((cmd + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+nlohmann::json Summary(const std::string& dir) {
+  std::ifstream in(dir + "/summary.json");
+  return nlohmann::json::parse(in);
+}
+
+// No coplan process of this scenario copy is left, and Fast DDS left no shared-memory file.
+void ExpectNothingLeft(const std::string& scenario) {
+  // [c] keeps the shell running pgrep from matching its own command line.
+  EXPECT_NE(Shell("pgrep -f '[c]oplan-.*" + scenario + "'"), 0) << "a process of " << scenario << " survived";
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm"))
+    EXPECT_EQ(e.path().filename().string().find("fastrtps"), std::string::npos) << e.path();
+}
+
+TEST(Launch, RealtimeAtRate20CompletesWithNoStepMissed) {
+  const std::string sc = PrivateScenario("default", "rt");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_rt/out";
+  ASSERT_EQ(Shell(kBin + "coplan-launch --config " + sc + " --out " + out + " --mode realtime --set runtime.rate=20"), 0);
+  const auto s = Summary(out);
+  for (const char* k : {"missing_estimates", "missing_parameters", "missing_readings", "agent_missed_waypoints"}) {
+    ASSERT_TRUE(s.contains(k)) << k;
+    EXPECT_EQ(s[k].get<double>(), 0.0) << k;
+  }
+  EXPECT_LE(std::abs(s["theta"]["lap"]["estimate"].get<double>() - kD) / kD, kDTol);
+  EXPECT_GT(s["wall_s"].get<double>(), 575 / 20.0 * 0.95);  // it really ran on the wall clock
+  ExpectNothingLeft(sc);
+}
+
+struct FaultCase {
+  std::string mode;
+  int steps;
+  bool restart;
+};
+
+class Faults : public ::testing::TestWithParam<FaultCase> {};
+
+TEST_P(Faults, AKilledAgentIsReportedAndTheRunFinishes) {
+  const FaultCase c = GetParam();
+  const std::string tag = "fault_" + c.mode + (c.restart ? "_restart" : "");
+  const std::string sc = PrivateScenario("default", tag);
+  const std::string out = ::testing::TempDir() + "/coplan_launch_" + tag + "/out";
+  // Restart soon after the kill: in lockstep the mission runs ~200 steps/s, and the restarted agent
+  // must catch up (sample the truth up to the current step) before the run ends.
+  const int kill_step = c.steps / 4, restart_step = kill_step + 10;
+  std::string cmd = kBin + "coplan-launch --config " + sc + " --out " + out + " --mode " + c.mode + " --dds mixed" +
+                    " --set time.steps=" + std::to_string(c.steps) + " --set runtime.agent_timeout_s=2 --kill-agent 2@" +
+                    std::to_string(kill_step);
+  if (c.restart) cmd += " --restart-agent 2@" + std::to_string(restart_step);
+  ASSERT_EQ(Shell(cmd), 0);
+  const auto s = Summary(out);
+  ASSERT_TRUE(s.contains("lost_agent_2_from_step")) << s.dump();
+  const double lost = s["lost_agent_2_from_step"].get<double>();
+  EXPECT_GE(lost, kill_step);
+  EXPECT_LE(lost, kill_step + 20);  // killed when it reported kill_step; noticed within a few steps
+  EXPECT_EQ(s["lost_agents"].get<double>(), 1.0);
+  if (c.restart) {
+    ASSERT_TRUE(s.contains("lost_agent_2_back_at_step")) << s.dump();
+    EXPECT_GT(s["lost_agent_2_back_at_step"].get<double>(), restart_step - 1);
+    EXPECT_LT(s["lost_agent_2_back_at_step"].get<double>(), c.steps);
+  }
+  ExpectNothingLeft(sc);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, Faults,
+                         ::testing::Values(FaultCase{"lockstep", 575, false}, FaultCase{"lockstep", 575, true},
+                                           FaultCase{"realtime", 200, false}, FaultCase{"realtime", 200, true}),
+                         [](const auto& i) { return i.param.mode + (i.param.restart ? "_restart" : "_kill"); });
+
+TEST(Launch, SigintStopsEveryProcess) {
+  const std::string sc = PrivateScenario("default", "sigint");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_sigint/out";
+  std::filesystem::remove_all(out);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl((kBin + "coplan-launch").c_str(), "coplan-launch", "--config", sc.c_str(), "--out", out.c_str(), "--mode", "realtime",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until the run is under way (the mapper has created its output), then interrupt.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!std::filesystem::exists(out + "/trace.csv") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(std::filesystem::exists(out + "/trace.csv"));
+  kill(pid, SIGINT);
+  int st = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(waitpid(pid, &st, 0), pid);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
+  EXPECT_TRUE(WIFEXITED(st));
+  EXPECT_NE(WEXITSTATUS(st), 0);  // interrupted: not a successful run
+  ExpectNothingLeft(sc);
+}
+
+TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
+  const std::string sc = PrivateScenario("default", "bad");
+  EXPECT_EQ(Shell(kBin + "coplan-launch --config " + sc + " --out /tmp/x --set planner.law=zigzag"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --config " + sc + " --out /tmp/x --dds lava"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --config " + sc + " --out /tmp/x --kill-agent 99@3"), 2);
+  ExpectNothingLeft(sc);
+}
+
+}  // namespace
