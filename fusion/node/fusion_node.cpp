@@ -26,7 +26,8 @@ int RunFusion(const NodeArgs& a, int formation) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<Eigen::Vector2d> pos(ids.size());
   std::vector<double> val(ids.size());
-  std::set<int> lost;  // agents given up on (lockstep): not waited for again until they speak
+  std::set<int> lost;   // agents given up on (lockstep): not waited for again until they speak
+  std::set<int> heard;  // agents heard at least once: only those are given up on after agent_timeout
   long long late = 0;
   for (int k = 0; k < lo.steps; ++k) {
     std::fill(pos.begin(), pos.end(), Eigen::Vector2d(nan, nan));
@@ -46,14 +47,20 @@ int RunFusion(const NodeArgs& a, int formation) {
           if (!have[i] && !lost.count(ids[i])) return false;
         return true;
       }();
-      std::chrono::milliseconds wait = node.realtime() ? node.WaitFor(k, 0.35)
-                                       : only_lost_missing ? std::chrono::milliseconds(0) : node.agent_timeout();
+      // An agent not yet heard from may still be starting: it gets the step timeout.
+      bool unheard_missing = false;
+      for (size_t i = 0; i < ids.size(); ++i) unheard_missing |= !have[i] && !heard.count(ids[i]);
+      std::chrono::milliseconds wait = node.realtime()        ? node.WaitFor(k, 0.35)
+                                       : only_lost_missing    ? std::chrono::milliseconds(0)
+                                       : unheard_missing      ? node.WaitFor(k, 0)
+                                                              : node.agent_timeout();
       wire::Measurement m;
       if (!meas->TakeIf(&m, wait, want)) break;
       const int i = slot_of(m.agent_id);
       if (i < 0 || have[i]) continue;
       have[i] = true;
       ++got;
+      heard.insert(m.agent_id);
       lost.erase(m.agent_id);
       if (m.valid) {
         pos[i] = Eigen::Vector2d(m.x_m, m.y_m);

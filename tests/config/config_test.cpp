@@ -46,6 +46,8 @@ TEST(Scenario, UnknownKeyWrongTypeAndBadValuesNameTheCulprit) {
                     "formations[0].offsets");
   ExpectConfigError(Scenario(R"("observer": {"substeps": 1})"), "observer.substeps");
   ExpectConfigError(Scenario(R"("field": {"kind": "lava"})"), "field.kind");
+  ExpectConfigError(Scenario(R"("planner": {"dwell": false})"), "rls.stationary_rows_only");
+  ExpectConfigError(Scenario(R"("runtime": {"mode": "turbo"})"), "runtime.mode");
 }
 
 TEST(Scenario, OverridesSetNestedRepeatedAndListValues) {

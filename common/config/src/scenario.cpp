@@ -202,6 +202,8 @@ void ValidateScenario(const config::Scenario& s) {
   in01("rls.forgetting", s.rls().forgetting(), true);
   in01("rls.compensation", s.rls().compensation(), false);
   if (s.rls().warmup_steps() < 1) Fail("rls.warmup_steps", "must be >= 1");
+  if (s.rls().stationary_rows_only() && !s.planner().dwell())
+    Fail("rls.stationary_rows_only", "needs planner.dwell=true (without held steps the identifier gets no rows)");
   // Observer.
   const auto& ob = s.observer();
   if (ob.nx() < 4 || ob.ny() < 4) Fail("observer.nx", "map grid needs >= 4 nodes per axis");

@@ -53,6 +53,7 @@ double StableExplicitStep(const GridGeometry& g, const ModelOperator& op, double
   // FTCS diffusion: D dt (1/dx^2 + 1/dy^2) <= 1/2.
   if (d > 0) limit = std::min(limit, 0.5 / (d * (1.0 / (g.dx * g.dx) + 1.0 / (g.dy * g.dy))));
   // Central advection with diffusion: dt <= 2 D / |v|^2 (von Neumann), and a CFL bound.
+  // (Callers keep D >= |v| h / 2, see MinStableDiffusivity; with D = 0 FTCS advection is unstable.)
   const double v = op.EffectiveSpeed(z_abs_max, grad_abs_max);
   if (v > 0) {
     limit = std::min(limit, std::min(g.dx, g.dy) / v);
@@ -133,6 +134,10 @@ void StencilPass(const GridGeometry& g, const ModelOperator& op, const Stencil& 
 }
 
 }  // namespace
+
+double MinStableDiffusivity(const GridGeometry& g, const ModelOperator& op) {
+  return 0.5 * op.EffectiveSpeed(0.0, 0.0) * std::min(g.dx, g.dy);
+}
 
 void ApplyModelOperator(const GridGeometry& g, const ModelOperator& op, const std::vector<double>& z,
                         std::vector<double>* out) {

@@ -113,12 +113,15 @@ void Rls::Update(const RlsRow& row) {
 }
 
 void Rls::Solve() {
-  // (4) with the compensation scaled back until A - alpha C keeps a positive-definite margin:
-  // its smallest eigenvalue at least kMargin of A's (A >= A0 > 0 always).
-  constexpr double kMargin = 1e-3;
+  // (4) with the compensation scaled back until A - alpha C keeps at least the prior's
+  // information and kKeep of the raw information (smallest eigenvalues): where the regressor is
+  // mostly noise the correction is unreliable, and a near-singular system would blow theta-hat up.
+  constexpr double kKeep = 0.2;
   const double a0 = o_.compensation;
   const double alphas[] = {a0, 0.5 * a0, 0.25 * a0, 0.0};
-  const double floor_eig = kMargin * Eigen::SelfAdjointEigenSolver<ThetaMat>(A_, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  const double floor_eig =
+      std::max(Eigen::SelfAdjointEigenSolver<ThetaMat>(A0_, Eigen::EigenvaluesOnly).eigenvalues()(0),
+               kKeep * Eigen::SelfAdjointEigenSolver<ThetaMat>(A_, Eigen::EigenvaluesOnly).eigenvalues()(0));
   for (double alpha : alphas) {
     if (!o_.bias_compensation && alpha > 0) continue;
     const ThetaMat M = A_ - alpha * C_;

@@ -92,6 +92,21 @@ void GlobalObserver::Step(const std::vector<Term>& terms, const ThetaVec& theta,
     if (terms[i] == Term::kZx || terms[i] == Term::kZy) th = std::min(std::max(th, -o_.max_speed), o_.max_speed);
     if (terms[i] == Term::kZ) th = std::min(th, 0.0);  // growth would blow the map up; decay only
   }
+  // Advection on the grid needs some diffusion (cell Peclet <= 1); an identified D below that
+  // (or a clamped negative one) is raised to it, and the lap term added if absent.
+  const double dmin = MinStableDiffusivity(g, op_);
+  if (dmin > 0) {
+    bool has_lap = false;
+    for (size_t i = 0; i < terms.size(); ++i)
+      if (terms[i] == Term::kLap) {
+        op_.theta[i] = std::max(op_.theta[i], dmin);
+        has_lap = true;
+      }
+    if (!has_lap) {
+      op_.terms.push_back(Term::kLap);
+      op_.theta.push_back(dmin);
+    }
+  }
   int n = o_.substeps;
   if (n == 0) {
     double zmax = 0.0;

@@ -37,6 +37,10 @@ struct ModelOperator {
 double StableExplicitStep(const GridGeometry& g, const ModelOperator& op, double z_abs_max,
                           double grad_abs_max, double safety);
 
+// Smallest diffusivity that keeps central differences stable and non-oscillating for the
+// operator's advection on this grid (cell Peclet number <= 1): |v| min(dx,dy) / 2.
+double MinStableDiffusivity(const GridGeometry& g, const ModelOperator& op);
+
 // out = op(z) at every interior node (central differences); boundary nodes get 0
 // (Dirichlet: the boundary is held).
 void ApplyModelOperator(const GridGeometry& g, const ModelOperator& op, const std::vector<double>& z,
