@@ -14,6 +14,8 @@ PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # CLI parsing and JSON (header-only, well-kept)
   libcli11-dev nlohmann-json3-dev
+  # NetCDF-CF map output and input, figures (python3-matplotlib driven by tools/figures.py)
+  libnetcdf-dev libnetcdf-c++4-dev netcdf-bin python3 python3-numpy python3-matplotlib python3-netcdf4
   # network namespaces for DDS tests
   iproute2 util-linux procps
 )

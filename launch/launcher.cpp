@@ -119,6 +119,7 @@ int RunLaunch(const LaunchArgs& a) {
     } else if (role == "mapper") {
       v.push_back("--out");
       v.push_back(a.out);
+      if (a.no_figures) v.push_back("--no-figures");
     } else {
       v.push_back("--formation");
       v.push_back(std::to_string(index));
@@ -229,7 +230,7 @@ int RunLaunch(const LaunchArgs& a) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));  // reap/poll period
   }
   if (failed) return kExitRuntime;
-  std::cerr << "coplan-launch: done; outputs in " << a.out << "/ (trace.csv, summary.json)\n";
+  std::cerr << "coplan-launch: done; outputs in " << a.out << "/ (trace.csv, summary.json, map.nc" << (a.no_figures ? "" : ", fig_*.png") << ")\n";
   return kExitOk;
 }
 

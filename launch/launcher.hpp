@@ -12,6 +12,7 @@ struct LaunchArgs {
   std::string dds = "fast";  // fast | cyclone | mixed (agents on Cyclone, the rest on Fast DDS)
   std::string mode;          // lockstep | realtime (default: runtime.mode)
   int domain = 0;
+  bool no_figures = false;
   std::vector<std::string> kill_agents;     // "ID@STEP": SIGKILL agent ID once it reports STEP
   std::vector<std::string> restart_agents;  // "ID@STEP": restart agent ID (--rejoin) once its formation reaches STEP
 };

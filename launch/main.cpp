@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fast", "cyclone", "mixed"}));
   app.add_option("--mode", a.mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_flag("--no-figures", a.no_figures, "do not write DIR/fig_*.png");
   app.add_option("--kill-agent", a.kill_agents, "fault injection: ID@STEP kills agent ID when it reports STEP");
   app.add_option("--restart-agent", a.restart_agents, "fault injection: ID@STEP restarts agent ID (rejoin) at STEP");
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });

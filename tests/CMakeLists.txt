@@ -43,3 +43,12 @@ coplan_test(equivalence_test NETNS SOURCES dds/equivalence_test.cpp LABELS equiv
 add_dependencies(equivalence_test coplan-launch coplan-sim)
 coplan_test(launch_test NETNS SERIAL SOURCES dds/launch_test.cpp LIBS nlohmann_json::nlohmann_json LABELS launch)
 add_dependencies(launch_test coplan-launch)
+
+# Outputs: map.nc (NetCDF library) and the figures (decoded with matplotlib).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDFCXX_T REQUIRED IMPORTED_TARGET netcdf-cxx4)
+coplan_test(map_nc_test SOURCES io/map_nc_test.cpp LIBS PkgConfig::NETCDFCXX_T LABELS io)
+add_dependencies(map_nc_test coplan-sim)
+add_test(NAME Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/figures_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR}/deploy/scenarios)
+set_tests_properties(Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank PROPERTIES LABELS io)

@@ -1,2 +1,7 @@
 add_executable(coplan-topic topic/main.cpp topic/topic_tool.cpp)
 target_link_libraries(coplan-topic PRIVATE coplan_node)
+
+# coplan-figures: the plotting script, next to the programs that call it.
+file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/figures.py DESTINATION ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+     FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+file(RENAME ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/figures.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/coplan-figures)

@@ -1,3 +1,5 @@
-add_library(coplan_io STATIC src/run_outputs.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDFCXX REQUIRED IMPORTED_TARGET netcdf-cxx4)
+add_library(coplan_io STATIC src/run_outputs.cpp src/map_recorder.cpp src/figures.cpp)
 target_include_directories(coplan_io PUBLIC include)
-target_link_libraries(coplan_io PUBLIC coplan_sim_core)
+target_link_libraries(coplan_io PUBLIC coplan_sim_core PRIVATE PkgConfig::NETCDFCXX)

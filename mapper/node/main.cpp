@@ -5,6 +5,8 @@ int main(int argc, char** argv) {
   coplan::NodeArgs a;
   std::string out;
   coplan::AddNodeOptions(app, &a);
-  app.add_option("--out", out, "output directory (trace.csv, summary.json)")->required();
-  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunMapper(a, out); });
+  bool no_figures = false;
+  app.add_option("--out", out, "output directory (trace.csv, summary.json, map.nc, fig_*.png)")->required();
+  app.add_flag("--no-figures", no_figures, "do not write DIR/fig_*.png");
+  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunMapper(a, out, no_figures); });
 }

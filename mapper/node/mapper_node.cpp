@@ -9,6 +9,8 @@
 #include <iostream>
 #include <map>
 
+#include "coplan/figures.hpp"
+#include "coplan/map_recorder.hpp"
 #include "coplan/mapper_core.hpp"
 #include "coplan/run_outputs.hpp"
 
@@ -34,7 +36,7 @@ wire::FieldMap ToWireMap(const GlobalObserver& obs, int step, long long stamp) {
 
 }  // namespace
 
-int RunMapper(const NodeArgs& a, const std::string& out_dir) {
+int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   Node node(a, "coplan-mapper");
   const LoopOptions& lo = node.loop();
   const int nf = static_cast<int>(lo.formations.size());
@@ -47,6 +49,20 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir) {
   auto probe_w = node.dds().CreateWriter<wire::MapProbe>();
   auto map_w = node.dds().CreateWriter<wire::FieldMap>();
   TraceWriter trace(out_dir, terms);
+  MapRecorderOptions mo;
+  mo.path = out_dir + "/map.nc";
+  mo.scenario = node.scenario().name();
+  mo.units = node.scenario().output().units();
+  mo.grid = lo.observer.grid;
+  mo.steps = lo.steps;
+  mo.formations = nf;
+  for (const auto& f : lo.formations) mo.agents += static_cast<int>(f.offsets.size());
+  mo.terms = terms;
+  mo.theta_truth = TruthTheta(node.scenario());
+  MapRecorder rec(mo);
+  const int every = node.scenario().output().snapshot_every();
+  std::vector<Eigen::Vector2d> agent_pos(static_cast<size_t>(mo.agents), Eigen::Vector2d(NAN, NAN));
+  std::map<int, wire::AgentStatus> last_status;
   const auto layout = AgentLayout(lo);
   auto layout_formation = [&](int id) { return id >= 0 && id < static_cast<int>(layout.size()) ? layout[id].formation : -1; };
 
@@ -118,6 +134,21 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir) {
       p.z_bar_y = probes[f].zy;
       probe_w->Write(p);
     }
+    // Map outputs of step k (before injection), agent positions from their status of step k.
+    {
+      wire::AgentStatus st;
+      while (status_r->Take(&st, std::chrono::milliseconds(0))) {
+        last_status[st.agent_id] = st;
+        if (st.step == k && st.agent_id >= 0 && st.agent_id < mo.agents) agent_pos[st.agent_id] = Eigen::Vector2d(st.x_m, st.y_m);
+      }
+      std::vector<Eigen::Vector2d> centers;
+      for (int f = 0; f < nf; ++f) centers.push_back(est[f].center);
+      ThetaVec fused;
+      CombineParameters(theta, cov, &fused);
+      rec.Step(k, t, centers, agent_pos, std::vector<double>(fused.data(), fused.data() + fused.size()));
+      if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, mapper.observer().values(), &mapper.truth_grid());
+      std::fill(agent_pos.begin(), agent_pos.end(), Eigen::Vector2d(NAN, NAN));
+    }
     mapper.Advance(est, theta, cov);
     for (int f = 0; f < nf; ++f) {
       r.step = k;
@@ -148,11 +179,10 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir) {
   const ThetaVec& th = mapper.fused_theta();
   sum.theta_estimate.assign(th.data(), th.data() + th.size());
   // Agents' own counters (latest status of each).
-  std::map<int, wire::AgentStatus> last;
   wire::AgentStatus s;
-  while (status_r->Take(&s, std::chrono::milliseconds(0))) last[s.agent_id] = s;
+  while (status_r->Take(&s, std::chrono::milliseconds(0))) last_status[s.agent_id] = s;
   double missed = 0;
-  for (const auto& kv : last) missed += kv.second.missed_steps;
+  for (const auto& kv : last_status) missed += kv.second.missed_steps;
   sum.extra = {{"formations", static_cast<double>(nf)},
                {"missing_estimates", static_cast<double>(missing_estimates)},
                {"missing_parameters", static_cast<double>(missing_parameters)},
@@ -165,10 +195,12 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir) {
     if (back_since.count(kv.first)) sum.extra.push_back({"lost_agent_" + std::to_string(kv.first) + "_back_at_step", static_cast<double>(back_since[kv.first])});
   }
   trace.Flush();
+  rec.Close();
   WriteSummary(out_dir, sum);
   probe_w->WaitForAcks(std::chrono::seconds(2));
   map_w->WaitForAcks(std::chrono::seconds(2));
-  std::cerr << "coplan-mapper: wrote " << out_dir << "/trace.csv and " << out_dir << "/summary.json\n";
+  std::cerr << "coplan-mapper: wrote " << out_dir << "/trace.csv, summary.json and map.nc\n";
+  if (node.scenario().output().figures() && !no_figures) WriteFigures(out_dir, false);
   return kExitOk;
 }
 

@@ -4,5 +4,5 @@
 #include "coplan/node.hpp"
 
 namespace coplan {
-int RunMapper(const NodeArgs& a, const std::string& out_dir);
+int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures);
 }  // namespace coplan

@@ -13,5 +13,6 @@ int main(int argc, char** argv) {
   app.add_option("--out", args.out, "output directory (trace.csv, summary.json)")->required();
   app.add_option("--set", args.overrides, "override a scenario key: dotted.key=value (repeatable)");
   app.add_flag("--quiet", args.quiet, "no progress lines");
+  app.add_flag("--no-figures", args.no_figures, "do not write DIR/fig_*.png");
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunSim(args); });
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <iostream>
 
+#include "coplan/figures.hpp"
+#include "coplan/map_recorder.hpp"
 #include "coplan/run_outputs.hpp"
 #include "coplan/scenario.hpp"
 
@@ -23,7 +25,30 @@ int RunSim(const SimArgs& a) {
   sum.theta_truth = TruthTheta(sc);
   double rel_sum = 0;
   int rel_n = 0;
+  MapRecorderOptions mo;
+  mo.path = a.out + "/map.nc";
+  mo.scenario = sc.name();
+  mo.units = sc.output().units();
+  mo.grid = lo.observer.grid;
+  mo.steps = lo.steps;
+  mo.formations = static_cast<int>(lo.formations.size());
+  for (const auto& f : lo.formations) mo.agents += static_cast<int>(f.offsets.size());
+  mo.terms = terms;
+  mo.theta_truth = TruthTheta(sc);
+  MapRecorder rec(mo);
+  const int every = sc.output().snapshot_every();
+  std::vector<Eigen::Vector2d> centers, agents;
   const auto t0 = std::chrono::steady_clock::now();
+  auto before_advance = [&](int k, double t) {
+    centers.clear();
+    agents.clear();
+    for (const auto& e : loop.estimates()) centers.push_back(e.center);
+    for (size_t f = 0; f < lo.formations.size(); ++f)
+      for (const auto& p : loop.agents(f)) agents.push_back(p);
+    const ThetaVec th = loop.FusedTheta();
+    rec.Step(k, t, centers, agents, std::vector<double>(th.data(), th.data() + th.size()));
+    if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, loop.observer().values(), &loop.truth_grid());
+  };
   loop.Run([&](const TraceRow& r) {
     trace.Write(r);
     if (r.formation == 0) {
@@ -38,7 +63,8 @@ int RunSim(const SimArgs& a) {
         std::cerr << "rmse_rel=" << r.rmse_rel << "\n";
       }
     }
-  });
+  }, before_advance);
+  rec.Close();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.rmse_rel_mean = rel_n ? rel_sum / rel_n : NAN;
   const ThetaVec th = loop.FusedTheta();
@@ -53,7 +79,8 @@ int RunSim(const SimArgs& a) {
                {"rejected_nonfinite", static_cast<double>(nonfinite)}};
   trace.Flush();
   WriteSummary(a.out, sum);
-  if (!a.quiet) std::cerr << "wrote " << a.out << "/trace.csv and " << a.out << "/summary.json\n";
+  if (!a.quiet) std::cerr << "wrote " << a.out << "/trace.csv, summary.json and map.nc\n";
+  if (sc.output().figures() && !a.no_figures) WriteFigures(a.out, a.quiet);
   return 0;
 }
 

@@ -56,8 +56,8 @@ class Equivalence : public ::testing::TestWithParam<Case> {};
 TEST_P(Equivalence, LockstepTraceEqualsCoplanSim) {
   const Case c = GetParam();
   const std::string dir = ::testing::TempDir() + "/coplan_eq_" + c.scenario + "_" + c.dds;
-  ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --config " + kScenarios + c.scenario + ".json --out " + dir + "/sim"), 0);
-  ASSERT_EQ(Shell(kBin + "coplan-launch --config " + kScenarios + c.scenario + ".json --out " + dir + "/dds --dds " + c.dds), 0);
+  ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/sim"), 0);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/dds --dds " + c.dds), 0);
   ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/trace.csv");
 }
 

@@ -50,7 +50,7 @@ void ExpectNothingLeft(const std::string& scenario) {
 TEST(Launch, RealtimeAtRate20CompletesWithNoStepMissed) {
   const std::string sc = PrivateScenario("default", "rt");
   const std::string out = ::testing::TempDir() + "/coplan_launch_rt/out";
-  ASSERT_EQ(Shell(kBin + "coplan-launch --config " + sc + " --out " + out + " --mode realtime --set runtime.rate=20"), 0);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode realtime --set runtime.rate=20"), 0);
   const auto s = Summary(out);
   for (const char* k : {"missing_estimates", "missing_parameters", "missing_readings", "agent_missed_waypoints"}) {
     ASSERT_TRUE(s.contains(k)) << k;
@@ -77,7 +77,7 @@ TEST_P(Faults, AKilledAgentIsReportedAndTheRunFinishes) {
   // Restart soon after the kill: in lockstep the mission runs ~200 steps/s, and the restarted agent
   // must catch up (sample the truth up to the current step) before the run ends.
   const int kill_step = c.steps / 4, restart_step = kill_step + 10;
-  std::string cmd = kBin + "coplan-launch --config " + sc + " --out " + out + " --mode " + c.mode + " --dds mixed" +
+  std::string cmd = kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode " + c.mode + " --dds mixed" +
                     " --set time.steps=" + std::to_string(c.steps) + " --set runtime.agent_timeout_s=2 --kill-agent 2@" +
                     std::to_string(kill_step);
   if (c.restart) cmd += " --restart-agent 2@" + std::to_string(restart_step);
@@ -129,9 +129,9 @@ TEST(Launch, SigintStopsEveryProcess) {
 
 TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   const std::string sc = PrivateScenario("default", "bad");
-  EXPECT_EQ(Shell(kBin + "coplan-launch --config " + sc + " --out /tmp/x --set planner.law=zigzag"), 2);
-  EXPECT_EQ(Shell(kBin + "coplan-launch --config " + sc + " --out /tmp/x --dds lava"), 2);
-  EXPECT_EQ(Shell(kBin + "coplan-launch --config " + sc + " --out /tmp/x --kill-agent 99@3"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set planner.law=zigzag"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --dds lava"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-agent 99@3"), 2);
   ExpectNothingLeft(sc);
 }
 

@@ -52,8 +52,8 @@ TEST(CoplanSim, BadInputExitsTwoNamingTheCulprit) {
 
 TEST(CoplanSim, WritesTraceAndSummaryDeterministically) {
   const std::string a = ::testing::TempDir() + "/coplan_run_a", b = ::testing::TempDir() + "/coplan_run_b";
-  ASSERT_EQ(RunSim("--config " + kScenarios + "advection.json --out " + a + " --set time.steps=60 --quiet"), 0);
-  ASSERT_EQ(RunSim("--config " + kScenarios + "advection.json --out " + b + " --set time.steps=60 --quiet"), 0);
+  ASSERT_EQ(RunSim("--config " + kScenarios + "advection.json --out " + a + " --set time.steps=60 --quiet --no-figures"), 0);
+  ASSERT_EQ(RunSim("--config " + kScenarios + "advection.json --out " + b + " --set time.steps=60 --quiet --no-figures"), 0);
   const std::string ta = Slurp(a + "/trace.csv");
   EXPECT_EQ(ta, Slurp(b + "/trace.csv"));
   EXPECT_EQ(ta.substr(0, ta.find('\n')),

@@ -49,10 +49,12 @@ ThetaVec ClosedLoop::FusedTheta() const {
   return out;
 }
 
-void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row) {
+void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row,
+                     const std::function<void(int, double)>& before_advance) {
   const size_t nf = o_.formations.size();
   std::vector<double> readings;
-  std::vector<CenterEstimate> estimates(nf);
+  std::vector<CenterEstimate>& estimates = estimates_;
+  estimates.assign(nf, CenterEstimate());
   std::vector<ThetaVec> theta(nf);
   std::vector<ThetaMat> cov(nf);
   std::vector<FieldSample> probes(nf);
@@ -74,6 +76,7 @@ void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row) {
     MapScore score;
     if (scoring_) score = mapper_.Score(scoring_, t);
     for (size_t f = 0; f < nf; ++f) probes[f] = mapper_.Probe(estimates[f].center);
+    if (before_advance) before_advance(k, t);
     mapper_.Advance(estimates, theta, cov);
     // 4-5. plan, move.
     for (size_t f = 0; f < nf; ++f) {

@@ -32,6 +32,8 @@ class MapperCore {
   void Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,
                const std::vector<ThetaMat>& cov);
   const GlobalObserver& observer() const { return observer_; }
+  // The truth on the map grid from the last Score() call.
+  const std::vector<double>& truth_grid() const { return scratch_; }
   const ThetaVec& fused_theta() const { return fused_; }
 
  private:

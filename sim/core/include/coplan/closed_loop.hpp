@@ -61,8 +61,13 @@ class ClosedLoop {
   // truth: sampled by the agents; scoring: the field the map is scored against (may be the same
   // object or null = no scoring).
   ClosedLoop(const LoopOptions& o, FieldSource* truth, FieldSource* scoring);
-  // Runs every step, calling on_row for each formation's row.
-  void Run(const std::function<void(const TraceRow&)>& on_row);
+  // Runs every step, calling on_row for each formation's row; before_advance(k, t), if set, is
+  // called after the map was scored and probed at step k, before injection (observer() and
+  // truth_grid() then show step k).
+  void Run(const std::function<void(const TraceRow&)>& on_row,
+           const std::function<void(int, double)>& before_advance = nullptr);
+  const std::vector<double>& truth_grid() const { return mapper_.truth_grid(); }
+  const std::vector<CenterEstimate>& estimates() const { return estimates_; }
   const GlobalObserver& observer() const { return mapper_.observer(); }
   const Rls& rls(size_t f) const { return fusion_[f]->rls(); }
   const CooperativeKf& kf(size_t f) const { return fusion_[f]->kf(); }
@@ -80,6 +85,7 @@ class ClosedLoop {
   std::vector<std::unique_ptr<FormationPlanner>> planner_;
   std::vector<std::vector<Eigen::Vector2d>> agents_;
   std::vector<std::vector<SimulatedSensor>> sensors_;
+  std::vector<CenterEstimate> estimates_;
 };
 
 }  // namespace coplan

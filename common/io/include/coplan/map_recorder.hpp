@@ -1,0 +1,42 @@
+// DIR/map.nc: NetCDF-4 file with CF-1.8 metadata: map snapshots z_bar(time, y, x), the truth and
+// the error where known, formation centres, agent tracks and theta-hat per step.
+#pragma once
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coplan/grid.hpp"
+
+namespace coplan {
+
+struct MapRecorderOptions {
+  std::string path;        // e.g. DIR/map.nc
+  std::string scenario;    // title
+  std::string units = "ppm";
+  GridGeometry grid;
+  int steps = 0;           // per-step series length
+  int formations = 1;
+  int agents = 0;
+  std::vector<std::string> terms;
+  std::vector<double> theta_truth;  // NaN = unknown
+  bool with_truth = true;
+};
+
+class MapRecorder {
+ public:
+  explicit MapRecorder(const MapRecorderOptions& o);  // throws std::runtime_error naming the file
+  ~MapRecorder();
+  // One snapshot of the map (and the truth, if known) at time t.
+  void Snapshot(double t_s, const std::vector<double>& map, const std::vector<double>* truth);
+  // The per-step series of step k.
+  void Step(int k, double t_s, const std::vector<Eigen::Vector2d>& centers, const std::vector<Eigen::Vector2d>& agents,
+            const std::vector<double>& theta);
+  void Close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace coplan

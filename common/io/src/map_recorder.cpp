@@ -1,0 +1,157 @@
+#include "coplan/map_recorder.hpp"
+
+#include <cmath>
+#include <limits>
+#include <ncFile.h>
+#include <ncDim.h>
+#include <ncVar.h>
+#include <stdexcept>
+
+namespace coplan {
+
+namespace nc = netCDF;
+
+struct MapRecorder::Impl {
+  MapRecorderOptions o;
+  nc::NcFile file;
+  nc::NcVar time, zbar, ztrue, zerr, step_time, cx, cy, ax, ay, theta;
+  size_t snapshots = 0;
+  bool open = false;
+};
+
+namespace {
+constexpr float kFill = std::numeric_limits<float>::quiet_NaN();
+
+void Text(nc::NcVar& v, const std::string& name, const std::string& value) { v.putAtt(name, value); }
+}  // namespace
+
+MapRecorder::MapRecorder(const MapRecorderOptions& o) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.o = o;
+  try {
+    m.file.open(o.path, nc::NcFile::replace, nc::NcFile::nc4);
+    m.file.putAtt("Conventions", "CF-1.8");
+    m.file.putAtt("title", "coplan map of scenario " + o.scenario);
+    m.file.putAtt("source", "coplan (sensing-motion co-planning; You & Wu global observer, eq. 10)");
+    m.file.putAtt("featureType", "grid");
+    const nc::NcDim dt = m.file.addDim("time");  // unlimited: map snapshots
+    const nc::NcDim dy = m.file.addDim("y", static_cast<size_t>(o.grid.ny));
+    const nc::NcDim dx = m.file.addDim("x", static_cast<size_t>(o.grid.nx));
+    const nc::NcDim ds = m.file.addDim("step", static_cast<size_t>(std::max(o.steps, 1)));
+    const nc::NcDim df = m.file.addDim("formation", static_cast<size_t>(std::max(o.formations, 1)));
+    const nc::NcDim da = m.file.addDim("agent", static_cast<size_t>(std::max(o.agents, 1)));
+    const nc::NcDim dm = m.file.addDim("term", std::max<size_t>(o.terms.size(), 1));
+
+    nc::NcVar x = m.file.addVar("x", nc::ncDouble, dx);
+    Text(x, "units", "m");
+    Text(x, "standard_name", "projection_x_coordinate");
+    Text(x, "long_name", "x (east) in the domain frame");
+    Text(x, "axis", "X");
+    nc::NcVar y = m.file.addVar("y", nc::ncDouble, dy);
+    Text(y, "units", "m");
+    Text(y, "standard_name", "projection_y_coordinate");
+    Text(y, "long_name", "y (north) in the domain frame");
+    Text(y, "axis", "Y");
+    m.time = m.file.addVar("time", nc::ncDouble, dt);
+    Text(m.time, "units", "s");
+    Text(m.time, "long_name", "time since the start of the run");
+    Text(m.time, "axis", "T");
+    std::vector<double> xs(o.grid.nx), ys(o.grid.ny);
+    for (int i = 0; i < o.grid.nx; ++i) xs[i] = o.grid.x(i);
+    for (int j = 0; j < o.grid.ny; ++j) ys[j] = o.grid.y(j);
+    x.putVar(xs.data());
+    y.putVar(ys.data());
+
+    auto field = [&](const std::string& name, const std::string& long_name) {
+      nc::NcVar v = m.file.addVar(name, nc::ncFloat, {dt, dy, dx});
+      Text(v, "units", o.units);
+      Text(v, "long_name", long_name);
+      v.putAtt("_FillValue", nc::ncFloat, kFill);
+      std::vector<size_t> chunk = {1, static_cast<size_t>(o.grid.ny), static_cast<size_t>(o.grid.nx)};
+      v.setChunking(nc::NcVar::nc_CHUNKED, chunk);
+      v.setCompression(true, true, 4);
+      return v;
+    };
+    m.zbar = field("z_bar", "map estimate z_bar of the field (global observer)");
+    if (o.with_truth) {
+      m.ztrue = field("z_true", "true field");
+      m.zerr = field("z_error", "map error z_bar - z_true");
+    }
+    m.step_time = m.file.addVar("step_time", nc::ncDouble, ds);
+    Text(m.step_time, "units", "s");
+    Text(m.step_time, "long_name", "time of each step t_k = k ts");
+    auto series = [&](const std::string& name, const nc::NcDim& d2, const std::string& units, const std::string& long_name) {
+      nc::NcVar v = m.file.addVar(name, nc::ncDouble, {ds, d2});
+      Text(v, "units", units);
+      Text(v, "long_name", long_name);
+      Text(v, "coordinates", "step_time");
+      v.putAtt("_FillValue", nc::ncDouble, std::numeric_limits<double>::quiet_NaN());
+      return v;
+    };
+    m.cx = series("center_x", df, "m", "formation centre r_c x");
+    m.cy = series("center_y", df, "m", "formation centre r_c y");
+    m.ax = series("agent_x", da, "m", "agent position x");
+    m.ay = series("agent_y", da, "m", "agent position y");
+    m.theta = series("theta", dm, "1", "identified PDE coefficients theta-hat (fused over formations), per term");
+    std::string names;
+    for (size_t i = 0; i < o.terms.size(); ++i) names += (i ? " " : "") + o.terms[i];
+    m.theta.putAtt("term_names", names);
+    m.theta.putAtt("term_units", "lap: m2 s-1; z_x, z_y: m s-1; z: s-1");
+    std::vector<double> truth = o.theta_truth;
+    truth.resize(o.terms.size(), std::numeric_limits<double>::quiet_NaN());
+    if (!truth.empty()) m.theta.putAtt("truth", nc::ncDouble, truth.size(), truth.data());
+    m.open = true;
+  } catch (const nc::exceptions::NcException& e) {
+    throw std::runtime_error(o.path + ": cannot write NetCDF: " + e.what());
+  }
+}
+
+MapRecorder::~MapRecorder() { Close(); }
+
+void MapRecorder::Snapshot(double t, const std::vector<double>& map, const std::vector<double>* truth) {
+  Impl& m = *impl_;
+  if (!m.open) return;
+  const size_t n = static_cast<size_t>(m.o.grid.size());
+  std::vector<size_t> start = {m.snapshots, 0, 0};
+  std::vector<size_t> count = {1, static_cast<size_t>(m.o.grid.ny), static_cast<size_t>(m.o.grid.nx)};
+  std::vector<float> buf(n);
+  for (size_t c = 0; c < n; ++c) buf[c] = static_cast<float>(map[c]);
+  m.time.putVar({m.snapshots}, t);
+  m.zbar.putVar(start, count, buf.data());
+  if (m.o.with_truth && truth) {
+    std::vector<float> tb(n), eb(n);
+    for (size_t c = 0; c < n; ++c) {
+      tb[c] = static_cast<float>((*truth)[c]);
+      eb[c] = static_cast<float>(map[c] - (*truth)[c]);
+    }
+    m.ztrue.putVar(start, count, tb.data());
+    m.zerr.putVar(start, count, eb.data());
+  }
+  ++m.snapshots;
+}
+
+void MapRecorder::Step(int k, double t, const std::vector<Eigen::Vector2d>& centers, const std::vector<Eigen::Vector2d>& agents,
+                       const std::vector<double>& theta) {
+  Impl& m = *impl_;
+  if (!m.open || k < 0 || k >= m.o.steps) return;
+  const size_t s = static_cast<size_t>(k);
+  m.step_time.putVar({s}, t);
+  for (size_t f = 0; f < centers.size() && f < static_cast<size_t>(m.o.formations); ++f) {
+    m.cx.putVar({s, f}, centers[f].x());
+    m.cy.putVar({s, f}, centers[f].y());
+  }
+  for (size_t a = 0; a < agents.size() && a < static_cast<size_t>(m.o.agents); ++a) {
+    m.ax.putVar({s, a}, agents[a].x());
+    m.ay.putVar({s, a}, agents[a].y());
+  }
+  for (size_t i = 0; i < theta.size() && i < m.o.terms.size(); ++i) m.theta.putVar({s, i}, theta[i]);
+}
+
+void MapRecorder::Close() {
+  Impl& m = *impl_;
+  if (!m.open) return;
+  m.file.close();
+  m.open = false;
+}
+
+}  // namespace coplan

@@ -1,0 +1,80 @@
+// DIR/map.nc opens with the NetCDF library and carries CF-1.8 metadata, coordinates and series.
+#include <gtest/gtest.h>
+#include <ncFile.h>
+#include <ncDim.h>
+#include <ncVar.h>
+#include <ncVarAtt.h>
+#include <ncGroupAtt.h>
+
+#include <cmath>
+#include <cstdlib>
+
+namespace {
+
+namespace nc = netCDF;
+const std::string kSim = std::string(COPLAN_BINARY_DIR) + "/bin/coplan-sim";
+const std::string kScenarios = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/";
+
+std::string Att(const nc::NcVar& v, const std::string& name) {
+  std::string s;
+  v.getAtt(name).getValues(s);
+  return s;
+}
+
+TEST(MapNc, HasCfDimensionsCoordinatesUnitsAndSeries) {
+  const std::string out = ::testing::TempDir() + "/coplan_mapnc";
+  ASSERT_EQ(std::system((kSim + " --quiet --no-figures --config " + kScenarios + "two_formations.json --out " + out +
+                         " --set time.steps=60 --set output.snapshot_every=10")
+                            .c_str()),
+            0);
+  nc::NcFile f(out + "/map.nc", nc::NcFile::read);
+  std::string conv;
+  f.getAtt("Conventions").getValues(conv);
+  EXPECT_EQ(conv, "CF-1.8");
+  EXPECT_EQ(f.getDim("x").getSize(), 71u);
+  EXPECT_EQ(f.getDim("y").getSize(), 71u);
+  EXPECT_EQ(f.getDim("time").getSize(), 7u);  // steps 0, 10, ..., 50 and the last (59)
+  EXPECT_EQ(f.getDim("step").getSize(), 60u);
+  EXPECT_EQ(f.getDim("formation").getSize(), 2u);
+  EXPECT_EQ(f.getDim("agent").getSize(), 8u);
+  const nc::NcVar x = f.getVar("x"), y = f.getVar("y"), t = f.getVar("time");
+  EXPECT_EQ(Att(x, "units"), "m");
+  EXPECT_EQ(Att(x, "axis"), "X");
+  EXPECT_EQ(Att(y, "standard_name"), "projection_y_coordinate");
+  EXPECT_EQ(Att(t, "units"), "s");
+  std::vector<double> xs(71), ts(7);
+  x.getVar(xs.data());
+  t.getVar(ts.data());
+  EXPECT_DOUBLE_EQ(xs.front(), 0.0);
+  EXPECT_NEAR(xs.back(), 3.5, 1e-12);
+  EXPECT_NEAR(xs[1] - xs[0], 0.05, 1e-12);
+  EXPECT_DOUBLE_EQ(ts[1], 10.0);
+  EXPECT_DOUBLE_EQ(ts[6], 59.0);
+  for (const char* v : {"z_bar", "z_true", "z_error"}) {
+    const nc::NcVar z = f.getVar(v);
+    ASSERT_FALSE(z.isNull()) << v;
+    EXPECT_EQ(z.getDimCount(), 3);
+    EXPECT_EQ(z.getDim(0).getName(), "time");
+    EXPECT_EQ(z.getDim(1).getName(), "y");
+    EXPECT_EQ(z.getDim(2).getName(), "x");
+    EXPECT_EQ(Att(z, "units"), "ppm");
+    EXPECT_FALSE(Att(z, "long_name").empty());
+  }
+  // Truth at t = 0 is the release: 8000 ppm peak near (1.2, 2.1); the map starts empty.
+  std::vector<float> z0(71 * 71), m0(71 * 71);
+  f.getVar("z_true").getVar({0, 0, 0}, {1, 71, 71}, z0.data());
+  f.getVar("z_bar").getVar({0, 0, 0}, {1, 71, 71}, m0.data());
+  EXPECT_NEAR(z0[42 * 71 + 24], 8000.0, 1.0);
+  for (float v : m0) EXPECT_EQ(v, 0.0f);
+  // Series: centres start at the configured positions; theta carries its truth.
+  std::vector<double> cx(2);
+  f.getVar("center_x").getVar({0, 0}, {1, 2}, cx.data());
+  EXPECT_NEAR(cx[0], 0.8, 1e-12);
+  EXPECT_NEAR(cx[1], 2.6, 1e-12);
+  double truth = 0;
+  f.getVar("theta").getAtt("truth").getValues(&truth);
+  EXPECT_DOUBLE_EQ(truth, 0.004);
+  EXPECT_EQ(Att(f.getVar("theta"), "term_names"), "lap");
+}
+
+}  // namespace
