@@ -35,6 +35,8 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin) {
     // catching up until no newer one is queued (sampling a simulated truth up to the current
     // step takes time while the mission goes on).
     auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id; };
+    st.health = 1;  // rejoining: tells the fusion to wait for this agent again
+    status->Write(st);
     wire::Waypoint w;
     if (!wps->TakeIf(&w, node.agent_timeout(), mine))
       throw std::runtime_error("rejoin: no waypoint for agent " + std::to_string(id) + " arrived");
@@ -49,6 +51,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin) {
       for (; replayed < k0; ++replayed) sensor.Measure(pos.x(), pos.y(), replayed * lo.ts_s);
     }
     std::cerr << "coplan-agent " << id << ": rejoined at step " << k0 << "\n";
+    st.health = 0;
   }
   Eigen::Vector2d target = pos;
   for (int k = k0; k < lo.steps; ++k) {

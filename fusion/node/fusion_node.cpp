@@ -20,6 +20,7 @@ int RunFusion(const NodeArgs& a, int formation) {
   const std::vector<std::string> terms = TermList(node.scenario());
   FormationFusion fusion(lo.kf, lo.terms, lo.rls);
   auto meas = node.dds().CreateReader<wire::Measurement>();
+  auto status = node.dds().CreateReader<wire::AgentStatus>();
   auto est_w = node.dds().CreateWriter<wire::CenterEstimate>();
   auto par_w = node.dds().CreateWriter<wire::Parameters>();
 
@@ -40,6 +41,13 @@ int RunFusion(const NodeArgs& a, int formation) {
       return -1;
     };
     auto want = [&](const wire::Measurement& m) { return m.formation_id == formation && m.step == k; };
+    // A lost agent announcing that it rejoins (AgentStatus.health = 1) is waited for again.
+    {
+      wire::AgentStatus st;
+      while (status->Take(&st, std::chrono::milliseconds(0)))
+        if (st.formation_id == formation && st.health == 1 && lost.erase(st.agent_id))
+          std::cerr << "coplan-fusion " << formation << ": agent " << st.agent_id << " is rejoining\n";
+    }
     // Lockstep: wait for every live agent, lost ones only briefly; realtime: until the deadline.
     while (got < ids.size()) {
       const bool only_lost_missing = [&] {
