@@ -1,5 +1,5 @@
 find_package(Protobuf REQUIRED)
 protobuf_generate_cpp(SCENARIO_PB_SRC SCENARIO_PB_HDR proto/scenario.proto)
-add_library(coplan_config STATIC src/scenario.cpp src/cli.cpp ${SCENARIO_PB_SRC})
+add_library(coplan_config STATIC src/scenario.cpp src/cli.cpp src/sensor_grid_csv.cpp ${SCENARIO_PB_SRC})
 target_include_directories(coplan_config PUBLIC include ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(coplan_config PUBLIC coplan_sim_core protobuf::libprotobuf)

@@ -1,9 +1,12 @@
 #include "coplan/scenario.hpp"
 
+#include "coplan/sensor_grid_csv.hpp"
+
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/util/json_util.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -158,7 +161,14 @@ void ValidateScenario(const config::Scenario& s) {
   pos("time.ts_s", s.time().ts_s());
   if (s.time().steps() < 1) Fail("time.steps", "must be >= 1");
   const auto& f = s.field();
-  if (f.kind() != "pde" && f.kind() != "puff") Fail("field.kind", "unknown kind '" + f.kind() + "' (known: pde, puff)");
+  if (f.kind() != "pde" && f.kind() != "puff" && f.kind() != "sensor_grid")
+    Fail("field.kind", "unknown kind '" + f.kind() + "' (known: pde, puff, sensor_grid)");
+  if (f.kind() == "sensor_grid") {
+    if (f.sensor_grid().csv().empty()) Fail("field.sensor_grid.csv", "a sensor_grid field needs a recording");
+    if (f.sensor_grid().baseline_csv().empty() && !(f.sensor_grid().baseline_window_s() > 0))
+      Fail("field.sensor_grid.baseline_csv", "give a baseline file or field.sensor_grid.baseline_window_s > 0");
+    nonneg("field.sensor_grid.smoothing", f.sensor_grid().smoothing());
+  }
   nonneg("field.diffusivity_m2_s", f.diffusivity_m2_s());
   pos("field.release.sigma_m", f.release().sigma_m());
   pos("field.source.sigma_m", f.source().sigma_m());
@@ -254,6 +264,12 @@ void ValidateScenario(const config::Scenario& s) {
 config::Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
   config::Scenario s = LoadScenarioFile(path);
   for (const auto& o : overrides) ApplyOverride(&s, o);
+  // Data files named in the scenario are relative to the scenario file.
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  auto* sg = s.mutable_field()->mutable_sensor_grid();
+  if (!sg->csv().empty() && std::filesystem::path(sg->csv()).is_relative()) sg->set_csv((dir / sg->csv()).lexically_normal().string());
+  if (!sg->baseline_csv().empty() && std::filesystem::path(sg->baseline_csv()).is_relative())
+    sg->set_baseline_csv((dir / sg->baseline_csv()).lexically_normal().string());
   ValidateScenario(s);
   return s;
 }
@@ -283,6 +299,8 @@ std::vector<Eigen::Vector2d> FormationOffsets(const config::Formation& f) {
 std::vector<double> TruthTheta(const config::Scenario& s) {
   const auto& f = s.field();
   std::vector<double> th;
+  const bool known = f.has_truth_known() ? f.truth_known() : f.kind() != "sensor_grid";
+  if (!known) return std::vector<double>(TermList(s).size(), std::numeric_limits<double>::quiet_NaN());
   for (const auto& name : TermList(s)) {
     double v = std::numeric_limits<double>::quiet_NaN();
     if (name == "lap") v = f.diffusivity_m2_s();
@@ -374,6 +392,7 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
 
 std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
   const auto& f = s.field();
+  if (f.kind() == "sensor_grid") return std::make_unique<SensorGridField>(LoadSensorGrid(f.sensor_grid()));
   if (f.kind() == "puff") {
     PuffOptions p;
     p.amplitude = f.release().amplitude();

@@ -1,0 +1,156 @@
+#include "coplan/sensor_grid_csv.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace coplan {
+namespace {
+
+[[noreturn]] void Bad(const std::string& file, size_t line, const std::string& why) {
+  throw ConfigError(file + ":" + std::to_string(line) + ": " + why);
+}
+
+std::vector<std::string> Cells(const std::string& line) {
+  std::vector<std::string> c;
+  std::stringstream ss(line);
+  std::string x;
+  while (std::getline(ss, x, ',')) {
+    while (!x.empty() && (x.back() == '\r' || x.back() == ' ')) x.pop_back();
+    c.push_back(x);
+  }
+  return c;
+}
+
+double Number(const std::string& file, size_t line, const std::string& col, const std::string& v) {
+  try {
+    size_t pos = 0;
+    const double d = std::stod(v, &pos);
+    if (pos != v.size() || !std::isfinite(d)) throw std::invalid_argument(v);
+    return d;
+  } catch (const std::exception&) {
+    Bad(file, line, "column " + col + ": '" + v + "' is not a finite number");
+  }
+}
+
+// Column indices by header name.
+std::map<std::string, size_t> Header(const std::string& file, const std::string& line, const std::vector<std::string>& need) {
+  const auto cells = Cells(line);
+  std::map<std::string, size_t> idx;
+  for (size_t i = 0; i < cells.size(); ++i) idx[cells[i]] = i;
+  for (const auto& n : need)
+    if (!idx.count(n)) Bad(file, 1, "missing column '" + n + "' in the header");
+  return idx;
+}
+
+}  // namespace
+
+SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg) {
+  const std::string& file = cfg.csv();
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file + ": cannot open the sensor-grid recording");
+  std::string line;
+  if (!std::getline(in, line)) Bad(file, 1, "empty file");
+  const auto col = Header(file, line, {"time_s", "sensor_id", "x_m", "y_m", "value_ppm"});
+  struct Row {
+    double t;
+    int id;
+    double x, y, v;
+    size_t line;
+  };
+  std::vector<Row> rows;
+  size_t ln = 1;
+  int max_id = -1;
+  while (std::getline(in, line)) {
+    ++ln;
+    if (line.empty() || line == "\r") continue;
+    const auto c = Cells(line);
+    if (c.size() < col.size()) Bad(file, ln, "expected " + std::to_string(col.size()) + " columns, got " + std::to_string(c.size()));
+    Row r;
+    r.t = Number(file, ln, "time_s", c[col.at("time_s")]);
+    const double id = Number(file, ln, "sensor_id", c[col.at("sensor_id")]);
+    if (id < 0 || id != std::floor(id) || id > 10000) Bad(file, ln, "sensor_id must be a small non-negative integer");
+    r.id = static_cast<int>(id);
+    r.x = Number(file, ln, "x_m", c[col.at("x_m")]);
+    r.y = Number(file, ln, "y_m", c[col.at("y_m")]);
+    r.v = Number(file, ln, "value_ppm", c[col.at("value_ppm")]);
+    r.line = ln;
+    if (!rows.empty() && r.t < rows.back().t) Bad(file, ln, "time_s goes backwards");
+    max_id = std::max(max_id, r.id);
+    rows.push_back(r);
+  }
+  if (rows.empty()) Bad(file, ln, "no readings");
+  const size_t n = static_cast<size_t>(max_id + 1);
+  // Positions: stable per sensor.
+  std::vector<Eigen::Vector2d> pos(n, Eigen::Vector2d(NAN, NAN));
+  for (const auto& r : rows) {
+    Eigen::Vector2d& p = pos[static_cast<size_t>(r.id)];
+    if (!p.allFinite()) p = Eigen::Vector2d(r.x, r.y);
+    else if ((p - Eigen::Vector2d(r.x, r.y)).norm() > 1e-6) Bad(file, r.line, "sensor " + std::to_string(r.id) + " moved");
+  }
+  for (size_t i = 0; i < n; ++i)
+    if (!pos[i].allFinite()) throw ConfigError(file + ": sensor ids are not contiguous: no reading of sensor " + std::to_string(i));
+  // Frames: consecutive rows sharing time_s, every sensor exactly once.
+  std::vector<std::pair<double, std::vector<double>>> frames;
+  for (size_t i = 0; i < rows.size();) {
+    size_t j = i;
+    std::vector<double> v(n, NAN);
+    while (j < rows.size() && rows[j].t == rows[i].t) {
+      if (!std::isnan(v[rows[j].id])) Bad(file, rows[j].line, "sensor " + std::to_string(rows[j].id) + " twice in one frame");
+      v[rows[j].id] = rows[j].v;
+      ++j;
+    }
+    for (size_t s = 0; s < n; ++s)
+      if (std::isnan(v[s])) Bad(file, rows[j - 1].line, "frame at t = " + std::to_string(rows[i].t) + " s lacks sensor " + std::to_string(s));
+    frames.emplace_back(rows[i].t, v);
+    i = j;
+  }
+  // Baseline per sensor.
+  std::vector<double> base(n, 0.0);
+  if (!cfg.baseline_csv().empty()) {
+    const std::string& bf = cfg.baseline_csv();
+    std::ifstream b(bf);
+    if (!b) throw ConfigError(bf + ": cannot open the baseline file");
+    if (!std::getline(b, line)) Bad(bf, 1, "empty file");
+    const auto bc = Header(bf, line, {"sensor_id", "baseline_ppm"});
+    std::vector<bool> have(n, false);
+    size_t bl = 1;
+    while (std::getline(b, line)) {
+      ++bl;
+      if (line.empty() || line == "\r") continue;
+      const auto c = Cells(line);
+      if (c.size() < bc.size()) Bad(bf, bl, "expected 2 columns");
+      const double id = Number(bf, bl, "sensor_id", c[bc.at("sensor_id")]);
+      if (id < 0 || id >= static_cast<double>(n) || id != std::floor(id)) Bad(bf, bl, "unknown sensor_id");
+      base[static_cast<size_t>(id)] = Number(bf, bl, "baseline_ppm", c[bc.at("baseline_ppm")]);
+      have[static_cast<size_t>(id)] = true;
+    }
+    for (size_t s = 0; s < n; ++s)
+      if (!have[s]) throw ConfigError(bf + ": no baseline for sensor " + std::to_string(s));
+  } else {
+    const double t_end = frames.front().first + cfg.baseline_window_s();
+    size_t count = 0;
+    for (const auto& f : frames) {
+      if (f.first > t_end) break;
+      for (size_t s = 0; s < n; ++s) base[s] += f.second[s];
+      ++count;
+    }
+    for (auto& v : base) v /= static_cast<double>(count);
+  }
+  SensorGridOptions o;
+  o.smoothing = cfg.smoothing();
+  for (const auto& p : pos) o.positions.emplace_back(p.x() + cfg.offset_x_m(), p.y() + cfg.offset_y_m());
+  const double t0 = cfg.has_t0_s() ? cfg.t0_s() : frames.front().first;
+  for (const auto& f : frames) {
+    SensorFrame fr;
+    fr.t_s = f.first - t0;
+    for (size_t s = 0; s < n; ++s) fr.excess.push_back(std::max(f.second[s] - base[s], 0.0));
+    o.frames.push_back(std::move(fr));
+  }
+  std::string why;
+  if (!o.IsValid(&why)) throw ConfigError(file + ": " + why);
+  return o;
+}
+
+}  // namespace coplan
