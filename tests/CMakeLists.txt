@@ -52,3 +52,4 @@ add_dependencies(map_nc_test coplan-sim)
 add_test(NAME Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/figures_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR}/deploy/scenarios)
 set_tests_properties(Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank PROPERTIES LABELS io)
+coplan_test(netcdf_truth_test SOURCES io/netcdf_truth_test.cpp LIBS coplan_config PkgConfig::NETCDFCXX_T LABELS io)

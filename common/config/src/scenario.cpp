@@ -1,5 +1,6 @@
 #include "coplan/scenario.hpp"
 
+#include "coplan/netcdf_field.hpp"
 #include "coplan/sensor_grid_csv.hpp"
 
 #include <google/protobuf/descriptor.h>
@@ -161,8 +162,9 @@ void ValidateScenario(const config::Scenario& s) {
   pos("time.ts_s", s.time().ts_s());
   if (s.time().steps() < 1) Fail("time.steps", "must be >= 1");
   const auto& f = s.field();
-  if (f.kind() != "pde" && f.kind() != "puff" && f.kind() != "sensor_grid")
-    Fail("field.kind", "unknown kind '" + f.kind() + "' (known: pde, puff, sensor_grid)");
+  if (f.kind() != "pde" && f.kind() != "puff" && f.kind() != "sensor_grid" && f.kind() != "netcdf")
+    Fail("field.kind", "unknown kind '" + f.kind() + "' (known: pde, puff, sensor_grid, netcdf)");
+  if (f.kind() == "netcdf" && f.netcdf().path().empty()) Fail("field.netcdf.path", "a netcdf field needs a file");
   if (f.kind() == "sensor_grid") {
     if (f.sensor_grid().csv().empty()) Fail("field.sensor_grid.csv", "a sensor_grid field needs a recording");
     if (f.sensor_grid().baseline_csv().empty() && !(f.sensor_grid().baseline_window_s() > 0))
@@ -270,6 +272,8 @@ config::Scenario LoadScenario(const std::string& path, const std::vector<std::st
   if (!sg->csv().empty() && std::filesystem::path(sg->csv()).is_relative()) sg->set_csv((dir / sg->csv()).lexically_normal().string());
   if (!sg->baseline_csv().empty() && std::filesystem::path(sg->baseline_csv()).is_relative())
     sg->set_baseline_csv((dir / sg->baseline_csv()).lexically_normal().string());
+  auto* ncf = s.mutable_field()->mutable_netcdf();
+  if (!ncf->path().empty() && std::filesystem::path(ncf->path()).is_relative()) ncf->set_path((dir / ncf->path()).lexically_normal().string());
   ValidateScenario(s);
   return s;
 }
@@ -299,7 +303,7 @@ std::vector<Eigen::Vector2d> FormationOffsets(const config::Formation& f) {
 std::vector<double> TruthTheta(const config::Scenario& s) {
   const auto& f = s.field();
   std::vector<double> th;
-  const bool known = f.has_truth_known() ? f.truth_known() : f.kind() != "sensor_grid";
+  const bool known = f.has_truth_known() ? f.truth_known() : (f.kind() == "pde" || f.kind() == "puff");
   if (!known) return std::vector<double>(TermList(s).size(), std::numeric_limits<double>::quiet_NaN());
   for (const auto& name : TermList(s)) {
     double v = std::numeric_limits<double>::quiet_NaN();
@@ -393,6 +397,7 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
 std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
   const auto& f = s.field();
   if (f.kind() == "sensor_grid") return std::make_unique<SensorGridField>(LoadSensorGrid(f.sensor_grid()));
+  if (f.kind() == "netcdf") return std::make_unique<GriddedField>(LoadNetcdfField(f.netcdf(), f.ambient()));
   if (f.kind() == "puff") {
     PuffOptions p;
     p.amplitude = f.release().amplitude();

@@ -1,5 +1,7 @@
 #include "coplan/sensor_grid_field.hpp"
 
+#include "coplan/time_interp.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -81,30 +83,7 @@ FieldSample SensorGridField::SampleFrame(size_t f, double x, double y) const {
 }
 
 FieldSample SensorGridField::Sample(double x, double y, double t) {
-  const size_t m = times_.size();
-  if (t <= times_.front()) return SampleFrame(0, x, y);
-  if (t >= times_.back()) return SampleFrame(m - 1, x, y);
-  const size_t n = static_cast<size_t>(std::upper_bound(times_.begin(), times_.end(), t) - times_.begin()) - 1;
-  const size_t a = n > 0 ? n - 1 : n, b = std::min(n + 2, m - 1);
-  const double t0 = times_[n], t1 = times_[n + 1], h = t1 - t0, u = (t - t0) / h;
-  const FieldSample p0 = SampleFrame(n, x, y), p1 = SampleFrame(n + 1, x, y);
-  const FieldSample pa = SampleFrame(a, x, y), pb = SampleFrame(b, x, y);
-  // Cubic Hermite with tangents from neighbouring frames (non-uniform times).
-  const double h00 = 2 * u * u * u - 3 * u * u + 1, h10 = u * u * u - 2 * u * u + u;
-  const double h01 = -2 * u * u * u + 3 * u * u, h11 = u * u * u - u * u;
-  const double ta = times_[a], tb = times_[b];
-  auto mix = [&](double va, double v0, double v1, double vb) {
-    const double m0 = (v1 - va) / (t1 - ta), m1 = (vb - v0) / (tb - t0);
-    return h00 * v0 + h10 * h * m0 + h01 * v1 + h11 * h * m1;
-  };
-  FieldSample s;
-  s.z = mix(pa.z, p0.z, p1.z, pb.z);
-  s.zx = mix(pa.zx, p0.zx, p1.zx, pb.zx);
-  s.zy = mix(pa.zy, p0.zy, p1.zy, pb.zy);
-  s.zxx = mix(pa.zxx, p0.zxx, p1.zxx, pb.zxx);
-  s.zxy = mix(pa.zxy, p0.zxy, p1.zxy, pb.zxy);
-  s.zyy = mix(pa.zyy, p0.zyy, p1.zyy, pb.zyy);
-  return s;
+  return HermiteInTime(times_, t, [&](size_t n) { return SampleFrame(n, x, y); });
 }
 
 }  // namespace coplan

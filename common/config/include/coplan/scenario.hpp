@@ -8,6 +8,8 @@
 
 #include "coplan/closed_loop.hpp"
 #include "coplan/field_source.hpp"
+#include "coplan/gridded_field.hpp"
+#include "coplan/sensor_grid_field.hpp"
 #include "scenario.pb.h"
 
 namespace coplan {

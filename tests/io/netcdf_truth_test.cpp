@@ -1,0 +1,84 @@
+// A NetCDF truth written here from the analytic puff (known D) is read back as field.kind =
+// netcdf, and D is identified within the estimation-core tolerance.
+#include <gtest/gtest.h>
+#include <ncDim.h>
+#include <ncFile.h>
+#include <ncVar.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "coplan/closed_loop.hpp"
+#include "coplan/scenario.hpp"
+
+namespace coplan {
+namespace {
+
+constexpr double kD = 0.004;
+constexpr double kDTol = 0.10;  // estimation-core tolerance (noisy default scenario)
+
+std::string WritePuff(const std::string& dir, int steps) {
+  namespace nc = netCDF;
+  const std::string path = dir + "/puff_truth.nc";
+  PuffOptions po;
+  po.diffusivity_m2_s = kD;
+  AnalyticPuff puff(po);  // defaults: 8000 ppm, sigma 0.25 m at (1.2, 2.1)
+  const int n = 71;
+  nc::NcFile f(path, nc::NcFile::replace, nc::NcFile::nc4);
+  const nc::NcDim dt = f.addDim("time", static_cast<size_t>(steps)), dy = f.addDim("y", n), dx = f.addDim("x", n);
+  nc::NcVar t = f.addVar("time", nc::ncDouble, dt), x = f.addVar("x", nc::ncDouble, dx), y = f.addVar("y", nc::ncDouble, dy);
+  nc::NcVar z = f.addVar("co2", nc::ncFloat, {dt, dy, dx});
+  z.putAtt("units", "ppm");
+  std::vector<double> c(n);
+  for (int i = 0; i < n; ++i) c[i] = 3.5 * i / (n - 1);
+  x.putVar(c.data());
+  y.putVar(c.data());
+  std::vector<float> s(static_cast<size_t>(n) * n);
+  for (int k = 0; k < steps; ++k) {
+    t.putVar({static_cast<size_t>(k)}, static_cast<double>(k));
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) s[static_cast<size_t>(j) * n + i] = static_cast<float>(puff.Sample(c[i], c[j], k).z);
+    z.putVar({static_cast<size_t>(k), 0, 0}, {1, static_cast<size_t>(n), static_cast<size_t>(n)}, s.data());
+  }
+  return path;
+}
+
+TEST(NetcdfTruth, AnalyticPuffIsReadBackAndDIdentified) {
+  const std::string dir = ::testing::TempDir();
+  const int steps = 400;
+  const std::string nc = WritePuff(dir, steps);
+  const std::string scenario = dir + "/netcdf_truth.json";
+  std::ofstream(scenario) << R"({"name": "netcdf_truth", "time": {"steps": )" << steps
+                          << R"(}, "field": {"kind": "netcdf", "truth_known": true, "diffusivity_m2_s": 0.004,
+                               "netcdf": {"path": "puff_truth.nc", "variable": "co2"}}})";
+  const config::Scenario sc = LoadScenario(scenario, {});
+  auto field = MakeFieldSource(sc);
+  // Read back exactly at nodes and snapshot times (float storage: 1e-7 relative).
+  PuffOptions po;
+  po.diffusivity_m2_s = kD;
+  AnalyticPuff puff(po);
+  EXPECT_NEAR(field->Sample(1.2, 2.1, 30).z, puff.Sample(1.2, 2.1, 30).z, 1e-3);
+  const LoopOptions lo = ToLoopOptions(sc);
+  ClosedLoop loop(lo, field.get(), field.get());
+  loop.Run([](const TraceRow&) {});
+  const double D = loop.FusedTheta()(0);
+  std::printf("D-hat from the NetCDF truth: %.6f (truth %.4f)\n", D, kD);
+  EXPECT_LE(std::abs(D - kD) / kD, kDTol) << D;
+}
+
+TEST(NetcdfTruth, BadFilesNameTheFileAndVariable) {
+  const std::string dir = ::testing::TempDir();
+  const std::string nc = WritePuff(dir, 5);
+  config::Scenario sc = ParseScenarioJson(R"({"field": {"kind": "netcdf", "netcdf": {"path": ")" + nc + R"(", "variable": "nope"}}})", "t");
+  try {
+    MakeFieldSource(sc);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("variable 'nope': not found"), std::string::npos) << e.what();
+  }
+  sc = ParseScenarioJson(R"({"field": {"kind": "netcdf", "netcdf": {"path": "/nonexistent.nc"}}})", "t");
+  EXPECT_THROW(MakeFieldSource(sc), ConfigError);
+}
+
+}  // namespace
+}  // namespace coplan
