@@ -13,9 +13,7 @@ namespace coplan {
 int RunFusion(const NodeArgs& a, int formation) {
   Node node(a, "coplan-fusion-" + std::to_string(formation));
   const LoopOptions& lo = node.loop();
-  if (formation < 0 || formation >= static_cast<int>(lo.formations.size()))
-    throw InputError("--formation " + std::to_string(formation) + ": the scenario has formations 0.." +
-                     std::to_string(lo.formations.size() - 1));
+  CheckFormation(lo, formation);
   const std::vector<int> ids = AgentsOf(lo, formation);
   const std::vector<std::string> terms = TermList(node.scenario());
   FormationFusion fusion(lo.kf, lo.terms, lo.rls);
@@ -93,9 +91,11 @@ int RunFusion(const NodeArgs& a, int formation) {
     }
     fusion.Step(pos, val);
     const KfStatus& ks = fusion.kf().status();
-    est_w->Write(ToWire(fusion.estimate(), formation, node.Stamp(k),
-                        static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now));
-    par_w->Write(ToWire(fusion.rls(), terms, formation, k, node.Stamp(k)));
+    if (!est_w->Write(ToWire(fusion.estimate(), formation, node.Stamp(k),
+                             static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now)))
+      std::cerr << "coplan-fusion " << formation << ": CenterEstimate write failed at step " << k << "\n";
+    if (!par_w->Write(ToWire(fusion.rls(), terms, formation, k, node.Stamp(k))))
+      std::cerr << "coplan-fusion " << formation << ": Parameters write failed at step " << k << "\n";
   }
   est_w->WaitForAcks(std::chrono::seconds(2));
   par_w->WaitForAcks(std::chrono::seconds(2));

@@ -10,9 +10,7 @@ namespace coplan {
 int RunPlanner(const NodeArgs& a, int formation) {
   Node node(a, "coplan-planner-" + std::to_string(formation));
   const LoopOptions& lo = node.loop();
-  if (formation < 0 || formation >= static_cast<int>(lo.formations.size()))
-    throw InputError("--formation " + std::to_string(formation) + ": the scenario has formations 0.." +
-                     std::to_string(lo.formations.size() - 1));
+  CheckFormation(lo, formation);
   const FormationSpec& fs = lo.formations[formation];
   const std::vector<int> ids = AgentsOf(lo, formation);
   FormationPlanner planner(lo.planner, fs.offsets, fs.start_center, fs.spin_rad_per_step);

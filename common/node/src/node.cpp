@@ -27,6 +27,12 @@ std::vector<int> AgentsOf(const LoopOptions& lo, int formation) {
   return ids;
 }
 
+void CheckFormation(const LoopOptions& lo, int formation) {
+  if (formation < 0 || formation >= static_cast<int>(lo.formations.size()))
+    throw InputError("--formation " + std::to_string(formation) + ": the scenario has formations 0.." +
+                     std::to_string(lo.formations.size() - 1));
+}
+
 Node::Node(const NodeArgs& a, const std::string& name) {
   std::vector<std::string> sets = a.overrides;
   if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);

@@ -189,7 +189,10 @@ class FastReader : public ReaderImpl {
     sub_->delete_datareader(r_);
   }
   int Matched() override { return l_->matched_; }
-  void Poll() override { l_->Drain(r_); }
+  // No drain from the application thread: Fast DDS calls on_data_available with the reader's own
+  // lock held, so taking here (under our drain lock) inverts the lock order with the listener;
+  // measured: lockstep runs stalled for seconds under CPU load until this was removed.
+  void Poll() override {}
 
  private:
   fdds::Subscriber* sub_;

@@ -31,6 +31,8 @@ struct AgentRef {
 };
 std::vector<AgentRef> AgentLayout(const LoopOptions& lo);
 std::vector<int> AgentsOf(const LoopOptions& lo, int formation);
+// Throws InputError naming --formation when the scenario has no such formation.
+void CheckFormation(const LoopOptions& lo, int formation);
 
 class Node {
  public:

@@ -98,7 +98,13 @@ class Writer {
  public:
   explicit Writer(std::unique_ptr<WriterImpl> impl, std::shared_ptr<Signal> match)
       : impl_(std::move(impl)), match_(std::move(match)) {}
-  bool Write(const T& s) { return impl_->Write(&s); }
+  // False when the middleware refused the sample (counted in failed()).
+  bool Write(const T& s) {
+    const bool ok = impl_->Write(&s);
+    if (!ok) ++failed_;
+    return ok;
+  }
+  long long failed() const { return failed_; }
   int Matched() { return impl_->Matched(); }
   bool WaitForAcks(std::chrono::milliseconds timeout) { return impl_->WaitForAcks(timeout); }
   // Waits until at least n readers are matched.
@@ -109,6 +115,7 @@ class Writer {
  private:
   std::unique_ptr<WriterImpl> impl_;
   std::shared_ptr<Signal> match_;
+  long long failed_ = 0;
 };
 
 template <class T>
