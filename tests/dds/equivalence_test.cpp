@@ -50,6 +50,7 @@ int Shell(const std::string& cmd) {
 struct Case {
   std::string scenario, dds;
 };
+void PrintTo(const Case& c, std::ostream* os) { *os << c.scenario << "/" << c.dds; }
 
 class Equivalence : public ::testing::TestWithParam<Case> {};
 

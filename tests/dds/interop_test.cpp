@@ -24,6 +24,7 @@ constexpr auto kSampleTimeout = 20000ms;
 struct Direction {
   Vendor writer, reader;
 };
+void PrintTo(const Direction& d, std::ostream* os) { *os << VendorName(d.writer) << "->" << VendorName(d.reader); }
 
 std::string Name(const ::testing::TestParamInfo<Direction>& i) {
   return std::string(VendorName(i.param.writer)) + "_to_" + VendorName(i.param.reader);

@@ -66,6 +66,7 @@ struct FaultCase {
   int steps;
   bool restart;
 };
+void PrintTo(const FaultCase& c, std::ostream* os) { *os << c.mode << (c.restart ? " kill+restart" : " kill") << ", " << c.steps << " steps"; }
 
 class Faults : public ::testing::TestWithParam<FaultCase> {};
 
