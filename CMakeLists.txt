@@ -35,6 +35,7 @@ add_subdirectory(common/io)
 add_subdirectory(common/node)
 add_subdirectory(tools)
 add_subdirectory(launch)
+add_subdirectory(bench)
 
 if(COPLAN_BUILD_TESTS)
   enable_testing()

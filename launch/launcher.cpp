@@ -92,7 +92,7 @@ int RunLaunch(const LaunchArgs& a) {
   const std::string bin = SelfDir();
   const bool realtime = sc.runtime().mode() == "realtime";
   const long long start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                 (std::chrono::system_clock::now() + std::chrono::seconds(2)).time_since_epoch())
+                                 (std::chrono::system_clock::now() + std::chrono::seconds(4)).time_since_epoch())  // discovery before step 0
                                  .count();
   auto common = [&](const std::string& vendor) {
     std::vector<std::string> v = {"--config", a.config, "--dds", vendor, "--domain", std::to_string(a.domain)};

@@ -251,7 +251,8 @@ class FastBackend : public Backend {
     ApplyCommon(t, q);
     q.representation().m_value.clear();
     q.representation().m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
-    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, kHeartbeatPeriodMs * 1000000u);
+    const int hb_ms = t.large ? kHeartbeatPeriodMs : kSmallHeartbeatPeriodMs;
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(hb_ms) * 1000000u);
     if (t.large) q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
     auto l = std::make_unique<WriterListener>(std::move(on_match));
     fdds::DataWriter* w = pub_->create_datawriter(TopicFor(k), q, l.get(), fdds::StatusMask::publication_matched());

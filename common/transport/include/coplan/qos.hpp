@@ -17,6 +17,8 @@ const TopicQos& QosFor(wire::TopicKind k);
 
 // Shared transport sizing for both vendors.
 constexpr int kSocketBufferBytes = 8 * 1024 * 1024;  // asked for; the OS may cap (net.core.rmem_max)
-constexpr int kHeartbeatPeriodMs = 100;              // reliable writers: timely repair of large samples
+constexpr int kHeartbeatPeriodMs = 100;              // reliable writers of large samples (maps)
+constexpr int kSmallHeartbeatPeriodMs = 10;          // other reliable writers: a lost datagram is repaired
+                                                     // within a realtime step (50 ms at rate 20)
 
 }  // namespace coplan

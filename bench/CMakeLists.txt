@@ -1,0 +1,5 @@
+if(COPLAN_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(coplan-micro-bench micro_bench.cpp)
+  target_link_libraries(coplan-micro-bench PRIVATE coplan_sim_core benchmark::benchmark)
+endif()

@@ -1,0 +1,102 @@
+// Micro-benchmarks of the pure cores (Google Benchmark):
+//   build/bin/coplan-micro-bench [--benchmark_filter=...]
+// KF step (N agents), RLS step (M terms), observer step (grid size, cell updates/s), planner step.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "coplan/cooperative_kf.hpp"
+#include "coplan/observer.hpp"
+#include "coplan/planner.hpp"
+#include "coplan/rls.hpp"
+#include "coplan/sensor.hpp"
+
+namespace coplan {
+namespace {
+
+std::vector<Eigen::Vector2d> Ring(int n, double a) {
+  std::vector<Eigen::Vector2d> o = {{0, 0}};
+  for (int i = 1; i < n; ++i) o.emplace_back(a * std::cos(2 * M_PI * i / (n - 1)) * (1 + 0.1 * (i % 2)), a * std::sin(2 * M_PI * i / (n - 1)));
+  return o;
+}
+
+void BM_KfStep(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  CooperativeKf kf(CooperativeKfOptions{});
+  const auto off = Ring(n, 0.3);
+  std::vector<Eigen::Vector2d> pos(off.size());
+  std::vector<double> rd(off.size());
+  GaussianStream g(1);
+  int k = 0;
+  for (auto _ : st) {
+    const Eigen::Vector2d c(1.5 + 0.01 * (k / 2), 1.5);
+    for (size_t i = 0; i < off.size(); ++i) {
+      pos[i] = c + off[i];
+      rd[i] = 500 - 100 * pos[i].squaredNorm() + 20 * g.Next();
+    }
+    kf.Step(pos, rd);
+    benchmark::DoNotOptimize(kf.estimate().q_now(0));
+    ++k;
+  }
+}
+BENCHMARK(BM_KfStep)->Arg(4)->Arg(8)->Arg(16);
+
+void BM_RlsStep(benchmark::State& st) {
+  const int m = static_cast<int>(st.range(0));
+  const Term all[] = {Term::kLap, Term::kZx, Term::kZy, Term::kZ, Term::kZLap, Term::kGrad2};
+  std::vector<Term> terms(all, all + m);
+  Rls rls(terms, RlsOptions{});
+  RlsRow row;
+  row.phi = ThetaVec::Ones(m);
+  row.cov_phi = ThetaMat::Identity(m, m) * 1e-3;
+  row.cov_phi_y = ThetaVec::Zero(m);
+  row.var_y = 1.0;
+  GaussianStream g(2);
+  for (auto _ : st) {
+    for (int i = 0; i < m; ++i) row.phi(i) = g.Next();
+    row.y = row.phi.sum() * 0.01;
+    rls.Update(row);
+    benchmark::DoNotOptimize(rls.theta()(0));
+  }
+}
+BENCHMARK(BM_RlsStep)->DenseRange(1, 6);
+
+void BM_ObserverStep(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  ObserverOptions o;
+  o.grid = GridGeometry::Spanning(3.5, 3.5, n, n);
+  o.substeps = 1;
+  o.max_diffusivity = 1e-6;  // one explicit sub-step per call: the figure is per grid sweep
+  GlobalObserver obs(o);
+  Injection in;
+  in.center = Eigen::Vector2d(1.75, 1.75);
+  in.z = 100;
+  const ThetaVec th = ThetaVec::Constant(1, 1e-6);
+  for (auto _ : st) {
+    obs.Step({Term::kLap}, th, {in});
+    benchmark::DoNotOptimize(obs.values()[static_cast<size_t>(n) * n / 2]);
+  }
+  st.counters["cell_updates_per_s"] = benchmark::Counter(static_cast<double>(n) * n, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ObserverStep)->Arg(64)->Arg(128)->Arg(256)->Arg(512);
+
+void BM_PlannerStep(benchmark::State& st) {
+  PlannerOptions o;
+  o.dwell = false;
+  Planner p(o);
+  PlannerInput in;
+  in.center = Eigen::Vector2d(1.5, 1.5);
+  in.z_hat = 300;
+  in.z_bar = 200;
+  in.grad_hat = Eigen::Vector2d(100, -50);
+  for (auto _ : st) {
+    const PlannerStep s = p.Plan(in);
+    benchmark::DoNotOptimize(s.next_center.x());
+  }
+}
+BENCHMARK(BM_PlannerStep);
+
+}  // namespace
+}  // namespace coplan
+
+BENCHMARK_MAIN();
