@@ -43,14 +43,20 @@ int Echo(Participant& p, const TopicArgs& a) {
   return kExitOk;
 }
 
+// The sample of topic T given as JSON; InputError (exit 2) naming the topic and key if it does not fit.
 template <class T>
-int Pub(Participant& p, const TopicArgs& a) {
-  T s;
+T ParseSample(const std::string& json) {
   try {
-    s = FromJson<T>(a.json);
+    return FromJson<T>(json);
   } catch (const JsonError& e) {
     throw InputError(std::string("sample does not fit ") + wire::Traits<T>::topic + ": " + e.what());
   }
+}
+
+bool IsBuiltin(const DiscoveredTopic& t) { return t.topic.rfind("DCPS", 0) == 0; }
+
+template <class T>
+int Pub(Participant& p, const TopicArgs& a, const T& s) {
   auto writer = p.CreateWriter<T>();
   const auto timeout = std::chrono::milliseconds(static_cast<int>(1000 * (a.timeout_s > 0 ? a.timeout_s : 10)));
   if (a.wait_readers > 0 && !writer->WaitForMatched(a.wait_readers, timeout)) {
@@ -77,38 +83,17 @@ int TopicEcho(const TopicArgs& a) {
   Participant p(ToTransportOptions(a.transport, "coplan-topic"));
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  switch (k) {
-#define COPLAN_CASE(Type) \
-  case wire::TopicKind::k##Type: return Echo<wire::Type>(p, a);
-    COPLAN_ALL_TYPES(COPLAN_CASE)
-#undef COPLAN_CASE
-  }
-  return kExitRuntime;
+  return wire::VisitKind(k, [&](auto tag) { return Echo<decltype(tag)>(p, a); });
 }
 
 int TopicPub(const TopicArgs& a) {
   const wire::TopicKind k = Kind(a.topic);
-  // Validate the sample before touching the network.
-  switch (k) {
-#define COPLAN_CASE(Type)                                                                           \
-  case wire::TopicKind::k##Type:                                                                    \
-    try {                                                                                           \
-      FromJson<wire::Type>(a.json);                                                                 \
-    } catch (const JsonError& e) {                                                                  \
-      throw InputError(std::string("sample does not fit ") + wire::Traits<wire::Type>::topic + ": " + e.what()); \
-    }                                                                                               \
-    break;
-    COPLAN_ALL_TYPES(COPLAN_CASE)
-#undef COPLAN_CASE
-  }
-  Participant p(ToTransportOptions(a.transport, "coplan-topic"));
-  switch (k) {
-#define COPLAN_CASE(Type) \
-  case wire::TopicKind::k##Type: return Pub<wire::Type>(p, a);
-    COPLAN_ALL_TYPES(COPLAN_CASE)
-#undef COPLAN_CASE
-  }
-  return kExitRuntime;
+  return wire::VisitKind(k, [&](auto tag) {
+    using T = decltype(tag);
+    const T sample = ParseSample<T>(a.json);  // validated before touching the network
+    Participant p(ToTransportOptions(a.transport, "coplan-topic"));
+    return Pub<T>(p, a, sample);
+  });
 }
 
 int TopicList(const TopicArgs& a) {
@@ -117,12 +102,12 @@ int TopicList(const TopicArgs& a) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.duration_s);
   while (!g_stop && std::chrono::steady_clock::now() < end) {
     int n = 0;
-    for (const auto& t : p.Topics()) n += t.topic.rfind("DCPS", 0) != 0;
+    for (const auto& t : p.Topics()) n += !IsBuiltin(t);
     if (a.expect > 0 && n >= a.expect) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));  // discovery poll period
   }
   for (const auto& t : p.Topics())
-    if (t.topic.rfind("DCPS", 0) != 0) std::cout << t.topic << "\t" << t.type << "\n";  // builtin topics left out
+    if (!IsBuiltin(t)) std::cout << t.topic << "\t" << t.type << "\n";  // builtin topics left out
   return kExitOk;
 }
 

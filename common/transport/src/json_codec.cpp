@@ -64,16 +64,14 @@ json Write(const T& v) {
 #define COPLAN_JSON_IN(T, n) \
   if (j.contains(#n)) Read(j.at(#n), #n, s.n);
 #define COPLAN_CODEC(Type)                                                                    \
-  std::string Out##Type(const void* p) {                                                       \
-    const auto& s = *static_cast<const wire::Type*>(p);                                        \
+  std::string Out(const wire::Type& s) {                                                       \
     json j = json::object();                                                                   \
     COPLAN_FIELDS_##Type(COPLAN_JSON_OUT) return j.dump();                                     \
   }                                                                                            \
-  void In##Type(const json& j, void* p) {                                                      \
+  void In(const json& j, wire::Type& s) {                                                      \
     static const std::set<std::string> keys = {COPLAN_FIELDS_##Type(COPLAN_JSON_KEY)};         \
     for (auto it = j.begin(); it != j.end(); ++it)                                              \
       if (!keys.count(it.key())) Bad(it.key(), "unknown key for " #Type);                      \
-    auto& s = *static_cast<wire::Type*>(p);                                                    \
     s = wire::Type{};                                                                          \
     COPLAN_FIELDS_##Type(COPLAN_JSON_IN)                                                       \
   }
@@ -83,13 +81,7 @@ COPLAN_ALL_TYPES(COPLAN_CODEC)
 }  // namespace
 
 std::string ToJson(wire::TopicKind k, const void* p) {
-  switch (k) {
-#define COPLAN_CASE(Type) \
-  case wire::TopicKind::k##Type: return Out##Type(p);
-    COPLAN_ALL_TYPES(COPLAN_CASE)
-#undef COPLAN_CASE
-  }
-  return "{}";
+  return wire::VisitKind(k, [&](auto tag) { return Out(*static_cast<const decltype(tag)*>(p)); });
 }
 
 void FromJson(wire::TopicKind k, const std::string& text, void* out) {
@@ -100,12 +92,7 @@ void FromJson(wire::TopicKind k, const std::string& text, void* out) {
     throw JsonError(std::string("malformed JSON: ") + e.what());
   }
   if (!j.is_object()) throw JsonError("expected a JSON object");
-  switch (k) {
-#define COPLAN_CASE(Type) \
-  case wire::TopicKind::k##Type: In##Type(j, out); return;
-    COPLAN_ALL_TYPES(COPLAN_CASE)
-#undef COPLAN_CASE
-  }
+  wire::VisitKind(k, [&](auto tag) { In(j, *static_cast<decltype(tag)*>(out)); });
 }
 
 }  // namespace coplan

@@ -79,6 +79,19 @@ struct Traits;
 COPLAN_ALL_TYPES(COPLAN_TRAITS)
 #undef COPLAN_TRAITS
 
+// Calls f(Type{}) for the plain type of kind k (one switch for every per-kind dispatch).
+template <class F>
+decltype(auto) VisitKind(TopicKind k, F&& f) {
+  switch (k) {
+#define COPLAN_VISIT_CASE(Type) \
+  case TopicKind::k##Type:      \
+    return f(Type{});
+    COPLAN_ALL_TYPES(COPLAN_VISIT_CASE)
+#undef COPLAN_VISIT_CASE
+  }
+  return f(Measurement{});  // unreachable: every kind has a case
+}
+
 // Topic and type names by kind; ParseTopic accepts "Measurement" or "coplan/Measurement".
 const char* TopicName(TopicKind k);
 const char* TypeName(TopicKind k);
