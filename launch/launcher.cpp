@@ -1,14 +1,20 @@
 #include "launcher.hpp"
 
+#include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
+#include <arpa/inet.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
 #include <iostream>
 #include <map>
 #include <thread>
@@ -36,13 +42,18 @@ std::string SelfDir() {
   return std::filesystem::path(buf).parent_path().string();
 }
 
-pid_t Spawn(const std::vector<std::string>& argv) {
+// netns_fd >= 0: the child joins that network namespace before exec.
+pid_t Spawn(const std::vector<std::string>& argv, int netns_fd = -1) {
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
   if (pid == 0) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the launcher
     if (getppid() != parent) _exit(1);
+    if (netns_fd >= 0 && setns(netns_fd, CLONE_NEWNET) != 0) {
+      std::fprintf(stderr, "coplan-launch: cannot join the network namespace for %s: %s\n", argv[0].c_str(), std::strerror(errno));
+      _exit(127);
+    }
     signal(SIGINT, SIG_IGN);  // the launcher forwards signals itself
     std::vector<char*> args;
     for (const auto& s : argv) args.push_back(const_cast<char*>(s.c_str()));
@@ -68,7 +79,37 @@ bool ParseAt(const std::string& s, int* id, int* step) {
 
 std::string Describe(const Child& c) { return "coplan-" + c.role + (c.role == "mapper" ? "" : " " + std::to_string(c.index)); }
 
+std::string HostKey(const std::string& role, int index) { return role + " " + std::to_string(index); }
+
 }  // namespace
+
+std::map<std::string, Host> ReadHosts(const std::string& path, const std::vector<std::string>& needed) {
+  std::ifstream in(path);
+  if (!in) throw InputError("--netns " + path + ": cannot read the file");
+  std::map<std::string, Host> hosts;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const std::string where = path + ":" + std::to_string(n) + ": ";
+    line = line.substr(0, line.find('#'));
+    std::istringstream ss(line);
+    std::string role, netns, address, extra;
+    int index = -1;
+    if (!(ss >> role)) continue;  // blank or comment
+    if (!(ss >> index >> netns >> address) || (ss >> extra))
+      throw InputError(where + "expected 'ROLE INDEX NETNS ADDRESS', got '" + line + "'");
+    if (role != "agent" && role != "fusion" && role != "planner" && role != "mapper")
+      throw InputError(where + "unknown role '" + role + "' (agent, fusion, planner, mapper)");
+    if (netns.find('/') != std::string::npos || netns == "." || netns == "..")
+      throw InputError(where + "'" + netns + "' is not a network namespace name");
+    in_addr a;
+    if (inet_pton(AF_INET, address.c_str(), &a) != 1) throw InputError(where + "'" + address + "' is not an IPv4 address");
+    if (!hosts.emplace(HostKey(role, index), Host{netns, address}).second)
+      throw InputError(where + "a second line for " + HostKey(role, index));
+  }
+  for (const auto& k : needed)
+    if (!hosts.count(k)) throw InputError("--netns " + path + ": no line for '" + k + "', a process of this scenario");
+  return hosts;
+}
 
 int RunLaunch(const LaunchArgs& a) {
   // Validate the whole scenario once, before anything starts (exit 2 on a bad config).
@@ -87,6 +128,31 @@ int RunLaunch(const LaunchArgs& a) {
     int id, step;
     if (!ParseAt(s, &id, &step) || id >= static_cast<int>(layout.size())) throw InputError("--restart-agent " + s + ": expected ID@STEP with a known agent id");
     restart_at[id] = step;
+  }
+  std::vector<std::string> needed = {HostKey("mapper", 0)};
+  for (size_t f = 0; f < lo.formations.size(); ++f) {
+    needed.push_back(HostKey("fusion", static_cast<int>(f)));
+    needed.push_back(HostKey("planner", static_cast<int>(f)));
+  }
+  for (size_t id = 0; id < layout.size(); ++id) needed.push_back(HostKey("agent", static_cast<int>(id)));
+  if (a.print_processes) {
+    for (const auto& k : needed) std::cout << k << "\n";
+    return kExitOk;
+  }
+  if (a.out.empty()) throw InputError("--out: required (the output directory)");
+  std::map<std::string, Host> hosts;
+  std::map<std::string, int> netns_fds;  // namespace name -> open fd, checked before anything starts
+  if (!a.netns_file.empty()) {
+    if (!kill_at.empty() || !restart_at.empty())
+      throw InputError("--netns: fault injection (--kill-agent, --restart-agent) needs the launcher on the agents' network");
+    hosts = ReadHosts(a.netns_file, needed);
+    for (const auto& [key, h] : hosts) {
+      if (netns_fds.count(h.netns)) continue;
+      const std::string p = "/run/netns/" + h.netns;
+      const int fd = open(p.c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd < 0) throw InputError("--netns " + a.netns_file + ": network namespace '" + h.netns + "' (" + p + "): " + std::strerror(errno));
+      netns_fds[h.netns] = fd;
+    }
   }
   std::filesystem::create_directories(a.out);
   const std::string bin = SelfDir();
@@ -112,6 +178,14 @@ int RunLaunch(const LaunchArgs& a) {
     std::vector<std::string> v = {bin + "/coplan-" + role};
     const auto c = common(role == "agent" ? agent_vendor : core_vendor);
     v.insert(v.end(), c.begin(), c.end());
+    if (!hosts.empty()) {  // bind to this host's address; every other host is a unicast discovery peer
+      const std::string self = hosts.at(HostKey(role, index)).address;
+      v.insert(v.end(), {"--interface", self});
+      std::set<std::string> peers;
+      for (const auto& [key, h] : hosts)
+        if (h.address != self) peers.insert(h.address);
+      for (const auto& p : peers) v.insert(v.end(), {"--peer", p});
+    }
     if (role == "agent") {
       v.push_back("--id");
       v.push_back(std::to_string(index));
@@ -136,9 +210,10 @@ int RunLaunch(const LaunchArgs& a) {
     children.push_back({"planner", static_cast<int>(f)});
   }
   for (size_t id = 0; id < layout.size(); ++id) children.push_back({"agent", static_cast<int>(id)});
-  for (auto& c : children) c.pid = Spawn(command(c.role, c.index, false));
+  auto netns_fd = [&](const Child& c) { return hosts.empty() ? -1 : netns_fds.at(hosts.at(HostKey(c.role, c.index)).netns); };
+  for (auto& c : children) c.pid = Spawn(command(c.role, c.index, false), netns_fd(c));
   std::cerr << "coplan-launch: " << children.size() << " processes (" << layout.size() << " agents, " << lo.formations.size()
-            << " formations), dds " << a.dds << ", " << sc.runtime().mode() << ", outputs in " << a.out << "\n";
+            << " formations" << (hosts.empty() ? "" : ", one network namespace each") << "), dds " << a.dds << ", " << sc.runtime().mode() << ", outputs in " << a.out << "\n";
 
   // Fault injection watches the agents' status (on their vendor).
   std::unique_ptr<Participant> watch;
@@ -229,6 +304,7 @@ int RunLaunch(const LaunchArgs& a) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));  // reap/poll period
   }
+  for (const auto& [name, fd] : netns_fds) close(fd);
   if (failed) return kExitRuntime;
   std::cerr << "coplan-launch: done; outputs in " << a.out << "/ (trace.csv, summary.json, map.nc" << (a.no_figures ? "" : ", fig_*.png") << ")\n";
   return kExitOk;

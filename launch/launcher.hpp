@@ -1,4 +1,5 @@
 #pragma once
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,7 +16,20 @@ struct LaunchArgs {
   bool no_figures = false;
   std::vector<std::string> kill_agents;     // "ID@STEP": SIGKILL agent ID once it reports STEP
   std::vector<std::string> restart_agents;  // "ID@STEP": restart agent ID (--rejoin) once its formation reaches STEP
+  bool print_processes = false;  // print "ROLE INDEX" per process of the scenario and exit
+  std::string netns_file;  // multi-host rehearsal: "ROLE INDEX NETNS ADDRESS" per process (see ReadHosts)
 };
+
+// One process's host in a multi-host rehearsal: the named network namespace it runs in and the
+// IPv4 address DDS binds to there.
+struct Host {
+  std::string netns, address;
+};
+// Reads a hosts file: one line per process, "ROLE INDEX NETNS ADDRESS" (ROLE agent, fusion, planner
+// or mapper; INDEX the agent id or the formation, 0 for the mapper); '#' starts a comment.
+// Throws InputError naming file:line on a bad line, a duplicate, or a process of the scenario
+// that has no line.
+std::map<std::string, Host> ReadHosts(const std::string& path, const std::vector<std::string>& needed);
 
 // Starts every process of the scenario, forwards SIGINT/SIGTERM, reaps the children; exit 0 when
 // the mapper finished and no core process failed (a killed agent is reported, not a failure).

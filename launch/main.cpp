@@ -4,7 +4,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Starts every coplan process of a scenario on this host", "coplan-launch"};
   coplan::LaunchArgs a;
   app.add_option("--config", a.config, "scenario JSON file")->required()->check(CLI::ExistingFile);
-  app.add_option("--out", a.out, "output directory")->required();
+  app.add_option("--out", a.out, "output directory (required unless --print-processes)");
+  app.add_flag("--print-processes", a.print_processes, "print 'ROLE INDEX' for every process of the scenario and exit");
   app.add_option("--set", a.overrides, "override a scenario key: dotted.key=value (repeatable)");
   app.add_option("--dds", a.dds, "fast, cyclone, or mixed (agents on Cyclone, the rest on Fast DDS)")
       ->check(CLI::IsMember({"fast", "cyclone", "mixed"}));
@@ -13,5 +14,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-figures", a.no_figures, "do not write DIR/fig_*.png");
   app.add_option("--kill-agent", a.kill_agents, "fault injection: ID@STEP kills agent ID when it reports STEP");
   app.add_option("--restart-agent", a.restart_agents, "fault injection: ID@STEP restarts agent ID (rejoin) at STEP");
+  app.add_option("--netns", a.netns_file,
+                 "multi-host rehearsal: hosts file, one 'ROLE INDEX NETNS ADDRESS' line per process; each runs in that "
+                 "network namespace bound to ADDRESS, with the other addresses as discovery peers")
+      ->check(CLI::ExistingFile);
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });
 }

@@ -39,7 +39,7 @@ add_test(NAME CoreCheck.RefusesACoreLinkingProtobuf
                  -DCOPLAN_SOURCE_DIR=${PROJECT_SOURCE_DIR})
 set_tests_properties(CoreCheck.RefusesACoreLinkingProtobuf PROPERTIES
   PASS_REGULAR_EXPRESSION "pure core 'bad_core' links 'protobuf::libprotobuf'" LABELS build)
-coplan_test(equivalence_test NETNS SOURCES dds/equivalence_test.cpp LABELS equivalence)
+coplan_test(equivalence_test NETNS SOURCES dds/equivalence_test.cpp LIBS nlohmann_json::nlohmann_json LABELS equivalence)
 add_dependencies(equivalence_test coplan-launch coplan-sim)
 coplan_test(launch_test NETNS SERIAL SOURCES dds/launch_test.cpp LIBS nlohmann_json::nlohmann_json LABELS launch)
 add_dependencies(launch_test coplan-launch)
@@ -53,3 +53,7 @@ add_test(NAME Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/figures_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR}/deploy/scenarios)
 set_tests_properties(Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank PROPERTIES LABELS io)
 coplan_test(netcdf_truth_test SOURCES io/netcdf_truth_test.cpp LIBS coplan_config PkgConfig::NETCDFCXX_T LABELS io)
+
+# Multi-host rehearsal: namespaces, veth, a private subnet (root only; skipped otherwise).
+coplan_test(multihost_test SERIAL SOURCES net/multihost_test.cpp LIBS nlohmann_json::nlohmann_json LABELS multihost)
+add_dependencies(multihost_test coplan-launch coplan-sim coplan-netsim)

@@ -129,6 +129,40 @@ TEST(CooperativeKf, NonFiniteReadingsAndOutliersAreLeftOutAndCounted) {
   ExpectSpd(kf);
 }
 
+// A step where nobody reported (every reading late in real time) is still one step of time: the
+// filter predicts in place, so its step count and its time derivative stay true.
+TEST(CooperativeKf, AStepWithNoReadingStillAdvancesTime) {
+  CooperativeKfOptions o;
+  o.sensor_noise_std = 1.0;
+  CooperativeKf kf(o);
+  Quadratic f;
+  const Eigen::Vector2d c(0.1, -0.2);
+  const std::vector<Eigen::Vector2d> none(4, Eigen::Vector2d(NAN, NAN));
+  const std::vector<double> no_reading(4, NAN);
+  kf.Step(none, no_reading);  // before the first reading: nothing to estimate yet
+  EXPECT_FALSE(kf.initialized());
+  for (int k = 0; k < 40; ++k) {
+    if (k == 20 || k == 21) {
+      kf.Step(none, no_reading);
+      continue;
+    }
+    std::vector<Eigen::Vector2d> pos;
+    std::vector<double> rd;
+    for (const auto& d : Triangle(0.3)) {
+      pos.push_back(c + d);
+      rd.push_back(f(c + d, k));
+    }
+    kf.Step(pos, rd);
+  }
+  EXPECT_EQ(kf.estimate().step, 39);
+  EXPECT_EQ(kf.status().rejected_nonfinite, 12);  // 3 silent steps x 4 agents
+  // Value and time derivative as if no step had been skipped (the readings are noise-free; the
+  // bound is the process-noise-limited tracking error measured on the uninterrupted run, x2).
+  EXPECT_NEAR(kf.estimate().q_now(0), f(c, 39), 0.5);
+  EXPECT_NEAR(kf.estimate().z_t, f.zt, 0.1);
+  ExpectSpd(kf);
+}
+
 TEST(CooperativeKf, SmoothedPairDifferenceIsTheFieldChange) {
   CooperativeKfOptions o;
   o.sensor_noise_std = 1.0;

@@ -13,31 +13,13 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "../run_test_util.hpp"
+
 namespace {
 
-const std::string kBin = std::string(COPLAN_BINARY_DIR) + "/bin/";
-const std::string kScenarios = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/";
+using namespace coplan::testing;
 constexpr double kD = 0.004;
 constexpr double kDTol = 0.10;  // estimation-core tolerance on D (noisy default)
-
-// A private copy of the scenario, so this test's processes can be told apart from others'.
-std::string PrivateScenario(const std::string& name, const std::string& tag) {
-  const std::string dir = ::testing::TempDir() + "/coplan_launch_" + tag;
-  std::filesystem::create_directories(dir);
-  const std::string path = dir + "/" + name + ".json";
-  std::filesystem::copy_file(kScenarios + name + ".json", path, std::filesystem::copy_options::overwrite_existing);
-  return path;
-}
-
-int Shell(const std::string& cmd) {
-  const int rc = std::system((cmd + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-nlohmann::json Summary(const std::string& dir) {
-  std::ifstream in(dir + "/summary.json");
-  return nlohmann::json::parse(in);
-}
 
 // No coplan process of this scenario copy is left, and Fast DDS left no shared-memory file.
 void ExpectNothingLeft(const std::string& scenario) {

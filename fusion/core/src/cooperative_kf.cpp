@@ -269,8 +269,14 @@ void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const st
       ++nz;
     }
   }
-  if (nc == 0) {
+  if (nc == 0) {  // nobody reported (e.g. every reading late in real time)
     status_.rejected_nonfinite += static_cast<long long>(positions.size());
+    if (!initialized_) return;
+    // Time still advances: predict in place and publish, so that one Step is always one filter
+    // step (the smoother and the identifier pair consecutive steps ts_s apart).
+    Predict(center_);
+    ++steps_;
+    Publish(center_);
     return;
   }
   c /= nc;

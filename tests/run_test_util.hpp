@@ -1,0 +1,74 @@
+// Helpers for tests that run coplan programs as a user does: paths, a shell, trace comparison,
+// summaries, private scenario copies.
+#pragma once
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace coplan::testing {
+
+inline const std::string kBin = std::string(COPLAN_BINARY_DIR) + "/bin/";
+inline const std::string kScenarios = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/";
+// Lockstep runs over DDS must reproduce coplan-sim's trace within this relative error (the
+// processes issue's rule); they are in fact bit-identical.
+constexpr double kTraceRelTol = 1e-9;
+
+// Exit code of a shell command, its output discarded.
+inline int Shell(const std::string& cmd) {
+  const int rc = std::system((cmd + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+inline std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+inline void ExpectSameTrace(const std::string& a, const std::string& b) {
+  const auto x = ReadCsv(a), y = ReadCsv(b);
+  ASSERT_GT(x.size(), 1u) << a;
+  ASSERT_EQ(x.size(), y.size()) << "row count differs";
+  ASSERT_EQ(x[0], y[0]) << "header differs";
+  for (size_t r = 1; r < x.size(); ++r) {
+    ASSERT_EQ(x[r].size(), y[r].size()) << "row " << r;
+    for (size_t c = 0; c < x[r].size(); ++c) {
+      const double u = std::stod(x[r][c]), v = std::stod(y[r][c]);
+      ASSERT_LE(std::abs(u - v), kTraceRelTol * std::max(1.0, std::max(std::abs(u), std::abs(v))))
+          << "row " << r << " column " << x[0][c] << ": " << x[r][c] << " vs " << y[r][c];
+    }
+  }
+}
+
+inline nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+inline nlohmann::json Summary(const std::string& dir) { return ReadJson(dir + "/summary.json"); }
+
+// A private copy of a scenario, so that one test's processes can be told apart from others'.
+inline std::string PrivateScenario(const std::string& name, const std::string& tag) {
+  const std::string dir = ::testing::TempDir() + "/coplan_" + tag;
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name + ".json";
+  std::filesystem::copy_file(kScenarios + name + ".json", path, std::filesystem::copy_options::overwrite_existing);
+  return path;
+}
+
+}  // namespace coplan::testing
