@@ -1,10 +1,21 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package that coplan's build, tests and main job need.
+#   install-deps.sh            build, test and run (default)
+#   install-deps.sh --runtime  only what the built programs need to run (container runtime stage)
 # Idempotent: apt-get skips what is already installed. Run as root (or via sudo).
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-PKGS=(
+RUNTIME_PKGS=(
+  libfastrtps2.9 libfastcdr1 libddsc0debian libprotobuf32 libnetcdf19 libnetcdf-c++4-1
+  python3 python3-numpy python3-matplotlib iproute2 ca-certificates
+)
+case "${1:-}" in
+  --runtime) PKGS=("${RUNTIME_PKGS[@]}") ;;
+  "") PKGS=() ;;
+  *) echo "install-deps.sh: unknown option '$1' (--runtime or nothing)" >&2; exit 2 ;;
+esac
+[ "${#PKGS[@]}" -gt 0 ] || PKGS=(
   build-essential cmake pkg-config
   # DDS vendors (both are compiled into every program)
   libfastrtps-dev libfastcdr-dev fastddsgen
@@ -16,8 +27,8 @@ PKGS=(
   libcli11-dev nlohmann-json3-dev
   # NetCDF-CF map output and input, figures (python3-matplotlib driven by tools/figures.py)
   libnetcdf-dev libnetcdf-c++4-dev netcdf-bin python3 python3-numpy python3-matplotlib python3-netcdf4
-  # network namespaces for DDS tests
-  iproute2 util-linux procps
+  # network namespaces for DDS tests and the multi-host rehearsal; compose file check
+  iproute2 util-linux procps docker-compose
 )
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -q

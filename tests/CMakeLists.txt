@@ -57,3 +57,8 @@ coplan_test(netcdf_truth_test SOURCES io/netcdf_truth_test.cpp LIBS coplan_confi
 # Multi-host rehearsal: namespaces, veth, a private subnet (root only; skipped otherwise).
 coplan_test(multihost_test SERIAL SOURCES net/multihost_test.cpp LIBS nlohmann_json::nlohmann_json LABELS multihost)
 add_dependencies(multihost_test coplan-launch coplan-sim coplan-netsim)
+
+# Container deployment checks that need no Docker engine (compose syntax, image contents, entrypoint).
+add_test(NAME Container.ComposeDockerfileAndEntrypoint
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/container_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set_tests_properties(Container.ComposeDockerfileAndEntrypoint PROPERTIES LABELS deploy)

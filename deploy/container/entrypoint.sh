@@ -1,0 +1,64 @@
+#!/bin/sh
+# Container entrypoint: `entrypoint.sh ROLE [ARGS...]` runs coplan-ROLE (agent, fusion, mapper,
+# planner, sim, launch, topic, netsim) with ARGS, adding what the environment sets:
+#   COPLAN_CONFIG      scenario file                      -> --config (if ARGS have none)
+#   COPLAN_DDS         fast | cyclone                     -> --dds
+#   COPLAN_DOMAIN      DDS domain id                      -> --domain
+#   COPLAN_INTERFACE   IPv4 address, or an interface name (e.g. eth0) resolved here -> --interface
+#   COPLAN_PEERS       space/comma separated IPv4 addresses or host names          -> --peer ...
+#   COPLAN_SET         ';'-separated key=value overrides  -> --set ...
+# Inside a container the interface is the container's own address on its network (loopback is
+# the default of the programs and would reach nobody).
+set -eu
+role=${1:-}
+case "$role" in
+  agent|fusion|mapper|planner|sim|launch|topic|netsim) shift ;;
+  ""|-h|--help)
+    sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'
+    exit 0 ;;
+  *) echo "entrypoint: unknown role '$role' (agent, fusion, mapper, planner, sim, launch, topic, netsim)" >&2; exit 2 ;;
+esac
+prog=${COPLAN_BIN_DIR:-/opt/coplan/bin}/coplan-$role
+
+resolve() {  # a host name or an address -> an IPv4 address
+  case "$1" in
+    *[!0-9.]*) getent ahostsv4 "$1" | awk 'NR==1{print $1}' ;;
+    *) echo "$1" ;;
+  esac
+}
+
+
+case "$role" in
+  agent|fusion|mapper|planner|sim|launch)
+    case " $* " in *" --config "*) ;; *) set -- "$@" --config "$COPLAN_CONFIG" ;; esac ;;
+esac
+case "$role" in
+  agent|fusion|mapper|planner|topic)
+    [ -n "${COPLAN_DDS:-}" ] && set -- "$@" --dds "$COPLAN_DDS"
+    [ -n "${COPLAN_DOMAIN:-}" ] && set -- "$@" --domain "$COPLAN_DOMAIN"
+    if [ -n "${COPLAN_INTERFACE:-}" ]; then
+      addr=$COPLAN_INTERFACE
+      case "$addr" in
+        *[!0-9.]*) addr=$(ip -4 -o addr show dev "$COPLAN_INTERFACE" 2>/dev/null | awk '{split($4, a, "/"); print a[1]; exit}') ;;
+      esac
+      [ -n "$addr" ] || { echo "entrypoint: COPLAN_INTERFACE=$COPLAN_INTERFACE: no IPv4 address" >&2; exit 2; }
+      set -- "$@" --interface "$addr"
+    fi
+    for p in $(echo "${COPLAN_PEERS:-}" | tr ',' ' '); do
+      a=""
+      for _ in 1 2 3 4 5 6 7 8 9 10; do  # a peer's container may not be up yet
+        a=$(resolve "$p")
+        [ -n "$a" ] && break
+        sleep 1
+      done
+      [ -n "$a" ] || { echo "entrypoint: COPLAN_PEERS: cannot resolve '$p'" >&2; exit 2; }
+      set -- "$@" --peer "$a"
+    done
+    ;;
+esac
+if [ -n "${COPLAN_SET:-}" ]; then
+  old_ifs=$IFS; IFS=';'
+  for kv in $COPLAN_SET; do [ -n "$kv" ] && set -- "$@" --set "$kv"; done
+  IFS=$old_ifs
+fi
+exec "$prog" "$@"

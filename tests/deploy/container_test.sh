@@ -1,0 +1,67 @@
+#!/bin/bash
+# Checks of the container deployment that hold without a Docker engine (none runs here):
+#  1. deploy/compose.yaml is a valid Compose file (docker-compose config), one service per process;
+#  2. every COPY source of the Dockerfile exists and the runtime stage's packages exist in apt;
+#  3. every shared library the programs load comes from a runtime package or its dependencies;
+#  4. the entrypoint maps roles and COPLAN_* variables onto the programs' options, and refuses
+#     a bad role or interface with exit 2.
+# Usage: container_test.sh SOURCE_DIR BIN_DIR
+set -uo pipefail
+SRC=$1 BIN=$2
+fails=0
+check() { if "$@"; then echo "ok   $*"; else echo "FAIL $*"; fails=$((fails + 1)); fi; }
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+
+# 1. Compose file.
+docker-compose -f "$SRC/deploy/compose.yaml" config > "$tmp/compose.out" 2> "$tmp/compose.err"
+check test $? -eq 0 || cat "$tmp/compose.err"
+services=$(docker-compose -f "$SRC/deploy/compose.yaml" config --services 2>/dev/null | sort | tr '\n' ' ')
+check test "$services" = "agent0 agent1 agent2 agent3 fusion mapper planner "
+check grep -q "/out" "$tmp/compose.out"
+
+# 2. Dockerfile: COPY sources exist; runtime packages are real Debian packages.
+while read -r src; do
+  check test -e "$SRC/$src"
+done < <(awk '$1 == "COPY" && $2 !~ /^--from/ {print $2}' "$SRC/deploy/container/Dockerfile")
+check grep -q '^USER coplan' "$SRC/deploy/container/Dockerfile"
+check test "$(grep -c '^FROM debian:12' "$SRC/deploy/container/Dockerfile")" -eq 2
+mapfile -t runtime < <(sed -n '/^RUNTIME_PKGS=(/,/^)/p' "$SRC/deploy/install-deps.sh" | sed '1d;$d' | tr ' ' '\n' | grep -v '^$')
+check test "${#runtime[@]}" -gt 5
+for p in "${runtime[@]}"; do check apt-cache show "$p" > /dev/null 2>&1; done
+
+# 3. Shared libraries of the programs, each owned by a runtime package or one it pulls in.
+apt-cache depends --recurse --no-recommends --no-suggests --no-conflicts --no-breaks --no-replaces --no-enhances \
+  "${runtime[@]}" 2>/dev/null | grep -v '^ ' | sed 's/:.*//' | sort -u > "$tmp/closure"
+progs=(coplan-agent coplan-fusion coplan-mapper coplan-planner coplan-sim coplan-launch coplan-topic coplan-netsim)
+for prog in "${progs[@]}"; do ldd "$BIN/$prog" | awk '/=>/ {print $3}'; done | sort -u > "$tmp/libs"
+check test "$(wc -l < "$tmp/libs")" -gt 10
+while read -r lib; do  # one package query for all libraries (dpkg -S is slow per call)
+  for cand in "$lib" "$(readlink -f "$lib")" "${lib#/usr}" "/usr$lib"; do echo "$cand"; done
+done < "$tmp/libs" | sort -u > "$tmp/paths"
+dpkg -S $(cat "$tmp/paths") 2> /dev/null | sed -E 's/^([^:,]+)(:[a-z0-9]+)?(, [^:]+)?: /\1\t/' > "$tmp/owners"
+while read -r lib; do
+  pkg=""
+  for cand in "$lib" "$(readlink -f "$lib")" "${lib#/usr}" "/usr$lib"; do
+    pkg=$(awk -F'\t' -v f="$cand" '$2 == f {print $1; exit}' "$tmp/owners")
+    [ -n "$pkg" ] && break
+  done
+  if [ -z "$pkg" ]; then echo "FAIL $lib belongs to no package"; fails=$((fails + 1)); continue; fi
+  grep -qx "$pkg" "$tmp/closure" || { echo "FAIL $lib ($pkg) is not in the runtime stage"; fails=$((fails + 1)); }
+done < "$tmp/libs"
+echo "ok   shared libraries checked against $(wc -l < "$tmp/closure") runtime packages"
+
+# 4. Entrypoint.
+EP="$SRC/deploy/container/entrypoint.sh"
+export COPLAN_BIN_DIR=$BIN COPLAN_CONFIG=$SRC/deploy/scenarios/default.json
+COPLAN_SET='time.steps=12;planner.law=lawnmower' "$EP" sim --quiet --no-figures --out "$tmp/sim" > /dev/null 2>&1
+check test $? -eq 0
+check grep -q '"steps": *12' "$tmp/sim/summary.json"
+check test "$(tail -n 1 "$tmp/sim/trace.csv" | cut -d, -f1)" = 11
+"$EP" lava > /dev/null 2>&1; check test $? -eq 2
+COPLAN_INTERFACE=nosuchif0 "$EP" agent --id 0 > "$tmp/if.err" 2>&1; check test $? -eq 2
+check grep -q "nosuchif0" "$tmp/if.err"
+COPLAN_DDS=lava "$EP" agent --id 0 > /dev/null 2>&1; check test $? -eq 2
+"$EP" --help | grep -q COPLAN_PEERS; check test $? -eq 0
+
+echo "$fails failure(s)"
+exit $((fails > 0))
