@@ -62,3 +62,6 @@ add_dependencies(multihost_test coplan-launch coplan-sim coplan-netsim)
 add_test(NAME Container.ComposeDockerfileAndEntrypoint
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/container_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 set_tests_properties(Container.ComposeDockerfileAndEntrypoint PROPERTIES LABELS deploy)
+
+# Steady-state allocation counts (own binary: it replaces the global operator new).
+coplan_test(alloc_test SOURCES core/alloc_test.cpp LIBS coplan_sim_core LABELS core)
