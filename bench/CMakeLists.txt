@@ -1,3 +1,4 @@
+add_subdirectory(baselines)
 if(COPLAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(coplan-micro-bench micro_bench.cpp)

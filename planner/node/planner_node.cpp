@@ -13,7 +13,7 @@ int RunPlanner(const NodeArgs& a, int formation) {
   CheckFormation(lo, formation);
   const FormationSpec& fs = lo.formations[formation];
   const std::vector<int> ids = AgentsOf(lo, formation);
-  FormationPlanner planner(lo.planner, fs.offsets, fs.start_center, fs.spin_rad_per_step);
+  FormationPlanner planner(ForFormation(lo.planner, lo.seed, formation), fs.offsets, fs.start_center, fs.spin_rad_per_step);
   auto est_r = node.dds().CreateReader<wire::CenterEstimate>();
   auto probe_r = node.dds().CreateReader<wire::MapProbe>();
   auto wp_w = node.dds().CreateWriter<wire::Waypoint>();

@@ -227,8 +227,9 @@ void ValidateScenario(const config::Scenario& s) {
   if (ob.injection() != "taylor" && ob.injection() != "value") Fail("observer.injection", "unknown '" + ob.injection() + "' (known: taylor, value)");
   // Planner.
   const auto& pl = s.planner();
-  if (pl.law() != "ascend" && pl.law() != "descend" && pl.law() != "lawnmower")
-    Fail("planner.law", "unknown law '" + pl.law() + "' (known: ascend, descend, lawnmower)");
+  if (pl.law() != "ascend" && pl.law() != "descend" && pl.law() != "lawnmower" && pl.law() != "random_walk")
+    Fail("planner.law", "unknown law '" + pl.law() + "' (known: ascend, descend, lawnmower, random_walk)");
+  if (!(pl.random_walk_turn_rad() >= 0)) Fail("planner.random_walk_turn_rad", "must be >= 0");
   nonneg("planner.gain_x", pl.gain_x());
   nonneg("planner.gain_y", pl.gain_y());
   nonneg("planner.max_step_m", pl.max_step_m());
@@ -381,7 +382,11 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   o.observer.gain = ob.gain();
   o.observer.taylor_injection = ob.injection() == "taylor";
   const auto& pl = s.planner();
-  o.planner.law = pl.law() == "descend" ? MotionLaw::kDescend : pl.law() == "lawnmower" ? MotionLaw::kLawnmower : MotionLaw::kAscend;
+  o.planner.law = pl.law() == "descend"       ? MotionLaw::kDescend
+                  : pl.law() == "lawnmower"   ? MotionLaw::kLawnmower
+                  : pl.law() == "random_walk" ? MotionLaw::kRandomWalk
+                                              : MotionLaw::kAscend;
+  o.planner.random_walk_turn_rad = pl.random_walk_turn_rad();
   o.planner.gain_x = pl.gain_x();
   o.planner.gain_y = pl.gain_y();
   o.planner.max_step_m = pl.max_step_m() > 0 ? pl.max_step_m() : 0.9 * o.agent_speed_m_s * o.ts_s - max_spin_speed;

@@ -23,23 +23,26 @@ void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<The
   *out = llt.info() == Eigen::Success ? ThetaVec(llt.solve(b)) : theta[0];
 }
 
-MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t,
-                  std::vector<double>* scratch) {
-  truth->SampleGrid(g, t, scratch);
+MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& truth, double ambient) {
   double se = 0, sx = 0;
-  const double amb = truth->ambient();
   for (size_t c = 0; c < map.size(); ++c) {
-    const double z = (*scratch)[c];
+    const double z = truth[c];
     const double d = map[c] - z;
     se += d * d;
-    sx += (z - amb) * (z - amb);
+    sx += (z - ambient) * (z - ambient);
   }
   MapScore s;
-  const double n = static_cast<double>(g.size());
+  const double n = static_cast<double>(map.size());
   s.rmse = std::sqrt(se / n);
   const double rms = std::sqrt(sx / n);
   s.rmse_rel = rms > 0 ? s.rmse / rms : (s.rmse > 0 ? 1e300 : 0.0);
   return s;
+}
+
+MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t,
+                  std::vector<double>* scratch) {
+  truth->SampleGrid(g, t, scratch);
+  return ScoreGrid(map, *scratch, truth->ambient());
 }
 
 Injection ToInjection(const CenterEstimate& e) {

@@ -19,10 +19,16 @@ bool PlannerOptions::IsValid(std::string* error) const {
   if (!(2 * (formation_radius_m + margin_m) < std::min(lx_m, ly_m)))
     return fail("the formation (radius + margin) does not fit in the domain");
   if (!(lawnmower_spacing_m > 0)) return fail("lawnmower_spacing_m must be > 0");
+  if (!(random_walk_turn_rad >= 0)) return fail("random_walk_turn_rad must be >= 0");
   return true;
 }
 
-Planner::Planner(const PlannerOptions& o) : o_(o) {
+PlannerOptions ForFormation(PlannerOptions o, uint64_t seed, int f) {
+  o.seed = seed * 1000003u + static_cast<uint64_t>(f) + 17u;
+  return o;
+}
+
+Planner::Planner(const PlannerOptions& o) : o_(o), rng_(o.seed) {
   if (o.law == MotionLaw::kLawnmower) {
     const Eigen::Vector2d lo = lower(), hi = upper();
     bool right = true;
@@ -69,6 +75,20 @@ PlannerStep Planner::Lawnmower(const PlannerInput& in) {
   return out;
 }
 
+PlannerStep Planner::RandomWalk(const PlannerInput& in) {
+  const double turn = std::normal_distribution<double>(0.0, o_.random_walk_turn_rad)(rng_);
+  const double c = std::cos(turn), s = std::sin(turn);
+  heading_ = Eigen::Vector2d(c * heading_.x() - s * heading_.y(), s * heading_.x() + c * heading_.y());
+  const Eigen::Vector2d next = in.center + o_.max_step_m * heading_;
+  const Eigen::Vector2d clamped = ClampToDomain(next);
+  if (clamped.x() != next.x()) heading_.x() = -heading_.x();  // reflect off the wall
+  if (clamped.y() != next.y()) heading_.y() = -heading_.y();
+  PlannerStep out;
+  out.next_center = clamped;
+  out.clamped = (clamped - next).norm() > 0;
+  return out;
+}
+
 PlannerStep Planner::Plan(const PlannerInput& in) {
   if (o_.dwell && (calls_++ % 2) == 0) {
     PlannerStep hold;
@@ -76,6 +96,7 @@ PlannerStep Planner::Plan(const PlannerInput& in) {
     return hold;
   }
   if (o_.law == MotionLaw::kLawnmower) return Lawnmower(in);
+  if (o_.law == MotionLaw::kRandomWalk) return RandomWalk(in);
   PlannerStep out;
   const double e = in.z_hat - in.z_bar;
   const Eigen::Vector2d er = in.grad_hat - in.grad_bar;

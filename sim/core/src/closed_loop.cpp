@@ -28,7 +28,7 @@ ClosedLoop::ClosedLoop(const LoopOptions& o, FieldSource* truth, FieldSource* sc
   for (size_t f = 0; f < o.formations.size(); ++f) {
     const FormationSpec& fs = o.formations[f];
     fusion_.push_back(std::make_unique<FormationFusion>(o.kf, o.terms, o.rls));
-    planner_.push_back(std::make_unique<FormationPlanner>(o.planner, fs.offsets, fs.start_center, fs.spin_rad_per_step));
+    planner_.push_back(std::make_unique<FormationPlanner>(ForFormation(o.planner, o.seed, static_cast<int>(f)), fs.offsets, fs.start_center, fs.spin_rad_per_step));
     agents_.push_back(InitialPositions(fs));
     std::vector<SimulatedSensor> sens;
     for (size_t i = 0; i < fs.offsets.size(); ++i)

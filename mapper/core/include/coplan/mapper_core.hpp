@@ -17,7 +17,10 @@ void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<The
 struct MapScore {
   double rmse = 0, rmse_rel = 0;
 };
-// RMSE over the grid against the truth at t, and relative to the RMS excess over ambient.
+// RMSE of map against truth (same nodes), and relative to the RMS of the truth's excess over
+// ambient (a map of ambient everywhere scores 1).
+MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& truth, double ambient);
+// The same against the truth sampled on g at t (into scratch).
 MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t_s,
                   std::vector<double>* scratch);
 

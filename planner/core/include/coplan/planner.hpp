@@ -9,12 +9,16 @@
 #pragma once
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
+#include <random>
 #include <string>
 #include <vector>
 
 namespace coplan {
 
-enum class MotionLaw { kDescend, kAscend, kLawnmower };
+// kRandomWalk (a baseline): steps of max_step_m whose heading turns by a Gaussian angle of
+// random_walk_turn_rad each step (seeded), reflected off the domain box.
+enum class MotionLaw { kDescend, kAscend, kLawnmower, kRandomWalk };
 
 struct PlannerOptions {
   MotionLaw law = MotionLaw::kAscend;
@@ -28,6 +32,8 @@ struct PlannerOptions {
   // Hold the formation still every other step (sense, then move): gives the identifier rows
   // where z(r_c, k) - z(r_c, k-1) needs no gradient estimate. Halves the mean speed.
   bool dwell = true;
+  double random_walk_turn_rad = 0.6;    // std of the heading change per step (random walk)
+  uint64_t seed = 1;                    // random walk draws
   bool IsValid(std::string* error) const;
 };
 
@@ -57,13 +63,18 @@ class Planner {
  private:
   Eigen::Vector2d ClampToDomain(const Eigen::Vector2d& p) const;
   PlannerStep Lawnmower(const PlannerInput& in);
+  PlannerStep RandomWalk(const PlannerInput& in);
   PlannerOptions o_;
   Eigen::Vector2d heading_ = Eigen::Vector2d(1.0, 0.0);
   // Lawnmower state.
   std::vector<Eigen::Vector2d> path_;
   size_t leg_ = 0;
   long long calls_ = 0;
+  std::mt19937_64 rng_;
 };
+
+// The options of formation f's planner in a run seeded `seed` (each formation its own draws).
+PlannerOptions ForFormation(PlannerOptions o, uint64_t seed, int f);
 
 // Formation control: slot offsets around the centre, agents assigned to slots.
 class FormationController {

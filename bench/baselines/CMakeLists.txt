@@ -1,0 +1,6 @@
+find_package(nlohmann_json REQUIRED)
+coplan_core_library(coplan_baselines_core core/src/baselines.cpp)
+target_include_directories(coplan_baselines_core PUBLIC core/include)
+target_link_libraries(coplan_baselines_core PUBLIC coplan_common_core)
+add_executable(coplan-baselines main.cpp)
+target_link_libraries(coplan-baselines PRIVATE coplan_baselines_core coplan_config nlohmann_json::nlohmann_json)
