@@ -68,8 +68,8 @@ class GridKalmanFilter {
 };
 
 struct GpOptions {
-  double length_space_m = 0.3;    // squared-exponential length in space
-  double length_time_s = 60.0;    // and in time
+  double length_space_m = 0.15;   // squared-exponential length in space (fixed, not fitted)
+  double length_time_s = 30.0;    // and in time
   double signal_std = 1000.0;     // prior std of the excess, units
   double noise_std = 20.0;        // sensor noise, units
   double ambient = 0;             // prior mean
