@@ -190,6 +190,7 @@ int RunLaunch(const LaunchArgs& a) {
       v.push_back("--id");
       v.push_back(std::to_string(index));
       if (rejoin) v.push_back("--rejoin");
+      if (a.latency) v.insert(v.end(), {"--latency-out", a.out + "/latency_agent_" + std::to_string(index) + ".json"});
     } else if (role == "mapper") {
       v.push_back("--out");
       v.push_back(a.out);

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.add_option("--mode", a.mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_flag("--no-figures", a.no_figures, "do not write DIR/fig_*.png");
+  app.add_flag("--latency", a.latency, "agents write DIR/latency_agent_<id>.json (measurement -> waypoint, p50/p99/max ms)");
   app.add_option("--kill-agent", a.kill_agents, "fault injection: ID@STEP kills agent ID when it reports STEP");
   app.add_option("--restart-agent", a.restart_agents, "fault injection: ID@STEP restarts agent ID (rejoin) at STEP");
   app.add_option("--netns", a.netns_file,

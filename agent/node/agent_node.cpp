@@ -2,15 +2,18 @@
 // same readings as coplan-sim), single-integrator motion toward the latest waypoint.
 #include "agent_node.hpp"
 
+#include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iostream>
 
 #include "coplan/node.hpp"
+#include "coplan/percentile.hpp"
 #include "coplan/sensor.hpp"
 
 namespace coplan {
 
-int RunAgent(const NodeArgs& a, int id, bool rejoin) {
+int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_out) {
   Node node(a, "coplan-agent-" + std::to_string(id));
   const LoopOptions& lo = node.loop();
   const auto layout = AgentLayout(lo);
@@ -54,6 +57,8 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin) {
     st.health = 0;
   }
   Eigen::Vector2d target = pos;
+  std::vector<double> latency_ms;
+  latency_ms.reserve(static_cast<size_t>(lo.steps));
   for (int k = k0; k < lo.steps; ++k) {
     if (node.realtime()) node.SleepUntil(k, 0.0);
     wire::Measurement m;
@@ -66,6 +71,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin) {
     m.value = sensor.Measure(pos.x(), pos.y(), k * lo.ts_s);
     m.noise_std = lo.sensor.noise_std;
     m.valid = std::isfinite(m.value);
+    const auto written = std::chrono::steady_clock::now();
     meas->Write(m);
     st.step = k;
     st.stamp_ns = m.stamp_ns;
@@ -77,6 +83,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin) {
     auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step == k + 1; };
     const auto wait = node.realtime() ? node.WaitFor(k, 1.0) : node.WaitFor(k, 0);
     if (wps->TakeIf(&w, wait, mine)) {
+      latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written).count());
       if (std::isfinite(w.x_m) && std::isfinite(w.y_m)) target = Eigen::Vector2d(w.x_m, w.y_m);
       else ++st.rejected_waypoints;
     } else {
@@ -86,6 +93,14 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin) {
     // Drop waypoints of steps already past (others' or stale ones).
     wps->Discard([&](const wire::Waypoint& x) { return x.agent_id != id || x.step <= k + 1; });
     pos = MoveToward(pos, target, lo.agent_speed_m_s, lo.ts_s);
+  }
+  if (!latency_out.empty()) {
+    std::ofstream f(latency_out);
+    if (!f) throw std::runtime_error("--latency-out " + latency_out + ": cannot write");
+    const size_t n = latency_ms.size();
+    const double p50 = Percentile(latency_ms, 50), p99 = Percentile(latency_ms, 99), mx = Percentile(latency_ms, 100);
+    f << "{\"agent_id\": " << id << ", \"mode\": \"" << (node.realtime() ? "realtime" : "lockstep") << "\", \"samples\": " << n
+      << ", \"p50_ms\": " << p50 << ", \"p99_ms\": " << p99 << ", \"max_ms\": " << mx << "}\n";
   }
   st.health = 0;
   status->Write(st);

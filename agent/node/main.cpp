@@ -7,6 +7,8 @@ int main(int argc, char** argv) {
   bool rejoin = false;
   coplan::AddNodeOptions(app, &a);
   app.add_option("--id", id, "global agent id (formations counted in order)")->required()->check(CLI::NonNegativeNumber);
+  std::string latency_out;
   app.add_flag("--rejoin", rejoin, "take up a running mission from the latest waypoint");
-  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunAgent(a, id, rejoin); });
+  app.add_option("--latency-out", latency_out, "write the measurement -> waypoint latency (p50, p99, max ms) to this JSON file");
+  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunAgent(a, id, rejoin, latency_out); });
 }

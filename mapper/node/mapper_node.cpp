@@ -119,7 +119,6 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
     }
     est_r->Discard([&](const wire::CenterEstimate& x) { return x.step <= k; });
     par_r->Discard([&](const wire::Parameters& x) { return x.step <= k; });
-    const MapScore score = mapper.Score(truth.get(), t);
     std::vector<FieldSample> probes(nf);
     for (int f = 0; f < nf; ++f) {
       probes[f] = mapper.Probe(est[f].center);
@@ -134,6 +133,9 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
       p.z_bar_y = probes[f].zy;
       probe_w->Write(p);
     }
+    // Scoring against the truth is the simulation's, not the mission's: off the critical path
+    // (after the probes the planners wait for).
+    const MapScore score = mapper.Score(truth.get(), t);
     // Map outputs of step k (before injection), agent positions from their status of step k.
     {
       wire::AgentStatus st;
