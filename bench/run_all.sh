@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Every benchmark in one run, then docs/BENCHMARKS.md from their JSON output.
+#   sudo bench/run_all.sh [RUNS]     (default 5; builds first; root for the DDS runs' namespaces)
+# Writes bench/results/{micro,whole_runs,baselines_<scenario>}.json and docs/BENCHMARKS.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+RUNS=${1:-5}
+deploy/build.sh > /dev/null
+R=bench/results
+mkdir -p "$R"
+PY=/usr/bin/python3
+echo "bench: micro-benchmarks" >&2
+build/bin/coplan-micro-bench --benchmark_format=json --benchmark_out="$R/micro.json" --benchmark_out_format=json > /dev/null
+echo "bench: whole runs ($RUNS each)" >&2
+$PY bench/whole_runs.py --runs "$RUNS" --out "$R/whole_runs.json"
+for sc in default advection; do
+  echo "bench: baselines on $sc" >&2
+  out="$R/baselines_$sc"
+  build/bin/coplan-baselines --config "deploy/scenarios/$sc.json" --out "$out.json" \
+    --layout deploy/scenarios/sensor_grid.json --grid-kf-nodes 41 2> /dev/null
+  for law in lawnmower random_walk; do
+    build/bin/coplan-baselines --config "deploy/scenarios/$sc.json" --out "${out}_$law.json" --method coplan \
+      --set "planner.law=$law" 2> /dev/null
+  done
+done
+$PY bench/report.py "$R" > docs/BENCHMARKS.md
+echo "bench: wrote docs/BENCHMARKS.md" >&2
