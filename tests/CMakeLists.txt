@@ -27,6 +27,8 @@ coplan_test(core_test
 coplan_test(config_test SOURCES config/config_test.cpp LIBS coplan_config LABELS config)
 coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp LIBS coplan_config coplan_io LABELS sim)
 add_dependencies(sim_test coplan-sim)
+coplan_test(baselines_cli_test SOURCES sim/baselines_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS sim)
+add_dependencies(baselines_cli_test coplan-baselines)
 
 # DDS tests: each test process runs in its own network namespace (loopback only).
 coplan_test(interop_test NETNS SOURCES dds/interop_test.cpp LIBS coplan_transport LABELS interop)
