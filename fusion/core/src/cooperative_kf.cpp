@@ -328,4 +328,39 @@ void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const st
   Publish(c);
 }
 
+Eigen::Matrix<double, 1, CooperativeKf::kStates> CooperativeKf::ObservationRow(const Eigen::Vector2d& d) {
+  Eigen::Matrix<double, 1, kStates> h = Eigen::Matrix<double, 1, kStates>::Zero();
+  h.head<6>() = TaylorRow(d);
+  return h;
+}
+
+void CooperativeKf::Begin(const Eigen::Vector2d& center, double z0) {
+  if (!initialized_) {
+    Initialize(center, z0);
+  } else {
+    Predict(center);
+    ++steps_;
+  }
+}
+
+void CooperativeKf::ApplyInformation(const MatX& omega, const VecX& q, int readings_used) {
+  const MatX S = MatX::Identity() + omega * P_;
+  // (P^-1 + Omega)^-1 = P - P (I + Omega P)^-1 Omega P  (Woodbury: no inverse of P, whose
+  // eigenvalues span many decades)
+  const MatX Pn = P_ - P_ * S.partialPivLu().solve(omega * P_);
+  x_ += Pn * (q - omega * x_);
+  P_ = 0.5 * (Pn + Pn.transpose());
+  status_.accepted += readings_used;
+}
+
+void CooperativeKf::Finish() {
+  bool ok = x_.allFinite() && P_.allFinite();
+  for (int i = 0; ok && i < kStates; ++i) ok = P_(i, i) > 0;
+  if (!ok) {
+    ++status_.resets;
+    Initialize(center_, x_.allFinite() ? x_(0) : 0.0);
+  }
+  Publish(center_);
+}
+
 }  // namespace coplan

@@ -106,6 +106,26 @@ class CooperativeKf {
   const MatX& covariance() const { return P_; }
   bool initialized() const { return initialized_; }
 
+  // One agent's share of a distributed (consensus) step, in three calls (consensus_fusion.hpp):
+  // Begin: initialise at (center, z0) on the first step, else predict to center;
+  // ApplyInformation: x += P+ (q - Omega x), P+ = (P^-1 + Omega)^-1 computed as
+  //   P - P (I + Omega P)^-1 Omega P (no inverse of P), for the fused information of all readings;
+  // Finish: numerical checks and publication (estimate(), smoother, as Step does).
+  void Begin(const Eigen::Vector2d& center, double z0);
+  void ApplyInformation(const MatX& omega, const VecX& q, int readings_used);
+  void Finish();
+  // The observation row of a reading at offset d from the centre, and the gate against the prior.
+  static Eigen::Matrix<double, 1, kStates> ObservationRow(const Eigen::Vector2d& d);
+  bool Gate(const Eigen::Vector2d& d, double reading) const { return o_.gate_sigma <= 0 || PassesGate(d, reading); }
+  double noise_variance() const { return o_.sensor_noise_std * o_.sensor_noise_std; }
+  const VecX& mean() const { return x_; }
+  void SetMean(const VecX& x) { x_ = x; }
+  const Eigen::Vector2d& center() const { return center_; }
+  void CountRejected(long long gate, long long nonfinite) {
+    status_.rejected_gate += gate;
+    status_.rejected_nonfinite += nonfinite;
+  }
+
  private:
   void Initialize(const Eigen::Vector2d& center, double z0);
   void Predict(const Eigen::Vector2d& new_center);
