@@ -27,6 +27,8 @@ coplan_test(core_test
 coplan_test(config_test SOURCES config/config_test.cpp LIBS coplan_config LABELS config)
 coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp LIBS coplan_config coplan_io LABELS sim)
 add_dependencies(sim_test coplan-sim)
+coplan_test(consensus_sim_test SOURCES sim/consensus_test.cpp LIBS nlohmann_json::nlohmann_json LABELS sim)
+add_dependencies(consensus_sim_test coplan-sim)
 coplan_test(baselines_cli_test SOURCES sim/baselines_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS sim)
 add_dependencies(baselines_cli_test coplan-baselines)
 

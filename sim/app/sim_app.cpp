@@ -77,6 +77,11 @@ int RunSim(const SimArgs& a) {
   sum.extra = {{"formations", static_cast<double>(lo.formations.size())},
                {"rejected_gate", static_cast<double>(gate)},
                {"rejected_nonfinite", static_cast<double>(nonfinite)}};
+  if (lo.consensus) {
+    double worst = 0;
+    for (size_t f = 0; f < lo.formations.size(); ++f) worst = std::max(worst, loop.max_disagreement(f));
+    sum.extra.emplace_back("consensus_max_disagreement_z", worst);
+  }
   trace.Flush();
   WriteSummary(a.out, sum);
   if (!a.quiet) std::cerr << "wrote " << a.out << "/trace.csv, summary.json and map.nc\n";

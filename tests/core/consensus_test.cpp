@@ -68,7 +68,7 @@ TEST(ConsensusFusion, OnTheCompleteGraphEveryShareEqualsTheCentralFilter) {
   CommGraph g;
   ASSERT_TRUE(CommGraph::Parse("all", 4, &g, nullptr));
   FormationFusion central(ko, terms, ro);
-  ConsensusFusion cons(ko, terms, ro, g, 1);  // Metropolis on the complete graph: exact in one iteration
+  ConsensusFusion cons(ko, terms, ro, g, 1, PuffRun().off);  // Metropolis on the complete graph: exact in one iteration
   PuffRun r;
   // Round-off: the information-form batch update against the central sequential Joseph updates,
   // accumulated over 300 steps; the bound.
@@ -95,7 +95,7 @@ TEST(ConsensusFusion, OnARingWithThreeIterationsSharesStayClose) {
   RlsOptions ro;
   CommGraph g;
   ASSERT_TRUE(CommGraph::Parse("ring", 4, &g, nullptr));
-  ConsensusFusion cons(ko, {Term::kLap}, ro, g, 3);
+  ConsensusFusion cons(ko, {Term::kLap}, ro, g, 3, PuffRun().off);
   FormationFusion central(ko, {Term::kLap}, ro);
   PuffRun r;
   double worst = 0, worst_central_gap = 0;

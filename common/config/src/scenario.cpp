@@ -196,7 +196,18 @@ void ValidateScenario(const config::Scenario& s) {
   for (int i = 0; i < s.model().prior_std_size(); ++i) pos("model.prior_std[" + std::to_string(i) + "]", s.model().prior_std(i));
   // Fusion.
   const auto& fu = s.fusion();
-  if (fu.mode() != "central") Fail("fusion.mode", "unknown mode '" + fu.mode() + "' (known: central)");
+  if (fu.mode() != "central" && fu.mode() != "consensus")
+    Fail("fusion.mode", "unknown mode '" + fu.mode() + "' (known: central, consensus)");
+  if (fu.consensus_iterations() < 1 || fu.consensus_iterations() > 100)
+    Fail("fusion.consensus_iterations", "must be in [1, 100]");
+  if (fu.mode() == "consensus") {
+    for (int f = 0; f < s.formations_size(); ++f) {
+      const int n = static_cast<int>(FormationOffsets(s.formations(f)).size());
+      CommGraph g;
+      std::string why;
+      if (!CommGraph::Parse(fu.graph(), n, &g, &why)) Fail("fusion.graph", why + " (formation " + std::to_string(f) + ", agents 0.." + std::to_string(n - 1) + ")");
+    }
+  }
   nonneg("fusion.q_z", fu.q_z());
   nonneg("fusion.q_grad", fu.q_grad());
   nonneg("fusion.q_grad_rel", fu.q_grad_rel());
@@ -361,6 +372,9 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   o.kf.init_std_z = fu.init_std_z();
   o.kf.init_std_grad = fu.init_std_grad();
   o.kf.init_std_hess = fu.init_std_hess();
+  o.consensus = fu.mode() == "consensus";
+  o.graph = fu.graph();
+  o.consensus_iterations = fu.consensus_iterations();
   const auto& r = s.rls();
   o.rls.forgetting = r.forgetting();
   o.rls.bias_compensation = r.bias_compensation();

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 namespace coplan {
 namespace {
@@ -83,8 +84,11 @@ double CommGraph::Weight(int i, int j) const {
 }
 
 ConsensusFusion::ConsensusFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls,
-                                 CommGraph graph, int iterations)
-    : graph_(std::move(graph)), iterations_(iterations), ts_s_(kf.ts_s) {
+                                 CommGraph graph, int iterations, std::vector<Eigen::Vector2d> offsets)
+    : graph_(std::move(graph)), iterations_(iterations), offsets_(std::move(offsets)), ts_s_(kf.ts_s) {
+  if (static_cast<int>(offsets_.size()) != graph_.size()) throw std::invalid_argument("consensus: one slot offset per agent");
+  for (const auto& o : offsets_) mean_offset_ += o;
+  mean_offset_ /= static_cast<double>(offsets_.size());
   for (int i = 0; i < graph_.size(); ++i) {
     kf_.push_back(std::make_unique<CooperativeKf>(kf));
     rls_.push_back(std::make_unique<Rls>(terms, rls));
@@ -141,7 +145,7 @@ void ConsensusFusion::Step(const std::vector<Eigen::Vector2d>& positions, const 
     // As the central filter: the centre from every located agent, the initial value from every
     // finite reading of a located agent.
     m.located = located(i) ? 1.0 : 0.0;
-    m.position = located(i) ? positions[static_cast<size_t>(i)] : Eigen::Vector2d::Zero();
+    m.position = located(i) ? Eigen::Vector2d(positions[static_cast<size_t>(i)] - offsets_[static_cast<size_t>(i)]) : Eigen::Vector2d::Zero();
     m.usable = finite(i) ? 1.0 : 0.0;
     m.reading = finite(i) ? readings[static_cast<size_t>(i)] : 0.0;
   }
@@ -158,7 +162,7 @@ void ConsensusFusion::Step(const std::vector<Eigen::Vector2d>& positions, const 
       }
       continue;
     }
-    center[static_cast<size_t>(i)] = m.position / m.located;
+    center[static_cast<size_t>(i)] = m.position / m.located + mean_offset_;
     kf.Begin(center[static_cast<size_t>(i)], m.usable > 0 ? m.reading / m.usable : 0.0);
     center[static_cast<size_t>(i)] = kf.center();
     active[static_cast<size_t>(i)] = true;
@@ -209,6 +213,7 @@ void ConsensusFusion::Step(const std::vector<Eigen::Vector2d>& positions, const 
     kf.Finish();
     if (kf.smoothed_valid()) rls_[static_cast<size_t>(i)]->Update(kf.smoothed(), ts_s_);
   }
+  max_disagreement_ = std::max(max_disagreement_, Disagreement());
 }
 
 double ConsensusFusion::Disagreement() const {

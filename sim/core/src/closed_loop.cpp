@@ -1,3 +1,4 @@
+#include <stdexcept>
 #include "coplan/closed_loop.hpp"
 
 #include <cmath>
@@ -14,6 +15,16 @@ bool LoopOptions::IsValid(std::string* error) const {
   if (formations.empty()) return fail("at least one formation is needed");
   if (terms.empty()) return fail("at least one term is needed");
   if (!theta_truth.empty() && theta_truth.size() != terms.size()) return fail("theta_truth needs one value per term");
+  if (consensus) {
+    if (consensus_iterations < 1) return fail("consensus needs at least one iteration per exchange");
+    for (const auto& f : formations)
+      if (f.spin_rad_per_step != 0) return fail("consensus: a spinning formation is not supported (the shares use fixed slot offsets)");
+    for (const auto& f : formations) {
+      CommGraph g;
+      std::string why;
+      if (!CommGraph::Parse(graph, static_cast<int>(f.offsets.size()), &g, &why)) return fail(why);
+    }
+  }
   return true;
 }
 
@@ -27,7 +38,14 @@ ClosedLoop::ClosedLoop(const LoopOptions& o, FieldSource* truth, FieldSource* sc
     : o_(o), truth_(truth), scoring_(scoring), mapper_(o.observer, o.terms) {
   for (size_t f = 0; f < o.formations.size(); ++f) {
     const FormationSpec& fs = o.formations[f];
-    fusion_.push_back(std::make_unique<FormationFusion>(o.kf, o.terms, o.rls));
+    if (o.consensus) {
+      CommGraph g;
+      std::string why;
+      if (!CommGraph::Parse(o.graph, static_cast<int>(fs.offsets.size()), &g, &why)) throw std::invalid_argument(why);
+      fusion_.push_back(std::make_unique<ConsensusFusion>(o.kf, o.terms, o.rls, g, o.consensus_iterations, fs.offsets));
+    } else {
+      fusion_.push_back(std::make_unique<FormationFusion>(o.kf, o.terms, o.rls));
+    }
     planner_.push_back(std::make_unique<FormationPlanner>(ForFormation(o.planner, o.seed, static_cast<int>(f)), fs.offsets, fs.start_center, fs.spin_rad_per_step));
     agents_.push_back(InitialPositions(fs));
     std::vector<SimulatedSensor> sens;
@@ -35,6 +53,11 @@ ClosedLoop::ClosedLoop(const LoopOptions& o, FieldSource* truth, FieldSource* sc
       sens.emplace_back(truth, o.sensor, AgentSeed(o.seed, static_cast<int>(f), static_cast<int>(i)));
     sensors_.push_back(std::move(sens));
   }
+}
+
+double ClosedLoop::max_disagreement(size_t f) const {
+  const auto* c = dynamic_cast<const ConsensusFusion*>(fusion_[f].get());
+  return c ? c->max_disagreement() : 0.0;
 }
 
 ThetaVec ClosedLoop::FusedTheta() const {

@@ -12,8 +12,8 @@
 // S. Lall, "A scheme for robust distributed sensor fusion based on average consensus", IPSN 2005.
 //
 // One step, per share i (agent i), three exchanges of L iterations each:
-//  A. average of (position, reading, usable): the formation centre and, on the first step, the
-//     initial value -> Begin (initialise or predict);
+//  A. average of (position - slot offset, reading, usable): the formation centre and, on the
+//     first step, the initial value -> Begin (initialise or predict);
 //  B. average of (gate failed, usable): the gate override (most readings failing means the prior
 //     is wrong, as in the central filter);
 //  C. average of (Omega_i, q_i, prior mean x_i) -> x_i <- mean of x, then the update with
@@ -46,13 +46,25 @@ class CommGraph {
   std::vector<std::vector<int>> nbrs_;
 };
 
-class ConsensusFusion {
+// As a FusionStage (what coplan-sim's mapper and planner use), the formation is represented by
+// the share of its lowest agent id; every share is reachable through the indexed accessors.
+class ConsensusFusion : public FusionStage {
  public:
+  // offsets: the formation's slot pattern (agent i at slot i, m from the centroid). Each agent
+  // contributes its position less its slot offset to the centre's average: at the slots every
+  // contribution is the same point and even an inexact average is exact, so a formation held
+  // still does not creep (averaging raw positions over a ring biases each share's centre, the
+  // planner holds the biased centre, and the formation walks off by that bias every step).
   ConsensusFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls, CommGraph graph,
-                  int iterations);
+                  int iterations, std::vector<Eigen::Vector2d> offsets);
   // Readings in slot order (agent i at index i); NaN = missing. Agent i's share uses only its own
   // reading and the neighbours' messages (exchanged here in-process).
-  void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings);
+  void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) override;
+  const CenterEstimate& estimate() const override { return estimate(0); }
+  const CooperativeKf& kf() const override { return kf(0); }
+  const Rls& rls() const override { return rls(0); }
+  // Largest disagreement seen so far (every Step's Disagreement()).
+  double max_disagreement() const { return max_disagreement_; }
   int agents() const { return static_cast<int>(kf_.size()); }
   const CooperativeKf& kf(int i) const { return *kf_[static_cast<size_t>(i)]; }
   const Rls& rls(int i) const { return *rls_[static_cast<size_t>(i)]; }
@@ -74,10 +86,13 @@ class ConsensusFusion {
   void Average(std::vector<Message>* msgs);
   CommGraph graph_;
   int iterations_;
+  std::vector<Eigen::Vector2d> offsets_;
+  Eigen::Vector2d mean_offset_ = Eigen::Vector2d::Zero();
   double ts_s_;
   std::vector<std::unique_ptr<CooperativeKf>> kf_;
   std::vector<std::unique_ptr<Rls>> rls_;
   std::vector<Message> msgs_, next_;
+  double max_disagreement_ = 0;
 };
 
 }  // namespace coplan

@@ -8,18 +8,28 @@
 
 namespace coplan {
 
-class FormationFusion {
+// What the rest of the loop needs from a formation's fusion, central or distributed.
+class FusionStage {
+ public:
+  virtual ~FusionStage() = default;
+  // Readings in slot order (agent i of the formation at index i); NaN = missing.
+  virtual void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) = 0;
+  virtual const CenterEstimate& estimate() const = 0;
+  virtual const CooperativeKf& kf() const = 0;
+  virtual const Rls& rls() const = 0;
+};
+
+class FormationFusion : public FusionStage {
  public:
   FormationFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls)
       : kf_(kf), rls_(terms, rls), ts_s_(kf.ts_s) {}
-  // Readings in slot order (agent i of the formation at index i); NaN = missing.
-  void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) {
+  void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) override {
     kf_.Step(positions, readings);
     if (kf_.smoothed_valid()) rls_.Update(kf_.smoothed(), ts_s_);
   }
-  const CenterEstimate& estimate() const { return kf_.estimate(); }
-  const CooperativeKf& kf() const { return kf_; }
-  const Rls& rls() const { return rls_; }
+  const CenterEstimate& estimate() const override { return kf_.estimate(); }
+  const CooperativeKf& kf() const override { return kf_; }
+  const Rls& rls() const override { return rls_; }
 
  private:
   CooperativeKf kf_;

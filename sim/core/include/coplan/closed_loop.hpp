@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "coplan/consensus_fusion.hpp"
 #include "coplan/field_source.hpp"
 #include "coplan/formation_fusion.hpp"
 #include "coplan/formation_planner.hpp"
@@ -36,6 +37,11 @@ struct LoopOptions {
   std::vector<FormationSpec> formations;
   CooperativeKfOptions kf;
   RlsOptions rls;
+  // Fusion: one central filter per formation, or one share per agent in consensus over graph
+  // ("all", "ring", "line" or an edge list, within each formation) with consensus_iterations.
+  bool consensus = false;
+  std::string graph = "all";
+  int consensus_iterations = 3;
   ObserverOptions observer;
   PlannerOptions planner;
   bool IsValid(std::string* error) const;
@@ -71,6 +77,8 @@ class ClosedLoop {
   const GlobalObserver& observer() const { return mapper_.observer(); }
   const Rls& rls(size_t f) const { return fusion_[f]->rls(); }
   const CooperativeKf& kf(size_t f) const { return fusion_[f]->kf(); }
+  // Largest disagreement of z between the shares of formation f (0 for a central filter).
+  double max_disagreement(size_t f) const;
   // Fused theta-hat of the formations (what the map uses).
   ThetaVec FusedTheta() const;
   // Agent positions of formation f (current).
@@ -81,7 +89,7 @@ class ClosedLoop {
   FieldSource* truth_;
   FieldSource* scoring_;
   MapperCore mapper_;
-  std::vector<std::unique_ptr<FormationFusion>> fusion_;
+  std::vector<std::unique_ptr<FusionStage>> fusion_;
   std::vector<std::unique_ptr<FormationPlanner>> planner_;
   std::vector<std::vector<Eigen::Vector2d>> agents_;
   std::vector<std::vector<SimulatedSensor>> sensors_;
