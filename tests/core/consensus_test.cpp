@@ -57,6 +57,7 @@ struct PuffRun {
     for (size_t i = 0; i < 4; ++i) {
       pos[i] = c + off[i];
       rd[i] = puff.Sample(pos[i].x(), pos[i].y(), k).z + 20 * noise.Next();
+    if (k == 150 && i == 2) rd[i] += 5000;  // one gross outlier: gated out by both filters
     }
   }
 };

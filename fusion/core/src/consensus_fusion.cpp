@@ -83,145 +83,151 @@ double CommGraph::Weight(int i, int j) const {
   return w;
 }
 
-ConsensusFusion::ConsensusFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls,
-                                 CommGraph graph, int iterations, std::vector<Eigen::Vector2d> offsets)
-    : graph_(std::move(graph)), iterations_(iterations), offsets_(std::move(offsets)), ts_s_(kf.ts_s) {
-  if (static_cast<int>(offsets_.size()) != graph_.size()) throw std::invalid_argument("consensus: one slot offset per agent");
-  for (const auto& o : offsets_) mean_offset_ += o;
-  mean_offset_ /= static_cast<double>(offsets_.size());
-  for (int i = 0; i < graph_.size(); ++i) {
-    kf_.push_back(std::make_unique<CooperativeKf>(kf));
-    rls_.push_back(std::make_unique<Rls>(terms, rls));
-  }
-  msgs_.resize(kf_.size());
-  next_.resize(kf_.size());
+Eigen::Vector2d MeanOffset(const std::vector<Eigen::Vector2d>& offsets) {
+  Eigen::Vector2d m = Eigen::Vector2d::Zero();
+  for (const auto& o : offsets) m += o;
+  return offsets.empty() ? m : Eigen::Vector2d(m / static_cast<double>(offsets.size()));
 }
 
-void ConsensusFusion::Average(std::vector<Message>* msgs) {
-  const int n = graph_.size();
-  for (int it = 0; it < iterations_; ++it) {
-    for (int i = 0; i < n; ++i) {
-      const Message& self = (*msgs)[static_cast<size_t>(i)];
-      const double wi = graph_.Weight(i, i);
-      Message m;
-      m.omega = wi * self.omega;
-      m.q = wi * self.q;
-      m.x = wi * self.x;
-      m.position = wi * self.position;
-      m.reading = wi * self.reading;
-      m.usable = wi * self.usable;
-      m.located = wi * self.located;
-      m.failed = wi * self.failed;
-      for (int j : graph_.neighbours(i)) {
-        const Message& o = (*msgs)[static_cast<size_t>(j)];
-        const double w = graph_.Weight(i, j);
-        m.omega += w * o.omega;
-        m.q += w * o.q;
-        m.x += w * o.x;
-        m.position += w * o.position;
-        m.reading += w * o.reading;
-        m.usable += w * o.usable;
-        m.located += w * o.located;
-        m.failed += w * o.failed;
+ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, const std::vector<const ConsensusPayload*>& nbrs) {
+  const auto& ids = g.neighbours(i);
+  double wi = g.Weight(i, i);
+  for (size_t k = 0; k < ids.size(); ++k)
+    if (k >= nbrs.size() || !nbrs[k]) wi += g.Weight(i, ids[k]);
+  auto acc = [](ConsensusPayload* m, double w, const ConsensusPayload& o) {
+    m->omega += w * o.omega;
+    m->q += w * o.q;
+    m->x += w * o.x;
+    m->position += w * o.position;
+    m->reading += w * o.reading;
+    m->usable += w * o.usable;
+    m->located += w * o.located;
+    m->failed += w * o.failed;
+  };
+  ConsensusPayload m;
+  m.omega = wi * self.omega;
+  m.q = wi * self.q;
+  m.x = wi * self.x;
+  m.position = wi * self.position;
+  m.reading = wi * self.reading;
+  m.usable = wi * self.usable;
+  m.located = wi * self.located;
+  m.failed = wi * self.failed;
+  for (size_t k = 0; k < ids.size(); ++k)
+    if (k < nbrs.size() && nbrs[k]) acc(&m, g.Weight(i, ids[k]), *nbrs[k]);
+  return m;
+}
+
+ConsensusShare::ConsensusShare(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls,
+                               int agents, Eigen::Vector2d offset, Eigen::Vector2d mean_offset)
+    : kf_(kf), rls_(terms, rls), agents_(agents), offset_(std::move(offset)), mean_offset_(std::move(mean_offset)) {}
+
+ConsensusPayload ConsensusShare::Open(Phase p, const Eigen::Vector2d& position, double reading) {
+  ConsensusPayload m;
+  const bool located = position.allFinite(), finite = located && std::isfinite(reading);
+  switch (p) {
+    case kCentre:  // as the central filter: the centre from every located agent, the initial
+                   // value from every finite reading of a located agent
+      m.located = located ? 1.0 : 0.0;
+      m.position = located ? Eigen::Vector2d(position - offset_) : Eigen::Vector2d::Zero();
+      m.usable = finite ? 1.0 : 0.0;
+      m.reading = finite ? reading : 0.0;
+      break;
+    case kGate:
+      failed_ = false;
+      if (finite && active_) {
+        m.usable = 1;
+        failed_ = kf_.steps() > 0 && !kf_.Gate(position - kf_.center(), reading);
+        m.failed = failed_ ? 1.0 : 0.0;
       }
-      next_[static_cast<size_t>(i)] = m;
-    }
-    msgs->swap(next_);
+      break;
+    case kInformation:
+      m.x = kf_.mean();
+      if (finite && active_ && (!failed_ || override_)) {
+        const Eigen::Matrix<double, 1, 6> h = CooperativeKf::ObservationRow(position - kf_.center()).head<6>();
+        m.omega = h.transpose() * h;
+        m.q = h.transpose() * reading;
+        m.usable = 1;
+      }
+      break;
   }
+  return m;
+}
+
+void ConsensusShare::Close(Phase p, const ConsensusPayload& m) {
+  switch (p) {
+    case kCentre:
+      active_ = false;
+      if (!(m.located > 0) || (!kf_.initialized() && !(m.usable > 0))) {  // nothing heard: predict in place
+        if (kf_.initialized()) {
+          kf_.Begin(kf_.center(), 0.0);
+          active_ = true;
+        }
+        return;
+      }
+      kf_.Begin(Eigen::Vector2d(m.position / m.located + mean_offset_), m.usable > 0 ? m.reading / m.usable : 0.0);
+      active_ = true;
+      return;
+    case kGate:
+      // Our own verdict is failed_ (set when the phase opened); the formation's count decides
+      // whether the gate is overridden (most readings failing: the prior is wrong).
+      override_ = m.failed > 0 && 2 * m.failed > m.usable;
+      return;
+    case kInformation: {
+      if (!active_) return;
+      kf_.SetMean(m.x);
+      CooperativeKf::MatX omega = CooperativeKf::MatX::Zero();
+      CooperativeKf::VecX q = CooperativeKf::VecX::Zero();
+      const double inv_r = 1.0 / kf_.noise_variance();
+      omega.topLeftCorner<6, 6>() = agents_ * inv_r * m.omega;
+      q.head<6>() = agents_ * inv_r * m.q;
+      kf_.ApplyInformation(omega, q, static_cast<int>(std::lround(agents_ * m.usable)));
+      kf_.Finish();
+      if (kf_.smoothed_valid()) rls_.Update(kf_.smoothed(), kf_.options().ts_s);
+      return;
+    }
+  }
+}
+
+ConsensusFusion::ConsensusFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls,
+                                 CommGraph graph, int iterations, std::vector<Eigen::Vector2d> offsets)
+    : graph_(std::move(graph)), iterations_(iterations) {
+  if (static_cast<int>(offsets.size()) != graph_.size()) throw std::invalid_argument("consensus: one slot offset per agent");
+  const Eigen::Vector2d mean = MeanOffset(offsets);
+  for (int i = 0; i < graph_.size(); ++i)
+    shares_.push_back(std::make_unique<ConsensusShare>(kf, terms, rls, graph_.size(), offsets[static_cast<size_t>(i)], mean));
+  msgs_.resize(shares_.size());
+  next_.resize(shares_.size());
 }
 
 void ConsensusFusion::Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) {
   const int n = agents();
-  const double N = static_cast<double>(n);
-  auto located = [&](int i) { return i < static_cast<int>(positions.size()) && positions[static_cast<size_t>(i)].allFinite(); };
-  auto finite = [&](int i) {
-    return i < static_cast<int>(positions.size()) && positions[static_cast<size_t>(i)].allFinite() &&
-           i < static_cast<int>(readings.size()) && std::isfinite(readings[static_cast<size_t>(i)]);
-  };
-  // A. centre and initial value.
-  for (int i = 0; i < n; ++i) {
-    Message& m = msgs_[static_cast<size_t>(i)];
-    m = Message{};
-    // As the central filter: the centre from every located agent, the initial value from every
-    // finite reading of a located agent.
-    m.located = located(i) ? 1.0 : 0.0;
-    m.position = located(i) ? Eigen::Vector2d(positions[static_cast<size_t>(i)] - offsets_[static_cast<size_t>(i)]) : Eigen::Vector2d::Zero();
-    m.usable = finite(i) ? 1.0 : 0.0;
-    m.reading = finite(i) ? readings[static_cast<size_t>(i)] : 0.0;
-  }
-  Average(&msgs_);
-  std::vector<Eigen::Vector2d> center(static_cast<size_t>(n));
-  std::vector<bool> active(static_cast<size_t>(n), false);
-  for (int i = 0; i < n; ++i) {
-    const Message& m = msgs_[static_cast<size_t>(i)];
-    CooperativeKf& kf = *kf_[static_cast<size_t>(i)];
-    if (!(m.located > 0) || (!kf.initialized() && !(m.usable > 0))) {  // nothing heard: predict in place
-      if (kf.initialized()) {
-        kf.Begin(kf.center(), 0.0);
-        active[static_cast<size_t>(i)] = true;
-      }
-      continue;
+  const Eigen::Vector2d none(NAN, NAN);
+  for (auto phase : {ConsensusShare::kCentre, ConsensusShare::kGate, ConsensusShare::kInformation}) {
+    for (int i = 0; i < n; ++i) {
+      const size_t u = static_cast<size_t>(i);
+      msgs_[u] = shares_[u]->Open(phase, u < positions.size() ? positions[u] : none, u < readings.size() ? readings[u] : NAN);
     }
-    center[static_cast<size_t>(i)] = m.position / m.located + mean_offset_;
-    kf.Begin(center[static_cast<size_t>(i)], m.usable > 0 ? m.reading / m.usable : 0.0);
-    center[static_cast<size_t>(i)] = kf.center();
-    active[static_cast<size_t>(i)] = true;
-  }
-  // B. gate decisions against each share's own prior; the override needs the formation's count.
-  std::vector<bool> fail(static_cast<size_t>(n), false);
-  for (int i = 0; i < n; ++i) {
-    Message& m = msgs_[static_cast<size_t>(i)];
-    m = Message{};
-    const CooperativeKf& kf = *kf_[static_cast<size_t>(i)];
-    if (!finite(i) || !active[static_cast<size_t>(i)]) continue;
-    m.usable = 1;
-    const Eigen::Vector2d d = positions[static_cast<size_t>(i)] - kf.center();
-    fail[static_cast<size_t>(i)] = kf.steps() > 0 && !kf.Gate(d, readings[static_cast<size_t>(i)]);
-    m.failed = fail[static_cast<size_t>(i)] ? 1 : 0;
-  }
-  const std::vector<Message> gate = [&] {
-    std::vector<Message> g = msgs_;
-    Average(&g);
-    return g;
-  }();
-  // C. information contributions and prior means.
-  for (int i = 0; i < n; ++i) {
-    Message& m = msgs_[static_cast<size_t>(i)];
-    m = Message{};
-    const CooperativeKf& kf = *kf_[static_cast<size_t>(i)];
-    m.x = kf.mean();
-    const bool override_gate = gate[static_cast<size_t>(i)].failed > 0 && 2 * gate[static_cast<size_t>(i)].failed > gate[static_cast<size_t>(i)].usable;
-    if (!finite(i) || !active[static_cast<size_t>(i)] || (fail[static_cast<size_t>(i)] && !override_gate)) continue;
-    const Eigen::Vector2d d = positions[static_cast<size_t>(i)] - kf.center();
-    const Eigen::Matrix<double, 1, 6> h = CooperativeKf::ObservationRow(d).head<6>();
-    m.omega = h.transpose() * h;
-    m.q = h.transpose() * readings[static_cast<size_t>(i)];
-    m.usable = 1;
-  }
-  Average(&msgs_);
-  for (int i = 0; i < n; ++i) {
-    if (!active[static_cast<size_t>(i)]) continue;
-    CooperativeKf& kf = *kf_[static_cast<size_t>(i)];
-    const Message& m = msgs_[static_cast<size_t>(i)];
-    kf.SetMean(m.x);
-    CooperativeKf::MatX omega = CooperativeKf::MatX::Zero();
-    CooperativeKf::VecX q = CooperativeKf::VecX::Zero();
-    const double inv_r = 1.0 / kf.noise_variance();
-    omega.topLeftCorner<6, 6>() = N * inv_r * m.omega;
-    q.head<6>() = N * inv_r * m.q;
-    kf.ApplyInformation(omega, q, static_cast<int>(std::lround(N * m.usable)));
-    kf.Finish();
-    if (kf.smoothed_valid()) rls_[static_cast<size_t>(i)]->Update(kf.smoothed(), ts_s_);
+    std::vector<const ConsensusPayload*> nb;
+    for (int it = 0; it < iterations_; ++it) {
+      for (int i = 0; i < n; ++i) {
+        nb.clear();
+        for (int j : graph_.neighbours(i)) nb.push_back(&msgs_[static_cast<size_t>(j)]);
+        next_[static_cast<size_t>(i)] = Mix(graph_, i, msgs_[static_cast<size_t>(i)], nb);
+      }
+      msgs_.swap(next_);
+    }
+    for (int i = 0; i < n; ++i) shares_[static_cast<size_t>(i)]->Close(phase, msgs_[static_cast<size_t>(i)]);
   }
   max_disagreement_ = std::max(max_disagreement_, Disagreement());
 }
 
 double ConsensusFusion::Disagreement() const {
   double lo = INFINITY, hi = -INFINITY;
-  for (const auto& k : kf_) {
-    if (!k->initialized()) continue;
-    lo = std::min(lo, k->estimate().q_now(0));
-    hi = std::max(hi, k->estimate().q_now(0));
+  for (const auto& sh : shares_) {
+    if (!sh->kf().initialized()) continue;
+    lo = std::min(lo, sh->kf().estimate().q_now(0));
+    hi = std::max(hi, sh->kf().estimate().q_now(0));
   }
   return hi >= lo ? hi - lo : 0.0;
 }

@@ -46,8 +46,44 @@ class CommGraph {
   std::vector<std::vector<int>> nbrs_;
 };
 
-// As a FusionStage (what coplan-sim's mapper and planner use), the formation is represented by
-// the share of its lowest agent id; every share is reachable through the indexed accessors.
+// What a share sends its neighbours in one consensus iteration (the payload of ConsensusMsg).
+struct ConsensusPayload {
+  Eigen::Matrix<double, 6, 6> omega = Eigen::Matrix<double, 6, 6>::Zero();  // h h' (upper used)
+  Eigen::Matrix<double, 6, 1> q = Eigen::Matrix<double, 6, 1>::Zero();      // h z
+  Eigen::Matrix<double, 9, 1> x = Eigen::Matrix<double, 9, 1>::Zero();      // prior mean
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();                      // position - slot offset
+  double reading = 0, usable = 0, located = 0, failed = 0;
+};
+
+// One consensus iteration at share i: W_ii self + sum_j W_ij neighbour_j, neighbours in the
+// graph's order (the same arithmetic in-process and over DDS). A missing neighbour (nullptr:
+// lost) gives its weight to self, which keeps the row stochastic.
+ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, const std::vector<const ConsensusPayload*>& nbrs);
+
+// One agent's share: its filter and its identifier, and the three exchanges of a step.
+class ConsensusShare {
+ public:
+  enum Phase { kCentre = 0, kGate = 1, kInformation = 2 };
+  ConsensusShare(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls, int agents,
+                 Eigen::Vector2d offset, Eigen::Vector2d mean_offset);
+  // The share's own message opening each phase (position and reading of this step; NaN = none).
+  ConsensusPayload Open(Phase p, const Eigen::Vector2d& position, double reading);
+  // The averaged message closing each phase.
+  void Close(Phase p, const ConsensusPayload& averaged);
+  const CooperativeKf& kf() const { return kf_; }
+  const Rls& rls() const { return rls_; }
+
+ private:
+  CooperativeKf kf_;
+  Rls rls_;
+  double agents_;
+  Eigen::Vector2d offset_, mean_offset_;
+  bool active_ = false, failed_ = false, override_ = false;
+};
+
+// A formation's shares, the exchange simulated in-process (coplan-sim's consensus mode). As a
+// FusionStage (what coplan-sim's mapper and planner use), the formation is represented by the
+// share of its lowest agent id; every share is reachable through the indexed accessors.
 class ConsensusFusion : public FusionStage {
  public:
   // offsets: the formation's slot pattern (agent i at slot i, m from the centroid). Each agent
@@ -63,36 +99,23 @@ class ConsensusFusion : public FusionStage {
   const CenterEstimate& estimate() const override { return estimate(0); }
   const CooperativeKf& kf() const override { return kf(0); }
   const Rls& rls() const override { return rls(0); }
-  // Largest disagreement seen so far (every Step's Disagreement()).
-  double max_disagreement() const { return max_disagreement_; }
-  int agents() const { return static_cast<int>(kf_.size()); }
-  const CooperativeKf& kf(int i) const { return *kf_[static_cast<size_t>(i)]; }
-  const Rls& rls(int i) const { return *rls_[static_cast<size_t>(i)]; }
-  const CenterEstimate& estimate(int i) const { return kf_[static_cast<size_t>(i)]->estimate(); }
-  // Largest difference between two shares' z at the centre, at the latest step.
+  int agents() const { return static_cast<int>(shares_.size()); }
+  const CooperativeKf& kf(int i) const { return shares_[static_cast<size_t>(i)]->kf(); }
+  const Rls& rls(int i) const { return shares_[static_cast<size_t>(i)]->rls(); }
+  const CenterEstimate& estimate(int i) const { return kf(i).estimate(); }
+  // Largest difference between two shares' z at the centre, at the latest step, and so far.
   double Disagreement() const;
-
-  // One consensus message: what a share sends its neighbours in one iteration.
-  struct Message {
-    Eigen::Matrix<double, 6, 6> omega = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> q = Eigen::Matrix<double, 6, 1>::Zero();
-    CooperativeKf::VecX x = CooperativeKf::VecX::Zero();
-    Eigen::Vector2d position = Eigen::Vector2d::Zero();
-    double reading = 0, usable = 0, located = 0, failed = 0;
-  };
+  double max_disagreement() const { return max_disagreement_; }
 
  private:
-  // L rounds of x_i <- sum_j W_ij x_j over the graph, on msgs (one per agent).
-  void Average(std::vector<Message>* msgs);
   CommGraph graph_;
   int iterations_;
-  std::vector<Eigen::Vector2d> offsets_;
-  Eigen::Vector2d mean_offset_ = Eigen::Vector2d::Zero();
-  double ts_s_;
-  std::vector<std::unique_ptr<CooperativeKf>> kf_;
-  std::vector<std::unique_ptr<Rls>> rls_;
-  std::vector<Message> msgs_, next_;
+  std::vector<std::unique_ptr<ConsensusShare>> shares_;
+  std::vector<ConsensusPayload> msgs_, next_;
   double max_disagreement_ = 0;
 };
+
+// Slot pattern mean (the centre's offset from the average of position - offset).
+Eigen::Vector2d MeanOffset(const std::vector<Eigen::Vector2d>& offsets);
 
 }  // namespace coplan

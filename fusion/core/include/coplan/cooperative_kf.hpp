@@ -118,6 +118,7 @@ class CooperativeKf {
   static Eigen::Matrix<double, 1, kStates> ObservationRow(const Eigen::Vector2d& d);
   bool Gate(const Eigen::Vector2d& d, double reading) const { return o_.gate_sigma <= 0 || PassesGate(d, reading); }
   double noise_variance() const { return o_.sensor_noise_std * o_.sensor_noise_std; }
+  const CooperativeKfOptions& options() const { return o_; }
   const VecX& mean() const { return x_; }
   void SetMean(const VecX& x) { x_ = x; }
   const Eigen::Vector2d& center() const { return center_; }
