@@ -131,7 +131,7 @@ int RunLaunch(const LaunchArgs& a) {
   }
   std::vector<std::string> needed = {HostKey("mapper", 0)};
   for (size_t f = 0; f < lo.formations.size(); ++f) {
-    needed.push_back(HostKey("fusion", static_cast<int>(f)));
+    if (!lo.consensus) needed.push_back(HostKey("fusion", static_cast<int>(f)));
     needed.push_back(HostKey("planner", static_cast<int>(f)));
   }
   for (size_t id = 0; id < layout.size(); ++id) needed.push_back(HostKey("agent", static_cast<int>(id)));
@@ -207,7 +207,7 @@ int RunLaunch(const LaunchArgs& a) {
   std::vector<Child> children;
   children.push_back({"mapper", 0});
   for (size_t f = 0; f < lo.formations.size(); ++f) {
-    children.push_back({"fusion", static_cast<int>(f)});
+    if (!lo.consensus) children.push_back({"fusion", static_cast<int>(f)});  // consensus: the agents are the fusion
     children.push_back({"planner", static_cast<int>(f)});
   }
   for (size_t id = 0; id < layout.size(); ++id) children.push_back({"agent", static_cast<int>(id)});

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "consensus_link.hpp"
 #include "coplan/node.hpp"
 #include "coplan/percentile.hpp"
 #include "coplan/sensor.hpp"
@@ -56,6 +57,11 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     std::cerr << "coplan-agent " << id << ": rejoined at step " << k0 << "\n";
     st.health = 0;
   }
+  std::unique_ptr<ConsensusLink> consensus;
+  if (lo.consensus) {
+    if (rejoin) throw InputError("--rejoin: not supported in consensus mode (a share cannot catch up its neighbours' history)");
+    consensus = std::make_unique<ConsensusLink>(node, id, me);
+  }
   Eigen::Vector2d target = pos;
   std::vector<double> latency_ms;
   latency_ms.reserve(static_cast<size_t>(lo.steps));
@@ -73,6 +79,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     m.valid = std::isfinite(m.value);
     const auto written = std::chrono::steady_clock::now();
     meas->Write(m);
+    if (consensus) consensus->Step(k, pos, m.valid ? m.value : NAN);
     st.step = k;
     st.stamp_ns = m.stamp_ns;
     st.x_m = pos.x();

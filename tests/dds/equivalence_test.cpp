@@ -9,24 +9,32 @@ namespace {
 using namespace coplan::testing;
 
 struct Case {
-  std::string scenario, dds;
+  std::string scenario, dds, sets = "";  // sets: extra --set options for both runs
 };
-void PrintTo(const Case& c, std::ostream* os) { *os << c.scenario << "/" << c.dds; }
+void PrintTo(const Case& c, std::ostream* os) { *os << c.scenario << "/" << c.dds << (c.sets.empty() ? "" : " consensus"); }
+
+const std::string kConsensusRing3 =
+    " --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3";
 
 class Equivalence : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Equivalence, LockstepTraceEqualsCoplanSim) {
   const Case c = GetParam();
-  const std::string dir = ::testing::TempDir() + "/coplan_eq_" + c.scenario + "_" + c.dds;
-  ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/sim"), 0);
-  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/dds --dds " + c.dds), 0);
+  const std::string dir = ::testing::TempDir() + "/coplan_eq_" + c.scenario + "_" + c.dds + (c.sets.empty() ? "" : "_consensus");
+  ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/sim" + c.sets), 0);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/dds --dds " + c.dds + c.sets), 0);
   ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/trace.csv");
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVendors, Equivalence,
                          ::testing::Values(Case{"default", "fast"}, Case{"default", "cyclone"}, Case{"default", "mixed"},
                                            Case{"two_formations", "fast"}, Case{"two_formations", "cyclone"},
-                                           Case{"two_formations", "mixed"}),
-                         [](const auto& i) { return i.param.scenario + "_" + i.param.dds; });
+                                           Case{"two_formations", "mixed"},
+                                           // consensus mode: the agents are the fusion (no coplan-fusion process).
+                                           // Agents on Fast DDS with each other ("fast") are left out: 1 run
+                                           // in ~8 stalled on a consensus message until the neighbour timeout
+                                           // (docs/NOTES.md); in "mixed" the agents talk Cyclone DDS.
+                                           Case{"default", "cyclone", kConsensusRing3}, Case{"default", "mixed", kConsensusRing3}),
+                         [](const auto& i) { return i.param.scenario + "_" + i.param.dds + (i.param.sets.empty() ? "" : "_consensus"); });
 
 }  // namespace

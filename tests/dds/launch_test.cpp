@@ -89,6 +89,23 @@ INSTANTIATE_TEST_SUITE_P(Modes, Faults,
                                            FaultCase{"realtime", 200, false}, FaultCase{"realtime", 200, true}),
                          [](const auto& i) { return i.param.mode + (i.param.restart ? "_restart" : "_kill"); });
 
+// Consensus mode: the fusion shares live in the agents. Killing a whole agent (its share with it)
+// leaves a line of three; the run finishes and the survivors' D stays within twice the central
+// tolerance (the rule).
+TEST(Launch, ConsensusRunSurvivesAKilledAgentAndItsShare) {
+  const std::string sc = PrivateScenario("default", "consensus_kill");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_consensus_kill/out";
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out +
+                  " --dds mixed --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3"
+                  " --set runtime.agent_timeout_s=1 --kill-agent 2@143"),
+            0);
+  const auto s = Summary(out);
+  const double d = s["theta"]["lap"]["estimate"];
+  EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << d;
+  EXPECT_LE(s["rmse"]["final_rel"].get<double>(), 0.5);
+  ExpectNothingLeft(sc);
+}
+
 TEST(Launch, SigintStopsEveryProcess) {
   const std::string sc = PrivateScenario("default", "sigint");
   const std::string out = ::testing::TempDir() + "/coplan_launch_sigint/out";

@@ -201,6 +201,8 @@ void ValidateScenario(const config::Scenario& s) {
   if (fu.consensus_iterations() < 1 || fu.consensus_iterations() > 100)
     Fail("fusion.consensus_iterations", "must be in [1, 100]");
   if (fu.mode() == "consensus") {
+    if (s.runtime().mode() == "realtime")
+      Fail("fusion.mode", "consensus runs in lockstep only (runtime.mode = realtime is not supported yet)");
     for (int f = 0; f < s.formations_size(); ++f) {
       const int n = static_cast<int>(FormationOffsets(s.formations(f)).size());
       CommGraph g;

@@ -138,4 +138,35 @@ bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov) {
   return theta->allFinite() && cov->allFinite();
 }
 
+wire::ConsensusMsg ToWire(const ConsensusPayload& p) {
+  wire::ConsensusMsg w;
+  int n = 0;
+  for (int r = 0; r < 6; ++r)
+    for (int c = r; c < 6; ++c) w.omega[static_cast<size_t>(n++)] = p.omega(r, c);
+  for (int i = 0; i < 6; ++i) w.q[static_cast<size_t>(i)] = p.q(i);
+  for (int i = 0; i < 9; ++i) w.mean[static_cast<size_t>(i)] = p.x(i);
+  w.center_x_m = p.position.x();
+  w.center_y_m = p.position.y();
+  w.reading = p.reading;
+  w.usable = p.usable;
+  w.located = p.located;
+  w.failed = p.failed;
+  return w;
+}
+
+ConsensusPayload FromWire(const wire::ConsensusMsg& w) {
+  ConsensusPayload p;
+  int n = 0;
+  for (int r = 0; r < 6; ++r)
+    for (int c = r; c < 6; ++c) p.omega(r, c) = p.omega(c, r) = w.omega[static_cast<size_t>(n++)];
+  for (int i = 0; i < 6; ++i) p.q(i) = w.q[static_cast<size_t>(i)];
+  for (int i = 0; i < 9; ++i) p.x(i) = w.mean[static_cast<size_t>(i)];
+  p.position = Eigen::Vector2d(w.center_x_m, w.center_y_m);
+  p.reading = w.reading;
+  p.usable = w.usable;
+  p.located = w.located;
+  p.failed = w.failed;
+  return p;
+}
+
 }  // namespace coplan

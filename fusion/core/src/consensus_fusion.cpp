@@ -89,11 +89,19 @@ Eigen::Vector2d MeanOffset(const std::vector<Eigen::Vector2d>& offsets) {
   return offsets.empty() ? m : Eigen::Vector2d(m / static_cast<double>(offsets.size()));
 }
 
-ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, const std::vector<const ConsensusPayload*>& nbrs) {
+ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, const std::vector<const ConsensusPayload*>& nbrs,
+                     const std::vector<int>& nbr_degrees, int own_degree) {
   const auto& ids = g.neighbours(i);
-  double wi = g.Weight(i, i);
+  const bool given = !nbr_degrees.empty() && own_degree >= 0;
+  // Metropolis weight of neighbour k: 1 / (1 + max(degree_i, degree_k)), live degrees when given.
+  auto w = [&](size_t k) {
+    if (!given) return g.Weight(i, ids[k]);
+    return 1.0 / (1.0 + std::max(own_degree, nbr_degrees[k]));
+  };
+  double wi = 1.0;
   for (size_t k = 0; k < ids.size(); ++k)
-    if (k >= nbrs.size() || !nbrs[k]) wi += g.Weight(i, ids[k]);
+    if (k < nbrs.size() && nbrs[k]) wi -= w(k);
+
   auto acc = [](ConsensusPayload* m, double w, const ConsensusPayload& o) {
     m->omega += w * o.omega;
     m->q += w * o.q;
@@ -114,7 +122,7 @@ ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, co
   m.located = wi * self.located;
   m.failed = wi * self.failed;
   for (size_t k = 0; k < ids.size(); ++k)
-    if (k < nbrs.size() && nbrs[k]) acc(&m, g.Weight(i, ids[k]), *nbrs[k]);
+    if (k < nbrs.size() && nbrs[k]) acc(&m, w(k), *nbrs[k]);
   return m;
 }
 
@@ -179,9 +187,10 @@ void ConsensusShare::Close(Phase p, const ConsensusPayload& m) {
       CooperativeKf::MatX omega = CooperativeKf::MatX::Zero();
       CooperativeKf::VecX q = CooperativeKf::VecX::Zero();
       const double inv_r = 1.0 / kf_.noise_variance();
-      omega.topLeftCorner<6, 6>() = agents_ * inv_r * m.omega;
-      q.head<6>() = agents_ * inv_r * m.q;
-      kf_.ApplyInformation(omega, q, static_cast<int>(std::lround(agents_ * m.usable)));
+      const double n = live_ > 0 ? live_ : agents_;  // CM: the average times the agents averaged over
+      omega.topLeftCorner<6, 6>() = n * inv_r * m.omega;
+      q.head<6>() = n * inv_r * m.q;
+      kf_.ApplyInformation(omega, q, static_cast<int>(std::lround(n * m.usable)));
       kf_.Finish();
       if (kf_.smoothed_valid()) rls_.Update(kf_.smoothed(), kf_.options().ts_s);
       return;

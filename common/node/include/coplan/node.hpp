@@ -1,6 +1,7 @@
 // What every coplan process shares: its command line (scenario, overrides, transport, mode,
 // schedule), the loaded scenario, the participant, the step clock, and wire conversions.
 #pragma once
+#include "coplan/consensus_fusion.hpp"
 #include <chrono>
 #include <memory>
 #include <string>
@@ -70,5 +71,8 @@ CenterEstimate FromWire(const wire::CenterEstimate& w);
 wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step, long long stamp_ns);
 // False (and nothing usable) when the sample's sizes do not fit or values are not finite.
 bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov);
+// A consensus share's payload on the wire and back (the 6x6 omega as its upper triangle).
+wire::ConsensusMsg ToWire(const ConsensusPayload& p);
+ConsensusPayload FromWire(const wire::ConsensusMsg& w);
 
 }  // namespace coplan

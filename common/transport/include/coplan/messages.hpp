@@ -14,7 +14,7 @@ namespace wire {
 using Quadratic6 = std::array<double, 6>;
 using CovUpper78 = std::array<double, 78>;
 using Info9 = std::array<double, 9>;
-using InfoUpper45 = std::array<double, 45>;
+using Upper21 = std::array<double, 21>;
 using Doubles = std::vector<double>;
 using Floats = std::vector<float>;
 using Int32s = std::vector<int32_t>;
@@ -44,8 +44,9 @@ using Int32s = std::vector<int32_t>;
   X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
   X(double, y_m) X(double, max_speed_m_s)
 #define COPLAN_FIELDS_ConsensusMsg(X)                                                                  \
-  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int32_t, iteration) X(int64_t, stamp_ns) \
-  X(Info9, info_vector) X(InfoUpper45, info_matrix) X(Doubles, theta)
+  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int32_t, phase) X(int32_t, iteration)   \
+  X(int64_t, stamp_ns) X(int32_t, degree) X(int32_t, live) X(Upper21, omega) X(Quadratic6, q) X(Info9, mean) X(double, center_x_m) \
+  X(double, center_y_m) X(double, reading) X(double, usable) X(double, located) X(double, failed)
 
 // X-macro over all types: X(Type).
 #define COPLAN_ALL_TYPES(X) \

@@ -58,7 +58,10 @@ struct ConsensusPayload {
 // One consensus iteration at share i: W_ii self + sum_j W_ij neighbour_j, neighbours in the
 // graph's order (the same arithmetic in-process and over DDS). A missing neighbour (nullptr:
 // lost) gives its weight to self, which keeps the row stochastic.
-ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, const std::vector<const ConsensusPayload*>& nbrs);
+// degrees: the live neighbour counts of i's neighbours (as they report them) and i's own; empty =
+// the graph's (no failure).
+ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, const std::vector<const ConsensusPayload*>& nbrs,
+                     const std::vector<int>& nbr_degrees = {}, int own_degree = -1);
 
 // One agent's share: its filter and its identifier, and the three exchanges of a step.
 class ConsensusShare {
@@ -70,6 +73,8 @@ class ConsensusShare {
   ConsensusPayload Open(Phase p, const Eigen::Vector2d& position, double reading);
   // The averaged message closing each phase.
   void Close(Phase p, const ConsensusPayload& averaged);
+  // Agents still taking part (the information average is scaled by it); default all.
+  void SetLive(int live) { live_ = live; }
   const CooperativeKf& kf() const { return kf_; }
   const Rls& rls() const { return rls_; }
 
@@ -77,6 +82,7 @@ class ConsensusShare {
   CooperativeKf kf_;
   Rls rls_;
   double agents_;
+  int live_ = -1;
   Eigen::Vector2d offset_, mean_offset_;
   bool active_ = false, failed_ = false, override_ = false;
 };

@@ -1,0 +1,102 @@
+#include "consensus_link.hpp"
+
+#include <iostream>
+
+namespace coplan {
+namespace {
+
+CommGraph GraphOf(const LoopOptions& lo, int formation) {
+  CommGraph g;
+  std::string why;
+  if (!CommGraph::Parse(lo.graph, static_cast<int>(lo.formations[static_cast<size_t>(formation)].offsets.size()), &g, &why))
+    throw InputError("fusion.graph: " + why);
+  return g;
+}
+
+}  // namespace
+
+ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
+    : node_(node),
+      id_(agent_id),
+      me_(me),
+      ids_(AgentsOf(node.loop(), me.formation)),
+      graph_(GraphOf(node.loop(), me.formation)),
+      share_(node.loop().kf, node.loop().terms, node.loop().rls, static_cast<int>(ids_.size()),
+             node.loop().formations[static_cast<size_t>(me.formation)].offsets[static_cast<size_t>(me.slot)],
+             MeanOffset(node.loop().formations[static_cast<size_t>(me.formation)].offsets)),
+      terms_(TermList(node.scenario())) {
+  live_ = static_cast<int>(ids_.size());
+  for (int i = 0; i < graph_.size(); ++i) max_degree_ = std::max(max_degree_, graph_.neighbours(i).size());
+  out_ = node.dds().CreateWriter<wire::ConsensusMsg>();
+  in_ = node.dds().CreateReader<wire::ConsensusMsg>();
+  if (me.slot == 0) {
+    est_ = node.dds().CreateWriter<wire::CenterEstimate>();
+    par_ = node.dds().CreateWriter<wire::Parameters>();
+  }
+}
+
+ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own) {
+  const auto& nb = graph_.neighbours(me_.slot);
+  const int L = node_.loop().consensus_iterations;
+  for (int it = 0; it < L; ++it) {
+    wire::ConsensusMsg m = ToWire(own);
+    m.agent_id = id_;
+    m.formation_id = me_.formation;
+    m.step = k;
+    m.phase = phase;
+    m.iteration = it;
+    m.stamp_ns = node_.Stamp(k);
+    const int degree = static_cast<int>(nb.size() - lost_.size());
+    m.degree = degree;
+    m.live = live_;
+    out_->Write(m);
+    std::vector<ConsensusPayload> got(nb.size());
+    std::vector<const ConsensusPayload*> ptr(nb.size(), nullptr);
+    std::vector<int> degrees(nb.size(), 0);
+    for (size_t j = 0; j < nb.size(); ++j) {
+      const int from = ids_[static_cast<size_t>(nb[j])];
+      wire::ConsensusMsg r;
+      // A lost neighbour is only looked for (it may be back); one not heard yet may still be
+      // starting (step timeout); a live one may itself be waiting out a lost neighbour of its
+      // own, one timeout per neighbour it has: wait longer than that, or a failure cascades.
+      const auto wait = lost_.count(nb[j]) ? std::chrono::milliseconds(0)
+                        : heard_.count(nb[j]) ? node_.agent_timeout() * static_cast<int>(max_degree_ + 1)
+                                              : node_.WaitFor(k, 0);
+      if (in_->TakeIf(&r, wait, [&](const wire::ConsensusMsg& x) {
+            return x.agent_id == from && x.step == k && x.phase == phase && x.iteration == it;
+          })) {
+        got[j] = FromWire(r);
+        ptr[j] = &got[j];
+        degrees[j] = r.degree;
+        live_ = std::min(live_, static_cast<int>(r.live));
+        heard_.insert(nb[j]);
+        if (lost_.erase(nb[j])) std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " is back\n";
+      } else if (!lost_.count(nb[j])) {
+        std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " silent at step " << k
+                  << ", consensus goes on without it\n";
+        lost_.insert(nb[j]);
+        live_ = std::min(live_, static_cast<int>(ids_.size()) - static_cast<int>(lost_.size()));
+      }
+    }
+    own = Mix(graph_, me_.slot, own, ptr, degrees, degree);
+    share_.SetLive(live_);
+    in_->Discard([&](const wire::ConsensusMsg& x) {
+      return x.step < k || (x.step == k && (x.phase < phase || (x.phase == phase && x.iteration <= it)));
+    });
+  }
+  return own;
+}
+
+void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading) {
+  for (auto phase : {ConsensusShare::kCentre, ConsensusShare::kGate, ConsensusShare::kInformation})
+    share_.Close(phase, Exchange(k, phase, share_.Open(phase, position, reading)));
+  if (me_.slot != 0 || !share_.kf().initialized()) return;
+  std::vector<int32_t> lost;
+  for (int s : lost_) lost.push_back(ids_[static_cast<size_t>(s)]);
+  wire::CenterEstimate e = ToWire(share_.kf().estimate(), me_.formation, node_.Stamp(k), 0, lost);
+  e.step = k;
+  est_->Write(e);
+  par_->Write(ToWire(share_.rls(), terms_, me_.formation, k, node_.Stamp(k)));
+}
+
+}  // namespace coplan

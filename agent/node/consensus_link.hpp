@@ -1,0 +1,38 @@
+// coplan-agent's share of the distributed filter (fusion.mode = consensus): the exchanges of
+// ConsensusShare's three phases with the graph neighbours over DDS, in lockstep. The agent of
+// slot 0 publishes the formation's CenterEstimate and Parameters from its share (what the mapper
+// and the planner read), as coplan-sim's consensus mode represents the formation by share 0.
+#pragma once
+#include <memory>
+#include <set>
+
+#include "coplan/consensus_fusion.hpp"
+#include "coplan/node.hpp"
+
+namespace coplan {
+
+class ConsensusLink {
+ public:
+  ConsensusLink(Node& node, int agent_id, const AgentRef& me);
+  // Step k with this agent's position and reading.
+  void Step(int k, const Eigen::Vector2d& position, double reading);
+
+ private:
+  ConsensusPayload Exchange(int k, int phase, ConsensusPayload own);
+  Node& node_;
+  int id_;
+  AgentRef me_;
+  std::vector<int> ids_;  // global agent id of each slot of the formation
+  CommGraph graph_;
+  ConsensusShare share_;
+  std::set<int> lost_, heard_;  // neighbour slots
+  int live_ = 0;                // agents of the formation believed alive (min over what neighbours report)
+  size_t max_degree_ = 0;
+  std::unique_ptr<Writer<wire::ConsensusMsg>> out_;
+  std::unique_ptr<Reader<wire::ConsensusMsg>> in_;
+  std::unique_ptr<Writer<wire::CenterEstimate>> est_;
+  std::unique_ptr<Writer<wire::Parameters>> par_;
+  std::vector<std::string> terms_;
+};
+
+}  // namespace coplan
