@@ -61,6 +61,15 @@ w(f"| coplan-sim | {fmt(s['wall_s_median'])} | {fmt(s['steps_per_s'], 0)} | 1 |"
 for v, x in whole["lockstep"].items():
     w(f"| coplan-launch lockstep, {v} (7 processes, start-up included) | {fmt(x['wall_s_median'])} | {fmt(x['steps_per_s'], 0)} | {fmt(x['ratio_to_sim'])} |")
 w("")
+if "lockstep_puff_steady" in whole:
+    w("The same lockstep runs with the analytic puff as the truth (every agent and the mapper simulate the truth")
+    w("for themselves; the 141 x 141 PDE costs about 0.85 ms per step in each of those five processes), start-up")
+    w("(a 5-step run) subtracted: the transport's own steady-state rate.\n")
+    w("| vendor | wall (s) | start-up (s) | steady steps/s |")
+    w("|---|---|---|---|")
+    for v, x in whole["lockstep_puff_steady"].items():
+        w(f"| {v} | {fmt(x['wall_s_median'])} | {fmt(x['startup_s_median'])} | {fmt(x['steady_steps_per_s'], 0)} |")
+    w("")
 w("Real-time end-to-end latency, an agent's `Measurement(k)` written -> its `Waypoint(k+1)` received (rate 20, loopback):\n")
 w("| vendor | samples | p50 (ms, median of agents) | p99 (ms, worst agent) | max (ms) |")
 w("|---|---|---|---|---|")
@@ -138,7 +147,14 @@ w("  every step and sampled on the 71 x 71 scoring grid, plus the observer's sub
 w("  small part (see the micro-benchmarks). The figure is for the whole simulation, truth included.")
 w(f"- **lockstep over DDS** ({lk['fast']['steps_per_s']:.0f} / {lk['cyclone']['steps_per_s']:.0f} steps/s): every step crosses four")
 w("  process hops (agent -> fusion -> mapper -> planner -> agent), each a reliable DDS sample and a thread wake-up, on")
-w("  2 cores shared by 7 processes; and the whole-run figure includes start-up and discovery (about a second).")
+w("  2 cores shared by 7 processes; the whole-run figure includes start-up and discovery; and the truth is")
+w("  simulated five times (each agent and the mapper), about 4 ms of CPU per step on 2 cores, a ceiling near")
+w("  500 steps/s by itself.")
+if "lockstep_puff_steady" in whole:
+    ps = whole["lockstep_puff_steady"]
+    w(f"  With a cheap truth and start-up subtracted: fast {ps['fast']['steady_steps_per_s']:.0f}, cyclone "
+      f"{ps['cyclone']['steady_steps_per_s']:.0f}, mixed {ps['mixed']['steady_steps_per_s']:.0f} steps/s"
+      f" (1000 met on: {', '.join(v for v in ('fast', 'cyclone') if ps[v]['steady_steps_per_s'] >= 1000) or 'neither vendor'}).")
 w("- **latency p99**: the same four hops; p50 is about 2 ms, the tail is scheduling on a 2-core machine running")
 w("  7 processes. On loopback no sample is lost; nothing was tuned (no real-time priorities, no CPU pinning).")
 w("")

@@ -48,6 +48,17 @@ def main():
         t = median_time([NETNS, os.path.join(BIN, "coplan-launch"), "--no-figures", "--config", SC,
                          "--out", f"{tmp}/{v}", "--dds", v], a.runs)
         res["lockstep"][v] = {"wall_s_median": t, "steps_per_s": steps / t, "ratio_to_sim": sim / t}
+    # The same with the analytic puff as truth (cheap to sample: every agent process and the mapper
+    # simulate the truth for themselves, and the 141 x 141 PDE costs ~0.85 ms per step each), and
+    # the start-up (a 5-step run) subtracted: the transport's own steady-state rate.
+    res["lockstep_puff_steady"] = {}
+    for v in ("fast", "cyclone", "mixed"):
+        base = [NETNS, os.path.join(BIN, "coplan-launch"), "--no-figures", "--config", SC, "--out", f"{tmp}/p_{v}",
+                "--dds", v, "--set", "field.kind=puff"]
+        t_full = median_time(base, a.runs)
+        t_short = median_time(base + ["--set", "time.steps=5"], a.runs)
+        res["lockstep_puff_steady"][v] = {"wall_s_median": t_full, "startup_s_median": t_short,
+                                          "steady_steps_per_s": (steps - 5) / max(t_full - t_short, 1e-9)}
     # Real-time latency: one full run per vendor (wall-clock bound: 575 steps at rate 20 = 29 s).
     res["latency_realtime_rate20"] = {}
     for v in ("fast", "cyclone"):
