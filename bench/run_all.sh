@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every benchmark in one run, then docs/BENCHMARKS.md from their JSON output.
-#   sudo bench/run_all.sh [RUNS]     (default 5; builds first; root for the DDS runs' namespaces)
+#   bench/run_all.sh [RUNS]     (as root; default 5; builds first; root for the DDS runs' namespaces)
 # Writes bench/results/{micro,whole_runs,baselines_<scenario>}.json and docs/BENCHMARKS.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
