@@ -124,6 +124,13 @@ int RunLaunch(const LaunchArgs& a) {
     if (!ParseAt(s, &id, &step) || id >= static_cast<int>(layout.size())) throw InputError("--kill-agent " + s + ": expected ID@STEP with a known agent id");
     kill_at[id] = step;
   }
+  std::map<int, int> kill_planner_at;
+  for (const auto& s : a.kill_planners) {
+    int f, step;
+    if (!ParseAt(s, &f, &step) || f >= static_cast<int>(lo.formations.size())) throw InputError("--kill-planner " + s + ": expected F@STEP with a known formation");
+    if (!lo.consensus) throw InputError("--kill-planner " + s + ": only in consensus mode (fusion.mode = consensus), where agents fall back to planning locally");
+    kill_planner_at[f] = step;
+  }
   for (const auto& s : a.restart_agents) {
     int id, step;
     if (!ParseAt(s, &id, &step) || id >= static_cast<int>(layout.size())) throw InputError("--restart-agent " + s + ": expected ID@STEP with a known agent id");
@@ -143,7 +150,7 @@ int RunLaunch(const LaunchArgs& a) {
   std::map<std::string, Host> hosts;
   std::map<std::string, int> netns_fds;  // namespace name -> open fd, checked before anything starts
   if (!a.netns_file.empty()) {
-    if (!kill_at.empty() || !restart_at.empty())
+    if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty())
       throw InputError("--netns: fault injection (--kill-agent, --restart-agent) needs the launcher on the agents' network");
     hosts = ReadHosts(a.netns_file, needed);
     for (const auto& [key, h] : hosts) {
@@ -219,7 +226,7 @@ int RunLaunch(const LaunchArgs& a) {
   // Fault injection watches the agents' status (on their vendor).
   std::unique_ptr<Participant> watch;
   std::unique_ptr<Reader<wire::AgentStatus>> status;
-  if (!kill_at.empty() || !restart_at.empty()) {
+  if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty()) {
     TransportCli t;
     t.dds = agent_vendor;
     t.domain = a.domain;
@@ -256,6 +263,19 @@ int RunLaunch(const LaunchArgs& a) {
           kill_at.erase(it);
         }
       }
+      for (auto it = kill_planner_at.begin(); it != kill_planner_at.end();) {
+        if (formation_step[it->first] >= it->second) {
+          for (auto& c : children)
+            if (c.role == "planner" && c.index == it->first && !c.done) {
+              std::cerr << "coplan-launch: fault injection: killing planner " << it->first << " at step " << formation_step[it->first] << "\n";
+              c.killed_by_us = true;
+              kill(c.pid, SIGKILL);
+            }
+          it = kill_planner_at.erase(it);
+        } else {
+          ++it;
+        }
+      }
       for (auto it = restart_at.begin(); it != restart_at.end();) {
         const AgentRef ref = layout[it->first];
         bool dead = false;
@@ -281,7 +301,9 @@ int RunLaunch(const LaunchArgs& a) {
           c.status = st;
           const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
           const bool agent_killed = c.role == "agent" && WIFSIGNALED(st);
-          if (!ok && agent_killed) {
+          if (!ok && c.killed_by_us && c.role == "planner") {
+            std::cerr << "coplan-launch: " << Describe(c) << " was killed; the agents plan locally\n";
+          } else if (!ok && agent_killed) {
             std::cerr << "coplan-launch: " << Describe(c) << " was killed (signal " << WTERMSIG(st) << "); the others go on\n";
           } else if (!ok && !stop_sent) {
             std::cerr << "coplan-launch: " << Describe(c) << " failed ("

@@ -63,6 +63,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     consensus = std::make_unique<ConsensusLink>(node, id, me);
   }
   Eigen::Vector2d target = pos;
+  bool planner_heard = false, planner_lost = false;
   std::vector<double> latency_ms;
   latency_ms.reserve(static_cast<size_t>(lo.steps));
   for (int k = k0; k < lo.steps; ++k) {
@@ -89,10 +90,21 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     wire::Waypoint w;
     auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step == k + 1; };
     const auto wait = node.realtime() ? node.WaitFor(k, 1.0) : node.WaitFor(k, 0);
-    if (wps->TakeIf(&w, wait, mine)) {
+    // Consensus: once the planner has been heard, it gets the agent timeout; then the agent plans
+    // for itself (its shadow of the planner).
+    const auto wp_wait = consensus && planner_heard && !node.realtime() ? node.agent_timeout() : wait;
+    const bool got_wp = !planner_lost && wps->TakeIf(&w, wp_wait, mine);
+    const Eigen::Vector2d shadow = consensus ? consensus->ShadowWaypoint(k) : Eigen::Vector2d::Zero();
+    if (got_wp) {
+      planner_heard = true;
       latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written).count());
       if (std::isfinite(w.x_m) && std::isfinite(w.y_m)) target = Eigen::Vector2d(w.x_m, w.y_m);
       else ++st.rejected_waypoints;
+    } else if (consensus && planner_heard) {
+      if (!planner_lost) std::cerr << "coplan-agent " << id << ": planner silent at step " << k << ", planning locally\n";
+      planner_lost = true;
+      target = shadow;
+      ++st.missed_steps;
     } else {
       ++st.missed_steps;
       if (!node.realtime()) throw std::runtime_error("no waypoint for step " + std::to_string(k + 1) + " within runtime.step_timeout_s");

@@ -29,6 +29,11 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
   for (int i = 0; i < graph_.size(); ++i) max_degree_ = std::max(max_degree_, graph_.neighbours(i).size());
   out_ = node.dds().CreateWriter<wire::ConsensusMsg>();
   in_ = node.dds().CreateReader<wire::ConsensusMsg>();
+  const FormationSpec& fs = node.loop().formations[static_cast<size_t>(me.formation)];
+  shadow_ = std::make_unique<FormationPlanner>(ForFormation(node.loop().planner, node.loop().seed, me.formation), fs.offsets,
+                                               fs.start_center, fs.spin_rad_per_step);
+  probe_ = node.dds().CreateReader<wire::MapProbe>();
+  last_probe_.z_bar = NAN;
   if (me.slot == 0) {
     est_ = node.dds().CreateWriter<wire::CenterEstimate>();
     par_ = node.dds().CreateWriter<wire::Parameters>();
@@ -97,6 +102,22 @@ void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading)
   e.step = k;
   est_->Write(e);
   par_->Write(ToWire(share_.rls(), terms_, me_.formation, k, node_.Stamp(k)));
+}
+
+Eigen::Vector2d ConsensusLink::ShadowWaypoint(int k) {
+  // The probe of step k if the mapper sent it (it has, whenever the planner's waypoint came),
+  // else the latest one: a stale map is what a fallback has.
+  wire::MapProbe p;
+  const int f = me_.formation;
+  if (probe_->TakeIf(&p, std::chrono::milliseconds(0), [&](const wire::MapProbe& x) { return x.formation_id == f && x.step == k; }))
+    last_probe_ = p;
+  probe_->Discard([&](const wire::MapProbe& x) { return x.formation_id != f || x.step <= k; });
+  const CenterEstimate& e = share_.kf().estimate();
+  const double z_bar = std::isfinite(last_probe_.z_bar) ? last_probe_.z_bar : e.q_now(0);
+  const Eigen::Vector2d g_bar = std::isfinite(last_probe_.z_bar) ? Eigen::Vector2d(last_probe_.z_bar_x, last_probe_.z_bar_y)
+                                                                 : Eigen::Vector2d(e.q_now(1), e.q_now(2));
+  shadow_->Plan(k, ToPlannerInput(e, z_bar, g_bar), &shadow_wps_);
+  return shadow_wps_[static_cast<size_t>(me_.slot)];
 }
 
 }  // namespace coplan

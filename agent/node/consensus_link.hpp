@@ -7,6 +7,7 @@
 #include <set>
 
 #include "coplan/consensus_fusion.hpp"
+#include "coplan/formation_planner.hpp"
 #include "coplan/node.hpp"
 
 namespace coplan {
@@ -16,6 +17,10 @@ class ConsensusLink {
   ConsensusLink(Node& node, int agent_id, const AgentRef& me);
   // Step k with this agent's position and reading.
   void Step(int k, const Eigen::Vector2d& position, double reading);
+  // Local fallback for the planner: a shadow of the formation's planner, fed every step with this
+  // share's estimate and the mapper's latest probe; returns this agent's waypoint for k+1 (the
+  // planner's own, when the planner process is alive, for the agent of slot 0).
+  Eigen::Vector2d ShadowWaypoint(int k);
 
  private:
   ConsensusPayload Exchange(int k, int phase, ConsensusPayload own);
@@ -32,6 +37,10 @@ class ConsensusLink {
   std::unique_ptr<Reader<wire::ConsensusMsg>> in_;
   std::unique_ptr<Writer<wire::CenterEstimate>> est_;
   std::unique_ptr<Writer<wire::Parameters>> par_;
+  std::unique_ptr<Reader<wire::MapProbe>> probe_;
+  std::unique_ptr<FormationPlanner> shadow_;
+  wire::MapProbe last_probe_;
+  std::vector<Eigen::Vector2d> shadow_wps_;
   std::vector<std::string> terms_;
 };
 

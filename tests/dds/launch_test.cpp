@@ -106,6 +106,23 @@ TEST(Launch, ConsensusRunSurvivesAKilledAgentAndItsShare) {
   ExpectNothingLeft(sc);
 }
 
+// Consensus mode, the planner killed: every agent falls back to its shadow of the planner (fed
+// with its own share's estimate and the mapper's probes) and the mission goes on.
+TEST(Launch, ConsensusRunSurvivesAKilledPlanner) {
+  const std::string sc = PrivateScenario("default", "consensus_kill_planner");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_consensus_kill_planner/out";
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out +
+                  " --dds mixed --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3"
+                  " --set runtime.agent_timeout_s=1 --kill-planner 0@143"),
+            0);
+  const auto s = Summary(out);
+  const double d = s["theta"]["lap"]["estimate"];
+  EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << d;
+  EXPECT_LE(s["rmse"]["final_rel"].get<double>(), 0.5);
+  EXPECT_GT(s["agent_missed_waypoints"].get<double>(), 0) << "the planner was not killed";
+  ExpectNothingLeft(sc);
+}
+
 TEST(Launch, SigintStopsEveryProcess) {
   const std::string sc = PrivateScenario("default", "sigint");
   const std::string out = ::testing::TempDir() + "/coplan_launch_sigint/out";
@@ -137,6 +154,7 @@ TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set planner.law=zigzag"), 2);
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --dds lava"), 2);
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-agent 99@3"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-planner 0@3"), 2);  // central mode
   ExpectNothingLeft(sc);
 }
 
