@@ -124,6 +124,8 @@ int RunLaunch(const LaunchArgs& a) {
     if (!ParseAt(s, &id, &step) || id >= static_cast<int>(layout.size())) throw InputError("--kill-agent " + s + ": expected ID@STEP with a known agent id");
     kill_at[id] = step;
   }
+  int kill_mapper_at = a.kill_mapper;
+  if (kill_mapper_at >= 0 && !lo.consensus) throw InputError("--kill-mapper: only in consensus mode (fusion.mode = consensus)");
   std::map<int, int> kill_planner_at;
   for (const auto& s : a.kill_planners) {
     int f, step;
@@ -150,7 +152,7 @@ int RunLaunch(const LaunchArgs& a) {
   std::map<std::string, Host> hosts;
   std::map<std::string, int> netns_fds;  // namespace name -> open fd, checked before anything starts
   if (!a.netns_file.empty()) {
-    if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty())
+    if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0)
       throw InputError("--netns: fault injection (--kill-agent, --restart-agent) needs the launcher on the agents' network");
     hosts = ReadHosts(a.netns_file, needed);
     for (const auto& [key, h] : hosts) {
@@ -198,6 +200,7 @@ int RunLaunch(const LaunchArgs& a) {
       v.push_back(std::to_string(index));
       if (rejoin) v.push_back("--rejoin");
       if (a.latency) v.insert(v.end(), {"--latency-out", a.out + "/latency_agent_" + std::to_string(index) + ".json"});
+      if (lo.consensus) v.insert(v.end(), {"--share-out", a.out + "/share_agent_" + std::to_string(index) + ".json"});
     } else if (role == "mapper") {
       v.push_back("--out");
       v.push_back(a.out);
@@ -226,7 +229,7 @@ int RunLaunch(const LaunchArgs& a) {
   // Fault injection watches the agents' status (on their vendor).
   std::unique_ptr<Participant> watch;
   std::unique_ptr<Reader<wire::AgentStatus>> status;
-  if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty()) {
+  if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0) {
     TransportCli t;
     t.dds = agent_vendor;
     t.domain = a.domain;
@@ -262,6 +265,15 @@ int RunLaunch(const LaunchArgs& a) {
             }
           kill_at.erase(it);
         }
+      }
+      if (kill_mapper_at >= 0 && formation_step[0] >= kill_mapper_at) {
+        for (auto& c : children)
+          if (c.role == "mapper" && !c.done) {
+            std::cerr << "coplan-launch: fault injection: killing the mapper at step " << formation_step[0] << "\n";
+            c.killed_by_us = true;
+            kill(c.pid, SIGKILL);
+          }
+        kill_mapper_at = -1;
       }
       for (auto it = kill_planner_at.begin(); it != kill_planner_at.end();) {
         if (formation_step[it->first] >= it->second) {
@@ -303,6 +315,8 @@ int RunLaunch(const LaunchArgs& a) {
           const bool agent_killed = c.role == "agent" && WIFSIGNALED(st);
           if (!ok && c.killed_by_us && c.role == "planner") {
             std::cerr << "coplan-launch: " << Describe(c) << " was killed; the agents plan locally\n";
+          } else if (!ok && c.killed_by_us && c.role == "mapper") {
+            std::cerr << "coplan-launch: the mapper was killed; the loop goes on (the shares' theta-hat in share_agent_*.json)\n";
           } else if (!ok && agent_killed) {
             std::cerr << "coplan-launch: " << Describe(c) << " was killed (signal " << WTERMSIG(st) << "); the others go on\n";
           } else if (!ok && !stop_sent) {
@@ -329,7 +343,13 @@ int RunLaunch(const LaunchArgs& a) {
   }
   for (const auto& [name, fd] : netns_fds) close(fd);
   if (failed) return kExitRuntime;
-  std::cerr << "coplan-launch: done; outputs in " << a.out << "/ (trace.csv, summary.json, map.nc" << (a.no_figures ? "" : ", fig_*.png") << ")\n";
+  bool mapper_killed = false;
+  for (const auto& c : children) mapper_killed |= c.role == "mapper" && c.killed_by_us;
+  if (mapper_killed)
+    std::cerr << "coplan-launch: done; the mapper was killed, so no summary: the shares' theta-hat is in " << a.out
+              << "/share_agent_*.json\n";
+  else
+    std::cerr << "coplan-launch: done; outputs in " << a.out << "/ (trace.csv, summary.json, map.nc" << (a.no_figures ? "" : ", fig_*.png") << ")\n";
   return kExitOk;
 }
 

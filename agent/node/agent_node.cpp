@@ -14,7 +14,7 @@
 
 namespace coplan {
 
-int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_out) {
+int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_out, const std::string& share_out) {
   Node node(a, "coplan-agent-" + std::to_string(id));
   const LoopOptions& lo = node.loop();
   const auto layout = AgentLayout(lo);
@@ -92,7 +92,8 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     const auto wait = node.realtime() ? node.WaitFor(k, 1.0) : node.WaitFor(k, 0);
     // Consensus: once the planner has been heard, it gets the agent timeout; then the agent plans
     // for itself (its shadow of the planner).
-    const auto wp_wait = consensus && planner_heard && !node.realtime() ? node.agent_timeout() : wait;
+    // (twice: the planner may itself be waiting out a silent mapper for one agent timeout)
+    const auto wp_wait = consensus && planner_heard && !node.realtime() ? 2 * node.agent_timeout() : wait;
     const bool got_wp = !planner_lost && wps->TakeIf(&w, wp_wait, mine);
     const Eigen::Vector2d shadow = consensus ? consensus->ShadowWaypoint(k) : Eigen::Vector2d::Zero();
     if (got_wp) {
@@ -121,6 +122,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     f << "{\"agent_id\": " << id << ", \"mode\": \"" << (node.realtime() ? "realtime" : "lockstep") << "\", \"samples\": " << n
       << ", \"p50_ms\": " << p50 << ", \"p99_ms\": " << p99 << ", \"max_ms\": " << mx << "}\n";
   }
+  if (consensus && !share_out.empty()) consensus->WriteSummary(share_out);
   st.health = 0;
   status->Write(st);
   meas->WaitForAcks(std::chrono::seconds(2));

@@ -1,5 +1,7 @@
 #include "consensus_link.hpp"
 
+#include <fstream>
+#include <iomanip>
 #include <iostream>
 
 namespace coplan {
@@ -118,6 +120,17 @@ Eigen::Vector2d ConsensusLink::ShadowWaypoint(int k) {
                                                                  : Eigen::Vector2d(e.q_now(1), e.q_now(2));
   shadow_->Plan(k, ToPlannerInput(e, z_bar, g_bar), &shadow_wps_);
   return shadow_wps_[static_cast<size_t>(me_.slot)];
+}
+
+void ConsensusLink::WriteSummary(const std::string& path) const {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  f << std::setprecision(17);
+  f << "{\"agent_id\": " << id_ << ", \"formation\": " << me_.formation << ", \"filter_steps\": " << share_.kf().steps()
+    << ", \"theta\": {";
+  for (size_t i = 0; i < terms_.size(); ++i)
+    f << (i ? ", " : "") << "\"" << terms_[i] << "\": " << share_.rls().theta()(static_cast<Eigen::Index>(i));
+  f << "}}\n";
 }
 
 }  // namespace coplan

@@ -21,6 +21,9 @@ class ConsensusLink {
   // share's estimate and the mapper's latest probe; returns this agent's waypoint for k+1 (the
   // planner's own, when the planner process is alive, for the agent of slot 0).
   Eigen::Vector2d ShadowWaypoint(int k);
+  // This share's final figures as JSON (theta-hat per term, filter steps): what survives when the
+  // mapper, the recorder, does not.
+  void WriteSummary(const std::string& path) const;
 
  private:
   ConsensusPayload Exchange(int k, int phase, ConsensusPayload own);

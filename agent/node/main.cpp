@@ -10,5 +10,7 @@ int main(int argc, char** argv) {
   std::string latency_out;
   app.add_flag("--rejoin", rejoin, "take up a running mission from the latest waypoint");
   app.add_option("--latency-out", latency_out, "write the measurement -> waypoint latency (p50, p99, max ms) to this JSON file");
-  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunAgent(a, id, rejoin, latency_out); });
+  std::string share_out;
+  app.add_option("--share-out", share_out, "consensus mode: write this agent's share's final theta-hat to this JSON file");
+  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunAgent(a, id, rejoin, latency_out, share_out); });
 }

@@ -19,11 +19,26 @@ int RunPlanner(const NodeArgs& a, int formation) {
   auto wp_w = node.dds().CreateWriter<wire::Waypoint>();
   std::vector<Eigen::Vector2d> wps;
   long long held = 0;
+  bool mapper_heard = false, mapper_lost = false;
+  wire::MapProbe last_probe;
   for (int k = 0; k < lo.steps; ++k) {
     wire::CenterEstimate we;
     wire::MapProbe pr;
     const bool have_e = est_r->TakeIf(&we, node.WaitFor(k, 0.85), [&](const wire::CenterEstimate& x) { return x.formation_id == formation && x.step == k; });
-    const bool have_p = have_e && probe_r->TakeIf(&pr, node.WaitFor(k, 0.85), [&](const wire::MapProbe& x) { return x.formation_id == formation && x.step == k; });
+    // Consensus mode has no single point of failure in the loop: once the mapper has been heard,
+    // it gets the agent timeout, then the planner goes on with its last probe (a stale map).
+    const auto probe_wait = lo.consensus && mapper_heard && !node.realtime() ? node.agent_timeout() : node.WaitFor(k, 0.85);
+    bool have_p = have_e && !mapper_lost &&
+                  probe_r->TakeIf(&pr, probe_wait, [&](const wire::MapProbe& x) { return x.formation_id == formation && x.step == k; });
+    if (have_p) {
+      mapper_heard = true;
+      last_probe = pr;
+    } else if (have_e && lo.consensus && mapper_heard) {
+      if (!mapper_lost) std::cerr << "coplan-planner " << formation << ": mapper silent at step " << k << ", planning on its last probe\n";
+      mapper_lost = true;
+      pr = last_probe;
+      have_p = true;
+    }
     est_r->Discard([&](const wire::CenterEstimate& x) { return x.formation_id != formation || x.step <= k; });
     probe_r->Discard([&](const wire::MapProbe& x) { return x.formation_id != formation || x.step <= k; });
     if (!have_e || !have_p) {

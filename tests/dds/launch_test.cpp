@@ -123,6 +123,27 @@ TEST(Launch, ConsensusRunSurvivesAKilledPlanner) {
   ExpectNothingLeft(sc);
 }
 
+// Consensus mode, the mapper (the recorder) killed: the planner goes on with its last probe, the
+// loop goes on, and every share's final theta-hat (share_agent_<id>.json) is within twice the
+// central tolerance.
+TEST(Launch, ConsensusRunSurvivesAKilledMapper) {
+  const std::string sc = PrivateScenario("default", "consensus_kill_mapper");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_consensus_kill_mapper/out";
+  std::filesystem::remove_all(out);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out +
+                  " --dds mixed --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3"
+                  " --set runtime.agent_timeout_s=1 --kill-mapper 143"),
+            0);
+  EXPECT_FALSE(std::filesystem::exists(out + "/summary.json")) << "the mapper was not killed";
+  for (int id = 0; id < 4; ++id) {
+    const auto s = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
+    const double d = s["theta"]["lap"];
+    EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << "agent " << id << ": " << d;
+    EXPECT_EQ(s["filter_steps"], 574) << "agent " << id;
+  }
+  ExpectNothingLeft(sc);
+}
+
 TEST(Launch, SigintStopsEveryProcess) {
   const std::string sc = PrivateScenario("default", "sigint");
   const std::string out = ::testing::TempDir() + "/coplan_launch_sigint/out";
