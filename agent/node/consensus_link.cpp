@@ -36,10 +36,9 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
                                                fs.start_center, fs.spin_rad_per_step);
   probe_ = node.dds().CreateReader<wire::MapProbe>();
   last_probe_.z_bar = NAN;
-  if (me.slot == 0) {
-    est_ = node.dds().CreateWriter<wire::CenterEstimate>();
-    par_ = node.dds().CreateWriter<wire::Parameters>();
-  }
+  // Every agent can become the formation's publisher (see Publishes()).
+  est_ = node.dds().CreateWriter<wire::CenterEstimate>();
+  par_ = node.dds().CreateWriter<wire::Parameters>();
 }
 
 ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own) {
@@ -97,13 +96,25 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
 void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading) {
   for (auto phase : {ConsensusShare::kCentre, ConsensusShare::kGate, ConsensusShare::kInformation})
     share_.Close(phase, Exchange(k, phase, share_.Open(phase, position, reading)));
-  if (me_.slot != 0 || !share_.kf().initialized()) return;
+  if (!Publishes() || !share_.kf().initialized()) return;
+  if (me_.slot != 0 && !took_over_) {
+    std::cerr << "coplan-agent " << id_ << ": the agents of lower slots are silent; publishing the formation's estimate from step " << k << "\n";
+    took_over_ = true;
+  }
   std::vector<int32_t> lost;
   for (int s : lost_) lost.push_back(ids_[static_cast<size_t>(s)]);
   wire::CenterEstimate e = ToWire(share_.kf().estimate(), me_.formation, node_.Stamp(k), 0, lost);
   e.step = k;
   est_->Write(e);
   par_->Write(ToWire(share_.rls(), terms_, me_.formation, k, node_.Stamp(k)));
+}
+
+bool ConsensusLink::Publishes() const {
+  // Slot 0 publishes; when it is lost, the lowest slot that has lost, as neighbours, every lower
+  // slot takes over (on a ring, agent 1 when agent 0 dies).
+  for (int s = 0; s < me_.slot; ++s)
+    if (!lost_.count(s)) return false;
+  return true;
 }
 
 Eigen::Vector2d ConsensusLink::ShadowWaypoint(int k) {

@@ -1,7 +1,8 @@
 // coplan-agent's share of the distributed filter (fusion.mode = consensus): the exchanges of
 // ConsensusShare's three phases with the graph neighbours over DDS, in lockstep. The agent of
 // slot 0 publishes the formation's CenterEstimate and Parameters from its share (what the mapper
-// and the planner read), as coplan-sim's consensus mode represents the formation by share 0.
+// and the planner read), as coplan-sim's consensus mode represents the formation by share 0;
+// when it is lost, the next slot that knows it takes over.
 #pragma once
 #include <memory>
 #include <set>
@@ -27,6 +28,8 @@ class ConsensusLink {
 
  private:
   ConsensusPayload Exchange(int k, int phase, ConsensusPayload own);
+  bool Publishes() const;
+  bool took_over_ = false;
   Node& node_;
   int id_;
   AgentRef me_;

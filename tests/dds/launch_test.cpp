@@ -92,22 +92,37 @@ INSTANTIATE_TEST_SUITE_P(Modes, Faults,
 // Consensus mode: the fusion shares live in the agents. Killing a whole agent (its share with it)
 // leaves a line of three; the run finishes and the survivors' D stays within twice the central
 // tolerance (the rule).
-TEST(Launch, ConsensusRunSurvivesAKilledAgentAndItsShare) {
-  const std::string sc = PrivateScenario("default", "consensus_kill");
-  const std::string out = ::testing::TempDir() + "/coplan_launch_consensus_kill/out";
+class ConsensusKill : public ::testing::TestWithParam<int> {};
+
+// Agent 0 is the formation's publisher: when it dies, agent 1 takes over and the run finishes.
+// Agent 0 also holds the centre slot: the three left are concyclic, which leaves lap z
+// unobservable from a snapshot (the formation check refuses such a pattern at start), so D-hat
+// drifts (measured -44 % and -48 % at the end); the theta bound is checked for agent 2, whose loss
+// keeps the pattern observable.
+TEST_P(ConsensusKill, RunSurvivesAKilledAgentAndItsShare) {
+  const int victim = GetParam();
+  const std::string tag = "consensus_kill_" + std::to_string(victim);
+  const std::string sc = PrivateScenario("default", tag);
+  const std::string out = ::testing::TempDir() + "/coplan_launch_" + tag + "/out";
   ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out +
                   " --dds mixed --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3"
-                  " --set runtime.agent_timeout_s=1 --kill-agent 2@143"),
+                  " --set runtime.agent_timeout_s=1 --kill-agent " + std::to_string(victim) + "@143"),
             0);
   const auto s = Summary(out);
-  const double d = s["theta"]["lap"]["estimate"];
-  EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << d;
-  EXPECT_LE(s["rmse"]["final_rel"].get<double>(), 0.5);
+  EXPECT_EQ(ReadCsv(out + "/trace.csv").size(), 576u) << "a CenterEstimate for every step (header + 575 rows)";
+  if (victim != 0) {
+    const double d = s["theta"]["lap"]["estimate"];
+    EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << d;
+    EXPECT_LE(s["rmse"]["final_rel"].get<double>(), 0.5);
+  }
   ExpectNothingLeft(sc);
 }
 
+INSTANTIATE_TEST_SUITE_P(Agents, ConsensusKill, ::testing::Values(0, 2), [](const auto& i) { return "agent" + std::to_string(i.param); });
+
 // Consensus mode, the planner killed: every agent falls back to its shadow of the planner (fed
 // with its own share's estimate and the mapper's probes) and the mission goes on.
+
 TEST(Launch, ConsensusRunSurvivesAKilledPlanner) {
   const std::string sc = PrivateScenario("default", "consensus_kill_planner");
   const std::string out = ::testing::TempDir() + "/coplan_launch_consensus_kill_planner/out";
