@@ -73,7 +73,9 @@ TEST(Planner, KeepsTheFormationInsideTheDomainAndDwellsWhenAsked) {
   in.z_hat = 1e3;
   for (int k = 0; k < 100; ++k) {
     const PlannerStep s = p.Plan(in);
-    if (k % 2 == 0) EXPECT_EQ(s.next_center, in.center);  // dwell step
+    if (k % 2 == 0) {
+      EXPECT_EQ(s.next_center, in.center);  // dwell step
+    }
     EXPECT_TRUE((s.next_center.array() >= p.lower().array() - 1e-12).all());
     EXPECT_TRUE((s.next_center.array() <= p.upper().array() + 1e-12).all());
     in.center = s.next_center;
@@ -93,6 +95,40 @@ TEST(Planner, LawnmowerMovesAtTheStepLimitAndSweepsTheDomain) {
     ymax = std::max(ymax, in.center.y());
   }
   EXPECT_GT(ymax, p.upper().y() - o.lawnmower_spacing_m);
+}
+
+// The random-walk baseline: full-length steps (short only where the wall clamps them), inside the
+// domain, the same path for the same seed and another for another seed.
+TEST(Planner, RandomWalkStepsAtTheLimitStaysInsideAndFollowsItsSeed) {
+  auto walk = [](uint64_t seed) {
+    PlannerOptions o;
+    o.law = MotionLaw::kRandomWalk;
+    o.dwell = false;
+    o.seed = seed;
+    Planner p(o);
+    PlannerInput in;
+    in.center = Eigen::Vector2d(1.75, 1.75);
+    std::vector<Eigen::Vector2d> path;
+    int full = 0;
+    for (int k = 0; k < 400; ++k) {
+      const PlannerStep s = p.Plan(in);
+      EXPECT_TRUE((s.next_center.array() >= p.lower().array() - 1e-12).all());
+      EXPECT_TRUE((s.next_center.array() <= p.upper().array() + 1e-12).all());
+      const double len = (s.next_center - in.center).norm();
+      EXPECT_LE(len, o.max_step_m + 1e-12);
+      if (!s.clamped) {
+        EXPECT_NEAR(len, o.max_step_m, 1e-12);
+        ++full;
+      }
+      in.center = s.next_center;
+      path.push_back(in.center);
+    }
+    EXPECT_GT(full, 300) << "most steps are not at a wall";
+    return path;
+  };
+  const auto a = walk(5), b = walk(5), c = walk(6);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
 }
 
 TEST(Agents, MoveAtMostTheSpeedLimitAndFormationSlotsAreAssigned) {
