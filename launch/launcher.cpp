@@ -237,6 +237,14 @@ int RunLaunch(const LaunchArgs& a) {
     status = watch->CreateReader<wire::AgentStatus>();
   }
   std::map<int, int> formation_step;  // highest step any agent of a formation reported
+  auto kill_child = [&](const std::string& role, int index, int step) {  // fault injection
+    for (auto& c : children)
+      if (c.role == role && c.index == index && !c.done) {
+        std::cerr << "coplan-launch: fault injection: killing " << Describe(c) << " at step " << step << "\n";
+        c.killed_by_us = true;
+        kill(c.pid, SIGKILL);
+      }
+  };
   bool failed = false, stop_sent = false;
   auto signal_all = [&](int sig) {
     for (auto& c : children)
@@ -257,32 +265,17 @@ int RunLaunch(const LaunchArgs& a) {
         formation_step[s.formation_id] = std::max(formation_step[s.formation_id], s.step);
         auto it = kill_at.find(s.agent_id);
         if (it != kill_at.end() && s.step >= it->second) {
-          for (auto& c : children)
-            if (c.role == "agent" && c.index == s.agent_id && !c.done) {
-              std::cerr << "coplan-launch: fault injection: killing agent " << s.agent_id << " at step " << s.step << "\n";
-              c.killed_by_us = true;
-              kill(c.pid, SIGKILL);
-            }
+          kill_child("agent", s.agent_id, s.step);
           kill_at.erase(it);
         }
       }
       if (kill_mapper_at >= 0 && formation_step[0] >= kill_mapper_at) {
-        for (auto& c : children)
-          if (c.role == "mapper" && !c.done) {
-            std::cerr << "coplan-launch: fault injection: killing the mapper at step " << formation_step[0] << "\n";
-            c.killed_by_us = true;
-            kill(c.pid, SIGKILL);
-          }
+        kill_child("mapper", 0, formation_step[0]);
         kill_mapper_at = -1;
       }
       for (auto it = kill_planner_at.begin(); it != kill_planner_at.end();) {
         if (formation_step[it->first] >= it->second) {
-          for (auto& c : children)
-            if (c.role == "planner" && c.index == it->first && !c.done) {
-              std::cerr << "coplan-launch: fault injection: killing planner " << it->first << " at step " << formation_step[it->first] << "\n";
-              c.killed_by_us = true;
-              kill(c.pid, SIGKILL);
-            }
+          kill_child("planner", it->first, formation_step[it->first]);
           it = kill_planner_at.erase(it);
         } else {
           ++it;

@@ -101,7 +101,6 @@ ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, co
   double wi = 1.0;
   for (size_t k = 0; k < ids.size(); ++k)
     if (k < nbrs.size() && nbrs[k]) wi -= w(k);
-
   auto acc = [](ConsensusPayload* m, double w, const ConsensusPayload& o) {
     m->omega += w * o.omega;
     m->q += w * o.q;
@@ -112,15 +111,8 @@ ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, co
     m->located += w * o.located;
     m->failed += w * o.failed;
   };
-  ConsensusPayload m;
-  m.omega = wi * self.omega;
-  m.q = wi * self.q;
-  m.x = wi * self.x;
-  m.position = wi * self.position;
-  m.reading = wi * self.reading;
-  m.usable = wi * self.usable;
-  m.located = wi * self.located;
-  m.failed = wi * self.failed;
+  ConsensusPayload m;  // zero
+  acc(&m, wi, self);
   for (size_t k = 0; k < ids.size(); ++k)
     if (k < nbrs.size() && nbrs[k]) acc(&m, w(k), *nbrs[k]);
   return m;

@@ -274,22 +274,16 @@ void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const st
     if (!initialized_) return;
     // Time still advances: predict in place and publish, so that one Step is always one filter
     // step (the smoother and the identifier pair consecutive steps ts_s apart).
-    Predict(center_);
-    ++steps_;
+    Begin(center_, 0.0);
     Publish(center_);
     return;
   }
   c /= nc;
-  if (!initialized_) {
-    if (nz == 0) {
-      status_.rejected_nonfinite += static_cast<long long>(readings.size());
-      return;
-    }
-    Initialize(c, zsum / nz);
-  } else {
-    Predict(c);
-    ++steps_;
+  if (!initialized_ && nz == 0) {
+    status_.rejected_nonfinite += static_cast<long long>(readings.size());
+    return;
   }
+  Begin(c, nz > 0 ? zsum / nz : 0.0);  // initialise on the first step, else predict to c
   // Gate against the prior: a reading is an outlier only if most of the formation agrees with
   // the prior. When more than half fail, the prior is what is wrong (model mismatch, e.g. a
   // fresh plume): the gate is overridden for this step and the event counted.
