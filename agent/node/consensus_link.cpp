@@ -103,9 +103,7 @@ void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading)
   }
   std::vector<int32_t> lost;
   for (int s : lost_) lost.push_back(ids_[static_cast<size_t>(s)]);
-  wire::CenterEstimate e = ToWire(share_.kf().estimate(), me_.formation, node_.Stamp(k), 0, lost);
-  e.step = k;
-  est_->Write(e);
+  est_->Write(ToWire(share_.kf().estimate(), me_.formation, k, node_.Stamp(k), 0, lost));
   par_->Write(ToWire(share_.rls(), terms_, me_.formation, k, node_.Stamp(k)));
 }
 

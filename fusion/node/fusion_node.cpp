@@ -92,10 +92,8 @@ int RunFusion(const NodeArgs& a, int formation) {
     fusion.Step(pos, val);
     if (!fusion.kf().initialized()) continue;  // no reading yet (real time): nothing to publish for step k
     const KfStatus& ks = fusion.kf().status();
-    wire::CenterEstimate we = ToWire(fusion.estimate(), formation, node.Stamp(k),
-                                     static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now);
-    we.step = k;  // the mission step (the filter counts its own steps from its first reading)
-    if (!est_w->Write(we)) std::cerr << "coplan-fusion " << formation << ": CenterEstimate write failed at step " << k << "\n";
+    if (!est_w->Write(ToWire(fusion.estimate(), formation, k, node.Stamp(k),
+                             static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now))) std::cerr << "coplan-fusion " << formation << ": CenterEstimate write failed at step " << k << "\n";
     if (!par_w->Write(ToWire(fusion.rls(), terms, formation, k, node.Stamp(k))))
       std::cerr << "coplan-fusion " << formation << ": Parameters write failed at step " << k << "\n";
   }

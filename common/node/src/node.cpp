@@ -70,11 +70,11 @@ std::chrono::milliseconds Node::agent_timeout() const {
   return std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().agent_timeout_s()));
 }
 
-wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, long long stamp, uint32_t rejected,
+wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, int step, long long stamp, uint32_t rejected,
                             const std::vector<int32_t>& lost) {
   wire::CenterEstimate w;
   w.formation_id = formation;
-  w.step = e.step;
+  w.step = step;
   w.stamp_ns = stamp;
   w.center_x_m = e.center.x();
   w.center_y_m = e.center.y();

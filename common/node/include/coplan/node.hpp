@@ -65,7 +65,8 @@ class Node {
 };
 
 // Core <-> wire.
-wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, long long stamp_ns, uint32_t rejected,
+// step: the mission step (the filter counts its own steps from its first reading), as Parameters.
+wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, int step, long long stamp_ns, uint32_t rejected,
                             const std::vector<int32_t>& lost);
 CenterEstimate FromWire(const wire::CenterEstimate& w);
 wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step, long long stamp_ns);
