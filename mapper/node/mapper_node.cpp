@@ -86,7 +86,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
     const double t = k * lo.ts_s;
     for (int f = 0; f < nf; ++f) {
       wire::CenterEstimate we;
-      if (est_r->TakeIf(&we, node.WaitFor(k, 0.6), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
+      if (est_r->TakeIf(&we, node.FormationInputWait(k, 0.6, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
         est[f] = FromWire(we);
         missing_readings += static_cast<long long>(we.lost_agents.size());
         for (int32_t id : we.lost_agents) {
@@ -100,10 +100,10 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
         }
       } else {
         ++missing_estimates;
-        if (!node.realtime()) throw std::runtime_error("no CenterEstimate of formation " + std::to_string(f) + " for step " + std::to_string(k));
+        if (node.MissingFormationInputIsFatal()) throw std::runtime_error("no CenterEstimate of formation " + std::to_string(f) + " for step " + std::to_string(k));
       }
       wire::Parameters wp;
-      if (par_r->TakeIf(&wp, node.WaitFor(k, 0.6), [&](const wire::Parameters& x) { return x.formation_id == f && x.step == k; })) {
+      if (par_r->TakeIf(&wp, node.FormationInputWait(k, 0.6, k > 0), [&](const wire::Parameters& x) { return x.formation_id == f && x.step == k; })) {
         ThetaVec th;
         ThetaMat c;
         if (static_cast<size_t>(wp.theta.size()) == terms.size() && FromWire(wp, &th, &c)) {
@@ -114,7 +114,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
         }
       } else {
         ++missing_parameters;
-        if (!node.realtime()) throw std::runtime_error("no Parameters of formation " + std::to_string(f) + " for step " + std::to_string(k));
+        if (node.MissingFormationInputIsFatal()) throw std::runtime_error("no Parameters of formation " + std::to_string(f) + " for step " + std::to_string(k));
       }
     }
     est_r->Discard([&](const wire::CenterEstimate& x) { return x.step <= k; });

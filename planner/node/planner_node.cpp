@@ -24,7 +24,7 @@ int RunPlanner(const NodeArgs& a, int formation) {
   for (int k = 0; k < lo.steps; ++k) {
     wire::CenterEstimate we;
     wire::MapProbe pr;
-    const bool have_e = est_r->TakeIf(&we, node.WaitFor(k, 0.85), [&](const wire::CenterEstimate& x) { return x.formation_id == formation && x.step == k; });
+    const bool have_e = est_r->TakeIf(&we, node.FormationInputWait(k, 0.85, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == formation && x.step == k; });
     // Consensus mode has no single point of failure in the loop: once the mapper has been heard,
     // it gets the agent timeout, then the planner goes on with its last probe (a stale map).
     const auto probe_wait = lo.consensus && mapper_heard && !node.realtime() ? node.agent_timeout() : node.WaitFor(k, 0.85);
@@ -42,8 +42,9 @@ int RunPlanner(const NodeArgs& a, int formation) {
     est_r->Discard([&](const wire::CenterEstimate& x) { return x.formation_id != formation || x.step <= k; });
     probe_r->Discard([&](const wire::MapProbe& x) { return x.formation_id != formation || x.step <= k; });
     if (!have_e || !have_p) {
-      if (!node.realtime()) throw std::runtime_error("planner " + std::to_string(formation) + ": no input for step " + std::to_string(k));
-      ++held;  // realtime: no new waypoints this step; the agents keep their last target
+      if (node.MissingFormationInputIsFatal())
+        throw std::runtime_error("planner " + std::to_string(formation) + ": no input for step " + std::to_string(k));
+      ++held;  // realtime or consensus: no new waypoints this step (the agents keep their target or plan locally)
       continue;
     }
     const CenterEstimate e = FromWire(we);

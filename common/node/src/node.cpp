@@ -66,6 +66,11 @@ std::chrono::milliseconds Node::WaitFor(int k, double phase) const {
   return std::max(std::chrono::milliseconds(0), std::chrono::duration_cast<std::chrono::milliseconds>(left));
 }
 
+std::chrono::milliseconds Node::FormationInputWait(int k, double phase, bool heard) const {
+  if (!realtime_ && lo_.consensus && heard) return kTakeoverTimeouts * agent_timeout();
+  return WaitFor(k, phase);
+}
+
 std::chrono::milliseconds Node::agent_timeout() const {
   return std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().agent_timeout_s()));
 }
