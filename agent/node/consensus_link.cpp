@@ -55,7 +55,7 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
     const int degree = static_cast<int>(nb.size() - lost_.size());
     m.degree = degree;
     m.live = live_;
-    out_->Write(m);
+    Send(m);
     std::vector<ConsensusPayload> got(nb.size());
     std::vector<const ConsensusPayload*> ptr(nb.size(), nullptr);
     std::vector<int> degrees(nb.size(), 0);
@@ -68,9 +68,7 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
       const auto wait = lost_.count(nb[j]) ? std::chrono::milliseconds(0)
                         : heard_.count(nb[j]) ? node_.agent_timeout() * static_cast<int>(max_degree_ + 1)
                                               : node_.WaitFor(k, 0);
-      if (in_->TakeIf(&r, wait, [&](const wire::ConsensusMsg& x) {
-            return x.agent_id == from && x.step == k && x.phase == phase && x.iteration == it;
-          })) {
+      if (Receive(from, k, phase, it, wait, &r)) {
         got[j] = FromWire(r);
         ptr[j] = &got[j];
         degrees[j] = r.degree;
@@ -91,6 +89,33 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
     });
   }
   return own;
+}
+
+void ConsensusLink::Send(const wire::ConsensusMsg& m) {
+  if (sent_.size() == 2) sent_.erase(sent_.begin());
+  sent_.push_back(m);
+  if (!out_->Write(m))
+    std::cerr << "coplan-agent " << id_ << ": the middleware refused consensus message step " << m.step << " phase "
+              << m.phase << " iteration " << m.iteration << "\n";
+}
+
+void ConsensusLink::Resend() {
+  for (const auto& m : sent_) out_->Write(m);
+}
+
+bool ConsensusLink::Receive(int from, int k, int phase, int it, std::chrono::milliseconds wait, wire::ConsensusMsg* out) {
+  // Resent messages arrive again: the receiver takes the first and Exchange discards the rest.
+  constexpr std::chrono::milliseconds kResendPeriod{20};
+  const auto pred = [&](const wire::ConsensusMsg& x) {
+    return x.agent_id == from && x.step == k && x.phase == phase && x.iteration == it;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (in_->TakeIf(out, std::max(std::chrono::milliseconds(0), std::min(left, kResendPeriod)), pred)) return true;
+    if (left <= kResendPeriod) return false;
+    Resend();
+  }
 }
 
 void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading) {

@@ -28,6 +28,14 @@ class ConsensusLink {
 
  private:
   ConsensusPayload Exchange(int k, int phase, ConsensusPayload own);
+  // Sends m and keeps it with the one before it for Resend.
+  void Send(const wire::ConsensusMsg& m);
+  // ConsensusMsg is best effort (see qos.cpp): while an agent waits it sends its last two
+  // messages again every kResendPeriod. Two suffice: a neighbour is at most one exchange behind
+  // (it cannot finish exchange n+1 without this agent's message n+1, sent only after n).
+  void Resend();
+  // Takes neighbour `from`'s message of (k, phase, it), waiting up to `wait` while resending.
+  bool Receive(int from, int k, int phase, int it, std::chrono::milliseconds wait, wire::ConsensusMsg* out);
   bool Publishes() const;
   bool took_over_ = false;
   Node& node_;
@@ -40,6 +48,7 @@ class ConsensusLink {
   int live_ = 0;                // agents of the formation believed alive (min over what neighbours report)
   size_t max_degree_ = 0;
   std::unique_ptr<Writer<wire::ConsensusMsg>> out_;
+  std::vector<wire::ConsensusMsg> sent_;  // the last two sent, oldest first
   std::unique_ptr<Reader<wire::ConsensusMsg>> in_;
   std::unique_ptr<Writer<wire::CenterEstimate>> est_;
   std::unique_ptr<Writer<wire::Parameters>> par_;

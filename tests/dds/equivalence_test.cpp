@@ -30,11 +30,10 @@ INSTANTIATE_TEST_SUITE_P(AllVendors, Equivalence,
                          ::testing::Values(Case{"default", "fast"}, Case{"default", "cyclone"}, Case{"default", "mixed"},
                                            Case{"two_formations", "fast"}, Case{"two_formations", "cyclone"},
                                            Case{"two_formations", "mixed"},
-                                           // consensus mode: the agents are the fusion (no coplan-fusion process).
-                                           // Agents on Fast DDS with each other ("fast") are left out: 1 run
-                                           // in ~8 stalled on a consensus message until the neighbour timeout
-                                           // (docs/NOTES.md); in "mixed" the agents talk Cyclone DDS.
-                                           Case{"default", "cyclone", kConsensusRing3}, Case{"default", "mixed", kConsensusRing3}),
+                                           // consensus mode: the agents are the fusion (no coplan-fusion process);
+                                           // in "fast" they talk Fast DDS to each other, in "mixed" Cyclone DDS.
+                                           Case{"default", "fast", kConsensusRing3}, Case{"default", "cyclone", kConsensusRing3},
+                                           Case{"default", "mixed", kConsensusRing3}),
                          [](const auto& i) { return i.param.scenario + "_" + i.param.dds + (i.param.sets.empty() ? "" : "_consensus"); });
 
 }  // namespace

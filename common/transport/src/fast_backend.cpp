@@ -103,9 +103,18 @@ class ReaderListener : public fdds::DataReaderListener {
   ReaderListener(wire::TopicKind k, std::function<void(const void*)> s, std::function<void()> m)
       : kind_(k), sample_(std::move(s)), match_(std::move(m)) {}
   void on_data_available(fdds::DataReader* r) override { Drain(r); }
+  // Called by the listener and by Poll. Neither ever blocks on drain_: Fast DDS calls
+  // on_data_available with the reader's own lock held and take() acquires that lock, so a
+  // blocking drain_ would invert the order (measured: lockstep stalls under CPU load). A caller
+  // that finds drain_ held leaves pending_ set; the holder takes again before it leaves, and
+  // checks once more after unlocking, so nothing that arrived is left in the cache.
   void Drain(fdds::DataReader* r) {
-    std::lock_guard<std::mutex> g(drain_);
-    Ops(kind_).take_all(r, sample_);
+    pending_.store(true);
+    while (pending_.load()) {
+      std::unique_lock<std::mutex> g(drain_, std::try_to_lock);
+      if (!g.owns_lock()) return;
+      while (pending_.exchange(false)) Ops(kind_).take_all(r, sample_);
+    }
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
     matched_ = s.current_count;
@@ -115,6 +124,7 @@ class ReaderListener : public fdds::DataReaderListener {
 
  private:
   std::mutex drain_;
+  std::atomic<bool> pending_{false};
   wire::TopicKind kind_;
   std::function<void(const void*)> sample_;
   std::function<void()> match_;
@@ -189,10 +199,8 @@ class FastReader : public ReaderImpl {
     sub_->delete_datareader(r_);
   }
   int Matched() override { return l_->matched_; }
-  // No drain from the application thread: Fast DDS calls on_data_available with the reader's own
-  // lock held, so taking here (under our drain lock) inverts the lock order with the listener;
-  // measured: lockstep runs stalled for seconds under CPU load until this was removed.
-  void Poll() override {}
+  // Takes whatever a missed data-available notification left in the cache (see Drain).
+  void Poll() override { l_->Drain(r_); }
 
  private:
   fdds::Subscriber* sub_;

@@ -10,6 +10,15 @@ const TopicQos& QosFor(wire::TopicKind k) {
   // first heartbeat drops what was sent between match and that heartbeat: measured 6 of 10
   // Fast->Cyclone runs losing part of a 32-sample burst), and a late or restarted process gets
   // the latest sample of every instance.
+  //
+  // Except ConsensusMsg: best effort and volatile. Each agent writes 3 L samples a step in
+  // bursts to every other agent, and Fast DDS 2.9.1's reliability machinery collapsed under that
+  // load: measured with gdb on stalled lockstep runs (3 runs at once on 2 cores, 2 in 13 and 1 in
+  // 24 stalled for 140 s or more, no UDP datagram dropped), an agent's reader spent minutes in
+  // StatefulReader::processGapMsg walking GAPs of thousands of sequence numbers one at a time
+  // under the reader lock, its consensus messages queued behind. Consensus messages are only
+  // useful within their exchange, and the agents resend their last two while they wait
+  // (ConsensusLink::Resend), which repairs a loss without any reliability protocol.
   //                      reliable transient depth instances per-inst large
   static const TopicQos table[wire::kTopicKinds] = {
       /* Measurement    */ {true, true, 8, 128, 8, false},
@@ -19,7 +28,7 @@ const TopicQos& QosFor(wire::TopicKind k) {
       /* MapProbe       */ {true, true, 8, 128, 8, false},
       /* FieldMap       */ {true, true, 2, 32, 2, true},
       /* Waypoint       */ {true, true, 8, 128, 8, false},
-      /* ConsensusMsg   */ {true, true, 32, 128, 32, false},
+      /* ConsensusMsg   */ {false, false, 32, 128, 32, false},
   };
   return table[static_cast<int>(k)];
 }
