@@ -39,6 +39,16 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
   // Every agent can become the formation's publisher (see Publishes()).
   est_ = node.dds().CreateWriter<wire::CenterEstimate>();
   par_ = node.dds().CreateWriter<wire::Parameters>();
+  resender_ = std::thread([this] { ResendLoop(); });
+}
+
+ConsensusLink::~ConsensusLink() {
+  {
+    std::lock_guard<std::mutex> g(sent_mutex_);
+    stop_ = true;
+  }
+  stop_cv_.notify_all();
+  resender_.join();
 }
 
 ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own) {
@@ -68,7 +78,9 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
       const auto wait = lost_.count(nb[j]) ? std::chrono::milliseconds(0)
                         : heard_.count(nb[j]) ? node_.agent_timeout() * static_cast<int>(max_degree_ + 1)
                                               : node_.WaitFor(k, 0);
-      if (Receive(from, k, phase, it, wait, &r)) {
+      if (in_->TakeIf(&r, wait, [&](const wire::ConsensusMsg& x) {
+            return x.agent_id == from && x.step == k && x.phase == phase && x.iteration == it;
+          })) {
         got[j] = FromWire(r);
         ptr[j] = &got[j];
         degrees[j] = r.degree;
@@ -92,6 +104,7 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
 }
 
 void ConsensusLink::Send(const wire::ConsensusMsg& m) {
+  std::lock_guard<std::mutex> g(sent_mutex_);
   if (sent_.size() == 2) sent_.erase(sent_.begin());
   sent_.push_back(m);
   if (!out_->Write(m))
@@ -99,23 +112,12 @@ void ConsensusLink::Send(const wire::ConsensusMsg& m) {
               << m.phase << " iteration " << m.iteration << "\n";
 }
 
-void ConsensusLink::Resend() {
-  for (const auto& m : sent_) out_->Write(m);
-}
-
-bool ConsensusLink::Receive(int from, int k, int phase, int it, std::chrono::milliseconds wait, wire::ConsensusMsg* out) {
-  // Resent messages arrive again: the receiver takes the first and Exchange discards the rest.
+void ConsensusLink::ResendLoop() {
+  // A resent message arrives again: the receiver takes the first and Exchange discards the rest.
   constexpr std::chrono::milliseconds kResendPeriod{20};
-  const auto pred = [&](const wire::ConsensusMsg& x) {
-    return x.agent_id == from && x.step == k && x.phase == phase && x.iteration == it;
-  };
-  const auto deadline = std::chrono::steady_clock::now() + wait;
-  for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (in_->TakeIf(out, std::max(std::chrono::milliseconds(0), std::min(left, kResendPeriod)), pred)) return true;
-    if (left <= kResendPeriod) return false;
-    Resend();
-  }
+  std::unique_lock<std::mutex> g(sent_mutex_);
+  while (!stop_cv_.wait_for(g, kResendPeriod, [this] { return stop_; }))
+    for (const auto& m : sent_) out_->Write(m);
 }
 
 void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading) {

@@ -4,8 +4,11 @@
 // and the planner read), as coplan-sim's consensus mode represents the formation by share 0;
 // when it is lost, the next slot that knows it takes over.
 #pragma once
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <set>
+#include <thread>
 
 #include "coplan/consensus_fusion.hpp"
 #include "coplan/formation_planner.hpp"
@@ -16,6 +19,7 @@ namespace coplan {
 class ConsensusLink {
  public:
   ConsensusLink(Node& node, int agent_id, const AgentRef& me);
+  ~ConsensusLink();
   // Step k with this agent's position and reading.
   void Step(int k, const Eigen::Vector2d& position, double reading);
   // Local fallback for the planner: a shadow of the formation's planner, fed every step with this
@@ -28,14 +32,14 @@ class ConsensusLink {
 
  private:
   ConsensusPayload Exchange(int k, int phase, ConsensusPayload own);
-  // Sends m and keeps it with the one before it for Resend.
+  // Sends m and keeps it with the one before it for the resender.
   void Send(const wire::ConsensusMsg& m);
-  // ConsensusMsg is best effort (see qos.cpp): while an agent waits it sends its last two
-  // messages again every kResendPeriod. Two suffice: a neighbour is at most one exchange behind
-  // (it cannot finish exchange n+1 without this agent's message n+1, sent only after n).
-  void Resend();
-  // Takes neighbour `from`'s message of (k, phase, it), waiting up to `wait` while resending.
-  bool Receive(int from, int k, int phase, int it, std::chrono::milliseconds wait, wire::ConsensusMsg* out);
+  // ConsensusMsg is best effort (see qos.cpp): a thread sends the last two messages again every
+  // kResendPeriod for as long as the agent runs, whatever it is waiting for (a neighbour may
+  // still lack this agent's last message while this agent already waits for its waypoint). Two
+  // suffice: a neighbour is at most one exchange behind (it cannot finish exchange n+1 without
+  // this agent's message n+1, sent only after n).
+  void ResendLoop();
   bool Publishes() const;
   bool took_over_ = false;
   Node& node_;
@@ -48,7 +52,11 @@ class ConsensusLink {
   int live_ = 0;                // agents of the formation believed alive (min over what neighbours report)
   size_t max_degree_ = 0;
   std::unique_ptr<Writer<wire::ConsensusMsg>> out_;
-  std::vector<wire::ConsensusMsg> sent_;  // the last two sent, oldest first
+  std::mutex sent_mutex_;
+  std::condition_variable stop_cv_;
+  bool stop_ = false;                     // under sent_mutex_
+  std::vector<wire::ConsensusMsg> sent_;  // the last two sent, oldest first (under sent_mutex_)
+  std::thread resender_;                  // last member: started after, joined before the rest
   std::unique_ptr<Reader<wire::ConsensusMsg>> in_;
   std::unique_ptr<Writer<wire::CenterEstimate>> est_;
   std::unique_ptr<Writer<wire::Parameters>> par_;

@@ -60,11 +60,11 @@ class MultiHost : public ::testing::Test {
   HostState before_;
 };
 
-// coplan-sim's trace of default.json, the first `steps` steps.
-std::string SimTrace(int steps) {
-  const std::string dir = ::testing::TempDir() + "/coplan_multihost_sim" + std::to_string(steps);
+// coplan-sim's trace of default.json, the first `steps` steps (sets: further --set options).
+std::string SimTrace(int steps, const std::string& sets = "") {
+  const std::string dir = ::testing::TempDir() + "/coplan_multihost_sim" + std::to_string(steps) + (sets.empty() ? "" : "_sets");
   EXPECT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + "default.json --out " + dir +
-                  " --set time.steps=" + std::to_string(steps)),
+                  " --set time.steps=" + std::to_string(steps) + sets),
             0);
   return dir + "/trace.csv";
 }
@@ -98,6 +98,23 @@ TEST_F(MultiHost, LockstepOverImpairedLinksStillEqualsCoplanSim) {
   ExpectSameTrace(SimTrace(kImpairedSteps), out + "/trace.csv");
   const auto ports = ReadJson(out + "/multihost.json").at("netsim").at("ports");
   EXPECT_GT(ports.at("p3").at("rx_dropped").get<long>(), 0) << "no loss was applied";
+  EXPECT_EQ(ports.at("p0").at("rx_dropped").get<long>(), 0) << "the mapper's link is not impaired";
+}
+
+// Consensus messages are best effort: the agents' resending repairs every loss (Fast DDS between
+// the agents, each consensus exchange over two impaired links).
+constexpr int kConsensusImpairedSteps = 60;  // nine exchanges a step, ~0.3 s a step at 10 ms
+TEST_F(MultiHost, ConsensusLockstepOverImpairedLinksStillEqualsCoplanSim) {
+  const std::string out = Dir("consensus_impaired");
+  const std::string sets = " --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3";
+  ASSERT_EQ(Shell(kHarness + " --no-figures --config " + kScenarios + "default.json --out " + out +
+                  " --dds fast --impair-agents 10/0.05 --set time.steps=" + std::to_string(kConsensusImpairedSteps) + sets),
+            0);
+  ExpectSameTrace(SimTrace(kConsensusImpairedSteps, sets), out + "/trace.csv");
+  const auto ports = ReadJson(out + "/multihost.json").at("netsim").at("ports");
+  long dropped = 0;
+  for (const char* p : {"p2", "p3", "p4", "p5"}) dropped += ports.at(p).at("rx_dropped").get<long>();
+  EXPECT_GT(dropped, 0) << "no loss was applied";
   EXPECT_EQ(ports.at("p0").at("rx_dropped").get<long>(), 0) << "the mapper's link is not impaired";
 }
 
