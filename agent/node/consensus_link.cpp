@@ -123,6 +123,11 @@ void ConsensusLink::ResendLoop() {
 void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading) {
   for (auto phase : {ConsensusShare::kCentre, ConsensusShare::kGate, ConsensusShare::kInformation})
     share_.Close(phase, Exchange(k, phase, share_.Open(phase, position, reading)));
+  if (share_.kf().identifiable() != identifiable_) {
+    identifiable_ = !identifiable_;
+    std::cerr << "coplan-agent " << id_ << ": identification " << (identifiable_ ? "resumed" : "withheld") << " at step " << k
+              << (identifiable_ ? "\n" : " (the agents left are on one circle about the centre: z confounded with lap z)\n");
+  }
   if (!Publishes() || !share_.kf().initialized()) return;
   if (me_.slot != 0 && !took_over_) {
     std::cerr << "coplan-agent " << id_ << ": the agents of lower slots are silent; publishing the formation's estimate from step " << k << "\n";
@@ -163,6 +168,7 @@ void ConsensusLink::WriteSummary(const std::string& path) const {
   if (!f) throw std::runtime_error("cannot write " + path);
   f << std::setprecision(17);
   f << "{\"agent_id\": " << id_ << ", \"formation\": " << me_.formation << ", \"filter_steps\": " << share_.kf().steps()
+    << ", \"unidentifiable_steps\": " << share_.kf().status().unidentifiable_steps
     << ", \"theta\": {";
   for (size_t i = 0; i < terms_.size(); ++i)
     f << (i ? ", " : "") << "\"" << terms_[i] << "\": " << share_.rls().theta()(static_cast<Eigen::Index>(i));

@@ -42,6 +42,7 @@ class ConsensusLink {
   void ResendLoop();
   bool Publishes() const;
   bool took_over_ = false;
+  bool identifiable_ = true;  // the share's verdict at the last step (logged when it changes)
   Node& node_;
   int id_;
   AgentRef me_;

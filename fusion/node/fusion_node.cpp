@@ -28,6 +28,7 @@ int RunFusion(const NodeArgs& a, int formation) {
   std::set<int> lost;   // agents given up on (lockstep): not waited for again until they speak
   std::set<int> heard;  // agents heard at least once: only those are given up on after agent_timeout
   long long late = 0;
+  bool identifiable = true;  // the filter's verdict at the last step (logged when it changes)
   for (int k = 0; k < lo.steps; ++k) {
     std::fill(pos.begin(), pos.end(), Eigen::Vector2d(nan, nan));
     std::fill(val.begin(), val.end(), nan);
@@ -90,6 +91,11 @@ int RunFusion(const NodeArgs& a, int formation) {
       if (!node.realtime()) lost.insert(ids[i]);
     }
     fusion.Step(pos, val);
+    if (fusion.kf().identifiable() != identifiable) {
+      identifiable = !identifiable;
+      std::cerr << "coplan-fusion " << formation << ": identification " << (identifiable ? "resumed" : "withheld")
+                << " at step " << k << (identifiable ? "\n" : " (the agents left are on one circle about the centre: z confounded with lap z)\n");
+    }
     if (!fusion.kf().initialized()) continue;  // no reading yet (real time): nothing to publish for step k
     const KfStatus& ks = fusion.kf().status();
     if (!est_w->Write(ToWire(fusion.estimate(), formation, k, node.Stamp(k),

@@ -69,14 +69,16 @@ int RunSim(const SimArgs& a) {
   sum.rmse_rel_mean = rel_n ? rel_sum / rel_n : NAN;
   const ThetaVec th = loop.FusedTheta();
   sum.theta_estimate.assign(th.data(), th.data() + th.size());
-  long long gate = 0, nonfinite = 0;
+  long long gate = 0, nonfinite = 0, unidentifiable = 0;
   for (size_t f = 0; f < lo.formations.size(); ++f) {
     gate += loop.kf(f).status().rejected_gate;
     nonfinite += loop.kf(f).status().rejected_nonfinite;
+    unidentifiable += loop.kf(f).status().unidentifiable_steps;
   }
   sum.extra = {{"formations", static_cast<double>(lo.formations.size())},
                {"rejected_gate", static_cast<double>(gate)},
-               {"rejected_nonfinite", static_cast<double>(nonfinite)}};
+               {"rejected_nonfinite", static_cast<double>(nonfinite)},
+               {"unidentifiable_steps", static_cast<double>(unidentifiable)}};
   if (lo.consensus) {
     double worst = 0;
     for (size_t f = 0; f < lo.formations.size(); ++f) worst = std::max(worst, loop.max_disagreement(f));

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "coplan/formation_fusion.hpp"
 #include "coplan/sensor.hpp"
 
 namespace coplan {
@@ -161,6 +162,106 @@ TEST(CooperativeKf, AStepWithNoReadingStillAdvancesTime) {
   EXPECT_NEAR(kf.estimate().q_now(0), f(c, 39), 0.5);
   EXPECT_NEAR(kf.estimate().z_t, f.zt, 0.1);
   ExpectSpd(kf);
+}
+
+// Information sum h h' of a snapshot of readings at the given offsets.
+Eigen::Matrix<double, 6, 6> SnapshotInfo(const std::vector<Eigen::Vector2d>& offsets) {
+  Eigen::Matrix<double, 6, 6> omega = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const auto& d : offsets) {
+    const Eigen::Matrix<double, 1, 6> h = CooperativeKf::ObservationRow(d).head<6>();
+    omega += h.transpose() * h;
+  }
+  return omega;
+}
+
+TEST(SnapshotEstimable, ZAndLapFromTheReadingsGeometry) {
+  const auto t = Triangle(0.3);  // centre + triangle
+  EXPECT_TRUE(SnapshotEstimable(SnapshotInfo(t), true));
+  // The centre lost: three agents on one circle about the centre, z only together with lap z.
+  EXPECT_FALSE(SnapshotEstimable(SnapshotInfo({t[1], t[2], t[3]}), false));
+  // A ring agent lost: z from the centre agent, lap z not from one snapshot.
+  EXPECT_TRUE(SnapshotEstimable(SnapshotInfo({t[0], t[1], t[2]}), false));
+  EXPECT_FALSE(SnapshotEstimable(SnapshotInfo({t[0], t[1], t[2]}), true));
+  // Without a centre agent, z is one of six unknowns: three agents at different radii do not
+  // give it, six not on one conic (two triangles at two radii) do.
+  EXPECT_FALSE(SnapshotEstimable(SnapshotInfo({{0.3, 0}, {-0.1, 0.2}, {-0.05, -0.25}}), false));
+  std::vector<Eigen::Vector2d> two_radii;
+  for (int i = 0; i < 6; ++i) {
+    const double a = i * M_PI / 3, r = i % 2 ? 0.15 : 0.3;
+    two_radii.emplace_back(r * std::cos(a), r * std::sin(a));
+  }
+  EXPECT_TRUE(SnapshotEstimable(SnapshotInfo(two_radii), true));
+  EXPECT_FALSE(SnapshotEstimable(Eigen::Matrix<double, 6, 6>::Zero(), false));  // no reading
+  // Scale-free: the same pattern 100 times smaller.
+  EXPECT_TRUE(SnapshotEstimable(SnapshotInfo(Triangle(0.003)), true));
+  EXPECT_FALSE(SnapshotEstimable(SnapshotInfo({{0.003, 0}, {-0.003, 0}, {0, 0.003}}), false));
+}
+
+// Positions and readings of centre + triangle (0.3 m) about c at step k, slot `lost` silent (-1: none).
+void TriangleSnapshot(const Quadratic& f, const Eigen::Vector2d& c, int k, int lost, std::vector<Eigen::Vector2d>* pos,
+                      std::vector<double>* rd) {
+  pos->clear();
+  rd->clear();
+  const auto t = Triangle(0.3);
+  for (int i = 0; i < 4; ++i) {
+    pos->push_back(c + t[static_cast<size_t>(i)]);
+    rd->push_back(i == lost ? NAN : f(c + t[static_cast<size_t>(i)], k));
+  }
+}
+
+TEST(CooperativeKf, IdentificationIsWithheldOnlyWhileTheAgentsLeftStayConcyclic) {
+  CooperativeKfOptions o;
+  o.sensor_noise_std = 1.0;
+  CooperativeKf kf(o);
+  Quadratic f;
+  const Eigen::Vector2d c(0.1, -0.2);
+  const int window = o.smoother_lag + 2;
+  int k = 0;
+  std::vector<Eigen::Vector2d> pos;
+  std::vector<double> rd;
+  auto step = [&](int lost) {
+    TriangleSnapshot(f, c, k++, lost, &pos, &rd);
+    kf.Step(pos, rd);
+  };
+  for (int i = 0; i < 30; ++i) step(-1);
+  EXPECT_TRUE(kf.identifiable());
+  for (int i = 0; i < window - 1; ++i) step(0);  // the centre reading missing: not yet persistent
+  EXPECT_TRUE(kf.identifiable());
+  step(0);
+  EXPECT_FALSE(kf.identifiable());
+  for (int i = 0; i < 5; ++i) step(0);
+  EXPECT_FALSE(kf.identifiable());
+  EXPECT_EQ(kf.status().unidentifiable_steps, 6);
+  step(-1);  // the centre back
+  EXPECT_TRUE(kf.identifiable());
+  for (int i = 0; i < 3 * window; ++i) step(2);  // a ring agent lost for good: z still estimable
+  EXPECT_TRUE(kf.identifiable());
+  EXPECT_EQ(kf.status().unidentifiable_steps, 6);
+}
+
+TEST(FormationFusion, TakesNoIdentificationRowWhileUnidentifiable) {
+  CooperativeKfOptions ko;
+  ko.sensor_noise_std = 1.0;
+  FormationFusion fusion(ko, {Term::kLap}, RlsOptions{});
+  Quadratic f;
+  const Eigen::Vector2d c(0.1, -0.2);
+  std::vector<Eigen::Vector2d> pos;
+  std::vector<double> rd;
+  auto step = [&](int k, bool centre) {
+    TriangleSnapshot(f, c, k, centre ? -1 : 0, &pos, &rd);
+    fusion.Step(pos, rd);
+  };
+  int k = 0;
+  for (; k < 40; ++k) step(k, true);
+  const RlsStatus before = fusion.rls().status();
+  const long long rows_before = before.updates + before.skipped + before.skipped_moving;
+  EXPECT_GT(rows_before, 0);
+  for (; k < 100; ++k) step(k, false);
+  const RlsStatus after = fusion.rls().status();
+  const long long withheld = fusion.kf().status().unidentifiable_steps;
+  EXPECT_EQ(withheld, 60 - (ko.smoother_lag + 2) + 1);
+  // Every step offers the identifier a row except the withheld ones.
+  EXPECT_EQ(after.updates + after.skipped + after.skipped_moving - rows_before, 60 - withheld);
 }
 
 TEST(CooperativeKf, SmoothedPairDifferenceIsTheFieldChange) {

@@ -1,6 +1,8 @@
 // coplan-launch as a user runs it: realtime mode, agents killed and restarted, signals, and
 // nothing left behind. Runs inside this test's private network namespace.
 #include <gtest/gtest.h>
+
+#include <cstdio>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -96,9 +98,11 @@ class ConsensusKill : public ::testing::TestWithParam<int> {};
 
 // Agent 0 is the formation's publisher: when it dies, agent 1 takes over and the run finishes.
 // Agent 0 also holds the centre slot: the three left are concyclic, which leaves lap z
-// unobservable from a snapshot (the formation check refuses such a pattern at start), so D-hat
-// drifts (measured -44 % and -48 % at the end); the theta bound is checked for agent 2, whose loss
-// keeps the pattern observable.
+// unobservable from a snapshot (the formation check refuses such a pattern at start); the
+// shares then withhold identification (CooperativeKf::identifiable) and keep their theta-hat,
+// where before D-hat drifted to -44 %. Agent 2's loss keeps the pattern observable. The map is
+// checked for agent 2 only: without the centre agent the survivors' z at the centre is itself
+// confounded with lap z, and the map's injection with it (final_rel measured 0.66 for agent 0).
 TEST_P(ConsensusKill, RunSurvivesAKilledAgentAndItsShare) {
   const int victim = GetParam();
   const std::string tag = "consensus_kill_" + std::to_string(victim);
@@ -110,10 +114,18 @@ TEST_P(ConsensusKill, RunSurvivesAKilledAgentAndItsShare) {
             0);
   const auto s = Summary(out);
   EXPECT_EQ(ReadCsv(out + "/trace.csv").size(), 576u) << "a CenterEstimate for every step (header + 575 rows)";
+  const double d = s["theta"]["lap"]["estimate"];
+  EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << d;
   if (victim != 0) {
-    const double d = s["theta"]["lap"]["estimate"];
-    EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << d;
     EXPECT_LE(s["rmse"]["final_rel"].get<double>(), 0.5);
+  }
+  std::printf("killed agent %d: D-hat %.5f, final_rel %.3f\n", victim, d, s["rmse"]["final_rel"].get<double>());
+  // Every survivor's own share (what outlives the mapper) too.
+  for (int id = 0; id < 4; ++id) {
+    if (id == victim) continue;
+    const auto share = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
+    const double di = share["theta"]["lap"];
+    EXPECT_LE(std::abs(di - kD) / kD, 2 * kDTol) << "agent " << id << ": " << di;
   }
   ExpectNothingLeft(sc);
 }

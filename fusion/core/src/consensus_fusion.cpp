@@ -184,7 +184,7 @@ void ConsensusShare::Close(Phase p, const ConsensusPayload& m) {
       q.head<6>() = n * inv_r * m.q;
       kf_.ApplyInformation(omega, q, static_cast<int>(std::lround(n * m.usable)));
       kf_.Finish();
-      if (kf_.smoothed_valid()) rls_.Update(kf_.smoothed(), kf_.options().ts_s);
+      if (kf_.smoothed_valid() && kf_.identifiable()) rls_.Update(kf_.smoothed(), kf_.options().ts_s);
       return;
     }
   }

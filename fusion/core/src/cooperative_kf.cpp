@@ -25,6 +25,11 @@ LocalState ToLocal(const Vec6& q) {
   return s;
 }
 
+// Relative size below which an eigenvalue of the scaled snapshot information counts as zero:
+// rank deficiency from geometry is exact, so round-off (~1e-16) is far below it, and a real
+// formation (offsets at least a hundredth of their RMS apart) far above.
+constexpr double kNullEigenvalue = 1e-9;
+
 bool Fail(std::string* error, const std::string& msg) {
   if (error) *error = msg;
   return false;
@@ -41,23 +46,37 @@ bool CooperativeKfOptions::IsValid(std::string* error) const {
   return true;
 }
 
+bool SnapshotEstimable(const Eigen::Matrix<double, 6, 6>& omega, bool need_lap) {
+  // A linear functional c'q is estimable from one snapshot iff c lies in the row space of the
+  // snapshot's rows, i.e. in the range of omega = sum h h': iff c has no component along the
+  // null space of omega. The Taylor rows mix units (1, m, m^2), so omega is first scaled by the
+  // RMS offset rho (rows h D, D = diag(1, 1/rho, 1/rho, 1/rho^2, ...)); c = e_z and c = e_xx + e_yy
+  // keep their directions under that scaling.
+  if (!(omega(0, 0) > 0)) return false;
+  const double rho2 = (omega(1, 1) + omega(2, 2)) / omega(0, 0);
+  if (!(rho2 > 0)) return false;
+  Vec6 d;
+  d << 1.0, 1.0 / std::sqrt(rho2), 1.0 / std::sqrt(rho2), 1.0 / rho2, 1.0 / rho2, 1.0 / rho2;
+  const Mat6 scaled = d.asDiagonal() * omega * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Mat6> eig(scaled);
+  const double top = eig.eigenvalues().maxCoeff();
+  Vec6 cz = Vec6::Zero(), clap = Vec6::Zero();
+  cz(0) = 1;
+  clap(3) = clap(5) = 1 / std::sqrt(2.0);
+  for (int i = 0; i < 6; ++i) {
+    if (eig.eigenvalues()(i) > kNullEigenvalue * top) continue;
+    const Vec6 v = eig.eigenvectors().col(i);
+    if (std::abs(v.dot(cz)) > std::sqrt(kNullEigenvalue)) return false;
+    if (need_lap && std::abs(v.dot(clap)) > std::sqrt(kNullEigenvalue)) return false;
+  }
+  return true;
+}
+
 bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string* error) {
   const int n = static_cast<int>(offsets.size());
   if (n < 3) return Fail(error, "a formation needs at least 3 agents, got " + std::to_string(n));
-  Eigen::MatrixXd A(n, 6);
-  for (int i = 0; i < n; ++i) A.row(i) = TaylorRow(offsets[i]);
-  // A linear functional c'q is estimable from one snapshot iff c lies in the row space of A.
-  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A.transpose());
-  auto estimable = [&](const Vec6& c) {
-    const Eigen::VectorXd w = cod.solve(c);
-    return (A.transpose() * w - c).norm() <= 1e-8 * std::max(1.0, c.norm());
-  };
-  Vec6 cz = Vec6::Zero(), cgx = Vec6::Zero(), cgy = Vec6::Zero(), clap = Vec6::Zero();
-  cz(0) = 1;
-  cgx(1) = 1;
-  cgy(2) = 1;
-  clap(3) = 1;
-  clap(5) = 1;
+  Mat6 omega = Mat6::Zero();
+  for (const auto& o : offsets) omega += TaylorRow(o).transpose() * TaylorRow(o);
   // The gradient needs offsets spanning the plane; with fewer than 6 agents it is separated from
   // the Hessian only over several steps (the filter carries it), so only the span is checked.
   Eigen::MatrixXd D(n, 2);
@@ -65,12 +84,10 @@ bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string*
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(D);
   if (svd.singularValues()(1) <= 1e-9 * std::max(1.0, svd.singularValues()(0)))
     return Fail(error, "formation is degenerate: offsets are collinear or coincident, the gradient is not observable");
-  (void)cgx;
-  (void)cgy;
-  if (!estimable(clap) || !estimable(cz)) {
+  if (!SnapshotEstimable(omega, true)) {
     std::ostringstream os;
     os << "formation makes z and lap z indistinguishable (e.g. all agents on one circle about the centre): "
-          "sum z_i = N z_c + (N a^2/4) lap z; put one agent at the centre or use offsets at different radii";
+          "sum z_i = N z_c + (N a^2/4) lap z; put one agent at the centre (without one, z is estimable only from six or more agents off any one conic)";
     return Fail(error, os.str());
   }
   return true;
@@ -143,6 +160,7 @@ bool CooperativeKf::PassesGate(const Eigen::Vector2d& d, double reading) const {
 void CooperativeKf::UpdateScalar(const Eigen::Vector2d& d, double reading) {
   Eigen::Matrix<double, 1, kStates> h = Eigen::Matrix<double, 1, kStates>::Zero();
   h.head<6>() = TaylorRow(d);  // (3)
+  snapshot_info_ += h.head<6>().transpose() * h.head<6>();
   const double R = o_.sensor_noise_std * o_.sensor_noise_std;
   const double nu = reading - h.dot(x_);
   const VecX Ph = P_ * h.transpose();
@@ -183,6 +201,12 @@ CenterEstimate CooperativeKf::MakeEstimate(const Eigen::Vector2d& center, const 
 }
 
 void CooperativeKf::Publish(const Eigen::Vector2d& center) {
+  if (SnapshotEstimable(snapshot_info_, false)) {
+    unseparated_run_ = 0;
+  } else {
+    ++unseparated_run_;
+  }
+  if (!identifiable()) ++status_.unidentifiable_steps;
   est_ = MakeEstimate(center, x_, P_, steps_, last_shift_m_);
   // Record this step for the smoother.
   const size_t cap = hist_.size();
@@ -329,6 +353,7 @@ Eigen::Matrix<double, 1, CooperativeKf::kStates> CooperativeKf::ObservationRow(c
 }
 
 void CooperativeKf::Begin(const Eigen::Vector2d& center, double z0) {
+  snapshot_info_.setZero();
   if (!initialized_) {
     Initialize(center, z0);
   } else {
@@ -345,6 +370,7 @@ void CooperativeKf::ApplyInformation(const MatX& omega, const VecX& q, int readi
   x_ += Pn * (q - omega * x_);
   P_ = 0.5 * (Pn + Pn.transpose());
   status_.accepted += readings_used;
+  snapshot_info_ += omega.topLeftCorner<6, 6>();
 }
 
 void CooperativeKf::Finish() {

@@ -60,6 +60,11 @@ struct CooperativeKfOptions {
 // Checks a formation's slot offsets (m, relative to its centroid): N >= 3, and z, grad z and
 // lap z estimable from one snapshot of readings. Returns false with the reason.
 bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string* error);
+// Whether z (and, with need_lap, also lap z) is estimable from one snapshot of readings with
+// information omega = sum h h' (h: Taylor rows about the centre). z is not for agents all on
+// one circle about the centre (sum z_i = N z_c + (N a^2/4) lap z: z only together with lap z),
+// nor without readings.
+bool SnapshotEstimable(const Eigen::Matrix<double, 6, 6>& omega, bool need_lap);
 
 struct CenterEstimate {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  // r_c^k, m
@@ -82,6 +87,7 @@ struct KfStatus {
   long long rejected_gate = 0;
   long long gate_overridden = 0;  // steps where most readings failed the gate (prior wrong, not outliers)
   long long resets = 0;  // numerical faults that forced a re-initialisation
+  long long unidentifiable_steps = 0;  // steps with identifiable() false (identification withheld)
 };
 
 class CooperativeKf {
@@ -102,6 +108,14 @@ class CooperativeKf {
   // Filter steps taken since initialisation (0 at the first step).
   int steps() const { return steps_; }
   const KfStatus& status() const { return status_; }
+  // False once the readings of every step of the smoother window (L + 2 steps) left z
+  // inestimable, i.e. confounded with lap z: the live agents are persistently on one circle
+  // about the centre (e.g. the centre agent of centre + triangle lost). The filter goes on; the
+  // identifier must not take rows (measured D-hat -44 % when it did). Not for lap z merely
+  // inestimable from a snapshot (centre + two, after a ring agent is lost): the filter resolves
+  // that over the formation's motion (measured D-hat +3 %). A single step with a reading
+  // missing does not count: the filter carries the state across it.
+  bool identifiable() const { return unseparated_run_ < static_cast<int>(hist_.size()); }
   // Filter state covariance (9x9, symmetric positive definite).
   const MatX& covariance() const { return P_; }
   bool initialized() const { return initialized_; }
@@ -158,6 +172,8 @@ class CooperativeKf {
   std::vector<Hist> hist_;
   int hist_count_ = 0;
   KfStatus status_;
+  Eigen::Matrix<double, 6, 6> snapshot_info_ = Eigen::Matrix<double, 6, 6>::Zero();  // this step's sum h h'
+  int unseparated_run_ = 0;  // consecutive steps whose readings left z confounded with lap z
   std::vector<int> gate_fail_;  // per reading: 0 ok, 1 gate, 2 non-finite (capacity reused)
 };
 

@@ -25,7 +25,7 @@ class FormationFusion : public FusionStage {
       : kf_(kf), rls_(terms, rls), ts_s_(kf.ts_s) {}
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) override {
     kf_.Step(positions, readings);
-    if (kf_.smoothed_valid()) rls_.Update(kf_.smoothed(), ts_s_);
+    if (kf_.smoothed_valid() && kf_.identifiable()) rls_.Update(kf_.smoothed(), ts_s_);
   }
   const CenterEstimate& estimate() const override { return kf_.estimate(); }
   const CooperativeKf& kf() const override { return kf_; }
