@@ -7,6 +7,8 @@
 namespace coplan {
 namespace {
 
+constexpr std::chrono::milliseconds kResendPeriod{20};
+
 CommGraph GraphOf(const LoopOptions& lo, int formation) {
   CommGraph g;
   std::string why;
@@ -43,6 +45,9 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
 }
 
 ConsensusLink::~ConsensusLink() {
+  // A neighbour may still lack this agent's last message (lost): a few more resends before
+  // leaving, or it waits out the neighbour timeout on the final step.
+  std::this_thread::sleep_for(5 * kResendPeriod);
   {
     std::lock_guard<std::mutex> g(sent_mutex_);
     stop_ = true;
@@ -114,7 +119,6 @@ void ConsensusLink::Send(const wire::ConsensusMsg& m) {
 
 void ConsensusLink::ResendLoop() {
   // A resent message arrives again: the receiver takes the first and Exchange discards the rest.
-  constexpr std::chrono::milliseconds kResendPeriod{20};
   std::unique_lock<std::mutex> g(sent_mutex_);
   while (!stop_cv_.wait_for(g, kResendPeriod, [this] { return stop_; }))
     for (const auto& m : sent_) out_->Write(m);
