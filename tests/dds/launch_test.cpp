@@ -77,7 +77,20 @@ TEST_P(Faults, AKilledAgentIsReportedAndTheRunFinishes) {
   const double lost = s["lost_agent_2_from_step"].get<double>();
   EXPECT_GE(lost, kill_step);
   EXPECT_LE(lost, kill_step + 20);  // killed when it reported kill_step; noticed within a few steps
-  EXPECT_EQ(s["lost_agents"].get<double>(), 1.0);
+  if (c.mode == "lockstep") {
+    EXPECT_EQ(s["lost_agents"].get<double>(), 1.0);
+  } else {
+    // Real time on 2 cores: a scheduling stall (the restarted agent catching up on its truth
+    // simulation is one) can make another agent's reading miss its deadline; such an agent is
+    // counted as lost at that step, and must be heard again (seen in 2 of 17 runs of the restart
+    // case: 2 and 4 agents counted lost).
+    for (int id : {0, 1, 3}) {
+      const std::string from = "lost_agent_" + std::to_string(id) + "_from_step";
+      if (s.contains(from)) {
+        EXPECT_TRUE(s.contains("lost_agent_" + std::to_string(id) + "_back_at_step")) << s.dump();
+      }
+    }
+  }
   if (c.restart) {
     ASSERT_TRUE(s.contains("lost_agent_2_back_at_step")) << s.dump();
     EXPECT_GT(s["lost_agent_2_back_at_step"].get<double>(), restart_step - 1);
