@@ -237,6 +237,16 @@ TEST(CooperativeKf, IdentificationIsWithheldOnlyWhileTheAgentsLeftStayConcyclic)
   for (int i = 0; i < 3 * window; ++i) step(2);  // a ring agent lost for good: z still estimable
   EXPECT_TRUE(kf.identifiable());
   EXPECT_EQ(kf.status().unidentifiable_steps, 6);
+  // The centre agent reporting outliers (gated out) is still there: not a lost centre.
+  const long long gated_before = kf.status().rejected_gate;
+  for (int i = 0; i < 2 * window; ++i) {
+    TriangleSnapshot(f, c, k++, -1, &pos, &rd);
+    rd[0] += 1000;  // 1000 sigma
+    kf.Step(pos, rd);
+  }
+  EXPECT_EQ(kf.status().rejected_gate - gated_before, 2 * window);
+  EXPECT_TRUE(kf.identifiable());
+  EXPECT_EQ(kf.status().unidentifiable_steps, 6);
 }
 
 TEST(FormationFusion, TakesNoIdentificationRowWhileUnidentifiable) {

@@ -115,7 +115,7 @@ class ConsensusKill : public ::testing::TestWithParam<int> {};
 // shares then withhold identification (CooperativeKf::identifiable) and keep their theta-hat,
 // where before D-hat drifted to -44 %. Agent 2's loss keeps the pattern observable. The map is
 // checked for agent 2 only: without the centre agent the survivors' z at the centre is itself
-// confounded with lap z, and the map's injection with it (final_rel measured 0.66 for agent 0).
+// confounded with lap z, and the map's injection with it (final_rel measured 0.54-0.67 for agent 0).
 TEST_P(ConsensusKill, RunSurvivesAKilledAgentAndItsShare) {
   const int victim = GetParam();
   const std::string tag = "consensus_kill_" + std::to_string(victim);

@@ -136,6 +136,9 @@ ConsensusPayload ConsensusShare::Open(Phase p, const Eigen::Vector2d& position, 
     case kGate:
       failed_ = false;
       if (finite && active_) {
+        // The geometry of this reading, gated or not (CooperativeKf::identifiable).
+        const Eigen::Matrix<double, 1, 6> h = CooperativeKf::ObservationRow(position - kf_.center()).head<6>();
+        m.omega = h.transpose() * h;
         m.usable = 1;
         failed_ = kf_.steps() > 0 && !kf_.Gate(position - kf_.center(), reading);
         m.failed = failed_ ? 1.0 : 0.0;
@@ -172,6 +175,7 @@ void ConsensusShare::Close(Phase p, const ConsensusPayload& m) {
       // Our own verdict is failed_ (set when the phase opened); the formation's count decides
       // whether the gate is overridden (most readings failing: the prior is wrong).
       override_ = m.failed > 0 && 2 * m.failed > m.usable;
+      if (active_) kf_.AddSnapshotGeometry(Eigen::Matrix<double, 6, 6>(m.omega));
       return;
     case kInformation: {
       if (!active_) return;

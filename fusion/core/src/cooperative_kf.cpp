@@ -160,7 +160,6 @@ bool CooperativeKf::PassesGate(const Eigen::Vector2d& d, double reading) const {
 void CooperativeKf::UpdateScalar(const Eigen::Vector2d& d, double reading) {
   Eigen::Matrix<double, 1, kStates> h = Eigen::Matrix<double, 1, kStates>::Zero();
   h.head<6>() = TaylorRow(d);  // (3)
-  snapshot_info_ += h.head<6>().transpose() * h.head<6>();
   const double R = o_.sensor_noise_std * o_.sensor_noise_std;
   const double nu = reading - h.dot(x_);
   const VecX Ph = P_ * h.transpose();
@@ -321,6 +320,7 @@ void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const st
       continue;
     }
     ++usable;
+    AddSnapshotGeometry(Eigen::Vector2d(positions[i] - c));
     if (o_.gate_sigma > 0 && steps_ > 0 && !PassesGate(positions[i] - c, readings[i])) {
       gate_fail_[i] = 1;
       ++fails;
@@ -352,6 +352,11 @@ Eigen::Matrix<double, 1, CooperativeKf::kStates> CooperativeKf::ObservationRow(c
   return h;
 }
 
+void CooperativeKf::AddSnapshotGeometry(const Eigen::Vector2d& d) {
+  const Eigen::Matrix<double, 1, 6> h = TaylorRow(d);
+  snapshot_info_ += h.transpose() * h;
+}
+
 void CooperativeKf::Begin(const Eigen::Vector2d& center, double z0) {
   snapshot_info_.setZero();
   if (!initialized_) {
@@ -370,7 +375,6 @@ void CooperativeKf::ApplyInformation(const MatX& omega, const VecX& q, int readi
   x_ += Pn * (q - omega * x_);
   P_ = 0.5 * (Pn + Pn.transpose());
   status_.accepted += readings_used;
-  snapshot_info_ += omega.topLeftCorner<6, 6>();
 }
 
 void CooperativeKf::Finish() {

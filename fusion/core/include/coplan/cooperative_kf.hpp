@@ -114,7 +114,7 @@ class CooperativeKf {
   // identifier must not take rows (measured D-hat -44 % when it did). Not for lap z merely
   // inestimable from a snapshot (centre + two, after a ring agent is lost): the filter resolves
   // that over the formation's motion (measured D-hat +3 %). A single step with a reading
-  // missing does not count: the filter carries the state across it.
+  // missing does not count: the filter carries the state across it, nor does a gated reading.
   bool identifiable() const { return unseparated_run_ < static_cast<int>(hist_.size()); }
   // Filter state covariance (9x9, symmetric positive definite).
   const MatX& covariance() const { return P_; }
@@ -126,6 +126,11 @@ class CooperativeKf {
   //   P - P (I + Omega P)^-1 Omega P (no inverse of P), for the fused information of all readings;
   // Finish: numerical checks and publication (estimate(), smoother, as Step does).
   void Begin(const Eigen::Vector2d& center, double z0);
+  // The snapshot geometry of this step (for identifiable()): every finite reading at offset d,
+  // used or gated out (the rule is about which agents report, not about outliers). Step adds
+  // its own; a consensus share adds the formation's average sum h h' (scale-free).
+  void AddSnapshotGeometry(const Eigen::Vector2d& d);
+  void AddSnapshotGeometry(const Eigen::Matrix<double, 6, 6>& omega) { snapshot_info_ += omega; }
   void ApplyInformation(const MatX& omega, const VecX& q, int readings_used);
   void Finish();
   // The observation row of a reading at offset d from the centre, and the gate against the prior.
