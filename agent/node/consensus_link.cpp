@@ -127,11 +127,7 @@ void ConsensusLink::ResendLoop() {
 void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading) {
   for (auto phase : {ConsensusShare::kCentre, ConsensusShare::kGate, ConsensusShare::kInformation})
     share_.Close(phase, Exchange(k, phase, share_.Open(phase, position, reading)));
-  if (share_.kf().identifiable() != identifiable_) {
-    identifiable_ = !identifiable_;
-    std::cerr << "coplan-agent " << id_ << ": identification " << (identifiable_ ? "resumed" : "withheld") << " at step " << k
-              << (identifiable_ ? "\n" : " (the agents left are on one circle about the centre: z confounded with lap z)\n");
-  }
+  ReportIdentifiability("coplan-agent " + std::to_string(id_), share_.kf(), k, &identifiable_);
   if (!Publishes() || !share_.kf().initialized()) return;
   if (me_.slot != 0 && !took_over_) {
     std::cerr << "coplan-agent " << id_ << ": the agents of lower slots are silent; publishing the formation's estimate from step " << k << "\n";

@@ -91,11 +91,7 @@ int RunFusion(const NodeArgs& a, int formation) {
       if (!node.realtime()) lost.insert(ids[i]);
     }
     fusion.Step(pos, val);
-    if (fusion.kf().identifiable() != identifiable) {
-      identifiable = !identifiable;
-      std::cerr << "coplan-fusion " << formation << ": identification " << (identifiable ? "resumed" : "withheld")
-                << " at step " << k << (identifiable ? "\n" : " (the agents left are on one circle about the centre: z confounded with lap z)\n");
-    }
+    ReportIdentifiability("coplan-fusion " + std::to_string(formation), fusion.kf(), k, &identifiable);
     if (!fusion.kf().initialized()) continue;  // no reading yet (real time): nothing to publish for step k
     const KfStatus& ks = fusion.kf().status();
     if (!est_w->Write(ToWire(fusion.estimate(), formation, k, node.Stamp(k),

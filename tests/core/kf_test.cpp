@@ -22,6 +22,18 @@ std::vector<Eigen::Vector2d> Triangle(double a) {
   return {{0, 0}, {a, 0}, {-0.5 * a, 0.5 * std::sqrt(3.0) * a}, {-0.5 * a, -0.5 * std::sqrt(3.0) * a}};
 }
 
+// Positions and readings of centre + triangle (0.3 m) about c at step k, slot `lost` silent (-1: none).
+void TriangleSnapshot(const Quadratic& f, const Eigen::Vector2d& c, int k, int lost, std::vector<Eigen::Vector2d>* pos,
+                      std::vector<double>* rd) {
+  pos->clear();
+  rd->clear();
+  const auto t = Triangle(0.3);
+  for (int i = 0; i < 4; ++i) {
+    pos->push_back(c + t[static_cast<size_t>(i)]);
+    rd->push_back(i == lost ? NAN : f(c + t[static_cast<size_t>(i)], k));
+  }
+}
+
 // The filter covariance is symmetric positive definite; the published 12x12 covariance of the
 // (k, k-1) pair is a linear image of it, positive semi-definite (rank 9).
 void ExpectSpd(const CooperativeKf& kf) {
@@ -112,13 +124,10 @@ TEST(CooperativeKf, NonFiniteReadingsAndOutliersAreLeftOutAndCounted) {
   CooperativeKf kf(o);
   Quadratic f;
   const Eigen::Vector2d c(0, 0);
+  std::vector<Eigen::Vector2d> pos;
+  std::vector<double> rd;
   for (int k = 0; k < 50; ++k) {
-    std::vector<Eigen::Vector2d> pos;
-    std::vector<double> rd;
-    for (const auto& d : Triangle(0.3)) {
-      pos.push_back(c + d);
-      rd.push_back(f(c + d, k));
-    }
+    TriangleSnapshot(f, c, k, -1, &pos, &rd);
     if (k == 30) rd[1] = std::nan("");
     if (k == 40) rd[2] += 1e4;  // a gross outlier: one reading of four
     if (k == 45) pos[3] = Eigen::Vector2d(INFINITY, 0);
@@ -142,17 +151,14 @@ TEST(CooperativeKf, AStepWithNoReadingStillAdvancesTime) {
   const std::vector<double> no_reading(4, NAN);
   kf.Step(none, no_reading);  // before the first reading: nothing to estimate yet
   EXPECT_FALSE(kf.initialized());
+  std::vector<Eigen::Vector2d> pos;
+  std::vector<double> rd;
   for (int k = 0; k < 40; ++k) {
     if (k == 20 || k == 21) {
       kf.Step(none, no_reading);
       continue;
     }
-    std::vector<Eigen::Vector2d> pos;
-    std::vector<double> rd;
-    for (const auto& d : Triangle(0.3)) {
-      pos.push_back(c + d);
-      rd.push_back(f(c + d, k));
-    }
+    TriangleSnapshot(f, c, k, -1, &pos, &rd);
     kf.Step(pos, rd);
   }
   EXPECT_EQ(kf.estimate().step, 39);
@@ -195,18 +201,6 @@ TEST(SnapshotEstimable, ZAndLapFromTheReadingsGeometry) {
   // Scale-free: the same pattern 100 times smaller.
   EXPECT_TRUE(SnapshotEstimable(SnapshotInfo(Triangle(0.003)), true));
   EXPECT_FALSE(SnapshotEstimable(SnapshotInfo({{0.003, 0}, {-0.003, 0}, {0, 0.003}}), false));
-}
-
-// Positions and readings of centre + triangle (0.3 m) about c at step k, slot `lost` silent (-1: none).
-void TriangleSnapshot(const Quadratic& f, const Eigen::Vector2d& c, int k, int lost, std::vector<Eigen::Vector2d>* pos,
-                      std::vector<double>* rd) {
-  pos->clear();
-  rd->clear();
-  const auto t = Triangle(0.3);
-  for (int i = 0; i < 4; ++i) {
-    pos->push_back(c + t[static_cast<size_t>(i)]);
-    rd->push_back(i == lost ? NAN : f(c + t[static_cast<size_t>(i)], k));
-  }
 }
 
 TEST(CooperativeKf, IdentificationIsWithheldOnlyWhileTheAgentsLeftStayConcyclic) {

@@ -1,5 +1,7 @@
 #include "coplan/node.hpp"
 
+#include <iostream>
+
 #include <cmath>
 
 namespace coplan {
@@ -97,6 +99,14 @@ wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, int step, lo
   w.rejected_readings = rejected;
   w.lost_agents = lost;
   return w;
+}
+
+void ReportIdentifiability(const std::string& who, const CooperativeKf& kf, int k, bool* was) {
+  if (kf.identifiable() == *was) return;
+  *was = kf.identifiable();
+  // One write: several processes share the terminal.
+  std::cerr << (who + ": identification " + (*was ? "resumed" : "withheld") + " at step " + std::to_string(k) +
+                (*was ? "\n" : " (the agents left are on one circle about the centre: z confounded with lap z)\n"));
 }
 
 CenterEstimate FromWire(const wire::CenterEstimate& w) {

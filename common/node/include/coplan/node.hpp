@@ -77,6 +77,9 @@ class Node {
 wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, int step, long long stamp_ns, uint32_t rejected,
                             const std::vector<int32_t>& lost);
 CenterEstimate FromWire(const wire::CenterEstimate& w);
+// Logs (to stderr, as `who`) when the filter's identifiable() verdict changes at step k;
+// *was holds the verdict of the last step (start with true).
+void ReportIdentifiability(const std::string& who, const CooperativeKf& kf, int k, bool* was);
 wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step, long long stamp_ns);
 // False (and nothing usable) when the sample's sizes do not fit or values are not finite.
 bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov);
