@@ -216,6 +216,10 @@ TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --dds lava"), 2);
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-agent 99@3"), 2);
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-planner 0@3"), 2);  // central mode
+  // Consensus graphs: disconnected, and naming an agent the formation does not have.
+  const std::string consensus = " --set fusion.mode=consensus --set fusion.graph=";
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x" + consensus + "0-1,2-3"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x" + consensus + "0-1,1-2,2-9"), 2);
   ExpectNothingLeft(sc);
 }
 
