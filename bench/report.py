@@ -184,4 +184,22 @@ per_c = (sg["281"]["ms_per_step"] - sg["141"]["ms_per_step"]) / (sg["281"]["cell
 w(f"- Scaling: each further formation of 4 adds {per_f:.3f} ms per step (linear; the shared map and the truth are")
 w(f"  the fixed part); on large grids each further cell adds {1e3 * per_c:.3f} us per step (linear in cells once the")
 w("  fixed per-step cost is amortised; the truth PDE and the observer both sweep the grid).")
+try:
+    seeds = load("seeds.json")
+except FileNotFoundError:
+    seeds = None
+if seeds:
+    w("")
+    w("## Identification over seeds (`bench/seeds.py`)\n")
+    w(f"coplan-sim on each scenario for seeds 1..{seeds['seeds']} (the seed draws the sensor noise, and through the")
+    w("closed loop the path). Errors relative to |D| for lap and to |v| for z_x, z_y; \"std\" is the mean of the")
+    w("runs' own summary.json `theta.<term>.std`, the identifier's covariance, which treats its rows as")
+    w("independent: RMS / std above 1 says by how much that std understates the spread over runs.\n")
+    w("| scenario | term | error per seed | mean | RMS | worst | mean std | RMS / std |")
+    w("|---|---|---|---|---|---|---|---|")
+    for sc, r in seeds["scenarios"].items():
+        for t, x in r["terms"].items():
+            per = " ".join(f"{e:+.2f}" for e in x["errors"])
+            w(f"| {sc} | {t} | {per} | {x['mean']:+.3f} | {x['rms']:.3f} | {x['worst']:+.2f} | {x['mean_std']:.3f} | "
+              f"{fmt(x['rms_over_std'], 1)} |")
 print("\n".join(out))

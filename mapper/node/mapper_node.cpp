@@ -178,8 +178,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   }
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.rmse_rel_mean = rel_sum / lo.steps;
-  const ThetaVec& th = mapper.fused_theta();
-  sum.theta_estimate.assign(th.data(), th.data() + th.size());
+  SetTheta(mapper.fused_theta(), mapper.fused_covariance(), &sum);
   // Agents' own counters (latest status of each).
   wire::AgentStatus s;
   while (status_r->Take(&s, std::chrono::milliseconds(0))) last_status[s.agent_id] = s;
@@ -199,6 +198,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   trace.Flush();
   rec.Close();
   WriteSummary(out_dir, sum);
+  for (const std::string& w : UnidentifiedTerms(sum)) std::cerr << "coplan-mapper: warning: " << w << "\n";
   probe_w->WaitForAcks(std::chrono::seconds(2));
   map_w->WaitForAcks(std::chrono::seconds(2));
   std::cerr << "coplan-mapper: wrote " << out_dir << "/trace.csv, summary.json and map.nc\n";

@@ -67,8 +67,9 @@ int RunSim(const SimArgs& a) {
   rec.Close();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.rmse_rel_mean = rel_n ? rel_sum / rel_n : NAN;
-  const ThetaVec th = loop.FusedTheta();
-  sum.theta_estimate.assign(th.data(), th.data() + th.size());
+  ThetaMat th_cov;
+  const ThetaVec th = loop.FusedTheta(&th_cov);
+  SetTheta(th, th_cov, &sum);
   long long gate = 0, nonfinite = 0, unidentifiable = 0;
   for (size_t f = 0; f < lo.formations.size(); ++f) {
     gate += loop.kf(f).status().rejected_gate;
@@ -86,6 +87,7 @@ int RunSim(const SimArgs& a) {
   }
   trace.Flush();
   WriteSummary(a.out, sum);
+  for (const std::string& w : UnidentifiedTerms(sum)) std::cerr << "coplan-sim: warning: " << w << "\n";
   if (!a.quiet) std::cerr << "wrote " << a.out << "/trace.csv, summary.json and map.nc\n";
   if (sc.output().figures() && !a.no_figures) WriteFigures(a.out, a.quiet);
   return 0;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "coplan/field_source.hpp"
+#include "coplan/mapper_core.hpp"
 
 namespace coplan {
 namespace {
@@ -88,6 +89,29 @@ TEST(ObserverOptions, RefusesAnUnstableFixedSubstepCount) {
   EXPECT_NE(why.find("unstable"), std::string::npos) << why;
   o.substeps = GlobalObserver::RequiredSubsteps(o, 0.05);
   EXPECT_TRUE(o.IsValid(&why)) << why;
+}
+
+TEST(CombineParameters, FusesInformationWeightedAndReturnsTheFusedCovariance) {
+  // Two formations, independent estimates: fused = (I1 + I2)^-1 (I1 t1 + I2 t2), cov = (I1 + I2)^-1.
+  ThetaVec t1(2), t2(2);
+  t1 << 1.0, 2.0;
+  t2 << 3.0, -2.0;
+  ThetaMat c1 = ThetaMat::Zero(2, 2), c2 = ThetaMat::Zero(2, 2);
+  c1.diagonal() << 1.0, 4.0;
+  c2.diagonal() << 3.0, 4.0;
+  ThetaVec out;
+  ThetaMat cov;
+  CombineParameters({t1, t2}, {c1, c2}, &out, &cov);
+  constexpr double kRoundOff = 1e-12;
+  EXPECT_NEAR(out(0), (1.0 * 1 + 3.0 / 3) / (1 + 1.0 / 3), kRoundOff);  // 1.5
+  EXPECT_NEAR(out(1), 0.0, kRoundOff);
+  EXPECT_NEAR(cov(0, 0), 1.0 / (1 + 1.0 / 3), kRoundOff);
+  EXPECT_NEAR(cov(1, 1), 2.0, kRoundOff);
+  EXPECT_NEAR(cov(0, 1), 0.0, kRoundOff);
+  // One formation: its own estimate and covariance.
+  CombineParameters({t2}, {c2}, &out, &cov);
+  EXPECT_EQ(out, t2);
+  EXPECT_EQ(cov, c2);
 }
 
 }  // namespace

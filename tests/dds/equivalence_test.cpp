@@ -24,6 +24,14 @@ TEST_P(Equivalence, LockstepTraceEqualsCoplanSim) {
   ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/sim" + c.sets), 0);
   ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/dds --dds " + c.dds + c.sets), 0);
   ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/trace.csv");
+  // The summaries' theta-hat and its std (the mapper fuses the formations' published covariances).
+  const auto ts = Summary(dir + "/sim")["theta"], td = Summary(dir + "/dds")["theta"];
+  for (const auto& [term, v] : ts.items())
+    for (const char* key : {"estimate", "std"}) {
+      ASSERT_TRUE(td[term][key].is_number()) << term << "." << key;
+      const double u = v[key], w = td[term][key];
+      EXPECT_LE(std::abs(u - w), kTraceRelTol * std::max(std::abs(u), std::abs(w))) << term << "." << key << " " << u << " vs " << w;
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVendors, Equivalence,

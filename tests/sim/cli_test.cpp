@@ -60,8 +60,32 @@ TEST(CoplanSim, WritesTraceAndSummaryDeterministically) {
             "step,t_s,formation,center_x_m,center_y_m,z_hat,z_bar,error,rmse,rmse_rel,theta_lap,theta_z_x,theta_z_y");
   EXPECT_EQ(std::count(ta.begin(), ta.end(), '\n'), 61);
   const std::string s = Slurp(a + "/summary.json");
-  for (const char* key : {"\"steps\": 60", "\"terms\"", "\"theta\"", "\"estimate\"", "\"truth\"", "\"initial\"", "\"final_rel\"", "\"wall_s\""})
+  for (const char* key : {"\"steps\": 60", "\"terms\"", "\"theta\"", "\"estimate\"", "\"std\"", "\"truth\"", "\"initial\"", "\"final_rel\"", "\"wall_s\""})
     EXPECT_NE(s.find(key), std::string::npos) << key;
+}
+
+// The summary gives each theta-hat's standard deviation, and the run warns about a term it did not
+// tell from zero. Measured (seed 1): advection z_x 0.0021 +- 0.0016 (warned), z_y 0.0045 +- 0.0006
+// and lap 0.0034 +- 0.00015 (not warned); default lap 0.0041 +- 0.00013 (not warned).
+TEST(CoplanSim, ReportsThetaStdAndWarnsAboutATermNotToldFromZero) {
+  const std::string a = ::testing::TempDir() + "/coplan_std_adv", d = ::testing::TempDir() + "/coplan_std_def";
+  std::string err;
+  ASSERT_EQ(RunSim("--config " + kScenarios + "advection.json --out " + a + " --quiet --no-figures", &err), 0);
+  EXPECT_NE(err.find("warning: theta z_x = "), std::string::npos) << err;
+  EXPECT_EQ(err.find("theta lap"), std::string::npos) << err;
+  EXPECT_EQ(err.find("theta z_y"), std::string::npos) << err;
+  const std::string s = Slurp(a + "/summary.json");
+  for (const char* term : {"\"lap\": {", "\"z_x\": {", "\"z_y\": {"}) {
+    const size_t at = s.find(term);
+    ASSERT_NE(at, std::string::npos) << term;
+    const size_t sd = s.find("\"std\": ", at);
+    ASSERT_NE(sd, std::string::npos) << term;
+    const double v = std::atof(s.c_str() + sd + 7);
+    EXPECT_GT(v, 0.0) << term;
+    EXPECT_LT(v, 0.01) << term;  // far below the prior's 1.0: the rows did inform every term
+  }
+  ASSERT_EQ(RunSim("--config " + kScenarios + "default.json --out " + d + " --quiet --no-figures", &err), 0);
+  EXPECT_EQ(err.find("warning"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -55,12 +55,34 @@ void WriteSummary(const std::string& dir, const RunSummary& s) {
   for (size_t i = 0; i < s.terms.size(); ++i) {
     const double est = i < s.theta_estimate.size() ? s.theta_estimate[i] : NAN;
     const double tru = i < s.theta_truth.size() ? s.theta_truth[i] : NAN;
-    o << (i ? ", " : "") << JsonString(s.terms[i]) << ": {\"estimate\": " << JsonNumber(est) << ", \"truth\": " << JsonNumber(tru) << "}";
+    const double sd = i < s.theta_std.size() ? s.theta_std[i] : NAN;
+    o << (i ? ", " : "") << JsonString(s.terms[i]) << ": {\"estimate\": " << JsonNumber(est) << ", \"std\": " << JsonNumber(sd)
+      << ", \"truth\": " << JsonNumber(tru) << "}";
   }
   o << "},\n  \"rmse\": {\"initial\": " << JsonNumber(s.rmse_initial) << ", \"final\": " << JsonNumber(s.rmse_final)
     << ", \"final_rel\": " << JsonNumber(s.rmse_final_rel) << ", \"mean_rel\": " << JsonNumber(s.rmse_rel_mean) << "},\n";
   for (const auto& kv : s.extra) o << "  " << JsonString(kv.first) << ": " << JsonNumber(kv.second) << ",\n";
   o << "  \"wall_s\": " << JsonNumber(s.wall_s) << "\n}\n";
+}
+
+void SetTheta(const ThetaVec& theta, const ThetaMat& cov, RunSummary* s) {
+  s->theta_estimate.assign(theta.data(), theta.data() + theta.size());
+  s->theta_std.assign(static_cast<size_t>(theta.size()), NAN);
+  if (cov.rows() != theta.size() || cov.cols() != theta.size()) return;
+  for (Eigen::Index i = 0; i < theta.size(); ++i)
+    if (cov(i, i) >= 0) s->theta_std[static_cast<size_t>(i)] = std::sqrt(cov(i, i));
+}
+
+std::vector<std::string> UnidentifiedTerms(const RunSummary& s) {
+  std::vector<std::string> out;
+  for (size_t i = 0; i < s.terms.size() && i < s.theta_estimate.size() && i < s.theta_std.size(); ++i) {
+    const double est = s.theta_estimate[i], sd = s.theta_std[i];
+    if (!std::isfinite(est) || !std::isfinite(sd) || std::abs(est) > kUnidentifiedSigmas * sd) continue;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "theta %s = %.3g +- %.2g (std): not told from zero by this run", s.terms[i].c_str(), est, sd);
+    out.push_back(buf);
+  }
+  return out;
 }
 
 }  // namespace coplan

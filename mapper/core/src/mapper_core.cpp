@@ -4,9 +4,11 @@
 
 namespace coplan {
 
-void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out) {
+void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out,
+                       ThetaMat* out_cov) {
   if (theta.size() == 1) {
     *out = theta[0];
+    if (out_cov) *out_cov = cov[0];
     return;
   }
   const Eigen::Index m = theta[0].size();
@@ -20,7 +22,9 @@ void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<The
     b += I * theta[f];
   }
   Eigen::LLT<ThetaMat> llt(info);
-  *out = llt.info() == Eigen::Success ? ThetaVec(llt.solve(b)) : theta[0];
+  const bool ok = llt.info() == Eigen::Success;
+  *out = ok ? ThetaVec(llt.solve(b)) : theta[0];
+  if (out_cov) *out_cov = ok ? ThetaMat(llt.solve(ThetaMat::Identity(m, m))) : cov[0];
 }
 
 MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& truth, double ambient) {
@@ -61,7 +65,7 @@ void MapperCore::Advance(const std::vector<CenterEstimate>& estimates, const std
                          const std::vector<ThetaMat>& cov) {
   injections_.resize(estimates.size());
   for (size_t f = 0; f < estimates.size(); ++f) injections_[f] = ToInjection(estimates[f]);
-  CombineParameters(theta, cov, &fused_);
+  CombineParameters(theta, cov, &fused_, &fused_cov_);
   observer_.Step(terms_, fused_, injections_);
 }
 

@@ -60,7 +60,7 @@ double ClosedLoop::max_disagreement(size_t f) const {
   return c ? c->max_disagreement() : 0.0;
 }
 
-ThetaVec ClosedLoop::FusedTheta() const {
+ThetaVec ClosedLoop::FusedTheta(ThetaMat* fused_cov) const {
   std::vector<ThetaVec> th;
   std::vector<ThetaMat> cov;
   for (const auto& f : fusion_) {
@@ -68,7 +68,7 @@ ThetaVec ClosedLoop::FusedTheta() const {
     cov.push_back(f->rls().covariance());
   }
   ThetaVec out;
-  CombineParameters(th, cov, &out);
+  CombineParameters(th, cov, &out, fused_cov);
   return out;
 }
 

@@ -11,8 +11,10 @@
 namespace coplan {
 
 // Information-weighted fusion of several formations' theta-hat (covariances as weights); with
-// one formation it returns its theta-hat unchanged.
-void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out);
+// one formation it returns its theta-hat (and covariance) unchanged. out_cov, if set, gets the
+// fused covariance (the inverse of the summed information).
+void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out,
+                       ThetaMat* out_cov = nullptr);
 
 struct MapScore {
   double rmse = 0, rmse_rel = 0;
@@ -38,6 +40,7 @@ class MapperCore {
   // The truth on the map grid from the last Score() call.
   const std::vector<double>& truth_grid() const { return scratch_; }
   const ThetaVec& fused_theta() const { return fused_; }
+  const ThetaMat& fused_covariance() const { return fused_cov_; }
 
  private:
   GlobalObserver observer_;
@@ -45,6 +48,7 @@ class MapperCore {
   std::vector<double> scratch_;
   std::vector<Injection> injections_;
   ThetaVec fused_;
+  ThetaMat fused_cov_;
 };
 
 }  // namespace coplan
