@@ -4,3 +4,7 @@ if(COPLAN_BUILD_BENCHMARKS)
   add_executable(coplan-micro-bench micro_bench.cpp)
   target_link_libraries(coplan-micro-bench PRIVATE coplan_sim_core benchmark::benchmark)
 endif()
+# Lyapunov function of Section V along whole noise-free runs (a measurement, not a speed figure).
+add_executable(coplan-lyapunov-check lyapunov_check.cpp)
+target_link_libraries(coplan-lyapunov-check PRIVATE coplan_config)
+target_compile_definitions(coplan-lyapunov-check PRIVATE COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -185,6 +185,24 @@ w(f"- Scaling: each further formation of 4 adds {per_f:.3f} ms per step (linear;
 w(f"  the fixed part); on large grids each further cell adds {1e3 * per_c:.3f} us per step (linear in cells once the")
 w("  fixed per-step cost is amortised; the truth PDE and the observer both sweep the grid).")
 try:
+    lyap = load("lyapunov.json")
+except FileNotFoundError:
+    lyap = None
+if lyap:
+    w("")
+    w("## Lyapunov function of Section V (`build/bin/coplan-lyapunov-check`)\n")
+    w("default.json without sensor noise, truth theta known: V = (e^2 + dTheta' R^-1 dTheta) / 2 per step; a rise")
+    w("counts above 1e-9 V. The paper concludes V never rises; docs/NOTES.md derives the terms its eq. (14) leaves out.\n")
+    w("| run | steps | V rose on | largest rise | V first / max / last | motion term > 0 on | e^2/2 rose on | parameter term rose on |")
+    w("|---|---|---|---|---|---|---|---|")
+    names = {"paper_law": "eq. (11) as printed (descend, every step)",
+             "paper_law_plain_rls": "the same, identifier of eq. (8) (plain RLS, Euler row)",
+             "shipped_law": "shipped (ascend, dwell)"}
+    for k, x in lyap.items():
+        w(f"| {names.get(k, k)} | {x['steps']} | {x['rises']} | {x['largest_rise']:.4g} | "
+          f"{x['v_first']:.3g} / {x['v_max']:.4g} / {x['v_last']:.4g} | {x['motion_term_positive']} | "
+          f"{x['rises_error_term']} | {x['rises_parameter_term']} |")
+try:
     seeds = load("seeds.json")
 except FileNotFoundError:
     seeds = None

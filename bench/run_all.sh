@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every benchmark in one run, then docs/BENCHMARKS.md from their JSON output.
 #   bench/run_all.sh [RUNS]     (as root; default 5; builds first; root for the DDS runs' namespaces)
-# Writes bench/results/{micro,whole_runs,baselines_<scenario>,seeds}.json and docs/BENCHMARKS.md.
+# Writes bench/results/{micro,whole_runs,baselines_<scenario>,lyapunov,seeds}.json and docs/BENCHMARKS.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${1:-5}
@@ -23,6 +23,8 @@ for sc in default advection; do
       --set "planner.law=$law" 2> /dev/null
   done
 done
+echo "bench: Lyapunov function along noise-free runs" >&2
+build/bin/coplan-lyapunov-check > "$R/lyapunov.json" 2> /dev/null
 echo "bench: identification over seeds" >&2
 $PY bench/seeds.py --seeds 8 --out "$R/seeds.json" 2> /dev/null
 $PY bench/report.py "$R" > docs/BENCHMARKS.md
