@@ -69,6 +69,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   std::vector<CenterEstimate> est(nf);
   std::vector<ThetaVec> theta(nf, ThetaVec::Zero(static_cast<Eigen::Index>(terms.size())));
   std::vector<ThetaMat> cov(nf, ThetaMat::Identity(static_cast<Eigen::Index>(terms.size()), static_cast<Eigen::Index>(terms.size())));
+  std::vector<ThetaMat> cov_robust = cov;
   std::map<int, int> lost_since;   // agent -> first step it was missing
   std::map<int, int> back_since;   // agent -> first step it was heard again after being lost
   long long missing_readings = 0;
@@ -105,10 +106,11 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
       wire::Parameters wp;
       if (par_r->TakeIf(&wp, node.FormationInputWait(k, 0.6, k > 0), [&](const wire::Parameters& x) { return x.formation_id == f && x.step == k; })) {
         ThetaVec th;
-        ThetaMat c;
-        if (static_cast<size_t>(wp.theta.size()) == terms.size() && FromWire(wp, &th, &c)) {
+        ThetaMat c, cr;
+        if (static_cast<size_t>(wp.theta.size()) == terms.size() && FromWire(wp, &th, &c, &cr)) {
           theta[f] = th;
           cov[f] = c;
+          cov_robust[f] = cr;
         } else {
           ++bad_parameters;
         }
@@ -178,7 +180,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   }
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.rmse_rel_mean = rel_sum / lo.steps;
-  SetTheta(mapper.fused_theta(), mapper.fused_covariance(), &sum);
+  SetTheta(mapper.fused_theta(), CombineRobustCovariance(cov, cov_robust), &sum);
   // Agents' own counters (latest status of each).
   wire::AgentStatus s;
   while (status_r->Take(&s, std::chrono::milliseconds(0))) last_status[s.agent_id] = s;

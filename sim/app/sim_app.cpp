@@ -67,9 +67,7 @@ int RunSim(const SimArgs& a) {
   rec.Close();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.rmse_rel_mean = rel_n ? rel_sum / rel_n : NAN;
-  ThetaMat th_cov;
-  const ThetaVec th = loop.FusedTheta(&th_cov);
-  SetTheta(th, th_cov, &sum);
+  SetTheta(loop.FusedTheta(), loop.FusedRobustCovariance(), &sum);
   long long gate = 0, nonfinite = 0, unidentifiable = 0;
   for (size_t f = 0; f < lo.formations.size(); ++f) {
     gate += loop.kf(f).status().rejected_gate;

@@ -48,6 +48,7 @@ TEST(Scenario, UnknownKeyWrongTypeAndBadValuesNameTheCulprit) {
   ExpectConfigError(Scenario(R"("field": {"kind": "lava"})"), "field.kind");
   ExpectConfigError(Scenario(R"("planner": {"dwell": false})"), "rls.stationary_rows_only");
   ExpectConfigError(Scenario(R"("runtime": {"mode": "turbo"})"), "runtime.mode");
+  ExpectConfigError(Scenario(R"("rls": {"robust_lag_rows": -1})"), "rls.robust_lag_rows");
 }
 
 TEST(Scenario, OverridesSetNestedRepeatedAndListValues) {

@@ -91,8 +91,10 @@ TEST(ObserverOptions, RefusesAnUnstableFixedSubstepCount) {
   EXPECT_TRUE(o.IsValid(&why)) << why;
 }
 
-TEST(CombineParameters, FusesInformationWeightedAndReturnsTheFusedCovariance) {
-  // Two formations, independent estimates: fused = (I1 + I2)^-1 (I1 t1 + I2 t2), cov = (I1 + I2)^-1.
+TEST(CombineParameters, FusesInformationWeightedAndGivesTheFusedCovariance) {
+  // Two formations, independent estimates: fused = (I1 + I2)^-1 (I1 t1 + I2 t2); its covariance
+  // is (I1 + I2)^-1 when each formation's covariance is right, and W (I1 R1 I1 + I2 R2 I2) W when
+  // formation f's true covariance is R_f.
   ThetaVec t1(2), t2(2);
   t1 << 1.0, 2.0;
   t2 << 3.0, -2.0;
@@ -100,18 +102,21 @@ TEST(CombineParameters, FusesInformationWeightedAndReturnsTheFusedCovariance) {
   c1.diagonal() << 1.0, 4.0;
   c2.diagonal() << 3.0, 4.0;
   ThetaVec out;
-  ThetaMat cov;
-  CombineParameters({t1, t2}, {c1, c2}, &out, &cov);
+  CombineParameters({t1, t2}, {c1, c2}, &out);
   constexpr double kRoundOff = 1e-12;
   EXPECT_NEAR(out(0), (1.0 * 1 + 3.0 / 3) / (1 + 1.0 / 3), kRoundOff);  // 1.5
   EXPECT_NEAR(out(1), 0.0, kRoundOff);
-  EXPECT_NEAR(cov(0, 0), 1.0 / (1 + 1.0 / 3), kRoundOff);
+  ThetaMat cov = CombineRobustCovariance({c1, c2}, {c1, c2});
+  EXPECT_NEAR(cov(0, 0), 1.0 / (1 + 1.0 / 3), kRoundOff);  // 0.75
   EXPECT_NEAR(cov(1, 1), 2.0, kRoundOff);
   EXPECT_NEAR(cov(0, 1), 0.0, kRoundOff);
-  // One formation: its own estimate and covariance.
-  CombineParameters({t2}, {c2}, &out, &cov);
+  // Formation 1's estimate really 4x as uncertain: var = 0.75^2 (1 * 4 + 3 / 9) = 2.4375 on x.
+  cov = CombineRobustCovariance({c1, c2}, {4.0 * c1, c2});
+  EXPECT_NEAR(cov(0, 0), 0.75 * 0.75 * (4.0 + 3.0 / 9.0), kRoundOff);
+  // One formation: its own estimate and robust covariance.
+  CombineParameters({t2}, {c2}, &out);
   EXPECT_EQ(out, t2);
-  EXPECT_EQ(cov, c2);
+  EXPECT_EQ(CombineRobustCovariance({c2}, {2.0 * c2}), 2.0 * c2);
 }
 
 }  // namespace

@@ -97,5 +97,55 @@ TEST(Rls, NonFiniteRowsAreSkipped) {
   EXPECT_EQ(rls.status().updates, 0);
 }
 
+// Spread of theta-hat over replications against the std the identifier reports, on rows whose
+// equation errors are independent and on rows whose errors are AR(1) with rho = 0.9 (as smoothed
+// rows are): the plain covariance then understates the spread by about sqrt((1+rho)/(1-rho)) = 4.4;
+// the robust one (Bartlett kernel over 24 rows) must not.
+struct Spread {
+  double rms_error = 0, plain_std = 0, robust_std = 0;
+};
+Spread MonteCarlo(double rho, int lag_rows) {
+  constexpr int kRuns = 200, kRows = 600;
+  const double theta = 0.004, sy = 2.0;
+  RlsOptions o;
+  o.bias_compensation = false;
+  o.robust_lag_rows = lag_rows;
+  GaussianStream g(21);
+  Spread s;
+  for (int run = 0; run < kRuns; ++run) {
+    Rls rls({Term::kLap}, o);
+    double e = sy * g.Next();
+    for (int k = 0; k < kRows; ++k) {
+      const double phi = 500.0 * (1.0 + 0.5 * g.Next());
+      rls.Update(Row({phi}, theta * phi + e, 0.0, sy * sy));
+      e = rho * e + std::sqrt(1 - rho * rho) * sy * g.Next();  // stationary: var e = sy^2
+    }
+    const double d = rls.theta()(0) - theta;
+    s.rms_error += d * d / kRuns;
+    s.plain_std += std::sqrt(rls.covariance()(0, 0)) / kRuns;
+    s.robust_std += std::sqrt(rls.robust_covariance()(0, 0)) / kRuns;
+  }
+  s.rms_error = std::sqrt(s.rms_error);
+  return s;
+}
+
+TEST(Rls, RobustCovarianceFollowsTheSpreadOfCorrelatedRows) {
+  // 200 replications: the RMS error itself is known to ~5 %. The Bartlett kernel over 24 rows
+  // captures 1 + 2 sum_l (1 - l/25) 0.9^l = 12.3 of the long-run variance factor (1+rho)/(1-rho) = 19,
+  // so for rho = 0.9 RMS / robust std is expected near sqrt(19 / 12.3) = 1.24 (measured 1.31; 0.99
+  // for independent rows, where the plain std gives 0.97). Hence the band [0.7, 1.5].
+  constexpr double kLow = 0.7, kHigh = 1.5;
+  const Spread iid = MonteCarlo(0.0, 24), ar = MonteCarlo(0.9, 24), ar0 = MonteCarlo(0.9, 0);
+  EXPECT_GT(iid.rms_error / iid.plain_std, kLow);
+  EXPECT_LT(iid.rms_error / iid.plain_std, kHigh);
+  EXPECT_GT(iid.rms_error / iid.robust_std, kLow);
+  EXPECT_LT(iid.rms_error / iid.robust_std, kHigh);
+  EXPECT_GT(ar.rms_error / ar.plain_std, 3.0);  // the plain std is ~4x optimistic
+  EXPECT_GT(ar.rms_error / ar.robust_std, kLow);
+  EXPECT_LT(ar.rms_error / ar.robust_std, kHigh);
+  // Without a lag the robust covariance is the independent-rows one.
+  EXPECT_NEAR(ar0.robust_std / ar0.plain_std, 1.0, 0.1);
+}
+
 }  // namespace
 }  // namespace coplan

@@ -6,13 +6,16 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 namespace {
 
 const std::string kSim = std::string(COPLAN_BINARY_DIR) + "/bin/coplan-sim";
 const std::string kScenarios = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/";
 
 int RunSim(const std::string& args, std::string* err = nullptr) {
-  const std::string errfile = ::testing::TempDir() + "/coplan_cli_err.txt";
+  // One file per process: ctest runs the tests of this file in parallel processes.
+  const std::string errfile = ::testing::TempDir() + "/coplan_cli_err_" + std::to_string(getpid()) + ".txt";
   const int rc = std::system((kSim + " " + args + " 2>" + errfile + " >/dev/null").c_str());
   if (err) {
     std::ifstream in(errfile);
@@ -64,16 +67,16 @@ TEST(CoplanSim, WritesTraceAndSummaryDeterministically) {
     EXPECT_NE(s.find(key), std::string::npos) << key;
 }
 
-// The summary gives each theta-hat's standard deviation, and the run warns about a term it did not
-// tell from zero. Measured (seed 1): advection z_x 0.0021 +- 0.0016 (warned), z_y 0.0045 +- 0.0006
-// and lap 0.0034 +- 0.00015 (not warned); default lap 0.0041 +- 0.00013 (not warned).
+// The summary gives each theta-hat's standard deviation (robust to correlated rows), and the run
+// warns about a term it did not tell from zero. Measured (seed 1): advection z_x 0.0021 +- 0.0034
+// (warned), lap 0.0034 +- 0.0003 (not warned; z_y 0.0045 +- 0.0023 sits on the 2-std line, so it is
+// not asserted); default lap 0.0041 +- 0.0003 (not warned).
 TEST(CoplanSim, ReportsThetaStdAndWarnsAboutATermNotToldFromZero) {
   const std::string a = ::testing::TempDir() + "/coplan_std_adv", d = ::testing::TempDir() + "/coplan_std_def";
   std::string err;
   ASSERT_EQ(RunSim("--config " + kScenarios + "advection.json --out " + a + " --quiet --no-figures", &err), 0);
   EXPECT_NE(err.find("warning: theta z_x = "), std::string::npos) << err;
   EXPECT_EQ(err.find("theta lap"), std::string::npos) << err;
-  EXPECT_EQ(err.find("theta z_y"), std::string::npos) << err;
   const std::string s = Slurp(a + "/summary.json");
   for (const char* term : {"\"lap\": {", "\"z_x\": {", "\"z_y\": {"}) {
     const size_t at = s.find(term);

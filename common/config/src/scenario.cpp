@@ -227,6 +227,7 @@ void ValidateScenario(const config::Scenario& s) {
   in01("rls.forgetting", s.rls().forgetting(), true);
   in01("rls.compensation", s.rls().compensation(), false);
   if (s.rls().warmup_steps() < 1) Fail("rls.warmup_steps", "must be >= 1");
+  if (s.rls().robust_lag_rows() < 0 || s.rls().robust_lag_rows() > 1000) Fail("rls.robust_lag_rows", "must be in [0, 1000]");
   if (s.rls().stationary_rows_only() && !s.planner().dwell())
     Fail("rls.stationary_rows_only", "needs planner.dwell=true (without held steps the identifier gets no rows)");
   // Observer.
@@ -385,6 +386,7 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   o.rls.trapezoid = r.trapezoid();
   o.rls.warmup_steps = r.warmup_steps();
   o.rls.stationary_rows_only = r.stationary_rows_only();
+  o.rls.robust_lag_rows = r.robust_lag_rows();
   o.rls.prior_mean.assign(s.model().prior_mean().begin(), s.model().prior_mean().end());
   o.rls.prior_std.assign(s.model().prior_std().begin(), s.model().prior_std().end());
   const auto& ob = s.observer();

@@ -135,21 +135,35 @@ wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, i
   const ThetaVec& th = rls.theta();
   const ThetaMat& c = rls.covariance();
   w.theta.assign(th.data(), th.data() + th.size());
+  const ThetaMat cr = rls.robust_covariance();
   for (Eigen::Index r = 0; r < c.rows(); ++r)
-    for (Eigen::Index q = 0; q < c.cols(); ++q) w.cov.push_back(c(r, q));
+    for (Eigen::Index q = 0; q < c.cols(); ++q) {
+      w.cov.push_back(c(r, q));
+      w.cov_robust.push_back(cr(r, q));
+    }
   w.updates = static_cast<uint32_t>(rls.status().updates);
   w.valid = th.allFinite();
   return w;
 }
 
-bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov) {
+bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov, ThetaMat* robust) {
   const Eigen::Index m = static_cast<Eigen::Index>(w.theta.size());
-  if (m < 1 || m > kMaxTerms || w.cov.size() != static_cast<size_t>(m * m)) return false;
+  const size_t mm = static_cast<size_t>(m * m);
+  if (m < 1 || m > kMaxTerms || w.cov.size() != mm) return false;
+  if (!w.cov_robust.empty() && w.cov_robust.size() != mm) return false;
   theta->resize(m);
   cov->resize(m, m);
   for (Eigen::Index i = 0; i < m; ++i) (*theta)(i) = w.theta[i];
   for (Eigen::Index r = 0; r < m; ++r)
     for (Eigen::Index c = 0; c < m; ++c) (*cov)(r, c) = w.cov[static_cast<size_t>(r * m + c)];
+  if (robust) {
+    // A publisher that sends no robust covariance: its plain one stands in.
+    *robust = *cov;
+    if (!w.cov_robust.empty())
+      for (Eigen::Index r = 0; r < m; ++r)
+        for (Eigen::Index c = 0; c < m; ++c) (*robust)(r, c) = w.cov_robust[static_cast<size_t>(r * m + c)];
+    if (!robust->allFinite()) return false;
+  }
   return theta->allFinite() && cov->allFinite();
 }
 

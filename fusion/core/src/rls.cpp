@@ -16,6 +16,7 @@ bool RlsOptions::IsValid(size_t n, std::string* error) const {
   for (double s : prior_std)
     if (!(s > 0)) return fail("prior_std values must be > 0");
   if (warmup_steps < 1) return fail("warmup_steps must be >= 1");
+  if (robust_lag_rows < 0 || robust_lag_rows > 1000) return fail("robust_lag_rows must be in [0, 1000]");
   if (!(min_equation_std > 0)) return fail("min_equation_std must be > 0");
   if (n < 1 || n > static_cast<size_t>(kMaxTerms)) return fail("between 1 and 8 terms are supported");
   return true;
@@ -72,6 +73,8 @@ Rls::Rls(const std::vector<Term>& terms, const RlsOptions& o) : terms_(terms), o
   A_ = A0_;
   b_ = b0_;
   C_ = ThetaMat::Zero(m, m);
+  S_ = ThetaMat::Zero(m, m);
+  scores_.assign(static_cast<size_t>(std::max(0, o.robust_lag_rows)), ThetaVec::Zero(m));
   c_ = ThetaVec::Zero(m);
   theta_ = ThetaVec::Zero(m);
   cov_ = ThetaMat::Zero(m, m);
@@ -110,6 +113,27 @@ void Rls::Update(const RlsRow& row) {
   c_ = lam * c_ + w * row.cov_phi_y;
   ++status_.updates;
   Solve();
+  // Score of this row at the updated theta-hat, and its Bartlett-weighted products with the last
+  // L rows' scores (forgetting discounts them like the information).
+  const ThetaVec u = w * row.phi * (row.y - row.phi.dot(theta_));
+  if (!u.allFinite()) return;
+  S_ = lam * S_ + u * u.transpose();
+  const int L = static_cast<int>(scores_.size());
+  for (int l = 1; l <= L && l <= rows_; ++l) {
+    ThetaVec& v = scores_[static_cast<size_t>((rows_ - l) % L)];
+    v *= lam;
+    const double kappa = 1.0 - static_cast<double>(l) / (L + 1);
+    S_ += kappa * (u * v.transpose() + v * u.transpose());
+  }
+  if (L > 0) scores_[static_cast<size_t>(rows_ % L)] = u;
+  ++rows_;
+}
+
+ThetaMat Rls::robust_covariance() const {
+  if (rows_ == 0) return cov_;
+  // S can lose positive definiteness from the kernel's truncation only in round-off; the prior
+  // term keeps the sandwich positive definite.
+  return cov_ * (A0_ + S_) * cov_;
 }
 
 void Rls::Solve() {

@@ -4,11 +4,9 @@
 
 namespace coplan {
 
-void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out,
-                       ThetaMat* out_cov) {
+void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out) {
   if (theta.size() == 1) {
     *out = theta[0];
-    if (out_cov) *out_cov = cov[0];
     return;
   }
   const Eigen::Index m = theta[0].size();
@@ -22,9 +20,24 @@ void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<The
     b += I * theta[f];
   }
   Eigen::LLT<ThetaMat> llt(info);
-  const bool ok = llt.info() == Eigen::Success;
-  *out = ok ? ThetaVec(llt.solve(b)) : theta[0];
-  if (out_cov) *out_cov = ok ? ThetaMat(llt.solve(ThetaMat::Identity(m, m))) : cov[0];
+  *out = llt.info() == Eigen::Success ? ThetaVec(llt.solve(b)) : theta[0];
+}
+
+ThetaMat CombineRobustCovariance(const std::vector<ThetaMat>& cov, const std::vector<ThetaMat>& robust) {
+  if (cov.size() == 1) return robust[0];
+  const Eigen::Index m = cov[0].rows();
+  ThetaMat info = ThetaMat::Zero(m, m), mid = ThetaMat::Zero(m, m);
+  for (size_t f = 0; f < cov.size(); ++f) {
+    Eigen::LLT<ThetaMat> llt(cov[f]);
+    if (llt.info() != Eigen::Success) continue;  // left out of the fusion too
+    const ThetaMat I = llt.solve(ThetaMat::Identity(m, m));
+    info += I;
+    mid += I * robust[f] * I;
+  }
+  Eigen::LLT<ThetaMat> llt(info);
+  if (llt.info() != Eigen::Success) return robust[0];
+  const ThetaMat W = llt.solve(ThetaMat::Identity(m, m));
+  return W * mid * W;
 }
 
 MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& truth, double ambient) {
@@ -65,7 +78,7 @@ void MapperCore::Advance(const std::vector<CenterEstimate>& estimates, const std
                          const std::vector<ThetaMat>& cov) {
   injections_.resize(estimates.size());
   for (size_t f = 0; f < estimates.size(); ++f) injections_[f] = ToInjection(estimates[f]);
-  CombineParameters(theta, cov, &fused_, &fused_cov_);
+  CombineParameters(theta, cov, &fused_);
   observer_.Step(terms_, fused_, injections_);
 }
 

@@ -60,7 +60,7 @@ double ClosedLoop::max_disagreement(size_t f) const {
   return c ? c->max_disagreement() : 0.0;
 }
 
-ThetaVec ClosedLoop::FusedTheta(ThetaMat* fused_cov) const {
+ThetaVec ClosedLoop::FusedTheta() const {
   std::vector<ThetaVec> th;
   std::vector<ThetaMat> cov;
   for (const auto& f : fusion_) {
@@ -68,8 +68,17 @@ ThetaVec ClosedLoop::FusedTheta(ThetaMat* fused_cov) const {
     cov.push_back(f->rls().covariance());
   }
   ThetaVec out;
-  CombineParameters(th, cov, &out, fused_cov);
+  CombineParameters(th, cov, &out);
   return out;
+}
+
+ThetaMat ClosedLoop::FusedRobustCovariance() const {
+  std::vector<ThetaMat> cov, robust;
+  for (const auto& f : fusion_) {
+    cov.push_back(f->rls().covariance());
+    robust.push_back(f->rls().robust_covariance());
+  }
+  return CombineRobustCovariance(cov, robust);
 }
 
 void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row,

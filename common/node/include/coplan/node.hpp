@@ -82,7 +82,8 @@ CenterEstimate FromWire(const wire::CenterEstimate& w);
 void ReportIdentifiability(const std::string& who, const CooperativeKf& kf, int k, bool* was);
 wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step, long long stamp_ns);
 // False (and nothing usable) when the sample's sizes do not fit or values are not finite.
-bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov);
+// robust, if set, gets cov_robust (the plain covariance when the sample has none).
+bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov, ThetaMat* robust = nullptr);
 // A consensus share's payload on the wire and back (the 6x6 omega as its upper triangle).
 wire::ConsensusMsg ToWire(const ConsensusPayload& p);
 ConsensusPayload FromWire(const wire::ConsensusMsg& w);

@@ -33,7 +33,7 @@ using Int32s = std::vector<int32_t>;
   X(Int32s, lost_agents)
 #define COPLAN_FIELDS_Parameters(X)                                                                  \
   X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(std::string, terms) X(Doubles, theta) \
-  X(Doubles, cov) X(uint32_t, updates) X(bool, valid)
+  X(Doubles, cov) X(Doubles, cov_robust) X(uint32_t, updates) X(bool, valid)
 #define COPLAN_FIELDS_MapProbe(X)                                                                 \
   X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) \
   X(double, z_bar) X(double, z_bar_x) X(double, z_bar_y)

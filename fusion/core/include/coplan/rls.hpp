@@ -41,6 +41,9 @@ struct RlsOptions {
   int warmup_steps = 5;            // filter steps before the first update
   bool trapezoid = true;           // regressor: mean of phi at k and k-1 (false = phi at k-1, eq. 7)
   double min_equation_std = 1e-3;  // floor of sqrt(var) in (1), field units
+  // Rows whose residuals are taken as correlated with each other in robust_covariance() (Bartlett
+  // kernel over this many rows; 0 = rows independent, robust_covariance() = covariance()).
+  int robust_lag_rows = 24;
   bool IsValid(size_t n_terms, std::string* error) const;
 };
 
@@ -73,6 +76,11 @@ class Rls {
   const ThetaVec& theta() const { return theta_; }
   // Covariance of theta-hat (inverse of the compensated information).
   const ThetaMat& covariance() const { return cov_; }
+  // Covariance of theta-hat robust to correlated rows (smoothed rows are): the sandwich
+  // cov (A0 + S) cov, S = sum_k sum_|l|<=L (1 - |l|/(L+1)) u_k u_{k-l}', u_k = w_k phi_k r_k the row's
+  // score with its residual r_k = y_k - phi_k' theta-hat(k) (Newey-West). With independent,
+  // correctly weighted rows S ~ sum w phi phi' and this is covariance().
+  ThetaMat robust_covariance() const;
   // Information matrix R^-1(k) of eq. 8 (the Lyapunov function's weight).
   const ThetaMat& information() const { return A_; }
   const RlsStatus& status() const { return status_; }
@@ -82,7 +90,9 @@ class Rls {
   void Solve();
   std::vector<Term> terms_;
   RlsOptions o_;
-  ThetaMat A0_, A_, C_, cov_;
+  ThetaMat A0_, A_, C_, cov_, S_;
+  std::vector<ThetaVec> scores_;  // ring of the last robust_lag_rows scores u_k (allocated once)
+  long long rows_ = 0;
   ThetaVec b0_, b_, c_, theta_;
   RlsStatus status_;
 };

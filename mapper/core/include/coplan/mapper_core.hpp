@@ -11,10 +11,12 @@
 namespace coplan {
 
 // Information-weighted fusion of several formations' theta-hat (covariances as weights); with
-// one formation it returns its theta-hat (and covariance) unchanged. out_cov, if set, gets the
-// fused covariance (the inverse of the summed information).
-void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out,
-                       ThetaMat* out_cov = nullptr);
+// one formation it returns its theta-hat unchanged.
+void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out);
+// Covariance of that fused theta-hat when each formation's true covariance is robust[f] (e.g.
+// Rls::robust_covariance) while the fusion weighted by cov[f]: W (sum I_f robust_f I_f) W with
+// I_f = cov_f^-1, W = (sum I_f)^-1 (= W itself when robust = cov). With one formation, robust[0].
+ThetaMat CombineRobustCovariance(const std::vector<ThetaMat>& cov, const std::vector<ThetaMat>& robust);
 
 struct MapScore {
   double rmse = 0, rmse_rel = 0;
@@ -40,7 +42,6 @@ class MapperCore {
   // The truth on the map grid from the last Score() call.
   const std::vector<double>& truth_grid() const { return scratch_; }
   const ThetaVec& fused_theta() const { return fused_; }
-  const ThetaMat& fused_covariance() const { return fused_cov_; }
 
  private:
   GlobalObserver observer_;
@@ -48,7 +49,6 @@ class MapperCore {
   std::vector<double> scratch_;
   std::vector<Injection> injections_;
   ThetaVec fused_;
-  ThetaMat fused_cov_;
 };
 
 }  // namespace coplan
