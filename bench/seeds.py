@@ -8,6 +8,8 @@ its mean, RMS and worst, the mean reported std, and the ratio RMS error / mean s
 calibrated; above 1 it is optimistic: it treats the identifier's rows as independent)."""
 import argparse, json, math, os, subprocess, sys, tempfile
 
+from whole_runs import write_json
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIM = os.path.join(ROOT, "build", "bin", "coplan-sim")
 SCENARIOS = ("default", "advection")
@@ -35,24 +37,11 @@ def study(scenario, seeds, tmp):
         sd = [r["theta"][t]["std"] / scale for r in runs]
         rms = math.sqrt(sum(e * e for e in err) / len(err))
         mean_sd = sum(sd) / len(sd)
-        res["terms"][t] = {"scale": "|v|" if scale == speed and t != "lap" else f"|{t}|",
+        res["terms"][t] = {"scale": "|v|" if t in ("z_x", "z_y") and speed > 0 else f"|theta_{t}|",
                            "errors": err, "mean": sum(err) / len(err), "rms": rms,
                            "worst": max(err, key=abs), "mean_std": mean_sd,
                            "rms_over_std": rms / mean_sd if mean_sd > 0 else None}
     return res
-
-
-def table(results, seeds):
-    lines = [f"Seeds 1..{seeds}; errors relative to |D| (lap) or |v| (z_x, z_y), std likewise.\n",
-             "| scenario | term | per seed | mean | RMS | worst | mean reported std | RMS / std |",
-             "|---|---|---|---|---|---|---|---|"]
-    for sc, r in results.items():
-        for t, x in r["terms"].items():
-            per = " ".join(f"{e:+.2f}" for e in x["errors"])
-            ratio = "n/a" if x["rms_over_std"] is None else f"{x['rms_over_std']:.1f}"
-            lines.append(f"| {sc} | {t} | {per} | {x['mean']:+.3f} | {x['rms']:.3f} | {x['worst']:+.2f} | "
-                         f"{x['mean_std']:.3f} | {ratio} |")
-    return "\n".join(lines)
 
 
 def main():
@@ -64,14 +53,11 @@ def main():
         sys.exit("bench/seeds.py: --seeds must be >= 2")
     with tempfile.TemporaryDirectory(prefix="coplan_seeds_") as tmp:
         results = {sc: study(sc, a.seeds, tmp) for sc in SCENARIOS}
-    doc = {"seeds": a.seeds, "scenarios": results}
-    text = json.dumps(doc, indent=1)
-    if a.out == "-":
-        print(text)
-    else:
-        with open(a.out, "w") as f:
-            f.write(text + "\n")
-    print(table(results, a.seeds), file=sys.stderr)
+    write_json({"seeds": a.seeds, "scenarios": results}, a.out)
+    for sc, r in results.items():
+        for t, x in r["terms"].items():
+            print(f"{sc} {t}: RMS error {x['rms']:.3f} {x['scale']}, worst {x['worst']:+.2f}, RMS / std "
+                  f"{x['rms_over_std']:.1f}", file=sys.stderr)
 
 
 if __name__ == "__main__":

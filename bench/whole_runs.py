@@ -21,6 +21,16 @@ def timed(cmd):
     return time.monotonic() - t0
 
 
+def write_json(doc, out):
+    """Writes doc to the file out, or to stdout for "-"."""
+    text = json.dumps(doc, indent=1)
+    if out == "-":
+        print(text)
+    else:
+        with open(out, "w") as f:
+            f.write(text + "\n")
+
+
 def median_time(cmd, runs):
     return statistics.median(timed(cmd) for _ in range(runs))
 
@@ -85,12 +95,7 @@ def main():
         subprocess.run([sys.executable, os.path.join(ROOT, "bench", "scaled_scenario.py"), SC, sc, "--grid", str(n)], check=True)
         t = median_time(sim_cmd(sc, f"{tmp}/g{n}"), max(1, a.runs // 2))
         res["scaling_grid"][str(n)] = {"cells": n * n, "wall_s_median": t, "ms_per_step": 1e3 * t / steps}
-    text = json.dumps(res, indent=1)
-    if a.out == "-":
-        print(text)
-    else:
-        with open(a.out, "w") as f:
-            f.write(text + "\n")
+    write_json(res, a.out)
 
 
 def cpu_model():
