@@ -180,7 +180,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   }
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.rmse_rel_mean = rel_sum / lo.steps;
-  SetTheta(mapper.fused_theta(), CombineRobustCovariance(cov, cov_robust), &sum);
+  SetTheta(mapper.fused_theta(), CombineRobustCovariance(theta, cov, cov_robust), &sum);
   // Agents' own counters (latest status of each).
   wire::AgentStatus s;
   while (status_r->Take(&s, std::chrono::milliseconds(0))) last_status[s.agent_id] = s;

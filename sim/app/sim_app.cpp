@@ -67,7 +67,9 @@ int RunSim(const SimArgs& a) {
   rec.Close();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.rmse_rel_mean = rel_n ? rel_sum / rel_n : NAN;
-  SetTheta(loop.FusedTheta(), loop.FusedRobustCovariance(), &sum);
+  ThetaMat robust_cov;
+  const ThetaVec th = loop.FusedTheta(&robust_cov);
+  SetTheta(th, robust_cov, &sum);
   long long gate = 0, nonfinite = 0, unidentifiable = 0;
   for (size_t f = 0; f < lo.formations.size(); ++f) {
     gate += loop.kf(f).status().rejected_gate;

@@ -106,17 +106,17 @@ TEST(CombineParameters, FusesInformationWeightedAndGivesTheFusedCovariance) {
   constexpr double kRoundOff = 1e-12;
   EXPECT_NEAR(out(0), (1.0 * 1 + 3.0 / 3) / (1 + 1.0 / 3), kRoundOff);  // 1.5
   EXPECT_NEAR(out(1), 0.0, kRoundOff);
-  ThetaMat cov = CombineRobustCovariance({c1, c2}, {c1, c2});
+  ThetaMat cov = CombineRobustCovariance({t1, t2}, {c1, c2}, {c1, c2});
   EXPECT_NEAR(cov(0, 0), 1.0 / (1 + 1.0 / 3), kRoundOff);  // 0.75
   EXPECT_NEAR(cov(1, 1), 2.0, kRoundOff);
   EXPECT_NEAR(cov(0, 1), 0.0, kRoundOff);
   // Formation 1's estimate really 4x as uncertain: var = 0.75^2 (1 * 4 + 3 / 9) = 2.4375 on x.
-  cov = CombineRobustCovariance({c1, c2}, {4.0 * c1, c2});
+  cov = CombineRobustCovariance({t1, t2}, {c1, c2}, {4.0 * c1, c2});
   EXPECT_NEAR(cov(0, 0), 0.75 * 0.75 * (4.0 + 3.0 / 9.0), kRoundOff);
   // One formation: its own estimate and robust covariance.
   CombineParameters({t2}, {c2}, &out);
   EXPECT_EQ(out, t2);
-  EXPECT_EQ(CombineRobustCovariance({c2}, {2.0 * c2}), 2.0 * c2);
+  EXPECT_EQ(CombineRobustCovariance({t2}, {c2}, {2.0 * c2}), 2.0 * c2);
 }
 
 }  // namespace

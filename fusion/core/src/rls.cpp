@@ -131,8 +131,8 @@ void Rls::Update(const RlsRow& row) {
 
 ThetaMat Rls::robust_covariance() const {
   if (rows_ == 0) return cov_;
-  // S can lose positive definiteness from the kernel's truncation only in round-off; the prior
-  // term keeps the sandwich positive definite.
+  // Without forgetting S is positive semi-definite (the Bartlett weights are a positive-definite
+  // sequence); with forgetting nearly so. The prior's information keeps the sandwich positive.
   return cov_ * (A0_ + S_) * cov_;
 }
 

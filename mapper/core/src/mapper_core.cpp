@@ -23,13 +23,14 @@ void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<The
   *out = llt.info() == Eigen::Success ? ThetaVec(llt.solve(b)) : theta[0];
 }
 
-ThetaMat CombineRobustCovariance(const std::vector<ThetaMat>& cov, const std::vector<ThetaMat>& robust) {
+ThetaMat CombineRobustCovariance(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov,
+                                 const std::vector<ThetaMat>& robust) {
   if (cov.size() == 1) return robust[0];
   const Eigen::Index m = cov[0].rows();
   ThetaMat info = ThetaMat::Zero(m, m), mid = ThetaMat::Zero(m, m);
   for (size_t f = 0; f < cov.size(); ++f) {
     Eigen::LLT<ThetaMat> llt(cov[f]);
-    if (llt.info() != Eigen::Success) continue;  // left out of the fusion too
+    if (llt.info() != Eigen::Success || !theta[f].allFinite()) continue;  // as CombineParameters
     const ThetaMat I = llt.solve(ThetaMat::Identity(m, m));
     info += I;
     mid += I * robust[f] * I;

@@ -60,25 +60,18 @@ double ClosedLoop::max_disagreement(size_t f) const {
   return c ? c->max_disagreement() : 0.0;
 }
 
-ThetaVec ClosedLoop::FusedTheta() const {
+ThetaVec ClosedLoop::FusedTheta(ThetaMat* robust_cov) const {
   std::vector<ThetaVec> th;
-  std::vector<ThetaMat> cov;
+  std::vector<ThetaMat> cov, robust;
   for (const auto& f : fusion_) {
     th.push_back(f->rls().theta());
     cov.push_back(f->rls().covariance());
+    if (robust_cov) robust.push_back(f->rls().robust_covariance());
   }
   ThetaVec out;
   CombineParameters(th, cov, &out);
+  if (robust_cov) *robust_cov = CombineRobustCovariance(th, cov, robust);
   return out;
-}
-
-ThetaMat ClosedLoop::FusedRobustCovariance() const {
-  std::vector<ThetaMat> cov, robust;
-  for (const auto& f : fusion_) {
-    cov.push_back(f->rls().covariance());
-    robust.push_back(f->rls().robust_covariance());
-  }
-  return CombineRobustCovariance(cov, robust);
 }
 
 void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row,

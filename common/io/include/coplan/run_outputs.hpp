@@ -24,8 +24,8 @@ struct RunSummary {
   std::vector<std::string> terms;
   std::vector<double> theta_estimate;  // final theta-hat (formations combined)
   std::vector<double> theta_truth;     // NaN = unknown (written as null)
-  // Standard deviation of each theta-hat from the identifier's covariance. It treats the rows
-  // as independent, which smoothed rows are not: a lower bound on the spread over runs (seeds).
+  // Standard deviation of each theta-hat from the identifier's covariance robust to correlated
+  // rows (Rls::robust_covariance); NaN = unknown (written as null).
   std::vector<double> theta_std;
   double rmse_initial = 0, rmse_final = 0, rmse_final_rel = 0;
   double rmse_rel_mean = 0;            // time-averaged relative RMSE
@@ -38,8 +38,8 @@ void WriteSummary(const std::string& dir, const RunSummary& s);
 // Sets theta_estimate and theta_std from a fused theta-hat and its covariance.
 void SetTheta(const ThetaVec& theta, const ThetaMat& cov, RunSummary* s);
 // One line per term whose estimate is within kUnidentifiedSigmas standard deviations of zero
-// (this run did not tell it from zero, even by the identifier's own optimistic std), e.g.
-//   "theta z_x = 0.0021 +- 0.0016 (std): not told from zero by this run"
+// (this run did not tell it from zero), e.g.
+//   "theta z_x = 0.00212 +- 0.0034 (std): not told from zero by this run"
 constexpr double kUnidentifiedSigmas = 2.0;
 std::vector<std::string> UnidentifiedTerms(const RunSummary& s);
 

@@ -15,8 +15,10 @@ namespace coplan {
 void CombineParameters(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov, ThetaVec* out);
 // Covariance of that fused theta-hat when each formation's true covariance is robust[f] (e.g.
 // Rls::robust_covariance) while the fusion weighted by cov[f]: W (sum I_f robust_f I_f) W with
-// I_f = cov_f^-1, W = (sum I_f)^-1 (= W itself when robust = cov). With one formation, robust[0].
-ThetaMat CombineRobustCovariance(const std::vector<ThetaMat>& cov, const std::vector<ThetaMat>& robust);
+// I_f = cov_f^-1, W = (sum I_f)^-1 (= W itself when robust = cov), over the formations the fusion
+// uses. With one formation, robust[0].
+ThetaMat CombineRobustCovariance(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov,
+                                 const std::vector<ThetaMat>& robust);
 
 struct MapScore {
   double rmse = 0, rmse_rel = 0;

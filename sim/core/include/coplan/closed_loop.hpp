@@ -79,10 +79,9 @@ class ClosedLoop {
   const CooperativeKf& kf(size_t f) const { return fusion_[f]->kf(); }
   // Largest disagreement of z between the shares of formation f (0 for a central filter).
   double max_disagreement(size_t f) const;
-  // Fused theta-hat of the formations (what the map uses).
-  ThetaVec FusedTheta() const;
-  // Covariance of FusedTheta() robust to correlated identifier rows (Rls::robust_covariance).
-  ThetaMat FusedRobustCovariance() const;
+  // Fused theta-hat of the formations (what the map uses); robust_cov, if set, gets its covariance
+  // robust to correlated identifier rows (Rls::robust_covariance).
+  ThetaVec FusedTheta(ThetaMat* robust_cov = nullptr) const;
   // Agent positions of formation f (current).
   const std::vector<Eigen::Vector2d>& agents(size_t f) const { return agents_[f]; }
 
