@@ -69,3 +69,6 @@ set_tests_properties(Container.ComposeDockerfileAndEntrypoint PROPERTIES LABELS 
 
 # Steady-state allocation counts (own binary: it replaces the global operator new).
 coplan_test(alloc_test SOURCES core/alloc_test.cpp LIBS coplan_sim_core LABELS core)
+
+# Wire conversions of the node library (no DDS opened).
+coplan_test(node_wire_test SOURCES node/wire_test.cpp LIBS coplan_node LABELS core)
