@@ -1,2 +1,2 @@
-coplan_core_library(coplan_common_core src/terms.cpp src/grid.cpp src/spline.cpp src/field_source.cpp src/sensor_grid_field.cpp src/gridded_field.cpp)
+coplan_core_library(coplan_common_core src/terms.cpp src/random.cpp src/grid.cpp src/spline.cpp src/field_source.cpp src/sensor_grid_field.cpp src/gridded_field.cpp)
 target_include_directories(coplan_common_core PUBLIC include)

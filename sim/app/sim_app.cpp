@@ -20,6 +20,7 @@ int RunSim(const SimArgs& a) {
   TraceWriter trace(a.out, terms);
   RunSummary sum;
   sum.scenario = sc.name();
+  sum.estimator = sc.estimator().kind();
   sum.steps = lo.steps;
   sum.terms = terms;
   sum.theta_truth = TruthTheta(sc);
@@ -47,7 +48,7 @@ int RunSim(const SimArgs& a) {
       for (const auto& p : loop.agents(f)) agents.push_back(p);
     const ThetaVec th = loop.FusedTheta();
     rec.Step(k, t, centers, agents, std::vector<double>(th.data(), th.data() + th.size()));
-    if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, loop.observer().values(), &loop.truth_grid());
+    if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, loop.map_values(), &loop.truth_grid());
   };
   loop.Run([&](const TraceRow& r) {
     trace.Write(r);
@@ -80,6 +81,17 @@ int RunSim(const SimArgs& a) {
                {"rejected_gate", static_cast<double>(gate)},
                {"rejected_nonfinite", static_cast<double>(nonfinite)},
                {"unidentifiable_steps", static_cast<double>(unidentifiable)}};
+  if (const EnsembleEstimator* en = loop.ensemble()) {
+    const auto& st = en->status();
+    sum.extra.insert(sum.extra.end(), {{"ensemble_assimilated", static_cast<double>(st.assimilated)},
+                                       {"ensemble_rejected_gate", static_cast<double>(st.rejected_gate)},
+                                       {"ensemble_rejected_outside", static_cast<double>(st.rejected_outside)},
+                                       {"ensemble_rejected_nonfinite", static_cast<double>(st.rejected_nonfinite)},
+                                       {"ensemble_reset_members", static_cast<double>(st.reset_members)},
+                                       {"ensemble_divergence_events", static_cast<double>(st.divergence_events)},
+                                       {"ensemble_collapsed_steps", static_cast<double>(st.collapsed_steps)},
+                                       {"ensemble_nis_mean", st.nis_mean}});
+  }
   if (lo.consensus) {
     double worst = 0;
     for (size_t f = 0; f < lo.formations.size(); ++f) worst = std::max(worst, loop.max_disagreement(f));

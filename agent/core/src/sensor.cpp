@@ -5,21 +5,6 @@
 
 namespace coplan {
 
-double GaussianStream::Next() {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
-  // Uniforms in (0,1] from the top 53 bits.
-  const double u1 = (static_cast<double>(rng_() >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(rng_() >> 11) * 0x1.0p-53;
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  const double a = 2.0 * 3.14159265358979323846 * u2;
-  spare_ = r * std::sin(a);
-  has_spare_ = true;
-  return r * std::cos(a);
-}
-
 uint64_t AgentSeed(uint64_t seed, int formation, int agent) {
   uint64_t z = seed + 0x9E3779B97F4A7C15ull * (1 + static_cast<uint64_t>(formation) * 1000003ull + static_cast<uint64_t>(agent));
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;

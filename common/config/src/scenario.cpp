@@ -258,6 +258,36 @@ void ValidateScenario(const config::Scenario& s) {
   pos("runtime.step_timeout_s", rt.step_timeout_s());
   if (rt.map_every() < 1) Fail("runtime.map_every", "must be >= 1");
   if (s.output().snapshot_every() < 1) Fail("output.snapshot_every", "must be >= 1");
+  // Estimator.
+  const auto& es = s.estimator();
+  if (es.kind() != "paper" && es.kind() != "ensemble") Fail("estimator.kind", "unknown kind '" + es.kind() + "' (known: paper, ensemble)");
+  if (es.kind() == "ensemble") {
+    const auto& en = es.ensemble();
+    if (en.members() < 4 || en.members() > 10000) Fail("estimator.ensemble.members", "must be in [4, 10000]");
+    if (en.nx() < 4 || en.ny() < 4 || en.nx() > 512 || en.ny() > 512) Fail("estimator.ensemble.nx", "ensemble grid needs 4 to 512 nodes per axis");
+    pos("estimator.ensemble.localisation_m", en.localisation_m());
+    in01("estimator.ensemble.rtps_field", en.rtps_field(), false);
+    in01("estimator.ensemble.rtps_theta", en.rtps_theta(), false);
+    pos("estimator.ensemble.d_median_m2_s", en.d_median_m2_s());
+    pos("estimator.ensemble.d_log_std", en.d_log_std());
+    pos("estimator.ensemble.v_std_m_s", en.v_std_m_s());
+    pos("estimator.ensemble.decay_std_1_s", en.decay_std_1_s());
+    pos("estimator.ensemble.d_log_floor", en.d_log_floor());
+    pos("estimator.ensemble.v_floor_m_s", en.v_floor_m_s());
+    if (en.blobs_max() < 0 || en.blobs_max() > 100) Fail("estimator.ensemble.blobs_max", "must be in [0, 100]");
+    pos("estimator.ensemble.blob_amplitude_min", en.blob_amplitude_min());
+    pos("estimator.ensemble.blob_amplitude_max", en.blob_amplitude_max());
+    if (en.blob_amplitude_max() < en.blob_amplitude_min()) Fail("estimator.ensemble.blob_amplitude_max", "must be >= blob_amplitude_min");
+    pos("estimator.ensemble.blob_sigma_min_m", en.blob_sigma_min_m());
+    pos("estimator.ensemble.blob_sigma_max_m", en.blob_sigma_max_m());
+    if (en.blob_sigma_max_m() < en.blob_sigma_min_m()) Fail("estimator.ensemble.blob_sigma_max_m", "must be >= blob_sigma_min_m");
+    if (!(en.gate_sigma() >= 0) || !std::isfinite(en.gate_sigma())) Fail("estimator.ensemble.gate_sigma", "must be finite and >= 0");
+    if (en.max_substeps() < 1 || en.max_substeps() > 100000) Fail("estimator.ensemble.max_substeps", "must be in [1, 100000]");
+    for (const auto& n : TermList(s))
+      if (n != "lap" && n != "z_x" && n != "z_y" && n != "z")
+        Fail("model.terms", "term '" + n + "' is not supported by estimator.kind = ensemble (supported: lap, z_x, z_y, z)");
+    if (s.fusion().mode() == "consensus") Fail("estimator.kind", "ensemble runs with fusion.mode = central (the consensus shares feed the paper pipeline)");
+  }
   // Formations.
   const LoopOptions lo = ToLoopOptions(s);
   for (size_t i = 0; i < lo.formations.size(); ++i) {
@@ -276,6 +306,7 @@ void ValidateScenario(const config::Scenario& s) {
   if (!lo.observer.IsValid(&why)) Fail(why.find("substeps") != std::string::npos ? "observer.substeps" : "observer", why);
   if (!lo.kf.IsValid(&why)) Fail(lo.kf.sensor_noise_std > 0 ? "fusion" : "sensor.noise_std", why);
   if (!lo.rls.IsValid(lo.terms.size(), &why)) Fail("rls", why);
+  if (lo.estimator == EstimatorKind::kEnsemble && !lo.ensemble.IsValid(&why)) Fail("estimator.ensemble", why);
 }
 
 config::Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
@@ -414,6 +445,34 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   o.planner.margin_m = pl.margin_m();
   o.planner.lawnmower_spacing_m = pl.lawnmower_spacing_m();
   o.planner.dwell = pl.dwell();
+  const auto& es = s.estimator();
+  o.estimator = es.kind() == "ensemble" ? EstimatorKind::kEnsemble : EstimatorKind::kPaper;
+  const auto& en = es.ensemble();
+  EnsembleOptions& e = o.ensemble;
+  e.grid = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), en.nx(), en.ny());
+  e.ts_s = o.ts_s;
+  e.ambient = s.field().ambient();
+  e.members = en.members();
+  e.seed = s.seed() ^ 0x5EED5EEDull;  // its own stream: the sensors' draws stay those of the paper runs
+  e.terms = o.terms;
+  e.d_median_m2_s = en.d_median_m2_s();
+  e.d_log_std = en.d_log_std();
+  e.v_std_m_s = en.v_std_m_s();
+  e.decay_std_1_s = en.decay_std_1_s();
+  e.d_log_floor = en.d_log_floor();
+  e.v_floor_m_s = en.v_floor_m_s();
+  e.max_diffusivity = ob.max_diffusivity();
+  e.max_substeps = en.max_substeps();
+  e.blobs_max = en.blobs_max();
+  e.blob_amplitude_min = en.blob_amplitude_min();
+  e.blob_amplitude_max = en.blob_amplitude_max();
+  e.blob_sigma_min_m = en.blob_sigma_min_m();
+  e.blob_sigma_max_m = en.blob_sigma_max_m();
+  e.localisation_m = en.localisation_m();
+  e.rtps_field = en.rtps_field();
+  e.rtps_theta = en.rtps_theta();
+  e.gate_sigma = en.gate_sigma();
+  e.nonnegative = en.nonnegative();
   return o;
 }
 

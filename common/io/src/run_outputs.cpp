@@ -49,7 +49,7 @@ void WriteSummary(const std::string& dir, const RunSummary& s) {
   const std::string path = dir + "/summary.json";
   std::ofstream o(path);
   if (!o) throw std::runtime_error("cannot write " + path);
-  o << "{\n  \"scenario\": " << JsonString(s.scenario) << ",\n  \"steps\": " << s.steps << ",\n  \"terms\": [";
+  o << "{\n  \"scenario\": " << JsonString(s.scenario) << ",\n  \"estimator\": " << JsonString(s.estimator) << ",\n  \"steps\": " << s.steps << ",\n  \"terms\": [";
   for (size_t i = 0; i < s.terms.size(); ++i) o << (i ? ", " : "") << JsonString(s.terms[i]);
   o << "],\n  \"theta\": {";
   for (size_t i = 0; i < s.terms.size(); ++i) {

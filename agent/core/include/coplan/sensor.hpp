@@ -5,21 +5,9 @@
 #include <random>
 
 #include "coplan/field_source.hpp"
+#include "coplan/random.hpp"
 
 namespace coplan {
-
-// Deterministic N(0,1) stream: mt19937_64 + Box-Muller written out (std::normal_distribution
-// is implementation-defined, so it is not used where processes must agree).
-class GaussianStream {
- public:
-  explicit GaussianStream(uint64_t seed) : rng_(seed) {}
-  double Next();
-
- private:
-  std::mt19937_64 rng_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
-};
 
 // Seed of agent `agent` of formation `formation` for a scenario seed (SplitMix64 mixing).
 uint64_t AgentSeed(uint64_t scenario_seed, int formation, int agent);

@@ -31,6 +31,7 @@ struct RunSummary {
   double rmse_rel_mean = 0;            // time-averaged relative RMSE
   double wall_s = 0;
   std::string scenario;
+  std::string estimator = "paper";  // estimator.kind whose map and theta these are
   std::vector<std::pair<std::string, double>> extra;  // further numeric figures (counters)
 };
 

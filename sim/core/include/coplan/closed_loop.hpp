@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "coplan/consensus_fusion.hpp"
+#include "coplan/ensemble.hpp"
 #include "coplan/field_source.hpp"
 #include "coplan/formation_fusion.hpp"
 #include "coplan/formation_planner.hpp"
@@ -25,6 +26,10 @@ struct FormationSpec {
   std::vector<Eigen::Vector2d> offsets;                      // slot offsets about the centre, m
   double spin_rad_per_step = 0.0;                            // rotation of the slot pattern per step
 };
+
+// Which estimator maps the field and identifies theta: the paper's pipeline (local derivatives
+// at the formation centre -> RLS -> global observer) or the joint state-parameter ensemble.
+enum class EstimatorKind { kPaper, kEnsemble };
 
 struct LoopOptions {
   double ts_s = 1.0;
@@ -44,6 +49,8 @@ struct LoopOptions {
   int consensus_iterations = 3;
   ObserverOptions observer;
   PlannerOptions planner;
+  EstimatorKind estimator = EstimatorKind::kPaper;
+  EnsembleOptions ensemble;  // estimator = kEnsemble
   bool IsValid(std::string* error) const;
 };
 
@@ -75,12 +82,18 @@ class ClosedLoop {
   const std::vector<double>& truth_grid() const { return mapper_.truth_grid(); }
   const std::vector<CenterEstimate>& estimates() const { return estimates_; }
   const GlobalObserver& observer() const { return mapper_.observer(); }
+  // The map of the estimator in use at the step shown (observer grid), and its per-node std
+  // (empty for the paper's observer, which has none).
+  const std::vector<double>& map_values() const { return ens_ ? ens_map_ : mapper_.observer().values(); }
+  const std::vector<double>& map_std() const { return ens_std_; }
+  const EnsembleEstimator* ensemble() const { return ens_.get(); }
   const Rls& rls(size_t f) const { return fusion_[f]->rls(); }
   const CooperativeKf& kf(size_t f) const { return fusion_[f]->kf(); }
   // Largest disagreement of z between the shares of formation f (0 for a central filter).
   double max_disagreement(size_t f) const;
   // Fused theta-hat of the formations (what the map uses); robust_cov, if set, gets its covariance
-  // robust to correlated identifier rows (Rls::robust_covariance).
+  // robust to correlated identifier rows (Rls::robust_covariance). With the ensemble
+  // estimator: its theta mean and ensemble covariance.
   ThetaVec FusedTheta(ThetaMat* robust_cov = nullptr) const;
   // Agent positions of formation f (current).
   const std::vector<Eigen::Vector2d>& agents(size_t f) const { return agents_[f]; }
@@ -95,6 +108,8 @@ class ClosedLoop {
   std::vector<std::vector<Eigen::Vector2d>> agents_;
   std::vector<std::vector<SimulatedSensor>> sensors_;
   std::vector<CenterEstimate> estimates_;
+  std::unique_ptr<EnsembleEstimator> ens_;
+  std::vector<double> ens_map_, ens_std_;
 };
 
 }  // namespace coplan

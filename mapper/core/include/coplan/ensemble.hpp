@@ -1,0 +1,146 @@
+// Joint state-parameter ensemble estimator (estimator.kind = ensemble): an ensemble Kalman
+// filter whose state is the whole field on its own grid plus the PDE coefficients theta.
+// Each member is run forward through the model with its own theta, so the information about
+// D and v that lies in how the plume moves and spreads over the record reaches theta through
+// the ensemble's cross-covariances (state augmentation: Anderson 2001; Evensen 2009, ch. 9).
+//
+//   state x = [ z(node 0..n_c-1) ; u ],  u_i = log D (term lap), u_i = theta_i (other terms)
+//   (1) forecast: every member  z <- z + ts sum_i theta_i(u) phi_i(z)   (explicit sub-steps,
+//       Dirichlet ambient walls; theta_i(u) clamped to the physical box for the step only)
+//   (2) analysis, one raw reading y at r with noise sigma at a time (serial square-root EnKF,
+//       Whitaker & Hamill 2002):
+//         h_n = H x_n (bilinear at r),  hbar = mean h_n,  a_n = h_n - hbar,
+//         s2 = a'a/(N-1),  d = y - hbar,
+//         K_j = rho_j cov(x_j, h) / (s2 + sigma^2)      rho_j: Gaspari-Cohn (field nodes),
+//                                                        1 for theta (no localisation)
+//         x_jn <- x_jn + K_j (d - alpha a_n),  alpha = 1 / (1 + sqrt(sigma^2 / (s2 + sigma^2)))
+//   (3) inflation by relaxation to prior spread (RTPS, Whitaker & Hamill 2012), per row:
+//         A_j <- A_j (1 + r (s_b,j - s_a,j) / s_a,j): keeps the analysis mean, so theta is not
+//         biased (multiplicative inflation plus clipping at zero biased D by +27..34 % in a
+//         prototype); then a spread floor on each theta row (the model's own error: the
+//         ensemble grid is coarser than the world).
+//   (4) output: mean and per-node std; where the field is an excess over ambient the output
+//       mean is clipped at ambient (members are not clipped: clipping them biases theta).
+//
+// Failure modes (counted in Status, never thrown): a reading outside the grid or non-finite;
+// an innovation beyond gate_sigma predicted sigmas (gated); a non-finite member (replaced by
+// the ensemble mean plus another member's anomaly); divergence: the running mean of the
+// normalised innovation squared d^2/(s2+sigma^2) above divergence_nis (the ensemble is
+// over-confident: its field anomalies are inflated back to consistency, once per episode);
+// collapse: the ensemble's predicted-reading spread below collapse_ratio of the noise sigma.
+#pragma once
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "coplan/grid.hpp"
+#include "coplan/random.hpp"
+#include "coplan/spline.hpp"
+#include "coplan/terms.hpp"
+
+namespace coplan {
+
+struct EnsembleOptions {
+  GridGeometry grid;               // the ensemble's own field grid (default 36 x 36 over the domain)
+  double ts_s = 1.0;               // s
+  double ambient = 0.0;            // units: walls, background, and the excess's zero
+  int members = 100;               // N
+  uint64_t seed = 1;
+  std::vector<Term> terms = {Term::kLap};
+  // Prior of theta: lap is log-normal (median d_median, log sd d_log_std); z_x, z_y normal
+  // (0, v_std) in m/s; z normal (0, decay_std) in 1/s. Only these four terms are supported.
+  double d_median_m2_s = 0.004;
+  double d_log_std = 1.0;
+  double v_std_m_s = 0.005;
+  double decay_std_1_s = 0.001;
+  // Spread floors (model error the ensemble cannot see): log D, m/s, 1/s.
+  double d_log_floor = 0.01;
+  double v_floor_m_s = 1e-4;
+  double decay_floor_1_s = 1e-5;
+  // Physical box for the forecast: D in [min, max], |v| components <= max_speed, decay >= 0.
+  double min_diffusivity = 1e-5;   // m^2/s
+  double max_diffusivity = 0.05;   // m^2/s
+  double max_speed = 0.05;         // m/s
+  double safety = 0.9;             // fraction of the explicit stability limit per member
+  int max_substeps = 400;          // per member and step
+  // Initial field of each member: ambient plus 1..blobs_max Gaussian blobs anywhere.
+  int blobs_max = 2;
+  double blob_amplitude_min = 1000.0, blob_amplitude_max = 16000.0;  // units, log-uniform
+  double blob_sigma_min_m = 0.15, blob_sigma_max_m = 0.5;           // uniform
+  double localisation_m = 0.6;     // Gaspari-Cohn support radius (weight 0 beyond), m
+  double rtps_field = 0.5;         // RTPS factor of the field rows, [0, 1]
+  double rtps_theta = 0.0;         // RTPS factor of the theta rows, [0, 1]
+  double gate_sigma = 5.0;         // innovation gate, predicted sigmas; 0 = off
+  bool nonnegative = true;         // the field is an excess over ambient: clip the output mean
+  double divergence_nis = 4.0;     // running NIS above this = divergence
+  int nis_window = 100;            // readings in the running NIS mean
+  double collapse_ratio = 0.03;    // predicted-reading sd below this x noise sd = collapse
+  bool IsValid(std::string* error) const;
+};
+
+class EnsembleEstimator {
+ public:
+  struct Reading {
+    double x = 0, y = 0;   // m
+    double value = 0;      // units
+    double noise_std = 1;  // units, > 0
+  };
+  struct Status {
+    long long assimilated = 0;
+    long long rejected_outside = 0;    // position outside the grid
+    long long rejected_nonfinite = 0;  // non-finite position, value or noise
+    long long rejected_gate = 0;       // innovation beyond gate_sigma
+    long long reset_members = 0;       // non-finite members replaced
+    long long divergence_events = 0;   // times the running NIS crossed divergence_nis
+    long long collapsed_steps = 0;     // steps whose predicted-reading spread was below collapse
+    double nis_mean = 1.0;             // running normalised innovation squared (1 when consistent)
+    int last_substeps_max = 0;         // largest member sub-step count in the last forecast
+  };
+
+  explicit EnsembleEstimator(const EnsembleOptions& o);
+  // (2)-(3): assimilates the readings of one step (in order), then inflates.
+  void Analyse(const std::vector<Reading>& readings);
+  // (1): advances every member by ts.
+  void Forecast();
+
+  // Ensemble mean of the field and its gradient at a point (Catmull-Rom on the mean grid).
+  FieldSample Probe(double x, double y) const;
+  // Mean (clipped at ambient when nonnegative) and std of the field resampled onto g.
+  void MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const;
+  // theta in physical units (D, -v_x, ...): member mean and sample covariance.
+  ThetaVec theta() const;
+  ThetaMat theta_covariance() const;
+  const Status& status() const { return status_; }
+  const EnsembleOptions& options() const { return o_; }
+  int members() const { return o_.members; }
+  int cells() const { return o_.grid.size(); }
+  // Row-major state: rows = cells then theta parameters (u), columns = members.
+  using StateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const StateMatrix& state() const { return x_; }
+  // Replaces the ensemble (tests, warm starts); false if the shape does not match.
+  bool SetState(const StateMatrix& x);
+  // Physical theta of u for term i (D = exp(u) for lap).
+  double ToTheta(int i, double u) const;
+
+ private:
+  void Assimilate(const Reading& r, double* predicted_sd);
+  void RepairNonFinite();
+  void ApplySpreadRules(const Eigen::VectorXd& prior_sd);
+  double Localisation(int cell, double x, double y) const;
+
+  EnsembleOptions o_;
+  int p_ = 0;  // theta parameters
+  StateMatrix x_;
+  GaussianStream rng_;
+  Status status_;
+  bool diverged_ = false;
+  std::vector<double> member_, scratch_;
+  Eigen::VectorXd h_, a_;
+};
+
+// Gaspari-Cohn fifth-order compactly supported correlation (Gaspari & Cohn 1999, eq. 4.10) of
+// distance r for support radius s (zero for r >= s; half-width c = s/2).
+double GaspariCohn(double r, double support);
+
+}  // namespace coplan

@@ -1,0 +1,329 @@
+#include "coplan/ensemble.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace coplan {
+
+double GaspariCohn(double r, double support) {
+  const double c = 0.5 * support;
+  const double z = std::abs(r) / c;
+  if (z >= 2.0) return 0.0;
+  const double z2 = z * z, z3 = z2 * z, z4 = z3 * z, z5 = z4 * z;
+  if (z <= 1.0) return -0.25 * z5 + 0.5 * z4 + 0.625 * z3 - 5.0 / 3.0 * z2 + 1.0;
+  return z5 / 12.0 - 0.5 * z4 + 0.625 * z3 + 5.0 / 3.0 * z2 - 5.0 * z + 4.0 - 2.0 / (3.0 * z);
+}
+
+bool EnsembleOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  std::string e;
+  if (!grid.IsValid(&e)) return fail(e);
+  if (!(ts_s > 0) || !std::isfinite(ts_s)) return fail("ts must be > 0");
+  if (!std::isfinite(ambient)) return fail("ambient must be finite");
+  if (members < 4 || members > 10000) return fail("members must be in [4, 10000]");
+  if (terms.empty()) return fail("at least one term is needed");
+  for (Term t : terms)
+    if (t != Term::kLap && t != Term::kZx && t != Term::kZy && t != Term::kZ)
+      return fail("term '" + TermName(t) + "' is not supported by the ensemble estimator (supported: lap, z_x, z_y, z)");
+  for (size_t i = 0; i < terms.size(); ++i)
+    for (size_t j = i + 1; j < terms.size(); ++j)
+      if (terms[i] == terms[j]) return fail("term '" + TermName(terms[i]) + "' is listed twice");
+  auto posf = [](double v) { return v > 0 && std::isfinite(v); };
+  if (!posf(d_median_m2_s) || !posf(d_log_std) || !posf(v_std_m_s) || !posf(decay_std_1_s))
+    return fail("prior spreads and the prior median of D must be finite and > 0");
+  if (!posf(d_log_floor) || !posf(v_floor_m_s) || !posf(decay_floor_1_s)) return fail("spread floors must be finite and > 0");
+  if (!posf(min_diffusivity) || !(max_diffusivity > min_diffusivity) || !std::isfinite(max_diffusivity))
+    return fail("need 0 < min_diffusivity < max_diffusivity");
+  if (!posf(max_speed)) return fail("max_speed must be finite and > 0");
+  if (!(safety > 0 && safety <= 1)) return fail("safety must be in (0, 1]");
+  if (max_substeps < 1 || max_substeps > 100000) return fail("max_substeps must be in [1, 100000]");
+  if (blobs_max < 0 || blobs_max > 100) return fail("blobs_max must be in [0, 100]");
+  if (!posf(blob_amplitude_min) || !(blob_amplitude_max >= blob_amplitude_min) || !std::isfinite(blob_amplitude_max))
+    return fail("need 0 < blob_amplitude_min <= blob_amplitude_max");
+  if (!posf(blob_sigma_min_m) || !(blob_sigma_max_m >= blob_sigma_min_m) || !std::isfinite(blob_sigma_max_m))
+    return fail("need 0 < blob_sigma_min_m <= blob_sigma_max_m");
+  if (!posf(localisation_m)) return fail("localisation_m must be finite and > 0");
+  if (!(rtps_field >= 0 && rtps_field <= 1) || !(rtps_theta >= 0 && rtps_theta <= 1)) return fail("rtps factors must be in [0, 1]");
+  if (!(gate_sigma >= 0) || !std::isfinite(gate_sigma)) return fail("gate_sigma must be >= 0");
+  if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return fail("divergence_nis must be > 1");
+  if (nis_window < 1 || nis_window > 1000000) return fail("nis_window must be in [1, 1e6]");
+  if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return fail("collapse_ratio must be in [0, 1)");
+  return true;
+}
+
+double EnsembleEstimator::ToTheta(int i, double u) const {
+  switch (o_.terms[static_cast<size_t>(i)]) {
+    case Term::kLap: return std::exp(u);
+    default: return u;
+  }
+}
+
+EnsembleEstimator::EnsembleEstimator(const EnsembleOptions& o) : o_(o), rng_(o.seed) {
+  p_ = static_cast<int>(o_.terms.size());
+  const GridGeometry& g = o_.grid;
+  const int nc = g.size(), n = o_.members;
+  x_.resize(nc + p_, n);
+  // Initial members: ambient + 1..blobs_max blobs; theta from the prior. Draw order fixed
+  // (member by member) so a seed fixes every bit.
+  const double lx = g.x(g.nx - 1), ly = g.y(g.ny - 1);
+  for (int m = 0; m < n; ++m) {
+    for (int c = 0; c < nc; ++c) x_(c, m) = o_.ambient;
+    const int blobs = o_.blobs_max > 0 ? 1 + std::min(o_.blobs_max - 1, static_cast<int>(rng_.Uniform() * o_.blobs_max)) : 0;
+    for (int b = 0; b < blobs; ++b) {
+      const double amp = o_.blob_amplitude_min * std::pow(o_.blob_amplitude_max / o_.blob_amplitude_min, rng_.Uniform());
+      const double sig = o_.blob_sigma_min_m + (o_.blob_sigma_max_m - o_.blob_sigma_min_m) * rng_.Uniform();
+      const double cx = g.x0 + lx * rng_.Uniform(), cy = g.y0 + ly * rng_.Uniform();
+      for (int j = 1; j < g.ny - 1; ++j)
+        for (int i = 1; i < g.nx - 1; ++i) {
+          const double dx = g.x(i) - cx, dy = g.y(j) - cy;
+          x_(j * g.nx + i, m) += amp * std::exp(-(dx * dx + dy * dy) / (2 * sig * sig));
+        }
+    }
+    for (int t = 0; t < p_; ++t) {
+      const double z = rng_.Next();
+      switch (o_.terms[static_cast<size_t>(t)]) {
+        case Term::kLap: x_(nc + t, m) = std::log(o_.d_median_m2_s) + o_.d_log_std * z; break;
+        case Term::kZ: x_(nc + t, m) = o_.decay_std_1_s * z; break;
+        default: x_(nc + t, m) = o_.v_std_m_s * z; break;
+      }
+    }
+  }
+  member_.resize(static_cast<size_t>(nc));
+  scratch_.resize(static_cast<size_t>(nc));
+  h_.resize(n);
+  a_.resize(n);
+}
+
+bool EnsembleEstimator::SetState(const StateMatrix& x) {
+  if (x.rows() != x_.rows() || x.cols() != x_.cols()) return false;
+  x_ = x;
+  return true;
+}
+
+void EnsembleEstimator::Forecast() {
+  const GridGeometry& g = o_.grid;
+  const int nc = g.size();
+  ModelOperator op;
+  op.terms = o_.terms;
+  op.theta.assign(static_cast<size_t>(p_), 0.0);
+  status_.last_substeps_max = 0;
+  for (int m = 0; m < o_.members; ++m) {
+    for (int t = 0; t < p_; ++t) {
+      double th = ToTheta(t, x_(nc + t, m));
+      switch (o_.terms[static_cast<size_t>(t)]) {
+        case Term::kLap: th = std::min(std::max(th, o_.min_diffusivity), o_.max_diffusivity); break;
+        case Term::kZ: th = std::min(th, 0.0); break;  // decay only: growth is unbounded
+        default: th = std::min(std::max(th, -o_.max_speed), o_.max_speed); break;
+      }
+      op.theta[static_cast<size_t>(t)] = std::isfinite(th) ? th : 0.0;
+    }
+    // Central advection needs D >= |v| h / 2 (cell Peclet <= 1): raise D (or add the term).
+    const double dmin = MinStableDiffusivity(g, op);
+    ModelOperator run = op;
+    bool has_lap = false;
+    for (size_t t = 0; t < run.terms.size(); ++t)
+      if (run.terms[t] == Term::kLap) {
+        run.theta[t] = std::max(run.theta[t], dmin);
+        has_lap = true;
+      }
+    if (!has_lap && dmin > 0) {
+      run.terms.push_back(Term::kLap);
+      run.theta.push_back(dmin);
+    }
+    const double dt = StableExplicitStep(g, run, 0.0, 0.0, o_.safety);
+    const int n = std::min(o_.max_substeps, std::max(1, static_cast<int>(std::ceil(o_.ts_s / dt - 1e-12))));
+    status_.last_substeps_max = std::max(status_.last_substeps_max, n);
+    for (int c = 0; c < nc; ++c) member_[static_cast<size_t>(c)] = x_(c, m);
+    ExplicitSteps(g, run, o_.ts_s / n, n, nullptr, &member_, &scratch_);
+    for (int c = 0; c < nc; ++c) x_(c, m) = member_[static_cast<size_t>(c)];
+  }
+  RepairNonFinite();
+}
+
+void EnsembleEstimator::RepairNonFinite() {
+  const int n = o_.members;
+  std::vector<int> bad, good;
+  for (int m = 0; m < n; ++m) (x_.col(m).allFinite() ? good : bad).push_back(m);
+  if (bad.empty() || good.size() < 2) return;
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(x_.rows());
+  for (int m : good) mean += x_.col(m);
+  mean /= static_cast<double>(good.size());
+  for (int m : bad) {
+    const int donor = good[std::min(good.size() - 1, static_cast<size_t>(rng_.Uniform() * good.size()))];
+    x_.col(m) = mean + (x_.col(donor) - mean);
+    ++status_.reset_members;
+  }
+}
+
+double EnsembleEstimator::Localisation(int cell, double x, double y) const {
+  const GridGeometry& g = o_.grid;
+  const int i = cell % g.nx, j = cell / g.nx;
+  return GaspariCohn(std::hypot(g.x(i) - x, g.y(j) - y), o_.localisation_m);
+}
+
+void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
+  *predicted_sd = -1;
+  if (!std::isfinite(r.x) || !std::isfinite(r.y) || !std::isfinite(r.value) || !(r.noise_std > 0) || !std::isfinite(r.noise_std)) {
+    ++status_.rejected_nonfinite;
+    return;
+  }
+  const GridGeometry& g = o_.grid;
+  const double fx = (r.x - g.x0) / g.dx, fy = (r.y - g.y0) / g.dy;
+  if (!(fx >= 0 && fy >= 0 && fx <= g.nx - 1 && fy <= g.ny - 1)) {
+    ++status_.rejected_outside;
+    return;
+  }
+  const int i = std::min(static_cast<int>(fx), g.nx - 2), j = std::min(static_cast<int>(fy), g.ny - 2);
+  const double u = fx - i, v = fy - j;
+  const int c00 = j * g.nx + i;
+  const int n = o_.members;
+  // h_n = H x_n (bilinear), its mean and anomalies.
+  h_ = (1 - u) * (1 - v) * x_.row(c00).transpose() + u * (1 - v) * x_.row(c00 + 1).transpose() +
+       (1 - u) * v * x_.row(c00 + g.nx).transpose() + u * v * x_.row(c00 + g.nx + 1).transpose();
+  const double hbar = h_.mean();
+  a_ = h_.array() - hbar;
+  const double s2 = a_.squaredNorm() / (n - 1);
+  const double R = r.noise_std * r.noise_std;
+  const double d = r.value - hbar;
+  *predicted_sd = std::sqrt(s2);
+  const double nis = d * d / (s2 + R);
+  if (o_.gate_sigma > 0 && nis > o_.gate_sigma * o_.gate_sigma) {
+    ++status_.rejected_gate;
+    return;
+  }
+  const double alpha = 1.0 / (1.0 + std::sqrt(R / (s2 + R)));
+  const double inv = 1.0 / ((s2 + R) * (n - 1));
+  // Rows within the localisation support: a box of cells about r (walls are never updated).
+  const int rad_i = static_cast<int>(std::ceil(o_.localisation_m / g.dx)) + 1;
+  const int rad_j = static_cast<int>(std::ceil(o_.localisation_m / g.dy)) + 1;
+  auto update_row = [&](int row, double rho) {
+    auto xr = x_.row(row);
+    const double mean = xr.mean();
+    const double k = rho * ((xr.array() - mean).matrix().dot(a_)) * inv;  // K_j
+    if (k == 0.0) return;
+    xr += (k * (d - alpha * a_.array())).matrix().transpose();
+  };
+  for (int jj = std::max(1, j - rad_j); jj <= std::min(g.ny - 2, j + 1 + rad_j); ++jj)
+    for (int ii = std::max(1, i - rad_i); ii <= std::min(g.nx - 2, i + 1 + rad_i); ++ii) {
+      const int c = jj * g.nx + ii;
+      const double rho = Localisation(c, r.x, r.y);
+      if (rho > 0) update_row(c, rho);
+    }
+  for (int t = 0; t < p_; ++t) update_row(g.size() + t, 1.0);
+  ++status_.assimilated;
+  const double w = 1.0 / std::min<long long>(status_.assimilated, o_.nis_window);
+  status_.nis_mean += w * (nis - status_.nis_mean);
+}
+
+void EnsembleEstimator::ApplySpreadRules(const Eigen::VectorXd& prior_sd) {
+  const int nc = o_.grid.size(), n = o_.members;
+  for (Eigen::Index row = 0; row < x_.rows(); ++row) {
+    auto xr = x_.row(row);
+    const double mean = xr.mean();
+    const double sa = std::sqrt((xr.array() - mean).square().sum() / (n - 1));
+    const bool is_theta = row >= nc;
+    const double rtps = is_theta ? o_.rtps_theta : o_.rtps_field;
+    double scale = 1.0;
+    if (sa > 0 && rtps > 0) scale = 1.0 + rtps * (prior_sd(row) - sa) / sa;
+    if (is_theta) {
+      const int t = static_cast<int>(row - nc);
+      const Term term = o_.terms[static_cast<size_t>(t)];
+      const double floor = term == Term::kLap ? o_.d_log_floor : term == Term::kZ ? o_.decay_floor_1_s : o_.v_floor_m_s;
+      if (sa * scale < floor && sa > 0) scale = floor / sa;
+    }
+    if (scale != 1.0) xr = ((xr.array() - mean) * scale + mean).matrix();
+  }
+}
+
+void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
+  const int n = o_.members;
+  Eigen::VectorXd prior_sd(x_.rows());
+  for (Eigen::Index row = 0; row < x_.rows(); ++row) {
+    const auto xr = x_.row(row);
+    prior_sd(row) = std::sqrt((xr.array() - xr.mean()).square().sum() / (n - 1));
+  }
+  double spread_sum = 0, noise_sum = 0;
+  int used = 0;
+  for (const Reading& r : readings) {
+    double sd = -1;
+    Assimilate(r, &sd);
+    if (sd >= 0) {
+      spread_sum += sd;
+      noise_sum += r.noise_std;
+      ++used;
+    }
+  }
+  if (used > 0 && spread_sum < o_.collapse_ratio * noise_sum) ++status_.collapsed_steps;
+  ApplySpreadRules(prior_sd);
+  // Divergence: innovations persistently larger than the ensemble predicts.
+  if (status_.assimilated >= o_.nis_window && status_.nis_mean > o_.divergence_nis) {
+    if (!diverged_) {
+      ++status_.divergence_events;
+      const double f = std::min(3.0, std::sqrt(status_.nis_mean));
+      const int nc = o_.grid.size();
+      for (int c = 0; c < nc; ++c) {
+        auto xr = x_.row(c);
+        const double mean = xr.mean();
+        xr = ((xr.array() - mean) * f + mean).matrix();
+      }
+    }
+    diverged_ = true;
+  } else if (status_.nis_mean < 0.5 * (1 + o_.divergence_nis)) {
+    diverged_ = false;
+  }
+  RepairNonFinite();
+}
+
+FieldSample EnsembleEstimator::Probe(double x, double y) const {
+  const int nc = o_.grid.size();
+  std::vector<double> mean(static_cast<size_t>(nc));
+  for (int c = 0; c < nc; ++c) mean[static_cast<size_t>(c)] = x_.row(c).mean();
+  return CatmullRomProbe(o_.grid, mean, x, y);
+}
+
+void EnsembleEstimator::MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const {
+  const int nc = o_.grid.size(), n = o_.members;
+  std::vector<double> m(static_cast<size_t>(nc)), s(static_cast<size_t>(nc));
+  for (int c = 0; c < nc; ++c) {
+    const auto xr = x_.row(c);
+    m[static_cast<size_t>(c)] = xr.mean();
+    s[static_cast<size_t>(c)] = std::sqrt((xr.array() - m[static_cast<size_t>(c)]).square().sum() / (n - 1));
+  }
+  mean->resize(static_cast<size_t>(g.size()));
+  if (stdev) stdev->resize(static_cast<size_t>(g.size()));
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const size_t k = static_cast<size_t>(j) * g.nx + i;
+      double z = CatmullRomProbe(o_.grid, m, g.x(i), g.y(j)).z;
+      if (o_.nonnegative) z = std::max(z, o_.ambient);
+      (*mean)[k] = z;
+      if (stdev) (*stdev)[k] = std::max(0.0, CatmullRomProbe(o_.grid, s, g.x(i), g.y(j)).z);
+    }
+}
+
+ThetaVec EnsembleEstimator::theta() const {
+  const int nc = o_.grid.size(), n = o_.members;
+  ThetaVec th = ThetaVec::Zero(p_);
+  for (int t = 0; t < p_; ++t) {
+    for (int m = 0; m < n; ++m) th(t) += ToTheta(t, x_(nc + t, m));
+    th(t) /= n;
+  }
+  return th;
+}
+
+ThetaMat EnsembleEstimator::theta_covariance() const {
+  const int nc = o_.grid.size(), n = o_.members;
+  const ThetaVec mean = theta();
+  ThetaMat c = ThetaMat::Zero(p_, p_);
+  ThetaVec d(p_);
+  for (int m = 0; m < n; ++m) {
+    for (int t = 0; t < p_; ++t) d(t) = ToTheta(t, x_(nc + t, m)) - mean(t);
+    c += d * d.transpose();
+  }
+  return c / (n - 1);
+}
+
+}  // namespace coplan
