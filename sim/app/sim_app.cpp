@@ -1,6 +1,7 @@
 #include "coplan/sim_app.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -40,7 +41,10 @@ int RunSim(const SimArgs& a) {
   const int every = sc.output().snapshot_every();
   std::vector<Eigen::Vector2d> centers, agents;
   const auto t0 = std::chrono::steady_clock::now();
+  double map_min = INFINITY;  // lowest map value less ambient over the run (an excess must stay >= 0)
+  const double ambient = sc.field().ambient();
   auto before_advance = [&](int k, double t) {
+    for (double v : loop.map_values()) map_min = std::min(map_min, v - ambient);
     centers.clear();
     agents.clear();
     for (const auto& e : loop.estimates()) centers.push_back(e.center);
@@ -80,7 +84,8 @@ int RunSim(const SimArgs& a) {
   sum.extra = {{"formations", static_cast<double>(lo.formations.size())},
                {"rejected_gate", static_cast<double>(gate)},
                {"rejected_nonfinite", static_cast<double>(nonfinite)},
-               {"unidentifiable_steps", static_cast<double>(unidentifiable)}};
+               {"unidentifiable_steps", static_cast<double>(unidentifiable)},
+               {"map_min_excess", map_min}};
   if (const EnsembleEstimator* en = loop.ensemble()) {
     const auto& st = en->status();
     sum.extra.insert(sum.extra.end(), {{"ensemble_assimilated", static_cast<double>(st.assimilated)},

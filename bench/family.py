@@ -1,0 +1,148 @@
+#!/usr/bin/python3
+"""Estimators and planner laws over random draws of the scenario family (issue 14), never one seed.
+  bench/family.py [--draws N] [--first-seed S] [--estimators paper,ensemble] [--laws ascend,lawnmower]
+                  [--jobs J] [--out FILE] [--kinds diffusion,advection]      (needs a build in ./build)
+
+Family: domain 3.5 m x 3.5 m, Dirichlet ambient 0; D log-uniform [0.002, 0.008] m^2/s; release
+centre uniform [0.7, 2.8]^2 m, sigma uniform [0.2, 0.4] m, amplitude uniform [4000, 10000] ppm;
+sensor noise sigma uniform [10, 30] ppm; formation start uniform [0.5, 3.0]^2 m, at least 0.8 m
+from the release; 575 steps. Diffusion draws: terms {lap}. Advection draws: |v| uniform
+[0.001, 0.004] m/s, direction uniform, terms {lap, z_x, z_y}.
+
+Draw i of a kind uses seed S + i (diffusion) or S + 1000 + i (advection): the same seed draws the
+scenario and the run's sensor noise, so every estimator and law sees the same draws. Per kind,
+estimator and law it prints the median and 90th percentile of |D err|/D, |v err|/|v| (vector),
+final and time-averaged relative map RMSE, the worst final one, the lowest map value (an excess
+field must not go negative) and the RMS of error/std per theta term (1 = honest std)."""
+import argparse, json, math, os, random, subprocess, sys, tempfile
+from concurrent.futures import ThreadPoolExecutor
+
+from whole_runs import write_json
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SIM = os.path.join(ROOT, "build", "bin", "coplan-sim")
+
+
+def draw(kind, seed):
+    """One scenario of the family (a dict in the scenario schema)."""
+    r = random.Random(seed)
+    d = math.exp(r.uniform(math.log(0.002), math.log(0.008)))
+    rx, ry = r.uniform(0.7, 2.8), r.uniform(0.7, 2.8)
+    sigma = r.uniform(0.2, 0.4)
+    amp = r.uniform(4000, 10000)
+    noise = r.uniform(10, 30)
+    while True:
+        fx, fy = r.uniform(0.5, 3.0), r.uniform(0.5, 3.0)
+        if math.hypot(fx - rx, fy - ry) >= 0.8:
+            break
+    field = {"kind": "pde", "diffusivity_m2_s": d, "ambient": 0.0,
+             "release": {"amplitude": amp, "x_m": rx, "y_m": ry, "sigma_m": sigma}}
+    terms = ["lap"]
+    if kind == "advection":
+        speed, ang = r.uniform(0.001, 0.004), r.uniform(0, 2 * math.pi)
+        field["vx_m_s"], field["vy_m_s"] = speed * math.cos(ang), speed * math.sin(ang)
+        terms = ["lap", "z_x", "z_y"]
+    return {"name": f"family_{kind}_{seed}", "seed": seed, "domain": {"lx_m": 3.5, "ly_m": 3.5},
+            "time": {"ts_s": 1.0, "steps": 575}, "field": field, "sensor": {"noise_std": noise},
+            "formations": [{"center_x_m": fx, "center_y_m": fy, "radius_m": 0.3}], "model": {"terms": terms}}
+
+
+EXTRA = []  # --set overrides for every run
+
+
+def run(tmp, kind, seed, estimator, law):
+    sc = draw(kind, seed)
+    base = os.path.join(tmp, f"{kind}_{seed}_{estimator}_{law}")
+    cfg = base + ".json"
+    with open(cfg, "w") as f:
+        json.dump(sc, f)
+    cmd = [SIM, "--config", cfg, "--out", base, "--quiet", "--no-figures",
+           "--set", f"estimator.kind={estimator}", "--set", f"planner.law={law}"]
+    for o in EXTRA:
+        cmd += ["--set", o]
+    if law == "lawnmower":
+        cmd += ["--set", "rls.stationary_rows_only=false", "--set", "planner.dwell=false"]
+    p = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if p.returncode != 0:
+        return {"kind": kind, "seed": seed, "failed": p.stderr.strip()[-300:]}
+    with open(os.path.join(base, "summary.json")) as f:
+        s = json.load(f)
+    th = s["theta"]
+    out = {"kind": kind, "seed": seed, "final_rel": s["rmse"]["final_rel"], "mean_rel": s["rmse"]["mean_rel"],
+           "map_min": s.get("map_min_excess"), "wall_s": s["wall_s"]}
+    D = th["lap"]["truth"]
+    out["d_err"] = (th["lap"]["estimate"] - D) / D
+    out["z"] = {"lap": (th["lap"]["estimate"] - D) / th["lap"]["std"] if th["lap"]["std"] else None}
+    if kind == "advection":
+        speed = math.hypot(th["z_x"]["truth"], th["z_y"]["truth"])
+        ex, ey = th["z_x"]["estimate"] - th["z_x"]["truth"], th["z_y"]["estimate"] - th["z_y"]["truth"]
+        out["v_err"] = math.hypot(ex, ey) / speed
+        for t, e in (("z_x", ex), ("z_y", ey)):
+            out["z"][t] = e / th[t]["std"] if th[t]["std"] else None
+    return out
+
+
+def pct(xs, q):
+    xs = sorted(xs)
+    if not xs:
+        return None
+    k = (len(xs) - 1) * q
+    lo, hi = math.floor(k), math.ceil(k)
+    return xs[lo] + (xs[hi] - xs[lo]) * (k - lo)
+
+
+def stats(rows):
+    ok = [r for r in rows if "failed" not in r]
+    res = {"runs": len(rows), "failed": len(rows) - len(ok)}
+    for key in ("d_err", "v_err", "final_rel", "mean_rel"):
+        xs = [abs(r[key]) for r in ok if r.get(key) is not None]
+        if xs:
+            res[key] = {"median": pct(xs, 0.5), "p90": pct(xs, 0.9), "worst": max(xs)}
+    mins = [r["map_min"] for r in ok if r.get("map_min") is not None]
+    if mins:
+        res["map_min"] = min(mins)
+    zs = {}
+    for r in ok:
+        for t, z in r["z"].items():
+            if z is not None and math.isfinite(z):
+                zs.setdefault(t, []).append(z)
+    res["rms_err_over_std"] = {t: math.sqrt(sum(z * z for z in v) / len(v)) for t, v in zs.items()}
+    return res
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--draws", type=int, default=24)
+    ap.add_argument("--first-seed", type=int, default=1001)
+    ap.add_argument("--estimators", default="paper,ensemble")
+    ap.add_argument("--laws", default="ascend")
+    ap.add_argument("--kinds", default="diffusion,advection")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--out", default="-")
+    ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-sim --set)")
+    a = ap.parse_args()
+    EXTRA.extend(a.set)
+    if a.draws < 1:
+        sys.exit("bench/family.py: --draws must be >= 1")
+    kinds = a.kinds.split(",")
+    seeds = {k: [a.first_seed + (1000 if k == "advection" else 0) + i for i in range(a.draws)] for k in kinds}
+    for k in kinds:
+        print(f"{k} seeds: {seeds[k][0]}..{seeds[k][-1]}", file=sys.stderr)
+    jobs = [(k, s, e, l) for k in kinds for e in a.estimators.split(",") for l in a.laws.split(",") for s in seeds[k]]
+    with tempfile.TemporaryDirectory(prefix="coplan_family_") as tmp, ThreadPoolExecutor(a.jobs) as pool:
+        rows = list(pool.map(lambda j: run(tmp, *j), jobs))
+    table = {}
+    for (k, s, e, l), r in zip(jobs, rows):
+        table.setdefault(f"{k}/{e}/{l}", []).append(r)
+    summary = {name: stats(rs) for name, rs in table.items()}
+    write_json({"draws": a.draws, "seeds": seeds, "summary": summary, "runs": table}, a.out)
+    for name, st in summary.items():
+        f = lambda key: (f"{st[key]['median']:.3f}/{st[key]['p90']:.3f}" if key in st else "-")
+        print(f"{name}: D {f('d_err')}  v {f('v_err')}  final {f('final_rel')} (worst "
+              f"{st.get('final_rel', {}).get('worst', float('nan')):.2f})  mean {f('mean_rel')}  min {st.get('map_min')}  "
+              f"err/std {', '.join(f'{t} {v:.2f}' for t, v in st['rms_err_over_std'].items())}  failed {st['failed']}",
+              file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()

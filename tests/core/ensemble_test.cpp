@@ -1,0 +1,249 @@
+// Ensemble estimator (mapper/core/ensemble.hpp): the analysis against the exact Kalman update,
+// the forecast against the walled box's sine-series solution, determinism, failure modes.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+
+#include "coplan/ensemble.hpp"
+
+namespace coplan {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+EnsembleOptions Small(int members, int nodes = 8) {
+  EnsembleOptions o;
+  o.grid = GridGeometry::Spanning(3.5, 3.5, nodes, nodes);
+  o.members = members;
+  o.seed = 7;
+  o.localisation_m = 1e6;  // no localisation: the analysis is the plain EnKF
+  o.rtps_field = 0.0;
+  o.gate_sigma = 0.0;
+  o.blobs_max = 1;
+  return o;
+}
+
+TEST(Ensemble, GaspariCohnIsOneAtZeroZeroAtSupportAndDecreasing) {
+  EXPECT_DOUBLE_EQ(GaspariCohn(0.0, 0.6), 1.0);
+  EXPECT_DOUBLE_EQ(GaspariCohn(0.6, 0.6), 0.0);
+  EXPECT_DOUBLE_EQ(GaspariCohn(0.9, 0.6), 0.0);
+  double prev = 1.0;
+  for (double r = 0.01; r < 0.6; r += 0.01) {
+    const double g = GaspariCohn(r, 0.6);
+    EXPECT_LE(g, prev + 1e-15);
+    EXPECT_GE(g, 0.0);
+    prev = g;
+  }
+  // Continuous at the half-width, where the two branches meet (tolerance: round-off).
+  EXPECT_NEAR(GaspariCohn(0.3 - 1e-9, 0.6), GaspariCohn(0.3 + 1e-9, 0.6), 1e-8);
+}
+
+// Linear-Gaussian toy: members drawn from N(m, P) over an 8 x 8 grid plus theta (log D); one
+// reading at a node (bilinear H picks that node). The ensemble's posterior mean and covariance
+// of the observed node, a neighbour and theta must equal the exact Kalman update within the
+// Monte-Carlo error of N = 20000 members.
+TEST(Ensemble, AnalysisEqualsTheExactKalmanUpdateOnALinearGaussianToy) {
+  const int n = 20000;
+  EnsembleOptions o = Small(n);
+  EnsembleEstimator en(o);
+  const GridGeometry& g = o.grid;
+  const int nc = g.size(), dim = nc + 1;
+  // Prior: mean 100 in the field, log D -5.5; covariance: squared-exponential over nodes
+  // (sd 30, length 1 m), theta correlated 0.6 with the observed node.
+  const int obs = 3 * g.nx + 4;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(dim, dim);
+  for (int a = 0; a < nc; ++a)
+    for (int b = 0; b < nc; ++b) {
+      const double dx = g.x(a % g.nx) - g.x(b % g.nx), dy = g.y(a / g.nx) - g.y(b / g.nx);
+      P(a, b) = 900.0 * std::exp(-(dx * dx + dy * dy) / 2.0);
+    }
+  for (int a = 0; a < nc; ++a) P(a, nc) = P(nc, a) = 0.6 * 30.0 * 0.5 * P(a, obs) / 900.0;
+  P(nc, nc) = 0.25;
+  Eigen::VectorXd m = Eigen::VectorXd::Constant(dim, 100.0);
+  m(nc) = -5.5;
+  const Eigen::MatrixXd L = Eigen::LLT<Eigen::MatrixXd>(P + 1e-3 * Eigen::MatrixXd::Identity(dim, dim)).matrixL();
+  GaussianStream rng(99);
+  EnsembleEstimator::StateMatrix x(dim, n);
+  Eigen::VectorXd w(dim);
+  for (int k = 0; k < n; ++k) {
+    for (int d = 0; d < dim; ++d) w(d) = rng.Next();
+    x.col(k) = m + L * w;
+  }
+  ASSERT_TRUE(en.SetState(x));
+  const double R = 20.0 * 20.0, y = 160.0;
+  // (a) With the ensemble's own prior moments the square-root update is exact: mean and
+  //     covariance equal the Kalman update up to round-off (relative 1e-9).
+  const Eigen::VectorXd mean0 = x.rowwise().mean();
+  const Eigen::MatrixXd A = x.colwise() - mean0;
+  const Eigen::MatrixXd P0 = A * A.transpose() / (n - 1);
+  const Eigen::VectorXd K = P0.col(obs) / (P0(obs, obs) + R);
+  const Eigen::VectorXd mean1 = mean0 + K * (y - mean0(obs));
+  const Eigen::MatrixXd P1 = P0 - K * P0.row(obs);
+  // (b) Against the exact update of the true prior N(m, P): equal within the Monte-Carlo error
+  //     of N members (5 standard errors: the mean's sqrt(P/N) scaled by the innovation's size
+  //     over its sd for the gain's own error; the covariance's relative sqrt(2/N)).
+  const Eigen::VectorXd Kt = P.col(obs) / (P(obs, obs) + R);
+  const Eigen::VectorXd mt = m + Kt * (y - m(obs));
+  const Eigen::MatrixXd Pt = P - Kt * P.row(obs);
+  en.Analyse({{g.x(obs % g.nx), g.y(obs / g.nx), y, 20.0}});
+  const auto& xa = en.state();
+  const Eigen::VectorXd ma = xa.rowwise().mean();
+  const Eigen::MatrixXd Aa = xa.colwise() - ma;
+  const Eigen::MatrixXd Pa = Aa * Aa.transpose() / (n - 1);
+  const double z = std::abs(y - m(obs)) / std::sqrt(P(obs, obs) + R);
+  for (int row : {obs, obs + 1, obs + g.nx, g.nx + 1, nc}) {
+    EXPECT_NEAR(ma(row), mean1(row), 1e-9 * (std::abs(mean1(row)) + 1)) << "row " << row;
+    EXPECT_NEAR(Pa(row, row), P1(row, row), 1e-9 * P0(row, row)) << "row " << row;
+    EXPECT_NEAR(ma(row), mt(row), 5.0 * std::sqrt(P(row, row) / n) * (1 + z)) << "row " << row;
+    EXPECT_NEAR(Pa(row, row), Pt(row, row), 5.0 * std::sqrt(2.0 / n) * P(row, row)) << "row " << row;
+  }
+  EXPECT_TRUE((xa.row(0).array() == x.row(0).array()).all()) << "a wall node (Dirichlet) was updated";
+  EXPECT_NEAR(Pa(obs, nc), P1(obs, nc), 1e-9 * std::sqrt(P0(obs, obs) * P0(nc, nc)));
+  EXPECT_NEAR(Pa(obs, nc), Pt(obs, nc), 5.0 * std::sqrt(2.0 / n) * std::sqrt(P(obs, obs) * P(nc, nc)));
+  // The update moved theta toward the reading through its correlation (positive here).
+  EXPECT_GT(ma(nc), mean0(nc));
+  EXPECT_EQ(en.status().assimilated, 1);
+}
+
+// Walled box [0,L]^2 with z = 0 on the walls: z0 = A sin(pi x/L) sin(2 pi y/L) decays as
+// exp(-D pi^2 (1 + 4)/L^2 t). Every member carries the same D; after 60 s the forecast must
+// match the sine series to the central-difference error O((pi dx / L)^2) of the mode's
+// eigenvalue (tolerance 0.5 % of A on a 36 x 36 grid; the measured error is about 0.1 %).
+TEST(Ensemble, ForecastMatchesTheSineSeriesSolutionOfTheWalledBox) {
+  EnsembleOptions o = Small(4, 36);
+  o.ts_s = 1.0;
+  EnsembleEstimator en(o);
+  const GridGeometry& g = o.grid;
+  const double L = 3.5, A = 1000.0, D = 0.006;
+  EnsembleEstimator::StateMatrix x(g.size() + 1, 4);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      x.row(j * g.nx + i).setConstant(A * std::sin(kPi * g.x(i) / L) * std::sin(2 * kPi * g.y(j) / L));
+  x.row(g.size()).setConstant(std::log(D));
+  ASSERT_TRUE(en.SetState(x));
+  const int steps = 60;
+  for (int k = 0; k < steps; ++k) en.Forecast();
+  const double decay = std::exp(-D * kPi * kPi * 5.0 / (L * L) * steps);
+  double worst = 0;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const double exact = A * decay * std::sin(kPi * g.x(i) / L) * std::sin(2 * kPi * g.y(j) / L);
+      worst = std::max(worst, std::abs(en.state()(j * g.nx + i, 0) - exact));
+    }
+  EXPECT_LT(worst, 0.005 * A) << "decay factor " << decay;
+  EXPECT_GT(decay, 0.1);  // the test sees real decay, not a field that stayed put
+  EXPECT_NEAR(en.theta()(0), D, 1e-15);
+}
+
+std::vector<EnsembleEstimator::Reading> Readings(int k) {
+  std::vector<EnsembleEstimator::Reading> r;
+  for (int i = 0; i < 4; ++i) r.push_back({1.0 + 0.3 * i, 1.5 + 0.01 * k, 500.0 * std::exp(-0.01 * k) + 3.0 * i, 20.0});
+  return r;
+}
+
+TEST(Ensemble, TheSameSeedGivesTheSameBits) {
+  EnsembleOptions o = Small(30, 20);
+  o.localisation_m = 0.6;
+  o.rtps_field = 0.5;
+  EnsembleEstimator a(o), b(o);
+  for (int k = 0; k < 20; ++k) {
+    a.Analyse(Readings(k));
+    a.Forecast();
+    b.Analyse(Readings(k));
+    b.Forecast();
+  }
+  ASSERT_EQ(a.state().size(), b.state().size());
+  EXPECT_EQ(0, std::memcmp(a.state().data(), b.state().data(), sizeof(double) * a.state().size()));
+  o.seed = 8;
+  EnsembleEstimator c(o);
+  c.Analyse(Readings(0));
+  EXPECT_NE(0, std::memcmp(a.state().data(), c.state().data(), sizeof(double) * a.state().size()));
+}
+
+// A diverging ensemble: readings far from anything the members hold (10^5 ppm where they say
+// ~0) with the gate off. The running NIS must cross the threshold and be counted once per
+// episode; the field anomalies are inflated in response.
+TEST(Ensemble, DivergenceIsDetectedCountedAndAnswered) {
+  EnsembleOptions o = Small(40, 12);
+  o.blobs_max = 0;  // every member ambient: no spread where the readings are
+  o.nis_window = 20;
+  EnsembleEstimator en(o);
+  for (int k = 0; k < 30; ++k) en.Analyse({{1.7, 1.7, 1e5, 20.0}});
+  EXPECT_GE(en.status().divergence_events, 1);
+  EXPECT_GT(en.status().nis_mean, o.divergence_nis);
+  EXPECT_GE(en.status().collapsed_steps, 1);  // no spread at all where the reading is: collapse
+}
+
+TEST(Ensemble, ACollapsedThetaSpreadIsHeldAtItsFloor) {
+  EnsembleOptions o = Small(40, 12);
+  o.d_log_floor = 0.05;
+  EnsembleEstimator en(o);
+  EnsembleEstimator::StateMatrix x = en.state();
+  for (int m = 0; m < o.members; ++m) x(o.grid.size(), m) = std::log(0.004) + 1e-9 * m;  // collapsed
+  ASSERT_TRUE(en.SetState(x));
+  en.Analyse(Readings(0));
+  const auto u = en.state().row(o.grid.size());
+  const double sd = std::sqrt((u.array() - u.mean()).square().sum() / (o.members - 1));
+  EXPECT_NEAR(sd, 0.05, 1e-9);
+}
+
+TEST(Ensemble, NonFiniteMembersAreReplacedAndCounted) {
+  EnsembleOptions o = Small(20, 10);
+  EnsembleEstimator en(o);
+  EnsembleEstimator::StateMatrix x = en.state();
+  x(5, 3) = NAN;
+  x(o.grid.size(), 7) = INFINITY;
+  ASSERT_TRUE(en.SetState(x));
+  en.Forecast();
+  EXPECT_EQ(en.status().reset_members, 2);
+  EXPECT_TRUE(en.state().allFinite());
+}
+
+TEST(Ensemble, BadReadingsAreRefusedAndCountedNotAssimilated) {
+  EnsembleOptions o = Small(20, 10);
+  o.gate_sigma = 5.0;
+  EnsembleEstimator en(o);
+  const EnsembleEstimator::StateMatrix before = en.state();
+  en.Analyse({{NAN, 1, 1, 20}, {1, 1, INFINITY, 20}, {1, 1, 1, 0}, {-1, 1, 1, 20}, {1, 9, 1, 20}, {1.75, 1.75, 1e9, 20}});
+  EXPECT_EQ(en.status().rejected_nonfinite, 3);
+  EXPECT_EQ(en.status().rejected_outside, 2);
+  EXPECT_EQ(en.status().rejected_gate, 1);
+  EXPECT_EQ(en.status().assimilated, 0);
+  EXPECT_TRUE((en.state().array() == before.array()).all());
+}
+
+TEST(Ensemble, OutputOfAnExcessFieldIsNeverBelowAmbientButMembersAreNotClipped) {
+  EnsembleOptions o = Small(20, 10);
+  o.ambient = 400.0;
+  EnsembleEstimator en(o);
+  EnsembleEstimator::StateMatrix x = en.state();
+  x.topRows(o.grid.size()).setConstant(350.0);  // below ambient everywhere
+  ASSERT_TRUE(en.SetState(x));
+  std::vector<double> mean, sd;
+  en.MapOn(GridGeometry::Spanning(3.5, 3.5, 15, 15), &mean, &sd);
+  for (double v : mean) EXPECT_GE(v, 400.0);
+  EXPECT_DOUBLE_EQ(en.state()(11, 0), 350.0);
+}
+
+TEST(Ensemble, OptionsRefuseUnsupportedTermsAndNonsense) {
+  EnsembleOptions o = Small(20);
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.terms = {Term::kLap, Term::kZLap};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("z*lap"), std::string::npos) << why;
+  o = Small(20);
+  o.terms = {Term::kLap, Term::kLap};
+  EXPECT_FALSE(o.IsValid(&why));
+  o = Small(20);
+  o.d_log_std = NAN;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = Small(2);
+  EXPECT_FALSE(o.IsValid(&why));
+}
+
+}  // namespace
+}  // namespace coplan
