@@ -20,7 +20,7 @@ from concurrent.futures import ThreadPoolExecutor
 from whole_runs import write_json
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SIM = os.path.join(ROOT, "build", "bin", "coplan-sim")
+SIM_PATH = [os.path.join(ROOT, "build", "bin", "coplan-sim")]
 
 
 def draw(kind, seed):
@@ -56,7 +56,7 @@ def run(tmp, kind, seed, estimator, law):
     cfg = base + ".json"
     with open(cfg, "w") as f:
         json.dump(sc, f)
-    cmd = [SIM, "--config", cfg, "--out", base, "--quiet", "--no-figures",
+    cmd = [SIM_PATH[0], "--config", cfg, "--out", base, "--quiet", "--no-figures",
            "--set", f"estimator.kind={estimator}", "--set", f"planner.law={law}"]
     for o in EXTRA:
         cmd += ["--set", o]
@@ -119,9 +119,11 @@ def main():
     ap.add_argument("--kinds", default="diffusion,advection")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="-")
+    ap.add_argument("--sim", default=SIM_PATH[0], help="the coplan-sim binary (a copy keeps a sweep safe from rebuilds)")
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-sim --set)")
     a = ap.parse_args()
     EXTRA.extend(a.set)
+    SIM_PATH[0] = a.sim
     if a.draws < 1:
         sys.exit("bench/family.py: --draws must be >= 1")
     kinds = a.kinds.split(",")

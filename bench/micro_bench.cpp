@@ -1,11 +1,13 @@
 // Micro-benchmarks of the pure cores (Google Benchmark):
 //   build/bin/coplan-micro-bench [--benchmark_filter=...]
-// KF step (N agents), RLS step (M terms), observer step (grid size, cell updates/s), planner step.
+// KF step (N agents), RLS step (M terms), observer step (grid size, cell updates/s), planner step,
+// ensemble step (grid, members).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
 #include "coplan/cooperative_kf.hpp"
+#include "coplan/ensemble.hpp"
 #include "coplan/observer.hpp"
 #include "coplan/planner.hpp"
 #include "coplan/rls.hpp"
@@ -95,6 +97,29 @@ void BM_PlannerStep(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_PlannerStep);
+
+// One ensemble step as coplan-sim runs it: the analysis of 4 readings (a formation over the
+// plume) and the forecast of every member, at grid n x n, N members; terms {lap, z_x, z_y}.
+// Members carry their own D (prior spread), so the sub-step count varies as in a run.
+void BM_EnsembleStep(benchmark::State& st) {
+  EnsembleOptions o;
+  const int n = static_cast<int>(st.range(0));
+  o.grid = GridGeometry::Spanning(3.5, 3.5, n, n);
+  o.members = static_cast<int>(st.range(1));
+  o.terms = {Term::kLap, Term::kZx, Term::kZy};
+  EnsembleEstimator en(o);
+  const auto off = Ring(4, 0.3);
+  int k = 0;
+  for (auto _ : st) {
+    std::vector<EnsembleEstimator::Reading> r;
+    for (const auto& d : off) r.push_back({1.5 + d.x(), 1.6 + d.y(), 300.0 + 10.0 * std::sin(0.1 * k), 20.0});
+    en.Analyse(r);
+    en.Forecast();
+    ++k;
+  }
+  st.counters["substeps_max"] = en.status().last_substeps_max;
+}
+BENCHMARK(BM_EnsembleStep)->Args({36, 100})->Args({36, 50})->Args({48, 100})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace coplan

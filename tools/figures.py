@@ -4,6 +4,7 @@ summary.json (written by coplan-sim or coplan-mapper).
 
   fig_truth.png  truth snapshots (paper Fig. 3)                      1600 x 450 px
   fig_map.png    map snapshots, formation trajectory and agents (Fig. 4)  1600 x 450 px
+  fig_std.png    per-node std of the map (ensemble estimator only)    1600 x 450 px
   fig_theta.png  theta-hat per term over time, truth dashed (Fig. 5)   800 x 450 px
   fig_rmse.png   RMSE and relative RMSE over time (Fig. 6)              800 x 450 px
 """
@@ -146,6 +147,9 @@ def main():
     if field_row(nc, "z_true", "true field", scenario, os.path.join(d, "fig_truth.png")):
         wrote.append("fig_truth.png")
     field_row(nc, "z_bar", "map z̄, formation trajectory (red) and agents (stars)", scenario, os.path.join(d, "fig_map.png"), tracks=True)
+    if field_row(nc, "z_std", "map standard deviation (ensemble spread), formation trajectory (red)", scenario,
+                 os.path.join(d, "fig_std.png"), tracks=True):
+        wrote.append("fig_std.png")
     theta_figure(rows, summary, scenario, os.path.join(d, "fig_theta.png"))
     rmse_figure(rows, scenario, units, os.path.join(d, "fig_rmse.png"))
     wrote += ["fig_map.png", "fig_theta.png", "fig_rmse.png"]

@@ -148,7 +148,7 @@ int Run(const Args& a) {
   const std::vector<double> truth_theta = TruthTheta(sc);
   const std::vector<std::string> terms = TermList(sc);
 
-  nlohmann::json j = {{"scenario", sc.name()}, {"steps", lo.steps}, {"seed", lo.seed}, {"planner_law", sc.planner().law()}};
+  nlohmann::json j = {{"scenario", sc.name()}, {"steps", lo.steps}, {"seed", lo.seed}, {"planner_law", PlannerLaw(sc)}};
   for (const auto& m : a.methods) {
     const Tally& t = tally[m];
     nlohmann::json e = {{"final_rel", t.final_rel},

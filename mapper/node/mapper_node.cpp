@@ -7,18 +7,19 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <algorithm>
 #include <map>
 
 #include "coplan/figures.hpp"
 #include "coplan/map_recorder.hpp"
-#include "coplan/mapper_core.hpp"
+#include "coplan/mapper_stage.hpp"
 #include "coplan/run_outputs.hpp"
 
 namespace coplan {
 namespace {
 
-wire::FieldMap ToWireMap(const GlobalObserver& obs, int step, long long stamp) {
-  const GridGeometry& g = obs.geometry();
+wire::FieldMap ToWireMap(const MapperStage& stage, const std::string& units, int step, long long stamp) {
+  const GridGeometry& g = stage.grid();
   wire::FieldMap m;
   m.map_id = 0;
   m.step = step;
@@ -29,9 +30,32 @@ wire::FieldMap ToWireMap(const GlobalObserver& obs, int step, long long stamp) {
   m.y0_m = g.y0;
   m.dx_m = g.dx;
   m.dy_m = g.dy;
-  m.units = "ppm";
-  m.values.assign(obs.values().begin(), obs.values().end());
+  m.units = units;
+  m.values.assign(stage.map().begin(), stage.map().end());
+  m.std_values.assign(stage.map_std().begin(), stage.map_std().end());
   return m;
+}
+
+// The ensemble's input of step k: the Measurement of every agent the fusion used (those not in
+// its lost_agents), in agent-id order as coplan-sim feeds them. A reading that does not arrive
+// within `wait` is counted, not fatal (the fusion had it: it is late on this link only).
+std::vector<EnsembleEstimator::Reading> CollectReadings(Reader<wire::Measurement>* r, int k, const std::vector<int>& expected,
+                                                        std::chrono::milliseconds wait, long long* missing, long long* invalid) {
+  std::vector<EnsembleEstimator::Reading> out;
+  for (int id : expected) {
+    wire::Measurement m;
+    if (!r->TakeIf(&m, wait, [&](const wire::Measurement& x) { return x.agent_id == id && x.step == k; })) {
+      ++*missing;
+      continue;
+    }
+    if (!m.valid) {
+      ++*invalid;
+      continue;
+    }
+    out.push_back({m.x_m, m.y_m, m.value, ReadingNoiseStd(m.noise_std)});
+  }
+  r->Discard([&](const wire::Measurement& x) { return x.step <= k; });
+  return out;
 }
 
 }  // namespace
@@ -42,11 +66,15 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   const int nf = static_cast<int>(lo.formations.size());
   const std::vector<std::string> terms = TermList(node.scenario());
   auto truth = MakeFieldSource(node.scenario());
-  MapperCore mapper(lo.observer, lo.terms);
+  MapperStage mapper(MapperStageFor(lo));
+  const bool ensemble = mapper.ensemble() != nullptr;
+  const bool info = lo.planner.law == MotionLaw::kInfo;
   auto est_r = node.dds().CreateReader<wire::CenterEstimate>();
   auto par_r = node.dds().CreateReader<wire::Parameters>();
   auto status_r = node.dds().CreateReader<wire::AgentStatus>();
   auto probe_w = node.dds().CreateWriter<wire::MapProbe>();
+  std::unique_ptr<Reader<wire::Measurement>> meas_r;
+  if (ensemble) meas_r = node.dds().CreateReader<wire::Measurement>();
   auto map_w = node.dds().CreateWriter<wire::FieldMap>();
   TraceWriter trace(out_dir, terms);
   MapRecorderOptions mo;
@@ -59,6 +87,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   for (const auto& f : lo.formations) mo.agents += static_cast<int>(f.offsets.size());
   mo.terms = terms;
   mo.theta_truth = TruthTheta(node.scenario());
+  mo.with_std = ensemble;
   MapRecorder rec(mo);
   const int every = node.scenario().output().snapshot_every();
   std::vector<Eigen::Vector2d> agent_pos(static_cast<size_t>(mo.agents), Eigen::Vector2d(NAN, NAN));
@@ -74,8 +103,11 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   std::map<int, int> back_since;   // agent -> first step it was heard again after being lost
   long long missing_readings = 0;
   long long missing_estimates = 0, missing_parameters = 0, bad_parameters = 0;
+  long long missing_measurements = 0, invalid_measurements = 0;
+  std::vector<std::vector<int>> lost_now(nf);
   RunSummary sum;
   sum.scenario = node.scenario().name();
+  sum.estimator = node.scenario().estimator().kind();
   sum.steps = lo.steps;
   sum.terms = terms;
   sum.theta_truth = TruthTheta(node.scenario());
@@ -89,6 +121,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
       wire::CenterEstimate we;
       if (est_r->TakeIf(&we, node.FormationInputWait(k, 0.6, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
         est[f] = FromWire(we);
+        lost_now[f].assign(we.lost_agents.begin(), we.lost_agents.end());
         missing_readings += static_cast<long long>(we.lost_agents.size());
         for (int32_t id : we.lost_agents) {
           lost_since.emplace(id, k);
@@ -122,9 +155,10 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
     est_r->Discard([&](const wire::CenterEstimate& x) { return x.step <= k; });
     par_r->Discard([&](const wire::Parameters& x) { return x.step <= k; });
     std::vector<FieldSample> probes(nf);
+    std::vector<wire::MapProbe> wire_probes(nf);
     for (int f = 0; f < nf; ++f) {
       probes[f] = mapper.Probe(est[f].center);
-      wire::MapProbe p;
+      wire::MapProbe& p = wire_probes[f];
       p.formation_id = f;
       p.step = k;
       p.stamp_ns = node.Stamp(k);
@@ -133,7 +167,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
       p.z_bar = probes[f].z;
       p.z_bar_x = probes[f].zx;
       p.z_bar_y = probes[f].zy;
-      probe_w->Write(p);
+      if (!info) probe_w->Write(p);  // info: published once the step's analysis chose the target
     }
     // Scoring against the truth is the simulation's, not the mission's: off the critical path
     // (after the probes the planners wait for).
@@ -150,10 +184,30 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
       ThetaVec fused;
       CombineParameters(theta, cov, &fused);
       rec.Step(k, t, centers, agent_pos, std::vector<double>(fused.data(), fused.data() + fused.size()));
-      if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, mapper.observer().values(), &mapper.truth_grid());
+      if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, mapper.map(), &mapper.truth_grid(), &mapper.map_std());
       std::fill(agent_pos.begin(), agent_pos.end(), Eigen::Vector2d(NAN, NAN));
     }
-    mapper.Advance(est, theta, cov);
+    std::vector<EnsembleEstimator::Reading> readings;
+    if (ensemble) {
+      std::vector<int> expected;
+      for (int f = 0; f < nf; ++f)
+        for (int id : AgentsOf(lo, f))
+          if (std::find(lost_now[f].begin(), lost_now[f].end(), id) == lost_now[f].end()) expected.push_back(id);
+      readings = CollectReadings(meas_r.get(), k, expected, node.realtime() ? node.WaitFor(k, 0.6) : node.agent_timeout(),
+                                 &missing_measurements, &invalid_measurements);
+    }
+    mapper.Advance(est, theta, cov, readings);
+    if (ensemble) {
+      const ThetaVec th = mapper.theta();
+      for (int f = 0; f < nf; ++f) theta[f] = th;
+    }
+    for (int f = 0; info && f < nf; ++f) {
+      const Eigen::Vector2d target = mapper.InfoTarget(est[f].center);
+      wire_probes[f].has_target = true;
+      wire_probes[f].target_x_m = target.x();
+      wire_probes[f].target_y_m = target.y();
+      probe_w->Write(wire_probes[f]);
+    }
     for (int f = 0; f < nf; ++f) {
       r.step = k;
       r.t_s = t;
@@ -171,16 +225,17 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
     sum.rmse_final = score.rmse;
     sum.rmse_final_rel = score.rmse_rel;
     rel_sum += score.rmse_rel;
-    if ((k + 1) % node.scenario().runtime().map_every() == 0 || k + 1 == lo.steps) map_w->Write(ToWireMap(mapper.observer(), k + 1, node.Stamp(k + 1)));
+    if ((k + 1) % node.scenario().runtime().map_every() == 0 || k + 1 == lo.steps) map_w->Write(ToWireMap(mapper, node.scenario().output().units(), k + 1, node.Stamp(k + 1)));
     if (tty || (k + 1) % 50 == 0 || k + 1 == lo.steps) {
       std::cerr << (tty ? "\r" : "") << "step " << k + 1 << "/" << lo.steps << " theta=";
-      for (Eigen::Index i = 0; i < mapper.fused_theta().size(); ++i) std::cerr << (i ? "," : "") << mapper.fused_theta()(i);
+      const ThetaVec th = mapper.theta();
+      for (Eigen::Index i = 0; i < th.size(); ++i) std::cerr << (i ? "," : "") << th(i);
       std::cerr << " rmse_rel=" << score.rmse_rel << (tty && k + 1 < lo.steps ? "   " : "\n");
     }
   }
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.rmse_rel_mean = rel_sum / lo.steps;
-  SetTheta(mapper.fused_theta(), CombineRobustCovariance(theta, cov, cov_robust), &sum);
+  SetTheta(mapper.theta(), mapper.theta_covariance(theta, cov, cov_robust), &sum);
   // Agents' own counters (latest status of each).
   wire::AgentStatus s;
   while (status_r->Take(&s, std::chrono::milliseconds(0))) last_status[s.agent_id] = s;
@@ -193,6 +248,11 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
                {"missing_readings", static_cast<double>(missing_readings)},
                {"agent_missed_waypoints", missed},
                {"lost_agents", static_cast<double>(lost_since.size())}};
+  if (const EnsembleEstimator* en = mapper.ensemble()) {
+    AppendEnsembleStatus(en->status(), &sum);
+    sum.extra.push_back({"missing_measurements", static_cast<double>(missing_measurements)});
+    sum.extra.push_back({"invalid_measurements", static_cast<double>(invalid_measurements)});
+  }
   for (const auto& kv : lost_since) {
     sum.extra.push_back({"lost_agent_" + std::to_string(kv.first) + "_from_step", static_cast<double>(kv.second)});
     if (back_since.count(kv.first)) sum.extra.push_back({"lost_agent_" + std::to_string(kv.first) + "_back_at_step", static_cast<double>(back_since[kv.first])});

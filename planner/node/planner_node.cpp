@@ -48,7 +48,10 @@ int RunPlanner(const NodeArgs& a, int formation) {
       continue;
     }
     const CenterEstimate e = FromWire(we);
-    planner.Plan(k, ToPlannerInput(e, pr.z_bar, Eigen::Vector2d(pr.z_bar_x, pr.z_bar_y)), &wps);
+    PlannerInput in = ToPlannerInput(e, pr.z_bar, Eigen::Vector2d(pr.z_bar_x, pr.z_bar_y));
+    in.has_info_target = pr.has_target;
+    in.info_target = Eigen::Vector2d(pr.target_x_m, pr.target_y_m);
+    planner.Plan(k, in, &wps);
     for (size_t i = 0; i < ids.size(); ++i) {
       wire::Waypoint w;
       w.agent_id = ids[i];

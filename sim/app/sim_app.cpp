@@ -37,6 +37,7 @@ int RunSim(const SimArgs& a) {
   for (const auto& f : lo.formations) mo.agents += static_cast<int>(f.offsets.size());
   mo.terms = terms;
   mo.theta_truth = TruthTheta(sc);
+  mo.with_std = lo.estimator == EstimatorKind::kEnsemble;
   MapRecorder rec(mo);
   const int every = sc.output().snapshot_every();
   std::vector<Eigen::Vector2d> centers, agents;
@@ -52,7 +53,7 @@ int RunSim(const SimArgs& a) {
       for (const auto& p : loop.agents(f)) agents.push_back(p);
     const ThetaVec th = loop.FusedTheta();
     rec.Step(k, t, centers, agents, std::vector<double>(th.data(), th.data() + th.size()));
-    if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, loop.map_values(), &loop.truth_grid());
+    if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, loop.map_values(), &loop.truth_grid(), &loop.map_std());
   };
   loop.Run([&](const TraceRow& r) {
     trace.Write(r);
@@ -86,17 +87,7 @@ int RunSim(const SimArgs& a) {
                {"rejected_nonfinite", static_cast<double>(nonfinite)},
                {"unidentifiable_steps", static_cast<double>(unidentifiable)},
                {"map_min_excess", map_min}};
-  if (const EnsembleEstimator* en = loop.ensemble()) {
-    const auto& st = en->status();
-    sum.extra.insert(sum.extra.end(), {{"ensemble_assimilated", static_cast<double>(st.assimilated)},
-                                       {"ensemble_rejected_gate", static_cast<double>(st.rejected_gate)},
-                                       {"ensemble_rejected_outside", static_cast<double>(st.rejected_outside)},
-                                       {"ensemble_rejected_nonfinite", static_cast<double>(st.rejected_nonfinite)},
-                                       {"ensemble_reset_members", static_cast<double>(st.reset_members)},
-                                       {"ensemble_divergence_events", static_cast<double>(st.divergence_events)},
-                                       {"ensemble_collapsed_steps", static_cast<double>(st.collapsed_steps)},
-                                       {"ensemble_nis_mean", st.nis_mean}});
-  }
+  if (const EnsembleEstimator* en = loop.ensemble()) AppendEnsembleStatus(en->status(), &sum);
   if (lo.consensus) {
     double worst = 0;
     for (size_t f = 0; f < lo.formations.size(); ++f) worst = std::max(worst, loop.max_disagreement(f));

@@ -9,18 +9,20 @@ namespace {
 using namespace coplan::testing;
 
 struct Case {
-  std::string scenario, dds, sets = "";  // sets: extra --set options for both runs
+  std::string scenario, dds, sets = "", label = "";  // sets: extra --set options for both runs; label: names them
 };
-void PrintTo(const Case& c, std::ostream* os) { *os << c.scenario << "/" << c.dds << (c.sets.empty() ? "" : " consensus"); }
+void PrintTo(const Case& c, std::ostream* os) { *os << c.scenario << "/" << c.dds << (c.label.empty() ? "" : " " + c.label); }
 
 const std::string kConsensusRing3 =
     " --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3";
+// The ensemble estimator in the mapper, fed the agents' Measurements, with its info planner law.
+const std::string kEnsemble = " --set estimator.kind=ensemble";
 
 class Equivalence : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Equivalence, LockstepTraceEqualsCoplanSim) {
   const Case c = GetParam();
-  const std::string dir = ::testing::TempDir() + "/coplan_eq_" + c.scenario + "_" + c.dds + (c.sets.empty() ? "" : "_consensus");
+  const std::string dir = ::testing::TempDir() + "/coplan_eq_" + c.scenario + "_" + c.dds + (c.label.empty() ? "" : "_" + c.label);
   ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/sim" + c.sets), 0);
   ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/dds --dds " + c.dds + c.sets), 0);
   ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/trace.csv");
@@ -40,8 +42,11 @@ INSTANTIATE_TEST_SUITE_P(AllVendors, Equivalence,
                                            Case{"two_formations", "mixed"},
                                            // consensus mode: the agents are the fusion (no coplan-fusion process);
                                            // in "fast" they talk Fast DDS to each other, in "mixed" Cyclone DDS.
-                                           Case{"default", "fast", kConsensusRing3}, Case{"default", "cyclone", kConsensusRing3},
-                                           Case{"default", "mixed", kConsensusRing3}),
-                         [](const auto& i) { return i.param.scenario + "_" + i.param.dds + (i.param.sets.empty() ? "" : "_consensus"); });
+                                           Case{"default", "fast", kConsensusRing3, "consensus"},
+                                           Case{"default", "cyclone", kConsensusRing3, "consensus"},
+                                           Case{"default", "mixed", kConsensusRing3, "consensus"},
+                                           Case{"default", "fast", kEnsemble, "ensemble"}, Case{"default", "cyclone", kEnsemble, "ensemble"},
+                                           Case{"default", "mixed", kEnsemble, "ensemble"}, Case{"advection", "mixed", kEnsemble, "ensemble"}),
+                         [](const auto& i) { return i.param.scenario + "_" + i.param.dds + (i.param.label.empty() ? "" : "_" + i.param.label); });
 
 }  // namespace

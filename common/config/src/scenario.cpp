@@ -147,6 +147,14 @@ void ApplyOverride(config::Scenario* s, const std::string& assignment) {
   }
 }
 
+// planner.law with "auto" resolved: info for the ensemble estimator (motion chosen for what the
+// ensemble is unsure of; measured over the scenario family, docs/BENCHMARKS.md), ascend else.
+std::string PlannerLaw(const config::Scenario& s) {
+  const std::string& law = s.planner().law();
+  if (law != "auto") return law;
+  return s.estimator().kind() == "ensemble" ? "info" : "ascend";
+}
+
 void ValidateScenario(const config::Scenario& s) {
   auto pos = [](const std::string& k, double v) {
     if (!(v > 0) || !std::isfinite(v)) Fail(k, "must be > 0, got " + std::to_string(v));
@@ -241,8 +249,12 @@ void ValidateScenario(const config::Scenario& s) {
   if (ob.injection() != "taylor" && ob.injection() != "value") Fail("observer.injection", "unknown '" + ob.injection() + "' (known: taylor, value)");
   // Planner.
   const auto& pl = s.planner();
-  if (pl.law() != "ascend" && pl.law() != "descend" && pl.law() != "lawnmower" && pl.law() != "random_walk")
-    Fail("planner.law", "unknown law '" + pl.law() + "' (known: ascend, descend, lawnmower, random_walk)");
+  const std::string law = PlannerLaw(s);
+  if (law != "ascend" && law != "descend" && law != "lawnmower" && law != "random_walk" && law != "info")
+    Fail("planner.law", "unknown law '" + law + "' (known: auto, ascend, descend, lawnmower, random_walk, info)");
+  if (law == "info" && s.estimator().kind() != "ensemble")
+    Fail("planner.law", "info needs estimator.kind = ensemble (the ensemble's uncertainty chooses the path)");
+  pos("planner.info_reach_m", pl.info_reach_m());
   if (!(pl.random_walk_turn_rad() >= 0)) Fail("planner.random_walk_turn_rad", "must be >= 0");
   nonneg("planner.gain_x", pl.gain_x());
   nonneg("planner.gain_y", pl.gain_y());
@@ -282,6 +294,9 @@ void ValidateScenario(const config::Scenario& s) {
     pos("estimator.ensemble.blob_sigma_max_m", en.blob_sigma_max_m());
     if (en.blob_sigma_max_m() < en.blob_sigma_min_m()) Fail("estimator.ensemble.blob_sigma_max_m", "must be >= blob_sigma_min_m");
     if (!(en.gate_sigma() >= 0) || !std::isfinite(en.gate_sigma())) Fail("estimator.ensemble.gate_sigma", "must be finite and >= 0");
+    in01("estimator.ensemble.theta_gain", en.theta_gain(), true);
+    nonneg("estimator.ensemble.theta_signal_sigma", en.theta_signal_sigma());
+    if (en.theta_spinup_steps() < 0) Fail("estimator.ensemble.theta_spinup_steps", "must be >= 0");
     if (en.max_substeps() < 1 || en.max_substeps() > 100000) Fail("estimator.ensemble.max_substeps", "must be in [1, 100000]");
     for (const auto& n : TermList(s))
       if (n != "lap" && n != "z_x" && n != "z_y" && n != "z")
@@ -431,11 +446,14 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   o.observer.gain = ob.gain();
   o.observer.taylor_injection = ob.injection() == "taylor";
   const auto& pl = s.planner();
-  o.planner.law = pl.law() == "descend"       ? MotionLaw::kDescend
-                  : pl.law() == "lawnmower"   ? MotionLaw::kLawnmower
-                  : pl.law() == "random_walk" ? MotionLaw::kRandomWalk
+  const std::string law = PlannerLaw(s);
+  o.planner.law = law == "descend"       ? MotionLaw::kDescend
+                  : law == "lawnmower"   ? MotionLaw::kLawnmower
+                  : law == "random_walk" ? MotionLaw::kRandomWalk
+                  : law == "info"        ? MotionLaw::kInfo
                                               : MotionLaw::kAscend;
   o.planner.random_walk_turn_rad = pl.random_walk_turn_rad();
+  o.planner.info_reach_m = pl.info_reach_m();
   o.planner.gain_x = pl.gain_x();
   o.planner.gain_y = pl.gain_y();
   o.planner.max_step_m = pl.max_step_m() > 0 ? pl.max_step_m() : 0.9 * o.agent_speed_m_s * o.ts_s - max_spin_speed;
@@ -472,6 +490,9 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   e.rtps_field = en.rtps_field();
   e.rtps_theta = en.rtps_theta();
   e.gate_sigma = en.gate_sigma();
+  e.theta_gain = en.theta_gain();
+  e.theta_spinup_steps = en.theta_spinup_steps();
+  e.theta_signal_sigma = en.theta_signal_sigma();
   e.nonnegative = en.nonnegative();
   return o;
 }

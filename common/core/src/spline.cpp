@@ -109,6 +109,19 @@ FieldSample BSpline2D::Eval(double x, double y) const {
   return s;
 }
 
+void CatmullRomWeights(double t, double w[4], double dw[4]) {
+  const double t2 = t * t, t3 = t2 * t;
+  w[0] = 0.5 * (-t3 + 2 * t2 - t);
+  w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
+  w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
+  w[3] = 0.5 * (t3 - t2);
+  if (!dw) return;
+  dw[0] = 0.5 * (-3 * t2 + 4 * t - 1);
+  dw[1] = 0.5 * (9 * t2 - 10 * t);
+  dw[2] = 0.5 * (-9 * t2 + 8 * t + 1);
+  dw[3] = 0.5 * (3 * t2 - 2 * t);
+}
+
 FieldSample CatmullRomProbe(const GridGeometry& g, const std::vector<double>& values, double x, double y) {
   int i, j;
   double u, v;
@@ -119,20 +132,9 @@ FieldSample CatmullRomProbe(const GridGeometry& g, const std::vector<double>& va
     b = std::min(std::max(b, 0), g.ny - 1);
     return values[static_cast<size_t>(b) * g.nx + a];
   };
-  auto weights = [](double t, double w[4], double dw[4]) {
-    const double t2 = t * t, t3 = t2 * t;
-    w[0] = 0.5 * (-t3 + 2 * t2 - t);
-    w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
-    w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
-    w[3] = 0.5 * (t3 - t2);
-    dw[0] = 0.5 * (-3 * t2 + 4 * t - 1);
-    dw[1] = 0.5 * (9 * t2 - 10 * t);
-    dw[2] = 0.5 * (-9 * t2 + 8 * t + 1);
-    dw[3] = 0.5 * (3 * t2 - 2 * t);
-  };
   double wx[4], dwx[4], wy[4], dwy[4];
-  weights(u, wx, dwx);
-  weights(v, wy, dwy);
+  CatmullRomWeights(u, wx, dwx);
+  CatmullRomWeights(v, wy, dwy);
   FieldSample s;
   for (int b = 0; b < 4; ++b) {
     double r0 = 0, r1 = 0;

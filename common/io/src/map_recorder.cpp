@@ -14,7 +14,7 @@ namespace nc = netCDF;
 struct MapRecorder::Impl {
   MapRecorderOptions o;
   nc::NcFile file;
-  nc::NcVar time, zbar, ztrue, zerr, step_time, cx, cy, ax, ay, theta;
+  nc::NcVar time, zbar, ztrue, zerr, zstd, step_time, cx, cy, ax, ay, theta;
   size_t snapshots = 0;
   bool open = false;
 };
@@ -77,6 +77,7 @@ MapRecorder::MapRecorder(const MapRecorderOptions& o) : impl_(std::make_unique<I
       m.ztrue = field("z_true", "true field");
       m.zerr = field("z_error", "map error z_bar - z_true");
     }
+    if (o.with_std) m.zstd = field("z_std", "standard deviation of the map estimate (ensemble spread)");
     m.step_time = m.file.addVar("step_time", nc::ncDouble, ds);
     Text(m.step_time, "units", "s");
     Text(m.step_time, "long_name", "time of each step t_k = k ts");
@@ -108,7 +109,8 @@ MapRecorder::MapRecorder(const MapRecorderOptions& o) : impl_(std::make_unique<I
 
 MapRecorder::~MapRecorder() { Close(); }
 
-void MapRecorder::Snapshot(double t, const std::vector<double>& map, const std::vector<double>* truth) {
+void MapRecorder::Snapshot(double t, const std::vector<double>& map, const std::vector<double>* truth,
+                           const std::vector<double>* stdev) {
   Impl& m = *impl_;
   if (!m.open) return;
   const size_t n = static_cast<size_t>(m.o.grid.size());
@@ -126,6 +128,10 @@ void MapRecorder::Snapshot(double t, const std::vector<double>& map, const std::
     }
     m.ztrue.putVar(start, count, tb.data());
     m.zerr.putVar(start, count, eb.data());
+  }
+  if (m.o.with_std && stdev && stdev->size() == n) {
+    for (size_t c = 0; c < n; ++c) buf[c] = static_cast<float>((*stdev)[c]);
+    m.zstd.putVar(start, count, buf.data());
   }
   ++m.snapshots;
 }

@@ -44,6 +44,17 @@ void TraceWriter::Write(const TraceRow& r) {
   out_ << '\n';
 }
 
+void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
+  s->extra.insert(s->extra.end(), {{"ensemble_assimilated", static_cast<double>(st.assimilated)},
+                                   {"ensemble_rejected_gate", static_cast<double>(st.rejected_gate)},
+                                   {"ensemble_rejected_outside", static_cast<double>(st.rejected_outside)},
+                                   {"ensemble_rejected_nonfinite", static_cast<double>(st.rejected_nonfinite)},
+                                   {"ensemble_reset_members", static_cast<double>(st.reset_members)},
+                                   {"ensemble_divergence_events", static_cast<double>(st.divergence_events)},
+                                   {"ensemble_collapsed_steps", static_cast<double>(st.collapsed_steps)},
+                                   {"ensemble_nis_mean", st.nis_mean}});
+}
+
 void WriteSummary(const std::string& dir, const RunSummary& s) {
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/summary.json";

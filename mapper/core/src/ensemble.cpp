@@ -48,6 +48,9 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   if (!posf(localisation_m)) return fail("localisation_m must be finite and > 0");
   if (!(rtps_field >= 0 && rtps_field <= 1) || !(rtps_theta >= 0 && rtps_theta <= 1)) return fail("rtps factors must be in [0, 1]");
   if (!(gate_sigma >= 0) || !std::isfinite(gate_sigma)) return fail("gate_sigma must be >= 0");
+  if (!(theta_gain > 0 && theta_gain <= 1)) return fail("theta_gain must be in (0, 1]");
+  if (theta_spinup_steps < 0) return fail("theta_spinup_steps must be >= 0");
+  if (!(theta_signal_sigma >= 0) || !std::isfinite(theta_signal_sigma)) return fail("theta_signal_sigma must be finite and >= 0");
   if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return fail("divergence_nis must be > 1");
   if (nis_window < 1 || nis_window > 1000000) return fail("nis_window must be in [1, 1e6]");
   if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return fail("collapse_ratio must be in [0, 1)");
@@ -170,6 +173,7 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
     ++status_.rejected_nonfinite;
     return;
   }
+  last_noise_std_ = r.noise_std;
   const GridGeometry& g = o_.grid;
   const double fx = (r.x - g.x0) / g.dx, fy = (r.y - g.y0) / g.dy;
   if (!(fx >= 0 && fy >= 0 && fx <= g.nx - 1 && fy <= g.ny - 1)) {
@@ -177,12 +181,22 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
     return;
   }
   const int i = std::min(static_cast<int>(fx), g.nx - 2), j = std::min(static_cast<int>(fy), g.ny - 2);
-  const double u = fx - i, v = fy - j;
-  const int c00 = j * g.nx + i;
   const int n = o_.members;
-  // h_n = H x_n (bilinear), its mean and anomalies.
-  h_ = (1 - u) * (1 - v) * x_.row(c00).transpose() + u * (1 - v) * x_.row(c00 + 1).transpose() +
-       (1 - u) * v * x_.row(c00 + g.nx).transpose() + u * v * x_.row(c00 + g.nx + 1).transpose();
+  // h_n = H x_n: Catmull-Rom bicubic weights over the 4 x 4 nodes about r (indices clamped at
+  // the walls). A bilinear H would have no curvature inside a cell: it flattens a peak between
+  // nodes, and the filter then answers with a too-small D (measured: -10 % on advection.json).
+  double wx[4], wy[4];
+  CatmullRomWeights(fx - i, wx);
+  CatmullRomWeights(fy - j, wy);
+  h_.setZero();
+  for (int b = 0; b < 4; ++b) {
+    const int jj = std::min(std::max(j - 1 + b, 0), g.ny - 1);
+    for (int a = 0; a < 4; ++a) {
+      const int ii = std::min(std::max(i - 1 + a, 0), g.nx - 1);
+      const double w = wx[a] * wy[b];
+      if (w != 0.0) h_ += w * x_.row(jj * g.nx + ii).transpose();
+    }
+  }
   const double hbar = h_.mean();
   a_ = h_.array() - hbar;
   const double s2 = a_.squaredNorm() / (n - 1);
@@ -212,7 +226,9 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
       const double rho = Localisation(c, r.x, r.y);
       if (rho > 0) update_row(c, rho);
     }
-  for (int t = 0; t < p_; ++t) update_row(g.size() + t, 1.0);
+  const double seen = std::max(r.value, hbar) - o_.ambient;
+  if (analyses_ >= o_.theta_spinup_steps && seen >= o_.theta_signal_sigma * r.noise_std)
+    for (int t = 0; t < p_; ++t) update_row(g.size() + t, o_.theta_gain);
   ++status_.assimilated;
   const double w = 1.0 / std::min<long long>(status_.assimilated, o_.nis_window);
   status_.nis_mean += w * (nis - status_.nis_mean);
@@ -257,6 +273,7 @@ void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
     }
   }
   if (used > 0 && spread_sum < o_.collapse_ratio * noise_sum) ++status_.collapsed_steps;
+  ++analyses_;
   ApplySpreadRules(prior_sd);
   // Divergence: innovations persistently larger than the ensemble predicts.
   if (status_.assimilated >= o_.nis_window && status_.nis_mean > o_.divergence_nis) {
@@ -302,6 +319,44 @@ void EnsembleEstimator::MapOn(const GridGeometry& g, std::vector<double>* mean, 
       (*mean)[k] = z;
       if (stdev) (*stdev)[k] = std::max(0.0, CatmullRomProbe(o_.grid, s, g.x(i), g.y(j)).z);
     }
+}
+
+Eigen::Vector2d EnsembleEstimator::InfoTarget(const Eigen::Vector2d& from, double reach_m) const {
+  const GridGeometry& g = o_.grid;
+  const int nc = g.size(), n = o_.members;
+  const double R = last_noise_std_ * last_noise_std_;
+  // Theta anomalies, and their variances.
+  Eigen::MatrixXd at(p_, n);
+  Eigen::VectorXd vt(p_);
+  for (int t = 0; t < p_; ++t) {
+    const auto u = x_.row(nc + t);
+    at.row(t) = (u.array() - u.mean()).matrix();
+    vt(t) = at.row(t).squaredNorm() / (n - 1);
+  }
+  double best = -1;
+  Eigen::Vector2d target = from;
+  Eigen::VectorXd a(n);
+  for (int j = 1; j < g.ny - 1; ++j)
+    for (int i = 1; i < g.nx - 1; ++i) {
+      const auto xr = x_.row(j * g.nx + i);
+      a = (xr.array() - xr.mean()).matrix().transpose();
+      const double s2 = a.squaredNorm() / (n - 1);
+      if (!(s2 > 0)) continue;
+      double info = 0.5 * std::log1p(s2 / R);
+      for (int t = 0; t < p_; ++t) {
+        if (!(vt(t) > 0)) continue;
+        const double c = at.row(t).dot(a) / (n - 1);
+        const double rho2 = c * c / (vt(t) * s2);
+        info += -0.5 * std::log(std::max(1e-12, 1.0 - rho2 * s2 / (s2 + R)));
+      }
+      const Eigen::Vector2d p(g.x(i), g.y(j));
+      const double score = info * std::exp(-(p - from).norm() / reach_m);
+      if (score > best) {
+        best = score;
+        target = p;
+      }
+    }
+  return target;
 }
 
 ThetaVec EnsembleEstimator::theta() const {

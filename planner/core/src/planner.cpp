@@ -20,6 +20,7 @@ bool PlannerOptions::IsValid(std::string* error) const {
     return fail("the formation (radius + margin) does not fit in the domain");
   if (!(lawnmower_spacing_m > 0)) return fail("lawnmower_spacing_m must be > 0");
   if (!(random_walk_turn_rad >= 0)) return fail("random_walk_turn_rad must be >= 0");
+  if (!(info_reach_m > 0) || !std::isfinite(info_reach_m)) return fail("info_reach_m must be finite and > 0");
   return true;
 }
 
@@ -89,6 +90,30 @@ PlannerStep Planner::RandomWalk(const PlannerInput& in) {
   return out;
 }
 
+PlannerStep Planner::Info(const PlannerInput& in) {
+  PlannerStep out;
+  Eigen::Vector2d step = in.has_info_target && in.info_target.allFinite() ? Eigen::Vector2d(ClampToDomain(in.info_target) - in.center)
+                                                                           : Eigen::Vector2d::Zero();
+  out.law_step = step;
+  double len = step.norm();
+  if (len > o_.max_step_m) {
+    step *= o_.max_step_m / len;
+    out.clamped = true;
+  } else if (len < o_.min_step_m) {
+    step = heading_.normalized() * o_.min_step_m;  // never stall
+    out.stall_rule = true;
+  }
+  if (step.norm() > 0) heading_ = step.normalized();
+  const Eigen::Vector2d next = in.center + step;
+  out.next_center = ClampToDomain(next);
+  if ((out.next_center - next).norm() > 0) {
+    out.clamped = true;
+    const Eigen::Vector2d back = out.next_center - in.center;  // a wall: turn along it
+    if (back.norm() > 0) heading_ = back.normalized(); else heading_ = -heading_;
+  }
+  return out;
+}
+
 PlannerStep Planner::Plan(const PlannerInput& in) {
   if (o_.dwell && (calls_++ % 2) == 0) {
     PlannerStep hold;
@@ -97,6 +122,7 @@ PlannerStep Planner::Plan(const PlannerInput& in) {
   }
   if (o_.law == MotionLaw::kLawnmower) return Lawnmower(in);
   if (o_.law == MotionLaw::kRandomWalk) return RandomWalk(in);
+  if (o_.law == MotionLaw::kInfo) return Info(in);
   PlannerStep out;
   const double e = in.z_hat - in.z_bar;
   const Eigen::Vector2d er = in.grad_hat - in.grad_bar;

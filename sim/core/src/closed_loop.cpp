@@ -15,6 +15,8 @@ bool LoopOptions::IsValid(std::string* error) const {
   if (formations.empty()) return fail("at least one formation is needed");
   if (terms.empty()) return fail("at least one term is needed");
   if (!theta_truth.empty() && theta_truth.size() != terms.size()) return fail("theta_truth needs one value per term");
+  if (planner.law == MotionLaw::kInfo && estimator != EstimatorKind::kEnsemble)
+    return fail("planner law info needs the ensemble estimator (its uncertainty picks the path)");
   if (estimator == EstimatorKind::kEnsemble) {
     std::string why;
     if (!ensemble.IsValid(&why)) return fail("ensemble: " + why);
@@ -32,6 +34,17 @@ bool LoopOptions::IsValid(std::string* error) const {
   return true;
 }
 
+MapperStageOptions MapperStageFor(const LoopOptions& o) {
+  MapperStageOptions m;
+  m.observer = o.observer;
+  m.terms = o.terms;
+  m.ensemble = o.estimator == EstimatorKind::kEnsemble;
+  m.ensemble_options = o.ensemble;
+  m.info_targets = o.planner.law == MotionLaw::kInfo;
+  m.info_reach_m = o.planner.info_reach_m;
+  return m;
+}
+
 std::vector<Eigen::Vector2d> InitialPositions(const FormationSpec& f) {
   std::vector<Eigen::Vector2d> p;
   for (const auto& d : f.offsets) p.push_back(f.start_center + d);
@@ -39,8 +52,7 @@ std::vector<Eigen::Vector2d> InitialPositions(const FormationSpec& f) {
 }
 
 ClosedLoop::ClosedLoop(const LoopOptions& o, FieldSource* truth, FieldSource* scoring)
-    : o_(o), truth_(truth), scoring_(scoring), mapper_(o.observer, o.terms) {
-  if (o.estimator == EstimatorKind::kEnsemble) ens_ = std::make_unique<EnsembleEstimator>(o.ensemble);
+    : o_(o), truth_(truth), scoring_(scoring), mapper_(MapperStageFor(o)) {
   for (size_t f = 0; f < o.formations.size(); ++f) {
     const FormationSpec& fs = o.formations[f];
     if (o.consensus) {
@@ -66,9 +78,9 @@ double ClosedLoop::max_disagreement(size_t f) const {
 }
 
 ThetaVec ClosedLoop::FusedTheta(ThetaMat* robust_cov) const {
-  if (ens_) {
-    if (robust_cov) *robust_cov = ens_->theta_covariance();
-    return ens_->theta();
+  if (const EnsembleEstimator* en = mapper_.ensemble()) {
+    if (robust_cov) *robust_cov = en->theta_covariance();
+    return en->theta();
   }
   std::vector<ThetaVec> th;
   std::vector<ThetaMat> cov, robust;
@@ -92,9 +104,12 @@ void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row,
   std::vector<ThetaVec> theta(nf);
   std::vector<ThetaMat> cov(nf);
   std::vector<FieldSample> probes(nf);
+  std::vector<Eigen::Vector2d> targets(nf, Eigen::Vector2d::Zero());
   std::vector<Eigen::Vector2d> waypoints;
   std::vector<EnsembleEstimator::Reading> ens_readings;
-  const double noise = std::max(o_.sensor.noise_std, 1.0);  // as the filter's: a noise-free run stays well posed
+  const double noise = ReadingNoiseStd(o_.sensor.noise_std);
+  const bool ens = mapper_.ensemble() != nullptr;
+  const bool info = o_.planner.law == MotionLaw::kInfo;
   TraceRow r;
   for (int k = 0; k < o_.steps; ++k) {
     const double t = k * o_.ts_s;
@@ -105,37 +120,30 @@ void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row,
       for (size_t i = 0; i < agents_[f].size(); ++i)
         readings[i] = sensors_[f][i].Measure(agents_[f][i].x(), agents_[f][i].y(), t);
       fusion_[f]->Step(agents_[f], readings);
-      for (size_t i = 0; ens_ && i < readings.size(); ++i)
+      for (size_t i = 0; ens && i < readings.size(); ++i)
         ens_readings.push_back({agents_[f][i].x(), agents_[f][i].y(), readings[i], noise});
       estimates[f] = fusion_[f]->estimate();
       theta[f] = fusion_[f]->rls().theta();
       cov[f] = fusion_[f]->rls().covariance();
     }
     // 3. probe the map before injection, score it, then inject and advance.
-    //    The ensemble: its forecast of step k is the map (probed and scored before the analysis).
+    //    (The ensemble's map of step k is its forecast, probed and scored before the analysis.)
     MapScore score;
-    if (ens_) {
-      ens_->MapOn(o_.observer.grid, &ens_map_, &ens_std_);
-      if (scoring_) {
-        mapper_.Score(scoring_, t);  // the truth on the map grid
-        score = ScoreGrid(ens_map_, mapper_.truth_grid(), o_.ensemble.ambient);
-      }
-      for (size_t f = 0; f < nf; ++f) probes[f] = ens_->Probe(estimates[f].center.x(), estimates[f].center.y());
-      if (before_advance) before_advance(k, t);
-      ens_->Analyse(ens_readings);
-      ens_->Forecast();
-      const ThetaVec th = ens_->theta();
+    if (scoring_) score = mapper_.Score(scoring_, t);
+    for (size_t f = 0; f < nf; ++f) probes[f] = mapper_.Probe(estimates[f].center);
+    if (before_advance) before_advance(k, t);
+    mapper_.Advance(estimates, theta, cov, ens_readings);
+    if (ens) {
+      const ThetaVec th = mapper_.theta();
       for (size_t f = 0; f < nf; ++f) theta[f] = th;
-    } else {
-      if (scoring_) score = mapper_.Score(scoring_, t);
-      for (size_t f = 0; f < nf; ++f) probes[f] = mapper_.Probe(estimates[f].center);
-      if (before_advance) before_advance(k, t);
-      mapper_.Advance(estimates, theta, cov);
     }
+    for (size_t f = 0; info && f < nf; ++f) targets[f] = mapper_.InfoTarget(estimates[f].center);
     // 4-5. plan, move.
     for (size_t f = 0; f < nf; ++f) {
       const CenterEstimate& e = estimates[f];
-      const PlannerInput in = ToPlannerInput(e, probes[f].z, Eigen::Vector2d(probes[f].zx, probes[f].zy));
+      PlannerInput in = ToPlannerInput(e, probes[f].z, Eigen::Vector2d(probes[f].zx, probes[f].zy));
+      in.has_info_target = info;
+      in.info_target = targets[f];
       const PlannerStep ps = planner_[f]->Plan(k, in, &waypoints);
       r.step = k;
       r.t_s = t;
@@ -149,7 +157,7 @@ void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row,
       r.theta.assign(theta[f].data(), theta[f].data() + theta[f].size());
       r.lyapunov_motion = r.error * (in.grad_hat - in.grad_bar).dot(ps.next_center - e.center);
       r.lyapunov = 0.5 * r.error * r.error;
-      if (!o_.theta_truth.empty() && !ens_) {  // V of Section V is the paper pipeline's
+      if (!o_.theta_truth.empty() && !ens) {  // V of Section V is the paper pipeline's
         ThetaVec d(theta[f].size());
         for (Eigen::Index i = 0; i < d.size(); ++i) d(i) = o_.theta_truth[i] - theta[f](i);
         r.lyapunov += 0.5 * d.dot(fusion_[f]->rls().information() * d);

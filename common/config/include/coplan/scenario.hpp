@@ -35,6 +35,8 @@ LoopOptions ToLoopOptions(const config::Scenario& s);
 std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s);
 // Known truth of theta per term (NaN where not known) for simulated fields.
 std::vector<double> TruthTheta(const config::Scenario& s);
+// planner.law with "auto" resolved (info with the ensemble estimator, ascend else).
+std::string PlannerLaw(const config::Scenario& s);
 std::vector<std::string> TermList(const config::Scenario& s);
 std::vector<Eigen::Vector2d> FormationOffsets(const config::Formation& f);
 

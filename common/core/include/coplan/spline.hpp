@@ -33,6 +33,10 @@ class BSpline2D {
 // writing n+2 coefficients (ghosts at both ends) with stride `stride`.
 void FitNaturalBSpline1D(const double* f, int n, int fstride, double* c, int cstride, std::vector<double>* work);
 
+// Catmull-Rom weights of the 4 nodes about a point at fraction t in [0,1] of its cell, and
+// (if dw) their derivatives in t.
+void CatmullRomWeights(double t, double w[4], double dw[4] = nullptr);
+
 // Local bicubic (Catmull-Rom, C1) value and gradient from grid values: cheap probe of a map.
 FieldSample CatmullRomProbe(const GridGeometry& g, const std::vector<double>& values, double x, double y);
 

@@ -21,6 +21,7 @@ struct MapRecorderOptions {
   std::vector<std::string> terms;
   std::vector<double> theta_truth;  // NaN = unknown
   bool with_truth = true;
+  bool with_std = false;   // z_std(time, y, x): the estimator's per-node standard deviation
 };
 
 class MapRecorder {
@@ -28,7 +29,9 @@ class MapRecorder {
   explicit MapRecorder(const MapRecorderOptions& o);  // throws std::runtime_error naming the file
   ~MapRecorder();
   // One snapshot of the map (and the truth, if known) at time t.
-  void Snapshot(double t_s, const std::vector<double>& map, const std::vector<double>* truth);
+  // std: the map's per-node standard deviation (written when with_std; may be null otherwise).
+  void Snapshot(double t_s, const std::vector<double>& map, const std::vector<double>* truth,
+                const std::vector<double>* stdev = nullptr);
   // The per-step series of step k.
   void Step(int k, double t_s, const std::vector<Eigen::Vector2d>& centers, const std::vector<Eigen::Vector2d>& agents,
             const std::vector<double>& theta);

@@ -36,6 +36,8 @@ struct RunSummary {
 };
 
 void WriteSummary(const std::string& dir, const RunSummary& s);
+// The ensemble estimator's counters as summary figures (ensemble_*).
+void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s);
 // Sets theta_estimate and theta_std from a fused theta-hat and its covariance.
 void SetTheta(const ThetaVec& theta, const ThetaMat& cov, RunSummary* s);
 // One line per term whose estimate is within kUnidentifiedSigmas standard deviations of zero

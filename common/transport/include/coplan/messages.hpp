@@ -36,10 +36,10 @@ using Int32s = std::vector<int32_t>;
   X(Doubles, cov) X(Doubles, cov_robust) X(uint32_t, updates) X(bool, valid)
 #define COPLAN_FIELDS_MapProbe(X)                                                                 \
   X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) \
-  X(double, z_bar) X(double, z_bar_x) X(double, z_bar_y)
+  X(double, z_bar) X(double, z_bar_x) X(double, z_bar_y) X(bool, has_target) X(double, target_x_m) X(double, target_y_m)
 #define COPLAN_FIELDS_FieldMap(X)                                                                       \
   X(int32_t, map_id) X(int32_t, step) X(int64_t, stamp_ns) X(uint32_t, nx) X(uint32_t, ny) X(double, x0_m) \
-  X(double, y0_m) X(double, dx_m) X(double, dy_m) X(std::string, units) X(Floats, values)
+  X(double, y0_m) X(double, dx_m) X(double, dy_m) X(std::string, units) X(Floats, values) X(Floats, std_values)
 #define COPLAN_FIELDS_Waypoint(X)                                                                    \
   X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
   X(double, y_m) X(double, max_speed_m_s)

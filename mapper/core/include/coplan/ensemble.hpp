@@ -9,7 +9,7 @@
 //       Dirichlet ambient walls; theta_i(u) clamped to the physical box for the step only)
 //   (2) analysis, one raw reading y at r with noise sigma at a time (serial square-root EnKF,
 //       Whitaker & Hamill 2002):
-//         h_n = H x_n (bilinear at r),  hbar = mean h_n,  a_n = h_n - hbar,
+//         h_n = H x_n (Catmull-Rom bicubic at r),  hbar = mean h_n,  a_n = h_n - hbar,
 //         s2 = a'a/(N-1),  d = y - hbar,
 //         K_j = rho_j cov(x_j, h) / (s2 + sigma^2)      rho_j: Gaspari-Cohn (field nodes),
 //                                                        1 for theta (no localisation)
@@ -68,10 +68,20 @@ struct EnsembleOptions {
   int blobs_max = 2;
   double blob_amplitude_min = 1000.0, blob_amplitude_max = 16000.0;  // units, log-uniform
   double blob_sigma_min_m = 0.15, blob_sigma_max_m = 0.5;           // uniform
-  double localisation_m = 0.6;     // Gaspari-Cohn support radius (weight 0 beyond), m
+  // Gaspari-Cohn support radius (weight 0 beyond), m. Measured over the family (12 advection
+  // draws): 0.6 m left each reading's misfit to the field nearby and v absorbed the rest (v error
+  // median 1.7 |v|); 2 m keeps the field update coherent over the plume (0.09 |v|, planner info).
+  double localisation_m = 2.0;
   double rtps_field = 0.5;         // RTPS factor of the field rows, [0, 1]
   double rtps_theta = 0.0;         // RTPS factor of the theta rows, [0, 1]
   double gate_sigma = 5.0;         // innovation gate, predicted sigmas; 0 = off
+  double theta_gain = 1.0;         // fraction of the Kalman gain applied to theta rows, (0, 1]
+  int theta_spinup_steps = 0;      // analyses before theta is updated (the field is located first)
+  // A reading updates theta only where the plume is seen: the reading or the ensemble's
+  // predicted reading above ambient by this many noise sigmas (0 = every reading). A reading of
+  // nothing far from the plume tells where the plume is not, and the joint filter, linear in
+  // its update, would otherwise read that as a change of D or v.
+  double theta_signal_sigma = 0.0;
   bool nonnegative = true;         // the field is an excess over ambient: clip the output mean
   double divergence_nis = 4.0;     // running NIS above this = divergence
   int nis_window = 100;            // readings in the running NIS mean
@@ -106,6 +116,12 @@ class EnsembleEstimator {
 
   // Ensemble mean of the field and its gradient at a point (Catmull-Rom on the mean grid).
   FieldSample Probe(double x, double y) const;
+  // Where a reading would tell most (planner.law = info): the interior node maximising the
+  // mutual information of a reading there with the field and with each theta term,
+  //   I(r) = 1/2 log(1 + s2/R) + sum_t -1/2 log(1 - rho_t^2 s2/(s2 + R))   (nats),
+  // s2 the ensemble variance at r, rho_t its correlation with theta_t, R the last reading noise
+  // variance, discounted by distance from `from` as exp(-|r - from| / reach_m).
+  Eigen::Vector2d InfoTarget(const Eigen::Vector2d& from, double reach_m) const;
   // Mean (clipped at ambient when nonnegative) and std of the field resampled onto g.
   void MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const;
   // theta in physical units (D, -v_x, ...): member mean and sample covariance.
@@ -135,9 +151,15 @@ class EnsembleEstimator {
   GaussianStream rng_;
   Status status_;
   bool diverged_ = false;
+  int analyses_ = 0;
+  double last_noise_std_ = 1.0;
   std::vector<double> member_, scratch_;
   Eigen::VectorXd h_, a_;
 };
+
+// The noise sigma the ensemble assumes for a reading of a sensor with this sigma: floored at
+// one field unit, so that a noise-free run stays well posed (as the cooperative filter's).
+inline double ReadingNoiseStd(double sensor_noise_std) { return sensor_noise_std > 1.0 ? sensor_noise_std : 1.0; }
 
 // Gaspari-Cohn fifth-order compactly supported correlation (Gaspari & Cohn 1999, eq. 4.10) of
 // distance r for support radius s (zero for r >= s; half-width c = s/2).

@@ -18,7 +18,11 @@ namespace coplan {
 
 // kRandomWalk (a baseline): steps of max_step_m whose heading turns by a Gaussian angle of
 // random_walk_turn_rad each step (seeded), reflected off the domain box.
-enum class MotionLaw { kDescend, kAscend, kLawnmower, kRandomWalk };
+// kInfo (motion chosen for information, with the ensemble estimator): straight toward
+// PlannerInput::info_target, the point within reach where the estimator predicts the most
+// uncertain reading (EnsembleEstimator::InfoTarget), at max_step; never stalls (keeps heading
+// at min_step once there or without a target).
+enum class MotionLaw { kDescend, kAscend, kLawnmower, kRandomWalk, kInfo };
 
 struct PlannerOptions {
   MotionLaw law = MotionLaw::kAscend;
@@ -33,6 +37,7 @@ struct PlannerOptions {
   // where z(r_c, k) - z(r_c, k-1) needs no gradient estimate. Halves the mean speed.
   bool dwell = true;
   double random_walk_turn_rad = 0.6;    // std of the heading change per step (random walk)
+  double info_reach_m = 1.0;            // info: distance discount length of the target search
   uint64_t seed = 1;                    // random walk draws
   bool IsValid(std::string* error) const;
 };
@@ -43,6 +48,8 @@ struct PlannerInput {
   Eigen::Vector2d grad_hat = Eigen::Vector2d::Zero();
   double z_bar = 0;                                  // map probe at r_c^k (before injection)
   Eigen::Vector2d grad_bar = Eigen::Vector2d::Zero();
+  bool has_info_target = false;                      // kInfo: where to go next
+  Eigen::Vector2d info_target = Eigen::Vector2d::Zero();
 };
 
 struct PlannerStep {
@@ -64,6 +71,7 @@ class Planner {
   Eigen::Vector2d ClampToDomain(const Eigen::Vector2d& p) const;
   PlannerStep Lawnmower(const PlannerInput& in);
   PlannerStep RandomWalk(const PlannerInput& in);
+  PlannerStep Info(const PlannerInput& in);
   PlannerOptions o_;
   Eigen::Vector2d heading_ = Eigen::Vector2d(1.0, 0.0);
   // Lawnmower state.

@@ -17,6 +17,7 @@
 #include "coplan/formation_fusion.hpp"
 #include "coplan/formation_planner.hpp"
 #include "coplan/mapper_core.hpp"
+#include "coplan/mapper_stage.hpp"
 #include "coplan/sensor.hpp"
 
 namespace coplan {
@@ -66,6 +67,9 @@ struct TraceRow {
   double lyapunov_motion = 0;  // first-order motion term of (14): e e_r . (r^{k+1} - r^k)
 };
 
+// The mapper stage's options of a mission.
+MapperStageOptions MapperStageFor(const LoopOptions& o);
+
 // Initial agent positions of a formation (slot order).
 std::vector<Eigen::Vector2d> InitialPositions(const FormationSpec& f);
 
@@ -84,9 +88,9 @@ class ClosedLoop {
   const GlobalObserver& observer() const { return mapper_.observer(); }
   // The map of the estimator in use at the step shown (observer grid), and its per-node std
   // (empty for the paper's observer, which has none).
-  const std::vector<double>& map_values() const { return ens_ ? ens_map_ : mapper_.observer().values(); }
-  const std::vector<double>& map_std() const { return ens_std_; }
-  const EnsembleEstimator* ensemble() const { return ens_.get(); }
+  const std::vector<double>& map_values() const { return mapper_.map(); }
+  const std::vector<double>& map_std() const { return mapper_.map_std(); }
+  const EnsembleEstimator* ensemble() const { return mapper_.ensemble(); }
   const Rls& rls(size_t f) const { return fusion_[f]->rls(); }
   const CooperativeKf& kf(size_t f) const { return fusion_[f]->kf(); }
   // Largest disagreement of z between the shares of formation f (0 for a central filter).
@@ -102,14 +106,12 @@ class ClosedLoop {
   LoopOptions o_;
   FieldSource* truth_;
   FieldSource* scoring_;
-  MapperCore mapper_;
+  MapperStage mapper_;
   std::vector<std::unique_ptr<FusionStage>> fusion_;
   std::vector<std::unique_ptr<FormationPlanner>> planner_;
   std::vector<std::vector<Eigen::Vector2d>> agents_;
   std::vector<std::vector<SimulatedSensor>> sensors_;
   std::vector<CenterEstimate> estimates_;
-  std::unique_ptr<EnsembleEstimator> ens_;
-  std::vector<double> ens_map_, ens_std_;
 };
 
 }  // namespace coplan

@@ -1,0 +1,61 @@
+// The mapper's role stage, run by coplan-sim in-process and by coplan-mapper over DDS alike:
+// the map of step k (probed at each formation centre and scored before step k's data), then the
+// ingestion of step k and the advance to k+1, with the estimator the scenario chose:
+//   paper:    the global observer (eq. 10) injected with each formation's CenterEstimate and
+//             advanced with the formations' fused theta-hat (Parameters from fusion);
+//   ensemble: the joint state-parameter ensemble (ensemble.hpp), fed the raw readings; its theta
+//             mean and covariance replace the fused theta-hat, its spread gives the std map and
+//             the planner's information targets (planner.law = info).
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "coplan/ensemble.hpp"
+#include "coplan/mapper_core.hpp"
+
+namespace coplan {
+
+struct MapperStageOptions {
+  ObserverOptions observer;        // the map grid (both estimators' output grid)
+  std::vector<Term> terms = {Term::kLap};
+  bool ensemble = false;           // estimator.kind = ensemble
+  EnsembleOptions ensemble_options;
+  bool info_targets = false;       // planner.law = info: compute a target per formation
+  double info_reach_m = 1.0;
+};
+
+class MapperStage {
+ public:
+  explicit MapperStage(const MapperStageOptions& o);
+  // Map of the current step (before its data): z-bar and gradient at a point.
+  FieldSample Probe(const Eigen::Vector2d& c) const;
+  // Scores the current map against the truth at t (the truth on the map grid is kept).
+  MapScore Score(FieldSource* truth, double t_s);
+  // Ingests step k and advances to k+1. estimates/theta/cov per formation (the fusion's);
+  // readings: every agent's raw reading of step k, in agent-id order (the ensemble's input).
+  void Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,
+               const std::vector<ThetaMat>& cov, const std::vector<EnsembleEstimator::Reading>& readings);
+  // The current map on the observer grid and its per-node std (empty for the paper's observer).
+  const std::vector<double>& map() const { return ens_ ? map_ : core_.observer().values(); }
+  const std::vector<double>& map_std() const { return std_; }
+  const std::vector<double>& truth_grid() const { return core_.truth_grid(); }
+  // theta-hat the map uses: the fused formations' (paper) or the ensemble mean. cov: its
+  // covariance (paper: the fusion's, combined; robust to correlated rows where given).
+  ThetaVec theta() const;
+  ThetaMat theta_covariance(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov,
+                            const std::vector<ThetaMat>& robust) const;
+  // Information target for a formation at `center` (planner.law = info; else the centre).
+  Eigen::Vector2d InfoTarget(const Eigen::Vector2d& center) const;
+  const GlobalObserver& observer() const { return core_.observer(); }
+  const EnsembleEstimator* ensemble() const { return ens_.get(); }
+  const GridGeometry& grid() const { return o_.observer.grid; }
+
+ private:
+  void RefreshEnsembleMap();
+  MapperStageOptions o_;
+  MapperCore core_;
+  std::unique_ptr<EnsembleEstimator> ens_;
+  std::vector<double> map_, std_;
+};
+
+}  // namespace coplan

@@ -1,0 +1,45 @@
+#include "coplan/mapper_stage.hpp"
+
+namespace coplan {
+
+MapperStage::MapperStage(const MapperStageOptions& o) : o_(o), core_(o.observer, o.terms) {
+  if (o.ensemble) {
+    ens_ = std::make_unique<EnsembleEstimator>(o.ensemble_options);
+    RefreshEnsembleMap();
+  }
+}
+
+void MapperStage::RefreshEnsembleMap() { ens_->MapOn(o_.observer.grid, &map_, &std_); }
+
+FieldSample MapperStage::Probe(const Eigen::Vector2d& c) const {
+  return ens_ ? ens_->Probe(c.x(), c.y()) : core_.Probe(c);
+}
+
+MapScore MapperStage::Score(FieldSource* truth, double t_s) {
+  const MapScore s = core_.Score(truth, t_s);  // also samples the truth onto the map grid
+  return ens_ ? ScoreGrid(map_, core_.truth_grid(), o_.ensemble_options.ambient) : s;
+}
+
+void MapperStage::Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,
+                          const std::vector<ThetaMat>& cov, const std::vector<EnsembleEstimator::Reading>& readings) {
+  if (!ens_) {
+    core_.Advance(estimates, theta, cov);
+    return;
+  }
+  ens_->Analyse(readings);
+  ens_->Forecast();
+  RefreshEnsembleMap();
+}
+
+ThetaVec MapperStage::theta() const { return ens_ ? ens_->theta() : core_.fused_theta(); }
+
+ThetaMat MapperStage::theta_covariance(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov,
+                                       const std::vector<ThetaMat>& robust) const {
+  return ens_ ? ens_->theta_covariance() : CombineRobustCovariance(theta, cov, robust);
+}
+
+Eigen::Vector2d MapperStage::InfoTarget(const Eigen::Vector2d& center) const {
+  return ens_ && o_.info_targets ? ens_->InfoTarget(center, o_.info_reach_m) : center;
+}
+
+}  // namespace coplan
