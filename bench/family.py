@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Estimators and planner laws over random draws of the scenario family (issue 14), never one seed.
-  bench/family.py [--draws N] [--first-seed S] [--estimators paper,ensemble] [--laws ascend,lawnmower]
-                  [--jobs J] [--out FILE] [--kinds diffusion,advection]      (needs a build in ./build)
+  bench/family.py [--draws N] [--first-seed S] [--estimators paper,ensemble] [--laws auto,ascend,info,lawnmower]
+                  [--jobs J] [--out FILE] [--kinds diffusion,advection] [--set KEY=VALUE] [--sim BIN]
+  bench/family.py --merge A.json B.json --out FILE       (one table of runs on the same draws)
 
 Family: domain 3.5 m x 3.5 m, Dirichlet ambient 0; D log-uniform [0.002, 0.008] m^2/s; release
 centre uniform [0.7, 2.8]^2 m, sigma uniform [0.2, 0.4] m, amplitude uniform [4000, 10000] ppm;
@@ -115,13 +116,27 @@ def main():
     ap.add_argument("--draws", type=int, default=24)
     ap.add_argument("--first-seed", type=int, default=1001)
     ap.add_argument("--estimators", default="paper,ensemble")
-    ap.add_argument("--laws", default="ascend")
+    ap.add_argument("--laws", default="auto")
     ap.add_argument("--kinds", default="diffusion,advection")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="-")
     ap.add_argument("--sim", default=SIM_PATH[0], help="the coplan-sim binary (a copy keeps a sweep safe from rebuilds)")
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-sim --set)")
+    ap.add_argument("--merge", nargs="+", help="merge earlier --out files of the same draws into --out, run nothing")
     a = ap.parse_args()
+    if a.merge:
+        parts = []
+        for path in a.merge:
+            with open(path) as f:
+                parts.append(json.load(f))
+        merged = dict(parts[0])
+        for p in parts[1:]:
+            if p["seeds"] != merged["seeds"]:
+                sys.exit(f"bench/family.py: {path}: other draws than {a.merge[0]}")
+            merged["summary"] = {**merged["summary"], **p["summary"]}
+            merged["runs"] = {**merged["runs"], **p["runs"]}
+        write_json(merged, a.out)
+        return
     EXTRA.extend(a.set)
     SIM_PATH[0] = a.sim
     if a.draws < 1:

@@ -220,4 +220,30 @@ if seeds:
             per = " ".join(f"{e:+.2f}" for e in x["errors"])
             w(f"| {sc} | {t} | {per} | {x['mean']:+.3f} | {x['rms']:.3f} | {x['worst']:+.2f} | {x['mean_std']:.3f} | "
               f"{fmt(x['rms_over_std'], 1)} |")
+try:
+    fam = load("family.json")
+except FileNotFoundError:
+    fam = None
+if fam:
+    w("")
+    w("## Estimators and planner laws over the scenario family (`bench/family.py`)\n")
+    w(f"{fam['draws']} random draws per kind of the family of issue 14 (seeds: diffusion "
+      f"{fam['seeds']['diffusion'][0]}..{fam['seeds']['diffusion'][-1]}, advection "
+      f"{fam['seeds']['advection'][0]}..{fam['seeds']['advection'][-1]}; the seed draws the scenario and the sensor")
+    w("noise; every row sees the same draws). `paper/auto` is the paper's pipeline with the ascend law (the")
+    w("reference), `ensemble/auto` the ensemble estimator with the info law (the default for the ensemble).")
+    w("Each cell is median / 90th percentile over the draws; |D err| relative to D, |v err| the vector error")
+    w("relative to |v|; \"min map\" is the lowest map value less ambient over every step of every draw (an excess")
+    w("must not go negative); err/std is the RMS over draws of (estimate - truth) / reported std per term (1 =")
+    w("honest).\n")
+    w("| kind | estimator / law | \\|D err\\| | \\|v err\\| | final rel RMSE (worst) | time-avg rel RMSE | min map | err/std | failed |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    def mp(st, key, d=3):
+        return f"{st[key]['median']:.{d}f} / {st[key]['p90']:.{d}f}" if key in st else "-"
+    for name, st in fam["summary"].items():
+        kind, est, law = name.split("/")
+        fin = f"{mp(st, 'final_rel')} ({st['final_rel']['worst']:.2f})" if "final_rel" in st else "-"
+        zs = ", ".join(f"{t} {v:.2f}" for t, v in st["rms_err_over_std"].items())
+        w(f"| {kind} | {est} / {law} | {mp(st, 'd_err')} | {mp(st, 'v_err')} | {fin} | {mp(st, 'mean_rel')} | "
+          f"{fmt(st.get('map_min'), 1)} | {zs} | {st['failed']} |")
 print("\n".join(out))

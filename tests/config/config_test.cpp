@@ -51,6 +51,39 @@ TEST(Scenario, UnknownKeyWrongTypeAndBadValuesNameTheCulprit) {
   ExpectConfigError(Scenario(R"("rls": {"robust_lag_rows": -1})"), "rls.robust_lag_rows");
 }
 
+TEST(Scenario, EstimatorKeysAreValidatedAndNameTheCulprit) {
+  ExpectConfigError(Scenario(R"("estimator": {"kind": "oracle"})"), "estimator.kind");
+  ExpectConfigError(Scenario(R"("planner": {"law": "info"})"), "planner.law");  // info needs the ensemble
+  ExpectConfigError(Scenario(R"("planner": {"law": "wander"})"), "planner.law");
+  const std::string ens = R"("estimator": {"kind": "ensemble", "ensemble": {)";
+  ExpectConfigError(Scenario(ens + R"("members": 2}})"), "estimator.ensemble.members");
+  ExpectConfigError(Scenario(ens + R"("nx": 3}})"), "estimator.ensemble.nx");
+  ExpectConfigError(Scenario(ens + R"("localisation_m": -1}})"), "estimator.ensemble.localisation_m");
+  ExpectConfigError(Scenario(ens + R"("rtps_field": 1.5}})"), "estimator.ensemble.rtps_field");
+  ExpectConfigError(Scenario(ens + R"("d_log_std": 0}})"), "estimator.ensemble.d_log_std");
+  ExpectConfigError(Scenario(ens + R"("blob_amplitude_min": 5000, "blob_amplitude_max": 100}})"), "estimator.ensemble.blob_amplitude_max");
+  ExpectConfigError(Scenario(ens + R"("theta_gain": 0}})"), "estimator.ensemble.theta_gain");
+  ExpectConfigError(Scenario(ens + R"("max_substeps": 0}})"), "estimator.ensemble.max_substeps");
+  ExpectConfigError(Scenario(ens + R"(}}, "model": {"terms": ["lap", "z*lap"]})"), "model.terms");
+  ExpectConfigError(Scenario(ens + R"(}}, "fusion": {"mode": "consensus"})"), "estimator.kind");
+}
+
+TEST(Scenario, PlannerLawAutoIsInfoWithTheEnsembleAndAscendWithThePaper) {
+  config::Scenario s = ParseScenarioJson("{}", "t");
+  EXPECT_EQ(PlannerLaw(s), "ascend");
+  EXPECT_EQ(ToLoopOptions(s).planner.law, MotionLaw::kAscend);
+  ApplyOverride(&s, "estimator.kind=ensemble");
+  ValidateScenario(s);
+  EXPECT_EQ(PlannerLaw(s), "info");
+  const LoopOptions o = ToLoopOptions(s);
+  EXPECT_EQ(o.planner.law, MotionLaw::kInfo);
+  EXPECT_EQ(o.estimator, EstimatorKind::kEnsemble);
+  EXPECT_EQ(o.ensemble.members, 100);
+  EXPECT_EQ(o.ensemble.grid.nx, 36);
+  ApplyOverride(&s, "planner.law=ascend");
+  EXPECT_EQ(ToLoopOptions(s).planner.law, MotionLaw::kAscend);
+}
+
 TEST(Scenario, OverridesSetNestedRepeatedAndListValues) {
   config::Scenario s = ParseScenarioJson("{}", "t");
   ApplyOverride(&s, "time.steps=10");

@@ -78,3 +78,38 @@ TEST(MapNc, HasCfDimensionsCoordinatesUnitsAndSeries) {
 }
 
 }  // namespace
+
+namespace {
+
+// With the ensemble estimator, map.nc carries z_std(time, y, x): finite, non-negative, and it
+// shrinks where the formation has measured (the spread at the end is below the one at the start).
+TEST(MapNc, EnsembleWritesItsStdMap) {
+  const std::string out = ::testing::TempDir() + "/coplan_mapnc_ens";
+  ASSERT_EQ(std::system((kSim + " --quiet --no-figures --config " + kScenarios + "default.json --out " + out +
+                         " --set time.steps=120 --set output.snapshot_every=20 --set estimator.kind=ensemble")
+                            .c_str()),
+            0);
+  nc::NcFile f(out + "/map.nc", nc::NcFile::read);
+  const nc::NcVar v = f.getVar("z_std");
+  ASSERT_FALSE(v.isNull());
+  EXPECT_EQ(Att(v, "units"), "ppm");
+  const size_t n = f.getDim("time").getSize(), cells = 71 * 71;
+  ASSERT_EQ(n, 7u);  // steps 0, 20, ..., 100 and the last (119)
+  std::vector<float> s(n * cells);
+  v.getVar(s.data());
+  double first = 0, last = 0;
+  for (size_t c = 0; c < cells; ++c) {
+    ASSERT_TRUE(std::isfinite(s[c]) && s[c] >= 0) << c;
+    first += s[c];
+    last += s[(n - 1) * cells + c];
+  }
+  EXPECT_LT(last, first);
+  // The paper's observer has no std: no z_std variable.
+  ASSERT_EQ(std::system((kSim + " --quiet --no-figures --config " + kScenarios + "default.json --out " + out + "_paper" +
+                         " --set time.steps=10").c_str()),
+            0);
+  nc::NcFile p(out + "_paper/map.nc", nc::NcFile::read);
+  EXPECT_TRUE(p.getVar("z_std").isNull());
+}
+
+}  // namespace
