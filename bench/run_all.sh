@@ -29,7 +29,7 @@ echo "bench: identification over seeds" >&2
 $PY bench/seeds.py --seeds 8 --out "$R/seeds.json" 2> /dev/null
 echo "bench: estimators and laws over the scenario family" >&2
 $PY bench/family.py --draws 24 --estimators paper,ensemble --laws auto --out "$R/family_auto.json" 2> /dev/null
-$PY bench/family.py --draws 24 --estimators ensemble --laws ascend,lawnmower --out "$R/family_laws.json" 2> /dev/null
-$PY bench/family.py --merge "$R/family_auto.json" "$R/family_laws.json" --out "$R/family.json"
+$PY bench/family.py --draws 24 --estimators ensemble --laws auto,ascend,lawnmower --out "$R/family_ensemble.json" 2> /dev/null
+$PY bench/family.py --merge "$R/family_auto.json" "$R/family_ensemble.json" --out "$R/family.json"
 $PY bench/report.py "$R" > docs/BENCHMARKS.md
 echo "bench: wrote docs/BENCHMARKS.md" >&2

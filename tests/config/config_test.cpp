@@ -46,7 +46,7 @@ TEST(Scenario, UnknownKeyWrongTypeAndBadValuesNameTheCulprit) {
                     "formations[0].offsets");
   ExpectConfigError(Scenario(R"("observer": {"substeps": 1})"), "observer.substeps");
   ExpectConfigError(Scenario(R"("field": {"kind": "lava"})"), "field.kind");
-  ExpectConfigError(Scenario(R"("planner": {"dwell": false})"), "rls.stationary_rows_only");
+  ExpectConfigError(Scenario(R"("planner": {"dwell": false}, "rls": {"stationary_rows_only": true})"), "rls.stationary_rows_only");
   ExpectConfigError(Scenario(R"("runtime": {"mode": "turbo"})"), "runtime.mode");
   ExpectConfigError(Scenario(R"("rls": {"robust_lag_rows": -1})"), "rls.robust_lag_rows");
 }
@@ -80,8 +80,14 @@ TEST(Scenario, PlannerLawAutoIsInfoWithTheEnsembleAndAscendWithThePaper) {
   EXPECT_EQ(o.estimator, EstimatorKind::kEnsemble);
   EXPECT_EQ(o.ensemble.members, 100);
   EXPECT_EQ(o.ensemble.grid.nx, 36);
+  EXPECT_FALSE(o.planner.dwell);  // unset: the ensemble moves every step
+  EXPECT_FALSE(o.rls.stationary_rows_only);
   ApplyOverride(&s, "planner.law=ascend");
+  ApplyOverride(&s, "planner.dwell=true");
   EXPECT_EQ(ToLoopOptions(s).planner.law, MotionLaw::kAscend);
+  EXPECT_TRUE(ToLoopOptions(s).planner.dwell);
+  EXPECT_TRUE(ToLoopOptions(s).rls.stationary_rows_only);
+  EXPECT_TRUE(ToLoopOptions(ParseScenarioJson("{}", "t")).planner.dwell);  // paper: dwell
 }
 
 TEST(Scenario, OverridesSetNestedRepeatedAndListValues) {
