@@ -21,6 +21,7 @@ EnsembleOptions Small(int members, int nodes = 8) {
   o.seed = 7;
   o.localisation_m = 1e6;  // no localisation: the analysis is the plain EnKF
   o.rtps_field = 0.0;
+  o.rtps_theta = 0.0;
   o.gate_sigma = 0.0;
   o.blobs_max = 1;
   return o;

@@ -73,7 +73,10 @@ struct EnsembleOptions {
   // median 1.7 |v|); 2 m keeps the field update coherent over the plume (0.09 |v|, planner info).
   double localisation_m = 2.0;
   double rtps_field = 0.5;         // RTPS factor of the field rows, [0, 1]
-  double rtps_theta = 0.0;         // RTPS factor of the theta rows, [0, 1]
+  // RTPS factor of the theta rows, [0, 1]. Without it the reported v std was 1.5-1.6 times too
+  // small over the family (moving every step); 0.2 brought error/std to 0.7-1.2 (12 + 12 draws
+  // of seeds 3001.., not the benchmark's).
+  double rtps_theta = 0.2;
   double gate_sigma = 5.0;         // innovation gate, predicted sigmas; 0 = off
   double theta_gain = 1.0;         // fraction of the Kalman gain applied to theta rows, (0, 1]
   int theta_spinup_steps = 0;      // analyses before theta is updated (the field is located first)
