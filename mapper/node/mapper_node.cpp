@@ -181,8 +181,9 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
       }
       std::vector<Eigen::Vector2d> centers;
       for (int f = 0; f < nf; ++f) centers.push_back(est[f].center);
-      ThetaVec fused;
-      CombineParameters(theta, cov, &fused);
+      ThetaVec fused;  // theta-hat the map of step k was advanced with (as coplan-sim records it)
+      if (ensemble) fused = mapper.theta();
+      else CombineParameters(theta, cov, &fused);
       rec.Step(k, t, centers, agent_pos, std::vector<double>(fused.data(), fused.data() + fused.size()));
       if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, mapper.map(), &mapper.truth_grid(), &mapper.map_std());
       std::fill(agent_pos.begin(), agent_pos.end(), Eigen::Vector2d(NAN, NAN));

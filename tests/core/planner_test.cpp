@@ -16,6 +16,44 @@ PlannerOptions Options(MotionLaw law) {
   return o;
 }
 
+// The info law: straight toward the target at max_step, exactly onto it when nearer, never
+// stalled there (min_step along the last heading), never outside the allowed box.
+TEST(Planner, InfoLawGoesStraightToTheTargetAtFullStepAndNeverStalls) {
+  PlannerOptions o = Options(MotionLaw::kInfo);
+  o.max_step_m = 0.045;
+  o.min_step_m = 0.02;
+  Planner p(o);
+  PlannerInput in;
+  in.center = Eigen::Vector2d(1.0, 1.0);
+  in.has_info_target = true;
+  in.info_target = Eigen::Vector2d(2.0, 1.0);
+  PlannerStep s = p.Plan(in);
+  EXPECT_NEAR(s.next_center.x(), 1.045, 1e-12);
+  EXPECT_NEAR(s.next_center.y(), 1.0, 1e-12);
+  EXPECT_TRUE(s.clamped);
+  in.center = Eigen::Vector2d(1.97, 1.0);
+  s = p.Plan(in);
+  EXPECT_NEAR(s.next_center.x(), 2.0, 1e-12);  // 0.03 m: onto the target
+  in.center = s.next_center;
+  s = p.Plan(in);  // at the target: keeps its heading (+x) at min_step
+  EXPECT_TRUE(s.stall_rule);
+  EXPECT_NEAR((s.next_center - in.center).norm(), 0.02, 1e-12);
+  EXPECT_GT(s.next_center.x(), 2.0);
+  // A target outside the box is clamped to it; so is every step.
+  in.center = Eigen::Vector2d(1.0, 1.0);
+  in.info_target = Eigen::Vector2d(-5.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    s = p.Plan(in);
+    ASSERT_GE(s.next_center.x(), p.lower().x() - 1e-12);
+    in.center = s.next_center;
+  }
+  EXPECT_NEAR(in.center.x(), p.lower().x(), 0.02 + 1e-12);
+  // A non-finite target or none: the never-stall step, finite.
+  in.info_target = Eigen::Vector2d(NAN, 1.0);
+  s = p.Plan(in);
+  EXPECT_TRUE(s.next_center.allFinite());
+}
+
 TEST(Planner, DescendStepIsMinusKTimesErrorTimesErrorGradient) {
   Planner p(Options(MotionLaw::kDescend));
   PlannerInput in;

@@ -211,8 +211,8 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
   const double alpha = 1.0 / (1.0 + std::sqrt(R / (s2 + R)));
   const double inv = 1.0 / ((s2 + R) * (n - 1));
   // Rows within the localisation support: a box of cells about r (walls are never updated).
-  const int rad_i = static_cast<int>(std::ceil(o_.localisation_m / g.dx)) + 1;
-  const int rad_j = static_cast<int>(std::ceil(o_.localisation_m / g.dy)) + 1;
+  const int rad_i = static_cast<int>(std::min<double>(g.nx, std::ceil(o_.localisation_m / g.dx) + 1));
+  const int rad_j = static_cast<int>(std::min<double>(g.ny, std::ceil(o_.localisation_m / g.dy) + 1));
   auto update_row = [&](int row, double rho) {
     auto xr = x_.row(row);
     const double mean = xr.mean();
@@ -227,7 +227,8 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
       if (rho > 0) update_row(c, rho);
     }
   const double seen = std::max(r.value, hbar) - o_.ambient;
-  if (analyses_ >= o_.theta_spinup_steps && seen >= o_.theta_signal_sigma * r.noise_std)
+  const bool signal = o_.theta_signal_sigma <= 0 || seen >= o_.theta_signal_sigma * r.noise_std;
+  if (analyses_ >= o_.theta_spinup_steps && signal)
     for (int t = 0; t < p_; ++t) update_row(g.size() + t, o_.theta_gain);
   ++status_.assimilated;
   const double w = 1.0 / std::min<long long>(status_.assimilated, o_.nis_window);
