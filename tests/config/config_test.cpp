@@ -62,7 +62,7 @@ TEST(Scenario, EstimatorKeysAreValidatedAndNameTheCulprit) {
   ExpectConfigError(Scenario(ens + R"("rtps_field": 1.5}})"), "estimator.ensemble.rtps_field");
   ExpectConfigError(Scenario(ens + R"("d_log_std": 0}})"), "estimator.ensemble.d_log_std");
   ExpectConfigError(Scenario(ens + R"("blob_amplitude_min": 5000, "blob_amplitude_max": 100}})"), "estimator.ensemble.blob_amplitude_max");
-  ExpectConfigError(Scenario(ens + R"("theta_gain": 0}})"), "estimator.ensemble.theta_gain");
+  ExpectConfigError(Scenario(ens + R"("theta_gain": 0.5}})"), "theta_gain");  // measured no better: not a key
   ExpectConfigError(Scenario(ens + R"("max_substeps": 0}})"), "estimator.ensemble.max_substeps");
   ExpectConfigError(Scenario(ens + R"(}}, "model": {"terms": ["lap", "z*lap"]})"), "model.terms");
   ExpectConfigError(Scenario(ens + R"(}}, "fusion": {"mode": "consensus"})"), "estimator.kind");

@@ -305,9 +305,6 @@ void ValidateScenario(const config::Scenario& s) {
     pos("estimator.ensemble.blob_sigma_max_m", en.blob_sigma_max_m());
     if (en.blob_sigma_max_m() < en.blob_sigma_min_m()) Fail("estimator.ensemble.blob_sigma_max_m", "must be >= blob_sigma_min_m");
     if (!(en.gate_sigma() >= 0) || !std::isfinite(en.gate_sigma())) Fail("estimator.ensemble.gate_sigma", "must be finite and >= 0");
-    in01("estimator.ensemble.theta_gain", en.theta_gain(), true);
-    nonneg("estimator.ensemble.theta_signal_sigma", en.theta_signal_sigma());
-    if (en.theta_spinup_steps() < 0) Fail("estimator.ensemble.theta_spinup_steps", "must be >= 0");
     if (en.max_substeps() < 1 || en.max_substeps() > 100000) Fail("estimator.ensemble.max_substeps", "must be in [1, 100000]");
     for (const auto& n : TermList(s))
       if (n != "lap" && n != "z_x" && n != "z_y" && n != "z")
@@ -501,9 +498,6 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   e.rtps_field = en.rtps_field();
   e.rtps_theta = en.rtps_theta();
   e.gate_sigma = en.gate_sigma();
-  e.theta_gain = en.theta_gain();
-  e.theta_spinup_steps = en.theta_spinup_steps();
-  e.theta_signal_sigma = en.theta_signal_sigma();
   e.nonnegative = en.nonnegative();
   return o;
 }

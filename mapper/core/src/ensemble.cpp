@@ -5,6 +5,14 @@
 
 namespace coplan {
 
+namespace {
+// Sample standard deviation of one state row over the members.
+template <class Row>
+double SampleSd(const Row& xr, int n) {
+  return std::sqrt((xr.array() - xr.mean()).square().sum() / (n - 1));
+}
+}  // namespace
+
 double GaspariCohn(double r, double support) {
   const double c = 0.5 * support;
   const double z = std::abs(r) / c;
@@ -48,9 +56,6 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   if (!posf(localisation_m)) return fail("localisation_m must be finite and > 0");
   if (!(rtps_field >= 0 && rtps_field <= 1) || !(rtps_theta >= 0 && rtps_theta <= 1)) return fail("rtps factors must be in [0, 1]");
   if (!(gate_sigma >= 0) || !std::isfinite(gate_sigma)) return fail("gate_sigma must be >= 0");
-  if (!(theta_gain > 0 && theta_gain <= 1)) return fail("theta_gain must be in (0, 1]");
-  if (theta_spinup_steps < 0) return fail("theta_spinup_steps must be >= 0");
-  if (!(theta_signal_sigma >= 0) || !std::isfinite(theta_signal_sigma)) return fail("theta_signal_sigma must be finite and >= 0");
   if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return fail("divergence_nis must be > 1");
   if (nis_window < 1 || nis_window > 1000000) return fail("nis_window must be in [1, 1e6]");
   if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return fail("collapse_ratio must be in [0, 1)");
@@ -103,10 +108,12 @@ EnsembleEstimator::EnsembleEstimator(const EnsembleOptions& o) : o_(o), rng_(o.s
 bool EnsembleEstimator::SetState(const StateMatrix& x) {
   if (x.rows() != x_.rows() || x.cols() != x_.cols()) return false;
   x_ = x;
+  mean_ok_ = false;
   return true;
 }
 
 void EnsembleEstimator::Forecast() {
+  mean_ok_ = false;
   const GridGeometry& g = o_.grid;
   const int nc = g.size();
   ModelOperator op;
@@ -226,10 +233,7 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
       const double rho = Localisation(c, r.x, r.y);
       if (rho > 0) update_row(c, rho);
     }
-  const double seen = std::max(r.value, hbar) - o_.ambient;
-  const bool signal = o_.theta_signal_sigma <= 0 || seen >= o_.theta_signal_sigma * r.noise_std;
-  if (analyses_ >= o_.theta_spinup_steps && signal)
-    for (int t = 0; t < p_; ++t) update_row(g.size() + t, o_.theta_gain);
+  for (int t = 0; t < p_; ++t) update_row(g.size() + t, 1.0);
   ++status_.assimilated;
   const double w = 1.0 / std::min<long long>(status_.assimilated, o_.nis_window);
   status_.nis_mean += w * (nis - status_.nis_mean);
@@ -240,7 +244,7 @@ void EnsembleEstimator::ApplySpreadRules(const Eigen::VectorXd& prior_sd) {
   for (Eigen::Index row = 0; row < x_.rows(); ++row) {
     auto xr = x_.row(row);
     const double mean = xr.mean();
-    const double sa = std::sqrt((xr.array() - mean).square().sum() / (n - 1));
+    const double sa = SampleSd(xr, n);
     const bool is_theta = row >= nc;
     const double rtps = is_theta ? o_.rtps_theta : o_.rtps_field;
     double scale = 1.0;
@@ -256,12 +260,10 @@ void EnsembleEstimator::ApplySpreadRules(const Eigen::VectorXd& prior_sd) {
 }
 
 void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
+  mean_ok_ = false;
   const int n = o_.members;
   Eigen::VectorXd prior_sd(x_.rows());
-  for (Eigen::Index row = 0; row < x_.rows(); ++row) {
-    const auto xr = x_.row(row);
-    prior_sd(row) = std::sqrt((xr.array() - xr.mean()).square().sum() / (n - 1));
-  }
+  for (Eigen::Index row = 0; row < x_.rows(); ++row) prior_sd(row) = SampleSd(x_.row(row), n);
   double spread_sum = 0, noise_sum = 0;
   int used = 0;
   for (const Reading& r : readings) {
@@ -274,7 +276,6 @@ void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
     }
   }
   if (used > 0 && spread_sum < o_.collapse_ratio * noise_sum) ++status_.collapsed_steps;
-  ++analyses_;
   ApplySpreadRules(prior_sd);
   // Divergence: innovations persistently larger than the ensemble predicts.
   if (status_.assimilated >= o_.nis_window && status_.nis_mean > o_.divergence_nis) {
@@ -295,21 +296,23 @@ void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
   RepairNonFinite();
 }
 
-FieldSample EnsembleEstimator::Probe(double x, double y) const {
-  const int nc = o_.grid.size();
-  std::vector<double> mean(static_cast<size_t>(nc));
-  for (int c = 0; c < nc; ++c) mean[static_cast<size_t>(c)] = x_.row(c).mean();
-  return CatmullRomProbe(o_.grid, mean, x, y);
+const std::vector<double>& EnsembleEstimator::FieldMean() const {
+  if (!mean_ok_) {
+    const int nc = o_.grid.size();
+    mean_.resize(static_cast<size_t>(nc));
+    for (int c = 0; c < nc; ++c) mean_[static_cast<size_t>(c)] = x_.row(c).mean();
+    mean_ok_ = true;
+  }
+  return mean_;
 }
+
+FieldSample EnsembleEstimator::Probe(double x, double y) const { return CatmullRomProbe(o_.grid, FieldMean(), x, y); }
 
 void EnsembleEstimator::MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const {
   const int nc = o_.grid.size(), n = o_.members;
-  std::vector<double> m(static_cast<size_t>(nc)), s(static_cast<size_t>(nc));
-  for (int c = 0; c < nc; ++c) {
-    const auto xr = x_.row(c);
-    m[static_cast<size_t>(c)] = xr.mean();
-    s[static_cast<size_t>(c)] = std::sqrt((xr.array() - m[static_cast<size_t>(c)]).square().sum() / (n - 1));
-  }
+  const std::vector<double>& m = FieldMean();
+  std::vector<double> s(static_cast<size_t>(nc));
+  for (int c = 0; c < nc; ++c) s[static_cast<size_t>(c)] = SampleSd(x_.row(c), n);
   mean->resize(static_cast<size_t>(g.size()));
   if (stdev) stdev->resize(static_cast<size_t>(g.size()));
   for (int j = 0; j < g.ny; ++j)

@@ -78,13 +78,6 @@ struct EnsembleOptions {
   // of seeds 3001.., not the benchmark's).
   double rtps_theta = 0.2;
   double gate_sigma = 5.0;         // innovation gate, predicted sigmas; 0 = off
-  double theta_gain = 1.0;         // fraction of the Kalman gain applied to theta rows, (0, 1]
-  int theta_spinup_steps = 0;      // analyses before theta is updated (the field is located first)
-  // A reading updates theta only where the plume is seen: the reading or the ensemble's
-  // predicted reading above ambient by this many noise sigmas (0 = every reading). A reading of
-  // nothing far from the plume tells where the plume is not, and the joint filter, linear in
-  // its update, would otherwise read that as a change of D or v.
-  double theta_signal_sigma = 0.0;
   bool nonnegative = true;         // the field is an excess over ambient: clip the output mean
   double divergence_nis = 4.0;     // running NIS above this = divergence
   int nis_window = 100;            // readings in the running NIS mean
@@ -147,6 +140,8 @@ class EnsembleEstimator {
   void RepairNonFinite();
   void ApplySpreadRules(const Eigen::VectorXd& prior_sd);
   double Localisation(int cell, double x, double y) const;
+  // Member mean of every field node, computed once per state (Probe and MapOn share it).
+  const std::vector<double>& FieldMean() const;
 
   EnsembleOptions o_;
   int p_ = 0;  // theta parameters
@@ -154,9 +149,10 @@ class EnsembleEstimator {
   GaussianStream rng_;
   Status status_;
   bool diverged_ = false;
-  int analyses_ = 0;
   double last_noise_std_ = 1.0;
   std::vector<double> member_, scratch_;
+  mutable std::vector<double> mean_;
+  mutable bool mean_ok_ = false;  // mean_ is that of the current state
   Eigen::VectorXd h_, a_;
 };
 
