@@ -13,6 +13,7 @@
 #include "coplan/figures.hpp"
 #include "coplan/map_recorder.hpp"
 #include "coplan/mapper_stage.hpp"
+#include "coplan/outage_log.hpp"
 #include "coplan/run_outputs.hpp"
 
 namespace coplan {
@@ -93,14 +94,18 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   std::vector<Eigen::Vector2d> agent_pos(static_cast<size_t>(mo.agents), Eigen::Vector2d(NAN, NAN));
   std::map<int, wire::AgentStatus> last_status;
   const auto layout = AgentLayout(lo);
-  auto layout_formation = [&](int id) { return id >= 0 && id < static_cast<int>(layout.size()) ? layout[id].formation : -1; };
 
   std::vector<CenterEstimate> est(nf);
   std::vector<ThetaVec> theta(nf, ThetaVec::Zero(static_cast<Eigen::Index>(terms.size())));
   std::vector<ThetaMat> cov(nf, ThetaMat::Identity(static_cast<Eigen::Index>(terms.size()), static_cast<Eigen::Index>(terms.size())));
   std::vector<ThetaMat> cov_robust = cov;
-  std::map<int, int> lost_since;   // agent -> first step it was missing
-  std::map<int, int> back_since;   // agent -> first step it was heard again after being lost
+  // Real time: a reading late by a scheduling stall is dropped while its agent lives; measured,
+  // such misses never came two steps in a row, so three in a row are an outage.
+  constexpr int kRealtimeOutageSteps = 3;
+  OutageLog outages(node.realtime() ? kRealtimeOutageSteps : 1);
+  std::vector<std::vector<int>> formation_agents(nf);
+  for (size_t id = 0; id < layout.size(); ++id)
+    if (layout[id].formation >= 0 && layout[id].formation < nf) formation_agents[layout[id].formation].push_back(static_cast<int>(id));
   long long missing_readings = 0;
   long long missing_estimates = 0, missing_parameters = 0, bad_parameters = 0;
   long long missing_measurements = 0, invalid_measurements = 0;
@@ -123,15 +128,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
         est[f] = FromWire(we);
         lost_now[f].assign(we.lost_agents.begin(), we.lost_agents.end());
         missing_readings += static_cast<long long>(we.lost_agents.size());
-        for (int32_t id : we.lost_agents) {
-          lost_since.emplace(id, k);
-          back_since.erase(id);
-        }
-        for (const auto& kv : lost_since) {
-          bool missing = false;
-          for (int32_t id : we.lost_agents) missing |= id == kv.first;
-          if (!missing && layout_formation(kv.first) == f) back_since.emplace(kv.first, k);
-        }
+        outages.Observe(k, formation_agents[f], lost_now[f]);
       } else {
         ++missing_estimates;
         if (node.MissingFormationInputIsFatal()) throw std::runtime_error("no CenterEstimate of formation " + std::to_string(f) + " for step " + std::to_string(k));
@@ -248,15 +245,17 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
                {"bad_parameters", static_cast<double>(bad_parameters)},
                {"missing_readings", static_cast<double>(missing_readings)},
                {"agent_missed_waypoints", missed},
-               {"lost_agents", static_cast<double>(lost_since.size())}};
+               {"lost_agents", static_cast<double>(outages.outages().size())}};
   if (const EnsembleEstimator* en = mapper.ensemble()) {
     AppendEnsembleStatus(en->status(), &sum);
     sum.extra.push_back({"missing_measurements", static_cast<double>(missing_measurements)});
     sum.extra.push_back({"invalid_measurements", static_cast<double>(invalid_measurements)});
   }
-  for (const auto& kv : lost_since) {
-    sum.extra.push_back({"lost_agent_" + std::to_string(kv.first) + "_from_step", static_cast<double>(kv.second)});
-    if (back_since.count(kv.first)) sum.extra.push_back({"lost_agent_" + std::to_string(kv.first) + "_back_at_step", static_cast<double>(back_since[kv.first])});
+  for (const auto& kv : outages.outages()) {
+    const std::string id = "lost_agent_" + std::to_string(kv.first);
+    sum.extra.push_back({id + "_from_step", static_cast<double>(kv.second.from_step)});
+    if (kv.second.back_step >= 0) sum.extra.push_back({id + "_back_at_step", static_cast<double>(kv.second.back_step)});
+    sum.extra.push_back({id + "_outages", static_cast<double>(kv.second.outages)});
   }
   trace.Flush();
   rec.Close();

@@ -81,9 +81,8 @@ TEST_P(Faults, AKilledAgentIsReportedAndTheRunFinishes) {
     EXPECT_EQ(s["lost_agents"].get<double>(), 1.0);
   } else {
     // Real time on 2 cores: a scheduling stall (the restarted agent catching up on its truth
-    // simulation is one) can make another agent's reading miss its deadline; such an agent is
-    // counted as lost at that step, and must be heard again (seen in 2 of 17 runs of the restart
-    // case: 2 and 4 agents counted lost).
+    // simulation is one) can make another agent's reading miss its deadline. A stray miss is no
+    // outage (OutageLog); a longer stall that makes one must end with the agent heard again.
     for (int id : {0, 1, 3}) {
       const std::string from = "lost_agent_" + std::to_string(id) + "_from_step";
       if (s.contains(from)) {
