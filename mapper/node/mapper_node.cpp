@@ -113,6 +113,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   RunSummary sum;
   sum.scenario = node.scenario().name();
   sum.estimator = node.scenario().estimator().kind();
+  sum.score_mask = ScoreMask(node.scenario());
   sum.steps = lo.steps;
   sum.terms = terms;
   sum.theta_truth = TruthTheta(node.scenario());
@@ -246,6 +247,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
                {"missing_readings", static_cast<double>(missing_readings)},
                {"agent_missed_waypoints", missed},
                {"lost_agents", static_cast<double>(outages.outages().size())}};
+  AppendHoldout(mapper.holdout(), &sum);
   if (const EnsembleEstimator* en = mapper.ensemble()) {
     AppendEnsembleStatus(en->status(), &sum);
     sum.extra.push_back({"missing_measurements", static_cast<double>(missing_measurements)});

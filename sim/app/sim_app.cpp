@@ -22,6 +22,7 @@ int RunSim(const SimArgs& a) {
   RunSummary sum;
   sum.scenario = sc.name();
   sum.estimator = sc.estimator().kind();
+  sum.score_mask = ScoreMask(sc);
   sum.steps = lo.steps;
   sum.terms = terms;
   sum.theta_truth = TruthTheta(sc);
@@ -88,6 +89,7 @@ int RunSim(const SimArgs& a) {
                {"unidentifiable_steps", static_cast<double>(unidentifiable)},
                {"map_min_excess", map_min}};
   if (const EnsembleEstimator* en = loop.ensemble()) AppendEnsembleStatus(en->status(), &sum);
+  AppendHoldout(loop.holdout(), &sum);
   if (lo.consensus) {
     double worst = 0;
     for (size_t f = 0; f < lo.formations.size(); ++f) worst = std::max(worst, loop.max_disagreement(f));

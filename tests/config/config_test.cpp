@@ -27,6 +27,12 @@ TEST(Scenario, DefaultsAreValidAndDocumented) {
   EXPECT_DOUBLE_EQ(o.observer.grid.dx, 3.5 / 70);
 }
 
+TEST(Scenario, ScoreMaskDefaultsToHullForRecordingsOnly) {
+  EXPECT_EQ(ScoreMask(ParseScenarioJson("{}", "t")), "all");
+  EXPECT_EQ(ScoreMask(ParseScenarioJson(R"({"field": {"kind": "sensor_grid"}})", "t")), "hull");
+  EXPECT_EQ(ScoreMask(ParseScenarioJson(R"({"field": {"kind": "sensor_grid"}, "score": {"mask": "all"}})", "t")), "all");
+}
+
 TEST(Scenario, ShippedScenariosLoad) {
   for (const char* name : {"default", "advection", "two_formations"}) {
     const config::Scenario s = LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/" + name + ".json", {});
@@ -55,6 +61,9 @@ TEST(Scenario, EstimatorKeysAreValidatedAndNameTheCulprit) {
   ExpectConfigError(Scenario(R"("estimator": {"kind": "oracle"})"), "estimator.kind");
   ExpectConfigError(Scenario(R"("planner": {"law": "info"})"), "planner.law");  // info needs the ensemble
   ExpectConfigError(Scenario(R"("planner": {"law": "wander"})"), "planner.law");
+  ExpectConfigError(Scenario(R"("score": {"mask": "disc"})"), "score.mask");
+  ExpectConfigError(Scenario(R"("score": {"mask": "hull"})"), "score.mask");  // a pde field has no sensors
+  ExpectConfigError(Scenario(R"("field": {"sensor_grid": {"holdout": [1]}})"), "field.sensor_grid.holdout");
   const std::string ens = R"("estimator": {"kind": "ensemble", "ensemble": {)";
   ExpectConfigError(Scenario(ens + R"("members": 2}})"), "estimator.ensemble.members");
   ExpectConfigError(Scenario(ens + R"("nx": 3}})"), "estimator.ensemble.nx");

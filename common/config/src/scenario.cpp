@@ -166,6 +166,11 @@ bool StationaryRowsOnly(const config::Scenario& s) {
   return s.rls().has_stationary_rows_only() ? s.rls().stationary_rows_only() : PlannerDwell(s);
 }
 
+std::string ScoreMask(const config::Scenario& s) {
+  if (s.score().has_mask()) return s.score().mask();
+  return s.field().kind() == "sensor_grid" ? "hull" : "all";
+}
+
 void ValidateScenario(const config::Scenario& s) {
   auto pos = [](const std::string& k, double v) {
     if (!(v > 0) || !std::isfinite(v)) Fail(k, "must be > 0, got " + std::to_string(v));
@@ -190,6 +195,12 @@ void ValidateScenario(const config::Scenario& s) {
       Fail("field.sensor_grid.baseline_csv", "give a baseline file or field.sensor_grid.baseline_window_s > 0");
     nonneg("field.sensor_grid.smoothing", f.sensor_grid().smoothing());
   }
+  if (f.kind() != "sensor_grid" && f.sensor_grid().holdout_size() > 0)
+    Fail("field.sensor_grid.holdout", "holds out sensors of a recording: needs field.kind = sensor_grid");
+  const std::string mask = ScoreMask(s);
+  if (mask != "hull" && mask != "all") Fail("score.mask", "unknown mask '" + mask + "' (known: hull, all)");
+  if (mask == "hull" && f.kind() != "sensor_grid")
+    Fail("score.mask", "hull is the convex hull of a recording's sensors: needs field.kind = sensor_grid");
   nonneg("field.diffusivity_m2_s", f.diffusivity_m2_s());
   pos("field.release.sigma_m", f.release().sigma_m());
   pos("field.source.sigma_m", f.source().sigma_m());
@@ -504,7 +515,16 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
 
 std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
   const auto& f = s.field();
-  if (f.kind() == "sensor_grid") return std::make_unique<SensorGridField>(LoadSensorGrid(f.sensor_grid()));
+  if (f.kind() == "sensor_grid") {
+    auto grid = std::make_unique<SensorGridField>(LoadSensorGrid(f.sensor_grid(), ScoreMask(s) == "hull"));
+    // A run past the recording's end would score maps against its last frame held still.
+    const double run_s = s.time().steps() * s.time().ts_s();
+    if (run_s > grid->duration_s() + 1e-9)
+      Fail("time.steps", std::to_string(s.time().steps()) + " steps of " + std::to_string(s.time().ts_s()) + " s last " +
+                             std::to_string(run_s) + " s; the recording " + f.sensor_grid().csv() + " lasts " +
+                             std::to_string(grid->duration_s()) + " s from field.sensor_grid.t0_s");
+    return grid;
+  }
   if (f.kind() == "netcdf") return std::make_unique<GriddedField>(LoadNetcdfField(f.netcdf(), f.ambient()));
   if (f.kind() == "puff") {
     PuffOptions p;

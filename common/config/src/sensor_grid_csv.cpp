@@ -46,7 +46,7 @@ std::map<std::string, size_t> Header(const std::string& file, const std::string&
 
 }  // namespace
 
-SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg) {
+SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull) {
   const std::string& file = cfg.csv();
   std::ifstream in(file);
   if (!in) throw ConfigError(file + ": cannot open the sensor-grid recording");
@@ -138,14 +138,29 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg) {
     }
     for (auto& v : base) v /= static_cast<double>(count);
   }
+  // Held-out sensors (cross-validation): not part of the truth, their readings kept for scoring.
+  std::vector<bool> held(n, false);
+  for (int id : cfg.holdout()) {
+    const std::string key = "field.sensor_grid.holdout: ";
+    if (id < 0 || static_cast<size_t>(id) >= n)
+      throw ConfigError(key + "sensor " + std::to_string(id) + " is not in " + file + " (ids 0.." + std::to_string(n - 1) + ")");
+    if (held[static_cast<size_t>(id)]) throw ConfigError(key + "sensor " + std::to_string(id) + " is listed twice");
+    held[static_cast<size_t>(id)] = true;
+  }
+  const size_t kept = n - static_cast<size_t>(cfg.holdout_size());
+  if (kept < kMinSensorsLeft)
+    throw ConfigError("field.sensor_grid.holdout: " + std::to_string(kept) + " of " + std::to_string(n) +
+                      " sensors left; the truth needs at least " + std::to_string(kMinSensorsLeft));
   SensorGridOptions o;
   o.smoothing = cfg.smoothing();
-  for (const auto& p : pos) o.positions.emplace_back(p.x() + cfg.offset_x_m(), p.y() + cfg.offset_y_m());
+  o.score_hull = score_hull;
+  const Eigen::Vector2d offset(cfg.offset_x_m(), cfg.offset_y_m());
+  for (size_t s = 0; s < n; ++s) (held[s] ? o.holdout_positions : o.positions).push_back(pos[s] + offset);
   const double t0 = cfg.has_t0_s() ? cfg.t0_s() : frames.front().first;
   for (const auto& f : frames) {
     SensorFrame fr;
     fr.t_s = f.first - t0;
-    for (size_t s = 0; s < n; ++s) fr.excess.push_back(std::max(f.second[s] - base[s], 0.0));
+    for (size_t s = 0; s < n; ++s) (held[s] ? fr.held_out : fr.excess).push_back(std::max(f.second[s] - base[s], 0.0));
     o.frames.push_back(std::move(fr));
   }
   std::string why;

@@ -55,12 +55,21 @@ void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
                                    {"ensemble_nis_mean", st.nis_mean}});
 }
 
+void AppendHoldout(const HoldoutTally& h, RunSummary* s) {
+  if (h.sensors == 0) return;
+  s->extra.insert(s->extra.end(), {{"holdout_sensors", static_cast<double>(h.sensors)},
+                                   {"holdout_rmse_map", h.Rmse(h.se_map)},
+                                   {"holdout_rmse_spline", h.Rmse(h.se_spline)},
+                                   {"holdout_rmse_empty", h.Rmse(h.se_empty)}});
+}
+
 void WriteSummary(const std::string& dir, const RunSummary& s) {
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/summary.json";
   std::ofstream o(path);
   if (!o) throw std::runtime_error("cannot write " + path);
-  o << "{\n  \"scenario\": " << JsonString(s.scenario) << ",\n  \"estimator\": " << JsonString(s.estimator) << ",\n  \"steps\": " << s.steps << ",\n  \"terms\": [";
+  o << "{\n  \"scenario\": " << JsonString(s.scenario) << ",\n  \"estimator\": " << JsonString(s.estimator)
+    << ",\n  \"score_mask\": " << JsonString(s.score_mask) << ",\n  \"steps\": " << s.steps << ",\n  \"terms\": [";
   for (size_t i = 0; i < s.terms.size(); ++i) o << (i ? ", " : "") << JsonString(s.terms[i]);
   o << "],\n  \"theta\": {";
   for (size_t i = 0; i < s.terms.size(); ++i) {

@@ -1,6 +1,7 @@
 #include "coplan/mapper_core.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace coplan {
 
@@ -41,26 +42,41 @@ ThetaMat CombineRobustCovariance(const std::vector<ThetaVec>& theta, const std::
   return W * mid * W;
 }
 
-MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& truth, double ambient) {
+MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& truth, double ambient,
+                   const std::vector<char>* scored) {
   double se = 0, sx = 0;
+  size_t n = 0;
   for (size_t c = 0; c < map.size(); ++c) {
+    if (scored && !(*scored)[c]) continue;
     const double z = truth[c];
     const double d = map[c] - z;
     se += d * d;
     sx += (z - ambient) * (z - ambient);
+    ++n;
   }
   MapScore s;
-  const double n = static_cast<double>(map.size());
-  s.rmse = std::sqrt(se / n);
-  const double rms = std::sqrt(sx / n);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (n == 0 || !std::isfinite(se) || !std::isfinite(sx)) {
+    s.rmse = s.rmse_rel = nan;  // a NaN or overflow anywhere makes no score, never a perfect one
+    return s;
+  }
+  s.rmse = std::sqrt(se / static_cast<double>(n));
+  const double rms = std::sqrt(sx / static_cast<double>(n));
   s.rmse_rel = rms > 0 ? s.rmse / rms : (s.rmse > 0 ? 1e300 : 0.0);
   return s;
 }
 
+std::vector<char> ScoredNodes(const GridGeometry& g, const FieldSource& truth) {
+  std::vector<char> m(static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny));
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) m[static_cast<size_t>(j) * static_cast<size_t>(g.nx) + static_cast<size_t>(i)] = truth.Scored(g.x(i), g.y(j));
+  return m;
+}
+
 MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t,
-                  std::vector<double>* scratch) {
+                  std::vector<double>* scratch, const std::vector<char>* scored) {
   truth->SampleGrid(g, t, scratch);
-  return ScoreGrid(map, *scratch, truth->ambient());
+  return ScoreGrid(map, *scratch, truth->ambient(), scored);
 }
 
 Injection ToInjection(const CenterEstimate& e) {

@@ -1,5 +1,8 @@
 #include "coplan/mapper_stage.hpp"
 
+#include <cmath>
+#include <limits>
+
 namespace coplan {
 
 MapperStage::MapperStage(const MapperStageOptions& o) : o_(o), core_(o.observer, o.terms) {
@@ -15,9 +18,22 @@ FieldSample MapperStage::Probe(const Eigen::Vector2d& c) const {
   return ens_ ? ens_->Probe(c.x(), c.y()) : core_.Probe(c);
 }
 
+double HoldoutTally::Rmse(double se) const {
+  return n > 0 ? std::sqrt(se / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
+}
+
 MapScore MapperStage::Score(FieldSource* truth, double t_s) {
   const MapScore s = core_.Score(truth, t_s);  // also samples the truth onto the map grid
-  return ens_ ? ScoreGrid(map_, core_.truth_grid(), o_.ensemble_options.ambient) : s;
+  const auto held = truth->HeldOut(t_s);
+  holdout_.sensors = static_cast<int>(held.size());
+  for (const auto& h : held) {
+    const double m = Probe(Eigen::Vector2d(h.x, h.y)).z - truth->ambient();
+    holdout_.se_map += (m - h.recorded) * (m - h.recorded);
+    holdout_.se_spline += (h.reconstruction - h.recorded) * (h.reconstruction - h.recorded);
+    holdout_.se_empty += h.recorded * h.recorded;
+    ++holdout_.n;
+  }
+  return ens_ ? ScoreGrid(map_, core_.truth_grid(), o_.ensemble_options.ambient, &core_.scored_nodes()) : s;
 }
 
 void MapperStage::Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,

@@ -37,6 +37,8 @@ std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s);
 std::vector<double> TruthTheta(const config::Scenario& s);
 // planner.law with "auto" resolved (info with the ensemble estimator, ascend else).
 std::string PlannerLaw(const config::Scenario& s);
+// score.mask with its default resolved: "hull" for sensor_grid fields, "all" otherwise.
+std::string ScoreMask(const config::Scenario& s);
 std::vector<std::string> TermList(const config::Scenario& s);
 std::vector<Eigen::Vector2d> FormationOffsets(const config::Formation& f);
 

@@ -21,6 +21,17 @@ class FieldSource {
   virtual double ambient() const = 0;
   // Values at every node of g at time t (row-major); the default samples node by node.
   virtual void SampleGrid(const GridGeometry& g, double t, std::vector<double>* out);
+  // Whether a map is scored at (x, y): where the truth is known, not extrapolated (a recording
+  // scored inside its sensors' hull). Default: everywhere.
+  virtual bool Scored(double /*x*/, double /*y*/) const { return true; }
+  // Readings withheld from the truth for cross-validation (field.sensor_grid.holdout): each
+  // held-out sensor's position, its recorded excess at t, and the truth's reconstruction there
+  // (the static spline of the other sensors). Default: none.
+  struct HeldOutReading {
+    double x = 0, y = 0;
+    double recorded = 0, reconstruction = 0;
+  };
+  virtual std::vector<HeldOutReading> HeldOut(double /*t*/) const { return {}; }
 };
 
 // Gaussian release (instantaneous at t = 0) in free space with uniform drift and decay:

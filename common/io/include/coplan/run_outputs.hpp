@@ -32,12 +32,15 @@ struct RunSummary {
   double wall_s = 0;
   std::string scenario;
   std::string estimator = "paper";  // estimator.kind whose map and theta these are
+  std::string score_mask = "all";   // score.mask the RMSE figures were computed over
   std::vector<std::pair<std::string, double>> extra;  // further numeric figures (counters)
 };
 
 void WriteSummary(const std::string& dir, const RunSummary& s);
 // The ensemble estimator's counters as summary figures (ensemble_*).
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s);
+// The map at held-out sensors (holdout_*), when the truth held any out.
+void AppendHoldout(const HoldoutTally& h, RunSummary* s);
 // Sets theta_estimate and theta_std from a fused theta-hat and its covariance.
 void SetTheta(const ThetaVec& theta, const ThetaMat& cov, RunSummary* s);
 // One line per term whose estimate is within kUnidentifiedSigmas standard deviations of zero

@@ -24,11 +24,15 @@ struct MapScore {
   double rmse = 0, rmse_rel = 0;
 };
 // RMSE of map against truth (same nodes), and relative to the RMS of the truth's excess over
-// ambient (a map of ambient everywhere scores 1).
-MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& truth, double ambient);
+// ambient (a map of ambient everywhere scores 1), over the nodes `scored` marks (all if null).
+// A NaN or Inf in either, or no node scored, gives NaN scores.
+MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& truth, double ambient,
+                   const std::vector<char>* scored = nullptr);
+// The nodes of g where the truth scores a map (FieldSource::Scored), row-major.
+std::vector<char> ScoredNodes(const GridGeometry& g, const FieldSource& truth);
 // The same against the truth sampled on g at t (into scratch).
 MapScore ScoreMap(const GridGeometry& g, const std::vector<double>& map, FieldSource* truth, double t_s,
-                  std::vector<double>* scratch);
+                  std::vector<double>* scratch, const std::vector<char>* scored = nullptr);
 
 Injection ToInjection(const CenterEstimate& e);
 
@@ -36,7 +40,12 @@ class MapperCore {
  public:
   MapperCore(const ObserverOptions& o, const std::vector<Term>& terms) : observer_(o), terms_(terms) {}
   FieldSample Probe(const Eigen::Vector2d& c) const { return observer_.Probe(c.x(), c.y()); }
-  MapScore Score(FieldSource* truth, double t_s) { return ScoreMap(observer_.geometry(), observer_.values(), truth, t_s, &scratch_); }
+  // The first call fixes the scored nodes (a truth's mask does not change).
+  MapScore Score(FieldSource* truth, double t_s) {
+    if (scored_.empty()) scored_ = ScoredNodes(observer_.geometry(), *truth);
+    return ScoreMap(observer_.geometry(), observer_.values(), truth, t_s, &scratch_, &scored_);
+  }
+  const std::vector<char>& scored_nodes() const { return scored_; }
   // Injects every formation's estimate and advances with the fused theta-hat.
   void Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,
                const std::vector<ThetaMat>& cov);
@@ -49,6 +58,7 @@ class MapperCore {
   GlobalObserver observer_;
   std::vector<Term> terms_;
   std::vector<double> scratch_;
+  std::vector<char> scored_;
   std::vector<Injection> injections_;
   ThetaVec fused_;
 };

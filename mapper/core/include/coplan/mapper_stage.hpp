@@ -24,13 +24,25 @@ struct MapperStageOptions {
   double info_reach_m = 1.0;
 };
 
+// The map against readings withheld from the truth (field.sensor_grid.holdout), over the run:
+// squared errors summed over held-out sensors and steps, for the map, the truth's own static
+// spline of the other sensors, and the empty map (ambient everywhere).
+struct HoldoutTally {
+  int sensors = 0;
+  long long n = 0;
+  double se_map = 0, se_spline = 0, se_empty = 0;
+  double Rmse(double se) const;  // NaN when nothing was scored
+};
+
 class MapperStage {
  public:
   explicit MapperStage(const MapperStageOptions& o);
   // Map of the current step (before its data): z-bar and gradient at a point.
   FieldSample Probe(const Eigen::Vector2d& c) const;
-  // Scores the current map against the truth at t (the truth on the map grid is kept).
+  // Scores the current map against the truth at t (the truth on the map grid is kept), over the
+  // nodes the truth scores (score.mask), and at the truth's held-out sensors (holdout()).
   MapScore Score(FieldSource* truth, double t_s);
+  const HoldoutTally& holdout() const { return holdout_; }
   // Ingests step k and advances to k+1. estimates/theta/cov per formation (the fusion's);
   // readings: every agent's raw reading of step k, in agent-id order (the ensemble's input).
   void Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,
@@ -56,6 +68,7 @@ class MapperStage {
   MapperCore core_;
   std::unique_ptr<EnsembleEstimator> ens_;
   std::vector<double> map_, std_;
+  HoldoutTally holdout_;
 };
 
 }  // namespace coplan

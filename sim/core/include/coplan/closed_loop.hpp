@@ -91,6 +91,7 @@ class ClosedLoop {
   const std::vector<double>& map_values() const { return mapper_.map(); }
   const std::vector<double>& map_std() const { return mapper_.map_std(); }
   const EnsembleEstimator* ensemble() const { return mapper_.ensemble(); }
+  const HoldoutTally& holdout() const { return mapper_.holdout(); }
   const Rls& rls(size_t f) const { return fusion_[f]->rls(); }
   const CooperativeKf& kf(size_t f) const { return fusion_[f]->kf(); }
   // Largest disagreement of z between the shares of formation f (0 for a central filter).
