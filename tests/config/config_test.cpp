@@ -33,6 +33,35 @@ TEST(Scenario, ScoreMaskDefaultsToHullForRecordingsOnly) {
   EXPECT_EQ(ScoreMask(ParseScenarioJson(R"({"field": {"kind": "sensor_grid"}, "score": {"mask": "all"}})", "t")), "all");
 }
 
+// The issue's examples (hardening): each non-finite or run-sizing value exits naming its key.
+TEST(Scenario, NonFiniteAndOversizedValuesNameTheKey) {
+  const std::string sc = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/default.json";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"formations.0.spin_rad_per_step=nan", "formations[0].spin_rad_per_step"},
+      {"field.vx_m_s=nan", "field.vx_m_s"},
+      {"field.ambient=-inf", "field.ambient"},
+      {"sensor.noise_std=inf", "sensor.noise_std"},
+      {"sensor.saturation=nan", "sensor.saturation"},
+      {"fusion.q_z=inf", "fusion.q_z"},
+      {"planner.gain_x=inf", "planner.gain_x"},
+      {"model.prior_mean=nan", "model.prior_mean[0]"},
+      {"field.release.amplitude=inf", "field.release.amplitude"},
+      {"domain.lx_m=1e300", "domain.lx_m"},
+      {"time.ts_s=1e308", "time.ts_s"},
+      {"field.nx=100000", "field.nx"},
+      {"observer.substeps=2147483647", "observer.substeps"},
+      {"time.steps=100000000", "time.steps"},
+  };
+  for (const auto& c : cases) {
+    try {
+      LoadScenario(sc, {c.first});
+      ADD_FAILURE() << "accepted " << c.first;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.second), std::string::npos) << c.first << ": " << e.what();
+    }
+  }
+}
+
 TEST(Scenario, ShippedScenariosLoad) {
   for (const char* name : {"default", "advection", "two_formations"}) {
     const config::Scenario s = LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/" + name + ".json", {});

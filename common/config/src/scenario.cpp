@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 
@@ -25,6 +26,36 @@ std::vector<std::string> Split(const std::string& s, char sep) {
   std::istringstream is(s);
   while (std::getline(is, cur, sep)) out.push_back(cur);
   return out;
+}
+
+// Every floating-point key, set or defaulted, nested and repeated ones too, must be finite: a
+// NaN or Inf in a configuration is never meant, and NaN passes every "v < lo" check after it.
+void RequireFinite(const pb::Message& m, const std::string& prefix) {
+  const pb::Descriptor* d = m.GetDescriptor();
+  const pb::Reflection* r = m.GetReflection();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const pb::FieldDescriptor* f = d->field(i);
+    const std::string key = prefix + f->name();
+    const bool fp = f->cpp_type() == pb::FieldDescriptor::CPPTYPE_DOUBLE || f->cpp_type() == pb::FieldDescriptor::CPPTYPE_FLOAT;
+    const bool msg = f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE;
+    if (!fp && !msg) continue;
+    auto value = [&](int k) {
+      if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_FLOAT)
+        return static_cast<double>(k < 0 ? r->GetFloat(m, f) : r->GetRepeatedFloat(m, f, k));
+      return k < 0 ? r->GetDouble(m, f) : r->GetRepeatedDouble(m, f, k);
+    };
+    if (f->is_repeated()) {
+      for (int k = 0; k < r->FieldSize(m, f); ++k) {
+        const std::string at = key + "[" + std::to_string(k) + "]";
+        if (msg) RequireFinite(r->GetRepeatedMessage(m, f, k), at + ".");
+        else if (!std::isfinite(value(k))) Fail(at, "must be a finite number");
+      }
+    } else if (msg) {
+      RequireFinite(r->GetMessage(m, f), key + ".");
+    } else if (!std::isfinite(value(-1))) {
+      Fail(key, "must be a finite number");
+    }
+  }
 }
 
 double ParseDouble(const std::string& key, const std::string& v) {
@@ -181,10 +212,26 @@ void ValidateScenario(const config::Scenario& s) {
   auto in01 = [](const std::string& k, double v, bool open_low) {
     if (!(open_low ? v > 0 : v >= 0) || !(v <= 1)) Fail(k, std::string("must be in ") + (open_low ? "(0, 1]" : "[0, 1]") + ", got " + std::to_string(v));
   };
+  RequireFinite(s, "");
+  auto at_most = [](const std::string& k, double v, double hi, const std::string& why) {
+    std::ostringstream m;
+    m << std::setprecision(12) << "must be <= " << hi << " (" << why << "), got " << v;
+    if (v > hi) Fail(k, m.str());
+  };
   pos("domain.lx_m", s.domain().lx_m());
   pos("domain.ly_m", s.domain().ly_m());
   pos("time.ts_s", s.time().ts_s());
   if (s.time().steps() < 1) Fail("time.steps", "must be >= 1");
+  // Bounds that keep a run's memory and time bounded (README, "Scenario files").
+  at_most("domain.lx_m", s.domain().lx_m(), kMaxDomainM, "a room-to-site-scale domain");
+  at_most("domain.ly_m", s.domain().ly_m(), kMaxDomainM, "a room-to-site-scale domain");
+  at_most("time.ts_s", s.time().ts_s(), kMaxTsS, "one hour per step");
+  at_most("time.steps", s.time().steps(), kMaxSteps, "traces and maps grow with the steps");
+  at_most("field.nx", s.field().nx(), kMaxGridNodes, "nodes per axis of the truth grid");
+  at_most("field.ny", s.field().ny(), kMaxGridNodes, "nodes per axis of the truth grid");
+  at_most("observer.nx", s.observer().nx(), kMaxGridNodes, "nodes per axis of the map");
+  at_most("observer.ny", s.observer().ny(), kMaxGridNodes, "nodes per axis of the map");
+  at_most("observer.substeps", s.observer().substeps(), kMaxSubsteps, "explicit sub-steps per step");
   const auto& f = s.field();
   if (f.kind() != "pde" && f.kind() != "puff" && f.kind() != "sensor_grid" && f.kind() != "netcdf")
     Fail("field.kind", "unknown kind '" + f.kind() + "' (known: pde, puff, sensor_grid, netcdf)");

@@ -27,6 +27,13 @@ config::Scenario ParseScenarioJson(const std::string& json, const std::string& o
 void ApplyOverride(config::Scenario* s, const std::string& assignment);
 // Range and consistency checks; throws ConfigError("key: reason").
 void ValidateScenario(const config::Scenario& s);
+// Bounds of the keys that size a run (memory and time), checked by ValidateScenario.
+constexpr double kMaxDomainM = 10000;   // domain.lx_m, ly_m
+constexpr double kMaxTsS = 3600;        // time.ts_s
+constexpr int kMaxSteps = 1000000;      // time.steps
+constexpr int kMaxGridNodes = 1024;     // field.nx/ny, observer.nx/ny
+constexpr int kMaxSubsteps = 100000;    // observer.substeps
+
 // Load + overrides + validation in one call (what every program does at start-up).
 config::Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides);
 
