@@ -38,7 +38,11 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     // A restarted agent takes up from the latest waypoint addressed to it (transient-local),
     // catching up until no newer one is queued (sampling a simulated truth up to the current
     // step takes time while the mission goes on).
-    auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id; };
+    // Only a waypoint it can use: finite, and of a step of this mission (a NaN position crashed
+    // the agent, a step beyond the mission made it replay noise draws for ever).
+    auto mine = [&](const wire::Waypoint& x) {
+      return x.agent_id == id && std::isfinite(x.x_m) && std::isfinite(x.y_m) && x.step >= 0 && x.step < lo.steps;
+    };
     st.health = 1;  // rejoining: tells the fusion to wait for this agent again
     status->Write(st);
     wire::Waypoint w;
@@ -86,6 +90,9 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     st.x_m = pos.x();
     st.y_m = pos.y();
     status->Write(st);
+    // The truth of the next step is simulated now, while the waypoint is awaited, not after the
+    // tick (in real time that cost would fall inside the fusion's deadline).
+    truth->Prepare((k + 1) * lo.ts_s);
     // Waypoint for k+1: in lockstep wait for it; in realtime take it if it came by the next tick.
     wire::Waypoint w;
     auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step == k + 1; };

@@ -80,6 +80,32 @@ TEST(SensorGrid, BadRecordingsNameFileAndLine) {
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,1,0,abc\n", "bad_grid.csv:3: column value_ppm");
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n1,0,0,0,1\n0,1,1,0,1\n", "bad_grid.csv:3: time_s goes backwards");
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,1,0,1\n1,0,0,0,1\n", "lacks sensor 1");
+  // The hardening issue's cases: a decimal comma, values beyond any sensor, coincident sensors.
+  expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,563,5\n", "bad_grid.csv:2: expected 5 cells");
+  expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1e200\n", "bad_grid.csv:2: value_ppm 1e200");
+  expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,0,0,1\n0,2,1,1,1\n", "sensors 0 and 1 are at the same position");
+  expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,1,0,1\n0,2,2,0,1\n1,0,0,0,1\n1,1,1,0,1\n1,2,2,0,1\n", "collinear");
+}
+
+TEST(SensorGrid, ByteOrderMarkIsReadAndDuplicateBaselinesAreRefused) {
+  const std::string dir = ::testing::TempDir();
+  const std::string grid = dir + "/bom_grid.csv", base = dir + "/bom_base.csv";
+  std::ofstream(grid) << "\xEF\xBB\xBFtime_s,sensor_id,x_m,y_m,value_ppm\r\n0,0,0,0,5\r\n0,1,1,0,6\r\n0,2,0,1,7\r\n"
+                         "1,0,0,0,5\r\n1,1,1,0,6\r\n1,2,0,1,7\r\n";
+  config::SensorGrid cfg;
+  cfg.set_csv(grid);
+  cfg.set_baseline_csv(base);
+  std::ofstream(base) << "sensor_id,baseline_ppm\n0,1\n1,1\n2,1\n";
+  const SensorGridOptions o = LoadSensorGrid(cfg);  // BOM and CRLF read
+  ASSERT_EQ(o.frames.size(), 2u);
+  EXPECT_DOUBLE_EQ(o.frames[1].excess[2], 6.0);
+  std::ofstream(base) << "sensor_id,baseline_ppm\n0,1\n1,1\n1,2\n2,1\n";
+  try {
+    LoadSensorGrid(cfg);
+    FAIL() << "a duplicate baseline was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bom_base.csv:4: sensor 1 has a baseline already"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -8,6 +8,10 @@
 namespace coplan {
 namespace {
 
+constexpr double kMaxReading = 1e7;         // ppm; the K30 saturates at 1e4
+constexpr double kMaxPosition = 1e4;        // m
+constexpr double kMinSensorSpacingM = 1e-3;  // two sensors closer than this are one position
+
 [[noreturn]] void Bad(const std::string& file, size_t line, const std::string& why) {
   throw ConfigError(file + ":" + std::to_string(line) + ": " + why);
 }
@@ -35,7 +39,8 @@ double Number(const std::string& file, size_t line, const std::string& col, cons
 }
 
 // Column indices by header name.
-std::map<std::string, size_t> Header(const std::string& file, const std::string& line, const std::vector<std::string>& need) {
+std::map<std::string, size_t> Header(const std::string& file, std::string line, const std::vector<std::string>& need) {
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
   const auto cells = Cells(line);
   std::map<std::string, size_t> idx;
   for (size_t i = 0; i < cells.size(); ++i) idx[cells[i]] = i;
@@ -66,7 +71,8 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
     ++ln;
     if (line.empty() || line == "\r") continue;
     const auto c = Cells(line);
-    if (c.size() < col.size()) Bad(file, ln, "expected " + std::to_string(col.size()) + " columns, got " + std::to_string(c.size()));
+    // Exactly the header's cells: an extra one is a decimal comma ("563,5") or a shifted row.
+    if (c.size() != col.size()) Bad(file, ln, "expected " + std::to_string(col.size()) + " cells as in the header, got " + std::to_string(c.size()));
     Row r;
     r.t = Number(file, ln, "time_s", c[col.at("time_s")]);
     const double id = Number(file, ln, "sensor_id", c[col.at("sensor_id")]);
@@ -75,6 +81,8 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
     r.x = Number(file, ln, "x_m", c[col.at("x_m")]);
     r.y = Number(file, ln, "y_m", c[col.at("y_m")]);
     r.v = Number(file, ln, "value_ppm", c[col.at("value_ppm")]);
+    if (std::abs(r.v) > kMaxReading) Bad(file, ln, "value_ppm " + c[col.at("value_ppm")] + " is beyond any sensor's range (|v| <= 1e7)");
+    if (std::abs(r.x) > kMaxPosition || std::abs(r.y) > kMaxPosition) Bad(file, ln, "sensor position beyond 10 km");
     r.line = ln;
     if (!rows.empty() && r.t < rows.back().t) Bad(file, ln, "time_s goes backwards");
     max_id = std::max(max_id, r.id);
@@ -91,6 +99,10 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
   }
   for (size_t i = 0; i < n; ++i)
     if (!pos[i].allFinite()) throw ConfigError(file + ": sensor ids are not contiguous: no reading of sensor " + std::to_string(i));
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j)
+      if ((pos[i] - pos[j]).norm() < kMinSensorSpacingM)
+        throw ConfigError(file + ": sensors " + std::to_string(i) + " and " + std::to_string(j) + " are at the same position (a reconstruction through both is singular)");
   // Frames: consecutive rows sharing time_s, every sensor exactly once.
   std::vector<std::pair<double, std::vector<double>>> frames;
   for (size_t i = 0; i < rows.size();) {
@@ -120,9 +132,10 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
       ++bl;
       if (line.empty() || line == "\r") continue;
       const auto c = Cells(line);
-      if (c.size() < bc.size()) Bad(bf, bl, "expected 2 columns");
+      if (c.size() != bc.size()) Bad(bf, bl, "expected " + std::to_string(bc.size()) + " cells as in the header, got " + std::to_string(c.size()));
       const double id = Number(bf, bl, "sensor_id", c[bc.at("sensor_id")]);
       if (id < 0 || id >= static_cast<double>(n) || id != std::floor(id)) Bad(bf, bl, "unknown sensor_id");
+      if (have[static_cast<size_t>(id)]) Bad(bf, bl, "sensor " + c[bc.at("sensor_id")] + " has a baseline already");
       base[static_cast<size_t>(id)] = Number(bf, bl, "baseline_ppm", c[bc.at("baseline_ppm")]);
       have[static_cast<size_t>(id)] = true;
     }
@@ -148,7 +161,7 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
     held[static_cast<size_t>(id)] = true;
   }
   const size_t kept = n - static_cast<size_t>(cfg.holdout_size());
-  if (kept < kMinSensorsLeft)
+  if (cfg.holdout_size() > 0 && kept < kMinSensorsLeft)
     throw ConfigError("field.sensor_grid.holdout: " + std::to_string(kept) + " of " + std::to_string(n) +
                       " sensors left; the truth needs at least " + std::to_string(kMinSensorsLeft));
   SensorGridOptions o;

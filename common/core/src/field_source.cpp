@@ -140,6 +140,10 @@ void PdeField::SampleGrid(const GridGeometry& g, double t, std::vector<double>* 
       (*out)[static_cast<size_t>(j) * g.nx + i] = z[static_cast<size_t>(j * iy) * g_.nx + i * ix];
 }
 
+void PdeField::Prepare(double t) {
+  Spline(static_cast<int>(std::floor(std::max(t, 0.0) / o_.output_dt_s + 1e-9)));
+}
+
 FieldSample PdeField::Sample(double x, double y, double t) {
   const double s = std::max(t, 0.0) / o_.output_dt_s;
   const int n = static_cast<int>(std::floor(s + 1e-9));

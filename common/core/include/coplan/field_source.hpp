@@ -21,6 +21,9 @@ class FieldSource {
   virtual double ambient() const = 0;
   // Values at every node of g at time t (row-major); the default samples node by node.
   virtual void SampleGrid(const GridGeometry& g, double t, std::vector<double>* out);
+  // Does now the work a later Sample/SampleGrid at t needs (a simulated truth advances to t), so
+  // that a real-time caller can do it off its critical path. Changes no result. Default: none.
+  virtual void Prepare(double /*t*/) {}
   // Whether a map is scored at (x, y): where the truth is known, not extrapolated (a recording
   // scored inside its sensors' hull). Default: everywhere.
   virtual bool Scored(double /*x*/, double /*y*/) const { return true; }
@@ -90,6 +93,8 @@ class PdeField : public FieldSource {
   double ambient() const override { return o_.ambient; }
   // Reads node values directly when g's nodes are simulation nodes and t is a snapshot time.
   void SampleGrid(const GridGeometry& g, double t, std::vector<double>* out) override;
+  // Advances to the snapshot at or before t and fits its spline.
+  void Prepare(double t) override;
   // Raw simulation state at snapshot n (advancing the simulation as needed).
   const std::vector<double>& Snapshot(int n);
   const GridGeometry& geometry() const { return g_; }
