@@ -62,6 +62,16 @@ TEST(Scenario, NonFiniteAndOversizedValuesNameTheKey) {
   }
 }
 
+TEST(Scenario, JsonIsStrict) {
+  ExpectConfigError(R"({"time": {"steps": 10,}})", "test.json:1:");
+  ExpectConfigError("{\n  \"time\": {\"steps\": 10},\n}", "test.json:3:");
+  ExpectConfigError(R"({"time": {"steps": 10, "steps": 20}})", "key 'steps' appears twice");
+  ExpectConfigError(R"({"seed": 1, "seed": 2})", "key 'seed' appears twice");
+  // The same key in two objects is no duplicate.
+  const config::Scenario s = ParseScenarioJson(R"({"domain": {"lx_m": 3}, "time": {"ts_s": 1}, "formations": [{"radius_m": 0.3}, {"radius_m": 0.2}]})", "t");
+  EXPECT_EQ(s.formations_size(), 2);
+}
+
 TEST(Scenario, ShippedScenariosLoad) {
   for (const char* name : {"default", "advection", "two_formations"}) {
     const config::Scenario s = LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/" + name + ".json", {});

@@ -7,11 +7,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -174,6 +176,16 @@ TEST(Launch, ConsensusRunSurvivesAKilledMapper) {
                   " --set runtime.agent_timeout_s=1 --kill-mapper 143"),
             0);
   EXPECT_FALSE(std::filesystem::exists(out + "/summary.json")) << "the mapper was not killed";
+  // SIGKILLed at step 143: map.nc is readable, with every snapshot (one per 10 steps) before it.
+  const std::string dump = out + "/map_time.txt";
+  ASSERT_EQ(Shell("sh -c 'ncdump -v time " + out + "/map.nc > " + dump + "'"), 0) << "map.nc unreadable after the kill";
+  std::ifstream in(dump);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t data = text.find("time =", text.find("data:"));
+  ASSERT_NE(data, std::string::npos) << text;
+  const std::string values = text.substr(data, text.find(';', data) - data);
+  const long snapshots = 1 + std::count(values.begin(), values.end(), ',');
+  EXPECT_GE(snapshots, 14) << values;  // 0, 10, ..., 130 at least (140 too unless killed while writing it)
   for (int id = 0; id < 4; ++id) {
     const auto s = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
     const double d = s["theta"]["lap"];

@@ -5,12 +5,15 @@
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/util/json_util.h>
+#include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <set>
 #include <sstream>
 
 namespace coplan {
@@ -126,7 +129,39 @@ void SetScalar(pb::Message* m, const pb::FieldDescriptor* f, const std::string& 
 
 }  // namespace
 
+// Strict JSON before the schema sees it: the protobuf parser accepts trailing commas and lets
+// the last of duplicate keys win; a configuration with either is a mistake, named here.
+void RequireStrictJson(const std::string& json, const std::string& origin) {
+  std::vector<std::set<std::string>> keys;  // keys seen, per open object
+  std::vector<std::string> path;            // key path to the current value
+  const auto cb = [&](int /*depth*/, nlohmann::json::parse_event_t e, nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    if (e == E::object_start) keys.emplace_back();
+    if (e == E::object_end && !keys.empty()) keys.pop_back();
+    if (e == E::key && !keys.empty()) {
+      const std::string k = parsed.get<std::string>();
+      if (!keys.back().insert(k).second) throw ConfigError(origin + ": key '" + k + "' appears twice in one object");
+    }
+    return true;
+  };
+  try {
+    const nlohmann::json doc = nlohmann::json::parse(json, cb);
+    (void)doc;
+  } catch (const nlohmann::json::parse_error& e) {
+    // Byte offset to line:column.
+    const size_t at = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, json.size());
+    const size_t line = 1 + static_cast<size_t>(std::count(json.begin(), json.begin() + static_cast<long>(at), '\n'));
+    const size_t nl = json.rfind('\n', at == 0 ? 0 : at - 1);
+    const size_t col = nl == std::string::npos ? at + 1 : at - nl;
+    std::string why = e.what();
+    const size_t colon = why.rfind(": ");
+    if (colon != std::string::npos) why = why.substr(colon + 2);
+    throw ConfigError(origin + ":" + std::to_string(line) + ":" + std::to_string(col) + ": not strict JSON: " + why);
+  }
+}
+
 config::Scenario ParseScenarioJson(const std::string& json, const std::string& origin) {
+  RequireStrictJson(json, origin);
   config::Scenario s;
   pb::util::JsonParseOptions opt;
   opt.ignore_unknown_fields = false;

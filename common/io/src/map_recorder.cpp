@@ -134,6 +134,8 @@ void MapRecorder::Snapshot(double t, const std::vector<double>& map, const std::
     m.zstd.putVar(start, count, buf.data());
   }
   ++m.snapshots;
+  // On disk now: a run killed later leaves every snapshot up to here readable.
+  m.file.sync();
 }
 
 void MapRecorder::Step(int k, double t, const std::vector<Eigen::Vector2d>& centers, const std::vector<Eigen::Vector2d>& agents,
