@@ -267,6 +267,10 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   map_w->WaitForAcks(std::chrono::seconds(2));
   std::cerr << "coplan-mapper: wrote " << out_dir << "/trace.csv, summary.json and map.nc\n";
   if (node.scenario().output().figures() && !no_figures) WriteFigures(out_dir, false);
+  if (const std::string why = ScoreFailure(sum); !why.empty()) {
+    std::cerr << "coplan-mapper: error: " << why << "\n";
+    return kExitRuntime;
+  }
   return kExitOk;
 }
 

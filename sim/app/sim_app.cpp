@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "coplan/cli.hpp"
 #include "coplan/figures.hpp"
 #include "coplan/map_recorder.hpp"
 #include "coplan/run_outputs.hpp"
@@ -100,7 +101,11 @@ int RunSim(const SimArgs& a) {
   for (const std::string& w : UnidentifiedTerms(sum)) std::cerr << "coplan-sim: warning: " << w << "\n";
   if (!a.quiet) std::cerr << "wrote " << a.out << "/trace.csv, summary.json and map.nc\n";
   if (sc.output().figures() && !a.no_figures) WriteFigures(a.out, a.quiet);
-  return 0;
+  if (const std::string why = ScoreFailure(sum); !why.empty()) {
+    std::cerr << "coplan-sim: error: " << why << "\n";
+    return kExitRuntime;
+  }
+  return kExitOk;
 }
 
 }  // namespace coplan

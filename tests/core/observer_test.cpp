@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "coplan/field_source.hpp"
 #include "coplan/mapper_core.hpp"
@@ -117,6 +118,35 @@ TEST(CombineParameters, FusesInformationWeightedAndGivesTheFusedCovariance) {
   CombineParameters({t2}, {c2}, &out);
   EXPECT_EQ(out, t2);
   EXPECT_EQ(CombineRobustCovariance({t2}, {c2}, {2.0 * c2}), 2.0 * c2);
+}
+
+}  // namespace
+}  // namespace coplan
+
+namespace coplan {
+namespace {
+
+// Scores cannot lie: a NaN or Inf in the map or the truth, or no node scored, is no score.
+TEST(ScoreGrid, NonFiniteValuesOrNothingScoredGiveNaNNeverZero) {
+  const std::vector<double> truth = {0, 10, 20, 30}, map = {0, 10, 20, 30};
+  EXPECT_EQ(ScoreGrid(map, truth, 0).rmse_rel, 0.0);  // a perfect map
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (double bad : {nan, inf, -inf, 1e300}) {
+    std::vector<double> t = truth, m = map;
+    t[1] = bad;
+    EXPECT_TRUE(std::isnan(ScoreGrid(map, t, 0).rmse_rel)) << bad;
+    m[2] = bad;
+    EXPECT_TRUE(std::isnan(ScoreGrid(m, truth, 0).rmse)) << bad;
+  }
+  const std::vector<char> none(4, 0), two = {0, 1, 1, 0};
+  EXPECT_TRUE(std::isnan(ScoreGrid(map, truth, 0, &none).rmse_rel));
+  // The mask: only nodes 1 and 2 (truth 10, 20; map off by 3 at node 3, which is not scored).
+  std::vector<double> m = map;
+  m[3] = 33;
+  m[1] = 13;
+  const MapScore s = ScoreGrid(m, truth, 0, &two);
+  EXPECT_NEAR(s.rmse, std::sqrt(9.0 / 2), 1e-12);
+  EXPECT_NEAR(s.rmse_rel, std::sqrt(9.0 / 2) / std::sqrt((100.0 + 400.0) / 2), 1e-12);
 }
 
 }  // namespace

@@ -92,3 +92,27 @@ TEST(CoplanSim, ReportsThetaStdAndWarnsAboutATermNotToldFromZero) {
 }
 
 }  // namespace
+
+namespace {
+
+// A score that is no number fails the run (after its outputs are written), never reads as 0: a
+// recording of three sensors 2 cm apart has no map node (5 cm apart) inside its hull.
+TEST(CoplanSim, AScoreThatIsNoNumberFailsTheRun) {
+  const std::string dir = ::testing::TempDir() + "/coplan_cli_nan_score_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream g(dir + "/grid.csv");
+    g << "time_s,sensor_id,x_m,y_m,value_ppm\n";
+    for (int k = 0; k <= 6; ++k) g << k << ",0,0.011,0.011,500\n" << k << ",1,0.031,0.011,600\n" << k << ",2,0.011,0.031,700\n";
+    std::ofstream(dir + "/base.csv") << "sensor_id,baseline_ppm\n0,400\n1,400\n2,400\n";
+    std::ofstream(dir + "/sc.json") << R"({"time": {"steps": 5}, "field": {"kind": "sensor_grid",
+      "sensor_grid": {"csv": "grid.csv", "baseline_csv": "base.csv"}}})";
+  }
+  std::string err;
+  EXPECT_EQ(RunSim("--no-figures --config " + dir + "/sc.json --out " + dir + "/out", &err), 1) << err;
+  EXPECT_NE(err.find("score is not a number"), std::string::npos) << err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace

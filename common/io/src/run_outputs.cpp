@@ -55,6 +55,12 @@ void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
                                    {"ensemble_nis_mean", st.nis_mean}});
 }
 
+std::string ScoreFailure(const RunSummary& s) {
+  if (std::isfinite(s.rmse_final_rel) && std::isfinite(s.rmse_rel_mean)) return "";
+  return "the map's score is not a number (final relative RMSE " + std::to_string(s.rmse_final_rel) +
+         "): a NaN or Inf in the map or the truth, or no map node inside score.mask = " + s.score_mask;
+}
+
 void AppendHoldout(const HoldoutTally& h, RunSummary* s) {
   if (h.sensors == 0) return;
   s->extra.insert(s->extra.end(), {{"holdout_sensors", static_cast<double>(h.sensors)},

@@ -39,6 +39,9 @@ struct RunSummary {
 void WriteSummary(const std::string& dir, const RunSummary& s);
 // The ensemble estimator's counters as summary figures (ensemble_*).
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s);
+// Why the run's map score is no number (a NaN or Inf in the map or the truth, or no map node
+// scored), or "" when it is one: such a run fails after writing its outputs.
+std::string ScoreFailure(const RunSummary& s);
 // The map at held-out sensors (holdout_*), when the truth held any out.
 void AppendHoldout(const HoldoutTally& h, RunSummary* s);
 // Sets theta_estimate and theta_std from a fused theta-hat and its covariance.
