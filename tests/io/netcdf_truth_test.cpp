@@ -6,6 +6,7 @@
 #include <ncVar.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include "coplan/closed_loop.hpp"
@@ -64,6 +65,54 @@ TEST(NetcdfTruth, AnalyticPuffIsReadBackAndDIdentified) {
   const double D = loop.FusedTheta()(0);
   std::printf("D-hat from the NetCDF truth: %.6f (truth %.4f)\n", D, kD);
   EXPECT_LE(std::abs(D - kD) / kD, kDTol) << D;
+}
+
+// A small truth file: nt x n x n, coordinates with spacing h, values `value`, only the first
+// `written` snapshots written (the rest left to the fill value).
+std::string WriteSmall(const std::string& path, size_t nt, size_t n, double h, double value, size_t written) {
+  namespace nc = netCDF;
+  nc::NcFile f(path, nc::NcFile::replace, nc::NcFile::nc4);
+  const nc::NcDim dt = f.addDim("time", nt), dy = f.addDim("y", n), dx = f.addDim("x", n);
+  nc::NcVar t = f.addVar("time", nc::ncDouble, dt), x = f.addVar("x", nc::ncDouble, dx), y = f.addVar("y", nc::ncDouble, dy);
+  nc::NcVar z = f.addVar("z", nc::ncDouble, {dt, dy, dx});
+  std::vector<double> c(n), tt(nt);
+  for (size_t i = 0; i < n; ++i) c[i] = h * static_cast<double>(i);
+  for (size_t k = 0; k < nt; ++k) tt[k] = static_cast<double>(k);
+  x.putVar(c.data());
+  y.putVar(c.data());
+  t.putVar(tt.data());
+  const std::vector<double> s(n * n, value);
+  for (size_t k = 0; k < written; ++k) z.putVar({k, 0, 0}, {1, n, n}, s.data());
+  return path;
+}
+
+// The hardening issue's NetCDF cases: each is refused naming the file and variable.
+TEST(NetcdfTruth, FillValuesHugeValuesSpacingsAndDeclaredSizesAreRefused) {
+  const std::string dir = ::testing::TempDir();
+  auto error = [&](const std::string& path) {
+    const config::Scenario sc = ParseScenarioJson(R"({"field": {"kind": "netcdf", "netcdf": {"path": ")" + path + R"("}}})", "t");
+    try {
+      MakeFieldSource(sc);
+      return std::string();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(error(WriteSmall(dir + "/ok.nc", 4, 8, 0.5, 100.0, 4)), "");
+  const std::string unwritten = error(WriteSmall(dir + "/fill.nc", 4, 8, 0.5, 100.0, 2));
+  EXPECT_NE(unwritten.find("variable 'z': fill value"), std::string::npos) << unwritten;
+  EXPECT_NE(unwritten.find("time index 2"), std::string::npos) << unwritten;
+  const std::string huge = error(WriteSmall(dir + "/huge.nc", 4, 8, 0.5, 1e308, 4));
+  EXPECT_NE(huge.find("beyond +-1e12"), std::string::npos) << huge;
+  const std::string wide = error(WriteSmall(dir + "/wide.nc", 4, 8, 1e300, 1.0, 4));
+  EXPECT_NE(wide.find("variable 'x': spacing"), std::string::npos) << wide;
+  const std::string fine = error(WriteSmall(dir + "/fine.nc", 4, 8, 1e-300, 1.0, 4));
+  EXPECT_NE(fine.find("variable 'x': spacing"), std::string::npos) << fine;
+  // 2 x 9000 x 9000 declared, nothing written: a small file asking for 1.3 GB.
+  const std::string big = WriteSmall(dir + "/big.nc", 2, 9000, 0.0001, 0.0, 0);
+  const std::string e = error(big);
+  EXPECT_NE(e.find("values: more than"), std::string::npos) << e;
+  for (const char* f : {"ok", "fill", "huge", "wide", "fine", "big"}) std::filesystem::remove(dir + "/" + f + ".nc");
 }
 
 TEST(NetcdfTruth, BadFilesNameTheFileAndVariable) {

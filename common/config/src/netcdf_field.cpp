@@ -3,10 +3,22 @@
 #include <ncDim.h>
 #include <ncFile.h>
 #include <ncVar.h>
+#include <netcdf.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 namespace coplan {
+namespace {
+
+constexpr double kMaxValues = 1 << 27;    // values of z read into memory (1 GiB of doubles)
+constexpr double kMaxAbsValue = 1e12;     // a field value beyond this is no concentration
+constexpr double kMinSpacingM = 1e-6;     // grid spacing bounds, m
+constexpr double kMaxExtentM = 10000;     // the scenario's largest domain side (kMaxDomainM)
+
+}  // namespace
 
 GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambient) {
   namespace nc = netCDF;
@@ -24,6 +36,7 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
     auto coord = [&](const std::string& name) {
       nc::NcVar v = var(name);
       if (v.getDimCount() != 1) throw bad(name, "must be one-dimensional");
+      if (static_cast<double>(v.getDim(0).getSize()) > kMaxValues) throw bad(name, "declares more values than can be read");
       std::vector<double> c(v.getDim(0).getSize());
       v.getVar(c.data());
       return c;
@@ -31,8 +44,12 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
     const std::vector<double> t = coord(cfg.time_variable()), x = coord(cfg.x_variable()), y = coord(cfg.y_variable());
     auto uniform = [&](const std::vector<double>& c, const std::string& name) {
       if (c.size() < 4) throw bad(name, "needs at least 4 values");
+      for (size_t i = 0; i < c.size(); ++i)
+        if (!std::isfinite(c[i])) throw bad(name, "non-finite value at index " + std::to_string(i));
       const double h = c[1] - c[0];
       if (!(h > 0)) throw bad(name, "must increase");
+      if (h < kMinSpacingM || h * static_cast<double>(c.size() - 1) > kMaxExtentM)
+        throw bad(name, "spacing " + std::to_string(h) + " m: the grid must have a spacing of at least 1 um and span at most 10 km");
       for (size_t i = 1; i < c.size(); ++i)
         if (std::abs((c[i] - c[i - 1]) - h) > 1e-6 * std::abs(h)) throw bad(name, "spacing is not uniform at index " + std::to_string(i));
       return h;
@@ -51,11 +68,35 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
         z.getDim(2).getSize() != x.size())
       throw bad(cfg.variable(), "must have dimensions (" + cfg.time_variable() + ", " + cfg.y_variable() + ", " + cfg.x_variable() + ")");
     const size_t n = x.size() * y.size();
+    if (static_cast<double>(n) * static_cast<double>(t.size()) > kMaxValues)
+      throw bad(cfg.variable(), std::to_string(t.size()) + " x " + std::to_string(y.size()) + " x " + std::to_string(x.size()) +
+                                    " values: more than the " + std::to_string(static_cast<long long>(kMaxValues)) + " a truth may hold");
+    // Values never written read as the fill value (the attribute's, else netCDF's default for
+    // the type): missing data, not a field.
+    std::vector<double> fills = {z.getType() == nc::ncFloat ? static_cast<double>(NC_FILL_FLOAT) : NC_FILL_DOUBLE};
+    const auto atts = z.getAtts();
+    for (const char* name : {"_FillValue", "missing_value"}) {
+      const auto a = atts.find(name);
+      if (a == atts.end() || a->second.getAttLength() != 1) continue;
+      double v = 0;
+      a->second.getValues(&v);
+      fills.push_back(v);
+    }
     for (size_t k = 0; k < t.size(); ++k) {
       std::vector<double> s(n);
       z.getVar({k, 0, 0}, {1, y.size(), x.size()}, s.data());
-      for (double v : s)
-        if (!std::isfinite(v)) throw bad(cfg.variable(), "non-finite value at time index " + std::to_string(k));
+      const std::string at = " at time index " + std::to_string(k);
+      auto num = [](double v) {
+        std::ostringstream os;
+        os << std::setprecision(6) << v;
+        return os.str();
+      };
+      for (double v : s) {
+        if (!std::isfinite(v)) throw bad(cfg.variable(), "non-finite value" + at);
+        if (std::find(fills.begin(), fills.end(), v) != fills.end())
+          throw bad(cfg.variable(), "fill value " + num(v) + at + " (never written: missing data)");
+        if (std::abs(v) > kMaxAbsValue) throw bad(cfg.variable(), "value " + num(v) + at + " beyond +-1e12");
+      }
       o.snapshots.push_back(std::move(s));
     }
     std::string why;
