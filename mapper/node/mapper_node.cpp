@@ -121,7 +121,15 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   const bool tty = isatty(STDERR_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
   TraceRow r;
+  // SIGTERM / SIGINT (the launcher stopping the run): the step under way is abandoned, and the
+  // outputs of the steps done are written, the summary saying where the run stopped.
+  InstallStopHandler();
+  int interrupted_at = -1;
   for (int k = 0; k < lo.steps; ++k) {
+    if (StopRequested()) {
+      interrupted_at = k;
+      break;
+    }
     const double t = k * lo.ts_s;
     for (int f = 0; f < nf; ++f) {
       wire::CenterEstimate we;
@@ -132,6 +140,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
         outages.Observe(k, formation_agents[f], lost_now[f]);
       } else {
         ++missing_estimates;
+        if (StopRequested()) break;
         if (node.MissingFormationInputIsFatal()) throw std::runtime_error("no CenterEstimate of formation " + std::to_string(f) + " for step " + std::to_string(k));
       }
       wire::Parameters wp;
@@ -147,8 +156,13 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
         }
       } else {
         ++missing_parameters;
+        if (StopRequested()) break;
         if (node.MissingFormationInputIsFatal()) throw std::runtime_error("no Parameters of formation " + std::to_string(f) + " for step " + std::to_string(k));
       }
+    }
+    if (StopRequested()) {
+      interrupted_at = k;
+      break;
     }
     est_r->Discard([&](const wire::CenterEstimate& x) { return x.step <= k; });
     par_r->Discard([&](const wire::Parameters& x) { return x.step <= k; });
@@ -233,7 +247,8 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
     }
   }
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  sum.rmse_rel_mean = rel_sum / lo.steps;
+  const int steps_done = interrupted_at >= 0 ? interrupted_at : lo.steps;
+  sum.rmse_rel_mean = steps_done > 0 ? rel_sum / steps_done : NAN;
   SetTheta(mapper.theta(), mapper.theta_covariance(theta, cov, cov_robust), &sum);
   // Agents' own counters (latest status of each).
   wire::AgentStatus s;
@@ -248,6 +263,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
                {"agent_missed_waypoints", missed},
                {"lost_agents", static_cast<double>(outages.outages().size())}};
   AppendHoldout(mapper.holdout(), &sum);
+  if (interrupted_at >= 0) sum.extra.push_back({"interrupted_at_step", static_cast<double>(interrupted_at)});
   if (const EnsembleEstimator* en = mapper.ensemble()) {
     AppendEnsembleStatus(en->status(), &sum);
     sum.extra.push_back({"missing_measurements", static_cast<double>(missing_measurements)});
@@ -262,6 +278,11 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   trace.Flush();
   rec.Close();
   WriteSummary(out_dir, sum);
+  if (interrupted_at >= 0) {  // no acknowledgements awaited, no figures: the launcher's grace is short
+    std::cerr << "coplan-mapper: interrupted at step " << interrupted_at << "; wrote " << out_dir
+              << "/trace.csv, summary.json and map.nc of the steps before it\n";
+    return kExitRuntime;
+  }
   for (const std::string& w : UnidentifiedTerms(sum)) std::cerr << "coplan-mapper: warning: " << w << "\n";
   probe_w->WaitForAcks(std::chrono::seconds(2));
   map_w->WaitForAcks(std::chrono::seconds(2));

@@ -195,31 +195,54 @@ TEST(Launch, ConsensusRunSurvivesAKilledMapper) {
   ExpectNothingLeft(sc);
 }
 
-TEST(Launch, SigintStopsEveryProcess) {
-  const std::string sc = PrivateScenario("default", "sigint");
-  const std::string out = ::testing::TempDir() + "/coplan_launch_sigint/out";
+// SIGINT (realtime) or SIGTERM (lockstep) to the launcher: every process stops within the grace
+// period, the run exits non-zero, and the mapper writes a summary saying at which step it stopped.
+struct StopCase {
+  std::string mode;
+  int signal;
+};
+void PrintTo(const StopCase& c, std::ostream* os) { *os << c.mode << (c.signal == SIGINT ? " SIGINT" : " SIGTERM"); }
+class Stop : public ::testing::TestWithParam<StopCase> {};
+
+TEST_P(Stop, ASignalStopsEveryProcessAndTheSummarySaysWhere) {
+  const StopCase c = GetParam();
+  const std::string tag = "stop_" + c.mode;
+  const std::string sc = PrivateScenario("default", tag);
+  const std::string out = ::testing::TempDir() + "/coplan_launch_" + tag + "/out";
   std::filesystem::remove_all(out);
+  const int steps = 5000;  // far longer than the test waits: the signal lands mid-run
+  const std::string set_steps = "time.steps=" + std::to_string(steps);
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    execl((kBin + "coplan-launch").c_str(), "coplan-launch", "--config", sc.c_str(), "--out", out.c_str(), "--mode", "realtime",
-          static_cast<char*>(nullptr));
+    execl((kBin + "coplan-launch").c_str(), "coplan-launch", "--no-figures", "--config", sc.c_str(), "--out", out.c_str(), "--mode",
+          c.mode.c_str(), "--set", set_steps.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Wait until the run is under way (the mapper has created its output), then interrupt.
+  // Wait until the run is under way (the mapper has written rows), then signal.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (!std::filesystem::exists(out + "/trace.csv") && std::chrono::steady_clock::now() < deadline)
+  while (ReadCsv(out + "/trace.csv").size() < 3 && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_TRUE(std::filesystem::exists(out + "/trace.csv"));
-  kill(pid, SIGINT);
+  ASSERT_GE(ReadCsv(out + "/trace.csv").size(), 3u);
+  kill(pid, c.signal);
   int st = 0;
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(waitpid(pid, &st, 0), pid);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
   EXPECT_TRUE(WIFEXITED(st));
   EXPECT_NE(WEXITSTATUS(st), 0);  // interrupted: not a successful run
+  const auto s = Summary(out);
+  ASSERT_TRUE(s.contains("interrupted_at_step")) << s.dump();
+  const double at = s["interrupted_at_step"].get<double>();
+  EXPECT_GE(at, 1);
+  EXPECT_LT(at, steps);
+  // The trace holds exactly the steps done (header + one row per step).
+  EXPECT_EQ(ReadCsv(out + "/trace.csv").size(), static_cast<size_t>(at) + 1);
   ExpectNothingLeft(sc);
 }
+
+INSTANTIATE_TEST_SUITE_P(Signals, Stop, ::testing::Values(StopCase{"realtime", SIGINT}, StopCase{"lockstep", SIGTERM}),
+                         [](const auto& i) { return i.param.mode + (i.param.signal == SIGINT ? "_sigint" : "_sigterm"); });
 
 TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   const std::string sc = PrivateScenario("default", "bad");

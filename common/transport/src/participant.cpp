@@ -1,8 +1,23 @@
 #include <arpa/inet.h>
+#include <signal.h>
 
 #include "coplan/transport.hpp"
 
 namespace coplan {
+
+std::atomic<bool>& StopRequested() {
+  static std::atomic<bool> stop{false};  // lock-free: safe to store from a signal handler
+  return stop;
+}
+
+void InstallStopHandler() {
+  static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag is set from a signal handler");
+  struct sigaction sa {};
+  sa.sa_handler = [](int) { StopRequested().store(true); };
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+}
 
 bool ParseVendor(const std::string& s, Vendor* v) {
   if (s == "fast") *v = Vendor::kFast;

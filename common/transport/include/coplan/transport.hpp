@@ -4,6 +4,8 @@
 #pragma once
 #include <algorithm>
 #include <chrono>
+#include <algorithm>
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -73,6 +75,12 @@ class Backend {
 std::unique_ptr<Backend> MakeFastBackend(const TransportOptions& o);
 std::unique_ptr<Backend> MakeCycloneBackend(const TransportOptions& o);
 
+// Set when the process was asked to stop (SIGTERM or SIGINT, once InstallStopHandler ran):
+// every transport wait then returns within kStopPollMs, so the process can write what it has.
+std::atomic<bool>& StopRequested();
+void InstallStopHandler();
+constexpr std::chrono::milliseconds kStopPollMs{50};
+
 // Waits on a condition under a mutex with a deadline (the one wait primitive of the transport).
 class Signal {
  public:
@@ -83,7 +91,13 @@ class Signal {
   template <class Pred>
   bool WaitFor(std::chrono::milliseconds timeout, Pred pred) {
     std::unique_lock<std::mutex> l(m_);
-    return cv_.wait_for(l, timeout, [&] { return pred(); });
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      if (pred()) return true;
+      const auto left = deadline - std::chrono::steady_clock::now();
+      if (left <= std::chrono::steady_clock::duration::zero() || StopRequested().load()) return false;
+      if (cv_.wait_for(l, std::min<std::chrono::steady_clock::duration>(left, kStopPollMs), [&] { return pred(); })) return true;
+    }
   }
   std::mutex& mutex() { return m_; }
 
