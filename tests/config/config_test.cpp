@@ -51,6 +51,9 @@ TEST(Scenario, NonFiniteAndOversizedValuesNameTheKey) {
       {"field.nx=100000", "field.nx"},
       {"observer.substeps=2147483647", "observer.substeps"},
       {"time.steps=100000000", "time.steps"},
+      {"model.terms=lap,lap", "model.terms[1]"},
+      {"formations.0.radius_m=-0.3", "formations[0].radius_m"},
+      {"fusion.graph=0-9", "fusion.graph"},  // central mode has no graph
   };
   for (const auto& c : cases) {
     try {

@@ -301,6 +301,12 @@ void ValidateScenario(const config::Scenario& s) {
       Fail("model.terms[" + std::to_string(i) + "]", "unknown term '" + terms[i] + "' (known: " + known + ")");
     }
   }
+  for (size_t i = 0; i < terms.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (terms[i] == terms[j]) Fail("model.terms[" + std::to_string(i) + "]", "'" + terms[i] + "' is listed twice (its coefficient would be split between the copies)");
+  for (int f = 0; f < s.formations_size(); ++f)
+    if (s.formations(f).has_radius_m() && !(s.formations(f).radius_m() > 0))
+      Fail("formations[" + std::to_string(f) + "].radius_m", "must be > 0, got " + std::to_string(s.formations(f).radius_m()));
   if (s.model().prior_mean_size() && static_cast<size_t>(s.model().prior_mean_size()) != terms.size())
     Fail("model.prior_mean", "needs one value per term");
   if (s.model().prior_std_size() && static_cast<size_t>(s.model().prior_std_size()) != terms.size())
@@ -312,6 +318,8 @@ void ValidateScenario(const config::Scenario& s) {
     Fail("fusion.mode", "unknown mode '" + fu.mode() + "' (known: central, consensus)");
   if (fu.consensus_iterations() < 1 || fu.consensus_iterations() > 100)
     Fail("fusion.consensus_iterations", "must be in [1, 100]");
+  if (fu.mode() != "consensus" && fu.has_graph())
+    Fail("fusion.graph", "is the consensus communication graph: needs fusion.mode = consensus (central fusion has no graph)");
   if (fu.mode() == "consensus") {
     if (s.runtime().mode() == "realtime")
       Fail("fusion.mode", "consensus runs in lockstep only (runtime.mode = realtime is not supported yet)");

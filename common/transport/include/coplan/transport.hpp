@@ -175,7 +175,7 @@ class Reader {
       const auto now = std::chrono::steady_clock::now();
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
       if (st_->signal.WaitFor(std::max(std::chrono::milliseconds(0), std::min(left, kPollPeriod)), scan)) return true;
-      if (now >= deadline) return found;
+      if (now >= deadline || StopRequested().load()) return found;
       impl_->Poll();
     }
   }
