@@ -64,6 +64,8 @@ TEST(CoplanTopic, BadInputExitsTwoWithAOneLineMessage) {
       {"pub Waypoint '{bad'", "malformed"},
       {"pub CenterEstimate '{\"q_now\": [1, 2]}'", "q_now"},
       {"pub Waypoint '{}' --interface eth0", "eth0"},
+      {"pub Waypoint '{\"x_m\": 1e999}'", "malformed"},  // exited 1 on the overflow
+      {"pub FieldMap '{\"values\": [1e300]}'", "values[0]"},  // a float field: 1e300 would be inf
   };
   for (const auto& c : cases) {
     const Out o = Sh(kTool + " " + c.args);

@@ -1,5 +1,6 @@
 #include "coplan/json_codec.hpp"
 
+#include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -31,7 +32,9 @@ void Read(const json& j, const std::string& key, T& out) {
     }
   } else if constexpr (std::is_floating_point_v<T>) {
     if (!j.is_number()) Bad(key, "expected a number");
-    out = j.get<T>();
+    const double v = j.get<double>();
+    if (!std::isfinite(static_cast<T>(v))) Bad(key, "not a finite number of this field's type");
+    out = static_cast<T>(v);
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (!j.is_string()) Bad(key, "expected a string");
     out = j.get<std::string>();
@@ -88,7 +91,7 @@ void FromJson(wire::TopicKind k, const std::string& text, void* out) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e999
     throw JsonError(std::string("malformed JSON: ") + e.what());
   }
   if (!j.is_object()) throw JsonError("expected a JSON object");
