@@ -99,8 +99,8 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   std::vector<ThetaVec> theta(nf, ThetaVec::Zero(static_cast<Eigen::Index>(terms.size())));
   std::vector<ThetaMat> cov(nf, ThetaMat::Identity(static_cast<Eigen::Index>(terms.size()), static_cast<Eigen::Index>(terms.size())));
   std::vector<ThetaMat> cov_robust = cov;
-  // Real time: a reading late by a scheduling stall is dropped while its agent lives; measured,
-  // such misses never came two steps in a row, so three in a row are an outage.
+  // Real time: a reading late by a scheduling stall is dropped while its agent lives; a lone miss
+  // is no outage, three in a row are (a stall can make that too: the longest outage is reported).
   constexpr int kRealtimeOutageSteps = 3;
   OutageLog outages(node.realtime() ? kRealtimeOutageSteps : 1);
   std::vector<std::vector<int>> formation_agents(nf);

@@ -3,9 +3,8 @@
 // program and chosen at run time. Loopback only unless interfaces are given.
 #pragma once
 #include <algorithm>
-#include <chrono>
-#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
