@@ -54,6 +54,11 @@ TEST(Scenario, NonFiniteAndOversizedValuesNameTheKey) {
       {"model.terms=lap,lap", "model.terms[1]"},
       {"formations.0.radius_m=-0.3", "formations[0].radius_m"},
       {"fusion.graph=0-9", "fusion.graph"},  // central mode has no graph
+      // The truth's explicit sub-steps: 1e5 per step at most (default grid, ts 1 s: D <= ~14 m2/s).
+      {"field.diffusivity_m2_s=1e300", "field.diffusivity_m2_s"},
+      {"field.diffusivity_m2_s=100", "sub-steps per step"},
+      {"field.decay_1_s=1e9", "field.decay_1_s"},
+      {"field.vx_m_s=1e7", "field.vx_m_s"},
   };
   for (const auto& c : cases) {
     try {

@@ -237,6 +237,36 @@ std::string ScoreMask(const config::Scenario& s) {
   return s.field().kind() == "sensor_grid" ? "hull" : "all";
 }
 
+namespace {
+// The simulated truth's options (field.kind = pde).
+PdeFieldOptions PdeOptions(const config::Scenario& s) {
+  const auto& f = s.field();
+  PdeFieldOptions p;
+  p.lx_m = s.domain().lx_m();
+  p.ly_m = s.domain().ly_m();
+  p.nx = f.nx();
+  p.ny = f.ny();
+  p.diffusivity_m2_s = f.diffusivity_m2_s();
+  p.vx_m_s = f.vx_m_s();
+  p.vy_m_s = f.vy_m_s();
+  p.decay_1_s = f.decay_1_s();
+  p.ambient = f.ambient();
+  p.release_amplitude = f.release().amplitude();
+  p.release_x_m = f.release().x_m();
+  p.release_y_m = f.release().y_m();
+  p.release_sigma_m = f.release().sigma_m();
+  p.source.rate_per_s = f.source().rate_per_s();
+  p.source.x_m = f.source().x_m();
+  p.source.y_m = f.source().y_m();
+  p.source.sigma_m = f.source().sigma_m();
+  p.source.t_start_s = f.source().t_start_s();
+  p.source.t_end_s = f.source().t_end_s();
+  p.output_dt_s = s.time().ts_s();
+  p.safety = f.safety();
+  return p;
+}
+}  // namespace
+
 void ValidateScenario(const config::Scenario& s) {
   auto pos = [](const std::string& k, double v) {
     if (!(v > 0) || !std::isfinite(v)) Fail(k, "must be > 0, got " + std::to_string(v));
@@ -288,6 +318,27 @@ void ValidateScenario(const config::Scenario& s) {
   pos("field.source.sigma_m", f.source().sigma_m());
   if (f.nx() < 4 || f.ny() < 4) Fail("field.nx", "pde grid needs >= 4 nodes per axis");
   in01("field.safety", f.safety(), true);
+  if (f.kind() == "pde") {
+    // The truth's explicit scheme: its sub-steps per step bound a run's time (README, "Scenario files").
+    const PdeFieldOptions p = PdeOptions(s);
+    const double n = p.SubstepsNeeded();
+    if (!(n <= PdeFieldOptions::kMaxSubsteps)) {
+      std::ostringstream m;
+      m << std::setprecision(3) << "the simulated truth needs " << n << " explicit sub-steps per step, more than "
+        << PdeFieldOptions::kMaxSubsteps << " (D " << f.diffusivity_m2_s() << " m2/s, |v| " << std::hypot(f.vx_m_s(), f.vy_m_s())
+        << " m/s, decay " << f.decay_1_s() << " 1/s on a " << f.nx() << " x " << f.ny() << " grid, time.ts_s " << s.time().ts_s()
+        << "): lower them or coarsen field.nx/ny";
+      PdeFieldOptions diffusion_only = p;  // the key named is the term that alone needs too many
+      diffusion_only.vx_m_s = diffusion_only.vy_m_s = diffusion_only.decay_1_s = 0;
+      PdeFieldOptions decay_only = diffusion_only;
+      decay_only.diffusivity_m2_s = 0;
+      decay_only.decay_1_s = p.decay_1_s;
+      const char* key = diffusion_only.SubstepsNeeded() > PdeFieldOptions::kMaxSubsteps ? "field.diffusivity_m2_s"
+                        : decay_only.SubstepsNeeded() > PdeFieldOptions::kMaxSubsteps   ? "field.decay_1_s"
+                                                                                         : "field.vx_m_s";
+      Fail(key, m.str());
+    }
+  }
   nonneg("sensor.noise_std", s.sensor().noise_std());
   pos("agent.speed_m_s", s.agent().speed_m_s());
   // Terms.
@@ -629,29 +680,7 @@ std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
     p.ambient = f.ambient();
     return std::make_unique<AnalyticPuff>(p);
   }
-  PdeFieldOptions p;
-  p.lx_m = s.domain().lx_m();
-  p.ly_m = s.domain().ly_m();
-  p.nx = f.nx();
-  p.ny = f.ny();
-  p.diffusivity_m2_s = f.diffusivity_m2_s();
-  p.vx_m_s = f.vx_m_s();
-  p.vy_m_s = f.vy_m_s();
-  p.decay_1_s = f.decay_1_s();
-  p.ambient = f.ambient();
-  p.release_amplitude = f.release().amplitude();
-  p.release_x_m = f.release().x_m();
-  p.release_y_m = f.release().y_m();
-  p.release_sigma_m = f.release().sigma_m();
-  p.source.rate_per_s = f.source().rate_per_s();
-  p.source.x_m = f.source().x_m();
-  p.source.y_m = f.source().y_m();
-  p.source.sigma_m = f.source().sigma_m();
-  p.source.t_start_s = f.source().t_start_s();
-  p.source.t_end_s = f.source().t_end_s();
-  p.output_dt_s = s.time().ts_s();
-  p.safety = f.safety();
-  return std::make_unique<PdeField>(p);
+  return std::make_unique<PdeField>(PdeOptions(s));
 }
 
 }  // namespace coplan

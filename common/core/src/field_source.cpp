@@ -47,15 +47,31 @@ bool PdeFieldOptions::IsValid(std::string* error) const {
   if (!(output_dt_s > 0)) return Fail(error, "output_dt_s must be > 0");
   if (!(safety > 0 && safety <= 1)) return Fail(error, "safety must be in (0,1]");
   if (!(release_sigma_m > 0)) return Fail(error, "release_sigma_m must be > 0");
+  const double n = SubstepsNeeded();
+  if (!(n <= kMaxSubsteps))
+    return Fail(error, "the explicit scheme needs " + std::to_string(n) + " sub-steps per output step (more than " +
+                           std::to_string(static_cast<long>(kMaxSubsteps)) + "): lower D, |v|, decay or output_dt, or coarsen the grid");
   return true;
+}
+
+namespace {
+ModelOperator TruthOperator(const PdeFieldOptions& o) {
+  ModelOperator op;
+  op.terms = {Term::kLap, Term::kZx, Term::kZy, Term::kZ};
+  op.theta = {o.diffusivity_m2_s, -o.vx_m_s, -o.vy_m_s, -o.decay_1_s};
+  return op;
+}
+}  // namespace
+
+double PdeFieldOptions::SubstepsNeeded() const {
+  const double dt_max = StableExplicitStep(GridGeometry::Spanning(lx_m, ly_m, nx, ny), TruthOperator(*this), 0.0, 0.0, safety);
+  return std::max(1.0, std::ceil(output_dt_s / dt_max));
 }
 
 PdeField::PdeField(const PdeFieldOptions& o) : o_(o) {
   g_ = GridGeometry::Spanning(o.lx_m, o.ly_m, o.nx, o.ny);
-  op_.terms = {Term::kLap, Term::kZx, Term::kZy, Term::kZ};
-  op_.theta = {o.diffusivity_m2_s, -o.vx_m_s, -o.vy_m_s, -o.decay_1_s};
-  const double dt_max = StableExplicitStep(g_, op_, 0.0, 0.0, o.safety);
-  substeps_ = std::max(1, static_cast<int>(std::ceil(o.output_dt_s / dt_max)));
+  op_ = TruthOperator(o);
+  substeps_ = static_cast<int>(std::min(o.SubstepsNeeded(), PdeFieldOptions::kMaxSubsteps));
   sub_dt_ = o.output_dt_s / substeps_;
   Reset();
 }
