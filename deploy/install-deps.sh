@@ -2,6 +2,7 @@
 # Installs every Debian 12 package that coplan's build, tests and main job need.
 #   install-deps.sh            build, test and run (default)
 #   install-deps.sh --runtime  only what the built programs need to run (container runtime stage)
+#   install-deps.sh --fuzz     clang and its libFuzzer runtime (tests/fuzz/run.sh campaigns)
 # Idempotent: apt-get skips what is already installed. Run as root (or via sudo).
 set -euo pipefail
 SUDO=""
@@ -12,8 +13,9 @@ RUNTIME_PKGS=(
 )
 case "${1:-}" in
   --runtime) PKGS=("${RUNTIME_PKGS[@]}") ;;
+  --fuzz) PKGS=(clang-14 libclang-rt-14-dev) ;;
   "") PKGS=() ;;
-  *) echo "install-deps.sh: unknown option '$1' (--runtime or nothing)" >&2; exit 2 ;;
+  *) echo "install-deps.sh: unknown option '$1' (--runtime, --fuzz or nothing)" >&2; exit 2 ;;
 esac
 [ "${#PKGS[@]}" -gt 0 ] || PKGS=(
   build-essential cmake pkg-config

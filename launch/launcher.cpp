@@ -19,6 +19,8 @@
 #include <map>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 namespace coplan {
 namespace {
 
@@ -33,6 +35,58 @@ struct Child {
   int status = 0;
   bool killed_by_us = false;
 };
+
+// The step after the last one in DIR/trace.csv (-1 when it has no row): where a run stopped.
+int StepAfterTrace(const std::string& dir) {
+  std::ifstream f(dir + "/trace.csv");
+  std::string line, last;
+  std::getline(f, line);  // header
+  while (std::getline(f, line))
+    if (!line.empty() && line.find(',') != std::string::npos) last = line;
+  if (last.empty()) return -1;
+  try {
+    return std::stoi(last.substr(0, last.find(','))) + 1;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+// A run that did not complete says why in DIR/summary.json: the mapper's partial summary gets the
+// cause and the failed process; when the mapper wrote none (it was the one that died), a summary
+// of the cause alone, stopped at the step after the trace's last row.
+void RecordCause(const std::string& dir, const std::string& process, const std::string& cause) {
+  const std::string path = dir + "/summary.json";
+  nlohmann::json j = nlohmann::json::object();
+  {
+    std::ifstream in(path);
+    if (in) {
+      try {
+        j = nlohmann::json::parse(in);
+      } catch (const nlohmann::json::exception&) {
+        j = nlohmann::json::object();  // a summary cut mid-write: replaced by the cause
+      }
+    }
+  }
+  if (!j.is_object()) j = nlohmann::json::object();
+  j["complete"] = false;
+  j["cause"] = cause;
+  if (!process.empty()) j["failed_process"] = process;
+  if (!j.contains("interrupted_at_step")) {
+    const int at = StepAfterTrace(dir);
+    j["interrupted_at_step"] = at >= 0 ? nlohmann::json(at) : nlohmann::json(nullptr);
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(2) << "\n";
+    if (!out) {
+      std::cerr << "coplan-launch: cannot write " << path << "\n";
+      return;
+    }
+  }
+  std::filesystem::rename(tmp, path);
+  std::cerr << "coplan-launch: " << path << " records the cause: " << cause << "\n";
+}
 
 std::string SelfDir() {
   char buf[4096];
@@ -124,8 +178,29 @@ int RunLaunch(const LaunchArgs& a) {
     if (!ParseAt(s, &id, &step) || id >= static_cast<int>(layout.size())) throw InputError("--kill-agent " + s + ": expected ID@STEP with a known agent id");
     kill_at[id] = step;
   }
+  struct StopAt {
+    int step = 0;
+    double seconds = 0;
+  };
+  std::map<int, StopAt> stop_at;
+  for (const auto& s : a.stop_agents) {
+    int id = -1;
+    StopAt st;
+    const size_t colon = s.rfind(':');
+    bool ok = colon != std::string::npos && ParseAt(s.substr(0, colon), &id, &st.step) && id < static_cast<int>(layout.size());
+    if (ok) {
+      try {
+        size_t used = 0;
+        st.seconds = std::stod(s.substr(colon + 1), &used);
+        ok = used == s.size() - colon - 1 && st.seconds > 0 && st.seconds <= 3600;
+      } catch (const std::exception&) {
+        ok = false;
+      }
+    }
+    if (!ok) throw InputError("--stop-agent " + s + ": expected ID@STEP:SECONDS with a known agent id and 0 < SECONDS <= 3600");
+    stop_at[id] = st;
+  }
   int kill_mapper_at = a.kill_mapper;
-  if (kill_mapper_at >= 0 && !lo.consensus) throw InputError("--kill-mapper: only in consensus mode (fusion.mode = consensus)");
   std::map<int, int> kill_planner_at;
   for (const auto& s : a.kill_planners) {
     int f, step;
@@ -152,7 +227,7 @@ int RunLaunch(const LaunchArgs& a) {
   std::map<std::string, Host> hosts;
   std::map<std::string, int> netns_fds;  // namespace name -> open fd, checked before anything starts
   if (!a.netns_file.empty()) {
-    if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0)
+    if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0 || !stop_at.empty())
       throw InputError("--netns: fault injection (--kill-agent, --restart-agent) needs the launcher on the agents' network");
     hosts = ReadHosts(a.netns_file, needed);
     for (const auto& [key, h] : hosts) {
@@ -229,7 +304,7 @@ int RunLaunch(const LaunchArgs& a) {
   // Fault injection watches the agents' status (on their vendor).
   std::unique_ptr<Participant> watch;
   std::unique_ptr<Reader<wire::AgentStatus>> status;
-  if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0) {
+  if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0 || !stop_at.empty()) {
     TransportCli t;
     t.dds = agent_vendor;
     t.domain = a.domain;
@@ -237,6 +312,11 @@ int RunLaunch(const LaunchArgs& a) {
     status = watch->CreateReader<wire::AgentStatus>();
   }
   std::map<int, int> formation_step;  // highest step any agent of a formation reported
+  struct Stopped {
+    pid_t pid;
+    std::chrono::steady_clock::time_point resume;
+  };
+  std::vector<Stopped> stopped;  // agents under SIGSTOP (--stop-agent), continued at `resume`
   auto kill_child = [&](const std::string& role, int index, int step) {  // fault injection
     for (auto& c : children)
       if (c.role == role && c.index == index && !c.done) {
@@ -246,6 +326,7 @@ int RunLaunch(const LaunchArgs& a) {
       }
   };
   bool failed = false, stop_sent = false;
+  std::string failed_process, cause;  // the first failure (or the signal) that stopped the run
   auto signal_all = [&](int sig) {
     for (auto& c : children)
       if (!c.done && c.pid > 0) kill(c.pid, sig);
@@ -254,6 +335,7 @@ int RunLaunch(const LaunchArgs& a) {
   for (;;) {
     if (g_signal && !stop_sent) {
       std::cerr << "coplan-launch: signal " << g_signal << ", stopping every process\n";
+      if (cause.empty()) cause = std::string("coplan-launch received ") + strsignal(g_signal) + " (signal " + std::to_string(g_signal.load()) + ")";
       signal_all(g_signal);
       stop_sent = true;
       failed = true;
@@ -267,6 +349,18 @@ int RunLaunch(const LaunchArgs& a) {
         if (it != kill_at.end() && s.step >= it->second) {
           kill_child("agent", s.agent_id, s.step);
           kill_at.erase(it);
+        }
+        auto st = stop_at.find(s.agent_id);
+        if (st != stop_at.end() && s.step >= st->second.step) {
+          for (auto& c : children)
+            if (c.role == "agent" && c.index == s.agent_id && !c.done) {
+              std::cerr << "coplan-launch: fault injection: stopping " << Describe(c) << " at step " << s.step << " for "
+                        << st->second.seconds << " s\n";
+              kill(c.pid, SIGSTOP);
+              stopped.push_back({c.pid, std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                                          std::chrono::duration<double>(st->second.seconds))});
+            }
+          stop_at.erase(st);
         }
       }
       if (kill_mapper_at >= 0 && formation_step[0] >= kill_mapper_at) {
@@ -295,6 +389,15 @@ int RunLaunch(const LaunchArgs& a) {
         }
       }
     }
+    for (auto it = stopped.begin(); it != stopped.end();) {
+      if (std::chrono::steady_clock::now() >= it->resume || stop_sent) {
+        std::cerr << "coplan-launch: fault injection: continuing pid " << it->pid << "\n";
+        kill(it->pid, SIGCONT);
+        it = stopped.erase(it);
+      } else {
+        ++it;
+      }
+    }
     // Reap.
     bool all_done = true, mapper_done = false;
     for (auto& c : children) {
@@ -308,14 +411,17 @@ int RunLaunch(const LaunchArgs& a) {
           const bool agent_killed = c.role == "agent" && WIFSIGNALED(st);
           if (!ok && c.killed_by_us && c.role == "planner") {
             std::cerr << "coplan-launch: " << Describe(c) << " was killed; the agents plan locally\n";
-          } else if (!ok && c.killed_by_us && c.role == "mapper") {
+          } else if (!ok && c.killed_by_us && c.role == "mapper" && lo.consensus) {
             std::cerr << "coplan-launch: the mapper was killed; the loop goes on (the shares' theta-hat in share_agent_*.json)\n";
           } else if (!ok && agent_killed) {
             std::cerr << "coplan-launch: " << Describe(c) << " was killed (signal " << WTERMSIG(st) << "); the others go on\n";
           } else if (!ok && !stop_sent) {
-            std::cerr << "coplan-launch: " << Describe(c) << " failed ("
-                      << (WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st)) : "signal " + std::to_string(WTERMSIG(st)))
-                      << "); stopping the run\n";
+            const std::string how = WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st)) : "signal " + std::to_string(WTERMSIG(st));
+            std::cerr << "coplan-launch: " << Describe(c) << " failed (" << how << "); stopping the run\n";
+            if (cause.empty()) {
+              failed_process = Describe(c);
+              cause = failed_process + (c.killed_by_us ? " killed by fault injection (" : " failed (") + how + ")";
+            }
             failed = true;
             signal_all(SIGTERM);
             stop_sent = true;
@@ -335,7 +441,10 @@ int RunLaunch(const LaunchArgs& a) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));  // reap/poll period
   }
   for (const auto& [name, fd] : netns_fds) close(fd);
-  if (failed) return kExitRuntime;
+  if (failed) {
+    if (!cause.empty()) RecordCause(a.out, failed_process, cause);
+    return kExitRuntime;
+  }
   bool mapper_killed = false;
   for (const auto& c : children) mapper_killed |= c.role == "mapper" && c.killed_by_us;
   if (mapper_killed)

@@ -16,7 +16,8 @@ struct LaunchArgs {
   bool no_figures = false;
   std::vector<std::string> kill_agents;     // "ID@STEP": SIGKILL agent ID once it reports STEP
   std::vector<std::string> restart_agents;  // "ID@STEP": restart agent ID (--rejoin) once its formation reaches STEP
-  int kill_mapper = -1;                     // STEP: SIGKILL the mapper once formation 0 reaches STEP (consensus mode)
+  std::vector<std::string> stop_agents;     // "ID@STEP:SECONDS": SIGSTOP agent ID at STEP, SIGCONT it SECONDS later
+  int kill_mapper = -1;                     // STEP: SIGKILL the mapper once formation 0 reaches STEP (central mode: the run fails)
   std::vector<std::string> kill_planners;   // "F@STEP": SIGKILL formation F's planner once F reaches STEP (consensus mode)
   bool latency = false;          // agents write DIR/latency_agent_<id>.json
   bool print_processes = false;  // print "ROLE INDEX" per process of the scenario and exit

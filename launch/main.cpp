@@ -14,8 +14,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-figures", a.no_figures, "do not write DIR/fig_*.png");
   app.add_flag("--latency", a.latency, "agents write DIR/latency_agent_<id>.json (measurement -> waypoint, p50/p99/max ms)");
   app.add_option("--kill-agent", a.kill_agents, "fault injection: ID@STEP kills agent ID when it reports STEP");
-  app.add_option("--kill-mapper", a.kill_mapper, "fault injection (consensus mode): kills the mapper at this step")->check(CLI::NonNegativeNumber);
+  app.add_option("--kill-mapper", a.kill_mapper, "fault injection: kills the mapper at this step (consensus mode: the loop goes on; central: the run fails, the summary says why)")->check(CLI::NonNegativeNumber);
   app.add_option("--kill-planner", a.kill_planners, "fault injection (consensus mode): F@STEP kills formation F's planner at STEP");
+  app.add_option("--stop-agent", a.stop_agents,
+                 "fault injection: ID@STEP:SECONDS stops agent ID (SIGSTOP) when it reports STEP, continues it (SIGCONT) SECONDS later");
   app.add_option("--restart-agent", a.restart_agents, "fault injection: ID@STEP restarts agent ID (rejoin) at STEP");
   app.add_option("--netns", a.netns_file,
                  "multi-host rehearsal: hosts file, one 'ROLE INDEX NETNS ADDRESS' line per process; each runs in that "

@@ -70,8 +70,26 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
   bool planner_heard = false, planner_lost = false;
   std::vector<double> latency_ms;
   latency_ms.reserve(static_cast<size_t>(lo.steps));
+  // An agent that fell behind the mission (stopped, SIGSTOP/SIGCONT, or starved of CPU) skips
+  // from step `next` to step `to`, taking the noise draws of the steps it missed (one per step,
+  // so the stream stays aligned), and says it is rejoining.
+  auto catch_up = [&](int next, int to) {
+    std::cerr << "coplan-agent " << id << ": fell behind at step " << next << "; rejoining at step " << to << "\n";
+    for (int j = next; j < to; ++j) sensor.Measure(pos.x(), pos.y(), j * lo.ts_s);
+    st.health = 1;  // rejoining: tells the fusion to wait for this agent again
+    st.step = to;
+    status->Write(st);
+    st.health = 0;
+  };
   for (int k = k0; k < lo.steps; ++k) {
-    if (node.realtime()) node.SleepUntil(k, 0.0);
+    if (node.realtime()) {
+      const int now = node.NextStep() - 1;  // the step under way
+      if (now > k + 1 && now < lo.steps) {
+        catch_up(k, now);
+        k = now;
+      }
+      node.SleepUntil(k, 0.0);
+    }
     wire::Measurement m;
     m.agent_id = id;
     m.formation_id = me.formation;
@@ -95,7 +113,8 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     truth->Prepare((k + 1) * lo.ts_s);
     // Waypoint for k+1: in lockstep wait for it; in realtime take it if it came by the next tick.
     wire::Waypoint w;
-    auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step == k + 1; };
+    // The waypoint of k+1, or a newer one (this agent fell behind: the mission went on).
+    auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step >= k + 1; };
     const auto wait = node.realtime() ? node.WaitFor(k, 1.0) : node.WaitFor(k, 0);
     // Consensus: once the planner has been heard, it gets the agent timeout; then the agent plans
     // for itself (its shadow of the planner).
@@ -103,6 +122,13 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     const auto wp_wait = consensus && planner_heard && !node.realtime() ? 2 * node.agent_timeout() : wait;
     const bool got_wp = !planner_lost && wps->TakeIf(&w, wp_wait, mine);
     const Eigen::Vector2d shadow = consensus ? consensus->ShadowWaypoint(k) : Eigen::Vector2d::Zero();
+    if (got_wp && !node.realtime()) {
+      while (wps->TakeIf(&w, std::chrono::milliseconds(0), mine)) {}  // the newest queued
+      if (w.step > k + 1) {
+        catch_up(k + 1, w.step);
+        k = w.step - 1;  // the move below is this waypoint's; the next reading is of its step
+      }
+    }
     if (got_wp) {
       planner_heard = true;
       latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written).count());

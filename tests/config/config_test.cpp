@@ -71,6 +71,7 @@ TEST(Scenario, NonFiniteAndOversizedValuesNameTheKey) {
 }
 
 TEST(Scenario, JsonIsStrict) {
+  ExpectConfigError(R"({"time": {"ts_s": 1e555}})", "test.json: not strict JSON: number overflow");  // found by fuzz_scenario
   ExpectConfigError(R"({"time": {"steps": 10,}})", "test.json:1:");
   ExpectConfigError("{\n  \"time\": {\"steps\": 10},\n}", "test.json:3:");
   ExpectConfigError(R"({"time": {"steps": 10, "steps": 20}})", "key 'steps' appears twice");

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <limits>
 
 #include "coplan/json_codec.hpp"
 #include "coplan/transport.hpp"
@@ -112,6 +113,43 @@ INSTANTIATE_TEST_SUITE_P(AllDirections, Interop,
                          ::testing::Values(Direction{Vendor::kFast, Vendor::kFast}, Direction{Vendor::kCyclone, Vendor::kCyclone},
                                            Direction{Vendor::kFast, Vendor::kCyclone}, Direction{Vendor::kCyclone, Vendor::kFast}),
                          Name);
+
+// A participant given the mission's bounds hands its readers only admissible samples and
+// counts the others (a foreign or malformed sample never reaches a role's code).
+TEST_P(Interop, InboundBoundsRefuseForeignSamples) {
+  const Direction d = GetParam();
+  const int domain = 30 + static_cast<int>(d.writer) * 2 + static_cast<int>(d.reader);
+  Participant pw(Opt(d.writer, domain)), pr(Opt(d.reader, domain));
+  InboundBounds b;
+  b.agents = 4;
+  b.formations = 1;
+  b.steps = 10;
+  b.terms = 1;
+  pr.SetInbound(b);
+  auto reader = pr.CreateReader<wire::Waypoint>();
+  auto writer = pw.CreateWriter<wire::Waypoint>();
+  ASSERT_TRUE(writer->WaitForMatched(1, kMatchTimeout)) << "writer never matched";
+  ASSERT_TRUE(reader->WaitForMatched(1, kMatchTimeout)) << "reader never matched";
+  wire::Waypoint bad_agent, bad_pos, good;
+  bad_agent.agent_id = 7;  // no such agent
+  bad_pos.agent_id = 1;
+  bad_pos.x_m = std::numeric_limits<double>::quiet_NaN();
+  good.agent_id = 2;
+  good.step = 3;
+  good.x_m = 1.5;
+  good.y_m = 2.5;
+  good.max_speed_m_s = 0.05;
+  // Different instances (key agent_id): none replaces another in the reader's cache.
+  ASSERT_TRUE(writer->Write(bad_agent));
+  ASSERT_TRUE(writer->Write(bad_pos));
+  ASSERT_TRUE(writer->Write(good));
+  wire::Waypoint r;
+  ASSERT_TRUE(reader->Take(&r, kSampleTimeout)) << "the admissible sample did not arrive";
+  EXPECT_TRUE(r == good) << ToJson(r);
+  ASSERT_TRUE(writer->WaitForAcks(kSampleTimeout));
+  EXPECT_FALSE(reader->Take(&r, 200ms)) << "an inadmissible sample was delivered: " << ToJson(r);
+  EXPECT_EQ(reader->refused(), 2);
+}
 
 TEST(TransportOptions, RefusesBadDomainAndAddresses) {
   TransportOptions o;

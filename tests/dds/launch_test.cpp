@@ -241,11 +241,75 @@ TEST_P(Stop, ASignalStopsEveryProcessAndTheSummarySaysWhere) {
   EXPECT_LT(at, steps);
   // The trace holds exactly the steps done (header + one row per step).
   EXPECT_EQ(ReadCsv(out + "/trace.csv").size(), static_cast<size_t>(at) + 1);
+  // The launcher adds why the run stopped.
+  EXPECT_EQ(s.value("complete", true), false) << s.dump();
+  EXPECT_NE(s.value("cause", std::string()).find("coplan-launch received"), std::string::npos) << s.dump();
   ExpectNothingLeft(sc);
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, Stop, ::testing::Values(StopCase{"realtime", SIGINT}, StopCase{"lockstep", SIGTERM}),
                          [](const auto& i) { return i.param.mode + (i.param.signal == SIGINT ? "_sigint" : "_sigterm"); });
+
+// Counts the snapshots in DIR/map.nc as ncdump reads them (-1 when it cannot).
+long MapSnapshots(const std::string& out) {
+  const std::string dump = out + "/map_time.txt";
+  if (Shell("sh -c 'ncdump -v time " + out + "/map.nc > " + dump + "'") != 0) return -1;
+  std::ifstream in(dump);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t data = text.find("time =", text.find("data:"));
+  if (data == std::string::npos) return -1;
+  const std::string values = text.substr(data, text.find(';', data) - data);
+  return 1 + std::count(values.begin(), values.end(), ',');
+}
+
+// Central mode, the mapper SIGKILLed at step 300: the run fails (exit 1), map.nc keeps every
+// snapshot written before (one per 10 steps), and summary.json, written by the launcher since the
+// mapper could not, names the failed process, the cause, and the step the trace reached.
+TEST(Launch, AKilledMapperLeavesItsMapAndASummaryOfTheCause) {
+  const std::string sc = PrivateScenario("default", "central_kill_mapper");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_central_kill_mapper/out";
+  std::filesystem::remove_all(out);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --kill-mapper 300"), 1);
+  const long snapshots = MapSnapshots(out);
+  EXPECT_GE(snapshots, 30) << "map.nc unreadable or short after the kill";  // 0, 10, ..., 290
+  const auto s = Summary(out);
+  EXPECT_EQ(s.value("complete", true), false) << s.dump();
+  EXPECT_EQ(s.value("failed_process", std::string()), "coplan-mapper") << s.dump();
+  EXPECT_NE(s.value("cause", std::string()).find("killed by fault injection (signal 9)"), std::string::npos) << s.dump();
+  ASSERT_TRUE(s["interrupted_at_step"].is_number()) << s.dump();
+  const int at = s["interrupted_at_step"].get<int>();
+  EXPECT_EQ(ReadCsv(out + "/trace.csv").size(), static_cast<size_t>(at) + 1);  // header + the steps done
+  // Killed when an agent reported step 300; the mapper is at most a step behind it.
+  EXPECT_GE(at, 299);
+  EXPECT_LE(at, 302);
+  ExpectNothingLeft(sc);
+}
+
+// An agent stopped (SIGSTOP) for 3 s and continued: the mission goes on without it, and it
+// rejoins (reported lost and back), it is not killed; the run succeeds.
+class StoppedAgent : public ::testing::TestWithParam<std::string> {};
+TEST_P(StoppedAgent, RejoinsAfterSigcont) {
+  const std::string mode = GetParam();
+  const std::string tag = "stop_agent_" + mode;
+  const std::string sc = PrivateScenario("default", tag);
+  const std::string out = ::testing::TempDir() + "/coplan_launch_" + tag + "/out";
+  std::filesystem::remove_all(out);
+  const int steps = mode == "realtime" ? 200 : 575, stop_step = mode == "realtime" ? 50 : 140;
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode " + mode +
+                  " --set runtime.rate=10 --set runtime.agent_timeout_s=1 --set time.steps=" + std::to_string(steps) +
+                  " --stop-agent 2@" + std::to_string(stop_step) + ":3"),
+            0);
+  const auto s = Summary(out);
+  ASSERT_TRUE(s.contains("lost_agent_2_from_step")) << s.dump();
+  ASSERT_TRUE(s.contains("lost_agent_2_back_at_step")) << "agent 2 never rejoined: " << s.dump();
+  const double from = s["lost_agent_2_from_step"].get<double>(), back = s["lost_agent_2_back_at_step"].get<double>();
+  EXPECT_GE(from, stop_step);
+  EXPECT_GT(back, from);
+  EXPECT_LT(back, steps);
+  ExpectNothingLeft(sc);
+}
+INSTANTIATE_TEST_SUITE_P(Faults, StoppedAgent, ::testing::Values("lockstep", "realtime"),
+                         [](const auto& i) { return i.param; });
 
 TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   const std::string sc = PrivateScenario("default", "bad");
@@ -253,6 +317,8 @@ TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --dds lava"), 2);
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-agent 99@3"), 2);
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-planner 0@3"), 2);  // central mode
+  for (const char* bad : {"2@10", "2@10:0", "2@10:x", "9@10:1", "2@10:1s"})
+    EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --stop-agent " + bad), 2) << bad;
   // Consensus graphs: disconnected, and naming an agent the formation does not have.
   const std::string consensus = " --set fusion.mode=consensus --set fusion.graph=";
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x" + consensus + "0-1,2-3"), 2);

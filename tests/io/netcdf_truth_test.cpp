@@ -69,9 +69,10 @@ TEST(NetcdfTruth, AnalyticPuffIsReadBackAndDIdentified) {
 
 // A small truth file: nt x n x n, coordinates with spacing h, values `value`, only the first
 // `written` snapshots written (the rest left to the fill value).
-std::string WriteSmall(const std::string& path, size_t nt, size_t n, double h, double value, size_t written) {
+std::string WriteSmall(const std::string& path, size_t nt, size_t n, double h, double value, size_t written,
+                       netCDF::NcFile::FileFormat format = netCDF::NcFile::nc4) {
   namespace nc = netCDF;
-  nc::NcFile f(path, nc::NcFile::replace, nc::NcFile::nc4);
+  nc::NcFile f(path, nc::NcFile::replace, format);
   const nc::NcDim dt = f.addDim("time", nt), dy = f.addDim("y", n), dx = f.addDim("x", n);
   nc::NcVar t = f.addVar("time", nc::ncDouble, dt), x = f.addVar("x", nc::ncDouble, dx), y = f.addVar("y", nc::ncDouble, dy);
   nc::NcVar z = f.addVar("z", nc::ncDouble, {dt, dy, dx});
@@ -112,7 +113,13 @@ TEST(NetcdfTruth, FillValuesHugeValuesSpacingsAndDeclaredSizesAreRefused) {
   const std::string big = WriteSmall(dir + "/big.nc", 2, 9000, 0.0001, 0.0, 0);
   const std::string e = error(big);
   EXPECT_NE(e.find("values: more than"), std::string::npos) << e;
-  for (const char* f : {"ok", "fill", "huge", "wide", "fine", "big"}) std::filesystem::remove(dir + "/" + f + ".nc");
+  // A classic file cut to half its size: the library would read the missing part as zeros.
+  const std::string classic = WriteSmall(dir + "/classic.nc", 4, 8, 0.5, 100.0, 4, netCDF::NcFile::classic);
+  EXPECT_EQ(error(classic), "");
+  std::filesystem::resize_file(classic, std::filesystem::file_size(classic) / 2);
+  const std::string cut = error(classic);
+  EXPECT_NE(cut.find("classic.nc: truncated"), std::string::npos) << cut;
+  for (const char* f : {"ok", "fill", "huge", "wide", "fine", "big", "classic"}) std::filesystem::remove(dir + "/" + f + ".nc");
 }
 
 TEST(NetcdfTruth, BadFilesNameTheFileAndVariable) {

@@ -77,6 +77,8 @@ TEST(SensorGrid, BadRecordingsNameFileAndLine) {
     }
   };
   expect("time,sensor_id,x_m,y_m,value_ppm\n", "missing column 'time_s'");
+  // Found by fuzz_sensor_grid: a repeated header column made the cell check index past the row.
+  expect("time_s,sensor_id,x_m,y_m,value_ppm,x_m\n0,0,0,0,1,0\n", "bad_grid.csv:1: column 'x_m' appears twice in the header");
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,1,0,abc\n", "bad_grid.csv:3: column value_ppm");
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n1,0,0,0,1\n0,1,1,0,1\n", "bad_grid.csv:3: time_s goes backwards");
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,1,0,1\n1,0,0,0,1\n", "lacks sensor 1");

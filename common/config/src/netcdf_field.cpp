@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <vector>
 #include <iomanip>
 #include <sstream>
 
@@ -18,6 +20,37 @@ constexpr double kMaxAbsValue = 1e12;     // a field value beyond this is no con
 constexpr double kMinSpacingM = 1e-6;     // grid spacing bounds, m
 constexpr double kMaxExtentM = 10000;     // the scenario's largest domain side (kMaxDomainM)
 
+std::string num(double v) {
+  std::ostringstream os;
+  os << std::setprecision(6) << v;
+  return os.str();
+}
+
+// Bytes of variable data a classic-format file declares (its header's variables at their
+// dimensions' current lengths). A file shorter than that was cut: the library would read the
+// missing part as zeros.
+double DeclaredDataBytes(int ncid) {
+  int nvars = 0;
+  if (nc_inq_nvars(ncid, &nvars) != NC_NOERR) return 0;
+  double total = 0;
+  for (int v = 0; v < nvars; ++v) {
+    int ndims = 0;
+    nc_type type;
+    if (nc_inq_varndims(ncid, v, &ndims) != NC_NOERR || nc_inq_vartype(ncid, v, &type) != NC_NOERR) return 0;
+    std::vector<int> dims(static_cast<size_t>(std::max(ndims, 0)));
+    size_t type_size = 0;
+    if ((ndims > 0 && nc_inq_vardimid(ncid, v, dims.data()) != NC_NOERR) || nc_inq_type(ncid, type, nullptr, &type_size) != NC_NOERR) return 0;
+    double n = static_cast<double>(type_size);
+    for (int d : dims) {
+      size_t len = 0;
+      if (nc_inq_dimlen(ncid, d, &len) != NC_NOERR) return 0;
+      n *= static_cast<double>(len);
+    }
+    total += n;
+  }
+  return total;
+}
+
 }  // namespace
 
 GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambient) {
@@ -28,6 +61,16 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
   };
   try {
     nc::NcFile f(path, nc::NcFile::read);
+    int format = 0;
+    if (nc_inq_format(f.getId(), &format) == NC_NOERR &&
+        (format == NC_FORMAT_CLASSIC || format == NC_FORMAT_64BIT_OFFSET || format == NC_FORMAT_CDF5)) {
+      std::error_code ec;
+      const double have = static_cast<double>(std::filesystem::file_size(path, ec));
+      const double declared = DeclaredDataBytes(f.getId());
+      if (!ec && have < declared)
+        throw ConfigError(path + ": truncated: its header declares " + num(declared) + " bytes of variable data, the file has " +
+                          num(have) + " bytes in all");
+    }
     auto var = [&](const std::string& name) {
       nc::NcVar v = f.getVar(name);
       if (v.isNull()) throw bad(name, "not found");
@@ -86,11 +129,6 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
       std::vector<double> s(n);
       z.getVar({k, 0, 0}, {1, y.size(), x.size()}, s.data());
       const std::string at = " at time index " + std::to_string(k);
-      auto num = [](double v) {
-        std::ostringstream os;
-        os << std::setprecision(6) << v;
-        return os.str();
-      };
       for (double v : s) {
         if (!std::isfinite(v)) throw bad(cfg.variable(), "non-finite value" + at);
         if (std::find(fills.begin(), fills.end(), v) != fills.end())

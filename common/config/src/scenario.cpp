@@ -157,6 +157,11 @@ void RequireStrictJson(const std::string& json, const std::string& origin) {
     const size_t colon = why.rfind(": ");
     if (colon != std::string::npos) why = why.substr(colon + 2);
     throw ConfigError(origin + ":" + std::to_string(line) + ":" + std::to_string(col) + ": not strict JSON: " + why);
+  } catch (const nlohmann::json::exception& e) {  // out_of_range: a number beyond a double (1e555)
+    std::string why = e.what();
+    const size_t bracket = why.find("] ");
+    if (bracket != std::string::npos) why = why.substr(bracket + 2);
+    throw ConfigError(origin + ": not strict JSON: " + why);
   }
 }
 

@@ -43,7 +43,8 @@ std::map<std::string, size_t> Header(const std::string& file, std::string line, 
   if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
   const auto cells = Cells(line);
   std::map<std::string, size_t> idx;
-  for (size_t i = 0; i < cells.size(); ++i) idx[cells[i]] = i;
+  for (size_t i = 0; i < cells.size(); ++i)
+    if (!idx.emplace(cells[i], i).second) Bad(file, 1, "column '" + cells[i] + "' appears twice in the header");
   for (const auto& n : need)
     if (!idx.count(n)) Bad(file, 1, "missing column '" + n + "' in the header");
   return idx;

@@ -45,6 +45,13 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   epoch_ = a.start_ns > 0 ? std::chrono::system_clock::time_point(std::chrono::nanoseconds(a.start_ns))
                           : std::chrono::system_clock::now() + std::chrono::seconds(1);
   p_ = std::make_unique<Participant>(ToTransportOptions(a.transport, name));
+  InboundBounds b;
+  b.agents = static_cast<int>(AgentLayout(lo_).size());
+  b.formations = static_cast<int>(lo_.formations.size());
+  b.steps = lo_.steps;
+  b.terms = static_cast<int>(lo_.terms.size());
+  b.max_grid_nodes = kMaxGridNodes;
+  p_->SetInbound(b);
 }
 
 std::chrono::system_clock::time_point Node::At(int k, double phase) const {

@@ -1,4 +1,5 @@
 #include <arpa/inet.h>
+#include <iostream>
 #include <signal.h>
 
 #include "coplan/transport.hpp"
@@ -49,5 +50,19 @@ Participant::Participant(const TransportOptions& o) : o_(o) {
 }
 
 Participant::~Participant() = default;
+
+void Participant::SetInbound(const InboundBounds& b) {
+  std::string why;
+  if (!b.IsValid(&why)) throw TransportError(why);
+  inbound_ = std::make_shared<const InboundBounds>(b);
+}
+
+void Participant::LogRefused(const std::string& who, const char* topic, const std::string& why, long long n) {
+  // 1st, 10th, 100th, ...: a flood of foreign samples does not flood the log.
+  long long p = 1;
+  while (p < n) p *= 10;
+  if (p != n) return;
+  std::cerr << (who + ": refused a " + topic + " sample (" + why + "); " + std::to_string(n) + " refused so far\n");
+}
 
 }  // namespace coplan

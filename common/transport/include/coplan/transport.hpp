@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "coplan/inbound.hpp"
 #include "coplan/messages.hpp"
 #include "coplan/qos.hpp"
 
@@ -140,6 +141,7 @@ class Reader {
     std::deque<T> queue;
     size_t max_queue = 4096;
     long long dropped = 0;
+    long long refused = 0;  // inadmissible samples (Participant::SetInbound), never queued
     std::function<void(const T&)> cb;
   };
   Reader(std::shared_ptr<State> st, std::shared_ptr<Signal> match) : st_(std::move(st)), match_(std::move(match)) {}
@@ -196,6 +198,10 @@ class Reader {
     std::lock_guard<std::mutex> g(st_->signal.mutex());
     return st_->dropped;
   }
+  long long refused() {
+    std::lock_guard<std::mutex> g(st_->signal.mutex());
+    return st_->refused;
+  }
 
  private:
   std::shared_ptr<State> st_;
@@ -209,6 +215,9 @@ class Participant {
   explicit Participant(const TransportOptions& o);
   ~Participant();
   const TransportOptions& options() const { return o_; }
+  // From now on, readers created here drop (count, and log on stderr the 1st, 10th, 100th...)
+  // every sample outside the mission's bounds (inbound.hpp). Throws TransportError on bad bounds.
+  void SetInbound(const InboundBounds& b);
 
   template <class T>
   std::unique_ptr<Writer<T>> CreateWriter() {
@@ -225,8 +234,20 @@ class Participant {
     auto reader = std::make_unique<Reader<T>>(st, match);
     reader->Attach(backend_->CreateReader(
         wire::Traits<T>::kind,
-        [st](const void* p) {
+        [st, bounds = inbound_, who = o_.name](const void* p) {
           const T& s = *static_cast<const T*>(p);
+          if (bounds) {
+            const std::string why = WhyInadmissible(s, *bounds);
+            if (!why.empty()) {
+              long long n;
+              {
+                std::lock_guard<std::mutex> g(st->signal.mutex());
+                n = ++st->refused;
+              }
+              LogRefused(who, wire::Traits<T>::topic, why, n);
+              return;
+            }
+          }
           if (st->cb) st->cb(s);
           {
             std::lock_guard<std::mutex> g(st->signal.mutex());
@@ -246,7 +267,9 @@ class Participant {
   std::vector<DiscoveredTopic> Topics() { return backend_->Topics(); }
 
  private:
+  static void LogRefused(const std::string& who, const char* topic, const std::string& why, long long n);
   TransportOptions o_;
+  std::shared_ptr<const InboundBounds> inbound_;
   std::unique_ptr<Backend> backend_;
 };
 

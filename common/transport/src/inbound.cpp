@@ -1,0 +1,131 @@
+#include "coplan/inbound.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace coplan {
+namespace {
+
+// Collects the first failed rule of a sample.
+class Rules {
+ public:
+  // An id or counter in [lo, hi].
+  Rules& Range(const char* field, long long v, long long lo, long long hi) {
+    if (why_.empty() && (v < lo || v > hi)) {
+      std::ostringstream m;
+      m << field << " " << v << ": not in " << lo << ".." << hi;
+      why_ = m.str();
+    }
+    return *this;
+  }
+  Rules& Finite(const char* field, double v) {
+    if (why_.empty() && !std::isfinite(v)) why_ = std::string(field) + ": not a finite number";
+    return *this;
+  }
+  Rules& NonNegative(const char* field, double v) {
+    if (why_.empty() && !(v >= 0 && std::isfinite(v))) why_ = std::string(field) + ": not a finite number >= 0";
+    return *this;
+  }
+  Rules& Size(const char* field, size_t n, size_t want) {
+    if (why_.empty() && n != want) {
+      std::ostringstream m;
+      m << field << ": " << n << " values, expected " << want;
+      why_ = m.str();
+    }
+    return *this;
+  }
+  Rules& Ids(const wire::Measurement& s, const InboundBounds& b) { return Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b); }
+  Rules& Agent(int id, const InboundBounds& b) { return Range("agent_id", id, 0, b.agents - 1); }
+  Rules& Formation(int id, const InboundBounds& b) { return Range("formation_id", id, 0, b.formations - 1); }
+  // Step `steps` is the state after the last step (the final waypoint and status).
+  Rules& Step(int k, const InboundBounds& b) { return Range("step", k, 0, b.steps); }
+  Rules& Position(double x, double y) { return Finite("x_m", x).Finite("y_m", y); }
+  std::string why() const { return why_; }
+
+ private:
+  std::string why_;
+};
+
+}  // namespace
+
+bool InboundBounds::IsValid(std::string* error) const {
+  if (agents >= 1 && formations >= 1 && formations <= agents && steps >= 1 && terms >= 0 && max_grid_nodes >= 1) return true;
+  if (error) *error = "inbound bounds need agents >= formations >= 1, steps >= 1, terms >= 0";
+  return false;
+}
+
+std::string WhyInadmissible(const wire::Measurement& s, const InboundBounds& b) {
+  Rules r;
+  r.Ids(s, b).Position(s.x_m, s.y_m).NonNegative("noise_std", s.noise_std);
+  if (s.valid) r.Finite("value", s.value);  // an invalid reading's value is not used
+  return r.why();
+}
+
+std::string WhyInadmissible(const wire::AgentStatus& s, const InboundBounds& b) {
+  return Rules().Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m)
+      .NonNegative("speed_limit_m_s", s.speed_limit_m_s).why();
+}
+
+std::string WhyInadmissible(const wire::CenterEstimate& s, const InboundBounds& b) {
+  Rules r;
+  r.Formation(s.formation_id, b).Step(s.step, b).Finite("center_x_m", s.center_x_m).Finite("center_y_m", s.center_y_m);
+  r.Range("lost_agents (count)", static_cast<long long>(s.lost_agents.size()), 0, b.agents);
+  for (int32_t id : s.lost_agents) r.Range("lost_agents[]", id, 0, b.agents - 1);
+  return r.why();
+}
+
+std::string WhyInadmissible(const wire::Parameters& s, const InboundBounds& b) {
+  Rules r;
+  r.Formation(s.formation_id, b).Step(s.step, b);
+  const size_t m = static_cast<size_t>(b.terms);
+  r.Size("theta", s.theta.size(), m).Size("cov", s.cov.size(), m * m);
+  if (!s.cov_robust.empty()) r.Size("cov_robust", s.cov_robust.size(), m * m);
+  // The term list names as many terms as theta has ("lap,z_x": 2).
+  size_t named = s.terms.empty() ? 0 : 1;
+  for (char c : s.terms) named += c == ',';
+  r.Size("terms (names)", named, m);
+  return r.why();
+}
+
+std::string WhyInadmissible(const wire::MapProbe& s, const InboundBounds& b) {
+  Rules r;
+  r.Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m);
+  if (s.has_target) r.Finite("target_x_m", s.target_x_m).Finite("target_y_m", s.target_y_m);
+  return r.why();
+}
+
+std::string WhyInadmissible(const wire::FieldMap& s, const InboundBounds& b) {
+  Rules r;
+  r.Range("map_id", s.map_id, 0, b.formations).Step(s.step, b);
+  r.Range("nx", s.nx, 1, b.max_grid_nodes).Range("ny", s.ny, 1, b.max_grid_nodes);
+  r.Finite("x0_m", s.x0_m).Finite("y0_m", s.y0_m);
+  if (!(s.dx_m > 0 && std::isfinite(s.dx_m))) r.Finite("dx_m (> 0)", NAN);
+  if (!(s.dy_m > 0 && std::isfinite(s.dy_m))) r.Finite("dy_m (> 0)", NAN);
+  const size_t n = static_cast<size_t>(s.nx) * s.ny;
+  r.Size("values", s.values.size(), n);
+  if (!s.std_values.empty()) r.Size("std_values", s.std_values.size(), n);
+  return r.why();
+}
+
+std::string WhyInadmissible(const wire::Waypoint& s, const InboundBounds& b) {
+  return Rules().Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m)
+      .NonNegative("max_speed_m_s", s.max_speed_m_s).why();
+}
+
+std::string WhyInadmissible(const wire::ConsensusMsg& s, const InboundBounds& b) {
+  Rules r;
+  r.Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b);
+  r.Range("phase", s.phase, 0, 2).Range("iteration", s.iteration, 0, 99);  // fusion.consensus_iterations <= 100
+  // Metropolis weights divide by 1 + degree; the live count bounds the sum's scale.
+  r.Range("degree", s.degree, 0, b.agents - 1).Range("live", s.live, 1, b.agents);
+  return r.why();
+}
+
+std::string WhyInadmissible(wire::TopicKind k, const void* p, const InboundBounds& b) {
+  return wire::VisitKind(k, [&](auto tag) -> std::string {
+    using T = decltype(tag);
+    return WhyInadmissible(*static_cast<const T*>(p), b);
+  });
+}
+
+}  // namespace coplan

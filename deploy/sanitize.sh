@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The sanitizer job (run by test.sh after the suite): a second build in ./build-asan with
+# AddressSanitizer + UndefinedBehaviorSanitizer (every UB report fatal), of the programs and tests
+# that need no DDS: the cores, config, io and sim tests, the inbound checks, the fuzz corpus
+# replays, and a short coplan-sim run. Any report fails the job.
+#   sanitize.sh [ctest args...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOPLAN_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_C_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > /dev/null
+TARGETS=(core_test config_test inbound_test sim_test netcdf_truth_test map_nc_test coplan-sim
+         fuzz_scenario_replay fuzz_sensor_grid_replay fuzz_netcdf_replay fuzz_topic_json_replay fuzz_inbound_replay)
+cmake --build build-asan -j"$(nproc)" --target "${TARGETS[@]}"
+# halt_on_error: the first report ends the process with a failure; leaks are reports too.
+export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:exitcode=86"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:exitcode=87"
+export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp"
+# The libraries built here (labels); alloc_test replaces operator new, which ASan owns.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" --timeout 900 -L '^(core|config|sim|io|fuzz)$' \
+  -E '^(SteadyStateAllocations|Figures)\.|_NOT_BUILT' "$@"
+# A short run end to end: default scenario, 60 steps, its outputs written.
+out="$(mktemp -d)"
+build-asan/bin/coplan-sim --config deploy/scenarios/default.json --out "$out" --set time.steps=60 --no-figures
+rm -rf "$out"
+echo "sanitize.sh: no ASan or UBSan report"

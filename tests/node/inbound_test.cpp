@@ -1,0 +1,179 @@
+// The inbound rules (inbound.hpp): a well-formed sample of each type passes, and each kind of
+// violation is refused naming its field.
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "coplan/inbound.hpp"
+
+namespace coplan {
+namespace {
+
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+
+InboundBounds Bounds() {
+  InboundBounds b;
+  b.agents = 4;
+  b.formations = 2;
+  b.steps = 100;
+  b.terms = 2;
+  b.max_grid_nodes = 64;
+  return b;
+}
+
+template <class T>
+void ExpectRefused(const T& s, const std::string& field) {
+  const std::string why = WhyInadmissible(s, Bounds());
+  EXPECT_EQ(why.rfind(field, 0), 0u) << "expected a refusal naming " << field << ", got '" << why << "'";
+}
+
+TEST(Inbound, BoundsThemselvesAreChecked) {
+  std::string why;
+  EXPECT_TRUE(Bounds().IsValid(&why));
+  InboundBounds b = Bounds();
+  b.formations = 5;  // more formations than agents
+  EXPECT_FALSE(b.IsValid(&why));
+}
+
+TEST(Inbound, MeasurementIdsPositionAndValue) {
+  wire::Measurement m;
+  m.agent_id = 3;
+  m.formation_id = 1;
+  m.step = 99;
+  m.x_m = 1;
+  m.y_m = 2;
+  m.value = 400;
+  m.noise_std = 20;
+  m.valid = true;
+  EXPECT_EQ(WhyInadmissible(m, Bounds()), "");
+  wire::Measurement invalid = m;
+  invalid.valid = false;
+  invalid.value = kNan;  // an invalid reading's value is not used
+  EXPECT_EQ(WhyInadmissible(invalid, Bounds()), "");
+  auto bad = m;
+  bad.agent_id = 4;
+  ExpectRefused(bad, "agent_id 4: not in 0..3");
+  bad = m;
+  bad.formation_id = -1;
+  ExpectRefused(bad, "formation_id -1");
+  bad = m;
+  bad.step = 101;  // 100 is the state after the last step
+  ExpectRefused(bad, "step 101");
+  bad = m;
+  bad.y_m = kNan;
+  ExpectRefused(bad, "y_m");
+  bad = m;
+  bad.value = std::numeric_limits<double>::infinity();
+  ExpectRefused(bad, "value");
+  bad = m;
+  bad.noise_std = -1;
+  ExpectRefused(bad, "noise_std");
+}
+
+TEST(Inbound, ParametersSizesFollowTheMissionsTerms) {
+  wire::Parameters p;
+  p.formation_id = 0;
+  p.step = 5;
+  p.terms = "lap,z_x";
+  p.theta = {0.004, 0.01};
+  p.cov = {1, 0, 0, 1};
+  EXPECT_EQ(WhyInadmissible(p, Bounds()), "");
+  auto bad = p;
+  bad.theta.resize(100);
+  ExpectRefused(bad, "theta: 100 values, expected 2");
+  bad = p;
+  bad.cov.resize(3);
+  ExpectRefused(bad, "cov: 3 values");
+  bad = p;
+  bad.cov_robust.resize(5);
+  ExpectRefused(bad, "cov_robust");
+  bad = p;
+  bad.terms = "lap";
+  ExpectRefused(bad, "terms (names)");
+}
+
+TEST(Inbound, CenterEstimateLostAgentsAreAgents) {
+  wire::CenterEstimate e;
+  e.formation_id = 1;
+  e.step = 0;
+  e.lost_agents = {0, 3};
+  EXPECT_EQ(WhyInadmissible(e, Bounds()), "");
+  auto bad = e;
+  bad.lost_agents = {9};
+  ExpectRefused(bad, "lost_agents[] 9");
+  bad = e;
+  bad.lost_agents.assign(5, 0);
+  ExpectRefused(bad, "lost_agents (count) 5");
+  bad = e;
+  bad.center_x_m = kNan;
+  ExpectRefused(bad, "center_x_m");
+}
+
+TEST(Inbound, FieldMapValuesMatchItsGrid) {
+  wire::FieldMap m;
+  m.nx = 8;
+  m.ny = 4;
+  m.dx_m = m.dy_m = 0.05;
+  m.values.assign(32, 1.0f);
+  EXPECT_EQ(WhyInadmissible(m, Bounds()), "");
+  auto bad = m;
+  bad.values.resize(31);
+  ExpectRefused(bad, "values: 31 values, expected 32");
+  bad = m;
+  bad.nx = 65;
+  ExpectRefused(bad, "nx 65");
+  bad = m;
+  bad.dx_m = 0;
+  ExpectRefused(bad, "dx_m");
+  bad = m;
+  bad.std_values.resize(3);
+  ExpectRefused(bad, "std_values");
+}
+
+TEST(Inbound, WaypointStatusProbeAndConsensus) {
+  wire::Waypoint w;
+  w.agent_id = 1;
+  w.x_m = 1;
+  w.y_m = 1;
+  w.max_speed_m_s = 0.05;
+  EXPECT_EQ(WhyInadmissible(w, Bounds()), "");
+  auto bw = w;
+  bw.x_m = kNan;
+  ExpectRefused(bw, "x_m");
+  bw = w;
+  bw.max_speed_m_s = -0.1;
+  ExpectRefused(bw, "max_speed_m_s");
+
+  wire::AgentStatus st;
+  st.agent_id = 2;
+  EXPECT_EQ(WhyInadmissible(st, Bounds()), "");
+  st.speed_limit_m_s = kNan;
+  ExpectRefused(st, "speed_limit_m_s");
+
+  wire::MapProbe pr;
+  pr.z_bar = kNan;  // no map yet: a probe may say so
+  EXPECT_EQ(WhyInadmissible(pr, Bounds()), "");
+  pr.has_target = true;
+  pr.target_y_m = kNan;
+  ExpectRefused(pr, "target_y_m");
+
+  wire::ConsensusMsg c;
+  c.agent_id = 0;
+  c.degree = 3;
+  c.live = 4;
+  EXPECT_EQ(WhyInadmissible(c, Bounds()), "");
+  auto bc = c;
+  bc.degree = 4;
+  ExpectRefused(bc, "degree 4");
+  bc = c;
+  bc.live = 0;
+  ExpectRefused(bc, "live 0");
+  bc = c;
+  bc.phase = 3;
+  ExpectRefused(bc, "phase 3");
+  // The kind-dispatched form gives the same verdict.
+  EXPECT_EQ(WhyInadmissible(wire::TopicKind::kConsensusMsg, &bc, Bounds()), WhyInadmissible(bc, Bounds()));
+}
+
+}  // namespace
+}  // namespace coplan
