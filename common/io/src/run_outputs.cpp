@@ -41,7 +41,8 @@ void TraceWriter::Write(const TraceRow& r) {
        << ExactNumber(r.center.y()) << ',' << ExactNumber(r.z_hat) << ',' << ExactNumber(r.z_bar) << ','
        << ExactNumber(r.error) << ',' << ExactNumber(r.rmse) << ',' << ExactNumber(r.rmse_rel);
   for (double t : r.theta) out_ << ',' << ExactNumber(t);
-  out_ << '\n';
+  // Row by row to the file: a run killed mid-way leaves a trace of every step it finished.
+  out_ << '\n' << std::flush;
 }
 
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
