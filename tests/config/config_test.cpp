@@ -70,6 +70,11 @@ TEST(Scenario, NonFiniteAndOversizedValuesNameTheKey) {
   }
 }
 
+// Found by fuzz_scenario: with no formations given (the default one), the graph went unchecked.
+TEST(Scenario, ConsensusGraphIsCheckedOnTheDefaultFormation) {
+  ExpectConfigError(R"({"fusion": {"mode": "consensus", "graph": "rinameng"}})", "fusion.graph");
+}
+
 TEST(Scenario, JsonIsStrict) {
   ExpectConfigError(R"({"time": {"ts_s": 1e555}})", "test.json: not strict JSON: number overflow");  // found by fuzz_scenario
   ExpectConfigError(R"({"time": {"steps": 10,}})", "test.json:1:");

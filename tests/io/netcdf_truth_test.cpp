@@ -119,7 +119,18 @@ TEST(NetcdfTruth, FillValuesHugeValuesSpacingsAndDeclaredSizesAreRefused) {
   std::filesystem::resize_file(classic, std::filesystem::file_size(classic) / 2);
   const std::string cut = error(classic);
   EXPECT_NE(cut.find("classic.nc: truncated"), std::string::npos) << cut;
-  for (const char* f : {"ok", "fill", "huge", "wide", "fine", "big", "classic"}) std::filesystem::remove(dir + "/" + f + ".nc");
+  // A classic header claiming 2^31 - 1 dimensions in a small file (found by fuzz_netcdf: the
+  // library sized its tables by such a claim, 3.5 GB): refused before the library opens it.
+  const std::string lying = WriteSmall(dir + "/lying.nc", 4, 8, 0.5, 100.0, 4, netCDF::NcFile::classic);
+  {
+    std::fstream f(lying, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(12);  // magic (4), numrecs (4), NC_DIMENSION tag (4), then the dimension count
+    const char count[4] = {0x7f, static_cast<char>(0xff), static_cast<char>(0xff), static_cast<char>(0xff)};
+    f.write(count, 4);
+  }
+  const std::string claim = error(lying);
+  EXPECT_NE(claim.find("lying.nc: not a readable NetCDF file: the header declares 2147483647 items"), std::string::npos) << claim;
+  for (const char* f : {"ok", "fill", "huge", "wide", "fine", "big", "classic", "lying"}) std::filesystem::remove(dir + "/" + f + ".nc");
 }
 
 TEST(NetcdfTruth, BadFilesNameTheFileAndVariable) {

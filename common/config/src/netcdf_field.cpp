@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <vector>
 #include <iomanip>
 #include <sstream>
@@ -51,6 +52,101 @@ double DeclaredDataBytes(int ncid) {
   return total;
 }
 
+// A classic-format header (CDF-1, -2, -5) walked before the library opens the file: every count
+// it declares (dimensions, attributes, variables, name lengths, values) must fit in the bytes
+// that follow, or the library sizes its tables by the claim (found by fuzz_netcdf: a 720-byte
+// file made nc_open ask for 3.5 GB). Empty when the header is consistent or not classic.
+class ClassicHeader {
+ public:
+  explicit ClassicHeader(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    b_.resize(kMaxHeaderBytes);
+    in.read(b_.data(), static_cast<std::streamsize>(b_.size()));
+    b_.resize(static_cast<size_t>(in.gcount()));
+    std::error_code ec;
+    file_size_ = static_cast<double>(std::filesystem::file_size(path, ec));
+  }
+  std::string Problem() {
+    if (b_.size() < 4 || b_.compare(0, 3, "CDF") != 0) return "";  // netCDF-4 (HDF5) or not NetCDF: the library says
+    const int version = b_[3];
+    if (version != 1 && version != 2 && version != 5) return "";
+    wide_ = version == 5;
+    at_ = 4;
+    try {
+      Count(1);  // numrecs
+      List(kDimension);
+      List(kAttribute);
+      List(kVariable);
+    } catch (const std::string& why) {
+      return why;
+    }
+    return "";
+  }
+
+ private:
+  static constexpr size_t kMaxHeaderBytes = 16u << 20;
+  static constexpr uint32_t kDimension = 10, kVariable = 11, kAttribute = 12;
+  uint64_t Int(size_t bytes) {
+    if (at_ + bytes > b_.size()) throw std::string("the header ends early (at byte " + std::to_string(at_) + ")");
+    uint64_t v = 0;
+    for (size_t i = 0; i < bytes; ++i) v = v << 8 | static_cast<unsigned char>(b_[at_ + i]);
+    at_ += bytes;
+    return v;
+  }
+  // A count of items each at least min_bytes long, which must fit in what is left of the file.
+  uint64_t Count(double min_bytes) {
+    const uint64_t n = Int(wide_ ? 8 : 4);
+    if (static_cast<double>(n) * min_bytes > file_size_ - static_cast<double>(at_))
+      throw std::string("the header declares " + std::to_string(n) + " items at byte " + std::to_string(at_) + " of a " +
+                        std::to_string(static_cast<long long>(file_size_)) + "-byte file");
+    return n;
+  }
+  void Skip(uint64_t n) {
+    const uint64_t padded = (n + 3) / 4 * 4;
+    if (at_ + padded > b_.size()) throw std::string("the header ends early (at byte " + std::to_string(at_) + ")");
+    at_ += padded;
+  }
+  void Name() { Skip(Count(1)); }
+  size_t TypeSize(uint32_t type) {
+    switch (type) {
+      case 1: case 2: case 7: return 1;
+      case 3: case 8: return 2;
+      case 4: case 5: case 9: return 4;
+      case 6: case 10: case 11: return 8;
+      default: throw std::string("unknown type " + std::to_string(type) + " at byte " + std::to_string(at_));
+    }
+  }
+  void List(uint32_t want) {
+    const uint64_t tag = Int(4);
+    if (tag == 0) {
+      Int(wide_ ? 8 : 4);  // ABSENT: zero count
+      return;
+    }
+    if (tag != want) throw std::string("unexpected list tag " + std::to_string(tag) + " at byte " + std::to_string(at_ - 4));
+    const uint64_t n = Count(8);
+    for (uint64_t i = 0; i < n; ++i) {
+      Name();
+      if (want == kDimension) {
+        Int(wide_ ? 8 : 4);
+      } else if (want == kAttribute) {
+        const size_t size = TypeSize(static_cast<uint32_t>(Int(4)));
+        Skip(Count(static_cast<double>(size)) * size);
+      } else {
+        const uint64_t ndims = Count(4);
+        for (uint64_t d = 0; d < ndims; ++d) Int(wide_ ? 8 : 4);
+        List(kAttribute);
+        TypeSize(static_cast<uint32_t>(Int(4)));
+        Int(wide_ ? 8 : 4);                          // vsize
+        Int(wide_ || b_[3] == 2 ? 8 : 4);            // begin
+      }
+    }
+  }
+  std::string b_;
+  double file_size_ = 0;
+  size_t at_ = 0;
+  bool wide_ = false;
+};
+
 }  // namespace
 
 GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambient) {
@@ -59,6 +155,10 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
   auto bad = [&](const std::string& var, const std::string& why) -> ConfigError {
     return ConfigError(path + ": variable '" + var + "': " + why);
   };
+  {
+    const std::string problem = ClassicHeader(path).Problem();
+    if (!problem.empty()) throw ConfigError(path + ": not a readable NetCDF file: " + problem);
+  }
   try {
     nc::NcFile f(path, nc::NcFile::read);
     int format = 0;

@@ -379,12 +379,6 @@ void ValidateScenario(const config::Scenario& s) {
   if (fu.mode() == "consensus") {
     if (s.runtime().mode() == "realtime")
       Fail("fusion.mode", "consensus runs in lockstep only (runtime.mode = realtime is not supported yet)");
-    for (int f = 0; f < s.formations_size(); ++f) {
-      const int n = static_cast<int>(FormationOffsets(s.formations(f)).size());
-      CommGraph g;
-      std::string why;
-      if (!CommGraph::Parse(fu.graph(), n, &g, &why)) Fail("fusion.graph", why + " (formation " + std::to_string(f) + ", agents 0.." + std::to_string(n - 1) + ")");
-    }
   }
   nonneg("fusion.q_z", fu.q_z());
   nonneg("fusion.q_grad", fu.q_grad());
@@ -482,11 +476,23 @@ void ValidateScenario(const config::Scenario& s) {
     if (!(c.x() >= 0 && c.x() <= s.domain().lx_m() && c.y() >= 0 && c.y() <= s.domain().ly_m()))
       Fail(key + ".center_x_m", "initial centre outside the domain");
   }
+  // The graph over each formation as resolved (a scenario without formations gets the default
+  // one: found by fuzz_scenario, an unchecked graph there reached the filter).
+  if (lo.consensus) {
+    for (size_t f = 0; f < lo.formations.size(); ++f) {
+      const int n = static_cast<int>(lo.formations[f].offsets.size());
+      CommGraph g;
+      std::string why;
+      if (!CommGraph::Parse(lo.graph, n, &g, &why)) Fail("fusion.graph", why + " (formation " + std::to_string(f) + ", agents 0.." + std::to_string(n - 1) + ")");
+    }
+  }
   std::string why;
   if (!lo.observer.IsValid(&why)) Fail(why.find("substeps") != std::string::npos ? "observer.substeps" : "observer", why);
   if (!lo.kf.IsValid(&why)) Fail(lo.kf.sensor_noise_std > 0 ? "fusion" : "sensor.noise_std", why);
   if (!lo.rls.IsValid(lo.terms.size(), &why)) Fail("rls", why);
   if (lo.estimator == EstimatorKind::kEnsemble && !lo.ensemble.IsValid(&why)) Fail("estimator.ensemble", why);
+  // Backstop: whatever the loop's own check refuses is refused here, before any program starts.
+  if (!lo.IsValid(&why)) Fail("scenario", why);
 }
 
 config::Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
