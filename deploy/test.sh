@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# Installs the Debian packages, builds, and runs the whole test suite (CTest + GoogleTest).
+# Installs the Debian packages, builds, runs the sanitizer job (deploy/sanitize.sh) and the whole
+# test suite (CTest + GoogleTest).
 # DDS tests create their own network namespaces (unshare -n): run as root.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/install-deps.sh
 deploy/build.sh
+# The sanitizer job first (ASan + UBSan build of the non-DDS libraries, their tests, the fuzz
+# corpora), so that the whole suite's CTest summary is the last line printed.
+deploy/sanitize.sh
 ctest --test-dir build --output-on-failure -j2 --timeout 600
