@@ -9,7 +9,7 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 RUNTIME_PKGS=(
   libfastrtps2.9 libfastcdr1 libddsc0debian libprotobuf32 libnetcdf19 libnetcdf-c++4-1
-  python3 python3-numpy python3-matplotlib iproute2 ca-certificates
+  python3 python3-numpy python3-matplotlib iproute2 ca-certificates libssl3 openssl
 )
 case "${1:-}" in
   --runtime) PKGS=("${RUNTIME_PKGS[@]}") ;;
@@ -29,6 +29,8 @@ esac
   libcli11-dev nlohmann-json3-dev
   # NetCDF-CF map output and input, figures (python3-matplotlib driven by tools/figures.py)
   libnetcdf-dev libnetcdf-c++4-dev netcdf-bin python3 python3-numpy python3-matplotlib python3-netcdf4
+  # DDS Security: the mission PKI (make-pki.sh) and the material check before a vendor sees it
+  openssl libssl-dev
   # network namespaces for DDS tests and the multi-host rehearsal; compose file check
   iproute2 util-linux procps docker-compose
 )

@@ -7,8 +7,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOPLAN_BUILD_BENCHMARKS=OFF \
-  -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_C_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > /dev/null
+# -O1 -g1: instrumented code compiles several times faster than at -O2 and still runs the sim
+# tests in minutes; line numbers in reports.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=None -DCOPLAN_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_CXX_FLAGS="-O1 -g1 $SAN" -DCMAKE_C_FLAGS="-O1 -g1 $SAN" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > /dev/null
 TARGETS=(core_test config_test inbound_test sim_test netcdf_truth_test map_nc_test coplan-sim
          fuzz_scenario_replay fuzz_sensor_grid_replay fuzz_netcdf_replay fuzz_topic_json_replay fuzz_inbound_replay)
 cmake --build build-asan -j"$(nproc)" --target "${TARGETS[@]}"

@@ -238,6 +238,29 @@ int RunLaunch(const LaunchArgs& a) {
       netns_fds[h.netns] = fd;
     }
   }
+  if (!a.security.empty()) {
+    // Fast DDS 2.9.1 (Debian 12) initiates the handshake with DH+MODP-2048 and sends its public
+    // key as raw bytes; Cyclone DDS 0.10 expects a DER INTEGER there, so a secure pair fails
+    // whenever the Fast DDS side initiates (README, "DDS Security").
+    if (a.dds == "mixed")
+      throw InputError("--security with --dds mixed: a Fast DDS 2.9 participant cannot authenticate with a Cyclone DDS 0.10 one "
+                       "(their DH key agreement encodings differ); use --dds fast or --dds cyclone");
+    // Every process's identity, checked before anything starts (exit 2 naming the file).
+    for (const auto& k : needed) {
+      std::istringstream ks(k);
+      std::string role;
+      int index = 0;
+      ks >> role >> index;
+      SecurityOptions so;
+      so.dir = std::filesystem::absolute(a.security).lexically_normal().string();
+      so.identity = "coplan-" + role + (role == "mapper" ? "" : "-" + std::to_string(index));
+      const std::string why = SecurityProblem(so);
+      if (!why.empty()) throw InputError("--security " + a.security + ": " + why);
+    }
+  } else {
+    std::cerr << "coplan-launch: warning: DDS Security is off: any participant on the domain can read and write this mission's topics (--security DIR)\n";
+    setenv("COPLAN_UNAUTHENTICATED_OK", "1", 1);  // the processes do not repeat it
+  }
   std::filesystem::create_directories(a.out);
   const std::string bin = SelfDir();
   const bool realtime = sc.runtime().mode() == "realtime";
@@ -246,6 +269,7 @@ int RunLaunch(const LaunchArgs& a) {
                                  .count();
   auto common = [&](const std::string& vendor) {
     std::vector<std::string> v = {"--config", a.config, "--dds", vendor, "--domain", std::to_string(a.domain)};
+    if (!a.security.empty()) v.insert(v.end(), {"--security", a.security});
     for (const auto& s : sets) {
       v.push_back("--set");
       v.push_back(s);
@@ -308,6 +332,7 @@ int RunLaunch(const LaunchArgs& a) {
     TransportCli t;
     t.dds = agent_vendor;
     t.domain = a.domain;
+    t.security = a.security;
     watch = std::make_unique<Participant>(ToTransportOptions(t, "coplan-launch"));
     status = watch->CreateReader<wire::AgentStatus>();
   }

@@ -13,6 +13,7 @@ struct LaunchArgs {
   std::string dds = "fast";  // fast | cyclone | mixed (agents on Cyclone, the rest on Fast DDS)
   std::string mode;          // lockstep | realtime (default: runtime.mode)
   int domain = 0;
+  std::string security;      // --security DIR: DDS Security for every process (deploy/security/make-pki.sh)
   bool no_figures = false;
   std::vector<std::string> kill_agents;     // "ID@STEP": SIGKILL agent ID once it reports STEP
   std::vector<std::string> restart_agents;  // "ID@STEP": restart agent ID (--rejoin) once its formation reaches STEP

@@ -11,6 +11,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fast", "cyclone", "mixed"}));
   app.add_option("--mode", a.mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--security", a.security,
+                 "DDS Security for every process: the mission's material (deploy/security/make-pki.sh); fast or cyclone, not mixed")
+      ->check(CLI::ExistingDirectory);
   app.add_flag("--no-figures", a.no_figures, "do not write DIR/fig_*.png");
   app.add_flag("--latency", a.latency, "agents write DIR/latency_agent_<id>.json (measurement -> waypoint, p50/p99/max ms)");
   app.add_option("--kill-agent", a.kill_agents, "fault injection: ID@STEP kills agent ID when it reports STEP");

@@ -9,11 +9,21 @@ target_link_libraries(coplan_transport_fast PUBLIC coplan_transport_base PRIVATE
 
 add_library(coplan_transport_cyclone STATIC src/cyclone_backend.cpp)
 target_link_libraries(coplan_transport_cyclone PUBLIC coplan_transport_base PRIVATE coplan_idl_cyclone)
+# Debian's libddsc0debian installs the DDS Security plugins outside the loader's path.
+find_path(COPLAN_CYCLONE_SECURITY_LIBDIR libdds_security_auth.so PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian
+          /usr/lib/x86_64-linux-gnu/libddsc0debian NO_DEFAULT_PATH)
+if(NOT COPLAN_CYCLONE_SECURITY_LIBDIR)
+  set(COPLAN_CYCLONE_SECURITY_LIBDIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian)
+  message(STATUS "Cyclone DDS security plugins not found; secure Cyclone participants will fail to start")
+endif()
+target_compile_definitions(coplan_transport_cyclone PRIVATE COPLAN_CYCLONE_SECURITY_LIBDIR="${COPLAN_CYCLONE_SECURITY_LIBDIR}")
 
 # The wire types' JSON codec and inbound checks: no DDS (fuzzed and sanitized on their own).
 add_library(coplan_wire STATIC src/json_codec.cpp src/inbound.cpp)
 target_include_directories(coplan_wire PUBLIC include)
 target_link_libraries(coplan_wire PRIVATE nlohmann_json::nlohmann_json)
 
-add_library(coplan_transport STATIC src/participant.cpp)
-target_link_libraries(coplan_transport PUBLIC coplan_transport_fast coplan_transport_cyclone coplan_transport_base coplan_wire Threads::Threads)
+find_package(OpenSSL REQUIRED)
+add_library(coplan_transport STATIC src/participant.cpp src/security_check.cpp)
+target_link_libraries(coplan_transport PUBLIC coplan_transport_fast coplan_transport_cyclone coplan_transport_base coplan_wire Threads::Threads
+                      PRIVATE OpenSSL::Crypto)

@@ -183,6 +183,19 @@ std::string Config(const TransportOptions& o) {
   x << "</Peers></Discovery>";
   x << "<Internal><SocketReceiveBufferSize min=\"default\" max=\"" << kSocketBufferBytes << "B\"/>"
     << "<SocketSendBufferSize min=\"default\" max=\"" << kSocketBufferBytes << "B\"/></Internal>";
+  if (o.security.enabled()) {
+    // The builtin plugins as Debian packages them (libddsc0debian), loaded by path.
+    const std::string lib = COPLAN_CYCLONE_SECURITY_LIBDIR;
+    const SecurityOptions& sec = o.security;
+    x << "<Security><Authentication><Library path=\"" << lib << "/libdds_security_auth.so\" initFunction=\"init_authentication\""
+      << " finalizeFunction=\"finalize_authentication\"/><IdentityCA>file:" << sec.IdentityCa() << "</IdentityCA>"
+      << "<IdentityCertificate>file:" << sec.Certificate() << "</IdentityCertificate><PrivateKey>file:" << sec.PrivateKey()
+      << "</PrivateKey></Authentication><AccessControl><Library path=\"" << lib << "/libdds_security_ac.so\""
+      << " initFunction=\"init_access_control\" finalizeFunction=\"finalize_access_control\"/><PermissionsCA>file:"
+      << sec.PermissionsCa() << "</PermissionsCA><Governance>file:" << sec.Governance() << "</Governance><Permissions>file:"
+      << sec.Permissions() << "</Permissions></AccessControl><Cryptographic><Library path=\"" << lib
+      << "/libdds_security_crypto.so\" initFunction=\"init_crypto\" finalizeFunction=\"finalize_crypto\"/></Cryptographic></Security>";
+  }
   x << "</Domain></CycloneDDS>";
   return x.str();
 }

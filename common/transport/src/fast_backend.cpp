@@ -227,6 +227,20 @@ class FastBackend : public Backend {
       eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p);
       pq.wire_protocol().builtin.initialPeersList.push_back(loc);
     }
+    if (o.security.enabled()) {
+      auto& props = pq.properties().properties();
+      const SecurityOptions& sec = o.security;
+      auto file = [](const std::string& p) { return "file://" + p; };  // Fast DDS 2.9 reads file://PATH only
+      props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+      props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file(sec.IdentityCa()));
+      props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(sec.Certificate()));
+      props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(sec.PrivateKey()));
+      props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+      props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file(sec.PermissionsCa()));
+      props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(sec.Governance()));
+      props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(sec.Permissions()));
+      props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+    }
     listener_ = std::make_unique<ParticipantListener>();
     fdds::StatusMask mask = fdds::StatusMask::none();
     p_ = fdds::DomainParticipantFactory::get_instance()->create_participant(o.domain_id, pq, listener_.get(), mask);

@@ -13,11 +13,16 @@ struct TransportCli {
   int domain = 0;
   std::vector<std::string> interfaces;
   std::vector<std::string> peers;
+  std::string security;  // --security DIR (deploy/security/make-pki.sh); empty: unauthenticated
+  std::string identity;  // --identity NAME (coplan-topic); default: the participant name
 };
 
 // Registers the options on app (validated by CLI11: bad value -> exit 2 naming the option).
 void AddTransportOptions(CLI::App& app, TransportCli* t);
-// Builds TransportOptions; throws InputError naming the option on a bad value.
+// Builds TransportOptions; throws InputError naming the option on a bad value, and naming the
+// file when the security material is unusable (SecurityProblem). Without security, prints one
+// warning line that the participant is unauthenticated (unless COPLAN_UNAUTHENTICATED_OK is set:
+// the launcher warns once for its processes).
 TransportOptions ToTransportOptions(const TransportCli& t, const std::string& participant_name);
 
 }  // namespace coplan

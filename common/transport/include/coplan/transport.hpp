@@ -29,6 +29,25 @@ class TransportError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// DDS Security with the OMG builtin plugins (authentication PKI-DH, access control
+// Permissions, crypto AES-GCM-GMAC) from a mission's material (deploy/security/make-pki.sh).
+struct SecurityOptions {
+  std::string dir;       // empty: an unauthenticated participant (as without security)
+  std::string identity;  // the participant's identity, its folder in dir (e.g. coplan-agent-2)
+  bool enabled() const { return !dir.empty(); }
+  std::string IdentityCa() const { return dir + "/identity_ca.pem"; }
+  std::string PermissionsCa() const { return dir + "/permissions_ca.pem"; }
+  std::string Governance() const { return dir + "/governance.p7s"; }
+  std::string Certificate() const { return dir + "/" + identity + "/cert.pem"; }
+  std::string PrivateKey() const { return dir + "/" + identity + "/key.pem"; }
+  std::string Permissions() const { return dir + "/" + identity + "/permissions.p7s"; }
+};
+
+// Empty when the material of s is usable: the CAs, the certificate (valid now, issued by the
+// identity CA), the private key (matching it), governance and permissions (signed by the
+// permissions CA, unaltered). Else what is wrong, naming the file.
+std::string SecurityProblem(const SecurityOptions& s);
+
 struct TransportOptions {
   Vendor vendor = Vendor::kFast;
   int domain_id = 0;  // 0..232 (RTPS port mapping limit)
@@ -37,6 +56,7 @@ struct TransportOptions {
   // Unicast discovery peers (IPv4 addresses). Empty = 127.0.0.1 when on loopback.
   std::vector<std::string> peers;
   std::string name = "coplan";  // participant name (shows in discovery tools)
+  SecurityOptions security;
   bool IsValid(std::string* error) const;
 };
 

@@ -1,0 +1,104 @@
+// Checks a participant's DDS Security material before a vendor sees it, so that a bad file is
+// a clear error naming it (the vendors only say that the participant could not be created).
+#include <openssl/err.h>
+#include <openssl/pem.h>
+#include <openssl/pkcs7.h>
+#include <openssl/x509.h>
+#include <openssl/x509_vfy.h>
+
+#include <cstdio>
+#include <memory>
+
+#include "coplan/transport.hpp"
+
+namespace coplan {
+namespace {
+
+template <class T, void (*F)(T*)>
+struct Free {
+  void operator()(T* p) const { F(p); }
+};
+using X509Ptr = std::unique_ptr<X509, Free<X509, X509_free>>;
+using KeyPtr = std::unique_ptr<EVP_PKEY, Free<EVP_PKEY, EVP_PKEY_free>>;
+using StorePtr = std::unique_ptr<X509_STORE, Free<X509_STORE, X509_STORE_free>>;
+using StoreCtxPtr = std::unique_ptr<X509_STORE_CTX, Free<X509_STORE_CTX, X509_STORE_CTX_free>>;
+using BioPtr = std::unique_ptr<BIO, Free<BIO, BIO_free_all>>;
+using Pkcs7Ptr = std::unique_ptr<PKCS7, Free<PKCS7, PKCS7_free>>;
+
+std::string OpensslError() {
+  const unsigned long e = ERR_get_error();
+  ERR_clear_error();
+  if (e == 0) return "unknown reason";
+  char buf[256];
+  ERR_error_string_n(e, buf, sizeof buf);
+  return buf;
+}
+
+X509Ptr ReadCert(const std::string& path, std::string* why) {
+  BioPtr b(BIO_new_file(path.c_str(), "r"));
+  if (!b) {
+    *why = path + ": cannot be read";
+    return nullptr;
+  }
+  X509Ptr c(PEM_read_bio_X509(b.get(), nullptr, nullptr, nullptr));
+  if (!c) *why = path + ": not a PEM certificate (" + OpensslError() + ")";
+  return c;
+}
+
+// The certificate is valid now and signed by the CA.
+std::string Verify(X509* cert, X509* ca, const std::string& cert_path, const std::string& ca_path) {
+  StorePtr store(X509_STORE_new());
+  StoreCtxPtr ctx(X509_STORE_CTX_new());
+  if (!store || !ctx || X509_STORE_add_cert(store.get(), ca) != 1 || X509_STORE_CTX_init(ctx.get(), store.get(), cert, nullptr) != 1)
+    return cert_path + ": cannot be checked (" + OpensslError() + ")";
+  if (X509_verify_cert(ctx.get()) == 1) return "";
+  const int err = X509_STORE_CTX_get_error(ctx.get());
+  if (err == X509_V_ERR_CERT_HAS_EXPIRED) return cert_path + ": expired";
+  if (err == X509_V_ERR_CERT_NOT_YET_VALID) return cert_path + ": not yet valid";
+  return cert_path + ": not issued by " + ca_path + " (" + X509_verify_cert_error_string(err) + ")";
+}
+
+// An S/MIME document signed by the permissions CA, unaltered.
+std::string VerifySigned(const std::string& path, X509* ca, const std::string& ca_path) {
+  BioPtr in(BIO_new_file(path.c_str(), "r"));
+  if (!in) return path + ": cannot be read";
+  BIO* content = nullptr;
+  Pkcs7Ptr p7(SMIME_read_PKCS7(in.get(), &content));
+  BioPtr content_owner(content);
+  if (!p7) return path + ": not an S/MIME signed document (" + OpensslError() + ")";
+  StorePtr store(X509_STORE_new());
+  if (!store || X509_STORE_add_cert(store.get(), ca) != 1) return path + ": cannot be checked (" + OpensslError() + ")";
+  BioPtr out(BIO_new(BIO_s_mem()));
+  if (PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) != 1)
+    return path + ": its signature does not verify with " + ca_path + " (altered, or signed by another CA: " + OpensslError() + ")";
+  return "";
+}
+
+}  // namespace
+
+std::string SecurityProblem(const SecurityOptions& s) {
+  if (!s.enabled()) return "";
+  if (s.identity.empty() || s.identity.find('/') != std::string::npos || s.identity == "." || s.identity == "..")
+    return "security identity '" + s.identity + "' is not a participant name";
+  std::string why;
+  const X509Ptr id_ca = ReadCert(s.IdentityCa(), &why);
+  if (!id_ca) return why;
+  const X509Ptr perm_ca = ReadCert(s.PermissionsCa(), &why);
+  if (!perm_ca) return why;
+  const X509Ptr cert = ReadCert(s.Certificate(), &why);
+  if (!cert) return why;
+  why = Verify(cert.get(), id_ca.get(), s.Certificate(), s.IdentityCa());
+  if (!why.empty()) return why;
+  {
+    BioPtr b(BIO_new_file(s.PrivateKey().c_str(), "r"));
+    if (!b) return s.PrivateKey() + ": cannot be read";
+    KeyPtr key(PEM_read_bio_PrivateKey(b.get(), nullptr, nullptr, nullptr));
+    if (!key) return s.PrivateKey() + ": not a PEM private key (" + OpensslError() + ")";
+    if (X509_check_private_key(cert.get(), key.get()) != 1) return s.PrivateKey() + ": does not match " + s.Certificate();
+  }
+  why = VerifySigned(s.Governance(), perm_ca.get(), s.PermissionsCa());
+  if (!why.empty()) return why;
+  return VerifySigned(s.Permissions(), perm_ca.get(), s.PermissionsCa());
+}
+
+}  // namespace coplan

@@ -1,0 +1,139 @@
+#!/usr/bin/env bash
+# A mission's DDS Security material (OMG DDS Security 1.1 builtin plugins, both vendors), made
+# with Debian's openssl:
+#   DIR/identity_ca.pem, DIR/permissions_ca.pem       the two CAs' certificates (their keys in DIR/private/)
+#   DIR/governance.p7s                                discovery, liveliness and every coplan topic
+#                                                     encrypted; unauthenticated participants refused
+#   DIR/<participant>/{cert.pem,key.pem,permissions.p7s}
+#                                                     one identity per process (CN = its participant
+#                                                     name, e.g. coplan-agent-2) and its least-privilege
+#                                                     grant, signed by the permissions CA
+# Participants: every process of the scenario (coplan-launch --print-processes), the launcher's
+# watcher (coplan-launch) and an operator identity for coplan-topic (reads every topic, writes none).
+#   make-pki.sh --config SCENARIO --out DIR [--consensus] [--days N] [--bin BUILD/bin]
+# Domains 0..230 (Cyclone DDS refuses a larger id in these documents).
+# Re-runnable: the CAs are kept when DIR has them (so existing identities stay valid), every
+# identity and document is remade. Private keys are readable by their owner only (0600).
+set -euo pipefail
+CONFIG="" OUT="" CONSENSUS=0 DAYS=3650
+BIN="$(cd "$(dirname "$0")/../.." && pwd)/build/bin"
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --config) CONFIG="$2"; shift 2 ;;
+    --out) OUT="$2"; shift 2 ;;
+    --consensus) CONSENSUS=1; shift ;;
+    --days) DAYS="$2"; shift 2 ;;
+    --bin) BIN="$2"; shift 2 ;;
+    *) echo "make-pki.sh: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+done
+[ -n "$CONFIG" ] && [ -n "$OUT" ] || { echo "make-pki.sh: --config SCENARIO and --out DIR are required" >&2; exit 2; }
+[[ "$DAYS" =~ ^[0-9]+$ ]] && [ "$DAYS" -ge 1 ] || { echo "make-pki.sh: --days must be a positive integer, got '$DAYS'" >&2; exit 2; }
+command -v openssl > /dev/null || { echo "make-pki.sh: needs openssl (apt-get install openssl)" >&2; exit 2; }
+PROCS="$("$BIN/coplan-launch" --config "$CONFIG" --print-processes)"
+umask 077
+mkdir -p "$OUT/private"
+NOT_BEFORE="$(date -u +%Y-%m-%dT%H:%M:%S)"
+NOT_AFTER="$(date -u -d "+$DAYS days" +%Y-%m-%dT%H:%M:%S)"
+
+ca() {  # name
+  local key="$OUT/private/$1_key.pem" cert="$OUT/$1.pem"
+  if [ ! -f "$key" ] || [ ! -f "$cert" ]; then
+    openssl ecparam -name prime256v1 -genkey -noout -out "$key"
+    openssl req -x509 -new -key "$key" -sha256 -days "$DAYS" -subj "/CN=coplan mission $1" -out "$cert" 2> /dev/null
+  fi
+  chmod 0644 "$cert"
+}
+ca identity_ca
+ca permissions_ca
+
+sign() {  # in.xml out.p7s
+  openssl smime -sign -in "$1" -text -out "$2" -signer "$OUT/permissions_ca.pem" -inkey "$OUT/private/permissions_ca_key.pem"
+  chmod 0644 "$2"
+}
+
+topics() { for t in "$@"; do printf '<topic>coplan/%s</topic>' "$t"; done; }
+
+cat > "$OUT/governance.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id_range><min>0</min><max>230</max></id_range></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <rtps_protection_kind>NONE</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>coplan/*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+XML
+sign "$OUT/governance.xml" "$OUT/governance.p7s"
+
+identity() {  # participant publish-topics subscribe-topics
+  local name="$1" dir="$OUT/$1"
+  mkdir -p "$dir"
+  openssl ecparam -name prime256v1 -genkey -noout -out "$dir/key.pem"
+  openssl req -new -key "$dir/key.pem" -subj "/CN=$name" -out "$dir/req.pem" 2> /dev/null
+  openssl x509 -req -in "$dir/req.pem" -CA "$OUT/identity_ca.pem" -CAkey "$OUT/private/identity_ca_key.pem" \
+    -CAcreateserial -CAserial "$OUT/private/identity_ca.srl" -days "$DAYS" -sha256 -out "$dir/cert.pem" 2> /dev/null
+  rm -f "$dir/req.pem"
+  chmod 0600 "$dir/key.pem"
+  chmod 0644 "$dir/cert.pem"
+  local pub="" sub=""
+  [ -n "$2" ] && pub="<publish><topics>$(topics $2)</topics></publish>"
+  [ -n "$3" ] && sub="<subscribe><topics>$(topics $3)</topics></subscribe>"
+  cat > "$dir/permissions.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
+  <permissions>
+    <grant name="$name">
+      <subject_name>CN=$name</subject_name>
+      <validity><not_before>$NOT_BEFORE</not_before><not_after>$NOT_AFTER</not_after></validity>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>230</max></id_range></domains>
+        $pub
+        $sub
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>
+XML
+  sign "$dir/permissions.xml" "$dir/permissions.p7s"
+}
+
+ALL="Measurement AgentStatus CenterEstimate Parameters MapProbe FieldMap Waypoint ConsensusMsg"
+if [ "$CONSENSUS" = 1 ]; then
+  # Consensus: the agents are the fusion (one of them publishes the formation's estimate).
+  AGENT_PUB="Measurement AgentStatus ConsensusMsg CenterEstimate Parameters"
+  AGENT_SUB="Waypoint ConsensusMsg MapProbe"
+else
+  AGENT_PUB="Measurement AgentStatus"
+  AGENT_SUB="Waypoint"
+fi
+while read -r role index; do
+  case "$role" in
+    agent) identity "coplan-agent-$index" "$AGENT_PUB" "$AGENT_SUB" ;;
+    fusion) identity "coplan-fusion-$index" "CenterEstimate Parameters" "Measurement AgentStatus" ;;
+    planner) identity "coplan-planner-$index" "Waypoint" "CenterEstimate MapProbe" ;;
+    mapper) identity "coplan-mapper" "MapProbe FieldMap" "CenterEstimate Parameters AgentStatus Measurement" ;;
+  esac
+done <<< "$PROCS"
+identity coplan-launch "" "AgentStatus"
+identity coplan-topic "" "$ALL"
+echo "make-pki.sh: mission security material in $OUT ($(echo "$PROCS" | wc -l) processes, coplan-launch, coplan-topic)"

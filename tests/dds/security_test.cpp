@@ -1,0 +1,247 @@
+// DDS Security (issue: secure missions): a mission's PKI (deploy/security/make-pki.sh), secure
+// lockstep runs equal to plain ones, outsiders and wrong roles shut out, no payload readable on
+// the wire, bad material refused naming the file. Each test process runs in its own network
+// namespace (netns_run.sh), loopback only.
+#include <gtest/gtest.h>
+#include <arpa/inet.h>
+#include <linux/if_packet.h>
+#include <net/ethernet.h>
+#include <net/if.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <iterator>
+#include <sstream>
+#include <thread>
+
+#include "../run_test_util.hpp"
+
+namespace {
+
+using namespace coplan::testing;
+namespace fs = std::filesystem;
+
+const std::string kPki = std::string(COPLAN_SOURCE_DIR) + "/deploy/security/make-pki.sh";
+
+// Exit code and combined output of a shell command.
+int ShellOut(const std::string& cmd, std::string* out) {
+  out->clear();
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return -1;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  const int rc = pclose(p);
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// One mission's material per test (and per scenario copy).
+std::string MakePki(const std::string& scenario, const std::string& tag, const std::string& extra = "") {
+  const std::string dir = ::testing::TempDir() + "/coplan_pki_" + tag;
+  fs::remove_all(dir);
+  std::string out;
+  const int rc = ShellOut(kPki + " --config " + scenario + " --out " + dir + " --bin " + kBin + " " + extra, &out);
+  EXPECT_EQ(rc, 0) << out;
+  return dir;
+}
+
+const std::string kSteps = " --set time.steps=40";
+
+class SecureRun : public ::testing::TestWithParam<std::string> {};
+
+// A secure lockstep run gives the plain run's trace (1e-9 rule), while an outsider without a
+// certificate publishes rogue Waypoints and Measurements and tries to read, and a process with
+// an agent's identity tries to publish a Waypoint: neither changes anything.
+TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
+  const std::string dds = GetParam();
+  const std::string tag = "secure_" + dds;
+  const std::string sc = PrivateScenario("default", tag);
+  const std::string pki = MakePki(sc, tag);
+  const std::string base = ::testing::TempDir() + "/coplan_" + tag;
+  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --dds " + dds + kSteps;
+  ASSERT_EQ(Shell(launch + " --out " + base + "/plain"), 0);
+
+  std::atomic<bool> done{false};
+  // The outsider: rogue samples on real agent ids, every 50 ms, for the whole secure run.
+  auto outsider = std::async(std::launch::async, [&] {
+    int sent = 0;
+    while (!done) {
+      Shell(kBin + "coplan-topic pub --dds " + dds + R"( Waypoint '{"agent_id": 0, "step": 5, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)");
+      Shell(kBin + "coplan-topic pub --dds " + dds + R"( Measurement '{"agent_id": 1, "step": 5, "x_m": 1, "y_m": 1, "value": 1e6, "noise_std": 20, "valid": true}' --wait-readers 1 --timeout 2)");  // matched to the eavesdropper
+      ++sent;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return sent;
+  });
+  auto eavesdropper = std::async(std::launch::async, [&] {
+    std::string out;
+    ShellOut(kBin + "coplan-topic echo Measurement --timeout 8 --dds " + dds, &out);
+    // What it heard beyond the outsider's own rogue readings (value 1e6): the mission's.
+    std::istringstream lines(out);
+    std::string heard;
+    for (std::string line; std::getline(lines, line);)
+      if (line.find("\"agent_id\"") != std::string::npos && line.find("\"value\":1000000.0") == std::string::npos) heard += line + "\n";
+    // Positive control: it was listening (it heard the outsider's own rogue readings).
+    const bool listening = out.find("\"value\":1000000.0") != std::string::npos;
+    return std::make_pair(listening, heard);
+  });
+  std::string wrong_role;
+  const int wrong_rc = ShellOut(kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0" +
+                                    R"( Waypoint '{"agent_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
+                                &wrong_role);
+  std::string out;
+  const int rc = ShellOut(launch + " --security " + pki + " --out " + base + "/secure", &out);
+  done = true;
+  const int sent = outsider.get();
+  const auto eaves = eavesdropper.get();
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_EQ(out.find("DDS Security is off"), std::string::npos) << out;
+  ExpectSameTrace(base + "/plain/trace.csv", base + "/secure/trace.csv");
+  EXPECT_GT(sent, 0);
+  EXPECT_TRUE(eaves.first) << "the eavesdropper heard nothing at all: not a test of the secure mission";
+  EXPECT_EQ(eaves.second, "") << "an outsider read a secure mission's Measurements";
+  EXPECT_NE(wrong_rc, 0) << "an agent's identity published a Waypoint: " << wrong_role;
+  EXPECT_NE(wrong_role.find("Waypoint"), std::string::npos) << wrong_role;
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"), [](const auto& i) { return i.param; });
+
+// Captures every packet on the namespace's loopback while f runs; returns them concatenated.
+std::string CaptureLoopback(const std::function<void()>& f, bool* ok) {
+  *ok = false;
+  const int s = socket(AF_PACKET, SOCK_RAW, htons(ETH_P_ALL));
+  if (s < 0) return "";
+  sockaddr_ll sll{};
+  sll.sll_family = AF_PACKET;
+  sll.sll_protocol = htons(ETH_P_ALL);
+  sll.sll_ifindex = static_cast<int>(if_nametoindex("lo"));
+  timeval tv{0, 100000};
+  setsockopt(s, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  if (bind(s, reinterpret_cast<sockaddr*>(&sll), sizeof sll) != 0) {
+    close(s);
+    return "";
+  }
+  std::atomic<bool> stop{false};
+  std::string bytes;
+  std::thread reader([&] {
+    std::vector<char> buf(65536);
+    while (!stop) {
+      const ssize_t n = recv(s, buf.data(), buf.size(), 0);
+      if (n > 0) bytes.append(buf.data(), static_cast<size_t>(n));
+    }
+  });
+  f();
+  stop = true;
+  reader.join();
+  close(s);
+  *ok = true;
+  return bytes;
+}
+
+class Wire : public ::testing::TestWithParam<std::string> {};
+
+// A marker reading published by an agent's identity and received by the operator's: absent from
+// every captured packet in secure mode, present in plain mode (the positive control).
+TEST_P(Wire, NoPayloadIsReadableWhenSecure) {
+  const std::string dds = GetParam();
+  const std::string sc = PrivateScenario("default", "wire_" + dds);
+  const std::string pki = MakePki(sc, "wire_" + dds);
+  const double marker = 12345.678901234;
+  std::string marker_bytes(sizeof marker, '\0');
+  std::memcpy(&marker_bytes[0], &marker, sizeof marker);  // CDR little-endian, as on this host
+  auto exchange = [&](const std::string& sec_pub, const std::string& sec_echo, std::string* echoed) {
+    bool ok = false;
+    const std::string bytes = CaptureLoopback(
+        [&] {
+          auto echo = std::async(std::launch::async, [&] {
+            std::string out;
+            ShellOut(kBin + "coplan-topic echo Measurement --count 1 --timeout 20 --dds " + dds + sec_echo, &out);
+            return out;
+          });
+          std::string out;
+          ShellOut(kBin + "coplan-topic pub --dds " + dds + sec_pub +
+                       R"( Measurement '{"agent_id": 0, "step": 1, "x_m": 1, "y_m": 1, "value": 12345.678901234, "noise_std": 20, "valid": true}' --timeout 20)",
+                   &out);
+          *echoed = echo.get();
+        },
+        &ok);
+    if (!ok) return std::string();
+    return bytes;
+  };
+  std::string echoed;
+  const std::string plain = exchange("", "", &echoed);
+  if (plain.empty()) GTEST_SKIP() << "no raw socket on loopback here (needs CAP_NET_RAW)";
+  ASSERT_NE(echoed.find("12345.678901234"), std::string::npos) << "plain exchange failed: " << echoed;
+  EXPECT_NE(plain.find(marker_bytes), std::string::npos) << "positive control: the marker should be on the wire in plain mode";
+  const std::string secure = exchange(" --security " + pki + " --identity coplan-agent-0", " --security " + pki, &echoed);
+  ASSERT_NE(echoed.find("12345.678901234"), std::string::npos) << "secure exchange failed: " << echoed;
+  EXPECT_GT(secure.size(), 1000u);
+  EXPECT_EQ(secure.find(marker_bytes), std::string::npos) << "the marker is readable on the wire in secure mode";
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, Wire, ::testing::Values("fast", "cyclone"), [](const auto& i) { return i.param; });
+
+// Bad material: each refused before anything starts, exit 2, naming the file.
+TEST(Security, BadMaterialExitsTwoNamingTheFile) {
+  const std::string sc = PrivateScenario("default", "bad_pki");
+  const std::string pki = MakePki(sc, "bad_pki");
+  const std::string other = MakePki(sc, "bad_pki_other");  // another mission's CAs
+  const std::string agent = pki + "/coplan-agent-1";
+  auto expect_refused = [&](const std::string& what, const std::string& needle) {
+    std::string out;
+    EXPECT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + ::testing::TempDir() + "/bad_pki_out --security " + pki, &out), 2)
+        << what << ": " << out;
+    EXPECT_NE(out.find(needle), std::string::npos) << what << ": " << out;
+  };
+  // A certificate of another CA (the mission's CA replaced: every old certificate is revoked).
+  fs::copy_file(agent + "/cert.pem", agent + "/cert.pem.good");
+  fs::copy_file(other + "/coplan-agent-1/cert.pem", agent + "/cert.pem", fs::copy_options::overwrite_existing);
+  expect_refused("foreign certificate", "coplan-agent-1/cert.pem: not issued by");
+  fs::rename(agent + "/cert.pem.good", agent + "/cert.pem");
+  // A key that is not the certificate's.
+  fs::copy_file(agent + "/key.pem", agent + "/key.pem.good");
+  fs::copy_file(pki + "/coplan-agent-2/key.pem", agent + "/key.pem", fs::copy_options::overwrite_existing);
+  expect_refused("mismatched key", "coplan-agent-1/key.pem: does not match");
+  fs::rename(agent + "/key.pem.good", agent + "/key.pem");
+  // Tampered permissions: an agent granting itself Waypoint.
+  {
+    std::string p7 = Slurp(agent + "/permissions.p7s");
+    const size_t at = p7.find("<topic>coplan/Measurement</topic>");
+    ASSERT_NE(at, std::string::npos);
+    p7.replace(at, std::strlen("<topic>coplan/Measurement</topic>"), "<topic>coplan/Waypoint</topic>   ");
+    std::ofstream(agent + "/permissions.p7s", std::ios::trunc) << p7;
+  }
+  expect_refused("tampered permissions", "coplan-agent-1/permissions.p7s: its signature does not verify");
+  // An expired certificate: issued by the mission's CA, valid for one day in 2020.
+  const std::string cnf = agent + "/ca.cnf";
+  std::ofstream(cnf) << "[ca]\ndefault_ca = x\n[x]\ndatabase = " << agent << "/index.txt\nnew_certs_dir = " << agent
+                     << "\nserial = " << agent << "/serial\ndefault_md = sha256\npolicy = p\n[p]\ncommonName = supplied\n";
+  std::ofstream(agent + "/index.txt").close();
+  std::ofstream(agent + "/serial") << "1000\n";
+  std::string out;
+  ASSERT_EQ(ShellOut("openssl req -new -key " + agent + "/key.pem -subj /CN=coplan-agent-1 -out " + agent + "/req.pem && openssl ca -batch -config " +
+                         cnf + " -cert " + pki + "/identity_ca.pem -keyfile " + pki + "/private/identity_ca_key.pem -startdate 20200101000000Z" +
+                         " -enddate 20200102000000Z -in " + agent + "/req.pem -out " + agent + "/cert.pem",
+                     &out),
+            0)
+      << out;
+  expect_refused("expired certificate", "coplan-agent-1/cert.pem: expired");
+  // Mixed vendors with security: refused, with the reason.
+  EXPECT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --dds mixed --security " + other, &out), 2) << out;
+  EXPECT_NE(out.find("DH key agreement"), std::string::npos) << out;
+  fs::remove_all(pki);
+  fs::remove_all(other);
+}
+
+}  // namespace
