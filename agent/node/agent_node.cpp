@@ -68,6 +68,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
   }
   Eigen::Vector2d target = pos;
   bool planner_heard = false, planner_lost = false;
+  long long rejected_waypoints = 0;
   std::vector<double> latency_ms;
   latency_ms.reserve(static_cast<size_t>(lo.steps));
   // An agent that fell behind the mission (stopped, SIGSTOP/SIGCONT, or starved of CPU) skips
@@ -105,6 +106,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     if (consensus) consensus->Step(k, pos, m.valid ? m.value : NAN);
     st.step = k;
     st.stamp_ns = m.stamp_ns;
+    st.rejected_waypoints = static_cast<uint32_t>(rejected_waypoints + wps->refused());  // non-finite + refused on reception
     st.x_m = pos.x();
     st.y_m = pos.y();
     status->Write(st);
@@ -133,7 +135,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
       planner_heard = true;
       latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written).count());
       if (std::isfinite(w.x_m) && std::isfinite(w.y_m)) target = Eigen::Vector2d(w.x_m, w.y_m);
-      else ++st.rejected_waypoints;
+      else ++rejected_waypoints;
     } else if (consensus && planner_heard) {
       if (!planner_lost) std::cerr << "coplan-agent " << id << ": planner silent at step " << k << ", planning locally\n";
       planner_lost = true;

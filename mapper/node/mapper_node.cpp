@@ -262,6 +262,14 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
                {"missing_readings", static_cast<double>(missing_readings)},
                {"agent_missed_waypoints", missed},
                {"lost_agents", static_cast<double>(outages.outages().size())}};
+  // Samples refused on reception (inbound.hpp), per topic: the mapper's, and the agents' waypoints.
+  double agent_rejected = 0;
+  for (const auto& kv : last_status) agent_rejected += kv.second.rejected_waypoints;
+  sum.extra.insert(sum.extra.end(), {{"refused_CenterEstimate", static_cast<double>(est_r->refused())},
+                                     {"refused_Parameters", static_cast<double>(par_r->refused())},
+                                     {"refused_AgentStatus", static_cast<double>(status_r->refused())},
+                                     {"agent_rejected_waypoints", agent_rejected}});
+  if (meas_r) sum.extra.push_back({"refused_Measurement", static_cast<double>(meas_r->refused())});
   AppendHoldout(mapper.holdout(), &sum);
   if (interrupted_at >= 0) sum.extra.push_back({"interrupted_at_step", static_cast<double>(interrupted_at)});
   if (const EnsembleEstimator* en = mapper.ensemble()) {

@@ -117,6 +117,39 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
 
 INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"), [](const auto& i) { return i.param; });
 
+// Without security: rogue samples beyond any mission's bounds (a waypoint 40 m outside the
+// domain, theta = 1e300, an estimate centred 100 m away) are refused on reception and counted in
+// summary.json, and the run's trace is the clean run's.
+TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
+  const std::string sc = PrivateScenario("default", "defence");
+  const std::string base = ::testing::TempDir() + "/coplan_defence";
+  // 200 steps (several seconds): the attack lands while the run is under way.
+  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --set time.steps=200";
+  ASSERT_EQ(Shell(launch + " --out " + base + "/clean"), 0);
+  std::atomic<bool> done{false};
+  auto rogue = std::async(std::launch::async, [&] {
+    int rounds = 0;
+    while (!done) {
+      // Each waits for a matched reader (a mission process) for up to 2 s, so it is delivered.
+      Shell(kBin + R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 5, "x_m": 40, "y_m": 40, "max_speed_m_s": 1}' --timeout 2)");
+      Shell(kBin + R"(coplan-topic pub Parameters '{"formation_id": 0, "step": 5, "terms": "lap", "theta": [1e300], "cov": [1], "valid": true}' --timeout 2)");
+      Shell(kBin + R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 100, "center_y_m": 1, "valid": true}' --timeout 2)");
+      ++rounds;
+    }
+    return rounds;
+  });
+  std::string out;
+  const int rc = ShellOut(launch + " --out " + base + "/attacked", &out);
+  done = true;
+  EXPECT_GT(rogue.get(), 0);
+  ASSERT_EQ(rc, 0) << out;
+  ExpectSameTrace(base + "/clean/trace.csv", base + "/attacked/trace.csv");
+  const auto s = Summary(base + "/attacked");
+  EXPECT_GE(s["refused_Parameters"].get<double>() + s["refused_CenterEstimate"].get<double>() + s["agent_rejected_waypoints"].get<double>(), 1)
+      << s.dump();
+  EXPECT_NE(out.find("refused a coplan/"), std::string::npos) << "no refusal logged: " << out;
+}
+
 // Captures every packet on the namespace's loopback while f runs; returns them concatenated.
 std::string CaptureLoopback(const std::function<void()>& f, bool* ok) {
   *ok = false;

@@ -94,6 +94,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   b.steps = 1000;
   b.terms = 3;
   b.max_grid_nodes = 1024;
+  b.x_lo = b.y_lo = -1;  // a 3.5 m domain with its margin
+  b.x_hi = b.y_hi = 4.5;
   wire::VisitKind(kind, [&](auto tag) {
     using T = decltype(tag);
     T s;

@@ -70,6 +70,37 @@ TEST(Inbound, MeasurementIdsPositionAndValue) {
   ExpectRefused(bad, "noise_std");
 }
 
+// Defence in depth without security: positions outside the domain's box, readings and theta
+// beyond any physical value are refused.
+TEST(Inbound, PositionsReadingsAndThetaAreBounded) {
+  InboundBounds b = Bounds();
+  b.x_lo = b.y_lo = -1;
+  b.x_hi = b.y_hi = 4.5;
+  wire::Waypoint w;
+  w.x_m = 4.4;
+  w.y_m = -0.9;
+  EXPECT_EQ(WhyInadmissible(w, b), "");
+  w.x_m = 40;
+  EXPECT_EQ(WhyInadmissible(w, b).rfind("position (40, -0.9): outside the domain", 0), 0u) << WhyInadmissible(w, b);
+  wire::Measurement m;
+  m.x_m = m.y_m = 1;
+  m.valid = true;
+  m.value = 1e300;
+  EXPECT_EQ(WhyInadmissible(m, b).rfind("value 1e+300: beyond", 0), 0u) << WhyInadmissible(m, b);
+  wire::Parameters p;
+  p.terms = "lap,z_x";
+  p.theta = {1e300, 0};
+  p.cov = {1, 0, 0, 1};
+  EXPECT_EQ(WhyInadmissible(p, b).rfind("theta[] 1e+300: beyond", 0), 0u) << WhyInadmissible(p, b);
+  wire::MapProbe pr;
+  pr.has_target = true;
+  pr.target_x_m = -5;
+  EXPECT_EQ(WhyInadmissible(pr, b).rfind("position (-5, 0)", 0), 0u) << WhyInadmissible(pr, b);
+  b.x_hi = -2;  // an empty box
+  std::string why;
+  EXPECT_FALSE(b.IsValid(&why));
+}
+
 TEST(Inbound, ParametersSizesFollowTheMissionsTerms) {
   wire::Parameters p;
   p.formation_id = 0;

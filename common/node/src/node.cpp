@@ -51,6 +51,16 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   b.steps = lo_.steps;
   b.terms = static_cast<int>(lo_.terms.size());
   b.max_grid_nodes = kMaxGridNodes;
+  // Positions inside the domain plus a margin: twice the widest formation (its agents sit about
+  // its centre), at least kInboundMarginM.
+  double reach = 0;
+  for (const auto& f : lo_.formations)
+    for (const auto& off : f.offsets) reach = std::max(reach, off.norm());
+  const double margin = std::max(kInboundMarginM, 2 * reach);
+  b.x_lo = -margin;
+  b.y_lo = -margin;
+  b.x_hi = sc_.domain().lx_m() + margin;
+  b.y_hi = sc_.domain().ly_m() + margin;
   p_->SetInbound(b);
 }
 

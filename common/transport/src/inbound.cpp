@@ -39,7 +39,23 @@ class Rules {
   Rules& Formation(int id, const InboundBounds& b) { return Range("formation_id", id, 0, b.formations - 1); }
   // Step `steps` is the state after the last step (the final waypoint and status).
   Rules& Step(int k, const InboundBounds& b) { return Range("step", k, 0, b.steps); }
-  Rules& Position(double x, double y) { return Finite("x_m", x).Finite("y_m", y); }
+  Rules& Position(double x, double y, const InboundBounds& b) {
+    Finite("x_m", x).Finite("y_m", y);
+    if (why_.empty() && !(x >= b.x_lo && x <= b.x_hi && y >= b.y_lo && y <= b.y_hi)) {
+      std::ostringstream m;
+      m << "position (" << x << ", " << y << "): outside the domain and its margin";
+      why_ = m.str();
+    }
+    return *this;
+  }
+  Rules& AtMost(const char* field, double v, double bound) {
+    if (why_.empty() && !(std::abs(v) <= bound)) {
+      std::ostringstream m;
+      m << field << " " << v << ": beyond +-" << bound;
+      why_ = m.str();
+    }
+    return *this;
+  }
   std::string why() const { return why_; }
 
  private:
@@ -49,26 +65,29 @@ class Rules {
 }  // namespace
 
 bool InboundBounds::IsValid(std::string* error) const {
-  if (agents >= 1 && formations >= 1 && formations <= agents && steps >= 1 && terms >= 0 && max_grid_nodes >= 1) return true;
-  if (error) *error = "inbound bounds need agents >= formations >= 1, steps >= 1, terms >= 0";
+  if (agents >= 1 && formations >= 1 && formations <= agents && steps >= 1 && terms >= 0 && max_grid_nodes >= 1 && x_lo < x_hi &&
+      y_lo < y_hi && max_abs_reading > 0 && max_abs_theta > 0)
+    return true;
+  if (error) *error = "inbound bounds need agents >= formations >= 1, steps >= 1, terms >= 0, a box with lo < hi, positive value bounds";
   return false;
 }
 
 std::string WhyInadmissible(const wire::Measurement& s, const InboundBounds& b) {
   Rules r;
-  r.Ids(s, b).Position(s.x_m, s.y_m).NonNegative("noise_std", s.noise_std);
-  if (s.valid) r.Finite("value", s.value);  // an invalid reading's value is not used
+  r.Ids(s, b).Position(s.x_m, s.y_m, b).NonNegative("noise_std", s.noise_std);
+  if (s.valid) r.Finite("value", s.value).AtMost("value", s.value, b.max_abs_reading);  // an invalid reading's value is not used
   return r.why();
 }
 
 std::string WhyInadmissible(const wire::AgentStatus& s, const InboundBounds& b) {
-  return Rules().Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m)
+  return Rules().Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m, b)
       .NonNegative("speed_limit_m_s", s.speed_limit_m_s).why();
 }
 
 std::string WhyInadmissible(const wire::CenterEstimate& s, const InboundBounds& b) {
   Rules r;
-  r.Formation(s.formation_id, b).Step(s.step, b).Finite("center_x_m", s.center_x_m).Finite("center_y_m", s.center_y_m);
+  r.Formation(s.formation_id, b).Step(s.step, b).Finite("center_x_m", s.center_x_m).Finite("center_y_m", s.center_y_m)
+      .Position(s.center_x_m, s.center_y_m, b);
   r.Range("lost_agents (count)", static_cast<long long>(s.lost_agents.size()), 0, b.agents);
   for (int32_t id : s.lost_agents) r.Range("lost_agents[]", id, 0, b.agents - 1);
   return r.why();
@@ -84,13 +103,14 @@ std::string WhyInadmissible(const wire::Parameters& s, const InboundBounds& b) {
   size_t named = s.terms.empty() ? 0 : 1;
   for (char c : s.terms) named += c == ',';
   r.Size("terms (names)", named, m);
+  for (double t : s.theta) r.AtMost("theta[]", t, b.max_abs_theta);
   return r.why();
 }
 
 std::string WhyInadmissible(const wire::MapProbe& s, const InboundBounds& b) {
   Rules r;
-  r.Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m);
-  if (s.has_target) r.Finite("target_x_m", s.target_x_m).Finite("target_y_m", s.target_y_m);
+  r.Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m, b);
+  if (s.has_target) r.Finite("target_x_m", s.target_x_m).Finite("target_y_m", s.target_y_m).Position(s.target_x_m, s.target_y_m, b);
   return r.why();
 }
 
@@ -108,7 +128,7 @@ std::string WhyInadmissible(const wire::FieldMap& s, const InboundBounds& b) {
 }
 
 std::string WhyInadmissible(const wire::Waypoint& s, const InboundBounds& b) {
-  return Rules().Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m)
+  return Rules().Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m, b)
       .NonNegative("max_speed_m_s", s.max_speed_m_s).why();
 }
 

@@ -35,6 +35,10 @@ std::vector<int> AgentsOf(const LoopOptions& lo, int formation);
 // Throws InputError naming --formation when the scenario has no such formation.
 void CheckFormation(const LoopOptions& lo, int formation);
 
+// Samples with positions farther than this (or than twice the widest formation) outside the
+// domain are refused on reception (inbound.hpp).
+constexpr double kInboundMarginM = 1.0;
+
 class Node {
  public:
   Node(const NodeArgs& a, const std::string& name);

@@ -16,6 +16,11 @@ struct InboundBounds {
   int steps = 0;       // steps 0..steps (step `steps`: the state after the last step)
   int terms = 0;       // PDE terms of a Parameters sample
   int max_grid_nodes = 1024;  // nodes per axis of a FieldMap
+  // Positions (readings, status, waypoints, probes, estimates' centres) inside this box: the
+  // domain plus a margin. Default: anywhere finite.
+  double x_lo = -1e300, x_hi = 1e300, y_lo = -1e300, y_hi = 1e300;
+  double max_abs_reading = 1e12;  // |value| of a valid Measurement (no sensor reads beyond)
+  double max_abs_theta = 1e3;     // |theta_i| of Parameters: 1e3 m2/s, m/s or 1/s is no physical field
   bool IsValid(std::string* error) const;
 };
 
