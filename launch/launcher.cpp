@@ -165,7 +165,8 @@ std::map<std::string, Host> ReadHosts(const std::string& path, const std::vector
   return hosts;
 }
 
-int RunLaunch(const LaunchArgs& a) {
+int RunLaunch(const LaunchArgs& given) {
+  LaunchArgs a = given;  // with the scenario's defaults filled in below
   // Validate the whole scenario once, before anything starts (exit 2 on a bad config).
   std::vector<std::string> sets = a.overrides;
   if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
@@ -238,6 +239,7 @@ int RunLaunch(const LaunchArgs& a) {
       netns_fds[h.netns] = fd;
     }
   }
+  if (a.security.empty()) a.security = sc.runtime().security();  // --security wins over runtime.security
   if (!a.security.empty()) {
     // Fast DDS 2.9.1 (Debian 12) initiates the handshake with DH+MODP-2048 and sends its public
     // key as raw bytes; Cyclone DDS 0.10 expects a DER INTEGER there, so a secure pair fails

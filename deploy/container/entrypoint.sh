@@ -7,6 +7,7 @@
 #   COPLAN_INTERFACE   IPv4 address, or an interface name (e.g. eth0) resolved here -> --interface
 #   COPLAN_PEERS       space/comma separated IPv4 addresses or host names          -> --peer ...
 #   COPLAN_SET         ';'-separated key=value overrides  -> --set ...
+#   COPLAN_SECURITY    DDS Security material (make-pki.sh) -> --security (agent ... topic, launch)
 # Inside a container the interface is the container's own address on its network (loopback is
 # the default of the programs and would reach nobody).
 set -eu
@@ -14,7 +15,7 @@ role=${1:-}
 case "$role" in
   agent|fusion|mapper|planner|sim|launch|topic|netsim) shift ;;
   ""|-h|--help)
-    sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
     exit 0 ;;
   *) echo "entrypoint: unknown role '$role' (agent, fusion, mapper, planner, sim, launch, topic, netsim)" >&2; exit 2 ;;
 esac
@@ -31,6 +32,10 @@ resolve() {  # a host name or an address -> an IPv4 address
 case "$role" in
   agent|fusion|mapper|planner|sim|launch)
     case " $* " in *" --config "*) ;; *) set -- "$@" --config "$COPLAN_CONFIG" ;; esac ;;
+esac
+case "$role" in
+  agent|fusion|mapper|planner|topic|launch)
+    [ -n "${COPLAN_SECURITY:-}" ] && set -- "$@" --security "$COPLAN_SECURITY" ;;
 esac
 case "$role" in
   agent|fusion|mapper|planner|topic)

@@ -20,6 +20,8 @@
 #include <sstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "../run_test_util.hpp"
 
 namespace {
@@ -256,6 +258,16 @@ TEST(Security, BadMaterialExitsTwoNamingTheFile) {
     std::ofstream(agent + "/permissions.p7s", std::ios::trunc) << p7;
   }
   expect_refused("tampered permissions", "coplan-agent-1/permissions.p7s: its signature does not verify");
+  {
+    // runtime.security in the scenario (relative to the scenario file) stands for --security.
+    nlohmann::json j = ReadJson(sc);
+    j["runtime"]["security"] = fs::relative(pki, fs::path(sc).parent_path()).string();
+    const std::string with_key = fs::path(sc).parent_path().string() + "/with_security.json";
+    std::ofstream(with_key) << j.dump(2);
+    std::string out;
+    EXPECT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + with_key + " --out " + ::testing::TempDir() + "/bad_pki_out", &out), 2) << out;
+    EXPECT_NE(out.find("coplan-agent-1/permissions.p7s: its signature does not verify"), std::string::npos) << out;
+  }
   // An expired certificate: issued by the mission's CA, valid for one day in 2020.
   const std::string cnf = agent + "/ca.cnf";
   std::ofstream(cnf) << "[ca]\ndefault_ca = x\n[x]\ndatabase = " << agent << "/index.txt\nnew_certs_dir = " << agent

@@ -61,6 +61,8 @@ check test "$(tail -n 1 "$tmp/sim/trace.csv" | cut -d, -f1)" = 11
 COPLAN_INTERFACE=nosuchif0 "$EP" agent --id 0 > "$tmp/if.err" 2>&1; check test $? -eq 2
 check grep -q "nosuchif0" "$tmp/if.err"
 COPLAN_DDS=lava "$EP" agent --id 0 > /dev/null 2>&1; check test $? -eq 2
+COPLAN_SECURITY=/nonexistent "$EP" agent --id 0 > "$tmp/sec.err" 2>&1; check test $? -eq 2
+check grep -q -- "--security" "$tmp/sec.err"
 "$EP" --help | grep -q COPLAN_PEERS; check test $? -eq 0
 
 echo "$fails failure(s)"

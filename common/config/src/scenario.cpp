@@ -506,6 +506,9 @@ config::Scenario LoadScenario(const std::string& path, const std::vector<std::st
     sg->set_baseline_csv((dir / sg->baseline_csv()).lexically_normal().string());
   auto* ncf = s.mutable_field()->mutable_netcdf();
   if (!ncf->path().empty() && std::filesystem::path(ncf->path()).is_relative()) ncf->set_path((dir / ncf->path()).lexically_normal().string());
+  auto* rt = s.mutable_runtime();
+  if (!rt->security().empty() && std::filesystem::path(rt->security()).is_relative())
+    rt->set_security((dir / rt->security()).lexically_normal().string());
   ValidateScenario(s);
   return s;
 }

@@ -44,7 +44,9 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   period_s_ = lo_.ts_s / sc_.runtime().rate();
   epoch_ = a.start_ns > 0 ? std::chrono::system_clock::time_point(std::chrono::nanoseconds(a.start_ns))
                           : std::chrono::system_clock::now() + std::chrono::seconds(1);
-  p_ = std::make_unique<Participant>(ToTransportOptions(a.transport, name));
+  TransportCli t = a.transport;
+  if (t.security.empty()) t.security = sc_.runtime().security();  // --security wins over runtime.security
+  p_ = std::make_unique<Participant>(ToTransportOptions(t, name));
   InboundBounds b;
   b.agents = static_cast<int>(AgentLayout(lo_).size());
   b.formations = static_cast<int>(lo_.formations.size());
