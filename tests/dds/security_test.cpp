@@ -102,6 +102,10 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
   const int wrong_rc = ShellOut(kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0" +
                                     R"( Waypoint '{"agent_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
                                 &wrong_role);
+  std::string wrong_params;
+  const int wrong_params_rc = ShellOut(kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0" +
+                                           R"( Parameters '{"formation_id": 0, "step": 3, "terms": "lap", "theta": [1], "cov": [1]}' --wait-readers 0)",
+                                       &wrong_params);
   std::string out;
   const int rc = ShellOut(launch + " --security " + pki + " --out " + base + "/secure", &out);
   done = true;
@@ -115,6 +119,8 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
   EXPECT_EQ(eaves.second, "") << "an outsider read a secure mission's Measurements";
   EXPECT_NE(wrong_rc, 0) << "an agent's identity published a Waypoint: " << wrong_role;
   EXPECT_NE(wrong_role.find("Waypoint"), std::string::npos) << wrong_role;
+  EXPECT_NE(wrong_params_rc, 0) << "an agent's identity published Parameters: " << wrong_params;
+  EXPECT_NE(wrong_params.find("Parameters"), std::string::npos) << wrong_params;
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"), [](const auto& i) { return i.param; });
