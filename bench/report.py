@@ -88,6 +88,21 @@ for k, x in whole["scaling_grid"].items():
     w(f"| {k} x {k} | {x['cells']} | {fmt(x['ms_per_step'])} | {fmt(1e3 * x['ms_per_step'] / x['cells'], 4)} |")
 w("")
 
+# DDS Security (bench/security_cost.py).
+sec_path = os.path.join(R, "security.json")
+if os.path.exists(sec_path):
+    sec = json.load(open(sec_path))
+    w("## The cost of DDS Security (`bench/security_cost.py`)\n")
+    w(f"{sec['scenario']}, plain and secure runs alternating (same machine load), medians of {sec['runs']}; start-up,")
+    w("discovery and the authentication handshakes included, as a user sees a run. Traces are equal (`security_test`).\n")
+    w("| vendor | plain wall (s) | secure wall (s) | plain steps/s | secure steps/s | secure / plain |")
+    w("|---|---|---|---|---|---|")
+    for v in ("fast", "cyclone"):
+        x = sec[v]
+        w(f"| {v} | {fmt(x['plain_wall_s'])} | {fmt(x['secure_wall_s'])} | {fmt(x['plain_steps_per_s'], 0)} | "
+          f"{fmt(x['secure_steps_per_s'], 0)} | {fmt(x['secure_over_plain_wall'])} |")
+    w("")
+
 # Baselines.
 w("## Baselines (same scenario, same seed)\n")
 w("Relative RMSE of the map over the 71 x 71 grid against the truth (1 = a map of ambient everywhere), at the")

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every benchmark in one run, then docs/BENCHMARKS.md from their JSON output.
 #   bench/run_all.sh [RUNS]     (as root; default 5; builds first; root for the DDS runs' namespaces)
-# Writes bench/results/{micro,whole_runs,baselines_<scenario>,lyapunov,seeds}.json and docs/BENCHMARKS.md.
+# Writes bench/results/{micro,whole_runs,security,baselines_<scenario>,lyapunov,seeds}.json and docs/BENCHMARKS.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${1:-5}
@@ -13,6 +13,7 @@ echo "bench: micro-benchmarks" >&2
 build/bin/coplan-micro-bench --benchmark_format=json --benchmark_out="$R/micro.json" --benchmark_out_format=json > /dev/null
 echo "bench: whole runs ($RUNS each)" >&2
 $PY bench/whole_runs.py --runs "$RUNS" --out "$R/whole_runs.json"
+$PY bench/security_cost.py --runs 3 --out "$R/security.json"
 for sc in default advection; do
   echo "bench: baselines on $sc" >&2
   out="$R/baselines_$sc"

@@ -28,6 +28,7 @@ int RunFusion(const NodeArgs& a, int formation) {
   std::set<int> lost;   // agents given up on (lockstep): not waited for again until they speak
   std::set<int> heard;  // agents heard at least once: only those are given up on after agent_timeout
   long long late = 0;
+  long long conflicts = 0;  // second readings of an (agent, step) that differ from the first
   bool identifiable = true;  // the filter's verdict at the last step (logged when it changes)
   for (int k = 0; k < lo.steps; ++k) {
     std::fill(pos.begin(), pos.end(), Eigen::Vector2d(nan, nan));
@@ -64,7 +65,14 @@ int RunFusion(const NodeArgs& a, int formation) {
       wire::Measurement m;
       if (!meas->TakeIf(&m, wait, want)) break;
       const int i = slot_of(m.agent_id);
-      if (i < 0 || have[i]) continue;
+      if (i < 0) continue;
+      if (have[i]) {
+        // A second reading of (agent, step): the first stands; one that differs is a conflict.
+        const bool same = m.x_m == pos[i].x() && m.y_m == pos[i].y() && (m.valid ? m.value == val[i] : std::isnan(val[i]));
+        if (!same && ++conflicts == 1)
+          std::cerr << "coplan-fusion " << formation << ": agent " << m.agent_id << " step " << k << ": a second, different reading (first kept; counted)\n";
+        continue;
+      }
       have[i] = true;
       ++got;
       heard.insert(m.agent_id);
@@ -94,8 +102,11 @@ int RunFusion(const NodeArgs& a, int formation) {
     ReportIdentifiability("coplan-fusion " + std::to_string(formation), fusion.kf(), k, &identifiable);
     if (!fusion.kf().initialized()) continue;  // no reading yet (real time): nothing to publish for step k
     const KfStatus& ks = fusion.kf().status();
-    if (!est_w->Write(ToWire(fusion.estimate(), formation, k, node.Stamp(k),
-                             static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now))) std::cerr << "coplan-fusion " << formation << ": CenterEstimate write failed at step " << k << "\n";
+    wire::CenterEstimate we = ToWire(fusion.estimate(), formation, k, node.Stamp(k),
+                                     static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now);
+    we.refused_readings = static_cast<uint32_t>(meas->refused());
+    we.conflicting_readings = static_cast<uint32_t>(conflicts);
+    if (!est_w->Write(we)) std::cerr << "coplan-fusion " << formation << ": CenterEstimate write failed at step " << k << "\n";
     if (!par_w->Write(ToWire(fusion.rls(), terms, formation, k, node.Stamp(k))))
       std::cerr << "coplan-fusion " << formation << ": Parameters write failed at step " << k << "\n";
   }

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <algorithm>
 #include <map>
+#include <numeric>
 
 #include "coplan/figures.hpp"
 #include "coplan/map_recorder.hpp"
@@ -110,6 +111,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   long long missing_estimates = 0, missing_parameters = 0, bad_parameters = 0;
   long long missing_measurements = 0, invalid_measurements = 0;
   std::vector<std::vector<int>> lost_now(nf);
+  std::vector<double> fusion_refused(nf, 0), fusion_conflicts(nf, 0);  // the fusions' counts, latest per formation
   RunSummary sum;
   sum.scenario = node.scenario().name();
   sum.estimator = node.scenario().estimator().kind();
@@ -135,6 +137,8 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
       wire::CenterEstimate we;
       if (est_r->TakeIf(&we, node.FormationInputWait(k, 0.6, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
         est[f] = FromWire(we);
+        fusion_refused[f] = we.refused_readings;
+        fusion_conflicts[f] = we.conflicting_readings;
         lost_now[f].assign(we.lost_agents.begin(), we.lost_agents.end());
         missing_readings += static_cast<long long>(we.lost_agents.size());
         outages.Observe(k, formation_agents[f], lost_now[f]);
@@ -268,7 +272,9 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   sum.extra.insert(sum.extra.end(), {{"refused_CenterEstimate", static_cast<double>(est_r->refused())},
                                      {"refused_Parameters", static_cast<double>(par_r->refused())},
                                      {"refused_AgentStatus", static_cast<double>(status_r->refused())},
-                                     {"agent_rejected_waypoints", agent_rejected}});
+                                     {"agent_rejected_waypoints", agent_rejected},
+                                     {"fusion_refused_Measurement", std::accumulate(fusion_refused.begin(), fusion_refused.end(), 0.0)},
+                                     {"fusion_conflicting_readings", std::accumulate(fusion_conflicts.begin(), fusion_conflicts.end(), 0.0)}});
   if (meas_r) sum.extra.push_back({"refused_Measurement", static_cast<double>(meas_r->refused())});
   AppendHoldout(mapper.holdout(), &sum);
   if (interrupted_at >= 0) sum.extra.push_back({"interrupted_at_step", static_cast<double>(interrupted_at)});

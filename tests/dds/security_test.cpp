@@ -156,6 +156,24 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   EXPECT_GE(s["refused_Parameters"].get<double>() + s["refused_CenterEstimate"].get<double>() + s["agent_rejected_waypoints"].get<double>(), 1)
       << s.dump();
   EXPECT_NE(out.find("refused a coplan/"), std::string::npos) << "no refusal logged: " << out;
+
+  // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 180 published
+  // before the agent's own (a conflict: the first stands, the second is counted): both counted in
+  // summary.json, and D-hat stays within the estimation tolerance of the clean run's.
+  std::string out2;
+  auto early = std::async(std::launch::async, [&] {
+    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 180, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
+    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 2, "step": 20, "x_m": 1, "y_m": 1, "value": 1e300, "noise_std": 20, "valid": true}' --timeout 10)");
+  });
+  const int rc2 = ShellOut(launch + " --out " + base + "/conflict", &out2);
+  early.get();
+  ASSERT_EQ(rc2, 0) << out2;
+  const auto c = Summary(base + "/conflict");
+  const auto clean = Summary(base + "/clean");
+  EXPECT_GE(c["fusion_conflicting_readings"].get<double>(), 1) << c.dump();
+  EXPECT_GE(c["fusion_refused_Measurement"].get<double>(), 1) << c.dump();
+  const double d = c["theta"]["lap"]["estimate"].get<double>(), d0 = clean["theta"]["lap"]["estimate"].get<double>();
+  EXPECT_LE(std::abs(d - d0), 0.10 * std::abs(d0)) << "D-hat " << d << " vs the clean run's " << d0;
 }
 
 // Captures every packet on the namespace's loopback while f runs; returns them concatenated.
