@@ -2,6 +2,7 @@
 #include "fusion_node.hpp"
 
 #include <cmath>
+#include <map>
 #include <iostream>
 #include <limits>
 #include <set>
@@ -29,6 +30,14 @@ int RunFusion(const NodeArgs& a, int formation) {
   std::set<int> heard;  // agents heard at least once: only those are given up on after agent_timeout
   long long late = 0;
   long long conflicts = 0;  // second readings of an (agent, step) that differ from the first
+  // The readings taken at the last steps, to tell a late second reading from a repeat.
+  constexpr int kConflictSteps = 8;
+  struct Taken {
+    std::vector<Eigen::Vector2d> pos;
+    std::vector<double> val;
+    std::vector<bool> have;
+  };
+  std::map<int, Taken> taken;
   bool identifiable = true;  // the filter's verdict at the last step (logged when it changes)
   for (int k = 0; k < lo.steps; ++k) {
     std::fill(pos.begin(), pos.end(), Eigen::Vector2d(nan, nan));
@@ -41,6 +50,12 @@ int RunFusion(const NodeArgs& a, int formation) {
       return -1;
     };
     auto want = [&](const wire::Measurement& m) { return m.formation_id == formation && m.step == k; };
+    // A second reading of (agent, step): the first stands; one that differs is a conflict.
+    auto count_conflict = [&](const wire::Measurement& m, const Eigen::Vector2d& p, double v) {
+      const bool same = m.x_m == p.x() && m.y_m == p.y() && (m.valid ? m.value == v : std::isnan(v));
+      if (!same && ++conflicts == 1)
+        std::cerr << "coplan-fusion " << formation << ": agent " << m.agent_id << " step " << m.step << ": a second, different reading (first kept; counted)\n";
+    };
     // A lost agent announcing that it rejoins (AgentStatus.health = 1) is waited for again.
     {
       wire::AgentStatus st;
@@ -67,10 +82,7 @@ int RunFusion(const NodeArgs& a, int formation) {
       const int i = slot_of(m.agent_id);
       if (i < 0) continue;
       if (have[i]) {
-        // A second reading of (agent, step): the first stands; one that differs is a conflict.
-        const bool same = m.x_m == pos[i].x() && m.y_m == pos[i].y() && (m.valid ? m.value == val[i] : std::isnan(val[i]));
-        if (!same && ++conflicts == 1)
-          std::cerr << "coplan-fusion " << formation << ": agent " << m.agent_id << " step " << k << ": a second, different reading (first kept; counted)\n";
+        count_conflict(m, pos[i], val[i]);
         continue;
       }
       have[i] = true;
@@ -88,6 +100,15 @@ int RunFusion(const NodeArgs& a, int formation) {
     // A lost agent that speaks again (a restarted agent rejoining) is waited for from now on.
     meas->ForEach([&](const wire::Measurement& m) {
       if (lost.erase(m.agent_id)) std::cerr << "coplan-fusion " << formation << ": agent " << m.agent_id << " is back (step " << m.step << ")\n";
+    });
+    // Second readings still queued of this step or of the last kConflictSteps (they came after
+    // the step had all it waited for): compared with the readings taken.
+    taken[k] = {pos, val, have};
+    while (!taken.empty() && taken.begin()->first < k - kConflictSteps) taken.erase(taken.begin());
+    meas->ForEach([&](const wire::Measurement& m) {
+      const auto t = taken.find(m.step);
+      const int i = t == taken.end() ? -1 : slot_of(m.agent_id);
+      if (i >= 0 && t->second.have[i]) count_conflict(m, t->second.pos[i], t->second.val[i]);
     });
     late += static_cast<long long>(meas->Discard([&](const wire::Measurement& m) { return m.step <= k; }));
     std::vector<int32_t> lost_now;

@@ -131,8 +131,8 @@ INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"
 TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   const std::string sc = PrivateScenario("default", "defence");
   const std::string base = ::testing::TempDir() + "/coplan_defence";
-  // 200 steps (several seconds): the attack lands while the run is under way.
-  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --set time.steps=200";
+  // The whole default run (575 steps, several seconds): the attack lands while it is under way.
+  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc;
   ASSERT_EQ(Shell(launch + " --out " + base + "/clean"), 0);
   std::atomic<bool> done{false};
   auto rogue = std::async(std::launch::async, [&] {
@@ -157,12 +157,13 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
       << s.dump();
   EXPECT_NE(out.find("refused a coplan/"), std::string::npos) << "no refusal logged: " << out;
 
-  // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 180 published
-  // before the agent's own (a conflict: the first stands, the second is counted): both counted in
+  // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 500 published
+  // before the agent's own (a conflict: the first stands, the second is counted; the rogue one
+  // is published about a second after start, step 500 comes seconds later): both counted in
   // summary.json, and D-hat stays within the estimation tolerance of the clean run's.
   std::string out2;
   auto early = std::async(std::launch::async, [&] {
-    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 180, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
+    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 500, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
     Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 2, "step": 20, "x_m": 1, "y_m": 1, "value": 1e300, "noise_std": 20, "valid": true}' --timeout 10)");
   });
   const int rc2 = ShellOut(launch + " --out " + base + "/conflict", &out2);
