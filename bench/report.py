@@ -94,7 +94,8 @@ if os.path.exists(sec_path):
     sec = json.load(open(sec_path))
     w("## The cost of DDS Security (`bench/security_cost.py`)\n")
     w(f"{sec['scenario']}, plain and secure runs alternating (same machine load), medians of {sec['runs']}; start-up,")
-    w("discovery and the authentication handshakes included, as a user sees a run. Traces are equal (`security_test`).\n")
+    w("discovery and the authentication handshakes included, as a user sees a run. Traces are equal (`security_test`).")
+    w("Compare the ratio: these runs and the whole runs above may come from different sessions of a shared machine.\n")
     w("| vendor | plain wall (s) | secure wall (s) | plain steps/s | secure steps/s | secure / plain |")
     w("|---|---|---|---|---|---|")
     for v in ("fast", "cyclone"):

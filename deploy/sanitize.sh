@@ -18,9 +18,11 @@ cmake --build build-asan -j"$(nproc)" --target "${TARGETS[@]}"
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:exitcode=86"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:exitcode=87"
 export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp"
-# The libraries built here (labels); alloc_test replaces operator new, which ASan owns.
+# The libraries built here (labels); alloc_test replaces operator new, which ASan owns; of the
+# ensemble acceptance seeds (about a minute each under ASan) the first of each scenario runs
+# here, all 16 in the normal suite.
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" --timeout 900 -L '^(core|config|sim|io|fuzz)$' \
-  -E '^(SteadyStateAllocations|Figures)\.|_NOT_BUILT' "$@"
+  -E '^(SteadyStateAllocations|Figures)\.|_NOT_BUILT|EnsembleAcceptance.*_seed[2-9]' "$@"
 # A short run end to end: default scenario, 60 steps, its outputs written.
 out="$(mktemp -d)"
 build-asan/bin/coplan-sim --config deploy/scenarios/default.json --out "$out" --set time.steps=60 --no-figures
