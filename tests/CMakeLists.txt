@@ -47,7 +47,7 @@ coplan_test(equivalence_test NETNS SOURCES dds/equivalence_test.cpp LIBS nlohman
 add_dependencies(equivalence_test coplan-launch coplan-sim)
 coplan_test(launch_test NETNS SERIAL SOURCES dds/launch_test.cpp LIBS nlohmann_json::nlohmann_json LABELS launch)
 add_dependencies(launch_test coplan-launch)
-coplan_test(security_test NETNS SERIAL SOURCES dds/security_test.cpp LIBS nlohmann_json::nlohmann_json LABELS security)
+coplan_test(security_test NETNS SERIAL SOURCES dds/security_test.cpp LIBS coplan_transport nlohmann_json::nlohmann_json LABELS security)
 add_dependencies(security_test coplan-launch coplan-topic)
 
 # Outputs: map.nc (NetCDF library) and the figures (decoded with matplotlib).

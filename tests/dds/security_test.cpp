@@ -17,12 +17,14 @@
 #include <fstream>
 #include <future>
 #include <iterator>
+#include <limits>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "../run_test_util.hpp"
+#include "coplan/transport.hpp"
 
 namespace {
 
@@ -134,8 +136,39 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   // The whole default run (575 steps, several seconds): the attack lands while it is under way.
   const std::string launch = kBin + "coplan-launch --no-figures --config " + sc;
   ASSERT_EQ(Shell(launch + " --out " + base + "/clean"), 0);
+  // NaN cannot travel as JSON: a participant of the test's own publishes NaN samples.
+  // First, so that each reader's first refusal (the one logged) is of a NaN sample.
+  std::shared_future<bool> nan_rogue = std::async(std::launch::async, [&] {
+    coplan::TransportOptions o;
+    o.name = "rogue";
+    coplan::Participant p(o);
+    auto ww = p.CreateWriter<coplan::wire::Waypoint>();
+    auto pw = p.CreateWriter<coplan::wire::Parameters>();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    coplan::wire::Waypoint w;
+    w.agent_id = 0;
+    w.step = 5;
+    w.x_m = nan;
+    w.y_m = 1;
+    w.max_speed_m_s = 1;
+    coplan::wire::Parameters q;
+    q.formation_id = 0;
+    q.step = 5;
+    q.terms = "lap";
+    q.theta = {nan};
+    q.cov = {1};
+    const bool matched = ww->WaitForMatched(1, std::chrono::seconds(20)) && pw->WaitForMatched(1, std::chrono::seconds(20));
+    if (matched) {
+      ww->Write(w);
+      pw->Write(q);
+      ww->WaitForAcks(std::chrono::seconds(5));
+      pw->WaitForAcks(std::chrono::seconds(5));
+    }
+    return matched;
+  }).share();
   std::atomic<bool> done{false};
-  auto rogue = std::async(std::launch::async, [&] {
+  auto rogue = std::async(std::launch::async, [&, nan_first = nan_rogue] {
+    nan_first.wait();
     int rounds = 0;
     while (!done) {
       // Each waits for a matched reader (a mission process) for up to 2 s, so it is delivered.
@@ -150,6 +183,9 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   const int rc = ShellOut(launch + " --out " + base + "/attacked", &out);
   done = true;
   EXPECT_GT(rogue.get(), 0);
+  EXPECT_TRUE(nan_rogue.get()) << "the NaN publisher never matched a mission reader";
+  EXPECT_NE(out.find("coplan/Waypoint sample (x_m: not a finite number)"), std::string::npos) << "the NaN waypoint was not refused: " << out;
+  EXPECT_NE(out.find("coplan/Parameters sample (theta[] nan"), std::string::npos) << "the NaN theta was not refused: " << out;
   ASSERT_EQ(rc, 0) << out;
   ExpectSameTrace(base + "/clean/trace.csv", base + "/attacked/trace.csv");
   const auto s = Summary(base + "/attacked");
