@@ -22,6 +22,10 @@ class Rules {
     if (why_.empty() && !std::isfinite(v)) why_ = std::string(field) + ": not a finite number";
     return *this;
   }
+  Rules& Positive(const char* field, double v) {
+    if (why_.empty() && !(v > 0 && std::isfinite(v))) why_ = std::string(field) + ": not a finite number > 0";
+    return *this;
+  }
   Rules& NonNegative(const char* field, double v) {
     if (why_.empty() && !(v >= 0 && std::isfinite(v))) why_ = std::string(field) + ": not a finite number >= 0";
     return *this;
@@ -119,8 +123,7 @@ std::string WhyInadmissible(const wire::FieldMap& s, const InboundBounds& b) {
   r.Range("map_id", s.map_id, 0, b.formations).Step(s.step, b);
   r.Range("nx", s.nx, 1, b.max_grid_nodes).Range("ny", s.ny, 1, b.max_grid_nodes);
   r.Finite("x0_m", s.x0_m).Finite("y0_m", s.y0_m);
-  if (!(s.dx_m > 0 && std::isfinite(s.dx_m))) r.Finite("dx_m (> 0)", NAN);
-  if (!(s.dy_m > 0 && std::isfinite(s.dy_m))) r.Finite("dy_m (> 0)", NAN);
+  r.Positive("dx_m", s.dx_m).Positive("dy_m", s.dy_m);
   const size_t n = static_cast<size_t>(s.nx) * s.ny;
   r.Size("values", s.values.size(), n);
   if (!s.std_values.empty()) r.Size("std_values", s.std_values.size(), n);
