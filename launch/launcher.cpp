@@ -255,7 +255,7 @@ int RunLaunch(const LaunchArgs& given) {
       ks >> role >> index;
       SecurityOptions so;
       so.dir = std::filesystem::absolute(a.security).lexically_normal().string();
-      so.identity = "coplan-" + role + (role == "mapper" ? "" : "-" + std::to_string(index));
+      so.identity = ParticipantName(role, index);
       const std::string why = SecurityProblem(so);
       if (!why.empty()) throw InputError("--security " + a.security + ": " + why);
     }

@@ -15,7 +15,7 @@
 namespace coplan {
 
 int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_out, const std::string& share_out) {
-  Node node(a, "coplan-agent-" + std::to_string(id));
+  Node node(a, ParticipantName("agent", id));
   const LoopOptions& lo = node.loop();
   const auto layout = AgentLayout(lo);
   if (id < 0 || id >= static_cast<int>(layout.size()))

@@ -12,7 +12,7 @@
 namespace coplan {
 
 int RunFusion(const NodeArgs& a, int formation) {
-  Node node(a, "coplan-fusion-" + std::to_string(formation));
+  Node node(a, ParticipantName("fusion", formation));
   const LoopOptions& lo = node.loop();
   CheckFormation(lo, formation);
   const std::vector<int> ids = AgentsOf(lo, formation);

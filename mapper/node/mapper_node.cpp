@@ -63,7 +63,7 @@ std::vector<EnsembleEstimator::Reading> CollectReadings(Reader<wire::Measurement
 }  // namespace
 
 int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
-  Node node(a, "coplan-mapper");
+  Node node(a, ParticipantName("mapper", 0));
   const LoopOptions& lo = node.loop();
   const int nf = static_cast<int>(lo.formations.size());
   const std::vector<std::string> terms = TermList(node.scenario());

@@ -8,7 +8,7 @@
 namespace coplan {
 
 int RunPlanner(const NodeArgs& a, int formation) {
-  Node node(a, "coplan-planner-" + std::to_string(formation));
+  Node node(a, ParticipantName("planner", formation));
   const LoopOptions& lo = node.loop();
   CheckFormation(lo, formation);
   const FormationSpec& fs = lo.formations[formation];

@@ -35,6 +35,10 @@ void CheckFormation(const LoopOptions& lo, int formation) {
                      std::to_string(lo.formations.size() - 1));
 }
 
+std::string ParticipantName(const std::string& role, int index) {
+  return "coplan-" + role + (role == "mapper" ? "" : "-" + std::to_string(index));
+}
+
 Node::Node(const NodeArgs& a, const std::string& name) {
   std::vector<std::string> sets = a.overrides;
   if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);

@@ -35,6 +35,10 @@ std::vector<int> AgentsOf(const LoopOptions& lo, int formation);
 // Throws InputError naming --formation when the scenario has no such formation.
 void CheckFormation(const LoopOptions& lo, int formation);
 
+// The participant name of a role's process ("coplan-agent-2", "coplan-fusion-0", "coplan-mapper"):
+// its DDS Security identity too (make-pki.sh names them the same way).
+std::string ParticipantName(const std::string& role, int index);
+
 // Samples with positions farther than this (or than twice the widest formation) outside the
 // domain are refused on reception (inbound.hpp).
 constexpr double kInboundMarginM = 1.0;
