@@ -220,8 +220,13 @@ int RunLaunch(const LaunchArgs& given) {
     needed.push_back(HostKey("planner", static_cast<int>(f)));
   }
   for (size_t id = 0; id < layout.size(); ++id) needed.push_back(HostKey("agent", static_cast<int>(id)));
-  if (a.print_processes) {
-    for (const auto& k : needed) std::cout << k << "\n";
+  if (a.print_processes) {  // ROLE INDEX FORMATION (the mapper serves every formation: "-")
+    for (const auto& k : needed) {
+      const std::string role = k.substr(0, k.find(' '));
+      const int index = std::stoi(k.substr(k.find(' ') + 1));
+      const int f = role == "agent" ? layout[static_cast<size_t>(index)].formation : index;
+      std::cout << k << " " << (role == "mapper" ? "-" : std::to_string(f)) << "\n";
+    }
     return kExitOk;
   }
   if (a.out.empty()) throw InputError("--out: required (the output directory)");

@@ -5,7 +5,7 @@ int main(int argc, char** argv) {
   coplan::LaunchArgs a;
   app.add_option("--config", a.config, "scenario JSON file")->required()->check(CLI::ExistingFile);
   app.add_option("--out", a.out, "output directory (required unless --print-processes)");
-  app.add_flag("--print-processes", a.print_processes, "print 'ROLE INDEX' for every process of the scenario and exit");
+  app.add_flag("--print-processes", a.print_processes, "print 'ROLE INDEX FORMATION' for every process of the scenario and exit");
   app.add_option("--set", a.overrides, "override a scenario key: dotted.key=value (repeatable)");
   app.add_option("--dds", a.dds, "fast, cyclone, or mixed (agents on Cyclone, the rest on Fast DDS)")
       ->check(CLI::IsMember({"fast", "cyclone", "mixed"}));

@@ -24,10 +24,11 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
   auto truth = MakeFieldSource(node.scenario());
   SimulatedSensor sensor(truth.get(), lo.sensor, AgentSeed(lo.seed, me.formation, me.slot));
   Eigen::Vector2d pos = InitialPositions(lo.formations[me.formation])[me.slot];
+  const double lx = node.scenario().domain().lx_m(), ly = node.scenario().domain().ly_m();
 
   auto meas = node.dds().CreateWriter<wire::Measurement>();
   auto status = node.dds().CreateWriter<wire::AgentStatus>();
-  auto wps = node.dds().CreateReader<wire::Waypoint>();
+  auto wps = node.dds().CreateReader<wire::Waypoint>(nullptr, {FormationPartition(me.formation)});  // its planner only
   wire::AgentStatus st;
   st.agent_id = id;
   st.formation_id = me.formation;
@@ -38,10 +39,10 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     // A restarted agent takes up from the latest waypoint addressed to it (transient-local),
     // catching up until no newer one is queued (sampling a simulated truth up to the current
     // step takes time while the mission goes on).
-    // Only a waypoint it can use: finite, and of a step of this mission (a NaN position crashed
-    // the agent, a step beyond the mission made it replay noise draws for ever).
+    // Only a waypoint it can use: inside the domain, and of a step of this mission (a NaN
+    // position crashed the agent, a step beyond the mission made it replay noise draws for ever).
     auto mine = [&](const wire::Waypoint& x) {
-      return x.agent_id == id && std::isfinite(x.x_m) && std::isfinite(x.y_m) && x.step >= 0 && x.step < lo.steps;
+      return x.agent_id == id && InsideDomain(x.x_m, x.y_m, lx, ly) && x.step >= 0 && x.step < lo.steps;
     };
     st.health = 1;  // rejoining: tells the fusion to wait for this agent again
     status->Write(st);
@@ -91,6 +92,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
       }
       node.SleepUntil(k, 0.0);
     }
+    node.AtStep(k);
     wire::Measurement m;
     m.agent_id = id;
     m.formation_id = me.formation;
@@ -106,7 +108,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     if (consensus) consensus->Step(k, pos, m.valid ? m.value : NAN);
     st.step = k;
     st.stamp_ns = m.stamp_ns;
-    st.rejected_waypoints = static_cast<uint32_t>(rejected_waypoints + wps->refused());  // non-finite + refused on reception
+    st.rejected_waypoints = static_cast<uint32_t>(rejected_waypoints + wps->refused());  // outside the domain + refused on reception
     st.x_m = pos.x();
     st.y_m = pos.y();
     status->Write(st);
@@ -115,8 +117,16 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     truth->Prepare((k + 1) * lo.ts_s);
     // Waypoint for k+1: in lockstep wait for it; in realtime take it if it came by the next tick.
     wire::Waypoint w;
-    // The waypoint of k+1, or a newer one (this agent fell behind: the mission went on).
-    auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step >= k + 1; };
+    // The waypoint of k+1, or a newer one (this agent fell behind: the mission went on); never
+    // one outside the domain (InsideDomain is false for a NaN too): it is dropped and counted,
+    // so it neither moves the agent nor stands in for the planner's (nor makes it skip ahead).
+    wps->ForEach([&](const wire::Waypoint& x) {
+      if (x.agent_id != id || InsideDomain(x.x_m, x.y_m, lx, ly) || !IsPowerOfTen(++rejected_waypoints)) return;
+      std::cerr << "coplan-agent " << id << ": a waypoint for step " << x.step << " at (" << x.x_m << ", " << x.y_m
+                << ") is outside the domain [0, " << lx << "] x [0, " << ly << "]: not followed; " << rejected_waypoints << " so far\n";
+    });
+    wps->Discard([&](const wire::Waypoint& x) { return x.agent_id == id && !InsideDomain(x.x_m, x.y_m, lx, ly); });
+    auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step >= k + 1 && InsideDomain(x.x_m, x.y_m, lx, ly); };
     const auto wait = node.realtime() ? node.WaitFor(k, 1.0) : node.WaitFor(k, 0);
     // Consensus: once the planner has been heard, it gets the agent timeout; then the agent plans
     // for itself (its shadow of the planner).
@@ -134,8 +144,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     if (got_wp) {
       planner_heard = true;
       latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written).count());
-      if (std::isfinite(w.x_m) && std::isfinite(w.y_m)) target = Eigen::Vector2d(w.x_m, w.y_m);
-      else ++rejected_waypoints;
+      target = Eigen::Vector2d(w.x_m, w.y_m);
     } else if (consensus && planner_heard) {
       if (!planner_lost) std::cerr << "coplan-agent " << id << ": planner silent at step " << k << ", planning locally\n";
       planner_lost = true;

@@ -72,7 +72,7 @@ echo "# ROLE INDEX NETNS ADDRESS (written by multihost.sh)" > "$HOSTS"
 PORTS=() AGENT_PORTS=()
 i=0
 for p in "${PROCS[@]}"; do
-  read -r role index <<< "$p"
+  read -r role index _ <<< "$p"
   ns="$TAG-$role$index"
   addr="10.213.0.$((10 + i))"
   ip netns add "$ns"; NSS+=("$ns")

@@ -53,6 +53,11 @@ sign() {  # in.xml out.p7s
 }
 
 topics() { for t in "$@"; do printf '<topic>coplan/%s</topic>' "$t"; done; }
+# A criterion for one topic in one partition (pattern): Waypoint travels in its formation's
+# partition coplan.formation.F (common/transport/include/coplan/qos.hpp).
+in_partition() {  # publish|subscribe TOPIC PARTITION
+  printf '<%s><topics>%s</topics><partitions><partition>%s</partition></partitions></%s>' "$1" "$(topics "$2")" "$3" "$1"
+}
 
 cat > "$OUT/governance.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
@@ -83,7 +88,7 @@ cat > "$OUT/governance.xml" <<XML
 XML
 sign "$OUT/governance.xml" "$OUT/governance.p7s"
 
-identity() {  # participant publish-topics subscribe-topics
+identity() {  # participant publish-topics subscribe-topics [partitioned criteria]
   local name="$1" dir="$OUT/$1"
   mkdir -p "$dir"
   openssl ecparam -name prime256v1 -genkey -noout -out "$dir/key.pem"
@@ -108,6 +113,7 @@ identity() {  # participant publish-topics subscribe-topics
         <domains><id_range><min>0</min><max>230</max></id_range></domains>
         $pub
         $sub
+        ${4:-}
       </allow_rule>
       <default>DENY</default>
     </grant>
@@ -121,19 +127,21 @@ ALL="Measurement AgentStatus CenterEstimate Parameters MapProbe FieldMap Waypoin
 if [ "$CONSENSUS" = 1 ]; then
   # Consensus: the agents are the fusion (one of them publishes the formation's estimate).
   AGENT_PUB="Measurement AgentStatus ConsensusMsg CenterEstimate Parameters"
-  AGENT_SUB="Waypoint ConsensusMsg MapProbe"
+  AGENT_SUB="ConsensusMsg MapProbe"
 else
   AGENT_PUB="Measurement AgentStatus"
-  AGENT_SUB="Waypoint"
+  AGENT_SUB=""
 fi
-while read -r role index; do
+# Waypoint per formation: planner F writes, and F's agents read, in partition coplan.formation.F
+# only; so a planner (or its stolen identity) cannot steer another formation's agents.
+while read -r role index formation; do
   case "$role" in
-    agent) identity "coplan-agent-$index" "$AGENT_PUB" "$AGENT_SUB" ;;
+    agent) identity "coplan-agent-$index" "$AGENT_PUB" "$AGENT_SUB" "$(in_partition subscribe Waypoint "coplan.formation.$formation")" ;;
     fusion) identity "coplan-fusion-$index" "CenterEstimate Parameters" "Measurement AgentStatus" ;;
-    planner) identity "coplan-planner-$index" "Waypoint" "CenterEstimate MapProbe" ;;
+    planner) identity "coplan-planner-$index" "" "CenterEstimate MapProbe" "$(in_partition publish Waypoint "coplan.formation.$formation")" ;;
     mapper) identity "coplan-mapper" "MapProbe FieldMap" "CenterEstimate Parameters AgentStatus Measurement" ;;
   esac
 done <<< "$PROCS"
 identity coplan-launch "" "AgentStatus"
-identity coplan-topic "" "$ALL"
+identity coplan-topic "" "${ALL/ Waypoint/}" "$(in_partition subscribe Waypoint "coplan.formation.*")"
 echo "make-pki.sh: mission security material in $OUT ($(echo "$PROCS" | wc -l) processes, coplan-launch, coplan-topic)"

@@ -40,6 +40,7 @@ int RunFusion(const NodeArgs& a, int formation) {
   std::map<int, Taken> taken;
   bool identifiable = true;  // the filter's verdict at the last step (logged when it changes)
   for (int k = 0; k < lo.steps; ++k) {
+    node.AtStep(k);
     std::fill(pos.begin(), pos.end(), Eigen::Vector2d(nan, nan));
     std::fill(val.begin(), val.end(), nan);
     std::vector<bool> have(ids.size(), false);

@@ -128,6 +128,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   InstallStopHandler();
   int interrupted_at = -1;
   for (int k = 0; k < lo.steps; ++k) {
+    node.AtStep(k);
     if (StopRequested()) {
       interrupted_at = k;
       break;

@@ -16,12 +16,13 @@ int RunPlanner(const NodeArgs& a, int formation) {
   FormationPlanner planner(ForFormation(lo.planner, lo.seed, formation), fs.offsets, fs.start_center, fs.spin_rad_per_step);
   auto est_r = node.dds().CreateReader<wire::CenterEstimate>();
   auto probe_r = node.dds().CreateReader<wire::MapProbe>();
-  auto wp_w = node.dds().CreateWriter<wire::Waypoint>();
+  auto wp_w = node.dds().CreateWriter<wire::Waypoint>({FormationPartition(formation)});  // its agents only
   std::vector<Eigen::Vector2d> wps;
   long long held = 0;
   bool mapper_heard = false, mapper_lost = false;
   wire::MapProbe last_probe;
   for (int k = 0; k < lo.steps; ++k) {
+    node.AtStep(k);
     wire::CenterEstimate we;
     wire::MapProbe pr;
     const bool have_e = est_r->TakeIf(&we, node.FormationInputWait(k, 0.85, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == formation && x.step == k; });

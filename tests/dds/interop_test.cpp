@@ -151,6 +151,46 @@ TEST_P(Interop, InboundBoundsRefuseForeignSamples) {
   EXPECT_EQ(reader->refused(), 2);
 }
 
+// A Waypoint travels in its formation's partition (qos.hpp): formation 0's reader never matches
+// formation 1's planner, a reader of every formation (coplan-topic's) gets both.
+TEST_P(Interop, WaypointsStayInTheirFormationsPartition) {
+  const Direction d = GetParam();
+  const int domain = 40 + static_cast<int>(d.writer) * 2 + static_cast<int>(d.reader);
+  Participant pw(Opt(d.writer, domain)), pr(Opt(d.reader, domain));
+  auto r0 = pr.CreateReader<wire::Waypoint>(nullptr, {FormationPartition(0)});
+  auto r1 = pr.CreateReader<wire::Waypoint>(nullptr, {FormationPartition(1)});
+  auto all = pr.CreateReader<wire::Waypoint>(nullptr, AllFormationPartitions());
+  auto w0 = pw.CreateWriter<wire::Waypoint>({FormationPartition(0)});
+  auto w1 = pw.CreateWriter<wire::Waypoint>({FormationPartition(1)});
+  ASSERT_TRUE(w0->WaitForMatched(2, kMatchTimeout)) << "formation 0's writer: " << w0->Matched() << " readers";
+  ASSERT_TRUE(w1->WaitForMatched(2, kMatchTimeout)) << "formation 1's writer: " << w1->Matched() << " readers";
+  ASSERT_TRUE(all->WaitForMatched(2, kMatchTimeout));
+  // Discovery is complete on both writers: each has exactly its formation's reader and the all-reader.
+  EXPECT_EQ(w0->Matched(), 2);
+  EXPECT_EQ(w1->Matched(), 2);
+  EXPECT_EQ(r0->Matched(), 1);
+  EXPECT_EQ(r1->Matched(), 1);
+  wire::Waypoint a, b;
+  a.agent_id = 0;
+  a.formation_id = 0;
+  a.x_m = 1;
+  b.agent_id = 1;
+  b.formation_id = 1;
+  b.x_m = 2;
+  ASSERT_TRUE(w1->Write(b));
+  ASSERT_TRUE(w0->Write(a));
+  wire::Waypoint got;
+  ASSERT_TRUE(r0->Take(&got, kSampleTimeout));
+  EXPECT_TRUE(got == a) << ToJson(got);
+  ASSERT_TRUE(r1->Take(&got, kSampleTimeout));
+  EXPECT_TRUE(got == b) << ToJson(got);
+  int seen = 0;
+  while (seen < 2 && all->Take(&got, kSampleTimeout)) ++seen;
+  EXPECT_EQ(seen, 2);
+  ASSERT_TRUE(w1->WaitForAcks(kSampleTimeout));
+  EXPECT_FALSE(r0->Take(&got, 200ms)) << "formation 0's reader got another formation's waypoint: " << ToJson(got);
+}
+
 TEST(TransportOptions, RefusesBadDomainAndAddresses) {
   TransportOptions o;
   o.domain_id = 233;

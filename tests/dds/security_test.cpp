@@ -66,12 +66,14 @@ class SecureRun : public ::testing::TestWithParam<std::string> {};
 
 // A secure lockstep run gives the plain run's trace (1e-9 rule), while an outsider without a
 // certificate publishes rogue Waypoints and Measurements and tries to read, and a process with
-// an agent's identity tries to publish a Waypoint: neither changes anything.
+// an agent's identity tries to publish a Waypoint: neither changes anything. The material is made
+// for two formations (default.json's processes are formation 0's): formation 1's planner may
+// address its own agents only.
 TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
   const std::string dds = GetParam();
   const std::string tag = "secure_" + dds;
   const std::string sc = PrivateScenario("default", tag);
-  const std::string pki = MakePki(sc, tag);
+  const std::string pki = MakePki(PrivateScenario("two_formations", tag + "_pki"), tag);
   const std::string base = ::testing::TempDir() + "/coplan_" + tag;
   const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --dds " + dds + kSteps;
   ASSERT_EQ(Shell(launch + " --out " + base + "/plain"), 0);
@@ -108,6 +110,14 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
   const int wrong_params_rc = ShellOut(kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0" +
                                            R"( Parameters '{"formation_id": 0, "step": 3, "terms": "lap", "theta": [1], "cov": [1]}' --wait-readers 0)",
                                        &wrong_params);
+  // Formation 1's planner: refused in formation 0's Waypoint partition; its own is granted
+  // (the positive control: the identity itself works).
+  const std::string as_planner1 = kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-planner-1";
+  std::string other_formation, own_formation;
+  const int other_rc = ShellOut(as_planner1 + R"( Waypoint '{"agent_id": 0, "formation_id": 0, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
+                                &other_formation);
+  const int own_rc = ShellOut(as_planner1 + R"( Waypoint '{"agent_id": 4, "formation_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
+                              &own_formation);
   std::string out;
   const int rc = ShellOut(launch + " --security " + pki + " --out " + base + "/secure", &out);
   done = true;
@@ -123,6 +133,9 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
   EXPECT_NE(wrong_role.find("Waypoint"), std::string::npos) << wrong_role;
   EXPECT_NE(wrong_params_rc, 0) << "an agent's identity published Parameters: " << wrong_params;
   EXPECT_NE(wrong_params.find("Parameters"), std::string::npos) << wrong_params;
+  EXPECT_NE(other_rc, 0) << "formation 1's planner published in formation 0's partition: " << other_formation;
+  EXPECT_NE(other_formation.find("partition coplan.formation.0"), std::string::npos) << other_formation;
+  EXPECT_EQ(own_rc, 0) << "formation 1's planner could not publish to its own agents: " << own_formation;
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"), [](const auto& i) { return i.param; });
@@ -142,7 +155,7 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
     coplan::TransportOptions o;
     o.name = "rogue";
     coplan::Participant p(o);
-    auto ww = p.CreateWriter<coplan::wire::Waypoint>();
+    auto ww = p.CreateWriter<coplan::wire::Waypoint>({coplan::FormationPartition(0)});  // where formation 0's agents read
     auto pw = p.CreateWriter<coplan::wire::Parameters>();
     const double nan = std::numeric_limits<double>::quiet_NaN();
     coplan::wire::Waypoint w;
@@ -173,6 +186,8 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
     while (!done) {
       // Each waits for a matched reader (a mission process) for up to 2 s, so it is delivered.
       Shell(kBin + R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 5, "x_m": 40, "y_m": 40, "max_speed_m_s": 1}' --timeout 2)");
+      // Inside the inbound margin (1 m), outside the domain: admitted, and not followed.
+      Shell(kBin + R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 574, "x_m": -0.5, "y_m": 1, "max_speed_m_s": 1}' --timeout 2)");
       Shell(kBin + R"(coplan-topic pub Parameters '{"formation_id": 0, "step": 5, "terms": "lap", "theta": [1e300], "cov": [1], "valid": true}' --timeout 2)");
       Shell(kBin + R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 100, "center_y_m": 1, "valid": true}' --timeout 2)");
       ++rounds;
@@ -192,23 +207,34 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   EXPECT_GE(s["refused_Parameters"].get<double>() + s["refused_CenterEstimate"].get<double>() + s["agent_rejected_waypoints"].get<double>(), 1)
       << s.dump();
   EXPECT_NE(out.find("refused a coplan/"), std::string::npos) << "no refusal logged: " << out;
+  EXPECT_NE(out.find("coplan-agent 0: a waypoint for step 574 at (-0.5, 1) is outside the domain"), std::string::npos)
+      << "the agent did not refuse a waypoint outside the domain: " << out;
 
   // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 500 published
   // before the agent's own (a conflict: the first stands, the second is counted; the rogue one
   // is published about a second after start, step 500 comes seconds later): both counted in
-  // summary.json, and D-hat stays within the estimation tolerance of the clean run's.
+  // summary.json, and D-hat stays within the estimation tolerance of the clean run's. Then, once
+  // the run is past step 100 (its trace is written row by row), a replayed reading of step 1:
+  // stale, refused.
   std::string out2;
+  fs::remove_all(base + "/conflict");  // a trace of an earlier run would read as progress
   auto early = std::async(std::launch::async, [&] {
     Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 500, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
     Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 2, "step": 20, "x_m": 1, "y_m": 1, "value": 1e300, "noise_std": 20, "valid": true}' --timeout 10)");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (ReadCsv(base + "/conflict/trace.csv").size() < 100 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // poll period of the trace's progress
+    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 3, "step": 1, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
   });
   const int rc2 = ShellOut(launch + " --out " + base + "/conflict", &out2);
   early.get();
   ASSERT_EQ(rc2, 0) << out2;
+  EXPECT_NE(out2.find("coplan/Measurement sample (step 1: stale, more than 16 steps before"), std::string::npos)
+      << "the replayed reading was not refused as stale: " << out2;
   const auto c = Summary(base + "/conflict");
   const auto clean = Summary(base + "/clean");
   EXPECT_GE(c["fusion_conflicting_readings"].get<double>(), 1) << c.dump();
-  EXPECT_GE(c["fusion_refused_Measurement"].get<double>(), 1) << c.dump();
+  EXPECT_GE(c["fusion_refused_Measurement"].get<double>(), 2) << c.dump();  // the 1e300 and the stale one
   const double d = c["theta"]["lap"]["estimate"].get<double>(), d0 = clean["theta"]["lap"]["estimate"].get<double>();
   EXPECT_LE(std::abs(d - d0), 0.10 * std::abs(d0)) << "D-hat " << d << " vs the clean run's " << d0;
 }

@@ -206,5 +206,42 @@ TEST(Inbound, WaypointStatusProbeAndConsensus) {
   EXPECT_EQ(WhyInadmissible(wire::TopicKind::kConsensusMsg, &bc, Bounds()), WhyInadmissible(bc, Bounds()));
 }
 
+TEST(Inbound, StepWindowRefusesStaleAndInRealtimeFutureSamples) {
+  StepWindow lockstep;  // no clock: no ahead side
+  EXPECT_EQ(WhyOutsideWindow(84, 100, -1, lockstep), "");  // exactly `behind` (16) steps old: kept
+  EXPECT_EQ(WhyOutsideWindow(83, 100, -1, lockstep).rfind("step 83: stale", 0), 0u);
+  EXPECT_EQ(WhyOutsideWindow(100000, 100, -1, lockstep), "");  // a stopped process finds the mission far ahead
+  EXPECT_EQ(WhyOutsideWindow(0, -1, -1, lockstep), "");        // not started (a restarted agent before it rejoins)
+  StepWindow realtime;
+  realtime.ahead = 40;
+  EXPECT_EQ(WhyOutsideWindow(140, 100, 100, realtime), "");
+  EXPECT_EQ(WhyOutsideWindow(141, 100, 100, realtime).rfind("step 141: more than 40 steps beyond the clock's 100", 0), 0u);
+  EXPECT_EQ(WhyOutsideWindow(141, 100, -1, realtime), "");  // before the mission's start the clock says nothing
+  // The clock, not the process's own step, bounds the future: a lagging process keeps current samples.
+  EXPECT_EQ(WhyOutsideWindow(130, 10, 128, realtime), "");
+  EXPECT_FALSE(Windowed(wire::TopicKind::kAgentStatus));
+  EXPECT_TRUE(Windowed(wire::TopicKind::kMeasurement));
+  EXPECT_TRUE(Windowed(wire::TopicKind::kWaypoint));
+}
+
+TEST(Inbound, AgentsFollowOnlyPointsInsideTheDomain) {
+  EXPECT_TRUE(InsideDomain(0, 0, 10, 20));
+  EXPECT_TRUE(InsideDomain(10, 20, 10, 20));
+  EXPECT_TRUE(InsideDomain(-0.5 * kDomainEdgeTolM, 20 + 0.5 * kDomainEdgeTolM, 10, 20));  // roundoff at the wall
+  EXPECT_FALSE(InsideDomain(-2 * kDomainEdgeTolM, 5, 10, 20));
+  EXPECT_FALSE(InsideDomain(5, 20.5, 10, 20));  // inside the inbound margin, outside the domain
+  EXPECT_FALSE(InsideDomain(kNan, 5, 10, 20));
+  EXPECT_FALSE(InsideDomain(5, std::numeric_limits<double>::infinity(), 10, 20));
+}
+
+TEST(Inbound, RefusalsAreLoggedAtPowersOfTen) {
+  int logged = 0;
+  for (long long n = 1; n <= 100000; ++n) logged += IsPowerOfTen(n);
+  EXPECT_EQ(logged, 6);  // 1, 10, ..., 100000
+  EXPECT_FALSE(IsPowerOfTen(0));
+  EXPECT_FALSE(IsPowerOfTen(std::numeric_limits<long long>::max()));  // no overflow on the way
+  EXPECT_TRUE(IsPowerOfTen(1000000000000000000LL));
+}
+
 }  // namespace
 }  // namespace coplan

@@ -23,9 +23,23 @@ wire::TopicKind Kind(const std::string& t) {
   return k;
 }
 
+// Waypoints travel in their formation's partition (qos.hpp): echo reads every formation's, pub
+// writes in the sample's formation's; other topics use the default partition.
+template <class T>
+std::vector<std::string> ReadPartitions() {
+  return wire::Traits<T>::kind == wire::TopicKind::kWaypoint ? AllFormationPartitions() : std::vector<std::string>{};
+}
+template <class T>
+std::vector<std::string> WritePartitions(const T&) { return {}; }
+std::vector<std::string> WritePartitions(const wire::Waypoint& w) {
+  if (w.formation_id < 0 || w.formation_id >= kMaxFormations)
+    throw InputError("Waypoint formation_id " + std::to_string(w.formation_id) + ": not in 0.." + std::to_string(kMaxFormations - 1));
+  return {FormationPartition(w.formation_id)};
+}
+
 template <class T>
 int Echo(Participant& p, const TopicArgs& a) {
-  auto reader = p.CreateReader<T>();
+  auto reader = p.CreateReader<T>(nullptr, ReadPartitions<T>());
   const auto start = std::chrono::steady_clock::now();
   int n = 0;
   while (!g_stop && (a.count == 0 || n < a.count)) {
@@ -57,7 +71,7 @@ bool IsBuiltin(const DiscoveredTopic& t) { return t.topic.rfind("DCPS", 0) == 0;
 
 template <class T>
 int Pub(Participant& p, const TopicArgs& a, const T& s) {
-  auto writer = p.CreateWriter<T>();
+  auto writer = p.CreateWriter<T>(WritePartitions(s));
   const auto timeout = std::chrono::milliseconds(static_cast<int>(1000 * (a.timeout_s > 0 ? a.timeout_s : 10)));
   if (a.wait_readers > 0 && !writer->WaitForMatched(a.wait_readers, timeout)) {
     std::cerr << "coplan-topic: no reader matched within the timeout; publishing anyway (transient-local)\n";
@@ -91,6 +105,7 @@ int TopicPub(const TopicArgs& a) {
   return wire::VisitKind(k, [&](auto tag) {
     using T = decltype(tag);
     const T sample = ParseSample<T>(a.json);  // validated before touching the network
+    WritePartitions(sample);
     Participant p(ToTransportOptions(a.transport, "coplan-topic"));
     return Pub<T>(p, a, sample);
   });

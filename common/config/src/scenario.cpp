@@ -464,6 +464,9 @@ void ValidateScenario(const config::Scenario& s) {
   }
   // Formations.
   const LoopOptions lo = ToLoopOptions(s);
+  if (lo.formations.size() > static_cast<size_t>(kMaxScenarioFormations))
+    Fail("formations", "at most " + std::to_string(kMaxScenarioFormations) + " formations (each has its own Waypoint partition), got " +
+                           std::to_string(lo.formations.size()));
   for (size_t i = 0; i < lo.formations.size(); ++i) {
     const std::string key = "formations[" + std::to_string(i) + "]";
     std::string why;

@@ -39,6 +39,8 @@ std::string ParticipantName(const std::string& role, int index) {
   return "coplan-" + role + (role == "mapper" ? "" : "-" + std::to_string(index));
 }
 
+static_assert(kMaxScenarioFormations == kMaxFormations, "the scenario's formation limit is the number of Waypoint partitions");
+
 Node::Node(const NodeArgs& a, const std::string& name) {
   std::vector<std::string> sets = a.overrides;
   if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
@@ -68,6 +70,9 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   b.x_hi = sc_.domain().lx_m() + margin;
   b.y_hi = sc_.domain().ly_m() + margin;
   p_->SetInbound(b);
+  StepWindow w;
+  if (realtime_) w.ahead = std::max(w.behind, static_cast<int>(std::ceil(kClockSkewS / period_s_)));
+  p_->SetStepWindow(w, realtime_ ? std::function<int()>([this] { return NextStep() - 1; }) : nullptr);
 }
 
 std::chrono::system_clock::time_point Node::At(int k, double phase) const {

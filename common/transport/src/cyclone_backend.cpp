@@ -227,21 +227,48 @@ class CycloneBackend : public Backend {
     return t;
   }
 
-  std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, std::function<void()> on_match) override {
+  // The publisher (subscriber) of a set of partitions, created once per set; the participant
+  // itself (its implicit publisher and subscriber) for the default partition.
+  dds_entity_t ParentFor(const std::vector<std::string>& parts, bool writer) {
+    if (parts.empty()) return pp_;
+    std::lock_guard<std::mutex> g(m_);
+    dds_entity_t& e = (writer ? pubs_ : subs_)[parts];
+    if (e <= 0) {
+      std::vector<const char*> names;
+      for (const auto& n : parts) names.push_back(n.c_str());
+      dds_qos_t* q = dds_create_qos();
+      dds_qset_partition(q, static_cast<uint32_t>(names.size()), names.data());
+      e = writer ? dds_create_publisher(pp_, q, nullptr) : dds_create_subscriber(pp_, q, nullptr);
+      dds_delete_qos(q);
+      if (e < 0) {
+        const dds_return_t rc = e;
+        e = 0;
+        throw TransportError(std::string("Cyclone DDS: cannot create a ") + (writer ? "publisher" : "subscriber") +
+                             InPartitions(parts) + ": " + dds_strretcode(rc));
+      }
+    }
+    return e;
+  }
+
+  std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, const std::vector<std::string>& partitions,
+                                           std::function<void()> on_match) override {
     auto cb = std::make_unique<Callbacks>();
     cb->kind = k;
     cb->match = std::move(on_match);
     dds_qos_t* q = MakeQos(QosFor(k), true);
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_publication_matched(l, OnPubMatched);
-    const dds_entity_t w = dds_create_writer(pp_, TopicFor(k), q, l);
+    const dds_entity_t w = dds_create_writer(ParentFor(partitions, true), TopicFor(k), q, l);
     dds_delete_listener(l);
     dds_delete_qos(q);
-    if (w < 0) throw TransportError(std::string("Cyclone DDS: cannot create writer on ") + wire::TopicName(k) + ": " + dds_strretcode(w));
+    if (w < 0)
+      throw TransportError(std::string("Cyclone DDS: cannot create writer on ") + wire::TopicName(k) + InPartitions(partitions) + ": " +
+                           dds_strretcode(w));
     return std::make_unique<CycWriter>(w, std::move(cb), k);
   }
 
-  std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, std::function<void(const void*)> on_sample,
+  std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
+                                           std::function<void(const void*)> on_sample,
                                            std::function<void()> on_match) override {
     auto cb = std::make_unique<Callbacks>();
     cb->kind = k;
@@ -251,10 +278,12 @@ class CycloneBackend : public Backend {
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_data_available(l, OnData);
     dds_lset_subscription_matched(l, OnSubMatched);
-    const dds_entity_t r = dds_create_reader(pp_, TopicFor(k), q, l);
+    const dds_entity_t r = dds_create_reader(ParentFor(partitions, false), TopicFor(k), q, l);
     dds_delete_listener(l);
     dds_delete_qos(q);
-    if (r < 0) throw TransportError(std::string("Cyclone DDS: cannot create reader on ") + wire::TopicName(k) + ": " + dds_strretcode(r));
+    if (r < 0)
+      throw TransportError(std::string("Cyclone DDS: cannot create reader on ") + wire::TopicName(k) + InPartitions(partitions) + ": " +
+                           dds_strretcode(r));
     return std::make_unique<CycReader>(r, std::move(cb));
   }
 
@@ -280,6 +309,7 @@ class CycloneBackend : public Backend {
   dds_entity_t domain_ = 0, pp_ = 0, pub_reader_ = 0, sub_reader_ = 0;
   std::mutex m_;
   std::map<wire::TopicKind, dds_entity_t> topics_;
+  std::map<std::vector<std::string>, dds_entity_t> pubs_, subs_;
   std::set<std::pair<std::string, std::string>> seen_;
 };
 

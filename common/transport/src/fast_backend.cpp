@@ -267,9 +267,38 @@ class FastBackend : public Backend {
     return t;
   }
 
-  std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, std::function<void()> on_match) override {
+  // The publisher (subscriber) of a set of partitions, created once per set (the partition is a
+  // publisher and subscriber QoS; DDS Security checks a writer's against its grant).
+  fdds::Publisher* PublisherFor(const std::vector<std::string>& parts) {
+    std::lock_guard<std::mutex> g(m_);
+    if (parts.empty()) return pub_;
+    fdds::Publisher*& p = pubs_[parts];
+    if (!p) {
+      fdds::PublisherQos q = fdds::PUBLISHER_QOS_DEFAULT;
+      for (const auto& n : parts) q.partition().push_back(n.c_str());
+      p = p_->create_publisher(q);
+      if (!p) throw TransportError("Fast DDS: cannot create a publisher for partition " + parts.front());
+    }
+    return p;
+  }
+  fdds::Subscriber* SubscriberFor(const std::vector<std::string>& parts) {
+    std::lock_guard<std::mutex> g(m_);
+    if (parts.empty()) return sub_;
+    fdds::Subscriber*& s = subs_[parts];
+    if (!s) {
+      fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
+      for (const auto& n : parts) q.partition().push_back(n.c_str());
+      s = p_->create_subscriber(q);
+      if (!s) throw TransportError("Fast DDS: cannot create a subscriber for partition " + parts.front());
+    }
+    return s;
+  }
+
+  std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, const std::vector<std::string>& partitions,
+                                           std::function<void()> on_match) override {
     const TopicQos& t = QosFor(k);
-    fdds::DataWriterQos q = pub_->get_default_datawriter_qos();
+    fdds::Publisher* pub = PublisherFor(partitions);
+    fdds::DataWriterQos q = pub->get_default_datawriter_qos();
     ApplyCommon(t, q);
     q.representation().m_value.clear();
     q.representation().m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
@@ -277,23 +306,25 @@ class FastBackend : public Backend {
     q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(hb_ms) * 1000000u);
     if (t.large) q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
     auto l = std::make_unique<WriterListener>(std::move(on_match));
-    fdds::DataWriter* w = pub_->create_datawriter(TopicFor(k), q, l.get(), fdds::StatusMask::publication_matched());
-    if (!w) throw TransportError(std::string("Fast DDS: cannot create writer on ") + wire::TopicName(k));
-    return std::make_unique<FastWriter>(pub_, w, std::move(l), k);
+    fdds::DataWriter* w = pub->create_datawriter(TopicFor(k), q, l.get(), fdds::StatusMask::publication_matched());
+    if (!w) throw TransportError(std::string("Fast DDS: cannot create writer on ") + wire::TopicName(k) + InPartitions(partitions));
+    return std::make_unique<FastWriter>(pub, w, std::move(l), k);
   }
 
-  std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, std::function<void(const void*)> on_sample,
+  std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
+                                           std::function<void(const void*)> on_sample,
                                            std::function<void()> on_match) override {
     const TopicQos& t = QosFor(k);
-    fdds::DataReaderQos q = sub_->get_default_datareader_qos();
+    fdds::Subscriber* sub = SubscriberFor(partitions);
+    fdds::DataReaderQos q = sub->get_default_datareader_qos();
     ApplyCommon(t, q);
     q.type_consistency().representation.m_value.clear();
     q.type_consistency().representation.m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
     auto l = std::make_unique<ReaderListener>(k, std::move(on_sample), std::move(on_match));
-    fdds::DataReader* r = sub_->create_datareader(
+    fdds::DataReader* r = sub->create_datareader(
         TopicFor(k), q, l.get(), fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
-    if (!r) throw TransportError(std::string("Fast DDS: cannot create reader on ") + wire::TopicName(k));
-    return std::make_unique<FastReader>(sub_, r, std::move(l));
+    if (!r) throw TransportError(std::string("Fast DDS: cannot create reader on ") + wire::TopicName(k) + InPartitions(partitions));
+    return std::make_unique<FastReader>(sub, r, std::move(l));
   }
 
   std::vector<DiscoveredTopic> Topics() override { return listener_->Topics(); }
@@ -305,6 +336,8 @@ class FastBackend : public Backend {
   fdds::Subscriber* sub_ = nullptr;
   std::mutex m_;
   std::map<wire::TopicKind, fdds::Topic*> topics_;
+  std::map<std::vector<std::string>, fdds::Publisher*> pubs_;
+  std::map<std::vector<std::string>, fdds::Subscriber*> subs_;
 };
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "coplan/inbound.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace coplan {
@@ -142,6 +143,28 @@ std::string WhyInadmissible(const wire::ConsensusMsg& s, const InboundBounds& b)
   // Metropolis weights divide by 1 + degree; the live count bounds the sum's scale.
   r.Range("degree", s.degree, 0, b.agents - 1).Range("live", s.live, 1, b.agents);
   return r.why();
+}
+
+bool IsPowerOfTen(long long n) {
+  long long p = 1;
+  while (p < n && p <= std::numeric_limits<long long>::max() / 10) p *= 10;
+  return p == n;
+}
+
+bool Windowed(wire::TopicKind k) { return k != wire::TopicKind::kAgentStatus; }
+
+bool InsideDomain(double x, double y, double lx, double ly) {
+  return x >= -kDomainEdgeTolM && x <= lx + kDomainEdgeTolM && y >= -kDomainEdgeTolM && y <= ly + kDomainEdgeTolM;
+}
+
+std::string WhyOutsideWindow(int step, int current, int clock_step, const StepWindow& w) {
+  if (current >= 0 && step < current - w.behind)
+    return "step " + std::to_string(step) + ": stale, more than " + std::to_string(w.behind) + " steps before this process's " +
+           std::to_string(current);
+  if (w.ahead >= 0 && clock_step >= 0 && step > clock_step + w.ahead)
+    return "step " + std::to_string(step) + ": more than " + std::to_string(w.ahead) + " steps beyond the clock's " +
+           std::to_string(clock_step);
+  return "";
 }
 
 std::string WhyInadmissible(wire::TopicKind k, const void* p, const InboundBounds& b) {

@@ -57,11 +57,15 @@ void Participant::SetInbound(const InboundBounds& b) {
   inbound_ = std::make_shared<const InboundBounds>(b);
 }
 
+void Participant::SetStepWindow(const StepWindow& w, std::function<int()> clock) {
+  if (w.behind < 0) throw TransportError("step window: behind must be >= 0, got " + std::to_string(w.behind));
+  window_ = std::make_shared<WindowState>();
+  window_->w = w;
+  window_->clock = std::move(clock);
+}
+
 void Participant::LogRefused(const std::string& who, const char* topic, const std::string& why, long long n) {
-  // 1st, 10th, 100th, ...: a flood of foreign samples does not flood the log.
-  long long p = 1;
-  while (p < n) p *= 10;
-  if (p != n) return;
+  if (!IsPowerOfTen(n)) return;
   std::cerr << (who + ": refused a " + topic + " sample (" + why + "); " + std::to_string(n) + " refused so far\n");
 }
 

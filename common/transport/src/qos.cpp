@@ -33,6 +33,21 @@ const TopicQos& QosFor(wire::TopicKind k) {
   return table[static_cast<int>(k)];
 }
 
+std::string FormationPartition(int formation) { return "coplan.formation." + std::to_string(formation); }
+
+std::vector<std::string> AllFormationPartitions() {
+  std::vector<std::string> all;
+  for (int f = 0; f < kMaxFormations; ++f) all.push_back(FormationPartition(f));
+  return all;
+}
+
+std::string InPartitions(const std::vector<std::string>& partitions) {
+  if (partitions.empty()) return "";
+  std::string s = " in partition " + partitions.front();
+  if (partitions.size() > 1) s += " (and " + std::to_string(partitions.size() - 1) + " more)";
+  return s;
+}
+
 namespace wire {
 
 const char* TopicName(TopicKind k) {

@@ -33,6 +33,7 @@ constexpr double kMaxTsS = 3600;        // time.ts_s
 constexpr int kMaxSteps = 1000000;      // time.steps
 constexpr int kMaxGridNodes = 1024;     // field.nx/ny, observer.nx/ny
 constexpr int kMaxSubsteps = 100000;    // observer.substeps
+constexpr int kMaxScenarioFormations = 64;  // formations (one Waypoint partition each, qos.hpp)
 
 // Load + overrides + validation in one call (what every program does at start-up).
 config::Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides);

@@ -42,6 +42,9 @@ std::string ParticipantName(const std::string& role, int index);
 // Samples with positions farther than this (or than twice the widest formation) outside the
 // domain are refused on reception (inbound.hpp).
 constexpr double kInboundMarginM = 1.0;
+// Realtime: a sample's step may be this far (in seconds of schedule, at least the window's
+// `behind` steps) beyond the clock's: the robots' clocks agree to well within it (NTP: ms).
+constexpr double kClockSkewS = 2.0;
 
 class Node {
  public:
@@ -49,6 +52,8 @@ class Node {
   const config::Scenario& scenario() const { return sc_; }
   const LoopOptions& loop() const { return lo_; }
   Participant& dds() { return *p_; }
+  // The step this process is at: samples more than a window before it are refused (inbound.hpp).
+  void AtStep(int k) { p_->AtStep(k); }
   bool realtime() const { return realtime_; }
   int steps() const { return lo_.steps; }
   // Realtime schedule: wall-clock instant of step k at phase (0 = start of the step, 1 = next).

@@ -24,6 +24,32 @@ struct InboundBounds {
   bool IsValid(std::string* error) const;
 };
 
+// Steps within a window of the receiver's (on top of the mission's 0..steps above). A sample more
+// than `behind` steps older than the step the process is at is stale: a replay, or a process that
+// was stopped and sends what the mission has left behind. In realtime the clock gives the
+// mission's step, and a sample more than `ahead` steps beyond it is from the future. In lockstep
+// the mission has no clock (a process that was stopped finds it legitimately far ahead), so it
+// has no ahead side.
+struct StepWindow {
+  int behind = 16;  // > the fusion's 8 steps of conflicting-reading history and a formation's waypoint lead (1)
+  int ahead = -1;   // steps beyond the clock's (realtime); < 0: no ahead side
+};
+// The window applies to every topic but AgentStatus: an agent's latest state, not a step's datum
+// (a stopped agent's "rejoining" announcement carries the step it got to, which may be far
+// behind the mission; it is what makes the fusion wait for it again).
+bool Windowed(wire::TopicKind k);
+// current: the receiver's step (< 0: not started, e.g. a restarted agent before it rejoins);
+// clock_step: the mission's step by the clock (< 0: no clock). Empty when admissible.
+std::string WhyOutsideWindow(int step, int current, int clock_step, const StepWindow& w);
+
+// An agent moves only toward a point inside the domain [0, lx] x [0, ly] (a waypoint is admitted
+// up to the margin above, for the counts; the planner keeps every formation inside the domain).
+// kDomainEdgeTolM absorbs the roundoff of a centre plus a rotated offset (2e-12 m at 10 km).
+constexpr double kDomainEdgeTolM = 1e-9;
+// n is 1, 10, 100, ...: which refusals are logged (a flood of foreign samples does not flood the log).
+bool IsPowerOfTen(long long n);
+bool InsideDomain(double x, double y, double lx, double ly);
+
 // Empty when the sample may be used; else why not, naming the field ("agent_id 7: not in 0..3").
 std::string WhyInadmissible(const wire::Measurement& s, const InboundBounds& b);
 std::string WhyInadmissible(const wire::AgentStatus& s, const InboundBounds& b);

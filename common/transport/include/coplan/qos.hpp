@@ -1,5 +1,8 @@
 // The one QoS table: every topic's QoS, applied identically by both vendor backends.
 #pragma once
+#include <string>
+#include <vector>
+
 #include "coplan/messages.hpp"
 
 namespace coplan {
@@ -14,6 +17,17 @@ struct TopicQos {
 };
 
 const TopicQos& QosFor(wire::TopicKind k);
+
+// Partitions. A Waypoint travels in its formation's partition only: the planner of formation F
+// writes in FormationPartition(F), F's agents read there, so a planner cannot address another
+// formation's agents, and under DDS Security each planner is granted its own partition only
+// (deploy/security/make-pki.sh). Every other topic uses the default partition.
+constexpr int kMaxFormations = 64;  // the scenario refuses more (coplan-topic reads all of them)
+std::string FormationPartition(int formation);  // "coplan.formation.F"
+// Every formation's partition (a reader of all formations' waypoints, as coplan-topic's).
+std::vector<std::string> AllFormationPartitions();
+// " in partition NAME" (the first, and how many more) for an endpoint's error message; "" for none.
+std::string InPartitions(const std::vector<std::string>& partitions);
 
 // Shared transport sizing for both vendors.
 constexpr int kSocketBufferBytes = 8 * 1024 * 1024;  // asked for; the OS may cap (net.core.rmem_max)

@@ -85,9 +85,13 @@ class Backend {
  public:
   virtual ~Backend() = default;
   // on_match is called (from a middleware thread) whenever the matched count may have changed.
-  virtual std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, std::function<void()> on_match) = 0;
+  // partitions: the DDS partitions of the endpoint's publisher or subscriber (empty: the
+  // default partition).
+  virtual std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, const std::vector<std::string>& partitions,
+                                                   std::function<void()> on_match) = 0;
   // on_sample receives a pointer to the plain struct of kind k, valid during the call.
-  virtual std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, std::function<void(const void*)> on_sample,
+  virtual std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
+                                                   std::function<void(const void*)> on_sample,
                                                    std::function<void()> on_match) = 0;
   virtual std::vector<DiscoveredTopic> Topics() = 0;
 };
@@ -161,7 +165,8 @@ class Reader {
     std::deque<T> queue;
     size_t max_queue = 4096;
     long long dropped = 0;
-    long long refused = 0;  // inadmissible samples (Participant::SetInbound), never queued
+    long long refused = 0;         // inadmissible samples (Participant::SetInbound, SetStepWindow), never queued
+    long long refused_window = 0;  // of which outside the step window
     std::function<void(const T&)> cb;
   };
   Reader(std::shared_ptr<State> st, std::shared_ptr<Signal> match) : st_(std::move(st)), match_(std::move(match)) {}
@@ -238,31 +243,45 @@ class Participant {
   // From now on, readers created here drop (count, and log on stderr the 1st, 10th, 100th...)
   // every sample outside the mission's bounds (inbound.hpp). Throws TransportError on bad bounds.
   void SetInbound(const InboundBounds& b);
+  // From now on, readers created here also drop samples outside the step window w around the
+  // step the process is at (AtStep) and, given a clock (the mission's step by the wall clock,
+  // realtime), beyond it (inbound.hpp).
+  void SetStepWindow(const StepWindow& w, std::function<int()> clock = nullptr);
+  // The step the process is at (its loop's), for the step window.
+  void AtStep(int k) {
+    if (window_) window_->current.store(k);
+  }
 
+  // partitions: see qos.hpp (Waypoint travels in its formation's partition); empty = default.
   template <class T>
-  std::unique_ptr<Writer<T>> CreateWriter() {
+  std::unique_ptr<Writer<T>> CreateWriter(const std::vector<std::string>& partitions = {}) {
     auto match = std::make_shared<Signal>();
-    auto impl = backend_->CreateWriter(wire::Traits<T>::kind, [match] { match->Notify(); });
+    auto impl = backend_->CreateWriter(wire::Traits<T>::kind, partitions, [match] { match->Notify(); });
     return std::make_unique<Writer<T>>(std::move(impl), match);
   }
 
   template <class T>
-  std::unique_ptr<Reader<T>> CreateReader(std::function<void(const T&)> cb = nullptr) {
+  std::unique_ptr<Reader<T>> CreateReader(std::function<void(const T&)> cb = nullptr,
+                                          const std::vector<std::string>& partitions = {}) {
     auto st = std::make_shared<typename Reader<T>::State>();
     st->cb = std::move(cb);
     auto match = std::make_shared<Signal>();
     auto reader = std::make_unique<Reader<T>>(st, match);
     reader->Attach(backend_->CreateReader(
-        wire::Traits<T>::kind,
-        [st, bounds = inbound_, who = o_.name](const void* p) {
+        wire::Traits<T>::kind, partitions,
+        [st, bounds = inbound_, window = window_, who = o_.name](const void* p) {
           const T& s = *static_cast<const T*>(p);
-          if (bounds) {
-            const std::string why = WhyInadmissible(s, *bounds);
+          if (bounds || window) {
+            std::string why = bounds ? WhyInadmissible(s, *bounds) : "";
+            const bool in_bounds = why.empty();
+            if (in_bounds && window && Windowed(wire::Traits<T>::kind))
+              why = WhyOutsideWindow(static_cast<int>(s.step), window->current.load(), window->clock ? window->clock() : -1, window->w);
             if (!why.empty()) {
-              long long n;
+              long long n;  // of its kind (out of bounds, outside the window): each kind's first is logged
               {
                 std::lock_guard<std::mutex> g(st->signal.mutex());
-                n = ++st->refused;
+                ++st->refused;
+                n = in_bounds ? ++st->refused_window : st->refused - st->refused_window;
               }
               LogRefused(who, wire::Traits<T>::topic, why, n);
               return;
@@ -288,8 +307,14 @@ class Participant {
 
  private:
   static void LogRefused(const std::string& who, const char* topic, const std::string& why, long long n);
+  struct WindowState {
+    StepWindow w;
+    std::function<int()> clock;
+    std::atomic<int> current{-1};
+  };
   TransportOptions o_;
   std::shared_ptr<const InboundBounds> inbound_;
+  std::shared_ptr<WindowState> window_;
   std::unique_ptr<Backend> backend_;
 };
 
