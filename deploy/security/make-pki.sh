@@ -7,7 +7,9 @@
 #   DIR/<participant>/{cert.pem,key.pem,permissions.p7s}
 #                                                     one identity per process (CN = its participant
 #                                                     name, e.g. coplan-agent-2) and its least-privilege
-#                                                     grant, signed by the permissions CA
+#                                                     grant, signed by the permissions CA (Waypoint:
+#                                                     planner F publishes, F's agents read, in
+#                                                     partition coplan.formation.F only)
 # Participants: every process of the scenario (coplan-launch --print-processes), the launcher's
 # watcher (coplan-launch) and an operator identity for coplan-topic (reads every topic, writes none).
 #   make-pki.sh --config SCENARIO --out DIR [--consensus] [--days N] [--bin BUILD/bin]

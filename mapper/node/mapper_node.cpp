@@ -277,6 +277,14 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
                                      {"fusion_refused_Measurement", std::accumulate(fusion_refused.begin(), fusion_refused.end(), 0.0)},
                                      {"fusion_conflicting_readings", std::accumulate(fusion_conflicts.begin(), fusion_conflicts.end(), 0.0)}});
   if (meas_r) sum.extra.push_back({"refused_Measurement", static_cast<double>(meas_r->refused())});
+  // The mapper's refusals per reason: refused_<Topic>_<reason> (stale, future, or the field).
+  auto per_reason = [&](const char* topic, const std::map<std::string, long long>& reasons) {
+    for (const auto& [why, n] : reasons) sum.extra.push_back({std::string("refused_") + topic + "_" + why, static_cast<double>(n)});
+  };
+  per_reason("CenterEstimate", est_r->refused_reasons());
+  per_reason("Parameters", par_r->refused_reasons());
+  per_reason("AgentStatus", status_r->refused_reasons());
+  if (meas_r) per_reason("Measurement", meas_r->refused_reasons());
   AppendHoldout(mapper.holdout(), &sum);
   if (interrupted_at >= 0) sum.extra.push_back({"interrupted_at_step", static_cast<double>(interrupted_at)});
   if (const EnsembleEstimator* en = mapper.ensemble()) {

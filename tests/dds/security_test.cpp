@@ -186,17 +186,21 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
     while (!done) {
       // Each waits for a matched reader (a mission process) for up to 2 s, so it is delivered.
       Shell(kBin + R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 5, "x_m": 40, "y_m": 40, "max_speed_m_s": 1}' --timeout 2)");
-      // Inside the inbound margin (1 m), outside the domain: admitted, and not followed.
-      Shell(kBin + R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 574, "x_m": -0.5, "y_m": 1, "max_speed_m_s": 1}' --timeout 2)");
       Shell(kBin + R"(coplan-topic pub Parameters '{"formation_id": 0, "step": 5, "terms": "lap", "theta": [1e300], "cov": [1], "valid": true}' --timeout 2)");
       Shell(kBin + R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 100, "center_y_m": 1, "valid": true}' --timeout 2)");
       ++rounds;
     }
     return rounds;
   });
+  // Inside the inbound margin (1 m), outside the domain: admitted, and not followed. Published
+  // once the formation's four agents listen (up to 20 s), so agent 0 is one of them.
+  auto outside = std::async(std::launch::async, [&] {
+    return Shell(kBin + R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 574, "x_m": -0.5, "y_m": 1, "max_speed_m_s": 1}' --wait-readers 4 --timeout 20)");
+  });
   std::string out;
   const int rc = ShellOut(launch + " --out " + base + "/attacked", &out);
   done = true;
+  EXPECT_EQ(outside.get(), 0);
   EXPECT_GT(rogue.get(), 0);
   EXPECT_TRUE(nan_rogue.get()) << "the NaN publisher never matched a mission reader";
   EXPECT_NE(out.find("coplan/Waypoint sample (x_m: not a finite number)"), std::string::npos) << "the NaN waypoint was not refused: " << out;
@@ -206,20 +210,22 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   const auto s = Summary(base + "/attacked");
   EXPECT_GE(s["refused_Parameters"].get<double>() + s["refused_CenterEstimate"].get<double>() + s["agent_rejected_waypoints"].get<double>(), 1)
       << s.dump();
+  // Per reason too: the NaN theta (delivered: its writer waited for the mapper, the one reader).
+  EXPECT_GE(s.value("refused_Parameters_theta", 0.0), 1) << s.dump();
   EXPECT_NE(out.find("refused a coplan/"), std::string::npos) << "no refusal logged: " << out;
   EXPECT_NE(out.find("coplan-agent 0: a waypoint for step 574 at (-0.5, 1) is outside the domain"), std::string::npos)
       << "the agent did not refuse a waypoint outside the domain: " << out;
 
-  // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 500 published
+  // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 560 published
   // before the agent's own (a conflict: the first stands, the second is counted; the rogue one
-  // is published about a second after start, step 500 comes seconds later): both counted in
+  // is published about a second after start, step 560 comes seconds later): both counted in
   // summary.json, and D-hat stays within the estimation tolerance of the clean run's. Then, once
   // the run is past step 100 (its trace is written row by row), a replayed reading of step 1:
   // stale, refused.
   std::string out2;
   fs::remove_all(base + "/conflict");  // a trace of an earlier run would read as progress
   auto early = std::async(std::launch::async, [&] {
-    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 500, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
+    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 560, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
     Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 2, "step": 20, "x_m": 1, "y_m": 1, "value": 1e300, "noise_std": 20, "valid": true}' --timeout 10)");
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     while (ReadCsv(base + "/conflict/trace.csv").size() < 100 && std::chrono::steady_clock::now() < deadline)
@@ -233,7 +239,7 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
       << "the replayed reading was not refused as stale: " << out2;
   const auto c = Summary(base + "/conflict");
   const auto clean = Summary(base + "/clean");
-  EXPECT_GE(c["fusion_conflicting_readings"].get<double>(), 1) << c.dump();
+  EXPECT_GE(c["fusion_conflicting_readings"].get<double>(), 1) << c.dump() << "\n" << out2;
   EXPECT_GE(c["fusion_refused_Measurement"].get<double>(), 2) << c.dump();  // the 1e300 and the stale one
   const double d = c["theta"]["lap"]["estimate"].get<double>(), d0 = clean["theta"]["lap"]["estimate"].get<double>();
   EXPECT_LE(std::abs(d - d0), 0.10 * std::abs(d0)) << "D-hat " << d << " vs the clean run's " << d0;

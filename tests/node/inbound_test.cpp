@@ -234,6 +234,25 @@ TEST(Inbound, AgentsFollowOnlyPointsInsideTheDomain) {
   EXPECT_FALSE(InsideDomain(5, std::numeric_limits<double>::infinity(), 10, 20));
 }
 
+TEST(Inbound, RefusalsAreCountedPerReason) {
+  wire::Parameters p;
+  p.formation_id = 0;
+  p.terms = "lap,z";
+  p.theta = {1e300, 0};
+  p.cov = {1, 0, 0, 1};
+  EXPECT_EQ(RefusalReason(WhyInadmissible(p, Bounds())), "theta");
+  wire::Waypoint w;
+  w.agent_id = 9;
+  EXPECT_EQ(RefusalReason(WhyInadmissible(w, Bounds())), "agent_id");
+  w.agent_id = 0;
+  w.x_m = kNan;
+  EXPECT_EQ(RefusalReason(WhyInadmissible(w, Bounds())), "x_m");
+  StepWindow rt;
+  rt.ahead = 4;
+  EXPECT_EQ(RefusalReason(WhyOutsideWindow(1, 50, -1, rt)), "stale");
+  EXPECT_EQ(RefusalReason(WhyOutsideWindow(60, 50, 50, rt)), "future");
+}
+
 TEST(Inbound, RefusalsAreLoggedAtPowersOfTen) {
   int logged = 0;
   for (long long n = 1; n <= 100000; ++n) logged += IsPowerOfTen(n);

@@ -145,6 +145,14 @@ std::string WhyInadmissible(const wire::ConsensusMsg& s, const InboundBounds& b)
   return r.why();
 }
 
+std::string RefusalReason(const std::string& why) {
+  if (why.find(": stale") != std::string::npos) return "stale";
+  if (why.find("beyond the clock") != std::string::npos) return "future";
+  std::string field = why.substr(0, why.find_first_of(" :"));
+  if (field.size() > 2 && field.compare(field.size() - 2, 2, "[]") == 0) field.resize(field.size() - 2);
+  return field;
+}
+
 bool IsPowerOfTen(long long n) {
   long long p = 1;
   while (p < n && p <= std::numeric_limits<long long>::max() / 10) p *= 10;

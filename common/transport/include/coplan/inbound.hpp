@@ -46,6 +46,9 @@ std::string WhyOutsideWindow(int step, int current, int clock_step, const StepWi
 // up to the margin above, for the counts; the planner keeps every formation inside the domain).
 // kDomainEdgeTolM absorbs the roundoff of a centre plus a rotated offset (2e-12 m at 10 km).
 constexpr double kDomainEdgeTolM = 1e-9;
+// The reason of a refusal (a WhyInadmissible or WhyOutsideWindow text) for the counts per reason:
+// "stale", "future", or the field named first ("x_m", "theta", "agent_id", "position"...).
+std::string RefusalReason(const std::string& why);
 // n is 1, 10, 100, ...: which refusals are logged (a flood of foreign samples does not flood the log).
 bool IsPowerOfTen(long long n);
 bool InsideDomain(double x, double y, double lx, double ly);

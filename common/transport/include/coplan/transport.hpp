@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -167,6 +168,7 @@ class Reader {
     long long dropped = 0;
     long long refused = 0;         // inadmissible samples (Participant::SetInbound, SetStepWindow), never queued
     long long refused_window = 0;  // of which outside the step window
+    std::map<std::string, long long> refused_reasons;  // per RefusalReason
     std::function<void(const T&)> cb;
   };
   Reader(std::shared_ptr<State> st, std::shared_ptr<Signal> match) : st_(std::move(st)), match_(std::move(match)) {}
@@ -227,6 +229,10 @@ class Reader {
     std::lock_guard<std::mutex> g(st_->signal.mutex());
     return st_->refused;
   }
+  std::map<std::string, long long> refused_reasons() {
+    std::lock_guard<std::mutex> g(st_->signal.mutex());
+    return st_->refused_reasons;
+  }
 
  private:
   std::shared_ptr<State> st_;
@@ -281,6 +287,7 @@ class Participant {
               {
                 std::lock_guard<std::mutex> g(st->signal.mutex());
                 ++st->refused;
+                ++st->refused_reasons[RefusalReason(why)];
                 n = in_bounds ? ++st->refused_window : st->refused - st->refused_window;
               }
               LogRefused(who, wire::Traits<T>::topic, why, n);
