@@ -269,29 +269,26 @@ class FastBackend : public Backend {
 
   // The publisher (subscriber) of a set of partitions, created once per set (the partition is a
   // publisher and subscriber QoS; DDS Security checks a writer's against its grant).
-  fdds::Publisher* PublisherFor(const std::vector<std::string>& parts) {
+  template <class Entity, class Qos, class Make>
+  Entity* ForPartitions(std::map<std::vector<std::string>, Entity*>& cache, Entity* deflt, const std::vector<std::string>& parts,
+                        Qos q, Make make, const char* what) {
     std::lock_guard<std::mutex> g(m_);
-    if (parts.empty()) return pub_;
-    fdds::Publisher*& p = pubs_[parts];
-    if (!p) {
-      fdds::PublisherQos q = fdds::PUBLISHER_QOS_DEFAULT;
+    if (parts.empty()) return deflt;
+    Entity*& e = cache[parts];
+    if (!e) {
       for (const auto& n : parts) q.partition().push_back(n.c_str());
-      p = p_->create_publisher(q);
-      if (!p) throw TransportError("Fast DDS: cannot create a publisher for partition " + parts.front());
+      e = make(q);
+      if (!e) throw TransportError(std::string("Fast DDS: cannot create a ") + what + InPartitions(parts));
     }
-    return p;
+    return e;
+  }
+  fdds::Publisher* PublisherFor(const std::vector<std::string>& parts) {
+    return ForPartitions(pubs_, pub_, parts, fdds::PUBLISHER_QOS_DEFAULT, [&](const fdds::PublisherQos& q) { return p_->create_publisher(q); },
+                         "publisher");
   }
   fdds::Subscriber* SubscriberFor(const std::vector<std::string>& parts) {
-    std::lock_guard<std::mutex> g(m_);
-    if (parts.empty()) return sub_;
-    fdds::Subscriber*& s = subs_[parts];
-    if (!s) {
-      fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
-      for (const auto& n : parts) q.partition().push_back(n.c_str());
-      s = p_->create_subscriber(q);
-      if (!s) throw TransportError("Fast DDS: cannot create a subscriber for partition " + parts.front());
-    }
-    return s;
+    return ForPartitions(subs_, sub_, parts, fdds::SUBSCRIBER_QOS_DEFAULT,
+                         [&](const fdds::SubscriberQos& q) { return p_->create_subscriber(q); }, "subscriber");
   }
 
   std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, const std::vector<std::string>& partitions,
