@@ -8,6 +8,7 @@
 #include <arpa/inet.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstring>
@@ -17,6 +18,7 @@
 #include <sstream>
 #include <iostream>
 #include <map>
+#include <random>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -134,6 +136,35 @@ bool ParseAt(const std::string& s, int* id, int* step) {
 std::string Describe(const Child& c) { return "coplan-" + c.role + (c.role == "mapper" ? "" : " " + std::to_string(c.index)); }
 
 std::string HostKey(const std::string& role, int index) { return role + " " + std::to_string(index); }
+
+// When to start each of n processes: in order and at once, or (spec "SEED:MAX_S", fault
+// injection for start-up in any order) shuffled, each at a random delay in [0, MAX_S] s.
+std::vector<std::pair<size_t, std::chrono::steady_clock::time_point>> StartOrder(const std::string& spec, size_t n) {
+  const auto now = std::chrono::steady_clock::now();
+  std::vector<std::pair<size_t, std::chrono::steady_clock::time_point>> order;
+  for (size_t i = 0; i < n; ++i) order.push_back({i, now});
+  if (spec.empty()) return order;
+  const size_t colon = spec.find(':');
+  unsigned long seed = 0;
+  double max_s = -1;
+  try {
+    size_t used = 0;
+    seed = std::stoul(spec.substr(0, colon), &used);
+    if (used != colon) throw std::invalid_argument("seed");
+    max_s = std::stod(spec.substr(colon + 1), &used);
+    if (used != spec.size() - colon - 1) throw std::invalid_argument("delay");
+  } catch (const std::exception&) {
+    max_s = -1;
+  }
+  if (colon == std::string::npos || !(max_s >= 0 && max_s <= 600))
+    throw InputError("--start-shuffle '" + spec + "': expected SEED:MAX_S, a seed and a delay in [0, 600] s");
+  std::mt19937 rng(static_cast<std::mt19937::result_type>(seed));
+  std::shuffle(order.begin(), order.end(), rng);
+  std::uniform_real_distribution<double> delay(0, max_s);
+  for (auto& o : order) o.second = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(delay(rng)));
+  std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.second < y.second; });
+  return order;
+}
 
 }  // namespace
 
@@ -328,7 +359,11 @@ int RunLaunch(const LaunchArgs& given) {
   }
   for (size_t id = 0; id < layout.size(); ++id) children.push_back({"agent", static_cast<int>(id)});
   auto netns_fd = [&](const Child& c) { return hosts.empty() ? -1 : netns_fds.at(hosts.at(HostKey(c.role, c.index)).netns); };
-  for (auto& c : children) c.pid = Spawn(command(c.role, c.index, false), netns_fd(c));
+  for (const auto& [i, at] : StartOrder(a.start_shuffle, children.size())) {
+    while (!g_signal && std::chrono::steady_clock::now() < at)  // the start-up test's delay (none without --start-shuffle)
+      std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(at - std::chrono::steady_clock::now(), std::chrono::milliseconds(50)));
+    children[i].pid = Spawn(command(children[i].role, children[i].index, false), netns_fd(children[i]));
+  }
   std::cerr << "coplan-launch: " << children.size() << " processes (" << layout.size() << " agents, " << lo.formations.size()
             << " formations" << (hosts.empty() ? "" : ", one network namespace each") << "), dds " << a.dds << ", " << sc.runtime().mode() << ", outputs in " << a.out << "\n";
 

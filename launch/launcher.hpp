@@ -20,6 +20,7 @@ struct LaunchArgs {
   std::vector<std::string> stop_agents;     // "ID@STEP:SECONDS": SIGSTOP agent ID at STEP, SIGCONT it SECONDS later
   int kill_mapper = -1;                     // STEP: SIGKILL the mapper once formation 0 reaches STEP (central mode: the run fails)
   std::vector<std::string> kill_planners;   // "F@STEP": SIGKILL formation F's planner once F reaches STEP (consensus mode)
+  std::string start_shuffle;                // "SEED:MAX_S": start the processes in a shuffled order, each after a random delay in [0, MAX_S] s
   bool latency = false;          // agents write DIR/latency_agent_<id>.json
   bool print_processes = false;  // print "ROLE INDEX" per process of the scenario and exit
   std::string netns_file;  // multi-host rehearsal: "ROLE INDEX NETNS ADDRESS" per process (see ReadHosts)

@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
                  "DDS Security for every process: the mission's material (deploy/security/make-pki.sh); fast or cyclone, not mixed")
       ->check(CLI::ExistingDirectory);
   app.add_flag("--no-figures", a.no_figures, "do not write DIR/fig_*.png");
+  app.add_option("--start-shuffle", a.start_shuffle,
+                 "fault injection: SEED:MAX_S starts the processes in a shuffled order, each after a random delay up to MAX_S s");
   app.add_flag("--latency", a.latency, "agents write DIR/latency_agent_<id>.json (measurement -> waypoint, p50/p99/max ms)");
   app.add_option("--kill-agent", a.kill_agents, "fault injection: ID@STEP kills agent ID when it reports STEP");
   app.add_option("--kill-mapper", a.kill_mapper, "fault injection: kills the mapper at this step (consensus mode: the loop goes on; central: the run fails, the summary says why)")->check(CLI::NonNegativeNumber);

@@ -67,6 +67,18 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     if (rejoin) throw InputError("--rejoin: not supported in consensus mode (a share cannot catch up its neighbours' history)");
     consensus = std::make_unique<ConsensusLink>(node, id, me);
   }
+  {
+    // Readers of its readings and status: the fusions (central) and the mapper (status; readings
+    // with the ensemble estimator); its waypoints' writer: the formation's planner.
+    const int agents = static_cast<int>(layout.size()), formations = static_cast<int>(lo.formations.size());
+    const int fusions = lo.consensus ? 0 : formations;
+    const bool ensemble = node.scenario().estimator().kind() == "ensemble";
+    std::vector<PeerNeed> needs = {Need("Waypoint writers (the planner)", *wps, 1), Need("AgentStatus readers (fusion, mapper)", *status, fusions + 1),
+                                   Need("Measurement readers (fusion, mapper)", *meas, fusions + (ensemble ? 1 : 0))};
+    if (consensus)
+      for (auto& n : consensus->Needs(agents)) needs.push_back(std::move(n));
+    node.AwaitPeers("coplan-agent " + std::to_string(id), needs);
+  }
   Eigen::Vector2d target = pos;
   bool planner_heard = false, planner_lost = false;
   long long rejected_waypoints = 0;

@@ -147,6 +147,12 @@ bool ConsensusLink::Publishes() const {
   return true;
 }
 
+std::vector<PeerNeed> ConsensusLink::Needs(int agents) {
+  // A writer may or may not match its own participant's reader: the others, at least.
+  return {Need("ConsensusMsg writers (the other agents)", *in_, agents - 1), Need("ConsensusMsg readers (the other agents)", *out_, agents - 1),
+          Need("MapProbe writers (the mapper)", *probe_, 1)};
+}
+
 Eigen::Vector2d ConsensusLink::ShadowWaypoint(int k) {
   // The probe of step k if the mapper sent it (it has, whenever the planner's waypoint came),
   // else the latest one: a stale map is what a fallback has.

@@ -29,6 +29,9 @@ class ConsensusLink {
   // This share's final figures as JSON (theta-hat per term, filter steps): what survives when the
   // mapper, the recorder, does not.
   void WriteSummary(const std::string& path) const;
+  // The peers the link needs before the first step (Node::AwaitPeers): the other agents'
+  // consensus messages and the mapper's probes.
+  std::vector<PeerNeed> Needs(int agents);
 
  private:
   ConsensusPayload Exchange(int k, int phase, ConsensusPayload own);

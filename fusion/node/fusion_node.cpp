@@ -22,6 +22,11 @@ int RunFusion(const NodeArgs& a, int formation) {
   auto status = node.dds().CreateReader<wire::AgentStatus>();
   auto est_w = node.dds().CreateWriter<wire::CenterEstimate>();
   auto par_w = node.dds().CreateWriter<wire::Parameters>();
+  const int agents = static_cast<int>(AgentLayout(lo).size()), formations = static_cast<int>(lo.formations.size());
+  node.AwaitPeers("coplan-fusion " + std::to_string(formation),
+                  {Need("Measurement writers (the agents)", *meas, agents), Need("AgentStatus writers (the agents)", *status, agents),
+                   Need("CenterEstimate readers (the mapper and planners)", *est_w, 1 + formations),
+                   Need("Parameters readers (the mapper)", *par_w, 1)});
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<Eigen::Vector2d> pos(ids.size());

@@ -78,6 +78,15 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   std::unique_ptr<Reader<wire::Measurement>> meas_r;
   if (ensemble) meas_r = node.dds().CreateReader<wire::Measurement>();
   auto map_w = node.dds().CreateWriter<wire::FieldMap>();
+  {
+    const int agents = static_cast<int>(AgentLayout(lo).size());
+    const int est_writers = lo.consensus ? agents : nf;  // one fusion per formation, or (consensus) every agent
+    std::vector<PeerNeed> needs = {Need("CenterEstimate writers", *est_r, est_writers), Need("Parameters writers", *par_r, est_writers),
+                                   Need("AgentStatus writers (the agents)", *status_r, agents),
+                                   Need("MapProbe readers (the planners)", *probe_w, nf)};
+    if (meas_r) needs.push_back(Need("Measurement writers (the agents)", *meas_r, agents));
+    node.AwaitPeers("coplan-mapper", needs);
+  }
   TraceWriter trace(out_dir, terms);
   MapRecorderOptions mo;
   mo.path = out_dir + "/map.nc";

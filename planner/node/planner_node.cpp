@@ -17,6 +17,11 @@ int RunPlanner(const NodeArgs& a, int formation) {
   auto est_r = node.dds().CreateReader<wire::CenterEstimate>();
   auto probe_r = node.dds().CreateReader<wire::MapProbe>();
   auto wp_w = node.dds().CreateWriter<wire::Waypoint>({FormationPartition(formation)});  // its agents only
+  // The estimate's writers: one fusion per formation, or (consensus) every agent.
+  const int est_writers = lo.consensus ? static_cast<int>(AgentLayout(lo).size()) : static_cast<int>(lo.formations.size());
+  node.AwaitPeers("coplan-planner " + std::to_string(formation),
+                  {Need("CenterEstimate writers", *est_r, est_writers), Need("MapProbe writers (the mapper)", *probe_r, 1),
+                   Need("Waypoint readers (the formation's agents)", *wp_w, static_cast<int>(ids.size()))});
   std::vector<Eigen::Vector2d> wps;
   long long held = 0;
   bool mapper_heard = false, mapper_lost = false;

@@ -311,6 +311,41 @@ TEST_P(StoppedAgent, RejoinsAfterSigcont) {
 INSTANTIATE_TEST_SUITE_P(Faults, StoppedAgent, ::testing::Values("lockstep", "realtime"),
                          [](const auto& i) { return i.param; });
 
+// Start-up in any order (containers, robots booting): the processes started shuffled, each after
+// a random delay of up to 10 s; every process waits at its first step until the mission's peers
+// are discovered, no agent is declared lost, and the trace is the one of a start all at once.
+class ShuffledStart : public ::testing::TestWithParam<int> {};
+TEST_P(ShuffledStart, GivesTheTraceOfAStartAllAtOnce) {
+  const int seed = GetParam();
+  const std::string tag = "shuffle_" + std::to_string(seed);
+  const std::string sc = PrivateScenario("default", tag);
+  const std::string base = ::testing::TempDir() + "/coplan_launch_" + tag;
+  std::filesystem::remove_all(base);
+  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --set time.steps=40 --out ";
+  ASSERT_EQ(Shell(launch + base + "/together"), 0);
+  ASSERT_EQ(Shell(launch + base + "/shuffled --start-shuffle " + std::to_string(seed) + ":10"), 0);
+  ExpectSameTrace(base + "/together/trace.csv", base + "/shuffled/trace.csv");
+  EXPECT_EQ(Summary(base + "/shuffled")["lost_agents"].get<double>(), 0);
+  ExpectNothingLeft(sc);
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, ShuffledStart, ::testing::Values(1, 2, 3));
+
+// A process whose mission never comes exits 1 after runtime.startup_timeout_s, naming what is
+// missing, instead of waiting for ever.
+TEST(Launch, AProcessAloneExitsAfterTheStartupTimeout) {
+  const std::string sc = PrivateScenario("default", "alone");
+  std::string out;
+  FILE* p = popen((kBin + "coplan-fusion --config " + sc + " --formation 0 --set runtime.startup_timeout_s=1 2>&1").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[4096];
+  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  const int rc = pclose(p);
+  ASSERT_TRUE(WIFEXITED(rc)) << out;
+  EXPECT_EQ(WEXITSTATUS(rc), 1) << out;
+  EXPECT_NE(out.find("start-up: after 1 s (runtime.startup_timeout_s) still missing: Measurement writers (the agents) 0 of 4"), std::string::npos)
+      << out;
+}
+
 TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   const std::string sc = PrivateScenario("default", "bad");
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set planner.law=zigzag"), 2);
@@ -319,6 +354,9 @@ TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-planner 0@3"), 2);  // central mode
   for (const char* bad : {"2@10", "2@10:0", "2@10:x", "9@10:1", "2@10:1s"})
     EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --stop-agent " + bad), 2) << bad;
+  for (const char* bad : {"x", "1:", ":3", "1:700", "1:-1", "1:3s"})
+    EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --start-shuffle " + bad), 2) << bad;
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.startup_timeout_s=0"), 2);
   // Consensus graphs: disconnected, and naming an agent the formation does not have.
   const std::string consensus = " --set fusion.mode=consensus --set fusion.graph=";
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x" + consensus + "0-1,2-3"), 2);

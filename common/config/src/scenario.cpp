@@ -430,6 +430,7 @@ void ValidateScenario(const config::Scenario& s) {
   pos("runtime.rate", rt.rate());
   pos("runtime.agent_timeout_s", rt.agent_timeout_s());
   pos("runtime.step_timeout_s", rt.step_timeout_s());
+  pos("runtime.startup_timeout_s", rt.startup_timeout_s());
   if (rt.map_every() < 1) Fail("runtime.map_every", "must be >= 1");
   if (s.output().snapshot_every() < 1) Fail("output.snapshot_every", "must be >= 1");
   // Estimator.

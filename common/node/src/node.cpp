@@ -101,6 +101,38 @@ std::chrono::milliseconds Node::FormationInputWait(int k, double phase, bool hea
   return WaitFor(k, phase);
 }
 
+void Node::AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs) const {
+  if (realtime_) return;
+  const double timeout_s = sc_.runtime().startup_timeout_s();
+  const auto start = std::chrono::steady_clock::now();
+  auto missing = [&] {
+    std::string m;
+    for (const auto& n : needs) {
+      const int have = n.matched();
+      if (have < n.need) m += (m.empty() ? "" : "; ") + n.what + " " + std::to_string(have) + " of " + std::to_string(n.need);
+    }
+    return m;
+  };
+  bool said = false;
+  constexpr auto kPoll = std::chrono::milliseconds(20);  // discovery poll period
+  constexpr double kSayAfterS = 2.0;                     // a slow start is reported once
+  for (;;) {
+    const std::string m = missing();
+    if (m.empty() || StopRequested().load()) {
+      if (said && m.empty()) std::cerr << who << ": every peer found; starting\n";
+      return;
+    }
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (waited > timeout_s)
+      throw std::runtime_error("start-up: after " + std::to_string(static_cast<int>(timeout_s)) + " s (runtime.startup_timeout_s) still missing: " + m);
+    if (!said && waited > kSayAfterS) {
+      std::cerr << who << ": waiting for the mission's processes (" << m << ")\n";
+      said = true;
+    }
+    std::this_thread::sleep_for(kPoll);
+  }
+}
+
 std::chrono::milliseconds Node::agent_timeout() const {
   return std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().agent_timeout_s()));
 }

@@ -3,6 +3,7 @@
 #pragma once
 #include "coplan/consensus_fusion.hpp"
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -46,12 +47,29 @@ constexpr double kInboundMarginM = 1.0;
 // `behind` steps) beyond the clock's: the robots' clocks agree to well within it (NTP: ms).
 constexpr double kClockSkewS = 2.0;
 
+// One kind of mission peer a process needs before its first step: what it is (for the message),
+// how many are matched now, how many the mission has (at least).
+struct PeerNeed {
+  std::string what;
+  std::function<int()> matched;
+  int need;
+};
+template <class Endpoint>
+PeerNeed Need(const std::string& what, Endpoint& e, int n) {
+  return {what, [&e] { return e.Matched(); }, n};
+}
+
 class Node {
  public:
   Node(const NodeArgs& a, const std::string& name);
   const config::Scenario& scenario() const { return sc_; }
   const LoopOptions& loop() const { return lo_; }
   Participant& dds() { return *p_; }
+  // Start-up in any order (lockstep): waits until every need is matched (its peers discovered),
+  // so that no process starts its first step, and times out on a silent agent, while others are
+  // still booting; throws (exit 1) naming what is missing after runtime.startup_timeout_s.
+  // Realtime: returns at once (the schedule is the start; a late process joins at the clock's step).
+  void AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs) const;
   // The step this process is at: samples more than a window before it are refused (inbound.hpp).
   void AtStep(int k) { p_->AtStep(k); }
   bool realtime() const { return realtime_; }
