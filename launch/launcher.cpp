@@ -359,7 +359,15 @@ int RunLaunch(const LaunchArgs& given) {
   }
   for (size_t id = 0; id < layout.size(); ++id) children.push_back({"agent", static_cast<int>(id)});
   auto netns_fd = [&](const Child& c) { return hosts.empty() ? -1 : netns_fds.at(hosts.at(HostKey(c.role, c.index)).netns); };
-  for (const auto& [i, at] : StartOrder(a.start_shuffle, children.size())) {
+  const auto order = StartOrder(a.start_shuffle, children.size());
+  if (!a.start_shuffle.empty()) {
+    std::string s;
+    for (const auto& [i, at] : order)
+      s += " " + children[i].role + " " + std::to_string(children[i].index) + " +" +
+           std::to_string(std::chrono::duration<double>(at - order.front().second).count()).substr(0, 4) + " s;";
+    std::cerr << "coplan-launch: start-shuffle:" << s << "\n";
+  }
+  for (const auto& [i, at] : order) {
     while (!g_signal && std::chrono::steady_clock::now() < at)  // the start-up test's delay (none without --start-shuffle)
       std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(at - std::chrono::steady_clock::now(), std::chrono::milliseconds(50)));
     children[i].pid = Spawn(command(children[i].role, children[i].index, false), netns_fd(children[i]));

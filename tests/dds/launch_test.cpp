@@ -314,6 +314,9 @@ INSTANTIATE_TEST_SUITE_P(Faults, StoppedAgent, ::testing::Values("lockstep", "re
 // Start-up in any order (containers, robots booting): the processes started shuffled, each after
 // a random delay of up to 10 s; every process waits at its first step until the mission's peers
 // are discovered, no agent is declared lost, and the trace is the one of a start all at once.
+// Seeds 3, 6 and 22 start the mapper or the planner 2-4 s after the fusion and the agents: the
+// agents, heard at step 0, then wait for their first waypoint, and without the start-up wait the
+// fusion declared them lost after runtime.agent_timeout_s (1 s here, as in the stopped-agent test).
 class ShuffledStart : public ::testing::TestWithParam<int> {};
 TEST_P(ShuffledStart, GivesTheTraceOfAStartAllAtOnce) {
   const int seed = GetParam();
@@ -321,14 +324,14 @@ TEST_P(ShuffledStart, GivesTheTraceOfAStartAllAtOnce) {
   const std::string sc = PrivateScenario("default", tag);
   const std::string base = ::testing::TempDir() + "/coplan_launch_" + tag;
   std::filesystem::remove_all(base);
-  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --set time.steps=40 --out ";
+  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --set time.steps=40 --set runtime.agent_timeout_s=1 --out ";
   ASSERT_EQ(Shell(launch + base + "/together"), 0);
   ASSERT_EQ(Shell(launch + base + "/shuffled --start-shuffle " + std::to_string(seed) + ":10"), 0);
   ExpectSameTrace(base + "/together/trace.csv", base + "/shuffled/trace.csv");
   EXPECT_EQ(Summary(base + "/shuffled")["lost_agents"].get<double>(), 0);
   ExpectNothingLeft(sc);
 }
-INSTANTIATE_TEST_SUITE_P(Seeds, ShuffledStart, ::testing::Values(1, 2, 3));
+INSTANTIATE_TEST_SUITE_P(Seeds, ShuffledStart, ::testing::Values(3, 6, 22));
 
 // A process whose mission never comes exits 1 after runtime.startup_timeout_s, naming what is
 // missing, instead of waiting for ever.
