@@ -70,13 +70,12 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
   {
     // Readers of its readings and status: the fusions (central) and the mapper (status; readings
     // with the ensemble estimator); its waypoints' writer: the formation's planner.
-    const int agents = static_cast<int>(layout.size()), formations = static_cast<int>(lo.formations.size());
-    const int fusions = lo.consensus ? 0 : formations;
+    const int fusions = lo.consensus ? 0 : static_cast<int>(lo.formations.size());
     const bool ensemble = node.scenario().estimator().kind() == "ensemble";
     std::vector<PeerNeed> needs = {Need("Waypoint writers (the planner)", *wps, 1), Need("AgentStatus readers (fusion, mapper)", *status, fusions + 1),
                                    Need("Measurement readers (fusion, mapper)", *meas, fusions + (ensemble ? 1 : 0))};
     if (consensus)
-      for (auto& n : consensus->Needs(agents)) needs.push_back(std::move(n));
+      for (auto& n : consensus->Needs(static_cast<int>(layout.size()))) needs.push_back(std::move(n));
     node.AwaitPeers("coplan-agent " + std::to_string(id), needs);
   }
   Eigen::Vector2d target = pos;
@@ -132,12 +131,13 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     // The waypoint of k+1, or a newer one (this agent fell behind: the mission went on); never
     // one outside the domain (InsideDomain is false for a NaN too): it is dropped and counted,
     // so it neither moves the agent nor stands in for the planner's (nor makes it skip ahead).
-    wps->ForEach([&](const wire::Waypoint& x) {
-      if (x.agent_id != id || InsideDomain(x.x_m, x.y_m, lx, ly) || !IsPowerOfTen(++rejected_waypoints)) return;
-      std::cerr << "coplan-agent " << id << ": a waypoint for step " << x.step << " at (" << x.x_m << ", " << x.y_m
-                << ") is outside the domain [0, " << lx << "] x [0, " << ly << "]: not followed; " << rejected_waypoints << " so far\n";
+    wps->Discard([&](const wire::Waypoint& x) {
+      if (x.agent_id != id || InsideDomain(x.x_m, x.y_m, lx, ly)) return false;
+      if (IsPowerOfTen(++rejected_waypoints))
+        std::cerr << "coplan-agent " << id << ": a waypoint for step " << x.step << " at (" << x.x_m << ", " << x.y_m
+                  << ") is outside the domain [0, " << lx << "] x [0, " << ly << "]: not followed; " << rejected_waypoints << " so far\n";
+      return true;
     });
-    wps->Discard([&](const wire::Waypoint& x) { return x.agent_id == id && !InsideDomain(x.x_m, x.y_m, lx, ly); });
     auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step >= k + 1 && InsideDomain(x.x_m, x.y_m, lx, ly); };
     const auto wait = node.realtime() ? node.WaitFor(k, 1.0) : node.WaitFor(k, 0);
     // Consensus: once the planner has been heard, it gets the agent timeout; then the agent plans
