@@ -44,7 +44,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
     auto mine = [&](const wire::Waypoint& x) {
       return x.agent_id == id && InsideDomain(x.x_m, x.y_m, lx, ly) && x.step >= 0 && x.step < lo.steps;
     };
-    st.health = 1;  // rejoining: tells the fusion to wait for this agent again
+    st.health = wire::kHealthRejoining;  // tells the fusion to wait for this agent again
     status->Write(st);
     wire::Waypoint w;
     if (!wps->TakeIf(&w, node.agent_timeout(), mine))
@@ -60,7 +60,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
       for (; replayed < k0; ++replayed) sensor.Measure(pos.x(), pos.y(), replayed * lo.ts_s);
     }
     std::cerr << "coplan-agent " << id << ": rejoined at step " << k0 << "\n";
-    st.health = 0;
+    st.health = wire::kHealthOk;
   }
   std::unique_ptr<ConsensusLink> consensus;
   if (lo.consensus) {
@@ -89,10 +89,10 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
   auto catch_up = [&](int next, int to) {
     std::cerr << "coplan-agent " << id << ": fell behind at step " << next << "; rejoining at step " << to << "\n";
     for (int j = next; j < to; ++j) sensor.Measure(pos.x(), pos.y(), j * lo.ts_s);
-    st.health = 1;  // rejoining: tells the fusion to wait for this agent again
+    st.health = wire::kHealthRejoining;  // tells the fusion to wait for this agent again
     st.step = to;
     status->Write(st);
-    st.health = 0;
+    st.health = wire::kHealthOk;
   };
   for (int k = k0; k < lo.steps; ++k) {
     if (node.realtime()) {
@@ -179,7 +179,7 @@ int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_
       << ", \"p50_ms\": " << p50 << ", \"p99_ms\": " << p99 << ", \"max_ms\": " << mx << "}\n";
   }
   if (consensus && !share_out.empty()) consensus->WriteSummary(share_out);
-  st.health = 0;
+  st.health = wire::kHealthOk;
   status->Write(st);
   meas->WaitForAcks(std::chrono::seconds(2));
   status->WaitForAcks(std::chrono::seconds(2));

@@ -62,11 +62,11 @@ int RunFusion(const NodeArgs& a, int formation) {
       if (!same && ++conflicts == 1)
         std::cerr << "coplan-fusion " << formation << ": agent " << m.agent_id << " step " << m.step << ": a second, different reading (first kept; counted)\n";
     };
-    // A lost agent announcing that it rejoins (AgentStatus.health = 1) is waited for again.
+    // A lost agent announcing that it rejoins (AgentStatus.health = rejoining) is waited for again.
     {
       wire::AgentStatus st;
       while (status->Take(&st, std::chrono::milliseconds(0)))
-        if (st.formation_id == formation && st.health == 1 && lost.erase(st.agent_id))
+        if (st.formation_id == formation && st.health == wire::kHealthRejoining && lost.erase(st.agent_id))
           std::cerr << "coplan-fusion " << formation << ": agent " << st.agent_id << " is rejoining\n";
     }
     // Lockstep: wait for every live agent, lost ones only briefly; realtime: until the deadline.

@@ -180,6 +180,11 @@ TEST(Inbound, WaypointStatusProbeAndConsensus) {
   EXPECT_EQ(WhyInadmissible(st, Bounds()), "");
   st.speed_limit_m_s = kNan;
   ExpectRefused(st, "speed_limit_m_s");
+  st.speed_limit_m_s = 0.05;
+  st.health = wire::kHealthRejoining;
+  EXPECT_EQ(WhyInadmissible(st, Bounds()), "");
+  st.health = wire::kHealthLast + 1;  // no such state
+  ExpectRefused(st, "health");
 
   wire::MapProbe pr;
   pr.z_bar = kNan;  // no map yet: a probe may say so

@@ -86,7 +86,7 @@ std::string WhyInadmissible(const wire::Measurement& s, const InboundBounds& b) 
 
 std::string WhyInadmissible(const wire::AgentStatus& s, const InboundBounds& b) {
   return Rules().Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m, b)
-      .NonNegative("speed_limit_m_s", s.speed_limit_m_s).why();
+      .NonNegative("speed_limit_m_s", s.speed_limit_m_s).Range("health", s.health, 0, wire::kHealthLast).why();
 }
 
 std::string WhyInadmissible(const wire::CenterEstimate& s, const InboundBounds& b) {

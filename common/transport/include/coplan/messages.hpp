@@ -98,5 +98,14 @@ const char* TopicName(TopicKind k);
 const char* TypeName(TopicKind k);
 bool ParseTopic(const std::string& name, TopicKind* k);
 
+// AgentStatus.health (idl/coplan.idl).
+enum AgentHealth : uint8_t {
+  kHealthOk = 0,
+  kHealthDegraded = 1,  // reserved: no process sends it today
+  kHealthFailed = 2,    // reserved: no process sends it today
+  kHealthRejoining = 3, // restarted or fell behind: the fusion waits for this agent again
+  kHealthLast = kHealthRejoining,
+};
+
 }  // namespace wire
 }  // namespace coplan
