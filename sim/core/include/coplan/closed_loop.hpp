@@ -1,5 +1,5 @@
 // The whole sensing-motion co-planning loop in one process, in the order of the lockstep
-// protocol (DESIGN.md section 2), so that a run over DDS can reproduce it exactly:
+// protocol (docs/ARCHITECTURE.md section 3), so that a run over DDS can reproduce it exactly:
 //   1. agents at r_i^k measure;  2. fusion: KF step + RLS update -> CenterEstimate(k), theta(k);
 //   3. mapper: probe z-bar at each centre (before injection), score, inject, advance to k+1;
 //   4. planner: next centre and waypoints;  5. agents move for ts.
