@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -121,6 +122,17 @@ pid_t Spawn(const std::vector<std::string>& argv, int netns_fd = -1) {
   return pid;
 }
 
+// s is one whole number (std::stod's syntax, nothing after it).
+bool ParseNumber(const std::string& s, double* v) {
+  try {
+    size_t used = 0;
+    *v = std::stod(s, &used);
+    return used == s.size();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 bool ParseAt(const std::string& s, int* id, int* step) {
   const size_t at = s.find('@');
   if (at == std::string::npos) return false;
@@ -145,19 +157,10 @@ std::vector<std::pair<size_t, std::chrono::steady_clock::time_point>> StartOrder
   for (size_t i = 0; i < n; ++i) order.push_back({i, now});
   if (spec.empty()) return order;
   const size_t colon = spec.find(':');
-  unsigned long seed = 0;
-  double max_s = -1;
-  try {
-    size_t used = 0;
-    seed = std::stoul(spec.substr(0, colon), &used);
-    if (used != colon) throw std::invalid_argument("seed");
-    max_s = std::stod(spec.substr(colon + 1), &used);
-    if (used != spec.size() - colon - 1) throw std::invalid_argument("delay");
-  } catch (const std::exception&) {
-    max_s = -1;
-  }
-  if (colon == std::string::npos || !(max_s >= 0 && max_s <= 600))
-    throw InputError("--start-shuffle '" + spec + "': expected SEED:MAX_S, a seed and a delay in [0, 600] s");
+  double seed = -1, max_s = -1;
+  const bool ok = colon != std::string::npos && ParseNumber(spec.substr(0, colon), &seed) && seed >= 0 && seed <= 4294967295.0 &&
+                  seed == std::floor(seed) && ParseNumber(spec.substr(colon + 1), &max_s) && max_s >= 0 && max_s <= 600;
+  if (!ok) throw InputError("--start-shuffle '" + spec + "': expected SEED:MAX_S, a seed in 0..2^32-1 and a delay in [0, 600] s");
   std::mt19937 rng(static_cast<std::mt19937::result_type>(seed));
   std::shuffle(order.begin(), order.end(), rng);
   std::uniform_real_distribution<double> delay(0, max_s);
@@ -219,16 +222,8 @@ int RunLaunch(const LaunchArgs& given) {
     int id = -1;
     StopAt st;
     const size_t colon = s.rfind(':');
-    bool ok = colon != std::string::npos && ParseAt(s.substr(0, colon), &id, &st.step) && id < static_cast<int>(layout.size());
-    if (ok) {
-      try {
-        size_t used = 0;
-        st.seconds = std::stod(s.substr(colon + 1), &used);
-        ok = used == s.size() - colon - 1 && st.seconds > 0 && st.seconds <= 3600;
-      } catch (const std::exception&) {
-        ok = false;
-      }
-    }
+    const bool ok = colon != std::string::npos && ParseAt(s.substr(0, colon), &id, &st.step) && id < static_cast<int>(layout.size()) &&
+                    ParseNumber(s.substr(colon + 1), &st.seconds) && st.seconds > 0 && st.seconds <= 3600;
     if (!ok) throw InputError("--stop-agent " + s + ": expected ID@STEP:SECONDS with a known agent id and 0 < SECONDS <= 3600");
     stop_at[id] = st;
   }
