@@ -1,7 +1,9 @@
 // Fuzz target: the inbound check of every topic (inbound.hpp) on samples built from raw bytes
 // (the first byte picks the topic; every field, NaN and huge lengths included, comes from the
-// bytes). Invariant: a sample the check admits can be indexed as its consumers index it (the
-// map's nx * ny values, the mission's terms in theta and cov, lost agents as agent ids).
+// bytes; the bytes left give the receiver's step window). Invariants: a sample the check admits
+// can be indexed as its consumers index it (the map's nx * ny values, the mission's terms in
+// theta and cov, lost agents as agent ids, an agent's health as a known state); every refusal
+// has a reason to be counted under, and a window refusal is "stale" or "future".
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -71,6 +73,12 @@ void UseAdmitted(const coplan::wire::CenterEstimate& e, const coplan::InboundBou
   std::vector<int> lost(static_cast<size_t>(b.agents), 0);
   for (int32_t id : e.lost_agents) lost.at(static_cast<size_t>(id)) = 1;
 }
+void UseAdmitted(const coplan::wire::AgentStatus& s, const coplan::InboundBounds&) {
+  if (s.health > coplan::wire::kHealthLast) {
+    std::fprintf(stderr, "an unknown health state %d was admitted\n", s.health);
+    std::abort();
+  }
+}
 template <class T>
 void UseAdmitted(const T&, const coplan::InboundBounds&) {}  // only ids and finite numbers used
 
@@ -106,6 +114,26 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       std::abort();
     }
     if (why.empty()) UseAdmitted(s, b);
+    if (!why.empty() && RefusalReason(why).empty()) {
+      std::fprintf(stderr, "a refusal without a reason: %s\n", why.c_str());
+      std::abort();
+    }
+    // The receiver's window, from the bytes left.
+    int32_t current = 0, clock = 0;
+    uint8_t behind = 0, ahead = 0;
+    fill(current);
+    fill(clock);
+    fill(behind);
+    fill(ahead);
+    StepWindow w;
+    w.behind = behind;
+    w.ahead = static_cast<int>(ahead) - 128;  // negative: no ahead side (lockstep)
+    const std::string out = WhyOutsideWindow(static_cast<int>(s.step), current, clock, w);
+    const std::string reason = out.empty() ? "" : RefusalReason(out);
+    if (!out.empty() && reason != "stale" && reason != "future") {
+      std::fprintf(stderr, "a window refusal counted as '%s': %s\n", reason.c_str(), out.c_str());
+      std::abort();
+    }
     return 0;
   });
   return 0;
