@@ -224,6 +224,9 @@ TEST(Inbound, StepWindowRefusesStaleAndInRealtimeFutureSamples) {
   EXPECT_EQ(WhyOutsideWindow(141, 100, -1, realtime), "");  // before the mission's start the clock says nothing
   // The clock, not the process's own step, bounds the future: a lagging process keeps current samples.
   EXPECT_EQ(WhyOutsideWindow(130, 10, 128, realtime), "");
+  // No overflow at the int limits (fuzz_inbound found clock + ahead overflowing).
+  EXPECT_EQ(WhyOutsideWindow(std::numeric_limits<int>::max(), 0, std::numeric_limits<int>::max(), realtime), "");
+  EXPECT_EQ(WhyOutsideWindow(std::numeric_limits<int>::min(), std::numeric_limits<int>::max(), -1, lockstep).rfind("step -2147483648: stale", 0), 0u);
   EXPECT_FALSE(Windowed(wire::TopicKind::kAgentStatus));
   EXPECT_TRUE(Windowed(wire::TopicKind::kMeasurement));
   EXPECT_TRUE(Windowed(wire::TopicKind::kWaypoint));

@@ -166,10 +166,11 @@ bool InsideDomain(double x, double y, double lx, double ly) {
 }
 
 std::string WhyOutsideWindow(int step, int current, int clock_step, const StepWindow& w) {
-  if (current >= 0 && step < current - w.behind)
+  // In 64 bits: a step near the int limits plus the window must not overflow (found by fuzz_inbound).
+  if (current >= 0 && step < static_cast<long long>(current) - w.behind)
     return "step " + std::to_string(step) + ": stale, more than " + std::to_string(w.behind) + " steps before this process's " +
            std::to_string(current);
-  if (w.ahead >= 0 && clock_step >= 0 && step > clock_step + w.ahead)
+  if (w.ahead >= 0 && clock_step >= 0 && step > static_cast<long long>(clock_step) + w.ahead)
     return "step " + std::to_string(step) + ": more than " + std::to_string(w.ahead) + " steps beyond the clock's " +
            std::to_string(clock_step);
   return "";
