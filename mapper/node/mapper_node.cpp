@@ -41,9 +41,9 @@ wire::FieldMap ToWireMap(const MapperStage& stage, const std::string& units, int
 // The ensemble's input of step k: the Measurement of every agent the fusion used (those not in
 // its lost_agents), in agent-id order as coplan-sim feeds them. A reading that does not arrive
 // within `wait` is counted, not fatal (the fusion had it: it is late on this link only).
-std::vector<EnsembleEstimator::Reading> CollectReadings(Reader<wire::Measurement>* r, int k, const std::vector<int>& expected,
-                                                        std::chrono::milliseconds wait, long long* missing, long long* invalid) {
-  std::vector<EnsembleEstimator::Reading> out;
+std::vector<RawReading> CollectReadings(Reader<wire::Measurement>* r, int k, const std::vector<int>& expected,
+                                        std::chrono::milliseconds wait, long long* missing, long long* invalid) {
+  std::vector<RawReading> out;
   for (int id : expected) {
     wire::Measurement m;
     if (!r->TakeIf(&m, wait, [&](const wire::Measurement& x) { return x.agent_id == id && x.step == k; })) {
@@ -69,7 +69,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   const std::vector<std::string> terms = TermList(node.scenario());
   auto truth = MakeFieldSource(node.scenario());
   MapperStage mapper(MapperStageFor(lo));
-  const bool ensemble = mapper.ensemble() != nullptr;
+  const bool ensemble = mapper.takes_readings();  // ensemble or source: fed the agents' Measurements
   const bool info = lo.planner.law == MotionLaw::kInfo;
   auto est_r = node.dds().CreateReader<wire::CenterEstimate>();
   auto par_r = node.dds().CreateReader<wire::Parameters>();
@@ -214,7 +214,7 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
       if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, mapper.map(), &mapper.truth_grid(), &mapper.map_std());
       std::fill(agent_pos.begin(), agent_pos.end(), Eigen::Vector2d(NAN, NAN));
     }
-    std::vector<EnsembleEstimator::Reading> readings;
+    std::vector<RawReading> readings;
     if (ensemble) {
       std::vector<int> expected;
       for (int f = 0; f < nf; ++f)
@@ -296,8 +296,8 @@ int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
   if (meas_r) per_reason("Measurement", meas_r->refused_reasons());
   AppendHoldout(mapper.holdout(), &sum);
   if (interrupted_at >= 0) sum.extra.push_back({"interrupted_at_step", static_cast<double>(interrupted_at)});
-  if (const EnsembleEstimator* en = mapper.ensemble()) {
-    AppendEnsembleStatus(en->status(), &sum);
+  if (ensemble) {
+    AppendEstimatorStatus(mapper, &sum);
     sum.extra.push_back({"missing_measurements", static_cast<double>(missing_measurements)});
     sum.extra.push_back({"invalid_measurements", static_cast<double>(invalid_measurements)});
   }

@@ -39,7 +39,7 @@ int RunSim(const SimArgs& a) {
   for (const auto& f : lo.formations) mo.agents += static_cast<int>(f.offsets.size());
   mo.terms = terms;
   mo.theta_truth = TruthTheta(sc);
-  mo.with_std = lo.estimator == EstimatorKind::kEnsemble;
+  mo.with_std = lo.estimator != EstimatorKind::kPaper;
   MapRecorder rec(mo);
   const int every = sc.output().snapshot_every();
   std::vector<Eigen::Vector2d> centers, agents;
@@ -89,7 +89,7 @@ int RunSim(const SimArgs& a) {
                {"rejected_nonfinite", static_cast<double>(nonfinite)},
                {"unidentifiable_steps", static_cast<double>(unidentifiable)},
                {"map_min_excess", map_min}};
-  if (const EnsembleEstimator* en = loop.ensemble()) AppendEnsembleStatus(en->status(), &sum);
+  AppendEstimatorStatus(loop.mapper(), &sum);
   AppendHoldout(loop.holdout(), &sum);
   if (lo.consensus) {
     double worst = 0;

@@ -128,6 +128,30 @@ TEST(Scenario, EstimatorKeysAreValidatedAndNameTheCulprit) {
   ExpectConfigError(Scenario(ens + R"("max_substeps": 0}})"), "estimator.ensemble.max_substeps");
   ExpectConfigError(Scenario(ens + R"(}}, "model": {"terms": ["lap", "z*lap"]})"), "model.terms");
   ExpectConfigError(Scenario(ens + R"(}}, "fusion": {"mode": "consensus"})"), "estimator.kind");
+  const std::string src = R"("estimator": {"kind": "source", "source": {)";
+  ExpectConfigError(Scenario(src + R"("modes": 2}})"), "estimator.source.modes");
+  ExpectConfigError(Scenario(src + R"("d_initial_m2_s": 1}})"), "estimator.source.d_initial_m2_s");
+  ExpectConfigError(Scenario(src + R"("sigma_initial_m": 0}})"), "estimator.source.sigma_initial_m");
+  ExpectConfigError(Scenario(src + R"("min_readings": 2}})"), "estimator.source.min_readings");
+  ExpectConfigError(Scenario(src + R"("starts_per_axis": 0}})"), "estimator.source.starts_per_axis");
+  ExpectConfigError(Scenario(src + R"("iterations_per_step": 0}})"), "estimator.source.iterations_per_step");
+  ExpectConfigError(Scenario(src + R"("misfit_chi2": -1}})"), "estimator.source.misfit_chi2");
+  ExpectConfigError(Scenario(src + R"(}}, "model": {"terms": ["z_x"]})"), "model.terms");  // a release spreads: lap needed
+  ExpectConfigError(Scenario(src + R"(}}, "model": {"terms": ["lap", "grad2"]})"), "model.terms");
+  ExpectConfigError(Scenario(src + R"(}}, "fusion": {"mode": "consensus"})"), "estimator.kind");
+  ExpectConfigError(Scenario(src + R"(}}, "planner": {"law": "info"})"), "planner.law");  // info needs the ensemble
+}
+
+TEST(Scenario, SourceEstimatorOptionsReachTheLoopAndItMovesEveryStep) {
+  config::Scenario s = ParseScenarioJson(R"({"estimator": {"kind": "source", "source": {"modes": 32, "misfit_chi2": 3}}})", "t");
+  ValidateScenario(s);
+  const LoopOptions o = ToLoopOptions(s);
+  EXPECT_EQ(o.estimator, EstimatorKind::kSource);
+  EXPECT_EQ(o.source.modes, 32);
+  EXPECT_EQ(o.source.misfit_chi2, 3.0);
+  EXPECT_EQ(o.source.min_readings, 100);
+  EXPECT_EQ(o.planner.law, MotionLaw::kAscend);  // auto: info needs the ensemble
+  EXPECT_FALSE(o.planner.dwell);                 // no identifier rows to hold still for
 }
 
 TEST(Scenario, PlannerLawAutoIsInfoWithTheEnsembleAndAscendWithThePaper) {

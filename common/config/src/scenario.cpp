@@ -227,11 +227,12 @@ std::string PlannerLaw(const config::Scenario& s) {
 }
 
 // planner.dwell and rls.stationary_rows_only unless set: the paper's identifier takes rows where
-// the formation held still, so it dwells every other step; the ensemble needs no such rows, and
+// the formation held still, so it dwells every other step; the ensemble and the source model
+// (fed raw readings) need no such rows, and
 // moving every step sees more of the plume (advection.json seeds 1..8: v error per component
 // at most 9 % of |v| without dwell, 20 % with it).
 bool PlannerDwell(const config::Scenario& s) {
-  return s.planner().has_dwell() ? s.planner().dwell() : s.estimator().kind() != "ensemble";
+  return s.planner().has_dwell() ? s.planner().dwell() : s.estimator().kind() == "paper";
 }
 bool StationaryRowsOnly(const config::Scenario& s) {
   return s.rls().has_stationary_rows_only() ? s.rls().stationary_rows_only() : PlannerDwell(s);
@@ -435,7 +436,24 @@ void ValidateScenario(const config::Scenario& s) {
   if (s.output().snapshot_every() < 1) Fail("output.snapshot_every", "must be >= 1");
   // Estimator.
   const auto& es = s.estimator();
-  if (es.kind() != "paper" && es.kind() != "ensemble") Fail("estimator.kind", "unknown kind '" + es.kind() + "' (known: paper, ensemble)");
+  if (es.kind() != "paper" && es.kind() != "ensemble" && es.kind() != "source")
+    Fail("estimator.kind", "unknown kind '" + es.kind() + "' (known: paper, ensemble, source)");
+  if (es.kind() == "source") {
+    const auto& so = es.source();
+    if (so.modes() < 4 || so.modes() > 1024) Fail("estimator.source.modes", "must be in [4, 1024]");
+    if (!(so.d_initial_m2_s() >= 1e-5 && so.d_initial_m2_s() <= 0.05)) Fail("estimator.source.d_initial_m2_s", "must be in [1e-5, 0.05] m^2/s");
+    if (!(so.sigma_initial_m() >= 0.02) || !std::isfinite(so.sigma_initial_m())) Fail("estimator.source.sigma_initial_m", "must be >= 0.02 m");
+    if (so.min_readings() < 8) Fail("estimator.source.min_readings", "must be >= 8");
+    if (so.starts_per_axis() < 1 || so.starts_per_axis() > 64) Fail("estimator.source.starts_per_axis", "must be in [1, 64]");
+    if (so.iterations_per_step() < 1 || so.iterations_per_step() > 100) Fail("estimator.source.iterations_per_step", "must be in [1, 100]");
+    pos("estimator.source.misfit_chi2", so.misfit_chi2());
+    for (const auto& n : TermList(s))
+      if (n != "lap" && n != "z_x" && n != "z_y" && n != "z")
+        Fail("model.terms", "term '" + n + "' is not supported by estimator.kind = source (supported: lap, z_x, z_y, z)");
+    const auto named = TermList(s);
+    if (std::find(named.begin(), named.end(), "lap") == named.end()) Fail("model.terms", "estimator.kind = source needs the term lap (a release spreads)");
+    if (s.fusion().mode() == "consensus") Fail("estimator.kind", "source runs with fusion.mode = central (the consensus shares feed the paper pipeline)");
+  }
   if (es.kind() == "ensemble") {
     const auto& en = es.ensemble();
     if (en.members() < 4 || en.members() > 10000) Fail("estimator.ensemble.members", "must be in [4, 10000]");
@@ -495,6 +513,7 @@ void ValidateScenario(const config::Scenario& s) {
   if (!lo.kf.IsValid(&why)) Fail(lo.kf.sensor_noise_std > 0 ? "fusion" : "sensor.noise_std", why);
   if (!lo.rls.IsValid(lo.terms.size(), &why)) Fail("rls", why);
   if (lo.estimator == EstimatorKind::kEnsemble && !lo.ensemble.IsValid(&why)) Fail("estimator.ensemble", why);
+  if (lo.estimator == EstimatorKind::kSource && !lo.source.IsValid(&why)) Fail("estimator.source", why);
   // Backstop: whatever the loop's own check refuses is refused here, before any program starts.
   if (!lo.IsValid(&why)) Fail("scenario", why);
 }
@@ -642,7 +661,22 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   o.planner.lawnmower_spacing_m = pl.lawnmower_spacing_m();
   o.planner.dwell = PlannerDwell(s);
   const auto& es = s.estimator();
-  o.estimator = es.kind() == "ensemble" ? EstimatorKind::kEnsemble : EstimatorKind::kPaper;
+  o.estimator = es.kind() == "ensemble" ? EstimatorKind::kEnsemble : es.kind() == "source" ? EstimatorKind::kSource : EstimatorKind::kPaper;
+  const auto& so = es.source();
+  SourceOptions& src = o.source;
+  src.domain = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), 4, 4);  // the walls
+  src.ts_s = o.ts_s;
+  src.ambient = s.field().ambient();
+  src.terms = o.terms;
+  src.modes = so.modes();
+  src.d_initial_m2_s = so.d_initial_m2_s();
+  src.sigma_initial_m = so.sigma_initial_m();
+  src.min_readings = so.min_readings();
+  src.starts_per_axis = so.starts_per_axis();
+  src.starts_polished = std::min(src.starts_polished, src.starts_per_axis * src.starts_per_axis);
+  src.iterations_per_step = so.iterations_per_step();
+  src.misfit_chi2 = so.misfit_chi2();
+  src.nonnegative = so.nonnegative();
   const auto& en = es.ensemble();
   EnsembleOptions& e = o.ensemble;
   e.grid = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), en.nx(), en.ny());

@@ -152,4 +152,26 @@ FieldSample CatmullRomProbe(const GridGeometry& g, const std::vector<double>& va
   return s;
 }
 
+CatmullRomStencil::CatmullRomStencil(const GridGeometry& g, double x, double y) {
+  int i, j;
+  double u, v;
+  Locate(x, g.x0, g.dx, g.nx, &i, &u);
+  Locate(y, g.y0, g.dy, g.ny, &j, &v);
+  double wx[4], wy[4];
+  CatmullRomWeights(u, wx);
+  CatmullRomWeights(v, wy);
+  for (int b = 0; b < 4; ++b)
+    for (int a = 0; a < 4; ++a) {
+      const int ii = std::min(std::max(i - 1 + a, 0), g.nx - 1), jj = std::min(std::max(j - 1 + b, 0), g.ny - 1);
+      node[4 * b + a] = jj * g.nx + ii;
+      w[4 * b + a] = wx[a] * wy[b];
+    }
+}
+
+double CatmullRomStencil::Of(const std::vector<double>& values) const {
+  double z = 0;
+  for (int k = 0; k < 16; ++k) z += w[k] * values[static_cast<size_t>(node[k])];
+  return z;
+}
+
 }  // namespace coplan

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <filesystem>
 #include <stdexcept>
 
@@ -54,6 +55,26 @@ void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
                                    {"ensemble_divergence_events", static_cast<double>(st.divergence_events)},
                                    {"ensemble_collapsed_steps", static_cast<double>(st.collapsed_steps)},
                                    {"ensemble_nis_mean", st.nis_mean}});
+}
+
+void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s) {
+  s->extra.insert(s->extra.end(), {{"source_assimilated", static_cast<double>(st.assimilated)},
+                                   {"source_rejected_outside", static_cast<double>(st.rejected_outside)},
+                                   {"source_rejected_nonfinite", static_cast<double>(st.rejected_nonfinite)},
+                                   {"source_fits", static_cast<double>(st.fits)},
+                                   {"source_restarts", static_cast<double>(st.restarts)},
+                                   {"source_restarts_kept", static_cast<double>(st.restarts_kept)},
+                                   {"source_misfit_steps", static_cast<double>(st.misfit_steps)},
+                                   {"source_chi2_per_reading", st.chi2_per_reading}});
+}
+
+void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {
+  if (const EnsembleEstimator* en = m.ensemble()) AppendEnsembleStatus(en->status(), s);
+  if (const SourceEstimator* so = m.source()) {
+    AppendSourceStatus(so->status(), s);
+    const std::string w = so->FitWarning();
+    if (!w.empty()) std::cerr << "warning: " << w << "\n";
+  }
 }
 
 std::string ScoreFailure(const RunSummary& s) {

@@ -154,6 +154,9 @@ void EnsembleEstimator::Forecast() {
 }
 
 void EnsembleEstimator::RepairNonFinite() {
+  // The usual case in one vectorised pass: a NaN or inf anywhere makes the sum non-finite (an
+  // overflowing sum of finite values only sends us to the exact check below).
+  if (std::isfinite(x_.sum())) return;
   const int n = o_.members;
   std::vector<int> bad, good;
   for (int m = 0; m < n; ++m) (x_.col(m).allFinite() ? good : bad).push_back(m);
@@ -311,18 +314,29 @@ FieldSample EnsembleEstimator::Probe(double x, double y) const { return CatmullR
 void EnsembleEstimator::MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const {
   const int nc = o_.grid.size(), n = o_.members;
   const std::vector<double>& m = FieldMean();
-  std::vector<double> s(static_cast<size_t>(nc));
-  for (int c = 0; c < nc; ++c) s[static_cast<size_t>(c)] = SampleSd(x_.row(c), n);
+  std::vector<double> s;
+  if (stdev) {
+    s.resize(static_cast<size_t>(nc));
+    for (int c = 0; c < nc; ++c) s[static_cast<size_t>(c)] = SampleSd(x_.row(c), n);
+  }
+  const auto same = [](const GridGeometry& a, const GridGeometry& b) {
+    return a.nx == b.nx && a.ny == b.ny && a.x0 == b.x0 && a.y0 == b.y0 && a.dx == b.dx && a.dy == b.dy;
+  };
+  if (!same(g, stencil_grid_) || stencils_.size() != static_cast<size_t>(g.size())) {  // once per output grid
+    stencils_.clear();
+    stencils_.reserve(static_cast<size_t>(g.size()));
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) stencils_.emplace_back(o_.grid, g.x(i), g.y(j));
+    stencil_grid_ = g;
+  }
   mean->resize(static_cast<size_t>(g.size()));
   if (stdev) stdev->resize(static_cast<size_t>(g.size()));
-  for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      const size_t k = static_cast<size_t>(j) * g.nx + i;
-      double z = CatmullRomProbe(o_.grid, m, g.x(i), g.y(j)).z;
-      if (o_.nonnegative) z = std::max(z, o_.ambient);
-      (*mean)[k] = z;
-      if (stdev) (*stdev)[k] = std::max(0.0, CatmullRomProbe(o_.grid, s, g.x(i), g.y(j)).z);
-    }
+  for (size_t k = 0; k < stencils_.size(); ++k) {
+    double z = stencils_[k].Of(m);
+    if (o_.nonnegative) z = std::max(z, o_.ambient);
+    (*mean)[k] = z;
+    if (stdev) (*stdev)[k] = std::max(0.0, stencils_[k].Of(s));
+  }
 }
 
 Eigen::Vector2d EnsembleEstimator::InfoTarget(const Eigen::Vector2d& from, double reach_m) const {

@@ -7,15 +7,33 @@ namespace coplan {
 
 MapperStage::MapperStage(const MapperStageOptions& o) : o_(o), core_(o.observer, o.terms) {
   if (o.ensemble) {
-    ens_ = std::make_unique<EnsembleEstimator>(o.ensemble_options);
-    RefreshEnsembleMap();
+    auto e = std::make_unique<EnsembleEstimator>(o.ensemble_options);
+    ens_ = e.get();
+    raw_ = std::move(e);
+  } else if (o.source) {
+    auto s = std::make_unique<SourceEstimator>(o.source_options);
+    src_ = s.get();
+    raw_ = std::move(s);
   }
+  if (raw_) RefreshEnsembleMap();
 }
 
-void MapperStage::RefreshEnsembleMap() { ens_->MapOn(o_.observer.grid, &map_, &std_); }
+void MapperStage::RefreshEnsembleMap() {
+  raw_->MapOn(o_.observer.grid, &map_, nullptr);
+  std_ok_ = false;
+}
+
+const std::vector<double>& MapperStage::map_std() const {
+  if (raw_ && !std_ok_) {
+    std::vector<double> mean;
+    raw_->MapOn(o_.observer.grid, &mean, &std_);
+    std_ok_ = true;
+  }
+  return std_;
+}
 
 FieldSample MapperStage::Probe(const Eigen::Vector2d& c) const {
-  return ens_ ? ens_->Probe(c.x(), c.y()) : core_.Probe(c);
+  return raw_ ? raw_->Probe(c.x(), c.y()) : core_.Probe(c);
 }
 
 double HoldoutTally::Rmse(double se) const {
@@ -33,25 +51,27 @@ MapScore MapperStage::Score(FieldSource* truth, double t_s) {
     holdout_.se_empty += h.recorded * h.recorded;
     ++holdout_.n;
   }
-  return ens_ ? ScoreGrid(map_, core_.truth_grid(), o_.ensemble_options.ambient, &core_.scored_nodes()) : s;
+  if (!raw_) return s;
+  const double ambient = ens_ ? o_.ensemble_options.ambient : o_.source_options.ambient;
+  return ScoreGrid(map_, core_.truth_grid(), ambient, &core_.scored_nodes());
 }
 
 void MapperStage::Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,
-                          const std::vector<ThetaMat>& cov, const std::vector<EnsembleEstimator::Reading>& readings) {
-  if (!ens_) {
+                          const std::vector<ThetaMat>& cov, const std::vector<RawReading>& readings) {
+  if (!raw_) {
     core_.Advance(estimates, theta, cov);
     return;
   }
-  ens_->Analyse(readings);
-  ens_->Forecast();
+  raw_->Analyse(readings);
+  raw_->Forecast();
   RefreshEnsembleMap();
 }
 
-ThetaVec MapperStage::theta() const { return ens_ ? ens_->theta() : core_.fused_theta(); }
+ThetaVec MapperStage::theta() const { return raw_ ? raw_->theta() : core_.fused_theta(); }
 
 ThetaMat MapperStage::theta_covariance(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov,
                                        const std::vector<ThetaMat>& robust) const {
-  return ens_ ? ens_->theta_covariance() : CombineRobustCovariance(theta, cov, robust);
+  return raw_ ? raw_->theta_covariance() : CombineRobustCovariance(theta, cov, robust);
 }
 
 Eigen::Vector2d MapperStage::InfoTarget(const Eigen::Vector2d& center) const {

@@ -21,6 +21,10 @@ bool LoopOptions::IsValid(std::string* error) const {
     std::string why;
     if (!ensemble.IsValid(&why)) return fail("ensemble: " + why);
   }
+  if (estimator == EstimatorKind::kSource) {
+    std::string why;
+    if (!source.IsValid(&why)) return fail("source: " + why);
+  }
   if (consensus) {
     if (consensus_iterations < 1) return fail("consensus needs at least one iteration per exchange");
     for (const auto& f : formations)
@@ -40,6 +44,8 @@ MapperStageOptions MapperStageFor(const LoopOptions& o) {
   m.terms = o.terms;
   m.ensemble = o.estimator == EstimatorKind::kEnsemble;
   m.ensemble_options = o.ensemble;
+  m.source = o.estimator == EstimatorKind::kSource;
+  m.source_options = o.source;
   m.info_targets = o.planner.law == MotionLaw::kInfo;
   m.info_reach_m = o.planner.info_reach_m;
   return m;
@@ -78,9 +84,9 @@ double ClosedLoop::max_disagreement(size_t f) const {
 }
 
 ThetaVec ClosedLoop::FusedTheta(ThetaMat* robust_cov) const {
-  if (const EnsembleEstimator* en = mapper_.ensemble()) {
-    if (robust_cov) *robust_cov = en->theta_covariance();
-    return en->theta();
+  if (mapper_.takes_readings()) {
+    if (robust_cov) *robust_cov = mapper_.theta_covariance({}, {}, {});
+    return mapper_.theta();
   }
   std::vector<ThetaVec> th;
   std::vector<ThetaMat> cov, robust;
@@ -106,9 +112,9 @@ void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row,
   std::vector<FieldSample> probes(nf);
   std::vector<Eigen::Vector2d> targets(nf, Eigen::Vector2d::Zero());
   std::vector<Eigen::Vector2d> waypoints;
-  std::vector<EnsembleEstimator::Reading> ens_readings;
+  std::vector<RawReading> ens_readings;
   const double noise = ReadingNoiseStd(o_.sensor.noise_std);
-  const bool ens = mapper_.ensemble() != nullptr;
+  const bool ens = mapper_.takes_readings();
   const bool info = o_.planner.law == MotionLaw::kInfo;
   TraceRow r;
   for (int k = 0; k < o_.steps; ++k) {

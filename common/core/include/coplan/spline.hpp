@@ -40,4 +40,13 @@ void CatmullRomWeights(double t, double w[4], double dw[4] = nullptr);
 // Local bicubic (Catmull-Rom, C1) value and gradient from grid values: cheap probe of a map.
 FieldSample CatmullRomProbe(const GridGeometry& g, const std::vector<double>& values, double x, double y);
 
+// The Catmull-Rom value at (x, y) as weights of 4 x 4 grid nodes (indices clamped at the walls):
+// one stencil serves every field on the same grid (a map's mean and its std).
+struct CatmullRomStencil {
+  CatmullRomStencil(const GridGeometry& g, double x, double y);
+  double Of(const std::vector<double>& values) const;
+  int node[16];
+  double w[16];
+};
+
 }  // namespace coplan

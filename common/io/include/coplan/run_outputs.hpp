@@ -39,6 +39,10 @@ struct RunSummary {
 void WriteSummary(const std::string& dir, const RunSummary& s);
 // The ensemble estimator's counters as summary figures (ensemble_*).
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s);
+void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s);
+// The status of the estimator the stage runs (ensemble or source; nothing for the paper's), and
+// on stderr the source model's fit warning when the readings did not fit one release.
+void AppendEstimatorStatus(const MapperStage& m, RunSummary* s);
 // Why the run's map score is no number (a NaN or Inf in the map or the truth, or no map node
 // scored), or "" when it is one: such a run fails after writing its outputs.
 std::string ScoreFailure(const RunSummary& s);

@@ -36,6 +36,7 @@
 
 #include "coplan/grid.hpp"
 #include "coplan/random.hpp"
+#include "coplan/reading_estimator.hpp"
 #include "coplan/spline.hpp"
 #include "coplan/terms.hpp"
 
@@ -85,13 +86,9 @@ struct EnsembleOptions {
   bool IsValid(std::string* error) const;
 };
 
-class EnsembleEstimator {
+class EnsembleEstimator : public ReadingEstimator {
  public:
-  struct Reading {
-    double x = 0, y = 0;   // m
-    double value = 0;      // units
-    double noise_std = 1;  // units, > 0
-  };
+  using Reading = RawReading;
   struct Status {
     long long assimilated = 0;
     long long rejected_outside = 0;    // position outside the grid
@@ -106,12 +103,12 @@ class EnsembleEstimator {
 
   explicit EnsembleEstimator(const EnsembleOptions& o);
   // (2)-(3): assimilates the readings of one step (in order), then inflates.
-  void Analyse(const std::vector<Reading>& readings);
+  void Analyse(const std::vector<Reading>& readings) override;
   // (1): advances every member by ts.
-  void Forecast();
+  void Forecast() override;
 
   // Ensemble mean of the field and its gradient at a point (Catmull-Rom on the mean grid).
-  FieldSample Probe(double x, double y) const;
+  FieldSample Probe(double x, double y) const override;
   // Where a reading would tell most (planner.law = info): the interior node maximising the
   // mutual information of a reading there with the field and with each theta term,
   //   I(r) = 1/2 log(1 + s2/R) + sum_t -1/2 log(1 - rho_t^2 s2/(s2 + R))   (nats),
@@ -119,10 +116,10 @@ class EnsembleEstimator {
   // variance, discounted by distance from `from` as exp(-|r - from| / reach_m).
   Eigen::Vector2d InfoTarget(const Eigen::Vector2d& from, double reach_m) const;
   // Mean (clipped at ambient when nonnegative) and std of the field resampled onto g.
-  void MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const;
+  void MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const override;
   // theta in physical units (D, -v_x, ...): member mean and sample covariance.
-  ThetaVec theta() const;
-  ThetaMat theta_covariance() const;
+  ThetaVec theta() const override;
+  ThetaMat theta_covariance() const override;
   const Status& status() const { return status_; }
   const EnsembleOptions& options() const { return o_; }
   int members() const { return o_.members; }
@@ -153,6 +150,8 @@ class EnsembleEstimator {
   std::vector<double> member_, scratch_;
   mutable std::vector<double> mean_;
   mutable bool mean_ok_ = false;  // mean_ is that of the current state
+  mutable std::vector<CatmullRomStencil> stencils_;  // MapOn's output grid, node by node
+  mutable GridGeometry stencil_grid_;
   Eigen::VectorXd h_, a_;
 };
 

@@ -5,13 +5,17 @@
 //             advanced with the formations' fused theta-hat (Parameters from fusion);
 //   ensemble: the joint state-parameter ensemble (ensemble.hpp), fed the raw readings; its theta
 //             mean and covariance replace the fused theta-hat, its spread gives the std map and
-//             the planner's information targets (planner.law = info).
+//             the planner's information targets (planner.law = info);
+//   source:   the parametric release model (source_model.hpp), fed the raw readings, fitted to
+//             all of them; its theta and covariance replace the fused theta-hat, its
+//             delta-method std gives the std map.
 #pragma once
 #include <memory>
 #include <vector>
 
 #include "coplan/ensemble.hpp"
 #include "coplan/mapper_core.hpp"
+#include "coplan/source_model.hpp"
 
 namespace coplan {
 
@@ -20,6 +24,8 @@ struct MapperStageOptions {
   std::vector<Term> terms = {Term::kLap};
   bool ensemble = false;           // estimator.kind = ensemble
   EnsembleOptions ensemble_options;
+  bool source = false;             // estimator.kind = source
+  SourceOptions source_options;
   bool info_targets = false;       // planner.law = info: compute a target per formation
   double info_reach_m = 1.0;
 };
@@ -46,10 +52,10 @@ class MapperStage {
   // Ingests step k and advances to k+1. estimates/theta/cov per formation (the fusion's);
   // readings: every agent's raw reading of step k, in agent-id order (the ensemble's input).
   void Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,
-               const std::vector<ThetaMat>& cov, const std::vector<EnsembleEstimator::Reading>& readings);
+               const std::vector<ThetaMat>& cov, const std::vector<RawReading>& readings);
   // The current map on the observer grid and its per-node std (empty for the paper's observer).
-  const std::vector<double>& map() const { return ens_ ? map_ : core_.observer().values(); }
-  const std::vector<double>& map_std() const { return std_; }
+  const std::vector<double>& map() const { return raw_ ? map_ : core_.observer().values(); }
+  const std::vector<double>& map_std() const;  // computed when first asked for in a step
   const std::vector<double>& truth_grid() const { return core_.truth_grid(); }
   // theta-hat the map uses: the fused formations' (paper) or the ensemble mean. cov: its
   // covariance (paper: the fusion's, combined; robust to correlated rows where given).
@@ -59,15 +65,22 @@ class MapperStage {
   // Information target for a formation at `center` (planner.law = info; else the centre).
   Eigen::Vector2d InfoTarget(const Eigen::Vector2d& center) const;
   const GlobalObserver& observer() const { return core_.observer(); }
-  const EnsembleEstimator* ensemble() const { return ens_.get(); }
+  const EnsembleEstimator* ensemble() const { return ens_; }
+  const SourceEstimator* source() const { return src_; }
+  // The estimator is fed raw readings (ensemble, source), not the fusion's centre estimates.
+  bool takes_readings() const { return raw_ != nullptr; }
   const GridGeometry& grid() const { return o_.observer.grid; }
 
  private:
   void RefreshEnsembleMap();
   MapperStageOptions o_;
   MapperCore core_;
-  std::unique_ptr<EnsembleEstimator> ens_;
-  std::vector<double> map_, std_;
+  std::unique_ptr<ReadingEstimator> raw_;  // the ensemble or the source model, if chosen
+  EnsembleEstimator* ens_ = nullptr;       // raw_ when it is the ensemble
+  SourceEstimator* src_ = nullptr;         // raw_ when it is the source model
+  std::vector<double> map_;
+  mutable std::vector<double> std_;
+  mutable bool std_ok_ = false;
   HoldoutTally holdout_;
 };
 

@@ -29,8 +29,9 @@ struct FormationSpec {
 };
 
 // Which estimator maps the field and identifies theta: the paper's pipeline (local derivatives
-// at the formation centre -> RLS -> global observer) or the joint state-parameter ensemble.
-enum class EstimatorKind { kPaper, kEnsemble };
+// at the formation centre -> RLS -> global observer), the joint state-parameter ensemble, or
+// the parametric release model fitted to every reading (source).
+enum class EstimatorKind { kPaper, kEnsemble, kSource };
 
 struct LoopOptions {
   double ts_s = 1.0;
@@ -52,6 +53,7 @@ struct LoopOptions {
   PlannerOptions planner;
   EstimatorKind estimator = EstimatorKind::kPaper;
   EnsembleOptions ensemble;  // estimator = kEnsemble
+  SourceOptions source;      // estimator = kSource
   bool IsValid(std::string* error) const;
 };
 
@@ -91,14 +93,16 @@ class ClosedLoop {
   const std::vector<double>& map_values() const { return mapper_.map(); }
   const std::vector<double>& map_std() const { return mapper_.map_std(); }
   const EnsembleEstimator* ensemble() const { return mapper_.ensemble(); }
+  const SourceEstimator* source() const { return mapper_.source(); }
+  const MapperStage& mapper() const { return mapper_; }
   const HoldoutTally& holdout() const { return mapper_.holdout(); }
   const Rls& rls(size_t f) const { return fusion_[f]->rls(); }
   const CooperativeKf& kf(size_t f) const { return fusion_[f]->kf(); }
   // Largest disagreement of z between the shares of formation f (0 for a central filter).
   double max_disagreement(size_t f) const;
   // Fused theta-hat of the formations (what the map uses); robust_cov, if set, gets its covariance
-  // robust to correlated identifier rows (Rls::robust_covariance). With the ensemble
-  // estimator: its theta mean and ensemble covariance.
+  // robust to correlated identifier rows (Rls::robust_covariance). With an estimator fed the
+  // raw readings (ensemble, source): its theta and covariance.
   ThetaVec FusedTheta(ThetaMat* robust_cov = nullptr) const;
   // Agent positions of formation f (current).
   const std::vector<Eigen::Vector2d>& agents(size_t f) const { return agents_[f]; }
