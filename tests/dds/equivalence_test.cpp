@@ -17,6 +17,8 @@ const std::string kConsensusRing3 =
     " --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3";
 // The ensemble estimator in the mapper, fed the agents' Measurements, with its info planner law.
 const std::string kEnsemble = " --set estimator.kind=ensemble";
+// The release model in the mapper, fed the agents' Measurements (mixed: both vendors in one run).
+const std::string kSource = " --set estimator.kind=source";
 
 class Equivalence : public ::testing::TestWithParam<Case> {};
 
@@ -46,7 +48,8 @@ INSTANTIATE_TEST_SUITE_P(AllVendors, Equivalence,
                                            Case{"default", "cyclone", kConsensusRing3, "consensus"},
                                            Case{"default", "mixed", kConsensusRing3, "consensus"},
                                            Case{"default", "fast", kEnsemble, "ensemble"}, Case{"default", "cyclone", kEnsemble, "ensemble"},
-                                           Case{"default", "mixed", kEnsemble, "ensemble"}, Case{"advection", "mixed", kEnsemble, "ensemble"}),
+                                           Case{"default", "mixed", kEnsemble, "ensemble"}, Case{"advection", "mixed", kEnsemble, "ensemble"},
+                                           Case{"advection", "mixed", kSource, "source"}),
                          [](const auto& i) { return i.param.scenario + "_" + i.param.dds + (i.param.label.empty() ? "" : "_" + i.param.label); });
 
 }  // namespace

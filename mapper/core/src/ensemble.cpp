@@ -351,20 +351,21 @@ Eigen::Vector2d EnsembleEstimator::InfoTarget(const Eigen::Vector2d& from, doubl
     at.row(t) = (u.array() - u.mean()).matrix();
     vt(t) = at.row(t).squaredNorm() / (n - 1);
   }
+  // Covariance of every field node with each theta row in one product (theta's anomalies sum to
+  // zero, so the field rows need no centring for it); each node's variance from its own row.
+  const Eigen::MatrixXd cov = x_.topRows(nc) * at.transpose() / (n - 1);
+  const std::vector<double>& mean = FieldMean();
   double best = -1;
   Eigen::Vector2d target = from;
-  Eigen::VectorXd a(n);
   for (int j = 1; j < g.ny - 1; ++j)
     for (int i = 1; i < g.nx - 1; ++i) {
-      const auto xr = x_.row(j * g.nx + i);
-      a = (xr.array() - xr.mean()).matrix().transpose();
-      const double s2 = a.squaredNorm() / (n - 1);
+      const int c = j * g.nx + i;
+      const double s2 = (x_.row(c).array() - mean[static_cast<size_t>(c)]).square().sum() / (n - 1);
       if (!(s2 > 0)) continue;
       double info = 0.5 * std::log1p(s2 / R);
       for (int t = 0; t < p_; ++t) {
         if (!(vt(t) > 0)) continue;
-        const double c = at.row(t).dot(a) / (n - 1);
-        const double rho2 = c * c / (vt(t) * s2);
+        const double rho2 = cov(c, t) * cov(c, t) / (vt(t) * s2);
         info += -0.5 * std::log(std::max(1e-12, 1.0 - rho2 * s2 / (s2 + R)));
       }
       const Eigen::Vector2d p(g.x(i), g.y(j));
