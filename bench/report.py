@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Turns the benchmark JSON of bench/run_all.sh into docs/BENCHMARKS.md (stdout).
   bench/report.py bench/results > docs/BENCHMARKS.md"""
-import json, os, sys
+import math, json, os, sys
 
 R = sys.argv[1]
 
@@ -236,22 +236,7 @@ if seeds:
             per = " ".join(f"{e:+.2f}" for e in x["errors"])
             w(f"| {sc} | {t} | {per} | {x['mean']:+.3f} | {x['rms']:.3f} | {x['worst']:+.2f} | {x['mean_std']:.3f} | "
               f"{fmt(x['rms_over_std'], 1)} |")
-try:
-    fam = load("family.json")
-except FileNotFoundError:
-    fam = None
-if fam:
-    w("")
-    w("## Estimators and planner laws over the scenario family (`bench/family.py`)\n")
-    w(f"{fam['draws']} random draws per kind of the family of issue 14 (seeds: diffusion "
-      f"{fam['seeds']['diffusion'][0]}..{fam['seeds']['diffusion'][-1]}, advection "
-      f"{fam['seeds']['advection'][0]}..{fam['seeds']['advection'][-1]}; the seed draws the scenario and the sensor")
-    w("noise; every row sees the same draws). `paper/auto` is the paper's pipeline with the ascend law (the")
-    w("reference), `ensemble/auto` the ensemble estimator with the info law (the default for the ensemble).")
-    w("Each cell is median / 90th percentile over the draws; |D err| relative to D, |v err| the vector error")
-    w("relative to |v|; \"min map\" is the lowest map value less ambient over every step of every draw (an excess")
-    w("must not go negative); err/std is the RMS over draws of (estimate - truth) / reported std per term (1 =")
-    w("honest).\n")
+def family_table(fam):
     w("| kind | estimator / law | \\|D err\\| | \\|v err\\| | final rel RMSE (worst) | time-avg rel RMSE | min map | err/std | failed |")
     w("|---|---|---|---|---|---|---|---|---|")
     def mp(st, key, d=3):
@@ -262,4 +247,46 @@ if fam:
         zs = ", ".join(f"{t} {v:.2f}" for t, v in st["rms_err_over_std"].items())
         w(f"| {kind} | {est} / {law} | {mp(st, 'd_err')} | {mp(st, 'v_err')} | {fin} | {mp(st, 'mean_rel')} | "
           f"{fmt(st.get('map_min'), 1)} | {zs} | {st['failed']} |")
+    # err/std pooled over both kinds per estimator and law (the family is both kinds).
+    pooled = {}
+    for name, runs in fam["runs"].items():
+        kind, est, law = name.split("/")
+        for r in runs:
+            for t, z in (r.get("z") or {}).items():
+                if z is not None:
+                    pooled.setdefault(f"{est} / {law}", {}).setdefault(t, []).append(z)
+    w("")
+    w("err/std over both kinds (per term: RMS over every draw that has it): " + "; ".join(
+        f"{k}: " + ", ".join(f"{t} {math.sqrt(sum(z * z for z in v) / len(v)):.2f} ({len(v)})" for t, v in ts.items())
+        for k, ts in pooled.items()) + ".")
+
+
+def family_intro(fam):
+    w(f"{fam['draws']} random draws per kind of the family of issue 14 (seeds: diffusion "
+      f"{fam['seeds']['diffusion'][0]}..{fam['seeds']['diffusion'][-1]}, advection "
+      f"{fam['seeds']['advection'][0]}..{fam['seeds']['advection'][-1]}; the seed draws the scenario and the sensor")
+
+
+for fname, title in (("family.json", "Estimators and planner laws over the scenario family (`bench/family.py`)"),
+                     ("family_unseen.json", "The same over draws nothing was tuned on (`bench/family.py --first-seed 5001`)")):
+    try:
+        fam = load(fname)
+    except FileNotFoundError:
+        continue
+    w("")
+    w(f"## {title}\n")
+    family_intro(fam)
+    if fname == "family.json":
+        w("noise; every row sees the same draws). `paper/auto` is the paper's pipeline with the ascend law (the")
+        w("reference), `ensemble/auto` the ensemble estimator with the info law (the default for the ensemble),")
+        w("`source/auto` the parametric release model with the ascend law (it assumes the family's release shape:")
+        w("its rows are beside the others, they do not count for issue 14's acceptance).")
+        w("Each cell is median / 90th percentile over the draws; |D err| relative to D, |v err| the vector error")
+        w("relative to |v|; \"min map\" is the lowest map value less ambient over every step of every draw (an excess")
+        w("must not go negative); err/std is the RMS over draws of (estimate - truth) / reported std per term (1 =")
+        w("honest).\n")
+    else:
+        w("noise). The estimators' settings were chosen on the draws above and on seeds 3001..; these draws were")
+        w("run once, after, to check that the figures hold on draws not looked at before. Columns as above.\n")
+    family_table(fam)
 print("\n".join(out))

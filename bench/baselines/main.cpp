@@ -1,6 +1,8 @@
 // coplan-baselines: what a user would pick instead of coplan, on the same scenario and seed,
 // scored like coplan's map (relative RMSE over the map grid, final and time-averaged).
-//   coplan-baselines --config FILE --out FILE.json [--method coplan|tps|grid_kf|gp ...] [--set k=v ...]
+//   coplan-baselines --config FILE --out FILE.json [--method coplan|tps|grid_kf|gp|gp_fixed ...] [--set k=v ...]
+// gp: hyperparameters fitted by marginal likelihood (every --gp-refit-every steps), map clipped at ambient;
+// gp_fixed: the earlier fixed-hyperparameter GP on the raw readings, kept for comparison.
 // coplan's own closed loop runs in every case: it provides the path (agents' positions) that
 // the grid Kalman filter and the Gaussian process see, with readings drawn from the same truth
 // and noise level. The thin-plate spline sees the lab testbed's 24 fixed sensors instead.
@@ -21,9 +23,10 @@ namespace {
 
 struct Args {
   std::string config, out, layout;
-  std::vector<std::string> sets, methods = {"coplan", "tps", "grid_kf", "gp"};
+  std::vector<std::string> sets, methods = {"coplan", "tps", "grid_kf", "gp", "gp_fixed"};
   int grid_kf_nodes = 41;
   int gp_every = 10;
+  int gp_refit_every = 100;
 };
 
 struct Tally {
@@ -44,8 +47,8 @@ int Run(const Args& a) {
   const LoopOptions lo = ToLoopOptions(sc);
   std::map<std::string, bool> want;
   for (const auto& m : a.methods) {
-    if (m != "coplan" && m != "tps" && m != "grid_kf" && m != "gp")
-      throw InputError("--method " + m + ": unknown (coplan, tps, grid_kf, gp)");
+    if (m != "coplan" && m != "tps" && m != "grid_kf" && m != "gp" && m != "gp_fixed")
+      throw InputError("--method " + m + ": unknown (coplan, tps, grid_kf, gp, gp_fixed)");
     want[m] = true;
   }
   if (want.count("tps") && a.layout.empty()) throw InputError("--method tps needs --layout (a sensor_grid scenario file)");
@@ -73,15 +76,17 @@ int Run(const Args& a) {
     if (!o.IsValid(&why)) throw InputError("--grid-kf-nodes: " + why);
     gkf = std::make_unique<baselines::GridKalmanFilter>(o);
   }
-  std::unique_ptr<baselines::SpaceTimeGp> gp;
-  if (want.count("gp")) {
+  std::map<std::string, std::unique_ptr<baselines::SpaceTimeGp>> gps;
+  for (const char* m : {"gp", "gp_fixed"}) {
+    if (!want.count(m)) continue;
     baselines::GpOptions o;
     o.noise_std = std::max(lo.sensor.noise_std, 1e-3);
     o.ambient = truth->ambient();
     size_t agents = 0;
     for (const auto& f : lo.formations) agents += f.offsets.size();
     o.capacity = static_cast<int>(agents) * lo.steps;
-    gp = std::make_unique<baselines::SpaceTimeGp>(o);
+    o.fit_hyperparameters = o.nonnegative = std::string(m) == "gp";
+    gps[m] = std::make_unique<baselines::SpaceTimeGp>(o);
   }
   std::map<std::string, Tally> tally;
   GaussianStream noise(lo.seed * 7919u + 3u);  // the baselines' own readings, same noise level
@@ -125,19 +130,21 @@ int Run(const Args& a) {
           baselines::ResampleBilinear(kf_grid, coarse, g, &map);
           score("grid_kf", map, Since(t0));
         }
-        if (gp) {
+        for (auto& [m, gp] : gps) {
           const auto t0 = Clock::now();
           for (size_t i = 0; i < pos.size(); ++i) gp->Add(pos[i], t, rd[i]);
+          // Refits on the data seen so far: early (step 25) and then every gp_refit_every steps.
+          if (gp->options().fit_hyperparameters && (k == 25 || (k > 0 && k % a.gp_refit_every == 0))) gp->FitHyperparameters();
           double s = Since(t0);
           if (k % a.gp_every == 0 || k == lo.steps - 1) {  // the map costs O(cells x measurements)
             const auto t1 = Clock::now();
             gp->Solve();
             gp->PredictGrid(g, t, &map);
             s += Since(t1);
-            score("gp", map, s);
+            score(m, map, s);
           } else {
-            tally["gp"].seconds += s;
-            ++tally["gp"].steps;
+            tally[m].seconds += s;
+            ++tally[m].steps;
           }
         }
         baseline_s += Since(t_hook);
@@ -179,10 +186,13 @@ int main(int argc, char** argv) {
   app.add_option("--config", a.config, "scenario JSON file")->required()->check(CLI::ExistingFile);
   app.add_option("--out", a.out, "JSON results file")->required();
   app.add_option("--set", a.sets, "override a scenario key: dotted.key=value (repeatable)");
-  app.add_option("--method", a.methods, "coplan, tps, grid_kf, gp (repeatable; default all)");
+  app.add_option("--method", a.methods, "coplan, tps, grid_kf, gp, gp_fixed (repeatable; default all)");
   app.add_option("--layout", a.layout, "sensor_grid scenario whose sensor positions the thin-plate spline uses")
       ->check(CLI::ExistingFile);
   app.add_option("--grid-kf-nodes", a.grid_kf_nodes, "nodes per side of the grid Kalman filter")->check(CLI::Range(5, 61))->capture_default_str();
   app.add_option("--gp-every", a.gp_every, "score the Gaussian process every this many steps")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--gp-refit-every", a.gp_refit_every, "refit the GP's hyperparameters every this many steps")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   return coplan::RunMain(app, argc, argv, [&] { return coplan::Run(a); });
 }

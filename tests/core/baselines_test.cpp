@@ -27,6 +27,59 @@ TEST(StaticTps, ReproducesALinearFieldEverywhereAndInterpolatesTheData) {
   for (size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(tps.Evaluate(p[i]), v[i], kSolveTol * 100);
 }
 
+TEST(SpaceTimeGp, FittedHyperparametersRaiseTheLikelihoodAndPredictHeldOutPointsBetter) {
+  // A smooth plume (width 0.45 m, decaying over 200 s) read at 300 random points with 10 ppm
+  // noise: the fixed GP (0.15 m, 30 s) is too rough; the marginal-likelihood fit must raise the
+  // likelihood, refactor consistently (its prediction equals a fresh GP with the fitted values),
+  // and predict 200 held-out points better (a factor 1.5 at least; measured 6 vs 73 ppm).
+  auto field = [](double x, double y, double t) {
+    return 800 * std::exp(-t / 200) * std::exp(-((x - 1.6) * (x - 1.6) + (y - 2.0) * (y - 2.0)) / (2 * 0.45 * 0.45));
+  };
+  GpOptions o;
+  o.noise_std = 10;
+  o.capacity = 300;
+  o.fit_window = 300;
+  o.fit_hyperparameters = o.nonnegative = true;
+  SpaceTimeGp fitted(o), fixed(o);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.2, 3.3), ut(0, 150);
+  std::normal_distribution<double> n(0, 10);
+  for (int i = 0; i < 300; ++i) {
+    const double x = u(rng), y = u(rng), t = ut(rng), z = field(x, y, t) + n(rng);
+    fitted.Add({x, y}, t, z);
+    fixed.Add({x, y}, t, z);
+  }
+  const double before = fitted.LogMarginalLikelihood(0, o.length_space_m, o.length_time_s, o.signal_std);
+  const double after = fitted.FitHyperparameters();
+  EXPECT_GT(after, before);
+  EXPECT_GT(fitted.options().length_space_m, o.length_space_m);  // the plume is smoother than 0.15 m
+  fitted.Solve();
+  fixed.Solve();
+  GpOptions again = fitted.options();
+  again.fit_hyperparameters = false;
+  SpaceTimeGp fresh(again);
+  std::mt19937_64 rng2(11);
+  std::uniform_real_distribution<double> u2(0.2, 3.3), ut2(0, 150);
+  std::normal_distribution<double> n2(0, 10);
+  for (int i = 0; i < 300; ++i) {
+    const double x = u2(rng2), y = u2(rng2), t = ut2(rng2), z = field(x, y, t) + n2(rng2);
+    fresh.Add({x, y}, t, z);
+  }
+  fresh.Solve();
+  double se_fit = 0, se_fixed = 0;
+  for (int i = 0; i < 200; ++i) {
+    const double x = u(rng), y = u(rng), t = ut(rng), z = field(x, y, t);
+    const double f = fitted.Predict({x, y}, t);
+    EXPECT_NEAR(f, fresh.Predict({x, y}, t), 1e-6 * 800);  // the refactor is the plain factor
+    EXPECT_GE(f, 0.0);
+    se_fit += (f - z) * (f - z);
+    se_fixed += (fixed.Predict({x, y}, t) - z) * (fixed.Predict({x, y}, t) - z);
+  }
+  RecordProperty("rmse_fitted", std::to_string(std::sqrt(se_fit / 200)));
+  RecordProperty("rmse_fixed", std::to_string(std::sqrt(se_fixed / 200)));
+  EXPECT_LT(1.5 * std::sqrt(se_fit / 200), std::sqrt(se_fixed / 200));
+}
+
 TEST(SpaceTimeGp, IncrementalCholeskyMatchesADenseSolve) {
   GpOptions o;
   o.length_space_m = 0.4;

@@ -4,6 +4,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -165,6 +166,7 @@ bool GpOptions::IsValid(std::string* e) const {
   if (!(length_space_m > 0) || !(length_time_s > 0) || !(signal_std > 0) || !(noise_std > 0))
     return Fail(e, "length_space_m, length_time_s, signal_std and noise_std must be > 0");
   if (capacity < 1) return Fail(e, "capacity must be >= 1");
+  if (fit_window < 8) return Fail(e, "fit_window must be >= 8");
   return true;
 }
 
@@ -177,10 +179,66 @@ SpaceTimeGp::SpaceTimeGp(const GpOptions& o) : o_(o) {
   x_.reserve(static_cast<size_t>(o.capacity));
 }
 
+double SpaceTimeGp::Kernel(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ls, double lt, double sf) const {
+  const double ds = (a.head<2>() - b.head<2>()).squaredNorm() / (ls * ls);
+  const double dt = (a.z() - b.z()) * (a.z() - b.z()) / (lt * lt);
+  return sf * sf * std::exp(-0.5 * (ds + dt));
+}
+
 double SpaceTimeGp::Kernel(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
-  const double ds = (a.head<2>() - b.head<2>()).squaredNorm() / (o_.length_space_m * o_.length_space_m);
-  const double dt = (a.z() - b.z()) * (a.z() - b.z()) / (o_.length_time_s * o_.length_time_s);
-  return o_.signal_std * o_.signal_std * std::exp(-0.5 * (ds + dt));
+  return Kernel(a, b, o_.length_space_m, o_.length_time_s, o_.signal_std);
+}
+
+double SpaceTimeGp::LogMarginalLikelihood(int first, double ls, double lt, double sf) const {
+  const int n = n_ - first;
+  if (n <= 0) return 0;
+  Eigen::MatrixXd K(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < i; ++j) K(i, j) = K(j, i) = Kernel(x_[static_cast<size_t>(first + i)], x_[static_cast<size_t>(first + j)], ls, lt, sf);
+    K(i, i) = sf * sf + o_.noise_std * o_.noise_std;
+  }
+  Eigen::LLT<Eigen::MatrixXd> llt(K);
+  if (llt.info() != Eigen::Success) return -std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd y = y_.segment(first, n);
+  const Eigen::VectorXd a = llt.solve(y);
+  const double logdet = 2 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
+  return -0.5 * y.dot(a) - 0.5 * logdet - 0.5 * n * std::log(2 * 3.14159265358979323846);
+}
+
+double SpaceTimeGp::FitHyperparameters() {
+  const int first = std::max(0, n_ - o_.fit_window);
+  double best = LogMarginalLikelihood(first, o_.length_space_m, o_.length_time_s, o_.signal_std);
+  double ls = o_.length_space_m, lt = o_.length_time_s, sf = o_.signal_std;
+  // The data's own scale sets the signal std grid.
+  const Eigen::VectorXd y = y_.segment(first, n_ - first);
+  const double scale = std::max(std::sqrt(y.squaredNorm() / std::max<Eigen::Index>(1, y.size())), 1e-6);
+  for (double l_s : {0.1, 0.15, 0.25, 0.4, 0.6, 1.0})
+    for (double l_t : {10.0, 30.0, 100.0, 300.0, 1000.0})
+      for (double f : {0.5, 1.0, 2.0, 4.0}) {
+        const double v = LogMarginalLikelihood(first, l_s, l_t, f * scale);
+        if (v > best) {
+          best = v;
+          ls = l_s;
+          lt = l_t;
+          sf = f * scale;
+        }
+      }
+  o_.length_space_m = ls;
+  o_.length_time_s = lt;
+  o_.signal_std = sf;
+  Refactor();
+  return best;
+}
+
+void SpaceTimeGp::Refactor() {
+  Eigen::MatrixXd K(n_, n_);
+  for (int i = 0; i < n_; ++i) {
+    for (int j = 0; j < i; ++j) K(i, j) = Kernel(x_[static_cast<size_t>(i)], x_[static_cast<size_t>(j)]);
+    K(i, i) = o_.signal_std * o_.signal_std + o_.noise_std * o_.noise_std;
+  }
+  Eigen::LLT<Eigen::MatrixXd> llt(K);
+  if (llt.info() != Eigen::Success) return;  // keeps the old factor (it was positive definite)
+  L_.topLeftCorner(n_, n_) = llt.matrixL();
 }
 
 bool SpaceTimeGp::Add(const Eigen::Vector2d& r, double t, double z) {
@@ -214,7 +272,8 @@ double SpaceTimeGp::Predict(const Eigen::Vector2d& r, double t) const {
   const Eigen::Vector3d p(r.x(), r.y(), t);
   double v = 0;
   for (int i = 0; i < n_; ++i) v += Kernel(x_[static_cast<size_t>(i)], p) * alpha_(i);
-  return o_.ambient + v;
+  // An excess over ambient cannot be negative: the fitted GP's map is clipped there.
+  return o_.ambient + (o_.nonnegative ? std::max(0.0, v) : v);
 }
 
 void SpaceTimeGp::PredictGrid(const GridGeometry& g, double t, std::vector<double>* out) const {

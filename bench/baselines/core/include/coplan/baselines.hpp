@@ -68,12 +68,21 @@ class GridKalmanFilter {
 };
 
 struct GpOptions {
-  double length_space_m = 0.15;   // squared-exponential length in space (fixed, not fitted)
+  double length_space_m = 0.15;   // squared-exponential length in space (the start when fitted)
   double length_time_s = 30.0;    // and in time
   double signal_std = 1000.0;     // prior std of the excess, units
   double noise_std = 20.0;        // sensor noise, units
   double ambient = 0;             // prior mean
   int capacity = 4096;            // largest number of measurements kept (all of a run)
+  // What a user of GP mapping tools would pick: the hyperparameters fitted by maximising the
+  // log marginal likelihood of the last fit_window measurements (a grid over the two lengths and
+  // the signal std: this kernel's likelihood is multi-modal in the lengths; the time length is
+  // what lets the map follow a decaying plume), the map clipped at ambient (nonnegative). Warps
+  // were measured worse on default.json (final / time-averaged relative RMSE: none 0.65 / 0.53,
+  // log 1.91 / 6.9, square root 5.5 / 3.2: the back-transform amplifies the extrapolation).
+  bool fit_hyperparameters = false;
+  int fit_window = 400;
+  bool nonnegative = false;
   bool IsValid(std::string* error) const;
 };
 
@@ -84,12 +93,19 @@ class SpaceTimeGp {
   // Adds a measurement; false (ignored) once capacity is reached or for a non-finite one.
   bool Add(const Eigen::Vector2d& r, double t, double z);
   void Solve();  // alpha = K^-1 (z - ambient), after a batch of Add
+  // Fits the hyperparameters to the last fit_window measurements (fit_hyperparameters) and
+  // refactors every measurement with them; returns the log marginal likelihood reached.
+  double FitHyperparameters();
+  double LogMarginalLikelihood(int first, double length_space_m, double length_time_s, double signal_std) const;
+  const GpOptions& options() const { return o_; }
   double Predict(const Eigen::Vector2d& r, double t) const;
   void PredictGrid(const GridGeometry& g, double t, std::vector<double>* out) const;
   int size() const { return n_; }
 
  private:
   double Kernel(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+  double Kernel(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ls, double lt, double sf) const;
+  void Refactor();
   GpOptions o_;
   std::vector<Eigen::Vector3d> x_;  // (x, y, t)
   Eigen::VectorXd y_, alpha_;
