@@ -110,7 +110,8 @@ w("Relative RMSE of the map over the 71 x 71 grid against the truth (1 = a map o
 w("last step and averaged over the run; time per step of the estimator alone.\n")
 names = {"coplan": "coplan (Lyapunov `ascend` law, identified model)", "tps": "static 24-sensor grid, thin-plate spline, no model",
          "grid_kf": "central Kalman filter over a 41 x 41 grid with the true PDE (oracle), coplan's path",
-         "gp": "Gaussian-process regression of all measurements so far, coplan's path"}
+         "gp": "Gaussian process of all measurements so far, hyperparameters fitted by marginal likelihood, map clipped at ambient, coplan's path",
+         "gp_fixed": "the same Gaussian process with fixed hyperparameters (0.15 m, 30 s, 1000 ppm), unclipped"}
 for sc in ("default", "advection"):
     try:
         b = load(f"baselines_{sc}.json")
@@ -179,10 +180,13 @@ w("- The grid Kalman filter knows the true PDE and the noise; it is the accuracy
 w("  else, at about a hundred times coplan's cost per step on a coarser grid (its covariance is dense).")
 w("- The static 24-sensor thin-plate spline has no model: early on, while the plume sits between sensors, it")
 w("  is good; late, with a wide low plume, its extrapolation outside the sensor disc overshoots.")
-w("- The Gaussian process uses fixed hyperparameters (0.15 m, 30 s, 1000 ppm signal, the true noise), not")
-w("  fitted; with a stationary kernel it cannot follow a plume whose amplitude falls by two orders of magnitude,")
-w("  and its map is worse than ambient everywhere late in the run. Its Cholesky factor is checked against a dense")
-w("  solve in `tests/core/baselines_test.cpp`.")
+w("- The Gaussian process (`gp`) fits its two lengths and signal std by maximising the log marginal likelihood")
+w("  of the last 400 readings (a grid of 6 x 5 x 4, at step 25 and every 100 steps; the noise is the true one) and")
+w("  clips its map at ambient; `gp_fixed` is the earlier fixed-hyperparameter one, kept for comparison (its map")
+w("  ends worse than ambient). Warps were tried and measured worse on default (final / time-averaged: log")
+w("  1.91 / 6.9, square root 5.5 / 3.2, none 0.56 / 0.47). Tests: the incremental Cholesky factor against a dense")
+w("  solve; the fit raises the likelihood and predicts held-out points of a smooth decaying plume 12 times")
+w("  better than the fixed one (`tests/core/baselines_test.cpp`).")
 for sc in ("default", "advection"):
     try:
         asc = load(f"baselines_{sc}.json")["methods"]["coplan"]["mean_rel"]
