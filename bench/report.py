@@ -181,7 +181,7 @@ w("  else, at about a hundred times coplan's cost per step on a coarser grid (it
 w("- The static 24-sensor thin-plate spline has no model: early on, while the plume sits between sensors, it")
 w("  is good; late, with a wide low plume, its extrapolation outside the sensor disc overshoots.")
 w("- The Gaussian process (`gp`) fits its two lengths and signal std by maximising the log marginal likelihood")
-w("  of the last 400 readings (a grid of 6 x 5 x 4, at step 25 and every 100 steps; the noise is the true one) and")
+w("  of the last 400 readings (a grid of 6 x 5 x 4, at step 25 and every 50 steps; the noise is the true one) and")
 w("  clips its map at ambient; `gp_fixed` is the earlier fixed-hyperparameter one, kept for comparison (its map")
 w("  ends worse than ambient). Warps were tried and measured worse on default (final / time-averaged: log")
 w("  1.91 / 6.9, square root 5.5 / 3.2, none 0.56 / 0.47). Tests: the incremental Cholesky factor against a dense")

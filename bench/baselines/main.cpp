@@ -26,7 +26,7 @@ struct Args {
   std::vector<std::string> sets, methods = {"coplan", "tps", "grid_kf", "gp", "gp_fixed"};
   int grid_kf_nodes = 41;
   int gp_every = 10;
-  int gp_refit_every = 100;
+  int gp_refit_every = 50;
 };
 
 struct Tally {
@@ -133,7 +133,8 @@ int Run(const Args& a) {
         for (auto& [m, gp] : gps) {
           const auto t0 = Clock::now();
           for (size_t i = 0; i < pos.size(); ++i) gp->Add(pos[i], t, rd[i]);
-          // Refits on the data seen so far: early (step 25) and then every gp_refit_every steps.
+          // Refits on the data seen so far: early (step 25) and then every gp_refit_every steps
+          // (default.json, final / time-averaged: every 25 steps 0.27 / 1.16, 50: 0.27 / 1.08, 100: 0.99 / 1.74).
           if (gp->options().fit_hyperparameters && (k == 25 || (k > 0 && k % a.gp_refit_every == 0))) gp->FitHyperparameters();
           double s = Since(t0);
           if (k % a.gp_every == 0 || k == lo.steps - 1) {  // the map costs O(cells x measurements)

@@ -124,6 +124,24 @@ TEST(Co2Lab, PaperPipelineRunsEndToEndAndBeatsTheEmptyMapAtHeldOutSensors) {
   EXPECT_TRUE(std::isfinite(final_rel));
 }
 
+TEST(Co2Lab, TheReleaseModelSaysTheRecordingIsNotOneGaussianRelease) {
+  // estimator.kind = source assumes one Gaussian release; the lab's CO2 does not look like one
+  // (measured: chi^2 per reading about 500 on every fitted step). The fit check must say so:
+  // every fitted step counted as a misfit, and the warning the shells print.
+  if (!DataPresent()) GTEST_SKIP() << "../shared/data is not beside the checkout";
+  const config::Scenario sc = LoadScenario(kScenario, {"estimator.kind=source"});
+  const LoopOptions lo = ToLoopOptions(sc);
+  auto truth = MakeFieldSource(sc);
+  ClosedLoop loop(lo, truth.get(), truth.get());
+  loop.Run([](const TraceRow&) {});
+  ASSERT_NE(loop.source(), nullptr);
+  const auto& st = loop.source()->status();
+  EXPECT_GT(st.fits, 0);
+  EXPECT_EQ(st.misfit_steps, st.fits);
+  EXPECT_GT(st.chi2_per_reading, 10 * lo.source.misfit_chi2);
+  EXPECT_NE(loop.source()->FitWarning().find("do not fit one Gaussian release"), std::string::npos);
+}
+
 // A synthetic recording of 8 sensors on a ring (written here: runs without ../shared).
 class SyntheticRecording : public ::testing::Test {
  protected:

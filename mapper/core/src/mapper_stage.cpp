@@ -15,10 +15,10 @@ MapperStage::MapperStage(const MapperStageOptions& o) : o_(o), core_(o.observer,
     src_ = s.get();
     raw_ = std::move(s);
   }
-  if (raw_) RefreshEnsembleMap();
+  if (raw_) RefreshReadingMap();
 }
 
-void MapperStage::RefreshEnsembleMap() {
+void MapperStage::RefreshReadingMap() {
   raw_->MapOn(o_.observer.grid, &map_, nullptr);
   std_ok_ = false;
 }
@@ -64,7 +64,7 @@ void MapperStage::Advance(const std::vector<CenterEstimate>& estimates, const st
   }
   raw_->Analyse(readings);
   raw_->Forecast();
-  RefreshEnsembleMap();
+  RefreshReadingMap();
 }
 
 ThetaVec MapperStage::theta() const { return raw_ ? raw_->theta() : core_.fused_theta(); }

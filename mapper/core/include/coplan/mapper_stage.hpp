@@ -72,7 +72,7 @@ class MapperStage {
   const GridGeometry& grid() const { return o_.observer.grid; }
 
  private:
-  void RefreshEnsembleMap();
+  void RefreshReadingMap();
   MapperStageOptions o_;
   MapperCore core_;
   std::unique_ptr<ReadingEstimator> raw_;  // the ensemble or the source model, if chosen
