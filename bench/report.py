@@ -182,11 +182,15 @@ w("- The static 24-sensor thin-plate spline has no model: early on, while the pl
 w("  is good; late, with a wide low plume, its extrapolation outside the sensor disc overshoots.")
 w("- The Gaussian process (`gp`) fits its two lengths and signal std by maximising the log marginal likelihood")
 w("  of the last 400 readings (a grid of 6 x 5 x 4, at step 25 and every 50 steps; the noise is the true one) and")
-w("  clips its map at ambient; `gp_fixed` is the earlier fixed-hyperparameter one, kept for comparison (its map")
-w("  ends worse than ambient). Warps were tried and measured worse on default (final / time-averaged: log")
-w("  1.91 / 6.9, square root 5.5 / 3.2, none 0.56 / 0.47). Tests: the incremental Cholesky factor against a dense")
-w("  solve; the fit raises the likelihood and predicts held-out points of a smooth decaying plume 12 times")
-w("  better than the fixed one (`tests/core/baselines_test.cpp`).")
+w("  clips its map at ambient; `gp_fixed` is the earlier fixed-hyperparameter one, kept for comparison. Fitted,")
+w("  its final map is far better (it follows the plume's decay through the time length), but its time-averaged")
+w("  error is not: between refits a length fitted to the readings of one region extrapolates over the rest of the")
+w("  domain (a stationary kernel on a compact plume). Tried and not kept (default.json, final / time-averaged):")
+w("  refits every 25 steps 0.27 / 1.16, every 100 0.99 / 1.74; a log warp 1.91 / 6.9 and a square-root warp")
+w("  5.5 / 3.2 (measured with `--method coplan --method gp`, every 100): the back-transform amplifies the")
+w("  extrapolation. Tests: the incremental Cholesky factor against a dense solve; the fit raises the likelihood")
+w("  and predicts held-out points of a smooth decaying plume 12 times better than the fixed one")
+w("  (`tests/core/baselines_test.cpp`).")
 for sc in ("default", "advection"):
     try:
         asc = load(f"baselines_{sc}.json")["methods"]["coplan"]["mean_rel"]
@@ -293,4 +297,22 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         w("noise). The estimators' settings were chosen on the draws above and on seeds 3001..; these draws were")
         w("run once, after, to check that the figures hold on draws not looked at before. Columns as above.\n")
     family_table(fam)
+try:
+    rtm = load("realtime_misses.json")
+except FileNotFoundError:
+    rtm = None
+if rtm:
+    w("")
+    w("## Real time at rate 20, per estimator (`bench/realtime_misses.py`)\n")
+    w(f"{rtm['runs']} realtime runs of default.json per estimator ({rtm['dds']}), each in its own network namespace on this")
+    w("2-core machine. Totals over the runs of what the mission missed; \"theta = lockstep\" counts the runs whose")
+    w("theta-hat is bit-identical to coplan-sim's (a run that missed nothing computes the same numbers).\n")
+    w("| estimator | runs ok | readings missed | measurements missed (raw-reading estimators) | estimates / parameters missed | waypoints missed | agents lost | theta = lockstep |")
+    w("|---|---|---|---|---|---|---|---|")
+    for est, rows in rtm["estimators"].items():
+        ok = [r for r in rows if "failed" not in r]
+        tot = lambda k: f"{sum(r[k] for r in ok):g}"
+        w(f"| {est} | {len(ok)} of {len(rows)} | {tot('missing_readings')} | {tot('missing_measurements')} | "
+          f"{tot('missing_estimates')} / {tot('missing_parameters')} | {tot('agent_missed_waypoints')} | {tot('lost_agents')} | "
+          f"{sum(1 for r in ok if r['theta_equals_lockstep'])} of {len(ok)} |")
 print("\n".join(out))

@@ -14,6 +14,8 @@ build/bin/coplan-micro-bench --benchmark_format=json --benchmark_out="$R/micro.j
 echo "bench: whole runs ($RUNS each)" >&2
 $PY bench/whole_runs.py --runs "$RUNS" --out "$R/whole_runs.json"
 $PY bench/security_cost.py --runs 3 --out "$R/security.json"
+echo "bench: real time at rate 20 per estimator" >&2
+$PY bench/realtime_misses.py --runs 5 --out "$R/realtime_misses.json"
 for sc in default advection; do
   echo "bench: baselines on $sc" >&2
   out="$R/baselines_$sc"
@@ -29,8 +31,10 @@ build/bin/coplan-lyapunov-check > "$R/lyapunov.json" 2> /dev/null
 echo "bench: identification over seeds" >&2
 $PY bench/seeds.py --seeds 8 --out "$R/seeds.json" 2> /dev/null
 echo "bench: estimators and laws over the scenario family" >&2
-$PY bench/family.py --draws 24 --estimators paper,ensemble --laws auto --out "$R/family_auto.json" 2> /dev/null
+$PY bench/family.py --draws 24 --estimators paper,ensemble,source --laws auto --out "$R/family_auto.json" 2> /dev/null
 $PY bench/family.py --draws 24 --estimators ensemble --laws auto,ascend,lawnmower --out "$R/family_ensemble.json" 2> /dev/null
 $PY bench/family.py --merge "$R/family_auto.json" "$R/family_ensemble.json" --out "$R/family.json"
+echo "bench: the same over draws nothing was tuned on" >&2
+$PY bench/family.py --draws 24 --first-seed 5001 --estimators paper,ensemble,source --laws auto --out "$R/family_unseen.json" 2> /dev/null
 $PY bench/report.py "$R" > docs/BENCHMARKS.md
 echo "bench: wrote docs/BENCHMARKS.md" >&2

@@ -1,0 +1,64 @@
+#!/usr/bin/python3
+"""Real time at the scenario's rate (default 20 steps/s), per estimator: what the mission misses.
+  bench/realtime_misses.py [--runs N] [--estimators paper,ensemble,source] [--dds fast] [--out FILE]
+
+Each run is coplan-launch --mode realtime on deploy/scenarios/default.json in its own network
+namespace (tests/dds/netns_run.sh; as root). Per run it takes from summary.json the readings the
+mapper did not get in time (missing_readings, and missing_measurements where the estimator takes
+raw readings), the estimates and parameters it missed, the waypoints the agents missed
+(agent_missed_waypoints), the agents declared lost, and whether the run's theta-hat equals the
+lockstep coplan-sim one (a realtime run that missed nothing computes the same numbers)."""
+import argparse, json, os, subprocess, sys, tempfile
+
+from whole_runs import write_json
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.join(ROOT, "build", "bin")
+SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "default.json")
+COUNTERS = ["missing_readings", "missing_measurements", "missing_estimates", "missing_parameters",
+            "agent_missed_waypoints", "lost_agents"]
+
+
+def summary(path):
+    with open(os.path.join(path, "summary.json")) as f:
+        return json.load(f)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--estimators", default="paper,ensemble,source")
+    ap.add_argument("--dds", default="fast")
+    ap.add_argument("--out", default="-")
+    a = ap.parse_args()
+    doc = {"scenario": "default", "dds": a.dds, "runs": a.runs, "estimators": {}}
+    with tempfile.TemporaryDirectory() as tmp:
+        for est in a.estimators.split(","):
+            sets = ["--set", f"estimator.kind={est}"]
+            ref = os.path.join(tmp, f"{est}_sim")
+            subprocess.run([os.path.join(BIN, "coplan-sim"), "--config", SCENARIO, "--out", ref, "--quiet", "--no-figures"] + sets,
+                           check=True, stdout=subprocess.DEVNULL)
+            want = summary(ref)["theta"]
+            rows = []
+            for i in range(a.runs):
+                out = os.path.join(tmp, f"{est}_{i}")
+                p = subprocess.run([os.path.join(ROOT, "tests", "dds", "netns_run.sh"), os.path.join(BIN, "coplan-launch"), "--config",
+                                    SCENARIO, "--out", out, "--mode", "realtime", "--no-figures", "--dds", a.dds] + sets,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                if p.returncode != 0:
+                    rows.append({"failed": p.stderr.strip()[-300:]})
+                    print(f"{est} run {i}: FAILED (exit {p.returncode})", file=sys.stderr)
+                    continue
+                s = summary(out)
+                row = {c: s.get(c, 0) for c in COUNTERS}
+                row["theta_equals_lockstep"] = all(s["theta"][t]["estimate"] == want[t]["estimate"] for t in want)
+                row["wall_s"] = s.get("wall_s")
+                rows.append(row)
+                print(f"{est} run {i}: " + " ".join(f"{c} {row[c]:g}" for c in COUNTERS) +
+                      f" theta_equals_lockstep {row['theta_equals_lockstep']}", file=sys.stderr)
+            doc["estimators"][est] = rows
+    write_json(doc, a.out)
+
+
+if __name__ == "__main__":
+    main()
