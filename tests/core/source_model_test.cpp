@@ -134,6 +134,25 @@ TEST(Source, FitsNoiseFreeReadingsOfItsOwnModel) {
   EXPECT_EQ(e.status().misfit_steps, 0);
 }
 
+TEST(Source, ARestartSpreadOverStepsFitsAsWellAsOneAtOnce) {
+  // Every restart amortised (restart_at_once_readings = 0: its starts polished 3 iterations per
+  // step, as a real-time mapper runs a long record): the same noise-free readings must still be
+  // fitted to 1e-3, and the restarts counted.
+  SourceOptions o = Options(kAdvection);
+  o.restart_at_once_readings = 0;
+  SourceEstimator e(o), model(o);
+  const Eigen::Vector4d rel(7000, 2.3, 1.2, 0.28);
+  const ThetaVec th = Theta(0.0056, -0.002, 0.0025);
+  const Eigen::VectorXd u = model.ToParameters(rel, th);
+  Feed(&e, 300, 0.0, 1, [&](double x, double y, double t) { return model.Excess(u, x, y, t); });
+  ASSERT_TRUE(e.status().fitted);
+  EXPECT_GE(e.status().restarts, 3);
+  EXPECT_GE(e.status().restarts_kept, 1);  // the first warm fit starts at the domain's centre
+  EXPECT_NEAR(e.theta()(0), th(0), 1e-3 * th(0));
+  EXPECT_NEAR(e.theta()(1), th(1), 1e-3 * 0.0032);
+  EXPECT_NEAR(e.release()(1), rel(1), 1e-3);
+}
+
 TEST(Source, IdentifiesThetaFromTheSimulatedTruthWithinItsReportedStd) {
   // The simulated truth read with 20 ppm noise: D and v within 4 reported stds (the std is the
   // Gauss-Newton one scaled by the fit's chi^2), and within 3 % of D and 10 % of |v|.
@@ -232,6 +251,10 @@ TEST(Source, OptionsRefuseWhatTheModelCannotBe) {
   o = Options({Term::kLap});
   o.iterations_per_step = 0;
   EXPECT_FALSE(o.IsValid(&why));
+  o = Options({Term::kLap});
+  o.polish_per_step = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("polish_per_step"), std::string::npos) << why;
 }
 
 }  // namespace

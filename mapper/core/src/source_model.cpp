@@ -50,6 +50,8 @@ bool SourceOptions::IsValid(std::string* error) const {
   if (starts_polished < 1 || starts_polished > starts_per_axis * starts_per_axis) return fail("starts_polished must be in [1, starts_per_axis^2]");
   if (iterations_per_step < 1 || iterations_per_step > 100) return fail("iterations_per_step must be in [1, 100] (the covariance needs a Jacobian)");
   if (iterations_restart < 1 || iterations_restart > 1000) return fail("iterations_restart must be in [1, 1000]");
+  if (polish_per_step < 1 || polish_per_step > iterations_restart) return fail("polish_per_step must be in [1, iterations_restart]");
+  if (restart_at_once_readings < 0) return fail("restart_at_once_readings must be >= 0");
   if (!(misfit_chi2 > 0) || !std::isfinite(misfit_chi2)) return fail("misfit_chi2 must be > 0");
   for (double sd : {amplitude_log_prior_std, sigma_log_prior_std, d_log_prior_std, v_prior_std_m_s, decay_prior_std_1_s})
     if (!(sd > 0) || !std::isfinite(sd)) return fail("the prior sds must be > 0");
@@ -295,6 +297,10 @@ double SourceEstimator::Iterate(Eigen::VectorXd* u, double* lambda, Eigen::Matri
     for (int j = 0; j < p; ++j) a(j, j) += *lambda * std::max((*jtj)(j, j), 1e-12);
     const Eigen::VectorXd step = a.ldlt().solve(-grad);
     if (!step.allFinite()) break;
+    // Converged: the quadratic model promises no decrease worth a trial evaluation (without this a
+    // converged fit spent up to 6 rejected trials per step, the slowest part of a late step).
+    const double promised = -(grad.dot(step) + 0.5 * step.dot(*jtj * step));
+    if (promised <= 1e-10 * ssr0) return ssr0;
     const Eigen::VectorXd un = Clamp(*u + step);
     const double ssr = Ssr(un);
     if (ssr < ssr0) {
@@ -307,14 +313,12 @@ double SourceEstimator::Iterate(Eigen::VectorXd* u, double* lambda, Eigen::Matri
   return ssr0;
 }
 
-double SourceEstimator::Restart(Eigen::MatrixXd* jtj) {
-  ++status_.restarts;
+std::vector<Eigen::VectorXd> SourceEstimator::RankedStarts() const {
   const GridGeometry& g = o_.domain;
   const int n = o_.starts_per_axis;
-  // Candidates: release positions on a grid, width and theta from the current fit (the first
-  // guess before one), amplitude 1 here and fitted linearly below.
-  // The grid twice once a fit exists: with its theta and width, and with the first guess's (a
-  // fit that ran off cannot pull every start after it).
+  // Candidates: release positions on a grid, amplitude 1 here and fitted linearly below; the grid
+  // twice once a fit exists: with its theta and width, and with the first guess's (a fit that ran
+  // off cannot pull every start after it).
   std::vector<Eigen::VectorXd> us;
   for (const Eigen::VectorXd* base : {&initial_u_, &u_}) {
     if (base == &u_ && !status_.fitted) break;
@@ -342,9 +346,15 @@ double SourceEstimator::Restart(Eigen::MatrixXd* jtj) {
     ranked.push_back({(yw - amp * gw).squaredNorm(), s});
   }
   std::sort(ranked.begin(), ranked.end());
-  std::vector<Eigen::VectorXd> polish;
+  std::vector<Eigen::VectorXd> best;
   for (size_t k = 0; k < ranked.size() && static_cast<int>(k) < o_.starts_polished; ++k)
-    polish.push_back(us[static_cast<size_t>(ranked[k].second)]);
+    best.push_back(us[static_cast<size_t>(ranked[k].second)]);
+  return best;
+}
+
+double SourceEstimator::Restart(Eigen::MatrixXd* jtj) {
+  ++status_.restarts;
+  std::vector<Eigen::VectorXd> polish = RankedStarts();
   const bool warm = status_.fitted;
   if (warm) polish.push_back(u_);  // the warm fit competes on equal terms
   double best = std::numeric_limits<double>::infinity();
@@ -371,6 +381,25 @@ double SourceEstimator::Restart(Eigen::MatrixXd* jtj) {
   lambda_ = best_lambda;
   *jtj = best_h;
   return best;
+}
+
+bool SourceEstimator::PolishPending(double warm_ssr) {
+  if (pending_.empty()) return false;
+  Pending& c = pending_.front();
+  double ssr = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd h;
+  const int n = std::min(o_.polish_per_step, o_.iterations_restart - c.iterations);
+  for (int it = 0; it < n; ++it) ssr = Iterate(&c.u, &c.lambda, &h);
+  c.iterations += n;
+  if (c.iterations < o_.iterations_restart) return false;
+  const bool better = ssr < warm_ssr;  // both on this step's readings
+  if (better) {
+    u_ = c.u;
+    lambda_ = c.lambda;
+    ++status_.restarts_kept;
+  }
+  pending_.erase(pending_.begin());
+  return better;
 }
 
 void SourceEstimator::Analyse(const std::vector<RawReading>& readings) {
@@ -402,12 +431,19 @@ void SourceEstimator::Analyse(const std::vector<RawReading>& readings) {
   prior_mean_(0) = std::log(std::max(max_excess_, kMinAmplitude)) + 1.0;
   double ssr;
   Eigen::MatrixXd jtj;  // J'J where the last Jacobian was taken (the fit before its last step)
-  if (static_cast<long long>(readings_.size()) >= next_restart_) {
-    ssr = Restart(&jtj);
-    next_restart_ = 2 * static_cast<long long>(readings_.size());
+  const bool due = static_cast<long long>(readings_.size()) >= next_restart_;
+  if (due) next_restart_ = 2 * static_cast<long long>(readings_.size());
+  if (due && static_cast<int>(readings_.size()) <= o_.restart_at_once_readings) {
+    ssr = Restart(&jtj);  // a short record: the whole restart now
   } else {
+    if (due) {  // a long record: rank the starts now, polish them a few iterations per step
+      ++status_.restarts;
+      pending_.clear();
+      for (auto& u : RankedStarts()) pending_.push_back({u, 1e-2, 0});
+    }
     ssr = Iterate(&u_, &lambda_, &jtj);
     for (int it = 1; it < o_.iterations_per_step; ++it) ssr = Iterate(&u_, &lambda_, &jtj);
+    if (PolishPending(ssr)) ssr = Iterate(&u_, &lambda_, &jtj);  // a start won: its Jacobian for the covariance
   }
   const int p = parameters();
   const double nread = static_cast<double>(readings_.size());

@@ -50,6 +50,13 @@ struct SourceOptions {
   int starts_polished = 3;             // best starts polished by LM
   int iterations_per_step = 1;         // warm LM iterations per step (>= 1: the covariance needs J)
   int iterations_restart = 12;         // LM iterations of each polished start
+  // A restart over at most this many readings runs at once; over more, its starts are polished
+  // polish_per_step iterations per step, one after the other, each kept only if it then fits the
+  // step's readings better than the warm fit: a real-time mapper at 20 steps/s has 50 ms a step,
+  // and a whole restart over 1600 readings took about 150 ms here: realtime default.json lost 44-52
+  // waypoints a run with every restart at once, 36-52 with 3 iterations per step, 0-4 with these.
+  int restart_at_once_readings = 200;
+  int polish_per_step = 1;
   double misfit_chi2 = 2.0;            // chi^2 per reading above this: the release does not fit
   // Weak priors (source_model.cpp says why): sd of log amplitude (about e x the largest excess
   // read), of log width, of log D, of each v component (m/s), of the decay rate (1/s). None on
@@ -118,6 +125,11 @@ class SourceEstimator : public ReadingEstimator {
   double Iterate(Eigen::VectorXd* u, double* lambda, Eigen::MatrixXd* jtj) const;
   // A fresh multi-start; returns the SSR of the fit kept and J'J of its last Jacobian.
   double Restart(Eigen::MatrixXd* jtj);
+  // The starts_polished best starts of the position grid (amplitude fitted linearly).
+  std::vector<Eigen::VectorXd> RankedStarts() const;
+  // Polishes the first pending start polish_per_step iterations; when it has had its
+  // iterations_restart, keeps it if it beats warm_ssr (returns true) and drops it.
+  bool PolishPending(double warm_ssr);
   // Reading i's sine basis along axis 0 (x) or 1 (y): cached, or computed into scratch.
   const double* Basis(size_t i, int axis, double* scratch) const;
   Eigen::VectorXd Clamp(Eigen::VectorXd u) const;
@@ -142,6 +154,12 @@ class SourceEstimator : public ReadingEstimator {
   double lambda_ = 1e-3;
   double max_excess_ = 0;     // largest reading less ambient so far
   Shape shape_;               // Prepare(u_)
+  struct Pending {
+    Eigen::VectorXd u;
+    double lambda;
+    int iterations;
+  };
+  std::vector<Pending> pending_;  // the starts of a restart under way
   Status status_;
   Eigen::MatrixXd quad_sin_x_, quad_sin_y_;  // modes x (quadrature + 1): sin at quadrature nodes
   Eigen::VectorXd quad_w_x_, quad_w_y_;      // Simpson weights (including 2 / L)
