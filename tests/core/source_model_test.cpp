@@ -241,6 +241,7 @@ TEST(Source, OptionsRefuseWhatTheModelCannotBe) {
   std::string why;
   EXPECT_TRUE(Options(kAdvection).IsValid(&why)) << why;
   EXPECT_FALSE(Options({Term::kZx}).IsValid(&why));
+  EXPECT_THROW(SourceEstimator{Options({Term::kZx})}, std::invalid_argument);  // the constructor checks too
   EXPECT_NE(why.find("needs the term lap"), std::string::npos) << why;
   EXPECT_FALSE(Options({Term::kLap, Term::kGrad2}).IsValid(&why));
   EXPECT_NE(why.find("not supported"), std::string::npos) << why;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace coplan {
 
@@ -59,6 +60,8 @@ bool SourceOptions::IsValid(std::string* error) const {
 }
 
 SourceEstimator::SourceEstimator(const SourceOptions& o) : o_(o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument("source model: " + why);
   const GridGeometry& g = o.domain;
   lx_ = (g.nx - 1) * g.dx;
   ly_ = (g.ny - 1) * g.dy;

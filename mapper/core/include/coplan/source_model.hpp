@@ -18,7 +18,8 @@
 // on the width and theta (pseudo-readings: an early fit is ill-posed without them); Levenberg-
 // Marquardt with a forward-difference Jacobian, warm-started every step (iterations_per_step),
 // and a fresh multi-start (a grid of release positions, A by linear least squares, the best few
-// polished) each time the number of readings doubles, kept only when it fits better. theta's
+// polished, over a long record one LM iteration per step) each time the number of readings
+// doubles, kept only when it fits better. theta's
 // covariance: the Gauss-Newton (J'J)^-1 scaled by max(1, chi^2 per degree of freedom).
 //
 // Fit check: chi^2 per reading above misfit_chi2 (after min_readings) means the readings do not
