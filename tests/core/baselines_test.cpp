@@ -44,10 +44,14 @@ TEST(SpaceTimeGp, FittedHyperparametersRaiseTheLikelihoodAndPredictHeldOutPoints
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.2, 3.3), ut(0, 150);
   std::normal_distribution<double> n(0, 10);
+  std::vector<Eigen::Vector4d> data;  // x, y, t, reading
   for (int i = 0; i < 300; ++i) {
-    const double x = u(rng), y = u(rng), t = ut(rng), z = field(x, y, t) + n(rng);
-    fitted.Add({x, y}, t, z);
-    fixed.Add({x, y}, t, z);
+    const double x = u(rng), y = u(rng), t = ut(rng);
+    data.emplace_back(x, y, t, field(x, y, t) + n(rng));
+  }
+  for (const auto& d : data) {
+    fitted.Add(d.head<2>(), d(2), d(3));
+    fixed.Add(d.head<2>(), d(2), d(3));
   }
   const double before = fitted.LogMarginalLikelihood(0, o.length_space_m, o.length_time_s, o.signal_std);
   const double after = fitted.FitHyperparameters();
@@ -58,13 +62,7 @@ TEST(SpaceTimeGp, FittedHyperparametersRaiseTheLikelihoodAndPredictHeldOutPoints
   GpOptions again = fitted.options();
   again.fit_hyperparameters = false;
   SpaceTimeGp fresh(again);
-  std::mt19937_64 rng2(11);
-  std::uniform_real_distribution<double> u2(0.2, 3.3), ut2(0, 150);
-  std::normal_distribution<double> n2(0, 10);
-  for (int i = 0; i < 300; ++i) {
-    const double x = u2(rng2), y = u2(rng2), t = ut2(rng2), z = field(x, y, t) + n2(rng2);
-    fresh.Add({x, y}, t, z);
-  }
+  for (const auto& d : data) fresh.Add(d.head<2>(), d(2), d(3));
   fresh.Solve();
   double se_fit = 0, se_fixed = 0;
   for (int i = 0; i < 200; ++i) {
