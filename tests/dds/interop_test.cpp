@@ -58,16 +58,48 @@ void RoundTrip(const Direction& d, int domain) {
     ASSERT_TRUE(writer->Write(s));
   }
   std::vector<bool> got(kInstances, false);
-  for (int n = 0; n < kInstances; ++n) {
-    T r;
-    ASSERT_TRUE(reader->Take(&r, kSampleTimeout)) << "only " << n << " of " << kInstances << " samples arrived";
+  int received = 0;
+  // Match a sample to the one sent; false if it differs from every sent one.
+  auto accept = [&](const T& r, bool duplicates_allowed) {
     int key = -1;
     for (int k = 0; k < kInstances; ++k)
       if (sent[k] == r) key = k;
-    ASSERT_GE(key, 0) << "received a sample that differs from every sent one: " << ToJson(r);
-    EXPECT_FALSE(got[key]) << "duplicate";
+    EXPECT_GE(key, 0) << "received a sample that differs from every sent one: " << ToJson(r);
+    if (key < 0) return false;
+    if (!duplicates_allowed) {
+      EXPECT_FALSE(got[key]) << "duplicate";
+    }
+    if (!got[key]) ++received;
     got[key] = true;
+    return true;
+  };
+  if (QosFor(wire::Traits<T>::kind).reliable) {
+    for (int n = 0; n < kInstances; ++n) {
+      T r;
+      ASSERT_TRUE(reader->Take(&r, kSampleTimeout)) << "only " << n << " of " << kInstances << " samples arrived";
+      ASSERT_TRUE(accept(r, false));
+    }
+    return;
   }
+  // Best effort (ConsensusMsg): a datagram may be lost under load (CI measured 30 of 32 once),
+  // and the application repairs a loss by resending (ConsensusLink::Resend). Do as it does:
+  // resend what has not arrived, in rounds, until everything has or the sample timeout ends.
+  // A resent sample may arrive twice; each must still equal what was sent.
+  constexpr auto kResendEvery = 200ms;  // 10x the agents' resend period (20 ms): well above a loopback round trip
+  const auto deadline = std::chrono::steady_clock::now() + kSampleTimeout;
+  while (received < kInstances && std::chrono::steady_clock::now() < deadline) {
+    T r;
+    if (reader->Take(&r, kResendEvery)) {
+      ASSERT_TRUE(accept(r, true));
+      continue;
+    }
+    for (int k = 0; k < kInstances; ++k) {
+      if (!got[k]) {
+        ASSERT_TRUE(writer->Write(sent[k]));
+      }
+    }
+  }
+  EXPECT_EQ(received, kInstances) << "only " << received << " of " << kInstances << " samples arrived with resends";
 }
 
 #define COPLAN_INTEROP_TEST(Type, dom)                  \
