@@ -25,7 +25,7 @@ coplan_test(core_test
           core/rls_test.cpp core/observer_test.cpp core/planner_test.cpp core/netsim_test.cpp core/baselines_test.cpp core/consensus_test.cpp core/ensemble_test.cpp core/source_model_test.cpp core/outage_log_test.cpp
   LIBS coplan_sim_core coplan_netsim_core coplan_baselines_core LABELS core)
 coplan_test(config_test SOURCES config/config_test.cpp LIBS coplan_config LABELS config)
-coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp sim/co2_lab_test.cpp sim/ensemble_acceptance_test.cpp LIBS coplan_config coplan_io LABELS sim)
+coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp sim/co2_lab_test.cpp sim/ensemble_acceptance_test.cpp LIBS coplan_config coplan_io coplan_sim_core LABELS sim)
 add_dependencies(sim_test coplan-sim)
 coplan_test(consensus_sim_test SOURCES sim/consensus_test.cpp LIBS nlohmann_json::nlohmann_json LABELS sim)
 add_dependencies(consensus_sim_test coplan-sim)
@@ -58,7 +58,7 @@ add_dependencies(map_nc_test coplan-sim)
 add_test(NAME Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/figures_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR}/deploy/scenarios)
 set_tests_properties(Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank PROPERTIES LABELS io)
-coplan_test(netcdf_truth_test SOURCES io/netcdf_truth_test.cpp LIBS coplan_config PkgConfig::NETCDFCXX_T LABELS io)
+coplan_test(netcdf_truth_test SOURCES io/netcdf_truth_test.cpp LIBS coplan_config coplan_sim_core PkgConfig::NETCDFCXX_T LABELS io)
 
 # Multi-host rehearsal: namespaces, veth, a private subnet (root only; skipped otherwise).
 coplan_test(multihost_test SERIAL SOURCES net/multihost_test.cpp LIBS nlohmann_json::nlohmann_json LABELS multihost)

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "coplan/baselines.hpp"
-#include "coplan/cli.hpp"
+#include "coplan/process.hpp"
 #include "coplan/closed_loop.hpp"
 #include "coplan/scenario.hpp"
 #include "coplan/sensor_grid_csv.hpp"

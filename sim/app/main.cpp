@@ -3,7 +3,7 @@
 #include <chrono>
 #include <iostream>
 
-#include "coplan/cli.hpp"
+#include "coplan/process.hpp"
 #include "coplan/sim_app.hpp"
 
 int main(int argc, char** argv) {

@@ -1,13 +1,14 @@
 #include "coplan/sim_app.hpp"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 
-#include "coplan/cli.hpp"
+#include "coplan/closed_loop.hpp"
 #include "coplan/figures.hpp"
 #include "coplan/map_recorder.hpp"
+#include "coplan/process.hpp"
 #include "coplan/run_outputs.hpp"
 #include "coplan/scenario.hpp"
 

@@ -19,7 +19,7 @@
 #include <fstream>
 #include <iostream>
 
-#include "coplan/cli.hpp"
+#include "coplan/process.hpp"
 #include "coplan/netsim_core.hpp"
 
 namespace {

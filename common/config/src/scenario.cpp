@@ -1,5 +1,6 @@
 #include "coplan/scenario.hpp"
 
+#include "coplan/consensus_fusion.hpp"
 #include "coplan/netcdf_field.hpp"
 #include "coplan/sensor_grid_csv.hpp"
 

@@ -14,21 +14,6 @@ void AddNodeOptions(CLI::App& app, NodeArgs* a) {
   AddTransportOptions(app, &a->transport);
 }
 
-std::vector<AgentRef> AgentLayout(const LoopOptions& lo) {
-  std::vector<AgentRef> out;
-  for (size_t f = 0; f < lo.formations.size(); ++f)
-    for (size_t i = 0; i < lo.formations[f].offsets.size(); ++i) out.push_back({static_cast<int>(f), static_cast<int>(i)});
-  return out;
-}
-
-std::vector<int> AgentsOf(const LoopOptions& lo, int formation) {
-  std::vector<int> ids;
-  const auto layout = AgentLayout(lo);
-  for (size_t a = 0; a < layout.size(); ++a)
-    if (layout[a].formation == formation) ids.push_back(static_cast<int>(a));
-  return ids;
-}
-
 void CheckFormation(const LoopOptions& lo, int formation) {
   if (formation < 0 || formation >= static_cast<int>(lo.formations.size()))
     throw InputError("--formation " + std::to_string(formation) + ": the scenario has formations 0.." +

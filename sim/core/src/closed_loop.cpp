@@ -1,61 +1,9 @@
-#include <stdexcept>
 #include "coplan/closed_loop.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace coplan {
-
-bool LoopOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(ts_s > 0)) return fail("ts must be > 0");
-  if (steps < 1) return fail("steps must be >= 1");
-  if (formations.empty()) return fail("at least one formation is needed");
-  if (terms.empty()) return fail("at least one term is needed");
-  if (!theta_truth.empty() && theta_truth.size() != terms.size()) return fail("theta_truth needs one value per term");
-  if (planner.law == MotionLaw::kInfo && estimator != EstimatorKind::kEnsemble)
-    return fail("planner law info needs the ensemble estimator (its uncertainty picks the path)");
-  if (estimator == EstimatorKind::kEnsemble) {
-    std::string why;
-    if (!ensemble.IsValid(&why)) return fail("ensemble: " + why);
-  }
-  if (estimator == EstimatorKind::kSource) {
-    std::string why;
-    if (!source.IsValid(&why)) return fail("source: " + why);
-  }
-  if (consensus) {
-    if (consensus_iterations < 1) return fail("consensus needs at least one iteration per exchange");
-    for (const auto& f : formations)
-      if (f.spin_rad_per_step != 0) return fail("consensus: a spinning formation is not supported (the shares use fixed slot offsets)");
-    for (const auto& f : formations) {
-      CommGraph g;
-      std::string why;
-      if (!CommGraph::Parse(graph, static_cast<int>(f.offsets.size()), &g, &why)) return fail(why);
-    }
-  }
-  return true;
-}
-
-MapperStageOptions MapperStageFor(const LoopOptions& o) {
-  MapperStageOptions m;
-  m.observer = o.observer;
-  m.terms = o.terms;
-  m.ensemble = o.estimator == EstimatorKind::kEnsemble;
-  m.ensemble_options = o.ensemble;
-  m.source = o.estimator == EstimatorKind::kSource;
-  m.source_options = o.source;
-  m.info_targets = o.planner.law == MotionLaw::kInfo;
-  m.info_reach_m = o.planner.info_reach_m;
-  return m;
-}
-
-std::vector<Eigen::Vector2d> InitialPositions(const FormationSpec& f) {
-  std::vector<Eigen::Vector2d> p;
-  for (const auto& d : f.offsets) p.push_back(f.start_center + d);
-  return p;
-}
 
 ClosedLoop::ClosedLoop(const LoopOptions& o, FieldSource* truth, FieldSource* scoring)
     : o_(o), truth_(truth), scoring_(scoring), mapper_(MapperStageFor(o)) {

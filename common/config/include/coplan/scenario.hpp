@@ -6,19 +6,14 @@
 #include <string>
 #include <vector>
 
-#include "coplan/closed_loop.hpp"
+#include "coplan/mission.hpp"
+#include "coplan/process.hpp"
 #include "coplan/field_source.hpp"
 #include "coplan/gridded_field.hpp"
 #include "coplan/sensor_grid_field.hpp"
 #include "scenario.pb.h"
 
 namespace coplan {
-
-// A configuration error: the message names the file and key; programs exit 2 on it.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // Reads and parses a JSON scenario (throws ConfigError naming the file and the key).
 config::Scenario LoadScenarioFile(const std::string& path);

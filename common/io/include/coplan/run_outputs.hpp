@@ -4,7 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "coplan/closed_loop.hpp"
+#include "coplan/mapper_stage.hpp"
+#include "coplan/mission.hpp"
 
 namespace coplan {
 

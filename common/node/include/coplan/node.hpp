@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "coplan/closed_loop.hpp"
+#include "coplan/mission.hpp"
 #include "coplan/node_cli.hpp"
 #include "coplan/rls.hpp"
 #include "coplan/scenario.hpp"
@@ -27,12 +27,6 @@ struct NodeArgs {
 
 void AddNodeOptions(CLI::App& app, NodeArgs* a);
 
-// Which formation and slot each global agent id is (ids count formations in order).
-struct AgentRef {
-  int formation = 0, slot = 0;
-};
-std::vector<AgentRef> AgentLayout(const LoopOptions& lo);
-std::vector<int> AgentsOf(const LoopOptions& lo, int formation);
 // Throws InputError naming --formation when the scenario has no such formation.
 void CheckFormation(const LoopOptions& lo, int formation);
 

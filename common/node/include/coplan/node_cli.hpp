@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "coplan/cli.hpp"
+#include "coplan/process.hpp"
 #include "coplan/transport.hpp"
 
 namespace coplan {

@@ -12,68 +12,14 @@
 #include <vector>
 
 #include "coplan/consensus_fusion.hpp"
-#include "coplan/ensemble.hpp"
 #include "coplan/field_source.hpp"
 #include "coplan/formation_fusion.hpp"
 #include "coplan/formation_planner.hpp"
-#include "coplan/mapper_core.hpp"
 #include "coplan/mapper_stage.hpp"
+#include "coplan/mission.hpp"
 #include "coplan/sensor.hpp"
 
 namespace coplan {
-
-struct FormationSpec {
-  Eigen::Vector2d start_center = Eigen::Vector2d(0.8, 1.0);  // m
-  std::vector<Eigen::Vector2d> offsets;                      // slot offsets about the centre, m
-  double spin_rad_per_step = 0.0;                            // rotation of the slot pattern per step
-};
-
-// Which estimator maps the field and identifies theta: the paper's pipeline (local derivatives
-// at the formation centre -> RLS -> global observer), the joint state-parameter ensemble, or
-// the parametric release model fitted to every reading (source).
-enum class EstimatorKind { kPaper, kEnsemble, kSource };
-
-struct LoopOptions {
-  double ts_s = 1.0;
-  int steps = 575;
-  uint64_t seed = 1;
-  double agent_speed_m_s = 0.05;
-  SensorOptions sensor;
-  std::vector<Term> terms = {Term::kLap};
-  std::vector<double> theta_truth;  // per term; empty = unknown (no Lyapunov/theta error)
-  std::vector<FormationSpec> formations;
-  CooperativeKfOptions kf;
-  RlsOptions rls;
-  // Fusion: one central filter per formation, or one share per agent in consensus over graph
-  // ("all", "ring", "line" or an edge list, within each formation) with consensus_iterations.
-  bool consensus = false;
-  std::string graph = "all";
-  int consensus_iterations = 3;
-  ObserverOptions observer;
-  PlannerOptions planner;
-  EstimatorKind estimator = EstimatorKind::kPaper;
-  EnsembleOptions ensemble;  // estimator = kEnsemble
-  SourceOptions source;      // estimator = kSource
-  bool IsValid(std::string* error) const;
-};
-
-struct TraceRow {
-  int step = 0;
-  double t_s = 0;
-  int formation = 0;
-  Eigen::Vector2d center = Eigen::Vector2d::Zero();
-  double z_hat = 0, z_bar = 0, error = 0;
-  double rmse = 0, rmse_rel = 0;
-  std::vector<double> theta;   // this formation's theta-hat(k)
-  double lyapunov = 0;         // V = (e^2 + dTheta' R^-1 dTheta)/2 when the truth is known
-  double lyapunov_motion = 0;  // first-order motion term of (14): e e_r . (r^{k+1} - r^k)
-};
-
-// The mapper stage's options of a mission.
-MapperStageOptions MapperStageFor(const LoopOptions& o);
-
-// Initial agent positions of a formation (slot order).
-std::vector<Eigen::Vector2d> InitialPositions(const FormationSpec& f);
 
 class ClosedLoop {
  public:

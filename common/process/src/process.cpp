@@ -1,8 +1,6 @@
-#include "coplan/cli.hpp"
+#include "coplan/process.hpp"
 
 #include <iostream>
-
-#include "coplan/scenario.hpp"
 
 namespace coplan {
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 namespace coplan {
@@ -10,6 +11,12 @@ namespace coplan {
 constexpr int kExitOk = 0;
 constexpr int kExitRuntime = 1;
 constexpr int kExitConfig = 2;
+
+// A configuration error: the message names the file and key; programs exit 2 on it.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 // An input error found after parsing (bad value of an option, bad sample): exit 2.
 class InputError : public std::runtime_error {

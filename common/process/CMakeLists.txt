@@ -1,0 +1,3 @@
+# Process conventions (exit codes, error types, RunMain over CLI11): no coplan dependency.
+add_library(coplan_process STATIC src/process.cpp)
+target_include_directories(coplan_process PUBLIC include)
