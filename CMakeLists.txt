@@ -25,6 +25,7 @@ add_compile_definitions(COPLAN_VERSION="${PROJECT_VERSION}")
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(common/process)
+add_subdirectory(common/wire)
 add_subdirectory(common/transport)
 add_subdirectory(fusion)
 add_subdirectory(mapper)
@@ -45,3 +46,19 @@ if(COPLAN_BUILD_TESTS)
 endif()
 
 coplan_check_pure_cores()
+# The layers (README "Layout"): common/ is below the simulator; the process conventions and the
+# wire contract depend on nothing above them; the tools link no estimation core they do not use.
+foreach(t coplan_process coplan_wire coplan_transport_base coplan_transport coplan_mission coplan_config coplan_io coplan_node_cli
+          coplan_node coplan_common_core)
+  coplan_forbid_links(${t} "^coplan_sim" "common/ is below the simulator")
+endforeach()
+coplan_forbid_links(coplan_process "^coplan_" "the process conventions depend on nothing of coplan")
+coplan_forbid_links(coplan_wire "coplan_transport|coplan_idl|fastrtps|fastcdr|ddsc|CycloneDDS" "the wire contract has no DDS")
+coplan_forbid_links(coplan-topic "coplan_(common|fusion|mapper|planner|agent|sim|mission|config|io|baselines)|protobuf|NETCDF"
+                    "coplan-topic is DDS and the wire types only")
+coplan_forbid_links(coplan-netsim "coplan_(fusion|mapper|planner|agent|sim|mission|config|io|transport|wire)|protobuf|NETCDF|fastrtps|ddsc"
+                    "coplan-netsim is a packet switch: no estimation, configuration or DDS")
+foreach(t coplan-agent coplan-fusion coplan-mapper coplan-planner coplan-launch)
+  coplan_forbid_links(${t} "^coplan_sim" "a role process runs its stage over DDS, not the in-process loop")
+endforeach()
+coplan_check_layers()

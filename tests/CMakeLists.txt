@@ -43,6 +43,19 @@ add_test(NAME CoreCheck.RefusesACoreLinkingProtobuf
                  -DCOPLAN_SOURCE_DIR=${PROJECT_SOURCE_DIR})
 set_tests_properties(CoreCheck.RefusesACoreLinkingProtobuf PROPERTIES
   PASS_REGULAR_EXPRESSION "pure core 'bad_core' links 'protobuf::libprotobuf'" LABELS build)
+# The layering rules can fail: an undeclared include, a core including a JSON header, a forbidden
+# link each stop the configure step naming the file or link; the same libraries layered right pass.
+foreach(bad none include core link)
+  add_test(NAME CoreCheck.Layers_${bad}
+           COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/cmake/bad_layers -B ${CMAKE_CURRENT_BINARY_DIR}/bad_layers_${bad}
+                   -DCOPLAN_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DBAD=${bad})
+endforeach()
+set_tests_properties(CoreCheck.Layers_none PROPERTIES PASS_REGULAR_EXPRESSION "includes of 3 targets and 1 link rules checked" LABELS build)
+set_tests_properties(CoreCheck.Layers_include PROPERTIES
+  PASS_REGULAR_EXPRESSION "b/b.cpp \\(target lib_b\\) includes coplan/a.hpp of lib_a, which lib_b does not link" LABELS build)
+set_tests_properties(CoreCheck.Layers_core PROPERTIES
+  PASS_REGULAR_EXPRESSION "c/c.cpp \\(pure core lib_c\\) includes <nlohmann/json.hpp>" LABELS build)
+set_tests_properties(CoreCheck.Layers_link PROPERTIES PASS_REGULAR_EXPRESSION "lib_d links lib_a: lib_d is below lib_a" LABELS build)
 coplan_test(equivalence_test NETNS SOURCES dds/equivalence_test.cpp LIBS nlohmann_json::nlohmann_json LABELS equivalence)
 add_dependencies(equivalence_test coplan-launch coplan-sim)
 coplan_test(launch_test NETNS SERIAL SOURCES dds/launch_test.cpp LIBS nlohmann_json::nlohmann_json LABELS launch)

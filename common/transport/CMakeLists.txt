@@ -2,6 +2,7 @@ find_package(nlohmann_json REQUIRED)
 # Shared by both backends: the QoS table and topic names.
 add_library(coplan_transport_base STATIC src/qos.cpp)
 target_include_directories(coplan_transport_base PUBLIC include)
+target_link_libraries(coplan_transport_base PUBLIC coplan_wire)
 
 # Each backend compiles against its own generated header (both are named coplan.h).
 add_library(coplan_transport_fast STATIC src/fast_backend.cpp)
@@ -18,10 +19,6 @@ if(NOT COPLAN_CYCLONE_SECURITY_LIBDIR)
 endif()
 target_compile_definitions(coplan_transport_cyclone PRIVATE COPLAN_CYCLONE_SECURITY_LIBDIR="${COPLAN_CYCLONE_SECURITY_LIBDIR}")
 
-# The wire types' JSON codec and inbound checks: no DDS (fuzzed and sanitized on their own).
-add_library(coplan_wire STATIC src/json_codec.cpp src/inbound.cpp)
-target_include_directories(coplan_wire PUBLIC include)
-target_link_libraries(coplan_wire PRIVATE nlohmann_json::nlohmann_json)
 
 find_package(OpenSSL REQUIRED)
 add_library(coplan_transport STATIC src/participant.cpp src/security_check.cpp)
