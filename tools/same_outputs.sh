@@ -6,9 +6,10 @@
 #   tools/same_outputs.sh record DIR     run the cases with build/bin/coplan-sim into DIR
 #   tools/same_outputs.sh compare DIR    run them again, exit 1 naming every file that differs
 #
-# summary.json's wall_s (the run's wall time) is the one field that may differ and is dropped.
-# The DDS side is covered by the Equivalence tests (a lockstep run over every vendor mix equals
-# coplan-sim), so an unchanged coplan-sim output is unchanged over DDS too.
+# DDS=1 adds lockstep runs over DDS (coplan-launch, each in its own network namespace, loopback
+# only) on every vendor mix: their trace.csv and summary.json are compared byte for byte too.
+# summary.json's wall_s line (the run's wall time) is the one that may differ and is dropped;
+# every other byte is compared.
 # BIN (default build/bin) selects the build; JOBS (default 2) the runs at once.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,23 +31,35 @@ cases() {
     echo "$s-consensus|$s|--set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3"
   done
   echo "two_formations-consensus|two_formations|--set fusion.mode=consensus"
+  if [ "${DDS:-0}" = 1 ]; then
+    for v in fast cyclone mixed; do echo "dds-$v-default|default|--dds $v"; done
+    echo "dds-mixed-advection-ensemble|advection|--dds mixed --set estimator.kind=ensemble"
+    echo "dds-mixed-default-source|default|--dds mixed --set estimator.kind=source"
+    echo "dds-mixed-advection-consensus|advection|--dds mixed --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3"
+    echo "dds-fast-two_formations|two_formations|--dds fast"
+  fi
 }
 
 run_one() {  # name scenario extra out_root
   local name=$1 scenario=$2 extra=$3 root=$4
+  local cmd=("$BIN/coplan-sim" --quiet)
+  case "$name" in dds-*) cmd=(tests/dds/netns_run.sh "$BIN/coplan-launch") ;; esac
   # shellcheck disable=SC2086
-  if ! "$BIN/coplan-sim" --quiet --no-figures --config "deploy/scenarios/$scenario.json" --out "$root/$name" $extra \
+  if ! "${cmd[@]}" --no-figures --config "deploy/scenarios/$scenario.json" --out "$root/$name" $extra \
       >"$root/$name.log" 2>&1; then
-    echo "$name: coplan-sim failed (log: $root/$name.log)" >&2
+    echo "$name: ${cmd[*]} failed (log: $root/$name.log)" >&2
     return 1
   fi
   rm -f "$root/$name/map.nc"
+  # The last line before the closing brace is wall_s: drop it, keep every other byte.
   python3 - "$root/$name/summary.json" <<'EOF'
-import json, sys
+import re, sys
 p = sys.argv[1]
-s = json.load(open(p))
-s.pop("wall_s", None)
-open(p, "w").write(json.dumps(s, indent=1, sort_keys=True) + "\n")
+s = open(p).read()
+t = re.sub(r',\n *"wall_s": [^\n]*\n}\n$', '\n}\n', s)
+if t == s:
+    sys.exit(p + ": no wall_s line where expected")
+open(p, "w").write(t)
 EOF
 }
 export -f run_one
