@@ -2,20 +2,16 @@
 // runtime.map_every steps; scores against the truth and writes trace.csv and summary.json.
 #include "mapper_node.hpp"
 
-#include <unistd.h>
-
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
-#include <algorithm>
 #include <map>
 #include <numeric>
 
-#include "coplan/figures.hpp"
-#include "coplan/map_recorder.hpp"
 #include "coplan/mapper_stage.hpp"
 #include "coplan/outage_log.hpp"
-#include "coplan/run_outputs.hpp"
+#include "coplan/run_recorder.hpp"
 
 namespace coplan {
 namespace {
@@ -60,271 +56,313 @@ std::vector<RawReading> CollectReadings(Reader<wire::Measurement>* r, int k, con
   return out;
 }
 
-}  // namespace
+// The mapper process: receive -> stage -> publish -> record, one step at a time.
+class MapperNode {
+ public:
+  MapperNode(const NodeArgs& a, const std::string& out_dir);
+  int Run(bool figures);
 
-int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
-  Node node(a, ParticipantName("mapper", 0));
-  const LoopOptions& lo = node.loop();
-  const int nf = static_cast<int>(lo.formations.size());
-  const std::vector<std::string> terms = TermList(node.scenario());
-  auto truth = MakeFieldSource(node.scenario());
-  MapperStage mapper(MapperStageFor(lo));
-  const bool ensemble = mapper.takes_readings();  // ensemble or source: fed the agents' Measurements
-  const bool info = lo.planner.law == MotionLaw::kInfo;
-  auto est_r = node.dds().CreateReader<wire::CenterEstimate>();
-  auto par_r = node.dds().CreateReader<wire::Parameters>();
-  auto status_r = node.dds().CreateReader<wire::AgentStatus>();
-  auto probe_w = node.dds().CreateWriter<wire::MapProbe>();
-  std::unique_ptr<Reader<wire::Measurement>> meas_r;
-  if (ensemble) meas_r = node.dds().CreateReader<wire::Measurement>();
-  auto map_w = node.dds().CreateWriter<wire::FieldMap>();
-  {
-    const int agents = static_cast<int>(AgentLayout(lo).size());
-    const int est_writers = lo.consensus ? agents : nf;  // one fusion per formation, or (consensus) every agent
-    std::vector<PeerNeed> needs = {Need("CenterEstimate writers", *est_r, est_writers), Need("Parameters writers", *par_r, est_writers),
-                                   Need("AgentStatus writers (the agents)", *status_r, agents),
-                                   Need("MapProbe readers (the planners)", *probe_w, nf)};
-    if (meas_r) needs.push_back(Need("Measurement writers (the agents)", *meas_r, agents));
-    node.AwaitPeers("coplan-mapper", needs);
+ private:
+  void AwaitPeers();
+  // This step's CenterEstimate and Parameters of every formation; false when asked to stop.
+  bool ReceiveFormationInputs(int k);
+  // z-bar at each centre before injection: published now (except with the info law, which
+  // publishes once the analysis chose the target).
+  std::vector<wire::MapProbe> Probe(int k, std::vector<FieldSample>* probes);
+  // map.nc of step k (before injection), agent positions from their status of step k.
+  void RecordMap(int k, double t);
+  std::vector<RawReading> Readings(int k);
+  void Advance(int k, std::vector<wire::MapProbe>* probes);
+  void WriteRows(int k, double t, const std::vector<FieldSample>& probes, const MapScore& score);
+  void Summarize(int interrupted_at);
+  int Finish(int interrupted_at, bool figures);
+
+  Node node_;
+  const LoopOptions& lo_;
+  const int nf_;
+  const std::string out_dir_;
+  std::unique_ptr<FieldSource> truth_;
+  MapperStage mapper_;
+  const bool readings_;  // ensemble or source: fed the agents' Measurements
+  const bool info_;
+  std::unique_ptr<Reader<wire::CenterEstimate>> est_r_;
+  std::unique_ptr<Reader<wire::Parameters>> par_r_;
+  std::unique_ptr<Reader<wire::AgentStatus>> status_r_;
+  std::unique_ptr<Writer<wire::MapProbe>> probe_w_;
+  std::unique_ptr<Reader<wire::Measurement>> meas_r_;
+  std::unique_ptr<Writer<wire::FieldMap>> map_w_;
+  std::unique_ptr<RunRecorder> rec_;  // opened once the peers are there
+  std::vector<Eigen::Vector2d> agent_pos_;
+  std::map<int, wire::AgentStatus> last_status_;
+  std::vector<CenterEstimate> est_;
+  std::vector<ThetaVec> theta_;
+  std::vector<ThetaMat> cov_, cov_robust_;
+  OutageLog outages_;
+  std::vector<std::vector<int>> formation_agents_, lost_now_;
+  std::vector<double> fusion_refused_, fusion_conflicts_;  // the fusions' counts, latest per formation
+  long long missing_readings_ = 0, missing_estimates_ = 0, missing_parameters_ = 0, bad_parameters_ = 0;
+  long long missing_measurements_ = 0, invalid_measurements_ = 0;
+};
+
+// Real time: a reading late by a scheduling stall is dropped while its agent lives; a lone miss
+// is no outage, three in a row are (a stall can make that too: the longest outage is reported).
+constexpr int kRealtimeOutageSteps = 3;
+
+MapperNode::MapperNode(const NodeArgs& a, const std::string& out_dir)
+    : node_(a, ParticipantName("mapper", 0)),
+      lo_(node_.loop()),
+      nf_(static_cast<int>(lo_.formations.size())),
+      out_dir_(out_dir),
+      truth_(MakeFieldSource(node_.scenario())),
+      mapper_(MapperStageFor(lo_)),
+      readings_(mapper_.takes_readings()),
+      info_(lo_.planner.law == MotionLaw::kInfo),
+      est_r_(node_.dds().CreateReader<wire::CenterEstimate>()),
+      par_r_(node_.dds().CreateReader<wire::Parameters>()),
+      status_r_(node_.dds().CreateReader<wire::AgentStatus>()),
+      probe_w_(node_.dds().CreateWriter<wire::MapProbe>()),
+      meas_r_(readings_ ? node_.dds().CreateReader<wire::Measurement>() : nullptr),
+      map_w_(node_.dds().CreateWriter<wire::FieldMap>()),
+      agent_pos_(AgentLayout(lo_).size(), Eigen::Vector2d(NAN, NAN)),
+      est_(nf_),
+      theta_(nf_, ThetaVec::Zero(static_cast<Eigen::Index>(lo_.terms.size()))),
+      cov_(nf_, ThetaMat::Identity(static_cast<Eigen::Index>(lo_.terms.size()), static_cast<Eigen::Index>(lo_.terms.size()))),
+      cov_robust_(cov_),
+      outages_(node_.realtime() ? kRealtimeOutageSteps : 1),
+      formation_agents_(nf_),
+      lost_now_(nf_),
+      fusion_refused_(nf_, 0),
+      fusion_conflicts_(nf_, 0) {
+  for (int f = 0; f < nf_; ++f) formation_agents_[f] = AgentsOf(lo_, f);
+}
+
+void MapperNode::AwaitPeers() {
+  const int agents = static_cast<int>(AgentLayout(lo_).size());
+  const int est_writers = lo_.consensus ? agents : nf_;  // one fusion per formation, or (consensus) every agent
+  std::vector<PeerNeed> needs = {Need("CenterEstimate writers", *est_r_, est_writers), Need("Parameters writers", *par_r_, est_writers),
+                                 Need("AgentStatus writers (the agents)", *status_r_, agents),
+                                 Need("MapProbe readers (the planners)", *probe_w_, nf_)};
+  if (meas_r_) needs.push_back(Need("Measurement writers (the agents)", *meas_r_, agents));
+  node_.AwaitPeers("coplan-mapper", needs);
+}
+
+bool MapperNode::ReceiveFormationInputs(int k) {
+  auto missing = [&](const char* what, int f, long long* count) {
+    ++*count;
+    if (StopRequested()) return false;
+    if (node_.MissingFormationInputIsFatal())
+      throw std::runtime_error(std::string("no ") + what + " of formation " + std::to_string(f) + " for step " + std::to_string(k));
+    return true;
+  };
+  for (int f = 0; f < nf_; ++f) {
+    wire::CenterEstimate we;
+    if (est_r_->TakeIf(&we, node_.FormationInputWait(k, 0.6, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
+      est_[f] = FromWire(we);
+      fusion_refused_[f] = we.refused_readings;
+      fusion_conflicts_[f] = we.conflicting_readings;
+      lost_now_[f].assign(we.lost_agents.begin(), we.lost_agents.end());
+      missing_readings_ += static_cast<long long>(we.lost_agents.size());
+      outages_.Observe(k, formation_agents_[f], lost_now_[f]);
+    } else if (!missing("CenterEstimate", f, &missing_estimates_)) {
+      return false;
+    }
+    wire::Parameters wp;
+    if (par_r_->TakeIf(&wp, node_.FormationInputWait(k, 0.6, k > 0), [&](const wire::Parameters& x) { return x.formation_id == f && x.step == k; })) {
+      ThetaVec th;
+      ThetaMat c, cr;
+      if (static_cast<size_t>(wp.theta.size()) == lo_.terms.size() && FromWire(wp, &th, &c, &cr)) {
+        theta_[f] = th;
+        cov_[f] = c;
+        cov_robust_[f] = cr;
+      } else {
+        ++bad_parameters_;
+      }
+    } else if (!missing("Parameters", f, &missing_parameters_)) {
+      return false;
+    }
   }
-  TraceWriter trace(out_dir, terms);
-  MapRecorderOptions mo;
-  mo.path = out_dir + "/map.nc";
-  mo.scenario = node.scenario().name();
-  mo.units = node.scenario().output().units();
-  mo.grid = lo.observer.grid;
-  mo.steps = lo.steps;
-  mo.formations = nf;
-  for (const auto& f : lo.formations) mo.agents += static_cast<int>(f.offsets.size());
-  mo.terms = terms;
-  mo.theta_truth = TruthTheta(node.scenario());
-  mo.with_std = ensemble;
-  MapRecorder rec(mo);
-  const int every = node.scenario().output().snapshot_every();
-  std::vector<Eigen::Vector2d> agent_pos(static_cast<size_t>(mo.agents), Eigen::Vector2d(NAN, NAN));
-  std::map<int, wire::AgentStatus> last_status;
-  const auto layout = AgentLayout(lo);
+  if (StopRequested()) return false;
+  est_r_->Discard([&](const wire::CenterEstimate& x) { return x.step <= k; });
+  par_r_->Discard([&](const wire::Parameters& x) { return x.step <= k; });
+  return true;
+}
 
-  std::vector<CenterEstimate> est(nf);
-  std::vector<ThetaVec> theta(nf, ThetaVec::Zero(static_cast<Eigen::Index>(terms.size())));
-  std::vector<ThetaMat> cov(nf, ThetaMat::Identity(static_cast<Eigen::Index>(terms.size()), static_cast<Eigen::Index>(terms.size())));
-  std::vector<ThetaMat> cov_robust = cov;
-  // Real time: a reading late by a scheduling stall is dropped while its agent lives; a lone miss
-  // is no outage, three in a row are (a stall can make that too: the longest outage is reported).
-  constexpr int kRealtimeOutageSteps = 3;
-  OutageLog outages(node.realtime() ? kRealtimeOutageSteps : 1);
-  std::vector<std::vector<int>> formation_agents(nf);
-  for (size_t id = 0; id < layout.size(); ++id)
-    if (layout[id].formation >= 0 && layout[id].formation < nf) formation_agents[layout[id].formation].push_back(static_cast<int>(id));
-  long long missing_readings = 0;
-  long long missing_estimates = 0, missing_parameters = 0, bad_parameters = 0;
-  long long missing_measurements = 0, invalid_measurements = 0;
-  std::vector<std::vector<int>> lost_now(nf);
-  std::vector<double> fusion_refused(nf, 0), fusion_conflicts(nf, 0);  // the fusions' counts, latest per formation
-  RunSummary sum;
-  sum.scenario = node.scenario().name();
-  sum.estimator = node.scenario().estimator().kind();
-  sum.score_mask = ScoreMask(node.scenario());
-  sum.steps = lo.steps;
-  sum.terms = terms;
-  sum.theta_truth = TruthTheta(node.scenario());
-  double rel_sum = 0;
-  const bool tty = isatty(STDERR_FILENO);
-  const auto t0 = std::chrono::steady_clock::now();
-  TraceRow r;
+std::vector<wire::MapProbe> MapperNode::Probe(int k, std::vector<FieldSample>* probes) {
+  probes->assign(nf_, FieldSample{});
+  std::vector<wire::MapProbe> out(nf_);
+  for (int f = 0; f < nf_; ++f) {
+    (*probes)[f] = mapper_.Probe(est_[f].center);
+    wire::MapProbe& p = out[f];
+    p.formation_id = f;
+    p.step = k;
+    p.stamp_ns = node_.Stamp(k);
+    p.x_m = est_[f].center.x();
+    p.y_m = est_[f].center.y();
+    p.z_bar = (*probes)[f].z;
+    p.z_bar_x = (*probes)[f].zx;
+    p.z_bar_y = (*probes)[f].zy;
+    if (!info_) probe_w_->Write(p);
+  }
+  return out;
+}
+
+void MapperNode::RecordMap(int k, double t) {
+  wire::AgentStatus st;
+  while (status_r_->Take(&st, std::chrono::milliseconds(0))) {
+    last_status_[st.agent_id] = st;
+    if (st.step == k && st.agent_id >= 0 && st.agent_id < static_cast<int>(agent_pos_.size()))
+      agent_pos_[st.agent_id] = Eigen::Vector2d(st.x_m, st.y_m);
+  }
+  std::vector<Eigen::Vector2d> centers;
+  for (int f = 0; f < nf_; ++f) centers.push_back(est_[f].center);
+  ThetaVec fused;  // theta-hat the map of step k was advanced with (as coplan-sim records it)
+  if (readings_) fused = mapper_.theta();
+  else CombineParameters(theta_, cov_, &fused);
+  rec_->MapStep(k, t, centers, agent_pos_, fused, mapper_.map(), mapper_.truth_grid(), mapper_.map_std());
+  std::fill(agent_pos_.begin(), agent_pos_.end(), Eigen::Vector2d(NAN, NAN));
+}
+
+std::vector<RawReading> MapperNode::Readings(int k) {
+  if (!readings_) return {};
+  std::vector<int> expected;
+  for (int f = 0; f < nf_; ++f)
+    for (int id : formation_agents_[f])
+      if (std::find(lost_now_[f].begin(), lost_now_[f].end(), id) == lost_now_[f].end()) expected.push_back(id);
+  return CollectReadings(meas_r_.get(), k, expected, node_.realtime() ? node_.WaitFor(k, 0.6) : node_.agent_timeout(),
+                         &missing_measurements_, &invalid_measurements_);
+}
+
+void MapperNode::Advance(int k, std::vector<wire::MapProbe>* probes) {
+  mapper_.Advance(est_, theta_, cov_, Readings(k));
+  if (readings_) {
+    const ThetaVec th = mapper_.theta();
+    for (int f = 0; f < nf_; ++f) theta_[f] = th;
+  }
+  for (int f = 0; info_ && f < nf_; ++f) {
+    const Eigen::Vector2d target = mapper_.InfoTarget(est_[f].center);
+    (*probes)[f].has_target = true;
+    (*probes)[f].target_x_m = target.x();
+    (*probes)[f].target_y_m = target.y();
+    probe_w_->Write((*probes)[f]);
+  }
+}
+
+void MapperNode::WriteRows(int k, double t, const std::vector<FieldSample>& probes, const MapScore& score) {
+  for (int f = 0; f < nf_; ++f) {
+    TraceRow r;
+    r.step = k;
+    r.t_s = t;
+    r.formation = f;
+    r.center = est_[f].center;
+    r.z_hat = est_[f].q_now(0);
+    r.z_bar = probes[f].z;
+    r.error = r.z_hat - r.z_bar;
+    r.rmse = score.rmse;
+    r.rmse_rel = score.rmse_rel;
+    r.theta.assign(theta_[f].data(), theta_[f].data() + theta_[f].size());
+    rec_->Row(r);
+  }
+}
+
+int MapperNode::Run(bool figures) {
+  AwaitPeers();
+  rec_ = std::make_unique<RunRecorder>(node_.scenario(), lo_, out_dir_, "coplan-mapper", false);
   // SIGTERM / SIGINT (the launcher stopping the run): the step under way is abandoned, and the
   // outputs of the steps done are written, the summary saying where the run stopped.
   InstallStopHandler();
   int interrupted_at = -1;
-  for (int k = 0; k < lo.steps; ++k) {
-    node.AtStep(k);
-    if (StopRequested()) {
+  const std::string& units = node_.scenario().output().units();
+  for (int k = 0; k < lo_.steps && interrupted_at < 0; ++k) {
+    node_.AtStep(k);
+    if (StopRequested() || !ReceiveFormationInputs(k)) {
       interrupted_at = k;
       break;
     }
-    const double t = k * lo.ts_s;
-    for (int f = 0; f < nf; ++f) {
-      wire::CenterEstimate we;
-      if (est_r->TakeIf(&we, node.FormationInputWait(k, 0.6, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
-        est[f] = FromWire(we);
-        fusion_refused[f] = we.refused_readings;
-        fusion_conflicts[f] = we.conflicting_readings;
-        lost_now[f].assign(we.lost_agents.begin(), we.lost_agents.end());
-        missing_readings += static_cast<long long>(we.lost_agents.size());
-        outages.Observe(k, formation_agents[f], lost_now[f]);
-      } else {
-        ++missing_estimates;
-        if (StopRequested()) break;
-        if (node.MissingFormationInputIsFatal()) throw std::runtime_error("no CenterEstimate of formation " + std::to_string(f) + " for step " + std::to_string(k));
-      }
-      wire::Parameters wp;
-      if (par_r->TakeIf(&wp, node.FormationInputWait(k, 0.6, k > 0), [&](const wire::Parameters& x) { return x.formation_id == f && x.step == k; })) {
-        ThetaVec th;
-        ThetaMat c, cr;
-        if (static_cast<size_t>(wp.theta.size()) == terms.size() && FromWire(wp, &th, &c, &cr)) {
-          theta[f] = th;
-          cov[f] = c;
-          cov_robust[f] = cr;
-        } else {
-          ++bad_parameters;
-        }
-      } else {
-        ++missing_parameters;
-        if (StopRequested()) break;
-        if (node.MissingFormationInputIsFatal()) throw std::runtime_error("no Parameters of formation " + std::to_string(f) + " for step " + std::to_string(k));
-      }
-    }
-    if (StopRequested()) {
-      interrupted_at = k;
-      break;
-    }
-    est_r->Discard([&](const wire::CenterEstimate& x) { return x.step <= k; });
-    par_r->Discard([&](const wire::Parameters& x) { return x.step <= k; });
-    std::vector<FieldSample> probes(nf);
-    std::vector<wire::MapProbe> wire_probes(nf);
-    for (int f = 0; f < nf; ++f) {
-      probes[f] = mapper.Probe(est[f].center);
-      wire::MapProbe& p = wire_probes[f];
-      p.formation_id = f;
-      p.step = k;
-      p.stamp_ns = node.Stamp(k);
-      p.x_m = est[f].center.x();
-      p.y_m = est[f].center.y();
-      p.z_bar = probes[f].z;
-      p.z_bar_x = probes[f].zx;
-      p.z_bar_y = probes[f].zy;
-      if (!info) probe_w->Write(p);  // info: published once the step's analysis chose the target
-    }
+    const double t = k * lo_.ts_s;
+    std::vector<FieldSample> probes;
+    std::vector<wire::MapProbe> wire_probes = Probe(k, &probes);
     // Scoring against the truth is the simulation's, not the mission's: off the critical path
     // (after the probes the planners wait for).
-    const MapScore score = mapper.Score(truth.get(), t);
-    // Map outputs of step k (before injection), agent positions from their status of step k.
-    {
-      wire::AgentStatus st;
-      while (status_r->Take(&st, std::chrono::milliseconds(0))) {
-        last_status[st.agent_id] = st;
-        if (st.step == k && st.agent_id >= 0 && st.agent_id < mo.agents) agent_pos[st.agent_id] = Eigen::Vector2d(st.x_m, st.y_m);
-      }
-      std::vector<Eigen::Vector2d> centers;
-      for (int f = 0; f < nf; ++f) centers.push_back(est[f].center);
-      ThetaVec fused;  // theta-hat the map of step k was advanced with (as coplan-sim records it)
-      if (ensemble) fused = mapper.theta();
-      else CombineParameters(theta, cov, &fused);
-      rec.Step(k, t, centers, agent_pos, std::vector<double>(fused.data(), fused.data() + fused.size()));
-      if (k % every == 0 || k + 1 == lo.steps) rec.Snapshot(t, mapper.map(), &mapper.truth_grid(), &mapper.map_std());
-      std::fill(agent_pos.begin(), agent_pos.end(), Eigen::Vector2d(NAN, NAN));
-    }
-    std::vector<RawReading> readings;
-    if (ensemble) {
-      std::vector<int> expected;
-      for (int f = 0; f < nf; ++f)
-        for (int id : AgentsOf(lo, f))
-          if (std::find(lost_now[f].begin(), lost_now[f].end(), id) == lost_now[f].end()) expected.push_back(id);
-      readings = CollectReadings(meas_r.get(), k, expected, node.realtime() ? node.WaitFor(k, 0.6) : node.agent_timeout(),
-                                 &missing_measurements, &invalid_measurements);
-    }
-    mapper.Advance(est, theta, cov, readings);
-    if (ensemble) {
-      const ThetaVec th = mapper.theta();
-      for (int f = 0; f < nf; ++f) theta[f] = th;
-    }
-    for (int f = 0; info && f < nf; ++f) {
-      const Eigen::Vector2d target = mapper.InfoTarget(est[f].center);
-      wire_probes[f].has_target = true;
-      wire_probes[f].target_x_m = target.x();
-      wire_probes[f].target_y_m = target.y();
-      probe_w->Write(wire_probes[f]);
-    }
-    for (int f = 0; f < nf; ++f) {
-      r.step = k;
-      r.t_s = t;
-      r.formation = f;
-      r.center = est[f].center;
-      r.z_hat = est[f].q_now(0);
-      r.z_bar = probes[f].z;
-      r.error = r.z_hat - r.z_bar;
-      r.rmse = score.rmse;
-      r.rmse_rel = score.rmse_rel;
-      r.theta.assign(theta[f].data(), theta[f].data() + theta[f].size());
-      trace.Write(r);
-    }
-    if (k == 0) sum.rmse_initial = score.rmse;
-    sum.rmse_final = score.rmse;
-    sum.rmse_final_rel = score.rmse_rel;
-    rel_sum += score.rmse_rel;
-    if ((k + 1) % node.scenario().runtime().map_every() == 0 || k + 1 == lo.steps) map_w->Write(ToWireMap(mapper, node.scenario().output().units(), k + 1, node.Stamp(k + 1)));
-    if (tty || (k + 1) % 50 == 0 || k + 1 == lo.steps) {
-      std::cerr << (tty ? "\r" : "") << "step " << k + 1 << "/" << lo.steps << " theta=";
-      const ThetaVec th = mapper.theta();
-      for (Eigen::Index i = 0; i < th.size(); ++i) std::cerr << (i ? "," : "") << th(i);
-      std::cerr << " rmse_rel=" << score.rmse_rel << (tty && k + 1 < lo.steps ? "   " : "\n");
-    }
+    const MapScore score = mapper_.Score(truth_.get(), t);
+    RecordMap(k, t);
+    Advance(k, &wire_probes);
+    WriteRows(k, t, probes, score);
+    if ((k + 1) % node_.scenario().runtime().map_every() == 0 || k + 1 == lo_.steps)
+      map_w_->Write(ToWireMap(mapper_, units, k + 1, node_.Stamp(k + 1)));
+    const ThetaVec th = mapper_.theta();
+    rec_->Progress(k, std::vector<double>(th.data(), th.data() + th.size()), score.rmse_rel);
   }
-  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const int steps_done = interrupted_at >= 0 ? interrupted_at : lo.steps;
-  sum.rmse_rel_mean = steps_done > 0 ? rel_sum / steps_done : NAN;
-  SetTheta(mapper.theta(), mapper.theta_covariance(theta, cov, cov_robust), &sum);
+  Summarize(interrupted_at);
+  return Finish(interrupted_at, figures);
+}
+
+void MapperNode::Summarize(int interrupted_at) {
+  RunSummary& sum = rec_->summary();
+  SetTheta(mapper_.theta(), mapper_.theta_covariance(theta_, cov_, cov_robust_), &sum);
   // Agents' own counters (latest status of each).
   wire::AgentStatus s;
-  while (status_r->Take(&s, std::chrono::milliseconds(0))) last_status[s.agent_id] = s;
-  double missed = 0;
-  for (const auto& kv : last_status) missed += kv.second.missed_steps;
-  sum.extra = {{"formations", static_cast<double>(nf)},
-               {"missing_estimates", static_cast<double>(missing_estimates)},
-               {"missing_parameters", static_cast<double>(missing_parameters)},
-               {"bad_parameters", static_cast<double>(bad_parameters)},
-               {"missing_readings", static_cast<double>(missing_readings)},
+  while (status_r_->Take(&s, std::chrono::milliseconds(0))) last_status_[s.agent_id] = s;
+  double missed = 0, agent_rejected = 0;
+  for (const auto& kv : last_status_) {
+    missed += kv.second.missed_steps;
+    agent_rejected += kv.second.rejected_waypoints;
+  }
+  auto sum_of = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0); };
+  sum.extra = {{"formations", static_cast<double>(nf_)},
+               {"missing_estimates", static_cast<double>(missing_estimates_)},
+               {"missing_parameters", static_cast<double>(missing_parameters_)},
+               {"bad_parameters", static_cast<double>(bad_parameters_)},
+               {"missing_readings", static_cast<double>(missing_readings_)},
                {"agent_missed_waypoints", missed},
-               {"lost_agents", static_cast<double>(outages.outages().size())}};
-  // Samples refused on reception (inbound.hpp), per topic: the mapper's, and the agents' waypoints.
-  double agent_rejected = 0;
-  for (const auto& kv : last_status) agent_rejected += kv.second.rejected_waypoints;
-  sum.extra.insert(sum.extra.end(), {{"refused_CenterEstimate", static_cast<double>(est_r->refused())},
-                                     {"refused_Parameters", static_cast<double>(par_r->refused())},
-                                     {"refused_AgentStatus", static_cast<double>(status_r->refused())},
-                                     {"agent_rejected_waypoints", agent_rejected},
-                                     {"fusion_refused_Measurement", std::accumulate(fusion_refused.begin(), fusion_refused.end(), 0.0)},
-                                     {"fusion_conflicting_readings", std::accumulate(fusion_conflicts.begin(), fusion_conflicts.end(), 0.0)}});
-  if (meas_r) sum.extra.push_back({"refused_Measurement", static_cast<double>(meas_r->refused())});
+               {"lost_agents", static_cast<double>(outages_.outages().size())},
+               // Samples refused on reception (inbound.hpp), per topic: the mapper's, and the agents' waypoints.
+               {"refused_CenterEstimate", static_cast<double>(est_r_->refused())},
+               {"refused_Parameters", static_cast<double>(par_r_->refused())},
+               {"refused_AgentStatus", static_cast<double>(status_r_->refused())},
+               {"agent_rejected_waypoints", agent_rejected},
+               {"fusion_refused_Measurement", sum_of(fusion_refused_)},
+               {"fusion_conflicting_readings", sum_of(fusion_conflicts_)}};
+  if (meas_r_) sum.extra.push_back({"refused_Measurement", static_cast<double>(meas_r_->refused())});
   // The mapper's refusals per reason: refused_<Topic>_<reason> (stale, future, or the field).
   auto per_reason = [&](const char* topic, const std::map<std::string, long long>& reasons) {
     for (const auto& [why, n] : reasons) sum.extra.push_back({std::string("refused_") + topic + "_" + why, static_cast<double>(n)});
   };
-  per_reason("CenterEstimate", est_r->refused_reasons());
-  per_reason("Parameters", par_r->refused_reasons());
-  per_reason("AgentStatus", status_r->refused_reasons());
-  if (meas_r) per_reason("Measurement", meas_r->refused_reasons());
-  AppendHoldout(mapper.holdout(), &sum);
+  per_reason("CenterEstimate", est_r_->refused_reasons());
+  per_reason("Parameters", par_r_->refused_reasons());
+  per_reason("AgentStatus", status_r_->refused_reasons());
+  if (meas_r_) per_reason("Measurement", meas_r_->refused_reasons());
+  AppendHoldout(mapper_.holdout(), &sum);
   if (interrupted_at >= 0) sum.extra.push_back({"interrupted_at_step", static_cast<double>(interrupted_at)});
-  if (ensemble) {
-    AppendEstimatorStatus(mapper, &sum);
-    sum.extra.push_back({"missing_measurements", static_cast<double>(missing_measurements)});
-    sum.extra.push_back({"invalid_measurements", static_cast<double>(invalid_measurements)});
+  if (readings_) {
+    AppendEstimatorStatus(mapper_, &sum);
+    sum.extra.push_back({"missing_measurements", static_cast<double>(missing_measurements_)});
+    sum.extra.push_back({"invalid_measurements", static_cast<double>(invalid_measurements_)});
   }
-  for (const auto& kv : outages.outages()) {
+  for (const auto& kv : outages_.outages()) {
     const std::string id = "lost_agent_" + std::to_string(kv.first);
     sum.extra.push_back({id + "_from_step", static_cast<double>(kv.second.from_step)});
     if (kv.second.back_step >= 0) sum.extra.push_back({id + "_back_at_step", static_cast<double>(kv.second.back_step)});
     sum.extra.push_back({id + "_outages", static_cast<double>(kv.second.outages)});
   }
-  trace.Flush();
-  rec.Close();
-  WriteSummary(out_dir, sum);
+}
+
+int MapperNode::Finish(int interrupted_at, bool figures) {
+  rec_->Close();
   if (interrupted_at >= 0) {  // no acknowledgements awaited, no figures: the launcher's grace is short
-    std::cerr << "coplan-mapper: interrupted at step " << interrupted_at << "; wrote " << out_dir
+    std::cerr << "coplan-mapper: interrupted at step " << interrupted_at << "; wrote " << out_dir_
               << "/trace.csv, summary.json and map.nc of the steps before it\n";
     return kExitRuntime;
   }
-  for (const std::string& w : UnidentifiedTerms(sum)) std::cerr << "coplan-mapper: warning: " << w << "\n";
-  probe_w->WaitForAcks(std::chrono::seconds(2));
-  map_w->WaitForAcks(std::chrono::seconds(2));
-  std::cerr << "coplan-mapper: wrote " << out_dir << "/trace.csv, summary.json and map.nc\n";
-  if (node.scenario().output().figures() && !no_figures) WriteFigures(out_dir, false);
-  if (const std::string why = ScoreFailure(sum); !why.empty()) {
-    std::cerr << "coplan-mapper: error: " << why << "\n";
-    return kExitRuntime;
-  }
-  return kExitOk;
+  probe_w_->WaitForAcks(std::chrono::seconds(2));
+  map_w_->WaitForAcks(std::chrono::seconds(2));
+  return rec_->Report(figures);
+}
+
+}  // namespace
+
+int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
+  MapperNode node(a, out_dir);
+  return node.Run(!no_figures);
 }
 
 }  // namespace coplan
