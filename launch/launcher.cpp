@@ -199,330 +199,428 @@ std::map<std::string, Host> ReadHosts(const std::string& path, const std::vector
   return hosts;
 }
 
-int RunLaunch(const LaunchArgs& given) {
-  LaunchArgs a = given;  // with the scenario's defaults filled in below
-  // Validate the whole scenario once, before anything starts (exit 2 on a bad config).
-  std::vector<std::string> sets = a.overrides;
-  if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
-  const config::Scenario sc = LoadScenario(a.config, sets);
-  const LoopOptions lo = ToLoopOptions(sc);
-  const auto layout = AgentLayout(lo);
-  std::map<int, int> kill_at, restart_at;
-  for (const auto& s : a.kill_agents) {
-    int id, step;
-    if (!ParseAt(s, &id, &step) || id >= static_cast<int>(layout.size())) throw InputError("--kill-agent " + s + ": expected ID@STEP with a known agent id");
-    kill_at[id] = step;
-  }
+namespace {
+
+// Fault injection (--kill-agent, --restart-agent, --stop-agent, --kill-mapper, --kill-planner),
+// checked against the scenario.
+struct Faults {
+  std::map<int, int> kill_at, restart_at;  // agent id -> step
   struct StopAt {
     int step = 0;
     double seconds = 0;
   };
-  std::map<int, StopAt> stop_at;
+  std::map<int, StopAt> stop_at;            // agent id -> when and how long
+  int kill_mapper_at = -1;                  // step
+  std::map<int, int> kill_planner_at;       // formation -> step
+  bool any() const { return !kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0 || !stop_at.empty(); }
+};
+
+Faults ParseFaults(const LaunchArgs& a, const LoopOptions& lo) {
+  const int agents = static_cast<int>(AgentLayout(lo).size());
+  Faults f;
+  auto agent_at = [&](const std::string& option, const std::string& s, std::map<int, int>* into) {
+    int id, step;
+    if (!ParseAt(s, &id, &step) || id >= agents) throw InputError(option + " " + s + ": expected ID@STEP with a known agent id");
+    (*into)[id] = step;
+  };
+  for (const auto& s : a.kill_agents) agent_at("--kill-agent", s, &f.kill_at);
   for (const auto& s : a.stop_agents) {
     int id = -1;
-    StopAt st;
+    Faults::StopAt st;
     const size_t colon = s.rfind(':');
-    const bool ok = colon != std::string::npos && ParseAt(s.substr(0, colon), &id, &st.step) && id < static_cast<int>(layout.size()) &&
+    const bool ok = colon != std::string::npos && ParseAt(s.substr(0, colon), &id, &st.step) && id < agents &&
                     ParseNumber(s.substr(colon + 1), &st.seconds) && st.seconds > 0 && st.seconds <= 3600;
     if (!ok) throw InputError("--stop-agent " + s + ": expected ID@STEP:SECONDS with a known agent id and 0 < SECONDS <= 3600");
-    stop_at[id] = st;
+    f.stop_at[id] = st;
   }
-  int kill_mapper_at = a.kill_mapper;
-  std::map<int, int> kill_planner_at;
+  f.kill_mapper_at = a.kill_mapper;
   for (const auto& s : a.kill_planners) {
-    int f, step;
-    if (!ParseAt(s, &f, &step) || f >= static_cast<int>(lo.formations.size())) throw InputError("--kill-planner " + s + ": expected F@STEP with a known formation");
+    int fo, step;
+    if (!ParseAt(s, &fo, &step) || fo >= static_cast<int>(lo.formations.size())) throw InputError("--kill-planner " + s + ": expected F@STEP with a known formation");
     if (!lo.consensus) throw InputError("--kill-planner " + s + ": only in consensus mode (fusion.mode = consensus), where agents fall back to planning locally");
-    kill_planner_at[f] = step;
+    f.kill_planner_at[fo] = step;
   }
-  for (const auto& s : a.restart_agents) {
-    int id, step;
-    if (!ParseAt(s, &id, &step) || id >= static_cast<int>(layout.size())) throw InputError("--restart-agent " + s + ": expected ID@STEP with a known agent id");
-    restart_at[id] = step;
-  }
-  std::vector<std::string> needed = {HostKey("mapper", 0)};
+  for (const auto& s : a.restart_agents) agent_at("--restart-agent", s, &f.restart_at);
+  return f;
+}
+
+// The processes of a scenario, in start order: the mapper; per formation its fusion (central
+// mode; in consensus the agents are the fusion) and its planner; the agents.
+std::vector<Child> Processes(const LoopOptions& lo) {
+  std::vector<Child> ps;
+  ps.push_back({"mapper", 0});
   for (size_t f = 0; f < lo.formations.size(); ++f) {
-    if (!lo.consensus) needed.push_back(HostKey("fusion", static_cast<int>(f)));
-    needed.push_back(HostKey("planner", static_cast<int>(f)));
+    if (!lo.consensus) ps.push_back({"fusion", static_cast<int>(f)});
+    ps.push_back({"planner", static_cast<int>(f)});
   }
-  for (size_t id = 0; id < layout.size(); ++id) needed.push_back(HostKey("agent", static_cast<int>(id)));
-  if (a.print_processes) {  // ROLE INDEX FORMATION (the mapper serves every formation: "-")
-    for (const auto& k : needed) {
-      const std::string role = k.substr(0, k.find(' '));
-      const int index = std::stoi(k.substr(k.find(' ') + 1));
-      const int f = role == "agent" ? layout[static_cast<size_t>(index)].formation : index;
-      std::cout << k << " " << (role == "mapper" ? "-" : std::to_string(f)) << "\n";
-    }
-    return kExitOk;
+  for (size_t id = 0; id < AgentLayout(lo).size(); ++id) ps.push_back({"agent", static_cast<int>(id)});
+  return ps;
+}
+
+// --print-processes: ROLE INDEX FORMATION per process (the mapper serves every formation: "-").
+void PrintProcesses(const std::vector<Child>& ps, const LoopOptions& lo) {
+  const auto layout = AgentLayout(lo);
+  for (const auto& c : ps) {
+    const int f = c.role == "agent" ? layout[static_cast<size_t>(c.index)].formation : c.index;
+    std::cout << HostKey(c.role, c.index) << " " << (c.role == "mapper" ? "-" : std::to_string(f)) << "\n";
   }
-  if (a.out.empty()) throw InputError("--out: required (the output directory)");
-  std::map<std::string, Host> hosts;
-  std::map<std::string, int> netns_fds;  // namespace name -> open fd, checked before anything starts
-  if (!a.netns_file.empty()) {
-    if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0 || !stop_at.empty())
-      throw InputError("--netns: fault injection (--kill-agent, --restart-agent) needs the launcher on the agents' network");
-    hosts = ReadHosts(a.netns_file, needed);
-    for (const auto& [key, h] : hosts) {
-      if (netns_fds.count(h.netns)) continue;
-      const std::string p = "/run/netns/" + h.netns;
-      const int fd = open(p.c_str(), O_RDONLY | O_CLOEXEC);
-      if (fd < 0) throw InputError("--netns " + a.netns_file + ": network namespace '" + h.netns + "' (" + p + "): " + std::strerror(errno));
-      netns_fds[h.netns] = fd;
+}
+
+// --netns: the hosts file's namespaces, each opened once (checked before anything starts).
+std::map<std::string, int> OpenNamespaces(const std::string& file, const std::map<std::string, Host>& hosts) {
+  std::map<std::string, int> fds;
+  for (const auto& [key, h] : hosts) {
+    if (fds.count(h.netns)) continue;
+    const std::string p = "/run/netns/" + h.netns;
+    const int fd = open(p.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+      for (const auto& [name, open_fd] : fds) close(open_fd);
+      throw InputError("--netns " + file + ": network namespace '" + h.netns + "' (" + p + "): " + std::strerror(errno));
     }
+    fds[h.netns] = fd;
   }
-  if (a.security.empty()) a.security = sc.runtime().security();  // --security wins over runtime.security
-  if (!a.security.empty()) {
-    // Fast DDS 2.9.1 (Debian 12) initiates the handshake with DH+MODP-2048 and sends its public
-    // key as raw bytes; Cyclone DDS 0.10 expects a DER INTEGER there, so a secure pair fails
-    // whenever the Fast DDS side initiates (README, "DDS Security").
-    if (a.dds == "mixed")
-      throw InputError("--security with --dds mixed: a Fast DDS 2.9 participant cannot authenticate with a Cyclone DDS 0.10 one "
-                       "(their DH key agreement encodings differ); use --dds fast or --dds cyclone");
-    // Every process's identity, checked before anything starts (exit 2 naming the file).
-    for (const auto& k : needed) {
-      std::istringstream ks(k);
-      std::string role;
-      int index = 0;
-      ks >> role >> index;
-      SecurityOptions so;
-      so.dir = std::filesystem::absolute(a.security).lexically_normal().string();
-      so.identity = ParticipantName(role, index);
-      const std::string why = SecurityProblem(so);
-      if (!why.empty()) throw InputError("--security " + a.security + ": " + why);
-    }
-  } else {
+  return fds;
+}
+
+// DDS Security: every process's identity checked before anything starts (exit 2 naming the
+// file); without it, one warning for all the processes.
+void CheckSecurity(const LaunchArgs& a, const std::vector<Child>& ps) {
+  if (a.security.empty()) {
     std::cerr << "coplan-launch: warning: DDS Security is off: any participant on the domain can read and write this mission's topics (--security DIR)\n";
     setenv("COPLAN_UNAUTHENTICATED_OK", "1", 1);  // the processes do not repeat it
+    return;
   }
-  std::filesystem::create_directories(a.out);
-  const std::string bin = SelfDir();
-  const bool realtime = sc.runtime().mode() == "realtime";
-  const long long start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                 (std::chrono::system_clock::now() + std::chrono::seconds(4)).time_since_epoch())  // discovery before step 0
-                                 .count();
-  auto common = [&](const std::string& vendor) {
-    std::vector<std::string> v = {"--config", a.config, "--dds", vendor, "--domain", std::to_string(a.domain)};
-    if (!a.security.empty()) v.insert(v.end(), {"--security", a.security});
-    for (const auto& s : sets) {
-      v.push_back("--set");
-      v.push_back(s);
-    }
-    if (realtime) {
-      v.push_back("--start-ns");
-      v.push_back(std::to_string(start_ns));
-    }
-    return v;
-  };
-  const std::string agent_vendor = a.dds == "mixed" ? "cyclone" : a.dds;
-  const std::string core_vendor = a.dds == "mixed" ? "fast" : a.dds;
-  auto command = [&](const std::string& role, int index, bool rejoin) {
-    std::vector<std::string> v = {bin + "/coplan-" + role};
-    const auto c = common(role == "agent" ? agent_vendor : core_vendor);
-    v.insert(v.end(), c.begin(), c.end());
-    if (!hosts.empty()) {  // bind to this host's address; every other host is a unicast discovery peer
-      const std::string self = hosts.at(HostKey(role, index)).address;
-      v.insert(v.end(), {"--interface", self});
-      std::set<std::string> peers;
-      for (const auto& [key, h] : hosts)
-        if (h.address != self) peers.insert(h.address);
-      for (const auto& p : peers) v.insert(v.end(), {"--peer", p});
-    }
-    if (role == "agent") {
-      v.push_back("--id");
-      v.push_back(std::to_string(index));
-      if (rejoin) v.push_back("--rejoin");
-      if (a.latency) v.insert(v.end(), {"--latency-out", a.out + "/latency_agent_" + std::to_string(index) + ".json"});
-      if (lo.consensus) v.insert(v.end(), {"--share-out", a.out + "/share_agent_" + std::to_string(index) + ".json"});
-    } else if (role == "mapper") {
-      v.push_back("--out");
-      v.push_back(a.out);
-      if (a.no_figures) v.push_back("--no-figures");
-    } else {
-      v.push_back("--formation");
-      v.push_back(std::to_string(index));
-    }
-    return v;
-  };
+  // Fast DDS 2.9.1 (Debian 12) initiates the handshake with DH+MODP-2048 and sends its public
+  // key as raw bytes; Cyclone DDS 0.10 expects a DER INTEGER there, so a secure pair fails
+  // whenever the Fast DDS side initiates (README, "DDS Security").
+  if (a.dds == "mixed")
+    throw InputError("--security with --dds mixed: a Fast DDS 2.9 participant cannot authenticate with a Cyclone DDS 0.10 one "
+                     "(their DH key agreement encodings differ); use --dds fast or --dds cyclone");
+  for (const auto& c : ps) {
+    SecurityOptions so;
+    so.dir = std::filesystem::absolute(a.security).lexically_normal().string();
+    so.identity = ParticipantName(c.role, c.index);
+    const std::string why = SecurityProblem(so);
+    if (!why.empty()) throw InputError("--security " + a.security + ": " + why);
+  }
+}
 
-  signal(SIGINT, OnSignal);
-  signal(SIGTERM, OnSignal);
-  std::vector<Child> children;
-  children.push_back({"mapper", 0});
-  for (size_t f = 0; f < lo.formations.size(); ++f) {
-    if (!lo.consensus) children.push_back({"fusion", static_cast<int>(f)});  // consensus: the agents are the fusion
-    children.push_back({"planner", static_cast<int>(f)});
+// Starts the processes, injects the faults asked for, reaps them, and stops the run on the
+// first failure of a process the mission cannot do without.
+class Launcher {
+ public:
+  Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc, const LoopOptions& lo, Faults faults,
+           std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds);
+  ~Launcher();
+  int Run();
+
+ private:
+  std::vector<std::string> Command(const std::string& role, int index, bool rejoin) const;
+  void StartAll();
+  void InjectFaults();
+  void ResumeStopped();
+  void KillChild(const std::string& role, int index, int step);
+  void SignalAll(int sig);
+  void StopRun(int sig, std::chrono::seconds grace);
+  // Reaps what exited; true when every process is done.
+  bool Reap();
+  void OnExit(Child& c);
+  int Finish() const;
+
+  const LaunchArgs& a_;
+  const std::vector<std::string> sets_;
+  const LoopOptions& lo_;
+  const std::string bin_, mode_;
+  const bool realtime_;
+  const long long start_ns_;
+  const std::string agent_vendor_, core_vendor_;
+  Faults faults_;
+  std::map<std::string, Host> hosts_;
+  std::map<std::string, int> netns_fds_;  // namespace name -> open fd
+  std::vector<Child> children_;
+  // Fault injection watches the agents' status (on their vendor).
+  std::unique_ptr<Participant> watch_;
+  std::unique_ptr<Reader<wire::AgentStatus>> status_;
+  std::map<int, int> formation_step_;  // highest step any agent of a formation reported
+  struct Stopped {
+    pid_t pid;
+    std::chrono::steady_clock::time_point resume;
+  };
+  std::vector<Stopped> stopped_;  // agents under SIGSTOP (--stop-agent), continued at `resume`
+  bool failed_ = false, stop_sent_ = false;
+  std::string failed_process_, cause_;  // the first failure (or the signal) that stopped the run
+  std::chrono::steady_clock::time_point grace_end_{};
+};
+
+// The processes' step 0 in real time: after discovery.
+constexpr std::chrono::seconds kRealtimeStartDelay{4};
+// After a stop was sent, and after the mapper finished: how long the others get before SIGKILL.
+constexpr std::chrono::seconds kStopGrace{5}, kMapperDoneGrace{15}, kAfterKillGrace{60};
+constexpr std::chrono::milliseconds kPollPeriod{20};  // reap / status poll
+
+Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc, const LoopOptions& lo,
+                   Faults faults, std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds)
+    : a_(a),
+      sets_(sets),
+      lo_(lo),
+      bin_(SelfDir()),
+      mode_(sc.runtime().mode()),
+      realtime_(mode_ == "realtime"),
+      start_ns_(std::chrono::duration_cast<std::chrono::nanoseconds>((std::chrono::system_clock::now() + kRealtimeStartDelay).time_since_epoch())
+                    .count()),
+      agent_vendor_(a.dds == "mixed" ? "cyclone" : a.dds),
+      core_vendor_(a.dds == "mixed" ? "fast" : a.dds),
+      faults_(std::move(faults)),
+      hosts_(std::move(hosts)),
+      netns_fds_(std::move(netns_fds)),
+      children_(Processes(lo)) {}
+
+Launcher::~Launcher() {
+  for (const auto& [name, fd] : netns_fds_) close(fd);
+}
+
+std::vector<std::string> Launcher::Command(const std::string& role, int index, bool rejoin) const {
+  std::vector<std::string> v = {bin_ + "/coplan-" + role, "--config", a_.config, "--dds", role == "agent" ? agent_vendor_ : core_vendor_,
+                                "--domain", std::to_string(a_.domain)};
+  if (!a_.security.empty()) v.insert(v.end(), {"--security", a_.security});
+  for (const auto& s : sets_) v.insert(v.end(), {"--set", s});
+  if (realtime_) v.insert(v.end(), {"--start-ns", std::to_string(start_ns_)});
+  if (!hosts_.empty()) {  // bind to this host's address; every other host is a unicast discovery peer
+    const std::string self = hosts_.at(HostKey(role, index)).address;
+    v.insert(v.end(), {"--interface", self});
+    std::set<std::string> peers;
+    for (const auto& [key, h] : hosts_)
+      if (h.address != self) peers.insert(h.address);
+    for (const auto& p : peers) v.insert(v.end(), {"--peer", p});
   }
-  for (size_t id = 0; id < layout.size(); ++id) children.push_back({"agent", static_cast<int>(id)});
-  auto netns_fd = [&](const Child& c) { return hosts.empty() ? -1 : netns_fds.at(hosts.at(HostKey(c.role, c.index)).netns); };
-  const auto order = StartOrder(a.start_shuffle, children.size());
-  if (!a.start_shuffle.empty()) {
+  if (role == "agent") {
+    v.insert(v.end(), {"--id", std::to_string(index)});
+    if (rejoin) v.push_back("--rejoin");
+    if (a_.latency) v.insert(v.end(), {"--latency-out", a_.out + "/latency_agent_" + std::to_string(index) + ".json"});
+    if (lo_.consensus) v.insert(v.end(), {"--share-out", a_.out + "/share_agent_" + std::to_string(index) + ".json"});
+  } else if (role == "mapper") {
+    v.insert(v.end(), {"--out", a_.out});
+    if (a_.no_figures) v.push_back("--no-figures");
+  } else {
+    v.insert(v.end(), {"--formation", std::to_string(index)});
+  }
+  return v;
+}
+
+void Launcher::StartAll() {
+  auto netns_fd = [&](const Child& c) { return hosts_.empty() ? -1 : netns_fds_.at(hosts_.at(HostKey(c.role, c.index)).netns); };
+  const auto order = StartOrder(a_.start_shuffle, children_.size());
+  if (!a_.start_shuffle.empty()) {
     std::string s;
     for (const auto& [i, at] : order)
-      s += " " + children[i].role + " " + std::to_string(children[i].index) + " +" +
+      s += " " + children_[i].role + " " + std::to_string(children_[i].index) + " +" +
            std::to_string(std::chrono::duration<double>(at - order.front().second).count()).substr(0, 4) + " s;";
     std::cerr << "coplan-launch: start-shuffle:" << s << "\n";
   }
   for (const auto& [i, at] : order) {
     while (!g_signal && std::chrono::steady_clock::now() < at)  // the start-up test's delay (none without --start-shuffle)
       std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(at - std::chrono::steady_clock::now(), std::chrono::milliseconds(50)));
-    children[i].pid = Spawn(command(children[i].role, children[i].index, false), netns_fd(children[i]));
+    children_[i].pid = Spawn(Command(children_[i].role, children_[i].index, false), netns_fd(children_[i]));
   }
-  std::cerr << "coplan-launch: " << children.size() << " processes (" << layout.size() << " agents, " << lo.formations.size()
-            << " formations" << (hosts.empty() ? "" : ", one network namespace each") << "), dds " << a.dds << ", " << sc.runtime().mode() << ", outputs in " << a.out << "\n";
-
-  // Fault injection watches the agents' status (on their vendor).
-  std::unique_ptr<Participant> watch;
-  std::unique_ptr<Reader<wire::AgentStatus>> status;
-  if (!kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0 || !stop_at.empty()) {
+  std::cerr << "coplan-launch: " << children_.size() << " processes (" << AgentLayout(lo_).size() << " agents, " << lo_.formations.size()
+            << " formations" << (hosts_.empty() ? "" : ", one network namespace each") << "), dds " << a_.dds << ", " << mode_ << ", outputs in "
+            << a_.out << "\n";
+  if (faults_.any()) {
     TransportCli t;
-    t.dds = agent_vendor;
-    t.domain = a.domain;
-    t.security = a.security;
-    watch = std::make_unique<Participant>(ToTransportOptions(t, "coplan-launch"));
-    status = watch->CreateReader<wire::AgentStatus>();
+    t.dds = agent_vendor_;
+    t.domain = a_.domain;
+    t.security = a_.security;
+    watch_ = std::make_unique<Participant>(ToTransportOptions(t, "coplan-launch"));
+    status_ = watch_->CreateReader<wire::AgentStatus>();
   }
-  std::map<int, int> formation_step;  // highest step any agent of a formation reported
-  struct Stopped {
-    pid_t pid;
-    std::chrono::steady_clock::time_point resume;
-  };
-  std::vector<Stopped> stopped;  // agents under SIGSTOP (--stop-agent), continued at `resume`
-  auto kill_child = [&](const std::string& role, int index, int step) {  // fault injection
-    for (auto& c : children)
-      if (c.role == role && c.index == index && !c.done) {
-        std::cerr << "coplan-launch: fault injection: killing " << Describe(c) << " at step " << step << "\n";
-        c.killed_by_us = true;
-        kill(c.pid, SIGKILL);
+}
+
+void Launcher::KillChild(const std::string& role, int index, int step) {
+  for (auto& c : children_)
+    if (c.role == role && c.index == index && !c.done) {
+      std::cerr << "coplan-launch: fault injection: killing " << Describe(c) << " at step " << step << "\n";
+      c.killed_by_us = true;
+      kill(c.pid, SIGKILL);
+    }
+}
+
+void Launcher::InjectFaults() {
+  wire::AgentStatus s;
+  while (status_->Take(&s, std::chrono::milliseconds(0))) {
+    formation_step_[s.formation_id] = std::max(formation_step_[s.formation_id], s.step);
+    auto it = faults_.kill_at.find(s.agent_id);
+    if (it != faults_.kill_at.end() && s.step >= it->second) {
+      KillChild("agent", s.agent_id, s.step);
+      faults_.kill_at.erase(it);
+    }
+    auto st = faults_.stop_at.find(s.agent_id);
+    if (st != faults_.stop_at.end() && s.step >= st->second.step) {
+      for (auto& c : children_)
+        if (c.role == "agent" && c.index == s.agent_id && !c.done) {
+          std::cerr << "coplan-launch: fault injection: stopping " << Describe(c) << " at step " << s.step << " for " << st->second.seconds << " s\n";
+          kill(c.pid, SIGSTOP);
+          stopped_.push_back({c.pid, std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                                            std::chrono::duration<double>(st->second.seconds))});
+        }
+      faults_.stop_at.erase(st);
+    }
+  }
+  if (faults_.kill_mapper_at >= 0 && formation_step_[0] >= faults_.kill_mapper_at) {
+    KillChild("mapper", 0, formation_step_[0]);
+    faults_.kill_mapper_at = -1;
+  }
+  for (auto it = faults_.kill_planner_at.begin(); it != faults_.kill_planner_at.end();) {
+    if (formation_step_[it->first] < it->second) {
+      ++it;
+      continue;
+    }
+    KillChild("planner", it->first, formation_step_[it->first]);
+    it = faults_.kill_planner_at.erase(it);
+  }
+  const auto layout = AgentLayout(lo_);
+  for (auto it = faults_.restart_at.begin(); it != faults_.restart_at.end();) {
+    bool dead = false;
+    for (auto& c : children_) dead |= c.role == "agent" && c.index == it->first && c.done;
+    if (!dead || formation_step_[layout[it->first].formation] < it->second) {
+      ++it;
+      continue;
+    }
+    std::cerr << "coplan-launch: fault injection: restarting agent " << it->first << "\n";
+    children_.push_back({"agent", it->first});
+    children_.back().pid = Spawn(Command("agent", it->first, true));
+    it = faults_.restart_at.erase(it);
+  }
+}
+
+void Launcher::ResumeStopped() {
+  for (auto it = stopped_.begin(); it != stopped_.end();) {
+    if (std::chrono::steady_clock::now() < it->resume && !stop_sent_) {
+      ++it;
+      continue;
+    }
+    std::cerr << "coplan-launch: fault injection: continuing pid " << it->pid << "\n";
+    kill(it->pid, SIGCONT);
+    it = stopped_.erase(it);
+  }
+}
+
+void Launcher::SignalAll(int sig) {
+  for (auto& c : children_)
+    if (!c.done && c.pid > 0) kill(c.pid, sig);
+}
+
+void Launcher::StopRun(int sig, std::chrono::seconds grace) {
+  SignalAll(sig);
+  stop_sent_ = true;
+  failed_ = true;
+  grace_end_ = std::chrono::steady_clock::now() + grace;
+}
+
+void Launcher::OnExit(Child& c) {
+  const int st = c.status;
+  const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  if (ok) return;
+  if (c.killed_by_us && c.role == "planner") {
+    std::cerr << "coplan-launch: " << Describe(c) << " was killed; the agents plan locally\n";
+  } else if (c.killed_by_us && c.role == "mapper" && lo_.consensus) {
+    std::cerr << "coplan-launch: the mapper was killed; the loop goes on (the shares' theta-hat in share_agent_*.json)\n";
+  } else if (c.role == "agent" && WIFSIGNALED(st)) {
+    std::cerr << "coplan-launch: " << Describe(c) << " was killed (signal " << WTERMSIG(st) << "); the others go on\n";
+  } else if (!stop_sent_) {
+    const std::string how = WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st)) : "signal " + std::to_string(WTERMSIG(st));
+    std::cerr << "coplan-launch: " << Describe(c) << " failed (" << how << "); stopping the run\n";
+    if (cause_.empty()) {
+      failed_process_ = Describe(c);
+      cause_ = failed_process_ + (c.killed_by_us ? " killed by fault injection (" : " failed (") + how + ")";
+    }
+    StopRun(SIGTERM, kStopGrace);
+  }
+}
+
+bool Launcher::Reap() {
+  bool all_done = true, mapper_done = false;
+  for (auto& c : children_) {
+    if (!c.done) {
+      int st = 0;
+      if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+        c.done = true;
+        c.status = st;
+        OnExit(c);
       }
-  };
-  bool failed = false, stop_sent = false;
-  std::string failed_process, cause;  // the first failure (or the signal) that stopped the run
-  auto signal_all = [&](int sig) {
-    for (auto& c : children)
-      if (!c.done && c.pid > 0) kill(c.pid, sig);
-  };
-  std::chrono::steady_clock::time_point grace_end{};
+    }
+    all_done &= c.done;
+    mapper_done |= c.role == "mapper" && c.done && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
+  }
+  if (mapper_done && grace_end_ == std::chrono::steady_clock::time_point{}) grace_end_ = std::chrono::steady_clock::now() + kMapperDoneGrace;
+  return all_done;
+}
+
+int Launcher::Run() {
+  signal(SIGINT, OnSignal);
+  signal(SIGTERM, OnSignal);
+  StartAll();
   for (;;) {
-    if (g_signal && !stop_sent) {
+    if (g_signal && !stop_sent_) {
       std::cerr << "coplan-launch: signal " << g_signal << ", stopping every process\n";
-      if (cause.empty()) cause = std::string("coplan-launch received ") + strsignal(g_signal) + " (signal " + std::to_string(g_signal.load()) + ")";
-      signal_all(g_signal);
-      stop_sent = true;
-      failed = true;
-      grace_end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      if (cause_.empty()) cause_ = std::string("coplan-launch received ") + strsignal(g_signal) + " (signal " + std::to_string(g_signal.load()) + ")";
+      StopRun(g_signal, kStopGrace);
     }
-    if (status) {
-      wire::AgentStatus s;
-      while (status->Take(&s, std::chrono::milliseconds(0))) {
-        formation_step[s.formation_id] = std::max(formation_step[s.formation_id], s.step);
-        auto it = kill_at.find(s.agent_id);
-        if (it != kill_at.end() && s.step >= it->second) {
-          kill_child("agent", s.agent_id, s.step);
-          kill_at.erase(it);
-        }
-        auto st = stop_at.find(s.agent_id);
-        if (st != stop_at.end() && s.step >= st->second.step) {
-          for (auto& c : children)
-            if (c.role == "agent" && c.index == s.agent_id && !c.done) {
-              std::cerr << "coplan-launch: fault injection: stopping " << Describe(c) << " at step " << s.step << " for "
-                        << st->second.seconds << " s\n";
-              kill(c.pid, SIGSTOP);
-              stopped.push_back({c.pid, std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                                          std::chrono::duration<double>(st->second.seconds))});
-            }
-          stop_at.erase(st);
-        }
-      }
-      if (kill_mapper_at >= 0 && formation_step[0] >= kill_mapper_at) {
-        kill_child("mapper", 0, formation_step[0]);
-        kill_mapper_at = -1;
-      }
-      for (auto it = kill_planner_at.begin(); it != kill_planner_at.end();) {
-        if (formation_step[it->first] >= it->second) {
-          kill_child("planner", it->first, formation_step[it->first]);
-          it = kill_planner_at.erase(it);
-        } else {
-          ++it;
-        }
-      }
-      for (auto it = restart_at.begin(); it != restart_at.end();) {
-        const AgentRef ref = layout[it->first];
-        bool dead = false;
-        for (auto& c : children) dead |= c.role == "agent" && c.index == it->first && c.done;
-        if (dead && formation_step[ref.formation] >= it->second) {
-          std::cerr << "coplan-launch: fault injection: restarting agent " << it->first << "\n";
-          children.push_back({"agent", it->first});
-          children.back().pid = Spawn(command("agent", it->first, true));
-          it = restart_at.erase(it);
-        } else {
-          ++it;
-        }
-      }
+    if (status_) InjectFaults();
+    ResumeStopped();
+    if (Reap()) break;
+    if (grace_end_ != std::chrono::steady_clock::time_point{} && std::chrono::steady_clock::now() > grace_end_) {
+      SignalAll(SIGKILL);  // stragglers after the grace period
+      grace_end_ = std::chrono::steady_clock::now() + kAfterKillGrace;
     }
-    for (auto it = stopped.begin(); it != stopped.end();) {
-      if (std::chrono::steady_clock::now() >= it->resume || stop_sent) {
-        std::cerr << "coplan-launch: fault injection: continuing pid " << it->pid << "\n";
-        kill(it->pid, SIGCONT);
-        it = stopped.erase(it);
-      } else {
-        ++it;
-      }
-    }
-    // Reap.
-    bool all_done = true, mapper_done = false;
-    for (auto& c : children) {
-      if (!c.done) {
-        int st = 0;
-        const pid_t r = waitpid(c.pid, &st, WNOHANG);
-        if (r == c.pid) {
-          c.done = true;
-          c.status = st;
-          const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
-          const bool agent_killed = c.role == "agent" && WIFSIGNALED(st);
-          if (!ok && c.killed_by_us && c.role == "planner") {
-            std::cerr << "coplan-launch: " << Describe(c) << " was killed; the agents plan locally\n";
-          } else if (!ok && c.killed_by_us && c.role == "mapper" && lo.consensus) {
-            std::cerr << "coplan-launch: the mapper was killed; the loop goes on (the shares' theta-hat in share_agent_*.json)\n";
-          } else if (!ok && agent_killed) {
-            std::cerr << "coplan-launch: " << Describe(c) << " was killed (signal " << WTERMSIG(st) << "); the others go on\n";
-          } else if (!ok && !stop_sent) {
-            const std::string how = WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st)) : "signal " + std::to_string(WTERMSIG(st));
-            std::cerr << "coplan-launch: " << Describe(c) << " failed (" << how << "); stopping the run\n";
-            if (cause.empty()) {
-              failed_process = Describe(c);
-              cause = failed_process + (c.killed_by_us ? " killed by fault injection (" : " failed (") + how + ")";
-            }
-            failed = true;
-            signal_all(SIGTERM);
-            stop_sent = true;
-            grace_end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-          }
-        }
-      }
-      all_done &= c.done;
-      mapper_done |= c.role == "mapper" && c.done && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
-    }
-    if (all_done) break;
-    if (mapper_done && grace_end == std::chrono::steady_clock::time_point{}) grace_end = std::chrono::steady_clock::now() + std::chrono::seconds(15);
-    if (grace_end != std::chrono::steady_clock::time_point{} && std::chrono::steady_clock::now() > grace_end) {
-      signal_all(SIGKILL);  // stragglers after the grace period
-      grace_end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // reap/poll period
+    std::this_thread::sleep_for(kPollPeriod);
   }
-  for (const auto& [name, fd] : netns_fds) close(fd);
-  if (failed) {
-    if (!cause.empty()) RecordCause(a.out, failed_process, cause);
+  return Finish();
+}
+
+int Launcher::Finish() const {
+  if (failed_) {
+    if (!cause_.empty()) RecordCause(a_.out, failed_process_, cause_);
     return kExitRuntime;
   }
   bool mapper_killed = false;
-  for (const auto& c : children) mapper_killed |= c.role == "mapper" && c.killed_by_us;
+  for (const auto& c : children_) mapper_killed |= c.role == "mapper" && c.killed_by_us;
   if (mapper_killed)
-    std::cerr << "coplan-launch: done; the mapper was killed, so no summary: the shares' theta-hat is in " << a.out
-              << "/share_agent_*.json\n";
+    std::cerr << "coplan-launch: done; the mapper was killed, so no summary: the shares' theta-hat is in " << a_.out << "/share_agent_*.json\n";
   else
-    std::cerr << "coplan-launch: done; outputs in " << a.out << "/ (trace.csv, summary.json, map.nc" << (a.no_figures ? "" : ", fig_*.png") << ")\n";
+    std::cerr << "coplan-launch: done; outputs in " << a_.out << "/ (trace.csv, summary.json, map.nc" << (a_.no_figures ? "" : ", fig_*.png") << ")\n";
   return kExitOk;
+}
+
+}  // namespace
+
+int RunLaunch(const LaunchArgs& given) {
+  LaunchArgs a = given;
+  // Validate the whole scenario once, before anything starts (exit 2 on a bad config).
+  std::vector<std::string> sets = a.overrides;
+  if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
+  const config::Scenario sc = LoadScenario(a.config, sets);
+  const LoopOptions lo = ToLoopOptions(sc);
+  Faults faults = ParseFaults(a, lo);
+  const std::vector<Child> processes = Processes(lo);
+  if (a.print_processes) {
+    PrintProcesses(processes, lo);
+    return kExitOk;
+  }
+  if (a.out.empty()) throw InputError("--out: required (the output directory)");
+  std::map<std::string, Host> hosts;
+  std::map<std::string, int> netns_fds;
+  if (!a.netns_file.empty()) {
+    if (faults.any()) throw InputError("--netns: fault injection (--kill-agent, --restart-agent) needs the launcher on the agents' network");
+    std::vector<std::string> needed;
+    for (const auto& c : processes) needed.push_back(HostKey(c.role, c.index));
+    hosts = ReadHosts(a.netns_file, needed);
+    netns_fds = OpenNamespaces(a.netns_file, hosts);
+  }
+  if (a.security.empty()) a.security = sc.runtime().security();  // --security wins over runtime.security
+  CheckSecurity(a, processes);
+  std::filesystem::create_directories(a.out);
+  Launcher launcher(a, sets, sc, lo, std::move(faults), std::move(hosts), std::move(netns_fds));
+  return launcher.Run();
 }
 
 }  // namespace coplan

@@ -14,176 +14,237 @@
 
 namespace coplan {
 
-int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_out, const std::string& share_out) {
-  Node node(a, ParticipantName("agent", id));
-  const LoopOptions& lo = node.loop();
+namespace {
+
+// One robot: measure -> publish -> await the waypoint -> move, one step at a time.
+class AgentNode {
+ public:
+  AgentNode(const NodeArgs& a, int id);
+  int Run(bool rejoin, const std::string& latency_out, const std::string& share_out);
+
+ private:
+  // A restarted agent takes up from the latest waypoint addressed to it: the step to start at.
+  int Rejoin();
+  void AwaitPeers();
+  // This agent fell behind the mission (stopped, SIGSTOP/SIGCONT, or starved of CPU): it skips
+  // from step `next` to step `to`, taking the noise draws of the steps it missed (one per step,
+  // so the stream stays aligned), and says it is rejoining.
+  void CatchUp(int next, int to);
+  // Reads at step k, publishes the Measurement and the AgentStatus; feeds the consensus share.
+  void Measure(int k);
+  // The waypoint of k+1 (or a newer one); moves target_. Returns the step the agent is at then
+  // (k, or later when it caught up).
+  int AwaitWaypoint(int k);
+  void WriteLatency(const std::string& path);  // Percentile sorts the samples
+  bool Mine(const wire::Waypoint& x) const { return x.agent_id == id_ && InsideDomain(x.x_m, x.y_m, lx_, ly_); }
+
+  Node node_;
+  const LoopOptions& lo_;
+  const int id_;
+  const AgentRef me_;
+  std::unique_ptr<FieldSource> truth_;
+  SimulatedSensor sensor_;
+  Eigen::Vector2d pos_, target_;
+  const double lx_, ly_;
+  std::unique_ptr<Writer<wire::Measurement>> meas_;
+  std::unique_ptr<Writer<wire::AgentStatus>> status_;
+  std::unique_ptr<Reader<wire::Waypoint>> wps_;
+  std::unique_ptr<ConsensusLink> consensus_;
+  wire::AgentStatus st_;
+  bool planner_heard_ = false, planner_lost_ = false;
+  long long rejected_waypoints_ = 0;
+  std::chrono::steady_clock::time_point written_;  // when the last Measurement was written
+  std::vector<double> latency_ms_;
+};
+
+AgentRef Slot(const LoopOptions& lo, int id) {
   const auto layout = AgentLayout(lo);
   if (id < 0 || id >= static_cast<int>(layout.size()))
     throw InputError("--id " + std::to_string(id) + ": the scenario has agents 0.." + std::to_string(layout.size() - 1));
-  const AgentRef me = layout[id];
-  auto truth = MakeFieldSource(node.scenario());
-  SimulatedSensor sensor(truth.get(), lo.sensor, AgentSeed(lo.seed, me.formation, me.slot));
-  Eigen::Vector2d pos = InitialPositions(lo.formations[me.formation])[me.slot];
-  const double lx = node.scenario().domain().lx_m(), ly = node.scenario().domain().ly_m();
+  return layout[id];
+}
 
-  auto meas = node.dds().CreateWriter<wire::Measurement>();
-  auto status = node.dds().CreateWriter<wire::AgentStatus>();
-  auto wps = node.dds().CreateReader<wire::Waypoint>(nullptr, {FormationPartition(me.formation)});  // its planner only
-  wire::AgentStatus st;
-  st.agent_id = id;
-  st.formation_id = me.formation;
-  st.speed_limit_m_s = lo.agent_speed_m_s;
+AgentNode::AgentNode(const NodeArgs& a, int id)
+    : node_(a, ParticipantName("agent", id)),
+      lo_(node_.loop()),
+      id_(id),
+      me_(Slot(lo_, id)),
+      truth_(MakeFieldSource(node_.scenario())),
+      sensor_(truth_.get(), lo_.sensor, AgentSeed(lo_.seed, me_.formation, me_.slot)),
+      pos_(InitialPositions(lo_.formations[me_.formation])[me_.slot]),
+      target_(pos_),
+      lx_(node_.scenario().domain().lx_m()),
+      ly_(node_.scenario().domain().ly_m()),
+      meas_(node_.dds().CreateWriter<wire::Measurement>()),
+      status_(node_.dds().CreateWriter<wire::AgentStatus>()),
+      wps_(node_.dds().CreateReader<wire::Waypoint>(nullptr, {FormationPartition(me_.formation)})) {  // its planner only
+  st_.agent_id = id;
+  st_.formation_id = me_.formation;
+  st_.speed_limit_m_s = lo_.agent_speed_m_s;
+  latency_ms_.reserve(static_cast<size_t>(lo_.steps));
+}
 
-  int k0 = 0;
-  if (rejoin) {
-    // A restarted agent takes up from the latest waypoint addressed to it (transient-local),
-    // catching up until no newer one is queued (sampling a simulated truth up to the current
-    // step takes time while the mission goes on).
-    // Only a waypoint it can use: inside the domain, and of a step of this mission (a NaN
-    // position crashed the agent, a step beyond the mission made it replay noise draws for ever).
-    auto mine = [&](const wire::Waypoint& x) {
-      return x.agent_id == id && InsideDomain(x.x_m, x.y_m, lx, ly) && x.step >= 0 && x.step < lo.steps;
-    };
-    st.health = wire::kHealthRejoining;  // tells the fusion to wait for this agent again
-    status->Write(st);
-    wire::Waypoint w;
-    if (!wps->TakeIf(&w, node.agent_timeout(), mine))
-      throw std::runtime_error("rejoin: no waypoint for agent " + std::to_string(id) + " arrived");
-    int replayed = 0;
-    for (;;) {
-      while (wps->TakeIf(&w, std::chrono::milliseconds(0), mine)) {}  // the newest queued
-      const int target_step = node.realtime() ? std::max(w.step, node.NextStep()) : w.step;
-      if (target_step <= k0 && replayed > 0) break;
-      k0 = target_step;
-      pos = Eigen::Vector2d(w.x_m, w.y_m);
-      // One noise draw per step: replay the draws of the steps missed, so the stream stays aligned.
-      for (; replayed < k0; ++replayed) sensor.Measure(pos.x(), pos.y(), replayed * lo.ts_s);
+int AgentNode::Rejoin() {
+  // Catching up until no newer waypoint is queued (sampling a simulated truth up to the current
+  // step takes time while the mission goes on). Only a waypoint it can use: inside the domain,
+  // and of a step of this mission (a NaN position crashed the agent, a step beyond the mission
+  // made it replay noise draws for ever).
+  auto mine = [&](const wire::Waypoint& x) { return Mine(x) && x.step >= 0 && x.step < lo_.steps; };
+  st_.health = wire::kHealthRejoining;  // tells the fusion to wait for this agent again
+  status_->Write(st_);
+  wire::Waypoint w;
+  if (!wps_->TakeIf(&w, node_.agent_timeout(), mine))
+    throw std::runtime_error("rejoin: no waypoint for agent " + std::to_string(id_) + " arrived");
+  int k0 = 0, replayed = 0;
+  for (;;) {
+    while (wps_->TakeIf(&w, std::chrono::milliseconds(0), mine)) {}  // the newest queued
+    const int target_step = node_.realtime() ? std::max(w.step, node_.NextStep()) : w.step;
+    if (target_step <= k0 && replayed > 0) break;
+    k0 = target_step;
+    pos_ = Eigen::Vector2d(w.x_m, w.y_m);
+    // One noise draw per step: replay the draws of the steps missed, so the stream stays aligned.
+    for (; replayed < k0; ++replayed) sensor_.Measure(pos_.x(), pos_.y(), replayed * lo_.ts_s);
+  }
+  std::cerr << "coplan-agent " << id_ << ": rejoined at step " << k0 << "\n";
+  st_.health = wire::kHealthOk;
+  target_ = pos_;
+  return k0;
+}
+
+void AgentNode::AwaitPeers() {
+  // Readers of its readings and status: the fusions (central) and the mapper (status; readings
+  // when its estimator is fed them); its waypoints' writer: the formation's planner.
+  const int fusions = lo_.consensus ? 0 : static_cast<int>(lo_.formations.size());
+  const bool mapper_reads = lo_.estimator != EstimatorKind::kPaper;
+  std::vector<PeerNeed> needs = {Need("Waypoint writers (the planner)", *wps_, 1), Need("AgentStatus readers (fusion, mapper)", *status_, fusions + 1),
+                                 Need("Measurement readers (fusion, mapper)", *meas_, fusions + (mapper_reads ? 1 : 0))};
+  if (consensus_)
+    for (auto& n : consensus_->Needs(static_cast<int>(AgentLayout(lo_).size()))) needs.push_back(std::move(n));
+  node_.AwaitPeers("coplan-agent " + std::to_string(id_), needs);
+}
+
+void AgentNode::CatchUp(int next, int to) {
+  std::cerr << "coplan-agent " << id_ << ": fell behind at step " << next << "; rejoining at step " << to << "\n";
+  for (int j = next; j < to; ++j) sensor_.Measure(pos_.x(), pos_.y(), j * lo_.ts_s);
+  st_.health = wire::kHealthRejoining;  // tells the fusion to wait for this agent again
+  st_.step = to;
+  status_->Write(st_);
+  st_.health = wire::kHealthOk;
+}
+
+void AgentNode::Measure(int k) {
+  wire::Measurement m;
+  m.agent_id = id_;
+  m.formation_id = me_.formation;
+  m.step = k;
+  m.stamp_ns = node_.Stamp(k);
+  m.x_m = pos_.x();
+  m.y_m = pos_.y();
+  m.value = sensor_.Measure(pos_.x(), pos_.y(), k * lo_.ts_s);
+  m.noise_std = lo_.sensor.noise_std;
+  m.valid = std::isfinite(m.value);
+  written_ = std::chrono::steady_clock::now();
+  meas_->Write(m);
+  if (consensus_) consensus_->Step(k, pos_, m.valid ? m.value : NAN);
+  st_.step = k;
+  st_.stamp_ns = m.stamp_ns;
+  st_.rejected_waypoints = static_cast<uint32_t>(rejected_waypoints_ + wps_->refused());  // outside the domain + refused on reception
+  st_.x_m = pos_.x();
+  st_.y_m = pos_.y();
+  status_->Write(st_);
+}
+
+int AgentNode::AwaitWaypoint(int k) {
+  // The waypoint of k+1, or a newer one (this agent fell behind: the mission went on); never
+  // one outside the domain (InsideDomain is false for a NaN too): it is dropped and counted,
+  // so it neither moves the agent nor stands in for the planner's (nor makes it skip ahead).
+  wps_->Discard([&](const wire::Waypoint& x) {
+    if (x.agent_id != id_ || InsideDomain(x.x_m, x.y_m, lx_, ly_)) return false;
+    if (IsPowerOfTen(++rejected_waypoints_))
+      std::cerr << "coplan-agent " << id_ << ": a waypoint for step " << x.step << " at (" << x.x_m << ", " << x.y_m
+                << ") is outside the domain [0, " << lx_ << "] x [0, " << ly_ << "]: not followed; " << rejected_waypoints_ << " so far\n";
+    return true;
+  });
+  auto mine = [&](const wire::Waypoint& x) { return Mine(x) && x.step >= k + 1; };
+  const auto wait = node_.realtime() ? node_.WaitFor(k, 1.0) : node_.WaitFor(k, 0);
+  // Consensus: once the planner has been heard, it gets the agent timeout; then the agent plans
+  // for itself (its shadow of the planner).
+  // (twice: the planner may itself be waiting out a silent mapper for one agent timeout)
+  const auto wp_wait = consensus_ && planner_heard_ && !node_.realtime() ? 2 * node_.agent_timeout() : wait;
+  wire::Waypoint w;
+  const bool got_wp = !planner_lost_ && wps_->TakeIf(&w, wp_wait, mine);
+  const Eigen::Vector2d shadow = consensus_ ? consensus_->ShadowWaypoint(k) : Eigen::Vector2d::Zero();
+  if (got_wp && !node_.realtime()) {
+    while (wps_->TakeIf(&w, std::chrono::milliseconds(0), mine)) {}  // the newest queued
+    if (w.step > k + 1) {
+      CatchUp(k + 1, w.step);
+      k = w.step - 1;  // the move is this waypoint's; the next reading is of its step
     }
-    std::cerr << "coplan-agent " << id << ": rejoined at step " << k0 << "\n";
-    st.health = wire::kHealthOk;
   }
-  std::unique_ptr<ConsensusLink> consensus;
-  if (lo.consensus) {
-    if (rejoin) throw InputError("--rejoin: not supported in consensus mode (a share cannot catch up its neighbours' history)");
-    consensus = std::make_unique<ConsensusLink>(node, id, me);
+  if (got_wp) {
+    planner_heard_ = true;
+    latency_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written_).count());
+    target_ = Eigen::Vector2d(w.x_m, w.y_m);
+  } else if (consensus_ && planner_heard_) {
+    if (!planner_lost_) std::cerr << "coplan-agent " << id_ << ": planner silent at step " << k << ", planning locally\n";
+    planner_lost_ = true;
+    target_ = shadow;
+    ++st_.missed_steps;
+  } else {
+    ++st_.missed_steps;
+    if (!node_.realtime()) throw std::runtime_error("no waypoint for step " + std::to_string(k + 1) + " within runtime.step_timeout_s");
   }
-  {
-    // Readers of its readings and status: the fusions (central) and the mapper (status; readings
-    // with the ensemble estimator); its waypoints' writer: the formation's planner.
-    const int fusions = lo.consensus ? 0 : static_cast<int>(lo.formations.size());
-    const bool ensemble = node.scenario().estimator().kind() == "ensemble";
-    std::vector<PeerNeed> needs = {Need("Waypoint writers (the planner)", *wps, 1), Need("AgentStatus readers (fusion, mapper)", *status, fusions + 1),
-                                   Need("Measurement readers (fusion, mapper)", *meas, fusions + (ensemble ? 1 : 0))};
-    if (consensus)
-      for (auto& n : consensus->Needs(static_cast<int>(layout.size()))) needs.push_back(std::move(n));
-    node.AwaitPeers("coplan-agent " + std::to_string(id), needs);
-  }
-  Eigen::Vector2d target = pos;
-  bool planner_heard = false, planner_lost = false;
-  long long rejected_waypoints = 0;
-  std::vector<double> latency_ms;
-  latency_ms.reserve(static_cast<size_t>(lo.steps));
-  // An agent that fell behind the mission (stopped, SIGSTOP/SIGCONT, or starved of CPU) skips
-  // from step `next` to step `to`, taking the noise draws of the steps it missed (one per step,
-  // so the stream stays aligned), and says it is rejoining.
-  auto catch_up = [&](int next, int to) {
-    std::cerr << "coplan-agent " << id << ": fell behind at step " << next << "; rejoining at step " << to << "\n";
-    for (int j = next; j < to; ++j) sensor.Measure(pos.x(), pos.y(), j * lo.ts_s);
-    st.health = wire::kHealthRejoining;  // tells the fusion to wait for this agent again
-    st.step = to;
-    status->Write(st);
-    st.health = wire::kHealthOk;
-  };
-  for (int k = k0; k < lo.steps; ++k) {
-    if (node.realtime()) {
-      const int now = node.NextStep() - 1;  // the step under way
-      if (now > k + 1 && now < lo.steps) {
-        catch_up(k, now);
+  // Drop waypoints of steps already past (others' or stale ones).
+  wps_->Discard([&](const wire::Waypoint& x) { return x.agent_id != id_ || x.step <= k + 1; });
+  return k;
+}
+
+void AgentNode::WriteLatency(const std::string& path) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("--latency-out " + path + ": cannot write");
+  const size_t n = latency_ms_.size();
+  const double p50 = Percentile(latency_ms_, 50), p99 = Percentile(latency_ms_, 99), mx = Percentile(latency_ms_, 100);
+  f << "{\"agent_id\": " << id_ << ", \"mode\": \"" << (node_.realtime() ? "realtime" : "lockstep") << "\", \"samples\": " << n
+    << ", \"p50_ms\": " << p50 << ", \"p99_ms\": " << p99 << ", \"max_ms\": " << mx << "}\n";
+}
+
+int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::string& share_out) {
+  if (lo_.consensus && rejoin)
+    throw InputError("--rejoin: not supported in consensus mode (a share cannot catch up its neighbours' history)");
+  const int k0 = rejoin ? Rejoin() : 0;
+  if (lo_.consensus) consensus_ = std::make_unique<ConsensusLink>(node_, id_, me_);
+  AwaitPeers();
+  for (int k = k0; k < lo_.steps; ++k) {
+    if (node_.realtime()) {
+      const int now = node_.NextStep() - 1;  // the step under way
+      if (now > k + 1 && now < lo_.steps) {
+        CatchUp(k, now);
         k = now;
       }
-      node.SleepUntil(k, 0.0);
+      node_.SleepUntil(k, 0.0);
     }
-    node.AtStep(k);
-    wire::Measurement m;
-    m.agent_id = id;
-    m.formation_id = me.formation;
-    m.step = k;
-    m.stamp_ns = node.Stamp(k);
-    m.x_m = pos.x();
-    m.y_m = pos.y();
-    m.value = sensor.Measure(pos.x(), pos.y(), k * lo.ts_s);
-    m.noise_std = lo.sensor.noise_std;
-    m.valid = std::isfinite(m.value);
-    const auto written = std::chrono::steady_clock::now();
-    meas->Write(m);
-    if (consensus) consensus->Step(k, pos, m.valid ? m.value : NAN);
-    st.step = k;
-    st.stamp_ns = m.stamp_ns;
-    st.rejected_waypoints = static_cast<uint32_t>(rejected_waypoints + wps->refused());  // outside the domain + refused on reception
-    st.x_m = pos.x();
-    st.y_m = pos.y();
-    status->Write(st);
+    node_.AtStep(k);
+    Measure(k);
     // The truth of the next step is simulated now, while the waypoint is awaited, not after the
     // tick (in real time that cost would fall inside the fusion's deadline).
-    truth->Prepare((k + 1) * lo.ts_s);
-    // Waypoint for k+1: in lockstep wait for it; in realtime take it if it came by the next tick.
-    wire::Waypoint w;
-    // The waypoint of k+1, or a newer one (this agent fell behind: the mission went on); never
-    // one outside the domain (InsideDomain is false for a NaN too): it is dropped and counted,
-    // so it neither moves the agent nor stands in for the planner's (nor makes it skip ahead).
-    wps->Discard([&](const wire::Waypoint& x) {
-      if (x.agent_id != id || InsideDomain(x.x_m, x.y_m, lx, ly)) return false;
-      if (IsPowerOfTen(++rejected_waypoints))
-        std::cerr << "coplan-agent " << id << ": a waypoint for step " << x.step << " at (" << x.x_m << ", " << x.y_m
-                  << ") is outside the domain [0, " << lx << "] x [0, " << ly << "]: not followed; " << rejected_waypoints << " so far\n";
-      return true;
-    });
-    auto mine = [&](const wire::Waypoint& x) { return x.agent_id == id && x.step >= k + 1 && InsideDomain(x.x_m, x.y_m, lx, ly); };
-    const auto wait = node.realtime() ? node.WaitFor(k, 1.0) : node.WaitFor(k, 0);
-    // Consensus: once the planner has been heard, it gets the agent timeout; then the agent plans
-    // for itself (its shadow of the planner).
-    // (twice: the planner may itself be waiting out a silent mapper for one agent timeout)
-    const auto wp_wait = consensus && planner_heard && !node.realtime() ? 2 * node.agent_timeout() : wait;
-    const bool got_wp = !planner_lost && wps->TakeIf(&w, wp_wait, mine);
-    const Eigen::Vector2d shadow = consensus ? consensus->ShadowWaypoint(k) : Eigen::Vector2d::Zero();
-    if (got_wp && !node.realtime()) {
-      while (wps->TakeIf(&w, std::chrono::milliseconds(0), mine)) {}  // the newest queued
-      if (w.step > k + 1) {
-        catch_up(k + 1, w.step);
-        k = w.step - 1;  // the move below is this waypoint's; the next reading is of its step
-      }
-    }
-    if (got_wp) {
-      planner_heard = true;
-      latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written).count());
-      target = Eigen::Vector2d(w.x_m, w.y_m);
-    } else if (consensus && planner_heard) {
-      if (!planner_lost) std::cerr << "coplan-agent " << id << ": planner silent at step " << k << ", planning locally\n";
-      planner_lost = true;
-      target = shadow;
-      ++st.missed_steps;
-    } else {
-      ++st.missed_steps;
-      if (!node.realtime()) throw std::runtime_error("no waypoint for step " + std::to_string(k + 1) + " within runtime.step_timeout_s");
-    }
-    // Drop waypoints of steps already past (others' or stale ones).
-    wps->Discard([&](const wire::Waypoint& x) { return x.agent_id != id || x.step <= k + 1; });
-    pos = MoveToward(pos, target, lo.agent_speed_m_s, lo.ts_s);
+    truth_->Prepare((k + 1) * lo_.ts_s);
+    k = AwaitWaypoint(k);
+    pos_ = MoveToward(pos_, target_, lo_.agent_speed_m_s, lo_.ts_s);
   }
-  if (!latency_out.empty()) {
-    std::ofstream f(latency_out);
-    if (!f) throw std::runtime_error("--latency-out " + latency_out + ": cannot write");
-    const size_t n = latency_ms.size();
-    const double p50 = Percentile(latency_ms, 50), p99 = Percentile(latency_ms, 99), mx = Percentile(latency_ms, 100);
-    f << "{\"agent_id\": " << id << ", \"mode\": \"" << (node.realtime() ? "realtime" : "lockstep") << "\", \"samples\": " << n
-      << ", \"p50_ms\": " << p50 << ", \"p99_ms\": " << p99 << ", \"max_ms\": " << mx << "}\n";
-  }
-  if (consensus && !share_out.empty()) consensus->WriteSummary(share_out);
-  st.health = wire::kHealthOk;
-  status->Write(st);
-  meas->WaitForAcks(std::chrono::seconds(2));
-  status->WaitForAcks(std::chrono::seconds(2));
+  if (!latency_out.empty()) WriteLatency(latency_out);
+  if (consensus_ && !share_out.empty()) consensus_->WriteSummary(share_out);
+  st_.health = wire::kHealthOk;
+  status_->Write(st_);
+  meas_->WaitForAcks(std::chrono::seconds(2));
+  status_->WaitForAcks(std::chrono::seconds(2));
   return kExitOk;
+}
+
+}  // namespace
+
+int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_out, const std::string& share_out) {
+  AgentNode agent(a, id);
+  return agent.Run(rejoin, latency_out, share_out);
 }
 
 }  // namespace coplan

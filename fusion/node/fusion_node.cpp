@@ -2,145 +2,211 @@
 #include "fusion_node.hpp"
 
 #include <cmath>
-#include <map>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <set>
 
 #include "coplan/formation_fusion.hpp"
 
 namespace coplan {
 
-int RunFusion(const NodeArgs& a, int formation) {
-  Node node(a, ParticipantName("fusion", formation));
-  const LoopOptions& lo = node.loop();
-  CheckFormation(lo, formation);
-  const std::vector<int> ids = AgentsOf(lo, formation);
-  const std::vector<std::string> terms = TermList(node.scenario());
-  FormationFusion fusion(lo.kf, lo.terms, lo.rls);
-  auto meas = node.dds().CreateReader<wire::Measurement>();
-  auto status = node.dds().CreateReader<wire::AgentStatus>();
-  auto est_w = node.dds().CreateWriter<wire::CenterEstimate>();
-  auto par_w = node.dds().CreateWriter<wire::Parameters>();
-  const int agents = static_cast<int>(AgentLayout(lo).size()), formations = static_cast<int>(lo.formations.size());
-  node.AwaitPeers("coplan-fusion " + std::to_string(formation),
-                  {Need("Measurement writers (the agents)", *meas, agents), Need("AgentStatus writers (the agents)", *status, agents),
-                   Need("CenterEstimate readers (the mapper and planners)", *est_w, 1 + formations),
-                   Need("Parameters readers (the mapper)", *par_w, 1)});
+namespace {
 
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<Eigen::Vector2d> pos(ids.size());
-  std::vector<double> val(ids.size());
-  std::set<int> lost;   // agents given up on (lockstep): not waited for again until they speak
-  std::set<int> heard;  // agents heard at least once: only those are given up on after agent_timeout
-  long long late = 0;
-  long long conflicts = 0;  // second readings of an (agent, step) that differ from the first
+// One formation's cooperative KF + RLS: collect the readings -> filter -> publish.
+class FusionNode {
+ public:
+  FusionNode(const NodeArgs& a, int formation);
+  int Run();
+
+ private:
+  void AwaitPeers();
+  // A lost agent announcing that it rejoins (AgentStatus.health = rejoining) is waited for again.
+  void HearRejoining();
+  // How long to wait for the next reading of step k: lockstep waits for every live agent (an
+  // agent not yet heard from may still be starting: the step timeout; a heard one: the agent
+  // timeout; lost ones only briefly); real time waits until the phase deadline.
+  std::chrono::milliseconds ReadingWait(int k) const;
+  // The readings of step k into pos_, val_, have_.
+  void Collect(int k);
+  // Late and second readings after step k's collection; returns the agents missing at step k.
+  std::vector<int32_t> Settle(int k);
+  void Publish(int k, const std::vector<int32_t>& lost_now);
+  int SlotOf(int agent) const;
+  // A second reading of (agent, step): the first stands; one that differs is a conflict.
+  void CountConflict(const wire::Measurement& m, const Eigen::Vector2d& p, double v);
+
+  Node node_;
+  const LoopOptions& lo_;
+  const int formation_;
+  const std::vector<int> ids_;
+  const std::vector<std::string> terms_;
+  FormationFusion fusion_;
+  std::unique_ptr<Reader<wire::Measurement>> meas_;
+  std::unique_ptr<Reader<wire::AgentStatus>> status_;
+  std::unique_ptr<Writer<wire::CenterEstimate>> est_w_;
+  std::unique_ptr<Writer<wire::Parameters>> par_w_;
+  std::vector<Eigen::Vector2d> pos_;
+  std::vector<double> val_;
+  std::vector<bool> have_;
+  std::set<int> lost_;   // agents given up on (lockstep): not waited for again until they speak
+  std::set<int> heard_;  // agents heard at least once: only those are given up on after agent_timeout
+  long long late_ = 0;
+  long long conflicts_ = 0;  // second readings of an (agent, step) that differ from the first
   // The readings taken at the last steps, to tell a late second reading from a repeat.
-  constexpr int kConflictSteps = 8;
+  static constexpr int kConflictSteps = 8;
   struct Taken {
     std::vector<Eigen::Vector2d> pos;
     std::vector<double> val;
     std::vector<bool> have;
   };
-  std::map<int, Taken> taken;
-  bool identifiable = true;  // the filter's verdict at the last step (logged when it changes)
-  for (int k = 0; k < lo.steps; ++k) {
-    node.AtStep(k);
-    std::fill(pos.begin(), pos.end(), Eigen::Vector2d(nan, nan));
-    std::fill(val.begin(), val.end(), nan);
-    std::vector<bool> have(ids.size(), false);
-    size_t got = 0;
-    auto slot_of = [&](int agent) -> int {
-      for (size_t i = 0; i < ids.size(); ++i)
-        if (ids[i] == agent) return static_cast<int>(i);
-      return -1;
-    };
-    auto want = [&](const wire::Measurement& m) { return m.formation_id == formation && m.step == k; };
-    // A second reading of (agent, step): the first stands; one that differs is a conflict.
-    auto count_conflict = [&](const wire::Measurement& m, const Eigen::Vector2d& p, double v) {
-      const bool same = m.x_m == p.x() && m.y_m == p.y() && (m.valid ? m.value == v : std::isnan(v));
-      if (!same && ++conflicts == 1)
-        std::cerr << "coplan-fusion " << formation << ": agent " << m.agent_id << " step " << m.step << ": a second, different reading (first kept; counted)\n";
-    };
-    // A lost agent announcing that it rejoins (AgentStatus.health = rejoining) is waited for again.
-    {
-      wire::AgentStatus st;
-      while (status->Take(&st, std::chrono::milliseconds(0)))
-        if (st.formation_id == formation && st.health == wire::kHealthRejoining && lost.erase(st.agent_id))
-          std::cerr << "coplan-fusion " << formation << ": agent " << st.agent_id << " is rejoining\n";
-    }
-    // Lockstep: wait for every live agent, lost ones only briefly; realtime: until the deadline.
-    while (got < ids.size()) {
-      const bool only_lost_missing = [&] {
-        for (size_t i = 0; i < ids.size(); ++i)
-          if (!have[i] && !lost.count(ids[i])) return false;
-        return true;
-      }();
-      // An agent not yet heard from may still be starting: it gets the step timeout.
-      bool unheard_missing = false;
-      for (size_t i = 0; i < ids.size(); ++i) unheard_missing |= !have[i] && !heard.count(ids[i]);
-      std::chrono::milliseconds wait = node.realtime()        ? node.WaitFor(k, 0.35)
-                                       : only_lost_missing    ? std::chrono::milliseconds(0)
-                                       : unheard_missing      ? node.WaitFor(k, 0)
-                                                              : node.agent_timeout();
-      wire::Measurement m;
-      if (!meas->TakeIf(&m, wait, want)) break;
-      const int i = slot_of(m.agent_id);
-      if (i < 0) continue;
-      if (have[i]) {
-        count_conflict(m, pos[i], val[i]);
-        continue;
-      }
-      have[i] = true;
-      ++got;
-      heard.insert(m.agent_id);
-      lost.erase(m.agent_id);
-      if (m.valid) {
-        pos[i] = Eigen::Vector2d(m.x_m, m.y_m);
-        val[i] = m.value;
-      } else {
-        pos[i] = Eigen::Vector2d(m.x_m, m.y_m);
-      }
-    }
-    meas->Discard([&](const wire::Measurement& m) { return m.formation_id != formation; });
-    // A lost agent that speaks again (a restarted agent rejoining) is waited for from now on.
-    meas->ForEach([&](const wire::Measurement& m) {
-      if (lost.erase(m.agent_id)) std::cerr << "coplan-fusion " << formation << ": agent " << m.agent_id << " is back (step " << m.step << ")\n";
-    });
-    // Second readings still queued of this step or of the last kConflictSteps (they came after
-    // the step had all it waited for): compared with the readings taken.
-    taken[k] = {pos, val, have};
-    while (!taken.empty() && taken.begin()->first < k - kConflictSteps) taken.erase(taken.begin());
-    meas->ForEach([&](const wire::Measurement& m) {
-      const auto t = taken.find(m.step);
-      const int i = t == taken.end() ? -1 : slot_of(m.agent_id);
-      if (i >= 0 && t->second.have[i]) count_conflict(m, t->second.pos[i], t->second.val[i]);
-    });
-    late += static_cast<long long>(meas->Discard([&](const wire::Measurement& m) { return m.step <= k; }));
-    std::vector<int32_t> lost_now;
-    for (size_t i = 0; i < ids.size(); ++i) {
-      if (have[i]) continue;
-      lost_now.push_back(ids[i]);
-      if (!lost.count(ids[i]) && !node.realtime())
-        std::cerr << "coplan-fusion " << formation << ": agent " << ids[i] << " silent at step " << k << ", going on without it\n";
-      if (!node.realtime()) lost.insert(ids[i]);
-    }
-    fusion.Step(pos, val);
-    ReportIdentifiability("coplan-fusion " + std::to_string(formation), fusion.kf(), k, &identifiable);
-    if (!fusion.kf().initialized()) continue;  // no reading yet (real time): nothing to publish for step k
-    const KfStatus& ks = fusion.kf().status();
-    wire::CenterEstimate we = ToWire(fusion.estimate(), formation, k, node.Stamp(k),
-                                     static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now);
-    we.refused_readings = static_cast<uint32_t>(meas->refused());
-    we.conflicting_readings = static_cast<uint32_t>(conflicts);
-    if (!est_w->Write(we)) std::cerr << "coplan-fusion " << formation << ": CenterEstimate write failed at step " << k << "\n";
-    if (!par_w->Write(ToWire(fusion.rls(), terms, formation, k, node.Stamp(k))))
-      std::cerr << "coplan-fusion " << formation << ": Parameters write failed at step " << k << "\n";
+  std::map<int, Taken> taken_;
+  bool identifiable_ = true;  // the filter's verdict at the last step (logged when it changes)
+};
+
+int CheckedFormation(const LoopOptions& lo, int formation) {
+  CheckFormation(lo, formation);
+  return formation;
+}
+
+FusionNode::FusionNode(const NodeArgs& a, int formation)
+    : node_(a, ParticipantName("fusion", formation)),
+      lo_(node_.loop()),
+      formation_(CheckedFormation(lo_, formation)),
+      ids_(AgentsOf(lo_, formation)),
+      terms_(TermList(node_.scenario())),
+      fusion_(lo_.kf, lo_.terms, lo_.rls),
+      meas_(node_.dds().CreateReader<wire::Measurement>()),
+      status_(node_.dds().CreateReader<wire::AgentStatus>()),
+      est_w_(node_.dds().CreateWriter<wire::CenterEstimate>()),
+      par_w_(node_.dds().CreateWriter<wire::Parameters>()),
+      pos_(ids_.size()),
+      val_(ids_.size()),
+      have_(ids_.size()) {}
+
+void FusionNode::AwaitPeers() {
+  const int agents = static_cast<int>(AgentLayout(lo_).size()), formations = static_cast<int>(lo_.formations.size());
+  node_.AwaitPeers("coplan-fusion " + std::to_string(formation_),
+                   {Need("Measurement writers (the agents)", *meas_, agents), Need("AgentStatus writers (the agents)", *status_, agents),
+                    Need("CenterEstimate readers (the mapper and planners)", *est_w_, 1 + formations),
+                    Need("Parameters readers (the mapper)", *par_w_, 1)});
+}
+
+int FusionNode::SlotOf(int agent) const {
+  for (size_t i = 0; i < ids_.size(); ++i)
+    if (ids_[i] == agent) return static_cast<int>(i);
+  return -1;
+}
+
+void FusionNode::CountConflict(const wire::Measurement& m, const Eigen::Vector2d& p, double v) {
+  const bool same = m.x_m == p.x() && m.y_m == p.y() && (m.valid ? m.value == v : std::isnan(v));
+  if (!same && ++conflicts_ == 1)
+    std::cerr << "coplan-fusion " << formation_ << ": agent " << m.agent_id << " step " << m.step << ": a second, different reading (first kept; counted)\n";
+}
+
+void FusionNode::HearRejoining() {
+  wire::AgentStatus st;
+  while (status_->Take(&st, std::chrono::milliseconds(0)))
+    if (st.formation_id == formation_ && st.health == wire::kHealthRejoining && lost_.erase(st.agent_id))
+      std::cerr << "coplan-fusion " << formation_ << ": agent " << st.agent_id << " is rejoining\n";
+}
+
+std::chrono::milliseconds FusionNode::ReadingWait(int k) const {
+  if (node_.realtime()) return node_.WaitFor(k, 0.35);
+  bool only_lost_missing = true, unheard_missing = false;
+  for (size_t i = 0; i < ids_.size(); ++i) {
+    if (have_[i]) continue;
+    only_lost_missing &= lost_.count(ids_[i]) > 0;
+    unheard_missing |= !heard_.count(ids_[i]);
   }
-  est_w->WaitForAcks(std::chrono::seconds(2));
-  par_w->WaitForAcks(std::chrono::seconds(2));
-  if (late > 0) std::cerr << "coplan-fusion " << formation << ": " << late << " late measurement(s) dropped\n";
+  if (only_lost_missing) return std::chrono::milliseconds(0);
+  return unheard_missing ? node_.WaitFor(k, 0) : node_.agent_timeout();
+}
+
+void FusionNode::Collect(int k) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::fill(pos_.begin(), pos_.end(), Eigen::Vector2d(nan, nan));
+  std::fill(val_.begin(), val_.end(), nan);
+  std::fill(have_.begin(), have_.end(), false);
+  auto want = [&](const wire::Measurement& m) { return m.formation_id == formation_ && m.step == k; };
+  for (size_t got = 0; got < ids_.size();) {
+    wire::Measurement m;
+    if (!meas_->TakeIf(&m, ReadingWait(k), want)) break;
+    const int i = SlotOf(m.agent_id);
+    if (i < 0) continue;
+    if (have_[i]) {
+      CountConflict(m, pos_[i], val_[i]);
+      continue;
+    }
+    have_[i] = true;
+    ++got;
+    heard_.insert(m.agent_id);
+    lost_.erase(m.agent_id);
+    pos_[i] = Eigen::Vector2d(m.x_m, m.y_m);
+    if (m.valid) val_[i] = m.value;
+  }
+}
+
+std::vector<int32_t> FusionNode::Settle(int k) {
+  meas_->Discard([&](const wire::Measurement& m) { return m.formation_id != formation_; });
+  // A lost agent that speaks again (a restarted agent rejoining) is waited for from now on.
+  meas_->ForEach([&](const wire::Measurement& m) {
+    if (lost_.erase(m.agent_id)) std::cerr << "coplan-fusion " << formation_ << ": agent " << m.agent_id << " is back (step " << m.step << ")\n";
+  });
+  // Second readings still queued of this step or of the last kConflictSteps (they came after
+  // the step had all it waited for): compared with the readings taken.
+  taken_[k] = {pos_, val_, have_};
+  while (!taken_.empty() && taken_.begin()->first < k - kConflictSteps) taken_.erase(taken_.begin());
+  meas_->ForEach([&](const wire::Measurement& m) {
+    const auto t = taken_.find(m.step);
+    const int i = t == taken_.end() ? -1 : SlotOf(m.agent_id);
+    if (i >= 0 && t->second.have[i]) CountConflict(m, t->second.pos[i], t->second.val[i]);
+  });
+  late_ += static_cast<long long>(meas_->Discard([&](const wire::Measurement& m) { return m.step <= k; }));
+  std::vector<int32_t> lost_now;
+  for (size_t i = 0; i < ids_.size(); ++i) {
+    if (have_[i]) continue;
+    lost_now.push_back(ids_[i]);
+    if (!lost_.count(ids_[i]) && !node_.realtime())
+      std::cerr << "coplan-fusion " << formation_ << ": agent " << ids_[i] << " silent at step " << k << ", going on without it\n";
+    if (!node_.realtime()) lost_.insert(ids_[i]);
+  }
+  return lost_now;
+}
+
+void FusionNode::Publish(int k, const std::vector<int32_t>& lost_now) {
+  const KfStatus& ks = fusion_.kf().status();
+  wire::CenterEstimate we = ToWire(fusion_.estimate(), formation_, k, node_.Stamp(k),
+                                   static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now);
+  we.refused_readings = static_cast<uint32_t>(meas_->refused());
+  we.conflicting_readings = static_cast<uint32_t>(conflicts_);
+  if (!est_w_->Write(we)) std::cerr << "coplan-fusion " << formation_ << ": CenterEstimate write failed at step " << k << "\n";
+  if (!par_w_->Write(ToWire(fusion_.rls(), terms_, formation_, k, node_.Stamp(k))))
+    std::cerr << "coplan-fusion " << formation_ << ": Parameters write failed at step " << k << "\n";
+}
+
+int FusionNode::Run() {
+  AwaitPeers();
+  for (int k = 0; k < lo_.steps; ++k) {
+    node_.AtStep(k);
+    HearRejoining();
+    Collect(k);
+    const std::vector<int32_t> lost_now = Settle(k);
+    fusion_.Step(pos_, val_);
+    ReportIdentifiability("coplan-fusion " + std::to_string(formation_), fusion_.kf(), k, &identifiable_);
+    if (fusion_.kf().initialized()) Publish(k, lost_now);  // else no reading yet (real time): nothing for step k
+  }
+  est_w_->WaitForAcks(std::chrono::seconds(2));
+  par_w_->WaitForAcks(std::chrono::seconds(2));
+  if (late_ > 0) std::cerr << "coplan-fusion " << formation_ << ": " << late_ << " late measurement(s) dropped\n";
   return kExitOk;
+}
+
+}  // namespace
+
+int RunFusion(const NodeArgs& a, int formation) {
+  FusionNode fusion(a, formation);
+  return fusion.Run();
 }
 
 }  // namespace coplan
