@@ -11,6 +11,20 @@ def load(name):
         return json.load(f)
 
 
+def load_optional(name):
+    """The results file, or None when that bench has not been run."""
+    try:
+        return load(name)
+    except FileNotFoundError:
+        return None
+
+
+def head(*cols):
+    """A Markdown table's header row and rule."""
+    w("| " + " | ".join(cols) + " |")
+    w("|" + "---|" * len(cols))
+
+
 def fmt(x, d=3):
     if x is None:
         return "n/a"
@@ -34,8 +48,7 @@ w("Reproduce, as root: `bench/run_all.sh 5` (micro-benchmarks, whole runs, basel
 
 # Micro.
 w("## Micro-benchmarks (one core)\n")
-w("| benchmark | time per step | rate |")
-w("|---|---|---|")
+head('benchmark', 'time per step', 'rate')
 for b in micro["benchmarks"]:
     if b.get("run_type") == "aggregate":
         continue
@@ -55,8 +68,7 @@ w("`SteadyStateAllocations.*`; a positive control shows the counter sees Eigen a
 w("## Whole runs\n")
 s = whole["coplan_sim"]
 w(f"Medians of {whole['runs']} runs, default.json ({whole['steps']} steps).\n")
-w("| run | wall (s) | steps/s | ratio to coplan-sim |")
-w("|---|---|---|---|")
+head('run', 'wall (s)', 'steps/s', 'ratio to coplan-sim')
 w(f"| coplan-sim | {fmt(s['wall_s_median'])} | {fmt(s['steps_per_s'], 0)} | 1 |")
 for v, x in whole["lockstep"].items():
     w(f"| coplan-launch lockstep, {v} (7 processes, start-up included) | {fmt(x['wall_s_median'])} | {fmt(x['steps_per_s'], 0)} | {fmt(x['ratio_to_sim'])} |")
@@ -65,25 +77,21 @@ if "lockstep_puff_steady" in whole:
     w("The same lockstep runs with the analytic puff as the truth (every agent and the mapper simulate the truth")
     w("for themselves; the 141 x 141 PDE costs about 0.85 ms per step in each of those five processes), start-up")
     w("(a 5-step run) subtracted: the transport's own steady-state rate.\n")
-    w("| vendor | wall (s) | start-up (s) | steady steps/s |")
-    w("|---|---|---|---|")
+    head('vendor', 'wall (s)', 'start-up (s)', 'steady steps/s')
     for v, x in whole["lockstep_puff_steady"].items():
         w(f"| {v} | {fmt(x['wall_s_median'])} | {fmt(x['startup_s_median'])} | {fmt(x['steady_steps_per_s'], 0)} |")
     w("")
 w("Real-time end-to-end latency, an agent's `Measurement(k)` written -> its `Waypoint(k+1)` received (rate 20, loopback):\n")
-w("| vendor | samples | p50 (ms, median of agents) | p99 (ms, worst agent) | max (ms) |")
-w("|---|---|---|---|---|")
+head('vendor', 'samples', 'p50 (ms, median of agents)', 'p99 (ms, worst agent)', 'max (ms)')
 for v, x in whole["latency_realtime_rate20"].items():
     w(f"| {v} | {x['samples']} | {fmt(x['p50_ms_median_of_agents'], 2)} | {fmt(x['p99_ms_worst_agent'], 2)} | {fmt(x['max_ms'], 2)} |")
 w("")
 w("Scaling of coplan-sim:\n")
-w("| formations of 4 | agents | ms per step |")
-w("|---|---|---|")
+head('formations of 4', 'agents', 'ms per step')
 for k, x in whole["scaling_formations"].items():
     w(f"| {k} | {x['agents']} | {fmt(x['ms_per_step'])} |")
 w("")
-w("| map grid | cells | ms per step | us per cell-step |")
-w("|---|---|---|---|")
+head('map grid', 'cells', 'ms per step', 'us per cell-step')
 for k, x in whole["scaling_grid"].items():
     w(f"| {k} x {k} | {x['cells']} | {fmt(x['ms_per_step'])} | {fmt(1e3 * x['ms_per_step'] / x['cells'], 4)} |")
 w("")
@@ -96,8 +104,7 @@ if os.path.exists(sec_path):
     w(f"{sec['scenario']}, plain and secure runs alternating (same machine load), medians of {sec['runs']}; start-up,")
     w("discovery and the authentication handshakes included, as a user sees a run. Traces are equal (`security_test`).")
     w("Compare the ratio: these runs and the whole runs above may come from different sessions of a shared machine.\n")
-    w("| vendor | plain wall (s) | secure wall (s) | plain steps/s | secure steps/s | secure / plain |")
-    w("|---|---|---|---|---|---|")
+    head('vendor', 'plain wall (s)', 'secure wall (s)', 'plain steps/s', 'secure steps/s', 'secure / plain')
     for v in ("fast", "cyclone"):
         x = sec[v]
         w(f"| {v} | {fmt(x['plain_wall_s'])} | {fmt(x['secure_wall_s'])} | {fmt(x['plain_steps_per_s'], 0)} | "
@@ -118,8 +125,7 @@ for sc in ("default", "advection"):
     except FileNotFoundError:
         continue
     w(f"### {sc}\n")
-    w("| method | final rel. RMSE | time-averaged | theta rel. error | ms per step |")
-    w("|---|---|---|---|---|")
+    head('method', 'final rel. RMSE', 'time-averaged', 'theta rel. error', 'ms per step')
     rows = [(names[k], v) for k, v in b["methods"].items()]
     for law in ("lawnmower", "random_walk"):
         try:
@@ -149,8 +155,7 @@ rows = [
     ("latency p99 < 2 ms on loopback", max(x["p99_ms_worst_agent"] for x in lat.values()) < 2,
      ", ".join(f"{v} {x['p99_ms_worst_agent']:.2f} ms" for v, x in lat.items())),
 ]
-w("| target | met | measured |")
-w("|---|---|---|")
+head('target', 'met', 'measured')
 for t, ok, meas in rows:
     w(f"| {t} | {'yes' if ok else '**no**'} | {meas} |")
 w("")
@@ -208,17 +213,13 @@ per_c = (sg["281"]["ms_per_step"] - sg["141"]["ms_per_step"]) / (sg["281"]["cell
 w(f"- Scaling: each further formation of 4 adds {per_f:.3f} ms per step (linear; the shared map and the truth are")
 w(f"  the fixed part); on large grids each further cell adds {1e3 * per_c:.3f} us per step (linear in cells once the")
 w("  fixed per-step cost is amortised; the truth PDE and the observer both sweep the grid).")
-try:
-    lyap = load("lyapunov.json")
-except FileNotFoundError:
-    lyap = None
+lyap = load_optional("lyapunov.json")
 if lyap:
     w("")
     w("## Lyapunov function of Section V (`build/bin/coplan-lyapunov-check`)\n")
     w("default.json without sensor noise, truth theta known: V = (e^2 + dTheta' R^-1 dTheta) / 2 per step; a rise")
     w("counts above 1e-9 V. The paper concludes V never rises; docs/NOTES.md derives the terms its eq. (14) leaves out.\n")
-    w("| run | steps | V rose on | largest rise | V first / max / last | motion term > 0 on | e^2/2 rose on | parameter term rose on |")
-    w("|---|---|---|---|---|---|---|---|")
+    head('run', 'steps', 'V rose on', 'largest rise', 'V first / max / last', 'motion term > 0 on', 'e^2/2 rose on', 'parameter term rose on')
     names = {"paper_law": "eq. (11) as printed (descend, every step)",
              "paper_law_plain_rls": "the same, identifier of eq. (8) (plain RLS, Euler row)",
              "shipped_law": "shipped (ascend, dwell)"}
@@ -226,10 +227,7 @@ if lyap:
         w(f"| {names.get(k, k)} | {x['steps']} | {x['rises']} | {x['largest_rise']:.4g} | "
           f"{x['v_first']:.3g} / {x['v_max']:.4g} / {x['v_last']:.4g} | {x['motion_term_positive']} | "
           f"{x['rises_error_term']} | {x['rises_parameter_term']} |")
-try:
-    seeds = load("seeds.json")
-except FileNotFoundError:
-    seeds = None
+seeds = load_optional("seeds.json")
 if seeds:
     w("")
     w("## Identification over seeds (`bench/seeds.py`)\n")
@@ -237,8 +235,7 @@ if seeds:
     w("closed loop the path). Errors relative to |D| for lap and to |v| for z_x, z_y; \"std\" is the mean of the")
     w("runs' own summary.json `theta.<term>.std`, the identifier's covariance, which treats its rows as")
     w("independent: RMS / std above 1 says by how much that std understates the spread over runs.\n")
-    w("| scenario | term | error per seed | mean | RMS | worst | mean std | RMS / std |")
-    w("|---|---|---|---|---|---|---|---|")
+    head('scenario', 'term', 'error per seed', 'mean', 'RMS', 'worst', 'mean std', 'RMS / std')
     for sc, r in seeds["scenarios"].items():
         for t, x in r["terms"].items():
             per = " ".join(f"{e:+.2f}" for e in x["errors"])
@@ -297,18 +294,14 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         w("noise). The estimators' settings were chosen on the draws above and on seeds 3001..; these draws were")
         w("run once, after, to check that the figures hold on draws not looked at before. Columns as above.\n")
     family_table(fam)
-try:
-    rtm = load("realtime_misses.json")
-except FileNotFoundError:
-    rtm = None
+rtm = load_optional("realtime_misses.json")
 if rtm:
     w("")
     w("## Real time at rate 20, per estimator (`bench/realtime_misses.py`)\n")
     w(f"{rtm['runs']} realtime runs of default.json per estimator ({rtm['dds']}), each in its own network namespace on this")
     w("2-core machine. Totals over the runs of what the mission missed; \"theta = lockstep\" counts the runs whose")
     w("theta-hat is bit-identical to coplan-sim's (a run that missed nothing computes the same numbers).\n")
-    w("| estimator | runs ok | readings missed | measurements missed (raw-reading estimators) | estimates / parameters missed | waypoints missed | agents lost | theta = lockstep |")
-    w("|---|---|---|---|---|---|---|---|")
+    head('estimator', 'runs ok', 'readings missed', 'measurements missed (raw-reading estimators)', 'estimates / parameters missed', 'waypoints missed', 'agents lost', 'theta = lockstep')
     for est, rows in rtm["estimators"].items():
         ok = [r for r in rows if "failed" not in r]
         tot = lambda k: f"{sum(r[k] for r in ok):g}"

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <functional>
+
 #include "coplan/scenario.hpp"
 
 namespace coplan {
@@ -25,6 +28,67 @@ TEST(Scenario, DefaultsAreValidAndDocumented) {
   EXPECT_EQ(o.formations.size(), 1u);
   EXPECT_EQ(o.formations[0].offsets.size(), 4u);
   EXPECT_DOUBLE_EQ(o.observer.grid.dx, 3.5 / 70);
+}
+
+// Every number with a (range) in the schema: a value just outside it is refused naming the key
+// and the range, and (a closed bound) the bound itself is accepted. Walks the schema, so a range
+// added to scenario.proto is tested without a new line here.
+TEST(Scenario, EveryRangedKeyRefusesAValueJustOutsideItsRange) {
+  namespace pb = google::protobuf;
+  int ranged = 0;
+  // Visits every ranged double field below message type d, with the path of keys to it.
+  std::function<void(const pb::Descriptor*, std::vector<const pb::FieldDescriptor*>)> walk =
+      [&](const pb::Descriptor* d, std::vector<const pb::FieldDescriptor*> path) {
+        for (int i = 0; i < d->field_count(); ++i) {
+          const pb::FieldDescriptor* f = d->field(i);
+          auto at = path;
+          at.push_back(f);
+          if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+            if (!f->is_repeated()) walk(f->message_type(), at);
+            continue;
+          }
+          if (!f->options().HasExtension(config::range)) continue;
+          ASSERT_EQ(f->cpp_type(), pb::FieldDescriptor::CPPTYPE_DOUBLE) << f->full_name();
+          ++ranged;
+          const std::string spec = f->options().GetExtension(config::range);
+          std::string key;
+          for (const auto* p : at) key += (key.empty() ? "" : ".") + p->name();
+          if (f->is_repeated()) key += "[0]";
+          // The bound to step over: "> 0" / ">= 0" the lower; an interval its upper (its lower
+          // is 0 or above here, checked by the lower-bound case below when closed).
+          const bool lower = spec[0] == '>';
+          const bool open = lower ? spec.rfind(">=", 0) != 0 : spec.back() == ')';
+          const double bound = lower ? std::stod(spec.substr(spec[1] == '=' ? 2 : 1)) : std::stod(spec.substr(spec.find(',') + 1));
+          const double step = 1e-9 * std::max(1.0, std::abs(bound));
+          auto with = [&](double v) {
+            config::Scenario s = ParseScenarioJson("{}", "t");
+            pb::Message* m = &s;
+            for (size_t k = 0; k + 1 < at.size(); ++k) m = m->GetReflection()->MutableMessage(m, at[k]);
+            if (f->is_repeated()) m->GetReflection()->AddDouble(m, f, v);
+            else m->GetReflection()->SetDouble(m, f, v);
+            return s;
+          };
+          const double outside = open ? bound : (lower ? bound - step : bound + step);
+          try {
+            ValidateScenario(with(outside));
+            ADD_FAILURE() << key << " = " << outside << " accepted (range " << spec << ")";
+          } catch (const ConfigError& e) {
+            EXPECT_NE(std::string(e.what()).find(key + ": must be"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(spec), std::string::npos) << e.what();
+          }
+          if (!open && !f->is_repeated()) {
+            // The closed bound itself passes the range check (another rule may still refuse it,
+            // but not by naming the range).
+            try {
+              ValidateScenario(with(bound));
+            } catch (const ConfigError& e) {
+              EXPECT_EQ(std::string(e.what()).find(key + ": must be " + spec), std::string::npos) << e.what();
+            }
+          }
+        }
+      };
+  walk(config::Scenario::descriptor(), {});
+  EXPECT_GE(ranged, 54) << "the schema's ranged keys (54 when the ranges moved there)";
 }
 
 TEST(Scenario, ScoreMaskDefaultsToHullForRecordingsOnly) {

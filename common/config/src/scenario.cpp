@@ -62,6 +62,82 @@ void RequireFinite(const pb::Message& m, const std::string& prefix) {
   }
 }
 
+// A field's (range) option, parsed: "> 0", ">= 0", or "[lo, hi]" with either end open.
+struct Range {
+  double lo = -INFINITY, hi = INFINITY;
+  bool lo_open = false, hi_open = false;
+  bool Holds(double v) const { return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi); }
+  std::string Text(const std::string& spec) const {
+    return spec.front() == '>' ? "must be " + spec : "must be in " + spec;
+  }
+};
+
+Range ParseRange(const pb::FieldDescriptor* f, const std::string& spec) {
+  Range r;
+  auto number = [&](const std::string& t) {
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(t, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || t.find_first_not_of(' ', used) != std::string::npos)
+      throw std::logic_error("scenario.proto: " + f->full_name() + ": (range) \"" + spec + "\" is not a range");
+    return v;
+  };
+  if (spec.rfind(">=", 0) == 0) {
+    r.lo = number(spec.substr(2));
+  } else if (spec.rfind(">", 0) == 0) {
+    r.lo = number(spec.substr(1));
+    r.lo_open = true;
+  } else {
+    const size_t comma = spec.find(',');
+    if (spec.size() < 5 || comma == std::string::npos || (spec.front() != '[' && spec.front() != '(') || (spec.back() != ']' && spec.back() != ')'))
+      throw std::logic_error("scenario.proto: " + f->full_name() + ": (range) \"" + spec + "\" is not a range");
+    r.lo_open = spec.front() == '(';
+    r.hi_open = spec.back() == ')';
+    r.lo = number(spec.substr(1, comma - 1));
+    r.hi = number(spec.substr(comma + 1, spec.size() - comma - 2));
+  }
+  return r;
+}
+
+std::string Shown(double v) {
+  std::ostringstream o;
+  o << std::setprecision(12) << v;
+  return o.str();
+}
+
+// Every number that has a (range) in the schema, set or default, is in it (after RequireFinite).
+void RequireInRange(const pb::Message& m, const std::string& prefix) {
+  const pb::Descriptor* d = m.GetDescriptor();
+  const pb::Reflection* r = m.GetReflection();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const pb::FieldDescriptor* f = d->field(i);
+    const std::string key = prefix + f->name();
+    if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+      if (f->is_repeated())
+        for (int k = 0; k < r->FieldSize(m, f); ++k) RequireInRange(r->GetRepeatedMessage(m, f, k), key + "[" + std::to_string(k) + "].");
+      else
+        RequireInRange(r->GetMessage(m, f), key + ".");
+      continue;
+    }
+    if (!f->options().HasExtension(config::range)) continue;
+    const std::string spec = f->options().GetExtension(config::range);
+    if (f->cpp_type() != pb::FieldDescriptor::CPPTYPE_DOUBLE)
+      throw std::logic_error("scenario.proto: " + f->full_name() + ": (range) on a field that is not a double");
+    const Range rg = ParseRange(f, spec);
+    auto check = [&](const std::string& at, double v) {
+      if (!rg.Holds(v)) Fail(at, rg.Text(spec) + ", got " + Shown(v));
+    };
+    if (f->is_repeated())
+      for (int k = 0; k < r->FieldSize(m, f); ++k) check(key + "[" + std::to_string(k) + "]", r->GetRepeatedDouble(m, f, k));
+    else
+      check(key, r->GetDouble(m, f));
+  }
+}
+
 double ParseDouble(const std::string& key, const std::string& v) {
   try {
     size_t pos = 0;
@@ -275,24 +351,13 @@ PdeFieldOptions PdeOptions(const config::Scenario& s) {
 }  // namespace
 
 void ValidateScenario(const config::Scenario& s) {
-  auto pos = [](const std::string& k, double v) {
-    if (!(v > 0) || !std::isfinite(v)) Fail(k, "must be > 0, got " + std::to_string(v));
-  };
-  auto nonneg = [](const std::string& k, double v) {
-    if (!(v >= 0)) Fail(k, "must be >= 0, got " + std::to_string(v));
-  };
-  auto in01 = [](const std::string& k, double v, bool open_low) {
-    if (!(open_low ? v > 0 : v >= 0) || !(v <= 1)) Fail(k, std::string("must be in ") + (open_low ? "(0, 1]" : "[0, 1]") + ", got " + std::to_string(v));
-  };
   RequireFinite(s, "");
+  RequireInRange(s, "");
   auto at_most = [](const std::string& k, double v, double hi, const std::string& why) {
     std::ostringstream m;
     m << std::setprecision(12) << "must be <= " << hi << " (" << why << "), got " << v;
     if (v > hi) Fail(k, m.str());
   };
-  pos("domain.lx_m", s.domain().lx_m());
-  pos("domain.ly_m", s.domain().ly_m());
-  pos("time.ts_s", s.time().ts_s());
   if (s.time().steps() < 1) Fail("time.steps", "must be >= 1");
   // Bounds that keep a run's memory and time bounded (README, "Scenario files").
   at_most("domain.lx_m", s.domain().lx_m(), kMaxDomainM, "a room-to-site-scale domain");
@@ -312,7 +377,6 @@ void ValidateScenario(const config::Scenario& s) {
     if (f.sensor_grid().csv().empty()) Fail("field.sensor_grid.csv", "a sensor_grid field needs a recording");
     if (f.sensor_grid().baseline_csv().empty() && !(f.sensor_grid().baseline_window_s() > 0))
       Fail("field.sensor_grid.baseline_csv", "give a baseline file or field.sensor_grid.baseline_window_s > 0");
-    nonneg("field.sensor_grid.smoothing", f.sensor_grid().smoothing());
   }
   if (f.kind() != "sensor_grid" && f.sensor_grid().holdout_size() > 0)
     Fail("field.sensor_grid.holdout", "holds out sensors of a recording: needs field.kind = sensor_grid");
@@ -320,11 +384,7 @@ void ValidateScenario(const config::Scenario& s) {
   if (mask != "hull" && mask != "all") Fail("score.mask", "unknown mask '" + mask + "' (known: hull, all)");
   if (mask == "hull" && f.kind() != "sensor_grid")
     Fail("score.mask", "hull is the convex hull of a recording's sensors: needs field.kind = sensor_grid");
-  nonneg("field.diffusivity_m2_s", f.diffusivity_m2_s());
-  pos("field.release.sigma_m", f.release().sigma_m());
-  pos("field.source.sigma_m", f.source().sigma_m());
   if (f.nx() < 4 || f.ny() < 4) Fail("field.nx", "pde grid needs >= 4 nodes per axis");
-  in01("field.safety", f.safety(), true);
   if (f.kind() == "pde") {
     // The truth's explicit scheme: its sub-steps per step bound a run's time (README, "Scenario files").
     const PdeFieldOptions p = PdeOptions(s);
@@ -346,8 +406,6 @@ void ValidateScenario(const config::Scenario& s) {
       Fail(key, m.str());
     }
   }
-  nonneg("sensor.noise_std", s.sensor().noise_std());
-  pos("agent.speed_m_s", s.agent().speed_m_s());
   // Terms.
   const auto terms = TermList(s);
   if (terms.size() > static_cast<size_t>(kMaxTerms)) Fail("model.terms", "at most 8 terms");
@@ -369,7 +427,6 @@ void ValidateScenario(const config::Scenario& s) {
     Fail("model.prior_mean", "needs one value per term");
   if (s.model().prior_std_size() && static_cast<size_t>(s.model().prior_std_size()) != terms.size())
     Fail("model.prior_std", "needs one value per term");
-  for (int i = 0; i < s.model().prior_std_size(); ++i) pos("model.prior_std[" + std::to_string(i) + "]", s.model().prior_std(i));
   // Fusion.
   const auto& fu = s.fusion();
   if (fu.mode() != "central" && fu.mode() != "consensus")
@@ -382,22 +439,8 @@ void ValidateScenario(const config::Scenario& s) {
     if (s.runtime().mode() == "realtime")
       Fail("fusion.mode", "consensus runs in lockstep only (runtime.mode = realtime is not supported yet)");
   }
-  nonneg("fusion.q_z", fu.q_z());
-  nonneg("fusion.q_grad", fu.q_grad());
-  nonneg("fusion.q_grad_rel", fu.q_grad_rel());
-  nonneg("fusion.q_hess", fu.q_hess());
-  nonneg("fusion.q_hess_rel", fu.q_hess_rel());
-  nonneg("fusion.q_zt", fu.q_zt());
-  nonneg("fusion.q_zt_rel", fu.q_zt_rel());
-  nonneg("fusion.q_gt", fu.q_gt());
-  nonneg("fusion.gate_sigma", fu.gate_sigma());
   if (fu.smoother_lag() < 0 || fu.smoother_lag() > 100) Fail("fusion.smoother_lag", "must be in [0, 100]");
-  pos("fusion.init_std_z", fu.init_std_z());
-  pos("fusion.init_std_grad", fu.init_std_grad());
-  pos("fusion.init_std_hess", fu.init_std_hess());
   // RLS.
-  in01("rls.forgetting", s.rls().forgetting(), true);
-  in01("rls.compensation", s.rls().compensation(), false);
   if (s.rls().warmup_steps() < 1) Fail("rls.warmup_steps", "must be >= 1");
   if (s.rls().robust_lag_rows() < 0 || s.rls().robust_lag_rows() > 1000) Fail("rls.robust_lag_rows", "must be in [0, 1000]");
   if (StationaryRowsOnly(s) && !PlannerDwell(s))
@@ -406,10 +449,6 @@ void ValidateScenario(const config::Scenario& s) {
   const auto& ob = s.observer();
   if (ob.nx() < 4 || ob.ny() < 4) Fail("observer.nx", "map grid needs >= 4 nodes per axis");
   if (ob.substeps() < 0) Fail("observer.substeps", "must be >= 0 (0 = automatic)");
-  in01("observer.safety", ob.safety(), true);
-  nonneg("observer.max_diffusivity", ob.max_diffusivity());
-  pos("observer.kernel_radius_m", ob.kernel_radius_m());
-  in01("observer.gain", ob.gain(), true);
   if (ob.injection() != "taylor" && ob.injection() != "value") Fail("observer.injection", "unknown '" + ob.injection() + "' (known: taylor, value)");
   // Planner.
   const auto& pl = s.planner();
@@ -418,21 +457,10 @@ void ValidateScenario(const config::Scenario& s) {
     Fail("planner.law", "unknown law '" + law + "' (known: auto, ascend, descend, lawnmower, random_walk, info)");
   if (law == "info" && s.estimator().kind() != "ensemble")
     Fail("planner.law", "info needs estimator.kind = ensemble (the ensemble's uncertainty chooses the path)");
-  pos("planner.info_reach_m", pl.info_reach_m());
   if (!(pl.random_walk_turn_rad() >= 0)) Fail("planner.random_walk_turn_rad", "must be >= 0");
-  nonneg("planner.gain_x", pl.gain_x());
-  nonneg("planner.gain_y", pl.gain_y());
-  nonneg("planner.max_step_m", pl.max_step_m());
-  nonneg("planner.min_step_m", pl.min_step_m());
-  nonneg("planner.margin_m", pl.margin_m());
-  pos("planner.lawnmower_spacing_m", pl.lawnmower_spacing_m());
   // Runtime.
   const auto& rt = s.runtime();
   if (rt.mode() != "lockstep" && rt.mode() != "realtime") Fail("runtime.mode", "unknown mode '" + rt.mode() + "' (known: lockstep, realtime)");
-  pos("runtime.rate", rt.rate());
-  pos("runtime.agent_timeout_s", rt.agent_timeout_s());
-  pos("runtime.step_timeout_s", rt.step_timeout_s());
-  pos("runtime.startup_timeout_s", rt.startup_timeout_s());
   if (rt.map_every() < 1) Fail("runtime.map_every", "must be >= 1");
   if (s.output().snapshot_every() < 1) Fail("output.snapshot_every", "must be >= 1");
   // Estimator.
@@ -447,7 +475,6 @@ void ValidateScenario(const config::Scenario& s) {
     if (so.min_readings() < 8) Fail("estimator.source.min_readings", "must be >= 8");
     if (so.starts_per_axis() < 1 || so.starts_per_axis() > 64) Fail("estimator.source.starts_per_axis", "must be in [1, 64]");
     if (so.iterations_per_step() < 1 || so.iterations_per_step() > 100) Fail("estimator.source.iterations_per_step", "must be in [1, 100]");
-    pos("estimator.source.misfit_chi2", so.misfit_chi2());
     for (const auto& n : TermList(s))
       if (n != "lap" && n != "z_x" && n != "z_y" && n != "z")
         Fail("model.terms", "term '" + n + "' is not supported by estimator.kind = source (supported: lap, z_x, z_y, z)");
@@ -459,21 +486,8 @@ void ValidateScenario(const config::Scenario& s) {
     const auto& en = es.ensemble();
     if (en.members() < 4 || en.members() > 10000) Fail("estimator.ensemble.members", "must be in [4, 10000]");
     if (en.nx() < 4 || en.ny() < 4 || en.nx() > 512 || en.ny() > 512) Fail("estimator.ensemble.nx", "ensemble grid needs 4 to 512 nodes per axis");
-    pos("estimator.ensemble.localisation_m", en.localisation_m());
-    in01("estimator.ensemble.rtps_field", en.rtps_field(), false);
-    in01("estimator.ensemble.rtps_theta", en.rtps_theta(), false);
-    pos("estimator.ensemble.d_median_m2_s", en.d_median_m2_s());
-    pos("estimator.ensemble.d_log_std", en.d_log_std());
-    pos("estimator.ensemble.v_std_m_s", en.v_std_m_s());
-    pos("estimator.ensemble.decay_std_1_s", en.decay_std_1_s());
-    pos("estimator.ensemble.d_log_floor", en.d_log_floor());
-    pos("estimator.ensemble.v_floor_m_s", en.v_floor_m_s());
     if (en.blobs_max() < 0 || en.blobs_max() > 100) Fail("estimator.ensemble.blobs_max", "must be in [0, 100]");
-    pos("estimator.ensemble.blob_amplitude_min", en.blob_amplitude_min());
-    pos("estimator.ensemble.blob_amplitude_max", en.blob_amplitude_max());
     if (en.blob_amplitude_max() < en.blob_amplitude_min()) Fail("estimator.ensemble.blob_amplitude_max", "must be >= blob_amplitude_min");
-    pos("estimator.ensemble.blob_sigma_min_m", en.blob_sigma_min_m());
-    pos("estimator.ensemble.blob_sigma_max_m", en.blob_sigma_max_m());
     if (en.blob_sigma_max_m() < en.blob_sigma_min_m()) Fail("estimator.ensemble.blob_sigma_max_m", "must be >= blob_sigma_min_m");
     if (!(en.gate_sigma() >= 0) || !std::isfinite(en.gate_sigma())) Fail("estimator.ensemble.gate_sigma", "must be finite and >= 0");
     if (en.max_substeps() < 1 || en.max_substeps() > 100000) Fail("estimator.ensemble.max_substeps", "must be in [1, 100000]");

@@ -1,4 +1,5 @@
 #include "coplan/field_source.hpp"
+#include "coplan/invalid.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -7,10 +8,6 @@ namespace coplan {
 namespace {
 constexpr size_t kWindow = 6;  // snapshots kept for Catmull-Rom in time (needs 4)
 
-bool Fail(std::string* error, const std::string& msg) {
-  if (error) *error = msg;
-  return false;
-}
 }  // namespace
 
 void FieldSource::SampleGrid(const GridGeometry& g, double t, std::vector<double>* out) {
@@ -20,8 +17,8 @@ void FieldSource::SampleGrid(const GridGeometry& g, double t, std::vector<double
 }
 
 bool PuffOptions::IsValid(std::string* error) const {
-  if (!(sigma_m > 0)) return Fail(error, "sigma_m must be > 0");
-  if (!(diffusivity_m2_s >= 0)) return Fail(error, "diffusivity_m2_s must be >= 0");
+  if (!(sigma_m > 0)) return Invalid(error, "sigma_m must be > 0");
+  if (!(diffusivity_m2_s >= 0)) return Invalid(error, "diffusivity_m2_s must be >= 0");
   return true;
 }
 
@@ -41,15 +38,15 @@ FieldSample AnalyticPuff::Sample(double x, double y, double t) {
 }
 
 bool PdeFieldOptions::IsValid(std::string* error) const {
-  if (!(lx_m > 0 && ly_m > 0)) return Fail(error, "domain size must be > 0");
-  if (nx < 4 || ny < 4) return Fail(error, "nx and ny must be >= 4");
-  if (!(diffusivity_m2_s >= 0)) return Fail(error, "diffusivity_m2_s must be >= 0");
-  if (!(output_dt_s > 0)) return Fail(error, "output_dt_s must be > 0");
-  if (!(safety > 0 && safety <= 1)) return Fail(error, "safety must be in (0,1]");
-  if (!(release_sigma_m > 0)) return Fail(error, "release_sigma_m must be > 0");
+  if (!(lx_m > 0 && ly_m > 0)) return Invalid(error, "domain size must be > 0");
+  if (nx < 4 || ny < 4) return Invalid(error, "nx and ny must be >= 4");
+  if (!(diffusivity_m2_s >= 0)) return Invalid(error, "diffusivity_m2_s must be >= 0");
+  if (!(output_dt_s > 0)) return Invalid(error, "output_dt_s must be > 0");
+  if (!(safety > 0 && safety <= 1)) return Invalid(error, "safety must be in (0,1]");
+  if (!(release_sigma_m > 0)) return Invalid(error, "release_sigma_m must be > 0");
   const double n = SubstepsNeeded();
   if (!(n <= kMaxSubsteps))
-    return Fail(error, "the explicit scheme needs " + std::to_string(n) + " sub-steps per output step (more than " +
+    return Invalid(error, "the explicit scheme needs " + std::to_string(n) + " sub-steps per output step (more than " +
                            std::to_string(static_cast<long>(kMaxSubsteps)) + "): lower D, |v|, decay or output_dt, or coarsen the grid");
   return true;
 }

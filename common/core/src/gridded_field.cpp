@@ -1,21 +1,18 @@
 #include "coplan/gridded_field.hpp"
 
 #include "coplan/time_interp.hpp"
+#include "coplan/invalid.hpp"
 
 namespace coplan {
 
 bool GriddedFieldOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   std::string e;
-  if (!grid.IsValid(&e)) return fail(e);
-  if (times.empty() || times.size() != snapshots.size()) return fail("need one snapshot per time");
+  if (!grid.IsValid(&e)) return Invalid(error, e);
+  if (times.empty() || times.size() != snapshots.size()) return Invalid(error, "need one snapshot per time");
   for (size_t i = 1; i < times.size(); ++i)
-    if (!(times[i] > times[i - 1])) return fail("times must increase (index " + std::to_string(i) + ")");
+    if (!(times[i] > times[i - 1])) return Invalid(error, "times must increase (index " + std::to_string(i) + ")");
   for (const auto& s : snapshots)
-    if (s.size() != static_cast<size_t>(grid.size())) return fail("a snapshot does not match the grid");
+    if (s.size() != static_cast<size_t>(grid.size())) return Invalid(error, "a snapshot does not match the grid");
   return true;
 }
 

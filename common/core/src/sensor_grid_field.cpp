@@ -1,6 +1,7 @@
 #include "coplan/sensor_grid_field.hpp"
 
 #include "coplan/time_interp.hpp"
+#include "coplan/invalid.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -43,22 +44,18 @@ FieldSample Clamped(const FieldSample& s, double hi) {
 }  // namespace
 
 bool SensorGridOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (positions.size() < 3) return fail("a sensor grid needs at least 3 sensors");
-  if (frames.size() < 2) return fail("a sensor grid recording needs at least 2 frames");
+  if (positions.size() < 3) return Invalid(error, "a sensor grid needs at least 3 sensors");
+  if (frames.size() < 2) return Invalid(error, "a sensor grid recording needs at least 2 frames");
   for (size_t i = 1; i < frames.size(); ++i)
-    if (!(frames[i].t_s > frames[i - 1].t_s)) return fail("frame times must increase (frame " + std::to_string(i) + ")");
+    if (!(frames[i].t_s > frames[i - 1].t_s)) return Invalid(error, "frame times must increase (frame " + std::to_string(i) + ")");
   for (const auto& f : frames) {
-    if (f.excess.size() != positions.size()) return fail("every frame needs one value per sensor");
-    if (f.held_out.size() != holdout_positions.size()) return fail("every frame needs one value per held-out sensor");
+    if (f.excess.size() != positions.size()) return Invalid(error, "every frame needs one value per sensor");
+    if (f.held_out.size() != holdout_positions.size()) return Invalid(error, "every frame needs one value per held-out sensor");
     for (double v : f.excess)
-      if (!(v >= 0) || !std::isfinite(v)) return fail("excess readings must be finite and >= 0");
+      if (!(v >= 0) || !std::isfinite(v)) return Invalid(error, "excess readings must be finite and >= 0");
   }
-  if (!(smoothing >= 0)) return fail("smoothing must be >= 0");
-  if (ConvexHull(positions).size() < 3) return fail("the sensors are collinear: their hull has no area");
+  if (!(smoothing >= 0)) return Invalid(error, "smoothing must be >= 0");
+  if (ConvexHull(positions).size() < 3) return Invalid(error, "the sensors are collinear: their hull has no area");
   return true;
 }
 

@@ -2,8 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <iostream>
 #include <filesystem>
+#include <initializer_list>
+#include <iostream>
 #include <stdexcept>
 
 namespace coplan {
@@ -46,26 +47,31 @@ void TraceWriter::Write(const TraceRow& r) {
   out_ << '\n' << std::flush;
 }
 
+namespace {
+
+double D(long long n) { return static_cast<double>(n); }
+
+// prefix + name for each counter, in order.
+void AppendCounters(const std::string& prefix, std::initializer_list<std::pair<const char*, double>> counters, RunSummary* s) {
+  for (const auto& [name, value] : counters) s->extra.emplace_back(prefix + name, value);
+}
+
+}  // namespace
+
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
-  s->extra.insert(s->extra.end(), {{"ensemble_assimilated", static_cast<double>(st.assimilated)},
-                                   {"ensemble_rejected_gate", static_cast<double>(st.rejected_gate)},
-                                   {"ensemble_rejected_outside", static_cast<double>(st.rejected_outside)},
-                                   {"ensemble_rejected_nonfinite", static_cast<double>(st.rejected_nonfinite)},
-                                   {"ensemble_reset_members", static_cast<double>(st.reset_members)},
-                                   {"ensemble_divergence_events", static_cast<double>(st.divergence_events)},
-                                   {"ensemble_collapsed_steps", static_cast<double>(st.collapsed_steps)},
-                                   {"ensemble_nis_mean", st.nis_mean}});
+  AppendCounters("ensemble_",
+                 {{"assimilated", D(st.assimilated)}, {"rejected_gate", D(st.rejected_gate)}, {"rejected_outside", D(st.rejected_outside)},
+                  {"rejected_nonfinite", D(st.rejected_nonfinite)}, {"reset_members", D(st.reset_members)},
+                  {"divergence_events", D(st.divergence_events)}, {"collapsed_steps", D(st.collapsed_steps)}, {"nis_mean", st.nis_mean}},
+                 s);
 }
 
 void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s) {
-  s->extra.insert(s->extra.end(), {{"source_assimilated", static_cast<double>(st.assimilated)},
-                                   {"source_rejected_outside", static_cast<double>(st.rejected_outside)},
-                                   {"source_rejected_nonfinite", static_cast<double>(st.rejected_nonfinite)},
-                                   {"source_fits", static_cast<double>(st.fits)},
-                                   {"source_restarts", static_cast<double>(st.restarts)},
-                                   {"source_restarts_kept", static_cast<double>(st.restarts_kept)},
-                                   {"source_misfit_steps", static_cast<double>(st.misfit_steps)},
-                                   {"source_chi2_per_reading", st.chi2_per_reading}});
+  AppendCounters("source_",
+                 {{"assimilated", D(st.assimilated)}, {"rejected_outside", D(st.rejected_outside)}, {"rejected_nonfinite", D(st.rejected_nonfinite)},
+                  {"fits", D(st.fits)}, {"restarts", D(st.restarts)}, {"restarts_kept", D(st.restarts_kept)},
+                  {"misfit_steps", D(st.misfit_steps)}, {"chi2_per_reading", st.chi2_per_reading}},
+                 s);
 }
 
 void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {

@@ -1,37 +1,34 @@
 #include "coplan/mission.hpp"
 
 #include "coplan/consensus_fusion.hpp"
+#include "coplan/invalid.hpp"
 
 namespace coplan {
 
 bool LoopOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(ts_s > 0)) return fail("ts must be > 0");
-  if (steps < 1) return fail("steps must be >= 1");
-  if (formations.empty()) return fail("at least one formation is needed");
-  if (terms.empty()) return fail("at least one term is needed");
-  if (!theta_truth.empty() && theta_truth.size() != terms.size()) return fail("theta_truth needs one value per term");
+  if (!(ts_s > 0)) return Invalid(error, "ts must be > 0");
+  if (steps < 1) return Invalid(error, "steps must be >= 1");
+  if (formations.empty()) return Invalid(error, "at least one formation is needed");
+  if (terms.empty()) return Invalid(error, "at least one term is needed");
+  if (!theta_truth.empty() && theta_truth.size() != terms.size()) return Invalid(error, "theta_truth needs one value per term");
   if (planner.law == MotionLaw::kInfo && estimator != EstimatorKind::kEnsemble)
-    return fail("planner law info needs the ensemble estimator (its uncertainty picks the path)");
+    return Invalid(error, "planner law info needs the ensemble estimator (its uncertainty picks the path)");
   if (estimator == EstimatorKind::kEnsemble) {
     std::string why;
-    if (!ensemble.IsValid(&why)) return fail("ensemble: " + why);
+    if (!ensemble.IsValid(&why)) return Invalid(error, "ensemble: " + why);
   }
   if (estimator == EstimatorKind::kSource) {
     std::string why;
-    if (!source.IsValid(&why)) return fail("source: " + why);
+    if (!source.IsValid(&why)) return Invalid(error, "source: " + why);
   }
   if (consensus) {
-    if (consensus_iterations < 1) return fail("consensus needs at least one iteration per exchange");
+    if (consensus_iterations < 1) return Invalid(error, "consensus needs at least one iteration per exchange");
     for (const auto& f : formations)
-      if (f.spin_rad_per_step != 0) return fail("consensus: a spinning formation is not supported (the shares use fixed slot offsets)");
+      if (f.spin_rad_per_step != 0) return Invalid(error, "consensus: a spinning formation is not supported (the shares use fixed slot offsets)");
     for (const auto& f : formations) {
       CommGraph g;
       std::string why;
-      if (!CommGraph::Parse(graph, static_cast<int>(f.offsets.size()), &g, &why)) return fail(why);
+      if (!CommGraph::Parse(graph, static_cast<int>(f.offsets.size()), &g, &why)) return Invalid(error, why);
     }
   }
   return true;

@@ -1,4 +1,5 @@
 #include "coplan/consensus_fusion.hpp"
+#include "coplan/invalid.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -7,15 +8,10 @@
 namespace coplan {
 namespace {
 
-bool Fail(std::string* e, const std::string& m) {
-  if (e) *e = m;
-  return false;
-}
-
 }  // namespace
 
 bool CommGraph::Parse(const std::string& spec, int n, CommGraph* out, std::string* error) {
-  if (n < 1) return Fail(error, "no agents");
+  if (n < 1) return Invalid(error, "no agents");
   CommGraph g;
   g.nbrs_.assign(static_cast<size_t>(n), {});
   auto add = [&](int a, int b) {
@@ -43,15 +39,15 @@ bool CommGraph::Parse(const std::string& spec, int n, CommGraph* out, std::strin
         b = std::stoi(edge.substr(dash + 1), &nb);
         if (na != dash || nb != edge.size() - dash - 1) throw std::invalid_argument("trailing");
       } catch (const std::exception&) {
-        return Fail(error, "edge '" + edge + "' is not A-B (known graphs: all, ring, line, or an edge list 0-1,1-2)");
+        return Invalid(error, "edge '" + edge + "' is not A-B (known graphs: all, ring, line, or an edge list 0-1,1-2)");
       }
       if (a < 0 || a >= n || b < 0 || b >= n)
-        return Fail(error, "edge '" + edge + "' names an agent outside 0.." + std::to_string(n - 1));
-      if (a == b) return Fail(error, "edge '" + edge + "' is a self loop");
+        return Invalid(error, "edge '" + edge + "' names an agent outside 0.." + std::to_string(n - 1));
+      if (a == b) return Invalid(error, "edge '" + edge + "' is a self loop");
       add(a, b);
     }
   }
-  if (!g.Connected()) return Fail(error, "graph '" + spec + "' is disconnected: consensus cannot reach every agent");
+  if (!g.Connected()) return Invalid(error, "graph '" + spec + "' is disconnected: consensus cannot reach every agent");
   *out = std::move(g);
   return true;
 }

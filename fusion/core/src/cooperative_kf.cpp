@@ -1,4 +1,5 @@
 #include "coplan/cooperative_kf.hpp"
+#include "coplan/invalid.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -30,19 +31,14 @@ LocalState ToLocal(const Vec6& q) {
 // formation (offsets at least a hundredth of their RMS apart) far above.
 constexpr double kNullEigenvalue = 1e-9;
 
-bool Fail(std::string* error, const std::string& msg) {
-  if (error) *error = msg;
-  return false;
-}
-
 }  // namespace
 
 bool CooperativeKfOptions::IsValid(std::string* error) const {
-  if (!(ts_s > 0)) return Fail(error, "ts must be > 0");
-  if (!(sensor_noise_std > 0)) return Fail(error, "sensor noise std must be > 0 (use a small value for noise-free data)");
+  if (!(ts_s > 0)) return Invalid(error, "ts must be > 0");
+  if (!(sensor_noise_std > 0)) return Invalid(error, "sensor noise std must be > 0 (use a small value for noise-free data)");
   if (!(q_z >= 0 && q_grad >= 0 && q_hess >= 0 && q_grad_rel >= 0 && q_hess_rel >= 0 && q_zt >= 0 && q_zt_rel >= 0 && q_gt >= 0))
-    return Fail(error, "process noise values must be >= 0");
-  if (!(init_std_z > 0 && init_std_grad > 0 && init_std_hess > 0 && init_std_zt > 0 && init_std_gt > 0)) return Fail(error, "initial std values must be > 0");
+    return Invalid(error, "process noise values must be >= 0");
+  if (!(init_std_z > 0 && init_std_grad > 0 && init_std_hess > 0 && init_std_zt > 0 && init_std_gt > 0)) return Invalid(error, "initial std values must be > 0");
   return true;
 }
 
@@ -74,7 +70,7 @@ bool SnapshotEstimable(const Eigen::Matrix<double, 6, 6>& omega, bool need_lap) 
 
 bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string* error) {
   const int n = static_cast<int>(offsets.size());
-  if (n < 3) return Fail(error, "a formation needs at least 3 agents, got " + std::to_string(n));
+  if (n < 3) return Invalid(error, "a formation needs at least 3 agents, got " + std::to_string(n));
   Mat6 omega = Mat6::Zero();
   for (const auto& o : offsets) omega += TaylorRow(o).transpose() * TaylorRow(o);
   // The gradient needs offsets spanning the plane; with fewer than 6 agents it is separated from
@@ -83,12 +79,12 @@ bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string*
   for (int i = 0; i < n; ++i) D.row(i) = offsets[i].transpose();
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(D);
   if (svd.singularValues()(1) <= 1e-9 * std::max(1.0, svd.singularValues()(0)))
-    return Fail(error, "formation is degenerate: offsets are collinear or coincident, the gradient is not observable");
+    return Invalid(error, "formation is degenerate: offsets are collinear or coincident, the gradient is not observable");
   if (!SnapshotEstimable(omega, true)) {
     std::ostringstream os;
     os << "formation makes z and lap z indistinguishable (e.g. all agents on one circle about the centre): "
           "sum z_i = N z_c + (N a^2/4) lap z; put one agent at the centre (without one, z is estimable only from six or more agents off any one conic)";
-    return Fail(error, os.str());
+    return Invalid(error, os.str());
   }
   return true;
 }

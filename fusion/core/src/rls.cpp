@@ -1,24 +1,21 @@
 #include "coplan/rls.hpp"
+#include "coplan/invalid.hpp"
 
 #include <cmath>
 
 namespace coplan {
 
 bool RlsOptions::IsValid(size_t n, std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(forgetting > 0 && forgetting <= 1)) return fail("forgetting must be in (0, 1]");
-  if (!(compensation >= 0 && compensation <= 1)) return fail("compensation must be in [0, 1]");
-  if (!prior_mean.empty() && prior_mean.size() != n) return fail("prior_mean needs one value per term");
-  if (!prior_std.empty() && prior_std.size() != n) return fail("prior_std needs one value per term");
+  if (!(forgetting > 0 && forgetting <= 1)) return Invalid(error, "forgetting must be in (0, 1]");
+  if (!(compensation >= 0 && compensation <= 1)) return Invalid(error, "compensation must be in [0, 1]");
+  if (!prior_mean.empty() && prior_mean.size() != n) return Invalid(error, "prior_mean needs one value per term");
+  if (!prior_std.empty() && prior_std.size() != n) return Invalid(error, "prior_std needs one value per term");
   for (double s : prior_std)
-    if (!(s > 0)) return fail("prior_std values must be > 0");
-  if (warmup_steps < 1) return fail("warmup_steps must be >= 1");
-  if (robust_lag_rows < 0 || robust_lag_rows > 1000) return fail("robust_lag_rows must be in [0, 1000]");
-  if (!(min_equation_std > 0)) return fail("min_equation_std must be > 0");
-  if (n < 1 || n > static_cast<size_t>(kMaxTerms)) return fail("between 1 and 8 terms are supported");
+    if (!(s > 0)) return Invalid(error, "prior_std values must be > 0");
+  if (warmup_steps < 1) return Invalid(error, "warmup_steps must be >= 1");
+  if (robust_lag_rows < 0 || robust_lag_rows > 1000) return Invalid(error, "robust_lag_rows must be in [0, 1000]");
+  if (!(min_equation_std > 0)) return Invalid(error, "min_equation_std must be > 0");
+  if (n < 1 || n > static_cast<size_t>(kMaxTerms)) return Invalid(error, "between 1 and 8 terms are supported");
   return true;
 }
 

@@ -1,4 +1,5 @@
 #include "coplan/ensemble.hpp"
+#include "coplan/invalid.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -23,42 +24,38 @@ double GaspariCohn(double r, double support) {
 }
 
 bool EnsembleOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   std::string e;
-  if (!grid.IsValid(&e)) return fail(e);
-  if (!(ts_s > 0) || !std::isfinite(ts_s)) return fail("ts must be > 0");
-  if (!std::isfinite(ambient)) return fail("ambient must be finite");
-  if (members < 4 || members > 10000) return fail("members must be in [4, 10000]");
-  if (terms.empty()) return fail("at least one term is needed");
+  if (!grid.IsValid(&e)) return Invalid(error, e);
+  if (!(ts_s > 0) || !std::isfinite(ts_s)) return Invalid(error, "ts must be > 0");
+  if (!std::isfinite(ambient)) return Invalid(error, "ambient must be finite");
+  if (members < 4 || members > 10000) return Invalid(error, "members must be in [4, 10000]");
+  if (terms.empty()) return Invalid(error, "at least one term is needed");
   for (Term t : terms)
     if (t != Term::kLap && t != Term::kZx && t != Term::kZy && t != Term::kZ)
-      return fail("term '" + TermName(t) + "' is not supported by the ensemble estimator (supported: lap, z_x, z_y, z)");
+      return Invalid(error, "term '" + TermName(t) + "' is not supported by the ensemble estimator (supported: lap, z_x, z_y, z)");
   for (size_t i = 0; i < terms.size(); ++i)
     for (size_t j = i + 1; j < terms.size(); ++j)
-      if (terms[i] == terms[j]) return fail("term '" + TermName(terms[i]) + "' is listed twice");
+      if (terms[i] == terms[j]) return Invalid(error, "term '" + TermName(terms[i]) + "' is listed twice");
   auto posf = [](double v) { return v > 0 && std::isfinite(v); };
   if (!posf(d_median_m2_s) || !posf(d_log_std) || !posf(v_std_m_s) || !posf(decay_std_1_s))
-    return fail("prior spreads and the prior median of D must be finite and > 0");
-  if (!posf(d_log_floor) || !posf(v_floor_m_s) || !posf(decay_floor_1_s)) return fail("spread floors must be finite and > 0");
+    return Invalid(error, "prior spreads and the prior median of D must be finite and > 0");
+  if (!posf(d_log_floor) || !posf(v_floor_m_s) || !posf(decay_floor_1_s)) return Invalid(error, "spread floors must be finite and > 0");
   if (!posf(min_diffusivity) || !(max_diffusivity > min_diffusivity) || !std::isfinite(max_diffusivity))
-    return fail("need 0 < min_diffusivity < max_diffusivity");
-  if (!posf(max_speed)) return fail("max_speed must be finite and > 0");
-  if (!(safety > 0 && safety <= 1)) return fail("safety must be in (0, 1]");
-  if (max_substeps < 1 || max_substeps > 100000) return fail("max_substeps must be in [1, 100000]");
-  if (blobs_max < 0 || blobs_max > 100) return fail("blobs_max must be in [0, 100]");
+    return Invalid(error, "need 0 < min_diffusivity < max_diffusivity");
+  if (!posf(max_speed)) return Invalid(error, "max_speed must be finite and > 0");
+  if (!(safety > 0 && safety <= 1)) return Invalid(error, "safety must be in (0, 1]");
+  if (max_substeps < 1 || max_substeps > 100000) return Invalid(error, "max_substeps must be in [1, 100000]");
+  if (blobs_max < 0 || blobs_max > 100) return Invalid(error, "blobs_max must be in [0, 100]");
   if (!posf(blob_amplitude_min) || !(blob_amplitude_max >= blob_amplitude_min) || !std::isfinite(blob_amplitude_max))
-    return fail("need 0 < blob_amplitude_min <= blob_amplitude_max");
+    return Invalid(error, "need 0 < blob_amplitude_min <= blob_amplitude_max");
   if (!posf(blob_sigma_min_m) || !(blob_sigma_max_m >= blob_sigma_min_m) || !std::isfinite(blob_sigma_max_m))
-    return fail("need 0 < blob_sigma_min_m <= blob_sigma_max_m");
-  if (!posf(localisation_m)) return fail("localisation_m must be finite and > 0");
-  if (!(rtps_field >= 0 && rtps_field <= 1) || !(rtps_theta >= 0 && rtps_theta <= 1)) return fail("rtps factors must be in [0, 1]");
-  if (!(gate_sigma >= 0) || !std::isfinite(gate_sigma)) return fail("gate_sigma must be >= 0");
-  if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return fail("divergence_nis must be > 1");
-  if (nis_window < 1 || nis_window > 1000000) return fail("nis_window must be in [1, 1e6]");
-  if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return fail("collapse_ratio must be in [0, 1)");
+    return Invalid(error, "need 0 < blob_sigma_min_m <= blob_sigma_max_m");
+  if (!posf(localisation_m)) return Invalid(error, "localisation_m must be finite and > 0");
+  if (!(rtps_field >= 0 && rtps_field <= 1) || !(rtps_theta >= 0 && rtps_theta <= 1)) return Invalid(error, "rtps factors must be in [0, 1]");
+  if (!(gate_sigma >= 0) || !std::isfinite(gate_sigma)) return Invalid(error, "gate_sigma must be >= 0");
+  if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return Invalid(error, "divergence_nis must be > 1");
+  if (nis_window < 1 || nis_window > 1000000) return Invalid(error, "nis_window must be in [1, 1e6]");
+  if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return Invalid(error, "collapse_ratio must be in [0, 1)");
   return true;
 }
 

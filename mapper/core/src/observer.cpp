@@ -1,4 +1,5 @@
 #include "coplan/observer.hpp"
+#include "coplan/invalid.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,20 +16,16 @@ inline double Wendland(double r) {
 }  // namespace
 
 bool ObserverOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   std::string e;
-  if (!grid.IsValid(&e)) return fail(e);
-  if (!(ts_s > 0)) return fail("ts must be > 0");
-  if (substeps < 0) return fail("substeps must be >= 0 (0 = automatic)");
-  if (!(safety > 0 && safety <= 1)) return fail("safety must be in (0, 1]");
-  if (!(max_diffusivity >= 0)) return fail("max_diffusivity must be >= 0");
-  if (!(kernel_radius_m > 0)) return fail("kernel_radius_m must be > 0");
-  if (!(gain > 0 && gain <= 1)) return fail("gain must be in (0, 1]");
+  if (!grid.IsValid(&e)) return Invalid(error, e);
+  if (!(ts_s > 0)) return Invalid(error, "ts must be > 0");
+  if (substeps < 0) return Invalid(error, "substeps must be >= 0 (0 = automatic)");
+  if (!(safety > 0 && safety <= 1)) return Invalid(error, "safety must be in (0, 1]");
+  if (!(max_diffusivity >= 0)) return Invalid(error, "max_diffusivity must be >= 0");
+  if (!(kernel_radius_m > 0)) return Invalid(error, "kernel_radius_m must be > 0");
+  if (!(gain > 0 && gain <= 1)) return Invalid(error, "gain must be in (0, 1]");
   if (substeps > 0 && substeps < GlobalObserver::RequiredSubsteps(*this, max_diffusivity)) {
-    return fail("substeps = " + std::to_string(substeps) + " is unstable for D up to max_diffusivity: D ts/(n dx^2) must be <= 1/4; need >= " +
+    return Invalid(error, "substeps = " + std::to_string(substeps) + " is unstable for D up to max_diffusivity: D ts/(n dx^2) must be <= 1/4; need >= " +
                 std::to_string(GlobalObserver::RequiredSubsteps(*this, max_diffusivity)) + " (or 0 = automatic)");
   }
   return true;

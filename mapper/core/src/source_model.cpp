@@ -1,4 +1,5 @@
 #include "coplan/source_model.hpp"
+#include "coplan/invalid.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -24,38 +25,34 @@ double DiffStep(int j) { return j < 4 ? 1e-6 : 1e-8; }
 }  // namespace
 
 bool SourceOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
   std::string e;
-  if (!domain.IsValid(&e)) return fail("domain: " + e);
-  if (!(ts_s > 0) || !std::isfinite(ts_s)) return fail("ts must be > 0");
-  if (!std::isfinite(ambient)) return fail("ambient must be finite");
+  if (!domain.IsValid(&e)) return Invalid(error, "domain: " + e);
+  if (!(ts_s > 0) || !std::isfinite(ts_s)) return Invalid(error, "ts must be > 0");
+  if (!std::isfinite(ambient)) return Invalid(error, "ambient must be finite");
   bool lap = false;
   for (size_t i = 0; i < terms.size(); ++i) {
     const Term t = terms[i];
     if (t != Term::kLap && t != Term::kZx && t != Term::kZy && t != Term::kZ)
-      return fail("term '" + TermName(t) + "' is not supported (supported: lap, z_x, z_y, z)");
+      return Invalid(error, "term '" + TermName(t) + "' is not supported (supported: lap, z_x, z_y, z)");
     for (size_t j = 0; j < i; ++j)
-      if (terms[j] == t) return fail("term '" + TermName(t) + "' is repeated");
+      if (terms[j] == t) return Invalid(error, "term '" + TermName(t) + "' is repeated");
     lap = lap || t == Term::kLap;
   }
-  if (!lap) return fail("the release model needs the term lap (a release spreads)");
-  if (modes < 4 || modes > 1024) return fail("modes must be in [4, 1024]");
-  if (quadrature < 16 || quadrature > 1 << 16 || quadrature % 2 != 0) return fail("quadrature must be even, in [16, 65536]");
-  if (!(d_initial_m2_s >= kMinD && d_initial_m2_s <= kMaxD)) return fail("d_initial_m2_s must be in [1e-5, 0.05]");
-  if (!(sigma_initial_m >= kMinSigmaM) || !std::isfinite(sigma_initial_m)) return fail("sigma_initial_m must be >= 0.02");
-  if (min_readings < 8) return fail("min_readings must be >= 8");
-  if (starts_per_axis < 1 || starts_per_axis > 64) return fail("starts_per_axis must be in [1, 64]");
-  if (starts_polished < 1 || starts_polished > starts_per_axis * starts_per_axis) return fail("starts_polished must be in [1, starts_per_axis^2]");
-  if (iterations_per_step < 1 || iterations_per_step > 100) return fail("iterations_per_step must be in [1, 100] (the covariance needs a Jacobian)");
-  if (iterations_restart < 1 || iterations_restart > 1000) return fail("iterations_restart must be in [1, 1000]");
-  if (polish_per_step < 1 || polish_per_step > iterations_restart) return fail("polish_per_step must be in [1, iterations_restart]");
-  if (restart_at_once_readings < 0) return fail("restart_at_once_readings must be >= 0");
-  if (!(misfit_chi2 > 0) || !std::isfinite(misfit_chi2)) return fail("misfit_chi2 must be > 0");
+  if (!lap) return Invalid(error, "the release model needs the term lap (a release spreads)");
+  if (modes < 4 || modes > 1024) return Invalid(error, "modes must be in [4, 1024]");
+  if (quadrature < 16 || quadrature > 1 << 16 || quadrature % 2 != 0) return Invalid(error, "quadrature must be even, in [16, 65536]");
+  if (!(d_initial_m2_s >= kMinD && d_initial_m2_s <= kMaxD)) return Invalid(error, "d_initial_m2_s must be in [1e-5, 0.05]");
+  if (!(sigma_initial_m >= kMinSigmaM) || !std::isfinite(sigma_initial_m)) return Invalid(error, "sigma_initial_m must be >= 0.02");
+  if (min_readings < 8) return Invalid(error, "min_readings must be >= 8");
+  if (starts_per_axis < 1 || starts_per_axis > 64) return Invalid(error, "starts_per_axis must be in [1, 64]");
+  if (starts_polished < 1 || starts_polished > starts_per_axis * starts_per_axis) return Invalid(error, "starts_polished must be in [1, starts_per_axis^2]");
+  if (iterations_per_step < 1 || iterations_per_step > 100) return Invalid(error, "iterations_per_step must be in [1, 100] (the covariance needs a Jacobian)");
+  if (iterations_restart < 1 || iterations_restart > 1000) return Invalid(error, "iterations_restart must be in [1, 1000]");
+  if (polish_per_step < 1 || polish_per_step > iterations_restart) return Invalid(error, "polish_per_step must be in [1, iterations_restart]");
+  if (restart_at_once_readings < 0) return Invalid(error, "restart_at_once_readings must be >= 0");
+  if (!(misfit_chi2 > 0) || !std::isfinite(misfit_chi2)) return Invalid(error, "misfit_chi2 must be > 0");
   for (double sd : {amplitude_log_prior_std, sigma_log_prior_std, d_log_prior_std, v_prior_std_m_s, decay_prior_std_1_s})
-    if (!(sd > 0) || !std::isfinite(sd)) return fail("the prior sds must be > 0");
+    if (!(sd > 0) || !std::isfinite(sd)) return Invalid(error, "the prior sds must be > 0");
   return true;
 }
 

@@ -1,4 +1,5 @@
 #include "coplan/planner.hpp"
+#include "coplan/invalid.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,19 +9,15 @@
 namespace coplan {
 
 bool PlannerOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(gain_x >= 0 && gain_y >= 0)) return fail("gains must be >= 0");
-  if (!(max_step_m > 0)) return fail("max_step_m must be > 0");
-  if (!(min_step_m >= 0 && min_step_m <= max_step_m)) return fail("min_step_m must be in [0, max_step_m]");
-  if (!(margin_m >= 0)) return fail("margin_m must be >= 0");
+  if (!(gain_x >= 0 && gain_y >= 0)) return Invalid(error, "gains must be >= 0");
+  if (!(max_step_m > 0)) return Invalid(error, "max_step_m must be > 0");
+  if (!(min_step_m >= 0 && min_step_m <= max_step_m)) return Invalid(error, "min_step_m must be in [0, max_step_m]");
+  if (!(margin_m >= 0)) return Invalid(error, "margin_m must be >= 0");
   if (!(2 * (formation_radius_m + margin_m) < std::min(lx_m, ly_m)))
-    return fail("the formation (radius + margin) does not fit in the domain");
-  if (!(lawnmower_spacing_m > 0)) return fail("lawnmower_spacing_m must be > 0");
-  if (!(random_walk_turn_rad >= 0)) return fail("random_walk_turn_rad must be >= 0");
-  if (!(info_reach_m > 0) || !std::isfinite(info_reach_m)) return fail("info_reach_m must be finite and > 0");
+    return Invalid(error, "the formation (radius + margin) does not fit in the domain");
+  if (!(lawnmower_spacing_m > 0)) return Invalid(error, "lawnmower_spacing_m must be > 0");
+  if (!(random_walk_turn_rad >= 0)) return Invalid(error, "random_walk_turn_rad must be >= 0");
+  if (!(info_reach_m > 0) || !std::isfinite(info_reach_m)) return Invalid(error, "info_reach_m must be finite and > 0");
   return true;
 }
 

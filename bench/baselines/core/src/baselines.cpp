@@ -1,4 +1,5 @@
 #include "coplan/baselines.hpp"
+#include "coplan/invalid.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/SparseCore>
@@ -12,11 +13,6 @@ namespace coplan::baselines {
 namespace {
 
 double Phi(double r) { return r > 0 ? r * r * std::log(r) : 0.0; }
-
-bool Fail(std::string* e, const std::string& m) {
-  if (e) *e = m;
-  return false;
-}
 
 }  // namespace
 
@@ -57,11 +53,11 @@ void StaticTps::EvaluateGrid(const GridGeometry& g, std::vector<double>* out) co
 
 bool GridKfOptions::IsValid(std::string* e) const {
   std::string why;
-  if (!grid.IsValid(&why)) return Fail(e, why);
-  if (grid.nx > 61 || grid.ny > 61) return Fail(e, "grid: at most 61 x 61 (the covariance is dense)");
-  if (!(diffusivity >= 0) || !(decay >= 0)) return Fail(e, "diffusivity and decay must be >= 0");
+  if (!grid.IsValid(&why)) return Invalid(e, why);
+  if (grid.nx > 61 || grid.ny > 61) return Invalid(e, "grid: at most 61 x 61 (the covariance is dense)");
+  if (!(diffusivity >= 0) || !(decay >= 0)) return Invalid(e, "diffusivity and decay must be >= 0");
   if (!(ts_s > 0) || !(noise_std > 0) || !(prior_std > 0) || !(prior_length_m > 0) || !(process_std >= 0))
-    return Fail(e, "ts_s, noise_std, prior_std, prior_length_m must be > 0, process_std >= 0");
+    return Invalid(e, "ts_s, noise_std, prior_std, prior_length_m must be > 0, process_std >= 0");
   return true;
 }
 
@@ -164,9 +160,9 @@ void GridKalmanFilter::Map(std::vector<double>* out) const {
 
 bool GpOptions::IsValid(std::string* e) const {
   if (!(length_space_m > 0) || !(length_time_s > 0) || !(signal_std > 0) || !(noise_std > 0))
-    return Fail(e, "length_space_m, length_time_s, signal_std and noise_std must be > 0");
-  if (capacity < 1) return Fail(e, "capacity must be >= 1");
-  if (fit_window < 8) return Fail(e, "fit_window must be >= 8");
+    return Invalid(e, "length_space_m, length_time_s, signal_std and noise_std must be > 0");
+  if (capacity < 1) return Invalid(e, "capacity must be >= 1");
+  if (fit_window < 8) return Invalid(e, "fit_window must be >= 8");
   return true;
 }
 
