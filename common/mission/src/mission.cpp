@@ -3,6 +3,8 @@
 #include "coplan/consensus_fusion.hpp"
 #include "coplan/invalid.hpp"
 
+#include <stdexcept>
+
 namespace coplan {
 
 bool LoopOptions::IsValid(std::string* error) const {
@@ -11,27 +13,31 @@ bool LoopOptions::IsValid(std::string* error) const {
   if (formations.empty()) return Invalid(error, "at least one formation is needed");
   if (terms.empty()) return Invalid(error, "at least one term is needed");
   if (!theta_truth.empty() && theta_truth.size() != terms.size()) return Invalid(error, "theta_truth needs one value per term");
+  std::string why;
+  if (!kf.IsValid(&why)) return Invalid(error, "fusion: " + why);
+  if (!rls.IsValid(terms.size(), &why)) return Invalid(error, "rls: " + why);
+  if (!observer.IsValid(&why)) return Invalid(error, "observer: " + why);
+  if (!planner.IsValid(&why)) return Invalid(error, "planner: " + why);
   if (planner.law == MotionLaw::kInfo && estimator != EstimatorKind::kEnsemble)
     return Invalid(error, "planner law info needs the ensemble estimator (its uncertainty picks the path)");
-  if (estimator == EstimatorKind::kEnsemble) {
-    std::string why;
-    if (!ensemble.IsValid(&why)) return Invalid(error, "ensemble: " + why);
-  }
-  if (estimator == EstimatorKind::kSource) {
-    std::string why;
-    if (!source.IsValid(&why)) return Invalid(error, "source: " + why);
-  }
+  if (estimator == EstimatorKind::kEnsemble && !ensemble.IsValid(&why)) return Invalid(error, "ensemble: " + why);
+  if (estimator == EstimatorKind::kSource && !source.IsValid(&why)) return Invalid(error, "source: " + why);
   if (consensus) {
     if (consensus_iterations < 1) return Invalid(error, "consensus needs at least one iteration per exchange");
     for (const auto& f : formations)
       if (f.spin_rad_per_step != 0) return Invalid(error, "consensus: a spinning formation is not supported (the shares use fixed slot offsets)");
     for (const auto& f : formations) {
       CommGraph g;
-      std::string why;
       if (!CommGraph::Parse(graph, static_cast<int>(f.offsets.size()), &g, &why)) return Invalid(error, why);
     }
   }
   return true;
+}
+
+const LoopOptions& RequireValid(const LoopOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument("mission options: " + why);
+  return o;
 }
 
 MapperStageOptions MapperStageFor(const LoopOptions& o) {

@@ -1,6 +1,7 @@
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/invalid.hpp"
 
+#include <stdexcept>
 #include <cmath>
 #include <sstream>
 
@@ -40,6 +41,11 @@ bool CooperativeKfOptions::IsValid(std::string* error) const {
     return Invalid(error, "process noise values must be >= 0");
   if (!(init_std_z > 0 && init_std_grad > 0 && init_std_hess > 0 && init_std_zt > 0 && init_std_gt > 0)) return Invalid(error, "initial std values must be > 0");
   return true;
+}
+
+CooperativeKf::CooperativeKf(const CooperativeKfOptions& o) : o_(o), hist_(static_cast<size_t>(std::max(0, o.smoother_lag)) + 2) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument("cooperative KF: " + why);
 }
 
 bool SnapshotEstimable(const Eigen::Matrix<double, 6, 6>& omega, bool need_lap) {

@@ -1,6 +1,7 @@
 #include "coplan/rls.hpp"
 #include "coplan/invalid.hpp"
 
+#include <stdexcept>
 #include <cmath>
 
 namespace coplan {
@@ -59,6 +60,8 @@ RlsRow MakeRlsRow(const CenterEstimate& e, const std::vector<Term>& terms, doubl
 }
 
 Rls::Rls(const std::vector<Term>& terms, const RlsOptions& o) : terms_(terms), o_(o) {
+  std::string why;
+  if (!o.IsValid(terms.size(), &why)) throw std::invalid_argument("RLS: " + why);
   const int m = static_cast<int>(terms.size());
   A0_ = ThetaMat::Zero(m, m);
   b0_ = ThetaVec::Zero(m);

@@ -1,6 +1,7 @@
 #include "coplan/ensemble.hpp"
 #include "coplan/invalid.hpp"
 
+#include <stdexcept>
 #include <algorithm>
 #include <cmath>
 
@@ -28,7 +29,9 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   if (!grid.IsValid(&e)) return Invalid(error, e);
   if (!(ts_s > 0) || !std::isfinite(ts_s)) return Invalid(error, "ts must be > 0");
   if (!std::isfinite(ambient)) return Invalid(error, "ambient must be finite");
-  if (members < 4 || members > 10000) return Invalid(error, "members must be in [4, 10000]");
+  if (members < 4) return Invalid(error, "members must be >= 4");
+  // Memory: the members x nodes state (the scenario caps members at 10000 and nodes at 512^2).
+  if (static_cast<double>(members) * grid.size() > kMaxEnsembleValues) return Invalid(error, "members x grid nodes must be <= 1e8");
   if (terms.empty()) return Invalid(error, "at least one term is needed");
   for (Term t : terms)
     if (t != Term::kLap && t != Term::kZx && t != Term::kZy && t != Term::kZ)
@@ -67,6 +70,8 @@ double EnsembleEstimator::ToTheta(int i, double u) const {
 }
 
 EnsembleEstimator::EnsembleEstimator(const EnsembleOptions& o) : o_(o), rng_(o.seed) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument("ensemble: " + why);
   p_ = static_cast<int>(o_.terms.size());
   const GridGeometry& g = o_.grid;
   const int nc = g.size(), n = o_.members;

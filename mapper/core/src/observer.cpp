@@ -1,6 +1,7 @@
 #include "coplan/observer.hpp"
 #include "coplan/invalid.hpp"
 
+#include <stdexcept>
 #include <algorithm>
 #include <cmath>
 
@@ -40,6 +41,8 @@ int GlobalObserver::RequiredSubsteps(const ObserverOptions& o, double d) {
 }
 
 GlobalObserver::GlobalObserver(const ObserverOptions& o) : o_(o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument("global observer: " + why);
   z_.assign(static_cast<size_t>(o.grid.size()), o.ambient);
   scratch_.assign(z_.size(), 0.0);
 }

@@ -1,6 +1,7 @@
 #include "coplan/planner.hpp"
 #include "coplan/invalid.hpp"
 
+#include <stdexcept>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -27,6 +28,8 @@ PlannerOptions ForFormation(PlannerOptions o, uint64_t seed, int f) {
 }
 
 Planner::Planner(const PlannerOptions& o) : o_(o), rng_(o.seed) {
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument("planner: " + why);
   if (o.law == MotionLaw::kLawnmower) {
     const Eigen::Vector2d lo = lower(), hi = upper();
     bool right = true;

@@ -6,7 +6,7 @@
 namespace coplan {
 
 ClosedLoop::ClosedLoop(const LoopOptions& o, FieldSource* truth, FieldSource* scoring)
-    : o_(o), truth_(truth), scoring_(scoring), mapper_(MapperStageFor(o)) {
+    : o_(RequireValid(o)), truth_(truth), scoring_(scoring), mapper_(MapperStageFor(o)) {
   for (size_t f = 0; f < o.formations.size(); ++f) {
     const FormationSpec& fs = o.formations[f];
     if (o.consensus) {

@@ -66,6 +66,9 @@ struct TraceRow {
   double lyapunov_motion = 0;  // first-order motion term of (14): e e_r . (r^{k+1} - r^k)
 };
 
+// o itself when valid; else throws std::invalid_argument with LoopOptions::IsValid's reason.
+const LoopOptions& RequireValid(const LoopOptions& o);
+
 // The mapper stage's options of a mission.
 MapperStageOptions MapperStageFor(const LoopOptions& o);
 

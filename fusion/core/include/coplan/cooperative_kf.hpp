@@ -96,7 +96,8 @@ class CooperativeKf {
   using VecX = Eigen::Matrix<double, kStates, 1>;
   using MatX = Eigen::Matrix<double, kStates, kStates>;
 
-  explicit CooperativeKf(const CooperativeKfOptions& o) : o_(o), hist_(static_cast<size_t>(std::max(0, o.smoother_lag)) + 2) {}
+  // Throws std::invalid_argument when o is not valid (CooperativeKfOptions::IsValid).
+  explicit CooperativeKf(const CooperativeKfOptions& o);
   // One step: positions r_i^k (m) and readings p_i (units). Non-finite readings/positions are
   // skipped and counted. Never throws.
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings);

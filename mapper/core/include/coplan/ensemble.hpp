@@ -42,8 +42,11 @@
 
 namespace coplan {
 
+// The largest members x grid nodes state an EnsembleEstimator takes (800 MB of doubles).
+constexpr double kMaxEnsembleValues = 1e8;
+
 struct EnsembleOptions {
-  GridGeometry grid;               // the ensemble's own field grid (default 36 x 36 over the domain)
+  GridGeometry grid = GridGeometry::Spanning(3.5, 3.5, 36, 36);  // its own field grid (the scenario's default)
   double ts_s = 1.0;               // s
   double ambient = 0.0;            // units: walls, background, and the excess's zero
   int members = 100;               // N

@@ -23,7 +23,7 @@
 namespace coplan {
 
 struct ObserverOptions {
-  GridGeometry grid;             // default 71x71 over 3.5 m
+  GridGeometry grid = GridGeometry::Spanning(3.5, 3.5, 71, 71);  // the scenario's default map grid
   double ts_s = 1.0;
   double ambient = 0.0;          // initial map and Dirichlet boundary value, units
   int substeps = 0;              // 0 = automatic (stability limit), else fixed
