@@ -166,11 +166,10 @@ int AgentNode::AwaitWaypoint(int k) {
     return true;
   });
   auto mine = [&](const wire::Waypoint& x) { return Mine(x) && x.step >= k + 1; };
-  const auto wait = node_.realtime() ? node_.WaitFor(k, 1.0) : node_.WaitFor(k, 0);
-  // Consensus: once the planner has been heard, it gets the agent timeout; then the agent plans
-  // for itself (its shadow of the planner).
-  // (twice: the planner may itself be waiting out a silent mapper for one agent timeout)
-  const auto wp_wait = consensus_ && planner_heard_ && !node_.realtime() ? 2 * node_.agent_timeout() : wait;
+  const auto wait = node_.realtime() ? node_.WaitFor(k, step_budget::kWaypointDue) : node_.WaitFor(k, 0);
+  // Consensus: once the planner has been heard, it gets step_budget::kPlannerTimeouts agent
+  // timeouts; then the agent plans for itself (its shadow of the planner).
+  const auto wp_wait = consensus_ && planner_heard_ && !node_.realtime() ? step_budget::kPlannerTimeouts * node_.agent_timeout() : wait;
   wire::Waypoint w;
   const bool got_wp = !planner_lost_ && wps_->TakeIf(&w, wp_wait, mine);
   const Eigen::Vector2d shadow = consensus_ ? consensus_->ShadowWaypoint(k) : Eigen::Vector2d::Zero();

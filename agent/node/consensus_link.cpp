@@ -81,7 +81,7 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
       // starting (step timeout); a live one may itself be waiting out a lost neighbour of its
       // own, one timeout per neighbour it has: wait longer than that, or a failure cascades.
       const auto wait = lost_.count(nb[j]) ? std::chrono::milliseconds(0)
-                        : heard_.count(nb[j]) ? node_.agent_timeout() * static_cast<int>(max_degree_ + 1)
+                        : heard_.count(nb[j]) ? node_.agent_timeout() * step_budget::NeighbourTimeouts(max_degree_)
                                               : node_.WaitFor(k, 0);
       if (in_->TakeIf(&r, wait, [&](const wire::ConsensusMsg& x) {
             return x.agent_id == from && x.step == k && x.phase == phase && x.iteration == it;

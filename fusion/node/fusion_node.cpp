@@ -112,7 +112,7 @@ void FusionNode::HearRejoining() {
 }
 
 std::chrono::milliseconds FusionNode::ReadingWait(int k) const {
-  if (node_.realtime()) return node_.WaitFor(k, 0.35);
+  if (node_.realtime()) return node_.WaitFor(k, step_budget::kReadingsDue);
   bool only_lost_missing = true, unheard_missing = false;
   for (size_t i = 0; i < ids_.size(); ++i) {
     if (have_[i]) continue;

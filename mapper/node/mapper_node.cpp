@@ -156,7 +156,7 @@ bool MapperNode::ReceiveFormationInputs(int k) {
   };
   for (int f = 0; f < nf_; ++f) {
     wire::CenterEstimate we;
-    if (est_r_->TakeIf(&we, node_.FormationInputWait(k, 0.6, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
+    if (est_r_->TakeIf(&we, node_.FormationInputWait(k, step_budget::kEstimatesDue, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
       est_[f] = FromWire(we);
       fusion_refused_[f] = we.refused_readings;
       fusion_conflicts_[f] = we.conflicting_readings;
@@ -167,7 +167,7 @@ bool MapperNode::ReceiveFormationInputs(int k) {
       return false;
     }
     wire::Parameters wp;
-    if (par_r_->TakeIf(&wp, node_.FormationInputWait(k, 0.6, k > 0), [&](const wire::Parameters& x) { return x.formation_id == f && x.step == k; })) {
+    if (par_r_->TakeIf(&wp, node_.FormationInputWait(k, step_budget::kEstimatesDue, k > 0), [&](const wire::Parameters& x) { return x.formation_id == f && x.step == k; })) {
       ThetaVec th;
       ThetaMat c, cr;
       if (static_cast<size_t>(wp.theta.size()) == lo_.terms.size() && FromWire(wp, &th, &c, &cr)) {
@@ -228,7 +228,7 @@ std::vector<RawReading> MapperNode::Readings(int k) {
   for (int f = 0; f < nf_; ++f)
     for (int id : formation_agents_[f])
       if (std::find(lost_now_[f].begin(), lost_now_[f].end(), id) == lost_now_[f].end()) expected.push_back(id);
-  return CollectReadings(meas_r_.get(), k, expected, node_.realtime() ? node_.WaitFor(k, 0.6) : node_.agent_timeout(),
+  return CollectReadings(meas_r_.get(), k, expected, node_.realtime() ? node_.WaitFor(k, step_budget::kEstimatesDue) : node_.agent_timeout(),
                          &missing_measurements_, &invalid_measurements_);
 }
 

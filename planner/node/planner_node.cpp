@@ -30,10 +30,10 @@ int RunPlanner(const NodeArgs& a, int formation) {
     node.AtStep(k);
     wire::CenterEstimate we;
     wire::MapProbe pr;
-    const bool have_e = est_r->TakeIf(&we, node.FormationInputWait(k, 0.85, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == formation && x.step == k; });
+    const bool have_e = est_r->TakeIf(&we, node.FormationInputWait(k, step_budget::kProbesDue, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == formation && x.step == k; });
     // Consensus mode has no single point of failure in the loop: once the mapper has been heard,
     // it gets the agent timeout, then the planner goes on with its last probe (a stale map).
-    const auto probe_wait = lo.consensus && mapper_heard && !node.realtime() ? node.agent_timeout() : node.WaitFor(k, 0.85);
+    const auto probe_wait = lo.consensus && mapper_heard && !node.realtime() ? step_budget::kMapperTimeouts * node.agent_timeout() : node.WaitFor(k, step_budget::kProbesDue);
     bool have_p = have_e && !mapper_lost &&
                   probe_r->TakeIf(&pr, probe_wait, [&](const wire::MapProbe& x) { return x.formation_id == formation && x.step == k; });
     if (have_p) {

@@ -13,6 +13,7 @@
 #include "coplan/node_cli.hpp"
 #include "coplan/rls.hpp"
 #include "coplan/scenario.hpp"
+#include "coplan/step_budget.hpp"
 #include "coplan/transport.hpp"
 
 namespace coplan {
@@ -79,12 +80,9 @@ class Node {
   // runtime.step_timeout_s (lockstep).
   std::chrono::milliseconds WaitFor(int k, double phase) const;
   std::chrono::milliseconds agent_timeout() const;
-  // A formation's estimate or parameters for step k. In consensus mode the agent publishing them
-  // can die between its exchange and its publication; the next slot takes over a step later. So,
-  // once they have been heard, they get kTakeoverTimeouts agent timeouts (the new publisher
-  // waits out its lost neighbour, up to (degree + 1) timeouts), and a missing one is skipped and
-  // counted, not fatal. Otherwise: the phase deadline (realtime) or the step timeout (lockstep).
-  static constexpr int kTakeoverTimeouts = 4;
+  // A formation's estimate or parameters for step k. In consensus mode, once they have been
+  // heard, they get step_budget::kTakeoverTimeouts agent timeouts, and a missing one is skipped
+  // and counted, not fatal. Otherwise: the phase deadline (realtime) or the step timeout (lockstep).
   std::chrono::milliseconds FormationInputWait(int k, double phase, bool heard) const;
   bool MissingFormationInputIsFatal() const { return !realtime_ && !lo_.consensus; }
 

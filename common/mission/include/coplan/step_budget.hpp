@@ -1,0 +1,33 @@
+// The timing policy of a mission's processes, in one table: when each role's input of step k
+// is due in real time (a phase of the step period: 0 = the step's start, 1 = the next step's),
+// and how many agent timeouts (runtime.agent_timeout_s) each lockstep wait for a silent peer
+// gets. Node::WaitFor(k, phase) turns a phase into a wait; the role nodes read the figures here.
+//
+// The pipeline of a step, and so the order the phases must keep:
+//   agents measure (0) -> fusion has the readings (kReadingsDue) -> mapper has the estimates,
+//   parameters and readings (kEstimatesDue) -> planner has the estimate and the probe
+//   (kProbesDue) -> agents have their next waypoint (kWaypointDue, the next step's start).
+#pragma once
+#include <cstddef>
+
+namespace coplan::step_budget {
+
+constexpr double kReadingsDue = 0.35;   // coplan-fusion: the formation's Measurements
+constexpr double kEstimatesDue = 0.6;   // coplan-mapper: CenterEstimate, Parameters (and Measurements)
+constexpr double kProbesDue = 0.85;     // coplan-planner: CenterEstimate and MapProbe
+constexpr double kWaypointDue = 1.0;    // coplan-agent: the Waypoint of the next step
+
+// Lockstep, consensus mode, in agent timeouts:
+// - a formation's estimate once heard: its publishing agent can die between its exchange and
+//   its publication; the next slot takes over a step later, after waiting out its lost
+//   neighbour for up to (degree + 1) timeouts;
+constexpr int kTakeoverTimeouts = 4;
+// - an agent's waypoint once its planner was heard: the planner may itself wait out a silent
+//   mapper for one timeout;
+constexpr int kPlannerTimeouts = 2;
+// - the planner's probe once the mapper was heard;
+constexpr int kMapperTimeouts = 1;
+// - a consensus neighbour's message once heard: each of its own neighbours may be waited out.
+constexpr int NeighbourTimeouts(std::size_t max_degree) { return static_cast<int>(max_degree) + 1; }
+
+}  // namespace coplan::step_budget
