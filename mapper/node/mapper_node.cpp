@@ -101,7 +101,7 @@ class MapperNode {
   std::vector<std::vector<int>> formation_agents_, lost_now_;
   std::vector<double> fusion_refused_, fusion_conflicts_;  // the fusions' counts, latest per formation
   long long missing_readings_ = 0, missing_estimates_ = 0, missing_parameters_ = 0, bad_parameters_ = 0;
-  long long missing_measurements_ = 0, invalid_measurements_ = 0;
+  long long missing_measurements_ = 0, invalid_measurements_ = 0, invalid_estimates_ = 0;
 };
 
 // Real time: a reading late by a scheduling stall is dropped while its agent lives; a lone miss
@@ -157,7 +157,7 @@ bool MapperNode::ReceiveFormationInputs(int k) {
   for (int f = 0; f < nf_; ++f) {
     wire::CenterEstimate we;
     if (est_r_->TakeIf(&we, node_.FormationInputWait(k, step_budget::kEstimatesDue, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
-      est_[f] = FromWire(we);
+      if (!FromWire(we, &est_[f])) ++invalid_estimates_;  // the last valid one stands
       fusion_refused_[f] = we.refused_readings;
       fusion_conflicts_[f] = we.conflicting_readings;
       lost_now_[f].assign(we.lost_agents.begin(), we.lost_agents.end());
@@ -333,6 +333,7 @@ void MapperNode::Summarize(int interrupted_at) {
   if (meas_r_) per_reason("Measurement", meas_r_->refused_reasons());
   AppendHoldout(mapper_.holdout(), &sum);
   if (interrupted_at >= 0) sum.extra.push_back({"interrupted_at_step", static_cast<double>(interrupted_at)});
+  if (invalid_estimates_ > 0) sum.extra.push_back({"invalid_estimates", static_cast<double>(invalid_estimates_)});
   if (readings_) {
     AppendEstimatorStatus(mapper_, &sum);
     sum.extra.push_back({"missing_measurements", static_cast<double>(missing_measurements_)});

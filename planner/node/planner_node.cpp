@@ -6,6 +6,25 @@
 #include "coplan/formation_planner.hpp"
 
 namespace coplan {
+namespace {
+
+// The formation's waypoints of step `step`, one per agent (slot order).
+void PublishWaypoints(const Node& node, int formation, const std::vector<int>& ids, int step, const std::vector<Eigen::Vector2d>& wps,
+                      Writer<wire::Waypoint>* out) {
+  for (size_t i = 0; i < ids.size(); ++i) {
+    wire::Waypoint w;
+    w.agent_id = ids[i];
+    w.formation_id = formation;
+    w.step = step;
+    w.stamp_ns = node.Stamp(step);
+    w.x_m = wps[i].x();
+    w.y_m = wps[i].y();
+    w.max_speed_m_s = node.loop().agent_speed_m_s;
+    out->Write(w);
+  }
+}
+
+}  // namespace
 
 int RunPlanner(const NodeArgs& a, int formation) {
   Node node(a, ParticipantName("planner", formation));
@@ -26,6 +45,9 @@ int RunPlanner(const NodeArgs& a, int formation) {
   long long held = 0;
   bool mapper_heard = false, mapper_lost = false;
   wire::MapProbe last_probe;
+  CenterEstimate e;  // the last valid estimate
+  bool have_valid = false;
+  long long invalid = 0;
   for (int k = 0; k < lo.steps; ++k) {
     node.AtStep(k);
     wire::CenterEstimate we;
@@ -53,22 +75,23 @@ int RunPlanner(const NodeArgs& a, int formation) {
       ++held;  // realtime or consensus: no new waypoints this step (the agents keep their target or plan locally)
       continue;
     }
-    const CenterEstimate e = FromWire(we);
+    if (FromWire(we, &e)) {
+      have_valid = true;
+    } else if (IsPowerOfTen(++invalid)) {
+      std::cerr << "coplan-planner " << formation << ": an invalid CenterEstimate at step " << k << " (not finite): "
+                << (have_valid ? "planning on the last valid one" : "no waypoints yet") << "; " << invalid << " so far\n";
+    }
+    if (!have_valid) {  // as a missing input
+      if (node.MissingFormationInputIsFatal())
+        throw std::runtime_error("planner " + std::to_string(formation) + ": no valid CenterEstimate by step " + std::to_string(k));
+      ++held;
+      continue;
+    }
     PlannerInput in = ToPlannerInput(e, pr.z_bar, Eigen::Vector2d(pr.z_bar_x, pr.z_bar_y));
     in.has_info_target = pr.has_target;
     in.info_target = Eigen::Vector2d(pr.target_x_m, pr.target_y_m);
     planner.Plan(k, in, &wps);
-    for (size_t i = 0; i < ids.size(); ++i) {
-      wire::Waypoint w;
-      w.agent_id = ids[i];
-      w.formation_id = formation;
-      w.step = k + 1;
-      w.stamp_ns = node.Stamp(k + 1);
-      w.x_m = wps[i].x();
-      w.y_m = wps[i].y();
-      w.max_speed_m_s = lo.agent_speed_m_s;
-      wp_w->Write(w);
-    }
+    PublishWaypoints(node, formation, ids, k + 1, wps, wp_w.get());
   }
   wp_w->WaitForAcks(std::chrono::seconds(2));
   return kExitOk;

@@ -1,4 +1,4 @@
-// Parameters on the wire and back: theta, its covariance and the robust covariance survive; a
+// Parameters and CenterEstimate on the wire and back. Parameters: theta, its covariance and the robust covariance survive; a
 // sample without a robust covariance (an older publisher, or a hand-written one from coplan-topic)
 // falls back to the plain one; malformed samples are refused.
 #include <gtest/gtest.h>
@@ -67,6 +67,63 @@ TEST(ParametersWire, MalformedSamplesAreRefused) {
   w = good;
   w.cov.resize(3);
   EXPECT_FALSE(FromWire(w, &th, &cov, &robust));
+}
+
+// A CenterEstimate on the wire and back: every field the consumers use survives (the shift
+// too, which the wire dropped before); an invalid or non-finite sample is refused and leaves
+// the consumer's estimate as it was.
+CenterEstimate SomeEstimate() {
+  CenterEstimate e;
+  e.center = Eigen::Vector2d(1.25, 2.5);
+  for (int i = 0; i < 6; ++i) {
+    e.q_now(i) = 100.0 + i;
+    e.q_prev(i) = 90.0 - i;
+  }
+  for (int r = 0; r < 12; ++r)
+    for (int c = 0; c < 12; ++c) e.cov(r, c) = r == c ? 4.0 + r : 0.1 * std::min(r, c) / (1 + std::max(r, c));
+  e.z_t = -0.75;
+  e.z_t_std = 0.5;
+  e.step = 41;
+  e.shift_m = 0.0375;
+  e.has_prev = true;
+  return e;
+}
+
+TEST(CenterEstimateWire, RoundTripKeepsEveryField) {
+  const CenterEstimate e = SomeEstimate();
+  const wire::CenterEstimate w = ToWire(e, 1, 41, 123, 2, {3});
+  EXPECT_TRUE(w.valid);
+  CenterEstimate back;
+  ASSERT_TRUE(FromWire(w, &back));
+  EXPECT_EQ(back.center, e.center);
+  EXPECT_EQ(back.q_now, e.q_now);
+  EXPECT_EQ(back.q_prev, e.q_prev);
+  EXPECT_EQ(back.cov, e.cov);  // symmetric: the upper triangle carries it all
+  EXPECT_EQ(back.z_t, e.z_t);
+  EXPECT_EQ(back.z_t_std, e.z_t_std);
+  EXPECT_EQ(back.step, e.step);
+  EXPECT_EQ(back.shift_m, e.shift_m);
+  EXPECT_EQ(back.has_prev, e.has_prev);
+  EXPECT_EQ(w.rejected_readings, 2u);
+  EXPECT_EQ(w.lost_agents, std::vector<int32_t>{3});
+}
+
+TEST(CenterEstimateWire, InvalidSamplesAreRefusedAndLeaveTheEstimate) {
+  const CenterEstimate kept = SomeEstimate();
+  CenterEstimate e = SomeEstimate();
+  e.q_now(3) = NAN;
+  const wire::CenterEstimate nan_now = ToWire(e, 0, 1, 0, 0, {});
+  EXPECT_FALSE(nan_now.valid);  // the publisher says so
+  CenterEstimate out = kept;
+  EXPECT_FALSE(FromWire(nan_now, &out));
+  EXPECT_EQ(out.q_now, kept.q_now);
+  wire::CenterEstimate lying = ToWire(SomeEstimate(), 0, 1, 0, 0, {});
+  lying.cov_upper[5] = INFINITY;  // says valid, is not: refused all the same
+  EXPECT_FALSE(FromWire(lying, &out));
+  wire::CenterEstimate said_invalid = ToWire(SomeEstimate(), 0, 1, 0, 0, {});
+  said_invalid.valid = false;
+  EXPECT_FALSE(FromWire(said_invalid, &out));
+  EXPECT_EQ(out.cov, kept.cov);
 }
 
 }  // namespace

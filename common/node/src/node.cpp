@@ -139,8 +139,9 @@ wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, int step, lo
     for (int c = r; c < 12; ++c) w.cov_upper[n++] = e.cov(r, c);
   w.z_t = e.z_t;
   w.z_t_std = e.z_t_std;
+  w.shift_m = e.shift_m;
   w.has_prev = e.has_prev;
-  w.valid = e.q_now.allFinite();
+  w.valid = e.q_now.allFinite() && e.cov.allFinite();
   w.rejected_readings = rejected;
   w.lost_agents = lost;
   return w;
@@ -154,7 +155,8 @@ void ReportIdentifiability(const std::string& who, const CooperativeKf& kf, int 
                 (*was ? "\n" : " (the agents left are on one circle about the centre: z confounded with lap z)\n"));
 }
 
-CenterEstimate FromWire(const wire::CenterEstimate& w) {
+bool FromWire(const wire::CenterEstimate& w, CenterEstimate* out) {
+  if (!w.valid) return false;
   CenterEstimate e;
   e.center = Eigen::Vector2d(w.center_x_m, w.center_y_m);
   for (int i = 0; i < 6; ++i) {
@@ -166,9 +168,12 @@ CenterEstimate FromWire(const wire::CenterEstimate& w) {
     for (int c = r; c < 12; ++c) e.cov(r, c) = e.cov(c, r) = w.cov_upper[n++];
   e.z_t = w.z_t;
   e.z_t_std = w.z_t_std;
+  e.shift_m = w.shift_m;
   e.has_prev = w.has_prev;
   e.step = w.step;
-  return e;
+  if (!e.q_now.allFinite() || !e.cov.allFinite() || (e.has_prev && !e.q_prev.allFinite())) return false;
+  *out = e;
+  return true;
 }
 
 wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step, long long stamp) {

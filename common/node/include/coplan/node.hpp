@@ -99,7 +99,9 @@ class Node {
 // step: the mission step (the filter counts its own steps from its first reading), as Parameters.
 wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, int step, long long stamp_ns, uint32_t rejected,
                             const std::vector<int32_t>& lost);
-CenterEstimate FromWire(const wire::CenterEstimate& w);
+// False (out untouched) when the sample says it is not valid or its values are not finite: the
+// consumer keeps the estimate it had.
+bool FromWire(const wire::CenterEstimate& w, CenterEstimate* out);
 // Logs (to stderr, as `who`) when the filter's identifiable() verdict changes at step k;
 // *was holds the verdict of the last step (start with true).
 void ReportIdentifiability(const std::string& who, const CooperativeKf& kf, int k, bool* was);

@@ -29,7 +29,7 @@ using Int32s = std::vector<int32_t>;
 #define COPLAN_FIELDS_CenterEstimate(X)                                                             \
   X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, center_x_m)             \
   X(double, center_y_m) X(Quadratic6, q_now) X(Quadratic6, q_prev) X(CovUpper78, cov_upper)        \
-  X(double, z_t) X(double, z_t_std) X(bool, has_prev) X(bool, valid) X(uint32_t, rejected_readings)        \
+  X(double, z_t) X(double, z_t_std) X(double, shift_m) X(bool, has_prev) X(bool, valid) X(uint32_t, rejected_readings)        \
   X(Int32s, lost_agents) X(uint32_t, refused_readings) X(uint32_t, conflicting_readings)
 #define COPLAN_FIELDS_Parameters(X)                                                                  \
   X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(std::string, terms) X(Doubles, theta) \
