@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <limits>
 #include <set>
@@ -32,9 +33,10 @@ std::vector<std::string> Split(const std::string& s, char sep) {
   return out;
 }
 
-// Every floating-point key, set or defaulted, nested and repeated ones too, must be finite: a
-// NaN or Inf in a configuration is never meant, and NaN passes every "v < lo" check after it.
-void RequireFinite(const pb::Message& m, const std::string& prefix) {
+// Visits every floating-point value of m, set or defaulted, nested and repeated ones too, with
+// its key ("formations[0].offsets[1].x_m").
+void ForEachNumber(const pb::Message& m, const std::string& prefix,
+                   const std::function<void(const pb::FieldDescriptor*, const std::string&, double)>& visit) {
   const pb::Descriptor* d = m.GetDescriptor();
   const pb::Reflection* r = m.GetReflection();
   for (int i = 0; i < d->field_count(); ++i) {
@@ -51,15 +53,23 @@ void RequireFinite(const pb::Message& m, const std::string& prefix) {
     if (f->is_repeated()) {
       for (int k = 0; k < r->FieldSize(m, f); ++k) {
         const std::string at = key + "[" + std::to_string(k) + "]";
-        if (msg) RequireFinite(r->GetRepeatedMessage(m, f, k), at + ".");
-        else if (!std::isfinite(value(k))) Fail(at, "must be a finite number");
+        if (msg) ForEachNumber(r->GetRepeatedMessage(m, f, k), at + ".", visit);
+        else visit(f, at, value(k));
       }
     } else if (msg) {
-      RequireFinite(r->GetMessage(m, f), key + ".");
-    } else if (!std::isfinite(value(-1))) {
-      Fail(key, "must be a finite number");
+      ForEachNumber(r->GetMessage(m, f), key + ".", visit);
+    } else {
+      visit(f, key, value(-1));
     }
   }
+}
+
+// Every floating-point key must be finite: a NaN or Inf in a configuration is never meant, and
+// NaN passes every "v < lo" check after it.
+void RequireFinite(const pb::Message& m) {
+  ForEachNumber(m, "", [](const pb::FieldDescriptor*, const std::string& key, double v) {
+    if (!std::isfinite(v)) Fail(key, "must be a finite number");
+  });
 }
 
 // A field's (range) option, parsed: "> 0", ">= 0", or "[lo, hi]" with either end open.
@@ -110,32 +120,15 @@ std::string Shown(double v) {
 }
 
 // Every number that has a (range) in the schema, set or default, is in it (after RequireFinite).
-void RequireInRange(const pb::Message& m, const std::string& prefix) {
-  const pb::Descriptor* d = m.GetDescriptor();
-  const pb::Reflection* r = m.GetReflection();
-  for (int i = 0; i < d->field_count(); ++i) {
-    const pb::FieldDescriptor* f = d->field(i);
-    const std::string key = prefix + f->name();
-    if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
-      if (f->is_repeated())
-        for (int k = 0; k < r->FieldSize(m, f); ++k) RequireInRange(r->GetRepeatedMessage(m, f, k), key + "[" + std::to_string(k) + "].");
-      else
-        RequireInRange(r->GetMessage(m, f), key + ".");
-      continue;
-    }
-    if (!f->options().HasExtension(config::range)) continue;
+void RequireInRange(const pb::Message& m) {
+  ForEachNumber(m, "", [](const pb::FieldDescriptor* f, const std::string& key, double v) {
+    if (!f->options().HasExtension(config::range)) return;
     const std::string spec = f->options().GetExtension(config::range);
     if (f->cpp_type() != pb::FieldDescriptor::CPPTYPE_DOUBLE)
       throw std::logic_error("scenario.proto: " + f->full_name() + ": (range) on a field that is not a double");
     const Range rg = ParseRange(f, spec);
-    auto check = [&](const std::string& at, double v) {
-      if (!rg.Holds(v)) Fail(at, rg.Text(spec) + ", got " + Shown(v));
-    };
-    if (f->is_repeated())
-      for (int k = 0; k < r->FieldSize(m, f); ++k) check(key + "[" + std::to_string(k) + "]", r->GetRepeatedDouble(m, f, k));
-    else
-      check(key, r->GetDouble(m, f));
-  }
+    if (!rg.Holds(v)) Fail(key, rg.Text(spec) + ", got " + Shown(v));
+  });
 }
 
 double ParseDouble(const std::string& key, const std::string& v) {
@@ -351,8 +344,8 @@ PdeFieldOptions PdeOptions(const config::Scenario& s) {
 }  // namespace
 
 void ValidateScenario(const config::Scenario& s) {
-  RequireFinite(s, "");
-  RequireInRange(s, "");
+  RequireFinite(s);
+  RequireInRange(s);
   auto at_most = [](const std::string& k, double v, double hi, const std::string& why) {
     std::ostringstream m;
     m << std::setprecision(12) << "must be <= " << hi << " (" << why << "), got " << v;
