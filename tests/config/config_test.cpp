@@ -91,6 +91,44 @@ TEST(Scenario, EveryRangedKeyRefusesAValueJustOutsideItsRange) {
   EXPECT_GE(ranged, 54) << "the schema's ranged keys (54 when the ranges moved there)";
 }
 
+// One source of defaults: a core's options struct, default-constructed, holds the schema's
+// defaults for the keys that set it (a core used without a scenario behaves as a scenario that
+// leaves the key out). Compared field by field over what the empty scenario converts to.
+TEST(Scenario, CoreOptionDefaultsEqualTheSchemaDefaults) {
+  const LoopOptions o = ToLoopOptions(ParseScenarioJson("{}", "t"));
+  const CooperativeKfOptions kf;
+  EXPECT_EQ(o.kf.q_z, kf.q_z);
+  EXPECT_EQ(o.kf.q_grad, kf.q_grad);
+  EXPECT_EQ(o.kf.q_grad_rel, kf.q_grad_rel);
+  EXPECT_EQ(o.kf.q_hess, kf.q_hess);
+  EXPECT_EQ(o.kf.q_hess_rel, kf.q_hess_rel);
+  EXPECT_EQ(o.kf.q_zt, kf.q_zt);
+  EXPECT_EQ(o.kf.q_zt_rel, kf.q_zt_rel);
+  EXPECT_EQ(o.kf.q_gt, kf.q_gt);
+  EXPECT_EQ(o.kf.gate_sigma, kf.gate_sigma);
+  EXPECT_EQ(o.kf.smoother_lag, kf.smoother_lag);
+  EXPECT_EQ(o.kf.init_std_z, kf.init_std_z);
+  EXPECT_EQ(o.kf.init_std_grad, kf.init_std_grad);
+  EXPECT_EQ(o.kf.init_std_hess, kf.init_std_hess);
+  const SensorOptions se;
+  EXPECT_EQ(o.sensor.noise_std, se.noise_std);
+  EXPECT_EQ(o.sensor.saturation, se.saturation);
+  const ObserverOptions ob;
+  EXPECT_EQ(o.observer.grid.nx, ob.grid.nx);
+  EXPECT_EQ(o.observer.grid.ny, ob.grid.ny);
+  EXPECT_EQ(o.observer.safety, ob.safety);
+  EXPECT_EQ(o.observer.max_diffusivity, ob.max_diffusivity);
+  EXPECT_EQ(o.observer.kernel_radius_m, ob.kernel_radius_m);
+  EXPECT_EQ(o.observer.gain, ob.gain);
+  const PlannerOptions pl;
+  EXPECT_EQ(o.planner.gain_x, pl.gain_x);
+  EXPECT_EQ(o.planner.gain_y, pl.gain_y);
+  EXPECT_EQ(o.planner.min_step_m, pl.min_step_m);
+  EXPECT_EQ(o.planner.margin_m, pl.margin_m);
+  EXPECT_EQ(o.planner.lawnmower_spacing_m, pl.lawnmower_spacing_m);
+  EXPECT_EQ(o.planner.info_reach_m, pl.info_reach_m);
+}
+
 TEST(Scenario, ScoreMaskDefaultsToHullForRecordingsOnly) {
   EXPECT_EQ(ScoreMask(ParseScenarioJson("{}", "t")), "all");
   EXPECT_EQ(ScoreMask(ParseScenarioJson(R"({"field": {"kind": "sensor_grid"}})", "t")), "hull");

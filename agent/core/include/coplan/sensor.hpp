@@ -14,7 +14,7 @@ uint64_t AgentSeed(uint64_t scenario_seed, int formation, int agent);
 
 struct SensorOptions {
   double noise_std = 20.0;    // units
-  double saturation = 1e300;  // readings are clipped to this (units)
+  double saturation = 1e30;   // readings are clipped to this (units; the schema's sensor.saturation)
 };
 
 class SimulatedSensor {

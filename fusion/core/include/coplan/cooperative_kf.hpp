@@ -41,7 +41,7 @@ struct CooperativeKfOptions {
   double ts_s = 1.0;               // sampling interval, s
   double sensor_noise_std = 20.0;  // reading noise sigma, field units
   // Process noise per step (standard deviations).
-  double q_z = 2.0;          // model error on z, units
+  double q_z = 0.1;          // model error on z, units (the schema's fusion.q_z)
   double q_grad = 5.0;       // units/m
   double q_grad_rel = 0.02;  // relative to |grad z-hat|
   double q_hess = 50.0;      // units/m^2
