@@ -330,6 +330,7 @@ class Launcher {
   const LaunchArgs& a_;
   const std::vector<std::string> sets_;
   const LoopOptions& lo_;
+  const std::vector<AgentRef> layout_;
   const std::string bin_, mode_;
   const bool realtime_;
   const long long start_ns_;
@@ -363,6 +364,7 @@ Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, co
     : a_(a),
       sets_(sets),
       lo_(lo),
+      layout_(AgentLayout(lo)),
       bin_(SelfDir()),
       mode_(sc.runtime().mode()),
       realtime_(mode_ == "realtime"),
@@ -422,7 +424,7 @@ void Launcher::StartAll() {
       std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(at - std::chrono::steady_clock::now(), std::chrono::milliseconds(50)));
     children_[i].pid = Spawn(Command(children_[i].role, children_[i].index, false), netns_fd(children_[i]));
   }
-  std::cerr << "coplan-launch: " << children_.size() << " processes (" << AgentLayout(lo_).size() << " agents, " << lo_.formations.size()
+  std::cerr << "coplan-launch: " << children_.size() << " processes (" << layout_.size() << " agents, " << lo_.formations.size()
             << " formations" << (hosts_.empty() ? "" : ", one network namespace each") << "), dds " << a_.dds << ", " << mode_ << ", outputs in "
             << a_.out << "\n";
   if (faults_.any()) {
@@ -477,11 +479,10 @@ void Launcher::InjectFaults() {
     KillChild("planner", it->first, formation_step_[it->first]);
     it = faults_.kill_planner_at.erase(it);
   }
-  const auto layout = AgentLayout(lo_);
   for (auto it = faults_.restart_at.begin(); it != faults_.restart_at.end();) {
     bool dead = false;
     for (auto& c : children_) dead |= c.role == "agent" && c.index == it->first && c.done;
-    if (!dead || formation_step_[layout[it->first].formation] < it->second) {
+    if (!dead || formation_step_[layout_[it->first].formation] < it->second) {
       ++it;
       continue;
     }
