@@ -24,6 +24,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "coplan/truth_file.hpp"
+
 namespace coplan {
 namespace {
 
@@ -395,6 +397,7 @@ std::vector<std::string> Launcher::Command(const std::string& role, int index, b
       if (h.address != self) peers.insert(h.address);
     for (const auto& p : peers) v.insert(v.end(), {"--peer", p});
   }
+  if (!a_.truth_file.empty() && (role == "agent" || role == "mapper")) v.insert(v.end(), {"--truth-file", a_.truth_file});
   if (role == "agent") {
     v.insert(v.end(), {"--id", std::to_string(index)});
     if (rejoin) v.push_back("--rejoin");
@@ -594,6 +597,40 @@ int Launcher::Finish() const {
 
 }  // namespace
 
+namespace {
+// The mission's simulated truth, simulated once into a temporary file (truth_file.hpp) that every
+// agent and the mapper map, removed with this object. Nothing for a truth that is not simulated
+// (a recording, an analytic puff, a NetCDF grid: reading those costs little).
+class SharedTruth {
+ public:
+  SharedTruth(const config::Scenario& sc, bool wanted) {
+    if (!wanted || sc.field().kind() != "pde") return;
+    const int steps = sc.time().steps();
+    std::string tmpl = (std::filesystem::temp_directory_path() / "coplan-truth-XXXXXX").string();
+    if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("coplan-launch: cannot create a directory for the shared truth in " + tmpl);
+    dir_ = tmpl;
+    path_ = dir_ + "/truth.bin";
+    const auto t0 = std::chrono::steady_clock::now();
+    // Catmull-Rom in time reads two snapshots past a sample's; the processes simulate on past the
+    // file if a run goes beyond it (same bits).
+    WriteTruthFile(sc, steps + 3, path_);
+    std::cerr << "coplan-launch: truth simulated once (" << steps + 3 << " snapshots, "
+              << std::filesystem::file_size(path_) / (1 << 20) << " MiB, "
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s) in " << path_ << "\n";
+  }
+  ~SharedTruth() {
+    std::error_code ignored;
+    if (!dir_.empty()) std::filesystem::remove_all(dir_, ignored);
+  }
+  SharedTruth(const SharedTruth&) = delete;
+  SharedTruth& operator=(const SharedTruth&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string dir_, path_;
+};
+}  // namespace
+
 int RunLaunch(const LaunchArgs& given) {
   LaunchArgs a = given;
   // Validate the whole scenario once, before anything starts (exit 2 on a bad config).
@@ -620,6 +657,8 @@ int RunLaunch(const LaunchArgs& given) {
   if (a.security.empty()) a.security = sc.runtime().security();  // --security wins over runtime.security
   CheckSecurity(a, processes);
   std::filesystem::create_directories(a.out);
+  const SharedTruth truth(sc, a.truth == "shared");
+  a.truth_file = truth.path();
   Launcher launcher(a, sets, sc, lo, std::move(faults), std::move(hosts), std::move(netns_fds));
   return launcher.Run();
 }

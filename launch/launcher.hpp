@@ -24,6 +24,8 @@ struct LaunchArgs {
   bool latency = false;          // agents write DIR/latency_agent_<id>.json
   bool print_processes = false;  // print "ROLE INDEX" per process of the scenario and exit
   std::string netns_file;  // multi-host rehearsal: "ROLE INDEX NETNS ADDRESS" per process (see ReadHosts)
+  std::string truth = "shared";  // shared: a simulated truth is simulated once and mapped by every process; each: every one simulates it
+  std::string truth_file;        // set by RunLaunch when the truth is shared (not an option)
 };
 
 // One process's host in a multi-host rehearsal: the named network namespace it runs in and the

@@ -1,5 +1,7 @@
 #include "launcher.hpp"
 
+#include <CLI/CLI.hpp>
+
 int main(int argc, char** argv) {
   CLI::App app{"Starts every coplan process of a scenario on this host", "coplan-launch"};
   coplan::LaunchArgs a;
@@ -28,5 +30,9 @@ int main(int argc, char** argv) {
                  "multi-host rehearsal: hosts file, one 'ROLE INDEX NETNS ADDRESS' line per process; each runs in that "
                  "network namespace bound to ADDRESS, with the other addresses as discovery peers")
       ->check(CLI::ExistingFile);
+  app.add_option("--truth", a.truth,
+                 "shared: simulate a pde truth once, in a temporary file every agent and the mapper map read-only (the default); "
+                 "each: every process simulates it")
+      ->check(CLI::IsMember({"shared", "each"}));
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });
 }

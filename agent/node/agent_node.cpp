@@ -16,6 +16,7 @@
 #include "coplan/peer_watch.hpp"
 #include "coplan/percentile.hpp"
 #include "coplan/sensor.hpp"
+#include "coplan/truth_file.hpp"
 
 namespace coplan {
 
@@ -92,7 +93,7 @@ AgentNode::AgentNode(const NodeArgs& a, int id)
       lo_(node_.loop()),
       id_(id),
       me_(Slot(lo_, id)),
-      truth_(MakeFieldSource(node_.scenario())),
+      truth_(MakeFieldSource(node_.scenario(), a.truth_file)),
       sensor_(truth_.get(), lo_.sensor, AgentSeed(lo_.seed, me_.formation, me_.slot)),
       k30_(OpenK30(node_.scenario())),
       pos_(InitialPositions(lo_.formations[me_.formation])[me_.slot]),

@@ -1,11 +1,14 @@
 #include "agent_node.hpp"
 
+#include <CLI/CLI.hpp>
+
 int main(int argc, char** argv) {
   CLI::App app{"One coplan agent: a sensor on a single-integrator robot", "coplan-agent"};
   coplan::NodeArgs a;
   int id = 0;
   bool rejoin = false;
   coplan::AddNodeOptions(app, &a);
+  coplan::AddTruthFileOption(app, &a);
   app.add_option("--id", id, "global agent id (formations counted in order)")->required()->check(CLI::NonNegativeNumber);
   std::string latency_out;
   app.add_flag("--rejoin", rejoin, "take up a running mission from the latest waypoint");

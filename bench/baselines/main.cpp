@@ -6,6 +6,7 @@
 // coplan's own closed loop runs in every case: it provides the path (agents' positions) that
 // the grid Kalman filter and the Gaussian process see, with readings drawn from the same truth
 // and noise level. The thin-plate spline sees the lab testbed's 24 fixed sensors instead.
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <fstream>
 #include <iostream>

@@ -1,5 +1,7 @@
 #include "fusion_node.hpp"
 
+#include <CLI/CLI.hpp>
+
 int main(int argc, char** argv) {
   CLI::App app{"Cooperative Kalman filter and RLS of one coplan formation", "coplan-fusion"};
   coplan::NodeArgs a;

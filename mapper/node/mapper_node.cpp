@@ -12,6 +12,7 @@
 #include "coplan/mapper_stage.hpp"
 #include "coplan/outage_log.hpp"
 #include "coplan/run_recorder.hpp"
+#include "coplan/truth_file.hpp"
 
 namespace coplan {
 namespace {
@@ -113,7 +114,7 @@ MapperNode::MapperNode(const NodeArgs& a, const std::string& out_dir)
       lo_(node_.loop()),
       nf_(static_cast<int>(lo_.formations.size())),
       out_dir_(out_dir),
-      truth_(MakeFieldSource(node_.scenario())),
+      truth_(MakeFieldSource(node_.scenario(), a.truth_file)),
       mapper_(MapperStageFor(lo_)),
       readings_(mapper_.takes_readings()),
       info_(lo_.planner.law == MotionLaw::kInfo),

@@ -1,5 +1,7 @@
 #include "planner_node.hpp"
 
+#include <CLI/CLI.hpp>
+
 int main(int argc, char** argv) {
   CLI::App app{"Motion law and formation control of one coplan formation", "coplan-planner"};
   coplan::NodeArgs a;

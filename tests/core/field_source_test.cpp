@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <vector>
 
 namespace coplan {
 namespace {
@@ -81,6 +83,48 @@ TEST(PdeField, AskingForThePastReplaysDeterministically) {
   const double a = f.Sample(1.3, 2.0, 3.0).z;
   f.Sample(1.3, 2.0, 30.0);
   EXPECT_EQ(f.Sample(1.3, 2.0, 3.0).z, a);
+}
+
+// Shared truth (issue 21): a PdeField reading another's frames gives the same bits at snapshot
+// times, between them (Catmull-Rom over four frames), past the last frame (it simulates on from
+// it), on the aligned grid path, and when asked for the past.
+TEST(PdeField, FramesOfAnotherSimulationGiveTheSameBits) {
+  PdeFieldOptions o;
+  o.nx = o.ny = 41;
+  o.vx_m_s = 0.002;
+  o.source.rate_per_s = 50.0;
+  o.source.x_m = 2.0;
+  o.source.y_m = 1.0;
+  o.source.t_end_s = 6.0;
+  constexpr int kFrames = 8;
+  const size_t frame = PdeFrames::FrameSize(o.nx, o.ny);
+  auto storage = std::make_shared<std::vector<double>>(kFrames * frame);
+  PdeField writer(o);
+  for (int n = 0; n < kFrames; ++n) writer.WriteFrame(n, storage->data() + n * frame);
+  PdeFrames frames;
+  frames.count = kFrames;
+  frames.data = std::shared_ptr<const double>(storage, storage->data());
+
+  PdeField simulated(o), shared(o);
+  shared.UseFrames(frames);
+  const GridGeometry grid = GridGeometry::Spanning(o.lx_m, o.ly_m, 21, 21);  // every other simulation node
+  std::vector<double> a, b;
+  for (const double t : {0.0, 1.0, 2.5, 5.0, 6.75, 7.0, 9.0, 12.3, 3.0}) {  // past the frames, then back
+    const FieldSample s = simulated.Sample(1.3, 2.0, t), r = shared.Sample(1.3, 2.0, t);
+    EXPECT_EQ(s.z, r.z) << "t = " << t;
+    EXPECT_EQ(s.zx, r.zx) << "t = " << t;
+    EXPECT_EQ(s.zyy, r.zyy) << "t = " << t;
+    simulated.SampleGrid(grid, std::floor(t), &a);
+    shared.SampleGrid(grid, std::floor(t), &b);
+    EXPECT_EQ(a, b) << "t = " << t;
+  }
+  // The frames are what the simulation holds: a changed frame changes the sample (the reader uses them).
+  (*storage)[3 * frame + 20 * 41 + 20] += 1.0;
+  PdeField altered(o);
+  altered.UseFrames(frames);
+  simulated.SampleGrid(grid, 3.0, &a);
+  altered.SampleGrid(grid, 3.0, &b);
+  EXPECT_NE(a, b);
 }
 
 }  // namespace

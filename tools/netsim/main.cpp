@@ -3,6 +3,7 @@
 // namespace), forwards Ethernet frames between them like a learning bridge, and applies a fixed
 // delay and a Bernoulli loss to the ports given --impair. Runs until SIGINT/SIGTERM, then writes
 // the per-port frame and drop counts as JSON.
+#include <CLI/CLI.hpp>
 #include <arpa/inet.h>
 #include <linux/if_packet.h>
 #include <net/ethernet.h>

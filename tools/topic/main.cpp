@@ -1,6 +1,8 @@
 // coplan-topic: inspect and poke coplan topics, like `ros2 topic`.
 #include "topic_tool.hpp"
 
+#include <CLI/CLI.hpp>
+
 int main(int argc, char** argv) {
   CLI::App app{"Inspect coplan DDS topics", "coplan-topic"};
   app.require_subcommand(1);

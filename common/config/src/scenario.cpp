@@ -313,8 +313,6 @@ std::string ScoreMask(const config::Scenario& s) {
   return s.field().kind() == "sensor_grid" ? "hull" : "all";
 }
 
-namespace {
-// The simulated truth's options (field.kind = pde).
 PdeFieldOptions PdeOptions(const config::Scenario& s) {
   const auto& f = s.field();
   PdeFieldOptions p;
@@ -341,7 +339,6 @@ PdeFieldOptions PdeOptions(const config::Scenario& s) {
   p.safety = f.safety();
   return p;
 }
-}  // namespace
 
 void ValidateScenario(const config::Scenario& s) {
   RequireFinite(s);

@@ -1,6 +1,7 @@
 #include "coplan/field_source.hpp"
 #include "coplan/invalid.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -89,12 +90,44 @@ void PdeField::Reset() {
   }
   current_ = 0;
   window_.clear();
-  window_.push_back(Snap{0, z_, BSpline2D(), false});
+  PushSnapshot();
+}
+
+size_t PdeFrames::FrameSize(int nx, int ny) { return static_cast<size_t>(nx) * ny + BSpline2D::CoefficientCount(nx, ny); }
+
+void PdeField::UseFrames(PdeFrames frames) {
+  frames_ = std::move(frames);
+  Reset();
+}
+
+void PdeField::PushSnapshot() {
+  Snap snap{current_, {}, BSpline2D(), false};
+  if (current_ < frames_.count) {
+    const double* f = frames_.data.get() + static_cast<size_t>(current_) * PdeFrames::FrameSize(g_.nx, g_.ny);
+    z_.assign(f, f + g_.size());
+    snap.spline.Adopt(g_, f + g_.size());
+    snap.fitted = true;
+  }
+  snap.z = z_;
+  window_.push_back(std::move(snap));
+  if (window_.size() > kWindow) window_.pop_front();
+}
+
+void PdeField::WriteFrame(int n, double* out) {
+  const std::vector<double>& z = Snapshot(n);
+  const std::vector<double>& c = Spline(n).coefficients();
+  std::copy(z.begin(), z.end(), out);
+  std::copy(c.begin(), c.end(), out + z.size());
 }
 
 void PdeField::AdvanceTo(int n) {
   if (n < window_.front().n) Reset();  // asked for the past: replay deterministically
   while (current_ < n) {
+    if (current_ + 1 < frames_.count) {  // a shared frame: read, not simulated
+      ++current_;
+      PushSnapshot();
+      continue;
+    }
     const double t0 = current_ * o_.output_dt_s;
     // Source on/off is decided per sub-step at the sub-step's start time.
     std::vector<double>* zp = &z_;
@@ -104,8 +137,7 @@ void PdeField::AdvanceTo(int n) {
       ExplicitSteps(g_, op_, sub_dt_, 1, on ? &src_ : nullptr, zp, &scratch_);
     }
     ++current_;
-    window_.push_back(Snap{current_, z_, BSpline2D(), false});
-    if (window_.size() > kWindow) window_.pop_front();
+    PushSnapshot();
   }
 }
 

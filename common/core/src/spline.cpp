@@ -76,6 +76,12 @@ void BSpline2D::Fit(const GridGeometry& g, const std::vector<double>& values) {
   }
 }
 
+void BSpline2D::Adopt(const GridGeometry& g, const double* coefficients) {
+  g_ = g;
+  cx_ = g.nx + 2;
+  c_.assign(coefficients, coefficients + CoefficientCount(g.nx, g.ny));
+}
+
 FieldSample BSpline2D::Eval(double x, double y) const {
   int i, j;
   double u, v;

@@ -1,5 +1,7 @@
 #include "coplan/node.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <iostream>
 
 #include <cmath>
@@ -12,6 +14,12 @@ void AddNodeOptions(CLI::App& app, NodeArgs* a) {
   app.add_option("--mode", a->mode, "lockstep or realtime (default: runtime.mode)")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--start-ns", a->start_ns, "realtime: wall-clock time of step 0, ns since the Unix epoch");
   AddTransportOptions(app, &a->transport);
+}
+
+void AddTruthFileOption(CLI::App& app, NodeArgs* a) {
+  app.add_option("--truth-file", a->truth_file,
+                 "read the simulated truth's snapshots from this file (coplan-launch writes it once per mission) instead of simulating them")
+      ->check(CLI::ExistingFile);
 }
 
 void CheckFormation(const LoopOptions& lo, int formation) {

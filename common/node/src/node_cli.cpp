@@ -1,5 +1,7 @@
 #include "coplan/node_cli.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>

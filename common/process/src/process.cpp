@@ -1,5 +1,7 @@
 #include "coplan/process.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <iostream>
 
 namespace coplan {

@@ -36,6 +36,8 @@ config::Scenario LoadScenario(const std::string& path, const std::vector<std::st
 // Conversions into the cores (the scenario must be valid).
 LoopOptions ToLoopOptions(const config::Scenario& s);
 std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s);
+// The simulated truth's options (field.kind = pde).
+PdeFieldOptions PdeOptions(const config::Scenario& s);
 // Known truth of theta per term (NaN where not known) for simulated fields.
 std::vector<double> TruthTheta(const config::Scenario& s);
 // planner.law with "auto" resolved (info with the ensemble estimator, ascend else).

@@ -91,9 +91,25 @@ struct PdeFieldOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Snapshots of one PdeField simulation computed once and shared by every process of a mission
+// (each would otherwise simulate the same truth): frame n, for 0 <= n < count, holds snapshot n's
+// node values (nx * ny) followed by its spline coefficients ((nx+2) x (ny+2)), exactly the bits
+// PdeField computes. `data` keeps the storage alive (a mapped file, or a vector).
+struct PdeFrames {
+  std::shared_ptr<const double> data;
+  int count = 0;
+  static size_t FrameSize(int nx, int ny);
+};
+
 class PdeField : public FieldSource {
  public:
   explicit PdeField(const PdeFieldOptions& o);
+  // Reads snapshots 0..frames.count-1 from frames instead of simulating them (simulation goes on
+  // from the last frame past them): the same samples, bit for bit. The frames must have been
+  // written by a PdeField of the same options (the shell that maps them checks that).
+  void UseFrames(PdeFrames frames);
+  // Writes frame n (FrameSize doubles) of this simulation to out, advancing it as needed.
+  void WriteFrame(int n, double* out);
   FieldSample Sample(double x, double y, double t) override;
   double ambient() const override { return o_.ambient; }
   // Reads node values directly when g's nodes are simulation nodes and t is a snapshot time.
@@ -110,9 +126,13 @@ class PdeField : public FieldSource {
   void AdvanceTo(int n);
   const BSpline2D& Spline(int n);
 
+  // Pushes snapshot current_ (held in z_) into the window; from frames_ when they hold it.
+  void PushSnapshot();
+
   PdeFieldOptions o_;
   GridGeometry g_;
   ModelOperator op_;
+  PdeFrames frames_;
   int substeps_ = 1;
   double sub_dt_ = 0;
   int current_ = 0;              // snapshot index held in z_

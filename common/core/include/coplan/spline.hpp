@@ -21,6 +21,11 @@ class BSpline2D {
   // Value and derivatives at (x, y); points outside the grid are clamped onto it.
   FieldSample Eval(double x, double y) const;
   const GridGeometry& geometry() const { return g_; }
+  // The (ny+2) x (nx+2) coefficients, ghost layer included (row-major).
+  const std::vector<double>& coefficients() const { return c_; }
+  // Takes coefficients a Fit on g computed elsewhere (a shared truth's frame).
+  void Adopt(const GridGeometry& g, const double* coefficients);
+  static size_t CoefficientCount(int nx, int ny) { return static_cast<size_t>(nx + 2) * (ny + 2); }
 
  private:
   GridGeometry g_;

@@ -24,9 +24,12 @@ struct NodeArgs {
   TransportCli transport;
   std::string mode;        // overrides runtime.mode when set
   long long start_ns = 0;  // realtime: wall-clock time of step 0 (ns since the Unix epoch); 0 = now + 1 s
+  std::string truth_file;  // the mission's simulated truth, written once by coplan-launch (truth_file.hpp)
 };
 
 void AddNodeOptions(CLI::App& app, NodeArgs* a);
+// --truth-file, for the processes that sample the truth (agents, mapper).
+void AddTruthFileOption(CLI::App& app, NodeArgs* a);
 
 // Throws InputError naming --formation when the scenario has no such formation.
 void CheckFormation(const LoopOptions& lo, int formation);

@@ -1,10 +1,16 @@
 // Process conventions shared by every coplan program:
 //   exit 0 success (and --help/--version), 1 runtime failure, 2 bad configuration or input.
 #pragma once
-#include <CLI/CLI.hpp>
 #include <functional>
 #include <stdexcept>
 #include <string>
+
+// CLI11 is declared, not included: it costs about 10 s of compile per translation unit at -O2,
+// and most includers (everything that reads a scenario) never parse a command line. Files that
+// build a CLI::App include <CLI/CLI.hpp> themselves.
+namespace CLI {
+class App;
+}  // namespace CLI
 
 namespace coplan {
 
