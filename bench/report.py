@@ -308,4 +308,38 @@ if rtm:
         w(f"| {est} | {len(ok)} of {len(rows)} | {tot('missing_readings')} | {tot('missing_measurements')} | "
           f"{tot('missing_estimates')} / {tot('missing_parameters')} | {tot('agent_missed_waypoints')} | {tot('lost_agents')} | "
           f"{sum(1 for r in ok if r['theta_equals_lockstep'])} of {len(ok)} |")
+sht = load_optional("shared_truth.json")
+if sht:
+    w("")
+    w("## One simulated truth per mission (`bench/shared_truth.py`)\n")
+    w(f"Lockstep {sht['scenario']} over DDS, {sht['reps']} runs each of `coplan-launch --truth each` (every agent and the mapper")
+    w("simulate the PDE truth, as before) and `--truth shared` (the launcher simulates it once into a file they map), run")
+    w("alternately on this 2-core machine. Medians. steps/s: steps over the mapper's wall time (discovery included); run wall:")
+    w("the whole launch, the launcher's one simulation included; CPU: the machine's, all processes. The traces of the two")
+    w("modes are byte for byte equal in every run (the script fails otherwise).\n")
+    head('vendor', 'steps/s each', 'steps/s shared', 'ratio', 'run wall each (s)', 'run wall shared (s)', 'CPU each (s)', 'CPU shared (s)')
+    for v, m in sht["vendors"].items():
+        e, sh = m["median"]["each"], m["median"]["shared"]
+        w(f"| {v} | {e['steps_per_s']:.0f} | {sh['steps_per_s']:.0f} | {m['steps_per_s_ratio']:.2f}x | {e['run_wall_s']:.2f} | "
+          f"{sh['run_wall_s']:.2f} | {e['machine_cpu_s']:.1f} | {sh['machine_cpu_s']:.1f} |")
+t16 = load_optional("team16.json")
+if t16:
+    w("")
+    w("## Teams of 16 over DDS (`bench/team16.py`)\n")
+    w("team16.json: 4 formations of 4 agents, one map (25 processes: 16 agents, 4 fusions, 4 planners, the mapper);")
+    w("team16_consensus.json: the same with one consensus share per agent (21 processes, no fusion). One network namespace")
+    w("per run on this 2-core machine, the truth shared (one simulation per mission). Lockstep: the worst relative")
+    w("difference of any trace value from coplan-sim's (the equivalence rule: at most 1e-9; the script fails otherwise).")
+    w(f"Realtime at rate {t16['rate']:g}: what the mission missed, the measurement -> waypoint latency over the agents")
+    w("(median of their p50, worst of their p99 and max), the CPU of all processes, and per role the largest CPU and")
+    w("peak resident memory of one process (resident memory counts the shared truth file's pages, 177 MiB at most, which")
+    w("every process shares).\n")
+    head('scenario / vendor', 'lockstep = coplan-sim (worst rel. diff)', 'lockstep wall (s)', 'readings / waypoints missed', 'agents lost',
+         'latency p50 / p99 / max (ms)', 'CPU all (s)', 'per process: CPU max (s), RSS max (MiB) by role')
+    for key, row in t16["runs"].items():
+        l, r = row["lockstep"], row["realtime"]
+        roles = "; ".join(f"{k} {v['cpu_s_max']:.1f} s, {v['max_rss_mib_max']:.0f}" for k, v in sorted(r["roles"].items()))
+        w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | {r['missing_readings']} / {r['agent_missed_waypoints']} | "
+          f"{r['lost_agents']} | {r['latency_p50_ms_median']:.2f} / {r['latency_p99_ms_max']:.2f} / {r['latency_max_ms']:.1f} | "
+          f"{r['cpu_s_total']:.1f} | {roles} |")
 print("\n".join(out))

@@ -4,6 +4,7 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <arpa/inet.h>
 #include <unistd.h>
@@ -39,6 +40,7 @@ struct Child {
   bool done = false;
   int status = 0;
   bool killed_by_us = false;
+  struct rusage usage {};  // what it used, from wait4 (processes.json)
 };
 
 // The step after the last one in DIR/trace.csv (-1 when it has no row): where a run stopped.
@@ -328,6 +330,7 @@ class Launcher {
   bool Reap();
   void OnExit(Child& c);
   int Finish() const;
+  void WriteProcesses() const;
 
   const LaunchArgs& a_;
   const std::vector<std::string> sets_;
@@ -546,7 +549,7 @@ bool Launcher::Reap() {
   for (auto& c : children_) {
     if (!c.done) {
       int st = 0;
-      if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+      if (wait4(c.pid, &st, WNOHANG, &c.usage) == c.pid) {
         c.done = true;
         c.status = st;
         OnExit(c);
@@ -581,7 +584,26 @@ int Launcher::Run() {
   return Finish();
 }
 
+// DIR/processes.json: each process's exit, CPU seconds and peak resident memory (its share of a
+// shared truth file's pages included: every process maps the same pages).
+void Launcher::WriteProcesses() const {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& c : children_) {
+    const auto secs = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+    nlohmann::json p = {{"role", c.role}, {"index", c.index}, {"done", c.done}};
+    if (c.done) {
+      p["exit"] = WIFEXITED(c.status) ? WEXITSTATUS(c.status) : 128 + WTERMSIG(c.status);
+      p["cpu_user_s"] = secs(c.usage.ru_utime);
+      p["cpu_sys_s"] = secs(c.usage.ru_stime);
+      p["max_rss_mib"] = static_cast<double>(c.usage.ru_maxrss) / 1024.0;
+    }
+    list.push_back(p);
+  }
+  std::ofstream(a_.out + "/processes.json") << nlohmann::json{{"processes", list}, {"truth", a_.truth_file.empty() ? "each" : "shared"}}.dump(1) << "\n";
+}
+
 int Launcher::Finish() const {
+  WriteProcesses();
   if (failed_) {
     if (!cause_.empty()) RecordCause(a_.out, failed_process_, cause_);
     return kExitRuntime;
@@ -640,6 +662,7 @@ int RunLaunch(const LaunchArgs& given) {
   const LoopOptions lo = ToLoopOptions(sc);
   Faults faults = ParseFaults(a, lo);
   const std::vector<Child> processes = Processes(lo);
+  StartOrder(a.start_shuffle, processes.size());  // a bad --start-shuffle exits 2 before the truth is simulated
   if (a.print_processes) {
     PrintProcesses(processes, lo);
     return kExitOk;
