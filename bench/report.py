@@ -338,8 +338,28 @@ if t16:
          'latency p50 / p99 / max (ms)', 'CPU all (s)', 'per process: CPU max (s), RSS max (MiB) by role')
     for key, row in t16["runs"].items():
         l, r = row["lockstep"], row["realtime"]
+        if r is None:
+            w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | consensus runs in lockstep only (not yet in real time) | | | | |")
+            continue
         roles = "; ".join(f"{k} {v['cpu_s_max']:.1f} s, {v['max_rss_mib_max']:.0f}" for k, v in sorted(r["roles"].items()))
         w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | {r['missing_readings']} / {r['agent_missed_waypoints']} | "
           f"{r['lost_agents']} | {r['latency_p50_ms_median']:.2f} / {r['latency_p99_ms_max']:.2f} / {r['latency_max_ms']:.1f} | "
           f"{r['cpu_s_total']:.1f} | {roles} |")
+lh = load_optional("latency_hops.json")
+if lh:
+    w("")
+    w("## Where the measurement -> waypoint time goes (`bench/latency_hops.py`)\n")
+    w(f"Realtime {lh['scenario']} at rate {lh['rate']:g}, {lh['runs']} run(s) per vendor, one network namespace, this 2-core machine")
+    w("(7 processes). Every process stamps its step events on the host's clock (`--hops-out`, passed by")
+    w("`coplan-launch --latency`); the script joins them per step of formation 0. A hop from one process to the next is")
+    w("the write, the middleware's delivery and the reader's wake-up (each \"out\" stamp is taken before the write). The")
+    w("planner needs the estimate and the mapper's probe: the two paths run side by side from the fusion's write. ms.\n")
+    vendors = list(lh["vendors"])
+    head('hop', *[f"{v} p50 / p99 / max" for v in vendors])
+    for hop in lh["vendors"][vendors[0]]:
+        cells = []
+        for v in vendors:
+            x = lh["vendors"][v][hop]
+            cells.append(f"{x['p50_ms']:.3f} / {x['p99_ms']:.3f} / {x['max_ms']:.2f}" if x["n"] else "-")
+        w(f"| {hop} | " + " | ".join(cells) + " |")
 print("\n".join(out))

@@ -78,6 +78,11 @@ def realtime(config, vendor, rate, out):
     return row
 
 
+def consensus(config):
+    with open(config) as f:
+        return json.load(f).get("fusion", {}).get("mode") == "consensus"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--vendors", default="fast,cyclone")
@@ -98,14 +103,16 @@ def main():
                 diff = worst_trace_difference(os.path.join(sim, "trace.csv"), os.path.join(lock, "trace.csv"))
                 if not diff <= TRACE_REL_TOL:
                     sys.exit(f"team16.py: {name} on {vendor}: lockstep trace differs from coplan-sim's (worst relative {diff:g})")
-                row = {"lockstep": {"run_wall_s": lock_wall, "worst_trace_rel_difference": diff},
-                       "realtime": realtime(config, vendor, a.rate, os.path.join(tmp, f"{name}_{vendor}_realtime"))}
+                row = {"lockstep": {"run_wall_s": lock_wall, "worst_trace_rel_difference": diff}}
+                print(f"{name} {vendor}: lockstep = coplan-sim (worst {diff:g}, {lock_wall:.1f} s)", file=sys.stderr)
+                if consensus(config):
+                    row["realtime"] = None  # consensus runs in lockstep only (coplan refuses runtime.mode = realtime with it)
+                else:
+                    r = row["realtime"] = realtime(config, vendor, a.rate, os.path.join(tmp, f"{name}_{vendor}_realtime"))
+                    print(f"{name} {vendor}: realtime rate {a.rate:g}: missed readings {r['missing_readings']}, waypoints "
+                          f"{r['agent_missed_waypoints']}, lost {r['lost_agents']}; latency p50 {r['latency_p50_ms_median']} ms, "
+                          f"p99 {r['latency_p99_ms_max']} ms; CPU {r['cpu_s_total']:.1f} s", file=sys.stderr)
                 doc["runs"][f"{name}/{vendor}"] = row
-                r = row["realtime"]
-                print(f"{name} {vendor}: lockstep = coplan-sim (worst {diff:g}, {lock_wall:.1f} s); realtime rate {a.rate:g}: "
-                      f"missed readings {r['missing_readings']}, waypoints {r['agent_missed_waypoints']}, lost {r['lost_agents']}; "
-                      f"latency p50 {r['latency_p50_ms_median']} ms, p99 {r['latency_p99_ms_max']} ms; CPU {r['cpu_s_total']:.1f} s",
-                      file=sys.stderr)
     write_json(doc, a.out)
 
 

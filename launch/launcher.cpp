@@ -400,6 +400,7 @@ std::vector<std::string> Launcher::Command(const std::string& role, int index, b
       if (h.address != self) peers.insert(h.address);
     for (const auto& p : peers) v.insert(v.end(), {"--peer", p});
   }
+  if (a_.latency) v.insert(v.end(), {"--hops-out", a_.out + "/hops_" + role + "_" + std::to_string(index) + (rejoin ? "_rejoined" : "") + ".csv"});
   if (!a_.truth_file.empty() && (role == "agent" || role == "mapper")) v.insert(v.end(), {"--truth-file", a_.truth_file});
   if (role == "agent") {
     v.insert(v.end(), {"--id", std::to_string(index)});

@@ -169,6 +169,7 @@ void AgentNode::Measure(int k) {
   m.noise_std = lo_.sensor.noise_std;
   m.valid = std::isfinite(m.value);
   written_ = std::chrono::steady_clock::now();
+  node_.Mark(k, "meas_out");
   meas_->Write(m);
   if (consensus_) consensus_->Step(k, pos_, m.valid ? m.value : NAN);
   st_.step = k;
@@ -206,6 +207,7 @@ int AgentNode::AwaitWaypoint(int k) {
     }
   }
   if (got_wp) {
+    node_.Mark(k, "wp_in");
     if (planner_.Heard(0) == PeerWatch::Change::kBack) std::cerr << "coplan-agent " << id_ << ": planner back at step " << k << "\n";
     latency_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written_).count());
     target_ = Eigen::Vector2d(w.x_m, w.y_m);

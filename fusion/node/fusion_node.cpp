@@ -177,6 +177,7 @@ void FusionNode::Publish(int k, const std::vector<int32_t>& lost_now) {
                                    static_cast<uint32_t>(ks.rejected_gate + ks.rejected_nonfinite), lost_now);
   we.refused_readings = static_cast<uint32_t>(meas_->refused());
   we.conflicting_readings = static_cast<uint32_t>(conflicts_);
+  node_.Mark(k, "est_out");
   if (!est_w_->Write(we)) std::cerr << "coplan-fusion " << formation_ << ": CenterEstimate write failed at step " << k << "\n";
   if (!par_w_->Write(ToWire(fusion_.rls(), terms_, formation_, k, node_.Stamp(k))))
     std::cerr << "coplan-fusion " << formation_ << ": Parameters write failed at step " << k << "\n";
@@ -188,6 +189,7 @@ int FusionNode::Run() {
     node_.AtStep(k);
     HearRejoining();
     Collect(k);
+    node_.Mark(k, "meas_in");
     const std::vector<int32_t> lost_now = Settle(k);
     fusion_.Step(pos_, val_);
     ReportIdentifiability("coplan-fusion " + std::to_string(formation_), fusion_.kf(), k, &identifiable_);

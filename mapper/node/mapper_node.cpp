@@ -202,6 +202,7 @@ std::vector<wire::MapProbe> MapperNode::Probe(int k, std::vector<FieldSample>* p
     p.z_bar = (*probes)[f].z;
     p.z_bar_x = (*probes)[f].zx;
     p.z_bar_y = (*probes)[f].zy;
+    if (!info_ && f == 0) node_.Mark(k, "probe_out");
     if (!info_) probe_w_->Write(p);
   }
   return out;
@@ -243,6 +244,7 @@ void MapperNode::Advance(int k, std::vector<wire::MapProbe>* probes) {
     (*probes)[f].has_target = true;
     (*probes)[f].target_x_m = target.x();
     (*probes)[f].target_y_m = target.y();
+    if (f == 0) node_.Mark(k, "probe_out");
     probe_w_->Write((*probes)[f]);
   }
 }
@@ -278,6 +280,7 @@ int MapperNode::Run(bool figures) {
       interrupted_at = k;
       break;
     }
+    node_.Mark(k, "est_in");
     const double t = k * lo_.ts_s;
     std::vector<FieldSample> probes;
     std::vector<wire::MapProbe> wire_probes = Probe(k, &probes);

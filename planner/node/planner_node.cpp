@@ -88,11 +88,13 @@ bool PlannerNode::Receive(int k, wire::CenterEstimate* we, wire::MapProbe* pr) {
   const int f = formation_;
   const bool have_e = est_r_->TakeIf(we, node_.FormationInputWait(k, step_budget::kProbesDue, k > 0),
                                      [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; });
+  if (have_e) node_.Mark(k, "est_in");
   const auto due = node_.WaitFor(k, step_budget::kProbesDue);
   const auto heard_wait = lo_.consensus && !node_.realtime() ? step_budget::kMapperTimeouts * node_.agent_timeout() : due;
   bool have_p = have_e && probe_r_->TakeIf(pr, mapper_.Wait(0, due, heard_wait),
                                            [&](const wire::MapProbe& x) { return x.formation_id == f && x.step == k; });
   if (have_p) {
+    node_.Mark(k, "probe_in");
     if (mapper_.Heard(0) == PeerWatch::Change::kBack) std::cerr << "coplan-planner " << f << ": mapper back at step " << k << "\n";
     last_probe_ = *pr;
   } else if (have_e && lo_.consensus && mapper_.heard(0)) {
@@ -141,6 +143,7 @@ int PlannerNode::Run() {
     in.has_info_target = pr.has_target;
     in.info_target = Eigen::Vector2d(pr.target_x_m, pr.target_y_m);
     planner_.Plan(k, in, &wps);
+    node_.Mark(k, "wp_out");
     PublishWaypoints(node_, formation_, ids_, k + 1, wps, wp_w_.get());
   }
   wp_w_->WaitForAcks(std::chrono::seconds(2));

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <fstream>
 #include <iostream>
 
 #include <cmath>
@@ -14,6 +15,19 @@ void AddNodeOptions(CLI::App& app, NodeArgs* a) {
   app.add_option("--mode", a->mode, "lockstep or realtime (default: runtime.mode)")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--start-ns", a->start_ns, "realtime: wall-clock time of step 0, ns since the Unix epoch");
   AddTransportOptions(app, &a->transport);
+  app.add_option("--hops-out", a->hops_out, "write the wall-clock stamps of this process's step events to this CSV (realtime latency breakdown)");
+}
+
+HopLog::HopLog(std::string path, int steps) : path_(std::move(path)) {
+  if (!path_.empty()) events_.reserve(static_cast<size_t>(steps) * 8);
+}
+
+HopLog::~HopLog() {
+  if (path_.empty()) return;
+  std::ofstream f(path_);
+  f << "step,event,t_ns\n";
+  for (const auto& e : events_) f << e.step << ',' << e.event << ',' << e.ns << '\n';
+  if (!f) std::cerr << "--hops-out " << path_ << ": cannot write\n";
 }
 
 void AddTruthFileOption(CLI::App& app, NodeArgs* a) {
@@ -39,6 +53,7 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
   sc_ = LoadScenario(a.config, sets);
   lo_ = ToLoopOptions(sc_);
+  hops_ = std::make_unique<HopLog>(a.hops_out, lo_.steps);
   realtime_ = sc_.runtime().mode() == "realtime";
   takeover_timeouts_ = step_budget::TakeoverTimeouts(MaxConsensusDegree(lo_));
   period_s_ = lo_.ts_s / sc_.runtime().rate();

@@ -25,6 +25,7 @@ struct NodeArgs {
   std::string mode;        // overrides runtime.mode when set
   long long start_ns = 0;  // realtime: wall-clock time of step 0 (ns since the Unix epoch); 0 = now + 1 s
   std::string truth_file;  // the mission's simulated truth, written once by coplan-launch (truth_file.hpp)
+  std::string hops_out;    // --hops-out FILE: the step events' wall-clock stamps (HopLog)
 };
 
 void AddNodeOptions(CLI::App& app, NodeArgs* a);
@@ -57,6 +58,30 @@ PeerNeed Need(const std::string& what, Endpoint& e, int n) {
   return {what, [&e] { return e.Matched(); }, n};
 }
 
+// --hops-out: wall-clock stamps (ns since the Unix epoch, one host's clock) of a process's step
+// events, e.g. "meas_out" when an agent wrote Measurement(k): joined across processes by
+// bench/latency_hops.py into the measurement -> waypoint path's hops. Marking is a push into a
+// reserved vector; the CSV (step,event,t_ns) is written when the log is destroyed.
+class HopLog {
+ public:
+  explicit HopLog(std::string path, int steps);
+  ~HopLog();
+  HopLog(const HopLog&) = delete;
+  HopLog& operator=(const HopLog&) = delete;
+  void Mark(int step, const char* event) {
+    if (!path_.empty()) events_.push_back({step, event, std::chrono::system_clock::now().time_since_epoch().count()});
+  }
+
+ private:
+  struct Event {
+    int step;
+    const char* event;  // a string literal
+    long long ns;
+  };
+  std::string path_;
+  std::vector<Event> events_;
+};
+
 class Node {
  public:
   Node(const NodeArgs& a, const std::string& name);
@@ -88,8 +113,11 @@ class Node {
   // and counted, not fatal. Otherwise: the phase deadline (realtime) or the step timeout (lockstep).
   std::chrono::milliseconds FormationInputWait(int k, double phase, bool heard) const;
   bool MissingFormationInputIsFatal() const { return !realtime_ && !lo_.consensus; }
+  // Stamps a step event for --hops-out (nothing without it).
+  void Mark(int k, const char* event) { hops_->Mark(k, event); }
 
  private:
+  std::unique_ptr<HopLog> hops_;
   config::Scenario sc_;
   LoopOptions lo_;
   int takeover_timeouts_ = 0;  // step_budget::TakeoverTimeouts of the mission's graph
