@@ -342,8 +342,8 @@ if t16:
             w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | consensus runs in lockstep only (not yet in real time) | | | | |")
             continue
         roles = "; ".join(f"{k} {v['cpu_s_max']:.1f} s, {v['max_rss_mib_max']:.0f}" for k, v in sorted(r["roles"].items()))
-        w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | {r['missing_readings']} / {r['agent_missed_waypoints']} | "
-          f"{r['lost_agents']} | {r['latency_p50_ms_median']:.2f} / {r['latency_p99_ms_max']:.2f} / {r['latency_max_ms']:.1f} | "
+        w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | {r['missing_readings']:g} / {r['agent_missed_waypoints']:g} | "
+          f"{r['lost_agents']:g} | {r['latency_p50_ms_median']:.2f} / {r['latency_p99_ms_max']:.2f} / {r['latency_max_ms']:.1f} | "
           f"{r['cpu_s_total']:.1f} | {roles} |")
 lh = load_optional("latency_hops.json")
 if lh:

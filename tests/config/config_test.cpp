@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 
 #include "coplan/scenario.hpp"
@@ -189,10 +190,16 @@ TEST(Scenario, JsonIsStrict) {
 }
 
 TEST(Scenario, ShippedScenariosLoad) {
-  for (const char* name : {"default", "advection", "two_formations"}) {
-    const config::Scenario s = LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/" + name + ".json", {});
+  // Every file in deploy/scenarios (co2_lab and sensor_grid read ../shared data: loaded by their own tests).
+  int loaded = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios")) {
+    const std::string name = e.path().stem().string();
+    if (e.path().extension() != ".json" || name == "co2_lab" || name == "sensor_grid") continue;
+    const config::Scenario s = LoadScenario(e.path().string(), {});
     EXPECT_EQ(s.name(), name);
+    ++loaded;
   }
+  EXPECT_GE(loaded, 5);  // default, advection, two_formations, team16, team16_consensus
 }
 
 TEST(Scenario, UnknownKeyWrongTypeAndBadValuesNameTheCulprit) {

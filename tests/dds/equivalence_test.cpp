@@ -10,6 +10,7 @@ using namespace coplan::testing;
 
 struct Case {
   std::string scenario, dds, sets = "", label = "";  // sets: extra --set options for both runs; label: names them
+  std::string launch = "";                            // extra coplan-launch options
 };
 void PrintTo(const Case& c, std::ostream* os) { *os << c.scenario << "/" << c.dds << (c.label.empty() ? "" : " " + c.label); }
 
@@ -26,7 +27,7 @@ TEST_P(Equivalence, LockstepTraceEqualsCoplanSim) {
   const Case c = GetParam();
   const std::string dir = ::testing::TempDir() + "/coplan_eq_" + c.scenario + "_" + c.dds + (c.label.empty() ? "" : "_" + c.label);
   ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/sim" + c.sets), 0);
-  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/dds --dds " + c.dds + c.sets), 0);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/dds --dds " + c.dds + c.sets + c.launch), 0);
   ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/trace.csv");
   // The summaries' theta-hat and its std (the mapper fuses the formations' published covariances).
   const auto ts = Summary(dir + "/sim")["theta"], td = Summary(dir + "/dds")["theta"];
@@ -49,7 +50,12 @@ INSTANTIATE_TEST_SUITE_P(AllVendors, Equivalence,
                                            Case{"default", "mixed", kConsensusRing3, "consensus"},
                                            Case{"default", "fast", kEnsemble, "ensemble"}, Case{"default", "cyclone", kEnsemble, "ensemble"},
                                            Case{"default", "mixed", kEnsemble, "ensemble"}, Case{"advection", "mixed", kEnsemble, "ensemble"},
-                                           Case{"advection", "mixed", kSource, "source"}),
+                                           Case{"advection", "mixed", kSource, "source"},
+                                           // every process simulating the truth itself (as one container per process does);
+                                           // the other cases share one simulation per mission (coplan-launch's default)
+                                           Case{"default", "cyclone", "", "truth_each", " --truth each"},
+                                           // 25 processes (4 formations of 4, one map), both vendors; 150 of its 575 steps
+                                           Case{"team16", "mixed", " --set time.steps=150", "150_steps"}),
                          [](const auto& i) { return i.param.scenario + "_" + i.param.dds + (i.param.label.empty() ? "" : "_" + i.param.label); });
 
 }  // namespace
