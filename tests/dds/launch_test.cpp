@@ -279,9 +279,13 @@ TEST(Launch, AKilledMapperLeavesItsMapAndASummaryOfTheCause) {
   ASSERT_TRUE(s["interrupted_at_step"].is_number()) << s.dump();
   const int at = s["interrupted_at_step"].get<int>();
   EXPECT_EQ(ReadCsv(out + "/trace.csv").size(), static_cast<size_t>(at) + 1);  // header + the steps done
-  // Killed when an agent reported step 300; the mapper is at most a step behind it.
+  // Killed when an agent reported step 300; the mapper is at most a step behind the agents, and
+  // the launcher, which polls their status every 20 ms, kills within a poll or two: at this
+  // machine's lockstep pace with the shared truth (up to about 460 steps/s) that is up to ~20
+  // steps more (the bound was 302 at the pace of each process simulating the truth, ~100 steps/s).
+  constexpr int kStepsPerKillLatency = 20;
   EXPECT_GE(at, 299);
-  EXPECT_LE(at, 302);
+  EXPECT_LE(at, 300 + kStepsPerKillLatency);
   ExpectNothingLeft(sc);
 }
 
@@ -294,10 +298,16 @@ TEST_P(StoppedAgent, RejoinsAfterSigcont) {
   const std::string sc = PrivateScenario("default", tag);
   const std::string out = ::testing::TempDir() + "/coplan_launch_" + tag + "/out";
   std::filesystem::remove_all(out);
-  const int steps = mode == "realtime" ? 200 : 575, stop_step = mode == "realtime" ? 50 : 140;
+  // The agent must be continued before the mission ends. Real time: 200 steps at rate 10 (20 s),
+  // stopped at 50 for 3 s. Lockstep runs as fast as the machine: stopped at 50 for 2 s, lost after
+  // 0.5 s, it is continued 1.5 s later, while 524 steps remain; every process simulates its truth
+  // (--truth each, about 100 steps/s on this machine, 5 s left) so that even a machine twice as
+  // fast has 2.6 s left (with the shared truth this machine runs 300-460 steps/s: too close).
+  const bool rt = mode == "realtime";
+  const int steps = rt ? 200 : 575, stop_step = 50;
   ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode " + mode +
-                  " --set runtime.rate=10 --set runtime.agent_timeout_s=1 --set time.steps=" + std::to_string(steps) +
-                  " --stop-agent 2@" + std::to_string(stop_step) + ":3"),
+                  " --set runtime.rate=10 --set runtime.agent_timeout_s=" + (rt ? "1" : "0.5") + " --set time.steps=" +
+                  std::to_string(steps) + " --stop-agent 2@" + std::to_string(stop_step) + (rt ? ":3" : ":2 --truth each")),
             0);
   const auto s = Summary(out);
   ASSERT_TRUE(s.contains("lost_agent_2_from_step")) << s.dump();
