@@ -236,8 +236,8 @@ void AgentNode::WriteLatency(const std::string& path) {
 }
 
 int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::string& share_out) {
-  if (lo_.consensus && rejoin)
-    throw InputError("--rejoin: not supported in consensus mode (a share cannot catch up its neighbours' history)");
+  if (lo_.consensus && rejoin && !node_.realtime())
+    throw InputError("--rejoin: not supported in lockstep consensus mode (a share cannot catch up its neighbours' history)");
   const int k0 = rejoin ? Rejoin() : 0;
   if (lo_.consensus) consensus_ = std::make_unique<ConsensusLink>(node_, id_, me_);
   AwaitPeers();

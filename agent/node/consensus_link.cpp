@@ -32,6 +32,7 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
       neighbour_timeouts_(step_budget::NeighbourTimeouts(MaxConsensusDegree(node.loop()))),
       terms_(TermList(node.scenario())) {
   live_ = static_cast<int>(ids_.size());
+  missed_in_row_.assign(graph_.neighbours(me.slot).size(), 0);
   out_ = node.dds().CreateWriter<wire::ConsensusMsg>();
   in_ = node.dds().CreateReader<wire::ConsensusMsg>();
   const FormationSpec& fs = node.loop().formations[static_cast<size_t>(me.formation)];
@@ -71,31 +72,17 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
     const int degree = static_cast<int>(nb.size()) - watch_.lost_count();
     m.degree = degree;
     m.live = live_;
+    StartExchange(k, phase, it);
     Send(m);
     std::vector<ConsensusPayload> got(nb.size());
     std::vector<const ConsensusPayload*> ptr(nb.size(), nullptr);
     std::vector<int> degrees(nb.size(), 0);
     for (size_t j = 0; j < nb.size(); ++j) {
-      const int from = ids_[static_cast<size_t>(nb[j])];
       wire::ConsensusMsg r;
-      // A lost neighbour is only looked for (it may be back); one not heard yet may still be
-      // starting (step timeout); a live one may itself be waiting out a lost neighbour of its
-      // own, one timeout per neighbour it has: wait longer than that, or a failure cascades.
-      const auto wait = watch_.Wait(nb[j], node_.WaitFor(k, 0), node_.agent_timeout() * neighbour_timeouts_);
-      if (in_->TakeIf(&r, wait, [&](const wire::ConsensusMsg& x) {
-            return x.agent_id == from && x.step == k && x.phase == phase && x.iteration == it;
-          })) {
-        got[j] = FromWire(r);
-        ptr[j] = &got[j];
-        degrees[j] = r.degree;
-        live_ = std::min(live_, static_cast<int>(r.live));
-        if (watch_.Heard(nb[j]) == PeerWatch::Change::kBack)
-          std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " is back\n";
-      } else if (watch_.Silent(nb[j]) == PeerWatch::Change::kLost) {
-        std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " silent at step " << k
-                  << ", consensus goes on without it\n";
-        live_ = std::min(live_, static_cast<int>(ids_.size()) - watch_.lost_count());
-      }
+      if (!Receive(k, phase, it, j, &r)) continue;
+      got[j] = FromWire(r);
+      ptr[j] = &got[j];
+      degrees[j] = r.degree;
     }
     own = Mix(graph_, me_.slot, own, ptr, degrees, degree);
     share_.SetLive(live_);
@@ -104,6 +91,52 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
     });
   }
   return own;
+}
+
+void ConsensusLink::StartExchange(int k, int phase, int it) {
+  if (!node_.realtime()) return;
+  const int L = node_.loop().consensus_iterations;
+  const auto now = std::chrono::system_clock::now();
+  const auto left = std::max(std::chrono::system_clock::duration::zero(), node_.At(k, step_budget::kConsensusDue) - now);
+  const double share = step_budget::ConsensusExchangeShare(phase * L + it, step_budget::kConsensusPhases * L);
+  exchange_due_ = now + std::chrono::duration_cast<std::chrono::system_clock::duration>(left * share);
+}
+
+std::chrono::steady_clock::duration ConsensusLink::NeighbourWait(int k, int nb) const {
+  if (node_.realtime()) {
+    // Until this exchange's deadline (a lost neighbour: only looked for, it may be back).
+    if (watch_.lost(nb)) return std::chrono::steady_clock::duration::zero();
+    return std::max(std::chrono::steady_clock::duration::zero(),
+                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(exchange_due_ - std::chrono::system_clock::now()));
+  }
+  // Lockstep: a lost neighbour is only looked for (it may be back); one not heard yet may still
+  // be starting (step timeout); a live one may itself be waiting out a lost neighbour of its
+  // own, one timeout per neighbour it has: wait longer than that, or a failure cascades.
+  return watch_.Wait(nb, node_.WaitFor(k, 0), node_.agent_timeout() * neighbour_timeouts_);
+}
+
+bool ConsensusLink::Receive(int k, int phase, int it, size_t j, wire::ConsensusMsg* r) {
+  const int nb = graph_.neighbours(me_.slot)[j];
+  const int from = ids_[static_cast<size_t>(nb)];
+  const bool expected = node_.realtime() && !watch_.lost(nb);
+  expected_ += expected ? 1 : 0;
+  if (in_->TakeIf(r, NeighbourWait(k, nb), [&](const wire::ConsensusMsg& x) {
+        return x.agent_id == from && x.step == k && x.phase == phase && x.iteration == it;
+      })) {
+    missed_in_row_[j] = 0;
+    live_ = std::min(live_, static_cast<int>(r->live));
+    if (watch_.Heard(nb) == PeerWatch::Change::kBack) std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " is back\n";
+    return true;
+  }
+  missed_ += expected ? 1 : 0;
+  // Real time: one late message is left out of its exchange; a whole step of them in a row is a
+  // lost neighbour. Lockstep: the wait ran out, lost.
+  const int lose_after = node_.realtime() ? step_budget::kConsensusPhases * node_.loop().consensus_iterations : 1;
+  if (++missed_in_row_[j] >= lose_after && watch_.Silent(nb) == PeerWatch::Change::kLost) {
+    std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " silent at step " << k << ", consensus goes on without it\n";
+    live_ = std::min(live_, static_cast<int>(ids_.size()) - watch_.lost_count());
+  }
+  return false;
 }
 
 void ConsensusLink::Send(const wire::ConsensusMsg& m) {
@@ -123,6 +156,10 @@ void ConsensusLink::ResendLoop() {
 }
 
 void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading) {
+  // Real time, where an agent can come back: the live count is recounted every step (this
+  // agent's own view, then the least any neighbour reports within the step's exchanges: nine
+  // hops at L = 3, more than a formation's diameter). Lockstep keeps the least ever seen.
+  if (node_.realtime()) live_ = static_cast<int>(ids_.size()) - watch_.lost_count();
   for (auto phase : {ConsensusShare::kCentre, ConsensusShare::kGate, ConsensusShare::kInformation})
     share_.Close(phase, Exchange(k, phase, share_.Open(phase, position, reading)));
   ReportIdentifiability("coplan-agent " + std::to_string(id_), share_.kf(), k, &identifiable_);
@@ -169,7 +206,8 @@ void ConsensusLink::WriteSummary(const std::string& path) const {
   std::ofstream f(path);
   if (!f) throw std::runtime_error("cannot write " + path);
   nlohmann::ordered_json j = {{"agent_id", id_}, {"formation", me_.formation}, {"filter_steps", share_.kf().steps()},
-                              {"unidentifiable_steps", share_.kf().status().unidentifiable_steps}};
+                              {"unidentifiable_steps", share_.kf().status().unidentifiable_steps},
+                              {"consensus_messages_expected", expected_}, {"consensus_messages_missed", missed_}};
   nlohmann::ordered_json& theta = j["theta"] = nlohmann::ordered_json::object();
   for (size_t i = 0; i < terms_.size(); ++i) theta[terms_[i]] = share_.rls().theta()(static_cast<Eigen::Index>(i));
   f << j.dump() << "\n";

@@ -35,6 +35,13 @@ class ConsensusLink {
 
  private:
   ConsensusPayload Exchange(int k, int phase, ConsensusPayload own);
+  // Neighbour j's (by index in the neighbour list) message for (k, phase, it) into *r, within
+  // the wait of this mode; updates the watch, the counts and live_.
+  bool Receive(int k, int phase, int it, size_t j, wire::ConsensusMsg* r);
+  // Real time: sets the deadline of exchange (phase, it) of step k, from now (step_budget).
+  void StartExchange(int k, int phase, int it);
+  // How long to wait for neighbour slot nb's message of the exchange under way of step k.
+  std::chrono::steady_clock::duration NeighbourWait(int k, int nb) const;
   // Sends m and keeps it with the one before it for the resender.
   void Send(const wire::ConsensusMsg& m);
   // ConsensusMsg is best effort (see qos.cpp): a thread sends the last two messages again every
@@ -55,6 +62,11 @@ class ConsensusLink {
   PeerWatch watch_;             // by slot: only neighbours are heard or lost
   int neighbour_timeouts_;      // step_budget::NeighbourTimeouts of the mission's graph (the take-over wait's degree too)
   int live_ = 0;                // agents of the formation believed alive (min over what neighbours report)
+  // Real time: neighbour messages expected (of neighbours not lost) and missed (deadline passed),
+  // and each neighbour's misses in a row (by neighbour index).
+  long long expected_ = 0, missed_ = 0;
+  std::vector<int> missed_in_row_;
+  std::chrono::system_clock::time_point exchange_due_{};  // real time: the exchange under way's deadline
   std::unique_ptr<Writer<wire::ConsensusMsg>> out_;
   std::mutex sent_mutex_;
   std::condition_variable stop_cv_;

@@ -149,6 +149,70 @@ TEST_P(ConsensusKill, RunSurvivesAKilledAgentAndItsShare) {
 
 INSTANTIATE_TEST_SUITE_P(Agents, ConsensusKill, ::testing::Values(0, 2), [](const auto& i) { return "agent" + std::to_string(i.param); });
 
+// Consensus in real time (issue 21, point 1): the agents' nine exchanges a step (3 phases, L = 3)
+// share the fusion's part of the step; a neighbour's message that misses its exchange's deadline
+// is left out and counted. At rate 20 (the issue's rate; each exchange has 1.9 ms), D-hat within
+// the central tolerance of the truth, the final map within 0.05 of the lockstep consensus run's
+// (coplan-sim), fewer than 1 % of the messages missed. With agent 2 killed at step 143 and
+// restarted at 300 (it joins at the clock's step with a fresh share), the run finishes with it
+// back and D-hat within 15 %.
+struct RtConsensusCase {
+  std::string dds;
+  int steps;
+  bool kill;
+};
+void PrintTo(const RtConsensusCase& c, std::ostream* os) { *os << c.dds << ", " << c.steps << " steps" << (c.kill ? ", kill + restart" : ""); }
+class ConsensusRealtime : public ::testing::TestWithParam<RtConsensusCase> {};
+constexpr double kConsensusRtRate = 20;
+constexpr double kMaxMissedConsensusShare = 0.01;  // the issue's bound
+constexpr double kFinalRelSlack = 0.05;            // the issue's bound against the lockstep run
+constexpr double kDTolAfterRestart = 0.15;         // the issue's bound with an agent killed and restarted
+
+TEST_P(ConsensusRealtime, MatchesLockstepCountsMissesAndTakesBackARestartedAgent) {
+  const RtConsensusCase c = GetParam();
+  const std::string tag = "consensus_rt_" + c.dds + (c.kill ? "_kill" : "");
+  const std::string sc = PrivateScenario("default", tag);
+  const std::string dir = ::testing::TempDir() + "/coplan_launch_" + tag;
+  std::filesystem::remove_all(dir);
+  const std::string sets = " --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3 --set time.steps=" +
+                           std::to_string(c.steps);
+  ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + sc + " --out " + dir + "/lockstep" + sets), 0);
+  std::string log;
+  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + "/rt --mode realtime --dds " + c.dds + sets +
+                         " --set runtime.rate=" + std::to_string(kConsensusRtRate) + (c.kill ? " --kill-agent 2@143 --restart-agent 2@300" : ""),
+                     &log),
+            0)
+      << log;
+  const auto s = Summary(dir + "/rt"), ref = Summary(dir + "/lockstep");
+  const double d = s["theta"]["lap"]["estimate"];
+  EXPECT_LE(std::abs(d - kD) / kD, c.kill ? kDTolAfterRestart : kDTol) << d;
+  double expected = 0, missed = 0;
+  for (int id = 0; id < 4; ++id) {
+    const auto share = ReadJson(dir + "/rt/share_agent_" + std::to_string(id) + ".json");
+    expected += share["consensus_messages_expected"].get<double>();
+    missed += share["consensus_messages_missed"].get<double>();
+    EXPECT_GT(share["filter_steps"].get<double>(), 0) << "agent " << id;
+  }
+  std::printf("[ figures  ] %s: D-hat %.5f (lockstep %.5f), final_rel %.3f (lockstep %.3f), consensus messages missed %.0f of %.0f\n",
+              c.dds.c_str(), d, ref["theta"]["lap"]["estimate"].get<double>(), s["rmse"]["final_rel"].get<double>(),
+              ref["rmse"]["final_rel"].get<double>(), missed, expected);
+  EXPECT_GT(expected, 0);
+  if (!c.kill) {
+    EXPECT_LE(s["rmse"]["final_rel"].get<double>(), ref["rmse"]["final_rel"].get<double>() + kFinalRelSlack);
+    EXPECT_LT(missed, kMaxMissedConsensusShare * expected);
+  } else {
+    // Its neighbours (agents 1 and 3 on the ring) lost it and heard it again.
+    EXPECT_NE(log.find("neighbour agent 2 silent"), std::string::npos) << log;
+    EXPECT_NE(log.find("neighbour agent 2 is back"), std::string::npos) << log;
+  }
+  ExpectNothingLeft(sc);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, ConsensusRealtime,
+                         ::testing::Values(RtConsensusCase{"fast", 300, false}, RtConsensusCase{"cyclone", 300, false},
+                                           RtConsensusCase{"mixed", 300, false}, RtConsensusCase{"mixed", 575, true}),
+                         [](const auto& i) { return i.param.dds + (i.param.kill ? "_kill_restart" : ""); });
+
 // Consensus mode, the planner killed: every agent falls back to its shadow of the planner (fed
 // with its own share's estimate and the mapper's probes) and the mission goes on.
 

@@ -425,10 +425,6 @@ void ValidateScenario(const config::Scenario& s) {
     Fail("fusion.consensus_iterations", "must be in [1, 100]");
   if (fu.mode() != "consensus" && fu.has_graph())
     Fail("fusion.graph", "is the consensus communication graph: needs fusion.mode = consensus (central fusion has no graph)");
-  if (fu.mode() == "consensus") {
-    if (s.runtime().mode() == "realtime")
-      Fail("fusion.mode", "consensus runs in lockstep only (runtime.mode = realtime is not supported yet)");
-  }
   if (fu.smoother_lag() < 0 || fu.smoother_lag() > 100) Fail("fusion.smoother_lag", "must be in [0, 100]");
   // RLS.
   if (s.rls().warmup_steps() < 1) Fail("rls.warmup_steps", "must be >= 1");

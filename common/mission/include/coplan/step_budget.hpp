@@ -17,6 +17,18 @@ constexpr double kEstimatesDue = 0.6;   // coplan-mapper: CenterEstimate, Parame
 constexpr double kProbesDue = 0.85;     // coplan-planner: CenterEstimate and MapProbe
 constexpr double kWaypointDue = 1.0;    // coplan-agent: the Waypoint of the next step
 
+// Consensus mode in real time: the agents' exchanges (kConsensusPhases phases of L iterations)
+// replace the fusion, so they share its part of the step, ending at kConsensusDue. Each exchange
+// gets an equal share of what is left when it starts (ConsensusExchangeShare: the first 1/(3L) of
+// the whole; one that finishes early leaves its time to the rest). A neighbour's message that
+// misses its exchange's deadline is left out of that exchange (the share mixes without it),
+// counted, not waited for. A neighbour that misses every exchange of a whole step in a row is
+// lost (the share's degree drops, the take-over rule applies); heard again, it is back.
+constexpr double kConsensusDue = kReadingsDue;
+constexpr int kConsensusPhases = 3;
+// The part of the time left that exchange n (0-based) of count gets.
+constexpr double ConsensusExchangeShare(int n, int count) { return 1.0 / (count - n); }
+
 // Lockstep, consensus mode, in agent timeouts (max_degree: the consensus graph's largest degree,
 // MaxConsensusDegree):
 // - a consensus neighbour's message once heard: each of its own neighbours may be waited out

@@ -114,7 +114,7 @@ class Signal {
     cv_.notify_all();
   }
   template <class Pred>
-  bool WaitFor(std::chrono::milliseconds timeout, Pred pred) {
+  bool WaitFor(std::chrono::steady_clock::duration timeout, Pred pred) {
     std::unique_lock<std::mutex> l(m_);
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (;;) {
@@ -178,13 +178,14 @@ class Reader {
     return match_->WaitFor(timeout, [&] { return impl_->Matched() >= n; });
   }
   // Takes the oldest queued sample, waiting up to timeout for one.
-  bool Take(T* out, std::chrono::milliseconds timeout) {
+  bool Take(T* out, std::chrono::steady_clock::duration timeout) {
     return TakeIf(out, timeout, [](const T&) { return true; });
   }
   // Takes the oldest queued sample that satisfies pred (others stay queued), waiting up to
-  // timeout; the middleware cache is drained every kPollPeriod while waiting.
+  // timeout (to the clock's resolution: a real-time consensus exchange has under 2 ms); the
+  // middleware cache is drained every kPollPeriod while waiting.
   template <class Pred>
-  bool TakeIf(T* out, std::chrono::milliseconds timeout, Pred pred) {
+  bool TakeIf(T* out, std::chrono::steady_clock::duration timeout, Pred pred) {
     constexpr std::chrono::milliseconds kPollPeriod{20};
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     bool found = false;
@@ -201,8 +202,10 @@ class Reader {
     };
     for (;;) {
       const auto now = std::chrono::steady_clock::now();
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
-      if (st_->signal.WaitFor(std::max(std::chrono::milliseconds(0), std::min(left, kPollPeriod)), scan)) return true;
+      const std::chrono::steady_clock::duration left = deadline - now;
+      if (st_->signal.WaitFor(std::max(std::chrono::steady_clock::duration::zero(), std::min<std::chrono::steady_clock::duration>(left, kPollPeriod)),
+                              scan))
+        return true;
       if (now >= deadline || StopRequested().load()) return found;
       impl_->Poll();
     }
