@@ -338,11 +338,9 @@ if t16:
          'latency p50 / p99 / max (ms)', 'CPU all (s)', 'per process: CPU max (s), RSS max (MiB) by role')
     for key, row in t16["runs"].items():
         l, r = row["lockstep"], row["realtime"]
-        if r is None:
-            w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | consensus runs in lockstep only (not yet in real time) | | | | |")
-            continue
         roles = "; ".join(f"{k} {v['cpu_s_max']:.1f} s, {v['max_rss_mib_max']:.0f}" for k, v in sorted(r["roles"].items()))
-        w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | {r['missing_readings']:g} / {r['agent_missed_waypoints']:g} | "
+        msgs = f"; consensus messages {r['consensus_messages_missed']} of {r['consensus_messages_expected']}" if "consensus_messages_expected" in r else ""
+        w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | {r['missing_readings']:g} / {r['agent_missed_waypoints']:g}{msgs} | "
           f"{r['lost_agents']:g} | {r['latency_p50_ms_median']:.2f} / {r['latency_p99_ms_max']:.2f} / {r['latency_max_ms']:.1f} | "
           f"{r['cpu_s_total']:.1f} | {roles} |")
 lh = load_optional("latency_hops.json")

@@ -68,6 +68,10 @@ def realtime(config, vendor, rate, out):
         with open(path) as f:
             lat.append(json.load(f))
     row = {k: s.get(k, 0) for k in COUNTERS}
+    shares = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(out, "share_agent_*.json")))]
+    if shares:  # consensus mode: the messages the shares expected and missed
+        row["consensus_messages_expected"] = sum(x["consensus_messages_expected"] for x in shares)
+        row["consensus_messages_missed"] = sum(x["consensus_messages_missed"] for x in shares)
     row.update({"steps": s["steps"], "run_wall_s": wall, "agents_reporting_latency": len(lat),
                 "latency_p50_ms_median": statistics.median(l["p50_ms"] for l in lat) if lat else None,
                 "latency_p99_ms_max": max(l["p99_ms"] for l in lat) if lat else None,
@@ -78,11 +82,6 @@ def realtime(config, vendor, rate, out):
     return row
 
 
-def consensus(config):
-    with open(config) as f:
-        return json.load(f).get("fusion", {}).get("mode") == "consensus"
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--vendors", default="fast,cyclone")
@@ -91,6 +90,9 @@ def main():
     ap.add_argument("--out", default="-")
     a = ap.parse_args()
     doc = {"rate": a.rate, "runs": {}}
+    if a.out != "-" and os.path.exists(a.out):  # rows of other scenarios or vendors are kept
+        with open(a.out) as f:
+            doc["runs"] = json.load(f).get("runs", {})
     with tempfile.TemporaryDirectory() as tmp:
         for name in a.scenarios.split(","):
             config = os.path.join(ROOT, "deploy", "scenarios", name + ".json")
@@ -105,13 +107,11 @@ def main():
                     sys.exit(f"team16.py: {name} on {vendor}: lockstep trace differs from coplan-sim's (worst relative {diff:g})")
                 row = {"lockstep": {"run_wall_s": lock_wall, "worst_trace_rel_difference": diff}}
                 print(f"{name} {vendor}: lockstep = coplan-sim (worst {diff:g}, {lock_wall:.1f} s)", file=sys.stderr)
-                if consensus(config):
-                    row["realtime"] = None  # consensus runs in lockstep only (coplan refuses runtime.mode = realtime with it)
-                else:
-                    r = row["realtime"] = realtime(config, vendor, a.rate, os.path.join(tmp, f"{name}_{vendor}_realtime"))
-                    print(f"{name} {vendor}: realtime rate {a.rate:g}: missed readings {r['missing_readings']}, waypoints "
-                          f"{r['agent_missed_waypoints']}, lost {r['lost_agents']}; latency p50 {r['latency_p50_ms_median']} ms, "
-                          f"p99 {r['latency_p99_ms_max']} ms; CPU {r['cpu_s_total']:.1f} s", file=sys.stderr)
+                r = row["realtime"] = realtime(config, vendor, a.rate, os.path.join(tmp, f"{name}_{vendor}_realtime"))
+                print(f"{name} {vendor}: realtime rate {a.rate:g}: missed readings {r['missing_readings']}, waypoints "
+                      f"{r['agent_missed_waypoints']}, lost {r['lost_agents']}, consensus messages {r.get('consensus_messages_missed', '-')} "
+                      f"of {r.get('consensus_messages_expected', '-')}; latency p50 {r['latency_p50_ms_median']} ms, "
+                      f"p99 {r['latency_p99_ms_max']} ms; CPU {r['cpu_s_total']:.1f} s", file=sys.stderr)
                 doc["runs"][f"{name}/{vendor}"] = row
     write_json(doc, a.out)
 
