@@ -77,6 +77,16 @@ TEST_F(TruthFile, RefusesACutFileAndOneThatIsNotATruthFile) {
   EXPECT_NE(Refusal(Small(), dir_ + "/missing.bin").find("cannot open"), std::string::npos);
 }
 
+// A launcher stopped (SIGINT) while it writes: the writing ends and nothing is left.
+TEST_F(TruthFile, ACancelledWriteLeavesNothing) {
+  const std::string path = dir_ + "/truth.bin";
+  int asked = 0;
+  EXPECT_THROW(WriteTruthFile(Small(), 5, path, [&] { return ++asked > 2; }), std::runtime_error);
+  EXPECT_EQ(asked, 3);  // asked before each frame: cancelled before the third
+  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_FALSE(std::filesystem::exists(path + ".part"));
+}
+
 TEST_F(TruthFile, OnlyASimulatedTruthIsShared) {
   const config::Scenario puff = ParseScenarioJson(R"({"field": {"kind": "puff"}})", "t.json");
   EXPECT_THROW(WriteTruthFile(puff, 3, dir_ + "/truth.bin"), ConfigError);

@@ -106,7 +106,7 @@ void RequireSimulated(const config::Scenario& s, const std::string& what) {
 
 }  // namespace
 
-void WriteTruthFile(const config::Scenario& s, int count, const std::string& path) {
+void WriteTruthFile(const config::Scenario& s, int count, const std::string& path, const std::function<bool()>& cancelled) {
   RequireSimulated(s, "truth file " + path);
   const PdeFieldOptions o = PdeOptions(s);
   PdeField truth(o);
@@ -115,15 +115,28 @@ void WriteTruthFile(const config::Scenario& s, int count, const std::string& pat
   std::memcpy(head.data(), &h, sizeof h);
   const std::string part = path + ".part";
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(part.c_str(), "wb"), &std::fclose);
-  auto fail = [&](const char* what) { throw std::runtime_error("truth file " + part + ": " + what + ": " + std::strerror(errno)); };
+  auto fail = [&](const char* what) {
+    const std::string why = std::string(what) + (errno != 0 ? std::string(": ") + std::strerror(errno) : "");
+    f.reset();
+    std::remove(part.c_str());
+    throw std::runtime_error("truth file " + part + ": " + why);
+  };
+  errno = 0;
   if (!f) fail("cannot create");
   if (std::fwrite(head.data(), 1, head.size(), f.get()) != head.size()) fail("cannot write");
   std::vector<double> frame(PdeFrames::FrameSize(o.nx, o.ny));
   for (int n = 0; n < count; ++n) {
+    if (cancelled && cancelled()) {
+      errno = 0;
+      fail("cancelled");
+    }
     truth.WriteFrame(n, frame.data());
     if (std::fwrite(frame.data(), sizeof(double), frame.size(), f.get()) != frame.size()) fail("cannot write");
   }
-  if (std::fclose(f.release()) != 0) fail("cannot write");
+  if (std::fclose(f.release()) != 0) {
+    std::remove(part.c_str());
+    throw std::runtime_error("truth file " + part + ": cannot write: " + std::strerror(errno));
+  }
   if (std::rename(part.c_str(), path.c_str()) != 0) fail("cannot rename into place");
 }
 

@@ -7,6 +7,7 @@
 //   PdeFieldOptions that made it (so a file from another scenario is refused, naming what differs);
 //   then `count` frames of PdeFrames::FrameSize(nx, ny) doubles (node values, spline coefficients).
 #pragma once
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -19,8 +20,9 @@ constexpr size_t kTruthHeaderBytes = 512;
 
 // Writes frames 0..count-1 of the scenario's simulated truth to path (through path + ".part" and
 // a rename, so no reader sees half a file). Throws ConfigError when the field is not simulated,
-// std::runtime_error naming the path when it cannot be written.
-void WriteTruthFile(const config::Scenario& s, int count, const std::string& path);
+// std::runtime_error naming the path when it cannot be written or when `cancelled` (asked between
+// frames) says so; the part written is removed.
+void WriteTruthFile(const config::Scenario& s, int count, const std::string& path, const std::function<bool()>& cancelled = {});
 
 // Maps path read-only; throws InputError naming the file and the reason when it is not a truth
 // file, is cut short, or was written for another truth (naming the first option that differs).
