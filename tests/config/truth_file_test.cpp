@@ -85,6 +85,12 @@ TEST_F(TruthFile, ACancelledWriteLeavesNothing) {
   EXPECT_EQ(asked, 3);  // asked before each frame: cancelled before the third
   EXPECT_FALSE(std::filesystem::exists(path));
   EXPECT_FALSE(std::filesystem::exists(path + ".part"));
+  try {
+    WriteTruthFile(Small(), 2, dir_ + "/no/such/truth.bin");
+    FAIL() << "wrote into a directory that does not exist";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot create: No such file or directory"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(TruthFile, OnlyASimulatedTruthIsShared) {

@@ -114,6 +114,7 @@ void WriteTruthFile(const config::Scenario& s, int count, const std::string& pat
   const Header h = MakeHeader(o, count, truth.substeps_per_output());
   std::memcpy(head.data(), &h, sizeof h);
   const std::string part = path + ".part";
+  errno = 0;
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(part.c_str(), "wb"), &std::fclose);
   auto fail = [&](const char* what) {
     const std::string why = std::string(what) + (errno != 0 ? std::string(": ") + std::strerror(errno) : "");
@@ -121,7 +122,6 @@ void WriteTruthFile(const config::Scenario& s, int count, const std::string& pat
     std::remove(part.c_str());
     throw std::runtime_error("truth file " + part + ": " + why);
   };
-  errno = 0;
   if (!f) fail("cannot create");
   if (std::fwrite(head.data(), 1, head.size(), f.get()) != head.size()) fail("cannot write");
   std::vector<double> frame(PdeFrames::FrameSize(o.nx, o.ny));
