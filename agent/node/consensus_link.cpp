@@ -43,10 +43,14 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
   // Every agent can become the formation's publisher (see Publishes()).
   est_ = node.dds().CreateWriter<wire::CenterEstimate>();
   par_ = node.dds().CreateWriter<wire::Parameters>();
-  resender_ = std::thread([this] { ResendLoop(); });
+  // Real time leaves a late message out rather than waiting for it: resending would only cost
+  // (every agent of the mission reads ConsensusMsg; at 16 agents the resends were most of their
+  // CPU) and arrive after the exchange's deadline (the resend period is longer than an exchange).
+  if (!node.realtime()) resender_ = std::thread([this] { ResendLoop(); });
 }
 
 ConsensusLink::~ConsensusLink() {
+  if (!resender_.joinable()) return;
   // A neighbour may still lack this agent's last message (lost): a few more resends before
   // leaving, or it waits out the neighbour timeout on the final step.
   std::this_thread::sleep_for(5 * kResendPeriod);
