@@ -111,7 +111,7 @@ void WriteTruthFile(const config::Scenario& s, int count, const std::string& pat
   const PdeFieldOptions o = PdeOptions(s);
   PdeField truth(o);
   std::vector<char> head(kTruthHeaderBytes, 0);
-  const Header h = MakeHeader(o, count, truth.substeps_per_output());
+  const Header h = MakeHeader(o, count, o.Substeps());
   std::memcpy(head.data(), &h, sizeof h);
   const std::string part = path + ".part";
   errno = 0;
@@ -154,7 +154,7 @@ PdeFrames MapTruthFile(const config::Scenario& s, const std::string& path) {
     fail("shorter than a truth file's header");
   }
   const PdeFieldOptions o = PdeOptions(s);
-  const std::string why = Mismatch(file, MakeHeader(o, file.count, PdeField(o).substeps_per_output()));
+  const std::string why = Mismatch(file, MakeHeader(o, file.count, o.Substeps()));
   if (!why.empty()) {
     close(fd);
     fail(why);
@@ -176,8 +176,8 @@ PdeFrames MapTruthFile(const config::Scenario& s, const std::string& path) {
 
 void UseTruthFile(FieldSource* truth, const config::Scenario& s, const std::string& path) {
   if (path.empty()) return;
+  RequireSimulated(s, "--truth-file " + path);
   auto* pde = dynamic_cast<PdeField*>(truth);
-  if (pde == nullptr) RequireSimulated(s, "--truth-file " + path);
   if (pde == nullptr) throw InputError("--truth-file " + path + ": this process's truth is not the simulated field");
   pde->UseFrames(MapTruthFile(s, path));
 }

@@ -61,6 +61,8 @@ ModelOperator TruthOperator(const PdeFieldOptions& o) {
 }
 }  // namespace
 
+int PdeFieldOptions::Substeps() const { return static_cast<int>(std::min(SubstepsNeeded(), kMaxSubsteps)); }
+
 double PdeFieldOptions::SubstepsNeeded() const {
   const double dt_max = StableExplicitStep(GridGeometry::Spanning(lx_m, ly_m, nx, ny), TruthOperator(*this), 0.0, 0.0, safety);
   return std::max(1.0, std::ceil(output_dt_s / dt_max));
@@ -69,7 +71,7 @@ double PdeFieldOptions::SubstepsNeeded() const {
 PdeField::PdeField(const PdeFieldOptions& o) : o_(o) {
   g_ = GridGeometry::Spanning(o.lx_m, o.ly_m, o.nx, o.ny);
   op_ = TruthOperator(o);
-  substeps_ = static_cast<int>(std::min(o.SubstepsNeeded(), PdeFieldOptions::kMaxSubsteps));
+  substeps_ = o.Substeps();
   sub_dt_ = o.output_dt_s / substeps_;
   Reset();
 }

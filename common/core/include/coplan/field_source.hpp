@@ -85,6 +85,8 @@ struct PdeFieldOptions {
   double safety = 0.9;       // fraction of the explicit stability limit used
   // Explicit sub-steps the scheme needs per output step (a double: huge D or ts overflow int).
   double SubstepsNeeded() const;
+  // The sub-steps PdeField takes: SubstepsNeeded, at most kMaxSubsteps.
+  int Substeps() const;
   // The most sub-steps per output step accepted: 1e5 sub-steps of a 141 x 141 grid take about
   // 10 s per step on one core.
   static constexpr double kMaxSubsteps = 1e5;
