@@ -1,4 +1,5 @@
 #include "launcher.hpp"
+#include "robots.hpp"
 
 #include <fcntl.h>
 #include <sched.h>
@@ -34,7 +35,7 @@ std::atomic<int> g_signal{0};
 void OnSignal(int s) { g_signal = s; }
 
 struct Child {
-  std::string role;  // agent, fusion, mapper, planner
+  std::string role;  // agent, fusion, mapper, planner, robot-sim
   int index = 0;     // agent id or formation
   pid_t pid = -1;
   bool done = false;
@@ -151,6 +152,9 @@ bool ParseAt(const std::string& s, int* id, int* step) {
 
 std::string Describe(const Child& c) { return "coplan-" + c.role + (c.role == "mapper" ? "" : " " + std::to_string(c.index)); }
 
+// The pseudo-terminal an agent's robot serves its K30 at (--robots k30-pty).
+std::string PtyPath(const std::string& out, int agent) { return out + "/k30_agent_" + std::to_string(agent) + ".pty"; }
+
 std::string HostKey(const std::string& role, int index) { return role + " " + std::to_string(index); }
 
 // When to start each of n processes: in order and at once, or (spec "SEED:MAX_S", fault
@@ -189,8 +193,8 @@ std::map<std::string, Host> ReadHosts(const std::string& path, const std::vector
     if (!(ss >> role)) continue;  // blank or comment
     if (!(ss >> index >> netns >> address) || (ss >> extra))
       throw InputError(where + "expected 'ROLE INDEX NETNS ADDRESS', got '" + line + "'");
-    if (role != "agent" && role != "fusion" && role != "planner" && role != "mapper")
-      throw InputError(where + "unknown role '" + role + "' (agent, fusion, planner, mapper)");
+    if (role != "agent" && role != "fusion" && role != "planner" && role != "mapper" && role != "robot-sim")
+      throw InputError(where + "unknown role '" + role + "' (agent, fusion, planner, mapper, robot-sim)");
     if (netns.find('/') != std::string::npos || netns == "." || netns == "..")
       throw InputError(where + "'" + netns + "' is not a network namespace name");
     in_addr a;
@@ -249,14 +253,17 @@ Faults ParseFaults(const LaunchArgs& a, const LoopOptions& lo) {
 }
 
 // The processes of a scenario, in start order: the mapper; per formation its fusion (central
-// mode; in consensus the agents are the fusion) and its planner; the agents.
-std::vector<Child> Processes(const LoopOptions& lo) {
+// mode; in consensus the agents are the fusion) and its planner; the stand-in robots (--robots);
+// the agents.
+std::vector<Child> Processes(const LoopOptions& lo, const RobotPlan& robots) {
   std::vector<Child> ps;
   ps.push_back({"mapper", 0});
   for (size_t f = 0; f < lo.formations.size(); ++f) {
     if (!lo.consensus) ps.push_back({"fusion", static_cast<int>(f)});
     ps.push_back({"planner", static_cast<int>(f)});
   }
+  if (robots.Starts())
+    for (int id : robots.agents) ps.push_back({"robot-sim", id});
   for (size_t id = 0; id < AgentLayout(lo).size(); ++id) ps.push_back({"agent", static_cast<int>(id)});
   return ps;
 }
@@ -265,7 +272,7 @@ std::vector<Child> Processes(const LoopOptions& lo) {
 void PrintProcesses(const std::vector<Child>& ps, const LoopOptions& lo) {
   const auto layout = AgentLayout(lo);
   for (const auto& c : ps) {
-    const int f = c.role == "agent" ? layout[static_cast<size_t>(c.index)].formation : c.index;
+    const int f = c.role == "agent" || c.role == "robot-sim" ? layout[static_cast<size_t>(c.index)].formation : c.index;
     std::cout << HostKey(c.role, c.index) << " " << (c.role == "mapper" ? "-" : std::to_string(f)) << "\n";
   }
 }
@@ -303,7 +310,7 @@ void CheckSecurity(const LaunchArgs& a, const std::vector<Child>& ps) {
   for (const auto& c : ps) {
     SecurityOptions so;
     so.dir = std::filesystem::absolute(a.security).lexically_normal().string();
-    so.identity = ParticipantName(c.role, c.index);
+    so.identity = ParticipantName(c.role == "robot-sim" ? "robot" : c.role, c.index);
     const std::string why = SecurityProblem(so);
     if (!why.empty()) throw InputError("--security " + a.security + ": " + why);
   }
@@ -314,7 +321,7 @@ void CheckSecurity(const LaunchArgs& a, const std::vector<Child>& ps) {
 class Launcher {
  public:
   Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc, const LoopOptions& lo, Faults faults,
-           std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds);
+           RobotPlan robots, std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds);
   ~Launcher();
   int Run();
 
@@ -338,9 +345,12 @@ class Launcher {
   const std::vector<AgentRef> layout_;
   const std::string bin_, mode_;
   const bool realtime_;
+  const double rate_;  // runtime.rate: a step lasts ts_s / rate of the wall clock
   const long long start_ns_;
   const std::string agent_vendor_, core_vendor_;
   Faults faults_;
+  const RobotPlan robots_;
+  const double k30_baseline_ppm_;  // the stand-in robots' (robot.k30_baseline_ppm)
   std::map<std::string, Host> hosts_;
   std::map<std::string, int> netns_fds_;  // namespace name -> open fd
   std::vector<Child> children_;
@@ -365,7 +375,7 @@ constexpr std::chrono::seconds kStopGrace{5}, kMapperDoneGrace{15}, kAfterKillGr
 constexpr std::chrono::milliseconds kPollPeriod{20};  // reap / status poll
 
 Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc, const LoopOptions& lo,
-                   Faults faults, std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds)
+                   Faults faults, RobotPlan robots, std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds)
     : a_(a),
       sets_(sets),
       lo_(lo),
@@ -373,23 +383,30 @@ Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, co
       bin_(SelfDir()),
       mode_(sc.runtime().mode()),
       realtime_(mode_ == "realtime"),
+      rate_(sc.runtime().rate()),
       start_ns_(std::chrono::duration_cast<std::chrono::nanoseconds>((std::chrono::system_clock::now() + kRealtimeStartDelay).time_since_epoch())
                     .count()),
       agent_vendor_(a.dds == "mixed" ? "cyclone" : a.dds),
       core_vendor_(a.dds == "mixed" ? "fast" : a.dds),
       faults_(std::move(faults)),
+      robots_(std::move(robots)),
+      k30_baseline_ppm_(sc.robot().k30_baseline_ppm()),
       hosts_(std::move(hosts)),
       netns_fds_(std::move(netns_fds)),
-      children_(Processes(lo)) {}
+      children_(Processes(lo, robots_)) {}
 
 Launcher::~Launcher() {
   for (const auto& [name, fd] : netns_fds_) close(fd);
 }
 
 std::vector<std::string> Launcher::Command(const std::string& role, int index, bool rejoin) const {
-  std::vector<std::string> v = {bin_ + "/coplan-" + role, "--config", a_.config, "--dds", role == "agent" ? agent_vendor_ : core_vendor_,
+  // A robot talks to its agent: the agent's vendor.
+  const bool agent_side = role == "agent" || role == "robot-sim";
+  std::vector<std::string> v = {bin_ + "/coplan-" + role, "--config", a_.config, "--dds", agent_side ? agent_vendor_ : core_vendor_,
                                 "--domain", std::to_string(a_.domain)};
   if (!a_.security.empty()) v.insert(v.end(), {"--security", a_.security});
+  if (role == "agent" && robots_.On(index))  // before the user's --set, which win
+    for (const auto& s : AgentRobotSets(robots_, PtyPath(a_.out, index), lo_.ts_s / rate_, k30_baseline_ppm_)) v.insert(v.end(), {"--set", s});
   for (const auto& s : sets_) v.insert(v.end(), {"--set", s});
   if (realtime_) v.insert(v.end(), {"--start-ns", std::to_string(start_ns_)});
   if (!hosts_.empty()) {  // bind to this host's address; every other host is a unicast discovery peer
@@ -401,12 +418,17 @@ std::vector<std::string> Launcher::Command(const std::string& role, int index, b
     for (const auto& p : peers) v.insert(v.end(), {"--peer", p});
   }
   if (a_.latency) v.insert(v.end(), {"--hops-out", a_.out + "/hops_" + role + "_" + std::to_string(index) + (rejoin ? "_rejoined" : "") + ".csv"});
-  if (!a_.truth_file.empty() && (role == "agent" || role == "mapper")) v.insert(v.end(), {"--truth-file", a_.truth_file});
+  if (!a_.truth_file.empty() && (agent_side || role == "mapper")) v.insert(v.end(), {"--truth-file", a_.truth_file});
   if (role == "agent") {
     v.insert(v.end(), {"--id", std::to_string(index)});
     if (rejoin) v.push_back("--rejoin");
     if (a_.latency) v.insert(v.end(), {"--latency-out", a_.out + "/latency_agent_" + std::to_string(index) + ".json"});
     if (lo_.consensus) v.insert(v.end(), {"--share-out", a_.out + "/share_agent_" + std::to_string(index) + ".json"});
+  } else if (role == "robot-sim") {
+    v.insert(v.end(), {"--id", std::to_string(index)});
+    if (robots_.kind == "k30-pty") v.insert(v.end(), {"--pty", PtyPath(a_.out, index)});
+    if (robots_.k30_faults.count(index))
+      for (const auto& f : robots_.k30_faults.at(index)) v.insert(v.end(), {"--k30-fault", f});
   } else if (role == "mapper") {
     v.insert(v.end(), {"--out", a_.out});
     if (a_.no_figures) v.push_back("--no-figures");
@@ -686,7 +708,8 @@ int RunLaunch(const LaunchArgs& given) {
   const config::Scenario sc = LoadScenario(a.config, sets);
   const LoopOptions lo = ToLoopOptions(sc);
   Faults faults = ParseFaults(a, lo);
-  const std::vector<Child> processes = Processes(lo);
+  RobotPlan robots = ParseRobots(a.robots, a.k30_faults, static_cast<int>(AgentLayout(lo).size()), sc.runtime().mode() == "realtime");
+  const std::vector<Child> processes = Processes(lo, robots);
   StartOrder(a.start_shuffle, processes.size());  // a bad --start-shuffle exits 2 before the truth is simulated
   if (a.print_processes) {
     PrintProcesses(processes, lo);
@@ -709,7 +732,7 @@ int RunLaunch(const LaunchArgs& given) {
   signal(SIGTERM, OnSignal);
   const SharedTruth truth(sc, a.truth == "shared");
   a.truth_file = truth.path();
-  Launcher launcher(a, sets, sc, lo, std::move(faults), std::move(hosts), std::move(netns_fds));
+  Launcher launcher(a, sets, sc, lo, std::move(faults), std::move(robots), std::move(hosts), std::move(netns_fds));
   return launcher.Run();
 }
 

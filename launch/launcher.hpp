@@ -26,6 +26,8 @@ struct LaunchArgs {
   std::string netns_file;  // multi-host rehearsal: "ROLE INDEX NETNS ADDRESS" per process (see ReadHosts)
   std::string truth = "shared";  // shared: a simulated truth is simulated once and mapped by every process; each: every one simulates it
   std::string truth_file;        // set by RunLaunch when the truth is shared (not an option)
+  std::string robots;                   // sim | k30-pty | external, optionally :IDS (robots.hpp)
+  std::vector<std::string> k30_faults;  // "ID:FAULT" for agent ID's coplan-robot-sim (--robots k30-pty)
 };
 
 // One process's host in a multi-host rehearsal: the named network namespace it runs in and the

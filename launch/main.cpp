@@ -34,5 +34,10 @@ int main(int argc, char** argv) {
                  "shared: simulate a pde truth once, in a temporary file every agent and the mapper map read-only (the default); "
                  "each: every process simulates it")
       ->check(CLI::IsMember({"shared", "each"}));
+  app.add_option("--robots", a.robots,
+                 "run agents on robots (realtime): sim (one coplan-robot-sim each), k30-pty (the same, its readings a K30 on a pty), "
+                 "external (a robot stack of yours on coplan/SensorReading, Pose, MotionGoal); :IDS for only those agents");
+  app.add_option("--k30-fault", a.k30_faults,
+                 "fault injection with --robots k30-pty: ID:crc@STEP, ID:silent@STEP:SECONDS or ID:close@STEP:SECONDS on agent ID's sensor");
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });
 }

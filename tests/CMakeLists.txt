@@ -22,8 +22,8 @@ endfunction()
 
 coplan_test(core_test
   SOURCES core/terms_test.cpp core/spline_test.cpp core/field_source_test.cpp core/kf_test.cpp
-          core/rls_test.cpp core/observer_test.cpp core/planner_test.cpp core/netsim_test.cpp core/baselines_test.cpp core/consensus_test.cpp core/ensemble_test.cpp core/source_model_test.cpp core/outage_log_test.cpp core/options_test.cpp core/step_budget_test.cpp core/peer_watch_test.cpp core/k30_test.cpp core/sample_align_test.cpp
-  LIBS coplan_sim_core coplan_netsim_core coplan_baselines_core LABELS core)
+          core/rls_test.cpp core/observer_test.cpp core/planner_test.cpp core/netsim_test.cpp core/baselines_test.cpp core/consensus_test.cpp core/ensemble_test.cpp core/source_model_test.cpp core/outage_log_test.cpp core/options_test.cpp core/step_budget_test.cpp core/peer_watch_test.cpp core/k30_test.cpp core/sample_align_test.cpp core/unicycle_test.cpp
+  LIBS coplan_sim_core coplan_netsim_core coplan_baselines_core coplan_robot_core LABELS core)
 coplan_test(config_test SOURCES config/config_test.cpp config/key_mapping_test.cpp config/truth_file_test.cpp LIBS coplan_config LABELS config)
 coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp sim/co2_lab_test.cpp sim/ensemble_acceptance_test.cpp LIBS coplan_config coplan_io coplan_sim_core LABELS sim)
 add_dependencies(sim_test coplan-sim)

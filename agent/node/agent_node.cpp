@@ -1,6 +1,7 @@
 // coplan-agent: one robot. Its sensor: simulated, sampling the scenario's truth field (same seed
-// -> same readings as coplan-sim), or a SenseAir K30 on a serial port (agent.sensor = k30);
-// single-integrator motion toward the latest waypoint.
+// -> same readings as coplan-sim), a SenseAir K30 on a serial port (agent.sensor = k30), or the
+// robot's own driver (topic); its motion: single-integrator toward the latest waypoint, or the
+// robot's, which it hears from the robot's localisation and drives with goals (robot_link.hpp).
 #include "agent_node.hpp"
 
 #include <chrono>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "consensus_link.hpp"
+#include "robot_link.hpp"
 #include "coplan/k30_port.hpp"
 #include "coplan/node.hpp"
 #include "coplan/peer_watch.hpp"
@@ -50,7 +52,8 @@ class AgentNode {
   const AgentRef me_;
   std::unique_ptr<FieldSource> truth_;
   SimulatedSensor sensor_;
-  std::unique_ptr<K30Port> k30_;  // agent.sensor = k30: the real sensor instead of sensor_
+  std::unique_ptr<K30Port> k30_;  // agent.sensor = k30 in lockstep: the real sensor instead of sensor_, read in the step
+  std::unique_ptr<RobotLink> robot_;  // the robot's seams (real time: topic sensor, pose, motion; the K30 in its thread)
   Eigen::Vector2d pos_, target_;
   const double lx_, ly_;
   std::unique_ptr<Writer<wire::Measurement>> meas_;
@@ -95,7 +98,8 @@ AgentNode::AgentNode(const NodeArgs& a, int id)
       me_(Slot(lo_, id)),
       truth_(MakeFieldSource(node_.scenario(), a.truth_file)),
       sensor_(truth_.get(), lo_.sensor, AgentSeed(lo_.seed, me_.formation, me_.slot)),
-      k30_(OpenK30(node_.scenario())),
+      k30_(node_.realtime() ? nullptr : OpenK30(node_.scenario())),
+      robot_(RobotLink::Open(node_, id)),
       pos_(InitialPositions(lo_.formations[me_.formation])[me_.slot]),
       target_(pos_),
       lx_(node_.scenario().domain().lx_m()),
@@ -145,6 +149,8 @@ void AgentNode::AwaitPeers() {
                                  Need("Measurement readers (fusion, mapper)", *meas_, fusions + (mapper_reads ? 1 : 0))};
   if (consensus_)
     for (auto& n : consensus_->Needs(static_cast<int>(AgentLayout(lo_).size()))) needs.push_back(std::move(n));
+  if (robot_)
+    for (auto& n : robot_->Needs()) needs.push_back(std::move(n));
   node_.AwaitPeers("coplan-agent " + std::to_string(id_), needs);
 }
 
@@ -163,9 +169,16 @@ void AgentNode::Measure(int k) {
   m.formation_id = me_.formation;
   m.step = k;
   m.stamp_ns = node_.Stamp(k);
+  if (robot_) {
+    const RobotLink::Sample r = robot_->At(k, [&](const Eigen::Vector2d& p) { return sensor_.Measure(p.x(), p.y(), k * lo_.ts_s); }, pos_);
+    if (robot_->pose_from_robot()) pos_ = r.pos;
+    m.stamp_ns = r.stamp_ns;
+    m.value = r.value;
+  } else {
+    m.value = k30_ ? ReadK30(k30_.get()) : sensor_.Measure(pos_.x(), pos_.y(), k * lo_.ts_s);
+  }
   m.x_m = pos_.x();
   m.y_m = pos_.y();
-  m.value = k30_ ? ReadK30(k30_.get()) : sensor_.Measure(pos_.x(), pos_.y(), k * lo_.ts_s);
   m.noise_std = lo_.sensor.noise_std;
   m.valid = std::isfinite(m.value);
   written_ = std::chrono::steady_clock::now();
@@ -256,9 +269,11 @@ int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::strin
     // tick (in real time that cost would fall inside the fusion's deadline).
     if (!k30_) truth_->Prepare((k + 1) * lo_.ts_s);
     k = AwaitWaypoint(k);
-    pos_ = MoveToward(pos_, target_, lo_.agent_speed_m_s, lo_.ts_s);
+    if (robot_ && robot_->moves_robot()) robot_->Goal(k + 1, target_, lo_.agent_speed_m_s);  // the robot moves; its pose says where to
+    else pos_ = MoveToward(pos_, target_, lo_.agent_speed_m_s, lo_.ts_s);
   }
   if (k30_) PrintK30Counts(id_, *k30_);
+  if (robot_) robot_->PrintCounts();
   if (!latency_out.empty()) WriteLatency(latency_out);
   if (consensus_ && !share_out.empty()) consensus_->WriteSummary(share_out);
   st_.health = wire::kHealthOk;

@@ -178,6 +178,18 @@ TEST(Scenario, ConsensusGraphIsCheckedOnTheDefaultFormation) {
   ExpectConfigError(R"({"fusion": {"mode": "consensus", "graph": "rinameng"}})", "fusion.graph");
 }
 
+// The robot seams (issue 19): each names its key and why.
+TEST(Scenario, RobotSeamsAreCheckedWithTheirKey) {
+  ExpectConfigError(R"({"agent": {"pose": "gps"}})", "agent.pose: unknown pose source 'gps' (known: sim, topic)");
+  ExpectConfigError(R"({"agent": {"motion": "ros"}})", "agent.motion: unknown motion 'ros'");
+  ExpectConfigError(R"({"agent": {"sensor": "mqtt"}})", "agent.sensor: unknown sensor 'mqtt' (known: sim, topic, k30)");
+  ExpectConfigError(R"({"runtime": {"mode": "realtime"}, "agent": {"motion": "topic"}})", "agent.motion: topic needs agent.pose = topic");
+  ExpectConfigError(R"({"agent": {"sensor": "topic"}})", "agent.sensor: topic needs runtime.mode = realtime");
+  ExpectConfigError(R"({"agent": {"max_age_s": 0}})", "agent.max_age_s");
+  ExpectConfigError(R"({"robot": {"pose_rate_hz": 0}})", "robot.pose_rate_hz");
+  ExpectConfigError(R"({"rls": {"stationary_tolerance_m": -1}})", "rls.stationary_tolerance_m");
+}
+
 TEST(Scenario, JsonIsStrict) {
   ExpectConfigError(R"({"time": {"ts_s": 1e555}})", "test.json: not strict JSON: number overflow");  // found by fuzz_scenario
   ExpectConfigError(R"({"time": {"steps": 10,}})", "test.json:1:");

@@ -204,6 +204,30 @@ TEST(SnapshotEstimable, ZAndLapFromTheReadingsGeometry) {
   EXPECT_FALSE(SnapshotEstimable(SnapshotInfo({{0.003, 0}, {-0.003, 0}, {0, 0.003}}), false));
 }
 
+// Robots hold a formation to centimetres, not exactly: the exact test finds z inestimable from
+// one snapshot of centre + triangle then, SnapshotSeparatesZ does not; the ring alone (the centre
+// lost) stays confounded under the same errors. Offsets relative to the readings' mean, as the
+// filter takes them.
+TEST(CooperativeKf, AHeldFormationSeparatesZOnlyOffOneCircle) {
+  constexpr double kHeldToM = 0.02;  // per axis, the robots' formation error (issue 19's pose noise is 1 cm)
+  const double err[4][2] = {{0.7, -0.4}, {-1.0, 0.3}, {0.2, 1.0}, {0.9, -0.8}};  // in units of kHeldToM
+  auto held = [&](std::vector<Eigen::Vector2d> p) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (size_t i = 0; i < p.size(); ++i) p[i] += kHeldToM * Eigen::Vector2d(err[i][0], err[i][1]);
+    for (const auto& x : p) mean += x / static_cast<double>(p.size());
+    for (auto& x : p) x -= mean;
+    return p;
+  };
+  const auto team = held(Triangle(0.3));
+  EXPECT_FALSE(SnapshotEstimable(SnapshotInfo(team), false));  // what withheld identification for robots
+  EXPECT_TRUE(SnapshotSeparatesZ(SnapshotInfo(team)));
+  EXPECT_TRUE(SnapshotSeparatesZ(SnapshotInfo(Triangle(0.3))));  // the exact formation: unchanged
+  const std::vector<Eigen::Vector2d> t = Triangle(0.3);
+  EXPECT_FALSE(SnapshotSeparatesZ(SnapshotInfo(held({t[1], t[2], t[3]}))));  // the centre lost
+  EXPECT_FALSE(SnapshotSeparatesZ(SnapshotInfo({t[1], t[2], t[3]})));
+  EXPECT_FALSE(SnapshotSeparatesZ(Eigen::Matrix<double, 6, 6>::Zero()));  // no reading
+}
+
 TEST(CooperativeKf, IdentificationIsWithheldOnlyWhileTheAgentsLeftStayConcyclic) {
   CooperativeKfOptions o;
   o.sensor_noise_std = 1.0;

@@ -56,5 +56,8 @@ inline void SetKey(wire::MapProbe& s, int k) { s.formation_id = k; }
 inline void SetKey(wire::FieldMap& s, int k) { s.map_id = k; }
 inline void SetKey(wire::Waypoint& s, int k) { s.agent_id = k; }
 inline void SetKey(wire::ConsensusMsg& s, int k) { s.agent_id = k; }
+inline void SetKey(wire::SensorReading& s, int k) { s.agent_id = k; }
+inline void SetKey(wire::Pose& s, int k) { s.agent_id = k; }
+inline void SetKey(wire::MotionGoal& s, int k) { s.agent_id = k; }
 
 }  // namespace coplan::testing

@@ -81,7 +81,7 @@ void RoundTrip(const Direction& d, int domain) {
     }
     return;
   }
-  // Best effort (ConsensusMsg): a datagram may be lost under load (CI measured 30 of 32 once),
+  // Best effort (ConsensusMsg, Pose): a datagram may be lost under load (CI measured 30 of 32 once),
   // and the application repairs a loss by resending (ConsensusLink::Resend). Do as it does:
   // resend what has not arrived, in rounds, until everything has or the sample timeout ends.
   // A resent sample may arrive twice; each must still equal what was sent.
@@ -112,7 +112,7 @@ COPLAN_ALL_TYPES(COPLAN_INTEROP_TEST)
 
 TEST_P(Interop, LargeFieldMapTwentyInARow) {
   const Direction d = GetParam();
-  Participant pw(Opt(d.writer, 20)), pr(Opt(d.reader, 20));
+  Participant pw(Opt(d.writer, 11 + wire::kTopicKinds)), pr(Opt(d.reader, 11 + wire::kTopicKinds));  // after the per-type domains
   auto reader = pr.CreateReader<wire::FieldMap>();
   auto writer = pw.CreateWriter<wire::FieldMap>();
   ASSERT_TRUE(writer->WaitForMatched(1, kMatchTimeout));

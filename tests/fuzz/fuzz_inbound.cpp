@@ -118,21 +118,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       std::fprintf(stderr, "a refusal without a reason: %s\n", why.c_str());
       std::abort();
     }
-    // The receiver's window, from the bytes left.
-    int32_t current = 0, clock = 0;
-    uint8_t behind = 0, ahead = 0;
-    fill(current);
-    fill(clock);
-    fill(behind);
-    fill(ahead);
-    StepWindow w;
-    w.behind = behind;
-    w.ahead = static_cast<int>(ahead) - 128;  // negative: no ahead side (lockstep)
-    const std::string out = WhyOutsideWindow(static_cast<int>(s.step), current, clock, w);
-    const std::string reason = out.empty() ? "" : RefusalReason(out);
-    if (!out.empty() && reason != "stale" && reason != "future") {
-      std::fprintf(stderr, "a window refusal counted as '%s': %s\n", reason.c_str(), out.c_str());
-      std::abort();
+    if constexpr (wire::HasStep<T>::value) {
+      // The receiver's window, from the bytes left.
+      int32_t current = 0, clock = 0;
+      uint8_t behind = 0, ahead = 0;
+      fill(current);
+      fill(clock);
+      fill(behind);
+      fill(ahead);
+      StepWindow w;
+      w.behind = behind;
+      w.ahead = static_cast<int>(ahead) - 128;  // negative: no ahead side (lockstep)
+      const std::string out = WhyOutsideWindow(static_cast<int>(s.step), current, clock, w);
+      const std::string reason = out.empty() ? "" : RefusalReason(out);
+      if (!out.empty() && reason != "stale" && reason != "future") {
+        std::fprintf(stderr, "a window refusal counted as '%s': %s\n", reason.c_str(), out.c_str());
+        std::abort();
+      }
     }
     return 0;
   });

@@ -43,12 +43,20 @@ auto AtOrBefore(const Q& q, double t) {
 }
 }  // namespace
 
-SampleVerdict SampleAligner::ReadingAt(double t_s, double* value) const {
+SampleVerdict SampleAligner::ReadingAt(double t_s, double* value, double* stamp_s) const {
   const auto it = AtOrBefore(readings_, t_s);
   if (it == readings_.end()) return SampleVerdict::kNoSample;
   if (t_s - it->t_s > max_age_s_) return SampleVerdict::kStale;
   *value = it->value;
+  if (stamp_s) *stamp_s = it->t_s;
   return SampleVerdict::kOk;
+}
+
+bool SampleAligner::LatestPose(double* x_m, double* y_m) const {
+  if (poses_.empty()) return false;
+  *x_m = poses_.back().x_m;
+  *y_m = poses_.back().y_m;
+  return true;
 }
 
 SampleVerdict SampleAligner::PoseAt(double t_s, double* x_m, double* y_m) const {

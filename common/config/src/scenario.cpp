@@ -433,8 +433,16 @@ void ValidateScenario(const config::Scenario& s) {
     Fail("rls.stationary_rows_only", "needs planner.dwell=true (without held steps the identifier gets no rows)");
   // Agent sensor.
   const auto& ag = s.agent();
-  if (ag.sensor() != "sim" && ag.sensor() != "k30") Fail("agent.sensor", "unknown sensor '" + ag.sensor() + "' (known: sim, k30)");
+  if (ag.sensor() != "sim" && ag.sensor() != "topic" && ag.sensor() != "k30")
+    Fail("agent.sensor", "unknown sensor '" + ag.sensor() + "' (known: sim, topic, k30)");
   if (ag.sensor() == "k30" && ag.k30().device().empty()) Fail("agent.k30.device", "the K30 sensor needs its serial device (e.g. /dev/ttyUSB0)");
+  if (ag.pose() != "sim" && ag.pose() != "topic") Fail("agent.pose", "unknown pose source '" + ag.pose() + "' (known: sim, topic)");
+  if (ag.motion() != "sim" && ag.motion() != "topic") Fail("agent.motion", "unknown motion '" + ag.motion() + "' (known: sim, topic)");
+  if (ag.motion() == "topic" && ag.pose() != "topic")
+    Fail("agent.motion", "topic needs agent.pose = topic (an agent that drives a robot must hear where it went)");
+  for (const auto& [key, v] : {std::pair<const char*, std::string>{"agent.sensor", ag.sensor()}, {"agent.pose", ag.pose()}, {"agent.motion", ag.motion()}})
+    if (v == "topic" && s.runtime().mode() != "realtime")
+      Fail(key, "topic needs runtime.mode = realtime (a robot runs on the wall clock; lockstep has none)");
   // Observer.
   const auto& ob = s.observer();
   if (ob.nx() < 4 || ob.ny() < 4) Fail("observer.nx", "map grid needs >= 4 nodes per axis");
@@ -635,6 +643,7 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   o.rls.warmup_steps = r.warmup_steps();
   o.rls.stationary_rows_only = StationaryRowsOnly(s);
   o.rls.robust_lag_rows = r.robust_lag_rows();
+  o.rls.stationary_tolerance_m = r.stationary_tolerance_m();
   o.rls.prior_mean.assign(s.model().prior_mean().begin(), s.model().prior_mean().end());
   o.rls.prior_std.assign(s.model().prior_std().begin(), s.model().prior_std().end());
   const auto& ob = s.observer();

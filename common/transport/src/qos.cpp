@@ -17,6 +17,11 @@ const TopicQos& QosFor(wire::TopicKind k) {
   // under the reader lock, its consensus messages queued behind. Consensus messages are only
   // useful within their exchange, and the agents resend their last two while they wait
   // (ConsensusLink::Resend), which repairs a loss without any reliability protocol.
+  //
+  // The robot stack's topics (issue 19): a SensorReading is reliable (a lost one costs its agent
+  // a step) and volatile (an old reading is stale to a late agent anyway); a Pose best effort and
+  // volatile (20 a second: a lost one is replaced by the next); a MotionGoal reliable and
+  // transient-local, depth 1 (a restarted robot controller gets the latest goal).
   //                      reliable transient depth instances per-inst large
   static const TopicQos table[wire::kTopicKinds] = {
       /* Measurement    */ {true, true, 8, 128, 8, false},
@@ -27,6 +32,9 @@ const TopicQos& QosFor(wire::TopicKind k) {
       /* FieldMap       */ {true, true, 2, 32, 2, true},
       /* Waypoint       */ {true, true, 8, 128, 8, false},
       /* ConsensusMsg   */ {false, false, 32, 128, 32, false},
+      /* SensorReading  */ {true, false, 8, 128, 8, false},
+      /* Pose           */ {false, false, 4, 128, 4, false},
+      /* MotionGoal     */ {true, true, 1, 128, 1, false},
   };
   return table[static_cast<int>(k)];
 }

@@ -145,6 +145,26 @@ std::string WhyInadmissible(const wire::ConsensusMsg& s, const InboundBounds& b)
   return r.why();
 }
 
+std::string WhyInadmissible(const wire::SensorReading& s, const InboundBounds& b) {
+  Rules r;
+  r.Agent(s.agent_id, b).NonNegative("noise_std", s.noise_std);
+  if (s.valid) r.Finite("value", s.value).AtMost("value", s.value, b.max_abs_reading);
+  return r.why();
+}
+
+std::string WhyInadmissible(const wire::Pose& s, const InboundBounds& b) {
+  Rules r;
+  r.Agent(s.agent_id, b);
+  if (s.valid)  // a lost localisation's numbers are not used
+    r.Position(s.x_m, s.y_m, b).Finite("heading_rad", s.heading_rad).NonNegative("cov_xx", s.cov_xx).Finite("cov_xy", s.cov_xy)
+        .NonNegative("cov_yy", s.cov_yy);
+  return r.why();
+}
+
+std::string WhyInadmissible(const wire::MotionGoal& s, const InboundBounds& b) {
+  return Rules().Agent(s.agent_id, b).Step(s.step, b).Position(s.x_m, s.y_m, b).NonNegative("speed_limit_m_s", s.speed_limit_m_s).why();
+}
+
 std::string RefusalReason(const std::string& why) {
   if (why.find(": stale") != std::string::npos) return "stale";
   if (why.find("beyond the clock") != std::string::npos) return "future";
@@ -159,7 +179,9 @@ bool IsPowerOfTen(long long n) {
   return p == n;
 }
 
-bool Windowed(wire::TopicKind k) { return k != wire::TopicKind::kAgentStatus; }
+bool Windowed(wire::TopicKind k) {
+  return k != wire::TopicKind::kAgentStatus && k != wire::TopicKind::kSensorReading && k != wire::TopicKind::kPose;
+}
 
 bool InsideDomain(double x, double y, double lx, double ly) {
   return x >= -kDomainEdgeTolM && x <= lx + kDomainEdgeTolM && y >= -kDomainEdgeTolM && y <= ly + kDomainEdgeTolM;

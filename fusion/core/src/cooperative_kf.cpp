@@ -69,6 +69,14 @@ bool SnapshotEstimable(const Eigen::Matrix<double, 6, 6>& omega, bool need_lap) 
   return true;
 }
 
+bool SnapshotSeparatesZ(const Eigen::Matrix<double, 6, 6>& omega) {
+  if (SnapshotEstimable(omega, false)) return true;
+  const double n = omega(0, 0), r2 = omega(1, 1) + omega(2, 2), r4 = 4 * (omega(3, 3) + omega(5, 5) + 2 * omega(3, 5));
+  if (!(n > 0) || !(r2 > 0)) return false;
+  const double mean_r2 = r2 / n, var_r2 = r4 / n - mean_r2 * mean_r2;
+  return var_r2 >= kConcyclicCv2 * mean_r2 * mean_r2;
+}
+
 bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string* error) {
   const int n = static_cast<int>(offsets.size());
   if (n < 3) return Invalid(error, "a formation needs at least 3 agents, got " + std::to_string(n));
@@ -190,7 +198,7 @@ CenterEstimate CooperativeKf::MakeEstimate(const Eigen::Vector2d& center, const 
 }
 
 void CooperativeKf::Publish(const Eigen::Vector2d& center) {
-  if (SnapshotEstimable(snapshot_info_, false)) {
+  if (SnapshotSeparatesZ(snapshot_info_)) {
     unseparated_run_ = 0;
   } else {
     ++unseparated_run_;

@@ -33,8 +33,11 @@ class SampleAligner {
   // the newest are dropped.
   void AddReading(const StampedValue& r);
   void AddPose(const StampedPose& p);
-  SampleVerdict ReadingAt(double t_s, double* value) const;
+  // *stamp_s (when given): the reading's own instant.
+  SampleVerdict ReadingAt(double t_s, double* value, double* stamp_s = nullptr) const;
   SampleVerdict PoseAt(double t_s, double* x_m, double* y_m) const;
+  // The newest pose of all (false when none): where to say the robot is when no pose is usable.
+  bool LatestPose(double* x_m, double* y_m) const;
 
  private:
   template <class T>

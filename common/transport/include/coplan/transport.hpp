@@ -283,8 +283,9 @@ class Participant {
           if (bounds || window) {
             std::string why = bounds ? WhyInadmissible(s, *bounds) : "";
             const bool in_bounds = why.empty();
-            if (in_bounds && window && Windowed(wire::Traits<T>::kind))
-              why = WhyOutsideWindow(static_cast<int>(s.step), window->current.load(), window->clock ? window->clock() : -1, window->w);
+            if constexpr (wire::HasStep<T>::value)
+              if (in_bounds && window && Windowed(wire::Traits<T>::kind))
+                why = WhyOutsideWindow(static_cast<int>(s.step), window->current.load(), window->clock ? window->clock() : -1, window->w);
             if (!why.empty()) {
               long long n;  // of its kind (out of bounds, outside the window): each kind's first is logged
               {

@@ -36,7 +36,9 @@ struct StepWindow {
 };
 // The window applies to every topic but AgentStatus: an agent's latest state, not a step's datum
 // (a stopped agent's "rejoining" announcement carries the step it got to, which may be far
-// behind the mission; it is what makes the fusion wait for it again).
+// behind the mission; it is what makes the fusion wait for it again), and the robot stack's
+// SensorReading and Pose, which have no step (their stamps are checked by the agent's
+// staleness rule, sample_align.hpp).
 bool Windowed(wire::TopicKind k);
 // current: the receiver's step (< 0: not started, e.g. a restarted agent before it rejoins);
 // clock_step: the mission's step by the clock (< 0: no clock). Empty when admissible.
@@ -62,6 +64,9 @@ std::string WhyInadmissible(const wire::MapProbe& s, const InboundBounds& b);
 std::string WhyInadmissible(const wire::FieldMap& s, const InboundBounds& b);
 std::string WhyInadmissible(const wire::Waypoint& s, const InboundBounds& b);
 std::string WhyInadmissible(const wire::ConsensusMsg& s, const InboundBounds& b);
+std::string WhyInadmissible(const wire::SensorReading& s, const InboundBounds& b);
+std::string WhyInadmissible(const wire::Pose& s, const InboundBounds& b);
+std::string WhyInadmissible(const wire::MotionGoal& s, const InboundBounds& b);
 // The same for the plain struct of kind k at p.
 std::string WhyInadmissible(wire::TopicKind k, const void* p, const InboundBounds& b);
 

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace coplan {
@@ -47,10 +48,18 @@ using Int32s = std::vector<int32_t>;
   X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int32_t, phase) X(int32_t, iteration)   \
   X(int64_t, stamp_ns) X(int32_t, degree) X(int32_t, live) X(Upper21, omega) X(Quadratic6, q) X(Info9, mean) X(double, center_x_m) \
   X(double, center_y_m) X(double, reading) X(double, usable) X(double, located) X(double, failed)
+#define COPLAN_FIELDS_SensorReading(X) \
+  X(int32_t, agent_id) X(int64_t, stamp_ns) X(double, value) X(double, noise_std) X(bool, valid)
+#define COPLAN_FIELDS_Pose(X)                                                                          \
+  X(int32_t, agent_id) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, heading_rad) X(double, cov_xx) \
+  X(double, cov_xy) X(double, cov_yy) X(bool, valid)
+#define COPLAN_FIELDS_MotionGoal(X) \
+  X(int32_t, agent_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, speed_limit_m_s)
 
 // X-macro over all types: X(Type).
-#define COPLAN_ALL_TYPES(X) \
-  X(Measurement) X(AgentStatus) X(CenterEstimate) X(Parameters) X(MapProbe) X(FieldMap) X(Waypoint) X(ConsensusMsg)
+#define COPLAN_ALL_TYPES(X)                                                                           \
+  X(Measurement) X(AgentStatus) X(CenterEstimate) X(Parameters) X(MapProbe) X(FieldMap) X(Waypoint) X(ConsensusMsg) \
+  X(SensorReading) X(Pose) X(MotionGoal)
 
 #define COPLAN_DECLARE_FIELD(T, n) T n{};
 #define COPLAN_EQ_FIELD(T, n) &&a.n == b.n
@@ -65,8 +74,11 @@ COPLAN_ALL_TYPES(COPLAN_DECLARE_TYPE)
 #undef COPLAN_EQ_FIELD
 #undef COPLAN_DECLARE_FIELD
 
-enum class TopicKind { kMeasurement, kAgentStatus, kCenterEstimate, kParameters, kMapProbe, kFieldMap, kWaypoint, kConsensusMsg };
-constexpr int kTopicKinds = 8;
+enum class TopicKind {
+  kMeasurement, kAgentStatus, kCenterEstimate, kParameters, kMapProbe, kFieldMap, kWaypoint, kConsensusMsg,
+  kSensorReading, kPose, kMotionGoal
+};
+constexpr int kTopicKinds = 11;
 
 template <class T>
 struct Traits;
@@ -79,6 +91,13 @@ struct Traits;
   };
 COPLAN_ALL_TYPES(COPLAN_TRAITS)
 #undef COPLAN_TRAITS
+
+// Whether a wire type has a step (the step window can apply to it; the robot stack's
+// SensorReading and Pose have none).
+template <class T, class = void>
+struct HasStep : std::false_type {};
+template <class T>
+struct HasStep<T, std::void_t<decltype(T::step)>> : std::true_type {};
 
 // Calls f(Type{}) for the plain type of kind k (one switch for every per-kind dispatch).
 template <class F>

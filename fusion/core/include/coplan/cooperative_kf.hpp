@@ -67,6 +67,18 @@ bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string*
 // one circle about the centre (sum z_i = N z_c + (N a^2/4) lap z: z only together with lap z),
 // nor without readings.
 bool SnapshotEstimable(const Eigen::Matrix<double, 6, 6>& omega, bool need_lap);
+// Whether one snapshot (omega as above) separates z from lap z to within the formation a real
+// team holds: SnapshotEstimable, or the readings' squared distances from the centre r_i^2 differ
+// enough (their coefficient of variation squared >= kConcyclicCv2). SnapshotEstimable is exact:
+// robots that hold a centre + triangle to a centimetre make z inestimable from one snapshot of
+// four readings (a quadratic has six coefficients; only the exact symmetry made the centre's
+// row e_z), yet z is then confounded with lap z only if the agents are on one circle, and the
+// filter's prior carries the rest. Scale-free (omega's entries are sums over the readings:
+// N = omega_00, sum r^2 = omega_11 + omega_22, sum r^4 / 4 = omega_33 + omega_55 + 2 omega_35).
+bool SnapshotSeparatesZ(const Eigen::Matrix<double, 6, 6>& omega);
+// Centre + triangle: 1/3; centre + two of a ring: 1/2; a ring of three with 2 cm of position
+// error at 0.3 m: about 0.02 (the lost-centre case identification must be withheld for).
+constexpr double kConcyclicCv2 = 0.05;
 
 // A reading's verdict against the prior (the Mahalanobis gate, (4)).
 enum class GateOutcome {

@@ -1,0 +1,69 @@
+// An agent's seams to its robot (issue 19), chosen per agent in the scenario: where its reading
+// comes from (agent.sensor: sim, topic = coplan/SensorReading from the robot's sensor driver, k30
+// = the serial driver, asked every agent.k30.period_s in a thread of its own), where it is
+// (agent.pose: sim, topic = coplan/Pose from the robot's localisation) and how it moves
+// (agent.motion: sim, topic = coplan/MotionGoal to the robot's controller). Real time only.
+//
+// The rule at step k's sampling time t_k (SampleAligner): the reading is the latest stamped at or
+// before t_k and no older than agent.max_age_s; the position is the pose at the reading's own
+// instant (interpolated between the poses about it), or at t_k for a simulated reading. A
+// reading or pose that is missing or stale makes the step's Measurement invalid (counted here,
+// and by the fusion as a reading it could not use), never an old value reused.
+#pragma once
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+
+#include "coplan/node.hpp"
+#include "coplan/sample_align.hpp"
+
+namespace coplan {
+
+class K30Poller;
+
+class RobotLink {
+ public:
+  // Nothing to link (every seam simulated): nullptr.
+  static std::unique_ptr<RobotLink> Open(Node& node, int id);
+  RobotLink(Node& node, int id);
+  ~RobotLink();
+
+  struct Sample {
+    double value = 0;      // NaN when invalid
+    Eigen::Vector2d pos;   // where the reading was taken (the last known pose when it is invalid)
+    long long stamp_ns = 0;
+    bool valid = false;
+  };
+  // Step k's reading and where it was taken. simulated(pos) is the simulated sensor's reading
+  // there (called exactly once per step, so its noise stream stays aligned), used when the
+  // sensor is simulated. `fallback` is the position to report when no pose is known yet.
+  Sample At(int k, const std::function<double(const Eigen::Vector2d&)>& simulated, const Eigen::Vector2d& fallback);
+  bool moves_robot() const { return goals_ != nullptr; }
+  bool pose_from_robot() const { return poses_ != nullptr; }
+  // The goal of step `step` for the robot's controller (agent.motion = topic).
+  void Goal(int step, const Eigen::Vector2d& target, double speed_limit_m_s);
+  // Writers and readers a mission needs matched before it starts (the robot stack's).
+  std::vector<PeerNeed> Needs();
+  // One line on stderr: the samples used, missing and stale, per stream.
+  void PrintCounts() const;
+
+ private:
+  double Seconds(long long ns) const;  // since the mission's step 0: SampleAligner's clock
+  void Drain();
+  Node& node_;
+  const int id_;
+  const config::Agent& cfg_;
+  const double epoch_ns_;
+  SampleAligner aligner_;
+  std::unique_ptr<Reader<wire::SensorReading>> readings_;
+  std::unique_ptr<Reader<wire::Pose>> poses_;
+  std::unique_ptr<Writer<wire::MotionGoal>> goals_;
+  std::unique_ptr<K30Poller> k30_;
+  struct Counts {
+    long long steps = 0, invalid = 0;
+    long long reading_missing = 0, reading_stale = 0, pose_missing = 0, pose_stale = 0;
+    long long refused_by_driver = 0;  // samples their driver said were not valid
+  } counts_;
+};
+
+}  // namespace coplan

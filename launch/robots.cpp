@@ -1,0 +1,75 @@
+#include "robots.hpp"
+
+#include <sstream>
+
+#include "coplan/process.hpp"
+
+namespace coplan {
+
+namespace {
+// k30-pty: the agent's driver asks this many times a step, so a reading is never older than
+// half a step when the step samples it.
+constexpr int kK30RequestsPerStep = 2;
+}  // namespace
+
+RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& faults, int agents, bool realtime) {
+  RobotPlan p;
+  if (spec.empty()) {
+    if (!faults.empty()) throw InputError("--k30-fault: needs --robots k30-pty");
+    return p;
+  }
+  const size_t colon = spec.find(':');
+  p.kind = spec.substr(0, colon);
+  if (p.kind != "sim" && p.kind != "k30-pty" && p.kind != "external")
+    throw InputError("--robots " + spec + ": unknown kind '" + p.kind + "' (known: sim, k30-pty, external; optionally :IDS)");
+  if (!realtime) throw InputError("--robots " + spec + ": needs --mode realtime (a robot runs on the wall clock)");
+  if (colon == std::string::npos) {
+    for (int i = 0; i < agents; ++i) p.agents.insert(i);
+  } else {
+    std::stringstream ss(spec.substr(colon + 1));
+    std::string id;
+    while (std::getline(ss, id, ',')) {
+      size_t used = 0;
+      int v = -1;
+      try {
+        v = std::stoi(id, &used);
+      } catch (const std::logic_error&) {
+      }
+      if (used != id.size() || v < 0 || v >= agents)
+        throw InputError("--robots " + spec + ": '" + id + "' is not an agent id (0.." + std::to_string(agents - 1) + ")");
+      p.agents.insert(v);
+    }
+    if (p.agents.empty()) throw InputError("--robots " + spec + ": no agent ids after ':'");
+  }
+  for (const auto& f : faults) {
+    const size_t c = f.find(':');
+    int id = -1;
+    size_t used = 0;
+    try {
+      id = std::stoi(f.substr(0, c), &used);
+    } catch (const std::logic_error&) {
+    }
+    if (p.kind != "k30-pty") throw InputError("--k30-fault " + f + ": needs --robots k30-pty");
+    if (c == std::string::npos || used != c || !p.On(id))
+      throw InputError("--k30-fault " + f + ": expected ID:FAULT with ID an agent on a robot");
+    p.k30_faults[id].push_back(f.substr(c + 1));  // FAULT itself is checked by coplan-robot-sim (exit 2)
+  }
+  return p;
+}
+
+std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& pty, double step_s, double k30_baseline_ppm) {
+  std::vector<std::string> v = {"agent.pose=topic", "agent.motion=topic"};
+  if (p.kind != "k30-pty") {
+    v.push_back("agent.sensor=topic");
+    return v;
+  }
+  std::ostringstream period, baseline;
+  period.precision(17);
+  baseline.precision(17);
+  period << step_s / kK30RequestsPerStep;
+  baseline << k30_baseline_ppm;
+  v.insert(v.end(), {"agent.sensor=k30", "agent.k30.device=" + pty, "agent.k30.period_s=" + period.str(), "agent.k30.baseline_ppm=" + baseline.str()});
+  return v;
+}
+
+}  // namespace coplan

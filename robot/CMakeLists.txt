@@ -1,0 +1,7 @@
+# coplan-robot-sim: the stand-in robot stack (issue 19). The unicycle is a pure core; the process
+# shell owns DDS, the pty and the clock.
+coplan_core_library(coplan_robot_core core/src/unicycle.cpp)
+target_include_directories(coplan_robot_core PUBLIC core/include)
+
+add_executable(coplan-robot-sim node/main.cpp node/robot_node.cpp node/k30_pty.cpp)
+target_link_libraries(coplan-robot-sim PRIVATE coplan_node coplan_robot_core coplan_agent_core)
