@@ -373,6 +373,7 @@ constexpr std::chrono::seconds kRealtimeStartDelay{4};
 // After a stop was sent, and after the mapper finished: how long the others get before SIGKILL.
 constexpr std::chrono::seconds kStopGrace{5}, kMapperDoneGrace{15}, kAfterKillGrace{60};
 constexpr std::chrono::milliseconds kPollPeriod{20};  // reap / status poll
+constexpr std::chrono::seconds kPtyWait{10};          // --robots k30-pty: a robot's pty appearing (it takes milliseconds)
 
 Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc, const LoopOptions& lo,
                    Faults faults, RobotPlan robots, std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds)
@@ -438,6 +439,13 @@ std::vector<std::string> Launcher::Command(const std::string& role, int index, b
   return v;
 }
 
+// An agent opens its K30 at start-up (a device that is not there is a configuration error): its
+// robot's pty must exist first. Past kPtyWait the agent starts anyway and names the missing device.
+void AwaitPty(const std::string& path) {
+  const auto until = std::chrono::steady_clock::now() + kPtyWait;
+  while (!g_signal && !std::filesystem::exists(path) && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(kPollPeriod);
+}
+
 void Launcher::StartAll() {
   auto netns_fd = [&](const Child& c) { return hosts_.empty() ? -1 : netns_fds_.at(hosts_.at(HostKey(c.role, c.index)).netns); };
   const auto order = StartOrder(a_.start_shuffle, children_.size());
@@ -451,6 +459,8 @@ void Launcher::StartAll() {
   for (const auto& [i, at] : order) {
     while (!g_signal && std::chrono::steady_clock::now() < at)  // the start-up test's delay (none without --start-shuffle)
       std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(at - std::chrono::steady_clock::now(), std::chrono::milliseconds(50)));
+    if (children_[i].role == "agent" && robots_.kind == "k30-pty" && robots_.On(children_[i].index))
+      AwaitPty(PtyPath(a_.out, children_[i].index));
     children_[i].pid = Spawn(Command(children_[i].role, children_[i].index, false), netns_fd(children_[i]));
   }
   std::cerr << "coplan-launch: " << children_.size() << " processes (" << layout_.size() << " agents, " << lo_.formations.size()

@@ -1,5 +1,6 @@
 #include "robots.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 #include "coplan/process.hpp"
@@ -10,6 +11,7 @@ namespace {
 // k30-pty: the agent's driver asks this many times a step, so a reading is never older than
 // half a step when the step samples it.
 constexpr int kK30RequestsPerStep = 2;
+constexpr double kMinK30TimeoutS = 0.05;  // agent.k30.timeout_s's lower bound (scenario.proto)
 }  // namespace
 
 RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& faults, int agents, bool realtime) {
@@ -63,12 +65,16 @@ std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& p
     v.push_back("agent.sensor=topic");
     return v;
   }
-  std::ostringstream period, baseline;
-  period.precision(17);
-  baseline.precision(17);
-  period << step_s / kK30RequestsPerStep;
-  baseline << k30_baseline_ppm;
-  v.insert(v.end(), {"agent.sensor=k30", "agent.k30.device=" + pty, "agent.k30.period_s=" + period.str(), "agent.k30.baseline_ppm=" + baseline.str()});
+  auto text = [](double x) {
+    std::ostringstream o;
+    o.precision(17);
+    o << x;
+    return o.str();
+  };
+  // A reply on a pty takes well under a millisecond; a step's wait (at least the schema's 0.05 s)
+  // for one that does not come loses one request, not several steps' readings.
+  v.insert(v.end(), {"agent.sensor=k30", "agent.k30.device=" + pty, "agent.k30.period_s=" + text(step_s / kK30RequestsPerStep),
+                     "agent.k30.timeout_s=" + text(std::max(kMinK30TimeoutS, step_s)), "agent.k30.baseline_ppm=" + text(k30_baseline_ppm)});
   return v;
 }
 

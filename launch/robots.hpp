@@ -27,8 +27,8 @@ struct RobotPlan {
 RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& faults, int agents, bool realtime);
 
 // The scenario overrides of an agent on a robot (given before the user's --set, which win).
-// k30-pty: the agent's K30 is the robot's pty at `pty`, asked twice a step (step_s: a step's
-// wall-clock length), with the stand-in's baseline subtracted.
+// k30-pty: the agent's K30 is the robot's pty at `pty`, asked twice a step and waited for a step
+// (step_s: a step's wall-clock length), with the stand-in's baseline subtracted.
 std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& pty, double step_s, double k30_baseline_ppm);
 
 }  // namespace coplan

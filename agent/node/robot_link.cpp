@@ -5,6 +5,7 @@
 #include <iostream>
 #include <limits>
 #include <mutex>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -176,14 +177,17 @@ std::vector<PeerNeed> RobotLink::Needs() {
 }
 
 void RobotLink::PrintCounts() const {
-  std::cerr << "coplan-agent " << id_ << ": robot link: " << counts_.steps << " steps, " << counts_.invalid << " invalid measurements (reading missing "
-            << counts_.reading_missing << ", stale " << counts_.reading_stale << "; pose missing " << counts_.pose_missing << ", stale "
-            << counts_.pose_stale << "), " << counts_.refused_by_driver << " samples their driver marked invalid\n";
+  // One write per line: the mission's processes share the terminal.
+  std::ostringstream o;
+  o << "coplan-agent " << id_ << ": robot link: " << counts_.steps << " steps, " << counts_.invalid << " invalid measurements (reading missing "
+    << counts_.reading_missing << ", stale " << counts_.reading_stale << "; pose missing " << counts_.pose_missing << ", stale "
+    << counts_.pose_stale << "), " << counts_.refused_by_driver << " samples their driver marked invalid\n";
   if (k30_) {
     const auto c = k30_->counts();
-    std::cerr << "coplan-agent " << id_ << ": K30 readings " << c.readings << ", timeouts " << c.timeouts << ", CRC errors " << c.crc_errors
-              << ", disconnects " << c.disconnects << ", reopen failures " << c.reopen_failures << "\n";
+    o << "coplan-agent " << id_ << ": K30 readings " << c.readings << ", timeouts " << c.timeouts << ", CRC errors " << c.crc_errors
+      << ", disconnects " << c.disconnects << ", reopen failures " << c.reopen_failures << "\n";
   }
+  std::cerr << o.str();
 }
 
 }  // namespace coplan

@@ -100,7 +100,7 @@ class MapperNode {
   std::vector<ThetaMat> cov_, cov_robust_;
   OutageLog outages_;
   std::vector<std::vector<int>> formation_agents_, lost_now_;
-  std::vector<double> fusion_refused_, fusion_conflicts_;  // the fusions' counts, latest per formation
+  std::vector<double> fusion_refused_, fusion_rejected_, fusion_conflicts_;  // the fusions' counts, latest per formation
   long long missing_readings_ = 0, missing_estimates_ = 0, missing_parameters_ = 0, bad_parameters_ = 0;
   long long missing_measurements_ = 0, invalid_measurements_ = 0, invalid_estimates_ = 0;
 };
@@ -133,6 +133,7 @@ MapperNode::MapperNode(const NodeArgs& a, const std::string& out_dir)
       formation_agents_(nf_),
       lost_now_(nf_),
       fusion_refused_(nf_, 0),
+      fusion_rejected_(nf_, 0),
       fusion_conflicts_(nf_, 0) {
   for (int f = 0; f < nf_; ++f) formation_agents_[f] = AgentsOf(lo_, f);
 }
@@ -161,6 +162,7 @@ bool MapperNode::ReceiveFormationInputs(int k) {
       if (!FromWire(we, &est_[f])) ++invalid_estimates_;  // the last valid one stands
       fusion_refused_[f] = we.refused_readings;
       fusion_conflicts_[f] = we.conflicting_readings;
+      fusion_rejected_[f] = we.rejected_readings;
       lost_now_[f].assign(we.lost_agents.begin(), we.lost_agents.end());
       missing_readings_ += static_cast<long long>(we.lost_agents.size());
       outages_.Observe(k, formation_agents_[f], lost_now_[f]);
@@ -324,7 +326,10 @@ void MapperNode::Summarize(int interrupted_at) {
                {"refused_AgentStatus", static_cast<double>(status_r_->refused())},
                {"agent_rejected_waypoints", agent_rejected},
                {"fusion_refused_Measurement", sum_of(fusion_refused_)},
-               {"fusion_conflicting_readings", sum_of(fusion_conflicts_)}};
+               {"fusion_conflicting_readings", sum_of(fusion_conflicts_)},
+               // Readings the filter could not use (invalid or non-finite: a robot's stale
+               // reading, a sensor fault) or gated out as outliers.
+               {"fusion_rejected_readings", sum_of(fusion_rejected_)}};
   if (meas_r_) sum.extra.push_back({"refused_Measurement", static_cast<double>(meas_r_->refused())});
   // The mapper's refusals per reason: refused_<Topic>_<reason> (stale, future, or the field).
   auto per_reason = [&](const char* topic, const std::map<std::string, long long>& reasons) {

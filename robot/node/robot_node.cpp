@@ -228,8 +228,8 @@ int RobotSim::Run() {
       next_pose += pose_period;
     }
   }
-  std::cerr << "coplan-robot-sim " << id_ << ": " << goals_taken_ << " goals, " << poses_ << " poses, " << readings_ << " readings"
-            << (pty_ ? ", " + std::to_string(pty_->requests()) + " K30 requests" : std::string()) << "\n";
+  std::cerr << "coplan-robot-sim " + std::to_string(id_) + ": " + std::to_string(goals_taken_) + " goals, " + std::to_string(poses_) + " poses, " +
+                   std::to_string(readings_) + " readings" + (pty_ ? ", " + std::to_string(pty_->requests()) + " K30 requests" : std::string()) + "\n";
   return kExitOk;
 }
 

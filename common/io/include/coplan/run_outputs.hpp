@@ -1,6 +1,7 @@
 // Run outputs shared by coplan-sim and coplan-mapper: DIR/trace.csv and DIR/summary.json.
 #pragma once
 #include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,8 +29,11 @@ struct RunSummary {
   // Standard deviation of each theta-hat from the identifier's covariance robust to correlated
   // rows (Rls::robust_covariance); NaN = unknown (written as null).
   std::vector<double> theta_std;
-  double rmse_initial = 0, rmse_final = 0, rmse_final_rel = 0;
-  double rmse_rel_mean = 0;            // time-averaged relative RMSE
+  // NaN (written as null) until a step is scored: a run stopped before its first step has no
+  // map error, not a perfect one.
+  double rmse_initial = std::numeric_limits<double>::quiet_NaN(), rmse_final = std::numeric_limits<double>::quiet_NaN(),
+         rmse_final_rel = std::numeric_limits<double>::quiet_NaN();
+  double rmse_rel_mean = std::numeric_limits<double>::quiet_NaN();  // time-averaged relative RMSE
   double wall_s = 0;
   std::string scenario;
   std::string estimator = "paper";  // estimator.kind whose map and theta these are
