@@ -360,4 +360,20 @@ if lh:
             x = lh["vendors"][v][hop]
             cells.append(f"{x['p50_ms']:.3f} / {x['p99_ms']:.3f} / {x['max_ms']:.2f}" if x["n"] else "-")
         w(f"| {hop} | " + " | ".join(cells) + " |")
+rob = load_optional("robots.json")
+if rob:
+    w("")
+    w("## Robots in the loop (`bench/robots.py`)\n")
+    w(f"default.json, {rob['steps']} steps, realtime at rate {rob['rate']:g} with `coplan-launch --robots KIND` (one `coplan-robot-sim` per")
+    w("agent: a unicycle with a controller lag of one step and 1 cm of pose noise; k30-pty: its readings served as a K30 on a")
+    w("pseudo-terminal and read by the agents' serial driver), one network namespace per run on this 2-core machine, against")
+    w("`coplan-sim` (the simulated agents) of the same seed. Per estimator and kind over the seeds: abs(D-hat - D-hat simulated) /")
+    w("D-hat simulated and the robots' final relative RMSE less the simulated agents', median / 90th percentile / worst.")
+    w("paper_tol2cm: the paper's pipeline with `rls.stationary_tolerance_m = 0.02` (a robot formation holds still to its pose")
+    w("noise, never to 1e-9 m).\n")
+    head('estimator / robots', 'runs (failed)', 'D error vs simulated (abs): median / p90 / worst', 'final_rel - simulated: median / p90 / worst')
+    for key, st in rob["stats"].items():
+        d, m = st["abs_d_err_rel"], st["final_rel_minus_simulated"]
+        w(f"| {key} | {st['runs']} ({st['failed']}) | {100 * d['median']:.1f} % / {100 * d['p90']:.1f} % / {100 * d['worst']:.1f} % | "
+          f"{m['median']:+.3f} / {m['p90']:+.3f} / {m['worst']:+.3f} |")
 print("\n".join(out))

@@ -374,6 +374,7 @@ constexpr std::chrono::seconds kRealtimeStartDelay{4};
 constexpr std::chrono::seconds kStopGrace{5}, kMapperDoneGrace{15}, kAfterKillGrace{60};
 constexpr std::chrono::milliseconds kPollPeriod{20};  // reap / status poll
 constexpr std::chrono::seconds kPtyWait{10};          // --robots k30-pty: a robot's pty appearing (it takes milliseconds)
+constexpr double kRobotStillM = 1e-3;  // a stationary tolerance below a millimetre: no robot holds still to it
 
 Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc, const LoopOptions& lo,
                    Faults faults, RobotPlan robots, std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds)
@@ -720,6 +721,10 @@ int RunLaunch(const LaunchArgs& given) {
   Faults faults = ParseFaults(a, lo);
   RobotPlan robots = ParseRobots(a.robots, a.k30_faults, static_cast<int>(AgentLayout(lo).size()), sc.runtime().mode() == "realtime");
   const std::vector<Child> processes = Processes(lo, robots);
+  if (!robots.kind.empty() && lo.estimator == EstimatorKind::kPaper && lo.rls.stationary_rows_only && lo.rls.stationary_tolerance_m < kRobotStillM)
+    std::cerr << "coplan-launch: warning: --robots with the paper's pipeline: its identifier takes rows only where the formation held still "
+                 "to rls.stationary_tolerance_m = " << lo.rls.stationary_tolerance_m << " m, which robots never do (D-hat stays at its prior); "
+                 "use estimator.kind=ensemble, or set rls.stationary_tolerance_m (docs/BENCHMARKS.md, \"Robots in the loop\")\n";
   StartOrder(a.start_shuffle, processes.size());  // a bad --start-shuffle exits 2 before the truth is simulated
   if (a.print_processes) {
     PrintProcesses(processes, lo);

@@ -84,18 +84,11 @@ void PrintK30Counts(int id, const K30Port& port) {
             << c.crc_errors << ", disconnects " << c.disconnects << ", reopen failures " << c.reopen_failures << "\n";
 }
 
-AgentRef Slot(const LoopOptions& lo, int id) {
-  const auto layout = AgentLayout(lo);
-  if (id < 0 || id >= static_cast<int>(layout.size()))
-    throw InputError("--id " + std::to_string(id) + ": the scenario has agents 0.." + std::to_string(layout.size() - 1));
-  return layout[id];
-}
-
 AgentNode::AgentNode(const NodeArgs& a, int id)
     : node_(a, ParticipantName("agent", id)),
       lo_(node_.loop()),
       id_(id),
-      me_(Slot(lo_, id)),
+      me_(AgentSlot(lo_, id)),
       truth_(MakeFieldSource(node_.scenario(), a.truth_file)),
       sensor_(truth_.get(), lo_.sensor, AgentSeed(lo_.seed, me_.formation, me_.slot)),
       k30_(node_.realtime() ? nullptr : OpenK30(node_.scenario())),
@@ -287,7 +280,7 @@ int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::strin
 
 int ProbeAgentSensor(const NodeArgs& a, int id, int readings) {
   const config::Scenario sc = LoadScenario(a.config, a.overrides);
-  Slot(ToLoopOptions(sc), id);
+  AgentSlot(ToLoopOptions(sc), id);
   if (sc.agent().sensor() != "k30") throw InputError("--probe-sensor: agent.sensor is '" + sc.agent().sensor() + "', not a device to probe (k30)");
   const std::unique_ptr<K30Port> port = OpenK30(sc);
   int valid = 0;

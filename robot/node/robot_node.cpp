@@ -94,19 +94,12 @@ class RobotSim {
   long long goals_taken_ = 0, poses_ = 0, readings_ = 0;
 };
 
-AgentRef SlotOf(const LoopOptions& lo, int id) {
-  const auto layout = AgentLayout(lo);
-  if (id < 0 || id >= static_cast<int>(layout.size()))
-    throw InputError("--id " + std::to_string(id) + ": the scenario has agents 0.." + std::to_string(layout.size() - 1));
-  return layout[id];
-}
-
 RobotSim::RobotSim(const NodeArgs& a, const RobotArgs& r)
     : node_(a, ParticipantName("robot", r.id)),
       lo_(node_.loop()),
       cfg_(node_.scenario().robot()),
       id_(r.id),
-      me_(SlotOf(lo_, r.id)),
+      me_(AgentSlot(lo_, r.id)),
       truth_(MakeFieldSource(node_.scenario(), a.truth_file)),
       // The agent's own noise stream: a robot's readings are those the simulated agent would take.
       sensor_(truth_.get(), lo_.sensor, AgentSeed(lo_.seed, me_.formation, me_.slot)),

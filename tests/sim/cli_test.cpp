@@ -1,6 +1,8 @@
 // coplan-sim as a user runs it: exit codes, outputs, determinism.
 #include <gtest/gtest.h>
 
+#include "coplan/run_outputs.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -112,6 +114,21 @@ TEST(CoplanSim, AScoreThatIsNoNumberFailsTheRun) {
   EXPECT_EQ(RunSim("--no-figures --config " + dir + "/sc.json --out " + dir + "/out", &err), 1) << err;
   EXPECT_NE(err.find("score is not a number"), std::string::npos) << err;
   EXPECT_TRUE(std::filesystem::exists(dir + "/out/summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
+// A run stopped before its first step (a process failed at start-up) scored no map: its summary
+// says null, not a perfect 0 (found with a robot mission whose agents could not open their K30).
+TEST(Summary, ARunWithNoScoredStepHasNullMapErrors) {
+  const std::string dir = ::testing::TempDir() + "/coplan_summary_unscored";
+  coplan::RunSummary s;
+  s.terms = {"lap"};
+  coplan::WriteSummary(dir, s);
+  std::ifstream in(dir + "/summary.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const char* key : {"\"initial\": null", "\"final\": null", "\"final_rel\": null", "\"mean_rel\": null"})
+    EXPECT_NE(text.str().find(key), std::string::npos) << key << " in " << text.str();
   std::filesystem::remove_all(dir);
 }
 

@@ -42,6 +42,13 @@ void CheckFormation(const LoopOptions& lo, int formation) {
                      std::to_string(lo.formations.size() - 1));
 }
 
+AgentRef AgentSlot(const LoopOptions& lo, int id) {
+  const auto layout = AgentLayout(lo);
+  if (id < 0 || id >= static_cast<int>(layout.size()))
+    throw InputError("--id " + std::to_string(id) + ": the scenario has agents 0.." + std::to_string(layout.size() - 1));
+  return layout[id];
+}
+
 std::string ParticipantName(const std::string& role, int index) {
   return "coplan-" + role + (role == "mapper" ? "" : "-" + std::to_string(index));
 }

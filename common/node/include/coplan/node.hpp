@@ -34,6 +34,8 @@ void AddTruthFileOption(CLI::App& app, NodeArgs* a);
 
 // Throws InputError naming --formation when the scenario has no such formation.
 void CheckFormation(const LoopOptions& lo, int formation);
+// Agent `id`'s formation and slot; throws InputError naming --id when the scenario has no such agent.
+AgentRef AgentSlot(const LoopOptions& lo, int id);
 
 // The participant name of a role's process ("coplan-agent-2", "coplan-fusion-0", "coplan-mapper"):
 // its DDS Security identity too (make-pki.sh names them the same way).

@@ -1,0 +1,86 @@
+#!/usr/bin/python3
+"""Robots in the loop (issue 19): what a team on robots maps against the same team simulated.
+  bench/robots.py [--seeds 1-5] [--estimators paper,ensemble] [--kinds sim,k30-pty] [--steps 575] [--rate 20] [--out FILE]
+
+Per scenario seed (deploy/scenarios/default.json with seed = S: the sensor noise and the robots'
+pose noise), estimator and robot kind: coplan-sim (lockstep, the simulated agents) and
+coplan-launch --mode realtime --robots KIND in its own network namespace (tests/dds/netns_run.sh;
+as root), with the robot defaults (pose noise 1 cm, a controller lag of one step). Per run: D-hat's
+error relative to the simulated run's, the final relative map RMSE of both, and the invalid
+measurements (the mapper's count, ensemble only). Per estimator and kind: the median, 90th
+percentile and worst |D err| and final_rel difference over the seeds. The paper pipeline with
+rls.stationary_tolerance_m at its default (1e-9: rows only when the formation held exactly
+still) and at 0.02 m (robots hold still to their pose noise)."""
+import argparse, json, os, subprocess, sys, tempfile
+
+from family import pct
+from whole_runs import write_json
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.join(ROOT, "build", "bin")
+NETNS = os.path.join(ROOT, "tests", "dds", "netns_run.sh")
+SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "default.json")
+VARIANTS = {"paper": [], "paper_tol2cm": ["--set", "estimator.kind=paper", "--set", "rls.stationary_tolerance_m=0.02"],
+            "ensemble": ["--set", "estimator.kind=ensemble"]}
+
+
+def seeds(spec):
+    lo, _, hi = spec.partition("-")
+    return list(range(int(lo), int(hi or lo) + 1))
+
+
+def summary(d):
+    with open(os.path.join(d, "summary.json")) as f:
+        return json.load(f)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", default="1-5")
+    ap.add_argument("--estimators", default="paper,paper_tol2cm,ensemble")
+    ap.add_argument("--kinds", default="sim,k30-pty")
+    ap.add_argument("--steps", type=int, default=575)
+    ap.add_argument("--rate", type=float, default=20)
+    ap.add_argument("--out", default="-")
+    a = ap.parse_args()
+    doc = {"scenario": "default", "steps": a.steps, "rate": a.rate, "runs": {}, "stats": {}}
+    with tempfile.TemporaryDirectory() as tmp:
+        for est in a.estimators.split(","):
+            for s in seeds(a.seeds):
+                sets = VARIANTS[est] + ["--set", f"seed={s}", "--set", f"time.steps={a.steps}"]
+                ref_dir = os.path.join(tmp, f"{est}_{s}_sim")
+                subprocess.run([os.path.join(BIN, "coplan-sim"), "--config", SCENARIO, "--out", ref_dir, "--quiet", "--no-figures"] + sets,
+                               check=True, stdout=subprocess.DEVNULL)
+                ref = summary(ref_dir)
+                for kind in a.kinds.split(","):
+                    out = os.path.join(tmp, f"{est}_{s}_{kind}")
+                    p = subprocess.run([NETNS, os.path.join(BIN, "coplan-launch"), "--config", SCENARIO, "--out", out, "--no-figures", "--mode",
+                                        "realtime", "--set", f"runtime.rate={a.rate}", "--robots", kind] + sets,
+                                       stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                    key = f"{est}/{kind}"
+                    if p.returncode != 0:
+                        doc["runs"].setdefault(key, []).append({"seed": s, "failed": p.stderr[-300:]})
+                        print(f"{key} seed {s}: FAILED", file=sys.stderr)
+                        continue
+                    r = summary(out)
+                    d, d_ref = r["theta"]["lap"]["estimate"], ref["theta"]["lap"]["estimate"]
+                    row = {"seed": s, "d_hat": d, "d_hat_simulated": d_ref, "d_err_rel": (d - d_ref) / d_ref,
+                           "final_rel": r["rmse"]["final_rel"], "final_rel_simulated": ref["rmse"]["final_rel"],
+                           "invalid_measurements": r.get("invalid_measurements"), "fusion_rejected_readings": r.get("fusion_rejected_readings")}
+                    doc["runs"].setdefault(key, []).append(row)
+                    print(f"{key} seed {s}: D-hat {d:.5f} (simulated {d_ref:.5f}, {100 * row['d_err_rel']:+.1f} %), final_rel "
+                          f"{row['final_rel']:.3f} ({row['final_rel_simulated']:.3f})", file=sys.stderr)
+    for key, rows in doc["runs"].items():
+        ok = [r for r in rows if "failed" not in r]
+        if not ok:
+            continue
+        d = [abs(r["d_err_rel"]) for r in ok]
+        m = [r["final_rel"] - r["final_rel_simulated"] for r in ok]
+        doc["stats"][key] = {"runs": len(rows), "failed": len(rows) - len(ok),
+                             "abs_d_err_rel": {"median": pct(d, 0.5), "p90": pct(d, 0.9), "worst": max(d)},
+                             "final_rel_minus_simulated": {"median": pct(m, 0.5), "p90": pct(m, 0.9), "worst": max(m)}}
+    write_json(doc, a.out)
+
+
+if __name__ == "__main__":
+    main()
