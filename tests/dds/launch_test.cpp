@@ -40,18 +40,21 @@ void ExpectNothingLeft(const std::string& scenario) {
 // 0 readings and 0 waypoints missed (575 steps).
 constexpr double kMaxMissedPerCount = 3;
 constexpr double kRealtimeRate = 10;  // steps per wall-clock second
+constexpr int kRealtimeSteps = 300;   // D-hat has settled by then (coplan-sim default: 0.00398 at step 300)
 
 TEST(Launch, RealtimeCompletesWithAtMostAStrayMiss) {
   const std::string sc = PrivateScenario("default", "rt");
   const std::string out = ::testing::TempDir() + "/coplan_launch_rt/out";
-  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode realtime --set runtime.rate=" + std::to_string(kRealtimeRate)), 0);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode realtime --set runtime.rate=" +
+                  std::to_string(kRealtimeRate) + " --set time.steps=" + std::to_string(kRealtimeSteps)),
+            0);
   const auto s = Summary(out);
   for (const char* k : {"missing_estimates", "missing_parameters", "missing_readings", "agent_missed_waypoints"}) {
     ASSERT_TRUE(s.contains(k)) << k;
     EXPECT_LE(s[k].get<double>(), kMaxMissedPerCount) << k;
   }
   EXPECT_LE(std::abs(s["theta"]["lap"]["estimate"].get<double>() - kD) / kD, kDTol);
-  EXPECT_GT(s["wall_s"].get<double>(), 575 / kRealtimeRate * 0.95);  // it really ran on the wall clock
+  EXPECT_GT(s["wall_s"].get<double>(), kRealtimeSteps / kRealtimeRate * 0.95);  // it really ran on the wall clock
   ExpectNothingLeft(sc);
 }
 

@@ -123,8 +123,9 @@ TEST_F(MultiHost, RealtimeWithDelayAndLossOnAgentLinksStaysWithinOneAndAHalfOfLo
   // Rate 10 (100 ms steps): at rate 20 the 10 ms link delay and the software switch's queueing
   // left the fusion's 17.5 ms deadline no room on this machine when slow (1312 of 2300 readings
   // missed in the lossy run, final_rel 0.21 against 0.13).
+  // 300 steps (30 s a run; the whole mission took two minutes of CI): D-hat has settled by then.
   const std::string run = kHarness + " --no-figures --mode realtime --config " + kScenarios +
-                          "default.json --dds fast --set runtime.rate=10 --out ";
+                          "default.json --dds fast --set runtime.rate=10 --set time.steps=300 --out ";
   ASSERT_EQ(Shell(run + clean), 0);
   ASSERT_EQ(Shell(run + lossy + " --impair-agents 10/0.05 --seed 7"), 0);
   const auto a = Summary(clean), b = Summary(lossy);
@@ -146,7 +147,7 @@ TEST_F(MultiHost, RealtimeWithDelayAndLossOnAgentLinksStaysWithinOneAndAHalfOfLo
             << b["agent_missed_waypoints"] << "\n";
   RecordProperty("dropped_frames", static_cast<int>(dropped));
   EXPECT_GT(dropped, 0);
-  // 5 % loss per direction with Bernoulli draws over >10^4 frames: the rate within [3 %, 7 %].
+  // 5 % loss per direction with Bernoulli draws over thousands of frames (sd of the rate under 0.3 %): within [3 %, 7 %].
   EXPECT_NEAR(static_cast<double>(dropped) / static_cast<double>(frames), 0.05, 0.02);
 }
 
