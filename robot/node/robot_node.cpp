@@ -104,7 +104,7 @@ RobotSim::RobotSim(const NodeArgs& a, const RobotArgs& r)
       // The agent's own noise stream: a robot's readings are those the simulated agent would take.
       sensor_(truth_.get(), lo_.sensor, AgentSeed(lo_.seed, me_.formation, me_.slot)),
       pose_noise_(AgentSeed(lo_.seed ^ 0x9e3779b97f4a7c15ull, me_.formation, me_.slot)) {
-  if (!node_.realtime()) throw InputError("coplan-robot-sim: runtime.mode is lockstep; a robot runs on the wall clock (realtime)");
+  if (!node_.realtime()) throw InputError("runtime.mode is lockstep: a robot runs on the wall clock (--mode realtime)");
   for (const auto& f : r.k30_faults) faults_.push_back(ParseK30Fault(f));
   if (!faults_.empty() && r.pty.empty()) throw InputError("--k30-fault: needs --pty (the faults are of the K30's byte stream)");
   UnicycleLimits lim;

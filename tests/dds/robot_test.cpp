@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "../run_test_util.hpp"
 
@@ -167,6 +169,29 @@ TEST(Robots, TheReadmesRobotProgramDrivesAnAgent) {
   EXPECT_LE(CountIn(log, "coplan-agent 3: robot link:", "invalid measurements"), 2) << log;  // its readings and poses used
   EXPECT_EQ(CountIn(log, "coplan-agent 0: robot link:", "steps"), -1) << "agent 0 is simulated";
   ExpectNothingLeft(sc);
+}
+
+// Bad robot options exit 2 naming the option and the value, before any mission starts.
+TEST(Robots, BadRobotOptionsExitTwoNamingTheValue) {
+  const std::string sc = kScenarios + "default.json";
+  const std::string launch = kBin + "coplan-launch --config " + sc + " --out " + ::testing::TempDir() + "/coplan_robots_bad";
+  const std::string robot = kBin + "coplan-robot-sim --config " + sc;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {launch + " --mode realtime --robots wheels", "--robots wheels: unknown kind 'wheels'"},
+      {launch + " --robots sim", "--robots sim: needs --mode realtime"},
+      {launch + " --mode realtime --robots sim:1,9", "'9' is not an agent id (0..3)"},
+      {launch + " --mode realtime --robots sim --k30-fault 1:crc@3", "--k30-fault 1:crc@3: needs --robots k30-pty"},
+      {launch + " --mode realtime --robots k30-pty:1 --k30-fault 2:crc@3", "ID an agent on a robot"},
+      {robot + " --id 9 --mode realtime", "--id 9: the scenario has agents 0..3"},
+      {robot + " --id 0", "runtime.mode is lockstep"},
+      {robot + " --id 0 --mode realtime --k30-fault silent@3", "--k30-fault silent@3: expected"},
+      {robot + " --id 0 --mode realtime --k30-fault crc@3", "--k30-fault: needs --pty"},
+  };
+  for (const auto& [cmd, want] : cases) {
+    std::string out;
+    EXPECT_EQ(ShellOut(cmd, &out), 2) << cmd << "\n" << out;
+    EXPECT_NE(out.find(want), std::string::npos) << cmd << "\n" << out;
+  }
 }
 
 }  // namespace
