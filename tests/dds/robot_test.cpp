@@ -82,9 +82,13 @@ TEST(Robots, K30OverAPtyCountsItsFaultsAndTheMissionGoesOn) {
   const std::string sc = PrivateScenario("default", "robots_k30");
   const std::string dir = ::testing::TempDir() + "/coplan_robots_k30_run";
   std::filesystem::remove_all(dir);
-  const auto ref = Reference(sc, dir, kSets);
+  // The whole mission: the faults cost agent 2 a third of a 300-step run's readings, after which
+  // D-hat had not settled again by step 300 (measured -15 % once; at 575 steps the bench's worst
+  // k30-pty run without faults is 4 %).
+  const std::string sets = " --set estimator.kind=ensemble";
+  const auto ref = Reference(sc, dir, sets);
   std::string log;
-  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + "/robots --robots k30-pty:1,2,3" + kRealtime + kSets +
+  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + "/robots --robots k30-pty:1,2,3" + kRealtime + sets +
                          " --k30-fault 1:crc@60 --k30-fault 2:silent@100:5 --k30-fault 3:close@150:2",
                      &log),
             0)
