@@ -85,10 +85,11 @@ RobotLink::RobotLink(Node& node, int id)
       cfg_(node.scenario().agent()),
       epoch_ns_(static_cast<double>(node.Stamp(0))),
       aligner_(cfg_.max_age_s(), std::max(kKeepS, cfg_.max_age_s())) {
-  if (cfg_.sensor() == "topic") readings_ = node.dds().CreateReader<wire::SensorReading>();
+  const std::vector<std::string> mine = {AgentPartition(id)};  // its robot's only (qos.hpp)
+  if (cfg_.sensor() == "topic") readings_ = node.dds().CreateReader<wire::SensorReading>(nullptr, mine);
   if (cfg_.sensor() == "k30") k30_ = std::make_unique<K30Poller>(cfg_);
-  if (cfg_.pose() == "topic") poses_ = node.dds().CreateReader<wire::Pose>();
-  if (cfg_.motion() == "topic") goals_ = node.dds().CreateWriter<wire::MotionGoal>();
+  if (cfg_.pose() == "topic") poses_ = node.dds().CreateReader<wire::Pose>(nullptr, mine);
+  if (cfg_.motion() == "topic") goals_ = node.dds().CreateWriter<wire::MotionGoal>(mine);
 }
 
 RobotLink::~RobotLink() = default;

@@ -125,7 +125,7 @@ XML
   sign "$dir/permissions.xml" "$dir/permissions.p7s"
 }
 
-ALL="Measurement AgentStatus CenterEstimate Parameters MapProbe FieldMap Waypoint ConsensusMsg SensorReading Pose MotionGoal"
+ALL="Measurement AgentStatus CenterEstimate Parameters MapProbe FieldMap Waypoint ConsensusMsg"
 if [ "$CONSENSUS" = 1 ]; then
   # Consensus: the agents are the fusion (one of them publishes the formation's estimate).
   AGENT_PUB="Measurement AgentStatus ConsensusMsg CenterEstimate Parameters"
@@ -134,24 +134,29 @@ else
   AGENT_PUB="Measurement AgentStatus"
   AGENT_SUB=""
 fi
-# Every agent may run on a robot (coplan-launch --robots): it reads its robot's sensor and pose
-# and writes its goals; the robot (coplan-robot-sim, or a stack of the user's under the same
-# identity) the other way round. The grant is per topic: a robot identity could write another
-# agent's key (as a planner could before Waypoint got its partitions).
-AGENT_PUB="$AGENT_PUB MotionGoal"
-AGENT_SUB="$AGENT_SUB SensorReading Pose"
+# Every agent may run on a robot (coplan-launch --robots): in its partition coplan.agent.A only, it
+# reads its robot's sensor and pose and writes its goals; the robot (coplan-robot-sim, or a stack
+# of the user's under that identity) the other way round; so no agent steers another's robot.
+robot_side() {  # agent-id: the agent's criteria
+  echo "$(in_partition publish MotionGoal "coplan.agent.$1")$(in_partition subscribe SensorReading "coplan.agent.$1")$(in_partition subscribe Pose "coplan.agent.$1")"
+}
+robot_grants() {  # agent-id: the robot's criteria
+  echo "$(in_partition publish SensorReading "coplan.agent.$1")$(in_partition publish Pose "coplan.agent.$1")$(in_partition subscribe MotionGoal "coplan.agent.$1")"
+}
 # Waypoint per formation: planner F writes, and F's agents read, in partition coplan.formation.F
 # only; so a planner (or its stolen identity) cannot steer another formation's agents.
 while read -r role index formation; do
   case "$role" in
     agent)
-      identity "coplan-agent-$index" "$AGENT_PUB" "$AGENT_SUB" "$(in_partition subscribe Waypoint "coplan.formation.$formation")"
-      identity "coplan-robot-$index" "SensorReading Pose" "MotionGoal" ;;
+      identity "coplan-agent-$index" "$AGENT_PUB" "$AGENT_SUB" "$(in_partition subscribe Waypoint "coplan.formation.$formation")$(robot_side "$index")"
+      identity "coplan-robot-$index" "" "" "$(robot_grants "$index")" ;;
     fusion) identity "coplan-fusion-$index" "CenterEstimate Parameters" "Measurement AgentStatus" ;;
     planner) identity "coplan-planner-$index" "" "CenterEstimate MapProbe" "$(in_partition publish Waypoint "coplan.formation.$formation")" ;;
     mapper) identity "coplan-mapper" "MapProbe FieldMap" "CenterEstimate Parameters AgentStatus Measurement" ;;
   esac
 done <<< "$PROCS"
 identity coplan-launch "" "AgentStatus"
-identity coplan-topic "" "${ALL/ Waypoint/}" "$(in_partition subscribe Waypoint "coplan.formation.*")"
+OPERATOR_ROBOT=""
+for t in SensorReading Pose MotionGoal; do OPERATOR_ROBOT="$OPERATOR_ROBOT$(in_partition subscribe "$t" "coplan.agent.*")"; done
+identity coplan-topic "" "${ALL/ Waypoint/}" "$(in_partition subscribe Waypoint "coplan.formation.*")$OPERATOR_ROBOT"
 echo "make-pki.sh: mission security material in $OUT ($(echo "$PROCS" | wc -l) processes, coplan-launch, coplan-topic)"

@@ -117,9 +117,10 @@ RobotSim::RobotSim(const NodeArgs& a, const RobotArgs& r)
   start.x_m = p.x();
   start.y_m = p.y();
   robot_.emplace(start, lim);
-  goals_ = node_.dds().CreateReader<wire::MotionGoal>();
-  pose_ = node_.dds().CreateWriter<wire::Pose>();
-  if (r.pty.empty()) reading_ = node_.dds().CreateWriter<wire::SensorReading>();
+  const std::vector<std::string> mine = {AgentPartition(id_)};  // its agent's only (qos.hpp)
+  goals_ = node_.dds().CreateReader<wire::MotionGoal>(nullptr, mine);
+  pose_ = node_.dds().CreateWriter<wire::Pose>(mine);
+  if (r.pty.empty()) reading_ = node_.dds().CreateWriter<wire::SensorReading>(mine);
   else pty_ = std::make_unique<K30Pty>(r.pty);
 }
 

@@ -168,7 +168,10 @@ TEST(Robots, TheReadmesRobotProgramDrivesAnAgent) {
       << log;
   std::ifstream robot_in(dir + "/robot.log");
   const std::string robot((std::istreambuf_iterator<char>(robot_in)), std::istreambuf_iterator<char>());
-  EXPECT_GE(CountIn(robot, "external robot 3:", "goals"), kSteps - 2) << robot;  // one goal a step
+  // About one goal a step: its reader keeps the latest goal only (depth 1), and two goals between
+  // two of its 20 Hz takes leave one.
+  constexpr double kGoalsTaken = 0.9;
+  EXPECT_GE(CountIn(robot, "external robot 3:", "goals"), kGoalsTaken * kSteps) << robot;
   EXPECT_EQ(robot.find("at (" + std::string("0.650, 0.740)")), std::string::npos) << "the robot never moved: " << robot;
   EXPECT_LE(CountIn(log, "coplan-agent 3: robot link:", "invalid measurements"), 2) << log;  // its readings and poses used
   EXPECT_EQ(CountIn(log, "coplan-agent 0: robot link:", "steps"), -1) << "agent 0 is simulated";

@@ -106,6 +106,14 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
                                 &other_formation);
   const int own_rc = ShellOut(as_planner1 + R"( Waypoint '{"agent_id": 4, "formation_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
                               &own_formation);
+  // An agent's identity steers its own robot only (MotionGoal in its agent's partition, qos.hpp):
+  // agent 0's goal for agent 1's robot is refused, its own granted (the positive control).
+  const std::string as_agent0 = kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0";
+  std::string other_robot, own_robot;
+  const int other_robot_rc = ShellOut(as_agent0 + R"( MotionGoal '{"agent_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "speed_limit_m_s": 1}' --wait-readers 0)",
+                                      &other_robot);
+  const int own_robot_rc = ShellOut(as_agent0 + R"( MotionGoal '{"agent_id": 0, "step": 3, "x_m": 1, "y_m": 1, "speed_limit_m_s": 0.05}' --wait-readers 0)",
+                                    &own_robot);
   std::string out;
   const int rc = ShellOut(launch + " --security " + pki + " --out " + base + "/secure", &out);
   done = true;
@@ -124,6 +132,9 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
   EXPECT_NE(other_rc, 0) << "formation 1's planner published in formation 0's partition: " << other_formation;
   EXPECT_NE(other_formation.find("partition coplan.formation.0"), std::string::npos) << other_formation;
   EXPECT_EQ(own_rc, 0) << "formation 1's planner could not publish to its own agents: " << own_formation;
+  EXPECT_NE(other_robot_rc, 0) << "agent 0's identity steered agent 1's robot: " << other_robot;
+  EXPECT_NE(other_robot.find("partition coplan.agent.1"), std::string::npos) << other_robot;
+  EXPECT_EQ(own_robot_rc, 0) << "agent 0's identity could not steer its own robot: " << own_robot;
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"), [](const auto& i) { return i.param; });

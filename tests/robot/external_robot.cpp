@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <thread>
 
 #include "coplanPubSubTypes.h"
@@ -38,8 +39,14 @@ int main(int argc, char** argv) {
   DataReaderQos goal_q = DATAREADER_QOS_DEFAULT;
   goal_q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   goal_q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
-  Publisher* pub = p->create_publisher(PUBLISHER_QOS_DEFAULT);
-  Subscriber* sub = p->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  // In the agent's own partition, as coplan's agent and its robot talk.
+  const std::string partition = "coplan.agent." + std::to_string(id);
+  PublisherQos pub_q = PUBLISHER_QOS_DEFAULT;
+  SubscriberQos sub_q = SUBSCRIBER_QOS_DEFAULT;
+  pub_q.partition().push_back(partition.c_str());
+  sub_q.partition().push_back(partition.c_str());
+  Publisher* pub = p->create_publisher(pub_q);
+  Subscriber* sub = p->create_subscriber(sub_q);
   DataWriter* pose_w = pub->create_datawriter(p->create_topic("coplan/Pose", pose_t.get_type_name(), TOPIC_QOS_DEFAULT), pose_q);
   DataWriter* reading_w = pub->create_datawriter(p->create_topic("coplan/SensorReading", reading_t.get_type_name(), TOPIC_QOS_DEFAULT), reading_q);
   DataReader* goal_r = sub->create_datareader(p->create_topic("coplan/MotionGoal", goal_t.get_type_name(), TOPIC_QOS_DEFAULT), goal_q);

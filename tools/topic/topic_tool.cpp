@@ -4,6 +4,7 @@
 #include <csignal>
 #include <iostream>
 #include <thread>
+#include <type_traits>
 
 #include "coplan/json_codec.hpp"
 
@@ -23,14 +24,25 @@ wire::TopicKind Kind(const std::string& t) {
   return k;
 }
 
-// Waypoints travel in their formation's partition (qos.hpp): echo reads every formation's, pub
-// writes in the sample's formation's; other topics use the default partition.
+// Waypoints travel in their formation's partition, the robot topics in their agent's (qos.hpp):
+// echo reads every formation's and the first kMaxListedAgents agents', pub writes in the sample's
+// formation's or agent's; other topics use the default partition.
 template <class T>
 std::vector<std::string> ReadPartitions() {
-  return wire::Traits<T>::kind == wire::TopicKind::kWaypoint ? AllFormationPartitions() : std::vector<std::string>{};
+  if (wire::Traits<T>::kind == wire::TopicKind::kWaypoint) return AllFormationPartitions();
+  if (std::is_same_v<T, wire::SensorReading> || std::is_same_v<T, wire::Pose> || std::is_same_v<T, wire::MotionGoal>) return ListedAgentPartitions();
+  return {};
 }
 template <class T>
 std::vector<std::string> WritePartitions(const T&) { return {}; }
+template <class T>
+std::vector<std::string> RobotPartition(const T& s) {
+  if (s.agent_id < 0) throw InputError(std::string(wire::Traits<T>::topic) + " agent_id " + std::to_string(s.agent_id) + ": not an agent id (>= 0)");
+  return {AgentPartition(s.agent_id)};
+}
+std::vector<std::string> WritePartitions(const wire::SensorReading& s) { return RobotPartition(s); }
+std::vector<std::string> WritePartitions(const wire::Pose& s) { return RobotPartition(s); }
+std::vector<std::string> WritePartitions(const wire::MotionGoal& s) { return RobotPartition(s); }
 std::vector<std::string> WritePartitions(const wire::Waypoint& w) {
   if (w.formation_id < 0 || w.formation_id >= kMaxFormations)
     throw InputError("Waypoint formation_id " + std::to_string(w.formation_id) + ": not in 0.." + std::to_string(kMaxFormations - 1));

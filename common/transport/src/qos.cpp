@@ -47,6 +47,14 @@ std::vector<std::string> AllFormationPartitions() {
   return all;
 }
 
+std::string AgentPartition(int agent) { return "coplan.agent." + std::to_string(agent); }
+
+std::vector<std::string> ListedAgentPartitions() {
+  std::vector<std::string> all;
+  for (int a = 0; a < kMaxListedAgents; ++a) all.push_back(AgentPartition(a));
+  return all;
+}
+
 std::string InPartitions(const std::vector<std::string>& partitions) {
   if (partitions.empty()) return "";
   std::string s = " in partition " + partitions.front();

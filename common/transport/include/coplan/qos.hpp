@@ -26,6 +26,13 @@ constexpr int kMaxFormations = 64;  // the scenario refuses more (coplan-topic r
 std::string FormationPartition(int formation);  // "coplan.formation.F"
 // Every formation's partition (a reader of all formations' waypoints, as coplan-topic's).
 std::vector<std::string> AllFormationPartitions();
+// The robot stack's topics (SensorReading, Pose, MotionGoal) travel in their agent's partition:
+// agent A and its robot talk in AgentPartition(A) only, so under DDS Security (make-pki.sh) an
+// agent's identity can steer its own robot only, and a robot's write only its own agent's pose.
+std::string AgentPartition(int agent);  // "coplan.agent.A"
+// The partitions of agents 0..kMaxListedAgents-1 (what coplan-topic reads the robot topics in).
+constexpr int kMaxListedAgents = 64;
+std::vector<std::string> ListedAgentPartitions();
 // " in partition NAME" (the first, and how many more) for an endpoint's error message; "" for none.
 std::string InPartitions(const std::vector<std::string>& partitions);
 
