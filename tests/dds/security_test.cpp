@@ -218,24 +218,27 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 560 published
   // before the agent's own (a conflict: the first stands, the second is counted; the rogue one
   // is published about a second after start, step 560 comes seconds later): both counted in
-  // summary.json, and D-hat stays within the estimation tolerance of the clean run's. Then, once
-  // the run is past step 30 (its trace is written row by row), a replayed reading of step 1:
-  // stale (more than 16 steps old), refused. The publisher needs about a second to come up and
-  // match: this run has every process simulate its truth (--truth each, about 100 steps/s here)
-  // so that the 545 steps left outlast it; with the shared truth's pace (300-460 steps/s) the
-  // mission could end first and the refusal not happen (seen once).
+  // summary.json, and D-hat stays within the estimation tolerance of the clean run's. Beside
+  // them, once the run is past step 30 (its trace is written row by row), a replayed reading of
+  // step 1: stale (more than 16 steps old), refused. Each publisher needs about a second to come
+  // up and match, so the run must outlast them: every process simulates its truth (--truth each)
+  // and the run has 900 steps (about 3.5 s here; D-hat at 900 steps is within 1 % of 575's). The
+  // replay once went out after a 575-step run had ended (2.3 s), behind the other two publishers.
   std::string out2;
   fs::remove_all(base + "/conflict");  // a trace of an earlier run would read as progress
   auto early = std::async(std::launch::async, [&] {
     Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 560, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
     Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 2, "step": 20, "x_m": 1, "y_m": 1, "value": 1e300, "noise_std": 20, "valid": true}' --timeout 10)");
+  });
+  auto replay = std::async(std::launch::async, [&] {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     while (ReadCsv(base + "/conflict/trace.csv").size() < 30 && std::chrono::steady_clock::now() < deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(20));  // poll period of the trace's progress
     Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 3, "step": 1, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
   });
-  const int rc2 = ShellOut(launch + " --truth each --out " + base + "/conflict", &out2);
+  const int rc2 = ShellOut(launch + " --truth each --set time.steps=900 --out " + base + "/conflict", &out2);
   early.get();
+  replay.get();
   ASSERT_EQ(rc2, 0) << out2;
   EXPECT_NE(out2.find("coplan/Measurement sample (step 1: stale, more than 16 steps before"), std::string::npos)
       << "the replayed reading was not refused as stale: " << out2;
