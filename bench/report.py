@@ -383,7 +383,10 @@ if rob:
     w("`coplan-sim` (the simulated agents) of the same seed. Per estimator and kind over the seeds: abs(D-hat - D-hat simulated) /")
     w("D-hat simulated and the robots' final relative RMSE less the simulated agents', median / 90th percentile / worst.")
     w("paper_tol2cm: the paper's pipeline with `rls.stationary_tolerance_m = 0.02` (a robot formation holds still to its pose")
-    w("noise, never to 1e-9 m).\n")
+    w("noise, never to 1e-9 m). The identifiability test the robots needed (`SnapshotSeparatesZ`, docs/NOTES.md) leaves")
+    w("simulated formations as they were: `bench/family.py --estimators paper` re-run on the family's 24 + 24 draws and")
+    w("the 24 + 24 unseen ones gives every run's estimates and map errors identical to the tables above (only wall time")
+    w("differs).\n")
     head('estimator / robots', 'runs (failed)', 'D error vs simulated (abs): median / p90 / worst', 'final_rel - simulated: median / p90 / worst')
     for key, st in rob["stats"].items():
         d, m = st["abs_d_err_rel"], st["final_rel_minus_simulated"]
