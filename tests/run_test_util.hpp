@@ -83,4 +83,13 @@ inline std::string PrivateScenario(const std::string& name, const std::string& t
   return path;
 }
 
+// After a mission: no process of its scenario (a PrivateScenario) survived, and Fast DDS left no
+// shared-memory file (coplan runs it without SHM).
+inline void ExpectNothingLeft(const std::string& scenario) {
+  // [c] keeps the shell running pgrep from matching its own command line.
+  EXPECT_NE(Shell("pgrep -f '[c]oplan-.*" + scenario + "'"), 0) << "a process of " << scenario << " survived";
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm"))
+    EXPECT_EQ(e.path().filename().string().find("fastrtps"), std::string::npos) << e.path();
+}
+
 }  // namespace coplan::testing

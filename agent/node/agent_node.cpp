@@ -44,6 +44,9 @@ class AgentNode {
   // (k, or later when it caught up).
   int AwaitWaypoint(int k);
   void WriteLatency(const std::string& path);  // Percentile sorts the samples
+  // Whether the readings are the simulated sensor's (its noise stream to keep aligned, its truth
+  // to simulate ahead); not with a K30 or a robot's own sensor.
+  bool SimulatedReadings() const { return !k30_ && (!robot_ || robot_->simulated_sensor()); }
   bool Mine(const wire::Waypoint& x) const { return x.agent_id == id_ && InsideDomain(x.x_m, x.y_m, lx_, ly_); }
 
   Node node_;
@@ -78,11 +81,7 @@ std::unique_ptr<K30Port> OpenK30(const config::Scenario& s) {
   return std::make_unique<K30Port>(s.agent().k30().device(), std::chrono::milliseconds(static_cast<long long>(1000 * s.agent().k30().timeout_s())));
 }
 
-void PrintK30Counts(int id, const K30Port& port) {
-  const auto& c = port.counts();
-  std::cerr << "coplan-agent " << id << ": K30 readings " << c.readings << ", timeouts " << c.timeouts << ", CRC errors "
-            << c.crc_errors << ", disconnects " << c.disconnects << ", reopen failures " << c.reopen_failures << "\n";
-}
+void PrintK30Counts(int id, const K30Port& port) { std::cerr << "coplan-agent " + std::to_string(id) + ": " + K30Port::Describe(port.counts()) + "\n"; }
 
 AgentNode::AgentNode(const NodeArgs& a, int id)
     : node_(a, ParticipantName("agent", id)),
@@ -125,7 +124,8 @@ int AgentNode::Rejoin() {
     k0 = target_step;
     pos_ = Eigen::Vector2d(w.x_m, w.y_m);
     // One noise draw per step: replay the draws of the steps missed, so the stream stays aligned.
-    for (; replayed < k0; ++replayed) sensor_.Measure(pos_.x(), pos_.y(), replayed * lo_.ts_s);
+    for (; replayed < k0; ++replayed)
+      if (SimulatedReadings()) sensor_.Measure(pos_.x(), pos_.y(), replayed * lo_.ts_s);
   }
   std::cerr << "coplan-agent " << id_ << ": rejoined at step " << k0 << "\n";
   st_.health = wire::kHealthOk;
@@ -149,7 +149,8 @@ void AgentNode::AwaitPeers() {
 
 void AgentNode::CatchUp(int next, int to) {
   std::cerr << "coplan-agent " << id_ << ": fell behind at step " << next << "; rejoining at step " << to << "\n";
-  for (int j = next; j < to; ++j) sensor_.Measure(pos_.x(), pos_.y(), j * lo_.ts_s);
+  if (SimulatedReadings())
+    for (int j = next; j < to; ++j) sensor_.Measure(pos_.x(), pos_.y(), j * lo_.ts_s);
   st_.health = wire::kHealthRejoining;  // tells the fusion to wait for this agent again
   st_.step = to;
   status_->Write(st_);
@@ -260,7 +261,7 @@ int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::strin
     Measure(k);
     // The truth of the next step is simulated now, while the waypoint is awaited, not after the
     // tick (in real time that cost would fall inside the fusion's deadline).
-    if (!k30_) truth_->Prepare((k + 1) * lo_.ts_s);
+    if (SimulatedReadings()) truth_->Prepare((k + 1) * lo_.ts_s);
     k = AwaitWaypoint(k);
     if (robot_ && robot_->moves_robot()) robot_->Goal(k + 1, target_, lo_.agent_speed_m_s);  // the robot moves; its pose says where to
     else pos_ = MoveToward(pos_, target_, lo_.agent_speed_m_s, lo_.ts_s);

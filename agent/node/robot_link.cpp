@@ -126,8 +126,7 @@ RobotLink::Sample RobotLink::At(int k, const std::function<double(const Eigen::V
   s.stamp_ns = t_ns;
   double t = Seconds(t_ns);
   SampleVerdict reading = SampleVerdict::kOk;
-  const bool simulated_sensor = !readings_ && !k30_;
-  if (!simulated_sensor) {
+  if (!simulated_sensor()) {
     double v = 0, at = t;
     reading = aligner_.ReadingAt(t, &v, &at);
     if (reading == SampleVerdict::kOk) {
@@ -143,7 +142,7 @@ RobotLink::Sample RobotLink::At(int k, const std::function<double(const Eigen::V
     if (pose == SampleVerdict::kOk) s.pos = Eigen::Vector2d(x, y);
     else if (aligner_.LatestPose(&x, &y)) s.pos = Eigen::Vector2d(x, y);  // reported, not used: the reading is invalid
   }
-  if (simulated_sensor) s.value = simulated(s.pos);  // one draw per step, whatever the pose's verdict
+  if (simulated_sensor()) s.value = simulated(s.pos);  // one draw per step, whatever the pose's verdict
   counts_.reading_missing += reading == SampleVerdict::kNoSample;
   counts_.reading_stale += reading == SampleVerdict::kStale;
   counts_.pose_missing += pose == SampleVerdict::kNoSample;
@@ -183,11 +182,7 @@ void RobotLink::PrintCounts() const {
   o << "coplan-agent " << id_ << ": robot link: " << counts_.steps << " steps, " << counts_.invalid << " invalid measurements (reading missing "
     << counts_.reading_missing << ", stale " << counts_.reading_stale << "; pose missing " << counts_.pose_missing << ", stale "
     << counts_.pose_stale << "), " << counts_.refused_by_driver << " samples their driver marked invalid\n";
-  if (k30_) {
-    const auto c = k30_->counts();
-    o << "coplan-agent " << id_ << ": K30 readings " << c.readings << ", timeouts " << c.timeouts << ", CRC errors " << c.crc_errors
-      << ", disconnects " << c.disconnects << ", reopen failures " << c.reopen_failures << "\n";
-  }
+  if (k30_) o << "coplan-agent " << id_ << ": " << K30Port::Describe(k30_->counts()) << "\n";
   std::cerr << o.str();
 }
 

@@ -40,6 +40,8 @@ class RobotLink {
   Sample At(int k, const std::function<double(const Eigen::Vector2d&)>& simulated, const Eigen::Vector2d& fallback);
   bool moves_robot() const { return goals_ != nullptr; }
   bool pose_from_robot() const { return poses_ != nullptr; }
+  // agent.sensor = sim: the reading is the simulated sensor's at the robot's pose.
+  bool simulated_sensor() const { return !readings_ && !k30_; }
   // The goal of step `step` for the robot's controller (agent.motion = topic).
   void Goal(int step, const Eigen::Vector2d& target, double speed_limit_m_s);
   // Writers and readers a mission needs matched before it starts (the robot stack's).

@@ -26,13 +26,6 @@ constexpr double kD = 0.004;
 constexpr double kDTol = 0.10;  // estimation-core tolerance on D (noisy default)
 
 // No coplan process of this scenario copy is left, and Fast DDS left no shared-memory file.
-void ExpectNothingLeft(const std::string& scenario) {
-  // [c] keeps the shell running pgrep from matching its own command line.
-  EXPECT_NE(Shell("pgrep -f '[c]oplan-.*" + scenario + "'"), 0) << "a process of " << scenario << " survived";
-  for (const auto& e : std::filesystem::directory_iterator("/dev/shm"))
-    EXPECT_EQ(e.path().filename().string().find("fastrtps"), std::string::npos) << e.path();
-}
-
 // Real time on a shared 2-core machine: a scheduling stall longer than the fusion's deadline
 // (0.35 of a step after the tick) costs one reading. At rate 20 (17.5 ms) this machine, when slow
 // (coplan-sim default in 2.0 s), missed 7 to 50 readings a run even with the agents' truth

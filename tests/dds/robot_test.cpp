@@ -31,10 +31,6 @@ constexpr double kMapSlack = 0.10;       // the issue's bound: final relative RM
 const std::string kSets = " --set estimator.kind=ensemble --set time.steps=" + std::to_string(kRobotSteps);
 const std::string kRealtime = " --mode realtime --set runtime.rate=" + std::to_string(kRobotRate);
 
-void ExpectNothingLeft(const std::string& scenario) {
-  EXPECT_NE(Shell("pgrep -f '[c]oplan-.*" + scenario + "'"), 0) << "a process of " << scenario << " survived";
-}
-
 // The simulated agents' run of the same scenario (coplan-sim, lockstep): what the robots' is held to.
 nlohmann::json Reference(const std::string& sc, const std::string& dir, const std::string& sets) {
   EXPECT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + sc + " --out " + dir + "/sim" + sets), 0);

@@ -92,6 +92,11 @@ bool K30Port::Read(uint16_t* ppm) {
   }
 }
 
+std::string K30Port::Describe(const Counts& c) {
+  return "K30 readings " + std::to_string(c.readings) + ", timeouts " + std::to_string(c.timeouts) + ", CRC errors " + std::to_string(c.crc_errors) +
+         ", disconnects " + std::to_string(c.disconnects) + ", reopen failures " + std::to_string(c.reopen_failures);
+}
+
 const K30Port::Counts& K30Port::counts() const {
   counts_.crc_errors = parser_.crc_errors();
   counts_.skipped_bytes = parser_.skipped_bytes();

@@ -180,7 +180,8 @@ bool IsPowerOfTen(long long n) {
 }
 
 bool Windowed(wire::TopicKind k) {
-  return k != wire::TopicKind::kAgentStatus && k != wire::TopicKind::kSensorReading && k != wire::TopicKind::kPose;
+  if (k == wire::TopicKind::kAgentStatus) return false;
+  return wire::VisitKind(k, [](auto tag) { return wire::HasStep<decltype(tag)>::value; });  // a type without a step has no window
 }
 
 bool InsideDomain(double x, double y, double lx, double ly) {

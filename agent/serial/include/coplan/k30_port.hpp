@@ -30,6 +30,8 @@ class K30Port {
   // is no valid reply; *ppm is then untouched.
   bool Read(uint16_t* ppm);
   const Counts& counts() const;
+  // "K30 readings N, timeouts N, CRC errors N, disconnects N, reopen failures N".
+  static std::string Describe(const Counts& c);
 
  private:
   bool Open(std::string* why);
