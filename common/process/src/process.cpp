@@ -2,11 +2,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "coplan/line_output.hpp"
+
 #include <iostream>
 
 namespace coplan {
 
 int RunMain(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+  const ScopedLineOutput whole_lines;  // processes sharing a terminal never split each other's lines
   app.set_version_flag("--version", std::string(app.get_name()) + " " + COPLAN_VERSION);
   try {
     app.parse(argc, argv);
