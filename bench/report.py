@@ -291,8 +291,9 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         w("must not go negative); err/std is the RMS over draws of (estimate - truth) / reported std per term (1 =")
         w("honest).\n")
     else:
-        w("noise). The estimators' settings were chosen on the draws above and on seeds 3001..; these draws were")
-        w("run once, after, to check that the figures hold on draws not looked at before. Columns as above.\n")
+        w("noise). The ensemble's localisation and theta relaxation (docs/NOTES.md, defaults) were chosen on seeds")
+        w("3001.. and 7001.. alone; these draws, like those above, were run after the choice to check it (both sets")
+        w("were seen in an earlier round, with the earlier settings: then v p90 0.56 here). Columns as above.\n")
     family_table(fam)
 rtm = load_optional("realtime_misses.json")
 if rtm:

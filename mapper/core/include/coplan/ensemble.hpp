@@ -74,11 +74,11 @@ struct EnsembleOptions {
   double blob_sigma_min_m = 0.15, blob_sigma_max_m = 0.5;           // uniform
   // Gaspari-Cohn support radius (weight 0 beyond), m: wide enough that the field update stays
   // coherent over the plume, else v absorbs each reading's misfit (docs/NOTES.md, defaults).
-  double localisation_m = 2.0;
+  double localisation_m = 4.0;
   double rtps_field = 0.5;         // RTPS factor of the field rows, [0, 1]
-  // RTPS factor of the theta rows, [0, 1]: without it the reported v std is too small
-  // (docs/NOTES.md, defaults).
-  double rtps_theta = 0.2;
+  // RTPS factor of the theta rows, [0, 1]: larger reports a larger theta std (docs/NOTES.md,
+  // defaults: 0.1 makes error / std about 1 over the family).
+  double rtps_theta = 0.1;
   double gate_sigma = 5.0;         // innovation gate, predicted sigmas; 0 = off
   bool nonnegative = true;         // the field is an excess over ambient: clip the output mean
   double divergence_nis = 4.0;     // running NIS above this = divergence
