@@ -5,9 +5,12 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "coplan/ensemble.hpp"
+#include "coplan/grid.hpp"
+#include "coplan/spline.hpp"
 
 namespace coplan {
 namespace {
@@ -229,6 +232,101 @@ TEST(Ensemble, OutputOfAnExcessFieldIsNeverBelowAmbientButMembersAreNotClipped) 
   EXPECT_DOUBLE_EQ(en.state()(11, 0), 350.0);
 }
 
+// A continuous release (a leak) at an unknown place, on for the first 60 s of a 120 s record, in
+// a walled box with D = 0.004: the truth is the box's finite-difference solution with the source
+// inside every sub-step (the estimator adds it once per step: not the same discretisation), read
+// by 9 fixed sensors with noise. With release rows the ensemble finds the release and its rate and
+// maps the plume; without them (its prior of blobs anywhere) it cannot create the mass.
+struct LeakRun {
+  double map_rmse = 0;  // over the grid at the end, units
+  EnsembleEstimator::Release release;
+  double rate_mid = 0;  // the rate estimate at 50 s, while the release is on
+};
+
+constexpr double kLeakX = 1.3, kLeakY = 2.1, kLeakRate = 200.0, kLeakSigma = 0.2;  // m, units/s, m
+
+LeakRun RunLeak(bool release_rows) {
+  EnsembleOptions o = Small(80, 24);
+  o.localisation_m = 4.0;
+  o.rtps_field = 0.5;
+  o.rtps_theta = 0.1;
+  if (release_rows) {
+    o.blobs_max = 0;
+    o.release_rate_std = 300.0;
+    o.release_rate_walk = 10.0;
+    o.release_sigma_m = kLeakSigma;
+  } else {
+    o.blobs_max = 2;
+  }
+  EnsembleEstimator en(o);
+  const GridGeometry& g = o.grid;
+  ModelOperator op;
+  op.terms = {Term::kLap};
+  op.theta = {0.004};
+  std::vector<double> z(static_cast<size_t>(g.size()), 0.0), scratch, source(z.size(), 0.0);
+  for (int j = 1; j < g.ny - 1; ++j)
+    for (int i = 1; i < g.nx - 1; ++i) {
+      const double dx = g.x(i) - kLeakX, dy = g.y(j) - kLeakY;
+      source[static_cast<size_t>(j * g.nx + i)] = kLeakRate * std::exp(-(dx * dx + dy * dy) / (2 * kLeakSigma * kLeakSigma));
+    }
+  const std::vector<double> none(z.size(), 0.0);
+  GaussianStream noise(3);
+  LeakRun out;
+  for (int k = 0; k < 120; ++k) {
+    std::vector<EnsembleEstimator::Reading> rs;
+    for (double sx : {0.9, 1.75, 2.6})
+      for (double sy : {0.9, 1.75, 2.6}) rs.push_back({sx, sy, CatmullRomProbe(g, z, sx, sy).z + 10.0 * noise.Next(), 10.0});
+    en.Analyse(rs);
+    en.Forecast();
+    if (k == 50) out.rate_mid = en.release().rate;
+    const int n = 20;  // 0.05 s sub-steps: far inside the stability limit at D = 0.004
+    ExplicitSteps(g, op, 1.0 / n, n, k < 60 ? &source : &none, &z, &scratch);
+  }
+  std::vector<double> mean;
+  en.MapOn(g, &mean, nullptr);
+  double se = 0;
+  for (size_t c = 0; c < z.size(); ++c) se += (mean[c] - z[c]) * (mean[c] - z[c]);
+  out.map_rmse = std::sqrt(se / static_cast<double>(z.size()));
+  out.release = en.release();
+  return out;
+}
+
+TEST(Ensemble, AContinuousReleaseIsFoundAndMapped) {
+  const LeakRun with = RunLeak(true), without = RunLeak(false);
+  std::printf("[ figures  ] release at (%.3f, %.3f) m +- (%.3f, %.3f), rate at 50 s %.1f, at the end %.1f; map RMSE %.2f (without release rows %.2f)\n",
+              with.release.x_m, with.release.y_m, with.release.x_std, with.release.y_std, with.rate_mid, with.release.rate,
+              with.map_rmse, without.map_rmse);
+  // Where: within 0.1 m, half the release's sigma (the sensors are 0.85 m apart; measured 3 mm).
+  EXPECT_LT(std::hypot(with.release.x_m - kLeakX, with.release.y_m - kLeakY), 0.1)
+      << with.release.x_m << ", " << with.release.y_m;
+  // How much, while it is on: within 20 % (the rate is a random walk of 10 units/s per sqrt(s)
+  // and the sensors see the release only through the plume's spread; measured 0.4 %).
+  EXPECT_NEAR(with.rate_mid, kLeakRate, 0.2 * kLeakRate);
+  // Off by the end: the random walk lets the rate fall once the readings stop rising.
+  EXPECT_LT(with.release.rate, 0.2 * kLeakRate);
+  // The map: a tenth of the error without release rows (measured 1.3 against 179 units).
+  EXPECT_LT(with.map_rmse, 0.1 * without.map_rmse) << with.map_rmse << " vs " << without.map_rmse;
+  EnsembleEstimator plain(Small(20));
+  EXPECT_FALSE(plain.has_release());
+  EXPECT_EQ(plain.state().rows(), Small(20).grid.size() + 1);  // no release rows unless asked for
+}
+
+// v's random walk: without readings, each v row's spread grows as sqrt(prior^2 + k w^2 ts).
+TEST(Ensemble, AVelocityWalkWidensTheSpreadAsItShould) {
+  EnsembleOptions o = Small(2000, 8);
+  o.terms = {Term::kLap, Term::kZx, Term::kZy};
+  o.v_walk_m_s = 0.002;
+  EnsembleEstimator en(o);
+  const int nc = o.grid.size();
+  for (int k = 0; k < 25; ++k) en.Forecast();
+  for (int t = 1; t <= 2; ++t) {
+    const auto u = en.state().row(nc + t);
+    const double sd = std::sqrt((u.array() - u.mean()).square().sum() / (o.members - 1));
+    const double want = std::sqrt(o.v_std_m_s * o.v_std_m_s + 25 * o.v_walk_m_s * o.v_walk_m_s);
+    EXPECT_NEAR(sd, want, 4 * want / std::sqrt(2.0 * o.members)) << "term " << t;  // 4 sampling sds of a sd
+  }
+}
+
 TEST(Ensemble, OptionsRefuseUnsupportedTermsAndNonsense) {
   EnsembleOptions o = Small(20);
   std::string why;
@@ -244,6 +342,17 @@ TEST(Ensemble, OptionsRefuseUnsupportedTermsAndNonsense) {
   EXPECT_FALSE(o.IsValid(&why));
   o = Small(2);
   EXPECT_FALSE(o.IsValid(&why));
+  o = Small(20);
+  o.release_rate_std = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("release_rate_std"), std::string::npos) << why;
+  o = Small(20);
+  o.release_sigma_m = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o = Small(20);
+  o.v_walk_m_s = NAN;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("v_walk_m_s"), std::string::npos) << why;
 }
 
 }  // namespace

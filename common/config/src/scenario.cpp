@@ -717,6 +717,11 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   e.rtps_theta = en.rtps_theta();
   e.gate_sigma = en.gate_sigma();
   e.nonnegative = en.nonnegative();
+  e.release_rate_std = en.release_rate_std();
+  e.release_rate_walk = en.release_rate_walk();
+  e.release_sigma_m = en.release_sigma_m();
+  e.release_position_walk_m = en.release_position_walk_m();
+  e.v_walk_m_s = en.v_walk_m_s();
   return o;
 }
 

@@ -69,7 +69,14 @@ void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s) {
 }
 
 void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {
-  if (const EnsembleEstimator* en = m.ensemble()) AppendEnsembleStatus(en->status(), s);
+  if (const EnsembleEstimator* en = m.ensemble()) {
+    AppendEnsembleStatus(en->status(), s);
+    if (en->has_release()) {
+      const EnsembleEstimator::Release r = en->release();
+      AppendCounters("ensemble_release_",
+                     {{"rate", r.rate}, {"rate_std", r.rate_std}, {"x_m", r.x_m}, {"x_std", r.x_std}, {"y_m", r.y_m}, {"y_std", r.y_std}}, s);
+    }
+  }
   if (const SourceEstimator* so = m.source()) {
     AppendSourceStatus(so->status(), s);
     const std::string w = so->FitWarning();

@@ -59,6 +59,11 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return Invalid(error, "divergence_nis must be > 1");
   if (nis_window < 1 || nis_window > 1000000) return Invalid(error, "nis_window must be in [1, 1e6]");
   if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return Invalid(error, "collapse_ratio must be in [0, 1)");
+  if (!(release_rate_std >= 0) || !std::isfinite(release_rate_std)) return Invalid(error, "release_rate_std must be finite and >= 0");
+  if (!(release_rate_walk >= 0) || !std::isfinite(release_rate_walk)) return Invalid(error, "release_rate_walk must be finite and >= 0");
+  if (!posf(release_sigma_m)) return Invalid(error, "release_sigma_m must be finite and > 0");
+  if (!(v_walk_m_s >= 0) || !std::isfinite(v_walk_m_s)) return Invalid(error, "v_walk_m_s must be finite and >= 0");
+  if (!(release_position_walk_m >= 0) || !std::isfinite(release_position_walk_m)) return Invalid(error, "release_position_walk_m must be finite and >= 0");
   return true;
 }
 
@@ -73,9 +78,10 @@ EnsembleEstimator::EnsembleEstimator(const EnsembleOptions& o) : o_(o), rng_(o.s
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument("ensemble: " + why);
   p_ = static_cast<int>(o_.terms.size());
+  r_ = o_.release_rate_std > 0 ? 3 : 0;
   const GridGeometry& g = o_.grid;
   const int nc = g.size(), n = o_.members;
-  x_.resize(nc + p_, n);
+  x_.resize(nc + p_ + r_, n);
   // Initial members: ambient + 1..blobs_max blobs; theta from the prior. Draw order fixed
   // (member by member) so a seed fixes every bit.
   const double lx = g.x(g.nx - 1), ly = g.y(g.ny - 1);
@@ -99,6 +105,11 @@ EnsembleEstimator::EnsembleEstimator(const EnsembleOptions& o) : o_(o), rng_(o.s
         case Term::kZ: x_(nc + t, m) = o_.decay_std_1_s * z; break;
         default: x_(nc + t, m) = o_.v_std_m_s * z; break;
       }
+    }
+    if (r_ > 0) {  // drawn after theta: without a release every draw is as before
+      x_(nc + p_, m) = o_.release_rate_std * std::abs(rng_.Next());
+      x_(nc + p_ + 1, m) = g.x(1) + (g.x(g.nx - 2) - g.x(1)) * rng_.Uniform();
+      x_(nc + p_ + 2, m) = g.y(1) + (g.y(g.ny - 2) - g.y(1)) * rng_.Uniform();
     }
   }
   member_.resize(static_cast<size_t>(nc));
@@ -152,7 +163,59 @@ void EnsembleEstimator::Forecast() {
     ExplicitSteps(g, run, o_.ts_s / n, n, nullptr, &member_, &scratch_);
     for (int c = 0; c < nc; ++c) x_(c, m) = member_[static_cast<size_t>(c)];
   }
+  if (r_ > 0) AddRelease();
+  if (o_.v_walk_m_s > 0) {  // a flow that changes over the mission (a room's air): v drifts
+    const double w = o_.v_walk_m_s * std::sqrt(o_.ts_s);
+    for (int t = 0; t < p_; ++t)
+      if (o_.terms[static_cast<size_t>(t)] == Term::kZx || o_.terms[static_cast<size_t>(t)] == Term::kZy)
+        for (int m = 0; m < o_.members; ++m) x_(nc + t, m) += w * rng_.Next();
+  }
   RepairNonFinite();
+}
+
+void EnsembleEstimator::AddRelease() {
+  const GridGeometry& g = o_.grid;
+  const int nc = g.size(), rq = nc + p_;
+  const double sig = o_.release_sigma_m, reach = 4 * sig, inv2s2 = 1.0 / (2 * sig * sig);
+  for (int m = 0; m < o_.members; ++m) {
+    // The centre used clamped to the interior, like theta to its box (the state row is not).
+    const double q = x_(rq, m);
+    const double cx = std::min(std::max(x_(rq + 1, m), g.x(1)), g.x(g.nx - 2));
+    const double cy = std::min(std::max(x_(rq + 2, m), g.y(1)), g.y(g.ny - 2));
+    if (!(q > 0) || !std::isfinite(cx) || !std::isfinite(cy)) continue;
+    // Interior nodes within 4 sigma of the centre (beyond, the Gaussian is below 3.4e-4 of q).
+    const int i0 = std::max(1, static_cast<int>(std::floor((cx - reach - g.x0) / g.dx)));
+    const int i1 = std::min(g.nx - 2, static_cast<int>(std::ceil((cx + reach - g.x0) / g.dx)));
+    const int j0 = std::max(1, static_cast<int>(std::floor((cy - reach - g.y0) / g.dy)));
+    const int j1 = std::min(g.ny - 2, static_cast<int>(std::ceil((cy + reach - g.y0) / g.dy)));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double dx = g.x(i) - cx, dy = g.y(j) - cy;
+        x_(j * g.nx + i, m) += o_.ts_s * q * std::exp(-(dx * dx + dy * dy) * inv2s2);
+      }
+  }
+  const double walk = o_.release_rate_walk * std::sqrt(o_.ts_s), pwalk = o_.release_position_walk_m * std::sqrt(o_.ts_s);
+  if (walk > 0)
+    for (int m = 0; m < o_.members; ++m) x_(rq, m) += walk * rng_.Next();
+  if (pwalk > 0)
+    for (int m = 0; m < o_.members; ++m) {
+      x_(rq + 1, m) += pwalk * rng_.Next();
+      x_(rq + 2, m) += pwalk * rng_.Next();
+    }
+}
+
+EnsembleEstimator::Release EnsembleEstimator::release() const {
+  Release r;
+  if (r_ == 0) return r;
+  const int rq = o_.grid.size() + p_, n = o_.members;
+  const Eigen::ArrayXd q = x_.row(rq).transpose().array().max(0.0);
+  r.rate = q.mean();
+  r.rate_std = std::sqrt((q - r.rate).square().sum() / (n - 1));
+  r.x_m = x_.row(rq + 1).mean();
+  r.x_std = SampleSd(x_.row(rq + 1), n);
+  r.y_m = x_.row(rq + 2).mean();
+  r.y_std = SampleSd(x_.row(rq + 2), n);
+  return r;
 }
 
 void EnsembleEstimator::RepairNonFinite() {
@@ -238,7 +301,7 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
       const double rho = Localisation(c, r.x, r.y);
       if (rho > 0) update_row(c, rho);
     }
-  for (int t = 0; t < p_; ++t) update_row(g.size() + t, 1.0);
+  for (int t = 0; t < p_ + r_; ++t) update_row(g.size() + t, 1.0);  // theta and the release: not localised
   ++status_.assimilated;
   const double w = 1.0 / std::min<long long>(status_.assimilated, o_.nis_window);
   status_.nis_mean += w * (nis - status_.nis_mean);
@@ -250,8 +313,8 @@ void EnsembleEstimator::ApplySpreadRules(const Eigen::VectorXd& prior_sd) {
     auto xr = x_.row(row);
     const double mean = xr.mean();
     const double sa = SampleSd(xr, n);
-    const bool is_theta = row >= nc;
-    const double rtps = is_theta ? o_.rtps_theta : o_.rtps_field;
+    const bool is_theta = row >= nc && row < nc + p_;
+    const double rtps = row >= nc ? o_.rtps_theta : o_.rtps_field;  // the release's rows as theta's
     double scale = 1.0;
     if (sa > 0 && rtps > 0) scale = 1.0 + rtps * (prior_sd(row) - sa) / sa;
     if (is_theta) {

@@ -84,6 +84,20 @@ struct EnsembleOptions {
   double divergence_nis = 4.0;     // running NIS above this = divergence
   int nis_window = 100;            // readings in the running NIS mean
   double collapse_ratio = 0.03;    // predicted-reading sd below this x noise sd = collapse
+  // A continuous release at an unknown place (a leak, a burner: the recorded lab plume grows for a
+  // minute before it decays), on when release_rate_std > 0: three more state rows, the rate q
+  // (field units per s at the release's centre; prior half-normal of sd release_rate_std, then a
+  // random walk of release_rate_walk per sqrt(s), so it can start and stop; the forecast uses it
+  // clipped at >= 0) and the centre (prior uniform over the domain), which every member carries:
+  //   (1') z <- z + ts max(q, 0) exp(-|r - c|^2 / (2 release_sigma^2))   after each forecast.
+  // The release rows are relaxed like theta's (rtps_theta) and are not part of theta.
+  double release_rate_std = 0.0;   // units/s; 0 = no release rows
+  double release_rate_walk = 0.0;  // units/s per sqrt(s)
+  double release_sigma_m = 0.15;   // m
+  // A random walk of each advection component, m/s per sqrt(s): for a flow that changes over the
+  // mission (0 = v constant, as the PDE has it).
+  double v_walk_m_s = 0.0;
+  double release_position_walk_m = 0.0;  // random walk of the centre, m per sqrt(s) (keeps its spread)
   bool IsValid(std::string* error) const;
 };
 
@@ -100,6 +114,11 @@ class EnsembleEstimator : public ReadingEstimator {
     long long collapsed_steps = 0;     // steps whose predicted-reading spread was below collapse
     double nis_mean = 1.0;             // running normalised innovation squared (1 when consistent)
     int last_substeps_max = 0;         // largest member sub-step count in the last forecast
+  };
+  // The release's rate (clipped at 0 member by member, as the forecast uses it) and centre:
+  // member mean and sd (release_rate_std > 0 only).
+  struct Release {
+    double rate = 0, rate_std = 0, x_m = 0, x_std = 0, y_m = 0, y_std = 0;
   };
 
   explicit EnsembleEstimator(const EnsembleOptions& o);
@@ -122,10 +141,12 @@ class EnsembleEstimator : public ReadingEstimator {
   ThetaVec theta() const override;
   ThetaMat theta_covariance() const override;
   const Status& status() const { return status_; }
+  bool has_release() const { return r_ > 0; }
+  Release release() const;
   const EnsembleOptions& options() const { return o_; }
   int members() const { return o_.members; }
   int cells() const { return o_.grid.size(); }
-  // Row-major state: rows = cells then theta parameters (u), columns = members.
+  // Row-major state: rows = cells, theta parameters (u), the release's rows; columns = members.
   using StateMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const StateMatrix& state() const { return x_; }
   // Replaces the ensemble (tests, warm starts); false if the shape does not match.
@@ -138,11 +159,13 @@ class EnsembleEstimator : public ReadingEstimator {
   void RepairNonFinite();
   void ApplySpreadRules(const Eigen::VectorXd& prior_sd);
   double Localisation(int cell, double x, double y) const;
+  void AddRelease();  // (1') and the rate's random walk
   // Member mean of every field node, computed once per state (Probe and MapOn share it).
   const std::vector<double>& FieldMean() const;
 
   EnsembleOptions o_;
   int p_ = 0;  // theta parameters
+  int r_ = 0;  // release rows (rate, x, y) after theta's, 0 or 3
   StateMatrix x_;
   GaussianStream rng_;
   Status status_;
