@@ -4,7 +4,8 @@
 // D and v that lies in how the plume moves and spreads over the record reaches theta through
 // the ensemble's cross-covariances (state augmentation: Anderson 2001; Evensen 2009, ch. 9).
 //
-//   state x = [ z(node 0..n_c-1) ; u ],  u_i = log D (term lap), u_i = theta_i (other terms)
+//   state x = [ z(node 0..n_c-1) ; u ; (q, c_x, c_y) ],  u_i = log D (term lap), u_i = theta_i
+//   (other terms); the release's rate and centre only with release_rate_std > 0 (1' below)
 //   (1) forecast: every member  z <- z + ts sum_i theta_i(u) phi_i(z)   (explicit sub-steps,
 //       Dirichlet ambient walls; theta_i(u) clamped to the physical box for the step only)
 //   (2) analysis, one raw reading y at r with noise sigma at a time (serial square-root EnKF,
