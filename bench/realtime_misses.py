@@ -10,7 +10,8 @@ raw readings), the estimates and parameters it missed, the waypoints the agents 
 lockstep coplan-sim one (a realtime run that missed nothing computes the same numbers).
 With --consensus the fusion is the agents' consensus (ring, L = 3, one share per agent): each run
 also gives the consensus messages the shares expected and missed (share_agent_<id>.json), and the
-figures are the missed share's median, 90th percentile and worst over the runs."""
+figures are the missed share's median, 90th percentile and worst over the runs, and the largest
+relative difference of a share's final D-hat from the shares' mean, worst over the runs."""
 import argparse, glob, json, os, subprocess, sys, tempfile
 
 from family import pct
@@ -39,6 +40,10 @@ def consensus_counts(out, row):
     row["consensus_messages_expected"] = sum(x["consensus_messages_expected"] for x in shares)
     row["consensus_messages_missed"] = sum(x["consensus_messages_missed"] for x in shares)
     row["consensus_missed_share"] = row["consensus_messages_missed"] / max(1, row["consensus_messages_expected"])
+    # How far the shares' final D-hat are apart: largest |D_i - mean| / mean.
+    d = [x["theta"]["lap"] for x in shares]
+    mean = sum(d) / len(d)
+    row["share_disagreement_d"] = max(abs(v - mean) for v in d) / mean
 
 
 def main():

@@ -315,13 +315,17 @@ if rtc and rtc.get("consensus_missed_share"):
     w("## Consensus in real time at rate 20 (`bench/realtime_misses.py --consensus`)\n")
     w(f"{rtc['runs']} realtime runs of default.json with the consensus filter (ring, L = 3, one share per agent; {rtc['dds']}),")
     w("each in its own network namespace on this 2-core machine: the share of the consensus messages that missed their")
-    w("exchange's deadline (left out and counted), over the runs; and what the mission missed, totals.\n")
-    head('estimator', 'runs ok', 'messages missed: median / p90 / worst', 'readings / waypoints missed', 'agents lost')
+    w("exchange's deadline (left out and counted), over the runs; what the mission missed, totals; and how far apart")
+    w("the shares end: the largest |D_i - mean| / mean of the shares' final D-hat, worst run.\n")
+    head('estimator', 'runs ok', 'messages missed: median / p90 / worst', 'readings / waypoints missed', 'agents lost',
+         "shares' D-hat apart")
     for est, st in rtc["consensus_missed_share"].items():
         ok = [r for r in rtc["estimators"][est] if "failed" not in r]
         tot = lambda k: f"{sum(r[k] for r in ok):g}"
+        apart = [r["share_disagreement_d"] for r in ok if "share_disagreement_d" in r]
         w(f"| {est} | {len(ok)} of {len(rtc['estimators'][est])} | {100 * st['median']:.2f} % / {100 * st['p90']:.2f} % / {100 * st['worst']:.2f} % | "
-          f"{tot('missing_readings')} / {tot('agent_missed_waypoints')} | {tot('lost_agents')} |")
+          f"{tot('missing_readings')} / {tot('agent_missed_waypoints')} | {tot('lost_agents')} | "
+          + (f"{100 * max(apart):.2f} % |" if apart else "- |"))
 sht = load_optional("shared_truth.json")
 if sht:
     w("")

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <vector>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -168,6 +169,11 @@ constexpr double kConsensusRtRate = 20;
 constexpr double kMaxMissedConsensusShare = 0.25;
 constexpr double kFinalRelSlack = 0.05;            // the bound against the lockstep run
 constexpr double kDTolAfterRestart = 0.15;         // the bound with an agent killed and restarted
+// The shares' final D-hat, largest |D_i - mean| / mean over the shares that ran the whole mission:
+// a tenth of the D tolerance (measured 0.1 % on both vendors, and among the survivors of a kill).
+// A restarted share starts a fresh identifier at its rejoin and is only printed (31 % off at
+// 300 of 575 steps: catching up a neighbour's identifier is not built).
+constexpr double kShareDisagreement = 0.01;
 
 TEST_P(ConsensusRealtime, MatchesLockstepCountsMissesAndTakesBackARestartedAgent) {
   const RtConsensusCase c = GetParam();
@@ -188,8 +194,15 @@ TEST_P(ConsensusRealtime, MatchesLockstepCountsMissesAndTakesBackARestartedAgent
   const double d = s["theta"]["lap"]["estimate"];
   EXPECT_LE(std::abs(d - kD) / kD, c.kill ? kDTolAfterRestart : kDTol) << d;
   double expected = 0, missed = 0;
+  std::vector<double> whole_mission;  // final D-hat of the shares that ran every step
+  double restarted = NAN;
   for (int id = 0; id < 4; ++id) {
     const auto share = ReadJson(dir + "/rt/share_agent_" + std::to_string(id) + ".json");
+    const double di = share["theta"]["lap"].get<double>();
+    if (c.kill && id == 2)
+      restarted = di;
+    else
+      whole_mission.push_back(di);
     expected += share["consensus_messages_expected"].get<double>();
     missed += share["consensus_messages_missed"].get<double>();
     EXPECT_LE(share["consensus_messages_missed"].get<double>(), share["consensus_messages_expected"].get<double>()) << "agent " << id;
@@ -199,6 +212,12 @@ TEST_P(ConsensusRealtime, MatchesLockstepCountsMissesAndTakesBackARestartedAgent
               c.dds.c_str(), d, ref["theta"]["lap"]["estimate"].get<double>(), s["rmse"]["final_rel"].get<double>(),
               ref["rmse"]["final_rel"].get<double>(), missed, expected);
   EXPECT_GT(expected, 0);
+  double mean = 0, spread = 0;
+  for (double v : whole_mission) mean += v / static_cast<double>(whole_mission.size());
+  for (double v : whole_mission) spread = std::max(spread, std::abs(v - mean) / mean);
+  std::printf("[ figures  ] shares' final D-hat within %.2f %% of their mean%s\n", 100 * spread,
+              c.kill ? (", the restarted share's " + std::to_string(restarted)).c_str() : "");
+  EXPECT_LE(spread, kShareDisagreement);
   if (!c.kill) {
     EXPECT_LE(s["rmse"]["final_rel"].get<double>(), ref["rmse"]["final_rel"].get<double>() + kFinalRelSlack);
     EXPECT_LT(missed, kMaxMissedConsensusShare * expected);
