@@ -246,7 +246,10 @@ int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::strin
   if (lo_.consensus && rejoin && !node_.realtime())
     throw InputError("--rejoin: not supported in lockstep consensus mode (a share cannot catch up its neighbours' history)");
   const int k0 = rejoin ? Rejoin() : 0;
-  if (lo_.consensus) consensus_ = std::make_unique<ConsensusLink>(node_, id_, me_);
+  if (lo_.consensus) {
+    consensus_ = std::make_unique<ConsensusLink>(node_, id_, me_);
+    if (rejoin) consensus_->Rejoined(k0);
+  }
   AwaitPeers();
   for (int k = k0; k < lo_.steps; ++k) {
     if (node_.realtime()) {

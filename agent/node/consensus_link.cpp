@@ -159,7 +159,32 @@ void ConsensusLink::ResendLoop() {
     for (const auto& m : sent_) out_->Write(m);
 }
 
+void ConsensusLink::Rejoined(int k0) {
+  rejoined_at_ = k0;
+  rejoin_par_ = node_.dds().CreateReader<wire::Parameters>();
+}
+
+void ConsensusLink::AdoptFormationTheta(int k) {
+  const int f = me_.formation, k0 = rejoined_at_;
+  wire::Parameters p;
+  // Only what the others published before this agent was back (its own share may publish after).
+  if (!rejoin_par_->TakeIf(&p, std::chrono::milliseconds(0),
+                           [&](const wire::Parameters& x) { return x.formation_id == f && x.step < k0 && x.valid; })) {
+    rejoin_par_->Discard([&](const wire::Parameters& x) { return x.formation_id != f || x.step >= k0; });
+    return;
+  }
+  ThetaVec theta;
+  ThetaMat cov;
+  if (FromWire(p, &theta, &cov) && share_.Adopt(theta, cov)) {
+    std::cerr << "coplan-agent " << id_ << ": adopted the formation's theta-hat of step " << p.step << " at step " << k << "\n";
+  } else {
+    std::cerr << "coplan-agent " << id_ << ": the formation's theta-hat of step " << p.step << " is not usable; identifying afresh\n";
+  }
+  rejoin_par_.reset();
+}
+
 void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading) {
+  if (rejoin_par_) AdoptFormationTheta(k);
   // Real time, where an agent can come back: the live count is recounted every step (this
   // agent's own view, then the least any neighbour reports within the step's exchanges: nine
   // hops at L = 3, more than a formation's diameter). Lockstep keeps the least ever seen.

@@ -22,6 +22,10 @@ class ConsensusLink {
   ~ConsensusLink();
   // Step k with this agent's position and reading.
   void Step(int k, const Eigen::Vector2d& position, double reading);
+  // This agent came back at step k0 (real time, --rejoin): its share starts afresh and adopts
+  // the formation's theta-hat as published before k0 (Parameters keep their latest sample for a
+  // late reader), so its identifier does not restart from the prior.
+  void Rejoined(int k0);
   // Local fallback for the planner: a shadow of the formation's planner, fed every step with this
   // share's estimate and the mapper's latest probe; returns this agent's waypoint for k+1 (the
   // planner's own, when the planner process is alive, for the agent of slot 0).
@@ -77,6 +81,9 @@ class ConsensusLink {
   std::unique_ptr<Writer<wire::CenterEstimate>> est_;
   std::unique_ptr<Writer<wire::Parameters>> par_;
   std::unique_ptr<Reader<wire::MapProbe>> probe_;
+  std::unique_ptr<Reader<wire::Parameters>> rejoin_par_;  // until the formation's theta-hat is adopted
+  int rejoined_at_ = -1;
+  void AdoptFormationTheta(int k);
   std::unique_ptr<FormationPlanner> shadow_;
   wire::MapProbe last_probe_;
   std::vector<Eigen::Vector2d> shadow_wps_;

@@ -36,6 +36,42 @@ TEST(Rls, ExactLinearDataGivesExactParameters) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(rls.theta()(i), th[i], kTol);
 }
 
+// A rejoining share adopts another identifier's estimate: with no rows of its own (and a weak
+// prior) it reports that estimate and its covariance; its own rows then combine with it as with
+// the other's rows (the information adds); bad estimates are refused and change nothing.
+TEST(Rls, AnAdoptedEstimateIsTakenAsInformationAndBadOnesAreRefused) {
+  const std::vector<Term> terms = {Term::kLap, Term::kZx};
+  RlsOptions o;
+  o.prior_std = {1e3, 1e3};  // weak prior: its pull is ~1e-6 of the adopted information
+  o.bias_compensation = false;
+  const double th[] = {0.004, -0.003};
+  // Reference: one identifier over all 200 rows; the rejoiner adopts the first 100's estimate.
+  Rls all(terms, o), first(terms, o), rejoiner(terms, o);
+  GaussianStream g(9);
+  std::vector<RlsRow> rows;
+  for (int k = 0; k < 200; ++k) {
+    const std::vector<double> phi = {100 * g.Next(), 50 * g.Next()};
+    rows.push_back(Row(phi, th[0] * phi[0] + th[1] * phi[1] + 1e-4 * g.Next(), 0.0, 1e-8));
+  }
+  for (int k = 0; k < 200; ++k) all.Update(rows[k]);
+  for (int k = 0; k < 100; ++k) first.Update(rows[k]);
+  ASSERT_TRUE(rejoiner.AddPrior(first.theta(), first.covariance()));
+  constexpr double kRel = 1e-6;  // the weak prior's share of the information
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(rejoiner.theta()(i), first.theta()(i), kRel * std::abs(first.theta()(i)));
+    EXPECT_NEAR(rejoiner.covariance()(i, i), first.covariance()(i, i), kRel * first.covariance()(i, i));
+  }
+  for (int k = 100; k < 200; ++k) rejoiner.Update(rows[k]);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(rejoiner.theta()(i), all.theta()(i), 1e-3 * std::abs(all.theta()(i)));
+  const ThetaVec before = rejoiner.theta();
+  ThetaMat bad = first.covariance();
+  bad(0, 0) = -1;
+  EXPECT_FALSE(rejoiner.AddPrior(first.theta(), bad));
+  EXPECT_FALSE(rejoiner.AddPrior(ThetaVec::Constant(2, NAN), first.covariance()));
+  EXPECT_FALSE(rejoiner.AddPrior(ThetaVec::Zero(3), ThetaMat::Identity(3, 3)));
+  EXPECT_EQ(rejoiner.theta(), before);
+}
+
 TEST(Rls, BiasCompensationRemovesTheErrorsInVariablesBias) {
   // y = theta * phi_true + e, regressor observed with noise of known variance:
   // plain LS converges to theta * var(phi)/(var(phi)+var(noise)) = theta/2 here.

@@ -151,8 +151,9 @@ INSTANTIATE_TEST_SUITE_P(Agents, ConsensusKill, ::testing::Values(0, 2), [](cons
 // is left out and counted. At rate 20 (the rate; each exchange has 1.9 ms), D-hat within
 // the central tolerance of the truth, the final map within 0.05 of the lockstep consensus run's
 // (coplan-sim), misses counted and not a quarter of the messages (kMaxMissedConsensusShare). With agent 2 killed at step 143 and
-// restarted at 300 (it joins at the clock's step with a fresh share), the run finishes with it
-// back and D-hat within 15 %.
+// restarted at 300 (it joins at the clock's step with a fresh share that adopts the formation's
+// theta-hat), the run finishes with it back and D-hat within 15 %. The shares end within a stated
+// disagreement of each other.
 struct RtConsensusCase {
   std::string dds;
   int steps;
@@ -171,9 +172,11 @@ constexpr double kFinalRelSlack = 0.05;            // the issue's bound against 
 constexpr double kDTolAfterRestart = 0.15;         // the bound with an agent killed and restarted
 // The shares' final D-hat, largest |D_i - mean| / mean over the shares that ran the whole mission:
 // a tenth of the D tolerance (measured 0.1 % on both vendors, and among the survivors of a kill).
-// A restarted share starts a fresh identifier at its rejoin and is only printed (31 % off at
-// 300 of 575 steps: catching up a neighbour's identifier is not built).
 constexpr double kShareDisagreement = 0.01;
+// A restarted share adopts the formation's theta-hat published before its return, then adds its
+// own rows: its final D-hat against the survivors' mean (measured 0.5 %; 27 % before it adopted,
+// identifying afresh from step 300 of 575).
+constexpr double kRestartedShareDisagreement = 0.02;
 
 TEST_P(ConsensusRealtime, MatchesLockstepCountsMissesAndTakesBackARestartedAgent) {
   const RtConsensusCase c = GetParam();
@@ -225,6 +228,8 @@ TEST_P(ConsensusRealtime, MatchesLockstepCountsMissesAndTakesBackARestartedAgent
     // Its neighbours (agents 1 and 3 on the ring) lost it and heard it again.
     EXPECT_NE(log.find("neighbour agent 2 silent"), std::string::npos) << log;
     EXPECT_NE(log.find("neighbour agent 2 is back"), std::string::npos) << log;
+    EXPECT_NE(log.find("coplan-agent 2: adopted the formation's theta-hat"), std::string::npos) << log;
+    EXPECT_LE(std::abs(restarted - mean) / mean, kRestartedShareDisagreement) << restarted;
   }
   ExpectNothingLeft(sc);
 }

@@ -136,6 +136,19 @@ ThetaMat Rls::robust_covariance() const {
   return cov_ * (A0_ + S_) * cov_;
 }
 
+bool Rls::AddPrior(const ThetaVec& theta, const ThetaMat& cov) {
+  const Eigen::Index m = static_cast<Eigen::Index>(terms_.size());
+  if (theta.size() != m || cov.rows() != m || cov.cols() != m || !theta.allFinite() || !cov.allFinite()) return false;
+  if (!cov.isApprox(cov.transpose(), 1e-9)) return false;
+  Eigen::LLT<ThetaMat> llt(cov);
+  if (llt.info() != Eigen::Success) return false;
+  const ThetaMat info = llt.solve(ThetaMat::Identity(m, m));
+  A_ += info;
+  b_ += info * theta;
+  Solve();
+  return true;
+}
+
 void Rls::Solve() {
   // (4) with the compensation scaled back until A - alpha C keeps at least the prior's
   // information and kKeep of the raw information (smallest eigenvalues): where the regressor is

@@ -73,6 +73,11 @@ class Rls {
   // Convenience: one filter estimate (skips the first steps, e.step < warmup_steps).
   void Update(const CenterEstimate& e, double ts_s);
   const ThetaVec& theta() const { return theta_; }
+  // Takes another identifier's estimate as information of its own (a share that rejoins a
+  // formation adopts its neighbours' theta-hat: its own rows start afresh): adds cov^-1 to the
+  // information and cov^-1 theta to its vector. False, and nothing changed, unless theta is
+  // finite, of this size, and cov symmetric positive definite.
+  bool AddPrior(const ThetaVec& theta, const ThetaMat& cov);
   // Covariance of theta-hat (inverse of the compensated information).
   const ThetaMat& covariance() const { return cov_; }
   // Covariance of theta-hat robust to correlated rows (smoothed rows are): the sandwich
