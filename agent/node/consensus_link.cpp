@@ -165,18 +165,22 @@ void ConsensusLink::Rejoined(int k0) {
 }
 
 void ConsensusLink::AdoptFormationTheta(int k) {
-  const int f = me_.formation, k0 = rejoined_at_;
+  const int f = me_.formation;
+  // An identifier with more rows than this share's: the formation's, never this share's own (it
+  // may publish as the formation's publisher, with its own count). Transient-local Parameters
+  // give a late reader the latest sample, of whatever step it is by the time the reader matched.
+  const long long own = share_.rls().status().updates;
   wire::Parameters p;
-  // Only what the others published before this agent was back (its own share may publish after).
   if (!rejoin_par_->TakeIf(&p, std::chrono::milliseconds(0),
-                           [&](const wire::Parameters& x) { return x.formation_id == f && x.step < k0 && x.valid; })) {
-    rejoin_par_->Discard([&](const wire::Parameters& x) { return x.formation_id != f || x.step >= k0; });
+                           [&](const wire::Parameters& x) { return x.formation_id == f && x.valid && x.updates > own; })) {
+    rejoin_par_->Discard([&](const wire::Parameters& x) { return x.formation_id != f || !x.valid || x.updates <= own; });
     return;
   }
   ThetaVec theta;
   ThetaMat cov;
   if (FromWire(p, &theta, &cov) && share_.Adopt(theta, cov)) {
-    std::cerr << "coplan-agent " << id_ << ": adopted the formation's theta-hat of step " << p.step << " at step " << k << "\n";
+    std::cerr << "coplan-agent " << id_ << ": adopted the formation's theta-hat of step " << p.step << " (" << p.updates << " rows) at step " << k
+              << ", back since step " << rejoined_at_ << "\n";
   } else {
     std::cerr << "coplan-agent " << id_ << ": the formation's theta-hat of step " << p.step << " is not usable; identifying afresh\n";
   }

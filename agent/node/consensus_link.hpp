@@ -23,8 +23,8 @@ class ConsensusLink {
   // Step k with this agent's position and reading.
   void Step(int k, const Eigen::Vector2d& position, double reading);
   // This agent came back at step k0 (real time, --rejoin): its share starts afresh and adopts
-  // the formation's theta-hat as published before k0 (Parameters keep their latest sample for a
-  // late reader), so its identifier does not restart from the prior.
+  // the formation's identifier (theta-hat and covariance, from Parameters) as soon as it reads
+  // one, so its identifier does not restart from the prior.
   void Rejoined(int k0);
   // Local fallback for the planner: a shadow of the formation's planner, fed every step with this
   // share's estimate and the mapper's latest probe; returns this agent's waypoint for k+1 (the

@@ -36,9 +36,10 @@ TEST(Rls, ExactLinearDataGivesExactParameters) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(rls.theta()(i), th[i], kTol);
 }
 
-// A rejoining share adopts another identifier's estimate: with no rows of its own (and a weak
-// prior) it reports that estimate and its covariance; its own rows then combine with it as with
-// the other's rows (the information adds); bad estimates are refused and change nothing.
+// A rejoining share takes another identifier's estimate: added as information (AddPrior) to no
+// rows of its own (a weak prior) it reports that estimate and its covariance, and its own rows then
+// combine with it as with the other's rows; Adopt replaces whatever rows it had; bad estimates are
+// refused and change nothing.
 TEST(Rls, AnAdoptedEstimateIsTakenAsInformationAndBadOnesAreRefused) {
   const std::vector<Term> terms = {Term::kLap, Term::kZx};
   RlsOptions o;
@@ -63,6 +64,12 @@ TEST(Rls, AnAdoptedEstimateIsTakenAsInformationAndBadOnesAreRefused) {
   }
   for (int k = 100; k < 200; ++k) rejoiner.Update(rows[k]);
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(rejoiner.theta()(i), all.theta()(i), 1e-3 * std::abs(all.theta()(i)));
+  // Adopt replaces the rows: a share with rows of its own takes the other's estimate as it is.
+  Rls taker(terms, o);
+  for (int k = 150; k < 200; ++k) taker.Update(rows[k]);
+  ASSERT_TRUE(taker.Adopt(first.theta(), first.covariance()));
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(taker.theta()(i), first.theta()(i), kRel * std::abs(first.theta()(i)));
+  EXPECT_EQ(taker.status().updates, 50);  // its counts stay its own
   const ThetaVec before = rejoiner.theta();
   ThetaMat bad = first.covariance();
   bad(0, 0) = -1;

@@ -149,6 +149,14 @@ bool Rls::AddPrior(const ThetaVec& theta, const ThetaMat& cov) {
   return true;
 }
 
+bool Rls::Adopt(const ThetaVec& theta, const ThetaMat& cov) {
+  Rls fresh(terms_, o_);
+  if (!fresh.AddPrior(theta, cov)) return false;
+  fresh.status_ = status_;
+  *this = std::move(fresh);
+  return true;
+}
+
 void Rls::Solve() {
   // (4) with the compensation scaled back until A - alpha C keeps at least the prior's
   // information and kKeep of the raw information (smallest eigenvalues): where the regressor is

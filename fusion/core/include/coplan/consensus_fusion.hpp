@@ -78,8 +78,8 @@ class ConsensusShare {
   void SetLive(int live) { live_ = live; }
   const CooperativeKf& kf() const { return kf_; }
   const Rls& rls() const { return rls_; }
-  // A share that rejoins adopts its formation's theta-hat (Rls::AddPrior).
-  bool Adopt(const ThetaVec& theta, const ThetaMat& cov) { return rls_.AddPrior(theta, cov); }
+  // A share that rejoins adopts its formation's identifier (Rls::Adopt).
+  bool Adopt(const ThetaVec& theta, const ThetaMat& cov) { return rls_.Adopt(theta, cov); }
 
  private:
   CooperativeKf kf_;

@@ -78,6 +78,10 @@ class Rls {
   // information and cov^-1 theta to its vector. False, and nothing changed, unless theta is
   // finite, of this size, and cov symmetric positive definite.
   bool AddPrior(const ThetaVec& theta, const ThetaMat& cov);
+  // Replaces this identifier's rows by another's estimate (its prior plus AddPrior): a share that
+  // rejoins takes its formation's identifier, which already holds the rows of the steps since
+  // the share came back. The status counts stay this identifier's. Refused as AddPrior is.
+  bool Adopt(const ThetaVec& theta, const ThetaMat& cov);
   // Covariance of theta-hat (inverse of the compensated information).
   const ThetaMat& covariance() const { return cov_; }
   // Covariance of theta-hat robust to correlated rows (smoothed rows are): the sandwich
