@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace coplan {
 
@@ -59,11 +60,13 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return Invalid(error, "divergence_nis must be > 1");
   if (nis_window < 1 || nis_window > 1000000) return Invalid(error, "nis_window must be in [1, 1e6]");
   if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return Invalid(error, "collapse_ratio must be in [0, 1)");
-  if (!(release_rate_std >= 0) || !std::isfinite(release_rate_std)) return Invalid(error, "release_rate_std must be finite and >= 0");
-  if (!(release_rate_walk >= 0) || !std::isfinite(release_rate_walk)) return Invalid(error, "release_rate_walk must be finite and >= 0");
+  const std::pair<const char*, double> nonnegative_finite[] = {{"release_rate_std", release_rate_std},
+                                                              {"release_rate_walk", release_rate_walk},
+                                                              {"release_position_walk_m", release_position_walk_m},
+                                                              {"v_walk_m_s", v_walk_m_s}};
+  for (const auto& [name, v] : nonnegative_finite)
+    if (!(v >= 0) || !std::isfinite(v)) return Invalid(error, std::string(name) + " must be finite and >= 0");
   if (!posf(release_sigma_m)) return Invalid(error, "release_sigma_m must be finite and > 0");
-  if (!(v_walk_m_s >= 0) || !std::isfinite(v_walk_m_s)) return Invalid(error, "v_walk_m_s must be finite and >= 0");
-  if (!(release_position_walk_m >= 0) || !std::isfinite(release_position_walk_m)) return Invalid(error, "release_position_walk_m must be finite and >= 0");
   return true;
 }
 
