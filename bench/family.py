@@ -3,6 +3,7 @@
   bench/family.py [--draws N] [--first-seed S] [--estimators paper,ensemble] [--laws auto,ascend,info,lawnmower]
                   [--jobs J] [--out FILE] [--kinds diffusion,advection] [--set KEY=VALUE] [--sim BIN]
   bench/family.py --merge A.json B.json --out FILE       (one table of runs on the same draws)
+  bench/family.py --check FILE [--row ensemble/auto]     (issue 14's acceptance on a result file: exit 1 if missed)
 
 Family: domain 3.5 m x 3.5 m, Dirichlet ambient 0; D log-uniform [0.002, 0.008] m^2/s; release
 centre uniform [0.7, 2.8]^2 m, sigma uniform [0.2, 0.4] m, amplitude uniform [4000, 10000] ppm;
@@ -111,6 +112,36 @@ def stats(rows):
     return res
 
 
+# Issue 14's acceptance for one estimator/law over the family: (what, value, lo, hi).
+def acceptance(doc, row):
+    dif, adv = doc["runs"].get(f"diffusion/{row}", []), doc["runs"].get(f"advection/{row}", [])
+    sd, sa = stats(dif), stats(adv)
+    pooled = stats(dif + adv)["rms_err_over_std"]
+    inf = float("inf")
+    checks = [("diffusion |D err| median", sd["d_err"]["median"], 0, 0.05), ("diffusion |D err| p90", sd["d_err"]["p90"], 0, 0.15),
+              ("advection |D err| p90", sa["d_err"]["p90"], 0, 0.20), ("advection |v err| median", sa["v_err"]["median"], 0, 0.20),
+              ("advection |v err| p90", sa["v_err"]["p90"], 0, 0.50)]
+    for kind, st in (("diffusion", sd), ("advection", sa)):
+        checks += [(f"{kind} time-averaged rel RMSE median", st["mean_rel"]["median"], 0, 0.25),
+                   (f"{kind} final rel RMSE worst", st["final_rel"]["worst"], 0, 0.5),
+                   (f"{kind} lowest map value", st.get("map_min", 0.0), 0, inf),
+                   (f"{kind} failed runs", st["failed"], 0, 0)]
+    checks += [(f"RMS error/std {t} over the family", v, 0.7, 1.5) for t, v in pooled.items()]
+    return checks
+
+
+def check(path, row):
+    with open(path) as f:
+        doc = json.load(f)
+    missed = 0
+    for what, v, lo, hi in acceptance(doc, row):
+        ok = lo <= v <= hi
+        missed += not ok
+        print(f"{'ok    ' if ok else 'MISSED'} {what}: {v:.4g} (bound [{lo:g}, {hi:g}])")
+    print(f"{path} {row}: {'all met' if not missed else f'{missed} missed'}")
+    return 1 if missed else 0
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--draws", type=int, default=24)
@@ -123,7 +154,11 @@ def main():
     ap.add_argument("--sim", default=SIM_PATH[0], help="the coplan-sim binary (a copy keeps a sweep safe from rebuilds)")
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-sim --set)")
     ap.add_argument("--merge", nargs="+", help="merge earlier --out files of the same draws into --out, run nothing")
+    ap.add_argument("--check", help="check issue 14's acceptance on this --out file (exit 1 if a bound is missed), run nothing")
+    ap.add_argument("--row", default="ensemble/auto", help="--check: the estimator/law checked")
     a = ap.parse_args()
+    if a.check:
+        sys.exit(check(a.check, a.row))
     if a.merge:
         parts = []
         for path in a.merge:

@@ -3,6 +3,9 @@
   bench/report.py bench/results > docs/BENCHMARKS.md"""
 import math, json, os, sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import family  # noqa: E402  (issue 14's acceptance bounds live beside the benchmark)
+
 R = sys.argv[1]
 
 
@@ -295,6 +298,10 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         w("3001.. and 7001.. alone; these draws, like those above, were run after the choice to check it (both sets")
         w("were seen in an earlier round, with the earlier settings: then v p90 0.56 here). Columns as above.\n")
     family_table(fam)
+    if any(k.endswith("/ensemble/auto") for k in fam["runs"]):
+        missed = [what for what, v, lo, hi in family.acceptance(fam, "ensemble/auto") if not lo <= v <= hi]
+        w(f"\nIssue 14's acceptance on the `ensemble/auto` rows (`bench/family.py --check bench/results/{fname}`): "
+          + ("every bound met." if not missed else "missed: " + "; ".join(missed) + "."))
 rtm = load_optional("realtime_misses.json")
 if rtm:
     w("")
