@@ -373,6 +373,7 @@ constexpr std::chrono::seconds kRealtimeStartDelay{4};
 // After a stop was sent, and after the mapper finished: how long the others get before SIGKILL.
 constexpr std::chrono::seconds kStopGrace{5}, kMapperDoneGrace{15}, kAfterKillGrace{60};
 constexpr std::chrono::milliseconds kPollPeriod{20};  // reap / status poll
+constexpr std::chrono::milliseconds kFaultPollPeriod{2};  // while a fault waits for its step: a few lockstep steps at most
 constexpr std::chrono::seconds kPtyWait{10};          // --robots k30-pty: a robot's pty appearing (it takes milliseconds)
 constexpr double kRobotStillM = 1e-3;  // a stationary tolerance below a millimetre: no robot holds still to it
 
@@ -487,19 +488,27 @@ void Launcher::KillChild(const std::string& role, int index, int step) {
 }
 
 void Launcher::InjectFaults() {
+  // Every status delivered so far first, then the faults on each agent's newest step: acting on
+  // the oldest queued one would kill an agent steps after the step it names when the launcher
+  // was scheduled late (a lockstep mission runs 100-200 steps/s).
   wire::AgentStatus s;
+  std::map<int, int> newest;  // agent id -> step
   while (status_->Take(&s, std::chrono::milliseconds(0))) {
     formation_step_[s.formation_id] = std::max(formation_step_[s.formation_id], s.step);
-    auto it = faults_.kill_at.find(s.agent_id);
-    if (it != faults_.kill_at.end() && s.step >= it->second) {
-      KillChild("agent", s.agent_id, s.step);
+    const auto [e, fresh] = newest.emplace(s.agent_id, s.step);
+    if (!fresh) e->second = std::max(e->second, s.step);
+  }
+  for (const auto& [id, step] : newest) {
+    auto it = faults_.kill_at.find(id);
+    if (it != faults_.kill_at.end() && step >= it->second) {
+      KillChild("agent", id, step);
       faults_.kill_at.erase(it);
     }
-    auto st = faults_.stop_at.find(s.agent_id);
-    if (st != faults_.stop_at.end() && s.step >= st->second.step) {
+    auto st = faults_.stop_at.find(id);
+    if (st != faults_.stop_at.end() && step >= st->second.step) {
       for (auto& c : children_)
-        if (c.role == "agent" && c.index == s.agent_id && !c.done) {
-          std::cerr << "coplan-launch: fault injection: stopping " << Describe(c) << " at step " << s.step << " for " << st->second.seconds << " s\n";
+        if (c.role == "agent" && c.index == id && !c.done) {
+          std::cerr << "coplan-launch: fault injection: stopping " << Describe(c) << " at step " << step << " for " << st->second.seconds << " s\n";
           kill(c.pid, SIGSTOP);
           stopped_.push_back({c.pid, std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                                             std::chrono::duration<double>(st->second.seconds))});
@@ -613,7 +622,7 @@ int Launcher::Run() {
       SignalAll(SIGKILL);  // stragglers after the grace period
       grace_end_ = std::chrono::steady_clock::now() + kAfterKillGrace;
     }
-    std::this_thread::sleep_for(kPollPeriod);
+    std::this_thread::sleep_for(status_ && faults_.any() ? kFaultPollPeriod : kPollPeriod);
   }
   return Finish();
 }

@@ -60,6 +60,10 @@ struct FaultCase {
 void PrintTo(const FaultCase& c, std::ostream* os) { *os << c.mode << (c.restart ? " kill+restart" : " kill") << ", " << c.steps << " steps"; }
 
 class Faults : public ::testing::TestWithParam<FaultCase> {};
+// A killed agent is noticed within this many steps of the step it was killed at: the fusion
+// reports it from its last reading (measured 1-2 steps after the kill in lockstep, where the
+// mission waits runtime.agent_timeout_s for it; the bound was the test's from the start).
+constexpr int kNoticedWithinSteps = 20;
 
 TEST_P(Faults, AKilledAgentIsReportedAndTheRunFinishes) {
   const FaultCase c = GetParam();
@@ -73,14 +77,22 @@ TEST_P(Faults, AKilledAgentIsReportedAndTheRunFinishes) {
                     " --set time.steps=" + std::to_string(c.steps) + " --set runtime.agent_timeout_s=2 --kill-agent 2@" +
                     std::to_string(kill_step);
   if (c.restart) cmd += " --restart-agent 2@" + std::to_string(restart_step);
-  ASSERT_EQ(Shell(cmd), 0);
+  std::string log;
+  ASSERT_EQ(ShellOut(cmd, &log), 0) << log;
   const auto s = Summary(out);
-  ASSERT_TRUE(s.contains("lost_agent_2_from_step")) << s.dump();
+  ASSERT_TRUE(s.contains("lost_agent_2_from_step")) << s.dump() << "\n" << log;
+  // The step the launcher killed it at (its newest status then): kill_step or, when the launcher
+  // was scheduled late, a few steps after.
+  const std::string killing = "fault injection: killing coplan-agent 2 at step ";
+  const size_t at = log.find(killing);
+  ASSERT_NE(at, std::string::npos) << log;
+  const int killed_at = std::stoi(log.substr(at + killing.size()));
+  EXPECT_GE(killed_at, kill_step) << log;
   const double lost = s["lost_agent_2_from_step"].get<double>();
-  EXPECT_GE(lost, kill_step);
-  EXPECT_LE(lost, kill_step + 20);  // killed when it reported kill_step; noticed within a few steps
+  EXPECT_GE(lost, killed_at) << s.dump();
+  EXPECT_LE(lost, killed_at + kNoticedWithinSteps) << s.dump() << "\n" << log;
   if (c.mode == "lockstep") {
-    EXPECT_EQ(s["lost_agents"].get<double>(), 1.0);
+    EXPECT_EQ(s["lost_agents"].get<double>(), 1.0) << s.dump() << "\n" << log;
   } else {
     // Real time on 2 cores: a scheduling stall (the restarted agent catching up on its truth
     // simulation is one) can make another agent's reading miss its deadline. A stray miss is no

@@ -149,8 +149,11 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   const std::string launch = kBin + "coplan-launch --no-figures --config " + sc;
   ASSERT_EQ(Shell(launch + " --out " + base + "/clean"), 0);
   // NaN cannot travel as JSON: a participant of the test's own publishes NaN samples.
-  // First, so that each reader's first refusal (the one logged) is of a NaN sample.
-  std::shared_future<bool> nan_rogue = std::async(std::launch::async, [&] {
+  // First, so that each reader's first refusal (the one logged) is of a NaN sample. It waits for
+  // its readers (formation 0's agents, the mapper) for as long as the mission runs: a fixed 20 s
+  // once ran out on the CI machine. It returns what went wrong, empty when both were delivered.
+  std::atomic<bool> done{false};
+  std::shared_future<std::string> nan_rogue = std::async(std::launch::async, [&] {
     coplan::TransportOptions o;
     o.name = "rogue";
     coplan::Participant p(o);
@@ -169,16 +172,18 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
     q.terms = "lap";
     q.theta = {nan};
     q.cov = {1};
-    const bool matched = ww->WaitForMatched(1, std::chrono::seconds(20)) && pw->WaitForMatched(1, std::chrono::seconds(20));
-    if (matched) {
-      ww->Write(w);
-      pw->Write(q);
-      ww->WaitForAcks(std::chrono::seconds(5));
-      pw->WaitForAcks(std::chrono::seconds(5));
+    const auto slice = std::chrono::milliseconds(200);
+    while (!done && !(ww->WaitForMatched(1, slice) && pw->WaitForMatched(1, slice))) {
     }
-    return matched;
+    if (ww->Matched() < 1 || pw->Matched() < 1)
+      return "the NaN publisher's writers matched " + std::to_string(ww->Matched()) + " Waypoint and " +
+             std::to_string(pw->Matched()) + " Parameters readers during the whole mission";
+    ww->Write(w);
+    pw->Write(q);
+    ww->WaitForAcks(std::chrono::seconds(5));
+    pw->WaitForAcks(std::chrono::seconds(5));
+    return std::string();
   }).share();
-  std::atomic<bool> done{false};
   auto rogue = std::async(std::launch::async, [&, nan_first = nan_rogue] {
     nan_first.wait();
     int rounds = 0;
@@ -201,7 +206,7 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   done = true;
   EXPECT_EQ(outside.get(), 0);
   EXPECT_GT(rogue.get(), 0);
-  EXPECT_TRUE(nan_rogue.get()) << "the NaN publisher never matched a mission reader";
+  EXPECT_EQ(nan_rogue.get(), "");
   EXPECT_NE(out.find("coplan/Waypoint sample (x_m: not a finite number)"), std::string::npos) << "the NaN waypoint was not refused: " << out;
   EXPECT_NE(out.find("coplan/Parameters sample (theta[] nan"), std::string::npos) << "the NaN theta was not refused: " << out;
   ASSERT_EQ(rc, 0) << out;
