@@ -221,6 +221,7 @@ std::vector<Row> Rows() {
       Maps("estimator.ensemble.blob_sigma_min_m", "0.6", F(o.ensemble.blob_sigma_min_m), "0.6"),
       Maps("estimator.ensemble.blob_sigma_max_m", "3.3", F(o.ensemble.blob_sigma_max_m), "3.3"),
       Maps("estimator.ensemble.gate_sigma", "3.5", F(o.ensemble.gate_sigma), "3.5"),
+      Maps("estimator.ensemble.huber_sigma", "2.5", F(o.ensemble.huber_sigma), "2.5"),
       Maps("estimator.ensemble.nonnegative", "false", F(o.ensemble.nonnegative), "0"),
       Maps("estimator.ensemble.max_substeps", "77", F(o.ensemble.max_substeps), "77"),
       Maps("estimator.source.modes", "9", F(o.source.modes), "9"),

@@ -353,6 +353,56 @@ TEST(Ensemble, OptionsRefuseUnsupportedTermsAndNonsense) {
   o.v_walk_m_s = NAN;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("v_walk_m_s"), std::string::npos) << why;
+  o = Small(20);
+  o.gate_sigma = 5;
+  o.huber_sigma = 5;  // nothing would ever be down-weighted: refused before
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("huber_sigma"), std::string::npos) << why;
+  o.huber_sigma = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+}
+
+// Bounded influence: a reading within huber_sigma is the plain update; one beyond it is given the
+// noise that puts its normalised innovation at huber_sigma, so the analysis moves the predicted
+// reading by s2 h^2 / d (s2 its predicted variance, d the innovation): at most h predicted sds,
+// less the farther out it is. The reading sits on a node and nothing is localised, so the node's
+// row is the predicted reading and its mean moves by exactly K d.
+TEST(Ensemble, AReadingBeyondTheHuberBoundPullsWithBoundedInfluence) {
+  EnsembleOptions o = Small(40, 10);
+  o.huber_sigma = 3;
+  const int node = 4 * 10 + 4;
+  const double x = o.grid.x(4), y = o.grid.y(4), noise = 20;
+  auto shift = [&](double value, double* s2, long long* downweighted) {
+    EnsembleEstimator en(o);
+    const auto row = en.state().row(node);
+    const double before = row.mean();
+    *s2 = (row.array() - before).square().sum() / (o.members - 1);
+    en.Analyse({{x, y, value, noise}});
+    *downweighted = en.status().downweighted;
+    EXPECT_EQ(en.status().assimilated, 1);
+    return std::make_pair(en.state().row(node).mean() - before, before);
+  };
+  double s2 = 0;
+  long long down = 0;
+  constexpr double kRel = 1e-9;  // round-off of one serial update
+  // Within the bound (1 predicted sd beyond the mean): the plain Kalman shift.
+  {
+    EnsembleEstimator probe(o);
+    const double mean = probe.state().row(node).mean();
+    const double sd0 = std::sqrt((probe.state().row(node).array() - mean).square().sum() / (o.members - 1) + noise * noise);
+    const auto [dz, m] = shift(mean + sd0, &s2, &down);
+    EXPECT_EQ(down, 0);
+    EXPECT_NEAR(dz, s2 / (s2 + noise * noise) * sd0, kRel * sd0);
+    // Far beyond (100 and 1e6 total sds): s2 h^2 / d, below h predicted sds and shrinking.
+    for (double k : {100.0, 1e6}) {
+      const double d = k * sd0;
+      const auto [dzk, mk] = shift(m + d, &s2, &down);
+      EXPECT_EQ(down, 1);
+      EXPECT_NEAR(dzk, s2 * 9 / d, kRel * std::abs(dzk) + 1e-12);
+      EXPECT_LE(dzk, 3 * std::sqrt(s2));
+      EXPECT_GT(dzk, 0);
+    }
+  }
 }
 
 }  // namespace

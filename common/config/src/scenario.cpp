@@ -716,6 +716,7 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   e.rtps_field = en.rtps_field();
   e.rtps_theta = en.rtps_theta();
   e.gate_sigma = en.gate_sigma();
+  e.huber_sigma = en.huber_sigma();
   e.nonnegative = en.nonnegative();
   e.release_rate_std = en.release_rate_std();
   e.release_rate_walk = en.release_rate_walk();

@@ -54,7 +54,7 @@ void AppendCounters(const std::string& prefix, std::initializer_list<std::pair<c
 
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
   AppendCounters("ensemble_",
-                 {{"assimilated", D(st.assimilated)}, {"rejected_gate", D(st.rejected_gate)}, {"rejected_outside", D(st.rejected_outside)},
+                 {{"assimilated", D(st.assimilated)}, {"rejected_gate", D(st.rejected_gate)}, {"downweighted", D(st.downweighted)}, {"rejected_outside", D(st.rejected_outside)},
                   {"rejected_nonfinite", D(st.rejected_nonfinite)}, {"reset_members", D(st.reset_members)},
                   {"divergence_events", D(st.divergence_events)}, {"collapsed_steps", D(st.collapsed_steps)}, {"nis_mean", st.nis_mean}},
                  s);

@@ -57,6 +57,9 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   if (!posf(localisation_m)) return Invalid(error, "localisation_m must be finite and > 0");
   if (!(rtps_field >= 0 && rtps_field <= 1) || !(rtps_theta >= 0 && rtps_theta <= 1)) return Invalid(error, "rtps factors must be in [0, 1]");
   if (!(gate_sigma >= 0) || !std::isfinite(gate_sigma)) return Invalid(error, "gate_sigma must be >= 0");
+  if (!(huber_sigma >= 0) || !std::isfinite(huber_sigma)) return Invalid(error, "huber_sigma must be >= 0");
+  if (huber_sigma > 0 && gate_sigma > 0 && !(huber_sigma < gate_sigma))
+    return Invalid(error, "huber_sigma must be below gate_sigma (or the gate off, 0): beyond the gate a reading is refused");
   if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return Invalid(error, "divergence_nis must be > 1");
   if (nis_window < 1 || nis_window > 1000000) return Invalid(error, "nis_window must be in [1, 1e6]");
   if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return Invalid(error, "collapse_ratio must be in [0, 1)");
@@ -278,13 +281,20 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
   const double hbar = h_.mean();
   a_ = h_.array() - hbar;
   const double s2 = a_.squaredNorm() / (n - 1);
-  const double R = r.noise_std * r.noise_std;
+  double R = r.noise_std * r.noise_std;
   const double d = r.value - hbar;
   *predicted_sd = std::sqrt(s2);
   const double nis = d * d / (s2 + R);
   if (o_.gate_sigma > 0 && nis > o_.gate_sigma * o_.gate_sigma) {
     ++status_.rejected_gate;
     return;
+  }
+  // Bounded influence: beyond huber_sigma the reading's noise is inflated until its normalised
+  // innovation is huber_sigma. It still pulls (a misfit that persists is the model's, and is
+  // corrected), an isolated spike moves the ensemble by at most huber_sigma predicted sigmas.
+  if (o_.huber_sigma > 0 && nis > o_.huber_sigma * o_.huber_sigma) {
+    ++status_.downweighted;
+    R = d * d / (o_.huber_sigma * o_.huber_sigma) - s2;
   }
   const double alpha = 1.0 / (1.0 + std::sqrt(R / (s2 + R)));
   const double inv = 1.0 / ((s2 + R) * (n - 1));

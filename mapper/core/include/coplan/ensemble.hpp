@@ -81,6 +81,9 @@ struct EnsembleOptions {
   // defaults: 0.1 makes error / std about 1 over the family).
   double rtps_theta = 0.1;
   double gate_sigma = 5.0;         // innovation gate, predicted sigmas; 0 = off
+  // Bounded influence (Huber), predicted sigmas, 0 = off: a reading beyond it is assimilated with
+  // its noise inflated so that its normalised innovation is huber_sigma (below gate_sigma).
+  double huber_sigma = 0.0;
   bool nonnegative = true;         // the field is an excess over ambient: clip the output mean
   double divergence_nis = 4.0;     // running NIS above this = divergence
   int nis_window = 100;            // readings in the running NIS mean
@@ -110,6 +113,7 @@ class EnsembleEstimator : public ReadingEstimator {
     long long rejected_outside = 0;    // position outside the grid
     long long rejected_nonfinite = 0;  // non-finite position, value or noise
     long long rejected_gate = 0;       // innovation beyond gate_sigma
+    long long downweighted = 0;        // innovation beyond huber_sigma: assimilated with its noise inflated
     long long reset_members = 0;       // non-finite members replaced
     long long divergence_events = 0;   // times the running NIS crossed divergence_nis
     long long collapsed_steps = 0;     // steps whose predicted-reading spread was below collapse
