@@ -404,4 +404,21 @@ if rob:
         d, m = st["abs_d_err_rel"], st["final_rel_minus_simulated"]
         w(f"| {key} | {st['runs']} ({st['failed']}) | {100 * d['median']:.1f} % / {100 * d['p90']:.1f} % / {100 * d['worst']:.1f} % | "
           f"{m['median']:+.3f} / {m['p90']:+.3f} / {m['worst']:+.3f} |")
+lab = load_optional("co2_lab.json")
+if lab:
+    w("")
+    w("## The real CO2 recording over seeds (`bench/co2_lab.py`)\n")
+    w(f"co2_lab.json (the lab's 212 s recording, ../shared/data/co2_lab) with `--set seed=S`, seeds {lab['seeds'][0]}..{lab['seeds'][-1]}")
+    w("(the seed draws the sensor noise and the ensemble's members; the path follows). Median / 90th percentile / worst")
+    w("over the seeds, and the share of seeds within the issue's bound. Relative map RMSE inside the sensors' hull;")
+    w("held-out: the map's RMSE at the 4 held-out sensors over the empty map's; D settle: the largest")
+    w("|D-hat - final| / final over the last third. The scenario's settings were chosen on this recording (there is")
+    w("one): not an independent check.\n")
+    head("estimator", "time-avg rel (<= 0.6)", "final rel (<= 0.5)", "held-out / empty (<= 0.7)", "D settle (<= 0.15)")
+    for est, st in lab["summary"].items():
+        cells = []
+        for key in ("mean_rel", "final_rel", "holdout_over_empty", "d_settle"):
+            x = st[key]
+            cells.append(f"{x['median']:.2f} / {x['p90']:.2f} / {x['worst']:.2f} ({100 * x['share_met']:.0f} %)")
+        w(f"| {est} | " + " | ".join(cells) + " |")
 print("\n".join(out))

@@ -36,5 +36,9 @@ $PY bench/family.py --draws 24 --estimators ensemble --laws auto,ascend,lawnmowe
 $PY bench/family.py --merge "$R/family_auto.json" "$R/family_ensemble.json" --out "$R/family.json"
 echo "bench: the same over draws nothing was tuned on" >&2
 $PY bench/family.py --draws 24 --first-seed 5001 --estimators paper,ensemble,source --laws auto --out "$R/family_unseen.json" 2> /dev/null
+if [ -d ../shared/data/co2_lab ]; then
+  echo "bench: the real CO2 recording over seeds" >&2
+  $PY bench/co2_lab.py --seeds 1-16 --out "$R/co2_lab.json" 2> /dev/null
+fi
 $PY bench/report.py "$R" > docs/BENCHMARKS.md
 echo "bench: wrote docs/BENCHMARKS.md" >&2

@@ -142,13 +142,14 @@ TEST(Co2Lab, PaperPipelineRunsEndToEndAndBeatsTheEmptyMapAtHeldOutSensors) {
 }
 
 // The scenario's own estimator: the ensemble with release rows (the lab's plume is a release of
-// about a minute, not a puff at t = 0) and a walk on v (the room's air turns: the plume drifts
-// east, then south). Measured (coplan-sim, seed 1): D-hat 0.00136 +- 0.00007, within 2 % of its
-// final value over the last third; hull relative RMSE time-averaged 0.62, final 0.68 (the
-// paper's 1.18 / 1.68; the issue asks 0.6 / 0.5: not met on seed 1, seeds 1..6 median 0.59 /
-// 0.50); held-out map 1456 ppm (43 % below the empty map). The bounds: the issue's where it is
-// met (settling, held-out), else the ensemble at most kOverPaper of the paper's run.
-constexpr double kOverPaper = 0.7;  // measured 0.52 (time-averaged) and 0.40 (final)
+// about a minute, not a puff at t = 0), a walk on v (the room's air turns: the plume drifts east,
+// then south) and readings far from the forecast down-weighted, not refused. Measured (coplan-sim,
+// seed 1): D-hat 0.00073 +- 0.00003, within 14 % of its final value over the last third; hull
+// relative RMSE time-averaged 0.69, final 0.39 (the paper's 1.18 / 1.68; the issue asks 0.6 / 0.5:
+// the time-averaged one not met on seed 1; seeds 1..16 median 0.58 / 0.45, bench/co2_lab.py);
+// held-out map 1526 ppm (40 % below the empty map). The bounds: the issue's where it is met
+// (settling, held-out), else the ensemble at most kOverPaper of the paper's run.
+constexpr double kOverPaper = 0.7;  // measured 0.58 (time-averaged) and 0.23 (final)
 TEST(Co2Lab, EnsembleWithReleaseRowsMapsTheRecordingBetterThanThePaperPipeline) {
   if (!DataPresent()) GTEST_SKIP() << "../shared/data is not beside the checkout";
   const LabRun ens = RunLab({}), paper = RunLab({"estimator.kind=paper"});
