@@ -113,7 +113,10 @@ TEST_P(Faults, AKilledAgentIsReportedAndTheRunFinishes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, Faults,
-                         ::testing::Values(FaultCase{"lockstep", 575, false}, FaultCase{"lockstep", 575, true},
+                         // The lockstep restart runs 1150 steps: the others go on at 100-200 steps/s while the
+                         // restarted agent starts and is discovered (measured back 65 steps after its restart);
+                         // 575 left it about 2 s, which a slow discovery on the CI machine may have used up.
+                         ::testing::Values(FaultCase{"lockstep", 575, false}, FaultCase{"lockstep", 1150, true},
                                            FaultCase{"realtime", 200, false}, FaultCase{"realtime", 200, true}),
                          [](const auto& i) { return i.param.mode + (i.param.restart ? "_restart" : "_kill"); });
 
