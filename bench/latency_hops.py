@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Where the measurement -> waypoint time goes, hop by hop (issue 21, point 4).
-  bench/latency_hops.py [--vendors fast,cyclone] [--rate 20] [--runs 1] [--config FILE] [--out FILE]
+  bench/latency_hops.py [--vendors fast,cyclone] [--rate 20] [--runs 1] [--config FILE] [--set KEY=VALUE] [--out FILE]
 
 Each run is coplan-launch --mode realtime --latency (one network namespace, tests/dds/netns_run.sh;
 as root): every process writes the wall-clock stamps of its step events (--hops-out, one host's
@@ -82,15 +82,17 @@ def main():
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--config", default=os.path.join(ROOT, "deploy", "scenarios", "default.json"))
     ap.add_argument("--out", default="-")
+    ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-launch --set)")
     a = ap.parse_args()
-    doc = {"scenario": os.path.basename(a.config), "rate": a.rate, "runs": a.runs, "vendors": {}}
+    doc = {"scenario": os.path.basename(a.config), "rate": a.rate, "runs": a.runs, "set": a.set, "vendors": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for vendor in a.vendors.split(","):
             merged = {}
             for r in range(a.runs):
                 out = os.path.join(tmp, f"{vendor}_{r}")
                 subprocess.run([NETNS, os.path.join(BIN, "coplan-launch"), "--config", a.config, "--dds", vendor, "--out", out,
-                                "--no-figures", "--mode", "realtime", "--set", f"runtime.rate={a.rate}", "--latency"],
+                                "--no-figures", "--mode", "realtime", "--set", f"runtime.rate={a.rate}", "--latency"]
+                               + [x for kv in a.set for x in ("--set", kv)],
                                check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
                 for hop, xs in hops_of_run(out).items():
                     merged.setdefault(hop, []).extend(xs)

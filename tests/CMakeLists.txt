@@ -96,6 +96,7 @@ coplan_test(node_wire_test SOURCES node/wire_test.cpp LIBS coplan_node LABELS co
 coplan_test(wire_types_test SOURCES node/wire_types_test.cpp LIBS coplan_wire LABELS core)
 coplan_test(inbound_test SOURCES node/inbound_test.cpp LIBS coplan_wire LABELS core)
 coplan_test(line_output_test SOURCES node/line_output_test.cpp LIBS coplan_process LABELS core)
+coplan_test(realtime_sched_test SOURCES node/realtime_sched_test.cpp LIBS coplan_process LABELS core)
 coplan_test(k30_port_test SOURCES node/k30_port_test.cpp LIBS coplan_serial nlohmann_json::nlohmann_json LABELS core)
 add_dependencies(k30_port_test coplan-agent)
 add_subdirectory(fuzz)

@@ -1,3 +1,3 @@
 # Process conventions (exit codes, error types, RunMain over CLI11): no coplan dependency.
-add_library(coplan_process STATIC src/process.cpp src/line_output.cpp)
+add_library(coplan_process STATIC src/process.cpp src/line_output.cpp src/realtime_sched.cpp)
 target_include_directories(coplan_process PUBLIC include)

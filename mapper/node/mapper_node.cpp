@@ -11,6 +11,7 @@
 
 #include "coplan/mapper_stage.hpp"
 #include "coplan/outage_log.hpp"
+#include "coplan/realtime_sched.hpp"
 #include "coplan/run_recorder.hpp"
 #include "coplan/truth_file.hpp"
 
@@ -287,7 +288,9 @@ int MapperNode::Run(bool figures) {
     std::vector<FieldSample> probes;
     std::vector<wire::MapProbe> wire_probes = Probe(k, &probes);
     // Scoring against the truth is the simulation's, not the mission's: off the critical path
-    // (after the probes the planners wait for).
+    // (after the probes the planners wait for), and under runtime.rt_priority below the processes
+    // on it until the next step's inputs are awaited.
+    const OffCriticalPath background(info_ ? 0 : node_.rt_priority());
     const MapScore score = mapper_.Score(truth_.get(), t);
     RecordMap(k, t);
     Advance(k, &wire_probes);

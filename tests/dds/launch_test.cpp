@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <future>
 #include <vector>
 #include <cstdlib>
 #include <filesystem>
@@ -466,6 +468,48 @@ TEST(Launch, AProcessAloneExitsAfterTheStartupTimeout) {
       << out;
 }
 
+// runtime.rt_priority: a process the system refuses SCHED_FIFO exits 2 naming the key and what it
+// needs (run as nobody, without capabilities: setpriv), before it opens DDS.
+TEST(Launch, ARealtimePriorityTheSystemRefusesExitsTwoNamingTheKey) {
+  if (getuid() != 0) GTEST_SKIP() << "needs root to run the process as nobody";
+  const std::string sc = PrivateScenario("default", "rt_refused");
+  // A copy of the program beside it: nobody may not be allowed into the checkout's directories.
+  const std::string fusion = std::filesystem::path(sc).parent_path().string() + "/coplan-fusion";
+  std::filesystem::copy_file(kBin + "coplan-fusion", fusion, std::filesystem::copy_options::overwrite_existing);
+  std::string out;
+  const int rc = ShellOut("setpriv --reuid=65534 --regid=65534 --clear-groups --inh-caps=-all --bounding-set=-all " + fusion +
+                              " --config " + sc + " --formation 0 --mode realtime --set runtime.rt_priority=20",
+                          &out);
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("runtime.rt_priority = 20: SCHED_FIFO refused"), std::string::npos) << out;
+  EXPECT_NE(out.find("CAP_SYS_NICE"), std::string::npos) << out;
+}
+
+// With it granted, the mission's processes run at SCHED_FIFO (read from /proc while it runs) and
+// the run completes; the mapper is FIFO while it awaits a step's inputs and SCHED_OTHER for its
+// scoring after the probe, so only the others are checked.
+TEST(Launch, ARealtimePriorityRunsTheAgentsFusionAndPlannerAtFifo) {
+  if (getuid() != 0) GTEST_SKIP() << "SCHED_FIFO needs root here";
+  const std::string sc = PrivateScenario("default", "rt_fifo");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_rt_fifo/out";
+  auto launch = std::async(std::launch::async, [&] {
+    return Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out +
+                 " --mode realtime --set time.steps=100 --set runtime.rt_priority=20");
+  });
+  // Policy (field 41 of /proc/PID/stat) of every process of this scenario but the mapper: 1 = FIFO.
+  const std::string policies = "for p in $(pgrep -f '[c]oplan-(agent|fusion|planner) .*" + sc + "'); do "
+                               "awk '{print $41}' /proc/$p/stat; done | sort | uniq -c";
+  std::string seen;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < until && launch.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+    ShellOut(policies, &seen);
+    if (seen.find("6 1") != std::string::npos) break;  // 4 agents, fusion, planner, all policy 1
+  }
+  EXPECT_NE(seen.find("6 1"), std::string::npos) << "policies seen (count, policy): " << seen;
+  EXPECT_EQ(launch.get(), 0);
+  ExpectNothingLeft(sc);
+}
+
 TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   const std::string sc = PrivateScenario("default", "bad");
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set planner.law=zigzag"), 2);
@@ -477,6 +521,8 @@ TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   for (const char* bad : {"x", "1:", ":3", "1:700", "1:-1", "1:3s"})
     EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --start-shuffle " + bad), 2) << bad;
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.startup_timeout_s=0"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.rt_priority=100"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.rt_priority=-1"), 2);
   // Consensus graphs: disconnected, and naming an agent the formation does not have.
   const std::string consensus = " --set fusion.mode=consensus --set fusion.graph=";
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x" + consensus + "0-1,2-3"), 2);

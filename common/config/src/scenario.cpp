@@ -460,6 +460,8 @@ void ValidateScenario(const config::Scenario& s) {
   const auto& rt = s.runtime();
   if (rt.mode() != "lockstep" && rt.mode() != "realtime") Fail("runtime.mode", "unknown mode '" + rt.mode() + "' (known: lockstep, realtime)");
   if (rt.map_every() < 1) Fail("runtime.map_every", "must be >= 1");
+  if (rt.rt_priority() < 0 || rt.rt_priority() > 99)
+    Fail("runtime.rt_priority", "must be in [0, 99] (0 = the system's default scheduling), got " + std::to_string(rt.rt_priority()));
   if (s.output().snapshot_every() < 1) Fail("output.snapshot_every", "must be >= 1");
   // Estimator.
   const auto& es = s.estimator();

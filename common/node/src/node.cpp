@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "coplan/realtime_sched.hpp"
+
 #include <fstream>
 #include <iostream>
 
@@ -62,6 +64,12 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   lo_ = ToLoopOptions(sc_);
   hops_ = std::make_unique<HopLog>(a.hops_out, lo_.steps);
   realtime_ = sc_.runtime().mode() == "realtime";
+  // Before the participant: the middleware's threads inherit the policy (they deliver the samples).
+  rt_priority_ = realtime_ ? sc_.runtime().rt_priority() : 0;
+  std::string refused;
+  if (rt_priority_ > 0 && !SetFifoPriority(rt_priority_, &refused))
+    throw InputError("runtime.rt_priority = " + std::to_string(rt_priority_) + ": SCHED_FIFO refused (" + refused +
+                     "): it needs root, CAP_SYS_NICE or an rtprio limit (ulimit -r)");
   takeover_timeouts_ = step_budget::TakeoverTimeouts(MaxConsensusDegree(lo_));
   period_s_ = lo_.ts_s / sc_.runtime().rate();
   epoch_ = a.start_ns > 0 ? std::chrono::system_clock::time_point(std::chrono::nanoseconds(a.start_ns))

@@ -98,6 +98,8 @@ class Node {
   // The step this process is at: samples more than a window before it are refused (inbound.hpp).
   void AtStep(int k) { p_->AtStep(k); }
   bool realtime() const { return realtime_; }
+  // runtime.rt_priority in realtime (this process runs at SCHED_FIFO there), else 0.
+  int rt_priority() const { return rt_priority_; }
   int steps() const { return lo_.steps; }
   // Realtime schedule: wall-clock instant of step k at phase (0 = start of the step, 1 = next).
   std::chrono::system_clock::time_point At(int k, double phase) const;
@@ -124,6 +126,7 @@ class Node {
   LoopOptions lo_;
   int takeover_timeouts_ = 0;  // step_budget::TakeoverTimeouts of the mission's graph
   bool realtime_ = false;
+  int rt_priority_ = 0;
   double period_s_ = 1.0;
   std::chrono::system_clock::time_point epoch_;
   std::unique_ptr<Participant> p_;
