@@ -377,14 +377,32 @@ if lh:
     w("`coplan-launch --latency`); the script joins them per step of formation 0. A hop from one process to the next is")
     w("the write, the middleware's delivery and the reader's wake-up (each \"out\" stamp is taken before the write). The")
     w("planner needs the estimate and the mapper's probe: the two paths run side by side from the fusion's write. ms.\n")
+    lh_rt = load_optional("latency_hops_rt.json")
+    if lh_rt:
+        w(f"Beside it, the same runs with `--set runtime.rt_priority={lh_rt['set'][0].split('=')[1]}` (SCHED_FIFO on the critical path;")
+        w("the mapper at SCHED_OTHER after its probe): column \"rt\".\n")
+    runs = [("", lh)] + ([(" rt", lh_rt)] if lh_rt else [])
     vendors = list(lh["vendors"])
-    head('hop', *[f"{v} p50 / p99 / max" for v in vendors])
+    head('hop', *[f"{v}{tag} p50 / p99 / max" for v in vendors for tag, _ in runs])
     for hop in lh["vendors"][vendors[0]]:
         cells = []
         for v in vendors:
-            x = lh["vendors"][v][hop]
-            cells.append(f"{x['p50_ms']:.3f} / {x['p99_ms']:.3f} / {x['max_ms']:.2f}" if x["n"] else "-")
+            for _, doc in runs:
+                x = doc["vendors"][v][hop]
+                cells.append(f"{x['p50_ms']:.3f} / {x['p99_ms']:.3f} / {x['max_ms']:.2f}" if x["n"] else "-")
         w(f"| {hop} | " + " | ".join(cells) + " |")
+    floor = load_optional("wakeup_floor.json")
+    if floor:
+        w("")
+        w(f"The machine's wake-up floor (`bench/wakeup_floor.py`: cyclictest, one thread woken every 1 ms, {floor['loops']} times,")
+        w("nothing else running), how late a wake-up is, in microseconds. A step's path is a chain of about ten wake-ups")
+        w("(an agent's timer; in each process a middleware receive thread, then the process's own thread), so in about")
+        w("1 % of the steps one of them is beyond a single wake-up's 99.9th percentile (below): added to the path's")
+        w("median, that puts the path's 99th percentile near 4-5 ms on this machine whatever the programs do, which is")
+        w("where SCHED_FIFO brings it (the issue's 3 ms is not reachable here).\n")
+        head("policy", "p50", "p90", "p99", "p99.9", "max")
+        for pol, st in floor["policies"].items():
+            w(f"| {pol} | {st['p50']} | {st['p90']} | {st['p99']} | {st['p99.9']} | {st['max']} |")
 rob = load_optional("robots.json")
 if rob:
     w("")

@@ -16,6 +16,12 @@ $PY bench/whole_runs.py --runs "$RUNS" --out "$R/whole_runs.json"
 $PY bench/security_cost.py --runs 3 --out "$R/security.json"
 echo "bench: real time at rate 20 per estimator" >&2
 $PY bench/realtime_misses.py --runs 5 --out "$R/realtime_misses.json"
+echo "bench: the measurement -> waypoint path hop by hop, without and with runtime.rt_priority" >&2
+$PY bench/latency_hops.py --runs 3 --out "$R/latency_hops.json" 2> /dev/null
+$PY bench/latency_hops.py --runs 3 --set runtime.rt_priority=20 --out "$R/latency_hops_rt.json" 2> /dev/null
+if command -v cyclictest > /dev/null; then  # rt-tests: the machine's wake-up floor
+  $PY bench/wakeup_floor.py --out "$R/wakeup_floor.json" 2> /dev/null
+fi
 for sc in default advection; do
   echo "bench: baselines on $sc" >&2
   out="$R/baselines_$sc"
