@@ -285,17 +285,7 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
   const double d = r.value - hbar;
   *predicted_sd = std::sqrt(s2);
   const double nis = d * d / (s2 + R);
-  if (o_.gate_sigma > 0 && nis > o_.gate_sigma * o_.gate_sigma) {
-    ++status_.rejected_gate;
-    return;
-  }
-  // Bounded influence: beyond huber_sigma the reading's noise is inflated until its normalised
-  // innovation is huber_sigma. It still pulls (a misfit that persists is the model's, and is
-  // corrected), an isolated spike moves the ensemble by at most huber_sigma predicted sigmas.
-  if (o_.huber_sigma > 0 && nis > o_.huber_sigma * o_.huber_sigma) {
-    ++status_.downweighted;
-    R = d * d / (o_.huber_sigma * o_.huber_sigma) - s2;
-  }
+  if (!Weigh(d, s2, nis, &R)) return;
   const double alpha = 1.0 / (1.0 + std::sqrt(R / (s2 + R)));
   const double inv = 1.0 / ((s2 + R) * (n - 1));
   // Rows within the localisation support: a box of cells about r (walls are never updated).
@@ -318,6 +308,21 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
   ++status_.assimilated;
   const double w = 1.0 / std::min<long long>(status_.assimilated, o_.nis_window);
   status_.nis_mean += w * (nis - status_.nis_mean);
+}
+
+bool EnsembleEstimator::Weigh(double d, double s2, double nis, double* R) {
+  if (o_.gate_sigma > 0 && nis > o_.gate_sigma * o_.gate_sigma) {
+    ++status_.rejected_gate;
+    return false;
+  }
+  // Bounded influence: beyond huber_sigma the reading's noise is inflated until its normalised
+  // innovation is huber_sigma. It still pulls (a misfit that persists is the model's, and is
+  // corrected), an isolated spike moves the ensemble by at most huber_sigma predicted sigmas.
+  if (o_.huber_sigma > 0 && nis > o_.huber_sigma * o_.huber_sigma) {
+    ++status_.downweighted;
+    *R = d * d / (o_.huber_sigma * o_.huber_sigma) - s2;
+  }
+  return true;
 }
 
 void EnsembleEstimator::ApplySpreadRules(const Eigen::VectorXd& prior_sd) {

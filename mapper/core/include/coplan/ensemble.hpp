@@ -161,6 +161,9 @@ class EnsembleEstimator : public ReadingEstimator {
 
  private:
   void Assimilate(const Reading& r, double* predicted_sd);
+  // The gate and the bounded influence for a reading of innovation d, predicted variance s2 and
+  // normalised innovation nis: false (counted) when refused, else *R (its noise variance) as used.
+  bool Weigh(double d, double s2, double nis, double* R);
   void RepairNonFinite();
   void ApplySpreadRules(const Eigen::VectorXd& prior_sd);
   double Localisation(int cell, double x, double y) const;
