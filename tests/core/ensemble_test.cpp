@@ -362,6 +362,21 @@ TEST(Ensemble, OptionsRefuseUnsupportedTermsAndNonsense) {
   EXPECT_FALSE(o.IsValid(&why));
 }
 
+TEST(Ensemble, AReleaseCentreOutsideTheRoomIsReflectedBackIntoIt) {
+  constexpr double kTol = 1e-12;
+  EXPECT_NEAR(ReflectInto(1.0, 0.5, 3.0), 1.0, kTol);    // inside: unchanged
+  EXPECT_NEAR(ReflectInto(0.2, 0.5, 3.0), 0.8, kTol);    // 0.3 beyond the low wall
+  EXPECT_NEAR(ReflectInto(3.4, 0.5, 3.0), 2.6, kTol);    // 0.4 beyond the high one
+  EXPECT_NEAR(ReflectInto(-6.25, 0.5, 3.0), 2.25, kTol); // far out: 7.25, -1.25, then 2.25
+  EXPECT_NEAR(ReflectInto(5.5, 0.5, 3.0), 0.5, kTol);    // exactly two widths on: the low wall
+  EXPECT_TRUE(std::isnan(ReflectInto(NAN, 0.5, 3.0)));
+  for (double v = -20; v <= 20; v += 0.37) {
+    const double r = ReflectInto(v, 0.5, 3.0);
+    EXPECT_GE(r, 0.5);
+    EXPECT_LE(r, 3.0);
+  }
+}
+
 // Bounded influence: a reading within huber_sigma is the plain update; one beyond it is given the
 // noise that puts its normalised innovation at huber_sigma, so the analysis moves the predicted
 // reading by s2 h^2 / d (s2 its predicted variance, d the innovation): at most h predicted sds,

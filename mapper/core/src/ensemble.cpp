@@ -179,15 +179,25 @@ void EnsembleEstimator::Forecast() {
   RepairNonFinite();
 }
 
+double ReflectInto(double v, double lo, double hi) {
+  if (!std::isfinite(v)) return v;
+  const double w = hi - lo, u = std::fmod(v - lo, 2 * w);
+  const double f = u < 0 ? u + 2 * w : u;  // in [0, 2w)
+  return lo + (f <= w ? f : 2 * w - f);
+}
+
 void EnsembleEstimator::AddRelease() {
   const GridGeometry& g = o_.grid;
   const int nc = g.size(), rq = nc + p_;
   const double sig = o_.release_sigma_m, reach = 4 * sig, inv2s2 = 1.0 / (2 * sig * sig);
   for (int m = 0; m < o_.members; ++m) {
-    // The centre used clamped to the interior, like theta to its box (the state row is not).
+    // The release is in the room: a centre the analysis moved beyond the interior is reflected back
+    // into it, state row and all (clamped, every such member emitted at the wall, where the info
+    // law then kept looking: on the lab recording the formation sat in a corner for 90 steps).
     const double q = x_(rq, m);
-    const double cx = std::min(std::max(x_(rq + 1, m), g.x(1)), g.x(g.nx - 2));
-    const double cy = std::min(std::max(x_(rq + 2, m), g.y(1)), g.y(g.ny - 2));
+    x_(rq + 1, m) = ReflectInto(x_(rq + 1, m), g.x(1), g.x(g.nx - 2));
+    x_(rq + 2, m) = ReflectInto(x_(rq + 2, m), g.y(1), g.y(g.ny - 2));
+    const double cx = x_(rq + 1, m), cy = x_(rq + 2, m);
     if (!(q > 0) || !std::isfinite(cx) || !std::isfinite(cy)) continue;
     // Interior nodes within 4 sigma of the centre (beyond, the Gaussian is below 3.4e-4 of q).
     const int i0 = std::max(1, static_cast<int>(std::floor((cx - reach - g.x0) / g.dx)));

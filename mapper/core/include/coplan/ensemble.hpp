@@ -46,6 +46,10 @@ namespace coplan {
 // The largest members x grid nodes state an EnsembleEstimator takes (800 MB of doubles).
 constexpr double kMaxEnsembleValues = 1e8;
 
+// v folded into [lo, hi] as by mirrors at both ends: a finite v lands inside (the release centre's
+// rows after an analysis moved them out of the room); a non-finite one is returned as it is.
+double ReflectInto(double v, double lo, double hi);
+
 struct EnsembleOptions {
   GridGeometry grid = GridGeometry::Spanning(3.5, 3.5, 36, 36);  // its own field grid (the scenario's default)
   double ts_s = 1.0;               // s
