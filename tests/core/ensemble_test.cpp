@@ -370,6 +370,7 @@ TEST(Ensemble, AReleaseCentreOutsideTheRoomIsReflectedBackIntoIt) {
   EXPECT_NEAR(ReflectInto(-6.25, 0.5, 3.0), 2.25, kTol); // far out: 7.25, -1.25, then 2.25
   EXPECT_NEAR(ReflectInto(5.5, 0.5, 3.0), 0.5, kTol);    // exactly two widths on: the low wall
   EXPECT_TRUE(std::isnan(ReflectInto(NAN, 0.5, 3.0)));
+  EXPECT_EQ(ReflectInto(7.0, 1.5, 1.5), 1.5);  // no width: the one place there is
   for (double v = -20; v <= 20; v += 0.37) {
     const double r = ReflectInto(v, 0.5, 3.0);
     EXPECT_GE(r, 0.5);

@@ -181,6 +181,7 @@ void EnsembleEstimator::Forecast() {
 
 double ReflectInto(double v, double lo, double hi) {
   if (!std::isfinite(v)) return v;
+  if (!(hi > lo)) return lo;  // a grid of one interior node: the centre is that node
   const double w = hi - lo, u = std::fmod(v - lo, 2 * w);
   const double f = u < 0 ? u + 2 * w : u;  // in [0, 2w)
   return lo + (f <= w ? f : 2 * w - f);

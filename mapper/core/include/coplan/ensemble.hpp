@@ -47,7 +47,8 @@ namespace coplan {
 constexpr double kMaxEnsembleValues = 1e8;
 
 // v folded into [lo, hi] as by mirrors at both ends: a finite v lands inside (the release centre's
-// rows after an analysis moved them out of the room); a non-finite one is returned as it is.
+// rows after an analysis moved them out of the room); a non-finite one is returned as it is, and
+// with hi <= lo the answer is lo.
 double ReflectInto(double v, double lo, double hi);
 
 struct EnsembleOptions {
