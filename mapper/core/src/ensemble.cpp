@@ -192,13 +192,8 @@ void EnsembleEstimator::AddRelease() {
   const int nc = g.size(), rq = nc + p_;
   const double sig = o_.release_sigma_m, reach = 4 * sig, inv2s2 = 1.0 / (2 * sig * sig);
   for (int m = 0; m < o_.members; ++m) {
-    // The release is in the room: a centre the analysis moved beyond the interior is reflected back
-    // into it, state row and all (clamped, every such member emitted at the wall, where the info
-    // law then kept looking: on the lab recording the formation sat in a corner for 90 steps).
-    const double q = x_(rq, m);
-    x_(rq + 1, m) = ReflectInto(x_(rq + 1, m), g.x(1), g.x(g.nx - 2));
-    x_(rq + 2, m) = ReflectInto(x_(rq + 2, m), g.y(1), g.y(g.ny - 2));
-    const double cx = x_(rq + 1, m), cy = x_(rq + 2, m);
+    // The centre is in the room's interior (FoldReleaseIntoRoom after every change of it).
+    const double q = x_(rq, m), cx = x_(rq + 1, m), cy = x_(rq + 2, m);
     if (!(q > 0) || !std::isfinite(cx) || !std::isfinite(cy)) continue;
     // Interior nodes within 4 sigma of the centre (beyond, the Gaussian is below 3.4e-4 of q).
     const int i0 = std::max(1, static_cast<int>(std::floor((cx - reach - g.x0) / g.dx)));
@@ -214,11 +209,26 @@ void EnsembleEstimator::AddRelease() {
   const double walk = o_.release_rate_walk * std::sqrt(o_.ts_s), pwalk = o_.release_position_walk_m * std::sqrt(o_.ts_s);
   if (walk > 0)
     for (int m = 0; m < o_.members; ++m) x_(rq, m) += walk * rng_.Next();
-  if (pwalk > 0)
+  if (pwalk > 0) {
     for (int m = 0; m < o_.members; ++m) {
       x_(rq + 1, m) += pwalk * rng_.Next();
       x_(rq + 2, m) += pwalk * rng_.Next();
     }
+    FoldReleaseIntoRoom();
+  }
+}
+
+void EnsembleEstimator::FoldReleaseIntoRoom() {
+  // The release is in the room: a centre moved beyond the interior (by the analysis, whose
+  // release rows are not localised, or the walk) is reflected back into it. Clamped where it was
+  // used instead, every such member emitted at the wall, and the info law kept looking there (on
+  // the lab recording the formation sat in a corner for 90 steps).
+  const GridGeometry& g = o_.grid;
+  const int rq = g.size() + p_;
+  for (int m = 0; m < o_.members; ++m) {
+    x_(rq + 1, m) = ReflectInto(x_(rq + 1, m), g.x(1), g.x(g.nx - 2));
+    x_(rq + 2, m) = ReflectInto(x_(rq + 2, m), g.y(1), g.y(g.ny - 2));
+  }
 }
 
 EnsembleEstimator::Release EnsembleEstimator::release() const {
@@ -374,6 +384,7 @@ void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
   }
   if (used > 0 && spread_sum < o_.collapse_ratio * noise_sum) ++status_.collapsed_steps;
   ApplySpreadRules(prior_sd);
+  if (r_ > 0) FoldReleaseIntoRoom();
   // Divergence: innovations persistently larger than the ensemble predicts.
   if (status_.assimilated >= o_.nis_window && status_.nis_mean > o_.divergence_nis) {
     if (!diverged_) {

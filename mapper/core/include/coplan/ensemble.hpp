@@ -166,6 +166,7 @@ class EnsembleEstimator : public ReadingEstimator {
 
  private:
   void Assimilate(const Reading& r, double* predicted_sd);
+  void FoldReleaseIntoRoom();  // the release centre's rows reflected into the interior (ReflectInto)
   // The gate and the bounded influence for a reading of innovation d, predicted variance s2 and
   // normalised innovation nis: false (counted) when refused, else *R (its noise variance) as used.
   bool Weigh(double d, double s2, double nis, double* R);
