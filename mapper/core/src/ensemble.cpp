@@ -237,7 +237,7 @@ EnsembleEstimator::Release EnsembleEstimator::release() const {
   const int rq = o_.grid.size() + p_, n = o_.members;
   const Eigen::ArrayXd q = x_.row(rq).transpose().array().max(0.0);
   r.rate = q.mean();
-  r.rate_std = std::sqrt((q - r.rate).square().sum() / (n - 1));
+  r.rate_std = SampleSd(q, n);
   r.x_m = x_.row(rq + 1).mean();
   r.x_std = SampleSd(x_.row(rq + 1), n);
   r.y_m = x_.row(rq + 2).mean();
