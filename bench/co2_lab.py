@@ -11,6 +11,7 @@ estimator misses a bound in median (the issue's: 0.6, 0.5, 0.7, 0.15). Needs ../
 import argparse, csv, json, math, os, subprocess, sys, tempfile
 from concurrent.futures import ThreadPoolExecutor
 
+from family import pct, report_checks
 from whole_runs import write_json
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -48,20 +49,13 @@ def run(sim, tmp, estimator, seed, extra):
             "d_hat": s["theta"]["lap"]["estimate"], "d_std": s["theta"]["lap"]["std"], "d_settle": settle}
 
 
-def quantile(xs, q):
-    xs = sorted(xs)
-    k = (len(xs) - 1) * q
-    i = int(math.floor(k))
-    return xs[i] if i + 1 >= len(xs) else xs[i] + (k - i) * (xs[i + 1] - xs[i])
-
-
 def stats(rows):
     ok = [r for r in rows if "failed" not in r]
     st = {"runs": len(rows), "failed": len(rows) - len(ok)}
     for key in ("mean_rel", "final_rel", "holdout_over_empty", "d_settle", "d_hat"):
         v = [r[key] for r in ok]
         if v:
-            st[key] = {"median": quantile(v, 0.5), "p90": quantile(v, 0.9), "worst": max(v), "best": min(v)}
+            st[key] = {"median": pct(v, 0.5), "p90": pct(v, 0.9), "worst": max(v), "best": min(v)}
     for key, bound in BOUNDS:
         if ok:
             st[key]["share_met"] = sum(r[key] <= bound for r in ok) / len(ok)
@@ -71,14 +65,9 @@ def stats(rows):
 def check(path, estimator):
     with open(path) as f:
         st = json.load(f)["summary"][estimator]
-    missed = 0
-    for key, bound in BOUNDS:
-        v = st[key]["median"]
-        missed += v > bound
-        print(f"{'ok    ' if v <= bound else 'MISSED'} {key} median {v:.3f} (bound {bound:g}; "
-              f"{100 * st[key]['share_met']:.0f} % of seeds meet it)")
-    print(f"{path} {estimator}: {'all met' if not missed else f'{missed} missed'}")
-    return 1 if missed else 0
+    checks = [(f"{key} median ({100 * st[key]['share_met']:.0f} % of seeds within the bound)", st[key]["median"], 0, bound)
+              for key, bound in BOUNDS]
+    return report_checks(checks, f"{path} {estimator}")
 
 
 def main():

@@ -130,16 +130,21 @@ def acceptance(doc, row):
     return checks
 
 
-def check(path, row):
-    with open(path) as f:
-        doc = json.load(f)
+def report_checks(checks, label):
+    """Prints each (what, value, lo, hi) as met or missed; 1 if any is missed, else 0."""
     missed = 0
-    for what, v, lo, hi in acceptance(doc, row):
+    for what, v, lo, hi in checks:
         ok = lo <= v <= hi
         missed += not ok
         print(f"{'ok    ' if ok else 'MISSED'} {what}: {v:.4g} (bound [{lo:g}, {hi:g}])")
-    print(f"{path} {row}: {'all met' if not missed else f'{missed} missed'}")
+    print(f"{label}: {'all met' if not missed else f'{missed} missed'}")
     return 1 if missed else 0
+
+
+def check(path, row):
+    with open(path) as f:
+        doc = json.load(f)
+    return report_checks(acceptance(doc, row), f"{path} {row}")
 
 
 def main():
