@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <iostream>
 #include <iterator>
 #include <limits>
 #include <sstream>
@@ -255,36 +256,57 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   EXPECT_LE(std::abs(d - d0), 0.10 * std::abs(d0)) << "D-hat " << d << " vs the clean run's " << d0;
 }
 
-// Captures every packet on the namespace's loopback while f runs; returns them concatenated.
-std::string CaptureLoopback(const std::function<void()>& f, bool* ok) {
-  *ok = false;
+// Capture buffer: the whole exchange's traffic (both processes' discovery, a few hundred packets,
+// each counted twice, as sent and as received on lo) fits many times over, so a capture thread
+// that is not scheduled for a while on a loaded machine loses nothing.
+constexpr int kCaptureBufferBytes = 32 << 20;
+
+struct Capture {
+  bool ok = false;           // a raw socket could be opened and bound
+  unsigned dropped = 0;      // packets the kernel dropped from the capture (PACKET_STATISTICS)
+  std::string bytes;         // every captured packet, concatenated
+};
+
+// Captures every packet on the namespace's loopback while f runs.
+Capture CaptureLoopback(const std::function<void()>& f) {
+  Capture cap;
   const int s = socket(AF_PACKET, SOCK_RAW, htons(ETH_P_ALL));
-  if (s < 0) return "";
+  if (s < 0) return cap;
   sockaddr_ll sll{};
   sll.sll_family = AF_PACKET;
   sll.sll_protocol = htons(ETH_P_ALL);
   sll.sll_ifindex = static_cast<int>(if_nametoindex("lo"));
   timeval tv{0, 100000};
   setsockopt(s, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  const int buffer = kCaptureBufferBytes;
+  if (setsockopt(s, SOL_SOCKET, SO_RCVBUFFORCE, &buffer, sizeof buffer) != 0)  // needs CAP_NET_ADMIN
+    setsockopt(s, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);              // else up to rmem_max
   if (bind(s, reinterpret_cast<sockaddr*>(&sll), sizeof sll) != 0) {
     close(s);
-    return "";
+    return cap;
   }
   std::atomic<bool> stop{false};
-  std::string bytes;
   std::thread reader([&] {
     std::vector<char> buf(65536);
-    while (!stop) {
+    // Reads until the queue is empty after f has returned: a capture thread that fell behind still
+    // holds the last packets (the sample itself comes late), which a loop ending on `stop` alone lost.
+    for (;;) {
       const ssize_t n = recv(s, buf.data(), buf.size(), 0);
-      if (n > 0) bytes.append(buf.data(), static_cast<size_t>(n));
+      if (n > 0)
+        cap.bytes.append(buf.data(), static_cast<size_t>(n));
+      else if (stop)
+        break;  // a receive timed out (100 ms with nothing queued) after f returned
     }
   });
   f();
   stop = true;
   reader.join();
+  tpacket_stats stats{};
+  socklen_t len = sizeof stats;
+  if (getsockopt(s, SOL_PACKET, PACKET_STATISTICS, &stats, &len) == 0) cap.dropped = stats.tp_drops;
   close(s);
-  *ok = true;
-  return bytes;
+  cap.ok = true;
+  return cap;
 }
 
 class Wire : public ::testing::TestWithParam<std::string> {};
@@ -298,34 +320,41 @@ TEST_P(Wire, NoPayloadIsReadableWhenSecure) {
   const double marker = 12345.678901234;
   std::string marker_bytes(sizeof marker, '\0');
   std::memcpy(&marker_bytes[0], &marker, sizeof marker);  // CDR little-endian, as on this host
+  // One exchange under capture. A capture the kernel dropped packets from proves nothing either way
+  // (the marker may have been in a dropped packet), so it is taken again, up to kCaptureAttempts.
+  constexpr int kCaptureAttempts = 3;
   auto exchange = [&](const std::string& sec_pub, const std::string& sec_echo, std::string* echoed) {
-    bool ok = false;
-    const std::string bytes = CaptureLoopback(
-        [&] {
-          auto echo = std::async(std::launch::async, [&] {
-            std::string out;
-            ShellOut(kBin + "coplan-topic echo Measurement --count 1 --timeout 20 --dds " + dds + sec_echo, &out);
-            return out;
-          });
+    Capture cap;
+    for (int attempt = 0; attempt < kCaptureAttempts; ++attempt) {
+      cap = CaptureLoopback([&] {
+        auto echo = std::async(std::launch::async, [&] {
           std::string out;
-          ShellOut(kBin + "coplan-topic pub --dds " + dds + sec_pub +
-                       R"( Measurement '{"agent_id": 0, "step": 1, "x_m": 1, "y_m": 1, "value": 12345.678901234, "noise_std": 20, "valid": true}' --timeout 20)",
-                   &out);
-          *echoed = echo.get();
-        },
-        &ok);
-    if (!ok) return std::string();
-    return bytes;
+          ShellOut(kBin + "coplan-topic echo Measurement --count 1 --timeout 20 --dds " + dds + sec_echo, &out);
+          return out;
+        });
+        std::string out;
+        ShellOut(kBin + "coplan-topic pub --dds " + dds + sec_pub +
+                     R"( Measurement '{"agent_id": 0, "step": 1, "x_m": 1, "y_m": 1, "value": 12345.678901234, "noise_std": 20, "valid": true}' --timeout 20)",
+                 &out);
+        *echoed = echo.get();
+      });
+      if (!cap.ok || cap.dropped == 0) break;
+      std::cerr << "the capture lost " << cap.dropped << " packets; the exchange is taken again\n";
+    }
+    return cap;
   };
   std::string echoed;
-  const std::string plain = exchange("", "", &echoed);
-  if (plain.empty()) GTEST_SKIP() << "no raw socket on loopback here (needs CAP_NET_RAW)";
+  const Capture plain = exchange("", "", &echoed);
+  if (!plain.ok) GTEST_SKIP() << "no raw socket on loopback here (needs CAP_NET_RAW)";
   ASSERT_NE(echoed.find("12345.678901234"), std::string::npos) << "plain exchange failed: " << echoed;
-  EXPECT_NE(plain.find(marker_bytes), std::string::npos) << "positive control: the marker should be on the wire in plain mode";
-  const std::string secure = exchange(" --security " + pki + " --identity coplan-agent-0", " --security " + pki, &echoed);
+  ASSERT_EQ(plain.dropped, 0u) << "the capture lost packets in each of " << kCaptureAttempts << " attempts";
+  EXPECT_NE(plain.bytes.find(marker_bytes), std::string::npos)
+      << "positive control: the marker should be on the wire in plain mode (" << plain.bytes.size() << " bytes captured)";
+  const Capture secure = exchange(" --security " + pki + " --identity coplan-agent-0", " --security " + pki, &echoed);
   ASSERT_NE(echoed.find("12345.678901234"), std::string::npos) << "secure exchange failed: " << echoed;
-  EXPECT_GT(secure.size(), 1000u);
-  EXPECT_EQ(secure.find(marker_bytes), std::string::npos) << "the marker is readable on the wire in secure mode";
+  ASSERT_EQ(secure.dropped, 0u) << "the capture lost packets in each of " << kCaptureAttempts << " attempts";
+  EXPECT_GT(secure.bytes.size(), 1000u);
+  EXPECT_EQ(secure.bytes.find(marker_bytes), std::string::npos) << "the marker is readable on the wire in secure mode";
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, Wire, ::testing::Values("fast", "cyclone"), [](const auto& i) { return i.param; });
