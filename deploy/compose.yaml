@@ -12,6 +12,13 @@
 # not depend on multicast crossing the bridge. Shared memory is off on both vendors (coplan's
 # Fast DDS participants are UDPv4 only; Debian's Cyclone DDS is built without it), which is what
 # containers without a shared /dev/shm need.
+#
+# Health: a container is healthy while its process is in its mission loop (healthcheck.sh reads
+# the phase the process keeps in COPLAN_HEALTH_FILE); starting or waiting for its peers is not
+# healthy yet. `docker compose down` / `stop` sends SIGTERM: every process leaves its loop, the
+# mapper writing the outputs of the steps done (its summary says where the mission stopped).
+# The network is internal: the mission's traffic stays between its containers.
+# deploy/container/check.sh runs this mission under podman and checks all of it.
 
 x-coplan: &coplan
   image: coplan:latest
@@ -22,6 +29,13 @@ x-coplan: &coplan
   volumes:
     - ./scenarios:/etc/coplan:ro
   restart: "no"
+  healthcheck:
+    test: ["CMD", "/opt/coplan/bin/healthcheck.sh"]
+    interval: 5s
+    timeout: 3s
+    retries: 2
+    start_period: 120s  # runtime.startup_timeout_s: the wait for the mission's peers
+  stop_grace_period: 20s  # SIGTERM, then SIGKILL: the mapper writes its outputs well within it
 
 x-env: &env
   COPLAN_CONFIG: /etc/coplan/default.json
@@ -29,7 +43,8 @@ x-env: &env
   COPLAN_DOMAIN: "0"
   COPLAN_INTERFACE: eth0
   COPLAN_PEERS: mapper fusion planner agent0 agent1 agent2 agent3
-  COPLAN_SET: runtime.mode=lockstep;runtime.step_timeout_s=60
+  # COPLAN_EXTRA_SET: more overrides from the shell, each after a ';' (e.g. ";time.steps=100").
+  COPLAN_SET: "runtime.mode=lockstep;runtime.step_timeout_s=60${COPLAN_EXTRA_SET:-}"
 
 services:
   mapper:
@@ -69,6 +84,7 @@ services:
 networks:
   coplan:
     driver: bridge
+    internal: true
 
 volumes:
   coplan-out:

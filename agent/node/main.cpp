@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   app.add_option("--share-out", share_out, "consensus mode: write this agent's share's final theta-hat to this JSON file");
   int probe = 0;
   app.add_option("--probe-sensor", probe, "take N readings from agent.sensor (k30) and print them, without a mission")->check(CLI::Range(1, 1000));
-  return coplan::RunMain(app, argc, argv, [&] {
+  return coplan::RunNodeMain(app, argc, argv, [&] {
     return probe > 0 ? coplan::ProbeAgentSensor(a, id, probe) : coplan::RunAgent(a, id, rejoin, latency_out, share_out);
   });
 }

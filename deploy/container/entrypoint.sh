@@ -1,6 +1,6 @@
 #!/bin/sh
 # Container entrypoint: `entrypoint.sh ROLE [ARGS...]` runs coplan-ROLE (agent, fusion, mapper,
-# planner, sim, launch, topic, netsim) with ARGS, adding what the environment sets:
+# planner, robot-sim, sim, launch, topic, netsim) with ARGS, adding what the environment sets:
 #   COPLAN_CONFIG      scenario file                      -> --config (if ARGS have none)
 #   COPLAN_DDS         fast | cyclone                     -> --dds
 #   COPLAN_DOMAIN      DDS domain id                      -> --domain
@@ -8,16 +8,17 @@
 #   COPLAN_PEERS       space/comma separated IPv4 addresses or host names          -> --peer ...
 #   COPLAN_SET         ';'-separated key=value overrides  -> --set ...
 #   COPLAN_SECURITY    DDS Security material (make-pki.sh) -> --security (agent ... topic, launch)
+#   COPLAN_HEALTH_FILE the process's phase, for healthcheck.sh -> --health-file (agent ... planner)
 # Inside a container the interface is the container's own address on its network (loopback is
 # the default of the programs and would reach nobody).
 set -eu
 role=${1:-}
 case "$role" in
-  agent|fusion|mapper|planner|sim|launch|topic|netsim) shift ;;
+  agent|fusion|mapper|planner|robot-sim|sim|launch|topic|netsim) shift ;;
   ""|-h|--help)
-    sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'
     exit 0 ;;
-  *) echo "entrypoint: unknown role '$role' (agent, fusion, mapper, planner, sim, launch, topic, netsim)" >&2; exit 2 ;;
+  *) echo "entrypoint: unknown role '$role' (agent, fusion, mapper, planner, robot-sim, sim, launch, topic, netsim)" >&2; exit 2 ;;
 esac
 prog=${COPLAN_BIN_DIR:-/opt/coplan/bin}/coplan-$role
 
@@ -30,15 +31,19 @@ resolve() {  # a host name or an address -> an IPv4 address
 
 
 case "$role" in
-  agent|fusion|mapper|planner|sim|launch)
+  agent|fusion|mapper|planner|robot-sim|sim|launch)
     case " $* " in *" --config "*) ;; *) set -- "$@" --config "$COPLAN_CONFIG" ;; esac ;;
 esac
 case "$role" in
-  agent|fusion|mapper|planner|topic|launch)
+  agent|fusion|mapper|planner|robot-sim|topic|launch)
     [ -n "${COPLAN_SECURITY:-}" ] && set -- "$@" --security "$COPLAN_SECURITY" ;;
 esac
 case "$role" in
-  agent|fusion|mapper|planner|topic)
+  agent|fusion|mapper|planner|robot-sim)
+    [ -n "${COPLAN_HEALTH_FILE:-}" ] && set -- "$@" --health-file "$COPLAN_HEALTH_FILE" ;;
+esac
+case "$role" in
+  agent|fusion|mapper|planner|robot-sim|topic)
     [ -n "${COPLAN_DDS:-}" ] && set -- "$@" --dds "$COPLAN_DDS"
     [ -n "${COPLAN_DOMAIN:-}" ] && set -- "$@" --domain "$COPLAN_DOMAIN"
     if [ -n "${COPLAN_INTERFACE:-}" ]; then

@@ -11,5 +11,5 @@ int main(int argc, char** argv) {
   bool no_figures = false;
   app.add_option("--out", out, "output directory (trace.csv, summary.json, map.nc, fig_*.png)")->required();
   app.add_flag("--no-figures", no_figures, "do not write DIR/fig_*.png");
-  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunMapper(a, out, no_figures); });
+  return coplan::RunNodeMain(app, argc, argv, [&] { return coplan::RunMapper(a, out, no_figures); });
 }

@@ -272,14 +272,13 @@ void MapperNode::WriteRows(int k, double t, const std::vector<FieldSample>& prob
 int MapperNode::Run(bool figures) {
   AwaitPeers();
   rec_ = std::make_unique<RunRecorder>(node_.scenario(), lo_, out_dir_, "coplan-mapper", false);
-  // SIGTERM / SIGINT (the launcher stopping the run): the step under way is abandoned, and the
-  // outputs of the steps done are written, the summary saying where the run stopped.
-  InstallStopHandler();
+  // SIGTERM / SIGINT (the launcher stopping the run, `docker compose down`; the Node installed
+  // the handler): the step under way is abandoned, and the outputs of the steps done are written,
+  // the summary saying where the run stopped.
   int interrupted_at = -1;
   const std::string& units = node_.scenario().output().units();
   for (int k = 0; k < lo_.steps && interrupted_at < 0; ++k) {
-    node_.AtStep(k);
-    if (StopRequested() || !ReceiveFormationInputs(k)) {
+    if (!node_.ReachStep(k) || !ReceiveFormationInputs(k)) {
       interrupted_at = k;
       break;
     }

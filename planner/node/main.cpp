@@ -8,5 +8,5 @@ int main(int argc, char** argv) {
   int formation = 0;
   coplan::AddNodeOptions(app, &a);
   app.add_option("--formation", formation, "formation index")->check(CLI::NonNegativeNumber);
-  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunPlanner(a, formation); });
+  return coplan::RunNodeMain(app, argc, argv, [&] { return coplan::RunPlanner(a, formation); });
 }

@@ -13,5 +13,5 @@ int main(int argc, char** argv) {
   app.add_option("--pty", r.pty, "serve the readings as a SenseAir K30 on a pseudo-terminal linked at this path (for agent.sensor = k30)");
   app.add_option("--k30-fault", r.k30_faults,
                  "with --pty: crc@STEP (one corrupted reply), silent@STEP:SECONDS (no reply), close@STEP:SECONDS (the device gone, then back)");
-  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunRobotSim(a, r); });
+  return coplan::RunNodeMain(app, argc, argv, [&] { return coplan::RunRobotSim(a, r); });
 }

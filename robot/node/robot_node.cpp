@@ -208,6 +208,7 @@ int RobotSim::Run() {
   const auto pose_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg_.pose_rate_hz()));
   const auto end = node_.At(lo_.steps, 0);
   auto next_pose = Clock::now(), next_read = NextReading(Clock::now());
+  node_.EnterMission();
   while (!StopRequested() && Clock::now() < end) {
     const auto next = std::min(next_pose, next_read);
     TakeGoals(next);

@@ -4,6 +4,9 @@
 
 #include "coplan/realtime_sched.hpp"
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 
@@ -18,6 +21,41 @@ void AddNodeOptions(CLI::App& app, NodeArgs* a) {
   app.add_option("--start-ns", a->start_ns, "realtime: wall-clock time of step 0, ns since the Unix epoch");
   AddTransportOptions(app, &a->transport);
   app.add_option("--hops-out", a->hops_out, "write the wall-clock stamps of this process's step events to this CSV (realtime latency breakdown)");
+  app.add_option("--health-file", a->health_file,
+                 "keep this process's phase (starting, waiting, mission, ended) and pid in this file, for a container health check");
+}
+
+int RunNodeMain(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+  return RunMain(app, argc, argv, [&] {
+    try {
+      return body();
+    } catch (const std::exception& e) {
+      if (!StopRequested().load()) throw;
+      std::cerr << app.get_name() << ": stopped on request (SIGTERM or SIGINT): " << e.what() << "\n";
+      return kExitRuntime;
+    }
+  });
+}
+
+HealthFile::HealthFile(std::string path) : path_(std::move(path)) {
+  if (!path_.empty() && !Write("starting")) throw InputError("--health-file " + path_ + ": cannot write");
+}
+
+bool HealthFile::Write(const char* phase) {
+  phase_ = phase;
+  const std::string tmp = path_ + ".tmp";
+  bool ok = false;
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << phase << ' ' << getpid() << '\n';
+    ok = static_cast<bool>(f.flush());
+  }
+  ok = ok && std::rename(tmp.c_str(), path_.c_str()) == 0;
+  if (!ok && !warned_) {
+    std::cerr << "--health-file " << path_ << ": cannot write (phase " << phase << ")\n";
+    warned_ = true;
+  }
+  return ok;
 }
 
 HopLog::HopLog(std::string path, int steps) : path_(std::move(path)) {
@@ -63,6 +101,7 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   sc_ = LoadScenario(a.config, sets);
   lo_ = ToLoopOptions(sc_);
   hops_ = std::make_unique<HopLog>(a.hops_out, lo_.steps);
+  health_ = std::make_unique<HealthFile>(a.health_file);
   realtime_ = sc_.runtime().mode() == "realtime";
   // Before the participant: the middleware's threads inherit the policy (they deliver the samples).
   rt_priority_ = realtime_ ? sc_.runtime().rt_priority() : 0;
@@ -77,6 +116,7 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   TransportCli t = a.transport;
   if (t.security.empty()) t.security = sc_.runtime().security();  // --security wins over runtime.security
   p_ = std::make_unique<Participant>(ToTransportOptions(t, name));
+  InstallStopHandler();  // after the participant (its middleware's start-up), before any wait
   InboundBounds b;
   b.agents = static_cast<int>(AgentLayout(lo_).size());
   b.formations = static_cast<int>(lo_.formations.size());
@@ -137,6 +177,7 @@ void Node::AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs
     }
     return m;
   };
+  health_->Set("waiting");
   bool said = false;
   constexpr auto kPoll = std::chrono::milliseconds(20);  // discovery poll period
   constexpr double kSayAfterS = 2.0;                     // a slow start is reported once

@@ -26,6 +26,7 @@ struct NodeArgs {
   long long start_ns = 0;  // realtime: wall-clock time of step 0 (ns since the Unix epoch); 0 = now + 1 s
   std::string truth_file;  // the mission's simulated truth, written once by coplan-launch (truth_file.hpp)
   std::string hops_out;    // --hops-out FILE: the step events' wall-clock stamps (HopLog)
+  std::string health_file; // --health-file FILE: the process's phase (HealthFile)
 };
 
 void AddNodeOptions(CLI::App& app, NodeArgs* a);
@@ -84,6 +85,39 @@ class HopLog {
   std::vector<Event> events_;
 };
 
+// The process was asked to stop (SIGTERM or SIGINT) during its mission.
+class Stopped : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// RunMain (process.hpp) for a process with a Node: an error raised while a stop was requested
+// (a wait cut short, Stopped) is the stop's, said as such ("stopped on request: ..."), exit 1.
+int RunNodeMain(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
+
+// --health-file: the process's phase, for a container's health check (deploy/container/
+// healthcheck.sh): one line "PHASE PID", replaced whole (written beside, then renamed) at each
+// change: starting (its scenario read) -> waiting (for the mission's peers) -> mission (its
+// loop) -> ended (the process is leaving). Without a path, nothing is written.
+class HealthFile {
+ public:
+  // Writes "starting"; throws InputError naming --health-file when the file cannot be written.
+  explicit HealthFile(std::string path);
+  ~HealthFile() { Set("ended"); }
+  HealthFile(const HealthFile&) = delete;
+  HealthFile& operator=(const HealthFile&) = delete;
+  // phase: a string literal; a phase already written is not written again (a pointer compare).
+  void Set(const char* phase) {
+    if (!path_.empty() && phase != phase_) Write(phase);
+  }
+
+ private:
+  bool Write(const char* phase);
+  std::string path_;
+  const char* phase_ = nullptr;
+  bool warned_ = false;
+};
+
 class Node {
  public:
   Node(const NodeArgs& a, const std::string& name);
@@ -96,7 +130,21 @@ class Node {
   // Realtime: returns at once (the schedule is the start; a late process joins at the clock's step).
   void AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs) const;
   // The step this process is at: samples more than a window before it are refused (inbound.hpp).
-  void AtStep(int k) { p_->AtStep(k); }
+  // The first one enters the mission (--health-file). Throws Stopped when SIGTERM or SIGINT came
+  // (the Node installs the stop handler, so a container's PID 1 stops too; RunNodeMain exits 1).
+  void AtStep(int k) {
+    if (!ReachStep(k)) throw Stopped("stopped at step " + std::to_string(k));
+  }
+  // AtStep without the throw: false (nothing done) when a stop was requested (coplan-mapper,
+  // which then writes the outputs of the steps before k).
+  bool ReachStep(int k) {
+    if (StopRequested().load()) return false;
+    p_->AtStep(k);
+    EnterMission();
+    return true;
+  }
+  // The process is in its mission loop (--health-file), for a loop without steps (coplan-robot-sim).
+  void EnterMission() { health_->Set("mission"); }
   bool realtime() const { return realtime_; }
   // runtime.rt_priority in realtime (this process runs at SCHED_FIFO there), else 0.
   int rt_priority() const { return rt_priority_; }
@@ -122,6 +170,7 @@ class Node {
 
  private:
   std::unique_ptr<HopLog> hops_;
+  std::unique_ptr<HealthFile> health_;
   config::Scenario sc_;
   LoopOptions lo_;
   int takeover_timeouts_ = 0;  // step_budget::TakeoverTimeouts of the mission's graph
