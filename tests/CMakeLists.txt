@@ -88,6 +88,15 @@ add_test(NAME Container.ComposeDockerfileAndEntrypoint
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/container_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 set_tests_properties(Container.ComposeDockerfileAndEntrypoint PROPERTIES LABELS deploy)
 
+# The container deployment for real (podman, as root): the image's `prebuilt` target with this
+# build's programs, the compose mission (exit codes, outputs, D-hat), a mission stopped by SIGTERM
+# once every container is healthy, nothing left behind. Skipped (77) where podman cannot run a
+# container. deploy/test.sh starts `check.sh --prepare` beside the build, so the base images are
+# made by the time this runs (check.sh waits for it on a lock; the timeout covers making them here).
+add_test(NAME Container.ComposeMissionUnderPodman
+         COMMAND ${PROJECT_SOURCE_DIR}/deploy/container/check.sh --prebuilt ${PROJECT_BINARY_DIR} --stop-after 3)
+set_tests_properties(Container.ComposeMissionUnderPodman PROPERTIES LABELS container SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 1800)
+
 # Steady-state allocation counts (own binary: it replaces the global operator new).
 coplan_test(alloc_test SOURCES core/alloc_test.cpp LIBS coplan_sim_core LABELS core)
 

@@ -6,7 +6,7 @@
 # removes what it created (containers, network, volume, the API service it started); the images
 # stay, so the next run builds nothing that did not change.
 #
-#   check.sh [--prebuilt BUILD_DIR] [--missions N] [--stop-after S] [--out DIR]
+#   check.sh [--prebuilt BUILD_DIR] [--missions N] [--stop-after S] [--hosts] [--out DIR]
 #   check.sh --prepare
 #     (no option)           the full image: the programs built from source in the image (about
 #                           20 minutes on 2 cores the first time; a code change rebuilds only the
@@ -19,6 +19,9 @@
 #     --stop-after S        then one more mission, stopped by `docker-compose stop` (SIGTERM) S s
 #                           after every container is healthy: each exits by itself within the
 #                           grace, the mapper's outputs written
+#     --hosts               then the mission of deploy/compose.hosts.yaml, one process per host: a
+#                           base station and four agent "hosts" (compose projects) started in a
+#                           shuffled order, on the loopback of a network namespace of their own
 #     --out DIR             copy each mission's outputs to DIR/mission-N
 # Exit: 0 every check holds; 1 a check failed (what failed is printed); 2 bad usage; 77 this
 # machine cannot run containers (not root, no podman, or no OCI runtime works: the reason is
@@ -36,6 +39,7 @@
 #   - podman does not run health checks by itself without systemd timers: this script runs them
 #     (podman healthcheck run) while the mission is under way.
 set -euo pipefail
+{ # the whole script is read before it runs: editing it during a 20-minute build changes nothing
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
 WORK=${COPLAN_CONTAINER_WORK:-/var/tmp/coplan-container-check}
 PROJECT=coplancheck               # compose project: its containers, network and volume carry it
@@ -46,8 +50,8 @@ STOPPED_MISSION_STEPS=20000       # the --stop-after mission: minutes of steps, 
 EXPECTED_D=0.004 D_TOLERANCE=0.10 # default.json's diffusivity; the issue's 10 %
 SERVICES=(mapper fusion planner agent0 agent1 agent2 agent3)
 
-prebuilt="" missions=1 stop_after="" out="" prepare=0
-usage() { sed -n '9,24p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+prebuilt="" missions=1 stop_after="" out="" prepare=0 hosts=0
+usage() { sed -n '9,27p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --prebuilt) prebuilt=${2:?--prebuilt needs a build directory}; shift 2 ;;
@@ -55,6 +59,7 @@ while [ $# -gt 0 ]; do
     --stop-after) stop_after=${2:?--stop-after needs seconds}; shift 2 ;;
     --out) out=${2:?--out needs a directory}; shift 2 ;;
     --prepare) prepare=1; shift ;;
+    --hosts) hosts=1; shift ;;
     -h|--help) usage ;;
     *) echo "check.sh: unknown option '$1'" >&2; usage ;;
   esac
@@ -151,67 +156,86 @@ else
 fi
 
 # --- the compose missions ----------------------------------------------------------------------
-svc_pid=""
-sock="$WORK/podman.sock"
+# The bridge mission (deploy/compose.yaml) is project $PROJECT; the one-process-per-host mission
+# (deploy/compose.hosts.yaml, --hosts) is $HOSTS_PROJECT (the base station) and one project per
+# agent, as on separate hosts, all in a private network namespace of their own API service.
+HOSTS_PROJECT=coplanhosts
+PROJECTS=("$PROJECT" "$HOSTS_PROJECT")
+for i in 0 1 2 3; do PROJECTS+=("${HOSTS_PROJECT}a$i"); done
+svc_pids=()
+sock="$WORK/podman.sock" hosts_sock="$WORK/podman-hosts.sock"
 export DOCKER_HOST="unix://$sock"  # docker-compose speaks to podman's Docker API
-COMPOSE=(docker-compose --no-ansi -p "$PROJECT" -f "$SRC/deploy/compose.yaml")
-compose() { "${COMPOSE[@]}" "$@"; }
+compose() { docker-compose --no-ansi -p "$PROJECT" -f "$SRC/deploy/compose.yaml" "$@"; }
 leftovers() {  # what of ours is still there, one line each
-  podman ps -a --filter "label=com.docker.compose.project=$PROJECT" --format 'container {{.Names}}' 2>/dev/null || true
-  podman network ls --filter "label=com.docker.compose.project=$PROJECT" --format 'network {{.Name}}' 2>/dev/null || true
-  podman volume ls --filter "label=com.docker.compose.project=$PROJECT" --format 'volume {{.Name}}' 2>/dev/null || true
-  if [ -n "$svc_pid" ] && kill -0 "$svc_pid" 2>/dev/null; then echo "process $svc_pid (podman system service)"; fi
+  local p
+  for p in "${PROJECTS[@]}"; do
+    podman ps -a --filter "label=com.docker.compose.project=$p" --format 'container {{.Names}}' 2>/dev/null || true
+    podman network ls --filter "label=com.docker.compose.project=$p" --format 'network {{.Name}}' 2>/dev/null || true
+    podman volume ls --filter "label=com.docker.compose.project=$p" --format 'volume {{.Name}}' 2>/dev/null || true
+  done
+  for p in "${svc_pids[@]}"; do kill -0 "$p" 2>/dev/null && echo "process $p (podman system service)"; done
+  return 0
 }
 cleanup() {
-  if [ -n "$svc_pid" ] && kill -0 "$svc_pid" 2>/dev/null; then compose down -v --remove-orphans -t 5 > /dev/null 2>&1 || true; fi
-  local c; for c in $(podman ps -a --filter "label=com.docker.compose.project=$PROJECT" -q 2>/dev/null); do podman rm -f "$c" > /dev/null 2>&1 || true; done
-  for c in $(podman network ls --filter "label=com.docker.compose.project=$PROJECT" -q 2>/dev/null); do podman network rm -f "$c" > /dev/null 2>&1 || true; done
-  for c in $(podman volume ls --filter "label=com.docker.compose.project=$PROJECT" -q 2>/dev/null); do podman volume rm -f "$c" > /dev/null 2>&1 || true; done
-  if [ -n "$svc_pid" ]; then kill "$svc_pid" 2>/dev/null || true; wait "$svc_pid" 2>/dev/null || true; fi
-  svc_pid=""
-  rm -f "$sock"
+  local p c
+  for p in "${PROJECTS[@]}"; do
+    for c in $(podman ps -a --filter "label=com.docker.compose.project=$p" -q 2>/dev/null); do podman rm -f -t 5 "$c" > /dev/null 2>&1 || true; done
+    for c in $(podman network ls --filter "label=com.docker.compose.project=$p" -q 2>/dev/null); do podman network rm -f "$c" > /dev/null 2>&1 || true; done
+    for c in $(podman volume ls --filter "label=com.docker.compose.project=$p" -q 2>/dev/null); do podman volume rm -f "$c" > /dev/null 2>&1 || true; done
+  done
+  for p in "${svc_pids[@]}"; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
+  svc_pids=()
+  rm -f "$sock" "$hosts_sock"
 }
 trap cleanup EXIT
 cleanup  # a check killed before its cleanup left these
 
-podman system service --time=0 "unix://$sock" > "$WORK/service.log" 2>&1 &
-svc_pid=$!
-for _ in $(seq 100); do [ -S "$sock" ] && break; sleep 0.1; done
-[ -S "$sock" ] || { cat "$WORK/service.log"; echo "check.sh: FAIL podman system service did not open $sock"; exit 1; }
+start_service() {  # socket [netns]: podman's Docker API; in a private network namespace with "netns"
+  if [ "${2:-}" = netns ]; then
+    # Containers with network_mode: host join the namespace of the service that starts them.
+    unshare -n sh -c 'ip link set lo up && ip link set lo multicast on && exec podman system service --time=0 "unix://$0"' "$1" \
+      > "$1.log" 2>&1 &
+  else
+    podman system service --time=0 "unix://$1" > "$1.log" 2>&1 &
+  fi
+  svc_pids+=($!)
+  for _ in $(seq 100); do [ -S "$1" ] && return 0; sleep 0.1; done
+  cat "$1.log"; echo "check.sh: FAIL podman system service did not open $1"; exit 1
+}
+start_service "$sock"
 
 fails=0
 fail() { echo "check.sh: FAIL $*"; fails=$((fails + 1)); }
 
-watch_health() {  # runs the health checks until every service was healthy once, or stop is asked
-  local healthy="$1" name
+watch_health() {  # file service=container...: health checks until every one was healthy once
+  local healthy="$1" pair; shift
   : > "$healthy"
   : > "$healthy.log"
   while :; do
-    for s in "${SERVICES[@]}"; do  # in parallel: one check is a podman exec, about a second
-      grep -qx "$s" "$healthy" && continue
-      name="${PROJECT}_${s}_1"
-      { podman healthcheck run "$name" >> "$healthy.log" 2>&1 && echo "$s" >> "$healthy"; } &
+    for pair in "$@"; do  # in parallel: one check is a podman exec, about a second
+      grep -qx "${pair%%=*}" "$healthy" && continue
+      { podman healthcheck run "${pair#*=}" >> "$healthy.log" 2>&1 && echo "${pair%%=*}" >> "$healthy"; } &
     done
     wait
-    [ "$(wc -l < "$healthy")" -ge "${#SERVICES[@]}" ] && return 0
+    [ "$(wc -l < "$healthy")" -ge $# ] && return 0
     sleep "$HEALTH_POLL_S"
   done
 }
 
-check_outputs() {  # mission-name stopped(0|1): exit codes, health, outputs
-  local m=$1 stopped=$2 s code
-  for s in "${SERVICES[@]}"; do
-    code=$(podman inspect "${PROJECT}_${s}_1" --format '{{.State.ExitCode}}' 2>/dev/null || echo missing)
+check_outputs() {  # mission stopped(0|1) volume service=container...: exit codes, health, outputs
+  local m=$1 stopped=$2 volume=$3 pair code; shift 3
+  for pair in "$@"; do
+    code=$(podman inspect "${pair#*=}" --format '{{.State.ExitCode}}' 2>/dev/null || echo missing)
     if [ "$stopped" -eq 0 ]; then
-      [ "$code" = 0 ] || fail "$m: $s exited $code"
+      [ "$code" = 0 ] || fail "$m: ${pair%%=*} exited $code"
     else  # stopped: each left by itself (not SIGKILLed after the grace: 137)
-      case "$code" in 0|1) ;; *) fail "$m: $s exited $code after SIGTERM (137: it ignored SIGTERM until the grace ran out)" ;; esac
+      case "$code" in 0|1) ;; *) fail "$m: ${pair%%=*} exited $code after SIGTERM (137: it ignored SIGTERM until the grace ran out)" ;; esac
+      # Health is checked in the stopped mission (minutes long): default.json's loop lasts about
+      # 10 s here, too short for a few rounds of podman exec beside seven busy processes.
+      grep -qx "${pair%%=*}" "$WORK/healthy" || fail "$m: ${pair%%=*} was never healthy (in its mission loop)"
     fi
-    # Health is checked in the stopped mission (minutes long): default.json's loop lasts about 10 s
-    # here, too short for a few rounds of podman exec beside seven busy processes.
-    if [ "$stopped" -eq 1 ]; then grep -qx "$s" "$WORK/healthy" || fail "$m: $s was never healthy (in its mission loop)"; fi
   done
-  local vol; vol=$(podman volume inspect "${PROJECT}_coplan-out" --format '{{.Mountpoint}}' 2>/dev/null || true)
+  local vol; vol=$(podman volume inspect "$volume" --format '{{.Mountpoint}}' 2>/dev/null || true)
   [ -n "$vol" ] && [ -f "$vol/summary.json" ] || { fail "$m: no summary.json in the volume"; return; }
   for f in trace.csv map.nc; do [ -s "$vol/$f" ] || fail "$m: no $f in the volume"; done
   if [ "$stopped" -eq 0 ]; then
@@ -233,41 +257,73 @@ EOF
   if [ -n "$out" ]; then mkdir -p "$out/$m"; cp -r "$vol"/. "$out/$m/"; fi
 }
 
-mission() {  # name stop_after(empty = run to the end)
-  local m=$1 stop=$2 s
+bridge_pairs() { local s; for s in "${SERVICES[@]}"; do echo "$s=${PROJECT}_${s}_1"; done; }
+
+mission() {  # name [stop_after]: deploy/compose.yaml, to its end or stopped
+  local m=$1 stop=${2:-}
   say "$m: compose up"
   local ms; ms=$(date +%s)
+  mapfile -t pairs < <(bridge_pairs)
   if [ -z "$stop" ]; then
-    if ! timeout "$MISSION_TIMEOUT_S" "${COMPOSE[@]}" up --no-build > "$WORK/$m.log" 2>&1; then
+    if ! timeout "$MISSION_TIMEOUT_S" docker-compose --no-ansi -p "$PROJECT" -f "$SRC/deploy/compose.yaml" up --no-build > "$WORK/$m.log" 2>&1; then
       fail "$m: compose up failed or ran over ${MISSION_TIMEOUT_S} s (log: $WORK/$m.log)"
       tail -20 "$WORK/$m.log"
     fi
   else
-    watch_health "$WORK/healthy" & local hw=$!
+    watch_health "$WORK/healthy" "${pairs[@]}" & local hw=$!
     # A mission long enough to be stopped in its loop (default.json's 575 steps take about 15 s here).
     COPLAN_EXTRA_SET=";time.steps=$STOPPED_MISSION_STEPS" compose up --no-build -d > "$WORK/$m.log" 2>&1 ||
       fail "$m: compose up -d failed (log: $WORK/$m.log)"
     local waited=0
     while kill -0 "$hw" 2>/dev/null && [ "$waited" -lt "$MISSION_TIMEOUT_S" ]; do sleep 1; waited=$((waited + 1)); done
     kill "$hw" 2>/dev/null || true; wait "$hw" 2>/dev/null || true
-    say "$m: $(wc -l < "$WORK/healthy") of ${#SERVICES[@]} containers healthy after $waited s (unhealthy before: $(grep -c unhealthy "$WORK/healthy.log") checks)"
+    say "$m: $(wc -l < "$WORK/healthy") of ${#pairs[@]} containers healthy after $waited s (unhealthy before: $(grep -c unhealthy "$WORK/healthy.log") checks)"
     sleep "$stop"
     say "$m: docker-compose stop (SIGTERM), $stop s later"
     compose stop -t 20 >> "$WORK/$m.log" 2>&1 || fail "$m: compose stop failed"
-    compose logs --no-color >> "$WORK/$m.log" 2>&1 || true
   fi
-  [ -z "$stop" ] && compose logs --no-color > "$WORK/$m.log.services" 2>&1 || true
+  compose logs --no-color > "$WORK/$m.services.log" 2>&1 || true
   say "$m: ended in $(($(date +%s) - ms)) s"
-  check_outputs "$m" "$([ -n "$stop" ] && echo 1 || echo 0)"
+  check_outputs "$m" "$([ -n "$stop" ] && echo 1 || echo 0)" "${PROJECT}_coplan-out" "${pairs[@]}"
   compose down -v -t 5 > /dev/null 2>&1 || fail "$m: compose down failed"
 }
 
-for i in $(seq "$missions"); do mission "mission-$i" ""; done
-[ -n "$stop_after" ] && mission "mission-stopped" "$stop_after"
+hosts_mission() {  # deploy/compose.hosts.yaml: a base station and four agents, as five hosts
+  local m=mission-hosts ms p i c pairs=()
+  ms=$(date +%s)
+  start_service "$hosts_sock" netns
+  # Every "host" is on the namespace's loopback: its address, and its peers' (all the same here).
+  local -a env=(env "DOCKER_HOST=unix://$hosts_sock" COPLAN_INTERFACE=127.0.0.1 COPLAN_PEERS=127.0.0.1)
+  local -a hc=(docker-compose --no-ansi -f "$SRC/deploy/compose.hosts.yaml")
+  # Hosts boot in any order: the agents in a shuffled order, seconds apart, the base station last.
+  local order=""
+  for i in $(shuf -e 0 1 2 3); do
+    order+="$i "
+    "${env[@]}" COPLAN_AGENT_ID="$i" "${hc[@]}" -p "${HOSTS_PROJECT}a$i" --profile agent up --no-build -d >> "$WORK/$m.log" 2>&1 ||
+      fail "$m: agent $i: compose up failed (log: $WORK/$m.log)"
+    pairs+=("agent$i=${HOSTS_PROJECT}a${i}_agent_1")
+    sleep 1
+  done
+  "${env[@]}" "${hc[@]}" -p "$HOSTS_PROJECT" --profile base up --no-build -d >> "$WORK/$m.log" 2>&1 ||
+    fail "$m: base station: compose up failed (log: $WORK/$m.log)"
+  for c in mapper fusion planner; do pairs+=("$c=${HOSTS_PROJECT}_${c}_1"); done
+  say "$m: five hosts up (the agents in the order ${order% }, then the base station)"
+  for p in "${pairs[@]}"; do
+    timeout "$MISSION_TIMEOUT_S" podman wait "${p#*=}" > /dev/null 2>&1 || fail "$m: ${p%%=*} did not end within ${MISSION_TIMEOUT_S} s"
+  done
+  for p in "${pairs[@]}"; do podman logs "${p#*=}" >> "$WORK/$m.services.log" 2>&1 || true; done
+  say "$m: ended in $(($(date +%s) - ms)) s"
+  check_outputs "$m" 0 "${HOSTS_PROJECT}_coplan-out" "${pairs[@]}"
+}
+
+for i in $(seq "$missions"); do mission "mission-$i"; done
+[ -n "$stop_after" ] && mission mission-stopped "$stop_after"
+[ "$hosts" -eq 1 ] && hosts_mission
 
 cleanup
 trap - EXIT
 left=$(leftovers)
 [ -z "$left" ] || fail "left behind: $left"
-say "$missions mission(s)$([ -n "$stop_after" ] && echo " + a stopped one"), $fails failure(s), $(elapsed) s in all"
+say "$missions mission(s)$([ -n "$stop_after" ] && echo ", a stopped one")$([ "$hosts" -eq 1 ] && echo ", one of five hosts"): $fails failure(s), $(elapsed) s in all"
 exit $((fails > 0))
+}

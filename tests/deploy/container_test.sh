@@ -19,12 +19,26 @@ services=$(docker-compose -f "$SRC/deploy/compose.yaml" config --services 2>/dev
 check test "$services" = "agent0 agent1 agent2 agent3 fusion mapper planner "
 check grep -q "/out" "$tmp/compose.out"
 
-# 2. Dockerfile: COPY sources exist; runtime packages are real Debian packages.
+# 2. Dockerfile: COPY sources exist (prebuilt/ is the context check.sh --prebuilt makes, by
+#    stage.sh, as the build stage does); the staged image holds a program for every role of the
+#    entrypoint; runtime packages are real Debian packages.
 while read -r src; do
+  [ "$src" = prebuilt/ ] && continue
   check test -e "$SRC/$src"
 done < <(awk '$1 == "COPY" && $2 !~ /^--from/ {print $2}' "$SRC/deploy/container/Dockerfile")
 check grep -q '^USER coplan' "$SRC/deploy/container/Dockerfile"
 check test "$(grep -c '^FROM debian:12' "$SRC/deploy/container/Dockerfile")" -eq 2
+check grep -q '^FROM runtime-base AS prebuilt' "$SRC/deploy/container/Dockerfile"
+check grep -q 'stage.sh build /opt/coplan' "$SRC/deploy/container/Dockerfile"
+"$SRC/deploy/container/stage.sh" "$(dirname "$BIN")" "$tmp/stage" > /dev/null
+check test $? -eq 0
+roles=$(sed -n 's/^  \([a-z|-]*\)) shift ;;$/\1/p' "$SRC/deploy/container/entrypoint.sh" | tr '|' ' ')
+check test -n "$roles"
+for r in $roles; do check test -x "$tmp/stage/bin/coplan-$r"; done
+check test -x "$tmp/stage/bin/entrypoint.sh"
+check test -x "$tmp/stage/bin/healthcheck.sh"
+check test -f "$tmp/stage/scenarios/default.json"
+"$SRC/deploy/container/stage.sh" "$tmp/nowhere" "$tmp/stage2" > /dev/null 2>&1; check test $? -eq 2
 mapfile -t runtime < <(sed -n '/^RUNTIME_PKGS=(/,/^)/p' "$SRC/deploy/install-deps.sh" | sed '1d;$d' | tr ' ' '\n' | grep -v '^$')
 check test "${#runtime[@]}" -gt 5
 for p in "${runtime[@]}"; do check apt-cache show "$p" > /dev/null 2>&1; done
@@ -64,6 +78,26 @@ COPLAN_DDS=lava "$EP" agent --id 0 > /dev/null 2>&1; check test $? -eq 2
 COPLAN_SECURITY=/nonexistent "$EP" agent --id 0 > "$tmp/sec.err" 2>&1; check test $? -eq 2
 check grep -q -- "--security" "$tmp/sec.err"
 "$EP" --help | grep -q COPLAN_PEERS; check test $? -eq 0
+
+# 5. Health and shutdown, on a process alone in a private network namespace (no peers come):
+#    the health file says `waiting`, healthcheck.sh is unhealthy then; SIGTERM makes it leave by
+#    itself (exit 1, "stopped on request", not killed by the signal) and the file says `ended`.
+HC="$SRC/deploy/container/healthcheck.sh"
+NETNS="$SRC/tests/dds/netns_run.sh"
+echo "mission $$" > "$tmp/h.ok"; "$HC" "$tmp/h.ok" > /dev/null; check test $? -eq 0
+echo "waiting $$" > "$tmp/h.wait"; "$HC" "$tmp/h.wait" > /dev/null; check test $? -eq 1
+echo "mission 2147483646" > "$tmp/h.dead"; "$HC" "$tmp/h.dead" > /dev/null; check test $? -eq 1
+"$HC" "$tmp/h.none" > /dev/null; check test $? -eq 1
+COPLAN_HEALTH_FILE=$tmp/fusion.health "$NETNS" "$EP" fusion --formation 0 > "$tmp/fusion.err" 2>&1 &
+fusion=$!
+for _ in $(seq 200); do grep -q '^waiting' "$tmp/fusion.health" 2>/dev/null && break; sleep 0.05; done  # 10 s at most
+check grep -q '^waiting' "$tmp/fusion.health"
+"$HC" "$tmp/fusion.health" > /dev/null; check test $? -eq 1
+kill -TERM "$fusion"
+wait "$fusion"; rc=$?
+check test "$rc" -eq 1
+check grep -q "stopped on request" "$tmp/fusion.err"
+check grep -q '^ended' "$tmp/fusion.health"
 
 echo "$fails failure(s)"
 exit $((fails > 0))
