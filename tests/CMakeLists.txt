@@ -94,7 +94,7 @@ set_tests_properties(Container.ComposeDockerfileAndEntrypoint PROPERTIES LABELS 
 # container. deploy/test.sh starts `check.sh --prepare` beside the build, so the base images are
 # made by the time this runs (check.sh waits for it on a lock; the timeout covers making them here).
 add_test(NAME Container.ComposeMissionUnderPodman
-         COMMAND ${PROJECT_SOURCE_DIR}/deploy/container/check.sh --prebuilt ${PROJECT_BINARY_DIR} --stop-after 3)
+         COMMAND ${PROJECT_SOURCE_DIR}/deploy/container/check.sh --prebuilt ${PROJECT_BINARY_DIR} --stop-after 3 --hosts)
 set_tests_properties(Container.ComposeMissionUnderPodman PROPERTIES LABELS container SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 1800)
 
 # Steady-state allocation counts (own binary: it replaces the global operator new).

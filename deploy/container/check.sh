@@ -86,7 +86,10 @@ t0=$(date +%s)
 elapsed() { echo $(($(date +%s) - t0)); }
 
 # --- podman's settings for this host, in a file of our own (nothing in /etc is changed) ---------
-conf=$WORK/containers.conf  # exported once written (podman refuses a CONTAINERS_CONF that is missing)
+# podman's settings are this script's own: exported once written (podman refuses a
+# CONTAINERS_CONF that is missing); until then podman's defaults, whatever the caller set.
+unset CONTAINERS_CONF
+conf=$WORK/containers.conf
 probe_conf() {  # runtime nofile nproc -> writes containers.conf
   local manager=cgroupfs events=file
   if [ "$(cat /proc/1/comm 2>/dev/null)" = systemd ]; then manager=systemd events=journald; fi
@@ -108,7 +111,7 @@ if ! podman image exists "$BASE"; then
   rm -f "$WORK/debian12.tar"
   mmdebstrap --variant=minbase --mode=root --format=tar bookworm "$WORK/debian12.tar" > "$WORK/mmdebstrap.log" 2>&1 ||
     { tail -20 "$WORK/mmdebstrap.log"; echo "check.sh: FAIL mmdebstrap (log: $WORK/mmdebstrap.log)"; exit 1; }
-  podman import --change 'CMD ["/bin/bash"]' "$WORK/debian12.tar" "$BASE" > /dev/null
+  podman import -q --change 'CMD ["/bin/bash"]' "$WORK/debian12.tar" "$BASE" > /dev/null
   rm -f "$WORK/debian12.tar"
   say "imported $BASE ($(elapsed) s)"
 fi
