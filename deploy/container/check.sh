@@ -9,8 +9,8 @@
 #   check.sh [--prebuilt BUILD_DIR] [--missions N] [--stop-after S] [--hosts] [--out DIR]
 #   check.sh --prepare
 #     (no option)           the full image: the programs built from source in the image (about
-#                           20 minutes on 2 cores the first time; a code change rebuilds only the
-#                           build stage)
+#                           11 minutes on 2 cores from nothing, 8 of them the image; a code change
+#                           rebuilds only the build stage)
 #     --prebuilt BUILD_DIR  the image's `prebuilt` target: the runtime stage with the programs of
 #                           a host build copied in (deploy/container/stage.sh): CI's fast path
 #     --prepare             only the base images (the Debian root, the runtime stage), no mission:
