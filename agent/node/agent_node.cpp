@@ -199,7 +199,10 @@ int AgentNode::AwaitWaypoint(int k) {
     return true;
   });
   auto mine = [&](const wire::Waypoint& x) { return Mine(x) && x.step >= k + 1; };
-  const auto wait = node_.realtime() ? node_.WaitFor(k, step_budget::kWaypointDue) : node_.WaitFor(k, 0);
+  // The first waypoint (step 1's) comes once every process is past its start-up wait.
+  const auto wait = node_.realtime() ? node_.WaitFor(k, step_budget::kWaypointDue)
+                    : k == 0        ? node_.FirstLoopWait(node_.WaitFor(k, 0))
+                                    : node_.WaitFor(k, 0);
   // Consensus: once the planner has been heard, it gets step_budget::kPlannerTimeouts agent
   // timeouts; then the agent plans for itself (its shadow of the planner).
   const auto heard_wait = consensus_ && !node_.realtime() ? step_budget::kPlannerTimeouts * node_.agent_timeout() : wait;

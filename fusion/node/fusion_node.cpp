@@ -117,6 +117,8 @@ std::chrono::milliseconds FusionNode::ReadingWait(int k) const {
   std::vector<int> missing;
   for (size_t i = 0; i < ids_.size(); ++i)
     if (!have_[i]) missing.push_back(static_cast<int>(i));
+  // Step 1's readings follow the first waypoint: they wait for the whole mission's start-up.
+  if (k == 1) return watch_.WaitAny(missing, node_.FirstLoopWait(node_.WaitFor(k, 0)), node_.FirstLoopWait(node_.agent_timeout()));
   return watch_.WaitAny(missing, node_.WaitFor(k, 0), node_.agent_timeout());
 }
 

@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -200,6 +201,11 @@ void Node::AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs
 
 std::chrono::milliseconds Node::agent_timeout() const {
   return std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().agent_timeout_s()));
+}
+
+std::chrono::milliseconds Node::FirstLoopWait(std::chrono::milliseconds wait) const {
+  if (realtime_) return wait;
+  return std::max(wait, std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().startup_timeout_s())));
 }
 
 wire::CenterEstimate ToWire(const CenterEstimate& e, int formation, int step, long long stamp, uint32_t rejected,

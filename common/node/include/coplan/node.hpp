@@ -160,6 +160,11 @@ class Node {
   // runtime.step_timeout_s (lockstep).
   std::chrono::milliseconds WaitFor(int k, double phase) const;
   std::chrono::milliseconds agent_timeout() const;
+  // Lockstep: step 1's inputs (the first waypoint, the readings taken at it) come only once every
+  // process of the mission is past its start-up wait, so a wait for them is at least this long
+  // (runtime.startup_timeout_s), not an agent or step timeout: a process that starts seconds after
+  // the others is not taken for a silent agent or a missing planner.
+  std::chrono::milliseconds FirstLoopWait(std::chrono::milliseconds wait) const;
   // A formation's estimate or parameters for step k. In consensus mode, once they have been
   // heard, they get step_budget::TakeoverTimeouts agent timeouts, and a missing one is skipped
   // and counted, not fatal. Otherwise: the phase deadline (realtime) or the step timeout (lockstep).
