@@ -24,7 +24,9 @@ prog=${COPLAN_BIN_DIR:-/opt/coplan/bin}/coplan-$role
 
 resolve() {  # a host name or an address -> an IPv4 address
   case "$1" in
-    *[!0-9.]*) getent ahostsv4 "$1" | awk 'NR==1{print $1}' ;;
+    # One try at most a second: a name not registered yet can stall the resolver for its whole
+    # timeout (seconds on a network with no upstream DNS), several times over.
+    *[!0-9.]*) timeout 1 getent ahostsv4 "$1" | awk 'NR==1{print $1}' ;;
     *) echo "$1" ;;
   esac
 }
