@@ -168,7 +168,8 @@ for i in 0 1 2 3; do PROJECTS+=("${HOSTS_PROJECT}a$i"); done
 svc_pids=()
 sock="$WORK/podman.sock" hosts_sock="$WORK/podman-hosts.sock"
 export DOCKER_HOST="unix://$sock"  # docker-compose speaks to podman's Docker API
-compose() { docker-compose --no-ansi -p "$PROJECT" -f "$SRC/deploy/compose.yaml" "$@"; }
+BRIDGE=(docker-compose --no-ansi -p "$PROJECT" -f "$SRC/deploy/compose.yaml")
+compose() { "${BRIDGE[@]}" "$@"; }
 leftovers() {  # what of ours is still there, one line each
   local p
   for p in "${PROJECTS[@]}"; do
@@ -268,7 +269,7 @@ mission() {  # name [stop_after]: deploy/compose.yaml, to its end or stopped
   local ms; ms=$(date +%s)
   mapfile -t pairs < <(bridge_pairs)
   if [ -z "$stop" ]; then
-    if ! timeout "$MISSION_TIMEOUT_S" docker-compose --no-ansi -p "$PROJECT" -f "$SRC/deploy/compose.yaml" up --no-build > "$WORK/$m.log" 2>&1; then
+    if ! timeout "$MISSION_TIMEOUT_S" "${BRIDGE[@]}" up --no-build > "$WORK/$m.log" 2>&1; then
       fail "$m: compose up failed or ran over ${MISSION_TIMEOUT_S} s (log: $WORK/$m.log)"
       tail -20 "$WORK/$m.log"
     fi
