@@ -725,6 +725,9 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   e.release_sigma_m = en.release_sigma_m();
   e.release_position_walk_m = en.release_position_walk_m();
   e.v_walk_m_s = en.v_walk_m_s();
+  e.field_error_rel = en.field_error_rel();
+  e.field_error_length_m = en.field_error_length_m();
+  e.field_error_modes = en.field_error_modes();
   return o;
 }
 

@@ -70,6 +70,9 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   for (const auto& [name, v] : nonnegative_finite)
     if (!(v >= 0) || !std::isfinite(v)) return Invalid(error, std::string(name) + " must be finite and >= 0");
   if (!posf(release_sigma_m)) return Invalid(error, "release_sigma_m must be finite and > 0");
+  if (!(field_error_rel >= 0) || !(field_error_rel <= 1)) return Invalid(error, "field_error_rel must be in [0, 1]");
+  if (!posf(field_error_length_m)) return Invalid(error, "field_error_length_m must be finite and > 0");
+  if (field_error_modes < 1 || field_error_modes > 1024) return Invalid(error, "field_error_modes must be in [1, 1024]");
   return true;
 }
 
@@ -169,6 +172,7 @@ void EnsembleEstimator::Forecast() {
     ExplicitSteps(g, run, o_.ts_s / n, n, nullptr, &member_, &scratch_);
     for (int c = 0; c < nc; ++c) x_(c, m) = member_[static_cast<size_t>(c)];
   }
+  if (o_.field_error_rel > 0) AddFieldError();
   if (r_ > 0) AddRelease();
   if (o_.v_walk_m_s > 0) {  // a flow that changes over the mission (a room's air): v drifts
     const double w = o_.v_walk_m_s * std::sqrt(o_.ts_s);
@@ -215,6 +219,43 @@ void EnsembleEstimator::AddRelease() {
       x_(rq + 2, m) += pwalk * rng_.Next();
     }
     FoldReleaseIntoRoom();
+  }
+}
+
+void EnsembleEstimator::AddFieldError() {
+  // xi(x, y) = sqrt(2 / K) sum_k cos(kx_k x + ky_k y + phi_k), k ~ N(0, I / l^2), phi ~ U(0, 2 pi):
+  // unit variance, correlation exp(-r^2 / (2 l^2)) as K grows. Each cosine is separable,
+  // cos(a + b) = cos a cos b - sin a sin b with a = kx x + phi, b = ky y, so a member costs
+  // K (nx + ny) trigonometric calls and 2 K nx ny products.
+  const GridGeometry& g = o_.grid;
+  const int nx = g.nx, ny = g.ny, modes = o_.field_error_modes;
+  const double s = o_.field_error_rel * std::sqrt(o_.ts_s), amp = std::sqrt(2.0 / modes);
+  const double inv_l = 1.0 / o_.field_error_length_m, two_pi = 6.283185307179586;
+  xi_.resize(static_cast<size_t>(nx) * ny);
+  ca_.resize(static_cast<size_t>(nx));
+  sa_.resize(static_cast<size_t>(nx));
+  cb_.resize(static_cast<size_t>(ny));
+  sb_.resize(static_cast<size_t>(ny));
+  for (int m = 0; m < o_.members; ++m) {
+    std::fill(xi_.begin(), xi_.end(), 0.0);
+    for (int k = 0; k < modes; ++k) {
+      const double kx = rng_.Next() * inv_l, ky = rng_.Next() * inv_l, phi = two_pi * rng_.Uniform();
+      for (int i = 0; i < nx; ++i) {
+        ca_[static_cast<size_t>(i)] = std::cos(kx * g.x(i) + phi);
+        sa_[static_cast<size_t>(i)] = std::sin(kx * g.x(i) + phi);
+      }
+      for (int j = 0; j < ny; ++j) {
+        cb_[static_cast<size_t>(j)] = std::cos(ky * g.y(j));
+        sb_[static_cast<size_t>(j)] = std::sin(ky * g.y(j));
+      }
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i)
+          xi_[static_cast<size_t>(j * nx + i)] += ca_[static_cast<size_t>(i)] * cb_[static_cast<size_t>(j)] -
+                                                  sa_[static_cast<size_t>(i)] * sb_[static_cast<size_t>(j)];
+    }
+    // Log-normal: the excess keeps its sign and, in expectation, its value.
+    for (int c = 0; c < nx * ny; ++c)
+      x_(c, m) = o_.ambient + (x_(c, m) - o_.ambient) * std::exp(s * amp * xi_[static_cast<size_t>(c)] - 0.5 * s * s);
   }
 }
 

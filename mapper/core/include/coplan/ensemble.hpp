@@ -107,6 +107,15 @@ struct EnsembleOptions {
   // mission (0 = v constant, as the PDE has it).
   double v_walk_m_s = 0.0;
   double release_position_walk_m = 0.0;  // random walk of the centre, m per sqrt(s) (keeps its spread)
+  // Model error of the field, relative, per sqrt(s) (0 = off): after each forecast every member's
+  // excess over ambient is multiplied by exp(s xi - s^2/2), s = field_error_rel sqrt(ts), xi a
+  // smooth random field of unit variance and Gaussian correlation of length field_error_length_m
+  // (random Fourier features, field_error_modes cosines; Rahimi & Recht 2007). Mass the model
+  // keeps where nobody reads gains spread as it ages, so the info law values going to see it and
+  // a reading there moves it (the PDE alone lets the members agree on mass no reading confirms).
+  double field_error_rel = 0.0;
+  double field_error_length_m = 0.5;
+  int field_error_modes = 16;
   bool IsValid(std::string* error) const;
 };
 
@@ -174,6 +183,7 @@ class EnsembleEstimator : public ReadingEstimator {
   void ApplySpreadRules(const Eigen::VectorXd& prior_sd);
   double Localisation(int cell, double x, double y) const;
   void AddRelease();  // (1') and the rate's random walk
+  void AddFieldError();  // field_error_rel's multiplicative smooth noise, member by member
   // Member mean of every field node, computed once per state (Probe and MapOn share it).
   const std::vector<double>& FieldMean() const;
 
@@ -186,6 +196,7 @@ class EnsembleEstimator : public ReadingEstimator {
   bool diverged_ = false;
   double last_noise_std_ = 1.0;
   std::vector<double> member_, scratch_;
+  std::vector<double> xi_, ca_, sa_, cb_, sb_;  // AddFieldError's field and its separable factors
   mutable std::vector<double> mean_;
   mutable bool mean_ok_ = false;  // mean_ is that of the current state
   mutable std::vector<CatmullRomStencil> stencils_;  // MapOn's output grid, node by node
