@@ -327,6 +327,43 @@ TEST(Ensemble, AVelocityWalkWidensTheSpreadAsItShould) {
   }
 }
 
+// The field's model error: after one forecast of a flat excess E (D at its floor, so the PDE
+// leaves the interior as it was), each member's log(z / E) at a node has mean -s^2/2 and sd s
+// (s = field_error_rel sqrt(ts)), and two nodes r apart are correlated exp(-r^2 / (2 l^2)).
+TEST(Ensemble, FieldModelErrorIsLogNormalWithItsStatedSpreadAndCorrelation) {
+  EnsembleOptions o = Small(4000, 16);
+  o.blobs_max = 0;
+  o.d_median_m2_s = o.min_diffusivity;
+  o.d_log_std = 1e-6;
+  o.field_error_rel = 0.1;
+  o.field_error_length_m = 0.5;
+  EnsembleEstimator en(o);
+  const int nc = o.grid.size(), n = o.members;
+  constexpr double kExcess = 1000.0;
+  EnsembleEstimator::StateMatrix x = en.state();
+  x.topRows(nc).setConstant(kExcess);
+  ASSERT_TRUE(en.SetState(x));
+  en.Forecast();
+  const int nx = o.grid.nx, c = 7 * nx + 7;  // a node 1.6 m from every wall
+  auto logs = [&](int node) { return (en.state().row(node).array() / kExcess).log().matrix().eval(); };
+  const Eigen::RowVectorXd a = logs(c), b = logs(c + 2);  // b is 2 dx east of a
+  const double ma = a.mean(), sa = std::sqrt((a.array() - ma).square().sum() / (n - 1));
+  const double mb = b.mean(), sb = std::sqrt((b.array() - mb).square().sum() / (n - 1));
+  const double rho = ((a.array() - ma) * (b.array() - mb)).sum() / ((n - 1) * sa * sb);
+  const double s = o.field_error_rel, r = 2 * o.grid.dx, want_rho = std::exp(-r * r / (2 * 0.25));
+  // 5 sampling sds of each statistic at N = 4000 (a mean: s / sqrt(N); a sd: s / sqrt(2N); a
+  // correlation: (1 - rho^2) / sqrt(N)); the PDE's own change at D = 1e-5 is below 1e-6 here.
+  EXPECT_NEAR(ma, -0.5 * s * s, 5 * s / std::sqrt(n));
+  EXPECT_NEAR(sa, s, 5 * s / std::sqrt(2.0 * n));
+  EXPECT_NEAR(rho, want_rho, 5 * (1 - want_rho * want_rho) / std::sqrt(n)) << "r " << r;
+  // Off: the same forecast leaves the flat excess where it was.
+  o.field_error_rel = 0;
+  EnsembleEstimator off(o);
+  ASSERT_TRUE(off.SetState(x));
+  off.Forecast();
+  EXPECT_NEAR(off.state()(c, 0), kExcess, 1e-3);
+}
+
 TEST(Ensemble, OptionsRefuseUnsupportedTermsAndNonsense) {
   EnsembleOptions o = Small(20);
   std::string why;
@@ -353,6 +390,20 @@ TEST(Ensemble, OptionsRefuseUnsupportedTermsAndNonsense) {
   o.v_walk_m_s = NAN;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("v_walk_m_s"), std::string::npos) << why;
+  for (double bad : {-0.1, 1.5, static_cast<double>(NAN)}) {
+    o = Small(20);
+    o.field_error_rel = bad;
+    EXPECT_FALSE(o.IsValid(&why)) << bad;
+    EXPECT_NE(why.find("field_error_rel"), std::string::npos) << why;
+  }
+  o = Small(20);
+  o.field_error_length_m = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("field_error_length_m"), std::string::npos) << why;
+  o = Small(20);
+  o.field_error_modes = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("field_error_modes"), std::string::npos) << why;
   o = Small(20);
   o.gate_sigma = 5;
   o.huber_sigma = 5;  // nothing would ever be down-weighted: refused before

@@ -90,7 +90,7 @@ TEST(Co2Lab, LeaveOneOutErrorIsHalfTheEmptyMaps) {
 //   relative RMSE inside the hull: time-averaged 1.18, final 1.68 (the issue asks 0.6 / 0.5:
 //   not met; README "The real recording").
 constexpr double kHoldoutMapOverEmptyMax = 0.7;    // the issue: at least 30 % below the empty map
-constexpr double kDSettleBand = 0.25;              // measured 0.21 paper, 0.16 ensemble (the issue asks 0.15: not met)
+constexpr double kDSettleBand = 0.25;              // the paper's run: measured 0.21 (the issue asks 0.15: not met by it)
 // One run of co2_lab.json (with overrides): D-hat and its std at the end, how far D-hat strays
 // from its final value over the last third, the hull relative RMSE and the held-out RMSEs.
 struct LabRun {
@@ -143,25 +143,46 @@ TEST(Co2Lab, PaperPipelineRunsEndToEndAndBeatsTheEmptyMapAtHeldOutSensors) {
 
 // The scenario's own estimator: the ensemble with release rows (the lab's plume is a release of
 // about a minute, not a puff at t = 0; its centre kept in the room), a walk on v (the room's air
-// turns: the plume drifts east, then south) and readings far from the forecast down-weighted, not
-// refused. Measured (coplan-sim, seed 1): D-hat 0.00077 +- 0.00004, within 16 % of its final value
-// over the last third (the issue asks 15 %: not met on seed 1, seeds 1..16 median 14 %); hull
-// relative RMSE time-averaged 0.54, final 0.54 (the paper's 1.18 / 1.68; the issue asks 0.6 / 0.5:
-// the final one not met on seed 1; seeds 1..16 median 0.54 / 0.48, bench/co2_lab.py); held-out
-// map 954 ppm (63 % below the empty map, the static spline of the other 20 sensors 879). The
-// bounds: the issue's where it is met (held-out), the paper test's settling band, and the ensemble
-// at most kOverPaper of the paper's run.
-constexpr double kOverPaper = 0.7;  // measured 0.46 (time-averaged) and 0.32 (final)
-TEST(Co2Lab, EnsembleWithReleaseRowsMapsTheRecordingBetterThanThePaperPipeline) {
+// turns: the plume drifts east, then south), readings far from the forecast down-weighted, not
+// refused, and the field's own model error (field_error_rel 0.05: mass nobody reads gains spread
+// as it ages, so the info law goes to see it). Measured (coplan-sim, seed 1): D-hat 0.00273
+// +- 0.00003, within 3 % of its final value over the last third; hull relative RMSE
+// time-averaged 0.43, final 0.35 (the paper's 1.18 / 1.68); held-out map 61 % below the empty
+// map. The issue's bounds, each on seed 1 and on the median of seeds 1..kSeeds (bench/co2_lab.py
+// over 48 seeds it was not tuned on: 94 % of the seeds meet the time-averaged bound, 92 % the
+// final one, 98 % the held-out one, every seed the settling; docs/BENCHMARKS.md).
+constexpr double kMeanRelMax = 0.6, kFinalRelMax = 0.5;  // the issue: relative RMSE inside the hull
+constexpr double kDSettleMax = 0.15;                     // the issue: +-15 % over the last third
+constexpr double kOverPaper = 0.7;                       // and well below the paper's run (measured 0.36 and 0.21)
+constexpr int kSeeds = 5;                                // seeds 1..5: medians 0.50 / 0.35 / 0.03, held-out 0.40
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+TEST(Co2Lab, EnsembleMeetsTheIssuesBoundsOnTheShippedSeedAndInMedianOverSeeds) {
   if (!DataPresent()) GTEST_SKIP() << "../shared/data is not beside the checkout";
   const LabRun ens = RunLab({}), paper = RunLab({"estimator.kind=paper"});
   EXPECT_TRUE(std::isfinite(ens.D) && ens.D > 0) << ens.D;
   EXPECT_TRUE(std::isfinite(ens.sd) && ens.sd > 0) << ens.sd;
-  EXPECT_LT(ens.settle, kDSettleBand);
+  EXPECT_LT(ens.settle, kDSettleMax);
   EXPECT_EQ(ens.sensors, 4);
   EXPECT_LT(ens.map, kHoldoutMapOverEmptyMax * ens.empty);
+  EXPECT_LT(ens.mean_rel, kMeanRelMax);
+  EXPECT_LT(ens.final_rel, kFinalRelMax);
   EXPECT_LT(ens.mean_rel, kOverPaper * paper.mean_rel);
   EXPECT_LT(ens.final_rel, kOverPaper * paper.final_rel);
+  std::vector<double> mean_rel, final_rel, settle, held;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const LabRun r = seed == 1 ? ens : RunLab({"seed=" + std::to_string(seed)});
+    mean_rel.push_back(r.mean_rel);
+    final_rel.push_back(r.final_rel);
+    settle.push_back(r.settle);
+    held.push_back(r.map / r.empty);
+  }
+  EXPECT_LT(Median(mean_rel), kMeanRelMax);
+  EXPECT_LT(Median(final_rel), kFinalRelMax);
+  EXPECT_LT(Median(settle), kDSettleMax);
+  EXPECT_LT(Median(held), kHoldoutMapOverEmptyMax);
 }
 
 TEST(Co2Lab, TheReleaseModelSaysTheRecordingIsNotOneGaussianRelease) {
