@@ -422,21 +422,38 @@ if rob:
         d, m = st["abs_d_err_rel"], st["final_rel_minus_simulated"]
         w(f"| {key} | {st['runs']} ({st['failed']}) | {100 * d['median']:.1f} % / {100 * d['p90']:.1f} % / {100 * d['worst']:.1f} % | "
           f"{m['median']:+.3f} / {m['p90']:+.3f} / {m['worst']:+.3f} |")
-lab = load_optional("co2_lab.json")
-if lab:
+# The recording: the scenario's settings were chosen over seeds 17..48 (co2_lab_tuned.json); the
+# other files were run after the choice, with and without the field's model error.
+LAB_RUNS = (("co2_lab.json", ""), ("co2_lab_unseen.json", ""), ("co2_lab_tuned.json", " (tuned on)"),
+            ("co2_lab_no_field_error.json", ""), ("co2_lab_no_field_error_unseen.json", ""))
+labs = [(load_optional(name), tag) for name, tag in LAB_RUNS]
+if any(lab for lab, _ in labs):
     w("")
     w("## The real CO2 recording over seeds (`bench/co2_lab.py`)\n")
-    w(f"co2_lab.json (the lab's 212 s recording, ../shared/data/co2_lab) with `--set seed=S`, seeds {lab['seeds'][0]}..{lab['seeds'][-1]}")
-    w("(the seed draws the sensor noise and the ensemble's members; the path follows). Median / 90th percentile / worst")
-    w("over the seeds, and the share of seeds within the issue's bound. Relative map RMSE inside the sensors' hull;")
-    w("held-out: the map's RMSE at the 4 held-out sensors over the empty map's; D settle: the largest")
-    w("|D-hat - final| / final over the last third. The scenario's settings were chosen on this recording (there is")
-    w("one): not an independent check.\n")
-    head("estimator", "time-avg rel (<= 0.6)", "final rel (<= 0.5)", "held-out / empty (<= 0.7)", "D settle (<= 0.15)")
-    for est, st in lab["summary"].items():
-        cells = []
-        for key in ("mean_rel", "final_rel", "holdout_over_empty", "d_settle"):
-            x = st[key]
-            cells.append(f"{x['median']:.2f} / {x['p90']:.2f} / {x['worst']:.2f} ({100 * x['share_met']:.0f} %)")
-        w(f"| {est} | " + " | ".join(cells) + " |")
+    w("co2_lab.json (the lab's 212 s recording, ../shared/data/co2_lab) with `--set seed=S` (the seed draws")
+    w("the sensor noise and the ensemble's members; the path follows). Median / 90th percentile / worst")
+    w("over the seeds, and the share of seeds within the issue's bound. Relative map RMSE inside the")
+    w("sensors' hull; held-out: the map's RMSE at the 4 held-out sensors over the empty map's; D settle:")
+    w("the largest |D-hat - final| / final over the last third. The scenario's settings were chosen on")
+    w("this recording (there is one) over seeds 17..48; the other seeds were run after the choice")
+    w("(`python3 bench/co2_lab.py --seeds 1-16`, `--seeds 49-96`; bench/run_all.sh runs every row).\n")
+    head("estimator, seeds", "time-avg rel (<= 0.6)", "final rel (<= 0.5)", "held-out / empty (<= 0.7)", "D settle (<= 0.15)")
+    d_lo, d_hi = math.inf, -math.inf
+    for lab, tag in labs:
+        if not lab:
+            continue
+        sets = "".join(f" (`--set {kv}`)" for kv in lab.get("set", []))
+        for est, st in lab["summary"].items():
+            cells = []
+            for key in ("mean_rel", "final_rel", "holdout_over_empty", "d_settle"):
+                x = st[key]
+                cells.append(f"{x['median']:.2f} / {x['p90']:.2f} / {x['worst']:.2f} ({100 * x['share_met']:.0f} %)")
+            w(f"| {est}{sets}, {lab['seeds'][0]}..{lab['seeds'][-1]}{tag} | " + " | ".join(cells) + " |")
+            if est == "ensemble" and not lab.get("set"):
+                d_lo, d_hi = min(d_lo, st["d_hat"]["best"]), max(d_hi, st["d_hat"]["worst"])
+    if d_lo <= d_hi:
+        w("")
+        w("`python3 bench/co2_lab.py --check FILE` exits 1 when a median misses a bound. The scenario's D-hat over")
+        w(f"these seeds: {d_lo:.4f}-{d_hi:.4f} m^2/s, while each run prints a std of a few per cent: the recording does")
+        w("not identify D (README, \"The real recording\").")
 print("\n".join(out))

@@ -45,6 +45,12 @@ $PY bench/family.py --draws 24 --first-seed 5001 --estimators paper,ensemble,sou
 if [ -d ../shared/data/co2_lab ]; then
   echo "bench: the real CO2 recording over seeds" >&2
   $PY bench/co2_lab.py --seeds 1-16 --out "$R/co2_lab.json" 2> /dev/null
+  $PY bench/co2_lab.py --seeds 49-96 --out "$R/co2_lab_unseen.json" 2> /dev/null
+  $PY bench/co2_lab.py --seeds 17-48 --estimators ensemble --out "$R/co2_lab_tuned.json" 2> /dev/null
+  $PY bench/co2_lab.py --seeds 1-16 --estimators ensemble --set estimator.ensemble.field_error_rel=0 \
+      --out "$R/co2_lab_no_field_error.json" 2> /dev/null
+  $PY bench/co2_lab.py --seeds 49-96 --estimators ensemble --set estimator.ensemble.field_error_rel=0 \
+      --out "$R/co2_lab_no_field_error_unseen.json" 2> /dev/null
 fi
 $PY bench/report.py "$R" > docs/BENCHMARKS.md
 echo "bench: wrote docs/BENCHMARKS.md" >&2
