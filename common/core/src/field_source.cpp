@@ -102,24 +102,28 @@ void PdeField::UseFrames(PdeFrames frames) {
   Reset();
 }
 
+const double* PdeField::Frame(int n) const {
+  return frames_.data.get() + static_cast<size_t>(n) * PdeFrames::FrameSize(g_.nx, g_.ny);
+}
+
 void PdeField::PushSnapshot() {
-  Snap snap{current_, {}, BSpline2D(), false};
-  if (current_ < frames_.count) {
-    const double* f = frames_.data.get() + static_cast<size_t>(current_) * PdeFrames::FrameSize(g_.nx, g_.ny);
-    z_.assign(f, f + g_.size());
-    snap.spline.Adopt(g_, f + g_.size());
+  Snap snap{current_, {}, nullptr, BSpline2D(), false};
+  if (current_ < frames_.count) {  // read in place: z_ takes it only if the simulation goes on from it
+    snap.frame = Frame(current_);
+    snap.spline.View(g_, frames_.data, snap.frame + g_.size());
     snap.fitted = true;
+  } else {
+    snap.z = z_;
   }
-  snap.z = z_;
   window_.push_back(std::move(snap));
   if (window_.size() > kWindow) window_.pop_front();
 }
 
 void PdeField::WriteFrame(int n, double* out) {
-  const std::vector<double>& z = Snapshot(n);
-  const std::vector<double>& c = Spline(n).coefficients();
-  std::copy(z.begin(), z.end(), out);
-  std::copy(c.begin(), c.end(), out + z.size());
+  const double* z = Snapshot(n);
+  const double* c = Spline(n).coefficients();
+  std::copy(z, z + g_.size(), out);
+  std::copy(c, c + BSpline2D::CoefficientCount(g_.nx, g_.ny), out + g_.size());
 }
 
 void PdeField::AdvanceTo(int n) {
@@ -129,6 +133,10 @@ void PdeField::AdvanceTo(int n) {
       ++current_;
       PushSnapshot();
       continue;
+    }
+    if (current_ < frames_.count) {  // past the shared frames: simulate on from the last one
+      const double* f = Frame(current_);
+      z_.assign(f, f + g_.size());
     }
     const double t0 = current_ * o_.output_dt_s;
     // Source on/off is decided per sub-step at the sub-step's start time.
@@ -143,14 +151,14 @@ void PdeField::AdvanceTo(int n) {
   }
 }
 
-const std::vector<double>& PdeField::Snapshot(int n) {
+const double* PdeField::Snapshot(int n) {
   if (n < 0) n = 0;
   AdvanceTo(n);
   for (auto& s : window_)
-    if (s.n == n) return s.z;
+    if (s.n == n) return s.values();
   Reset();
   AdvanceTo(n);
-  return window_.back().z;
+  return window_.back().values();
 }
 
 const BSpline2D& PdeField::Spline(int n) {
@@ -180,7 +188,7 @@ void PdeField::SampleGrid(const GridGeometry& g, double t, std::vector<double>* 
     FieldSource::SampleGrid(g, t, out);
     return;
   }
-  const std::vector<double>& z = Snapshot(n);
+  const double* z = Snapshot(n);
   out->resize(static_cast<size_t>(g.size()));
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i)

@@ -62,6 +62,8 @@ void FitNaturalBSpline1D(const double* f, int n, int fstride, double* c, int cst
 
 void BSpline2D::Fit(const GridGeometry& g, const std::vector<double>& values) {
   g_ = g;
+  view_ = nullptr;
+  owner_.reset();
   cx_ = g.nx + 2;
   const int cy = g.ny + 2;
   c_.assign(static_cast<size_t>(cx_) * cy, 0.0);
@@ -76,10 +78,12 @@ void BSpline2D::Fit(const GridGeometry& g, const std::vector<double>& values) {
   }
 }
 
-void BSpline2D::Adopt(const GridGeometry& g, const double* coefficients) {
+void BSpline2D::View(const GridGeometry& g, std::shared_ptr<const double> owner, const double* coefficients) {
   g_ = g;
   cx_ = g.nx + 2;
-  c_.assign(coefficients, coefficients + CoefficientCount(g.nx, g.ny));
+  c_.clear();
+  owner_ = std::move(owner);
+  view_ = coefficients;
 }
 
 FieldSample BSpline2D::Eval(double x, double y) const {
@@ -91,9 +95,10 @@ FieldSample BSpline2D::Eval(double x, double y) const {
   Basis(u, bx, dx1, dx2);
   Basis(v, by, dy1, dy2);
   FieldSample s;
+  const double* c = coefficients();
   // Coefficient of node k sits at index k+1; cell i uses nodes i-1..i+2 -> indices i..i+3.
   for (int b = 0; b < 4; ++b) {
-    const double* row = c_.data() + (j + b) * cx_ + i;
+    const double* row = c + (j + b) * cx_ + i;
     double r0 = 0, r1 = 0, r2 = 0;
     for (int a = 0; a < 4; ++a) {
       r0 += bx[a] * row[a];

@@ -118,8 +118,9 @@ class PdeField : public FieldSource {
   void SampleGrid(const GridGeometry& g, double t, std::vector<double>* out) override;
   // Advances to the snapshot at or before t and fits its spline.
   void Prepare(double t) override;
-  // Raw simulation state at snapshot n (advancing the simulation as needed).
-  const std::vector<double>& Snapshot(int n);
+  // Raw simulation state at snapshot n, g_.size() node values (advancing the simulation as
+  // needed); valid until the simulation moves on.
+  const double* Snapshot(int n);
   const GridGeometry& geometry() const { return g_; }
   int substeps_per_output() const { return substeps_; }
 
@@ -139,12 +140,17 @@ class PdeField : public FieldSource {
   double sub_dt_ = 0;
   int current_ = 0;              // snapshot index held in z_
   std::vector<double> z_, scratch_, src_;
+  // A snapshot: simulated (its own z) or a shared frame's (frame points into the mapped file: a
+  // real-time agent reads one per step, and copying its 2 x 160 KB cost page faults each time).
   struct Snap {
     int n;
     std::vector<double> z;
+    const double* frame = nullptr;
     BSpline2D spline;
     bool fitted = false;
+    const double* values() const { return frame ? frame : z.data(); }
   };
+  const double* Frame(int n) const;
   std::deque<Snap> window_;  // recent snapshots, oldest first
 };
 

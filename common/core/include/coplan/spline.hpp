@@ -1,6 +1,7 @@
 // C2-smooth interpolation of gridded data: tensor-product natural cubic B-spline.
 // (Bilinear sampling has zero curvature inside each cell and ruins Laplacian estimates.)
 #pragma once
+#include <memory>
 #include <vector>
 
 #include "coplan/grid.hpp"
@@ -21,16 +22,19 @@ class BSpline2D {
   // Value and derivatives at (x, y); points outside the grid are clamped onto it.
   FieldSample Eval(double x, double y) const;
   const GridGeometry& geometry() const { return g_; }
-  // The (ny+2) x (nx+2) coefficients, ghost layer included (row-major).
-  const std::vector<double>& coefficients() const { return c_; }
-  // Takes coefficients a Fit on g computed elsewhere (a shared truth's frame).
-  void Adopt(const GridGeometry& g, const double* coefficients);
+  // The (ny+2) x (nx+2) coefficients, ghost layer included (row-major): CoefficientCount of them.
+  const double* coefficients() const { return view_ ? view_ : c_.data(); }
+  // Reads, without copying, coefficients a Fit on g computed elsewhere (a shared truth's frame,
+  // mapped read-only): owner keeps that memory alive as long as this spline (or a copy) is.
+  void View(const GridGeometry& g, std::shared_ptr<const double> owner, const double* coefficients);
   static size_t CoefficientCount(int nx, int ny) { return static_cast<size_t>(nx + 2) * (ny + 2); }
 
  private:
   GridGeometry g_;
   int cx_ = 0;                // coefficient row length (nx + 2)
-  std::vector<double> c_;     // (ny+2) x (nx+2) coefficients, ghost layer included
+  std::vector<double> c_;     // (ny+2) x (nx+2) coefficients, ghost layer included (Fit)
+  const double* view_ = nullptr;       // or those of View, in owner_'s memory
+  std::shared_ptr<const double> owner_;
   std::vector<double> work_;  // scratch for the tridiagonal solves
 };
 
