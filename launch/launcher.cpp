@@ -26,6 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "coplan/realtime_sched.hpp"
 #include "coplan/truth_file.hpp"
 
 namespace coplan {
@@ -345,6 +346,7 @@ class Launcher {
   const std::vector<AgentRef> layout_;
   const std::string bin_, mode_;
   const bool realtime_;
+  const bool keep_awake_;  // runtime.keep_awake (realtime only)
   const double rate_;  // runtime.rate: a step lasts ts_s / rate of the wall clock
   const long long start_ns_;
   const std::string agent_vendor_, core_vendor_;
@@ -386,6 +388,7 @@ Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, co
       bin_(SelfDir()),
       mode_(sc.runtime().mode()),
       realtime_(mode_ == "realtime"),
+      keep_awake_(realtime_ && sc.runtime().keep_awake()),
       rate_(sc.runtime().rate()),
       start_ns_(std::chrono::duration_cast<std::chrono::nanoseconds>((std::chrono::system_clock::now() + kRealtimeStartDelay).time_since_epoch())
                     .count()),
@@ -608,6 +611,8 @@ bool Launcher::Reap() {
 int Launcher::Run() {
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);
+  const CpuKeepAwake awake(keep_awake_);  // for the mission's whole run, stopped when Run returns
+  if (awake.threads() > 0) std::cerr << "coplan-launch: keeping " << awake.threads() << " CPUs awake (runtime.keep_awake)\n";
   StartAll();
   for (;;) {
     if (g_signal && !stop_sent_) {

@@ -195,6 +195,7 @@ std::vector<Row> Rows() {
       Elsewhere("runtime.security", "pki", node),
       Elsewhere("runtime.startup_timeout_s", "90", node),
       Elsewhere("runtime.rt_priority", "20", node),
+      Elsewhere("runtime.keep_awake", "true", node),
       Elsewhere("output.snapshot_every", "4", out),
       Elsewhere("output.figures", "false", out),
       Elsewhere("output.units", "mg/m3", out),
