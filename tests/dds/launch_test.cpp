@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -508,6 +510,38 @@ TEST(Launch, ARealtimePriorityRunsTheAgentsFusionAndPlannerAtFifo) {
   }
   EXPECT_NE(seen.find("6 1"), std::string::npos) << "policies seen (count, policy): " << seen;
   EXPECT_EQ(launch.get(), 0);
+  ExpectNothingLeft(sc);
+}
+
+// runtime.keep_awake: while a realtime launch runs, the launcher holds one SCHED_IDLE spinner per
+// CPU it may use (policy 5 in /proc/PID/task/TID/stat); in lockstep it holds none.
+TEST(Launch, KeepAwakeHoldsAnIdleSpinnerPerCpuWhileARealtimeMissionRuns) {
+  const std::string sc = PrivateScenario("default", "keep_awake");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_keep_awake/out";
+  cpu_set_t allowed;
+  ASSERT_EQ(sched_getaffinity(0, sizeof allowed, &allowed), 0);
+  const std::string want = std::to_string(CPU_COUNT(&allowed));
+  for (const char* mode : {"realtime", "lockstep"}) {
+    auto launch = std::async(std::launch::async, [&] {
+      return Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode " + mode +
+                   " --set time.steps=100 --set runtime.keep_awake=true");
+    });
+    // Spinners of the launcher (policy field 41 = 5, SCHED_IDLE), counted while its agents run.
+    const std::string idle = "for p in $(pgrep -f '[c]oplan-launch .*" + sc + "'); do for t in /proc/$p/task/*; do "
+                             "sed 's/.*) //' $t/stat | awk '{print $39}'; done; done | grep -c '^5$'; pgrep -fc '[c]oplan-agent .*" + sc + "'";
+    std::string seen, last;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (std::chrono::steady_clock::now() < until && launch.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+      ShellOut(idle, &last);
+      std::istringstream in(last);
+      std::string spinners, agents;
+      in >> spinners >> agents;
+      if (agents == "4") seen = spinners;  // the mission is under way
+      if (seen == want && std::string(mode) == "realtime") break;
+    }
+    EXPECT_EQ(seen, std::string(mode) == "realtime" ? want : "0") << mode << ": SCHED_IDLE threads of the launcher, last seen " << last;
+    EXPECT_EQ(launch.get(), 0) << mode;
+  }
   ExpectNothingLeft(sc);
 }
 
