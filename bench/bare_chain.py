@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """The measurement -> waypoint path with no middleware at all (issue 21, point 4): what this machine
 allows any design.
-  bench/bare_chain.py [--steps 575] [--rate 20] [--fifo 20] [--runs 1] [--out FILE]   (as root, in its own
-                      network namespace: tests/dds/netns_run.sh python3 bench/bare_chain.py)
+  bench/bare_chain.py [--steps 575] [--rate 20] [--fifo 20] [--cpus LIST] [--keep-awake] [--runs 1] [--out FILE]
+                      (as root, in its own network namespace: tests/dds/netns_run.sh python3 bench/bare_chain.py)
 Seven processes in the mission's shape exchange plain UDP datagrams on loopback: four agents, each
 at the step's tick, send a reading to the fusion; the fusion, once it holds all four, sends an
 estimate to the mapper and the planner; the mapper sends a probe to the planner; the planner, once
@@ -10,7 +10,8 @@ it holds both, sends each agent its waypoint. Every hop is one blocking recv wok
 (a DDS hop has two wake-ups: the middleware's receive thread, then the process's), and each
 process does no work beyond its sends. Prints p50 / p99 / max of the agents' reading -> waypoint
 time and of the readings' spread at the tick, in ms; with --fifo P every process runs at
-SCHED_FIFO P (as runtime.rt_priority)."""
+SCHED_FIFO P (as runtime.rt_priority); --cpus 0 pins every process to CPU 0 (no wake-up crosses
+CPUs); --keep-awake runs one SCHED_IDLE spinner per CPU (as runtime.keep_awake) beside the chain."""
 import argparse, json, os, socket, struct, sys, time
 
 from whole_runs import write_json
@@ -24,7 +25,16 @@ def pct(xs, q):
     return xs[min(len(xs) - 1, max(0, int(round(q / 100.0 * (len(xs) - 1)))))] if xs else None
 
 
+def spinner(cpu):
+    os.sched_setaffinity(0, {cpu})
+    os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+    while True:
+        pass
+
+
 def child(role, socks, addr, a, t0, out_w):
+    if a.cpus:
+        os.sched_setaffinity(0, a.cpus)
     if a.fifo:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(a.fifo))
     me = socks[role]
@@ -82,6 +92,13 @@ def run(a):
         s.bind(("127.0.0.1", 0))
         socks[r] = s
     addr = {r: s.getsockname() for r, s in socks.items()}
+    spinners = []
+    if a.keep_awake:
+        for cpu in sorted(os.sched_getaffinity(0)):
+            pid = os.fork()
+            if pid == 0:
+                spinner(cpu)
+            spinners.append(pid)
     out_r, out_w = os.pipe()
     t0 = time.monotonic() + 1.0
     pids = []
@@ -100,6 +117,9 @@ def run(a):
         text += chunk
     for pid in pids:
         os.waitpid(pid, 0)
+    for pid in spinners:
+        os.kill(pid, 9)
+        os.waitpid(pid, 0)
     sent_by_step, e2e = {}, []
     for line in text.decode().splitlines():
         d = json.loads(line)
@@ -115,9 +135,17 @@ def main():
     ap.add_argument("--steps", type=int, default=575)
     ap.add_argument("--rate", type=float, default=20)
     ap.add_argument("--fifo", type=int, default=0)
+    ap.add_argument("--cpus", default="", help="comma-separated CPUs every process is pinned to")
+    ap.add_argument("--keep-awake", action="store_true")
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--out", default="-")
     a = ap.parse_args()
+    try:
+        a.cpus = {int(c) for c in a.cpus.split(",")} if a.cpus else set()
+    except ValueError:
+        sys.exit(f"bench/bare_chain.py: --cpus {a.cpus}: expected CPU numbers separated by commas")
+    if a.cpus - os.sched_getaffinity(0):
+        sys.exit(f"bench/bare_chain.py: --cpus: CPUs {sorted(a.cpus - os.sched_getaffinity(0))} are not this process's to use")
     if a.steps < 1 or not a.rate > 0 or not 0 <= a.fifo <= 99 or a.runs < 1:
         sys.exit("bench/bare_chain.py: need --steps >= 1, --rate > 0, --fifo in [0, 99], --runs >= 1")
     e2e, spread = [], []
@@ -125,7 +153,8 @@ def main():
         e, s = run(a)
         e2e += e
         spread += s
-    doc = {"steps": a.steps, "rate": a.rate, "fifo": a.fifo, "runs": a.runs}
+    doc = {"steps": a.steps, "rate": a.rate, "fifo": a.fifo, "runs": a.runs, "cpus": sorted(a.cpus or os.sched_getaffinity(0)),
+           "keep_awake": a.keep_awake}
     for name, xs in (("end to end (agent's reading -> its waypoint)", e2e), ("readings spread (first to last sent)", spread)):
         doc[name] = {"n": len(xs), "p50_ms": pct(xs, 50), "p99_ms": pct(xs, 99), "max_ms": max(xs) if xs else None}
         print(f"bare chain {name}: p50 {doc[name]['p50_ms']:.3f} ms, p99 {doc[name]['p99_ms']:.3f} ms, "

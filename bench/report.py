@@ -378,10 +378,13 @@ if lh:
     w("the write, the middleware's delivery and the reader's wake-up (each \"out\" stamp is taken before the write). The")
     w("planner needs the estimate and the mapper's probe: the two paths run side by side from the fusion's write. ms.\n")
     lh_rt = load_optional("latency_hops_rt.json")
+    lh_awake = load_optional("latency_hops_rt_awake.json")
     if lh_rt:
         w(f"Beside it, the same runs with `--set runtime.rt_priority={lh_rt['set'][0].split('=')[1]}` (SCHED_FIFO on the critical path;")
-        w("the mapper at SCHED_OTHER after its probe): column \"rt\".\n")
-    runs = [("", lh)] + ([(" rt", lh_rt)] if lh_rt else [])
+        w("the mapper at SCHED_OTHER after its probe): column \"rt\"; and with `runtime.keep_awake` too (coplan-launch")
+        w("keeps both CPUs busy at SCHED_IDLE, so no CPU halts: below): column \"rt+awake\". The issue's bound is the")
+        w("end-to-end 99th percentile under 3 ms.\n")
+    runs = [("", lh)] + [(tag, doc) for tag, doc in ((" rt", lh_rt), (" rt+awake", lh_awake)) if doc]
     vendors = list(lh["vendors"])
     head('hop', *[f"{v}{tag} p50 / p99 / max" for v in vendors for tag, _ in runs])
     for hop in lh["vendors"][vendors[0]]:
@@ -391,15 +394,29 @@ if lh:
                 x = doc["vendors"][v][hop]
                 cells.append(f"{x['p50_ms']:.3f} / {x['p99_ms']:.3f} / {x['max_ms']:.2f}" if x["n"] else "-")
         w(f"| {hop} | " + " | ".join(cells) + " |")
+    chains = [(label, load_optional(name)) for label, name in (("both CPUs", "bare_chain.json"), ("pinned to CPU 0", "bare_chain_one_cpu.json"),
+                                                               ("both CPUs kept awake", "bare_chain_awake.json"))]
+    chains = [(label, doc) for label, doc in chains if doc]
+    if chains:
+        w("")
+        w("Why the CPUs are kept awake: the same path with no middleware at all (`bench/bare_chain.py`: seven processes in the")
+        w("mission's shape pass plain UDP datagrams on loopback, one blocking recv per hop and no work, SCHED_FIFO 20,")
+        w(f"rate {chains[0][1]['rate']:g}, {chains[0][1]['runs']} x {chains[0][1]['steps']} steps). Spread over both CPUs its 99th percentile is")
+        w("many milliseconds; pinned to one CPU, or with both CPUs kept busy by a SCHED_IDLE spinner, under 1 ms. On this")
+        w("virtual machine a message to a process on a halted (idle) virtual CPU waits until the host runs that CPU again,")
+        w("often 10-15 ms; nothing a program does with its own threads avoids it, while a CPU that never halts needs no")
+        w("waking. `runtime.keep_awake` does that for a launch (off by default: it keeps the CPUs busy, which costs power")
+        w("on a robot; on bare metal with a low-latency idle it should not be needed). ms.\n")
+        head("bare chain", "end to end p50 / p99 / max", "readings spread p50 / p99 / max")
+        for label, doc in chains:
+            e, sp = doc["end to end (agent's reading -> its waypoint)"], doc["readings spread (first to last sent)"]
+            w(f"| {label} | {e['p50_ms']:.3f} / {e['p99_ms']:.3f} / {e['max_ms']:.2f} | {sp['p50_ms']:.3f} / {sp['p99_ms']:.3f} / {sp['max_ms']:.2f} |")
     floor = load_optional("wakeup_floor.json")
     if floor:
         w("")
         w(f"The machine's wake-up floor (`bench/wakeup_floor.py`: cyclictest, one thread woken every 1 ms, {floor['loops']} times,")
-        w("nothing else running), how late a wake-up is, in microseconds. A step's path is a chain of about ten wake-ups")
-        w("(an agent's timer; in each process a middleware receive thread, then the process's own thread), so in about")
-        w("1 % of the steps one of them is beyond a single wake-up's 99.9th percentile (below): added to the path's")
-        w("median, that puts the path's 99th percentile near 4-5 ms on this machine whatever the programs do, which is")
-        w("where SCHED_FIFO brings it (the issue's 3 ms is not reachable here).\n")
+        w("nothing else running), how late a wake-up is, in microseconds: a timer's wake-up on the thread's own CPU, which")
+        w("is not where the path's tail came from (the bare chain pinned to one CPU stays under 1 ms at its 99th percentile).\n")
         head("policy", "p50", "p90", "p99", "p99.9", "max")
         for pol, st in floor["policies"].items():
             w(f"| {pol} | {st['p50']} | {st['p90']} | {st['p99']} | {st['p99.9']} | {st['max']} |")

@@ -16,9 +16,14 @@ $PY bench/whole_runs.py --runs "$RUNS" --out "$R/whole_runs.json"
 $PY bench/security_cost.py --runs 3 --out "$R/security.json"
 echo "bench: real time at rate 20 per estimator" >&2
 $PY bench/realtime_misses.py --runs 5 --out "$R/realtime_misses.json"
-echo "bench: the measurement -> waypoint path hop by hop, without and with runtime.rt_priority" >&2
+echo "bench: the measurement -> waypoint path hop by hop, without and with runtime.rt_priority and runtime.keep_awake" >&2
 $PY bench/latency_hops.py --runs 3 --out "$R/latency_hops.json" 2> /dev/null
 $PY bench/latency_hops.py --runs 3 --set runtime.rt_priority=20 --out "$R/latency_hops_rt.json" 2> /dev/null
+$PY bench/latency_hops.py --runs 3 --set runtime.rt_priority=20 --set runtime.keep_awake=true --out "$R/latency_hops_rt_awake.json" 2> /dev/null
+echo "bench: the same path with no middleware (plain UDP), over both CPUs, on one, and with both kept awake" >&2
+tests/dds/netns_run.sh $PY bench/bare_chain.py --fifo 20 --runs 2 --out "$R/bare_chain.json" 2> /dev/null
+tests/dds/netns_run.sh $PY bench/bare_chain.py --fifo 20 --runs 2 --cpus 0 --out "$R/bare_chain_one_cpu.json" 2> /dev/null
+tests/dds/netns_run.sh $PY bench/bare_chain.py --fifo 20 --runs 2 --keep-awake --out "$R/bare_chain_awake.json" 2> /dev/null
 if command -v cyclictest > /dev/null; then  # rt-tests: the machine's wake-up floor
   $PY bench/wakeup_floor.py --out "$R/wakeup_floor.json" 2> /dev/null
 fi
