@@ -536,7 +536,7 @@ TEST(Launch, KeepAwakeHoldsAnIdleSpinnerPerCpuWhileARealtimeMissionRuns) {
       std::istringstream in(last);
       std::string spinners, agents;
       in >> spinners >> agents;
-      if (agents == "4") seen = spinners;  // the mission is under way
+      if (!agents.empty() && agents != "0") seen = spinners;  // the mission is under way (spinners start before the agents)
       if (seen == want && std::string(mode) == "realtime") break;
     }
     EXPECT_EQ(seen, std::string(mode) == "realtime" ? want : "0") << mode << ": SCHED_IDLE threads of the launcher, last seen " << last;
