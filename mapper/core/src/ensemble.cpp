@@ -240,14 +240,9 @@ void EnsembleEstimator::AddFieldError() {
     std::fill(xi_.begin(), xi_.end(), 0.0);
     for (int k = 0; k < modes; ++k) {
       const double kx = rng_.Next() * inv_l, ky = rng_.Next() * inv_l, phi = two_pi * rng_.Uniform();
-      for (int i = 0; i < nx; ++i) {
-        ca_[static_cast<size_t>(i)] = std::cos(kx * g.x(i) + phi);
-        sa_[static_cast<size_t>(i)] = std::sin(kx * g.x(i) + phi);
-      }
-      for (int j = 0; j < ny; ++j) {
-        cb_[static_cast<size_t>(j)] = std::cos(ky * g.y(j));
-        sb_[static_cast<size_t>(j)] = std::sin(ky * g.y(j));
-      }
+      // sincos: one argument reduction for both (glibc's gives the bits of sin and cos).
+      for (int i = 0; i < nx; ++i) ::sincos(kx * g.x(i) + phi, &sa_[static_cast<size_t>(i)], &ca_[static_cast<size_t>(i)]);
+      for (int j = 0; j < ny; ++j) ::sincos(ky * g.y(j), &sb_[static_cast<size_t>(j)], &cb_[static_cast<size_t>(j)]);
       for (int j = 0; j < ny; ++j)
         for (int i = 0; i < nx; ++i)
           xi_[static_cast<size_t>(j * nx + i)] += ca_[static_cast<size_t>(i)] * cb_[static_cast<size_t>(j)] -
