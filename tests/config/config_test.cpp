@@ -178,6 +178,21 @@ TEST(Scenario, ConsensusGraphIsCheckedOnTheDefaultFormation) {
   ExpectConfigError(R"({"fusion": {"mode": "consensus", "graph": "rinameng"}})", "fusion.graph");
 }
 
+// This round's keys (the field's model error, keep_awake): each names its key and why.
+TEST(Scenario, FieldErrorAndKeepAwakeAreCheckedWithTheirKey) {
+  const std::string ens = R"("estimator": {"kind": "ensemble", "ensemble": {)";
+  ExpectConfigError("{" + ens + R"("field_error_rel": 2}}})", "estimator.ensemble.field_error_rel: must be in [0, 1], got 2");
+  ExpectConfigError("{" + ens + R"("field_error_rel": -0.1}}})", "estimator.ensemble.field_error_rel");
+  ExpectConfigError("{" + ens + R"("field_error_length_m": 0}}})", "estimator.ensemble.field_error_length_m");
+  ExpectConfigError("{" + ens + R"("field_error_modes": 0}}})", "estimator.ensemble: field_error_modes must be in [1, 1024]");
+  ExpectConfigError("{" + ens + R"("field_error_modes": 5000}}})", "field_error_modes must be in [1, 1024]");
+  // A quoted boolean was read by the protobuf parser ("yes" as true, "no" as false) where --set
+  // refuses it; now refused in a file too, naming the key.
+  ExpectConfigError(R"({"runtime": {"keep_awake": "yes"}})", "test.json: runtime.keep_awake: expected true or false, got \"yes\"");
+  ExpectConfigError(R"({"output": {"figures": "no"}})", "output.figures: expected true or false");
+  ExpectConfigError(R"({"formations": [{"center_x_m": 1}, {"center_x_m": 2, "nonexistent": 1}]})", "nonexistent");
+}
+
 // The robot seams (issue 19): each names its key and why.
 TEST(Scenario, RobotSeamsAreCheckedWithTheirKey) {
   ExpectConfigError(R"({"agent": {"pose": "gps"}})", "agent.pose: unknown pose source 'gps' (known: sim, topic)");

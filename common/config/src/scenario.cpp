@@ -200,8 +200,9 @@ void SetScalar(pb::Message* m, const pb::FieldDescriptor* f, const std::string& 
 }  // namespace
 
 // Strict JSON before the schema sees it: the protobuf parser accepts trailing commas and lets
-// the last of duplicate keys win; a configuration with either is a mistake, named here.
-void RequireStrictJson(const std::string& json, const std::string& origin) {
+// the last of duplicate keys win; a configuration with either is a mistake, named here. Returns the
+// parsed document.
+nlohmann::json RequireStrictJson(const std::string& json, const std::string& origin) {
   std::vector<std::set<std::string>> keys;  // keys seen, per open object
   std::vector<std::string> path;            // key path to the current value
   const auto cb = [&](int /*depth*/, nlohmann::json::parse_event_t e, nlohmann::json& parsed) {
@@ -215,8 +216,7 @@ void RequireStrictJson(const std::string& json, const std::string& origin) {
     return true;
   };
   try {
-    const nlohmann::json doc = nlohmann::json::parse(json, cb);
-    (void)doc;
+    return nlohmann::json::parse(json, cb);
   } catch (const nlohmann::json::parse_error& e) {
     // Byte offset to line:column.
     const size_t at = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, json.size());
@@ -235,8 +235,34 @@ void RequireStrictJson(const std::string& json, const std::string& origin) {
   }
 }
 
+namespace {
+// A boolean key must hold a JSON true or false, as --set requires: the protobuf parser also takes
+// the strings "yes", "no", "1", "t"... and reads "yes" as true (a quoted value is a mistake here).
+void RequireJsonBooleans(const nlohmann::json& v, const pb::Descriptor* d, const std::string& prefix, const std::string& origin) {
+  if (!v.is_object()) return;  // the protobuf parser names any other mismatch
+  for (const auto& [key, value] : v.items()) {
+    const pb::FieldDescriptor* f = d->FindFieldByName(key);
+    if (f == nullptr) f = d->FindFieldByCamelcaseName(key);
+    if (f == nullptr) continue;  // unknown: refused by the protobuf parser, with its name
+    const std::string name = prefix + f->name();
+    if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_BOOL) {
+      const bool ok = f->is_repeated() ? value.is_array() && std::all_of(value.begin(), value.end(), [](const nlohmann::json& x) { return x.is_boolean(); })
+                                       : value.is_boolean();
+      if (!ok) throw ConfigError(origin + ": " + name + ": expected true or false, got " + value.dump());
+    } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+      if (f->is_repeated() && value.is_array()) {
+        for (size_t i = 0; i < value.size(); ++i)
+          RequireJsonBooleans(value[i], f->message_type(), name + "[" + std::to_string(i) + "].", origin);
+      } else {
+        RequireJsonBooleans(value, f->message_type(), name + ".", origin);
+      }
+    }
+  }
+}
+}  // namespace
+
 config::Scenario ParseScenarioJson(const std::string& json, const std::string& origin) {
-  RequireStrictJson(json, origin);
+  RequireJsonBooleans(RequireStrictJson(json, origin), config::Scenario::descriptor(), "", origin);
   config::Scenario s;
   pb::util::JsonParseOptions opt;
   opt.ignore_unknown_fields = false;
