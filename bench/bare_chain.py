@@ -14,15 +14,11 @@ SCHED_FIFO P (as runtime.rt_priority); --cpus 0 pins every process to CPU 0 (no 
 CPUs); --keep-awake runs one SCHED_IDLE spinner per CPU (as runtime.keep_awake) beside the chain."""
 import argparse, json, os, socket, struct, sys, time
 
+from latency_hops import pct
 from whole_runs import write_json
 
 AGENTS = 4
 MSG = struct.Struct("<ii")  # step, sender
-
-
-def pct(xs, q):
-    xs = sorted(xs)
-    return xs[min(len(xs) - 1, max(0, int(round(q / 100.0 * (len(xs) - 1)))))] if xs else None
 
 
 def spinner(cpu):

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "coplan/closed_loop.hpp"
+#include "coplan/percentile.hpp"
 #include "coplan/scenario.hpp"
 #include "coplan/sensor_grid_csv.hpp"
 
@@ -24,11 +25,6 @@ SensorGridOptions AllSensors() {
   auto cfg = LoadScenario(kScenario, {}).field().sensor_grid();
   cfg.clear_holdout();
   return LoadSensorGrid(cfg);
-}
-
-double Percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
 TEST(Co2Lab, ReconstructionIsNonNegativeAndBoundedByWhatTheSensorsSaw) {
@@ -77,7 +73,7 @@ TEST(Co2Lab, LeaveOneOutErrorIsHalfTheEmptyMaps) {
   const double n = static_cast<double>(err.size() * o.frames.size());
   const double loo = std::sqrt(se / n), empty = std::sqrt(sr / n);
   std::printf("leave-one-out RMS %.0f ppm (empty map %.0f ppm, ratio %.2f); per frame: median %.0f, p90 %.0f, max %.0f ppm\n", loo,
-              empty, loo / empty, Percentile(per_frame, 0.5), Percentile(per_frame, 0.9), Percentile(per_frame, 1.0));
+              empty, loo / empty, Percentile(per_frame, 50), Percentile(per_frame, 90), Percentile(per_frame, 100));
   EXPECT_LT(loo, kLooOverEmptyMax * empty);
 }
 
@@ -155,10 +151,6 @@ constexpr double kMeanRelMax = 0.6, kFinalRelMax = 0.5;  // the issue: relative 
 constexpr double kDSettleMax = 0.15;                     // the issue: +-15 % over the last third
 constexpr double kOverPaper = 0.7;                       // and well below the paper's run (measured 0.36 and 0.21)
 constexpr int kSeeds = 5;                                // seeds 1..5: medians 0.50 / 0.35 / 0.03, held-out 0.40
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 TEST(Co2Lab, EnsembleMeetsTheIssuesBoundsOnTheShippedSeedAndInMedianOverSeeds) {
   if (!DataPresent()) GTEST_SKIP() << "../shared/data is not beside the checkout";
   const LabRun ens = RunLab({}), paper = RunLab({"estimator.kind=paper"});
@@ -179,10 +171,10 @@ TEST(Co2Lab, EnsembleMeetsTheIssuesBoundsOnTheShippedSeedAndInMedianOverSeeds) {
     settle.push_back(r.settle);
     held.push_back(r.map / r.empty);
   }
-  EXPECT_LT(Median(mean_rel), kMeanRelMax);
-  EXPECT_LT(Median(final_rel), kFinalRelMax);
-  EXPECT_LT(Median(settle), kDSettleMax);
-  EXPECT_LT(Median(held), kHoldoutMapOverEmptyMax);
+  EXPECT_LT(Percentile(mean_rel, 50), kMeanRelMax);
+  EXPECT_LT(Percentile(final_rel, 50), kFinalRelMax);
+  EXPECT_LT(Percentile(settle, 50), kDSettleMax);
+  EXPECT_LT(Percentile(held, 50), kHoldoutMapOverEmptyMax);
 }
 
 TEST(Co2Lab, TheReleaseModelSaysTheRecordingIsNotOneGaussianRelease) {
