@@ -298,6 +298,9 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         w("3001.. and 7001.. alone; these draws, like those above, were run after the choice to check it (both sets")
         w("were seen in an earlier round, with the earlier settings: then v p90 0.56 here). Columns as above.\n")
     family_table(fam)
+    w("")
+    w("Re-run after `estimator.ensemble.field_error_rel` (off by default) and the shared truth read in place: every")
+    w("run's estimates and map errors are the bits of the run before them (only wall times differ).")
     if any(k.endswith("/ensemble/auto") for k in fam["runs"]):
         missed = [what for what, v, lo, hi in family.acceptance(fam, "ensemble/auto") if not lo <= v <= hi]
         w(f"\nIssue 14's acceptance on the `ensemble/auto` rows (`bench/family.py --check bench/results/{fname}`): "
