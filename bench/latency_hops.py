@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Where the measurement -> waypoint time goes, hop by hop (issue 21, point 4).
   bench/latency_hops.py [--vendors fast,cyclone] [--rate 20] [--runs 1] [--config FILE] [--set KEY=VALUE] [--out FILE]
+  bench/latency_hops.py --check FILE [--bound-ms 3]   exits 1 when a vendor's end-to-end p99 in FILE is beyond the bound
 
 Each run is coplan-launch --mode realtime --latency (one network namespace, tests/dds/netns_run.sh;
 as root): every process writes the wall-clock stamps of its step events (--hops-out, one host's
@@ -40,6 +41,9 @@ def pct(xs, q):
     return xs[i]
 
 
+END_TO_END = "end to end (agent's reading -> its waypoint)"
+
+
 def hops_of_run(out):
     agents = {int(os.path.basename(p)[len("hops_agent_"):-4]): read_hops(p) for p in glob.glob(os.path.join(out, "hops_agent_*.csv"))
               if "rejoined" not in p}
@@ -49,7 +53,7 @@ def hops_of_run(out):
     hops = {k: [] for k in ["readings spread (first to last written)", "last reading -> fusion holds all", "fusion filter",
                              "estimate -> planner", "estimate -> mapper", "mapper probe", "probe -> planner",
                              "planner waits for the probe (after its estimate)", "planner plan", "waypoint -> agent",
-                             "end to end (agent's reading -> its waypoint)"]}
+                             END_TO_END]}
     ms = lambda a, b: (b - a) / 1e6
     for k, f_in in fusion.get("meas_in", {}).items():
         written = [agents[a]["meas_out"][k] for a in members if k in agents.get(a, {}).get("meas_out", {})]
@@ -71,8 +75,22 @@ def hops_of_run(out):
             w = agents[a].get("wp_in", {}).get(k)
             if w is not None:
                 hops["waypoint -> agent"].append(ms(p_out, w))
-                hops["end to end (agent's reading -> its waypoint)"].append(ms(agents[a]["meas_out"][k], w))
+                hops[END_TO_END].append(ms(agents[a]["meas_out"][k], w))
     return hops
+
+
+def check(path, bound_ms):
+    """0 when every vendor's end-to-end p99 in the result file is within bound_ms, else 1."""
+    with open(path) as f:
+        doc = json.load(f)
+    missed = 0
+    for vendor, hops in doc["vendors"].items():
+        x = hops[END_TO_END]
+        ok = x["n"] > 0 and x["p99_ms"] <= bound_ms
+        missed += not ok
+        print(f"{'ok    ' if ok else 'MISSED'} {vendor} end-to-end p99 {x['p99_ms']:.3f} ms over {x['n']} samples (bound {bound_ms:g} ms)"
+              + (f"; --set {' '.join(doc['set'])}" if doc.get("set") else ""))
+    return 1 if missed else 0
 
 
 def main():
@@ -83,7 +101,11 @@ def main():
     ap.add_argument("--config", default=os.path.join(ROOT, "deploy", "scenarios", "default.json"))
     ap.add_argument("--out", default="-")
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-launch --set)")
+    ap.add_argument("--check", metavar="FILE", help="check a result of this script against --bound-ms; run nothing")
+    ap.add_argument("--bound-ms", type=float, default=3.0, help="issue 21's bound on the end-to-end p99")
     a = ap.parse_args()
+    if a.check:
+        sys.exit(check(a.check, a.bound_ms))
     doc = {"scenario": os.path.basename(a.config), "rate": a.rate, "runs": a.runs, "set": a.set, "vendors": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for vendor in a.vendors.split(","):
