@@ -386,7 +386,7 @@ if lh:
         w(f"Beside it, the same runs with `--set runtime.rt_priority={lh_rt['set'][0].split('=')[1]}` (SCHED_FIFO on the critical path;")
         w("the mapper at SCHED_OTHER after its probe): column \"rt\"; and with `runtime.keep_awake` too (coplan-launch")
         w("keeps both CPUs busy at SCHED_IDLE, so no CPU halts: below): column \"rt+awake\". The issue's bound is the")
-        w("end-to-end 99th percentile under 3 ms.\n")
+        w("end-to-end 99th percentile under 3 ms (`python3 bench/latency_hops.py --check FILE` exits 1 when a vendor misses it).\n")
     runs = [("", lh)] + [(tag, doc) for tag, doc in ((" rt", lh_rt), (" rt+awake", lh_awake)) if doc]
     vendors = list(lh["vendors"])
     head('hop', *[f"{v}{tag} p50 / p99 / max" for v in vendors for tag, _ in runs])
