@@ -33,7 +33,8 @@ struct Figures {
 };
 
 Figures Measure(const std::vector<std::string>& sets) {
-  const coplan::config::Scenario sc = coplan::LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/default.json", sets);
+  const coplan::config::Scenario sc =
+      coplan::LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/default.json", sets);
   const coplan::LoopOptions lo = coplan::ToLoopOptions(sc);
   auto truth = coplan::MakeFieldSource(sc);
   coplan::ClosedLoop loop(lo, truth.get(), nullptr);
@@ -76,10 +77,12 @@ int main(int argc, char** argv) {
   }
   const std::vector<Case> cases = {
       // Eq. (11) as printed: r^{k+1} = r^k - K e e_r every step, no dwell, no never-stall floor.
-      {"paper_law", {"planner.law=descend", "planner.dwell=false", "rls.stationary_rows_only=false", "planner.min_step_m=0"}},
+      {"paper_law",
+       {"planner.law=descend", "planner.dwell=false", "rls.stationary_rows_only=false", "planner.min_step_m=0"}},
       // The same with the identifier of eq. (8): plain RLS on the Euler row (7), no weights, no correction.
-      {"paper_law_plain_rls", {"planner.law=descend", "planner.dwell=false", "rls.stationary_rows_only=false", "planner.min_step_m=0",
-                               "rls.bias_compensation=false", "rls.weighted=false", "rls.trapezoid=false"}},
+      {"paper_law_plain_rls",
+       {"planner.law=descend", "planner.dwell=false", "rls.stationary_rows_only=false", "planner.min_step_m=0",
+        "rls.bias_compensation=false", "rls.weighted=false", "rls.trapezoid=false"}},
       // The shipped law: ascend with dwell (moves every other step).
       {"shipped_law", {}},
   };
@@ -95,12 +98,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "coplan-lyapunov-check: %s\n", e.what());
       return 2;
     }
-    std::printf("  \"%s\": {\"steps\": %d, \"rises\": %d, \"largest_rise\": %.6g, \"v_first\": %.6g, \"v_max\": %.6g, "
-                "\"v_last\": %.6g, \"motion_term_positive\": %d, \"rises_error_term\": %d, \"rises_parameter_term\": %d}%s\n",
-                cases[c].name, f.steps, f.rises, f.largest_rise, f.v_first, f.v_max, f.v_last, f.motion_positive,
-                f.rises_error_term, f.rises_parameter_term,
-                c + 1 < cases.size() ? "," : "");
-    std::fprintf(stderr, "%s: V rose on %d of %d steps (largest rise %.4g; V %.4g -> max %.4g -> %.4g); motion term > 0 on %d; "
+    std::printf(
+        "  \"%s\": {\"steps\": %d, \"rises\": %d, \"largest_rise\": %.6g, \"v_first\": %.6g, \"v_max\": %.6g, "
+        "\"v_last\": %.6g, \"motion_term_positive\": %d, \"rises_error_term\": %d, \"rises_parameter_term\": %d}%s\n",
+        cases[c].name, f.steps, f.rises, f.largest_rise, f.v_first, f.v_max, f.v_last, f.motion_positive,
+        f.rises_error_term, f.rises_parameter_term, c + 1 < cases.size() ? "," : "");
+    std::fprintf(stderr,
+                 "%s: V rose on %d of %d steps (largest rise %.4g; V %.4g -> max %.4g -> %.4g); motion term > 0 on %d; "
                  "e^2/2 rose on %d, the parameter term on %d\n",
                  cases[c].name, f.rises, f.steps, f.largest_rise, f.v_first, f.v_max, f.v_last, f.motion_positive,
                  f.rises_error_term, f.rises_parameter_term);

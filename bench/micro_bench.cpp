@@ -2,9 +2,9 @@
 //   build/bin/coplan-micro-bench [--benchmark_filter=...]
 // KF step (N agents), RLS step (M terms), observer step (grid size, cell updates/s), planner step,
 // ensemble step (grid, members).
-#include <benchmark/benchmark.h>
-
 #include <cmath>
+
+#include <benchmark/benchmark.h>
 
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/ensemble.hpp"
@@ -18,7 +18,8 @@ namespace {
 
 std::vector<Eigen::Vector2d> Ring(int n, double a) {
   std::vector<Eigen::Vector2d> o = {{0, 0}};
-  for (int i = 1; i < n; ++i) o.emplace_back(a * std::cos(2 * M_PI * i / (n - 1)) * (1 + 0.1 * (i % 2)), a * std::sin(2 * M_PI * i / (n - 1)));
+  for (int i = 1; i < n; ++i)
+    o.emplace_back(a * std::cos(2 * M_PI * i / (n - 1)) * (1 + 0.1 * (i % 2)), a * std::sin(2 * M_PI * i / (n - 1)));
   return o;
 }
 
@@ -78,7 +79,8 @@ void BM_ObserverStep(benchmark::State& st) {
     obs.Step({Term::kLap}, th, {in});
     benchmark::DoNotOptimize(obs.values()[static_cast<size_t>(n) * n / 2]);
   }
-  st.counters["cell_updates_per_s"] = benchmark::Counter(static_cast<double>(n) * n, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["cell_updates_per_s"] =
+      benchmark::Counter(static_cast<double>(n) * n, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_ObserverStep)->Arg(64)->Arg(128)->Arg(256)->Arg(512);
 

@@ -1,33 +1,33 @@
 #include "launcher.hpp"
-#include "robots.hpp"
-
-#include <fcntl.h>
-#include <sched.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <arpa/inet.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
-#include <set>
-#include <sstream>
 #include <iostream>
 #include <map>
 #include <random>
+#include <sched.h>
+#include <set>
+#include <signal.h>
+#include <sstream>
 #include <thread>
+#include <unistd.h>
 
+#include <arpa/inet.h>
 #include <nlohmann/json.hpp>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 
 #include "coplan/realtime_sched.hpp"
 #include "coplan/truth_file.hpp"
+
+#include "robots.hpp"
 
 namespace coplan {
 namespace {
@@ -114,7 +114,8 @@ pid_t Spawn(const std::vector<std::string>& argv, int netns_fd = -1) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the launcher
     if (getppid() != parent) _exit(1);
     if (netns_fd >= 0 && setns(netns_fd, CLONE_NEWNET) != 0) {
-      std::fprintf(stderr, "coplan-launch: cannot join the network namespace for %s: %s\n", argv[0].c_str(), std::strerror(errno));
+      std::fprintf(stderr, "coplan-launch: cannot join the network namespace for %s: %s\n", argv[0].c_str(),
+                   std::strerror(errno));
       _exit(127);
     }
     signal(SIGINT, SIG_IGN);  // the launcher forwards signals itself
@@ -151,7 +152,9 @@ bool ParseAt(const std::string& s, int* id, int* step) {
   return *id >= 0 && *step >= 0;
 }
 
-std::string Describe(const Child& c) { return "coplan-" + c.role + (c.role == "mapper" ? "" : " " + std::to_string(c.index)); }
+std::string Describe(const Child& c) {
+  return "coplan-" + c.role + (c.role == "mapper" ? "" : " " + std::to_string(c.index));
+}
 
 // The pseudo-terminal an agent's robot serves its K30 at (--robots k30-pty).
 std::string PtyPath(const std::string& out, int agent) { return out + "/k30_agent_" + std::to_string(agent) + ".pty"; }
@@ -167,13 +170,18 @@ std::vector<std::pair<size_t, std::chrono::steady_clock::time_point>> StartOrder
   if (spec.empty()) return order;
   const size_t colon = spec.find(':');
   double seed = -1, max_s = -1;
-  const bool ok = colon != std::string::npos && ParseNumber(spec.substr(0, colon), &seed) && seed >= 0 && seed <= 4294967295.0 &&
-                  seed == std::floor(seed) && ParseNumber(spec.substr(colon + 1), &max_s) && max_s >= 0 && max_s <= 600;
-  if (!ok) throw InputError("--start-shuffle '" + spec + "': expected SEED:MAX_S, a seed in 0..2^32-1 and a delay in [0, 600] s");
+  const bool ok = colon != std::string::npos && ParseNumber(spec.substr(0, colon), &seed) && seed >= 0 &&
+                  seed <= 4294967295.0 && seed == std::floor(seed) && ParseNumber(spec.substr(colon + 1), &max_s) &&
+                  max_s >= 0 && max_s <= 600;
+  if (!ok)
+    throw InputError("--start-shuffle '" + spec +
+                     "': expected SEED:MAX_S, a seed in 0..2^32-1 and a delay in [0, 600] s");
   std::mt19937 rng(static_cast<std::mt19937::result_type>(seed));
   std::shuffle(order.begin(), order.end(), rng);
   std::uniform_real_distribution<double> delay(0, max_s);
-  for (auto& o : order) o.second = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(delay(rng)));
+  for (auto& o : order)
+    o.second = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(delay(rng)));
   std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.second < y.second; });
   return order;
 }
@@ -199,7 +207,8 @@ std::map<std::string, Host> ReadHosts(const std::string& path, const std::vector
     if (netns.find('/') != std::string::npos || netns == "." || netns == "..")
       throw InputError(where + "'" + netns + "' is not a network namespace name");
     in_addr a;
-    if (inet_pton(AF_INET, address.c_str(), &a) != 1) throw InputError(where + "'" + address + "' is not an IPv4 address");
+    if (inet_pton(AF_INET, address.c_str(), &a) != 1)
+      throw InputError(where + "'" + address + "' is not an IPv4 address");
     if (!hosts.emplace(HostKey(role, index), Host{netns, address}).second)
       throw InputError(where + "a second line for " + HostKey(role, index));
   }
@@ -218,10 +227,13 @@ struct Faults {
     int step = 0;
     double seconds = 0;
   };
-  std::map<int, StopAt> stop_at;            // agent id -> when and how long
-  int kill_mapper_at = -1;                  // step
-  std::map<int, int> kill_planner_at;       // formation -> step
-  bool any() const { return !kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0 || !stop_at.empty(); }
+  std::map<int, StopAt> stop_at;       // agent id -> when and how long
+  int kill_mapper_at = -1;             // step
+  std::map<int, int> kill_planner_at;  // formation -> step
+  bool any() const {
+    return !kill_at.empty() || !restart_at.empty() || !kill_planner_at.empty() || kill_mapper_at >= 0 ||
+           !stop_at.empty();
+  }
 };
 
 Faults ParseFaults(const LaunchArgs& a, const LoopOptions& lo) {
@@ -229,7 +241,8 @@ Faults ParseFaults(const LaunchArgs& a, const LoopOptions& lo) {
   Faults f;
   auto agent_at = [&](const std::string& option, const std::string& s, std::map<int, int>* into) {
     int id, step;
-    if (!ParseAt(s, &id, &step) || id >= agents) throw InputError(option + " " + s + ": expected ID@STEP with a known agent id");
+    if (!ParseAt(s, &id, &step) || id >= agents)
+      throw InputError(option + " " + s + ": expected ID@STEP with a known agent id");
     (*into)[id] = step;
   };
   for (const auto& s : a.kill_agents) agent_at("--kill-agent", s, &f.kill_at);
@@ -239,14 +252,20 @@ Faults ParseFaults(const LaunchArgs& a, const LoopOptions& lo) {
     const size_t colon = s.rfind(':');
     const bool ok = colon != std::string::npos && ParseAt(s.substr(0, colon), &id, &st.step) && id < agents &&
                     ParseNumber(s.substr(colon + 1), &st.seconds) && st.seconds > 0 && st.seconds <= 3600;
-    if (!ok) throw InputError("--stop-agent " + s + ": expected ID@STEP:SECONDS with a known agent id and 0 < SECONDS <= 3600");
+    if (!ok)
+      throw InputError("--stop-agent " + s +
+                       ": expected ID@STEP:SECONDS with a known agent id and 0 < SECONDS <= 3600");
     f.stop_at[id] = st;
   }
   f.kill_mapper_at = a.kill_mapper;
   for (const auto& s : a.kill_planners) {
     int fo, step;
-    if (!ParseAt(s, &fo, &step) || fo >= static_cast<int>(lo.formations.size())) throw InputError("--kill-planner " + s + ": expected F@STEP with a known formation");
-    if (!lo.consensus) throw InputError("--kill-planner " + s + ": only in consensus mode (fusion.mode = consensus), where agents fall back to planning locally");
+    if (!ParseAt(s, &fo, &step) || fo >= static_cast<int>(lo.formations.size()))
+      throw InputError("--kill-planner " + s + ": expected F@STEP with a known formation");
+    if (!lo.consensus)
+      throw InputError(
+          "--kill-planner " + s +
+          ": only in consensus mode (fusion.mode = consensus), where agents fall back to planning locally");
     f.kill_planner_at[fo] = step;
   }
   for (const auto& s : a.restart_agents) agent_at("--restart-agent", s, &f.restart_at);
@@ -287,7 +306,8 @@ std::map<std::string, int> OpenNamespaces(const std::string& file, const std::ma
     const int fd = open(p.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) {
       for (const auto& [name, open_fd] : fds) close(open_fd);
-      throw InputError("--netns " + file + ": network namespace '" + h.netns + "' (" + p + "): " + std::strerror(errno));
+      throw InputError("--netns " + file + ": network namespace '" + h.netns + "' (" + p +
+                       "): " + std::strerror(errno));
     }
     fds[h.netns] = fd;
   }
@@ -298,7 +318,8 @@ std::map<std::string, int> OpenNamespaces(const std::string& file, const std::ma
 // file); without it, one warning for all the processes.
 void CheckSecurity(const LaunchArgs& a, const std::vector<Child>& ps) {
   if (a.security.empty()) {
-    std::cerr << "coplan-launch: warning: DDS Security is off: any participant on the domain can read and write this mission's topics (--security DIR)\n";
+    std::cerr << "coplan-launch: warning: DDS Security is off: any participant on the domain can read and write this "
+                 "mission's topics (--security DIR)\n";
     setenv("COPLAN_UNAUTHENTICATED_OK", "1", 1);  // the processes do not repeat it
     return;
   }
@@ -306,8 +327,9 @@ void CheckSecurity(const LaunchArgs& a, const std::vector<Child>& ps) {
   // key as raw bytes; Cyclone DDS 0.10 expects a DER INTEGER there, so a secure pair fails
   // whenever the Fast DDS side initiates (README, "DDS Security").
   if (a.dds == "mixed")
-    throw InputError("--security with --dds mixed: a Fast DDS 2.9 participant cannot authenticate with a Cyclone DDS 0.10 one "
-                     "(their DH key agreement encodings differ); use --dds fast or --dds cyclone");
+    throw InputError(
+        "--security with --dds mixed: a Fast DDS 2.9 participant cannot authenticate with a Cyclone DDS 0.10 one "
+        "(their DH key agreement encodings differ); use --dds fast or --dds cyclone");
   for (const auto& c : ps) {
     SecurityOptions so;
     so.dir = std::filesystem::absolute(a.security).lexically_normal().string();
@@ -321,8 +343,8 @@ void CheckSecurity(const LaunchArgs& a, const std::vector<Child>& ps) {
 // first failure of a process the mission cannot do without.
 class Launcher {
  public:
-  Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc, const LoopOptions& lo, Faults faults,
-           RobotPlan robots, std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds);
+  Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc, const LoopOptions& lo,
+           Faults faults, RobotPlan robots, std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds);
   ~Launcher();
   int Run();
 
@@ -347,7 +369,7 @@ class Launcher {
   const std::string bin_, mode_;
   const bool realtime_;
   const bool keep_awake_;  // runtime.keep_awake (realtime only)
-  const double rate_;  // runtime.rate: a step lasts ts_s / rate of the wall clock
+  const double rate_;      // runtime.rate: a step lasts ts_s / rate of the wall clock
   const long long start_ns_;
   const std::string agent_vendor_, core_vendor_;
   Faults faults_;
@@ -375,12 +397,14 @@ constexpr std::chrono::seconds kRealtimeStartDelay{4};
 // After a stop was sent, and after the mapper finished: how long the others get before SIGKILL.
 constexpr std::chrono::seconds kStopGrace{5}, kMapperDoneGrace{15}, kAfterKillGrace{60};
 constexpr std::chrono::milliseconds kPollPeriod{20};  // reap / status poll
-constexpr std::chrono::milliseconds kFaultPollPeriod{2};  // while a fault waits for its step: a few lockstep steps at most
-constexpr std::chrono::seconds kPtyWait{10};          // --robots k30-pty: a robot's pty appearing (it takes milliseconds)
-constexpr double kRobotStillM = 1e-3;  // a stationary tolerance below a millimetre: no robot holds still to it
+constexpr std::chrono::milliseconds kFaultPollPeriod{
+    2};                                       // while a fault waits for its step: a few lockstep steps at most
+constexpr std::chrono::seconds kPtyWait{10};  // --robots k30-pty: a robot's pty appearing (it takes milliseconds)
+constexpr double kRobotStillM = 1e-3;         // a stationary tolerance below a millimetre: no robot holds still to it
 
-Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc, const LoopOptions& lo,
-                   Faults faults, RobotPlan robots, std::map<std::string, Host> hosts, std::map<std::string, int> netns_fds)
+Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc,
+                   const LoopOptions& lo, Faults faults, RobotPlan robots, std::map<std::string, Host> hosts,
+                   std::map<std::string, int> netns_fds)
     : a_(a),
       sets_(sets),
       lo_(lo),
@@ -390,7 +414,8 @@ Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, co
       realtime_(mode_ == "realtime"),
       keep_awake_(realtime_ && sc.runtime().keep_awake()),
       rate_(sc.runtime().rate()),
-      start_ns_(std::chrono::duration_cast<std::chrono::nanoseconds>((std::chrono::system_clock::now() + kRealtimeStartDelay).time_since_epoch())
+      start_ns_(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                    (std::chrono::system_clock::now() + kRealtimeStartDelay).time_since_epoch())
                     .count()),
       agent_vendor_(a.dds == "mixed" ? "cyclone" : a.dds),
       core_vendor_(a.dds == "mixed" ? "fast" : a.dds),
@@ -408,11 +433,13 @@ Launcher::~Launcher() {
 std::vector<std::string> Launcher::Command(const std::string& role, int index, bool rejoin) const {
   // A robot talks to its agent: the agent's vendor.
   const bool agent_side = role == "agent" || role == "robot-sim";
-  std::vector<std::string> v = {bin_ + "/coplan-" + role, "--config", a_.config, "--dds", agent_side ? agent_vendor_ : core_vendor_,
-                                "--domain", std::to_string(a_.domain)};
+  std::vector<std::string> v = {
+      bin_ + "/coplan-" + role, "--config", a_.config, "--dds", agent_side ? agent_vendor_ : core_vendor_, "--domain",
+      std::to_string(a_.domain)};
   if (!a_.security.empty()) v.insert(v.end(), {"--security", a_.security});
   if (role == "agent" && robots_.On(index))  // before the user's --set, which win
-    for (const auto& s : AgentRobotSets(robots_, PtyPath(a_.out, index), lo_.ts_s / rate_, k30_baseline_ppm_)) v.insert(v.end(), {"--set", s});
+    for (const auto& s : AgentRobotSets(robots_, PtyPath(a_.out, index), lo_.ts_s / rate_, k30_baseline_ppm_))
+      v.insert(v.end(), {"--set", s});
   for (const auto& s : sets_) v.insert(v.end(), {"--set", s});
   if (realtime_) v.insert(v.end(), {"--start-ns", std::to_string(start_ns_)});
   if (!hosts_.empty()) {  // bind to this host's address; every other host is a unicast discovery peer
@@ -423,7 +450,9 @@ std::vector<std::string> Launcher::Command(const std::string& role, int index, b
       if (h.address != self) peers.insert(h.address);
     for (const auto& p : peers) v.insert(v.end(), {"--peer", p});
   }
-  if (a_.latency) v.insert(v.end(), {"--hops-out", a_.out + "/hops_" + role + "_" + std::to_string(index) + (rejoin ? "_rejoined" : "") + ".csv"});
+  if (a_.latency)
+    v.insert(v.end(), {"--hops-out",
+                       a_.out + "/hops_" + role + "_" + std::to_string(index) + (rejoin ? "_rejoined" : "") + ".csv"});
   if (!a_.truth_file.empty() && (agent_side || role == "mapper")) v.insert(v.end(), {"--truth-file", a_.truth_file});
   if (role == "agent") {
     v.insert(v.end(), {"--id", std::to_string(index)});
@@ -448,11 +477,14 @@ std::vector<std::string> Launcher::Command(const std::string& role, int index, b
 // robot's pty must exist first. Past kPtyWait the agent starts anyway and names the missing device.
 void AwaitPty(const std::string& path) {
   const auto until = std::chrono::steady_clock::now() + kPtyWait;
-  while (!g_signal && !std::filesystem::exists(path) && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(kPollPeriod);
+  while (!g_signal && !std::filesystem::exists(path) && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(kPollPeriod);
 }
 
 void Launcher::StartAll() {
-  auto netns_fd = [&](const Child& c) { return hosts_.empty() ? -1 : netns_fds_.at(hosts_.at(HostKey(c.role, c.index)).netns); };
+  auto netns_fd = [&](const Child& c) {
+    return hosts_.empty() ? -1 : netns_fds_.at(hosts_.at(HostKey(c.role, c.index)).netns);
+  };
   const auto order = StartOrder(a_.start_shuffle, children_.size());
   if (!a_.start_shuffle.empty()) {
     std::string s;
@@ -462,15 +494,17 @@ void Launcher::StartAll() {
     std::cerr << "coplan-launch: start-shuffle:" << s << "\n";
   }
   for (const auto& [i, at] : order) {
-    while (!g_signal && std::chrono::steady_clock::now() < at)  // the start-up test's delay (none without --start-shuffle)
-      std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(at - std::chrono::steady_clock::now(), std::chrono::milliseconds(50)));
+    while (!g_signal &&
+           std::chrono::steady_clock::now() < at)  // the start-up test's delay (none without --start-shuffle)
+      std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(at - std::chrono::steady_clock::now(),
+                                                                                std::chrono::milliseconds(50)));
     if (children_[i].role == "agent" && robots_.kind == "k30-pty" && robots_.On(children_[i].index))
       AwaitPty(PtyPath(a_.out, children_[i].index));
     children_[i].pid = Spawn(Command(children_[i].role, children_[i].index, false), netns_fd(children_[i]));
   }
-  std::cerr << "coplan-launch: " << children_.size() << " processes (" << layout_.size() << " agents, " << lo_.formations.size()
-            << " formations" << (hosts_.empty() ? "" : ", one network namespace each") << "), dds " << a_.dds << ", " << mode_ << ", outputs in "
-            << a_.out << "\n";
+  std::cerr << "coplan-launch: " << children_.size() << " processes (" << layout_.size() << " agents, "
+            << lo_.formations.size() << " formations" << (hosts_.empty() ? "" : ", one network namespace each")
+            << "), dds " << a_.dds << ", " << mode_ << ", outputs in " << a_.out << "\n";
   if (faults_.any()) {
     TransportCli t;
     t.dds = agent_vendor_;
@@ -511,10 +545,12 @@ void Launcher::InjectFaults() {
     if (st != faults_.stop_at.end() && step >= st->second.step) {
       for (auto& c : children_)
         if (c.role == "agent" && c.index == id && !c.done) {
-          std::cerr << "coplan-launch: fault injection: stopping " << Describe(c) << " at step " << step << " for " << st->second.seconds << " s\n";
+          std::cerr << "coplan-launch: fault injection: stopping " << Describe(c) << " at step " << step << " for "
+                    << st->second.seconds << " s\n";
           kill(c.pid, SIGSTOP);
-          stopped_.push_back({c.pid, std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                                            std::chrono::duration<double>(st->second.seconds))});
+          stopped_.push_back({c.pid, std::chrono::steady_clock::now() +
+                                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(st->second.seconds))});
         }
       faults_.stop_at.erase(st);
     }
@@ -576,11 +612,13 @@ void Launcher::OnExit(Child& c) {
   if (c.killed_by_us && c.role == "planner") {
     std::cerr << "coplan-launch: " << Describe(c) << " was killed; the agents plan locally\n";
   } else if (c.killed_by_us && c.role == "mapper" && lo_.consensus) {
-    std::cerr << "coplan-launch: the mapper was killed; the loop goes on (the shares' theta-hat in share_agent_*.json)\n";
+    std::cerr
+        << "coplan-launch: the mapper was killed; the loop goes on (the shares' theta-hat in share_agent_*.json)\n";
   } else if (c.role == "agent" && WIFSIGNALED(st)) {
     std::cerr << "coplan-launch: " << Describe(c) << " was killed (signal " << WTERMSIG(st) << "); the others go on\n";
   } else if (!stop_sent_) {
-    const std::string how = WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st)) : "signal " + std::to_string(WTERMSIG(st));
+    const std::string how =
+        WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st)) : "signal " + std::to_string(WTERMSIG(st));
     std::cerr << "coplan-launch: " << Describe(c) << " failed (" << how << "); stopping the run\n";
     if (cause_.empty()) {
       failed_process_ = Describe(c);
@@ -604,7 +642,8 @@ bool Launcher::Reap() {
     all_done &= c.done;
     mapper_done |= c.role == "mapper" && c.done && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
   }
-  if (mapper_done && grace_end_ == std::chrono::steady_clock::time_point{}) grace_end_ = std::chrono::steady_clock::now() + kMapperDoneGrace;
+  if (mapper_done && grace_end_ == std::chrono::steady_clock::time_point{})
+    grace_end_ = std::chrono::steady_clock::now() + kMapperDoneGrace;
   return all_done;
 }
 
@@ -612,12 +651,15 @@ int Launcher::Run() {
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);
   const CpuKeepAwake awake(keep_awake_);  // for the mission's whole run, stopped when Run returns
-  if (awake.threads() > 0) std::cerr << "coplan-launch: keeping " << awake.threads() << " CPUs awake (runtime.keep_awake)\n";
+  if (awake.threads() > 0)
+    std::cerr << "coplan-launch: keeping " << awake.threads() << " CPUs awake (runtime.keep_awake)\n";
   StartAll();
   for (;;) {
     if (g_signal && !stop_sent_) {
       std::cerr << "coplan-launch: signal " << g_signal << ", stopping every process\n";
-      if (cause_.empty()) cause_ = std::string("coplan-launch received ") + strsignal(g_signal) + " (signal " + std::to_string(g_signal.load()) + ")";
+      if (cause_.empty())
+        cause_ = std::string("coplan-launch received ") + strsignal(g_signal) + " (signal " +
+                 std::to_string(g_signal.load()) + ")";
       StopRun(g_signal, kStopGrace);
     }
     if (status_) InjectFaults();
@@ -637,7 +679,9 @@ int Launcher::Run() {
 void Launcher::WriteProcesses() const {
   nlohmann::json list = nlohmann::json::array();
   for (const auto& c : children_) {
-    const auto secs = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+    const auto secs = [](const timeval& t) {
+      return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+    };
     nlohmann::json p = {{"role", c.role}, {"index", c.index}, {"done", c.done}};
     if (c.done) {
       p["exit"] = WIFEXITED(c.status) ? WEXITSTATUS(c.status) : 128 + WTERMSIG(c.status);
@@ -647,7 +691,8 @@ void Launcher::WriteProcesses() const {
     }
     list.push_back(p);
   }
-  std::ofstream(a_.out + "/processes.json") << nlohmann::json{{"processes", list}, {"truth", a_.truth_file.empty() ? "each" : "shared"}}.dump(1) << "\n";
+  std::ofstream(a_.out + "/processes.json")
+      << nlohmann::json{{"processes", list}, {"truth", a_.truth_file.empty() ? "each" : "shared"}}.dump(1) << "\n";
 }
 
 int Launcher::Finish() const {
@@ -659,9 +704,11 @@ int Launcher::Finish() const {
   bool mapper_killed = false;
   for (const auto& c : children_) mapper_killed |= c.role == "mapper" && c.killed_by_us;
   if (mapper_killed)
-    std::cerr << "coplan-launch: done; the mapper was killed, so no summary: the shares' theta-hat is in " << a_.out << "/share_agent_*.json\n";
+    std::cerr << "coplan-launch: done; the mapper was killed, so no summary: the shares' theta-hat is in " << a_.out
+              << "/share_agent_*.json\n";
   else
-    std::cerr << "coplan-launch: done; outputs in " << a_.out << "/ (trace.csv, summary.json, map.nc" << (a_.no_figures ? "" : ", fig_*.png") << ")\n";
+    std::cerr << "coplan-launch: done; outputs in " << a_.out << "/ (trace.csv, summary.json, map.nc"
+              << (a_.no_figures ? "" : ", fig_*.png") << ")\n";
   return kExitOk;
 }
 
@@ -679,7 +726,8 @@ class SharedTruth {
     const std::filesystem::path tmp = std::filesystem::temp_directory_path();
     RemoveOrphans(tmp);
     std::string tmpl = (tmp / ("coplan-truth-" + std::to_string(getpid()) + "-XXXXXX")).string();
-    if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("coplan-launch: cannot create a directory for the shared truth in " + tmpl);
+    if (mkdtemp(tmpl.data()) == nullptr)
+      throw std::runtime_error("coplan-launch: cannot create a directory for the shared truth in " + tmpl);
     dir_ = tmpl;
     path_ = dir_ + "/truth.bin";
     const auto t0 = std::chrono::steady_clock::now();
@@ -694,7 +742,8 @@ class SharedTruth {
     }
     std::cerr << "coplan-launch: truth simulated once (" << steps + 3 << " snapshots, "
               << std::filesystem::file_size(path_) / (1 << 20) << " MiB, "
-              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s) in " << path_ << "\n";
+              << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s) in " << path_
+              << "\n";
   }
   ~SharedTruth() { Remove(); }
   SharedTruth(const SharedTruth&) = delete;
@@ -733,12 +782,18 @@ int RunLaunch(const LaunchArgs& given) {
   const config::Scenario sc = LoadScenario(a.config, sets);
   const LoopOptions lo = ToLoopOptions(sc);
   Faults faults = ParseFaults(a, lo);
-  RobotPlan robots = ParseRobots(a.robots, a.k30_faults, static_cast<int>(AgentLayout(lo).size()), sc.runtime().mode() == "realtime");
+  RobotPlan robots =
+      ParseRobots(a.robots, a.k30_faults, static_cast<int>(AgentLayout(lo).size()), sc.runtime().mode() == "realtime");
   const std::vector<Child> processes = Processes(lo, robots);
-  if (!robots.kind.empty() && lo.estimator == EstimatorKind::kPaper && lo.rls.stationary_rows_only && lo.rls.stationary_tolerance_m < kRobotStillM)
-    std::cerr << "coplan-launch: warning: --robots with the paper's pipeline: its identifier takes rows only where the formation held still "
-                 "to rls.stationary_tolerance_m = " << lo.rls.stationary_tolerance_m << " m, which robots never do (D-hat stays at its prior); "
-                 "use estimator.kind=ensemble, or set rls.stationary_tolerance_m (docs/BENCHMARKS.md, \"Robots in the loop\")\n";
+  if (!robots.kind.empty() && lo.estimator == EstimatorKind::kPaper && lo.rls.stationary_rows_only &&
+      lo.rls.stationary_tolerance_m < kRobotStillM)
+    std::cerr << "coplan-launch: warning: --robots with the paper's pipeline: its identifier takes rows only where the "
+                 "formation held still "
+                 "to rls.stationary_tolerance_m = "
+              << lo.rls.stationary_tolerance_m
+              << " m, which robots never do (D-hat stays at its prior); "
+                 "use estimator.kind=ensemble, or set rls.stationary_tolerance_m (docs/BENCHMARKS.md, \"Robots in the "
+                 "loop\")\n";
   StartOrder(a.start_shuffle, processes.size());  // a bad --start-shuffle exits 2 before the truth is simulated
   if (a.print_processes) {
     PrintProcesses(processes, lo);
@@ -748,7 +803,9 @@ int RunLaunch(const LaunchArgs& given) {
   std::map<std::string, Host> hosts;
   std::map<std::string, int> netns_fds;
   if (!a.netns_file.empty()) {
-    if (faults.any()) throw InputError("--netns: fault injection (--kill-agent, --restart-agent) needs the launcher on the agents' network");
+    if (faults.any())
+      throw InputError(
+          "--netns: fault injection (--kill-agent, --restart-agent) needs the launcher on the agents' network");
     std::vector<std::string> needed;
     for (const auto& c : processes) needed.push_back(HostKey(c.role, c.index));
     hosts = ReadHosts(a.netns_file, needed);

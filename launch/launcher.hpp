@@ -13,20 +13,23 @@ struct LaunchArgs {
   std::string dds = "fast";  // fast | cyclone | mixed (agents on Cyclone, the rest on Fast DDS)
   std::string mode;          // lockstep | realtime (default: runtime.mode)
   int domain = 0;
-  std::string security;      // --security DIR: DDS Security for every process (deploy/security/make-pki.sh)
+  std::string security;  // --security DIR: DDS Security for every process (deploy/security/make-pki.sh)
   bool no_figures = false;
   std::vector<std::string> kill_agents;     // "ID@STEP": SIGKILL agent ID once it reports STEP
   std::vector<std::string> restart_agents;  // "ID@STEP": restart agent ID (--rejoin) once its formation reaches STEP
   std::vector<std::string> stop_agents;     // "ID@STEP:SECONDS": SIGSTOP agent ID at STEP, SIGCONT it SECONDS later
-  int kill_mapper = -1;                     // STEP: SIGKILL the mapper once formation 0 reaches STEP (central mode: the run fails)
-  std::vector<std::string> kill_planners;   // "F@STEP": SIGKILL formation F's planner once F reaches STEP (consensus mode)
-  std::string start_shuffle;                // "SEED:MAX_S": start the processes in a shuffled order, each after a random delay in [0, MAX_S] s
-  bool latency = false;          // agents write DIR/latency_agent_<id>.json
+  int kill_mapper = -1;  // STEP: SIGKILL the mapper once formation 0 reaches STEP (central mode: the run fails)
+  std::vector<std::string>
+      kill_planners;          // "F@STEP": SIGKILL formation F's planner once F reaches STEP (consensus mode)
+  std::string start_shuffle;  // "SEED:MAX_S": start the processes in a shuffled order, each after a random delay in [0,
+                              // MAX_S] s
+  bool latency = false;       // agents write DIR/latency_agent_<id>.json
   bool print_processes = false;  // print "ROLE INDEX" per process of the scenario and exit
-  std::string netns_file;  // multi-host rehearsal: "ROLE INDEX NETNS ADDRESS" per process (see ReadHosts)
-  std::string truth = "shared";  // shared: a simulated truth is simulated once and mapped by every process; each: every one simulates it
+  std::string netns_file;        // multi-host rehearsal: "ROLE INDEX NETNS ADDRESS" per process (see ReadHosts)
+  std::string truth = "shared";  // shared: a simulated truth is simulated once and mapped by every process; each: every
+                                 // one simulates it
   std::string truth_file;        // set by RunLaunch when the truth is shared (not an option)
-  std::string robots;                   // sim | k30-pty | external, optionally :IDS (robots.hpp)
+  std::string robots;            // sim | k30-pty | external, optionally :IDS (robots.hpp)
   std::vector<std::string> k30_faults;  // "ID:FAULT" for agent ID's coplan-robot-sim (--robots k30-pty)
 };
 

@@ -1,43 +1,56 @@
-#include "launcher.hpp"
-
 #include <CLI/CLI.hpp>
+
+#include "launcher.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Starts every coplan process of a scenario on this host", "coplan-launch"};
   coplan::LaunchArgs a;
   app.add_option("--config", a.config, "scenario JSON file")->required()->check(CLI::ExistingFile);
   app.add_option("--out", a.out, "output directory (required unless --print-processes)");
-  app.add_flag("--print-processes", a.print_processes, "print 'ROLE INDEX FORMATION' for every process of the scenario and exit");
+  app.add_flag("--print-processes", a.print_processes,
+               "print 'ROLE INDEX FORMATION' for every process of the scenario and exit");
   app.add_option("--set", a.overrides, "override a scenario key: dotted.key=value (repeatable)");
   app.add_option("--dds", a.dds, "fast, cyclone, or mixed (agents on Cyclone, the rest on Fast DDS)")
       ->check(CLI::IsMember({"fast", "cyclone", "mixed"}));
   app.add_option("--mode", a.mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--security", a.security,
-                 "DDS Security for every process: the mission's material (deploy/security/make-pki.sh); fast or cyclone, not mixed")
+                 "DDS Security for every process: the mission's material (deploy/security/make-pki.sh); fast or "
+                 "cyclone, not mixed")
       ->check(CLI::ExistingDirectory);
   app.add_flag("--no-figures", a.no_figures, "do not write DIR/fig_*.png");
-  app.add_option("--start-shuffle", a.start_shuffle,
-                 "fault injection: SEED:MAX_S starts the processes in a shuffled order, each after a random delay up to MAX_S s");
-  app.add_flag("--latency", a.latency, "agents write DIR/latency_agent_<id>.json (measurement -> waypoint, p50/p99/max ms)");
+  app.add_option(
+      "--start-shuffle", a.start_shuffle,
+      "fault injection: SEED:MAX_S starts the processes in a shuffled order, each after a random delay up to MAX_S s");
+  app.add_flag("--latency", a.latency,
+               "agents write DIR/latency_agent_<id>.json (measurement -> waypoint, p50/p99/max ms)");
   app.add_option("--kill-agent", a.kill_agents, "fault injection: ID@STEP kills agent ID when it reports STEP");
-  app.add_option("--kill-mapper", a.kill_mapper, "fault injection: kills the mapper at this step (consensus mode: the loop goes on; central: the run fails, the summary says why)")->check(CLI::NonNegativeNumber);
-  app.add_option("--kill-planner", a.kill_planners, "fault injection (consensus mode): F@STEP kills formation F's planner at STEP");
+  app.add_option("--kill-mapper", a.kill_mapper,
+                 "fault injection: kills the mapper at this step (consensus mode: the loop goes on; central: the run "
+                 "fails, the summary says why)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--kill-planner", a.kill_planners,
+                 "fault injection (consensus mode): F@STEP kills formation F's planner at STEP");
   app.add_option("--stop-agent", a.stop_agents,
-                 "fault injection: ID@STEP:SECONDS stops agent ID (SIGSTOP) when it reports STEP, continues it (SIGCONT) SECONDS later");
+                 "fault injection: ID@STEP:SECONDS stops agent ID (SIGSTOP) when it reports STEP, continues it "
+                 "(SIGCONT) SECONDS later");
   app.add_option("--restart-agent", a.restart_agents, "fault injection: ID@STEP restarts agent ID (rejoin) at STEP");
   app.add_option("--netns", a.netns_file,
                  "multi-host rehearsal: hosts file, one 'ROLE INDEX NETNS ADDRESS' line per process; each runs in that "
                  "network namespace bound to ADDRESS, with the other addresses as discovery peers")
       ->check(CLI::ExistingFile);
   app.add_option("--truth", a.truth,
-                 "shared: simulate a pde truth once, in a temporary file every agent and the mapper map read-only (the default); "
+                 "shared: simulate a pde truth once, in a temporary file every agent and the mapper map read-only (the "
+                 "default); "
                  "each: every process simulates it")
       ->check(CLI::IsMember({"shared", "each"}));
-  app.add_option("--robots", a.robots,
-                 "run agents on robots (realtime): sim (one coplan-robot-sim each), k30-pty (the same, its readings a K30 on a pty), "
-                 "external (a robot stack of yours on coplan/SensorReading, Pose, MotionGoal); :IDS for only those agents");
+  app.add_option(
+      "--robots", a.robots,
+      "run agents on robots (realtime): sim (one coplan-robot-sim each), k30-pty (the same, its readings a K30 on a "
+      "pty), "
+      "external (a robot stack of yours on coplan/SensorReading, Pose, MotionGoal); :IDS for only those agents");
   app.add_option("--k30-fault", a.k30_faults,
-                 "fault injection with --robots k30-pty: ID:crc@STEP, ID:silent@STEP:SECONDS or ID:close@STEP:SECONDS on agent ID's sensor");
+                 "fault injection with --robots k30-pty: ID:crc@STEP, ID:silent@STEP:SECONDS or ID:close@STEP:SECONDS "
+                 "on agent ID's sensor");
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });
 }

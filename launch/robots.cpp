@@ -23,7 +23,8 @@ RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& f
   const size_t colon = spec.find(':');
   p.kind = spec.substr(0, colon);
   if (p.kind != "sim" && p.kind != "k30-pty" && p.kind != "external")
-    throw InputError("--robots " + spec + ": unknown kind '" + p.kind + "' (known: sim, k30-pty, external; optionally :IDS)");
+    throw InputError("--robots " + spec + ": unknown kind '" + p.kind +
+                     "' (known: sim, k30-pty, external; optionally :IDS)");
   if (!realtime) throw InputError("--robots " + spec + ": needs --mode realtime (a robot runs on the wall clock)");
   if (colon == std::string::npos) {
     for (int i = 0; i < agents; ++i) p.agents.insert(i);
@@ -35,10 +36,10 @@ RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& f
       int v = -1;
       try {
         v = std::stoi(id, &used);
-      } catch (const std::logic_error&) {
-      }
+      } catch (const std::logic_error&) {}
       if (used != id.size() || v < 0 || v >= agents)
-        throw InputError("--robots " + spec + ": '" + id + "' is not an agent id (0.." + std::to_string(agents - 1) + ")");
+        throw InputError("--robots " + spec + ": '" + id + "' is not an agent id (0.." + std::to_string(agents - 1) +
+                         ")");
       p.agents.insert(v);
     }
     if (p.agents.empty()) throw InputError("--robots " + spec + ": no agent ids after ':'");
@@ -49,8 +50,7 @@ RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& f
     size_t used = 0;
     try {
       id = std::stoi(f.substr(0, c), &used);
-    } catch (const std::logic_error&) {
-    }
+    } catch (const std::logic_error&) {}
     if (p.kind != "k30-pty") throw InputError("--k30-fault " + f + ": needs --robots k30-pty");
     if (c == std::string::npos || used != c || !p.On(id))
       throw InputError("--k30-fault " + f + ": expected ID:FAULT with ID an agent on a robot");
@@ -59,7 +59,8 @@ RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& f
   return p;
 }
 
-std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& pty, double step_s, double k30_baseline_ppm) {
+std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& pty, double step_s,
+                                        double k30_baseline_ppm) {
   std::vector<std::string> v = {"agent.pose=topic", "agent.motion=topic"};
   if (p.kind != "k30-pty") {
     v.push_back("agent.sensor=topic");
@@ -73,8 +74,10 @@ std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& p
   };
   // A reply on a pty takes well under a millisecond; a step's wait (at least the schema's 0.05 s)
   // for one that does not come loses one request, not several steps' readings.
-  v.insert(v.end(), {"agent.sensor=k30", "agent.k30.device=" + pty, "agent.k30.period_s=" + text(step_s / kK30RequestsPerStep),
-                     "agent.k30.timeout_s=" + text(std::max(kMinK30TimeoutS, step_s)), "agent.k30.baseline_ppm=" + text(k30_baseline_ppm)});
+  v.insert(v.end(),
+           {"agent.sensor=k30", "agent.k30.device=" + pty, "agent.k30.period_s=" + text(step_s / kK30RequestsPerStep),
+            "agent.k30.timeout_s=" + text(std::max(kMinK30TimeoutS, step_s)),
+            "agent.k30.baseline_ppm=" + text(k30_baseline_ppm)});
   return v;
 }
 

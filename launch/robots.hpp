@@ -15,8 +15,8 @@
 namespace coplan {
 
 struct RobotPlan {
-  std::string kind;      // empty: no robots
-  std::set<int> agents;  // the agents on robots
+  std::string kind;                                    // empty: no robots
+  std::set<int> agents;                                // the agents on robots
   std::map<int, std::vector<std::string>> k30_faults;  // agent -> coplan-robot-sim --k30-fault specs
   bool On(int agent) const { return agents.count(agent) > 0; }
   bool Starts() const { return kind == "sim" || kind == "k30-pty"; }
@@ -29,6 +29,7 @@ RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& f
 // The scenario overrides of an agent on a robot (given before the user's --set, which win).
 // k30-pty: the agent's K30 is the robot's pty at `pty`, asked twice a step and waited for a step
 // (step_s: a step's wall-clock length), with the stand-in's baseline subtracted.
-std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& pty, double step_s, double k30_baseline_ppm);
+std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& pty, double step_s,
+                                        double k30_baseline_ppm);
 
 }  // namespace coplan

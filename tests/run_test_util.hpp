@@ -1,17 +1,17 @@
 // Helpers for tests that run coplan programs as a user does: paths, a shell, trace comparison,
 // summaries, private scenario copies.
 #pragma once
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
 
 namespace coplan::testing {
 

@@ -9,16 +9,18 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+
 #include <nlohmann/json.hpp>
 
-#include "consensus_link.hpp"
-#include "robot_link.hpp"
 #include "coplan/k30_port.hpp"
 #include "coplan/node.hpp"
 #include "coplan/peer_watch.hpp"
 #include "coplan/percentile.hpp"
 #include "coplan/sensor.hpp"
 #include "coplan/truth_file.hpp"
+
+#include "consensus_link.hpp"
+#include "robot_link.hpp"
 
 namespace coplan {
 
@@ -55,8 +57,10 @@ class AgentNode {
   const AgentRef me_;
   std::unique_ptr<FieldSource> truth_;
   SimulatedSensor sensor_;
-  std::unique_ptr<K30Port> k30_;  // agent.sensor = k30 in lockstep: the real sensor instead of sensor_, read in the step
-  std::unique_ptr<RobotLink> robot_;  // the robot's seams (real time: topic sensor, pose, motion; the K30 in its thread)
+  std::unique_ptr<K30Port>
+      k30_;  // agent.sensor = k30 in lockstep: the real sensor instead of sensor_, read in the step
+  std::unique_ptr<RobotLink>
+      robot_;  // the robot's seams (real time: topic sensor, pose, motion; the K30 in its thread)
   Eigen::Vector2d pos_, target_;
   const double lx_, ly_;
   std::unique_ptr<Writer<wire::Measurement>> meas_;
@@ -78,10 +82,13 @@ double ReadK30(K30Port* port) {
 
 std::unique_ptr<K30Port> OpenK30(const config::Scenario& s) {
   if (s.agent().sensor() != "k30") return nullptr;
-  return std::make_unique<K30Port>(s.agent().k30().device(), std::chrono::milliseconds(static_cast<long long>(1000 * s.agent().k30().timeout_s())));
+  return std::make_unique<K30Port>(
+      s.agent().k30().device(), std::chrono::milliseconds(static_cast<long long>(1000 * s.agent().k30().timeout_s())));
 }
 
-void PrintK30Counts(int id, const K30Port& port) { std::cerr << "coplan-agent " + std::to_string(id) + ": " + K30Port::Describe(port.counts()) + "\n"; }
+void PrintK30Counts(int id, const K30Port& port) {
+  std::cerr << "coplan-agent " + std::to_string(id) + ": " + K30Port::Describe(port.counts()) + "\n";
+}
 
 AgentNode::AgentNode(const NodeArgs& a, int id)
     : node_(a, ParticipantName("agent", id)),
@@ -98,7 +105,8 @@ AgentNode::AgentNode(const NodeArgs& a, int id)
       ly_(node_.scenario().domain().ly_m()),
       meas_(node_.dds().CreateWriter<wire::Measurement>()),
       status_(node_.dds().CreateWriter<wire::AgentStatus>()),
-      wps_(node_.dds().CreateReader<wire::Waypoint>(nullptr, {FormationPartition(me_.formation)})) {  // its planner only
+      wps_(
+          node_.dds().CreateReader<wire::Waypoint>(nullptr, {FormationPartition(me_.formation)})) {  // its planner only
   st_.agent_id = id;
   st_.formation_id = me_.formation;
   st_.speed_limit_m_s = lo_.agent_speed_m_s;
@@ -138,8 +146,10 @@ void AgentNode::AwaitPeers() {
   // when its estimator is fed them); its waypoints' writer: the formation's planner.
   const int fusions = lo_.consensus ? 0 : static_cast<int>(lo_.formations.size());
   const bool mapper_reads = lo_.estimator != EstimatorKind::kPaper;
-  std::vector<PeerNeed> needs = {Need("Waypoint writers (the planner)", *wps_, 1), Need("AgentStatus readers (fusion, mapper)", *status_, fusions + 1),
-                                 Need("Measurement readers (fusion, mapper)", *meas_, fusions + (mapper_reads ? 1 : 0))};
+  std::vector<PeerNeed> needs = {
+      Need("Waypoint writers (the planner)", *wps_, 1),
+      Need("AgentStatus readers (fusion, mapper)", *status_, fusions + 1),
+      Need("Measurement readers (fusion, mapper)", *meas_, fusions + (mapper_reads ? 1 : 0))};
   if (consensus_)
     for (auto& n : consensus_->Needs(static_cast<int>(AgentLayout(lo_).size()))) needs.push_back(std::move(n));
   if (robot_)
@@ -164,7 +174,8 @@ void AgentNode::Measure(int k) {
   m.step = k;
   m.stamp_ns = node_.Stamp(k);
   if (robot_) {
-    const RobotLink::Sample r = robot_->At(k, [&](const Eigen::Vector2d& p) { return sensor_.Measure(p.x(), p.y(), k * lo_.ts_s); }, pos_);
+    const RobotLink::Sample r = robot_->At(
+        k, [&](const Eigen::Vector2d& p) { return sensor_.Measure(p.x(), p.y(), k * lo_.ts_s); }, pos_);
     if (robot_->pose_from_robot()) pos_ = r.pos;
     m.stamp_ns = r.stamp_ns;
     m.value = r.value;
@@ -181,7 +192,8 @@ void AgentNode::Measure(int k) {
   if (consensus_) consensus_->Step(k, pos_, m.valid ? m.value : NAN);
   st_.step = k;
   st_.stamp_ns = m.stamp_ns;
-  st_.rejected_waypoints = static_cast<uint32_t>(rejected_waypoints_ + wps_->refused());  // outside the domain + refused on reception
+  st_.rejected_waypoints =
+      static_cast<uint32_t>(rejected_waypoints_ + wps_->refused());  // outside the domain + refused on reception
   st_.x_m = pos_.x();
   st_.y_m = pos_.y();
   status_->Write(st_);
@@ -195,17 +207,19 @@ int AgentNode::AwaitWaypoint(int k) {
     if (x.agent_id != id_ || InsideDomain(x.x_m, x.y_m, lx_, ly_)) return false;
     if (IsPowerOfTen(++rejected_waypoints_))
       std::cerr << "coplan-agent " << id_ << ": a waypoint for step " << x.step << " at (" << x.x_m << ", " << x.y_m
-                << ") is outside the domain [0, " << lx_ << "] x [0, " << ly_ << "]: not followed; " << rejected_waypoints_ << " so far\n";
+                << ") is outside the domain [0, " << lx_ << "] x [0, " << ly_ << "]: not followed; "
+                << rejected_waypoints_ << " so far\n";
     return true;
   });
   auto mine = [&](const wire::Waypoint& x) { return Mine(x) && x.step >= k + 1; };
   // The first waypoint (step 1's) comes once every process is past its start-up wait.
   const auto wait = node_.realtime() ? node_.WaitFor(k, step_budget::kWaypointDue)
-                    : k == 0        ? node_.FirstLoopWait(node_.WaitFor(k, 0))
-                                    : node_.WaitFor(k, 0);
+                    : k == 0         ? node_.FirstLoopWait(node_.WaitFor(k, 0))
+                                     : node_.WaitFor(k, 0);
   // Consensus: once the planner has been heard, it gets step_budget::kPlannerTimeouts agent
   // timeouts; then the agent plans for itself (its shadow of the planner).
-  const auto heard_wait = consensus_ && !node_.realtime() ? step_budget::kPlannerTimeouts * node_.agent_timeout() : wait;
+  const auto heard_wait =
+      consensus_ && !node_.realtime() ? step_budget::kPlannerTimeouts * node_.agent_timeout() : wait;
   wire::Waypoint w;
   const bool got_wp = wps_->TakeIf(&w, planner_.Wait(0, wait, heard_wait), mine);
   const Eigen::Vector2d shadow = consensus_ ? consensus_->ShadowWaypoint(k) : Eigen::Vector2d::Zero();
@@ -218,8 +232,10 @@ int AgentNode::AwaitWaypoint(int k) {
   }
   if (got_wp) {
     node_.Mark(k, "wp_in");
-    if (planner_.Heard(0) == PeerWatch::Change::kBack) std::cerr << "coplan-agent " << id_ << ": planner back at step " << k << "\n";
-    latency_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written_).count());
+    if (planner_.Heard(0) == PeerWatch::Change::kBack)
+      std::cerr << "coplan-agent " << id_ << ": planner back at step " << k << "\n";
+    latency_ms_.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written_).count());
     target_ = Eigen::Vector2d(w.x_m, w.y_m);
   } else if (consensus_ && planner_.heard(0)) {
     if (planner_.Silent(0) == PeerWatch::Change::kLost)
@@ -228,7 +244,8 @@ int AgentNode::AwaitWaypoint(int k) {
     ++st_.missed_steps;
   } else {
     ++st_.missed_steps;
-    if (!node_.realtime()) throw std::runtime_error("no waypoint for step " + std::to_string(k + 1) + " within runtime.step_timeout_s");
+    if (!node_.realtime())
+      throw std::runtime_error("no waypoint for step " + std::to_string(k + 1) + " within runtime.step_timeout_s");
   }
   // Drop waypoints of steps already past (others' or stale ones).
   wps_->Discard([&](const wire::Waypoint& x) { return x.agent_id != id_ || x.step <= k + 1; });
@@ -240,14 +257,16 @@ void AgentNode::WriteLatency(const std::string& path) {
   if (!f) throw std::runtime_error("--latency-out " + path + ": cannot write");
   const size_t n = latency_ms_.size();
   const double p50 = Percentile(latency_ms_, 50), p99 = Percentile(latency_ms_, 99), mx = Percentile(latency_ms_, 100);
-  const nlohmann::ordered_json j = {{"agent_id", id_}, {"mode", node_.realtime() ? "realtime" : "lockstep"}, {"samples", n},
-                                    {"p50_ms", p50}, {"p99_ms", p99}, {"max_ms", mx}};
+  const nlohmann::ordered_json j = {{"agent_id", id_}, {"mode", node_.realtime() ? "realtime" : "lockstep"},
+                                    {"samples", n},    {"p50_ms", p50},
+                                    {"p99_ms", p99},   {"max_ms", mx}};
   f << j.dump() << "\n";
 }
 
 int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::string& share_out) {
   if (lo_.consensus && rejoin && !node_.realtime())
-    throw InputError("--rejoin: not supported in lockstep consensus mode (a share cannot catch up its neighbours' history)");
+    throw InputError(
+        "--rejoin: not supported in lockstep consensus mode (a share cannot catch up its neighbours' history)");
   const int k0 = rejoin ? Rejoin() : 0;
   if (lo_.consensus) {
     consensus_ = std::make_unique<ConsensusLink>(node_, id_, me_);
@@ -269,7 +288,8 @@ int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::strin
     // tick (in real time that cost would fall inside the fusion's deadline).
     if (SimulatedReadings()) truth_->Prepare((k + 1) * lo_.ts_s);
     k = AwaitWaypoint(k);
-    if (robot_ && robot_->moves_robot()) robot_->Goal(k + 1, target_, lo_.agent_speed_m_s);  // the robot moves; its pose says where to
+    if (robot_ && robot_->moves_robot())
+      robot_->Goal(k + 1, target_, lo_.agent_speed_m_s);  // the robot moves; its pose says where to
     else pos_ = MoveToward(pos_, target_, lo_.agent_speed_m_s, lo_.ts_s);
   }
   if (k30_) PrintK30Counts(id_, *k30_);
@@ -288,7 +308,8 @@ int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::strin
 int ProbeAgentSensor(const NodeArgs& a, int id, int readings) {
   const config::Scenario sc = LoadScenario(a.config, a.overrides);
   AgentSlot(ToLoopOptions(sc), id);
-  if (sc.agent().sensor() != "k30") throw InputError("--probe-sensor: agent.sensor is '" + sc.agent().sensor() + "', not a device to probe (k30)");
+  if (sc.agent().sensor() != "k30")
+    throw InputError("--probe-sensor: agent.sensor is '" + sc.agent().sensor() + "', not a device to probe (k30)");
   const std::unique_ptr<K30Port> port = OpenK30(sc);
   int valid = 0;
   for (int i = 1; i <= readings; ++i) {
@@ -298,7 +319,8 @@ int ProbeAgentSensor(const NodeArgs& a, int id, int readings) {
     std::cout << "reading " << i << ": ";
     if (std::isfinite(v)) std::cout << v << " ppm\n";
     else if (after.crc_errors > before.crc_errors) std::cout << "none (a corrupted reply)\n";
-    else if (after.disconnects > before.disconnects || after.reopen_failures > before.reopen_failures) std::cout << "none (the device is gone)\n";
+    else if (after.disconnects > before.disconnects || after.reopen_failures > before.reopen_failures)
+      std::cout << "none (the device is gone)\n";
     else std::cout << "none (no reply within agent.k30.timeout_s)\n";
     valid += std::isfinite(v) ? 1 : 0;
   }

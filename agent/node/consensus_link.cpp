@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <iostream>
+
 #include <nlohmann/json.hpp>
 
 namespace coplan {
@@ -12,7 +13,8 @@ constexpr std::chrono::milliseconds kResendPeriod{20};
 CommGraph GraphOf(const LoopOptions& lo, int formation) {
   CommGraph g;
   std::string why;
-  if (!CommGraph::Parse(lo.graph, static_cast<int>(lo.formations[static_cast<size_t>(formation)].offsets.size()), &g, &why))
+  if (!CommGraph::Parse(lo.graph, static_cast<int>(lo.formations[static_cast<size_t>(formation)].offsets.size()), &g,
+                        &why))
     throw InputError("fusion.graph: " + why);
   return g;
 }
@@ -36,8 +38,8 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
   out_ = node.dds().CreateWriter<wire::ConsensusMsg>();
   in_ = node.dds().CreateReader<wire::ConsensusMsg>();
   const FormationSpec& fs = node.loop().formations[static_cast<size_t>(me.formation)];
-  shadow_ = std::make_unique<FormationPlanner>(ForFormation(node.loop().planner, node.loop().seed, me.formation), fs.offsets,
-                                               fs.start_center, fs.spin_rad_per_step);
+  shadow_ = std::make_unique<FormationPlanner>(ForFormation(node.loop().planner, node.loop().seed, me.formation),
+                                               fs.offsets, fs.start_center, fs.spin_rad_per_step);
   probe_ = node.dds().CreateReader<wire::MapProbe>();
   last_probe_.z_bar = NAN;
   // Every agent can become the formation's publisher (see Publishes()).
@@ -101,7 +103,8 @@ void ConsensusLink::StartExchange(int k, int phase, int it) {
   if (!node_.realtime()) return;
   const int L = node_.loop().consensus_iterations;
   const auto now = std::chrono::system_clock::now();
-  const auto left = std::max(std::chrono::system_clock::duration::zero(), node_.At(k, step_budget::kConsensusDue) - now);
+  const auto left =
+      std::max(std::chrono::system_clock::duration::zero(), node_.At(k, step_budget::kConsensusDue) - now);
   const double share = step_budget::ConsensusExchangeShare(phase * L + it, step_budget::kConsensusPhases * L);
   exchange_due_ = now + std::chrono::duration_cast<std::chrono::system_clock::duration>(left * share);
 }
@@ -111,7 +114,8 @@ std::chrono::steady_clock::duration ConsensusLink::NeighbourWait(int k, int nb) 
     // Until this exchange's deadline (a lost neighbour: only looked for, it may be back).
     if (watch_.lost(nb)) return std::chrono::steady_clock::duration::zero();
     return std::max(std::chrono::steady_clock::duration::zero(),
-                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(exchange_due_ - std::chrono::system_clock::now()));
+                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(exchange_due_ -
+                                                                                    std::chrono::system_clock::now()));
   }
   // Lockstep: a lost neighbour is only looked for (it may be back); one not heard yet may still
   // be starting (step timeout); a live one may itself be waiting out a lost neighbour of its
@@ -129,7 +133,8 @@ bool ConsensusLink::Receive(int k, int phase, int it, size_t j, wire::ConsensusM
       })) {
     missed_in_row_[j] = 0;
     live_ = std::min(live_, static_cast<int>(r->live));
-    if (watch_.Heard(nb) == PeerWatch::Change::kBack) std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " is back\n";
+    if (watch_.Heard(nb) == PeerWatch::Change::kBack)
+      std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " is back\n";
     return true;
   }
   missed_ += expected ? 1 : 0;
@@ -137,7 +142,8 @@ bool ConsensusLink::Receive(int k, int phase, int it, size_t j, wire::ConsensusM
   // lost neighbour. Lockstep: the wait ran out, lost.
   const int lose_after = node_.realtime() ? step_budget::kConsensusPhases * node_.loop().consensus_iterations : 1;
   if (++missed_in_row_[j] >= lose_after && watch_.Silent(nb) == PeerWatch::Change::kLost) {
-    std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " silent at step " << k << ", consensus goes on without it\n";
+    std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " silent at step " << k
+              << ", consensus goes on without it\n";
     live_ = std::min(live_, static_cast<int>(ids_.size()) - watch_.lost_count());
   }
   return false;
@@ -171,18 +177,21 @@ void ConsensusLink::AdoptFormationTheta(int k) {
   // give a late reader the latest sample, of whatever step it is by the time the reader matched.
   const long long own = share_.rls().status().updates;
   wire::Parameters p;
-  if (!rejoin_par_->TakeIf(&p, std::chrono::milliseconds(0),
-                           [&](const wire::Parameters& x) { return x.formation_id == f && x.valid && x.updates > own; })) {
-    rejoin_par_->Discard([&](const wire::Parameters& x) { return x.formation_id != f || !x.valid || x.updates <= own; });
+  if (!rejoin_par_->TakeIf(&p, std::chrono::milliseconds(0), [&](const wire::Parameters& x) {
+        return x.formation_id == f && x.valid && x.updates > own;
+      })) {
+    rejoin_par_->Discard(
+        [&](const wire::Parameters& x) { return x.formation_id != f || !x.valid || x.updates <= own; });
     return;
   }
   ThetaVec theta;
   ThetaMat cov;
   if (FromWire(p, &theta, &cov) && share_.Adopt(theta, cov)) {
-    std::cerr << "coplan-agent " << id_ << ": adopted the formation's theta-hat of step " << p.step << " (" << p.updates << " rows) at step " << k
-              << ", back since step " << rejoined_at_ << "\n";
+    std::cerr << "coplan-agent " << id_ << ": adopted the formation's theta-hat of step " << p.step << " (" << p.updates
+              << " rows) at step " << k << ", back since step " << rejoined_at_ << "\n";
   } else {
-    std::cerr << "coplan-agent " << id_ << ": the formation's theta-hat of step " << p.step << " is not usable; identifying afresh\n";
+    std::cerr << "coplan-agent " << id_ << ": the formation's theta-hat of step " << p.step
+              << " is not usable; identifying afresh\n";
   }
   rejoin_par_.reset();
 }
@@ -198,7 +207,8 @@ void ConsensusLink::Step(int k, const Eigen::Vector2d& position, double reading)
   ReportIdentifiability("coplan-agent " + std::to_string(id_), share_.kf(), k, &identifiable_);
   if (!Publishes() || !share_.kf().initialized()) return;
   if (me_.slot != 0 && !took_over_) {
-    std::cerr << "coplan-agent " << id_ << ": the agents of lower slots are silent; publishing the formation's estimate from step " << k << "\n";
+    std::cerr << "coplan-agent " << id_
+              << ": the agents of lower slots are silent; publishing the formation's estimate from step " << k << "\n";
     took_over_ = true;
   }
   std::vector<int32_t> lost;
@@ -215,7 +225,8 @@ bool ConsensusLink::Publishes() const {
 
 std::vector<PeerNeed> ConsensusLink::Needs(int agents) {
   // A writer may or may not match its own participant's reader: the others, at least.
-  return {Need("ConsensusMsg writers (the other agents)", *in_, agents - 1), Need("ConsensusMsg readers (the other agents)", *out_, agents - 1),
+  return {Need("ConsensusMsg writers (the other agents)", *in_, agents - 1),
+          Need("ConsensusMsg readers (the other agents)", *out_, agents - 1),
           Need("MapProbe writers (the mapper)", *probe_, 1)};
 }
 
@@ -224,13 +235,15 @@ Eigen::Vector2d ConsensusLink::ShadowWaypoint(int k) {
   // else the latest one: a stale map is what a fallback has.
   wire::MapProbe p;
   const int f = me_.formation;
-  if (probe_->TakeIf(&p, std::chrono::milliseconds(0), [&](const wire::MapProbe& x) { return x.formation_id == f && x.step == k; }))
+  if (probe_->TakeIf(&p, std::chrono::milliseconds(0),
+                     [&](const wire::MapProbe& x) { return x.formation_id == f && x.step == k; }))
     last_probe_ = p;
   probe_->Discard([&](const wire::MapProbe& x) { return x.formation_id != f || x.step <= k; });
   const CenterEstimate& e = share_.kf().estimate();
   const double z_bar = std::isfinite(last_probe_.z_bar) ? last_probe_.z_bar : e.q_now(0);
-  const Eigen::Vector2d g_bar = std::isfinite(last_probe_.z_bar) ? Eigen::Vector2d(last_probe_.z_bar_x, last_probe_.z_bar_y)
-                                                                 : Eigen::Vector2d(e.q_now(1), e.q_now(2));
+  const Eigen::Vector2d g_bar = std::isfinite(last_probe_.z_bar)
+                                    ? Eigen::Vector2d(last_probe_.z_bar_x, last_probe_.z_bar_y)
+                                    : Eigen::Vector2d(e.q_now(1), e.q_now(2));
   shadow_->Plan(k, ToPlannerInput(e, z_bar, g_bar), &shadow_wps_);
   return shadow_wps_[static_cast<size_t>(me_.slot)];
 }
@@ -238,9 +251,12 @@ Eigen::Vector2d ConsensusLink::ShadowWaypoint(int k) {
 void ConsensusLink::WriteSummary(const std::string& path) const {
   std::ofstream f(path);
   if (!f) throw std::runtime_error("cannot write " + path);
-  nlohmann::ordered_json j = {{"agent_id", id_}, {"formation", me_.formation}, {"filter_steps", share_.kf().steps()},
+  nlohmann::ordered_json j = {{"agent_id", id_},
+                              {"formation", me_.formation},
+                              {"filter_steps", share_.kf().steps()},
                               {"unidentifiable_steps", share_.kf().status().unidentifiable_steps},
-                              {"consensus_messages_expected", expected_}, {"consensus_messages_missed", missed_}};
+                              {"consensus_messages_expected", expected_},
+                              {"consensus_messages_missed", missed_}};
   nlohmann::ordered_json& theta = j["theta"] = nlohmann::ordered_json::object();
   for (size_t i = 0; i < terms_.size(); ++i) theta[terms_[i]] = share_.rls().theta()(static_cast<Eigen::Index>(i));
   f << j.dump() << "\n";

@@ -63,9 +63,9 @@ class ConsensusLink {
   std::vector<int> ids_;  // global agent id of each slot of the formation
   CommGraph graph_;
   ConsensusShare share_;
-  PeerWatch watch_;             // by slot: only neighbours are heard or lost
-  int neighbour_timeouts_;      // step_budget::NeighbourTimeouts of the mission's graph (the take-over wait's degree too)
-  int live_ = 0;                // agents of the formation believed alive (min over what neighbours report)
+  PeerWatch watch_;         // by slot: only neighbours are heard or lost
+  int neighbour_timeouts_;  // step_budget::NeighbourTimeouts of the mission's graph (the take-over wait's degree too)
+  int live_ = 0;            // agents of the formation believed alive (min over what neighbours report)
   // Real time: neighbour messages expected (of neighbours not lost) and missed (deadline passed),
   // and each neighbour's misses in a row (by neighbour index).
   long long expected_ = 0, missed_ = 0;

@@ -20,7 +20,8 @@ class K30Poller {
  public:
   explicit K30Poller(const config::Agent& cfg)
       : port_(cfg.k30().device(), std::chrono::milliseconds(static_cast<long long>(1000 * cfg.k30().timeout_s()))),
-        period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(cfg.k30().period_s()))),
+        period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+            std::chrono::duration<double>(cfg.k30().period_s()))),
         baseline_(cfg.k30().baseline_ppm()),
         thread_([this] { Loop(); }) {}
   ~K30Poller() {
@@ -43,7 +44,9 @@ class K30Poller {
     while (!stop_ && !StopRequested()) {
       uint16_t ppm = 0;
       const bool ok = port_.Read(&ppm);
-      const long long ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+      const long long ns =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+              .count();
       {
         std::lock_guard<std::mutex> g(mu_);
         if (ok) got_.emplace_back(ns, static_cast<double>(ppm) - baseline_);
@@ -53,7 +56,8 @@ class K30Poller {
       const auto now = std::chrono::steady_clock::now();
       if (next < now) next = now;  // a timeout took longer than the period: ask again at once
       while (!stop_ && std::chrono::steady_clock::now() < next)
-        std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(next - std::chrono::steady_clock::now(), std::chrono::milliseconds(20)));
+        std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(
+            next - std::chrono::steady_clock::now(), std::chrono::milliseconds(20)));
     }
   }
   K30Port port_;
@@ -99,7 +103,8 @@ double RobotLink::Seconds(long long ns) const { return (static_cast<double>(ns) 
 void RobotLink::Drain() {
   if (readings_) {
     wire::SensorReading r;
-    while (readings_->TakeIf(&r, std::chrono::milliseconds(0), [&](const wire::SensorReading& x) { return x.agent_id == id_; })) {
+    while (readings_->TakeIf(&r, std::chrono::milliseconds(0),
+                             [&](const wire::SensorReading& x) { return x.agent_id == id_; })) {
       if (r.valid && std::isfinite(r.value)) aligner_.AddReading({Seconds(r.stamp_ns), r.value});
       else ++counts_.refused_by_driver;
     }
@@ -110,14 +115,16 @@ void RobotLink::Drain() {
   if (poses_) {
     wire::Pose p;
     while (poses_->TakeIf(&p, std::chrono::milliseconds(0), [&](const wire::Pose& x) { return x.agent_id == id_; })) {
-      if (p.valid && std::isfinite(p.x_m) && std::isfinite(p.y_m)) aligner_.AddPose({Seconds(p.stamp_ns), p.x_m, p.y_m});
+      if (p.valid && std::isfinite(p.x_m) && std::isfinite(p.y_m))
+        aligner_.AddPose({Seconds(p.stamp_ns), p.x_m, p.y_m});
       else ++counts_.refused_by_driver;
     }
     poses_->Discard([&](const wire::Pose& x) { return x.agent_id != id_; });
   }
 }
 
-RobotLink::Sample RobotLink::At(int k, const std::function<double(const Eigen::Vector2d&)>& simulated, const Eigen::Vector2d& fallback) {
+RobotLink::Sample RobotLink::At(int k, const std::function<double(const Eigen::Vector2d&)>& simulated,
+                                const Eigen::Vector2d& fallback) {
   Drain();
   ++counts_.steps;
   const long long t_ns = node_.Stamp(k);
@@ -151,8 +158,9 @@ RobotLink::Sample RobotLink::At(int k, const std::function<double(const Eigen::V
   if (!s.valid) {
     s.value = std::numeric_limits<double>::quiet_NaN();
     if (IsPowerOfTen(++counts_.invalid))
-      std::cerr << "coplan-agent " << id_ << ": step " << k << ": reading " << VerdictName(reading) << ", pose " << VerdictName(pose)
-                << " (agent.max_age_s " << cfg_.max_age_s() << "): an invalid measurement; " << counts_.invalid << " so far\n";
+      std::cerr << "coplan-agent " << id_ << ": step " << k << ": reading " << VerdictName(reading) << ", pose "
+                << VerdictName(pose) << " (agent.max_age_s " << cfg_.max_age_s() << "): an invalid measurement; "
+                << counts_.invalid << " so far\n";
   }
   return s;
 }
@@ -179,9 +187,10 @@ std::vector<PeerNeed> RobotLink::Needs() {
 void RobotLink::PrintCounts() const {
   // One write per line: the mission's processes share the terminal.
   std::ostringstream o;
-  o << "coplan-agent " << id_ << ": robot link: " << counts_.steps << " steps, " << counts_.invalid << " invalid measurements (reading missing "
-    << counts_.reading_missing << ", stale " << counts_.reading_stale << "; pose missing " << counts_.pose_missing << ", stale "
-    << counts_.pose_stale << "), " << counts_.refused_by_driver << " samples their driver marked invalid\n";
+  o << "coplan-agent " << id_ << ": robot link: " << counts_.steps << " steps, " << counts_.invalid
+    << " invalid measurements (reading missing " << counts_.reading_missing << ", stale " << counts_.reading_stale
+    << "; pose missing " << counts_.pose_missing << ", stale " << counts_.pose_stale << "), "
+    << counts_.refused_by_driver << " samples their driver marked invalid\n";
   if (k30_) o << "coplan-agent " << id_ << ": " << K30Port::Describe(k30_->counts()) << "\n";
   std::cerr << o.str();
 }

@@ -10,9 +10,10 @@
 // reading or pose that is missing or stale makes the step's Measurement invalid (counted here,
 // and by the fusion as a reading it could not use), never an old value reused.
 #pragma once
-#include <Eigen/Core>
 #include <functional>
 #include <memory>
+
+#include <Eigen/Core>
 
 #include "coplan/node.hpp"
 #include "coplan/sample_align.hpp"
@@ -29,8 +30,8 @@ class RobotLink {
   ~RobotLink();
 
   struct Sample {
-    double value = 0;      // NaN when invalid
-    Eigen::Vector2d pos;   // where the reading was taken (the last known pose when it is invalid)
+    double value = 0;     // NaN when invalid
+    Eigen::Vector2d pos;  // where the reading was taken (the last known pose when it is invalid)
     long long stamp_ns = 0;
     bool valid = false;
   };

@@ -6,16 +6,17 @@
 // coplan's own closed loop runs in every case: it provides the path (agents' positions) that
 // the grid Kalman filter and the Gaussian process see, with readings drawn from the same truth
 // and noise level. The thin-plate spline sees the lab testbed's 24 fixed sensors instead.
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <fstream>
 #include <iostream>
 #include <map>
+
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "coplan/baselines.hpp"
-#include "coplan/process.hpp"
 #include "coplan/closed_loop.hpp"
+#include "coplan/process.hpp"
 #include "coplan/scenario.hpp"
 #include "coplan/sensor_grid_csv.hpp"
 
@@ -52,13 +53,15 @@ int Run(const Args& a) {
       throw InputError("--method " + m + ": unknown (coplan, tps, grid_kf, gp, gp_fixed)");
     want[m] = true;
   }
-  if (want.count("tps") && a.layout.empty()) throw InputError("--method tps needs --layout (a sensor_grid scenario file)");
+  if (want.count("tps") && a.layout.empty())
+    throw InputError("--method tps needs --layout (a sensor_grid scenario file)");
   const GridGeometry& g = lo.observer.grid;
   auto truth = MakeFieldSource(sc);
   std::unique_ptr<baselines::StaticTps> tps;
   if (want.count("tps")) {
     const config::Scenario lay = LoadScenario(a.layout, {});
-    if (lay.field().kind() != "sensor_grid") throw InputError("--layout " + a.layout + ": field.kind is not sensor_grid");
+    if (lay.field().kind() != "sensor_grid")
+      throw InputError("--layout " + a.layout + ": field.kind is not sensor_grid");
     tps = std::make_unique<baselines::StaticTps>(LoadSensorGrid(lay.field().sensor_grid()).positions, 0.0);
   }
   std::unique_ptr<baselines::GridKalmanFilter> gkf;
@@ -119,7 +122,8 @@ int Run(const Args& a) {
         if (tps) {
           const auto t0 = Clock::now();
           std::vector<double> v;
-          for (const auto& p : tps->positions()) v.push_back(truth->Sample(p.x(), p.y(), t).z + lo.sensor.noise_std * noise.Next());
+          for (const auto& p : tps->positions())
+            v.push_back(truth->Sample(p.x(), p.y(), t).z + lo.sensor.noise_std * noise.Next());
           tps->Fit(v);
           tps->EvaluateGrid(g, &map);
           score("tps", map, Since(t0));
@@ -136,7 +140,8 @@ int Run(const Args& a) {
           for (size_t i = 0; i < pos.size(); ++i) gp->Add(pos[i], t, rd[i]);
           // Refits on the data seen so far: early (step 25) and then every gp_refit_every steps
           // (default.json, final / time-averaged: every 25 steps 0.27 / 1.16, 50: 0.27 / 1.08, 100: 0.99 / 1.74).
-          if (gp->options().fit_hyperparameters && (k == 25 || (k > 0 && k % a.gp_refit_every == 0))) gp->FitHyperparameters();
+          if (gp->options().fit_hyperparameters && (k == 25 || (k > 0 && k % a.gp_refit_every == 0)))
+            gp->FitHyperparameters();
           double s = Since(t0);
           if (k % a.gp_every == 0 || k == lo.steps - 1) {  // the map costs O(cells x measurements)
             const auto t1 = Clock::now();
@@ -191,8 +196,12 @@ int main(int argc, char** argv) {
   app.add_option("--method", a.methods, "coplan, tps, grid_kf, gp, gp_fixed (repeatable; default all)");
   app.add_option("--layout", a.layout, "sensor_grid scenario whose sensor positions the thin-plate spline uses")
       ->check(CLI::ExistingFile);
-  app.add_option("--grid-kf-nodes", a.grid_kf_nodes, "nodes per side of the grid Kalman filter")->check(CLI::Range(5, 61))->capture_default_str();
-  app.add_option("--gp-every", a.gp_every, "score the Gaussian process every this many steps")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--grid-kf-nodes", a.grid_kf_nodes, "nodes per side of the grid Kalman filter")
+      ->check(CLI::Range(5, 61))
+      ->capture_default_str();
+  app.add_option("--gp-every", a.gp_every, "score the Gaussian process every this many steps")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   app.add_option("--gp-refit-every", a.gp_refit_every, "refit the GP's hyperparameters every this many steps")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();

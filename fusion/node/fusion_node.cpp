@@ -87,7 +87,8 @@ FusionNode::FusionNode(const NodeArgs& a, int formation)
 void FusionNode::AwaitPeers() {
   const int agents = static_cast<int>(AgentLayout(lo_).size()), formations = static_cast<int>(lo_.formations.size());
   node_.AwaitPeers("coplan-fusion " + std::to_string(formation_),
-                   {Need("Measurement writers (the agents)", *meas_, agents), Need("AgentStatus writers (the agents)", *status_, agents),
+                   {Need("Measurement writers (the agents)", *meas_, agents),
+                    Need("AgentStatus writers (the agents)", *status_, agents),
                     Need("CenterEstimate readers (the mapper and planners)", *est_w_, 1 + formations),
                     Need("Parameters readers (the mapper)", *par_w_, 1)});
 }
@@ -101,7 +102,8 @@ int FusionNode::SlotOf(int agent) const {
 void FusionNode::CountConflict(const wire::Measurement& m, const Eigen::Vector2d& p, double v) {
   const bool same = m.x_m == p.x() && m.y_m == p.y() && (m.valid ? m.value == v : std::isnan(v));
   if (!same && ++conflicts_ == 1)
-    std::cerr << "coplan-fusion " << formation_ << ": agent " << m.agent_id << " step " << m.step << ": a second, different reading (first kept; counted)\n";
+    std::cerr << "coplan-fusion " << formation_ << ": agent " << m.agent_id << " step " << m.step
+              << ": a second, different reading (first kept; counted)\n";
 }
 
 void FusionNode::HearRejoining() {
@@ -118,7 +120,9 @@ std::chrono::milliseconds FusionNode::ReadingWait(int k) const {
   for (size_t i = 0; i < ids_.size(); ++i)
     if (!have_[i]) missing.push_back(static_cast<int>(i));
   // Step 1's readings follow the first waypoint: they wait for the whole mission's start-up.
-  if (k == 1) return watch_.WaitAny(missing, node_.FirstLoopWait(node_.WaitFor(k, 0)), node_.FirstLoopWait(node_.agent_timeout()));
+  if (k == 1)
+    return watch_.WaitAny(missing, node_.FirstLoopWait(node_.WaitFor(k, 0)),
+                          node_.FirstLoopWait(node_.agent_timeout()));
   return watch_.WaitAny(missing, node_.WaitFor(k, 0), node_.agent_timeout());
 }
 
@@ -151,7 +155,8 @@ std::vector<int32_t> FusionNode::Settle(int k) {
   // A lost agent that speaks again (a restarted agent rejoining) is waited for from now on.
   meas_->ForEach([&](const wire::Measurement& m) {
     const int i = SlotOf(m.agent_id);
-    if (i >= 0 && watch_.Rejoining(i)) std::cerr << "coplan-fusion " << formation_ << ": agent " << m.agent_id << " is back (step " << m.step << ")\n";
+    if (i >= 0 && watch_.Rejoining(i))
+      std::cerr << "coplan-fusion " << formation_ << ": agent " << m.agent_id << " is back (step " << m.step << ")\n";
   });
   // Second readings still queued of this step or of the last kConflictSteps (they came after
   // the step had all it waited for): compared with the readings taken.
@@ -168,7 +173,8 @@ std::vector<int32_t> FusionNode::Settle(int k) {
     if (have_[i]) continue;
     lost_now.push_back(ids_[i]);
     if (!node_.realtime() && watch_.Silent(static_cast<int>(i)) == PeerWatch::Change::kLost)
-      std::cerr << "coplan-fusion " << formation_ << ": agent " << ids_[i] << " silent at step " << k << ", going on without it\n";
+      std::cerr << "coplan-fusion " << formation_ << ": agent " << ids_[i] << " silent at step " << k
+                << ", going on without it\n";
   }
   return lost_now;
 }
@@ -180,7 +186,8 @@ void FusionNode::Publish(int k, const std::vector<int32_t>& lost_now) {
   we.refused_readings = static_cast<uint32_t>(meas_->refused());
   we.conflicting_readings = static_cast<uint32_t>(conflicts_);
   node_.Mark(k, "est_out");
-  if (!est_w_->Write(we)) std::cerr << "coplan-fusion " << formation_ << ": CenterEstimate write failed at step " << k << "\n";
+  if (!est_w_->Write(we))
+    std::cerr << "coplan-fusion " << formation_ << ": CenterEstimate write failed at step " << k << "\n";
   if (!par_w_->Write(ToWire(fusion_.rls(), terms_, formation_, k, node_.Stamp(k))))
     std::cerr << "coplan-fusion " << formation_ << ": Parameters write failed at step " << k << "\n";
 }

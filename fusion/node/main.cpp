@@ -1,6 +1,6 @@
-#include "fusion_node.hpp"
-
 #include <CLI/CLI.hpp>
+
+#include "fusion_node.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Cooperative Kalman filter and RLS of one coplan formation", "coplan-fusion"};

@@ -1,6 +1,6 @@
-#include "mapper_node.hpp"
-
 #include <CLI/CLI.hpp>
+
+#include "mapper_node.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Global observer of a coplan run: map, probes, scores", "coplan-mapper"};

@@ -101,7 +101,8 @@ class MapperNode {
   std::vector<ThetaMat> cov_, cov_robust_;
   OutageLog outages_;
   std::vector<std::vector<int>> formation_agents_, lost_now_;
-  std::vector<double> fusion_refused_, fusion_rejected_, fusion_conflicts_;  // the fusions' counts, latest per formation
+  std::vector<double> fusion_refused_, fusion_rejected_,
+      fusion_conflicts_;  // the fusions' counts, latest per formation
   long long missing_readings_ = 0, missing_estimates_ = 0, missing_parameters_ = 0, bad_parameters_ = 0;
   long long missing_measurements_ = 0, invalid_measurements_ = 0, invalid_estimates_ = 0;
 };
@@ -128,7 +129,8 @@ MapperNode::MapperNode(const NodeArgs& a, const std::string& out_dir)
       agent_pos_(AgentLayout(lo_).size(), Eigen::Vector2d(NAN, NAN)),
       est_(nf_),
       theta_(nf_, ThetaVec::Zero(static_cast<Eigen::Index>(lo_.terms.size()))),
-      cov_(nf_, ThetaMat::Identity(static_cast<Eigen::Index>(lo_.terms.size()), static_cast<Eigen::Index>(lo_.terms.size()))),
+      cov_(nf_, ThetaMat::Identity(static_cast<Eigen::Index>(lo_.terms.size()),
+                                   static_cast<Eigen::Index>(lo_.terms.size()))),
       cov_robust_(cov_),
       outages_(node_.realtime() ? kRealtimeOutageSteps : 1),
       formation_agents_(nf_),
@@ -142,7 +144,8 @@ MapperNode::MapperNode(const NodeArgs& a, const std::string& out_dir)
 void MapperNode::AwaitPeers() {
   const int agents = static_cast<int>(AgentLayout(lo_).size());
   const int est_writers = lo_.consensus ? agents : nf_;  // one fusion per formation, or (consensus) every agent
-  std::vector<PeerNeed> needs = {Need("CenterEstimate writers", *est_r_, est_writers), Need("Parameters writers", *par_r_, est_writers),
+  std::vector<PeerNeed> needs = {Need("CenterEstimate writers", *est_r_, est_writers),
+                                 Need("Parameters writers", *par_r_, est_writers),
                                  Need("AgentStatus writers (the agents)", *status_r_, agents),
                                  Need("MapProbe readers (the planners)", *probe_w_, nf_)};
   if (meas_r_) needs.push_back(Need("Measurement writers (the agents)", *meas_r_, agents));
@@ -154,12 +157,14 @@ bool MapperNode::ReceiveFormationInputs(int k) {
     ++*count;
     if (StopRequested()) return false;
     if (node_.MissingFormationInputIsFatal())
-      throw std::runtime_error(std::string("no ") + what + " of formation " + std::to_string(f) + " for step " + std::to_string(k));
+      throw std::runtime_error(std::string("no ") + what + " of formation " + std::to_string(f) + " for step " +
+                               std::to_string(k));
     return true;
   };
   for (int f = 0; f < nf_; ++f) {
     wire::CenterEstimate we;
-    if (est_r_->TakeIf(&we, node_.FormationInputWait(k, step_budget::kEstimatesDue, k > 0), [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
+    if (est_r_->TakeIf(&we, node_.FormationInputWait(k, step_budget::kEstimatesDue, k > 0),
+                       [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; })) {
       if (!FromWire(we, &est_[f])) ++invalid_estimates_;  // the last valid one stands
       fusion_refused_[f] = we.refused_readings;
       fusion_conflicts_[f] = we.conflicting_readings;
@@ -171,7 +176,8 @@ bool MapperNode::ReceiveFormationInputs(int k) {
       return false;
     }
     wire::Parameters wp;
-    if (par_r_->TakeIf(&wp, node_.FormationInputWait(k, step_budget::kEstimatesDue, k > 0), [&](const wire::Parameters& x) { return x.formation_id == f && x.step == k; })) {
+    if (par_r_->TakeIf(&wp, node_.FormationInputWait(k, step_budget::kEstimatesDue, k > 0),
+                       [&](const wire::Parameters& x) { return x.formation_id == f && x.step == k; })) {
       ThetaVec th;
       ThetaMat c, cr;
       if (static_cast<size_t>(wp.theta.size()) == lo_.terms.size() && FromWire(wp, &th, &c, &cr)) {
@@ -232,7 +238,8 @@ std::vector<RawReading> MapperNode::Readings(int k) {
   for (int f = 0; f < nf_; ++f)
     for (int id : formation_agents_[f])
       if (std::find(lost_now_[f].begin(), lost_now_[f].end(), id) == lost_now_[f].end()) expected.push_back(id);
-  return CollectReadings(meas_r_.get(), k, expected, node_.realtime() ? node_.WaitFor(k, step_budget::kEstimatesDue) : node_.agent_timeout(),
+  return CollectReadings(meas_r_.get(), k, expected,
+                         node_.realtime() ? node_.WaitFor(k, step_budget::kEstimatesDue) : node_.agent_timeout(),
                          &missing_measurements_, &invalid_measurements_);
 }
 
@@ -335,7 +342,8 @@ void MapperNode::Summarize(int interrupted_at) {
   if (meas_r_) sum.extra.push_back({"refused_Measurement", static_cast<double>(meas_r_->refused())});
   // The mapper's refusals per reason: refused_<Topic>_<reason> (stale, future, or the field).
   auto per_reason = [&](const char* topic, const std::map<std::string, long long>& reasons) {
-    for (const auto& [why, n] : reasons) sum.extra.push_back({std::string("refused_") + topic + "_" + why, static_cast<double>(n)});
+    for (const auto& [why, n] : reasons)
+      sum.extra.push_back({std::string("refused_") + topic + "_" + why, static_cast<double>(n)});
   };
   per_reason("CenterEstimate", est_r_->refused_reasons());
   per_reason("Parameters", par_r_->refused_reasons());

@@ -1,6 +1,6 @@
-#include "planner_node.hpp"
-
 #include <CLI/CLI.hpp>
+
+#include "planner_node.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Motion law and formation control of one coplan formation", "coplan-planner"};

@@ -10,8 +10,8 @@ namespace coplan {
 namespace {
 
 // The formation's waypoints of step `step`, one per agent (slot order).
-void PublishWaypoints(const Node& node, int formation, const std::vector<int>& ids, int step, const std::vector<Eigen::Vector2d>& wps,
-                      Writer<wire::Waypoint>* out) {
+void PublishWaypoints(const Node& node, int formation, const std::vector<int>& ids, int step,
+                      const std::vector<Eigen::Vector2d>& wps, Writer<wire::Waypoint>* out) {
   for (size_t i = 0; i < ids.size(); ++i) {
     wire::Waypoint w;
     w.agent_id = ids[i];
@@ -78,10 +78,12 @@ PlannerNode::PlannerNode(const NodeArgs& a, int formation)
 
 void PlannerNode::AwaitPeers() {
   // The estimate's writers: one fusion per formation, or (consensus) every agent.
-  const int est_writers = lo_.consensus ? static_cast<int>(AgentLayout(lo_).size()) : static_cast<int>(lo_.formations.size());
-  node_.AwaitPeers("coplan-planner " + std::to_string(formation_),
-                   {Need("CenterEstimate writers", *est_r_, est_writers), Need("MapProbe writers (the mapper)", *probe_r_, 1),
-                    Need("Waypoint readers (the formation's agents)", *wp_w_, static_cast<int>(ids_.size()))});
+  const int est_writers =
+      lo_.consensus ? static_cast<int>(AgentLayout(lo_).size()) : static_cast<int>(lo_.formations.size());
+  node_.AwaitPeers(
+      "coplan-planner " + std::to_string(formation_),
+      {Need("CenterEstimate writers", *est_r_, est_writers), Need("MapProbe writers (the mapper)", *probe_r_, 1),
+       Need("Waypoint readers (the formation's agents)", *wp_w_, static_cast<int>(ids_.size()))});
 }
 
 bool PlannerNode::Receive(int k, wire::CenterEstimate* we, wire::MapProbe* pr) {
@@ -90,12 +92,14 @@ bool PlannerNode::Receive(int k, wire::CenterEstimate* we, wire::MapProbe* pr) {
                                      [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; });
   if (have_e) node_.Mark(k, "est_in");
   const auto due = node_.WaitFor(k, step_budget::kProbesDue);
-  const auto heard_wait = lo_.consensus && !node_.realtime() ? step_budget::kMapperTimeouts * node_.agent_timeout() : due;
+  const auto heard_wait =
+      lo_.consensus && !node_.realtime() ? step_budget::kMapperTimeouts * node_.agent_timeout() : due;
   bool have_p = have_e && probe_r_->TakeIf(pr, mapper_.Wait(0, due, heard_wait),
                                            [&](const wire::MapProbe& x) { return x.formation_id == f && x.step == k; });
   if (have_p) {
     node_.Mark(k, "probe_in");
-    if (mapper_.Heard(0) == PeerWatch::Change::kBack) std::cerr << "coplan-planner " << f << ": mapper back at step " << k << "\n";
+    if (mapper_.Heard(0) == PeerWatch::Change::kBack)
+      std::cerr << "coplan-planner " << f << ": mapper back at step " << k << "\n";
     last_probe_ = *pr;
   } else if (have_e && lo_.consensus && mapper_.heard(0)) {
     if (mapper_.Silent(0) == PeerWatch::Change::kLost)
@@ -112,8 +116,9 @@ bool PlannerNode::Valid(int k, const wire::CenterEstimate& we) {
   if (FromWire(we, &e_)) {
     have_valid_ = true;
   } else if (IsPowerOfTen(++invalid_)) {
-    std::cerr << "coplan-planner " << formation_ << ": an invalid CenterEstimate at step " << k << " (not finite): "
-              << (have_valid_ ? "planning on the last valid one" : "no waypoints yet") << "; " << invalid_ << " so far\n";
+    std::cerr << "coplan-planner " << formation_ << ": an invalid CenterEstimate at step " << k
+              << " (not finite): " << (have_valid_ ? "planning on the last valid one" : "no waypoints yet") << "; "
+              << invalid_ << " so far\n";
   }
   return have_valid_;
 }

@@ -1,17 +1,17 @@
 #include "k30_pty.hpp"
 
-#include <fcntl.h>
-#include <poll.h>
-#include <stdlib.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fcntl.h>
+#include <poll.h>
 #include <stdexcept>
+#include <stdlib.h>
+#include <unistd.h>
 #include <vector>
+
+#include <sys/stat.h>
 
 #include "coplan/k30.hpp"
 
@@ -68,13 +68,15 @@ void K30Pty::CorruptNextReply() {
 
 void K30Pty::SilenceFor(std::chrono::duration<double> for_s) {
   std::lock_guard<std::mutex> g(mu_);
-  silent_until_ = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(for_s);
+  silent_until_ =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(for_s);
 }
 
 void K30Pty::CloseFor(std::chrono::duration<double> for_s) {
   std::lock_guard<std::mutex> g(mu_);
   Close();  // the driver's next read sees the device gone
-  closed_until_ = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(for_s);
+  closed_until_ =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(for_s);
 }
 
 void K30Pty::Serve() {
@@ -105,7 +107,8 @@ void K30Pty::Serve() {
     in.insert(in.end(), b, b + n);
     while (in.size() >= request.size()) {
       const bool is_request = std::equal(request.begin(), request.end(), in.begin());
-      in.erase(in.begin(), in.begin() + (is_request ? static_cast<long>(request.size()) : 1));  // resynchronise on noise
+      in.erase(in.begin(),
+               in.begin() + (is_request ? static_cast<long>(request.size()) : 1));  // resynchronise on noise
       if (!is_request) continue;
       ++requests_;
       const int ppm = ppm_;

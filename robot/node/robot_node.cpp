@@ -17,6 +17,7 @@
 #include "coplan/sensor.hpp"
 #include "coplan/truth_file.hpp"
 #include "coplan/unicycle.hpp"
+
 #include "k30_pty.hpp"
 
 namespace coplan {
@@ -56,7 +57,8 @@ K30Fault ParseK30Fault(const std::string& s) {
     if (colon != std::string::npos) {
       const std::string secs = rest.substr(colon + 1);
       f.seconds = std::stod(secs, &used);
-      if (used != secs.size() || !(f.seconds > 0) || f.seconds > 3600) throw InputError(bad + " (SECONDS in (0, 3600])");
+      if (used != secs.size() || !(f.seconds > 0) || f.seconds > 3600)
+        throw InputError(bad + " (SECONDS in (0, 3600])");
     }
   } catch (const std::logic_error&) {
     throw InputError(bad);
@@ -106,7 +108,8 @@ RobotSim::RobotSim(const NodeArgs& a, const RobotArgs& r)
       pose_noise_(AgentSeed(lo_.seed ^ 0x9e3779b97f4a7c15ull, me_.formation, me_.slot)) {
   if (!node_.realtime()) throw InputError("runtime.mode is lockstep: a robot runs on the wall clock (--mode realtime)");
   for (const auto& f : r.k30_faults) faults_.push_back(ParseK30Fault(f));
-  if (!faults_.empty() && r.pty.empty()) throw InputError("--k30-fault: needs --pty (the faults are of the K30's byte stream)");
+  if (!faults_.empty() && r.pty.empty())
+    throw InputError("--k30-fault: needs --pty (the faults are of the K30's byte stream)");
   UnicycleLimits lim;
   lim.max_speed_m_s = cfg_.max_speed_m_s();
   lim.max_accel_m_s2 = cfg_.max_accel_m_s2();
@@ -133,7 +136,8 @@ double RobotSim::MissionTime(Clock::time_point t) const {
 // the mission), or the sensor's own period.
 Clock::time_point RobotSim::NextReading(Clock::time_point after) const {
   if (cfg_.sensor_rate_hz() > 0)
-    return after + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg_.sensor_rate_hz()));
+    return after +
+           std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg_.sensor_rate_hz()));
   const auto step = node_.At(1, 0) - node_.At(0, 0);
   if (pty_) return after + step / kPtyRefreshPerStep;
   const auto lead = std::chrono::duration_cast<Clock::duration>(step * kReadingLeadShare);
@@ -147,7 +151,10 @@ void RobotSim::TakeGoals(Clock::time_point until) {
   wire::MotionGoal g;
   for (;;) {
     const auto left = until - Clock::now();
-    if (!goals_->TakeIf(&g, std::max(std::chrono::steady_clock::duration::zero(), std::chrono::duration_cast<std::chrono::steady_clock::duration>(left)), mine))
+    if (!goals_->TakeIf(&g,
+                        std::max(std::chrono::steady_clock::duration::zero(),
+                                 std::chrono::duration_cast<std::chrono::steady_clock::duration>(left)),
+                        mine))
       return;
     const double now = MissionTime(Clock::now());
     robot_->AdvanceTo(now);
@@ -194,7 +201,9 @@ void RobotSim::InjectFaults(int step) {
   for (auto& f : faults_) {
     if (f.done || step < f.step) continue;
     f.done = true;
-    const char* what = f.kind == K30Fault::kCrc ? "a corrupted reply" : f.kind == K30Fault::kSilent ? "silent" : "closed";
+    const char* what = f.kind == K30Fault::kCrc      ? "a corrupted reply"
+                       : f.kind == K30Fault::kSilent ? "silent"
+                                                     : "closed";
     std::cerr << "coplan-robot-sim " << id_ << ": K30 fault at step " << step << ": " << what;
     if (f.kind != K30Fault::kCrc) std::cerr << " for " << f.seconds << " s";
     std::cerr << "\n";
@@ -205,7 +214,8 @@ void RobotSim::InjectFaults(int step) {
 }
 
 int RobotSim::Run() {
-  const auto pose_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg_.pose_rate_hz()));
+  const auto pose_period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg_.pose_rate_hz()));
   const auto end = node_.At(lo_.steps, 0);
   auto next_pose = Clock::now(), next_read = NextReading(Clock::now());
   node_.EnterMission();
@@ -223,8 +233,9 @@ int RobotSim::Run() {
       next_pose += pose_period;
     }
   }
-  std::cerr << "coplan-robot-sim " + std::to_string(id_) + ": " + std::to_string(goals_taken_) + " goals, " + std::to_string(poses_) + " poses, " +
-                   std::to_string(readings_) + " readings" + (pty_ ? ", " + std::to_string(pty_->requests()) + " K30 requests" : std::string()) + "\n";
+  std::cerr << "coplan-robot-sim " + std::to_string(id_) + ": " + std::to_string(goals_taken_) + " goals, " +
+                   std::to_string(poses_) + " poses, " + std::to_string(readings_) + " readings" +
+                   (pty_ ? ", " + std::to_string(pty_->requests()) + " K30 requests" : std::string()) + "\n";
   return kExitOk;
 }
 

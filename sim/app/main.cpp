@@ -1,8 +1,9 @@
 // coplan-sim: the whole closed loop in one process, no DDS (the reference the distributed
 // run must reproduce). Shell only: config, outputs; the loop lives in coplan_sim_core.
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <iostream>
+
+#include <CLI/CLI.hpp>
 
 #include "coplan/process.hpp"
 #include "coplan/sim_app.hpp"

@@ -44,10 +44,12 @@ int RunSim(const SimArgs& a) {
       for (const auto& p : loop.agents(f)) agents.push_back(p);
     rec.MapStep(k, t, centers, agents, loop.FusedTheta(), loop.map_values(), loop.truth_grid(), loop.map_std());
   };
-  loop.Run([&](const TraceRow& r) {
-    rec.Row(r);
-    if (r.formation == 0) rec.Progress(r.step, r.theta, r.rmse_rel);
-  }, before_advance);
+  loop.Run(
+      [&](const TraceRow& r) {
+        rec.Row(r);
+        if (r.formation == 0) rec.Progress(r.step, r.theta, r.rmse_rel);
+      },
+      before_advance);
   RunSummary& sum = rec.summary();
   ThetaMat robust_cov;
   const ThetaVec th = loop.FusedTheta(&robust_cov);

@@ -1,8 +1,8 @@
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <filesystem>
 #include <functional>
+
+#include <gtest/gtest.h>
 
 #include "coplan/scenario.hpp"
 
@@ -59,7 +59,8 @@ TEST(Scenario, EveryRangedKeyRefusesAValueJustOutsideItsRange) {
           // is 0 or above here, checked by the lower-bound case below when closed).
           const bool lower = spec[0] == '>';
           const bool open = lower ? spec.rfind(">=", 0) != 0 : spec.back() == ')';
-          const double bound = lower ? std::stod(spec.substr(spec[1] == '=' ? 2 : 1)) : std::stod(spec.substr(spec.find(',') + 1));
+          const double bound =
+              lower ? std::stod(spec.substr(spec[1] == '=' ? 2 : 1)) : std::stod(spec.substr(spec.find(',') + 1));
           const double step = 1e-9 * std::max(1.0, std::abs(bound));
           auto with = [&](double v) {
             config::Scenario s = ParseScenarioJson("{}", "t");
@@ -133,7 +134,8 @@ TEST(Scenario, CoreOptionDefaultsEqualTheSchemaDefaults) {
 TEST(Scenario, ScoreMaskDefaultsToHullForRecordingsOnly) {
   EXPECT_EQ(ScoreMask(ParseScenarioJson("{}", "t")), "all");
   EXPECT_EQ(ScoreMask(ParseScenarioJson(R"({"field": {"kind": "sensor_grid"}})", "t")), "hull");
-  EXPECT_EQ(ScoreMask(ParseScenarioJson(R"({"field": {"kind": "sensor_grid"}, "score": {"mask": "all"}})", "t")), "all");
+  EXPECT_EQ(ScoreMask(ParseScenarioJson(R"({"field": {"kind": "sensor_grid"}, "score": {"mask": "all"}})", "t")),
+            "all");
 }
 
 // The issue's examples (hardening): each non-finite or run-sizing value exits naming its key.
@@ -181,14 +183,17 @@ TEST(Scenario, ConsensusGraphIsCheckedOnTheDefaultFormation) {
 // This round's keys (the field's model error, keep_awake): each names its key and why.
 TEST(Scenario, FieldErrorAndKeepAwakeAreCheckedWithTheirKey) {
   const std::string ens = R"("estimator": {"kind": "ensemble", "ensemble": {)";
-  ExpectConfigError("{" + ens + R"("field_error_rel": 2}}})", "estimator.ensemble.field_error_rel: must be in [0, 1], got 2");
+  ExpectConfigError("{" + ens + R"("field_error_rel": 2}}})",
+                    "estimator.ensemble.field_error_rel: must be in [0, 1], got 2");
   ExpectConfigError("{" + ens + R"("field_error_rel": -0.1}}})", "estimator.ensemble.field_error_rel");
   ExpectConfigError("{" + ens + R"("field_error_length_m": 0}}})", "estimator.ensemble.field_error_length_m");
-  ExpectConfigError("{" + ens + R"("field_error_modes": 0}}})", "estimator.ensemble: field_error_modes must be in [1, 1024]");
+  ExpectConfigError("{" + ens + R"("field_error_modes": 0}}})",
+                    "estimator.ensemble: field_error_modes must be in [1, 1024]");
   ExpectConfigError("{" + ens + R"("field_error_modes": 5000}}})", "field_error_modes must be in [1, 1024]");
   // A quoted boolean was read by the protobuf parser ("yes" as true, "no" as false) where --set
   // refuses it; now refused in a file too, naming the key.
-  ExpectConfigError(R"({"runtime": {"keep_awake": "yes"}})", "test.json: runtime.keep_awake: expected true or false, got \"yes\"");
+  ExpectConfigError(R"({"runtime": {"keep_awake": "yes"}})",
+                    "test.json: runtime.keep_awake: expected true or false, got \"yes\"");
   ExpectConfigError(R"({"output": {"figures": "no"}})", "output.figures: expected true or false");
   ExpectConfigError(R"({"formations": [{"center_x_m": 1}, {"center_x_m": 2, "nonexistent": 1}]})", "nonexistent");
 }
@@ -198,7 +203,8 @@ TEST(Scenario, RobotSeamsAreCheckedWithTheirKey) {
   ExpectConfigError(R"({"agent": {"pose": "gps"}})", "agent.pose: unknown pose source 'gps' (known: sim, topic)");
   ExpectConfigError(R"({"agent": {"motion": "ros"}})", "agent.motion: unknown motion 'ros'");
   ExpectConfigError(R"({"agent": {"sensor": "mqtt"}})", "agent.sensor: unknown sensor 'mqtt' (known: sim, topic, k30)");
-  ExpectConfigError(R"({"runtime": {"mode": "realtime"}, "agent": {"motion": "topic"}})", "agent.motion: topic needs agent.pose = topic");
+  ExpectConfigError(R"({"runtime": {"mode": "realtime"}, "agent": {"motion": "topic"}})",
+                    "agent.motion: topic needs agent.pose = topic");
   ExpectConfigError(R"({"agent": {"sensor": "topic"}})", "agent.sensor: topic needs runtime.mode = realtime");
   ExpectConfigError(R"({"agent": {"max_age_s": 0}})", "agent.max_age_s");
   ExpectConfigError(R"({"robot": {"pose_rate_hz": 0}})", "robot.pose_rate_hz");
@@ -206,13 +212,15 @@ TEST(Scenario, RobotSeamsAreCheckedWithTheirKey) {
 }
 
 TEST(Scenario, JsonIsStrict) {
-  ExpectConfigError(R"({"time": {"ts_s": 1e555}})", "test.json: not strict JSON: number overflow");  // found by fuzz_scenario
+  ExpectConfigError(R"({"time": {"ts_s": 1e555}})",
+                    "test.json: not strict JSON: number overflow");  // found by fuzz_scenario
   ExpectConfigError(R"({"time": {"steps": 10,}})", "test.json:1:");
   ExpectConfigError("{\n  \"time\": {\"steps\": 10},\n}", "test.json:3:");
   ExpectConfigError(R"({"time": {"steps": 10, "steps": 20}})", "key 'steps' appears twice");
   ExpectConfigError(R"({"seed": 1, "seed": 2})", "key 'seed' appears twice");
   // The same key in two objects is no duplicate.
-  const config::Scenario s = ParseScenarioJson(R"({"domain": {"lx_m": 3}, "time": {"ts_s": 1}, "formations": [{"radius_m": 0.3}, {"radius_m": 0.2}]})", "t");
+  const config::Scenario s = ParseScenarioJson(
+      R"({"domain": {"lx_m": 3}, "time": {"ts_s": 1}, "formations": [{"radius_m": 0.3}, {"radius_m": 0.2}]})", "t");
   EXPECT_EQ(s.formations_size(), 2);
 }
 
@@ -237,11 +245,13 @@ TEST(Scenario, UnknownKeyWrongTypeAndBadValuesNameTheCulprit) {
   ExpectConfigError(Scenario(R"("planner": {"gain_x": -1})"), "planner.gain_x");
   ExpectConfigError(Scenario(R"("model": {"terms": ["lap", "curl"]})"), "model.terms[1]");
   ExpectConfigError(Scenario(R"("formations": [{"offsets": [{"x_m": 0.1}, {"x_m": -0.1}]}])"), "at least 3");
-  ExpectConfigError(Scenario(R"("formations": [{"offsets": [{"x_m": 0.3}, {"x_m": -0.3}, {"y_m": 0.3}, {"y_m": -0.3}]}])"),
-                    "formations[0].offsets");
+  ExpectConfigError(
+      Scenario(R"("formations": [{"offsets": [{"x_m": 0.3}, {"x_m": -0.3}, {"y_m": 0.3}, {"y_m": -0.3}]}])"),
+      "formations[0].offsets");
   ExpectConfigError(Scenario(R"("observer": {"substeps": 1})"), "observer.substeps");
   ExpectConfigError(Scenario(R"("field": {"kind": "lava"})"), "field.kind");
-  ExpectConfigError(Scenario(R"("planner": {"dwell": false}, "rls": {"stationary_rows_only": true})"), "rls.stationary_rows_only");
+  ExpectConfigError(Scenario(R"("planner": {"dwell": false}, "rls": {"stationary_rows_only": true})"),
+                    "rls.stationary_rows_only");
   ExpectConfigError(Scenario(R"("runtime": {"mode": "turbo"})"), "runtime.mode");
   ExpectConfigError(Scenario(R"("rls": {"robust_lag_rows": -1})"), "rls.robust_lag_rows");
 }
@@ -259,7 +269,8 @@ TEST(Scenario, EstimatorKeysAreValidatedAndNameTheCulprit) {
   ExpectConfigError(Scenario(ens + R"("localisation_m": -1}})"), "estimator.ensemble.localisation_m");
   ExpectConfigError(Scenario(ens + R"("rtps_field": 1.5}})"), "estimator.ensemble.rtps_field");
   ExpectConfigError(Scenario(ens + R"("d_log_std": 0}})"), "estimator.ensemble.d_log_std");
-  ExpectConfigError(Scenario(ens + R"("blob_amplitude_min": 5000, "blob_amplitude_max": 100}})"), "estimator.ensemble.blob_amplitude_max");
+  ExpectConfigError(Scenario(ens + R"("blob_amplitude_min": 5000, "blob_amplitude_max": 100}})"),
+                    "estimator.ensemble.blob_amplitude_max");
   ExpectConfigError(Scenario(ens + R"("theta_gain": 0.5}})"), "theta_gain");  // measured no better: not a key
   ExpectConfigError(Scenario(ens + R"("max_substeps": 0}})"), "estimator.ensemble.max_substeps");
   ExpectConfigError(Scenario(ens + R"(}}, "model": {"terms": ["lap", "z*lap"]})"), "model.terms");
@@ -272,14 +283,16 @@ TEST(Scenario, EstimatorKeysAreValidatedAndNameTheCulprit) {
   ExpectConfigError(Scenario(src + R"("starts_per_axis": 0}})"), "estimator.source.starts_per_axis");
   ExpectConfigError(Scenario(src + R"("iterations_per_step": 0}})"), "estimator.source.iterations_per_step");
   ExpectConfigError(Scenario(src + R"("misfit_chi2": -1}})"), "estimator.source.misfit_chi2");
-  ExpectConfigError(Scenario(src + R"(}}, "model": {"terms": ["z_x"]})"), "model.terms");  // a release spreads: lap needed
+  ExpectConfigError(Scenario(src + R"(}}, "model": {"terms": ["z_x"]})"),
+                    "model.terms");  // a release spreads: lap needed
   ExpectConfigError(Scenario(src + R"(}}, "model": {"terms": ["lap", "grad2"]})"), "model.terms");
   ExpectConfigError(Scenario(src + R"(}}, "fusion": {"mode": "consensus"})"), "estimator.kind");
   ExpectConfigError(Scenario(src + R"(}}, "planner": {"law": "info"})"), "planner.law");  // info needs the ensemble
 }
 
 TEST(Scenario, SourceEstimatorOptionsReachTheLoopAndItMovesEveryStep) {
-  config::Scenario s = ParseScenarioJson(R"({"estimator": {"kind": "source", "source": {"modes": 32, "misfit_chi2": 3}}})", "t");
+  config::Scenario s =
+      ParseScenarioJson(R"({"estimator": {"kind": "source", "source": {"modes": 32, "misfit_chi2": 3}}})", "t");
   ValidateScenario(s);
   const LoopOptions o = ToLoopOptions(s);
   EXPECT_EQ(o.estimator, EstimatorKind::kSource);

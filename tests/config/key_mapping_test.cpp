@@ -3,8 +3,6 @@
 // schema (scenario.proto); the test fails for a key without a row, for a row whose key the
 // schema does not have, when setting a key does not reach its field, and when a key said to be
 // read elsewhere changes any mapped field.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -12,6 +10,8 @@
 #include <set>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "coplan/scenario.hpp"
 
@@ -101,7 +101,10 @@ std::vector<Row> Rows() {
       ElsewhereWith("field.sensor_grid.offset_y_m", {csv, "field.sensor_grid.offset_y_m=1"}, fsrc),
       ElsewhereWith("field.sensor_grid.t0_s", {csv, "field.sensor_grid.t0_s=5"}, fsrc),
       ElsewhereWith("field.sensor_grid.smoothing", {csv, "field.sensor_grid.smoothing=0.5"}, fsrc),
-      ElsewhereWith("field.sensor_grid.holdout", {"field.kind=sensor_grid", csv, "field.sensor_grid.baseline_window_s=60", "field.sensor_grid.holdout=3"}, fsrc),
+      ElsewhereWith(
+          "field.sensor_grid.holdout",
+          {"field.kind=sensor_grid", csv, "field.sensor_grid.baseline_window_s=60", "field.sensor_grid.holdout=3"},
+          fsrc),
       Elsewhere("field.netcdf.path", "f.nc", fsrc),
       Elsewhere("field.netcdf.variable", "co2", fsrc),
       Elsewhere("field.netcdf.time_variable", "t", fsrc),
@@ -111,13 +114,15 @@ std::vector<Row> Rows() {
       Maps("sensor.noise_std", "3.5", F(o.sensor.noise_std), "3.5"),
       Maps("sensor.saturation", "5000", F(o.sensor.saturation), "5000"),
       Maps("agent.speed_m_s", "0.75", F(o.agent_speed_m_s), "0.75"),
-      ElsewhereWith("agent.sensor", {"agent.k30.device=/dev/ttyUSB0", "agent.sensor=k30"}, "coplan-agent (its sensor: K30Port)"),
+      ElsewhereWith("agent.sensor", {"agent.k30.device=/dev/ttyUSB0", "agent.sensor=k30"},
+                    "coplan-agent (its sensor: K30Port)"),
       Elsewhere("agent.k30.device", "/dev/ttyUSB0", "coplan-agent (K30Port)"),
       Elsewhere("agent.k30.timeout_s", "2", "coplan-agent (K30Port)"),
       Elsewhere("agent.k30.period_s", "0.5", "coplan-agent (K30Poller, real time)"),
       Elsewhere("agent.k30.baseline_ppm", "400", "coplan-agent (K30Poller, real time)"),
       ElsewhereWith("agent.pose", {"runtime.mode=realtime", "agent.pose=topic"}, "coplan-agent (RobotLink)"),
-      ElsewhereWith("agent.motion", {"runtime.mode=realtime", "agent.pose=topic", "agent.motion=topic"}, "coplan-agent (RobotLink)"),
+      ElsewhereWith("agent.motion", {"runtime.mode=realtime", "agent.pose=topic", "agent.motion=topic"},
+                    "coplan-agent (RobotLink)"),
       Elsewhere("agent.max_age_s", "0.25", "coplan-agent (RobotLink)"),
       Elsewhere("robot.pose_rate_hz", "10", "coplan-robot-sim"),
       Elsewhere("robot.sensor_rate_hz", "0.5", "coplan-robot-sim"),
@@ -128,22 +133,38 @@ std::vector<Row> Rows() {
       Elsewhere("robot.max_turn_rad_s", "1", "coplan-robot-sim (Unicycle)"),
       Elsewhere("robot.k30_baseline_ppm", "450", "coplan-robot-sim (K30Pty)"),
       MapsWith("formations.center_x_m", {"formations.0.center_x_m=1.5"}, F(o.formations.at(0).start_center.x()), "1.5"),
-      MapsWith("formations.center_y_m", {"formations.0.center_y_m=1.25"}, F(o.formations.at(0).start_center.y()), "1.25"),
-      // Offsets are taken about their centroid: centre + an equilateral triangle (a = 0.2 m) has centroid (0, 0); four agents estimate z and lap z only in such a symmetric pattern.
+      MapsWith("formations.center_y_m", {"formations.0.center_y_m=1.25"}, F(o.formations.at(0).start_center.y()),
+               "1.25"),
+      // Offsets are taken about their centroid: centre + an equilateral triangle (a = 0.2 m) has centroid (0, 0); four
+      // agents estimate z and lap z only in such a symmetric pattern.
       Own(MapsWith("formations.offsets.x_m",
-           {"formations.0.offsets.0.x_m=0", "formations.0.offsets.1.x_m=0.2", "formations.0.offsets.2.x_m=-0.1",
-            "formations.0.offsets.2.y_m=0.17320508075688773", "formations.0.offsets.3.x_m=-0.1", "formations.0.offsets.3.y_m=-0.17320508075688773"},
-           F((o.formations.at(0).offsets.size() > 1 ? o.formations.at(0).offsets[1].x() : NAN)), "0.2")),
+                   {"formations.0.offsets.0.x_m=0", "formations.0.offsets.1.x_m=0.2", "formations.0.offsets.2.x_m=-0.1",
+                    "formations.0.offsets.2.y_m=0.17320508075688773", "formations.0.offsets.3.x_m=-0.1",
+                    "formations.0.offsets.3.y_m=-0.17320508075688773"},
+                   F((o.formations.at(0).offsets.size() > 1 ? o.formations.at(0).offsets[1].x() : NAN)), "0.2")),
       Own(MapsWith("formations.offsets.y_m",
-           {"formations.0.offsets.0.x_m=0", "formations.0.offsets.1.x_m=0.2", "formations.0.offsets.2.x_m=-0.1",
-            "formations.0.offsets.2.y_m=0.17320508075688773", "formations.0.offsets.3.x_m=-0.1", "formations.0.offsets.3.y_m=-0.17320508075688773"},
-           F((o.formations.at(0).offsets.size() > 2 ? o.formations.at(0).offsets[2].y() : NAN)), "0.173205080757")),
-      MapsWith("formations.radius_m", {"formations.0.radius_m=0.4"}, F((o.formations.at(0).offsets.size() > 1 ? o.formations.at(0).offsets[1].x() : NAN)), "0.4"),
-      MapsWith("formations.spin_rad_per_step", {"formations.0.spin_rad_per_step=0.1"}, F(o.formations.at(0).spin_rad_per_step), "0.1"),
-      Maps("model.terms", "lap,z", [](const LoopOptions& o) { return Num(static_cast<double>(o.terms.size())) + ":" + Num(o.terms.size() > 1 ? static_cast<int>(o.terms[1]) : -1); },
-           "2:" + Num(static_cast<int>(Term::kZ))),
-      MapsWith("model.prior_mean", {"model.terms=lap,z_x,z_y", "model.prior_mean=0.1,0.2,0.3"}, [](const LoopOptions& o) { return Nums(o.rls.prior_mean); }, "0.1,0.2,0.3"),
-      MapsWith("model.prior_std", {"model.terms=lap,z_x,z_y", "model.prior_std=2,3,4"}, [](const LoopOptions& o) { return Nums(o.rls.prior_std); }, "2,3,4"),
+                   {"formations.0.offsets.0.x_m=0", "formations.0.offsets.1.x_m=0.2", "formations.0.offsets.2.x_m=-0.1",
+                    "formations.0.offsets.2.y_m=0.17320508075688773", "formations.0.offsets.3.x_m=-0.1",
+                    "formations.0.offsets.3.y_m=-0.17320508075688773"},
+                   F((o.formations.at(0).offsets.size() > 2 ? o.formations.at(0).offsets[2].y() : NAN)),
+                   "0.173205080757")),
+      MapsWith("formations.radius_m", {"formations.0.radius_m=0.4"},
+               F((o.formations.at(0).offsets.size() > 1 ? o.formations.at(0).offsets[1].x() : NAN)), "0.4"),
+      MapsWith("formations.spin_rad_per_step", {"formations.0.spin_rad_per_step=0.1"},
+               F(o.formations.at(0).spin_rad_per_step), "0.1"),
+      Maps(
+          "model.terms", "lap,z",
+          [](const LoopOptions& o) {
+            return Num(static_cast<double>(o.terms.size())) + ":" +
+                   Num(o.terms.size() > 1 ? static_cast<int>(o.terms[1]) : -1);
+          },
+          "2:" + Num(static_cast<int>(Term::kZ))),
+      MapsWith(
+          "model.prior_mean", {"model.terms=lap,z_x,z_y", "model.prior_mean=0.1,0.2,0.3"},
+          [](const LoopOptions& o) { return Nums(o.rls.prior_mean); }, "0.1,0.2,0.3"),
+      MapsWith(
+          "model.prior_std", {"model.terms=lap,z_x,z_y", "model.prior_std=2,3,4"},
+          [](const LoopOptions& o) { return Nums(o.rls.prior_std); }, "2,3,4"),
       Maps("fusion.mode", "consensus", F(o.consensus), "1"),
       Maps("fusion.q_z", "0.37", F(o.kf.q_z), "0.37"),
       Maps("fusion.q_grad", "4.5", F(o.kf.q_grad), "4.5"),
@@ -158,8 +179,11 @@ std::vector<Row> Rows() {
       Maps("fusion.init_std_z", "150", F(o.kf.init_std_z), "150"),
       Maps("fusion.init_std_grad", "1500", F(o.kf.init_std_grad), "1500"),
       Maps("fusion.init_std_hess", "15000", F(o.kf.init_std_hess), "15000"),
-      MapsWith("fusion.graph", {"fusion.mode=consensus", "fusion.graph=ring"}, [](const LoopOptions& o) { return o.graph; }, "ring"),
-      MapsWith("fusion.consensus_iterations", {"fusion.mode=consensus", "fusion.consensus_iterations=5"}, F(o.consensus_iterations), "5"),
+      MapsWith(
+          "fusion.graph", {"fusion.mode=consensus", "fusion.graph=ring"}, [](const LoopOptions& o) { return o.graph; },
+          "ring"),
+      MapsWith("fusion.consensus_iterations", {"fusion.mode=consensus", "fusion.consensus_iterations=5"},
+               F(o.consensus_iterations), "5"),
       Maps("rls.forgetting", "0.995", F(o.rls.forgetting), "0.995"),
       Maps("rls.bias_compensation", "false", F(o.rls.bias_compensation), "0"),
       Maps("rls.compensation", "0.8", F(o.rls.compensation), "0.8"),
@@ -199,7 +223,8 @@ std::vector<Row> Rows() {
       Elsewhere("output.snapshot_every", "4", out),
       Elsewhere("output.figures", "false", out),
       Elsewhere("output.units", "mg/m3", out),
-      Maps("estimator.kind", "ensemble", F(static_cast<int>(o.estimator)), Num(static_cast<int>(EstimatorKind::kEnsemble))),
+      Maps("estimator.kind", "ensemble", F(static_cast<int>(o.estimator)),
+           Num(static_cast<int>(EstimatorKind::kEnsemble))),
       Maps("estimator.ensemble.members", "48", F(o.ensemble.members), "48"),
       Maps("estimator.ensemble.nx", "30", F(o.ensemble.grid.nx), "30"),
       Maps("estimator.ensemble.ny", "31", F(o.ensemble.grid.ny), "31"),
@@ -237,7 +262,9 @@ std::vector<Row> Rows() {
       Maps("estimator.source.iterations_per_step", "6", F(o.source.iterations_per_step), "6"),
       Maps("estimator.source.misfit_chi2", "2.5", F(o.source.misfit_chi2), "2.5"),
       Maps("estimator.source.nonnegative", "false", F(o.source.nonnegative), "0"),
-      ElsewhereWith("score.mask", {"field.kind=sensor_grid", csv, "field.sensor_grid.baseline_window_s=60", "score.mask=all"}, "coplan-sim/coplan-mapper scoring (ScoreMask)"),
+      ElsewhereWith("score.mask",
+                    {"field.kind=sensor_grid", csv, "field.sensor_grid.baseline_window_s=60", "score.mask=all"},
+                    "coplan-sim/coplan-mapper scoring (ScoreMask)"),
   };
 }
 #undef F
@@ -263,7 +290,8 @@ TEST(KeyMapping, EverySchemaKeyHasExactlyOneRowAndEveryRowAKey) {
   Leaves(config::Scenario::descriptor(), "", &keys);
   std::map<std::string, int> rows;
   for (const auto& r : Rows()) ++rows[r.key];
-  for (const auto& k : keys) EXPECT_EQ(rows.count(k) ? rows[k] : 0, 1) << "scenario key " << k << ": one row in key_mapping_test.cpp";
+  for (const auto& k : keys)
+    EXPECT_EQ(rows.count(k) ? rows[k] : 0, 1) << "scenario key " << k << ": one row in key_mapping_test.cpp";
   for (const auto& [k, n] : rows) EXPECT_TRUE(keys.count(k)) << "row " << k << ": the schema has no such key";
   EXPECT_GT(keys.size(), 120u);  // the walk found the schema (136 keys when written)
 }

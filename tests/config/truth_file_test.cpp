@@ -2,11 +2,11 @@
 // and a file that is not for this scenario's truth is refused naming the file and the reason.
 #include "coplan/truth_file.hpp"
 
-#include <gtest/gtest.h>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "coplan/process.hpp"
 #include "coplan/scenario.hpp"
@@ -16,15 +16,17 @@ namespace {
 
 // A small simulated truth (41 x 41 nodes) so that a file of a few frames is quick to write.
 config::Scenario Small(const std::string& extra = "") {
-  return ParseScenarioJson(R"({"time": {"ts_s": 1.0, "steps": 6}, "field": {"kind": "pde", "nx": 41, "ny": 41, "diffusivity_m2_s": 0.004)" +
-                               extra + "}}",
-                           "t.json");
+  return ParseScenarioJson(
+      R"({"time": {"ts_s": 1.0, "steps": 6}, "field": {"kind": "pde", "nx": 41, "ny": 41, "diffusivity_m2_s": 0.004)" +
+          extra + "}}",
+      "t.json");
 }
 
 class TruthFile : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "/coplan_truth_file_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ =
+        ::testing::TempDir() + "/coplan_truth_file_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
@@ -58,7 +60,8 @@ TEST_F(TruthFile, RefusesAFileOfAnotherTruthNamingWhatDiffers) {
   const std::string why = Refusal(Small(R"(, "release": {"x_m": 2.0})"), path);
   EXPECT_NE(why.find(path), std::string::npos) << why;
   EXPECT_NE(why.find("field.release.x_m is 1.2 there, 2 in this scenario"), std::string::npos) << why;
-  const std::string grid = Refusal(ParseScenarioJson(R"({"field": {"kind": "pde", "nx": 43, "ny": 41}})", "t.json"), path);
+  const std::string grid =
+      Refusal(ParseScenarioJson(R"({"field": {"kind": "pde", "nx": 43, "ny": 41}})", "t.json"), path);
   EXPECT_NE(grid.find("41 x 41 grid"), std::string::npos) << grid;
 }
 

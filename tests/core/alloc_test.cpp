@@ -1,10 +1,10 @@
 // The KF, RLS and observer steps allocate nothing in steady state (issue: benchmarks): heap
 // allocations are counted over 100 steps after a warm-up; the expected count is exactly zero.
-#include <gtest/gtest.h>
-
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+
+#include <gtest/gtest.h>
 
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/formation_fusion.hpp"
@@ -62,7 +62,8 @@ long AllocationsOver(int steps, F&& step) {
 }
 
 struct KfRig {
-  std::vector<Eigen::Vector2d> pos = std::vector<Eigen::Vector2d>(4), off = {{0, 0}, {0.3, 0}, {-0.15, 0.26}, {-0.15, -0.26}};
+  std::vector<Eigen::Vector2d> pos = std::vector<Eigen::Vector2d>(4),
+                               off = {{0, 0}, {0.3, 0}, {-0.15, 0.26}, {-0.15, -0.26}};
   std::vector<double> rd = std::vector<double>(4);
   GaussianStream g{1};
   void Fill(int k) {
@@ -76,27 +77,44 @@ struct KfRig {
 
 // The counter sees what it must: an Eigen dynamic matrix and a std::vector each allocate.
 TEST(SteadyStateAllocations, CounterSeesEigenAndStdAllocations) {
-  EXPECT_GE(AllocationsOver(1, [](int) {
-              Eigen::MatrixXd m = Eigen::MatrixXd::Ones(9, 9);
-              std::vector<double> v(100, 1.0);
-              volatile double x = m.sum() + v[3];
-              (void)x;
-            }),
+  EXPECT_GE(AllocationsOver(1,
+                            [](int) {
+                              Eigen::MatrixXd m = Eigen::MatrixXd::Ones(9, 9);
+                              std::vector<double> v(100, 1.0);
+                              volatile double x = m.sum() + v[3];
+                              (void)x;
+                            }),
             2);
 }
 
 TEST(SteadyStateAllocations, CooperativeKfStepAllocatesNothing) {
   CooperativeKf kf(CooperativeKfOptions{});
   KfRig r;
-  AllocationsOver(kWarmup, [&](int k) { r.Fill(k); kf.Step(r.pos, r.rd); });
-  EXPECT_EQ(AllocationsOver(kMeasured, [&](int k) { r.Fill(kWarmup + k); kf.Step(r.pos, r.rd); }), 0);
+  AllocationsOver(kWarmup, [&](int k) {
+    r.Fill(k);
+    kf.Step(r.pos, r.rd);
+  });
+  EXPECT_EQ(AllocationsOver(kMeasured,
+                            [&](int k) {
+                              r.Fill(kWarmup + k);
+                              kf.Step(r.pos, r.rd);
+                            }),
+            0);
 }
 
 TEST(SteadyStateAllocations, FormationFusionStepWithRlsAllocatesNothing) {
   FormationFusion f(CooperativeKfOptions{}, {Term::kLap, Term::kZx, Term::kZy}, RlsOptions{});
   KfRig r;
-  AllocationsOver(kWarmup, [&](int k) { r.Fill(k); f.Step(r.pos, r.rd); });
-  EXPECT_EQ(AllocationsOver(kMeasured, [&](int k) { r.Fill(kWarmup + k); f.Step(r.pos, r.rd); }), 0);
+  AllocationsOver(kWarmup, [&](int k) {
+    r.Fill(k);
+    f.Step(r.pos, r.rd);
+  });
+  EXPECT_EQ(AllocationsOver(kMeasured,
+                            [&](int k) {
+                              r.Fill(kWarmup + k);
+                              f.Step(r.pos, r.rd);
+                            }),
+            0);
 }
 
 TEST(SteadyStateAllocations, RlsUpdateAllocatesNothing) {

@@ -1,10 +1,10 @@
 #include "coplan/baselines.hpp"
 
-#include <gtest/gtest.h>
-
-#include <Eigen/Cholesky>
 #include <cmath>
 #include <random>
+
+#include <Eigen/Cholesky>
+#include <gtest/gtest.h>
 
 namespace coplan::baselines {
 namespace {

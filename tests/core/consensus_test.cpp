@@ -1,9 +1,8 @@
-#include "coplan/consensus_fusion.hpp"
+#include <cmath>
 
 #include <gtest/gtest.h>
 
-#include <cmath>
-
+#include "coplan/consensus_fusion.hpp"
 #include "coplan/field_source.hpp"
 #include "coplan/sensor.hpp"
 
@@ -57,7 +56,7 @@ struct PuffRun {
     for (size_t i = 0; i < 4; ++i) {
       pos[i] = c + off[i];
       rd[i] = puff.Sample(pos[i].x(), pos[i].y(), k).z + 20 * noise.Next();
-    if (k == 150 && i == 2) rd[i] += 5000;  // one gross outlier: gated out by both filters
+      if (k == 150 && i == 2) rd[i] += 5000;  // one gross outlier: gated out by both filters
     }
   }
 };
@@ -81,7 +80,9 @@ TEST(ConsensusFusion, OnTheCompleteGraphEveryShareEqualsTheCentralFilter) {
     for (int i = 0; i < 4; ++i) {
       const auto& a = central.estimate().q_now;
       const auto& b = cons.estimate(i).q_now;
-      for (int c = 0; c < 6; ++c) ASSERT_NEAR(b(c), a(c), kRel * std::max(1.0, std::abs(a(c)))) << "step " << k << " share " << i << " component " << c;
+      for (int c = 0; c < 6; ++c)
+        ASSERT_NEAR(b(c), a(c), kRel * std::max(1.0, std::abs(a(c))))
+            << "step " << k << " share " << i << " component " << c;
     }
   }
   for (int i = 0; i < 4; ++i)
@@ -107,9 +108,11 @@ TEST(ConsensusFusion, OnARingWithThreeIterationsSharesStayClose) {
     if (k < 5) continue;  // the shares start from different first readings' averages
     worst = std::max(worst, cons.Disagreement());
     for (int i = 0; i < 4; ++i)
-      worst_central_gap = std::max(worst_central_gap, std::abs(cons.estimate(i).q_now(0) - central.estimate().q_now(0)));
+      worst_central_gap =
+          std::max(worst_central_gap, std::abs(cons.estimate(i).q_now(0) - central.estimate().q_now(0)));
   }
-  std::cout << "[ figures  ] ring L=3: largest disagreement " << worst << " ppm, largest gap to central " << worst_central_gap << " ppm\n";
+  std::cout << "[ figures  ] ring L=3: largest disagreement " << worst << " ppm, largest gap to central "
+            << worst_central_gap << " ppm\n";
   constexpr double kDisagreementPpm = 20.0;  // the sensor noise sigma: shares differ by less than one reading's noise
   EXPECT_LT(worst, kDisagreementPpm);
   EXPECT_LT(worst_central_gap, 2 * kDisagreementPpm);

@@ -1,14 +1,15 @@
 // Ensemble estimator (mapper/core/ensemble.hpp): the analysis against the exact Kalman update,
 // the forecast against the walled box's sine-series solution, determinism, failure modes.
-#include <gtest/gtest.h>
+#include "coplan/ensemble.hpp"
 
-#include <Eigen/Cholesky>
-#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 
-#include "coplan/ensemble.hpp"
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
 #include "coplan/grid.hpp"
 #include "coplan/spline.hpp"
 
@@ -211,7 +212,8 @@ TEST(Ensemble, BadReadingsAreRefusedAndCountedNotAssimilated) {
   o.gate_sigma = 5.0;
   EnsembleEstimator en(o);
   const EnsembleEstimator::StateMatrix before = en.state();
-  en.Analyse({{NAN, 1, 1, 20}, {1, 1, INFINITY, 20}, {1, 1, 1, 0}, {-1, 1, 1, 20}, {1, 9, 1, 20}, {1.75, 1.75, 1e9, 20}});
+  en.Analyse(
+      {{NAN, 1, 1, 20}, {1, 1, INFINITY, 20}, {1, 1, 1, 0}, {-1, 1, 1, 20}, {1, 9, 1, 20}, {1.75, 1.75, 1e9, 20}});
   EXPECT_EQ(en.status().rejected_nonfinite, 3);
   EXPECT_EQ(en.status().rejected_outside, 2);
   EXPECT_EQ(en.status().rejected_gate, 1);
@@ -267,7 +269,8 @@ LeakRun RunLeak(bool release_rows) {
   for (int j = 1; j < g.ny - 1; ++j)
     for (int i = 1; i < g.nx - 1; ++i) {
       const double dx = g.x(i) - kLeakX, dy = g.y(j) - kLeakY;
-      source[static_cast<size_t>(j * g.nx + i)] = kLeakRate * std::exp(-(dx * dx + dy * dy) / (2 * kLeakSigma * kLeakSigma));
+      source[static_cast<size_t>(j * g.nx + i)] =
+          kLeakRate * std::exp(-(dx * dx + dy * dy) / (2 * kLeakSigma * kLeakSigma));
     }
   const std::vector<double> none(z.size(), 0.0);
   GaussianStream noise(3);
@@ -275,7 +278,8 @@ LeakRun RunLeak(bool release_rows) {
   for (int k = 0; k < 120; ++k) {
     std::vector<EnsembleEstimator::Reading> rs;
     for (double sx : {0.9, 1.75, 2.6})
-      for (double sy : {0.9, 1.75, 2.6}) rs.push_back({sx, sy, CatmullRomProbe(g, z, sx, sy).z + 10.0 * noise.Next(), 10.0});
+      for (double sy : {0.9, 1.75, 2.6})
+        rs.push_back({sx, sy, CatmullRomProbe(g, z, sx, sy).z + 10.0 * noise.Next(), 10.0});
     en.Analyse(rs);
     en.Forecast();
     if (k == 50) out.rate_mid = en.release().rate;
@@ -293,9 +297,11 @@ LeakRun RunLeak(bool release_rows) {
 
 TEST(Ensemble, AContinuousReleaseIsFoundAndMapped) {
   const LeakRun with = RunLeak(true), without = RunLeak(false);
-  std::printf("[ figures  ] release at (%.3f, %.3f) m +- (%.3f, %.3f), rate at 50 s %.1f, at the end %.1f; map RMSE %.2f (without release rows %.2f)\n",
-              with.release.x_m, with.release.y_m, with.release.x_std, with.release.y_std, with.rate_mid, with.release.rate,
-              with.map_rmse, without.map_rmse);
+  std::printf(
+      "[ figures  ] release at (%.3f, %.3f) m +- (%.3f, %.3f), rate at 50 s %.1f, at the end %.1f; map RMSE %.2f "
+      "(without release rows %.2f)\n",
+      with.release.x_m, with.release.y_m, with.release.x_std, with.release.y_std, with.rate_mid, with.release.rate,
+      with.map_rmse, without.map_rmse);
   // Where: within 0.1 m, half the release's sigma (the sensors are 0.85 m apart; measured 3 mm).
   EXPECT_LT(std::hypot(with.release.x_m - kLeakX, with.release.y_m - kLeakY), 0.1)
       << with.release.x_m << ", " << with.release.y_m;
@@ -415,11 +421,11 @@ TEST(Ensemble, OptionsRefuseUnsupportedTermsAndNonsense) {
 
 TEST(Ensemble, AReleaseCentreOutsideTheRoomIsReflectedBackIntoIt) {
   constexpr double kTol = 1e-12;
-  EXPECT_NEAR(ReflectInto(1.0, 0.5, 3.0), 1.0, kTol);    // inside: unchanged
-  EXPECT_NEAR(ReflectInto(0.2, 0.5, 3.0), 0.8, kTol);    // 0.3 beyond the low wall
-  EXPECT_NEAR(ReflectInto(3.4, 0.5, 3.0), 2.6, kTol);    // 0.4 beyond the high one
-  EXPECT_NEAR(ReflectInto(-6.25, 0.5, 3.0), 2.25, kTol); // far out: 7.25, -1.25, then 2.25
-  EXPECT_NEAR(ReflectInto(5.5, 0.5, 3.0), 0.5, kTol);    // exactly two widths on: the low wall
+  EXPECT_NEAR(ReflectInto(1.0, 0.5, 3.0), 1.0, kTol);     // inside: unchanged
+  EXPECT_NEAR(ReflectInto(0.2, 0.5, 3.0), 0.8, kTol);     // 0.3 beyond the low wall
+  EXPECT_NEAR(ReflectInto(3.4, 0.5, 3.0), 2.6, kTol);     // 0.4 beyond the high one
+  EXPECT_NEAR(ReflectInto(-6.25, 0.5, 3.0), 2.25, kTol);  // far out: 7.25, -1.25, then 2.25
+  EXPECT_NEAR(ReflectInto(5.5, 0.5, 3.0), 0.5, kTol);     // exactly two widths on: the low wall
   EXPECT_TRUE(std::isnan(ReflectInto(NAN, 0.5, 3.0)));
   EXPECT_EQ(ReflectInto(7.0, 1.5, 1.5), 1.5);  // no width: the one place there is
   for (double v = -20; v <= 20; v += 0.37) {
@@ -456,7 +462,8 @@ TEST(Ensemble, AReadingBeyondTheHuberBoundPullsWithBoundedInfluence) {
   {
     EnsembleEstimator probe(o);
     const double mean = probe.state().row(node).mean();
-    const double sd0 = std::sqrt((probe.state().row(node).array() - mean).square().sum() / (o.members - 1) + noise * noise);
+    const double sd0 =
+        std::sqrt((probe.state().row(node).array() - mean).square().sum() / (o.members - 1) + noise * noise);
     const auto [dz, m] = shift(mean + sd0, &s2, &down);
     EXPECT_EQ(down, 0);
     EXPECT_NEAR(dz, s2 / (s2 + noise * noise) * sd0, kRel * sd0);

@@ -1,10 +1,10 @@
 #include "coplan/field_source.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <memory>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 namespace coplan {
 namespace {
@@ -72,7 +72,7 @@ TEST(PdeField, ContinuousSourceAddsMass) {
   PdeField f(o);
   EXPECT_DOUBLE_EQ(f.Sample(1.75, 1.75, 0.0).z, 0.0);
   const double z20 = f.Sample(1.75, 1.75, 20.0).z;
-  EXPECT_GT(z20, 10.0);  // ~rate * t reduced by diffusion
+  EXPECT_GT(z20, 10.0);                          // ~rate * t reduced by diffusion
   EXPECT_LT(f.Sample(1.75, 1.75, 40.0).z, z20);  // switched off: it spreads and falls
 }
 

@@ -1,9 +1,8 @@
-#include "coplan/cooperative_kf.hpp"
+#include <cmath>
 
 #include <gtest/gtest.h>
 
-#include <cmath>
-
+#include "coplan/cooperative_kf.hpp"
 #include "coplan/formation_fusion.hpp"
 #include "coplan/local_quadratic.hpp"
 #include "coplan/sensor.hpp"
@@ -15,7 +14,8 @@ namespace {
 struct Quadratic {
   double z0 = 500, gx = 120, gy = -80, hxx = -900, hxy = 150, hyy = -600, zt = -2.0;
   double operator()(const Eigen::Vector2d& r, double t) const {
-    return z0 + gx * r.x() + gy * r.y() + 0.5 * (hxx * r.x() * r.x() + 2 * hxy * r.x() * r.y() + hyy * r.y() * r.y()) + zt * t;
+    return z0 + gx * r.x() + gy * r.y() + 0.5 * (hxx * r.x() * r.x() + 2 * hxy * r.x() * r.y() + hyy * r.y() * r.y()) +
+           zt * t;
   }
 };
 
@@ -103,7 +103,8 @@ TEST(CooperativeKf, MovingSpinningFormationAlsoRecoversTheGradient) {
     std::vector<Eigen::Vector2d> pos;
     std::vector<double> rd;
     for (const auto& d : Triangle(0.3)) {
-      const Eigen::Vector2d r = c + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y());
+      const Eigen::Vector2d r =
+          c + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y());
       pos.push_back(r);
       rd.push_back(f(r, k) + 0.5 * noise.Next());
     }

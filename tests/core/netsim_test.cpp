@@ -1,6 +1,6 @@
-#include "coplan/netsim_core.hpp"
-
 #include <gtest/gtest.h>
+
+#include "coplan/netsim_core.hpp"
 
 namespace coplan::netsim {
 namespace {
@@ -41,8 +41,14 @@ TEST(NetsimSwitch, DelaysBothDirectionsOfAnImpairedPortInOrder) {
   EXPECT_DOUBLE_EQ(sw.NextDue(), 1.010);
   sw.Deliver(1.009, [&](int, const Frame&) { at.push_back(1.009); });
   EXPECT_TRUE(at.empty());
-  sw.Deliver(1.010, [&](int p, const Frame&) { EXPECT_EQ(p, 1); at.push_back(1.010); });
-  sw.Deliver(1.030, [&](int p, const Frame&) { EXPECT_EQ(p, 0); at.push_back(1.030); });
+  sw.Deliver(1.010, [&](int p, const Frame&) {
+    EXPECT_EQ(p, 1);
+    at.push_back(1.010);
+  });
+  sw.Deliver(1.030, [&](int p, const Frame&) {
+    EXPECT_EQ(p, 0);
+    at.push_back(1.030);
+  });
   EXPECT_EQ(at.size(), 2u);
   EXPECT_TRUE(std::isinf(sw.NextDue()));
 }
@@ -76,9 +82,8 @@ TEST(NetsimSwitch, RefusesLossOutsideTheUnitInterval) {
 TEST(NetsimChecksum, CompletesTheUdpChecksum) {
   // 10.0.0.1:1000 -> 10.0.0.2:2000, payload "abc"; checksum worked out by hand per RFC 768:
   // pseudo-header 0a00+0001+0a00+0002+0011+000b, header 03e8+07d0+000b, data 6162+6300.
-  Frame f = {0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0, 1, 0x08, 0x00,
-             0x45, 0, 0, 31, 0, 0, 0, 0, 64, 17, 0, 0, 10, 0, 0, 1, 10, 0, 0, 2,
-             0x03, 0xe8, 0x07, 0xd0, 0, 11, 0x12, 0x34, 'a', 'b', 'c'};
+  Frame f = {0,  0, 0, 0,  0, 2, 0, 0,  0, 0, 0, 1,    0x08, 0x00, 0x45, 0, 0,  31,   0,    0,   0,   0,  64,
+             17, 0, 0, 10, 0, 0, 1, 10, 0, 0, 2, 0x03, 0xe8, 0x07, 0xd0, 0, 11, 0x12, 0x34, 'a', 'b', 'c'};
   ASSERT_TRUE(CompleteL4Checksum(f));
   uint32_t sum = 0x0a00 + 0x0001 + 0x0a00 + 0x0002 + 0x0011 + 0x000b + 0x03e8 + 0x07d0 + 0x000b + 0x6162 + 0x6300;
   while (sum >> 16) sum = (sum & 0xffff) + (sum >> 16);

@@ -1,10 +1,10 @@
 #include "coplan/observer.hpp"
 
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include <gtest/gtest.h>
 
 #include "coplan/field_source.hpp"
 #include "coplan/mapper_core.hpp"

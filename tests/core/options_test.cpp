@@ -1,11 +1,11 @@
 // Every core refuses invalid options in its constructor (std::invalid_argument naming the core
 // and the reason), so a caller that skipped the scenario's validation cannot run on them; the
 // defaults are valid.
-#include <gtest/gtest.h>
-
 #include <functional>
 #include <stdexcept>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "coplan/closed_loop.hpp"
 

@@ -9,7 +9,8 @@ const std::vector<int> kAgents = {0, 1, 2, 3};
 
 TEST(OutageLog, AStrayMissIsNotAnOutageInRealTime) {
   OutageLog log(3);
-  for (int k = 0; k < 20; ++k) log.Observe(k, kAgents, k == 3 || k == 9 || k == 10 ? std::vector<int>{2} : std::vector<int>{});
+  for (int k = 0; k < 20; ++k)
+    log.Observe(k, kAgents, k == 3 || k == 9 || k == 10 ? std::vector<int>{2} : std::vector<int>{});
   EXPECT_TRUE(log.outages().empty());
 }
 
@@ -31,7 +32,8 @@ TEST(OutageLog, TheLongestOutageIsReportedFromItsFirstMissingStepWithItsReturn) 
 TEST(OutageLog, AnOutageGoingOnAtTheEndLastsToTheLastStep) {
   OutageLog log(3);
   // A stall of 5 steps from 10, then killed at 90 (silent to the end at 99): the stall is longer.
-  for (int k = 0; k < 100; ++k) log.Observe(k, kAgents, (k >= 10 && k < 15) || k >= 90 ? std::vector<int>{1} : std::vector<int>{});
+  for (int k = 0; k < 100; ++k)
+    log.Observe(k, kAgents, (k >= 10 && k < 15) || k >= 90 ? std::vector<int>{1} : std::vector<int>{});
   EXPECT_EQ(log.outages().at(1).from_step, 90);  // 10 steps (90..99) beat 5
   EXPECT_EQ(log.outages().at(1).back_step, -1);
 }

@@ -2,10 +2,10 @@
 // that waits what the watch says and advances the clock by what it waited.
 #include "coplan/peer_watch.hpp"
 
-#include <gtest/gtest.h>
-
 #include <map>
 #include <set>
+
+#include <gtest/gtest.h>
 
 namespace coplan {
 namespace {

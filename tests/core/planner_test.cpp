@@ -1,8 +1,8 @@
 #include "coplan/planner.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 namespace coplan {
 namespace {

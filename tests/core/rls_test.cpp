@@ -1,8 +1,8 @@
 #include "coplan/rls.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "coplan/sensor.hpp"
 

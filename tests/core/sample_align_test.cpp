@@ -2,9 +2,9 @@
 // time, from a robot stack's stamped streams; a stale or missing one is a verdict, never a value.
 #include "coplan/sample_align.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 namespace coplan {
 namespace {

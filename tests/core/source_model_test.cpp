@@ -1,14 +1,15 @@
 // Parametric release estimator (mapper/core/source_model.hpp): its solution against the free-space
 // puff and the simulated walled truth, its fit of noise-free and noisy readings, the fit check,
 // bad input, determinism.
-#include <gtest/gtest.h>
+#include "coplan/source_model.hpp"
 
 #include <cmath>
 #include <cstring>
 #include <random>
 
+#include <gtest/gtest.h>
+
 #include "coplan/field_source.hpp"
-#include "coplan/source_model.hpp"
 
 namespace coplan {
 namespace {
@@ -64,10 +65,12 @@ TEST(Source, ExcessEqualsTheFreeSpacePuffWhileTheWallsAreFarAway) {
   p.vx_m_s = 0.003;
   p.vy_m_s = -0.002;
   AnalyticPuff puff(p);
-  const Eigen::VectorXd u = e.ToParameters(Eigen::Vector4d(p.amplitude, p.x0_m, p.y0_m, p.sigma_m), Theta(0.004, 0.003, -0.002));
+  const Eigen::VectorXd u =
+      e.ToParameters(Eigen::Vector4d(p.amplitude, p.x0_m, p.y0_m, p.sigma_m), Theta(0.004, 0.003, -0.002));
   double worst = 0;
   for (double x = 1.0; x <= 2.5; x += 0.1)
-    for (double y = 1.0; y <= 2.5; y += 0.1) worst = std::max(worst, std::abs(e.Excess(u, x, y, 10.0) - puff.Sample(x, y, 10.0).z));
+    for (double y = 1.0; y <= 2.5; y += 0.1)
+      worst = std::max(worst, std::abs(e.Excess(u, x, y, 10.0) - puff.Sample(x, y, 10.0).z));
   EXPECT_LT(worst, 1e-4 * p.amplitude);
 }
 
@@ -96,8 +99,9 @@ TEST(Source, ExcessMatchesTheSimulatedWalledTruthOnceThePlumeReachesTheWalls) {
   fo.vy_m_s = po.vy_m_s;
   AnalyticPuff free_space(fo);
   SourceEstimator e(Options(kAdvection));
-  const Eigen::VectorXd u = e.ToParameters(Eigen::Vector4d(po.release_amplitude, po.release_x_m, po.release_y_m, po.release_sigma_m),
-                                           Theta(po.diffusivity_m2_s, po.vx_m_s, po.vy_m_s));
+  const Eigen::VectorXd u =
+      e.ToParameters(Eigen::Vector4d(po.release_amplitude, po.release_x_m, po.release_y_m, po.release_sigma_m),
+                     Theta(po.diffusivity_m2_s, po.vx_m_s, po.vy_m_s));
   double peak = 0, worst = 0, worst_free = 0;
   for (double x = 0.1; x <= 3.4; x += 0.1)
     for (double y = 0.1; y <= 3.4; y += 0.1) {
@@ -187,7 +191,8 @@ TEST(Source, TwoReleasesFailTheFitCheckAndWarn) {
   th << 0.004;
   const Eigen::VectorXd a = model.ToParameters(Eigen::Vector4d(6000, 1.0, 1.75, 0.25), th);
   const Eigen::VectorXd b = model.ToParameters(Eigen::Vector4d(6000, 2.6, 1.75, 0.25), th);
-  Feed(&e, 300, 10.0, 2, [&](double x, double y, double t) { return model.Excess(a, x, y, t) + model.Excess(b, x, y, t); });
+  Feed(&e, 300, 10.0, 2,
+       [&](double x, double y, double t) { return model.Excess(a, x, y, t) + model.Excess(b, x, y, t); });
   EXPECT_GT(e.status().misfit_steps, 0);
   EXPECT_GT(e.status().chi2_per_reading, o.misfit_chi2);
   EXPECT_NE(e.FitWarning().find("do not fit one Gaussian release"), std::string::npos) << e.FitWarning();

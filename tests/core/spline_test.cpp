@@ -1,8 +1,8 @@
 #include "coplan/spline.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 namespace coplan {
 namespace {
@@ -38,7 +38,8 @@ TEST(BSpline2D, IsC2AcrossCellBoundaries) {
   const GridGeometry g = GridGeometry::Spanning(1.0, 1.0, 11, 11);
   std::vector<double> v(g.size());
   for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) v[j * g.nx + i] = std::exp(-((g.x(i) - 0.5) * (g.x(i) - 0.5) + (g.y(j) - 0.4) * (g.y(j) - 0.4)) / 0.05);
+    for (int i = 0; i < g.nx; ++i)
+      v[j * g.nx + i] = std::exp(-((g.x(i) - 0.5) * (g.x(i) - 0.5) + (g.y(j) - 0.4) * (g.y(j) - 0.4)) / 0.05);
   BSpline2D s;
   s.Fit(g, v);
   // The second derivative just left and right of a knot agrees to O(eps) (a bilinear or

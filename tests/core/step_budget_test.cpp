@@ -1,8 +1,8 @@
 // The timing table keeps the order of the step's pipeline (step_budget.hpp): a role's input is
 // due after the input of the role before it, and the lockstep waits outlast the waits they wrap.
-#include <gtest/gtest.h>
-
 #include "coplan/step_budget.hpp"
+
+#include <gtest/gtest.h>
 
 namespace coplan {
 namespace {

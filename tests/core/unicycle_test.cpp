@@ -1,10 +1,10 @@
 // coplan-robot-sim's unicycle: the lag, the limits, arrival.
-#include <gtest/gtest.h>
+#include "coplan/unicycle.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "coplan/unicycle.hpp"
+#include <gtest/gtest.h>
 
 namespace coplan {
 namespace {
@@ -44,7 +44,8 @@ TEST(Unicycle, KeepsItsSpeedAccelerationAndTurnLimits) {
     const UnicycleState& s = u.state();
     EXPECT_LE(s.speed_m_s, l.max_speed_m_s + kTol);
     EXPECT_LE(std::abs(s.speed_m_s - last_speed), l.max_accel_m_s2 * Unicycle::kMaxDtS + kTol);
-    EXPECT_LE(std::abs(std::remainder(s.heading_rad - last_heading, 2 * M_PI)), l.max_turn_rad_s * Unicycle::kMaxDtS + kTol);
+    EXPECT_LE(std::abs(std::remainder(s.heading_rad - last_heading, 2 * M_PI)),
+              l.max_turn_rad_s * Unicycle::kMaxDtS + kTol);
     last_speed = s.speed_m_s;
     last_heading = s.heading_rad;
   }

@@ -13,10 +13,13 @@ class Filler {
   void operator()(T& v) {
     if constexpr (std::is_same_v<T, bool>) v = (rng_() & 1) != 0;
     else if constexpr (std::is_integral_v<T>) v = static_cast<T>(rng_() % 100);
-    else if constexpr (std::is_floating_point_v<T>) v = static_cast<T>(std::uniform_real_distribution<double>(-1e3, 1e3)(rng_));
+    else if constexpr (std::is_floating_point_v<T>)
+      v = static_cast<T>(std::uniform_real_distribution<double>(-1e3, 1e3)(rng_));
   }
   template <class T, size_t N>
-  void operator()(std::array<T, N>& a) { for (auto& x : a) (*this)(x); }
+  void operator()(std::array<T, N>& a) {
+    for (auto& x : a) (*this)(x);
+  }
   template <class T>
   void operator()(std::vector<T>& v) {
     v.resize(rng_() % 9);
@@ -29,11 +32,11 @@ class Filler {
 };
 
 #define COPLAN_FILL(T, n) f(s.n);
-#define COPLAN_MAKE(Type)                              \
-  inline wire::Type Make##Type(uint64_t seed) {        \
-    wire::Type s;                                      \
-    Filler f(seed);                                    \
-    COPLAN_FIELDS_##Type(COPLAN_FILL) return s;        \
+#define COPLAN_MAKE(Type)                       \
+  inline wire::Type Make##Type(uint64_t seed) { \
+    wire::Type s;                               \
+    Filler f(seed);                             \
+    COPLAN_FIELDS_##Type(COPLAN_FILL) return s; \
   }
 COPLAN_ALL_TYPES(COPLAN_MAKE)
 #undef COPLAN_MAKE
@@ -41,9 +44,11 @@ COPLAN_ALL_TYPES(COPLAN_MAKE)
 
 template <class T>
 T MakeSample(uint64_t seed);
-#define COPLAN_MAKE_T(Type) \
-  template <>               \
-  inline wire::Type MakeSample<wire::Type>(uint64_t seed) { return Make##Type(seed); }
+#define COPLAN_MAKE_T(Type)                                 \
+  template <>                                               \
+  inline wire::Type MakeSample<wire::Type>(uint64_t seed) { \
+    return Make##Type(seed);                                \
+  }
 COPLAN_ALL_TYPES(COPLAN_MAKE_T)
 #undef COPLAN_MAKE_T
 

@@ -10,9 +10,11 @@ using namespace coplan::testing;
 
 struct Case {
   std::string scenario, dds, sets = "", label = "";  // sets: extra --set options for both runs; label: names them
-  std::string launch = "";                            // extra coplan-launch options
+  std::string launch = "";                           // extra coplan-launch options
 };
-void PrintTo(const Case& c, std::ostream* os) { *os << c.scenario << "/" << c.dds << (c.label.empty() ? "" : " " + c.label); }
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.scenario << "/" << c.dds << (c.label.empty() ? "" : " " + c.label);
+}
 
 const std::string kConsensusRing3 =
     " --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3";
@@ -25,9 +27,14 @@ class Equivalence : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Equivalence, LockstepTraceEqualsCoplanSim) {
   const Case c = GetParam();
-  const std::string dir = ::testing::TempDir() + "/coplan_eq_" + c.scenario + "_" + c.dds + (c.label.empty() ? "" : "_" + c.label);
-  ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/sim" + c.sets), 0);
-  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir + "/dds --dds " + c.dds + c.sets + c.launch), 0);
+  const std::string dir =
+      ::testing::TempDir() + "/coplan_eq_" + c.scenario + "_" + c.dds + (c.label.empty() ? "" : "_" + c.label);
+  ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir +
+                  "/sim" + c.sets),
+            0);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir +
+                  "/dds --dds " + c.dds + c.sets + c.launch),
+            0);
   ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/trace.csv");
   // The summaries' theta-hat and its std (the mapper fuses the formations' published covariances).
   const auto ts = Summary(dir + "/sim")["theta"], td = Summary(dir + "/dds")["theta"];
@@ -35,27 +42,29 @@ TEST_P(Equivalence, LockstepTraceEqualsCoplanSim) {
     for (const char* key : {"estimate", "std"}) {
       ASSERT_TRUE(td[term][key].is_number()) << term << "." << key;
       const double u = v[key], w = td[term][key];
-      EXPECT_LE(std::abs(u - w), kTraceRelTol * std::max(std::abs(u), std::abs(w))) << term << "." << key << " " << u << " vs " << w;
+      EXPECT_LE(std::abs(u - w), kTraceRelTol * std::max(std::abs(u), std::abs(w)))
+          << term << "." << key << " " << u << " vs " << w;
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllVendors, Equivalence,
-                         ::testing::Values(Case{"default", "fast"}, Case{"default", "cyclone"}, Case{"default", "mixed"},
-                                           Case{"two_formations", "fast"}, Case{"two_formations", "cyclone"},
-                                           Case{"two_formations", "mixed"},
-                                           // consensus mode: the agents are the fusion (no coplan-fusion process);
-                                           // in "fast" they talk Fast DDS to each other, in "mixed" Cyclone DDS.
-                                           Case{"default", "fast", kConsensusRing3, "consensus"},
-                                           Case{"default", "cyclone", kConsensusRing3, "consensus"},
-                                           Case{"default", "mixed", kConsensusRing3, "consensus"},
-                                           Case{"default", "fast", kEnsemble, "ensemble"}, Case{"default", "cyclone", kEnsemble, "ensemble"},
-                                           Case{"default", "mixed", kEnsemble, "ensemble"}, Case{"advection", "mixed", kEnsemble, "ensemble"},
-                                           Case{"advection", "mixed", kSource, "source"},
-                                           // every process simulating the truth itself (as one container per process does);
-                                           // the other cases share one simulation per mission (coplan-launch's default)
-                                           Case{"default", "cyclone", "", "truth_each", " --truth each"},
-                                           // 25 processes (4 formations of 4, one map), both vendors; 150 of its 575 steps
-                                           Case{"team16", "mixed", " --set time.steps=150", "150_steps"}),
-                         [](const auto& i) { return i.param.scenario + "_" + i.param.dds + (i.param.label.empty() ? "" : "_" + i.param.label); });
+INSTANTIATE_TEST_SUITE_P(
+    AllVendors, Equivalence,
+    ::testing::Values(
+        Case{"default", "fast"}, Case{"default", "cyclone"}, Case{"default", "mixed"}, Case{"two_formations", "fast"},
+        Case{"two_formations", "cyclone"}, Case{"two_formations", "mixed"},
+        // consensus mode: the agents are the fusion (no coplan-fusion process);
+        // in "fast" they talk Fast DDS to each other, in "mixed" Cyclone DDS.
+        Case{"default", "fast", kConsensusRing3, "consensus"}, Case{"default", "cyclone", kConsensusRing3, "consensus"},
+        Case{"default", "mixed", kConsensusRing3, "consensus"}, Case{"default", "fast", kEnsemble, "ensemble"},
+        Case{"default", "cyclone", kEnsemble, "ensemble"}, Case{"default", "mixed", kEnsemble, "ensemble"},
+        Case{"advection", "mixed", kEnsemble, "ensemble"}, Case{"advection", "mixed", kSource, "source"},
+        // every process simulating the truth itself (as one container per process does);
+        // the other cases share one simulation per mission (coplan-launch's default)
+        Case{"default", "cyclone", "", "truth_each", " --truth each"},
+        // 25 processes (4 formations of 4, one map), both vendors; 150 of its 575 steps
+        Case{"team16", "mixed", " --set time.steps=150", "150_steps"}),
+    [](const auto& i) {
+      return i.param.scenario + "_" + i.param.dds + (i.param.label.empty() ? "" : "_" + i.param.label);
+    });
 
 }  // namespace

@@ -1,14 +1,15 @@
 // Interop matrix: every IDL type, all four vendor directions, field-by-field equality; keyed
 // types with 32 live instances; a 512x512 FieldMap (1 MiB) delivered intact 20 times in a row.
 // Each test process runs in its own network namespace (netns_run.sh), loopback only.
-#include <gtest/gtest.h>
-
 #include <chrono>
 #include <cstdio>
 #include <limits>
 
+#include <gtest/gtest.h>
+
 #include "coplan/json_codec.hpp"
 #include "coplan/transport.hpp"
+
 #include "dds_test_util.hpp"
 
 namespace coplan {
@@ -103,16 +104,15 @@ void RoundTrip(const Direction& d, int domain) {
 }
 
 // One test per wire type, from the type list; each type on its own domain (11 + its kind).
-#define COPLAN_INTEROP_TEST(Type)                                                        \
-  TEST_P(Interop, Type) {                                                                \
-    RoundTrip<wire::Type>(GetParam(), 11 + static_cast<int>(wire::Traits<wire::Type>::kind)); \
-  }
+#define COPLAN_INTEROP_TEST(Type) \
+  TEST_P(Interop, Type) { RoundTrip<wire::Type>(GetParam(), 11 + static_cast<int>(wire::Traits<wire::Type>::kind)); }
 COPLAN_ALL_TYPES(COPLAN_INTEROP_TEST)
 #undef COPLAN_INTEROP_TEST
 
 TEST_P(Interop, LargeFieldMapTwentyInARow) {
   const Direction d = GetParam();
-  Participant pw(Opt(d.writer, 11 + wire::kTopicKinds)), pr(Opt(d.reader, 11 + wire::kTopicKinds));  // after the per-type domains
+  Participant pw(Opt(d.writer, 11 + wire::kTopicKinds)),
+      pr(Opt(d.reader, 11 + wire::kTopicKinds));  // after the per-type domains
   auto reader = pr.CreateReader<wire::FieldMap>();
   auto writer = pw.CreateWriter<wire::FieldMap>();
   ASSERT_TRUE(writer->WaitForMatched(1, kMatchTimeout));
@@ -137,8 +137,10 @@ TEST_P(Interop, LargeFieldMapTwentyInARow) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllDirections, Interop,
-                         ::testing::Values(Direction{Vendor::kFast, Vendor::kFast}, Direction{Vendor::kCyclone, Vendor::kCyclone},
-                                           Direction{Vendor::kFast, Vendor::kCyclone}, Direction{Vendor::kCyclone, Vendor::kFast}),
+                         ::testing::Values(Direction{Vendor::kFast, Vendor::kFast},
+                                           Direction{Vendor::kCyclone, Vendor::kCyclone},
+                                           Direction{Vendor::kFast, Vendor::kCyclone},
+                                           Direction{Vendor::kCyclone, Vendor::kFast}),
                          Name);
 
 // A participant given the mission's bounds hands its readers only admissible samples and

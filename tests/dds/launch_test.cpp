@@ -1,26 +1,24 @@
 // coplan-launch as a user runs it: realtime mode, agents killed and restarted, signals, and
 // nothing left behind. Runs inside this test's private network namespace.
-#include <gtest/gtest.h>
-
-#include <cstdio>
-#include <sched.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
-#include <future>
-#include <vector>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iterator>
+#include <sched.h>
+#include <signal.h>
 #include <sstream>
-#include <nlohmann/json.hpp>
 #include <thread>
+#include <unistd.h>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
 
 #include "../run_test_util.hpp"
 
@@ -43,8 +41,9 @@ constexpr int kRealtimeSteps = 300;   // D-hat has settled by then (coplan-sim d
 TEST(Launch, RealtimeCompletesWithAtMostAStrayMiss) {
   const std::string sc = PrivateScenario("default", "rt");
   const std::string out = ::testing::TempDir() + "/coplan_launch_rt/out";
-  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode realtime --set runtime.rate=" +
-                  std::to_string(kRealtimeRate) + " --set time.steps=" + std::to_string(kRealtimeSteps)),
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out +
+                  " --mode realtime --set runtime.rate=" + std::to_string(kRealtimeRate) +
+                  " --set time.steps=" + std::to_string(kRealtimeSteps)),
             0);
   const auto s = Summary(out);
   for (const char* k : {"missing_estimates", "missing_parameters", "missing_readings", "agent_missed_waypoints"}) {
@@ -61,7 +60,9 @@ struct FaultCase {
   int steps;
   bool restart;
 };
-void PrintTo(const FaultCase& c, std::ostream* os) { *os << c.mode << (c.restart ? " kill+restart" : " kill") << ", " << c.steps << " steps"; }
+void PrintTo(const FaultCase& c, std::ostream* os) {
+  *os << c.mode << (c.restart ? " kill+restart" : " kill") << ", " << c.steps << " steps";
+}
 
 class Faults : public ::testing::TestWithParam<FaultCase> {};
 // A killed agent is noticed within this many steps of the step it was killed at: the fusion
@@ -77,9 +78,9 @@ TEST_P(Faults, AKilledAgentIsReportedAndTheRunFinishes) {
   // Restart soon after the kill: in lockstep the mission runs ~200 steps/s, and the restarted agent
   // must catch up (sample the truth up to the current step) before the run ends.
   const int kill_step = c.steps / 4, restart_step = kill_step + 10;
-  std::string cmd = kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode " + c.mode + " --dds mixed" +
-                    " --set time.steps=" + std::to_string(c.steps) + " --set runtime.agent_timeout_s=2 --kill-agent 2@" +
-                    std::to_string(kill_step);
+  std::string cmd = kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode " + c.mode +
+                    " --dds mixed" + " --set time.steps=" + std::to_string(c.steps) +
+                    " --set runtime.agent_timeout_s=2 --kill-agent 2@" + std::to_string(kill_step);
   if (c.restart) cmd += " --restart-agent 2@" + std::to_string(restart_step);
   std::string log;
   ASSERT_EQ(ShellOut(cmd, &log), 0) << log;
@@ -143,7 +144,8 @@ TEST_P(ConsensusKill, RunSurvivesAKilledAgentAndItsShare) {
   const std::string out = ::testing::TempDir() + "/coplan_launch_" + tag + "/out";
   ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out +
                   " --dds mixed --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3"
-                  " --set runtime.agent_timeout_s=1 --kill-agent " + std::to_string(victim) + "@143"),
+                  " --set runtime.agent_timeout_s=1 --kill-agent " +
+                  std::to_string(victim) + "@143"),
             0);
   const auto s = Summary(out);
   EXPECT_EQ(ReadCsv(out + "/trace.csv").size(), 576u) << "a CenterEstimate for every step (header + 575 rows)";
@@ -163,14 +165,15 @@ TEST_P(ConsensusKill, RunSurvivesAKilledAgentAndItsShare) {
   ExpectNothingLeft(sc);
 }
 
-INSTANTIATE_TEST_SUITE_P(Agents, ConsensusKill, ::testing::Values(0, 2), [](const auto& i) { return "agent" + std::to_string(i.param); });
+INSTANTIATE_TEST_SUITE_P(Agents, ConsensusKill, ::testing::Values(0, 2),
+                         [](const auto& i) { return "agent" + std::to_string(i.param); });
 
 // Consensus in real time (issue 21, point 1): the agents' nine exchanges a step (3 phases, L = 3)
 // share the fusion's part of the step; a neighbour's message that misses its exchange's deadline
 // is left out and counted. At rate 20 (the issue's rate; each exchange has 1.9 ms), D-hat within
 // the central tolerance of the truth, the final map within 0.05 of the lockstep consensus run's
-// (coplan-sim), misses counted and not a quarter of the messages (kMaxMissedConsensusShare). With agent 2 killed at step 143 and
-// restarted at 300 (it joins at the clock's step with a fresh share that adopts the formation's
+// (coplan-sim), misses counted and not a quarter of the messages (kMaxMissedConsensusShare). With agent 2 killed at
+// step 143 and restarted at 300 (it joins at the clock's step with a fresh share that adopts the formation's
 // theta-hat), the run finishes with it back and D-hat within 15 %. The shares end within a stated
 // disagreement of each other.
 struct RtConsensusCase {
@@ -178,7 +181,9 @@ struct RtConsensusCase {
   int steps;
   bool kill;
 };
-void PrintTo(const RtConsensusCase& c, std::ostream* os) { *os << c.dds << ", " << c.steps << " steps" << (c.kill ? ", kill + restart" : ""); }
+void PrintTo(const RtConsensusCase& c, std::ostream* os) {
+  *os << c.dds << ", " << c.steps << " steps" << (c.kill ? ", kill + restart" : "");
+}
 class ConsensusRealtime : public ::testing::TestWithParam<RtConsensusCase> {};
 constexpr double kConsensusRtRate = 20;
 // How many messages miss their exchange is a speed figure of the machine (the issue asks for under
@@ -187,8 +192,8 @@ constexpr double kConsensusRtRate = 20;
 // filter (D-hat, final map against lockstep); its bound is a gross-failure one: a quarter of the
 // messages missed at rate 20 means the exchange deadlines are wrong, not the machine slow.
 constexpr double kMaxMissedConsensusShare = 0.25;
-constexpr double kFinalRelSlack = 0.05;            // the issue's bound against the lockstep run
-constexpr double kDTolAfterRestart = 0.15;         // the issue's bound with an agent killed and restarted
+constexpr double kFinalRelSlack = 0.05;     // the issue's bound against the lockstep run
+constexpr double kDTolAfterRestart = 0.15;  // the issue's bound with an agent killed and restarted
 // The shares' final D-hat, largest |D_i - mean| / mean over the shares that ran the whole mission:
 // a tenth of the D tolerance (measured 0.1 % on both vendors, and among the survivors of a kill).
 constexpr double kShareDisagreement = 0.01;
@@ -204,12 +209,14 @@ TEST_P(ConsensusRealtime, MatchesLockstepCountsMissesAndTakesBackARestartedAgent
   const std::string sc = PrivateScenario("default", tag);
   const std::string dir = ::testing::TempDir() + "/coplan_launch_" + tag;
   std::filesystem::remove_all(dir);
-  const std::string sets = " --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3 --set time.steps=" +
-                           std::to_string(c.steps);
+  const std::string sets =
+      " --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3 --set time.steps=" +
+      std::to_string(c.steps);
   ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + sc + " --out " + dir + "/lockstep" + sets), 0);
   std::string log;
-  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + "/rt --mode realtime --dds " + c.dds + sets +
-                         " --set runtime.rate=" + std::to_string(kConsensusRtRate) + (c.kill ? " --kill-agent 2@143 --restart-agent 2@300" : ""),
+  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir +
+                         "/rt --mode realtime --dds " + c.dds + sets + " --set runtime.rate=" +
+                         std::to_string(kConsensusRtRate) + (c.kill ? " --kill-agent 2@143 --restart-agent 2@300" : ""),
                      &log),
             0)
       << log;
@@ -222,18 +229,19 @@ TEST_P(ConsensusRealtime, MatchesLockstepCountsMissesAndTakesBackARestartedAgent
   for (int id = 0; id < 4; ++id) {
     const auto share = ReadJson(dir + "/rt/share_agent_" + std::to_string(id) + ".json");
     const double di = share["theta"]["lap"].get<double>();
-    if (c.kill && id == 2)
-      restarted = di;
-    else
-      whole_mission.push_back(di);
+    if (c.kill && id == 2) restarted = di;
+    else whole_mission.push_back(di);
     expected += share["consensus_messages_expected"].get<double>();
     missed += share["consensus_messages_missed"].get<double>();
-    EXPECT_LE(share["consensus_messages_missed"].get<double>(), share["consensus_messages_expected"].get<double>()) << "agent " << id;
+    EXPECT_LE(share["consensus_messages_missed"].get<double>(), share["consensus_messages_expected"].get<double>())
+        << "agent " << id;
     EXPECT_GT(share["filter_steps"].get<double>(), 0) << "agent " << id;
   }
-  std::printf("[ figures  ] %s: D-hat %.5f (lockstep %.5f), final_rel %.3f (lockstep %.3f), consensus messages missed %.0f of %.0f\n",
-              c.dds.c_str(), d, ref["theta"]["lap"]["estimate"].get<double>(), s["rmse"]["final_rel"].get<double>(),
-              ref["rmse"]["final_rel"].get<double>(), missed, expected);
+  std::printf(
+      "[ figures  ] %s: D-hat %.5f (lockstep %.5f), final_rel %.3f (lockstep %.3f), consensus messages missed %.0f of "
+      "%.0f\n",
+      c.dds.c_str(), d, ref["theta"]["lap"]["estimate"].get<double>(), s["rmse"]["final_rel"].get<double>(),
+      ref["rmse"]["final_rel"].get<double>(), missed, expected);
   EXPECT_GT(expected, 0);
   double mean = 0, spread = 0;
   for (double v : whole_mission) mean += v / static_cast<double>(whole_mission.size());
@@ -330,8 +338,8 @@ TEST_P(Stop, ASignalStopsEveryProcessAndTheSummarySaysWhere) {
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    execl((kBin + "coplan-launch").c_str(), "coplan-launch", "--no-figures", "--config", sc.c_str(), "--out", out.c_str(), "--mode",
-          c.mode.c_str(), "--set", set_steps.c_str(), static_cast<char*>(nullptr));
+    execl((kBin + "coplan-launch").c_str(), "coplan-launch", "--no-figures", "--config", sc.c_str(), "--out",
+          out.c_str(), "--mode", c.mode.c_str(), "--set", set_steps.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   // Wait until the run is under way (the mapper has written rows), then signal.
@@ -360,7 +368,9 @@ TEST_P(Stop, ASignalStopsEveryProcessAndTheSummarySaysWhere) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, Stop, ::testing::Values(StopCase{"realtime", SIGINT}, StopCase{"lockstep", SIGTERM}),
-                         [](const auto& i) { return i.param.mode + (i.param.signal == SIGINT ? "_sigint" : "_sigterm"); });
+                         [](const auto& i) {
+                           return i.param.mode + (i.param.signal == SIGINT ? "_sigint" : "_sigterm");
+                         });
 
 // Counts the snapshots in DIR/map.nc as ncdump reads them (-1 when it cannot).
 long MapSnapshots(const std::string& out) {
@@ -387,7 +397,8 @@ TEST(Launch, AKilledMapperLeavesItsMapAndASummaryOfTheCause) {
   const auto s = Summary(out);
   EXPECT_EQ(s.value("complete", true), false) << s.dump();
   EXPECT_EQ(s.value("failed_process", std::string()), "coplan-mapper") << s.dump();
-  EXPECT_NE(s.value("cause", std::string()).find("killed by fault injection (signal 9)"), std::string::npos) << s.dump();
+  EXPECT_NE(s.value("cause", std::string()).find("killed by fault injection (signal 9)"), std::string::npos)
+      << s.dump();
   ASSERT_TRUE(s["interrupted_at_step"].is_number()) << s.dump();
   const int at = s["interrupted_at_step"].get<int>();
   EXPECT_EQ(ReadCsv(out + "/trace.csv").size(), static_cast<size_t>(at) + 1);  // header + the steps done
@@ -418,8 +429,9 @@ TEST_P(StoppedAgent, RejoinsAfterSigcont) {
   const bool rt = mode == "realtime";
   const int steps = rt ? 200 : 575, stop_step = 50;
   ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode " + mode +
-                  " --set runtime.rate=10 --set runtime.agent_timeout_s=" + (rt ? "1" : "0.5") + " --set time.steps=" +
-                  std::to_string(steps) + " --stop-agent 2@" + std::to_string(stop_step) + (rt ? ":3" : ":2 --truth each")),
+                  " --set runtime.rate=10 --set runtime.agent_timeout_s=" + (rt ? "1" : "0.5") +
+                  " --set time.steps=" + std::to_string(steps) + " --stop-agent 2@" + std::to_string(stop_step) +
+                  (rt ? ":3" : ":2 --truth each")),
             0);
   const auto s = Summary(out);
   ASSERT_TRUE(s.contains("lost_agent_2_from_step")) << s.dump();
@@ -446,7 +458,8 @@ TEST_P(ShuffledStart, GivesTheTraceOfAStartAllAtOnce) {
   const std::string sc = PrivateScenario("default", tag);
   const std::string base = ::testing::TempDir() + "/coplan_launch_" + tag;
   std::filesystem::remove_all(base);
-  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --set time.steps=40 --set runtime.agent_timeout_s=1 --out ";
+  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc +
+                             " --set time.steps=40 --set runtime.agent_timeout_s=1 --out ";
   ASSERT_EQ(Shell(launch + base + "/together"), 0);
   ASSERT_EQ(Shell(launch + base + "/shuffled --start-shuffle " + std::to_string(seed) + ":10"), 0);
   ExpectSameTrace(base + "/together/trace.csv", base + "/shuffled/trace.csv");
@@ -460,14 +473,18 @@ INSTANTIATE_TEST_SUITE_P(Seeds, ShuffledStart, ::testing::Values(3, 6, 22));
 TEST(Launch, AProcessAloneExitsAfterTheStartupTimeout) {
   const std::string sc = PrivateScenario("default", "alone");
   std::string out;
-  FILE* p = popen((kBin + "coplan-fusion --config " + sc + " --formation 0 --set runtime.startup_timeout_s=1 2>&1").c_str(), "r");
+  FILE* p = popen(
+      (kBin + "coplan-fusion --config " + sc + " --formation 0 --set runtime.startup_timeout_s=1 2>&1").c_str(), "r");
   ASSERT_NE(p, nullptr);
   char buf[4096];
   for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
   const int rc = pclose(p);
   ASSERT_TRUE(WIFEXITED(rc)) << out;
   EXPECT_EQ(WEXITSTATUS(rc), 1) << out;
-  EXPECT_NE(out.find("start-up: after 1 s (runtime.startup_timeout_s) still missing: Measurement writers (the agents) 0 of 4"), std::string::npos)
+  EXPECT_NE(
+      out.find(
+          "start-up: after 1 s (runtime.startup_timeout_s) still missing: Measurement writers (the agents) 0 of 4"),
+      std::string::npos)
       << out;
 }
 
@@ -480,9 +497,10 @@ TEST(Launch, ARealtimePriorityTheSystemRefusesExitsTwoNamingTheKey) {
   const std::string fusion = std::filesystem::path(sc).parent_path().string() + "/coplan-fusion";
   std::filesystem::copy_file(kBin + "coplan-fusion", fusion, std::filesystem::copy_options::overwrite_existing);
   std::string out;
-  const int rc = ShellOut("setpriv --reuid=65534 --regid=65534 --clear-groups --inh-caps=-all --bounding-set=-all " + fusion +
-                              " --config " + sc + " --formation 0 --mode realtime --set runtime.rt_priority=20",
-                          &out);
+  const int rc =
+      ShellOut("setpriv --reuid=65534 --regid=65534 --clear-groups --inh-caps=-all --bounding-set=-all " + fusion +
+                   " --config " + sc + " --formation 0 --mode realtime --set runtime.rt_priority=20",
+               &out);
   EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("runtime.rt_priority = 20: SCHED_FIFO refused"), std::string::npos) << out;
   EXPECT_NE(out.find("CAP_SYS_NICE"), std::string::npos) << out;
@@ -500,11 +518,13 @@ TEST(Launch, ARealtimePriorityRunsTheAgentsFusionAndPlannerAtFifo) {
                  " --mode realtime --set time.steps=100 --set runtime.rt_priority=20");
   });
   // Policy (field 41 of /proc/PID/stat) of every process of this scenario but the mapper: 1 = FIFO.
-  const std::string policies = "for p in $(pgrep -f '[c]oplan-(agent|fusion|planner) .*" + sc + "'); do "
+  const std::string policies = "for p in $(pgrep -f '[c]oplan-(agent|fusion|planner) .*" + sc +
+                               "'); do "
                                "awk '{print $41}' /proc/$p/stat; done | sort | uniq -c";
   std::string seen;
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < until && launch.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+  while (std::chrono::steady_clock::now() < until &&
+         launch.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
     ShellOut(policies, &seen);
     if (seen.find("6 1") != std::string::npos) break;  // 4 agents, fusion, planner, all policy 1
   }
@@ -527,19 +547,25 @@ TEST(Launch, KeepAwakeHoldsAnIdleSpinnerPerCpuWhileARealtimeMissionRuns) {
                    " --set time.steps=100 --set runtime.keep_awake=true");
     });
     // Spinners of the launcher (policy field 41 = 5, SCHED_IDLE), counted while its agents run.
-    const std::string idle = "for p in $(pgrep -f '[c]oplan-launch .*" + sc + "'); do for t in /proc/$p/task/*; do "
-                             "sed 's/.*) //' $t/stat | awk '{print $39}'; done; done | grep -c '^5$'; pgrep -fc '[c]oplan-agent .*" + sc + "'";
+    const std::string idle =
+        "for p in $(pgrep -f '[c]oplan-launch .*" + sc +
+        "'); do for t in /proc/$p/task/*; do "
+        "sed 's/.*) //' $t/stat | awk '{print $39}'; done; done | grep -c '^5$'; pgrep -fc '[c]oplan-agent .*" +
+        sc + "'";
     std::string seen, last;
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (std::chrono::steady_clock::now() < until && launch.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+    while (std::chrono::steady_clock::now() < until &&
+           launch.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
       ShellOut(idle, &last);
       std::istringstream in(last);
       std::string spinners, agents;
       in >> spinners >> agents;
-      if (!agents.empty() && agents != "0") seen = spinners;  // the mission is under way (spinners start before the agents)
+      if (!agents.empty() && agents != "0")
+        seen = spinners;  // the mission is under way (spinners start before the agents)
       if (seen == want && std::string(mode) == "realtime") break;
     }
-    EXPECT_EQ(seen, std::string(mode) == "realtime" ? want : "0") << mode << ": SCHED_IDLE threads of the launcher, last seen " << last;
+    EXPECT_EQ(seen, std::string(mode) == "realtime" ? want : "0")
+        << mode << ": SCHED_IDLE threads of the launcher, last seen " << last;
     EXPECT_EQ(launch.get(), 0) << mode;
   }
   ExpectNothingLeft(sc);
@@ -550,14 +576,20 @@ TEST(Launch, BadConfigExitsTwoBeforeStartingAnything) {
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set planner.law=zigzag"), 2);
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --dds lava"), 2);
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-agent 99@3"), 2);
-  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-planner 0@3"), 2);  // central mode
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --kill-planner 0@3"),
+            2);  // central mode
   for (const char* bad : {"2@10", "2@10:0", "2@10:x", "9@10:1", "2@10:1s"})
-    EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --stop-agent " + bad), 2) << bad;
+    EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --stop-agent " + bad), 2)
+        << bad;
   for (const char* bad : {"x", "1:", ":3", "1:700", "1:-1", "1:3s"})
-    EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --start-shuffle " + bad), 2) << bad;
-  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.startup_timeout_s=0"), 2);
-  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.rt_priority=100"), 2);
-  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.rt_priority=-1"), 2);
+    EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --start-shuffle " + bad), 2)
+        << bad;
+  EXPECT_EQ(
+      Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.startup_timeout_s=0"), 2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.rt_priority=100"),
+            2);
+  EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --set runtime.rt_priority=-1"),
+            2);
   // Consensus graphs: disconnected, and naming an agent the formation does not have.
   const std::string consensus = " --set fusion.mode=consensus --set fusion.graph=";
   EXPECT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x" + consensus + "0-1,2-3"), 2);

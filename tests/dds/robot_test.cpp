@@ -2,18 +2,18 @@
 // coplan-robot-sim per agent (or a robot stack of the user's drives it), the agents read the
 // robots' SensorReading and Pose (or a K30 on a pseudo-terminal) and send MotionGoal. Real time,
 // inside this test's private network namespace.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "../run_test_util.hpp"
 
@@ -25,8 +25,8 @@ using namespace coplan::testing;
 // (15 s): the ensemble's D-hat has settled by then (coplan-sim default: within 2 % of its final).
 constexpr double kRobotRate = 20;
 constexpr int kRobotSteps = 300;
-constexpr double kDOfSimulated = 0.10;   // the bound: D-hat within 10 % of the simulated agents' run
-constexpr double kMapSlack = 0.10;       // the bound: final relative RMSE within 0.1 of it
+constexpr double kDOfSimulated = 0.10;  // the bound: D-hat within 10 % of the simulated agents' run
+constexpr double kMapSlack = 0.10;      // the bound: final relative RMSE within 0.1 of it
 
 const std::string kSets = " --set estimator.kind=ensemble --set time.steps=" + std::to_string(kRobotSteps);
 const std::string kRealtime = " --mode realtime --set runtime.rate=" + std::to_string(kRobotRate);
@@ -48,8 +48,8 @@ void ExpectNearReference(const nlohmann::json& s, const nlohmann::json& ref) {
   const double d = s["theta"]["lap"]["estimate"], d_ref = ref["theta"]["lap"]["estimate"];
   EXPECT_LE(std::abs(d - d_ref) / d_ref, kDOfSimulated) << "D-hat " << d << ", simulated agents " << d_ref;
   EXPECT_LE(s["rmse"]["final_rel"].get<double>(), ref["rmse"]["final_rel"].get<double>() + kMapSlack);
-  std::printf("[ figures  ] D-hat %.5f (simulated agents %.5f), final_rel %.4f (%.4f)\n", d, d_ref, s["rmse"]["final_rel"].get<double>(),
-              ref["rmse"]["final_rel"].get<double>());
+  std::printf("[ figures  ] D-hat %.5f (simulated agents %.5f), final_rel %.4f (%.4f)\n", d, d_ref,
+              s["rmse"]["final_rel"].get<double>(), ref["rmse"]["final_rel"].get<double>());
 }
 
 // --robots sim: robots with 1 cm of pose noise and a controller lag of one step (robot.*
@@ -60,7 +60,10 @@ TEST(Robots, SimulatedRobotsMapAsTheSimulatedAgents) {
   std::filesystem::remove_all(dir);
   const auto ref = Reference(sc, dir, kSets);
   std::string log;
-  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + "/robots --robots sim" + kRealtime + kSets, &log), 0)
+  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + "/robots --robots sim" +
+                         kRealtime + kSets,
+                     &log),
+            0)
       << log;
   ExpectNearReference(Summary(dir + "/robots"), ref);
   for (int id = 0; id < 4; ++id) {
@@ -84,10 +87,11 @@ TEST(Robots, K30OverAPtyCountsItsFaultsAndTheMissionGoesOn) {
   const std::string sets = " --set estimator.kind=ensemble";
   const auto ref = Reference(sc, dir, sets);
   std::string log;
-  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + "/robots --robots k30-pty:1,2,3" + kRealtime + sets +
-                         " --k30-fault 1:crc@60 --k30-fault 2:silent@100:5 --k30-fault 3:close@150:2",
-                     &log),
-            0)
+  ASSERT_EQ(
+      ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + "/robots --robots k30-pty:1,2,3" +
+                   kRealtime + sets + " --k30-fault 1:crc@60 --k30-fault 2:silent@100:5 --k30-fault 3:close@150:2",
+               &log),
+      0)
       << log;
   const auto s = Summary(dir + "/robots");
   ExpectNearReference(s, ref);
@@ -113,13 +117,15 @@ TEST(Robots, K30OverAPtyCountsItsFaultsAndTheMissionGoesOn) {
 TEST(Robots, AStaleReadingIsAnInvalidMeasurementTheFusionCounts) {
   constexpr int kSteps = 100;
   constexpr double kStaleShare = (0.5 - 0.2) / 0.5;
-  constexpr double kShareSlack = 0.15;  // the readings' phase against the steps' (unsynchronised clocks) moves it a step either way
+  constexpr double kShareSlack =
+      0.15;  // the readings' phase against the steps' (unsynchronised clocks) moves it a step either way
   const std::string sc = PrivateScenario("default", "robots_stale");
   const std::string dir = ::testing::TempDir() + "/coplan_robots_stale_run";
   std::filesystem::remove_all(dir);
   std::string log;
-  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + " --robots sim" + kRealtime + " --set time.steps=" +
-                         std::to_string(kSteps) + " --set robot.sensor_rate_hz=2 --set agent.max_age_s=0.2",
+  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir + " --robots sim" +
+                         kRealtime + " --set time.steps=" + std::to_string(kSteps) +
+                         " --set robot.sensor_rate_hz=2 --set agent.max_age_s=0.2",
                      &log),
             0)
       << log;
@@ -141,11 +147,13 @@ TEST(Robots, AStaleReadingIsAnInvalidMeasurementTheFusionCounts) {
 // The README's "Bringing your own robot" program (tests/robot/external_robot.cpp, quoted there
 // whole) drives agent 3 of a mission whose other agents are simulated (--robots external:3).
 TEST(Robots, TheReadmesRobotProgramDrivesAnAgent) {
-  std::ifstream readme_in(std::string(COPLAN_SOURCE_DIR) + "/README.md"), program_in(std::string(COPLAN_SOURCE_DIR) + "/tests/robot/external_robot.cpp");
+  std::ifstream readme_in(std::string(COPLAN_SOURCE_DIR) + "/README.md"),
+      program_in(std::string(COPLAN_SOURCE_DIR) + "/tests/robot/external_robot.cpp");
   const std::string readme((std::istreambuf_iterator<char>(readme_in)), std::istreambuf_iterator<char>());
   const std::string program((std::istreambuf_iterator<char>(program_in)), std::istreambuf_iterator<char>());
   ASSERT_FALSE(program.empty());
-  EXPECT_NE(readme.find(program), std::string::npos) << "README.md does not quote tests/robot/external_robot.cpp as it is";
+  EXPECT_NE(readme.find(program), std::string::npos)
+      << "README.md does not quote tests/robot/external_robot.cpp as it is";
   constexpr int kSteps = 100;
   const std::string sc = PrivateScenario("default", "robots_external");
   const std::string dir = ::testing::TempDir() + "/coplan_robots_external_run";
@@ -156,9 +164,10 @@ TEST(Robots, TheReadmesRobotProgramDrivesAnAgent) {
   // The robot runs for the launcher's 4 s start-up delay, the mission's 5 s and some slack.
   constexpr int kRobotSeconds = 14;
   std::string log;
-  ASSERT_EQ(ShellOut("sh -c '" + kBin + "external_robot 3 " + start + " " + std::to_string(kRobotSeconds) + " > " + dir + "/robot.log & " + kBin +
-                         "coplan-launch --no-figures --config " + sc + " --out " + dir + "/out --robots external:3" + kRealtime +
-                         " --set time.steps=" + std::to_string(kSteps) + "; rc=$?; wait; exit $rc'",
+  ASSERT_EQ(ShellOut("sh -c '" + kBin + "external_robot 3 " + start + " " + std::to_string(kRobotSeconds) + " > " +
+                         dir + "/robot.log & " + kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir +
+                         "/out --robots external:3" + kRealtime + " --set time.steps=" + std::to_string(kSteps) +
+                         "; rc=$?; wait; exit $rc'",
                      &log),
             0)
       << log;
@@ -169,7 +178,8 @@ TEST(Robots, TheReadmesRobotProgramDrivesAnAgent) {
   constexpr double kGoalsTaken = 0.9;
   EXPECT_GE(CountIn(robot, "external robot 3:", "goals"), kGoalsTaken * kSteps) << robot;
   EXPECT_EQ(robot.find("at (" + std::string("0.650, 0.740)")), std::string::npos) << "the robot never moved: " << robot;
-  EXPECT_LE(CountIn(log, "coplan-agent 3: robot link:", "invalid measurements"), 2) << log;  // its readings and poses used
+  EXPECT_LE(CountIn(log, "coplan-agent 3: robot link:", "invalid measurements"), 2)
+      << log;  // its readings and poses used
   EXPECT_EQ(CountIn(log, "coplan-agent 0: robot link:", "steps"), -1) << "agent 0 is simulated";
   ExpectNothingLeft(sc);
 }
@@ -177,7 +187,8 @@ TEST(Robots, TheReadmesRobotProgramDrivesAnAgent) {
 // Bad robot options exit 2 naming the option and the value, before any mission starts.
 TEST(Robots, BadRobotOptionsExitTwoNamingTheValue) {
   const std::string sc = kScenarios + "default.json";
-  const std::string launch = kBin + "coplan-launch --config " + sc + " --out " + ::testing::TempDir() + "/coplan_robots_bad";
+  const std::string launch =
+      kBin + "coplan-launch --config " + sc + " --out " + ::testing::TempDir() + "/coplan_robots_bad";
   const std::string robot = kBin + "coplan-robot-sim --config " + sc;
   const std::vector<std::pair<std::string, std::string>> cases = {
       {launch + " --mode realtime --robots wheels", "--robots wheels: unknown kind 'wheels'"},

@@ -2,14 +2,6 @@
 // lockstep runs equal to plain ones, outsiders and wrong roles shut out, no payload readable on
 // the wire, bad material refused naming the file. Each test process runs in its own network
 // namespace (netns_run.sh), loopback only.
-#include <gtest/gtest.h>
-#include <arpa/inet.h>
-#include <linux/if_packet.h>
-#include <net/ethernet.h>
-#include <net/if.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <cstdio>
 #include <cstring>
@@ -21,11 +13,19 @@
 #include <limits>
 #include <sstream>
 #include <thread>
+#include <unistd.h>
 
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <linux/if_packet.h>
+#include <net/ethernet.h>
+#include <net/if.h>
 #include <nlohmann/json.hpp>
+#include <sys/socket.h>
+
+#include "coplan/transport.hpp"
 
 #include "../run_test_util.hpp"
-#include "coplan/transport.hpp"
 
 namespace {
 
@@ -72,8 +72,11 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
   auto outsider = std::async(std::launch::async, [&] {
     int sent = 0;
     while (!done) {
-      Shell(kBin + "coplan-topic pub --dds " + dds + R"( Waypoint '{"agent_id": 0, "step": 5, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)");
-      Shell(kBin + "coplan-topic pub --dds " + dds + R"( Measurement '{"agent_id": 1, "step": 5, "x_m": 1, "y_m": 1, "value": 1e6, "noise_std": 20, "valid": true}' --wait-readers 1 --timeout 2)");  // matched to the eavesdropper
+      Shell(kBin + "coplan-topic pub --dds " + dds +
+            R"( Waypoint '{"agent_id": 0, "step": 5, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)");
+      Shell(
+          kBin + "coplan-topic pub --dds " + dds +
+          R"( Measurement '{"agent_id": 1, "step": 5, "x_m": 1, "y_m": 1, "value": 1e6, "noise_std": 20, "valid": true}' --wait-readers 1 --timeout 2)");  // matched to the eavesdropper
       ++sent;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
@@ -86,35 +89,48 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
     std::istringstream lines(out);
     std::string heard;
     for (std::string line; std::getline(lines, line);)
-      if (line.find("\"agent_id\"") != std::string::npos && line.find("\"value\":1000000.0") == std::string::npos) heard += line + "\n";
+      if (line.find("\"agent_id\"") != std::string::npos && line.find("\"value\":1000000.0") == std::string::npos)
+        heard += line + "\n";
     // Positive control: it was listening (it heard the outsider's own rogue readings).
     const bool listening = out.find("\"value\":1000000.0") != std::string::npos;
     return std::make_pair(listening, heard);
   });
   std::string wrong_role;
-  const int wrong_rc = ShellOut(kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0" +
-                                    R"( Waypoint '{"agent_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
-                                &wrong_role);
+  const int wrong_rc = ShellOut(
+      kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0" +
+          R"( Waypoint '{"agent_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
+      &wrong_role);
   std::string wrong_params;
-  const int wrong_params_rc = ShellOut(kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0" +
-                                           R"( Parameters '{"formation_id": 0, "step": 3, "terms": "lap", "theta": [1], "cov": [1]}' --wait-readers 0)",
-                                       &wrong_params);
+  const int wrong_params_rc = ShellOut(
+      kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0" +
+          R"( Parameters '{"formation_id": 0, "step": 3, "terms": "lap", "theta": [1], "cov": [1]}' --wait-readers 0)",
+      &wrong_params);
   // Formation 1's planner: refused in formation 0's Waypoint partition; its own is granted
   // (the positive control: the identity itself works).
-  const std::string as_planner1 = kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-planner-1";
+  const std::string as_planner1 =
+      kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-planner-1";
   std::string other_formation, own_formation;
-  const int other_rc = ShellOut(as_planner1 + R"( Waypoint '{"agent_id": 0, "formation_id": 0, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
-                                &other_formation);
-  const int own_rc = ShellOut(as_planner1 + R"( Waypoint '{"agent_id": 4, "formation_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
-                              &own_formation);
+  const int other_rc = ShellOut(
+      as_planner1 +
+          R"( Waypoint '{"agent_id": 0, "formation_id": 0, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
+      &other_formation);
+  const int own_rc = ShellOut(
+      as_planner1 +
+          R"( Waypoint '{"agent_id": 4, "formation_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "max_speed_m_s": 1}' --wait-readers 0)",
+      &own_formation);
   // An agent's identity steers its own robot only (MotionGoal in its agent's partition, qos.hpp):
   // agent 0's goal for agent 1's robot is refused, its own granted (the positive control).
-  const std::string as_agent0 = kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0";
+  const std::string as_agent0 =
+      kBin + "coplan-topic pub --dds " + dds + " --security " + pki + " --identity coplan-agent-0";
   std::string other_robot, own_robot;
-  const int other_robot_rc = ShellOut(as_agent0 + R"( MotionGoal '{"agent_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "speed_limit_m_s": 1}' --wait-readers 0)",
-                                      &other_robot);
-  const int own_robot_rc = ShellOut(as_agent0 + R"( MotionGoal '{"agent_id": 0, "step": 3, "x_m": 1, "y_m": 1, "speed_limit_m_s": 0.05}' --wait-readers 0)",
-                                    &own_robot);
+  const int other_robot_rc = ShellOut(
+      as_agent0 +
+          R"( MotionGoal '{"agent_id": 1, "step": 3, "x_m": 3.4, "y_m": 3.4, "speed_limit_m_s": 1}' --wait-readers 0)",
+      &other_robot);
+  const int own_robot_rc = ShellOut(
+      as_agent0 +
+          R"( MotionGoal '{"agent_id": 0, "step": 3, "x_m": 1, "y_m": 1, "speed_limit_m_s": 0.05}' --wait-readers 0)",
+      &own_robot);
   std::string out;
   const int rc = ShellOut(launch + " --security " + pki + " --out " + base + "/secure", &out);
   done = true;
@@ -138,7 +154,8 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
   EXPECT_EQ(own_robot_rc, 0) << "agent 0's identity could not steer its own robot: " << own_robot;
 }
 
-INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"), [](const auto& i) { return i.param; });
+INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"),
+                         [](const auto& i) { return i.param; });
 
 // Without security: rogue samples beyond any mission's bounds (a waypoint 40 m outside the
 // domain, theta = 1e300, an estimate centred 100 m away) are refused on reception and counted in
@@ -154,45 +171,52 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   // its readers (formation 0's agents, the mapper) for as long as the mission runs: a fixed 20 s
   // once ran out on the CI machine. It returns what went wrong, empty when both were delivered.
   std::atomic<bool> done{false};
-  std::shared_future<std::string> nan_rogue = std::async(std::launch::async, [&] {
-    coplan::TransportOptions o;
-    o.name = "rogue";
-    coplan::Participant p(o);
-    auto ww = p.CreateWriter<coplan::wire::Waypoint>({coplan::FormationPartition(0)});  // where formation 0's agents read
-    auto pw = p.CreateWriter<coplan::wire::Parameters>();
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    coplan::wire::Waypoint w;
-    w.agent_id = 0;
-    w.step = 5;
-    w.x_m = nan;
-    w.y_m = 1;
-    w.max_speed_m_s = 1;
-    coplan::wire::Parameters q;
-    q.formation_id = 0;
-    q.step = 5;
-    q.terms = "lap";
-    q.theta = {nan};
-    q.cov = {1};
-    const auto slice = std::chrono::milliseconds(200);
-    while (!done && !(ww->WaitForMatched(1, slice) && pw->WaitForMatched(1, slice))) {
-    }
-    if (ww->Matched() < 1 || pw->Matched() < 1)
-      return "the NaN publisher's writers matched " + std::to_string(ww->Matched()) + " Waypoint and " +
-             std::to_string(pw->Matched()) + " Parameters readers during the whole mission";
-    ww->Write(w);
-    pw->Write(q);
-    ww->WaitForAcks(std::chrono::seconds(5));
-    pw->WaitForAcks(std::chrono::seconds(5));
-    return std::string();
-  }).share();
+  std::shared_future<std::string> nan_rogue =
+      std::async(std::launch::async, [&] {
+        coplan::TransportOptions o;
+        o.name = "rogue";
+        coplan::Participant p(o);
+        auto ww =
+            p.CreateWriter<coplan::wire::Waypoint>({coplan::FormationPartition(0)});  // where formation 0's agents read
+        auto pw = p.CreateWriter<coplan::wire::Parameters>();
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        coplan::wire::Waypoint w;
+        w.agent_id = 0;
+        w.step = 5;
+        w.x_m = nan;
+        w.y_m = 1;
+        w.max_speed_m_s = 1;
+        coplan::wire::Parameters q;
+        q.formation_id = 0;
+        q.step = 5;
+        q.terms = "lap";
+        q.theta = {nan};
+        q.cov = {1};
+        const auto slice = std::chrono::milliseconds(200);
+        while (!done && !(ww->WaitForMatched(1, slice) && pw->WaitForMatched(1, slice))) {}
+        if (ww->Matched() < 1 || pw->Matched() < 1)
+          return "the NaN publisher's writers matched " + std::to_string(ww->Matched()) + " Waypoint and " +
+                 std::to_string(pw->Matched()) + " Parameters readers during the whole mission";
+        ww->Write(w);
+        pw->Write(q);
+        ww->WaitForAcks(std::chrono::seconds(5));
+        pw->WaitForAcks(std::chrono::seconds(5));
+        return std::string();
+      }).share();
   auto rogue = std::async(std::launch::async, [&, nan_first = nan_rogue] {
     nan_first.wait();
     int rounds = 0;
     while (!done) {
       // Each waits for a matched reader (a mission process) for up to 2 s, so it is delivered.
-      Shell(kBin + R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 5, "x_m": 40, "y_m": 40, "max_speed_m_s": 1}' --timeout 2)");
-      Shell(kBin + R"(coplan-topic pub Parameters '{"formation_id": 0, "step": 5, "terms": "lap", "theta": [1e300], "cov": [1], "valid": true}' --timeout 2)");
-      Shell(kBin + R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 100, "center_y_m": 1, "valid": true}' --timeout 2)");
+      Shell(
+          kBin +
+          R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 5, "x_m": 40, "y_m": 40, "max_speed_m_s": 1}' --timeout 2)");
+      Shell(
+          kBin +
+          R"(coplan-topic pub Parameters '{"formation_id": 0, "step": 5, "terms": "lap", "theta": [1e300], "cov": [1], "valid": true}' --timeout 2)");
+      Shell(
+          kBin +
+          R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 100, "center_y_m": 1, "valid": true}' --timeout 2)");
       ++rounds;
     }
     return rounds;
@@ -200,7 +224,9 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   // Inside the inbound margin (1 m), outside the domain: admitted, and not followed. Published
   // once the formation's four agents listen (up to 20 s), so agent 0 is one of them.
   auto outside = std::async(std::launch::async, [&] {
-    return Shell(kBin + R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 574, "x_m": -0.5, "y_m": 1, "max_speed_m_s": 1}' --wait-readers 4 --timeout 20)");
+    return Shell(
+        kBin +
+        R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 574, "x_m": -0.5, "y_m": 1, "max_speed_m_s": 1}' --wait-readers 4 --timeout 20)");
   });
   std::string out;
   const int rc = ShellOut(launch + " --out " + base + "/attacked", &out);
@@ -208,12 +234,16 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   EXPECT_EQ(outside.get(), 0);
   EXPECT_GT(rogue.get(), 0);
   EXPECT_EQ(nan_rogue.get(), "");
-  EXPECT_NE(out.find("coplan/Waypoint sample (x_m: not a finite number)"), std::string::npos) << "the NaN waypoint was not refused: " << out;
-  EXPECT_NE(out.find("coplan/Parameters sample (theta[] nan"), std::string::npos) << "the NaN theta was not refused: " << out;
+  EXPECT_NE(out.find("coplan/Waypoint sample (x_m: not a finite number)"), std::string::npos)
+      << "the NaN waypoint was not refused: " << out;
+  EXPECT_NE(out.find("coplan/Parameters sample (theta[] nan"), std::string::npos)
+      << "the NaN theta was not refused: " << out;
   ASSERT_EQ(rc, 0) << out;
   ExpectSameTrace(base + "/clean/trace.csv", base + "/attacked/trace.csv");
   const auto s = Summary(base + "/attacked");
-  EXPECT_GE(s["refused_Parameters"].get<double>() + s["refused_CenterEstimate"].get<double>() + s["agent_rejected_waypoints"].get<double>(), 1)
+  EXPECT_GE(s["refused_Parameters"].get<double>() + s["refused_CenterEstimate"].get<double>() +
+                s["agent_rejected_waypoints"].get<double>(),
+            1)
       << s.dump();
   // Per reason too: the NaN theta (delivered: its writer waited for the mapper, the one reader).
   EXPECT_GE(s.value("refused_Parameters_theta", 0.0), 1) << s.dump();
@@ -233,14 +263,20 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   std::string out2;
   fs::remove_all(base + "/conflict");  // a trace of an earlier run would read as progress
   auto early = std::async(std::launch::async, [&] {
-    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 560, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
-    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 2, "step": 20, "x_m": 1, "y_m": 1, "value": 1e300, "noise_std": 20, "valid": true}' --timeout 10)");
+    Shell(
+        kBin +
+        R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 560, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
+    Shell(
+        kBin +
+        R"(coplan-topic pub Measurement '{"agent_id": 2, "step": 20, "x_m": 1, "y_m": 1, "value": 1e300, "noise_std": 20, "valid": true}' --timeout 10)");
   });
   auto replay = std::async(std::launch::async, [&] {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     while (ReadCsv(base + "/conflict/trace.csv").size() < 30 && std::chrono::steady_clock::now() < deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(20));  // poll period of the trace's progress
-    Shell(kBin + R"(coplan-topic pub Measurement '{"agent_id": 3, "step": 1, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
+    Shell(
+        kBin +
+        R"(coplan-topic pub Measurement '{"agent_id": 3, "step": 1, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
   });
   const int rc2 = ShellOut(launch + " --truth each --set time.steps=900 --out " + base + "/conflict", &out2);
   early.get();
@@ -262,9 +298,9 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
 constexpr int kCaptureBufferBytes = 32 << 20;
 
 struct Capture {
-  bool ok = false;           // a raw socket could be opened and bound
-  unsigned dropped = 0;      // packets the kernel dropped from the capture (PACKET_STATISTICS)
-  std::string bytes;         // every captured packet, concatenated
+  bool ok = false;       // a raw socket could be opened and bound
+  unsigned dropped = 0;  // packets the kernel dropped from the capture (PACKET_STATISTICS)
+  std::string bytes;     // every captured packet, concatenated
 };
 
 // Captures every packet on the namespace's loopback while f runs.
@@ -292,10 +328,8 @@ Capture CaptureLoopback(const std::function<void()>& f) {
     // holds the last packets (the sample itself comes late), which a loop ending on `stop` alone lost.
     for (;;) {
       const ssize_t n = recv(s, buf.data(), buf.size(), 0);
-      if (n > 0)
-        cap.bytes.append(buf.data(), static_cast<size_t>(n));
-      else if (stop)
-        break;  // a receive timed out (100 ms with nothing queued) after f returned
+      if (n > 0) cap.bytes.append(buf.data(), static_cast<size_t>(n));
+      else if (stop) break;  // a receive timed out (100 ms with nothing queued) after f returned
     }
   });
   f();
@@ -333,9 +367,10 @@ TEST_P(Wire, NoPayloadIsReadableWhenSecure) {
           return out;
         });
         std::string out;
-        ShellOut(kBin + "coplan-topic pub --dds " + dds + sec_pub +
-                     R"( Measurement '{"agent_id": 0, "step": 1, "x_m": 1, "y_m": 1, "value": 12345.678901234, "noise_std": 20, "valid": true}' --timeout 20)",
-                 &out);
+        ShellOut(
+            kBin + "coplan-topic pub --dds " + dds + sec_pub +
+                R"( Measurement '{"agent_id": 0, "step": 1, "x_m": 1, "y_m": 1, "value": 12345.678901234, "noise_std": 20, "valid": true}' --timeout 20)",
+            &out);
         *echoed = echo.get();
       });
       if (!cap.ok || cap.dropped == 0) break;
@@ -349,7 +384,8 @@ TEST_P(Wire, NoPayloadIsReadableWhenSecure) {
   ASSERT_NE(echoed.find("12345.678901234"), std::string::npos) << "plain exchange failed: " << echoed;
   ASSERT_EQ(plain.dropped, 0u) << "the capture lost packets in each of " << kCaptureAttempts << " attempts";
   EXPECT_NE(plain.bytes.find(marker_bytes), std::string::npos)
-      << "positive control: the marker should be on the wire in plain mode (" << plain.bytes.size() << " bytes captured)";
+      << "positive control: the marker should be on the wire in plain mode (" << plain.bytes.size()
+      << " bytes captured)";
   const Capture secure = exchange(" --security " + pki + " --identity coplan-agent-0", " --security " + pki, &echoed);
   ASSERT_NE(echoed.find("12345.678901234"), std::string::npos) << "secure exchange failed: " << echoed;
   ASSERT_EQ(secure.dropped, 0u) << "the capture lost packets in each of " << kCaptureAttempts << " attempts";
@@ -367,7 +403,10 @@ TEST(Security, BadMaterialExitsTwoNamingTheFile) {
   const std::string agent = pki + "/coplan-agent-1";
   auto expect_refused = [&](const std::string& what, const std::string& needle) {
     std::string out;
-    EXPECT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + ::testing::TempDir() + "/bad_pki_out --security " + pki, &out), 2)
+    EXPECT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + ::testing::TempDir() +
+                           "/bad_pki_out --security " + pki,
+                       &out),
+              2)
         << what << ": " << out;
     EXPECT_NE(out.find(needle), std::string::npos) << what << ": " << out;
   };
@@ -397,25 +436,36 @@ TEST(Security, BadMaterialExitsTwoNamingTheFile) {
     const std::string with_key = fs::path(sc).parent_path().string() + "/with_security.json";
     std::ofstream(with_key) << j.dump(2);
     std::string out;
-    EXPECT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + with_key + " --out " + ::testing::TempDir() + "/bad_pki_out", &out), 2) << out;
+    EXPECT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + with_key + " --out " + ::testing::TempDir() +
+                           "/bad_pki_out",
+                       &out),
+              2)
+        << out;
     EXPECT_NE(out.find("coplan-agent-1/permissions.p7s: its signature does not verify"), std::string::npos) << out;
   }
   // An expired certificate: issued by the mission's CA, valid for one day in 2020.
   const std::string cnf = agent + "/ca.cnf";
   std::ofstream(cnf) << "[ca]\ndefault_ca = x\n[x]\ndatabase = " << agent << "/index.txt\nnew_certs_dir = " << agent
-                     << "\nserial = " << agent << "/serial\ndefault_md = sha256\npolicy = p\n[p]\ncommonName = supplied\n";
+                     << "\nserial = " << agent
+                     << "/serial\ndefault_md = sha256\npolicy = p\n[p]\ncommonName = supplied\n";
   std::ofstream(agent + "/index.txt").close();
   std::ofstream(agent + "/serial") << "1000\n";
   std::string out;
-  ASSERT_EQ(ShellOut("openssl req -new -key " + agent + "/key.pem -subj /CN=coplan-agent-1 -out " + agent + "/req.pem && openssl ca -batch -config " +
-                         cnf + " -cert " + pki + "/identity_ca.pem -keyfile " + pki + "/private/identity_ca_key.pem -startdate 20200101000000Z" +
-                         " -enddate 20200102000000Z -in " + agent + "/req.pem -out " + agent + "/cert.pem",
-                     &out),
-            0)
+  ASSERT_EQ(
+      ShellOut("openssl req -new -key " + agent + "/key.pem -subj /CN=coplan-agent-1 -out " + agent +
+                   "/req.pem && openssl ca -batch -config " + cnf + " -cert " + pki + "/identity_ca.pem -keyfile " +
+                   pki + "/private/identity_ca_key.pem -startdate 20200101000000Z" + " -enddate 20200102000000Z -in " +
+                   agent + "/req.pem -out " + agent + "/cert.pem",
+               &out),
+      0)
       << out;
   expect_refused("expired certificate", "coplan-agent-1/cert.pem: expired");
   // Mixed vendors with security: refused, with the reason.
-  EXPECT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --dds mixed --security " + other, &out), 2) << out;
+  EXPECT_EQ(
+      ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out /tmp/x --dds mixed --security " + other,
+               &out),
+      2)
+      << out;
   EXPECT_NE(out.find("DH key agreement"), std::string::npos) << out;
   fs::remove_all(pki);
   fs::remove_all(other);

@@ -37,7 +37,9 @@ class Bytes {
     }
   }
   template <class T, size_t N>
-  void operator()(std::array<T, N>& a) { for (auto& x : a) (*this)(x); }
+  void operator()(std::array<T, N>& a) {
+    for (auto& x : a) (*this)(x);
+  }
   template <class T>
   void operator()(std::vector<T>& v) {
     uint16_t len;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "coplan/netcdf_field.hpp"
+
 #include "fuzz_util.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

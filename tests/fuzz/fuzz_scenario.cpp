@@ -8,6 +8,7 @@
 #include <string>
 
 #include "coplan/scenario.hpp"
+
 #include "fuzz_util.hpp"
 
 namespace {

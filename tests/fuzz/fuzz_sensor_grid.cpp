@@ -8,6 +8,7 @@
 #include <string>
 
 #include "coplan/sensor_grid_csv.hpp"
+
 #include "fuzz_util.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

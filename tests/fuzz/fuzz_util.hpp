@@ -1,14 +1,13 @@
 // Helpers of the fuzz targets (tests/fuzz/README.md): inputs written to a private temporary
 // directory for the loaders that read files, and a probe of a loaded field at many points.
 #pragma once
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <unistd.h>
 
 #include "coplan/field_source.hpp"
 
@@ -29,7 +28,8 @@ inline const std::string& TempDir() {
 // Writes bytes to TempDir()/name and returns the path.
 inline std::string WriteFile(const std::string& name, const void* data, size_t size) {
   const std::string path = TempDir() + "/" + name;
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;
 }
 
@@ -48,8 +48,10 @@ inline void ProbeField(FieldSource* f, double x0, double x1, double y0, double y
     for (int j = 0; j < 7; ++j)
       for (int i = 0; i < 7; ++i) {
         const FieldSample s = f->Sample(x0 + (x1 - x0) * i / 6.0, y0 + (y1 - y0) * j / 6.0, ft * t1);
-        if (!std::isfinite(s.z) || !std::isfinite(s.zx) || !std::isfinite(s.zy) || !std::isfinite(s.zxx) || !std::isfinite(s.zyy)) {
-          std::fprintf(stderr, "non-finite field sample at (%g, %g, %g)\n", x0 + (x1 - x0) * i / 6.0, y0 + (y1 - y0) * j / 6.0, ft * t1);
+        if (!std::isfinite(s.z) || !std::isfinite(s.zx) || !std::isfinite(s.zy) || !std::isfinite(s.zxx) ||
+            !std::isfinite(s.zyy)) {
+          std::fprintf(stderr, "non-finite field sample at (%g, %g, %g)\n", x0 + (x1 - x0) * i / 6.0,
+                       y0 + (y1 - y0) * j / 6.0, ft * t1);
           std::abort();
         }
       }

@@ -1,13 +1,13 @@
 // DIR/map.nc opens with the NetCDF library and carries CF-1.8 metadata, coordinates and series.
-#include <gtest/gtest.h>
-#include <ncFile.h>
-#include <ncDim.h>
-#include <ncVar.h>
-#include <ncVarAtt.h>
-#include <ncGroupAtt.h>
-
 #include <cmath>
 #include <cstdlib>
+#include <ncDim.h>
+#include <ncFile.h>
+#include <ncGroupAtt.h>
+#include <ncVar.h>
+#include <ncVarAtt.h>
+
+#include <gtest/gtest.h>
 
 namespace {
 
@@ -105,8 +105,9 @@ TEST(MapNc, EnsembleWritesItsStdMap) {
   }
   EXPECT_LT(last, first);
   // The paper's observer has no std: no z_std variable.
-  ASSERT_EQ(std::system((kSim + " --quiet --no-figures --config " + kScenarios + "default.json --out " + out + "_paper" +
-                         " --set time.steps=10").c_str()),
+  ASSERT_EQ(std::system((kSim + " --quiet --no-figures --config " + kScenarios + "default.json --out " + out +
+                         "_paper" + " --set time.steps=10")
+                            .c_str()),
             0);
   nc::NcFile p(out + "_paper/map.nc", nc::NcFile::read);
   EXPECT_TRUE(p.getVar("z_std").isNull());

@@ -1,13 +1,13 @@
 // A NetCDF truth written here from the analytic puff (known D) is read back as field.kind =
 // netcdf, and D is identified within the estimation-core tolerance.
-#include <gtest/gtest.h>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <ncDim.h>
 #include <ncFile.h>
 #include <ncVar.h>
 
-#include <cmath>
-#include <filesystem>
-#include <fstream>
+#include <gtest/gtest.h>
 
 #include "coplan/closed_loop.hpp"
 #include "coplan/scenario.hpp"
@@ -27,7 +27,8 @@ std::string WritePuff(const std::string& dir, int steps) {
   const int n = 71;
   nc::NcFile f(path, nc::NcFile::replace, nc::NcFile::nc4);
   const nc::NcDim dt = f.addDim("time", static_cast<size_t>(steps)), dy = f.addDim("y", n), dx = f.addDim("x", n);
-  nc::NcVar t = f.addVar("time", nc::ncDouble, dt), x = f.addVar("x", nc::ncDouble, dx), y = f.addVar("y", nc::ncDouble, dy);
+  nc::NcVar t = f.addVar("time", nc::ncDouble, dt), x = f.addVar("x", nc::ncDouble, dx),
+            y = f.addVar("y", nc::ncDouble, dy);
   nc::NcVar z = f.addVar("co2", nc::ncFloat, {dt, dy, dx});
   z.putAtt("units", "ppm");
   std::vector<double> c(n);
@@ -74,7 +75,8 @@ std::string WriteSmall(const std::string& path, size_t nt, size_t n, double h, d
   namespace nc = netCDF;
   nc::NcFile f(path, nc::NcFile::replace, format);
   const nc::NcDim dt = f.addDim("time", nt), dy = f.addDim("y", n), dx = f.addDim("x", n);
-  nc::NcVar t = f.addVar("time", nc::ncDouble, dt), x = f.addVar("x", nc::ncDouble, dx), y = f.addVar("y", nc::ncDouble, dy);
+  nc::NcVar t = f.addVar("time", nc::ncDouble, dt), x = f.addVar("x", nc::ncDouble, dx),
+            y = f.addVar("y", nc::ncDouble, dy);
   nc::NcVar z = f.addVar("z", nc::ncDouble, {dt, dy, dx});
   std::vector<double> c(n), tt(nt);
   for (size_t i = 0; i < n; ++i) c[i] = h * static_cast<double>(i);
@@ -91,7 +93,8 @@ std::string WriteSmall(const std::string& path, size_t nt, size_t n, double h, d
 TEST(NetcdfTruth, FillValuesHugeValuesSpacingsAndDeclaredSizesAreRefused) {
   const std::string dir = ::testing::TempDir();
   auto error = [&](const std::string& path) {
-    const config::Scenario sc = ParseScenarioJson(R"({"field": {"kind": "netcdf", "netcdf": {"path": ")" + path + R"("}}})", "t");
+    const config::Scenario sc =
+        ParseScenarioJson(R"({"field": {"kind": "netcdf", "netcdf": {"path": ")" + path + R"("}}})", "t");
     try {
       MakeFieldSource(sc);
       return std::string();
@@ -129,14 +132,17 @@ TEST(NetcdfTruth, FillValuesHugeValuesSpacingsAndDeclaredSizesAreRefused) {
     f.write(count, 4);
   }
   const std::string claim = error(lying);
-  EXPECT_NE(claim.find("lying.nc: not a readable NetCDF file: the header declares 2147483647 items"), std::string::npos) << claim;
-  for (const char* f : {"ok", "fill", "huge", "wide", "fine", "big", "classic", "lying"}) std::filesystem::remove(dir + "/" + f + ".nc");
+  EXPECT_NE(claim.find("lying.nc: not a readable NetCDF file: the header declares 2147483647 items"), std::string::npos)
+      << claim;
+  for (const char* f : {"ok", "fill", "huge", "wide", "fine", "big", "classic", "lying"})
+    std::filesystem::remove(dir + "/" + f + ".nc");
 }
 
 TEST(NetcdfTruth, BadFilesNameTheFileAndVariable) {
   const std::string dir = ::testing::TempDir();
   const std::string nc = WritePuff(dir, 5);
-  config::Scenario sc = ParseScenarioJson(R"({"field": {"kind": "netcdf", "netcdf": {"path": ")" + nc + R"(", "variable": "nope"}}})", "t");
+  config::Scenario sc = ParseScenarioJson(
+      R"({"field": {"kind": "netcdf", "netcdf": {"path": ")" + nc + R"(", "variable": "nope"}}})", "t");
   try {
     MakeFieldSource(sc);
     FAIL();

@@ -3,13 +3,13 @@
 // every vendor mix; a real-time run with 10 ms delay and 5 % loss on every agent link stays
 // within 1.5x of the loss-free run; nothing is left behind, also when the harness is killed.
 // Needs root (CI runs as root); skipped otherwise.
-#include <gtest/gtest.h>
-#include <signal.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <set>
+#include <signal.h>
 #include <thread>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
 
 #include "../run_test_util.hpp"
 
@@ -62,13 +62,14 @@ class MultiHost : public ::testing::Test {
 
 // coplan-sim's trace of default.json, the first `steps` steps (sets: further --set options).
 std::string SimTrace(int steps, const std::string& sets = "") {
-  const std::string dir = ::testing::TempDir() + "/coplan_multihost_sim" + std::to_string(steps) + (sets.empty() ? "" : "_sets");
+  const std::string dir =
+      ::testing::TempDir() + "/coplan_multihost_sim" + std::to_string(steps) + (sets.empty() ? "" : "_sets");
   EXPECT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + "default.json --out " + dir +
                   " --set time.steps=" + std::to_string(steps) + sets),
             0);
   return dir + "/trace.csv";
 }
-constexpr int kSteps = 575;        // default.json
+constexpr int kSteps = 575;          // default.json
 constexpr int kImpairedSteps = 150;  // lockstep over lossy links: each loss costs a repair round trip
 
 void ExpectIsolated(const std::string& out) {
@@ -81,7 +82,9 @@ class MultiHostLockstep : public MultiHost, public ::testing::WithParamInterface
 
 TEST_P(MultiHostLockstep, TraceEqualsCoplanSim) {
   const std::string out = Dir("lockstep_" + GetParam());
-  ASSERT_EQ(Shell(kHarness + " --no-figures --config " + kScenarios + "default.json --out " + out + " --dds " + GetParam()), 0);
+  ASSERT_EQ(
+      Shell(kHarness + " --no-figures --config " + kScenarios + "default.json --out " + out + " --dds " + GetParam()),
+      0);
   ExpectSameTrace(SimTrace(kSteps), out + "/trace.csv");
   ExpectIsolated(out);
 }
@@ -107,9 +110,10 @@ constexpr int kConsensusImpairedSteps = 60;  // nine exchanges a step, ~0.3 s a 
 TEST_F(MultiHost, ConsensusLockstepOverImpairedLinksStillEqualsCoplanSim) {
   const std::string out = Dir("consensus_impaired");
   const std::string sets = " --set fusion.mode=consensus --set fusion.graph=ring --set fusion.consensus_iterations=3";
-  ASSERT_EQ(Shell(kHarness + " --no-figures --config " + kScenarios + "default.json --out " + out +
-                  " --dds fast --impair-agents 10/0.05 --set time.steps=" + std::to_string(kConsensusImpairedSteps) + sets),
-            0);
+  ASSERT_EQ(
+      Shell(kHarness + " --no-figures --config " + kScenarios + "default.json --out " + out +
+            " --dds fast --impair-agents 10/0.05 --set time.steps=" + std::to_string(kConsensusImpairedSteps) + sets),
+      0);
   ExpectSameTrace(SimTrace(kConsensusImpairedSteps, sets), out + "/trace.csv");
   const auto ports = ReadJson(out + "/multihost.json").at("netsim").at("ports");
   long dropped = 0;
@@ -143,11 +147,12 @@ TEST_F(MultiHost, RealtimeWithDelayAndLossOnAgentLinksStaysWithinOneAndAHalfOfLo
               ports.at(p).at("tx_dropped").get<long>();
   }
   std::cout << "[ figures  ] D " << d0 << " -> " << d1 << ", final_rel " << r0 << " -> " << r1 << "; agent-link frames "
-            << frames << ", dropped " << dropped << "; missing readings " << b["missing_readings"] << ", missed waypoints "
-            << b["agent_missed_waypoints"] << "\n";
+            << frames << ", dropped " << dropped << "; missing readings " << b["missing_readings"]
+            << ", missed waypoints " << b["agent_missed_waypoints"] << "\n";
   RecordProperty("dropped_frames", static_cast<int>(dropped));
   EXPECT_GT(dropped, 0);
-  // 5 % loss per direction with Bernoulli draws over thousands of frames (sd of the rate under 0.3 %): within [3 %, 7 %].
+  // 5 % loss per direction with Bernoulli draws over thousands of frames (sd of the rate under 0.3 %): within [3 %, 7
+  // %].
   EXPECT_NEAR(static_cast<double>(dropped) / static_cast<double>(frames), 0.05, 0.02);
 }
 
@@ -158,8 +163,8 @@ TEST_F(MultiHost, KilledHarnessLeavesNothingBehind) {
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    const std::string cmd = kHarness + " --no-figures --mode realtime --config " + kScenarios + "default.json --out " + out +
-                            " > /dev/null 2>&1";
+    const std::string cmd = kHarness + " --no-figures --mode realtime --config " + kScenarios + "default.json --out " +
+                            out + " > /dev/null 2>&1";
     execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }

@@ -2,15 +2,14 @@
 // request per a script (a reply of 400 + the request's number ppm, a corrupted reply, silence,
 // or closing the device); the slave side is the device a driver opens.
 #pragma once
+#include <atomic>
 #include <fcntl.h>
 #include <poll.h>
-#include <stdlib.h>
-#include <unistd.h>
-
-#include <atomic>
 #include <stdexcept>
+#include <stdlib.h>
 #include <string>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
 #include "coplan/k30.hpp"
@@ -48,7 +47,8 @@ class FakeSensor {
       if (n <= 0) continue;  // EIO while no slave is open
       in.insert(in.end(), b, b + n);
       while (in.size() >= 7) {
-        const bool request = std::vector<uint8_t>(in.begin(), in.begin() + 7) == std::vector<uint8_t>{0xFE, 0x44, 0x00, 0x08, 0x02, 0x9F, 0x25};
+        const bool request = std::vector<uint8_t>(in.begin(), in.begin() + 7) ==
+                             std::vector<uint8_t>{0xFE, 0x44, 0x00, 0x08, 0x02, 0x9F, 0x25};
         in.erase(in.begin(), in.begin() + (request ? 7 : 1));
         if (!request) continue;
         ++requests_;

@@ -1,10 +1,10 @@
 // The inbound rules (inbound.hpp): a well-formed sample of each type passes, and each kind of
 // violation is refused naming its field.
-#include <gtest/gtest.h>
+#include "coplan/inbound.hpp"
 
 #include <limits>
 
-#include "coplan/inbound.hpp"
+#include <gtest/gtest.h>
 
 namespace coplan {
 namespace {
@@ -212,7 +212,7 @@ TEST(Inbound, WaypointStatusProbeAndConsensus) {
 }
 
 TEST(Inbound, StepWindowRefusesStaleAndInRealtimeFutureSamples) {
-  StepWindow lockstep;  // no clock: no ahead side
+  StepWindow lockstep;                                     // no clock: no ahead side
   EXPECT_EQ(WhyOutsideWindow(84, 100, -1, lockstep), "");  // exactly `behind` (16) steps old: kept
   EXPECT_EQ(WhyOutsideWindow(83, 100, -1, lockstep).rfind("step 83: stale", 0), 0u);
   EXPECT_EQ(WhyOutsideWindow(100000, 100, -1, lockstep), "");  // a stopped process finds the mission far ahead
@@ -220,13 +220,16 @@ TEST(Inbound, StepWindowRefusesStaleAndInRealtimeFutureSamples) {
   StepWindow realtime;
   realtime.ahead = 40;
   EXPECT_EQ(WhyOutsideWindow(140, 100, 100, realtime), "");
-  EXPECT_EQ(WhyOutsideWindow(141, 100, 100, realtime).rfind("step 141: more than 40 steps beyond the clock's 100", 0), 0u);
+  EXPECT_EQ(WhyOutsideWindow(141, 100, 100, realtime).rfind("step 141: more than 40 steps beyond the clock's 100", 0),
+            0u);
   EXPECT_EQ(WhyOutsideWindow(141, 100, -1, realtime), "");  // before the mission's start the clock says nothing
   // The clock, not the process's own step, bounds the future: a lagging process keeps current samples.
   EXPECT_EQ(WhyOutsideWindow(130, 10, 128, realtime), "");
   // No overflow at the int limits (fuzz_inbound found clock + ahead overflowing).
   EXPECT_EQ(WhyOutsideWindow(std::numeric_limits<int>::max(), 0, std::numeric_limits<int>::max(), realtime), "");
-  EXPECT_EQ(WhyOutsideWindow(std::numeric_limits<int>::min(), std::numeric_limits<int>::max(), -1, lockstep).rfind("step -2147483648: stale", 0), 0u);
+  EXPECT_EQ(WhyOutsideWindow(std::numeric_limits<int>::min(), std::numeric_limits<int>::max(), -1, lockstep)
+                .rfind("step -2147483648: stale", 0),
+            0u);
   EXPECT_FALSE(Windowed(wire::TopicKind::kAgentStatus));
   EXPECT_TRUE(Windowed(wire::TopicKind::kMeasurement));
   EXPECT_TRUE(Windowed(wire::TopicKind::kWaypoint));

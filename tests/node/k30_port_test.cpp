@@ -3,13 +3,14 @@
 // corrupted reply, silence, or the device closing.
 #include "coplan/k30_port.hpp"
 
-#include <gtest/gtest.h>
-
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "coplan/process.hpp"
-#include "fake_k30.hpp"
+
 #include "../run_test_util.hpp"
+#include "fake_k30.hpp"
 
 namespace coplan {
 namespace {
@@ -76,7 +77,8 @@ TEST(K30Port, AMissingDeviceIsAnInputErrorNamingIt) {
     K30Port port("/nonexistent/ttyK30", kTimeout);
     FAIL() << "opened a missing device";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("agent.k30.device /nonexistent/ttyK30: cannot open"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("agent.k30.device /nonexistent/ttyK30: cannot open"), std::string::npos)
+        << e.what();
   }
   try {
     K30Port port("/dev/null", kTimeout);
@@ -89,8 +91,9 @@ TEST(K30Port, AMissingDeviceIsAnInputErrorNamingIt) {
 // coplan-agent --probe-sensor: a robot's K30 brought up without a mission (no DDS).
 std::string Probe(const std::string& device, int readings, int* rc) {
   std::string out;
-  *rc = ShellOut(kBin + "coplan-agent --config " + kScenarios + "default.json --id 0 --set agent.sensor=k30 --set agent.k30.device=" +
-                     device + " --set agent.k30.timeout_s=1 --probe-sensor " + std::to_string(readings),
+  *rc = ShellOut(kBin + "coplan-agent --config " + kScenarios +
+                     "default.json --id 0 --set agent.sensor=k30 --set agent.k30.device=" + device +
+                     " --set agent.k30.timeout_s=1 --probe-sensor " + std::to_string(readings),
                  &out);
   return out;
 }
@@ -117,7 +120,9 @@ TEST(K30Agent, ProbeFailsWithoutAnyReadingAndNamesABadDevice) {
   EXPECT_EQ(rc, 2) << out;  // an input error
   EXPECT_NE(out.find("agent.k30.device /nonexistent/ttyK30: cannot open"), std::string::npos) << out;
   std::string cfg;
-  rc = ShellOut(kBin + "coplan-agent --config " + kScenarios + "default.json --id 0 --set agent.sensor=k30 --probe-sensor 1", &cfg);
+  rc = ShellOut(
+      kBin + "coplan-agent --config " + kScenarios + "default.json --id 0 --set agent.sensor=k30 --probe-sensor 1",
+      &cfg);
   EXPECT_EQ(rc, 2) << cfg;
   EXPECT_NE(cfg.find("agent.k30.device"), std::string::npos) << cfg;
 }

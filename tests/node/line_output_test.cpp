@@ -2,16 +2,16 @@
 // whole, each exactly once; an unfinished line waits for its newline or an explicit flush.
 #include "coplan/line_output.hpp"
 
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <map>
 #include <ostream>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <unistd.h>
 #include <vector>
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
 
 namespace coplan {
 namespace {
@@ -21,7 +21,8 @@ constexpr int kThreads = 2;
 
 // One thread's lines, each written in five pieces (as `std::cerr << a << b << ...` does).
 void WriteLines(std::ostream& os, int process, int thread) {
-  for (int i = 0; i < kLinesPerThread; ++i) os << "process " << process << " thread " << thread << " line " << i << "\n";
+  for (int i = 0; i < kLinesPerThread; ++i)
+    os << "process " << process << " thread " << thread << " line " << i << "\n";
 }
 
 void WriteFromThreads(LineBuf& buf, int process) {
@@ -70,12 +71,14 @@ TEST(LineBuf, LinesFromThreadsAndProcessesArriveWholeAndOnce) {
   for (int p = 0; p < 2; ++p)
     for (int t = 0; t < kThreads; ++t)
       for (int i = 0; i < kLinesPerThread; ++i) {
-        const std::string want = "process " + std::to_string(p) + " thread " + std::to_string(t) + " line " + std::to_string(i);
+        const std::string want =
+            "process " + std::to_string(p) + " thread " + std::to_string(t) + " line " + std::to_string(i);
         EXPECT_EQ(seen[want], 1) << want;
         whole += seen[want] == 1;
       }
   EXPECT_EQ(whole, 2 * kThreads * kLinesPerThread);
-  EXPECT_EQ(seen.size(), static_cast<std::size_t>(2 * kThreads * kLinesPerThread)) << "split or merged lines in the pipe";
+  EXPECT_EQ(seen.size(), static_cast<std::size_t>(2 * kThreads * kLinesPerThread))
+      << "split or merged lines in the pipe";
 }
 
 TEST(LineBuf, AnUnfinishedLineWaitsForItsNewlineOrAFlush) {

@@ -1,16 +1,16 @@
 // runtime.rt_priority's scheduling helpers (common/process realtime_sched.hpp).
 #include "coplan/realtime_sched.hpp"
 
-#include <gtest/gtest.h>
-#include <sched.h>
-#include <sys/types.h>
-
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sched.h>
 #include <sstream>
 #include <thread>
+
+#include <gtest/gtest.h>
+#include <sys/types.h>
 
 namespace coplan {
 namespace {
@@ -33,7 +33,8 @@ struct BackToOther {
 TEST(RealtimeSched, FifoIsSetAndWorkOffTheCriticalPathRunsBelowItThenComesBack) {
   const BackToOther restore;
   std::string why;
-  if (!SetFifoPriority(5, &why)) GTEST_SKIP() << "SCHED_FIFO not permitted here (" << why << "): needs root or CAP_SYS_NICE";
+  if (!SetFifoPriority(5, &why))
+    GTEST_SKIP() << "SCHED_FIFO not permitted here (" << why << "): needs root or CAP_SYS_NICE";
   EXPECT_EQ(Policy(), SCHED_FIFO);
   EXPECT_EQ(Priority(), 5);
   {

@@ -1,9 +1,9 @@
-// Parameters and CenterEstimate on the wire and back. Parameters: theta, its covariance and the robust covariance survive; a
-// sample without a robust covariance (an older publisher, or a hand-written one from coplan-topic)
-// falls back to the plain one; malformed samples are refused.
-#include <gtest/gtest.h>
-
+// Parameters and CenterEstimate on the wire and back. Parameters: theta, its covariance and the robust covariance
+// survive; a sample without a robust covariance (an older publisher, or a hand-written one from coplan-topic) falls
+// back to the plain one; malformed samples are refused.
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "coplan/node.hpp"
 #include "coplan/sensor.hpp"

@@ -2,12 +2,13 @@
 // (COPLAN_FIELDS_<Type>): a type added to the IDL mirror is tested here without a new line.
 // The JSON codec (coplan-topic, logs) must give back every field bit for bit, for random
 // samples and for each numeric type's extremes; topic names must parse back to their kind.
-#include <gtest/gtest.h>
-
 #include <limits>
 
-#include "../dds/dds_test_util.hpp"
+#include <gtest/gtest.h>
+
 #include "coplan/json_codec.hpp"
+
+#include "../dds/dds_test_util.hpp"
 
 namespace coplan {
 namespace {
@@ -31,10 +32,14 @@ class Extremes {
     } else if constexpr (std::is_integral_v<T>) {
       v = high_ ? std::numeric_limits<T>::max() : std::numeric_limits<T>::min();
     } else if constexpr (std::is_floating_point_v<T>) {
-      const T pick[] = {std::numeric_limits<T>::max(),        -std::numeric_limits<T>::min(),
-                        std::numeric_limits<T>::denorm_min(), -std::numeric_limits<T>::lowest(),
-                        static_cast<T>(0.1),                  std::numeric_limits<T>::quiet_NaN(),
-                        std::numeric_limits<T>::infinity(),   -std::numeric_limits<T>::infinity()};
+      const T pick[] = {std::numeric_limits<T>::max(),
+                        -std::numeric_limits<T>::min(),
+                        std::numeric_limits<T>::denorm_min(),
+                        -std::numeric_limits<T>::lowest(),
+                        static_cast<T>(0.1),
+                        std::numeric_limits<T>::quiet_NaN(),
+                        std::numeric_limits<T>::infinity(),
+                        -std::numeric_limits<T>::infinity()};
       v = pick[n_++ % 8];
     }
   }
@@ -55,11 +60,11 @@ class Extremes {
 };
 
 #define COPLAN_FILL(T, n) f(s.n);
-#define COPLAN_EXTREME(Type)                       \
-  wire::Type Extreme##Type(bool high) {            \
-    wire::Type s;                                  \
-    Extremes f(high);                              \
-    COPLAN_FIELDS_##Type(COPLAN_FILL) return s;    \
+#define COPLAN_EXTREME(Type)                    \
+  wire::Type Extreme##Type(bool high) {         \
+    wire::Type s;                               \
+    Extremes f(high);                           \
+    COPLAN_FIELDS_##Type(COPLAN_FILL) return s; \
   }
 COPLAN_ALL_TYPES(COPLAN_EXTREME)
 #undef COPLAN_EXTREME
@@ -77,17 +82,17 @@ void ExpectJsonRoundTrip(const T& s) {
   EXPECT_EQ(ToJson(back), json);
 }
 
-#define COPLAN_ROUND_TRIP_TEST(Type)                                                        \
-  TEST(WireTypes, Type##JsonRoundTripKeepsEveryField) {                                     \
+#define COPLAN_ROUND_TRIP_TEST(Type)                                                                        \
+  TEST(WireTypes, Type##JsonRoundTripKeepsEveryField) {                                                     \
     for (uint64_t seed = 1; seed <= 64; ++seed) ExpectJsonRoundTrip(testing::MakeSample<wire::Type>(seed)); \
-    ExpectJsonRoundTrip(Extreme##Type(true));                                               \
-    ExpectJsonRoundTrip(Extreme##Type(false));                                              \
-    ExpectJsonRoundTrip(wire::Type{});                                                      \
-    wire::TopicKind k;                                                                      \
-    ASSERT_TRUE(wire::ParseTopic(#Type, &k));                                               \
-    EXPECT_EQ(k, wire::Traits<wire::Type>::kind);                                           \
-    ASSERT_TRUE(wire::ParseTopic(wire::TopicName(k), &k));                                  \
-    EXPECT_EQ(k, wire::Traits<wire::Type>::kind);                                           \
+    ExpectJsonRoundTrip(Extreme##Type(true));                                                               \
+    ExpectJsonRoundTrip(Extreme##Type(false));                                                              \
+    ExpectJsonRoundTrip(wire::Type{});                                                                      \
+    wire::TopicKind k;                                                                                      \
+    ASSERT_TRUE(wire::ParseTopic(#Type, &k));                                                               \
+    EXPECT_EQ(k, wire::Traits<wire::Type>::kind);                                                           \
+    ASSERT_TRUE(wire::ParseTopic(wire::TopicName(k), &k));                                                  \
+    EXPECT_EQ(k, wire::Traits<wire::Type>::kind);                                                           \
   }
 COPLAN_ALL_TYPES(COPLAN_ROUND_TRIP_TEST)
 #undef COPLAN_ROUND_TRIP_TEST
@@ -95,10 +100,10 @@ COPLAN_ALL_TYPES(COPLAN_ROUND_TRIP_TEST)
 // The fillers reach every field: a sample differs from the default in each type (else the
 // round trips above would compare zeros).
 #define COPLAN_DIFFERS(T, n) EXPECT_FALSE(s.n == d.n) << #n;  // NaN differs too
-#define COPLAN_FILLED_TEST(Type)                             \
-  TEST(WireTypes, Type##ExtremesSetEveryField) {             \
-    const wire::Type s = Extreme##Type(true), d{};           \
-    COPLAN_FIELDS_##Type(COPLAN_DIFFERS)                     \
+#define COPLAN_FILLED_TEST(Type)                   \
+  TEST(WireTypes, Type##ExtremesSetEveryField) {   \
+    const wire::Type s = Extreme##Type(true), d{}; \
+    COPLAN_FIELDS_##Type(COPLAN_DIFFERS)           \
   }
 COPLAN_ALL_TYPES(COPLAN_FILLED_TEST)
 #undef COPLAN_FILLED_TEST

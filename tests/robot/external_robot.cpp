@@ -2,6 +2,13 @@
 // robot"): it publishes its Pose at 20 Hz and a SensorReading at 4 Hz, and drives to each
 // MotionGoal at the goal's speed. Build with the types fastddsgen generates from idl/coplan.idl.
 //   external_robot ID X_M Y_M SECONDS     (start position: the agent's slot in its formation)
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -9,13 +16,6 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
-
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <string>
-#include <thread>
 
 #include "coplanPubSubTypes.h"
 
@@ -47,9 +47,12 @@ int main(int argc, char** argv) {
   sub_q.partition().push_back(partition.c_str());
   Publisher* pub = p->create_publisher(pub_q);
   Subscriber* sub = p->create_subscriber(sub_q);
-  DataWriter* pose_w = pub->create_datawriter(p->create_topic("coplan/Pose", pose_t.get_type_name(), TOPIC_QOS_DEFAULT), pose_q);
-  DataWriter* reading_w = pub->create_datawriter(p->create_topic("coplan/SensorReading", reading_t.get_type_name(), TOPIC_QOS_DEFAULT), reading_q);
-  DataReader* goal_r = sub->create_datareader(p->create_topic("coplan/MotionGoal", goal_t.get_type_name(), TOPIC_QOS_DEFAULT), goal_q);
+  DataWriter* pose_w =
+      pub->create_datawriter(p->create_topic("coplan/Pose", pose_t.get_type_name(), TOPIC_QOS_DEFAULT), pose_q);
+  DataWriter* reading_w = pub->create_datawriter(
+      p->create_topic("coplan/SensorReading", reading_t.get_type_name(), TOPIC_QOS_DEFAULT), reading_q);
+  DataReader* goal_r =
+      sub->create_datareader(p->create_topic("coplan/MotionGoal", goal_t.get_type_name(), TOPIC_QOS_DEFAULT), goal_q);
   int goals = 0;
   const double dt = 0.05;  // 20 Hz
   for (int tick = 0; tick < seconds * 20; ++tick) {
@@ -59,9 +62,12 @@ int main(int argc, char** argv) {
       if (info.valid_data && g.agent_id() == id) gx = g.x_m(), gy = g.y_m(), speed = g.speed_limit_m_s(), ++goals;
     const double d = std::hypot(gx - x, gy - y), step = std::fmin(d, speed * dt);  // your controller here
     if (d > 0) x += step * (gx - x) / d, y += step * (gy - y) / d;
-    const long long now = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    const long long now =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count();
     coplan::msg::Pose pose;
-    pose.agent_id(id), pose.stamp_ns(now), pose.x_m(x), pose.y_m(y), pose.cov_xx(1e-4), pose.cov_yy(1e-4), pose.valid(true);
+    pose.agent_id(id), pose.stamp_ns(now), pose.x_m(x), pose.y_m(y), pose.cov_xx(1e-4), pose.cov_yy(1e-4),
+        pose.valid(true);
     pose_w->write(&pose);
     if (tick % 5 == 0) {  // your sensor here: ppm above the ambient
       coplan::msg::SensorReading r;

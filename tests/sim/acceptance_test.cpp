@@ -1,7 +1,7 @@
 // Acceptance figures of the estimation core on the shipped scenarios (fixed seeds).
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "coplan/closed_loop.hpp"
 #include "coplan/scenario.hpp"
@@ -16,7 +16,8 @@ struct Result {
 };
 
 Result RunScenario(const std::string& name, const std::vector<std::string>& sets = {}) {
-  const config::Scenario sc = LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/" + name + ".json", sets);
+  const config::Scenario sc =
+      LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/" + name + ".json", sets);
   const LoopOptions lo = ToLoopOptions(sc);
   auto truth = MakeFieldSource(sc);
   ClosedLoop loop(lo, truth.get(), truth.get());
@@ -77,8 +78,8 @@ TEST(Acceptance, DescendLawMotionTermOfTheLyapunovDifferenceIsNeverPositive) {
   // Paper's law as printed, noise-free, no dwell (so every step applies the law): the motion
   // term e e_r . (r^{k+1} - r^k) of eq. 14 is -K e^2 |e_r|^2 <= 0 unless the never-stall rule or
   // the domain clamp replaced the step.
-  const Result r = RunScenario("default", {"sensor.noise_std=0", "planner.law=descend", "planner.min_step_m=0", "planner.dwell=false",
-                                                     "rls.stationary_rows_only=false"});
+  const Result r = RunScenario("default", {"sensor.noise_std=0", "planner.law=descend", "planner.min_step_m=0",
+                                           "planner.dwell=false", "rls.stationary_rows_only=false"});
   EXPECT_LE(r.max_lyapunov_motion, 1e-9);
 }
 

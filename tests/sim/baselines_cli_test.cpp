@@ -12,12 +12,15 @@ const std::string kBaselines = kBin + "coplan-baselines";
 
 // The thin-plate spline takes its sensor positions from ../shared/data (the lab testbed's
 // recording), which a clone without the shared folder does not have.
-bool LayoutPresent() { return std::ifstream(std::string(COPLAN_SOURCE_DIR) + "/../shared/data/example_grid.csv").good(); }
+bool LayoutPresent() {
+  return std::ifstream(std::string(COPLAN_SOURCE_DIR) + "/../shared/data/example_grid.csv").good();
+}
 
 TEST(CoplanBaselines, EveryMethodScoresAShortRun) {
   const std::string out = ::testing::TempDir() + "/coplan_baselines.json";
   std::vector<std::string> methods = {"coplan", "grid_kf", "gp"};
-  std::string args = " --grid-kf-nodes 15 --gp-every 5 --set time.steps=40 --method coplan --method grid_kf --method gp";
+  std::string args =
+      " --grid-kf-nodes 15 --gp-every 5 --set time.steps=40 --method coplan --method grid_kf --method gp";
   if (LayoutPresent()) {
     methods.push_back("tps");
     args += " --method tps --layout " + kScenarios + "sensor_grid.json";
@@ -39,7 +42,7 @@ TEST(CoplanBaselines, EveryMethodScoresAShortRun) {
 TEST(CoplanBaselines, BadInputExitsTwo) {
   const std::string base = kBaselines + " --config " + kScenarios + "default.json --out /tmp/x.json";
   EXPECT_EQ(Shell(base + " --method kriging"), 2);
-  EXPECT_EQ(Shell(base + " --method tps"), 2);  // no --layout
+  EXPECT_EQ(Shell(base + " --method tps"), 2);                                          // no --layout
   EXPECT_EQ(Shell(base + " --method tps --layout " + kScenarios + "default.json"), 2);  // not a sensor grid
   EXPECT_EQ(Shell(base + " --grid-kf-nodes 99"), 2);
 }

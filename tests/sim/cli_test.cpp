@@ -1,14 +1,13 @@
 // coplan-sim as a user runs it: exit codes, outputs, determinism.
-#include <gtest/gtest.h>
-
-#include "coplan/run_outputs.hpp"
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
 #include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "coplan/run_outputs.hpp"
 
 namespace {
 
@@ -45,7 +44,10 @@ TEST(CoplanSim, BadInputExitsTwoNamingTheCulprit) {
   std::string err;
   EXPECT_EQ(RunSim("--config " + kScenarios + "default.json --out " + out + " --set planner.gain_x=-1", &err), 2);
   EXPECT_NE(err.find("planner.gain_x"), std::string::npos) << err;
-  EXPECT_EQ(RunSim("--config " + kScenarios + "default.json --out " + out + " --set formations.0.offsets.0.x_m=0.3 --set time.stepz=1", &err), 2);
+  EXPECT_EQ(RunSim("--config " + kScenarios + "default.json --out " + out +
+                       " --set formations.0.offsets.0.x_m=0.3 --set time.stepz=1",
+                   &err),
+            2);
   EXPECT_NE(err.find("stepz"), std::string::npos) << err;
   EXPECT_EQ(RunSim("--config /nonexistent.json --out " + out, &err), 2);
   EXPECT_EQ(RunSim("--bogus-flag", &err), 2);
@@ -57,15 +59,18 @@ TEST(CoplanSim, BadInputExitsTwoNamingTheCulprit) {
 
 TEST(CoplanSim, WritesTraceAndSummaryDeterministically) {
   const std::string a = ::testing::TempDir() + "/coplan_run_a", b = ::testing::TempDir() + "/coplan_run_b";
-  ASSERT_EQ(RunSim("--config " + kScenarios + "advection.json --out " + a + " --set time.steps=60 --quiet --no-figures"), 0);
-  ASSERT_EQ(RunSim("--config " + kScenarios + "advection.json --out " + b + " --set time.steps=60 --quiet --no-figures"), 0);
+  ASSERT_EQ(
+      RunSim("--config " + kScenarios + "advection.json --out " + a + " --set time.steps=60 --quiet --no-figures"), 0);
+  ASSERT_EQ(
+      RunSim("--config " + kScenarios + "advection.json --out " + b + " --set time.steps=60 --quiet --no-figures"), 0);
   const std::string ta = Slurp(a + "/trace.csv");
   EXPECT_EQ(ta, Slurp(b + "/trace.csv"));
   EXPECT_EQ(ta.substr(0, ta.find('\n')),
             "step,t_s,formation,center_x_m,center_y_m,z_hat,z_bar,error,rmse,rmse_rel,theta_lap,theta_z_x,theta_z_y");
   EXPECT_EQ(std::count(ta.begin(), ta.end(), '\n'), 61);
   const std::string s = Slurp(a + "/summary.json");
-  for (const char* key : {"\"steps\": 60", "\"terms\"", "\"theta\"", "\"estimate\"", "\"std\"", "\"truth\"", "\"initial\"", "\"final_rel\"", "\"wall_s\""})
+  for (const char* key : {"\"steps\": 60", "\"terms\"", "\"theta\"", "\"estimate\"", "\"std\"", "\"truth\"",
+                          "\"initial\"", "\"final_rel\"", "\"wall_s\""})
     EXPECT_NE(s.find(key), std::string::npos) << key;
 }
 
@@ -105,7 +110,8 @@ TEST(CoplanSim, AScoreThatIsNoNumberFailsTheRun) {
   {
     std::ofstream g(dir + "/grid.csv");
     g << "time_s,sensor_id,x_m,y_m,value_ppm\n";
-    for (int k = 0; k <= 6; ++k) g << k << ",0,0.011,0.011,500\n" << k << ",1,0.031,0.011,600\n" << k << ",2,0.011,0.031,700\n";
+    for (int k = 0; k <= 6; ++k)
+      g << k << ",0,0.011,0.011,500\n" << k << ",1,0.031,0.011,600\n" << k << ",2,0.011,0.031,700\n";
     std::ofstream(dir + "/base.csv") << "sensor_id,baseline_ppm\n0,400\n1,400\n2,400\n";
     std::ofstream(dir + "/sc.json") << R"({"time": {"steps": 5}, "field": {"kind": "sensor_grid",
       "sensor_grid": {"csv": "grid.csv", "baseline_csv": "base.csv"}}})";

@@ -1,13 +1,13 @@
 // The real CO2 recording (../shared/data/co2_lab/, 24 SenseAir K30 sensors, 212 s) as a truth:
 // its reconstruction, its scoring and its cross-validation. The recording tests skip without
 // ../shared; the input checks run on a small synthetic recording written here.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
+
+#include <gtest/gtest.h>
 
 #include "coplan/closed_loop.hpp"
 #include "coplan/percentile.hpp"
@@ -18,7 +18,9 @@ namespace coplan {
 namespace {
 
 const std::string kScenario = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/co2_lab.json";
-bool DataPresent() { return std::ifstream(std::string(COPLAN_SOURCE_DIR) + "/../shared/data/co2_lab/co2_grid.csv").good(); }
+bool DataPresent() {
+  return std::ifstream(std::string(COPLAN_SOURCE_DIR) + "/../shared/data/co2_lab/co2_grid.csv").good();
+}
 
 // All 24 sensors, as the recording holds them, reconstructed as co2_lab.json says.
 SensorGridOptions AllSensors() {
@@ -72,21 +74,22 @@ TEST(Co2Lab, LeaveOneOutErrorIsHalfTheEmptyMaps) {
   for (auto& v : per_frame) v = std::sqrt(v);
   const double n = static_cast<double>(err.size() * o.frames.size());
   const double loo = std::sqrt(se / n), empty = std::sqrt(sr / n);
-  std::printf("leave-one-out RMS %.0f ppm (empty map %.0f ppm, ratio %.2f); per frame: median %.0f, p90 %.0f, max %.0f ppm\n", loo,
-              empty, loo / empty, Percentile(per_frame, 50), Percentile(per_frame, 90), Percentile(per_frame, 100));
+  std::printf(
+      "leave-one-out RMS %.0f ppm (empty map %.0f ppm, ratio %.2f); per frame: median %.0f, p90 %.0f, max %.0f ppm\n",
+      loo, empty, loo / empty, Percentile(per_frame, 50), Percentile(per_frame, 90), Percentile(per_frame, 100));
   EXPECT_LT(loo, kLooOverEmptyMax * empty);
 }
 
-
 // co2_lab.json end to end with the paper's estimator (the reference; the scenario's own is the
-// ensemble with release rows, below), scored inside the hull and at the 4 held-out sensors. What holds, measured (coplan-sim, seed 1):
+// ensemble with release rows, below), scored inside the hull and at the 4 held-out sensors. What holds, measured
+// (coplan-sim, seed 1):
 //   D-hat 0.00047 +- 0.00018 m^2/s, within 21 % of its final value over the last third;
 //   map at the held-out sensors 1511 ppm RMS over time, the static spline of the other 20
 //   sensors 879 ppm, the empty map 2555 ppm (the map 41 % below the empty one);
 //   relative RMSE inside the hull: time-averaged 1.18, final 1.68 (the issue asks 0.6 / 0.5:
 //   not met; README "The real recording").
-constexpr double kHoldoutMapOverEmptyMax = 0.7;    // the issue: at least 30 % below the empty map
-constexpr double kDSettleBand = 0.25;              // the paper's run: measured 0.21 (the issue asks 0.15: not met by it)
+constexpr double kHoldoutMapOverEmptyMax = 0.7;  // the issue: at least 30 % below the empty map
+constexpr double kDSettleBand = 0.25;            // the paper's run: measured 0.21 (the issue asks 0.15: not met by it)
 // One run of co2_lab.json (with overrides): D-hat and its std at the end, how far D-hat strays
 // from its final value over the last third, the hull relative RMSE and the held-out RMSEs.
 struct LabRun {
@@ -118,10 +121,12 @@ LabRun RunLab(const std::vector<std::string>& overrides) {
   out.map = h.Rmse(h.se_map);
   out.spline = h.Rmse(h.se_spline);
   out.empty = h.Rmse(h.se_empty);
-  for (size_t k = 2 * d.size() / 3; k < d.size(); ++k) out.settle = std::max(out.settle, std::abs(d[k] - out.D) / out.D);
-  std::printf("[ figures  ] D-hat %.5f +- %.5f (last third within %.0f %%); hull rel RMSE mean %.2f final %.2f; held-out RMSE "
-              "map %.0f, spline %.0f, empty %.0f ppm\n",
-              out.D, out.sd, 100 * out.settle, out.mean_rel, out.final_rel, out.map, out.spline, out.empty);
+  for (size_t k = 2 * d.size() / 3; k < d.size(); ++k)
+    out.settle = std::max(out.settle, std::abs(d[k] - out.D) / out.D);
+  std::printf(
+      "[ figures  ] D-hat %.5f +- %.5f (last third within %.0f %%); hull rel RMSE mean %.2f final %.2f; held-out RMSE "
+      "map %.0f, spline %.0f, empty %.0f ppm\n",
+      out.D, out.sd, 100 * out.settle, out.mean_rel, out.final_rel, out.map, out.spline, out.empty);
   return out;
 }
 
@@ -205,7 +210,8 @@ class SyntheticRecording : public ::testing::Test {
     g << "time_s,sensor_id,x_m,y_m,value_ppm\n";
     for (int k = 0; k <= 20; ++k)
       for (int s = 0; s < 8; ++s)
-        g << k * 1.0 << ',' << s << ',' << std::cos(s * M_PI / 4) << ',' << std::sin(s * M_PI / 4) << ',' << 400 + 100 * s + k << '\n';
+        g << k * 1.0 << ',' << s << ',' << std::cos(s * M_PI / 4) << ',' << std::sin(s * M_PI / 4) << ','
+          << 400 + 100 * s + k << '\n';
     std::ofstream b(dir_ + "/base.csv");
     b << "sensor_id,baseline_ppm\n";
     for (int s = 0; s < 8; ++s) b << s << ",400\n";

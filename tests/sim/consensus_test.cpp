@@ -9,13 +9,15 @@ namespace {
 using namespace coplan::testing;
 
 constexpr double kD = 0.004;
-constexpr double kDTol = 0.10;              // the estimation-core tolerance on D (noisy default)
-constexpr double kDisagreementPpm = 20.0;   // stated bound: below one reading's noise sigma
-constexpr double kEqualRel = 1e-6;          // complete graph against the central filter
+constexpr double kDTol = 0.10;             // the estimation-core tolerance on D (noisy default)
+constexpr double kDisagreementPpm = 20.0;  // stated bound: below one reading's noise sigma
+constexpr double kEqualRel = 1e-6;         // complete graph against the central filter
 
 std::string RunSim(const std::string& name, const std::string& sets) {
   const std::string out = ::testing::TempDir() + "/coplan_consensus_" + name;
-  EXPECT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + "default.json --out " + out + " " + sets), 0);
+  EXPECT_EQ(
+      Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + "default.json --out " + out + " " + sets),
+      0);
   return out;
 }
 
@@ -26,8 +28,8 @@ TEST(Consensus, RingOfFourWithThreeIterationsIdentifiesDAndSharesAgree) {
   const double d = s["theta"]["lap"]["estimate"];
   EXPECT_LE(std::abs(d - kD) / kD, kDTol) << d;
   const double dis = s["consensus_max_disagreement_z"];
-  std::cout << "[ figures  ] ring L=3: D-hat " << d << ", final_rel " << s["rmse"]["final_rel"] << ", largest disagreement "
-            << dis << " ppm\n";
+  std::cout << "[ figures  ] ring L=3: D-hat " << d << ", final_rel " << s["rmse"]["final_rel"]
+            << ", largest disagreement " << dis << " ppm\n";
   EXPECT_LT(dis, kDisagreementPpm);
   EXPECT_GT(dis, 0.0) << "a ring with three iterations does not average exactly";
   EXPECT_LE(s["rmse"]["final_rel"].get<double>(), 0.5);
@@ -35,7 +37,8 @@ TEST(Consensus, RingOfFourWithThreeIterationsIdentifiesDAndSharesAgree) {
 
 TEST(Consensus, CompleteGraphEqualsTheCentralFilter) {
   const std::string c = RunSim("central", "");
-  const std::string a = RunSim("all1", "--set fusion.mode=consensus --set fusion.graph=all --set fusion.consensus_iterations=1");
+  const std::string a =
+      RunSim("all1", "--set fusion.mode=consensus --set fusion.graph=all --set fusion.consensus_iterations=1");
   const double dc = Summary(c)["theta"]["lap"]["estimate"], da = Summary(a)["theta"]["lap"]["estimate"];
   EXPECT_NEAR(da, dc, kEqualRel * dc);
   const auto x = ReadCsv(c + "/trace.csv"), y = ReadCsv(a + "/trace.csv");

@@ -2,9 +2,9 @@
 // default planner (planner.law = auto -> info): D within kDTol of the truth and each advection
 // component within kVTol of |v| on every seed; the map of an excess field never below ambient;
 // the ensemble's std reported; map.nc carries z_std.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "../run_test_util.hpp"
 

@@ -1,9 +1,9 @@
 // The sensor-grid path end to end on ../shared/data/example_grid.csv (synthetic: an analytic
 // advection-diffusion puff, D = 0.003 m^2/s, v = (0.002, -0.001) m/s, noise 12 ppm).
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <fstream>
+
+#include <gtest/gtest.h>
 
 #include "coplan/closed_loop.hpp"
 #include "coplan/scenario.hpp"
@@ -78,15 +78,18 @@ TEST(SensorGrid, BadRecordingsNameFileAndLine) {
   };
   expect("time,sensor_id,x_m,y_m,value_ppm\n", "missing column 'time_s'");
   // Found by fuzz_sensor_grid: a repeated header column made the cell check index past the row.
-  expect("time_s,sensor_id,x_m,y_m,value_ppm,x_m\n0,0,0,0,1,0\n", "bad_grid.csv:1: column 'x_m' appears twice in the header");
+  expect("time_s,sensor_id,x_m,y_m,value_ppm,x_m\n0,0,0,0,1,0\n",
+         "bad_grid.csv:1: column 'x_m' appears twice in the header");
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,1,0,abc\n", "bad_grid.csv:3: column value_ppm");
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n1,0,0,0,1\n0,1,1,0,1\n", "bad_grid.csv:3: time_s goes backwards");
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,1,0,1\n1,0,0,0,1\n", "lacks sensor 1");
   // The hardening issue's cases: a decimal comma, values beyond any sensor, coincident sensors.
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,563,5\n", "bad_grid.csv:2: expected 5 cells");
   expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1e200\n", "bad_grid.csv:2: value_ppm 1e200");
-  expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,0,0,1\n0,2,1,1,1\n", "sensors 0 and 1 are at the same position");
-  expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,1,0,1\n0,2,2,0,1\n1,0,0,0,1\n1,1,1,0,1\n1,2,2,0,1\n", "collinear");
+  expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,0,0,1\n0,2,1,1,1\n",
+         "sensors 0 and 1 are at the same position");
+  expect("time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,1\n0,1,1,0,1\n0,2,2,0,1\n1,0,0,0,1\n1,1,1,0,1\n1,2,2,0,1\n",
+         "collinear");
 }
 
 TEST(SensorGrid, ByteOrderMarkIsReadAndDuplicateBaselinesAreRefused) {
@@ -106,7 +109,8 @@ TEST(SensorGrid, ByteOrderMarkIsReadAndDuplicateBaselinesAreRefused) {
     LoadSensorGrid(cfg);
     FAIL() << "a duplicate baseline was accepted";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("bom_base.csv:4: sensor 1 has a baseline already"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bom_base.csv:4: sensor 1 has a baseline already"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -3,26 +3,26 @@
 // namespace), forwards Ethernet frames between them like a learning bridge, and applies a fixed
 // delay and a Bernoulli loss to the ports given --impair. Runs until SIGINT/SIGTERM, then writes
 // the per-port frame and drop counts as JSON.
-#include <CLI/CLI.hpp>
-#include <arpa/inet.h>
-#include <linux/if_packet.h>
-#include <net/ethernet.h>
-#include <net/if.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iostream>
-#include <nlohmann/json.hpp>
+#include <poll.h>
+#include <signal.h>
+#include <unistd.h>
 
-#include "coplan/process.hpp"
+#include <CLI/CLI.hpp>
+#include <arpa/inet.h>
+#include <linux/if_packet.h>
+#include <net/ethernet.h>
+#include <net/if.h>
+#include <nlohmann/json.hpp>
+#include <sys/socket.h>
+
 #include "coplan/netsim_core.hpp"
+#include "coplan/process.hpp"
 
 namespace {
 
@@ -36,7 +36,8 @@ struct Args {
 };
 
 // "NAME=DELAY_MS/LOSS": both directions of that port's link.
-void ParseImpair(const std::string& s, const std::vector<std::string>& ports, std::vector<coplan::netsim::Impairment>* out) {
+void ParseImpair(const std::string& s, const std::vector<std::string>& ports,
+                 std::vector<coplan::netsim::Impairment>* out) {
   const size_t eq = s.find('='), slash = s.find('/');
   if (eq == std::string::npos || slash == std::string::npos || slash < eq)
     throw coplan::InputError("--impair " + s + ": expected NAME=DELAY_MS/LOSS, e.g. p3=10/0.05");
@@ -53,7 +54,8 @@ void ParseImpair(const std::string& s, const std::vector<std::string>& ports, st
   } catch (const std::exception&) {
     throw coplan::InputError("--impair " + s + ": DELAY_MS and LOSS must be numbers");
   }
-  if (!(delay_ms >= 0 && delay_ms <= 10000)) throw coplan::InputError("--impair " + s + ": DELAY_MS must be in [0, 10000]");
+  if (!(delay_ms >= 0 && delay_ms <= 10000))
+    throw coplan::InputError("--impair " + s + ": DELAY_MS must be in [0, 10000]");
   if (!(loss >= 0 && loss < 1)) throw coplan::InputError("--impair " + s + ": LOSS must be in [0, 1)");
   (*out)[i] = {delay_ms / 1e3, delay_ms / 1e3, loss, loss};
 }
@@ -134,7 +136,10 @@ int Run(const Args& a) {
   nlohmann::ordered_json j = {{"send_errors", send_errors}, {"ports", nlohmann::ordered_json::object()}};
   for (size_t p = 0; p < a.ports.size(); ++p) {
     const auto& s = sw.Stats()[p];
-    j["ports"][a.ports[p]] = {{"rx_frames", s.rx_frames}, {"rx_dropped", s.rx_dropped}, {"tx_frames", s.tx_frames}, {"tx_dropped", s.tx_dropped}};
+    j["ports"][a.ports[p]] = {{"rx_frames", s.rx_frames},
+                              {"rx_dropped", s.rx_dropped},
+                              {"tx_frames", s.tx_frames},
+                              {"tx_dropped", s.tx_dropped}};
   }
   *os << j.dump() << "\n";
   for (auto& p : fds) close(p.fd);
@@ -147,7 +152,8 @@ int main(int argc, char** argv) {
   CLI::App app{"User-space Ethernet switch with per-port delay and loss, for multi-host rehearsals", "coplan-netsim"};
   Args a;
   app.add_option("--port", a.ports, "interface to switch (repeatable, at least two)")->required();
-  app.add_option("--impair", a.impair, "NAME=DELAY_MS/LOSS: delay and loss on both directions of that port's link (repeatable)");
+  app.add_option("--impair", a.impair,
+                 "NAME=DELAY_MS/LOSS: delay and loss on both directions of that port's link (repeatable)");
   app.add_option("--seed", a.seed, "seed of the loss draws")->capture_default_str();
   app.add_option("--stats", a.stats, "write the per-port counts (JSON) here on exit; default stdout");
   app.add_option("--ready-file", a.ready, "written once every port is bound");

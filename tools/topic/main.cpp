@@ -1,7 +1,7 @@
 // coplan-topic: inspect and poke coplan topics, like `ros2 topic`.
-#include "topic_tool.hpp"
-
 #include <CLI/CLI.hpp>
+
+#include "topic_tool.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Inspect coplan DDS topics", "coplan-topic"};
@@ -12,19 +12,25 @@ int main(int argc, char** argv) {
   echo->add_option("--count", a.count, "stop after N samples")->check(CLI::NonNegativeNumber);
   echo->add_option("--timeout", a.timeout_s, "give up after S seconds (exit 1)")->check(CLI::NonNegativeNumber);
   coplan::AddTransportOptions(*echo, &a.transport);
-  echo->add_option("--identity", a.transport.identity, "with --security: the identity to use (default coplan-topic, the operator: reads every topic, writes none)");
+  echo->add_option(
+      "--identity", a.transport.identity,
+      "with --security: the identity to use (default coplan-topic, the operator: reads every topic, writes none)");
   auto* pub = app.add_subcommand("pub", "publish one sample given as JSON");
   pub->add_option("topic", a.topic, "topic")->required();
   pub->add_option("json", a.json, "sample as a JSON object (fields as in the IDL)")->required();
   pub->add_option("--wait-readers", a.wait_readers, "matched readers to wait for")->check(CLI::NonNegativeNumber);
   pub->add_option("--timeout", a.timeout_s, "seconds to wait for readers (default 10)")->check(CLI::NonNegativeNumber);
   coplan::AddTransportOptions(*pub, &a.transport);
-  pub->add_option("--identity", a.transport.identity, "with --security: the identity to use (default coplan-topic, the operator: reads every topic, writes none)");
+  pub->add_option(
+      "--identity", a.transport.identity,
+      "with --security: the identity to use (default coplan-topic, the operator: reads every topic, writes none)");
   auto* list = app.add_subcommand("list", "list topics discovered on the domain");
   list->add_option("--duration", a.duration_s, "listen for S seconds")->check(CLI::NonNegativeNumber);
   list->add_option("--expect", a.expect, "stop as soon as N topics are known")->check(CLI::NonNegativeNumber);
   coplan::AddTransportOptions(*list, &a.transport);
-  list->add_option("--identity", a.transport.identity, "with --security: the identity to use (default coplan-topic, the operator: reads every topic, writes none)");
+  list->add_option(
+      "--identity", a.transport.identity,
+      "with --security: the identity to use (default coplan-topic, the operator: reads every topic, writes none)");
   return coplan::RunMain(app, argc, argv, [&] {
     if (echo->parsed()) return coplan::TopicEcho(a);
     if (pub->parsed()) return coplan::TopicPub(a);

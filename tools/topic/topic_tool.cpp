@@ -18,7 +18,8 @@ wire::TopicKind Kind(const std::string& t) {
   wire::TopicKind k;
   if (!wire::ParseTopic(t, &k)) {
     std::string known;
-    for (int i = 0; i < wire::kTopicKinds; ++i) known += std::string(i ? ", " : "") + wire::TopicName(static_cast<wire::TopicKind>(i));
+    for (int i = 0; i < wire::kTopicKinds; ++i)
+      known += std::string(i ? ", " : "") + wire::TopicName(static_cast<wire::TopicKind>(i));
     throw InputError("unknown topic '" + t + "' (known: " + known + ")");
   }
   return k;
@@ -30,14 +31,19 @@ wire::TopicKind Kind(const std::string& t) {
 template <class T>
 std::vector<std::string> ReadPartitions() {
   if (wire::Traits<T>::kind == wire::TopicKind::kWaypoint) return AllFormationPartitions();
-  if (std::is_same_v<T, wire::SensorReading> || std::is_same_v<T, wire::Pose> || std::is_same_v<T, wire::MotionGoal>) return ListedAgentPartitions();
+  if (std::is_same_v<T, wire::SensorReading> || std::is_same_v<T, wire::Pose> || std::is_same_v<T, wire::MotionGoal>)
+    return ListedAgentPartitions();
   return {};
 }
 template <class T>
-std::vector<std::string> WritePartitions(const T&) { return {}; }
+std::vector<std::string> WritePartitions(const T&) {
+  return {};
+}
 template <class T>
 std::vector<std::string> RobotPartition(const T& s) {
-  if (s.agent_id < 0) throw InputError(std::string(wire::Traits<T>::topic) + " agent_id " + std::to_string(s.agent_id) + ": not an agent id (>= 0)");
+  if (s.agent_id < 0)
+    throw InputError(std::string(wire::Traits<T>::topic) + " agent_id " + std::to_string(s.agent_id) +
+                     ": not an agent id (>= 0)");
   return {AgentPartition(s.agent_id)};
 }
 std::vector<std::string> WritePartitions(const wire::SensorReading& s) { return RobotPartition(s); }
@@ -45,7 +51,8 @@ std::vector<std::string> WritePartitions(const wire::Pose& s) { return RobotPart
 std::vector<std::string> WritePartitions(const wire::MotionGoal& s) { return RobotPartition(s); }
 std::vector<std::string> WritePartitions(const wire::Waypoint& w) {
   if (w.formation_id < 0 || w.formation_id >= kMaxFormations)
-    throw InputError("Waypoint formation_id " + std::to_string(w.formation_id) + ": not in 0.." + std::to_string(kMaxFormations - 1));
+    throw InputError("Waypoint formation_id " + std::to_string(w.formation_id) + ": not in 0.." +
+                     std::to_string(kMaxFormations - 1));
   return {FormationPartition(w.formation_id)};
 }
 

@@ -16,7 +16,8 @@ uint16_t Crc16(const uint8_t* p, size_t n) {
   uint16_t crc = 0xFFFF;
   for (size_t i = 0; i < n; ++i) {
     crc ^= p[i];
-    for (int b = 0; b < 8; ++b) crc = (crc & 1) ? static_cast<uint16_t>((crc >> 1) ^ 0xA001) : static_cast<uint16_t>(crc >> 1);
+    for (int b = 0; b < 8; ++b)
+      crc = (crc & 1) ? static_cast<uint16_t>((crc >> 1) ^ 0xA001) : static_cast<uint16_t>(crc >> 1);
   }
   return crc;
 }
@@ -28,7 +29,8 @@ std::array<uint8_t, 7> ReadCo2Request(uint8_t address) {
 }
 
 std::array<uint8_t, kReplySize> ReadCo2Reply(uint16_t ppm, uint8_t address) {
-  std::array<uint8_t, kReplySize> f = {address, kReadRam, 0x02, static_cast<uint8_t>(ppm >> 8), static_cast<uint8_t>(ppm & 0xFF), 0, 0};
+  std::array<uint8_t, kReplySize> f = {
+      address, kReadRam, 0x02, static_cast<uint8_t>(ppm >> 8), static_cast<uint8_t>(ppm & 0xFF), 0, 0};
   AppendCrc(&f);
   return f;
 }

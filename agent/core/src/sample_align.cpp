@@ -19,8 +19,10 @@ const char* VerdictName(SampleVerdict v) {
 }
 
 SampleAligner::SampleAligner(double max_age_s, double keep_s) : max_age_s_(max_age_s), keep_s_(keep_s) {
-  if (!(max_age_s > 0) || !std::isfinite(max_age_s)) throw std::invalid_argument("sample aligner: max_age_s must be finite and > 0");
-  if (!(keep_s >= max_age_s) || !std::isfinite(keep_s)) throw std::invalid_argument("sample aligner: keep_s must be finite and >= max_age_s");
+  if (!(max_age_s > 0) || !std::isfinite(max_age_s))
+    throw std::invalid_argument("sample aligner: max_age_s must be finite and > 0");
+  if (!(keep_s >= max_age_s) || !std::isfinite(keep_s))
+    throw std::invalid_argument("sample aligner: keep_s must be finite and >= max_age_s");
 }
 
 template <class T>

@@ -6,7 +6,8 @@
 namespace coplan {
 
 uint64_t AgentSeed(uint64_t seed, int formation, int agent) {
-  uint64_t z = seed + 0x9E3779B97F4A7C15ull * (1 + static_cast<uint64_t>(formation) * 1000003ull + static_cast<uint64_t>(agent));
+  uint64_t z =
+      seed + 0x9E3779B97F4A7C15ull * (1 + static_cast<uint64_t>(formation) * 1000003ull + static_cast<uint64_t>(agent));
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);

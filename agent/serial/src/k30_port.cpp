@@ -1,18 +1,18 @@
 #include "coplan/k30_port.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <fcntl.h>
 #include <poll.h>
 #include <termios.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <cstring>
-
 #include "coplan/process.hpp"
 
 namespace coplan {
 
-K30Port::K30Port(std::string device, std::chrono::milliseconds timeout) : device_(std::move(device)), timeout_(timeout) {
+K30Port::K30Port(std::string device, std::chrono::milliseconds timeout)
+    : device_(std::move(device)), timeout_(timeout) {
   std::string why;
   if (!Open(&why)) throw InputError("agent.k30.device " + device_ + ": " + why);
 }
@@ -31,7 +31,7 @@ bool K30Port::Open(std::string* why) {
     Close();
     return false;
   }
-  ::cfmakeraw(&t);  // 8 data bits, no parity, no echo, no line editing
+  ::cfmakeraw(&t);                              // 8 data bits, no parity, no echo, no line editing
   t.c_cflag &= ~static_cast<tcflag_t>(CSTOPB);  // one stop bit
   t.c_cflag |= CLOCAL | CREAD;
   ::cfsetispeed(&t, B9600);
@@ -68,7 +68,8 @@ bool K30Port::Read(uint16_t* ppm) {
   }
   const auto deadline = std::chrono::steady_clock::now() + timeout_;
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     pollfd p{fd_, POLLIN, 0};
     const int ready = left.count() > 0 ? ::poll(&p, 1, static_cast<int>(left.count())) : 0;
     if (ready < 0 && errno == EINTR) continue;
@@ -93,8 +94,9 @@ bool K30Port::Read(uint16_t* ppm) {
 }
 
 std::string K30Port::Describe(const Counts& c) {
-  return "K30 readings " + std::to_string(c.readings) + ", timeouts " + std::to_string(c.timeouts) + ", CRC errors " + std::to_string(c.crc_errors) +
-         ", disconnects " + std::to_string(c.disconnects) + ", reopen failures " + std::to_string(c.reopen_failures);
+  return "K30 readings " + std::to_string(c.readings) + ", timeouts " + std::to_string(c.timeouts) + ", CRC errors " +
+         std::to_string(c.crc_errors) + ", disconnects " + std::to_string(c.disconnects) + ", reopen failures " +
+         std::to_string(c.reopen_failures);
 }
 
 const K30Port::Counts& K30Port::counts() const {

@@ -1,25 +1,24 @@
 #include "coplan/netcdf_field.hpp"
 
-#include <ncDim.h>
-#include <ncFile.h>
-#include <ncVar.h>
-#include <netcdf.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <vector>
 #include <iomanip>
+#include <ncDim.h>
+#include <ncFile.h>
+#include <ncVar.h>
+#include <netcdf.h>
 #include <sstream>
+#include <vector>
 
 namespace coplan {
 namespace {
 
-constexpr double kMaxValues = 1 << 27;    // values of z read into memory (1 GiB of doubles)
-constexpr double kMaxAbsValue = 1e12;     // a field value beyond this is no concentration
-constexpr double kMinSpacingM = 1e-6;     // grid spacing bounds, m
-constexpr double kMaxExtentM = 10000;     // the scenario's largest domain side (kMaxDomainM)
+constexpr double kMaxValues = 1 << 27;  // values of z read into memory (1 GiB of doubles)
+constexpr double kMaxAbsValue = 1e12;   // a field value beyond this is no concentration
+constexpr double kMinSpacingM = 1e-6;   // grid spacing bounds, m
+constexpr double kMaxExtentM = 10000;   // the scenario's largest domain side (kMaxDomainM)
 
 std::string num(double v) {
   std::ostringstream os;
@@ -40,7 +39,9 @@ double DeclaredDataBytes(int ncid) {
     if (nc_inq_varndims(ncid, v, &ndims) != NC_NOERR || nc_inq_vartype(ncid, v, &type) != NC_NOERR) return 0;
     std::vector<int> dims(static_cast<size_t>(std::max(ndims, 0)));
     size_t type_size = 0;
-    if ((ndims > 0 && nc_inq_vardimid(ncid, v, dims.data()) != NC_NOERR) || nc_inq_type(ncid, type, nullptr, &type_size) != NC_NOERR) return 0;
+    if ((ndims > 0 && nc_inq_vardimid(ncid, v, dims.data()) != NC_NOERR) ||
+        nc_inq_type(ncid, type, nullptr, &type_size) != NC_NOERR)
+      return 0;
     double n = static_cast<double>(type_size);
     for (int d : dims) {
       size_t len = 0;
@@ -97,8 +98,8 @@ class ClassicHeader {
   uint64_t Count(double min_bytes) {
     const uint64_t n = Int(wide_ ? 8 : 4);
     if (static_cast<double>(n) * min_bytes > file_size_ - static_cast<double>(at_))
-      throw std::string("the header declares " + std::to_string(n) + " items at byte " + std::to_string(at_) + " of a " +
-                        std::to_string(static_cast<long long>(file_size_)) + "-byte file");
+      throw std::string("the header declares " + std::to_string(n) + " items at byte " + std::to_string(at_) +
+                        " of a " + std::to_string(static_cast<long long>(file_size_)) + "-byte file");
     return n;
   }
   void Skip(uint64_t n) {
@@ -109,11 +110,23 @@ class ClassicHeader {
   void Name() { Skip(Count(1)); }
   size_t TypeSize(uint32_t type) {
     switch (type) {
-      case 1: case 2: case 7: return 1;
-      case 3: case 8: return 2;
-      case 4: case 5: case 9: return 4;
-      case 6: case 10: case 11: return 8;
-      default: throw std::string("unknown type " + std::to_string(type) + " at byte " + std::to_string(at_));
+      case 1:
+      case 2:
+      case 7:
+        return 1;
+      case 3:
+      case 8:
+        return 2;
+      case 4:
+      case 5:
+      case 9:
+        return 4;
+      case 6:
+      case 10:
+      case 11:
+        return 8;
+      default:
+        throw std::string("unknown type " + std::to_string(type) + " at byte " + std::to_string(at_));
     }
   }
   void List(uint32_t want) {
@@ -122,7 +135,8 @@ class ClassicHeader {
       Int(wide_ ? 8 : 4);  // ABSENT: zero count
       return;
     }
-    if (tag != want) throw std::string("unexpected list tag " + std::to_string(tag) + " at byte " + std::to_string(at_ - 4));
+    if (tag != want)
+      throw std::string("unexpected list tag " + std::to_string(tag) + " at byte " + std::to_string(at_ - 4));
     const uint64_t n = Count(8);
     for (uint64_t i = 0; i < n; ++i) {
       Name();
@@ -136,8 +150,8 @@ class ClassicHeader {
         for (uint64_t d = 0; d < ndims; ++d) Int(wide_ ? 8 : 4);
         List(kAttribute);
         TypeSize(static_cast<uint32_t>(Int(4)));
-        Int(wide_ ? 8 : 4);                          // vsize
-        Int(wide_ || b_[3] == 2 ? 8 : 4);            // begin
+        Int(wide_ ? 8 : 4);                // vsize
+        Int(wide_ || b_[3] == 2 ? 8 : 4);  // begin
       }
     }
   }
@@ -168,8 +182,8 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
       const double have = static_cast<double>(std::filesystem::file_size(path, ec));
       const double declared = DeclaredDataBytes(f.getId());
       if (!ec && have < declared)
-        throw ConfigError(path + ": truncated: its header declares " + num(declared) + " bytes of variable data, the file has " +
-                          num(have) + " bytes in all");
+        throw ConfigError(path + ": truncated: its header declares " + num(declared) +
+                          " bytes of variable data, the file has " + num(have) + " bytes in all");
     }
     auto var = [&](const std::string& name) {
       nc::NcVar v = f.getVar(name);
@@ -179,7 +193,8 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
     auto coord = [&](const std::string& name) {
       nc::NcVar v = var(name);
       if (v.getDimCount() != 1) throw bad(name, "must be one-dimensional");
-      if (static_cast<double>(v.getDim(0).getSize()) > kMaxValues) throw bad(name, "declares more values than can be read");
+      if (static_cast<double>(v.getDim(0).getSize()) > kMaxValues)
+        throw bad(name, "declares more values than can be read");
       std::vector<double> c(v.getDim(0).getSize());
       v.getVar(c.data());
       return c;
@@ -192,9 +207,11 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
       const double h = c[1] - c[0];
       if (!(h > 0)) throw bad(name, "must increase");
       if (h < kMinSpacingM || h * static_cast<double>(c.size() - 1) > kMaxExtentM)
-        throw bad(name, "spacing " + std::to_string(h) + " m: the grid must have a spacing of at least 1 um and span at most 10 km");
+        throw bad(name, "spacing " + std::to_string(h) +
+                            " m: the grid must have a spacing of at least 1 um and span at most 10 km");
       for (size_t i = 1; i < c.size(); ++i)
-        if (std::abs((c[i] - c[i - 1]) - h) > 1e-6 * std::abs(h)) throw bad(name, "spacing is not uniform at index " + std::to_string(i));
+        if (std::abs((c[i] - c[i - 1]) - h) > 1e-6 * std::abs(h))
+          throw bad(name, "spacing is not uniform at index " + std::to_string(i));
       return h;
     };
     GriddedFieldOptions o;
@@ -209,11 +226,13 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
     nc::NcVar z = var(cfg.variable());
     if (z.getDimCount() != 3 || z.getDim(0).getSize() != t.size() || z.getDim(1).getSize() != y.size() ||
         z.getDim(2).getSize() != x.size())
-      throw bad(cfg.variable(), "must have dimensions (" + cfg.time_variable() + ", " + cfg.y_variable() + ", " + cfg.x_variable() + ")");
+      throw bad(cfg.variable(), "must have dimensions (" + cfg.time_variable() + ", " + cfg.y_variable() + ", " +
+                                    cfg.x_variable() + ")");
     const size_t n = x.size() * y.size();
     if (static_cast<double>(n) * static_cast<double>(t.size()) > kMaxValues)
-      throw bad(cfg.variable(), std::to_string(t.size()) + " x " + std::to_string(y.size()) + " x " + std::to_string(x.size()) +
-                                    " values: more than the " + std::to_string(static_cast<long long>(kMaxValues)) + " a truth may hold");
+      throw bad(cfg.variable(), std::to_string(t.size()) + " x " + std::to_string(y.size()) + " x " +
+                                    std::to_string(x.size()) + " values: more than the " +
+                                    std::to_string(static_cast<long long>(kMaxValues)) + " a truth may hold");
     // Values never written read as the fill value (the attribute's, else netCDF's default for
     // the type): missing data, not a field.
     std::vector<double> fills = {z.getType() == nc::ncFloat ? static_cast<double>(NC_FILL_FLOAT) : NC_FILL_DOUBLE};

@@ -1,13 +1,5 @@
 #include "coplan/scenario.hpp"
 
-#include "coplan/consensus_fusion.hpp"
-#include "coplan/netcdf_field.hpp"
-#include "coplan/sensor_grid_csv.hpp"
-
-#include <google/protobuf/descriptor.h>
-#include <google/protobuf/util/json_util.h>
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -17,6 +9,14 @@
 #include <limits>
 #include <set>
 #include <sstream>
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/util/json_util.h>
+#include <nlohmann/json.hpp>
+
+#include "coplan/consensus_fusion.hpp"
+#include "coplan/netcdf_field.hpp"
+#include "coplan/sensor_grid_csv.hpp"
 
 namespace coplan {
 namespace pb = google::protobuf;
@@ -42,7 +42,8 @@ void ForEachNumber(const pb::Message& m, const std::string& prefix,
   for (int i = 0; i < d->field_count(); ++i) {
     const pb::FieldDescriptor* f = d->field(i);
     const std::string key = prefix + f->name();
-    const bool fp = f->cpp_type() == pb::FieldDescriptor::CPPTYPE_DOUBLE || f->cpp_type() == pb::FieldDescriptor::CPPTYPE_FLOAT;
+    const bool fp =
+        f->cpp_type() == pb::FieldDescriptor::CPPTYPE_DOUBLE || f->cpp_type() == pb::FieldDescriptor::CPPTYPE_FLOAT;
     const bool msg = f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE;
     if (!fp && !msg) continue;
     auto value = [&](int k) {
@@ -103,7 +104,8 @@ Range ParseRange(const pb::FieldDescriptor* f, const std::string& spec) {
     r.lo_open = true;
   } else {
     const size_t comma = spec.find(',');
-    if (spec.size() < 5 || comma == std::string::npos || (spec.front() != '[' && spec.front() != '(') || (spec.back() != ']' && spec.back() != ')'))
+    if (spec.size() < 5 || comma == std::string::npos || (spec.front() != '[' && spec.front() != '(') ||
+        (spec.back() != ']' && spec.back() != ')'))
       throw std::logic_error("scenario.proto: " + f->full_name() + ": (range) \"" + spec + "\" is not a range");
     r.lo_open = spec.front() == '(';
     r.hi_open = spec.back() == ')';
@@ -163,15 +165,21 @@ void SetScalar(pb::Message* m, const pb::FieldDescriptor* f, const std::string& 
   };
   switch (f->cpp_type()) {
     case pb::FieldDescriptor::CPPTYPE_DOUBLE:
-      each([&](const std::string& s, int a) { a < 0 ? r->SetDouble(m, f, ParseDouble(key, s)) : r->AddDouble(m, f, ParseDouble(key, s)); });
+      each([&](const std::string& s, int a) {
+        a < 0 ? r->SetDouble(m, f, ParseDouble(key, s)) : r->AddDouble(m, f, ParseDouble(key, s));
+      });
       break;
     case pb::FieldDescriptor::CPPTYPE_FLOAT:
-      each([&](const std::string& s, int a) { a < 0 ? r->SetFloat(m, f, static_cast<float>(ParseDouble(key, s))) : r->AddFloat(m, f, static_cast<float>(ParseDouble(key, s))); });
+      each([&](const std::string& s, int a) {
+        a < 0 ? r->SetFloat(m, f, static_cast<float>(ParseDouble(key, s)))
+              : r->AddFloat(m, f, static_cast<float>(ParseDouble(key, s)));
+      });
       break;
     case pb::FieldDescriptor::CPPTYPE_INT32: {
       each([&](const std::string& s, int a) {
         const long long x = ParseInt(key, s);
-        if (x < std::numeric_limits<int32_t>::min() || x > std::numeric_limits<int32_t>::max()) Fail(key, "out of range for int32");
+        if (x < std::numeric_limits<int32_t>::min() || x > std::numeric_limits<int32_t>::max())
+          Fail(key, "out of range for int32");
         a < 0 ? r->SetInt32(m, f, static_cast<int32_t>(x)) : r->AddInt32(m, f, static_cast<int32_t>(x));
       });
       break;
@@ -238,7 +246,8 @@ nlohmann::json RequireStrictJson(const std::string& json, const std::string& ori
 namespace {
 // A boolean key must hold a JSON true or false, as --set requires: the protobuf parser also takes
 // the strings "yes", "no", "1", "t"... and reads "yes" as true (a quoted value is a mistake here).
-void RequireJsonBooleans(const nlohmann::json& v, const pb::Descriptor* d, const std::string& prefix, const std::string& origin) {
+void RequireJsonBooleans(const nlohmann::json& v, const pb::Descriptor* d, const std::string& prefix,
+                         const std::string& origin) {
   if (!v.is_object()) return;  // the protobuf parser names any other mismatch
   for (const auto& [key, value] : v.items()) {
     const pb::FieldDescriptor* f = d->FindFieldByName(key);
@@ -246,8 +255,10 @@ void RequireJsonBooleans(const nlohmann::json& v, const pb::Descriptor* d, const
     if (f == nullptr) continue;  // unknown: refused by the protobuf parser, with its name
     const std::string name = prefix + f->name();
     if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_BOOL) {
-      const bool ok = f->is_repeated() ? value.is_array() && std::all_of(value.begin(), value.end(), [](const nlohmann::json& x) { return x.is_boolean(); })
-                                       : value.is_boolean();
+      const bool ok = f->is_repeated()
+                          ? value.is_array() && std::all_of(value.begin(), value.end(),
+                                                            [](const nlohmann::json& x) { return x.is_boolean(); })
+                          : value.is_boolean();
       if (!ok) throw ConfigError(origin + ": " + name + ": expected true or false, got " + value.dump());
     } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
       if (f->is_repeated() && value.is_array()) {
@@ -300,7 +311,8 @@ void ApplyOverride(config::Scenario* s, const std::string& assignment) {
         if (i + 1 >= parts.size()) Fail(key, "needs an index");
         const long long idx = ParseInt(key, parts[i + 1]);
         const int size = r->FieldSize(*m, f);
-        if (idx < 0 || idx > size) Fail(key, "index " + parts[i + 1] + " out of range (have " + std::to_string(size) + ")");
+        if (idx < 0 || idx > size)
+          Fail(key, "index " + parts[i + 1] + " out of range (have " + std::to_string(size) + ")");
         m = idx == size ? r->AddMessage(m, f) : r->MutableRepeatedMessage(m, f, static_cast<int>(idx));
         ++i;
         if (i + 1 == parts.size()) Fail(key, "is a section, not a value");
@@ -408,9 +420,9 @@ void ValidateScenario(const config::Scenario& s) {
     if (!(n <= PdeFieldOptions::kMaxSubsteps)) {
       std::ostringstream m;
       m << std::setprecision(3) << "the simulated truth needs " << n << " explicit sub-steps per step, more than "
-        << PdeFieldOptions::kMaxSubsteps << " (D " << f.diffusivity_m2_s() << " m2/s, |v| " << std::hypot(f.vx_m_s(), f.vy_m_s())
-        << " m/s, decay " << f.decay_1_s() << " 1/s on a " << f.nx() << " x " << f.ny() << " grid, time.ts_s " << s.time().ts_s()
-        << "): lower them or coarsen field.nx/ny";
+        << PdeFieldOptions::kMaxSubsteps << " (D " << f.diffusivity_m2_s() << " m2/s, |v| "
+        << std::hypot(f.vx_m_s(), f.vy_m_s()) << " m/s, decay " << f.decay_1_s() << " 1/s on a " << f.nx() << " x "
+        << f.ny() << " grid, time.ts_s " << s.time().ts_s() << "): lower them or coarsen field.nx/ny";
       PdeFieldOptions diffusion_only = p;  // the key named is the term that alone needs too many
       diffusion_only.vx_m_s = diffusion_only.vy_m_s = diffusion_only.decay_1_s = 0;
       PdeFieldOptions decay_only = diffusion_only;
@@ -418,7 +430,7 @@ void ValidateScenario(const config::Scenario& s) {
       decay_only.decay_1_s = p.decay_1_s;
       const char* key = diffusion_only.SubstepsNeeded() > PdeFieldOptions::kMaxSubsteps ? "field.diffusivity_m2_s"
                         : decay_only.SubstepsNeeded() > PdeFieldOptions::kMaxSubsteps   ? "field.decay_1_s"
-                                                                                         : "field.vx_m_s";
+                                                                                        : "field.vx_m_s";
       Fail(key, m.str());
     }
   }
@@ -435,10 +447,13 @@ void ValidateScenario(const config::Scenario& s) {
   }
   for (size_t i = 0; i < terms.size(); ++i)
     for (size_t j = 0; j < i; ++j)
-      if (terms[i] == terms[j]) Fail("model.terms[" + std::to_string(i) + "]", "'" + terms[i] + "' is listed twice (its coefficient would be split between the copies)");
+      if (terms[i] == terms[j])
+        Fail("model.terms[" + std::to_string(i) + "]",
+             "'" + terms[i] + "' is listed twice (its coefficient would be split between the copies)");
   for (int f = 0; f < s.formations_size(); ++f)
     if (s.formations(f).has_radius_m() && !(s.formations(f).radius_m() > 0))
-      Fail("formations[" + std::to_string(f) + "].radius_m", "must be > 0, got " + std::to_string(s.formations(f).radius_m()));
+      Fail("formations[" + std::to_string(f) + "].radius_m",
+           "must be > 0, got " + std::to_string(s.formations(f).radius_m()));
   if (s.model().prior_mean_size() && static_cast<size_t>(s.model().prior_mean_size()) != terms.size())
     Fail("model.prior_mean", "needs one value per term");
   if (s.model().prior_std_size() && static_cast<size_t>(s.model().prior_std_size()) != terms.size())
@@ -450,30 +465,38 @@ void ValidateScenario(const config::Scenario& s) {
   if (fu.consensus_iterations() < 1 || fu.consensus_iterations() > 100)
     Fail("fusion.consensus_iterations", "must be in [1, 100]");
   if (fu.mode() != "consensus" && fu.has_graph())
-    Fail("fusion.graph", "is the consensus communication graph: needs fusion.mode = consensus (central fusion has no graph)");
+    Fail("fusion.graph",
+         "is the consensus communication graph: needs fusion.mode = consensus (central fusion has no graph)");
   if (fu.smoother_lag() < 0 || fu.smoother_lag() > 100) Fail("fusion.smoother_lag", "must be in [0, 100]");
   // RLS.
   if (s.rls().warmup_steps() < 1) Fail("rls.warmup_steps", "must be >= 1");
-  if (s.rls().robust_lag_rows() < 0 || s.rls().robust_lag_rows() > 1000) Fail("rls.robust_lag_rows", "must be in [0, 1000]");
+  if (s.rls().robust_lag_rows() < 0 || s.rls().robust_lag_rows() > 1000)
+    Fail("rls.robust_lag_rows", "must be in [0, 1000]");
   if (StationaryRowsOnly(s) && !PlannerDwell(s))
     Fail("rls.stationary_rows_only", "needs planner.dwell=true (without held steps the identifier gets no rows)");
   // Agent sensor.
   const auto& ag = s.agent();
   if (ag.sensor() != "sim" && ag.sensor() != "topic" && ag.sensor() != "k30")
     Fail("agent.sensor", "unknown sensor '" + ag.sensor() + "' (known: sim, topic, k30)");
-  if (ag.sensor() == "k30" && ag.k30().device().empty()) Fail("agent.k30.device", "the K30 sensor needs its serial device (e.g. /dev/ttyUSB0)");
-  if (ag.pose() != "sim" && ag.pose() != "topic") Fail("agent.pose", "unknown pose source '" + ag.pose() + "' (known: sim, topic)");
-  if (ag.motion() != "sim" && ag.motion() != "topic") Fail("agent.motion", "unknown motion '" + ag.motion() + "' (known: sim, topic)");
+  if (ag.sensor() == "k30" && ag.k30().device().empty())
+    Fail("agent.k30.device", "the K30 sensor needs its serial device (e.g. /dev/ttyUSB0)");
+  if (ag.pose() != "sim" && ag.pose() != "topic")
+    Fail("agent.pose", "unknown pose source '" + ag.pose() + "' (known: sim, topic)");
+  if (ag.motion() != "sim" && ag.motion() != "topic")
+    Fail("agent.motion", "unknown motion '" + ag.motion() + "' (known: sim, topic)");
   if (ag.motion() == "topic" && ag.pose() != "topic")
     Fail("agent.motion", "topic needs agent.pose = topic (an agent that drives a robot must hear where it went)");
-  for (const auto& [key, v] : {std::pair<const char*, std::string>{"agent.sensor", ag.sensor()}, {"agent.pose", ag.pose()}, {"agent.motion", ag.motion()}})
+  for (const auto& [key, v] : {std::pair<const char*, std::string>{"agent.sensor", ag.sensor()},
+                               {"agent.pose", ag.pose()},
+                               {"agent.motion", ag.motion()}})
     if (v == "topic" && s.runtime().mode() != "realtime")
       Fail(key, "topic needs runtime.mode = realtime (a robot runs on the wall clock; lockstep has none)");
   // Observer.
   const auto& ob = s.observer();
   if (ob.nx() < 4 || ob.ny() < 4) Fail("observer.nx", "map grid needs >= 4 nodes per axis");
   if (ob.substeps() < 0) Fail("observer.substeps", "must be >= 0 (0 = automatic)");
-  if (ob.injection() != "taylor" && ob.injection() != "value") Fail("observer.injection", "unknown '" + ob.injection() + "' (known: taylor, value)");
+  if (ob.injection() != "taylor" && ob.injection() != "value")
+    Fail("observer.injection", "unknown '" + ob.injection() + "' (known: taylor, value)");
   // Planner.
   const auto& pl = s.planner();
   const std::string law = PlannerLaw(s);
@@ -484,10 +507,12 @@ void ValidateScenario(const config::Scenario& s) {
   if (!(pl.random_walk_turn_rad() >= 0)) Fail("planner.random_walk_turn_rad", "must be >= 0");
   // Runtime.
   const auto& rt = s.runtime();
-  if (rt.mode() != "lockstep" && rt.mode() != "realtime") Fail("runtime.mode", "unknown mode '" + rt.mode() + "' (known: lockstep, realtime)");
+  if (rt.mode() != "lockstep" && rt.mode() != "realtime")
+    Fail("runtime.mode", "unknown mode '" + rt.mode() + "' (known: lockstep, realtime)");
   if (rt.map_every() < 1) Fail("runtime.map_every", "must be >= 1");
   if (rt.rt_priority() < 0 || rt.rt_priority() > 99)
-    Fail("runtime.rt_priority", "must be in [0, 99] (0 = the system's default scheduling), got " + std::to_string(rt.rt_priority()));
+    Fail("runtime.rt_priority",
+         "must be in [0, 99] (0 = the system's default scheduling), got " + std::to_string(rt.rt_priority()));
   if (s.output().snapshot_every() < 1) Fail("output.snapshot_every", "must be >= 1");
   // Estimator.
   const auto& es = s.estimator();
@@ -496,36 +521,51 @@ void ValidateScenario(const config::Scenario& s) {
   if (es.kind() == "source") {
     const auto& so = es.source();
     if (so.modes() < 4 || so.modes() > 1024) Fail("estimator.source.modes", "must be in [4, 1024]");
-    if (!(so.d_initial_m2_s() >= 1e-5 && so.d_initial_m2_s() <= 0.05)) Fail("estimator.source.d_initial_m2_s", "must be in [1e-5, 0.05] m^2/s");
-    if (!(so.sigma_initial_m() >= 0.02) || !std::isfinite(so.sigma_initial_m())) Fail("estimator.source.sigma_initial_m", "must be >= 0.02 m");
+    if (!(so.d_initial_m2_s() >= 1e-5 && so.d_initial_m2_s() <= 0.05))
+      Fail("estimator.source.d_initial_m2_s", "must be in [1e-5, 0.05] m^2/s");
+    if (!(so.sigma_initial_m() >= 0.02) || !std::isfinite(so.sigma_initial_m()))
+      Fail("estimator.source.sigma_initial_m", "must be >= 0.02 m");
     if (so.min_readings() < 8) Fail("estimator.source.min_readings", "must be >= 8");
-    if (so.starts_per_axis() < 1 || so.starts_per_axis() > 64) Fail("estimator.source.starts_per_axis", "must be in [1, 64]");
-    if (so.iterations_per_step() < 1 || so.iterations_per_step() > 100) Fail("estimator.source.iterations_per_step", "must be in [1, 100]");
+    if (so.starts_per_axis() < 1 || so.starts_per_axis() > 64)
+      Fail("estimator.source.starts_per_axis", "must be in [1, 64]");
+    if (so.iterations_per_step() < 1 || so.iterations_per_step() > 100)
+      Fail("estimator.source.iterations_per_step", "must be in [1, 100]");
     for (const auto& n : TermList(s))
       if (n != "lap" && n != "z_x" && n != "z_y" && n != "z")
-        Fail("model.terms", "term '" + n + "' is not supported by estimator.kind = source (supported: lap, z_x, z_y, z)");
+        Fail("model.terms",
+             "term '" + n + "' is not supported by estimator.kind = source (supported: lap, z_x, z_y, z)");
     const auto named = TermList(s);
-    if (std::find(named.begin(), named.end(), "lap") == named.end()) Fail("model.terms", "estimator.kind = source needs the term lap (a release spreads)");
-    if (s.fusion().mode() == "consensus") Fail("estimator.kind", "source runs with fusion.mode = central (the consensus shares feed the paper pipeline)");
+    if (std::find(named.begin(), named.end(), "lap") == named.end())
+      Fail("model.terms", "estimator.kind = source needs the term lap (a release spreads)");
+    if (s.fusion().mode() == "consensus")
+      Fail("estimator.kind", "source runs with fusion.mode = central (the consensus shares feed the paper pipeline)");
   }
   if (es.kind() == "ensemble") {
     const auto& en = es.ensemble();
     if (en.members() < 4 || en.members() > 10000) Fail("estimator.ensemble.members", "must be in [4, 10000]");
-    if (en.nx() < 4 || en.ny() < 4 || en.nx() > 512 || en.ny() > 512) Fail("estimator.ensemble.nx", "ensemble grid needs 4 to 512 nodes per axis");
+    if (en.nx() < 4 || en.ny() < 4 || en.nx() > 512 || en.ny() > 512)
+      Fail("estimator.ensemble.nx", "ensemble grid needs 4 to 512 nodes per axis");
     if (en.blobs_max() < 0 || en.blobs_max() > 100) Fail("estimator.ensemble.blobs_max", "must be in [0, 100]");
-    if (en.blob_amplitude_max() < en.blob_amplitude_min()) Fail("estimator.ensemble.blob_amplitude_max", "must be >= blob_amplitude_min");
-    if (en.blob_sigma_max_m() < en.blob_sigma_min_m()) Fail("estimator.ensemble.blob_sigma_max_m", "must be >= blob_sigma_min_m");
-    if (!(en.gate_sigma() >= 0) || !std::isfinite(en.gate_sigma())) Fail("estimator.ensemble.gate_sigma", "must be finite and >= 0");
-    if (en.max_substeps() < 1 || en.max_substeps() > 100000) Fail("estimator.ensemble.max_substeps", "must be in [1, 100000]");
+    if (en.blob_amplitude_max() < en.blob_amplitude_min())
+      Fail("estimator.ensemble.blob_amplitude_max", "must be >= blob_amplitude_min");
+    if (en.blob_sigma_max_m() < en.blob_sigma_min_m())
+      Fail("estimator.ensemble.blob_sigma_max_m", "must be >= blob_sigma_min_m");
+    if (!(en.gate_sigma() >= 0) || !std::isfinite(en.gate_sigma()))
+      Fail("estimator.ensemble.gate_sigma", "must be finite and >= 0");
+    if (en.max_substeps() < 1 || en.max_substeps() > 100000)
+      Fail("estimator.ensemble.max_substeps", "must be in [1, 100000]");
     for (const auto& n : TermList(s))
       if (n != "lap" && n != "z_x" && n != "z_y" && n != "z")
-        Fail("model.terms", "term '" + n + "' is not supported by estimator.kind = ensemble (supported: lap, z_x, z_y, z)");
-    if (s.fusion().mode() == "consensus") Fail("estimator.kind", "ensemble runs with fusion.mode = central (the consensus shares feed the paper pipeline)");
+        Fail("model.terms",
+             "term '" + n + "' is not supported by estimator.kind = ensemble (supported: lap, z_x, z_y, z)");
+    if (s.fusion().mode() == "consensus")
+      Fail("estimator.kind", "ensemble runs with fusion.mode = central (the consensus shares feed the paper pipeline)");
   }
   // Formations.
   const LoopOptions lo = ToLoopOptions(s);
   if (lo.formations.size() > static_cast<size_t>(kMaxScenarioFormations))
-    Fail("formations", "at most " + std::to_string(kMaxScenarioFormations) + " formations (each has its own Waypoint partition), got " +
+    Fail("formations", "at most " + std::to_string(kMaxScenarioFormations) +
+                           " formations (each has its own Waypoint partition), got " +
                            std::to_string(lo.formations.size()));
   for (size_t i = 0; i < lo.formations.size(); ++i) {
     const std::string key = "formations[" + std::to_string(i) + "]";
@@ -534,7 +574,10 @@ void ValidateScenario(const config::Scenario& s) {
     PlannerOptions po = lo.planner;
     po.formation_radius_m = FormationController(lo.formations[i].offsets).radius();
     if (!po.IsValid(&why)) Fail(key, why);
-    if (po.max_step_m <= 0) Fail("planner.max_step_m", "the formation spin uses the whole speed budget: lower formations.spin_rad_per_step or raise agent.speed_m_s");
+    if (po.max_step_m <= 0)
+      Fail("planner.max_step_m",
+           "the formation spin uses the whole speed budget: lower formations.spin_rad_per_step or raise "
+           "agent.speed_m_s");
     const Eigen::Vector2d c = lo.formations[i].start_center;
     if (!(c.x() >= 0 && c.x() <= s.domain().lx_m() && c.y() >= 0 && c.y() <= s.domain().ly_m()))
       Fail(key + ".center_x_m", "initial centre outside the domain");
@@ -546,7 +589,8 @@ void ValidateScenario(const config::Scenario& s) {
       const int n = static_cast<int>(lo.formations[f].offsets.size());
       CommGraph g;
       std::string why;
-      if (!CommGraph::Parse(lo.graph, n, &g, &why)) Fail("fusion.graph", why + " (formation " + std::to_string(f) + ", agents 0.." + std::to_string(n - 1) + ")");
+      if (!CommGraph::Parse(lo.graph, n, &g, &why))
+        Fail("fusion.graph", why + " (formation " + std::to_string(f) + ", agents 0.." + std::to_string(n - 1) + ")");
     }
   }
   std::string why;
@@ -565,11 +609,13 @@ config::Scenario LoadScenario(const std::string& path, const std::vector<std::st
   // Data files named in the scenario are relative to the scenario file.
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   auto* sg = s.mutable_field()->mutable_sensor_grid();
-  if (!sg->csv().empty() && std::filesystem::path(sg->csv()).is_relative()) sg->set_csv((dir / sg->csv()).lexically_normal().string());
+  if (!sg->csv().empty() && std::filesystem::path(sg->csv()).is_relative())
+    sg->set_csv((dir / sg->csv()).lexically_normal().string());
   if (!sg->baseline_csv().empty() && std::filesystem::path(sg->baseline_csv()).is_relative())
     sg->set_baseline_csv((dir / sg->baseline_csv()).lexically_normal().string());
   auto* ncf = s.mutable_field()->mutable_netcdf();
-  if (!ncf->path().empty() && std::filesystem::path(ncf->path()).is_relative()) ncf->set_path((dir / ncf->path()).lexically_normal().string());
+  if (!ncf->path().empty() && std::filesystem::path(ncf->path()).is_relative())
+    ncf->set_path((dir / ncf->path()).lexically_normal().string());
   auto* rt = s.mutable_runtime();
   if (!rt->security().empty() && std::filesystem::path(rt->security()).is_relative())
     rt->set_security((dir / rt->security()).lexically_normal().string());
@@ -639,7 +685,8 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
     fs.start_center = Eigen::Vector2d(f.center_x_m(), f.center_y_m());
     fs.offsets = FormationOffsets(f);
     fs.spin_rad_per_step = f.spin_rad_per_step();
-    max_spin_speed = std::max(max_spin_speed, std::abs(f.spin_rad_per_step()) * FormationController(fs.offsets).radius());
+    max_spin_speed =
+        std::max(max_spin_speed, std::abs(f.spin_rad_per_step()) * FormationController(fs.offsets).radius());
     o.formations.push_back(fs);
   }
   const auto& fu = s.fusion();
@@ -690,7 +737,7 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
                   : law == "lawnmower"   ? MotionLaw::kLawnmower
                   : law == "random_walk" ? MotionLaw::kRandomWalk
                   : law == "info"        ? MotionLaw::kInfo
-                                              : MotionLaw::kAscend;
+                                         : MotionLaw::kAscend;
   o.planner.random_walk_turn_rad = pl.random_walk_turn_rad();
   o.planner.info_reach_m = pl.info_reach_m();
   o.planner.gain_x = pl.gain_x();
@@ -703,7 +750,9 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   o.planner.lawnmower_spacing_m = pl.lawnmower_spacing_m();
   o.planner.dwell = PlannerDwell(s);
   const auto& es = s.estimator();
-  o.estimator = es.kind() == "ensemble" ? EstimatorKind::kEnsemble : es.kind() == "source" ? EstimatorKind::kSource : EstimatorKind::kPaper;
+  o.estimator = es.kind() == "ensemble" ? EstimatorKind::kEnsemble
+                : es.kind() == "source" ? EstimatorKind::kSource
+                                        : EstimatorKind::kPaper;
   const auto& so = es.source();
   SourceOptions& src = o.source;
   src.domain = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), 4, 4);  // the walls
@@ -764,9 +813,9 @@ std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
     // A run past the recording's end would score maps against its last frame held still.
     const double run_s = s.time().steps() * s.time().ts_s();
     if (run_s > grid->duration_s() + 1e-9)
-      Fail("time.steps", std::to_string(s.time().steps()) + " steps of " + std::to_string(s.time().ts_s()) + " s last " +
-                             std::to_string(run_s) + " s; the recording " + f.sensor_grid().csv() + " lasts " +
-                             std::to_string(grid->duration_s()) + " s from field.sensor_grid.t0_s");
+      Fail("time.steps", std::to_string(s.time().steps()) + " steps of " + std::to_string(s.time().ts_s()) +
+                             " s last " + std::to_string(run_s) + " s; the recording " + f.sensor_grid().csv() +
+                             " lasts " + std::to_string(grid->duration_s()) + " s from field.sensor_grid.t0_s");
     return grid;
   }
   if (f.kind() == "netcdf") return std::make_unique<GriddedField>(LoadNetcdfField(f.netcdf(), f.ambient()));

@@ -8,8 +8,8 @@
 namespace coplan {
 namespace {
 
-constexpr double kMaxReading = 1e7;         // ppm; the K30 saturates at 1e4
-constexpr double kMaxPosition = 1e4;        // m
+constexpr double kMaxReading = 1e7;          // ppm; the K30 saturates at 1e4
+constexpr double kMaxPosition = 1e4;         // m
 constexpr double kMinSensorSpacingM = 1e-3;  // two sensors closer than this are one position
 
 [[noreturn]] void Bad(const std::string& file, size_t line, const std::string& why) {
@@ -73,7 +73,9 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
     if (line.empty() || line == "\r") continue;
     const auto c = Cells(line);
     // Exactly the header's cells: an extra one is a decimal comma ("563,5") or a shifted row.
-    if (c.size() != col.size()) Bad(file, ln, "expected " + std::to_string(col.size()) + " cells as in the header, got " + std::to_string(c.size()));
+    if (c.size() != col.size())
+      Bad(file, ln,
+          "expected " + std::to_string(col.size()) + " cells as in the header, got " + std::to_string(c.size()));
     Row r;
     r.t = Number(file, ln, "time_s", c[col.at("time_s")]);
     const double id = Number(file, ln, "sensor_id", c[col.at("sensor_id")]);
@@ -82,7 +84,8 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
     r.x = Number(file, ln, "x_m", c[col.at("x_m")]);
     r.y = Number(file, ln, "y_m", c[col.at("y_m")]);
     r.v = Number(file, ln, "value_ppm", c[col.at("value_ppm")]);
-    if (std::abs(r.v) > kMaxReading) Bad(file, ln, "value_ppm " + c[col.at("value_ppm")] + " is beyond any sensor's range (|v| <= 1e7)");
+    if (std::abs(r.v) > kMaxReading)
+      Bad(file, ln, "value_ppm " + c[col.at("value_ppm")] + " is beyond any sensor's range (|v| <= 1e7)");
     if (std::abs(r.x) > kMaxPosition || std::abs(r.y) > kMaxPosition) Bad(file, ln, "sensor position beyond 10 km");
     r.line = ln;
     if (!rows.empty() && r.t < rows.back().t) Bad(file, ln, "time_s goes backwards");
@@ -96,26 +99,32 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
   for (const auto& r : rows) {
     Eigen::Vector2d& p = pos[static_cast<size_t>(r.id)];
     if (!p.allFinite()) p = Eigen::Vector2d(r.x, r.y);
-    else if ((p - Eigen::Vector2d(r.x, r.y)).norm() > 1e-6) Bad(file, r.line, "sensor " + std::to_string(r.id) + " moved");
+    else if ((p - Eigen::Vector2d(r.x, r.y)).norm() > 1e-6)
+      Bad(file, r.line, "sensor " + std::to_string(r.id) + " moved");
   }
   for (size_t i = 0; i < n; ++i)
-    if (!pos[i].allFinite()) throw ConfigError(file + ": sensor ids are not contiguous: no reading of sensor " + std::to_string(i));
+    if (!pos[i].allFinite())
+      throw ConfigError(file + ": sensor ids are not contiguous: no reading of sensor " + std::to_string(i));
   for (size_t i = 0; i < n; ++i)
     for (size_t j = i + 1; j < n; ++j)
       if ((pos[i] - pos[j]).norm() < kMinSensorSpacingM)
-        throw ConfigError(file + ": sensors " + std::to_string(i) + " and " + std::to_string(j) + " are at the same position (a reconstruction through both is singular)");
+        throw ConfigError(file + ": sensors " + std::to_string(i) + " and " + std::to_string(j) +
+                          " are at the same position (a reconstruction through both is singular)");
   // Frames: consecutive rows sharing time_s, every sensor exactly once.
   std::vector<std::pair<double, std::vector<double>>> frames;
   for (size_t i = 0; i < rows.size();) {
     size_t j = i;
     std::vector<double> v(n, NAN);
     while (j < rows.size() && rows[j].t == rows[i].t) {
-      if (!std::isnan(v[rows[j].id])) Bad(file, rows[j].line, "sensor " + std::to_string(rows[j].id) + " twice in one frame");
+      if (!std::isnan(v[rows[j].id]))
+        Bad(file, rows[j].line, "sensor " + std::to_string(rows[j].id) + " twice in one frame");
       v[rows[j].id] = rows[j].v;
       ++j;
     }
     for (size_t s = 0; s < n; ++s)
-      if (std::isnan(v[s])) Bad(file, rows[j - 1].line, "frame at t = " + std::to_string(rows[i].t) + " s lacks sensor " + std::to_string(s));
+      if (std::isnan(v[s]))
+        Bad(file, rows[j - 1].line,
+            "frame at t = " + std::to_string(rows[i].t) + " s lacks sensor " + std::to_string(s));
     frames.emplace_back(rows[i].t, v);
     i = j;
   }
@@ -133,7 +142,9 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
       ++bl;
       if (line.empty() || line == "\r") continue;
       const auto c = Cells(line);
-      if (c.size() != bc.size()) Bad(bf, bl, "expected " + std::to_string(bc.size()) + " cells as in the header, got " + std::to_string(c.size()));
+      if (c.size() != bc.size())
+        Bad(bf, bl,
+            "expected " + std::to_string(bc.size()) + " cells as in the header, got " + std::to_string(c.size()));
       const double id = Number(bf, bl, "sensor_id", c[bc.at("sensor_id")]);
       if (id < 0 || id >= static_cast<double>(n) || id != std::floor(id)) Bad(bf, bl, "unknown sensor_id");
       if (have[static_cast<size_t>(id)]) Bad(bf, bl, "sensor " + c[bc.at("sensor_id")] + " has a baseline already");
@@ -157,7 +168,8 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
   for (int id : cfg.holdout()) {
     const std::string key = "field.sensor_grid.holdout: ";
     if (id < 0 || static_cast<size_t>(id) >= n)
-      throw ConfigError(key + "sensor " + std::to_string(id) + " is not in " + file + " (ids 0.." + std::to_string(n - 1) + ")");
+      throw ConfigError(key + "sensor " + std::to_string(id) + " is not in " + file + " (ids 0.." +
+                        std::to_string(n - 1) + ")");
     if (held[static_cast<size_t>(id)]) throw ConfigError(key + "sensor " + std::to_string(id) + " is listed twice");
     held[static_cast<size_t>(id)] = true;
   }

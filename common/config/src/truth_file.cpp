@@ -1,18 +1,18 @@
 #include "coplan/truth_file.hpp"
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <unistd.h>
 #include <vector>
+
+#include <sys/mman.h>
+#include <sys/stat.h>
 
 #include "coplan/process.hpp"
 #include "coplan/scenario.hpp"
@@ -83,30 +83,34 @@ std::string Num(double v) {
 // Why a file's header does not belong to this scenario's truth ("" when it does).
 std::string Mismatch(const Header& file, const Header& want) {
   if (std::memcmp(file.magic, kMagic, sizeof kMagic) != 0) return "not a coplan truth file (no CPLTRUTH header)";
-  if (file.version != kVersion) return "truth file version " + std::to_string(file.version) + ", this build reads " + std::to_string(kVersion);
+  if (file.version != kVersion)
+    return "truth file version " + std::to_string(file.version) + ", this build reads " + std::to_string(kVersion);
   if (file.nx != want.nx || file.ny != want.ny)
-    return "written for a " + std::to_string(file.nx) + " x " + std::to_string(file.ny) + " grid, field.nx x field.ny is " +
-           std::to_string(want.nx) + " x " + std::to_string(want.ny);
+    return "written for a " + std::to_string(file.nx) + " x " + std::to_string(file.ny) +
+           " grid, field.nx x field.ny is " + std::to_string(want.nx) + " x " + std::to_string(want.ny);
   if (file.count < 1) return "holds no frame";
   const auto names = Fingerprint(PdeFieldOptions{});
   if (file.n_options != want.n_options) return "written for another set of truth options";
   for (uint32_t i = 0; i < want.n_options; ++i)
     if (std::memcmp(&file.options[i], &want.options[i], sizeof(double)) != 0)
-      return std::string("written for another truth: ") + names[i].name + " is " + Num(file.options[i]) + " there, " + Num(want.options[i]) +
-             " in this scenario";
+      return std::string("written for another truth: ") + names[i].name + " is " + Num(file.options[i]) + " there, " +
+             Num(want.options[i]) + " in this scenario";
   if (file.substeps != want.substeps)
-    return "written with " + std::to_string(file.substeps) + " sub-steps per step, this build takes " + std::to_string(want.substeps);
+    return "written with " + std::to_string(file.substeps) + " sub-steps per step, this build takes " +
+           std::to_string(want.substeps);
   return "";
 }
 
 void RequireSimulated(const config::Scenario& s, const std::string& what) {
   if (s.field().kind() != "pde")
-    throw ConfigError(what + ": field.kind is '" + s.field().kind() + "'; only a simulated truth (pde) is shared through a file");
+    throw ConfigError(what + ": field.kind is '" + s.field().kind() +
+                      "'; only a simulated truth (pde) is shared through a file");
 }
 
 }  // namespace
 
-void WriteTruthFile(const config::Scenario& s, int count, const std::string& path, const std::function<bool()>& cancelled) {
+void WriteTruthFile(const config::Scenario& s, int count, const std::string& path,
+                    const std::function<bool()>& cancelled) {
   RequireSimulated(s, "truth file " + path);
   const PdeFieldOptions o = PdeOptions(s);
   PdeField truth(o);
@@ -159,10 +163,12 @@ PdeFrames MapTruthFile(const config::Scenario& s, const std::string& path) {
     close(fd);
     fail(why);
   }
-  const size_t bytes = kTruthHeaderBytes + static_cast<size_t>(file.count) * PdeFrames::FrameSize(o.nx, o.ny) * sizeof(double);
+  const size_t bytes =
+      kTruthHeaderBytes + static_cast<size_t>(file.count) * PdeFrames::FrameSize(o.nx, o.ny) * sizeof(double);
   if (static_cast<size_t>(st.st_size) != bytes) {
     close(fd);
-    fail("is " + std::to_string(st.st_size) + " bytes, its header says " + std::to_string(bytes) + " (cut short or overwritten)");
+    fail("is " + std::to_string(st.st_size) + " bytes, its header says " + std::to_string(bytes) +
+         " (cut short or overwritten)");
   }
   void* base = mmap(nullptr, bytes, PROT_READ, MAP_SHARED, fd, 0);
   close(fd);  // the mapping keeps the file

@@ -1,9 +1,10 @@
 #include "coplan/field_source.hpp"
-#include "coplan/invalid.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+
+#include "coplan/invalid.hpp"
 
 namespace coplan {
 namespace {
@@ -48,7 +49,8 @@ bool PdeFieldOptions::IsValid(std::string* error) const {
   const double n = SubstepsNeeded();
   if (!(n <= kMaxSubsteps))
     return Invalid(error, "the explicit scheme needs " + std::to_string(n) + " sub-steps per output step (more than " +
-                           std::to_string(static_cast<long>(kMaxSubsteps)) + "): lower D, |v|, decay or output_dt, or coarsen the grid");
+                              std::to_string(static_cast<long>(kMaxSubsteps)) +
+                              "): lower D, |v|, decay or output_dt, or coarsen the grid");
   return true;
 }
 
@@ -64,7 +66,8 @@ ModelOperator TruthOperator(const PdeFieldOptions& o) {
 int PdeFieldOptions::Substeps() const { return static_cast<int>(std::min(SubstepsNeeded(), kMaxSubsteps)); }
 
 double PdeFieldOptions::SubstepsNeeded() const {
-  const double dt_max = StableExplicitStep(GridGeometry::Spanning(lx_m, ly_m, nx, ny), TruthOperator(*this), 0.0, 0.0, safety);
+  const double dt_max =
+      StableExplicitStep(GridGeometry::Spanning(lx_m, ly_m, nx, ny), TruthOperator(*this), 0.0, 0.0, safety);
   return std::max(1.0, std::ceil(output_dt_s / dt_max));
 }
 
@@ -95,7 +98,9 @@ void PdeField::Reset() {
   PushSnapshot();
 }
 
-size_t PdeFrames::FrameSize(int nx, int ny) { return static_cast<size_t>(nx) * ny + BSpline2D::CoefficientCount(nx, ny); }
+size_t PdeFrames::FrameSize(int nx, int ny) {
+  return static_cast<size_t>(nx) * ny + BSpline2D::CoefficientCount(nx, ny);
+}
 
 void PdeField::UseFrames(PdeFrames frames) {
   frames_ = std::move(frames);
@@ -195,9 +200,7 @@ void PdeField::SampleGrid(const GridGeometry& g, double t, std::vector<double>* 
       (*out)[static_cast<size_t>(j) * g.nx + i] = z[static_cast<size_t>(j * iy) * g_.nx + i * ix];
 }
 
-void PdeField::Prepare(double t) {
-  Spline(static_cast<int>(std::floor(std::max(t, 0.0) / o_.output_dt_s + 1e-9)));
-}
+void PdeField::Prepare(double t) { Spline(static_cast<int>(std::floor(std::max(t, 0.0) / o_.output_dt_s + 1e-9))); }
 
 FieldSample PdeField::Sample(double x, double y, double t) {
   const double s = std::max(t, 0.0) / o_.output_dt_s;

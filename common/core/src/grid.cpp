@@ -46,8 +46,8 @@ double ModelOperator::EffectiveSpeed(double z_abs_max, double grad_abs_max) cons
   return std::hypot(vx, vy);
 }
 
-double StableExplicitStep(const GridGeometry& g, const ModelOperator& op, double z_abs_max,
-                          double grad_abs_max, double safety) {
+double StableExplicitStep(const GridGeometry& g, const ModelOperator& op, double z_abs_max, double grad_abs_max,
+                          double safety) {
   const double d = op.EffectiveDiffusivity(z_abs_max);
   double limit = 1e300;
   // FTCS diffusion: D dt (1/dx^2 + 1/dy^2) <= 1/2.
@@ -82,11 +82,20 @@ Stencil MakeStencil(const GridGeometry& g, const ModelOperator& op) {
   Stencil st;
   for (size_t i = 0; i < op.terms.size(); ++i) {
     switch (op.terms[i]) {
-      case Term::kLap: c_lap += op.theta[i]; break;
-      case Term::kZx: c_x += op.theta[i]; break;
-      case Term::kZy: c_y += op.theta[i]; break;
-      case Term::kZ: c_z += op.theta[i]; break;
-      default: st.nonlinear = true;
+      case Term::kLap:
+        c_lap += op.theta[i];
+        break;
+      case Term::kZx:
+        c_x += op.theta[i];
+        break;
+      case Term::kZy:
+        c_y += op.theta[i];
+        break;
+      case Term::kZ:
+        c_z += op.theta[i];
+        break;
+      default:
+        st.nonlinear = true;
     }
   }
   const double ix2 = 1.0 / (g.dx * g.dx), iy2 = 1.0 / (g.dy * g.dy);
@@ -145,8 +154,8 @@ void ApplyModelOperator(const GridGeometry& g, const ModelOperator& op, const st
   StencilPass(g, op, MakeStencil(g, op), 0.0, 1.0, z.data(), nullptr, out->data());
 }
 
-void ExplicitSteps(const GridGeometry& g, const ModelOperator& op, double dt, int n,
-                   const std::vector<double>* source, std::vector<double>* z, std::vector<double>* scratch) {
+void ExplicitSteps(const GridGeometry& g, const ModelOperator& op, double dt, int n, const std::vector<double>* source,
+                   std::vector<double>* z, std::vector<double>* scratch) {
   // Ping-pong between z and scratch; boundary nodes (Dirichlet) are copied once and never written.
   if (scratch->size() != z->size()) scratch->assign(z->size(), 0.0);
   const int nx = g.nx, ny = g.ny;

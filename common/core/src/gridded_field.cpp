@@ -1,7 +1,7 @@
 #include "coplan/gridded_field.hpp"
 
-#include "coplan/time_interp.hpp"
 #include "coplan/invalid.hpp"
+#include "coplan/time_interp.hpp"
 
 namespace coplan {
 
@@ -16,7 +16,8 @@ bool GriddedFieldOptions::IsValid(std::string* error) const {
   return true;
 }
 
-GriddedField::GriddedField(GriddedFieldOptions o) : o_(std::move(o)), splines_(o_.times.size()), fitted_(o_.times.size(), false) {}
+GriddedField::GriddedField(GriddedFieldOptions o)
+    : o_(std::move(o)), splines_(o_.times.size()), fitted_(o_.times.size(), false) {}
 
 const BSpline2D& GriddedField::Spline(size_t n) {
   if (!fitted_[n]) {

@@ -1,10 +1,10 @@
 #include "coplan/sensor_grid_field.hpp"
 
-#include "coplan/time_interp.hpp"
-#include "coplan/invalid.hpp"
-
 #include <algorithm>
 #include <cmath>
+
+#include "coplan/invalid.hpp"
+#include "coplan/time_interp.hpp"
 
 namespace coplan {
 namespace {
@@ -47,10 +47,12 @@ bool SensorGridOptions::IsValid(std::string* error) const {
   if (positions.size() < 3) return Invalid(error, "a sensor grid needs at least 3 sensors");
   if (frames.size() < 2) return Invalid(error, "a sensor grid recording needs at least 2 frames");
   for (size_t i = 1; i < frames.size(); ++i)
-    if (!(frames[i].t_s > frames[i - 1].t_s)) return Invalid(error, "frame times must increase (frame " + std::to_string(i) + ")");
+    if (!(frames[i].t_s > frames[i - 1].t_s))
+      return Invalid(error, "frame times must increase (frame " + std::to_string(i) + ")");
   for (const auto& f : frames) {
     if (f.excess.size() != positions.size()) return Invalid(error, "every frame needs one value per sensor");
-    if (f.held_out.size() != holdout_positions.size()) return Invalid(error, "every frame needs one value per held-out sensor");
+    if (f.held_out.size() != holdout_positions.size())
+      return Invalid(error, "every frame needs one value per held-out sensor");
     for (double v : f.excess)
       if (!(v >= 0) || !std::isfinite(v)) return Invalid(error, "excess readings must be finite and >= 0");
   }
@@ -130,8 +132,11 @@ FieldSample SensorGridField::At(double x, double y, double t) const {
   // Hermite in time between the unclamped interpolants, then one clamp to the largest reading
   // of the frames it mixes (the bracketing pair and their neighbours).
   const size_t m = times_.size();
-  const size_t n = t <= times_.front() ? 0
-                                       : std::min(static_cast<size_t>(std::upper_bound(times_.begin(), times_.end(), t) - times_.begin()) - 1, m - 1);
+  const size_t n =
+      t <= times_.front()
+          ? 0
+          : std::min(static_cast<size_t>(std::upper_bound(times_.begin(), times_.end(), t) - times_.begin()) - 1,
+                     m - 1);
   double hi = 0;
   for (size_t i = n > 0 ? n - 1 : 0; i <= std::min(n + 2, m - 1); ++i) hi = std::max(hi, frame_max_[i]);
   return Clamped(HermiteInTime(times_, t, [&](size_t k) { return Interpolant(k, x, y); }), hi);

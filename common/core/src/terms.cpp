@@ -23,26 +23,40 @@ std::string TermName(Term term) { return TermNames()[static_cast<size_t>(term)];
 
 double EvalTerm(Term term, const LocalState& s) {
   switch (term) {
-    case Term::kLap: return s.lap;
-    case Term::kZx: return s.zx;
-    case Term::kZy: return s.zy;
-    case Term::kZ: return s.z;
-    case Term::kZLap: return s.z * s.lap;
-    case Term::kGrad2: return s.zx * s.zx + s.zy * s.zy;
-    case Term::kZ2: return s.z * s.z;
+    case Term::kLap:
+      return s.lap;
+    case Term::kZx:
+      return s.zx;
+    case Term::kZy:
+      return s.zy;
+    case Term::kZ:
+      return s.z;
+    case Term::kZLap:
+      return s.z * s.lap;
+    case Term::kGrad2:
+      return s.zx * s.zx + s.zy * s.zy;
+    case Term::kZ2:
+      return s.z * s.z;
   }
   return 0.0;
 }
 
 std::array<double, 4> TermJacobian(Term term, const LocalState& s) {
   switch (term) {
-    case Term::kLap: return {0, 0, 0, 1};
-    case Term::kZx: return {0, 1, 0, 0};
-    case Term::kZy: return {0, 0, 1, 0};
-    case Term::kZ: return {1, 0, 0, 0};
-    case Term::kZLap: return {s.lap, 0, 0, s.z};
-    case Term::kGrad2: return {0, 2 * s.zx, 2 * s.zy, 0};
-    case Term::kZ2: return {2 * s.z, 0, 0, 0};
+    case Term::kLap:
+      return {0, 0, 0, 1};
+    case Term::kZx:
+      return {0, 1, 0, 0};
+    case Term::kZy:
+      return {0, 0, 1, 0};
+    case Term::kZ:
+      return {1, 0, 0, 0};
+    case Term::kZLap:
+      return {s.lap, 0, 0, s.z};
+    case Term::kGrad2:
+      return {0, 2 * s.zx, 2 * s.zy, 0};
+    case Term::kZ2:
+      return {2 * s.z, 0, 0, 0};
   }
   return {0, 0, 0, 0};
 }

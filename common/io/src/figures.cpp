@@ -1,11 +1,11 @@
 #include "coplan/figures.hpp"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
+#include <unistd.h>
+
+#include <sys/wait.h>
 
 namespace coplan {
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <limits>
-#include <ncFile.h>
 #include <ncDim.h>
+#include <ncFile.h>
 #include <ncVar.h>
 #include <stdexcept>
 
@@ -81,7 +81,8 @@ MapRecorder::MapRecorder(const MapRecorderOptions& o) : impl_(std::make_unique<I
     m.step_time = m.file.addVar("step_time", nc::ncDouble, ds);
     Text(m.step_time, "units", "s");
     Text(m.step_time, "long_name", "time of each step t_k = k ts");
-    auto series = [&](const std::string& name, const nc::NcDim& d2, const std::string& units, const std::string& long_name) {
+    auto series = [&](const std::string& name, const nc::NcDim& d2, const std::string& units,
+                      const std::string& long_name) {
       nc::NcVar v = m.file.addVar(name, nc::ncDouble, {ds, d2});
       Text(v, "units", units);
       Text(v, "long_name", long_name);
@@ -138,8 +139,8 @@ void MapRecorder::Snapshot(double t, const std::vector<double>& map, const std::
   m.file.sync();
 }
 
-void MapRecorder::Step(int k, double t, const std::vector<Eigen::Vector2d>& centers, const std::vector<Eigen::Vector2d>& agents,
-                       const std::vector<double>& theta) {
+void MapRecorder::Step(int k, double t, const std::vector<Eigen::Vector2d>& centers,
+                       const std::vector<Eigen::Vector2d>& agents, const std::vector<double>& theta) {
   Impl& m = *impl_;
   if (!m.open || k < 0 || k >= m.o.steps) return;
   const size_t s = static_cast<size_t>(k);

@@ -5,8 +5,9 @@
 #include <filesystem>
 #include <initializer_list>
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
+
+#include <nlohmann/json.hpp>
 
 namespace coplan {
 
@@ -19,7 +20,9 @@ std::string ExactNumber(double v) {
 
 namespace {
 // A number as summary.json holds it: NaN and the infinities (not JSON numbers) as null.
-nlohmann::ordered_json JsonNumber(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); }
+nlohmann::ordered_json JsonNumber(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json();
+}
 }  // namespace
 
 TraceWriter::TraceWriter(const std::string& dir, const std::vector<std::string>& terms) {
@@ -46,7 +49,8 @@ namespace {
 double D(long long n) { return static_cast<double>(n); }
 
 // prefix + name for each counter, in order.
-void AppendCounters(const std::string& prefix, std::initializer_list<std::pair<const char*, double>> counters, RunSummary* s) {
+void AppendCounters(const std::string& prefix, std::initializer_list<std::pair<const char*, double>> counters,
+                    RunSummary* s) {
   for (const auto& [name, value] : counters) s->extra.emplace_back(prefix + name, value);
 }
 
@@ -54,17 +58,28 @@ void AppendCounters(const std::string& prefix, std::initializer_list<std::pair<c
 
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
   AppendCounters("ensemble_",
-                 {{"assimilated", D(st.assimilated)}, {"rejected_gate", D(st.rejected_gate)}, {"downweighted", D(st.downweighted)}, {"rejected_outside", D(st.rejected_outside)},
-                  {"rejected_nonfinite", D(st.rejected_nonfinite)}, {"reset_members", D(st.reset_members)},
-                  {"divergence_events", D(st.divergence_events)}, {"collapsed_steps", D(st.collapsed_steps)}, {"nis_mean", st.nis_mean}},
+                 {{"assimilated", D(st.assimilated)},
+                  {"rejected_gate", D(st.rejected_gate)},
+                  {"downweighted", D(st.downweighted)},
+                  {"rejected_outside", D(st.rejected_outside)},
+                  {"rejected_nonfinite", D(st.rejected_nonfinite)},
+                  {"reset_members", D(st.reset_members)},
+                  {"divergence_events", D(st.divergence_events)},
+                  {"collapsed_steps", D(st.collapsed_steps)},
+                  {"nis_mean", st.nis_mean}},
                  s);
 }
 
 void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s) {
   AppendCounters("source_",
-                 {{"assimilated", D(st.assimilated)}, {"rejected_outside", D(st.rejected_outside)}, {"rejected_nonfinite", D(st.rejected_nonfinite)},
-                  {"fits", D(st.fits)}, {"restarts", D(st.restarts)}, {"restarts_kept", D(st.restarts_kept)},
-                  {"misfit_steps", D(st.misfit_steps)}, {"chi2_per_reading", st.chi2_per_reading}},
+                 {{"assimilated", D(st.assimilated)},
+                  {"rejected_outside", D(st.rejected_outside)},
+                  {"rejected_nonfinite", D(st.rejected_nonfinite)},
+                  {"fits", D(st.fits)},
+                  {"restarts", D(st.restarts)},
+                  {"restarts_kept", D(st.restarts_kept)},
+                  {"misfit_steps", D(st.misfit_steps)},
+                  {"chi2_per_reading", st.chi2_per_reading}},
                  s);
 }
 
@@ -74,7 +89,13 @@ void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {
     if (en->has_release()) {
       const EnsembleEstimator::Release r = en->release();
       AppendCounters("ensemble_release_",
-                     {{"rate", r.rate}, {"rate_std", r.rate_std}, {"x_m", r.x_m}, {"x_std", r.x_std}, {"y_m", r.y_m}, {"y_std", r.y_std}}, s);
+                     {{"rate", r.rate},
+                      {"rate_std", r.rate_std},
+                      {"x_m", r.x_m},
+                      {"x_std", r.x_std},
+                      {"y_m", r.y_m},
+                      {"y_std", r.y_std}},
+                     s);
     }
   }
   if (const SourceEstimator* so = m.source()) {
@@ -114,8 +135,10 @@ void WriteSummary(const std::string& dir, const RunSummary& s) {
     auto at = [&](const std::vector<double>& v) { return JsonNumber(i < v.size() ? v[i] : NAN); };
     theta[s.terms[i]] = {{"estimate", at(s.theta_estimate)}, {"std", at(s.theta_std)}, {"truth", at(s.theta_truth)}};
   }
-  j["rmse"] = {{"initial", JsonNumber(s.rmse_initial)}, {"final", JsonNumber(s.rmse_final)},
-               {"final_rel", JsonNumber(s.rmse_final_rel)}, {"mean_rel", JsonNumber(s.rmse_rel_mean)}};
+  j["rmse"] = {{"initial", JsonNumber(s.rmse_initial)},
+               {"final", JsonNumber(s.rmse_final)},
+               {"final_rel", JsonNumber(s.rmse_final_rel)},
+               {"mean_rel", JsonNumber(s.rmse_rel_mean)}};
   for (const auto& kv : s.extra) j[kv.first] = JsonNumber(kv.second);
   j["wall_s"] = JsonNumber(s.wall_s);
   // Numbers print as the shortest text that reads back to the same double.
@@ -136,7 +159,8 @@ std::vector<std::string> UnidentifiedTerms(const RunSummary& s) {
     const double est = s.theta_estimate[i], sd = s.theta_std[i];
     if (!std::isfinite(est) || !std::isfinite(sd) || std::abs(est) > kUnidentifiedSigmas * sd) continue;
     char buf[200];
-    std::snprintf(buf, sizeof buf, "theta %s = %.3g +- %.2g (std): not told from zero by this run", s.terms[i].c_str(), est, sd);
+    std::snprintf(buf, sizeof buf, "theta %s = %.3g +- %.2g (std): not told from zero by this run", s.terms[i].c_str(),
+                  est, sd);
     out.push_back(buf);
   }
   return out;

@@ -1,9 +1,8 @@
 #include "coplan/run_recorder.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <iostream>
+#include <unistd.h>
 
 #include "coplan/figures.hpp"
 #include "coplan/process.hpp"
@@ -28,8 +27,8 @@ MapRecorderOptions MapOptions(const config::Scenario& sc, const LoopOptions& lo,
 
 }  // namespace
 
-RunRecorder::RunRecorder(const config::Scenario& sc, const LoopOptions& lo, const std::string& out_dir, const std::string& program,
-                         bool quiet)
+RunRecorder::RunRecorder(const config::Scenario& sc, const LoopOptions& lo, const std::string& out_dir,
+                         const std::string& program, bool quiet)
     : out_dir_(out_dir),
       program_(program),
       quiet_(quiet),
@@ -48,8 +47,9 @@ RunRecorder::RunRecorder(const config::Scenario& sc, const LoopOptions& lo, cons
   sum_.theta_truth = TruthTheta(sc);
 }
 
-void RunRecorder::MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>& centers, const std::vector<Eigen::Vector2d>& agents,
-                          const ThetaVec& theta, const std::vector<double>& map, const std::vector<double>& truth,
+void RunRecorder::MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>& centers,
+                          const std::vector<Eigen::Vector2d>& agents, const ThetaVec& theta,
+                          const std::vector<double>& map, const std::vector<double>& truth,
                           const std::vector<double>& map_std) {
   map_.Step(k, t_s, centers, agents, std::vector<double>(theta.data(), theta.data() + theta.size()));
   if (k % snapshot_every_ == 0 || k + 1 == steps_) map_.Snapshot(t_s, map, &truth, &map_std);

@@ -1,10 +1,10 @@
 #include "coplan/mission.hpp"
 
-#include "coplan/consensus_fusion.hpp"
-#include "coplan/invalid.hpp"
-
 #include <algorithm>
 #include <stdexcept>
+
+#include "coplan/consensus_fusion.hpp"
+#include "coplan/invalid.hpp"
 
 namespace coplan {
 
@@ -13,7 +13,8 @@ bool LoopOptions::IsValid(std::string* error) const {
   if (steps < 1) return Invalid(error, "steps must be >= 1");
   if (formations.empty()) return Invalid(error, "at least one formation is needed");
   if (terms.empty()) return Invalid(error, "at least one term is needed");
-  if (!theta_truth.empty() && theta_truth.size() != terms.size()) return Invalid(error, "theta_truth needs one value per term");
+  if (!theta_truth.empty() && theta_truth.size() != terms.size())
+    return Invalid(error, "theta_truth needs one value per term");
   std::string why;
   if (!kf.IsValid(&why)) return Invalid(error, "fusion: " + why);
   if (!rls.IsValid(terms.size(), &why)) return Invalid(error, "rls: " + why);
@@ -26,7 +27,8 @@ bool LoopOptions::IsValid(std::string* error) const {
   if (consensus) {
     if (consensus_iterations < 1) return Invalid(error, "consensus needs at least one iteration per exchange");
     for (const auto& f : formations)
-      if (f.spin_rad_per_step != 0) return Invalid(error, "consensus: a spinning formation is not supported (the shares use fixed slot offsets)");
+      if (f.spin_rad_per_step != 0)
+        return Invalid(error, "consensus: a spinning formation is not supported (the shares use fixed slot offsets)");
     for (const auto& f : formations) {
       CommGraph g;
       if (!CommGraph::Parse(graph, static_cast<int>(f.offsets.size()), &g, &why)) return Invalid(error, why);
@@ -74,7 +76,8 @@ std::vector<Eigen::Vector2d> InitialPositions(const FormationSpec& f) {
 std::vector<AgentRef> AgentLayout(const LoopOptions& lo) {
   std::vector<AgentRef> out;
   for (size_t f = 0; f < lo.formations.size(); ++f)
-    for (size_t i = 0; i < lo.formations[f].offsets.size(); ++i) out.push_back({static_cast<int>(f), static_cast<int>(i)});
+    for (size_t i = 0; i < lo.formations[f].offsets.size(); ++i)
+      out.push_back({static_cast<int>(f), static_cast<int>(i)});
   return out;
 }
 

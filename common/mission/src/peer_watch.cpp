@@ -22,7 +22,8 @@ PeerWatch::Duration PeerWatch::Wait(int p, Duration start_wait, Duration heard_w
   return heard(p) ? heard_wait : start_wait;
 }
 
-PeerWatch::Duration PeerWatch::WaitAny(const std::vector<int>& missing, Duration start_wait, Duration heard_wait) const {
+PeerWatch::Duration PeerWatch::WaitAny(const std::vector<int>& missing, Duration start_wait,
+                                       Duration heard_wait) const {
   bool all_lost = true, unheard = false;
   for (int p : missing) {
     all_lost &= lost(p);

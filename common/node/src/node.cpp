@@ -1,29 +1,30 @@
 #include "coplan/node.hpp"
 
-#include <CLI/CLI.hpp>
-
-#include "coplan/realtime_sched.hpp"
-
-#include <unistd.h>
-
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <unistd.h>
 
-#include <cmath>
+#include <CLI/CLI.hpp>
+
+#include "coplan/realtime_sched.hpp"
 
 namespace coplan {
 
 void AddNodeOptions(CLI::App& app, NodeArgs* a) {
   app.add_option("--config", a->config, "scenario JSON file")->required()->check(CLI::ExistingFile);
   app.add_option("--set", a->overrides, "override a scenario key: dotted.key=value (repeatable)");
-  app.add_option("--mode", a->mode, "lockstep or realtime (default: runtime.mode)")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--mode", a->mode, "lockstep or realtime (default: runtime.mode)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--start-ns", a->start_ns, "realtime: wall-clock time of step 0, ns since the Unix epoch");
   AddTransportOptions(app, &a->transport);
-  app.add_option("--hops-out", a->hops_out, "write the wall-clock stamps of this process's step events to this CSV (realtime latency breakdown)");
+  app.add_option("--hops-out", a->hops_out,
+                 "write the wall-clock stamps of this process's step events to this CSV (realtime latency breakdown)");
   app.add_option("--health-file", a->health_file,
-                 "keep this process's phase (starting, waiting, mission, ended) and pid in this file, for a container health check");
+                 "keep this process's phase (starting, waiting, mission, ended) and pid in this file, for a container "
+                 "health check");
 }
 
 int RunNodeMain(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
@@ -73,7 +74,8 @@ HopLog::~HopLog() {
 
 void AddTruthFileOption(CLI::App& app, NodeArgs* a) {
   app.add_option("--truth-file", a->truth_file,
-                 "read the simulated truth's snapshots from this file (coplan-launch writes it once per mission) instead of simulating them")
+                 "read the simulated truth's snapshots from this file (coplan-launch writes it once per mission) "
+                 "instead of simulating them")
       ->check(CLI::ExistingFile);
 }
 
@@ -86,7 +88,8 @@ void CheckFormation(const LoopOptions& lo, int formation) {
 AgentRef AgentSlot(const LoopOptions& lo, int id) {
   const auto layout = AgentLayout(lo);
   if (id < 0 || id >= static_cast<int>(layout.size()))
-    throw InputError("--id " + std::to_string(id) + ": the scenario has agents 0.." + std::to_string(layout.size() - 1));
+    throw InputError("--id " + std::to_string(id) + ": the scenario has agents 0.." +
+                     std::to_string(layout.size() - 1));
   return layout[id];
 }
 
@@ -94,7 +97,8 @@ std::string ParticipantName(const std::string& role, int index) {
   return "coplan-" + role + (role == "mapper" ? "" : "-" + std::to_string(index));
 }
 
-static_assert(kMaxScenarioFormations == kMaxFormations, "the scenario's formation limit is the number of Waypoint partitions");
+static_assert(kMaxScenarioFormations == kMaxFormations,
+              "the scenario's formation limit is the number of Waypoint partitions");
 
 Node::Node(const NodeArgs& a, const std::string& name) {
   std::vector<std::string> sets = a.overrides;
@@ -174,7 +178,8 @@ void Node::AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs
     std::string m;
     for (const auto& n : needs) {
       const int have = n.matched();
-      if (have < n.need) m += (m.empty() ? "" : "; ") + n.what + " " + std::to_string(have) + " of " + std::to_string(n.need);
+      if (have < n.need)
+        m += (m.empty() ? "" : "; ") + n.what + " " + std::to_string(have) + " of " + std::to_string(n.need);
     }
     return m;
   };
@@ -190,7 +195,8 @@ void Node::AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs
     }
     const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (waited > timeout_s)
-      throw std::runtime_error("start-up: after " + std::to_string(static_cast<int>(timeout_s)) + " s (runtime.startup_timeout_s) still missing: " + m);
+      throw std::runtime_error("start-up: after " + std::to_string(static_cast<int>(timeout_s)) +
+                               " s (runtime.startup_timeout_s) still missing: " + m);
     if (!said && waited > kSayAfterS) {
       std::cerr << who << ": waiting for the mission's processes (" << m << ")\n";
       said = true;
@@ -262,7 +268,8 @@ bool FromWire(const wire::CenterEstimate& w, CenterEstimate* out) {
   return true;
 }
 
-wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step, long long stamp) {
+wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step,
+                        long long stamp) {
   wire::Parameters w;
   w.formation_id = formation;
   w.step = step;

@@ -1,21 +1,24 @@
 #include "coplan/node_cli.hpp"
 
-#include <CLI/CLI.hpp>
-
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
+#include <CLI/CLI.hpp>
+
 namespace coplan {
 
 void AddTransportOptions(CLI::App& app, TransportCli* t) {
-  app.add_option("--dds", t->dds, "DDS vendor: fast or cyclone")->check(CLI::IsMember({"fast", "cyclone"}))->capture_default_str();
+  app.add_option("--dds", t->dds, "DDS vendor: fast or cyclone")
+      ->check(CLI::IsMember({"fast", "cyclone"}))
+      ->capture_default_str();
   app.add_option("--domain", t->domain, "DDS domain id (0-232)")->check(CLI::Range(0, 232))->capture_default_str();
   app.add_option("--interface", t->interfaces,
                  "IPv4 address of a network interface to use (repeatable); default: loopback only");
   app.add_option("--peer", t->peers, "IPv4 address of a unicast discovery peer (repeatable)");
-  app.add_option("--security", t->security,
-                 "DDS Security: the mission's material (deploy/security/make-pki.sh); the identity is DIR/<participant name>")
+  app.add_option(
+         "--security", t->security,
+         "DDS Security: the mission's material (deploy/security/make-pki.sh); the identity is DIR/<participant name>")
       ->check(CLI::ExistingDirectory);
 }
 
@@ -29,14 +32,18 @@ TransportOptions ToTransportOptions(const TransportCli& t, const std::string& na
   std::string why;
   if (!o.IsValid(&why)) throw InputError("transport options: " + why);
   if (!t.security.empty()) {
-    if (t.domain > 230) throw InputError("--domain " + std::to_string(t.domain) + ": with --security at most 230 (the mission's grants cover domains 0..230)");
+    if (t.domain > 230)
+      throw InputError("--domain " + std::to_string(t.domain) +
+                       ": with --security at most 230 (the mission's grants cover domains 0..230)");
     std::error_code ec;
     o.security.dir = std::filesystem::absolute(t.security, ec).lexically_normal().string();
     o.security.identity = t.identity.empty() ? name : t.identity;
     why = SecurityProblem(o.security);
     if (!why.empty()) throw InputError("--security " + t.security + ": " + why);
   } else if (!std::getenv("COPLAN_UNAUTHENTICATED_OK")) {
-    std::cerr << name + ": warning: DDS Security is off: any participant on the domain can read and write this mission's topics (--security DIR)\n";
+    std::cerr << name +
+                     ": warning: DDS Security is off: any participant on the domain can read and write this mission's "
+                     "topics (--security DIR)\n";
   }
   return o;
 }

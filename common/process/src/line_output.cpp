@@ -1,11 +1,10 @@
 #include "coplan/line_output.hpp"
 
-#include <unistd.h>
-
 #include <atomic>
 #include <cerrno>
 #include <iostream>
 #include <map>
+#include <unistd.h>
 
 namespace coplan {
 
@@ -59,7 +58,9 @@ int LineBuf::sync() {
 }
 
 ScopedLineOutput::ScopedLineOutput()
-    : old_out_(std::cout.rdbuf()), old_err_(std::cerr.rdbuf()), err_unitbuf_((std::cerr.flags() & std::ios::unitbuf) != 0) {
+    : old_out_(std::cout.rdbuf()),
+      old_err_(std::cerr.rdbuf()),
+      err_unitbuf_((std::cerr.flags() & std::ios::unitbuf) != 0) {
   std::cout.flush();
   std::cout.rdbuf(&out_);
   std::cerr.rdbuf(&err_);

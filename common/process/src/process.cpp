@@ -1,10 +1,10 @@
 #include "coplan/process.hpp"
 
+#include <iostream>
+
 #include <CLI/CLI.hpp>
 
 #include "coplan/line_output.hpp"
-
-#include <iostream>
 
 namespace coplan {
 

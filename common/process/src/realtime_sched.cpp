@@ -1,10 +1,9 @@
 #include "coplan/realtime_sched.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-
 #include <cerrno>
 #include <cstring>
+#include <pthread.h>
+#include <sched.h>
 #include <stdexcept>
 
 namespace coplan {
@@ -34,7 +33,8 @@ CpuKeepAwake::CpuKeepAwake(bool on) {
   cpu_set_t allowed;
   CPU_ZERO(&allowed);
   if (sched_getaffinity(0, sizeof allowed, &allowed) != 0)
-    throw std::runtime_error(std::string("runtime.keep_awake: cannot read this process's CPUs: ") + std::strerror(errno));
+    throw std::runtime_error(std::string("runtime.keep_awake: cannot read this process's CPUs: ") +
+                             std::strerror(errno));
   for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
     if (!CPU_ISSET(cpu, &allowed)) continue;
     threads_.emplace_back([this, cpu] {
@@ -47,8 +47,7 @@ CpuKeepAwake::CpuKeepAwake(bool on) {
       if (e != 0) failed_errno_.store(e);
       ready_.fetch_add(1);
       if (e != 0) return;
-      while (!stop_.load(std::memory_order_relaxed)) {
-      }
+      while (!stop_.load(std::memory_order_relaxed)) {}
     });
   }
   while (ready_.load() < static_cast<int>(threads_.size())) std::this_thread::yield();
@@ -56,7 +55,8 @@ CpuKeepAwake::CpuKeepAwake(bool on) {
     stop_.store(true);
     for (auto& t : threads_) t.join();
     threads_.clear();
-    throw std::runtime_error(std::string("runtime.keep_awake: a spinner could not be pinned at SCHED_IDLE: ") + std::strerror(e));
+    throw std::runtime_error(std::string("runtime.keep_awake: a spinner could not be pinned at SCHED_IDLE: ") +
+                             std::strerror(e));
   }
 }
 

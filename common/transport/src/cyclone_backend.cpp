@@ -2,16 +2,17 @@
 // the selected interfaces only (loopback by default, with multicast forced on since Linux's lo
 // has no MULTICAST flag), unicast peers, a high participant-index limit, large socket buffers,
 // and XCDR1 on every writer.
-#include <dds/dds.h>
-
 #include <atomic>
 #include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
 
-#include "coplan.h"
+#include <dds/dds.h>
+
 #include "coplan/transport.hpp"
+
+#include "coplan.h"
 
 namespace coplan {
 namespace {
@@ -19,9 +20,13 @@ namespace {
 // ---- plain <-> Cyclone conversions, driven by the field lists ------------------------------
 // Outgoing samples point into the plain struct (no copies); they live only during dds_write.
 template <class A, class B>
-void Out(const A& from, B& to) { to = static_cast<B>(from); }
+void Out(const A& from, B& to) {
+  to = static_cast<B>(from);
+}
 template <class T, size_t N>
-void Out(const std::array<T, N>& from, T (&to)[N]) { std::copy(from.begin(), from.end(), to); }
+void Out(const std::array<T, N>& from, T (&to)[N]) {
+  std::copy(from.begin(), from.end(), to);
+}
 inline void Out(const std::vector<double>& from, dds_sequence_double& to) {
   to._buffer = const_cast<double*>(from.data());
   to._length = to._maximum = static_cast<uint32_t>(from.size());
@@ -40,12 +45,22 @@ inline void Out(const std::vector<int32_t>& from, dds_sequence_int32& to) {
 inline void Out(const std::string& from, char*& to) { to = const_cast<char*>(from.c_str()); }
 
 template <class A, class B>
-void In(const A& from, B& to) { to = static_cast<B>(from); }
+void In(const A& from, B& to) {
+  to = static_cast<B>(from);
+}
 template <class T, size_t N>
-void In(const T (&from)[N], std::array<T, N>& to) { std::copy(from, from + N, to.begin()); }
-inline void In(const dds_sequence_double& from, std::vector<double>& to) { to.assign(from._buffer, from._buffer + from._length); }
-inline void In(const dds_sequence_float& from, std::vector<float>& to) { to.assign(from._buffer, from._buffer + from._length); }
-inline void In(const dds_sequence_int32& from, std::vector<int32_t>& to) { to.assign(from._buffer, from._buffer + from._length); }
+void In(const T (&from)[N], std::array<T, N>& to) {
+  std::copy(from, from + N, to.begin());
+}
+inline void In(const dds_sequence_double& from, std::vector<double>& to) {
+  to.assign(from._buffer, from._buffer + from._length);
+}
+inline void In(const dds_sequence_float& from, std::vector<float>& to) {
+  to.assign(from._buffer, from._buffer + from._length);
+}
+inline void In(const dds_sequence_int32& from, std::vector<int32_t>& to) {
+  to.assign(from._buffer, from._buffer + from._length);
+}
 inline void In(char* const& from, std::string& to) { to = from ? from : ""; }
 
 #define COPLAN_TO_CYC(T, n) Out(src.n, dst.n);
@@ -105,10 +120,13 @@ dds_qos_t* MakeQos(const TopicQos& t, bool writer) {
   dds_qset_reliability(q, t.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_SECS(10));
   dds_qset_durability(q, t.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, t.depth);
-  dds_qset_resource_limits(q, t.max_instances * t.max_samples_per_instance, t.max_instances, t.max_samples_per_instance);
+  dds_qset_resource_limits(q, t.max_instances * t.max_samples_per_instance, t.max_instances,
+                           t.max_samples_per_instance);
   if (writer) {
     dds_qset_writer_data_lifecycle(q, true);
-    if (t.transient_local) dds_qset_durability_service(q, 0, DDS_HISTORY_KEEP_LAST, t.depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+    if (t.transient_local)
+      dds_qset_durability_service(q, 0, DDS_HISTORY_KEEP_LAST, t.depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                                  DDS_LENGTH_UNLIMITED);
   }
   const dds_data_representation_id_t rep[] = {DDS_DATA_REPRESENTATION_XCDR1};
   dds_qset_data_representation(q, 1, rep);
@@ -145,7 +163,9 @@ class CycWriter : public WriterImpl {
   ~CycWriter() override { dds_delete(w_); }
   bool Write(const void* s) override { return Ops(kind_).write(w_, s) == DDS_RETCODE_OK; }
   int Matched() override { return cb_->matched; }
-  bool WaitForAcks(std::chrono::milliseconds t) override { return dds_wait_for_acks(w_, DDS_MSECS(t.count())) == DDS_RETCODE_OK; }
+  bool WaitForAcks(std::chrono::milliseconds t) override {
+    return dds_wait_for_acks(w_, DDS_MSECS(t.count())) == DDS_RETCODE_OK;
+  }
 
  private:
   dds_entity_t w_;
@@ -177,8 +197,10 @@ std::string Config(const TransportOptions& o) {
   // by Debian asserts in its statistics module when it sends user data to a multicast
   // locator a Cyclone reader advertises: seen as an abort of a Fast writer in mixed runs.)
   x << "</Interfaces><AllowMulticast>spdp</AllowMulticast></General>";
-  x << "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>119</MaxAutoParticipantIndex><Peers>";
-  const std::vector<std::string> peers = o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
+  x << "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>119</"
+       "MaxAutoParticipantIndex><Peers>";
+  const std::vector<std::string> peers =
+      o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
   for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";
   x << "</Peers></Discovery>";
   x << "<Internal><SocketReceiveBufferSize min=\"default\" max=\"" << kSocketBufferBytes << "B\"/>"
@@ -187,14 +209,18 @@ std::string Config(const TransportOptions& o) {
     // The builtin plugins as Debian packages them (libddsc0debian), loaded by path.
     const std::string lib = COPLAN_CYCLONE_SECURITY_LIBDIR;
     const SecurityOptions& sec = o.security;
-    x << "<Security><Authentication><Library path=\"" << lib << "/libdds_security_auth.so\" initFunction=\"init_authentication\""
+    x << "<Security><Authentication><Library path=\"" << lib
+      << "/libdds_security_auth.so\" initFunction=\"init_authentication\""
       << " finalizeFunction=\"finalize_authentication\"/><IdentityCA>file:" << sec.IdentityCa() << "</IdentityCA>"
-      << "<IdentityCertificate>file:" << sec.Certificate() << "</IdentityCertificate><PrivateKey>file:" << sec.PrivateKey()
+      << "<IdentityCertificate>file:" << sec.Certificate()
+      << "</IdentityCertificate><PrivateKey>file:" << sec.PrivateKey()
       << "</PrivateKey></Authentication><AccessControl><Library path=\"" << lib << "/libdds_security_ac.so\""
       << " initFunction=\"init_access_control\" finalizeFunction=\"finalize_access_control\"/><PermissionsCA>file:"
-      << sec.PermissionsCa() << "</PermissionsCA><Governance>file:" << sec.Governance() << "</Governance><Permissions>file:"
-      << sec.Permissions() << "</Permissions></AccessControl><Cryptographic><Library path=\"" << lib
-      << "/libdds_security_crypto.so\" initFunction=\"init_crypto\" finalizeFunction=\"finalize_crypto\"/></Cryptographic></Security>";
+      << sec.PermissionsCa() << "</PermissionsCA><Governance>file:" << sec.Governance()
+      << "</Governance><Permissions>file:" << sec.Permissions()
+      << "</Permissions></AccessControl><Cryptographic><Library path=\"" << lib
+      << "/libdds_security_crypto.so\" initFunction=\"init_crypto\" "
+         "finalizeFunction=\"finalize_crypto\"/></Cryptographic></Security>";
   }
   x << "</Domain></CycloneDDS>";
   return x.str();
@@ -222,7 +248,9 @@ class CycloneBackend : public Backend {
     auto it = topics_.find(k);
     if (it != topics_.end()) return it->second;
     const dds_entity_t t = dds_create_topic(pp_, Ops(k).desc, wire::TopicName(k), nullptr, nullptr);
-    if (t < 0) throw TransportError(std::string("Cyclone DDS: cannot create topic ") + wire::TopicName(k) + ": " + dds_strretcode(t));
+    if (t < 0)
+      throw TransportError(std::string("Cyclone DDS: cannot create topic ") + wire::TopicName(k) + ": " +
+                           dds_strretcode(t));
     topics_[k] = t;
     return t;
   }
@@ -262,8 +290,8 @@ class CycloneBackend : public Backend {
     dds_delete_listener(l);
     dds_delete_qos(q);
     if (w < 0)
-      throw TransportError(std::string("Cyclone DDS: cannot create writer on ") + wire::TopicName(k) + InPartitions(partitions) + ": " +
-                           dds_strretcode(w));
+      throw TransportError(std::string("Cyclone DDS: cannot create writer on ") + wire::TopicName(k) +
+                           InPartitions(partitions) + ": " + dds_strretcode(w));
     return std::make_unique<CycWriter>(w, std::move(cb), k);
   }
 
@@ -282,8 +310,8 @@ class CycloneBackend : public Backend {
     dds_delete_listener(l);
     dds_delete_qos(q);
     if (r < 0)
-      throw TransportError(std::string("Cyclone DDS: cannot create reader on ") + wire::TopicName(k) + InPartitions(partitions) + ": " +
-                           dds_strretcode(r));
+      throw TransportError(std::string("Cyclone DDS: cannot create reader on ") + wire::TopicName(k) +
+                           InPartitions(partitions) + ": " + dds_strretcode(r));
     return std::make_unique<CycReader>(r, std::move(cb));
   }
 

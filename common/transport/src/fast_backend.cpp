@@ -1,5 +1,10 @@
 // Fast DDS 2.9 backend. Transports are set in code (no XML profiles): UDPv4 only, bound to the
 // selected interfaces (loopback by default), big socket buffers, unicast initial peers.
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <set>
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -15,12 +20,8 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
-#include <atomic>
-#include <map>
-#include <mutex>
-#include <set>
-
 #include "coplan/transport.hpp"
+
 #include "coplanPubSubTypes.h"
 
 namespace coplan {
@@ -31,16 +32,22 @@ namespace frtps = eprosima::fastrtps::rtps;
 
 // ---- plain <-> Fast conversions, driven by the field lists ---------------------------------
 template <class A, class B>
-void Copy(const A& from, B& to) { to = static_cast<B>(from); }
+void Copy(const A& from, B& to) {
+  to = static_cast<B>(from);
+}
 template <class T, size_t N>
-void Copy(const std::array<T, N>& from, std::array<T, N>& to) { to = from; }
+void Copy(const std::array<T, N>& from, std::array<T, N>& to) {
+  to = from;
+}
 template <class T>
-void Copy(const std::vector<T>& from, std::vector<T>& to) { to = from; }
+void Copy(const std::vector<T>& from, std::vector<T>& to) {
+  to = from;
+}
 inline void Copy(const std::string& from, std::string& to) { to = from; }
 
 #define COPLAN_TO_FAST(T, n) Copy(src.n, dst.n());
 #define COPLAN_FROM_FAST(T, n) Copy(src.n(), dst.n);
-#define COPLAN_CONVERTERS(Type)                                                                   \
+#define COPLAN_CONVERTERS(Type)                                                                         \
   void ToVendor(const wire::Type& src, coplan::msg::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_TO_FAST) } \
   void FromVendor(const coplan::msg::Type& src, wire::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_FROM_FAST) }
 COPLAN_ALL_TYPES(COPLAN_CONVERTERS)
@@ -221,7 +228,8 @@ class FastBackend : public Backend {
     const std::vector<std::string> ifs = o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.interfaces;
     for (const auto& i : ifs) udp->interfaceWhiteList.push_back(i);
     pq.transport().user_transports.push_back(udp);
-    const std::vector<std::string> peers = o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
+    const std::vector<std::string> peers =
+        o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
     for (const auto& p : peers) {
       frtps::Locator_t loc;
       eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p);
@@ -270,8 +278,8 @@ class FastBackend : public Backend {
   // The publisher (subscriber) of a set of partitions, created once per set (the partition is a
   // publisher and subscriber QoS; DDS Security checks a writer's against its grant).
   template <class Entity, class Qos, class Make>
-  Entity* ForPartitions(std::map<std::vector<std::string>, Entity*>& cache, Entity* deflt, const std::vector<std::string>& parts,
-                        Qos q, Make make, const char* what) {
+  Entity* ForPartitions(std::map<std::vector<std::string>, Entity*>& cache, Entity* deflt,
+                        const std::vector<std::string>& parts, Qos q, Make make, const char* what) {
     std::lock_guard<std::mutex> g(m_);
     if (parts.empty()) return deflt;
     Entity*& e = cache[parts];
@@ -283,12 +291,14 @@ class FastBackend : public Backend {
     return e;
   }
   fdds::Publisher* PublisherFor(const std::vector<std::string>& parts) {
-    return ForPartitions(pubs_, pub_, parts, fdds::PUBLISHER_QOS_DEFAULT, [&](const fdds::PublisherQos& q) { return p_->create_publisher(q); },
-                         "publisher");
+    return ForPartitions(
+        pubs_, pub_, parts, fdds::PUBLISHER_QOS_DEFAULT,
+        [&](const fdds::PublisherQos& q) { return p_->create_publisher(q); }, "publisher");
   }
   fdds::Subscriber* SubscriberFor(const std::vector<std::string>& parts) {
-    return ForPartitions(subs_, sub_, parts, fdds::SUBSCRIBER_QOS_DEFAULT,
-                         [&](const fdds::SubscriberQos& q) { return p_->create_subscriber(q); }, "subscriber");
+    return ForPartitions(
+        subs_, sub_, parts, fdds::SUBSCRIBER_QOS_DEFAULT,
+        [&](const fdds::SubscriberQos& q) { return p_->create_subscriber(q); }, "subscriber");
   }
 
   std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, const std::vector<std::string>& partitions,
@@ -300,11 +310,14 @@ class FastBackend : public Backend {
     q.representation().m_value.clear();
     q.representation().m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
     const int hb_ms = t.large ? kHeartbeatPeriodMs : kSmallHeartbeatPeriodMs;
-    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(hb_ms) * 1000000u);
+    q.reliable_writer_qos().times.heartbeatPeriod =
+        eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(hb_ms) * 1000000u);
     if (t.large) q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
     auto l = std::make_unique<WriterListener>(std::move(on_match));
     fdds::DataWriter* w = pub->create_datawriter(TopicFor(k), q, l.get(), fdds::StatusMask::publication_matched());
-    if (!w) throw TransportError(std::string("Fast DDS: cannot create writer on ") + wire::TopicName(k) + InPartitions(partitions));
+    if (!w)
+      throw TransportError(std::string("Fast DDS: cannot create writer on ") + wire::TopicName(k) +
+                           InPartitions(partitions));
     return std::make_unique<FastWriter>(pub, w, std::move(l), k);
   }
 
@@ -320,7 +333,9 @@ class FastBackend : public Backend {
     auto l = std::make_unique<ReaderListener>(k, std::move(on_sample), std::move(on_match));
     fdds::DataReader* r = sub->create_datareader(
         TopicFor(k), q, l.get(), fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
-    if (!r) throw TransportError(std::string("Fast DDS: cannot create reader on ") + wire::TopicName(k) + InPartitions(partitions));
+    if (!r)
+      throw TransportError(std::string("Fast DDS: cannot create reader on ") + wire::TopicName(k) +
+                           InPartitions(partitions));
     return std::make_unique<FastReader>(sub, r, std::move(l));
   }
 

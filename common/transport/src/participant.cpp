@@ -1,6 +1,7 @@
-#include <arpa/inet.h>
 #include <iostream>
 #include <signal.h>
+
+#include <arpa/inet.h>
 
 #include "coplan/transport.hpp"
 
@@ -34,7 +35,8 @@ bool TransportOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (domain_id < 0 || domain_id > 232) return fail("domain id " + std::to_string(domain_id) + " out of range [0, 232]");
+  if (domain_id < 0 || domain_id > 232)
+    return fail("domain id " + std::to_string(domain_id) + " out of range [0, 232]");
   in_addr a;
   for (const auto& i : interfaces)
     if (inet_pton(AF_INET, i.c_str(), &a) != 1) return fail("interface '" + i + "' is not an IPv4 address");

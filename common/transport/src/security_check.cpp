@@ -1,13 +1,13 @@
 // Checks a participant's DDS Security material before a vendor sees it, so that a bad file is
 // a clear error naming it (the vendors only say that the participant could not be created).
+#include <cstdio>
+#include <memory>
+
 #include <openssl/err.h>
 #include <openssl/pem.h>
 #include <openssl/pkcs7.h>
 #include <openssl/x509.h>
 #include <openssl/x509_vfy.h>
-
-#include <cstdio>
-#include <memory>
 
 #include "coplan/transport.hpp"
 
@@ -49,7 +49,8 @@ X509Ptr ReadCert(const std::string& path, std::string* why) {
 std::string Verify(X509* cert, X509* ca, const std::string& cert_path, const std::string& ca_path) {
   StorePtr store(X509_STORE_new());
   StoreCtxPtr ctx(X509_STORE_CTX_new());
-  if (!store || !ctx || X509_STORE_add_cert(store.get(), ca) != 1 || X509_STORE_CTX_init(ctx.get(), store.get(), cert, nullptr) != 1)
+  if (!store || !ctx || X509_STORE_add_cert(store.get(), ca) != 1 ||
+      X509_STORE_CTX_init(ctx.get(), store.get(), cert, nullptr) != 1)
     return cert_path + ": cannot be checked (" + OpensslError() + ")";
   if (X509_verify_cert(ctx.get()) == 1) return "";
   const int err = X509_STORE_CTX_get_error(ctx.get());
@@ -70,7 +71,8 @@ std::string VerifySigned(const std::string& path, X509* ca, const std::string& c
   if (!store || X509_STORE_add_cert(store.get(), ca) != 1) return path + ": cannot be checked (" + OpensslError() + ")";
   BioPtr out(BIO_new(BIO_s_mem()));
   if (PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) != 1)
-    return path + ": its signature does not verify with " + ca_path + " (altered, or signed by another CA: " + OpensslError() + ")";
+    return path + ": its signature does not verify with " + ca_path +
+           " (altered, or signed by another CA: " + OpensslError() + ")";
   return "";
 }
 
@@ -94,7 +96,8 @@ std::string SecurityProblem(const SecurityOptions& s) {
     if (!b) return s.PrivateKey() + ": cannot be read";
     KeyPtr key(PEM_read_bio_PrivateKey(b.get(), nullptr, nullptr, nullptr));
     if (!key) return s.PrivateKey() + ": not a PEM private key (" + OpensslError() + ")";
-    if (X509_check_private_key(cert.get(), key.get()) != 1) return s.PrivateKey() + ": does not match " + s.Certificate();
+    if (X509_check_private_key(cert.get(), key.get()) != 1)
+      return s.PrivateKey() + ": does not match " + s.Certificate();
   }
   why = VerifySigned(s.Governance(), perm_ca.get(), s.PermissionsCa());
   if (!why.empty()) return why;

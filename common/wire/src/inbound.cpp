@@ -39,7 +39,9 @@ class Rules {
     }
     return *this;
   }
-  Rules& Ids(const wire::Measurement& s, const InboundBounds& b) { return Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b); }
+  Rules& Ids(const wire::Measurement& s, const InboundBounds& b) {
+    return Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b);
+  }
   Rules& Agent(int id, const InboundBounds& b) { return Range("agent_id", id, 0, b.agents - 1); }
   Rules& Formation(int id, const InboundBounds& b) { return Range("formation_id", id, 0, b.formations - 1); }
   // Step `steps` is the state after the last step (the final waypoint and status).
@@ -70,28 +72,41 @@ class Rules {
 }  // namespace
 
 bool InboundBounds::IsValid(std::string* error) const {
-  if (agents >= 1 && formations >= 1 && formations <= agents && steps >= 1 && terms >= 0 && max_grid_nodes >= 1 && x_lo < x_hi &&
-      y_lo < y_hi && max_abs_reading > 0 && max_abs_theta > 0)
+  if (agents >= 1 && formations >= 1 && formations <= agents && steps >= 1 && terms >= 0 && max_grid_nodes >= 1 &&
+      x_lo < x_hi && y_lo < y_hi && max_abs_reading > 0 && max_abs_theta > 0)
     return true;
-  if (error) *error = "inbound bounds need agents >= formations >= 1, steps >= 1, terms >= 0, a box with lo < hi, positive value bounds";
+  if (error)
+    *error =
+        "inbound bounds need agents >= formations >= 1, steps >= 1, terms >= 0, a box with lo < hi, positive value "
+        "bounds";
   return false;
 }
 
 std::string WhyInadmissible(const wire::Measurement& s, const InboundBounds& b) {
   Rules r;
   r.Ids(s, b).Position(s.x_m, s.y_m, b).NonNegative("noise_std", s.noise_std);
-  if (s.valid) r.Finite("value", s.value).AtMost("value", s.value, b.max_abs_reading);  // an invalid reading's value is not used
+  if (s.valid)
+    r.Finite("value", s.value).AtMost("value", s.value, b.max_abs_reading);  // an invalid reading's value is not used
   return r.why();
 }
 
 std::string WhyInadmissible(const wire::AgentStatus& s, const InboundBounds& b) {
-  return Rules().Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m, b)
-      .NonNegative("speed_limit_m_s", s.speed_limit_m_s).Range("health", s.health, 0, wire::kHealthLast).why();
+  return Rules()
+      .Agent(s.agent_id, b)
+      .Formation(s.formation_id, b)
+      .Step(s.step, b)
+      .Position(s.x_m, s.y_m, b)
+      .NonNegative("speed_limit_m_s", s.speed_limit_m_s)
+      .Range("health", s.health, 0, wire::kHealthLast)
+      .why();
 }
 
 std::string WhyInadmissible(const wire::CenterEstimate& s, const InboundBounds& b) {
   Rules r;
-  r.Formation(s.formation_id, b).Step(s.step, b).Finite("center_x_m", s.center_x_m).Finite("center_y_m", s.center_y_m)
+  r.Formation(s.formation_id, b)
+      .Step(s.step, b)
+      .Finite("center_x_m", s.center_x_m)
+      .Finite("center_y_m", s.center_y_m)
       .Position(s.center_x_m, s.center_y_m, b);
   r.Range("lost_agents (count)", static_cast<long long>(s.lost_agents.size()), 0, b.agents);
   for (int32_t id : s.lost_agents) r.Range("lost_agents[]", id, 0, b.agents - 1);
@@ -115,7 +130,8 @@ std::string WhyInadmissible(const wire::Parameters& s, const InboundBounds& b) {
 std::string WhyInadmissible(const wire::MapProbe& s, const InboundBounds& b) {
   Rules r;
   r.Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m, b);
-  if (s.has_target) r.Finite("target_x_m", s.target_x_m).Finite("target_y_m", s.target_y_m).Position(s.target_x_m, s.target_y_m, b);
+  if (s.has_target)
+    r.Finite("target_x_m", s.target_x_m).Finite("target_y_m", s.target_y_m).Position(s.target_x_m, s.target_y_m, b);
   return r.why();
 }
 
@@ -132,8 +148,13 @@ std::string WhyInadmissible(const wire::FieldMap& s, const InboundBounds& b) {
 }
 
 std::string WhyInadmissible(const wire::Waypoint& s, const InboundBounds& b) {
-  return Rules().Agent(s.agent_id, b).Formation(s.formation_id, b).Step(s.step, b).Position(s.x_m, s.y_m, b)
-      .NonNegative("max_speed_m_s", s.max_speed_m_s).why();
+  return Rules()
+      .Agent(s.agent_id, b)
+      .Formation(s.formation_id, b)
+      .Step(s.step, b)
+      .Position(s.x_m, s.y_m, b)
+      .NonNegative("max_speed_m_s", s.max_speed_m_s)
+      .why();
 }
 
 std::string WhyInadmissible(const wire::ConsensusMsg& s, const InboundBounds& b) {
@@ -156,13 +177,21 @@ std::string WhyInadmissible(const wire::Pose& s, const InboundBounds& b) {
   Rules r;
   r.Agent(s.agent_id, b);
   if (s.valid)  // a lost localisation's numbers are not used
-    r.Position(s.x_m, s.y_m, b).Finite("heading_rad", s.heading_rad).NonNegative("cov_xx", s.cov_xx).Finite("cov_xy", s.cov_xy)
+    r.Position(s.x_m, s.y_m, b)
+        .Finite("heading_rad", s.heading_rad)
+        .NonNegative("cov_xx", s.cov_xx)
+        .Finite("cov_xy", s.cov_xy)
         .NonNegative("cov_yy", s.cov_yy);
   return r.why();
 }
 
 std::string WhyInadmissible(const wire::MotionGoal& s, const InboundBounds& b) {
-  return Rules().Agent(s.agent_id, b).Step(s.step, b).Position(s.x_m, s.y_m, b).NonNegative("speed_limit_m_s", s.speed_limit_m_s).why();
+  return Rules()
+      .Agent(s.agent_id, b)
+      .Step(s.step, b)
+      .Position(s.x_m, s.y_m, b)
+      .NonNegative("speed_limit_m_s", s.speed_limit_m_s)
+      .why();
 }
 
 std::string RefusalReason(const std::string& why) {
@@ -181,7 +210,8 @@ bool IsPowerOfTen(long long n) {
 
 bool Windowed(wire::TopicKind k) {
   if (k == wire::TopicKind::kAgentStatus) return false;
-  return wire::VisitKind(k, [](auto tag) { return wire::HasStep<decltype(tag)>::value; });  // a type without a step has no window
+  return wire::VisitKind(
+      k, [](auto tag) { return wire::HasStep<decltype(tag)>::value; });  // a type without a step has no window
 }
 
 bool InsideDomain(double x, double y, double lx, double ly) {
@@ -191,8 +221,8 @@ bool InsideDomain(double x, double y, double lx, double ly) {
 std::string WhyOutsideWindow(int step, int current, int clock_step, const StepWindow& w) {
   // In 64 bits: a step near the int limits plus the window must not overflow (found by fuzz_inbound).
   if (current >= 0 && step < static_cast<long long>(current) - w.behind)
-    return "step " + std::to_string(step) + ": stale, more than " + std::to_string(w.behind) + " steps before this process's " +
-           std::to_string(current);
+    return "step " + std::to_string(step) + ": stale, more than " + std::to_string(w.behind) +
+           " steps before this process's " + std::to_string(current);
   if (w.ahead >= 0 && clock_step >= 0 && step > static_cast<long long>(clock_step) + w.ahead)
     return "step " + std::to_string(step) + ": more than " + std::to_string(w.ahead) + " steps beyond the clock's " +
            std::to_string(clock_step);

@@ -2,9 +2,10 @@
 
 #include <cmath>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <set>
 #include <type_traits>
+
+#include <nlohmann/json.hpp>
 
 namespace coplan {
 namespace {
@@ -26,7 +27,8 @@ void Read(const json& j, const std::string& key, T& out) {
       out = static_cast<T>(v);
     } else {
       const auto v = j.get<int64_t>();
-      if (v < static_cast<int64_t>(std::numeric_limits<T>::min()) || (v > 0 && static_cast<uint64_t>(v) > static_cast<uint64_t>(std::numeric_limits<T>::max())))
+      if (v < static_cast<int64_t>(std::numeric_limits<T>::min()) ||
+          (v > 0 && static_cast<uint64_t>(v) > static_cast<uint64_t>(std::numeric_limits<T>::max())))
         Bad(key, "integer out of range");
       out = static_cast<T>(v);
     }
@@ -43,7 +45,8 @@ void Read(const json& j, const std::string& key, T& out) {
     }
     if (!j.is_number()) Bad(key, "expected a number");
     const double v = j.get<double>();
-    if (!std::isfinite(static_cast<T>(v))) Bad(key, "out of this field's range (non-finite values are written \"NaN\", \"Infinity\", \"-Infinity\")");
+    if (!std::isfinite(static_cast<T>(v)))
+      Bad(key, "out of this field's range (non-finite values are written \"NaN\", \"Infinity\", \"-Infinity\")");
     out = static_cast<T>(v);
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (!j.is_string()) Bad(key, "expected a string");
@@ -95,17 +98,17 @@ json Write(const std::vector<T>& a) {
 #define COPLAN_JSON_KEY(T, n) #n,
 #define COPLAN_JSON_IN(T, n) \
   if (j.contains(#n)) Read(j.at(#n), #n, s.n);
-#define COPLAN_CODEC(Type)                                                                    \
-  std::string Out(const wire::Type& s) {                                                       \
-    json j = json::object();                                                                   \
-    COPLAN_FIELDS_##Type(COPLAN_JSON_OUT) return j.dump();                                     \
-  }                                                                                            \
-  void In(const json& j, wire::Type& s) {                                                      \
-    static const std::set<std::string> keys = {COPLAN_FIELDS_##Type(COPLAN_JSON_KEY)};         \
-    for (auto it = j.begin(); it != j.end(); ++it)                                              \
-      if (!keys.count(it.key())) Bad(it.key(), "unknown key for " #Type);                      \
-    s = wire::Type{};                                                                          \
-    COPLAN_FIELDS_##Type(COPLAN_JSON_IN)                                                       \
+#define COPLAN_CODEC(Type)                                                             \
+  std::string Out(const wire::Type& s) {                                               \
+    json j = json::object();                                                           \
+    COPLAN_FIELDS_##Type(COPLAN_JSON_OUT) return j.dump();                             \
+  }                                                                                    \
+  void In(const json& j, wire::Type& s) {                                              \
+    static const std::set<std::string> keys = {COPLAN_FIELDS_##Type(COPLAN_JSON_KEY)}; \
+    for (auto it = j.begin(); it != j.end(); ++it)                                     \
+      if (!keys.count(it.key())) Bad(it.key(), "unknown key for " #Type);              \
+    s = wire::Type{};                                                                  \
+    COPLAN_FIELDS_##Type(COPLAN_JSON_IN)                                               \
   }
 COPLAN_ALL_TYPES(COPLAN_CODEC)
 #undef COPLAN_CODEC

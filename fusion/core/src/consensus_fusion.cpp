@@ -1,15 +1,14 @@
 #include "coplan/consensus_fusion.hpp"
-#include "coplan/invalid.hpp"
-#include "coplan/local_quadratic.hpp"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-namespace coplan {
-namespace {
+#include "coplan/invalid.hpp"
+#include "coplan/local_quadratic.hpp"
 
-}  // namespace
+namespace coplan {
+namespace {}  // namespace
 
 bool CommGraph::Parse(const std::string& spec, int n, CommGraph* out, std::string* error) {
   if (n < 1) return Invalid(error, "no agents");
@@ -40,7 +39,8 @@ bool CommGraph::Parse(const std::string& spec, int n, CommGraph* out, std::strin
         b = std::stoi(edge.substr(dash + 1), &nb);
         if (na != dash || nb != edge.size() - dash - 1) throw std::invalid_argument("trailing");
       } catch (const std::exception&) {
-        return Invalid(error, "edge '" + edge + "' is not A-B (known graphs: all, ring, line, or an edge list 0-1,1-2)");
+        return Invalid(error,
+                       "edge '" + edge + "' is not A-B (known graphs: all, ring, line, or an edge list 0-1,1-2)");
       }
       if (a < 0 || a >= n || b < 0 || b >= n)
         return Invalid(error, "edge '" + edge + "' names an agent outside 0.." + std::to_string(n - 1));
@@ -86,8 +86,9 @@ Eigen::Vector2d MeanOffset(const std::vector<Eigen::Vector2d>& offsets) {
   return offsets.empty() ? m : Eigen::Vector2d(m / static_cast<double>(offsets.size()));
 }
 
-ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, const std::vector<const ConsensusPayload*>& nbrs,
-                     const std::vector<int>& nbr_degrees, int own_degree) {
+ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self,
+                     const std::vector<const ConsensusPayload*>& nbrs, const std::vector<int>& nbr_degrees,
+                     int own_degree) {
   const auto& ids = g.neighbours(i);
   const bool given = !nbr_degrees.empty() && own_degree >= 0;
   // Metropolis weight of neighbour k: 1 / (1 + max(degree_i, degree_k)), live degrees when given.
@@ -162,7 +163,8 @@ void ConsensusShare::Close(Phase p, const ConsensusPayload& m) {
         if (kf_.initialized()) step_.emplace(&kf_, kf_.center(), 0.0);
         return;
       }
-      step_.emplace(&kf_, Eigen::Vector2d(m.position / m.located + mean_offset_), m.usable > 0 ? m.reading / m.usable : 0.0);
+      step_.emplace(&kf_, Eigen::Vector2d(m.position / m.located + mean_offset_),
+                    m.usable > 0 ? m.reading / m.usable : 0.0);
       return;
     case kGate:
       // Our own verdict is failed_ (set when the phase opened); the formation's count decides
@@ -189,10 +191,12 @@ void ConsensusShare::Close(Phase p, const ConsensusPayload& m) {
 ConsensusFusion::ConsensusFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls,
                                  CommGraph graph, int iterations, std::vector<Eigen::Vector2d> offsets)
     : graph_(std::move(graph)), iterations_(iterations) {
-  if (static_cast<int>(offsets.size()) != graph_.size()) throw std::invalid_argument("consensus: one slot offset per agent");
+  if (static_cast<int>(offsets.size()) != graph_.size())
+    throw std::invalid_argument("consensus: one slot offset per agent");
   const Eigen::Vector2d mean = MeanOffset(offsets);
   for (int i = 0; i < graph_.size(); ++i)
-    shares_.push_back(std::make_unique<ConsensusShare>(kf, terms, rls, graph_.size(), offsets[static_cast<size_t>(i)], mean));
+    shares_.push_back(
+        std::make_unique<ConsensusShare>(kf, terms, rls, graph_.size(), offsets[static_cast<size_t>(i)], mean));
   msgs_.resize(shares_.size());
   next_.resize(shares_.size());
 }
@@ -203,7 +207,8 @@ void ConsensusFusion::Step(const std::vector<Eigen::Vector2d>& positions, const 
   for (auto phase : {ConsensusShare::kCentre, ConsensusShare::kGate, ConsensusShare::kInformation}) {
     for (int i = 0; i < n; ++i) {
       const size_t u = static_cast<size_t>(i);
-      msgs_[u] = shares_[u]->Open(phase, u < positions.size() ? positions[u] : none, u < readings.size() ? readings[u] : NAN);
+      msgs_[u] =
+          shares_[u]->Open(phase, u < positions.size() ? positions[u] : none, u < readings.size() ? readings[u] : NAN);
     }
     std::vector<const ConsensusPayload*> nb;
     for (int it = 0; it < iterations_; ++it) {

@@ -1,11 +1,11 @@
 #include "coplan/cooperative_kf.hpp"
 
-#include "coplan/invalid.hpp"
-#include "coplan/local_quadratic.hpp"
-
-#include <stdexcept>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
+
+#include "coplan/invalid.hpp"
+#include "coplan/local_quadratic.hpp"
 
 namespace coplan {
 namespace {
@@ -31,10 +31,13 @@ constexpr double kNullEigenvalue = 1e-9;
 
 bool CooperativeKfOptions::IsValid(std::string* error) const {
   if (!(ts_s > 0)) return Invalid(error, "ts must be > 0");
-  if (!(sensor_noise_std > 0)) return Invalid(error, "sensor noise std must be > 0 (use a small value for noise-free data)");
-  if (!(q_z >= 0 && q_grad >= 0 && q_hess >= 0 && q_grad_rel >= 0 && q_hess_rel >= 0 && q_zt >= 0 && q_zt_rel >= 0 && q_gt >= 0))
+  if (!(sensor_noise_std > 0))
+    return Invalid(error, "sensor noise std must be > 0 (use a small value for noise-free data)");
+  if (!(q_z >= 0 && q_grad >= 0 && q_hess >= 0 && q_grad_rel >= 0 && q_hess_rel >= 0 && q_zt >= 0 && q_zt_rel >= 0 &&
+        q_gt >= 0))
     return Invalid(error, "process noise values must be >= 0");
-  if (!(init_std_z > 0 && init_std_grad > 0 && init_std_hess > 0 && init_std_zt > 0 && init_std_gt > 0)) return Invalid(error, "initial std values must be > 0");
+  if (!(init_std_z > 0 && init_std_grad > 0 && init_std_hess > 0 && init_std_zt > 0 && init_std_gt > 0))
+    return Invalid(error, "initial std values must be > 0");
   return true;
 }
 
@@ -88,11 +91,13 @@ bool ValidateFormation(const std::vector<Eigen::Vector2d>& offsets, std::string*
   for (int i = 0; i < n; ++i) D.row(i) = offsets[i].transpose();
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(D);
   if (svd.singularValues()(1) <= 1e-9 * std::max(1.0, svd.singularValues()(0)))
-    return Invalid(error, "formation is degenerate: offsets are collinear or coincident, the gradient is not observable");
+    return Invalid(error,
+                   "formation is degenerate: offsets are collinear or coincident, the gradient is not observable");
   if (!SnapshotEstimable(omega, true)) {
     std::ostringstream os;
     os << "formation makes z and lap z indistinguishable (e.g. all agents on one circle about the centre): "
-          "sum z_i = N z_c + (N a^2/4) lap z; put one agent at the centre (without one, z is estimable only from six or more agents off any one conic)";
+          "sum z_i = N z_c + (N a^2/4) lap z; put one agent at the centre (without one, z is estimable only from six "
+          "or more agents off any one conic)";
     return Invalid(error, os.str());
   }
   return true;

@@ -1,8 +1,9 @@
 #include "coplan/rls.hpp"
-#include "coplan/invalid.hpp"
 
-#include <stdexcept>
 #include <cmath>
+#include <stdexcept>
+
+#include "coplan/invalid.hpp"
 
 namespace coplan {
 

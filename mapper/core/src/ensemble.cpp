@@ -1,10 +1,11 @@
 #include "coplan/ensemble.hpp"
-#include "coplan/invalid.hpp"
 
-#include <stdexcept>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <utility>
+
+#include "coplan/invalid.hpp"
 
 namespace coplan {
 
@@ -32,18 +33,21 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   if (!std::isfinite(ambient)) return Invalid(error, "ambient must be finite");
   if (members < 4) return Invalid(error, "members must be >= 4");
   // Memory: the members x nodes state (the scenario caps members at 10000 and nodes at 512^2).
-  if (static_cast<double>(members) * grid.size() > kMaxEnsembleValues) return Invalid(error, "members x grid nodes must be <= 1e8");
+  if (static_cast<double>(members) * grid.size() > kMaxEnsembleValues)
+    return Invalid(error, "members x grid nodes must be <= 1e8");
   if (terms.empty()) return Invalid(error, "at least one term is needed");
   for (Term t : terms)
     if (t != Term::kLap && t != Term::kZx && t != Term::kZy && t != Term::kZ)
-      return Invalid(error, "term '" + TermName(t) + "' is not supported by the ensemble estimator (supported: lap, z_x, z_y, z)");
+      return Invalid(
+          error, "term '" + TermName(t) + "' is not supported by the ensemble estimator (supported: lap, z_x, z_y, z)");
   for (size_t i = 0; i < terms.size(); ++i)
     for (size_t j = i + 1; j < terms.size(); ++j)
       if (terms[i] == terms[j]) return Invalid(error, "term '" + TermName(terms[i]) + "' is listed twice");
   auto posf = [](double v) { return v > 0 && std::isfinite(v); };
   if (!posf(d_median_m2_s) || !posf(d_log_std) || !posf(v_std_m_s) || !posf(decay_std_1_s))
     return Invalid(error, "prior spreads and the prior median of D must be finite and > 0");
-  if (!posf(d_log_floor) || !posf(v_floor_m_s) || !posf(decay_floor_1_s)) return Invalid(error, "spread floors must be finite and > 0");
+  if (!posf(d_log_floor) || !posf(v_floor_m_s) || !posf(decay_floor_1_s))
+    return Invalid(error, "spread floors must be finite and > 0");
   if (!posf(min_diffusivity) || !(max_diffusivity > min_diffusivity) || !std::isfinite(max_diffusivity))
     return Invalid(error, "need 0 < min_diffusivity < max_diffusivity");
   if (!posf(max_speed)) return Invalid(error, "max_speed must be finite and > 0");
@@ -55,31 +59,36 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   if (!posf(blob_sigma_min_m) || !(blob_sigma_max_m >= blob_sigma_min_m) || !std::isfinite(blob_sigma_max_m))
     return Invalid(error, "need 0 < blob_sigma_min_m <= blob_sigma_max_m");
   if (!posf(localisation_m)) return Invalid(error, "localisation_m must be finite and > 0");
-  if (!(rtps_field >= 0 && rtps_field <= 1) || !(rtps_theta >= 0 && rtps_theta <= 1)) return Invalid(error, "rtps factors must be in [0, 1]");
+  if (!(rtps_field >= 0 && rtps_field <= 1) || !(rtps_theta >= 0 && rtps_theta <= 1))
+    return Invalid(error, "rtps factors must be in [0, 1]");
   if (!(gate_sigma >= 0) || !std::isfinite(gate_sigma)) return Invalid(error, "gate_sigma must be >= 0");
   if (!(huber_sigma >= 0) || !std::isfinite(huber_sigma)) return Invalid(error, "huber_sigma must be >= 0");
   if (huber_sigma > 0 && gate_sigma > 0 && !(huber_sigma < gate_sigma))
-    return Invalid(error, "huber_sigma must be below gate_sigma (or the gate off, 0): beyond the gate a reading is refused");
+    return Invalid(error,
+                   "huber_sigma must be below gate_sigma (or the gate off, 0): beyond the gate a reading is refused");
   if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return Invalid(error, "divergence_nis must be > 1");
   if (nis_window < 1 || nis_window > 1000000) return Invalid(error, "nis_window must be in [1, 1e6]");
   if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return Invalid(error, "collapse_ratio must be in [0, 1)");
   const std::pair<const char*, double> nonnegative_finite[] = {{"release_rate_std", release_rate_std},
-                                                              {"release_rate_walk", release_rate_walk},
-                                                              {"release_position_walk_m", release_position_walk_m},
-                                                              {"v_walk_m_s", v_walk_m_s}};
+                                                               {"release_rate_walk", release_rate_walk},
+                                                               {"release_position_walk_m", release_position_walk_m},
+                                                               {"v_walk_m_s", v_walk_m_s}};
   for (const auto& [name, v] : nonnegative_finite)
     if (!(v >= 0) || !std::isfinite(v)) return Invalid(error, std::string(name) + " must be finite and >= 0");
   if (!posf(release_sigma_m)) return Invalid(error, "release_sigma_m must be finite and > 0");
   if (!(field_error_rel >= 0) || !(field_error_rel <= 1)) return Invalid(error, "field_error_rel must be in [0, 1]");
   if (!posf(field_error_length_m)) return Invalid(error, "field_error_length_m must be finite and > 0");
-  if (field_error_modes < 1 || field_error_modes > 1024) return Invalid(error, "field_error_modes must be in [1, 1024]");
+  if (field_error_modes < 1 || field_error_modes > 1024)
+    return Invalid(error, "field_error_modes must be in [1, 1024]");
   return true;
 }
 
 double EnsembleEstimator::ToTheta(int i, double u) const {
   switch (o_.terms[static_cast<size_t>(i)]) {
-    case Term::kLap: return std::exp(u);
-    default: return u;
+    case Term::kLap:
+      return std::exp(u);
+    default:
+      return u;
   }
 }
 
@@ -96,9 +105,11 @@ EnsembleEstimator::EnsembleEstimator(const EnsembleOptions& o) : o_(o), rng_(o.s
   const double lx = g.x(g.nx - 1), ly = g.y(g.ny - 1);
   for (int m = 0; m < n; ++m) {
     for (int c = 0; c < nc; ++c) x_(c, m) = o_.ambient;
-    const int blobs = o_.blobs_max > 0 ? 1 + std::min(o_.blobs_max - 1, static_cast<int>(rng_.Uniform() * o_.blobs_max)) : 0;
+    const int blobs =
+        o_.blobs_max > 0 ? 1 + std::min(o_.blobs_max - 1, static_cast<int>(rng_.Uniform() * o_.blobs_max)) : 0;
     for (int b = 0; b < blobs; ++b) {
-      const double amp = o_.blob_amplitude_min * std::pow(o_.blob_amplitude_max / o_.blob_amplitude_min, rng_.Uniform());
+      const double amp =
+          o_.blob_amplitude_min * std::pow(o_.blob_amplitude_max / o_.blob_amplitude_min, rng_.Uniform());
       const double sig = o_.blob_sigma_min_m + (o_.blob_sigma_max_m - o_.blob_sigma_min_m) * rng_.Uniform();
       const double cx = g.x0 + lx * rng_.Uniform(), cy = g.y0 + ly * rng_.Uniform();
       for (int j = 1; j < g.ny - 1; ++j)
@@ -110,9 +121,15 @@ EnsembleEstimator::EnsembleEstimator(const EnsembleOptions& o) : o_(o), rng_(o.s
     for (int t = 0; t < p_; ++t) {
       const double z = rng_.Next();
       switch (o_.terms[static_cast<size_t>(t)]) {
-        case Term::kLap: x_(nc + t, m) = std::log(o_.d_median_m2_s) + o_.d_log_std * z; break;
-        case Term::kZ: x_(nc + t, m) = o_.decay_std_1_s * z; break;
-        default: x_(nc + t, m) = o_.v_std_m_s * z; break;
+        case Term::kLap:
+          x_(nc + t, m) = std::log(o_.d_median_m2_s) + o_.d_log_std * z;
+          break;
+        case Term::kZ:
+          x_(nc + t, m) = o_.decay_std_1_s * z;
+          break;
+        default:
+          x_(nc + t, m) = o_.v_std_m_s * z;
+          break;
       }
     }
     if (r_ > 0) {  // drawn after theta: without a release every draw is as before
@@ -146,9 +163,15 @@ void EnsembleEstimator::Forecast() {
     for (int t = 0; t < p_; ++t) {
       double th = ToTheta(t, x_(nc + t, m));
       switch (o_.terms[static_cast<size_t>(t)]) {
-        case Term::kLap: th = std::min(std::max(th, o_.min_diffusivity), o_.max_diffusivity); break;
-        case Term::kZ: th = std::min(th, 0.0); break;  // decay only: growth is unbounded
-        default: th = std::min(std::max(th, -o_.max_speed), o_.max_speed); break;
+        case Term::kLap:
+          th = std::min(std::max(th, o_.min_diffusivity), o_.max_diffusivity);
+          break;
+        case Term::kZ:
+          th = std::min(th, 0.0);
+          break;  // decay only: growth is unbounded
+        default:
+          th = std::min(std::max(th, -o_.max_speed), o_.max_speed);
+          break;
       }
       op.theta[static_cast<size_t>(t)] = std::isfinite(th) ? th : 0.0;
     }
@@ -210,7 +233,8 @@ void EnsembleEstimator::AddRelease() {
         x_(j * g.nx + i, m) += o_.ts_s * q * std::exp(-(dx * dx + dy * dy) * inv2s2);
       }
   }
-  const double walk = o_.release_rate_walk * std::sqrt(o_.ts_s), pwalk = o_.release_position_walk_m * std::sqrt(o_.ts_s);
+  const double walk = o_.release_rate_walk * std::sqrt(o_.ts_s),
+               pwalk = o_.release_position_walk_m * std::sqrt(o_.ts_s);
   if (walk > 0)
     for (int m = 0; m < o_.members; ++m) x_(rq, m) += walk * rng_.Next();
   if (pwalk > 0) {
@@ -241,7 +265,8 @@ void EnsembleEstimator::AddFieldError() {
     for (int k = 0; k < modes; ++k) {
       const double kx = rng_.Next() * inv_l, ky = rng_.Next() * inv_l, phi = two_pi * rng_.Uniform();
       // sincos: one argument reduction for both (glibc's gives the bits of sin and cos).
-      for (int i = 0; i < nx; ++i) ::sincos(kx * g.x(i) + phi, &sa_[static_cast<size_t>(i)], &ca_[static_cast<size_t>(i)]);
+      for (int i = 0; i < nx; ++i)
+        ::sincos(kx * g.x(i) + phi, &sa_[static_cast<size_t>(i)], &ca_[static_cast<size_t>(i)]);
       for (int j = 0; j < ny; ++j) ::sincos(ky * g.y(j), &sb_[static_cast<size_t>(j)], &cb_[static_cast<size_t>(j)]);
       for (int j = 0; j < ny; ++j)
         for (int i = 0; i < nx; ++i)
@@ -307,7 +332,8 @@ double EnsembleEstimator::Localisation(int cell, double x, double y) const {
 
 void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
   *predicted_sd = -1;
-  if (!std::isfinite(r.x) || !std::isfinite(r.y) || !std::isfinite(r.value) || !(r.noise_std > 0) || !std::isfinite(r.noise_std)) {
+  if (!std::isfinite(r.x) || !std::isfinite(r.y) || !std::isfinite(r.value) || !(r.noise_std > 0) ||
+      !std::isfinite(r.noise_std)) {
     ++status_.rejected_nonfinite;
     return;
   }

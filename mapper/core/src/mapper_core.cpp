@@ -69,7 +69,8 @@ MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& tr
 std::vector<char> ScoredNodes(const GridGeometry& g, const FieldSource& truth) {
   std::vector<char> m(static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny));
   for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) m[static_cast<size_t>(j) * static_cast<size_t>(g.nx) + static_cast<size_t>(i)] = truth.Scored(g.x(i), g.y(j));
+    for (int i = 0; i < g.nx; ++i)
+      m[static_cast<size_t>(j) * static_cast<size_t>(g.nx) + static_cast<size_t>(i)] = truth.Scored(g.x(i), g.y(j));
   return m;
 }
 

@@ -1,9 +1,10 @@
 #include "coplan/observer.hpp"
-#include "coplan/invalid.hpp"
 
-#include <stdexcept>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "coplan/invalid.hpp"
 
 namespace coplan {
 namespace {
@@ -26,8 +27,10 @@ bool ObserverOptions::IsValid(std::string* error) const {
   if (!(kernel_radius_m > 0)) return Invalid(error, "kernel_radius_m must be > 0");
   if (!(gain > 0 && gain <= 1)) return Invalid(error, "gain must be in (0, 1]");
   if (!SubstepsStable()) {
-    return Invalid(error, "substeps = " + std::to_string(substeps) + " is unstable for D up to max_diffusivity: D ts/(n dx^2) must be <= 1/4; need >= " +
-                std::to_string(GlobalObserver::RequiredSubsteps(*this, max_diffusivity)) + " (or 0 = automatic)");
+    return Invalid(error, "substeps = " + std::to_string(substeps) +
+                              " is unstable for D up to max_diffusivity: D ts/(n dx^2) must be <= 1/4; need >= " +
+                              std::to_string(GlobalObserver::RequiredSubsteps(*this, max_diffusivity)) +
+                              " (or 0 = automatic)");
   }
   return true;
 }
@@ -81,7 +84,8 @@ void GlobalObserver::Step(const std::vector<Term>& terms, const ThetaVec& theta,
         if (k <= 0.0) continue;
         double& zb = z_[static_cast<size_t>(j) * g.nx + i];
         if (o_.taylor_injection) {
-          const double zloc = in.z + in.zx * dx + in.zy * dy + 0.5 * (in.hxx * dx * dx + 2 * in.hxy * dx * dy + in.hyy * dy * dy);
+          const double zloc =
+              in.z + in.zx * dx + in.zy * dy + 0.5 * (in.hxx * dx * dx + 2 * in.hxy * dx * dy + in.hyy * dy * dy);
           zb += o_.gain * k * (zloc - zb);
         } else {
           zb += o_.gain * k * (in.z - zc);

@@ -1,20 +1,22 @@
 #include "coplan/source_model.hpp"
-#include "coplan/invalid.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+#include "coplan/invalid.hpp"
 
 namespace coplan {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinAmplitude = 1e-6, kMaxAmplitude = 1e12;  // units
-constexpr double kMinSigmaM = 0.02;                            // m: below the map's resolution
-constexpr double kMinD = 1e-5, kMaxD = 0.05;                   // m^2/s: the ensemble's box
-constexpr double kMaxTheta = 0.05;                             // m/s for v (the ensemble's box), 1/s for k
+constexpr double kMinSigmaM = 0.02;                           // m: below the map's resolution
+constexpr double kMinD = 1e-5, kMaxD = 0.05;                  // m^2/s: the ensemble's box
+constexpr double kMaxTheta = 0.05;                            // m/s for v (the ensemble's box), 1/s for k
 // |a| L beyond this overflows exp(a . (r - rc)) long before it means anything physical: the
 // cell Peclet number of such a plume is far outside what a point-sensor formation resolves.
 constexpr double kMaxPeclet = 300.0;
@@ -40,18 +42,26 @@ bool SourceOptions::IsValid(std::string* error) const {
   }
   if (!lap) return Invalid(error, "the release model needs the term lap (a release spreads)");
   if (modes < 4 || modes > 1024) return Invalid(error, "modes must be in [4, 1024]");
-  if (quadrature < 16 || quadrature > 1 << 16 || quadrature % 2 != 0) return Invalid(error, "quadrature must be even, in [16, 65536]");
-  if (!(d_initial_m2_s >= kMinD && d_initial_m2_s <= kMaxD)) return Invalid(error, "d_initial_m2_s must be in [1e-5, 0.05]");
-  if (!(sigma_initial_m >= kMinSigmaM) || !std::isfinite(sigma_initial_m)) return Invalid(error, "sigma_initial_m must be >= 0.02");
+  if (quadrature < 16 || quadrature > 1 << 16 || quadrature % 2 != 0)
+    return Invalid(error, "quadrature must be even, in [16, 65536]");
+  if (!(d_initial_m2_s >= kMinD && d_initial_m2_s <= kMaxD))
+    return Invalid(error, "d_initial_m2_s must be in [1e-5, 0.05]");
+  if (!(sigma_initial_m >= kMinSigmaM) || !std::isfinite(sigma_initial_m))
+    return Invalid(error, "sigma_initial_m must be >= 0.02");
   if (min_readings < 8) return Invalid(error, "min_readings must be >= 8");
   if (starts_per_axis < 1 || starts_per_axis > 64) return Invalid(error, "starts_per_axis must be in [1, 64]");
-  if (starts_polished < 1 || starts_polished > starts_per_axis * starts_per_axis) return Invalid(error, "starts_polished must be in [1, starts_per_axis^2]");
-  if (iterations_per_step < 1 || iterations_per_step > 100) return Invalid(error, "iterations_per_step must be in [1, 100] (the covariance needs a Jacobian)");
-  if (iterations_restart < 1 || iterations_restart > 1000) return Invalid(error, "iterations_restart must be in [1, 1000]");
-  if (polish_per_step < 1 || polish_per_step > iterations_restart) return Invalid(error, "polish_per_step must be in [1, iterations_restart]");
+  if (starts_polished < 1 || starts_polished > starts_per_axis * starts_per_axis)
+    return Invalid(error, "starts_polished must be in [1, starts_per_axis^2]");
+  if (iterations_per_step < 1 || iterations_per_step > 100)
+    return Invalid(error, "iterations_per_step must be in [1, 100] (the covariance needs a Jacobian)");
+  if (iterations_restart < 1 || iterations_restart > 1000)
+    return Invalid(error, "iterations_restart must be in [1, 1000]");
+  if (polish_per_step < 1 || polish_per_step > iterations_restart)
+    return Invalid(error, "polish_per_step must be in [1, iterations_restart]");
   if (restart_at_once_readings < 0) return Invalid(error, "restart_at_once_readings must be >= 0");
   if (!(misfit_chi2 > 0) || !std::isfinite(misfit_chi2)) return Invalid(error, "misfit_chi2 must be > 0");
-  for (double sd : {amplitude_log_prior_std, sigma_log_prior_std, d_log_prior_std, v_prior_std_m_s, decay_prior_std_1_s})
+  for (double sd :
+       {amplitude_log_prior_std, sigma_log_prior_std, d_log_prior_std, v_prior_std_m_s, decay_prior_std_1_s})
     if (!(sd > 0) || !std::isfinite(sd)) return Invalid(error, "the prior sds must be > 0");
   return true;
 }
@@ -82,7 +92,8 @@ SourceEstimator::SourceEstimator(const SourceOptions& o) : o_(o) {
   quad(ly_, &quad_sin_y_, &quad_w_y_);
   Eigen::Vector4d rel(1.0, xc_, yc_, o.sigma_initial_m);
   ThetaVec th(static_cast<Eigen::Index>(o.terms.size()));
-  for (size_t i = 0; i < o.terms.size(); ++i) th(static_cast<Eigen::Index>(i)) = o.terms[i] == Term::kLap ? o.d_initial_m2_s : 0.0;
+  for (size_t i = 0; i < o.terms.size(); ++i)
+    th(static_cast<Eigen::Index>(i)) = o.terms[i] == Term::kLap ? o.d_initial_m2_s : 0.0;
   u_ = ToParameters(rel, th);
   initial_u_ = u_;
   // Weak priors (pseudo-readings) on amplitude, width and theta, none on the position: an early
@@ -95,8 +106,9 @@ SourceEstimator::SourceEstimator(const SourceOptions& o) : o_(o) {
   prior_inv_sd_(0) = 1.0 / o.amplitude_log_prior_std;  // its mean follows the readings (Analyse)
   for (size_t i = 0; i < o.terms.size(); ++i) {
     const Term t = o.terms[i];
-    prior_inv_sd_(4 + static_cast<Eigen::Index>(i)) =
-        1.0 / (t == Term::kLap ? o.d_log_prior_std : t == Term::kZ ? o.decay_prior_std_1_s : o.v_prior_std_m_s);
+    prior_inv_sd_(4 + static_cast<Eigen::Index>(i)) = 1.0 / (t == Term::kLap ? o.d_log_prior_std
+                                                             : t == Term::kZ ? o.decay_prior_std_1_s
+                                                                             : o.v_prior_std_m_s);
   }
   shape_ = Prepare(u_);
   next_restart_ = o.min_readings;
@@ -135,10 +147,18 @@ SourceEstimator::Shape SourceEstimator::Prepare(const Eigen::VectorXd& u) const 
   for (size_t i = 0; i < o_.terms.size(); ++i) {
     const double v = u(4 + static_cast<Eigen::Index>(i));
     switch (o_.terms[i]) {
-      case Term::kLap: s.d = std::exp(v); break;
-      case Term::kZx: vx = -v; break;
-      case Term::kZy: vy = -v; break;
-      default: k = v; break;
+      case Term::kLap:
+        s.d = std::exp(v);
+        break;
+      case Term::kZx:
+        vx = -v;
+        break;
+      case Term::kZy:
+        vy = -v;
+        break;
+      default:
+        k = v;
+        break;
     }
   }
   s.amplitude = std::exp(u(0));
@@ -467,7 +487,8 @@ void SourceEstimator::GridOf(const Shape& s, const GridGeometry& g, double t, st
   out->assign(static_cast<size_t>(g.size()), 0.0);
   if (!s.ok) return;
   const int m = o_.modes;
-  std::vector<double> cx(static_cast<size_t>(m)), cy(cx), basis(cx), wx(static_cast<size_t>(g.nx)), wy(static_cast<size_t>(g.ny));
+  std::vector<double> cx(static_cast<size_t>(m)), cy(cx), basis(cx), wx(static_cast<size_t>(g.nx)),
+      wy(static_cast<size_t>(g.ny));
   Decayed(s.bx, s.d, kPi / lx_, t, cx.data());
   Decayed(s.by, s.d, kPi / ly_, t, cy.data());
   for (int i = 0; i < g.nx; ++i) {
@@ -480,7 +501,8 @@ void SourceEstimator::GridOf(const Shape& s, const GridGeometry& g, double t, st
   }
   const double a = s.amplitude * std::exp(s.rate * t);
   for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) (*out)[static_cast<size_t>(j * g.nx + i)] = a * wx[static_cast<size_t>(i)] * wy[static_cast<size_t>(j)];
+    for (int i = 0; i < g.nx; ++i)
+      (*out)[static_cast<size_t>(j * g.nx + i)] = a * wx[static_cast<size_t>(i)] * wy[static_cast<size_t>(j)];
 }
 
 void SourceEstimator::MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const {
@@ -540,7 +562,8 @@ ThetaMat SourceEstimator::theta_covariance() const {
   ThetaMat c = ThetaMat::Zero(nt, nt);
   const ThetaVec th = theta();
   if (!status_.fitted) {  // the first guess's spread: D within a factor e, v and k of order 5e-3
-    for (Eigen::Index i = 0; i < nt; ++i) c(i, i) = o_.terms[static_cast<size_t>(i)] == Term::kLap ? th(i) * th(i) : 2.5e-5;
+    for (Eigen::Index i = 0; i < nt; ++i)
+      c(i, i) = o_.terms[static_cast<size_t>(i)] == Term::kLap ? th(i) * th(i) : 2.5e-5;
     return c;
   }
   for (Eigen::Index i = 0; i < nt; ++i)
@@ -554,9 +577,10 @@ ThetaMat SourceEstimator::theta_covariance() const {
 
 std::string SourceEstimator::FitWarning() const {
   if (status_.misfit_steps == 0) return "";
-  return "estimator.kind = source: the readings do not fit one Gaussian release on " + std::to_string(status_.misfit_steps) +
-         " of " + std::to_string(status_.fits) + " fitted steps (chi^2 per reading " + std::to_string(status_.chi2_per_reading) +
-         " at the end, threshold " + std::to_string(o_.misfit_chi2) + "): theta and the map assume a shape the field does not have";
+  return "estimator.kind = source: the readings do not fit one Gaussian release on " +
+         std::to_string(status_.misfit_steps) + " of " + std::to_string(status_.fits) +
+         " fitted steps (chi^2 per reading " + std::to_string(status_.chi2_per_reading) + " at the end, threshold " +
+         std::to_string(o_.misfit_chi2) + "): theta and the map assume a shape the field does not have";
 }
 
 Eigen::Vector4d SourceEstimator::release() const {

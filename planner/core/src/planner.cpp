@@ -1,11 +1,12 @@
 #include "coplan/planner.hpp"
-#include "coplan/invalid.hpp"
 
-#include <stdexcept>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
+
+#include "coplan/invalid.hpp"
 
 namespace coplan {
 
@@ -50,9 +51,7 @@ Eigen::Vector2d Planner::upper() const {
   return {o_.lx_m - m, o_.ly_m - m};
 }
 
-Eigen::Vector2d Planner::ClampToDomain(const Eigen::Vector2d& p) const {
-  return p.cwiseMax(lower()).cwiseMin(upper());
-}
+Eigen::Vector2d Planner::ClampToDomain(const Eigen::Vector2d& p) const { return p.cwiseMax(lower()).cwiseMin(upper()); }
 
 PlannerStep Planner::Lawnmower(const PlannerInput& in) {
   PlannerStep out;
@@ -92,8 +91,9 @@ PlannerStep Planner::RandomWalk(const PlannerInput& in) {
 
 PlannerStep Planner::Info(const PlannerInput& in) {
   PlannerStep out;
-  Eigen::Vector2d step = in.has_info_target && in.info_target.allFinite() ? Eigen::Vector2d(ClampToDomain(in.info_target) - in.center)
-                                                                           : Eigen::Vector2d::Zero();
+  Eigen::Vector2d step = in.has_info_target && in.info_target.allFinite()
+                             ? Eigen::Vector2d(ClampToDomain(in.info_target) - in.center)
+                             : Eigen::Vector2d::Zero();
   out.law_step = step;
   double len = step.norm();
   if (len > o_.max_step_m) {
@@ -109,7 +109,8 @@ PlannerStep Planner::Info(const PlannerInput& in) {
   if ((out.next_center - next).norm() > 0) {
     out.clamped = true;
     const Eigen::Vector2d back = out.next_center - in.center;  // a wall: turn along it
-    if (back.norm() > 0) heading_ = back.normalized(); else heading_ = -heading_;
+    if (back.norm() > 0) heading_ = back.normalized();
+    else heading_ = -heading_;
   }
   return out;
 }

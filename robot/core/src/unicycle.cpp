@@ -11,7 +11,8 @@ double WrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
 }  // namespace
 
 Unicycle::Unicycle(const UnicycleState& start, const UnicycleLimits& limits) : s_(start), lim_(limits) {
-  if (!(lim_.max_speed_m_s > 0) || !(lim_.max_accel_m_s2 > 0) || !(lim_.max_turn_rad_s > 0) || !(lim_.heading_gain_1_s > 0))
+  if (!(lim_.max_speed_m_s > 0) || !(lim_.max_accel_m_s2 > 0) || !(lim_.max_turn_rad_s > 0) ||
+      !(lim_.heading_gain_1_s > 0))
     throw std::invalid_argument("unicycle: speed, acceleration, turn-rate limits and heading gain must be > 0");
   if (!(lim_.lag_s >= 0)) throw std::invalid_argument("unicycle: lag_s must be >= 0");
 }
@@ -46,7 +47,8 @@ void Unicycle::Integrate(double dt) {
       const double err = WrapAngle(std::atan2(dy, dx) - s_.heading_rad);
       turn = std::clamp(lim_.heading_gain_1_s * err, -lim_.max_turn_rad_s, lim_.max_turn_rad_s);
       // Slow down to stop at the goal (v^2 = 2 a d), and not drive away while facing off it.
-      want_speed = std::min({goal_.speed_m_s, std::sqrt(2 * lim_.max_accel_m_s2 * dist), dist / dt}) * std::max(0.0, std::cos(err));
+      want_speed = std::min({goal_.speed_m_s, std::sqrt(2 * lim_.max_accel_m_s2 * dist), dist / dt}) *
+                   std::max(0.0, std::cos(err));
     }
   }
   const double dv = std::clamp(want_speed - s_.speed_m_s, -lim_.max_accel_m_s2 * dt, lim_.max_accel_m_s2 * dt);

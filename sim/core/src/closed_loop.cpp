@@ -17,7 +17,8 @@ ClosedLoop::ClosedLoop(const LoopOptions& o, FieldSource* truth, FieldSource* sc
     } else {
       fusion_.push_back(std::make_unique<FormationFusion>(o.kf, o.terms, o.rls));
     }
-    planner_.push_back(std::make_unique<FormationPlanner>(ForFormation(o.planner, o.seed, static_cast<int>(f)), fs.offsets, fs.start_center, fs.spin_rad_per_step));
+    planner_.push_back(std::make_unique<FormationPlanner>(ForFormation(o.planner, o.seed, static_cast<int>(f)),
+                                                          fs.offsets, fs.start_center, fs.spin_rad_per_step));
     agents_.push_back(InitialPositions(fs));
     std::vector<SimulatedSensor> sens;
     for (size_t i = 0; i < fs.offsets.size(); ++i)

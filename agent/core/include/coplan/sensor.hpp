@@ -13,8 +13,8 @@ namespace coplan {
 uint64_t AgentSeed(uint64_t scenario_seed, int formation, int agent);
 
 struct SensorOptions {
-  double noise_std = 20.0;    // units
-  double saturation = 1e30;   // readings are clipped to this (units; the schema's sensor.saturation)
+  double noise_std = 20.0;   // units
+  double saturation = 1e30;  // readings are clipped to this (units; the schema's sensor.saturation)
 };
 
 class SimulatedSensor {

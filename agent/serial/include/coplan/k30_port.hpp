@@ -14,9 +14,9 @@ namespace coplan {
 class K30Port {
  public:
   struct Counts {
-    long long readings = 0;     // valid replies
-    long long timeouts = 0;     // no valid reply within the timeout
-    long long crc_errors = 0;   // corrupted replies dropped
+    long long readings = 0;    // valid replies
+    long long timeouts = 0;    // no valid reply within the timeout
+    long long crc_errors = 0;  // corrupted replies dropped
     long long skipped_bytes = 0;
     long long disconnects = 0;  // the device went away (read error or end of file)
     long long reopen_failures = 0;

@@ -1,13 +1,15 @@
 #include "coplan/baselines.hpp"
-#include "coplan/invalid.hpp"
 
-#include <Eigen/Cholesky>
-#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/SparseCore>
+
+#include "coplan/invalid.hpp"
 
 namespace coplan::baselines {
 namespace {
@@ -98,7 +100,8 @@ GridKalmanFilter::GridKalmanFilter(const GridKfOptions& o) : o_(o) {
     const Eigen::Vector2d ra(g.x(a % mx + 1), g.y(a / mx + 1));
     for (int b = 0; b < n; ++b) {
       const Eigen::Vector2d rb(g.x(b % mx + 1), g.y(b / mx + 1));
-      P_(a, b) = o.prior_std * o.prior_std * std::exp(-(ra - rb).squaredNorm() / (2 * o.prior_length_m * o.prior_length_m));
+      P_(a, b) =
+          o.prior_std * o.prior_std * std::exp(-(ra - rb).squaredNorm() / (2 * o.prior_length_m * o.prior_length_m));
     }
     P_(a, a) += 1e-6 * o.prior_std * o.prior_std;  // keeps the prior numerically positive definite
   }
@@ -155,7 +158,8 @@ void GridKalmanFilter::Map(std::vector<double>* out) const {
   const int mx = g.nx - 2;
   out->assign(static_cast<size_t>(g.size()), o_.ambient);
   for (int j = 1; j < g.ny - 1; ++j)
-    for (int i = 1; i < g.nx - 1; ++i) (*out)[static_cast<size_t>(j) * g.nx + i] = o_.ambient + x_((j - 1) * mx + (i - 1));
+    for (int i = 1; i < g.nx - 1; ++i)
+      (*out)[static_cast<size_t>(j) * g.nx + i] = o_.ambient + x_((j - 1) * mx + (i - 1));
 }
 
 bool GpOptions::IsValid(std::string* e) const {
@@ -190,7 +194,8 @@ double SpaceTimeGp::LogMarginalLikelihood(int first, double ls, double lt, doubl
   if (n <= 0) return 0;
   Eigen::MatrixXd K(n, n);
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < i; ++j) K(i, j) = K(j, i) = Kernel(x_[static_cast<size_t>(first + i)], x_[static_cast<size_t>(first + j)], ls, lt, sf);
+    for (int j = 0; j < i; ++j)
+      K(i, j) = K(j, i) = Kernel(x_[static_cast<size_t>(first + i)], x_[static_cast<size_t>(first + j)], ls, lt, sf);
     K(i, i) = sf * sf + o_.noise_std * o_.noise_std;
   }
   Eigen::LLT<Eigen::MatrixXd> llt(K);
@@ -278,7 +283,8 @@ void SpaceTimeGp::PredictGrid(const GridGeometry& g, double t, std::vector<doubl
     for (int i = 0; i < g.nx; ++i) (*out)[static_cast<size_t>(j) * g.nx + i] = Predict({g.x(i), g.y(j)}, t);
 }
 
-void ResampleBilinear(const GridGeometry& from, const std::vector<double>& v, const GridGeometry& to, std::vector<double>* out) {
+void ResampleBilinear(const GridGeometry& from, const std::vector<double>& v, const GridGeometry& to,
+                      std::vector<double>* out) {
   out->resize(static_cast<size_t>(to.size()));
   for (int j = 0; j < to.ny; ++j)
     for (int i = 0; i < to.nx; ++i) {

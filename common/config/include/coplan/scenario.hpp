@@ -6,11 +6,12 @@
 #include <string>
 #include <vector>
 
-#include "coplan/mission.hpp"
-#include "coplan/process.hpp"
 #include "coplan/field_source.hpp"
 #include "coplan/gridded_field.hpp"
+#include "coplan/mission.hpp"
+#include "coplan/process.hpp"
 #include "coplan/sensor_grid_field.hpp"
+
 #include "scenario.pb.h"
 
 namespace coplan {
@@ -23,11 +24,11 @@ void ApplyOverride(config::Scenario* s, const std::string& assignment);
 // Range and consistency checks; throws ConfigError("key: reason").
 void ValidateScenario(const config::Scenario& s);
 // Bounds of the keys that size a run (memory and time), checked by ValidateScenario.
-constexpr double kMaxDomainM = 10000;   // domain.lx_m, ly_m
-constexpr double kMaxTsS = 3600;        // time.ts_s
-constexpr int kMaxSteps = 1000000;      // time.steps
-constexpr int kMaxGridNodes = 1024;     // field.nx/ny, observer.nx/ny
-constexpr int kMaxSubsteps = 100000;    // observer.substeps
+constexpr double kMaxDomainM = 10000;       // domain.lx_m, ly_m
+constexpr double kMaxTsS = 3600;            // time.ts_s
+constexpr int kMaxSteps = 1000000;          // time.steps
+constexpr int kMaxGridNodes = 1024;         // field.nx/ny, observer.nx/ny
+constexpr int kMaxSubsteps = 100000;        // observer.substeps
 constexpr int kMaxScenarioFormations = 64;  // formations (one Waypoint partition each, qos.hpp)
 
 // Load + overrides + validation in one call (what every program does at start-up).

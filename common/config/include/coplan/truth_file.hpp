@@ -12,6 +12,7 @@
 #include <string>
 
 #include "coplan/field_source.hpp"
+
 #include "scenario.pb.h"
 
 namespace coplan {
@@ -22,7 +23,8 @@ constexpr size_t kTruthHeaderBytes = 512;
 // a rename, so no reader sees half a file). Throws ConfigError when the field is not simulated,
 // std::runtime_error naming the path when it cannot be written or when `cancelled` (asked between
 // frames) says so; the part written is removed.
-void WriteTruthFile(const config::Scenario& s, int count, const std::string& path, const std::function<bool()>& cancelled = {});
+void WriteTruthFile(const config::Scenario& s, int count, const std::string& path,
+                    const std::function<bool()>& cancelled = {});
 
 // Maps path read-only; throws InputError naming the file and the reason when it is not a truth
 // file, is cut short, or was written for another truth (naming the first option that differs).

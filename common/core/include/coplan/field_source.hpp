@@ -138,7 +138,7 @@ class PdeField : public FieldSource {
   PdeFrames frames_;
   int substeps_ = 1;
   double sub_dt_ = 0;
-  int current_ = 0;              // snapshot index held in z_
+  int current_ = 0;  // snapshot index held in z_
   std::vector<double> z_, scratch_, src_;
   // A snapshot: simulated (its own z) or a shared frame's (frame points into the mapped file: a
   // real-time agent reads one per step, and copying its 2 x 160 KB cost page faults each time).

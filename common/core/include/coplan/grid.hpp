@@ -10,9 +10,9 @@ namespace coplan {
 
 // Node (i, j) sits at (x0 + i*dx, y0 + j*dy); values are stored row-major, index j*nx + i.
 struct GridGeometry {
-  int nx = 0, ny = 0;    // nodes along x and y (>= 4 for interpolation)
-  double x0 = 0, y0 = 0; // position of node (0,0), m
-  double dx = 0, dy = 0; // spacing, m
+  int nx = 0, ny = 0;     // nodes along x and y (>= 4 for interpolation)
+  double x0 = 0, y0 = 0;  // position of node (0,0), m
+  double dx = 0, dy = 0;  // spacing, m
   int size() const { return nx * ny; }
   double x(int i) const { return x0 + i * dx; }
   double y(int j) const { return y0 + j * dy; }
@@ -34,8 +34,8 @@ struct ModelOperator {
 
 // Largest explicit (forward Euler, central differences) step, s, that is stable for
 // the operator on this grid, with safety factor in (0,1].
-double StableExplicitStep(const GridGeometry& g, const ModelOperator& op, double z_abs_max,
-                          double grad_abs_max, double safety);
+double StableExplicitStep(const GridGeometry& g, const ModelOperator& op, double z_abs_max, double grad_abs_max,
+                          double safety);
 
 // Smallest diffusivity that keeps central differences stable and non-oscillating for the
 // operator's advection on this grid (cell Peclet number <= 1): |v| min(dx,dy) / 2.
@@ -47,7 +47,7 @@ void ApplyModelOperator(const GridGeometry& g, const ModelOperator& op, const st
                         std::vector<double>* out);
 
 // z += dt * op(z) + dt * source at interior nodes, repeated n times. scratch is reused.
-void ExplicitSteps(const GridGeometry& g, const ModelOperator& op, double dt, int n,
-                   const std::vector<double>* source, std::vector<double>* z, std::vector<double>* scratch);
+void ExplicitSteps(const GridGeometry& g, const ModelOperator& op, double dt, int n, const std::vector<double>* source,
+                   std::vector<double>* z, std::vector<double>* scratch);
 
 }  // namespace coplan

@@ -10,8 +10,8 @@ namespace coplan {
 
 struct GriddedFieldOptions {
   GridGeometry grid;
-  std::vector<double> times;                  // increasing, s
-  std::vector<std::vector<double>> snapshots; // one grid.size() vector per time, row-major (j*nx + i)
+  std::vector<double> times;                   // increasing, s
+  std::vector<std::vector<double>> snapshots;  // one grid.size() vector per time, row-major (j*nx + i)
   double ambient = 0.0;
   bool IsValid(std::string* error) const;
 };

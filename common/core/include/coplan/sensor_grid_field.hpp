@@ -9,17 +9,18 @@
 // [0, the largest reading of the frame(s) it interpolates]; where it is clamped its derivatives
 // are those of the constant, zero.
 #pragma once
-#include <Eigen/Dense>
 #include <string>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "coplan/field_source.hpp"
 
 namespace coplan {
 
 struct SensorFrame {
-  double t_s = 0;              // frame time on the scenario clock
-  std::vector<double> excess;  // one per sensor (same order as the positions), units
+  double t_s = 0;                // frame time on the scenario clock
+  std::vector<double> excess;    // one per sensor (same order as the positions), units
   std::vector<double> held_out;  // one per held-out sensor (same order as holdout_positions)
 };
 
@@ -51,12 +52,12 @@ class SensorGridField : public FieldSource {
   FieldSample At(double x, double y, double t) const;
   SensorGridOptions o_;
   Eigen::Vector2d center_;
-  double scale_ = 1.0;                   // inputs u = (r - center) / scale
-  std::vector<Eigen::Vector2d> u_;       // normalised sensor positions
-  std::vector<Eigen::VectorXd> coef_;    // per frame: w (n) then a (3)
+  double scale_ = 1.0;                 // inputs u = (r - center) / scale
+  std::vector<Eigen::Vector2d> u_;     // normalised sensor positions
+  std::vector<Eigen::VectorXd> coef_;  // per frame: w (n) then a (3)
   std::vector<double> times_;
-  std::vector<double> frame_max_;        // largest reading of each frame
-  std::vector<Eigen::Vector2d> hull_;    // convex hull of the sensors, counter-clockwise
+  std::vector<double> frame_max_;      // largest reading of each frame
+  std::vector<Eigen::Vector2d> hull_;  // convex hull of the sensors, counter-clockwise
 };
 
 // The recording without sensor s (its holdouts dropped too).

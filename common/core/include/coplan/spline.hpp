@@ -31,9 +31,9 @@ class BSpline2D {
 
  private:
   GridGeometry g_;
-  int cx_ = 0;                // coefficient row length (nx + 2)
-  std::vector<double> c_;     // (ny+2) x (nx+2) coefficients, ghost layer included (Fit)
-  const double* view_ = nullptr;       // or those of View, in owner_'s memory
+  int cx_ = 0;                    // coefficient row length (nx + 2)
+  std::vector<double> c_;         // (ny+2) x (nx+2) coefficients, ghost layer included (Fit)
+  const double* view_ = nullptr;  // or those of View, in owner_'s memory
   std::shared_ptr<const double> owner_;
   std::vector<double> work_;  // scratch for the tridiagonal solves
 };

@@ -2,10 +2,11 @@
 //   z(r,k+1) = z(r,k) + sum_i theta_i * ts * phi_i(z, grad z, lap z)
 // Each phi_i is a named monomial of the local state (z, z_x, z_y, lap z).
 #pragma once
-#include <Eigen/Core>
 #include <array>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 namespace coplan {
 

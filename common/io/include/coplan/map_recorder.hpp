@@ -1,27 +1,28 @@
 // DIR/map.nc: NetCDF-4 file with CF-1.8 metadata: map snapshots z_bar(time, y, x), the truth and
 // the error where known, formation centres, agent tracks and theta-hat per step.
 #pragma once
-#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "coplan/grid.hpp"
 
 namespace coplan {
 
 struct MapRecorderOptions {
-  std::string path;        // e.g. DIR/map.nc
-  std::string scenario;    // title
+  std::string path;      // e.g. DIR/map.nc
+  std::string scenario;  // title
   std::string units = "ppm";
   GridGeometry grid;
-  int steps = 0;           // per-step series length
+  int steps = 0;  // per-step series length
   int formations = 1;
   int agents = 0;
   std::vector<std::string> terms;
   std::vector<double> theta_truth;  // NaN = unknown
   bool with_truth = true;
-  bool with_std = false;   // z_std(time, y, x): the estimator's per-node standard deviation
+  bool with_std = false;  // z_std(time, y, x): the estimator's per-node standard deviation
 };
 
 class MapRecorder {

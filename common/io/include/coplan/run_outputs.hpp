@@ -36,8 +36,8 @@ struct RunSummary {
   double rmse_rel_mean = std::numeric_limits<double>::quiet_NaN();  // time-averaged relative RMSE
   double wall_s = 0;
   std::string scenario;
-  std::string estimator = "paper";  // estimator.kind whose map and theta these are
-  std::string score_mask = "all";   // score.mask the RMSE figures were computed over
+  std::string estimator = "paper";                    // estimator.kind whose map and theta these are
+  std::string score_mask = "all";                     // score.mask the RMSE figures were computed over
   std::vector<std::pair<std::string, double>> extra;  // further numeric figures (counters)
 };
 

@@ -3,10 +3,11 @@
 // (the scores, theta-hat and the counters the caller adds), progress lines on stderr, and at the
 // end the warnings, the figures and the exit status.
 #pragma once
-#include <Eigen/Core>
 #include <chrono>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "coplan/map_recorder.hpp"
 #include "coplan/mission.hpp"
@@ -19,14 +20,15 @@ class RunRecorder {
  public:
   // program names the lines on stderr ("coplan-sim"); quiet: no progress or "wrote" line.
   // Opens the outputs (throws std::runtime_error naming the file).
-  RunRecorder(const config::Scenario& sc, const LoopOptions& lo, const std::string& out_dir, const std::string& program, bool quiet);
+  RunRecorder(const config::Scenario& sc, const LoopOptions& lo, const std::string& out_dir, const std::string& program,
+              bool quiet);
 
   // map.nc at step k (before injection): the series (formation centres, agent positions, the
   // theta-hat the map is advanced with) and, every output.snapshot_every steps and at the last,
   // a snapshot of the map, the truth on its grid and the map's std (may be empty).
-  void MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>& centers, const std::vector<Eigen::Vector2d>& agents,
-               const ThetaVec& theta, const std::vector<double>& map, const std::vector<double>& truth,
-               const std::vector<double>& map_std);
+  void MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>& centers,
+               const std::vector<Eigen::Vector2d>& agents, const ThetaVec& theta, const std::vector<double>& map,
+               const std::vector<double>& truth, const std::vector<double>& map_std);
   // One trace row; formation 0's rows carry the run's map score into the summary.
   void Row(const TraceRow& r);
   // A progress line of step k (every kProgressEvery steps and the last; in place on a terminal).

@@ -2,10 +2,11 @@
 // and the in-process simulator alike. The options of each role's core, the formations and
 // their slots, which estimator maps, and one row of the trace every run writes.
 #pragma once
-#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/ensemble.hpp"

@@ -18,10 +18,10 @@ class PeerWatch {
  public:
   using Duration = std::chrono::milliseconds;
   enum class Change {
-    kNone,       // nothing new
-    kFirstHeard, // heard for the first time
-    kBack,       // heard again after being lost
-    kLost,       // silent through its wait: lost
+    kNone,        // nothing new
+    kFirstHeard,  // heard for the first time
+    kBack,        // heard again after being lost
+    kLost,        // silent through its wait: lost
   };
   // Peers 0..peers-1 (slots or ids, as the caller numbers them), none heard, none lost.
   explicit PeerWatch(int peers);

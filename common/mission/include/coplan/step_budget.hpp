@@ -12,10 +12,10 @@
 
 namespace coplan::step_budget {
 
-constexpr double kReadingsDue = 0.35;   // coplan-fusion: the formation's Measurements
-constexpr double kEstimatesDue = 0.6;   // coplan-mapper: CenterEstimate, Parameters (and Measurements)
-constexpr double kProbesDue = 0.85;     // coplan-planner: CenterEstimate and MapProbe
-constexpr double kWaypointDue = 1.0;    // coplan-agent: the Waypoint of the next step
+constexpr double kReadingsDue = 0.35;  // coplan-fusion: the formation's Measurements
+constexpr double kEstimatesDue = 0.6;  // coplan-mapper: CenterEstimate, Parameters (and Measurements)
+constexpr double kProbesDue = 0.85;    // coplan-planner: CenterEstimate and MapProbe
+constexpr double kWaypointDue = 1.0;   // coplan-agent: the Waypoint of the next step
 
 // Consensus mode in real time: the agents' exchanges (kConsensusPhases phases of L iterations)
 // replace the fusion, so they share its part of the step, ending at kConsensusDue. Each exchange

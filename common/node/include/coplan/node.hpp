@@ -1,7 +1,6 @@
 // What every coplan process shares: its command line (scenario, overrides, transport, mode,
 // schedule), the loaded scenario, the participant, the step clock, and wire conversions.
 #pragma once
-#include "coplan/consensus_fusion.hpp"
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -9,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "coplan/consensus_fusion.hpp"
 #include "coplan/mission.hpp"
 #include "coplan/node_cli.hpp"
 #include "coplan/rls.hpp"
@@ -22,11 +22,11 @@ struct NodeArgs {
   std::string config;
   std::vector<std::string> overrides;
   TransportCli transport;
-  std::string mode;        // overrides runtime.mode when set
-  long long start_ns = 0;  // realtime: wall-clock time of step 0 (ns since the Unix epoch); 0 = now + 1 s
-  std::string truth_file;  // the mission's simulated truth, written once by coplan-launch (truth_file.hpp)
-  std::string hops_out;    // --hops-out FILE: the step events' wall-clock stamps (HopLog)
-  std::string health_file; // --health-file FILE: the process's phase (HealthFile)
+  std::string mode;         // overrides runtime.mode when set
+  long long start_ns = 0;   // realtime: wall-clock time of step 0 (ns since the Unix epoch); 0 = now + 1 s
+  std::string truth_file;   // the mission's simulated truth, written once by coplan-launch (truth_file.hpp)
+  std::string hops_out;     // --hops-out FILE: the step events' wall-clock stamps (HopLog)
+  std::string health_file;  // --health-file FILE: the process's phase (HealthFile)
 };
 
 void AddNodeOptions(CLI::App& app, NodeArgs* a);
@@ -196,7 +196,8 @@ bool FromWire(const wire::CenterEstimate& w, CenterEstimate* out);
 // Logs (to stderr, as `who`) when the filter's identifiable() verdict changes at step k;
 // *was holds the verdict of the last step (start with true).
 void ReportIdentifiability(const std::string& who, const CooperativeKf& kf, int k, bool* was);
-wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step, long long stamp_ns);
+wire::Parameters ToWire(const Rls& rls, const std::vector<std::string>& terms, int formation, int step,
+                        long long stamp_ns);
 // False (and nothing usable) when the sample's sizes do not fit or values are not finite.
 // robust, if set, gets cov_robust (the plain covariance when the sample has none).
 bool FromWire(const wire::Parameters& w, ThetaVec* theta, ThetaMat* cov, ThetaMat* robust = nullptr);

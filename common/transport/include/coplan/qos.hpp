@@ -13,7 +13,7 @@ struct TopicQos {
   int depth = 8;                 // KEEP_LAST depth per instance
   int max_instances = 128;       // keyed topics: >= 64 agents with headroom
   int max_samples_per_instance = 8;
-  bool large = false;            // ~1 MiB samples: asynchronous publishing, short heartbeat
+  bool large = false;  // ~1 MiB samples: asynchronous publishing, short heartbeat
 };
 
 const TopicQos& QosFor(wire::TopicKind k);
@@ -22,7 +22,7 @@ const TopicQos& QosFor(wire::TopicKind k);
 // writes in FormationPartition(F), F's agents read there, so a planner cannot address another
 // formation's agents, and under DDS Security each planner is granted its own partition only
 // (deploy/security/make-pki.sh). Every other topic uses the default partition.
-constexpr int kMaxFormations = 64;  // the scenario refuses more (coplan-topic reads all of them)
+constexpr int kMaxFormations = 64;              // the scenario refuses more (coplan-topic reads all of them)
 std::string FormationPartition(int formation);  // "coplan.formation.F"
 // Every formation's partition (a reader of all formations' waypoints, as coplan-topic's).
 std::vector<std::string> AllFormationPartitions();

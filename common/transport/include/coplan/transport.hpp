@@ -110,7 +110,10 @@ constexpr std::chrono::milliseconds kStopPollMs{50};
 class Signal {
  public:
   void Notify() {
-    { std::lock_guard<std::mutex> l(m_); ++gen_; }
+    {
+      std::lock_guard<std::mutex> l(m_);
+      ++gen_;
+    }
     cv_.notify_all();
   }
   template <class Pred>
@@ -121,7 +124,8 @@ class Signal {
       if (pred()) return true;
       const auto left = deadline - std::chrono::steady_clock::now();
       if (left <= std::chrono::steady_clock::duration::zero() || StopRequested().load()) return false;
-      if (cv_.wait_for(l, std::min<std::chrono::steady_clock::duration>(left, kStopPollMs), [&] { return pred(); })) return true;
+      if (cv_.wait_for(l, std::min<std::chrono::steady_clock::duration>(left, kStopPollMs), [&] { return pred(); }))
+        return true;
     }
   }
   std::mutex& mutex() { return m_; }
@@ -203,7 +207,8 @@ class Reader {
     for (;;) {
       const auto now = std::chrono::steady_clock::now();
       const std::chrono::steady_clock::duration left = deadline - now;
-      if (st_->signal.WaitFor(std::max(std::chrono::steady_clock::duration::zero(), std::min<std::chrono::steady_clock::duration>(left, kPollPeriod)),
+      if (st_->signal.WaitFor(std::max(std::chrono::steady_clock::duration::zero(),
+                                       std::min<std::chrono::steady_clock::duration>(left, kPollPeriod)),
                               scan))
         return true;
       if (now >= deadline || StopRequested().load()) return found;
@@ -285,7 +290,8 @@ class Participant {
             const bool in_bounds = why.empty();
             if constexpr (wire::HasStep<T>::value)
               if (in_bounds && window && Windowed(wire::Traits<T>::kind))
-                why = WhyOutsideWindow(static_cast<int>(s.step), window->current.load(), window->clock ? window->clock() : -1, window->w);
+                why = WhyOutsideWindow(static_cast<int>(s.step), window->current.load(),
+                                       window->clock ? window->clock() : -1, window->w);
             if (!why.empty()) {
               long long n;  // of its kind (out of bounds, outside the window): each kind's first is logged
               {

@@ -11,10 +11,10 @@
 namespace coplan {
 
 struct InboundBounds {
-  int agents = 0;      // agent ids 0..agents-1
-  int formations = 0;  // formation ids 0..formations-1
-  int steps = 0;       // steps 0..steps (step `steps`: the state after the last step)
-  int terms = 0;       // PDE terms of a Parameters sample
+  int agents = 0;             // agent ids 0..agents-1
+  int formations = 0;         // formation ids 0..formations-1
+  int steps = 0;              // steps 0..steps (step `steps`: the state after the last step)
+  int terms = 0;              // PDE terms of a Parameters sample
   int max_grid_nodes = 1024;  // nodes per axis of a FieldMap
   // Positions (readings, status, waypoints, probes, estimates' centres) inside this box: the
   // domain plus a margin. Default: anywhere finite.

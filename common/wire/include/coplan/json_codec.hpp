@@ -21,7 +21,9 @@ std::string ToJson(wire::TopicKind k, const void* p);
 void FromJson(wire::TopicKind k, const std::string& json, void* out);
 
 template <class T>
-std::string ToJson(const T& s) { return ToJson(wire::Traits<T>::kind, &s); }
+std::string ToJson(const T& s) {
+  return ToJson(wire::Traits<T>::kind, &s);
+}
 template <class T>
 T FromJson(const std::string& json) {
   T s;

@@ -13,7 +13,7 @@ struct CenterEstimate {
   Eigen::Matrix<double, 6, 1> q_now = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 1> q_prev = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 12, 12> cov = Eigen::Matrix<double, 12, 12>::Zero();
-  double z_t = 0;         // dz/dt at (r_c^k, k), units/s
+  double z_t = 0;  // dz/dt at (r_c^k, k), units/s
   double z_t_std = 0;
   int step = 0;           // filter step this estimate belongs to
   double shift_m = 0;     // |r_c^k - r_c^{k-1}|, m (0 when the formation held still)
@@ -21,6 +21,5 @@ struct CenterEstimate {
   LocalState Now() const;
   LocalState Prev() const;
 };
-
 
 }  // namespace coplan

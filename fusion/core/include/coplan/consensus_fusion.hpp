@@ -52,7 +52,7 @@ struct ConsensusPayload {
   Eigen::Matrix<double, 6, 6> omega = Eigen::Matrix<double, 6, 6>::Zero();  // h h' (upper used)
   Eigen::Matrix<double, 6, 1> q = Eigen::Matrix<double, 6, 1>::Zero();      // h z
   Eigen::Matrix<double, 9, 1> x = Eigen::Matrix<double, 9, 1>::Zero();      // prior mean
-  Eigen::Vector2d position = Eigen::Vector2d::Zero();                      // position - slot offset
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();                       // position - slot offset
   double reading = 0, usable = 0, located = 0, failed = 0;
 };
 
@@ -61,8 +61,9 @@ struct ConsensusPayload {
 // lost) gives its weight to self, which keeps the row stochastic.
 // degrees: the live neighbour counts of i's neighbours (as they report them) and i's own; empty =
 // the graph's (no failure).
-ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self, const std::vector<const ConsensusPayload*>& nbrs,
-                     const std::vector<int>& nbr_degrees = {}, int own_degree = -1);
+ConsensusPayload Mix(const CommGraph& g, int i, const ConsensusPayload& self,
+                     const std::vector<const ConsensusPayload*>& nbrs, const std::vector<int>& nbr_degrees = {},
+                     int own_degree = -1);
 
 // One agent's share: its filter and its identifier, and the three exchanges of a step.
 class ConsensusShare {
@@ -103,8 +104,8 @@ class ConsensusFusion : public FusionStage {
   // contribution is the same point and even an inexact average is exact, so a formation held
   // still does not creep (averaging raw positions over a ring biases each share's centre, the
   // planner holds the biased centre, and the formation walks off by that bias every step).
-  ConsensusFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls, CommGraph graph,
-                  int iterations, std::vector<Eigen::Vector2d> offsets);
+  ConsensusFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls,
+                  CommGraph graph, int iterations, std::vector<Eigen::Vector2d> offsets);
   // Readings in slot order (agent i at index i); NaN = missing. Agent i's share uses only its own
   // reading and the neighbours' messages (exchanged here in-process).
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) override;

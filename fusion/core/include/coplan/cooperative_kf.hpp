@@ -28,10 +28,11 @@
 // difference of the two steps' own estimates (not the model's derivative state), two-sided,
 // with no filter lag.
 #pragma once
-#include <Eigen/Dense>
 #include <algorithm>
 #include <string>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "coplan/center_estimate.hpp"
 #include "coplan/fixed_lag_smoother.hpp"
@@ -54,8 +55,8 @@ struct CooperativeKfOptions {
   // Initial standard deviations.
   double init_std_z = 200.0, init_std_grad = 2000.0, init_std_hess = 2e4;
   double init_std_zt = 50.0, init_std_gt = 200.0;
-  double gate_sigma = 5.0;   // Mahalanobis gate on each innovation (sigmas); <= 0 disables
-  int smoother_lag = 10;     // L, steps of fixed-lag smoothing for the identifier (0 = off)
+  double gate_sigma = 5.0;  // Mahalanobis gate on each innovation (sigmas); <= 0 disables
+  int smoother_lag = 10;    // L, steps of fixed-lag smoothing for the identifier (0 = off)
   bool IsValid(std::string* error) const;
 };
 
@@ -96,8 +97,8 @@ struct KfStatus {
   long long accepted = 0;
   long long rejected_nonfinite = 0;
   long long rejected_gate = 0;
-  long long gate_overridden = 0;  // steps where most readings failed the gate (prior wrong, not outliers)
-  long long resets = 0;  // numerical faults that forced a re-initialisation
+  long long gate_overridden = 0;       // steps where most readings failed the gate (prior wrong, not outliers)
+  long long resets = 0;                // numerical faults that forced a re-initialisation
   long long unidentifiable_steps = 0;  // steps with identifiable() false (identification withheld)
 };
 
@@ -182,7 +183,7 @@ class CooperativeKf {
   FixedLagSmoother smoother_;
   KfStatus status_;
   Eigen::Matrix<double, 6, 6> snapshot_info_ = Eigen::Matrix<double, 6, 6>::Zero();  // this step's sum h h'
-  int unseparated_run_ = 0;  // consecutive steps whose readings left z confounded with lap z
+  int unseparated_run_ = 0;        // consecutive steps whose readings left z confounded with lap z
   std::vector<GateOutcome> gate_;  // per reading of this step (capacity reused)
 };
 

@@ -3,8 +3,9 @@
 // predictions they made into the next step, and the smoothed pair of steps (j-1, j), j = k - L,
 // with the lag-one smoothed cross-covariance C_{j-1} P^s_j.
 #pragma once
-#include <Eigen/Dense>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "coplan/center_estimate.hpp"
 

@@ -15,9 +15,10 @@
 // definite (too little signal to subtract the noise), the compensation is scaled back and
 // the event counted.
 #pragma once
-#include <Eigen/Dense>
 #include <string>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/terms.hpp"
@@ -25,8 +26,8 @@
 namespace coplan {
 
 struct RlsOptions {
-  double forgetting = 1.0;         // lambda in (0,1]; 1 = no forgetting
-  bool bias_compensation = true;   // errors-in-variables correction
+  double forgetting = 1.0;        // lambda in (0,1]; 1 = no forgetting
+  bool bias_compensation = true;  // errors-in-variables correction
   // Fraction of the filter-reported regressor noise subtracted, in [0,1] (the filter's
   // covariance is conservative: full compensation overshoots; docs/NOTES.md, defaults).
   double compensation = 0.5;
@@ -61,8 +62,8 @@ RlsRow MakeRlsRow(const CenterEstimate& e, const std::vector<Term>& terms, doubl
 
 struct RlsStatus {
   long long updates = 0;
-  long long skipped = 0;           // warm-up, non-finite rows
-  long long skipped_moving = 0;    // rows where the formation moved (stationary_rows_only)
+  long long skipped = 0;         // warm-up, non-finite rows
+  long long skipped_moving = 0;  // rows where the formation moved (stationary_rows_only)
   long long compensation_scaled = 0;
 };
 

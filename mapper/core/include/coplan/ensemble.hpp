@@ -30,10 +30,11 @@
 // over-confident: its field anomalies are inflated back to consistency, once per episode);
 // collapse: the ensemble's predicted-reading spread below collapse_ratio of the noise sigma.
 #pragma once
-#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "coplan/grid.hpp"
 #include "coplan/random.hpp"
@@ -53,9 +54,9 @@ double ReflectInto(double v, double lo, double hi);
 
 struct EnsembleOptions {
   GridGeometry grid = GridGeometry::Spanning(3.5, 3.5, 36, 36);  // its own field grid (the scenario's default)
-  double ts_s = 1.0;               // s
-  double ambient = 0.0;            // units: walls, background, and the excess's zero
-  int members = 100;               // N
+  double ts_s = 1.0;                                             // s
+  double ambient = 0.0;                                          // units: walls, background, and the excess's zero
+  int members = 100;                                             // N
   uint64_t seed = 1;
   std::vector<Term> terms = {Term::kLap};
   // Prior of theta: lap is log-normal (median d_median, log sd d_log_std); z_x, z_y normal
@@ -69,30 +70,30 @@ struct EnsembleOptions {
   double v_floor_m_s = 1e-4;
   double decay_floor_1_s = 1e-5;
   // Physical box for the forecast: D in [min, max], |v| components <= max_speed, decay >= 0.
-  double min_diffusivity = 1e-5;   // m^2/s
-  double max_diffusivity = 0.05;   // m^2/s
-  double max_speed = 0.05;         // m/s
-  double safety = 0.9;             // fraction of the explicit stability limit per member
-  int max_substeps = 400;          // per member and step
+  double min_diffusivity = 1e-5;  // m^2/s
+  double max_diffusivity = 0.05;  // m^2/s
+  double max_speed = 0.05;        // m/s
+  double safety = 0.9;            // fraction of the explicit stability limit per member
+  int max_substeps = 400;         // per member and step
   // Initial field of each member: ambient plus 1..blobs_max Gaussian blobs anywhere.
   int blobs_max = 2;
   double blob_amplitude_min = 1000.0, blob_amplitude_max = 16000.0;  // units, log-uniform
-  double blob_sigma_min_m = 0.15, blob_sigma_max_m = 0.5;           // uniform
+  double blob_sigma_min_m = 0.15, blob_sigma_max_m = 0.5;            // uniform
   // Gaspari-Cohn support radius (weight 0 beyond), m: wide enough that the field update stays
   // coherent over the plume, else v absorbs each reading's misfit (docs/NOTES.md, defaults).
   double localisation_m = 4.0;
-  double rtps_field = 0.5;         // RTPS factor of the field rows, [0, 1]
+  double rtps_field = 0.5;  // RTPS factor of the field rows, [0, 1]
   // RTPS factor of the theta rows, [0, 1]: larger reports a larger theta std (docs/NOTES.md,
   // defaults: 0.1 makes error / std about 1 over the family).
   double rtps_theta = 0.1;
-  double gate_sigma = 5.0;         // innovation gate, predicted sigmas; 0 = off
+  double gate_sigma = 5.0;  // innovation gate, predicted sigmas; 0 = off
   // Bounded influence (Huber), predicted sigmas, 0 = off: a reading beyond it is assimilated with
   // its noise inflated so that its normalised innovation is huber_sigma (below gate_sigma).
   double huber_sigma = 0.0;
-  bool nonnegative = true;         // the field is an excess over ambient: clip the output mean
-  double divergence_nis = 4.0;     // running NIS above this = divergence
-  int nis_window = 100;            // readings in the running NIS mean
-  double collapse_ratio = 0.03;    // predicted-reading sd below this x noise sd = collapse
+  bool nonnegative = true;       // the field is an excess over ambient: clip the output mean
+  double divergence_nis = 4.0;   // running NIS above this = divergence
+  int nis_window = 100;          // readings in the running NIS mean
+  double collapse_ratio = 0.03;  // predicted-reading sd below this x noise sd = collapse
   // A continuous release at an unknown place (a leak, a burner: the recorded lab plume grows for a
   // minute before it decays), on when release_rate_std > 0: three more state rows, the rate q
   // (field units per s at the release's centre; prior half-normal of sd release_rate_std, then a
@@ -182,7 +183,7 @@ class EnsembleEstimator : public ReadingEstimator {
   void RepairNonFinite();
   void ApplySpreadRules(const Eigen::VectorXd& prior_sd);
   double Localisation(int cell, double x, double y) const;
-  void AddRelease();  // (1') and the rate's random walk
+  void AddRelease();     // (1') and the rate's random walk
   void AddFieldError();  // field_error_rel's multiplicative smooth noise, member by member
   // Member mean of every field node, computed once per state (Probe and MapOn share it).
   const std::vector<double>& FieldMean() const;
@@ -198,7 +199,7 @@ class EnsembleEstimator : public ReadingEstimator {
   std::vector<double> member_, scratch_;
   std::vector<double> xi_, ca_, sa_, cb_, sb_;  // AddFieldError's field and its separable factors
   mutable std::vector<double> mean_;
-  mutable bool mean_ok_ = false;  // mean_ is that of the current state
+  mutable bool mean_ok_ = false;                     // mean_ is that of the current state
   mutable std::vector<CatmullRomStencil> stencils_;  // MapOn's output grid, node by node
   mutable GridGeometry stencil_grid_;
   Eigen::VectorXd h_, a_;

@@ -20,13 +20,13 @@
 namespace coplan {
 
 struct MapperStageOptions {
-  ObserverOptions observer;        // the map grid (both estimators' output grid)
+  ObserverOptions observer;  // the map grid (both estimators' output grid)
   std::vector<Term> terms = {Term::kLap};
-  bool ensemble = false;           // estimator.kind = ensemble
+  bool ensemble = false;  // estimator.kind = ensemble
   EnsembleOptions ensemble_options;
-  bool source = false;             // estimator.kind = source
+  bool source = false;  // estimator.kind = source
   SourceOptions source_options;
-  bool info_targets = false;       // planner.law = info: compute a target per formation
+  bool info_targets = false;  // planner.law = info: compute a target per formation
   double info_reach_m = 1.0;
 };
 

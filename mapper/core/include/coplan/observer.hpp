@@ -12,9 +12,10 @@
 // would run the heat equation backward), advection to [-max_speed, max_speed], decay to <= 0,
 // and sub-steps keep the explicit scheme stable.
 #pragma once
-#include <Eigen/Core>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "coplan/grid.hpp"
 #include "coplan/spline.hpp"
@@ -25,15 +26,15 @@ namespace coplan {
 struct ObserverOptions {
   GridGeometry grid = GridGeometry::Spanning(3.5, 3.5, 71, 71);  // the scenario's default map grid
   double ts_s = 1.0;
-  double ambient = 0.0;          // initial map and Dirichlet boundary value, units
-  int substeps = 0;              // 0 = automatic (stability limit), else fixed
-  int max_substeps = 2000;       // cap for automatic sub-stepping
-  double safety = 0.9;           // fraction of the explicit stability limit
-  double max_diffusivity = 0.05; // m^2/s, clamp on the identified D used by the map
-  double max_speed = 0.05;       // m/s, clamp on each identified advection component
-  double kernel_radius_m = 0.35; // support radius a of the injection kernel
-  double gain = 0.8;             // injection gain g in (0, 1]
-  bool taylor_injection = true;  // false = inject the centre value only
+  double ambient = 0.0;           // initial map and Dirichlet boundary value, units
+  int substeps = 0;               // 0 = automatic (stability limit), else fixed
+  int max_substeps = 2000;        // cap for automatic sub-stepping
+  double safety = 0.9;            // fraction of the explicit stability limit
+  double max_diffusivity = 0.05;  // m^2/s, clamp on the identified D used by the map
+  double max_speed = 0.05;        // m/s, clamp on each identified advection component
+  double kernel_radius_m = 0.35;  // support radius a of the injection kernel
+  double gain = 0.8;              // injection gain g in (0, 1]
+  bool taylor_injection = true;   // false = inject the centre value only
   bool IsValid(std::string* error) const;
   // Whether substeps (when set, > 0) keep the explicit scheme stable for D up to
   // max_diffusivity (one of IsValid's rules, on its own so a caller can name the key).

@@ -26,9 +26,10 @@
 // look like one Gaussian release carried by this PDE; such steps are counted (Status) and the
 // shells warn. The std map is the delta-method std of c from u's covariance.
 #pragma once
-#include <Eigen/Core>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "coplan/grid.hpp"
 #include "coplan/reading_estimator.hpp"
@@ -38,19 +39,19 @@
 namespace coplan {
 
 struct SourceOptions {
-  GridGeometry domain;                 // walls on its edges (the map grid spans the domain)
-  double ts_s = 1.0;                   // s
-  double ambient = 0.0;                // units: walls and the excess's zero
+  GridGeometry domain;                     // walls on its edges (the map grid spans the domain)
+  double ts_s = 1.0;                       // s
+  double ambient = 0.0;                    // units: walls and the excess's zero
   std::vector<Term> terms = {Term::kLap};  // lap needed; z_x, z_y, z optional
-  int modes = 64;                      // sine modes per axis
-  int quadrature = 512;                // Simpson intervals per axis for the coefficients (even)
-  double d_initial_m2_s = 0.004;       // first guess of D, and the prior median before a fit
-  double sigma_initial_m = 0.3;        // first guess of the release width
-  int min_readings = 100;              // readings before the first fit (fewer: the release's position is a guess)
-  int starts_per_axis = 7;             // multi-start grid of release positions per axis
-  int starts_polished = 3;             // best starts polished by LM
-  int iterations_per_step = 1;         // warm LM iterations per step (>= 1: the covariance needs J)
-  int iterations_restart = 12;         // LM iterations of each polished start
+  int modes = 64;                          // sine modes per axis
+  int quadrature = 512;                    // Simpson intervals per axis for the coefficients (even)
+  double d_initial_m2_s = 0.004;           // first guess of D, and the prior median before a fit
+  double sigma_initial_m = 0.3;            // first guess of the release width
+  int min_readings = 100;                  // readings before the first fit (fewer: the release's position is a guess)
+  int starts_per_axis = 7;                 // multi-start grid of release positions per axis
+  int starts_polished = 3;                 // best starts polished by LM
+  int iterations_per_step = 1;             // warm LM iterations per step (>= 1: the covariance needs J)
+  int iterations_restart = 12;             // LM iterations of each polished start
   // A restart over at most this many readings runs at once; over more, its starts are polished
   // polish_per_step iterations per step, one after the other, each kept only if it then fits the
   // step's readings better than the warm fit: a real-time mapper at 20 steps/s has 50 ms a step,
@@ -58,7 +59,7 @@ struct SourceOptions {
   // waypoints a run with every restart at once, 36-52 with 3 iterations per step, 0-4 with these.
   int restart_at_once_readings = 200;
   int polish_per_step = 1;
-  double misfit_chi2 = 2.0;            // chi^2 per reading above this: the release does not fit
+  double misfit_chi2 = 2.0;  // chi^2 per reading above this: the release does not fit
   // Weak priors (source_model.cpp says why): sd of log amplitude (about e x the largest excess
   // read), of log width, of log D, of each v component (m/s), of the decay rate (1/s). None on
   // the position.
@@ -67,7 +68,7 @@ struct SourceOptions {
   double d_log_prior_std = 1.0;
   double v_prior_std_m_s = 0.005;
   double decay_prior_std_1_s = 0.001;
-  bool nonnegative = true;             // clip the output map at ambient
+  bool nonnegative = true;  // clip the output map at ambient
   bool IsValid(std::string* error) const;
 };
 
@@ -77,11 +78,11 @@ class SourceEstimator : public ReadingEstimator {
     long long assimilated = 0;
     long long rejected_outside = 0;
     long long rejected_nonfinite = 0;
-    long long fits = 0;              // steps with a fit
-    long long restarts = 0;          // multi-starts run
-    long long restarts_kept = 0;     // multi-starts that beat the warm fit
-    long long misfit_steps = 0;      // fitted steps whose chi^2 per reading > misfit_chi2
-    double chi2_per_reading = 0;     // of the last fit (NaN before the first)
+    long long fits = 0;           // steps with a fit
+    long long restarts = 0;       // multi-starts run
+    long long restarts_kept = 0;  // multi-starts that beat the warm fit
+    long long misfit_steps = 0;   // fitted steps whose chi^2 per reading > misfit_chi2
+    double chi2_per_reading = 0;  // of the last fit (NaN before the first)
     bool fitted = false;
   };
 
@@ -111,7 +112,7 @@ class SourceEstimator : public ReadingEstimator {
   struct Shape {  // the model of one u, ready to evaluate
     bool ok = false;
     double amplitude = 0, d = 0, ax = 0, ay = 0, rate = 0;  // rate: k - b (1/s)
-    Eigen::VectorXd bx, by;  // sine coefficients of the release per unit amplitude
+    Eigen::VectorXd bx, by;                                 // sine coefficients of the release per unit amplitude
   };
   struct Stored {
     double x, y, value, inv_sigma;
@@ -147,14 +148,14 @@ class SourceEstimator : public ReadingEstimator {
   static constexpr size_t kMaxCachedReadings = 100000;
   std::vector<double> basis_;
   size_t cached_ = 0;
-  int step_ = 0;              // steps forecast so far (the model's time is step_ x ts)
+  int step_ = 0;  // steps forecast so far (the model's time is step_ x ts)
   long long next_restart_ = 0;
   Eigen::VectorXd u_, initial_u_;
   Eigen::VectorXd prior_mean_, prior_inv_sd_;  // the weak priors as pseudo-readings (0: none)
-  Eigen::MatrixXd cov_u_;     // covariance of u (empty before the first fit)
+  Eigen::MatrixXd cov_u_;                      // covariance of u (empty before the first fit)
   double lambda_ = 1e-3;
-  double max_excess_ = 0;     // largest reading less ambient so far
-  Shape shape_;               // Prepare(u_)
+  double max_excess_ = 0;  // largest reading less ambient so far
+  Shape shape_;            // Prepare(u_)
   struct Pending {
     Eigen::VectorXd u;
     double lambda;

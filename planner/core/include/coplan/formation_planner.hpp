@@ -33,7 +33,8 @@ class FormationPlanner {
   PlannerStep Plan(int k, const PlannerInput& in, std::vector<Eigen::Vector2d>* waypoints) {
     const PlannerStep s = planner_.Plan(in);
     waypoints->resize(controller_.slots().size());
-    for (size_t i = 0; i < waypoints->size(); ++i) (*waypoints)[i] = controller_.Waypoint(i, s.next_center, spin_ * (k + 1));
+    for (size_t i = 0; i < waypoints->size(); ++i)
+      (*waypoints)[i] = controller_.Waypoint(i, s.next_center, spin_ * (k + 1));
     return s;
   }
 

@@ -7,12 +7,13 @@
 // The centre is kept inside the domain shrunk by the formation radius and a margin.
 // With dwell, every other call holds the centre still (the law is not evaluated then).
 #pragma once
-#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 namespace coplan {
 
@@ -36,9 +37,9 @@ struct PlannerOptions {
   // Hold the formation still every other step (sense, then move): gives the identifier rows
   // where z(r_c, k) - z(r_c, k-1) needs no gradient estimate. Halves the mean speed.
   bool dwell = true;
-  double random_walk_turn_rad = 0.6;    // std of the heading change per step (random walk)
-  double info_reach_m = 1.0;            // info: distance discount length of the target search
-  uint64_t seed = 1;                    // random walk draws
+  double random_walk_turn_rad = 0.6;  // std of the heading change per step (random walk)
+  double info_reach_m = 1.0;          // info: distance discount length of the target search
+  uint64_t seed = 1;                  // random walk draws
   bool IsValid(std::string* error) const;
 };
 
@@ -46,9 +47,9 @@ struct PlannerInput {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  // r_c^k, m
   double z_hat = 0;                                  // filter estimate at r_c^k
   Eigen::Vector2d grad_hat = Eigen::Vector2d::Zero();
-  double z_bar = 0;                                  // map probe at r_c^k (before injection)
+  double z_bar = 0;  // map probe at r_c^k (before injection)
   Eigen::Vector2d grad_bar = Eigen::Vector2d::Zero();
-  bool has_info_target = false;                      // kInfo: where to go next
+  bool has_info_target = false;  // kInfo: where to go next
   Eigen::Vector2d info_target = Eigen::Vector2d::Zero();
 };
 

@@ -4,12 +4,13 @@
 //   3. mapper: probe z-bar at each centre (before injection), score, inject, advance to k+1;
 //   4. planner: next centre and waypoints;  5. agents move for ts.
 #pragma once
-#include <Eigen/Core>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "coplan/consensus_fusion.hpp"
 #include "coplan/field_source.hpp"

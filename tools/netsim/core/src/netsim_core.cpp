@@ -34,8 +34,8 @@ bool CompleteL4Checksum(Frame& f) {
   if ((ip[0] >> 4) != 4 || ihl < 20 || total < ihl || kEth + total > f.size() || later_fragment) return false;
   if ((ip[6] & 0x20) != 0) return false;  // first of several fragments: checksum covers bytes not here
   size_t at;
-  if (proto == 17) at = 6;        // UDP
-  else if (proto == 6) at = 16;   // TCP
+  if (proto == 17) at = 6;       // UDP
+  else if (proto == 6) at = 16;  // TCP
   else return false;
   const size_t l4 = kEth + ihl, len = total - ihl;
   if (len < at + 2) return false;
@@ -50,7 +50,8 @@ bool CompleteL4Checksum(Frame& f) {
   return true;
 }
 
-Switch::Switch(std::vector<Impairment> ports, uint64_t seed) : ports_(std::move(ports)), stats_(ports_.size()), rng_(seed) {
+Switch::Switch(std::vector<Impairment> ports, uint64_t seed)
+    : ports_(std::move(ports)), stats_(ports_.size()), rng_(seed) {
   for (size_t i = 0; i < ports_.size(); ++i) {
     const auto& p = ports_[i];
     const std::string where = "port " + std::to_string(i) + ": ";
@@ -69,7 +70,8 @@ void Switch::Enqueue(int dst, const Frame& f, double ingress_due_s) {
   }
   Pending p{ingress_due_s + ports_[dst].delay_out_s, dst, f};
   // Insert after every frame due no later (stable: FIFO among equal due times).
-  auto it = std::upper_bound(in_flight_.begin(), in_flight_.end(), p.due_s, [](double t, const Pending& q) { return t < q.due_s; });
+  auto it = std::upper_bound(in_flight_.begin(), in_flight_.end(), p.due_s,
+                             [](double t, const Pending& q) { return t < q.due_s; });
   in_flight_.insert(it, std::move(p));
 }
 

@@ -5,10 +5,11 @@
 //  - SpaceTimeGp: Gaussian-process regression of every measurement so far.
 // Each produces a map on a GridGeometry, scored like coplan's (mapper_core.hpp ScoreGrid).
 #pragma once
+#include <vector>
+
 #include <Eigen/Core>
 #include <Eigen/LU>
 #include <Eigen/SparseCore>
-#include <vector>
 
 #include "coplan/grid.hpp"
 
@@ -32,16 +33,16 @@ class StaticTps {
 };
 
 struct GridKfOptions {
-  GridGeometry grid;                 // nodes spanning the domain; the boundary is Dirichlet
-  double ambient = 0;                // boundary value and prior mean
-  double diffusivity = 0.004;        // true D, m^2/s
-  double vx = 0, vy = 0;             // true drift, m/s
-  double decay = 0;                  // true lambda, 1/s
+  GridGeometry grid;           // nodes spanning the domain; the boundary is Dirichlet
+  double ambient = 0;          // boundary value and prior mean
+  double diffusivity = 0.004;  // true D, m^2/s
+  double vx = 0, vy = 0;       // true drift, m/s
+  double decay = 0;            // true lambda, 1/s
   double ts_s = 1.0;
-  double noise_std = 20;             // sensor noise, units
-  double prior_std = 2000;           // prior std of the excess, units
-  double prior_length_m = 0.25;      // prior correlation length (squared exponential), m
-  double process_std = 1.0;          // per-step model error at each node, units
+  double noise_std = 20;         // sensor noise, units
+  double prior_std = 2000;       // prior std of the excess, units
+  double prior_length_m = 0.25;  // prior correlation length (squared exponential), m
+  double process_std = 1.0;      // per-step model error at each node, units
   bool IsValid(std::string* error) const;
 };
 
@@ -68,12 +69,12 @@ class GridKalmanFilter {
 };
 
 struct GpOptions {
-  double length_space_m = 0.15;   // squared-exponential length in space (the start when fitted)
-  double length_time_s = 30.0;    // and in time
-  double signal_std = 1000.0;     // prior std of the excess, units
-  double noise_std = 20.0;        // sensor noise, units
-  double ambient = 0;             // prior mean
-  int capacity = 4096;            // largest number of measurements kept (all of a run)
+  double length_space_m = 0.15;  // squared-exponential length in space (the start when fitted)
+  double length_time_s = 30.0;   // and in time
+  double signal_std = 1000.0;    // prior std of the excess, units
+  double noise_std = 20.0;       // sensor noise, units
+  double ambient = 0;            // prior mean
+  int capacity = 4096;           // largest number of measurements kept (all of a run)
   // What a user of GP mapping tools would pick: the hyperparameters fitted by maximising the
   // log marginal likelihood of the last fit_window measurements (a grid over the two lengths and
   // the signal std: this kernel's likelihood is multi-modal in the lengths; the time length is
@@ -108,7 +109,7 @@ class SpaceTimeGp {
   GpOptions o_;
   std::vector<Eigen::Vector3d> x_;  // (x, y, t)
   Eigen::VectorXd y_, alpha_;
-  Eigen::MatrixXd L_;               // lower Cholesky factor, top-left n x n used
+  Eigen::MatrixXd L_;  // lower Cholesky factor, top-left n x n used
   int n_ = 0;
 };
 

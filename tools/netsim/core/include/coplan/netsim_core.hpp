@@ -22,10 +22,10 @@ struct Impairment {
 };
 
 struct PortStats {
-  uint64_t rx_frames = 0;       // frames the host sent
-  uint64_t rx_dropped = 0;      // of those, dropped on the way in
-  uint64_t tx_frames = 0;       // frames delivered to the host
-  uint64_t tx_dropped = 0;      // frames for the host dropped on the way out
+  uint64_t rx_frames = 0;   // frames the host sent
+  uint64_t rx_dropped = 0;  // of those, dropped on the way in
+  uint64_t tx_frames = 0;   // frames delivered to the host
+  uint64_t tx_dropped = 0;  // frames for the host dropped on the way out
 };
 
 // Completes the UDP or TCP checksum of an IPv4 frame whose sender left it to offload (a veth
@@ -60,8 +60,8 @@ class Switch {
 
   std::vector<Impairment> ports_;
   std::vector<PortStats> stats_;
-  std::map<uint64_t, int> mac_port_;    // learned source MAC -> port
-  std::deque<Pending> in_flight_;       // kept sorted by due time
+  std::map<uint64_t, int> mac_port_;  // learned source MAC -> port
+  std::deque<Pending> in_flight_;     // kept sorted by due time
   std::mt19937_64 rng_;
 };
 
