@@ -27,17 +27,15 @@ add_subdirectory(common)
 add_subdirectory(common/process)
 add_subdirectory(common/wire)
 add_subdirectory(common/transport)
+add_subdirectory(common/config)
 add_subdirectory(fusion)
 add_subdirectory(mapper)
 add_subdirectory(planner)
 add_subdirectory(agent)
 add_subdirectory(agent/serial)
 add_subdirectory(robot)
-add_subdirectory(common/mission)
+add_subdirectory(mission)
 add_subdirectory(sim)
-add_subdirectory(common/config)
-add_subdirectory(common/io)
-add_subdirectory(common/node)
 add_subdirectory(tools)
 add_subdirectory(launch)
 add_subdirectory(bench)
@@ -48,19 +46,26 @@ if(COPLAN_BUILD_TESTS)
 endif()
 
 coplan_check_pure_cores()
-# The layers (README "Layout"): common/ is below the simulator; the process conventions and the
-# wire contract depend on nothing above them; the tools link no estimation core they do not use.
-foreach(t coplan_process coplan_wire coplan_transport_base coplan_transport coplan_mission coplan_config coplan_io coplan_node_cli
-          coplan_node coplan_common_core)
-  coplan_forbid_links(${t} "^coplan_sim" "common/ is below the simulator")
+# The layers (docs/ARCHITECTURE.md): the ranks (coplan_layer) keep every link downward; these
+# rules say what some targets must never reach, however ranked.
+foreach(t coplan_process coplan_wire coplan_transport_base coplan_transport coplan_config coplan_node_cli
+          coplan_common_core coplan_mission_layout coplan_layout_config coplan_node)
+  coplan_forbid_links(${t} "^coplan_(sim|fusion|mapper|planner|agent|robot)_core$|^coplan_mission$"
+                      "the ground and the node hold no role's core")
 endforeach()
 coplan_forbid_links(coplan_process "^coplan_" "the process conventions depend on nothing of coplan")
 coplan_forbid_links(coplan_wire "coplan_transport|coplan_idl|fastrtps|fastcdr|ddsc|CycloneDDS" "the wire contract has no DDS")
-coplan_forbid_links(coplan-topic "coplan_(common|fusion|mapper|planner|agent|sim|mission|config|io|baselines)|protobuf|NETCDF"
+coplan_forbid_links(coplan-topic "coplan_(common|fusion|mapper|planner|agent|sim|mission|config|io|baselines|layout)|protobuf|NETCDF"
                     "coplan-topic is DDS and the wire types only")
-coplan_forbid_links(coplan-netsim "coplan_(fusion|mapper|planner|agent|sim|mission|config|io|transport|wire)|protobuf|NETCDF|fastrtps|ddsc"
+coplan_forbid_links(coplan-netsim "coplan_(fusion|mapper|planner|agent|sim|mission|config|io|transport|wire|layout)|protobuf|NETCDF|fastrtps|ddsc"
                     "coplan-netsim is a packet switch: no estimation, configuration or DDS")
 foreach(t coplan-agent coplan-fusion coplan-mapper coplan-planner coplan-launch coplan-robot-sim)
   coplan_forbid_links(${t} "^coplan_sim" "a role process runs its stage over DDS, not the in-process loop")
 endforeach()
+# A role's process links the cores it runs, no other (an edit of one core rebuilds its users only).
+coplan_forbid_links(coplan-fusion "^coplan_(mapper|planner|agent|robot)_core$|^coplan_mission$" "coplan-fusion runs the fusion core")
+coplan_forbid_links(coplan-mapper "^coplan_(planner|agent|robot)_core$|^coplan_mission$" "coplan-mapper runs the mapper core")
+coplan_forbid_links(coplan-planner "^coplan_(mapper|agent|robot)_core$|^coplan_mission$" "coplan-planner runs the planner core")
+coplan_forbid_links(coplan-agent "^coplan_(mapper|robot)_core$|^coplan_mission$" "coplan-agent runs the agent core and its consensus share")
+coplan_forbid_links(coplan-robot-sim "^coplan_(fusion|mapper|planner)_core$|^coplan_mission$" "coplan-robot-sim is a robot stand-in")
 coplan_check_layers()

@@ -6,5 +6,5 @@ if(COPLAN_BUILD_BENCHMARKS)
 endif()
 # Lyapunov function of Section V along whole noise-free runs (a measurement, not a speed figure).
 add_executable(coplan-lyapunov-check lyapunov_check.cpp)
-target_link_libraries(coplan-lyapunov-check PRIVATE coplan_config coplan_sim_core)
+target_link_libraries(coplan-lyapunov-check PRIVATE coplan_mission_config coplan_sim_core)
 target_compile_definitions(coplan-lyapunov-check PRIVATE COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "coplan/closed_loop.hpp"
-#include "coplan/scenario.hpp"
+#include "coplan/mission_config.hpp"
 
 namespace {
 

@@ -18,6 +18,7 @@ target_include_directories(coplan_idl_fast PUBLIC ${FAST_OUT})
 target_link_libraries(coplan_idl_fast PUBLIC fastcdr fastrtps)
 set_target_properties(coplan_idl_fast PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(coplan_idl_fast PRIVATE -w)
+coplan_layer(coplan_idl_fast 15)
 
 idlc_generate(TARGET coplan_idl_cyclone_gen FILES ${COPLAN_IDL})  # into this binary dir
 add_library(coplan_idl_cyclone INTERFACE)

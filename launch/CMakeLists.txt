@@ -1,5 +1,5 @@
 find_package(nlohmann_json REQUIRED)
 add_executable(coplan-launch main.cpp launcher.cpp robots.cpp)
-target_link_libraries(coplan-launch PRIVATE coplan_node)
+target_link_libraries(coplan-launch PRIVATE coplan_node coplan_mission_config)
 add_dependencies(coplan-launch coplan-agent coplan-fusion coplan-mapper coplan-planner coplan-robot-sim)
 target_link_libraries(coplan-launch PRIVATE nlohmann_json::nlohmann_json)

@@ -1,9 +1,11 @@
 coplan_core_library(coplan_sim_core core/src/closed_loop.cpp)
 target_include_directories(coplan_sim_core PUBLIC core/include)
 target_link_libraries(coplan_sim_core PUBLIC coplan_mission)
+coplan_layer(coplan_sim_core 80)
 
 add_library(coplan_sim_app STATIC app/sim_app.cpp)
 target_include_directories(coplan_sim_app PUBLIC app)
-target_link_libraries(coplan_sim_app PUBLIC coplan_config coplan_io coplan_sim_core)
+target_link_libraries(coplan_sim_app PUBLIC coplan_mission_config coplan_io coplan_sim_core)
+coplan_layer(coplan_sim_app 85)
 add_executable(coplan-sim app/main.cpp)
 target_link_libraries(coplan-sim PRIVATE coplan_sim_app)

@@ -24,8 +24,8 @@ coplan_test(core_test
   SOURCES core/terms_test.cpp core/spline_test.cpp core/field_source_test.cpp core/kf_test.cpp
           core/rls_test.cpp core/observer_test.cpp core/planner_test.cpp core/netsim_test.cpp core/baselines_test.cpp core/consensus_test.cpp core/ensemble_test.cpp core/source_model_test.cpp core/outage_log_test.cpp core/options_test.cpp core/step_budget_test.cpp core/peer_watch_test.cpp core/k30_test.cpp core/sample_align_test.cpp core/unicycle_test.cpp
   LIBS coplan_sim_core coplan_netsim_core coplan_baselines_core coplan_robot_core LABELS core)
-coplan_test(config_test SOURCES config/config_test.cpp config/key_mapping_test.cpp config/truth_file_test.cpp LIBS coplan_config LABELS config)
-coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp sim/co2_lab_test.cpp sim/ensemble_acceptance_test.cpp LIBS coplan_config coplan_io coplan_sim_core LABELS sim)
+coplan_test(config_test SOURCES config/config_test.cpp config/key_mapping_test.cpp config/truth_file_test.cpp LIBS coplan_mission_config LABELS config)
+coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp sim/co2_lab_test.cpp sim/ensemble_acceptance_test.cpp LIBS coplan_mission_config coplan_io coplan_sim_core LABELS sim)
 add_dependencies(sim_test coplan-sim)
 coplan_test(consensus_sim_test SOURCES sim/consensus_test.cpp LIBS nlohmann_json::nlohmann_json LABELS sim)
 add_dependencies(consensus_sim_test coplan-sim)
@@ -45,7 +45,7 @@ set_tests_properties(CoreCheck.RefusesACoreLinkingProtobuf PROPERTIES
   PASS_REGULAR_EXPRESSION "pure core 'bad_core' links 'protobuf::libprotobuf'" LABELS build)
 # The layering rules can fail: an undeclared include, a core including a JSON header, a forbidden
 # link each stop the configure step naming the file or link; the same libraries layered right pass.
-foreach(bad none include core link)
+foreach(bad none include core link rank unranked)
   add_test(NAME CoreCheck.Layers_${bad}
            COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/cmake/bad_layers -B ${CMAKE_CURRENT_BINARY_DIR}/bad_layers_${bad}
                    -DCOPLAN_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DBAD=${bad})
@@ -56,6 +56,10 @@ set_tests_properties(CoreCheck.Layers_include PROPERTIES
 set_tests_properties(CoreCheck.Layers_core PROPERTIES
   PASS_REGULAR_EXPRESSION "c/c.cpp \\(pure core lib_c\\) includes <nlohmann/json.hpp>" LABELS build)
 set_tests_properties(CoreCheck.Layers_link PROPERTIES PASS_REGULAR_EXPRESSION "lib_d links lib_a: lib_d is below lib_a" LABELS build)
+set_tests_properties(CoreCheck.Layers_rank PROPERTIES
+  PASS_REGULAR_EXPRESSION "lib_a \\(layer 10\\) links lib_d \\(layer 20\\): a library links only lower layers" LABELS build)
+set_tests_properties(CoreCheck.Layers_unranked PROPERTIES
+  PASS_REGULAR_EXPRESSION "coplan_e has no layer: give it one with coplan_layer" LABELS build)
 coplan_test(equivalence_test NETNS SOURCES dds/equivalence_test.cpp LIBS nlohmann_json::nlohmann_json LABELS equivalence)
 add_dependencies(equivalence_test coplan-launch coplan-sim)
 coplan_test(launch_test NETNS SERIAL SOURCES dds/launch_test.cpp LIBS nlohmann_json::nlohmann_json LABELS launch)
@@ -77,7 +81,7 @@ add_dependencies(map_nc_test coplan-sim)
 add_test(NAME Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/io/figures_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR}/deploy/scenarios)
 set_tests_properties(Figures.FourPngsDecodeWithTheirSizeAndAreNotBlank PROPERTIES LABELS io)
-coplan_test(netcdf_truth_test SOURCES io/netcdf_truth_test.cpp LIBS coplan_config coplan_sim_core PkgConfig::NETCDFCXX_T LABELS io)
+coplan_test(netcdf_truth_test SOURCES io/netcdf_truth_test.cpp LIBS coplan_mission_config coplan_sim_core PkgConfig::NETCDFCXX_T LABELS io)
 
 # Multi-host rehearsal: namespaces, veth, a private subnet (root only; skipped otherwise).
 coplan_test(multihost_test SERIAL SOURCES net/multihost_test.cpp LIBS nlohmann_json::nlohmann_json LABELS multihost)
@@ -101,7 +105,7 @@ set_tests_properties(Container.ComposeMissionUnderPodman PROPERTIES LABELS conta
 coplan_test(alloc_test SOURCES core/alloc_test.cpp LIBS coplan_sim_core LABELS core)
 
 # Wire conversions of the node library (no DDS opened).
-coplan_test(node_wire_test SOURCES node/wire_test.cpp LIBS coplan_node LABELS core)
+coplan_test(node_wire_test SOURCES node/wire_test.cpp LIBS coplan_fusion_wire LABELS core)
 coplan_test(wire_types_test SOURCES node/wire_types_test.cpp LIBS coplan_wire LABELS core)
 coplan_test(inbound_test SOURCES node/inbound_test.cpp LIBS coplan_wire LABELS core)
 coplan_test(line_output_test SOURCES node/line_output_test.cpp LIBS coplan_process LABELS core)

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "coplan/agent_config.hpp"
 #include "coplan/k30_port.hpp"
 #include "coplan/node.hpp"
 #include "coplan/peer_watch.hpp"
@@ -52,7 +53,8 @@ class AgentNode {
   bool Mine(const wire::Waypoint& x) const { return x.agent_id == id_ && InsideDomain(x.x_m, x.y_m, lx_, ly_); }
 
   Node node_;
-  const LoopOptions& lo_;
+  const MissionLayout& lo_;
+  const SensorOptions sensor_options_;
   const int id_;
   const AgentRef me_;
   std::unique_ptr<FieldSource> truth_;
@@ -92,11 +94,12 @@ void PrintK30Counts(int id, const K30Port& port) {
 
 AgentNode::AgentNode(const NodeArgs& a, int id)
     : node_(a, ParticipantName("agent", id)),
-      lo_(node_.loop()),
+      lo_(node_.layout()),
+      sensor_options_(SensorOptionsFor(node_.scenario())),
       id_(id),
       me_(AgentSlot(lo_, id)),
       truth_(MakeFieldSource(node_.scenario(), a.truth_file)),
-      sensor_(truth_.get(), lo_.sensor, AgentSeed(lo_.seed, me_.formation, me_.slot)),
+      sensor_(truth_.get(), sensor_options_, AgentSeed(lo_.seed, me_.formation, me_.slot)),
       k30_(node_.realtime() ? nullptr : OpenK30(node_.scenario())),
       robot_(RobotLink::Open(node_, id)),
       pos_(InitialPositions(lo_.formations[me_.formation])[me_.slot]),
@@ -184,7 +187,7 @@ void AgentNode::Measure(int k) {
   }
   m.x_m = pos_.x();
   m.y_m = pos_.y();
-  m.noise_std = lo_.sensor.noise_std;
+  m.noise_std = sensor_options_.noise_std;
   m.valid = std::isfinite(m.value);
   written_ = std::chrono::steady_clock::now();
   node_.Mark(k, "meas_out");
@@ -306,8 +309,9 @@ int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::strin
 }  // namespace
 
 int ProbeAgentSensor(const NodeArgs& a, int id, int readings) {
-  const config::Scenario sc = LoadScenario(a.config, a.overrides);
-  AgentSlot(ToLoopOptions(sc), id);
+  const config::Scenario sc = LoadMissionScenario(a.config, a.overrides);
+  ValidateAgentKeys(sc);
+  AgentSlot(ToMissionLayout(sc), id);
   if (sc.agent().sensor() != "k30")
     throw InputError("--probe-sensor: agent.sensor is '" + sc.agent().sensor() + "', not a device to probe (k30)");
   const std::unique_ptr<K30Port> port = OpenK30(sc);

@@ -5,12 +5,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "coplan/fusion_config.hpp"
+#include "coplan/fusion_wire.hpp"
+#include "coplan/planner_config.hpp"
+
 namespace coplan {
 namespace {
 
 constexpr std::chrono::milliseconds kResendPeriod{20};
 
-CommGraph GraphOf(const LoopOptions& lo, int formation) {
+CommGraph GraphOf(const MissionLayout& lo, int formation) {
   CommGraph g;
   std::string why;
   if (!CommGraph::Parse(lo.graph, static_cast<int>(lo.formations[static_cast<size_t>(formation)].offsets.size()), &g,
@@ -25,20 +29,20 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
     : node_(node),
       id_(agent_id),
       me_(me),
-      ids_(AgentsOf(node.loop(), me.formation)),
-      graph_(GraphOf(node.loop(), me.formation)),
-      share_(node.loop().kf, node.loop().terms, node.loop().rls, static_cast<int>(ids_.size()),
-             node.loop().formations[static_cast<size_t>(me.formation)].offsets[static_cast<size_t>(me.slot)],
-             MeanOffset(node.loop().formations[static_cast<size_t>(me.formation)].offsets)),
+      ids_(AgentsOf(node.layout(), me.formation)),
+      graph_(GraphOf(node.layout(), me.formation)),
+      share_(KfOptionsFor(node.scenario()), node.layout().terms, RlsOptionsFor(node.scenario()), static_cast<int>(ids_.size()),
+             node.layout().formations[static_cast<size_t>(me.formation)].offsets[static_cast<size_t>(me.slot)],
+             MeanOffset(node.layout().formations[static_cast<size_t>(me.formation)].offsets)),
       watch_(graph_.size()),
-      neighbour_timeouts_(step_budget::NeighbourTimeouts(MaxConsensusDegree(node.loop()))),
+      neighbour_timeouts_(step_budget::NeighbourTimeouts(MaxConsensusDegree(node.layout()))),
       terms_(TermList(node.scenario())) {
   live_ = static_cast<int>(ids_.size());
   missed_in_row_.assign(graph_.neighbours(me.slot).size(), 0);
   out_ = node.dds().CreateWriter<wire::ConsensusMsg>();
   in_ = node.dds().CreateReader<wire::ConsensusMsg>();
-  const FormationSpec& fs = node.loop().formations[static_cast<size_t>(me.formation)];
-  shadow_ = std::make_unique<FormationPlanner>(ForFormation(node.loop().planner, node.loop().seed, me.formation),
+  const FormationSpec& fs = node.layout().formations[static_cast<size_t>(me.formation)];
+  shadow_ = std::make_unique<FormationPlanner>(ForFormation(PlannerOptionsFor(node.scenario()), node.layout().seed, me.formation),
                                                fs.offsets, fs.start_center, fs.spin_rad_per_step);
   probe_ = node.dds().CreateReader<wire::MapProbe>();
   last_probe_.z_bar = NAN;
@@ -66,7 +70,7 @@ ConsensusLink::~ConsensusLink() {
 
 ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own) {
   const auto& nb = graph_.neighbours(me_.slot);
-  const int L = node_.loop().consensus_iterations;
+  const int L = node_.layout().consensus_iterations;
   for (int it = 0; it < L; ++it) {
     wire::ConsensusMsg m = ToWire(own);
     m.agent_id = id_;
@@ -101,7 +105,7 @@ ConsensusPayload ConsensusLink::Exchange(int k, int phase, ConsensusPayload own)
 
 void ConsensusLink::StartExchange(int k, int phase, int it) {
   if (!node_.realtime()) return;
-  const int L = node_.loop().consensus_iterations;
+  const int L = node_.layout().consensus_iterations;
   const auto now = std::chrono::system_clock::now();
   const auto left =
       std::max(std::chrono::system_clock::duration::zero(), node_.At(k, step_budget::kConsensusDue) - now);
@@ -140,7 +144,7 @@ bool ConsensusLink::Receive(int k, int phase, int it, size_t j, wire::ConsensusM
   missed_ += expected ? 1 : 0;
   // Real time: one late message is left out of its exchange; a whole step of them in a row is a
   // lost neighbour. Lockstep: the wait ran out, lost.
-  const int lose_after = node_.realtime() ? step_budget::kConsensusPhases * node_.loop().consensus_iterations : 1;
+  const int lose_after = node_.realtime() ? step_budget::kConsensusPhases * node_.layout().consensus_iterations : 1;
   if (++missed_in_row_[j] >= lose_after && watch_.Silent(nb) == PeerWatch::Change::kLost) {
     std::cerr << "coplan-agent " << id_ << ": neighbour agent " << from << " silent at step " << k
               << ", consensus goes on without it\n";

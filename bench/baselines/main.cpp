@@ -17,7 +17,7 @@
 #include "coplan/baselines.hpp"
 #include "coplan/closed_loop.hpp"
 #include "coplan/process.hpp"
-#include "coplan/scenario.hpp"
+#include "coplan/mission_config.hpp"
 #include "coplan/sensor_grid_csv.hpp"
 
 namespace coplan {

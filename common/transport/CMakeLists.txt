@@ -3,13 +3,16 @@ find_package(nlohmann_json REQUIRED)
 add_library(coplan_transport_base STATIC src/qos.cpp)
 target_include_directories(coplan_transport_base PUBLIC include)
 target_link_libraries(coplan_transport_base PUBLIC coplan_wire)
+coplan_layer(coplan_transport_base 22)
 
 # Each backend compiles against its own generated header (both are named coplan.h).
 add_library(coplan_transport_fast STATIC src/fast_backend.cpp)
 target_link_libraries(coplan_transport_fast PUBLIC coplan_transport_base PRIVATE coplan_idl_fast)
+coplan_layer(coplan_transport_fast 24)
 
 add_library(coplan_transport_cyclone STATIC src/cyclone_backend.cpp)
 target_link_libraries(coplan_transport_cyclone PUBLIC coplan_transport_base PRIVATE coplan_idl_cyclone)
+coplan_layer(coplan_transport_cyclone 24)
 # Debian's libddsc0debian installs the DDS Security plugins outside the loader's path.
 find_path(COPLAN_CYCLONE_SECURITY_LIBDIR libdds_security_auth.so PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian
           /usr/lib/x86_64-linux-gnu/libddsc0debian NO_DEFAULT_PATH)
@@ -24,3 +27,9 @@ find_package(OpenSSL REQUIRED)
 add_library(coplan_transport STATIC src/participant.cpp src/security_check.cpp)
 target_link_libraries(coplan_transport PUBLIC coplan_transport_fast coplan_transport_cyclone coplan_transport_base coplan_wire Threads::Threads
                       PRIVATE OpenSSL::Crypto)
+coplan_layer(coplan_transport 26)
+
+# The DDS command-line options alone (coplan-topic needs no scenario or estimation core).
+add_library(coplan_node_cli STATIC src/node_cli.cpp)
+target_link_libraries(coplan_node_cli PUBLIC coplan_process coplan_transport)
+coplan_layer(coplan_node_cli 28)

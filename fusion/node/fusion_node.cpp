@@ -7,6 +7,8 @@
 #include <map>
 
 #include "coplan/formation_fusion.hpp"
+#include "coplan/fusion_config.hpp"
+#include "coplan/fusion_wire.hpp"
 #include "coplan/peer_watch.hpp"
 
 namespace coplan {
@@ -37,7 +39,7 @@ class FusionNode {
   void CountConflict(const wire::Measurement& m, const Eigen::Vector2d& p, double v);
 
   Node node_;
-  const LoopOptions& lo_;
+  const MissionLayout& lo_;
   const int formation_;
   const std::vector<int> ids_;
   const std::vector<std::string> terms_;
@@ -63,18 +65,18 @@ class FusionNode {
   bool identifiable_ = true;  // the filter's verdict at the last step (logged when it changes)
 };
 
-int CheckedFormation(const LoopOptions& lo, int formation) {
+int CheckedFormation(const MissionLayout& lo, int formation) {
   CheckFormation(lo, formation);
   return formation;
 }
 
 FusionNode::FusionNode(const NodeArgs& a, int formation)
     : node_(a, ParticipantName("fusion", formation)),
-      lo_(node_.loop()),
+      lo_(node_.layout()),
       formation_(CheckedFormation(lo_, formation)),
       ids_(AgentsOf(lo_, formation)),
       terms_(TermList(node_.scenario())),
-      fusion_(lo_.kf, lo_.terms, lo_.rls),
+      fusion_(KfOptionsFor(node_.scenario()), lo_.terms, RlsOptionsFor(node_.scenario())),
       meas_(node_.dds().CreateReader<wire::Measurement>()),
       status_(node_.dds().CreateReader<wire::AgentStatus>()),
       est_w_(node_.dds().CreateWriter<wire::CenterEstimate>()),

@@ -9,6 +9,8 @@
 #include <map>
 #include <numeric>
 
+#include "coplan/fusion_wire.hpp"
+#include "coplan/mapper_config.hpp"
 #include "coplan/mapper_stage.hpp"
 #include "coplan/outage_log.hpp"
 #include "coplan/realtime_sched.hpp"
@@ -80,7 +82,7 @@ class MapperNode {
   int Finish(int interrupted_at, bool figures);
 
   Node node_;
-  const LoopOptions& lo_;
+  const MissionLayout& lo_;
   const int nf_;
   const std::string out_dir_;
   std::unique_ptr<FieldSource> truth_;
@@ -113,13 +115,13 @@ constexpr int kRealtimeOutageSteps = 3;
 
 MapperNode::MapperNode(const NodeArgs& a, const std::string& out_dir)
     : node_(a, ParticipantName("mapper", 0)),
-      lo_(node_.loop()),
+      lo_(node_.layout()),
       nf_(static_cast<int>(lo_.formations.size())),
       out_dir_(out_dir),
       truth_(MakeFieldSource(node_.scenario(), a.truth_file)),
-      mapper_(MapperStageFor(lo_)),
+      mapper_(MapperStageOptionsFor(node_.scenario())),
       readings_(mapper_.takes_readings()),
-      info_(lo_.planner.law == MotionLaw::kInfo),
+      info_(PlannerLaw(node_.scenario()) == "info"),
       est_r_(node_.dds().CreateReader<wire::CenterEstimate>()),
       par_r_(node_.dds().CreateReader<wire::Parameters>()),
       status_r_(node_.dds().CreateReader<wire::AgentStatus>()),
@@ -278,7 +280,8 @@ void MapperNode::WriteRows(int k, double t, const std::vector<FieldSample>& prob
 
 int MapperNode::Run(bool figures) {
   AwaitPeers();
-  rec_ = std::make_unique<RunRecorder>(node_.scenario(), lo_, out_dir_, "coplan-mapper", false);
+  rec_ = std::make_unique<RunRecorder>(node_.scenario(), lo_, ObserverOptionsFor(node_.scenario()).grid, out_dir_,
+                                      "coplan-mapper", false);
   // SIGTERM / SIGINT (the launcher stopping the run, `docker compose down`; the Node installed
   // the handler): the step under way is abandoned, and the outputs of the steps done are written,
   // the summary saying where the run stopped.

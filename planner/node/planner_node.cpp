@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "coplan/formation_planner.hpp"
+#include "coplan/fusion_wire.hpp"
+#include "coplan/planner_config.hpp"
 #include "coplan/peer_watch.hpp"
 
 namespace coplan {
@@ -20,7 +22,7 @@ void PublishWaypoints(const Node& node, int formation, const std::vector<int>& i
     w.stamp_ns = node.Stamp(step);
     w.x_m = wps[i].x();
     w.y_m = wps[i].y();
-    w.max_speed_m_s = node.loop().agent_speed_m_s;
+    w.max_speed_m_s = node.layout().agent_speed_m_s;
     out->Write(w);
   }
 }
@@ -42,7 +44,7 @@ class PlannerNode {
   void Missing(int k, const std::string& what);
 
   Node node_;
-  const LoopOptions& lo_;
+  const MissionLayout& lo_;
   const int formation_;
   const std::vector<int> ids_;
   FormationPlanner planner_;
@@ -56,22 +58,24 @@ class PlannerNode {
   long long invalid_ = 0;
 };
 
-int CheckedFormation(const LoopOptions& lo, int formation) {
+int CheckedFormation(const MissionLayout& lo, int formation) {
   CheckFormation(lo, formation);
   return formation;
 }
 
-FormationPlanner PlannerOf(const LoopOptions& lo, int f) {
+FormationPlanner PlannerOf(const Node& node, int f) {
+  const MissionLayout& lo = node.layout();
   const FormationSpec& fs = lo.formations[static_cast<size_t>(f)];
-  return FormationPlanner(ForFormation(lo.planner, lo.seed, f), fs.offsets, fs.start_center, fs.spin_rad_per_step);
+  return FormationPlanner(ForFormation(PlannerOptionsFor(node.scenario()), lo.seed, f), fs.offsets, fs.start_center,
+                          fs.spin_rad_per_step);
 }
 
 PlannerNode::PlannerNode(const NodeArgs& a, int formation)
     : node_(a, ParticipantName("planner", formation)),
-      lo_(node_.loop()),
+      lo_(node_.layout()),
       formation_(CheckedFormation(lo_, formation)),
       ids_(AgentsOf(lo_, formation)),
-      planner_(PlannerOf(lo_, formation)),
+      planner_(PlannerOf(node_, formation)),
       est_r_(node_.dds().CreateReader<wire::CenterEstimate>()),
       probe_r_(node_.dds().CreateReader<wire::MapProbe>()),
       wp_w_(node_.dds().CreateWriter<wire::Waypoint>({FormationPartition(formation)})) {}  // its agents only

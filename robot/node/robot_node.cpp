@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 
+#include "coplan/agent_config.hpp"
 #include "coplan/random.hpp"
 #include "coplan/sensor.hpp"
 #include "coplan/truth_file.hpp"
@@ -80,7 +81,8 @@ class RobotSim {
   void InjectFaults(int step);
 
   Node node_;
-  const LoopOptions& lo_;
+  const MissionLayout& lo_;
+  const SensorOptions sensor_options_;
   const config::Robot& cfg_;
   const int id_;
   AgentRef me_;
@@ -98,13 +100,14 @@ class RobotSim {
 
 RobotSim::RobotSim(const NodeArgs& a, const RobotArgs& r)
     : node_(a, ParticipantName("robot", r.id)),
-      lo_(node_.loop()),
+      lo_(node_.layout()),
+      sensor_options_(SensorOptionsFor(node_.scenario())),
       cfg_(node_.scenario().robot()),
       id_(r.id),
       me_(AgentSlot(lo_, r.id)),
       truth_(MakeFieldSource(node_.scenario(), a.truth_file)),
       // The agent's own noise stream: a robot's readings are those the simulated agent would take.
-      sensor_(truth_.get(), lo_.sensor, AgentSeed(lo_.seed, me_.formation, me_.slot)),
+      sensor_(truth_.get(), sensor_options_, AgentSeed(lo_.seed, me_.formation, me_.slot)),
       pose_noise_(AgentSeed(lo_.seed ^ 0x9e3779b97f4a7c15ull, me_.formation, me_.slot)) {
   if (!node_.realtime()) throw InputError("runtime.mode is lockstep: a robot runs on the wall clock (--mode realtime)");
   for (const auto& f : r.k30_faults) faults_.push_back(ParseK30Fault(f));
@@ -191,7 +194,7 @@ void RobotSim::Read(Clock::time_point t) {
   r.agent_id = id_;
   r.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
   r.value = v;
-  r.noise_std = lo_.sensor.noise_std;
+  r.noise_std = sensor_options_.noise_std;
   r.valid = std::isfinite(v);
   reading_->Write(r);
   PublishPose(t);  // the pose at the reading's instant: the agent places the reading there

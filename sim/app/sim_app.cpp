@@ -7,7 +7,7 @@
 #include "coplan/closed_loop.hpp"
 #include "coplan/process.hpp"
 #include "coplan/run_recorder.hpp"
-#include "coplan/scenario.hpp"
+#include "coplan/mission_config.hpp"
 
 namespace coplan {
 namespace {
@@ -33,7 +33,7 @@ int RunSim(const SimArgs& a) {
   const LoopOptions lo = ToLoopOptions(sc);
   auto truth = MakeFieldSource(sc);
   ClosedLoop loop(lo, truth.get(), truth.get());
-  RunRecorder rec(sc, lo, a.out, "coplan-sim", a.quiet);
+  RunRecorder rec(sc, lo, lo.observer.grid, a.out, "coplan-sim", a.quiet);
   double map_min = INFINITY;  // lowest map value less ambient over the run (an excess must stay >= 0)
   const double ambient = sc.field().ambient();
   auto before_advance = [&](int k, double t) {

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "coplan/scenario.hpp"
+#include "coplan/mission_config.hpp"
 
 namespace coplan {
 namespace {

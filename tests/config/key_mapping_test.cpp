@@ -13,7 +13,7 @@
 
 #include <gtest/gtest.h>
 
-#include "coplan/scenario.hpp"
+#include "coplan/mission_config.hpp"
 
 namespace coplan {
 namespace {

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "coplan/process.hpp"
-#include "coplan/scenario.hpp"
+#include "coplan/mission_config.hpp"
 
 namespace coplan {
 namespace {

@@ -16,7 +16,7 @@ function(coplan_fuzz_target name)
   endif()
 endfunction()
 
-coplan_fuzz_target(scenario coplan_config)
+coplan_fuzz_target(scenario coplan_mission_config)
 coplan_fuzz_target(sensor_grid coplan_config)
 coplan_fuzz_target(netcdf coplan_config)
 coplan_fuzz_target(topic_json coplan_wire)

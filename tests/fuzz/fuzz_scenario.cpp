@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "coplan/scenario.hpp"
+#include "coplan/mission_config.hpp"
 
 #include "fuzz_util.hpp"
 

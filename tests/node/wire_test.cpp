@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "coplan/node.hpp"
+#include "coplan/fusion_wire.hpp"
 #include "coplan/sensor.hpp"
 
 namespace coplan {

@@ -11,7 +11,7 @@
 
 #include "coplan/closed_loop.hpp"
 #include "coplan/percentile.hpp"
-#include "coplan/scenario.hpp"
+#include "coplan/mission_config.hpp"
 #include "coplan/sensor_grid_csv.hpp"
 
 namespace coplan {

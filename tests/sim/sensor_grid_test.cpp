@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "coplan/closed_loop.hpp"
-#include "coplan/scenario.hpp"
+#include "coplan/mission_config.hpp"
 #include "coplan/sensor_grid_csv.hpp"
 
 namespace coplan {

@@ -1,5 +1,6 @@
 coplan_core_library(coplan_netsim_core core/src/netsim_core.cpp)
 target_include_directories(coplan_netsim_core PUBLIC core/include)
+coplan_layer(coplan_netsim_core 10)
 add_executable(coplan-netsim main.cpp)
 find_package(nlohmann_json REQUIRED)
 target_link_libraries(coplan-netsim PRIVATE coplan_netsim_core coplan_process nlohmann_json::nlohmann_json)

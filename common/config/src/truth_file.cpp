@@ -15,6 +15,7 @@
 #include <sys/stat.h>
 
 #include "coplan/process.hpp"
+#include "coplan/field_config.hpp"
 #include "coplan/scenario.hpp"
 
 namespace coplan {

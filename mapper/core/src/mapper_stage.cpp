@@ -5,6 +5,21 @@
 
 namespace coplan {
 
+MapperStageOptions MapperStageFor(const ObserverOptions& observer, const std::vector<Term>& terms, EstimatorKind kind,
+                                  const EnsembleOptions& ensemble, const SourceOptions& source, bool info_targets,
+                                  double info_reach_m) {
+  MapperStageOptions m;
+  m.observer = observer;
+  m.terms = terms;
+  m.ensemble = kind == EstimatorKind::kEnsemble;
+  m.ensemble_options = ensemble;
+  m.source = kind == EstimatorKind::kSource;
+  m.source_options = source;
+  m.info_targets = info_targets;
+  m.info_reach_m = info_reach_m;
+  return m;
+}
+
 MapperStage::MapperStage(const MapperStageOptions& o) : o_(o), core_(o.observer, o.terms) {
   if (o.ensemble) {
     auto e = std::make_unique<EnsembleEstimator>(o.ensemble_options);

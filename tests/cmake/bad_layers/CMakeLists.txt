@@ -2,6 +2,8 @@
 #   -DBAD=include  lib_b includes lib_a's header without linking lib_a
 #   -DBAD=core     a pure core includes a JSON header
 #   -DBAD=link     a target links what a coplan_forbid_links rule forbids it
+#   -DBAD=rank     a library links one of its own layer or above (lib_a, layer 10, links lib_d, layer 20)
+#   -DBAD=unranked a coplan_ library without a layer
 #   -DBAD=none     the same libraries, layered correctly: configures
 cmake_minimum_required(VERSION 3.20)
 project(bad_layers CXX)
@@ -28,5 +30,15 @@ add_library(lib_d STATIC ${G}/d/d.cpp)
 coplan_forbid_links(lib_d "^lib_a$" "lib_d is below lib_a")
 if(BAD STREQUAL "link")
   target_link_libraries(lib_d PRIVATE lib_b)  # lib_b links lib_a: forbidden transitively
+endif()
+coplan_layer(lib_a 10)
+coplan_layer(lib_b 20)
+coplan_layer(lib_d 20)
+if(BAD STREQUAL "rank")
+  target_link_libraries(lib_a PRIVATE lib_d)
+endif()
+if(BAD STREQUAL "unranked")
+  file(WRITE ${G}/e/e.cpp "int e() { return 4; }\n")
+  add_library(coplan_e STATIC ${G}/e/e.cpp)
 endif()
 coplan_check_layers()

@@ -27,25 +27,10 @@
 #include <string>
 #include <vector>
 
+#include "coplan/comm_graph.hpp"
 #include "coplan/formation_fusion.hpp"
 
 namespace coplan {
-
-// Undirected communication graph over agents 0..n-1 of a formation.
-class CommGraph {
- public:
-  // spec: "all", "ring", "line", or an edge list "0-1,1-2,2-3". Returns false with the reason on
-  // an unknown agent, a self loop, a malformed edge, or a disconnected graph.
-  static bool Parse(const std::string& spec, int n, CommGraph* out, std::string* error);
-  int size() const { return static_cast<int>(nbrs_.size()); }
-  const std::vector<int>& neighbours(int i) const { return nbrs_[static_cast<size_t>(i)]; }
-  // Metropolis weight of j's value in i's average (i == j: the self weight).
-  double Weight(int i, int j) const;
-  bool Connected() const;
-
- private:
-  std::vector<std::vector<int>> nbrs_;
-};
 
 // What a share sends its neighbours in one consensus iteration (the payload of ConsensusMsg).
 struct ConsensusPayload {

@@ -15,6 +15,7 @@
 
 #include "coplan/ensemble.hpp"
 #include "coplan/mapper_core.hpp"
+#include "coplan/mission_layout.hpp"
 #include "coplan/source_model.hpp"
 
 namespace coplan {
@@ -29,6 +30,12 @@ struct MapperStageOptions {
   bool info_targets = false;  // planner.law = info: compute a target per formation
   double info_reach_m = 1.0;
 };
+
+// The stage's options for the estimator of a mission (ensemble_options and source_options are
+// kept whichever kind maps); info_reach_m > 0 turns the info law's targets on.
+MapperStageOptions MapperStageFor(const ObserverOptions& observer, const std::vector<Term>& terms, EstimatorKind kind,
+                                  const EnsembleOptions& ensemble, const SourceOptions& source, bool info_targets,
+                                  double info_reach_m);
 
 // The map against readings withheld from the truth (field.sensor_grid.holdout), over the run:
 // squared errors summed over held-out sensors and steps, for the map, the truth's own static

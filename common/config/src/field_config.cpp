@@ -1,0 +1,114 @@
+#include "coplan/field_config.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "coplan/gridded_field.hpp"
+#include "coplan/netcdf_field.hpp"
+#include "coplan/scenario.hpp"
+#include "coplan/scenario_defaults.hpp"
+#include "coplan/sensor_grid_csv.hpp"
+#include "coplan/sensor_grid_field.hpp"
+
+namespace coplan {
+
+PdeFieldOptions PdeOptions(const config::Scenario& s) {
+  const auto& f = s.field();
+  PdeFieldOptions p;
+  p.lx_m = s.domain().lx_m();
+  p.ly_m = s.domain().ly_m();
+  p.nx = f.nx();
+  p.ny = f.ny();
+  p.diffusivity_m2_s = f.diffusivity_m2_s();
+  p.vx_m_s = f.vx_m_s();
+  p.vy_m_s = f.vy_m_s();
+  p.decay_1_s = f.decay_1_s();
+  p.ambient = f.ambient();
+  p.release_amplitude = f.release().amplitude();
+  p.release_x_m = f.release().x_m();
+  p.release_y_m = f.release().y_m();
+  p.release_sigma_m = f.release().sigma_m();
+  p.source.rate_per_s = f.source().rate_per_s();
+  p.source.x_m = f.source().x_m();
+  p.source.y_m = f.source().y_m();
+  p.source.sigma_m = f.source().sigma_m();
+  p.source.t_start_s = f.source().t_start_s();
+  p.source.t_end_s = f.source().t_end_s();
+  p.output_dt_s = s.time().ts_s();
+  p.safety = f.safety();
+  return p;
+}
+
+std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
+  const auto& f = s.field();
+  if (f.kind() == "sensor_grid") {
+    auto grid = std::make_unique<SensorGridField>(LoadSensorGrid(f.sensor_grid(), ScoreMask(s) == "hull"));
+    // A run past the recording's end would score maps against its last frame held still.
+    const double run_s = s.time().steps() * s.time().ts_s();
+    if (run_s > grid->duration_s() + 1e-9)
+      FailKey("time.steps", std::to_string(s.time().steps()) + " steps of " + std::to_string(s.time().ts_s()) +
+                             " s last " + std::to_string(run_s) + " s; the recording " + f.sensor_grid().csv() +
+                             " lasts " + std::to_string(grid->duration_s()) + " s from field.sensor_grid.t0_s");
+    return grid;
+  }
+  if (f.kind() == "netcdf") return std::make_unique<GriddedField>(LoadNetcdfField(f.netcdf(), f.ambient()));
+  if (f.kind() == "puff") {
+    PuffOptions p;
+    p.amplitude = f.release().amplitude();
+    p.x0_m = f.release().x_m();
+    p.y0_m = f.release().y_m();
+    p.sigma_m = f.release().sigma_m();
+    p.diffusivity_m2_s = f.diffusivity_m2_s();
+    p.vx_m_s = f.vx_m_s();
+    p.vy_m_s = f.vy_m_s();
+    p.decay_1_s = f.decay_1_s();
+    p.ambient = f.ambient();
+    return std::make_unique<AnalyticPuff>(p);
+  }
+  return std::make_unique<PdeField>(PdeOptions(s));
+}
+
+namespace {
+
+// The simulated truth's explicit scheme: its sub-steps per step bound a run's time. The key named
+// is the term that alone needs too many.
+void ValidatePdeSubsteps(const config::Scenario& s) {
+  const auto& f = s.field();
+  const PdeFieldOptions p = PdeOptions(s);
+  const double n = p.SubstepsNeeded();
+  if (n <= PdeFieldOptions::kMaxSubsteps) return;
+  std::ostringstream m;
+  m << std::setprecision(3) << "the simulated truth needs " << n << " explicit sub-steps per step, more than "
+    << PdeFieldOptions::kMaxSubsteps << " (D " << f.diffusivity_m2_s() << " m2/s, |v| "
+    << std::hypot(f.vx_m_s(), f.vy_m_s()) << " m/s, decay " << f.decay_1_s() << " 1/s on a " << f.nx() << " x "
+    << f.ny() << " grid, time.ts_s " << s.time().ts_s() << "): lower them or coarsen field.nx/ny";
+  PdeFieldOptions diffusion_only = p;
+  diffusion_only.vx_m_s = diffusion_only.vy_m_s = diffusion_only.decay_1_s = 0;
+  PdeFieldOptions decay_only = diffusion_only;
+  decay_only.diffusivity_m2_s = 0;
+  decay_only.decay_1_s = p.decay_1_s;
+  const char* key = diffusion_only.SubstepsNeeded() > PdeFieldOptions::kMaxSubsteps ? "field.diffusivity_m2_s"
+                    : decay_only.SubstepsNeeded() > PdeFieldOptions::kMaxSubsteps   ? "field.decay_1_s"
+                                                                                     : "field.vx_m_s";
+  FailKey(key, m.str());
+}
+
+}  // namespace
+
+void ValidateField(const config::Scenario& s) {
+  const auto& f = s.field();
+  if (f.kind() == "netcdf" && f.netcdf().path().empty()) FailKey("field.netcdf.path", "a netcdf field needs a file");
+  if (f.kind() == "sensor_grid") {
+    if (f.sensor_grid().csv().empty()) FailKey("field.sensor_grid.csv", "a sensor_grid field needs a recording");
+    if (f.sensor_grid().baseline_csv().empty() && !(f.sensor_grid().baseline_window_s() > 0))
+      FailKey("field.sensor_grid.baseline_csv", "give a baseline file or field.sensor_grid.baseline_window_s > 0");
+  }
+  if (f.kind() != "sensor_grid" && f.sensor_grid().holdout_size() > 0)
+    FailKey("field.sensor_grid.holdout", "holds out sensors of a recording: needs field.kind = sensor_grid");
+  if (ScoreMask(s) == "hull" && f.kind() != "sensor_grid")
+    FailKey("score.mask", "hull is the convex hull of a recording's sensors: needs field.kind = sensor_grid");
+  if (f.kind() == "pde") ValidatePdeSubsteps(s);
+}
+
+}  // namespace coplan

@@ -1,6 +1,0 @@
-find_package(PkgConfig REQUIRED)
-find_package(nlohmann_json REQUIRED)
-pkg_check_modules(NETCDFCXX REQUIRED IMPORTED_TARGET netcdf-cxx4)
-add_library(coplan_io STATIC src/run_outputs.cpp src/map_recorder.cpp src/figures.cpp src/run_recorder.cpp)
-target_include_directories(coplan_io PUBLIC include)
-target_link_libraries(coplan_io PUBLIC coplan_mission coplan_config PRIVATE PkgConfig::NETCDFCXX nlohmann_json::nlohmann_json)

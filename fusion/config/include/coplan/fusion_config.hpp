@@ -1,0 +1,15 @@
+// The fusion role's options from a scenario (fusion.*, rls.*, model.prior_*): the cooperative
+// filter and the identifier, as coplan-fusion, a consensus share and coplan-sim run them.
+#pragma once
+#include "coplan/cooperative_kf.hpp"
+#include "coplan/rls.hpp"
+#include "scenario.pb.h"
+
+namespace coplan {
+
+// Both throw ConfigError naming the key when the role's keys are not consistent (ValidateFusionKeys).
+CooperativeKfOptions KfOptionsFor(const config::Scenario& s);
+RlsOptions RlsOptionsFor(const config::Scenario& s);
+void ValidateFusionKeys(const config::Scenario& s);
+
+}  // namespace coplan

@@ -1,0 +1,151 @@
+#include "coplan/mapper_config.hpp"
+
+#include <algorithm>
+
+#include "coplan/layout_config.hpp"
+#include "coplan/scenario.hpp"
+#include "coplan/scenario_defaults.hpp"
+
+namespace coplan {
+
+namespace {
+
+std::vector<Term> Terms(const config::Scenario& s) { return ToMissionLayout(s).terms; }
+
+ObserverOptions MapObserver(const config::Scenario& s) {
+  const auto& ob = s.observer();
+  ObserverOptions o;
+  o.grid = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), ob.nx(), ob.ny());
+  o.ts_s = s.time().ts_s();
+  o.ambient = s.field().ambient();
+  o.substeps = ob.substeps();
+  o.safety = ob.safety();
+  o.max_diffusivity = ob.max_diffusivity();
+  o.kernel_radius_m = ob.kernel_radius_m();
+  o.gain = ob.gain();
+  o.taylor_injection = ob.injection() == "taylor";
+  return o;
+}
+
+SourceOptions MapSource(const config::Scenario& s) {
+  const auto& so = s.estimator().source();
+  SourceOptions src;
+  src.domain = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), 4, 4);  // the walls
+  src.ts_s = s.time().ts_s();
+  src.ambient = s.field().ambient();
+  src.terms = Terms(s);
+  src.modes = so.modes();
+  src.d_initial_m2_s = so.d_initial_m2_s();
+  src.sigma_initial_m = so.sigma_initial_m();
+  src.min_readings = so.min_readings();
+  src.starts_per_axis = so.starts_per_axis();
+  src.starts_polished = std::min(src.starts_polished, src.starts_per_axis * src.starts_per_axis);
+  src.iterations_per_step = so.iterations_per_step();
+  src.misfit_chi2 = so.misfit_chi2();
+  src.nonnegative = so.nonnegative();
+  return src;
+}
+
+void MapEnsemblePrior(const config::Ensemble& en, EnsembleOptions* e) {
+  e->d_median_m2_s = en.d_median_m2_s();
+  e->d_log_std = en.d_log_std();
+  e->v_std_m_s = en.v_std_m_s();
+  e->decay_std_1_s = en.decay_std_1_s();
+  e->d_log_floor = en.d_log_floor();
+  e->v_floor_m_s = en.v_floor_m_s();
+  e->blobs_max = en.blobs_max();
+  e->blob_amplitude_min = en.blob_amplitude_min();
+  e->blob_amplitude_max = en.blob_amplitude_max();
+  e->blob_sigma_min_m = en.blob_sigma_min_m();
+  e->blob_sigma_max_m = en.blob_sigma_max_m();
+  e->release_rate_std = en.release_rate_std();
+  e->release_rate_walk = en.release_rate_walk();
+  e->release_sigma_m = en.release_sigma_m();
+  e->release_position_walk_m = en.release_position_walk_m();
+  e->v_walk_m_s = en.v_walk_m_s();
+  e->field_error_rel = en.field_error_rel();
+  e->field_error_length_m = en.field_error_length_m();
+  e->field_error_modes = en.field_error_modes();
+}
+
+EnsembleOptions MapEnsemble(const config::Scenario& s) {
+  const auto& en = s.estimator().ensemble();
+  EnsembleOptions e;
+  e.grid = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), en.nx(), en.ny());
+  e.ts_s = s.time().ts_s();
+  e.ambient = s.field().ambient();
+  e.members = en.members();
+  e.seed = s.seed() ^ 0x5EED5EEDull;  // its own stream: the sensors' draws stay those of the paper runs
+  e.terms = Terms(s);
+  MapEnsemblePrior(en, &e);
+  e.max_diffusivity = s.observer().max_diffusivity();
+  e.max_substeps = en.max_substeps();
+  e.localisation_m = en.localisation_m();
+  e.rtps_field = en.rtps_field();
+  e.rtps_theta = en.rtps_theta();
+  e.gate_sigma = en.gate_sigma();
+  e.huber_sigma = en.huber_sigma();
+  e.nonnegative = en.nonnegative();
+  return e;
+}
+
+// The ensemble and the release model run the PDE forward: the terms they can run.
+void RequireLinearTerms(const config::Scenario& s, const std::string& kind) {
+  for (const auto& n : TermList(s))
+    if (n != "lap" && n != "z_x" && n != "z_y" && n != "z")
+      FailKey("model.terms", "term '" + n + "' is not supported by estimator.kind = " + kind +
+                                 " (supported: lap, z_x, z_y, z)");
+}
+
+void ValidateEstimator(const config::Scenario& s) {
+  const auto& es = s.estimator();
+  std::string why;
+  if (es.kind() == "source") {
+    RequireLinearTerms(s, "source");
+    const auto named = TermList(s);
+    if (std::find(named.begin(), named.end(), "lap") == named.end())
+      FailKey("model.terms", "estimator.kind = source needs the term lap (a release spreads)");
+    if (!MapSource(s).IsValid(&why)) FailKey("estimator.source", why);
+  }
+  if (es.kind() == "ensemble") {
+    const auto& en = es.ensemble();
+    if (en.blob_amplitude_max() < en.blob_amplitude_min())
+      FailKey("estimator.ensemble.blob_amplitude_max", "must be >= blob_amplitude_min");
+    if (en.blob_sigma_max_m() < en.blob_sigma_min_m())
+      FailKey("estimator.ensemble.blob_sigma_max_m", "must be >= blob_sigma_min_m");
+    RequireLinearTerms(s, "ensemble");
+    if (!MapEnsemble(s).IsValid(&why)) FailKey("estimator.ensemble", why);
+  }
+}
+
+}  // namespace
+
+void ValidateMapperKeys(const config::Scenario& s) {
+  std::string why;
+  const ObserverOptions ob = MapObserver(s);
+  if (!ob.IsValid(&why)) FailKey(ob.SubstepsStable() ? "observer" : "observer.substeps", why);
+  ValidateEstimator(s);
+}
+
+ObserverOptions ObserverOptionsFor(const config::Scenario& s) {
+  ValidateMapperKeys(s);
+  return MapObserver(s);
+}
+
+EnsembleOptions EnsembleOptionsFor(const config::Scenario& s) {
+  ValidateMapperKeys(s);
+  return MapEnsemble(s);
+}
+
+SourceOptions SourceOptionsFor(const config::Scenario& s) {
+  ValidateMapperKeys(s);
+  return MapSource(s);
+}
+
+MapperStageOptions MapperStageOptionsFor(const config::Scenario& s) {
+  ValidateMapperKeys(s);
+  return MapperStageFor(MapObserver(s), Terms(s), ToMissionLayout(s).estimator, MapEnsemble(s), MapSource(s),
+                        PlannerLaw(s) == "info", s.planner().info_reach_m());
+}
+
+}  // namespace coplan

@@ -1,0 +1,67 @@
+// Run outputs shared by coplan-sim and coplan-mapper: DIR/trace.csv and DIR/summary.json.
+#pragma once
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "coplan/mapper_stage.hpp"
+#include "coplan/mission_layout.hpp"
+
+namespace coplan {
+
+class TraceWriter {
+ public:
+  // Opens DIR/trace.csv (creating DIR) and writes the header; throws std::runtime_error.
+  TraceWriter(const std::string& dir, const std::vector<std::string>& term_names);
+  void Write(const TraceRow& r);
+  void Flush() { out_.flush(); }
+
+ private:
+  std::ofstream out_;
+};
+
+struct RunSummary {
+  int steps = 0;
+  std::vector<std::string> terms;
+  std::vector<double> theta_estimate;  // final theta-hat (formations combined)
+  std::vector<double> theta_truth;     // NaN = unknown (written as null)
+  // Standard deviation of each theta-hat from the identifier's covariance robust to correlated
+  // rows (Rls::robust_covariance); NaN = unknown (written as null).
+  std::vector<double> theta_std;
+  // NaN (written as null) until a step is scored: a run stopped before its first step has no
+  // map error, not a perfect one.
+  double rmse_initial = std::numeric_limits<double>::quiet_NaN(), rmse_final = std::numeric_limits<double>::quiet_NaN(),
+         rmse_final_rel = std::numeric_limits<double>::quiet_NaN();
+  double rmse_rel_mean = std::numeric_limits<double>::quiet_NaN();  // time-averaged relative RMSE
+  double wall_s = 0;
+  std::string scenario;
+  std::string estimator = "paper";                    // estimator.kind whose map and theta these are
+  std::string score_mask = "all";                     // score.mask the RMSE figures were computed over
+  std::vector<std::pair<std::string, double>> extra;  // further numeric figures (counters)
+};
+
+void WriteSummary(const std::string& dir, const RunSummary& s);
+// The ensemble estimator's counters as summary figures (ensemble_*).
+void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s);
+void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s);
+// The status of the estimator the stage runs (ensemble or source; nothing for the paper's), and
+// on stderr the source model's fit warning when the readings did not fit one release.
+void AppendEstimatorStatus(const MapperStage& m, RunSummary* s);
+// Why the run's map score is no number (a NaN or Inf in the map or the truth, or no map node
+// scored), or "" when it is one: such a run fails after writing its outputs.
+std::string ScoreFailure(const RunSummary& s);
+// The map at held-out sensors (holdout_*), when the truth held any out.
+void AppendHoldout(const HoldoutTally& h, RunSummary* s);
+// Sets theta_estimate and theta_std from a fused theta-hat and its covariance.
+void SetTheta(const ThetaVec& theta, const ThetaMat& cov, RunSummary* s);
+// One line per term whose estimate is within kUnidentifiedSigmas standard deviations of zero
+// (this run did not tell it from zero), e.g.
+//   "theta z_x = 0.00212 +- 0.0034 (std): not told from zero by this run"
+constexpr double kUnidentifiedSigmas = 2.0;
+std::vector<std::string> UnidentifiedTerms(const RunSummary& s);
+
+// Formats a double so that it reads back to the same value (17 significant digits).
+std::string ExactNumber(double v);
+
+}  // namespace coplan

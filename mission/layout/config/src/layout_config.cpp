@@ -1,0 +1,119 @@
+#include "coplan/layout_config.hpp"
+
+#include <algorithm>
+
+#include "coplan/comm_graph.hpp"
+#include "coplan/field_config.hpp"
+#include "coplan/scenario.hpp"
+#include "coplan/scenario_defaults.hpp"
+
+namespace coplan {
+
+MissionLayout ToMissionLayout(const config::Scenario& s) {
+  MissionLayout o;
+  o.ts_s = s.time().ts_s();
+  o.steps = s.time().steps();
+  o.seed = s.seed();
+  o.agent_speed_m_s = s.agent().speed_m_s();
+  o.terms.clear();
+  for (const auto& n : TermList(s)) {
+    Term t = Term::kLap;
+    ParseTerm(n, &t);
+    o.terms.push_back(t);
+  }
+  o.theta_truth = TruthTheta(s);
+  std::vector<config::Formation> forms(s.formations().begin(), s.formations().end());
+  if (forms.empty()) forms.emplace_back();
+  for (const auto& f : forms) {
+    FormationSpec fs;
+    fs.start_center = Eigen::Vector2d(f.center_x_m(), f.center_y_m());
+    fs.offsets = FormationOffsets(f);
+    fs.spin_rad_per_step = f.spin_rad_per_step();
+    o.formations.push_back(fs);
+  }
+  const auto& fu = s.fusion();
+  o.consensus = fu.mode() == "consensus";
+  o.graph = fu.graph();
+  o.consensus_iterations = fu.consensus_iterations();
+  const std::string& kind = s.estimator().kind();
+  o.estimator = kind == "ensemble" ? EstimatorKind::kEnsemble
+                : kind == "source" ? EstimatorKind::kSource
+                                   : EstimatorKind::kPaper;
+  return o;
+}
+
+namespace {
+
+void ValidateTerms(const config::Scenario& s) {
+  const auto terms = TermList(s);
+  if (terms.size() > static_cast<size_t>(kMaxTerms)) FailKey("model.terms", "at most 8 terms");
+  for (size_t i = 0; i < terms.size(); ++i) {
+    Term t;
+    if (!ParseTerm(terms[i], &t)) {
+      std::string known;
+      for (const auto& n : TermNames()) known += (known.empty() ? "" : ", ") + n;
+      FailKey("model.terms[" + std::to_string(i) + "]", "unknown term '" + terms[i] + "' (known: " + known + ")");
+    }
+    for (size_t j = 0; j < i; ++j)
+      if (terms[i] == terms[j])
+        FailKey("model.terms[" + std::to_string(i) + "]",
+                "'" + terms[i] + "' is listed twice (its coefficient would be split between the copies)");
+  }
+}
+
+// Central fusion has no graph; the ensemble and the source model run on the central stream.
+void ValidateFusionMode(const config::Scenario& s) {
+  const bool consensus = s.fusion().mode() == "consensus";
+  if (!consensus && s.fusion().has_graph())
+    FailKey("fusion.graph",
+            "is the consensus communication graph: needs fusion.mode = consensus (central fusion has no graph)");
+  const std::string& kind = s.estimator().kind();
+  if (consensus && (kind == "source" || kind == "ensemble"))
+    FailKey("estimator.kind", kind + " runs with fusion.mode = central (the consensus shares feed the paper pipeline)");
+}
+
+void ValidateFormations(const config::Scenario& s, const MissionLayout& lo) {
+  for (int f = 0; f < s.formations_size(); ++f)
+    if (s.formations(f).has_radius_m() && !(s.formations(f).radius_m() > 0))
+      FailKey("formations[" + std::to_string(f) + "].radius_m",
+              "must be > 0, got " + std::to_string(s.formations(f).radius_m()));
+  if (lo.formations.size() > static_cast<size_t>(kMaxScenarioFormations))
+    FailKey("formations", "at most " + std::to_string(kMaxScenarioFormations) +
+                              " formations (each has its own Waypoint partition), got " +
+                              std::to_string(lo.formations.size()));
+  for (size_t i = 0; i < lo.formations.size(); ++i) {
+    const Eigen::Vector2d c = lo.formations[i].start_center;
+    if (!(c.x() >= 0 && c.x() <= s.domain().lx_m() && c.y() >= 0 && c.y() <= s.domain().ly_m()))
+      FailKey("formations[" + std::to_string(i) + "].center_x_m", "initial centre outside the domain");
+  }
+  // The graph over each formation as resolved (a scenario without formations gets the default
+  // one: an unchecked graph there once reached the filter).
+  for (size_t f = 0; lo.consensus && f < lo.formations.size(); ++f) {
+    const int n = static_cast<int>(lo.formations[f].offsets.size());
+    CommGraph g;
+    std::string why;
+    if (!CommGraph::Parse(lo.graph, n, &g, &why))
+      FailKey("fusion.graph", why + " (formation " + std::to_string(f) + ", agents 0.." + std::to_string(n - 1) + ")");
+  }
+}
+
+}  // namespace
+
+void ValidateLayoutKeys(const config::Scenario& s) {
+  CheckSchema(s);
+  ValidateField(s);
+  ValidateTerms(s);
+  ValidateFusionMode(s);
+  const MissionLayout lo = ToMissionLayout(s);
+  ValidateFormations(s, lo);
+  std::string why;
+  if (!lo.IsValid(&why)) FailKey("scenario", why);
+}
+
+config::Scenario LoadMissionScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  config::Scenario s = LoadScenarioChecked(path, overrides);
+  ValidateLayoutKeys(s);
+  return s;
+}
+
+}  // namespace coplan

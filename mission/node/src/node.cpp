@@ -1,0 +1,217 @@
+#include "coplan/node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include "coplan/realtime_sched.hpp"
+
+namespace coplan {
+
+void AddNodeOptions(CLI::App& app, NodeArgs* a) {
+  app.add_option("--config", a->config, "scenario JSON file")->required()->check(CLI::ExistingFile);
+  app.add_option("--set", a->overrides, "override a scenario key: dotted.key=value (repeatable)");
+  app.add_option("--mode", a->mode, "lockstep or realtime (default: runtime.mode)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--start-ns", a->start_ns, "realtime: wall-clock time of step 0, ns since the Unix epoch");
+  AddTransportOptions(app, &a->transport);
+  app.add_option("--hops-out", a->hops_out,
+                 "write the wall-clock stamps of this process's step events to this CSV (realtime latency breakdown)");
+  app.add_option("--health-file", a->health_file,
+                 "keep this process's phase (starting, waiting, mission, ended) and pid in this file, for a container "
+                 "health check");
+}
+
+int RunNodeMain(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+  return RunMain(app, argc, argv, [&] {
+    try {
+      return body();
+    } catch (const std::exception& e) {
+      if (!StopRequested().load()) throw;
+      std::cerr << app.get_name() << ": stopped on request (SIGTERM or SIGINT): " << e.what() << "\n";
+      return kExitRuntime;
+    }
+  });
+}
+
+HealthFile::HealthFile(std::string path) : path_(std::move(path)) {
+  if (!path_.empty() && !Write("starting")) throw InputError("--health-file " + path_ + ": cannot write");
+}
+
+bool HealthFile::Write(const char* phase) {
+  phase_ = phase;
+  const std::string tmp = path_ + ".tmp";
+  bool ok = false;
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << phase << ' ' << getpid() << '\n';
+    ok = static_cast<bool>(f.flush());
+  }
+  ok = ok && std::rename(tmp.c_str(), path_.c_str()) == 0;
+  if (!ok && !warned_) {
+    std::cerr << "--health-file " << path_ << ": cannot write (phase " << phase << ")\n";
+    warned_ = true;
+  }
+  return ok;
+}
+
+HopLog::HopLog(std::string path, int steps) : path_(std::move(path)) {
+  if (!path_.empty()) events_.reserve(static_cast<size_t>(steps) * 8);
+}
+
+HopLog::~HopLog() {
+  if (path_.empty()) return;
+  std::ofstream f(path_);
+  f << "step,event,t_ns\n";
+  for (const auto& e : events_) f << e.step << ',' << e.event << ',' << e.ns << '\n';
+  if (!f) std::cerr << "--hops-out " << path_ << ": cannot write\n";
+}
+
+void AddTruthFileOption(CLI::App& app, NodeArgs* a) {
+  app.add_option("--truth-file", a->truth_file,
+                 "read the simulated truth's snapshots from this file (coplan-launch writes it once per mission) "
+                 "instead of simulating them")
+      ->check(CLI::ExistingFile);
+}
+
+void CheckFormation(const MissionLayout& lo, int formation) {
+  if (formation < 0 || formation >= static_cast<int>(lo.formations.size()))
+    throw InputError("--formation " + std::to_string(formation) + ": the scenario has formations 0.." +
+                     std::to_string(lo.formations.size() - 1));
+}
+
+AgentRef AgentSlot(const MissionLayout& lo, int id) {
+  const auto layout = AgentLayout(lo);
+  if (id < 0 || id >= static_cast<int>(layout.size()))
+    throw InputError("--id " + std::to_string(id) + ": the scenario has agents 0.." +
+                     std::to_string(layout.size() - 1));
+  return layout[id];
+}
+
+std::string ParticipantName(const std::string& role, int index) {
+  return "coplan-" + role + (role == "mapper" ? "" : "-" + std::to_string(index));
+}
+
+static_assert(kMaxScenarioFormations == kMaxFormations,
+              "the scenario's formation limit is the number of Waypoint partitions");
+
+Node::Node(const NodeArgs& a, const std::string& name) {
+  std::vector<std::string> sets = a.overrides;
+  if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
+  sc_ = LoadMissionScenario(a.config, sets);
+  lo_ = ToMissionLayout(sc_);
+  hops_ = std::make_unique<HopLog>(a.hops_out, lo_.steps);
+  health_ = std::make_unique<HealthFile>(a.health_file);
+  realtime_ = sc_.runtime().mode() == "realtime";
+  // Before the participant: the middleware's threads inherit the policy (they deliver the samples).
+  rt_priority_ = realtime_ ? sc_.runtime().rt_priority() : 0;
+  std::string refused;
+  if (rt_priority_ > 0 && !SetFifoPriority(rt_priority_, &refused))
+    throw InputError("runtime.rt_priority = " + std::to_string(rt_priority_) + ": SCHED_FIFO refused (" + refused +
+                     "): it needs root, CAP_SYS_NICE or an rtprio limit (ulimit -r)");
+  takeover_timeouts_ = step_budget::TakeoverTimeouts(MaxConsensusDegree(lo_));
+  period_s_ = lo_.ts_s / sc_.runtime().rate();
+  epoch_ = a.start_ns > 0 ? std::chrono::system_clock::time_point(std::chrono::nanoseconds(a.start_ns))
+                          : std::chrono::system_clock::now() + std::chrono::seconds(1);
+  TransportCli t = a.transport;
+  if (t.security.empty()) t.security = sc_.runtime().security();  // --security wins over runtime.security
+  p_ = std::make_unique<Participant>(ToTransportOptions(t, name));
+  InstallStopHandler();  // after the participant (its middleware's start-up), before any wait
+  InboundBounds b;
+  b.agents = static_cast<int>(AgentLayout(lo_).size());
+  b.formations = static_cast<int>(lo_.formations.size());
+  b.steps = lo_.steps;
+  b.terms = static_cast<int>(lo_.terms.size());
+  b.max_grid_nodes = kMaxGridNodes;
+  // Positions inside the domain plus a margin: twice the widest formation (its agents sit about
+  // its centre), at least kInboundMarginM.
+  double reach = 0;
+  for (const auto& f : lo_.formations)
+    for (const auto& off : f.offsets) reach = std::max(reach, off.norm());
+  const double margin = std::max(kInboundMarginM, 2 * reach);
+  b.x_lo = -margin;
+  b.y_lo = -margin;
+  b.x_hi = sc_.domain().lx_m() + margin;
+  b.y_hi = sc_.domain().ly_m() + margin;
+  p_->SetInbound(b);
+  StepWindow w;
+  if (realtime_) w.ahead = std::max(w.behind, static_cast<int>(std::ceil(kClockSkewS / period_s_)));
+  p_->SetStepWindow(w, realtime_ ? std::function<int()>([this] { return NextStep() - 1; }) : nullptr);
+}
+
+std::chrono::system_clock::time_point Node::At(int k, double phase) const {
+  return epoch_ + std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                      std::chrono::duration<double>((k + phase) * period_s_));
+}
+
+int Node::NextStep() const {
+  const double s = std::chrono::duration<double>(std::chrono::system_clock::now() - epoch_).count() / period_s_;
+  return std::max(0, static_cast<int>(std::floor(s)) + 1);
+}
+
+long long Node::Stamp(int k) const {
+  if (!realtime_) return static_cast<long long>(std::llround(k * lo_.ts_s * 1e9));
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(At(k, 0).time_since_epoch()).count();
+}
+
+std::chrono::milliseconds Node::WaitFor(int k, double phase) const {
+  if (!realtime_) return std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().step_timeout_s()));
+  const auto left = At(k, phase) - std::chrono::system_clock::now();
+  return std::max(std::chrono::milliseconds(0), std::chrono::duration_cast<std::chrono::milliseconds>(left));
+}
+
+std::chrono::milliseconds Node::FormationInputWait(int k, double phase, bool heard) const {
+  if (!realtime_ && lo_.consensus && heard) return takeover_timeouts_ * agent_timeout();
+  return WaitFor(k, phase);
+}
+
+void Node::AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs) const {
+  if (realtime_) return;
+  const double timeout_s = sc_.runtime().startup_timeout_s();
+  const auto start = std::chrono::steady_clock::now();
+  auto missing = [&] {
+    std::string m;
+    for (const auto& n : needs) {
+      const int have = n.matched();
+      if (have < n.need)
+        m += (m.empty() ? "" : "; ") + n.what + " " + std::to_string(have) + " of " + std::to_string(n.need);
+    }
+    return m;
+  };
+  health_->Set("waiting");
+  bool said = false;
+  constexpr auto kPoll = std::chrono::milliseconds(20);  // discovery poll period
+  constexpr double kSayAfterS = 2.0;                     // a slow start is reported once
+  for (;;) {
+    const std::string m = missing();
+    if (m.empty() || StopRequested().load()) {
+      if (said && m.empty()) std::cerr << who << ": every peer found; starting\n";
+      return;
+    }
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (waited > timeout_s)
+      throw std::runtime_error("start-up: after " + std::to_string(static_cast<int>(timeout_s)) +
+                               " s (runtime.startup_timeout_s) still missing: " + m);
+    if (!said && waited > kSayAfterS) {
+      std::cerr << who << ": waiting for the mission's processes (" << m << ")\n";
+      said = true;
+    }
+    std::this_thread::sleep_for(kPoll);
+  }
+}
+
+std::chrono::milliseconds Node::agent_timeout() const {
+  return std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().agent_timeout_s()));
+}
+
+std::chrono::milliseconds Node::FirstLoopWait(std::chrono::milliseconds wait) const {
+  if (realtime_) return wait;
+  return std::max(wait, std::chrono::milliseconds(static_cast<long long>(1000 * sc_.runtime().startup_timeout_s())));
+}
+
+}  // namespace coplan
