@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The measurement -> waypoint path with no middleware at all (issue 21, point 4): what this machine
+"""The measurement -> waypoint path with no middleware at all: what this machine
 allows any design.
   bench/bare_chain.py [--steps 575] [--rate 20] [--fifo 20] [--cpus LIST] [--keep-awake] [--runs 1] [--out FILE]
                       (as root, in its own network namespace: tests/dds/netns_run.sh python3 bench/bare_chain.py)

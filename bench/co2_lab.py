@@ -1,13 +1,13 @@
 #!/usr/bin/python3
-"""The real CO2 recording (issue 15) over seeds, never one: co2_lab.json with --set seed=S.
+"""The real CO2 recording over seeds, never one: co2_lab.json with --set seed=S.
   bench/co2_lab.py [--seeds 1-16] [--estimators ensemble,paper] [--set KEY=VALUE] [--jobs J] [--out FILE]
                    [--sim BIN] [--check FILE]
 The seed draws the sensor noise and the ensemble's members; the closed loop makes the path depend
 on both. Per estimator: median, 90th percentile and worst over the seeds of the time-averaged and
 final relative map RMSE inside the sensors' hull, of the held-out sensors' map RMSE over the empty
 map's, and of how far D-hat strays from its final value over the last third of the run; and the
-share of seeds that meet each of the issue's bounds. --check FILE exits 1 when the scenario's
-estimator misses a bound in median (the issue's: 0.6, 0.5, 0.7, 0.15). Needs ../shared/data."""
+share of seeds that meet each of the recording's acceptance bounds. --check FILE exits 1 when the scenario's
+estimator misses a bound in median (0.6, 0.5, 0.7, 0.15). Needs ../shared/data."""
 import argparse, csv, json, math, os, subprocess, sys, tempfile
 from concurrent.futures import ThreadPoolExecutor
 
@@ -16,7 +16,7 @@ from whole_runs import write_json
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "co2_lab.json")
-# The issue's acceptance bounds: (figure, bound); every figure is "lower is better".
+# The recording's acceptance bounds: (figure, bound); every figure is "lower is better".
 BOUNDS = (("mean_rel", 0.6), ("final_rel", 0.5), ("holdout_over_empty", 0.7), ("d_settle", 0.15))
 
 
@@ -78,7 +78,7 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="-")
     ap.add_argument("--sim", default=os.path.join(ROOT, "build", "bin", "coplan-sim"))
-    ap.add_argument("--check", help="the issue's bounds, in median, on this --out file (exit 1 if missed); run nothing")
+    ap.add_argument("--check", help="the acceptance bounds, in median, on this --out file (exit 1 if missed); run nothing")
     ap.add_argument("--row", default="ensemble", help="--check: the estimator checked")
     a = ap.parse_args()
     if a.check:

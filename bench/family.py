@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""Estimators and planner laws over random draws of the scenario family (issue 14), never one seed.
+"""Estimators and planner laws over random draws of the scenario family, never one seed.
   bench/family.py [--draws N] [--first-seed S] [--estimators paper,ensemble] [--laws auto,ascend,info,lawnmower]
                   [--jobs J] [--out FILE] [--kinds diffusion,advection] [--set KEY=VALUE] [--sim BIN]
   bench/family.py --merge A.json B.json --out FILE       (one table of runs on the same draws)
-  bench/family.py --check FILE [--row ensemble/auto]     (issue 14's acceptance on a result file: exit 1 if missed)
+  bench/family.py --check FILE [--row ensemble/auto]     (the family's acceptance bounds on a result file: exit 1 if missed)
 
 Family: domain 3.5 m x 3.5 m, Dirichlet ambient 0; D log-uniform [0.002, 0.008] m^2/s; release
 centre uniform [0.7, 2.8]^2 m, sigma uniform [0.2, 0.4] m, amplitude uniform [4000, 10000] ppm;
@@ -112,7 +112,7 @@ def stats(rows):
     return res
 
 
-# Issue 14's acceptance for one estimator/law over the family: (what, value, lo, hi).
+# The family's acceptance bounds for one estimator/law: (what, value, lo, hi).
 def acceptance(doc, row):
     dif, adv = doc["runs"].get(f"diffusion/{row}", []), doc["runs"].get(f"advection/{row}", [])
     sd, sa = stats(dif), stats(adv)
@@ -159,7 +159,7 @@ def main():
     ap.add_argument("--sim", default=SIM_PATH[0], help="the coplan-sim binary (a copy keeps a sweep safe from rebuilds)")
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-sim --set)")
     ap.add_argument("--merge", nargs="+", help="merge earlier --out files of the same draws into --out, run nothing")
-    ap.add_argument("--check", help="check issue 14's acceptance on this --out file (exit 1 if a bound is missed), run nothing")
+    ap.add_argument("--check", help="check the family's acceptance bounds on this --out file (exit 1 if a bound is missed), run nothing")
     ap.add_argument("--row", default="ensemble/auto", help="--check: the estimator/law checked")
     a = ap.parse_args()
     if a.check:

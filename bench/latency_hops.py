@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Where the measurement -> waypoint time goes, hop by hop (issue 21, point 4).
+"""Where the measurement -> waypoint time goes, hop by hop.
   bench/latency_hops.py [--vendors fast,cyclone] [--rate 20] [--runs 1] [--config FILE] [--set KEY=VALUE] [--out FILE]
   bench/latency_hops.py --check FILE [--bound-ms 3]   exits 1 when a vendor's end-to-end p99 in FILE is beyond the bound
 
@@ -102,7 +102,7 @@ def main():
     ap.add_argument("--out", default="-")
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-launch --set)")
     ap.add_argument("--check", metavar="FILE", help="check a result of this script against --bound-ms; run nothing")
-    ap.add_argument("--bound-ms", type=float, default=3.0, help="issue 21's bound on the end-to-end p99")
+    ap.add_argument("--bound-ms", type=float, default=3.0, help="the real-time bound on the end-to-end p99 (3 ms at rate 20)")
     a = ap.parse_args()
     if a.check:
         sys.exit(check(a.check, a.bound_ms))

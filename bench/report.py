@@ -4,7 +4,7 @@
 import math, json, os, sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import family  # noqa: E402  (issue 14's acceptance bounds live beside the benchmark)
+import family  # noqa: E402  (the family's acceptance bounds live beside the benchmark)
 
 R = sys.argv[1]
 
@@ -270,7 +270,7 @@ def family_table(fam):
 
 
 def family_intro(fam):
-    w(f"{fam['draws']} random draws per kind of the family of issue 14 (seeds: diffusion "
+    w(f"{fam['draws']} random draws per kind of the scenario family (seeds: diffusion "
       f"{fam['seeds']['diffusion'][0]}..{fam['seeds']['diffusion'][-1]}, advection "
       f"{fam['seeds']['advection'][0]}..{fam['seeds']['advection'][-1]}; the seed draws the scenario and the sensor")
 
@@ -288,7 +288,7 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         w("noise; every row sees the same draws). `paper/auto` is the paper's pipeline with the ascend law (the")
         w("reference), `ensemble/auto` the ensemble estimator with the info law (the default for the ensemble),")
         w("`source/auto` the parametric release model with the ascend law (it assumes the family's release shape:")
-        w("its rows are beside the others, they do not count for issue 14's acceptance).")
+        w("its rows are beside the others, they do not count for the family's acceptance bounds).")
         w("Each cell is median / 90th percentile over the draws; |D err| relative to D, |v err| the vector error")
         w("relative to |v|; \"min map\" is the lowest map value less ambient over every step of every draw (an excess")
         w("must not go negative); err/std is the RMS over draws of (estimate - truth) / reported std per term (1 =")
@@ -303,7 +303,8 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
     w("run's estimates and map errors are the bits of the run before them (only wall times differ).")
     if any(k.endswith("/ensemble/auto") for k in fam["runs"]):
         missed = [what for what, v, lo, hi in family.acceptance(fam, "ensemble/auto") if not lo <= v <= hi]
-        w(f"\nIssue 14's acceptance on the `ensemble/auto` rows (`bench/family.py --check bench/results/{fname}`): "
+        w(f"
+The family's acceptance bounds on the `ensemble/auto` rows (`bench/family.py --check bench/results/{fname}`): "
           + ("every bound met." if not missed else "missed: " + "; ".join(missed) + "."))
 rtm = load_optional("realtime_misses.json")
 if rtm:
@@ -385,7 +386,7 @@ if lh:
     if lh_rt:
         w(f"Beside it, the same runs with `--set runtime.rt_priority={lh_rt['set'][0].split('=')[1]}` (SCHED_FIFO on the critical path;")
         w("the mapper at SCHED_OTHER after its probe): column \"rt\"; and with `runtime.keep_awake` too (coplan-launch")
-        w("keeps both CPUs busy at SCHED_IDLE, so no CPU halts: below): column \"rt+awake\". The issue's bound is the")
+        w("keeps both CPUs busy at SCHED_IDLE, so no CPU halts: below): column \"rt+awake\". The real-time bound is the")
         w("end-to-end 99th percentile under 3 ms (`python3 bench/latency_hops.py --check FILE` exits 1 when a vendor misses it).\n")
     runs = [("", lh)] + [(tag, doc) for tag, doc in ((" rt", lh_rt), (" rt+awake", lh_awake)) if doc]
     vendors = list(lh["vendors"])
@@ -452,7 +453,7 @@ if any(lab for lab, _ in labs):
     w("## The real CO2 recording over seeds (`bench/co2_lab.py`)\n")
     w("co2_lab.json (the lab's 212 s recording, ../shared/data/co2_lab) with `--set seed=S` (the seed draws")
     w("the sensor noise and the ensemble's members; the path follows). Median / 90th percentile / worst")
-    w("over the seeds, and the share of seeds within the issue's bound. Relative map RMSE inside the")
+    w("over the seeds, and the share of seeds within the acceptance bound. Relative map RMSE inside the")
     w("sensors' hull; held-out: the map's RMSE at the 4 held-out sensors over the empty map's; D settle:")
     w("the largest |D-hat - final| / final over the last third. The scenario's settings were chosen on")
     w("this recording (there is one) over seeds 17..48; the other seeds were run after the choice")

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Robots in the loop (issue 19): what a team on robots maps against the same team simulated.
+"""Robots in the loop: what a team on robots maps against the same team simulated.
   bench/robots.py [--seeds 1-5] [--estimators paper,ensemble] [--kinds sim,k30-pty] [--steps 575] [--rate 20] [--out FILE]
 
 Per scenario seed (deploy/scenarios/default.json with seed = S: the sensor noise and the robots'

@@ -28,7 +28,7 @@ def study(scenario, seeds, tmp):
     runs = [run(scenario, s, tmp) for s in range(1, seeds + 1)]
     terms = runs[0]["terms"]
     truth = {t: runs[0]["theta"][t]["truth"] for t in terms}
-    # Scale of each term's error: |D| for lap, |v| for the velocity terms (the yardsticks).
+    # Scale of each term's error: |D| for lap, |v| for the velocity terms (the acceptance's yardsticks).
     speed = math.hypot(truth.get("z_x") or 0.0, truth.get("z_y") or 0.0)
     res = {"terms": {}, "final_rel": [r["rmse"]["final_rel"] for r in runs]}
     for t in terms:

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""One simulated truth per mission against one per process, side by side (issue 21, point 2).
+"""One simulated truth per mission against one per process, side by side.
   bench/shared_truth.py [--reps N] [--vendors fast,cyclone] [--config FILE] [--out FILE]
 
 Each run is coplan-launch in lockstep on the scenario (default: deploy/scenarios/default.json, 4

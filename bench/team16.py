@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Teams of 16 over DDS on this machine (issue 21, point 3).
+"""Teams of 16 over DDS on this machine.
   bench/team16.py [--vendors fast,cyclone] [--scenarios team16,team16_consensus] [--rate 5] [--out FILE]
 
 Per vendor and scenario (deploy/scenarios/team16.json: 4 formations of 4 agents, one map, 25

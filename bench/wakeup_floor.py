@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The machine's wake-up latency floor, under the measurement -> waypoint path (issue 21, point 4).
+"""The machine's wake-up latency floor, under the measurement -> waypoint path.
   bench/wakeup_floor.py [--loops 20000] [--out FILE]      (as root; needs cyclictest: apt-get install rt-tests)
 cyclictest (rt-tests) wakes one thread every 1 ms for --loops times and measures how late each
 wake-up is, at SCHED_OTHER and at SCHED_FIFO 20, with nothing else running. A step's path is a

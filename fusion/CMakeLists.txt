@@ -7,7 +7,7 @@ coplan_layer(coplan_fusion_core 50)
 # The role's options from a scenario, and its outputs on the wire (no DDS: the wire structs).
 add_library(coplan_fusion_config STATIC config/src/fusion_config.cpp)
 target_include_directories(coplan_fusion_config PUBLIC config/include)
-target_link_libraries(coplan_fusion_config PUBLIC coplan_fusion_core coplan_config)
+target_link_libraries(coplan_fusion_config PUBLIC coplan_fusion_core coplan_layout_config)
 coplan_layer(coplan_fusion_config 60)
 add_library(coplan_fusion_wire STATIC wire/src/fusion_wire.cpp)
 target_include_directories(coplan_fusion_wire PUBLIC wire/include)

@@ -33,17 +33,6 @@ struct LaunchArgs {
   std::vector<std::string> k30_faults;  // "ID:FAULT" for agent ID's coplan-robot-sim (--robots k30-pty)
 };
 
-// One process's host in a multi-host rehearsal: the named network namespace it runs in and the
-// IPv4 address DDS binds to there.
-struct Host {
-  std::string netns, address;
-};
-// Reads a hosts file: one line per process, "ROLE INDEX NETNS ADDRESS" (ROLE agent, fusion, planner
-// or mapper; INDEX the agent id or the formation, 0 for the mapper); '#' starts a comment.
-// Throws InputError naming file:line on a bad line, a duplicate, or a process of the scenario
-// that has no line.
-std::map<std::string, Host> ReadHosts(const std::string& path, const std::vector<std::string>& needed);
-
 // Starts every process of the scenario, forwards SIGINT/SIGTERM, reaps the children; exit 0 when
 // the mapper finished and no core process failed (a killed agent is reported, not a failure).
 int RunLaunch(const LaunchArgs& a);

@@ -20,10 +20,21 @@ function(coplan_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial})
 endfunction()
 
-coplan_test(core_test
-  SOURCES core/terms_test.cpp core/spline_test.cpp core/field_source_test.cpp core/kf_test.cpp
-          core/rls_test.cpp core/observer_test.cpp core/planner_test.cpp core/netsim_test.cpp core/baselines_test.cpp core/consensus_test.cpp core/ensemble_test.cpp core/source_model_test.cpp core/outage_log_test.cpp core/options_test.cpp core/step_budget_test.cpp core/peer_watch_test.cpp core/k30_test.cpp core/sample_align_test.cpp core/unicycle_test.cpp
-  LIBS coplan_sim_core coplan_netsim_core coplan_baselines_core coplan_robot_core LABELS core)
+# Unit tests, one binary per module (its pure core and nothing above it).
+coplan_test(common_core_test SOURCES core/terms_test.cpp core/spline_test.cpp core/field_source_test.cpp
+            LIBS coplan_common_core LABELS core)
+coplan_test(fusion_core_test SOURCES core/kf_test.cpp core/rls_test.cpp core/consensus_test.cpp
+            LIBS coplan_fusion_core coplan_agent_core LABELS core)
+coplan_test(mapper_core_test SOURCES core/observer_test.cpp core/ensemble_test.cpp core/source_model_test.cpp
+            core/outage_log_test.cpp core/levenberg_marquardt_test.cpp LIBS coplan_mapper_core LABELS core)
+coplan_test(planner_core_test SOURCES core/planner_test.cpp LIBS coplan_planner_core LABELS core)
+coplan_test(agent_core_test SOURCES core/k30_test.cpp core/sample_align_test.cpp LIBS coplan_agent_core LABELS core)
+coplan_test(robot_core_test SOURCES core/unicycle_test.cpp LIBS coplan_robot_core LABELS core)
+coplan_test(mission_layout_test SOURCES core/step_budget_test.cpp core/peer_watch_test.cpp LIBS coplan_mission_layout
+            LABELS core)
+coplan_test(mission_test SOURCES core/options_test.cpp LIBS coplan_sim_core LABELS core)
+coplan_test(netsim_core_test SOURCES core/netsim_test.cpp LIBS coplan_netsim_core LABELS core)
+coplan_test(baselines_core_test SOURCES core/baselines_test.cpp LIBS coplan_baselines_core LABELS core)
 coplan_test(config_test SOURCES config/config_test.cpp config/key_mapping_test.cpp config/truth_file_test.cpp LIBS coplan_mission_config LABELS config)
 coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp sim/co2_lab_test.cpp sim/ensemble_acceptance_test.cpp LIBS coplan_mission_config coplan_io coplan_sim_core LABELS sim)
 add_dependencies(sim_test coplan-sim)
@@ -105,7 +116,7 @@ set_tests_properties(Container.ComposeMissionUnderPodman PROPERTIES LABELS conta
 coplan_test(alloc_test SOURCES core/alloc_test.cpp LIBS coplan_sim_core LABELS core)
 
 # Wire conversions of the node library (no DDS opened).
-coplan_test(node_wire_test SOURCES node/wire_test.cpp LIBS coplan_fusion_wire LABELS core)
+coplan_test(node_wire_test SOURCES node/wire_test.cpp LIBS coplan_fusion_wire coplan_agent_core LABELS core)
 coplan_test(wire_types_test SOURCES node/wire_types_test.cpp LIBS coplan_wire LABELS core)
 coplan_test(inbound_test SOURCES node/inbound_test.cpp LIBS coplan_wire LABELS core)
 coplan_test(line_output_test SOURCES node/line_output_test.cpp LIBS coplan_process LABELS core)

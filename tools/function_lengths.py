@@ -5,7 +5,7 @@
 
 A rough reader (braces outside strings and comments; a body is a '{' following ')' or 'const'
 or 'override' at namespace or class level), enough to keep the process shells short: the
-architecture note (issue 18) caps a node's or the launcher's functions at 80 lines.
+architecture rule (docs/ARCHITECTURE.md) caps the functions of common/, mission/ and launch/ at 60 lines.
 """
 import argparse, os, re, sys
 

@@ -1,4 +1,4 @@
-// An agent's seams to its robot (issue 19), chosen per agent in the scenario: where its reading
+// An agent's seams to its robot, chosen per agent in the scenario: where its reading
 // comes from (agent.sensor: sim, topic = coplan/SensorReading from the robot's sensor driver, k30
 // = the serial driver, asked every agent.k30.period_s in a thread of its own), where it is
 // (agent.pose: sim, topic = coplan/Pose from the robot's localisation) and how it moves

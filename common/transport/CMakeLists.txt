@@ -30,6 +30,7 @@ target_link_libraries(coplan_transport PUBLIC coplan_transport_fast coplan_trans
 coplan_layer(coplan_transport 26)
 
 # The DDS command-line options alone (coplan-topic needs no scenario or estimation core).
-add_library(coplan_node_cli STATIC src/node_cli.cpp)
+add_library(coplan_node_cli STATIC cli/src/node_cli.cpp)
+target_include_directories(coplan_node_cli PUBLIC cli/include)
 target_link_libraries(coplan_node_cli PUBLIC coplan_process coplan_transport)
 coplan_layer(coplan_node_cli 28)

@@ -47,7 +47,7 @@ IMAGE=coplan:latest BASE=debian:12 RUNTIME_BASE=coplan-runtime-base:latest
 MISSION_TIMEOUT_S=600             # one compose mission (about 30 s here), stuck ones are stopped
 HEALTH_POLL_S=2                   # health checks while a mission runs
 STOPPED_MISSION_STEPS=20000       # the --stop-after mission: minutes of steps, stopped long before
-EXPECTED_D=0.004 D_TOLERANCE=0.10 # default.json's diffusivity; the 10 %
+EXPECTED_D=0.004 D_TOLERANCE=0.10 # default.json's diffusivity; the 10 % the robot and container checks allow
 SERVICES=(mapper fusion planner agent0 agent1 agent2 agent3)
 
 prebuilt="" missions=1 stop_after="" out="" prepare=0 hosts=0

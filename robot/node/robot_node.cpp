@@ -1,4 +1,4 @@
-// coplan-robot-sim: the robot stack of one agent, simulated (issue 19), for tests and demos. It
+// coplan-robot-sim: the robot stack of one agent, simulated, for tests and demos. It
 // drives a unicycle (unicycle.hpp) to the agent's latest MotionGoal, the goal acted on a
 // controller lag after it arrived; publishes its Pose (with noise) at robot.pose_rate_hz and a
 // SensorReading of the scenario's truth at its true position at the sensor's rate: once per

@@ -49,7 +49,8 @@ TEST(Scenario, EveryRangedKeyRefusesAValueJustOutsideItsRange) {
             continue;
           }
           if (!f->options().HasExtension(config::range)) continue;
-          ASSERT_EQ(f->cpp_type(), pb::FieldDescriptor::CPPTYPE_DOUBLE) << f->full_name();
+          const bool integer = f->cpp_type() == pb::FieldDescriptor::CPPTYPE_INT32;
+          ASSERT_TRUE(integer || f->cpp_type() == pb::FieldDescriptor::CPPTYPE_DOUBLE) << f->full_name();
           ++ranged;
           const std::string spec = f->options().GetExtension(config::range);
           std::string key;
@@ -61,12 +62,14 @@ TEST(Scenario, EveryRangedKeyRefusesAValueJustOutsideItsRange) {
           const bool open = lower ? spec.rfind(">=", 0) != 0 : spec.back() == ')';
           const double bound =
               lower ? std::stod(spec.substr(spec[1] == '=' ? 2 : 1)) : std::stod(spec.substr(spec.find(',') + 1));
-          const double step = 1e-9 * std::max(1.0, std::abs(bound));
+          // Just outside: by one for an integer, by a relative 1e-9 for a double.
+          const double step = integer ? 1.0 : 1e-9 * std::max(1.0, std::abs(bound));
           auto with = [&](double v) {
             config::Scenario s = ParseScenarioJson("{}", "t");
             pb::Message* m = &s;
             for (size_t k = 0; k + 1 < at.size(); ++k) m = m->GetReflection()->MutableMessage(m, at[k]);
-            if (f->is_repeated()) m->GetReflection()->AddDouble(m, f, v);
+            if (integer) m->GetReflection()->SetInt32(m, f, static_cast<int32_t>(v));
+            else if (f->is_repeated()) m->GetReflection()->AddDouble(m, f, v);
             else m->GetReflection()->SetDouble(m, f, v);
             return s;
           };
@@ -90,7 +93,50 @@ TEST(Scenario, EveryRangedKeyRefusesAValueJustOutsideItsRange) {
         }
       };
   walk(config::Scenario::descriptor(), {});
-  EXPECT_GE(ranged, 54) << "the schema's ranged keys (54 when the ranges moved there)";
+  EXPECT_GE(ranged, 84) << "the schema's ranged keys (84 when integers took ranges)";
+}
+
+// Every string key with (choices) refuses a value outside them, naming the key and the choices,
+// and its default is one of them.
+TEST(Scenario, EveryKeyWithChoicesRefusesAnotherValue) {
+  namespace pb = google::protobuf;
+  int keys = 0;
+  std::function<void(const pb::Descriptor*, std::vector<const pb::FieldDescriptor*>)> walk =
+      [&](const pb::Descriptor* d, std::vector<const pb::FieldDescriptor*> path) {
+        for (int i = 0; i < d->field_count(); ++i) {
+          const pb::FieldDescriptor* f = d->field(i);
+          auto at = path;
+          at.push_back(f);
+          if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
+            if (!f->is_repeated()) walk(f->message_type(), at);
+            continue;
+          }
+          if (!f->options().HasExtension(config::choices)) continue;
+          ASSERT_EQ(f->cpp_type(), pb::FieldDescriptor::CPPTYPE_STRING) << f->full_name();
+          ++keys;
+          const std::string spec = f->options().GetExtension(config::choices);
+          if (f->has_default_value())
+            EXPECT_NE(("|" + spec + "|").find("|" + f->default_value_string() + "|"), std::string::npos)
+                << f->full_name() << " defaults outside its choices";
+          std::string key;
+          for (const auto* p : at) key += (key.empty() ? "" : ".") + p->name();
+          config::Scenario s = ParseScenarioJson("{}", "t");
+          pb::Message* m = &s;
+          for (size_t k = 0; k + 1 < at.size(); ++k) m = m->GetReflection()->MutableMessage(m, at[k]);
+          m->GetReflection()->SetString(m, f, "nope");
+          try {
+            CheckSchema(s);
+            ADD_FAILURE() << key << " = nope accepted (choices " << spec << ")";
+          } catch (const ConfigError& e) {
+            std::string known = spec;
+            for (size_t p = known.find('|'); p != std::string::npos; p = known.find('|', p)) known.replace(p, 1, ", ");
+            EXPECT_NE(std::string(e.what()).find(key + ": unknown value 'nope' (known: " + known + ")"), std::string::npos)
+                << e.what();
+          }
+        }
+      };
+  walk(config::Scenario::descriptor(), {});
+  EXPECT_GE(keys, 10) << "the schema's keys with choices";
 }
 
 // One source of defaults: a core's options struct, default-constructed, holds the schema's
@@ -138,7 +184,7 @@ TEST(Scenario, ScoreMaskDefaultsToHullForRecordingsOnly) {
             "all");
 }
 
-// The issue's examples (hardening): each non-finite or run-sizing value exits naming its key.
+// The hardening examples (hardening): each non-finite or run-sizing value exits naming its key.
 TEST(Scenario, NonFiniteAndOversizedValuesNameTheKey) {
   const std::string sc = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/default.json";
   const std::vector<std::pair<std::string, std::string>> cases = {
@@ -198,11 +244,11 @@ TEST(Scenario, FieldErrorAndKeepAwakeAreCheckedWithTheirKey) {
   ExpectConfigError(R"({"formations": [{"center_x_m": 1}, {"center_x_m": 2, "nonexistent": 1}]})", "nonexistent");
 }
 
-// The robot seams (issue 19): each names its key and why.
+// The robot seams: each names its key and why.
 TEST(Scenario, RobotSeamsAreCheckedWithTheirKey) {
-  ExpectConfigError(R"({"agent": {"pose": "gps"}})", "agent.pose: unknown pose source 'gps' (known: sim, topic)");
-  ExpectConfigError(R"({"agent": {"motion": "ros"}})", "agent.motion: unknown motion 'ros'");
-  ExpectConfigError(R"({"agent": {"sensor": "mqtt"}})", "agent.sensor: unknown sensor 'mqtt' (known: sim, topic, k30)");
+  ExpectConfigError(R"({"agent": {"pose": "gps"}})", "agent.pose: unknown value 'gps' (known: sim, topic)");
+  ExpectConfigError(R"({"agent": {"motion": "ros"}})", "agent.motion: unknown value 'ros'");
+  ExpectConfigError(R"({"agent": {"sensor": "mqtt"}})", "agent.sensor: unknown value 'mqtt' (known: sim, topic, k30)");
   ExpectConfigError(R"({"runtime": {"mode": "realtime"}, "agent": {"motion": "topic"}})",
                     "agent.motion: topic needs agent.pose = topic");
   ExpectConfigError(R"({"agent": {"sensor": "topic"}})", "agent.sensor: topic needs runtime.mode = realtime");

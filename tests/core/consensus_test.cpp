@@ -71,7 +71,7 @@ TEST(ConsensusFusion, OnTheCompleteGraphEveryShareEqualsTheCentralFilter) {
   ConsensusFusion cons(ko, terms, ro, g, 1, PuffRun().off);  // Metropolis on the complete graph: exact in one iteration
   PuffRun r;
   // Round-off: the information-form batch update against the central sequential Joseph updates,
-  // accumulated over 300 steps; the bound.
+  // accumulated over 300 steps; the acceptance bound.
   constexpr double kRel = 1e-6;
   for (int k = 0; k < 300; ++k) {
     r.Fill(k);

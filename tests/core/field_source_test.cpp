@@ -85,7 +85,7 @@ TEST(PdeField, AskingForThePastReplaysDeterministically) {
   EXPECT_EQ(f.Sample(1.3, 2.0, 3.0).z, a);
 }
 
-// Shared truth (issue 21): a PdeField reading another's frames gives the same bits at snapshot
+// Shared truth: a PdeField reading another's frames gives the same bits at snapshot
 // times, between them (Catmull-Rom over four frames), past the last frame (it simulates on from
 // it), on the aligned grid path, and when asked for the past.
 TEST(PdeField, FramesOfAnotherSimulationGiveTheSameBits) {

@@ -210,7 +210,7 @@ TEST(SnapshotEstimable, ZAndLapFromTheReadingsGeometry) {
 // lost) stays confounded under the same errors. Offsets relative to the readings' mean, as the
 // filter takes them.
 TEST(CooperativeKf, AHeldFormationSeparatesZOnlyOffOneCircle) {
-  constexpr double kHeldToM = 0.02;  // per axis, the robots' formation error (issue 19's pose noise is 1 cm)
+  constexpr double kHeldToM = 0.02;  // per axis, the robots' formation error (robot.pose_noise_m is 1 cm)
   const double err[4][2] = {{0.7, -0.4}, {-1.0, 0.3}, {0.2, 1.0}, {0.9, -0.8}};  // in units of kHeldToM
   auto held = [&](std::vector<Eigen::Vector2d> p) {
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();

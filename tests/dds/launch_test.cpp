@@ -127,7 +127,7 @@ INSTANTIATE_TEST_SUITE_P(Modes, Faults,
 
 // Consensus mode: the fusion shares live in the agents. Killing a whole agent (its share with it)
 // leaves a line of three; the run finishes and the survivors' D stays within twice the central
-// tolerance (the issue's rule).
+// tolerance (the acceptance rule).
 class ConsensusKill : public ::testing::TestWithParam<int> {};
 
 // Agent 0 is the formation's publisher: when it dies, agent 1 takes over and the run finishes.
@@ -168,9 +168,9 @@ TEST_P(ConsensusKill, RunSurvivesAKilledAgentAndItsShare) {
 INSTANTIATE_TEST_SUITE_P(Agents, ConsensusKill, ::testing::Values(0, 2),
                          [](const auto& i) { return "agent" + std::to_string(i.param); });
 
-// Consensus in real time (issue 21, point 1): the agents' nine exchanges a step (3 phases, L = 3)
+// Consensus in real time: the agents' nine exchanges a step (3 phases, L = 3)
 // share the fusion's part of the step; a neighbour's message that misses its exchange's deadline
-// is left out and counted. At rate 20 (the issue's rate; each exchange has 1.9 ms), D-hat within
+// is left out and counted. At rate 20 (the acceptance's rate; each exchange has 1.9 ms), D-hat within
 // the central tolerance of the truth, the final map within 0.05 of the lockstep consensus run's
 // (coplan-sim), misses counted and not a quarter of the messages (kMaxMissedConsensusShare). With agent 2 killed at
 // step 143 and restarted at 300 (it joins at the clock's step with a fresh share that adopts the formation's
@@ -192,15 +192,15 @@ constexpr double kConsensusRtRate = 20;
 // filter (D-hat, final map against lockstep); its bound is a gross-failure one: a quarter of the
 // messages missed at rate 20 means the exchange deadlines are wrong, not the machine slow.
 constexpr double kMaxMissedConsensusShare = 0.25;
-constexpr double kFinalRelSlack = 0.05;     // the issue's bound against the lockstep run
-constexpr double kDTolAfterRestart = 0.15;  // the issue's bound with an agent killed and restarted
+constexpr double kFinalRelSlack = 0.05;     // the acceptance bound against the lockstep run
+constexpr double kDTolAfterRestart = 0.15;  // the acceptance bound with an agent killed and restarted
 // The shares' final D-hat, largest |D_i - mean| / mean over the shares that ran the whole mission:
 // a tenth of the D tolerance (measured 0.1 % on both vendors, and among the survivors of a kill).
 constexpr double kShareDisagreement = 0.01;
 // A restarted share adopts the formation's theta-hat published before its return, then adds its
 // own rows: its final D-hat against the survivors' mean (measured 0.5-0.7 % in three runs, 3.1 %
 // in one full-suite run, when 2 % was the bound; 27 % before it adopted, identifying afresh from
-// step 300 of 575). A third of the issue's 15 % for a restarted agent's D.
+// step 300 of 575). A third of the acceptance 15 % for a restarted agent's D.
 constexpr double kRestartedShareDisagreement = 0.05;
 
 TEST_P(ConsensusRealtime, MatchesLockstepCountsMissesAndTakesBackARestartedAgent) {

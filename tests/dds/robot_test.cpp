@@ -1,4 +1,4 @@
-// Robots in the loop (issue 19), as a user runs them: coplan-launch --robots starts one
+// Robots in the loop, as a user runs them: coplan-launch --robots starts one
 // coplan-robot-sim per agent (or a robot stack of the user's drives it), the agents read the
 // robots' SensorReading and Pose (or a K30 on a pseudo-terminal) and send MotionGoal. Real time,
 // inside this test's private network namespace.
@@ -25,8 +25,8 @@ using namespace coplan::testing;
 // (15 s): the ensemble's D-hat has settled by then (coplan-sim default: within 2 % of its final).
 constexpr double kRobotRate = 20;
 constexpr int kRobotSteps = 300;
-constexpr double kDOfSimulated = 0.10;  // the issue's bound: D-hat within 10 % of the simulated agents' run
-constexpr double kMapSlack = 0.10;      // the issue's bound: final relative RMSE within 0.1 of it
+constexpr double kDOfSimulated = 0.10;  // the acceptance bound: D-hat within 10 % of the simulated agents' run
+constexpr double kMapSlack = 0.10;      // the acceptance bound: final relative RMSE within 0.1 of it
 
 const std::string kSets = " --set estimator.kind=ensemble --set time.steps=" + std::to_string(kRobotSteps);
 const std::string kRealtime = " --mode realtime --set runtime.rate=" + std::to_string(kRobotRate);

@@ -1,4 +1,4 @@
-// Helpers of the fuzz targets (tests/fuzz/README.md): inputs written to a private temporary
+// Helpers of the fuzz targets (docs/HARDENING.md, "Fuzzing"): inputs written to a private temporary
 // directory for the loaders that read files, and a probe of a loaded field at many points.
 #pragma once
 #include <cmath>

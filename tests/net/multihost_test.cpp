@@ -18,7 +18,7 @@ namespace {
 using namespace coplan::testing;
 
 const std::string kHarness = std::string(COPLAN_SOURCE_DIR) + "/deploy/multihost/multihost.sh";
-constexpr double kImpairedFactor = 1.5;  // the bound: impaired within 1.5x of loss-free
+constexpr double kImpairedFactor = 1.5;  // the acceptance bound: impaired within 1.5x of loss-free
 
 // Output of a command (stdout).
 std::string Capture(const std::string& cmd) {

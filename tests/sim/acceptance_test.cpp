@@ -35,7 +35,7 @@ constexpr double kD = 0.004;
 
 // Relative error of D in the noisy default scenario (issue target).
 constexpr double kNoisyDTol = 0.10;
-// Noise-free: the issue's 2 % (measured 0.25 %).
+// Noise-free: the acceptance 2 % (measured 0.25 %).
 constexpr double kNoiseFreeDTol = 0.02;
 constexpr double kMapRelTol = 0.5;
 // Advection: the issue asks for 10 % on D; measured 15.8 % (the z_x, z_y regressors need the

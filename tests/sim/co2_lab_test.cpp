@@ -149,7 +149,7 @@ TEST(Co2Lab, PaperPipelineRunsEndToEndAndBeatsTheEmptyMapAtHeldOutSensors) {
 // as it ages, so the info law goes to see it). Measured (coplan-sim, seed 1): D-hat 0.00273
 // +- 0.00003, within 3 % of its final value over the last third; hull relative RMSE
 // time-averaged 0.43, final 0.35 (the paper's 1.18 / 1.68); held-out map 61 % below the empty
-// map. The issue's bounds, each on seed 1 and on the median of seeds 1..kSeeds (bench/co2_lab.py
+// map. The real-time bounds, each on seed 1 and on the median of seeds 1..kSeeds (bench/co2_lab.py
 // over 48 seeds it was not tuned on: 94 % of the seeds meet the time-averaged bound, 92 % the
 // final one, 98 % the held-out one, every seed the settling; docs/BENCHMARKS.md).
 constexpr double kMeanRelMax = 0.6, kFinalRelMax = 0.5;  // the issue: relative RMSE inside the hull

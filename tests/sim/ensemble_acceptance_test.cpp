@@ -1,4 +1,4 @@
-// The ensemble estimator's acceptance on the shipped scenarios (issue 14), seeds 1..8, with its
+// The ensemble estimator's acceptance on the shipped scenarios, seeds 1..8, with its
 // default planner (planner.law = auto -> info): D within kDTol of the truth and each advection
 // component within kVTol of |v| on every seed; the map of an excess field never below ambient;
 // the ensemble's std reported; map.nc carries z_std.
@@ -12,7 +12,7 @@ namespace {
 
 using namespace coplan::testing;
 
-constexpr double kDTol = 0.05;  // |D-hat - D| / D (issue 14: "D within 5 % on every seed")
+constexpr double kDTol = 0.05;  // |D-hat - D| / D (the acceptance: "D within 5 % on every seed")
 constexpr double kVTol = 0.20;  // |v-hat_i - v_i| / |v| per component ("within 20 % of |v|")
 
 struct Case {

@@ -27,7 +27,7 @@ TEST(SensorGrid, IdentifiesDWithinAFactorOfTwoAndMapsTheReconstruction) {
   const double D = loop.FusedTheta()(0);
   EXPECT_GT(D, 0.003 / 2);
   EXPECT_LT(D, 0.003 * 2);
-  EXPECT_LE(final_rel, 0.6);  // the bound, against the reconstructed field
+  EXPECT_LE(final_rel, 0.6);  // the acceptance bound, against the reconstructed field
 }
 
 TEST(SensorGrid, ReconstructionIsCloseToTheAnalyticPuffInsideTheGrid) {

@@ -48,8 +48,8 @@ std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
     const double run_s = s.time().steps() * s.time().ts_s();
     if (run_s > grid->duration_s() + 1e-9)
       FailKey("time.steps", std::to_string(s.time().steps()) + " steps of " + std::to_string(s.time().ts_s()) +
-                             " s last " + std::to_string(run_s) + " s; the recording " + f.sensor_grid().csv() +
-                             " lasts " + std::to_string(grid->duration_s()) + " s from field.sensor_grid.t0_s");
+                                " s last " + std::to_string(run_s) + " s; the recording " + f.sensor_grid().csv() +
+                                " lasts " + std::to_string(grid->duration_s()) + " s from field.sensor_grid.t0_s");
     return grid;
   }
   if (f.kind() == "netcdf") return std::make_unique<GriddedField>(LoadNetcdfField(f.netcdf(), f.ambient()));
@@ -90,7 +90,7 @@ void ValidatePdeSubsteps(const config::Scenario& s) {
   decay_only.decay_1_s = p.decay_1_s;
   const char* key = diffusion_only.SubstepsNeeded() > PdeFieldOptions::kMaxSubsteps ? "field.diffusivity_m2_s"
                     : decay_only.SubstepsNeeded() > PdeFieldOptions::kMaxSubsteps   ? "field.decay_1_s"
-                                                                                     : "field.vx_m_s";
+                                                                                    : "field.vx_m_s";
   FailKey(key, m.str());
 }
 

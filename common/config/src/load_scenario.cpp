@@ -18,12 +18,16 @@ config::Scenario LoadScenarioChecked(const std::string& path, const std::vector<
   for (const auto& o : overrides) ApplyOverride(&s, o);
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   auto* sg = s.mutable_field()->mutable_sensor_grid();
-  Relative(dir, [&] { return sg->csv(); }, [&](const std::string& v) { sg->set_csv(v); });
-  Relative(dir, [&] { return sg->baseline_csv(); }, [&](const std::string& v) { sg->set_baseline_csv(v); });
+  Relative(
+      dir, [&] { return sg->csv(); }, [&](const std::string& v) { sg->set_csv(v); });
+  Relative(
+      dir, [&] { return sg->baseline_csv(); }, [&](const std::string& v) { sg->set_baseline_csv(v); });
   auto* ncf = s.mutable_field()->mutable_netcdf();
-  Relative(dir, [&] { return ncf->path(); }, [&](const std::string& v) { ncf->set_path(v); });
+  Relative(
+      dir, [&] { return ncf->path(); }, [&](const std::string& v) { ncf->set_path(v); });
   auto* rt = s.mutable_runtime();
-  Relative(dir, [&] { return rt->security(); }, [&](const std::string& v) { rt->set_security(v); });
+  Relative(
+      dir, [&] { return rt->security(); }, [&](const std::string& v) { rt->set_security(v); });
   CheckSchema(s);
   return s;
 }

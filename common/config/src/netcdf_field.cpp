@@ -161,101 +161,125 @@ class ClassicHeader {
   bool wide_ = false;
 };
 
+ConfigError BadVariable(const std::string& path, const std::string& var, const std::string& why) {
+  return ConfigError(path + ": variable '" + var + "': " + why);
+}
+
+// A file whose header declares more variable data than it holds is refused before a read.
+void RequireNotTruncated(const std::string& path, int ncid) {
+  int format = 0;
+  if (nc_inq_format(ncid, &format) != NC_NOERR ||
+      !(format == NC_FORMAT_CLASSIC || format == NC_FORMAT_64BIT_OFFSET || format == NC_FORMAT_CDF5))
+    return;
+  std::error_code ec;
+  const double have = static_cast<double>(std::filesystem::file_size(path, ec));
+  const double declared = DeclaredDataBytes(ncid);
+  if (!ec && have < declared)
+    throw ConfigError(path + ": truncated: its header declares " + num(declared) +
+                      " bytes of variable data, the file has " + num(have) + " bytes in all");
+}
+
+netCDF::NcVar VariableOf(const std::string& path, const netCDF::NcFile& f, const std::string& name) {
+  netCDF::NcVar v = f.getVar(name);
+  if (v.isNull()) throw BadVariable(path, name, "not found");
+  return v;
+}
+
+std::vector<double> Coordinate(const std::string& path, const netCDF::NcFile& f, const std::string& name) {
+  netCDF::NcVar v = VariableOf(path, f, name);
+  if (v.getDimCount() != 1) throw BadVariable(path, name, "must be one-dimensional");
+  if (static_cast<double>(v.getDim(0).getSize()) > kMaxValues)
+    throw BadVariable(path, name, "declares more values than can be read");
+  std::vector<double> c(v.getDim(0).getSize());
+  v.getVar(c.data());
+  return c;
+}
+
+// The spacing of a uniform, increasing coordinate of at least 4 values.
+double UniformSpacing(const std::string& path, const std::vector<double>& c, const std::string& name) {
+  if (c.size() < 4) throw BadVariable(path, name, "needs at least 4 values");
+  for (size_t i = 0; i < c.size(); ++i)
+    if (!std::isfinite(c[i])) throw BadVariable(path, name, "non-finite value at index " + std::to_string(i));
+  const double h = c[1] - c[0];
+  if (!(h > 0)) throw BadVariable(path, name, "must increase");
+  if (h < kMinSpacingM || h * static_cast<double>(c.size() - 1) > kMaxExtentM)
+    throw BadVariable(
+        path, name,
+        "spacing " + std::to_string(h) + " m: the grid must have a spacing of at least 1 um and span at most 10 km");
+  for (size_t i = 1; i < c.size(); ++i)
+    if (std::abs((c[i] - c[i - 1]) - h) > 1e-6 * std::abs(h))
+      throw BadVariable(path, name, "spacing is not uniform at index " + std::to_string(i));
+  return h;
+}
+
+// Values never written read as the fill value (the attribute's, else netCDF's default for the
+// type): missing data, not a field.
+std::vector<double> FillValues(const netCDF::NcVar& z) {
+  std::vector<double> fills = {z.getType() == netCDF::ncFloat ? static_cast<double>(NC_FILL_FLOAT) : NC_FILL_DOUBLE};
+  const auto atts = z.getAtts();
+  for (const char* name : {"_FillValue", "missing_value"}) {
+    const auto a = atts.find(name);
+    if (a == atts.end() || a->second.getAttLength() != 1) continue;
+    double v = 0;
+    a->second.getValues(&v);
+    fills.push_back(v);
+  }
+  return fills;
+}
+
+// z(time, y, x), one snapshot per time, each value finite, written and of a plausible size.
+void ReadSnapshots(const std::string& path, const config::NetcdfField& cfg, const netCDF::NcVar& z, size_t nt,
+                   size_t ny, size_t nx, GriddedFieldOptions* o) {
+  if (z.getDimCount() != 3 || z.getDim(0).getSize() != nt || z.getDim(1).getSize() != ny || z.getDim(2).getSize() != nx)
+    throw BadVariable(
+        path, cfg.variable(),
+        "must have dimensions (" + cfg.time_variable() + ", " + cfg.y_variable() + ", " + cfg.x_variable() + ")");
+  const size_t n = nx * ny;
+  if (static_cast<double>(n) * static_cast<double>(nt) > kMaxValues)
+    throw BadVariable(path, cfg.variable(),
+                      std::to_string(nt) + " x " + std::to_string(ny) + " x " + std::to_string(nx) +
+                          " values: more than the " + std::to_string(static_cast<long long>(kMaxValues)) +
+                          " a truth may hold");
+  const std::vector<double> fills = FillValues(z);
+  for (size_t k = 0; k < nt; ++k) {
+    std::vector<double> s(n);
+    z.getVar({k, 0, 0}, {1, ny, nx}, s.data());
+    const std::string at = " at time index " + std::to_string(k);
+    for (double v : s) {
+      if (!std::isfinite(v)) throw BadVariable(path, cfg.variable(), "non-finite value" + at);
+      if (std::find(fills.begin(), fills.end(), v) != fills.end())
+        throw BadVariable(path, cfg.variable(), "fill value " + num(v) + at + " (never written: missing data)");
+      if (std::abs(v) > kMaxAbsValue)
+        throw BadVariable(path, cfg.variable(), "value " + num(v) + at + " beyond +-1e12");
+    }
+    o->snapshots.push_back(std::move(s));
+  }
+}
+
 }  // namespace
 
 GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambient) {
   namespace nc = netCDF;
   const std::string& path = cfg.path();
-  auto bad = [&](const std::string& var, const std::string& why) -> ConfigError {
-    return ConfigError(path + ": variable '" + var + "': " + why);
-  };
   {
     const std::string problem = ClassicHeader(path).Problem();
     if (!problem.empty()) throw ConfigError(path + ": not a readable NetCDF file: " + problem);
   }
   try {
     nc::NcFile f(path, nc::NcFile::read);
-    int format = 0;
-    if (nc_inq_format(f.getId(), &format) == NC_NOERR &&
-        (format == NC_FORMAT_CLASSIC || format == NC_FORMAT_64BIT_OFFSET || format == NC_FORMAT_CDF5)) {
-      std::error_code ec;
-      const double have = static_cast<double>(std::filesystem::file_size(path, ec));
-      const double declared = DeclaredDataBytes(f.getId());
-      if (!ec && have < declared)
-        throw ConfigError(path + ": truncated: its header declares " + num(declared) +
-                          " bytes of variable data, the file has " + num(have) + " bytes in all");
-    }
-    auto var = [&](const std::string& name) {
-      nc::NcVar v = f.getVar(name);
-      if (v.isNull()) throw bad(name, "not found");
-      return v;
-    };
-    auto coord = [&](const std::string& name) {
-      nc::NcVar v = var(name);
-      if (v.getDimCount() != 1) throw bad(name, "must be one-dimensional");
-      if (static_cast<double>(v.getDim(0).getSize()) > kMaxValues)
-        throw bad(name, "declares more values than can be read");
-      std::vector<double> c(v.getDim(0).getSize());
-      v.getVar(c.data());
-      return c;
-    };
-    const std::vector<double> t = coord(cfg.time_variable()), x = coord(cfg.x_variable()), y = coord(cfg.y_variable());
-    auto uniform = [&](const std::vector<double>& c, const std::string& name) {
-      if (c.size() < 4) throw bad(name, "needs at least 4 values");
-      for (size_t i = 0; i < c.size(); ++i)
-        if (!std::isfinite(c[i])) throw bad(name, "non-finite value at index " + std::to_string(i));
-      const double h = c[1] - c[0];
-      if (!(h > 0)) throw bad(name, "must increase");
-      if (h < kMinSpacingM || h * static_cast<double>(c.size() - 1) > kMaxExtentM)
-        throw bad(name, "spacing " + std::to_string(h) +
-                            " m: the grid must have a spacing of at least 1 um and span at most 10 km");
-      for (size_t i = 1; i < c.size(); ++i)
-        if (std::abs((c[i] - c[i - 1]) - h) > 1e-6 * std::abs(h))
-          throw bad(name, "spacing is not uniform at index " + std::to_string(i));
-      return h;
-    };
+    RequireNotTruncated(path, f.getId());
+    const std::vector<double> t = Coordinate(path, f, cfg.time_variable()), x = Coordinate(path, f, cfg.x_variable()),
+                              y = Coordinate(path, f, cfg.y_variable());
     GriddedFieldOptions o;
     o.ambient = ambient;
     o.grid.nx = static_cast<int>(x.size());
     o.grid.ny = static_cast<int>(y.size());
     o.grid.x0 = x[0];
     o.grid.y0 = y[0];
-    o.grid.dx = uniform(x, cfg.x_variable());
-    o.grid.dy = uniform(y, cfg.y_variable());
+    o.grid.dx = UniformSpacing(path, x, cfg.x_variable());
+    o.grid.dy = UniformSpacing(path, y, cfg.y_variable());
     o.times = t;
-    nc::NcVar z = var(cfg.variable());
-    if (z.getDimCount() != 3 || z.getDim(0).getSize() != t.size() || z.getDim(1).getSize() != y.size() ||
-        z.getDim(2).getSize() != x.size())
-      throw bad(cfg.variable(), "must have dimensions (" + cfg.time_variable() + ", " + cfg.y_variable() + ", " +
-                                    cfg.x_variable() + ")");
-    const size_t n = x.size() * y.size();
-    if (static_cast<double>(n) * static_cast<double>(t.size()) > kMaxValues)
-      throw bad(cfg.variable(), std::to_string(t.size()) + " x " + std::to_string(y.size()) + " x " +
-                                    std::to_string(x.size()) + " values: more than the " +
-                                    std::to_string(static_cast<long long>(kMaxValues)) + " a truth may hold");
-    // Values never written read as the fill value (the attribute's, else netCDF's default for
-    // the type): missing data, not a field.
-    std::vector<double> fills = {z.getType() == nc::ncFloat ? static_cast<double>(NC_FILL_FLOAT) : NC_FILL_DOUBLE};
-    const auto atts = z.getAtts();
-    for (const char* name : {"_FillValue", "missing_value"}) {
-      const auto a = atts.find(name);
-      if (a == atts.end() || a->second.getAttLength() != 1) continue;
-      double v = 0;
-      a->second.getValues(&v);
-      fills.push_back(v);
-    }
-    for (size_t k = 0; k < t.size(); ++k) {
-      std::vector<double> s(n);
-      z.getVar({k, 0, 0}, {1, y.size(), x.size()}, s.data());
-      const std::string at = " at time index " + std::to_string(k);
-      for (double v : s) {
-        if (!std::isfinite(v)) throw bad(cfg.variable(), "non-finite value" + at);
-        if (std::find(fills.begin(), fills.end(), v) != fills.end())
-          throw bad(cfg.variable(), "fill value " + num(v) + at + " (never written: missing data)");
-        if (std::abs(v) > kMaxAbsValue) throw bad(cfg.variable(), "value " + num(v) + at + " beyond +-1e12");
-      }
-      o.snapshots.push_back(std::move(s));
-    }
+    ReadSnapshots(path, cfg, VariableOf(path, f, cfg.variable()), t.size(), y.size(), x.size(), &o);
     std::string why;
     if (!o.IsValid(&why)) throw ConfigError(path + ": " + why);
     return o;

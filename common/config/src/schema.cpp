@@ -42,15 +42,20 @@ void ForEachScalar(const pb::Message& m, const std::string& prefix, const AtScal
 double NumberOf(const pb::Message& m, const pb::FieldDescriptor* f, int k) {
   const pb::Reflection* r = m.GetReflection();
   switch (f->cpp_type()) {
-    case pb::FieldDescriptor::CPPTYPE_DOUBLE: return k < 0 ? r->GetDouble(m, f) : r->GetRepeatedDouble(m, f, k);
-    case pb::FieldDescriptor::CPPTYPE_FLOAT: return k < 0 ? r->GetFloat(m, f) : r->GetRepeatedFloat(m, f, k);
-    case pb::FieldDescriptor::CPPTYPE_INT32: return k < 0 ? r->GetInt32(m, f) : r->GetRepeatedInt32(m, f, k);
+    case pb::FieldDescriptor::CPPTYPE_DOUBLE:
+      return k < 0 ? r->GetDouble(m, f) : r->GetRepeatedDouble(m, f, k);
+    case pb::FieldDescriptor::CPPTYPE_FLOAT:
+      return k < 0 ? r->GetFloat(m, f) : r->GetRepeatedFloat(m, f, k);
+    case pb::FieldDescriptor::CPPTYPE_INT32:
+      return k < 0 ? r->GetInt32(m, f) : r->GetRepeatedInt32(m, f, k);
     case pb::FieldDescriptor::CPPTYPE_INT64:
       return static_cast<double>(k < 0 ? r->GetInt64(m, f) : r->GetRepeatedInt64(m, f, k));
-    case pb::FieldDescriptor::CPPTYPE_UINT32: return k < 0 ? r->GetUInt32(m, f) : r->GetRepeatedUInt32(m, f, k);
+    case pb::FieldDescriptor::CPPTYPE_UINT32:
+      return k < 0 ? r->GetUInt32(m, f) : r->GetRepeatedUInt32(m, f, k);
     case pb::FieldDescriptor::CPPTYPE_UINT64:
       return static_cast<double>(k < 0 ? r->GetUInt64(m, f) : r->GetRepeatedUInt64(m, f, k));
-    default: throw std::logic_error("scenario.proto: " + f->full_name() + " is not a number");
+    default:
+      throw std::logic_error("scenario.proto: " + f->full_name() + " is not a number");
   }
 }
 

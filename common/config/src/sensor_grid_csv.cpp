@@ -50,24 +50,23 @@ std::map<std::string, size_t> Header(const std::string& file, std::string line, 
   return idx;
 }
 
-}  // namespace
+struct Row {
+  double t;
+  int id;
+  double x, y, v;
+  size_t line;
+};
 
-SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull) {
-  const std::string& file = cfg.csv();
+// The recording's rows, in time order; *max_id the largest sensor id.
+std::vector<Row> ReadRows(const std::string& file, int* max_id) {
   std::ifstream in(file);
   if (!in) throw ConfigError(file + ": cannot open the sensor-grid recording");
   std::string line;
   if (!std::getline(in, line)) Bad(file, 1, "empty file");
   const auto col = Header(file, line, {"time_s", "sensor_id", "x_m", "y_m", "value_ppm"});
-  struct Row {
-    double t;
-    int id;
-    double x, y, v;
-    size_t line;
-  };
   std::vector<Row> rows;
   size_t ln = 1;
-  int max_id = -1;
+  *max_id = -1;
   while (std::getline(in, line)) {
     ++ln;
     if (line.empty() || line == "\r") continue;
@@ -89,12 +88,15 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
     if (std::abs(r.x) > kMaxPosition || std::abs(r.y) > kMaxPosition) Bad(file, ln, "sensor position beyond 10 km");
     r.line = ln;
     if (!rows.empty() && r.t < rows.back().t) Bad(file, ln, "time_s goes backwards");
-    max_id = std::max(max_id, r.id);
+    *max_id = std::max(*max_id, r.id);
     rows.push_back(r);
   }
   if (rows.empty()) Bad(file, ln, "no readings");
-  const size_t n = static_cast<size_t>(max_id + 1);
-  // Positions: stable per sensor.
+  return rows;
+}
+
+// Positions: stable per sensor, contiguous ids, no two at one place.
+std::vector<Eigen::Vector2d> Positions(const std::string& file, const std::vector<Row>& rows, size_t n) {
   std::vector<Eigen::Vector2d> pos(n, Eigen::Vector2d(NAN, NAN));
   for (const auto& r : rows) {
     Eigen::Vector2d& p = pos[static_cast<size_t>(r.id)];
@@ -110,8 +112,14 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
       if ((pos[i] - pos[j]).norm() < kMinSensorSpacingM)
         throw ConfigError(file + ": sensors " + std::to_string(i) + " and " + std::to_string(j) +
                           " are at the same position (a reconstruction through both is singular)");
-  // Frames: consecutive rows sharing time_s, every sensor exactly once.
-  std::vector<std::pair<double, std::vector<double>>> frames;
+  return pos;
+}
+
+using Frames = std::vector<std::pair<double, std::vector<double>>>;
+
+// Frames: consecutive rows sharing time_s, every sensor exactly once.
+Frames FramesOf(const std::string& file, const std::vector<Row>& rows, size_t n) {
+  Frames frames;
   for (size_t i = 0; i < rows.size();) {
     size_t j = i;
     std::vector<double> v(n, NAN);
@@ -128,47 +136,58 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
     frames.emplace_back(rows[i].t, v);
     i = j;
   }
-  // Baseline per sensor.
+  return frames;
+}
+
+// The baseline file: one baseline_ppm per sensor.
+std::vector<double> ReadBaseline(const std::string& bf, size_t n) {
   std::vector<double> base(n, 0.0);
-  if (!cfg.baseline_csv().empty()) {
-    const std::string& bf = cfg.baseline_csv();
-    std::ifstream b(bf);
-    if (!b) throw ConfigError(bf + ": cannot open the baseline file");
-    if (!std::getline(b, line)) Bad(bf, 1, "empty file");
-    const auto bc = Header(bf, line, {"sensor_id", "baseline_ppm"});
-    std::vector<bool> have(n, false);
-    size_t bl = 1;
-    while (std::getline(b, line)) {
-      ++bl;
-      if (line.empty() || line == "\r") continue;
-      const auto c = Cells(line);
-      if (c.size() != bc.size())
-        Bad(bf, bl,
-            "expected " + std::to_string(bc.size()) + " cells as in the header, got " + std::to_string(c.size()));
-      const double id = Number(bf, bl, "sensor_id", c[bc.at("sensor_id")]);
-      if (id < 0 || id >= static_cast<double>(n) || id != std::floor(id)) Bad(bf, bl, "unknown sensor_id");
-      if (have[static_cast<size_t>(id)]) Bad(bf, bl, "sensor " + c[bc.at("sensor_id")] + " has a baseline already");
-      base[static_cast<size_t>(id)] = Number(bf, bl, "baseline_ppm", c[bc.at("baseline_ppm")]);
-      have[static_cast<size_t>(id)] = true;
-    }
-    for (size_t s = 0; s < n; ++s)
-      if (!have[s]) throw ConfigError(bf + ": no baseline for sensor " + std::to_string(s));
-  } else {
-    const double t_end = frames.front().first + cfg.baseline_window_s();
-    size_t count = 0;
-    for (const auto& f : frames) {
-      if (f.first > t_end) break;
-      for (size_t s = 0; s < n; ++s) base[s] += f.second[s];
-      ++count;
-    }
-    for (auto& v : base) v /= static_cast<double>(count);
+  std::ifstream b(bf);
+  if (!b) throw ConfigError(bf + ": cannot open the baseline file");
+  std::string line;
+  if (!std::getline(b, line)) Bad(bf, 1, "empty file");
+  const auto bc = Header(bf, line, {"sensor_id", "baseline_ppm"});
+  std::vector<bool> have(n, false);
+  size_t bl = 1;
+  while (std::getline(b, line)) {
+    ++bl;
+    if (line.empty() || line == "\r") continue;
+    const auto c = Cells(line);
+    if (c.size() != bc.size())
+      Bad(bf, bl, "expected " + std::to_string(bc.size()) + " cells as in the header, got " + std::to_string(c.size()));
+    const double id = Number(bf, bl, "sensor_id", c[bc.at("sensor_id")]);
+    if (id < 0 || id >= static_cast<double>(n) || id != std::floor(id)) Bad(bf, bl, "unknown sensor_id");
+    if (have[static_cast<size_t>(id)]) Bad(bf, bl, "sensor " + c[bc.at("sensor_id")] + " has a baseline already");
+    base[static_cast<size_t>(id)] = Number(bf, bl, "baseline_ppm", c[bc.at("baseline_ppm")]);
+    have[static_cast<size_t>(id)] = true;
   }
-  // Held-out sensors (cross-validation): not part of the truth, their readings kept for scoring.
+  for (size_t s = 0; s < n; ++s)
+    if (!have[s]) throw ConfigError(bf + ": no baseline for sensor " + std::to_string(s));
+  return base;
+}
+
+// Baseline per sensor: the file's, or the mean of the frames of the first baseline_window_s.
+std::vector<double> Baseline(const config::SensorGrid& cfg, const Frames& frames, size_t n) {
+  if (!cfg.baseline_csv().empty()) return ReadBaseline(cfg.baseline_csv(), n);
+  std::vector<double> base(n, 0.0);
+  const double t_end = frames.front().first + cfg.baseline_window_s();
+  size_t count = 0;
+  for (const auto& f : frames) {
+    if (f.first > t_end) break;
+    for (size_t s = 0; s < n; ++s) base[s] += f.second[s];
+    ++count;
+  }
+  for (auto& v : base) v /= static_cast<double>(count);
+  return base;
+}
+
+// Held-out sensors (cross-validation): not part of the truth, their readings kept for scoring.
+std::vector<bool> HeldOut(const config::SensorGrid& cfg, size_t n) {
   std::vector<bool> held(n, false);
   for (int id : cfg.holdout()) {
     const std::string key = "field.sensor_grid.holdout: ";
     if (id < 0 || static_cast<size_t>(id) >= n)
-      throw ConfigError(key + "sensor " + std::to_string(id) + " is not in " + file + " (ids 0.." +
+      throw ConfigError(key + "sensor " + std::to_string(id) + " is not in " + cfg.csv() + " (ids 0.." +
                         std::to_string(n - 1) + ")");
     if (held[static_cast<size_t>(id)]) throw ConfigError(key + "sensor " + std::to_string(id) + " is listed twice");
     held[static_cast<size_t>(id)] = true;
@@ -177,6 +196,20 @@ SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull)
   if (cfg.holdout_size() > 0 && kept < kMinSensorsLeft)
     throw ConfigError("field.sensor_grid.holdout: " + std::to_string(kept) + " of " + std::to_string(n) +
                       " sensors left; the truth needs at least " + std::to_string(kMinSensorsLeft));
+  return held;
+}
+
+}  // namespace
+
+SensorGridOptions LoadSensorGrid(const config::SensorGrid& cfg, bool score_hull) {
+  const std::string& file = cfg.csv();
+  int max_id = -1;
+  const std::vector<Row> rows = ReadRows(file, &max_id);
+  const size_t n = static_cast<size_t>(max_id + 1);
+  const std::vector<Eigen::Vector2d> pos = Positions(file, rows, n);
+  const Frames frames = FramesOf(file, rows, n);
+  const std::vector<double> base = Baseline(cfg, frames, n);
+  const std::vector<bool> held = HeldOut(cfg, n);
   SensorGridOptions o;
   o.smoothing = cfg.smoothing();
   o.score_hull = score_hull;

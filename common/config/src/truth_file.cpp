@@ -14,8 +14,8 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 
-#include "coplan/process.hpp"
 #include "coplan/field_config.hpp"
+#include "coplan/process.hpp"
 #include "coplan/scenario.hpp"
 
 namespace coplan {

@@ -18,7 +18,7 @@ const TopicQos& QosFor(wire::TopicKind k) {
   // useful within their exchange, and the agents resend their last two while they wait
   // (ConsensusLink::Resend), which repairs a loss without any reliability protocol.
   //
-  // The robot stack's topics (issue 19): a SensorReading is reliable (a lost one costs its agent
+  // The robot stack's topics: a SensorReading is reliable (a lost one costs its agent
   // a step) and volatile (an old reading is stale to a late agent anyway); a Pose best effort and
   // volatile (20 a second: a lost one is replaced by the next); a MotionGoal reliable and
   // transient-local, depth 1 (a restarted robot controller gets the latest goal).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "coplan/layout_config.hpp"
 #include "coplan/scenario.hpp"
 #include "coplan/scenario_defaults.hpp"
 
@@ -59,6 +60,11 @@ void ValidateFusionKeys(const config::Scenario& s) {
   if (StationaryRowsOnly(s) && !PlannerDwell(s))
     FailKey("rls.stationary_rows_only", "needs planner.dwell=true (without held steps the identifier gets no rows)");
   std::string why;
+  // The filter's observability: offsets that leave z and lap z apart (cooperative_kf.hpp).
+  const MissionLayout lo = ToMissionLayout(s);
+  for (size_t i = 0; i < lo.formations.size(); ++i)
+    if (!ValidateFormation(lo.formations[i].offsets, &why))
+      FailKey("formations[" + std::to_string(i) + "].offsets", why);
   const CooperativeKfOptions kf = MapKf(s);
   if (!kf.IsValid(&why)) FailKey(kf.sensor_noise_std > 0 ? "fusion" : "sensor.noise_std", why);
   if (!MapRls(s).IsValid(terms, &why)) FailKey("rls", why);

@@ -108,7 +108,7 @@ LocalState CenterEstimate::Prev() const { return ToLocal(q_prev); }
 
 void CooperativeKf::Initialize(const Eigen::Vector2d& center, double z0) {
   x_.setZero();
-  x_(0) = z0;
+  x_(kf_state::kZ) = z0;
   P_.setZero();
   const double sz = o_.init_std_z, sg = o_.init_std_grad, sh = o_.init_std_hess;
   const double szt = o_.init_std_zt, sgt = o_.init_std_gt;
@@ -127,21 +127,22 @@ void CooperativeKf::Predict(const Eigen::Vector2d& new_center) {
   const double ts = o_.ts_s;
   // (1) F: space shift by Delta and time shift by ts of the local space-time model.
   MatX F = MatX::Identity();
-  F.topLeftCorner<6, 6>() = QuadraticShift(D);
-  F(0, 6) = ts;
-  F(0, 7) = ts * D.x();
-  F(0, 8) = ts * D.y();
-  F(1, 7) = ts;
-  F(2, 8) = ts;
-  F(6, 7) = D.x();
-  F(6, 8) = D.y();
+  using namespace kf_state;
+  F.topLeftCorner<kSpatial, kSpatial>() = QuadraticShift(D);
+  F(kZ, kZt) = ts;
+  F(kZ, kZtx) = ts * D.x();
+  F(kZ, kZty) = ts * D.y();
+  F(kZx, kZtx) = ts;
+  F(kZy, kZty) = ts;
+  F(kZt, kZtx) = D.x();
+  F(kZt, kZty) = D.y();
   x_ = F * x_;
   // (2) process noise, partly relative to the current estimates (the field spans decades).
-  const double gnorm = std::hypot(x_(1), x_(2));
-  const double hnorm = std::sqrt(x_(3) * x_(3) + 2 * x_(4) * x_(4) + x_(5) * x_(5));
+  const double gnorm = std::hypot(x_(kZx), x_(kZy));
+  const double hnorm = std::sqrt(x_(kHxx) * x_(kHxx) + 2 * x_(kHxy) * x_(kHxy) + x_(kHyy) * x_(kHyy));
   const double sg = o_.q_grad + o_.q_grad_rel * gnorm;
   const double sh = o_.q_hess + o_.q_hess_rel * hnorm;
-  const double szt = o_.q_zt + o_.q_zt_rel * std::abs(x_(6));
+  const double szt = o_.q_zt + o_.q_zt_rel * std::abs(x_(kZt));
   MatX Q = MatX::Zero();
   Q.diagonal() << o_.q_z * o_.q_z, sg * sg, sg * sg, sh * sh, sh * sh, sh * sh, szt * szt, o_.q_gt * o_.q_gt,
       o_.q_gt * o_.q_gt;
@@ -182,20 +183,22 @@ void CooperativeKf::UpdateScalar(const Eigen::Vector2d& d, double reading) {
 CenterEstimate CooperativeKf::MakeEstimate(const Eigen::Vector2d& center, const VecX& x, const MatX& P, int step,
                                            double shift_m) const {
   // [q(k); q(k-1)] = T x with z(k-1) = z - ts z_t, g(k-1) = g - ts g_t, H(k-1) = H.
-  Eigen::Matrix<double, 12, kStates> T = Eigen::Matrix<double, 12, kStates>::Zero();
-  T.block<6, 6>(0, 0).setIdentity();
-  T.block<6, 6>(6, 0).setIdentity();
-  T(6, 6) = -o_.ts_s;
-  T(7, 7) = -o_.ts_s;
-  T(8, 8) = -o_.ts_s;
-  const Eigen::Matrix<double, 12, 1> q = T * x;
+  using namespace kf_state;
+  constexpr int kQ = kSpatial;  // rows of one q: z, gradient, Hessian
+  Eigen::Matrix<double, 2 * kQ, kStates> T = Eigen::Matrix<double, 2 * kQ, kStates>::Zero();
+  T.block<kQ, kSpatial>(0, kZ).setIdentity();
+  T.block<kQ, kSpatial>(kQ, kZ).setIdentity();
+  T(kQ + kZ, kZt) = -o_.ts_s;
+  T(kQ + kZx, kZtx) = -o_.ts_s;
+  T(kQ + kZy, kZty) = -o_.ts_s;
+  const Eigen::Matrix<double, 2 * kQ, 1> q = T * x;
   CenterEstimate e;
   e.center = center;
-  e.q_now = q.head<6>();
-  e.q_prev = q.tail<6>();
+  e.q_now = q.head<kQ>();
+  e.q_prev = q.tail<kQ>();
   e.cov = T * P * T.transpose();
-  e.z_t = x(6);
-  e.z_t_std = std::sqrt(std::max(P(6, 6), 0.0));
+  e.z_t = x(kZt);
+  e.z_t_std = std::sqrt(std::max(P(kZt, kZt), 0.0));
   e.step = step;
   e.shift_m = shift_m;
   e.has_prev = step > 0;
@@ -282,7 +285,7 @@ void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const st
 
 Eigen::Matrix<double, 1, CooperativeKf::kStates> CooperativeKf::ObservationRow(const Eigen::Vector2d& d) {
   Eigen::Matrix<double, 1, kStates> h = Eigen::Matrix<double, 1, kStates>::Zero();
-  h.head<6>() = TaylorRow(d);
+  h.head<kf_state::kSpatial>() = TaylorRow(d);
   return h;
 }
 
@@ -324,7 +327,7 @@ void CooperativeKf::InformationStep::Apply(const VecX& mean, const MatX& omega, 
   for (int i = 0; ok && i < kStates; ++i) ok = f.P_(i, i) > 0;
   if (!ok) {
     ++f.status_.resets;
-    f.Initialize(f.center_, f.x_.allFinite() ? f.x_(0) : 0.0);
+    f.Initialize(f.center_, f.x_.allFinite() ? f.x_(kf_state::kZ) : 0.0);
   }
   f.Publish(f.center_);
 }

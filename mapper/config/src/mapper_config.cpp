@@ -93,8 +93,8 @@ EnsembleOptions MapEnsemble(const config::Scenario& s) {
 void RequireLinearTerms(const config::Scenario& s, const std::string& kind) {
   for (const auto& n : TermList(s))
     if (n != "lap" && n != "z_x" && n != "z_y" && n != "z")
-      FailKey("model.terms", "term '" + n + "' is not supported by estimator.kind = " + kind +
-                                 " (supported: lap, z_x, z_y, z)");
+      FailKey("model.terms",
+              "term '" + n + "' is not supported by estimator.kind = " + kind + " (supported: lap, z_x, z_y, z)");
 }
 
 void ValidateEstimator(const config::Scenario& s) {

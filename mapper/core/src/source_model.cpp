@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 
 #include "coplan/invalid.hpp"
+#include "coplan/levenberg_marquardt.hpp"
 
 namespace coplan {
 
@@ -276,10 +277,8 @@ const double* SourceEstimator::Basis(size_t i, int axis, double* scratch) const 
 }
 
 double SourceEstimator::Ssr(const Eigen::VectorXd& u) const {
-  Eigen::MatrixXd r;
-  Residuals({u}, &r);
-  const double s = r.col(0).squaredNorm();
-  return std::isfinite(s) ? s : std::numeric_limits<double>::infinity();
+  return LevenbergMarquardt::Ssr(
+      [this](const std::vector<Eigen::VectorXd>& us, Eigen::MatrixXd* r) { Residuals(us, r); }, u);
 }
 
 Eigen::VectorXd SourceEstimator::Clamp(Eigen::VectorXd u) const {
@@ -297,40 +296,11 @@ Eigen::VectorXd SourceEstimator::Clamp(Eigen::VectorXd u) const {
 }
 
 double SourceEstimator::Iterate(Eigen::VectorXd* u, double* lambda, Eigen::MatrixXd* jtj) const {
-  const int p = parameters();
-  std::vector<Eigen::VectorXd> us(static_cast<size_t>(p + 1), *u);
-  for (int j = 0; j < p; ++j) us[static_cast<size_t>(j + 1)](j) += DiffStep(j);
-  Eigen::MatrixXd r;
-  Residuals(us, &r);
-  const Eigen::VectorXd r0 = r.col(0);
-  const double ssr0 = r0.allFinite() ? r0.squaredNorm() : std::numeric_limits<double>::infinity();
-  Eigen::MatrixXd J(r.rows(), p);
-  for (int j = 0; j < p; ++j) J.col(j) = (r.col(j + 1) - r0) / DiffStep(j);
-  if (!J.allFinite() || !std::isfinite(ssr0)) {
-    *lambda = std::min(*lambda * 10, 1e6);
-    return ssr0;
-  }
-  *jtj = J.transpose() * J;
-  const Eigen::VectorXd grad = J.transpose() * r0;
-  for (int trial = 0; trial < 6; ++trial) {
-    Eigen::MatrixXd a = *jtj;
-    for (int j = 0; j < p; ++j) a(j, j) += *lambda * std::max((*jtj)(j, j), 1e-12);
-    const Eigen::VectorXd step = a.ldlt().solve(-grad);
-    if (!step.allFinite()) break;
-    // Converged: the quadratic model promises no decrease worth a trial evaluation (without this a
-    // converged fit spent up to 6 rejected trials per step, the slowest part of a late step).
-    const double promised = -(grad.dot(step) + 0.5 * step.dot(*jtj * step));
-    if (promised <= 1e-10 * ssr0) return ssr0;
-    const Eigen::VectorXd un = Clamp(*u + step);
-    const double ssr = Ssr(un);
-    if (ssr < ssr0) {
-      *u = un;
-      *lambda = std::max(*lambda / 3, 1e-9);
-      return ssr;
-    }
-    *lambda = std::min(*lambda * 4, 1e6);
-  }
-  return ssr0;
+  const LevenbergMarquardt lm;
+  return lm
+      .Iterate([this](const std::vector<Eigen::VectorXd>& us, Eigen::MatrixXd* r) { Residuals(us, r); },
+               [this](const Eigen::VectorXd& v) { return Clamp(v); }, DiffStep, u, lambda, jtj)
+      .ssr;
 }
 
 std::vector<Eigen::VectorXd> SourceEstimator::RankedStarts() const {

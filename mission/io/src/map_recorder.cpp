@@ -25,6 +25,61 @@ constexpr float kFill = std::numeric_limits<float>::quiet_NaN();
 void Text(nc::NcVar& v, const std::string& name, const std::string& value) { v.putAtt(name, value); }
 }  // namespace
 
+namespace {
+
+struct Dims {
+  nc::NcDim t, y, x, step, formation, agent, term;
+};
+
+// x, y (their values) and the unlimited time axis of the snapshots.
+void AddCoordinates(nc::NcFile& file, const MapRecorderOptions& o, const Dims& d, nc::NcVar* time) {
+  nc::NcVar x = file.addVar("x", nc::ncDouble, d.x);
+  Text(x, "units", "m");
+  Text(x, "standard_name", "projection_x_coordinate");
+  Text(x, "long_name", "x (east) in the domain frame");
+  Text(x, "axis", "X");
+  nc::NcVar y = file.addVar("y", nc::ncDouble, d.y);
+  Text(y, "units", "m");
+  Text(y, "standard_name", "projection_y_coordinate");
+  Text(y, "long_name", "y (north) in the domain frame");
+  Text(y, "axis", "Y");
+  *time = file.addVar("time", nc::ncDouble, d.t);
+  Text(*time, "units", "s");
+  Text(*time, "long_name", "time since the start of the run");
+  Text(*time, "axis", "T");
+  std::vector<double> xs(o.grid.nx), ys(o.grid.ny);
+  for (int i = 0; i < o.grid.nx; ++i) xs[i] = o.grid.x(i);
+  for (int j = 0; j < o.grid.ny; ++j) ys[j] = o.grid.y(j);
+  x.putVar(xs.data());
+  y.putVar(ys.data());
+}
+
+// A snapshot field (time, y, x), chunked per snapshot and compressed.
+nc::NcVar AddField(nc::NcFile& file, const MapRecorderOptions& o, const Dims& d, const std::string& name,
+                   const std::string& long_name) {
+  nc::NcVar v = file.addVar(name, nc::ncFloat, {d.t, d.y, d.x});
+  Text(v, "units", o.units);
+  Text(v, "long_name", long_name);
+  v.putAtt("_FillValue", nc::ncFloat, kFill);
+  std::vector<size_t> chunk = {1, static_cast<size_t>(o.grid.ny), static_cast<size_t>(o.grid.nx)};
+  v.setChunking(nc::NcVar::nc_CHUNKED, chunk);
+  v.setCompression(true, true, 4);
+  return v;
+}
+
+// A per-step series (step, d2).
+nc::NcVar AddSeries(nc::NcFile& file, const nc::NcDim& step, const nc::NcDim& d2, const std::string& name,
+                    const std::string& units, const std::string& long_name) {
+  nc::NcVar v = file.addVar(name, nc::ncDouble, {step, d2});
+  Text(v, "units", units);
+  Text(v, "long_name", long_name);
+  Text(v, "coordinates", "step_time");
+  v.putAtt("_FillValue", nc::ncDouble, std::numeric_limits<double>::quiet_NaN());
+  return v;
+}
+
+}  // namespace
+
 MapRecorder::MapRecorder(const MapRecorderOptions& o) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.o = o;
@@ -34,67 +89,30 @@ MapRecorder::MapRecorder(const MapRecorderOptions& o) : impl_(std::make_unique<I
     m.file.putAtt("title", "coplan map of scenario " + o.scenario);
     m.file.putAtt("source", "coplan (sensing-motion co-planning; You & Wu global observer, eq. 10)");
     m.file.putAtt("featureType", "grid");
-    const nc::NcDim dt = m.file.addDim("time");  // unlimited: map snapshots
-    const nc::NcDim dy = m.file.addDim("y", static_cast<size_t>(o.grid.ny));
-    const nc::NcDim dx = m.file.addDim("x", static_cast<size_t>(o.grid.nx));
-    const nc::NcDim ds = m.file.addDim("step", static_cast<size_t>(std::max(o.steps, 1)));
-    const nc::NcDim df = m.file.addDim("formation", static_cast<size_t>(std::max(o.formations, 1)));
-    const nc::NcDim da = m.file.addDim("agent", static_cast<size_t>(std::max(o.agents, 1)));
-    const nc::NcDim dm = m.file.addDim("term", std::max<size_t>(o.terms.size(), 1));
-
-    nc::NcVar x = m.file.addVar("x", nc::ncDouble, dx);
-    Text(x, "units", "m");
-    Text(x, "standard_name", "projection_x_coordinate");
-    Text(x, "long_name", "x (east) in the domain frame");
-    Text(x, "axis", "X");
-    nc::NcVar y = m.file.addVar("y", nc::ncDouble, dy);
-    Text(y, "units", "m");
-    Text(y, "standard_name", "projection_y_coordinate");
-    Text(y, "long_name", "y (north) in the domain frame");
-    Text(y, "axis", "Y");
-    m.time = m.file.addVar("time", nc::ncDouble, dt);
-    Text(m.time, "units", "s");
-    Text(m.time, "long_name", "time since the start of the run");
-    Text(m.time, "axis", "T");
-    std::vector<double> xs(o.grid.nx), ys(o.grid.ny);
-    for (int i = 0; i < o.grid.nx; ++i) xs[i] = o.grid.x(i);
-    for (int j = 0; j < o.grid.ny; ++j) ys[j] = o.grid.y(j);
-    x.putVar(xs.data());
-    y.putVar(ys.data());
-
-    auto field = [&](const std::string& name, const std::string& long_name) {
-      nc::NcVar v = m.file.addVar(name, nc::ncFloat, {dt, dy, dx});
-      Text(v, "units", o.units);
-      Text(v, "long_name", long_name);
-      v.putAtt("_FillValue", nc::ncFloat, kFill);
-      std::vector<size_t> chunk = {1, static_cast<size_t>(o.grid.ny), static_cast<size_t>(o.grid.nx)};
-      v.setChunking(nc::NcVar::nc_CHUNKED, chunk);
-      v.setCompression(true, true, 4);
-      return v;
-    };
-    m.zbar = field("z_bar", "map estimate z_bar of the field (global observer)");
+    const Dims d{m.file.addDim("time"),  // unlimited: map snapshots
+                 m.file.addDim("y", static_cast<size_t>(o.grid.ny)),
+                 m.file.addDim("x", static_cast<size_t>(o.grid.nx)),
+                 m.file.addDim("step", static_cast<size_t>(std::max(o.steps, 1))),
+                 m.file.addDim("formation", static_cast<size_t>(std::max(o.formations, 1))),
+                 m.file.addDim("agent", static_cast<size_t>(std::max(o.agents, 1))),
+                 m.file.addDim("term", std::max<size_t>(o.terms.size(), 1))};
+    AddCoordinates(m.file, o, d, &m.time);
+    m.zbar = AddField(m.file, o, d, "z_bar", "map estimate z_bar of the field (global observer)");
     if (o.with_truth) {
-      m.ztrue = field("z_true", "true field");
-      m.zerr = field("z_error", "map error z_bar - z_true");
+      m.ztrue = AddField(m.file, o, d, "z_true", "true field");
+      m.zerr = AddField(m.file, o, d, "z_error", "map error z_bar - z_true");
     }
-    if (o.with_std) m.zstd = field("z_std", "standard deviation of the map estimate (ensemble spread)");
-    m.step_time = m.file.addVar("step_time", nc::ncDouble, ds);
+    if (o.with_std)
+      m.zstd = AddField(m.file, o, d, "z_std", "standard deviation of the map estimate (ensemble spread)");
+    m.step_time = m.file.addVar("step_time", nc::ncDouble, d.step);
     Text(m.step_time, "units", "s");
     Text(m.step_time, "long_name", "time of each step t_k = k ts");
-    auto series = [&](const std::string& name, const nc::NcDim& d2, const std::string& units,
-                      const std::string& long_name) {
-      nc::NcVar v = m.file.addVar(name, nc::ncDouble, {ds, d2});
-      Text(v, "units", units);
-      Text(v, "long_name", long_name);
-      Text(v, "coordinates", "step_time");
-      v.putAtt("_FillValue", nc::ncDouble, std::numeric_limits<double>::quiet_NaN());
-      return v;
-    };
-    m.cx = series("center_x", df, "m", "formation centre r_c x");
-    m.cy = series("center_y", df, "m", "formation centre r_c y");
-    m.ax = series("agent_x", da, "m", "agent position x");
-    m.ay = series("agent_y", da, "m", "agent position y");
-    m.theta = series("theta", dm, "1", "identified PDE coefficients theta-hat (fused over formations), per term");
+    m.cx = AddSeries(m.file, d.step, d.formation, "center_x", "m", "formation centre r_c x");
+    m.cy = AddSeries(m.file, d.step, d.formation, "center_y", "m", "formation centre r_c y");
+    m.ax = AddSeries(m.file, d.step, d.agent, "agent_x", "m", "agent position x");
+    m.ay = AddSeries(m.file, d.step, d.agent, "agent_y", "m", "agent position y");
+    m.theta = AddSeries(m.file, d.step, d.term, "theta", "1",
+                        "identified PDE coefficients theta-hat (fused over formations), per term");
     std::string names;
     for (size_t i = 0; i < o.terms.size(); ++i) names += (i ? " " : "") + o.terms[i];
     m.theta.putAtt("term_names", names);

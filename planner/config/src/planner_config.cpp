@@ -23,8 +23,7 @@ PlannerOptions MapPlanner(const config::Scenario& s, const MissionLayout& lo) {
   // The spin of a formation's slots takes its share of the agents' speed.
   double max_spin_speed = 0.0;
   for (const auto& f : lo.formations)
-    max_spin_speed =
-        std::max(max_spin_speed, std::abs(f.spin_rad_per_step) * FormationController(f.offsets).radius());
+    max_spin_speed = std::max(max_spin_speed, std::abs(f.spin_rad_per_step) * FormationController(f.offsets).radius());
   const auto& pl = s.planner();
   PlannerOptions o;
   o.law = LawOf(PlannerLaw(s));
@@ -52,7 +51,6 @@ void ValidatePlannerKeys(const config::Scenario& s) {
   for (size_t i = 0; i < lo.formations.size(); ++i) {
     const std::string key = "formations[" + std::to_string(i) + "]";
     std::string why;
-    if (!ValidateFormation(lo.formations[i].offsets, &why)) FailKey(key + ".offsets", why);
     PlannerOptions po = planner;
     po.formation_radius_m = FormationController(lo.formations[i].offsets).radius();
     if (!po.IsValid(&why)) FailKey(key, why);

@@ -2,6 +2,7 @@
 // the agent's readings, pose and motion come from.
 #pragma once
 #include "coplan/sensor.hpp"
+
 #include "scenario.pb.h"
 
 namespace coplan {

@@ -1,5 +1,5 @@
 // What a robot's agent measures at a step's sampling time t from the streams a robot stack
-// publishes (issue 19's rule; agent.sensor / agent.pose = topic):
+// publishes (the robot seams' rule: agent.sensor / agent.pose = topic):
 //  - the reading: the latest sample stamped at or before t and no older than max_age_s; a newer
 //    one (stamped after t) is not used for t;
 //  - the pose: interpolated linearly between the samples bracketing t when both are within

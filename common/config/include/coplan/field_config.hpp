@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "coplan/field_source.hpp"
+
 #include "scenario.pb.h"
 
 namespace coplan {

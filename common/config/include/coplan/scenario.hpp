@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "coplan/process.hpp"
+
 #include "scenario.pb.h"
 
 namespace coplan {

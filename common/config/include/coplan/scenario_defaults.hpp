@@ -1,8 +1,9 @@
 // Scenario keys whose default depends on other keys, resolved in one place for every role.
 #pragma once
-#include <Eigen/Core>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "scenario.pb.h"
 

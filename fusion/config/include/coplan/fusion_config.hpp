@@ -3,6 +3,7 @@
 #pragma once
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/rls.hpp"
+
 #include "scenario.pb.h"
 
 namespace coplan {

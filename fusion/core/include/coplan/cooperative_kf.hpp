@@ -1,8 +1,8 @@
 // Cooperative Kalman filter at the centre of a sensor formation
 // (You & Wu, Section VI, eq. 17-21; after Zhang & Leonard, IEEE TAC 55(3) 2010).
 //
-// State (11): x = [z, z_x, z_y, h_xx, h_xy, h_yy, z_t, z_tx, z_ty] at (r_c^k, t_k) plus nothing
-// else: a local space-time model z(r_c + d, t_k + tau) ~ z + g.d + d'Hd/2 + tau (z_t + g_t.d).
+// State (9, named in StateIndex): x = [z, z_x, z_y, h_xx, h_xy, h_yy, z_t, z_tx, z_ty] at
+// (r_c^k, t_k): a local space-time model z(r_c + d, t_k + tau) ~ z + g.d + d'Hd/2 + tau (z_t + g_t.d).
 // The paper's X(k) = [z, grad z] at (r_c^k, k) and (r_c^k, k-1) is a linear map of it
 // (z(k-1) = z - ts z_t, grad z(k-1) = grad z - ts g_t, H(k-1) = H), published with its
 // covariance. Differences from the paper, and why:
@@ -39,6 +39,13 @@
 #include "coplan/terms.hpp"
 
 namespace coplan {
+
+// The cooperative filter's state slices (x and P of CooperativeKf): the value, the gradient,
+// the Hessian's three entries, the time derivative and its gradient at the formation centre.
+namespace kf_state {
+enum Index : int { kZ = 0, kZx, kZy, kHxx, kHxy, kHyy, kZt, kZtx, kZty, kCount };
+constexpr int kSpatial = kZt;  // z, gradient, Hessian: the local quadratic (its first six)
+}  // namespace kf_state
 
 struct CooperativeKfOptions {
   double ts_s = 1.0;               // sampling interval, s
@@ -104,7 +111,7 @@ struct KfStatus {
 
 class CooperativeKf {
  public:
-  static constexpr int kStates = 9;
+  static constexpr int kStates = kf_state::kCount;
   using VecX = Eigen::Matrix<double, kStates, 1>;
   using MatX = Eigen::Matrix<double, kStates, kStates>;
 

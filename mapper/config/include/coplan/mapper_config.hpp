@@ -6,6 +6,7 @@
 #include "coplan/mapper_stage.hpp"
 #include "coplan/observer.hpp"
 #include "coplan/source_model.hpp"
+
 #include "scenario.pb.h"
 
 namespace coplan {

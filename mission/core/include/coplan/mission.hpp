@@ -2,9 +2,10 @@
 // options of every role's core, as the in-process loop (coplan-sim) and the launcher's check of
 // a scenario need them; one row of the trace every run writes.
 #pragma once
-#include <Eigen/Core>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/ensemble.hpp"

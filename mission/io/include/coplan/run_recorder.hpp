@@ -9,10 +9,10 @@
 
 #include <Eigen/Core>
 
+#include "coplan/grid.hpp"
 #include "coplan/map_recorder.hpp"
 #include "coplan/mission_layout.hpp"
 #include "coplan/run_outputs.hpp"
-#include "coplan/grid.hpp"
 #include "coplan/scenario.hpp"
 
 namespace coplan {

@@ -4,11 +4,12 @@
 // a process adds its own role's (mapped in the role's config folder), and the in-process loop
 // holds them all (LoopOptions, mission.hpp). One row of the trace every run writes.
 #pragma once
-#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "coplan/terms.hpp"
 

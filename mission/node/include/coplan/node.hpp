@@ -8,9 +8,10 @@
 #include <thread>
 #include <vector>
 
-#include "coplan/node_cli.hpp"
 #include "coplan/layout_config.hpp"
+#include "coplan/node_cli.hpp"
 #include "coplan/scenario.hpp"
+#include "coplan/scenario_defaults.hpp"
 #include "coplan/step_budget.hpp"
 #include "coplan/transport.hpp"
 

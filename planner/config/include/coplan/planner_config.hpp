@@ -3,6 +3,7 @@
 // coplan-sim run them.
 #pragma once
 #include "coplan/planner.hpp"
+
 #include "scenario.pb.h"
 
 namespace coplan {

@@ -4,6 +4,7 @@
 // launcher and coplan-sim check every role's at once (mission_config.hpp).
 #pragma once
 #include "coplan/mission_layout.hpp"
+
 #include "scenario.pb.h"
 
 namespace coplan {
