@@ -13,9 +13,8 @@ time and of the readings' spread at the tick, in ms; with --fifo P every process
 SCHED_FIFO P (as runtime.rt_priority); --cpus 0 pins every process to CPU 0 (no wake-up crosses
 CPUs); --keep-awake runs one SCHED_IDLE spinner per CPU (as runtime.keep_awake) beside the chain."""
 import argparse, json, os, socket, struct, sys, time
+from _lib import pct, write_json
 
-from latency_hops import pct
-from whole_runs import write_json
 
 AGENTS = 4
 MSG = struct.Struct("<ii")  # step, sender

@@ -10,11 +10,10 @@ share of seeds that meet each of the recording's acceptance bounds. --check FILE
 estimator misses a bound in median (0.6, 0.5, 0.7, 0.15). Needs ../shared/data."""
 import argparse, csv, json, math, os, subprocess, sys, tempfile
 from concurrent.futures import ThreadPoolExecutor
+from _lib import BIN, ROOT, pct, write_json
 
-from family import pct, report_checks
-from whole_runs import write_json
+from family import report_checks
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "co2_lab.json")
 # The recording's acceptance bounds: (figure, bound); every figure is "lower is better".
 BOUNDS = (("mean_rel", 0.6), ("final_rel", 0.5), ("holdout_over_empty", 0.7), ("d_settle", 0.15))
@@ -55,7 +54,7 @@ def stats(rows):
     for key in ("mean_rel", "final_rel", "holdout_over_empty", "d_settle", "d_hat"):
         v = [r[key] for r in ok]
         if v:
-            st[key] = {"median": pct(v, 0.5), "p90": pct(v, 0.9), "worst": max(v), "best": min(v)}
+            st[key] = {"median": pct(v, 50), "p90": pct(v, 90), "worst": max(v), "best": min(v)}
     for key, bound in BOUNDS:
         if ok:
             st[key]["share_met"] = sum(r[key] <= bound for r in ok) / len(ok)

@@ -18,10 +18,9 @@ final and time-averaged relative map RMSE, the worst final one, the lowest map v
 field must not go negative) and the RMS of error/std per theta term (1 = honest std)."""
 import argparse, json, math, os, random, subprocess, sys, tempfile
 from concurrent.futures import ThreadPoolExecutor
+from _lib import BIN, ROOT, pct, write_json
 
-from whole_runs import write_json
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIM_PATH = [os.path.join(ROOT, "build", "bin", "coplan-sim")]
 
 
@@ -84,22 +83,13 @@ def run(tmp, kind, seed, estimator, law):
     return out
 
 
-def pct(xs, q):
-    xs = sorted(xs)
-    if not xs:
-        return None
-    k = (len(xs) - 1) * q
-    lo, hi = math.floor(k), math.ceil(k)
-    return xs[lo] + (xs[hi] - xs[lo]) * (k - lo)
-
-
 def stats(rows):
     ok = [r for r in rows if "failed" not in r]
     res = {"runs": len(rows), "failed": len(rows) - len(ok)}
     for key in ("d_err", "v_err", "final_rel", "mean_rel"):
         xs = [abs(r[key]) for r in ok if r.get(key) is not None]
         if xs:
-            res[key] = {"median": pct(xs, 0.5), "p90": pct(xs, 0.9), "worst": max(xs)}
+            res[key] = {"median": pct(xs, 50), "p90": pct(xs, 90), "worst": max(xs)}
     mins = [r["map_min"] for r in ok if r.get("map_min") is not None]
     if mins:
         res["map_min"] = min(mins)

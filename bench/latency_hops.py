@@ -17,12 +17,9 @@ the middleware's delivery and the reader's wake-up.
   agent   wp_in     when it took its Waypoint(k+1)
 Per hop: p50 / p99 / max in ms over the steps (and agents, for the agents' hops)."""
 import argparse, csv, glob, json, os, statistics, subprocess, sys, tempfile
+from _lib import BIN, NETNS, ROOT, pct, write_json
 
-from whole_runs import write_json
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "build", "bin")
-NETNS = os.path.join(ROOT, "tests", "dds", "netns_run.sh")
 
 
 def read_hops(path):
@@ -33,12 +30,6 @@ def read_hops(path):
     return out
 
 
-def pct(xs, q):
-    xs = sorted(xs)
-    if not xs:
-        return None
-    i = min(len(xs) - 1, max(0, int(round(q / 100.0 * (len(xs) - 1)))))
-    return xs[i]
 
 
 END_TO_END = "end to end (agent's reading -> its waypoint)"

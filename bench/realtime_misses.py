@@ -13,12 +13,9 @@ also gives the consensus messages the shares expected and missed (share_agent_<i
 figures are the missed share's median, 90th percentile and worst over the runs, and the largest
 relative difference of a share's final D-hat from the shares' mean, worst over the runs."""
 import argparse, glob, json, os, subprocess, sys, tempfile
+from _lib import BIN, ROOT, pct, write_json
 
-from family import pct
-from whole_runs import write_json
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "build", "bin")
 SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "default.json")
 COUNTERS = ["missing_readings", "missing_measurements", "missing_estimates", "missing_parameters",
             "agent_missed_waypoints", "lost_agents"]
@@ -86,7 +83,7 @@ def main():
             shares = sorted(r["consensus_missed_share"] for r in rows if "consensus_missed_share" in r)
             if shares:
                 doc.setdefault("consensus_missed_share", {})[est] = {
-                    "median": pct(shares, 0.5), "p90": pct(shares, 0.9), "worst": shares[-1]}
+                    "median": pct(shares, 50), "p90": pct(shares, 90), "worst": shares[-1]}
     write_json(doc, a.out)
 
 

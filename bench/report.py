@@ -3,7 +3,6 @@
   bench/report.py bench/results > docs/BENCHMARKS.md"""
 import math, json, os, sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import family  # noqa: E402  (the family's acceptance bounds live beside the benchmark)
 
 R = sys.argv[1]
@@ -303,8 +302,7 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
     w("run's estimates and map errors are the bits of the run before them (only wall times differ).")
     if any(k.endswith("/ensemble/auto") for k in fam["runs"]):
         missed = [what for what, v, lo, hi in family.acceptance(fam, "ensemble/auto") if not lo <= v <= hi]
-        w(f"
-The family's acceptance bounds on the `ensemble/auto` rows (`bench/family.py --check bench/results/{fname}`): "
+        w(f"\nThe family's acceptance bounds on the `ensemble/auto` rows (`bench/family.py --check bench/results/{fname}`): "
           + ("every bound met." if not missed else "missed: " + "; ".join(missed) + "."))
 rtm = load_optional("realtime_misses.json")
 if rtm:

@@ -12,13 +12,9 @@ percentile and worst |D err| and final_rel difference over the seeds. The paper 
 rls.stationary_tolerance_m at its default (1e-9: rows only when the formation held exactly
 still) and at 0.02 m (robots hold still to their pose noise)."""
 import argparse, json, os, subprocess, sys, tempfile
+from _lib import BIN, NETNS, ROOT, pct, write_json
 
-from family import pct
-from whole_runs import write_json
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "build", "bin")
-NETNS = os.path.join(ROOT, "tests", "dds", "netns_run.sh")
 SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "default.json")
 VARIANTS = {"paper": [], "paper_tol2cm": ["--set", "estimator.kind=paper", "--set", "rls.stationary_tolerance_m=0.02"],
             "ensemble": ["--set", "estimator.kind=ensemble"]}
@@ -77,8 +73,8 @@ def main():
         d = [abs(r["d_err_rel"]) for r in ok]
         m = [r["final_rel"] - r["final_rel_simulated"] for r in ok]
         doc["stats"][key] = {"runs": len(rows), "failed": len(rows) - len(ok),
-                             "abs_d_err_rel": {"median": pct(d, 0.5), "p90": pct(d, 0.9), "worst": max(d)},
-                             "final_rel_minus_simulated": {"median": pct(m, 0.5), "p90": pct(m, 0.9), "worst": max(m)}}
+                             "abs_d_err_rel": {"median": pct(d, 50), "p90": pct(d, 90), "worst": max(d)},
+                             "final_rel_minus_simulated": {"median": pct(m, 50), "p90": pct(m, 90), "worst": max(m)}}
     write_json(doc, a.out)
 
 

@@ -5,9 +5,9 @@
 Writes JSON: per vendor, plain and secure wall seconds (start-up and discovery included, as a
 user sees a run) and steps/s, and the secure/plain ratio."""
 import argparse, os, statistics, subprocess, sys, tempfile
+from _lib import BIN, NETNS, ROOT, write_json
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from whole_runs import BIN, NETNS, ROOT, SC, steps_of, timed, write_json  # noqa: E402
+from whole_runs import SC, steps_of, timed  # noqa: E402
 
 
 def main():

@@ -7,10 +7,9 @@ the closed loop makes the path depend on it too). Per scenario and term: the err
 its mean, RMS and worst, the mean reported std, and the ratio RMS error / mean std (1 = the std is
 calibrated; above 1 it is optimistic: it treats the identifier's rows as independent)."""
 import argparse, json, math, os, subprocess, sys, tempfile
+from _lib import ROOT, write_json
 
-from whole_runs import write_json
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIM = os.path.join(ROOT, "build", "bin", "coplan-sim")
 SCENARIOS = ("default", "advection")
 

@@ -12,12 +12,9 @@ mapper's wall_s: from its start, discovery included, to its summary), the whole 
 processes: /proc/stat). The traces of the two must be byte for byte the same; the script fails if
 they are not."""
 import argparse, json, os, statistics, subprocess, sys, tempfile, time
+from _lib import BIN, NETNS, ROOT, write_json
 
-from whole_runs import write_json
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "build", "bin")
-NETNS = os.path.join(ROOT, "tests", "dds", "netns_run.sh")
 
 
 def machine_cpu_s():

@@ -12,12 +12,9 @@ its own network namespace (tests/dds/netns_run.sh; as root):
     seconds and peak resident memory (processes.json, from wait4; a process's resident memory
     includes the pages of the shared truth file it touched, which all processes share)."""
 import argparse, csv, glob, json, os, statistics, subprocess, sys, tempfile, time
+from _lib import BIN, NETNS, ROOT, write_json
 
-from whole_runs import write_json
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "build", "bin")
-NETNS = os.path.join(ROOT, "tests", "dds", "netns_run.sh")
 TRACE_REL_TOL = 1e-9  # the equivalence tests' rule (tests/run_test_util.hpp kTraceRelTol)
 COUNTERS = ["missing_readings", "missing_estimates", "missing_parameters", "agent_missed_waypoints", "lost_agents"]
 

@@ -8,8 +8,8 @@ each agent a middleware receive thread, then the process's own thread), so a pat
 percentile cannot be below what one wake-up in a hundred costs here. Prints p50 / p90 / p99 /
 p99.9 / max in microseconds per policy."""
 import argparse, json, shutil, subprocess, sys
+from _lib import write_json
 
-from whole_runs import write_json
 
 
 def run(loops, fifo):

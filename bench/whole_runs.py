@@ -8,27 +8,15 @@
 - scaling of coplan-sim with 1, 4, 16 formations of 4 agents and with the map grid size.
 The DDS runs happen inside a private network namespace (tests/dds/netns_run.sh)."""
 import argparse, json, os, platform, statistics, subprocess, sys, tempfile, time
+from _lib import BIN, NETNS, ROOT, write_json
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "build", "bin")
 SC = os.path.join(ROOT, "deploy", "scenarios", "default.json")
-NETNS = os.path.join(ROOT, "tests", "dds", "netns_run.sh")
 
 
 def timed(cmd):
     t0 = time.monotonic()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return time.monotonic() - t0
-
-
-def write_json(doc, out):
-    """Writes doc to the file out, or to stdout for "-"."""
-    text = json.dumps(doc, indent=1)
-    if out == "-":
-        print(text)
-    else:
-        with open(out, "w") as f:
-            f.write(text + "\n")
 
 
 def median_time(cmd, runs):
