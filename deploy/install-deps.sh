@@ -31,6 +31,8 @@ BUILD_PKGS=(
 )
 TEST_PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev
+  # the C++ format check on the tree (tools/dev/check_tree.sh format; .clang-format)
+  clang-format
   # network namespaces for DDS tests and the multi-host rehearsal
   iproute2 util-linux procps
   # the container check (deploy/container/check.sh, CTest label `container`): podman with both

@@ -10,6 +10,7 @@
 #include <arpa/inet.h>
 
 #include "coplan/process.hpp"
+
 #include "processes.hpp"
 
 namespace coplan {

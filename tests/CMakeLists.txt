@@ -124,3 +124,10 @@ coplan_test(realtime_sched_test SOURCES node/realtime_sched_test.cpp LIBS coplan
 coplan_test(k30_port_test SOURCES node/k30_port_test.cpp LIBS coplan_serial nlohmann_json::nlohmann_json LABELS core)
 add_dependencies(k30_port_test coplan-agent)
 add_subdirectory(fuzz)
+
+# The tree's own rules (tools/dev/check_tree.sh): layers by include, sizes of files and functions,
+# the README's length, the generated key reference, no issue numbers in comments, the format.
+foreach(check layers sizes readme keys comments format)
+  add_test(NAME Tree.${check} COMMAND ${PROJECT_SOURCE_DIR}/tools/dev/check_tree.sh ${check})
+  set_tests_properties(Tree.${check} PROPERTIES LABELS build)
+endforeach()

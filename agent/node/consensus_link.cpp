@@ -31,7 +31,8 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
       me_(me),
       ids_(AgentsOf(node.layout(), me.formation)),
       graph_(GraphOf(node.layout(), me.formation)),
-      share_(KfOptionsFor(node.scenario()), node.layout().terms, RlsOptionsFor(node.scenario()), static_cast<int>(ids_.size()),
+      share_(KfOptionsFor(node.scenario()), node.layout().terms, RlsOptionsFor(node.scenario()),
+             static_cast<int>(ids_.size()),
              node.layout().formations[static_cast<size_t>(me.formation)].offsets[static_cast<size_t>(me.slot)],
              MeanOffset(node.layout().formations[static_cast<size_t>(me.formation)].offsets)),
       watch_(graph_.size()),
@@ -42,8 +43,9 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
   out_ = node.dds().CreateWriter<wire::ConsensusMsg>();
   in_ = node.dds().CreateReader<wire::ConsensusMsg>();
   const FormationSpec& fs = node.layout().formations[static_cast<size_t>(me.formation)];
-  shadow_ = std::make_unique<FormationPlanner>(ForFormation(PlannerOptionsFor(node.scenario()), node.layout().seed, me.formation),
-                                               fs.offsets, fs.start_center, fs.spin_rad_per_step);
+  shadow_ = std::make_unique<FormationPlanner>(
+      ForFormation(PlannerOptionsFor(node.scenario()), node.layout().seed, me.formation), fs.offsets, fs.start_center,
+      fs.spin_rad_per_step);
   probe_ = node.dds().CreateReader<wire::MapProbe>();
   last_probe_.z_bar = NAN;
   // Every agent can become the formation's publisher (see Publishes()).

@@ -16,8 +16,8 @@
 
 #include "coplan/baselines.hpp"
 #include "coplan/closed_loop.hpp"
-#include "coplan/process.hpp"
 #include "coplan/mission_config.hpp"
+#include "coplan/process.hpp"
 #include "coplan/sensor_grid_csv.hpp"
 
 namespace coplan {

@@ -281,7 +281,7 @@ void MapperNode::WriteRows(int k, double t, const std::vector<FieldSample>& prob
 int MapperNode::Run(bool figures) {
   AwaitPeers();
   rec_ = std::make_unique<RunRecorder>(node_.scenario(), lo_, ObserverOptionsFor(node_.scenario()).grid, out_dir_,
-                                      "coplan-mapper", false);
+                                       "coplan-mapper", false);
   // SIGTERM / SIGINT (the launcher stopping the run, `docker compose down`; the Node installed
   // the handler): the step under way is abandoned, and the outputs of the steps done are written,
   // the summary saying where the run stopped.

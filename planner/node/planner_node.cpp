@@ -5,8 +5,8 @@
 
 #include "coplan/formation_planner.hpp"
 #include "coplan/fusion_wire.hpp"
-#include "coplan/planner_config.hpp"
 #include "coplan/peer_watch.hpp"
+#include "coplan/planner_config.hpp"
 
 namespace coplan {
 namespace {

@@ -5,9 +5,9 @@
 #include <iostream>
 
 #include "coplan/closed_loop.hpp"
+#include "coplan/mission_config.hpp"
 #include "coplan/process.hpp"
 #include "coplan/run_recorder.hpp"
-#include "coplan/mission_config.hpp"
 
 namespace coplan {
 namespace {

@@ -130,7 +130,8 @@ TEST(Scenario, EveryKeyWithChoicesRefusesAnotherValue) {
           } catch (const ConfigError& e) {
             std::string known = spec;
             for (size_t p = known.find('|'); p != std::string::npos; p = known.find('|', p)) known.replace(p, 1, ", ");
-            EXPECT_NE(std::string(e.what()).find(key + ": unknown value 'nope' (known: " + known + ")"), std::string::npos)
+            EXPECT_NE(std::string(e.what()).find(key + ": unknown value 'nope' (known: " + known + ")"),
+                      std::string::npos)
                 << e.what();
           }
         }

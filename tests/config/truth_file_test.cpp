@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "coplan/process.hpp"
 #include "coplan/mission_config.hpp"
+#include "coplan/process.hpp"
 
 namespace coplan {
 namespace {

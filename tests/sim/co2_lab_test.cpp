@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "coplan/closed_loop.hpp"
-#include "coplan/percentile.hpp"
 #include "coplan/mission_config.hpp"
+#include "coplan/percentile.hpp"
 #include "coplan/sensor_grid_csv.hpp"
 
 namespace coplan {

@@ -20,55 +20,50 @@ using Doubles = std::vector<double>;
 using Floats = std::vector<float>;
 using Int32s = std::vector<int32_t>;
 
-#define COPLAN_FIELDS_Measurement(X)                                                                            \
-  X(int32_t, agent_id)                                                                                          \
-  X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, value) \
-      X(double, noise_std) X(bool, valid)
-#define COPLAN_FIELDS_AgentStatus(X)                                                           \
-  X(int32_t, agent_id)                                                                         \
+// One wire field per X, as the IDL lists them (kept as written: clang-format 14 is not stable on
+// these lists).
+// clang-format off
+#define COPLAN_FIELDS_Measurement(X)                                                                  \
+  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
+  X(double, y_m) X(double, value) X(double, noise_std) X(bool, valid)
+#define COPLAN_FIELDS_AgentStatus(X)                                                                  \
+  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
+  X(double, y_m) X(double, speed_limit_m_s) X(uint32_t, rejected_waypoints) X(uint32_t, missed_steps) \
+  X(uint8_t, health)
+#define COPLAN_FIELDS_CenterEstimate(X)                                                             \
+  X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, center_x_m)             \
+  X(double, center_y_m) X(Quadratic6, q_now) X(Quadratic6, q_prev) X(CovUpper78, cov_upper)        \
+  X(double, z_t) X(double, z_t_std) X(double, shift_m) X(bool, has_prev) X(bool, valid) X(uint32_t, rejected_readings)        \
+  X(Int32s, lost_agents) X(uint32_t, refused_readings) X(uint32_t, conflicting_readings)
+#define COPLAN_FIELDS_Parameters(X)                                                                  \
+  X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(std::string, terms) X(Doubles, theta) \
+  X(Doubles, cov) X(Doubles, cov_robust) X(uint32_t, updates) X(bool, valid)
+#define COPLAN_FIELDS_MapProbe(X)                                                                 \
   X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) \
-      X(double, speed_limit_m_s) X(uint32_t, rejected_waypoints) X(uint32_t, missed_steps) X(uint8_t, health)
-#define COPLAN_FIELDS_CenterEstimate(X)                                                                   \
-  X(int32_t, formation_id)                                                                                \
-  X(int32_t, step) X(int64_t, stamp_ns) X(double, center_x_m) X(double, center_y_m) X(Quadratic6, q_now)  \
-      X(Quadratic6, q_prev) X(CovUpper78, cov_upper) X(double, z_t) X(double, z_t_std) X(double, shift_m) \
-          X(bool, has_prev) X(bool, valid) X(uint32_t, rejected_readings) X(Int32s, lost_agents)          \
-              X(uint32_t, refused_readings) X(uint32_t, conflicting_readings)
-#define COPLAN_FIELDS_Parameters(X)                                                                                    \
-  X(int32_t, formation_id)                                                                                             \
-  X(int32_t, step) X(int64_t, stamp_ns) X(std::string, terms) X(Doubles, theta) X(Doubles, cov) X(Doubles, cov_robust) \
-      X(uint32_t, updates) X(bool, valid)
-#define COPLAN_FIELDS_MapProbe(X)                                                                         \
-  X(int32_t, formation_id)                                                                                \
-  X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, z_bar) X(double, z_bar_x) \
-      X(double, z_bar_y) X(bool, has_target) X(double, target_x_m) X(double, target_y_m)
+  X(double, z_bar) X(double, z_bar_x) X(double, z_bar_y) X(bool, has_target) X(double, target_x_m) X(double, target_y_m)
 #define COPLAN_FIELDS_FieldMap(X)                                                                       \
-  X(int32_t, map_id)                                                                                    \
-  X(int32_t, step) X(int64_t, stamp_ns) X(uint32_t, nx) X(uint32_t, ny) X(double, x0_m) X(double, y0_m) \
-      X(double, dx_m) X(double, dy_m) X(std::string, units) X(Floats, values) X(Floats, std_values)
-#define COPLAN_FIELDS_Waypoint(X)                                                              \
-  X(int32_t, agent_id)                                                                         \
-  X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) \
-      X(double, max_speed_m_s)
-#define COPLAN_FIELDS_ConsensusMsg(X)                                                                             \
-  X(int32_t, agent_id)                                                                                            \
-  X(int32_t, formation_id) X(int32_t, step) X(int32_t, phase) X(int32_t, iteration) X(int64_t, stamp_ns)          \
-      X(int32_t, degree) X(int32_t, live) X(Upper21, omega) X(Quadratic6, q) X(Info9, mean) X(double, center_x_m) \
-          X(double, center_y_m) X(double, reading) X(double, usable) X(double, located) X(double, failed)
+  X(int32_t, map_id) X(int32_t, step) X(int64_t, stamp_ns) X(uint32_t, nx) X(uint32_t, ny) X(double, x0_m) \
+  X(double, y0_m) X(double, dx_m) X(double, dy_m) X(std::string, units) X(Floats, values) X(Floats, std_values)
+#define COPLAN_FIELDS_Waypoint(X)                                                                    \
+  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
+  X(double, y_m) X(double, max_speed_m_s)
+#define COPLAN_FIELDS_ConsensusMsg(X)                                                                  \
+  X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int32_t, phase) X(int32_t, iteration)   \
+  X(int64_t, stamp_ns) X(int32_t, degree) X(int32_t, live) X(Upper21, omega) X(Quadratic6, q) X(Info9, mean) X(double, center_x_m) \
+  X(double, center_y_m) X(double, reading) X(double, usable) X(double, located) X(double, failed)
 #define COPLAN_FIELDS_SensorReading(X) \
   X(int32_t, agent_id) X(int64_t, stamp_ns) X(double, value) X(double, noise_std) X(bool, valid)
-#define COPLAN_FIELDS_Pose(X)                                                                                   \
-  X(int32_t, agent_id)                                                                                          \
-  X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, heading_rad) X(double, cov_xx) X(double, cov_xy) \
-      X(double, cov_yy) X(bool, valid)
+#define COPLAN_FIELDS_Pose(X)                                                                          \
+  X(int32_t, agent_id) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, heading_rad) X(double, cov_xx) \
+  X(double, cov_xy) X(double, cov_yy) X(bool, valid)
 #define COPLAN_FIELDS_MotionGoal(X) \
   X(int32_t, agent_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, speed_limit_m_s)
 
 // X-macro over all types: X(Type).
-#define COPLAN_ALL_TYPES(X)                                                                                           \
-  X(Measurement)                                                                                                      \
-  X(AgentStatus) X(CenterEstimate) X(Parameters) X(MapProbe) X(FieldMap) X(Waypoint) X(ConsensusMsg) X(SensorReading) \
-      X(Pose) X(MotionGoal)
+#define COPLAN_ALL_TYPES(X)                                                                           \
+  X(Measurement) X(AgentStatus) X(CenterEstimate) X(Parameters) X(MapProbe) X(FieldMap) X(Waypoint) X(ConsensusMsg) \
+  X(SensorReading) X(Pose) X(MotionGoal)
+// clang-format on
 
 #define COPLAN_DECLARE_FIELD(T, n) T n{};
 #define COPLAN_EQ_FIELD(T, n) &&a.n == b.n
