@@ -38,6 +38,7 @@ add_subdirectory(mission)
 add_subdirectory(sim)
 add_subdirectory(tools)
 add_subdirectory(launch)
+add_subdirectory(examples)
 add_subdirectory(bench)
 
 if(COPLAN_BUILD_TESTS)

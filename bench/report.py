@@ -474,5 +474,5 @@ if any(lab for lab, _ in labs):
         w("")
         w("`python3 bench/co2_lab.py --check FILE` exits 1 when a median misses a bound. The scenario's D-hat over")
         w(f"these seeds: {d_lo:.4f}-{d_hi:.4f} m^2/s, while each run prints a std of a few per cent: the recording does")
-        w("not identify D (README, \"The real recording\").")
+        w("not identify D (docs/RESULTS.md, \"The real recording\").")
 print("\n".join(out))

@@ -8,7 +8,7 @@
 # to COPLAN_INTERFACE only and finds the others by unicast (COPLAN_PEERS: addresses or names);
 # nothing is sent anywhere else. The mission starts when every process is found (lockstep: each
 # waits up to runtime.startup_timeout_s, 120 s, for its peers), so hosts may boot in any order.
-# On a secure mission, mount each host's identity and set COPLAN_SECURITY (README, "Secure missions").
+# On a secure mission, mount each host's identity and set COPLAN_SECURITY (docs/DEPLOYING.md, "DDS Security").
 # deploy/container/check.sh --hosts runs this file on one machine (every "host" on loopback, in a
 # network namespace of its own).
 

@@ -20,7 +20,7 @@ void CheckSecurity(const LaunchArgs& a, const std::vector<Child>& ps) {
   }
   // Fast DDS 2.9.1 (Debian 12) initiates the handshake with DH+MODP-2048 and sends its public
   // key as raw bytes; Cyclone DDS 0.10 expects a DER INTEGER there, so a secure pair fails
-  // whenever the Fast DDS side initiates (README, "DDS Security").
+  // whenever the Fast DDS side initiates (docs/DEPLOYING.md, "DDS Security").
   if (a.dds == "mixed")
     throw InputError(
         "--security with --dds mixed: a Fast DDS 2.9 participant cannot authenticate with a Cyclone DDS 0.10 one "

@@ -76,10 +76,6 @@ add_dependencies(equivalence_test coplan-launch coplan-sim)
 coplan_test(launch_test NETNS SERIAL SOURCES dds/launch_test.cpp LIBS nlohmann_json::nlohmann_json LABELS launch)
 add_dependencies(launch_test coplan-launch)
 coplan_test(robot_test NETNS SERIAL SOURCES dds/robot_test.cpp LIBS nlohmann_json::nlohmann_json LABELS launch)
-# The README's robot program ("Bringing your own robot"), built as a user would: Fast DDS and the
-# types fastddsgen generates from idl/coplan.idl.
-add_executable(external_robot robot/external_robot.cpp)
-target_link_libraries(external_robot PRIVATE coplan_idl_fast)
 add_dependencies(robot_test coplan-launch coplan-sim external_robot)
 coplan_test(security_test NETNS SERIAL SOURCES dds/security_test.cpp LIBS coplan_transport nlohmann_json::nlohmann_json LABELS security)
 add_dependencies(security_test coplan-launch coplan-topic)

@@ -144,16 +144,15 @@ TEST(Robots, AStaleReadingIsAnInvalidMeasurementTheFusionCounts) {
   ExpectNothingLeft(sc);
 }
 
-// The README's "Bringing your own robot" program (tests/robot/external_robot.cpp, quoted there
-// whole) drives agent 3 of a mission whose other agents are simulated (--robots external:3).
-TEST(Robots, TheReadmesRobotProgramDrivesAnAgent) {
-  std::ifstream readme_in(std::string(COPLAN_SOURCE_DIR) + "/README.md"),
-      program_in(std::string(COPLAN_SOURCE_DIR) + "/tests/robot/external_robot.cpp");
-  const std::string readme((std::istreambuf_iterator<char>(readme_in)), std::istreambuf_iterator<char>());
-  const std::string program((std::istreambuf_iterator<char>(program_in)), std::istreambuf_iterator<char>());
-  ASSERT_FALSE(program.empty());
-  EXPECT_NE(readme.find(program), std::string::npos)
-      << "README.md does not quote tests/robot/external_robot.cpp as it is";
+// The example robot program (examples/external_robot/external_robot.cpp, the one docs/DEPLOYING.md
+// "Bringing your own robot" points to) drives agent 3 of a mission whose other agents are
+// simulated (--robots external:3).
+TEST(Robots, TheExampleRobotProgramDrivesAnAgent) {
+  std::ifstream docs_in(std::string(COPLAN_SOURCE_DIR) + "/docs/DEPLOYING.md");
+  const std::string docs((std::istreambuf_iterator<char>(docs_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(docs.find("examples/external_robot/external_robot.cpp"), std::string::npos)
+      << "docs/DEPLOYING.md does not point to the example robot program";
+  ASSERT_TRUE(std::filesystem::exists(std::string(COPLAN_SOURCE_DIR) + "/examples/external_robot/external_robot.cpp"));
   constexpr int kSteps = 100;
   const std::string sc = PrivateScenario("default", "robots_external");
   const std::string dir = ::testing::TempDir() + "/coplan_robots_external_run";

@@ -1,4 +1,4 @@
-# Fuzz targets (README, "Hardening"). Each is built twice:
+# Fuzz targets (docs/HARDENING.md). Each is built twice:
 # - here, with the project's compiler and a replay driver, as a test replaying the committed
 #   corpus tests/fuzz/corpus/<target> (in the sanitizer job too, under ASan + UBSan);
 # - with -DCOPLAN_FUZZ=ON and clang (tests/fuzz/run.sh), as a libFuzzer program fuzz_<target>.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# libFuzzer campaigns (README, "Hardening"): builds the fuzz programs with clang, ASan and UBSan
+# libFuzzer campaigns (docs/HARDENING.md): builds the fuzz programs with clang, ASan and UBSan
 # (every report fatal) in ./build-fuzz and runs each target for --seconds (default 600), two at
 # a time, starting from the committed corpus tests/fuzz/corpus/<target>. Prints per target the
 # runs, coverage, corpus size and findings; exits 1 on any finding (build-fuzz/artifacts/).

@@ -87,7 +87,7 @@ TEST(Co2Lab, LeaveOneOutErrorIsHalfTheEmptyMaps) {
 //   map at the held-out sensors 1511 ppm RMS over time, the static spline of the other 20
 //   sensors 879 ppm, the empty map 2555 ppm (the map 41 % below the empty one);
 //   relative RMSE inside the hull: time-averaged 1.18, final 1.68 (the issue asks 0.6 / 0.5:
-//   not met; README "The real recording").
+//   not met; docs/RESULTS.md "The real recording").
 constexpr double kHoldoutMapOverEmptyMax = 0.7;  // the issue: at least 30 % below the empty map
 constexpr double kDSettleBand = 0.25;            // the paper's run: measured 0.21 (the issue asks 0.15: not met by it)
 // One run of co2_lab.json (with overrides): D-hat and its std at the end, how far D-hat strays

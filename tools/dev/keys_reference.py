@@ -36,7 +36,12 @@ def parse(text):
         f = FIELD.match(line)
         if f and current:
             opts = dict(re.findall(r'\(?(\w+)\)?\s*=\s*("[^"]*"|[^,\]]+)', f.group(5) or ""))
-            comment = " ".join(pending + ([f.group(7).strip()] if f.group(7) else []))
+            trailing = (f.group(7) or "").strip()
+            before = " ".join(pending)
+            # The lines above say it at length: the trailing comment only when it adds to them.
+            if trailing and trailing[:20].lower() in before.lower():
+                trailing = ""
+            comment = " ".join(x for x in (before, trailing) if x)
             messages[current][1].append((f.group(1), f.group(2), f.group(3), opts, comment))
         pending = [] if not c else pending
     return messages

@@ -1,4 +1,4 @@
-// A robot stack of your own for coplan-agent ID, in Fast DDS 2.9 C++ (README, "Bringing your own
+// A robot stack of your own for coplan-agent ID, in Fast DDS 2.9 C++ (docs/DEPLOYING.md, "Bringing your own
 // robot"): it publishes its Pose at 20 Hz and a SensorReading at 4 Hz, and drives to each
 // MotionGoal at the goal's speed. Build with the types fastddsgen generates from idl/coplan.idl.
 //   external_robot ID X_M Y_M SECONDS     (start position: the agent's slot in its formation)
@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   pose_t.register_type(p);
   reading_t.register_type(p);
   goal_t.register_type(p);
-  // The QoS coplan uses (README): Pose best effort, SensorReading reliable, both volatile;
+  // The QoS coplan uses (docs/DEPLOYING.md): Pose best effort, SensorReading reliable, both volatile;
   // MotionGoal reliable and transient-local, depth 1.
   DataWriterQos pose_q = DATAWRITER_QOS_DEFAULT, reading_q = DATAWRITER_QOS_DEFAULT;
   pose_q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
