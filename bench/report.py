@@ -21,6 +21,12 @@ def load_optional(name):
         return None
 
 
+def section(title):
+    """A section of the report: a blank line and its heading."""
+    w("")
+    w(f"## {title}\n")
+
+
 def head(*cols):
     """A Markdown table's header row and rule."""
     w("| " + " | ".join(cols) + " |")
@@ -217,8 +223,7 @@ w(f"  the fixed part); on large grids each further cell adds {1e3 * per_c:.3f} u
 w("  fixed per-step cost is amortised; the truth PDE and the observer both sweep the grid).")
 lyap = load_optional("lyapunov.json")
 if lyap:
-    w("")
-    w("## Lyapunov function of Section V (`build/bin/coplan-lyapunov-check`)\n")
+    section("Lyapunov function of Section V (`build/bin/coplan-lyapunov-check`)")
     w("default.json without sensor noise, truth theta known: V = (e^2 + dTheta' R^-1 dTheta) / 2 per step; a rise")
     w("counts above 1e-9 V. The paper concludes V never rises; docs/NOTES.md derives the terms its eq. (14) leaves out.\n")
     head('run', 'steps', 'V rose on', 'largest rise', 'V first / max / last', 'motion term > 0 on', 'e^2/2 rose on', 'parameter term rose on')
@@ -231,8 +236,7 @@ if lyap:
           f"{x['rises_error_term']} | {x['rises_parameter_term']} |")
 seeds = load_optional("seeds.json")
 if seeds:
-    w("")
-    w("## Identification over seeds (`bench/seeds.py`)\n")
+    section("Identification over seeds (`bench/seeds.py`)")
     w(f"coplan-sim on each scenario for seeds 1..{seeds['seeds']} (the seed draws the sensor noise, and through the")
     w("closed loop the path). Errors relative to |D| for lap and to |v| for z_x, z_y; \"std\" is the mean of the")
     w("runs' own summary.json `theta.<term>.std`, the identifier's covariance, which treats its rows as")
@@ -280,8 +284,7 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         fam = load(fname)
     except FileNotFoundError:
         continue
-    w("")
-    w(f"## {title}\n")
+    section(f"{title}")
     family_intro(fam)
     if fname == "family.json":
         w("noise; every row sees the same draws). `paper/auto` is the paper's pipeline with the ascend law (the")
@@ -306,8 +309,7 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
           + ("every bound met." if not missed else "missed: " + "; ".join(missed) + "."))
 rtm = load_optional("realtime_misses.json")
 if rtm:
-    w("")
-    w("## Real time at rate 20, per estimator (`bench/realtime_misses.py`)\n")
+    section("Real time at rate 20, per estimator (`bench/realtime_misses.py`)")
     w(f"{rtm['runs']} realtime runs of default.json per estimator ({rtm['dds']}), each in its own network namespace on this")
     w("2-core machine. Totals over the runs of what the mission missed; \"theta = lockstep\" counts the runs whose")
     w("theta-hat is bit-identical to coplan-sim's (a run that missed nothing computes the same numbers).\n")
@@ -320,8 +322,7 @@ if rtm:
           f"{sum(1 for r in ok if r['theta_equals_lockstep'])} of {len(ok)} |")
 rtc = load_optional("realtime_misses_consensus.json")
 if rtc and rtc.get("consensus_missed_share"):
-    w("")
-    w("## Consensus in real time at rate 20 (`bench/realtime_misses.py --consensus`)\n")
+    section("Consensus in real time at rate 20 (`bench/realtime_misses.py --consensus`)")
     w(f"{rtc['runs']} realtime runs of default.json with the consensus filter (ring, L = 3, one share per agent; {rtc['dds']}),")
     w("each in its own network namespace on this 2-core machine: the share of the consensus messages that missed their")
     w("exchange's deadline (left out and counted), over the runs; what the mission missed, totals; and how far apart")
@@ -337,8 +338,7 @@ if rtc and rtc.get("consensus_missed_share"):
           + (f"{100 * max(apart):.2f} % |" if apart else "- |"))
 sht = load_optional("shared_truth.json")
 if sht:
-    w("")
-    w("## One simulated truth per mission (`bench/shared_truth.py`)\n")
+    section("One simulated truth per mission (`bench/shared_truth.py`)")
     w(f"Lockstep {sht['scenario']} over DDS, {sht['reps']} runs each of `coplan-launch --truth each` (every agent and the mapper")
     w("simulate the PDE truth, as before) and `--truth shared` (the launcher simulates it once into a file they map), run")
     w("alternately on this 2-core machine. Medians. steps/s: steps over the mapper's wall time (discovery included); run wall:")
@@ -351,8 +351,7 @@ if sht:
           f"{sh['run_wall_s']:.2f} | {e['machine_cpu_s']:.1f} | {sh['machine_cpu_s']:.1f} |")
 t16 = load_optional("team16.json")
 if t16:
-    w("")
-    w("## Teams of 16 over DDS (`bench/team16.py`)\n")
+    section("Teams of 16 over DDS (`bench/team16.py`)")
     w("team16.json: 4 formations of 4 agents, one map (25 processes: 16 agents, 4 fusions, 4 planners, the mapper);")
     w("team16_consensus.json: the same with one consensus share per agent (21 processes, no fusion). One network namespace")
     w("per run on this 2-core machine, the truth shared (one simulation per mission). Lockstep: the worst relative")
@@ -372,8 +371,7 @@ if t16:
           f"{r['cpu_s_total']:.1f} | {roles} |")
 lh = load_optional("latency_hops.json")
 if lh:
-    w("")
-    w("## Where the measurement -> waypoint time goes (`bench/latency_hops.py`)\n")
+    section("Where the measurement -> waypoint time goes (`bench/latency_hops.py`)")
     w(f"Realtime {lh['scenario']} at rate {lh['rate']:g}, {lh['runs']} run(s) per vendor, one network namespace, this 2-core machine")
     w("(7 processes). Every process stamps its step events on the host's clock (`--hops-out`, passed by")
     w("`coplan-launch --latency`); the script joins them per step of formation 0. A hop from one process to the next is")
@@ -424,8 +422,7 @@ if lh:
             w(f"| {pol} | {st['p50']} | {st['p90']} | {st['p99']} | {st['p99.9']} | {st['max']} |")
 rob = load_optional("robots.json")
 if rob:
-    w("")
-    w("## Robots in the loop (`bench/robots.py`)\n")
+    section("Robots in the loop (`bench/robots.py`)")
     w(f"default.json, {rob['steps']} steps, realtime at rate {rob['rate']:g} with `coplan-launch --robots KIND` (one `coplan-robot-sim` per")
     w("agent: a unicycle with a controller lag of one step and 1 cm of pose noise; k30-pty: its readings served as a K30 on a")
     w("pseudo-terminal and read by the agents' serial driver), one network namespace per run on this 2-core machine, against")
@@ -447,8 +444,7 @@ LAB_RUNS = (("co2_lab.json", ""), ("co2_lab_unseen.json", ""), ("co2_lab_tuned.j
             ("co2_lab_no_field_error.json", ""), ("co2_lab_no_field_error_unseen.json", ""))
 labs = [(load_optional(name), tag) for name, tag in LAB_RUNS]
 if any(lab for lab, _ in labs):
-    w("")
-    w("## The real CO2 recording over seeds (`bench/co2_lab.py`)\n")
+    section("The real CO2 recording over seeds (`bench/co2_lab.py`)")
     w("co2_lab.json (the lab's 212 s recording, ../shared/data/co2_lab) with `--set seed=S` (the seed draws")
     w("the sensor noise and the ensemble's members; the path follows). Median / 90th percentile / worst")
     w("over the seeds, and the share of seeds within the acceptance bound. Relative map RMSE inside the")

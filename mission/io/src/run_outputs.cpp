@@ -56,32 +56,23 @@ void AppendCounters(const std::string& prefix, std::initializer_list<std::pair<c
 
 }  // namespace
 
+// Each estimator's counters, a row of the summary per field (their names are the fields').
+// clang-format off
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
-  AppendCounters("ensemble_",
-                 {{"assimilated", D(st.assimilated)},
-                  {"rejected_gate", D(st.rejected_gate)},
-                  {"downweighted", D(st.downweighted)},
-                  {"rejected_outside", D(st.rejected_outside)},
-                  {"rejected_nonfinite", D(st.rejected_nonfinite)},
-                  {"reset_members", D(st.reset_members)},
-                  {"divergence_events", D(st.divergence_events)},
-                  {"collapsed_steps", D(st.collapsed_steps)},
-                  {"nis_mean", st.nis_mean}},
-                 s);
+  AppendCounters("ensemble_", {{"assimilated", D(st.assimilated)}, {"rejected_gate", D(st.rejected_gate)},
+                               {"downweighted", D(st.downweighted)}, {"rejected_outside", D(st.rejected_outside)},
+                               {"rejected_nonfinite", D(st.rejected_nonfinite)}, {"reset_members", D(st.reset_members)},
+                               {"divergence_events", D(st.divergence_events)},
+                               {"collapsed_steps", D(st.collapsed_steps)}, {"nis_mean", st.nis_mean}}, s);
 }
 
 void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s) {
-  AppendCounters("source_",
-                 {{"assimilated", D(st.assimilated)},
-                  {"rejected_outside", D(st.rejected_outside)},
-                  {"rejected_nonfinite", D(st.rejected_nonfinite)},
-                  {"fits", D(st.fits)},
-                  {"restarts", D(st.restarts)},
-                  {"restarts_kept", D(st.restarts_kept)},
-                  {"misfit_steps", D(st.misfit_steps)},
-                  {"chi2_per_reading", st.chi2_per_reading}},
-                 s);
+  AppendCounters("source_", {{"assimilated", D(st.assimilated)}, {"rejected_outside", D(st.rejected_outside)},
+                             {"rejected_nonfinite", D(st.rejected_nonfinite)}, {"fits", D(st.fits)},
+                             {"restarts", D(st.restarts)}, {"restarts_kept", D(st.restarts_kept)},
+                             {"misfit_steps", D(st.misfit_steps)}, {"chi2_per_reading", st.chi2_per_reading}}, s);
 }
+// clang-format on
 
 void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {
   if (const EnsembleEstimator* en = m.ensemble()) {
