@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Lists the longest function bodies in C++ files (lines from the opening to the closing brace).
 
-    tools/function_lengths.py [--over N] FILE_OR_DIR...
+    tools/dev/function_lengths.py [--over N] FILE_OR_DIR...
 
 A rough reader (braces outside strings and comments; a body is a '{' following ')' or 'const'
 or 'override' at namespace or class level), enough to keep the process shells short: the

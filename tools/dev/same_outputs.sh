@@ -3,8 +3,8 @@
 # every shipped scenario (and the estimator / fusion variants the equivalence tests run over
 # DDS), then compares a later build's outputs with them (below: what "identical" means).
 #
-#   tools/same_outputs.sh record DIR     run the cases with build/bin/coplan-sim into DIR
-#   tools/same_outputs.sh compare DIR    run them again, exit 1 naming every file that differs
+#   tools/dev/same_outputs.sh record DIR     run the cases with build/bin/coplan-sim into DIR
+#   tools/dev/same_outputs.sh compare DIR    run them again, exit 1 naming every file that differs
 #
 # DDS=1 adds lockstep runs over DDS (coplan-launch, each in its own network namespace, loopback
 # only) on every vendor mix: their trace.csv and summary.json are compared too.
@@ -14,7 +14,7 @@
 # layout alone is not a difference; its wall_s (the run's wall time) is dropped.
 # BIN (default build/bin) selects the build; JOBS (default 2) the runs at once.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 BIN=${BIN:-build/bin}
 JOBS=${JOBS:-2}
 
