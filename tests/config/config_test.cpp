@@ -115,9 +115,10 @@ TEST(Scenario, EveryKeyWithChoicesRefusesAnotherValue) {
           ASSERT_EQ(f->cpp_type(), pb::FieldDescriptor::CPPTYPE_STRING) << f->full_name();
           ++keys;
           const std::string spec = f->options().GetExtension(config::choices);
-          if (f->has_default_value())
+          if (f->has_default_value()) {
             EXPECT_NE(("|" + spec + "|").find("|" + f->default_value_string() + "|"), std::string::npos)
                 << f->full_name() << " defaults outside its choices";
+          }
           std::string key;
           for (const auto* p : at) key += (key.empty() ? "" : ".") + p->name();
           config::Scenario s = ParseScenarioJson("{}", "t");

@@ -52,7 +52,9 @@ TEST(LevenbergMarquardt, EveryAcceptedStepLowersTheSsrAndStaysInTheBox) {
   Eigen::MatrixXd jtj;
   for (int it = 0; it < 50; ++it) {
     const auto s = lm.Iterate(Residuals, box, Step, &u, &lambda, &jtj);
-    if (s.accepted) EXPECT_LT(s.ssr, last);
+    if (s.accepted) {
+      EXPECT_LT(s.ssr, last);
+    }
     EXPECT_GE(u(1), 0.5);
     EXPECT_LE(u(1), 2.0);
     last = s.ssr;
