@@ -102,13 +102,15 @@ int Run(const Args& a) {
   double baseline_s = 0;
   auto score = [&](const std::string& m, const std::vector<double>& values, double seconds) {
     Tally& t = tally[m];
-    t.Add(ScoreGrid(values, loop.truth_grid(), truth->ambient()).rmse_rel);
+    const MapScore score = ScoreGrid(values, loop.truth_grid(), truth->ambient());
+    if (!score.empty_truth) t.Add(score.rmse_rel);  // an empty truth has no relative score
     t.seconds += seconds;
     ++t.steps;
   };
   loop.Run(
       [&](const TraceRow& r) {
-        if (r.formation == 0) tally["coplan"].Add(r.rmse_rel);  // the map score is per step, not per formation
+        if (r.formation == 0 && !r.truth_empty)
+          tally["coplan"].Add(r.rmse_rel);  // the map score is per step, not per formation
       },
       [&](int k, double t) {
         const auto t_hook = Clock::now();

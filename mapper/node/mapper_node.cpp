@@ -273,6 +273,7 @@ void MapperNode::WriteRows(int k, double t, const std::vector<FieldSample>& prob
     r.error = r.z_hat - r.z_bar;
     r.rmse = score.rmse;
     r.rmse_rel = score.rmse_rel;
+    r.truth_empty = score.empty_truth;
     r.theta.assign(theta_[f].data(), theta_[f].data() + theta_[f].size());
     rec_->Row(r);
   }

@@ -149,5 +149,20 @@ TEST(ScoreGrid, NonFiniteValuesOrNothingScoredGiveNaNNeverZero) {
   EXPECT_NEAR(s.rmse_rel, std::sqrt(9.0 / 2) / std::sqrt((100.0 + 400.0) / 2), 1e-12);
 }
 
+// A truth with no excess (before a leak starts) has nothing to score a map against: the relative
+// score is undefined and says so, never a number like 1e300; the absolute RMSE stays.
+TEST(ScoreGrid, AnEmptyTruthHasNoRelativeScore) {
+  const std::vector<double> ambient_truth = {400, 400, 400, 400}, map = {400, 410, 400, 400};
+  const MapScore s = ScoreGrid(map, ambient_truth, 400);
+  EXPECT_TRUE(s.empty_truth);
+  EXPECT_TRUE(std::isnan(s.rmse_rel));
+  EXPECT_DOUBLE_EQ(s.rmse, 5.0);  // sqrt(100 / 4)
+  // Just above the threshold it is a truth again, scored relative to its own excess.
+  const std::vector<double> faint = {400, 400 + 4 * kEmptyTruthRms, 400, 400};
+  const MapScore f = ScoreGrid(faint, faint, 400);
+  EXPECT_FALSE(f.empty_truth);
+  EXPECT_EQ(f.rmse_rel, 0.0);
+}
+
 }  // namespace
 }  // namespace coplan

@@ -1,4 +1,5 @@
 // coplan-sim as a user runs it: exit codes, outputs, determinism.
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -136,6 +137,38 @@ TEST(Summary, ARunWithNoScoredStepHasNullMapErrors) {
   for (const char* key : {"\"initial\": null", "\"final\": null", "\"final_rel\": null", "\"mean_rel\": null"})
     EXPECT_NE(text.str().find(key), std::string::npos) << key << " in " << text.str();
   std::filesystem::remove_all(dir);
+}
+
+// A leak that starts at 60 s: the truth is at ambient before, so those steps have no relative
+// score. They are left out and counted, the scores are those of the steps after, every number is
+// finite, and the run exits 0 (once, such a run printed mean_rel 1.7e297).
+TEST(Summary, StepsBeforeALeakStartsAreLeftOutOfTheRelativeScores) {
+  const std::string out = ::testing::TempDir() + "/coplan_leak_late";
+  std::string err;
+  constexpr int kSteps = 120, kStartS = 60;
+  ASSERT_EQ(RunSim("--config " + kScenarios + "default.json --out " + out +
+                       " --quiet --no-figures --set time.steps=" + std::to_string(kSteps) +
+                       " --set field.release.amplitude=0 --set field.source.rate_per_s=150"
+                       " --set field.source.t_start_s=" +
+                       std::to_string(kStartS),
+                   &err),
+            0)
+      << err;
+  const std::string summary = Slurp(out + "/summary.json");
+  // Steps 0..60 have t <= t_start: no excess yet (the source emits from t_start on).
+  const size_t at = summary.find("\"steps_empty_truth\": ");
+  ASSERT_NE(at, std::string::npos) << summary;
+  const int empty = std::stoi(summary.substr(at + 21));
+  EXPECT_GE(empty, kStartS);
+  EXPECT_LE(empty, kStartS + 1);
+  for (const char* key : {"\"final_rel\": ", "\"mean_rel\": "}) {
+    const size_t k = summary.find(key);
+    ASSERT_NE(k, std::string::npos) << key;
+    const double v = std::stod(summary.substr(k + std::string(key).size()));
+    EXPECT_TRUE(std::isfinite(v) && v >= 0 && v < 10) << key << v;
+  }
+  EXPECT_NE(err.find("no excess over ambient in"), std::string::npos) << err;
+  std::filesystem::remove_all(out);
 }
 
 }  // namespace

@@ -62,7 +62,8 @@ MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& tr
   }
   s.rmse = std::sqrt(se / static_cast<double>(n));
   const double rms = std::sqrt(sx / static_cast<double>(n));
-  s.rmse_rel = rms > 0 ? s.rmse / rms : (s.rmse > 0 ? 1e300 : 0.0);
+  s.empty_truth = !(rms >= kEmptyTruthRms);
+  s.rmse_rel = s.empty_truth ? nan : s.rmse / rms;
   return s;
 }
 

@@ -98,6 +98,8 @@ void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {
 
 std::string ScoreFailure(const RunSummary& s) {
   if (std::isfinite(s.rmse_final_rel) && std::isfinite(s.rmse_rel_mean)) return "";
+  if (s.steps > 0 && s.steps_empty_truth >= s.steps && std::isfinite(s.rmse_final))
+    return "";  // nothing to score against
   return "the map's score is not a number (final relative RMSE " + std::to_string(s.rmse_final_rel) +
          "): a NaN or Inf in the map or the truth, or no map node inside score.mask = " + s.score_mask;
 }
@@ -130,6 +132,7 @@ void WriteSummary(const std::string& dir, const RunSummary& s) {
                {"final", JsonNumber(s.rmse_final)},
                {"final_rel", JsonNumber(s.rmse_final_rel)},
                {"mean_rel", JsonNumber(s.rmse_rel_mean)}};
+  if (s.steps_empty_truth > 0) j["rmse"]["steps_empty_truth"] = s.steps_empty_truth;
   for (const auto& kv : s.extra) j[kv.first] = JsonNumber(kv.second);
   j["wall_s"] = JsonNumber(s.wall_s);
   // Numbers print as the shortest text that reads back to the same double.

@@ -62,6 +62,10 @@ void RunRecorder::Row(const TraceRow& r) {
   if (r.formation != 0) return;
   if (r.step == 0) sum_.rmse_initial = r.rmse;
   sum_.rmse_final = r.rmse;
+  if (r.truth_empty) {  // nothing to score against: left out of the relative scores, counted
+    ++sum_.steps_empty_truth;
+    return;
+  }
   sum_.rmse_final_rel = r.rmse_rel;
   rel_sum_ += r.rmse_rel;
   ++rel_n_;
@@ -84,6 +88,10 @@ void RunRecorder::Close() {
 
 int RunRecorder::Report(bool figures) {
   for (const std::string& w : UnidentifiedTerms(sum_)) std::cerr << program_ << ": warning: " << w << "\n";
+  if (sum_.steps_empty_truth > 0)
+    std::cerr << program_ << ": note: the truth had no excess over ambient in " << sum_.steps_empty_truth << " of "
+              << sum_.steps << " steps (before a release or a leak began); the relative map scores are over the "
+              << sum_.steps - sum_.steps_empty_truth << " others\n";
   if (!quiet_) std::cerr << program_ << ": wrote " << out_dir_ << "/trace.csv, summary.json and map.nc\n";
   if (scenario_figures_ && figures) WriteFigures(out_dir_, quiet_);
   if (const std::string why = ScoreFailure(sum_); !why.empty()) {

@@ -103,6 +103,7 @@ void ClosedLoop::Run(const std::function<void(const TraceRow&)>& on_row,
       r.error = in.z_hat - in.z_bar;
       r.rmse = score.rmse;
       r.rmse_rel = score.rmse_rel;
+      r.truth_empty = score.empty_truth;
       r.theta.assign(theta[f].data(), theta[f].data() + theta[f].size());
       r.lyapunov_motion = r.error * (in.grad_hat - in.grad_bar).dot(ps.next_center - e.center);
       r.lyapunov = 0.5 * r.error * r.error;

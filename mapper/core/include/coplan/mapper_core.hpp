@@ -22,10 +22,17 @@ ThetaMat CombineRobustCovariance(const std::vector<ThetaVec>& theta, const std::
 
 struct MapScore {
   double rmse = 0, rmse_rel = 0;
+  // The truth had no excess to score against (its excess RMS below kEmptyTruthRms, e.g. before
+  // a leak starts): rmse_rel is undefined (NaN) and the step is left out of relative scores.
+  bool empty_truth = false;
 };
+// Field units: a truth whose excess over ambient has an RMS below this has nothing to score a
+// map against (no real field is that close to ambient and not at it).
+constexpr double kEmptyTruthRms = 1e-9;
 // RMSE of map against truth (same nodes), and relative to the RMS of the truth's excess over
 // ambient (a map of ambient everywhere scores 1), over the nodes `scored` marks (all if null).
-// A NaN or Inf in either, or no node scored, gives NaN scores.
+// A NaN or Inf in either, or no node scored, gives NaN scores; an empty truth (above) a NaN
+// rmse_rel with empty_truth set.
 MapScore ScoreGrid(const std::vector<double>& map, const std::vector<double>& truth, double ambient,
                    const std::vector<char>* scored = nullptr);
 // The nodes of g where the truth scores a map (FieldSource::Scored), row-major.

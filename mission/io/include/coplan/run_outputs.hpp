@@ -34,6 +34,9 @@ struct RunSummary {
   double rmse_initial = std::numeric_limits<double>::quiet_NaN(), rmse_final = std::numeric_limits<double>::quiet_NaN(),
          rmse_final_rel = std::numeric_limits<double>::quiet_NaN();
   double rmse_rel_mean = std::numeric_limits<double>::quiet_NaN();  // time-averaged relative RMSE
+  // Steps (of formation 0's rows) whose truth had no excess to score against: left out of
+  // final_rel and mean_rel, which are those of the other steps (none: no relative score).
+  int steps_empty_truth = 0;
   double wall_s = 0;
   std::string scenario;
   std::string estimator = "paper";                    // estimator.kind whose map and theta these are

@@ -51,10 +51,11 @@ struct TraceRow {
   int formation = 0;
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
   double z_hat = 0, z_bar = 0, error = 0;
-  double rmse = 0, rmse_rel = 0;
-  std::vector<double> theta;   // this formation's theta-hat(k)
-  double lyapunov = 0;         // V = (e^2 + dTheta' R^-1 dTheta)/2 when the truth is known
-  double lyapunov_motion = 0;  // first-order motion term of (14): e e_r . (r^{k+1} - r^k)
+  double rmse = 0, rmse_rel = 0;  // rmse_rel NaN where the truth was empty (below)
+  bool truth_empty = false;       // the truth had no excess to score against (MapScore::empty_truth)
+  std::vector<double> theta;      // this formation's theta-hat(k)
+  double lyapunov = 0;            // V = (e^2 + dTheta' R^-1 dTheta)/2 when the truth is known
+  double lyapunov_motion = 0;     // first-order motion term of (14): e e_r . (r^{k+1} - r^k)
 };
 
 // The largest degree of the consensus graph over the formations (0 without consensus, or for a
