@@ -71,6 +71,8 @@ def run(tmp, kind, seed, estimator, law):
     th = s["theta"]
     out = {"kind": kind, "seed": seed, "final_rel": s["rmse"]["final_rel"], "mean_rel": s["rmse"]["mean_rel"],
            "map_min": s.get("map_min_excess"), "wall_s": s["wall_s"]}
+    if "estimator_consistent" in s:  # the estimator's verdict on itself (the ensemble's)
+        out["consistent"] = s["estimator_consistent"]
     D = th["lap"]["truth"]
     out["d_err"] = (th["lap"]["estimate"] - D) / D
     out["z"] = {"lap": (th["lap"]["estimate"] - D) / th["lap"]["std"] if th["lap"]["std"] else None}
@@ -90,6 +92,9 @@ def stats(rows):
         xs = [abs(r[key]) for r in ok if r.get(key) is not None]
         if xs:
             res[key] = {"median": pct(xs, 50), "p90": pct(xs, 90), "worst": max(xs)}
+    verdicts = [r["consistent"] for r in ok if "consistent" in r]
+    if verdicts:
+        res["inconsistent_runs"] = sum(1 for v in verdicts if not v)
     mins = [r["map_min"] for r in ok if r.get("map_min") is not None]
     if mins:
         res["map_min"] = min(mins)

@@ -182,6 +182,70 @@ TEST(Ensemble, DivergenceIsDetectedCountedAndAnswered) {
   EXPECT_GE(en.status().collapsed_steps, 1);  // no spread at all where the reading is: collapse
 }
 
+// A filter started confidently wrong (every member's plume at one place, its spread a hundredth
+// of the prior's) on readings of a plume elsewhere: with the gate trusted, it refuses them as
+// outliers and stays wrong; with the gate distrusted after a run of refusals (the default), it
+// admits them, widens its spread and follows them. It says so in both cases while inconsistent.
+struct ConfidentlyWrong {
+  double refused_share = 0, error_at_truth = 0;
+  long long distrust_events = 0;
+  std::string problem;
+};
+
+ConfidentlyWrong RunConfidentlyWrong(double distrust_share) {
+  EnsembleOptions o = Small(60, 16);
+  o.localisation_m = 4.0;
+  o.rtps_field = 0.5;
+  o.gate_sigma = 5.0;
+  o.nis_window = 40;
+  o.gate_distrust_share = distrust_share;
+  EnsembleEstimator en(o);
+  const GridGeometry& g = o.grid;
+  EnsembleEstimator::StateMatrix x = en.state();
+  const int nc = g.size();
+  for (int m = 0; m < o.members; ++m)
+    for (int c = 0; c < nc; ++c) {  // a plume of 3000 at (0.8, 0.8), members a hundredth apart
+      const double dx = g.x(c % g.nx) - 0.8, dy = g.y(c / g.nx) - 0.8;
+      x(c, m) = 3000 * std::exp(-(dx * dx + dy * dy) / (2 * 0.3 * 0.3)) * (1 + 1e-2 * (m - o.members / 2) / o.members);
+    }
+  EXPECT_TRUE(en.SetState(x));
+  // The truth: a plume of 3000 at (2.6, 2.6), read by 9 sensors about it, noise 10.
+  const auto truth = [](double px, double py) {
+    const double dx = px - 2.6, dy = py - 2.6;
+    return 3000 * std::exp(-(dx * dx + dy * dy) / (2 * 0.3 * 0.3));
+  };
+  GaussianStream noise(5);
+  for (int k = 0; k < 60; ++k) {
+    std::vector<EnsembleEstimator::Reading> rs;
+    for (double sx : {2.3, 2.6, 2.9})
+      for (double sy : {2.3, 2.6, 2.9}) rs.push_back({sx, sy, truth(sx, sy) + 10 * noise.Next(), 10.0});
+    en.Analyse(rs);
+  }
+  ConfidentlyWrong out;
+  const auto& st = en.status();
+  out.refused_share = static_cast<double>(st.rejected_gate) / static_cast<double>(st.judged);
+  out.error_at_truth = std::abs(en.Probe(2.6, 2.6).z - truth(2.6, 2.6));
+  out.distrust_events = st.distrust_events;
+  out.problem = en.ConsistencyProblem();
+  return out;
+}
+
+TEST(Ensemble, AGateNeverLocksInAConfidentlyWrongState) {
+  const ConfidentlyWrong trusted = RunConfidentlyWrong(0.0), distrusted = RunConfidentlyWrong(0.2);
+  std::printf("gate trusted: %.0f %% refused, error at the plume %.0f; distrusted: %.0f %% refused, error %.0f\n",
+              100 * trusted.refused_share, trusted.error_at_truth, 100 * distrusted.refused_share,
+              distrusted.error_at_truth);
+  // Trusted, the gate refuses nearly every reading and the map stays at the wrong plume.
+  EXPECT_GT(trusted.refused_share, 0.9);
+  EXPECT_GT(trusted.error_at_truth, 2000);
+  EXPECT_NE(trusted.problem.find("gate refused"), std::string::npos) << trusted.problem;
+  // Distrusted after the first window of refusals: admitted, followed (the plume's peak within a
+  // tenth of its height), and the refusals stop.
+  EXPECT_GE(distrusted.distrust_events, 1);
+  EXPECT_LT(distrusted.refused_share, 0.5);
+  EXPECT_LT(distrusted.error_at_truth, 300);
+}
+
 TEST(Ensemble, ACollapsedThetaSpreadIsHeldAtItsFloor) {
   EnsembleOptions o = Small(40, 12);
   o.d_log_floor = 0.05;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <utility>
 
@@ -68,6 +69,10 @@ bool EnsembleOptions::IsValid(std::string* error) const {
                    "huber_sigma must be below gate_sigma (or the gate off, 0): beyond the gate a reading is refused");
   if (!(divergence_nis > 1) || !std::isfinite(divergence_nis)) return Invalid(error, "divergence_nis must be > 1");
   if (nis_window < 1 || nis_window > 1000000) return Invalid(error, "nis_window must be in [1, 1e6]");
+  if (!(gate_distrust_share >= 0 && gate_distrust_share < 1))
+    return Invalid(error, "gate_distrust_share must be in [0, 1)");
+  if (!(gate_distrust_inflation >= 1 && gate_distrust_inflation <= 10))
+    return Invalid(error, "gate_distrust_inflation must be in [1, 10]");
   if (!(collapse_ratio >= 0 && collapse_ratio < 1)) return Invalid(error, "collapse_ratio must be in [0, 1)");
   const std::pair<const char*, double> nonnegative_finite[] = {{"release_rate_std", release_rate_std},
                                                                {"release_rate_walk", release_rate_walk},
@@ -394,7 +399,14 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
 }
 
 bool EnsembleEstimator::Weigh(double d, double s2, double nis, double* R) {
-  if (o_.gate_sigma > 0 && nis > o_.gate_sigma * o_.gate_sigma) {
+  ++status_.judged;
+  const double w = 1.0 / std::min<long long>(status_.judged, o_.nis_window);
+  status_.nis_all_mean += w * (nis - status_.nis_all_mean);
+  const bool refuse = o_.gate_sigma > 0 && nis > o_.gate_sigma * o_.gate_sigma;
+  status_.gated_share += w * ((refuse ? 1.0 : 0.0) - status_.gated_share);
+  if (refuse && distrust_gate_) {
+    ++status_.readmitted;
+  } else if (refuse) {
     ++status_.rejected_gate;
     return false;
   }
@@ -447,23 +459,57 @@ void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
   if (used > 0 && spread_sum < o_.collapse_ratio * noise_sum) ++status_.collapsed_steps;
   ApplySpreadRules(prior_sd);
   if (r_ > 0) FoldReleaseIntoRoom();
+  // The gate's refusals as evidence against the state (options: gate_distrust_share).
+  if (o_.gate_distrust_share > 0 && status_.judged >= o_.nis_window) {
+    if (!distrust_gate_ && status_.gated_share > o_.gate_distrust_share) {
+      distrust_gate_ = true;
+      ++status_.distrust_events;
+      Inflate(o_.gate_distrust_inflation, true);
+      AddPriorSpread();
+    } else if (distrust_gate_ && status_.gated_share < 0.5 * o_.gate_distrust_share &&
+               status_.nis_all_mean < 0.5 * (1 + o_.divergence_nis)) {
+      distrust_gate_ = false;
+    }
+  }
   // Divergence: innovations persistently larger than the ensemble predicts.
   if (status_.assimilated >= o_.nis_window && status_.nis_mean > o_.divergence_nis) {
     if (!diverged_) {
       ++status_.divergence_events;
-      const double f = std::min(3.0, std::sqrt(status_.nis_mean));
-      const int nc = o_.grid.size();
-      for (int c = 0; c < nc; ++c) {
-        auto xr = x_.row(c);
-        const double mean = xr.mean();
-        xr = ((xr.array() - mean) * f + mean).matrix();
-      }
+      Inflate(std::min(3.0, std::sqrt(status_.nis_mean)), false);
     }
     diverged_ = true;
   } else if (status_.nis_mean < 0.5 * (1 + o_.divergence_nis)) {
     diverged_ = false;
   }
   RepairNonFinite();
+}
+
+void EnsembleEstimator::AddPriorSpread() {
+  const GridGeometry& g = o_.grid;
+  const int nc = g.size(), n = o_.members;
+  const double lx = g.x(g.nx - 1), ly = g.y(g.ny - 1);
+  Eigen::MatrixXd add = Eigen::MatrixXd::Zero(nc, n);
+  for (int m = 0; m < n; ++m) {
+    const double amp = o_.blob_amplitude_min * std::pow(o_.blob_amplitude_max / o_.blob_amplitude_min, rng_.Uniform());
+    const double sig = o_.blob_sigma_min_m + (o_.blob_sigma_max_m - o_.blob_sigma_min_m) * rng_.Uniform();
+    const double cx = g.x0 + lx * rng_.Uniform(), cy = g.y0 + ly * rng_.Uniform();
+    for (int j = 1; j < g.ny - 1; ++j)
+      for (int i = 1; i < g.nx - 1; ++i) {
+        const double dx = g.x(i) - cx, dy = g.y(j) - cy;
+        add(j * g.nx + i, m) = amp * std::exp(-(dx * dx + dy * dy) / (2 * sig * sig));
+      }
+  }
+  const Eigen::VectorXd mean = add.rowwise().mean();
+  x_.topRows(nc) += add.colwise() - mean;
+}
+
+void EnsembleEstimator::Inflate(double f, bool theta) {
+  const int rows = o_.grid.size() + (theta ? p_ : 0);
+  for (int c = 0; c < rows; ++c) {
+    auto xr = x_.row(c);
+    const double mean = xr.mean();
+    xr = ((xr.array() - mean) * f + mean).matrix();
+  }
 }
 
 const std::vector<double>& EnsembleEstimator::FieldMean() const {
@@ -553,6 +599,38 @@ ThetaVec EnsembleEstimator::theta() const {
     th(t) /= n;
   }
   return th;
+}
+
+std::string EnsembleEstimator::ConsistencyProblem() const {
+  const Status& s = status_;
+  if (s.judged == 0) return "";
+  std::string why;
+  auto add = [&](const std::string& w) { why += (why.empty() ? "" : "; ") + w; };
+  const double refused = static_cast<double>(s.rejected_gate + s.readmitted) / static_cast<double>(s.judged);
+  if (refused > kMaxRefusedShare) {
+    char b[160];
+    std::snprintf(b, sizeof b,
+                  "its innovation gate refused %.0f %% of the readings (a consistent filter refuses almost none)",
+                  100 * refused);
+    add(b);
+  }
+  if (s.judged >= o_.nis_window && s.nis_all_mean > o_.divergence_nis) {
+    char b[160];
+    std::snprintf(b, sizeof b, "the last readings' innovations are %.1f times the variance it predicts",
+                  s.nis_all_mean);
+    add(b);
+  }
+  if (why.empty()) return "";
+  // A theta row whose spread is held at its floor: the std it reports is the floor's.
+  const int nc = o_.grid.size(), n = o_.members;
+  std::string floored;
+  for (int t = 0; t < p_; ++t) {
+    const Term term = o_.terms[static_cast<size_t>(t)];
+    const double floor = term == Term::kLap ? o_.d_log_floor : term == Term::kZ ? o_.decay_floor_1_s : o_.v_floor_m_s;
+    if (SampleSd(x_.row(nc + t), n) <= 1.01 * floor) floored += (floored.empty() ? "" : ", ") + TermName(term);
+  }
+  if (!floored.empty()) add("the spread of " + floored + " is held at its floor, so its std is not its error");
+  return why;
 }
 
 ThetaMat EnsembleEstimator::theta_covariance() const {

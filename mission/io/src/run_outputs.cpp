@@ -60,6 +60,7 @@ void AppendCounters(const std::string& prefix, std::initializer_list<std::pair<c
 // clang-format off
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s) {
   AppendCounters("ensemble_", {{"assimilated", D(st.assimilated)}, {"rejected_gate", D(st.rejected_gate)},
+                               {"readmitted", D(st.readmitted)}, {"gate_distrust_events", D(st.distrust_events)},
                                {"downweighted", D(st.downweighted)}, {"rejected_outside", D(st.rejected_outside)},
                                {"rejected_nonfinite", D(st.rejected_nonfinite)}, {"reset_members", D(st.reset_members)},
                                {"divergence_events", D(st.divergence_events)},
@@ -77,6 +78,12 @@ void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s) {
 void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {
   if (const EnsembleEstimator* en = m.ensemble()) {
     AppendEnsembleStatus(en->status(), s);
+    s->checks_consistency = true;
+    s->inconsistency = en->ConsistencyProblem();
+    s->consistent = s->inconsistency.empty();
+    if (!s->consistent)
+      std::cerr << "warning: the ensemble's estimate is not consistent with its readings: " << s->inconsistency
+                << "; theta, its std and the map are not to be trusted (summary.json estimator_consistent)\n";
     if (en->has_release()) {
       const EnsembleEstimator::Release r = en->release();
       AppendCounters("ensemble_release_",
@@ -133,6 +140,10 @@ void WriteSummary(const std::string& dir, const RunSummary& s) {
                {"final_rel", JsonNumber(s.rmse_final_rel)},
                {"mean_rel", JsonNumber(s.rmse_rel_mean)}};
   if (s.steps_empty_truth > 0) j["rmse"]["steps_empty_truth"] = s.steps_empty_truth;
+  if (s.checks_consistency) {
+    j["estimator_consistent"] = s.consistent;
+    if (!s.consistent) j["estimator_inconsistency"] = s.inconsistency;
+  }
   for (const auto& kv : s.extra) j[kv.first] = JsonNumber(kv.second);
   j["wall_s"] = JsonNumber(s.wall_s);
   // Numbers print as the shortest text that reads back to the same double.

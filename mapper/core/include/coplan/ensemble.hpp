@@ -94,6 +94,13 @@ struct EnsembleOptions {
   double divergence_nis = 4.0;   // running NIS above this = divergence
   int nis_window = 100;          // readings in the running NIS mean
   double collapse_ratio = 0.03;  // predicted-reading sd below this x noise sd = collapse
+  // A run of gate refusals is evidence against the state, not against the readings: when the
+  // running share of refused readings (over nis_window) exceeds gate_distrust_share, the gate is
+  // distrusted (every reading is admitted) and the state's spread is widened by
+  // gate_distrust_inflation (field anomalies and theta's), until the share and the running NIS of
+  // every reading are back below half their limits. 0 = the gate is always trusted.
+  double gate_distrust_share = 0.2;
+  double gate_distrust_inflation = 2.0;
   // A continuous release at an unknown place (a leak, a burner: the recorded lab plume grows for a
   // minute before it decays), on when release_rate_std > 0: three more state rows, the rate q
   // (field units per s at the release's centre; prior half-normal of sd release_rate_std, then a
@@ -133,7 +140,13 @@ class EnsembleEstimator : public ReadingEstimator {
     long long divergence_events = 0;   // times the running NIS crossed divergence_nis
     long long collapsed_steps = 0;     // steps whose predicted-reading spread was below collapse
     double nis_mean = 1.0;             // running normalised innovation squared (1 when consistent)
-    int last_substeps_max = 0;         // largest member sub-step count in the last forecast
+    // The same over every judged reading, the refused ones too: what the gate's refusals hide.
+    double nis_all_mean = 1.0;
+    double gated_share = 0.0;       // running share of judged readings the gate refused
+    long long judged = 0;           // readings that reached the gate
+    long long readmitted = 0;       // readings the gate would have refused, admitted while distrusted
+    long long distrust_events = 0;  // times the gate came to be distrusted
+    int last_substeps_max = 0;      // largest member sub-step count in the last forecast
   };
   // The release's rate (clipped at 0 member by member, as the forecast uses it) and centre:
   // member mean and sd (release_rate_std > 0 only).
@@ -161,6 +174,12 @@ class EnsembleEstimator : public ReadingEstimator {
   ThetaVec theta() const override;
   ThetaMat theta_covariance() const override;
   const Status& status() const { return status_; }
+  // Why the run's own evidence says the estimate is not to be trusted, in a sentence; empty when
+  // it is consistent: the share of readings the gate refused (kMaxRefusedShare), the innovations
+  // at the end against what the ensemble predicts (divergence_nis), and a theta spread held at
+  // its floor while either holds (the reported std then says nothing of the error).
+  std::string ConsistencyProblem() const;
+  static constexpr double kMaxRefusedShare = 0.02;  // at gate_sigma 5 a consistent filter refuses ~1e-6
   bool has_release() const { return r_ > 0; }
   Release release() const;
   const EnsembleOptions& options() const { return o_; }
@@ -195,6 +214,12 @@ class EnsembleEstimator : public ReadingEstimator {
   GaussianStream rng_;
   Status status_;
   bool diverged_ = false;
+  bool distrust_gate_ = false;
+  // Widens the state's spread about its mean by f: the field anomalies, and theta's rows too.
+  void Inflate(double f, bool theta);
+  // Adds spread where the state may have none: to each member's field one blob drawn from the
+  // prior's blob distribution, less the members' mean of them (the mean is kept).
+  void AddPriorSpread();
   double last_noise_std_ = 1.0;
   std::vector<double> member_, scratch_;
   std::vector<double> xi_, ca_, sa_, cb_, sb_;  // AddFieldError's field and its separable factors

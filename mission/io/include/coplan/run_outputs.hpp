@@ -37,6 +37,10 @@ struct RunSummary {
   // Steps (of formation 0's rows) whose truth had no excess to score against: left out of
   // final_rel and mean_rel, which are those of the other steps (none: no relative score).
   int steps_empty_truth = 0;
+  // The estimator's verdict on its own consistency, for an estimator that checks it (the
+  // ensemble): written as estimator_consistent and, when false, estimator_inconsistency (why).
+  bool checks_consistency = false, consistent = true;
+  std::string inconsistency;
   double wall_s = 0;
   std::string scenario;
   std::string estimator = "paper";                    // estimator.kind whose map and theta these are
