@@ -1,10 +1,13 @@
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include "coplan/mission_config.hpp"
+#include "coplan/sensor_grid_csv.hpp"
 
 namespace coplan {
 namespace {
@@ -241,7 +244,7 @@ TEST(Scenario, FieldErrorAndKeepAwakeAreCheckedWithTheirKey) {
   // A quoted boolean was read by the protobuf parser ("yes" as true, "no" as false) where --set
   // refuses it; now refused in a file too, naming the key.
   ExpectConfigError(R"({"runtime": {"keep_awake": "yes"}})",
-                    "test.json: runtime.keep_awake: expected true or false, got \"yes\"");
+                    "test.json:1:14: runtime.keep_awake: expected true or false, got \"yes\"");
   ExpectConfigError(R"({"output": {"figures": "no"}})", "output.figures: expected true or false");
   ExpectConfigError(R"({"formations": [{"center_x_m": 1}, {"center_x_m": 2, "nonexistent": 1}]})", "nonexistent");
 }
@@ -270,6 +273,70 @@ TEST(Scenario, JsonIsStrict) {
   const config::Scenario s = ParseScenarioJson(
       R"({"domain": {"lx_m": 3}, "time": {"ts_s": 1}, "formations": [{"radius_m": 0.3}, {"radius_m": 0.2}]})", "t");
   EXPECT_EQ(s.formations_size(), 2);
+}
+
+// One spelling per key, one JSON type per field, the key and its place named: the camelCase alias
+// once set a 100 m domain past the duplicate-key check; null, a quoted number and a scalar for a
+// list were taken.
+TEST(Scenario, JsonTakesOneSpellingAndOneTypePerKey) {
+  ExpectConfigError(R"({"domain": {"lx_m": 3.5, "lxM": 100}})", "test.json:1:26: domain.lxM: spell it lx_m");
+  ExpectConfigError(R"({"sensor": {"noiseStd": 5}})", "sensor.noiseStd: spell it noise_std");
+  ExpectConfigError(R"({"time": {"tsS": 2}})", "time.tsS: spell it ts_s");
+  ExpectConfigError(R"({"seed": null})", "seed: null is not a value");
+  ExpectConfigError(R"({"domain": null})", "domain: null is not a value");
+  ExpectConfigError(R"({"time": {"steps": "0x10"}})", "time.steps: expected a number, got \"0x10\"");
+  ExpectConfigError(R"({"domain": {"lx_m": "3.5"}})", "domain.lx_m: expected a number");
+  ExpectConfigError(R"({"model": {"terms": "lap"}})", "model.terms: expected a list [...], got \"lap\"");
+  ExpectConfigError(R"({"formations": {}})", "formations: expected a list");
+  ExpectConfigError(R"({"model": {"terms": ["lap", 3]}})", "model.terms: item 1: expected a string, got 3");
+  ExpectConfigError(R"({"formations": [{"offsets": [{"x_m": "1"}]}]})",
+                    "formations[0].offsets[0].x_m: expected a number");
+  ExpectConfigError(R"({"field": "pde"})", "field: expected an object");
+  // A value quoted in a message is cut at 80 characters.
+  try {
+    ParseScenarioJson(R"({"name": )" + std::string("[\"") + std::string(100000, 'x') + "\"]}", "t");
+    FAIL() << "a list for a string was taken";
+  } catch (const ConfigError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 200u) << e.what();
+  }
+}
+
+// Only regular files below a size limit are read: a device, a directory or a huge (sparse) file
+// is refused at once naming the file and the limit, before a byte is read.
+TEST(Scenario, FilesAreReadOnlyWhenRegularAndBounded) {
+  const std::string dir = ::testing::TempDir() + "/coplan_bounded_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string sparse = dir + "/sparse.json";
+  { std::ofstream f(sparse); }
+  std::filesystem::resize_file(sparse, 2ull << 30);  // 2 GiB of holes: no disk, no memory
+  for (const std::string& path : {std::string("/dev/zero"), std::string("/dev/urandom"), dir, sparse}) {
+    try {
+      LoadScenarioFile(path);
+      ADD_FAILURE() << path << " read";
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path + ": ", 0), 0u) << what;
+      const bool named = what.find("not a regular file") != std::string::npos || what.find("MiB") != std::string::npos;
+      EXPECT_TRUE(named) << what;
+    }
+  }
+  config::SensorGrid g;
+  g.set_csv("/dev/zero");
+  try {
+    LoadSensorGrid(g, false);
+    ADD_FAILURE() << "/dev/zero read as a recording";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/zero: not a regular file (field.sensor_grid.csv)"), std::string::npos)
+        << e.what();
+  }
+  g.set_csv(sparse);
+  try {
+    LoadSensorGrid(g, false);
+    ADD_FAILURE() << "a 2 GiB recording read";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the 256 MiB"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Scenario, ShippedScenariosLoad) {

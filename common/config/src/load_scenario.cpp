@@ -1,4 +1,7 @@
+#include <cstdio>
 #include <filesystem>
+
+#include <sys/stat.h>
 
 #include "coplan/scenario.hpp"
 
@@ -12,6 +15,19 @@ void Relative(const std::filesystem::path& dir, Get get, Set set) {
   if (!p.empty() && std::filesystem::path(p).is_relative()) set((dir / p).lexically_normal().string());
 }
 }  // namespace
+
+void RequireReadableFile(const std::string& path, double max_bytes, const std::string& what) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) throw ConfigError(path + ": cannot open (" + what + ")");
+  if (!S_ISREG(st.st_mode))
+    throw ConfigError(path + ": not a regular file (" + what + "): a device, a directory or a pipe is not read");
+  if (static_cast<double>(st.st_size) > max_bytes) {
+    char b[200];
+    std::snprintf(b, sizeof b, ": %.0f MiB, more than the %.0f MiB a file of %s may have", st.st_size / 1048576.0,
+                  max_bytes / 1048576.0, what.c_str());
+    throw ConfigError(path + b);
+  }
+}
 
 config::Scenario LoadScenarioChecked(const std::string& path, const std::vector<std::string>& overrides) {
   config::Scenario s = LoadScenarioFile(path);

@@ -262,6 +262,7 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
   namespace nc = netCDF;
   const std::string& path = cfg.path();
   {
+    RequireReadableFile(path, kMaxNetcdfBytes, "field.netcdf.path");
     const std::string problem = ClassicHeader(path).Problem();
     if (!problem.empty()) throw ConfigError(path + ": not a readable NetCDF file: " + problem);
   }

@@ -59,6 +59,7 @@ struct Row {
 
 // The recording's rows, in time order; *max_id the largest sensor id.
 std::vector<Row> ReadRows(const std::string& file, int* max_id) {
+  RequireReadableFile(file, kMaxCsvBytes, "field.sensor_grid.csv");
   std::ifstream in(file);
   if (!in) throw ConfigError(file + ": cannot open the sensor-grid recording");
   std::string line;
@@ -142,6 +143,7 @@ Frames FramesOf(const std::string& file, const std::vector<Row>& rows, size_t n)
 // The baseline file: one baseline_ppm per sensor.
 std::vector<double> ReadBaseline(const std::string& bf, size_t n) {
   std::vector<double> base(n, 0.0);
+  RequireReadableFile(bf, kMaxCsvBytes, "field.sensor_grid.baseline_csv");
   std::ifstream b(bf);
   if (!b) throw ConfigError(bf + ": cannot open the baseline file");
   std::string line;

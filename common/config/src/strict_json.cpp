@@ -50,36 +50,80 @@ nlohmann::json RequireStrictJson(const std::string& json, const std::string& ori
   }
 }
 
-// A boolean key must hold a JSON true or false, as --set requires: the protobuf parser also takes
-// the strings "yes", "no", "1", "t"... and reads "yes" as true (a quoted value is a mistake here).
-void RequireJsonBooleans(const nlohmann::json& v, const pb::Descriptor* d, const std::string& prefix,
-                         const std::string& origin) {
+// One spelling per key and one JSON type per field, as --set requires: the protobuf parser also
+// takes a key's camelCase alias ("lxM" for lx_m: a second spelling the duplicate-key check does
+// not see), null for any value, quoted numbers ("0x10"), a scalar for a list, and the strings
+// "yes", "no", "1", "t" for a boolean. Each is refused naming the key and where it stands.
+constexpr size_t kShownValueChars = 80;  // a bad value is quoted up to this length
+
+std::string Shown(const nlohmann::json& v) {
+  std::string t = v.dump();
+  return t.size() > kShownValueChars ? t.substr(0, kShownValueChars) + "..." : t;
+}
+
+// "FILE:LINE:COL" of the first occurrence of "key" in the text (the key's place, for a message).
+std::string Where(const std::string& json, const std::string& origin, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\"");
+  if (at == std::string::npos) return origin;
+  const size_t line = 1 + static_cast<size_t>(std::count(json.begin(), json.begin() + static_cast<long>(at), '\n'));
+  const size_t nl = at == 0 ? std::string::npos : json.rfind('\n', at - 1);
+  const size_t col = nl == std::string::npos ? at + 1 : at - nl;
+  return origin + ":" + std::to_string(line) + ":" + std::to_string(col);
+}
+
+// The JSON type a scalar field takes: "true or false", "a number" or "a string".
+bool ScalarMatches(const pb::FieldDescriptor* f, const nlohmann::json& x, const char** expected) {
+  switch (f->cpp_type()) {
+    case pb::FieldDescriptor::CPPTYPE_BOOL:
+      *expected = "true or false";
+      return x.is_boolean();
+    case pb::FieldDescriptor::CPPTYPE_STRING:
+    case pb::FieldDescriptor::CPPTYPE_ENUM:
+      *expected = "a string";
+      return x.is_string();
+    case pb::FieldDescriptor::CPPTYPE_MESSAGE:
+      *expected = "an object";
+      return x.is_object();
+    default:
+      *expected = "a number";
+      return x.is_number();
+  }
+}
+
+void RequireStrictTypes(const nlohmann::json& v, const pb::Descriptor* d, const std::string& prefix,
+                        const std::string& json, const std::string& origin) {
   if (!v.is_object()) return;  // the protobuf parser names any other mismatch
   for (const auto& [key, value] : v.items()) {
     const pb::FieldDescriptor* f = d->FindFieldByName(key);
-    if (f == nullptr) f = d->FindFieldByCamelcaseName(key);
-    if (f == nullptr) continue;  // unknown: refused by the protobuf parser, with its name
-    const std::string name = prefix + f->name();
-    if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_BOOL) {
-      const bool ok = f->is_repeated()
-                          ? value.is_array() && std::all_of(value.begin(), value.end(),
-                                                            [](const nlohmann::json& x) { return x.is_boolean(); })
-                          : value.is_boolean();
-      if (!ok) throw ConfigError(origin + ": " + name + ": expected true or false, got " + value.dump());
-    } else if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE) {
-      if (f->is_repeated() && value.is_array()) {
-        for (size_t i = 0; i < value.size(); ++i)
-          RequireJsonBooleans(value[i], f->message_type(), name + "[" + std::to_string(i) + "].", origin);
-      } else {
-        RequireJsonBooleans(value, f->message_type(), name + ".", origin);
-      }
+    const auto bad = [&](const std::string& why) {
+      throw ConfigError(Where(json, origin, key) + ": " + prefix + key + ": " + why);
+    };
+    if (f == nullptr) {
+      if (const pb::FieldDescriptor* alias = d->FindFieldByCamelcaseName(key))
+        bad("spell it " + alias->name() + " (one spelling per key: the schema's names, snake_case)");
+      continue;  // unknown: refused by the protobuf parser, with its name
     }
+    if (value.is_null()) bad("null is not a value (leave the key out for its default)");
+    const char* expected = "";
+    if (f->is_repeated()) {
+      if (!value.is_array()) bad("expected a list [...], got " + Shown(value));
+      for (size_t i = 0; i < value.size(); ++i) {
+        if (!ScalarMatches(f, value[i], &expected))
+          bad("item " + std::to_string(i) + ": expected " + expected + ", got " + Shown(value[i]));
+        if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE)
+          RequireStrictTypes(value[i], f->message_type(), prefix + key + "[" + std::to_string(i) + "].", json, origin);
+      }
+      continue;
+    }
+    if (!ScalarMatches(f, value, &expected)) bad(std::string("expected ") + expected + ", got " + Shown(value));
+    if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE)
+      RequireStrictTypes(value, f->message_type(), prefix + key + ".", json, origin);
   }
 }
 }  // namespace
 
 config::Scenario ParseScenarioJson(const std::string& json, const std::string& origin) {
-  RequireJsonBooleans(RequireStrictJson(json, origin), config::Scenario::descriptor(), "", origin);
+  RequireStrictTypes(RequireStrictJson(json, origin), config::Scenario::descriptor(), "", json, origin);
   config::Scenario s;
   pb::util::JsonParseOptions opt;
   opt.ignore_unknown_fields = false;
@@ -92,6 +136,7 @@ config::Scenario ParseScenarioJson(const std::string& json, const std::string& o
 }
 
 config::Scenario LoadScenarioFile(const std::string& path) {
+  RequireReadableFile(path, kMaxScenarioBytes, "a scenario");
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open file");
   std::stringstream ss;

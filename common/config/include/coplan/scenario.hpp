@@ -26,6 +26,14 @@ void CheckSchema(const config::Scenario& s);
 // The file, the overrides, data paths made relative to the scenario's folder, and CheckSchema.
 config::Scenario LoadScenarioChecked(const std::string& path, const std::vector<std::string>& overrides);
 
+// Files a run reads are read only when they are regular files below a size limit, named in the
+// message (a device such as /dev/zero, a FIFO, a directory or a huge file is refused at once):
+// throws ConfigError("PATH: ...") naming `what` (the key or option that names the file).
+void RequireReadableFile(const std::string& path, double max_bytes, const std::string& what);
+constexpr double kMaxScenarioBytes = 16.0 * (1 << 20);  // a scenario file: 16 MiB
+constexpr double kMaxCsvBytes = 256.0 * (1 << 20);      // a sensor-grid recording or its baseline
+constexpr double kMaxNetcdfBytes = 4096.0 * (1 << 20);  // a NetCDF truth (its values are capped apart)
+
 // Bounds of the keys that size a run (memory and time).
 constexpr double kMaxDomainM = 10000;       // domain.lx_m, ly_m
 constexpr double kMaxTsS = 3600;            // time.ts_s
