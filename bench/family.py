@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Estimators and planner laws over random draws of the scenario family, never one seed.
   bench/family.py [--draws N] [--first-seed S] [--estimators paper,ensemble] [--laws auto,ascend,info,lawnmower]
-                  [--jobs J] [--out FILE] [--kinds diffusion,advection] [--set KEY=VALUE] [--sim BIN]
+                  [--jobs J] [--out FILE] [--kinds diffusion,advection,leak,leak_advection] [--set KEY=VALUE] [--sim BIN]
   bench/family.py --merge A.json B.json --out FILE       (one table of runs on the same draws)
   bench/family.py --check FILE [--row ensemble/auto]     (the family's acceptance bounds on a result file: exit 1 if missed)
 
@@ -24,8 +24,17 @@ from _lib import BIN, ROOT, pct, write_json
 SIM_PATH = [os.path.join(ROOT, "build", "bin", "coplan-sim")]
 
 
+# Kinds: a puff at t = 0 (diffusion, advection: the family the ensemble was tuned on) and a leak
+# (leak, leak_advection: a continuous Gaussian source, nothing at t = 0). Draw i of a kind uses
+# seed S + KIND_OFFSET[kind] + i.
+KIND_OFFSET = {"diffusion": 0, "advection": 1000, "leak": 2000, "leak_advection": 3000}
+ADVECTION = {"advection", "leak_advection"}
+
+
 def draw(kind, seed):
     """One scenario of the family (a dict in the scenario schema)."""
+    if kind.startswith("leak"):
+        return draw_leak(kind, seed)
     r = random.Random(seed)
     d = math.exp(r.uniform(math.log(0.002), math.log(0.008)))
     rx, ry = r.uniform(0.7, 2.8), r.uniform(0.7, 2.8)
@@ -40,6 +49,31 @@ def draw(kind, seed):
              "release": {"amplitude": amp, "x_m": rx, "y_m": ry, "sigma_m": sigma}}
     terms = ["lap"]
     if kind == "advection":
+        speed, ang = r.uniform(0.001, 0.004), r.uniform(0, 2 * math.pi)
+        field["vx_m_s"], field["vy_m_s"] = speed * math.cos(ang), speed * math.sin(ang)
+        terms = ["lap", "z_x", "z_y"]
+    return {"name": f"family_{kind}_{seed}", "seed": seed, "domain": {"lx_m": 3.5, "ly_m": 3.5},
+            "time": {"ts_s": 1.0, "steps": 575}, "field": field, "sensor": {"noise_std": noise},
+            "formations": [{"center_x_m": fx, "center_y_m": fy, "radius_m": 0.3}], "model": {"terms": terms}}
+
+
+def draw_leak(kind, seed):
+    """A leak: a continuous Gaussian source at a random place, width 0.08-0.2 m, rate 50-300 ppm/s,
+    starting at 0-100 s and on to the end, nothing at t = 0; D, noise, advection and the
+    formation's start (at least 0.8 m from the leak) drawn as for a puff."""
+    r = random.Random(seed)
+    d = math.exp(r.uniform(math.log(0.002), math.log(0.008)))
+    sx, sy = r.uniform(0.7, 2.8), r.uniform(0.7, 2.8)
+    width, rate, start = r.uniform(0.08, 0.2), r.uniform(50, 300), r.uniform(0, 100)
+    noise = r.uniform(10, 30)
+    while True:
+        fx, fy = r.uniform(0.5, 3.0), r.uniform(0.5, 3.0)
+        if math.hypot(fx - sx, fy - sy) >= 0.8:
+            break
+    field = {"kind": "pde", "diffusivity_m2_s": d, "ambient": 0.0, "release": {"amplitude": 0.0},
+             "source": {"rate_per_s": rate, "x_m": sx, "y_m": sy, "sigma_m": width, "t_start_s": start}}
+    terms = ["lap"]
+    if kind in ADVECTION:
         speed, ang = r.uniform(0.001, 0.004), r.uniform(0, 2 * math.pi)
         field["vx_m_s"], field["vy_m_s"] = speed * math.cos(ang), speed * math.sin(ang)
         terms = ["lap", "z_x", "z_y"]
@@ -76,7 +110,11 @@ def run(tmp, kind, seed, estimator, law):
     D = th["lap"]["truth"]
     out["d_err"] = (th["lap"]["estimate"] - D) / D
     out["z"] = {"lap": (th["lap"]["estimate"] - D) / th["lap"]["std"] if th["lap"]["std"] else None}
-    if kind == "advection":
+    src = sc["field"].get("source")
+    if src and s.get("ensemble_release_x_m") is not None:  # the leak located, where the estimator says
+        out["leak_place_err"] = math.hypot(s["ensemble_release_x_m"] - src["x_m"], s["ensemble_release_y_m"] - src["y_m"])
+        out["leak_rate_err"] = (s["ensemble_release_rate"] - src["rate_per_s"]) / src["rate_per_s"]
+    if kind in ADVECTION:
         speed = math.hypot(th["z_x"]["truth"], th["z_y"]["truth"])
         ex, ey = th["z_x"]["estimate"] - th["z_x"]["truth"], th["z_y"]["estimate"] - th["z_y"]["truth"]
         out["v_err"] = math.hypot(ex, ey) / speed
@@ -88,7 +126,7 @@ def run(tmp, kind, seed, estimator, law):
 def stats(rows):
     ok = [r for r in rows if "failed" not in r]
     res = {"runs": len(rows), "failed": len(rows) - len(ok)}
-    for key in ("d_err", "v_err", "final_rel", "mean_rel"):
+    for key in ("d_err", "v_err", "final_rel", "mean_rel", "leak_place_err", "leak_rate_err"):
         xs = [abs(r[key]) for r in ok if r.get(key) is not None]
         if xs:
             res[key] = {"median": pct(xs, 50), "p90": pct(xs, 90), "worst": max(xs)}
@@ -177,7 +215,10 @@ def main():
     if a.draws < 1:
         sys.exit("bench/family.py: --draws must be >= 1")
     kinds = a.kinds.split(",")
-    seeds = {k: [a.first_seed + (1000 if k == "advection" else 0) + i for i in range(a.draws)] for k in kinds}
+    unknown = [k for k in kinds if k not in KIND_OFFSET]
+    if unknown:
+        sys.exit(f"bench/family.py: --kinds: unknown {', '.join(unknown)} (known: {', '.join(KIND_OFFSET)})")
+    seeds = {k: [a.first_seed + KIND_OFFSET[k] + i for i in range(a.draws)] for k in kinds}
     for k in kinds:
         print(f"{k} seeds: {seeds[k][0]}..{seeds[k][-1]}", file=sys.stderr)
     jobs = [(k, s, e, l) for k in kinds for e in a.estimators.split(",") for l in a.laws.split(",") for s in seeds[k]]
@@ -192,7 +233,9 @@ def main():
         f = lambda key: (f"{st[key]['median']:.3f}/{st[key]['p90']:.3f}" if key in st else "-")
         print(f"{name}: D {f('d_err')}  v {f('v_err')}  final {f('final_rel')} (worst "
               f"{st.get('final_rel', {}).get('worst', float('nan')):.2f})  mean {f('mean_rel')}  min {st.get('map_min')}  "
-              f"err/std {', '.join(f'{t} {v:.2f}' for t, v in st['rms_err_over_std'].items())}  failed {st['failed']}",
+              f"err/std {', '.join(f'{t} {v:.2f}' for t, v in st['rms_err_over_std'].items())}  failed {st['failed']}"
+              + (f"  leak place {f('leak_place_err')} m rate {f('leak_rate_err')}" if "leak_place_err" in st else "")
+              + (f"  inconsistent {st['inconsistent_runs']}" if "inconsistent_runs" in st else ""),
               file=sys.stderr)
 
 
