@@ -33,45 +33,24 @@ ADVECTION = {"advection", "leak_advection"}
 
 def draw(kind, seed):
     """One scenario of the family (a dict in the scenario schema)."""
-    if kind.startswith("leak"):
-        return draw_leak(kind, seed)
-    r = random.Random(seed)
-    d = math.exp(r.uniform(math.log(0.002), math.log(0.008)))
-    rx, ry = r.uniform(0.7, 2.8), r.uniform(0.7, 2.8)
-    sigma = r.uniform(0.2, 0.4)
-    amp = r.uniform(4000, 10000)
-    noise = r.uniform(10, 30)
-    while True:
-        fx, fy = r.uniform(0.5, 3.0), r.uniform(0.5, 3.0)
-        if math.hypot(fx - rx, fy - ry) >= 0.8:
-            break
-    field = {"kind": "pde", "diffusivity_m2_s": d, "ambient": 0.0,
-             "release": {"amplitude": amp, "x_m": rx, "y_m": ry, "sigma_m": sigma}}
-    terms = ["lap"]
-    if kind == "advection":
-        speed, ang = r.uniform(0.001, 0.004), r.uniform(0, 2 * math.pi)
-        field["vx_m_s"], field["vy_m_s"] = speed * math.cos(ang), speed * math.sin(ang)
-        terms = ["lap", "z_x", "z_y"]
-    return {"name": f"family_{kind}_{seed}", "seed": seed, "domain": {"lx_m": 3.5, "ly_m": 3.5},
-            "time": {"ts_s": 1.0, "steps": 575}, "field": field, "sensor": {"noise_std": noise},
-            "formations": [{"center_x_m": fx, "center_y_m": fy, "radius_m": 0.3}], "model": {"terms": terms}}
-
-
-def draw_leak(kind, seed):
-    """A leak: a continuous Gaussian source at a random place, width 0.08-0.2 m, rate 50-300 ppm/s,
-    starting at 0-100 s and on to the end, nothing at t = 0; D, noise, advection and the
-    formation's start (at least 0.8 m from the leak) drawn as for a puff."""
     r = random.Random(seed)
     d = math.exp(r.uniform(math.log(0.002), math.log(0.008)))
     sx, sy = r.uniform(0.7, 2.8), r.uniform(0.7, 2.8)
-    width, rate, start = r.uniform(0.08, 0.2), r.uniform(50, 300), r.uniform(0, 100)
+    field = {"kind": "pde", "diffusivity_m2_s": d, "ambient": 0.0}
+    if kind.startswith("leak"):
+        # A continuous Gaussian source, width 0.08-0.2 m, rate 50-300 ppm/s, starting at 0-100 s
+        # and on to the end; nothing at t = 0.
+        width, rate, start = r.uniform(0.08, 0.2), r.uniform(50, 300), r.uniform(0, 100)
+        field["release"] = {"amplitude": 0.0}
+        field["source"] = {"rate_per_s": rate, "x_m": sx, "y_m": sy, "sigma_m": width, "t_start_s": start}
+    else:
+        sigma, amp = r.uniform(0.2, 0.4), r.uniform(4000, 10000)
+        field["release"] = {"amplitude": amp, "x_m": sx, "y_m": sy, "sigma_m": sigma}
     noise = r.uniform(10, 30)
-    while True:
+    while True:  # the formation starts at least 0.8 m from the release or the leak
         fx, fy = r.uniform(0.5, 3.0), r.uniform(0.5, 3.0)
         if math.hypot(fx - sx, fy - sy) >= 0.8:
             break
-    field = {"kind": "pde", "diffusivity_m2_s": d, "ambient": 0.0, "release": {"amplitude": 0.0},
-             "source": {"rate_per_s": rate, "x_m": sx, "y_m": sy, "sigma_m": width, "t_start_s": start}}
     terms = ["lap"]
     if kind in ADVECTION:
         speed, ang = r.uniform(0.001, 0.004), r.uniform(0, 2 * math.pi)
