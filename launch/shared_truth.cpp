@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
 #include "coplan/truth_file.hpp"
 
 #include "processes.hpp"
@@ -15,32 +17,23 @@ namespace coplan {
 SharedTruth::SharedTruth(const config::Scenario& sc, bool wanted) {
   if (!wanted || sc.field().kind() != "pde") return;
   const int steps = sc.time().steps();
-  const std::filesystem::path tmp = std::filesystem::temp_directory_path();
-  RemoveOrphans(tmp);
-  std::string tmpl = (tmp / ("coplan-truth-" + std::to_string(getpid()) + "-XXXXXX")).string();
-  if (mkdtemp(tmpl.data()) == nullptr)
-    throw std::runtime_error("coplan-launch: cannot create a directory for the shared truth in " + tmpl);
-  dir_ = tmpl;
-  path_ = dir_ + "/truth.bin";
+  RemoveOrphans(std::filesystem::temp_directory_path());  // left by launchers before the memfd
   const auto t0 = std::chrono::steady_clock::now();
   // Catmull-Rom in time reads two snapshots past a sample's; the processes simulate on past the
-  // file if a run goes beyond it (same bits). SIGINT / SIGTERM stop the writing (then nothing
-  // was started and the directory goes: a constructor that throws runs no destructor).
-  try {
-    WriteTruthFile(sc, steps + 3, path_, [] { return LaunchSignal() != 0; });
-  } catch (...) {
-    Remove();
-    throw;
-  }
-  std::cerr << "coplan-launch: truth simulated once (" << steps + 3 << " snapshots, "
-            << std::filesystem::file_size(path_) / (1 << 20) << " MiB, "
-            << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s) in " << path_
-            << "\n";
+  // file if a run goes beyond it (same bits). SIGINT / SIGTERM stop the writing. The truth lives
+  // in a memfd, never on a file system: no kill of the launcher leaves it behind.
+  fd_ = WriteTruthMemfd(sc, steps + 3, [] { return LaunchSignal() != 0; });
+  path_ = "/proc/self/fd/" + std::to_string(fd_);  // each child reads its inherited descriptor
+  struct stat st {};
+  const double mib = fstat(fd_, &st) == 0 ? static_cast<double>(st.st_size) / (1 << 20) : 0.0;
+  std::cerr << "coplan-launch: truth simulated once (" << steps + 3 << " snapshots, " << static_cast<long long>(mib)
+            << " MiB, " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+            << " s) in memory, shared with the agents and the mapper\n";
 }
 
 void SharedTruth::Remove() {
-  std::error_code ignored;
-  if (!dir_.empty()) std::filesystem::remove_all(dir_, ignored);
+  if (fd_ >= 0) close(fd_);
+  fd_ = -1;
 }
 
 void SharedTruth::RemoveOrphans(const std::filesystem::path& tmp) {

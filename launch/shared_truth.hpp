@@ -1,6 +1,6 @@
-// The mission's simulated truth, simulated once into a temporary file (truth_file.hpp) that every
-// agent and the mapper map, removed with this object. Nothing for a truth that is not simulated
-// (a recording, an analytic puff, a NetCDF grid: reading those costs little).
+// The mission's simulated truth, simulated once into an anonymous memory file (a memfd,
+// truth_file.hpp) that every agent and the mapper inherit and map, freed with the last of them. Nothing for a truth
+// that is not simulated (a recording, an analytic puff, a NetCDF grid: reading those costs little).
 #pragma once
 #include <filesystem>
 #include <string>
@@ -19,10 +19,11 @@ class SharedTruth {
 
  private:
   void Remove();
-  // A launcher killed by SIGKILL leaves its directory: coplan-truth-<pid>-*, removed by the next
-  // launch once no coplan-launch of that pid runs.
+  // Launchers before the memfd wrote coplan-truth-<pid>-* directories in /tmp, and one killed by
+  // SIGKILL left its behind: removed by the next launch once no coplan-launch of that pid runs.
   static void RemoveOrphans(const std::filesystem::path& tmp);
-  std::string dir_, path_;
+  int fd_ = -1;
+  std::string path_;
 };
 
 }  // namespace coplan

@@ -372,6 +372,43 @@ INSTANTIATE_TEST_SUITE_P(Signals, Stop, ::testing::Values(StopCase{"realtime", S
                            return i.param.mode + (i.param.signal == SIGINT ? "_sigint" : "_sigterm");
                          });
 
+// The launcher killed by SIGKILL mid-mission (it cannot clean up): its processes follow it (each
+// gets SIGTERM when its parent dies) and the shared truth, a memfd on no file system, goes with
+// the last of them. Once, this left a 177 MiB file in /tmp.
+TEST(Launch, AKilledLauncherLeavesNoTruthBehind) {
+  const auto truth_dirs = [] {
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::temp_directory_path()))
+      n += e.path().filename().string().rfind("coplan-truth-", 0) == 0;
+    return n;
+  };
+  const int before = truth_dirs();
+  const std::string sc = PrivateScenario("default", "sigkill_launcher");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_sigkill/out";
+  std::filesystem::remove_all(out);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl((kBin + "coplan-launch").c_str(), "coplan-launch", "--no-figures", "--config", sc.c_str(), "--out",
+          out.c_str(), "--set", "time.steps=5000", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (ReadCsv(out + "/trace.csv").size() < 3 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_GE(ReadCsv(out + "/trace.csv").size(), 3u);
+  EXPECT_EQ(truth_dirs(), before) << "the truth is on a file system while the mission runs";
+  kill(pid, SIGKILL);
+  int st = 0;
+  ASSERT_EQ(waitpid(pid, &st, 0), pid);
+  // Its children stop on their parent's death (SIGTERM): wait for them, with a deadline.
+  const auto gone_by = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (Shell("pgrep -f '[c]oplan-.*" + sc + "' > /dev/null") == 0 && std::chrono::steady_clock::now() < gone_by)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ExpectNothingLeft(sc);
+  EXPECT_EQ(truth_dirs(), before);
+}
+
 // Counts the snapshots in DIR/map.nc as ncdump reads them (-1 when it cannot).
 long MapSnapshots(const std::string& out) {
   const std::string dump = out + "/map_time.txt";

@@ -110,14 +110,32 @@ void RequireSimulated(const config::Scenario& s, const std::string& what) {
 
 }  // namespace
 
-void WriteTruthFile(const config::Scenario& s, int count, const std::string& path,
-                    const std::function<bool()>& cancelled) {
-  RequireSimulated(s, "truth file " + path);
+namespace {
+
+// The header and frames 0..count-1 into f; false (errno set) when a write fails, throws
+// std::runtime_error("truth file <what>: cancelled") when `cancelled` says so.
+bool WriteFrames(const config::Scenario& s, int count, FILE* f, const std::string& what,
+                 const std::function<bool()>& cancelled) {
   const PdeFieldOptions o = PdeOptions(s);
   PdeField truth(o);
   std::vector<char> head(kTruthHeaderBytes, 0);
   const Header h = MakeHeader(o, count, o.Substeps());
   std::memcpy(head.data(), &h, sizeof h);
+  if (std::fwrite(head.data(), 1, head.size(), f) != head.size()) return false;
+  std::vector<double> frame(PdeFrames::FrameSize(o.nx, o.ny));
+  for (int n = 0; n < count; ++n) {
+    if (cancelled && cancelled()) throw std::runtime_error("truth file " + what + ": cancelled");
+    truth.WriteFrame(n, frame.data());
+    if (std::fwrite(frame.data(), sizeof(double), frame.size(), f) != frame.size()) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void WriteTruthFile(const config::Scenario& s, int count, const std::string& path,
+                    const std::function<bool()>& cancelled) {
+  RequireSimulated(s, "truth file " + path);
   const std::string part = path + ".part";
   errno = 0;
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(part.c_str(), "wb"), &std::fclose);
@@ -128,21 +146,45 @@ void WriteTruthFile(const config::Scenario& s, int count, const std::string& pat
     throw std::runtime_error("truth file " + part + ": " + why);
   };
   if (!f) fail("cannot create");
-  if (std::fwrite(head.data(), 1, head.size(), f.get()) != head.size()) fail("cannot write");
-  std::vector<double> frame(PdeFrames::FrameSize(o.nx, o.ny));
-  for (int n = 0; n < count; ++n) {
-    if (cancelled && cancelled()) {
-      errno = 0;
-      fail("cancelled");
-    }
-    truth.WriteFrame(n, frame.data());
-    if (std::fwrite(frame.data(), sizeof(double), frame.size(), f.get()) != frame.size()) fail("cannot write");
+  try {
+    if (!WriteFrames(s, count, f.get(), part, cancelled)) fail("cannot write");
+  } catch (const std::runtime_error&) {
+    f.reset();
+    std::remove(part.c_str());
+    throw;
   }
   if (std::fclose(f.release()) != 0) {
     std::remove(part.c_str());
     throw std::runtime_error("truth file " + part + ": cannot write: " + std::strerror(errno));
   }
   if (std::rename(part.c_str(), path.c_str()) != 0) fail("cannot rename into place");
+}
+
+int WriteTruthMemfd(const config::Scenario& s, int count, const std::function<bool()>& cancelled) {
+  RequireSimulated(s, "truth memfd");
+  const int fd = memfd_create("coplan-truth", 0);  // inherited across exec: the children read it
+  if (fd < 0) throw std::runtime_error(std::string("truth memfd: cannot create: ") + std::strerror(errno));
+  const int wfd = dup(fd);
+  FILE* f = wfd >= 0 ? fdopen(wfd, "wb") : nullptr;
+  if (f == nullptr) {
+    if (wfd >= 0) close(wfd);
+    close(fd);
+    throw std::runtime_error(std::string("truth memfd: cannot write: ") + std::strerror(errno));
+  }
+  bool ok = false;
+  try {
+    ok = WriteFrames(s, count, f, "memfd", cancelled);
+  } catch (...) {
+    std::fclose(f);
+    close(fd);
+    throw;
+  }
+  const int err = errno;
+  if (std::fclose(f) != 0 || !ok) {
+    close(fd);
+    throw std::runtime_error(std::string("truth memfd: cannot write: ") + std::strerror(ok ? errno : err));
+  }
+  return fd;
 }
 
 PdeFrames MapTruthFile(const config::Scenario& s, const std::string& path) {

@@ -25,6 +25,11 @@ constexpr size_t kTruthHeaderBytes = 512;
 // frames) says so; the part written is removed.
 void WriteTruthFile(const config::Scenario& s, int count, const std::string& path,
                     const std::function<bool()>& cancelled = {});
+// The same into an anonymous memory file (memfd) with no path at all: returns its descriptor,
+// inherited by the children the caller starts (not close-on-exec), who read it as
+// "/proc/self/fd/<fd>". Nothing is left behind however the caller ends: the kernel frees it with
+// the last process that holds it. Throws std::runtime_error as WriteTruthFile does.
+int WriteTruthMemfd(const config::Scenario& s, int count, const std::function<bool()>& cancelled = {});
 
 // Maps path read-only; throws InputError naming the file and the reason when it is not a truth
 // file, is cut short, or was written for another truth (naming the first option that differs).
