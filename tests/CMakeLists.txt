@@ -129,5 +129,5 @@ set_tests_properties(Bench.PercentileIsTheNearestRank PROPERTIES LABELS core)
 # the README's length, the generated key reference, no issue numbers in comments, the format.
 foreach(check layers sizes readme keys comments format)
   add_test(NAME Tree.${check} COMMAND ${PROJECT_SOURCE_DIR}/tools/dev/check_tree.sh ${check})
-  set_tests_properties(Tree.${check} PROPERTIES LABELS build)
+  set_tests_properties(Tree.${check} PROPERTIES LABELS build SKIP_RETURN_CODE 77)
 endforeach()

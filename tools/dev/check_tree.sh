@@ -11,6 +11,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 fail() { echo "check_tree $1: $2" >&2; exit 1; }
+# The checks that list the tree's files through git skip (77) outside a git checkout (a tarball).
+needs_git() { git rev-parse --is-inside-work-tree > /dev/null 2>&1 || { echo "check_tree $1: not a git checkout: skipped"; exit 77; }; }
 case "${1:-}" in
   layers)
     hits=$(grep -rnE '#include "coplan/(cooperative_kf|consensus_fusion|rls|ensemble|mapper_stage|observer|planner|sensor|source_model)\.hpp"' common || true)
@@ -29,11 +31,13 @@ $long"
   keys)
     python3 tools/dev/keys_reference.py --check || fail keys "docs/KEYS.md is stale: run tools/dev/keys_reference.py" ;;
   comments)
+    needs_git comments
     hits=$(git grep -nIiE '\bissues? #?[0-9]+\b' -- '*.cpp' '*.hpp' '*.h' '*.c' '*.py' '*.sh' '*.cmake' 'CMakeLists.txt' \
            '*.proto' '*.idl' || true)
     [ -z "$hits" ] || fail comments "a comment cites an issue number (say the reason instead):
 $hits" ;;
   format)
+    needs_git format
     command -v clang-format > /dev/null || fail format "clang-format is not installed (deploy/install-deps.sh)"
     if [ -n "${2:-}" ]; then files=$(git diff --name-only --diff-filter=d "$2" -- '*.cpp' '*.hpp' '*.h' '*.c')
     else files=$(git ls-files '*.cpp' '*.hpp' '*.h' '*.c'); fi
