@@ -278,6 +278,21 @@ TEST(Scenario, JsonIsStrict) {
 // One spelling per key, one JSON type per field, the key and its place named: the camelCase alias
 // once set a 100 m domain past the duplicate-key check; null, a quoted number and a scalar for a
 // list were taken.
+// The simulated truth's central advection is stable only with D >= |v| h / 2 (h = 0.025 m on the
+// default 141-node grid): below it the run would blow up or ring below ambient with exit 0.
+TEST(Scenario, TheTruthsAdvectionNeedsItsDiffusion) {
+  const std::string sc = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/default.json";
+  try {
+    LoadScenario(sc, {"field.vx_m_s=0.01", "field.diffusivity_m2_s=0.0001"});
+    ADD_FAILURE() << "an unstable truth accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("field.diffusivity_m2_s: the simulated truth's advection"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("D >= |v| h / 2 = 0.000125"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(LoadScenario(sc, {"field.vx_m_s=0.01", "field.diffusivity_m2_s=0.000125"}));  // at the bound
+}
+
 TEST(Scenario, JsonTakesOneSpellingAndOneTypePerKey) {
   ExpectConfigError(R"({"domain": {"lx_m": 3.5, "lxM": 100}})", "test.json:1:26: domain.lxM: spell it lx_m");
   ExpectConfigError(R"({"sensor": {"noiseStd": 5}})", "sensor.noiseStd: spell it noise_std");

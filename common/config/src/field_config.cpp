@@ -1,9 +1,11 @@
 #include "coplan/field_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 
+#include "coplan/grid.hpp"
 #include "coplan/gridded_field.hpp"
 #include "coplan/netcdf_field.hpp"
 #include "coplan/scenario.hpp"
@@ -94,6 +96,24 @@ void ValidatePdeSubsteps(const config::Scenario& s) {
   FailKey(key, m.str());
 }
 
+// The simulated truth's central differences for advection are stable only with diffusion enough
+// for them (a cell Peclet number |v| h / D of at most 2; with D = 0 they are never stable): a
+// truth that breaks it blows up, or rings below ambient, in silence.
+void ValidatePdeAdvection(const config::Scenario& s) {
+  const auto& f = s.field();
+  ModelOperator op;
+  op.terms = {Term::kZx, Term::kZy};
+  op.theta = {-f.vx_m_s(), -f.vy_m_s()};
+  const GridGeometry g = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), f.nx(), f.ny());
+  const double d_min = MinStableDiffusivity(g, op);
+  if (d_min == 0 || f.diffusivity_m2_s() >= d_min) return;
+  std::ostringstream m;
+  m << std::setprecision(3) << "the simulated truth's advection (|v| " << std::hypot(f.vx_m_s(), f.vy_m_s())
+    << " m/s on a " << std::min(g.dx, g.dy) << " m grid) is stable only with D >= |v| h / 2 = " << d_min
+    << " m2/s, got " << f.diffusivity_m2_s() << ": raise it or refine field.nx/ny";
+  FailKey("field.diffusivity_m2_s", m.str());
+}
+
 }  // namespace
 
 void ValidateField(const config::Scenario& s) {
@@ -108,7 +128,10 @@ void ValidateField(const config::Scenario& s) {
     FailKey("field.sensor_grid.holdout", "holds out sensors of a recording: needs field.kind = sensor_grid");
   if (ScoreMask(s) == "hull" && f.kind() != "sensor_grid")
     FailKey("score.mask", "hull is the convex hull of a recording's sensors: needs field.kind = sensor_grid");
-  if (f.kind() == "pde") ValidatePdeSubsteps(s);
+  if (f.kind() == "pde") {
+    ValidatePdeSubsteps(s);
+    ValidatePdeAdvection(s);
+  }
 }
 
 }  // namespace coplan
