@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # A mission's DDS Security material (OMG DDS Security 1.1 builtin plugins, both vendors), made
 # with Debian's openssl:
-#   DIR/identity_ca.pem, DIR/permissions_ca.pem       the two CAs' certificates (their keys in DIR/private/)
+#   DIR/identity_ca.pem, DIR/permissions_ca.pem       the two CAs' certificates; their private keys go
+#                                                     apart, in CA_DIR (default DIR.ca): a mission
+#                                                     reads DIR, which must not hold them
 #   DIR/governance.p7s                                discovery, liveliness and every coplan topic
 #                                                     encrypted; unauthenticated participants refused
 #   DIR/<participant>/{cert.pem,key.pem,permissions.p7s}
@@ -12,17 +14,19 @@
 #                                                     partition coplan.formation.F only)
 # Participants: every process of the scenario (coplan-launch --print-processes), the launcher's
 # watcher (coplan-launch) and an operator identity for coplan-topic (reads every topic, writes none).
-#   make-pki.sh --config SCENARIO --out DIR [--consensus] [--days N] [--bin BUILD/bin]
+#   make-pki.sh --config SCENARIO --out DIR [--ca-dir CA_DIR] [--consensus] [--days N] [--bin BUILD/bin]
 # Domains 0..230 (Cyclone DDS refuses a larger id in these documents).
-# Re-runnable: the CAs are kept when DIR has them (so existing identities stay valid), every
+# Re-runnable: the CAs are kept when CA_DIR has them (so existing identities stay valid; keys an
+# older make-pki.sh left in DIR/private/ are moved there), every
 # identity and document is remade. Private keys are readable by their owner only (0600).
 set -euo pipefail
-CONFIG="" OUT="" CONSENSUS=0 DAYS=3650
+CONFIG="" OUT="" CA_DIR="" CONSENSUS=0 DAYS=3650
 BIN="$(cd "$(dirname "$0")/../.." && pwd)/build/bin"
 while [ $# -gt 0 ]; do
   case "$1" in
     --config) CONFIG="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
+    --ca-dir) CA_DIR="$2"; shift 2 ;;
     --consensus) CONSENSUS=1; shift ;;
     --days) DAYS="$2"; shift 2 ;;
     --bin) BIN="$2"; shift 2 ;;
@@ -34,12 +38,19 @@ done
 command -v openssl > /dev/null || { echo "make-pki.sh: needs openssl (apt-get install openssl)" >&2; exit 2; }
 PROCS="$("$BIN/coplan-launch" --config "$CONFIG" --print-processes)"
 umask 077
-mkdir -p "$OUT/private"
+CA_DIR="${CA_DIR:-${OUT%/}.ca}"
+mkdir -p "$OUT" "$CA_DIR"
+if [ -d "$OUT/private" ]; then  # an older make-pki.sh kept the CA keys inside DIR
+  for f in "$OUT"/private/*; do
+    if [ -e "$f" ] && [ ! -e "$CA_DIR/$(basename "$f")" ]; then mv "$f" "$CA_DIR/"; fi
+  done
+  rm -rf "$OUT/private"
+fi
 NOT_BEFORE="$(date -u +%Y-%m-%dT%H:%M:%S)"
 NOT_AFTER="$(date -u -d "+$DAYS days" +%Y-%m-%dT%H:%M:%S)"
 
 ca() {  # name
-  local key="$OUT/private/$1_key.pem" cert="$OUT/$1.pem"
+  local key="$CA_DIR/$1_key.pem" cert="$OUT/$1.pem"
   if [ ! -f "$key" ] || [ ! -f "$cert" ]; then
     openssl ecparam -name prime256v1 -genkey -noout -out "$key"
     openssl req -x509 -new -key "$key" -sha256 -days "$DAYS" -subj "/CN=coplan mission $1" -out "$cert" 2> /dev/null
@@ -50,7 +61,7 @@ ca identity_ca
 ca permissions_ca
 
 sign() {  # in.xml out.p7s
-  openssl smime -sign -in "$1" -text -out "$2" -signer "$OUT/permissions_ca.pem" -inkey "$OUT/private/permissions_ca_key.pem"
+  openssl smime -sign -in "$1" -text -out "$2" -signer "$OUT/permissions_ca.pem" -inkey "$CA_DIR/permissions_ca_key.pem"
   chmod 0644 "$2"
 }
 
@@ -95,8 +106,8 @@ identity() {  # participant publish-topics subscribe-topics [partitioned criteri
   mkdir -p "$dir"
   openssl ecparam -name prime256v1 -genkey -noout -out "$dir/key.pem"
   openssl req -new -key "$dir/key.pem" -subj "/CN=$name" -out "$dir/req.pem" 2> /dev/null
-  openssl x509 -req -in "$dir/req.pem" -CA "$OUT/identity_ca.pem" -CAkey "$OUT/private/identity_ca_key.pem" \
-    -CAcreateserial -CAserial "$OUT/private/identity_ca.srl" -days "$DAYS" -sha256 -out "$dir/cert.pem" 2> /dev/null
+  openssl x509 -req -in "$dir/req.pem" -CA "$OUT/identity_ca.pem" -CAkey "$CA_DIR/identity_ca_key.pem" \
+    -CAcreateserial -CAserial "$CA_DIR/identity_ca.srl" -days "$DAYS" -sha256 -out "$dir/cert.pem" 2> /dev/null
   rm -f "$dir/req.pem"
   chmod 0600 "$dir/key.pem"
   chmod 0644 "$dir/cert.pem"

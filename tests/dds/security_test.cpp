@@ -43,6 +43,7 @@ std::string Slurp(const std::string& path) {
 std::string MakePki(const std::string& scenario, const std::string& tag, const std::string& extra = "") {
   const std::string dir = ::testing::TempDir() + "/coplan_pki_" + tag;
   fs::remove_all(dir);
+  fs::remove_all(dir + ".ca");  // the CA keys, kept apart from the material a mission reads
   std::string out;
   const int rc = ShellOut(kPki + " --config " + scenario + " --out " + dir + " --bin " + kBin + " " + extra, &out);
   EXPECT_EQ(rc, 0) << out;
@@ -410,6 +411,12 @@ TEST(Security, BadMaterialExitsTwoNamingTheFile) {
         << what << ": " << out;
     EXPECT_NE(out.find(needle), std::string::npos) << what << ": " << out;
   };
+  // The CA keys are not in the folder a mission reads; one put there is refused, named.
+  EXPECT_TRUE(fs::exists(pki + ".ca/identity_ca_key.pem"));
+  EXPECT_FALSE(fs::exists(pki + "/private"));
+  fs::copy_file(pki + ".ca/permissions_ca_key.pem", pki + "/permissions_ca_key.pem");
+  expect_refused("a CA key in the mission's folder", "permissions_ca_key.pem: a CA's private key is in the folder");
+  fs::remove(pki + "/permissions_ca_key.pem");
   // A certificate of another CA (the mission's CA replaced: every old certificate is revoked).
   fs::copy_file(agent + "/cert.pem", agent + "/cert.pem.good");
   fs::copy_file(other + "/coplan-agent-1/cert.pem", agent + "/cert.pem", fs::copy_options::overwrite_existing);
@@ -451,13 +458,12 @@ TEST(Security, BadMaterialExitsTwoNamingTheFile) {
   std::ofstream(agent + "/index.txt").close();
   std::ofstream(agent + "/serial") << "1000\n";
   std::string out;
-  ASSERT_EQ(
-      ShellOut("openssl req -new -key " + agent + "/key.pem -subj /CN=coplan-agent-1 -out " + agent +
-                   "/req.pem && openssl ca -batch -config " + cnf + " -cert " + pki + "/identity_ca.pem -keyfile " +
-                   pki + "/private/identity_ca_key.pem -startdate 20200101000000Z" + " -enddate 20200102000000Z -in " +
-                   agent + "/req.pem -out " + agent + "/cert.pem",
-               &out),
-      0)
+  ASSERT_EQ(ShellOut("openssl req -new -key " + agent + "/key.pem -subj /CN=coplan-agent-1 -out " + agent +
+                         "/req.pem && openssl ca -batch -config " + cnf + " -cert " + pki +
+                         "/identity_ca.pem -keyfile " + pki + ".ca/identity_ca_key.pem -startdate 20200101000000Z" +
+                         " -enddate 20200102000000Z -in " + agent + "/req.pem -out " + agent + "/cert.pem",
+                     &out),
+            0)
       << out;
   expect_refused("expired certificate", "coplan-agent-1/cert.pem: expired");
   // Mixed vendors with security: refused, with the reason.
@@ -467,8 +473,10 @@ TEST(Security, BadMaterialExitsTwoNamingTheFile) {
       2)
       << out;
   EXPECT_NE(out.find("DH key agreement"), std::string::npos) << out;
-  fs::remove_all(pki);
-  fs::remove_all(other);
+  for (const auto& d : {pki, other}) {
+    fs::remove_all(d);
+    fs::remove_all(d + ".ca");
+  }
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Checks a participant's DDS Security material before a vendor sees it, so that a bad file is
 // a clear error naming it (the vendors only say that the participant could not be created).
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include <openssl/err.h>
@@ -78,8 +79,30 @@ std::string VerifySigned(const std::string& path, X509* ca, const std::string& c
 
 }  // namespace
 
+namespace {
+
+// A CA's private key inside the folder a mission reads: whoever reads the mission's material
+// could sign identities and grants of their own. make-pki.sh keeps them in DIR.ca.
+std::string CaKeyInside(const std::string& dir) {
+  std::error_code ec;
+  for (const std::string& d : {dir, dir + "/private"}) {
+    for (const auto& e : std::filesystem::directory_iterator(d, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.find("ca_key") != std::string::npos || name.find("ca.key") != std::string::npos)
+        return e.path().string() +
+               ": a CA's private key is in the folder a mission reads (anyone reading it could sign identities): "
+               "keep the CA keys apart (make-pki.sh writes them to " +
+               dir + ".ca/)";
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
 std::string SecurityProblem(const SecurityOptions& s) {
   if (!s.enabled()) return "";
+  if (std::string ca_key = CaKeyInside(s.dir); !ca_key.empty()) return ca_key;
   if (s.identity.empty() || s.identity.find('/') != std::string::npos || s.identity == "." || s.identity == "..")
     return "security identity '" + s.identity + "' is not a participant name";
   std::string why;
