@@ -460,11 +460,12 @@ TEST_P(StoppedAgent, RejoinsAfterSigcont) {
   std::filesystem::remove_all(out);
   // The agent must be continued before the mission ends. Real time: 200 steps at rate 10 (20 s),
   // stopped at 50 for 3 s. Lockstep runs as fast as the machine: stopped at 50 for 2 s, lost after
-  // 0.5 s, it is continued 1.5 s later, while 524 steps remain; every process simulates its truth
-  // (--truth each, about 100 steps/s on this machine, 5 s left) so that even a machine twice as
-  // fast has 2.6 s left (with the shared truth this machine runs 300-460 steps/s: too close).
+  // 0.5 s, it is continued 1.5 s later. Every process simulates its truth (--truth each) and the
+  // mission has 2000 steps: at the 100 steps/s once measured here 19 s remain, and at the 250
+  // steps/s a 575-step run once reached with three agents left (it ended before the agent was
+  // continued: one run in six failed) 6 s remain, so a machine twice as fast still has 2 s.
   const bool rt = mode == "realtime";
-  const int steps = rt ? 200 : 575, stop_step = 50;
+  const int steps = rt ? 200 : 2000, stop_step = 50;
   ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode " + mode +
                   " --set runtime.rate=10 --set runtime.agent_timeout_s=" + (rt ? "1" : "0.5") +
                   " --set time.steps=" + std::to_string(steps) + " --stop-agent 2@" + std::to_string(stop_step) +
