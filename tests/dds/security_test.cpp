@@ -417,6 +417,20 @@ TEST(Security, BadMaterialExitsTwoNamingTheFile) {
   fs::copy_file(pki + ".ca/permissions_ca_key.pem", pki + "/permissions_ca_key.pem");
   expect_refused("a CA key in the mission's folder", "permissions_ca_key.pem: a CA's private key is in the folder");
   fs::remove(pki + "/permissions_ca_key.pem");
+  // A grant that expired (validly signed by the mission's permissions CA): refused with the date.
+  {
+    fs::copy_file(agent + "/permissions.p7s", agent + "/permissions.p7s.good");
+    std::string out;
+    ASSERT_EQ(ShellOut("sed -E 's|<not_after>[^<]*</not_after>|<not_after>2020-01-02T00:00:00</not_after>|' " + agent +
+                           "/permissions.xml > " + agent + "/expired.xml && openssl smime -sign -in " + agent +
+                           "/expired.xml -text -out " + agent + "/permissions.p7s -signer " + pki +
+                           "/permissions_ca.pem -inkey " + pki + ".ca/permissions_ca_key.pem",
+                       &out),
+              0)
+        << out;
+    expect_refused("expired permissions", "coplan-agent-1/permissions.p7s: expired on 2020-01-02T00:00:00 (UTC)");
+    fs::rename(agent + "/permissions.p7s.good", agent + "/permissions.p7s");
+  }
   // A certificate of another CA (the mission's CA replaced: every old certificate is revoked).
   fs::copy_file(agent + "/cert.pem", agent + "/cert.pem.good");
   fs::copy_file(other + "/coplan-agent-1/cert.pem", agent + "/cert.pem", fs::copy_options::overwrite_existing);

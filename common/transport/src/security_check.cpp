@@ -1,6 +1,7 @@
 // Checks a participant's DDS Security material before a vendor sees it, so that a bad file is
 // a clear error naming it (the vendors only say that the participant could not be created).
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 
@@ -61,7 +62,8 @@ std::string Verify(X509* cert, X509* ca, const std::string& cert_path, const std
 }
 
 // An S/MIME document signed by the permissions CA, unaltered.
-std::string VerifySigned(const std::string& path, X509* ca, const std::string& ca_path) {
+// *text (when given) gets the signed content.
+std::string VerifySigned(const std::string& path, X509* ca, const std::string& ca_path, std::string* text = nullptr) {
   BioPtr in(BIO_new_file(path.c_str(), "r"));
   if (!in) return path + ": cannot be read";
   BIO* content = nullptr;
@@ -74,6 +76,41 @@ std::string VerifySigned(const std::string& path, X509* ca, const std::string& c
   if (PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) != 1)
     return path + ": its signature does not verify with " + ca_path +
            " (altered, or signed by another CA: " + OpensslError() + ")";
+  if (text) {
+    char* data = nullptr;
+    const long n = BIO_get_mem_data(out.get(), &data);
+    text->assign(data != nullptr && n > 0 ? data : "", n > 0 ? static_cast<size_t>(n) : 0);
+  }
+  return "";
+}
+
+// A grant's <validity>: now must lie between every <not_before> and <not_after> (ISO 8601, UTC,
+// as the DDS Security permissions write them); else the file and the date are named (a vendor
+// only says it cannot create the participant).
+std::string ValidityProblem(const std::string& path, const std::string& text) {
+  const std::time_t now = std::time(nullptr);
+  const auto parse = [](const std::string& v, std::time_t* t) {
+    std::tm tm{};
+    if (std::sscanf(v.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour, &tm.tm_min,
+                    &tm.tm_sec) != 6)
+      return false;
+    tm.tm_year -= 1900;
+    tm.tm_mon -= 1;
+    *t = timegm(&tm);
+    return true;
+  };
+  for (const char* tag : {"not_before", "not_after"}) {
+    const std::string open = std::string("<") + tag + ">", close = std::string("</") + tag + ">";
+    for (size_t at = text.find(open); at != std::string::npos; at = text.find(open, at + 1)) {
+      const size_t from = at + open.size(), to = text.find(close, from);
+      if (to == std::string::npos) break;
+      const std::string value = text.substr(from, to - from);
+      std::time_t t = 0;
+      if (!parse(value, &t)) return path + ": " + tag + " '" + value.substr(0, 40) + "' is not a date";
+      if (tag[4] == 'b' && now < t) return path + ": not valid before " + value + " (UTC)";
+      if (tag[4] == 'a' && now > t) return path + ": expired on " + value + " (UTC)";
+    }
+  }
   return "";
 }
 
@@ -124,7 +161,10 @@ std::string SecurityProblem(const SecurityOptions& s) {
   }
   why = VerifySigned(s.Governance(), perm_ca.get(), s.PermissionsCa());
   if (!why.empty()) return why;
-  return VerifySigned(s.Permissions(), perm_ca.get(), s.PermissionsCa());
+  std::string grants;
+  why = VerifySigned(s.Permissions(), perm_ca.get(), s.PermissionsCa(), &grants);
+  if (!why.empty()) return why;
+  return ValidityProblem(s.Permissions(), grants);
 }
 
 }  // namespace coplan
