@@ -344,6 +344,18 @@ TEST(Scenario, FilesAreReadOnlyWhenRegularAndBounded) {
     EXPECT_NE(std::string(e.what()).find("/dev/zero: not a regular file (field.sensor_grid.csv)"), std::string::npos)
         << e.what();
   }
+  // A 10 MB cell is quoted in the message up to 80 characters, not echoed whole.
+  const std::string wide = dir + "/wide.csv";
+  std::ofstream(wide) << "time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0," << std::string(10 << 20, '9') << "x\n";
+  g.set_csv(wide);
+  try {
+    LoadSensorGrid(g, false);
+    ADD_FAILURE() << "a 10 MB cell read";
+  } catch (const ConfigError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 300u);
+    EXPECT_NE(std::string(e.what()).find("column value_ppm: '99999"), std::string::npos)
+        << std::string(e.what()).substr(0, 300);
+  }
   g.set_csv(sparse);
   try {
     LoadSensorGrid(g, false);

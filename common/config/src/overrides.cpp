@@ -27,7 +27,7 @@ double ParseDouble(const std::string& key, const std::string& v) {
     if (pos != v.size()) throw std::invalid_argument(v);
     return d;
   } catch (const std::exception&) {
-    FailKey(key, "'" + v + "' is not a number");
+    FailKey(key, "'" + QuoteValue(v) + "' is not a number");
   }
 }
 
@@ -38,7 +38,7 @@ long long ParseInt(const std::string& key, const std::string& v) {
     if (pos != v.size()) throw std::invalid_argument(v);
     return d;
   } catch (const std::exception&) {
-    FailKey(key, "'" + v + "' is not an integer");
+    FailKey(key, "'" + QuoteValue(v) + "' is not an integer");
   }
 }
 
@@ -80,7 +80,7 @@ void SetScalar(pb::Message* m, const pb::FieldDescriptor* f, const std::string& 
       break;
     case pb::FieldDescriptor::CPPTYPE_BOOL:
       each([&](const std::string& s, int a) {
-        if (s != "true" && s != "false") FailKey(key, "'" + s + "' is not true or false");
+        if (s != "true" && s != "false") FailKey(key, "'" + QuoteValue(s) + "' is not true or false");
         a < 0 ? r->SetBool(m, f, s == "true") : r->AddBool(m, f, s == "true");
       });
       break;

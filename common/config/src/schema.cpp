@@ -13,6 +13,10 @@ namespace pb = google::protobuf;
 
 void FailKey(const std::string& key, const std::string& why) { throw ConfigError(key + ": " + why); }
 
+std::string QuoteValue(const std::string& v) {
+  return v.size() > kQuotedValueChars ? v.substr(0, kQuotedValueChars) + "..." : v;
+}
+
 namespace {
 
 using AtScalar = std::function<void(const pb::Message&, const pb::FieldDescriptor*, const std::string&, int)>;
@@ -146,7 +150,7 @@ void CheckChoice(const pb::Message& m, const pb::FieldDescriptor* f, const std::
     found |= c == v;
     known += (known.empty() ? "" : ", ") + c;
   }
-  if (!found) FailKey(key, "unknown value '" + v + "' (known: " + known + ")");
+  if (!found) FailKey(key, "unknown value '" + QuoteValue(v) + "' (known: " + known + ")");
 }
 
 }  // namespace

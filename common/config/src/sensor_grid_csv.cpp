@@ -34,7 +34,7 @@ double Number(const std::string& file, size_t line, const std::string& col, cons
     if (pos != v.size() || !std::isfinite(d)) throw std::invalid_argument(v);
     return d;
   } catch (const std::exception&) {
-    Bad(file, line, "column " + col + ": '" + v + "' is not a finite number");
+    Bad(file, line, "column " + col + ": '" + QuoteValue(v) + "' is not a finite number");
   }
 }
 
@@ -44,7 +44,8 @@ std::map<std::string, size_t> Header(const std::string& file, std::string line, 
   const auto cells = Cells(line);
   std::map<std::string, size_t> idx;
   for (size_t i = 0; i < cells.size(); ++i)
-    if (!idx.emplace(cells[i], i).second) Bad(file, 1, "column '" + cells[i] + "' appears twice in the header");
+    if (!idx.emplace(cells[i], i).second)
+      Bad(file, 1, "column '" + QuoteValue(cells[i]) + "' appears twice in the header");
   for (const auto& n : need)
     if (!idx.count(n)) Bad(file, 1, "missing column '" + n + "' in the header");
   return idx;
@@ -85,7 +86,7 @@ std::vector<Row> ReadRows(const std::string& file, int* max_id) {
     r.y = Number(file, ln, "y_m", c[col.at("y_m")]);
     r.v = Number(file, ln, "value_ppm", c[col.at("value_ppm")]);
     if (std::abs(r.v) > kMaxReading)
-      Bad(file, ln, "value_ppm " + c[col.at("value_ppm")] + " is beyond any sensor's range (|v| <= 1e7)");
+      Bad(file, ln, "value_ppm " + QuoteValue(c[col.at("value_ppm")]) + " is beyond any sensor's range (|v| <= 1e7)");
     if (std::abs(r.x) > kMaxPosition || std::abs(r.y) > kMaxPosition) Bad(file, ln, "sensor position beyond 10 km");
     r.line = ln;
     if (!rows.empty() && r.t < rows.back().t) Bad(file, ln, "time_s goes backwards");
@@ -159,7 +160,8 @@ std::vector<double> ReadBaseline(const std::string& bf, size_t n) {
       Bad(bf, bl, "expected " + std::to_string(bc.size()) + " cells as in the header, got " + std::to_string(c.size()));
     const double id = Number(bf, bl, "sensor_id", c[bc.at("sensor_id")]);
     if (id < 0 || id >= static_cast<double>(n) || id != std::floor(id)) Bad(bf, bl, "unknown sensor_id");
-    if (have[static_cast<size_t>(id)]) Bad(bf, bl, "sensor " + c[bc.at("sensor_id")] + " has a baseline already");
+    if (have[static_cast<size_t>(id)])
+      Bad(bf, bl, "sensor " + QuoteValue(c[bc.at("sensor_id")]) + " has a baseline already");
     base[static_cast<size_t>(id)] = Number(bf, bl, "baseline_ppm", c[bc.at("baseline_ppm")]);
     have[static_cast<size_t>(id)] = true;
   }

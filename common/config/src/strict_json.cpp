@@ -54,12 +54,7 @@ nlohmann::json RequireStrictJson(const std::string& json, const std::string& ori
 // takes a key's camelCase alias ("lxM" for lx_m: a second spelling the duplicate-key check does
 // not see), null for any value, quoted numbers ("0x10"), a scalar for a list, and the strings
 // "yes", "no", "1", "t" for a boolean. Each is refused naming the key and where it stands.
-constexpr size_t kShownValueChars = 80;  // a bad value is quoted up to this length
-
-std::string Shown(const nlohmann::json& v) {
-  std::string t = v.dump();
-  return t.size() > kShownValueChars ? t.substr(0, kShownValueChars) + "..." : t;
-}
+std::string Shown(const nlohmann::json& v) { return QuoteValue(v.dump()); }
 
 // "FILE:LINE:COL" of the first occurrence of "key" in the text (the key's place, for a message).
 std::string Where(const std::string& json, const std::string& origin, const std::string& key) {

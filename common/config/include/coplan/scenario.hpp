@@ -12,6 +12,11 @@
 
 namespace coplan {
 
+// A value as a message quotes it: at most kQuotedValueChars of it, then "..." (a 10 MB cell of a
+// recording is not echoed whole).
+constexpr size_t kQuotedValueChars = 80;
+std::string QuoteValue(const std::string& v);
+
 // Throws ConfigError("key: why").
 [[noreturn]] void FailKey(const std::string& key, const std::string& why);
 
