@@ -70,14 +70,13 @@ void ValidateFusionKeys(const config::Scenario& s) {
   if (!MapRls(s).IsValid(terms, &why)) FailKey("rls", why);
 }
 
-CooperativeKfOptions KfOptionsFor(const config::Scenario& s) {
+FusionOptions FusionOptionsFor(const config::Scenario& s) {
   ValidateFusionKeys(s);
-  return MapKf(s);
+  return {MapKf(s), MapRls(s)};
 }
 
-RlsOptions RlsOptionsFor(const config::Scenario& s) {
-  ValidateFusionKeys(s);
-  return MapRls(s);
-}
+CooperativeKfOptions KfOptionsFor(const config::Scenario& s) { return FusionOptionsFor(s).kf; }
+
+RlsOptions RlsOptionsFor(const config::Scenario& s) { return FusionOptionsFor(s).rls; }
 
 }  // namespace coplan

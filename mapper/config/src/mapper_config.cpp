@@ -127,25 +127,20 @@ void ValidateMapperKeys(const config::Scenario& s) {
   ValidateEstimator(s);
 }
 
-ObserverOptions ObserverOptionsFor(const config::Scenario& s) {
+MapperOptions MapperOptionsFor(const config::Scenario& s) {
   ValidateMapperKeys(s);
-  return MapObserver(s);
+  MapperOptions o{MapObserver(s), MapEnsemble(s), MapSource(s), {}};
+  o.stage = MapperStageFor(o.observer, Terms(s), ToMissionLayout(s).estimator, o.ensemble, o.source,
+                           PlannerLaw(s) == "info", s.planner().info_reach_m());
+  return o;
 }
 
-EnsembleOptions EnsembleOptionsFor(const config::Scenario& s) {
-  ValidateMapperKeys(s);
-  return MapEnsemble(s);
-}
+ObserverOptions ObserverOptionsFor(const config::Scenario& s) { return MapperOptionsFor(s).observer; }
 
-SourceOptions SourceOptionsFor(const config::Scenario& s) {
-  ValidateMapperKeys(s);
-  return MapSource(s);
-}
+EnsembleOptions EnsembleOptionsFor(const config::Scenario& s) { return MapperOptionsFor(s).ensemble; }
 
-MapperStageOptions MapperStageOptionsFor(const config::Scenario& s) {
-  ValidateMapperKeys(s);
-  return MapperStageFor(MapObserver(s), Terms(s), ToMissionLayout(s).estimator, MapEnsemble(s), MapSource(s),
-                        PlannerLaw(s) == "info", s.planner().info_reach_m());
-}
+SourceOptions SourceOptionsFor(const config::Scenario& s) { return MapperOptionsFor(s).source; }
+
+MapperStageOptions MapperStageOptionsFor(const config::Scenario& s) { return MapperOptionsFor(s).stage; }
 
 }  // namespace coplan

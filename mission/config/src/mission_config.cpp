@@ -9,11 +9,8 @@ namespace coplan {
 
 void ValidateScenario(const config::Scenario& s) {
   ValidateLayoutKeys(s);
-  ValidateAgentKeys(s);
-  ValidateFusionKeys(s);
-  ValidateMapperKeys(s);
-  ValidatePlannerKeys(s);
-  // Backstop: whatever the loop's own check refuses is refused here, before any program starts.
+  // Every role's keys, each role's once, as ToLoopOptions maps them (agent, fusion, mapper,
+  // planner); then, as a backstop, whatever the loop's own check refuses.
   std::string why;
   if (!ToLoopOptions(s).IsValid(&why)) FailKey("scenario", why);
 }
@@ -28,12 +25,14 @@ LoopOptions ToLoopOptions(const config::Scenario& s) {
   LoopOptions o;
   static_cast<MissionLayout&>(o) = ToMissionLayout(s);
   o.sensor = SensorOptionsFor(s);
-  o.kf = KfOptionsFor(s);
-  o.rls = RlsOptionsFor(s);
-  o.observer = ObserverOptionsFor(s);
+  const FusionOptions fusion = FusionOptionsFor(s);
+  o.kf = fusion.kf;
+  o.rls = fusion.rls;
+  const MapperOptions mapper = MapperOptionsFor(s);
+  o.observer = mapper.observer;
   o.planner = PlannerOptionsFor(s);
-  o.ensemble = EnsembleOptionsFor(s);
-  o.source = SourceOptionsFor(s);
+  o.ensemble = mapper.ensemble;
+  o.source = mapper.source;
   return o;
 }
 

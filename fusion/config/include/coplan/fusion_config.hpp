@@ -8,7 +8,13 @@
 
 namespace coplan {
 
-// Both throw ConfigError naming the key when the role's keys are not consistent (ValidateFusionKeys).
+// The role's options, its keys checked once (throws ConfigError naming the key, ValidateFusionKeys).
+struct FusionOptions {
+  CooperativeKfOptions kf;
+  RlsOptions rls;
+};
+FusionOptions FusionOptionsFor(const config::Scenario& s);
+// Each of them alone (the same check).
 CooperativeKfOptions KfOptionsFor(const config::Scenario& s);
 RlsOptions RlsOptionsFor(const config::Scenario& s);
 void ValidateFusionKeys(const config::Scenario& s);

@@ -11,7 +11,15 @@
 
 namespace coplan {
 
-// Each throws ConfigError naming the key when the role's keys are not consistent (ValidateMapperKeys).
+// The role's options, its keys checked once (throws ConfigError naming the key, ValidateMapperKeys).
+struct MapperOptions {
+  ObserverOptions observer;
+  EnsembleOptions ensemble;
+  SourceOptions source;
+  MapperStageOptions stage;
+};
+MapperOptions MapperOptionsFor(const config::Scenario& s);
+// Each of them alone (the same check).
 ObserverOptions ObserverOptionsFor(const config::Scenario& s);
 EnsembleOptions EnsembleOptionsFor(const config::Scenario& s);
 SourceOptions SourceOptionsFor(const config::Scenario& s);
