@@ -5,7 +5,7 @@ coplan_layer(coplan_sim_core 80)
 
 add_library(coplan_sim_app STATIC app/sim_app.cpp)
 target_include_directories(coplan_sim_app PUBLIC app)
-target_link_libraries(coplan_sim_app PUBLIC coplan_mission_config coplan_io coplan_sim_core)
+target_link_libraries(coplan_sim_app PUBLIC coplan_mission_config coplan_mission_record coplan_sim_core)
 coplan_layer(coplan_sim_app 85)
 add_executable(coplan-sim app/main.cpp)
 target_link_libraries(coplan-sim PRIVATE coplan_sim_app)

@@ -34,6 +34,24 @@ TEST(Scenario, DefaultsAreValidAndDocumented) {
   EXPECT_DOUBLE_EQ(o.observer.grid.dx, 3.5 / 70);
 }
 
+// fusion.mode = consensus means the consensus shares with the paper pipeline, and a replica of
+// the whole estimator in every agent with the ensemble (never both).
+TEST(Scenario, ConsensusWithTheEnsembleIsTheReplicatedEnsemble) {
+  auto layout = [](const std::string& json) {
+    const config::Scenario s = ParseScenarioJson(json, "t");
+    ValidateScenario(s);
+    return ToLoopOptions(s);
+  };
+  const LoopOptions rep = layout(R"({"estimator": {"kind": "ensemble"}, "fusion": {"mode": "consensus"}})");
+  EXPECT_TRUE(rep.replicated);
+  EXPECT_FALSE(rep.consensus);
+  const LoopOptions shares = layout(R"({"fusion": {"mode": "consensus"}})");
+  EXPECT_TRUE(shares.consensus);
+  EXPECT_FALSE(shares.replicated);
+  const LoopOptions central = layout(R"({"estimator": {"kind": "ensemble"}})");
+  EXPECT_FALSE(central.consensus || central.replicated);
+}
+
 // Every number with a (range) in the schema: a value just outside it is refused naming the key
 // and the range, and (a closed bound) the bound itself is accepted. Walks the schema, so a range
 // added to scenario.proto is tested without a new line here.
@@ -416,7 +434,8 @@ TEST(Scenario, EstimatorKeysAreValidatedAndNameTheCulprit) {
   ExpectConfigError(Scenario(ens + R"("theta_gain": 0.5}})"), "theta_gain");  // measured no better: not a key
   ExpectConfigError(Scenario(ens + R"("max_substeps": 0}})"), "estimator.ensemble.max_substeps");
   ExpectConfigError(Scenario(ens + R"(}}, "model": {"terms": ["lap", "z*lap"]})"), "model.terms");
-  ExpectConfigError(Scenario(ens + R"(}}, "fusion": {"mode": "consensus"})"), "estimator.kind");
+  // The ensemble with consensus runs replicated in every agent: every agent reads every agent, so no graph.
+  ExpectConfigError(Scenario(ens + R"(}}, "fusion": {"mode": "consensus", "graph": "ring"})"), "fusion.graph");
   const std::string src = R"("estimator": {"kind": "source", "source": {)";
   ExpectConfigError(Scenario(src + R"("modes": 2}})"), "estimator.source.modes");
   ExpectConfigError(Scenario(src + R"("d_initial_m2_s": 1}})"), "estimator.source.d_initial_m2_s");

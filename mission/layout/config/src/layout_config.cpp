@@ -32,13 +32,16 @@ MissionLayout ToMissionLayout(const config::Scenario& s) {
     o.formations.push_back(fs);
   }
   const auto& fu = s.fusion();
-  o.consensus = fu.mode() == "consensus";
-  o.graph = fu.graph();
-  o.consensus_iterations = fu.consensus_iterations();
   const std::string& kind = s.estimator().kind();
   o.estimator = kind == "ensemble" ? EstimatorKind::kEnsemble
                 : kind == "source" ? EstimatorKind::kSource
                                    : EstimatorKind::kPaper;
+  // No central node with the ensemble: every agent carries a replica of the whole estimator
+  // (the consensus shares feed the paper pipeline only).
+  o.replicated = fu.mode() == "consensus" && o.estimator == EstimatorKind::kEnsemble;
+  o.consensus = fu.mode() == "consensus" && !o.replicated;
+  o.graph = fu.graph();
+  o.consensus_iterations = fu.consensus_iterations();
   return o;
 }
 
@@ -61,15 +64,22 @@ void ValidateTerms(const config::Scenario& s) {
   }
 }
 
-// Central fusion has no graph; the ensemble and the source model run on the central stream.
+// Central fusion has no graph, nor has the replicated ensemble (every agent reads every
+// agent); the source model runs on the central stream.
 void ValidateFusionMode(const config::Scenario& s) {
   const bool consensus = s.fusion().mode() == "consensus";
   if (!consensus && s.fusion().has_graph())
     FailKey("fusion.graph",
             "is the consensus communication graph: needs fusion.mode = consensus (central fusion has no graph)");
   const std::string& kind = s.estimator().kind();
-  if (consensus && (kind == "source" || kind == "ensemble"))
-    FailKey("estimator.kind", kind + " runs with fusion.mode = central (the consensus shares feed the paper pipeline)");
+  if (consensus && kind == "source")
+    FailKey("estimator.kind",
+            "source runs with fusion.mode = central (the consensus shares feed the paper pipeline; the ensemble "
+            "runs replicated in every agent)");
+  if (consensus && kind == "ensemble" && s.fusion().has_graph())
+    FailKey("fusion.graph",
+            "the replicated ensemble (estimator.kind = ensemble, fusion.mode = consensus) has no graph: every agent "
+            "reads every agent's readings");
 }
 
 void ValidateFormations(const config::Scenario& s, const MissionLayout& lo) {

@@ -40,6 +40,11 @@ struct MissionLayout {
   std::string graph = "all";
   int consensus_iterations = 3;
   EstimatorKind estimator = EstimatorKind::kPaper;
+  // No central node with the ensemble (fusion.mode = consensus, estimator.kind = ensemble):
+  // every agent runs the whole mission pipeline on every agent's readings (its replica), and
+  // plans its formation from it; no fusion, mapper or planner process. consensus is false then:
+  // it means the paper pipeline's consensus shares. The result is the central run's.
+  bool replicated = false;
   // The layout's own consistency (clock, formations, terms, the consensus graph of each formation).
   bool IsValid(std::string* error) const;
 };

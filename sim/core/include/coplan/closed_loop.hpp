@@ -35,6 +35,7 @@ class ClosedLoop {
   const EnsembleEstimator* ensemble() const { return mapper().ensemble(); }
   const SourceEstimator* source() const { return mapper().source(); }
   const MapperStage& mapper() const { return pipeline_.mapper(); }
+  const MissionPipeline& pipeline() const { return pipeline_; }
   const HoldoutTally& holdout() const { return mapper().holdout(); }
   const Rls& rls(size_t f) const { return pipeline_.fusion(f).rls(); }
   const CooperativeKf& kf(size_t f) const { return pipeline_.fusion(f).kf(); }
