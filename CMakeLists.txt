@@ -67,6 +67,7 @@ endforeach()
 coplan_forbid_links(coplan-fusion "^coplan_(mapper|planner|agent|robot)_core$|^coplan_mission$" "coplan-fusion runs the fusion core")
 coplan_forbid_links(coplan-mapper "^coplan_(planner|agent|robot)_core$|^coplan_mission$" "coplan-mapper runs the mapper core")
 coplan_forbid_links(coplan-planner "^coplan_(mapper|agent|robot)_core$|^coplan_mission$" "coplan-planner runs the planner core")
-coplan_forbid_links(coplan-agent "^coplan_(mapper|robot)_core$|^coplan_mission$" "coplan-agent runs the agent core and its consensus share")
+coplan_forbid_links(coplan-agent "^coplan_robot_core$"
+                    "coplan-agent runs the agent core, its consensus share and (replicated) the mission pipeline")
 coplan_forbid_links(coplan-robot-sim "^coplan_(fusion|mapper|planner)_core$|^coplan_mission$" "coplan-robot-sim is a robot stand-in")
 coplan_check_layers()

@@ -9,8 +9,11 @@ target_include_directories(coplan_agent_config PUBLIC config/include)
 target_link_libraries(coplan_agent_config PUBLIC coplan_agent_core coplan_config)
 coplan_layer(coplan_agent_config 60)
 
-# An agent in consensus mode is its formation's fusion and, when the planner is lost, its planner.
-add_executable(coplan-agent node/main.cpp node/agent_node.cpp node/consensus_link.cpp node/robot_link.cpp)
+# An agent in consensus mode is its formation's fusion and, when the planner is lost, its planner;
+# with the replicated ensemble it runs the whole mission pipeline (its replica) and plans for itself.
+add_executable(coplan-agent node/main.cpp node/agent_node.cpp node/consensus_link.cpp node/replica_link.cpp
+                            node/robot_link.cpp)
 find_package(nlohmann_json REQUIRED)
 target_link_libraries(coplan-agent PRIVATE coplan_node coplan_agent_config coplan_fusion_config coplan_fusion_wire
-                      coplan_planner_config coplan_serial nlohmann_json::nlohmann_json)
+                      coplan_planner_config coplan_mission_config coplan_mission_record coplan_serial
+                      nlohmann_json::nlohmann_json)

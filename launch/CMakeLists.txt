@@ -4,5 +4,5 @@ find_package(nlohmann_json REQUIRED)
 # launcher that ties them.
 add_executable(coplan-launch main.cpp launcher.cpp roles.cpp processes.cpp faults.cpp hosts.cpp launch_security.cpp
                records.cpp shared_truth.cpp robots.cpp)
-target_link_libraries(coplan-launch PRIVATE coplan_node coplan_mission_config nlohmann_json::nlohmann_json)
+target_link_libraries(coplan-launch PRIVATE coplan_node coplan_mission_config coplan_io nlohmann_json::nlohmann_json)
 add_dependencies(coplan-launch coplan-agent coplan-fusion coplan-mapper coplan-planner coplan-robot-sim)

@@ -45,6 +45,12 @@ Faults ParseFaults(const LaunchArgs& a, const MissionLayout& lo) {
                        ": expected ID@STEP:SECONDS with a known agent id and 0 < SECONDS <= 3600");
     f.stop_at[id] = st;
   }
+  if (lo.replicated && a.kill_mapper >= 0)
+    throw InputError("--kill-mapper: a replicated mission (estimator.kind = ensemble, fusion.mode = consensus) runs "
+                     "no mapper: every agent maps");
+  if (lo.replicated && !a.restart_agents.empty())
+    throw InputError("--restart-agent: a replicated agent does not take up a running mission (its replica would "
+                     "lack the mission's history)");
   f.kill_mapper_at = a.kill_mapper;
   for (const auto& s : a.kill_planners) {
     int fo, step;

@@ -14,6 +14,7 @@
 
 #include <sys/wait.h>
 
+#include "coplan/figures.hpp"
 #include "coplan/mission_config.hpp"
 #include "coplan/realtime_sched.hpp"
 
@@ -50,6 +51,8 @@ class Launcher {
   bool Reap();
   void OnExit(Child& c);
   int Finish() const;
+  // Replicated: the run's outputs are those of the lowest agent whose replica completed.
+  int FinishReplicated() const;
 
   const LaunchArgs& a_;
   const std::vector<std::string> sets_;
@@ -152,7 +155,9 @@ std::vector<std::string> Launcher::Command(Role role, int index, bool rejoin) co
     v.insert(v.end(), {"--id", std::to_string(index)});
     if (rejoin) v.push_back("--rejoin");
     if (a_.latency) v.insert(v.end(), {"--latency-out", a_.out + "/latency_agent_" + std::to_string(index) + ".json"});
-    if (lo_.consensus) v.insert(v.end(), {"--share-out", a_.out + "/share_agent_" + std::to_string(index) + ".json"});
+    if (lo_.consensus || lo_.replicated)
+      v.insert(v.end(), {"--share-out", a_.out + "/share_agent_" + std::to_string(index) + ".json"});
+    if (lo_.replicated) v.insert(v.end(), {"--out", ReplicaDir(a_.out, index), "--no-figures"});
   } else if (role == Role::kRobotSim) {
     v.insert(v.end(), {"--id", std::to_string(index)});
     if (robots_.kind == "k30-pty") v.insert(v.end(), {"--pty", PtyPath(a_.out, index)});
@@ -374,6 +379,7 @@ int Launcher::Finish() const {
     if (!cause_.empty()) RecordCause(a_.out, failed_process_, cause_);
     return kExitRuntime;
   }
+  if (lo_.replicated) return FinishReplicated();
   bool mapper_killed = false;
   for (const auto& c : children_) mapper_killed |= c.role == Role::kMapper && c.killed_by_us;
   if (mapper_killed)
@@ -383,6 +389,25 @@ int Launcher::Finish() const {
     std::cerr << "coplan-launch: done; outputs in " << a_.out << "/ (trace.csv, summary.json, map.nc"
               << (a_.no_figures ? "" : ", fig_*.png") << ")\n";
   return kExitOk;
+}
+
+int Launcher::FinishReplicated() const {
+  std::map<int, bool> completed;  // agent id -> its last process exited 0
+  for (const auto& c : children_)
+    if (c.role == Role::kAgent) completed[c.index] = c.done && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
+  for (const auto& [id, ok] : completed) {
+    if (!ok) continue;
+    for (const char* f : {"trace.csv", "summary.json", "map.nc"})
+      std::filesystem::copy_file(ReplicaDir(a_.out, id) + "/" + f, a_.out + "/" + f,
+                                 std::filesystem::copy_options::overwrite_existing);
+    if (!a_.no_figures) WriteFigures(a_.out, false);
+    std::cerr << "coplan-launch: done; outputs in " << a_.out << "/ (trace.csv, summary.json, map.nc"
+              << (a_.no_figures ? "" : ", fig_*.png") << ": agent " << id << "'s replica; every agent's in "
+              << a_.out << "/agent_*/)\n";
+    return kExitOk;
+  }
+  std::cerr << "coplan-launch: no agent's replica completed: no outputs\n";
+  return kExitRuntime;
 }
 
 }  // namespace

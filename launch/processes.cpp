@@ -70,6 +70,8 @@ std::string Describe(const Child& c) {
   return std::string("coplan-") + RoleName(c.role) + (c.role == Role::kMapper ? "" : " " + std::to_string(c.index));
 }
 
+std::string ReplicaDir(const std::string& out, int agent) { return out + "/agent_" + std::to_string(agent); }
+
 // The pseudo-terminal an agent's robot serves its K30 at (--robots k30-pty).
 std::string PtyPath(const std::string& out, int agent) { return out + "/k30_agent_" + std::to_string(agent) + ".pty"; }
 
@@ -102,11 +104,11 @@ std::vector<std::pair<size_t, std::chrono::steady_clock::time_point>> StartOrder
 
 // The processes of a scenario, in start order: the mapper; per formation its fusion (central
 // mode; in consensus the agents are the fusion) and its planner; the stand-in robots (--robots);
-// the agents.
+// the agents. Replicated: the agents alone (each is the mission's fusion, mapper and planner).
 std::vector<Child> Processes(const MissionLayout& lo, const RobotPlan& robots) {
   std::vector<Child> ps;
-  ps.push_back({Role::kMapper, 0});
-  for (size_t f = 0; f < lo.formations.size(); ++f) {
+  if (!lo.replicated) ps.push_back({Role::kMapper, 0});
+  for (size_t f = 0; f < lo.formations.size() && !lo.replicated; ++f) {
     if (!lo.consensus) ps.push_back({Role::kFusion, static_cast<int>(f)});
     ps.push_back({Role::kPlanner, static_cast<int>(f)});
   }

@@ -30,6 +30,8 @@ struct Child {
 std::string Describe(const Child& c);
 // The pseudo-terminal an agent's robot serves its K30 at (--robots k30-pty).
 std::string PtyPath(const std::string& out, int agent);
+// Where agent `agent` of a replicated mission writes its replica's outputs.
+std::string ReplicaDir(const std::string& out, int agent);
 // "ROLE INDEX": a process's line in a hosts file and --print-processes.
 std::string HostKey(Role role, int index);
 // When to start each of n processes: in order and at once, or (spec "SEED:MAX_S", fault

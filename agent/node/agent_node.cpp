@@ -21,6 +21,7 @@
 #include "coplan/truth_file.hpp"
 
 #include "consensus_link.hpp"
+#include "replica_link.hpp"
 #include "robot_link.hpp"
 
 namespace coplan {
@@ -31,7 +32,7 @@ namespace {
 class AgentNode {
  public:
   AgentNode(const NodeArgs& a, int id);
-  int Run(bool rejoin, const std::string& latency_out, const std::string& share_out);
+  int Run(bool rejoin, const AgentOutputs& out);
 
  private:
   // A restarted agent takes up from the latest waypoint addressed to it: the step to start at.
@@ -42,7 +43,8 @@ class AgentNode {
   // so the stream stays aligned), and says it is rejoining.
   void CatchUp(int next, int to);
   // Reads at step k, publishes the Measurement and the AgentStatus; feeds the consensus share.
-  void Measure(int k);
+  // Returns the Measurement as written.
+  wire::Measurement Measure(int k);
   // The waypoint of k+1 (or a newer one); moves target_. Returns the step the agent is at then
   // (k, or later when it caught up).
   int AwaitWaypoint(int k);
@@ -69,6 +71,7 @@ class AgentNode {
   std::unique_ptr<Writer<wire::AgentStatus>> status_;
   std::unique_ptr<Reader<wire::Waypoint>> wps_;
   std::unique_ptr<ConsensusLink> consensus_;
+  std::unique_ptr<ReplicaLink> replica_;  // the replicated ensemble: this agent's replica, its planner
   wire::AgentStatus st_;
   PeerWatch planner_{1};  // the formation's planner (consensus: lost after its timeouts, then planned for locally)
   long long rejected_waypoints_ = 0;
@@ -146,13 +149,20 @@ int AgentNode::Rejoin() {
 
 void AgentNode::AwaitPeers() {
   // Readers of its readings and status: the fusions (central) and the mapper (status; readings
-  // when its estimator is fed them); its waypoints' writer: the formation's planner.
+  // when its estimator is fed them); its waypoints' writer: the formation's planner. Replicated:
+  // the other agents read its readings, and it plans for itself.
   const int fusions = lo_.consensus ? 0 : static_cast<int>(lo_.formations.size());
   const bool mapper_reads = lo_.estimator != EstimatorKind::kPaper;
-  std::vector<PeerNeed> needs = {
-      Need("Waypoint writers (the planner)", *wps_, 1),
-      Need("AgentStatus readers (fusion, mapper)", *status_, fusions + 1),
-      Need("Measurement readers (fusion, mapper)", *meas_, fusions + (mapper_reads ? 1 : 0))};
+  const int agents = static_cast<int>(AgentLayout(lo_).size());
+  std::vector<PeerNeed> needs;
+  if (replica_) {
+    needs = replica_->Needs(agents);
+    needs.push_back(Need("Measurement readers (the other agents)", *meas_, agents - 1));
+  } else {
+    needs = {Need("Waypoint writers (the planner)", *wps_, 1),
+             Need("AgentStatus readers (fusion, mapper)", *status_, fusions + 1),
+             Need("Measurement readers (fusion, mapper)", *meas_, fusions + (mapper_reads ? 1 : 0))};
+  }
   if (consensus_)
     for (auto& n : consensus_->Needs(static_cast<int>(AgentLayout(lo_).size()))) needs.push_back(std::move(n));
   if (robot_)
@@ -164,13 +174,15 @@ void AgentNode::CatchUp(int next, int to) {
   std::cerr << "coplan-agent " << id_ << ": fell behind at step " << next << "; rejoining at step " << to << "\n";
   if (SimulatedReadings())
     for (int j = next; j < to; ++j) sensor_.Measure(pos_.x(), pos_.y(), j * lo_.ts_s);
+  if (replica_)
+    for (int j = next; j < to; ++j) replica_->Skip(j);
   st_.health = wire::kHealthRejoining;  // tells the fusion to wait for this agent again
   st_.step = to;
   status_->Write(st_);
   st_.health = wire::kHealthOk;
 }
 
-void AgentNode::Measure(int k) {
+wire::Measurement AgentNode::Measure(int k) {
   wire::Measurement m;
   m.agent_id = id_;
   m.formation_id = me_.formation;
@@ -200,6 +212,7 @@ void AgentNode::Measure(int k) {
   st_.x_m = pos_.x();
   st_.y_m = pos_.y();
   status_->Write(st_);
+  return m;
 }
 
 int AgentNode::AwaitWaypoint(int k) {
@@ -266,15 +279,19 @@ void AgentNode::WriteLatency(const std::string& path) {
   f << j.dump() << "\n";
 }
 
-int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::string& share_out) {
+int AgentNode::Run(bool rejoin, const AgentOutputs& out) {
   if (lo_.consensus && rejoin && !node_.realtime())
     throw InputError(
         "--rejoin: not supported in lockstep consensus mode (a share cannot catch up its neighbours' history)");
+  if (lo_.replicated && rejoin)
+    throw InputError("--rejoin: a replicated agent does not take up a running mission (its replica would lack the "
+                     "mission's history); start the mission again");
   const int k0 = rejoin ? Rejoin() : 0;
   if (lo_.consensus) {
     consensus_ = std::make_unique<ConsensusLink>(node_, id_, me_);
     if (rejoin) consensus_->Rejoined(k0);
   }
+  if (lo_.replicated) replica_ = std::make_unique<ReplicaLink>(node_, id_, out.replica_dir, truth_.get());
   AwaitPeers();
   for (int k = k0; k < lo_.steps; ++k) {
     if (node_.realtime()) {
@@ -286,24 +303,30 @@ int AgentNode::Run(bool rejoin, const std::string& latency_out, const std::strin
       node_.SleepUntil(k, 0.0);
     }
     node_.AtStep(k);
-    Measure(k);
-    // The truth of the next step is simulated now, while the waypoint is awaited, not after the
-    // tick (in real time that cost would fall inside the fusion's deadline).
-    if (SimulatedReadings()) truth_->Prepare((k + 1) * lo_.ts_s);
-    k = AwaitWaypoint(k);
+    const wire::Measurement m = Measure(k);
+    if (replica_) {
+      // Its replica scores the map against the truth of step k: the next one is prepared after.
+      target_ = replica_->Step(k, m);
+      if (SimulatedReadings()) truth_->Prepare((k + 1) * lo_.ts_s);
+    } else {
+      // The truth of the next step is simulated now, while the waypoint is awaited, not after the
+      // tick (in real time that cost would fall inside the fusion's deadline).
+      if (SimulatedReadings()) truth_->Prepare((k + 1) * lo_.ts_s);
+      k = AwaitWaypoint(k);
+    }
     if (robot_ && robot_->moves_robot())
       robot_->Goal(k + 1, target_, lo_.agent_speed_m_s);  // the robot moves; its pose says where to
     else pos_ = MoveToward(pos_, target_, lo_.agent_speed_m_s, lo_.ts_s);
   }
   if (k30_) PrintK30Counts(id_, *k30_);
   if (robot_) robot_->PrintCounts();
-  if (!latency_out.empty()) WriteLatency(latency_out);
-  if (consensus_ && !share_out.empty()) consensus_->WriteSummary(share_out);
+  if (!out.latency.empty()) WriteLatency(out.latency);
+  if (consensus_ && !out.share.empty()) consensus_->WriteSummary(out.share);
   st_.health = wire::kHealthOk;
   status_->Write(st_);
   meas_->WaitForAcks(std::chrono::seconds(2));
   status_->WaitForAcks(std::chrono::seconds(2));
-  return kExitOk;
+  return replica_ ? replica_->Finish(out.share, out.figures) : kExitOk;
 }
 
 }  // namespace
@@ -333,9 +356,9 @@ int ProbeAgentSensor(const NodeArgs& a, int id, int readings) {
   return kExitOk;
 }
 
-int RunAgent(const NodeArgs& a, int id, bool rejoin, const std::string& latency_out, const std::string& share_out) {
+int RunAgent(const NodeArgs& a, int id, bool rejoin, const AgentOutputs& out) {
   AgentNode agent(a, id);
-  return agent.Run(rejoin, latency_out, share_out);
+  return agent.Run(rejoin, out);
 }
 
 }  // namespace coplan

@@ -67,4 +67,48 @@ INSTANTIATE_TEST_SUITE_P(
       return i.param.scenario + "_" + i.param.dds + (i.param.label.empty() ? "" : "_" + i.param.label);
     });
 
+// The replicated ensemble: no fusion, mapper or planner process; every agent carries the whole
+// estimator and plans for itself. Each agent's replica (its trace, its theta-hat and std) equals
+// coplan-sim's central ensemble on the same seed, and the run's outputs are the lowest agent's.
+const std::string kReplicated = " --set estimator.kind=ensemble --set fusion.mode=consensus";
+
+class Replicated : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Replicated, EveryAgentsReplicaEqualsTheCentralEnsemble) {
+  const Case c = GetParam();
+  const std::string dir = ::testing::TempDir() + "/coplan_rep_" + c.scenario + "_" + c.dds + "_" + c.label;
+  ASSERT_EQ(Shell(kBin + "coplan-sim --quiet --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir +
+                  "/sim" + kEnsemble + c.sets),
+            0);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir +
+                  "/dds --dds " + c.dds + kReplicated + c.sets),
+            0);
+  const nlohmann::json processes = ReadJson(dir + "/dds/processes.json");
+  const auto ts = Summary(dir + "/sim")["theta"];
+  int agents = 0;
+  for (const auto& p : processes["processes"]) {
+    ASSERT_EQ(p["role"], "agent") << "a replicated mission runs its agents only: " << p.dump();
+    const std::string id = std::to_string(p["index"].get<int>());
+    ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/agent_" + id + "/trace.csv");
+    const auto share = ReadJson(dir + "/dds/share_agent_" + id + ".json");
+    EXPECT_EQ(share["missing_readings"], 0) << "agent " << id;
+    for (const auto& [term, v] : ts.items()) {
+      const double u = v["estimate"], w = share["theta"][term], su = v["std"], sw = share["theta_std"][term];
+      EXPECT_LE(std::abs(u - w), kTraceRelTol * std::max(std::abs(u), std::abs(w))) << "agent " << id << " " << term;
+      EXPECT_LE(std::abs(su - sw), kTraceRelTol * std::max(std::abs(su), std::abs(sw))) << "agent " << id << " " << term;
+    }
+    ++agents;
+  }
+  EXPECT_EQ(agents, Summary(dir + "/sim")["formations"].get<int>() == 4 ? 16 : 4);
+  ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/trace.csv");
+}
+
+INSTANTIATE_TEST_SUITE_P(AllVendors, Replicated,
+                         ::testing::Values(Case{"default", "fast", "", "replicated"},
+                                           Case{"default", "cyclone", "", "replicated"},
+                                           Case{"advection", "mixed", "", "replicated"},
+                                           // 16 replicas of 4 formations, both vendors; 150 of its 575 steps
+                                           Case{"team16", "mixed", " --set time.steps=150", "replicated"}),
+                         [](const auto& i) { return i.param.scenario + "_" + i.param.dds; });
+
 }  // namespace

@@ -16,6 +16,9 @@ constexpr double kReadingsDue = 0.35;  // coplan-fusion: the formation's Measure
 constexpr double kEstimatesDue = 0.6;  // coplan-mapper: CenterEstimate, Parameters (and Measurements)
 constexpr double kProbesDue = 0.85;    // coplan-planner: CenterEstimate and MapProbe
 constexpr double kWaypointDue = 1.0;   // coplan-agent: the Waypoint of the next step
+// The replicated ensemble (no fusion, mapper or planner): every agent's Measurements, then the
+// replica's pipeline (about 1 ms) and the move; what is not there by then is missed and counted.
+constexpr double kReplicaReadingsDue = 0.7;
 
 // Consensus mode in real time: the agents' exchanges (kConsensusPhases phases of L iterations)
 // replace the fusion, so they share its part of the step, ending at kConsensusDue. Each exchange
@@ -43,5 +46,8 @@ constexpr int TakeoverTimeouts(std::size_t max_degree) { return NeighbourTimeout
 constexpr int kPlannerTimeouts = 2;
 // - the planner's probe once the mapper was heard.
 constexpr int kMapperTimeouts = 1;
+// - an agent's reading in a replicated mission once heard: that agent may itself be waiting out
+//   a silent agent (one timeout for all of them) before it measures the step.
+constexpr int kReplicaTimeouts = 2;
 
 }  // namespace coplan::step_budget
