@@ -32,7 +32,7 @@ coplan_test(agent_core_test SOURCES core/k30_test.cpp core/sample_align_test.cpp
 coplan_test(robot_core_test SOURCES core/unicycle_test.cpp LIBS coplan_robot_core LABELS core)
 coplan_test(mission_layout_test SOURCES core/step_budget_test.cpp core/peer_watch_test.cpp LIBS coplan_mission_layout
             LABELS core)
-coplan_test(mission_test SOURCES core/options_test.cpp LIBS coplan_sim_core LABELS core)
+coplan_test(mission_test SOURCES core/options_test.cpp core/pipeline_test.cpp LIBS coplan_sim_core LABELS core)
 coplan_test(netsim_core_test SOURCES core/netsim_test.cpp LIBS coplan_netsim_core LABELS core)
 coplan_test(baselines_core_test SOURCES core/baselines_test.cpp LIBS coplan_baselines_core LABELS core)
 coplan_test(config_test SOURCES config/config_test.cpp config/key_mapping_test.cpp config/truth_file_test.cpp LIBS coplan_mission_config LABELS config)

@@ -131,6 +131,14 @@ ConsensusFusion::ConsensusFusion(const CooperativeKfOptions& kf, const std::vect
   next_.resize(shares_.size());
 }
 
+ConsensusFusion::ConsensusFusion(const ConsensusFusion& o)
+    : graph_(o.graph_), iterations_(o.iterations_), msgs_(o.msgs_), next_(o.next_),
+      max_disagreement_(o.max_disagreement_) {
+  for (const auto& s : o.shares_) shares_.push_back(std::make_unique<ConsensusShare>(*s));
+}
+
+std::unique_ptr<FusionStage> ConsensusFusion::Clone() const { return std::make_unique<ConsensusFusion>(*this); }
+
 void ConsensusFusion::Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) {
   const int n = agents();
   const Eigen::Vector2d none(NAN, NAN);

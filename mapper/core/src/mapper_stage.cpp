@@ -33,6 +33,29 @@ MapperStage::MapperStage(const MapperStageOptions& o) : o_(o), core_(o.observer,
   if (raw_) RefreshReadingMap();
 }
 
+MapperStage::MapperStage(const MapperStage& o)
+    : o_(o.o_), core_(o.core_), raw_(o.raw_ ? o.raw_->Clone() : nullptr), map_(o.map_), std_(o.std_),
+      std_ok_(o.std_ok_), holdout_(o.holdout_) {
+  ens_ = dynamic_cast<EnsembleEstimator*>(raw_.get());
+  src_ = dynamic_cast<SourceEstimator*>(raw_.get());
+}
+
+MapperStage& MapperStage::operator=(const MapperStage& o) {
+  if (this != &o) {
+    MapperStage c(o);
+    o_ = std::move(c.o_);
+    core_ = std::move(c.core_);
+    raw_ = std::move(c.raw_);
+    ens_ = c.ens_;
+    src_ = c.src_;
+    map_ = std::move(c.map_);
+    std_ = std::move(c.std_);
+    std_ok_ = c.std_ok_;
+    holdout_ = c.holdout_;
+  }
+  return *this;
+}
+
 void MapperStage::RefreshReadingMap() {
   raw_->MapOn(o_.observer.grid, &map_, nullptr);
   std_ok_ = false;

@@ -1,7 +1,9 @@
 #include "coplan/mission_pipeline.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include "coplan/consensus_fusion.hpp"
 
@@ -29,6 +31,71 @@ MissionPipeline::MissionPipeline(const LoopOptions& o) : o_(RequireValid(o)), ma
   targets_.assign(nf, Eigen::Vector2d::Zero());
   rows_.resize(nf);
   waypoints_.resize(nf);
+}
+
+MissionPipeline::MissionPipeline(const MissionPipeline& o)
+    : o_(o.o_), mapper_(o.mapper_), estimates_(o.estimates_), theta_(o.theta_), cov_(o.cov_), probes_(o.probes_),
+      targets_(o.targets_), raw_(o.raw_), rows_(o.rows_), waypoints_(o.waypoints_) {
+  for (const auto& f : o.fusion_) fusion_.push_back(f->Clone());
+  for (const auto& p : o.planner_) planner_.push_back(std::make_unique<FormationPlanner>(*p));
+}
+
+MissionPipeline& MissionPipeline::operator=(const MissionPipeline& o) {
+  if (this != &o) {
+    MissionPipeline c(o);
+    std::swap(o_, c.o_);
+    std::swap(mapper_, c.mapper_);
+    fusion_.swap(c.fusion_);
+    planner_.swap(c.planner_);
+    estimates_.swap(c.estimates_);
+    theta_.swap(c.theta_);
+    cov_.swap(c.cov_);
+    probes_.swap(c.probes_);
+    targets_.swap(c.targets_);
+    raw_.swap(c.raw_);
+    rows_.swap(c.rows_);
+    waypoints_.swap(c.waypoints_);
+  }
+  return *this;
+}
+
+namespace {
+
+// FNV-1a over 64-bit words.
+class Fnv {
+ public:
+  void Add(double v) {
+    uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    h_ = (h_ ^ bits) * 0x100000001b3ULL;
+  }
+  void Add(const double* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) Add(p[i]);
+  }
+  uint64_t value() const { return h_; }
+
+ private:
+  uint64_t h_ = 0xcbf29ce484222325ULL;
+};
+
+}  // namespace
+
+uint64_t MissionPipeline::Digest() const {
+  Fnv h;
+  if (const EnsembleEstimator* e = mapper_.ensemble()) {
+    h.Add(e->state().data(), static_cast<size_t>(e->state().size()));
+  } else {
+    h.Add(mapper_.map().data(), mapper_.map().size());
+  }
+  for (size_t f = 0; f < fusion_.size(); ++f) {
+    const CenterEstimate& e = fusion_[f]->estimate();
+    h.Add(e.q_now.data(), static_cast<size_t>(e.q_now.size()));
+    h.Add(e.center.data(), 2);
+    const ThetaVec& th = fusion_[f]->rls().theta();
+    h.Add(th.data(), static_cast<size_t>(th.size()));
+    for (const auto& w : waypoints_[f]) h.Add(w.data(), 2);
+  }
+  return h.value();
 }
 
 ThetaVec MissionPipeline::FusedTheta(ThetaMat* robust_cov) const {

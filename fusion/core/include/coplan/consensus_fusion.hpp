@@ -91,12 +91,15 @@ class ConsensusFusion : public FusionStage {
   // planner holds the biased centre, and the formation walks off by that bias every step).
   ConsensusFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls,
                   CommGraph graph, int iterations, std::vector<Eigen::Vector2d> offsets);
+  ConsensusFusion(const ConsensusFusion& o);  // every share copied
+  ConsensusFusion& operator=(const ConsensusFusion&) = delete;
   // Readings in slot order (agent i at index i); NaN = missing. Agent i's share uses only its own
   // reading and the neighbours' messages (exchanged here in-process).
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) override;
   const CenterEstimate& estimate() const override { return estimate(0); }
   const CooperativeKf& kf() const override { return kf(0); }
   const Rls& rls() const override { return rls(0); }
+  std::unique_ptr<FusionStage> Clone() const override;
   int agents() const { return static_cast<int>(shares_.size()); }
   const CooperativeKf& kf(int i) const { return shares_[static_cast<size_t>(i)]->kf(); }
   const Rls& rls(int i) const { return shares_[static_cast<size_t>(i)]->rls(); }

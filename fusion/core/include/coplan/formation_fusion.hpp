@@ -1,6 +1,7 @@
 // One formation's fusion stage (what coplan-fusion runs and coplan-sim runs in-process):
 // cooperative KF step on the readings of step k, then the RLS update from the smoothed pair.
 #pragma once
+#include <memory>
 #include <vector>
 
 #include "coplan/cooperative_kf.hpp"
@@ -17,6 +18,8 @@ class FusionStage {
   virtual const CenterEstimate& estimate() const = 0;
   virtual const CooperativeKf& kf() const = 0;
   virtual const Rls& rls() const = 0;
+  // A copy of the whole stage (a replica's checkpoint, mission_pipeline.hpp).
+  virtual std::unique_ptr<FusionStage> Clone() const = 0;
 };
 
 class FormationFusion : public FusionStage {
@@ -30,6 +33,7 @@ class FormationFusion : public FusionStage {
   const CenterEstimate& estimate() const override { return kf_.estimate(); }
   const CooperativeKf& kf() const override { return kf_; }
   const Rls& rls() const override { return rls_; }
+  std::unique_ptr<FusionStage> Clone() const override { return std::make_unique<FormationFusion>(*this); }
 
  private:
   CooperativeKf kf_;

@@ -173,6 +173,7 @@ class EnsembleEstimator : public ReadingEstimator {
   // theta in physical units (D, -v_x, ...): member mean and sample covariance.
   ThetaVec theta() const override;
   ThetaMat theta_covariance() const override;
+  std::unique_ptr<ReadingEstimator> Clone() const override { return std::make_unique<EnsembleEstimator>(*this); }
   const Status& status() const { return status_; }
   // Why the run's own evidence says the estimate is not to be trusted, in a sentence; empty when
   // it is consistent: the share of readings the gate refused (kMaxRefusedShare), the innovations

@@ -50,6 +50,9 @@ struct HoldoutTally {
 class MapperStage {
  public:
   explicit MapperStage(const MapperStageOptions& o);
+  // A copy of the whole stage, its estimator's state and random streams included.
+  MapperStage(const MapperStage& o);
+  MapperStage& operator=(const MapperStage& o);
   // Map of the current step (before its data): z-bar and gradient at a point.
   FieldSample Probe(const Eigen::Vector2d& c) const;
   // Scores the current map against the truth at t (the truth on the map grid is kept), over the

@@ -1,6 +1,7 @@
 // What the mapper stage asks of an estimator fed the agents' raw readings (estimator.kind =
 // ensemble or source; the paper's observer is fed the fusion's centre estimates instead).
 #pragma once
+#include <memory>
 #include <vector>
 
 #include "coplan/grid.hpp"
@@ -29,6 +30,8 @@ class ReadingEstimator {
   // theta in physical units and its covariance.
   virtual ThetaVec theta() const = 0;
   virtual ThetaMat theta_covariance() const = 0;
+  // A copy of the whole estimator, its random streams included (a replica's checkpoint).
+  virtual std::unique_ptr<ReadingEstimator> Clone() const = 0;
 };
 
 }  // namespace coplan

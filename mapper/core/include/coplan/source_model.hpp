@@ -95,6 +95,7 @@ class SourceEstimator : public ReadingEstimator {
   void MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const override;
   ThetaVec theta() const override;
   ThetaMat theta_covariance() const override;
+  std::unique_ptr<ReadingEstimator> Clone() const override { return std::make_unique<SourceEstimator>(*this); }
   const Status& status() const { return status_; }
   // Empty when the fit is fine; else what a user must know: the readings did not look like one
   // Gaussian release carried by this PDE on so many steps (chi^2 per reading), so theta is not to

@@ -25,6 +25,10 @@ namespace coplan {
 class MissionPipeline {
  public:
   explicit MissionPipeline(const LoopOptions& o);
+  // A copy of the whole pipeline, every stage's state and random streams included (a replica's
+  // checkpoint): stepped on the same readings, the copy and the original stay equal to the bit.
+  MissionPipeline(const MissionPipeline& o);
+  MissionPipeline& operator=(const MissionPipeline& o);
   // Step k: positions[f][i] and readings[f][i] of agent i of formation f (a NaN reading is
   // missing: the filter and the raw-reading estimators leave it out). scoring (may be null) is
   // the field the map is scored against; before_advance(k, t), if set, is called once the map
@@ -42,6 +46,11 @@ class MissionPipeline {
   size_t formations() const { return fusion_.size(); }
   // Fused theta-hat of the formations (what the map uses), as ClosedLoop::FusedTheta.
   ThetaVec FusedTheta(ThetaMat* robust_cov = nullptr) const;
+  // A 64-bit digest of the state after the last step (FNV-1a over the bits of every number the
+  // next steps depend on: the raw-reading estimator's state or the observer's map, every
+  // formation's filter estimate and theta-hat, the planners' centres): equal replicas have equal
+  // digests; replicas that assimilated different readings differ (but for a 2^-64 chance).
+  uint64_t Digest() const;
 
  private:
   LoopOptions o_;
