@@ -64,5 +64,6 @@ inline void SetKey(wire::ConsensusMsg& s, int k) { s.agent_id = k; }
 inline void SetKey(wire::SensorReading& s, int k) { s.agent_id = k; }
 inline void SetKey(wire::Pose& s, int k) { s.agent_id = k; }
 inline void SetKey(wire::MotionGoal& s, int k) { s.agent_id = k; }
+inline void SetKey(wire::ReplicaDigest& s, int k) { s.agent_id = k; }
 
 }  // namespace coplan::testing

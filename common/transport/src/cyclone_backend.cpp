@@ -42,6 +42,11 @@ inline void Out(const std::vector<int32_t>& from, dds_sequence_int32& to) {
   to._length = to._maximum = static_cast<uint32_t>(from.size());
   to._release = false;
 }
+inline void Out(const std::vector<uint64_t>& from, dds_sequence_uint64& to) {
+  to._buffer = const_cast<uint64_t*>(from.data());
+  to._length = to._maximum = static_cast<uint32_t>(from.size());
+  to._release = false;
+}
 inline void Out(const std::string& from, char*& to) { to = const_cast<char*>(from.c_str()); }
 
 template <class A, class B>
@@ -59,6 +64,9 @@ inline void In(const dds_sequence_float& from, std::vector<float>& to) {
   to.assign(from._buffer, from._buffer + from._length);
 }
 inline void In(const dds_sequence_int32& from, std::vector<int32_t>& to) {
+  to.assign(from._buffer, from._buffer + from._length);
+}
+inline void In(const dds_sequence_uint64& from, std::vector<uint64_t>& to) {
   to.assign(from._buffer, from._buffer + from._length);
 }
 inline void In(char* const& from, std::string& to) { to = from ? from : ""; }

@@ -22,6 +22,10 @@ const TopicQos& QosFor(wire::TopicKind k) {
   // a step) and volatile (an old reading is stale to a late agent anyway); a Pose best effort and
   // volatile (20 a second: a lost one is replaced by the next); a MotionGoal reliable and
   // transient-local, depth 1 (a restarted robot controller gets the latest goal).
+  //
+  // ReplicaDigest: reliable, transient-local, depth 1: each carries the sender's whole window of
+  // steps, so a newer one replaces an older one unread (and a late agent gets every agent's
+  // latest); one a step per agent is little load.
   //                      reliable transient depth instances per-inst large
   static const TopicQos table[wire::kTopicKinds] = {
       /* Measurement    */ {true, true, 8, 128, 8, false},
@@ -35,6 +39,7 @@ const TopicQos& QosFor(wire::TopicKind k) {
       /* SensorReading  */ {true, false, 8, 128, 8, false},
       /* Pose           */ {false, false, 4, 128, 4, false},
       /* MotionGoal     */ {true, true, 1, 128, 1, false},
+      /* ReplicaDigest  */ {true, true, 1, 128, 1, false},
   };
   return table[static_cast<int>(k)];
 }

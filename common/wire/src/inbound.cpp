@@ -1,5 +1,6 @@
 #include "coplan/inbound.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -192,6 +193,17 @@ std::string WhyInadmissible(const wire::MotionGoal& s, const InboundBounds& b) {
       .Position(s.x_m, s.y_m, b)
       .NonNegative("speed_limit_m_s", s.speed_limit_m_s)
       .why();
+}
+
+std::string WhyInadmissible(const wire::ReplicaDigest& s, const InboundBounds& b) {
+  Rules r;
+  r.Agent(s.agent_id, b).Step(s.step, b);
+  r.Range("first_step", s.first_step, std::max(0, s.step - kMaxReplicaWindow + 1), s.step);
+  const long long words = (b.agents + 63) / 64;
+  r.Range("words_per_step", s.words_per_step, words, words);
+  const size_t steps = static_cast<size_t>(std::max(0, s.step - s.first_step + 1));
+  r.Size("digests", s.digests.size(), steps).Size("used", s.used.size(), steps * static_cast<size_t>(words));
+  return r.why();
 }
 
 std::string RefusalReason(const std::string& why) {

@@ -19,6 +19,7 @@ using Upper21 = std::array<double, 21>;
 using Doubles = std::vector<double>;
 using Floats = std::vector<float>;
 using Int32s = std::vector<int32_t>;
+using Uint64s = std::vector<uint64_t>;
 
 // One wire field per X, as the IDL lists them (kept as written: clang-format 14 is not stable on
 // these lists).
@@ -58,11 +59,14 @@ using Int32s = std::vector<int32_t>;
   X(double, cov_xy) X(double, cov_yy) X(bool, valid)
 #define COPLAN_FIELDS_MotionGoal(X) \
   X(int32_t, agent_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, speed_limit_m_s)
+#define COPLAN_FIELDS_ReplicaDigest(X) \
+  X(int32_t, agent_id) X(int32_t, step) X(int64_t, stamp_ns) X(int32_t, first_step) X(Uint64s, digests) \
+  X(uint32_t, words_per_step) X(Uint64s, used)
 
 // X-macro over all types: X(Type).
 #define COPLAN_ALL_TYPES(X)                                                                           \
   X(Measurement) X(AgentStatus) X(CenterEstimate) X(Parameters) X(MapProbe) X(FieldMap) X(Waypoint) X(ConsensusMsg) \
-  X(SensorReading) X(Pose) X(MotionGoal)
+  X(SensorReading) X(Pose) X(MotionGoal) X(ReplicaDigest)
 // clang-format on
 
 #define COPLAN_DECLARE_FIELD(T, n) T n{};
@@ -89,9 +93,10 @@ enum class TopicKind {
   kConsensusMsg,
   kSensorReading,
   kPose,
-  kMotionGoal
+  kMotionGoal,
+  kReplicaDigest
 };
-constexpr int kTopicKinds = 11;
+constexpr int kTopicKinds = 12;
 
 template <class T>
 struct Traits;
