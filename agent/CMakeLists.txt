@@ -15,5 +15,5 @@ add_executable(coplan-agent node/main.cpp node/agent_node.cpp node/consensus_lin
                             node/robot_link.cpp)
 find_package(nlohmann_json REQUIRED)
 target_link_libraries(coplan-agent PRIVATE coplan_node coplan_agent_config coplan_fusion_config coplan_fusion_wire
-                      coplan_planner_config coplan_mission_config coplan_mission_record coplan_serial
+                      coplan_planner_config coplan_mission_config coplan_mission_record coplan_mapper_wire coplan_serial
                       nlohmann_json::nlohmann_json)

@@ -11,5 +11,12 @@ target_include_directories(coplan_mapper_config PUBLIC config/include)
 target_link_libraries(coplan_mapper_config PUBLIC coplan_mapper_core coplan_layout_config)
 coplan_layer(coplan_mapper_config 60)
 
+# The stage's map on the wire (no DDS: the wire structs).
+add_library(coplan_mapper_wire STATIC wire/src/map_wire.cpp)
+target_include_directories(coplan_mapper_wire PUBLIC wire/include)
+target_link_libraries(coplan_mapper_wire PUBLIC coplan_mapper_core coplan_wire)
+coplan_layer(coplan_mapper_wire 60)
+
 add_executable(coplan-mapper node/main.cpp node/mapper_node.cpp)
-target_link_libraries(coplan-mapper PRIVATE coplan_node coplan_io coplan_mapper_config coplan_fusion_wire)
+target_link_libraries(coplan-mapper PRIVATE coplan_node coplan_io coplan_mapper_config coplan_mapper_wire
+                      coplan_fusion_wire)

@@ -1,5 +1,6 @@
 #include "replica_link.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -7,9 +8,26 @@
 
 #include <nlohmann/json.hpp>
 
+#include "coplan/map_wire.hpp"
 #include "coplan/mission_config.hpp"
 
 namespace coplan {
+namespace {
+
+// A peer whose latest digest is older than this many steps is not the reference.
+constexpr int kReferenceFreshSteps = 3;
+// At the end: how long the last steps' digests of the others are waited for (they finish
+// within a step of each other).
+constexpr std::chrono::seconds kFinalDigestsWait{2};
+
+bool Bit(const wire::ReplicaDigest& d, int j, int words, int a) {
+  const size_t w = static_cast<size_t>(j - d.first_step) * static_cast<size_t>(words) + static_cast<size_t>(a / 64);
+  return (d.used[w] >> (a % 64)) & 1u;
+}
+
+bool Covers(const wire::ReplicaDigest& d, int j) { return j >= d.first_step && j <= d.step; }
+
+}  // namespace
 
 ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, FieldSource* truth)
     : node_(node),
@@ -21,9 +39,11 @@ ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, F
       pipeline_(options_),
       truth_(truth),
       meas_(node.dds().CreateReader<wire::Measurement>()),
+      digest_w_(node.dds().CreateWriter<wire::ReplicaDigest>()),
+      digest_r_(node.dds().CreateReader<wire::ReplicaDigest>()),
+      map_w_(node.dds().CreateWriter<wire::FieldMap>()),
       watch_(static_cast<int>(layout_.size())),
-      agents_(layout_.size()),
-      have_(layout_.size(), 0) {
+      words_(static_cast<int>((layout_.size() + 63) / 64)) {
   for (const auto& f : lo_.formations) {
     pos_.emplace_back(f.offsets.size());
     val_.emplace_back(f.offsets.size());
@@ -35,21 +55,23 @@ ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, F
 
 std::vector<PeerNeed> ReplicaLink::Needs(int agents) {
   // A writer may or may not match its own participant's reader: the others, at least.
-  return {Need("Measurement writers (the other agents)", *meas_, agents - 1)};
+  return {Need("Measurement writers (the other agents)", *meas_, agents - 1),
+          Need("ReplicaDigest writers (the other agents)", *digest_r_, agents - 1),
+          Need("ReplicaDigest readers (the other agents)", *digest_w_, agents - 1)};
 }
 
-void ReplicaLink::Put(const wire::Measurement& m) {
-  const AgentRef& r = layout_[static_cast<size_t>(m.agent_id)];
-  have_[static_cast<size_t>(m.agent_id)] = 1;
-  pos_[r.formation][r.slot] = agents_[m.agent_id] = Eigen::Vector2d(m.x_m, m.y_m);
-  val_[r.formation][r.slot] = m.valid ? m.value : std::numeric_limits<double>::quiet_NaN();
+void ReplicaLink::Put(Held* h, const wire::Measurement& m) {
+  const auto a = static_cast<size_t>(m.agent_id);
+  h->have[a] = 1;
+  h->pos[a] = Eigen::Vector2d(m.x_m, m.y_m);
+  h->val[a] = m.valid ? m.value : std::numeric_limits<double>::quiet_NaN();
 }
 
-std::chrono::milliseconds ReplicaLink::ReadingWait(int k) const {
+std::chrono::milliseconds ReplicaLink::ReadingWait(int k, const Held& h) const {
   if (node_.realtime()) return node_.WaitFor(k, step_budget::kReplicaReadingsDue);
   std::vector<int> missing;
-  for (size_t i = 0; i < have_.size(); ++i)
-    if (!have_[i]) missing.push_back(static_cast<int>(i));
+  for (size_t i = 0; i < h.have.size(); ++i)
+    if (!h.have[i]) missing.push_back(static_cast<int>(i));
   // Steps 0 and 1 follow every agent's start-up wait; a live agent may itself be waiting out a
   // silent one before it publishes (step_budget::kReplicaTimeouts).
   const auto heard = step_budget::kReplicaTimeouts * node_.agent_timeout();
@@ -58,30 +80,41 @@ std::chrono::milliseconds ReplicaLink::ReadingWait(int k) const {
 }
 
 void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
+  const size_t n = layout_.size();
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (size_t f = 0; f < pos_.size(); ++f) {
-    std::fill(pos_[f].begin(), pos_[f].end(), Eigen::Vector2d(nan, nan));
-    std::fill(val_[f].begin(), val_[f].end(), nan);
-  }
-  std::fill(agents_.begin(), agents_.end(), Eigen::Vector2d(nan, nan));
-  std::fill(have_.begin(), have_.end(), 0);
-  if (own) Put(*own);
-  const int n = static_cast<int>(layout_.size());
+  Held& h = held_[k];
+  h.pos.assign(n, Eigen::Vector2d(nan, nan));
+  h.val.assign(n, nan);
+  h.have.assign(n, 0);
+  h.used.assign(n, 0);
+  if (own) Put(&h, *own);
+  const int agents = static_cast<int>(n);
   auto want = [&](const wire::Measurement& m) {
-    return m.step == k && m.agent_id >= 0 && m.agent_id < n && !have_[static_cast<size_t>(m.agent_id)];
+    return m.step == k && m.agent_id >= 0 && m.agent_id < agents && !h.have[static_cast<size_t>(m.agent_id)];
   };
-  for (size_t got = own ? 1 : 0; got < layout_.size(); ++got) {
+  for (size_t got = own ? 1 : 0; got < n; ++got) {
     wire::Measurement m;
-    if (!meas_->TakeIf(&m, wait ? ReadingWait(k) : std::chrono::milliseconds(0), want)) break;
-    Put(m);
+    if (!meas_->TakeIf(&m, wait ? ReadingWait(k, h) : std::chrono::milliseconds(0), want)) break;
+    Put(&h, m);
     if (watch_.Heard(m.agent_id) == PeerWatch::Change::kBack)
       std::cerr << "coplan-agent " << id_ << ": agent " << m.agent_id << " is back (step " << k << ")\n";
   }
-  // Its own reading comes back when its reader matches its own writer: not a late one.
+  // Its own reading comes back when its reader matches its own writer: not a late one. A late
+  // reading of the window's earlier steps still counts (Resync); older ones are too late.
   meas_->Discard([&](const wire::Measurement& m) { return m.agent_id == id_; });
-  late_ += static_cast<long long>(meas_->Discard([&](const wire::Measurement& m) { return m.step <= k; }));
-  for (int i = 0; i < n; ++i) {
-    if (have_[static_cast<size_t>(i)]) continue;
+  wire::Measurement m;
+  while (meas_->TakeIf(&m, std::chrono::milliseconds(0), [&](const wire::Measurement& x) { return x.step < k; })) {
+    const auto it = held_.find(m.step);
+    if (it == held_.end() || m.agent_id < 0 || m.agent_id >= agents) {
+      ++too_late_;
+    } else if (!it->second.have[static_cast<size_t>(m.agent_id)]) {
+      Put(&it->second, m);
+      ++late_counted_;
+    }
+  }
+  meas_->Discard([&](const wire::Measurement& x) { return x.step <= k; });  // second copies
+  for (int i = 0; i < agents; ++i) {
+    if (h.have[static_cast<size_t>(i)]) continue;
     ++missing_;
     if (wait && !node_.realtime() && watch_.Silent(i) == PeerWatch::Change::kLost)
       std::cerr << "coplan-agent " << id_ << ": agent " << i << " silent at step " << k
@@ -89,25 +122,161 @@ void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
   }
 }
 
-void ReplicaLink::Run(int k) {
-  pipeline_.Step(k, pos_, val_, truth_, [&](int step, double t) {
-    if (rec_) rec_->Map(pipeline_, step, t, agents_);
+void ReplicaLink::ReadDigests() {
+  wire::ReplicaDigest d;
+  while (digest_r_->Take(&d, std::chrono::milliseconds(0))) {
+    if (d.agent_id == id_) continue;
+    auto it = peers_.find(d.agent_id);
+    if (it == peers_.end() || d.step >= it->second.step) peers_[d.agent_id] = std::move(d);
+  }
+}
+
+int ReplicaLink::Reference(int k) const {
+  int r = id_;
+  for (const auto& [a, d] : peers_)
+    if (a < r && d.step >= k - kReferenceFreshSteps) r = a;
+  return r;
+}
+
+bool ReplicaLink::CanonicalSet(int j, std::vector<char>* set) const {
+  const Held& h = held_.at(j);
+  *set = h.have;
+  if (last_reference_ == id_) return true;
+  const auto it = peers_.find(last_reference_);
+  if (it == peers_.end() || !Covers(it->second, j)) return true;
+  for (size_t a = 0; a < set->size(); ++a) {
+    (*set)[a] = Bit(it->second, j, words_, static_cast<int>(a)) ? 1 : 0;
+    if ((*set)[a] && !h.have[a]) {
+      *set = h.have;  // until it comes: what this agent has
+      return false;
+    }
+  }
+  return true;
+}
+
+void ReplicaLink::Resync(int k) {
+  ReadDigests();
+  const int ref = Reference(k);
+  if (ref > last_reference_ && last_reference_ >= 0)  // the reference was lost (a lower one is only found)
+    std::cerr << "coplan-agent " << id_ << ": the replicas' reference is agent " << ref << " from step " << k << "\n";
+  last_reference_ = ref;
+  int earliest = -1;
+  std::vector<char> set;
+  for (const auto& [j, h] : held_) {
+    if (j >= k) break;
+    if (!CanonicalSet(j, &set)) {
+      ++conform_waits_;
+      continue;
+    }
+    if (set != h.used) {
+      earliest = j;
+      break;
+    }
+  }
+  if (earliest < 0) return;
+  const auto before = after_.find(earliest - 1);
+  if (earliest > 0 && before == after_.end()) return;  // beyond the window: stays as it is
+  const HoldoutTally live = pipeline_.mapper().holdout();
+  pipeline_ = earliest > 0 ? before->second : MissionPipeline(options_);
+  for (int j = earliest; j < k; ++j) {
+    CanonicalSet(j, &set);
+    Run(j, set, false);
+  }
+  pipeline_.KeepHoldout(live);
+  ++replays_;
+  replayed_steps_ += k - earliest;
+}
+
+void ReplicaLink::Run(int j, const std::vector<char>& set, bool record) {
+  Held& h = held_.at(j);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Vector2d> agents(layout_.size(), Eigen::Vector2d(nan, nan));
+  for (size_t a = 0; a < layout_.size(); ++a) {
+    const AgentRef& r = layout_[a];
+    const bool in = set[a] != 0;
+    pos_[r.formation][r.slot] = in ? h.pos[a] : Eigen::Vector2d(nan, nan);
+    val_[r.formation][r.slot] = in ? h.val[a] : nan;
+    if (in) agents[a] = h.pos[a];
+  }
+  // Scored live only: a replayed step's score was the live map's (its holdout tally is kept).
+  pipeline_.Step(j, pos_, val_, record ? truth_ : nullptr, [&](int step, double t) {
+    if (record && rec_) rec_->Map(pipeline_, step, t, agents);
   });
-  if (rec_)
+  if (record && rec_)
     for (const TraceRow& r : pipeline_.rows()) rec_->Row(r);
-  ++steps_;
+  h.used = set;
+  h.digest = pipeline_.Digest();
+  after_.insert_or_assign(j, pipeline_);
+}
+
+void ReplicaLink::Publish(int k) {
+  wire::ReplicaDigest d;
+  d.agent_id = id_;
+  d.step = k;
+  d.stamp_ns = node_.Stamp(k);
+  d.first_step = std::max(held_.begin()->first, k - kWindow + 1);
+  d.words_per_step = static_cast<uint32_t>(words_);
+  for (int j = d.first_step; j <= k; ++j) {
+    const Held& h = held_.at(j);
+    d.digests.push_back(h.digest);
+    for (int w = 0; w < words_; ++w) {
+      uint64_t word = 0;
+      for (int b = 0; b < 64 && 64 * w + b < static_cast<int>(h.used.size()); ++b)
+        if (h.used[static_cast<size_t>(64 * w + b)]) word |= uint64_t{1} << b;
+      d.used.push_back(word);
+    }
+  }
+  if (!digest_w_->Write(d))
+    std::cerr << "coplan-agent " << id_ << ": the middleware refused the replica digest of step " << k << "\n";
+}
+
+void ReplicaLink::Judge(int j) {
+  const auto it = held_.find(j);
+  if (it == held_.end()) return;
+  int compared = 0;
+  std::vector<int> differ;
+  for (const auto& [a, d] : peers_) {
+    if (!Covers(d, j)) continue;
+    ++compared;
+    if (d.digests[static_cast<size_t>(j - d.first_step)] != it->second.digest) differ.push_back(a);
+  }
+  if (compared == 0) {
+    ++unjudged_;
+  } else if (differ.empty()) {
+    ++agreed_;
+  } else if (++disagreed_ == 1) {
+    std::cerr << "coplan-agent " << id_ << ": its replica differs from agent " << differ.front() << "'s at step " << j
+              << " (counted: replica_disagreed_steps)\n";
+  }
 }
 
 Eigen::Vector2d ReplicaLink::Step(int k, const wire::Measurement& own) {
   Collect(k, &own, true);
-  Run(k);
+  Resync(k);
+  std::vector<char> set;
+  CanonicalSet(k, &set);
+  Run(k, set, true);
+  Publish(k);
+  if (k - kJudgeAge >= 0) Judge(k - kJudgeAge);
+  while (!held_.empty() && held_.begin()->first <= k - kWindow) held_.erase(held_.begin());
+  while (!after_.empty() && after_.begin()->first < k - kWindow) after_.erase(after_.begin());
+  const int every = node_.scenario().runtime().map_every();
+  if ((k + 1) % every == 0 || k + 1 == lo_.steps)
+    map_w_->Write(ToWireMap(pipeline_.mapper(), node_.scenario().output().units(), 1 + id_, k + 1,
+                            node_.Stamp(k + 1)));
+  ++steps_;
   return pipeline_.waypoints()[static_cast<size_t>(me_.formation)][static_cast<size_t>(me_.slot)];
 }
 
 void ReplicaLink::Skip(int k) {
   Collect(k, nullptr, false);
-  Run(k);
+  Resync(k);
+  std::vector<char> set;
+  CanonicalSet(k, &set);
+  Run(k, set, true);
+  Publish(k);
   ++skipped_;
+  ++steps_;
 }
 
 void ReplicaLink::WriteShare(const std::string& path) const {
@@ -116,8 +285,18 @@ void ReplicaLink::WriteShare(const std::string& path) const {
   ThetaMat cov;
   const ThetaVec th = pipeline_.FusedTheta(&cov);
   const std::vector<std::string> terms = TermList(node_.scenario());
-  nlohmann::ordered_json j = {{"agent_id", id_},          {"formation", me_.formation}, {"replica", true},
-                              {"steps", steps_},          {"missing_readings", missing_}, {"late_readings", late_},
+  nlohmann::ordered_json j = {{"agent_id", id_},
+                              {"formation", me_.formation},
+                              {"replica", true},
+                              {"steps", steps_},
+                              {"missing_readings", missing_},
+                              {"late_readings_counted", late_counted_},
+                              {"readings_too_late", too_late_},
+                              {"replays", replays_},
+                              {"replayed_steps", replayed_steps_},
+                              {"agreed_steps", agreed_},
+                              {"disagreed_steps", disagreed_},
+                              {"unjudged_steps", unjudged_},
                               {"skipped_steps", skipped_}};
   nlohmann::ordered_json theta = nlohmann::ordered_json::object(), sd = nlohmann::ordered_json::object();
   for (size_t i = 0; i < terms.size(); ++i) {
@@ -131,12 +310,32 @@ void ReplicaLink::WriteShare(const std::string& path) const {
 }
 
 int ReplicaLink::Finish(const std::string& share_out, bool figures) {
+  // The last steps' agreement: the others' digests of the final step (or the wait's end).
+  const int last = steps_ > 0 ? lo_.steps - 1 : -1;
+  const auto until = std::chrono::steady_clock::now() + kFinalDigestsWait;
+  for (;;) {
+    ReadDigests();
+    bool all = true;
+    for (int a = 0; a < static_cast<int>(layout_.size()); ++a)
+      all &= a == id_ || watch_.lost(a) || (peers_.count(a) && peers_.at(a).step >= last);
+    if (all || std::chrono::steady_clock::now() >= until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (int j = std::max(0, last - kJudgeAge + 1); j <= last; ++j) Judge(j);
+  digest_w_->WaitForAcks(std::chrono::seconds(2));
+  map_w_->WaitForAcks(std::chrono::seconds(2));
   if (!share_out.empty()) WriteShare(share_out);
   if (!rec_) return kExitOk;
   return rec_->Finish(pipeline_,
                       {{"replica_agent", static_cast<double>(id_)},
                        {"replica_missing_readings", static_cast<double>(missing_)},
-                       {"replica_late_readings", static_cast<double>(late_)},
+                       {"replica_late_readings_counted", static_cast<double>(late_counted_)},
+                       {"replica_readings_too_late", static_cast<double>(too_late_)},
+                       {"replica_replays", static_cast<double>(replays_)},
+                       {"replica_replayed_steps", static_cast<double>(replayed_steps_)},
+                       {"replica_agreed_steps", static_cast<double>(agreed_)},
+                       {"replica_disagreed_steps", static_cast<double>(disagreed_)},
+                       {"replica_unjudged_steps", static_cast<double>(unjudged_)},
                        {"replica_skipped_steps", static_cast<double>(skipped_)}},
                       figures);
 }

@@ -1,10 +1,21 @@
 // coplan-agent's replica of the whole estimator (the replicated ensemble: estimator.kind =
 // ensemble with fusion.mode = consensus). Every agent reads every agent's Measurement, runs the
 // mission pipeline (mission_pipeline.hpp: the same code as coplan-sim) on them in agent-id
-// order, and takes its own waypoint from it: no fusion, mapper or planner process. In lockstep
-// it waits for every live agent's reading, so that every replica is the central run's; in real
-// time it takes what arrived by step_budget::kReplicaReadingsDue.
+// order, and takes its own waypoint from it: no fusion, mapper or planner process.
+//
+// Replicas that stay the same, or know they are not (docs/GUIDE.md, "No central node"):
+//  - lockstep waits for every live agent's reading, so every replica is the central run's;
+//  - real time takes what arrived by step_budget::kReplicaReadingsDue; a reading that comes
+//    later, within kWindow steps, still counts: the replica goes back to its checkpoint after
+//    the step before and replays the steps since, in canonical order;
+//  - after each step every agent publishes a ReplicaDigest: its digest and the readings it used
+//    over its last kWindow steps. The reference is the lowest agent still publishing; the others
+//    conform to the readings it used (dropping one it lacked, taking one it had as soon as they
+//    have it too), so that replicas that differ come back to the same state, and say so;
+//  - a step's agreement is judged kJudgeAge steps after it: every other agent's digest of it
+//    equal to this one's, or not (counted, and the first disagreement said on stderr).
 #pragma once
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,10 +29,14 @@ namespace coplan {
 
 class ReplicaLink {
  public:
+  // Steps a late reading still counts for (and the checkpoints kept), and when a step's
+  // agreement is judged: at 20 steps a second, 1.6 s and 0.8 s.
+  static constexpr int kWindow = 32;
+  static constexpr int kJudgeAge = kWindow / 2;
   // out_dir: where the replica writes trace.csv, summary.json and map.nc (empty: nowhere);
   // truth (may be null): the field its map is scored against.
   ReplicaLink(Node& node, int agent_id, const std::string& out_dir, FieldSource* truth);
-  // The peers before the first step: the other agents' Measurement writers.
+  // The peers before the first step: the other agents' Measurement and ReplicaDigest writers and readers.
   std::vector<PeerNeed> Needs(int agents);
   // Step k with this agent's own Measurement (as written): every agent's reading of step k into
   // the replica; returns this agent's waypoint of k+1.
@@ -33,10 +48,28 @@ class ReplicaLink {
   int Finish(const std::string& share_out, bool figures);
 
  private:
+  // The readings of step k (and late ones of the window's earlier steps) into held_.
+  struct Held {
+    std::vector<Eigen::Vector2d> pos;  // by agent id
+    std::vector<double> val;           // NaN: invalid
+    std::vector<char> have, used;      // by agent id: received; assimilated at the step
+    uint64_t digest = 0;               // of the replica after the step
+  };
   void Collect(int k, const wire::Measurement* own, bool wait);
-  void Put(const wire::Measurement& m);
-  std::chrono::milliseconds ReadingWait(int k) const;
-  void Run(int k);
+  void Put(Held* h, const wire::Measurement& m);
+  std::chrono::milliseconds ReadingWait(int k, const Held& h) const;
+  // The readings to assimilate at step j: the reference's (when this agent has each of them),
+  // else all this agent has; false when the reference used one this agent lacks.
+  bool CanonicalSet(int j, std::vector<char>* set) const;
+  // Back to the checkpoint before the earliest step whose readings should be others, and
+  // replays the steps since (before step k runs).
+  void Resync(int k);
+  // Runs step j on the readings `set` of held_[j]; record: the step is live (trace, map).
+  void Run(int j, const std::vector<char>& set, bool record);
+  void ReadDigests();
+  int Reference(int k) const;
+  void Publish(int k);
+  void Judge(int j);
   void WriteShare(const std::string& path) const;
 
   Node& node_;
@@ -49,13 +82,20 @@ class ReplicaLink {
   FieldSource* truth_;
   std::unique_ptr<PipelineRecorder> rec_;
   std::unique_ptr<Reader<wire::Measurement>> meas_;
-  PeerWatch watch_;  // every agent of the mission, by id
-  std::vector<std::vector<Eigen::Vector2d>> pos_;  // per formation, slot order
+  std::unique_ptr<Writer<wire::ReplicaDigest>> digest_w_;
+  std::unique_ptr<Reader<wire::ReplicaDigest>> digest_r_;
+  std::unique_ptr<Writer<wire::FieldMap>> map_w_;
+  PeerWatch watch_;                         // every agent of the mission, by id
+  std::map<int, Held> held_;                // the window's steps
+  std::map<int, MissionPipeline> after_;    // the replica after each step of the window
+  std::map<int, wire::ReplicaDigest> peers_;  // every other agent's latest window
+  std::vector<std::vector<Eigen::Vector2d>> pos_;  // the pipeline's input, per formation, slot order
   std::vector<std::vector<double>> val_;
-  std::vector<Eigen::Vector2d> agents_;  // by id (the map's record)
-  std::vector<char> have_;               // by id
-  long long missing_ = 0, late_ = 0, skipped_ = 0;
-  int steps_ = 0;
+  int words_ = 1;
+  long long missing_ = 0, late_counted_ = 0, too_late_ = 0, skipped_ = 0;
+  long long replays_ = 0, replayed_steps_ = 0, conform_waits_ = 0;
+  long long agreed_ = 0, disagreed_ = 0, unjudged_ = 0;
+  int steps_ = 0, last_reference_ = -1;
 };
 
 }  // namespace coplan

@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "coplan/fusion_wire.hpp"
+#include "coplan/map_wire.hpp"
 #include "coplan/mapper_config.hpp"
 #include "coplan/mapper_stage.hpp"
 #include "coplan/outage_log.hpp"
@@ -19,24 +20,6 @@
 
 namespace coplan {
 namespace {
-
-wire::FieldMap ToWireMap(const MapperStage& stage, const std::string& units, int step, long long stamp) {
-  const GridGeometry& g = stage.grid();
-  wire::FieldMap m;
-  m.map_id = 0;
-  m.step = step;
-  m.stamp_ns = stamp;
-  m.nx = static_cast<uint32_t>(g.nx);
-  m.ny = static_cast<uint32_t>(g.ny);
-  m.x0_m = g.x0;
-  m.y0_m = g.y0;
-  m.dx_m = g.dx;
-  m.dy_m = g.dy;
-  m.units = units;
-  m.values.assign(stage.map().begin(), stage.map().end());
-  m.std_values.assign(stage.map_std().begin(), stage.map_std().end());
-  return m;
-}
 
 // The ensemble's input of step k: the Measurement of every agent the fusion used (those not in
 // its lost_agents), in agent-id order as coplan-sim feeds them. A reading that does not arrive
@@ -306,7 +289,7 @@ int MapperNode::Run(bool figures) {
     Advance(k, &wire_probes);
     WriteRows(k, t, probes, score);
     if ((k + 1) % node_.scenario().runtime().map_every() == 0 || k + 1 == lo_.steps)
-      map_w_->Write(ToWireMap(mapper_, units, k + 1, node_.Stamp(k + 1)));
+      map_w_->Write(ToWireMap(mapper_, units, 0, k + 1, node_.Stamp(k + 1)));
     const ThetaVec th = mapper_.theta();
     rec_->Progress(k, std::vector<double>(th.data(), th.data() + th.size()), score.rmse_rel);
   }

@@ -59,6 +59,8 @@ class MapperStage {
   // nodes the truth scores (score.mask), and at the truth's held-out sensors (holdout()).
   MapScore Score(FieldSource* truth, double t_s);
   const HoldoutTally& holdout() const { return holdout_; }
+  // Puts back a tally (a replica replaying steps it scored live keeps the live scores).
+  void KeepHoldout(const HoldoutTally& h) { holdout_ = h; }
   // Ingests step k and advances to k+1. estimates/theta/cov per formation (the fusion's);
   // readings: every agent's raw reading of step k, in agent-id order (the ensemble's input).
   void Advance(const std::vector<CenterEstimate>& estimates, const std::vector<ThetaVec>& theta,

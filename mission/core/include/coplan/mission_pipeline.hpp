@@ -41,6 +41,8 @@ class MissionPipeline {
   const std::vector<std::vector<Eigen::Vector2d>>& waypoints() const { return waypoints_; }
 
   const MapperStage& mapper() const { return mapper_; }
+  // The held-out sensors' tally as scored live (a replica's replay of past steps keeps it).
+  void KeepHoldout(const HoldoutTally& h) { mapper_.KeepHoldout(h); }
   const std::vector<CenterEstimate>& estimates() const { return estimates_; }
   const FusionStage& fusion(size_t f) const { return *fusion_[f]; }
   size_t formations() const { return fusion_.size(); }
