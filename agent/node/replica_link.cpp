@@ -14,8 +14,9 @@
 namespace coplan {
 namespace {
 
-// A peer whose latest digest is older than this many steps is not the reference.
-constexpr int kReferenceFreshSteps = 3;
+// A peer whose latest digest is older than this many steps is not the reference (a digest lost
+// on a link is repaired within a few steps; a dead reference is replaced in half a window).
+constexpr int kReferenceFreshSteps = ReplicaLink::kWindow / 2;
 // At the end: how long the last steps' digests of the others are waited for (they finish
 // within a step of each other).
 constexpr std::chrono::seconds kFinalDigestsWait{2};
@@ -42,6 +43,7 @@ ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, F
       digest_w_(node.dds().CreateWriter<wire::ReplicaDigest>()),
       digest_r_(node.dds().CreateReader<wire::ReplicaDigest>()),
       map_w_(node.dds().CreateWriter<wire::FieldMap>()),
+      relay_w_(node.dds().CreateWriter<wire::Measurement>()),
       watch_(static_cast<int>(layout_.size())),
       words_(static_cast<int>((layout_.size() + 63) / 64)) {
   for (const auto& f : lo_.formations) {
@@ -65,6 +67,7 @@ void ReplicaLink::Put(Held* h, const wire::Measurement& m) {
   h->have[a] = 1;
   h->pos[a] = Eigen::Vector2d(m.x_m, m.y_m);
   h->val[a] = m.valid ? m.value : std::numeric_limits<double>::quiet_NaN();
+  h->noise[a] = m.noise_std;
 }
 
 std::chrono::milliseconds ReplicaLink::ReadingWait(int k, const Held& h) const {
@@ -85,6 +88,7 @@ void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
   Held& h = held_[k];
   h.pos.assign(n, Eigen::Vector2d(nan, nan));
   h.val.assign(n, nan);
+  h.noise.assign(n, nan);
   h.have.assign(n, 0);
   h.used.assign(n, 0);
   if (own) Put(&h, *own);
@@ -99,9 +103,22 @@ void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
     if (watch_.Heard(m.agent_id) == PeerWatch::Change::kBack)
       std::cerr << "coplan-agent " << id_ << ": agent " << m.agent_id << " is back (step " << k << ")\n";
   }
-  // Its own reading comes back when its reader matches its own writer: not a late one. A late
-  // reading of the window's earlier steps still counts (Resync); older ones are too late.
+  TakeLate(k);
+  meas_->Discard([&](const wire::Measurement& x) { return x.step == k; });  // second copies
+  for (int i = 0; i < agents; ++i) {
+    if (h.have[static_cast<size_t>(i)]) continue;
+    ++missing_;
+    if (wait && !node_.realtime() && watch_.Silent(i) == PeerWatch::Change::kLost)
+      std::cerr << "coplan-agent " << id_ << ": agent " << i << " silent at step " << k
+                << ", the replica goes on without it\n";
+  }
+}
+
+void ReplicaLink::TakeLate(int k) {
+  // Its own reading comes back when its reader matches its own writer (and relayed): not a late
+  // one. A late reading of the window's earlier steps still counts (Resync); older ones are too late.
   meas_->Discard([&](const wire::Measurement& m) { return m.agent_id == id_; });
+  const int agents = static_cast<int>(layout_.size());
   wire::Measurement m;
   while (meas_->TakeIf(&m, std::chrono::milliseconds(0), [&](const wire::Measurement& x) { return x.step < k; })) {
     const auto it = held_.find(m.step);
@@ -111,14 +128,6 @@ void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
       Put(&it->second, m);
       ++late_counted_;
     }
-  }
-  meas_->Discard([&](const wire::Measurement& x) { return x.step <= k; });  // second copies
-  for (int i = 0; i < agents; ++i) {
-    if (h.have[static_cast<size_t>(i)]) continue;
-    ++missing_;
-    if (wait && !node_.realtime() && watch_.Silent(i) == PeerWatch::Change::kLost)
-      std::cerr << "coplan-agent " << id_ << ": agent " << i << " silent at step " << k
-                << ", the replica goes on without it\n";
   }
 }
 
@@ -160,12 +169,17 @@ void ReplicaLink::Resync(int k) {
   if (ref > last_reference_ && last_reference_ >= 0)  // the reference was lost (a lower one is only found)
     std::cerr << "coplan-agent " << id_ << ": the replicas' reference is agent " << ref << " from step " << k << "\n";
   last_reference_ = ref;
+  Relay(k);
   int earliest = -1;
   std::vector<char> set;
+  wanted_.clear();
   for (const auto& [j, h] : held_) {
     if (j >= k) break;
     if (!CanonicalSet(j, &set)) {
       ++conform_waits_;
+      const wire::ReplicaDigest& d = peers_.at(last_reference_);
+      for (size_t a = 0; a < h.have.size(); ++a)
+        if (!h.have[a] && Bit(d, j, words_, static_cast<int>(a))) wanted_.insert(wanted_.end(), {j, static_cast<int>(a)});
       continue;
     }
     if (set != h.used) {
@@ -185,6 +199,35 @@ void ReplicaLink::Resync(int k) {
   pipeline_.KeepHoldout(live);
   ++replays_;
   replayed_steps_ += k - earliest;
+}
+
+void ReplicaLink::Relay(int k) {
+  // The reference sends again what it used and another lacks (each pair again after kRelayAgain
+  // steps while it is still asked for): the reading as its agent wrote it.
+  if (last_reference_ != id_) return;
+  for (const auto& [a, d] : peers_)
+    for (size_t i = 0; i + 1 < d.wanted.size(); i += 2) {
+      const int j = d.wanted[i], from = d.wanted[i + 1];
+      const auto h = held_.find(j);
+      if (h == held_.end() || !h->second.have[static_cast<size_t>(from)]) continue;
+      const auto sent = relayed_.find({j, from});
+      if (sent != relayed_.end() && k - sent->second < kRelayAgain) continue;
+      const auto f = static_cast<size_t>(from);
+      wire::Measurement m;
+      m.agent_id = from;
+      m.formation_id = layout_[f].formation;
+      m.step = j;
+      m.stamp_ns = node_.Stamp(j);
+      m.x_m = h->second.pos[f].x();
+      m.y_m = h->second.pos[f].y();
+      m.valid = !std::isnan(h->second.val[f]);
+      m.value = m.valid ? h->second.val[f] : 0.0;
+      m.noise_std = h->second.noise[f];
+      relay_w_->Write(m);
+      relayed_[{j, from}] = k;
+      ++relayed_count_;
+    }
+  while (!relayed_.empty() && relayed_.begin()->first.first <= k - kWindow) relayed_.erase(relayed_.begin());
 }
 
 void ReplicaLink::Run(int j, const std::vector<char>& set, bool record) {
@@ -216,6 +259,8 @@ void ReplicaLink::Publish(int k) {
   d.stamp_ns = node_.Stamp(k);
   d.first_step = std::max(held_.begin()->first, k - kWindow + 1);
   d.words_per_step = static_cast<uint32_t>(words_);
+  for (size_t i = 0; i + 1 < wanted_.size(); i += 2)
+    if (wanted_[i] >= k - kWindow + 1) d.wanted.insert(d.wanted.end(), {wanted_[i], wanted_[i + 1]});
   for (int j = d.first_step; j <= k; ++j) {
     const Held& h = held_.at(j);
     d.digests.push_back(h.digest);
@@ -292,6 +337,8 @@ void ReplicaLink::WriteShare(const std::string& path) const {
                               {"missing_readings", missing_},
                               {"late_readings_counted", late_counted_},
                               {"readings_too_late", too_late_},
+                              {"readings_refused", meas_->refused()},
+                              {"readings_relayed", relayed_count_},
                               {"replays", replays_},
                               {"replayed_steps", replayed_steps_},
                               {"agreed_steps", agreed_},
@@ -309,19 +356,31 @@ void ReplicaLink::WriteShare(const std::string& path) const {
   f << j.dump() << "\n";
 }
 
-int ReplicaLink::Finish(const std::string& share_out, bool figures) {
-  // The last steps' agreement: the others' digests of the final step (or the wait's end).
-  const int last = steps_ > 0 ? lo_.steps - 1 : -1;
-  const auto until = std::chrono::steady_clock::now() + kFinalDigestsWait;
-  for (;;) {
-    ReadDigests();
-    bool all = true;
-    for (int a = 0; a < static_cast<int>(layout_.size()); ++a)
-      all &= a == id_ || watch_.lost(a) || (peers_.count(a) && peers_.at(a).step >= last);
-    if (all || std::chrono::steady_clock::now() >= until) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+bool ReplicaLink::AgreesWithEveryLivePeer(int last) const {
+  for (const auto& [a, d] : peers_) {
+    if (d.step < last - kWindow) continue;  // gone (killed, or left): not waited for
+    if (d.step < last) return false;
+    for (const auto& [j, h] : held_)
+      if (Covers(d, j) && d.digests[static_cast<size_t>(j - d.first_step)] != h.digest) return false;
   }
-  for (int j = std::max(0, last - kJudgeAge + 1); j <= last; ++j) Judge(j);
+  return true;
+}
+
+int ReplicaLink::Finish(const std::string& share_out, bool figures) {
+  // The last steps: readings still late and the others' final digests, replayed and published
+  // until every live replica agrees on the window (or kFinalDigestsWait), then judged.
+  const int last = lo_.steps - 1;
+  if (!held_.empty() && held_.rbegin()->first == last) {
+    const auto until = std::chrono::steady_clock::now() + kFinalDigestsWait;
+    for (;;) {
+      TakeLate(last + 1);
+      Resync(last + 1);
+      Publish(last);
+      if (AgreesWithEveryLivePeer(last) || std::chrono::steady_clock::now() >= until) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    for (int j = std::max(0, last - kJudgeAge + 1); j <= last; ++j) Judge(j);
+  }
   digest_w_->WaitForAcks(std::chrono::seconds(2));
   map_w_->WaitForAcks(std::chrono::seconds(2));
   if (!share_out.empty()) WriteShare(share_out);
@@ -331,6 +390,8 @@ int ReplicaLink::Finish(const std::string& share_out, bool figures) {
                        {"replica_missing_readings", static_cast<double>(missing_)},
                        {"replica_late_readings_counted", static_cast<double>(late_counted_)},
                        {"replica_readings_too_late", static_cast<double>(too_late_)},
+                       {"replica_readings_refused", static_cast<double>(meas_->refused())},
+                       {"replica_readings_relayed", static_cast<double>(relayed_count_)},
                        {"replica_replays", static_cast<double>(replays_)},
                        {"replica_replayed_steps", static_cast<double>(replayed_steps_)},
                        {"replica_agreed_steps", static_cast<double>(agreed_)},

@@ -11,7 +11,8 @@
 //  - after each step every agent publishes a ReplicaDigest: its digest and the readings it used
 //    over its last kWindow steps. The reference is the lowest agent still publishing; the others
 //    conform to the readings it used (dropping one it lacked, taking one it had as soon as they
-//    have it too), so that replicas that differ come back to the same state, and say so;
+//    have it too: a reading it used that one lacks, that one asks for, and the reference sends
+//    it again), so that replicas that differ come back to the same state, and say so;
 //  - a step's agreement is judged kJudgeAge steps after it: every other agent's digest of it
 //    equal to this one's, or not (counted, and the first disagreement said on stderr).
 #pragma once
@@ -20,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "coplan/inbound.hpp"
 #include "coplan/mission_pipeline.hpp"
 #include "coplan/node.hpp"
 #include "coplan/peer_watch.hpp"
@@ -29,10 +31,12 @@ namespace coplan {
 
 class ReplicaLink {
  public:
-  // Steps a late reading still counts for (and the checkpoints kept), and when a step's
-  // agreement is judged: at 20 steps a second, 1.6 s and 0.8 s.
-  static constexpr int kWindow = 32;
-  static constexpr int kJudgeAge = kWindow / 2;
+  // Steps a late reading still counts for (and the checkpoints kept): the step window's (a
+  // reading older is refused on reception; at 20 steps a second, 0.8 s). A step's agreement is
+  // judged as it leaves the window, its last replay done.
+  static constexpr int kWindow = 16;
+  static_assert(kWindow <= StepWindow{}.behind, "a late reading within the window must pass the step window");
+  static constexpr int kJudgeAge = kWindow - 1;
   // out_dir: where the replica writes trace.csv, summary.json and map.nc (empty: nowhere);
   // truth (may be null): the field its map is scored against.
   ReplicaLink(Node& node, int agent_id, const std::string& out_dir, FieldSource* truth);
@@ -52,6 +56,7 @@ class ReplicaLink {
   struct Held {
     std::vector<Eigen::Vector2d> pos;  // by agent id
     std::vector<double> val;           // NaN: invalid
+    std::vector<double> noise;         // the reading's noise std (a relayed copy says it again)
     std::vector<char> have, used;      // by agent id: received; assimilated at the step
     uint64_t digest = 0;               // of the replica after the step
   };
@@ -66,7 +71,11 @@ class ReplicaLink {
   void Resync(int k);
   // Runs step j on the readings `set` of held_[j]; record: the step is live (trace, map).
   void Run(int j, const std::vector<char>& set, bool record);
+  // Late readings of the window's steps before k into held_.
+  void TakeLate(int k);
   void ReadDigests();
+  // Every peer heard lately has published step `last`, with this replica's digests over the window.
+  bool AgreesWithEveryLivePeer(int last) const;
   int Reference(int k) const;
   void Publish(int k);
   void Judge(int j);
@@ -95,6 +104,14 @@ class ReplicaLink {
   long long missing_ = 0, late_counted_ = 0, too_late_ = 0, skipped_ = 0;
   long long replays_ = 0, replayed_steps_ = 0, conform_waits_ = 0;
   long long agreed_ = 0, disagreed_ = 0, unjudged_ = 0;
+  // Readings this agent lacks that the reference used (step, agent), asked for in its digest;
+  // and those it sent again for others, with the step it did (sent again after kRelayAgain).
+  std::vector<int32_t> wanted_;
+  std::map<std::pair<int, int>, int> relayed_;
+  static constexpr int kRelayAgain = 4;
+  void Relay(int k);
+  std::unique_ptr<Writer<wire::Measurement>> relay_w_;
+  long long relayed_count_ = 0;
   int steps_ = 0, last_reference_ = -1;
 };
 

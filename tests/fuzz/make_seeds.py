@@ -87,7 +87,7 @@ samples = [
     {"agent_id": 3, "stamp_ns": 1797518358804742144, "value": 431.5, "noise_std": 0, "valid": True},
     {"agent_id": 3, "stamp_ns": 1797518358804742144, "x_m": 0.65, "y_m": 0.74, "heading_rad": 1.2, "cov_xx": 1e-4, "cov_yy": 1e-4, "valid": True},
     {"agent_id": 3, "step": 12, "x_m": 0.7, "y_m": 0.8, "speed_limit_m_s": 0.05},
-    {"agent_id": 1, "step": 5, "first_step": 4, "digests": [18446744073709551615, 7], "words_per_step": 1, "used": [15, 7]},
+    {"agent_id": 1, "step": 5, "first_step": 4, "digests": [18446744073709551615, 7], "words_per_step": 1, "used": [15, 7], "wanted": [4, 2]},
 ]
 for k, s in enumerate(samples):
     put("topic_json", "kind%d" % k, bytes([k]) + json.dumps(s).encode())

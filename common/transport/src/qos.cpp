@@ -23,12 +23,16 @@ const TopicQos& QosFor(wire::TopicKind k) {
   // volatile (20 a second: a lost one is replaced by the next); a MotionGoal reliable and
   // transient-local, depth 1 (a restarted robot controller gets the latest goal).
   //
+  // Measurement keeps 16 samples per agent (the step window's `behind`): a replicated agent's
+  // reading lost on a link is repaired by the reliability protocol for as long as a late reading
+  // still counts (ReplicaLink::kWindow).
+  //
   // ReplicaDigest: reliable, transient-local, depth 1: each carries the sender's whole window of
   // steps, so a newer one replaces an older one unread (and a late agent gets every agent's
   // latest); one a step per agent is little load.
   //                      reliable transient depth instances per-inst large
   static const TopicQos table[wire::kTopicKinds] = {
-      /* Measurement    */ {true, true, 8, 128, 8, false},
+      /* Measurement    */ {true, true, 16, 128, 16, false},
       /* AgentStatus    */ {true, true, 1, 128, 1, false},
       /* CenterEstimate */ {true, true, 8, 128, 8, false},
       /* Parameters     */ {true, true, 1, 128, 1, false},

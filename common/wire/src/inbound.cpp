@@ -203,6 +203,10 @@ std::string WhyInadmissible(const wire::ReplicaDigest& s, const InboundBounds& b
   r.Range("words_per_step", s.words_per_step, words, words);
   const size_t steps = static_cast<size_t>(std::max(0, s.step - s.first_step + 1));
   r.Size("digests", s.digests.size(), steps).Size("used", s.used.size(), steps * static_cast<size_t>(words));
+  if (s.wanted.size() % 2 != 0 || s.wanted.size() > 2 * steps * static_cast<size_t>(b.agents))
+    r.Size("wanted", s.wanted.size(), 2 * steps * static_cast<size_t>(b.agents));
+  for (size_t i = 0; i + 1 < s.wanted.size(); i += 2)
+    r.Range("wanted step", s.wanted[i], s.first_step, s.step).Range("wanted agent", s.wanted[i + 1], 0, b.agents - 1);
   return r.why();
 }
 

@@ -61,7 +61,7 @@ using Uint64s = std::vector<uint64_t>;
   X(int32_t, agent_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, speed_limit_m_s)
 #define COPLAN_FIELDS_ReplicaDigest(X) \
   X(int32_t, agent_id) X(int32_t, step) X(int64_t, stamp_ns) X(int32_t, first_step) X(Uint64s, digests) \
-  X(uint32_t, words_per_step) X(Uint64s, used)
+  X(uint32_t, words_per_step) X(Uint64s, used) X(Int32s, wanted)
 
 // X-macro over all types: X(Type).
 #define COPLAN_ALL_TYPES(X)                                                                           \
