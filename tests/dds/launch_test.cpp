@@ -287,6 +287,42 @@ TEST(Launch, ConsensusRunSurvivesAKilledPlanner) {
   ExpectNothingLeft(sc);
 }
 
+// The replicated ensemble (no fusion, mapper or planner process) with its reference, agent 0
+// (the formation's leader), killed mid-mission: the mission finishes, exit 0, another agent
+// becomes the reference, the surviving replicas agree on every step they judged (lockstep) or on
+// at least kReplicaAgreement of them (real time) and end with the same theta-hat, near the truth.
+constexpr double kReplicaAgreement = 0.99;  // the bound for real time at rate 20
+class ReplicatedKill : public ::testing::TestWithParam<std::string> {};
+TEST_P(ReplicatedKill, TheMissionSurvivesItsReferenceKilledAndTheOthersAgree) {
+  const std::string mode = GetParam();
+  const std::string sc = PrivateScenario("default", "replicated_kill_" + mode);
+  const std::string out = ::testing::TempDir() + "/coplan_launch_replicated_kill_" + mode + "/out";
+  std::filesystem::remove_all(out);
+  const bool rt = mode == "realtime";
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out + " --mode " + mode +
+                  " --dds mixed --set estimator.kind=ensemble --set fusion.mode=consensus --set time.steps=200" +
+                  (rt ? " --set runtime.rate=20" : " --set runtime.agent_timeout_s=1") + " --kill-agent 0@100"),
+            0);
+  const auto processes = ReadJson(out + "/processes.json")["processes"];
+  ASSERT_EQ(processes.size(), 4u) << "the agents alone";
+  double theta1 = NAN;
+  for (int id = 1; id < 4; ++id) {
+    const auto s = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
+    const double agreed = s["agreed_steps"], disagreed = s["disagreed_steps"];
+    EXPECT_GE(agreed + disagreed, 190) << "agent " << id << ": steps judged";
+    EXPECT_GE(agreed / (agreed + disagreed), rt ? kReplicaAgreement : 1.0) << "agent " << id << ": " << s.dump();
+    const double d = s["theta"]["lap"];
+    if (id == 1) theta1 = d;
+    EXPECT_EQ(d, theta1) << "agent " << id << ": agreeing replicas end with one theta-hat";
+    EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << "agent " << id << ": " << d;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "/share_agent_0.json")) << "agent 0 was not killed";
+  // The run's outputs are the lowest completed replica's: agent 1's.
+  EXPECT_EQ(Summary(out)["replica_agent"], 1);
+  ExpectNothingLeft(sc);
+}
+INSTANTIATE_TEST_SUITE_P(Faults, ReplicatedKill, ::testing::Values("lockstep", "realtime"));
+
 // Consensus mode, the mapper (the recorder) killed: the planner goes on with its last probe, the
 // loop goes on, and every share's final theta-hat (share_agent_<id>.json) is within twice the
 // central tolerance.
