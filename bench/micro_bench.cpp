@@ -1,13 +1,17 @@
 // Micro-benchmarks of the pure cores (Google Benchmark):
 //   build/bin/coplan-micro-bench [--benchmark_filter=...]
 // KF step (N agents), RLS step (M terms), observer step (grid size, cell updates/s), planner step,
-// ensemble step (grid, members).
+// ensemble step (grid, members), a replicated agent's step (the mission pipeline, its checkpoint
+// and digest) and a replay of the window.
 #include <cmath>
+#include <map>
 
 #include <benchmark/benchmark.h>
 
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/ensemble.hpp"
+#include "coplan/mission_config.hpp"
+#include "coplan/mission_pipeline.hpp"
 #include "coplan/observer.hpp"
 #include "coplan/planner.hpp"
 #include "coplan/rls.hpp"
@@ -122,6 +126,59 @@ void BM_EnsembleStep(benchmark::State& st) {
   st.counters["substeps_max"] = en.status().last_substeps_max;
 }
 BENCHMARK(BM_EnsembleStep)->Args({36, 100})->Args({36, 50})->Args({48, 100})->Unit(benchmark::kMillisecond);
+
+// A replicated agent's step on advection.json (4 agents, the ensemble's 36 x 36 grid, 100
+// members, lap + z_x + z_y): the mission pipeline on every agent's reading, the checkpoint kept
+// for late readings (a copy of the whole pipeline) and the digest. Counters: the checkpoint's
+// ensemble state in bytes (what a snapshot sent whole would weigh).
+struct ReplicaBench {
+  LoopOptions o = ToLoopOptions(LoadScenario(COPLAN_SOURCE_DIR "/deploy/scenarios/advection.json",
+                                             {"estimator.kind=ensemble", "fusion.mode=consensus"}));
+  MissionPipeline p{o};
+  std::vector<std::vector<Eigen::Vector2d>> pos{1};
+  std::vector<std::vector<double>> val{1};
+  int k = 0;
+  ReplicaBench() {
+    for (const auto& d : o.formations[0].offsets) pos[0].push_back(o.formations[0].start_center + d);
+    val[0].assign(pos[0].size(), 0.0);
+  }
+  void Step() {
+    for (size_t i = 0; i < pos[0].size(); ++i)
+      val[0][i] = 3000 * std::exp(-(pos[0][i] - Eigen::Vector2d(1.8, 1.9)).squaredNorm() / 0.3) + 10 * std::sin(k + i);
+    p.Step(k, pos, val, nullptr);
+    for (size_t i = 0; i < pos[0].size(); ++i) pos[0][i] = MoveToward(pos[0][i], p.waypoints()[0][i], 0.05, 1.0);
+    ++k;
+  }
+};
+
+void BM_ReplicaStep(benchmark::State& st) {
+  ReplicaBench b;
+  for (int i = 0; i < 20; ++i) b.Step();  // past the start
+  std::map<int, MissionPipeline> checkpoints;
+  uint64_t digest = 0;
+  for (auto _ : st) {
+    b.Step();
+    checkpoints.insert_or_assign(b.k % 16, b.p);
+    digest ^= b.p.Digest();
+  }
+  benchmark::DoNotOptimize(digest);
+  st.counters["state_bytes"] = static_cast<double>(b.p.mapper().ensemble()->state().size() * sizeof(double));
+}
+BENCHMARK(BM_ReplicaStep)->Unit(benchmark::kMillisecond);
+
+// A late reading of 4 steps ago: back to the checkpoint, 4 steps replayed.
+void BM_ReplicaReplay4(benchmark::State& st) {
+  ReplicaBench b;
+  for (int i = 0; i < 20; ++i) b.Step();
+  const MissionPipeline checkpoint = b.p;
+  const auto pos = b.pos;
+  const auto val = b.val;
+  for (auto _ : st) {
+    b.p = checkpoint;
+    for (int j = 0; j < 4; ++j) b.p.Step(20 + j, pos, val, nullptr);
+  }
+}
+BENCHMARK(BM_ReplicaReplay4)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace coplan
