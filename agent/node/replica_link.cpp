@@ -249,7 +249,22 @@ void ReplicaLink::Run(int j, const std::vector<char>& set, bool record) {
     for (const TraceRow& r : pipeline_.rows()) rec_->Row(r);
   h.used = set;
   h.digest = pipeline_.Digest();
-  after_.insert_or_assign(j, pipeline_);
+  Keep(j);
+}
+
+void ReplicaLink::Keep(int j) {
+  // Into the checkpoint of step j if there is one (a replay), else into the oldest one once it is
+  // out of the window (its storage reused: no allocation per step), else a new one.
+  if (const auto it = after_.find(j); it != after_.end()) {
+    it->second = pipeline_;
+  } else if (!after_.empty() && after_.begin()->first < j - kWindow) {
+    auto node = after_.extract(after_.begin());
+    node.key() = j;
+    node.mapped() = pipeline_;
+    after_.insert(std::move(node));
+  } else {
+    after_.emplace(j, pipeline_);
+  }
 }
 
 void ReplicaLink::Publish(int k) {
@@ -304,7 +319,6 @@ Eigen::Vector2d ReplicaLink::Step(int k, const wire::Measurement& own) {
   Publish(k);
   if (k - kJudgeAge >= 0) Judge(k - kJudgeAge);
   while (!held_.empty() && held_.begin()->first <= k - kWindow) held_.erase(held_.begin());
-  while (!after_.empty() && after_.begin()->first < k - kWindow) after_.erase(after_.begin());
   const int every = node_.scenario().runtime().map_every();
   if ((k + 1) % every == 0 || k + 1 == lo_.steps)
     map_w_->Write(ToWireMap(pipeline_.mapper(), node_.scenario().output().units(), 1 + id_, k + 1,

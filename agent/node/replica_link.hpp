@@ -71,6 +71,8 @@ class ReplicaLink {
   void Resync(int k);
   // Runs step j on the readings `set` of held_[j]; record: the step is live (trace, map).
   void Run(int j, const std::vector<char>& set, bool record);
+  // Keeps the replica after step j as its checkpoint.
+  void Keep(int j);
   // Late readings of the window's steps before k into held_.
   void TakeLate(int k);
   void ReadDigests();

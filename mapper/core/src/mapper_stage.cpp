@@ -41,18 +41,20 @@ MapperStage::MapperStage(const MapperStage& o)
 }
 
 MapperStage& MapperStage::operator=(const MapperStage& o) {
-  if (this != &o) {
-    MapperStage c(o);
-    o_ = std::move(c.o_);
-    core_ = std::move(c.core_);
-    raw_ = std::move(c.raw_);
-    ens_ = c.ens_;
-    src_ = c.src_;
-    map_ = std::move(c.map_);
-    std_ = std::move(c.std_);
-    std_ok_ = c.std_ok_;
-    holdout_ = c.holdout_;
+  if (this == &o) return *this;
+  // Into this stage's own storage where the estimator is of the same kind (a replica's
+  // checkpoints are copied every step: no allocation then).
+  if (!(raw_ && o.raw_ && raw_->CopyFrom(*o.raw_))) {
+    raw_ = o.raw_ ? o.raw_->Clone() : nullptr;
+    ens_ = dynamic_cast<EnsembleEstimator*>(raw_.get());
+    src_ = dynamic_cast<SourceEstimator*>(raw_.get());
   }
+  o_ = o.o_;
+  core_ = o.core_;
+  map_ = o.map_;
+  std_ = o.std_;
+  std_ok_ = o.std_ok_;
+  holdout_ = o.holdout_;
   return *this;
 }
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
-#include <utility>
+
 
 #include "coplan/consensus_fusion.hpp"
 
@@ -41,41 +41,55 @@ MissionPipeline::MissionPipeline(const MissionPipeline& o)
 }
 
 MissionPipeline& MissionPipeline::operator=(const MissionPipeline& o) {
-  if (this != &o) {
-    MissionPipeline c(o);
-    std::swap(o_, c.o_);
-    std::swap(mapper_, c.mapper_);
-    fusion_.swap(c.fusion_);
-    planner_.swap(c.planner_);
-    estimates_.swap(c.estimates_);
-    theta_.swap(c.theta_);
-    cov_.swap(c.cov_);
-    probes_.swap(c.probes_);
-    targets_.swap(c.targets_);
-    raw_.swap(c.raw_);
-    rows_.swap(c.rows_);
-    waypoints_.swap(c.waypoints_);
+  if (this == &o) return *this;
+  // Stage by stage into this pipeline's own storage where the kinds match (a replica copies a
+  // checkpoint every step).
+  o_ = o.o_;
+  mapper_ = o.mapper_;
+  fusion_.resize(o.fusion_.size());
+  for (size_t f = 0; f < o.fusion_.size(); ++f)
+    if (!(fusion_[f] && fusion_[f]->CopyFrom(*o.fusion_[f]))) fusion_[f] = o.fusion_[f]->Clone();
+  planner_.resize(o.planner_.size());
+  for (size_t f = 0; f < o.planner_.size(); ++f) {
+    if (planner_[f]) *planner_[f] = *o.planner_[f];
+    else planner_[f] = std::make_unique<FormationPlanner>(*o.planner_[f]);
   }
+  estimates_ = o.estimates_;
+  theta_ = o.theta_;
+  cov_ = o.cov_;
+  probes_ = o.probes_;
+  targets_ = o.targets_;
+  raw_ = o.raw_;
+  rows_ = o.rows_;
+  waypoints_ = o.waypoints_;
   return *this;
 }
 
 namespace {
 
-// FNV-1a over 64-bit words.
+// FNV-1a over 64-bit words, in four interleaved lanes (word i to lane i % 4: four independent
+// multiply chains run at once), folded into one at the end.
 class Fnv {
  public:
   void Add(double v) {
     uint64_t bits;
     std::memcpy(&bits, &v, sizeof bits);
-    h_ = (h_ ^ bits) * 0x100000001b3ULL;
+    uint64_t& h = h_[n_++ & 3];
+    h = (h ^ bits) * kPrime;
   }
   void Add(const double* p, size_t n) {
     for (size_t i = 0; i < n; ++i) Add(p[i]);
   }
-  uint64_t value() const { return h_; }
+  uint64_t value() const {
+    uint64_t h = kBasis;
+    for (uint64_t lane : h_) h = (h ^ lane) * kPrime;
+    return h;
+  }
 
  private:
-  uint64_t h_ = 0xcbf29ce484222325ULL;
+  static constexpr uint64_t kBasis = 0xcbf29ce484222325ULL, kPrime = 0x100000001b3ULL;
+  uint64_t h_[4] = {kBasis, kBasis ^ 1, kBasis ^ 2, kBasis ^ 3};
+  size_t n_ = 0;
 };
 
 }  // namespace

@@ -54,7 +54,7 @@ void RunRecorder::MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>&
                           const std::vector<double>& map, const std::vector<double>& truth,
                           const std::vector<double>& map_std) {
   map_.Step(k, t_s, centers, agents, std::vector<double>(theta.data(), theta.data() + theta.size()));
-  if (k % snapshot_every_ == 0 || k + 1 == steps_) map_.Snapshot(t_s, map, &truth, &map_std);
+  if (SnapshotAt(k)) map_.Snapshot(t_s, map, &truth, &map_std);
 }
 
 void RunRecorder::Row(const TraceRow& r) {

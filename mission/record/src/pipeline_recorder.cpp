@@ -31,8 +31,9 @@ void PipelineRecorder::Map(const MissionPipeline& p, int k, double t_s, const st
   for (double v : p.mapper().map()) map_min_ = std::min(map_min_, v - ambient_);
   std::vector<Eigen::Vector2d> centers;
   for (const auto& e : p.estimates()) centers.push_back(e.center);
+  static const std::vector<double> kNone;
   rec_.MapStep(k, t_s, centers, agents, p.FusedTheta(), p.mapper().map(), p.mapper().truth_grid(),
-               p.mapper().map_std());
+               rec_.SnapshotAt(k) ? p.mapper().map_std() : kNone);
 }
 
 void PipelineRecorder::Row(const TraceRow& r) {

@@ -100,6 +100,7 @@ class ConsensusFusion : public FusionStage {
   const CooperativeKf& kf() const override { return kf(0); }
   const Rls& rls() const override { return rls(0); }
   std::unique_ptr<FusionStage> Clone() const override;
+  bool CopyFrom(const FusionStage&) override { return false; }  // Clone: the shares are copied anew
   int agents() const { return static_cast<int>(shares_.size()); }
   const CooperativeKf& kf(int i) const { return shares_[static_cast<size_t>(i)]->kf(); }
   const Rls& rls(int i) const { return shares_[static_cast<size_t>(i)]->rls(); }

@@ -18,8 +18,10 @@ class FusionStage {
   virtual const CenterEstimate& estimate() const = 0;
   virtual const CooperativeKf& kf() const = 0;
   virtual const Rls& rls() const = 0;
-  // A copy of the whole stage (a replica's checkpoint, mission_pipeline.hpp).
+  // A copy of the whole stage (a replica's checkpoint, mission_pipeline.hpp); and the same into
+  // this one (false when o is of another kind).
   virtual std::unique_ptr<FusionStage> Clone() const = 0;
+  virtual bool CopyFrom(const FusionStage& o) = 0;
 };
 
 class FormationFusion : public FusionStage {
@@ -34,6 +36,11 @@ class FormationFusion : public FusionStage {
   const CooperativeKf& kf() const override { return kf_; }
   const Rls& rls() const override { return rls_; }
   std::unique_ptr<FusionStage> Clone() const override { return std::make_unique<FormationFusion>(*this); }
+  bool CopyFrom(const FusionStage& o) override {
+    const auto* f = dynamic_cast<const FormationFusion*>(&o);
+    if (f) *this = *f;
+    return f != nullptr;
+  }
 
  private:
   CooperativeKf kf_;

@@ -174,6 +174,11 @@ class EnsembleEstimator : public ReadingEstimator {
   ThetaVec theta() const override;
   ThetaMat theta_covariance() const override;
   std::unique_ptr<ReadingEstimator> Clone() const override { return std::make_unique<EnsembleEstimator>(*this); }
+  bool CopyFrom(const ReadingEstimator& o) override {
+    const auto* e = dynamic_cast<const EnsembleEstimator*>(&o);
+    if (e) *this = *e;
+    return e != nullptr;
+  }
   const Status& status() const { return status_; }
   // Why the run's own evidence says the estimate is not to be trusted, in a sentence; empty when
   // it is consistent: the share of readings the gate refused (kMaxRefusedShare), the innovations

@@ -30,8 +30,10 @@ class ReadingEstimator {
   // theta in physical units and its covariance.
   virtual ThetaVec theta() const = 0;
   virtual ThetaMat theta_covariance() const = 0;
-  // A copy of the whole estimator, its random streams included (a replica's checkpoint).
+  // A copy of the whole estimator, its random streams included (a replica's checkpoint); and
+  // the same into this one, reusing its storage (false when o is of another kind).
   virtual std::unique_ptr<ReadingEstimator> Clone() const = 0;
+  virtual bool CopyFrom(const ReadingEstimator& o) = 0;
 };
 
 }  // namespace coplan

@@ -96,6 +96,11 @@ class SourceEstimator : public ReadingEstimator {
   ThetaVec theta() const override;
   ThetaMat theta_covariance() const override;
   std::unique_ptr<ReadingEstimator> Clone() const override { return std::make_unique<SourceEstimator>(*this); }
+  bool CopyFrom(const ReadingEstimator& o) override {
+    const auto* e = dynamic_cast<const SourceEstimator*>(&o);
+    if (e) *this = *e;
+    return e != nullptr;
+  }
   const Status& status() const { return status_; }
   // Empty when the fit is fine; else what a user must know: the readings did not look like one
   // Gaussian release carried by this PDE on so many steps (chi^2 per reading), so theta is not to

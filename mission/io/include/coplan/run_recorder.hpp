@@ -30,6 +30,9 @@ class RunRecorder {
   void MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>& centers,
                const std::vector<Eigen::Vector2d>& agents, const ThetaVec& theta, const std::vector<double>& map,
                const std::vector<double>& truth, const std::vector<double>& map_std);
+  // Whether MapStep(k) writes a snapshot (the map's std is read only then: computing it every
+  // step cost the ensemble a resampling of every member per step).
+  bool SnapshotAt(int k) const { return k % snapshot_every_ == 0 || k + 1 == steps_; }
   // One trace row; formation 0's rows carry the run's map score into the summary.
   void Row(const TraceRow& r);
   // A progress line of step k (every kProgressEvery steps and the last; in place on a terminal).
