@@ -358,6 +358,35 @@ if rtc and rtc.get("consensus_missed_share"):
         w(f"| {est} | {len(ok)} of {len(rtc['estimators'][est])} | {100 * st['median']:.2f} % / {100 * st['p90']:.2f} % / {100 * st['worst']:.2f} % | "
           f"{tot('missing_readings')} / {tot('agent_missed_waypoints')} | {tot('lost_agents')} | "
           + (f"{100 * max(apart):.2f} % |" if apart else "- |"))
+rep = load_optional("replicated.json")
+if rep:
+    section("No central node: the replicated ensemble in real time (`bench/replicated.py`)")
+    w("`estimator.kind = ensemble` with `fusion.mode = consensus`: the agents alone (no fusion, mapper or planner), each")
+    w(f"carrying the whole estimator. Per scenario, seeds {rep['seeds']}: one lockstep run (every replica equals")
+    w(f"coplan-sim's central ensemble, `Replicated.*`), then the same mission in real time at rate {rep['rate']:g}")
+    w(f"({rep['dds']}): on loopback, and in the multi-host rehearsal with {rep['impair']} (ms / loss) on every agent link")
+    w("(one network namespace per agent, coplan-netsim). Per agent of each run: the share of steps whose replica digest")
+    w("equals every other replica's (judged as the step leaves the 16-step window), its final D-hat and v-hat against")
+    w("the lockstep run's (relative; v by |v|), its final relative RMSE against the lockstep run's, and its CPU per step")
+    w("(the whole process: start-up, the middleware and the scoring against the simulated truth included). Median /")
+    w("90th percentile / worst over every agent of every run, and the share of agents within the issue's bound.\n")
+    head('scenario', 'links', 'agents', 'agreement (>= bound)', 'D-hat vs lockstep', 'v-hat vs lockstep', 'final rel. RMSE vs lockstep',
+         'CPU per step (ms)', 'late readings counted / relayed')
+    for sc, conds in rep["results"].items():
+        for cond, res in conds.items():
+            f = res["figures"]
+            cell = lambda k, pc=True: "-" if k not in f else (
+                (f"{100 * f[k]['median']:.1f} / {100 * f[k]['p90']:.1f} / {100 * f[k]['worst']:.1f} %" if pc else
+                 f"{f[k]['median']:.3f} / {f[k]['p90']:.3f} / {f[k]['worst']:.3f}")
+                + (f" ({100 * f[k]['within']:.0f} % within {f[k]['bound']:g})" if "bound" in f[k] else ""))
+            late = sum(a["late_readings_counted"] for a in res["agents"])
+            relayed = sum(a["readings_relayed"] for a in res["agents"])
+            w(f"| {sc} | {cond} | {len(res['agents'])} | {cell('agreement')} | {cell('d_err')} | {cell('v_err')} | "
+              f"{cell('rmse_diff', False)} | {cell('cpu_ms_per_step', False)} | {late} / {relayed} |")
+    w("\nThe replica's own step, on one core: `BM_ReplicaStep` above (the pipeline, its checkpoint copied and its")
+    w("digest), and `BM_ReplicaReplay4` (a reading 4 steps late: back to the checkpoint and 4 steps replayed). A snapshot")
+    w("of the state sent whole would weigh the `state_bytes` counter (the ensemble alone); nothing is sent whole: a late")
+    w("reading is replayed from the agent's own checkpoint, and a reading one lacks is sent again (40 bytes).")
 sht = load_optional("shared_truth.json")
 if sht:
     section("One simulated truth per mission (`bench/shared_truth.py`)")

@@ -57,5 +57,7 @@ if [ -d ../shared/data/co2_lab ]; then
   $PY bench/co2_lab.py --seeds 49-96 --estimators ensemble --set estimator.ensemble.field_error_rel=0 \
       --out "$R/co2_lab_no_field_error_unseen.json" 2> /dev/null
 fi
+echo "bench: the replicated ensemble (no central node) in real time, loopback and impaired links" >&2
+$PY bench/replicated.py --scenarios default,advection --seeds 1-5 --out "$R/replicated.json" 2> /dev/null || true
 $PY bench/report.py "$R" > docs/BENCHMARKS.md
 echo "bench: wrote docs/BENCHMARKS.md" >&2

@@ -24,7 +24,7 @@ bool ParseAt(const std::string& s, int* id, int* step) {
 
 }  // namespace
 
-Faults ParseFaults(const LaunchArgs& a, const MissionLayout& lo) {
+Faults ParseFaults(const LaunchArgs& a, const MissionLayout& lo, bool realtime) {
   const int agents = static_cast<int>(AgentLayout(lo).size());
   Faults f;
   auto agent_at = [&](const std::string& option, const std::string& s, std::map<int, int>* into) {
@@ -46,11 +46,13 @@ Faults ParseFaults(const LaunchArgs& a, const MissionLayout& lo) {
     f.stop_at[id] = st;
   }
   if (lo.replicated && a.kill_mapper >= 0)
-    throw InputError("--kill-mapper: a replicated mission (estimator.kind = ensemble, fusion.mode = consensus) runs "
-                     "no mapper: every agent maps");
-  if (lo.replicated && !a.restart_agents.empty())
-    throw InputError("--restart-agent: a replicated agent does not take up a running mission (its replica would "
-                     "lack the mission's history)");
+    throw InputError(
+        "--kill-mapper: a replicated mission (estimator.kind = ensemble, fusion.mode = consensus) runs "
+        "no mapper: every agent maps");
+  if (lo.replicated && !realtime && !a.restart_agents.empty())
+    throw InputError(
+        "--restart-agent: a replicated agent takes up a running mission in real time only (lockstep: "
+        "runtime.mode = realtime, or --mode realtime)");
   f.kill_mapper_at = a.kill_mapper;
   for (const auto& s : a.kill_planners) {
     int fo, step;

@@ -24,7 +24,8 @@ struct Faults {
   }
 };
 
-// Throws InputError naming the option on an unknown agent or formation or a malformed value.
-Faults ParseFaults(const LaunchArgs& a, const MissionLayout& lo);
+// Throws InputError naming the option on an unknown agent or formation or a malformed value, or
+// on a fault the mission's mode cannot take (realtime: the mission runs in real time).
+Faults ParseFaults(const LaunchArgs& a, const MissionLayout& lo, bool realtime);
 
 }  // namespace coplan

@@ -402,8 +402,8 @@ int Launcher::FinishReplicated() const {
                                  std::filesystem::copy_options::overwrite_existing);
     if (!a_.no_figures) WriteFigures(a_.out, false);
     std::cerr << "coplan-launch: done; outputs in " << a_.out << "/ (trace.csv, summary.json, map.nc"
-              << (a_.no_figures ? "" : ", fig_*.png") << ": agent " << id << "'s replica; every agent's in "
-              << a_.out << "/agent_*/)\n";
+              << (a_.no_figures ? "" : ", fig_*.png") << ": agent " << id << "'s replica; every agent's in " << a_.out
+              << "/agent_*/)\n";
     return kExitOk;
   }
   std::cerr << "coplan-launch: no agent's replica completed: no outputs\n";
@@ -419,7 +419,7 @@ int RunLaunch(const LaunchArgs& given) {
   if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
   const config::Scenario sc = LoadScenario(a.config, sets);
   const LoopOptions lo = ToLoopOptions(sc);
-  Faults faults = ParseFaults(a, lo);
+  Faults faults = ParseFaults(a, lo, sc.runtime().mode() == "realtime");
   RobotPlan robots =
       ParseRobots(a.robots, a.k30_faults, static_cast<int>(AgentLayout(lo).size()), sc.runtime().mode() == "realtime");
   const std::vector<Child> processes = Processes(lo, robots);

@@ -37,6 +37,8 @@ class AgentNode {
  private:
   // A restarted agent takes up from the latest waypoint addressed to it: the step to start at.
   int Rejoin();
+  // The same, replicated: from the reference's history of readings, replayed (ReplicaLink::Rejoin).
+  int RejoinReplica();
   void AwaitPeers();
   // This agent fell behind the mission (stopped, SIGSTOP/SIGCONT, or starved of CPU): it skips
   // from step `next` to step `to`, taking the noise draws of the steps it missed (one per step,
@@ -142,6 +144,19 @@ int AgentNode::Rejoin() {
       if (SimulatedReadings()) sensor_.Measure(pos_.x(), pos_.y(), replayed * lo_.ts_s);
   }
   std::cerr << "coplan-agent " << id_ << ": rejoined at step " << k0 << "\n";
+  st_.health = wire::kHealthOk;
+  target_ = pos_;
+  return k0;
+}
+
+int AgentNode::RejoinReplica() {
+  st_.health = wire::kHealthRejoining;
+  status_->Write(st_);
+  const int k0 = replica_->Rejoin(node_.FirstLoopWait(node_.agent_timeout()), &pos_);
+  // One noise draw per step: the draws of the steps missed, so the stream stays aligned.
+  for (int j = 0; j < k0 && SimulatedReadings(); ++j) sensor_.Measure(pos_.x(), pos_.y(), j * lo_.ts_s);
+  std::cerr << "coplan-agent " << id_ << ": rejoined at step " << k0 << " from its last position (" << pos_.x() << ", "
+            << pos_.y() << ")\n";
   st_.health = wire::kHealthOk;
   target_ = pos_;
   return k0;
@@ -283,15 +298,16 @@ int AgentNode::Run(bool rejoin, const AgentOutputs& out) {
   if (lo_.consensus && rejoin && !node_.realtime())
     throw InputError(
         "--rejoin: not supported in lockstep consensus mode (a share cannot catch up its neighbours' history)");
-  if (lo_.replicated && rejoin)
-    throw InputError("--rejoin: a replicated agent does not take up a running mission (its replica would lack the "
-                     "mission's history); start the mission again");
-  const int k0 = rejoin ? Rejoin() : 0;
+  if (lo_.replicated && rejoin && !node_.realtime())
+    throw InputError(
+        "--rejoin: a replicated agent takes up a running mission in real time only (in lockstep the "
+        "others do not wait for it)");
+  if (lo_.replicated) replica_ = std::make_unique<ReplicaLink>(node_, id_, out.replica_dir, truth_.get());
+  const int k0 = !rejoin ? 0 : replica_ ? RejoinReplica() : Rejoin();
   if (lo_.consensus) {
     consensus_ = std::make_unique<ConsensusLink>(node_, id_, me_);
     if (rejoin) consensus_->Rejoined(k0);
   }
-  if (lo_.replicated) replica_ = std::make_unique<ReplicaLink>(node_, id_, out.replica_dir, truth_.get());
   AwaitPeers();
   for (int k = k0; k < lo_.steps; ++k) {
     if (node_.realtime()) {

@@ -44,6 +44,8 @@ ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, F
       digest_r_(node.dds().CreateReader<wire::ReplicaDigest>()),
       map_w_(node.dds().CreateWriter<wire::FieldMap>()),
       relay_w_(node.dds().CreateWriter<wire::Measurement>()),
+      history_w_(node.dds().CreateWriter<wire::ReplicaHistory>()),
+      history_r_(node.dds().CreateReader<wire::ReplicaHistory>()),
       watch_(static_cast<int>(layout_.size())),
       words_(static_cast<int>((layout_.size() + 63) / 64)) {
   for (const auto& f : lo_.formations) {
@@ -82,7 +84,7 @@ std::chrono::milliseconds ReplicaLink::ReadingWait(int k, const Held& h) const {
   return watch_.WaitAny(missing, node_.WaitFor(k, 0), heard);
 }
 
-void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
+ReplicaLink::Held& ReplicaLink::Fresh(int k) {
   const size_t n = layout_.size();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   Held& h = held_[k];
@@ -91,6 +93,12 @@ void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
   h.noise.assign(n, nan);
   h.have.assign(n, 0);
   h.used.assign(n, 0);
+  return h;
+}
+
+void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
+  const size_t n = layout_.size();
+  Held& h = Fresh(k);
   if (own) Put(&h, *own);
   const int agents = static_cast<int>(n);
   auto want = [&](const wire::Measurement& m) {
@@ -135,6 +143,7 @@ void ReplicaLink::ReadDigests() {
   wire::ReplicaDigest d;
   while (digest_r_->Take(&d, std::chrono::milliseconds(0))) {
     if (d.agent_id == id_) continue;
+    if (d.wants_history && !history_asked_.count(d.agent_id)) history_asked_[d.agent_id] = -1;
     auto it = peers_.find(d.agent_id);
     if (it == peers_.end() || d.step >= it->second.step) peers_[d.agent_id] = std::move(d);
   }
@@ -170,6 +179,22 @@ void ReplicaLink::Resync(int k) {
     std::cerr << "coplan-agent " << id_ << ": the replicas' reference is agent " << ref << " from step " << k << "\n";
   last_reference_ = ref;
   Relay(k);
+  if (ref == id_)
+    for (auto& [a, answered] : history_asked_)
+      if (answered < 0 && !held_.empty()) {
+        SendHistory(a, k - 1);
+        answered = k;
+      }
+  // A restarted agent back: its first step whose digest equals the reference's.
+  if (rejoined_at_ >= 0 && back_in_agreement_s_ < 0 && ref != id_ && peers_.count(ref))
+    for (const auto& [j, h] : held_)
+      if (j >= rejoined_at_ && Covers(peers_.at(ref), j) &&
+          peers_.at(ref).digests[static_cast<size_t>(j - peers_.at(ref).first_step)] == h.digest) {
+        back_in_agreement_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+        std::cerr << "coplan-agent " << id_ << ": its replica agrees with the reference's from step " << j << ", "
+                  << back_in_agreement_s_ << " s after its start\n";
+        break;
+      }
   int earliest = -1;
   std::vector<char> set;
   wanted_.clear();
@@ -179,13 +204,11 @@ void ReplicaLink::Resync(int k) {
       ++conform_waits_;
       const wire::ReplicaDigest& d = peers_.at(last_reference_);
       for (size_t a = 0; a < h.have.size(); ++a)
-        if (!h.have[a] && Bit(d, j, words_, static_cast<int>(a))) wanted_.insert(wanted_.end(), {j, static_cast<int>(a)});
+        if (!h.have[a] && Bit(d, j, words_, static_cast<int>(a)))
+          wanted_.insert(wanted_.end(), {j, static_cast<int>(a)});
       continue;
     }
-    if (set != h.used) {
-      earliest = j;
-      break;
-    }
+    if (set != h.used && earliest < 0) earliest = j;  // and on: what else it lacks is asked for
   }
   if (earliest < 0) return;
   const auto before = after_.find(earliest - 1);
@@ -267,6 +290,91 @@ void ReplicaLink::Keep(int j) {
   }
 }
 
+void ReplicaLink::Freeze(int j, const Held& h) {
+  for (size_t a = 0; a < h.used.size(); ++a)
+    if (h.used[a])
+      frozen_.push_back({j, static_cast<int>(a), h.pos[a].x(), h.pos[a].y(), std::isnan(h.val[a]) ? 0.0 : h.val[a],
+                         h.noise[a], !std::isnan(h.val[a])});
+}
+
+void ReplicaLink::SendHistory(int to, int last) {
+  wire::ReplicaHistory m;
+  m.for_agent = to;
+  m.from_agent = id_;
+  m.step = last;
+  m.stamp_ns = node_.Stamp(std::max(0, last));
+  auto add = [&](const Used& u) {
+    m.steps.push_back(u.step);
+    m.agents.push_back(u.agent);
+    m.x_m.push_back(u.x);
+    m.y_m.push_back(u.y);
+    m.value.push_back(u.value);
+    m.noise_std.push_back(u.noise);
+    m.valid.push_back(u.valid ? 1 : 0);
+  };
+  for (const Used& u : frozen_) add(u);
+  for (const auto& [j, h] : held_) {
+    if (j > last) break;
+    for (size_t a = 0; a < h.used.size(); ++a)
+      if (h.used[a])
+        add({j, static_cast<int>(a), h.pos[a].x(), h.pos[a].y(), std::isnan(h.val[a]) ? 0.0 : h.val[a], h.noise[a],
+             !std::isnan(h.val[a])});
+  }
+  std::cerr << "coplan-agent " << id_ << ": sent agent " << to << " the readings of steps 0.." << last << " ("
+            << m.steps.size() << " readings)\n";
+  history_w_->Write(m);
+  ++histories_sent_;
+}
+
+int ReplicaLink::Rejoin(std::chrono::milliseconds wait, Eigen::Vector2d* pos) {
+  // Asks (an empty window that wants the history) until the reference answers.
+  const auto until = std::chrono::steady_clock::now() + wait;
+  wire::ReplicaHistory h;
+  for (;;) {
+    wire::ReplicaDigest ask;
+    ask.agent_id = id_;
+    ask.step = std::max(0, node_.NextStep() - 1);
+    ask.first_step = ask.step + 1;
+    ask.stamp_ns = node_.Stamp(ask.step);
+    ask.words_per_step = static_cast<uint32_t>(words_);
+    ask.wants_history = true;
+    digest_w_->Write(ask);
+    if (history_r_->TakeIf(&h, std::chrono::milliseconds(100),
+                           [&](const wire::ReplicaHistory& x) { return x.for_agent == id_; }))
+      break;
+    if (std::chrono::steady_clock::now() >= until)
+      throw std::runtime_error("rejoin: no replica history for agent " + std::to_string(id_) + " arrived");
+  }
+  // Replays steps 0..h.step on the readings the reference used, as a live step would have run.
+  pipeline_ = MissionPipeline(options_);
+  size_t i = 0;
+  for (int j = 0; j <= h.step; ++j) {
+    wire::Measurement m;
+    Held& held = Fresh(j);
+    for (; i < h.steps.size() && h.steps[i] == j; ++i) {
+      m.agent_id = h.agents[i];
+      m.step = j;
+      m.x_m = h.x_m[i];
+      m.y_m = h.y_m[i];
+      m.value = h.value[i];
+      m.noise_std = h.noise_std[i];
+      m.valid = h.valid[i] != 0;
+      Put(&held, m);
+      if (m.agent_id == id_) *pos = Eigen::Vector2d(m.x_m, m.y_m);
+    }
+    Run(j, held.have, true);
+    while (!held_.empty() && held_.begin()->first <= j - kWindow) {
+      Freeze(held_.begin()->first, held_.begin()->second);
+      held_.erase(held_.begin());
+    }
+    ++steps_;
+  }
+  rejoined_at_ = h.step + 1;
+  std::cerr << "coplan-agent " << id_ << ": replayed the readings of steps 0.." << h.step << " from agent "
+            << h.from_agent << " (" << h.steps.size() << " readings)\n";
+  return rejoined_at_;
+}
+
 void ReplicaLink::Publish(int k) {
   wire::ReplicaDigest d;
   d.agent_id = id_;
@@ -310,32 +418,32 @@ void ReplicaLink::Judge(int j) {
   }
 }
 
-Eigen::Vector2d ReplicaLink::Step(int k, const wire::Measurement& own) {
-  Collect(k, &own, true);
+void ReplicaLink::Advance(int k, const wire::Measurement* own, bool wait) {
+  Collect(k, own, wait);
   Resync(k);
   std::vector<char> set;
   CanonicalSet(k, &set);
   Run(k, set, true);
   Publish(k);
   if (k - kJudgeAge >= 0) Judge(k - kJudgeAge);
-  while (!held_.empty() && held_.begin()->first <= k - kWindow) held_.erase(held_.begin());
+  while (!held_.empty() && held_.begin()->first <= k - kWindow) {
+    Freeze(held_.begin()->first, held_.begin()->second);
+    held_.erase(held_.begin());
+  }
   const int every = node_.scenario().runtime().map_every();
   if ((k + 1) % every == 0 || k + 1 == lo_.steps)
-    map_w_->Write(ToWireMap(pipeline_.mapper(), node_.scenario().output().units(), 1 + id_, k + 1,
-                            node_.Stamp(k + 1)));
+    map_w_->Write(ToWireMap(pipeline_.mapper(), node_.scenario().output().units(), 1 + id_, k + 1, node_.Stamp(k + 1)));
   ++steps_;
+}
+
+Eigen::Vector2d ReplicaLink::Step(int k, const wire::Measurement& own) {
+  Advance(k, &own, true);
   return pipeline_.waypoints()[static_cast<size_t>(me_.formation)][static_cast<size_t>(me_.slot)];
 }
 
 void ReplicaLink::Skip(int k) {
-  Collect(k, nullptr, false);
-  Resync(k);
-  std::vector<char> set;
-  CanonicalSet(k, &set);
-  Run(k, set, true);
-  Publish(k);
+  Advance(k, nullptr, false);
   ++skipped_;
-  ++steps_;
 }
 
 void ReplicaLink::WriteShare(const std::string& path) const {
@@ -354,11 +462,15 @@ void ReplicaLink::WriteShare(const std::string& path) const {
                               {"readings_refused", meas_->refused()},
                               {"readings_relayed", relayed_count_},
                               {"replays", replays_},
+                              {"steps_waiting_for_a_reading", conform_waits_},
                               {"replayed_steps", replayed_steps_},
                               {"agreed_steps", agreed_},
                               {"disagreed_steps", disagreed_},
                               {"unjudged_steps", unjudged_},
-                              {"skipped_steps", skipped_}};
+                              {"skipped_steps", skipped_},
+                              {"histories_sent", histories_sent_},
+                              {"rejoined_at_step", rejoined_at_},
+                              {"back_in_agreement_s", back_in_agreement_s_}};
   nlohmann::ordered_json theta = nlohmann::ordered_json::object(), sd = nlohmann::ordered_json::object();
   for (size_t i = 0; i < terms.size(); ++i) {
     const auto e = static_cast<Eigen::Index>(i);

@@ -47,6 +47,11 @@ class ReplicaLink {
   Eigen::Vector2d Step(int k, const wire::Measurement& own);
   // This agent fell behind (real time): step k runs on what is queued, without waiting.
   void Skip(int k);
+  // A restarted agent (real time, --rejoin): asks the reference for the readings its replica
+  // used (ReplicaDigest.wants_history) and replays them; returns the step after the last one
+  // replayed, and in *pos this agent's last position in them (unchanged if none). Throws
+  // when no history arrives within `wait`.
+  int Rejoin(std::chrono::milliseconds wait, Eigen::Vector2d* pos);
   // Writes the replica's outputs and share_out (its final theta, std, counters) when set;
   // returns the exit status of its outputs (RunRecorder::Report).
   int Finish(const std::string& share_out, bool figures);
@@ -60,7 +65,10 @@ class ReplicaLink {
     std::vector<char> have, used;      // by agent id: received; assimilated at the step
     uint64_t digest = 0;               // of the replica after the step
   };
+  // Step k: collect, resync, run, publish, judge the step leaving the window, prune.
+  void Advance(int k, const wire::Measurement* own, bool wait);
   void Collect(int k, const wire::Measurement* own, bool wait);
+  Held& Fresh(int k);  // held_[k], empty
   void Put(Held* h, const wire::Measurement& m);
   std::chrono::milliseconds ReadingWait(int k, const Held& h) const;
   // The readings to assimilate at step j: the reference's (when this agent has each of them),
@@ -82,6 +90,23 @@ class ReplicaLink {
   void Publish(int k);
   void Judge(int j);
   void WriteShare(const std::string& path) const;
+  // The reference: the readings it used, steps 0..last, to agent `to` (who asked).
+  void SendHistory(int to, int last);
+  // A step leaving the window: its readings as used, kept for a ReplicaHistory.
+  void Freeze(int j, const Held& h);
+  struct Used {
+    int step, agent;
+    double x, y, value, noise;
+    bool valid;
+  };
+  std::vector<Used> frozen_;          // the used readings of the steps out of the window, in order
+  std::map<int, int> history_asked_;  // agent -> the step its request was last answered at
+  std::unique_ptr<Writer<wire::ReplicaHistory>> history_w_;
+  std::unique_ptr<Reader<wire::ReplicaHistory>> history_r_;
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  int rejoined_at_ = -1;             // the step a restarted agent took up the mission at
+  double back_in_agreement_s_ = -1;  // from its start to its first digest equal to the reference's
+  long long histories_sent_ = 0;
 
   Node& node_;
   const MissionLayout& lo_;
@@ -96,10 +121,10 @@ class ReplicaLink {
   std::unique_ptr<Writer<wire::ReplicaDigest>> digest_w_;
   std::unique_ptr<Reader<wire::ReplicaDigest>> digest_r_;
   std::unique_ptr<Writer<wire::FieldMap>> map_w_;
-  PeerWatch watch_;                         // every agent of the mission, by id
-  std::map<int, Held> held_;                // the window's steps
-  std::map<int, MissionPipeline> after_;    // the replica after each step of the window
-  std::map<int, wire::ReplicaDigest> peers_;  // every other agent's latest window
+  PeerWatch watch_;                                // every agent of the mission, by id
+  std::map<int, Held> held_;                       // the window's steps
+  std::map<int, MissionPipeline> after_;           // the replica after each step of the window
+  std::map<int, wire::ReplicaDigest> peers_;       // every other agent's latest window
   std::vector<std::vector<Eigen::Vector2d>> pos_;  // the pipeline's input, per formation, slot order
   std::vector<std::vector<double>> val_;
   int words_ = 1;

@@ -136,12 +136,12 @@ XML
   sign "$dir/permissions.xml" "$dir/permissions.p7s"
 }
 
-ALL="Measurement AgentStatus CenterEstimate Parameters MapProbe FieldMap Waypoint ConsensusMsg ReplicaDigest"
+ALL="Measurement AgentStatus CenterEstimate Parameters MapProbe FieldMap Waypoint ConsensusMsg ReplicaDigest ReplicaHistory"
 if [ "$CONSENSUS" = 1 ]; then
   # Consensus: the agents are the fusion (one of them publishes the formation's estimate); with the
   # ensemble (replicated) every agent reads every agent's readings and replica digests, and maps.
-  AGENT_PUB="Measurement AgentStatus ConsensusMsg CenterEstimate Parameters ReplicaDigest FieldMap"
-  AGENT_SUB="ConsensusMsg MapProbe Measurement ReplicaDigest"
+  AGENT_PUB="Measurement AgentStatus ConsensusMsg CenterEstimate Parameters ReplicaDigest ReplicaHistory FieldMap"
+  AGENT_SUB="ConsensusMsg MapProbe Measurement ReplicaDigest ReplicaHistory"
 else
   AGENT_PUB="Measurement AgentStatus"
   AGENT_SUB=""

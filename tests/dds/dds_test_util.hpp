@@ -65,5 +65,6 @@ inline void SetKey(wire::SensorReading& s, int k) { s.agent_id = k; }
 inline void SetKey(wire::Pose& s, int k) { s.agent_id = k; }
 inline void SetKey(wire::MotionGoal& s, int k) { s.agent_id = k; }
 inline void SetKey(wire::ReplicaDigest& s, int k) { s.agent_id = k; }
+inline void SetKey(wire::ReplicaHistory& s, int k) { s.for_agent = k; }
 
 }  // namespace coplan::testing

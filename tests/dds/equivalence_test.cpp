@@ -95,7 +95,8 @@ TEST_P(Replicated, EveryAgentsReplicaEqualsTheCentralEnsemble) {
     for (const auto& [term, v] : ts.items()) {
       const double u = v["estimate"], w = share["theta"][term], su = v["std"], sw = share["theta_std"][term];
       EXPECT_LE(std::abs(u - w), kTraceRelTol * std::max(std::abs(u), std::abs(w))) << "agent " << id << " " << term;
-      EXPECT_LE(std::abs(su - sw), kTraceRelTol * std::max(std::abs(su), std::abs(sw))) << "agent " << id << " " << term;
+      EXPECT_LE(std::abs(su - sw), kTraceRelTol * std::max(std::abs(su), std::abs(sw)))
+          << "agent " << id << " " << term;
     }
     ++agents;
   }

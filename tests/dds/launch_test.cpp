@@ -323,6 +323,34 @@ TEST_P(ReplicatedKill, TheMissionSurvivesItsReferenceKilledAndTheOthersAgree) {
 }
 INSTANTIATE_TEST_SUITE_P(Faults, ReplicatedKill, ::testing::Values("lockstep", "realtime"));
 
+// The replicated ensemble, real time at rate 20: agent 2 killed at step 100 and restarted at 200.
+// It asks the reference for the readings its replica used, replays them, and is back in
+// agreement (its digest equal to the reference's) within kBackInAgreementS of its start; the
+// mission finishes, exit 0, and every replica ends with one theta-hat.
+constexpr double kBackInAgreementS = 3.0;  // the bound, from the restarted process's start
+TEST(Launch, ARestartedReplicatedAgentReplaysTheHistoryAndAgreesAgain) {
+  const std::string sc = PrivateScenario("default", "replicated_restart");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_replicated_restart/out";
+  std::filesystem::remove_all(out);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out +
+                  " --mode realtime --dds mixed --set estimator.kind=ensemble --set fusion.mode=consensus"
+                  " --set time.steps=300 --set runtime.rate=20 --kill-agent 2@100 --restart-agent 2@200"),
+            0);
+  const auto back = ReadJson(out + "/share_agent_2.json");
+  EXPECT_GE(back["rejoined_at_step"].get<int>(), 200) << back.dump();
+  EXPECT_GT(back["back_in_agreement_s"].get<double>(), 0) << back.dump();
+  EXPECT_LE(back["back_in_agreement_s"].get<double>(), kBackInAgreementS) << back.dump();
+  const double d0 = ReadJson(out + "/share_agent_0.json")["theta"]["lap"];
+  for (int id = 0; id < 4; ++id) {
+    const auto s = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
+    const double agreed = s["agreed_steps"], disagreed = s["disagreed_steps"];
+    EXPECT_GE(agreed / (agreed + disagreed), kReplicaAgreement) << "agent " << id << ": " << s.dump();
+    EXPECT_EQ(s["theta"]["lap"].get<double>(), d0) << "agent " << id;
+  }
+  EXPECT_LE(std::abs(d0 - kD) / kD, 2 * kDTol) << d0;
+  ExpectNothingLeft(sc);
+}
+
 // Consensus mode, the mapper (the recorder) killed: the planner goes on with its last probe, the
 // loop goes on, and every share's final theta-hat (share_agent_<id>.json) is within twice the
 // central tolerance.

@@ -74,7 +74,8 @@ with tempfile.TemporaryDirectory() as td:
     put("netcdf", "unwritten", out.read_bytes())
 
 # Topic JSON: first byte = topic kind (Measurement, AgentStatus, CenterEstimate, Parameters,
-# MapProbe, FieldMap, Waypoint, ConsensusMsg, SensorReading, Pose, MotionGoal, ReplicaDigest).
+# MapProbe, FieldMap, Waypoint, ConsensusMsg, SensorReading, Pose, MotionGoal, ReplicaDigest,
+# ReplicaHistory).
 samples = [
     {"agent_id": 1, "formation_id": 0, "step": 3, "stamp_ns": 3000000000, "x_m": 1.2, "y_m": 2.1, "value": 431.5, "noise_std": 20, "valid": True},
     {"agent_id": 2, "step": 4, "x_m": 1, "y_m": 1, "speed_limit_m_s": 0.05, "health": 1},
@@ -88,6 +89,8 @@ samples = [
     {"agent_id": 3, "stamp_ns": 1797518358804742144, "x_m": 0.65, "y_m": 0.74, "heading_rad": 1.2, "cov_xx": 1e-4, "cov_yy": 1e-4, "valid": True},
     {"agent_id": 3, "step": 12, "x_m": 0.7, "y_m": 0.8, "speed_limit_m_s": 0.05},
     {"agent_id": 1, "step": 5, "first_step": 4, "digests": [18446744073709551615, 7], "words_per_step": 1, "used": [15, 7], "wanted": [4, 2]},
+    {"for_agent": 2, "from_agent": 0, "step": 1, "steps": [0, 1], "agents": [0, 1], "x_m": [1, 1.2], "y_m": [1, 1.1],
+     "value": [431.5, 0], "noise_std": [20, 20], "valid": [1, 0]},
 ]
 for k, s in enumerate(samples):
     put("topic_json", "kind%d" % k, bytes([k]) + json.dumps(s).encode())
@@ -96,7 +99,7 @@ put("topic_json", "float_range", bytes([5]) + b'{"values": [1e300]}')
 put("topic_json", "unknown_key", bytes([6]) + b'{"speed": 1}')
 
 # Inbound: raw bytes per kind (zeros: ids 0, empty vectors; random: anything).
-for k in range(12):
+for k in range(13):
     put("inbound", "zeros%d" % k, bytes([k]) + bytes(64))
     put("inbound", "random%d" % k, bytes([k]) + bytes(rng.randrange(256) for _ in range(400)))
 print("seeds written under", corpus)

@@ -29,7 +29,8 @@ const TopicQos& QosFor(wire::TopicKind k) {
   //
   // ReplicaDigest: reliable, transient-local, depth 1: each carries the sender's whole window of
   // steps, so a newer one replaces an older one unread (and a late agent gets every agent's
-  // latest); one a step per agent is little load.
+  // latest); one a step per agent is little load. ReplicaHistory: the same, large (a mission's
+  // readings: 40 bytes each, 370 KB for team16's whole mission).
   //                      reliable transient depth instances per-inst large
   static const TopicQos table[wire::kTopicKinds] = {
       /* Measurement    */ {true, true, 16, 128, 16, false},
@@ -44,6 +45,7 @@ const TopicQos& QosFor(wire::TopicKind k) {
       /* Pose           */ {false, false, 4, 128, 4, false},
       /* MotionGoal     */ {true, true, 1, 128, 1, false},
       /* ReplicaDigest  */ {true, true, 1, 128, 1, false},
+      /* ReplicaHistory */ {true, true, 1, 128, 1, true},
   };
   return table[static_cast<int>(k)];
 }

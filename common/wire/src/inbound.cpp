@@ -198,7 +198,8 @@ std::string WhyInadmissible(const wire::MotionGoal& s, const InboundBounds& b) {
 std::string WhyInadmissible(const wire::ReplicaDigest& s, const InboundBounds& b) {
   Rules r;
   r.Agent(s.agent_id, b).Step(s.step, b);
-  r.Range("first_step", s.first_step, std::max(0, s.step - kMaxReplicaWindow + 1), s.step);
+  // A restarted agent's window is empty (first_step = step + 1).
+  r.Range("first_step", s.first_step, std::max(0, s.step - kMaxReplicaWindow + 1), s.step + 1);
   const long long words = (b.agents + 63) / 64;
   r.Range("words_per_step", s.words_per_step, words, words);
   const size_t steps = static_cast<size_t>(std::max(0, s.step - s.first_step + 1));
@@ -207,6 +208,21 @@ std::string WhyInadmissible(const wire::ReplicaDigest& s, const InboundBounds& b
     r.Size("wanted", s.wanted.size(), 2 * steps * static_cast<size_t>(b.agents));
   for (size_t i = 0; i + 1 < s.wanted.size(); i += 2)
     r.Range("wanted step", s.wanted[i], s.first_step, s.step).Range("wanted agent", s.wanted[i + 1], 0, b.agents - 1);
+  return r.why();
+}
+
+std::string WhyInadmissible(const wire::ReplicaHistory& s, const InboundBounds& b) {
+  Rules r;
+  r.Agent(s.for_agent, b).Range("from_agent", s.from_agent, 0, b.agents - 1).Step(s.step, b);
+  const size_t n = s.steps.size();
+  r.Size("agents", s.agents.size(), n).Size("x_m", s.x_m.size(), n).Size("y_m", s.y_m.size(), n);
+  r.Size("value", s.value.size(), n).Size("noise_std", s.noise_std.size(), n).Size("valid", s.valid.size(), n);
+  if (!r.why().empty()) return r.why();
+  for (size_t i = 0; i < n && r.why().empty(); ++i) {
+    r.Range("steps", s.steps[i], i > 0 ? s.steps[i - 1] : 0, s.step).Range("agents", s.agents[i], 0, b.agents - 1);
+    r.Range("valid", s.valid[i], 0, 1).Position(s.x_m[i], s.y_m[i], b).NonNegative("noise_std", s.noise_std[i]);
+    if (s.valid[i]) r.Finite("value", s.value[i]).AtMost("value", s.value[i], b.max_abs_reading);
+  }
   return r.why();
 }
 

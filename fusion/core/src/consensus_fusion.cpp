@@ -132,7 +132,10 @@ ConsensusFusion::ConsensusFusion(const CooperativeKfOptions& kf, const std::vect
 }
 
 ConsensusFusion::ConsensusFusion(const ConsensusFusion& o)
-    : graph_(o.graph_), iterations_(o.iterations_), msgs_(o.msgs_), next_(o.next_),
+    : graph_(o.graph_),
+      iterations_(o.iterations_),
+      msgs_(o.msgs_),
+      next_(o.next_),
       max_disagreement_(o.max_disagreement_) {
   for (const auto& s : o.shares_) shares_.push_back(std::make_unique<ConsensusShare>(*s));
 }

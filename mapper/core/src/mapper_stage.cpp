@@ -34,8 +34,13 @@ MapperStage::MapperStage(const MapperStageOptions& o) : o_(o), core_(o.observer,
 }
 
 MapperStage::MapperStage(const MapperStage& o)
-    : o_(o.o_), core_(o.core_), raw_(o.raw_ ? o.raw_->Clone() : nullptr), map_(o.map_), std_(o.std_),
-      std_ok_(o.std_ok_), holdout_(o.holdout_) {
+    : o_(o.o_),
+      core_(o.core_),
+      raw_(o.raw_ ? o.raw_->Clone() : nullptr),
+      map_(o.map_),
+      std_(o.std_),
+      std_ok_(o.std_ok_),
+      holdout_(o.holdout_) {
   ens_ = dynamic_cast<EnsembleEstimator*>(raw_.get());
   src_ = dynamic_cast<SourceEstimator*>(raw_.get());
 }

@@ -4,7 +4,6 @@
 #include <cstring>
 #include <stdexcept>
 
-
 #include "coplan/consensus_fusion.hpp"
 
 namespace coplan {
@@ -34,8 +33,16 @@ MissionPipeline::MissionPipeline(const LoopOptions& o) : o_(RequireValid(o)), ma
 }
 
 MissionPipeline::MissionPipeline(const MissionPipeline& o)
-    : o_(o.o_), mapper_(o.mapper_), estimates_(o.estimates_), theta_(o.theta_), cov_(o.cov_), probes_(o.probes_),
-      targets_(o.targets_), raw_(o.raw_), rows_(o.rows_), waypoints_(o.waypoints_) {
+    : o_(o.o_),
+      mapper_(o.mapper_),
+      estimates_(o.estimates_),
+      theta_(o.theta_),
+      cov_(o.cov_),
+      probes_(o.probes_),
+      targets_(o.targets_),
+      raw_(o.raw_),
+      rows_(o.rows_),
+      waypoints_(o.waypoints_) {
   for (const auto& f : o.fusion_) fusion_.push_back(f->Clone());
   for (const auto& p : o.planner_) planner_.push_back(std::make_unique<FormationPlanner>(*p));
 }
@@ -139,7 +146,8 @@ void MissionPipeline::Step(int k, const std::vector<std::vector<Eigen::Vector2d>
   for (size_t f = 0; f < nf; ++f) {
     fusion_[f]->Step(positions[f], readings[f]);
     for (size_t i = 0; raw && i < readings[f].size(); ++i)
-      if (std::isfinite(readings[f][i])) raw_.push_back({positions[f][i].x(), positions[f][i].y(), readings[f][i], noise});
+      if (std::isfinite(readings[f][i]))
+        raw_.push_back({positions[f][i].x(), positions[f][i].y(), readings[f][i], noise});
     estimates_[f] = fusion_[f]->estimate();
     theta_[f] = fusion_[f]->rls().theta();
     cov_[f] = fusion_[f]->rls().covariance();

@@ -24,7 +24,9 @@ std::vector<std::pair<std::string, double>> FilterCounters(const MissionPipeline
 
 PipelineRecorder::PipelineRecorder(const config::Scenario& sc, const LoopOptions& lo, const std::string& out_dir,
                                    const std::string& program, bool quiet)
-    : lo_(lo), ambient_(sc.field().ambient()), rec_(sc, lo, lo.observer.grid, out_dir, program, quiet),
+    : lo_(lo),
+      ambient_(sc.field().ambient()),
+      rec_(sc, lo, lo.observer.grid, out_dir, program, quiet),
       map_min_(INFINITY) {}
 
 void PipelineRecorder::Map(const MissionPipeline& p, int k, double t_s, const std::vector<Eigen::Vector2d>& agents) {

@@ -70,6 +70,7 @@ std::string WhyInadmissible(const wire::MotionGoal& s, const InboundBounds& b);
 // A ReplicaDigest's window: at most this many steps.
 constexpr int kMaxReplicaWindow = 64;
 std::string WhyInadmissible(const wire::ReplicaDigest& s, const InboundBounds& b);
+std::string WhyInadmissible(const wire::ReplicaHistory& s, const InboundBounds& b);
 // The same for the plain struct of kind k at p.
 std::string WhyInadmissible(wire::TopicKind k, const void* p, const InboundBounds& b);
 

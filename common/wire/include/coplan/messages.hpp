@@ -61,12 +61,15 @@ using Uint64s = std::vector<uint64_t>;
   X(int32_t, agent_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) X(double, y_m) X(double, speed_limit_m_s)
 #define COPLAN_FIELDS_ReplicaDigest(X) \
   X(int32_t, agent_id) X(int32_t, step) X(int64_t, stamp_ns) X(int32_t, first_step) X(Uint64s, digests) \
-  X(uint32_t, words_per_step) X(Uint64s, used) X(Int32s, wanted)
+  X(uint32_t, words_per_step) X(Uint64s, used) X(Int32s, wanted) X(bool, wants_history)
+#define COPLAN_FIELDS_ReplicaHistory(X) \
+  X(int32_t, for_agent) X(int32_t, from_agent) X(int32_t, step) X(int64_t, stamp_ns) X(Int32s, steps) X(Int32s, agents) \
+  X(Doubles, x_m) X(Doubles, y_m) X(Doubles, value) X(Doubles, noise_std) X(Int32s, valid)
 
 // X-macro over all types: X(Type).
 #define COPLAN_ALL_TYPES(X)                                                                           \
   X(Measurement) X(AgentStatus) X(CenterEstimate) X(Parameters) X(MapProbe) X(FieldMap) X(Waypoint) X(ConsensusMsg) \
-  X(SensorReading) X(Pose) X(MotionGoal) X(ReplicaDigest)
+  X(SensorReading) X(Pose) X(MotionGoal) X(ReplicaDigest) X(ReplicaHistory)
 // clang-format on
 
 #define COPLAN_DECLARE_FIELD(T, n) T n{};
@@ -94,9 +97,10 @@ enum class TopicKind {
   kSensorReading,
   kPose,
   kMotionGoal,
-  kReplicaDigest
+  kReplicaDigest,
+  kReplicaHistory
 };
-constexpr int kTopicKinds = 12;
+constexpr int kTopicKinds = 13;
 
 template <class T>
 struct Traits;
