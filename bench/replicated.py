@@ -2,6 +2,7 @@
 """The replicated ensemble (no central node) in real time, against its own lockstep run.
   bench/replicated.py [--scenarios default,advection] [--seeds 1-5] [--rate 20] [--impair 10/0.05]
                       [--kill-agent ID@STEP] [--out FILE] [--check FILE]
+  bench/replicated.py --team16 RATE [--out FILE]
 
 For each scenario and seed: one lockstep run (coplan-launch, estimator.kind = ensemble with
 fusion.mode = consensus: the agents alone, each carrying the whole estimator), then the same
@@ -15,7 +16,12 @@ one network namespace per agent, coplan-netsim between them). Per agent of each 
 and the agent's CPU per step (processes.json: user + system over the mission's steps, start-up
 included). The figures are the median, 90th percentile and worst over every agent of every run,
 and the share of agents within the issue's bounds (loopback: 99 %, 1 %, 5 %, 0.02; impaired: 95 %,
-2 %, 10 %, 0.05). --check FILE re-reads a result and exits 1 when a bound fails."""
+2 %, 10 %, 0.05). --check FILE re-reads a result and exits 1 when a bound fails.
+
+--team16 RATE: one real-time run of team16.json replicated (16 replicas, 4 formations) at RATE
+steps/s on loopback: the readings missed at their deadline and counted late, the steps agreed,
+and per agent its CPU per step and peak resident memory (waypoints are each agent's own: none
+can be missed). Exits 1 when a reading was missed."""
 import argparse, json, math, os, subprocess, sys, tempfile
 from _lib import BIN, NETNS, ROOT, SCENARIOS, pct, write_json
 
@@ -102,6 +108,28 @@ def check(doc):
     return 1 if failed else 0
 
 
+def team16(rate, dds):
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "team16")
+        cfg = os.path.join(SCENARIOS, "team16.json")
+        run([NETNS, os.path.join(BIN, "coplan-launch"), "--config", cfg, "--out", out, "--mode", "realtime", "--dds", dds,
+             "--no-figures", "--set", f"runtime.rate={rate}"] + REPLICATED, out + ".log")
+        steps = load(cfg)["time"]["steps"]
+        shares = [load(os.path.join(out, f"share_agent_{p['index']}.json"))
+                  for p in load(os.path.join(out, "processes.json"))["processes"]]
+        procs = load(os.path.join(out, "processes.json"))["processes"]
+        cpu = [1e3 * (p["cpu_user_s"] + p["cpu_sys_s"]) / steps for p in procs]
+        doc = {"rate": rate, "dds": dds, "agents": len(shares), "steps": steps,
+               "readings_expected": len(shares) * (len(shares) - 1) * steps,
+               "missing_readings": sum(s["missing_readings"] for s in shares),
+               "late_readings_counted": sum(s["late_readings_counted"] for s in shares),
+               "agreed_steps": sum(s["agreed_steps"] for s in shares),
+               "disagreed_steps": sum(s["disagreed_steps"] for s in shares),
+               "cpu_ms_per_step": {"median": pct(cpu, 50), "worst": max(cpu)},
+               "max_rss_mib": max(p["max_rss_mib"] for p in procs)}
+    return doc
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenarios", default="default,advection")
@@ -112,7 +140,12 @@ def main():
     ap.add_argument("--dds", default="mixed")
     ap.add_argument("--out", default="-")
     ap.add_argument("--check", default="")
+    ap.add_argument("--team16", type=float, default=0)
     a = ap.parse_args()
+    if a.team16:
+        doc = team16(a.team16, a.dds)
+        write_json(doc, a.out)
+        sys.exit(1 if doc["missing_readings"] else 0)
     if a.check:
         sys.exit(check(load(a.check)))
     impaired = bool(a.impair) and os.geteuid() == 0

@@ -383,10 +383,21 @@ if rep:
             relayed = sum(a["readings_relayed"] for a in res["agents"])
             w(f"| {sc} | {cond} | {len(res['agents'])} | {cell('agreement')} | {cell('d_err')} | {cell('v_err')} | "
               f"{cell('rmse_diff', False)} | {cell('cpu_ms_per_step', False)} | {late} / {relayed} |")
+    t16r = load_optional("replicated_team16.json")
+    if t16r:
+        w(f"\nteam16.json replicated (`bench/replicated.py --team16 {t16r['rate']:g}`): {t16r['agents']} replicas, 4 formations, real")
+        w(f"time at rate {t16r['rate']:g} ({t16r['dds']}), one run: {t16r['missing_readings']} of {t16r['readings_expected']} readings missed at")
+        w(f"their deadline ({t16r['late_readings_counted']} counted late), {t16r['agreed_steps']} steps agreed and {t16r['disagreed_steps']} not")
+        w("over the 16 agents, no waypoint to miss (each agent plans its own); per agent "
+          f"{t16r['cpu_ms_per_step']['median']:.1f} ms of CPU per step (median; worst {t16r['cpu_ms_per_step']['worst']:.1f}),")
+        w(f"peak resident memory {t16r['max_rss_mib']:.0f} MiB (the shared truth's pages included).")
     w("\nThe replica's own step, on one core: `BM_ReplicaStep` above (the pipeline, its checkpoint copied and its")
     w("digest), and `BM_ReplicaReplay4` (a reading 4 steps late: back to the checkpoint and 4 steps replayed). A snapshot")
-    w("of the state sent whole would weigh the `state_bytes` counter (the ensemble alone); nothing is sent whole: a late")
-    w("reading is replayed from the agent's own checkpoint, and a reading one lacks is sent again (40 bytes).")
+    st = [x for x in micro["benchmarks"] if x["name"] == "BM_ReplicaStep" and "state_bytes" in x]
+    w(f"of the state sent whole would weigh {st[0]['state_bytes'] / 1e6:.2f} MB (the ensemble alone, `state_bytes`) on advection.json;"
+      if st else "of the state sent whole would weigh the ensemble's state;")
+    w("nothing is sent whole: a late reading is replayed from the agent's own checkpoint, a reading one lacks is sent")
+    w("again (40 bytes), and a restarted agent gets the readings the reference used (a ReplicaHistory) and replays them.")
 sht = load_optional("shared_truth.json")
 if sht:
     section("One simulated truth per mission (`bench/shared_truth.py`)")

@@ -59,5 +59,6 @@ if [ -d ../shared/data/co2_lab ]; then
 fi
 echo "bench: the replicated ensemble (no central node) in real time, loopback and impaired links" >&2
 $PY bench/replicated.py --scenarios default,advection --seeds 1-5 --out "$R/replicated.json" 2> /dev/null || true
+$PY bench/replicated.py --team16 5 --out "$R/replicated_team16.json" 2> /dev/null || true
 $PY bench/report.py "$R" > docs/BENCHMARKS.md
 echo "bench: wrote docs/BENCHMARKS.md" >&2
