@@ -65,7 +65,8 @@ foreach(t coplan-agent coplan-fusion coplan-mapper coplan-planner coplan-launch 
 endforeach()
 # A role's process links the cores it runs, no other (an edit of one core rebuilds its users only).
 coplan_forbid_links(coplan-fusion "^coplan_(mapper|planner|agent|robot)_core$|^coplan_mission$" "coplan-fusion runs the fusion core")
-coplan_forbid_links(coplan-mapper "^coplan_(planner|agent|robot)_core$|^coplan_mission$" "coplan-mapper runs the mapper core")
+coplan_forbid_links(coplan-mapper "^coplan_robot_core$"
+                    "coplan-mapper runs the mapper core (the replicated ensemble's recorder: the mission pipeline)")
 coplan_forbid_links(coplan-planner "^coplan_(mapper|agent|robot)_core$|^coplan_mission$" "coplan-planner runs the planner core")
 coplan_forbid_links(coplan-agent "^coplan_robot_core$"
                     "coplan-agent runs the agent core, its consensus share and (replicated) the mission pipeline")

@@ -11,9 +11,8 @@ coplan_layer(coplan_agent_config 60)
 
 # An agent in consensus mode is its formation's fusion and, when the planner is lost, its planner;
 # with the replicated ensemble it runs the whole mission pipeline (its replica) and plans for itself.
-add_executable(coplan-agent node/main.cpp node/agent_node.cpp node/consensus_link.cpp node/replica_link.cpp
-                            node/robot_link.cpp)
+add_executable(coplan-agent node/main.cpp node/agent_node.cpp node/consensus_link.cpp node/robot_link.cpp)
 find_package(nlohmann_json REQUIRED)
 target_link_libraries(coplan-agent PRIVATE coplan_node coplan_agent_config coplan_fusion_config coplan_fusion_wire
-                      coplan_planner_config coplan_mission_config coplan_mission_record coplan_mapper_wire coplan_serial
+                      coplan_planner_config coplan_mission_replica coplan_serial
                       nlohmann_json::nlohmann_json)

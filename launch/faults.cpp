@@ -45,10 +45,10 @@ Faults ParseFaults(const LaunchArgs& a, const MissionLayout& lo, bool realtime) 
                        ": expected ID@STEP:SECONDS with a known agent id and 0 < SECONDS <= 3600");
     f.stop_at[id] = st;
   }
-  if (lo.replicated && a.kill_mapper >= 0)
+  if (lo.replicated && a.kill_mapper >= 0 && !a.recorder)
     throw InputError(
         "--kill-mapper: a replicated mission (estimator.kind = ensemble, fusion.mode = consensus) runs "
-        "no mapper: every agent maps");
+        "no mapper unless --recorder: every agent maps");
   if (lo.replicated && !realtime && !a.restart_agents.empty())
     throw InputError(
         "--restart-agent: a replicated agent takes up a running mission in real time only (lockstep: "

@@ -116,7 +116,7 @@ Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, co
       k30_baseline_ppm_(sc.robot().k30_baseline_ppm()),
       hosts_(std::move(hosts)),
       netns_fds_(std::move(netns_fds)),
-      children_(Processes(lo, robots_)) {}
+      children_(Processes(lo, robots_, a.recorder)) {}
 
 Launcher::~Launcher() {
   for (const auto& [name, fd] : netns_fds_) close(fd);
@@ -310,6 +310,8 @@ void Launcher::OnExit(Child& c) {
   if (ok) return;
   if (c.killed_by_us && c.role == Role::kPlanner) {
     std::cerr << "coplan-launch: " << Describe(c) << " was killed; the agents plan locally\n";
+  } else if (c.killed_by_us && c.role == Role::kMapper && lo_.replicated) {
+    std::cerr << "coplan-launch: the recorder was killed; the agents go on (each writes its replica)\n";
   } else if (c.killed_by_us && c.role == Role::kMapper && lo_.consensus) {
     std::cerr
         << "coplan-launch: the mapper was killed; the loop goes on (the shares' theta-hat in share_agent_*.json)\n";
@@ -393,8 +395,14 @@ int Launcher::Finish() const {
 
 int Launcher::FinishReplicated() const {
   std::map<int, bool> completed;  // agent id -> its last process exited 0
-  for (const auto& c : children_)
+  for (const auto& c : children_) {
+    if (c.role == Role::kMapper && c.done && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) {
+      std::cerr << "coplan-launch: done; outputs in " << a_.out << "/ (the recorder's; every agent's in " << a_.out
+                << "/agent_*/)\n";
+      return kExitOk;
+    }
     if (c.role == Role::kAgent) completed[c.index] = c.done && WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0;
+  }
   for (const auto& [id, ok] : completed) {
     if (!ok) continue;
     for (const char* f : {"trace.csv", "summary.json", "map.nc"})
@@ -422,7 +430,11 @@ int RunLaunch(const LaunchArgs& given) {
   Faults faults = ParseFaults(a, lo, sc.runtime().mode() == "realtime");
   RobotPlan robots =
       ParseRobots(a.robots, a.k30_faults, static_cast<int>(AgentLayout(lo).size()), sc.runtime().mode() == "realtime");
-  const std::vector<Child> processes = Processes(lo, robots);
+  if (a.recorder && !lo.replicated)
+    throw InputError(
+        "--recorder: only with the replicated ensemble (estimator.kind = ensemble, fusion.mode = "
+        "consensus); the mapper runs in every other mission");
+  const std::vector<Child> processes = Processes(lo, robots, a.recorder);
   if (!robots.kind.empty() && lo.estimator == EstimatorKind::kPaper && lo.rls.stationary_rows_only &&
       lo.rls.stationary_tolerance_m < kRobotStillM)
     std::cerr << "coplan-launch: warning: --robots with the paper's pipeline: its identifier takes rows only where the "

@@ -15,6 +15,7 @@ struct LaunchArgs {
   int domain = 0;
   std::string security;  // --security DIR: DDS Security for every process (deploy/security/make-pki.sh)
   bool no_figures = false;
+  bool recorder = false;                    // the replicated ensemble: coplan-mapper as the mission's recorder too
   std::vector<std::string> kill_agents;     // "ID@STEP": SIGKILL agent ID once it reports STEP
   std::vector<std::string> restart_agents;  // "ID@STEP": restart agent ID (--rejoin) once its formation reaches STEP
   std::vector<std::string> stop_agents;     // "ID@STEP:SECONDS": SIGSTOP agent ID at STEP, SIGCONT it SECONDS later

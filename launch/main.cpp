@@ -19,6 +19,10 @@ int main(int argc, char** argv) {
                  "cyclone, not mixed")
       ->check(CLI::ExistingDirectory);
   app.add_flag("--no-figures", a.no_figures, "do not write DIR/fig_*.png");
+  app.add_flag(
+      "--recorder", a.recorder,
+      "the replicated ensemble (estimator.kind = ensemble, fusion.mode = consensus): start coplan-mapper too, as "
+      "a recorder the mission does not need (it writes DIR/; --kill-mapper kills it, the agents go on)");
   app.add_option(
       "--start-shuffle", a.start_shuffle,
       "fault injection: SEED:MAX_S starts the processes in a shuffled order, each after a random delay up to MAX_S s");

@@ -104,10 +104,11 @@ std::vector<std::pair<size_t, std::chrono::steady_clock::time_point>> StartOrder
 
 // The processes of a scenario, in start order: the mapper; per formation its fusion (central
 // mode; in consensus the agents are the fusion) and its planner; the stand-in robots (--robots);
-// the agents. Replicated: the agents alone (each is the mission's fusion, mapper and planner).
-std::vector<Child> Processes(const MissionLayout& lo, const RobotPlan& robots) {
+// the agents. Replicated: the agents alone (each is the mission's fusion, mapper and planner),
+// and the mapper as its recorder when asked for.
+std::vector<Child> Processes(const MissionLayout& lo, const RobotPlan& robots, bool recorder) {
   std::vector<Child> ps;
-  if (!lo.replicated) ps.push_back({Role::kMapper, 0});
+  if (!lo.replicated || recorder) ps.push_back({Role::kMapper, 0});
   for (size_t f = 0; f < lo.formations.size() && !lo.replicated; ++f) {
     if (!lo.consensus) ps.push_back({Role::kFusion, static_cast<int>(f)});
     ps.push_back({Role::kPlanner, static_cast<int>(f)});

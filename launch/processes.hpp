@@ -41,7 +41,7 @@ std::vector<std::pair<size_t, std::chrono::steady_clock::time_point>> StartOrder
 // The processes of a scenario, in start order: the mapper; per formation its fusion (central
 // mode; in consensus the agents are the fusion) and its planner; the stand-in robots (--robots);
 // the agents.
-std::vector<Child> Processes(const MissionLayout& lo, const RobotPlan& robots);
+std::vector<Child> Processes(const MissionLayout& lo, const RobotPlan& robots, bool recorder = false);
 // --print-processes: ROLE INDEX FORMATION per process (the mapper serves every formation: "-").
 void PrintProcesses(const std::vector<Child>& ps, const MissionLayout& lo);
 

@@ -19,4 +19,4 @@ coplan_layer(coplan_mapper_wire 60)
 
 add_executable(coplan-mapper node/main.cpp node/mapper_node.cpp)
 target_link_libraries(coplan-mapper PRIVATE coplan_node coplan_io coplan_mapper_config coplan_mapper_wire
-                      coplan_fusion_wire)
+                      coplan_fusion_wire coplan_mission_replica)

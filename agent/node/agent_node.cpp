@@ -17,11 +17,11 @@
 #include "coplan/node.hpp"
 #include "coplan/peer_watch.hpp"
 #include "coplan/percentile.hpp"
+#include "coplan/replica_link.hpp"
 #include "coplan/sensor.hpp"
 #include "coplan/truth_file.hpp"
 
 #include "consensus_link.hpp"
-#include "replica_link.hpp"
 #include "robot_link.hpp"
 
 namespace coplan {

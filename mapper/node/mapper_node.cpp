@@ -15,6 +15,7 @@
 #include "coplan/mapper_stage.hpp"
 #include "coplan/outage_log.hpp"
 #include "coplan/realtime_sched.hpp"
+#include "coplan/replica_link.hpp"
 #include "coplan/run_recorder.hpp"
 #include "coplan/truth_file.hpp"
 
@@ -365,9 +366,34 @@ int MapperNode::Finish(int interrupted_at, bool figures) {
   return rec_->Report(figures);
 }
 
+// The replicated ensemble's recorder: a replica of its own (never the reference, publishing no
+// digest) that reads every agent's readings from the mission's start, and writes the run's
+// outputs (and FieldMap, map_id 0). The mission does not need it: killed, the agents go on.
+int RunReplicaRecorder(const NodeArgs& a, const std::string& out_dir, bool figures) {
+  Node node(a, ParticipantName("mapper", 0));
+  const std::unique_ptr<FieldSource> truth = MakeFieldSource(node.scenario(), a.truth_file);
+  ReplicaLink replica(node, ReplicaLink::kRecorder, out_dir, truth.get());
+  node.AwaitPeers("coplan-mapper (recorder)", replica.Needs(static_cast<int>(AgentLayout(node.layout()).size())));
+  int interrupted_at = -1;
+  for (int k = 0; k < node.steps(); ++k) {
+    if (!node.ReachStep(k)) {
+      interrupted_at = k;
+      break;
+    }
+    replica.Observe(k);
+  }
+  const int status = replica.Finish("", figures && interrupted_at < 0);
+  if (interrupted_at < 0) return status;
+  std::cerr << "coplan-mapper (recorder): interrupted at step " << interrupted_at << "; wrote " << out_dir
+            << "/trace.csv, summary.json and map.nc of the steps before it\n";
+  return kExitRuntime;
+}
+
 }  // namespace
 
 int RunMapper(const NodeArgs& a, const std::string& out_dir, bool no_figures) {
+  if (ToMissionLayout(LoadMissionScenario(a.config, a.overrides)).replicated)
+    return RunReplicaRecorder(a, out_dir, !no_figures);
   MapperNode node(a, out_dir);
   return node.Run(!no_figures);
 }

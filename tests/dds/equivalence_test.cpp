@@ -81,12 +81,13 @@ TEST_P(Replicated, EveryAgentsReplicaEqualsTheCentralEnsemble) {
                   "/sim" + kEnsemble + c.sets),
             0);
   ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + kScenarios + c.scenario + ".json --out " + dir +
-                  "/dds --dds " + c.dds + kReplicated + c.sets),
+                  "/dds --dds " + c.dds + kReplicated + c.sets + c.launch),
             0);
   const nlohmann::json processes = ReadJson(dir + "/dds/processes.json");
   const auto ts = Summary(dir + "/sim")["theta"];
   int agents = 0;
   for (const auto& p : processes["processes"]) {
+    if (p["role"] == "mapper" && !c.launch.empty()) continue;  // --recorder: its outputs are the run's (below)
     ASSERT_EQ(p["role"], "agent") << "a replicated mission runs its agents only: " << p.dump();
     const std::string id = std::to_string(p["index"].get<int>());
     ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/agent_" + id + "/trace.csv");
@@ -108,8 +109,10 @@ INSTANTIATE_TEST_SUITE_P(AllVendors, Replicated,
                          ::testing::Values(Case{"default", "fast", "", "replicated"},
                                            Case{"default", "cyclone", "", "replicated"},
                                            Case{"advection", "mixed", "", "replicated"},
+                                           // the mapper as the mission's recorder: its trace too
+                                           Case{"default", "mixed", "", "recorder", " --recorder"},
                                            // 16 replicas of 4 formations, both vendors; 150 of its 575 steps
                                            Case{"team16", "mixed", " --set time.steps=150", "replicated"}),
-                         [](const auto& i) { return i.param.scenario + "_" + i.param.dds; });
+                         [](const auto& i) { return i.param.scenario + "_" + i.param.dds + "_" + i.param.label; });
 
 }  // namespace

@@ -351,6 +351,33 @@ TEST(Launch, ARestartedReplicatedAgentReplaysTheHistoryAndAgreesAgain) {
   ExpectNothingLeft(sc);
 }
 
+// The replicated ensemble with its optional recorder (coplan-mapper) killed at step 143: the
+// mission does not need it, the agents finish (exit 0) with one theta-hat, and the run's
+// outputs are then the lowest agent's replica's.
+TEST(Launch, AReplicatedMissionSurvivesItsRecorderKilled) {
+  const std::string sc = PrivateScenario("default", "replicated_recorder");
+  const std::string out = ::testing::TempDir() + "/coplan_launch_replicated_recorder/out";
+  std::filesystem::remove_all(out);
+  ASSERT_EQ(Shell(kBin + "coplan-launch --no-figures --config " + sc + " --out " + out +
+                  " --dds mixed --set estimator.kind=ensemble --set fusion.mode=consensus --set time.steps=300"
+                  " --recorder --kill-mapper 143"),
+            0);
+  bool mapper_killed = false;
+  const auto processes = ReadJson(out + "/processes.json");
+  for (const auto& p : processes["processes"])
+    mapper_killed |= p["role"].get<std::string>() == "mapper" && p["exit"].get<int>() != 0;
+  EXPECT_TRUE(mapper_killed) << "the recorder was not killed";
+  EXPECT_EQ(Summary(out)["replica_agent"], 0) << "the outputs are agent 0's";
+  const double d0 = ReadJson(out + "/share_agent_0.json")["theta"]["lap"];
+  for (int id = 0; id < 4; ++id) {
+    const auto s = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
+    EXPECT_EQ(s["disagreed_steps"], 0) << "agent " << id;
+    EXPECT_EQ(s["theta"]["lap"].get<double>(), d0) << "agent " << id;
+  }
+  EXPECT_LE(std::abs(d0 - kD) / kD, 2 * kDTol) << d0;
+  ExpectNothingLeft(sc);
+}
+
 // Consensus mode, the mapper (the recorder) killed: the planner goes on with its last probe, the
 // loop goes on, and every share's final theta-hat (share_agent_<id>.json) is within twice the
 // central tolerance.

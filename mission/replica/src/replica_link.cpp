@@ -1,4 +1,4 @@
-#include "replica_link.hpp"
+#include "coplan/replica_link.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -34,7 +34,8 @@ ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, F
     : node_(node),
       lo_(node.layout()),
       id_(agent_id),
-      me_(AgentSlot(node.layout(), agent_id)),
+      who_(agent_id == kRecorder ? "coplan-mapper (recorder)" : "coplan-agent " + std::to_string(agent_id)),
+      me_(agent_id == kRecorder ? AgentRef{} : AgentSlot(node.layout(), agent_id)),
       options_(ToLoopOptions(node.scenario())),
       layout_(AgentLayout(node.layout())),
       pipeline_(options_),
@@ -53,11 +54,13 @@ ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, F
     val_.emplace_back(f.offsets.size());
   }
   if (!out_dir.empty())
-    rec_ = std::make_unique<PipelineRecorder>(node.scenario(), options_, out_dir,
-                                              "coplan-agent " + std::to_string(agent_id), true);
+    rec_ = std::make_unique<PipelineRecorder>(node.scenario(), options_, out_dir, who_, agent_id != kRecorder);
 }
 
 std::vector<PeerNeed> ReplicaLink::Needs(int agents) {
+  if (id_ == kRecorder)
+    return {Need("Measurement writers (the agents)", *meas_, agents),
+            Need("ReplicaDigest writers (the agents)", *digest_r_, agents)};
   // A writer may or may not match its own participant's reader: the others, at least.
   return {Need("Measurement writers (the other agents)", *meas_, agents - 1),
           Need("ReplicaDigest writers (the other agents)", *digest_r_, agents - 1),
@@ -109,7 +112,7 @@ void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
     if (!meas_->TakeIf(&m, wait ? ReadingWait(k, h) : std::chrono::milliseconds(0), want)) break;
     Put(&h, m);
     if (watch_.Heard(m.agent_id) == PeerWatch::Change::kBack)
-      std::cerr << "coplan-agent " << id_ << ": agent " << m.agent_id << " is back (step " << k << ")\n";
+      std::cerr << who_ << ": agent " << m.agent_id << " is back (step " << k << ")\n";
   }
   TakeLate(k);
   meas_->Discard([&](const wire::Measurement& x) { return x.step == k; });  // second copies
@@ -117,8 +120,7 @@ void ReplicaLink::Collect(int k, const wire::Measurement* own, bool wait) {
     if (h.have[static_cast<size_t>(i)]) continue;
     ++missing_;
     if (wait && !node_.realtime() && watch_.Silent(i) == PeerWatch::Change::kLost)
-      std::cerr << "coplan-agent " << id_ << ": agent " << i << " silent at step " << k
-                << ", the replica goes on without it\n";
+      std::cerr << who_ << ": agent " << i << " silent at step " << k << ", the replica goes on without it\n";
   }
 }
 
@@ -150,7 +152,7 @@ void ReplicaLink::ReadDigests() {
 }
 
 int ReplicaLink::Reference(int k) const {
-  int r = id_;
+  int r = id_ == kRecorder ? std::numeric_limits<int>::max() : id_;  // the recorder never is
   for (const auto& [a, d] : peers_)
     if (a < r && d.step >= k - kReferenceFreshSteps) r = a;
   return r;
@@ -176,7 +178,7 @@ void ReplicaLink::Resync(int k) {
   ReadDigests();
   const int ref = Reference(k);
   if (ref > last_reference_ && last_reference_ >= 0)  // the reference was lost (a lower one is only found)
-    std::cerr << "coplan-agent " << id_ << ": the replicas' reference is agent " << ref << " from step " << k << "\n";
+    std::cerr << who_ << ": the replicas' reference is agent " << ref << " from step " << k << "\n";
   last_reference_ = ref;
   Relay(k);
   if (ref == id_)
@@ -191,8 +193,8 @@ void ReplicaLink::Resync(int k) {
       if (j >= rejoined_at_ && Covers(peers_.at(ref), j) &&
           peers_.at(ref).digests[static_cast<size_t>(j - peers_.at(ref).first_step)] == h.digest) {
         back_in_agreement_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-        std::cerr << "coplan-agent " << id_ << ": its replica agrees with the reference's from step " << j << ", "
-                  << back_in_agreement_s_ << " s after its start\n";
+        std::cerr << who_ << ": its replica agrees with the reference's from step " << j << ", " << back_in_agreement_s_
+                  << " s after its start\n";
         break;
       }
   int earliest = -1;
@@ -320,8 +322,8 @@ void ReplicaLink::SendHistory(int to, int last) {
         add({j, static_cast<int>(a), h.pos[a].x(), h.pos[a].y(), std::isnan(h.val[a]) ? 0.0 : h.val[a], h.noise[a],
              !std::isnan(h.val[a])});
   }
-  std::cerr << "coplan-agent " << id_ << ": sent agent " << to << " the readings of steps 0.." << last << " ("
-            << m.steps.size() << " readings)\n";
+  std::cerr << who_ << ": sent agent " << to << " the readings of steps 0.." << last << " (" << m.steps.size()
+            << " readings)\n";
   history_w_->Write(m);
   ++histories_sent_;
 }
@@ -370,12 +372,13 @@ int ReplicaLink::Rejoin(std::chrono::milliseconds wait, Eigen::Vector2d* pos) {
     ++steps_;
   }
   rejoined_at_ = h.step + 1;
-  std::cerr << "coplan-agent " << id_ << ": replayed the readings of steps 0.." << h.step << " from agent "
-            << h.from_agent << " (" << h.steps.size() << " readings)\n";
+  std::cerr << who_ << ": replayed the readings of steps 0.." << h.step << " from agent " << h.from_agent << " ("
+            << h.steps.size() << " readings)\n";
   return rejoined_at_;
 }
 
 void ReplicaLink::Publish(int k) {
+  if (id_ == kRecorder) return;
   wire::ReplicaDigest d;
   d.agent_id = id_;
   d.step = k;
@@ -394,8 +397,7 @@ void ReplicaLink::Publish(int k) {
       d.used.push_back(word);
     }
   }
-  if (!digest_w_->Write(d))
-    std::cerr << "coplan-agent " << id_ << ": the middleware refused the replica digest of step " << k << "\n";
+  if (!digest_w_->Write(d)) std::cerr << who_ << ": the middleware refused the replica digest of step " << k << "\n";
 }
 
 void ReplicaLink::Judge(int j) {
@@ -413,7 +415,7 @@ void ReplicaLink::Judge(int j) {
   } else if (differ.empty()) {
     ++agreed_;
   } else if (++disagreed_ == 1) {
-    std::cerr << "coplan-agent " << id_ << ": its replica differs from agent " << differ.front() << "'s at step " << j
+    std::cerr << who_ << ": its replica differs from agent " << differ.front() << "'s at step " << j
               << " (counted: replica_disagreed_steps)\n";
   }
 }

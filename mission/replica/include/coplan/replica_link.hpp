@@ -1,5 +1,7 @@
-// coplan-agent's replica of the whole estimator (the replicated ensemble: estimator.kind =
-// ensemble with fusion.mode = consensus). Every agent reads every agent's Measurement, runs the
+// A replica of the whole estimator (the replicated ensemble: estimator.kind = ensemble with
+// fusion.mode = consensus), in every coplan-agent and, as the mission's optional recorder (agent
+// id kRecorder: it reads, maps and writes, and never publishes a digest nor is the reference),
+// in coplan-mapper. Every agent reads every agent's Measurement, runs the
 // mission pipeline (mission_pipeline.hpp: the same code as coplan-sim) on them in agent-id
 // order, and takes its own waypoint from it: no fusion, mapper or planner process.
 //
@@ -37,9 +39,12 @@ class ReplicaLink {
   static constexpr int kWindow = 16;
   static_assert(kWindow <= StepWindow{}.behind, "a late reading within the window must pass the step window");
   static constexpr int kJudgeAge = kWindow - 1;
+  static constexpr int kRecorder = -1;  // the agent id of the recorder (coplan-mapper)
   // out_dir: where the replica writes trace.csv, summary.json and map.nc (empty: nowhere);
   // truth (may be null): the field its map is scored against.
   ReplicaLink(Node& node, int agent_id, const std::string& out_dir, FieldSource* truth);
+  // The recorder's step k: every agent's reading of it into the replica.
+  void Observe(int k) { Advance(k, nullptr, true); }
   // The peers before the first step: the other agents' Measurement and ReplicaDigest writers and readers.
   std::vector<PeerNeed> Needs(int agents);
   // Step k with this agent's own Measurement (as written): every agent's reading of step k into
@@ -111,6 +116,7 @@ class ReplicaLink {
   Node& node_;
   const MissionLayout& lo_;
   const int id_;
+  const std::string who_;  // its lines on stderr begin so
   const AgentRef me_;
   const LoopOptions options_;
   const std::vector<AgentRef> layout_;
