@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("--kill-agent", a.kill_agents, "fault injection: ID@STEP kills agent ID when it reports STEP");
   app.add_option("--kill-mapper", a.kill_mapper,
                  "fault injection: kills the mapper at this step (consensus mode: the loop goes on; central: the run "
-                 "fails, the summary says why; the replicated ensemble runs no mapper)")
+                 "fails, the summary says why; the replicated ensemble: its --recorder, the agents go on)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--kill-planner", a.kill_planners,
                  "fault injection (consensus mode): F@STEP kills formation F's planner at STEP");
