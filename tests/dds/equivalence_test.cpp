@@ -74,6 +74,15 @@ const std::string kReplicated = " --set estimator.kind=ensemble --set fusion.mod
 
 class Replicated : public ::testing::TestWithParam<Case> {};
 
+// The data of map.nc's map, std and theta series (ncdump's text after "data:"), for comparing
+// two runs' maps value for value (the headers name the program).
+std::string MapData(const std::string& path) {
+  std::string text;
+  EXPECT_EQ(ShellOut("ncdump -v z_bar,z_std,theta " + path + " | awk 'f;/^data:/{f=1}'", &text), 0) << path;
+  EXPECT_NE(text.find("z_bar ="), std::string::npos) << path << ": " << text.substr(0, 200);
+  return text;
+}
+
 TEST_P(Replicated, EveryAgentsReplicaEqualsTheCentralEnsemble) {
   const Case c = GetParam();
   const std::string dir = ::testing::TempDir() + "/coplan_rep_" + c.scenario + "_" + c.dds + "_" + c.label;
@@ -85,12 +94,14 @@ TEST_P(Replicated, EveryAgentsReplicaEqualsTheCentralEnsemble) {
             0);
   const nlohmann::json processes = ReadJson(dir + "/dds/processes.json");
   const auto ts = Summary(dir + "/sim")["theta"];
+  const std::string sim_map = MapData(dir + "/sim/map.nc");
   int agents = 0;
   for (const auto& p : processes["processes"]) {
     if (p["role"] == "mapper" && !c.launch.empty()) continue;  // --recorder: its outputs are the run's (below)
     ASSERT_EQ(p["role"], "agent") << "a replicated mission runs its agents only: " << p.dump();
     const std::string id = std::to_string(p["index"].get<int>());
     ExpectSameTrace(dir + "/sim/trace.csv", dir + "/dds/agent_" + id + "/trace.csv");
+    EXPECT_TRUE(MapData(dir + "/dds/agent_" + id + "/map.nc") == sim_map) << "agent " << id << "'s map.nc";
     const auto share = ReadJson(dir + "/dds/share_agent_" + id + ".json");
     EXPECT_EQ(share["missing_readings"], 0) << "agent " << id;
     for (const auto& [term, v] : ts.items()) {

@@ -122,6 +122,29 @@ TEST_F(MultiHost, ConsensusLockstepOverImpairedLinksStillEqualsCoplanSim) {
   EXPECT_EQ(ports.at("p0").at("rx_dropped").get<long>(), 0) << "the mapper's link is not impaired";
 }
 
+// The replicated ensemble across namespaces, lossy links: four hosts (the agents alone), every
+// replica's trace equal to coplan-sim's central ensemble, and every step agreed.
+constexpr int kReplicatedImpairedSteps = 100;
+TEST_F(MultiHost, ReplicatedLockstepOverImpairedLinksEqualsTheCentralEnsemble) {
+  const std::string out = Dir("replicated_impaired");
+  ASSERT_EQ(Shell(kHarness + " --no-figures --config " + kScenarios + "default.json --out " + out +
+                  " --dds mixed --impair-agents 10/0.05 --set estimator.kind=ensemble --set fusion.mode=consensus"
+                  " --set time.steps=" +
+                  std::to_string(kReplicatedImpairedSteps)),
+            0);
+  const std::string sim = SimTrace(kReplicatedImpairedSteps, " --set estimator.kind=ensemble");
+  for (int id = 0; id < 4; ++id) {
+    ExpectSameTrace(sim, out + "/agent_" + std::to_string(id) + "/trace.csv");
+    const auto share = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
+    EXPECT_EQ(share["agreed_steps"], kReplicatedImpairedSteps) << "agent " << id;
+  }
+  const auto mh = ReadJson(out + "/multihost.json");
+  EXPECT_EQ(mh.at("hosts").get<int>(), 4);  // the agents alone
+  long dropped = 0;
+  for (const auto& [port, counts] : mh.at("netsim").at("ports").items()) dropped += counts.at("rx_dropped").get<long>();
+  EXPECT_GT(dropped, 0) << "no loss was applied";
+}
+
 TEST_F(MultiHost, RealtimeWithDelayAndLossOnAgentLinksStaysWithinOneAndAHalfOfLossFree) {
   const std::string clean = Dir("rt_clean"), lossy = Dir("rt_lossy");
   // Rate 10 (100 ms steps): at rate 20 the 10 ms link delay and the software switch's queueing
