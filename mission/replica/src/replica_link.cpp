@@ -145,7 +145,10 @@ void ReplicaLink::ReadDigests() {
   wire::ReplicaDigest d;
   while (digest_r_->Take(&d, std::chrono::milliseconds(0))) {
     if (d.agent_id == id_) continue;
-    if (d.wants_history && !history_asked_.count(d.agent_id)) history_asked_[d.agent_id] = -1;
+    // A restarted agent asks (answered once); back with a window of its own, it may ask again
+    // after a later restart.
+    if (!d.wants_history) history_asked_.erase(d.agent_id);
+    else if (!history_asked_.count(d.agent_id)) history_asked_[d.agent_id] = -1;
     auto it = peers_.find(d.agent_id);
     if (it == peers_.end() || d.step >= it->second.step) peers_[d.agent_id] = std::move(d);
   }
