@@ -10,6 +10,7 @@
 #include <future>
 #include <iterator>
 #include <sched.h>
+#include <set>
 #include <signal.h>
 #include <sstream>
 #include <thread>
@@ -375,6 +376,31 @@ TEST(Launch, AReplicatedMissionSurvivesItsRecorderKilled) {
     EXPECT_EQ(s["theta"]["lap"].get<double>(), d0) << "agent " << id;
   }
   EXPECT_LE(std::abs(d0 - kD) / kD, 2 * kDTol) << d0;
+  ExpectNothingLeft(sc);
+}
+
+// Every replicated agent publishes its replica's map (FieldMap, map_id 1 + its id, every
+// runtime.map_every steps): coplan-topic echo FieldMap reads them all.
+TEST(Launch, EveryReplicatedAgentsMapCanBeEchoed) {
+  const std::string sc = PrivateScenario("default", "replicated_maps");
+  const std::string dir = ::testing::TempDir() + "/coplan_launch_replicated_maps";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::string text;
+  // 4 agents x 4 maps (steps 25, 50, 75, 100); the echo starts first, FieldMap keeps its last two.
+  ShellOut("(" + kBin + "coplan-topic echo FieldMap --count 16 --timeout 30 --dds cyclone --domain 41 > " + dir +
+               "/maps.jsonl & E=$!; " + kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir +
+               "/out --domain 41 --dds mixed --set estimator.kind=ensemble --set fusion.mode=consensus"
+               " --set time.steps=100 --set runtime.map_every=25; L=$?; wait $E; exit $L)",
+           &text);
+  ASSERT_TRUE(std::filesystem::exists(dir + "/out/share_agent_3.json")) << text;
+  std::ifstream in(dir + "/maps.jsonl");
+  std::set<int> ids;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_object() && j.contains("map_id")) ids.insert(j["map_id"].get<int>());
+  }
+  EXPECT_EQ(ids, (std::set<int>{1, 2, 3, 4})) << text;
   ExpectNothingLeft(sc);
 }
 
