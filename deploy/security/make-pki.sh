@@ -164,7 +164,7 @@ while read -r role index formation; do
       identity "coplan-robot-$index" "" "" "$(robot_grants "$index")" ;;
     fusion) identity "coplan-fusion-$index" "CenterEstimate Parameters" "Measurement AgentStatus" ;;
     planner) identity "coplan-planner-$index" "" "CenterEstimate MapProbe" "$(in_partition publish Waypoint "coplan.formation.$formation")" ;;
-    mapper) identity "coplan-mapper" "MapProbe FieldMap" "CenterEstimate Parameters AgentStatus Measurement" ;;
+    mapper) identity "coplan-mapper" "MapProbe FieldMap" "CenterEstimate Parameters AgentStatus Measurement ReplicaDigest" ;;
   esac
 done <<< "$PROCS"
 identity coplan-launch "" "AgentStatus"

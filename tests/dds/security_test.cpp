@@ -161,6 +161,28 @@ INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"
 // Without security: rogue samples beyond any mission's bounds (a waypoint 40 m outside the
 // domain, theta = 1e300, an estimate centred 100 m away) are refused on reception and counted in
 // summary.json, and the run's trace is the clean run's.
+// The replicated ensemble under DDS Security (make-pki.sh --consensus grants the agents every
+// agent's readings, the replica digests and histories): the secure lockstep run's every replica
+// equals the plain run's, on each vendor.
+class SecureReplicated : public ::testing::TestWithParam<std::string> {};
+TEST_P(SecureReplicated, EveryReplicaEqualsThePlainRun) {
+  const std::string dds = GetParam();
+  const std::string tag = "secure_replicated_" + dds;
+  const std::string sets = " --set estimator.kind=ensemble --set fusion.mode=consensus" + kSteps;
+  const std::string sc = PrivateScenario("default", tag);
+  const std::string pki = MakePki(sc, tag, "--consensus");
+  const std::string base = ::testing::TempDir() + "/coplan_" + tag;
+  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --dds " + dds + sets;
+  ASSERT_EQ(Shell(launch + " --out " + base + "/plain"), 0);
+  ASSERT_EQ(Shell(launch + " --out " + base + "/secure --security " + pki), 0);
+  for (int id = 0; id < 4; ++id) {
+    const std::string a = "/agent_" + std::to_string(id) + "/trace.csv";
+    ExpectSameTrace(base + "/plain" + a, base + "/secure" + a);
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Vendors, SecureReplicated, ::testing::Values("fast", "cyclone"),
+                         [](const auto& i) { return i.param; });
+
 TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   const std::string sc = PrivateScenario("default", "defence");
   const std::string base = ::testing::TempDir() + "/coplan_defence";

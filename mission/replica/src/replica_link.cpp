@@ -41,12 +41,13 @@ ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, F
       pipeline_(options_),
       truth_(truth),
       meas_(node.dds().CreateReader<wire::Measurement>()),
-      digest_w_(node.dds().CreateWriter<wire::ReplicaDigest>()),
+      // The recorder writes its map only (under DDS Security its grant is the mapper's).
+      digest_w_(agent_id == kRecorder ? nullptr : node.dds().CreateWriter<wire::ReplicaDigest>()),
       digest_r_(node.dds().CreateReader<wire::ReplicaDigest>()),
       map_w_(node.dds().CreateWriter<wire::FieldMap>()),
-      relay_w_(node.dds().CreateWriter<wire::Measurement>()),
-      history_w_(node.dds().CreateWriter<wire::ReplicaHistory>()),
-      history_r_(node.dds().CreateReader<wire::ReplicaHistory>()),
+      relay_w_(agent_id == kRecorder ? nullptr : node.dds().CreateWriter<wire::Measurement>()),
+      history_w_(agent_id == kRecorder ? nullptr : node.dds().CreateWriter<wire::ReplicaHistory>()),
+      history_r_(agent_id == kRecorder ? nullptr : node.dds().CreateReader<wire::ReplicaHistory>()),
       watch_(static_cast<int>(layout_.size())),
       words_(static_cast<int>((layout_.size() + 63) / 64)) {
   for (const auto& f : lo_.formations) {
@@ -427,7 +428,7 @@ int ReplicaLink::Finish(const std::string& share_out, bool figures) {
     }
     for (int j = std::max(0, last - kJudgeAge + 1); j <= last; ++j) Judge(j);
   }
-  digest_w_->WaitForAcks(std::chrono::seconds(2));
+  if (digest_w_) digest_w_->WaitForAcks(std::chrono::seconds(2));
   map_w_->WaitForAcks(std::chrono::seconds(2));
   if (!share_out.empty()) WriteShare(share_out);
   if (!rec_) return kExitOk;
