@@ -14,13 +14,13 @@
 #                                                     partition coplan.formation.F only)
 # Participants: every process of the scenario (coplan-launch --print-processes), the launcher's
 # watcher (coplan-launch) and an operator identity for coplan-topic (reads every topic, writes none).
-#   make-pki.sh --config SCENARIO --out DIR [--ca-dir CA_DIR] [--consensus] [--days N] [--bin BUILD/bin]
+#   make-pki.sh --config SCENARIO --out DIR [--ca-dir CA_DIR] [--consensus [--recorder]] [--days N] [--bin BUILD/bin]
 # Domains 0..230 (Cyclone DDS refuses a larger id in these documents).
 # Re-runnable: the CAs are kept when CA_DIR has them (so existing identities stay valid; keys an
 # older make-pki.sh left in DIR/private/ are moved there), every
 # identity and document is remade. Private keys are readable by their owner only (0600).
 set -euo pipefail
-CONFIG="" OUT="" CA_DIR="" CONSENSUS=0 DAYS=3650
+CONFIG="" OUT="" CA_DIR="" CONSENSUS=0 RECORDER="" DAYS=3650
 BIN="$(cd "$(dirname "$0")/../.." && pwd)/build/bin"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -28,6 +28,7 @@ while [ $# -gt 0 ]; do
     --out) OUT="$2"; shift 2 ;;
     --ca-dir) CA_DIR="$2"; shift 2 ;;
     --consensus) CONSENSUS=1; shift ;;
+    --recorder) RECORDER=--recorder; shift ;;  # the replicated ensemble's recorder (coplan-mapper) too
     --days) DAYS="$2"; shift 2 ;;
     --bin) BIN="$2"; shift 2 ;;
     *) echo "make-pki.sh: unknown argument '$1'" >&2; exit 2 ;;
@@ -36,7 +37,7 @@ done
 [ -n "$CONFIG" ] && [ -n "$OUT" ] || { echo "make-pki.sh: --config SCENARIO and --out DIR are required" >&2; exit 2; }
 [[ "$DAYS" =~ ^[0-9]+$ ]] && [ "$DAYS" -ge 1 ] || { echo "make-pki.sh: --days must be a positive integer, got '$DAYS'" >&2; exit 2; }
 command -v openssl > /dev/null || { echo "make-pki.sh: needs openssl (apt-get install openssl)" >&2; exit 2; }
-PROCS="$("$BIN/coplan-launch" --config "$CONFIG" --print-processes)"
+PROCS="$("$BIN/coplan-launch" --config "$CONFIG" --print-processes $RECORDER)"
 umask 077
 CA_DIR="${CA_DIR:-${OUT%/}.ca}"
 mkdir -p "$OUT" "$CA_DIR"
