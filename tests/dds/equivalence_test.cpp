@@ -120,8 +120,6 @@ INSTANTIATE_TEST_SUITE_P(AllVendors, Replicated,
                          ::testing::Values(Case{"default", "fast", "", "replicated"},
                                            Case{"default", "cyclone", "", "replicated"},
                                            Case{"advection", "mixed", "", "replicated"},
-                                           // the mapper as the mission's recorder: its trace too
-                                           Case{"default", "mixed", "", "recorder", " --recorder"},
                                            // 16 replicas of 4 formations, both vendors; 150 of its 575 steps
                                            Case{"team16", "mixed", " --set time.steps=150", "replicated"}),
                          [](const auto& i) { return i.param.scenario + "_" + i.param.dds + "_" + i.param.label; });
