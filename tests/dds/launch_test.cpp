@@ -293,6 +293,24 @@ TEST(Launch, ConsensusRunSurvivesAKilledPlanner) {
 // becomes the reference, the surviving replicas agree on every step they judged (lockstep) or on
 // at least kReplicaAgreement of them (real time) and end with the same theta-hat, near the truth.
 constexpr double kReplicaAgreement = 0.99;  // the bound for real time at rate 20
+
+// The replicas `ids` of the run in `out` (share_agent_<id>.json): each judged at least
+// `min_judged` steps and agreed on at least `min_agreement` of them, and they end with one
+// theta-hat, within twice the central tolerance of the truth.
+void ExpectReplicasAgree(const std::string& out, const std::vector<int>& ids, double min_agreement,
+                         double min_judged = 1) {
+  double d_first = NAN;
+  for (int id : ids) {
+    const auto s = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
+    const double agreed = s["agreed_steps"], disagreed = s["disagreed_steps"];
+    EXPECT_GE(agreed + disagreed, min_judged) << "agent " << id << ": steps judged";
+    EXPECT_GE(agreed / (agreed + disagreed), min_agreement) << "agent " << id << ": " << s.dump();
+    const double d = s["theta"]["lap"];
+    if (id == ids.front()) d_first = d;
+    EXPECT_EQ(d, d_first) << "agent " << id << ": agreeing replicas end with one theta-hat";
+    EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << "agent " << id << ": " << d;
+  }
+}
 class ReplicatedKill : public ::testing::TestWithParam<std::string> {};
 TEST_P(ReplicatedKill, TheMissionSurvivesItsReferenceKilledAndTheOthersAgree) {
   const std::string mode = GetParam();
@@ -306,17 +324,7 @@ TEST_P(ReplicatedKill, TheMissionSurvivesItsReferenceKilledAndTheOthersAgree) {
             0);
   const auto processes = ReadJson(out + "/processes.json")["processes"];
   ASSERT_EQ(processes.size(), 4u) << "the agents alone";
-  double theta1 = NAN;
-  for (int id = 1; id < 4; ++id) {
-    const auto s = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
-    const double agreed = s["agreed_steps"], disagreed = s["disagreed_steps"];
-    EXPECT_GE(agreed + disagreed, 190) << "agent " << id << ": steps judged";
-    EXPECT_GE(agreed / (agreed + disagreed), rt ? kReplicaAgreement : 1.0) << "agent " << id << ": " << s.dump();
-    const double d = s["theta"]["lap"];
-    if (id == 1) theta1 = d;
-    EXPECT_EQ(d, theta1) << "agent " << id << ": agreeing replicas end with one theta-hat";
-    EXPECT_LE(std::abs(d - kD) / kD, 2 * kDTol) << "agent " << id << ": " << d;
-  }
+  ExpectReplicasAgree(out, {1, 2, 3}, rt ? kReplicaAgreement : 1.0, 190);
   EXPECT_FALSE(std::filesystem::exists(out + "/share_agent_0.json")) << "agent 0 was not killed";
   // The run's outputs are the lowest completed replica's: agent 1's.
   EXPECT_EQ(Summary(out)["replica_agent"], 1);
@@ -341,14 +349,7 @@ TEST(Launch, ARestartedReplicatedAgentReplaysTheHistoryAndAgreesAgain) {
   EXPECT_GE(back["rejoined_at_step"].get<int>(), 200) << back.dump();
   EXPECT_GT(back["back_in_agreement_s"].get<double>(), 0) << back.dump();
   EXPECT_LE(back["back_in_agreement_s"].get<double>(), kBackInAgreementS) << back.dump();
-  const double d0 = ReadJson(out + "/share_agent_0.json")["theta"]["lap"];
-  for (int id = 0; id < 4; ++id) {
-    const auto s = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
-    const double agreed = s["agreed_steps"], disagreed = s["disagreed_steps"];
-    EXPECT_GE(agreed / (agreed + disagreed), kReplicaAgreement) << "agent " << id << ": " << s.dump();
-    EXPECT_EQ(s["theta"]["lap"].get<double>(), d0) << "agent " << id;
-  }
-  EXPECT_LE(std::abs(d0 - kD) / kD, 2 * kDTol) << d0;
+  ExpectReplicasAgree(out, {0, 1, 2, 3}, kReplicaAgreement);
   ExpectNothingLeft(sc);
 }
 
@@ -369,13 +370,7 @@ TEST(Launch, AReplicatedMissionSurvivesItsRecorderKilled) {
     mapper_killed |= p["role"].get<std::string>() == "mapper" && p["exit"].get<int>() != 0;
   EXPECT_TRUE(mapper_killed) << "the recorder was not killed";
   EXPECT_EQ(Summary(out)["replica_agent"], 0) << "the outputs are agent 0's";
-  const double d0 = ReadJson(out + "/share_agent_0.json")["theta"]["lap"];
-  for (int id = 0; id < 4; ++id) {
-    const auto s = ReadJson(out + "/share_agent_" + std::to_string(id) + ".json");
-    EXPECT_EQ(s["disagreed_steps"], 0) << "agent " << id;
-    EXPECT_EQ(s["theta"]["lap"].get<double>(), d0) << "agent " << id;
-  }
-  EXPECT_LE(std::abs(d0 - kD) / kD, 2 * kDTol) << d0;
+  ExpectReplicasAgree(out, {0, 1, 2, 3}, 1.0);  // no step disagreed
   ExpectNothingLeft(sc);
 }
 
