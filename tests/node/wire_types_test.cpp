@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "coplan/cdr_codec.hpp"
 #include "coplan/json_codec.hpp"
 
 #include "../dds/dds_test_util.hpp"
@@ -82,12 +83,26 @@ void ExpectJsonRoundTrip(const T& s) {
   EXPECT_EQ(ToJson(back), json);
 }
 
+// CDR back to the same struct: its re-encoding is the same bytes (NaN payloads included, which
+// == cannot compare).
+template <class T>
+void ExpectCdrRoundTrip(const T& s) {
+  const std::vector<uint8_t> cdr = ToCdr(s);
+  T back;
+  ASSERT_EQ(FromCdr(cdr, &back), "") << ToJson(s);
+  EXPECT_EQ(ToCdr(back), cdr) << ToJson(s);
+  EXPECT_EQ(ToJson(back), ToJson(s));
+}
+
 #define COPLAN_ROUND_TRIP_TEST(Type)                                                                        \
   TEST(WireTypes, Type##JsonRoundTripKeepsEveryField) {                                                     \
     for (uint64_t seed = 1; seed <= 64; ++seed) ExpectJsonRoundTrip(testing::MakeSample<wire::Type>(seed)); \
     ExpectJsonRoundTrip(Extreme##Type(true));                                                               \
     ExpectJsonRoundTrip(Extreme##Type(false));                                                              \
     ExpectJsonRoundTrip(wire::Type{});                                                                      \
+    for (uint64_t seed = 1; seed <= 64; ++seed) ExpectCdrRoundTrip(testing::MakeSample<wire::Type>(seed));  \
+    ExpectCdrRoundTrip(Extreme##Type(true));                                                                \
+    ExpectCdrRoundTrip(Extreme##Type(false));                                                               \
     wire::TopicKind k;                                                                                      \
     ASSERT_TRUE(wire::ParseTopic(#Type, &k));                                                               \
     EXPECT_EQ(k, wire::Traits<wire::Type>::kind);                                                           \
@@ -108,6 +123,62 @@ COPLAN_ALL_TYPES(COPLAN_ROUND_TRIP_TEST)
 COPLAN_ALL_TYPES(COPLAN_FILLED_TEST)
 #undef COPLAN_FILLED_TEST
 #undef COPLAN_DIFFERS
+
+// Every truncation of a valid sample is refused with a reason, never read past its end.
+TEST(WireTypes, CdrRefusesEveryTruncation) {
+  const std::vector<uint8_t> full = ToCdr(testing::MakeSample<wire::FieldMap>(7));
+  for (size_t n = 0; n + 4 <= full.size(); ++n) {  // the last 3 bytes may be padding
+    std::vector<uint8_t> cut(full.begin(), full.begin() + n);
+    wire::FieldMap m;
+    EXPECT_NE(FromCdr(cut, &m), "") << "accepted " << n << " of " << full.size() << " bytes";
+  }
+}
+
+TEST(WireTypes, CdrRefusesLiesWithAReason) {
+  wire::Measurement m = testing::MakeSample<wire::Measurement>(3);
+  std::vector<uint8_t> b = ToCdr(m);
+  wire::Measurement out;
+  b.back() = 7;  // valid, the last byte, is a boolean
+  EXPECT_NE(FromCdr(b, &out).find("boolean is 7"), std::string::npos) << FromCdr(b, &out);
+  b = ToCdr(m);
+  b[1] = 9;
+  EXPECT_NE(FromCdr(b, &out).find("not classic CDR"), std::string::npos);
+  b = ToCdr(m);
+  b.insert(b.end(), 8, 0);
+  EXPECT_NE(FromCdr(b, &out).find("after the last field"), std::string::npos);
+  // A sequence whose count claims more elements than there are bytes: refused before allocating.
+  wire::FieldMap f = testing::MakeSample<wire::FieldMap>(5);
+  f.units = "ppm";
+  f.values.assign(2, 1.f);
+  f.std_values.clear();
+  b = ToCdr(f);
+  const size_t count_at = b.size() - 4 - 2 * 4 - 4;  // values' count, before 2 floats and std's count
+  b[count_at + 3] = 0x7f;
+  wire::FieldMap fo;
+  EXPECT_NE(FromCdr(b, &fo).find("a sequence of"), std::string::npos) << FromCdr(b, &fo);
+}
+
+// Big-endian CDR (header 0,0) reads back to the same sample.
+TEST(WireTypes, CdrReadsBigEndian) {
+  wire::Waypoint w = testing::MakeSample<wire::Waypoint>(11);
+  // Waypoint: int32 x4 at 0..15, int64 at 16 (after agent_id, formation_id, step, padding), ...
+  // built by hand: every field big endian at its CDR offset.
+  std::vector<uint8_t> le = ToCdr(w), be = le;
+  be[1] = 0;
+  auto swap = [&](size_t at, size_t n) { std::reverse(be.begin() + at, be.begin() + at + n); };
+  const size_t h = 4;
+  swap(h + 0, 4), swap(h + 4, 4), swap(h + 8, 4), swap(h + 16, 8), swap(h + 24, 8), swap(h + 32, 8), swap(h + 40, 8);
+  wire::Waypoint back;
+  ASSERT_EQ(FromCdr(be, &back), "");
+  EXPECT_EQ(ToCdr(back), le);
+}
+
+// The embedded IDL is idl/coplan.idl as it was configured.
+TEST(WireTypes, TheEmbeddedIdlDeclaresEveryType) {
+#define COPLAN_DECLARED(Type) EXPECT_NE(CoplanIdl().find("struct " #Type " {"), std::string::npos) << #Type;
+  COPLAN_ALL_TYPES(COPLAN_DECLARED)
+#undef COPLAN_DECLARED
+}
 
 }  // namespace
 }  // namespace coplan
