@@ -172,4 +172,6 @@ identity coplan-launch "" "AgentStatus"
 OPERATOR_ROBOT=""
 for t in SensorReading Pose MotionGoal; do OPERATOR_ROBOT="$OPERATOR_ROBOT$(in_partition subscribe "$t" "coplan.agent.*")"; done
 identity coplan-topic "" "${ALL/ Waypoint/}" "$(in_partition subscribe Waypoint "coplan.formation.*")$OPERATOR_ROBOT"
-echo "make-pki.sh: mission security material in $OUT ($(echo "$PROCS" | wc -l) processes, coplan-launch, coplan-topic)"
+# The live view (coplan-foxglove) reads what the operator reads, and writes nothing either.
+identity coplan-foxglove "" "${ALL/ Waypoint/}" "$(in_partition subscribe Waypoint "coplan.formation.*")$OPERATOR_ROBOT"
+echo "make-pki.sh: mission security material in $OUT ($(echo "$PROCS" | wc -l) processes, coplan-launch, coplan-topic, coplan-foxglove)"

@@ -274,11 +274,13 @@ class Participant {
     return std::make_unique<Writer<T>>(std::move(impl), match);
   }
 
+  // max_queue: samples kept for Take (oldest dropped and counted); 0 = none, cb alone sees them.
   template <class T>
   std::unique_ptr<Reader<T>> CreateReader(std::function<void(const T&)> cb = nullptr,
-                                          const std::vector<std::string>& partitions = {}) {
+                                          const std::vector<std::string>& partitions = {}, size_t max_queue = 4096) {
     auto st = std::make_shared<typename Reader<T>::State>();
     st->cb = std::move(cb);
+    st->max_queue = max_queue;
     auto match = std::make_shared<Signal>();
     auto reader = std::make_unique<Reader<T>>(st, match);
     reader->Attach(backend_->CreateReader(
@@ -305,6 +307,7 @@ class Participant {
             }
           }
           if (st->cb) st->cb(s);
+          if (st->max_queue == 0) return;
           {
             std::lock_guard<std::mutex> g(st->signal.mutex());
             if (st->queue.size() >= st->max_queue) {

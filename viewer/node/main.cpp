@@ -1,0 +1,18 @@
+// coplan-foxglove: watch a running mission in Foxglove or in a browser.
+#include <CLI/CLI.hpp>
+
+#include "foxglove_node.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Live view of a coplan mission: Foxglove WebSocket protocol and a page at /", "coplan-foxglove"};
+  coplan::FoxgloveArgs a;
+  coplan::AddTransportOptions(app, &a.transport);
+  app.add_option("--port", a.server.port, "TCP port to serve on (0: any free port, printed)");
+  app.add_option("--bind", a.server.bind, "address to serve on (default loopback; 0.0.0.0: every interface)");
+  app.add_option("--max-client-buffer", a.server.max_client_buffer,
+                 "bytes queued for one client before it is dropped as not reading")
+      ->check(CLI::Range(size_t{1} << 16, size_t{1} << 31));
+  app.add_option("--duration", a.duration_s, "stop after S seconds (default: until SIGINT or SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  return coplan::RunMain(app, argc, argv, [&] { return coplan::RunFoxglove(a); });
+}

@@ -1,0 +1,34 @@
+// Reads every topic of a running mission (any vendor, any mode) and hands each sample to one
+// callback, as the middleware delivers it: what coplan-foxglove and `coplan-topic record` watch.
+// It never writes and keeps no queue, so it cannot slow the mission down.
+#pragma once
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "coplan/transport.hpp"
+
+namespace coplan {
+
+// The partitions a reader of topic kind k reads (qos.hpp): every formation's for Waypoint, the
+// first kMaxListedAgents agents' for the robot topics, the default partition for the others.
+std::vector<std::string> ReadPartitionsOf(wire::TopicKind k);
+
+class MissionTap {
+ public:
+  // f(kind, plain struct of that kind, receive time in ns since the Unix epoch), from middleware
+  // threads, one sample at a time (the tap serialises the calls).
+  using Callback = std::function<void(wire::TopicKind, const void*, int64_t)>;
+  // Reads the kinds given (empty: every kind).
+  MissionTap(Participant& p, Callback f, const std::vector<wire::TopicKind>& kinds = {});
+  ~MissionTap();
+  // Matched writers over every topic (for a start-up wait).
+  int Matched();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace coplan

@@ -1,0 +1,55 @@
+#include "coplan/mission_tap.hpp"
+
+#include <chrono>
+#include <mutex>
+#include <type_traits>
+
+namespace coplan {
+
+std::vector<std::string> ReadPartitionsOf(wire::TopicKind k) {
+  if (k == wire::TopicKind::kWaypoint) return AllFormationPartitions();
+  if (k == wire::TopicKind::kSensorReading || k == wire::TopicKind::kPose || k == wire::TopicKind::kMotionGoal)
+    return ListedAgentPartitions();
+  return {};
+}
+
+struct MissionTap::Impl {
+  std::mutex m;
+  Callback f;
+  std::vector<std::function<int()>> matched;
+  std::vector<std::shared_ptr<void>> readers;
+};
+
+MissionTap::MissionTap(Participant& p, Callback f, const std::vector<wire::TopicKind>& kinds)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->f = std::move(f);
+  std::vector<wire::TopicKind> all = kinds;
+  if (all.empty())
+    for (int i = 0; i < wire::kTopicKinds; ++i) all.push_back(static_cast<wire::TopicKind>(i));
+  Impl* impl = impl_.get();
+  for (wire::TopicKind k : all) {
+    wire::VisitKind(k, [&](auto tag) {
+      using T = decltype(tag);
+      auto cb = [impl, k](const T& s) {
+        const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                std::chrono::system_clock::now().time_since_epoch())
+                                .count();
+        std::lock_guard<std::mutex> g(impl->m);
+        impl->f(k, &s, now);
+      };
+      std::shared_ptr<Reader<T>> r = p.CreateReader<T>(cb, ReadPartitionsOf(k), 0);
+      impl->matched.push_back([r] { return r->Matched(); });
+      impl->readers.push_back(r);
+    });
+  }
+}
+
+MissionTap::~MissionTap() = default;
+
+int MissionTap::Matched() {
+  int n = 0;
+  for (auto& m : impl_->matched) n += m();
+  return n;
+}
+
+}  // namespace coplan
