@@ -23,6 +23,7 @@
 #include "launch_security.hpp"
 #include "processes.hpp"
 #include "records.hpp"
+#include "observers.hpp"
 #include "robots.hpp"
 #include "shared_truth.hpp"
 
@@ -41,6 +42,10 @@ class Launcher {
 
  private:
   std::vector<std::string> Command(Role role, int index, bool rejoin) const;
+  // The DDS options of a process: its vendor, the domain, security, and on a rehearsal host its
+  // interface and every other host as a discovery peer.
+  std::vector<std::string> DdsArgs(Role role, int index) const;
+  int NetnsFd(Role role, int index) const;
   void StartAll();
   void InjectFaults();
   void ResumeStopped();
@@ -70,6 +75,7 @@ class Launcher {
   std::map<std::string, Host> hosts_;
   std::map<std::string, int> netns_fds_;  // namespace name -> open fd
   std::vector<Child> children_;
+  Observers observers_;  // --foxglove, --record: on the mapper's side
   // Fault injection watches the agents' status (on their vendor).
   std::unique_ptr<Participant> watch_;
   std::unique_ptr<Reader<wire::AgentStatus>> status_;
@@ -116,28 +122,18 @@ Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, co
       k30_baseline_ppm_(sc.robot().k30_baseline_ppm()),
       hosts_(std::move(hosts)),
       netns_fds_(std::move(netns_fds)),
-      children_(Processes(lo, robots_, a.recorder)) {}
+      children_(Processes(lo, robots_, a.recorder)),
+      observers_(a, DdsArgs(Role::kMapper, 0), NetnsFd(Role::kMapper, 0)) {}
 
 Launcher::~Launcher() {
   for (const auto& [name, fd] : netns_fds_) close(fd);
 }
 
-std::vector<std::string> Launcher::Command(Role role, int index, bool rejoin) const {
+std::vector<std::string> Launcher::DdsArgs(Role role, int index) const {
   // A robot talks to its agent: the agent's vendor.
-  const bool agent_side = AgentSide(role);
-  std::vector<std::string> v = {bin_ + "/coplan-" + RoleName(role),
-                                "--config",
-                                a_.config,
-                                "--dds",
-                                agent_side ? agent_vendor_ : core_vendor_,
-                                "--domain",
+  std::vector<std::string> v = {"--dds", AgentSide(role) ? agent_vendor_ : core_vendor_, "--domain",
                                 std::to_string(a_.domain)};
   if (!a_.security.empty()) v.insert(v.end(), {"--security", a_.security});
-  if (role == Role::kAgent && robots_.On(index))  // before the user's --set, which win
-    for (const auto& s : AgentRobotSets(robots_, PtyPath(a_.out, index), lo_.ts_s / rate_, k30_baseline_ppm_))
-      v.insert(v.end(), {"--set", s});
-  for (const auto& s : sets_) v.insert(v.end(), {"--set", s});
-  if (realtime_) v.insert(v.end(), {"--start-ns", std::to_string(start_ns_)});
   if (!hosts_.empty()) {  // bind to this host's address; every other host is a unicast discovery peer
     const std::string self = hosts_.at(HostKey(role, index)).address;
     v.insert(v.end(), {"--interface", self});
@@ -146,6 +142,23 @@ std::vector<std::string> Launcher::Command(Role role, int index, bool rejoin) co
       if (h.address != self) peers.insert(h.address);
     for (const auto& p : peers) v.insert(v.end(), {"--peer", p});
   }
+  return v;
+}
+
+int Launcher::NetnsFd(Role role, int index) const {
+  return hosts_.empty() ? -1 : netns_fds_.at(hosts_.at(HostKey(role, index)).netns);
+}
+
+std::vector<std::string> Launcher::Command(Role role, int index, bool rejoin) const {
+  const bool agent_side = AgentSide(role);
+  std::vector<std::string> v = {bin_ + "/coplan-" + RoleName(role), "--config", a_.config};
+  const std::vector<std::string> dds = DdsArgs(role, index);
+  v.insert(v.end(), dds.begin(), dds.end());
+  if (role == Role::kAgent && robots_.On(index))  // before the user's --set, which win
+    for (const auto& s : AgentRobotSets(robots_, PtyPath(a_.out, index), lo_.ts_s / rate_, k30_baseline_ppm_))
+      v.insert(v.end(), {"--set", s});
+  for (const auto& s : sets_) v.insert(v.end(), {"--set", s});
+  if (realtime_) v.insert(v.end(), {"--start-ns", std::to_string(start_ns_)});
   if (a_.latency)
     v.insert(v.end(), {"--hops-out", a_.out + "/hops_" + RoleName(role) + "_" + std::to_string(index) +
                                          (rejoin ? "_rejoined" : "") + ".csv"});
@@ -181,9 +194,7 @@ void AwaitPty(const std::string& path) {
 }
 
 void Launcher::StartAll() {
-  auto netns_fd = [&](const Child& c) {
-    return hosts_.empty() ? -1 : netns_fds_.at(hosts_.at(HostKey(c.role, c.index)).netns);
-  };
+  auto netns_fd = [&](const Child& c) { return NetnsFd(c.role, c.index); };
   const auto order = StartOrder(a_.start_shuffle, children_.size());
   if (!a_.start_shuffle.empty()) {
     std::string s;
@@ -354,8 +365,16 @@ int Launcher::Run() {
   const CpuKeepAwake awake(keep_awake_);  // for the mission's whole run, stopped when Run returns
   if (awake.threads() > 0)
     std::cerr << "coplan-launch: keeping " << awake.threads() << " CPUs awake (runtime.keep_awake)\n";
+  try {
+    observers_.Start();
+  } catch (const std::runtime_error& e) {
+    std::cerr << "coplan-launch: " << e.what() << "; nothing of the mission started\n";
+    observers_.Stop();
+    return kExitRuntime;
+  }
   StartAll();
   for (;;) {
+    observers_.Reap();
     if (LaunchSignal() && !stop_sent_) {
       std::cerr << "coplan-launch: signal " << LaunchSignal() << ", stopping every process\n";
       if (cause_.empty())
@@ -372,7 +391,9 @@ int Launcher::Run() {
     }
     std::this_thread::sleep_for(status_ && faults_.any() ? kFaultPollPeriod : kPollPeriod);
   }
-  return Finish();
+  const bool recorded = observers_.Stop();
+  const int rc = Finish();
+  return rc == kExitOk && !recorded ? kExitRuntime : rc;
 }
 
 int Launcher::Finish() const {

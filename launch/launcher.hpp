@@ -32,6 +32,8 @@ struct LaunchArgs {
   std::string truth_file;        // set by RunLaunch when the truth is shared (not an option)
   std::string robots;            // sim | k30-pty | external, optionally :IDS (robots.hpp)
   std::vector<std::string> k30_faults;  // "ID:FAULT" for agent ID's coplan-robot-sim (--robots k30-pty)
+  int foxglove_port = -1;               // --foxglove PORT: coplan-foxglove serves the mission live (observers.hpp)
+  std::string record;                   // --record FILE.mcap: coplan-topic record writes every topic
 };
 
 // Starts every process of the scenario, forwards SIGINT/SIGTERM, reaps the children; exit 0 when

@@ -56,5 +56,10 @@ int main(int argc, char** argv) {
   app.add_option("--k30-fault", a.k30_faults,
                  "fault injection with --robots k30-pty: ID:crc@STEP, ID:silent@STEP:SECONDS or ID:close@STEP:SECONDS "
                  "on agent ID's sensor");
+  app.add_option("--foxglove", a.foxglove_port,
+                 "serve the mission live on this loopback port (coplan-foxglove: Foxglove WebSocket, and a page at /; "
+                 "0: any free port, printed)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--record", a.record, "record every mission topic to this MCAP file (coplan-topic record)");
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });
 }

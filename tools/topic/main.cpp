@@ -31,9 +31,28 @@ int main(int argc, char** argv) {
   list->add_option(
       "--identity", a.transport.identity,
       "with --security: the identity to use (default coplan-topic, the operator: reads every topic, writes none)");
+  auto* record = app.add_subcommand("record", "write every topic of a mission to an MCAP file (until SIGINT/SIGTERM)");
+  record->add_option("file", a.file, "the MCAP file to write")->required();
+  record->add_option("--duration", a.record_s, "stop after S seconds (default: until interrupted)")
+      ->check(CLI::NonNegativeNumber);
+  record->add_option("--ready-file", a.ready_file, "create this file once every topic's reader exists (coplan-launch)");
+  coplan::AddTransportOptions(*record, &a.transport);
+  record->add_option("--identity", a.transport.identity, "with --security: the identity to use (default coplan-topic)");
+  auto* play = app.add_subcommand("play", "publish a recording's mission topics onto DDS");
+  play->add_option("file", a.file, "the MCAP file (coplan-topic record, coplan-launch --record)")->required()->check(CLI::ExistingFile);
+  play->add_option("--rate", a.rate, "the recording's pace times R (default 1; 0: as fast as possible)")
+      ->check(CLI::NonNegativeNumber);
+  play->add_option("--topics", a.topics, "only these topics, comma-separated (e.g. CenterEstimate,Parameters)");
+  play->add_option("--wait-readers", a.wait_readers, "readers each topic waits for before the first sample (default 1)")
+      ->check(CLI::NonNegativeNumber);
+  play->add_option("--timeout", a.timeout_s, "seconds to wait for readers (default 10)")->check(CLI::NonNegativeNumber);
+  coplan::AddTransportOptions(*play, &a.transport);
+  play->add_option("--identity", a.transport.identity, "with --security: the identity to use");
   return coplan::RunMain(app, argc, argv, [&] {
     if (echo->parsed()) return coplan::TopicEcho(a);
     if (pub->parsed()) return coplan::TopicPub(a);
+    if (record->parsed()) return coplan::TopicRecord(a);
+    if (play->parsed()) return coplan::TopicPlay(a);
     return coplan::TopicList(a);
   });
 }

@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "coplan/json_codec.hpp"
+#include "coplan/mission_tap.hpp"
 
 namespace coplan {
 namespace {
@@ -25,20 +26,6 @@ wire::TopicKind Kind(const std::string& t) {
   return k;
 }
 
-// Waypoints travel in their formation's partition, the robot topics in their agent's (qos.hpp):
-// echo reads every formation's and the first kMaxListedAgents agents', pub writes in the sample's
-// formation's or agent's; other topics use the default partition.
-template <class T>
-std::vector<std::string> ReadPartitions() {
-  if (wire::Traits<T>::kind == wire::TopicKind::kWaypoint) return AllFormationPartitions();
-  if (std::is_same_v<T, wire::SensorReading> || std::is_same_v<T, wire::Pose> || std::is_same_v<T, wire::MotionGoal>)
-    return ListedAgentPartitions();
-  return {};
-}
-template <class T>
-std::vector<std::string> WritePartitions(const T&) {
-  return {};
-}
 template <class T>
 std::vector<std::string> RobotPartition(const T& s) {
   if (s.agent_id < 0)
@@ -46,6 +33,9 @@ std::vector<std::string> RobotPartition(const T& s) {
                      ": not an agent id (>= 0)");
   return {AgentPartition(s.agent_id)};
 }
+
+}  // namespace
+
 std::vector<std::string> WritePartitions(const wire::SensorReading& s) { return RobotPartition(s); }
 std::vector<std::string> WritePartitions(const wire::Pose& s) { return RobotPartition(s); }
 std::vector<std::string> WritePartitions(const wire::MotionGoal& s) { return RobotPartition(s); }
@@ -56,9 +46,11 @@ std::vector<std::string> WritePartitions(const wire::Waypoint& w) {
   return {FormationPartition(w.formation_id)};
 }
 
+namespace {
+
 template <class T>
 int Echo(Participant& p, const TopicArgs& a) {
-  auto reader = p.CreateReader<T>(nullptr, ReadPartitions<T>());
+  auto reader = p.CreateReader<T>(nullptr, ReadPartitionsOf(wire::Traits<T>::kind));
   const auto start = std::chrono::steady_clock::now();
   int n = 0;
   while (!g_stop && (a.count == 0 || n < a.count)) {

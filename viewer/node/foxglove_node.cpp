@@ -21,6 +21,7 @@ int RunFoxglove(const FoxgloveArgs& a) {
   MissionTap tap(p, [&](wire::TopicKind k, const void* s, int64_t t) {
     for (ViewMessage& m : view.On(k, s, t)) server.Publish(m);
   });
+  TouchReadyFile(a.ready_file);
   Signal idle;
   const auto limit = a.duration_s > 0 ? std::chrono::duration<double>(a.duration_s) : std::chrono::hours(24 * 365);
   idle.WaitFor(std::chrono::duration_cast<std::chrono::steady_clock::duration>(limit), [] { return StopRequested().load(); });

@@ -12,6 +12,7 @@ struct FoxgloveArgs {
   TransportCli transport;
   FoxgloveServerOptions server;
   double duration_s = 0;  // stop after this long (0: until interrupted)
+  std::string ready_file;  // created once the readers exist (coplan-launch waits for it)
 };
 
 int RunFoxglove(const FoxgloveArgs& a);

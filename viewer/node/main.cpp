@@ -14,5 +14,6 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(size_t{1} << 16, size_t{1} << 31));
   app.add_option("--duration", a.duration_s, "stop after S seconds (default: until SIGINT or SIGTERM)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--ready-file", a.ready_file, "create this file once every topic's reader exists (coplan-launch)");
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunFoxglove(a); });
 }

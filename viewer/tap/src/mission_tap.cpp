@@ -1,6 +1,7 @@
 #include "coplan/mission_tap.hpp"
 
 #include <chrono>
+#include <fstream>
 #include <mutex>
 #include <type_traits>
 
@@ -50,6 +51,12 @@ int MissionTap::Matched() {
   int n = 0;
   for (auto& m : impl_->matched) n += m();
   return n;
+}
+
+void TouchReadyFile(const std::string& path) {
+  if (path.empty()) return;
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("--ready-file " + path + ": cannot create it");
 }
 
 }  // namespace coplan

@@ -31,4 +31,8 @@ class MissionTap {
   std::unique_ptr<Impl> impl_;
 };
 
+// Creates the (empty) file at path, when given: a watcher's sign to coplan-launch that its
+// readers exist (--ready-file). Throws std::runtime_error naming the path when it cannot.
+void TouchReadyFile(const std::string& path);
+
 }  // namespace coplan
