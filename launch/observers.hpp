@@ -25,6 +25,7 @@ class Observers {
   void Reap();
   // SIGINT to each, then waits (SIGKILL past the grace); false when the recording failed.
   bool Stop();
+  int count() const { return static_cast<int>(w_.size()); }
 
  private:
   struct Watcher {

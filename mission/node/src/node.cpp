@@ -25,6 +25,10 @@ void AddNodeOptions(CLI::App& app, NodeArgs* a) {
   app.add_option("--health-file", a->health_file,
                  "keep this process's phase (starting, waiting, mission, ended) and pid in this file, for a container "
                  "health check");
+  app.add_option("--watchers", a->watchers,
+                 "lockstep: every writer of this process also waits for N watchers' readers before the first step "
+                 "(coplan-launch --foxglove, --record)")
+      ->check(CLI::Range(0, 16));
 }
 
 int RunNodeMain(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
@@ -107,6 +111,7 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   lo_ = ToMissionLayout(sc_);
   hops_ = std::make_unique<HopLog>(a.hops_out, lo_.steps);
   health_ = std::make_unique<HealthFile>(a.health_file);
+  watchers_ = a.watchers;
   realtime_ = sc_.runtime().mode() == "realtime";
   // Before the participant: the middleware's threads inherit the policy (they deliver the samples).
   rt_priority_ = realtime_ ? sc_.runtime().rt_priority() : 0;
@@ -177,9 +182,10 @@ void Node::AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs
   auto missing = [&] {
     std::string m;
     for (const auto& n : needs) {
-      const int have = n.matched();
-      if (have < n.need)
-        m += (m.empty() ? "" : "; ") + n.what + " " + std::to_string(have) + " of " + std::to_string(n.need);
+      const int have = n.matched(), need = n.need + (n.writer ? watchers_ : 0);
+      if (have < need)
+        m += (m.empty() ? "" : "; ") + n.what + (n.writer && watchers_ ? " and watchers" : "") + " " +
+             std::to_string(have) + " of " + std::to_string(need);
     }
     return m;
   };

@@ -26,6 +26,7 @@ struct NodeArgs {
   std::string truth_file;   // the mission's simulated truth, written once by coplan-launch (truth_file.hpp)
   std::string hops_out;     // --hops-out FILE: the step events' wall-clock stamps (HopLog)
   std::string health_file;  // --health-file FILE: the process's phase (HealthFile)
+  int watchers = 0;         // --watchers N: readers that watch the mission (coplan-launch --foxglove, --record)
 };
 
 void AddNodeOptions(CLI::App& app, NodeArgs* a);
@@ -50,14 +51,21 @@ constexpr double kClockSkewS = 2.0;
 
 // One kind of mission peer a process needs before its first step: what it is (for the message),
 // how many are matched now, how many the mission has (at least).
+// A writer's need grows by the mission's watchers (NodeArgs::watchers): a lockstep mission that
+// is recorded starts only once the recorder reads every topic, so it misses nothing.
 struct PeerNeed {
   std::string what;
   std::function<int()> matched;
   int need;
+  bool writer = false;
 };
 template <class Endpoint>
 PeerNeed Need(const std::string& what, Endpoint& e, int n) {
   return {what, [&e] { return e.Matched(); }, n};
+}
+template <class T>
+PeerNeed Need(const std::string& what, Writer<T>& w, int n) {
+  return {what, [&w] { return w.Matched(); }, n, true};
 }
 
 // --hops-out: wall-clock stamps (ns since the Unix epoch, one host's clock) of a process's step
@@ -180,6 +188,7 @@ class Node {
   MissionLayout lo_;
   int takeover_timeouts_ = 0;  // step_budget::TakeoverTimeouts of the mission's graph
   bool realtime_ = false;
+  int watchers_ = 0;  // NodeArgs::watchers
   int rt_priority_ = 0;
   double period_s_ = 1.0;
   std::chrono::system_clock::time_point epoch_;
