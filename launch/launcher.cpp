@@ -159,7 +159,8 @@ std::vector<std::string> Launcher::Command(Role role, int index, bool rejoin) co
       v.insert(v.end(), {"--set", s});
   for (const auto& s : sets_) v.insert(v.end(), {"--set", s});
   if (realtime_) v.insert(v.end(), {"--start-ns", std::to_string(start_ns_)});
-  if (observers_.count() > 0) v.insert(v.end(), {"--watchers", std::to_string(observers_.count())});
+  if (observers_.count() + a_.watchers > 0)
+    v.insert(v.end(), {"--watchers", std::to_string(observers_.count() + a_.watchers)});
   if (a_.latency)
     v.insert(v.end(), {"--hops-out", a_.out + "/hops_" + RoleName(role) + "_" + std::to_string(index) +
                                          (rejoin ? "_rejoined" : "") + ".csv"});

@@ -34,6 +34,7 @@ struct LaunchArgs {
   std::vector<std::string> k30_faults;  // "ID:FAULT" for agent ID's coplan-robot-sim (--robots k30-pty)
   int foxglove_port = -1;               // --foxglove PORT: coplan-foxglove serves the mission live (observers.hpp)
   std::string record;                   // --record FILE.mcap: coplan-topic record writes every topic
+  int watchers = 0;                     // --watchers N: watchers of the user's (coplan-foxglove, coplan-topic record)
 };
 
 // Starts every process of the scenario, forwards SIGINT/SIGTERM, reaps the children; exit 0 when

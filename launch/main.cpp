@@ -60,6 +60,10 @@ int main(int argc, char** argv) {
                  "serve the mission live on this loopback port (coplan-foxglove: Foxglove WebSocket, and a page at /; "
                  "0: any free port, printed)")
       ->check(CLI::Range(0, 65535));
+  app.add_option("--watchers", a.watchers,
+                 "lockstep: the mission also waits for N watchers of yours (coplan-foxglove, coplan-topic record started "
+                 "alone) to read every topic before its first step, so they miss nothing")
+      ->check(CLI::Range(0, 8));
   app.add_option("--record", a.record, "record every mission topic to this MCAP file (coplan-topic record)");
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });
 }

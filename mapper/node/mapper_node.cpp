@@ -290,7 +290,7 @@ int MapperNode::Run(bool figures) {
     RecordMap(k, t);
     Advance(k, &wire_probes);
     WriteRows(k, t, probes, score);
-    if ((k + 1) % node_.scenario().runtime().map_every() == 0 || k + 1 == lo_.steps)
+    if (MapDue(k, lo_.steps, node_.scenario().runtime().map_every()))
       map_w_->Write(ToWireMap(mapper_, units, 0, k + 1, node_.Stamp(k + 1)));
     const ThetaVec th = mapper_.theta();
     rec_->Progress(k, std::vector<double>(th.data(), th.data() + th.size()), score.rmse_rel);

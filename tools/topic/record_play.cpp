@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
 #include "coplan/cdr_codec.hpp"
 #include "coplan/mcap_log.hpp"
@@ -25,15 +26,32 @@ std::set<wire::TopicKind> ParseTopicList(const std::string& list) {
   return out;
 }
 
+// Which process wrote a sample: its agent's, formation's or map's id (the topic's key).
+template <class T>
+int WriterId(const T& s) {
+  if constexpr (std::is_same_v<T, wire::ReplicaHistory>)
+    return s.from_agent;
+  else if constexpr (std::is_same_v<T, wire::FieldMap>)
+    return s.map_id;
+  else if constexpr (std::is_same_v<T, wire::CenterEstimate> || std::is_same_v<T, wire::Parameters> ||
+                     std::is_same_v<T, wire::MapProbe>)
+    return s.formation_id;
+  else
+    return s.agent_id;
+}
+
 // The writers of play, one per kind and partition, made as the recording needs them.
 class Players {
  public:
   explicit Players(Participant& p) : p_(p) {}
-  // The writer of the sample's kind and partition (made on first use).
+  // The writer of the sample's kind, partition and writer id (made on first use): one writer per
+  // agent, formation or map, as the mission had one per process, so that a reader that counts its
+  // writers (a lockstep mapper's start-up) finds them all.
   template <class T>
   Writer<T>& Of(const T& sample) {
     const std::vector<std::string> parts = WritePartitions(sample);
-    const std::string key = std::to_string(static_cast<int>(wire::Traits<T>::kind)) + "/" + (parts.empty() ? "" : parts[0]);
+    const std::string key = std::string(wire::TopicName(wire::Traits<T>::kind)) + " " + std::to_string(WriterId(sample)) +
+                            (parts.empty() ? "" : " in " + parts[0]);
     auto& w = writers_[key];
     if (!w) w = std::make_shared<Holder<T>>(p_.CreateWriter<T>(parts), key);
     return *static_cast<Holder<T>*>(w.get())->w;

@@ -351,8 +351,7 @@ void ReplicaLink::Advance(int k, const wire::Measurement* own, bool wait) {
     Freeze(held_.begin()->first, held_.begin()->second);
     held_.erase(held_.begin());
   }
-  const int every = node_.scenario().runtime().map_every();
-  if ((k + 1) % every == 0 || k + 1 == lo_.steps)
+  if (MapDue(k, lo_.steps, node_.scenario().runtime().map_every()))
     map_w_->Write(ToWireMap(pipeline_.mapper(), node_.scenario().output().units(), 1 + id_, k + 1, node_.Stamp(k + 1)));
   ++steps_;
 }

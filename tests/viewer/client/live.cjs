@@ -2,13 +2,14 @@
 // (not code of coplan): node live.cjs URL OUT.json [--stall]
 // Subscribes to /map, /scene and /theta, decodes every message, and when the server closes
 // writes the counts and the last message of each (the map's fields decoded to numbers) to OUT.
-// --stall: subscribes to every channel, then stops reading its socket (a stalled client).
+// --stall FILE: subscribes to every channel, then stops reading (its event loop held, so its socket's
+// buffers fill) until FILE exists (a stalled client).
 "use strict";
 const fs = require("fs");
 const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const WebSocket = require("ws");
 
-const [url, out, flag] = process.argv.slice(2);
+const [url, out, flag, stallUntil] = process.argv.slice(2);
 const stall = flag === "--stall";
 const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
 const client = new FoxgloveClient({ ws });
@@ -36,7 +37,10 @@ client.on("advertise", (channels) => {
     subTopic[client.subscribe(ch.id)] = ch.topic;
     byTopic[ch.topic] = { count: 0, last: null, encoding: ch.encoding, schemaName: ch.schemaName };
   }
-  if (stall) ws._socket.pause();  // reads nothing more: the server's queue for it grows
+  if (stall)
+    setTimeout(() => {  // once the subscriptions are out: read nothing more, the server's queue grows
+      while (!fs.existsSync(stallUntil)) Atomics.wait(new Int32Array(new SharedArrayBuffer(4)), 0, 0, 50);
+    }, 500);
 });
 client.on("message", ({ subscriptionId, data }) => {
   const topic = subTopic[subscriptionId];
