@@ -13,7 +13,8 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=None -DCOPLAN_BUILD_BENCHMARKS=OFF \
   -DCMAKE_CXX_FLAGS="-O1 -g1 $SAN" -DCMAKE_C_FLAGS="-O1 -g1 $SAN" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" > /dev/null
 TARGETS=(common_core_test fusion_core_test mapper_core_test planner_core_test agent_core_test robot_core_test
          mission_layout_test mission_test netsim_core_test baselines_core_test config_test inbound_test sim_test netcdf_truth_test map_nc_test coplan-sim
-         fuzz_scenario_replay fuzz_sensor_grid_replay fuzz_netcdf_replay fuzz_topic_json_replay fuzz_inbound_replay)
+         wire_types_test fuzz_scenario_replay fuzz_sensor_grid_replay fuzz_netcdf_replay fuzz_topic_json_replay
+         fuzz_inbound_replay fuzz_ws_protocol_replay fuzz_cdr_replay)
 cmake --build build-asan -j"$(nproc)" --target "${TARGETS[@]}"
 # halt_on_error: the first report ends the process with a failure; leaks are reports too.
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:abort_on_error=0:exitcode=86"

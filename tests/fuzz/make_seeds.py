@@ -103,3 +103,33 @@ for k in range(13):
     put("inbound", "zeros%d" % k, bytes([k]) + bytes(64))
     put("inbound", "random%d" % k, bytes([k]) + bytes(rng.randrange(256) for _ in range(400)))
 print("seeds written under", corpus)
+
+
+# The Foxglove protocol: a text (0) or binary (1) frame after the first byte.
+def ws_protocol_seeds():
+    text = ['{"op": "subscribe", "subscriptions": [{"id": 1, "channelId": 0}, {"id": 2, "channelId": 17}]}',
+            '{"op": "unsubscribe", "subscriptionIds": [1, 2]}', '{"op": "subscribe", "subscriptions": [{"id": 1}]}',
+            '{"op": "subscribe", "subscriptions": [{"id": 4294967296, "channelId": 0}]}',
+            '{"op": "advertise", "channels": []}', '{"op": "getParameters", "parameterNames": []}',
+            '{"op": 1}', "[]", "not json", '{"op": "subscribe", "subscriptions": [' + "[" * 500 + "]" * 500 + "]}"]
+    for i, t in enumerate(text):
+        put("ws_protocol", "text_%02d" % i, b"\x00" + t.encode())
+    put("ws_protocol", "binary_publish", b"\x01\x01\x00\x00\x00\x00hello")
+    put("ws_protocol", "binary_empty", b"\x01")
+
+
+# CDR: the first byte picks the topic (TopicKind order), the rest a message as a recording holds it.
+def cdr_seeds():
+    le = b"\x00\x01\x00\x00"
+    meas = struct.pack("<iiiiqdddd?", 3, 0, 12, 0, 120000000000, 0.8, 1.0, 415.5, 20.0, True)
+    put("cdr", "measurement", b"\x00" + le + meas)
+    put("cdr", "measurement_big_endian", b"\x00" + b"\x00\x00\x00\x00" + struct.pack(">iiiiqdddd?", 3, 0, 12, 0, 1, 0.8, 1.0, 4.0, 2.0, False))
+    fmap = struct.pack("<iiiqIIdddd", 0, 25, 0, 1, 2, 2, 0.0, 0.0, 0.1, 0.1) + struct.pack("<I", 4) + b"ppm\x00"
+    fmap += struct.pack("<I4f", 4, 1, 2, 3, 4) + struct.pack("<I4f", 4, 0.1, 0.2, 0.3, 0.4)
+    put("cdr", "fieldmap", b"\x05" + le + fmap)
+    put("cdr", "fieldmap_lying_count", b"\x05" + le + fmap[:-20] + struct.pack("<I", 0x7fffffff))
+    put("cdr", "truncated", b"\x03" + le + b"\x01\x00")
+
+
+ws_protocol_seeds()
+cdr_seeds()

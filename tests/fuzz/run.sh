@@ -18,7 +18,7 @@ while [ $# -gt 0 ]; do
     *) TARGETS+=("$1"); shift ;;
   esac
 done
-[ "${#TARGETS[@]}" -gt 0 ] || TARGETS=(scenario sensor_grid netcdf topic_json inbound)
+[ "${#TARGETS[@]}" -gt 0 ] || TARGETS=(scenario sensor_grid netcdf topic_json inbound ws_protocol cdr)
 command -v clang++ > /dev/null || deploy/install-deps.sh --fuzz
 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fsanitize=fuzzer-no-link"
 cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
