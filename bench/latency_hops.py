@@ -2,6 +2,8 @@
 """Where the measurement -> waypoint time goes, hop by hop.
   bench/latency_hops.py [--vendors fast,cyclone] [--rate 20] [--runs 1] [--config FILE] [--set KEY=VALUE] [--out FILE]
   bench/latency_hops.py --check FILE [--bound-ms 3]   exits 1 when a vendor's end-to-end p99 in FILE is beyond the bound
+  bench/latency_hops.py --viewer ...   alternates each run without and with a live view (coplan-launch --foxglove,
+      one Foxglove client on /map, /scene and /theta: tests/viewer/client/live.cjs); the second set is "VENDOR+viewer"
 
 Each run is coplan-launch --mode realtime --latency (one network namespace, tests/dds/netns_run.sh;
 as root): every process writes the wall-clock stamps of its step events (--hops-out, one host's
@@ -16,7 +18,7 @@ Every "out" stamp is taken before the write, so a hop from one process to the ne
 the middleware's delivery and the reader's wake-up.
   agent   wp_in     when it took its Waypoint(k+1)
 Per hop: p50 / p99 / max in ms over the steps (and agents, for the agents' hops)."""
-import argparse, csv, glob, json, os, statistics, subprocess, sys, tempfile
+import argparse, csv, glob, json, os, re, statistics, subprocess, sys, tempfile
 from _lib import BIN, NETNS, ROOT, pct, write_json
 
 
@@ -70,18 +72,47 @@ def hops_of_run(out):
     return hops
 
 
-def check(path, bound_ms):
-    """0 when every vendor's end-to-end p99 in the result file is within bound_ms, else 1."""
+def check(path, bound_ms, viewer_bound=0.10):
+    """0 when every vendor's end-to-end p99 in the result file is within bound_ms (and, with a live
+    view, within viewer_bound of the same vendor's p99 without it), else 1."""
     with open(path) as f:
         doc = json.load(f)
     missed = 0
     for vendor, hops in doc["vendors"].items():
-        x = hops[END_TO_END]
+        if "p99_ratio_to_plain" in hops:
+            r = hops["p99_ratio_to_plain"]
+            ok = r <= 1 + viewer_bound
+            missed += not ok
+            print(f"{'ok    ' if ok else 'MISSED'} {vendor} end-to-end p99 {100 * (r - 1):+.1f} % against the run without "
+                  f"the live view (bound +{100 * viewer_bound:g} %)")
+        x = hops[END_TO_END]  # (an entry of hops; p99_ratio_to_plain, a number, is not a hop)
         ok = x["n"] > 0 and x["p99_ms"] <= bound_ms
         missed += not ok
         print(f"{'ok    ' if ok else 'MISSED'} {vendor} end-to-end p99 {x['p99_ms']:.3f} ms over {x['n']} samples (bound {bound_ms:g} ms)"
               + (f"; --set {' '.join(doc['set'])}" if doc.get("set") else ""))
     return 1 if missed else 0
+
+
+def run_launch(cmd, viewer, out):
+    """One launch; with viewer, a Foxglove client attached as soon as the live view serves."""
+    if not viewer:
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return
+    p = subprocess.Popen(cmd + ["--foxglove", "0"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    client = None
+    for line in p.stderr:
+        m = re.search(r"serving (ws://[0-9.]+:[0-9]+)", line)
+        if m and client is None:
+            client = subprocess.Popen(["node", os.path.join(ROOT, "tests", "viewer", "client", "live.cjs"), m.group(1),
+                                       os.path.join(out + "_client.json")], cwd=os.path.join(ROOT, "tests", "viewer", "client"))
+    if p.wait() != 0:
+        raise SystemExit(f"coplan-launch failed: {' '.join(cmd)}")
+    if client is None or client.wait(timeout=60) != 0:
+        raise SystemExit("the Foxglove client did not run")
+    with open(out + "_client.json") as f:
+        got = json.load(f)["topics"]
+    print(f"  the client decoded {got['/map']['count']} maps, {got['/scene']['count']} scenes, "
+          f"{got['/theta']['count']} thetas", file=sys.stderr)
 
 
 def main():
@@ -94,6 +125,7 @@ def main():
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-launch --set)")
     ap.add_argument("--check", metavar="FILE", help="check a result of this script against --bound-ms; run nothing")
     ap.add_argument("--bound-ms", type=float, default=3.0, help="the real-time bound on the end-to-end p99 (3 ms at rate 20)")
+    ap.add_argument("--viewer", action="store_true", help="alternate runs without and with a live view and one client")
     a = ap.parse_args()
     if a.check:
         sys.exit(check(a.check, a.bound_ms))
@@ -102,18 +134,26 @@ def main():
         for vendor in a.vendors.split(","):
             merged = {}
             for r in range(a.runs):
-                out = os.path.join(tmp, f"{vendor}_{r}")
-                subprocess.run([NETNS, os.path.join(BIN, "coplan-launch"), "--config", a.config, "--dds", vendor, "--out", out,
-                                "--no-figures", "--mode", "realtime", "--set", f"runtime.rate={a.rate}", "--latency"]
-                               + [x for kv in a.set for x in ("--set", kv)],
-                               check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-                for hop, xs in hops_of_run(out).items():
-                    merged.setdefault(hop, []).extend(xs)
-            doc["vendors"][vendor] = {hop: {"n": len(xs), "p50_ms": pct(xs, 50), "p99_ms": pct(xs, 99), "max_ms": max(xs) if xs else None}
-                                      for hop, xs in merged.items()}
-            for hop, v in doc["vendors"][vendor].items():
-                if v["n"]:
-                    print(f"{vendor} {hop}: p50 {v['p50_ms']:.3f} ms, p99 {v['p99_ms']:.3f} ms, max {v['max_ms']:.2f} ms (n {v['n']})", file=sys.stderr)
+                for viewer in ([False, True] if a.viewer else [False]):  # alternating: the same machine state
+                    key = vendor + ("+viewer" if viewer else "")
+                    out = os.path.join(tmp, f"{key}_{r}")
+                    cmd = [NETNS, os.path.join(BIN, "coplan-launch"), "--config", a.config, "--dds", vendor, "--out", out,
+                           "--no-figures", "--mode", "realtime", "--set", f"runtime.rate={a.rate}", "--latency"] + \
+                          [x for kv in a.set for x in ("--set", kv)]
+                    run_launch(cmd, viewer, out)
+                    for hop, xs in hops_of_run(out).items():
+                        merged.setdefault(key, {}).setdefault(hop, []).extend(xs)
+            for key, hops in merged.items():
+                doc["vendors"][key] = {hop: {"n": len(xs), "p50_ms": pct(xs, 50), "p99_ms": pct(xs, 99),
+                                             "max_ms": max(xs) if xs else None} for hop, xs in hops.items()}
+                for hop, v in doc["vendors"][key].items():
+                    if v["n"]:
+                        print(f"{key} {hop}: p50 {v['p50_ms']:.3f} ms, p99 {v['p99_ms']:.3f} ms, max {v['max_ms']:.2f} ms (n {v['n']})", file=sys.stderr)
+            if a.viewer:
+                plain, viewed = (doc["vendors"][k][END_TO_END]["p99_ms"] for k in (vendor, vendor + "+viewer"))
+                doc["vendors"][vendor + "+viewer"]["p99_ratio_to_plain"] = viewed / plain
+                print(f"{vendor}: end-to-end p99 {plain:.3f} ms without the live view, {viewed:.3f} ms with it "
+                      f"({100 * (viewed / plain - 1):+.1f} %)", file=sys.stderr)
     write_json(doc, a.out)
 
 

@@ -125,7 +125,7 @@ add_subdirectory(fuzz)
 # The benchmarks' percentile is the C++ one (nearest rank).
 # The live view and the recordings, end to end with third-party clients (tests/viewer/client:
 # npm ci there, deploy/install-deps.sh). Each case in its own network namespace.
-foreach(case live recording play robust page)
+foreach(case live recording play robust page secure)
   add_test(NAME Viewer.${case}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds/netns_run.sh /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py
                    ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer ${case})

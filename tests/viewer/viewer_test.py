@@ -288,6 +288,30 @@ class Viewer(unittest.TestCase):
         self.assertGreater(len(whole), 1, "a blank screenshot")
 
 
+    def test_secure(self):
+        """Under DDS Security the watchers take their own identities (make-pki.sh): coplan-foxglove
+        and the recorder read the whole mission, and coplan-foxglove's identity may write nothing."""
+        d = out_dir("secure")
+        pki = os.path.join(d, "pki")
+        subprocess.run(["rm", "-rf", pki + ".ca"], check=True)
+        made = subprocess.run([os.path.join(SRC, "deploy", "security", "make-pki.sh"), "--config", SCENARIO, "--out", pki,
+                               "--bin", BIN], capture_output=True, text=True, timeout=TIMEOUT_S)
+        self.assertEqual(made.returncode, 0, made.stdout + made.stderr)
+        rec = os.path.join(d, "mission.mcap")
+        launch = Launch(d, "--security", pki, "--foxglove", "0", "--record", rec)
+        self.assertTrue(launch.url_seen.wait(TIMEOUT_S) and launch.url, launch.log())
+        client = node("live.cjs", launch.url, os.path.join(d, "live.json"))
+        self.assertEqual(launch.wait(), 0, launch.log())
+        self.assertEqual(client.wait(timeout=TIMEOUT_S), 0)
+        live = read_json(os.path.join(d, "live.json"))["topics"]
+        self.assertGreaterEqual(live["/map"]["count"], 20)  # it reads (the positive control)
+        self.assertIn(f"coplan/Measurement {STEPS * AGENTS} ", launch.log())  # the recorder got every reading
+        wrote = subprocess.run([os.path.join(BIN, "coplan-topic"), "pub", "--security", pki, "--identity", "coplan-foxglove",
+                                "Waypoint", '{"agent_id": 0, "step": 3, "x_m": 1, "y_m": 1, "max_speed_m_s": 1}',
+                                "--wait-readers", "0"], capture_output=True, text=True, timeout=TIMEOUT_S)
+        self.assertNotEqual(wrote.returncode, 0, "coplan-foxglove's identity could write a Waypoint: " + wrote.stderr)
+
+
 if __name__ == "__main__":
     case = sys.argv[4]
     sys.argv = sys.argv[:1]
