@@ -135,7 +135,14 @@ FoxgloveServer::FoxgloveServer(const FoxgloveServerOptions& o, const std::vector
   s.ws.set_open_handler([&s](Hdl h) { s.OnOpen(h); });
   s.ws.set_close_handler([&s](Hdl h) { s.clients.erase(h); });
   s.ws.set_fail_handler([&s](Hdl h) { s.clients.erase(h); });
-  s.ws.set_message_handler([&s](Hdl h, WsServer::message_ptr m) { s.OnMessage(h, m); });
+  s.ws.set_message_handler([&s](Hdl h, WsServer::message_ptr m) {
+    try {  // whatever a client sends, the server goes on (the parser is fuzzed; this is the backstop)
+      s.OnMessage(h, m);
+    } catch (const std::exception& e) {
+      s.Count(&FoxgloveServerStats::malformed);
+      std::cerr << s.o.name << ": a client message could not be handled: " << e.what() << "\n";
+    }
+  });
   s.ws.set_http_handler([&s](Hdl h) { s.OnHttp(h); });
   std::error_code ec;
   const auto addr = asio::ip::make_address(o.bind, ec);

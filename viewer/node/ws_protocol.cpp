@@ -105,7 +105,10 @@ std::string Advertise(const std::vector<ChannelSpec>& channels) {
 }
 
 std::string Status(int level, const std::string& message) {
-  return json{{"op", "status"}, {"level", level}, {"message", message}}.dump();
+  // The message may quote a client's bytes (an op's name, cut at 64 bytes, perhaps inside a UTF-8
+  // sequence): invalid UTF-8 is replaced (U+FFFD), never thrown (the fuzzer's regress_ input).
+  return json{{"op", "status"}, {"level", level}, {"message", message}}.dump(-1, ' ', false,
+                                                                              json::error_handler_t::replace);
 }
 
 std::string MessageData(uint32_t subscription, uint64_t log_time_ns, const std::string& payload) {

@@ -13,6 +13,7 @@ const bad = [
   '{"op": "subscribe", "subscriptions": [{"id": 1, "channelId": 999999}]}',
   '{"op": "unsubscribe", "subscriptionIds": ["x"]}', '{"op": "advertise", "channels": []}', '{"op": "setParameters"}',
   '{"op": "' + "x".repeat(5000) + '"}', "\u0000\u0001garbage",
+  '{"op": "a' + "\u00e9".repeat(100) + '"}',  // the op's name, cut at 64 bytes, ends inside a character
 ];
 let errors = 0, sent = 0;
 ws.on("message", (data, isBinary) => {

@@ -18,6 +18,9 @@ using nlohmann::json;
 enum Derived { kMap, kScene, kTheta, kHealth, kMapStats, kDerived };
 constexpr int kFloat32 = 7;  // foxglove.NumericType FLOAT32
 
+// Text from the wire (units, term names) may be any bytes: invalid UTF-8 is replaced, not thrown.
+std::string Dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
 json Time(int64_t ns) { return {{"sec", ns / 1000000000}, {"nsec", ns % 1000000000}}; }
 json Pose(double x, double y) {
   return {{"position", {{"x", x}, {"y", y}, {"z", 0.0}}}, {"orientation", {{"x", 0}, {"y", 0}, {"z", 0}, {"w", 1}}}};
@@ -108,8 +111,8 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
     case wire::TopicKind::kFieldMap: OnMap(*static_cast<const wire::FieldMap*>(p), t, &out); break;
     case wire::TopicKind::kAgentStatus: {
       const auto& s = *static_cast<const wire::AgentStatus*>(p);
-      if (s.step > scene_step_ && !agents_.empty()) {
-        out.push_back({kScene, t, Scene(t)});
+      if (s.step > scene_step_) {  // a later step begins: the scene of the steps before, whole
+        if (scene_step_ >= 0) out.push_back({kScene, t, Scene(t)});
         scene_step_ = s.step;
       }
       Agent& a = agents_[s.agent_id];
@@ -117,7 +120,7 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
       json h = {{"agent_id", s.agent_id}, {"formation_id", s.formation_id}, {"step", s.step},
                 {"health", HealthName(s.health)}, {"missed_steps", s.missed_steps},
                 {"rejected_waypoints", s.rejected_waypoints}};
-      out.push_back({kHealth, t, h.dump()});
+      out.push_back({kHealth, t, Dump(h)});
       break;
     }
     case wire::TopicKind::kCenterEstimate: {
@@ -150,7 +153,7 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
       }
       json j = {{"formation_id", s.formation_id}, {"step", s.step}, {"terms", terms}, {"theta", th},
                 {"std", sd},      {"updates", s.updates}, {"valid", s.valid}};
-      out.push_back({kTheta, t, j.dump()});
+      out.push_back({kTheta, t, Dump(j)});
       break;
     }
     default: break;
@@ -182,10 +185,10 @@ void MissionView::OnMap(const wire::FieldMap& m, int64_t t, std::vector<ViewMess
             {"cell_stride", 8},
             {"fields", {{{"name", "mean"}, {"offset", 0}, {"type", kFloat32}}, {{"name", "std"}, {"offset", 4}, {"type", kFloat32}}}},
             {"data", Base64(data.data(), data.size())}};
-  out->push_back({kMap, t, g.dump()});
+  out->push_back({kMap, t, Dump(g)});
   json s = {{"map_id", m.map_id}, {"step", m.step}, {"mean", sum / n}, {"max", mx},
             {"mean_std", sum_std / n}, {"max_std", max_std}, {"units", m.units}};
-  out->push_back({kMapStats, t, s.dump()});
+  out->push_back({kMapStats, t, Dump(s)});
 }
 
 std::string MissionView::Scene(int64_t t) const {
@@ -201,7 +204,7 @@ std::string MissionView::Scene(int64_t t) const {
     if (f.has_target) Mark(&targets, "cubes", f.tx, f.ty, 0.05, Color(0.2, 0.8, 1), "target " + std::to_string(id));
   }
   json u = {{"deletions", json::array()}, {"entities", {agents, centres, waypoints, targets}}};
-  return u.dump();
+  return Dump(u);
 }
 
 }  // namespace coplan

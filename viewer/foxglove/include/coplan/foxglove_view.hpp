@@ -8,7 +8,8 @@
 //             lowest map_id seen (0: the mapper's; 1 + A: agent A's replica in the replicated
 //             ensemble without a mapper).
 //   /scene    foxglove.SceneUpdate, JSON: agents, formation centres, waypoints, info targets,
-//             once per step (when the first AgentStatus of a new step arrives).
+//             once per step: when the first AgentStatus of a later step arrives, the scene
+//             as every agent's status of the step before left it.
 //   /theta    coplan.Theta, JSON: each formation's theta-hat and its std per step.
 //   /health   coplan.Health, JSON: each agent's status as it comes.
 //   /map_stats coplan.MapStats, JSON: each map frame's mean, max and mean std (the viewer has no
@@ -62,7 +63,7 @@ class MissionView {
   std::string Scene(int64_t t) const;
   std::map<int, Agent> agents_;
   std::map<int, Formation> formations_;
-  int scene_step_ = -1;
+  int scene_step_ = -1;  // the latest step an AgentStatus came for
   int map_id_ = -1;  // the map shown on /map: the lowest id seen
 };
 
