@@ -103,7 +103,9 @@ def run_launch(cmd, viewer, out):
     for line in p.stderr:
         m = re.search(r"serving (ws://[0-9.]+:[0-9]+)", line)
         if m and client is None:
-            client = subprocess.Popen(["node", os.path.join(ROOT, "tests", "viewer", "client", "live.cjs"), m.group(1),
+            # The launch has its own network namespace (NETNS): the client joins it.
+            client = subprocess.Popen(["nsenter", "-t", str(p.pid), "-n", "node",
+                                       os.path.join(ROOT, "tests", "viewer", "client", "live.cjs"), m.group(1),
                                        os.path.join(out + "_client.json")], cwd=os.path.join(ROOT, "tests", "viewer", "client"))
     if p.wait() != 0:
         raise SystemExit(f"coplan-launch failed: {' '.join(cmd)}")

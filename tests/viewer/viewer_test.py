@@ -156,7 +156,8 @@ class Viewer(unittest.TestCase):
             "/map": maps,
             "/map_stats": maps,
             "/theta": STEPS * FORMATIONS,
-            "/health": STEPS * AGENTS + AGENTS,
+            # every agent's status, and once per step the fusion, the planner and the mapper
+            "/health": STEPS * AGENTS + AGENTS + 3 * STEPS,
         }
         for topic, n in wrote.items():
             self.assertEqual(counts[topic], n, topic)

@@ -110,7 +110,7 @@ int TopicRecord(const TopicArgs& a) {
     } catch (const std::exception& e) {
       failure = e.what();
     }
-  });
+  }, /*reliable=*/true);
   std::cerr << "coplan-topic: recording every topic to " << a.file << std::endl;
   TouchReadyFile(a.ready_file);
   Signal idle;

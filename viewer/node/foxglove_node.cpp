@@ -1,7 +1,12 @@
 #include "foxglove_node.hpp"
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <iostream>
+
+#include <sched.h>
+#include <sys/resource.h>
 
 #include "coplan/mission_tap.hpp"
 #include "viewer_page.hpp"
@@ -10,6 +15,15 @@ namespace coplan {
 
 int RunFoxglove(const FoxgloveArgs& a) {
   InstallStopHandler();
+  // A watcher yields the CPU to the mission: SCHED_IDLE (it runs when a core has nothing of the
+  // mission's to run), or a niceness; the middleware's threads, made after this, inherit it.
+  if (a.idle) {
+    sched_param none{};
+    if (sched_setscheduler(0, SCHED_IDLE, &none) != 0)
+      std::cerr << "coplan-foxglove: SCHED_IDLE refused (" << std::strerror(errno) << "); running at the default\n";
+  } else if (a.nice != 0 && setpriority(PRIO_PROCESS, 0, a.nice) != 0) {
+    std::cerr << "coplan-foxglove: --nice " << a.nice << " refused (" << std::strerror(errno) << "); running at the default\n";
+  }
   FoxgloveServerOptions so = a.server;
   so.page = ViewerPage();
   FoxgloveServer server(so, MissionView::Channels());
@@ -20,7 +34,7 @@ int RunFoxglove(const FoxgloveArgs& a) {
   MissionView view;
   MissionTap tap(p, [&](wire::TopicKind k, const void* s, int64_t t) {
     for (ViewMessage& m : view.On(k, s, t)) server.Publish(m);
-  });
+  }, !a.best_effort);
   TouchReadyFile(a.ready_file);
   Signal idle;
   const auto limit = a.duration_s > 0 ? std::chrono::duration<double>(a.duration_s) : std::chrono::hours(24 * 365);

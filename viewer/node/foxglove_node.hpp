@@ -12,6 +12,9 @@ struct FoxgloveArgs {
   TransportCli transport;
   FoxgloveServerOptions server;
   double duration_s = 0;  // stop after this long (0: until interrupted)
+  bool best_effort = false;  // --best-effort: the view's readers best effort (the writers never repair for it)
+  bool idle = true;       // SCHED_IDLE: the CPU only when the mission's processes leave it (--no-idle: nice)
+  int nice = 10;           // without idle, the process's niceness
   std::string ready_file;  // created once the readers exist (coplan-launch waits for it)
 };
 

@@ -305,12 +305,12 @@ class CycloneBackend : public Backend {
 
   std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
                                            std::function<void(const void*)> on_sample,
-                                           std::function<void()> on_match) override {
+                                           std::function<void()> on_match, bool best_effort) override {
     auto cb = std::make_unique<Callbacks>();
     cb->kind = k;
     cb->sample = std::move(on_sample);
     cb->match = std::move(on_match);
-    dds_qos_t* q = MakeQos(QosFor(k), false);
+    dds_qos_t* q = MakeQos(best_effort ? WatcherQosFor(k) : QosFor(k), false);
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_data_available(l, OnData);
     dds_lset_subscription_matched(l, OnSubMatched);

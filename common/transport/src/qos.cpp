@@ -73,4 +73,11 @@ std::string InPartitions(const std::vector<std::string>& partitions) {
   return s;
 }
 
+TopicQos WatcherQosFor(wire::TopicKind k) {
+  TopicQos q = QosFor(k);
+  q.reliable = false;
+  q.transient_local = false;
+  return q;
+}
+
 }  // namespace coplan

@@ -78,12 +78,16 @@ std::string ThetaSchema() {
 }
 
 std::string HealthSchema() {
-  return Schema("coplan.Health", {{"agent_id", Int()},
-                                  {"formation_id", Int()},
+  return Schema("coplan.Health", {{"process", Str()},
                                   {"step", Int()},
                                   {"health", Str()},
+                                  {"agent_id", Int()},
+                                  {"formation_id", Int()},
                                   {"missed_steps", Int()},
-                                  {"rejected_waypoints", Int()}});
+                                  {"rejected_waypoints", Int()},
+                                  {"rejected_readings", Int()},
+                                  {"refused_readings", Int()},
+                                  {"lost_agents", Arr(Int())}});
 }
 
 std::string MapStatsSchema() {

@@ -117,9 +117,9 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
       }
       Agent& a = agents_[s.agent_id];
       a.x = s.x_m, a.y = s.y_m, a.formation = s.formation_id, a.health = s.health;
-      json h = {{"agent_id", s.agent_id}, {"formation_id", s.formation_id}, {"step", s.step},
-                {"health", HealthName(s.health)}, {"missed_steps", s.missed_steps},
-                {"rejected_waypoints", s.rejected_waypoints}};
+      json h = {{"process", "agent " + std::to_string(s.agent_id)}, {"agent_id", s.agent_id},
+                {"formation_id", s.formation_id}, {"step", s.step}, {"health", HealthName(s.health)},
+                {"missed_steps", s.missed_steps}, {"rejected_waypoints", s.rejected_waypoints}};
       out.push_back({kHealth, t, Dump(h)});
       break;
     }
@@ -127,18 +127,35 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
       const auto& e = *static_cast<const wire::CenterEstimate*>(p);
       Formation& f = formations_[e.formation_id];
       f.cx = e.center_x_m, f.cy = e.center_y_m;
+      // The formation's filter (coplan-fusion, or the consensus shares): its estimate's state.
+      json h = {{"process", "fusion " + std::to_string(e.formation_id)}, {"formation_id", e.formation_id},
+                {"step", e.step}, {"health", e.valid ? "ok" : "invalid"}, {"rejected_readings", e.rejected_readings},
+                {"refused_readings", e.refused_readings}, {"lost_agents", e.lost_agents}};
+      out.push_back({kHealth, t, Dump(h)});
       break;
     }
     case wire::TopicKind::kWaypoint: {
       const auto& w = *static_cast<const wire::Waypoint*>(p);
       Agent& a = agents_[w.agent_id];
       a.has_waypoint = true, a.wx = w.x_m, a.wy = w.y_m;
+      Formation& f = formations_[w.formation_id];
+      if (w.step > f.planned_step) {  // the formation's planner, once per step
+        f.planned_step = w.step;
+        json h = {{"process", "planner " + std::to_string(w.formation_id)}, {"formation_id", w.formation_id},
+                  {"step", w.step}, {"health", "ok"}};
+        out.push_back({kHealth, t, Dump(h)});
+      }
       break;
     }
     case wire::TopicKind::kMapProbe: {
       const auto& m = *static_cast<const wire::MapProbe*>(p);
       Formation& f = formations_[m.formation_id];
       f.has_target = m.has_target, f.tx = m.target_x_m, f.ty = m.target_y_m;
+      if (m.step > probed_step_) {  // the mapper, once per step
+        probed_step_ = m.step;
+        json h = {{"process", "mapper"}, {"step", m.step}, {"health", "ok"}};
+        out.push_back({kHealth, t, Dump(h)});
+      }
       break;
     }
     case wire::TopicKind::kParameters: {

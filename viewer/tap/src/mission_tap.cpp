@@ -21,7 +21,7 @@ struct MissionTap::Impl {
   std::vector<std::shared_ptr<void>> readers;
 };
 
-MissionTap::MissionTap(Participant& p, Callback f, const std::vector<wire::TopicKind>& kinds)
+MissionTap::MissionTap(Participant& p, Callback f, bool reliable, const std::vector<wire::TopicKind>& kinds)
     : impl_(std::make_unique<Impl>()) {
   impl_->f = std::move(f);
   std::vector<wire::TopicKind> all = kinds;
@@ -38,7 +38,7 @@ MissionTap::MissionTap(Participant& p, Callback f, const std::vector<wire::Topic
         std::lock_guard<std::mutex> g(impl->m);
         impl->f(k, &s, now);
       };
-      std::shared_ptr<Reader<T>> r = p.CreateReader<T>(cb, ReadPartitionsOf(k), 0);
+      std::shared_ptr<Reader<T>> r = p.CreateReader<T>(cb, ReadPartitionsOf(k), 0, !reliable);
       impl->matched.push_back([r] { return r->Matched(); });
       impl->readers.push_back(r);
     });

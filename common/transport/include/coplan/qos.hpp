@@ -17,6 +17,8 @@ struct TopicQos {
 };
 
 const TopicQos& QosFor(wire::TopicKind k);
+// A watcher's reader of kind k: best effort and volatile, the rest as QosFor(k).
+TopicQos WatcherQosFor(wire::TopicKind k);
 
 // Partitions. A Waypoint travels in its formation's partition only: the planner of formation F
 // writes in FormationPartition(F), F's agents read there, so a planner cannot address another

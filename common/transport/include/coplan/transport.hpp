@@ -91,9 +91,11 @@ class Backend {
   virtual std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, const std::vector<std::string>& partitions,
                                                    std::function<void()> on_match) = 0;
   // on_sample receives a pointer to the plain struct of kind k, valid during the call.
+  // best_effort: a watcher's reader (best effort, volatile): the mission's writers neither repair
+  // nor keep history for it (mission_tap.hpp).
   virtual std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
                                                    std::function<void(const void*)> on_sample,
-                                                   std::function<void()> on_match) = 0;
+                                                   std::function<void()> on_match, bool best_effort = false) = 0;
   virtual std::vector<DiscoveredTopic> Topics() = 0;
 };
 
@@ -275,9 +277,11 @@ class Participant {
   }
 
   // max_queue: samples kept for Take (oldest dropped and counted); 0 = none, cb alone sees them.
+  // best_effort: a watcher's reader (Backend::CreateReader).
   template <class T>
   std::unique_ptr<Reader<T>> CreateReader(std::function<void(const T&)> cb = nullptr,
-                                          const std::vector<std::string>& partitions = {}, size_t max_queue = 4096) {
+                                          const std::vector<std::string>& partitions = {}, size_t max_queue = 4096,
+                                          bool best_effort = false) {
     auto st = std::make_shared<typename Reader<T>::State>();
     st->cb = std::move(cb);
     st->max_queue = max_queue;
@@ -318,7 +322,7 @@ class Participant {
           }
           st->signal.Notify();
         },
-        [match] { match->Notify(); }));
+        [match] { match->Notify(); }, best_effort));
     return reader;
   }
 

@@ -11,7 +11,9 @@
 //             once per step: when the first AgentStatus of a later step arrives, the scene
 //             as every agent's status of the step before left it.
 //   /theta    coplan.Theta, JSON: each formation's theta-hat and its std per step.
-//   /health   coplan.Health, JSON: each agent's status as it comes.
+//   /health   coplan.Health, JSON: each process's state as its samples come: every agent's
+//             status, each formation's filter (its estimate valid, readings refused, agents
+//             lost), each planner and the mapper (the step they are at).
 //   /map_stats coplan.MapStats, JSON: each map frame's mean, max and mean std (the viewer has no
 //             truth: the map's score against it is in summary.json).
 //   /coplan/<Type> every mission topic as it travels: CDR, schema idl/coplan.idl (omgidl).
@@ -58,12 +60,14 @@ class MissionView {
     double cx = 0, cy = 0;
     bool has_target = false;
     double tx = 0, ty = 0;
+    int planned_step = -1;  // the latest step a Waypoint came for
   };
   void OnMap(const wire::FieldMap& m, int64_t t, std::vector<ViewMessage>* out);
   std::string Scene(int64_t t) const;
   std::map<int, Agent> agents_;
   std::map<int, Formation> formations_;
-  int scene_step_ = -1;  // the latest step an AgentStatus came for
+  int scene_step_ = -1;   // the latest step an AgentStatus came for
+  int probed_step_ = -1;  // the latest step a MapProbe came for
   int map_id_ = -1;  // the map shown on /map: the lowest id seen
 };
 

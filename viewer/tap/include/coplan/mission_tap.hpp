@@ -1,6 +1,6 @@
 // Reads every topic of a running mission (any vendor, any mode) and hands each sample to one
 // callback, as the middleware delivers it: what coplan-foxglove and `coplan-topic record` watch.
-// It never writes and keeps no queue, so it cannot slow the mission down.
+// It never writes and keeps no queue.
 #pragma once
 #include <functional>
 #include <memory>
@@ -20,8 +20,11 @@ class MissionTap {
   // f(kind, plain struct of that kind, receive time in ns since the Unix epoch), from middleware
   // threads, one sample at a time (the tap serialises the calls).
   using Callback = std::function<void(wire::TopicKind, const void*, int64_t)>;
-  // Reads the kinds given (empty: every kind).
-  MissionTap(Participant& p, Callback f, const std::vector<wire::TopicKind>& kinds = {});
+  // Reads the kinds given (empty: every kind). Reliable readers (a recording: every sample, at
+  // the cost of the writers repairing for it) or best-effort ones (a live view: the mission's
+  // writers never wait, repair or keep history for it; on a loopback or a quiet link nothing is
+  // lost; a loss costs one frame of the view).
+  MissionTap(Participant& p, Callback f, bool reliable, const std::vector<wire::TopicKind>& kinds = {});
   ~MissionTap();
   // Matched writers over every topic (for a start-up wait).
   int Matched();
