@@ -21,6 +21,12 @@ def load_optional(name):
         return None
 
 
+def loaded(pairs):
+    """(label, document) for each (label, result file) whose file is there."""
+    docs = [(label, load_optional(name)) for label, name in pairs]
+    return [(label, doc) for label, doc in docs if doc]
+
+
 def section(title):
     """A section of the report: a blank line and its heading."""
     w("")
@@ -431,6 +437,7 @@ if t16:
         w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | {r['missing_readings']:g} / {r['agent_missed_waypoints']:g}{msgs} | "
           f"{r['lost_agents']:g} | {r['latency_p50_ms_median']:.2f} / {r['latency_p99_ms_max']:.2f} / {r['latency_max_ms']:.1f} | "
           f"{r['cpu_s_total']:.1f} | {roles} |")
+END = "end to end (agent's reading -> its waypoint)"
 lh = load_optional("latency_hops.json")
 if lh:
     section("Where the measurement -> waypoint time goes (`bench/latency_hops.py`)")
@@ -456,9 +463,25 @@ if lh:
                 x = doc["vendors"][v][hop]
                 cells.append(f"{x['p50_ms']:.3f} / {x['p99_ms']:.3f} / {x['max_ms']:.2f}" if x["n"] else "-")
         w(f"| {hop} | " + " | ".join(cells) + " |")
-    chains = [(label, load_optional(name)) for label, name in (("both CPUs", "bare_chain.json"), ("pinned to CPU 0", "bare_chain_one_cpu.json"),
-                                                               ("both CPUs kept awake", "bare_chain_awake.json"))]
-    chains = [(label, doc) for label, doc in chains if doc]
+    views = loaded((("defaults", "latency_viewer.json"), ("rt+awake", "latency_viewer_awake.json"),
+                    ("rt+awake, server `--best-effort` (a build with it as the default)", "latency_viewer_awake_best_effort.json")))
+    if views:
+        w("")
+        w("What a live view costs the mission (`bench/latency_hops.py --viewer`): each run is followed by the same run with")
+        w("`coplan-launch --foxglove 0` and one Foxglove client on `/map`, `/scene` and `/theta` (tests/viewer/client/live.cjs,")
+        w("which decoded every map, scene and theta in each run); the runs alternate, so both sets meet the same machine. The")
+        w("server reads every topic reliably at SCHED_IDLE. Its extra reader on every topic costs each mission writer a send;")
+        w("the bound asked for is the end-to-end p99 within 10 % of the run without it. Between sets of plain runs the")
+        w("p99 itself moved by up to 12 % (2.03 and 2.28 ms for Fast DDS rt+awake), the size of the bound. ms.\n")
+        head("configuration", "vendor", "runs", "end to end p50 without / with", "p99 without / with", "p99 change")
+        for label, doc in views:
+            for v in [k for k in doc["vendors"] if "+viewer" not in k]:
+                a, b = doc["vendors"][v][END], doc["vendors"][v + "+viewer"][END]
+                r = doc["vendors"][v + "+viewer"]["p99_ratio_to_plain"]
+                w(f"| {label} | {v} | {doc['runs']} + {doc['runs']} | {a['p50_ms']:.3f} / {b['p50_ms']:.3f} | "
+                  f"{a['p99_ms']:.3f} / {b['p99_ms']:.3f} | {100 * (r - 1):+.1f} % |")
+    chains = loaded((("both CPUs", "bare_chain.json"), ("pinned to CPU 0", "bare_chain_one_cpu.json"),
+                     ("both CPUs kept awake", "bare_chain_awake.json")))
     if chains:
         w("")
         w("Why the CPUs are kept awake: the same path with no middleware at all (`bench/bare_chain.py`: seven processes in the")

@@ -21,9 +21,9 @@
 #include "faults.hpp"
 #include "hosts.hpp"
 #include "launch_security.hpp"
+#include "observers.hpp"
 #include "processes.hpp"
 #include "records.hpp"
-#include "observers.hpp"
 #include "robots.hpp"
 #include "shared_truth.hpp"
 

@@ -2,6 +2,24 @@
 
 #include "launcher.hpp"
 
+namespace {
+
+// The mission's watchers (observers.hpp).
+void AddWatcherOptions(CLI::App& app, coplan::LaunchArgs* a) {
+  app.add_option("--foxglove", a->foxglove_port,
+                 "serve the mission live on this loopback port (coplan-foxglove: Foxglove WebSocket, and a page at /; "
+                 "0: any free port, printed)")
+      ->check(CLI::Range(0, 65535));
+  app.add_option(
+         "--watchers", a->watchers,
+         "lockstep: the mission also waits for N watchers of yours (coplan-foxglove, coplan-topic record started "
+         "alone) to read every topic before its first step, so they miss nothing")
+      ->check(CLI::Range(0, 8));
+  app.add_option("--record", a->record, "record every mission topic to this MCAP file (coplan-topic record)");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"Starts every coplan process of a scenario on this host", "coplan-launch"};
   coplan::LaunchArgs a;
@@ -56,14 +74,6 @@ int main(int argc, char** argv) {
   app.add_option("--k30-fault", a.k30_faults,
                  "fault injection with --robots k30-pty: ID:crc@STEP, ID:silent@STEP:SECONDS or ID:close@STEP:SECONDS "
                  "on agent ID's sensor");
-  app.add_option("--foxglove", a.foxglove_port,
-                 "serve the mission live on this loopback port (coplan-foxglove: Foxglove WebSocket, and a page at /; "
-                 "0: any free port, printed)")
-      ->check(CLI::Range(0, 65535));
-  app.add_option("--watchers", a.watchers,
-                 "lockstep: the mission also waits for N watchers of yours (coplan-foxglove, coplan-topic record started "
-                 "alone) to read every topic before its first step, so they miss nothing")
-      ->check(CLI::Range(0, 8));
-  app.add_option("--record", a.record, "record every mission topic to this MCAP file (coplan-topic record)");
+  AddWatcherOptions(app, &a);
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });
 }

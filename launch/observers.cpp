@@ -30,7 +30,9 @@ std::string How(int st) {
 Observers::Observers(const LaunchArgs& a, std::vector<std::string> dds, int netns_fd) : netns_fd_(netns_fd) {
   const std::string bin = SelfDir();
   if (a.foxglove_port >= 0) {
-    Watcher v{"coplan-foxglove", {bin + "/coplan-foxglove", "--port", std::to_string(a.foxglove_port)}, a.out + "/.ready_foxglove"};
+    Watcher v{"coplan-foxglove",
+              {bin + "/coplan-foxglove", "--port", std::to_string(a.foxglove_port)},
+              a.out + "/.ready_foxglove"};
     w_.push_back(v);
   }
   if (!a.record.empty()) {

@@ -30,26 +30,26 @@ void Copy(const std::vector<T>& from, std::vector<T>& to) {
 void Copy(const std::string& from, std::string& to) { to = from; }
 
 #define COPLAN_TO_FAST(T, n) Copy(src.n, dst.n());
-#define COPLAN_CDR_VENDOR_TEST(Type)                                                                    \
-  TEST(CdrCodec, Type##EqualsFastDdsBytes) {                                                            \
-    for (uint64_t seed = 1; seed <= 16; ++seed) {                                                       \
-      const wire::Type src = testing::MakeSample<wire::Type>(seed);                                     \
-      coplan::msg::Type dst;                                                                            \
-      COPLAN_FIELDS_##Type(COPLAN_TO_FAST);                                                             \
-      coplan::msg::Type##PubSubType ts;                                                                 \
-      eprosima::fastrtps::rtps::SerializedPayload_t payload(ts.getSerializedSizeProvider(&dst)());      \
-      ASSERT_TRUE(ts.serialize(&dst, &payload));                                                        \
-      const std::vector<uint8_t> ours = ToCdr(src);                                                     \
-      ASSERT_GE(payload.length, ours.size()) << ToJson(src);                                            \
-      EXPECT_EQ(std::memcmp(payload.data, ours.data(), 2), 0) << "encapsulation";                        \
-      EXPECT_EQ(std::vector<uint8_t>(payload.data + 4, payload.data + ours.size()),                     \
-                std::vector<uint8_t>(ours.begin() + 4, ours.end()))                                     \
-          << ToJson(src);                                                                               \
-      EXPECT_LE(payload.length - ours.size(), 3u) << "only padding may follow";                         \
-      wire::Type back;                                                                                  \
-      EXPECT_EQ(FromCdr(wire::Traits<wire::Type>::kind, payload.data, payload.length, &back), "");     \
-      EXPECT_EQ(ToCdr(back), ours);                                                                     \
-    }                                                                                                   \
+#define COPLAN_CDR_VENDOR_TEST(Type)                                                                \
+  TEST(CdrCodec, Type##EqualsFastDdsBytes) {                                                        \
+    for (uint64_t seed = 1; seed <= 16; ++seed) {                                                   \
+      const wire::Type src = testing::MakeSample<wire::Type>(seed);                                 \
+      coplan::msg::Type dst;                                                                        \
+      COPLAN_FIELDS_##Type(COPLAN_TO_FAST);                                                         \
+      coplan::msg::Type##PubSubType ts;                                                             \
+      eprosima::fastrtps::rtps::SerializedPayload_t payload(ts.getSerializedSizeProvider (&dst)()); \
+      ASSERT_TRUE(ts.serialize(&dst, &payload));                                                    \
+      const std::vector<uint8_t> ours = ToCdr(src);                                                 \
+      ASSERT_GE(payload.length, ours.size()) << ToJson(src);                                        \
+      EXPECT_EQ(std::memcmp(payload.data, ours.data(), 2), 0) << "encapsulation";                   \
+      EXPECT_EQ(std::vector<uint8_t>(payload.data + 4, payload.data + ours.size()),                 \
+                std::vector<uint8_t>(ours.begin() + 4, ours.end()))                                 \
+          << ToJson(src);                                                                           \
+      EXPECT_LE(payload.length - ours.size(), 3u) << "only padding may follow";                     \
+      wire::Type back;                                                                              \
+      EXPECT_EQ(FromCdr(wire::Traits<wire::Type>::kind, payload.data, payload.length, &back), "");  \
+      EXPECT_EQ(ToCdr(back), ours);                                                                 \
+    }                                                                                               \
   }
 COPLAN_ALL_TYPES(COPLAN_CDR_VENDOR_TEST)
 #undef COPLAN_CDR_VENDOR_TEST

@@ -8,6 +8,7 @@
 
 #include "coplan/cdr_codec.hpp"
 #include "coplan/foxglove_view.hpp"
+
 #include "ws_protocol.hpp"
 
 namespace coplan {
@@ -73,7 +74,9 @@ TEST(FoxgloveView, TheGridCarriesTheMapAndItsStdCentredOnTheNodes) {
   const ViewMessage* raw = On(out, "/coplan/FieldMap");
   ASSERT_NE(raw, nullptr);
   wire::FieldMap back;
-  EXPECT_EQ(FromCdr(wire::TopicKind::kFieldMap, reinterpret_cast<const uint8_t*>(raw->payload.data()), raw->payload.size(), &back), "");
+  EXPECT_EQ(FromCdr(wire::TopicKind::kFieldMap, reinterpret_cast<const uint8_t*>(raw->payload.data()),
+                    raw->payload.size(), &back),
+            "");
   EXPECT_EQ(back, m);
   EXPECT_NE(On(out, "/map_stats"), nullptr);
 }
@@ -137,7 +140,8 @@ TEST(WsProtocol, SubscribeAndUnsubscribeAreTakenOthersRefusedWithAReason) {
   r = ParseClientText(R"({"op":"unsubscribe","subscriptionIds":[7]})", 18);
   ASSERT_EQ(r.kind, ClientRequest::kUnsubscribe);
   EXPECT_EQ(r.unsubscribe, std::vector<uint32_t>{7});
-  EXPECT_NE(ParseClientText(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":18}]})", 18).error.find("no channel 18"),
+  EXPECT_NE(ParseClientText(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":18}]})", 18)
+                .error.find("no channel 18"),
             std::string::npos);
   EXPECT_NE(ParseClientText(R"({"op":"advertise","channels":[]})", 18).error.find("not supported"), std::string::npos);
   EXPECT_NE(ParseClientText("{", 18).error.find("not JSON"), std::string::npos);

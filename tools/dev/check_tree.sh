@@ -39,8 +39,9 @@ $hits" ;;
   format)
     needs_git format
     command -v clang-format > /dev/null || fail format "clang-format is not installed (deploy/install-deps.sh)"
-    if [ -n "${2:-}" ]; then files=$(git diff --name-only --diff-filter=d "$2" -- '*.cpp' '*.hpp' '*.h' '*.c')
-    else files=$(git ls-files '*.cpp' '*.hpp' '*.h' '*.c'); fi
+    # third_party/ is vendored unmodified: upstream's format, not ours.
+    if [ -n "${2:-}" ]; then files=$(git diff --name-only --diff-filter=d "$2" -- '*.cpp' '*.hpp' '*.h' '*.c' ':!third_party')
+    else files=$(git ls-files '*.cpp' '*.hpp' '*.h' '*.c' ':!third_party'); fi
     bad=""
     for f in $files; do clang-format --dry-run --Werror "$f" > /dev/null 2>&1 || bad+="$f"$'\n'; done
     [ -z "$bad" ] || fail format "not formatted (clang-format -i FILE):

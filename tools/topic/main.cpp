@@ -39,7 +39,9 @@ int main(int argc, char** argv) {
   coplan::AddTransportOptions(*record, &a.transport);
   record->add_option("--identity", a.transport.identity, "with --security: the identity to use (default coplan-topic)");
   auto* play = app.add_subcommand("play", "publish a recording's mission topics onto DDS");
-  play->add_option("file", a.file, "the MCAP file (coplan-topic record, coplan-launch --record)")->required()->check(CLI::ExistingFile);
+  play->add_option("file", a.file, "the MCAP file (coplan-topic record, coplan-launch --record)")
+      ->required()
+      ->check(CLI::ExistingFile);
   play->add_option("--rate", a.rate, "the recording's pace times R (default 1; 0: as fast as possible)")
       ->check(CLI::NonNegativeNumber);
   play->add_option("--topics", a.topics, "only these topics, comma-separated (e.g. CenterEstimate,Parameters)");

@@ -10,6 +10,7 @@
 #include "coplan/cdr_codec.hpp"
 #include "coplan/mcap_log.hpp"
 #include "coplan/mission_tap.hpp"
+
 #include "topic_tool.hpp"
 
 namespace coplan {
@@ -29,15 +30,12 @@ std::set<wire::TopicKind> ParseTopicList(const std::string& list) {
 // Which process wrote a sample: its agent's, formation's or map's id (the topic's key).
 template <class T>
 int WriterId(const T& s) {
-  if constexpr (std::is_same_v<T, wire::ReplicaHistory>)
-    return s.from_agent;
-  else if constexpr (std::is_same_v<T, wire::FieldMap>)
-    return s.map_id;
+  if constexpr (std::is_same_v<T, wire::ReplicaHistory>) return s.from_agent;
+  else if constexpr (std::is_same_v<T, wire::FieldMap>) return s.map_id;
   else if constexpr (std::is_same_v<T, wire::CenterEstimate> || std::is_same_v<T, wire::Parameters> ||
                      std::is_same_v<T, wire::MapProbe>)
     return s.formation_id;
-  else
-    return s.agent_id;
+  else return s.agent_id;
 }
 
 // The writers of play, one per kind and partition, made as the recording needs them.
@@ -50,8 +48,8 @@ class Players {
   template <class T>
   Writer<T>& Of(const T& sample) {
     const std::vector<std::string> parts = WritePartitions(sample);
-    const std::string key = std::string(wire::TopicName(wire::Traits<T>::kind)) + " " + std::to_string(WriterId(sample)) +
-                            (parts.empty() ? "" : " in " + parts[0]);
+    const std::string key = std::string(wire::TopicName(wire::Traits<T>::kind)) + " " +
+                            std::to_string(WriterId(sample)) + (parts.empty() ? "" : " in " + parts[0]);
     auto& w = writers_[key];
     if (!w) w = std::make_shared<Holder<T>>(p_.CreateWriter<T>(parts), key);
     return *static_cast<Holder<T>*>(w.get())->w;
@@ -60,7 +58,8 @@ class Players {
   bool WaitMatched(int n, std::chrono::milliseconds timeout, std::string* which) {
     const auto end = std::chrono::steady_clock::now() + timeout;
     for (auto& [key, w] : writers_)
-      if (!w->WaitMatched(n, std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now()))) {
+      if (!w->WaitMatched(
+              n, std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now()))) {
         *which = key;
         return false;
       }
@@ -101,16 +100,19 @@ int TopicRecord(const TopicArgs& a) {
   std::mutex m;
   std::map<std::string, long long> counts;
   std::string failure;
-  MissionTap tap(p, [&](wire::TopicKind k, const void* s, int64_t t) {
-    std::lock_guard<std::mutex> g(m);
-    if (!failure.empty()) return;
-    try {
-      for (const ViewMessage& v : view.On(k, s, t)) log.Write(v);
-      ++counts[wire::TopicName(k)];
-    } catch (const std::exception& e) {
-      failure = e.what();
-    }
-  }, /*reliable=*/true);
+  MissionTap tap(
+      p,
+      [&](wire::TopicKind k, const void* s, int64_t t) {
+        std::lock_guard<std::mutex> g(m);
+        if (!failure.empty()) return;
+        try {
+          for (const ViewMessage& v : view.On(k, s, t)) log.Write(v);
+          ++counts[wire::TopicName(k)];
+        } catch (const std::exception& e) {
+          failure = e.what();
+        }
+      },
+      /*reliable=*/true);
   std::cerr << "coplan-topic: recording every topic to " << a.file << std::endl;
   TouchReadyFile(a.ready_file);
   Signal idle;
@@ -179,7 +181,8 @@ int TopicPlay(const TopicArgs& a) {
   const long long skipped = EachSample(a.file, only, [&](const auto& s, int64_t log_ns) {
     if (first_log < 0) first_log = log_ns;
     if (a.rate > 0)  // the recording's own pace, scaled
-      std::this_thread::sleep_until(start + std::chrono::nanoseconds(static_cast<int64_t>((log_ns - first_log) / a.rate)));
+      std::this_thread::sleep_until(start +
+                                    std::chrono::nanoseconds(static_cast<int64_t>((log_ns - first_log) / a.rate)));
     players.Of(s).Write(s);
     ++played;
     return true;

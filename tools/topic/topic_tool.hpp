@@ -7,16 +7,16 @@ namespace coplan {
 struct TopicArgs {
   TransportCli transport;
   std::string topic, json;
-  int count = 0;          // echo: stop after N samples (0 = until interrupted or timeout)
-  double timeout_s = 0;   // echo: give up after this long (0 = never); pub: wait for readers
-  int wait_readers = 1;   // pub: matched readers to wait for before writing
-  double duration_s = 2;  // list: how long to listen
-  int expect = 0;         // list: stop early once this many topics are known
-  std::string file;       // record, play: the MCAP file
-  double record_s = 0;    // record: stop after this long (0: until interrupted)
+  int count = 0;           // echo: stop after N samples (0 = until interrupted or timeout)
+  double timeout_s = 0;    // echo: give up after this long (0 = never); pub: wait for readers
+  int wait_readers = 1;    // pub: matched readers to wait for before writing
+  double duration_s = 2;   // list: how long to listen
+  int expect = 0;          // list: stop early once this many topics are known
+  std::string file;        // record, play: the MCAP file
+  double record_s = 0;     // record: stop after this long (0: until interrupted)
   std::string ready_file;  // record: created once the readers exist
-  std::string topics;     // play: the topics to play, comma-separated (empty: every mission topic)
-  double rate = 1;        // play: the recording's pace times this (0: as fast as possible)
+  std::string topics;      // play: the topics to play, comma-separated (empty: every mission topic)
+  double rate = 1;         // play: the recording's pace times this (0: as fast as possible)
 };
 int TopicEcho(const TopicArgs& a);
 int TopicPub(const TopicArgs& a);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "coplan/node_cli.hpp"
+
 #include "foxglove_server.hpp"
 
 namespace coplan {
@@ -11,11 +12,11 @@ namespace coplan {
 struct FoxgloveArgs {
   TransportCli transport;
   FoxgloveServerOptions server;
-  double duration_s = 0;  // stop after this long (0: until interrupted)
+  double duration_s = 0;     // stop after this long (0: until interrupted)
   bool best_effort = false;  // --best-effort: the view's readers best effort (the writers never repair for it)
-  bool idle = true;       // SCHED_IDLE: the CPU only when the mission's processes leave it (--no-idle: nice)
-  int nice = 10;           // without idle, the process's niceness
-  std::string ready_file;  // created once the readers exist (coplan-launch waits for it)
+  bool idle = true;          // SCHED_IDLE: the CPU only when the mission's processes leave it (--no-idle: nice)
+  int nice = 10;             // without idle, the process's niceness
+  std::string ready_file;    // created once the readers exist (coplan-launch waits for it)
 };
 
 int RunFoxglove(const FoxgloveArgs& a);

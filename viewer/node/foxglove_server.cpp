@@ -74,7 +74,8 @@ struct FoxgloveServer::Impl {
     const auto it = clients.find(h);
     if (it == clients.end()) return;
     const bool text = msg->get_opcode() == websocketpp::frame::opcode::text;
-    const ClientRequest r = text ? ParseClientText(msg->get_payload(), channels.size()) : ParseClientBinary(msg->get_payload());
+    const ClientRequest r =
+        text ? ParseClientText(msg->get_payload(), channels.size()) : ParseClientBinary(msg->get_payload());
     if (r.kind == ClientRequest::kError) {
       Count(&FoxgloveServerStats::malformed);
       Send(h, Status(2, r.error), websocketpp::frame::opcode::text);
@@ -84,7 +85,8 @@ struct FoxgloveServer::Impl {
     for (auto& [id, ch] : r.subscribe) {
       it->second.subs[id] = ch;
       if (!latest[ch].empty() && clients.count(h))
-        Send(h, MessageData(id, static_cast<uint64_t>(latest_time[ch]), latest[ch]), websocketpp::frame::opcode::binary);
+        Send(h, MessageData(id, static_cast<uint64_t>(latest_time[ch]), latest[ch]),
+             websocketpp::frame::opcode::binary);
     }
   }
   bool Validate(Hdl h) {
@@ -94,7 +96,8 @@ struct FoxgloveServer::Impl {
         con->select_subprotocol(p);
         return true;
       }
-    con->set_status(websocketpp::http::status_code::bad_request, std::string("subprotocol ") + kFoxgloveSubprotocol + " required");
+    con->set_status(websocketpp::http::status_code::bad_request,
+                    std::string("subprotocol ") + kFoxgloveSubprotocol + " required");
     return false;
   }
   void OnOpen(Hdl h) {
@@ -148,9 +151,11 @@ FoxgloveServer::FoxgloveServer(const FoxgloveServerOptions& o, const std::vector
   const auto addr = asio::ip::make_address(o.bind, ec);
   if (ec) throw std::runtime_error("--bind " + o.bind + ": not an IP address (" + ec.message() + ")");
   s.ws.listen(asio::ip::tcp::endpoint(addr, o.port), ec);
-  if (ec) throw std::runtime_error("cannot listen on " + o.bind + ":" + std::to_string(o.port) + " (" + ec.message() + ")");
+  if (ec)
+    throw std::runtime_error("cannot listen on " + o.bind + ":" + std::to_string(o.port) + " (" + ec.message() + ")");
   s.ws.start_accept(ec);
-  if (ec) throw std::runtime_error("cannot accept on " + o.bind + ":" + std::to_string(o.port) + " (" + ec.message() + ")");
+  if (ec)
+    throw std::runtime_error("cannot accept on " + o.bind + ":" + std::to_string(o.port) + " (" + ec.message() + ")");
   s.port = s.ws.get_local_endpoint(ec).port();
   s.io = std::thread([&s] { s.ws.run(); });
 }
@@ -164,7 +169,8 @@ FoxgloveServer::~FoxgloveServer() {
   });
   // The close handshakes get up to a second, then the loop stops whatever is left.
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(1);
-  while (std::chrono::steady_clock::now() < end && !s.ws.stopped()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  while (std::chrono::steady_clock::now() < end && !s.ws.stopped())
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   s.ws.stop();
   if (s.io.joinable()) s.io.join();
 }

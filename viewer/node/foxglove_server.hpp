@@ -15,9 +15,9 @@
 namespace coplan {
 
 struct FoxgloveServerOptions {
-  std::string bind = "127.0.0.1";  // loopback unless told otherwise
-  uint16_t port = 8765;            // 0: any free port (port() tells which)
-  size_t max_client_buffer = 32u << 20;  // bytes queued for one client before it is dropped
+  std::string bind = "127.0.0.1";         // loopback unless told otherwise
+  uint16_t port = 8765;                   // 0: any free port (port() tells which)
+  size_t max_client_buffer = 32u << 20;   // bytes queued for one client before it is dropped
   size_t max_client_message = 64u << 10;  // a client's message beyond this closes its connection
   std::string page;                       // served at "/" (HTML)
   std::string name = "coplan-foxglove";

@@ -66,9 +66,15 @@ ClientRequest ParseClientText(const std::string& text, size_t channel_count) {
   const std::string name = op->get<std::string>();
   if (name == "subscribe") return Subscribe(j, channel_count);
   if (name == "unsubscribe") return Unsubscribe(j);
-  static const char* kUnannounced[] = {"advertise", "unadvertise", "getParameters", "setParameters",
-                                       "subscribeParameterUpdates", "unsubscribeParameterUpdates",
-                                       "subscribeConnectionGraph", "unsubscribeConnectionGraph", "fetchAsset"};
+  static const char* kUnannounced[] = {"advertise",
+                                       "unadvertise",
+                                       "getParameters",
+                                       "setParameters",
+                                       "subscribeParameterUpdates",
+                                       "unsubscribeParameterUpdates",
+                                       "subscribeConnectionGraph",
+                                       "unsubscribeConnectionGraph",
+                                       "fetchAsset"};
   for (const char* u : kUnannounced)
     if (name == u) return Error("'" + name + "' is not supported by this server (a read-only view of the mission)");
   return Error("unknown op '" + name.substr(0, 64) + "'");
@@ -108,7 +114,7 @@ std::string Status(int level, const std::string& message) {
   // The message may quote a client's bytes (an op's name, cut at 64 bytes, perhaps inside a UTF-8
   // sequence): invalid UTF-8 is replaced (U+FFFD), never thrown (the fuzzer's regress_ input).
   return json{{"op", "status"}, {"level", level}, {"message", message}}.dump(-1, ' ', false,
-                                                                              json::error_handler_t::replace);
+                                                                             json::error_handler_t::replace);
 }
 
 std::string MessageData(uint32_t subscription, uint64_t log_time_ns, const std::string& payload) {

@@ -304,8 +304,8 @@ class CycloneBackend : public Backend {
   }
 
   std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
-                                           std::function<void(const void*)> on_sample,
-                                           std::function<void()> on_match, bool best_effort) override {
+                                           std::function<void(const void*)> on_sample, std::function<void()> on_match,
+                                           bool best_effort) override {
     auto cb = std::make_unique<Callbacks>();
     cb->kind = k;
     cb->sample = std::move(on_sample);

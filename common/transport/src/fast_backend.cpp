@@ -322,8 +322,8 @@ class FastBackend : public Backend {
   }
 
   std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
-                                           std::function<void(const void*)> on_sample,
-                                           std::function<void()> on_match, bool best_effort) override {
+                                           std::function<void(const void*)> on_sample, std::function<void()> on_match,
+                                           bool best_effort) override {
     const TopicQos t = best_effort ? WatcherQosFor(k) : QosFor(k);
     fdds::Subscriber* sub = SubscriberFor(partitions);
     fdds::DataReaderQos q = sub->get_default_datareader_qos();

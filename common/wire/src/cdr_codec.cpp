@@ -61,8 +61,7 @@ class In {
     try {
       f();
       End();
-    } catch (const Stop&) {
-    }
+    } catch (const Stop&) {}
     return error_;
   }
   template <class P>
@@ -108,7 +107,8 @@ class In {
     Prim(&n);
     // Every element takes at least one byte: a count beyond what is left is a lie, refused before
     // anything is allocated for it.
-    if (n > n_ - at_) Fail("a sequence of " + std::to_string(n) + " elements in " + std::to_string(n_ - at_) + " bytes");
+    if (n > n_ - at_)
+      Fail("a sequence of " + std::to_string(n) + " elements in " + std::to_string(n_ - at_) + " bytes");
     v->resize(n);
     for (E& e : *v) Field(&e);
   }
@@ -120,7 +120,8 @@ class In {
  private:
   void Align(size_t n) { at_ = kHeader + (at_ - kHeader + n - 1) / n * n; }
   void Need(size_t n) {
-    if (at_ > n_ || n > n_ - at_) Fail("truncated at byte " + std::to_string(std::min(at_, n_)) + " of " + std::to_string(n_));
+    if (at_ > n_ || n > n_ - at_)
+      Fail("truncated at byte " + std::to_string(std::min(at_, n_)) + " of " + std::to_string(n_));
   }
   [[noreturn]] void Fail(const std::string& why) {
     error_ = why;
@@ -141,7 +142,7 @@ bool HostIsLittleEndian() {
 
 #define COPLAN_CDR_OUT(T, n) o.Field(s.n);
 #define COPLAN_CDR_IN(T, n) in.Field(&s->n);
-#define COPLAN_CDR_TYPE(Type)                                 \
+#define COPLAN_CDR_TYPE(Type)                                                       \
   void Encode(Out& o, const wire::Type& s) { COPLAN_FIELDS_##Type(COPLAN_CDR_OUT) } \
   void Decode(In& in, wire::Type* s) { COPLAN_FIELDS_##Type(COPLAN_CDR_IN) }
 COPLAN_ALL_TYPES(COPLAN_CDR_TYPE)

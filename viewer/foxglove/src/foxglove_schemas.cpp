@@ -1,9 +1,9 @@
 // The JSON schemas of the derived channels (foxglove_view.hpp), written for coplan from the
 // Foxglove message reference (docs.foxglove.dev, "Message schemas"): Foxglove's panels know the
 // foxglove.* types by name; the schemas say the fields' types to its JSON reader.
-#include <nlohmann/json.hpp>
-
 #include "foxglove_schemas.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace coplan {
 namespace {
@@ -37,16 +37,15 @@ json Primitive(json extra) {
 }  // namespace
 
 std::string GridSchema() {
-  return Schema("foxglove.Grid",
-                {{"timestamp", Time()},
-                 {"frame_id", Str()},
-                 {"pose", Pose()},
-                 {"column_count", Int()},
-                 {"cell_size", Obj({{"x", Num()}, {"y", Num()}})},
-                 {"row_stride", Int()},
-                 {"cell_stride", Int()},
-                 {"fields", Arr(Obj({{"name", Str()}, {"offset", Int()}, {"type", Int()}}))},
-                 {"data", {{"type", "string"}, {"contentEncoding", "base64"}}}});
+  return Schema("foxglove.Grid", {{"timestamp", Time()},
+                                  {"frame_id", Str()},
+                                  {"pose", Pose()},
+                                  {"column_count", Int()},
+                                  {"cell_size", Obj({{"x", Num()}, {"y", Num()}})},
+                                  {"row_stride", Int()},
+                                  {"cell_stride", Int()},
+                                  {"fields", Arr(Obj({{"name", Str()}, {"offset", Int()}, {"type", Int()}}))},
+                                  {"data", {{"type", "string"}, {"contentEncoding", "base64"}}}});
 }
 
 std::string SceneUpdateSchema() {
@@ -62,9 +61,9 @@ std::string SceneUpdateSchema() {
                                                     {"font_size", Num()},
                                                     {"scale_invariant", {{"type", "boolean"}}},
                                                     {"text", Str()}}))}});
-  return Schema("foxglove.SceneUpdate",
-                {{"deletions", Arr(Obj({{"timestamp", Time()}, {"type", Int()}, {"id", Str()}}))},
-                 {"entities", Arr(entity)}});
+  return Schema(
+      "foxglove.SceneUpdate",
+      {{"deletions", Arr(Obj({{"timestamp", Time()}, {"type", Int()}, {"id", Str()}}))}, {"entities", Arr(entity)}});
 }
 
 std::string ThetaSchema() {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "coplan/cdr_codec.hpp"
+
 #include "foxglove_schemas.hpp"
 
 namespace coplan {
@@ -30,11 +31,16 @@ json Size(double s, double z) { return {{"x", s}, {"y", s}, {"z", z}}; }
 
 const char* HealthName(int h) {
   switch (h) {
-    case wire::kHealthOk: return "ok";
-    case wire::kHealthDegraded: return "degraded";
-    case wire::kHealthFailed: return "failed";
-    case wire::kHealthRejoining: return "rejoining";
-    default: return "unknown";
+    case wire::kHealthOk:
+      return "ok";
+    case wire::kHealthDegraded:
+      return "degraded";
+    case wire::kHealthFailed:
+      return "failed";
+    case wire::kHealthRejoining:
+      return "rejoining";
+    default:
+      return "unknown";
   }
 }
 
@@ -47,8 +53,9 @@ std::vector<std::string> SplitTerms(const std::string& s) {
 
 // An entity of the scene: one kind of marker (spheres or cubes) with a label each.
 json Entity(const std::string& id, int64_t t) {
-  return {{"timestamp", Time(t)}, {"frame_id", "domain"}, {"id", id},   {"lifetime", Time(0)}, {"frame_locked", false},
-          {"metadata", json::array()}, {"spheres", json::array()}, {"cubes", json::array()}, {"texts", json::array()}};
+  return {{"timestamp", Time(t)},     {"frame_id", "domain"},   {"id", id},
+          {"lifetime", Time(0)},      {"frame_locked", false},  {"metadata", json::array()},
+          {"spheres", json::array()}, {"cubes", json::array()}, {"texts", json::array()}};
 }
 void Mark(json* e, const char* shape, double x, double y, double size, json color, const std::string& label) {
   (*e)[shape].push_back({{"pose", Pose(x, y)}, {"size", Size(size, size)}, {"color", std::move(color)}});
@@ -108,7 +115,9 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
   const std::vector<uint8_t> cdr = ToCdr(k, p);
   out.push_back({PassThroughChannel(k), t, std::string(cdr.begin(), cdr.end())});
   switch (k) {
-    case wire::TopicKind::kFieldMap: OnMap(*static_cast<const wire::FieldMap*>(p), t, &out); break;
+    case wire::TopicKind::kFieldMap:
+      OnMap(*static_cast<const wire::FieldMap*>(p), t, &out);
+      break;
     case wire::TopicKind::kAgentStatus: {
       const auto& s = *static_cast<const wire::AgentStatus*>(p);
       if (s.step > scene_step_) {  // a later step begins: the scene of the steps before, whole
@@ -117,9 +126,13 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
       }
       Agent& a = agents_[s.agent_id];
       a.x = s.x_m, a.y = s.y_m, a.formation = s.formation_id, a.health = s.health;
-      json h = {{"process", "agent " + std::to_string(s.agent_id)}, {"agent_id", s.agent_id},
-                {"formation_id", s.formation_id}, {"step", s.step}, {"health", HealthName(s.health)},
-                {"missed_steps", s.missed_steps}, {"rejected_waypoints", s.rejected_waypoints}};
+      json h = {{"process", "agent " + std::to_string(s.agent_id)},
+                {"agent_id", s.agent_id},
+                {"formation_id", s.formation_id},
+                {"step", s.step},
+                {"health", HealthName(s.health)},
+                {"missed_steps", s.missed_steps},
+                {"rejected_waypoints", s.rejected_waypoints}};
       out.push_back({kHealth, t, Dump(h)});
       break;
     }
@@ -128,9 +141,13 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
       Formation& f = formations_[e.formation_id];
       f.cx = e.center_x_m, f.cy = e.center_y_m;
       // The formation's filter (coplan-fusion, or the consensus shares): its estimate's state.
-      json h = {{"process", "fusion " + std::to_string(e.formation_id)}, {"formation_id", e.formation_id},
-                {"step", e.step}, {"health", e.valid ? "ok" : "invalid"}, {"rejected_readings", e.rejected_readings},
-                {"refused_readings", e.refused_readings}, {"lost_agents", e.lost_agents}};
+      json h = {{"process", "fusion " + std::to_string(e.formation_id)},
+                {"formation_id", e.formation_id},
+                {"step", e.step},
+                {"health", e.valid ? "ok" : "invalid"},
+                {"rejected_readings", e.rejected_readings},
+                {"refused_readings", e.refused_readings},
+                {"lost_agents", e.lost_agents}};
       out.push_back({kHealth, t, Dump(h)});
       break;
     }
@@ -141,8 +158,10 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
       Formation& f = formations_[w.formation_id];
       if (w.step > f.planned_step) {  // the formation's planner, once per step
         f.planned_step = w.step;
-        json h = {{"process", "planner " + std::to_string(w.formation_id)}, {"formation_id", w.formation_id},
-                  {"step", w.step}, {"health", "ok"}};
+        json h = {{"process", "planner " + std::to_string(w.formation_id)},
+                  {"formation_id", w.formation_id},
+                  {"step", w.step},
+                  {"health", "ok"}};
         out.push_back({kHealth, t, Dump(h)});
       }
       break;
@@ -168,12 +187,13 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
         th[terms[i]] = s.theta[i];
         if (cov_ok) sd[terms[i]] = std::sqrt(std::max(0.0, s.cov[i * m + i]));
       }
-      json j = {{"formation_id", s.formation_id}, {"step", s.step}, {"terms", terms}, {"theta", th},
-                {"std", sd},      {"updates", s.updates}, {"valid", s.valid}};
+      json j = {{"formation_id", s.formation_id}, {"step", s.step},  {"terms", terms}, {"theta", th}, {"std", sd},
+                {"updates", s.updates},           {"valid", s.valid}};
       out.push_back({kTheta, t, Dump(j)});
       break;
     }
-    default: break;
+    default:
+      break;
   }
   return out;
 }
@@ -193,17 +213,19 @@ void MissionView::OnMap(const wire::FieldMap& m, int64_t t, std::vector<ViewMess
     sum_std += sd, max_std = std::max(max_std, double(sd));
   }
   // Cells centred on the map's nodes: the grid's corner is half a cell before node (0, 0).
-  json g = {{"timestamp", Time(t)},
-            {"frame_id", "domain"},
-            {"pose", Pose(m.x0_m - m.dx_m / 2, m.y0_m - m.dy_m / 2)},
-            {"column_count", m.nx},
-            {"cell_size", {{"x", m.dx_m}, {"y", m.dy_m}}},
-            {"row_stride", m.nx * 8},
-            {"cell_stride", 8},
-            {"fields", {{{"name", "mean"}, {"offset", 0}, {"type", kFloat32}}, {{"name", "std"}, {"offset", 4}, {"type", kFloat32}}}},
-            {"data", Base64(data.data(), data.size())}};
+  json g = {
+      {"timestamp", Time(t)},
+      {"frame_id", "domain"},
+      {"pose", Pose(m.x0_m - m.dx_m / 2, m.y0_m - m.dy_m / 2)},
+      {"column_count", m.nx},
+      {"cell_size", {{"x", m.dx_m}, {"y", m.dy_m}}},
+      {"row_stride", m.nx * 8},
+      {"cell_stride", 8},
+      {"fields",
+       {{{"name", "mean"}, {"offset", 0}, {"type", kFloat32}}, {{"name", "std"}, {"offset", 4}, {"type", kFloat32}}}},
+      {"data", Base64(data.data(), data.size())}};
   out->push_back({kMap, t, Dump(g)});
-  json s = {{"map_id", m.map_id}, {"step", m.step}, {"mean", sum / n}, {"max", mx},
+  json s = {{"map_id", m.map_id},      {"step", m.step},     {"mean", sum / n}, {"max", mx},
             {"mean_std", sum_std / n}, {"max_std", max_std}, {"units", m.units}};
   out->push_back({kMapStats, t, Dump(s)});
 }
@@ -213,7 +235,8 @@ std::string MissionView::Scene(int64_t t) const {
        targets = Entity("targets", t);
   for (const auto& [id, a] : agents_) {
     const bool ok = a.health == wire::kHealthOk;
-    Mark(&agents, "spheres", a.x, a.y, 0.08, ok ? Color(0.9, 0.1, 0.1) : Color(0.6, 0.6, 0.6), "agent " + std::to_string(id));
+    Mark(&agents, "spheres", a.x, a.y, 0.08, ok ? Color(0.9, 0.1, 0.1) : Color(0.6, 0.6, 0.6),
+         "agent " + std::to_string(id));
     if (a.has_waypoint) Mark(&waypoints, "spheres", a.wx, a.wy, 0.04, Color(1, 0.6, 0), "");
   }
   for (const auto& [id, f] : formations_) {

@@ -32,9 +32,9 @@ MissionTap::MissionTap(Participant& p, Callback f, bool reliable, const std::vec
     wire::VisitKind(k, [&](auto tag) {
       using T = decltype(tag);
       auto cb = [impl, k](const T& s) {
-        const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                std::chrono::system_clock::now().time_since_epoch())
-                                .count();
+        const int64_t now =
+            std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+                .count();
         std::lock_guard<std::mutex> g(impl->m);
         impl->f(k, &s, now);
       };

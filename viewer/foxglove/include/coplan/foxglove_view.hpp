@@ -68,7 +68,7 @@ class MissionView {
   std::map<int, Formation> formations_;
   int scene_step_ = -1;   // the latest step an AgentStatus came for
   int probed_step_ = -1;  // the latest step a MapProbe came for
-  int map_id_ = -1;  // the map shown on /map: the lowest id seen
+  int map_id_ = -1;       // the map shown on /map: the lowest id seen
 };
 
 // RFC 4648 base64 (what JSON carries for a "bytes" field of a Foxglove schema).
