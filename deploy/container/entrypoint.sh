@@ -58,7 +58,9 @@ case "$role" in
     fi
     for p in $(echo "${COPLAN_PEERS:-}" | tr ',' ' '); do
       a=""
-      for _ in 1 2 3 4 5 6 7 8 9 10; do  # a peer's container may not be up yet
+      i=0
+      while [ $i -lt 30 ]; do  # a peer's container may not be up yet, nor its name in the network's DNS (30 s)
+        i=$((i + 1))
         a=$(resolve "$p")
         [ -n "$a" ] && break
         sleep 1
