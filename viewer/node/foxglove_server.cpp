@@ -83,8 +83,10 @@ struct FoxgloveServer::Impl {
     }
     for (uint32_t id : r.unsubscribe) it->second.subs.erase(id);
     for (auto& [id, ch] : r.subscribe) {
-      it->second.subs[id] = ch;
-      if (!latest[ch].empty() && clients.count(h))
+      const auto c = clients.find(h);  // a send below may have dropped the client
+      if (c == clients.end()) return;
+      c->second.subs[id] = ch;
+      if (!latest[ch].empty())
         Send(h, MessageData(id, static_cast<uint64_t>(latest_time[ch]), latest[ch]),
              websocketpp::frame::opcode::binary);
     }
