@@ -46,7 +46,6 @@ class Launcher {
   // interface and every other host as a discovery peer.
   std::vector<std::string> DdsArgs(Role role, int index) const;
   int NetnsFd(Role role, int index) const;
-  std::pair<Role, int> WatcherHost() const;
   void StartAll();
   void InjectFaults();
   void ResumeStopped();
@@ -124,18 +123,8 @@ Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, co
       hosts_(std::move(hosts)),
       netns_fds_(std::move(netns_fds)),
       children_(Processes(lo, robots_, a.recorder)),
-      observers_(a, DdsArgs(WatcherHost().first, WatcherHost().second),
-                 NetnsFd(WatcherHost().first, WatcherHost().second)) {}
-
-// The watchers run on the mapper's host, or without a mapper (the replicated ensemble) on the
-// first agent's.
-std::pair<Role, int> Launcher::WatcherHost() const {
-  for (const Child& c : children_)
-    if (c.role == Role::kMapper) return {c.role, c.index};
-  for (const Child& c : children_)
-    if (c.role == Role::kAgent) return {c.role, c.index};
-  return {Role::kMapper, 0};
-}
+      observers_(a, DdsArgs(WatcherHost(children_).first, WatcherHost(children_).second),
+                 NetnsFd(WatcherHost(children_).first, WatcherHost(children_).second)) {}
 
 Launcher::~Launcher() {
   for (const auto& [name, fd] : netns_fds_) close(fd);

@@ -129,4 +129,12 @@ void PrintProcesses(const std::vector<Child>& ps, const MissionLayout& lo) {
   }
 }
 
+std::pair<Role, int> WatcherHost(const std::vector<Child>& ps) {
+  for (const Child& c : ps)
+    if (c.role == Role::kMapper) return {c.role, c.index};
+  for (const Child& c : ps)
+    if (c.role == Role::kAgent) return {c.role, c.index};
+  return {Role::kMapper, 0};
+}
+
 }  // namespace coplan

@@ -42,6 +42,9 @@ std::vector<std::pair<size_t, std::chrono::steady_clock::time_point>> StartOrder
 // mode; in consensus the agents are the fusion) and its planner; the stand-in robots (--robots);
 // the agents.
 std::vector<Child> Processes(const MissionLayout& lo, const RobotPlan& robots, bool recorder = false);
+// Where the watchers (observers.hpp) run: on the mapper's host, or without a mapper (the
+// replicated ensemble) on the first agent's.
+std::pair<Role, int> WatcherHost(const std::vector<Child>& ps);
 // --print-processes: ROLE INDEX FORMATION per process (the mapper serves every formation: "-").
 void PrintProcesses(const std::vector<Child>& ps, const MissionLayout& lo);
 

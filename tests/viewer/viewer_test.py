@@ -71,6 +71,17 @@ class Launch:
         return "".join(self.lines)
 
 
+def start_server(*extra):
+    """coplan-foxglove alone on any free port: (process, its ws:// URL, its page's http:// URL)."""
+    server = subprocess.Popen([os.path.join(BIN, "coplan-foxglove"), "--port", "0", *extra], stderr=subprocess.PIPE,
+                              text=True)
+    for line in server.stderr:
+        m = re.search(r"serving (ws://([0-9.]+:[0-9]+))", line)
+        if m:
+            return server, m.group(1), f"http://{m.group(2)}/"
+    raise AssertionError("coplan-foxglove did not say where it serves")
+
+
 def read_json(path):
     with open(path) as f:
         return json.load(f)
@@ -219,15 +230,7 @@ class Viewer(unittest.TestCase):
         trace is the plain run's, the stalled client is dropped and the malformed ones refused,
         both counted."""
         d = out_dir("robust")
-        server = subprocess.Popen([os.path.join(BIN, "coplan-foxglove"), "--port", "0",
-                                   "--max-client-buffer", str(1 << 20)], stderr=subprocess.PIPE, text=True)
-        url = None
-        for line in server.stderr:
-            m = re.search(r"serving (ws://[0-9.]+:[0-9]+)", line)
-            if m:
-                url = m.group(1)
-                break
-        self.assertIsNotNone(url)
+        server, url, _ = start_server("--max-client-buffer", str(1 << 20))
         resume = os.path.join(d, "resume")
         stalled = node("live.cjs", url, os.path.join(d, "stalled.json"), "--stall", resume)
         malformed = node("malformed.cjs", url, "10000", os.path.join(d, "malformed.json"))
@@ -253,14 +256,7 @@ class Viewer(unittest.TestCase):
         """The page in headless Chromium during a mission: a screenshot, not blank, whose map region
         has at least 10 distinct colours."""
         d = out_dir("page")
-        server = subprocess.Popen([os.path.join(BIN, "coplan-foxglove"), "--port", "0"], stderr=subprocess.PIPE, text=True)
-        url = None
-        for line in server.stderr:
-            m = re.search(r"and (http://[0-9.]+:[0-9]+/)", line)
-            if m:
-                url = m.group(1)
-                break
-        self.assertIsNotNone(url)
+        server, _, url = start_server()
         png, info = os.path.join(d, "page.png"), os.path.join(d, "page.json")
         ready = os.path.join(d, "page_ready")
         page = node("page.cjs", url, png, info, "10", env={**os.environ, "PAGE_READY_FILE": ready})

@@ -119,6 +119,7 @@ int TopicRecord(const TopicArgs& a) {
   const auto limit = a.record_s > 0 ? std::chrono::duration<double>(a.record_s) : std::chrono::hours(24 * 365);
   idle.WaitFor(std::chrono::duration_cast<std::chrono::steady_clock::duration>(limit),
                [] { return StopRequested().load(); });
+  tap.Drain(std::chrono::milliseconds(300), std::chrono::seconds(5));  // what the middleware still held
   std::lock_guard<std::mutex> g(m);
   log.Close();
   std::cerr << "coplan-topic: wrote " << a.file << " (" << log.written() << " messages:";

@@ -16,8 +16,9 @@ namespace coplan {
 
 int RunFoxglove(const FoxgloveArgs& a) {
   InstallStopHandler();
-  // A watcher yields the CPU to the mission: SCHED_IDLE (it runs when a core has nothing of the
-  // mission's to run), or a niceness; the middleware's threads, made after this, inherit it.
+  // A watcher yields the CPU to the mission: a niceness (by default 10: it still progresses on a
+  // loaded machine), or SCHED_IDLE (a core only when the mission leaves one: starved while the
+  // machine is busy); the middleware's threads, made after this, inherit it.
   if (a.idle) {
     sched_param none{};
     if (sched_setscheduler(0, SCHED_IDLE, &none) != 0)
@@ -45,6 +46,7 @@ int RunFoxglove(const FoxgloveArgs& a) {
   const auto limit = a.duration_s > 0 ? std::chrono::duration<double>(a.duration_s) : std::chrono::hours(24 * 365);
   idle.WaitFor(std::chrono::duration_cast<std::chrono::steady_clock::duration>(limit),
                [] { return StopRequested().load(); });
+  tap.Drain(std::chrono::milliseconds(300), std::chrono::seconds(5));
   const FoxgloveServerStats st = server.stats();
   std::cerr << "coplan-foxglove: " << st.clients << " client(s), " << st.sent << " message(s) sent, "
             << st.dropped_clients << " client(s) dropped (not reading), " << st.malformed

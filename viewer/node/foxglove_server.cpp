@@ -169,8 +169,9 @@ FoxgloveServer::~FoxgloveServer() {
     s.ws.stop_listening(ec);
     for (auto& [h, cl] : s.clients) s.ws.close(h, websocketpp::close::status::going_away, "mission over", ec);
   });
-  // The close handshakes get up to a second, then the loop stops whatever is left.
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  // What was published before is sent first (the I/O thread's queue is in order); the close
+  // handshakes get up to 5 s, then the loop stops whatever is left.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (std::chrono::steady_clock::now() < end && !s.ws.stopped())
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   s.ws.stop();

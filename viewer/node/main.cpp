@@ -17,9 +17,9 @@ int main(int argc, char** argv) {
   app.add_flag("--best-effort", a.best_effort,
                "read the mission best effort (the mission's writers never repair for the view; a lost sample is a "
                "lost frame): see docs/GUIDE.md for what it costs each vendor");
-  app.add_flag("!--no-idle", a.idle,
-               "do not run as SCHED_IDLE (the default: the server gets a core only when the mission leaves it one)");
-  app.add_option("--nice", a.nice, "with --no-idle: the server's niceness (default 10)")->check(CLI::Range(0, 19));
+  app.add_flag("--idle", a.idle,
+               "run as SCHED_IDLE: a core only when the mission leaves one (starved while the machine is busy)");
+  app.add_option("--nice", a.nice, "without --idle: the server's niceness (default 10)")->check(CLI::Range(0, 19));
   app.add_option("--ready-file", a.ready_file, "create this file once every topic's reader exists (coplan-launch)");
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunFoxglove(a); });
 }

@@ -1,8 +1,10 @@
 #include "coplan/mission_tap.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <mutex>
+#include <thread>
 #include <type_traits>
 
 namespace coplan {
@@ -16,6 +18,7 @@ std::vector<std::string> ReadPartitionsOf(wire::TopicKind k) {
 
 struct MissionTap::Impl {
   std::mutex m;
+  std::atomic<int64_t> last_ns{0};  // steady clock of the latest sample
   Callback f;
   std::vector<std::function<int()>> matched;
   std::vector<std::shared_ptr<void>> readers;
@@ -37,6 +40,7 @@ MissionTap::MissionTap(Participant& p, Callback f, bool reliable, const std::vec
                 .count();
         std::lock_guard<std::mutex> g(impl->m);
         impl->f(k, &s, now);
+        impl->last_ns = std::chrono::steady_clock::now().time_since_epoch().count();
       };
       std::shared_ptr<Reader<T>> r = p.CreateReader<T>(cb, ReadPartitionsOf(k), 0, !reliable);
       impl->matched.push_back([r] { return r->Matched(); });
@@ -51,6 +55,15 @@ int MissionTap::Matched() {
   int n = 0;
   for (auto& m : impl_->matched) n += m();
   return n;
+}
+
+void MissionTap::Drain(std::chrono::milliseconds quiet, std::chrono::milliseconds most) {
+  using clock = std::chrono::steady_clock;
+  const auto end = clock::now() + most;
+  constexpr std::chrono::milliseconds kPoll{20};
+  // A poll, not a Signal wait: the stop that brought us here cuts every Signal wait short.
+  while (clock::now() < end && clock::now().time_since_epoch() - clock::duration(impl_->last_ns.load()) < quiet)
+    std::this_thread::sleep_for(kPoll);
 }
 
 void TouchReadyFile(const std::string& path) {

@@ -2,6 +2,7 @@
 // callback, as the middleware delivers it: what coplan-foxglove and `coplan-topic record` watch.
 // It never writes and keeps no queue.
 #pragma once
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -28,6 +29,9 @@ class MissionTap {
   ~MissionTap();
   // Matched writers over every topic (for a start-up wait).
   int Matched();
+  // After a stop: returns once no sample has come for `quiet` (what the middleware still held is
+  // handed over: a watcher stopped as the mission ends misses nothing of its end), or at `most`.
+  void Drain(std::chrono::milliseconds quiet, std::chrono::milliseconds most);
 
  private:
   struct Impl;
