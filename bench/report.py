@@ -464,6 +464,7 @@ if lh:
                 cells.append(f"{x['p50_ms']:.3f} / {x['p99_ms']:.3f} / {x['max_ms']:.2f}" if x["n"] else "-")
         w(f"| {hop} | " + " | ".join(cells) + " |")
     views = loaded((("defaults", "latency_viewer.json"), ("rt+awake", "latency_viewer_awake.json"),
+                    ("defaults, server at niceness 10 (its default now)", "latency_viewer_nice.json"),
                     ("rt+awake, server `--best-effort` (a build with it as the default)", "latency_viewer_awake_best_effort.json")))
     if views:
         w("")
