@@ -7,7 +7,9 @@ coplan_layer(coplan_transport_base 22)
 
 # Each backend compiles against its own generated header (both are named coplan.h).
 add_library(coplan_transport_fast STATIC src/fast_backend.cpp)
-target_link_libraries(coplan_transport_fast PUBLIC coplan_transport_base PRIVATE coplan_idl_fast)
+# fast/: the plain <-> generated conversions (the backend's, and the CDR codec test's).
+target_include_directories(coplan_transport_fast PUBLIC fast)
+target_link_libraries(coplan_transport_fast PUBLIC coplan_transport_base coplan_idl_fast)
 coplan_layer(coplan_transport_fast 24)
 
 add_library(coplan_transport_cyclone STATIC src/cyclone_backend.cpp)

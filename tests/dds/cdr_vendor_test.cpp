@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "coplan/cdr_codec.hpp"
+#include "coplan/fast_convert.hpp"
 #include "coplan/json_codec.hpp"
 
 #include "coplanPubSubTypes.h"
@@ -15,27 +16,12 @@
 namespace coplan {
 namespace {
 
-template <class A, class B>
-void Copy(const A& from, B& to) {
-  to = static_cast<B>(from);
-}
-template <class T, size_t N>
-void Copy(const std::array<T, N>& from, std::array<T, N>& to) {
-  to = from;
-}
-template <class T>
-void Copy(const std::vector<T>& from, std::vector<T>& to) {
-  to = from;
-}
-void Copy(const std::string& from, std::string& to) { to = from; }
-
-#define COPLAN_TO_FAST(T, n) Copy(src.n, dst.n());
 #define COPLAN_CDR_VENDOR_TEST(Type)                                                                \
   TEST(CdrCodec, Type##EqualsFastDdsBytes) {                                                        \
     for (uint64_t seed = 1; seed <= 16; ++seed) {                                                   \
       const wire::Type src = testing::MakeSample<wire::Type>(seed);                                 \
       coplan::msg::Type dst;                                                                        \
-      COPLAN_FIELDS_##Type(COPLAN_TO_FAST);                                                         \
+      fast::ToVendor(src, dst);                                                                     \
       coplan::msg::Type##PubSubType ts;                                                             \
       eprosima::fastrtps::rtps::SerializedPayload_t payload(ts.getSerializedSizeProvider (&dst)()); \
       ASSERT_TRUE(ts.serialize(&dst, &payload));                                                    \
@@ -53,7 +39,6 @@ void Copy(const std::string& from, std::string& to) { to = from; }
   }
 COPLAN_ALL_TYPES(COPLAN_CDR_VENDOR_TEST)
 #undef COPLAN_CDR_VENDOR_TEST
-#undef COPLAN_TO_FAST
 
 }  // namespace
 }  // namespace coplan

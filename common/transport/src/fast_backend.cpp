@@ -20,6 +20,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include "coplan/fast_convert.hpp"
 #include "coplan/transport.hpp"
 
 #include "coplanPubSubTypes.h"
@@ -29,29 +30,8 @@ namespace {
 
 namespace fdds = eprosima::fastdds::dds;
 namespace frtps = eprosima::fastrtps::rtps;
-
-// ---- plain <-> Fast conversions, driven by the field lists ---------------------------------
-template <class A, class B>
-void Copy(const A& from, B& to) {
-  to = static_cast<B>(from);
-}
-template <class T, size_t N>
-void Copy(const std::array<T, N>& from, std::array<T, N>& to) {
-  to = from;
-}
-template <class T>
-void Copy(const std::vector<T>& from, std::vector<T>& to) {
-  to = from;
-}
-inline void Copy(const std::string& from, std::string& to) { to = from; }
-
-#define COPLAN_TO_FAST(T, n) Copy(src.n, dst.n());
-#define COPLAN_FROM_FAST(T, n) Copy(src.n(), dst.n);
-#define COPLAN_CONVERTERS(Type)                                                                         \
-  void ToVendor(const wire::Type& src, coplan::msg::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_TO_FAST) } \
-  void FromVendor(const coplan::msg::Type& src, wire::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_FROM_FAST) }
-COPLAN_ALL_TYPES(COPLAN_CONVERTERS)
-#undef COPLAN_CONVERTERS
+using fast::FromVendor;
+using fast::ToVendor;
 
 // ---- per-kind type support ------------------------------------------------------------------
 struct KindOps {
