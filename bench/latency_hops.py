@@ -93,8 +93,9 @@ def check(path, bound_ms, viewer_bound=0.10):
     return 1 if missed else 0
 
 
-def run_launch(cmd, viewer, out):
-    """One launch; with viewer, a Foxglove client attached as soon as the live view serves."""
+def run_launch(cmd, viewer, out, client_nice):
+    """One launch; with viewer, a Foxglove client attached as soon as the live view serves (at
+    niceness client_nice: a viewer on the mission's own host yields to it, as coplan-foxglove does)."""
     if not viewer:
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         return
@@ -104,7 +105,7 @@ def run_launch(cmd, viewer, out):
         m = re.search(r"serving (ws://[0-9.]+:[0-9]+)", line)
         if m and client is None:
             # The launch has its own network namespace (NETNS): the client joins it.
-            client = subprocess.Popen(["nsenter", "-t", str(p.pid), "-n", "node",
+            client = subprocess.Popen(["nsenter", "-t", str(p.pid), "-n", "nice", "-n", str(client_nice), "node",
                                        os.path.join(ROOT, "tests", "viewer", "client", "live.cjs"), m.group(1),
                                        os.path.join(out + "_client.json")], cwd=os.path.join(ROOT, "tests", "viewer", "client"))
     if p.wait() != 0:
@@ -128,10 +129,15 @@ def main():
     ap.add_argument("--check", metavar="FILE", help="check a result of this script against --bound-ms; run nothing")
     ap.add_argument("--bound-ms", type=float, default=3.0, help="the real-time bound on the end-to-end p99 (3 ms at rate 20)")
     ap.add_argument("--viewer", action="store_true", help="alternate runs without and with a live view and one client")
+    ap.add_argument("--client-nice", type=int, default=10,
+                    help="the client's niceness (default 10, the server's: a viewer on the mission's host yields to it)")
     a = ap.parse_args()
     if a.check:
         sys.exit(check(a.check, a.bound_ms))
     doc = {"scenario": os.path.basename(a.config), "rate": a.rate, "runs": a.runs, "set": a.set, "vendors": {}}
+    if a.viewer:
+        doc["client_nice"] = a.client_nice
+    per_run = {}  # key -> the end-to-end p99 of each run
     with tempfile.TemporaryDirectory() as tmp:
         for vendor in a.vendors.split(","):
             merged = {}
@@ -142,12 +148,15 @@ def main():
                     cmd = [NETNS, os.path.join(BIN, "coplan-launch"), "--config", a.config, "--dds", vendor, "--out", out,
                            "--no-figures", "--mode", "realtime", "--set", f"runtime.rate={a.rate}", "--latency"] + \
                           [x for kv in a.set for x in ("--set", kv)]
-                    run_launch(cmd, viewer, out)
+                    run_launch(cmd, viewer, out, a.client_nice)
                     for hop, xs in hops_of_run(out).items():
                         merged.setdefault(key, {}).setdefault(hop, []).extend(xs)
+                        if hop == END_TO_END:
+                            per_run.setdefault(key, []).append(pct(xs, 99))
             for key, hops in merged.items():
                 doc["vendors"][key] = {hop: {"n": len(xs), "p50_ms": pct(xs, 50), "p99_ms": pct(xs, 99),
                                              "max_ms": max(xs) if xs else None} for hop, xs in hops.items()}
+                doc.setdefault("run_p99_ms", {})[key] = per_run.get(key, [])  # each run's, beside the pooled
                 for hop, v in doc["vendors"][key].items():
                     if v["n"]:
                         print(f"{key} {hop}: p50 {v['p50_ms']:.3f} ms, p99 {v['p99_ms']:.3f} ms, max {v['max_ms']:.2f} ms (n {v['n']})", file=sys.stderr)

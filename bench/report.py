@@ -463,25 +463,28 @@ if lh:
                 x = doc["vendors"][v][hop]
                 cells.append(f"{x['p50_ms']:.3f} / {x['p99_ms']:.3f} / {x['max_ms']:.2f}" if x["n"] else "-")
         w(f"| {hop} | " + " | ".join(cells) + " |")
-    views = loaded((("defaults", "latency_viewer.json"), ("rt+awake", "latency_viewer_awake.json"),
-                    ("defaults, server at niceness 10 (its default now)", "latency_viewer_nice.json"),
-                    ("rt+awake, server `--best-effort` (a build with it as the default)", "latency_viewer_awake_best_effort.json")))
+    views = loaded((("defaults", "latency_viewer.json"), ("rt+awake", "latency_viewer_awake.json")))
     if views:
         w("")
         w("What a live view costs the mission (`bench/latency_hops.py --viewer`): each run is followed by the same run with")
         w("`coplan-launch --foxglove 0` and one Foxglove client on `/map`, `/scene` and `/theta` (tests/viewer/client/live.cjs,")
-        w("which decoded every map, scene and theta in each run); the runs alternate, so both sets meet the same machine. The")
-        w("server read every topic reliably at SCHED_IDLE (then its default; now `coplan-foxglove --idle`, the default being")
-        w("niceness 10, which keeps the view going on a busy machine). Its extra reader on every topic costs each mission writer a send;")
-        w("the bound asked for is the end-to-end p99 within 10 % of the run without it. Between sets of plain runs the")
-        w("p99 itself moved by up to 12 % (2.03 and 2.28 ms for Fast DDS rt+awake), the size of the bound. ms.\n")
-        head("configuration", "vendor", "runs", "end to end p50 without / with", "p99 without / with", "p99 change")
+        w("which decoded every map, scene and theta in each run, at niceness 10 like the server: a viewer on the mission's host")
+        w("yields to it); the runs alternate, so both sets meet the same machine. The server reads best effort in real time")
+        w("(launched by coplan-launch: the mission's writers never repair or wait for it), at niceness 10, and makes and sends")
+        w("its view once per burst of samples. Its cost is its reader on each topic: one more send per sample for each")
+        w("mission writer. The bound asked for is the end-to-end p99")
+        w("within 10 % of the run without it. With the defaults the p99 is set by this virtual machine's halted CPUs (see")
+        w("below): each run's p99 is listed, and they spread by more than the bound. ms.\n")
+        head("configuration", "vendor", "runs", "end to end p50 without / with", "p99 without / with", "p99 change",
+             "each run's p99 without / with")
         for label, doc in views:
             for v in [k for k in doc["vendors"] if "+viewer" not in k]:
                 a, b = doc["vendors"][v][END], doc["vendors"][v + "+viewer"][END]
                 r = doc["vendors"][v + "+viewer"]["p99_ratio_to_plain"]
+                runs = doc.get("run_p99_ms", {})
+                each = " / ".join(", ".join(f"{x:.2f}" for x in runs.get(k, [])) or "-" for k in (v, v + "+viewer"))
                 w(f"| {label} | {v} | {doc['runs']} + {doc['runs']} | {a['p50_ms']:.3f} / {b['p50_ms']:.3f} | "
-                  f"{a['p99_ms']:.3f} / {b['p99_ms']:.3f} | {100 * (r - 1):+.1f} % |")
+                  f"{a['p99_ms']:.3f} / {b['p99_ms']:.3f} | {100 * (r - 1):+.1f} % | {each} |")
     chains = loaded((("both CPUs", "bare_chain.json"), ("pinned to CPU 0", "bare_chain_one_cpu.json"),
                      ("both CPUs kept awake", "bare_chain_awake.json")))
     if chains:

@@ -123,7 +123,7 @@ Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, co
       hosts_(std::move(hosts)),
       netns_fds_(std::move(netns_fds)),
       children_(Processes(lo, robots_, a.recorder)),
-      observers_(a, DdsArgs(WatcherHost(children_).first, WatcherHost(children_).second),
+      observers_(a, realtime_, DdsArgs(WatcherHost(children_).first, WatcherHost(children_).second),
                  NetnsFd(WatcherHost(children_).first, WatcherHost(children_).second)) {}
 
 Launcher::~Launcher() {

@@ -27,12 +27,14 @@ std::string How(int st) {
 
 }  // namespace
 
-Observers::Observers(const LaunchArgs& a, std::vector<std::string> dds, int netns_fd) : netns_fd_(netns_fd) {
+Observers::Observers(const LaunchArgs& a, bool realtime, std::vector<std::string> dds, int netns_fd)
+    : netns_fd_(netns_fd) {
   const std::string bin = SelfDir();
   if (a.foxglove_port >= 0) {
     Watcher v{"coplan-foxglove",
               {bin + "/coplan-foxglove", "--port", std::to_string(a.foxglove_port)},
               a.out + "/.ready_foxglove"};
+    if (realtime) v.argv.push_back("--best-effort");
     w_.push_back(v);
   }
   if (!a.record.empty()) {

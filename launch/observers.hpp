@@ -16,8 +16,10 @@ struct LaunchArgs;
 class Observers {
  public:
   // dds: the DDS options of the mapper's side (vendor, domain, security, interface and peers);
-  // netns_fd: the mapper's host namespace (-1: none).
-  Observers(const LaunchArgs& a, std::vector<std::string> dds, int netns_fd);
+  // netns_fd: the mapper's host namespace (-1: none). realtime: the live view reads best effort
+  // (the mission's writers neither wait nor repair for it; in lockstep it reads reliably, as
+  // the recording always does: the mission waits for its watchers, nothing is missed).
+  Observers(const LaunchArgs& a, bool realtime, std::vector<std::string> dds, int netns_fd);
   // Spawns each and waits until it is ready; throws std::runtime_error when one exits or does
   // not get ready in time.
   void Start();

@@ -14,6 +14,10 @@
 
 namespace coplan {
 
+// A step's samples come within a few ms of its first: the view is made and sent once per burst,
+// at most 10 ms after its first sample (the server's I/O thread woken once, not per message).
+constexpr std::chrono::milliseconds kGatherWindow{10};
+
 int RunFoxglove(const FoxgloveArgs& a) {
   InstallStopHandler();
   // A watcher yields the CPU to the mission: a niceness (by default 10: it still progresses on a
@@ -35,12 +39,14 @@ int RunFoxglove(const FoxgloveArgs& a) {
             << so.bind << ":" << server.port() << "/ (the page)" << std::endl;
   Participant p(ToTransportOptions(a.transport, "coplan-foxglove"));
   MissionView view;
+  std::vector<ViewMessage> batch;  // the tap's thread only
+  TapGather gather{kGatherWindow, [&] { server.Publish(std::move(batch)), batch.clear(); }};
   MissionTap tap(
       p,
       [&](wire::TopicKind k, const void* s, int64_t t) {
-        for (ViewMessage& m : view.On(k, s, t)) server.Publish(m);
+        for (ViewMessage& m : view.On(k, s, t)) batch.push_back(std::move(m));
       },
-      !a.best_effort);
+      !a.best_effort, {}, gather);
   TouchReadyFile(a.ready_file);
   Signal idle;
   const auto limit = a.duration_s > 0 ? std::chrono::duration<double>(a.duration_s) : std::chrono::hours(24 * 365);

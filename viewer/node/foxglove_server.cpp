@@ -185,6 +185,14 @@ void FoxgloveServer::Publish(const ViewMessage& m) {
   asio::post(s->ws.get_io_service(), [s, m] { s->Deliver(m); });
 }
 
+void FoxgloveServer::Publish(std::vector<ViewMessage> batch) {
+  if (batch.empty()) return;
+  Impl* s = impl_.get();
+  asio::post(s->ws.get_io_service(), [s, b = std::move(batch)] {
+    for (const ViewMessage& m : b) s->Deliver(m);
+  });
+}
+
 FoxgloveServerStats FoxgloveServer::stats() const {
   std::lock_guard<std::mutex> g(impl_->stats_m);
   return impl_->stats;

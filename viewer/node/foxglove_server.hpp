@@ -36,6 +36,8 @@ class FoxgloveServer {
   // Any thread; returns at once. A subscriber gets every later message of the channel; a new
   // subscriber gets the channel's latest message at once (the latest map when it connects).
   void Publish(const ViewMessage& m);
+  // The same for several, in order, handed to the I/O thread at once (it wakes once).
+  void Publish(std::vector<ViewMessage> batch);
   FoxgloveServerStats stats() const;
 
  private:
