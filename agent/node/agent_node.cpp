@@ -55,6 +55,12 @@ class AgentNode {
   // to simulate ahead); not with a K30 or a robot's own sensor.
   bool SimulatedReadings() const { return !k30_ && (!robot_ || robot_->simulated_sensor()); }
   bool Mine(const wire::Waypoint& x) const { return x.agent_id == id_ && InsideDomain(x.x_m, x.y_m, lx_, ly_); }
+  // Lockstep: a waypoint of a step beyond `next` makes the agent skip ahead only on the mission's
+  // evidence (the other agents' statuses at its step before), never on a waypoint alone (four
+  // rogue waypoints for step 570): until then it stays queued, not followed. Realtime: the clock.
+  bool Evidenced(int step, int next) const {
+    return node_.realtime() || step <= next || step <= node_.MissionEvidence() + 1;
+  }
 
   Node node_;
   const MissionLayout& lo_;
@@ -115,6 +121,7 @@ AgentNode::AgentNode(const NodeArgs& a, int id)
       status_(node_.dds().CreateWriter<wire::AgentStatus>()),
       wps_(
           node_.dds().CreateReader<wire::Waypoint>(nullptr, {FormationPartition(me_.formation)})) {  // its planner only
+  node_.SetSelfAgent(id);
   st_.agent_id = id;
   st_.formation_id = me_.formation;
   st_.speed_limit_m_s = lo_.agent_speed_m_s;
@@ -126,7 +133,9 @@ int AgentNode::Rejoin() {
   // step takes time while the mission goes on). Only a waypoint it can use: inside the domain,
   // and of a step of this mission (a NaN position crashed the agent, a step beyond the mission
   // made it replay noise draws for ever).
-  auto mine = [&](const wire::Waypoint& x) { return Mine(x) && x.step >= 0 && x.step < lo_.steps; };
+  auto mine = [&](const wire::Waypoint& x) {
+    return Mine(x) && x.step >= 0 && x.step < lo_.steps && Evidenced(x.step, 0);
+  };
   st_.health = wire::kHealthRejoining;  // tells the fusion to wait for this agent again
   status_->Write(st_);
   wire::Waypoint w;
@@ -242,7 +251,7 @@ int AgentNode::AwaitWaypoint(int k) {
                 << rejected_waypoints_ << " so far\n";
     return true;
   });
-  auto mine = [&](const wire::Waypoint& x) { return Mine(x) && x.step >= k + 1; };
+  auto mine = [&](const wire::Waypoint& x) { return Mine(x) && x.step >= k + 1 && Evidenced(x.step, k + 1); };
   // The first waypoint (step 1's) comes once every process is past its start-up wait.
   const auto wait = node_.realtime() ? node_.WaitFor(k, step_budget::kWaypointDue)
                     : k == 0         ? node_.FirstLoopWait(node_.WaitFor(k, 0))

@@ -142,11 +142,13 @@ if [ "$CONSENSUS" = 1 ]; then
   # Consensus: the agents are the fusion (one of them publishes the formation's estimate); with the
   # ensemble (replicated) every agent reads every agent's readings and replica digests, and maps.
   AGENT_PUB="Measurement AgentStatus ConsensusMsg CenterEstimate Parameters ReplicaDigest ReplicaHistory FieldMap"
-  AGENT_SUB="ConsensusMsg MapProbe Measurement ReplicaDigest ReplicaHistory"
+  AGENT_SUB="AgentStatus ConsensusMsg MapProbe Measurement ReplicaDigest ReplicaHistory"
 else
   AGENT_PUB="Measurement AgentStatus"
-  AGENT_SUB=""
+  AGENT_SUB="AgentStatus"
 fi
+# Every mission process reads AgentStatus: in lockstep the agents' statuses are the mission's step
+# (the evidence a sample far ahead is held to, inbound.hpp).
 # Every agent may run on a robot (coplan-launch --robots): in its partition coplan.agent.A only, it
 # reads its robot's sensor and pose and writes its goals; the robot (coplan-robot-sim, or a stack
 # of the user's under that identity) the other way round; so no agent steers another's robot.
@@ -164,7 +166,7 @@ while read -r role index formation; do
       identity "coplan-agent-$index" "$AGENT_PUB" "$AGENT_SUB" "$(in_partition subscribe Waypoint "coplan.formation.$formation")$(robot_side "$index")"
       identity "coplan-robot-$index" "" "" "$(robot_grants "$index")" ;;
     fusion) identity "coplan-fusion-$index" "CenterEstimate Parameters" "Measurement AgentStatus" ;;
-    planner) identity "coplan-planner-$index" "" "CenterEstimate MapProbe" "$(in_partition publish Waypoint "coplan.formation.$formation")" ;;
+    planner) identity "coplan-planner-$index" "" "AgentStatus CenterEstimate MapProbe" "$(in_partition publish Waypoint "coplan.formation.$formation")" ;;
     mapper) identity "coplan-mapper" "MapProbe FieldMap" "CenterEstimate Parameters AgentStatus Measurement ReplicaDigest" ;;
   esac
 done <<< "$PROCS"

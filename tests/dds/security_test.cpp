@@ -245,11 +245,12 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
     return rounds;
   });
   // Inside the inbound margin (1 m), outside the domain: admitted, and not followed. Published
-  // once the formation's four agents listen (up to 20 s), so agent 0 is one of them.
+  // once the formation's four agents listen (up to 20 s), so agent 0 is one of them; for step 3,
+  // within the window of a mission that has not started or has just begun (step 0's + 4).
   auto outside = std::async(std::launch::async, [&] {
     return Shell(
         kBin +
-        R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 574, "x_m": -0.5, "y_m": 1, "max_speed_m_s": 1}' --wait-readers 4 --timeout 20)");
+        R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 3, "x_m": -0.5, "y_m": 1, "max_speed_m_s": 1}' --wait-readers 4 --timeout 20)");
   });
   std::string out;
   const int rc = ShellOut(launch + " --out " + base + "/attacked", &out);
@@ -271,27 +272,38 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   // Per reason too: the NaN theta (delivered: its writer waited for the mapper, the one reader).
   EXPECT_GE(s.value("refused_Parameters_theta", 0.0), 1) << s.dump();
   EXPECT_NE(out.find("refused a coplan/"), std::string::npos) << "no refusal logged: " << out;
-  EXPECT_NE(out.find("coplan-agent 0: a waypoint for step 574 at (-0.5, 1) is outside the domain"), std::string::npos)
+  EXPECT_NE(out.find("coplan-agent 0: a waypoint for step 3 at (-0.5, 1) is outside the domain"), std::string::npos)
       << "the agent did not refuse a waypoint outside the domain: " << out;
 
-  // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 560 published
-  // before the agent's own (a conflict: the first stands, the second is counted; the rogue one
-  // is published about a second after start, step 560 comes seconds later): both counted in
-  // summary.json, and D-hat stays within the estimation tolerance of the clean run's. Beside
-  // them, once the run is past step 30 (its trace is written row by row), a replayed reading of
-  // step 1: stale (more than 16 steps old), refused. Each publisher needs about a second to come
-  // up and match, so the run must outlast them: every process simulates its truth (--truth each)
-  // and the run has 900 steps (about 3.5 s here; D-hat at 900 steps is within 1 % of 575's). The
-  // replay once went out after a 575-step run had ended (2.3 s), behind the other two publishers.
+  // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 4 published
+  // before the mission starts (a conflict: the first stands, the second is counted; a sample that
+  // comes before the start is held to step 0's window, so step 4 is the furthest it can be): both
+  // counted in summary.json, and D-hat stays within the estimation tolerance of the clean run's.
+  // The early one comes from a participant of the test's own, made before the launch, which
+  // writes as soon as the fusion (the one reader of readings with the paper's estimator) matches:
+  // during its start-up, which waits for every process of the mission. Beside them, once the run
+  // is past step 30 (its trace is written row by row), a replayed reading of step 1: stale (more
+  // than 16 steps old), refused. Each publisher needs about a second to come up and match, so the
+  // run must outlast them: every process simulates its truth (--truth each) and the run has 900
+  // steps (about 3.5 s here; D-hat at 900 steps is within 1 % of 575's).
   std::string out2;
   fs::remove_all(base + "/conflict");  // a trace of an earlier run would read as progress
+  coplan::TransportOptions eo;
+  eo.name = "early";
+  coplan::Participant early_p(eo);
+  auto early_w = early_p.CreateWriter<coplan::wire::Measurement>();
   auto early = std::async(std::launch::async, [&] {
-    Shell(
-        kBin +
-        R"(coplan-topic pub Measurement '{"agent_id": 1, "step": 560, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
+    coplan::wire::Measurement m;
+    m.agent_id = 1, m.step = 4, m.x_m = 1, m.y_m = 1, m.value = 431, m.noise_std = 20, m.valid = true;
+    const bool matched = early_w->WaitForMatched(1, std::chrono::seconds(30));
+    if (matched) {
+      early_w->Write(m);
+      early_w->WaitForAcks(std::chrono::seconds(5));
+    }
     Shell(
         kBin +
         R"(coplan-topic pub Measurement '{"agent_id": 2, "step": 20, "x_m": 1, "y_m": 1, "value": 1e300, "noise_std": 20, "valid": true}' --timeout 10)");
+    return matched;
   });
   auto replay = std::async(std::launch::async, [&] {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
@@ -302,7 +314,7 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
         R"(coplan-topic pub Measurement '{"agent_id": 3, "step": 1, "x_m": 1, "y_m": 1, "value": 431, "noise_std": 20, "valid": true}' --timeout 10)");
   });
   const int rc2 = ShellOut(launch + " --truth each --set time.steps=900 --out " + base + "/conflict", &out2);
-  early.get();
+  EXPECT_TRUE(early.get()) << "the early reading's writer never matched the fusion";
   replay.get();
   ASSERT_EQ(rc2, 0) << out2;
   EXPECT_NE(out2.find("coplan/Measurement sample (step 1: stale, more than 16 steps before"), std::string::npos)
@@ -314,6 +326,71 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   const double d = c["theta"]["lap"]["estimate"].get<double>(), d0 = clean["theta"]["lap"]["estimate"].get<double>();
   EXPECT_LE(std::abs(d - d0), 0.10 * std::abs(d0)) << "D-hat " << d << " vs the clean run's " << d0;
 }
+
+// Four in-domain Waypoints for a step far ahead, one for each agent of formation 0, written
+// while a lockstep mission runs, in plain mode and in secure mode with formation 0's planner's
+// own certificate (the grant lets it write them): refused on reception as from the future (the
+// mission's step is what the agents' statuses show, not what one sample says), counted, logged;
+// no agent skips ahead, the trace equals the clean run's, exit 0. Before, every agent "rejoined"
+// at the rogue step and the run failed. The rogue step is 10 before the end, written once the run
+// is past step 30 by a participant made before the launch (its discovery and handshakes done
+// while the mission starts); the test checks the run was still short of that step then, or it
+// would prove nothing. 1500 steps (a few seconds); secure Fast DDS runs about 40 steps a second
+// here, so 400 there.
+class FutureWaypoints : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
+
+TEST_P(FutureWaypoints, NeitherMoveNorStopALockstepMission) {
+  const auto [dds, secure] = GetParam();
+  const int steps = secure && dds == "fast" ? 400 : 1500, rogue_step = steps - 10;
+  const std::string tag = std::string("future_") + dds + (secure ? "_secure" : "");
+  const std::string sc = PrivateScenario("default", tag);
+  const std::string base = ::testing::TempDir() + "/coplan_" + tag;
+  const std::string pki = secure ? MakePki(sc, tag) : "";
+  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --dds " + dds +
+                             " --set time.steps=" + std::to_string(steps) + (secure ? " --security " + pki : "");
+  ASSERT_EQ(Shell(launch + " --out " + base + "/clean"), 0);
+  fs::remove_all(base + "/attacked");  // a trace of an earlier run would read as progress
+  coplan::TransportOptions o;
+  ASSERT_TRUE(coplan::ParseVendor(dds, &o.vendor));
+  o.name = "rogue";
+  if (secure) o.security = {pki, "coplan-planner-0"};
+  coplan::Participant rp(o);
+  auto rogue = rp.CreateWriter<coplan::wire::Waypoint>({coplan::FormationPartition(0)});
+  auto attack = std::async(std::launch::async, [&]() -> std::pair<std::string, size_t> {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (ReadCsv(base + "/attacked/trace.csv").size() < 30 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));  // poll period of the trace's progress
+    if (!rogue->WaitForMatched(4, std::chrono::seconds(20))) return {"the rogue writer matched no four agents", 0};
+    const size_t rows = ReadCsv(base + "/attacked/trace.csv").size();
+    for (int a = 0; a < 4; ++a) {
+      coplan::wire::Waypoint w;
+      w.agent_id = a, w.formation_id = 0, w.step = rogue_step, w.x_m = 3.4, w.y_m = 3.4, w.max_speed_m_s = 1;
+      rogue->Write(w);
+    }
+    rogue->WaitForAcks(std::chrono::seconds(5));
+    return {"", rows};
+  });
+  std::string out;
+  const int rc = ShellOut(launch + " --out " + base + "/attacked", &out);
+  const auto [rogue_error, rows_then] = attack.get();
+  ASSERT_EQ(rogue_error, "");
+  ASSERT_LT(rows_then, static_cast<size_t>(rogue_step - coplan::kLockstepAhead))
+      << "the rogue waypoints went out after the run had reached their step: not a test";
+  ASSERT_EQ(rc, 0) << out;
+  ExpectSameTrace(base + "/clean/trace.csv", base + "/attacked/trace.csv");
+  EXPECT_EQ(out.find("rejoining at step"), std::string::npos) << out;
+  EXPECT_NE(out.find("refused a coplan/Waypoint sample (step " + std::to_string(rogue_step) + ": more than"),
+            std::string::npos)
+      << out;
+  // Every agent of the formation reads the partition: each refuses the four.
+  EXPECT_GE(Summary(base + "/attacked")["agent_rejected_waypoints"].get<double>(), 4);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, FutureWaypoints,
+                         ::testing::Combine(::testing::Values("fast", "cyclone"), ::testing::Bool()),
+                         [](const auto& i) {
+                           return std::get<0>(i.param) + (std::get<1>(i.param) ? "_secure" : "_plain");
+                         });
 
 // Capture buffer: the whole exchange's traffic (both processes' discovery, a few hundred packets,
 // each counted twice, as sent and as received on lo) fits many times over, so a capture thread

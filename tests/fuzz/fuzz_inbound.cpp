@@ -130,7 +130,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       fill(ahead);
       StepWindow w;
       w.behind = behind;
-      w.ahead = static_cast<int>(ahead) - 128;  // negative: no ahead side (lockstep)
+      w.ahead = static_cast<int>(ahead) - 128;  // negative: no ahead side
       const std::string out = WhyOutsideWindow(static_cast<int>(s.step), current, clock, w);
       const std::string reason = out.empty() ? "" : RefusalReason(out);
       if (!out.empty() && reason != "stale" && reason != "future") {

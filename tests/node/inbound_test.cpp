@@ -211,28 +211,70 @@ TEST(Inbound, WaypointStatusProbeAndConsensus) {
   EXPECT_EQ(WhyInadmissible(wire::TopicKind::kConsensusMsg, &bc, Bounds()), WhyInadmissible(bc, Bounds()));
 }
 
-TEST(Inbound, StepWindowRefusesStaleAndInRealtimeFutureSamples) {
-  StepWindow lockstep;                                     // no clock: no ahead side
-  EXPECT_EQ(WhyOutsideWindow(84, 100, -1, lockstep), "");  // exactly `behind` (16) steps old: kept
-  EXPECT_EQ(WhyOutsideWindow(83, 100, -1, lockstep).rfind("step 83: stale", 0), 0u);
-  EXPECT_EQ(WhyOutsideWindow(100000, 100, -1, lockstep), "");  // a stopped process finds the mission far ahead
-  EXPECT_EQ(WhyOutsideWindow(0, -1, -1, lockstep), "");        // not started (a restarted agent before it rejoins)
+TEST(Inbound, StepWindowRefusesStaleAndFutureSamples) {
+  StepWindow none;                                     // no ahead side
+  EXPECT_EQ(WhyOutsideWindow(84, 100, -1, none), "");  // exactly `behind` (16) steps old: kept
+  EXPECT_EQ(WhyOutsideWindow(83, 100, -1, none).rfind("step 83: stale", 0), 0u);
+  EXPECT_EQ(WhyOutsideWindow(100000, 100, -1, none), "");
+  EXPECT_EQ(WhyOutsideWindow(0, -1, -1, none), "");  // not started (a restarted agent before it rejoins)
   StepWindow realtime;
   realtime.ahead = 40;
   EXPECT_EQ(WhyOutsideWindow(140, 100, 100, realtime), "");
-  EXPECT_EQ(WhyOutsideWindow(141, 100, 100, realtime).rfind("step 141: more than 40 steps beyond the clock's 100", 0),
-            0u);
-  EXPECT_EQ(WhyOutsideWindow(141, 100, -1, realtime), "");  // before the mission's start the clock says nothing
-  // The clock, not the process's own step, bounds the future: a lagging process keeps current samples.
+  EXPECT_EQ(
+      WhyOutsideWindow(141, 100, 100, realtime).rfind("step 141: more than 40 steps beyond the mission's step 100", 0),
+      0u);
+  // Before the mission's start (the clock at -1, the process at no step): step 0's rule.
+  EXPECT_EQ(WhyOutsideWindow(40, -1, -1, realtime), "");
+  EXPECT_EQ(RefusalReason(WhyOutsideWindow(41, -1, -1, realtime)), "future");
+  // The mission's step, not the process's own, bounds the future: a lagging process keeps current samples.
   EXPECT_EQ(WhyOutsideWindow(130, 10, 128, realtime), "");
+  // Lockstep: the agents' evidence or the process's own step, whichever is further on.
+  StepWindow lockstep;
+  lockstep.ahead = kLockstepAhead;
+  EXPECT_EQ(WhyOutsideWindow(100 + kLockstepAhead, 100, 90, lockstep), "");
+  EXPECT_EQ(RefusalReason(WhyOutsideWindow(101 + kLockstepAhead, 100, 90, lockstep)), "future");
+  EXPECT_EQ(RefusalReason(WhyOutsideWindow(570, 100, 100, lockstep)), "future");  // four rogue waypoints
+  EXPECT_EQ(WhyOutsideWindow(302, 100, 301, lockstep), "");  // a resumed process finds the mission where the others are
+  EXPECT_EQ(WhyOutsideWindow(kLockstepAhead, -1, -1, lockstep), "");
+  EXPECT_EQ(RefusalReason(WhyOutsideWindow(kLockstepAhead + 1, -1, -1, lockstep)), "future");
   // No overflow at the int limits (fuzz_inbound found clock + ahead overflowing).
   EXPECT_EQ(WhyOutsideWindow(std::numeric_limits<int>::max(), 0, std::numeric_limits<int>::max(), realtime), "");
-  EXPECT_EQ(WhyOutsideWindow(std::numeric_limits<int>::min(), std::numeric_limits<int>::max(), -1, lockstep)
+  EXPECT_EQ(WhyOutsideWindow(std::numeric_limits<int>::min(), std::numeric_limits<int>::max(), -1, none)
                 .rfind("step -2147483648: stale", 0),
             0u);
   EXPECT_FALSE(Windowed(wire::TopicKind::kAgentStatus));
   EXPECT_TRUE(Windowed(wire::TopicKind::kMeasurement));
   EXPECT_TRUE(Windowed(wire::TopicKind::kWaypoint));
+}
+
+TEST(Inbound, StepEvidenceIsTwoOtherAgentsAtTheirLatestStep) {
+  StepEvidence e(4);
+  EXPECT_EQ(e.Step(), -1);
+  e.SetSelf(0);
+  e.Heard(0, 500);  // the receiver's own status is no evidence
+  EXPECT_EQ(e.Step(), -1);
+  e.Heard(1, 570);  // one status alone (a forged one) moves nothing
+  EXPECT_EQ(e.Step(), -1);
+  e.Heard(2, 100);
+  e.Heard(3, 101);
+  EXPECT_EQ(e.Step(), 101);  // two agents at 101 or beyond
+  e.Heard(2, 300);
+  e.Heard(3, 301);
+  EXPECT_EQ(e.Step(), 301);
+  e.Heard(1, 10);  // the latest status, not the highest (a restarted agent goes back)
+  EXPECT_EQ(e.Step(), 300);
+  e.Heard(7, 1000);  // not agents of this mission
+  e.Heard(-1, 1000);
+  EXPECT_EQ(e.Step(), 300);
+  StepEvidence pair(2);  // the one other agent is the evidence
+  pair.SetSelf(1);
+  pair.Heard(0, 42);
+  EXPECT_EQ(pair.Step(), 42);
+  StepEvidence mapper(3);  // not an agent: every agent is evidence
+  mapper.Heard(0, 5);
+  EXPECT_EQ(mapper.Step(), -1);
+  mapper.Heard(2, 7);
+  EXPECT_EQ(mapper.Step(), 5);
 }
 
 TEST(Inbound, AgentsFollowOnlyPointsInsideTheDomain) {

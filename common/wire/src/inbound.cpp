@@ -228,7 +228,7 @@ std::string WhyInadmissible(const wire::ReplicaHistory& s, const InboundBounds& 
 
 std::string RefusalReason(const std::string& why) {
   if (why.find(": stale") != std::string::npos) return "stale";
-  if (why.find("beyond the clock") != std::string::npos) return "future";
+  if (why.find("beyond the mission's step") != std::string::npos) return "future";
   std::string field = why.substr(0, why.find_first_of(" :"));
   if (field.size() > 2 && field.compare(field.size() - 2, 2, "[]") == 0) field.resize(field.size() - 2);
   return field;
@@ -250,15 +250,41 @@ bool InsideDomain(double x, double y, double lx, double ly) {
   return x >= -kDomainEdgeTolM && x <= lx + kDomainEdgeTolM && y >= -kDomainEdgeTolM && y <= ly + kDomainEdgeTolM;
 }
 
-std::string WhyOutsideWindow(int step, int current, int clock_step, const StepWindow& w) {
+std::string WhyOutsideWindow(int step, int current, int mission_step, const StepWindow& w) {
   // In 64 bits: a step near the int limits plus the window must not overflow (found by fuzz_inbound).
   if (current >= 0 && step < static_cast<long long>(current) - w.behind)
     return "step " + std::to_string(step) + ": stale, more than " + std::to_string(w.behind) +
            " steps before this process's " + std::to_string(current);
-  if (w.ahead >= 0 && clock_step >= 0 && step > static_cast<long long>(clock_step) + w.ahead)
-    return "step " + std::to_string(step) + ": more than " + std::to_string(w.ahead) + " steps beyond the clock's " +
-           std::to_string(clock_step);
+  const long long ref = std::max({static_cast<long long>(current), static_cast<long long>(mission_step), 0LL});
+  if (w.ahead >= 0 && step > ref + w.ahead)
+    return "step " + std::to_string(step) + ": more than " + std::to_string(w.ahead) +
+           " steps beyond the mission's step " + std::to_string(ref);
   return "";
+}
+
+void StepEvidence::SetSelf(int agent) {
+  std::lock_guard<std::mutex> g(m_);
+  self_ = agent;
+  Update();
+}
+
+void StepEvidence::Heard(int agent, int step) {
+  if (agent < 0 || static_cast<size_t>(agent) >= latest_.size()) return;
+  std::lock_guard<std::mutex> g(m_);
+  latest_[static_cast<size_t>(agent)] = step;  // the latest, not the highest: a restarted agent goes back
+  Update();
+}
+
+void StepEvidence::Update() {
+  int first = -1, second = -1, others = 0;
+  for (size_t i = 0; i < latest_.size(); ++i) {
+    if (static_cast<int>(i) == self_) continue;
+    ++others;
+    const int s = latest_[i];
+    if (s > first) second = first, first = s;
+    else if (s > second) second = s;
+  }
+  step_ = others >= 2 ? second : first;
 }
 
 std::string WhyInadmissible(wire::TopicKind k, const void* p, const InboundBounds& b) {

@@ -145,8 +145,16 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   b.y_hi = sc_.domain().ly_m() + margin;
   p_->SetInbound(b);
   StepWindow w;
-  if (realtime_) w.ahead = std::max(w.behind, static_cast<int>(std::ceil(kClockSkewS / period_s_)));
-  p_->SetStepWindow(w, realtime_ ? std::function<int()>([this] { return NextStep() - 1; }) : nullptr);
+  if (realtime_) {
+    w.ahead = std::max(w.behind, static_cast<int>(std::ceil(kClockSkewS / period_s_)));
+    p_->SetStepWindow(w, [this] { return NextStep() - 1; });  // -1 before the start: step 0's rule
+  } else {
+    w.ahead = kLockstepAhead;
+    evidence_ = std::make_shared<StepEvidence>(b.agents);
+    p_->SetStepWindow(w, [e = evidence_] { return e->Step(); });
+    evidence_reader_ = p_->CreateReader<wire::AgentStatus>(
+        [e = evidence_](const wire::AgentStatus& s) { e->Heard(s.agent_id, s.step); }, {}, 0);
+  }
 }
 
 std::chrono::system_clock::time_point Node::At(int k, double phase) const {

@@ -260,8 +260,8 @@ class Participant {
   // every sample outside the mission's bounds (inbound.hpp). Throws TransportError on bad bounds.
   void SetInbound(const InboundBounds& b);
   // From now on, readers created here also drop samples outside the step window w around the
-  // step the process is at (AtStep) and, given a clock (the mission's step by the wall clock,
-  // realtime), beyond it (inbound.hpp).
+  // step the process is at (AtStep) and beyond the mission's step that `clock` gives (the wall
+  // clock's in realtime, the agents' evidence in lockstep; inbound.hpp).
   void SetStepWindow(const StepWindow& w, std::function<int()> clock = nullptr);
   // The step the process is at (its loop's), for the step window.
   void AtStep(int k) {

@@ -4,7 +4,11 @@
 // positions and counters used as such); numbers inside a well-formed sample (a NaN reading, a
 // NaN estimate marked invalid) are the cores' to gate, and they count what they reject.
 #pragma once
+#include <algorithm>
+#include <atomic>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "coplan/messages.hpp"
 
@@ -26,14 +30,18 @@ struct InboundBounds {
 
 // Steps within a window of the receiver's (on top of the mission's 0..steps above). A sample more
 // than `behind` steps older than the step the process is at is stale: a replay, or a process that
-// was stopped and sends what the mission has left behind. In realtime the clock gives the
-// mission's step, and a sample more than `ahead` steps beyond it is from the future. In lockstep
-// the mission has no clock (a process that was stopped finds it legitimately far ahead), so it
-// has no ahead side.
+// was stopped and sends what the mission has left behind. A sample more than `ahead` steps beyond
+// the mission's step is from the future. The mission's step: in realtime the clock's; in lockstep
+// (no clock) what the agents' statuses show (StepEvidence); never less than the receiver's own
+// step, nor than 0 (a sample that comes before the mission starts is held to the same rule).
 struct StepWindow {
   int behind = 16;  // > the fusion's 8 steps of conflicting-reading history and a formation's waypoint lead (1)
-  int ahead = -1;   // steps beyond the clock's (realtime); < 0: no ahead side
+  int ahead = -1;   // < 0: no ahead side
 };
+// Lockstep's ahead side: a process is at most one step behind the samples of its loop (a
+// waypoint of k + 1 while at k, a reading of k + 1 before the fusion took up k + 1); 4 leaves
+// room for a status that comes after the sample it goes with.
+constexpr int kLockstepAhead = 4;
 // The window applies to every topic but AgentStatus: an agent's latest state, not a step's datum
 // (a stopped agent's "rejoining" announcement carries the step it got to, which may be far
 // behind the mission; it is what makes the fusion wait for it again), and the robot stack's
@@ -41,8 +49,28 @@ struct StepWindow {
 // staleness rule, sample_align.hpp).
 bool Windowed(wire::TopicKind k);
 // current: the receiver's step (< 0: not started, e.g. a restarted agent before it rejoins);
-// clock_step: the mission's step by the clock (< 0: no clock). Empty when admissible.
-std::string WhyOutsideWindow(int step, int current, int clock_step, const StepWindow& w);
+// mission_step: the mission's step by the clock or the evidence (< 0: none yet). Empty when
+// admissible.
+std::string WhyOutsideWindow(int step, int current, int mission_step, const StepWindow& w);
+
+// The mission's step as the agents' statuses show it, for lockstep: the highest step at which at
+// least two agents other than the receiver stand (the one other's, when only one exists), so one
+// forged or stale status moves it neither way. A stopped process that resumes finds the mission
+// where the others are; four rogue waypoints for step 570 find it where it is. Thread-safe.
+class StepEvidence {
+ public:
+  explicit StepEvidence(int agents) : latest_(static_cast<size_t>(std::max(agents, 0)), -1) {}
+  void SetSelf(int agent);            // the receiver's own agent id (not evidence of the mission)
+  void Heard(int agent, int step);    // an agent's latest status (ids outside 0..agents-1 ignored)
+  int Step() const { return step_; }  // -1 until two agents (or the one other) were heard
+
+ private:
+  void Update();  // with m_ held
+  std::mutex m_;
+  std::vector<int> latest_;
+  int self_ = -1;
+  std::atomic<int> step_{-1};
+};
 
 // An agent moves only toward a point inside the domain [0, lx] x [0, ly] (a waypoint is admitted
 // up to the margin above, for the counts; the planner keeps every formation inside the domain).

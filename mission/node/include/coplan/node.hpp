@@ -154,6 +154,12 @@ class Node {
   // The process is in its mission loop (--health-file), for a loop without steps (coplan-robot-sim).
   void EnterMission() { health_->Set("mission"); }
   bool realtime() const { return realtime_; }
+  // Lockstep: the mission's step as the other agents' statuses show it (StepEvidence, -1 until
+  // heard); realtime: -1 (the clock is the evidence). An agent says which it is (SetSelfAgent).
+  int MissionEvidence() const { return evidence_ ? evidence_->Step() : -1; }
+  void SetSelfAgent(int id) {
+    if (evidence_) evidence_->SetSelf(id);
+  }
   // runtime.rt_priority in realtime (this process runs at SCHED_FIFO there), else 0.
   int rt_priority() const { return rt_priority_; }
   int steps() const { return lo_.steps; }
@@ -193,6 +199,8 @@ class Node {
   double period_s_ = 1.0;
   std::chrono::system_clock::time_point epoch_;
   std::unique_ptr<Participant> p_;
+  std::shared_ptr<StepEvidence> evidence_;                       // lockstep
+  std::unique_ptr<Reader<wire::AgentStatus>> evidence_reader_;  // lockstep: what evidence_ hears
 };
 
 }  // namespace coplan
