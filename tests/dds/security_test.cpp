@@ -336,12 +336,13 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
 // is past step 30 by a participant made before the launch (its discovery and handshakes done
 // while the mission starts); the test checks the run was still short of that step then, or it
 // would prove nothing. 1500 steps (a few seconds); secure Fast DDS runs about 40 steps a second
-// here, so 400 there.
+// here, so 1000 there (the rogue's handshakes with the four agents took over 10 s on a loaded
+// machine: 400 steps once ended first).
 class FutureWaypoints : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
 
 TEST_P(FutureWaypoints, NeitherMoveNorStopALockstepMission) {
   const auto [dds, secure] = GetParam();
-  const int steps = secure && dds == "fast" ? 400 : 1500, rogue_step = steps - 10;
+  const int steps = secure && dds == "fast" ? 1000 : 1500, rogue_step = steps - 10;
   const std::string tag = std::string("future_") + dds + (secure ? "_secure" : "");
   const std::string sc = PrivateScenario("default", tag);
   const std::string base = ::testing::TempDir() + "/coplan_" + tag;

@@ -58,7 +58,14 @@ data: time = 0, 1, 2 ; x = 0, 0.5, 1, 1.5, 2, 2.5 ; y = 0, 0.5, 1, 1.5, 2 ;
 """
 vals = ", ".join("%g" % (400 + (i * 7) % 13) for i in range(3 * 5 * 6))
 with tempfile.TemporaryDirectory() as td:
-    for name, kind, extra in [("classic", "1", ""), ("nc4", "3", ""), ("fill", "1", "z:_FillValue = 400.f ;")]:
+    # The CF cases: packing, valid_range, units (known, converted, unknown), and two files whose
+    # meaning is not what their sizes say: z transposed, times that go back.
+    cases = [("classic", "1", ""), ("nc4", "3", ""), ("fill", "1", "z:_FillValue = 400.f ;"),
+             ("packed", "1", "z:scale_factor = 0.5f ; z:add_offset = 10.f ;"),
+             ("valid_range", "1", "z:valid_range = 0.f, 405.f ;"),
+             ("units_cm", "1", 'x:units = "cm" ; y:units = "cm" ; time:units = "hours since 2026-01-01" ;'),
+             ("units_unknown", "1", 'x:units = "ft" ;')]
+    for name, kind, extra in cases:
         src = pathlib.Path(td) / (name + ".cdl")
         src.write_text(cdl % (extra, vals))
         out = pathlib.Path(td) / (name + ".nc")
@@ -67,6 +74,13 @@ with tempfile.TemporaryDirectory() as td:
         put("netcdf", name, data)
         if name == "classic":
             put("netcdf", "classic_truncated", data[: len(data) // 2])
+    for name, text in [("transposed", (cdl % ("", vals)).replace("float z(time, y, x)", "float z(time, x, y)")),
+                       ("time_back", (cdl % ("", vals)).replace("time = 0, 1, 2 ;", "time = 0, 2, 1 ;"))]:
+        src = pathlib.Path(td) / (name + ".cdl")
+        src.write_text(text)
+        out = pathlib.Path(td) / (name + ".nc")
+        subprocess.run(["ncgen", "-k", "1", "-o", str(out), str(src)], check=True)
+        put("netcdf", name, out.read_bytes())
     src = pathlib.Path(td) / "unwritten.cdl"
     src.write_text(cdl.split("data:")[0].replace("%s", "") + "data: time = 0, 1, 2 ; x = 0, 0.5, 1, 1.5, 2, 2.5 ; y = 0, 0.5, 1, 1.5, 2 ;\n}\n")
     out = pathlib.Path(td) / "unwritten.nc"

@@ -42,6 +42,31 @@ PdeFieldOptions PdeOptions(const config::Scenario& s) {
   return p;
 }
 
+namespace {
+
+// A gridded truth must cover the domain and the run's time, as a recording must (a point off its
+// grid or a time past its last frame would be read as the nearest node or the last frame held).
+void RequireTruthCoversTheRun(const config::Scenario& s, const GriddedFieldOptions& o) {
+  const std::string& path = s.field().netcdf().path();
+  const double lx = s.domain().lx_m(), ly = s.domain().ly_m(), tol = 1e-9 * std::max({1.0, lx, ly});
+  const double x1 = o.grid.x(o.grid.nx - 1), y1 = o.grid.y(o.grid.ny - 1);
+  if (o.grid.x0 > tol || o.grid.y0 > tol || x1 < lx - tol || y1 < ly - tol) {
+    std::ostringstream m;
+    m << path << ": its grid [" << o.grid.x0 << ", " << x1 << "] x [" << o.grid.y0 << ", " << y1
+      << "] m does not cover the domain [0, " << lx << "] x [0, " << ly << "] m";
+    FailKey("field.netcdf.path", m.str());
+  }
+  const double run_s = s.time().steps() * s.time().ts_s();
+  if (o.times.front() > 1e-9 || o.times.back() < run_s - 1e-9) {
+    std::ostringstream m;
+    m << s.time().steps() << " steps of " << s.time().ts_s() << " s run from 0 to " << run_s << " s; the truth " << path
+      << " holds " << o.times.front() << " to " << o.times.back() << " s";
+    FailKey("time.steps", m.str());
+  }
+}
+
+}  // namespace
+
 std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
   const auto& f = s.field();
   if (f.kind() == "sensor_grid") {
@@ -54,7 +79,11 @@ std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
                                 " lasts " + std::to_string(grid->duration_s()) + " s from field.sensor_grid.t0_s");
     return grid;
   }
-  if (f.kind() == "netcdf") return std::make_unique<GriddedField>(LoadNetcdfField(f.netcdf(), f.ambient()));
+  if (f.kind() == "netcdf") {
+    GriddedFieldOptions o = LoadNetcdfField(f.netcdf(), f.ambient());
+    RequireTruthCoversTheRun(s, o);
+    return std::make_unique<GriddedField>(std::move(o));
+  }
   if (f.kind() == "puff") {
     PuffOptions p;
     p.amplitude = f.release().amplitude();

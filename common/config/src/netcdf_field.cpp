@@ -15,10 +15,12 @@
 namespace coplan {
 namespace {
 
-constexpr double kMaxValues = 1 << 27;  // values of z read into memory (1 GiB of doubles)
-constexpr double kMaxAbsValue = 1e12;   // a field value beyond this is no concentration
-constexpr double kMinSpacingM = 1e-6;   // grid spacing bounds, m
-constexpr double kMaxExtentM = 10000;   // the scenario's largest domain side (kMaxDomainM)
+constexpr double kMaxValues = 1 << 27;     // values of z read into memory (1 GiB of doubles)
+constexpr size_t kMaxAxisNodes = 1 << 14;  // x or y coordinate values (16384: 10 km at 0.6 m)
+constexpr size_t kMaxTimes = 1 << 20;      // time coordinate values (12 days at 1 s)
+constexpr double kMaxAbsValue = 1e12;      // a field value beyond this is no concentration
+constexpr double kMinSpacingM = 1e-6;      // grid spacing bounds, m
+constexpr double kMaxExtentM = 10000;      // the scenario's largest domain side (kMaxDomainM)
 
 std::string num(double v) {
   std::ostringstream os;
@@ -185,14 +187,107 @@ netCDF::NcVar VariableOf(const std::string& path, const netCDF::NcFile& f, const
   return v;
 }
 
-std::vector<double> Coordinate(const std::string& path, const netCDF::NcFile& f, const std::string& name) {
+// A text attribute of v, empty when there is none (or it is not text).
+std::string TextAtt(const netCDF::NcVar& v, const char* name) {
+  const auto atts = v.getAtts();
+  const auto a = atts.find(name);
+  if (a == atts.end() || a->second.getType() != netCDF::ncChar) return "";
+  std::string s;
+  a->second.getValues(s);
+  return s.substr(0, s.find('\0'));
+}
+
+// A numeric attribute of v with `n` values, empty when there is none; refused when it has another count.
+std::vector<double> NumberAtt(const std::string& path, const std::string& var, const netCDF::NcVar& v, const char* name,
+                              size_t n) {
+  const auto atts = v.getAtts();
+  const auto a = atts.find(name);
+  if (a == atts.end()) return {};
+  if (a->second.getType() == netCDF::ncChar || a->second.getAttLength() != n)
+    throw BadVariable(path, var, std::string("attribute ") + name + ": needs " + std::to_string(n) + " number(s)");
+  std::vector<double> x(n);
+  a->second.getValues(x.data());
+  return x;
+}
+
+// The factor to SI of a coordinate's CF units ("" is SI: metres, seconds, as the keys say); a
+// unit it does not know is refused, not guessed (a grid in feet read as metres).
+double UnitFactor(const std::string& path, const std::string& var, const std::string& units, bool time) {
+  std::string u = units.substr(0, units.find(" since "));  // CF time: "<unit> since <date>", offsets from it
+  while (!u.empty() && u.back() == ' ') u.pop_back();
+  static const std::vector<std::pair<std::vector<std::string>, double>> kLength = {
+      {{"", "m", "meter", "meters", "metre", "metres"}, 1.0},
+      {{"km", "kilometer", "kilometers", "kilometre", "kilometres"}, 1000.0},
+      {{"cm", "centimeter", "centimeters", "centimetre", "centimetres"}, 0.01},
+      {{"mm", "millimeter", "millimeters", "millimetre", "millimetres"}, 0.001}};
+  static const std::vector<std::pair<std::vector<std::string>, double>> kTime = {
+      {{"", "s", "sec", "secs", "second", "seconds"}, 1.0},
+      {{"min", "mins", "minute", "minutes"}, 60.0},
+      {{"h", "hr", "hrs", "hour", "hours"}, 3600.0},
+      {{"d", "day", "days"}, 86400.0}};
+  for (const auto& [names, factor] : time ? kTime : kLength)
+    if (std::find(names.begin(), names.end(), u) != names.end()) return factor;
+  throw BadVariable(
+      path, var,
+      "units '" + units.substr(0, 80) + "': not " +
+          (time ? "a time unit (s, min, h, d, or '<unit> since <date>')" : "a length unit (m, km, cm, mm)"));
+}
+
+// Raw values of v as stored: CF packing (scale_factor, add_offset) applied, and a value outside
+// valid_range (or valid_min, valid_max) refused as missing data, as a fill value is.
+void Unpack(const std::string& path, const std::string& var, const netCDF::NcVar& v, std::vector<double>* x,
+            const std::string& at = "") {
+  const std::vector<double> range = NumberAtt(path, var, v, "valid_range", 2);
+  const std::vector<double> lo = NumberAtt(path, var, v, "valid_min", 1), hi = NumberAtt(path, var, v, "valid_max", 1);
+  const bool bounded = !range.empty() || !lo.empty() || !hi.empty();
+  const double lo_v = !range.empty() ? range[0] : lo.empty() ? -INFINITY : lo[0];
+  const double hi_v = !range.empty() ? range[1] : hi.empty() ? INFINITY : hi[0];
+  const std::vector<double> scale = NumberAtt(path, var, v, "scale_factor", 1),
+                            offset = NumberAtt(path, var, v, "add_offset", 1);
+  for (double& r : *x) {
+    if (bounded && !(r >= lo_v && r <= hi_v))
+      throw BadVariable(
+          path, var,
+          "value " + num(r) + at + " outside its valid_range [" + num(lo_v) + ", " + num(hi_v) + "] (missing data)");
+    if (!scale.empty()) r *= scale[0];
+    if (!offset.empty()) r += offset[0];
+  }
+}
+
+std::vector<double> Coordinate(const std::string& path, const netCDF::NcFile& f, const std::string& name,
+                               size_t max_values, bool time) {
   netCDF::NcVar v = VariableOf(path, f, name);
   if (v.getDimCount() != 1) throw BadVariable(path, name, "must be one-dimensional");
-  if (static_cast<double>(v.getDim(0).getSize()) > kMaxValues)
-    throw BadVariable(path, name, "declares more values than can be read");
+  if (v.getDim(0).getSize() > max_values)
+    throw BadVariable(path, name,
+                      std::to_string(v.getDim(0).getSize()) + " values: more than the " + std::to_string(max_values) +
+                          " a truth's " + (time ? "time" : "grid axis") + " may have");
   std::vector<double> c(v.getDim(0).getSize());
   v.getVar(c.data());
+  Unpack(path, name, v, &c);
+  const double factor = UnitFactor(path, name, TextAtt(v, "units"), time);
+  for (double& x : c) x *= factor;
   return c;
+}
+
+// z's dimensions are the coordinates' own, in the order (time, y, x): a z(time, x, y) or
+// z(y, x, time) whose sizes happen to match would be read transposed.
+void RequireDimensions(const std::string& path, const config::NetcdfField& cfg, const netCDF::NcFile& f,
+                       const netCDF::NcVar& z) {
+  const std::vector<std::string> want = {cfg.time_variable(), cfg.y_variable(), cfg.x_variable()};
+  std::string have;
+  bool ok = z.getDimCount() == 3;
+  for (int i = 0; i < z.getDimCount(); ++i) {
+    have += (i ? ", " : "") + z.getDim(i).getName();
+    if (ok) {
+      const netCDF::NcVar c = VariableOf(path, f, want[static_cast<size_t>(i)]);
+      ok = c.getDimCount() == 1 && c.getDim(0).getId() == z.getDim(i).getId();
+    }
+  }
+  if (!ok)
+    throw BadVariable(path, cfg.variable(),
+                      "must have the dimensions of " + want[0] + ", " + want[1] + " and " + want[2] +
+                          ", in this order; it has (" + have.substr(0, 80) + ")");
 }
 
 // The spacing of a uniform, increasing coordinate of at least 4 values.
@@ -212,6 +307,15 @@ double UniformSpacing(const std::string& path, const std::vector<double>& c, con
   return h;
 }
 
+// The snapshots' times: finite and strictly increasing.
+void RequireIncreasing(const std::string& path, const std::string& name, const std::vector<double>& t) {
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t[i])) throw BadVariable(path, name, "non-finite value at index " + std::to_string(i));
+    if (i > 0 && !(t[i] > t[i - 1]))
+      throw BadVariable(path, name, "must increase (index " + std::to_string(i) + ": " + num(t[i]) + ")");
+  }
+}
+
 // Values never written read as the fill value (the attribute's, else netCDF's default for the
 // type): missing data, not a field.
 std::vector<double> FillValues(const netCDF::NcVar& z) {
@@ -228,30 +332,24 @@ std::vector<double> FillValues(const netCDF::NcVar& z) {
 }
 
 // z(time, y, x), one snapshot per time, each value finite, written and of a plausible size.
-void ReadSnapshots(const std::string& path, const config::NetcdfField& cfg, const netCDF::NcVar& z, size_t nt,
-                   size_t ny, size_t nx, GriddedFieldOptions* o) {
-  if (z.getDimCount() != 3 || z.getDim(0).getSize() != nt || z.getDim(1).getSize() != ny || z.getDim(2).getSize() != nx)
-    throw BadVariable(
-        path, cfg.variable(),
-        "must have dimensions (" + cfg.time_variable() + ", " + cfg.y_variable() + ", " + cfg.x_variable() + ")");
+void ReadSnapshots(const std::string& path, const config::NetcdfField& cfg, const netCDF::NcVar& z,
+                   GriddedFieldOptions* o) {
+  const size_t nt = z.getDim(0).getSize(), ny = z.getDim(1).getSize(), nx = z.getDim(2).getSize();
   const size_t n = nx * ny;
-  if (static_cast<double>(n) * static_cast<double>(nt) > kMaxValues)
-    throw BadVariable(path, cfg.variable(),
-                      std::to_string(nt) + " x " + std::to_string(ny) + " x " + std::to_string(nx) +
-                          " values: more than the " + std::to_string(static_cast<long long>(kMaxValues)) +
-                          " a truth may hold");
   const std::vector<double> fills = FillValues(z);
   for (size_t k = 0; k < nt; ++k) {
     std::vector<double> s(n);
     z.getVar({k, 0, 0}, {1, ny, nx}, s.data());
     const std::string at = " at time index " + std::to_string(k);
-    for (double v : s) {
+    for (double v : s) {  // as stored (the fill value is in the packed units)
       if (!std::isfinite(v)) throw BadVariable(path, cfg.variable(), "non-finite value" + at);
       if (std::find(fills.begin(), fills.end(), v) != fills.end())
         throw BadVariable(path, cfg.variable(), "fill value " + num(v) + at + " (never written: missing data)");
-      if (std::abs(v) > kMaxAbsValue)
-        throw BadVariable(path, cfg.variable(), "value " + num(v) + at + " beyond +-1e12");
     }
+    Unpack(path, cfg.variable(), z, &s, at);
+    for (double v : s)
+      if (!(std::abs(v) <= kMaxAbsValue))
+        throw BadVariable(path, cfg.variable(), "value " + num(v) + at + " beyond +-1e12");
     o->snapshots.push_back(std::move(s));
   }
 }
@@ -269,8 +367,19 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
   try {
     nc::NcFile f(path, nc::NcFile::read);
     RequireNotTruncated(path, f.getId());
-    const std::vector<double> t = Coordinate(path, f, cfg.time_variable()), x = Coordinate(path, f, cfg.x_variable()),
-                              y = Coordinate(path, f, cfg.y_variable());
+    // The dimensions and the sizes they declare, before any value is read.
+    const nc::NcVar z = VariableOf(path, f, cfg.variable());
+    RequireDimensions(path, cfg, f, z);
+    const size_t nt = z.getDim(0).getSize(), ny = z.getDim(1).getSize(), nx = z.getDim(2).getSize();
+    if (static_cast<double>(nt) * static_cast<double>(ny) * static_cast<double>(nx) > kMaxValues)
+      throw BadVariable(path, cfg.variable(),
+                        std::to_string(nt) + " x " + std::to_string(ny) + " x " + std::to_string(nx) +
+                            " values: more than the " + std::to_string(static_cast<long long>(kMaxValues)) +
+                            " a truth may hold");
+    const std::vector<double> t = Coordinate(path, f, cfg.time_variable(), kMaxTimes, true),
+                              x = Coordinate(path, f, cfg.x_variable(), kMaxAxisNodes, false),
+                              y = Coordinate(path, f, cfg.y_variable(), kMaxAxisNodes, false);
+    RequireIncreasing(path, cfg.time_variable(), t);
     GriddedFieldOptions o;
     o.ambient = ambient;
     o.grid.nx = static_cast<int>(x.size());
@@ -280,7 +389,7 @@ GriddedFieldOptions LoadNetcdfField(const config::NetcdfField& cfg, double ambie
     o.grid.dx = UniformSpacing(path, x, cfg.x_variable());
     o.grid.dy = UniformSpacing(path, y, cfg.y_variable());
     o.times = t;
-    ReadSnapshots(path, cfg, VariableOf(path, f, cfg.variable()), t.size(), y.size(), x.size(), &o);
+    ReadSnapshots(path, cfg, z, &o);
     std::string why;
     if (!o.IsValid(&why)) throw ConfigError(path + ": " + why);
     return o;

@@ -53,7 +53,7 @@ struct MissionTap::Impl {
     std::unique_lock<std::mutex> l(qm);
     for (;;) {
       cv.wait(l, [&] { return stop || !queue.empty(); });
-      if (queue.empty()) return;  // stopped, nothing left
+      if (queue.empty()) return;                            // stopped, nothing left
       cv.wait_for(l, gather.window, [&] { return stop; });  // the rest of the burst
       std::vector<Held> batch;
       batch.swap(queue);
@@ -89,10 +89,8 @@ MissionTap::MissionTap(Participant& p, Callback f, bool reliable, const std::vec
         const int64_t now =
             std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
                 .count();
-        if (impl->gather.window.count() > 0)
-          impl->Hold({k, std::make_shared<const T>(s), now});
-        else
-          impl->Take(k, &s, now);
+        if (impl->gather.window.count() > 0) impl->Hold({k, std::make_shared<const T>(s), now});
+        else impl->Take(k, &s, now);
         impl->last_ns = std::chrono::steady_clock::now().time_since_epoch().count();
       };
       std::shared_ptr<Reader<T>> r = p.CreateReader<T>(cb, ReadPartitionsOf(k), 0, !reliable);

@@ -199,7 +199,7 @@ class Node {
   double period_s_ = 1.0;
   std::chrono::system_clock::time_point epoch_;
   std::unique_ptr<Participant> p_;
-  std::shared_ptr<StepEvidence> evidence_;                       // lockstep
+  std::shared_ptr<StepEvidence> evidence_;                      // lockstep
   std::unique_ptr<Reader<wire::AgentStatus>> evidence_reader_;  // lockstep: what evidence_ hears
 };
 
