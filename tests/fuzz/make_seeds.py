@@ -47,6 +47,8 @@ put("sensor_grid", "coincident", grid.replace("0.5,0.05", "0,0"))
 put("sensor_grid", "huge_value", grid.replace(",4", ",1e200", 1))
 put("sensor_grid", "nan_offset", grid.replace("0.4,", "nan,", 1))
 put("sensor_grid", "duplicate_baseline", grid + "--\n" + baseline + "0,999\n")
+put("sensor_grid", "huge_baseline", grid + "--\n" + baseline.replace("\n1,411\n", "\n1,1e300\n"))
+put("sensor_grid", "collinear", "\n".join(r for r in rows if r.startswith("time_s") or r.split(",")[1] in ("0", "1", "2")) + "\n")
 
 # NetCDF truths (ncgen), one truncated, one with an unwritten variable.
 cdl = """netcdf t {

@@ -114,5 +114,45 @@ TEST(SensorGrid, ByteOrderMarkIsReadAndDuplicateBaselinesAreRefused) {
   }
 }
 
+// The hardening issue's CSV geometry and range cases: a baseline beyond any sensor's range, and a
+// recording placed far off the domain by its offset (1 km: a wrong offset, or another site's
+// file), each refused naming the file (and line, or key).
+TEST(SensorGrid, HugeBaselinesAndSensorsOffTheDomainAreRefused) {
+  const std::string dir = ::testing::TempDir();
+  const std::string grid = dir + "/geo_grid.csv", base = dir + "/geo_base.csv";
+  std::ofstream(grid) << "time_s,sensor_id,x_m,y_m,value_ppm\n0,0,0,0,5\n0,1,1,0,6\n0,2,0,1,7\n"
+                         "600,0,0,0,5\n600,1,1,0,6\n600,2,0,1,7\n";
+  std::ofstream(base) << "sensor_id,baseline_ppm\n0,1\n1,1e300\n2,1\n";
+  config::SensorGrid cfg;
+  cfg.set_csv(grid);
+  cfg.set_baseline_csv(base);
+  try {
+    LoadSensorGrid(cfg);
+    FAIL() << "a baseline of 1e300 was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("geo_base.csv:3: baseline_ppm 1e300 is beyond any sensor's range"),
+              std::string::npos)
+        << e.what();
+  }
+  std::ofstream(base) << "sensor_id,baseline_ppm\n0,1\n1,1\n2,1\n";
+  auto field = [&](double offset) {
+    const config::Scenario sc =
+        ParseScenarioJson(R"({"time": {"steps": 10}, "field": {"kind": "sensor_grid", "sensor_grid": {"csv": ")" +
+                              grid + R"(", "baseline_csv": ")" + base + R"(", "offset_x_m": )" +
+                              std::to_string(offset) + R"(, "offset_y_m": 1}}})",
+                          "t");
+    try {
+      MakeFieldSource(sc);
+      return std::string();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(field(1), "");  // the three sensors at (1, 1), (2, 1), (1, 2): inside
+  const std::string off = field(1000);
+  EXPECT_NE(off.find("field.sensor_grid.csv"), std::string::npos) << off;
+  EXPECT_NE(off.find("a sensor at (1000, 1) m in the domain frame"), std::string::npos) << off;
+}
+
 }  // namespace
 }  // namespace coplan

@@ -65,12 +65,31 @@ void RequireTruthCoversTheRun(const config::Scenario& s, const GriddedFieldOptio
   }
 }
 
+// A recording's sensors (offset into the domain frame) lie in the domain, or within 10 % of its
+// larger side of it: a grid placed far off (a wrong offset, a file of another site) would give a
+// truth the agents never reach, extrapolated.
+void RequireSensorsInTheDomain(const config::Scenario& s, const SensorGridOptions& o) {
+  const double lx = s.domain().lx_m(), ly = s.domain().ly_m(), margin = 0.1 * std::max(lx, ly);
+  std::vector<Eigen::Vector2d> all = o.positions;
+  all.insert(all.end(), o.holdout_positions.begin(), o.holdout_positions.end());
+  for (const Eigen::Vector2d& p : all)
+    if (!(p.x() >= -margin && p.x() <= lx + margin && p.y() >= -margin && p.y() <= ly + margin)) {
+      std::ostringstream m;
+      m << s.field().sensor_grid().csv() << ": a sensor at (" << p.x() << ", " << p.y()
+        << ") m in the domain frame (after field.sensor_grid.offset_x_m, offset_y_m) lies outside the domain [0, " << lx
+        << "] x [0, " << ly << "] m and its 10 % margin";
+      FailKey("field.sensor_grid.csv", m.str());
+    }
+}
+
 }  // namespace
 
 std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
   const auto& f = s.field();
   if (f.kind() == "sensor_grid") {
-    auto grid = std::make_unique<SensorGridField>(LoadSensorGrid(f.sensor_grid(), ScoreMask(s) == "hull"));
+    const SensorGridOptions o = LoadSensorGrid(f.sensor_grid(), ScoreMask(s) == "hull");
+    RequireSensorsInTheDomain(s, o);
+    auto grid = std::make_unique<SensorGridField>(o);
     // A run past the recording's end would score maps against its last frame held still.
     const double run_s = s.time().steps() * s.time().ts_s();
     if (run_s > grid->duration_s() + 1e-9)

@@ -163,6 +163,9 @@ std::vector<double> ReadBaseline(const std::string& bf, size_t n) {
     if (have[static_cast<size_t>(id)])
       Bad(bf, bl, "sensor " + QuoteValue(c[bc.at("sensor_id")]) + " has a baseline already");
     base[static_cast<size_t>(id)] = Number(bf, bl, "baseline_ppm", c[bc.at("baseline_ppm")]);
+    if (std::abs(base[static_cast<size_t>(id)]) > kMaxReading)
+      Bad(bf, bl,
+          "baseline_ppm " + QuoteValue(c[bc.at("baseline_ppm")]) + " is beyond any sensor's range (|v| <= 1e7)");
     have[static_cast<size_t>(id)] = true;
   }
   for (size_t s = 0; s < n; ++s)
