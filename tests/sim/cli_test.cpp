@@ -139,6 +139,47 @@ TEST(Summary, ARunWithNoScoredStepHasNullMapErrors) {
   std::filesystem::remove_all(dir);
 }
 
+// The summary never states nonsense without saying so: a theta-hat that is no number or beyond
+// any physical field, a relative score beyond [0, 100], a figure that is no number; each is a
+// flag naming the key ("sane": false), and a warning on stderr. A clean summary is "sane": true.
+TEST(Summary, NonsenseIsFlaggedNamingTheKey) {
+  const std::string dir = ::testing::TempDir() + "/coplan_summary_flags";
+  coplan::RunSummary s;
+  s.terms = {"lap", "z_x", "z_y"};
+  s.theta_estimate = {2147483648.0, NAN, 0.001};
+  s.theta_std = {1, 1, 1};
+  s.rmse_initial = 1, s.rmse_final = 0.5, s.rmse_final_rel = 1e300, s.rmse_rel_mean = 0.3;
+  s.extra = {{"missing_readings", NAN}, {"lost_agents", 0}};
+  const std::vector<std::string> flags = coplan::SanityFlags(s);
+  ASSERT_EQ(flags.size(), 4u) << ::testing::PrintToString(flags);
+  EXPECT_EQ(flags[0], "theta.lap.estimate 2147483648: beyond +-1e3, no physical field");
+  EXPECT_EQ(flags[1], "theta.z_x.estimate: no number (the identifier gave none)");
+  EXPECT_EQ(flags[2], "rmse.final_rel 1.0000000000000001e+300: beyond the sanity range [0, 100]");
+  EXPECT_EQ(flags[3], "missing_readings: no number");
+  coplan::WriteSummary(dir, s);
+  const std::string text = Slurp(dir + "/summary.json");
+  EXPECT_NE(text.find("\"sane\": false"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"sanity_flags\""), std::string::npos) << text;
+  s.theta_estimate = {0.004, 0.001, 0.001};
+  s.rmse_final_rel = 0.2;
+  s.extra = {{"lost_agents", 0}};
+  EXPECT_TRUE(coplan::SanityFlags(s).empty());
+  coplan::WriteSummary(dir, s);
+  EXPECT_NE(Slurp(dir + "/summary.json").find("\"sane\": true"), std::string::npos);
+  std::filesystem::remove_all(dir);
+  // End to end: the hardening issue's prior of 2147483648 used to be reported as D-hat 2.1e9, exit 0.
+  const std::string out = ::testing::TempDir() + "/coplan_summary_prior";
+  std::string err;
+  ASSERT_EQ(RunSim("--config " + kScenarios + "default.json --out " + out +
+                       " --quiet --no-figures --set time.steps=50 --set model.prior_mean=2147483648",
+                   &err),
+            0)
+      << err;
+  EXPECT_NE(err.find("summary.json: theta.lap.estimate 2147483648: beyond +-1e3"), std::string::npos) << err;
+  EXPECT_NE(Slurp(out + "/summary.json").find("\"sane\": false"), std::string::npos);
+  std::filesystem::remove_all(out);
+}
+
 // A leak that starts at 60 s: the truth is at ambient before, so those steps have no relative
 // score. They are left out and counted, the scores are those of the steps after, every number is
 // finite, and the run exits 0 (once, such a run printed mean_rel 1.7e297).

@@ -119,6 +119,28 @@ void AppendHoldout(const HoldoutTally& h, RunSummary* s) {
                                    {"holdout_rmse_empty", h.Rmse(h.se_empty)}});
 }
 
+std::vector<std::string> SanityFlags(const RunSummary& s) {
+  std::vector<std::string> flags;
+  auto text = [](double v) { return ExactNumber(v); };
+  for (size_t i = 0; i < s.terms.size(); ++i) {
+    const double est = i < s.theta_estimate.size() ? s.theta_estimate[i] : NAN;
+    const std::string key = "theta." + s.terms[i] + ".estimate";
+    if (!std::isfinite(est)) flags.push_back(key + ": no number (the identifier gave none)");
+    else if (std::abs(est) > kMaxPlausibleTheta)
+      flags.push_back(key + " " + text(est) + ": beyond +-1e3, no physical field");
+  }
+  for (const auto& [key, v] :
+       {std::pair<const char*, double>{"rmse.final_rel", s.rmse_final_rel}, {"rmse.mean_rel", s.rmse_rel_mean}})
+    if (std::isfinite(v) && !(v >= 0 && v <= kMaxSaneRelativeRmse))
+      flags.push_back(std::string(key) + " " + text(v) + ": beyond the sanity range [0, 100]");
+  for (const auto& [key, v] :
+       {std::pair<const char*, double>{"rmse.initial", s.rmse_initial}, {"rmse.final", s.rmse_final}})
+    if (std::isfinite(v) && v < 0) flags.push_back(std::string(key) + " " + text(v) + ": below 0");
+  for (const auto& [key, v] : s.extra)
+    if (!std::isfinite(v)) flags.push_back(key + ": no number");
+  return flags;
+}
+
 void WriteSummary(const std::string& dir, const RunSummary& s) {
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/summary.json";
@@ -146,6 +168,10 @@ void WriteSummary(const std::string& dir, const RunSummary& s) {
   }
   for (const auto& kv : s.extra) j[kv.first] = JsonNumber(kv.second);
   j["wall_s"] = JsonNumber(s.wall_s);
+  const std::vector<std::string> flags = SanityFlags(s);
+  j["sane"] = flags.empty();
+  if (!flags.empty()) j["sanity_flags"] = flags;
+  for (const std::string& f : flags) std::cerr << "warning: " + path + ": " + f + "\n";
   // Numbers print as the shortest text that reads back to the same double.
   o << j.dump(2) << "\n";
 }

@@ -48,7 +48,17 @@ struct RunSummary {
   std::vector<std::pair<std::string, double>> extra;  // further numeric figures (counters)
 };
 
+// Writes summary.json with its sanity verdict: "sane" and, when false, "sanity_flags" (also on
+// stderr as warnings): SanityFlags below.
 void WriteSummary(const std::string& dir, const RunSummary& s);
+// What in a summary no run can honestly mean: a theta-hat that is no number or beyond
+// kMaxPlausibleTheta (no physical field: 1e3 m2/s, m/s or 1/s), a relative map score below 0 or
+// beyond kMaxSaneRelativeRmse (a map a hundred times worse than an empty one), an absolute score
+// below 0, a counter or figure that is no number. Unknowns written as null (a truth not known, a
+// std not computed) are no flag. One line each, naming the key.
+constexpr double kMaxPlausibleTheta = 1e3;
+constexpr double kMaxSaneRelativeRmse = 100;
+std::vector<std::string> SanityFlags(const RunSummary& s);
 // The ensemble estimator's counters as summary figures (ensemble_*).
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s);
 void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s);
