@@ -31,7 +31,9 @@ bool Covers(const wire::ReplicaDigest& d, int j) { return j >= d.first_step && j
 }  // namespace
 
 ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, FieldSource* truth)
-    : node_(node),
+    : history_w_(agent_id == kRecorder ? nullptr : node.dds().CreateWriter<wire::ReplicaHistory>()),
+      history_r_(agent_id == kRecorder ? nullptr : node.dds().CreateReader<wire::ReplicaHistory>()),
+      node_(node),
       lo_(node.layout()),
       id_(agent_id),
       who_(agent_id == kRecorder ? "coplan-mapper (recorder)" : "coplan-agent " + std::to_string(agent_id)),
@@ -45,11 +47,9 @@ ReplicaLink::ReplicaLink(Node& node, int agent_id, const std::string& out_dir, F
       digest_w_(agent_id == kRecorder ? nullptr : node.dds().CreateWriter<wire::ReplicaDigest>()),
       digest_r_(node.dds().CreateReader<wire::ReplicaDigest>()),
       map_w_(node.dds().CreateWriter<wire::FieldMap>()),
-      relay_w_(agent_id == kRecorder ? nullptr : node.dds().CreateWriter<wire::Measurement>()),
-      history_w_(agent_id == kRecorder ? nullptr : node.dds().CreateWriter<wire::ReplicaHistory>()),
-      history_r_(agent_id == kRecorder ? nullptr : node.dds().CreateReader<wire::ReplicaHistory>()),
       watch_(static_cast<int>(layout_.size())),
-      words_(static_cast<int>((layout_.size() + 63) / 64)) {
+      words_(static_cast<int>((layout_.size() + 63) / 64)),
+      relay_w_(agent_id == kRecorder ? nullptr : node.dds().CreateWriter<wire::Measurement>()) {
   for (const auto& f : lo_.formations) {
     pos_.emplace_back(f.offsets.size());
     val_.emplace_back(f.offsets.size());
