@@ -140,6 +140,46 @@ TEST(Inbound, CenterEstimateLostAgentsAreAgents) {
   ExpectRefused(bad, "center_x_m");
 }
 
+// A valid estimate is bounded by physics before use (the hardening issue's q_now = 1e13 made the
+// map 1e13 off): its field value within the sensor's range, every number finite, its variances
+// not negative. An estimate marked invalid is not used, so its numbers are not checked.
+TEST(Inbound, AValidEstimateIsBoundedByPhysics) {
+  wire::CenterEstimate e;
+  e.formation_id = 0;
+  e.valid = true;
+  e.q_now = {420, 1, -2, 0.5, 0.5, 0};
+  e.cov_upper.fill(0);
+  for (int i = 0, at = 0; i < 12; at += 12 - i, ++i) e.cov_upper[at] = 1;  // the diagonal
+  EXPECT_EQ(WhyInadmissible(e, Bounds()), "");
+  auto bad = e;
+  bad.q_now[0] = 1e13;
+  ExpectRefused(bad, "q_now[] 1e+13: beyond +-1e+12");
+  EXPECT_EQ(RefusalReason(WhyInadmissible(bad, Bounds())), "q_now");
+  bad = e;
+  bad.q_now[4] = kNan;
+  ExpectRefused(bad, "q_now[]: not a finite number");
+  bad = e;
+  bad.cov_upper[12] = -1;  // (1, 1): a negative variance
+  ExpectRefused(bad, "cov_upper[] (a variance)");
+  EXPECT_EQ(RefusalReason(WhyInadmissible(bad, Bounds())), "cov_upper");
+  bad = e;
+  bad.cov_upper[1] = -1;  // (0, 1): a covariance may be negative
+  EXPECT_EQ(WhyInadmissible(bad, Bounds()), "");
+  bad = e;
+  bad.has_prev = true;
+  bad.q_prev[0] = kNan;
+  ExpectRefused(bad, "q_prev[]");
+  bad = e;
+  bad.valid = false;  // marked invalid: not used, not checked
+  bad.q_now[0] = kNan;
+  EXPECT_EQ(WhyInadmissible(bad, Bounds()), "");
+  InboundBounds lab = Bounds();  // a sensor that saturates at 10000: its range bounds the estimate
+  lab.max_abs_reading = 2e4;
+  bad = e;
+  bad.q_now[0] = 1e12;
+  EXPECT_NE(WhyInadmissible(bad, lab), "");
+}
+
 TEST(Inbound, FieldMapValuesMatchItsGrid) {
   wire::FieldMap m;
   m.nx = 8;

@@ -111,6 +111,14 @@ std::string WhyInadmissible(const wire::CenterEstimate& s, const InboundBounds& 
       .Position(s.center_x_m, s.center_y_m, b);
   r.Range("lost_agents (count)", static_cast<long long>(s.lost_agents.size()), 0, b.agents);
   for (int32_t id : s.lost_agents) r.Range("lost_agents[]", id, 0, b.agents - 1);
+  if (s.valid) {  // bounded by physics before use: the field within the sensor's range, variances >= 0
+    for (double q : s.q_now) r.Finite("q_now[]", q);
+    r.AtMost("q_now[]", s.q_now[0], b.max_abs_reading);
+    if (s.has_prev)
+      for (double q : s.q_prev) r.Finite("q_prev[]", q);
+    for (double c : s.cov_upper) r.Finite("cov_upper[]", c);
+    for (int i = 0, at = 0; i < 12; at += 12 - i, ++i) r.NonNegative("cov_upper[] (a variance)", s.cov_upper[at]);
+  }
   return r.why();
 }
 

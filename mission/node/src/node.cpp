@@ -133,6 +133,11 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   b.steps = lo_.steps;
   b.terms = static_cast<int>(lo_.terms.size());
   b.max_grid_nodes = kMaxGridNodes;
+  // Readings and estimates within the sensor's range: what saturates at S reads at most S, plus
+  // its noise below; twice S and ten sigmas leave an estimate's extrapolation room.
+  const double saturation = sc_.sensor().saturation(), noise = sc_.sensor().noise_std();
+  if (saturation > 0 && 2 * saturation + 10 * noise < b.max_abs_reading)
+    b.max_abs_reading = 2 * saturation + 10 * noise;
   // Positions inside the domain plus a margin: twice the widest formation (its agents sit about
   // its centre), at least kInboundMarginM.
   double reach = 0;
