@@ -311,6 +311,33 @@ TEST(Scenario, TheTruthsAdvectionNeedsItsDiffusion) {
   EXPECT_NO_THROW(LoadScenario(sc, {"field.vx_m_s=0.01", "field.diffusivity_m2_s=0.000125"}));  // at the bound
 }
 
+// Keys with a physical meaning hold physical values (the hardening issue's exit-0 runs): no
+// negative release, source rate or decay, a saturation above 0 and above the noise, a simulated
+// release or source inside the domain; each refusal names the key.
+TEST(Scenario, PhysicalKeysHoldPhysicalValues) {
+  const std::string sc = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/default.json";
+  auto refusal = [&](const std::vector<std::string>& sets) {
+    try {
+      LoadScenario(sc, sets);
+      return std::string();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  EXPECT_EQ(refusal({"field.release.amplitude=-5"}).rfind("field.release.amplitude: must be >= 0", 0), 0u);
+  EXPECT_EQ(refusal({"field.source.rate_per_s=-1"}).rfind("field.source.rate_per_s: must be >= 0", 0), 0u);
+  EXPECT_EQ(refusal({"field.decay_1_s=-0.1"}).rfind("field.decay_1_s: must be >= 0", 0), 0u);
+  EXPECT_EQ(refusal({"sensor.saturation=0"}).rfind("sensor.saturation: must be > 0", 0), 0u);
+  EXPECT_EQ(refusal({"sensor.saturation=10"}).rfind("sensor.noise_std: 20.000000 is not below sensor.saturation", 0),
+            0u);
+  EXPECT_EQ(refusal({"field.release.x_m=100"}).rfind("field.release.x_m: the release at (100.000000, 2.100000) m", 0),
+            0u);
+  EXPECT_EQ(refusal({"field.source.rate_per_s=10", "field.source.y_m=-3"}).rfind("field.source.x_m: the source at", 0),
+            0u);
+  EXPECT_EQ(refusal({"field.source.y_m=-3"}), "");  // no source (rate 0): its place is not used
+  EXPECT_EQ(refusal({"field.release.amplitude=0", "field.release.x_m=100"}), "");  // no release
+}
+
 TEST(Scenario, JsonTakesOneSpellingAndOneTypePerKey) {
   ExpectConfigError(R"({"domain": {"lx_m": 3.5, "lxM": 100}})", "test.json:1:26: domain.lxM: spell it lx_m");
   ExpectConfigError(R"({"sensor": {"noiseStd": 5}})", "sensor.noiseStd: spell it noise_std");

@@ -17,6 +17,10 @@ void ValidateAgentKeys(const config::Scenario& s) {
                                {"agent.motion", ag.motion()}})
     if (v == "topic" && s.runtime().mode() != "realtime")
       FailKey(key, "topic needs runtime.mode = realtime (a robot runs on the wall clock; lockstep has none)");
+  // A sensor whose noise reaches its saturation reads its clip level for much of the time.
+  if (!(s.sensor().noise_std() < s.sensor().saturation()))
+    FailKey("sensor.noise_std", std::to_string(s.sensor().noise_std()) + " is not below sensor.saturation " +
+                                    std::to_string(s.sensor().saturation()));
 }
 
 SensorOptions SensorOptionsFor(const config::Scenario& s) {

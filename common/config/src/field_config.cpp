@@ -180,6 +180,17 @@ void ValidateField(const config::Scenario& s) {
     ValidatePdeSubsteps(s);
     ValidatePdeAdvection(s);
   }
+  // A simulated release or source lies in the domain (a truth centred off it is a field the
+  // agents never meet: its relative score is the ratio of two near-zero numbers).
+  const double lx = s.domain().lx_m(), ly = s.domain().ly_m();
+  auto inside = [&](double x, double y) { return x >= 0 && x <= lx && y >= 0 && y <= ly; };
+  if ((f.kind() == "pde" || f.kind() == "puff") && f.release().amplitude() > 0 &&
+      !inside(f.release().x_m(), f.release().y_m()))
+    FailKey("field.release.x_m", "the release at (" + std::to_string(f.release().x_m()) + ", " +
+                                     std::to_string(f.release().y_m()) + ") m lies outside the domain");
+  if (f.kind() == "pde" && f.source().rate_per_s() > 0 && !inside(f.source().x_m(), f.source().y_m()))
+    FailKey("field.source.x_m", "the source at (" + std::to_string(f.source().x_m()) + ", " +
+                                    std::to_string(f.source().y_m()) + ") m lies outside the domain");
 }
 
 }  // namespace coplan
