@@ -55,8 +55,8 @@ std::string WhyOutsideWindow(int step, int current, int mission_step, const Step
 
 // The mission's step as the agents' statuses show it, for lockstep: the highest step at which at
 // least two agents other than the receiver stand (the one other's, when only one exists), so one
-// forged or stale status moves it neither way. A stopped process that resumes finds the mission
-// where the others are; four rogue waypoints for step 570 find it where it is. Thread-safe.
+// forged status cannot move it on. A stopped process that resumes finds the mission where the
+// others are; four rogue waypoints for step 570 find it where it is. Thread-safe.
 class StepEvidence {
  public:
   explicit StepEvidence(int agents) : latest_(static_cast<size_t>(std::max(agents, 0)), -1) {}
