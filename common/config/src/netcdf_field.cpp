@@ -233,26 +233,39 @@ double UnitFactor(const std::string& path, const std::string& var, const std::st
           (time ? "a time unit (s, min, h, d, or '<unit> since <date>')" : "a length unit (m, km, cm, mm)"));
 }
 
-// Raw values of v as stored: CF packing (scale_factor, add_offset) applied, and a value outside
-// valid_range (or valid_min, valid_max) refused as missing data, as a fill value is.
-void Unpack(const std::string& path, const std::string& var, const netCDF::NcVar& v, std::vector<double>* x,
-            const std::string& at = "") {
-  const std::vector<double> range = NumberAtt(path, var, v, "valid_range", 2);
-  const std::vector<double> lo = NumberAtt(path, var, v, "valid_min", 1), hi = NumberAtt(path, var, v, "valid_max", 1);
-  const bool bounded = !range.empty() || !lo.empty() || !hi.empty();
-  const double lo_v = !range.empty() ? range[0] : lo.empty() ? -INFINITY : lo[0];
-  const double hi_v = !range.empty() ? range[1] : hi.empty() ? INFINITY : hi[0];
-  const std::vector<double> scale = NumberAtt(path, var, v, "scale_factor", 1),
-                            offset = NumberAtt(path, var, v, "add_offset", 1);
-  for (double& r : *x) {
-    if (bounded && !(r >= lo_v && r <= hi_v))
-      throw BadVariable(
-          path, var,
-          "value " + num(r) + at + " outside its valid_range [" + num(lo_v) + ", " + num(hi_v) + "] (missing data)");
-    if (!scale.empty()) r *= scale[0];
-    if (!offset.empty()) r += offset[0];
+// A variable's CF packing and valid range, read once from its attributes: Apply turns values as
+// stored into values (scale_factor, add_offset), refusing a stored value outside valid_range (or
+// valid_min, valid_max) as missing data, as a fill value is.
+class Packing {
+ public:
+  Packing(const std::string& path, const std::string& var, const netCDF::NcVar& v) : path_(path), var_(var) {
+    const std::vector<double> range = NumberAtt(path, var, v, "valid_range", 2);
+    const std::vector<double> lo = NumberAtt(path, var, v, "valid_min", 1),
+                              hi = NumberAtt(path, var, v, "valid_max", 1);
+    if (!range.empty()) lo_ = range[0], hi_ = range[1];
+    if (range.empty() && !lo.empty()) lo_ = lo[0];
+    if (range.empty() && !hi.empty()) hi_ = hi[0];
+    bounded_ = !range.empty() || !lo.empty() || !hi.empty();
+    const std::vector<double> scale = NumberAtt(path, var, v, "scale_factor", 1),
+                              offset = NumberAtt(path, var, v, "add_offset", 1);
+    if (!scale.empty()) scale_ = scale[0];
+    if (!offset.empty()) offset_ = offset[0];
   }
-}
+  void Apply(std::vector<double>* x, const std::string& at = "") const {
+    for (double& r : *x) {
+      if (bounded_ && !(r >= lo_ && r <= hi_))
+        throw BadVariable(
+            path_, var_,
+            "value " + num(r) + at + " outside its valid_range [" + num(lo_) + ", " + num(hi_) + "] (missing data)");
+      r = r * scale_ + offset_;
+    }
+  }
+
+ private:
+  std::string path_, var_;
+  bool bounded_ = false;
+  double lo_ = -INFINITY, hi_ = INFINITY, scale_ = 1, offset_ = 0;
+};
 
 std::vector<double> Coordinate(const std::string& path, const netCDF::NcFile& f, const std::string& name,
                                size_t max_values, bool time) {
@@ -264,7 +277,7 @@ std::vector<double> Coordinate(const std::string& path, const netCDF::NcFile& f,
                           " a truth's " + (time ? "time" : "grid axis") + " may have");
   std::vector<double> c(v.getDim(0).getSize());
   v.getVar(c.data());
-  Unpack(path, name, v, &c);
+  Packing(path, name, v).Apply(&c);
   const double factor = UnitFactor(path, name, TextAtt(v, "units"), time);
   for (double& x : c) x *= factor;
   return c;
@@ -337,6 +350,7 @@ void ReadSnapshots(const std::string& path, const config::NetcdfField& cfg, cons
   const size_t nt = z.getDim(0).getSize(), ny = z.getDim(1).getSize(), nx = z.getDim(2).getSize();
   const size_t n = nx * ny;
   const std::vector<double> fills = FillValues(z);
+  const Packing packing(path, cfg.variable(), z);
   for (size_t k = 0; k < nt; ++k) {
     std::vector<double> s(n);
     z.getVar({k, 0, 0}, {1, ny, nx}, s.data());
@@ -346,7 +360,7 @@ void ReadSnapshots(const std::string& path, const config::NetcdfField& cfg, cons
       if (std::find(fills.begin(), fills.end(), v) != fills.end())
         throw BadVariable(path, cfg.variable(), "fill value " + num(v) + at + " (never written: missing data)");
     }
-    Unpack(path, cfg.variable(), z, &s, at);
+    packing.Apply(&s, at);
     for (double v : s)
       if (!(std::abs(v) <= kMaxAbsValue))
         throw BadVariable(path, cfg.variable(), "value " + num(v) + at + " beyond +-1e12");
