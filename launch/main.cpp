@@ -62,9 +62,9 @@ int main(int argc, char** argv) {
                  "network namespace bound to ADDRESS, with the other addresses as discovery peers")
       ->check(CLI::ExistingFile);
   app.add_option("--truth", a.truth,
-                 "shared: simulate a pde truth once, in a temporary file every agent and the mapper map read-only (the "
-                 "default); "
-                 "each: every process simulates it")
+                 "shared: simulate a finite-difference pde truth once, in a temporary file every agent and the mapper "
+                 "map read-only (the default; an exact truth, field.solver, each process computes: cheaper than the "
+                 "file); each: every process simulates it")
       ->check(CLI::IsMember({"shared", "each"}));
   app.add_option(
       "--robots", a.robots,

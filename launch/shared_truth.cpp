@@ -8,6 +8,7 @@
 
 #include <sys/stat.h>
 
+#include "coplan/field_config.hpp"
 #include "coplan/truth_file.hpp"
 
 #include "processes.hpp"
@@ -15,7 +16,7 @@
 namespace coplan {
 
 SharedTruth::SharedTruth(const config::Scenario& sc, bool wanted) {
-  if (!wanted || sc.field().kind() != "pde") return;
+  if (!wanted || !FiniteDifferenceTruth(sc)) return;  // an exact truth costs each process less than a file
   const int steps = sc.time().steps();
   RemoveOrphans(std::filesystem::temp_directory_path());  // left by launchers before the memfd
   const auto t0 = std::chrono::steady_clock::now();

@@ -21,7 +21,7 @@ function(coplan_test name)
 endfunction()
 
 # Unit tests, one binary per module (its pure core and nothing above it).
-coplan_test(common_core_test SOURCES core/terms_test.cpp core/spline_test.cpp core/field_source_test.cpp core/percentile_test.cpp
+coplan_test(common_core_test SOURCES core/terms_test.cpp core/spline_test.cpp core/field_source_test.cpp core/exact_field_test.cpp core/percentile_test.cpp
             LIBS coplan_common_core LABELS core)
 coplan_test(fusion_core_test SOURCES core/kf_test.cpp core/rls_test.cpp core/consensus_test.cpp
             LIBS coplan_fusion_core coplan_agent_core LABELS core)
@@ -35,7 +35,7 @@ coplan_test(mission_layout_test SOURCES core/step_budget_test.cpp core/peer_watc
 coplan_test(mission_test SOURCES core/options_test.cpp core/pipeline_test.cpp LIBS coplan_sim_core LABELS core)
 coplan_test(netsim_core_test SOURCES core/netsim_test.cpp LIBS coplan_netsim_core LABELS core)
 coplan_test(baselines_core_test SOURCES core/baselines_test.cpp LIBS coplan_baselines_core LABELS core)
-coplan_test(config_test SOURCES config/config_test.cpp config/key_mapping_test.cpp config/truth_file_test.cpp LIBS coplan_mission_config LABELS config)
+coplan_test(config_test SOURCES config/config_test.cpp config/key_mapping_test.cpp config/truth_file_test.cpp config/truth_solvers_test.cpp LIBS coplan_mission_config LABELS config)
 coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp sim/co2_lab_test.cpp sim/ensemble_acceptance_test.cpp LIBS coplan_mission_config coplan_io coplan_sim_core LABELS sim)
 add_dependencies(sim_test coplan-sim)
 coplan_test(consensus_sim_test SOURCES sim/consensus_test.cpp LIBS nlohmann_json::nlohmann_json LABELS sim)

@@ -2,6 +2,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
+#include <sstream>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -228,15 +230,17 @@ TEST(Scenario, NonFiniteAndOversizedValuesNameTheKey) {
       {"model.terms=lap,lap", "model.terms[1]"},
       {"formations.0.radius_m=-0.3", "formations[0].radius_m"},
       {"fusion.graph=0-9", "fusion.graph"},  // central mode has no graph
-      // The truth's explicit sub-steps: 1e5 per step at most (default grid, ts 1 s: D <= ~14 m2/s).
+      // Physical ranges (D and lambda at most 1e3), and a finite-difference truth's explicit
+      // sub-steps: 1e5 per step at most (default grid, ts 1 s: D <= ~14 m2/s).
       {"field.diffusivity_m2_s=1e300", "field.diffusivity_m2_s"},
-      {"field.diffusivity_m2_s=100", "sub-steps per step"},
+      {"field.solver=finite_difference field.diffusivity_m2_s=100", "sub-steps per step"},
       {"field.decay_1_s=1e9", "field.decay_1_s"},
       {"field.vx_m_s=1e7", "field.vx_m_s"},
   };
   for (const auto& c : cases) {
     try {
-      LoadScenario(sc, {c.first});
+      std::istringstream sets(c.first);  // one or more overrides, space-separated
+      LoadScenario(sc, {std::istream_iterator<std::string>(sets), std::istream_iterator<std::string>()});
       ADD_FAILURE() << "accepted " << c.first;
     } catch (const ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find(c.second), std::string::npos) << c.first << ": " << e.what();
@@ -326,7 +330,7 @@ TEST(Scenario, PhysicalKeysHoldPhysicalValues) {
   };
   EXPECT_EQ(refusal({"field.release.amplitude=-5"}).rfind("field.release.amplitude: must be >= 0", 0), 0u);
   EXPECT_EQ(refusal({"field.source.rate_per_s=-1"}).rfind("field.source.rate_per_s: must be >= 0", 0), 0u);
-  EXPECT_EQ(refusal({"field.decay_1_s=-0.1"}).rfind("field.decay_1_s: must be >= 0", 0), 0u);
+  EXPECT_EQ(refusal({"field.decay_1_s=-0.1"}).rfind("field.decay_1_s: must be in [0, 1000]", 0), 0u);
   EXPECT_EQ(refusal({"sensor.saturation=0"}).rfind("sensor.saturation: must be > 0", 0), 0u);
   EXPECT_EQ(refusal({"sensor.saturation=10"}).rfind("sensor.noise_std: 20.000000 is not below sensor.saturation", 0),
             0u);

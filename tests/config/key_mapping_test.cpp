@@ -94,6 +94,7 @@ std::vector<Row> Rows() {
       Elsewhere("field.nx", "61", fsrc),
       Elsewhere("field.ny", "61", fsrc),
       Elsewhere("field.safety", "0.3", fsrc),
+      Elsewhere("field.solver", "finite_difference", fsrc),
       Elsewhere("field.sensor_grid.csv", "grid.csv", fsrc),
       ElsewhereWith("field.sensor_grid.baseline_csv", {csv, "field.sensor_grid.baseline_csv=b.csv"}, fsrc),
       ElsewhereWith("field.sensor_grid.baseline_window_s", {csv, "field.sensor_grid.baseline_window_s=30"}, fsrc),

@@ -17,7 +17,7 @@ namespace {
 // A small simulated truth (41 x 41 nodes) so that a file of a few frames is quick to write.
 config::Scenario Small(const std::string& extra = "") {
   return ParseScenarioJson(
-      R"({"time": {"ts_s": 1.0, "steps": 6}, "field": {"kind": "pde", "nx": 41, "ny": 41, "diffusivity_m2_s": 0.004)" +
+      R"({"time": {"ts_s": 1.0, "steps": 6}, "field": {"kind": "pde", "solver": "finite_difference", "nx": 41, "ny": 41, "diffusivity_m2_s": 0.004)" +
           extra + "}}",
       "t.json");
 }
@@ -60,8 +60,9 @@ TEST_F(TruthFile, RefusesAFileOfAnotherTruthNamingWhatDiffers) {
   const std::string why = Refusal(Small(R"(, "release": {"x_m": 2.0})"), path);
   EXPECT_NE(why.find(path), std::string::npos) << why;
   EXPECT_NE(why.find("field.release.x_m is 1.2 there, 2 in this scenario"), std::string::npos) << why;
-  const std::string grid =
-      Refusal(ParseScenarioJson(R"({"field": {"kind": "pde", "nx": 43, "ny": 41}})", "t.json"), path);
+  const std::string grid = Refusal(
+      ParseScenarioJson(R"({"field": {"kind": "pde", "solver": "finite_difference", "nx": 43, "ny": 41}})", "t.json"),
+      path);
   EXPECT_NE(grid.find("41 x 41 grid"), std::string::npos) << grid;
 }
 

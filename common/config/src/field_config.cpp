@@ -42,6 +42,29 @@ PdeFieldOptions PdeOptions(const config::Scenario& s) {
   return p;
 }
 
+ExactFieldOptions ExactOptions(const config::Scenario& s) {
+  const PdeFieldOptions p = PdeOptions(s);
+  ExactFieldOptions e;
+  e.lx_m = p.lx_m;
+  e.ly_m = p.ly_m;
+  e.diffusivity_m2_s = p.diffusivity_m2_s;
+  e.vx_m_s = p.vx_m_s;
+  e.vy_m_s = p.vy_m_s;
+  e.decay_1_s = p.decay_1_s;
+  e.ambient = p.ambient;
+  if (p.release_amplitude != 0)
+    e.releases.push_back({p.release_amplitude, p.release_x_m, p.release_y_m, p.release_sigma_m});
+  if (p.source.rate_per_s != 0) e.sources.push_back(p.source);
+  return e;
+}
+
+bool FiniteDifferenceTruth(const config::Scenario& s) {
+  const auto& f = s.field();
+  if (f.kind() != "pde") return false;
+  if (f.solver() != "auto") return f.solver() == "finite_difference";
+  return !ExactOptions(s).Applies(nullptr);
+}
+
 namespace {
 
 // A gridded truth must cover the domain and the run's time, as a recording must (a point off its
@@ -116,6 +139,7 @@ std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s) {
     p.ambient = f.ambient();
     return std::make_unique<AnalyticPuff>(p);
   }
+  if (!FiniteDifferenceTruth(s)) return std::make_unique<ExactField>(ExactOptions(s));
   return std::make_unique<PdeField>(PdeOptions(s));
 }
 
@@ -176,7 +200,10 @@ void ValidateField(const config::Scenario& s) {
     FailKey("field.sensor_grid.holdout", "holds out sensors of a recording: needs field.kind = sensor_grid");
   if (ScoreMask(s) == "hull" && f.kind() != "sensor_grid")
     FailKey("score.mask", "hull is the convex hull of a recording's sensors: needs field.kind = sensor_grid");
-  if (f.kind() == "pde") {
+  std::string why;
+  if (f.kind() == "pde" && f.solver() == "exact" && !ExactOptions(s).Applies(&why))
+    FailKey("field.solver", "the exact series does not solve this truth: " + why + "; use finite_difference (or auto)");
+  if (FiniteDifferenceTruth(s)) {
     ValidatePdeSubsteps(s);
     ValidatePdeAdvection(s);
   }

@@ -106,6 +106,9 @@ void RequireSimulated(const config::Scenario& s, const std::string& what) {
   if (s.field().kind() != "pde")
     throw ConfigError(what + ": field.kind is '" + s.field().kind() +
                       "'; only a simulated truth (pde) is shared through a file");
+  if (!FiniteDifferenceTruth(s))
+    throw ConfigError(what + ": this pde truth is solved exactly (field.solver '" + s.field().solver() +
+                      "'); only a finite-difference truth is shared through a file");
 }
 
 }  // namespace

@@ -332,7 +332,9 @@ void EnsembleEstimator::RepairNonFinite() {
 double EnsembleEstimator::Localisation(int cell, double x, double y) const {
   const GridGeometry& g = o_.grid;
   const int i = cell % g.nx, j = cell / g.nx;
-  return GaspariCohn(std::hypot(g.x(i) - x, g.y(j) - y), o_.localisation_m);
+  const double dx = g.x(i) - x, dy = g.y(j) - y, d2 = dx * dx + dy * dy;  // metres: no overflow to guard
+  if (d2 >= o_.localisation_m * o_.localisation_m) return 0.0;            // beyond the support (2 c)
+  return GaspariCohn(std::sqrt(d2), o_.localisation_m);
 }
 
 void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
@@ -381,8 +383,8 @@ void EnsembleEstimator::Assimilate(const Reading& r, double* predicted_sd) {
   const int rad_j = static_cast<int>(std::min<double>(g.ny, std::ceil(o_.localisation_m / g.dy) + 1));
   auto update_row = [&](int row, double rho) {
     auto xr = x_.row(row);
-    const double mean = xr.mean();
-    const double k = rho * ((xr.array() - mean).matrix().dot(a_)) * inv;  // K_j
+    // K_j = rho cov(x_j, h) / (s2 + R); a_ sums to zero, so x_j's own mean drops out of the dot.
+    const double k = rho * xr.dot(a_) * inv;
     if (k == 0.0) return;
     xr += (k * (d - alpha * a_.array())).matrix().transpose();
   };

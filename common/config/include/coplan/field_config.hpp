@@ -2,6 +2,7 @@
 #pragma once
 #include <memory>
 
+#include "coplan/exact_field.hpp"
 #include "coplan/field_source.hpp"
 
 #include "scenario.pb.h"
@@ -10,6 +11,11 @@ namespace coplan {
 
 // The simulated truth's options (field.kind = pde).
 PdeFieldOptions PdeOptions(const config::Scenario& s);
+// The same truth's options for the exact series.
+ExactFieldOptions ExactOptions(const config::Scenario& s);
+// Whether a pde truth is solved by finite differences (field.solver, and with `auto` whether the
+// exact series applies): what a shared truth file holds. False for every other kind.
+bool FiniteDifferenceTruth(const config::Scenario& s);
 // The truth of field.kind (a recording, a NetCDF grid, an analytic puff or the simulated PDE).
 std::unique_ptr<FieldSource> MakeFieldSource(const config::Scenario& s);
 // The field.* keys' consistency (kind and its inputs, the score mask, the simulated truth's
