@@ -166,7 +166,7 @@ def main():
     ap.add_argument("--estimators", default="paper,ensemble")
     ap.add_argument("--laws", default="auto")
     ap.add_argument("--kinds", default="diffusion,advection")
-    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2, help="runs at once (default: one per CPU)")
     ap.add_argument("--out", default="-")
     ap.add_argument("--sim", default=SIM_PATH[0], help="the coplan-sim binary (a copy keeps a sweep safe from rebuilds)")
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-sim --set)")

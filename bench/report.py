@@ -155,6 +155,26 @@ for sc in ("default", "advection"):
     w("")
 
 # Targets.
+# The truth's cost (bench/truth_cost.py): coplan-sim with each solver of the pde truth.
+truth_cost = load_optional("truth_cost.json")
+sim_default = s["wall_s_median"]
+if truth_cost:
+    cases = {(c["solver"], c["estimator"]): c for c in truth_cost["cases"]}
+    sim_default = cases[("exact", "paper")]["wall_s_median"]
+    w("## The truth's cost in a study (`bench/truth_cost.py`)\n")
+    w(f"coplan-sim on {truth_cost['scenario']} with each solver of the pde truth (`field.solver`; `auto`, the default,")
+    w(f"takes `exact` here), runs alternating, {truth_cost['runs']} of each; wall time of the whole run as a user")
+    w("sees it (start-up, truth, estimation, scoring, outputs without figures), peak resident memory.\n")
+    head('solver', 'estimator', 'wall median (s)', 'min / max (s)', 'peak RSS (MiB)')
+    for c in truth_cost["cases"]:
+        w(f"| {c['solver']} | {c['estimator']} | {fmt(c['wall_s_median'])} | {fmt(c['wall_s_min'])} / "
+          f"{fmt(c['wall_s_max'])} | {fmt(c['max_rss_mib'], 0)} |")
+    w("")
+    w("The finite-difference truth sub-steps a 141 x 141 grid every step (stability: 29 explicit steps per")
+    w("second of mission at D = 0.004); the exact truth is a double sine series (26 x 26 modes for the default release), two")
+    w("small matrix products per scored frame and one 26 x 26 sum per reading. The two differ by less than the")
+    w("finite differences' own error (CTest `TruthSolvers.*`: 0.04 field units RMS at 60 s on default.json, a")
+    w("plume of 1000).\n")
 w("## Targets\n")
 lk = whole["lockstep"]
 lat = whole["latency_realtime_rate20"]
@@ -163,7 +183,7 @@ rows = [
      f"{obs256['cell_updates_per_s'] / 1e6:.0f} M/s" if obs256 else "n/a"),
     ("KF step <= 5 us at N = 4", kf4 and kf4["real_time"] / (1000 if kf4["time_unit"] == "ns" else 1) <= 5,
      f"{kf4['real_time'] / (1000 if kf4['time_unit'] == 'ns' else 1):.1f} us" if kf4 else "n/a"),
-    ("coplan-sim default < 0.2 s", s["wall_s_median"] < 0.2, f"{s['wall_s_median']:.3f} s"),
+    ("coplan-sim default < 0.2 s", sim_default < 0.2, f"{sim_default:.3f} s"),
     ("lockstep >= 1000 steps/s, both vendors", min(lk["fast"]["steps_per_s"], lk["cyclone"]["steps_per_s"]) >= 1000,
      f"fast {lk['fast']['steps_per_s']:.0f}, cyclone {lk['cyclone']['steps_per_s']:.0f}"),
     ("latency p99 < 2 ms on loopback", max(x["p99_ms_worst_agent"] for x in lat.values()) < 2,
@@ -178,9 +198,10 @@ w(f"- **KF step** ({kf4['real_time'] / (1000 if kf4['time_unit'] == 'ns' else 1)
 w("  RTS smoother that feeds the identifier: 10 backward passes over 9 x 9 covariances every step, each with a")
 w("  9 x 9 solve. The filter update alone is a few microseconds; the smoother is what the identification needs")
 w("  (docs/ARCHITECTURE.md section 4: the identifier must not see the filtered, lagging estimate). Not optimised further.")
-w(f"- **coplan-sim default** ({s['wall_s_median']:.2f} s): the truth itself is a 141 x 141 finite-difference PDE sub-stepped")
-w("  every step and sampled on the 71 x 71 scoring grid, plus the observer's sub-steps; the estimation cores are a")
-w("  small part (see the micro-benchmarks). The figure is for the whole simulation, truth included.")
+if sim_default >= 0.2:
+    w(f"- **coplan-sim default** ({sim_default:.2f} s): the truth itself is a 141 x 141 finite-difference PDE sub-stepped")
+    w("  every step and sampled on the 71 x 71 scoring grid, plus the observer's sub-steps; the estimation cores are a")
+    w("  small part (see the micro-benchmarks). The figure is for the whole simulation, truth included.")
 w(f"- **lockstep over DDS** ({lk['fast']['steps_per_s']:.0f} / {lk['cyclone']['steps_per_s']:.0f} steps/s): every step crosses four")
 w("  process hops (agent -> fusion -> mapper -> planner -> agent), each a reliable DDS sample and a thread wake-up, on")
 w("  2 cores shared by 7 processes; the whole-run figure includes start-up and discovery; and the truth is")

@@ -13,6 +13,7 @@ echo "bench: micro-benchmarks" >&2
 build/bin/coplan-micro-bench --benchmark_format=json --benchmark_out="$R/micro.json" --benchmark_out_format=json > /dev/null
 echo "bench: whole runs ($RUNS each)" >&2
 $PY bench/whole_runs.py --runs "$RUNS" --out "$R/whole_runs.json"
+$PY bench/truth_cost.py --runs "$RUNS" --out "$R/truth_cost.json"
 $PY bench/security_cost.py --runs 3 --out "$R/security.json"
 echo "bench: real time at rate 20 per estimator" >&2
 $PY bench/realtime_misses.py --runs 5 --out "$R/realtime_misses.json"
@@ -47,6 +48,11 @@ $PY bench/family.py --draws 24 --estimators ensemble --laws auto,ascend,lawnmowe
 $PY bench/family.py --merge "$R/family_auto.json" "$R/family_ensemble.json" --out "$R/family.json"
 echo "bench: the same over draws nothing was tuned on" >&2
 $PY bench/family.py --draws 24 --first-seed 5001 --estimators paper,ensemble,source --laws auto --out "$R/family_unseen.json" 2> /dev/null
+echo "bench: leaks (the ensemble outside its family)" >&2
+$PY bench/family.py --draws 24 --kinds leak,leak_advection --estimators paper,ensemble --out "$R/family_leak.json" 2> /dev/null
+$PY bench/family.py --draws 24 --kinds leak,leak_advection --estimators ensemble \
+    --set estimator.ensemble.release_rate_std=300 --set estimator.ensemble.blobs_max=0 \
+    --out "$R/family_leak_release.json" 2> /dev/null
 if [ -d ../shared/data/co2_lab ]; then
   echo "bench: the real CO2 recording over seeds" >&2
   $PY bench/co2_lab.py --seeds 1-16 --out "$R/co2_lab.json" 2> /dev/null

@@ -119,10 +119,11 @@ TEST_P(Faults, AKilledAgentIsReportedAndTheRunFinishes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, Faults,
-                         // The lockstep restart runs 1150 steps: the others go on at 100-200 steps/s while the
-                         // restarted agent starts and is discovered (measured back 65 steps after its restart);
-                         // 575 left it about 2 s, which a slow discovery on the CI machine may have used up.
-                         ::testing::Values(FaultCase{"lockstep", 575, false}, FaultCase{"lockstep", 1150, true},
+                         // The lockstep restart runs 2875 steps: the others go on (300 steps/s with the exact
+                         // truth) while the restarted agent starts and is discovered: measured back 550 steps
+                         // (1.8 s) after its restart alone, more beside another test; 1150 steps left it 2.8 s,
+                         // which a parallel test used up in one run of two. 2875 leave it 7 s.
+                         ::testing::Values(FaultCase{"lockstep", 575, false}, FaultCase{"lockstep", 2875, true},
                                            FaultCase{"realtime", 200, false}, FaultCase{"realtime", 200, true}),
                          [](const auto& i) { return i.param.mode + (i.param.restart ? "_restart" : "_kill"); });
 

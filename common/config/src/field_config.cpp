@@ -65,6 +65,20 @@ bool FiniteDifferenceTruth(const config::Scenario& s) {
   return !ExactOptions(s).Applies(nullptr);
 }
 
+std::string DescribeTruth(const config::Scenario& s) {
+  const auto& f = s.field();
+  if (f.kind() != "pde") return f.kind();
+  std::ostringstream m;
+  if (FiniteDifferenceTruth(s)) {
+    m << "pde, finite differences on " << f.nx() << " x " << f.ny() << " nodes (" << PdeOptions(s).Substeps()
+      << " sub-steps per step)";
+  } else {
+    const ExactFieldOptions e = ExactOptions(s);
+    m << "pde, exact series (" << e.ModesX() << " x " << e.ModesY() << " sine modes)";
+  }
+  return m.str();
+}
+
 namespace {
 
 // A gridded truth must cover the domain and the run's time, as a recording must (a point off its

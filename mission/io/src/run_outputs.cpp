@@ -150,6 +150,10 @@ void WriteSummary(const std::string& dir, const RunSummary& s) {
   j["scenario"] = s.scenario;
   j["estimator"] = s.estimator;
   j["score_mask"] = s.score_mask;
+  if (!s.truth_kind.empty()) {
+    j["truth"] = {{"kind", s.truth_kind}};
+    if (!s.truth_solver.empty()) j["truth"]["solver"] = s.truth_solver;
+  }
   j["steps"] = s.steps;
   j["terms"] = s.terms;
   nlohmann::ordered_json& theta = j["theta"] = nlohmann::ordered_json::object();

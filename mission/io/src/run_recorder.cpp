@@ -4,6 +4,7 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "coplan/field_config.hpp"
 #include "coplan/figures.hpp"
 #include "coplan/process.hpp"
 #include "coplan/scenario_defaults.hpp"
@@ -44,6 +45,9 @@ RunRecorder::RunRecorder(const config::Scenario& sc, const MissionLayout& lo, co
   sum_.scenario = sc.name();
   sum_.estimator = sc.estimator().kind();
   sum_.score_mask = ScoreMask(sc);
+  sum_.truth_kind = sc.field().kind();
+  if (sc.field().kind() == "pde") sum_.truth_solver = FiniteDifferenceTruth(sc) ? "finite_difference" : "exact";
+  if (!quiet_) std::cerr << program_ << ": truth: " << DescribeTruth(sc) << "\n";
   sum_.steps = lo.steps;
   sum_.terms = TermList(sc);
   sum_.theta_truth = TruthTheta(sc);

@@ -43,8 +43,9 @@ struct RunSummary {
   std::string inconsistency;
   double wall_s = 0;
   std::string scenario;
-  std::string estimator = "paper";                    // estimator.kind whose map and theta these are
-  std::string score_mask = "all";                     // score.mask the RMSE figures were computed over
+  std::string estimator = "paper";       // estimator.kind whose map and theta these are
+  std::string score_mask = "all";        // score.mask the RMSE figures were computed over
+  std::string truth_kind, truth_solver;  // field.kind, and a pde's solver as run (exact or finite_difference)
   std::vector<std::pair<std::string, double>> extra;  // further numeric figures (counters)
 };
 
