@@ -161,6 +161,7 @@ sim_default = s["wall_s_median"]
 if truth_cost:
     cases = {(c["solver"], c["estimator"]): c for c in truth_cost["cases"]}
     sim_default = cases[("exact", "paper")]["wall_s_median"]
+    sim_ensemble = cases[("exact", "ensemble")]["wall_s_median"]
     w("## The truth's cost in a study (`bench/truth_cost.py`)\n")
     w(f"coplan-sim on {truth_cost['scenario']} with each solver of the pde truth (`field.solver`; `auto`, the default,")
     w(f"takes `exact` here), runs alternating, {truth_cost['runs']} of each; wall time of the whole run as a user")
@@ -184,6 +185,7 @@ rows = [
     ("KF step <= 5 us at N = 4", kf4 and kf4["real_time"] / (1000 if kf4["time_unit"] == "ns" else 1) <= 5,
      f"{kf4['real_time'] / (1000 if kf4['time_unit'] == 'ns' else 1):.1f} us" if kf4 else "n/a"),
     ("coplan-sim default < 0.2 s", sim_default < 0.2, f"{sim_default:.3f} s"),
+] + ([("coplan-sim default, ensemble <= 0.6 s", sim_ensemble <= 0.6, f"{sim_ensemble:.3f} s")] if truth_cost else []) + [
     ("lockstep >= 1000 steps/s, both vendors", min(lk["fast"]["steps_per_s"], lk["cyclone"]["steps_per_s"]) >= 1000,
      f"fast {lk['fast']['steps_per_s']:.0f}, cyclone {lk['cyclone']['steps_per_s']:.0f}"),
     ("latency p99 < 2 ms on loopback", max(x["p99_ms_worst_agent"] for x in lat.values()) < 2,

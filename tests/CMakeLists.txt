@@ -38,6 +38,10 @@ coplan_test(baselines_core_test SOURCES core/baselines_test.cpp LIBS coplan_base
 coplan_test(config_test SOURCES config/config_test.cpp config/key_mapping_test.cpp config/truth_file_test.cpp config/truth_solvers_test.cpp LIBS coplan_mission_config LABELS config)
 coplan_test(sim_test SOURCES sim/acceptance_test.cpp sim/cli_test.cpp sim/sensor_grid_test.cpp sim/co2_lab_test.cpp sim/ensemble_acceptance_test.cpp LIBS coplan_mission_config coplan_io coplan_sim_core LABELS sim)
 add_dependencies(sim_test coplan-sim)
+# Every schema key with a dozen hostile values, one coplan-sim run each (label keys: a few minutes).
+coplan_test(every_key_test SOURCES sim/every_key_test.cpp LIBS coplan_mission_config nlohmann_json::nlohmann_json
+            LABELS keys)
+add_dependencies(every_key_test coplan-sim)
 coplan_test(consensus_sim_test SOURCES sim/consensus_test.cpp LIBS nlohmann_json::nlohmann_json LABELS sim)
 add_dependencies(consensus_sim_test coplan-sim)
 coplan_test(baselines_cli_test SOURCES sim/baselines_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS sim)
