@@ -308,7 +308,8 @@ TEST(Scenario, TheTruthsAdvectionNeedsItsDiffusion) {
     LoadScenario(sc, {"field.vx_m_s=0.01", "field.diffusivity_m2_s=0.0001"});
     ADD_FAILURE() << "an unstable truth accepted";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("field.diffusivity_m2_s: the simulated truth's advection"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("field.diffusivity_m2_s: the finite-difference truth's advection"),
+              std::string::npos)
         << e.what();
     EXPECT_NE(std::string(e.what()).find("D >= |v| h / 2 = 0.000125"), std::string::npos) << e.what();
   }
@@ -328,18 +329,23 @@ TEST(Scenario, PhysicalKeysHoldPhysicalValues) {
       return std::string(e.what());
     }
   };
-  EXPECT_EQ(refusal({"field.release.amplitude=-5"}).rfind("field.release.amplitude: must be >= 0", 0), 0u);
-  EXPECT_EQ(refusal({"field.source.rate_per_s=-1"}).rfind("field.source.rate_per_s: must be >= 0", 0), 0u);
+  EXPECT_EQ(refusal({"field.release.amplitude=-5"}).rfind("field.release.amplitude: must be in [0, 1e9]", 0), 0u);
+  EXPECT_EQ(refusal({"field.source.rate_per_s=-1"}).rfind("field.source.rate_per_s: must be in [0, 1e9]", 0), 0u);
   EXPECT_EQ(refusal({"field.decay_1_s=-0.1"}).rfind("field.decay_1_s: must be in [0, 1000]", 0), 0u);
   EXPECT_EQ(refusal({"sensor.saturation=0"}).rfind("sensor.saturation: must be > 0", 0), 0u);
   EXPECT_EQ(refusal({"sensor.saturation=10"}).rfind("sensor.noise_std: 20.000000 is not below sensor.saturation", 0),
             0u);
-  EXPECT_EQ(refusal({"field.release.x_m=100"}).rfind("field.release.x_m: the release at (100.000000, 2.100000) m", 0),
+  EXPECT_EQ(refusal({"field.release.x_m=100"}).rfind("field.release.x_m: the release at (100, 2.1) m", 0), 0u);
+  EXPECT_EQ(refusal({"field.source.rate_per_s=10", "field.source.y_m=-3"}).rfind("field.source.y_m: the source at", 0),
             0u);
-  EXPECT_EQ(refusal({"field.source.rate_per_s=10", "field.source.y_m=-3"}).rfind("field.source.x_m: the source at", 0),
-            0u);
+  // Nothing released at all: no excess to map, refused; an amount below any sensor too.
+  EXPECT_EQ(refusal({"field.release.amplitude=0"}).rfind("field.release.amplitude: is 0 and no source emits", 0), 0u);
+  EXPECT_EQ(
+      refusal({"field.release.amplitude=1e-300"}).rfind("field.release.amplitude: must be 0 (none) or at least", 0),
+      0u);
   EXPECT_EQ(refusal({"field.source.y_m=-3"}), "");  // no source (rate 0): its place is not used
-  EXPECT_EQ(refusal({"field.release.amplitude=0", "field.release.x_m=100"}), "");  // no release
+  EXPECT_EQ(refusal({"field.release.amplitude=0", "field.release.x_m=100", "field.source.rate_per_s=10"}),
+            "");  // no release: its place is not checked
 }
 
 TEST(Scenario, JsonTakesOneSpellingAndOneTypePerKey) {

@@ -167,16 +167,16 @@ TEST(Summary, NonsenseIsFlaggedNamingTheKey) {
   coplan::WriteSummary(dir, s);
   EXPECT_NE(Slurp(dir + "/summary.json").find("\"sane\": true"), std::string::npos);
   std::filesystem::remove_all(dir);
-  // End to end: the hardening issue's prior of 2147483648 used to be reported as D-hat 2.1e9, exit 0.
+  // End to end: the hardening issue's prior of 2147483648 used to be reported as D-hat 2.1e9, exit 0;
+  // it is now outside the prior's range, refused before the run.
   const std::string out = ::testing::TempDir() + "/coplan_summary_prior";
   std::string err;
   ASSERT_EQ(RunSim("--config " + kScenarios + "default.json --out " + out +
                        " --quiet --no-figures --set time.steps=50 --set model.prior_mean=2147483648",
                    &err),
-            0)
+            2)
       << err;
-  EXPECT_NE(err.find("summary.json: theta.lap.estimate 2147483648: beyond +-1e3"), std::string::npos) << err;
-  EXPECT_NE(Slurp(out + "/summary.json").find("\"sane\": false"), std::string::npos);
+  EXPECT_NE(err.find("model.prior_mean[0]: must be in [-1000, 1000]"), std::string::npos) << err;
   std::filesystem::remove_all(out);
 }
 

@@ -2,20 +2,19 @@
 // the run either exits 2 naming the key, or runs to a summary whose every number is finite and
 // which judged itself sane. The keys come from the schema's descriptor (no hand list), so a key
 // added to scenario.proto is tried without a line here.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
 #include <cmath>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <spawn.h>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/wait.h>
 
 #include "scenario.pb.h"
 
@@ -38,14 +37,13 @@ std::vector<std::string> SchemaKeys() {
   namespace pb = google::protobuf;
   std::vector<std::string> keys;
   std::function<void(const pb::Descriptor*, const std::string&)> walk = [&](const pb::Descriptor* d,
-                                                                           const std::string& prefix) {
+                                                                            const std::string& prefix) {
     for (int i = 0; i < d->field_count(); ++i) {
       const pb::FieldDescriptor* f = d->field(i);
       const std::string key = prefix + f->name();
       if (f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE)
         walk(f->message_type(), key + (f->is_repeated() ? ".0." : "."));
-      else
-        keys.push_back(key);
+      else keys.push_back(key);
     }
   };
   walk(config::Scenario::descriptor(), "");
@@ -53,8 +51,8 @@ std::vector<std::string> SchemaKeys() {
 }
 
 std::vector<std::string> HostileValues() {
-  return {"nan", "inf", "-inf", "-1", "0", "1e308", "-1e308", "1e-300", "2147483648", "", "abc",
-          std::string(100000, 'x')};
+  return {"nan",    "inf",    "-inf",       "-1", "0",   "1e308",
+          "-1e308", "1e-300", "2147483648", "",   "abc", std::string(100000, 'x')};
 }
 
 // Exit status of argv (-1 for a signal), its stderr in *err.
@@ -97,12 +95,21 @@ std::string NonFinite(const nlohmann::json& j, const std::string& at) {
   return "";
 }
 
-// "formations.0.radius_m" is named "formations[0].radius_m" in messages; either counts.
+// Whether a refusal names the key: the key itself ("formations.0.radius_m" is written
+// "formations[0].radius_m" in messages), or its section with its own name ("estimator.ensemble:
+// huber_sigma must be below gate_sigma"), or the list that holds it ("formations[0].offsets: a
+// formation needs at least 3 agents", when setting offsets.0.x_m made a list of one).
 bool Names(const std::string& err, const std::string& key) {
   std::string bracket = key;
-  const size_t dot0 = bracket.find(".0.");
-  if (dot0 != std::string::npos) bracket.replace(dot0, 3, "[0].");
-  return err.find(key) != std::string::npos || err.find(bracket) != std::string::npos;
+  for (size_t at = bracket.find(".0."); at != std::string::npos; at = bracket.find(".0.", at))
+    bracket.replace(at, 3, "[0].");
+  if (err.find(key) != std::string::npos || err.find(bracket) != std::string::npos) return true;
+  const size_t dot = bracket.rfind('.');
+  if (dot == std::string::npos) return false;
+  const std::string section = bracket.substr(0, dot), leaf = bracket.substr(dot + 1);
+  if (err.find(section) != std::string::npos && err.find(leaf) != std::string::npos) return true;
+  const size_t list = bracket.rfind("[0]");
+  return list != std::string::npos && err.find(bracket.substr(0, list) + ":") != std::string::npos;
 }
 
 class EveryKey : public ::testing::TestWithParam<std::string> {};
@@ -112,8 +119,16 @@ TEST_P(EveryKey, HostileValuesAreRefusedNamingTheKeyOrRunSane) {
   const std::string dir = ::testing::TempDir() + "/coplan_every_key_" + key;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  std::vector<std::string> base = {"timeout", "-s", "KILL", std::to_string(kCaseSeconds), kBin + "coplan-sim",
-                                   "--quiet", "--no-figures", "--config", kScenario, "--set",
+  std::vector<std::string> base = {"timeout",
+                                   "-s",
+                                   "KILL",
+                                   std::to_string(kCaseSeconds),
+                                   kBin + "coplan-sim",
+                                   "--quiet",
+                                   "--no-figures",
+                                   "--config",
+                                   kScenario,
+                                   "--set",
                                    "time.steps=" + std::to_string(kSteps)};
   // An estimator's own keys are tried with that estimator on.
   for (const char* kind : {"ensemble", "source"})
@@ -139,7 +154,8 @@ TEST_P(EveryKey, HostileValuesAreRefusedNamingTheKeyOrRunSane) {
     ASSERT_TRUE(in.good()) << key << "=" << shown << ": exit 0 without a summary";
     const nlohmann::json s = nlohmann::json::parse(in);
     EXPECT_EQ(NonFinite(s, "summary"), "") << key << "=" << shown << ": a non-finite number";
-    EXPECT_TRUE(s.value("sane", false)) << key << "=" << shown << ": " << s.value("sanity_flags", nlohmann::json()).dump();
+    EXPECT_TRUE(s.value("sane", false)) << key << "=" << shown << ": "
+                                        << s.value("sanity_flags", nlohmann::json()).dump();
   }
   std::filesystem::remove_all(dir);
 }

@@ -194,9 +194,10 @@ void ValidatePdeAdvection(const config::Scenario& s) {
   const double d_min = MinStableDiffusivity(g, op);
   if (d_min == 0 || f.diffusivity_m2_s() >= d_min) return;
   std::ostringstream m;
-  m << std::setprecision(3) << "the simulated truth's advection (|v| " << std::hypot(f.vx_m_s(), f.vy_m_s())
-    << " m/s on a " << std::min(g.dx, g.dy) << " m grid) is stable only with D >= |v| h / 2 = " << d_min
-    << " m2/s, got " << f.diffusivity_m2_s() << ": raise it or refine field.nx/ny";
+  m << std::setprecision(3) << "the finite-difference truth's advection (|v| " << std::hypot(f.vx_m_s(), f.vy_m_s())
+    << " m/s from field.vx_m_s, field.vy_m_s on a " << std::min(g.dx, g.dy)
+    << " m grid) is stable only with D >= |v| h / 2 = " << d_min << " m2/s, got " << f.diffusivity_m2_s()
+    << ": raise it, lower |v| or refine field.nx/ny";
   FailKey("field.diffusivity_m2_s", m.str());
 }
 
@@ -224,14 +225,34 @@ void ValidateField(const config::Scenario& s) {
   // A simulated release or source lies in the domain (a truth centred off it is a field the
   // agents never meet: its relative score is the ratio of two near-zero numbers).
   const double lx = s.domain().lx_m(), ly = s.domain().ly_m();
-  auto inside = [&](double x, double y) { return x >= 0 && x <= lx && y >= 0 && y <= ly; };
-  if ((f.kind() == "pde" || f.kind() == "puff") && f.release().amplitude() > 0 &&
-      !inside(f.release().x_m(), f.release().y_m()))
-    FailKey("field.release.x_m", "the release at (" + std::to_string(f.release().x_m()) + ", " +
-                                     std::to_string(f.release().y_m()) + ") m lies outside the domain");
-  if (f.kind() == "pde" && f.source().rate_per_s() > 0 && !inside(f.source().x_m(), f.source().y_m()))
-    FailKey("field.source.x_m", "the source at (" + std::to_string(f.source().x_m()) + ", " +
-                                    std::to_string(f.source().y_m()) + ") m lies outside the domain");
+  // Names the coordinate that is out, and the domain's keys (a domain too small is the other cause).
+  auto require_inside = [&](const std::string& what, double x, double y) {
+    const bool x_in = x >= 0 && x <= lx, y_in = y >= 0 && y <= ly;
+    if (x_in && y_in) return;
+    std::ostringstream m;
+    m << "the " << what << " at (" << x << ", " << y << ") m lies outside the domain [0, " << lx << "] x [0, " << ly
+      << "] m (domain.lx_m, domain.ly_m)";
+    FailKey("field." + what + (x_in ? ".y_m" : ".x_m"), m.str());
+  };
+  if ((f.kind() == "pde" || f.kind() == "puff") && f.release().amplitude() > 0)
+    require_inside("release", f.release().x_m(), f.release().y_m());
+  if (f.kind() == "pde" && f.source().rate_per_s() > 0) require_inside("source", f.source().x_m(), f.source().y_m());
+  // 0 is none; a positive amount below 1e-6 field units is below any sensor (and every step of its
+  // truth counts as empty, with no relative score).
+  constexpr double kLeastAmount = 1e-6;
+  if (f.release().amplitude() > 0 && f.release().amplitude() < kLeastAmount)
+    FailKey("field.release.amplitude",
+            "must be 0 (none) or at least 1e-6 field units, got " + std::to_string(f.release().amplitude()));
+  if (f.source().rate_per_s() > 0 && f.source().rate_per_s() < kLeastAmount)
+    FailKey("field.source.rate_per_s",
+            "must be 0 (none) or at least 1e-6 field units per s, got " + std::to_string(f.source().rate_per_s()));
+  // A simulated truth with nothing released has no excess to map: every relative score would be
+  // 0 / 0.
+  if ((f.kind() == "pde" || f.kind() == "puff") && f.release().amplitude() == 0 &&
+      !(f.kind() == "pde" && f.source().rate_per_s() > 0))
+    FailKey("field.release.amplitude",
+            "is 0 and no source emits (field.source.rate_per_s 0): the truth is ambient "
+            "everywhere, nothing to map");
 }
 
 }  // namespace coplan

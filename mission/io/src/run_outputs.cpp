@@ -71,7 +71,8 @@ void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s) {
   AppendCounters("source_", {{"assimilated", D(st.assimilated)}, {"rejected_outside", D(st.rejected_outside)},
                              {"rejected_nonfinite", D(st.rejected_nonfinite)}, {"fits", D(st.fits)},
                              {"restarts", D(st.restarts)}, {"restarts_kept", D(st.restarts_kept)},
-                             {"misfit_steps", D(st.misfit_steps)}, {"chi2_per_reading", st.chi2_per_reading}}, s);
+                             {"misfit_steps", D(st.misfit_steps)}}, s);
+  if (st.fits > 0) AppendCounters("source_", {{"chi2_per_reading", st.chi2_per_reading}}, s);  // none before a fit
 }
 // clang-format on
 

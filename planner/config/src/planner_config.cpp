@@ -53,11 +53,11 @@ void ValidatePlannerKeys(const config::Scenario& s) {
     std::string why;
     PlannerOptions po = planner;
     po.formation_radius_m = FormationController(lo.formations[i].offsets).radius();
-    if (!po.IsValid(&why)) FailKey(key, why);
     if (po.max_step_m <= 0)
-      FailKey("planner.max_step_m",
-              "the formation spin uses the whole speed budget: lower formations.spin_rad_per_step or raise "
-              "agent.speed_m_s");
+      FailKey(key + ".spin_rad_per_step",
+              "the formation spin uses the whole speed budget (planner.max_step_m would be <= 0): lower "
+              "formations.spin_rad_per_step or raise agent.speed_m_s");
+    if (!po.IsValid(&why)) FailKey(key, why + " (planner.margin_m, formations.radius_m)");
   }
 }
 

@@ -93,8 +93,10 @@ void ValidateFormations(const config::Scenario& s, const MissionLayout& lo) {
                               std::to_string(lo.formations.size()));
   for (size_t i = 0; i < lo.formations.size(); ++i) {
     const Eigen::Vector2d c = lo.formations[i].start_center;
-    if (!(c.x() >= 0 && c.x() <= s.domain().lx_m() && c.y() >= 0 && c.y() <= s.domain().ly_m()))
-      FailKey("formations[" + std::to_string(i) + "].center_x_m", "initial centre outside the domain");
+    const bool x_in = c.x() >= 0 && c.x() <= s.domain().lx_m(), y_in = c.y() >= 0 && c.y() <= s.domain().ly_m();
+    if (!x_in || !y_in)
+      FailKey("formations[" + std::to_string(i) + (x_in ? "].center_y_m" : "].center_x_m"),
+              "initial centre outside the domain (domain.lx_m, domain.ly_m)");
   }
   // The graph over each formation as resolved (a scenario without formations gets the default
   // one: an unchecked graph there once reached the filter).
