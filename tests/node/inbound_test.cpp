@@ -121,6 +121,19 @@ TEST(Inbound, ParametersSizesFollowTheMissionsTerms) {
   bad = p;
   bad.terms = "lap";
   ExpectRefused(bad, "terms (names)");
+  // Bounded by physics: a covariance finite, a variance not negative (a covariance may be).
+  bad = p;
+  bad.cov[3] = -1;
+  ExpectRefused(bad, "cov[] (a variance)");
+  bad = p;
+  bad.cov[1] = kNan;
+  ExpectRefused(bad, "cov[]: not a finite number");
+  bad = p;
+  bad.cov[1] = -0.5;
+  EXPECT_EQ(WhyInadmissible(bad, Bounds()), "");
+  bad = p;
+  bad.cov_robust = {1, 0, 0, -2};
+  ExpectRefused(bad, "cov_robust[] (a variance)");
 }
 
 TEST(Inbound, CenterEstimateLostAgentsAreAgents) {

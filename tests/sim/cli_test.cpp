@@ -160,8 +160,17 @@ TEST(Summary, NonsenseIsFlaggedNamingTheKey) {
   const std::string text = Slurp(dir + "/summary.json");
   EXPECT_NE(text.find("\"sane\": false"), std::string::npos) << text;
   EXPECT_NE(text.find("\"sanity_flags\""), std::string::npos) << text;
-  s.theta_estimate = {0.004, 0.001, 0.001};
+  s.theta_estimate = {-0.001, 0.001, 0.001};  // a negative D beyond 3 std (1e-4) left the model's range
+  s.theta_std = {1e-4, 1, 1};
   s.rmse_final_rel = 0.2;
+  s.extra = {{"lost_agents", 0}};
+  ASSERT_EQ(coplan::SanityFlags(s).size(), 1u);
+  EXPECT_EQ(coplan::SanityFlags(s)[0],
+            "theta.lap.estimate -0.001: a negative diffusivity beyond 3 of its std, "
+            "outside the model's range (D >= 0)");
+  s.theta_std = {1e-3, 1, 1};  // within its noise of 0: an estimate, not nonsense
+  EXPECT_TRUE(coplan::SanityFlags(s).empty());
+  s.theta_estimate = {0.004, 0.001, 0.001};
   s.extra = {{"lost_agents", 0}};
   EXPECT_TRUE(coplan::SanityFlags(s).empty());
   coplan::WriteSummary(dir, s);

@@ -27,9 +27,10 @@ const std::string kBin = std::string(COPLAN_BINARY_DIR) + "/bin/";
 const std::string kScenario = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/default.json";
 // The bound on one case: a run that takes longer is a hang.
 constexpr int kCaseSeconds = 30;
-// Long enough to run every role's step (the planner's first waypoints, the identifier's first
-// rows, the scoring), short enough for 2000 runs.
-constexpr int kSteps = 20;
+// Long enough to run every role's step and for the paper's identifier to leave its start (at 20
+// steps default.json's D-hat is still negative, -0.044, which the summary flags; at 60 it is
+// 0.0048), short enough for 2000 runs.
+constexpr int kSteps = 60;
 
 // Every leaf key: "section.key"; a repeated message's fields through its first element
 // ("formations.0.radius_m", the default scenario has one); a repeated scalar by its own name.

@@ -133,6 +133,15 @@ std::string WhyInadmissible(const wire::Parameters& s, const InboundBounds& b) {
   for (char c : s.terms) named += c == ',';
   r.Size("terms (names)", named, m);
   for (double t : s.theta) r.AtMost("theta[]", t, b.max_abs_theta);
+  // Bounded by physics before use: every covariance finite, no negative variance (its diagonal).
+  if (s.cov.size() == m * m) {
+    for (double c : s.cov) r.Finite("cov[]", c);
+    for (size_t i = 0; i < m; ++i) r.NonNegative("cov[] (a variance)", s.cov[i * m + i]);
+  }
+  if (s.cov_robust.size() == m * m) {
+    for (double c : s.cov_robust) r.Finite("cov_robust[]", c);
+    for (size_t i = 0; i < m; ++i) r.NonNegative("cov_robust[] (a variance)", s.cov_robust[i * m + i]);
+  }
   return r.why();
 }
 

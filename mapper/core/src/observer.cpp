@@ -123,7 +123,9 @@ void GlobalObserver::Step(const std::vector<Term>& terms, const ThetaVec& theta,
     double zmax = 0.0;
     for (double v : z_) zmax = std::max(zmax, std::abs(v));
     const double dt = StableExplicitStep(g, op_, zmax, 0.0, o_.safety);
-    n = std::min(o_.max_substeps, std::max(1, static_cast<int>(std::ceil(o_.ts_s / dt - 1e-12))));
+    // In double until clamped: a tiny safety or dt asks for more sub-steps than an int holds.
+    const double want = std::ceil(o_.ts_s / dt - 1e-12);
+    n = want >= o_.max_substeps ? o_.max_substeps : std::max(1, static_cast<int>(want));
   }
   last_substeps_ = n;
   ExplicitSteps(g, op_, o_.ts_s / n, n, nullptr, &z_, &scratch_);

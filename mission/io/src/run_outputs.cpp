@@ -120,6 +120,12 @@ void AppendHoldout(const HoldoutTally& h, RunSummary* s) {
                                    {"holdout_rmse_empty", h.Rmse(h.se_empty)}});
 }
 
+namespace {
+// A D-hat below 0 by more than 3 of its reported std (or with no std): outside the model's range
+// (D >= 0). One within its noise of 0 (a truth with D = 0 gives them) is an estimate, not nonsense.
+bool NegativeBeyondItsStd(double est, double std) { return est < 0 && !(std::isfinite(std) && -est <= 3 * std); }
+}  // namespace
+
 std::vector<std::string> SanityFlags(const RunSummary& s) {
   std::vector<std::string> flags;
   auto text = [](double v) { return ExactNumber(v); };
@@ -129,6 +135,9 @@ std::vector<std::string> SanityFlags(const RunSummary& s) {
     if (!std::isfinite(est)) flags.push_back(key + ": no number (the identifier gave none)");
     else if (std::abs(est) > kMaxPlausibleTheta)
       flags.push_back(key + " " + text(est) + ": beyond +-1e3, no physical field");
+    else if (s.terms[i] == "lap" && NegativeBeyondItsStd(est, i < s.theta_std.size() ? s.theta_std[i] : NAN))
+      flags.push_back(key + " " + text(est) +
+                      ": a negative diffusivity beyond 3 of its std, outside the model's range (D >= 0)");
   }
   for (const auto& [key, v] :
        {std::pair<const char*, double>{"rmse.final_rel", s.rmse_final_rel}, {"rmse.mean_rel", s.rmse_rel_mean}})
