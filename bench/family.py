@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Estimators and planner laws over random draws of the scenario family, never one seed.
   bench/family.py [--draws N] [--first-seed S] [--estimators paper,ensemble] [--laws auto,ascend,info,lawnmower]
-                  [--jobs J] [--out FILE] [--kinds diffusion,advection,leak,leak_advection] [--set KEY=VALUE] [--sim BIN]
+                  [--jobs J] [--out FILE] [--kinds diffusion,advection,leak,...: KIND_OFFSET] [--set KEY=VALUE] [--sim BIN]
   bench/family.py --merge A.json B.json --out FILE       (one table of runs on the same draws)
   bench/family.py --check FILE [--row ensemble/auto]     (the family's acceptance bounds on a result file: exit 1 if missed)
 
@@ -24,11 +24,30 @@ from _lib import BIN, ROOT, pct, write_json
 SIM_PATH = [os.path.join(ROOT, "build", "bin", "coplan-sim")]
 
 
-# Kinds: a puff at t = 0 (diffusion, advection: the family the ensemble was tuned on) and a leak
-# (leak, leak_advection: a continuous Gaussian source, nothing at t = 0). Draw i of a kind uses
-# seed S + KIND_OFFSET[kind] + i.
-KIND_OFFSET = {"diffusion": 0, "advection": 1000, "leak": 2000, "leak_advection": 3000}
-ADVECTION = {"advection", "leak_advection"}
+# Kinds: a puff at t = 0 (diffusion, advection: the family the ensemble was tuned on); a leak
+# (leak, leak_advection: a continuous Gaussian source, nothing at t = 0); a leak that stops and
+# starts again once (leak_switching); a puff and a leak, or two leaks (two_sources); a puff whose
+# wind turns by 45-135 degrees at a random time (wind_change, always advected). Draw i of a kind
+# uses seed S + KIND_OFFSET[kind] + i.
+KIND_OFFSET = {"diffusion": 0, "advection": 1000, "leak": 2000, "leak_advection": 3000,
+               "leak_switching": 5000, "leak_switching_advection": 6000, "two_sources": 7000,
+               "two_sources_advection": 8000, "wind_change": 9000}
+ADVECTION = {"advection", "leak_advection", "leak_switching_advection", "two_sources_advection", "wind_change"}
+LEAKS = {"leak", "leak_advection", "leak_switching", "leak_switching_advection"}
+
+
+def leak(r, x, y):
+    """A continuous Gaussian source at (x, y): width 0.08-0.2 m, rate 50-300 ppm/s, start 0-100 s."""
+    return {"rate_per_s": r.uniform(50, 300), "x_m": x, "y_m": y, "sigma_m": r.uniform(0.08, 0.2),
+            "t_start_s": r.uniform(0, 100)}
+
+
+def apart(r, x, y, d):
+    """A place in [0.7, 2.8]^2 at least d from (x, y)."""
+    while True:
+        px, py = r.uniform(0.7, 2.8), r.uniform(0.7, 2.8)
+        if math.hypot(px - x, py - y) >= d:
+            return px, py
 
 
 def draw(kind, seed):
@@ -37,12 +56,29 @@ def draw(kind, seed):
     d = math.exp(r.uniform(math.log(0.002), math.log(0.008)))
     sx, sy = r.uniform(0.7, 2.8), r.uniform(0.7, 2.8)
     field = {"kind": "pde", "diffusivity_m2_s": d, "ambient": 0.0}
-    if kind.startswith("leak"):
+    if kind in ("leak", "leak_advection"):
         # A continuous Gaussian source, width 0.08-0.2 m, rate 50-300 ppm/s, starting at 0-100 s
-        # and on to the end; nothing at t = 0.
+        # and on to the end; nothing at t = 0 (the draws of the first leak family, kept).
         width, rate, start = r.uniform(0.08, 0.2), r.uniform(50, 300), r.uniform(0, 100)
         field["release"] = {"amplitude": 0.0}
         field["source"] = {"rate_per_s": rate, "x_m": sx, "y_m": sy, "sigma_m": width, "t_start_s": start}
+    elif kind.startswith("leak_switching"):
+        # The same leak, off after 100-200 s on, and on again 50-150 s later to the end.
+        field["release"] = {"amplitude": 0.0}
+        first = leak(r, sx, sy)
+        first["t_end_s"] = first["t_start_s"] + r.uniform(100, 200)
+        again = dict(first, t_start_s=first["t_end_s"] + r.uniform(50, 150))
+        del again["t_end_s"]
+        field["source"], field["sources"] = first, [again]
+    elif kind.startswith("two_sources"):
+        # Half the draws a puff and a leak, half two leaks; the second at least 0.8 m from the first.
+        px, py = apart(r, sx, sy, 0.8)
+        if r.random() < 0.5:
+            field["release"] = {"amplitude": r.uniform(4000, 10000), "x_m": sx, "y_m": sy, "sigma_m": r.uniform(0.2, 0.4)}
+            field["source"] = leak(r, px, py)
+        else:
+            field["release"] = {"amplitude": 0.0}
+            field["source"], field["sources"] = leak(r, sx, sy), [leak(r, px, py)]
     else:
         sigma, amp = r.uniform(0.2, 0.4), r.uniform(4000, 10000)
         field["release"] = {"amplitude": amp, "x_m": sx, "y_m": sy, "sigma_m": sigma}
@@ -56,6 +92,10 @@ def draw(kind, seed):
         speed, ang = r.uniform(0.001, 0.004), r.uniform(0, 2 * math.pi)
         field["vx_m_s"], field["vy_m_s"] = speed * math.cos(ang), speed * math.sin(ang)
         terms = ["lap", "z_x", "z_y"]
+        if kind == "wind_change":  # v turns by 45-135 degrees, either way, at 100-400 s
+            turn = r.uniform(math.pi / 4, 3 * math.pi / 4) * r.choice((-1, 1))
+            field["wind"] = [{"t_s": r.uniform(100, 400), "vx_m_s": speed * math.cos(ang + turn),
+                              "vy_m_s": speed * math.sin(ang + turn)}]
     return {"name": f"family_{kind}_{seed}", "seed": seed, "domain": {"lx_m": 3.5, "ly_m": 3.5},
             "time": {"ts_s": 1.0, "steps": 575}, "field": field, "sensor": {"noise_std": noise},
             "formations": [{"center_x_m": fx, "center_y_m": fy, "radius_m": 0.3}], "model": {"terms": terms}}
@@ -89,9 +129,12 @@ def run(tmp, kind, seed, estimator, law):
     D = th["lap"]["truth"]
     out["d_err"] = (th["lap"]["estimate"] - D) / D
     out["z"] = {"lap": (th["lap"]["estimate"] - D) / th["lap"]["std"] if th["lap"]["std"] else None}
-    src = sc["field"].get("source")
-    if src and s.get("ensemble_release_x_m") is not None:  # the leak located, where the estimator says
-        out["leak_place_err"] = math.hypot(s["ensemble_release_x_m"] - src["x_m"], s["ensemble_release_y_m"] - src["y_m"])
+    # The leak located, where the estimator says: against the nearest source of the truth.
+    srcs = [q for q in [sc["field"].get("source")] + sc["field"].get("sources", []) if q and q.get("rate_per_s")]
+    if srcs and s.get("ensemble_release_x_m") is not None:
+        ex, ey = s["ensemble_release_x_m"], s["ensemble_release_y_m"]
+        src = min(srcs, key=lambda q: math.hypot(ex - q["x_m"], ey - q["y_m"]))
+        out["leak_place_err"] = math.hypot(ex - src["x_m"], ey - src["y_m"])
         out["leak_rate_err"] = (s["ensemble_release_rate"] - src["rate_per_s"]) / src["rate_per_s"]
     if kind in ADVECTION:
         speed = math.hypot(th["z_x"]["truth"], th["z_y"]["truth"])

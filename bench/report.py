@@ -337,13 +337,17 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         w(f"\nThe family's acceptance bounds on the `ensemble/auto` rows (`bench/family.py --check bench/results/{fname}`): "
           + ("every bound met." if not missed else "missed: " + "; ".join(missed) + "."))
 leaks = [(load_optional(name), label) for name, label in (("family_leak.json", "defaults"),
-                                                          ("family_leak_release.json", "release rows, no blobs"))]
+                                                          ("family_leak_release.json", "release rows, no blobs"),
+                                                          ("family_kinds.json", "defaults"))]
 if any(doc for doc, _ in leaks):
-    section("Leaks: the ensemble outside its family (`bench/family.py --kinds leak,leak_advection`)")
-    w("24 draws per kind of a continuous source (random place, width 0.08-0.2 m, rate 50-300 ppm/s, start 0-100 s,")
-    w("nothing at t = 0; D, noise, advection and the start as for a puff). Median / 90th percentile; \"said so\" the")
-    w("runs whose summary.json has `estimator_consistent: false`, \"silent\" those off by more than 20 % in D that")
-    w("judged themselves consistent. The ensemble's rows with release rows ran with")
+    section("Beyond one puff: the ensemble outside its family (`bench/family.py --kinds ...`)")
+    w("24 draws per kind. `leak`: a continuous source (random place, width 0.08-0.2 m, rate 50-300 ppm/s, start")
+    w("0-100 s, nothing at t = 0); `leak_switching`: the same leak off after 100-200 s and on again 50-150 s later;")
+    w("`two_sources`: a puff and a leak, or two leaks, at least 0.8 m apart; `wind_change`: a puff whose v turns by")
+    w("45-135 degrees at 100-400 s (its truth solved by finite differences; v's truth is the last v). D, noise,")
+    w("advection and the start as for a puff. Median / 90th percentile; \"said so\" the runs whose summary.json")
+    w("has `estimator_consistent: false`, \"silent\" those off by more than 20 % in D or 50 % in v that judged")
+    w("themselves consistent. The ensemble's rows with release rows ran with")
     w("`--set estimator.ensemble.release_rate_std=300 --set estimator.ensemble.blobs_max=0`.\n")
     head("kind", "estimator", "\\|D err\\|", "\\|v err\\|", "final rel RMSE (worst)", "leak place (m)", "leak rate err",
          "err/std", "said so", "silent")
@@ -353,7 +357,7 @@ if any(doc for doc, _ in leaks):
             rows = doc["runs"][name]
             mp = lambda k: f"{st[k]['median']:.3f} / {st[k]['p90']:.3f}" if k in st else "-"
             verdict = "inconsistent_runs" in st
-            silent = sum(1 for r in rows if abs(r["d_err"]) > 0.2 and r.get("consistent"))
+            silent = sum(1 for r in rows if (abs(r["d_err"]) > 0.2 or abs(r.get("v_err", 0)) > 0.5) and r.get("consistent"))
             zs = ", ".join(f"{t} {v:.0f}" for t, v in st["rms_err_over_std"].items())
             w(f"| {kind} | {est}{', ' + label if est == 'ensemble' else ''} | {mp('d_err')} | {mp('v_err')} | "
               f"{mp('final_rel')} ({st['final_rel']['worst']:.2f}) | {mp('leak_place_err')} | {mp('leak_rate_err')} | {zs} | "

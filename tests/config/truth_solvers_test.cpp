@@ -69,10 +69,17 @@ const Case kCases[] = {{"default.json", {}},
                        {"two_formations.json", {}},
                        {"advection.json",  // the leak of docs/RESULTS.md, starting at 20 s
                         {"field.release.amplitude=0", "field.source.rate_per_s=150", "field.source.x_m=2.6",
-                         "field.source.y_m=0.9", "field.source.sigma_m=0.1", "field.source.t_start_s=20"}}};
+                         "field.source.y_m=0.9", "field.source.sigma_m=0.1", "field.source.t_start_s=20"}},
+                       {"advection.json",  // a leak that stops and starts again, and a second (field.sources[])
+                        {"field.release.amplitude=0", "field.source.rate_per_s=150", "field.source.x_m=2.6",
+                         "field.source.y_m=0.9", "field.source.sigma_m=0.1", "field.source.t_start_s=20",
+                         "field.source.t_end_s=150", "field.sources.0.rate_per_s=150", "field.sources.0.x_m=2.6",
+                         "field.sources.0.y_m=0.9", "field.sources.0.sigma_m=0.1", "field.sources.0.t_start_s=250",
+                         "field.sources.1.rate_per_s=80", "field.sources.1.x_m=1.0", "field.sources.1.y_m=2.5",
+                         "field.sources.1.sigma_m=0.15", "field.sources.1.t_start_s=40"}}};
 
 std::string CaseName(const ::testing::TestParamInfo<Case>& i) {
-  static const char* names[] = {"default", "advection", "two_formations", "leak"};
+  static const char* names[] = {"default", "advection", "two_formations", "leak", "leaks_switching"};
   return names[i.index];
 }
 

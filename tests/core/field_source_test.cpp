@@ -76,6 +76,57 @@ TEST(PdeField, ContinuousSourceAddsMass) {
   EXPECT_LT(f.Sample(1.75, 1.75, 40.0).z, z20);  // switched off: it spreads and falls
 }
 
+// Several sources are the sum of each alone (the equation is linear; the field starts empty).
+TEST(PdeField, SeveralSourcesAreTheSumOfEachAlone) {
+  PdeFieldOptions both;
+  both.nx = both.ny = 61;
+  both.release_amplitude = 0.0;
+  both.source = {40.0, 1.2, 1.4, 0.15, 5.0, 30.0};
+  both.more_sources = {{25.0, 2.3, 2.0, 0.1, 12.0, 1e300}, {25.0, 2.3, 2.0, 0.1, 45.0, 1e300}};  // one restarts
+  PdeFieldOptions first = both, second = both, third = both;
+  first.more_sources.clear();
+  second.source.rate_per_s = 0;
+  second.more_sources = {both.more_sources[0]};
+  third.source.rate_per_s = 0;
+  third.more_sources = {both.more_sources[1]};
+  PdeField f(both), a(first), b(second), c(third);
+  for (double t : {8.0, 20.0, 50.0})
+    for (double x : {1.2, 2.3, 1.8}) {
+      const double sum = a.Sample(x, 1.7, t).z + b.Sample(x, 1.7, t).z + c.Sample(x, 1.7, t).z;
+      EXPECT_NEAR(f.Sample(x, 1.7, t).z, sum, 1e-9 * (1 + std::abs(sum))) << "t " << t << " x " << x;  // rounding
+    }
+}
+
+// A wind that turns at t1 carries a puff along both legs: far from the walls, the free-space puff
+// released at the place the first leg ends, drifting with the second v, with the spread it has.
+TEST(PdeField, AWindThatTurnsCarriesThePuffAlongBothLegs) {
+  PdeFieldOptions o;
+  o.lx_m = o.ly_m = 4.0;
+  o.nx = o.ny = 161;
+  o.release_x_m = 1.6;
+  o.release_y_m = 2.0;
+  o.vx_m_s = 0.004;  // east for 25 s, then north
+  o.wind = {{25.0, 0.0, 0.004}};
+  PdeField pde(o);
+  const double t = 50.0, t1 = 25.0;
+  PuffOptions a;  // from t1 on: released at the first leg's end with the spread of t1
+  a.x0_m = 1.6 + 0.004 * t1;
+  a.y0_m = 2.0;
+  a.sigma_m = std::sqrt(0.25 * 0.25 + 2 * o.diffusivity_m2_s * t1);
+  a.amplitude = o.release_amplitude * 0.25 * 0.25 / (a.sigma_m * a.sigma_m);
+  a.vy_m_s = 0.004;
+  a.diffusivity_m2_s = o.diffusivity_m2_s;
+  AnalyticPuff puff(a);
+  const double peak = puff.Sample(a.x0_m, 2.0 + 0.004 * (t - t1), t - t1).z;
+  // dx = 0.025 m: the FD's error ~1e-3 of the peak, as for one leg.
+  constexpr double kValueRel = 3e-3;
+  for (double d : {0.0, 0.15, -0.3})
+    EXPECT_NEAR(pde.Sample(a.x0_m + d, 2.1 + d, t).z, puff.Sample(a.x0_m + d, 2.1 + d, t - t1).z, kValueRel * peak)
+        << d;
+  // Had it not turned, the plume's centre would lie 0.1 m further east: the field there is lower.
+  EXPECT_GT(pde.Sample(a.x0_m, 2.1, t).z, pde.Sample(a.x0_m + 0.1, 2.0, t).z);
+}
+
 TEST(PdeField, AskingForThePastReplaysDeterministically) {
   PdeFieldOptions o;
   o.nx = o.ny = 41;

@@ -221,4 +221,33 @@ TEST(Summary, StepsBeforeALeakStartsAreLeftOutOfTheRelativeScores) {
   std::filesystem::remove_all(out);
 }
 
+// A theta that has not settled by the end is said (EnsembleEstimator::kSettleSteps): a leak that
+// starts at 300 s of 575 moves the ensemble's D by hundreds of its std over the last 200 steps
+// (measured 324); the puff of default.json moves it by well under one (the family: at most 1.7),
+// and stays consistent.
+TEST(Summary, AnEnsembleThetaThatHasNotSettledIsSaid) {
+  const std::string late = ::testing::TempDir() + "/coplan_not_settled", puff = late + "_puff";
+  std::string err;
+  ASSERT_EQ(RunSim("--config " + kScenarios + "default.json --out " + late +
+                       " --quiet --no-figures --set estimator.kind=ensemble --set field.release.amplitude=0"
+                       " --set field.source.rate_per_s=150 --set field.source.x_m=2.6 --set field.source.y_m=0.9"
+                       " --set field.source.t_start_s=300",
+                   &err),
+            0)
+      << err;
+  EXPECT_NE(err.find("theta lap has not settled"), std::string::npos) << err;
+  const std::string s = Slurp(late + "/summary.json");
+  EXPECT_NE(s.find("\"estimator_consistent\": false"), std::string::npos) << s;
+  EXPECT_NE(s.find("has not settled"), std::string::npos) << s;
+  ASSERT_EQ(RunSim("--config " + kScenarios + "default.json --out " + puff +
+                       " --quiet --no-figures --set estimator.kind=ensemble",
+                   &err),
+            0)
+      << err;
+  EXPECT_EQ(err.find("has not settled"), std::string::npos) << err;
+  EXPECT_NE(Slurp(puff + "/summary.json").find("\"estimator_consistent\": true"), std::string::npos);
+  std::filesystem::remove_all(late);
+  std::filesystem::remove_all(puff);
+}
+
 }  // namespace

@@ -37,6 +37,9 @@ PdeFieldOptions PdeOptions(const config::Scenario& s) {
   p.source.sigma_m = f.source().sigma_m();
   p.source.t_start_s = f.source().t_start_s();
   p.source.t_end_s = f.source().t_end_s();
+  for (const config::Source& q : f.sources())
+    p.more_sources.push_back({q.rate_per_s(), q.x_m(), q.y_m(), q.sigma_m(), q.t_start_s(), q.t_end_s()});
+  for (const config::WindChange& w : f.wind()) p.wind.push_back({w.t_s(), w.vx_m_s(), w.vy_m_s()});
   p.output_dt_s = s.time().ts_s();
   p.safety = f.safety();
   return p;
@@ -55,6 +58,8 @@ ExactFieldOptions ExactOptions(const config::Scenario& s) {
   if (p.release_amplitude != 0)
     e.releases.push_back({p.release_amplitude, p.release_x_m, p.release_y_m, p.release_sigma_m});
   if (p.source.rate_per_s != 0) e.sources.push_back(p.source);
+  for (const ContinuousSource& q : p.more_sources)
+    if (q.rate_per_s != 0) e.sources.push_back(q);
   return e;
 }
 
@@ -62,7 +67,7 @@ bool FiniteDifferenceTruth(const config::Scenario& s) {
   const auto& f = s.field();
   if (f.kind() != "pde") return false;
   if (f.solver() != "auto") return f.solver() == "finite_difference";
-  return !ExactOptions(s).Applies(nullptr);
+  return f.wind_size() > 0 || !ExactOptions(s).Applies(nullptr);
 }
 
 std::string DescribeTruth(const config::Scenario& s) {
@@ -187,18 +192,76 @@ void ValidatePdeSubsteps(const config::Scenario& s) {
 // truth that breaks it blows up, or rings below ambient, in silence.
 void ValidatePdeAdvection(const config::Scenario& s) {
   const auto& f = s.field();
-  ModelOperator op;
-  op.terms = {Term::kZx, Term::kZy};
-  op.theta = {-f.vx_m_s(), -f.vy_m_s()};
   const GridGeometry g = GridGeometry::Spanning(s.domain().lx_m(), s.domain().ly_m(), f.nx(), f.ny());
-  const double d_min = MinStableDiffusivity(g, op);
-  if (d_min == 0 || f.diffusivity_m2_s() >= d_min) return;
-  std::ostringstream m;
-  m << std::setprecision(3) << "the finite-difference truth's advection (|v| " << std::hypot(f.vx_m_s(), f.vy_m_s())
-    << " m/s from field.vx_m_s, field.vy_m_s on a " << std::min(g.dx, g.dy)
-    << " m grid) is stable only with D >= |v| h / 2 = " << d_min << " m2/s, got " << f.diffusivity_m2_s()
-    << ": raise it, lower |v| or refine field.nx/ny";
-  FailKey("field.diffusivity_m2_s", m.str());
+  // v before any change, then each change of field.wind: every one must be stable.
+  std::vector<std::pair<std::string, Eigen::Vector2d>> winds = {
+      {"field.vx_m_s, field.vy_m_s", {f.vx_m_s(), f.vy_m_s()}}};
+  for (int i = 0; i < f.wind_size(); ++i)
+    winds.push_back({"field.wind[" + std::to_string(i) + "].vx_m_s, vy_m_s", {f.wind(i).vx_m_s(), f.wind(i).vy_m_s()}});
+  for (const auto& [keys, v] : winds) {
+    ModelOperator op;
+    op.terms = {Term::kZx, Term::kZy};
+    op.theta = {-v.x(), -v.y()};
+    const double d_min = MinStableDiffusivity(g, op);
+    if (d_min == 0 || f.diffusivity_m2_s() >= d_min) continue;
+    std::ostringstream m;
+    m << std::setprecision(3) << "the finite-difference truth's advection (|v| " << v.norm() << " m/s from " << keys
+      << " on a " << std::min(g.dx, g.dy) << " m grid) is stable only with D >= |v| h / 2 = " << d_min << " m2/s, got "
+      << f.diffusivity_m2_s() << ": raise it, lower |v| or refine field.nx/ny";
+    FailKey("field.diffusivity_m2_s", m.str());
+  }
+}
+
+// The simulated truth's releases, sources and wind: a release or source lies in the domain (a
+// truth centred off it is a field the agents never meet: its relative score is the ratio of two
+// near-zero numbers), its amount is 0 (none) or enough for a sensor, something is released, the
+// lists are bounded and the wind's changes come in time order.
+void ValidateReleasesAndSources(const config::Scenario& s) {
+  const auto& f = s.field();
+  const double lx = s.domain().lx_m(), ly = s.domain().ly_m();
+  // Names the coordinate that is out, and the domain's keys (a domain too small is the other cause).
+  auto require_inside = [&](const std::string& key, const char* what, double x, double y) {
+    const bool x_in = x >= 0 && x <= lx, y_in = y >= 0 && y <= ly;
+    if (x_in && y_in) return;
+    std::ostringstream m;
+    m << "the " << what << " at (" << x << ", " << y << ") m lies outside the domain [0, " << lx << "] x [0, " << ly
+      << "] m (domain.lx_m, domain.ly_m)";
+    FailKey(key + (x_in ? ".y_m" : ".x_m"), m.str());
+  };
+  // 0 is none; a positive amount below 1e-6 field units is below any sensor (and every step of its
+  // truth counts as empty, with no relative score).
+  constexpr double kLeastAmount = 1e-6;
+  constexpr int kMaxListed = 16;
+  auto require_amount = [&](const std::string& key, double v, const char* unit) {
+    if (v > 0 && v < kLeastAmount)
+      FailKey(key, "must be 0 (none) or at least 1e-6 " + std::string(unit) + ", got " + std::to_string(v));
+  };
+  require_amount("field.release.amplitude", f.release().amplitude(), "field units");
+  if (f.release().amplitude() > 0) require_inside("field.release", "release", f.release().x_m(), f.release().y_m());
+  bool emits = false;
+  if (f.kind() == "pde") {
+    std::vector<std::pair<std::string, const config::Source*>> sources = {{"field.source", &f.source()}};
+    for (int i = 0; i < f.sources_size(); ++i)
+      sources.push_back({"field.sources[" + std::to_string(i) + "]", &f.sources(i)});
+    for (const auto& [key, q] : sources) {
+      require_amount(key + ".rate_per_s", q->rate_per_s(), "field units per s");
+      if (q->rate_per_s() > 0) require_inside(key, "source", q->x_m(), q->y_m());
+      emits |= q->rate_per_s() > 0;
+    }
+  } else if (f.sources_size() > 0 || f.wind_size() > 0) {
+    FailKey(f.sources_size() > 0 ? "field.sources" : "field.wind", "needs field.kind = pde (a simulated truth)");
+  }
+  if (f.sources_size() > kMaxListed) FailKey("field.sources", "at most 16 sources");
+  if (f.wind_size() > kMaxListed) FailKey("field.wind", "at most 16 changes of v");
+  for (int i = 1; i < f.wind_size(); ++i)
+    if (!(f.wind(i).t_s() > f.wind(i - 1).t_s()))
+      FailKey("field.wind[" + std::to_string(i) + "].t_s", "the changes of v come by increasing t_s");
+  // A simulated truth with nothing released has no excess to map: every relative score would be
+  // 0 / 0.
+  if (f.release().amplitude() == 0 && !emits)
+    FailKey("field.release.amplitude",
+            "is 0 and no source emits (field.source.rate_per_s 0, no field.sources): the truth is ambient "
+            "everywhere, nothing to map");
 }
 
 }  // namespace
@@ -216,43 +279,15 @@ void ValidateField(const config::Scenario& s) {
   if (ScoreMask(s) == "hull" && f.kind() != "sensor_grid")
     FailKey("score.mask", "hull is the convex hull of a recording's sensors: needs field.kind = sensor_grid");
   std::string why;
+  if (f.kind() == "pde" && f.solver() == "exact" && f.wind_size() > 0)
+    FailKey("field.solver", "a v schedule (field.wind) has no exact series; use finite_difference (or auto)");
   if (f.kind() == "pde" && f.solver() == "exact" && !ExactOptions(s).Applies(&why))
     FailKey("field.solver", "the exact series does not solve this truth: " + why + "; use finite_difference (or auto)");
   if (FiniteDifferenceTruth(s)) {
     ValidatePdeSubsteps(s);
     ValidatePdeAdvection(s);
   }
-  // A simulated release or source lies in the domain (a truth centred off it is a field the
-  // agents never meet: its relative score is the ratio of two near-zero numbers).
-  const double lx = s.domain().lx_m(), ly = s.domain().ly_m();
-  // Names the coordinate that is out, and the domain's keys (a domain too small is the other cause).
-  auto require_inside = [&](const std::string& what, double x, double y) {
-    const bool x_in = x >= 0 && x <= lx, y_in = y >= 0 && y <= ly;
-    if (x_in && y_in) return;
-    std::ostringstream m;
-    m << "the " << what << " at (" << x << ", " << y << ") m lies outside the domain [0, " << lx << "] x [0, " << ly
-      << "] m (domain.lx_m, domain.ly_m)";
-    FailKey("field." + what + (x_in ? ".y_m" : ".x_m"), m.str());
-  };
-  if ((f.kind() == "pde" || f.kind() == "puff") && f.release().amplitude() > 0)
-    require_inside("release", f.release().x_m(), f.release().y_m());
-  if (f.kind() == "pde" && f.source().rate_per_s() > 0) require_inside("source", f.source().x_m(), f.source().y_m());
-  // 0 is none; a positive amount below 1e-6 field units is below any sensor (and every step of its
-  // truth counts as empty, with no relative score).
-  constexpr double kLeastAmount = 1e-6;
-  if (f.release().amplitude() > 0 && f.release().amplitude() < kLeastAmount)
-    FailKey("field.release.amplitude",
-            "must be 0 (none) or at least 1e-6 field units, got " + std::to_string(f.release().amplitude()));
-  if (f.source().rate_per_s() > 0 && f.source().rate_per_s() < kLeastAmount)
-    FailKey("field.source.rate_per_s",
-            "must be 0 (none) or at least 1e-6 field units per s, got " + std::to_string(f.source().rate_per_s()));
-  // A simulated truth with nothing released has no excess to map: every relative score would be
-  // 0 / 0.
-  if ((f.kind() == "pde" || f.kind() == "puff") && f.release().amplitude() == 0 &&
-      !(f.kind() == "pde" && f.source().rate_per_s() > 0))
-    FailKey("field.release.amplitude",
-            "is 0 and no source emits (field.source.rate_per_s 0): the truth is ambient "
-            "everywhere, nothing to map");
+  if (f.kind() == "pde" || f.kind() == "puff") ValidateReleasesAndSources(s);
 }
 
 }  // namespace coplan

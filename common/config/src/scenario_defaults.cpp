@@ -60,8 +60,9 @@ std::vector<double> TruthTheta(const config::Scenario& s) {
   for (const auto& name : TermList(s)) {
     double v = std::numeric_limits<double>::quiet_NaN();
     if (name == "lap") v = f.diffusivity_m2_s();
-    else if (name == "z_x") v = -f.vx_m_s();
-    else if (name == "z_y") v = -f.vy_m_s();
+    // v: the last of a schedule (field.wind), what the run ends in
+    else if (name == "z_x") v = -(f.wind_size() > 0 ? f.wind(f.wind_size() - 1).vx_m_s() : f.vx_m_s());
+    else if (name == "z_y") v = -(f.wind_size() > 0 ? f.wind(f.wind_size() - 1).vy_m_s() : f.vy_m_s());
     else if (name == "z") v = -f.decay_1_s();
     else v = 0.0;  // nonlinear terms are absent from the simulated fields
     th.push_back(v);

@@ -22,13 +22,33 @@ namespace coplan {
 namespace {
 
 constexpr char kMagic[8] = {'C', 'P', 'L', 'T', 'R', 'U', 'T', 'H'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2: the further sources and the wind, as one digest
 
 // The options a truth is made from, in file order, with their names for the refusal message.
 struct NamedOption {
   const char* name;
   double value;
 };
+// FNV-1a over the bits of the further sources and the wind changes, kept as a double's bits (the
+// header is compared bit for bit): lists of any length in one option.
+double ListsDigest(const PdeFieldOptions& o) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](double v) {
+    uint64_t b = 0;
+    std::memcpy(&b, &v, sizeof b);
+    for (int i = 0; i < 8; ++i) h = (h ^ ((b >> (8 * i)) & 0xffu)) * 1099511628211ull;
+  };
+  for (const ContinuousSource& q : o.more_sources)
+    for (double v : {q.rate_per_s, q.x_m, q.y_m, q.sigma_m, q.t_start_s, q.t_end_s}) mix(v);
+  mix(static_cast<double>(o.more_sources.size()));
+  for (const VelocityChange& w : o.wind)
+    for (double v : {w.t_s, w.vx_m_s, w.vy_m_s}) mix(v);
+  mix(static_cast<double>(o.wind.size()));
+  double d = 0;
+  std::memcpy(&d, &h, sizeof d);
+  return d;
+}
+
 std::vector<NamedOption> Fingerprint(const PdeFieldOptions& o) {
   return {{"domain.lx_m", o.lx_m},
           {"domain.ly_m", o.ly_m},
@@ -48,7 +68,8 @@ std::vector<NamedOption> Fingerprint(const PdeFieldOptions& o) {
           {"field.source.t_start_s", o.source.t_start_s},
           {"field.source.t_end_s", o.source.t_end_s},
           {"time.ts_s", o.output_dt_s},
-          {"field.safety", o.safety}};
+          {"field.safety", o.safety},
+          {"field.sources[] and field.wind[] (their digest)", ListsDigest(o)}};
 }
 
 struct Header {

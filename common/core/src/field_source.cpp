@@ -46,6 +46,10 @@ bool PdeFieldOptions::IsValid(std::string* error) const {
   if (!(output_dt_s > 0)) return Invalid(error, "output_dt_s must be > 0");
   if (!(safety > 0 && safety <= 1)) return Invalid(error, "safety must be in (0,1]");
   if (!(release_sigma_m > 0)) return Invalid(error, "release_sigma_m must be > 0");
+  for (const ContinuousSource& q : more_sources)
+    if (!(q.sigma_m > 0)) return Invalid(error, "a source's sigma_m must be > 0");
+  for (size_t i = 1; i < wind.size(); ++i)
+    if (!(wind[i].t_s > wind[i - 1].t_s)) return Invalid(error, "wind changes must come by increasing t_s");
   const double n = SubstepsNeeded();
   if (!(n <= kMaxSubsteps))
     return Invalid(error, "the explicit scheme needs " + std::to_string(n) + " sub-steps per output step (more than " +
@@ -55,19 +59,22 @@ bool PdeFieldOptions::IsValid(std::string* error) const {
 }
 
 namespace {
-ModelOperator TruthOperator(const PdeFieldOptions& o) {
+ModelOperator TruthOperator(const PdeFieldOptions& o, double vx, double vy) {
   ModelOperator op;
   op.terms = {Term::kLap, Term::kZx, Term::kZy, Term::kZ};
-  op.theta = {o.diffusivity_m2_s, -o.vx_m_s, -o.vy_m_s, -o.decay_1_s};
+  op.theta = {o.diffusivity_m2_s, -vx, -vy, -o.decay_1_s};
   return op;
 }
+ModelOperator TruthOperator(const PdeFieldOptions& o) { return TruthOperator(o, o.vx_m_s, o.vy_m_s); }
 }  // namespace
 
 int PdeFieldOptions::Substeps() const { return static_cast<int>(std::min(SubstepsNeeded(), kMaxSubsteps)); }
 
 double PdeFieldOptions::SubstepsNeeded() const {
-  const double dt_max =
-      StableExplicitStep(GridGeometry::Spanning(lx_m, ly_m, nx, ny), TruthOperator(*this), 0.0, 0.0, safety);
+  const GridGeometry g = GridGeometry::Spanning(lx_m, ly_m, nx, ny);
+  double dt_max = StableExplicitStep(g, TruthOperator(*this), 0.0, 0.0, safety);
+  for (const VelocityChange& w : wind)  // the strongest wind of the run sets the step
+    dt_max = std::min(dt_max, StableExplicitStep(g, TruthOperator(*this, w.vx_m_s, w.vy_m_s), 0.0, 0.0, safety));
   return std::max(1.0, std::ceil(output_dt_s / dt_max));
 }
 
@@ -81,18 +88,26 @@ PdeField::PdeField(const PdeFieldOptions& o) : o_(o) {
 
 void PdeField::Reset() {
   z_.assign(static_cast<size_t>(g_.size()), o_.ambient);
-  src_.assign(static_cast<size_t>(g_.size()), 0.0);
+  std::vector<ContinuousSource> all = {o_.source};
+  all.insert(all.end(), o_.more_sources.begin(), o_.more_sources.end());
+  each_src_.assign(all.size(), std::vector<double>(static_cast<size_t>(g_.size()), 0.0));
   for (int j = 0; j < g_.ny; ++j) {
     for (int i = 0; i < g_.nx; ++i) {
       if (i == 0 || j == 0 || i == g_.nx - 1 || j == g_.ny - 1) continue;  // Dirichlet boundary
       const double dx = g_.x(i) - o_.release_x_m, dy = g_.y(j) - o_.release_y_m;
       const double s2 = o_.release_sigma_m * o_.release_sigma_m;
       z_[j * g_.nx + i] += o_.release_amplitude * std::exp(-(dx * dx + dy * dy) / (2 * s2));
-      const double ex = g_.x(i) - o_.source.x_m, ey = g_.y(j) - o_.source.y_m;
-      const double q2 = o_.source.sigma_m * o_.source.sigma_m;
-      src_[j * g_.nx + i] = o_.source.rate_per_s * std::exp(-(ex * ex + ey * ey) / (2 * q2));
+      for (size_t s = 0; s < all.size(); ++s) {
+        const double ex = g_.x(i) - all[s].x_m, ey = g_.y(j) - all[s].y_m;
+        const double q2 = all[s].sigma_m * all[s].sigma_m;
+        each_src_[s][j * g_.nx + i] = all[s].rate_per_s * std::exp(-(ex * ex + ey * ey) / (2 * q2));
+      }
     }
   }
+  on_.assign(all.size(), false);
+  src_ = each_src_[0];
+  wind_at_ = -1;
+  op_ = TruthOperator(o_);
   current_ = 0;
   window_.clear();
   PushSnapshot();
@@ -144,16 +159,43 @@ void PdeField::AdvanceTo(int n) {
       z_.assign(f, f + g_.size());
     }
     const double t0 = current_ * o_.output_dt_s;
-    // Source on/off is decided per sub-step at the sub-step's start time.
+    // Sources on/off and the wind are decided per sub-step at the sub-step's start time.
     std::vector<double>* zp = &z_;
     for (int s = 0; s < substeps_; ++s) {
       const double ts = t0 + s * sub_dt_;
-      const bool on = o_.source.rate_per_s != 0.0 && ts >= o_.source.t_start_s && ts < o_.source.t_end_s;
-      ExplicitSteps(g_, op_, sub_dt_, 1, on ? &src_ : nullptr, zp, &scratch_);
+      WindAt(ts);
+      ExplicitSteps(g_, op_, sub_dt_, 1, SourcesAt(ts), zp, &scratch_);
     }
     ++current_;
     PushSnapshot();
   }
+}
+
+const std::vector<double>* PdeField::SourcesAt(double t) {
+  bool any = false, changed = false;  // each_src_: source, then more_sources
+  for (size_t s = 0; s < each_src_.size(); ++s) {
+    const ContinuousSource& q = s == 0 ? o_.source : o_.more_sources[s - 1];
+    const bool on = q.rate_per_s != 0.0 && t >= q.t_start_s && t < q.t_end_s;
+    changed |= on != on_[s];
+    on_[s] = on;
+    any |= on;
+  }
+  if (changed && each_src_.size() > 1) {  // one source alone: src_ is its array, as it always was
+    std::fill(src_.begin(), src_.end(), 0.0);
+    for (size_t s = 0; s < each_src_.size(); ++s)
+      if (on_[s])
+        for (size_t i = 0; i < src_.size(); ++i) src_[i] += each_src_[s][i];
+  }
+  return any ? &src_ : nullptr;
+}
+
+void PdeField::WindAt(double t) {
+  int at = -1;
+  while (at + 1 < static_cast<int>(o_.wind.size()) && o_.wind[static_cast<size_t>(at + 1)].t_s <= t) ++at;
+  if (at == wind_at_) return;
+  wind_at_ = at;
+  op_ = at < 0 ? TruthOperator(o_)
+               : TruthOperator(o_, o_.wind[static_cast<size_t>(at)].vx_m_s, o_.wind[static_cast<size_t>(at)].vy_m_s);
 }
 
 const double* PdeField::Snapshot(int n) {

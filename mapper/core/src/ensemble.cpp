@@ -484,6 +484,9 @@ void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
     diverged_ = false;
   }
   RepairNonFinite();
+  const ThetaVec th = theta();
+  trail_.emplace_back(th.data(), th.data() + th.size());
+  if (trail_.size() > static_cast<size_t>(kSettleSteps) + 1) trail_.pop_front();
 }
 
 void EnsembleEstimator::AddPriorSpread() {
@@ -621,6 +624,22 @@ std::string EnsembleEstimator::ConsistencyProblem() const {
     std::snprintf(b, sizeof b, "the last readings' innovations are %.1f times the variance it predicts",
                   s.nis_all_mean);
     add(b);
+  }
+  if (trail_.size() == static_cast<size_t>(kSettleSteps) + 1) {
+    const ThetaMat cov = theta_covariance();
+    for (int t = 0; t < p_; ++t) {
+      const double moved = std::abs(trail_.back()[static_cast<size_t>(t)] - trail_.front()[static_cast<size_t>(t)]);
+      const double sd = std::sqrt(std::max(cov(t, t), 0.0));
+      if (moved > kSettleSigmas * sd && moved > 0) {
+        char b[240];
+        std::snprintf(b, sizeof b,
+                      "theta %s has not settled: it moved by %.3g (%.1f of its std) over the last %d steps (the "
+                      "field's parameters may be changing, which a constant theta cannot follow)",
+                      TermName(o_.terms[static_cast<size_t>(t)]).c_str(), moved, sd > 0 ? moved / sd : INFINITY,
+                      kSettleSteps);
+        add(b);
+      }
+    }
   }
   if (why.empty()) return "";
   // A theta row whose spread is held at its floor: the std it reports is the floor's.

@@ -68,6 +68,12 @@ struct ContinuousSource {
   double t_start_s = 0, t_end_s = 1e300;
 };
 
+// From t_s on, the advection velocity is (vx, vy) (a wind that turns; the finite differences only).
+struct VelocityChange {
+  double t_s = 0;
+  double vx_m_s = 0, vy_m_s = 0;
+};
+
 // dz/dt = D lap z - v . grad z - lambda z + s(r,t) on [0,Lx]x[0,Ly], Dirichlet boundary
 // held at ambient, initial field ambient + Gaussian release; explicit central differences
 // with automatic sub-stepping; snapshots every output_dt, cubic B-spline in space and
@@ -81,8 +87,10 @@ struct PdeFieldOptions {
   double release_amplitude = 8000.0;  // 0 = no instantaneous release
   double release_x_m = 1.2, release_y_m = 2.1, release_sigma_m = 0.25;
   ContinuousSource source;
-  double output_dt_s = 1.0;  // snapshot interval (normally the scenario's ts)
-  double safety = 0.9;       // fraction of the explicit stability limit used
+  std::vector<ContinuousSource> more_sources;  // further sources, each on in its own window
+  std::vector<VelocityChange> wind;            // v's changes, by increasing t_s (v before the first)
+  double output_dt_s = 1.0;                    // snapshot interval (normally the scenario's ts)
+  double safety = 0.9;                         // fraction of the explicit stability limit used
   // Explicit sub-steps the scheme needs per output step (a double: huge D or ts overflow int).
   double SubstepsNeeded() const;
   // The sub-steps PdeField takes: SubstepsNeeded, at most kMaxSubsteps.
@@ -140,6 +148,14 @@ class PdeField : public FieldSource {
   double sub_dt_ = 0;
   int current_ = 0;  // snapshot index held in z_
   std::vector<double> z_, scratch_, src_;
+  // Every source's node values (source, then more_sources), the sum of those on (src_) and which
+  // they are; the operator of the wind in effect (op_) and its index (-1: v before any change).
+  std::vector<std::vector<double>> each_src_;
+  std::vector<bool> on_;
+  int wind_at_ = -1;
+  // Points src_ at the sources on at time t (nullptr: none) and op_ at the wind in effect.
+  const std::vector<double>* SourcesAt(double t);
+  void WindAt(double t);
   // A snapshot: simulated (its own z) or a shared frame's (frame points into the mapped file: a
   // real-time agent reads one per step, and copying its 2 x 160 KB cost page faults each time).
   struct Snap {

@@ -31,6 +31,7 @@
 // collapse: the ensemble's predicted-reading spread below collapse_ratio of the noise sigma.
 #pragma once
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -182,10 +183,18 @@ class EnsembleEstimator : public ReadingEstimator {
   const Status& status() const { return status_; }
   // Why the run's own evidence says the estimate is not to be trusted, in a sentence; empty when
   // it is consistent: the share of readings the gate refused (kMaxRefusedShare), the innovations
-  // at the end against what the ensemble predicts (divergence_nis), and a theta spread held at
-  // its floor while either holds (the reported std then says nothing of the error).
+  // at the end against what the ensemble predicts (divergence_nis), a theta that has not settled
+  // (kSettleSteps, kSettleSigmas), and a theta spread held at its floor while any holds (the
+  // reported std then says nothing of the error).
   std::string ConsistencyProblem() const;
   static constexpr double kMaxRefusedShare = 0.02;  // at gate_sigma 5 a consistent filter refuses ~1e-6
+  // A theta term that moved by more than kSettleSigmas of its final std over the last kSettleSteps
+  // steps has not settled: the field's parameters may be changing (a wind that turns), which the
+  // model (constant theta) cannot follow, and its std does not cover its error. Measured on draws
+  // the family benchmark does not print (seeds 301..): over 200 steps the puff family moves by at
+  // most 0.8 (diffusion) and 1.7 (advection) of its std; a wind that turns by 2.7-18 in 7 of 16.
+  static constexpr int kSettleSteps = 200;
+  static constexpr double kSettleSigmas = 2.5;
   bool has_release() const { return r_ > 0; }
   Release release() const;
   const EnsembleOptions& options() const { return o_; }
@@ -221,6 +230,7 @@ class EnsembleEstimator : public ReadingEstimator {
   Status status_;
   bool diverged_ = false;
   bool distrust_gate_ = false;
+  std::deque<std::vector<double>> trail_;  // theta after each of the last kSettleSteps + 1 analyses
   // Widens the state's spread about its mean by f: the field anomalies, and theta's rows too.
   void Inflate(double f, bool theta);
   // Adds spread where the state may have none: to each member's field one blob drawn from the
