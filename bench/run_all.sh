@@ -53,6 +53,8 @@ $PY bench/family.py --draws 24 --kinds leak,leak_advection --estimators paper,en
 $PY bench/family.py --draws 24 --kinds leak,leak_advection --estimators ensemble \
     --set estimator.ensemble.release_rate_std=300 --set estimator.ensemble.blobs_max=0 \
     --out "$R/family_leak_release.json" 2> /dev/null
+$PY bench/family.py --draws 24 --kinds leak_switching,leak_switching_advection,two_sources,two_sources_advection,wind_change \
+    --estimators paper,ensemble --out "$R/family_kinds.json" 2> /dev/null
 if [ -d ../shared/data/co2_lab ]; then
   echo "bench: the real CO2 recording over seeds" >&2
   $PY bench/co2_lab.py --seeds 1-16 --out "$R/co2_lab.json" 2> /dev/null
