@@ -16,7 +16,7 @@ scenario and the run's sensor noise, so every estimator and law sees the same dr
 estimator and law it prints the median and 90th percentile of |D err|/D, |v err|/|v| (vector),
 final and time-averaged relative map RMSE, the worst final one, the lowest map value (an excess
 field must not go negative) and the RMS of error/std per theta term (1 = honest std)."""
-import argparse, json, math, os, random, subprocess, sys, tempfile, threading
+import argparse, json, math, os, random, subprocess, sys, tempfile
 from concurrent.futures import ThreadPoolExecutor
 from _lib import BIN, ROOT, pct, write_json
 
@@ -137,9 +137,12 @@ def run(tmp, kind, seed, estimator, law):
         src = min(srcs, key=lambda q: math.hypot(ex - q["x_m"], ey - q["y_m"]))
         out["leak_place_err"] = math.hypot(ex - src["x_m"], ey - src["y_m"])
         out["leak_rate_err"] = (s["ensemble_release_rate"] - src["rate_per_s"]) / src["rate_per_s"]
-    if srcs:  # the simple peer: the maximum of the run's final map, whatever the estimator
-        mx, my = map_maximum(os.path.join(base, "map.nc"))
-        out["map_max_place_err"] = nearest(mx, my)
+    if srcs and s.get("map_peak_x_m") is not None:  # the simple peer: the final map's maximum, any estimator
+        out["map_max_place_err"] = nearest(s["map_peak_x_m"], s["map_peak_y_m"])
+    if srcs and s.get("ensemble_peak_x_m") is not None:  # the members' maxima: their mean, with its std
+        px, py = s["ensemble_peak_x_m"], s["ensemble_peak_y_m"]
+        src = min(srcs, key=lambda q: math.hypot(px - q["x_m"], py - q["y_m"]))
+        out["peak_place_err"] = math.hypot(px - src["x_m"], py - src["y_m"])
     if kind in ADVECTION:
         speed = math.hypot(th["z_x"]["truth"], th["z_y"]["truth"])
         ex, ey = th["z_x"]["estimate"] - th["z_x"]["truth"], th["z_y"]["estimate"] - th["z_y"]["truth"]
@@ -149,22 +152,11 @@ def run(tmp, kind, seed, estimator, law):
     return out
 
 
-NETCDF_LOCK = threading.Lock()  # the HDF5 library under netCDF4 is not thread-safe: one read at a time
-
-
-def map_maximum(path):
-    """(x, y) of the largest value of the last map in a run's map.nc."""
-    import netCDF4  # only the leak kinds need it (python3-netcdf4)
-    with NETCDF_LOCK, netCDF4.Dataset(path) as d:
-        z = d.variables["z_bar"][-1]
-        j, i = divmod(int(z.argmax()), z.shape[1])
-        return float(d.variables["x"][i]), float(d.variables["y"][j])
-
-
 def stats(rows):
     ok = [r for r in rows if "failed" not in r]
     res = {"runs": len(rows), "failed": len(rows) - len(ok)}
-    for key in ("d_err", "v_err", "final_rel", "mean_rel", "leak_place_err", "leak_rate_err", "map_max_place_err"):
+    for key in ("d_err", "v_err", "final_rel", "mean_rel", "leak_place_err", "leak_rate_err", "map_max_place_err",
+                "peak_place_err"):
         xs = [abs(r[key]) for r in ok if r.get(key) is not None]
         if xs:
             res[key] = {"median": pct(xs, 50), "p90": pct(xs, 90), "worst": max(xs)}

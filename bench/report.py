@@ -348,11 +348,12 @@ if any(doc for doc, _ in leaks):
     w("advection and the start as for a puff. Median / 90th percentile; \"said so\" the runs whose summary.json")
     w("has `estimator_consistent: false`, \"silent\" those off by more than 20 % in D or 50 % in v that judged")
     w("themselves consistent. \"Map max place\": a simple peer method, the largest value of the run's final map")
-    w("against the nearest source (for every estimator; it lies downwind of a source under advection). The")
+    w("against the nearest source (for every estimator; it lies downwind of a source under advection);")
+    w("\"members' peak\": the mean of the ensemble members' maxima (summary.json `ensemble_peak_*`, with their std). The")
     w("ensemble's rows with release rows ran with")
     w("`--set estimator.ensemble.release_rate_std=300 --set estimator.ensemble.blobs_max=0`.\n")
     head("kind", "estimator", "\\|D err\\|", "\\|v err\\|", "final rel RMSE (worst)", "leak place (m)",
-         "map max place (m)", "leak rate err", "err/std", "said so", "silent")
+         "map max place (m)", "members' peak (m)", "leak rate err", "err/std", "said so", "silent")
     for doc, label in leaks:
         for name, st in (doc or {}).get("summary", {}).items():
             kind, est, _ = name.split("/")
@@ -362,7 +363,7 @@ if any(doc for doc, _ in leaks):
             silent = sum(1 for r in rows if (abs(r["d_err"]) > 0.2 or abs(r.get("v_err", 0)) > 0.5) and r.get("consistent"))
             zs = ", ".join(f"{t} {v:.0f}" for t, v in st["rms_err_over_std"].items())
             w(f"| {kind} | {est}{', ' + label if est == 'ensemble' else ''} | {mp('d_err')} | {mp('v_err')} | "
-              f"{mp('final_rel')} ({st['final_rel']['worst']:.2f}) | {mp('leak_place_err')} | {mp('map_max_place_err')} | "
+              f"{mp('final_rel')} ({st['final_rel']['worst']:.2f}) | {mp('leak_place_err')} | {mp('map_max_place_err')} | {mp('peak_place_err')} | "
               f"{mp('leak_rate_err')} | {zs} | "
               f"{st['inconsistent_runs'] if verdict else '-'} of {len(rows)} | {silent if verdict else '-'} |")
 rtm = load_optional("realtime_misses.json")

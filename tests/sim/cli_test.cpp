@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "coplan/run_outputs.hpp"
 
@@ -219,6 +220,34 @@ TEST(Summary, StepsBeforeALeakStartsAreLeftOutOfTheRelativeScores) {
   }
   EXPECT_NE(err.find("no excess over ambient in"), std::string::npos) << err;
   std::filesystem::remove_all(out);
+}
+
+// The final map's peak locates a leak (summary.json map_peak_x_m/y_m, every estimator); the
+// ensemble also gives its members' peaks with their spread. The leak of docs/RESULTS.md at
+// (2.6, 0.9) m: measured 0.05 m off with the paper's map, 0.11 m with the ensemble's; the bound,
+// 0.3 m, is the for one leak.
+TEST(Summary, TheFinalMapsPeakLocatesALeak) {
+  constexpr double kPlaceM = 0.3;
+  for (const char* kind : {"paper", "ensemble"}) {
+    const std::string out = ::testing::TempDir() + "/coplan_peak_" + kind;
+    std::string err;
+    ASSERT_EQ(RunSim("--config " + kScenarios + "default.json --out " + out + " --quiet --no-figures" +
+                         " --set estimator.kind=" + kind +
+                         " --set field.release.amplitude=0 --set field.source.rate_per_s=150"
+                         " --set field.source.x_m=2.6 --set field.source.y_m=0.9",
+                     &err),
+              0)
+        << err;
+    const auto s = nlohmann::json::parse(Slurp(out + "/summary.json"));
+    ASSERT_TRUE(s.contains("map_peak_x_m")) << s.dump();
+    EXPECT_LT(std::hypot(s["map_peak_x_m"].get<double>() - 2.6, s["map_peak_y_m"].get<double>() - 0.9), kPlaceM)
+        << kind << " " << s.dump();
+    if (std::string(kind) == "ensemble") {
+      ASSERT_TRUE(s.contains("ensemble_peak_x_std")) << s.dump();
+      EXPECT_GT(s["ensemble_peak_x_std"].get<double>(), 0);
+    }
+    std::filesystem::remove_all(out);
+  }
 }
 
 // A theta that has not settled by the end is said (EnsembleEstimator::kSettleSteps): a leak that

@@ -297,6 +297,26 @@ void EnsembleEstimator::FoldReleaseIntoRoom() {
   }
 }
 
+EnsembleEstimator::Peak EnsembleEstimator::MembersPeak() const {
+  const GridGeometry& g = o_.grid;
+  const int n = o_.members;
+  Eigen::ArrayXd xs(n), ys(n);
+  for (int m = 0; m < n; ++m) {
+    int best = g.nx + 1;  // node (1, 1): interior
+    for (int j = 1; j < g.ny - 1; ++j)
+      for (int i = 1; i < g.nx - 1; ++i)
+        if (x_(j * g.nx + i, m) > x_(best, m)) best = j * g.nx + i;
+    xs(m) = g.x(best % g.nx);
+    ys(m) = g.y(best / g.nx);
+  }
+  Peak p;
+  p.x_m = xs.mean();
+  p.y_m = ys.mean();
+  p.x_std = n > 1 ? std::sqrt((xs - p.x_m).square().sum() / (n - 1)) : 0.0;
+  p.y_std = n > 1 ? std::sqrt((ys - p.y_m).square().sum() / (n - 1)) : 0.0;
+  return p;
+}
+
 EnsembleEstimator::Release EnsembleEstimator::release() const {
   Release r;
   if (r_ == 0) return r;

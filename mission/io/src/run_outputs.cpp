@@ -85,6 +85,8 @@ void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {
     if (!s->consistent)
       std::cerr << "warning: the ensemble's estimate is not consistent with its readings: " << s->inconsistency
                 << "; theta, its std and the map are not to be trusted (summary.json estimator_consistent)\n";
+    const EnsembleEstimator::Peak pk = en->MembersPeak();
+    AppendCounters("ensemble_peak_", {{"x_m", pk.x_m}, {"x_std", pk.x_std}, {"y_m", pk.y_m}, {"y_std", pk.y_std}}, s);
     if (en->has_release()) {
       const EnsembleEstimator::Release r = en->release();
       AppendCounters("ensemble_release_",

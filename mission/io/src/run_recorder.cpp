@@ -1,5 +1,6 @@
 #include "coplan/run_recorder.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <unistd.h>
@@ -41,6 +42,7 @@ RunRecorder::RunRecorder(const config::Scenario& sc, const MissionLayout& lo, co
       scenario_figures_(sc.output().figures()),
       trace_(out_dir, TermList(sc)),
       map_(MapOptions(sc, lo, map_grid, out_dir)),
+      map_grid_(map_grid),
       t0_(std::chrono::steady_clock::now()) {
   sum_.scenario = sc.name();
   sum_.estimator = sc.estimator().kind();
@@ -59,6 +61,11 @@ void RunRecorder::MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>&
                           const std::vector<double>& map_std) {
   map_.Step(k, t_s, centers, agents, std::vector<double>(theta.data(), theta.data() + theta.size()));
   if (SnapshotAt(k)) map_.Snapshot(t_s, map, &truth, &map_std);
+  if (k + 1 == steps_ && !map.empty()) {  // where the final map peaks (a simple source locator)
+    const size_t at = static_cast<size_t>(std::max_element(map.begin(), map.end()) - map.begin());
+    map_peak_ = {map_grid_.x(static_cast<int>(at) % map_grid_.nx), map_grid_.y(static_cast<int>(at) / map_grid_.nx)};
+    has_map_peak_ = true;
+  }
 }
 
 void RunRecorder::Row(const TraceRow& r) {
@@ -85,6 +92,10 @@ void RunRecorder::Progress(int k, const std::vector<double>& theta, double rmse_
 void RunRecorder::Close() {
   sum_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   sum_.rmse_rel_mean = rel_n_ > 0 ? rel_sum_ / rel_n_ : NAN;
+  if (has_map_peak_) {
+    sum_.extra.push_back({"map_peak_x_m", map_peak_.x()});
+    sum_.extra.push_back({"map_peak_y_m", map_peak_.y()});
+  }
   trace_.Flush();
   map_.Close();
   WriteSummary(out_dir_, sum_);

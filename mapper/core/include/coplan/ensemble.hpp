@@ -197,6 +197,12 @@ class EnsembleEstimator : public ReadingEstimator {
   static constexpr double kSettleSigmas = 2.5;
   bool has_release() const { return r_ > 0; }
   Release release() const;
+  // Where the field peaks, over the members: each member's largest interior node, their mean and
+  // std (m). Near a continuous source (downwind under advection), the puff's centre for a puff.
+  struct Peak {
+    double x_m = 0, x_std = 0, y_m = 0, y_std = 0;
+  };
+  Peak MembersPeak() const;
   const EnsembleOptions& options() const { return o_; }
   int members() const { return o_.members; }
   int cells() const { return o_.grid.size(); }

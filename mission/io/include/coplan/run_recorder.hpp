@@ -57,6 +57,9 @@ class RunRecorder {
   bool scenario_figures_;
   TraceWriter trace_;
   MapRecorder map_;
+  GridGeometry map_grid_;
+  Eigen::Vector2d map_peak_ = Eigen::Vector2d::Zero();
+  bool has_map_peak_ = false;
   RunSummary sum_;
   double rel_sum_ = 0;
   int rel_n_ = 0;
