@@ -16,7 +16,7 @@ scenario and the run's sensor noise, so every estimator and law sees the same dr
 estimator and law it prints the median and 90th percentile of |D err|/D, |v err|/|v| (vector),
 final and time-averaged relative map RMSE, the worst final one, the lowest map value (an excess
 field must not go negative) and the RMS of error/std per theta term (1 = honest std)."""
-import argparse, json, math, os, random, subprocess, sys, tempfile
+import argparse, json, math, os, random, subprocess, sys, tempfile, time
 from concurrent.futures import ThreadPoolExecutor
 from _lib import BIN, ROOT, pct, write_json
 
@@ -233,6 +233,8 @@ def main():
             with open(path) as f:
                 parts.append(json.load(f))
         merged = dict(parts[0])
+        merged["wall_s"] = sum(p.get("wall_s", 0) for p in parts)
+        merged["runs_total"] = sum(p.get("runs_total", 0) for p in parts)
         for p in parts[1:]:
             if p["seeds"] != merged["seeds"]:
                 sys.exit(f"bench/family.py: {path}: other draws than {a.merge[0]}")
@@ -252,13 +254,16 @@ def main():
     for k in kinds:
         print(f"{k} seeds: {seeds[k][0]}..{seeds[k][-1]}", file=sys.stderr)
     jobs = [(k, s, e, l) for k in kinds for e in a.estimators.split(",") for l in a.laws.split(",") for s in seeds[k]]
+    t0 = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="coplan_family_") as tmp, ThreadPoolExecutor(a.jobs) as pool:
         rows = list(pool.map(lambda j: run(tmp, *j), jobs))
+    wall = time.monotonic() - t0
     table = {}
     for (k, s, e, l), r in zip(jobs, rows):
         table.setdefault(f"{k}/{e}/{l}", []).append(r)
     summary = {name: stats(rs) for name, rs in table.items()}
-    write_json({"draws": a.draws, "seeds": seeds, "summary": summary, "runs": table}, a.out)
+    write_json({"draws": a.draws, "seeds": seeds, "jobs": a.jobs, "runs_total": len(jobs), "wall_s": wall,
+                "summary": summary, "runs": table}, a.out)
     for name, st in summary.items():
         f = lambda key: (f"{st[key]['median']:.3f}/{st[key]['p90']:.3f}" if key in st else "-")
         print(f"{name}: D {f('d_err')}  v {f('v_err')}  final {f('final_rel')} (worst "

@@ -330,8 +330,10 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         w("were seen in an earlier round, with the earlier settings: then v p90 0.56 here). Columns as above.\n")
     family_table(fam)
     w("")
-    w("Re-run after `estimator.ensemble.field_error_rel` (off by default) and the shared truth read in place: every")
-    w("run's estimates and map errors are the bits of the run before them (only wall times differ).")
+    w("Re-run on the exact truth (`field.solver = auto`, the default): medians within a point of the finite-difference")
+    w("truth's; the advection v p90 moved from 0.165 to 0.217 with one draw of small |v| (docs/RESULTS.md).")
+    if fam.get("wall_s"):
+        w(f"These {fam['runs_total']} runs took {fam['wall_s']:.0f} s on this machine, {fam.get('jobs', '?')} at once.")
     if any(k.endswith("/ensemble/auto") for k in fam["runs"]):
         missed = [what for what, v, lo, hi in family.acceptance(fam, "ensemble/auto") if not lo <= v <= hi]
         w(f"\nThe family's acceptance bounds on the `ensemble/auto` rows (`bench/family.py --check bench/results/{fname}`): "
@@ -366,6 +368,10 @@ if any(doc for doc, _ in leaks):
               f"{mp('final_rel')} ({st['final_rel']['worst']:.2f}) | {mp('leak_place_err')} | {mp('map_max_place_err')} | {mp('peak_place_err')} | "
               f"{mp('leak_rate_err')} | {zs} | "
               f"{st['inconsistent_runs'] if verdict else '-'} of {len(rows)} | {silent if verdict else '-'} |")
+    timed = [doc for doc, _ in leaks if doc and doc.get("wall_s")]
+    if timed:
+        w(f"\nThese {sum(d['runs_total'] for d in timed)} runs took {sum(d['wall_s'] for d in timed):.0f} s on this "
+          f"machine, {timed[0].get('jobs', '?')} at once.")
 rtm = load_optional("realtime_misses.json")
 if rtm:
     section("Real time at rate 20, per estimator (`bench/realtime_misses.py`)")

@@ -85,6 +85,20 @@ std::string CaseName(const ::testing::TestParamInfo<Case>& i) {
 
 INSTANTIATE_TEST_SUITE_P(Shipped, TruthSolvers, ::testing::ValuesIn(kCases), CaseName);
 
+// The bound a simulated sensor's readings keep (the node's inbound check uses it when no
+// saturation is set): the release's peak, plus each source's rate times its time on in the run.
+TEST(TruthSolvers, ASimulatedTruthBoundsItsReadings) {
+  const std::string dir = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/";
+  EXPECT_DOUBLE_EQ(SimulatedReadingBound(LoadScenario(dir + "default.json", {})), 8000.0);
+  EXPECT_DOUBLE_EQ(SimulatedReadingBound(LoadScenario(
+                       dir + "default.json",
+                       {"field.release.amplitude=0", "field.source.rate_per_s=150", "field.source.t_start_s=20",
+                        "field.source.t_end_s=100", "field.sources.0.rate_per_s=10", "field.sources.0.t_start_s=500"})),
+                   150.0 * 80 + 10.0 * 75);  // 575 steps of 1 s: the second on for 75 s
+  EXPECT_EQ(SimulatedReadingBound(LoadScenario(dir + "default.json", {"agent.sensor=topic", "runtime.mode=realtime"})),
+            0.0);  // a real one
+}
+
 TEST(TruthSolvers, AutoFallsBackAndExactRefusesNamingWhy) {
   const std::string sc = std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/default.json";
   // D = 0 has no series: auto takes the finite differences, exact is refused with the reason.

@@ -70,6 +70,20 @@ bool FiniteDifferenceTruth(const config::Scenario& s) {
   return f.wind_size() > 0 || !ExactOptions(s).Applies(nullptr);
 }
 
+double SimulatedReadingBound(const config::Scenario& s) {
+  const auto& f = s.field();
+  if (s.agent().sensor() != "sim" || (f.kind() != "pde" && f.kind() != "puff")) return 0.0;
+  double bound = std::abs(f.ambient()) + f.release().amplitude();
+  if (f.kind() == "pde") {
+    const double run_s = s.time().steps() * s.time().ts_s();
+    std::vector<const config::Source*> sources = {&f.source()};
+    for (const config::Source& q : f.sources()) sources.push_back(&q);
+    for (const config::Source* q : sources)
+      bound += q->rate_per_s() * std::max(0.0, std::min(q->t_end_s(), run_s) - std::max(q->t_start_s(), 0.0));
+  }
+  return bound;
+}
+
 std::string DescribeTruth(const config::Scenario& s) {
   const auto& f = s.field();
   if (f.kind() != "pde") return f.kind();

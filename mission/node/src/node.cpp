@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "coplan/field_config.hpp"
 #include "coplan/realtime_sched.hpp"
 
 namespace coplan {
@@ -138,6 +139,11 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   const double saturation = sc_.sensor().saturation(), noise = sc_.sensor().noise_std();
   if (saturation > 0 && 2 * saturation + 10 * noise < b.max_abs_reading)
     b.max_abs_reading = 2 * saturation + 10 * noise;
+  // A simulated sensor of a simulated truth reads at most the truth's bound (the maximum principle)
+  // plus its noise: twice it and ten sigmas, as for a saturation.
+  const double simulated = SimulatedReadingBound(sc_);
+  if (!(saturation > 0) && simulated > 0 && 2 * simulated + 10 * noise < b.max_abs_reading)
+    b.max_abs_reading = 2 * simulated + 10 * noise;
   // Positions inside the domain plus a margin: twice the widest formation (its agents sit about
   // its centre), at least kInboundMarginM.
   double reach = 0;
