@@ -105,6 +105,40 @@ std::string ParticipantName(const std::string& role, int index) {
 static_assert(kMaxScenarioFormations == kMaxFormations,
               "the scenario's formation limit is the number of Waypoint partitions");
 
+namespace {
+// What a sample of this mission may hold (inbound.hpp): its ids, steps and sizes, readings within
+// the sensor's range, positions within the domain and a margin.
+InboundBounds MissionInbound(const config::Scenario& sc, const MissionLayout& lo) {
+  InboundBounds b;
+  b.agents = static_cast<int>(AgentLayout(lo).size());
+  b.formations = static_cast<int>(lo.formations.size());
+  b.steps = lo.steps;
+  b.terms = static_cast<int>(lo.terms.size());
+  b.max_grid_nodes = kMaxGridNodes;
+  // Readings and estimates within the sensor's range: what saturates at S reads at most S, plus
+  // its noise below; twice S and ten sigmas leave an estimate's extrapolation room.
+  const double saturation = sc.sensor().saturation(), noise = sc.sensor().noise_std();
+  if (saturation > 0 && 2 * saturation + 10 * noise < b.max_abs_reading)
+    b.max_abs_reading = 2 * saturation + 10 * noise;
+  // A simulated sensor of a simulated truth reads at most the truth's bound (the maximum principle)
+  // plus its noise: twice it and ten sigmas, as for a saturation.
+  const double simulated = SimulatedReadingBound(sc);
+  if (!(saturation > 0) && simulated > 0 && 2 * simulated + 10 * noise < b.max_abs_reading)
+    b.max_abs_reading = 2 * simulated + 10 * noise;
+  // Positions inside the domain plus a margin: twice the widest formation (its agents sit about
+  // its centre), at least kInboundMarginM.
+  double reach = 0;
+  for (const auto& f : lo.formations)
+    for (const auto& off : f.offsets) reach = std::max(reach, off.norm());
+  const double margin = std::max(kInboundMarginM, 2 * reach);
+  b.x_lo = -margin;
+  b.y_lo = -margin;
+  b.x_hi = sc.domain().lx_m() + margin;
+  b.y_hi = sc.domain().ly_m() + margin;
+  return b;
+}
+}  // namespace
+
 Node::Node(const NodeArgs& a, const std::string& name) {
   std::vector<std::string> sets = a.overrides;
   if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
@@ -128,32 +162,7 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   if (t.security.empty()) t.security = sc_.runtime().security();  // --security wins over runtime.security
   p_ = std::make_unique<Participant>(ToTransportOptions(t, name));
   InstallStopHandler();  // after the participant (its middleware's start-up), before any wait
-  InboundBounds b;
-  b.agents = static_cast<int>(AgentLayout(lo_).size());
-  b.formations = static_cast<int>(lo_.formations.size());
-  b.steps = lo_.steps;
-  b.terms = static_cast<int>(lo_.terms.size());
-  b.max_grid_nodes = kMaxGridNodes;
-  // Readings and estimates within the sensor's range: what saturates at S reads at most S, plus
-  // its noise below; twice S and ten sigmas leave an estimate's extrapolation room.
-  const double saturation = sc_.sensor().saturation(), noise = sc_.sensor().noise_std();
-  if (saturation > 0 && 2 * saturation + 10 * noise < b.max_abs_reading)
-    b.max_abs_reading = 2 * saturation + 10 * noise;
-  // A simulated sensor of a simulated truth reads at most the truth's bound (the maximum principle)
-  // plus its noise: twice it and ten sigmas, as for a saturation.
-  const double simulated = SimulatedReadingBound(sc_);
-  if (!(saturation > 0) && simulated > 0 && 2 * simulated + 10 * noise < b.max_abs_reading)
-    b.max_abs_reading = 2 * simulated + 10 * noise;
-  // Positions inside the domain plus a margin: twice the widest formation (its agents sit about
-  // its centre), at least kInboundMarginM.
-  double reach = 0;
-  for (const auto& f : lo_.formations)
-    for (const auto& off : f.offsets) reach = std::max(reach, off.norm());
-  const double margin = std::max(kInboundMarginM, 2 * reach);
-  b.x_lo = -margin;
-  b.y_lo = -margin;
-  b.x_hi = sc_.domain().lx_m() + margin;
-  b.y_hi = sc_.domain().ly_m() + margin;
+  const InboundBounds b = MissionInbound(sc_, lo_);
   p_->SetInbound(b);
   StepWindow w;
   if (realtime_) {
