@@ -88,9 +88,9 @@ for v, x in whole["lockstep"].items():
     w(f"| coplan-launch lockstep, {v} (7 processes, start-up included) | {fmt(x['wall_s_median'])} | {fmt(x['steps_per_s'], 0)} | {fmt(x['ratio_to_sim'])} |")
 w("")
 if "lockstep_puff_steady" in whole:
-    w("The same lockstep runs with the analytic puff as the truth (every agent and the mapper simulate the truth")
-    w("for themselves; the 141 x 141 PDE costs about 0.85 ms per step in each of those five processes), start-up")
-    w("(a 5-step run) subtracted: the transport's own steady-state rate.\n")
+    w("The same lockstep runs with the analytic puff as the truth (every agent and the mapper compute the truth")
+    w("for themselves; the puff costs nothing, the exact series little), start-up (a 5-step run) subtracted: the")
+    w("transport's own steady-state rate.\n")
     head('vendor', 'wall (s)', 'start-up (s)', 'steady steps/s')
     for v, x in whole["lockstep_puff_steady"].items():
         w(f"| {v} | {fmt(x['wall_s_median'])} | {fmt(x['startup_s_median'])} | {fmt(x['steady_steps_per_s'], 0)} |")
@@ -206,15 +206,16 @@ if sim_default >= 0.2:
     w("  small part (see the micro-benchmarks). The figure is for the whole simulation, truth included.")
 w(f"- **lockstep over DDS** ({lk['fast']['steps_per_s']:.0f} / {lk['cyclone']['steps_per_s']:.0f} steps/s): every step crosses four")
 w("  process hops (agent -> fusion -> mapper -> planner -> agent), each a reliable DDS sample and a thread wake-up, on")
-w("  2 cores shared by 7 processes; the whole-run figure includes start-up and discovery; and the truth is")
-w("  simulated five times (each agent and the mapper), about 4 ms of CPU per step on 2 cores, a ceiling near")
-w("  500 steps/s by itself.")
+w("  2 cores shared by 7 processes; the whole-run figure includes start-up and discovery. (Before the exact")
+w("  truth, each agent and the mapper sub-stepped the 141 x 141 finite differences, about 4 ms of CPU per step")
+w("  on 2 cores: 209 / 257 steps/s then.)")
 if "lockstep_puff_steady" in whole:
     ps = whole["lockstep_puff_steady"]
     w(f"  With a cheap truth and start-up subtracted: fast {ps['fast']['steady_steps_per_s']:.0f}, cyclone "
       f"{ps['cyclone']['steady_steps_per_s']:.0f}, mixed {ps['mixed']['steady_steps_per_s']:.0f} steps/s"
       f" (1000 met on: {', '.join(v for v in ('fast', 'cyclone') if ps[v]['steady_steps_per_s'] >= 1000) or 'neither vendor'}).")
-w("- **latency p99**: the same four hops; p50 is about 2 ms, the tail is scheduling on a 2-core machine running")
+w(f"- **latency p99**: the same four hops; p50 is {min(x['p50_ms_median_of_agents'] for x in lat.values()):.1f}-"
+  f"{max(x['p50_ms_median_of_agents'] for x in lat.values()):.1f} ms, the tail is scheduling on a 2-core machine running")
 w("  7 processes. On loopback no sample is lost; nothing was tuned (no real-time priorities, no CPU pinning).")
 w("")
 w("## Reading the baselines\n")
