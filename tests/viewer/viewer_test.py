@@ -95,7 +95,10 @@ def netcdf(path):
 def plain_trace():
     """The mission without any watcher (once per process): what every watched run must equal."""
     if not hasattr(plain_trace, "bytes"):
-        d = out_dir("plain")
+        # Its own directory per test process: the cases run in parallel (ctest -j2), and a shared
+        # one let one case's plain run remove and rewrite the trace another was reading (a cut
+        # trace, once in Viewer.robust).
+        d = out_dir(f"plain-{os.getpid()}")
         launch = Launch(d)
         assert launch.wait() == 0, launch.log()
         with open(os.path.join(d, "trace.csv"), "rb") as f:
