@@ -24,7 +24,13 @@ for i, s in enumerate(["formations.0.spin_rad_per_step=nan", "field.vx_m_s=nan",
                        "field.nx=100000", "observer.substeps=2147483647", "time.ts_s=1e308",
                        "time.steps=100000000", "model.terms=lap,lap", "formations.0.radius_m=-0.3",
                        "fusion.graph=0-9", "field.diffusivity_m2_s=1e300", "field.kind=puff",
-                       "estimator.kind=ensemble", "fusion.mode=consensus\nfusion.graph=ring"]):
+                       "estimator.kind=ensemble", "fusion.mode=consensus\nfusion.graph=ring",
+                       # what the every-key test found, and the new truths' keys
+                       "observer.safety=1e-300", "field.release.amplitude=1e-300", "field.release.amplitude=0",
+                       "field.ambient=1e308", "formations.0.spin_rad_per_step=-1", "field.solver=exact\nfield.diffusivity_m2_s=0",
+                       "field.sources.0.rate_per_s=50\nfield.sources.0.t_start_s=2",
+                       "field.wind.0.t_s=2\nfield.wind.0.vx_m_s=0.003\nfield.wind.1.t_s=1",
+                       "field.wind.0.t_s=1\nfield.wind.0.vy_m_s=-1"]):
     put("scenario", "set_%02d" % i, small + "\n--\n" + s + "\n")
 put("scenario", "trailing_comma", '{"time": {"steps": 10,}}')
 put("scenario", "duplicate_key", '{"time": {"steps": 10, "steps": 11}}')
