@@ -83,6 +83,8 @@ coplan_test(robot_test NETNS SERIAL SOURCES dds/robot_test.cpp LIBS nlohmann_jso
 add_dependencies(robot_test coplan-launch coplan-sim external_robot)
 coplan_test(security_test NETNS SERIAL SOURCES dds/security_test.cpp LIBS coplan_transport nlohmann_json::nlohmann_json LABELS security)
 add_dependencies(security_test coplan-launch coplan-topic)
+coplan_test(flood_test NETNS SERIAL SOURCES dds/flood_test.cpp LIBS coplan_transport nlohmann_json::nlohmann_json LABELS security)
+add_dependencies(flood_test coplan-launch)
 
 # Outputs: map.nc (NetCDF library) and the figures (decoded with matplotlib).
 find_package(PkgConfig REQUIRED)

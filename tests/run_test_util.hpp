@@ -83,6 +83,19 @@ inline std::string PrivateScenario(const std::string& name, const std::string& t
   return path;
 }
 
+// One mission's DDS Security material per test (and per scenario copy), by make-pki.sh.
+inline std::string MakePki(const std::string& scenario, const std::string& tag, const std::string& extra = "") {
+  const std::string dir = ::testing::TempDir() + "/coplan_pki_" + tag;
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(dir + ".ca");  // the CA keys, kept apart from the material a mission reads
+  std::string out;
+  const int rc = ShellOut(std::string(COPLAN_SOURCE_DIR) + "/deploy/security/make-pki.sh --config " + scenario +
+                              " --out " + dir + " --bin " + kBin + " " + extra,
+                          &out);
+  EXPECT_EQ(rc, 0) << out;
+  return dir;
+}
+
 // After a mission: no process of its scenario (a PrivateScenario) survived, and Fast DDS left no
 // shared-memory file (coplan runs it without SHM).
 inline void ExpectNothingLeft(const std::string& scenario) {

@@ -104,7 +104,7 @@ void PrintK30Counts(int id, const K30Port& port) {
 }
 
 AgentNode::AgentNode(const NodeArgs& a, int id)
-    : node_(a, ParticipantName("agent", id)),
+    : node_(a, ParticipantName("agent", id), id),
       lo_(node_.layout()),
       sensor_options_(SensorOptionsFor(node_.scenario())),
       id_(id),

@@ -67,11 +67,19 @@ sign() {  # in.xml out.p7s
 }
 
 topics() { for t in "$@"; do printf '<topic>coplan/%s</topic>' "$t"; done; }
-# A criterion for one topic in one partition (pattern): Waypoint travels in its formation's
-# partition coplan.formation.F (common/transport/include/coplan/qos.hpp).
-in_partition() {  # publish|subscribe TOPIC PARTITION
-  printf '<%s><topics>%s</topics><partitions><partition>%s</partition></partitions></%s>' "$1" "$(topics "$2")" "$3" "$1"
+# A criterion for topics in one partition (pattern): Waypoint travels in its formation's
+# partition coplan.formation.F, the topics that name their sender in the sender's coplan.agent.A
+# (common/transport/include/coplan/qos.hpp).
+in_partition() {  # publish|subscribe "TOPIC..." PARTITION
+  [ -n "$2" ] || return 0
+  # shellcheck disable=SC2086 # a list of topic names
+  printf '<%s><topics>%s</topics><partitions><partition>%s</partition></partitions></%s>' "$1" "$(topics $2)" "$3" "$1"
 }
+# The topics whose samples name their sender (wire::NamesSender): agent A writes them in
+# coplan.agent.A only, so an agent's identity cannot write another agent's reading or status.
+SENDER_NAMED=" Measurement AgentStatus ConsensusMsg ReplicaDigest ReplicaHistory "
+named() { for t in $1; do case "$SENDER_NAMED" in *" $t "*) printf '%s ' "$t" ;; esac; done; }
+unnamed() { for t in $1; do case "$SENDER_NAMED" in *" $t "*) ;; *) printf '%s ' "$t" ;; esac; done; }
 
 cat > "$OUT/governance.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
@@ -102,8 +110,14 @@ cat > "$OUT/governance.xml" <<XML
 XML
 sign "$OUT/governance.xml" "$OUT/governance.p7s"
 
-identity() {  # participant publish-topics subscribe-topics [partitioned criteria]
-  local name="$1" dir="$OUT/$1"
+identity() {  # participant publish-topics subscribe-topics [partitioned criteria [agent-id]]
+  local name="$1" dir="$OUT/$1" pub_named sub_named
+  pub_named="$(named "$2")"
+  sub_named="$(named "$3")"
+  if [ -n "$pub_named" ] && [ -z "${5:-}" ]; then
+    echo "make-pki.sh: $name would write $pub_named without an agent id" >&2
+    exit 1
+  fi
   mkdir -p "$dir"
   openssl ecparam -name prime256v1 -genkey -noout -out "$dir/key.pem"
   openssl req -new -key "$dir/key.pem" -subj "/CN=$name" -out "$dir/req.pem" 2> /dev/null
@@ -112,9 +126,15 @@ identity() {  # participant publish-topics subscribe-topics [partitioned criteri
   rm -f "$dir/req.pem"
   chmod 0600 "$dir/key.pem"
   chmod 0644 "$dir/cert.pem"
-  local pub="" sub=""
-  [ -n "$2" ] && pub="<publish><topics>$(topics $2)</topics></publish>"
-  [ -n "$3" ] && sub="<subscribe><topics>$(topics $3)</topics></subscribe>"
+  local pub="" sub="" pub_plain sub_plain
+  pub_plain="$(unnamed "$2")"
+  sub_plain="$(unnamed "$3")"
+  # shellcheck disable=SC2086 # lists of topic names
+  [ -n "$pub_plain" ] && pub="<publish><topics>$(topics $pub_plain)</topics></publish>"
+  # shellcheck disable=SC2086
+  [ -n "$sub_plain" ] && sub="<subscribe><topics>$(topics $sub_plain)</topics></subscribe>"
+  pub="$pub$(in_partition publish "$pub_named" "coplan.agent.${5:-}")"
+  sub="$sub$(in_partition subscribe "$sub_named" "coplan.agent.*")"
   cat > "$dir/permissions.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -163,7 +183,7 @@ robot_grants() {  # agent-id: the robot's criteria
 while read -r role index formation; do
   case "$role" in
     agent)
-      identity "coplan-agent-$index" "$AGENT_PUB" "$AGENT_SUB" "$(in_partition subscribe Waypoint "coplan.formation.$formation")$(robot_side "$index")"
+      identity "coplan-agent-$index" "$AGENT_PUB" "$AGENT_SUB" "$(in_partition subscribe Waypoint "coplan.formation.$formation")$(robot_side "$index")" "$index"
       identity "coplan-robot-$index" "" "" "$(robot_grants "$index")" ;;
     fusion) identity "coplan-fusion-$index" "CenterEstimate Parameters" "Measurement AgentStatus" ;;
     planner) identity "coplan-planner-$index" "" "AgentStatus CenterEstimate MapProbe" "$(in_partition publish Waypoint "coplan.formation.$formation")" ;;

@@ -35,8 +35,10 @@ class FusionNode {
   std::vector<int32_t> Settle(int k);
   void Publish(int k, const std::vector<int32_t>& lost_now);
   int SlotOf(int agent) const;
-  // A second reading of (agent, step): the first stands; one that differs is a conflict.
-  void CountConflict(const wire::Measurement& m, const Eigen::Vector2d& p, double v);
+  // A second reading of (agent, step) that differs from the first is a conflict: counted, said on
+  // the 1st, 10th, 100th... (a burst is another writer in the agents' partitions: without DDS
+  // Security anyone may write there). Returns whether it differs.
+  bool CountConflict(const wire::Measurement& m, const Eigen::Vector2d& p, double v);
 
   Node node_;
   const MissionLayout& lo_;
@@ -50,12 +52,15 @@ class FusionNode {
   std::unique_ptr<Writer<wire::Parameters>> par_w_;
   std::vector<Eigen::Vector2d> pos_;
   std::vector<double> val_;
-  std::vector<bool> have_;
+  std::vector<bool> have_, voided_;  // voided: two different readings came for the slot
   PeerWatch watch_;  // the formation's agents, by slot (lockstep: lost ones are not waited for again)
   long long late_ = 0;
   long long conflicts_ = 0;  // second readings of an (agent, step) that differ from the first
   // The readings taken at the last steps, to tell a late second reading from a repeat.
   static constexpr int kConflictSteps = 8;
+  // Conflicts from which the run says that another writer is at work (one may be a restarted
+  // agent's repeat of a step with a new reading; ten are not).
+  static constexpr long long kConflictBurst = 10;
   struct Taken {
     std::vector<Eigen::Vector2d> pos;
     std::vector<double> val;
@@ -84,6 +89,7 @@ FusionNode::FusionNode(const NodeArgs& a, int formation)
       pos_(ids_.size()),
       val_(ids_.size()),
       have_(ids_.size()),
+      voided_(ids_.size()),
       watch_(static_cast<int>(ids_.size())) {}
 
 void FusionNode::AwaitPeers() {
@@ -101,11 +107,17 @@ int FusionNode::SlotOf(int agent) const {
   return -1;
 }
 
-void FusionNode::CountConflict(const wire::Measurement& m, const Eigen::Vector2d& p, double v) {
+bool FusionNode::CountConflict(const wire::Measurement& m, const Eigen::Vector2d& p, double v) {
   const bool same = m.x_m == p.x() && m.y_m == p.y() && (m.valid ? m.value == v : std::isnan(v));
-  if (!same && ++conflicts_ == 1)
+  if (!same && IsPowerOfTen(++conflicts_))
     std::cerr << "coplan-fusion " << formation_ << ": agent " << m.agent_id << " step " << m.step
-              << ": a second, different reading (first kept; counted)\n";
+              << ": a second, different reading (" << conflicts_
+              << " so far; one that comes while its step is collected voids both, a later one is counted)"
+              << (conflicts_ >= kConflictBurst ? ": a burst, another writer writes this mission's readings (DDS "
+                                                 "Security grants each agent its own: make-pki.sh)"
+                                               : "")
+              << "\n";
+  return !same;
 }
 
 void FusionNode::HearRejoining() {
@@ -133,6 +145,7 @@ void FusionNode::Collect(int k) {
   std::fill(pos_.begin(), pos_.end(), Eigen::Vector2d(nan, nan));
   std::fill(val_.begin(), val_.end(), nan);
   std::fill(have_.begin(), have_.end(), false);
+  std::fill(voided_.begin(), voided_.end(), false);
   auto want = [&](const wire::Measurement& m) { return m.formation_id == formation_ && m.step == k; };
   for (size_t got = 0; got < ids_.size();) {
     wire::Measurement m;
@@ -140,7 +153,8 @@ void FusionNode::Collect(int k) {
     const int i = SlotOf(m.agent_id);
     if (i < 0) continue;
     if (have_[i]) {
-      CountConflict(m, pos_[i], val_[i]);
+      // Neither copy is used: which one is the agent's cannot be told (without security).
+      if (!voided_[i] && CountConflict(m, pos_[i], val_[i])) voided_[i] = true;
       continue;
     }
     have_[i] = true;
@@ -150,6 +164,8 @@ void FusionNode::Collect(int k) {
     pos_[i] = Eigen::Vector2d(m.x_m, m.y_m);
     if (m.valid) val_[i] = m.value;
   }
+  for (size_t i = 0; i < ids_.size(); ++i)
+    if (voided_[i]) val_[i] = nan;  // the slot's reading is invalid: the filter counts it as rejected
 }
 
 std::vector<int32_t> FusionNode::Settle(int k) {

@@ -32,22 +32,9 @@ namespace {
 using namespace coplan::testing;
 namespace fs = std::filesystem;
 
-const std::string kPki = std::string(COPLAN_SOURCE_DIR) + "/deploy/security/make-pki.sh";
-
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-// One mission's material per test (and per scenario copy).
-std::string MakePki(const std::string& scenario, const std::string& tag, const std::string& extra = "") {
-  const std::string dir = ::testing::TempDir() + "/coplan_pki_" + tag;
-  fs::remove_all(dir);
-  fs::remove_all(dir + ".ca");  // the CA keys, kept apart from the material a mission reads
-  std::string out;
-  const int rc = ShellOut(kPki + " --config " + scenario + " --out " + dir + " --bin " + kBin + " " + extra, &out);
-  EXPECT_EQ(rc, 0) << out;
-  return dir;
 }
 
 const std::string kSteps = " --set time.steps=40";
@@ -132,6 +119,17 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
       as_agent0 +
           R"( MotionGoal '{"agent_id": 0, "step": 3, "x_m": 1, "y_m": 1, "speed_limit_m_s": 0.05}' --wait-readers 0)",
       &own_robot);
+  // An agent's identity writes its own readings only (Measurement in its agent's partition,
+  // qos.hpp): agent 0's reading for agent 1 is refused by the vendor, its own granted.
+  std::string other_reading, own_reading;
+  const int other_reading_rc = ShellOut(
+      as_agent0 +
+          R"( Measurement '{"agent_id": 1, "step": 3, "x_m": 1, "y_m": 1, "value": 1, "noise_std": 20, "valid": true}' --wait-readers 0)",
+      &other_reading);
+  const int own_reading_rc = ShellOut(
+      as_agent0 +
+          R"( Measurement '{"agent_id": 0, "step": 0, "x_m": 1, "y_m": 1, "value": 1, "noise_std": 20, "valid": true}' --wait-readers 0)",
+      &own_reading);
   std::string out;
   const int rc = ShellOut(launch + " --security " + pki + " --out " + base + "/secure", &out);
   done = true;
@@ -153,6 +151,9 @@ TEST_P(SecureRun, EqualsThePlainRunAndShutsOutOutsidersAndWrongRoles) {
   EXPECT_NE(other_robot_rc, 0) << "agent 0's identity steered agent 1's robot: " << other_robot;
   EXPECT_NE(other_robot.find("partition coplan.agent.1"), std::string::npos) << other_robot;
   EXPECT_EQ(own_robot_rc, 0) << "agent 0's identity could not steer its own robot: " << own_robot;
+  EXPECT_NE(other_reading_rc, 0) << "agent 0's identity wrote agent 1's reading: " << other_reading;
+  EXPECT_NE(other_reading.find("partition coplan.agent.1"), std::string::npos) << other_reading;
+  EXPECT_EQ(own_reading_rc, 0) << "agent 0's identity could not write its own reading: " << own_reading;
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, SecureRun, ::testing::Values("fast", "cyclone"),
@@ -291,7 +292,8 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   coplan::TransportOptions eo;
   eo.name = "early";
   coplan::Participant early_p(eo);
-  auto early_w = early_p.CreateWriter<coplan::wire::Measurement>();
+  // In agent 1's partition, where its readings travel (qos.hpp): without security anyone may write there.
+  auto early_w = early_p.CreateWriter<coplan::wire::Measurement>({coplan::AgentPartition(1)});
   auto early = std::async(std::launch::async, [&] {
     coplan::wire::Measurement m;
     m.agent_id = 1, m.step = 4, m.x_m = 1, m.y_m = 1, m.value = 431, m.noise_std = 20, m.valid = true;

@@ -28,13 +28,16 @@ wire::TopicKind Kind(const std::string& t) {
 
 template <class T>
 std::vector<std::string> RobotPartition(const T& s) {
-  if (s.agent_id < 0)
-    throw InputError(std::string(wire::Traits<T>::topic) + " agent_id " + std::to_string(s.agent_id) +
-                     ": not an agent id (>= 0)");
-  return {AgentPartition(s.agent_id)};
+  return SenderPartition(s.agent_id, wire::Traits<T>::topic);
 }
 
 }  // namespace
+
+std::vector<std::string> SenderPartition(int agent, const char* topic) {
+  if (agent < 0)
+    throw InputError(std::string(topic) + " agent " + std::to_string(agent) + ": not an agent id (>= 0)");
+  return {AgentPartition(agent)};
+}
 
 std::vector<std::string> WritePartitions(const wire::SensorReading& s) { return RobotPartition(s); }
 std::vector<std::string> WritePartitions(const wire::Pose& s) { return RobotPartition(s); }

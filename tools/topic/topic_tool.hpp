@@ -24,10 +24,13 @@ int TopicList(const TopicArgs& a);
 int TopicRecord(const TopicArgs& a);
 int TopicPlay(const TopicArgs& a);
 // The partitions a sample is written in (qos.hpp): its formation's for a Waypoint, its agent's
-// for the robot topics, none for the others. InputError on an id that has no partition.
+// for the robot topics, its sender's for the kinds that name one, none for the others.
+// InputError on an id that has no partition.
+std::vector<std::string> SenderPartition(int sender, const char* topic);
 template <class T>
-std::vector<std::string> WritePartitions(const T&) {
-  return {};
+std::vector<std::string> WritePartitions(const T& s) {
+  if constexpr (wire::NamesSender<T>::value) return SenderPartition(wire::SenderOf(s), wire::Traits<T>::topic);
+  else return {};
 }
 std::vector<std::string> WritePartitions(const wire::SensorReading& s);
 std::vector<std::string> WritePartitions(const wire::Pose& s);

@@ -82,7 +82,8 @@ COPLAN_ALL_TYPES(COPLAN_CONVERTERS)
 struct KindOps {
   const dds_topic_descriptor_t* desc;
   std::function<dds_return_t(dds_entity_t, const void*)> write;
-  std::function<void(dds_entity_t, const std::function<void(const void*)>&)> take_all;
+  // cb(sample, its writer's instance handle) for each valid sample taken.
+  std::function<void(dds_entity_t, const std::function<void(const void*, dds_instance_handle_t)>&)> take_all;
 };
 
 template <class Plain, class Vendor>
@@ -94,7 +95,7 @@ KindOps MakeOps(const dds_topic_descriptor_t* desc) {
     ToVendor(*static_cast<const Plain*>(p), v);
     return dds_write(w, &v);
   };
-  ops.take_all = [](dds_entity_t r, const std::function<void(const void*)>& cb) {
+  ops.take_all = [](dds_entity_t r, const std::function<void(const void*, dds_instance_handle_t)>& cb) {
     constexpr int kBatch = 16;
     void* samples[kBatch] = {nullptr};
     dds_sample_info_t infos[kBatch];
@@ -105,7 +106,7 @@ KindOps MakeOps(const dds_topic_descriptor_t* desc) {
         if (!infos[i].valid_data) continue;
         Plain p;
         FromVendor(*static_cast<const Vendor*>(samples[i]), p);
-        cb(&p);
+        cb(&p, infos[i].publication_handle);
       }
       dds_return_loan(r, samples, n);
       if (n < kBatch) break;
@@ -143,16 +144,49 @@ dds_qos_t* MakeQos(const TopicQos& t, bool writer) {
 
 struct Callbacks {
   wire::TopicKind kind;
-  std::function<void(const void*)> sample;
+  SampleCallback sample;
   std::function<void()> match;
   std::atomic<int> matched{0};
   std::mutex drain;  // the listener and Poll() never drain at once
+  // The partitions of the writers matched (kinds that name their sender), under drain.
+  std::map<dds_instance_handle_t, std::vector<std::string>> writers;
 };
+
+// The partitions of the matched writer ih, as the reader r discovered it (empty if unknown).
+std::vector<std::string> MatchedWriterPartitions(dds_entity_t r, dds_instance_handle_t ih, bool* known) {
+  std::vector<std::string> out;
+  dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(r, ih);
+  *known = e != nullptr;
+  if (!e) return out;
+  uint32_t n = 0;
+  char** ps = nullptr;
+  if (e->qos && dds_qget_partition(e->qos, &n, &ps)) {
+    for (uint32_t i = 0; i < n; ++i) {
+      out.emplace_back(ps[i] ? ps[i] : "");
+      dds_free(ps[i]);
+    }
+    dds_free(ps);
+  }
+  dds_builtintopic_free_endpoint(e);
+  return out;
+}
 
 void OnData(dds_entity_t r, void* arg) {
   auto* cb = static_cast<Callbacks*>(arg);
   std::lock_guard<std::mutex> g(cb->drain);
-  Ops(cb->kind).take_all(r, cb->sample);
+  static const std::vector<std::string> kNone;
+  const bool named = SenderNamed(cb->kind);
+  Ops(cb->kind).take_all(r, [&](const void* p, dds_instance_handle_t ih) {
+    if (!named) return cb->sample(p, kNone);
+    auto it = cb->writers.find(ih);
+    if (it == cb->writers.end()) {
+      bool known = false;
+      std::vector<std::string> parts = MatchedWriterPartitions(r, ih, &known);
+      if (!known) return cb->sample(p, kNone);  // not matched (any more): the default partition's, to the admission
+      it = cb->writers.emplace(ih, std::move(parts)).first;
+    }
+    cb->sample(p, it->second);
+  });
 }
 void OnSubMatched(dds_entity_t, const dds_subscription_matched_status_t s, void* arg) {
   auto* cb = static_cast<Callbacks*>(arg);
@@ -304,7 +338,7 @@ class CycloneBackend : public Backend {
   }
 
   std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
-                                           std::function<void(const void*)> on_sample, std::function<void()> on_match,
+                                           SampleCallback on_sample, std::function<void()> on_match,
                                            bool best_effort) override {
     auto cb = std::make_unique<Callbacks>();
     cb->kind = k;

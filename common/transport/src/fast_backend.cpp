@@ -37,7 +37,8 @@ using fast::ToVendor;
 struct KindOps {
   std::function<fdds::TypeSupport()> make_type;
   std::function<bool(fdds::DataWriter*, const void*)> write;
-  std::function<void(fdds::DataReader*, const std::function<void(const void*)>&)> take_all;
+  // cb(sample, the writer's GUID) for each valid sample taken.
+  std::function<void(fdds::DataReader*, const std::function<void(const void*, const frtps::GUID_t&)>&)> take_all;
 };
 
 template <class Plain, class Vendor, class PubSub>
@@ -49,14 +50,14 @@ KindOps MakeOps() {
     ToVendor(*static_cast<const Plain*>(p), v);
     return w->write(&v);  // DataWriter::write(void*) returns bool in Fast DDS 2.9
   };
-  ops.take_all = [](fdds::DataReader* r, const std::function<void(const void*)>& cb) {
+  ops.take_all = [](fdds::DataReader* r, const std::function<void(const void*, const frtps::GUID_t&)>& cb) {
     Vendor v;
     fdds::SampleInfo info;
     while (r->take_next_sample(&v, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       Plain p;
       FromVendor(v, p);
-      cb(&p);
+      cb(&p, info.sample_identity.writer_guid());
     }
   };
   return ops;
@@ -85,45 +86,32 @@ class WriterListener : public fdds::DataWriterListener {
   std::function<void()> f_;
 };
 
-class ReaderListener : public fdds::DataReaderListener {
- public:
-  ReaderListener(wire::TopicKind k, std::function<void(const void*)> s, std::function<void()> m)
-      : kind_(k), sample_(std::move(s)), match_(std::move(m)) {}
-  void on_data_available(fdds::DataReader* r) override { Drain(r); }
-  // Called by the listener and by Poll. Neither ever blocks on drain_: Fast DDS calls
-  // on_data_available with the reader's own lock held and take() acquires that lock, so a
-  // blocking drain_ would invert the order (measured: lockstep stalls under CPU load). A caller
-  // that finds drain_ held leaves pending_ set; the holder takes again before it leaves, and
-  // checks once more after unlocking, so nothing that arrived is left in the cache.
-  void Drain(fdds::DataReader* r) {
-    pending_.store(true);
-    while (pending_.load()) {
-      std::unique_lock<std::mutex> g(drain_, std::try_to_lock);
-      if (!g.owns_lock()) return;
-      while (pending_.exchange(false)) Ops(kind_).take_all(r, sample_);
-    }
-  }
-  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
-    matched_ = s.current_count;
-    if (match_) match_();
-  }
-  std::atomic<int> matched_{0};
-
- private:
-  std::mutex drain_;
-  std::atomic<bool> pending_{false};
-  wire::TopicKind kind_;
-  std::function<void(const void*)> sample_;
-  std::function<void()> match_;
-};
-
 class ParticipantListener : public fdds::DomainParticipantListener {
  public:
+  // Fast DDS tells a remote writer's discovery (with its partitions) before it pairs the writer
+  // with the local readers (PDP::addWriterProxyData), so a writer's samples always find it here.
   void on_publisher_discovery(fdds::DomainParticipant*, frtps::WriterDiscoveryInfo&& info) override {
     Add(info.info.topicName().to_string(), info.info.typeName().to_string());
+    if (info.status == frtps::WriterDiscoveryInfo::REMOVED_WRITER) Forget(info.info.guid());
+    else Register(info.info.guid(), info.info.m_qos.m_partition.names());
   }
   void on_subscriber_discovery(fdds::DomainParticipant*, frtps::ReaderDiscoveryInfo&& info) override {
     Add(info.info.topicName().to_string(), info.info.typeName().to_string());
+  }
+  // The partitions of the writers known (remote ones as discovered, local ones as created).
+  void Register(const frtps::GUID_t& g, std::vector<std::string> partitions) {
+    std::lock_guard<std::mutex> l(m_);
+    writers_[g] = std::move(partitions);
+  }
+  void Forget(const frtps::GUID_t& g) {
+    std::lock_guard<std::mutex> l(m_);
+    writers_.erase(g);
+  }
+  // Empty for a writer not known (the default partition's, to the admission).
+  std::vector<std::string> PartitionsOf(const frtps::GUID_t& g) {
+    std::lock_guard<std::mutex> l(m_);
+    const auto it = writers_.find(g);
+    return it == writers_.end() ? std::vector<std::string>{} : it->second;
   }
   std::vector<DiscoveredTopic> Topics() {
     std::lock_guard<std::mutex> g(m_);
@@ -139,6 +127,44 @@ class ParticipantListener : public fdds::DomainParticipantListener {
   }
   std::mutex m_;
   std::set<std::pair<std::string, std::string>> seen_;
+  std::map<frtps::GUID_t, std::vector<std::string>> writers_;
+};
+
+class ReaderListener : public fdds::DataReaderListener {
+ public:
+  ReaderListener(wire::TopicKind k, SampleCallback s, std::function<void()> m, ParticipantListener* writers)
+      : kind_(k), sample_(std::move(s)), match_(std::move(m)), writers_(SenderNamed(k) ? writers : nullptr) {}
+  void on_data_available(fdds::DataReader* r) override { Drain(r); }
+  // Called by the listener and by Poll. Neither ever blocks on drain_: Fast DDS calls
+  // on_data_available with the reader's own lock held and take() acquires that lock, so a
+  // blocking drain_ would invert the order (measured: lockstep stalls under CPU load). A caller
+  // that finds drain_ held leaves pending_ set; the holder takes again before it leaves, and
+  // checks once more after unlocking, so nothing that arrived is left in the cache.
+  void Drain(fdds::DataReader* r) {
+    pending_.store(true);
+    while (pending_.load()) {
+      std::unique_lock<std::mutex> g(drain_, std::try_to_lock);
+      if (!g.owns_lock()) return;
+      while (pending_.exchange(false)) Ops(kind_).take_all(r, [this](const void* p, const frtps::GUID_t& g) {
+          static const std::vector<std::string> kNone;
+          if (!writers_) return sample_(p, kNone);
+          sample_(p, writers_->PartitionsOf(g));
+        });
+    }
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
+    matched_ = s.current_count;
+    if (match_) match_();
+  }
+  std::atomic<int> matched_{0};
+
+ private:
+  std::mutex drain_;
+  std::atomic<bool> pending_{false};
+  wire::TopicKind kind_;
+  SampleCallback sample_;
+  std::function<void()> match_;
+  ParticipantListener* writers_;  // the participant's, for the kinds that name their sender
 };
 
 // ---- QoS from the table ----------------------------------------------------------------------
@@ -298,11 +324,12 @@ class FastBackend : public Backend {
     if (!w)
       throw TransportError(std::string("Fast DDS: cannot create writer on ") + wire::TopicName(k) +
                            InPartitions(partitions));
+    listener_->Register(w->guid(), partitions);  // its own readers' samples from it find it too
     return std::make_unique<FastWriter>(pub, w, std::move(l), k);
   }
 
   std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
-                                           std::function<void(const void*)> on_sample, std::function<void()> on_match,
+                                           SampleCallback on_sample, std::function<void()> on_match,
                                            bool best_effort) override {
     const TopicQos t = best_effort ? WatcherQosFor(k) : QosFor(k);
     fdds::Subscriber* sub = SubscriberFor(partitions);
@@ -310,7 +337,7 @@ class FastBackend : public Backend {
     ApplyCommon(t, q);
     q.type_consistency().representation.m_value.clear();
     q.type_consistency().representation.m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
-    auto l = std::make_unique<ReaderListener>(k, std::move(on_sample), std::move(on_match));
+    auto l = std::make_unique<ReaderListener>(k, std::move(on_sample), std::move(on_match), listener_.get());
     fdds::DataReader* r = sub->create_datareader(
         TopicFor(k), q, l.get(), fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
     if (!r)

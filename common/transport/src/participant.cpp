@@ -66,6 +66,17 @@ void Participant::SetStepWindow(const StepWindow& w, std::function<int()> clock)
   window_->clock = std::move(clock);
 }
 
+std::vector<std::string> Participant::WriterPartitions(wire::TopicKind k, const std::vector<std::string>& asked) const {
+  if (!asked.empty() || !SenderNamed(k) || sender_ < 0) return asked;
+  return {AgentPartition(sender_)};
+}
+
+std::vector<std::string> Participant::ReaderPartitions(wire::TopicKind k, const std::vector<std::string>& asked) const {
+  if (!asked.empty() || !SenderNamed(k)) return asked;
+  // The mission's agents (SetInbound), else as many as coplan-topic lists.
+  return inbound_ && inbound_->agents > 0 ? AgentPartitions(inbound_->agents) : ListedAgentPartitions();
+}
+
 void Participant::LogRefused(const std::string& who, const char* topic, const std::string& why, long long n) {
   if (!IsPowerOfTen(n)) return;
   std::cerr << (who + ": refused a " + topic + " sample (" + why + "); " + std::to_string(n) + " refused so far\n");

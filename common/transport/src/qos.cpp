@@ -66,6 +66,26 @@ std::vector<std::string> ListedAgentPartitions() {
   return all;
 }
 
+bool SenderNamed(wire::TopicKind k) {
+  return wire::VisitKind(k, [](auto tag) { return wire::NamesSender<decltype(tag)>::value; });
+}
+
+std::vector<std::string> AgentPartitions(int agents) {
+  std::vector<std::string> all;
+  for (int a = 0; a < agents; ++a) all.push_back(AgentPartition(a));
+  return all;
+}
+
+std::string WhyNotFromSender(int sender, const std::vector<std::string>& writer_partitions, int trusted_relayer) {
+  const std::string own = AgentPartition(sender);
+  const std::string relay = trusted_relayer >= 0 ? AgentPartition(trusted_relayer) : std::string();
+  for (const auto& p : writer_partitions)
+    if (p == own || p == relay) return "";
+  return "writer: agent " + std::to_string(sender) + "'s sample from a writer" +
+         (writer_partitions.empty() ? std::string(" in the default partition") : InPartitions(writer_partitions)) +
+         ", not in " + own + (relay.empty() ? "" : " nor its relayer's " + relay);
+}
+
 std::string InPartitions(const std::vector<std::string>& partitions) {
   if (partitions.empty()) return "";
   std::string s = " in partition " + partitions.front();

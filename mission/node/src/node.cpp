@@ -139,7 +139,7 @@ InboundBounds MissionInbound(const config::Scenario& sc, const MissionLayout& lo
 }
 }  // namespace
 
-Node::Node(const NodeArgs& a, const std::string& name) {
+Node::Node(const NodeArgs& a, const std::string& name, int sender) {
   std::vector<std::string> sets = a.overrides;
   if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
   sc_ = LoadMissionScenario(a.config, sets);
@@ -161,6 +161,7 @@ Node::Node(const NodeArgs& a, const std::string& name) {
   TransportCli t = a.transport;
   if (t.security.empty()) t.security = sc_.runtime().security();  // --security wins over runtime.security
   p_ = std::make_unique<Participant>(ToTransportOptions(t, name));
+  p_->SetSender(sender);
   InstallStopHandler();  // after the participant (its middleware's start-up), before any wait
   const InboundBounds b = MissionInbound(sc_, lo_);
   p_->SetInbound(b);

@@ -184,6 +184,8 @@ void ReplicaLink::Resync(int k) {
   if (ref > last_reference_ && last_reference_ >= 0)  // the reference was lost (a lower one is only found)
     std::cerr << who_ << ": the replicas' reference is agent " << ref << " from step " << k << "\n";
   last_reference_ = ref;
+  // A reading relayed is admitted from the reference's writers only (qos.hpp, SenderNamed).
+  node_.dds().TrustRelaysFrom(ref < static_cast<int>(layout_.size()) ? ref : -1);
   Relay(k);
   if (ref == id_)
     for (auto& [a, answered] : history_asked_)

@@ -23,7 +23,8 @@ TopicQos WatcherQosFor(wire::TopicKind k);
 // Partitions. A Waypoint travels in its formation's partition only: the planner of formation F
 // writes in FormationPartition(F), F's agents read there, so a planner cannot address another
 // formation's agents, and under DDS Security each planner is granted its own partition only
-// (deploy/security/make-pki.sh). Every other topic uses the default partition.
+// (deploy/security/make-pki.sh). The kinds that name their sender travel in the sender's agent
+// partition (SenderNamed, below). Every other topic uses the default partition.
 constexpr int kMaxFormations = 64;              // the scenario refuses more (coplan-topic reads all of them)
 std::string FormationPartition(int formation);  // "coplan.formation.F"
 // Every formation's partition (a reader of all formations' waypoints, as coplan-topic's).
@@ -35,6 +36,17 @@ std::string AgentPartition(int agent);  // "coplan.agent.A"
 // The partitions of agents 0..kMaxListedAgents-1 (what coplan-topic reads the robot topics in).
 constexpr int kMaxListedAgents = 64;
 std::vector<std::string> ListedAgentPartitions();
+// The kinds whose samples name their sender (wire::NamesSender: Measurement, AgentStatus,
+// ConsensusMsg, ReplicaDigest, ReplicaHistory) travel in the sender's AgentPartition: agent A
+// writes them in coplan.agent.A, their readers read every agent's partition, and a sample naming
+// agent B is admitted only from a writer in coplan.agent.B (or, relayed, from the writers of the
+// one agent a replica trusts to relay: its reference). Under DDS Security each agent is granted
+// its own partition only (make-pki.sh), so an agent's identity cannot write another's reading.
+bool SenderNamed(wire::TopicKind k);
+std::vector<std::string> AgentPartitions(int agents);  // agents 0..agents-1
+// Empty when a writer in `writer_partitions` may have written a sample naming `sender`; else why
+// not ("writer ...": the refusal's reason is "writer"). trusted_relayer: -1 for none.
+std::string WhyNotFromSender(int sender, const std::vector<std::string>& writer_partitions, int trusted_relayer);
 // " in partition NAME" (the first, and how many more) for an endpoint's error message; "" for none.
 std::string InPartitions(const std::vector<std::string>& partitions);
 

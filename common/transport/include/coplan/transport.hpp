@@ -62,6 +62,7 @@ struct TransportOptions {
 };
 
 // Backend-side handles (type-erased; implemented per vendor).
+using SampleCallback = std::function<void(const void* sample, const std::vector<std::string>& writer_partitions)>;
 class WriterImpl {
  public:
   virtual ~WriterImpl() = default;
@@ -90,11 +91,14 @@ class Backend {
   // default partition).
   virtual std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, const std::vector<std::string>& partitions,
                                                    std::function<void()> on_match) = 0;
-  // on_sample receives a pointer to the plain struct of kind k, valid during the call.
+  // on_sample receives a pointer to the plain struct of kind k and the partitions of the writer
+  // that wrote it (as discovered), both valid during the call. The partitions are told for the
+  // kinds whose samples name their sender (SenderNamed, qos.hpp); for the others, and for a writer
+  // the backend does not know, they are empty.
   // best_effort: a watcher's reader (best effort, volatile): the mission's writers neither repair
   // nor keep history for it (mission_tap.hpp).
   virtual std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
-                                                   std::function<void(const void*)> on_sample,
+                                                   SampleCallback on_sample,
                                                    std::function<void()> on_match, bool best_effort = false) = 0;
   virtual std::vector<DiscoveredTopic> Topics() = 0;
 };
@@ -268,11 +272,20 @@ class Participant {
     if (window_) window_->current.store(k);
   }
 
-  // partitions: see qos.hpp (Waypoint travels in its formation's partition); empty = default.
+  // This process is agent `agent`: its writers of the kinds that name their sender (SenderNamed,
+  // qos.hpp) go in AgentPartition(agent) unless told otherwise. Before any such writer.
+  void SetSender(int agent) { sender_ = agent; }
+  // A sample naming another sender is admitted from the writers of this agent's partition (a
+  // relayed reading: the replicas' reference's, replica_link.hpp); -1: from none (the default).
+  void TrustRelaysFrom(int agent) { relayer_->store(agent); }
+
+  // partitions: see qos.hpp (Waypoint travels in its formation's partition, the kinds that name
+  // their sender in the sender's); empty = that rule (the default partition for the rest).
   template <class T>
   std::unique_ptr<Writer<T>> CreateWriter(const std::vector<std::string>& partitions = {}) {
     auto match = std::make_shared<Signal>();
-    auto impl = backend_->CreateWriter(wire::Traits<T>::kind, partitions, [match] { match->Notify(); });
+    auto impl = backend_->CreateWriter(wire::Traits<T>::kind, WriterPartitions(wire::Traits<T>::kind, partitions),
+                                       [match] { match->Notify(); });
     return std::make_unique<Writer<T>>(std::move(impl), match);
   }
 
@@ -288,11 +301,15 @@ class Participant {
     auto match = std::make_shared<Signal>();
     auto reader = std::make_unique<Reader<T>>(st, match);
     reader->Attach(backend_->CreateReader(
-        wire::Traits<T>::kind, partitions,
-        [st, bounds = inbound_, window = window_, who = o_.name](const void* p) {
+        wire::Traits<T>::kind, ReaderPartitions(wire::Traits<T>::kind, partitions),
+        [st, bounds = inbound_, window = window_, relayer = relayer_, who = o_.name](
+            const void* p, const std::vector<std::string>& writer_partitions) {
           const T& s = *static_cast<const T*>(p);
           if (bounds || window) {
             std::string why = bounds ? WhyInadmissible(s, *bounds) : "";
+            if constexpr (wire::NamesSender<T>::value)
+              if (why.empty() && bounds) why = WhyNotFromSender(wire::SenderOf(s), writer_partitions,
+                                       std::is_same<T, wire::Measurement>::value ? relayer->load() : -1);
             const bool in_bounds = why.empty();
             if constexpr (wire::HasStep<T>::value)
               if (in_bounds && window && Windowed(wire::Traits<T>::kind))
@@ -336,7 +353,12 @@ class Participant {
     std::function<int()> clock;
     std::atomic<int> current{-1};
   };
+  // The partitions of an endpoint of kind k asked for with `asked` (qos.hpp's rule when empty).
+  std::vector<std::string> WriterPartitions(wire::TopicKind k, const std::vector<std::string>& asked) const;
+  std::vector<std::string> ReaderPartitions(wire::TopicKind k, const std::vector<std::string>& asked) const;
   TransportOptions o_;
+  int sender_ = -1;
+  std::shared_ptr<std::atomic<int>> relayer_ = std::make_shared<std::atomic<int>>(-1);
   std::shared_ptr<const InboundBounds> inbound_;
   std::shared_ptr<WindowState> window_;
   std::unique_ptr<Backend> backend_;

@@ -121,6 +121,22 @@ struct HasStep : std::false_type {};
 template <class T>
 struct HasStep<T, std::void_t<decltype(T::step)>> : std::true_type {};
 
+// Whether a wire type's samples name the agent that sends them (Measurement, AgentStatus,
+// ConsensusMsg, ReplicaDigest by agent_id; ReplicaHistory by from_agent): such a sample is the
+// sender's to write alone, so it travels in the sender's partition (qos.hpp, SenderNamed). The
+// robot stack's SensorReading, Pose and MotionGoal name the agent they are for, not a sender.
+template <class T>
+struct NamesSender
+    : std::integral_constant<bool, std::is_same<T, Measurement>::value || std::is_same<T, AgentStatus>::value ||
+                                       std::is_same<T, ConsensusMsg>::value || std::is_same<T, ReplicaDigest>::value ||
+                                       std::is_same<T, ReplicaHistory>::value> {};
+template <class T>
+int SenderOf(const T& s) {
+  static_assert(NamesSender<T>::value, "the type names no sender");
+  if constexpr (std::is_same<T, ReplicaHistory>::value) return s.from_agent;
+  else return s.agent_id;
+}
+
 // Calls f(Type{}) for the plain type of kind k (one switch for every per-kind dispatch).
 template <class F>
 decltype(auto) VisitKind(TopicKind k, F&& f) {

@@ -127,7 +127,9 @@ class HealthFile {
 
 class Node {
  public:
-  Node(const NodeArgs& a, const std::string& name);
+  // sender: the agent id of an agent's process (its writers of the kinds that name their sender
+  // go in its partition, qos.hpp); -1 for the other roles.
+  Node(const NodeArgs& a, const std::string& name, int sender = -1);
   const config::Scenario& scenario() const { return sc_; }
   // The mission's layout; a process maps its own role's options from scenario() (its role's config).
   const MissionLayout& layout() const { return lo_; }
