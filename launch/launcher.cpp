@@ -18,6 +18,7 @@
 #include "coplan/mission_config.hpp"
 #include "coplan/realtime_sched.hpp"
 
+#include "discovery.hpp"
 #include "faults.hpp"
 #include "hosts.hpp"
 #include "launch_security.hpp"
@@ -95,10 +96,9 @@ constexpr std::chrono::seconds kRealtimeStartDelay{4};
 // After a stop was sent, and after the mapper finished: how long the others get before SIGKILL.
 constexpr std::chrono::seconds kStopGrace{5}, kMapperDoneGrace{15}, kAfterKillGrace{60};
 constexpr std::chrono::milliseconds kPollPeriod{20};  // reap / status poll
-constexpr std::chrono::milliseconds kFaultPollPeriod{
-    2};                                       // while a fault waits for its step: a few lockstep steps at most
+// While a fault waits for its step: a few lockstep steps at most.
+constexpr std::chrono::milliseconds kFaultPollPeriod{2};
 constexpr std::chrono::seconds kPtyWait{10};  // --robots k30-pty: a robot's pty appearing (it takes milliseconds)
-constexpr double kRobotStillM = 1e-3;         // a stationary tolerance below a millimetre: no robot holds still to it
 
 Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, const config::Scenario& sc,
                    const MissionLayout& lo, Faults faults, RobotPlan robots, std::map<std::string, Host> hosts,
@@ -135,6 +135,7 @@ std::vector<std::string> Launcher::DdsArgs(Role role, int index) const {
   std::vector<std::string> v = {"--dds", AgentSide(role) ? agent_vendor_ : core_vendor_, "--domain",
                                 std::to_string(a_.domain)};
   if (!a_.security.empty()) v.insert(v.end(), {"--security", a_.security});
+  for (const auto& d : DiscoveryArgs(a_)) v.push_back(d);
   if (!hosts_.empty()) {  // bind to this host's address; every other host is a unicast discovery peer
     const std::string self = hosts_.at(HostKey(role, index)).address;
     v.insert(v.end(), {"--interface", self});
@@ -223,6 +224,7 @@ void Launcher::StartAll() {
     t.dds = agent_vendor_;
     t.domain = a_.domain;
     t.security = a_.security;
+    ApplyDiscovery(a_, &t);
     watch_ = std::make_unique<Participant>(ToTransportOptions(t, "coplan-launch"));
     status_ = watch_->CreateReader<wire::AgentStatus>();
   }
@@ -459,15 +461,7 @@ int RunLaunch(const LaunchArgs& given) {
         "--recorder: only with the replicated ensemble (estimator.kind = ensemble, fusion.mode = "
         "consensus); the mapper runs in every other mission");
   const std::vector<Child> processes = Processes(lo, robots, a.recorder);
-  if (!robots.kind.empty() && lo.estimator == EstimatorKind::kPaper && lo.rls.stationary_rows_only &&
-      lo.rls.stationary_tolerance_m < kRobotStillM)
-    std::cerr << "coplan-launch: warning: --robots with the paper's pipeline: its identifier takes rows only where the "
-                 "formation held still "
-                 "to rls.stationary_tolerance_m = "
-              << lo.rls.stationary_tolerance_m
-              << " m, which robots never do (D-hat stays at its prior); "
-                 "use estimator.kind=ensemble, or set rls.stationary_tolerance_m (docs/BENCHMARKS.md, \"Robots in the "
-                 "loop\")\n";
+  WarnRobotsOnThePapersIdentifier(robots, lo);
   StartOrder(a.start_shuffle, processes.size());  // a bad --start-shuffle exits 2 before the truth is simulated
   if (a.print_processes) {
     PrintProcesses(processes, lo);
@@ -487,11 +481,16 @@ int RunLaunch(const LaunchArgs& given) {
   }
   if (a.security.empty()) a.security = sc.runtime().security();  // --security wins over runtime.security
   CheckSecurity(a, processes);
+  PlanDiscovery(processes, hosts, &a);
   std::filesystem::create_directories(a.out);
   signal(SIGINT, OnLaunchSignal);  // a signal while the truth is written: no process started, the file removed
   signal(SIGTERM, OnLaunchSignal);
   const SharedTruth truth(sc, a.truth == "shared");
   a.truth_file = truth.path();
+  int server_ns = -1;  // the discovery host's namespace
+  for (const auto& [key, h] : hosts)
+    if (h.address == a.discovery_host) server_ns = netns_fds.at(h.netns);
+  const DiscoveryServers servers(a, SelfDir(), server_ns);  // before any client, stopped after the last
   Launcher launcher(a, sets, sc, lo, std::move(faults), std::move(robots), std::move(hosts), std::move(netns_fds));
   return launcher.Run();
 }

@@ -35,6 +35,9 @@ struct LaunchArgs {
   int foxglove_port = -1;               // --foxglove PORT: coplan-foxglove serves the mission live (observers.hpp)
   std::string record;                   // --record FILE.mcap: coplan-topic record writes every topic
   int watchers = 0;                     // --watchers N: watchers of the user's (coplan-foxglove, coplan-topic record)
+  std::string discovery = "simple";     // --discovery simple | server (discovery.hpp)
+  std::string discovery_host;           // set by RunLaunch (PlanDiscovery), not options
+  int discovery_index_limit = 119;
 };
 
 // Starts every process of the scenario, forwards SIGINT/SIGTERM, reaps the children; exit 0 when

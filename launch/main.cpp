@@ -18,6 +18,18 @@ void AddWatcherOptions(CLI::App& app, coplan::LaunchArgs* a) {
   app.add_option("--record", a->record, "record every mission topic to this MCAP file (coplan-topic record)");
 }
 
+// Where the processes run and how they find each other.
+void AddNetworkOptions(CLI::App& app, coplan::LaunchArgs* a) {
+  app.add_option("--netns", a->netns_file,
+                 "multi-host rehearsal: hosts file, one 'ROLE INDEX NETNS ADDRESS' line per process; each runs in that "
+                 "network namespace bound to ADDRESS, with the other addresses as discovery peers")
+      ->check(CLI::ExistingFile);
+  app.add_option("--discovery", a->discovery,
+                 "participant discovery: simple (the vendors' own) or server (Fast DDS: two discovery servers on the "
+                 "mapper's host, coplan-discovery; Cyclone DDS: the peers only, no multicast)")
+      ->check(CLI::IsMember({"simple", "server"}));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -57,10 +69,6 @@ int main(int argc, char** argv) {
                  "fault injection: ID@STEP:SECONDS stops agent ID (SIGSTOP) when it reports STEP, continues it "
                  "(SIGCONT) SECONDS later");
   app.add_option("--restart-agent", a.restart_agents, "fault injection: ID@STEP restarts agent ID (rejoin) at STEP");
-  app.add_option("--netns", a.netns_file,
-                 "multi-host rehearsal: hosts file, one 'ROLE INDEX NETNS ADDRESS' line per process; each runs in that "
-                 "network namespace bound to ADDRESS, with the other addresses as discovery peers")
-      ->check(CLI::ExistingFile);
   app.add_option("--truth", a.truth,
                  "shared: simulate a finite-difference pde truth once, in a temporary file every agent and the mapper "
                  "map read-only (the default; an exact truth, field.solver, each process computes: cheaper than the "
@@ -74,6 +82,7 @@ int main(int argc, char** argv) {
   app.add_option("--k30-fault", a.k30_faults,
                  "fault injection with --robots k30-pty: ID:crc@STEP, ID:silent@STEP:SECONDS or ID:close@STEP:SECONDS "
                  "on agent ID's sensor");
+  AddNetworkOptions(app, &a);
   AddWatcherOptions(app, &a);
   return coplan::RunMain(app, argc, argv, [&] { return coplan::RunLaunch(a); });
 }

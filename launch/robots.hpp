@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "coplan/mission.hpp"
+
 namespace coplan {
 
 struct RobotPlan {
@@ -31,5 +33,9 @@ RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& f
 // (step_s: a step's wall-clock length), with the stand-in's baseline subtracted.
 std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& pty, double step_s,
                                         double k30_baseline_ppm);
+
+// --robots with the paper's identifier held to a stationary tolerance no robot meets: a warning
+// on stderr (D-hat would stay at its prior).
+void WarnRobotsOnThePapersIdentifier(const RobotPlan& p, const LoopOptions& lo);
 
 }  // namespace coplan

@@ -53,7 +53,7 @@ class FusionNode {
   std::vector<Eigen::Vector2d> pos_;
   std::vector<double> val_;
   std::vector<bool> have_, voided_;  // voided: two different readings came for the slot
-  PeerWatch watch_;  // the formation's agents, by slot (lockstep: lost ones are not waited for again)
+  PeerWatch watch_;                  // the formation's agents, by slot (lockstep: lost ones are not waited for again)
   long long late_ = 0;
   long long conflicts_ = 0;  // second readings of an (agent, step) that differ from the first
   // The readings taken at the last steps, to tell a late second reading from a repeat.

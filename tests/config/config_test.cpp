@@ -453,6 +453,20 @@ TEST(Scenario, UnknownKeyWrongTypeAndBadValuesNameTheCulprit) {
   ExpectConfigError(Scenario(R"("rls": {"robust_lag_rows": -1})"), "rls.robust_lag_rows");
 }
 
+// The cost check (kMaxNodeUpdatesPerStep, about 2 s a step): the hardening issue's 1024 x 1024
+// finite-difference truth with D = 0.05 (1.7e10 updates, 12 s a step) and a 300 x 300 ensemble
+// (3.6e9) are refused naming their keys; the defaults, with either truth and the ensemble, pass.
+TEST(Scenario, ACostlyTruthOrEnsembleIsRefusedNamingTheKeys) {
+  ExpectConfigError(
+      Scenario(R"("field": {"solver": "finite_difference", "nx": 1024, "ny": 1024, "diffusivity_m2_s": 0.05})"),
+      "field.nx, field.ny: the simulated truth (finite differences) would take");
+  ExpectConfigError(Scenario(R"("estimator": {"kind": "ensemble", "ensemble": {"nx": 300, "ny": 300}})"),
+                    "estimator.ensemble.members, nx, ny: the ensemble would take up to 3.6e+09 grid-node updates");
+  for (const std::string& ok :
+       {Scenario(R"("field": {"solver": "finite_difference"})"), Scenario(R"("estimator": {"kind": "ensemble"})")})
+    EXPECT_NO_THROW(ValidateScenario(ParseScenarioJson(ok, "ok.json"))) << ok;
+}
+
 TEST(Scenario, EstimatorKeysAreValidatedAndNameTheCulprit) {
   ExpectConfigError(Scenario(R"("estimator": {"kind": "oracle"})"), "estimator.kind");
   ExpectConfigError(Scenario(R"("planner": {"law": "info"})"), "planner.law");  // info needs the ensemble

@@ -58,13 +58,14 @@ TEST_P(Flood, OfFutureAndForeignReadingsNeitherMovesNorStopsAMission) {
         << "agent 0's identity may write in agent 1's partition";
     rogues.push_back(rp.CreateWriter<coplan::wire::Measurement>({coplan::AgentPartition(0)}));
   } else {
-    for (int a = 0; a < kAgents; ++a) rogues.push_back(rp.CreateWriter<coplan::wire::Measurement>({coplan::AgentPartition(a)}));
+    for (int a = 0; a < kAgents; ++a)
+      rogues.push_back(rp.CreateWriter<coplan::wire::Measurement>({coplan::AgentPartition(a)}));
   }
   auto attack = std::async(std::launch::async, [&]() -> std::pair<std::string, size_t> {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     while (ReadCsv(base + "/attacked/trace.csv").size() < 30 && std::chrono::steady_clock::now() < deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(20));  // poll period of the trace's progress
-    for (auto& w : rogues)  // the fusion and the mapper
+    for (auto& w : rogues)                                         // the fusion and the mapper
       if (!w->WaitForMatched(2, std::chrono::seconds(20))) return {"a rogue writer matched no fusion and mapper", 0};
     const size_t rows = ReadCsv(base + "/attacked/trace.csv").size();
     for (int n = 0; n < kFlood; ++n) {
@@ -88,7 +89,9 @@ TEST_P(Flood, OfFutureAndForeignReadingsNeitherMovesNorStopsAMission) {
   ExpectSameTrace(base + "/clean/trace.csv", base + "/attacked/trace.csv");
   const auto s = Summary(base + "/attacked");
   EXPECT_GE(s.value("refused_Measurement_future", 0.0), 1) << s.dump();
-  if (secure) EXPECT_GE(s.value("refused_Measurement_writer", 0.0), 1) << s.dump();
+  if (secure) {
+    EXPECT_GE(s.value("refused_Measurement_writer", 0.0), 1) << s.dump();
+  }
   EXPECT_GE(s["fusion_refused_Measurement"].get<double>(), 1) << s.dump();
   EXPECT_EQ(s["fusion_conflicting_readings"].get<double>(), 0) << s.dump();
 }

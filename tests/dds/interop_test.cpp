@@ -45,12 +45,15 @@ class Interop : public ::testing::TestWithParam<Direction> {};
 template <class T>
 void RoundTrip(const Direction& d, int domain) {
   Participant pw(Opt(d.writer, domain)), pr(Opt(d.reader, domain));
-  auto reader = pr.CreateReader<T>();
-  auto writer = pw.CreateWriter<T>();
-  ASSERT_TRUE(writer->WaitForMatched(1, kMatchTimeout)) << "writer never matched";
-  ASSERT_TRUE(reader->WaitForMatched(1, kMatchTimeout)) << "reader never matched";
   // 32 live instances (keys 0..31), each sample different.
   constexpr int kInstances = 32;
+  auto reader = pr.CreateReader<T>();
+  // The kinds that name their sender travel in its partition (qos.hpp): one writer in the 32
+  // senders' (the reader sets no mission bounds, so it checks no sender).
+  auto writer =
+      pw.CreateWriter<T>(SenderNamed(wire::Traits<T>::kind) ? AgentPartitions(kInstances) : std::vector<std::string>{});
+  ASSERT_TRUE(writer->WaitForMatched(1, kMatchTimeout)) << "writer never matched";
+  ASSERT_TRUE(reader->WaitForMatched(1, kMatchTimeout)) << "reader never matched";
   std::vector<T> sent;
   for (int k = 0; k < kInstances; ++k) {
     T s = MakeSample<T>(1000 + k);

@@ -241,6 +241,11 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
       Shell(
           kBin +
           R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 100, "center_y_m": 1, "valid": true}' --timeout 2)");
+      // The hardening issue's valid estimate of 1e12 ppm, in the domain: beyond what the simulated
+      // sensor of default.json's truth can read (16,200 ppm, inbound.hpp), refused as such.
+      Shell(
+          kBin +
+          R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 1, "center_y_m": 1, "q_now": [1e12, 0, 0, 0, 0, 0], "valid": true}' --timeout 2)");
       ++rounds;
     }
     return rounds;
@@ -272,6 +277,7 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
       << s.dump();
   // Per reason too: the NaN theta (delivered: its writer waited for the mapper, the one reader).
   EXPECT_GE(s.value("refused_Parameters_theta", 0.0), 1) << s.dump();
+  EXPECT_GE(s.value("refused_CenterEstimate_q_now", 0.0), 1) << s.dump();
   EXPECT_NE(out.find("refused a coplan/"), std::string::npos) << "no refusal logged: " << out;
   EXPECT_NE(out.find("coplan-agent 0: a waypoint for step 3 at (-0.5, 1) is outside the domain"), std::string::npos)
       << "the agent did not refuse a waypoint outside the domain: " << out;

@@ -190,6 +190,42 @@ TEST(Summary, NonsenseIsFlaggedNamingTheKey) {
   std::filesystem::remove_all(out);
 }
 
+// A final theta outside its prior's plausible range (kPlausibleSigmas prior sigmas) is said, in
+// summary.json (theta_outside_prior, each term's prior_range) and on stderr; it is no sanity flag
+// (the estimate may be right and the prior wrong). End to end: a paper-pipeline prior of D 0 +-
+// 1e-4 (range +-5e-4) that the readings overrule (D-hat about 0.004 on default.json).
+TEST(Summary, AnEstimateOutsideItsPriorsPlausibleRangeIsSaid) {
+  coplan::RunSummary s;
+  s.terms = {"lap"};
+  s.theta_estimate = {0.5};
+  s.theta_plausible = {{1e-5, 0.6}};
+  EXPECT_TRUE(coplan::OutsidePrior(s).empty());
+  s.theta_estimate = {1.0};
+  ASSERT_EQ(coplan::OutsidePrior(s).size(), 1u);
+  EXPECT_EQ(
+      coplan::OutsidePrior(s)[0].rfind(
+          "theta.lap.estimate 1: outside its prior's plausible range [1.0000000000000001e-05, 0.59999999999999998]", 0),
+      0u)
+      << coplan::OutsidePrior(s)[0];
+  EXPECT_TRUE(coplan::SanityFlags(s).empty());
+  const std::string out = ::testing::TempDir() + "/coplan_outside_prior";
+  std::string err;
+  ASSERT_EQ(RunSim("--config " + kScenarios + "default.json --out " + out +
+                       " --quiet --no-figures --set model.prior_std=1e-4",
+                   &err),
+            0)
+      << err;
+  const auto j = nlohmann::json::parse(Slurp(out + "/summary.json"));
+  const double d = j["theta"]["lap"]["estimate"].get<double>();
+  ASSERT_GT(d, 5e-4) << "the readings did not overrule the prior: not a test";
+  EXPECT_EQ(j["theta"]["lap"]["prior_range"], nlohmann::json::array({-5e-4, 5e-4})) << j.dump();
+  ASSERT_TRUE(j.contains("theta_outside_prior")) << j.dump();
+  EXPECT_NE(j["theta_outside_prior"][0].get<std::string>().find("theta.lap.estimate"), std::string::npos);
+  EXPECT_NE(err.find("outside its prior's plausible range"), std::string::npos) << err;
+  EXPECT_TRUE(j["sane"].get<bool>());
+  std::filesystem::remove_all(out);
+}
+
 // A leak that starts at 60 s: the truth is at ambient before, so those steps have no relative
 // score. They are left out and counted, the scores are those of the steps after, every number is
 // finite, and the run exits 0 (once, such a run printed mean_rel 1.7e297).

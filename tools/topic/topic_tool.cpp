@@ -34,8 +34,7 @@ std::vector<std::string> RobotPartition(const T& s) {
 }  // namespace
 
 std::vector<std::string> SenderPartition(int agent, const char* topic) {
-  if (agent < 0)
-    throw InputError(std::string(topic) + " agent " + std::to_string(agent) + ": not an agent id (>= 0)");
+  if (agent < 0) throw InputError(std::string(topic) + " agent " + std::to_string(agent) + ": not an agent id (>= 0)");
   return {AgentPartition(agent)};
 }
 

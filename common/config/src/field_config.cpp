@@ -201,6 +201,20 @@ void ValidatePdeSubsteps(const config::Scenario& s) {
   FailKey(key, m.str());
 }
 
+// The cost check (kMaxNodeUpdatesPerStep): grid nodes times the sub-steps the scheme takes.
+void ValidatePdeCost(const config::Scenario& s) {
+  const auto& f = s.field();
+  const double updates = static_cast<double>(f.nx()) * f.ny() * PdeOptions(s).SubstepsNeeded();
+  if (updates <= kMaxNodeUpdatesPerStep) return;
+  std::ostringstream m;
+  m << std::setprecision(3) << "the simulated truth (finite differences) would take " << updates
+    << " grid-node updates per step (" << f.nx() << " x " << f.ny() << " nodes x " << PdeOptions(s).SubstepsNeeded()
+    << " sub-steps for D " << f.diffusivity_m2_s() << " m2/s and time.ts_s " << s.time().ts_s()
+    << "), more than the budget of " << kMaxNodeUpdatesPerStep
+    << " (about 2 s per step): coarsen field.nx/ny, or lower field.diffusivity_m2_s or time.ts_s";
+  FailKey("field.nx, field.ny", m.str());
+}
+
 // The simulated truth's central differences for advection are stable only with diffusion enough
 // for them (a cell Peclet number |v| h / D of at most 2; with D = 0 they are never stable): a
 // truth that breaks it blows up, or rings below ambient, in silence.
@@ -299,6 +313,7 @@ void ValidateField(const config::Scenario& s) {
     FailKey("field.solver", "the exact series does not solve this truth: " + why + "; use finite_difference (or auto)");
   if (FiniteDifferenceTruth(s)) {
     ValidatePdeSubsteps(s);
+    ValidatePdeCost(s);
     ValidatePdeAdvection(s);
   }
   if (f.kind() == "pde" || f.kind() == "puff") ValidateReleasesAndSources(s);

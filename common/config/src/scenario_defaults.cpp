@@ -70,4 +70,28 @@ std::vector<double> TruthTheta(const config::Scenario& s) {
   return th;
 }
 
+std::vector<std::pair<double, double>> PriorPlausibleRange(const config::Scenario& s) {
+  const std::vector<std::string> terms = TermList(s);
+  std::vector<std::pair<double, double>> out(terms.size(), {-INFINITY, INFINITY});
+  const double k = kPlausibleSigmas;
+  if (s.estimator().kind() == "ensemble") {
+    const auto& e = s.estimator().ensemble();
+    for (size_t i = 0; i < terms.size(); ++i) {
+      if (terms[i] == "lap")
+        out[i] = {e.d_median_m2_s() * std::exp(-k * e.d_log_std()), e.d_median_m2_s() * std::exp(k * e.d_log_std())};
+      else if (terms[i] == "z_x" || terms[i] == "z_y") out[i] = {-k * e.v_std_m_s(), k * e.v_std_m_s()};
+      else if (terms[i] == "z") out[i] = {-k * e.decay_std_1_s(), k * e.decay_std_1_s()};
+    }
+    return out;
+  }
+  const auto& m = s.model();
+  for (size_t i = 0; i < terms.size(); ++i) {
+    const int at = static_cast<int>(i);
+    const double mean = at < m.prior_mean_size() ? m.prior_mean(at) : 0.0;
+    const double std = at < m.prior_std_size() ? m.prior_std(at) : 1.0;
+    out[i] = {mean - k * std, mean + k * std};
+  }
+  return out;
+}
+
 }  // namespace coplan

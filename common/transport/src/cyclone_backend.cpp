@@ -230,17 +230,20 @@ class CycReader : public ReaderImpl {
 std::string Config(const TransportOptions& o) {
   std::ostringstream x;
   x << "<CycloneDDS><Domain id=\"any\"><General><Interfaces>";
+  // Server mode (DiscoveryOptions): no multicast at all, discovery to the peers only.
+  const bool unicast = o.discovery.mode == Discovery::kServer;
   if (o.interfaces.empty()) {
-    x << "<NetworkInterface address=\"127.0.0.1\" multicast=\"true\"/>";
+    x << "<NetworkInterface address=\"127.0.0.1\" multicast=\"" << (unicast ? "false" : "true") << "\"/>";
   } else {
-    for (const auto& i : o.interfaces) x << "<NetworkInterface address=\"" << i << "\" multicast=\"default\"/>";
+    for (const auto& i : o.interfaces)
+      x << "<NetworkInterface address=\"" << i << "\" multicast=\"" << (unicast ? "false" : "default") << "\"/>";
   }
   // Multicast for participant discovery only: user data goes unicast. (Fast DDS 2.9 as built
   // by Debian asserts in its statistics module when it sends user data to a multicast
   // locator a Cyclone reader advertises: seen as an abort of a Fast writer in mixed runs.)
-  x << "</Interfaces><AllowMulticast>spdp</AllowMulticast></General>";
-  x << "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>119</"
-       "MaxAutoParticipantIndex><Peers>";
+  x << "</Interfaces><AllowMulticast>" << (unicast ? "false" : "spdp") << "</AllowMulticast></General>";
+  x << "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>"
+    << (unicast ? o.discovery.index_limit : 119) << "</MaxAutoParticipantIndex><Peers>";
   const std::vector<std::string> peers =
       o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
   for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";

@@ -17,6 +17,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
@@ -145,7 +146,8 @@ class ReaderListener : public fdds::DataReaderListener {
     while (pending_.load()) {
       std::unique_lock<std::mutex> g(drain_, std::try_to_lock);
       if (!g.owns_lock()) return;
-      while (pending_.exchange(false)) Ops(kind_).take_all(r, [this](const void* p, const frtps::GUID_t& g) {
+      while (pending_.exchange(false))
+        Ops(kind_).take_all(r, [this](const void* p, const frtps::GUID_t& g) {
           static const std::vector<std::string> kNone;
           if (!writers_) return sample_(p, kNone);
           sample_(p, writers_->PartitionsOf(g));
@@ -221,6 +223,38 @@ class FastReader : public ReaderImpl {
   std::unique_ptr<ReaderListener> l_;
 };
 
+// Fast DDS's Discovery Server: a client sends its discovery to both servers (each a participant
+// of a known GUID prefix, Fast DDS's default for server ids 0 and 1, listening on the server host);
+// a server takes the other as its own server, so the two hold the same picture.
+constexpr uint32_t kServerSyncPeriodMs = 100;
+void ServerDiscovery(const TransportOptions& o, fdds::DomainParticipantQos& pq) {
+  auto& d = pq.wire_protocol().builtin.discovery_config;
+  auto locator = [&](int server) {
+    frtps::Locator_t loc;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, o.discovery.server_host);
+    loc.port = static_cast<uint32_t>(DiscoveryServerPort(o.domain_id, server));
+    return loc;
+  };
+  for (int server = 0; server < kDiscoveryServers; ++server) {
+    if (server == o.discovery.server_id) continue;
+    eprosima::fastdds::rtps::RemoteServerAttributes r;
+    if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(server, r.guidPrefix))
+      throw TransportError("Fast DDS: no GUID prefix for discovery server " + std::to_string(server));
+    r.metatrafficUnicastLocatorList.push_back(locator(server));
+    d.m_DiscoveryServers.push_back(r);
+  }
+  // How often a participant pings a server it has not yet synchronised with (450 ms by default):
+  // the first ping goes when the server may not be up yet, and the start-up waits for the next.
+  d.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, kServerSyncPeriodMs * 1000000u);
+  if (o.discovery.server_id < 0) {
+    d.discoveryProtocol = frtps::DiscoveryProtocol_t::CLIENT;
+    return;
+  }
+  d.discoveryProtocol = frtps::DiscoveryProtocol_t::SERVER;
+  eprosima::fastdds::rtps::get_server_client_default_guidPrefix(o.discovery.server_id, pq.wire_protocol().prefix);
+  pq.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(locator(o.discovery.server_id));
+}
+
 class FastBackend : public Backend {
  public:
   explicit FastBackend(const TransportOptions& o) {
@@ -234,12 +268,16 @@ class FastBackend : public Backend {
     const std::vector<std::string> ifs = o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.interfaces;
     for (const auto& i : ifs) udp->interfaceWhiteList.push_back(i);
     pq.transport().user_transports.push_back(udp);
-    const std::vector<std::string> peers =
-        o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
-    for (const auto& p : peers) {
-      frtps::Locator_t loc;
-      eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p);
-      pq.wire_protocol().builtin.initialPeersList.push_back(loc);
+    if (o.discovery.mode == Discovery::kServer || o.discovery.server_id >= 0) {
+      ServerDiscovery(o, pq);
+    } else {
+      const std::vector<std::string> peers =
+          o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
+      for (const auto& p : peers) {
+        frtps::Locator_t loc;
+        eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p);
+        pq.wire_protocol().builtin.initialPeersList.push_back(loc);
+      }
     }
     if (o.security.enabled()) {
       auto& props = pq.properties().properties();

@@ -30,6 +30,8 @@ bool ParseVendor(const std::string& s, Vendor* v) {
 
 const char* VendorName(Vendor v) { return v == Vendor::kFast ? "fast" : "cyclone"; }
 
+int DiscoveryServerPort(int domain, int server) { return 11811 + 4 * domain + server; }
+
 bool TransportOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
@@ -42,6 +44,15 @@ bool TransportOptions::IsValid(std::string* error) const {
     if (inet_pton(AF_INET, i.c_str(), &a) != 1) return fail("interface '" + i + "' is not an IPv4 address");
   for (const auto& p : peers)
     if (inet_pton(AF_INET, p.c_str(), &a) != 1) return fail("peer '" + p + "' is not an IPv4 address");
+  if (inet_pton(AF_INET, discovery.server_host.c_str(), &a) != 1)
+    return fail("discovery server host '" + discovery.server_host + "' is not an IPv4 address");
+  if (discovery.server_id >= kDiscoveryServers)
+    return fail("discovery server id " + std::to_string(discovery.server_id) + " out of range [0, " +
+                std::to_string(kDiscoveryServers - 1) + "]");
+  if (discovery.server_id >= 0 && vendor != Vendor::kFast)
+    return fail("a discovery server is a Fast DDS participant (Cyclone DDS has none: its server mode is peer lists)");
+  if (discovery.index_limit < 1 || discovery.index_limit > 119)
+    return fail("participant index limit " + std::to_string(discovery.index_limit) + " out of range [1, 119]");
   return true;
 }
 

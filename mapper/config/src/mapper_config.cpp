@@ -1,6 +1,9 @@
 #include "coplan/mapper_config.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "coplan/layout_config.hpp"
 #include "coplan/scenario.hpp"
@@ -97,6 +100,22 @@ void RequireLinearTerms(const config::Scenario& s, const std::string& kind) {
               "term '" + n + "' is not supported by estimator.kind = " + kind + " (supported: lap, z_x, z_y, z)");
 }
 
+// The cost check (kMaxNodeUpdatesPerStep): members x nodes x the sub-steps a member at the
+// prior's largest D takes (at most max_substeps), the explicit scheme's diffusion limit.
+void ValidateEnsembleCost(const EnsembleOptions& e) {
+  const double h = std::min(e.grid.dx, e.grid.dy);
+  const double substeps =
+      std::min<double>(e.max_substeps, std::ceil(e.ts_s * 4 * e.max_diffusivity / (e.safety * h * h)));
+  const double updates = static_cast<double>(e.members) * e.grid.size() * std::max(1.0, substeps);
+  if (updates <= kMaxNodeUpdatesPerStep) return;
+  std::ostringstream m;
+  m << std::setprecision(3) << "the ensemble would take up to " << updates << " grid-node updates per step ("
+    << e.members << " members x " << e.grid.nx << " x " << e.grid.ny << " nodes x " << substeps
+    << " sub-steps at its largest D), more than the budget of " << kMaxNodeUpdatesPerStep
+    << " (about 2 s per step): fewer estimator.ensemble.members or a coarser estimator.ensemble.nx/ny";
+  FailKey("estimator.ensemble.members, nx, ny", m.str());
+}
+
 void ValidateEstimator(const config::Scenario& s) {
   const auto& es = s.estimator();
   std::string why;
@@ -114,7 +133,9 @@ void ValidateEstimator(const config::Scenario& s) {
     if (en.blob_sigma_max_m() < en.blob_sigma_min_m())
       FailKey("estimator.ensemble.blob_sigma_max_m", "must be >= blob_sigma_min_m");
     RequireLinearTerms(s, "ensemble");
-    if (!MapEnsemble(s).IsValid(&why)) FailKey("estimator.ensemble", why);
+    const EnsembleOptions e = MapEnsemble(s);
+    if (!e.IsValid(&why)) FailKey("estimator.ensemble", why);
+    ValidateEnsembleCost(e);
   }
 }
 

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "coplan/scenario_defaults.hpp"
+
 namespace coplan {
 
 std::string ExactNumber(double v) {
@@ -153,6 +155,19 @@ std::vector<std::string> SanityFlags(const RunSummary& s) {
   return flags;
 }
 
+std::vector<std::string> OutsidePrior(const RunSummary& s) {
+  std::vector<std::string> lines;
+  for (size_t i = 0; i < s.terms.size() && i < s.theta_plausible.size() && i < s.theta_estimate.size(); ++i) {
+    const double est = s.theta_estimate[i];
+    const auto [lo, hi] = s.theta_plausible[i];
+    if (std::isfinite(est) && (est < lo || est > hi))
+      lines.push_back("theta." + s.terms[i] + ".estimate " + ExactNumber(est) +
+                      ": outside its prior's plausible range [" + ExactNumber(lo) + ", " + ExactNumber(hi) + "] (" +
+                      ExactNumber(kPlausibleSigmas) + " prior sigmas): the prior or the estimate is wrong");
+  }
+  return lines;
+}
+
 void WriteSummary(const std::string& dir, const RunSummary& s) {
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/summary.json";
@@ -172,7 +187,13 @@ void WriteSummary(const std::string& dir, const RunSummary& s) {
   for (size_t i = 0; i < s.terms.size(); ++i) {
     auto at = [&](const std::vector<double>& v) { return JsonNumber(i < v.size() ? v[i] : NAN); };
     theta[s.terms[i]] = {{"estimate", at(s.theta_estimate)}, {"std", at(s.theta_std)}, {"truth", at(s.theta_truth)}};
+    if (i < s.theta_plausible.size() && std::isfinite(s.theta_plausible[i].first) &&
+        std::isfinite(s.theta_plausible[i].second))
+      theta[s.terms[i]]["prior_range"] = {s.theta_plausible[i].first, s.theta_plausible[i].second};
   }
+  const std::vector<std::string> outside = OutsidePrior(s);
+  if (!outside.empty()) j["theta_outside_prior"] = outside;
+  for (const std::string& line : outside) std::cerr << "warning: " + dir + "/summary.json: " + line + "\n";
   j["rmse"] = {{"initial", JsonNumber(s.rmse_initial)},
                {"final", JsonNumber(s.rmse_final)},
                {"final_rel", JsonNumber(s.rmse_final_rel)},

@@ -53,6 +53,7 @@ RunRecorder::RunRecorder(const config::Scenario& sc, const MissionLayout& lo, co
   sum_.steps = lo.steps;
   sum_.terms = TermList(sc);
   sum_.theta_truth = TruthTheta(sc);
+  sum_.theta_plausible = PriorPlausibleRange(sc);
 }
 
 void RunRecorder::MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>& centers,

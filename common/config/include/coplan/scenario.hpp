@@ -46,5 +46,11 @@ constexpr int kMaxSteps = 1000000;          // time.steps
 constexpr int kMaxGridNodes = 1024;         // field.nx/ny, observer.nx/ny
 constexpr int kMaxSubsteps = 100000;        // observer.substeps
 constexpr int kMaxScenarioFormations = 64;  // formations (one Waypoint partition each, qos.hpp)
+// The cost check: the most explicit grid-node updates a step may take in the simulated truth, and
+// in the ensemble (members x nodes x sub-steps), each. About 1.7 ns an update on this project's
+// 2-core reference machine (the 141 x 141 finite-difference truth of default.json: 5.8e5 updates
+// a step, 1 ms): 1e9 is about 2 s a step, a 575-step mission in 20 minutes. A scenario beyond it
+// (field.nx = ny = 1024 with D = 0.05: 1.7e10, 12 s a step) is refused naming the keys.
+constexpr double kMaxNodeUpdatesPerStep = 1e9;
 
 }  // namespace coplan

@@ -1,6 +1,7 @@
 // Scenario keys whose default depends on other keys, resolved in one place for every role.
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,5 +25,13 @@ std::vector<std::string> TermList(const config::Scenario& s);
 std::vector<Eigen::Vector2d> FormationOffsets(const config::Formation& f);
 // Known truth of theta per term (NaN where not known) for simulated fields.
 std::vector<double> TruthTheta(const config::Scenario& s);
+// The plausible range of each term's theta under the estimator's prior (estimator.kind): the
+// paper's and the source model's identifier model.prior_mean +- kPlausibleSigmas model.prior_std;
+// the ensemble's log-normal D median x exp(+-kPlausibleSigmas d_log_std), and 0 +-
+// kPlausibleSigmas v_std_m_s (z_x, z_y) or decay_std_1_s (z). {-inf, inf} for a term the prior
+// does not bound. A final theta outside it says so (summary.json, stderr): the prior or the
+// estimate is wrong.
+constexpr double kPlausibleSigmas = 5;
+std::vector<std::pair<double, double>> PriorPlausibleRange(const config::Scenario& s);
 
 }  // namespace coplan

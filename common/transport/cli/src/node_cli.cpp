@@ -20,6 +20,19 @@ void AddTransportOptions(CLI::App& app, TransportCli* t) {
          "--security", t->security,
          "DDS Security: the mission's material (deploy/security/make-pki.sh); the identity is DIR/<participant name>")
       ->check(CLI::ExistingDirectory);
+  app.add_option("--discovery", t->discovery,
+                 "participant discovery: simple (the vendors' own) or server (Fast DDS: clients of the two discovery "
+                 "servers coplan-launch starts; Cyclone DDS: the peers only, no multicast)")
+      ->check(CLI::IsMember({"simple", "server"}))
+      ->capture_default_str();
+  app.add_option("--discovery-host", t->discovery_host,
+                 "with --discovery server on Fast DDS: the IPv4 address the discovery servers listen on")
+      ->capture_default_str();
+  app.add_option("--discovery-index-limit", t->discovery_index_limit,
+                 "with --discovery server on Cyclone DDS: the highest participant index probed on each peer "
+                 "(the most participants a host runs, minus one)")
+      ->check(CLI::Range(1, 119))
+      ->capture_default_str();
 }
 
 TransportOptions ToTransportOptions(const TransportCli& t, const std::string& name) {
@@ -29,6 +42,9 @@ TransportOptions ToTransportOptions(const TransportCli& t, const std::string& na
   o.interfaces = t.interfaces;
   o.peers = t.peers;
   o.name = name;
+  o.discovery.mode = t.discovery == "server" ? Discovery::kServer : Discovery::kSimple;
+  o.discovery.server_host = t.discovery_host;
+  o.discovery.index_limit = t.discovery_index_limit;
   std::string why;
   if (!o.IsValid(&why)) throw InputError("transport options: " + why);
   if (!t.security.empty()) {

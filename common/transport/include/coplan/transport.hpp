@@ -49,6 +49,24 @@ struct SecurityOptions {
 // permissions CA, unaltered). Else what is wrong, naming the file.
 std::string SecurityProblem(const SecurityOptions& s);
 
+// Participant discovery (--discovery; docs/DEPLOYING.md, "Discovery that scales"):
+//  kSimple: the vendors' own SPDP (multicast on the interfaces, unicast probes to the peers);
+//  kServer: Fast DDS participants are clients of two discovery servers, a primary and a backup
+//  (coplan-discovery, which coplan-launch starts), and send their discovery to them only; Cyclone
+//  DDS ones send theirs to the peers only, no multicast, probing participant indices
+//  0..index_limit on each (Cyclone has no server).
+enum class Discovery { kSimple, kServer };
+struct DiscoveryOptions {
+  Discovery mode = Discovery::kSimple;
+  std::string server_host = "127.0.0.1";  // Fast DDS: the IPv4 address both servers listen on
+  int server_id = -1;                     // >= 0: this participant is discovery server 0 or 1 (Fast DDS)
+  int index_limit = 119;                  // Cyclone: the highest participant index probed per peer
+};
+constexpr int kDiscoveryServers = 2;  // a primary and a backup
+// The UDP port discovery server `server` listens on for domain `domain`: Fast DDS's default
+// server port (11811) plus 4 per domain, so missions on different domains never share one.
+int DiscoveryServerPort(int domain, int server);
+
 struct TransportOptions {
   Vendor vendor = Vendor::kFast;
   int domain_id = 0;  // 0..232 (RTPS port mapping limit)
@@ -58,6 +76,7 @@ struct TransportOptions {
   std::vector<std::string> peers;
   std::string name = "coplan";  // participant name (shows in discovery tools)
   SecurityOptions security;
+  DiscoveryOptions discovery;
   bool IsValid(std::string* error) const;
 };
 
@@ -98,8 +117,8 @@ class Backend {
   // best_effort: a watcher's reader (best effort, volatile): the mission's writers neither repair
   // nor keep history for it (mission_tap.hpp).
   virtual std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
-                                                   SampleCallback on_sample,
-                                                   std::function<void()> on_match, bool best_effort = false) = 0;
+                                                   SampleCallback on_sample, std::function<void()> on_match,
+                                                   bool best_effort = false) = 0;
   virtual std::vector<DiscoveredTopic> Topics() = 0;
 };
 
@@ -308,7 +327,8 @@ class Participant {
           if (bounds || window) {
             std::string why = bounds ? WhyInadmissible(s, *bounds) : "";
             if constexpr (wire::NamesSender<T>::value)
-              if (why.empty() && bounds) why = WhyNotFromSender(wire::SenderOf(s), writer_partitions,
+              if (why.empty() && bounds)
+                why = WhyNotFromSender(wire::SenderOf(s), writer_partitions,
                                        std::is_same<T, wire::Measurement>::value ? relayer->load() : -1);
             const bool in_bounds = why.empty();
             if constexpr (wire::HasStep<T>::value)

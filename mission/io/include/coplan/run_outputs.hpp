@@ -29,6 +29,9 @@ struct RunSummary {
   // Standard deviation of each theta-hat from the identifier's covariance robust to correlated
   // rows (Rls::robust_covariance); NaN = unknown (written as null).
   std::vector<double> theta_std;
+  // Each term's plausible range under the estimator's prior (PriorPlausibleRange; empty: none
+  // stated): a final estimate outside it is said (theta_outside_prior, stderr).
+  std::vector<std::pair<double, double>> theta_plausible;
   // NaN (written as null) until a step is scored: a run stopped before its first step has no
   // map error, not a perfect one.
   double rmse_initial = std::numeric_limits<double>::quiet_NaN(), rmse_final = std::numeric_limits<double>::quiet_NaN(),
@@ -60,6 +63,9 @@ void WriteSummary(const std::string& dir, const RunSummary& s);
 constexpr double kMaxPlausibleTheta = 1e3;
 constexpr double kMaxSaneRelativeRmse = 100;
 std::vector<std::string> SanityFlags(const RunSummary& s);
+// The terms whose final estimate lies outside its prior's plausible range, one line each naming
+// the key and the range (not a sanity flag: the estimate may be right and the prior wrong).
+std::vector<std::string> OutsidePrior(const RunSummary& s);
 // The ensemble estimator's counters as summary figures (ensemble_*).
 void AppendEnsembleStatus(const EnsembleEstimator::Status& st, RunSummary* s);
 void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s);

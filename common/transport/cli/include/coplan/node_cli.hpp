@@ -13,8 +13,11 @@ struct TransportCli {
   int domain = 0;
   std::vector<std::string> interfaces;
   std::vector<std::string> peers;
-  std::string security;  // --security DIR (deploy/security/make-pki.sh); empty: unauthenticated
-  std::string identity;  // --identity NAME (coplan-topic); default: the participant name
+  std::string security;                      // --security DIR (deploy/security/make-pki.sh); empty: unauthenticated
+  std::string identity;                      // --identity NAME (coplan-topic); default: the participant name
+  std::string discovery = "simple";          // --discovery simple | server (DiscoveryOptions)
+  std::string discovery_host = "127.0.0.1";  // --discovery-host: where Fast DDS's discovery servers listen
+  int discovery_index_limit = 119;           // --discovery-index-limit: Cyclone's participant indices probed
 };
 
 // Registers the options on app (validated by CLI11: bad value -> exit 2 naming the option).
