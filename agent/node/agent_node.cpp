@@ -104,7 +104,7 @@ void PrintK30Counts(int id, const K30Port& port) {
 }
 
 AgentNode::AgentNode(const NodeArgs& a, int id)
-    : node_(a, ParticipantName("agent", id), id),
+    : node_(a, ParticipantName("agent", id), id, Node::kSendersFormation),
       lo_(node_.layout()),
       sensor_options_(SensorOptionsFor(node_.scenario())),
       id_(id),
@@ -172,10 +172,11 @@ int AgentNode::RejoinReplica() {
 }
 
 void AgentNode::AwaitPeers() {
-  // Readers of its readings and status: the fusions (central) and the mapper (status; readings
-  // when its estimator is fed them); its waypoints' writer: the formation's planner. Replicated:
-  // the other agents read its readings, and it plans for itself.
-  const int fusions = lo_.consensus ? 0 : static_cast<int>(lo_.formations.size());
+  // Readers of its readings and status: its formation's fusion (central; it reads its formation's
+  // agents' partitions only) and the mapper (status; readings when its estimator is fed them);
+  // its waypoints' writer: the formation's planner. Replicated: the other agents read its
+  // readings, and it plans for itself.
+  const int fusions = lo_.consensus ? 0 : 1;
   const bool mapper_reads = lo_.estimator != EstimatorKind::kPaper;
   const int agents = static_cast<int>(AgentLayout(lo_).size());
   std::vector<PeerNeed> needs;
@@ -188,7 +189,7 @@ void AgentNode::AwaitPeers() {
              Need("Measurement readers (fusion, mapper)", *meas_, fusions + (mapper_reads ? 1 : 0))};
   }
   if (consensus_)
-    for (auto& n : consensus_->Needs(static_cast<int>(AgentLayout(lo_).size()))) needs.push_back(std::move(n));
+    for (auto& n : consensus_->Needs()) needs.push_back(std::move(n));
   if (robot_)
     for (auto& n : robot_->Needs()) needs.push_back(std::move(n));
   node_.AwaitPeers("coplan-agent " + std::to_string(id_), needs);

@@ -41,7 +41,7 @@ ConsensusLink::ConsensusLink(Node& node, int agent_id, const AgentRef& me)
   live_ = static_cast<int>(ids_.size());
   missed_in_row_.assign(graph_.neighbours(me.slot).size(), 0);
   out_ = node.dds().CreateWriter<wire::ConsensusMsg>();
-  in_ = node.dds().CreateReader<wire::ConsensusMsg>();
+  in_ = node.dds().CreateReader<wire::ConsensusMsg>(nullptr, AgentPartitionsOf(ids_));  // the formation's
   const FormationSpec& fs = node.layout().formations[static_cast<size_t>(me.formation)];
   shadow_ = std::make_unique<FormationPlanner>(
       ForFormation(PlannerOptionsFor(node.scenario()), node.layout().seed, me.formation), fs.offsets, fs.start_center,
@@ -229,10 +229,11 @@ bool ConsensusLink::Publishes() const {
   return watch_.StandsIn(me_.slot);
 }
 
-std::vector<PeerNeed> ConsensusLink::Needs(int agents) {
-  // A writer may or may not match its own participant's reader: the others, at least.
-  return {Need("ConsensusMsg writers (the other agents)", *in_, agents - 1),
-          Need("ConsensusMsg readers (the other agents)", *out_, agents - 1),
+std::vector<PeerNeed> ConsensusLink::Needs() {
+  // A writer may or may not match its own participant's reader: the formation's others, at least.
+  const int others = static_cast<int>(ids_.size()) - 1;
+  return {Need("ConsensusMsg writers (the formation's other agents)", *in_, others),
+          Need("ConsensusMsg readers (the formation's other agents)", *out_, others),
           Need("MapProbe writers (the mapper)", *probe_, 1)};
 }
 

@@ -35,7 +35,7 @@ class ConsensusLink {
   void WriteSummary(const std::string& path) const;
   // The peers the link needs before the first step (Node::AwaitPeers): the other agents'
   // consensus messages and the mapper's probes.
-  std::vector<PeerNeed> Needs(int agents);
+  std::vector<PeerNeed> Needs();
 
  private:
   ConsensusPayload Exchange(int k, int phase, ConsensusPayload own);

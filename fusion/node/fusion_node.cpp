@@ -76,14 +76,15 @@ int CheckedFormation(const MissionLayout& lo, int formation) {
 }
 
 FusionNode::FusionNode(const NodeArgs& a, int formation)
-    : node_(a, ParticipantName("fusion", formation)),
+    : node_(a, ParticipantName("fusion", formation), -1, formation),
       lo_(node_.layout()),
       formation_(CheckedFormation(lo_, formation)),
       ids_(AgentsOf(lo_, formation)),
       terms_(TermList(node_.scenario())),
       fusion_(KfOptionsFor(node_.scenario()), lo_.terms, RlsOptionsFor(node_.scenario())),
-      meas_(node_.dds().CreateReader<wire::Measurement>()),
-      status_(node_.dds().CreateReader<wire::AgentStatus>()),
+      // The formation's agents' readings and statuses only (their partitions, qos.hpp).
+      meas_(node_.dds().CreateReader<wire::Measurement>(nullptr, AgentPartitionsOf(ids_))),
+      status_(node_.dds().CreateReader<wire::AgentStatus>(nullptr, AgentPartitionsOf(ids_))),
       est_w_(node_.dds().CreateWriter<wire::CenterEstimate>()),
       par_w_(node_.dds().CreateWriter<wire::Parameters>()),
       pos_(ids_.size()),
@@ -93,7 +94,7 @@ FusionNode::FusionNode(const NodeArgs& a, int formation)
       watch_(static_cast<int>(ids_.size())) {}
 
 void FusionNode::AwaitPeers() {
-  const int agents = static_cast<int>(AgentLayout(lo_).size()), formations = static_cast<int>(lo_.formations.size());
+  const int agents = static_cast<int>(ids_.size()), formations = static_cast<int>(lo_.formations.size());
   node_.AwaitPeers("coplan-fusion " + std::to_string(formation_),
                    {Need("Measurement writers (the agents)", *meas_, agents),
                     Need("AgentStatus writers (the agents)", *status_, agents),

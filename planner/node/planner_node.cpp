@@ -71,7 +71,7 @@ FormationPlanner PlannerOf(const Node& node, int f) {
 }
 
 PlannerNode::PlannerNode(const NodeArgs& a, int formation)
-    : node_(a, ParticipantName("planner", formation)),
+    : node_(a, ParticipantName("planner", formation), -1, formation),
       lo_(node_.layout()),
       formation_(CheckedFormation(lo_, formation)),
       ids_(AgentsOf(lo_, formation)),
@@ -95,7 +95,8 @@ bool PlannerNode::Receive(int k, wire::CenterEstimate* we, wire::MapProbe* pr) {
   const bool have_e = est_r_->TakeIf(we, node_.FormationInputWait(k, step_budget::kProbesDue, k > 0),
                                      [&](const wire::CenterEstimate& x) { return x.formation_id == f && x.step == k; });
   if (have_e) node_.Mark(k, "est_in");
-  const auto due = node_.WaitFor(k, step_budget::kProbesDue);
+  const auto due = k == 0 ? node_.FirstLoopWait(node_.WaitFor(k, step_budget::kProbesDue))
+                          : node_.WaitFor(k, step_budget::kProbesDue);
   const auto heard_wait =
       lo_.consensus && !node_.realtime() ? step_budget::kMapperTimeouts * node_.agent_timeout() : due;
   bool have_p = have_e && probe_r_->TakeIf(pr, mapper_.Wait(0, due, heard_wait),

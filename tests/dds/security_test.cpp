@@ -187,8 +187,8 @@ INSTANTIATE_TEST_SUITE_P(Vendors, SecureReplicated, ::testing::Values("fast", "c
 TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   const std::string sc = PrivateScenario("default", "defence");
   const std::string base = ::testing::TempDir() + "/coplan_defence";
-  // The whole default run (575 steps, several seconds): the attack lands while it is under way.
-  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc;
+  // 2500 steps of the default run (a few seconds): the attack lands while it is under way.
+  const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --set time.steps=2500";
   ASSERT_EQ(Shell(launch + " --out " + base + "/clean"), 0);
   // NaN cannot travel as JSON: a participant of the test's own publishes NaN samples.
   // First, so that each reader's first refusal (the one logged) is of a NaN sample. It waits for
@@ -232,6 +232,11 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
     int rounds = 0;
     while (!done) {
       // Each waits for a matched reader (a mission process) for up to 2 s, so it is delivered.
+      // The hardening issue's valid estimate of 1e12 ppm, in the domain: beyond what the simulated
+      // sensor of default.json's truth can read (16,200 ppm, inbound.hpp), refused as such.
+      Shell(
+          kBin +
+          R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 1, "center_y_m": 1, "q_now": [1e12, 0, 0, 0, 0, 0], "valid": true}' --timeout 2)");
       Shell(
           kBin +
           R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 5, "x_m": 40, "y_m": 40, "max_speed_m_s": 1}' --timeout 2)");
@@ -241,11 +246,6 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
       Shell(
           kBin +
           R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 100, "center_y_m": 1, "valid": true}' --timeout 2)");
-      // The hardening issue's valid estimate of 1e12 ppm, in the domain: beyond what the simulated
-      // sensor of default.json's truth can read (16,200 ppm, inbound.hpp), refused as such.
-      Shell(
-          kBin +
-          R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 1, "center_y_m": 1, "q_now": [1e12, 0, 0, 0, 0, 0], "valid": true}' --timeout 2)");
       ++rounds;
     }
     return rounds;
@@ -253,10 +253,18 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   // Inside the inbound margin (1 m), outside the domain: admitted, and not followed. Published
   // once the formation's four agents listen (up to 20 s), so agent 0 is one of them; for step 3,
   // within the window of a mission that has not started or has just begun (step 0's + 4).
+  // From a participant made before the launch (discovered during the mission's own start-up, so
+  // it matches the agents before they are past step 3), written as soon as the four match.
+  coplan::TransportOptions oo;
+  oo.name = "outside";
+  coplan::Participant outside_p(oo);
+  auto outside_w = outside_p.CreateWriter<coplan::wire::Waypoint>({coplan::FormationPartition(0)});
   auto outside = std::async(std::launch::async, [&] {
-    return Shell(
-        kBin +
-        R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 3, "x_m": -0.5, "y_m": 1, "max_speed_m_s": 1}' --wait-readers 4 --timeout 20)");
+    if (!outside_w->WaitForMatched(4, std::chrono::seconds(30))) return 1;
+    coplan::wire::Waypoint w;
+    w.agent_id = 0, w.formation_id = 0, w.step = 3, w.x_m = -0.5, w.y_m = 1, w.max_speed_m_s = 1;
+    outside_w->Write(w);
+    return outside_w->WaitForAcks(std::chrono::seconds(5)) ? 0 : 1;
   });
   std::string out;
   const int rc = ShellOut(launch + " --out " + base + "/attacked", &out);

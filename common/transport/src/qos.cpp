@@ -76,6 +76,12 @@ std::vector<std::string> AgentPartitions(int agents) {
   return all;
 }
 
+std::vector<std::string> AgentPartitionsOf(const std::vector<int>& agents) {
+  std::vector<std::string> all;
+  for (int a : agents) all.push_back(AgentPartition(a));
+  return all;
+}
+
 std::string WhyNotFromSender(int sender, const std::vector<std::string>& writer_partitions, int trusted_relayer) {
   const std::string own = AgentPartition(sender);
   const std::string relay = trusted_relayer >= 0 ? AgentPartition(trusted_relayer) : std::string();

@@ -122,9 +122,9 @@ InboundBounds MissionInbound(const config::Scenario& sc, const MissionLayout& lo
     b.max_abs_reading = 2 * saturation + 10 * noise;
   // A simulated sensor of a simulated truth reads at most the truth's bound (the maximum principle)
   // plus its noise: twice it and ten sigmas, as for a saturation.
+  // Whichever is smaller (the default saturation, 1e30, clips nothing and bounds nothing).
   const double simulated = SimulatedReadingBound(sc);
-  if (!(saturation > 0) && simulated > 0 && 2 * simulated + 10 * noise < b.max_abs_reading)
-    b.max_abs_reading = 2 * simulated + 10 * noise;
+  if (simulated > 0 && 2 * simulated + 10 * noise < b.max_abs_reading) b.max_abs_reading = 2 * simulated + 10 * noise;
   // Positions inside the domain plus a margin: twice the widest formation (its agents sit about
   // its centre), at least kInboundMarginM.
   double reach = 0;
@@ -139,7 +139,7 @@ InboundBounds MissionInbound(const config::Scenario& sc, const MissionLayout& lo
 }
 }  // namespace
 
-Node::Node(const NodeArgs& a, const std::string& name, int sender) {
+Node::Node(const NodeArgs& a, const std::string& name, int sender, int formation) {
   std::vector<std::string> sets = a.overrides;
   if (!a.mode.empty()) sets.push_back("runtime.mode=" + a.mode);
   sc_ = LoadMissionScenario(a.config, sets);
@@ -173,8 +173,12 @@ Node::Node(const NodeArgs& a, const std::string& name, int sender) {
     w.ahead = kLockstepAhead;
     evidence_ = std::make_shared<StepEvidence>(b.agents);
     p_->SetStepWindow(w, [e = evidence_] { return e->Step(); });
+    if (formation == kSendersFormation) formation = sender >= 0 ? AgentSlot(lo_, sender).formation : -1;
+    const std::vector<std::string> from = formation >= 0 && formation < static_cast<int>(lo_.formations.size())
+                                              ? AgentPartitionsOf(AgentsOf(lo_, formation))
+                                              : std::vector<std::string>{};
     evidence_reader_ = p_->CreateReader<wire::AgentStatus>(
-        [e = evidence_](const wire::AgentStatus& s) { e->Heard(s.agent_id, s.step); }, {}, 0);
+        [e = evidence_](const wire::AgentStatus& s) { e->Heard(s.agent_id, s.step); }, from, 0);
   }
 }
 
@@ -201,7 +205,8 @@ std::chrono::milliseconds Node::WaitFor(int k, double phase) const {
 
 std::chrono::milliseconds Node::FormationInputWait(int k, double phase, bool heard) const {
   if (!realtime_ && lo_.consensus && heard) return takeover_timeouts_ * agent_timeout();
-  return WaitFor(k, phase);
+  // Step 0's inputs follow the whole mission's start-up (every other process's discovery).
+  return k == 0 ? FirstLoopWait(WaitFor(k, phase)) : WaitFor(k, phase);
 }
 
 void Node::AwaitPeers(const std::string& who, const std::vector<PeerNeed>& needs) const {

@@ -44,6 +44,9 @@ std::vector<std::string> ListedAgentPartitions();
 // its own partition only (make-pki.sh), so an agent's identity cannot write another's reading.
 bool SenderNamed(wire::TopicKind k);
 std::vector<std::string> AgentPartitions(int agents);  // agents 0..agents-1
+// The partitions of these agents (a formation's: what its fusion, planner and agents read, so a
+// team's per-agent topics match within formations, not across the whole team).
+std::vector<std::string> AgentPartitionsOf(const std::vector<int>& agents);
 // Empty when a writer in `writer_partitions` may have written a sample naming `sender`; else why
 // not ("writer ...": the refusal's reason is "writer"). trusted_relayer: -1 for none.
 std::string WhyNotFromSender(int sender, const std::vector<std::string>& writer_partitions, int trusted_relayer);

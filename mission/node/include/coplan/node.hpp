@@ -128,8 +128,13 @@ class HealthFile {
 class Node {
  public:
   // sender: the agent id of an agent's process (its writers of the kinds that name their sender
-  // go in its partition, qos.hpp); -1 for the other roles.
-  Node(const NodeArgs& a, const std::string& name, int sender = -1);
+  // go in its partition, qos.hpp); -1 for the other roles. formation: the formation the process
+  // serves (an agent's, a fusion's or a planner's): in lockstep its evidence of the mission's step
+  // is its formation's agents' statuses, read in their partitions only (so a team's statuses
+  // match within formations, not every process with every agent); -1 (the mapper): every agent's;
+  // kSendersFormation: the sender agent's.
+  static constexpr int kSendersFormation = -2;
+  Node(const NodeArgs& a, const std::string& name, int sender = -1, int formation = -1);
   const config::Scenario& scenario() const { return sc_; }
   // The mission's layout; a process maps its own role's options from scenario() (its role's config).
   const MissionLayout& layout() const { return lo_; }
