@@ -26,12 +26,13 @@ SLOW_START = ["--set", "runtime.startup_timeout_s=600", "--set", "runtime.agent_
 # loopback counters when the trace's first data row appears, then the mission's exit status.
 SCRIPT = r'''
 out="$1"; shift
-lo=/sys/class/net/lo/statistics
+# This namespace's loopback counters (sysfs would show the caller's): transmitted bytes, packets.
+lo_tx() { awk '$1 == "lo:" {print $10, $11}' /proc/net/dev; }
 "$@" > "$out/launch.log" 2>&1 &
 pid=$!
 while kill -0 $pid 2>/dev/null; do
   if [ -f "$out/trace.csv" ] && [ "$(wc -l < "$out/trace.csv")" -ge 2 ]; then
-    echo "$(date +%s.%N) $(cat $lo/tx_bytes) $(cat $lo/tx_packets)" > "$out/first_row"; break
+    echo "$(date +%s.%N) $(lo_tx)" > "$out/first_row"; break
   fi
   sleep 0.05
 done

@@ -227,6 +227,8 @@ class CycReader : public ReaderImpl {
   std::unique_ptr<Callbacks> cb_;
 };
 
+constexpr int kUnicastSpdpIntervalMs = 500;
+
 std::string Config(const TransportOptions& o) {
   std::ostringstream x;
   x << "<CycloneDDS><Domain id=\"any\"><General><Interfaces>";
@@ -247,7 +249,12 @@ std::string Config(const TransportOptions& o) {
   const std::vector<std::string> peers =
       o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
   for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";
-  x << "</Peers></Discovery>";
+  x << "</Peers>";
+  // Unicast only: a participant is found by one that starts later (it probes every index) or by
+  // the next periodic announcement (30 s by default): a shorter period, so that the early ones
+  // find the later ones within a second (measured: 10 s start-ups at 4 agents with the default).
+  if (unicast) x << "<SPDPInterval>" << kUnicastSpdpIntervalMs << "ms</SPDPInterval>";
+  x << "</Discovery>";
   x << "<Internal><SocketReceiveBufferSize min=\"default\" max=\"" << kSocketBufferBytes << "B\"/>"
     << "<SocketSendBufferSize min=\"default\" max=\"" << kSocketBufferBytes << "B\"/></Internal>";
   if (o.security.enabled()) {
