@@ -176,6 +176,26 @@ if truth_cost:
     w("small matrix products per scored frame and one 26 x 26 sum per reading. The two differ by less than the")
     w("finite differences' own error (CTest `TruthSolvers.*`: 0.04 field units RMS at 60 s on default.json, a")
     w("plume of 1000).\n")
+# Discovery against team size (bench/discovery.py).
+disc_rows = [r for _, d in loaded([("small", "discovery_small.json"), ("64", "discovery_64.json")]) for r in d["rows"]]
+if disc_rows:
+    w("## Discovery against team size (`bench/discovery.py`)\n")
+    w("A lockstep mission of 3 steps per team (4 agents: default.json, 7 processes; 16: team16.json, 25; 64: team64.json,")
+    w("97), vendor and `--discovery` mode, on one host in a network namespace of its own with only loopback: from the")
+    w("launch to the first row of the trace (every process found its peers and step 0 ran), the time and what loopback")
+    w("carried (`/proc/net/dev`, transmitted: discovery, and step 0's few samples). Medians over the runs that")
+    w("completed; a run that failed says why.\n")
+    simple = {(r["agents"], r["vendor"]): r for r in disc_rows if r["discovery"] == "simple"}
+    head("agents", "vendor", "discovery", "completed", "start-up median (s)", "start-up traffic (MB)", "packets",
+         "traffic vs simple", "failures")
+    for r in disc_rows:
+        base = simple.get((r["agents"], r["vendor"]))
+        ratio = (r["startup_bytes"] / base["startup_bytes"]) if base and base["startup_bytes"] and r["startup_bytes"] else None
+        mb = r["startup_bytes"] / 1e6 if r["startup_bytes"] is not None else None
+        why = "; ".join(sorted(set(f[:90] for f in r["failures"]))) or ""
+        w(f"| {r['agents']} | {r['vendor']} | {r['discovery']} | {r['completed']} of {r['runs']} | {fmt(r['startup_s'], 2)} | "
+          f"{fmt(mb, 2)} | {fmt(r['startup_packets'])} | {fmt(ratio, 2) if r['discovery'] != 'simple' else ''} | {why} |")
+    w("")
 w("## Targets\n")
 lk = whole["lockstep"]
 lat = whole["latency_realtime_rate20"]

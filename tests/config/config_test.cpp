@@ -467,6 +467,26 @@ TEST(Scenario, ACostlyTruthOrEnsembleIsRefusedNamingTheKeys) {
     EXPECT_NO_THROW(ValidateScenario(ParseScenarioJson(ok, "ok.json"))) << ok;
 }
 
+// The hardening issue's formations of 10,000 offsets (planned 10,003 processes) and 200,000
+// (hung): at most kMaxFormationAgents per formation and kMaxMissionAgents in all, refused naming
+// the key; 64 in one formation and team64.json's 16 x 4 pass.
+TEST(Scenario, FormationsAndMissionsHoldABoundedNumberOfAgents) {
+  auto offsets = [](int n) {
+    std::string o;
+    for (int i = 0; i < n; ++i)  // on a spiral: no three collinear (the filter needs a plane)
+      o += std::string(i ? ", " : "") + "{\"x_m\": " + std::to_string(0.3 * std::cos(2.399 * i) * (1 + i % 7) / 7) +
+           ", \"y_m\": " + std::to_string(0.3 * std::sin(2.399 * i) * (1 + i % 7) / 7) + "}";
+    return "{\"offsets\": [" + o + "]}";
+  };
+  ExpectConfigError(Scenario(R"("formations": [)" + offsets(65) + "]"),
+                    "formations[0].offsets: 65 agents: at most 64 per formation");
+  std::string many;
+  for (int f = 0; f < 17; ++f) many += std::string(f ? ", " : "") + offsets(64);
+  ExpectConfigError(Scenario(R"("formations": [)" + many + "]"), "formations: 1088 agents in all: at most 1024");
+  EXPECT_NO_THROW(ValidateScenario(ParseScenarioJson(Scenario(R"("formations": [)" + offsets(64) + "]"), "ok.json")));
+  EXPECT_NO_THROW(LoadScenario(std::string(COPLAN_SOURCE_DIR) + "/deploy/scenarios/team64.json", {}));
+}
+
 TEST(Scenario, EstimatorKeysAreValidatedAndNameTheCulprit) {
   ExpectConfigError(Scenario(R"("estimator": {"kind": "oracle"})"), "estimator.kind");
   ExpectConfigError(Scenario(R"("planner": {"law": "info"})"), "planner.law");  // info needs the ensemble

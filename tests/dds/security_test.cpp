@@ -203,6 +203,9 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
         auto ww =
             p.CreateWriter<coplan::wire::Waypoint>({coplan::FormationPartition(0)});  // where formation 0's agents read
         auto pw = p.CreateWriter<coplan::wire::Parameters>();
+        // And the hardening issue's valid estimate of 1e12 ppm, in the domain: beyond what the
+        // simulated sensor of default.json's truth can read (16,200 ppm, inbound.hpp).
+        auto ew = p.CreateWriter<coplan::wire::CenterEstimate>();
         const double nan = std::numeric_limits<double>::quiet_NaN();
         coplan::wire::Waypoint w;
         w.agent_id = 0;
@@ -217,14 +220,21 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
         q.theta = {nan};
         q.cov = {1};
         const auto slice = std::chrono::milliseconds(200);
-        while (!done && !(ww->WaitForMatched(1, slice) && pw->WaitForMatched(1, slice))) {}
-        if (ww->Matched() < 1 || pw->Matched() < 1)
-          return "the NaN publisher's writers matched " + std::to_string(ww->Matched()) + " Waypoint and " +
-                 std::to_string(pw->Matched()) + " Parameters readers during the whole mission";
+        while (!done &&
+               !(ww->WaitForMatched(1, slice) && pw->WaitForMatched(1, slice) && ew->WaitForMatched(1, slice))) {}
+        if (ww->Matched() < 1 || pw->Matched() < 1 || ew->Matched() < 1)
+          return "the NaN publisher's writers matched " + std::to_string(ww->Matched()) + " Waypoint, " +
+                 std::to_string(pw->Matched()) + " Parameters and " + std::to_string(ew->Matched()) +
+                 " CenterEstimate readers during the whole mission";
+        coplan::wire::CenterEstimate e;
+        e.formation_id = 0, e.step = 5, e.center_x_m = 1, e.center_y_m = 1, e.valid = true;
+        e.q_now[0] = 1e12;
         ww->Write(w);
         pw->Write(q);
+        ew->Write(e);
         ww->WaitForAcks(std::chrono::seconds(5));
         pw->WaitForAcks(std::chrono::seconds(5));
+        ew->WaitForAcks(std::chrono::seconds(5));
         return std::string();
       }).share();
   auto rogue = std::async(std::launch::async, [&, nan_first = nan_rogue] {
@@ -232,11 +242,6 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
     int rounds = 0;
     while (!done) {
       // Each waits for a matched reader (a mission process) for up to 2 s, so it is delivered.
-      // The hardening issue's valid estimate of 1e12 ppm, in the domain: beyond what the simulated
-      // sensor of default.json's truth can read (16,200 ppm, inbound.hpp), refused as such.
-      Shell(
-          kBin +
-          R"(coplan-topic pub CenterEstimate '{"formation_id": 0, "step": 5, "center_x_m": 1, "center_y_m": 1, "q_now": [1e12, 0, 0, 0, 0, 0], "valid": true}' --timeout 2)");
       Shell(
           kBin +
           R"(coplan-topic pub Waypoint '{"agent_id": 0, "step": 5, "x_m": 40, "y_m": 40, "max_speed_m_s": 1}' --timeout 2)");

@@ -46,6 +46,8 @@ constexpr int kMaxSteps = 1000000;          // time.steps
 constexpr int kMaxGridNodes = 1024;         // field.nx/ny, observer.nx/ny
 constexpr int kMaxSubsteps = 100000;        // observer.substeps
 constexpr int kMaxScenarioFormations = 64;  // formations (one Waypoint partition each, qos.hpp)
+constexpr int kMaxFormationAgents = 64;     // formations[].offsets: agents of one formation (its filter's rows)
+constexpr int kMaxMissionAgents = 1024;     // agents of a mission (one process each: coplan-launch plans them all)
 // The cost check: the most explicit grid-node updates a step may take in the simulated truth, and
 // in the ensemble (members x nodes x sub-steps), each. About 1.7 ns an update on this project's
 // 2-core reference machine (the 141 x 141 finite-difference truth of default.json: 5.8e5 updates

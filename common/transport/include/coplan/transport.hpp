@@ -49,7 +49,7 @@ struct SecurityOptions {
 // permissions CA, unaltered). Else what is wrong, naming the file.
 std::string SecurityProblem(const SecurityOptions& s);
 
-// Participant discovery (--discovery; docs/DEPLOYING.md, "Discovery that scales"):
+// Participant discovery (--discovery; docs/DEPLOYING.md, "DDS"; docs/SCALING.md):
 //  kSimple: the vendors' own SPDP (multicast on the interfaces, unicast probes to the peers);
 //  kServer: Fast DDS participants are clients of two discovery servers, a primary and a backup
 //  (coplan-discovery, which coplan-launch starts), and send their discovery to them only; Cyclone

@@ -91,6 +91,18 @@ void ValidateFormations(const config::Scenario& s, const MissionLayout& lo) {
     FailKey("formations", "at most " + std::to_string(kMaxScenarioFormations) +
                               " formations (each has its own Waypoint partition), got " +
                               std::to_string(lo.formations.size()));
+  size_t agents = 0;
+  for (size_t i = 0; i < lo.formations.size(); ++i) {
+    const size_t n = lo.formations[i].offsets.size();
+    agents += n;
+    if (n > static_cast<size_t>(kMaxFormationAgents))
+      FailKey("formations[" + std::to_string(i) + "].offsets", std::to_string(n) + " agents: at most " +
+                                                                   std::to_string(kMaxFormationAgents) +
+                                                                   " per formation (a larger team is more formations)");
+  }
+  if (agents > static_cast<size_t>(kMaxMissionAgents))
+    FailKey("formations", std::to_string(agents) + " agents in all: at most " + std::to_string(kMaxMissionAgents) +
+                              " per mission (one process each)");
   for (size_t i = 0; i < lo.formations.size(); ++i) {
     const Eigen::Vector2d c = lo.formations[i].start_center;
     const bool x_in = c.x() >= 0 && c.x() <= s.domain().lx_m(), y_in = c.y() >= 0 && c.y() <= s.domain().ly_m();
