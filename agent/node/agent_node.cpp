@@ -4,6 +4,7 @@
 // robot's, which it hears from the robot's localisation and drives with goals (robot_link.hpp).
 #include "agent_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -121,6 +122,13 @@ AgentNode::AgentNode(const NodeArgs& a, int id)
       status_(node_.dds().CreateWriter<wire::AgentStatus>()),
       wps_(
           node_.dds().CreateReader<wire::Waypoint>(nullptr, {FormationPartition(me_.formation)})) {  // its planner only
+  // A refused waypoint counts once per formation: by the agent it names, or by the formation's
+  // first agent when it names none of the formation's (every agent of it reads it).
+  const std::vector<int> mates = AgentsOf(lo_, me_.formation);
+  wps_->CountRefusedFor([id, mates](const wire::Waypoint& w) {
+    return w.agent_id == id ||
+           (id == mates.front() && std::find(mates.begin(), mates.end(), w.agent_id) == mates.end());
+  });
   node_.SetSelfAgent(id);
   st_.agent_id = id;
   st_.formation_id = me_.formation;
@@ -232,8 +240,9 @@ wire::Measurement AgentNode::Measure(int k) {
   if (consensus_) consensus_->Step(k, pos_, m.valid ? m.value : NAN);
   st_.step = k;
   st_.stamp_ns = m.stamp_ns;
-  st_.rejected_waypoints =
-      static_cast<uint32_t>(rejected_waypoints_ + wps_->refused());  // outside the domain + refused on reception
+  // Outside the domain + refused on reception, each refused sample counted by one agent of the
+  // formation (CountRefusedFor in the constructor).
+  st_.rejected_waypoints = static_cast<uint32_t>(rejected_waypoints_ + wps_->refused_mine());
   st_.x_m = pos_.x();
   st_.y_m = pos_.y();
   status_->Write(st_);

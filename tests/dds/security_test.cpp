@@ -190,6 +190,7 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   // 2500 steps of the default run (a few seconds): the attack lands while it is under way.
   const std::string launch = kBin + "coplan-launch --no-figures --config " + sc + " --set time.steps=2500";
   ASSERT_EQ(Shell(launch + " --out " + base + "/clean"), 0);
+  fs::remove_all(base + "/attacked");  // a trace of an earlier run would read as progress
   // NaN cannot travel as JSON: a participant of the test's own publishes NaN samples.
   // First, so that each reader's first refusal (the one logged) is of a NaN sample. It waits for
   // its readers (formation 0's agents, the mapper) for as long as the mission runs: a fixed 20 s
@@ -255,19 +256,23 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
     }
     return rounds;
   });
-  // Inside the inbound margin (1 m), outside the domain: admitted, and not followed. Published
-  // once the formation's four agents listen (up to 20 s), so agent 0 is one of them; for step 3,
-  // within the window of a mission that has not started or has just begun (step 0's + 4).
-  // From a participant made before the launch (discovered during the mission's own start-up, so
-  // it matches the agents before they are past step 3), written as soon as the four match.
+  // Inside the inbound margin (1 m), outside the domain: admitted, and not followed. From a
+  // participant made before the launch, once the formation's four agents listen (so agent 0 is one
+  // of them) and the run is past step 10 (its trace is written row by row), for two steps beyond
+  // the trace's last row: within the step window of the agents (a step or two ahead of the
+  // mapper's rows; the window admits 16 behind and 4 ahead) however late it comes.
   coplan::TransportOptions oo;
   oo.name = "outside";
   coplan::Participant outside_p(oo);
   auto outside_w = outside_p.CreateWriter<coplan::wire::Waypoint>({coplan::FormationPartition(0)});
   auto outside = std::async(std::launch::async, [&] {
     if (!outside_w->WaitForMatched(4, std::chrono::seconds(30))) return 1;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (ReadCsv(base + "/attacked/trace.csv").size() < 10 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));  // poll period of the trace's progress
     coplan::wire::Waypoint w;
-    w.agent_id = 0, w.formation_id = 0, w.step = 3, w.x_m = -0.5, w.y_m = 1, w.max_speed_m_s = 1;
+    w.agent_id = 0, w.formation_id = 0, w.x_m = -0.5, w.y_m = 1, w.max_speed_m_s = 1;
+    w.step = static_cast<int>(ReadCsv(base + "/attacked/trace.csv").size()) + 2;
     outside_w->Write(w);
     return outside_w->WaitForAcks(std::chrono::seconds(5)) ? 0 : 1;
   });
@@ -292,7 +297,7 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   EXPECT_GE(s.value("refused_Parameters_theta", 0.0), 1) << s.dump();
   EXPECT_GE(s.value("refused_CenterEstimate_q_now", 0.0), 1) << s.dump();
   EXPECT_NE(out.find("refused a coplan/"), std::string::npos) << "no refusal logged: " << out;
-  EXPECT_NE(out.find("coplan-agent 0: a waypoint for step 3 at (-0.5, 1) is outside the domain"), std::string::npos)
+  EXPECT_NE(out.find("at (-0.5, 1) is outside the domain"), std::string::npos)
       << "the agent did not refuse a waypoint outside the domain: " << out;
 
   // A reading of 1e300 (refused on reception) and a reading for agent 1 at step 4 published
@@ -404,8 +409,9 @@ TEST_P(FutureWaypoints, NeitherMoveNorStopALockstepMission) {
   EXPECT_NE(out.find("refused a coplan/Waypoint sample (step " + std::to_string(rogue_step) + ": more than"),
             std::string::npos)
       << out;
-  // Every agent of the formation reads the partition: each refuses the four.
-  EXPECT_GE(Summary(base + "/attacked")["agent_rejected_waypoints"].get<double>(), 4);
+  // Every agent of the formation reads the partition and refuses the four; each is counted once,
+  // by the agent it names (it was 16: once per agent of the formation).
+  EXPECT_EQ(Summary(base + "/attacked")["agent_rejected_waypoints"].get<double>(), 4);
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, FutureWaypoints,

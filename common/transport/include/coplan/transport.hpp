@@ -199,6 +199,8 @@ class Reader {
     long long refused_window = 0;  // of which outside the step window
     std::map<std::string, long long> refused_reasons;  // per RefusalReason
     std::function<void(const T&)> cb;
+    std::function<bool(const T&)> mine;  // CountRefusedFor
+    long long refused_mine = 0;
   };
   Reader(std::shared_ptr<State> st, std::shared_ptr<Signal> match) : st_(std::move(st)), match_(std::move(match)) {}
   void Attach(std::unique_ptr<ReaderImpl> impl) { impl_ = std::move(impl); }
@@ -261,6 +263,16 @@ class Reader {
   long long refused() {
     std::lock_guard<std::mutex> g(st_->signal.mutex());
     return st_->refused;
+  }
+  // The refused samples this reader's process answers for (several processes read one sample: a
+  // formation's agents each refuse a bad waypoint, and one of them should count it).
+  void CountRefusedFor(std::function<bool(const T&)> mine) {
+    std::lock_guard<std::mutex> g(st_->signal.mutex());
+    st_->mine = std::move(mine);
+  }
+  long long refused_mine() {
+    std::lock_guard<std::mutex> g(st_->signal.mutex());
+    return st_->refused_mine;
   }
   std::map<std::string, long long> refused_reasons() {
     std::lock_guard<std::mutex> g(st_->signal.mutex());
@@ -341,6 +353,7 @@ class Participant {
                 std::lock_guard<std::mutex> g(st->signal.mutex());
                 ++st->refused;
                 ++st->refused_reasons[RefusalReason(why)];
+                if (st->mine && st->mine(s)) ++st->refused_mine;
                 n = in_bounds ? ++st->refused_window : st->refused - st->refused_window;
               }
               LogRefused(who, wire::Traits<T>::topic, why, n);
