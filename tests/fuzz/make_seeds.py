@@ -30,8 +30,15 @@ for i, s in enumerate(["formations.0.spin_rad_per_step=nan", "field.vx_m_s=nan",
                        "field.ambient=1e308", "formations.0.spin_rad_per_step=-1", "field.solver=exact\nfield.diffusivity_m2_s=0",
                        "field.sources.0.rate_per_s=50\nfield.sources.0.t_start_s=2",
                        "field.wind.0.t_s=2\nfield.wind.0.vx_m_s=0.003\nfield.wind.1.t_s=1",
-                       "field.wind.0.t_s=1\nfield.wind.0.vy_m_s=-1"]):
+                       "field.wind.0.t_s=1\nfield.wind.0.vy_m_s=-1",
+                       # the cost check (refused before anything is allocated)
+                       "field.solver=finite_difference\nfield.nx=1024\nfield.ny=1024\nfield.diffusivity_m2_s=0.05",
+                       "estimator.kind=ensemble\nestimator.ensemble.nx=300\nestimator.ensemble.ny=300"]):
     put("scenario", "set_%02d" % i, small + "\n--\n" + s + "\n")
+# More agents in a formation than its limit (64): refused naming formations[0].offsets.
+spiral = ", ".join('{"x_m": %.4f, "y_m": %.4f}' % (0.3 * math.cos(2.399 * i) * (1 + i % 7) / 7,
+                                                  0.3 * math.sin(2.399 * i) * (1 + i % 7) / 7) for i in range(65))
+put("scenario", "offsets_65", '{"time": {"steps": 5}, "formations": [{"offsets": [' + spiral + ']}]}')
 put("scenario", "trailing_comma", '{"time": {"steps": 10,}}')
 put("scenario", "duplicate_key", '{"time": {"steps": 10, "steps": 11}}')
 put("scenario", "not_object", "[1, 2, 3]")
