@@ -2,6 +2,7 @@
 // selected interfaces (loopback by default), big socket buffers, unicast initial peers.
 #include <atomic>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 
@@ -101,18 +102,20 @@ class ParticipantListener : public fdds::DomainParticipantListener {
   }
   // The partitions of the writers known (remote ones as discovered, local ones as created).
   void Register(const frtps::GUID_t& g, std::vector<std::string> partitions) {
+    auto p = std::make_shared<const std::vector<std::string>>(std::move(partitions));
     std::lock_guard<std::mutex> l(m_);
-    writers_[g] = std::move(partitions);
+    writers_[g] = std::move(p);
   }
   void Forget(const frtps::GUID_t& g) {
     std::lock_guard<std::mutex> l(m_);
     writers_.erase(g);
   }
-  // Empty for a writer not known (the default partition's, to the admission).
-  std::vector<std::string> PartitionsOf(const frtps::GUID_t& g) {
+  // Null for a writer not known (the default partition's, to the admission). Shared, not copied:
+  // it is asked for every sample of the kinds that name their sender.
+  std::shared_ptr<const std::vector<std::string>> PartitionsOf(const frtps::GUID_t& g) {
     std::lock_guard<std::mutex> l(m_);
     const auto it = writers_.find(g);
-    return it == writers_.end() ? std::vector<std::string>{} : it->second;
+    return it == writers_.end() ? nullptr : it->second;
   }
   std::vector<DiscoveredTopic> Topics() {
     std::lock_guard<std::mutex> g(m_);
@@ -128,7 +131,7 @@ class ParticipantListener : public fdds::DomainParticipantListener {
   }
   std::mutex m_;
   std::set<std::pair<std::string, std::string>> seen_;
-  std::map<frtps::GUID_t, std::vector<std::string>> writers_;
+  std::map<frtps::GUID_t, std::shared_ptr<const std::vector<std::string>>> writers_;
 };
 
 class ReaderListener : public fdds::DataReaderListener {
@@ -150,7 +153,8 @@ class ReaderListener : public fdds::DataReaderListener {
         Ops(kind_).take_all(r, [this](const void* p, const frtps::GUID_t& g) {
           static const std::vector<std::string> kNone;
           if (!writers_) return sample_(p, kNone);
-          sample_(p, writers_->PartitionsOf(g));
+          const auto parts = writers_->PartitionsOf(g);
+          sample_(p, parts ? *parts : kNone);
         });
     }
   }
