@@ -34,7 +34,9 @@ Observers::Observers(const LaunchArgs& a, bool realtime, std::vector<std::string
     Watcher v{"coplan-foxglove",
               {bin + "/coplan-foxglove", "--port", std::to_string(a.foxglove_port)},
               a.out + "/.ready_foxglove"};
-    if (realtime) v.argv.push_back("--best-effort");
+    // In real time the view adds no send to the measurement -> waypoint path's writers: best
+    // effort, and only the kinds written off the path (docs/GUIDE.md "Watching a mission").
+    if (realtime) v.argv.insert(v.argv.end(), {"--best-effort", "--off-path"});
     w_.push_back(v);
   }
   if (!a.record.empty()) {

@@ -17,8 +17,9 @@ class Observers {
  public:
   // dds: the DDS options of the mapper's side (vendor, domain, security, interface and peers);
   // netns_fd: the mapper's host namespace (-1: none). realtime: the live view reads best effort
-  // (the mission's writers neither wait nor repair for it; in lockstep it reads reliably, as
-  // the recording always does: the mission waits for its watchers, nothing is missed).
+  // and off the path (the mission's writers neither wait nor repair for it, and the path's
+  // writers do not send to it; in lockstep it reads everything reliably, as the recording always
+  // does: the mission waits for its watchers, nothing is missed).
   Observers(const LaunchArgs& a, bool realtime, std::vector<std::string> dds, int netns_fd);
   // Spawns each and waits until it is ready; throws std::runtime_error when one exits or does
   // not get ready in time.

@@ -129,15 +129,18 @@ coplan_test(k30_port_test SOURCES node/k30_port_test.cpp LIBS coplan_serial nloh
 add_dependencies(k30_port_test coplan-agent)
 add_subdirectory(fuzz)
 
-# The benchmarks' percentile is the C++ one (nearest rank).
 # The live view and the recordings, end to end with third-party clients (tests/viewer/client:
 # npm ci there, deploy/install-deps.sh). Each case in its own network namespace.
-foreach(case live recording play robust page secure)
+foreach(case live realtime recording play robust page secure)
   add_test(NAME Viewer.${case}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds/netns_run.sh /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.py
                    ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/viewer ${case})
   set_tests_properties(Viewer.${case} PROPERTIES LABELS viewer TIMEOUT 300)
 endforeach()
+# The ROS 2 package's messages are what idl/coplan.idl gives (tools/ros2_msgs.py).
+add_test(NAME Ros2.MsgFilesAreMadeFromTheIdl COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/ros2_msgs.py --check)
+set_tests_properties(Ros2.MsgFilesAreMadeFromTheIdl PROPERTIES LABELS "core;ros2")
+# The benchmarks' percentile is the C++ one (nearest rank).
 add_test(NAME Bench.PercentileIsTheNearestRank COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/percentile_test.py)
 set_tests_properties(Bench.PercentileIsTheNearestRank PROPERTIES LABELS core)
 

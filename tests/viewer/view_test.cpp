@@ -1,5 +1,6 @@
 // The Foxglove view of a mission (viewer/foxglove) and the protocol's parser (viewer/node), as
 // units: what each channel carries for known samples, and how client messages are taken.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -122,6 +123,47 @@ TEST(FoxgloveView, TheSceneComesOncePerStepWithEveryAgent) {
       }
     }
   EXPECT_EQ(scenes, 2);  // as steps 1 and 2 begin: the scenes of steps 0 and 1, every agent in each
+}
+
+// Off the path (coplan-foxglove --off-path): no CenterEstimate comes, so a formation's centre is
+// its agents' mean position; once an estimate comes, its centre is the one drawn.
+TEST(FoxgloveView, WithoutEstimatesACentreIsItsAgentsMean) {
+  MissionView v;
+  auto centre = [](const std::vector<ViewMessage>& out) {
+    const ViewMessage* m = On(out, "/scene");
+    EXPECT_NE(m, nullptr);
+    const json j = json::parse(m->payload);
+    EXPECT_EQ(j["entities"][1]["id"], "centres");
+    EXPECT_EQ(j["entities"][1]["cubes"].size(), 2u);  // formations 0 and 1
+    return j["entities"][1]["cubes"][0]["pose"]["position"];
+  };
+  for (int a = 0; a < 4; ++a) {  // formation 0: agents 0, 1 at x 1, 3; formation 1: agents 2, 3
+    wire::AgentStatus s;
+    s.agent_id = a, s.formation_id = a / 2, s.step = 0, s.x_m = 1 + 2 * (a % 2), s.y_m = 2 + a;
+    v.On(wire::TopicKind::kAgentStatus, &s, 0);
+  }
+  wire::AgentStatus next;
+  next.agent_id = 0, next.formation_id = 0, next.step = 1, next.x_m = 1, next.y_m = 2;
+  const json p = centre(v.On(wire::TopicKind::kAgentStatus, &next, 1));
+  EXPECT_DOUBLE_EQ(p["x"].get<double>(), 2.0);  // (1 + 3) / 2
+  EXPECT_DOUBLE_EQ(p["y"].get<double>(), 2.5);  // (2 + 3) / 2
+  wire::CenterEstimate e;
+  e.formation_id = 0, e.step = 1, e.center_x_m = 7, e.center_y_m = 8;
+  v.On(wire::TopicKind::kCenterEstimate, &e, 1);
+  next.step = 2;
+  const json q = centre(v.On(wire::TopicKind::kAgentStatus, &next, 2));
+  EXPECT_DOUBLE_EQ(q["x"].get<double>(), 7.0);
+  EXPECT_DOUBLE_EQ(q["y"].get<double>(), 8.0);
+}
+
+TEST(FoxgloveView, OffThePathIsNoReadingEstimateOrWaypoint) {
+  const std::vector<wire::TopicKind> k = MissionView::OffPathKinds();
+  for (wire::TopicKind on :
+       {wire::TopicKind::kMeasurement, wire::TopicKind::kCenterEstimate, wire::TopicKind::kWaypoint})
+    EXPECT_EQ(std::count(k.begin(), k.end(), on), 0);
+  for (wire::TopicKind shown : {wire::TopicKind::kFieldMap, wire::TopicKind::kAgentStatus, wire::TopicKind::kParameters,
+                                wire::TopicKind::kMapProbe})
+    EXPECT_EQ(std::count(k.begin(), k.end(), shown), 1);  // the map, the agents, theta, the targets
 }
 
 TEST(FoxgloveView, TextThatIsNotUtf8IsReplacedNotThrown) {

@@ -5,7 +5,7 @@ Every client here is written against third-party packages only (tests/viewer/cli
 packages @foxglove/ws-protocol, @mcap/core, @foxglove/omgidl-serialization, playwright-core with
 Debian's Chromium), so what they decode is what Foxglove and other tools would decode.
 
-  viewer_test.py BIN SRC OUT CASE    CASE: live | recording | play | robust | page
+  viewer_test.py BIN SRC OUT CASE    CASE: live | realtime | recording | play | robust | page | secure
 
 Each case runs its own lockstep default.json mission (inside the network namespace CTest gives
 it: tests/dds/netns_run.sh) and writes what it saw into OUT/CASE/ (kept as the test's artefacts).
@@ -142,6 +142,34 @@ class Viewer(unittest.TestCase):
         self.assertEqual(grid["fields"]["mean"], last)
         self.assertTrue(all(s >= 0 for s in grid["fields"]["std"]))
         self.assert_trace_unchanged(d)
+
+    def test_realtime(self):
+        """Launched for a real-time mission, the view reads off the measurement -> waypoint path
+        (--off-path): the client still gets the map, theta and a scene of every agent, with the
+        formation's centre at its agents' mean and no waypoint; the readings, estimates and
+        waypoints are not passed through."""
+        d, launch = self.run_watched("realtime", "--foxglove", "0", "--mode", "realtime", "--set", "runtime.rate=20",
+                                     "--set", "time.steps=200")
+        self.assertTrue(launch.url_seen.wait(TIMEOUT_S) and launch.url, launch.log())
+        client = node("live.cjs", launch.url, os.path.join(d, "live.json"), "--all")
+        self.assertEqual(launch.wait(), 0, launch.log())
+        self.assertEqual(client.wait(timeout=TIMEOUT_S), 0)
+        live = read_json(os.path.join(d, "live.json"))["topics"]
+        self.assertGreaterEqual(live["/scene"]["count"], 20)
+        self.assertGreaterEqual(live["/theta"]["count"], 20)
+        self.assertGreaterEqual(live["/map"]["count"], 5)  # 200 steps, a map every 5
+        for path_topic in ("/coplan/Measurement", "/coplan/CenterEstimate", "/coplan/Waypoint"):
+            self.assertEqual(live[path_topic]["count"], 0, path_topic)
+        self.assertGreaterEqual(live["/coplan/AgentStatus"]["count"], 20)
+        scene = {e["id"]: e for e in live["/scene"]["last"]["entities"]}
+        agents = [m["pose"]["position"] for m in scene["agents"]["spheres"]]
+        self.assertEqual(len(agents), AGENTS)
+        centres = scene["centres"]["cubes"]
+        self.assertEqual(len(centres), FORMATIONS)
+        for axis in ("x", "y"):  # the agents' mean, as the filter's centre
+            mean = sum(a[axis] for a in agents) / len(agents)
+            self.assertAlmostEqual(centres[0]["pose"]["position"][axis], mean, places=12)
+        self.assertEqual(scene["waypoints"].get("spheres", []), [])
 
     def record(self, case):
         d = out_dir(case)

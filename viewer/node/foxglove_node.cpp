@@ -46,7 +46,7 @@ int RunFoxglove(const FoxgloveArgs& a) {
       [&](wire::TopicKind k, const void* s, int64_t t) {
         for (ViewMessage& m : view.On(k, s, t)) batch.push_back(std::move(m));
       },
-      !a.best_effort, {}, gather);
+      !a.best_effort, a.off_path ? MissionView::OffPathKinds() : std::vector<wire::TopicKind>{}, gather);
   TouchReadyFile(a.ready_file);
   Signal idle;
   const auto limit = a.duration_s > 0 ? std::chrono::duration<double>(a.duration_s) : std::chrono::hours(24 * 365);

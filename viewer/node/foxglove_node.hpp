@@ -14,6 +14,7 @@ struct FoxgloveArgs {
   FoxgloveServerOptions server;
   double duration_s = 0;     // stop after this long (0: until interrupted)
   bool best_effort = false;  // --best-effort: the view's readers best effort (the writers never repair for it)
+  bool off_path = false;     // --off-path: read only MissionView::OffPathKinds() (no reading, estimate, waypoint)
   bool idle = false;         // --idle: SCHED_IDLE, the CPU only when the mission's processes leave it
   int nice = 10;             // without idle, the process's niceness
   std::string ready_file;    // created once the readers exist (coplan-launch waits for it)

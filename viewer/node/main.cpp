@@ -17,6 +17,10 @@ int main(int argc, char** argv) {
   app.add_flag("--best-effort", a.best_effort,
                "read the mission best effort (the mission's writers never repair for the view; a lost sample is a "
                "lost frame): see docs/GUIDE.md for what it costs each vendor");
+  app.add_flag("--off-path", a.off_path,
+               "read only what is written off the measurement -> waypoint path (maps, statuses, probes, theta): "
+               "no send is added to the path's writers; no readings, estimates or waypoints are shown or passed "
+               "through (coplan-launch --foxglove in real time)");
   app.add_flag("--idle", a.idle,
                "run as SCHED_IDLE: a core only when the mission leaves one (starved while the machine is busy)");
   app.add_option("--nice", a.nice, "without --idle: the server's niceness (default 10)")->check(CLI::Range(0, 19));

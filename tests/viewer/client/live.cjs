@@ -1,7 +1,8 @@
 // A Foxglove client of coplan-foxglove, written against @foxglove/ws-protocol's FoxgloveClient
-// (not code of coplan): node live.cjs URL OUT.json [--stall]
-// Subscribes to /map, /scene and /theta, decodes every message, and when the server closes
-// writes the counts and the last message of each (the map's fields decoded to numbers) to OUT.
+// (not code of coplan): node live.cjs URL OUT.json [--stall FILE | --all]
+// Subscribes to /map, /scene and /theta (--all: to every channel), decodes every message, and when
+// the server closes writes the counts and the last message of each JSON channel (the map's fields
+// decoded to numbers) to OUT.
 // --stall FILE: subscribes to every channel, then stops reading (its event loop held, so its socket's
 // buffers fill) until FILE exists (a stalled client).
 "use strict";
@@ -11,6 +12,7 @@ const WebSocket = require("ws");
 
 const [url, out, flag, stallUntil] = process.argv.slice(2);
 const stall = flag === "--stall";
+const all = flag === "--all";
 const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
 const client = new FoxgloveClient({ ws });
 const wanted = ["/map", "/scene", "/theta"];
@@ -33,7 +35,7 @@ function decodeGrid(g) {
 
 client.on("advertise", (channels) => {
   for (const ch of channels) {
-    if (!stall && !wanted.includes(ch.topic)) continue;
+    if (!stall && !all && !wanted.includes(ch.topic)) continue;
     subTopic[client.subscribe(ch.id)] = ch.topic;
     byTopic[ch.topic] = { count: 0, last: null, encoding: ch.encoding, schemaName: ch.schemaName };
   }

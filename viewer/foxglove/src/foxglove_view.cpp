@@ -1,6 +1,7 @@
 #include "coplan/foxglove_view.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -110,6 +111,11 @@ int MissionView::ChannelOf(const std::string& topic) {
 
 int MissionView::PassThroughChannel(wire::TopicKind k) { return kDerived + static_cast<int>(k); }
 
+std::vector<wire::TopicKind> MissionView::OffPathKinds() {
+  return {wire::TopicKind::kFieldMap, wire::TopicKind::kAgentStatus, wire::TopicKind::kMapProbe,
+          wire::TopicKind::kParameters};
+}
+
 std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64_t t) {
   std::vector<ViewMessage> out;
   const std::vector<uint8_t> cdr = ToCdr(k, p);
@@ -139,7 +145,7 @@ std::vector<ViewMessage> MissionView::On(wire::TopicKind k, const void* p, int64
     case wire::TopicKind::kCenterEstimate: {
       const auto& e = *static_cast<const wire::CenterEstimate*>(p);
       Formation& f = formations_[e.formation_id];
-      f.cx = e.center_x_m, f.cy = e.center_y_m;
+      f.cx = e.center_x_m, f.cy = e.center_y_m, f.has_estimate = true;
       // The formation's filter (coplan-fusion, or the consensus shares): its estimate's state.
       json h = {{"process", "fusion " + std::to_string(e.formation_id)},
                 {"formation_id", e.formation_id},
@@ -233,13 +239,21 @@ void MissionView::OnMap(const wire::FieldMap& m, int64_t t, std::vector<ViewMess
 std::string MissionView::Scene(int64_t t) const {
   json agents = Entity("agents", t), centres = Entity("centres", t), waypoints = Entity("waypoints", t),
        targets = Entity("targets", t);
+  std::map<int, std::array<double, 3>> sums;  // per formation: x, y, agents (centres without an estimate)
   for (const auto& [id, a] : agents_) {
+    std::array<double, 3>& s = sums[a.formation];
+    s[0] += a.x, s[1] += a.y, s[2] += 1;
     const bool ok = a.health == wire::kHealthOk;
     Mark(&agents, "spheres", a.x, a.y, 0.08, ok ? Color(0.9, 0.1, 0.1) : Color(0.6, 0.6, 0.6),
          "agent " + std::to_string(id));
     if (a.has_waypoint) Mark(&waypoints, "spheres", a.wx, a.wy, 0.04, Color(1, 0.6, 0), "");
   }
-  for (const auto& [id, f] : formations_) {
+  std::map<int, Formation> shown = formations_;
+  for (const auto& [id, s] : sums) {
+    Formation& f = shown[id];
+    if (!f.has_estimate) f.cx = s[0] / s[2], f.cy = s[1] / s[2];
+  }
+  for (const auto& [id, f] : shown) {
     Mark(&centres, "cubes", f.cx, f.cy, 0.06, Color(1, 1, 1, 0.8), "formation " + std::to_string(id));
     if (f.has_target) Mark(&targets, "cubes", f.tx, f.ty, 0.05, Color(0.2, 0.8, 1), "target " + std::to_string(id));
   }

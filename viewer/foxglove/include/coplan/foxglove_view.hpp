@@ -17,6 +17,10 @@
 //   /map_stats coplan.MapStats, JSON: each map frame's mean, max and mean std (the viewer has no
 //             truth: the map's score against it is in summary.json).
 //   /coplan/<Type> every mission topic as it travels: CDR, schema idl/coplan.idl (omgidl).
+//
+// A view that reads only OffPathKinds() (coplan-foxglove --off-path) still shows the map, theta,
+// the agents and the info targets; a formation's centre is then its agents' mean position (the
+// centre the filter uses), and no waypoints are drawn (they are read only on the path).
 #pragma once
 #include <cstdint>
 #include <map>
@@ -44,6 +48,10 @@ class MissionView {
   static const std::vector<ChannelSpec>& Channels();
   static int ChannelOf(const std::string& topic);  // -1 when there is none
   static int PassThroughChannel(wire::TopicKind k);
+  // The kinds written off the measurement -> waypoint path (maps, statuses, probes, parameters):
+  // the view needs no other, and its readers add no send to the path's writers (readings,
+  // estimates, waypoints). A status is written after the reading, while the agent waits.
+  static std::vector<wire::TopicKind> OffPathKinds();
 
   // A mission sample in (the plain struct of kind k at p, stamped log_time_ns on reception); the
   // messages it yields out, its own pass-through first.
@@ -58,6 +66,7 @@ class MissionView {
   };
   struct Formation {
     double cx = 0, cy = 0;
+    bool has_estimate = false;  // cx, cy from a CenterEstimate; else the agents' mean
     bool has_target = false;
     double tx = 0, ty = 0;
     int planned_step = -1;  // the latest step a Waypoint came for
