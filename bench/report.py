@@ -528,11 +528,12 @@ if lh:
         w("`coplan-launch --foxglove 0` and one Foxglove client on `/map`, `/scene` and `/theta` (tests/viewer/client/live.cjs,")
         w("which decoded every map, scene and theta in each run, at niceness 10 like the server: a viewer on the mission's host")
         w("yields to it); the runs alternate, so both sets meet the same machine. The server reads best effort in real time")
-        w("(launched by coplan-launch: the mission's writers never repair or wait for it), at niceness 10, and makes and sends")
-        w("its view once per burst of samples. Its cost is its reader on each topic: one more send per sample for each")
-        w("mission writer. The bound asked for is the end-to-end p99")
-        w("within 10 % of the run without it. With the defaults the p99 is set by this virtual machine's halted CPUs (see")
-        w("below): each run's p99 is listed, and they spread by more than the bound. ms.\n")
+        w("(launched by coplan-launch: the mission's writers never repair or wait for it), at niceness 10, makes and sends")
+        w("its view once per burst of samples, and reads only the topics written off the measurement -> waypoint path")
+        w("(`--off-path`: maps, statuses, probes, theta; a reader on readings, estimates or waypoints is one more send per")
+        w("sample for the path's own writers: +13.4 % on Fast DDS with the defaults when it read every topic). The bound")
+        w("asked for is the end-to-end p99 within 10 % of the run without it. With the defaults the p99 is set by this")
+        w("virtual machine's halted CPUs (see below): each run's p99 is listed. ms.\n")
         head("configuration", "vendor", "runs", "end to end p50 without / with", "p99 without / with", "p99 change",
              "each run's p99 without / with")
         for label, doc in views:
@@ -568,24 +569,32 @@ if lh:
         head("policy", "p50", "p90", "p99", "p99.9", "max")
         for pol, st in floor["policies"].items():
             w(f"| {pol} | {st['p50']} | {st['p90']} | {st['p99']} | {st['p99.9']} | {st['max']} |")
-rob = load_optional("robots.json")
-if rob:
+ROBOT_RUNS = ("robots.json", "robots_rate5.json")
+robs = [load_optional(name) for name in ROBOT_RUNS]
+if any(robs):
     section("Robots in the loop (`bench/robots.py`)")
-    w(f"default.json, {rob['steps']} steps, realtime at rate {rob['rate']:g} with `coplan-launch --robots KIND` (one `coplan-robot-sim` per")
-    w("agent: a unicycle with a controller lag of one step and 1 cm of pose noise; k30-pty: its readings served as a K30 on a")
-    w("pseudo-terminal and read by the agents' serial driver), one network namespace per run on this 2-core machine, against")
-    w("`coplan-sim` (the simulated agents) of the same seed. Per estimator and kind over the seeds: abs(D-hat - D-hat simulated) /")
-    w("D-hat simulated and the robots' final relative RMSE less the simulated agents', median / 90th percentile / worst.")
-    w("paper_tol2cm: the paper's pipeline with `rls.stationary_tolerance_m = 0.02` (a robot formation holds still to its pose")
-    w("noise, never to 1e-9 m). The identifiability test the robots needed (`SnapshotSeparatesZ`, docs/NOTES.md) leaves")
-    w("simulated formations as they were: `bench/family.py --estimators paper` re-run on the family's 24 + 24 draws and")
-    w("the 24 + 24 unseen ones gives every run's estimates and map errors identical to the tables above (only wall time")
-    w("differs).\n")
-    head('estimator / robots', 'runs (failed)', 'D error vs simulated (abs): median / p90 / worst', 'final_rel - simulated: median / p90 / worst')
-    for key, st in rob["stats"].items():
-        d, m = st["abs_d_err_rel"], st["final_rel_minus_simulated"]
-        w(f"| {key} | {st['runs']} ({st['failed']}) | {100 * d['median']:.1f} % / {100 * d['p90']:.1f} % / {100 * d['worst']:.1f} % | "
-          f"{m['median']:+.3f} / {m['p90']:+.3f} / {m['worst']:+.3f} |")
+    w("default.json in real time with `coplan-launch --robots KIND --dds VENDOR` and no other setting (one `coplan-robot-sim`")
+    w("per agent: a unicycle with a controller lag of one step and 1 cm of pose noise, reported as the pose's covariance;")
+    w("k30-pty: its readings served as a K30 on a pseudo-terminal and read by the agents' serial driver), one network")
+    w("namespace per run on this 2-core machine, against `coplan-sim` (the simulated agents) of the same seed. Per")
+    w("estimator, kind and vendor over the seeds: abs(D-hat - D-hat simulated) / D-hat simulated and the robots' final")
+    w("relative RMSE less the simulated agents', median / 90th percentile / worst. The paper's identifier takes the rows")
+    w("where the formation held still; a robot formation holds still only to its pose noise, so a step counts as held")
+    w("still when the centre moved within 3.5 sigmas of the shift's std from the readings' reported pose std")
+    w("(`Measurement.pos_std_m`, from the pose's covariance; simulated agents report 0 and hold exactly).")
+    w("Before that rule, with the default 1e-9 m, the paper pipeline on robots ended 100 % off in D (D-hat at its prior)")
+    w("and 3.9-4.2 worse in final_rel. The identifiability test the robots needed (`SnapshotSeparatesZ`, docs/NOTES.md)")
+    w("leaves simulated formations as they were.\n")
+    for rob in robs:
+        if not rob:
+            continue
+        w(f"{rob['steps']} steps at rate {rob['rate']:g}:\n")
+        head('estimator / robots / vendor', 'runs (failed)', 'D error vs simulated (abs): median / p90 / worst', 'final_rel - simulated: median / p90 / worst')
+        for key, st in rob["stats"].items():
+            d, m = st["abs_d_err_rel"], st["final_rel_minus_simulated"]
+            w(f"| {key} | {st['runs']} ({st['failed']}) | {100 * d['median']:.1f} % / {100 * d['p90']:.1f} % / {100 * d['worst']:.1f} % | "
+              f"{m['median']:+.3f} / {m['p90']:+.3f} / {m['worst']:+.3f} |")
+        w("")
 # The recording: the scenario's settings were chosen over seeds 17..48 (co2_lab_tuned.json); the
 # other files were run after the choice, with and without the field's model error.
 LAB_RUNS = (("co2_lab.json", ""), ("co2_lab_unseen.json", ""), ("co2_lab_tuned.json", " (tuned on)"),

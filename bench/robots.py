@@ -1,5 +1,20 @@
 #!/usr/bin/python3
 """Robots in the loop: what a team on robots maps against the same team simulated.
+  bench/robots.py [--seeds 1-5] [--estimators paper,ensemble] [--kinds sim,k30-pty] [--vendors fast,cyclone]
+                  [--steps 575] [--rate 20] [--out FILE]
+  bench/robots.py --check FILE [--seed 1]
+
+Per scenario seed (deploy/scenarios/default.json with seed = S: the sensor noise and the robots'
+pose noise), estimator, robot kind and vendor: coplan-sim (lockstep, the simulated agents) and
+coplan-launch --mode realtime --robots KIND --dds VENDOR in its own network namespace
+(tests/dds/netns_run.sh; as root), with the robot defaults (pose noise 1 cm, reported as the
+pose's covariance; a controller lag of one step) and no other setting. Per run: D-hat's error
+relative to the simulated run's, the final relative map RMSE of both, and the invalid
+measurements (the mapper's count, ensemble only). Per estimator, kind and vendor: the median,
+90th percentile and worst |D err| and final_rel difference over the seeds.
+--check: robots out of the box: on the given seed, every estimator's run on
+--robots sim, on every vendor, has D-hat within 10 % of the simulated agents' and a final
+relative RMSE within 0.1 of theirs; exit 1 naming the run otherwise."""Robots in the loop: what a team on robots maps against the same team simulated.
   bench/robots.py [--seeds 1-5] [--estimators paper,ensemble] [--kinds sim,k30-pty] [--steps 575] [--rate 20] [--out FILE]
 
 Per scenario seed (deploy/scenarios/default.json with seed = S: the sensor noise and the robots'
@@ -10,14 +25,51 @@ error relative to the simulated run's, the final relative map RMSE of both, and 
 measurements (the mapper's count, ensemble only). Per estimator and kind: the median, 90th
 percentile and worst |D err| and final_rel difference over the seeds. The paper pipeline with
 rls.stationary_tolerance_m at its default (1e-9: rows only when the formation held exactly
-still) and at 0.02 m (robots hold still to their pose noise)."""
+still) and at 0.02 m (robots hold still to their pose noise)."""Robots in the loop: what a team on robots maps against the same team simulated.
+  bench/robots.py [--seeds 1-5] [--estimators paper,ensemble] [--kinds sim,k30-pty] [--vendors fast,cyclone]
+                  [--steps 575] [--rate 20] [--out FILE]
+  bench/robots.py --check FILE [--seed 1]
+
+Per scenario seed (deploy/scenarios/default.json with seed = S: the sensor noise and the robots'
+pose noise), estimator, robot kind and vendor: coplan-sim (lockstep, the simulated agents) and
+coplan-launch --mode realtime --robots KIND --dds VENDOR in its own network namespace
+(tests/dds/netns_run.sh; as root), with the robot defaults (pose noise 1 cm, reported as the
+pose's covariance; a controller lag of one step) and no other setting. Per run: D-hat's error
+relative to the simulated run's, the final relative map RMSE of both, and the invalid
+measurements (the mapper's count, ensemble only). Per estimator, kind and vendor: the median,
+90th percentile and worst |D err| and final_rel difference over the seeds.
+--check: robots out of the box: on the given seed, every estimator's run on
+--robots sim, on every vendor, has D-hat within 10 % of the simulated agents' and a final
+relative RMSE within 0.1 of theirs; exit 1 naming the run otherwise."""
 import argparse, json, os, subprocess, sys, tempfile
 from _lib import BIN, NETNS, ROOT, pct, write_json
 
 
 SCENARIO = os.path.join(ROOT, "deploy", "scenarios", "default.json")
-VARIANTS = {"paper": [], "paper_tol2cm": ["--set", "estimator.kind=paper", "--set", "rls.stationary_tolerance_m=0.02"],
-            "ensemble": ["--set", "estimator.kind=ensemble"]}
+VARIANTS = {"paper": [], "ensemble": ["--set", "estimator.kind=ensemble"]}
+D_BOUND, MAP_BOUND = 0.10, 0.1  # robots out of the box: D-hat within 10 %, the final map within 0.1, of the simulated agents'
+
+
+def check(path, seed):
+    with open(path) as f:
+        doc = json.load(f)
+    bad = 0
+    for key, rows in doc["runs"].items():
+        if not key.split("/")[1] == "sim":
+            continue
+        for r in rows:
+            if r["seed"] != seed:
+                continue
+            if "failed" in r:
+                print(f"{key} seed {seed}: the run failed", file=sys.stderr)
+                bad += 1
+                continue
+            dm = r["final_rel"] - r["final_rel_simulated"]
+            ok = abs(r["d_err_rel"]) <= D_BOUND and dm <= MAP_BOUND
+            bad += not ok
+            print(f"{key} seed {seed}: D-hat {100 * r['d_err_rel']:+.1f} % (bound 10 %), final_rel {dm:+.3f} of the "
+                  f"simulated agents' (bound +{MAP_BOUND}): {'ok' if ok else 'MISSED'}", file=sys.stderr)
+    return 1 if bad else 0
 
 
 def seeds(spec):
@@ -37,8 +89,13 @@ def main():
     ap.add_argument("--kinds", default="sim,k30-pty")
     ap.add_argument("--steps", type=int, default=575)
     ap.add_argument("--rate", type=float, default=20)
+    ap.add_argument("--vendors", default="fast,cyclone")
     ap.add_argument("--out", default="-")
+    ap.add_argument("--check", metavar="FILE", help="check a result of this script (robots out of the box); run nothing")
+    ap.add_argument("--seed", type=int, default=1, help="with --check: the seed checked (default.json's own: 1)")
     a = ap.parse_args()
+    if a.check:
+        sys.exit(check(a.check, a.seed))
     doc = {"scenario": "default", "steps": a.steps, "rate": a.rate, "runs": {}, "stats": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for est in a.estimators.split(","):
@@ -48,12 +105,12 @@ def main():
                 subprocess.run([os.path.join(BIN, "coplan-sim"), "--config", SCENARIO, "--out", ref_dir, "--quiet", "--no-figures"] + sets,
                                check=True, stdout=subprocess.DEVNULL)
                 ref = summary(ref_dir)
-                for kind in a.kinds.split(","):
-                    out = os.path.join(tmp, f"{est}_{s}_{kind}")
+                for kind, vendor in [(k, v) for k in a.kinds.split(",") for v in a.vendors.split(",")]:
+                    out = os.path.join(tmp, f"{est}_{s}_{kind}_{vendor}")
                     p = subprocess.run([NETNS, os.path.join(BIN, "coplan-launch"), "--config", SCENARIO, "--out", out, "--no-figures", "--mode",
-                                        "realtime", "--set", f"runtime.rate={a.rate}", "--robots", kind] + sets,
+                                        "realtime", "--set", f"runtime.rate={a.rate}", "--robots", kind, "--dds", vendor] + sets,
                                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-                    key = f"{est}/{kind}"
+                    key = f"{est}/{kind}/{vendor}"
                     if p.returncode != 0:
                         doc["runs"].setdefault(key, []).append({"seed": s, "failed": p.stderr[-300:]})
                         print(f"{key} seed {s}: FAILED", file=sys.stderr)

@@ -68,6 +68,10 @@ fi
 echo "bench: the replicated ensemble (no central node) in real time, loopback and impaired links" >&2
 $PY bench/replicated.py --scenarios default,advection --seeds 1-5 --out "$R/replicated.json" 2> /dev/null || true
 $PY bench/replicated.py --team16 5 --out "$R/replicated_team16.json" 2> /dev/null || true
+echo "bench: robots in the loop (coplan-robot-sim), and out of the box at rate 5" >&2
+$PY bench/robots.py --seeds 1-5 --out "$R/robots.json" 2> /dev/null
+$PY bench/robots.py --seeds 1 --kinds sim --rate 5 --out "$R/robots_rate5.json" 2> /dev/null
+$PY bench/robots.py --check "$R/robots_rate5.json" || true
 echo "bench: discovery against team size (4, 16, 64 agents; both modes, both vendors)" >&2
 $PY bench/discovery.py --teams 4,16 --runs 3 --out "$R/discovery_small.json" 2> /dev/null
 $PY bench/discovery.py --teams 64 --runs 1 --limit 300 --out "$R/discovery_64.json" 2> /dev/null

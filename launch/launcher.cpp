@@ -461,7 +461,6 @@ int RunLaunch(const LaunchArgs& given) {
         "--recorder: only with the replicated ensemble (estimator.kind = ensemble, fusion.mode = "
         "consensus); the mapper runs in every other mission");
   const std::vector<Child> processes = Processes(lo, robots, a.recorder);
-  WarnRobotsOnThePapersIdentifier(robots, lo);
   StartOrder(a.start_shuffle, processes.size());  // a bad --start-shuffle exits 2 before the truth is simulated
   if (a.print_processes) {
     PrintProcesses(processes, lo);

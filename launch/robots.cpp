@@ -82,18 +82,4 @@ std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& p
   return v;
 }
 
-namespace {
-constexpr double kRobotStillM = 1e-3;  // a stationary tolerance below a millimetre: no robot holds still to it
-}  // namespace
-
-void WarnRobotsOnThePapersIdentifier(const RobotPlan& p, const LoopOptions& lo) {
-  if (!p.kind.empty() && lo.estimator == EstimatorKind::kPaper && lo.rls.stationary_rows_only &&
-      lo.rls.stationary_tolerance_m < kRobotStillM)
-    std::cerr << "coplan-launch: warning: --robots with the paper's pipeline: its identifier takes rows only where the "
-                 "formation held still to rls.stationary_tolerance_m = "
-              << lo.rls.stationary_tolerance_m
-              << " m, which robots never do (D-hat stays at its prior); use estimator.kind=ensemble, or set "
-                 "rls.stationary_tolerance_m (docs/BENCHMARKS.md, \"Robots in the loop\")\n";
-}
-
 }  // namespace coplan

@@ -34,8 +34,4 @@ RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& f
 std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& pty, double step_s,
                                         double k30_baseline_ppm);
 
-// --robots with the paper's identifier held to a stationary tolerance no robot meets: a warning
-// on stderr (D-hat would stay at its prior).
-void WarnRobotsOnThePapersIdentifier(const RobotPlan& p, const LoopOptions& lo);
-
 }  // namespace coplan

@@ -224,7 +224,7 @@ wire::Measurement AgentNode::Measure(int k) {
   if (robot_) {
     const RobotLink::Sample r = robot_->At(
         k, [&](const Eigen::Vector2d& p) { return sensor_.Measure(p.x(), p.y(), k * lo_.ts_s); }, pos_);
-    if (robot_->pose_from_robot()) pos_ = r.pos;
+    if (robot_->pose_from_robot()) pos_ = r.pos, m.pos_std_m = r.pos_std_m;
     m.stamp_ns = r.stamp_ns;
     m.value = r.value;
   } else {

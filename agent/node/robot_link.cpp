@@ -115,8 +115,9 @@ void RobotLink::Drain() {
   if (poses_) {
     wire::Pose p;
     while (poses_->TakeIf(&p, std::chrono::milliseconds(0), [&](const wire::Pose& x) { return x.agent_id == id_; })) {
-      if (p.valid && std::isfinite(p.x_m) && std::isfinite(p.y_m))
-        aligner_.AddPose({Seconds(p.stamp_ns), p.x_m, p.y_m});
+      const double sd = PoseStdM(p.cov_xx, p.cov_xy, p.cov_yy);  // NaN: not a covariance
+      if (p.valid && std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(sd))
+        aligner_.AddPose({Seconds(p.stamp_ns), p.x_m, p.y_m, sd});
       else ++counts_.refused_by_driver;
     }
     poses_->Discard([&](const wire::Pose& x) { return x.agent_id != id_; });
@@ -145,7 +146,7 @@ RobotLink::Sample RobotLink::At(int k, const std::function<double(const Eigen::V
   SampleVerdict pose = SampleVerdict::kOk;
   if (poses_) {
     double x = 0, y = 0;
-    pose = aligner_.PoseAt(t, &x, &y);
+    pose = aligner_.PoseAt(t, &x, &y, &s.pos_std_m);
     if (pose == SampleVerdict::kOk) s.pos = Eigen::Vector2d(x, y);
     else if (aligner_.LatestPose(&x, &y)) s.pos = Eigen::Vector2d(x, y);  // reported, not used: the reading is invalid
   }

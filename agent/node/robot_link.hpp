@@ -30,8 +30,9 @@ class RobotLink {
   ~RobotLink();
 
   struct Sample {
-    double value = 0;     // NaN when invalid
-    Eigen::Vector2d pos;  // where the reading was taken (the last known pose when it is invalid)
+    double value = 0;      // NaN when invalid
+    Eigen::Vector2d pos;   // where the reading was taken (the last known pose when it is invalid)
+    double pos_std_m = 0;  // the pose's reported 1-sigma (PoseStdM), m; 0 without a robot's pose
     long long stamp_ns = 0;
     bool valid = false;
   };

@@ -52,6 +52,7 @@ class FusionNode {
   std::unique_ptr<Writer<wire::Parameters>> par_w_;
   std::vector<Eigen::Vector2d> pos_;
   std::vector<double> val_;
+  std::vector<double> pos_std_;      // each reading's position std (a robot's pose; 0: exact), m
   std::vector<bool> have_, voided_;  // voided: two different readings came for the slot
   PeerWatch watch_;                  // the formation's agents, by slot (lockstep: lost ones are not waited for again)
   long long late_ = 0;
@@ -89,6 +90,7 @@ FusionNode::FusionNode(const NodeArgs& a, int formation)
       par_w_(node_.dds().CreateWriter<wire::Parameters>()),
       pos_(ids_.size()),
       val_(ids_.size()),
+      pos_std_(ids_.size()),
       have_(ids_.size()),
       voided_(ids_.size()),
       watch_(static_cast<int>(ids_.size())) {}
@@ -145,6 +147,7 @@ void FusionNode::Collect(int k) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::fill(pos_.begin(), pos_.end(), Eigen::Vector2d(nan, nan));
   std::fill(val_.begin(), val_.end(), nan);
+  std::fill(pos_std_.begin(), pos_std_.end(), 0.0);
   std::fill(have_.begin(), have_.end(), false);
   std::fill(voided_.begin(), voided_.end(), false);
   auto want = [&](const wire::Measurement& m) { return m.formation_id == formation_ && m.step == k; };
@@ -163,6 +166,7 @@ void FusionNode::Collect(int k) {
     if (watch_.Heard(i) == PeerWatch::Change::kBack)
       std::cerr << "coplan-fusion " << formation_ << ": agent " << m.agent_id << " is back (step " << m.step << ")\n";
     pos_[i] = Eigen::Vector2d(m.x_m, m.y_m);
+    pos_std_[i] = m.pos_std_m;
     if (m.valid) val_[i] = m.value;
   }
   for (size_t i = 0; i < ids_.size(); ++i)
@@ -219,7 +223,7 @@ int FusionNode::Run() {
     Collect(k);
     node_.Mark(k, "meas_in");
     const std::vector<int32_t> lost_now = Settle(k);
-    fusion_.Step(pos_, val_);
+    fusion_.Step(pos_, val_, pos_std_);  // exact positions (simulated agents): as coplan-sim's step
     ReportIdentifiability("coplan-fusion " + std::to_string(formation_), fusion_.kf(), k, &identifiable_);
     if (fusion_.kf().initialized()) Publish(k, lost_now);  // else no reading yet (real time): nothing for step k
   }

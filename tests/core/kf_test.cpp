@@ -5,6 +5,7 @@
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/formation_fusion.hpp"
 #include "coplan/local_quadratic.hpp"
+#include "coplan/random.hpp"
 #include "coplan/sensor.hpp"
 
 namespace coplan {
@@ -292,6 +293,38 @@ TEST(FormationFusion, TakesNoIdentificationRowWhileUnidentifiable) {
   EXPECT_EQ(withheld, 60 - (ko.smoother_lag + 2) + 1);
   // Every step offers the identifier a row except the withheld ones.
   EXPECT_EQ(after.updates + after.skipped + after.skipped_moving - rows_before, 60 - withheld);
+}
+
+// A robot formation never holds still to 1e-9 m: its reported poses carry noise. With the poses'
+// std given, the paper's identifier takes the rows of a formation that holds still (the noisy
+// centre's shifts within kHeldStillSigmas of their std) and still refuses one that moves.
+TEST(FormationFusion, HeldStillIsJudgedAgainstThePosesReportedStd) {
+  constexpr double kPoseStdM = 0.01;  // the robot simulator's pose noise
+  constexpr int kSteps = 400;
+  CooperativeKfOptions ko;
+  ko.sensor_noise_std = 1.0;
+  Quadratic f;
+  auto run = [&](double step_m, bool give_std) {
+    FormationFusion fusion(ko, {Term::kLap}, RlsOptions{});
+    GaussianStream noise(7);
+    std::vector<Eigen::Vector2d> pos, noisy;
+    std::vector<double> rd;
+    for (int k = 0; k < kSteps; ++k) {
+      TriangleSnapshot(f, Eigen::Vector2d(0.1 + step_m * k, -0.2), k, -1, &pos, &rd);  // readings at the true places
+      noisy = pos;
+      for (auto& p : noisy) p += kPoseStdM * Eigen::Vector2d(noise.Next(), noise.Next());
+      if (give_std) fusion.Step(noisy, rd, std::vector<double>(noisy.size(), kPoseStdM));
+      else fusion.Step(noisy, rd);
+    }
+    return fusion.rls().status();
+  };
+  const RlsStatus exact_rule = run(0, false), held = run(0, true), moving = run(0.05, true);
+  const long long rows = held.updates + held.skipped_moving;
+  EXPECT_GT(rows, kSteps - 30);      // all but the warm-up and the smoother's lag
+  EXPECT_EQ(exact_rule.updates, 0);  // 1e-9 m: every noisy step looks moving
+  // Within 3.5 sigmas of the shift's std: about 0.2 % of held steps are dropped (1 % allowed).
+  EXPECT_LE(held.skipped_moving, rows / 100);
+  EXPECT_EQ(moving.updates, 0);  // 5 cm a step is 14 shift sigmas (0.01 / 2 * sqrt(2) m)
 }
 
 TEST(CooperativeKf, SmoothedPairDifferenceIsTheFieldChange) {

@@ -51,6 +51,24 @@ TEST(SampleAligner, PoseIsInterpolatedBetweenBracketingSamplesElseHeldWithinTheL
   EXPECT_EQ(a.PoseAt(1.9, &x, &y), SampleVerdict::kNoSample);
 }
 
+TEST(SampleAligner, APosesStdIsItsCovariancesWorstDirection) {
+  EXPECT_DOUBLE_EQ(PoseStdM(1e-4, 0, 1e-4), 0.01);
+  EXPECT_DOUBLE_EQ(PoseStdM(4e-4, 0, 1e-4), 0.02);                  // the larger axis
+  EXPECT_NEAR(PoseStdM(1e-4, 1e-4, 1e-4), std::sqrt(2e-4), 1e-15);  // along the diagonal
+  EXPECT_EQ(PoseStdM(0, 0, 0), 0.0);                                // exact
+  EXPECT_TRUE(std::isnan(PoseStdM(-1e-4, 0, 1e-4)));                // not a covariance
+  EXPECT_TRUE(std::isnan(PoseStdM(1e-4, 2e-4, 1e-4)));              // not positive semi-definite
+  EXPECT_TRUE(std::isnan(PoseStdM(1e-4, NAN, 1e-4)));
+  SampleAligner a(kMaxAge, 10);
+  a.AddPose({2.0, 1.0, 1.0, 0.01});
+  a.AddPose({2.2, 1.2, 0.8, 0.03});
+  double x = 0, y = 0, sd = 0;
+  ASSERT_EQ(a.PoseAt(2.05, &x, &y, &sd), SampleVerdict::kOk);
+  EXPECT_EQ(sd, 0.03);  // between two samples: the larger std
+  ASSERT_EQ(a.PoseAt(2.5, &x, &y, &sd), SampleVerdict::kOk);
+  EXPECT_EQ(sd, 0.03);  // held: the held sample's
+}
+
 TEST(SampleAligner, LateSamplesAreOrderedAndOldOnesDropped) {
   SampleAligner a(kMaxAge, 1.0);
   a.AddReading({3.0, 3});

@@ -68,6 +68,18 @@ TEST(Inbound, MeasurementIdsPositionAndValue) {
   bad = m;
   bad.noise_std = -1;
   ExpectRefused(bad, "noise_std");
+  bad = m;
+  bad.pos_std_m = -0.01;
+  ExpectRefused(bad, "pos_std_m");
+  bad.pos_std_m = kNan;
+  ExpectRefused(bad, "pos_std_m");
+  InboundBounds box = Bounds();
+  box.x_lo = box.y_lo = 0, box.x_hi = 3, box.y_hi = 4;  // diagonal 5 m
+  bad = m;
+  bad.pos_std_m = 5.0;
+  EXPECT_EQ(WhyInadmissible(bad, box), "");
+  bad.pos_std_m = 5.01;  // beyond the box's diagonal: says nothing of where the reading was
+  EXPECT_NE(WhyInadmissible(bad, box).find("pos_std_m 5.01"), std::string::npos);
 }
 
 // Defence in depth without security: positions outside the domain's box, readings and theta

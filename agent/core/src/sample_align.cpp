@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace coplan {
@@ -61,7 +62,15 @@ bool SampleAligner::LatestPose(double* x_m, double* y_m) const {
   return true;
 }
 
-SampleVerdict SampleAligner::PoseAt(double t_s, double* x_m, double* y_m) const {
+double PoseStdM(double cov_xx, double cov_xy, double cov_yy) {
+  if (!(cov_xx >= 0 && cov_yy >= 0 && std::isfinite(cov_xx) && std::isfinite(cov_yy) && std::isfinite(cov_xy)) ||
+      cov_xy * cov_xy > cov_xx * cov_yy)
+    return std::numeric_limits<double>::quiet_NaN();
+  const double mid = 0.5 * (cov_xx + cov_yy), half = std::hypot(0.5 * (cov_xx - cov_yy), cov_xy);
+  return std::sqrt(mid + half);
+}
+
+SampleVerdict SampleAligner::PoseAt(double t_s, double* x_m, double* y_m, double* std_m) const {
   const auto before = AtOrBefore(poses_, t_s);
   if (before == poses_.end()) return SampleVerdict::kNoSample;
   if (t_s - before->t_s > max_age_s_) return SampleVerdict::kStale;
@@ -70,9 +79,11 @@ SampleVerdict SampleAligner::PoseAt(double t_s, double* x_m, double* y_m) const 
     const double w = (t_s - before->t_s) / (after->t_s - before->t_s);
     *x_m = before->x_m + w * (after->x_m - before->x_m);
     *y_m = before->y_m + w * (after->y_m - before->y_m);
+    if (std_m) *std_m = std::max(before->std_m, after->std_m);
   } else {
     *x_m = before->x_m;
     *y_m = before->y_m;
+    if (std_m) *std_m = before->std_m;
   }
   return SampleVerdict::kOk;
 }

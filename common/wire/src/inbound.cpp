@@ -85,7 +85,10 @@ bool InboundBounds::IsValid(std::string* error) const {
 
 std::string WhyInadmissible(const wire::Measurement& s, const InboundBounds& b) {
   Rules r;
-  r.Ids(s, b).Position(s.x_m, s.y_m, b).NonNegative("noise_std", s.noise_std);
+  // A position's std beyond the box's diagonal says nothing of where the reading was (and would
+  // make every step "held still" for the paper's identifier).
+  r.Ids(s, b).Position(s.x_m, s.y_m, b).NonNegative("noise_std", s.noise_std).NonNegative("pos_std_m", s.pos_std_m);
+  r.AtMost("pos_std_m", s.pos_std_m, std::hypot(b.x_hi - b.x_lo, b.y_hi - b.y_lo));
   if (s.valid)
     r.Finite("value", s.value).AtMost("value", s.value, b.max_abs_reading);  // an invalid reading's value is not used
   return r.why();

@@ -1,5 +1,6 @@
 #include "coplan/rls.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -82,12 +83,12 @@ Rls::Rls(const std::vector<Term>& terms, const RlsOptions& o) : terms_(terms), o
   Solve();
 }
 
-void Rls::Update(const CenterEstimate& e, double ts_s) {
+void Rls::Update(const CenterEstimate& e, double ts_s, double shift_std_m) {
   if (!e.has_prev || e.step < o_.warmup_steps) {
     ++status_.skipped;
     return;
   }
-  if (o_.stationary_rows_only && e.shift_m > o_.stationary_tolerance_m) {
+  if (o_.stationary_rows_only && e.shift_m > std::max(o_.stationary_tolerance_m, kHeldStillSigmas * shift_std_m)) {
     ++status_.skipped_moving;
     return;
   }

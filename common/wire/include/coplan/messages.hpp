@@ -26,7 +26,7 @@ using Uint64s = std::vector<uint64_t>;
 // clang-format off
 #define COPLAN_FIELDS_Measurement(X)                                                                  \
   X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
-  X(double, y_m) X(double, value) X(double, noise_std) X(bool, valid)
+  X(double, y_m) X(double, value) X(double, noise_std) X(bool, valid) X(double, pos_std_m)
 #define COPLAN_FIELDS_AgentStatus(X)                                                                  \
   X(int32_t, agent_id) X(int32_t, formation_id) X(int32_t, step) X(int64_t, stamp_ns) X(double, x_m) \
   X(double, y_m) X(double, speed_limit_m_s) X(uint32_t, rejected_waypoints) X(uint32_t, missed_steps) \

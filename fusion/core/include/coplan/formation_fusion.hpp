@@ -1,6 +1,7 @@
 // One formation's fusion stage (what coplan-fusion runs and coplan-sim runs in-process):
 // cooperative KF step on the readings of step k, then the RLS update from the smoothed pair.
 #pragma once
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -29,9 +30,18 @@ class FormationFusion : public FusionStage {
   FormationFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls)
       : kf_(kf), rls_(terms, rls), ts_s_(kf.ts_s) {}
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) override {
-    kf_.Step(positions, readings);
-    if (kf_.smoothed_valid() && kf_.identifiable()) rls_.Update(kf_.smoothed(), ts_s_);
+    Step(positions, readings, {});
   }
+  // position_std: each position's reported 1-sigma (a robot's pose), m; empty: all exact. The
+  // identifier's held-still test then allows the centre's shift its noise (kHeldStillSigmas).
+  void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings,
+            const std::vector<double>& position_std);
+
+ private:
+  // The per-axis std of the centre (the mean of the finite positions) from the positions' stds.
+  static double CentreStd(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& position_std);
+
+ public:
   const CenterEstimate& estimate() const override { return kf_.estimate(); }
   const CooperativeKf& kf() const override { return kf_; }
   const Rls& rls() const override { return rls_; }
@@ -46,6 +56,7 @@ class FormationFusion : public FusionStage {
   CooperativeKf kf_;
   Rls rls_;
   double ts_s_;
+  std::map<int, double> centre_std_;  // per filter step, the last smoother_lag + 2 (robots only)
 };
 
 }  // namespace coplan

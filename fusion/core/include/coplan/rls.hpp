@@ -33,6 +33,8 @@ struct RlsOptions {
   double compensation = 0.5;
   // Use only rows where the formation held still between k-1 and k: then z-hat(k) - z-hat(k-1)
   // does not carry (grad z error) . Delta, which with four agents dominates the signal.
+  // A step counts as held still when the centre moved at most the larger of this and
+  // kHeldStillSigmas times the shift's std from the positions' reported noise (robots).
   bool stationary_rows_only = true;
   double stationary_tolerance_m = 1e-9;
   bool weighted = true;            // weight each row by its equation-error variance
@@ -46,6 +48,11 @@ struct RlsOptions {
   int robust_lag_rows = 24;
   bool IsValid(size_t n_terms, std::string* error) const;
 };
+
+// A shift whose per-axis std is s has a norm beyond 3.5 s with probability exp(-3.5^2 / 2) =
+// 0.2 % (Rayleigh): a held-still step that noisy poses make look moving is rarely dropped, and a
+// formation's move (several centimetres at least) is not taken for one held still.
+constexpr double kHeldStillSigmas = 3.5;
 
 struct RlsRow {
   ThetaVec phi;  // ts * phi_i at (r_c^k, k-1)
@@ -72,7 +79,8 @@ class Rls {
   Rls(const std::vector<Term>& terms, const RlsOptions& o);
   void Update(const RlsRow& row);
   // Convenience: one filter estimate (skips the first steps, e.step < warmup_steps).
-  void Update(const CenterEstimate& e, double ts_s);
+  // shift_std_m: the per-axis std of e's centre shift from its positions' noise (0: exact).
+  void Update(const CenterEstimate& e, double ts_s, double shift_std_m = 0);
   const ThetaVec& theta() const { return theta_; }
   // Takes another identifier's estimate as information of its own (a share that rejoins a
   // formation adopts its neighbours' theta-hat: its own rows start afresh): adds cov^-1 to the

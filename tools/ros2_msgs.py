@@ -1,0 +1,109 @@
+#!/usr/bin/python3
+"""The ROS 2 message package ros2/coplan_msgs from idl/coplan.idl, the one source of the wire types.
+  tools/ros2_msgs.py            (re)write ros2/coplan_msgs/msg/*.msg
+  tools/ros2_msgs.py --check    exit 1 naming each file that is missing, stale or not made from the IDL
+
+Each @final struct of module coplan::msg becomes msg/<Type>.msg: its fields in the IDL's order with
+the ROS 2 types of the same wire layout (int32 -> int32, double -> float64, boolean -> bool,
+sequence<T> -> T[], T name[N] -> T[N]); the IDL's comments come along as '#' comments. A key
+(@key) has no ROS 2 equivalent and is dropped (ROS 2 topics are keyless); the field stays."""
+import argparse, os, re, sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+IDL = os.path.join(ROOT, "idl", "coplan.idl")
+MSG_DIR = os.path.join(ROOT, "ros2", "coplan_msgs", "msg")
+TYPES = {"int32": "int32", "int64": "int64", "uint8": "uint8", "uint32": "uint32", "uint64": "uint64",
+         "double": "float64", "float": "float32", "boolean": "bool", "string": "string"}
+FIELD = re.compile(r"^(?:@key\s+)?(sequence<(\w+)>|\w+)\s+(\w+)(?:\[(\d+)\])?;\s*(?://\s?(.*))?$")
+
+
+class IdlError(Exception):
+    pass
+
+
+def ros_type(idl_type, elem, size, where):
+    base = elem if elem else idl_type
+    if base not in TYPES:
+        raise IdlError(f"{where}: type '{base}' has no ROS 2 counterpart here (known: {', '.join(sorted(TYPES))})")
+    return TYPES[base] + ("[]" if elem else f"[{size}]" if size else "")
+
+
+def parse(text):
+    """[(name, header comment lines, [(ros type, field, comment)])] in the IDL's order."""
+    structs, comments, cur = [], [], None
+    for n, raw in enumerate(text.splitlines(), 1):
+        line = raw.strip()
+        where = f"{IDL}:{n}"
+        if cur is None:
+            m = re.match(r"^struct (\w+) \{$", line)
+            if m:
+                cur = (m.group(1), comments, [])
+                comments = []
+            elif line.startswith("//"):
+                comments.append(line[2:].strip())
+            elif line != "@final":
+                comments = []
+            continue
+        if line == "};":
+            structs.append(cur)
+            cur = None
+        elif line.startswith("//"):
+            cur[2].append((None, None, line[2:].strip()))  # a comment line inside the struct
+        elif line:
+            m = FIELD.match(line)
+            if not m:
+                raise IdlError(f"{where}: not a field this script reads: {line!r}")
+            cur[2].append((ros_type(m.group(1), m.group(2), m.group(4), where), m.group(3), m.group(5) or ""))
+    if cur is not None:
+        raise IdlError(f"{IDL}: struct {cur[0]} is not closed")
+    if not structs:
+        raise IdlError(f"{IDL}: no struct found")
+    return structs
+
+
+def render(name, header, fields):
+    out = [f"# coplan {name}: made by tools/ros2_msgs.py from idl/coplan.idl (do not edit; run the script)."]
+    out += [f"# {c}".rstrip() for c in header]
+    for t, field, comment in fields:
+        if t is None:
+            out.append(f"# {comment}".rstrip())
+        else:
+            out.append(f"{t} {field}" + (f"  # {comment}" if comment else ""))
+    return "\n".join(out) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="compare, write nothing")
+    a = ap.parse_args()
+    try:
+        with open(IDL) as f:
+            structs = parse(f.read())
+    except (OSError, IdlError) as e:
+        sys.exit(f"ros2_msgs: {e}")
+    want = {f"{name}.msg": render(name, header, fields) for name, header, fields in structs}
+    if a.check:
+        bad = []
+        have = set(os.listdir(MSG_DIR)) if os.path.isdir(MSG_DIR) else set()
+        for fn, text in want.items():
+            path = os.path.join(MSG_DIR, fn)
+            if fn not in have:
+                bad.append(f"{path}: missing")
+            elif open(path).read() != text:
+                bad.append(f"{path}: stale (not what idl/coplan.idl gives)")
+        bad += [f"{os.path.join(MSG_DIR, fn)}: no struct of idl/coplan.idl makes it" for fn in sorted(have - set(want))]
+        for b in bad:
+            print(f"ros2_msgs: {b}; run tools/ros2_msgs.py", file=sys.stderr)
+        sys.exit(1 if bad else 0)
+    os.makedirs(MSG_DIR, exist_ok=True)
+    for fn in sorted(os.listdir(MSG_DIR)):
+        if fn.endswith(".msg") and fn not in want:
+            os.remove(os.path.join(MSG_DIR, fn))
+    for fn, text in want.items():
+        with open(os.path.join(MSG_DIR, fn), "w") as f:
+            f.write(text)
+    print(f"ros2_msgs: wrote {len(want)} messages to {MSG_DIR}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
