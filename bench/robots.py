@@ -14,32 +14,6 @@ measurements (the mapper's count, ensemble only). Per estimator, kind and vendor
 90th percentile and worst |D err| and final_rel difference over the seeds.
 --check: robots out of the box: on the given seed, every estimator's run on
 --robots sim, on every vendor, has D-hat within 10 % of the simulated agents' and a final
-relative RMSE within 0.1 of theirs; exit 1 naming the run otherwise."""Robots in the loop: what a team on robots maps against the same team simulated.
-  bench/robots.py [--seeds 1-5] [--estimators paper,ensemble] [--kinds sim,k30-pty] [--steps 575] [--rate 20] [--out FILE]
-
-Per scenario seed (deploy/scenarios/default.json with seed = S: the sensor noise and the robots'
-pose noise), estimator and robot kind: coplan-sim (lockstep, the simulated agents) and
-coplan-launch --mode realtime --robots KIND in its own network namespace (tests/dds/netns_run.sh;
-as root), with the robot defaults (pose noise 1 cm, a controller lag of one step). Per run: D-hat's
-error relative to the simulated run's, the final relative map RMSE of both, and the invalid
-measurements (the mapper's count, ensemble only). Per estimator and kind: the median, 90th
-percentile and worst |D err| and final_rel difference over the seeds. The paper pipeline with
-rls.stationary_tolerance_m at its default (1e-9: rows only when the formation held exactly
-still) and at 0.02 m (robots hold still to their pose noise)."""Robots in the loop: what a team on robots maps against the same team simulated.
-  bench/robots.py [--seeds 1-5] [--estimators paper,ensemble] [--kinds sim,k30-pty] [--vendors fast,cyclone]
-                  [--steps 575] [--rate 20] [--out FILE]
-  bench/robots.py --check FILE [--seed 1]
-
-Per scenario seed (deploy/scenarios/default.json with seed = S: the sensor noise and the robots'
-pose noise), estimator, robot kind and vendor: coplan-sim (lockstep, the simulated agents) and
-coplan-launch --mode realtime --robots KIND --dds VENDOR in its own network namespace
-(tests/dds/netns_run.sh; as root), with the robot defaults (pose noise 1 cm, reported as the
-pose's covariance; a controller lag of one step) and no other setting. Per run: D-hat's error
-relative to the simulated run's, the final relative map RMSE of both, and the invalid
-measurements (the mapper's count, ensemble only). Per estimator, kind and vendor: the median,
-90th percentile and worst |D err| and final_rel difference over the seeds.
---check: robots out of the box: on the given seed, every estimator's run on
---robots sim, on every vendor, has D-hat within 10 % of the simulated agents' and a final
 relative RMSE within 0.1 of theirs; exit 1 naming the run otherwise."""
 import argparse, json, os, subprocess, sys, tempfile
 from _lib import BIN, NETNS, ROOT, pct, write_json
