@@ -59,7 +59,7 @@ def summary(d):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", default="1-5")
-    ap.add_argument("--estimators", default="paper,paper_tol2cm,ensemble")
+    ap.add_argument("--estimators", default="paper,ensemble")
     ap.add_argument("--kinds", default="sim,k30-pty")
     ap.add_argument("--steps", type=int, default=575)
     ap.add_argument("--rate", type=float, default=20)
