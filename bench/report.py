@@ -583,8 +583,13 @@ if any(robs):
     w("still when the centre moved within 3.5 sigmas of the shift's std from the readings' reported pose std")
     w("(`Measurement.pos_std_m`, from the pose's covariance; simulated agents report 0 and hold exactly).")
     w("Before that rule, with the default 1e-9 m, the paper pipeline on robots ended 100 % off in D (D-hat at its prior)")
-    w("and 3.9-4.2 worse in final_rel. The identifiability test the robots needed (`SnapshotSeparatesZ`, docs/NOTES.md)")
-    w("leaves simulated formations as they were.\n")
+    w("and 3.9-4.2 worse in final_rel. The rule gives the paper's map back (within 0.1 of the simulated agents'), not its D:")
+    w("a robot formation never holds still (the centre's shift per step 0.7-13 mm without pose noise, 2-30 mm with it,")
+    w("seed 1 at rate 20; the simulated formation alternates 0 and 15-25 mm), and D-hat stays 11-26 % low on every run;")
+    w("all rows taken gave -32 %, and the readings' noise raised by the position's (R + s^2 |grad z|^2) changed nothing")
+    w("(5 seeds: median 18.8 % against 18.1 %). The ensemble, which assimilates each reading where it was taken, matches.")
+    w("The identifiability test the robots needed (`SnapshotSeparatesZ`, docs/NOTES.md) leaves simulated formations as")
+    w("they were.\n")
     for rob in robs:
         if not rob:
             continue
