@@ -138,7 +138,8 @@ TEST(WireTypes, CdrRefusesLiesWithAReason) {
   wire::Measurement m = testing::MakeSample<wire::Measurement>(3);
   std::vector<uint8_t> b = ToCdr(m);
   wire::Measurement out;
-  b.back() = 7;  // valid, the last byte, is a boolean
+  // valid, a boolean: the byte before 7 bytes of padding and pos_std_m, the last field (a double).
+  b[b.size() - 16] = 7;
   EXPECT_NE(FromCdr(b, &out).find("boolean is 7"), std::string::npos) << FromCdr(b, &out);
   b = ToCdr(m);
   b[1] = 9;

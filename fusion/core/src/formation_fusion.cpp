@@ -4,8 +4,10 @@
 
 namespace coplan {
 
-double FormationFusion::CentreStd(const std::vector<Eigen::Vector2d>& positions,
-                                  const std::vector<double>& position_std) {
+namespace {
+
+// The per-axis std of the centre (the mean of the finite positions) from the positions' stds.
+double CentreStd(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& position_std) {
   double var = 0;
   int n = 0;
   for (size_t i = 0; i < positions.size(); ++i) {
@@ -16,19 +18,21 @@ double FormationFusion::CentreStd(const std::vector<Eigen::Vector2d>& positions,
   return n > 0 ? std::sqrt(var) / n : 0.0;
 }
 
+}  // namespace
+
 void FormationFusion::Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings,
                            const std::vector<double>& position_std) {
   kf_.Step(positions, readings);
-  if (!position_std.empty()) {
-    centre_std_[kf_.estimate().step] = CentreStd(positions, position_std);
-    while (static_cast<int>(centre_std_.size()) > kf_.options().smoother_lag + 2)
-      centre_std_.erase(centre_std_.begin());
-  }
+  const size_t n = centre_std_.size();
+  const int k = kf_.estimate().step;
+  if (!position_std.empty() && k >= 0)
+    centre_std_[static_cast<size_t>(k) % n] = {k, CentreStd(positions, position_std)};
   if (!kf_.smoothed_valid() || !kf_.identifiable()) return;
   const CenterEstimate& e = kf_.smoothed();
   auto at = [&](int j) {
-    const auto it = centre_std_.find(j);
-    return it == centre_std_.end() ? 0.0 : it->second;
+    if (j < 0) return 0.0;
+    const std::pair<int, double>& s = centre_std_[static_cast<size_t>(j) % n];
+    return s.first == j ? s.second : 0.0;
   };
   // The shift from j - 1 to j: the difference of two centres, each with its own noise.
   rls_.Update(e, ts_s_, std::hypot(at(e.step), at(e.step - 1)));

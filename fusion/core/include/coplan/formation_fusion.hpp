@@ -1,8 +1,8 @@
 // One formation's fusion stage (what coplan-fusion runs and coplan-sim runs in-process):
 // cooperative KF step on the readings of step k, then the RLS update from the smoothed pair.
 #pragma once
-#include <map>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "coplan/cooperative_kf.hpp"
@@ -28,7 +28,7 @@ class FusionStage {
 class FormationFusion : public FusionStage {
  public:
   FormationFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls)
-      : kf_(kf), rls_(terms, rls), ts_s_(kf.ts_s) {}
+      : kf_(kf), rls_(terms, rls), ts_s_(kf.ts_s), centre_std_(static_cast<size_t>(kf.smoother_lag) + 2, {-1, 0.0}) {}
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) override {
     Step(positions, readings, {});
   }
@@ -37,11 +37,6 @@ class FormationFusion : public FusionStage {
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings,
             const std::vector<double>& position_std);
 
- private:
-  // The per-axis std of the centre (the mean of the finite positions) from the positions' stds.
-  static double CentreStd(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& position_std);
-
- public:
   const CenterEstimate& estimate() const override { return kf_.estimate(); }
   const CooperativeKf& kf() const override { return kf_; }
   const Rls& rls() const override { return rls_; }
@@ -56,7 +51,8 @@ class FormationFusion : public FusionStage {
   CooperativeKf kf_;
   Rls rls_;
   double ts_s_;
-  std::map<int, double> centre_std_;  // per filter step, the last smoother_lag + 2 (robots only)
+  // The centre's per-axis std of the last smoother_lag + 2 filter steps, at step % size: (step, std).
+  std::vector<std::pair<int, double>> centre_std_;
 };
 
 }  // namespace coplan
