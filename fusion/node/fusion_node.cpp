@@ -53,6 +53,7 @@ class FusionNode {
   std::vector<Eigen::Vector2d> pos_;
   std::vector<double> val_;
   std::vector<double> pos_std_;      // each reading's position std (a robot's pose; 0: exact), m
+  bool said_robots_ = false;         // the paper's identifier on robots: said once
   std::vector<bool> have_, voided_;  // voided: two different readings came for the slot
   PeerWatch watch_;                  // the formation's agents, by slot (lockstep: lost ones are not waited for again)
   long long late_ = 0;
@@ -167,6 +168,14 @@ void FusionNode::Collect(int k) {
       std::cerr << "coplan-fusion " << formation_ << ": agent " << m.agent_id << " is back (step " << m.step << ")\n";
     pos_[i] = Eigen::Vector2d(m.x_m, m.y_m);
     pos_std_[i] = m.pos_std_m;
+    if (m.pos_std_m > 0 && !said_robots_ && lo_.estimator == EstimatorKind::kPaper) {
+      said_robots_ = true;  // measured on coplan-robot-sim: docs/BENCHMARKS.md, "Robots in the loop"
+      std::cerr << "coplan-fusion " << formation_ << ": warning: agent " << m.agent_id
+                << " is on a robot (its pose has a std of " << m.pos_std_m
+                << " m): the paper's identifier takes the steps where the formation held still, which robots seldom "
+                   "do; on simulated robots its D-hat came out 11-26 % low. estimator.kind=ensemble matched the "
+                   "simulated agents within 2 % (docs/BENCHMARKS.md, \"Robots in the loop\")\n";
+    }
     if (m.valid) val_[i] = m.value;
   }
   for (size_t i = 0; i < ids_.size(); ++i)

@@ -180,6 +180,10 @@ TEST(Robots, TheExampleRobotProgramDrivesAnAgent) {
   EXPECT_LE(CountIn(log, "coplan-agent 3: robot link:", "invalid measurements"), 2)
       << log;  // its readings and poses used
   EXPECT_EQ(CountIn(log, "coplan-agent 0: robot link:", "steps"), -1) << "agent 0 is simulated";
+  // The paper's pipeline (the default) on a robot whose pose has a covariance: said, once.
+  const std::string said = "coplan-fusion 0: warning: agent 3 is on a robot";
+  EXPECT_NE(log.find(said), std::string::npos) << log;
+  EXPECT_EQ(log.find(said, log.find(said) + 1), std::string::npos) << log;
   ExpectNothingLeft(sc);
 }
 
