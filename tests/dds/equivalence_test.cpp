@@ -61,6 +61,9 @@ INSTANTIATE_TEST_SUITE_P(
         // every process simulating the truth itself (as one container per process does);
         // the other cases share one simulation per mission (coplan-launch's default)
         Case{"default", "cyclone", "", "truth_each", " --truth each"},
+        // the scaling discovery (Fast DDS: two discovery servers; Cyclone: unicast to the peers' indices)
+        Case{"default", "fast", "", "discovery_server", " --discovery server"},
+        Case{"default", "cyclone", "", "discovery_server", " --discovery server"},
         // 25 processes (4 formations of 4, one map), both vendors; 150 of its 575 steps
         Case{"team16", "mixed", " --set time.steps=150", "150_steps"}),
     [](const auto& i) {

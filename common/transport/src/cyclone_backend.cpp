@@ -227,7 +227,11 @@ class CycReader : public ReaderImpl {
   std::unique_ptr<Callbacks> cb_;
 };
 
-constexpr int kUnicastSpdpIntervalMs = 500;
+// Cyclone answers a newcomer's announcement at once (a directed SPDP back), so the period only
+// bounds how long a lost announcement delays discovery. Measured (bench/discovery.py, server
+// mode, Cyclone, one run each at 64 agents): 500 ms 79 s / 1.35 GB of start-up traffic, 5 s
+// 86 s / 1.06 GB, 30 s 74 s / 0.96 GB; 4 and 16 agents start in 0.19 s and 0.7 s with any.
+constexpr int kUnicastSpdpIntervalMs = 5000;
 
 std::string Config(const TransportOptions& o) {
   std::ostringstream x;
@@ -250,9 +254,8 @@ std::string Config(const TransportOptions& o) {
       o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
   for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";
   x << "</Peers>";
-  // Unicast only: a participant is found by one that starts later (it probes every index) or by
-  // the next periodic announcement (30 s by default): a shorter period, so that the early ones
-  // find the later ones within a second (measured: 10 s start-ups at 4 agents with the default).
+  // Unicast only: a participant announces itself to every index of every peer, and those that
+  // hear it answer; the periodic announcement (30 s by default) repeats it (kUnicastSpdpIntervalMs).
   if (unicast) x << "<SPDPInterval>" << kUnicastSpdpIntervalMs << "ms</SPDPInterval>";
   x << "</Discovery>";
   x << "<Internal><SocketReceiveBufferSize min=\"default\" max=\"" << kSocketBufferBytes << "B\"/>"
