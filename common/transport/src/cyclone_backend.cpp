@@ -228,10 +228,12 @@ class CycReader : public ReaderImpl {
 };
 
 // Cyclone answers a newcomer's announcement at once (a directed SPDP back), so the period only
-// bounds how long a lost announcement delays discovery. Measured (bench/discovery.py, server
-// mode, Cyclone, one run each at 64 agents): 500 ms 79 s / 1.35 GB of start-up traffic, 5 s
-// 86 s / 1.06 GB, 30 s 74 s / 0.96 GB; 4 and 16 agents start in 0.19 s and 0.7 s with any.
-constexpr int kUnicastSpdpIntervalMs = 5000;
+// bounds how long a lost announcement delays discovery. Tried at 64 agents (bench/discovery.py,
+// server mode, one run each): 500 ms 79 s / 1.35 GB of start-up traffic; 5 s 86 s / 1.06 GB and,
+// run again, 155 s / 1.73 GB; 30 s 74 s / 0.96 GB: 2-core start-ups of 97 processes vary more
+// than the period changes them, so the period stays short (4 and 16 agents start in 0.2 and
+// 0.9 s with any).
+constexpr int kUnicastSpdpIntervalMs = 500;
 
 std::string Config(const TransportOptions& o) {
   std::ostringstream x;
@@ -255,7 +257,7 @@ std::string Config(const TransportOptions& o) {
   for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";
   x << "</Peers>";
   // Unicast only: a participant announces itself to every index of every peer, and those that
-  // hear it answer; the periodic announcement (30 s by default) repeats it (kUnicastSpdpIntervalMs).
+  // hear it answer; it repeats the announcement every kUnicastSpdpIntervalMs (Cyclone's own: 30 s).
   if (unicast) x << "<SPDPInterval>" << kUnicastSpdpIntervalMs << "ms</SPDPInterval>";
   x << "</Discovery>";
   x << "<Internal><SocketReceiveBufferSize min=\"default\" max=\"" << kSocketBufferBytes << "B\"/>"
