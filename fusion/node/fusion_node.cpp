@@ -173,7 +173,8 @@ void FusionNode::Collect(int k) {
       std::cerr << "coplan-fusion " << formation_ << ": warning: agent " << m.agent_id
                 << " is on a robot (its pose has a std of " << m.pos_std_m
                 << " m): the paper's identifier takes the steps where the formation held still, which robots seldom "
-                   "do; on simulated robots its D-hat came out 11-26 % low. estimator.kind=ensemble matched the "
+                   "do; on simulated robots its D-hat came out 9-26 % low (up to 40 % off with K30 readings). "
+                   "estimator.kind=ensemble matched the "
                    "simulated agents within 2 % (docs/BENCHMARKS.md, \"Robots in the loop\")\n";
     }
     if (m.valid) val_[i] = m.value;
