@@ -126,6 +126,10 @@ for k, s in enumerate(samples):
 put("topic_json", "overflow", bytes([0]) + b'{"value": 1e999}')
 put("topic_json", "float_range", bytes([5]) + b'{"values": [1e300]}')
 put("topic_json", "unknown_key", bytes([6]) + b'{"speed": 1}')
+# A reading's position std (a robot's pose): negative, beyond any box, not a number.
+for name, v in (("pos_std_negative", b"-0.01"), ("pos_std_huge", b"1e300"), ("pos_std_robot", b"0.01")):
+    put("topic_json", name, bytes([0]) + b'{"agent_id": 1, "step": 3, "x_m": 1.2, "y_m": 2.1, "value": 431.5, '
+        b'"valid": true, "pos_std_m": ' + v + b'}')
 
 # Inbound: raw bytes per kind (zeros: ids 0, empty vectors; random: anything).
 for k in range(13):
