@@ -9,3 +9,8 @@ endif()
 add_executable(coplan-lyapunov-check lyapunov_check.cpp)
 target_link_libraries(coplan-lyapunov-check PRIVATE coplan_mission_config coplan_sim_core)
 target_compile_definitions(coplan-lyapunov-check PRIVATE COPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The Cramer-Rao bound of a run's unknowns from its own readings (bench/family.py --bound).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDFCXX_B REQUIRED IMPORTED_TARGET netcdf-cxx4)
+add_executable(coplan-bound bound/cramer_rao.cpp)
+target_link_libraries(coplan-bound PRIVATE coplan_mission_config PkgConfig::NETCDFCXX_B)

@@ -22,6 +22,7 @@ from _lib import BIN, ROOT, pct, write_json
 
 
 SIM_PATH = [os.path.join(ROOT, "build", "bin", "coplan-sim")]
+BOUND_PATH = [os.path.join(ROOT, "build", "bin", "coplan-bound")]  # "" = no bounds (--no-bound)
 
 
 # Kinds: a puff at t = 0 (diffusion, advection: the family the ensemble was tuned on); a leak
@@ -119,6 +120,7 @@ def run(tmp, kind, seed, estimator, law):
     p = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     if p.returncode != 0:
         return {"kind": kind, "seed": seed, "failed": p.stderr.strip()[-300:]}
+    bound = cramer_rao(cfg, base, cmd) if BOUND_PATH[0] else None
     with open(os.path.join(base, "summary.json")) as f:
         s = json.load(f)
     th = s["theta"]
@@ -143,6 +145,9 @@ def run(tmp, kind, seed, estimator, law):
         px, py = s["ensemble_peak_x_m"], s["ensemble_peak_y_m"]
         src = min(srcs, key=lambda q: math.hypot(px - q["x_m"], py - q["y_m"]))
         out["peak_place_err"] = math.hypot(px - src["x_m"], py - src["y_m"])
+    if bound:
+        out["bound"] = {k: bound[k] for k in ("d_rel", "v_rel", "source_place_m", "source_rate_rel", "source_start_s")
+                        if bound.get(k) is not None}
     if kind in ADVECTION:
         speed = math.hypot(th["z_x"]["truth"], th["z_y"]["truth"])
         ex, ey = th["z_x"]["estimate"] - th["z_x"]["truth"], th["z_y"]["estimate"] - th["z_y"]["truth"]
@@ -150,6 +155,22 @@ def run(tmp, kind, seed, estimator, law):
         for t, e in (("z_x", ex), ("z_y", ey)):
             out["z"][t] = e / th[t]["std"] if th[t]["std"] else None
     return out
+
+
+def cramer_rao(cfg, base, cmd):
+    """What the run's own readings can tell at best (coplan-bound over its map.nc's agent positions)."""
+    sets = [cmd[i + 1] for i, a in enumerate(cmd) if a == "--set"]
+    args = [BOUND_PATH[0], "--config", cfg, "--run", base]
+    for o in sets:
+        args += ["--set", o]
+    p = subprocess.run(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if p.returncode != 0:
+        raise SystemExit(f"bench/family.py: {' '.join(args)}: {p.stderr.strip()[-300:]}")
+    return json.loads(p.stdout)
+
+
+# A run's error against its bound: the bound's keys beside the run's error keys.
+BOUND_OF = {"d_err": "d_rel", "v_err": "v_rel", "leak_place_err": "source_place_m", "leak_rate_err": "source_rate_rel"}
 
 
 def stats(rows):
@@ -160,6 +181,11 @@ def stats(rows):
         xs = [abs(r[key]) for r in ok if r.get(key) is not None]
         if xs:
             res[key] = {"median": pct(xs, 50), "p90": pct(xs, 90), "worst": max(xs)}
+    for key, b in BOUND_OF.items():  # the Cramer-Rao bound per run: its median, and the error's ratio to it
+        pairs = [(abs(r[key]), r["bound"][b]) for r in ok if r.get(key) is not None and b in r.get("bound", {})]
+        if pairs:
+            res.setdefault("bound", {})[key] = {"median": pct([q for _, q in pairs], 50),
+                                                "err_over_bound_median": pct([e / q for e, q in pairs if q > 0], 50)}
     verdicts = [r["consistent"] for r in ok if "consistent" in r]
     if verdicts:
         res["inconsistent_runs"] = sum(1 for v in verdicts if not v)
@@ -220,6 +246,7 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2, help="runs at once (default: one per CPU)")
     ap.add_argument("--out", default="-")
     ap.add_argument("--sim", default=SIM_PATH[0], help="the coplan-sim binary (a copy keeps a sweep safe from rebuilds)")
+    ap.add_argument("--no-bound", action="store_true", help="do not compute each run's Cramer-Rao bound (coplan-bound)")
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-sim --set)")
     ap.add_argument("--merge", nargs="+", help="merge earlier --out files of the same draws into --out, run nothing")
     ap.add_argument("--check", help="check the family's acceptance bounds on this --out file (exit 1 if a bound is missed), run nothing")
@@ -244,6 +271,8 @@ def main():
         return
     EXTRA.extend(a.set)
     SIM_PATH[0] = a.sim
+    if a.no_bound:
+        BOUND_PATH[0] = ""
     if a.draws < 1:
         sys.exit("bench/family.py: --draws must be >= 1")
     kinds = a.kinds.split(",")
@@ -270,7 +299,9 @@ def main():
               f"{st.get('final_rel', {}).get('worst', float('nan')):.2f})  mean {f('mean_rel')}  min {st.get('map_min')}  "
               f"err/std {', '.join(f'{t} {v:.2f}' for t, v in st['rms_err_over_std'].items())}  failed {st['failed']}"
               + (f"  leak place {f('leak_place_err')} m rate {f('leak_rate_err')}" if "leak_place_err" in st else "")
-              + (f"  inconsistent {st['inconsistent_runs']}" if "inconsistent_runs" in st else ""),
+              + (f"  inconsistent {st['inconsistent_runs']}" if "inconsistent_runs" in st else "")
+              + "".join(f"  bound {k} {b['median']:.3g} (err/bound {b['err_over_bound_median']:.3g})"
+                        for k, b in st.get("bound", {}).items()),
               file=sys.stderr)
 
 

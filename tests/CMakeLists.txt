@@ -21,7 +21,7 @@ function(coplan_test name)
 endfunction()
 
 # Unit tests, one binary per module (its pure core and nothing above it).
-coplan_test(common_core_test SOURCES core/terms_test.cpp core/spline_test.cpp core/field_source_test.cpp core/exact_field_test.cpp core/percentile_test.cpp
+coplan_test(common_core_test SOURCES core/terms_test.cpp core/spline_test.cpp core/field_source_test.cpp core/exact_field_test.cpp core/percentile_test.cpp core/fisher_test.cpp
             LIBS coplan_common_core LABELS core)
 coplan_test(fusion_core_test SOURCES core/kf_test.cpp core/rls_test.cpp core/consensus_test.cpp
             LIBS coplan_fusion_core coplan_agent_core LABELS core)
@@ -143,6 +143,10 @@ set_tests_properties(Ros2.MsgFilesAreMadeFromTheIdl PROPERTIES LABELS "core;ros2
 # The benchmarks' percentile is the C++ one (nearest rank).
 add_test(NAME Bench.PercentileIsTheNearestRank COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/percentile_test.py)
 set_tests_properties(Bench.PercentileIsTheNearestRank PROPERTIES LABELS core)
+# coplan-bound: the Cramer-Rao bound of a leak run's unknowns, scaling as the noise.
+add_test(NAME Bench.TheBoundOfALeakRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/bound_test.py
+         $<TARGET_FILE_DIR:coplan-sim>)
+set_tests_properties(Bench.TheBoundOfALeakRun PROPERTIES LABELS sim)
 
 # The tree's own rules (tools/dev/check_tree.sh): layers by include, sizes of files and functions,
 # the README's length, the generated key reference, no issue numbers in comments, the format.
