@@ -1,6 +1,6 @@
 coplan_core_library(coplan_mapper_core core/src/observer.cpp core/src/mapper_core.cpp core/src/ensemble.cpp
                     core/src/source_model.cpp core/src/levenberg_marquardt.cpp core/src/mapper_stage.cpp
-                    core/src/outage_log.cpp)
+                    core/src/outage_log.cpp core/src/release_identifier.cpp)
 target_include_directories(coplan_mapper_core PUBLIC core/include)
 target_link_libraries(coplan_mapper_core PUBLIC coplan_common_core coplan_fusion_core coplan_mission_layout)
 coplan_layer(coplan_mapper_core 52)

@@ -313,6 +313,9 @@ constexpr double kLeakX = 1.3, kLeakY = 2.1, kLeakRate = 200.0, kLeakSigma = 0.2
 
 LeakRun RunLeak(bool release_rows) {
   EnsembleOptions o = Small(80, 24);
+  // The members' own release rows are the subject: the identifier beside them is off (a release
+  // that stops after 60 s is neither of its shapes; ReleaseIdentifier has its own tests).
+  o.identifier.enabled = false;
   o.localisation_m = 4.0;
   o.rtps_field = 0.5;
   o.rtps_theta = 0.1;

@@ -46,6 +46,7 @@ SourceOptions MapSource(const config::Scenario& s) {
   src.iterations_per_step = so.iterations_per_step();
   src.misfit_chi2 = so.misfit_chi2();
   src.nonnegative = so.nonnegative();
+  src.shape = so.shape() == "leak" ? SourceShape::kLeak : SourceShape::kPuff;
   return src;
 }
 

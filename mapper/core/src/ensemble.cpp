@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include <Eigen/Cholesky>
+
 #include "coplan/invalid.hpp"
 
 namespace coplan {
@@ -85,7 +87,17 @@ bool EnsembleOptions::IsValid(std::string* error) const {
   if (!posf(field_error_length_m)) return Invalid(error, "field_error_length_m must be finite and > 0");
   if (field_error_modes < 1 || field_error_modes > 1024)
     return Invalid(error, "field_error_modes must be in [1, 1024]");
-  return true;
+  return Identifier().IsValid(error);
+}
+
+IdentifierOptions EnsembleOptions::Identifier() const {
+  IdentifierOptions id = identifier;
+  id.source.domain = grid;
+  id.source.ts_s = ts_s;
+  id.source.ambient = ambient;
+  id.source.terms = terms;
+  id.source.nonnegative = nonnegative;
+  return id;
 }
 
 double EnsembleEstimator::ToTheta(int i, double u) const {
@@ -100,6 +112,7 @@ double EnsembleEstimator::ToTheta(int i, double u) const {
 EnsembleEstimator::EnsembleEstimator(const EnsembleOptions& o) : o_(o), rng_(o.seed) {
   std::string why;
   if (!o.IsValid(&why)) throw std::invalid_argument("ensemble: " + why);
+  if (o.identifier.enabled) id_.emplace_back(o.Identifier());
   p_ = static_cast<int>(o_.terms.size());
   r_ = o_.release_rate_std > 0 ? 3 : 0;
   const GridGeometry& g = o_.grid;
@@ -158,6 +171,7 @@ bool EnsembleEstimator::SetState(const StateMatrix& x) {
 
 void EnsembleEstimator::Forecast() {
   mean_ok_ = false;
+  if (!id_.empty()) id_.front().Forecast();
   const GridGeometry& g = o_.grid;
   const int nc = g.size();
   ModelOperator op;
@@ -202,6 +216,7 @@ void EnsembleEstimator::Forecast() {
   }
   if (o_.field_error_rel > 0) AddFieldError();
   if (r_ > 0) AddRelease();
+  if (leak_identified()) AddIdentifiedLeak();
   if (o_.v_walk_m_s > 0) {  // a flow that changes over the mission (a room's air): v drifts
     const double w = o_.v_walk_m_s * std::sqrt(o_.ts_s);
     for (int t = 0; t < p_; ++t)
@@ -209,6 +224,21 @@ void EnsembleEstimator::Forecast() {
         for (int m = 0; m < o_.members; ++m) x_(nc + t, m) += w * rng_.Next();
   }
   RepairNonFinite();
+}
+
+void EnsembleEstimator::AddIdentifiedLeak() {
+  const SourceEstimator& f = id_.front().leak();
+  const Eigen::Vector4d r = f.release();  // rate, x, y, sigma
+  const double t1 = f.time_s(), on = std::max(0.0, t1 - std::max(t1 - o_.ts_s, f.leak_start()));
+  if (!(on > 0) || !(r(0) > 0) || !r.allFinite()) return;
+  const GridGeometry& g = o_.grid;
+  const double inv2s2 = 1.0 / (2 * r(3) * r(3));
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const double dx = g.x(i) - r(1), dy = g.y(j) - r(2);
+      const double w = on * r(0) * std::exp(-(dx * dx + dy * dy) * inv2s2);
+      if (w > 0) x_.row(j * g.nx + i).array() += w;
+    }
 }
 
 double ReflectInto(double v, double lo, double hi) {
@@ -504,6 +534,10 @@ void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
     diverged_ = false;
   }
   RepairNonFinite();
+  if (!id_.empty()) {
+    id_.front().Analyse(readings);
+    if (leak_identified()) AdoptLeakTheta();
+  }
   const ThetaVec th = theta();
   trail_.emplace_back(th.data(), th.data() + th.size());
   if (trail_.size() > static_cast<size_t>(kSettleSteps) + 1) trail_.pop_front();
@@ -547,9 +581,16 @@ const std::vector<double>& EnsembleEstimator::FieldMean() const {
   return mean_;
 }
 
-FieldSample EnsembleEstimator::Probe(double x, double y) const { return CatmullRomProbe(o_.grid, FieldMean(), x, y); }
+FieldSample EnsembleEstimator::Probe(double x, double y) const {
+  if (leak_identified()) return id_.front().leak().Probe(x, y);
+  return CatmullRomProbe(o_.grid, FieldMean(), x, y);
+}
 
 void EnsembleEstimator::MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const {
+  if (leak_identified()) {
+    id_.front().leak().MapOn(g, mean, stdev);
+    return;
+  }
   const int nc = o_.grid.size(), n = o_.members;
   const std::vector<double>& m = FieldMean();
   std::vector<double> s;
@@ -616,7 +657,37 @@ Eigen::Vector2d EnsembleEstimator::InfoTarget(const Eigen::Vector2d& from, doubl
   return target;
 }
 
-ThetaVec EnsembleEstimator::theta() const {
+ThetaVec EnsembleEstimator::theta() const { return leak_identified() ? id_.front().leak().theta() : MembersTheta(); }
+
+ThetaMat EnsembleEstimator::theta_covariance() const {
+  return leak_identified() ? id_.front().leak().theta_covariance() : MembersThetaCovariance();
+}
+
+void EnsembleEstimator::AdoptLeakTheta() {
+  const SourceEstimator& f = id_.front().leak();
+  const ThetaVec th = f.theta();
+  const ThetaMat cov = f.theta_covariance();
+  // In the rows' own units: log D for lap (d log D = dD / D).
+  Eigen::VectorXd mu(p_), s(p_);
+  for (int t = 0; t < p_; ++t) {
+    const bool lap = o_.terms[static_cast<size_t>(t)] == Term::kLap;
+    s(t) = lap ? th(t) : 1.0;
+    mu(t) = lap ? std::log(th(t)) : th(t);
+  }
+  Eigen::MatrixXd cu = s.cwiseInverse().asDiagonal() * cov * s.cwiseInverse().asDiagonal();
+  const Eigen::LLT<Eigen::MatrixXd> llt(cu);
+  if (llt.info() != Eigen::Success || !mu.allFinite()) return;
+  const Eigen::MatrixXd l = llt.matrixL();
+  const int nc = o_.grid.size();
+  Eigen::VectorXd xi(p_);
+  for (int m = 0; m < o_.members; ++m) {
+    for (int t = 0; t < p_; ++t) xi(t) = rng_.Next();
+    const Eigen::VectorXd u = mu + l * xi;
+    for (int t = 0; t < p_; ++t) x_(nc + t, m) = u(t);
+  }
+}
+
+ThetaVec EnsembleEstimator::MembersTheta() const {
   const int nc = o_.grid.size(), n = o_.members;
   ThetaVec th = ThetaVec::Zero(p_);
   for (int t = 0; t < p_; ++t) {
@@ -631,15 +702,18 @@ std::string EnsembleEstimator::ConsistencyProblem() const {
   if (s.judged == 0) return "";
   std::string why;
   auto add = [&](const std::string& w) { why += (why.empty() ? "" : "; ") + w; };
+  // With a leak identified, theta and the map are the leak fit's, trusted on its own evidence (in and
+  // out of sample); the members' innovations then say how well they follow it, not the estimate.
+  const bool members = !leak_identified();
   const double refused = static_cast<double>(s.rejected_gate + s.readmitted) / static_cast<double>(s.judged);
-  if (refused > kMaxRefusedShare) {
+  if (members && refused > kMaxRefusedShare) {
     char b[160];
     std::snprintf(b, sizeof b,
                   "its innovation gate refused %.0f %% of the readings (a consistent filter refuses almost none)",
                   100 * refused);
     add(b);
   }
-  if (s.judged >= o_.nis_window && s.nis_all_mean > o_.divergence_nis) {
+  if (members && s.judged >= o_.nis_window && s.nis_all_mean > o_.divergence_nis) {
     char b[160];
     std::snprintf(b, sizeof b, "the last readings' innovations are %.1f times the variance it predicts",
                   s.nis_all_mean);
@@ -661,7 +735,11 @@ std::string EnsembleEstimator::ConsistencyProblem() const {
       }
     }
   }
-  if (why.empty()) return "";
+  if (!id_.empty()) {
+    const std::string w = id_.front().Problem();
+    if (!w.empty()) add(w);
+  }
+  if (why.empty() || !members) return why;
   // A theta row whose spread is held at its floor: the std it reports is the floor's.
   const int nc = o_.grid.size(), n = o_.members;
   std::string floored;
@@ -674,9 +752,9 @@ std::string EnsembleEstimator::ConsistencyProblem() const {
   return why;
 }
 
-ThetaMat EnsembleEstimator::theta_covariance() const {
+ThetaMat EnsembleEstimator::MembersThetaCovariance() const {
   const int nc = o_.grid.size(), n = o_.members;
-  const ThetaVec mean = theta();
+  const ThetaVec mean = MembersTheta();
   ThetaMat c = ThetaMat::Zero(p_, p_);
   ThetaVec d(p_);
   for (int m = 0; m < n; ++m) {

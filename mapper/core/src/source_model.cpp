@@ -16,16 +16,27 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMinAmplitude = 1e-6, kMaxAmplitude = 1e12;  // units
 constexpr double kMinSigmaM = 0.02;                           // m: below the map's resolution
+constexpr double kLeakPeakPerRate = 10.0;                     // s: a leak's peak excess over its rate (prior)
+// A reading this many noise sigmas above ambient has seen the plume; a leak's second start guess is
+// kLeakStartLead s before the first such reading (the plume takes that long to reach a sensor).
+constexpr double kSeenSigmas = 5.0, kLeakStartLead = 30.0;
+// A reading's squared normalised prediction error counts at most this much in the running mean
+// (one wild reading cannot condemn a model alone).
+constexpr double kPredictiveCap = 100.0;
 constexpr double kMinD = 1e-5, kMaxD = 0.05;                  // m^2/s: the ensemble's box
 constexpr double kMaxTheta = 0.05;                            // m/s for v (the ensemble's box), 1/s for k
 // |a| L beyond this overflows exp(a . (r - rc)) long before it means anything physical: the
 // cell Peclet number of such a plume is far outside what a point-sensor formation resolves.
 constexpr double kMaxPeclet = 300.0;
 
-// Forward-difference steps per parameter kind: logs and positions in natural units, theta
-// terms (m/s, 1/s, of order 1e-3) finer.
-double DiffStep(int j) { return j < 4 ? 1e-6 : 1e-8; }
+// Forward-difference steps per parameter kind: logs and positions in natural units, a leak's
+// start in seconds, theta terms (m/s, 1/s, of order 1e-3) finer.
+constexpr double kStepRelease = 1e-6, kStepStart = 1e-3, kStepTheta = 1e-8;
 }  // namespace
+
+double SourceEstimator::DiffStep(int j) const {
+  return j < 4 ? kStepRelease : j < lead() ? kStepStart : kStepTheta;
+}
 
 bool SourceOptions::IsValid(std::string* error) const {
   std::string e;
@@ -107,7 +118,7 @@ SourceEstimator::SourceEstimator(const SourceOptions& o) : o_(o) {
   prior_inv_sd_(0) = 1.0 / o.amplitude_log_prior_std;  // its mean follows the readings (Analyse)
   for (size_t i = 0; i < o.terms.size(); ++i) {
     const Term t = o.terms[i];
-    prior_inv_sd_(4 + static_cast<Eigen::Index>(i)) = 1.0 / (t == Term::kLap ? o.d_log_prior_std
+    prior_inv_sd_(lead() + static_cast<Eigen::Index>(i)) = 1.0 / (t == Term::kLap ? o.d_log_prior_std
                                                              : t == Term::kZ ? o.decay_prior_std_1_s
                                                                              : o.v_prior_std_m_s);
   }
@@ -116,15 +127,16 @@ SourceEstimator::SourceEstimator(const SourceOptions& o) : o_(o) {
   status_.chi2_per_reading = std::numeric_limits<double>::quiet_NaN();
 }
 
-Eigen::VectorXd SourceEstimator::ToParameters(const Eigen::Vector4d& release, const ThetaVec& theta) const {
+Eigen::VectorXd SourceEstimator::ToParameters(const Eigen::Vector4d& release, const ThetaVec& theta, double t0) const {
   Eigen::VectorXd u(parameters());
   u(0) = std::log(release(0));
   u(1) = release(1);
   u(2) = release(2);
   u(3) = std::log(release(3));
+  if (o_.shape == SourceShape::kLeak) u(4) = t0;
   for (size_t i = 0; i < o_.terms.size(); ++i) {
     const Eigen::Index j = static_cast<Eigen::Index>(i);
-    u(4 + j) = o_.terms[i] == Term::kLap ? std::log(theta(j)) : theta(j);
+    u(lead() + j) = o_.terms[i] == Term::kLap ? std::log(theta(j)) : theta(j);
   }
   return u;
 }
@@ -146,7 +158,7 @@ SourceEstimator::Shape SourceEstimator::Prepare(const Eigen::VectorXd& u) const 
   double vx = 0, vy = 0, k = 0;
   s.d = o_.d_initial_m2_s;
   for (size_t i = 0; i < o_.terms.size(); ++i) {
-    const double v = u(4 + static_cast<Eigen::Index>(i));
+    const double v = u(lead() + static_cast<Eigen::Index>(i));
     switch (o_.terms[i]) {
       case Term::kLap:
         s.d = std::exp(v);
@@ -182,6 +194,17 @@ SourceEstimator::Shape SourceEstimator::Prepare(const Eigen::VectorXd& u) const 
   coeffs(g.x0, lx_, x0, s.ax, xc_, quad_sin_x_, quad_w_x_, &s.bx);
   coeffs(g.y0, ly_, y0, s.ay, yc_, quad_sin_y_, quad_w_y_, &s.by);
   s.ok = s.bx.allFinite() && s.by.allFinite() && std::isfinite(s.rate);
+  if (o_.shape == SourceShape::kLeak) {
+    s.t0 = u(4);
+    const int m = o_.modes;
+    s.inv_kap.resize(m, m);
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) {
+        const double kx = (i + 1) * kPi / lx_, ky = (j + 1) * kPi / ly_;
+        s.inv_kap(i, j) = 1.0 / (s.d * (kx * kx + ky * ky) - s.rate);
+      }
+    s.ok = s.ok && s.inv_kap.allFinite();
+  }
   return s;
 }
 
@@ -204,10 +227,30 @@ double Dot(const double* a, const double* b, int n) {
 }
 }  // namespace
 
+void SourceEstimator::LeakModes(const Shape& s, double t, Eigen::MatrixXd* g) const {
+  const int m = o_.modes;
+  const double tau = std::max(t - s.t0, 0.0);
+  Eigen::VectorXd ex(m), ey(m);
+  Decayed(Eigen::VectorXd::Ones(m), s.d, kPi / lx_, tau, ex.data());
+  Decayed(Eigen::VectorXd::Ones(m), s.d, kPi / ly_, tau, ey.data());
+  const double e0 = std::exp(s.rate * tau);  // the modes' common factor e^{(k - b) tau}
+  g->resize(m, m);
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) (*g)(i, j) = s.bx(i) * s.by(j) * (1.0 - e0 * ex(i) * ey(j)) * s.inv_kap(i, j);
+}
+
 double SourceEstimator::Value(const Shape& s, double x, double y, double t) const {
   if (!s.ok) return std::numeric_limits<double>::quiet_NaN();
   const int m = o_.modes;
   std::vector<double> cx(static_cast<size_t>(m)), cy(cx), sx(cx), sy(cx);
+  if (o_.shape == SourceShape::kLeak) {
+    Eigen::MatrixXd g;
+    LeakModes(s, t, &g);
+    SineBasis(kPi / lx_, x - o_.domain.x0, sx.data());
+    SineBasis(kPi / ly_, y - o_.domain.y0, sy.data());
+    const Eigen::Map<const Eigen::VectorXd> bx(sx.data(), m), by(sy.data(), m);
+    return s.amplitude * std::exp(s.ax * (x - xc_) + s.ay * (y - yc_)) * bx.dot(g * by);
+  }
   Decayed(s.bx, s.d, kPi / lx_, t, cx.data());
   Decayed(s.by, s.d, kPi / ly_, t, cy.data());
   SineBasis(kPi / lx_, x - o_.domain.x0, sx.data());
@@ -230,6 +273,10 @@ void SourceEstimator::Residuals(const std::vector<Eigen::VectorXd>& us, Eigen::M
   r->resize(rows + parameters(), ns);
   for (int s = 0; s < ns; ++s)
     r->col(s).tail(parameters()) = (us[static_cast<size_t>(s)] - prior_mean_).cwiseProduct(prior_inv_sd_);
+  if (o_.shape == SourceShape::kLeak) {
+    LeakResiduals(sh, r);
+    return;
+  }
   RowMat cx = RowMat::Zero(ns, m), cy = RowMat::Zero(ns, m);  // the u's decayed coefficients, one row each
   Eigen::VectorXd scale = Eigen::VectorXd::Zero(ns), ax(ns), ay(ns), wx(ns), wy(ns);
   for (int s = 0; s < ns; ++s) {
@@ -267,6 +314,29 @@ void SourceEstimator::Residuals(const std::vector<Eigen::VectorXd>& us, Eigen::M
   }
 }
 
+void SourceEstimator::LeakResiduals(const std::vector<Shape>& sh, Eigen::MatrixXd* r) const {
+  const int m = o_.modes;
+  std::vector<Eigen::MatrixXd> g(sh.size());
+  Eigen::VectorXd sx(m), sy(m);
+  int step = -1;
+  for (size_t i = 0; i < readings_.size(); ++i) {
+    const Stored& rd = readings_[i];
+    if (rd.step != step) {  // the modes once per step and u
+      step = rd.step;
+      for (size_t s = 0; s < sh.size(); ++s)
+        if (sh[s].ok) LeakModes(sh[s], step * o_.ts_s, &g[s]);
+    }
+    const Eigen::Map<const Eigen::VectorXd> bx(Basis(i, 0, sx.data()), m), by(Basis(i, 1, sy.data()), m);
+    const double y = rd.value - o_.ambient;
+    for (size_t s = 0; s < sh.size(); ++s) {
+      const Shape& q = sh[s];
+      const double c = q.ok ? q.amplitude * std::exp(q.ax * (rd.x - xc_) + q.ay * (rd.y - yc_)) * bx.dot(g[s] * by)
+                            : std::numeric_limits<double>::quiet_NaN();
+      (*r)(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(s)) = (y - c) * rd.inv_sigma;
+    }
+  }
+}
+
 const double* SourceEstimator::Basis(size_t i, int axis, double* scratch) const {
   const int m = o_.modes;
   if (i < cached_) return &basis_[(2 * i + static_cast<size_t>(axis)) * static_cast<size_t>(m)];
@@ -288,8 +358,9 @@ Eigen::VectorXd SourceEstimator::Clamp(Eigen::VectorXd u) const {
   u(1) = clamp(u(1), g.x0, g.x0 + lx_);
   u(2) = clamp(u(2), g.y0, g.y0 + ly_);
   u(3) = clamp(u(3), std::log(kMinSigmaM), std::log(std::max(lx_, ly_)));
+  if (o_.shape == SourceShape::kLeak) u(4) = clamp(u(4), 0.0, step_ * o_.ts_s);
   for (size_t i = 0; i < o_.terms.size(); ++i) {
-    double& v = u(4 + static_cast<Eigen::Index>(i));
+    double& v = u(lead() + static_cast<Eigen::Index>(i));
     v = o_.terms[i] == Term::kLap ? clamp(v, std::log(kMinD), std::log(kMaxD)) : clamp(v, -kMaxTheta, kMaxTheta);
   }
   return u;
@@ -299,7 +370,7 @@ double SourceEstimator::Iterate(Eigen::VectorXd* u, double* lambda, Eigen::Matri
   const LevenbergMarquardt lm;
   return lm
       .Iterate([this](const std::vector<Eigen::VectorXd>& us, Eigen::MatrixXd* r) { Residuals(us, r); },
-               [this](const Eigen::VectorXd& v) { return Clamp(v); }, DiffStep, u, lambda, jtj)
+               [this](const Eigen::VectorXd& v) { return Clamp(v); }, [this](int j) { return DiffStep(j); }, u, lambda, jtj)
       .ssr;
 }
 
@@ -309,17 +380,23 @@ std::vector<Eigen::VectorXd> SourceEstimator::RankedStarts() const {
   // Candidates: release positions on a grid, amplitude 1 here and fitted linearly below; the grid
   // twice once a fit exists: with its theta and width, and with the first guess's (a fit that ran
   // off cannot pull every start after it).
+  // A leak's start: from the beginning, and shortly before the first reading well above the noise.
+  std::vector<double> starts = {0.0};
+  if (o_.shape == SourceShape::kLeak && first_seen_step_ >= 0)
+    starts.push_back(std::max(0.0, first_seen_step_ * o_.ts_s - kLeakStartLead));
   std::vector<Eigen::VectorXd> us;
   for (const Eigen::VectorXd* base : {&initial_u_, &u_}) {
     if (base == &u_ && !status_.fitted) break;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        Eigen::VectorXd u = *base;
-        u(0) = 0.0;
-        u(1) = g.x0 + lx_ * (i + 0.5) / n;
-        u(2) = g.y0 + ly_ * (j + 0.5) / n;
-        us.push_back(u);
-      }
+    for (double t0 : starts)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          Eigen::VectorXd u = *base;
+          u(0) = 0.0;
+          u(1) = g.x0 + lx_ * (i + 0.5) / n;
+          u(2) = g.y0 + ly_ * (j + 0.5) / n;
+          if (o_.shape == SourceShape::kLeak) u(4) = t0;
+          us.push_back(u);
+        }
   }
   Eigen::MatrixXd r;
   Residuals(us, &r);
@@ -393,6 +470,11 @@ bool SourceEstimator::PolishPending(double warm_ssr) {
 }
 
 void SourceEstimator::Analyse(const std::vector<RawReading>& readings) {
+  Store(readings);
+  Fit(!readings.empty());
+}
+
+void SourceEstimator::Store(const std::vector<RawReading>& readings) {
   const GridGeometry& g = o_.domain;
   for (const auto& rd : readings) {
     if (!std::isfinite(rd.x) || !std::isfinite(rd.y) || !std::isfinite(rd.value) || !std::isfinite(rd.noise_std) ||
@@ -404,9 +486,19 @@ void SourceEstimator::Analyse(const std::vector<RawReading>& readings) {
       ++status_.rejected_outside;
       continue;
     }
+    if (status_.fitted) {  // the fit so far predicts this reading: the running out-of-sample chi^2
+      const double e = (rd.value - o_.ambient - Value(shape_, rd.x, rd.y, step_ * o_.ts_s)) / rd.noise_std;
+      predictive_.push_back(std::isfinite(e) ? e * e : kPredictiveCap);
+      if (predictive_.size() > static_cast<size_t>(kPredictiveWindow)) predictive_.pop_front();
+      double sum = 0;
+      for (double v : predictive_) sum += std::min(v, kPredictiveCap);
+      status_.predictive_chi2 = sum / static_cast<double>(predictive_.size());
+      ++status_.predicted;
+    }
     readings_.push_back({rd.x, rd.y, rd.value, 1.0 / rd.noise_std, step_});
     ++status_.assimilated;
     max_excess_ = std::max(max_excess_, rd.value - o_.ambient);
+    if (first_seen_step_ < 0 && rd.value - o_.ambient > kSeenSigmas * rd.noise_std) first_seen_step_ = step_;
     if (cached_ + 1 == readings_.size() && cached_ < kMaxCachedReadings) {  // the sines are fixed by the position
       const size_t m = static_cast<size_t>(o_.modes);
       basis_.resize(basis_.size() + 2 * m);
@@ -415,10 +507,17 @@ void SourceEstimator::Analyse(const std::vector<RawReading>& readings) {
       ++cached_;
     }
   }
-  if (static_cast<int>(readings_.size()) < o_.min_readings || readings.empty()) return;
+}
+
+void SourceEstimator::Fit(bool new_readings) {
+  if (static_cast<int>(readings_.size()) < o_.min_readings || !new_readings) return;
   // The release's peak at t = 0 is at least the largest excess read since (a release only
   // spreads and decays): the amplitude's prior is centred a factor e above it.
-  prior_mean_(0) = std::log(std::max(max_excess_, kMinAmplitude)) + 1.0;
+  // A leak's rate: its peak grows as q sigma^2 / 2D ln(1 + 2 D t / sigma^2), of order q x 10 s at
+  // the family's widths and D over a mission; the same factor e above.
+  prior_mean_(0) = std::log(std::max(max_excess_ / (o_.shape == SourceShape::kLeak ? kLeakPeakPerRate : 1.0),
+                                     kMinAmplitude)) +
+                   1.0;
   double ssr;
   Eigen::MatrixXd jtj;  // J'J where the last Jacobian was taken (the fit before its last step)
   const bool due = static_cast<long long>(readings_.size()) >= next_restart_;
@@ -457,6 +556,23 @@ void SourceEstimator::GridOf(const Shape& s, const GridGeometry& g, double t, st
   out->assign(static_cast<size_t>(g.size()), 0.0);
   if (!s.ok) return;
   const int m = o_.modes;
+  if (o_.shape == SourceShape::kLeak) {  // sines of the nodes x G x sines of the rows
+    Eigen::MatrixXd gm, sx(g.nx, m), sy(m, g.ny);
+    LeakModes(s, t, &gm);
+    std::vector<double> b(static_cast<size_t>(m));
+    for (int i = 0; i < g.nx; ++i) {
+      SineBasis(kPi / lx_, g.x(i) - o_.domain.x0, b.data());
+      sx.row(i) = Eigen::Map<const Eigen::RowVectorXd>(b.data(), m) * (s.amplitude * std::exp(s.ax * (g.x(i) - xc_)));
+    }
+    for (int j = 0; j < g.ny; ++j) {
+      SineBasis(kPi / ly_, g.y(j) - o_.domain.y0, b.data());
+      sy.col(j) = Eigen::Map<const Eigen::VectorXd>(b.data(), m) * std::exp(s.ay * (g.y(j) - yc_));
+    }
+    const Eigen::MatrixXd c = sx * gm * sy;  // nx x ny
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) (*out)[static_cast<size_t>(j * g.nx + i)] = c(i, j);
+    return;
+  }
   std::vector<double> cx(static_cast<size_t>(m)), cy(cx), basis(cx), wx(static_cast<size_t>(g.nx)),
       wy(static_cast<size_t>(g.ny));
   Decayed(s.bx, s.d, kPi / lx_, t, cx.data());
@@ -521,7 +637,7 @@ FieldSample SourceEstimator::Probe(double x, double y) const {
 ThetaVec SourceEstimator::theta() const {
   ThetaVec th(static_cast<Eigen::Index>(o_.terms.size()));
   for (size_t i = 0; i < o_.terms.size(); ++i) {
-    const double v = u_(4 + static_cast<Eigen::Index>(i));
+    const double v = u_(lead() + static_cast<Eigen::Index>(i));
     th(static_cast<Eigen::Index>(i)) = o_.terms[i] == Term::kLap ? std::exp(v) : v;
   }
   return th;
@@ -540,7 +656,7 @@ ThetaMat SourceEstimator::theta_covariance() const {
     for (Eigen::Index j = 0; j < nt; ++j) {
       const double si = o_.terms[static_cast<size_t>(i)] == Term::kLap ? th(i) : 1.0;  // dD/du = D
       const double sj = o_.terms[static_cast<size_t>(j)] == Term::kLap ? th(j) : 1.0;
-      c(i, j) = si * sj * cov_u_(4 + i, 4 + j);
+      c(i, j) = si * sj * cov_u_(lead() + i, lead() + j);
     }
   return c;
 }
@@ -555,6 +671,15 @@ std::string SourceEstimator::FitWarning() const {
 
 Eigen::Vector4d SourceEstimator::release() const {
   return Eigen::Vector4d(std::exp(u_(0)), u_(1), u_(2), std::exp(u_(3)));
+}
+
+Eigen::VectorXd SourceEstimator::release_std() const {
+  Eigen::VectorXd sd = Eigen::VectorXd::Zero(5);
+  if (!status_.fitted) return sd;
+  for (int j = 0; j < lead(); ++j) sd(j) = std::sqrt(std::max(cov_u_(j, j), 0.0));
+  sd(0) *= std::exp(u_(0));  // d A = A d log A
+  sd(3) *= std::exp(u_(3));
+  return sd;
 }
 
 }  // namespace coplan

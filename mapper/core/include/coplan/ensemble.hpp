@@ -40,6 +40,7 @@
 #include "coplan/grid.hpp"
 #include "coplan/random.hpp"
 #include "coplan/reading_estimator.hpp"
+#include "coplan/release_identifier.hpp"
 #include "coplan/spline.hpp"
 #include "coplan/terms.hpp"
 
@@ -125,6 +126,10 @@ struct EnsembleOptions {
   double field_error_rel = 0.0;
   double field_error_length_m = 0.5;
   int field_error_modes = 16;
+  // The identifier beside the members (release_identifier.hpp): its fits' domain, ts, ambient and
+  // terms are the ensemble's own (Identifier()).
+  IdentifierOptions identifier;
+  IdentifierOptions Identifier() const;
   bool IsValid(std::string* error) const;
 };
 
@@ -196,6 +201,9 @@ class EnsembleEstimator : public ReadingEstimator {
   static constexpr int kSettleSteps = 200;
   static constexpr double kSettleSigmas = 2.5;
   bool has_release() const { return r_ > 0; }
+  // The identifier (null when off) and whether its leak fit stands in for the members' theta and map.
+  const ReleaseIdentifier* identifier() const { return id_.empty() ? nullptr : &id_.front(); }
+  bool leak_identified() const { return !id_.empty() && id_.front().model() == ReleaseIdentifier::Model::kLeak; }
   Release release() const;
   // Where the field peaks, over the members: each member's largest interior node, their mean and
   // std (m). Near a continuous source (downwind under advection), the puff's centre for a puff.
@@ -228,7 +236,15 @@ class EnsembleEstimator : public ReadingEstimator {
   // Member mean of every field node, computed once per state (Probe and MapOn share it).
   const std::vector<double>& FieldMean() const;
 
+  // The members' theta rows drawn from the leak fit's theta and covariance (leak_identified()).
+  void AdoptLeakTheta();
+  // The leak fit's source over the step just forecast, added to every member (leak_identified()).
+  void AddIdentifiedLeak();
+  ThetaVec MembersTheta() const;
+  ThetaMat MembersThetaCovariance() const;
+
   EnsembleOptions o_;
+  std::vector<ReleaseIdentifier> id_;  // the identifier, if on (a vector: the estimator stays copyable)
   int p_ = 0;  // theta parameters
   int r_ = 0;  // release rows (rate, x, y) after theta's, 0 or 3
   StateMatrix x_;

@@ -26,6 +26,8 @@
 // look like one Gaussian release carried by this PDE; such steps are counted (Status) and the
 // shells warn. The std map is the delta-method std of c from u's covariance.
 #pragma once
+#include <deque>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -38,7 +40,16 @@
 
 namespace coplan {
 
+// What the model's one source is: a release at t = 0 (a puff), or a continuous source of constant
+// rate from an unknown start t0 on (a leak): parameters [log q, xs, ys, log sigma, t0], each mode
+//   w_mn(t) = q Bx_m By_n (1 - exp(-kap_mn (t - t0))) / kap_mn  for t > t0 (0 before),
+//   kap_mn = D ((m pi / Lx)^2 + (n pi / Ly)^2) + |v|^2 / 4D - k
+// (exp(-kap_mn tau) is the product of one exponential per axis: one pass of exps per axis and
+// step, not per mode), c = exp(a . (r - rc)) sum_mn w_mn X_m Y_n: a double sum per reading.
+enum class SourceShape { kPuff, kLeak };
+
 struct SourceOptions {
+  SourceShape shape = SourceShape::kPuff;
   GridGeometry domain;                     // walls on its edges (the map grid spans the domain)
   double ts_s = 1.0;                       // s
   double ambient = 0.0;                    // units: walls and the excess's zero
@@ -83,12 +94,21 @@ class SourceEstimator : public ReadingEstimator {
     long long restarts_kept = 0;  // multi-starts that beat the warm fit
     long long misfit_steps = 0;   // fitted steps whose chi^2 per reading > misfit_chi2
     double chi2_per_reading = 0;  // of the last fit (NaN before the first)
+    // Mean squared normalised error of the last kPredictiveWindow readings as the fit before each
+    // predicted it (out of sample: what a wrong shape cannot hide by fitting; NaN before a fit).
+    double predictive_chi2 = std::numeric_limits<double>::quiet_NaN();
+    long long predicted = 0;  // readings predicted so far
     bool fitted = false;
   };
 
   explicit SourceEstimator(const SourceOptions& o);
-  // Stores the step's readings (time = steps so far x ts) and refits.
+  // Stores the step's readings (time = steps so far x ts) and refits: Store, then Fit.
   void Analyse(const std::vector<RawReading>& readings) override;
+  // The two halves: the readings kept (and predicted by the fit so far), and a refit (when there
+  // were new readings; a fit left for steps catches up by its restarts).
+  void Store(const std::vector<RawReading>& readings);
+  void Fit(bool new_readings);
+  static constexpr int kPredictiveWindow = 100;
   // Advances the estimator's clock by ts (the model is evaluated at the new time).
   void Forecast() override;
   FieldSample Probe(double x, double y) const override;
@@ -102,23 +122,32 @@ class SourceEstimator : public ReadingEstimator {
     return e != nullptr;
   }
   const Status& status() const { return status_; }
+  double time_s() const { return step_ * o_.ts_s; }  // the model's time (steps forecast x ts)
   // Empty when the fit is fine; else what a user must know: the readings did not look like one
   // Gaussian release carried by this PDE on so many steps (chi^2 per reading), so theta is not to
   // be trusted.
   std::string FitWarning() const;
-  // The release parameters fitted: amplitude, x0, y0, sigma (physical units).
+  // The release parameters fitted: amplitude (a leak's rate), x0, y0, sigma (physical units).
   Eigen::Vector4d release() const;
+  // A leak's start t0 and the std of the fit's release parameters (amplitude or rate, x0, y0,
+  // sigma, t0; t0's 0 for a puff), from the covariance of u.
+  double leak_start() const { return o_.shape == SourceShape::kLeak ? u_(4) : 0.0; }
+  Eigen::VectorXd release_std() const;
   // Excess over ambient of the model with parameters u at (x, y, t) (tests; no clipping).
   double Excess(const Eigen::VectorXd& u, double x, double y, double t) const;
-  // u of physical values: release (A, x0, y0, s) and theta per term.
-  Eigen::VectorXd ToParameters(const Eigen::Vector4d& release, const ThetaVec& theta) const;
-  int parameters() const { return 4 + static_cast<int>(o_.terms.size()); }
+  // u of physical values: release (A or q, x0, y0, s), a leak's start t0, and theta per term.
+  Eigen::VectorXd ToParameters(const Eigen::Vector4d& release, const ThetaVec& theta, double t0 = 0) const;
+  // Leading release parameters of u (4 for a puff, 5 for a leak), then theta per term.
+  int lead() const { return o_.shape == SourceShape::kLeak ? 5 : 4; }
+  int parameters() const { return lead() + static_cast<int>(o_.terms.size()); }
 
  private:
   struct Shape {  // the model of one u, ready to evaluate
     bool ok = false;
     double amplitude = 0, d = 0, ax = 0, ay = 0, rate = 0;  // rate: k - b (1/s)
     Eigen::VectorXd bx, by;                                 // sine coefficients of the release per unit amplitude
+    double t0 = 0;                                          // a leak's start
+    Eigen::MatrixXd inv_kap;                                // a leak's 1 / kap_mn
   };
   struct Stored {
     double x, y, value, inv_sigma;
@@ -128,6 +157,7 @@ class SourceEstimator : public ReadingEstimator {
   // Residuals of every stored reading for each u in us (one column per u): one pass over the
   // readings, each reading's sine basis computed once for all the u.
   void Residuals(const std::vector<Eigen::VectorXd>& us, Eigen::MatrixXd* r) const;
+  void LeakResiduals(const std::vector<Shape>& sh, Eigen::MatrixXd* r) const;
   double Ssr(const Eigen::VectorXd& u) const;
   // One LM iteration from u (lambda kept between calls); returns the new SSR, fills J'J.
   double Iterate(Eigen::VectorXd* u, double* lambda, Eigen::MatrixXd* jtj) const;
@@ -143,6 +173,9 @@ class SourceEstimator : public ReadingEstimator {
   Eigen::VectorXd Clamp(Eigen::VectorXd u) const;
   void GridOf(const Shape& s, const GridGeometry& g, double t, std::vector<double>* out) const;
   double Value(const Shape& s, double x, double y, double t) const;
+  // A leak's modal amplitudes at t per unit rate (modes x modes): (1 - e^-kap tau) / kap.
+  void LeakModes(const Shape& s, double t, Eigen::MatrixXd* g) const;
+  double DiffStep(int j) const;
   // sin(n kappa (p - p0)), n = 1..modes, by the Chebyshev recurrence.
   void SineBasis(double kappa, double p, double* out) const;
 
@@ -161,6 +194,8 @@ class SourceEstimator : public ReadingEstimator {
   Eigen::MatrixXd cov_u_;                      // covariance of u (empty before the first fit)
   double lambda_ = 1e-3;
   double max_excess_ = 0;  // largest reading less ambient so far
+  int first_seen_step_ = -1;
+  std::deque<double> predictive_;  // the last readings' squared normalised prediction errors  // the step of the first reading well above the noise (a leak's start guess)
   Shape shape_;            // Prepare(u_)
   struct Pending {
     Eigen::VectorXd u;
