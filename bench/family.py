@@ -3,7 +3,8 @@
   bench/family.py [--draws N] [--first-seed S] [--estimators paper,ensemble] [--laws auto,ascend,info,lawnmower]
                   [--jobs J] [--out FILE] [--kinds diffusion,advection,leak,...: KIND_OFFSET] [--set KEY=VALUE] [--sim BIN]
   bench/family.py --merge A.json B.json --out FILE       (one table of runs on the same draws)
-  bench/family.py --check FILE [--row ensemble/auto]     (the family's acceptance bounds on a result file: exit 1 if missed)
+  bench/family.py --check FILE [--row ensemble/auto] [--bounds family|kinds]
+                  (the acceptance bounds on a result file, the puff family's or every kind's: exit 1 if missed)
 
 Family: domain 3.5 m x 3.5 m, Dirichlet ambient 0; D log-uniform [0.002, 0.008] m^2/s; release
 centre uniform [0.7, 2.8]^2 m, sigma uniform [0.2, 0.4] m, amplitude uniform [4000, 10000] ppm;
@@ -15,7 +16,9 @@ Draw i of a kind uses seed S + i (diffusion) or S + 1000 + i (advection): the sa
 scenario and the run's sensor noise, so every estimator and law sees the same draws. Per kind,
 estimator and law it prints the median and 90th percentile of |D err|/D, |v err|/|v| (vector),
 final and time-averaged relative map RMSE, the worst final one, the lowest map value (an excess
-field must not go negative) and the RMS of error/std per theta term (1 = honest std)."""
+field must not go negative) and the RMS of error/std per theta term (1 = honest std); with the
+ensemble's identifier, the leak's place, rate and start errors and their error/std; and each run's
+Cramer-Rao bound (coplan-bound over the run's own readings; --no-bound skips it) beside its error."""
 import argparse, json, math, os, random, subprocess, sys, tempfile, time
 from concurrent.futures import ThreadPoolExecutor
 from _lib import BIN, ROOT, pct, write_json
@@ -134,7 +137,18 @@ def run(tmp, kind, seed, estimator, law):
     # The leak located, where the estimator says: against the nearest source of the truth.
     srcs = [q for q in [sc["field"].get("source")] + sc["field"].get("sources", []) if q and q.get("rate_per_s")]
     nearest = lambda x, y: min(math.hypot(x - q["x_m"], y - q["y_m"]) for q in srcs)
-    if srcs and s.get("ensemble_release_x_m") is not None:
+    if srcs and s.get("leak_x_m") is not None:  # the identifier's leak fit: place, rate, start, each with its std
+        ex, ey = s["leak_x_m"], s["leak_y_m"]
+        src = min(srcs, key=lambda q: math.hypot(ex - q["x_m"], ey - q["y_m"]))
+        out["leak_place_err"] = math.hypot(ex - src["x_m"], ey - src["y_m"])
+        out["leak_rate_err"] = (s["leak_rate_per_s"] - src["rate_per_s"]) / src["rate_per_s"]
+        out["leak_start_err"] = s["leak_start_s"] - src.get("t_start_s", 0.0)
+        z = lambda e, sd: e / sd if sd else None
+        out["z"].update({"leak_x": z(ex - src["x_m"], s["leak_x_std"]), "leak_y": z(ey - src["y_m"], s["leak_y_std"]),
+                         "leak_rate": z(s["leak_rate_per_s"] - src["rate_per_s"], s["leak_rate_std"]),
+                         "leak_start": z(out["leak_start_err"], s["leak_start_std"])})
+        out["identified"] = s.get("identified")
+    elif srcs and s.get("ensemble_release_x_m") is not None:
         ex, ey = s["ensemble_release_x_m"], s["ensemble_release_y_m"]
         src = min(srcs, key=lambda q: math.hypot(ex - q["x_m"], ey - q["y_m"]))
         out["leak_place_err"] = math.hypot(ex - src["x_m"], ey - src["y_m"])
@@ -176,8 +190,8 @@ BOUND_OF = {"d_err": "d_rel", "v_err": "v_rel", "leak_place_err": "source_place_
 def stats(rows):
     ok = [r for r in rows if "failed" not in r]
     res = {"runs": len(rows), "failed": len(rows) - len(ok)}
-    for key in ("d_err", "v_err", "final_rel", "mean_rel", "leak_place_err", "leak_rate_err", "map_max_place_err",
-                "peak_place_err"):
+    for key in ("d_err", "v_err", "final_rel", "mean_rel", "leak_place_err", "leak_rate_err", "leak_start_err",
+                "map_max_place_err", "peak_place_err"):
         xs = [abs(r[key]) for r in ok if r.get(key) is not None]
         if xs:
             res[key] = {"median": pct(xs, 50), "p90": pct(xs, 90), "worst": max(xs)}
@@ -186,6 +200,9 @@ def stats(rows):
         if pairs:
             res.setdefault("bound", {})[key] = {"median": pct([q for _, q in pairs], 50),
                                                 "err_over_bound_median": pct([e / q for e, q in pairs if q > 0], 50)}
+    ids = [r["identified"] for r in ok if r.get("identified")]
+    if ids:
+        res["identified"] = {m: ids.count(m) for m in sorted(set(ids))}
     verdicts = [r["consistent"] for r in ok if "consistent" in r]
     if verdicts:
         res["inconsistent_runs"] = sum(1 for v in verdicts if not v)
@@ -219,6 +236,51 @@ def acceptance(doc, row):
     return checks
 
 
+# The bounds every kind is held to (puff, leak, two sources, a turning wind): (what, value, lo, hi).
+LEAK_SOURCE_TERMS = ("leak_x", "leak_y", "leak_rate")
+
+
+def silent_misses(rows):
+    """Draws off by more than a bound and 3 of their own std (D beyond 20 %, v beyond 50 %, the final map
+    beyond 0.5) that did not say they are inconsistent."""
+    n = 0
+    for r in rows:
+        if "failed" in r or r.get("consistent") is False:
+            continue
+        z = r.get("z", {})
+        far = lambda err, bound, zs: abs(err) > bound and any(v is not None and abs(v) > 3 for v in zs)
+        if (far(r["d_err"], 0.2, [z.get("lap")]) or far(r.get("v_err", 0), 0.5, [z.get("z_x"), z.get("z_y")])
+                or r["final_rel"] > 0.5):
+            n += 1
+    return n
+
+
+def kinds_acceptance(doc, row):
+    checks = []
+    inf = float("inf")
+    for name, rows in doc["runs"].items():
+        kind, est_law = name.split("/", 1)
+        if est_law != row:
+            continue
+        st = stats(rows)
+        checks += [(f"{kind} |D err| median", st["d_err"]["median"], 0, 0.05), (f"{kind} |D err| p90", st["d_err"]["p90"], 0, 0.20),
+                   (f"{kind} time-averaged rel RMSE median", st["mean_rel"]["median"], 0, 0.25),
+                   (f"{kind} final rel RMSE worst", st["final_rel"]["worst"], 0, 0.5),
+                   (f"{kind} failed runs", st["failed"], 0, 0),
+                   (f"{kind} draws off by a bound and 3 std, silent", silent_misses(rows), 0, 0)]
+        if kind in ADVECTION:
+            checks += [(f"{kind} |v err| median", st["v_err"]["median"], 0, 0.20), (f"{kind} |v err| p90", st["v_err"]["p90"], 0, 0.50)]
+        if kind in LEAKS:
+            place, rate = st.get("leak_place_err"), st.get("leak_rate_err")
+            checks += [(f"{kind} leak place median (m)", place["median"] if place else inf, 0, 0.15),
+                       (f"{kind} leak place p90 (m)", place["p90"] if place else inf, 0, 0.4),
+                       (f"{kind} leak rate median", rate["median"] if rate else inf, 0, 0.25)]
+        for t, v in st["rms_err_over_std"].items():
+            if t in ("lap", "z_x", "z_y") or (kind in LEAKS and t in LEAK_SOURCE_TERMS):
+                checks.append((f"{kind} RMS error/std {t}", v, 0.7, 1.5))
+    return checks
+
+
 def report_checks(checks, label):
     """Prints each (what, value, lo, hi) as met or missed; 1 if any is missed, else 0."""
     missed = 0
@@ -230,10 +292,10 @@ def report_checks(checks, label):
     return 1 if missed else 0
 
 
-def check(path, row):
+def check(path, row, bounds="family"):
     with open(path) as f:
         doc = json.load(f)
-    return report_checks(acceptance(doc, row), f"{path} {row}")
+    return report_checks((acceptance if bounds == "family" else kinds_acceptance)(doc, row), f"{path} {row} ({bounds})")
 
 
 def main():
@@ -251,9 +313,11 @@ def main():
     ap.add_argument("--merge", nargs="+", help="merge earlier --out files of the same draws into --out, run nothing")
     ap.add_argument("--check", help="check the family's acceptance bounds on this --out file (exit 1 if a bound is missed), run nothing")
     ap.add_argument("--row", default="ensemble/auto", help="--check: the estimator/law checked")
+    ap.add_argument("--bounds", default="family", choices=("family", "kinds"),
+                    help="--check: the puff family's bounds (diffusion, advection) or every kind's (each kind in the file)")
     a = ap.parse_args()
     if a.check:
-        sys.exit(check(a.check, a.row))
+        sys.exit(check(a.check, a.row, a.bounds))
     if a.merge:
         parts = []
         for path in a.merge:

@@ -214,8 +214,10 @@ void MapperNode::RecordMap(int k, double t) {
   for (int f = 0; f < nf_; ++f) centers.push_back(est_[f].center);
   // theta-hat the map of step k is advanced with (as coplan-sim records it).
   static const std::vector<double> kNone;
+  std::vector<double> source;
+  if (rec_->SnapshotAt(k)) mapper_.SourceDensity(&source);
   rec_->MapStep(k, t, centers, agent_pos_, mapper_.FuseTheta(theta_, cov_), mapper_.map(), mapper_.truth_grid(),
-                rec_->SnapshotAt(k) ? mapper_.map_std() : kNone);
+                rec_->SnapshotAt(k) ? mapper_.map_std() : kNone, source);
   std::fill(agent_pos_.begin(), agent_pos_.end(), Eigen::Vector2d(NAN, NAN));
 }
 

@@ -90,6 +90,12 @@ EnsembleOptions MapEnsemble(const config::Scenario& s) {
   e.gate_sigma = en.gate_sigma();
   e.huber_sigma = en.huber_sigma();
   e.nonnegative = en.nonnegative();
+  // The identifier's fits take estimator.source.*'s settings (their domain, ts, ambient and terms
+  // are the ensemble's own: EnsembleOptions::Identifier).
+  e.identifier.enabled = en.identify();
+  e.identifier.source = MapSource(s);
+  e.identifier.trust_chi2 = en.identify_trust_chi2();
+  e.identifier.leak_modes = en.identify_leak_modes();
   return e;
 }
 

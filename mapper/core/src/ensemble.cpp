@@ -7,6 +7,7 @@
 #include <utility>
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 #include "coplan/invalid.hpp"
 
@@ -685,6 +686,28 @@ void EnsembleEstimator::AdoptLeakTheta() {
     const Eigen::VectorXd u = mu + l * xi;
     for (int t = 0; t < p_; ++t) x_(nc + t, m) = u(t);
   }
+}
+
+void EnsembleEstimator::SourceDensity(const GridGeometry& g, std::vector<double>* out) const {
+  out->clear();
+  if (id_.empty()) return;
+  const SourceEstimator& f = id_.front().leak();
+  const double area = ((o_.grid.nx - 1) * o_.grid.dx) * ((o_.grid.ny - 1) * o_.grid.dy);
+  out->assign(static_cast<size_t>(g.size()), 1.0 / area);
+  if (!f.status().fitted) return;
+  const Eigen::Vector4d r = f.release();
+  Eigen::Matrix2d c = f.place_covariance();
+  c(0, 0) += g.dx * g.dx / 12;  // a uniform cell's variance
+  c(1, 1) += g.dy * g.dy / 12;
+  const double det = c.determinant();
+  if (!(det > 0) || !r.allFinite()) return;
+  const Eigen::Matrix2d inv = c.inverse();
+  const double norm = 1.0 / (2 * M_PI * std::sqrt(det));
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const Eigen::Vector2d d(g.x(i) - r(1), g.y(j) - r(2));
+      (*out)[static_cast<size_t>(j * g.nx + i)] = norm * std::exp(-0.5 * d.dot(inv * d));
+    }
 }
 
 ThetaVec EnsembleEstimator::MembersTheta() const {

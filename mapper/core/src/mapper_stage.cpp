@@ -126,6 +126,11 @@ ThetaMat MapperStage::theta_covariance(const std::vector<ThetaVec>& theta, const
   return raw_ ? raw_->theta_covariance() : CombineRobustCovariance(theta, cov, robust);
 }
 
+void MapperStage::SourceDensity(std::vector<double>* out) const {
+  if (ens_) ens_->SourceDensity(o_.observer.grid, out);
+  else out->clear();
+}
+
 Eigen::Vector2d MapperStage::InfoTarget(const Eigen::Vector2d& center) const {
   return ens_ && o_.info_targets ? ens_->InfoTarget(center, o_.info_reach_m) : center;
 }

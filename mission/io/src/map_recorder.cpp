@@ -14,7 +14,7 @@ namespace nc = netCDF;
 struct MapRecorder::Impl {
   MapRecorderOptions o;
   nc::NcFile file;
-  nc::NcVar time, zbar, ztrue, zerr, zstd, step_time, cx, cy, ax, ay, theta;
+  nc::NcVar time, zbar, ztrue, zerr, zstd, zsrc, step_time, cx, cy, ax, ay, theta;
   size_t snapshots = 0;
   bool open = false;
 };
@@ -104,6 +104,11 @@ MapRecorder::MapRecorder(const MapRecorderOptions& o) : impl_(std::make_unique<I
     }
     if (o.with_std)
       m.zstd = AddField(m.file, o, d, "z_std", "standard deviation of the map estimate (ensemble spread)");
+    if (o.with_source) {
+      m.zsrc = AddField(m.file, o, d, "source_density",
+                        "probability density of the leak's place (the identifier's fit; uniform before one)");
+      Text(m.zsrc, "units", "m-2");
+    }
     m.step_time = m.file.addVar("step_time", nc::ncDouble, d.step);
     Text(m.step_time, "units", "s");
     Text(m.step_time, "long_name", "time of each step t_k = k ts");
@@ -129,7 +134,7 @@ MapRecorder::MapRecorder(const MapRecorderOptions& o) : impl_(std::make_unique<I
 MapRecorder::~MapRecorder() { Close(); }
 
 void MapRecorder::Snapshot(double t, const std::vector<double>& map, const std::vector<double>* truth,
-                           const std::vector<double>* stdev) {
+                           const std::vector<double>* stdev, const std::vector<double>* source) {
   Impl& m = *impl_;
   if (!m.open) return;
   const size_t n = static_cast<size_t>(m.o.grid.size());
@@ -151,6 +156,10 @@ void MapRecorder::Snapshot(double t, const std::vector<double>& map, const std::
   if (m.o.with_std && stdev && stdev->size() == n) {
     for (size_t c = 0; c < n; ++c) buf[c] = static_cast<float>((*stdev)[c]);
     m.zstd.putVar(start, count, buf.data());
+  }
+  if (m.o.with_source && source && source->size() == n) {
+    for (size_t c = 0; c < n; ++c) buf[c] = static_cast<float>((*source)[c]);
+    m.zsrc.putVar(start, count, buf.data());
   }
   ++m.snapshots;
   // On disk now: a run killed later leaves every snapshot up to here readable.

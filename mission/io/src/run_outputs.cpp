@@ -78,6 +78,23 @@ void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s) {
 }
 // clang-format on
 
+// The identifier's verdict, each fit's chi^2 and the leak fit's source with its std.
+void AppendIdentifier(const ReleaseIdentifier& id, RunSummary* s) {
+  using M = ReleaseIdentifier::Model;
+  s->identified = id.model() == M::kPuff ? "puff" : id.model() == M::kLeak ? "leak" : "none";
+  for (const auto& [name, f] : {std::pair<std::string, const SourceEstimator*>{"puff_", &id.puff()}, {"leak_", &id.leak()}})
+    if (f->status().fitted)
+      AppendCounters(name, {{"chi2_per_reading", f->status().chi2_per_reading},
+                            {"predictive_chi2", f->status().predictive_chi2}}, s);
+  const SourceEstimator& f = id.leak();
+  if (!f.status().fitted) return;
+  const Eigen::Vector4d r = f.release();
+  const Eigen::VectorXd sd = f.release_std();
+  AppendCounters("leak_", {{"x_m", r(1)}, {"x_std", sd(1)}, {"y_m", r(2)}, {"y_std", sd(2)}, {"rate_per_s", r(0)},
+                           {"rate_std", sd(0)}, {"sigma_m", r(3)}, {"sigma_std", sd(3)}, {"start_s", f.leak_start()},
+                           {"start_std", sd(4)}}, s);
+}
+
 void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {
   if (const EnsembleEstimator* en = m.ensemble()) {
     AppendEnsembleStatus(en->status(), s);
@@ -87,6 +104,7 @@ void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {
     if (!s->consistent)
       std::cerr << "warning: the ensemble's estimate is not consistent with its readings: " << s->inconsistency
                 << "; theta, its std and the map are not to be trusted (summary.json estimator_consistent)\n";
+    if (const ReleaseIdentifier* id = en->identifier()) AppendIdentifier(*id, s);
     const EnsembleEstimator::Peak pk = en->MembersPeak();
     AppendCounters("ensemble_peak_", {{"x_m", pk.x_m}, {"x_std", pk.x_std}, {"y_m", pk.y_m}, {"y_std", pk.y_std}}, s);
     if (en->has_release()) {
@@ -203,6 +221,7 @@ void WriteSummary(const std::string& dir, const RunSummary& s) {
     j["estimator_consistent"] = s.consistent;
     if (!s.consistent) j["estimator_inconsistency"] = s.inconsistency;
   }
+  if (!s.identified.empty()) j["identified"] = s.identified;
   for (const auto& kv : s.extra) j[kv.first] = JsonNumber(kv.second);
   j["wall_s"] = JsonNumber(s.wall_s);
   const std::vector<std::string> flags = SanityFlags(s);

@@ -26,6 +26,7 @@ MapRecorderOptions MapOptions(const config::Scenario& sc, const MissionLayout& l
   mo.terms = TermList(sc);
   mo.theta_truth = TruthTheta(sc);
   mo.with_std = lo.estimator != EstimatorKind::kPaper;
+  mo.with_source = lo.estimator == EstimatorKind::kEnsemble && sc.estimator().ensemble().identify();
   return mo;
 }
 
@@ -59,9 +60,9 @@ RunRecorder::RunRecorder(const config::Scenario& sc, const MissionLayout& lo, co
 void RunRecorder::MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>& centers,
                           const std::vector<Eigen::Vector2d>& agents, const ThetaVec& theta,
                           const std::vector<double>& map, const std::vector<double>& truth,
-                          const std::vector<double>& map_std) {
+                          const std::vector<double>& map_std, const std::vector<double>& source_density) {
   map_.Step(k, t_s, centers, agents, std::vector<double>(theta.data(), theta.data() + theta.size()));
-  if (SnapshotAt(k)) map_.Snapshot(t_s, map, &truth, &map_std);
+  if (SnapshotAt(k)) map_.Snapshot(t_s, map, &truth, &map_std, &source_density);
   if (k + 1 == steps_ && !map.empty()) {  // where the final map peaks (a simple source locator)
     const size_t at = static_cast<size_t>(std::max_element(map.begin(), map.end()) - map.begin());
     map_peak_ = {map_grid_.x(static_cast<int>(at) % map_grid_.nx), map_grid_.y(static_cast<int>(at) / map_grid_.nx)};

@@ -34,8 +34,10 @@ void PipelineRecorder::Map(const MissionPipeline& p, int k, double t_s, const st
   std::vector<Eigen::Vector2d> centers;
   for (const auto& e : p.estimates()) centers.push_back(e.center);
   static const std::vector<double> kNone;
+  std::vector<double> source;
+  if (rec_.SnapshotAt(k)) p.mapper().SourceDensity(&source);
   rec_.MapStep(k, t_s, centers, agents, p.FusedTheta(), p.mapper().map(), p.mapper().truth_grid(),
-               rec_.SnapshotAt(k) ? p.mapper().map_std() : kNone);
+               rec_.SnapshotAt(k) ? p.mapper().map_std() : kNone, source);
 }
 
 void PipelineRecorder::Row(const TraceRow& r) {

@@ -201,6 +201,10 @@ class EnsembleEstimator : public ReadingEstimator {
   static constexpr int kSettleSteps = 200;
   static constexpr double kSettleSigmas = 2.5;
   bool has_release() const { return r_ > 0; }
+  // The leak's place as a probability density on g (1/m^2; empty without the identifier): the leak
+  // fit's place, normal with its covariance widened by a node's cell (so that a place known to a
+  // millimetre still integrates to 1 over the nodes), uniform over the domain before a fit.
+  void SourceDensity(const GridGeometry& g, std::vector<double>* out) const;
   // The identifier (null when off) and whether its leak fit stands in for the members' theta and map.
   const ReleaseIdentifier* identifier() const { return id_.empty() ? nullptr : &id_.front(); }
   bool leak_identified() const { return !id_.empty() && id_.front().model() == ReleaseIdentifier::Model::kLeak; }

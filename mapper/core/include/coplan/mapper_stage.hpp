@@ -79,6 +79,9 @@ class MapperStage {
   ThetaVec FuseTheta(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov) const;
   ThetaMat theta_covariance(const std::vector<ThetaVec>& theta, const std::vector<ThetaMat>& cov,
                             const std::vector<ThetaMat>& robust) const;
+  // Where the source is, as a density on the observer grid (1/m^2): the ensemble's identifier's
+  // (EnsembleEstimator::SourceDensity); empty for the other estimators.
+  void SourceDensity(std::vector<double>* out) const;
   // Information target for a formation at `center` (planner.law = info; else the centre).
   Eigen::Vector2d InfoTarget(const Eigen::Vector2d& center) const;
   const GlobalObserver& observer() const { return core_.observer(); }

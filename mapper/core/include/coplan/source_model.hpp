@@ -133,6 +133,10 @@ class SourceEstimator : public ReadingEstimator {
   // sigma, t0; t0's 0 for a puff), from the covariance of u.
   double leak_start() const { return o_.shape == SourceShape::kLeak ? u_(4) : 0.0; }
   Eigen::VectorXd release_std() const;
+  // The covariance of the release's place (x0, y0), m^2 (zero before a fit).
+  Eigen::Matrix2d place_covariance() const {
+    return status_.fitted ? Eigen::Matrix2d(cov_u_.block<2, 2>(1, 1)) : Eigen::Matrix2d::Zero();
+  }
   // Excess over ambient of the model with parameters u at (x, y, t) (tests; no clipping).
   double Excess(const Eigen::VectorXd& u, double x, double y, double t) const;
   // u of physical values: release (A or q, x0, y0, s), a leak's start t0, and theta per term.

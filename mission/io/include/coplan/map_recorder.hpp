@@ -23,6 +23,8 @@ struct MapRecorderOptions {
   std::vector<double> theta_truth;  // NaN = unknown
   bool with_truth = true;
   bool with_std = false;  // z_std(time, y, x): the estimator's per-node standard deviation
+  // source_density(time, y, x): where the source is, as a probability density (1/m^2)
+  bool with_source = false;
 };
 
 class MapRecorder {
@@ -30,9 +32,10 @@ class MapRecorder {
   explicit MapRecorder(const MapRecorderOptions& o);  // throws std::runtime_error naming the file
   ~MapRecorder();
   // One snapshot of the map (and the truth, if known) at time t.
-  // std: the map's per-node standard deviation (written when with_std; may be null otherwise).
+  // std: the map's per-node standard deviation (written when with_std; may be null otherwise);
+  // source: the source's place as a density on the map grid (written when with_source and given).
   void Snapshot(double t_s, const std::vector<double>& map, const std::vector<double>* truth,
-                const std::vector<double>* stdev = nullptr);
+                const std::vector<double>* stdev = nullptr, const std::vector<double>* source = nullptr);
   // The per-step series of step k.
   void Step(int k, double t_s, const std::vector<Eigen::Vector2d>& centers, const std::vector<Eigen::Vector2d>& agents,
             const std::vector<double>& theta);

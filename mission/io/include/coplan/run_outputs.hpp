@@ -44,6 +44,8 @@ struct RunSummary {
   // ensemble): written as estimator_consistent and, when false, estimator_inconsistency (why).
   bool checks_consistency = false, consistent = true;
   std::string inconsistency;
+  // The ensemble's identifier's verdict (written as identified when set): puff, leak or none.
+  std::string identified;
   double wall_s = 0;
   std::string scenario;
   std::string estimator = "paper";       // estimator.kind whose map and theta these are

@@ -26,10 +26,12 @@ class RunRecorder {
 
   // map.nc at step k (before injection): the series (formation centres, agent positions, the
   // theta-hat the map is advanced with) and, every output.snapshot_every steps and at the last,
-  // a snapshot of the map, the truth on its grid and the map's std (may be empty).
+  // a snapshot of the map, the truth on its grid, the map's std and the source's density (each
+  // may be empty).
   void MapStep(int k, double t_s, const std::vector<Eigen::Vector2d>& centers,
                const std::vector<Eigen::Vector2d>& agents, const ThetaVec& theta, const std::vector<double>& map,
-               const std::vector<double>& truth, const std::vector<double>& map_std);
+               const std::vector<double>& truth, const std::vector<double>& map_std,
+               const std::vector<double>& source_density = {});
   // Whether MapStep(k) writes a snapshot (the map's std is read only then: computing it every
   // step cost the ensemble a resampling of every member per step).
   bool SnapshotAt(int k) const { return k % snapshot_every_ == 0 || k + 1 == steps_; }
