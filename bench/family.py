@@ -137,6 +137,8 @@ def run(tmp, kind, seed, estimator, law):
     # The leak located, where the estimator says: against the nearest source of the truth.
     srcs = [q for q in [sc["field"].get("source")] + sc["field"].get("sources", []) if q and q.get("rate_per_s")]
     nearest = lambda x, y: min(math.hypot(x - q["x_m"], y - q["y_m"]) for q in srcs)
+    if s.get("identified"):
+        out["identified"] = s["identified"]
     if srcs and s.get("leak_x_m") is not None:  # the identifier's leak fit: place, rate, start, each with its std
         ex, ey = s["leak_x_m"], s["leak_y_m"]
         src = min(srcs, key=lambda q: math.hypot(ex - q["x_m"], ey - q["y_m"]))
@@ -147,7 +149,6 @@ def run(tmp, kind, seed, estimator, law):
         out["z"].update({"leak_x": z(ex - src["x_m"], s["leak_x_std"]), "leak_y": z(ey - src["y_m"], s["leak_y_std"]),
                          "leak_rate": z(s["leak_rate_per_s"] - src["rate_per_s"], s["leak_rate_std"]),
                          "leak_start": z(out["leak_start_err"], s["leak_start_std"])})
-        out["identified"] = s.get("identified")
     elif srcs and s.get("ensemble_release_x_m") is not None:
         ex, ey = s["ensemble_release_x_m"], s["ensemble_release_y_m"]
         src = min(srcs, key=lambda q: math.hypot(ex - q["x_m"], ey - q["y_m"]))

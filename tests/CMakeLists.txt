@@ -25,7 +25,7 @@ coplan_test(common_core_test SOURCES core/terms_test.cpp core/spline_test.cpp co
             LIBS coplan_common_core LABELS core)
 coplan_test(fusion_core_test SOURCES core/kf_test.cpp core/rls_test.cpp core/consensus_test.cpp
             LIBS coplan_fusion_core coplan_agent_core LABELS core)
-coplan_test(mapper_core_test SOURCES core/observer_test.cpp core/ensemble_test.cpp core/source_model_test.cpp
+coplan_test(mapper_core_test SOURCES core/observer_test.cpp core/ensemble_test.cpp core/source_model_test.cpp core/identifier_test.cpp
             core/outage_log_test.cpp core/levenberg_marquardt_test.cpp LIBS coplan_mapper_core LABELS core)
 coplan_test(planner_core_test SOURCES core/planner_test.cpp LIBS coplan_planner_core LABELS core)
 coplan_test(agent_core_test SOURCES core/k30_test.cpp core/sample_align_test.cpp LIBS coplan_agent_core LABELS core)

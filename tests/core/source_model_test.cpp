@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "coplan/exact_field.hpp"
 #include "coplan/field_source.hpp"
 
 namespace coplan {
@@ -261,6 +262,71 @@ TEST(Source, OptionsRefuseWhatTheModelCannotBe) {
   o.polish_per_step = 0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("polish_per_step"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace coplan
+
+namespace coplan {
+namespace {
+
+SourceOptions LeakOptions(std::vector<Term> terms) {
+  SourceOptions o = Options(std::move(terms));
+  o.shape = SourceShape::kLeak;
+  return o;
+}
+
+// The leak shape's solution (separable decays, quadrature coefficients) against the exact series
+// of exact_field.hpp, derived on its own (each mode's time integral in closed form): a leak of
+// rate 120 from t0 = 40 s in a wind, at points near and far and times before, at and after its
+// start. Tolerance: 1e-6 of the field's largest value, far above both series' truncation (64
+// modes against the exact series' 1e-7) and far below any figure the fit reports.
+TEST(Source, ALeaksExcessIsTheExactSeriesOfAContinuousSource) {
+  SourceEstimator e(LeakOptions(kAdvection));
+  const Eigen::Vector4d rel(120, 2.2, 1.4, 0.15);
+  const double t0 = 40;
+  const Eigen::VectorXd u = e.ToParameters(rel, Theta(0.005, 0.002, -0.001), t0);
+  ExactFieldOptions xo;
+  xo.diffusivity_m2_s = 0.005;
+  xo.vx_m_s = 0.002;
+  xo.vy_m_s = -0.001;
+  xo.sources.push_back({rel(0), rel(1), rel(2), rel(3), t0, 1e300});
+  ExactField exact(xo);
+  double peak = 0, worst = 0;
+  for (double t : {10.0, 40.0, 41.0, 90.0, 300.0})
+    for (double x : {0.3, 1.2, 2.2, 2.25, 3.1})
+      for (double y : {0.4, 1.4, 1.5, 2.9}) {
+        const double want = exact.Sample(x, y, t).z;
+        peak = std::max(peak, std::abs(want));
+        worst = std::max(worst, std::abs(e.Excess(u, x, y, t) - want));
+      }
+  EXPECT_GT(peak, 100);  // the leak has built up a plume
+  EXPECT_LT(worst, 1e-6 * peak) << "worst " << worst << " of peak " << peak;
+  EXPECT_EQ(e.Excess(u, 2.2, 1.4, 39.0), 0.0);  // nothing before it starts
+}
+
+// A leak read with 10 ppm noise for 400 steps: D, the rate, the place and the start within 4 of
+// their reported std, D within 3 %, the place within 5 cm, and the fit passes its check.
+TEST(Source, FitsALeaksRatePlaceAndStartWithinTheirStd) {
+  ExactFieldOptions xo;
+  xo.diffusivity_m2_s = 0.004;
+  xo.sources.push_back({150, 1.3, 2.2, 0.12, 30, 1e300});
+  ExactField truth(xo);
+  SourceEstimator e(LeakOptions({Term::kLap}));
+  Feed(&e, 400, 10.0, 5, [&](double x, double y, double t) { return truth.Sample(x, y, t).z; });
+  ASSERT_TRUE(e.status().fitted);
+  const Eigen::Vector4d r = e.release();
+  const Eigen::VectorXd sd = e.release_std();
+  const double d = e.theta()(0), dsd = std::sqrt(e.theta_covariance()(0, 0));
+  EXPECT_NEAR(d, 0.004, 0.03 * 0.004);
+  EXPECT_LT(std::abs(d - 0.004), 4 * dsd) << d << " +- " << dsd;
+  EXPECT_LT(std::abs(r(0) - 150), 4 * sd(0)) << r(0) << " +- " << sd(0);
+  EXPECT_LT(std::hypot(r(1) - 1.3, r(2) - 2.2), 0.05);
+  EXPECT_LT(std::abs(r(1) - 1.3), 4 * sd(1));
+  EXPECT_LT(std::abs(r(2) - 2.2), 4 * sd(2));
+  EXPECT_LT(std::abs(e.leak_start() - 30), 4 * sd(4)) << e.leak_start() << " +- " << sd(4);
+  EXPECT_TRUE(e.FitWarning().empty()) << e.FitWarning();
+  EXPECT_LT(e.status().predictive_chi2, 2.0);
 }
 
 }  // namespace

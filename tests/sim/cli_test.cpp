@@ -286,6 +286,37 @@ TEST(Summary, TheFinalMapsPeakLocatesALeak) {
   }
 }
 
+// A continuous leak with nothing but estimator.kind = ensemble (the ensemble's identifier): the
+// leak at (2.6, 0.9) m of rate 150 ppm/s and width 0.1 m in advection.json's wind, D 0.003 m^2/s,
+// v (0.0015, 0.001) m/s, noise 20 ppm, seed 11. Bounds: D within 10 %, |v err| within 30 % of |v|,
+// the leak within 0.3 m, the final map within 0.3 of the truth's RMS, the run consistent (measured
+// D -0.03 %, v 1.8 %, the leak 0.5 mm off, rate 150.6 +- 4.0, map 0.003); before the identifier
+// this run ended D -88 % with a std of 2.5 %, and said nothing.
+TEST(Summary, ALeakIsLocatedAndIdentifiedWithTheDefaults) {
+  const std::string out = ::testing::TempDir() + "/coplan_leak_defaults";
+  std::string err;
+  ASSERT_EQ(RunSim("--config " + kScenarios + "advection.json --out " + out +
+                       " --quiet --no-figures --set estimator.kind=ensemble --set field.release.amplitude=0"
+                       " --set field.source.rate_per_s=150 --set field.source.x_m=2.6 --set field.source.y_m=0.9"
+                       " --set field.source.sigma_m=0.1 --set field.diffusivity_m2_s=0.003 --set field.vx_m_s=0.0015"
+                       " --set field.vy_m_s=0.001 --set sensor.noise_std=20 --set seed=11",
+                   &err),
+            0)
+      << err;
+  const auto s = nlohmann::json::parse(Slurp(out + "/summary.json"));
+  const auto& th = s["theta"];
+  EXPECT_NEAR(th["lap"]["estimate"].get<double>(), 0.003, 0.1 * 0.003) << s.dump();
+  const double ex = -th["z_x"]["estimate"].get<double>() - 0.0015, ey = -th["z_y"]["estimate"].get<double>() - 0.001;
+  EXPECT_LT(std::hypot(ex, ey), 0.3 * std::hypot(0.0015, 0.001)) << s.dump();
+  EXPECT_EQ(s["identified"], "leak") << s.dump();
+  EXPECT_LT(std::hypot(s["leak_x_m"].get<double>() - 2.6, s["leak_y_m"].get<double>() - 0.9), 0.3) << s.dump();
+  EXPECT_GT(s["leak_x_std"].get<double>(), 0);
+  EXPECT_NEAR(s["leak_rate_per_s"].get<double>(), 150, 0.25 * 150) << s.dump();
+  EXPECT_LE(s["rmse"]["final_rel"].get<double>(), 0.3) << s.dump();
+  EXPECT_TRUE(s["estimator_consistent"].get<bool>()) << s.dump();
+  std::filesystem::remove_all(out);
+}
+
 // A theta that has not settled by the end is said (EnsembleEstimator::kSettleSteps): a leak that
 // starts at 300 s of 575 moves the ensemble's D by hundreds of its std over the last 200 steps
 // (measured 324); the puff of default.json moves it by well under one (the family: at most 1.7),

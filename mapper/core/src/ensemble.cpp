@@ -696,18 +696,39 @@ void EnsembleEstimator::SourceDensity(const GridGeometry& g, std::vector<double>
   out->assign(static_cast<size_t>(g.size()), 1.0 / area);
   if (!f.status().fitted) return;
   const Eigen::Vector4d r = f.release();
-  Eigen::Matrix2d c = f.place_covariance();
-  c(0, 0) += g.dx * g.dx / 12;  // a uniform cell's variance
-  c(1, 1) += g.dy * g.dy / 12;
-  const double det = c.determinant();
-  if (!(det > 0) || !r.allFinite()) return;
-  const Eigen::Matrix2d inv = c.inverse();
-  const double norm = 1.0 / (2 * M_PI * std::sqrt(det));
+  const Eigen::Matrix2d c = f.place_covariance();
+  if (!r.allFinite() || !(c(0, 0) > 0) || !(c(1, 1) > 0)) return;
+  // The normal's mass in each node's cell (x and y's marginals), over the cell's area: a place
+  // known to a millimetre still integrates to 1 over the nodes.
+  const auto mass = [](double lo, double hi, double mu, double sd) {
+    return 0.5 * (std::erfc((lo - mu) / (sd * M_SQRT2)) - std::erfc((hi - mu) / (sd * M_SQRT2)));
+  };
+  const double sx = std::sqrt(c(0, 0)), sy = std::sqrt(c(1, 1));
+  std::vector<double> px(static_cast<size_t>(g.nx)), py(static_cast<size_t>(g.ny));
+  for (int i = 0; i < g.nx; ++i)
+    px[static_cast<size_t>(i)] = mass(g.x(i) - 0.5 * g.dx, g.x(i) + 0.5 * g.dx, r(1), sx) / g.dx;
   for (int j = 0; j < g.ny; ++j)
-    for (int i = 0; i < g.nx; ++i) {
-      const Eigen::Vector2d d(g.x(i) - r(1), g.y(j) - r(2));
-      (*out)[static_cast<size_t>(j * g.nx + i)] = norm * std::exp(-0.5 * d.dot(inv * d));
-    }
+    py[static_cast<size_t>(j)] = mass(g.y(j) - 0.5 * g.dy, g.y(j) + 0.5 * g.dy, r(2), sy) / g.dy;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      (*out)[static_cast<size_t>(j * g.nx + i)] = px[static_cast<size_t>(i)] * py[static_cast<size_t>(j)];
+}
+
+std::string EnsembleEstimator::DisagreesWithThePuffFit() const {
+  const ReleaseIdentifier& id = id_.front();
+  if (id.model() != ReleaseIdentifier::Model::kPuff) return "";
+  const ThetaVec a = MembersTheta(), b = id.puff().theta();
+  const ThetaMat ca = MembersThetaCovariance(), cb = id.puff().theta_covariance();
+  std::string why;
+  for (int t = 0; t < p_; ++t) {
+    const double sd = std::sqrt(std::max(ca(t, t) + cb(t, t), 0.0)), gap = std::abs(a(t) - b(t));
+    if (!(gap > kAgreeSigmas * sd)) continue;
+    char s[200];
+    std::snprintf(s, sizeof s, "theta %s of the members (%.3g) and of the release fit (%.3g) differ by %.1f of their "
+                  "combined std", TermName(o_.terms[static_cast<size_t>(t)]).c_str(), a(t), b(t), sd > 0 ? gap / sd : INFINITY);
+    why += (why.empty() ? "" : "; ") + std::string(s);
+  }
+  return why;
 }
 
 ThetaVec EnsembleEstimator::MembersTheta() const {
@@ -761,6 +782,8 @@ std::string EnsembleEstimator::ConsistencyProblem() const {
   if (!id_.empty()) {
     const std::string w = id_.front().Problem();
     if (!w.empty()) add(w);
+    const std::string d = DisagreesWithThePuffFit();
+    if (!d.empty()) add(d);
   }
   if (why.empty() || !members) return why;
   // A theta row whose spread is held at its floor: the std it reports is the floor's.

@@ -199,11 +199,12 @@ class EnsembleEstimator : public ReadingEstimator {
   // the family benchmark does not print (seeds 301..): over 200 steps the puff family moves by at
   // most 0.8 (diffusion) and 1.7 (advection) of its std; a wind that turns by 2.7-18 in 7 of 16.
   static constexpr int kSettleSteps = 200;
+  static constexpr double kAgreeSigmas = 4.0;
   static constexpr double kSettleSigmas = 2.5;
   bool has_release() const { return r_ > 0; }
   // The leak's place as a probability density on g (1/m^2; empty without the identifier): the leak
-  // fit's place, normal with its covariance widened by a node's cell (so that a place known to a
-  // millimetre still integrates to 1 over the nodes), uniform over the domain before a fit.
+  // fit's place, normal with its std, as its mass in each node's cell over the cell's area (so that
+  // a place known to a millimetre still integrates to 1 over the nodes); uniform before a fit.
   void SourceDensity(const GridGeometry& g, std::vector<double>* out) const;
   // The identifier (null when off) and whether its leak fit stands in for the members' theta and map.
   const ReleaseIdentifier* identifier() const { return id_.empty() ? nullptr : &id_.front(); }
@@ -242,6 +243,9 @@ class EnsembleEstimator : public ReadingEstimator {
 
   // The members' theta rows drawn from the leak fit's theta and covariance (leak_identified()).
   void AdoptLeakTheta();
+  // With the puff identified, two estimates of one theta: the members' and the release fit's; a
+  // term on which they differ by more than kAgreeSigmas of their combined std, in a sentence.
+  std::string DisagreesWithThePuffFit() const;
   // The leak fit's source over the step just forecast, added to every member (leak_identified()).
   void AddIdentifiedLeak();
   ThetaVec MembersTheta() const;
