@@ -7,6 +7,9 @@ summary.json (written by coplan-sim or coplan-mapper).
   fig_std.png    per-node std of the map (ensemble estimator only)    1600 x 450 px
   fig_theta.png  theta-hat per term over time, truth dashed (Fig. 5)   800 x 450 px
   fig_rmse.png   RMSE and relative RMSE over time (Fig. 6)              800 x 450 px
+  fig_source.png where the leak is: the final map with the identifier's leak (its 2-sigma
+                 ellipse) and the map's maximum, and the final source density (ensemble only,
+                 once its leak fit has run)                              1600 x 450 px
 """
 import csv
 import json
@@ -135,6 +138,40 @@ def rmse_figure(rows, scenario, units, out):
     plt.close(fig)
 
 
+def source_figure(nc, summary, scenario, out):
+    if "source_density" not in nc.variables or summary.get("leak_x_m") is None:
+        return False
+    x, y = np.asarray(nc["x"][:]), np.asarray(nc["y"][:])
+    last = len(nc["time"][:]) - 1
+    z = np.ma.filled(nc["z_bar"][last], np.nan)
+    p = np.ma.filled(nc["source_density"][last], np.nan)
+    lx, ly, sx, sy = (summary[k] for k in ("leak_x_m", "leak_y_m", "leak_x_std", "leak_y_std"))
+    fig, axes = plt.subplots(1, 2, figsize=WIDE, dpi=DPI, constrained_layout=True)
+    im = axes[0].pcolormesh(x, y, z, shading="auto", cmap="viridis")
+    fig.colorbar(im, ax=axes[0], label=nc["z_bar"].units, shrink=0.8)
+    a = np.linspace(0, 2 * np.pi, 100)
+    for ax in axes:
+        ax.plot(lx + 2 * sx * np.cos(a), ly + 2 * sy * np.sin(a), color="red", lw=1.2)
+        ax.plot(lx, ly, "+", color="red", ms=12, mew=2, label="leak (identifier, 2 sigma)")
+        if summary.get("map_peak_x_m") is not None:
+            ax.plot(summary["map_peak_x_m"], summary["map_peak_y_m"], "x", color="white", ms=9, mew=2,
+                    label="the map's maximum")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_aspect("equal")
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[0].set_title(f"final map; identified: {summary.get('identified', '?')}")
+    im = axes[1].pcolormesh(x, y, p, shading="auto", cmap="magma")
+    fig.colorbar(im, ax=axes[1], label="m⁻²", shrink=0.8)
+    axes[1].set_title("where the leak is: its density over the map's cells")
+    fig.suptitle(f"{scenario}: leak at ({lx:.3f} ± {sx:.3f}, {ly:.3f} ± {sy:.3f}) m, rate "
+                 f"{summary['leak_rate_per_s']:.1f} ± {summary['leak_rate_std']:.1f} per s, from "
+                 f"t = {summary['leak_start_s']:.0f} ± {summary['leak_start_std']:.0f} s")
+    fig.savefig(out, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
 def main():
     if len(sys.argv) != 2 or sys.argv[1] in ("-h", "--help"):
         print(__doc__)
@@ -153,6 +190,8 @@ def main():
     theta_figure(rows, summary, scenario, os.path.join(d, "fig_theta.png"))
     rmse_figure(rows, scenario, units, os.path.join(d, "fig_rmse.png"))
     wrote += ["fig_map.png", "fig_theta.png", "fig_rmse.png"]
+    if source_figure(nc, summary, scenario, os.path.join(d, "fig_source.png")):
+        wrote.append("fig_source.png")
     print(f"coplan-figures: wrote {', '.join(wrote)} in {d}")
 
 
