@@ -25,7 +25,7 @@ from _lib import BIN, ROOT, pct, write_json
 
 
 SIM_PATH = [os.path.join(ROOT, "build", "bin", "coplan-sim")]
-BOUND_PATH = [os.path.join(ROOT, "build", "bin", "coplan-bound")]  # "" = no bounds (--no-bound)
+BOUND_PATH = [os.path.join(ROOT, "build", "bin", "coplan-bound")]  # "" = no bounds (--no-bound); --bound BIN
 
 
 # Kinds: a puff at t = 0 (diffusion, advection: the family the ensemble was tuned on); a leak
@@ -310,6 +310,7 @@ def main():
     ap.add_argument("--out", default="-")
     ap.add_argument("--sim", default=SIM_PATH[0], help="the coplan-sim binary (a copy keeps a sweep safe from rebuilds)")
     ap.add_argument("--no-bound", action="store_true", help="do not compute each run's Cramer-Rao bound (coplan-bound)")
+    ap.add_argument("--bound", default=BOUND_PATH[0], help="the coplan-bound binary")
     ap.add_argument("--set", action="append", default=[], help="key=value for every run (coplan-sim --set)")
     ap.add_argument("--merge", nargs="+", help="merge earlier --out files of the same draws into --out, run nothing")
     ap.add_argument("--check", help="check the family's acceptance bounds on this --out file (exit 1 if a bound is missed), run nothing")
@@ -336,8 +337,7 @@ def main():
         return
     EXTRA.extend(a.set)
     SIM_PATH[0] = a.sim
-    if a.no_bound:
-        BOUND_PATH[0] = ""
+    BOUND_PATH[0] = "" if a.no_bound else a.bound
     if a.draws < 1:
         sys.exit("bench/family.py: --draws must be >= 1")
     kinds = a.kinds.split(",")

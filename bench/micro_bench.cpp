@@ -1,7 +1,8 @@
 // Micro-benchmarks of the pure cores (Google Benchmark):
 //   build/bin/coplan-micro-bench [--benchmark_filter=...]
 // KF step (N agents), RLS step (M terms), observer step (grid size, cell updates/s), planner step,
-// ensemble step (grid, members), a replicated agent's step (the mission pipeline, its checkpoint
+// ensemble step (grid, members: the members' own step), the identifier's step at the end of a
+// 575-step record (a puff's, a leak's), a replicated agent's step (the mission pipeline, its checkpoint
 // and digest) and a replay of the window.
 #include <cmath>
 #include <map>
@@ -10,6 +11,7 @@
 
 #include "coplan/cooperative_kf.hpp"
 #include "coplan/ensemble.hpp"
+#include "coplan/exact_field.hpp"
 #include "coplan/mission_config.hpp"
 #include "coplan/mission_pipeline.hpp"
 #include "coplan/observer.hpp"
@@ -113,6 +115,7 @@ void BM_EnsembleStep(benchmark::State& st) {
   o.grid = GridGeometry::Spanning(3.5, 3.5, n, n);
   o.members = static_cast<int>(st.range(1));
   o.terms = {Term::kLap, Term::kZx, Term::kZy};
+  o.identifier.enabled = false;  // the members' step (BM_IdentifierStep has the fits beside them)
   EnsembleEstimator en(o);
   const auto off = Ring(4, 0.3);
   int k = 0;
@@ -126,6 +129,44 @@ void BM_EnsembleStep(benchmark::State& st) {
   st.counters["substeps_max"] = en.status().last_substeps_max;
 }
 BENCHMARK(BM_EnsembleStep)->Args({36, 100})->Args({36, 50})->Args({48, 100})->Unit(benchmark::kMillisecond);
+
+// The identifier's step (the fits beside the members) at the end of a 575-step record of 4 agents
+// circling the room: arg 0 a puff's record (the puff fitted and trusted, the leak stored), arg 1 a
+// leak's (the puff fitted and refused, the leak fitted: its double sum, the worst case). Each
+// iteration is one more step of the same record (a copy of the identifier, outside the timing).
+void BM_IdentifierStep(benchmark::State& st) {
+  ExactFieldOptions xo;
+  xo.diffusivity_m2_s = 0.004;
+  xo.vx_m_s = 0.002;
+  xo.vy_m_s = -0.001;
+  if (st.range(0) == 0) xo.releases.push_back({8000, 1.2, 2.1, 0.25});
+  else xo.sources.push_back({150, 2.2, 1.4, 0.12, 30, 1e300});
+  ExactField truth(xo);
+  IdentifierOptions io;
+  io.source.domain = GridGeometry::Spanning(3.5, 3.5, 36, 36);
+  io.source.terms = {Term::kLap, Term::kZx, Term::kZy};
+  ReleaseIdentifier id(io);
+  GaussianStream noise(5);
+  auto step = [&](ReleaseIdentifier* r, int k) {
+    const double a = 2 * M_PI * k / 300.0;
+    std::vector<RawReading> rs;
+    for (const auto& d : Ring(4, 0.3)) {
+      const double x = 1.75 + 0.9 * std::cos(a) + d.x(), y = 1.75 + 0.9 * std::sin(a) + d.y();
+      rs.push_back({x, y, truth.Sample(x, y, k).z + 20 * noise.Next(), 20.0});
+    }
+    r->Analyse(rs);
+    r->Forecast();
+  };
+  for (int k = 0; k < 575; ++k) step(&id, k);
+  for (auto _ : st) {
+    st.PauseTiming();
+    ReleaseIdentifier r = id;
+    st.ResumeTiming();
+    step(&r, 575);
+  }
+  st.counters["model"] = static_cast<double>(id.model());  // 1 puff, 2 leak
+}
+BENCHMARK(BM_IdentifierStep)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // A replicated agent's step on advection.json (4 agents, the ensemble's 36 x 36 grid, 100
 // members, lap + z_x + z_y): the mission pipeline on every agent's reading, the checkpoint kept

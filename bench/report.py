@@ -359,11 +359,46 @@ for fname, title in (("family.json", "Estimators and planner laws over the scena
         missed = [what for what, v, lo, hi in family.acceptance(fam, "ensemble/auto") if not lo <= v <= hi]
         w(f"\nThe family's acceptance bounds on the `ensemble/auto` rows (`bench/family.py --check bench/results/{fname}`): "
           + ("every bound met." if not missed else "missed: " + "; ".join(missed) + "."))
+every = load_optional("family_every_kind.json")
+if every:
+    section("Every kind, against what its readings can tell (`bench/family.py --kinds ...`, the Cramer-Rao bound)")
+    w(f"{every['draws']} draws per kind on seeds nothing was tuned on (first seed {min(min(v) for v in every['seeds'].values())}; the")
+    w("identifier's settings were chosen on 8 draws per kind from seeds 2301.., 3301.., 301.. and 1301..). Kinds as below;")
+    w("`paper` the paper's pipeline (the reference), `ensemble` the ensemble with its defaults, which now include its")
+    w("identifier (a puff and a leak fitted to every reading beside the members; docs/GUIDE.md). Each cell is median /")
+    w('90th percentile. "bound" is the median over the runs of the Cramer-Rao bound of that run\'s own readings')
+    w("(`coplan-bound`: the truth's every unknown, the leak's width and start included, told by the agents' positions")
+    w('and the noise; no unbiased estimator does better), and "x bound" the median of |error| / bound (0.67 is an')
+    w('efficient estimator\'s: the median of a normal\'s |error| is 0.67 std). "identified" counts the runs\' verdicts;')
+    w('"said so" the runs that ended `estimator_consistent: false`; "silent" those off by a bound (D 20 %, v 50 %, the')
+    w("final map 0.5) and 3 of their own std that did not say so. The leak's place, rate and start are the identifier's")
+    w('(summary.json `leak_*`); "map max" is the peer method, the final map\'s maximum against the nearest source.\n')
+    head("kind", "estimator", "\\|D err\\| (bound, x bound)", "\\|v err\\| (bound)", "final rel RMSE (worst)", "time-avg rel RMSE",
+         "leak place m (bound)", "leak rate err", "map max place (m)", "err/std", "identified", "said so", "silent")
+    for name, st in every["summary"].items():
+        kind, est, _ = name.split("/")
+        rows = every["runs"][name]
+        mp = lambda k: f"{st[k]['median']:.3f} / {st[k]['p90']:.3f}" if k in st else "-"
+        b = st.get("bound", {})
+        bd = lambda k: f" ({b[k]['median']:.3g}, x {b[k]['err_over_bound_median']:.2g})" if k in b else ""
+        zs = ", ".join(f"{t} {v:.2g}" for t, v in st["rms_err_over_std"].items())
+        ids = ", ".join(f"{m} {n}" for m, n in st.get("identified", {}).items()) or "-"
+        said = f"{st['inconsistent_runs']} of {len(rows)}" if "inconsistent_runs" in st else "-"
+        silent = family.silent_misses(rows) if "inconsistent_runs" in st else "-"
+        w(f"| {kind} | {est} | {mp('d_err')}{bd('d_err')} | {mp('v_err')}{bd('v_err')} | {mp('final_rel')} "
+          f"({st['final_rel']['worst']:.2f}) | {mp('mean_rel')} | {mp('leak_place_err')}{bd('leak_place_err')} | "
+          f"{mp('leak_rate_err')} | {mp('map_max_place_err')} | {zs} | {ids} | {said} | {silent} |")
+    if every.get("wall_s"):
+        w(f"\nThese {every['runs_total']} runs took {every['wall_s']:.0f} s on this machine, {every.get('jobs', '?')} at once.")
+    missed = [what for what, v, lo, hi in family.kinds_acceptance(every, "ensemble/auto") if not lo <= v <= hi]
+    w(f"\nEvery kind's bounds on the `ensemble/auto` rows (`bench/family.py --check bench/results/family_every_kind.json "
+      f"--bounds kinds`): " + ("every bound met." if not missed else f"{len(missed)} missed: " + "; ".join(missed) + "."))
 leaks = [(load_optional(name), label) for name, label in (("family_leak.json", "defaults"),
                                                           ("family_leak_release.json", "release rows, no blobs"),
                                                           ("family_kinds.json", "defaults"))]
 if any(doc for doc, _ in leaks):
-    section("Beyond one puff: the ensemble outside its family (`bench/family.py --kinds ...`)")
+    section("Beyond one puff, before the identifier: the ensemble outside its family (`bench/family.py --kinds ...`)")
+    w("Measured on main before the ensemble's identifier (the previous round's ensemble; the section above has today's).")
     w("24 draws per kind. `leak`: a continuous source (random place, width 0.08-0.2 m, rate 50-300 ppm/s, start")
     w("0-100 s, nothing at t = 0); `leak_switching`: the same leak off after 100-200 s and on again 50-150 s later;")
     w("`two_sources`: a puff and a leak, or two leaks, at least 0.8 m apart; `wind_change`: a puff whose v turns by")

@@ -331,3 +331,26 @@ TEST(Source, FitsALeaksRatePlaceAndStartWithinTheirStd) {
 
 }  // namespace
 }  // namespace coplan
+
+namespace coplan {
+namespace {
+
+// A long record is thinned, not dropped: at max_readings every other reading of the older half
+// goes, the fit still finds its own model's parameters (noise-free, 1e-3), and the count is kept.
+TEST(Source, ALongRecordIsThinnedAndStillFits) {
+  SourceOptions o = Options({Term::kLap});
+  o.max_readings = 400;
+  SourceEstimator e(o), model(o);
+  ThetaVec th(1);
+  th << 0.0045;
+  const Eigen::VectorXd u = model.ToParameters(Eigen::Vector4d(7000, 2.1, 1.3, 0.3), th);
+  Feed(&e, 300, 0.0, 1, [&](double x, double y, double t) { return model.Excess(u, x, y, t); });
+  EXPECT_LE(e.stored(), 400u);
+  EXPECT_GT(e.status().thinned, 0);
+  EXPECT_EQ(e.status().assimilated, 1200);
+  EXPECT_NEAR(e.theta()(0), th(0), 1e-3 * th(0));
+  EXPECT_NEAR(e.release()(1), 2.1, 1e-3);
+}
+
+}  // namespace
+}  // namespace coplan

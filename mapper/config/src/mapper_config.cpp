@@ -47,6 +47,7 @@ SourceOptions MapSource(const config::Scenario& s) {
   src.misfit_chi2 = so.misfit_chi2();
   src.nonnegative = so.nonnegative();
   src.shape = so.shape() == "leak" ? SourceShape::kLeak : SourceShape::kPuff;
+  src.max_readings = so.max_readings();
   return src;
 }
 

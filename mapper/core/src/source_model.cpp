@@ -71,6 +71,7 @@ bool SourceOptions::IsValid(std::string* error) const {
   if (polish_per_step < 1 || polish_per_step > iterations_restart)
     return Invalid(error, "polish_per_step must be in [1, iterations_restart]");
   if (restart_at_once_readings < 0) return Invalid(error, "restart_at_once_readings must be >= 0");
+  if (max_readings < min_readings) return Invalid(error, "max_readings must be >= min_readings");
   if (!(misfit_chi2 > 0) || !std::isfinite(misfit_chi2)) return Invalid(error, "misfit_chi2 must be > 0");
   for (double sd :
        {amplitude_log_prior_std, sigma_log_prior_std, d_log_prior_std, v_prior_std_m_s, decay_prior_std_1_s})
@@ -506,7 +507,28 @@ void SourceEstimator::Store(const std::vector<RawReading>& readings) {
       SineBasis(kPi / ly_, rd.y - g.y0, &basis_[basis_.size() - m]);
       ++cached_;
     }
+    if (readings_.size() > static_cast<size_t>(o_.max_readings)) Thin();
   }
+}
+
+void SourceEstimator::Thin() {
+  // Every other reading of the older half goes (with its cached sines): a long mission keeps its
+  // whole span at a coarser rate, and a fit's cost per step stays bounded.
+  const size_t n = readings_.size(), half = n / 2, m2 = 2 * static_cast<size_t>(o_.modes);
+  size_t w = 0, cached = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i < half && i % 2 == 1) continue;
+    readings_[w] = readings_[i];
+    if (i < cached_) {  // the cache is contiguous from the first reading: kept ones stay so
+      std::copy_n(&basis_[i * m2], m2, &basis_[w * m2]);
+      ++cached;
+    }
+    ++w;
+  }
+  status_.thinned += static_cast<long long>(n - w);
+  readings_.resize(w);
+  cached_ = cached;
+  basis_.resize(cached_ * m2);
 }
 
 void SourceEstimator::Fit(bool new_readings) {

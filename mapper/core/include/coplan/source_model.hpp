@@ -70,6 +70,10 @@ struct SourceOptions {
   // waypoints a run with every restart at once, 36-52 with 3 iterations per step, 0-4 with these.
   int restart_at_once_readings = 200;
   int polish_per_step = 1;
+  // Readings kept at most: beyond, every other one of the older half is dropped (SourceEstimator
+  // Thin): a fit's cost per step and its memory stay bounded on a long mission. 4000 is 1000 steps
+  // of 4 agents (a 575-step mission keeps all of its 2300).
+  int max_readings = 4000;
   double misfit_chi2 = 2.0;  // chi^2 per reading above this: the release does not fit
   // Weak priors (source_model.cpp says why): sd of log amplitude (about e x the largest excess
   // read), of log width, of log D, of each v component (m/s), of the decay rate (1/s). None on
@@ -98,6 +102,7 @@ class SourceEstimator : public ReadingEstimator {
     // predicted it (out of sample: what a wrong shape cannot hide by fitting; NaN before a fit).
     double predictive_chi2 = std::numeric_limits<double>::quiet_NaN();
     long long predicted = 0;  // readings predicted so far
+    long long thinned = 0;    // readings dropped to keep at most max_readings
     bool fitted = false;
   };
 
@@ -108,6 +113,7 @@ class SourceEstimator : public ReadingEstimator {
   // were new readings; a fit left for steps catches up by its restarts).
   void Store(const std::vector<RawReading>& readings);
   void Fit(bool new_readings);
+  size_t stored() const { return readings_.size(); }
   static constexpr int kPredictiveWindow = 100;
   // Advances the estimator's clock by ts (the model is evaluated at the new time).
   void Forecast() override;
@@ -175,6 +181,7 @@ class SourceEstimator : public ReadingEstimator {
   // Reading i's sine basis along axis 0 (x) or 1 (y): cached, or computed into scratch.
   const double* Basis(size_t i, int axis, double* scratch) const;
   Eigen::VectorXd Clamp(Eigen::VectorXd u) const;
+  void Thin();  // max_readings: every other reading of the older half dropped
   void GridOf(const Shape& s, const GridGeometry& g, double t, std::vector<double>* out) const;
   double Value(const Shape& s, double x, double y, double t) const;
   // A leak's modal amplitudes at t per unit rate (modes x modes): (1 - e^-kap tau) / kap.
