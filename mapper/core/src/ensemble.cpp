@@ -228,9 +228,9 @@ void EnsembleEstimator::Forecast() {
 }
 
 void EnsembleEstimator::AddIdentifiedLeak() {
-  const SourceEstimator& f = id_.front().leak();
+  const SourceEstimator& f = *id_.front().leaky();
   const Eigen::Vector4d r = f.release();  // rate, x, y, sigma
-  const double t1 = f.time_s(), on = std::max(0.0, t1 - std::max(t1 - o_.ts_s, f.leak_start()));
+  const double t1 = f.time_s(), on = f.OnTime(t1 - o_.ts_s, t1);
   if (!(on > 0) || !(r(0) > 0) || !r.allFinite()) return;
   const GridGeometry& g = o_.grid;
   const double inv2s2 = 1.0 / (2 * r(3) * r(3));
@@ -536,8 +536,11 @@ void EnsembleEstimator::Analyse(const std::vector<Reading>& readings) {
   }
   RepairNonFinite();
   if (!id_.empty()) {
+    const SourceEstimator* was = id_.front().leaky();
     id_.front().Analyse(readings);
     if (leak_identified()) AdoptLeakTheta();
+    // theta is another estimator's from here: whether it settles is judged from here on.
+    if (id_.front().leaky() != was) trail_.clear();
   }
   const ThetaVec th = theta();
   trail_.emplace_back(th.data(), th.data() + th.size());
@@ -583,13 +586,13 @@ const std::vector<double>& EnsembleEstimator::FieldMean() const {
 }
 
 FieldSample EnsembleEstimator::Probe(double x, double y) const {
-  if (leak_identified()) return id_.front().leak().Probe(x, y);
+  if (leak_identified()) return id_.front().leaky()->Probe(x, y);
   return CatmullRomProbe(o_.grid, FieldMean(), x, y);
 }
 
 void EnsembleEstimator::MapOn(const GridGeometry& g, std::vector<double>* mean, std::vector<double>* stdev) const {
   if (leak_identified()) {
-    id_.front().leak().MapOn(g, mean, stdev);
+    id_.front().leaky()->MapOn(g, mean, stdev);
     return;
   }
   const int nc = o_.grid.size(), n = o_.members;
@@ -658,14 +661,14 @@ Eigen::Vector2d EnsembleEstimator::InfoTarget(const Eigen::Vector2d& from, doubl
   return target;
 }
 
-ThetaVec EnsembleEstimator::theta() const { return leak_identified() ? id_.front().leak().theta() : MembersTheta(); }
+ThetaVec EnsembleEstimator::theta() const { return leak_identified() ? id_.front().leaky()->theta() : MembersTheta(); }
 
 ThetaMat EnsembleEstimator::theta_covariance() const {
-  return leak_identified() ? id_.front().leak().theta_covariance() : MembersThetaCovariance();
+  return leak_identified() ? id_.front().leaky()->theta_covariance() : MembersThetaCovariance();
 }
 
 void EnsembleEstimator::AdoptLeakTheta() {
-  const SourceEstimator& f = id_.front().leak();
+  const SourceEstimator& f = *id_.front().leaky();
   const ThetaVec th = f.theta();
   const ThetaMat cov = f.theta_covariance();
   // In the rows' own units: log D for lap (d log D = dD / D).
@@ -691,7 +694,7 @@ void EnsembleEstimator::AdoptLeakTheta() {
 void EnsembleEstimator::SourceDensity(const GridGeometry& g, std::vector<double>* out) const {
   out->clear();
   if (id_.empty()) return;
-  const SourceEstimator& f = id_.front().leak();
+  const SourceEstimator& f = id_.front().leaky() ? *id_.front().leaky() : id_.front().leak();
   const double area = ((o_.grid.nx - 1) * o_.grid.dx) * ((o_.grid.ny - 1) * o_.grid.dy);
   out->assign(static_cast<size_t>(g.size()), 1.0 / area);
   if (!f.status().fitted) return;

@@ -26,7 +26,8 @@ bool IdentifierOptions::IsValid(std::string* error) const {
 ReleaseIdentifier::ReleaseIdentifier(const IdentifierOptions& o)
     : o_(o),
       puff_(Shaped(o.source, SourceShape::kPuff, o.source.modes)),
-      leak_(Shaped(o.source, SourceShape::kLeak, o.leak_modes)) {}
+      leak_(Shaped(o.source, SourceShape::kLeak, o.leak_modes)),
+      switching_(Shaped(o.source, SourceShape::kSwitchingLeak, o.leak_modes)) {}
 
 bool ReleaseIdentifier::Trusted(const SourceEstimator& f) const {
   const SourceEstimator::Status& s = f.status();
@@ -37,10 +38,25 @@ bool ReleaseIdentifier::Trusted(const SourceEstimator& f) const {
 void ReleaseIdentifier::Analyse(const std::vector<RawReading>& readings) {
   puff_.Analyse(readings);
   leak_.Store(readings);
-  if (!Trusted(puff_)) leak_.Fit(!readings.empty());
+  switching_.Store(readings);
+  const bool puff = Trusted(puff_);
+  if (!puff) {
+    leak_.Fit(!readings.empty());
+    switching_.Fit(!readings.empty());
+  }
   // A verdict held for kSwitchSteps steps in a row changes the model: an early fit's chi^2 hovers
   // about the bound for a while, and each switch to the leak redraws the members' theta.
-  const Model now = Trusted(puff_) ? Model::kPuff : Trusted(leak_) ? Model::kLeak : Model::kNone;
+  // Of the two leaks, both trusted, the one of lower BIC (chi^2 + ln n per parameter): the leak is
+  // the switching leak without a pause, and two parameters more must buy their fit.
+  const auto bic = [](const SourceEstimator& f) {
+    const double n = static_cast<double>(f.stored());
+    return n * f.status().chi2_per_reading + std::log(std::max(n, 1.0)) * f.parameters();
+  };
+  const bool leak = Trusted(leak_), sw = Trusted(switching_);
+  const Model now = puff                                         ? Model::kPuff
+                    : leak && (!sw || bic(leak_) <= bic(switching_)) ? Model::kLeak
+                    : sw                                             ? Model::kSwitchingLeak
+                                                                     : Model::kNone;
   held_ = now == verdict_ ? held_ + 1 : 1;
   verdict_ = now;
   if (held_ >= kSwitchSteps) model_ = now;
@@ -49,10 +65,11 @@ void ReleaseIdentifier::Analyse(const std::vector<RawReading>& readings) {
 void ReleaseIdentifier::Forecast() {
   puff_.Forecast();
   leak_.Forecast();
+  switching_.Forecast();
 }
 
 const SourceEstimator* ReleaseIdentifier::chosen() const {
-  return model_ == Model::kPuff ? &puff_ : model_ == Model::kLeak ? &leak_ : nullptr;
+  return model_ == Model::kPuff ? &puff_ : leaky();
 }
 
 std::string ReleaseIdentifier::Problem() const {
@@ -66,7 +83,8 @@ std::string ReleaseIdentifier::Problem() const {
   char t[40];
   std::snprintf(t, sizeof t, "%g", o_.trust_chi2);
   return "the readings fit neither one release at t = 0 (" + of(puff_) + ") nor one leak (" + of(leak_) +
-         "; trusted at most " + t + "): theta is the members' own, which a source outside both biases";
+         "), nor one that stops and starts again (" + of(switching_) + "; trusted at most " + t +
+         "): theta is the members' own, which a source outside these biases";
 }
 
 }  // namespace coplan

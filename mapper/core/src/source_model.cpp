@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include <Eigen/Cholesky>
 
@@ -20,6 +21,8 @@ constexpr double kLeakPeakPerRate = 10.0;                     // s: a leak's pea
 // A reading this many noise sigmas above ambient has seen the plume; a leak's second start guess is
 // kLeakStartLead s before the first such reading (the plume takes that long to reach a sensor).
 constexpr double kSeenSigmas = 5.0, kLeakStartLead = 30.0;
+// A switching leak's pause guesses, as shares of the time since its start: early, mid, late.
+constexpr std::pair<double, double> kPauseStarts[] = {{0.2, 0.45}, {0.35, 0.6}, {0.5, 0.75}};
 // A reading's squared normalised prediction error counts at most this much in the running mean
 // (one wild reading cannot condemn a model alone).
 constexpr double kPredictiveCap = 100.0;
@@ -134,7 +137,8 @@ Eigen::VectorXd SourceEstimator::ToParameters(const Eigen::Vector4d& release, co
   u(1) = release(1);
   u(2) = release(2);
   u(3) = std::log(release(3));
-  if (o_.shape == SourceShape::kLeak) u(4) = t0;
+  if (leaky()) u(4) = t0;
+  if (o_.shape == SourceShape::kSwitchingLeak) u(5) = u(6) = t0;  // no pause yet: the leak itself
   for (size_t i = 0; i < o_.terms.size(); ++i) {
     const Eigen::Index j = static_cast<Eigen::Index>(i);
     u(lead() + j) = o_.terms[i] == Term::kLap ? std::log(theta(j)) : theta(j);
@@ -195,8 +199,13 @@ SourceEstimator::Shape SourceEstimator::Prepare(const Eigen::VectorXd& u) const 
   coeffs(g.x0, lx_, x0, s.ax, xc_, quad_sin_x_, quad_w_x_, &s.bx);
   coeffs(g.y0, ly_, y0, s.ay, yc_, quad_sin_y_, quad_w_y_, &s.by);
   s.ok = s.bx.allFinite() && s.by.allFinite() && std::isfinite(s.rate);
-  if (o_.shape == SourceShape::kLeak) {
+  if (leaky()) {
     s.t0 = u(4);
+    s.t1 = s.t2 = s.t0;
+    if (o_.shape == SourceShape::kSwitchingLeak) {
+      s.t1 = u(5);
+      s.t2 = u(6);
+    }
     const int m = o_.modes;
     s.inv_kap.resize(m, m);
     for (int i = 0; i < m; ++i)
@@ -230,21 +239,39 @@ double Dot(const double* a, const double* b, int n) {
 
 void SourceEstimator::LeakModes(const Shape& s, double t, Eigen::MatrixXd* g) const {
   const int m = o_.modes;
-  const double tau = std::max(t - s.t0, 0.0);
-  Eigen::VectorXd ex(m), ey(m);
-  Decayed(Eigen::VectorXd::Ones(m), s.d, kPi / lx_, tau, ex.data());
-  Decayed(Eigen::VectorXd::Ones(m), s.d, kPi / ly_, tau, ey.data());
-  const double e0 = std::exp(s.rate * tau);  // the modes' common factor e^{(k - b) tau}
-  g->resize(m, m);
-  for (int j = 0; j < m; ++j)
-    for (int i = 0; i < m; ++i) (*g)(i, j) = s.bx(i) * s.by(j) * (1.0 - e0 * ex(i) * ey(j)) * s.inv_kap(i, j);
+  g->setZero(m, m);
+  // On over [t0, t1) and from t2 on (a leak: t1 = t2 = t0, on from t0): each window [a, b)
+  // contributes (e^-kap (t - min(t, b)) - e^-kap (t - a)) / kap once t > a.
+  Eigen::VectorXd ex(m), ey(m), fx(m), fy(m), ones = Eigen::VectorXd::Ones(m);
+  const double windows[2][2] = {{s.t0, s.t1}, {s.t2, std::numeric_limits<double>::infinity()}};
+  for (const auto& w : windows) {
+    if (!(t > w[0]) || !(w[1] > w[0])) continue;
+    const double on = t - w[0], off = t - std::min(t, w[1]);  // time since it began, since it ended
+    Decayed(ones, s.d, kPi / lx_, on, ex.data());
+    Decayed(ones, s.d, kPi / ly_, on, ey.data());
+    Decayed(ones, s.d, kPi / lx_, off, fx.data());
+    Decayed(ones, s.d, kPi / ly_, off, fy.data());
+    const double e_on = std::exp(s.rate * on), e_off = std::exp(s.rate * off);
+    for (int jj = 0; jj < m; ++jj)
+      for (int ii = 0; ii < m; ++ii) (*g)(ii, jj) += e_off * fx(ii) * fy(jj) - e_on * ex(ii) * ey(jj);
+  }
+  for (int jj = 0; jj < m; ++jj)
+    for (int ii = 0; ii < m; ++ii) (*g)(ii, jj) *= s.bx(ii) * s.by(jj) * s.inv_kap(ii, jj);
+}
+
+double SourceEstimator::OnTime(double a, double b) const {
+  if (!leaky() || !status_.fitted) return 0;
+  const double t0 = u_(4), t1 = o_.shape == SourceShape::kSwitchingLeak ? u_(5) : t0,
+               t2 = o_.shape == SourceShape::kSwitchingLeak ? u_(6) : t0;
+  auto overlap = [&](double lo, double hi) { return std::max(0.0, std::min(b, hi) - std::max(a, lo)); };
+  return overlap(t0, t1) + overlap(t2, std::numeric_limits<double>::infinity());
 }
 
 double SourceEstimator::Value(const Shape& s, double x, double y, double t) const {
   if (!s.ok) return std::numeric_limits<double>::quiet_NaN();
   const int m = o_.modes;
   std::vector<double> cx(static_cast<size_t>(m)), cy(cx), sx(cx), sy(cx);
-  if (o_.shape == SourceShape::kLeak) {
+  if (leaky()) {
     Eigen::MatrixXd g;
     LeakModes(s, t, &g);
     SineBasis(kPi / lx_, x - o_.domain.x0, sx.data());
@@ -274,7 +301,7 @@ void SourceEstimator::Residuals(const std::vector<Eigen::VectorXd>& us, Eigen::M
   r->resize(rows + parameters(), ns);
   for (int s = 0; s < ns; ++s)
     r->col(s).tail(parameters()) = (us[static_cast<size_t>(s)] - prior_mean_).cwiseProduct(prior_inv_sd_);
-  if (o_.shape == SourceShape::kLeak) {
+  if (leaky()) {
     LeakResiduals(sh, r);
     return;
   }
@@ -359,7 +386,11 @@ Eigen::VectorXd SourceEstimator::Clamp(Eigen::VectorXd u) const {
   u(1) = clamp(u(1), g.x0, g.x0 + lx_);
   u(2) = clamp(u(2), g.y0, g.y0 + ly_);
   u(3) = clamp(u(3), std::log(kMinSigmaM), std::log(std::max(lx_, ly_)));
-  if (o_.shape == SourceShape::kLeak) u(4) = clamp(u(4), 0.0, step_ * o_.ts_s);
+  if (leaky()) u(4) = clamp(u(4), 0.0, step_ * o_.ts_s);
+  if (o_.shape == SourceShape::kSwitchingLeak) {  // t0 <= t1 <= t2 <= now
+    u(5) = clamp(u(5), u(4), step_ * o_.ts_s);
+    u(6) = clamp(u(6), u(5), step_ * o_.ts_s);
+  }
   for (size_t i = 0; i < o_.terms.size(); ++i) {
     double& v = u(lead() + static_cast<Eigen::Index>(i));
     v = o_.terms[i] == Term::kLap ? clamp(v, std::log(kMinD), std::log(kMaxD)) : clamp(v, -kMaxTheta, kMaxTheta);
@@ -383,7 +414,7 @@ std::vector<Eigen::VectorXd> SourceEstimator::RankedStarts() const {
   // off cannot pull every start after it).
   // A leak's start: from the beginning, and shortly before the first reading well above the noise.
   std::vector<double> starts = {0.0};
-  if (o_.shape == SourceShape::kLeak && first_seen_step_ >= 0)
+  if (leaky() && first_seen_step_ >= 0)
     starts.push_back(std::max(0.0, first_seen_step_ * o_.ts_s - kLeakStartLead));
   std::vector<Eigen::VectorXd> us;
   for (const Eigen::VectorXd* base : {&initial_u_, &u_}) {
@@ -395,7 +426,15 @@ std::vector<Eigen::VectorXd> SourceEstimator::RankedStarts() const {
           u(0) = 0.0;
           u(1) = g.x0 + lx_ * (i + 0.5) / n;
           u(2) = g.y0 + ly_ * (j + 0.5) / n;
-          if (o_.shape == SourceShape::kLeak) u(4) = t0;
+          if (leaky()) u(4) = t0;
+          if (o_.shape == SourceShape::kSwitchingLeak) {
+            for (const auto& [a, b] : kPauseStarts) {  // a pause over a share of the time since t0
+              u(5) = t0 + a * (step_ * o_.ts_s - t0);
+              u(6) = t0 + b * (step_ * o_.ts_s - t0);
+              us.push_back(u);
+            }
+            continue;
+          }
           us.push_back(u);
         }
   }
@@ -537,7 +576,7 @@ void SourceEstimator::Fit(bool new_readings) {
   // spreads and decays): the amplitude's prior is centred a factor e above it.
   // A leak's rate: its peak grows as q sigma^2 / 2D ln(1 + 2 D t / sigma^2), of order q x 10 s at
   // the family's widths and D over a mission; the same factor e above.
-  prior_mean_(0) = std::log(std::max(max_excess_ / (o_.shape == SourceShape::kLeak ? kLeakPeakPerRate : 1.0),
+  prior_mean_(0) = std::log(std::max(max_excess_ / (leaky() ? kLeakPeakPerRate : 1.0),
                                      kMinAmplitude)) +
                    1.0;
   double ssr;
@@ -578,7 +617,7 @@ void SourceEstimator::GridOf(const Shape& s, const GridGeometry& g, double t, st
   out->assign(static_cast<size_t>(g.size()), 0.0);
   if (!s.ok) return;
   const int m = o_.modes;
-  if (o_.shape == SourceShape::kLeak) {  // sines of the nodes x G x sines of the rows
+  if (leaky()) {  // sines of the nodes x G x sines of the rows
     Eigen::MatrixXd gm, sx(g.nx, m), sy(m, g.ny);
     LeakModes(s, t, &gm);
     std::vector<double> b(static_cast<size_t>(m));
@@ -696,7 +735,7 @@ Eigen::Vector4d SourceEstimator::release() const {
 }
 
 Eigen::VectorXd SourceEstimator::release_std() const {
-  Eigen::VectorXd sd = Eigen::VectorXd::Zero(5);
+  Eigen::VectorXd sd = Eigen::VectorXd::Zero(7);
   if (!status_.fitted) return sd;
   for (int j = 0; j < lead(); ++j) sd(j) = std::sqrt(std::max(cov_u_(j, j), 0.0));
   sd(0) *= std::exp(u_(0));  // d A = A d log A

@@ -208,7 +208,7 @@ class EnsembleEstimator : public ReadingEstimator {
   void SourceDensity(const GridGeometry& g, std::vector<double>* out) const;
   // The identifier (null when off) and whether its leak fit stands in for the members' theta and map.
   const ReleaseIdentifier* identifier() const { return id_.empty() ? nullptr : &id_.front(); }
-  bool leak_identified() const { return !id_.empty() && id_.front().model() == ReleaseIdentifier::Model::kLeak; }
+  bool leak_identified() const { return !id_.empty() && id_.front().leaky() != nullptr; }
   Release release() const;
   // Where the field peaks, over the members: each member's largest interior node, their mean and
   // std (m). Near a continuous source (downwind under advection), the puff's centre for a puff.

@@ -1,6 +1,6 @@
 // The ensemble's identifier: which release the readings show, by two parametric fits to every
-// reading (source_model.hpp), one release at t = 0 (a puff) and one continuous source of constant
-// rate from an unknown start (a leak). The ensemble's members carry the field and theta by state
+// reading (source_model.hpp), one release at t = 0 (a puff), one continuous source of constant
+// rate from an unknown start (a leak), and the same leak with one pause (it stops and starts again). The ensemble's members carry the field and theta by state
 // augmentation, which reaches the readings' limit on a puff but not on a leak: near a steady
 // source a smaller D with a smaller rate looks alike from one step to the next, and the members'
 // field rows absorb each step's misfit, so the ensemble slid along that ridge (D 60-90 % low, its
@@ -11,8 +11,9 @@
 // and the running chi^2 of the last SourceEstimator::kPredictiveWindow readings as the fit before
 // each predicted it both at most trust_chi2. The puff's trusted: the ensemble is left as it is.
 // Else the leak's (fitted only on steps the puff is not trusted: its double sum costs modes^2 per
-// reading): theta, its covariance and the map are the leak fit's, and the members' theta rows are
-// drawn from it. Neither: the members' own theta, and Problem() says why.
+// reading; the switching leak's alongside), the leak or the switching leak, whichever is trusted
+// (both: the lower BIC): theta, its covariance and the map are that fit's, and the members' theta
+// rows are drawn from it. None: the members' own theta, and Problem() says why.
 #pragma once
 #include <string>
 #include <vector>
@@ -36,14 +37,19 @@ struct IdentifierOptions {
 
 class ReleaseIdentifier {
  public:
-  enum class Model { kNone, kPuff, kLeak };
+  enum class Model { kNone, kPuff, kLeak, kSwitchingLeak };
   explicit ReleaseIdentifier(const IdentifierOptions& o);
-  // The step's readings: the puff fitted, the leak stored, and fitted while the puff is not trusted.
+  // The step's readings: the puff fitted, the leaks stored, and fitted while the puff is not trusted.
   void Analyse(const std::vector<RawReading>& readings);
   void Forecast();
   Model model() const { return model_; }
   const SourceEstimator& puff() const { return puff_; }
   const SourceEstimator& leak() const { return leak_; }
+  const SourceEstimator& switching() const { return switching_; }
+  // The fit of a leak the readings show (the leak or the switching leak), or null.
+  const SourceEstimator* leaky() const {
+    return model_ == Model::kLeak ? &leak_ : model_ == Model::kSwitchingLeak ? &switching_ : nullptr;
+  }
   // The fit of model() (null for kNone).
   const SourceEstimator* chosen() const;
   bool Trusted(const SourceEstimator& f) const;
@@ -54,7 +60,7 @@ class ReleaseIdentifier {
 
  private:
   IdentifierOptions o_;
-  SourceEstimator puff_, leak_;
+  SourceEstimator puff_, leak_, switching_;
   Model model_ = Model::kNone;
   Model verdict_ = Model::kNone;  // this step's, held for held_ steps in a row
   int held_ = 0;

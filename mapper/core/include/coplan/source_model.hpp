@@ -46,7 +46,9 @@ namespace coplan {
 //   kap_mn = D ((m pi / Lx)^2 + (n pi / Ly)^2) + |v|^2 / 4D - k
 // (exp(-kap_mn tau) is the product of one exponential per axis: one pass of exps per axis and
 // step, not per mode), c = exp(a . (r - rc)) sum_mn w_mn X_m Y_n: a double sum per reading.
-enum class SourceShape { kPuff, kLeak };
+// A switching leak: the same on [t0, t1) and again from t2 on (t0 <= t1 <= t2: it stops and starts
+// once), parameters [log q, xs, ys, log sigma, t0, t1, t2].
+enum class SourceShape { kPuff, kLeak, kSwitchingLeak };
 
 struct SourceOptions {
   SourceShape shape = SourceShape::kPuff;
@@ -136,8 +138,13 @@ class SourceEstimator : public ReadingEstimator {
   // The release parameters fitted: amplitude (a leak's rate), x0, y0, sigma (physical units).
   Eigen::Vector4d release() const;
   // A leak's start t0 and the std of the fit's release parameters (amplitude or rate, x0, y0,
-  // sigma, t0; t0's 0 for a puff), from the covariance of u.
-  double leak_start() const { return o_.shape == SourceShape::kLeak ? u_(4) : 0.0; }
+  // sigma, t0, t1, t2; 0 where the shape has none), from the covariance of u.
+  double leak_start() const { return leaky() ? u_(4) : 0.0; }
+  // A switching leak's stop and restart (its start for a leak: no pause).
+  double leak_stop() const { return o_.shape == SourceShape::kSwitchingLeak ? u_(5) : leak_start(); }
+  double leak_restart() const { return o_.shape == SourceShape::kSwitchingLeak ? u_(6) : leak_start(); }
+  // How long within [a, b] the fitted source emits (0 for a puff or before a fit).
+  double OnTime(double a, double b) const;
   Eigen::VectorXd release_std() const;
   // The covariance of the release's place (x0, y0), m^2 (zero before a fit).
   Eigen::Matrix2d place_covariance() const {
@@ -148,7 +155,8 @@ class SourceEstimator : public ReadingEstimator {
   // u of physical values: release (A or q, x0, y0, s), a leak's start t0, and theta per term.
   Eigen::VectorXd ToParameters(const Eigen::Vector4d& release, const ThetaVec& theta, double t0 = 0) const;
   // Leading release parameters of u (4 for a puff, 5 for a leak), then theta per term.
-  int lead() const { return o_.shape == SourceShape::kLeak ? 5 : 4; }
+  int lead() const { return o_.shape == SourceShape::kSwitchingLeak ? 7 : o_.shape == SourceShape::kLeak ? 5 : 4; }
+  bool leaky() const { return o_.shape != SourceShape::kPuff; }
   int parameters() const { return lead() + static_cast<int>(o_.terms.size()); }
 
  private:
@@ -156,7 +164,7 @@ class SourceEstimator : public ReadingEstimator {
     bool ok = false;
     double amplitude = 0, d = 0, ax = 0, ay = 0, rate = 0;  // rate: k - b (1/s)
     Eigen::VectorXd bx, by;                                 // sine coefficients of the release per unit amplitude
-    double t0 = 0;                                          // a leak's start
+    double t0 = 0, t1 = 0, t2 = 0;                          // a leak's start, stop and restart
     Eigen::MatrixXd inv_kap;                                // a leak's 1 / kap_mn
   };
   struct Stored {
