@@ -724,7 +724,10 @@ ThetaMat SourceEstimator::theta_covariance() const {
 
 std::string SourceEstimator::FitWarning() const {
   if (status_.misfit_steps == 0) return "";
-  return "estimator.kind = source: the readings do not fit one Gaussian release on " +
+  const char* shape = o_.shape == SourceShape::kPuff   ? "one Gaussian release"
+                      : o_.shape == SourceShape::kLeak ? "one Gaussian leak"
+                                                       : "one Gaussian leak that stops and starts again";
+  return std::string("estimator.kind = source: the readings do not fit ") + shape + " on " +
          std::to_string(status_.misfit_steps) + " of " + std::to_string(status_.fits) +
          " fitted steps (chi^2 per reading " + std::to_string(status_.chi2_per_reading) + " at the end, threshold " +
          std::to_string(o_.misfit_chi2) + "): theta and the map assume a shape the field does not have";
