@@ -143,6 +143,9 @@ set_tests_properties(Ros2.MsgFilesAreMadeFromTheIdl PROPERTIES LABELS "core;ros2
 # The benchmarks' percentile is the C++ one (nearest rank).
 add_test(NAME Bench.PercentileIsTheNearestRank COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/percentile_test.py)
 set_tests_properties(Bench.PercentileIsTheNearestRank PROPERTIES LABELS core)
+# bench/family.py --check --bounds kinds fails when a kind's bound is missed.
+add_test(NAME Bench.TheKindsCheckFailsOnAMissedBound COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/family_check_test.py)
+set_tests_properties(Bench.TheKindsCheckFailsOnAMissedBound PROPERTIES LABELS core)
 # coplan-bound: the Cramer-Rao bound of a leak run's unknowns, scaling as the noise.
 add_test(NAME Bench.TheBoundOfALeakRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/bound_test.py
          $<TARGET_FILE_DIR:coplan-sim>)

@@ -1,8 +1,6 @@
 // The ensemble's identifier (mapper/core/release_identifier.hpp) and what the ensemble does with
 // it: a puff is a puff (the members left alone), a leak is a leak (theta, the map and the source's
 // density the leak fit's), and readings of neither shape are said.
-#include "coplan/release_identifier.hpp"
-
 #include <cmath>
 #include <random>
 
@@ -10,6 +8,7 @@
 
 #include "coplan/ensemble.hpp"
 #include "coplan/exact_field.hpp"
+#include "coplan/release_identifier.hpp"
 
 namespace coplan {
 namespace {

@@ -358,26 +358,30 @@ TEST(Source, ALongRecordIsThinnedAndStillFits) {
 namespace coplan {
 namespace {
 
-// A leak on from 30 s to 150 s and again from 230 s, read with 10 ppm noise for 400 steps: the
-// switching shape finds the stop and the restart within 4 of their std (and 10 s), D within 5 %.
+// A leak on from 30 s to 120 s and again from 180 s, read with 10 ppm noise for 300 steps: the
+// switching shape (40 modes, as the identifier runs it) finds the stop and the restart within 4 of
+// their std (and 10 s), D within 5 %, and fits at the end (chi^2 per reading in and out of sample;
+// earlier steps, before the restart was seen, may misfit and are counted).
 TEST(Source, FitsALeakThatStopsAndStartsAgain) {
   ExactFieldOptions xo;
   xo.diffusivity_m2_s = 0.004;
-  xo.sources.push_back({150, 1.3, 2.2, 0.12, 30, 150});
-  xo.sources.push_back({150, 1.3, 2.2, 0.12, 230, 1e300});
+  xo.sources.push_back({150, 1.3, 2.2, 0.12, 30, 120});
+  xo.sources.push_back({150, 1.3, 2.2, 0.12, 180, 1e300});
   ExactField truth(xo);
   SourceOptions o = LeakOptions({Term::kLap});
   o.shape = SourceShape::kSwitchingLeak;
+  o.modes = 40;
   SourceEstimator e(o);
-  Feed(&e, 400, 10.0, 5, [&](double x, double y, double t) { return truth.Sample(x, y, t).z; });
+  Feed(&e, 300, 10.0, 5, [&](double x, double y, double t) { return truth.Sample(x, y, t).z; });
   ASSERT_TRUE(e.status().fitted);
   const Eigen::VectorXd sd = e.release_std();
   EXPECT_NEAR(e.theta()(0), 0.004, 0.05 * 0.004);
-  EXPECT_NEAR(e.leak_stop(), 150, 10);
-  EXPECT_NEAR(e.leak_restart(), 230, 10);
-  EXPECT_LT(std::abs(e.leak_stop() - 150), 4 * sd(5)) << e.leak_stop() << " +- " << sd(5);
-  EXPECT_LT(std::abs(e.leak_restart() - 230), 4 * sd(6)) << e.leak_restart() << " +- " << sd(6);
-  EXPECT_TRUE(e.FitWarning().empty()) << e.FitWarning();
+  EXPECT_NEAR(e.leak_stop(), 120, 10);
+  EXPECT_NEAR(e.leak_restart(), 180, 10);
+  EXPECT_LT(std::abs(e.leak_stop() - 120), 4 * sd(5)) << e.leak_stop() << " +- " << sd(5);
+  EXPECT_LT(std::abs(e.leak_restart() - 180), 4 * sd(6)) << e.leak_restart() << " +- " << sd(6);
+  EXPECT_LT(e.status().chi2_per_reading, 1.2);
+  EXPECT_LT(e.status().predictive_chi2, 2.0);
   // It emits on [t0, t1) and from t2: none of the pause, all of a second after the restart.
   EXPECT_EQ(e.OnTime(e.leak_stop() + 1, e.leak_restart() - 1), 0.0);
   EXPECT_DOUBLE_EQ(e.OnTime(e.leak_restart() + 1, e.leak_restart() + 2), 1.0);

@@ -727,8 +727,10 @@ std::string EnsembleEstimator::DisagreesWithThePuffFit() const {
     const double sd = std::sqrt(std::max(ca(t, t) + cb(t, t), 0.0)), gap = std::abs(a(t) - b(t));
     if (!(gap > kAgreeSigmas * sd)) continue;
     char s[200];
-    std::snprintf(s, sizeof s, "theta %s of the members (%.3g) and of the release fit (%.3g) differ by %.1f of their "
-                  "combined std", TermName(o_.terms[static_cast<size_t>(t)]).c_str(), a(t), b(t), sd > 0 ? gap / sd : INFINITY);
+    std::snprintf(s, sizeof s,
+                  "theta %s of the members (%.3g) and of the release fit (%.3g) differ by %.1f of their "
+                  "combined std",
+                  TermName(o_.terms[static_cast<size_t>(t)]).c_str(), a(t), b(t), sd > 0 ? gap / sd : INFINITY);
     why += (why.empty() ? "" : "; ") + std::string(s);
   }
   return why;

@@ -53,7 +53,7 @@ void ReleaseIdentifier::Analyse(const std::vector<RawReading>& readings) {
     return n * f.status().chi2_per_reading + std::log(std::max(n, 1.0)) * f.parameters();
   };
   const bool leak = Trusted(leak_), sw = Trusted(switching_);
-  const Model now = puff                                         ? Model::kPuff
+  const Model now = puff                                             ? Model::kPuff
                     : leak && (!sw || bic(leak_) <= bic(switching_)) ? Model::kLeak
                     : sw                                             ? Model::kSwitchingLeak
                                                                      : Model::kNone;
@@ -68,9 +68,7 @@ void ReleaseIdentifier::Forecast() {
   switching_.Forecast();
 }
 
-const SourceEstimator* ReleaseIdentifier::chosen() const {
-  return model_ == Model::kPuff ? &puff_ : leaky();
-}
+const SourceEstimator* ReleaseIdentifier::chosen() const { return model_ == Model::kPuff ? &puff_ : leaky(); }
 
 std::string ReleaseIdentifier::Problem() const {
   if (!o_.enabled || model_ != Model::kNone || !puff_.status().fitted) return "";

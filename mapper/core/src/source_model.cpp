@@ -26,8 +26,8 @@ constexpr std::pair<double, double> kPauseStarts[] = {{0.2, 0.45}, {0.35, 0.6}, 
 // A reading's squared normalised prediction error counts at most this much in the running mean
 // (one wild reading cannot condemn a model alone).
 constexpr double kPredictiveCap = 100.0;
-constexpr double kMinD = 1e-5, kMaxD = 0.05;                  // m^2/s: the ensemble's box
-constexpr double kMaxTheta = 0.05;                            // m/s for v (the ensemble's box), 1/s for k
+constexpr double kMinD = 1e-5, kMaxD = 0.05;  // m^2/s: the ensemble's box
+constexpr double kMaxTheta = 0.05;            // m/s for v (the ensemble's box), 1/s for k
 // |a| L beyond this overflows exp(a . (r - rc)) long before it means anything physical: the
 // cell Peclet number of such a plume is far outside what a point-sensor formation resolves.
 constexpr double kMaxPeclet = 300.0;
@@ -37,9 +37,7 @@ constexpr double kMaxPeclet = 300.0;
 constexpr double kStepRelease = 1e-6, kStepStart = 1e-3, kStepTheta = 1e-8;
 }  // namespace
 
-double SourceEstimator::DiffStep(int j) const {
-  return j < 4 ? kStepRelease : j < lead() ? kStepStart : kStepTheta;
-}
+double SourceEstimator::DiffStep(int j) const { return j < 4 ? kStepRelease : j < lead() ? kStepStart : kStepTheta; }
 
 bool SourceOptions::IsValid(std::string* error) const {
   std::string e;
@@ -123,8 +121,8 @@ SourceEstimator::SourceEstimator(const SourceOptions& o) : o_(o) {
   for (size_t i = 0; i < o.terms.size(); ++i) {
     const Term t = o.terms[i];
     prior_inv_sd_(lead() + static_cast<Eigen::Index>(i)) = 1.0 / (t == Term::kLap ? o.d_log_prior_std
-                                                             : t == Term::kZ ? o.decay_prior_std_1_s
-                                                                             : o.v_prior_std_m_s);
+                                                                  : t == Term::kZ ? o.decay_prior_std_1_s
+                                                                                  : o.v_prior_std_m_s);
   }
   shape_ = Prepare(u_);
   next_restart_ = o.min_readings;
@@ -402,7 +400,8 @@ double SourceEstimator::Iterate(Eigen::VectorXd* u, double* lambda, Eigen::Matri
   const LevenbergMarquardt lm;
   return lm
       .Iterate([this](const std::vector<Eigen::VectorXd>& us, Eigen::MatrixXd* r) { Residuals(us, r); },
-               [this](const Eigen::VectorXd& v) { return Clamp(v); }, [this](int j) { return DiffStep(j); }, u, lambda, jtj)
+               [this](const Eigen::VectorXd& v) { return Clamp(v); }, [this](int j) { return DiffStep(j); }, u, lambda,
+               jtj)
       .ssr;
 }
 
@@ -414,8 +413,7 @@ std::vector<Eigen::VectorXd> SourceEstimator::RankedStarts() const {
   // off cannot pull every start after it).
   // A leak's start: from the beginning, and shortly before the first reading well above the noise.
   std::vector<double> starts = {0.0};
-  if (leaky() && first_seen_step_ >= 0)
-    starts.push_back(std::max(0.0, first_seen_step_ * o_.ts_s - kLeakStartLead));
+  if (leaky() && first_seen_step_ >= 0) starts.push_back(std::max(0.0, first_seen_step_ * o_.ts_s - kLeakStartLead));
   std::vector<Eigen::VectorXd> us;
   for (const Eigen::VectorXd* base : {&initial_u_, &u_}) {
     if (base == &u_ && !status_.fitted) break;
@@ -576,9 +574,7 @@ void SourceEstimator::Fit(bool new_readings) {
   // spreads and decays): the amplitude's prior is centred a factor e above it.
   // A leak's rate: its peak grows as q sigma^2 / 2D ln(1 + 2 D t / sigma^2), of order q x 10 s at
   // the family's widths and D over a mission; the same factor e above.
-  prior_mean_(0) = std::log(std::max(max_excess_ / (leaky() ? kLeakPeakPerRate : 1.0),
-                                     kMinAmplitude)) +
-                   1.0;
+  prior_mean_(0) = std::log(std::max(max_excess_ / (leaky() ? kLeakPeakPerRate : 1.0), kMinAmplitude)) + 1.0;
   double ssr;
   Eigen::MatrixXd jtj;  // J'J where the last Jacobian was taken (the fit before its last step)
   const bool due = static_cast<long long>(readings_.size()) >= next_restart_;

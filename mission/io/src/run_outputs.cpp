@@ -81,7 +81,7 @@ void AppendSourceStatus(const SourceEstimator::Status& st, RunSummary* s) {
 // The identifier's verdict, each fit's chi^2 and the leak fit's source with its std.
 void AppendIdentifier(const ReleaseIdentifier& id, RunSummary* s) {
   using M = ReleaseIdentifier::Model;
-  s->identified = id.model() == M::kPuff                ? "puff"
+  s->identified = id.model() == M::kPuff            ? "puff"
                   : id.model() == M::kLeak          ? "leak"
                   : id.model() == M::kSwitchingLeak ? "switching_leak"
                                                     : "none";
@@ -89,21 +89,32 @@ void AppendIdentifier(const ReleaseIdentifier& id, RunSummary* s) {
                                 {"leak_", &id.leak()},
                                 {"switching_leak_", &id.switching()}})
     if (f->status().fitted)
-      AppendCounters(name, {{"chi2_per_reading", f->status().chi2_per_reading},
-                            {"predictive_chi2", f->status().predictive_chi2}}, s);
+      AppendCounters(
+          name, {{"chi2_per_reading", f->status().chi2_per_reading}, {"predictive_chi2", f->status().predictive_chi2}},
+          s);
   // The leak the readings show (the switching one's, with its pause), else the plain leak's fit.
   const SourceEstimator& f = id.leaky() ? *id.leaky() : id.leak();
   if (!f.status().fitted) return;
   if (id.model() == M::kSwitchingLeak) {
     const Eigen::VectorXd sd = f.release_std();
-    AppendCounters("leak_", {{"stop_s", f.leak_stop()}, {"stop_std", sd(5)}, {"restart_s", f.leak_restart()},
-                             {"restart_std", sd(6)}}, s);
+    AppendCounters(
+        "leak_",
+        {{"stop_s", f.leak_stop()}, {"stop_std", sd(5)}, {"restart_s", f.leak_restart()}, {"restart_std", sd(6)}}, s);
   }
   const Eigen::Vector4d r = f.release();
   const Eigen::VectorXd sd = f.release_std();
-  AppendCounters("leak_", {{"x_m", r(1)}, {"x_std", sd(1)}, {"y_m", r(2)}, {"y_std", sd(2)}, {"rate_per_s", r(0)},
-                           {"rate_std", sd(0)}, {"sigma_m", r(3)}, {"sigma_std", sd(3)}, {"start_s", f.leak_start()},
-                           {"start_std", sd(4)}}, s);
+  AppendCounters("leak_",
+                 {{"x_m", r(1)},
+                  {"x_std", sd(1)},
+                  {"y_m", r(2)},
+                  {"y_std", sd(2)},
+                  {"rate_per_s", r(0)},
+                  {"rate_std", sd(0)},
+                  {"sigma_m", r(3)},
+                  {"sigma_std", sd(3)},
+                  {"start_s", f.leak_start()},
+                  {"start_std", sd(4)}},
+                 s);
 }
 
 void AppendEstimatorStatus(const MapperStage& m, RunSummary* s) {

@@ -253,8 +253,8 @@ class EnsembleEstimator : public ReadingEstimator {
 
   EnsembleOptions o_;
   std::vector<ReleaseIdentifier> id_;  // the identifier, if on (a vector: the estimator stays copyable)
-  int p_ = 0;  // theta parameters
-  int r_ = 0;  // release rows (rate, x, y) after theta's, 0 or 3
+  int p_ = 0;                          // theta parameters
+  int r_ = 0;                          // release rows (rate, x, y) after theta's, 0 or 3
   StateMatrix x_;
   GaussianStream rng_;
   Status status_;

@@ -1,8 +1,8 @@
 // The ensemble's identifier: which release the readings show, by two parametric fits to every
 // reading (source_model.hpp), one release at t = 0 (a puff), one continuous source of constant
-// rate from an unknown start (a leak), and the same leak with one pause (it stops and starts again). The ensemble's members carry the field and theta by state
-// augmentation, which reaches the readings' limit on a puff but not on a leak: near a steady
-// source a smaller D with a smaller rate looks alike from one step to the next, and the members'
+// rate from an unknown start (a leak), and the same leak with one pause (it stops and starts again). The ensemble's
+// members carry the field and theta by state augmentation, which reaches the readings' limit on a puff but not on a
+// leak: near a steady source a smaller D with a smaller rate looks alike from one step to the next, and the members'
 // field rows absorb each step's misfit, so the ensemble slid along that ridge (D 60-90 % low, its
 // std 2 %) while the readings, fitted whole, tell D to about 1 % (coplan-bound). A fit over the
 // whole record does not forget.

@@ -214,8 +214,9 @@ class SourceEstimator : public ReadingEstimator {
   double lambda_ = 1e-3;
   double max_excess_ = 0;  // largest reading less ambient so far
   int first_seen_step_ = -1;
-  std::deque<double> predictive_;  // the last readings' squared normalised prediction errors  // the step of the first reading well above the noise (a leak's start guess)
-  Shape shape_;            // Prepare(u_)
+  std::deque<double> predictive_;  // the last readings' squared normalised prediction errors  // the step of the first
+                                   // reading well above the noise (a leak's start guess)
+  Shape shape_;                    // Prepare(u_)
   struct Pending {
     Eigen::VectorXd u;
     double lambda;
