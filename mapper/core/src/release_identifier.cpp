@@ -44,8 +44,6 @@ void ReleaseIdentifier::Analyse(const std::vector<RawReading>& readings) {
     leak_.Fit(!readings.empty());
     switching_.Fit(!readings.empty());
   }
-  // A verdict held for kSwitchSteps steps in a row changes the model: an early fit's chi^2 hovers
-  // about the bound for a while, and each switch to the leak redraws the members' theta.
   // Of the two leaks, both trusted, the one of lower BIC (chi^2 + ln n per parameter): the leak is
   // the switching leak without a pause, and two parameters more must buy their fit.
   const auto bic = [](const SourceEstimator& f) {
@@ -57,6 +55,8 @@ void ReleaseIdentifier::Analyse(const std::vector<RawReading>& readings) {
                     : leak && (!sw || bic(leak_) <= bic(switching_)) ? Model::kLeak
                     : sw                                             ? Model::kSwitchingLeak
                                                                      : Model::kNone;
+  // A verdict held for kSwitchSteps steps in a row changes the model: an early fit's chi^2 hovers
+  // about the bound for a while, and each switch to the leak redraws the members' theta.
   held_ = now == verdict_ ? held_ + 1 : 1;
   verdict_ = now;
   if (held_ >= kSwitchSteps) model_ = now;

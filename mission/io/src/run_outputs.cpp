@@ -88,10 +88,11 @@ void AppendIdentifier(const ReleaseIdentifier& id, RunSummary* s) {
   for (const auto& [name, f] : {std::pair<std::string, const SourceEstimator*>{"puff_", &id.puff()},
                                 {"leak_", &id.leak()},
                                 {"switching_leak_", &id.switching()}})
-    if (f->status().fitted)
-      AppendCounters(
-          name, {{"chi2_per_reading", f->status().chi2_per_reading}, {"predictive_chi2", f->status().predictive_chi2}},
-          s);
+    if (f->status().fitted) {
+      AppendCounters(name, {{"chi2_per_reading", f->status().chi2_per_reading}}, s);
+      if (std::isfinite(f->status().predictive_chi2))  // none until a reading came after its first fit
+        AppendCounters(name, {{"predictive_chi2", f->status().predictive_chi2}}, s);
+    }
   // The leak the readings show (the switching one's, with its pause), else the plain leak's fit.
   const SourceEstimator& f = id.leaky() ? *id.leaky() : id.leak();
   if (!f.status().fitted) return;
