@@ -23,3 +23,33 @@ coplan_layer(coplan_idl_fast 15)
 idlc_generate(TARGET coplan_idl_cyclone_gen FILES ${COPLAN_IDL})  # into this binary dir
 add_library(coplan_idl_cyclone INTERFACE)
 target_link_libraries(coplan_idl_cyclone INTERFACE coplan_idl_cyclone_gen CycloneDDS::ddsc)
+
+# --naming ros2 (transport.hpp, Naming): the DDS types ROS 2 gives ros2/coplan_msgs, made from its
+# .msg files (themselves made from coplan.idl by tools/ros2_msgs.py) and compiled by both vendors'
+# generators: modules coplan_msgs::msg::dds_, types <Type>_, keyless.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+file(GLOB ROS2_MSG_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ros2/coplan_msgs/msg/*.msg)
+set(ROS2_IDL ${CMAKE_CURRENT_BINARY_DIR}/coplan_msgs.idl)
+add_custom_command(OUTPUT ${ROS2_IDL}
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/ros2_msgs.py --dds-idl ${ROS2_IDL}
+  DEPENDS ${ROS2_MSG_FILES} ${PROJECT_SOURCE_DIR}/tools/ros2_msgs.py
+  COMMENT "coplan_msgs.idl from ros2/coplan_msgs/msg")
+add_custom_target(coplan_ros2_idl DEPENDS ${ROS2_IDL})
+set(FAST_ROS2_OUT ${CMAKE_CURRENT_BINARY_DIR}/fast_ros2)
+set(FAST_ROS2_GEN ${FAST_ROS2_OUT}/coplan_msgs.cxx ${FAST_ROS2_OUT}/coplan_msgs.h
+  ${FAST_ROS2_OUT}/coplan_msgsPubSubTypes.cxx ${FAST_ROS2_OUT}/coplan_msgsPubSubTypes.h)
+add_custom_command(OUTPUT ${FAST_ROS2_GEN}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${FAST_ROS2_OUT}
+  COMMAND ${FASTDDSGEN} -replace -d ${FAST_ROS2_OUT} ${ROS2_IDL} > ${FAST_ROS2_OUT}/fastddsgen.log 2>&1
+  DEPENDS ${ROS2_IDL}
+  COMMENT "fastddsgen coplan_msgs.idl")
+add_library(coplan_idl_ros2_fast STATIC ${FAST_ROS2_GEN})
+target_include_directories(coplan_idl_ros2_fast PUBLIC ${FAST_ROS2_OUT})
+target_link_libraries(coplan_idl_ros2_fast PUBLIC fastcdr fastrtps)
+set_target_properties(coplan_idl_ros2_fast PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(coplan_idl_ros2_fast PRIVATE -w)
+coplan_layer(coplan_idl_ros2_fast 15)
+
+idlc_generate(TARGET coplan_idl_ros2_cyclone_gen FILES ${ROS2_IDL})
+add_library(coplan_idl_ros2_cyclone INTERFACE)
+target_link_libraries(coplan_idl_ros2_cyclone INTERFACE coplan_idl_ros2_cyclone_gen CycloneDDS::ddsc)

@@ -38,6 +38,8 @@ struct LaunchArgs {
   std::string discovery = "simple";     // --discovery simple | server (discovery.hpp)
   std::string discovery_host;           // set by RunLaunch (PlanDiscovery), not options
   int discovery_index_limit = 119;
+  std::string naming = "coplan";  // --naming coplan | ros2: every process's (transport.naming; qos.hpp, Naming)
+  std::string ros2_namespace;     // --ros2-namespace NS (with --naming ros2)
 };
 
 // Starts every process of the scenario, forwards SIGINT/SIGTERM, reaps the children; exit 0 when

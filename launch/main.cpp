@@ -28,6 +28,12 @@ void AddNetworkOptions(CLI::App& app, coplan::LaunchArgs* a) {
                  "participant discovery: simple (the vendors' own) or server (Fast DDS: two discovery servers on the "
                  "mapper's host, coplan-discovery; Cyclone DDS: the peers only, no multicast)")
       ->check(CLI::IsMember({"simple", "server"}));
+  app.add_option("--naming", a->naming,
+                 "topic and type names on the wire for every process (transport.naming): coplan, or ros2 (ROS 2's "
+                 "conventions: rt/coplan/measurement, coplan_msgs::msg::dds_::Measurement_, keyless)")
+      ->check(CLI::IsMember({"coplan", "ros2"}));
+  app.add_option("--ros2-namespace", a->ros2_namespace,
+                 "with --naming ros2: the mission's topics under this ROS 2 namespace (rt/NS/coplan/...)");
 }
 
 }  // namespace

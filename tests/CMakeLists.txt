@@ -140,6 +140,17 @@ endforeach()
 # The ROS 2 package's messages are what idl/coplan.idl gives (tools/ros2_msgs.py).
 add_test(NAME Ros2.MsgFilesAreMadeFromTheIdl COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/ros2_msgs.py --check)
 set_tests_properties(Ros2.MsgFilesAreMadeFromTheIdl PROPERTIES LABELS "core;ros2")
+# --naming ros2: a live mission read and steered by a client written from ROS 2's conventions
+# only (a C program on the DDS IDL ROS 2 makes of coplan_msgs, built with idlc), on each vendor.
+add_executable(coplan_ros2_client ros2/ros2_client.c)
+target_link_libraries(coplan_ros2_client PRIVATE coplan_idl_ros2_cyclone m)
+foreach(vendor fast cyclone mixed)
+  add_test(NAME Ros2.AClientOfRos2ConventionsReadsAndSteersAMission_${vendor}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds/netns_run.sh /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros2/ros2_client_test.py
+                   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} $<TARGET_FILE:coplan_ros2_client> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/ros2 ${vendor})
+  set_tests_properties(Ros2.AClientOfRos2ConventionsReadsAndSteersAMission_${vendor} PROPERTIES LABELS "dds;ros2" TIMEOUT 300)
+endforeach()
 # The benchmarks' percentile is the C++ one (nearest rank).
 add_test(NAME Bench.PercentileIsTheNearestRank COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/percentile_test.py)
 set_tests_properties(Bench.PercentileIsTheNearestRank PROPERTIES LABELS core)

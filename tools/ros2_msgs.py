@@ -2,6 +2,7 @@
 """The ROS 2 message package ros2/coplan_msgs from idl/coplan.idl, the one source of the wire types.
   tools/ros2_msgs.py            (re)write ros2/coplan_msgs/msg/*.msg
   tools/ros2_msgs.py --check    exit 1 naming each file that is missing, stale or not made from the IDL
+  tools/ros2_msgs.py --dds-idl OUT   write the DDS IDL that ROS 2 makes of the package's .msg files
 
 Each @final struct of module coplan::msg becomes msg/<Type>.msg: its fields in the IDL's order with
 the ROS 2 types of the same wire layout (int32 -> int32, double -> float64, boolean -> bool,
@@ -72,10 +73,60 @@ def render(name, header, fields):
     return "\n".join(out) + "\n"
 
 
+# ROS 2's primitive types -> the DDS IDL types rosidl_generator_dds_idl gives them.
+DDS_TYPES = {"int32": "long", "int64": "long long", "uint8": "octet", "uint32": "unsigned long",
+             "uint64": "unsigned long long", "float64": "double", "float32": "float", "bool": "boolean",
+             "string": "string"}
+MSG_FIELD = re.compile(r"^(\w+)(\[(\d*)\])? (\w+)(?:\s+#.*)?$")
+
+
+def dds_struct(name, text, where):
+    """struct <name>_ of one .msg's text, as rosidl_generator_dds_idl writes it."""
+    out = ["    @final", f"    struct {name}_ {{"]
+    for n, raw in enumerate(text.splitlines(), 1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        m = MSG_FIELD.match(line)
+        if not m or m.group(1) not in DDS_TYPES:
+            raise IdlError(f"{where}:{n}: not a field of a known ROS 2 primitive type: {line!r}")
+        t, array, size, field = DDS_TYPES[m.group(1)], m.group(2), m.group(3), m.group(4)
+        if array and not size:
+            out.append(f"      sequence<{t}> {field};")
+        else:
+            out.append(f"      {t} {field}" + (f"[{size}]" if array else "") + ";")
+    return out + ["    };"]
+
+
+def dds_idl(msg_dir):
+    names = sorted(fn[:-4] for fn in os.listdir(msg_dir) if fn.endswith(".msg"))
+    if not names:
+        raise IdlError(f"{msg_dir}: no .msg file")
+    out = ["// Made by tools/ros2_msgs.py --dds-idl from ros2/coplan_msgs/msg/*.msg (do not edit): the DDS",
+           "// types ROS 2 gives the package coplan_msgs (rosidl_generator_dds_idl's layout).",
+           "module coplan_msgs {", "  module msg {", "  module dds_ {"]
+    for name in names:
+        path = os.path.join(msg_dir, name + ".msg")
+        with open(path) as f:
+            out += dds_struct(name, f.read(), path)
+    return "\n".join(out + ["  };", "  };", "};"]) + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="compare, write nothing")
+    ap.add_argument("--dds-idl", metavar="OUT", help="write the DDS IDL of the package's .msg files to OUT")
+    ap.add_argument("--msg-dir", default=MSG_DIR, help="the .msg files (--dds-idl; default: the package's)")
     a = ap.parse_args()
+    if a.dds_idl:
+        try:
+            text = dds_idl(a.msg_dir)
+            os.makedirs(os.path.dirname(os.path.abspath(a.dds_idl)), exist_ok=True)
+            with open(a.dds_idl, "w") as f:
+                f.write(text)
+        except (OSError, IdlError) as e:
+            sys.exit(f"ros2_msgs: {e}")
+        return
     try:
         with open(IDL) as f:
             structs = parse(f.read())

@@ -5,15 +5,16 @@ target_include_directories(coplan_transport_base PUBLIC include)
 target_link_libraries(coplan_transport_base PUBLIC coplan_wire)
 coplan_layer(coplan_transport_base 22)
 
-# Each backend compiles against its own generated header (both are named coplan.h).
+# Each backend compiles against its own generated headers (both vendors' are named coplan.h and
+# coplan_msgs.h, the types of --naming coplan and ros2).
 add_library(coplan_transport_fast STATIC src/fast_backend.cpp)
 # fast/: the plain <-> generated conversions (the backend's, and the CDR codec test's).
 target_include_directories(coplan_transport_fast PUBLIC fast)
-target_link_libraries(coplan_transport_fast PUBLIC coplan_transport_base coplan_idl_fast)
+target_link_libraries(coplan_transport_fast PUBLIC coplan_transport_base coplan_idl_fast coplan_idl_ros2_fast)
 coplan_layer(coplan_transport_fast 24)
 
 add_library(coplan_transport_cyclone STATIC src/cyclone_backend.cpp)
-target_link_libraries(coplan_transport_cyclone PUBLIC coplan_transport_base PRIVATE coplan_idl_cyclone)
+target_link_libraries(coplan_transport_cyclone PUBLIC coplan_transport_base PRIVATE coplan_idl_cyclone coplan_idl_ros2_cyclone)
 coplan_layer(coplan_transport_cyclone 24)
 # Debian's libddsc0debian installs the DDS Security plugins outside the loader's path.
 find_path(COPLAN_CYCLONE_SECURITY_LIBDIR libdds_security_auth.so PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian

@@ -64,6 +64,10 @@ INSTANTIATE_TEST_SUITE_P(
         // the scaling discovery (Fast DDS: two discovery servers; Cyclone: unicast to the peers' indices)
         Case{"default", "fast", "", "discovery_server", " --discovery server"},
         Case{"default", "cyclone", "", "discovery_server", " --discovery server"},
+        // ROS 2 naming (rt/coplan/..., coplan_msgs types, keyless): the same trace, bit for bit.
+        Case{"default", "fast", "", "ros2_naming", " --naming ros2"},
+        Case{"default", "cyclone", "", "ros2_naming", " --naming ros2"},
+        Case{"two_formations", "mixed", "", "ros2_naming", " --naming ros2"},
         // 25 processes (4 formations of 4, one map), both vendors; 150 of its 575 steps
         Case{"team16", "mixed", " --set time.steps=150", "150_steps"}),
     [](const auto& i) {

@@ -13,6 +13,7 @@
 #include "coplan/transport.hpp"
 
 #include "coplan.h"
+#include "coplan_msgs.h"
 
 namespace coplan {
 namespace {
@@ -27,23 +28,10 @@ template <class T, size_t N>
 void Out(const std::array<T, N>& from, T (&to)[N]) {
   std::copy(from.begin(), from.end(), to);
 }
-inline void Out(const std::vector<double>& from, dds_sequence_double& to) {
-  to._buffer = const_cast<double*>(from.data());
-  to._length = to._maximum = static_cast<uint32_t>(from.size());
-  to._release = false;
-}
-inline void Out(const std::vector<float>& from, dds_sequence_float& to) {
-  to._buffer = const_cast<float*>(from.data());
-  to._length = to._maximum = static_cast<uint32_t>(from.size());
-  to._release = false;
-}
-inline void Out(const std::vector<int32_t>& from, dds_sequence_int32& to) {
-  to._buffer = const_cast<int32_t*>(from.data());
-  to._length = to._maximum = static_cast<uint32_t>(from.size());
-  to._release = false;
-}
-inline void Out(const std::vector<uint64_t>& from, dds_sequence_uint64& to) {
-  to._buffer = const_cast<uint64_t*>(from.data());
+// Any of idlc's sequence structs (dds_sequence_double, dds_sequence_long, ...).
+template <class T, class S, class = decltype(std::declval<S&>()._buffer)>
+void Out(const std::vector<T>& from, S& to) {
+  to._buffer = const_cast<T*>(from.data());
   to._length = to._maximum = static_cast<uint32_t>(from.size());
   to._release = false;
 }
@@ -57,16 +45,8 @@ template <class T, size_t N>
 void In(const T (&from)[N], std::array<T, N>& to) {
   std::copy(from, from + N, to.begin());
 }
-inline void In(const dds_sequence_double& from, std::vector<double>& to) {
-  to.assign(from._buffer, from._buffer + from._length);
-}
-inline void In(const dds_sequence_float& from, std::vector<float>& to) {
-  to.assign(from._buffer, from._buffer + from._length);
-}
-inline void In(const dds_sequence_int32& from, std::vector<int32_t>& to) {
-  to.assign(from._buffer, from._buffer + from._length);
-}
-inline void In(const dds_sequence_uint64& from, std::vector<uint64_t>& to) {
+template <class T, class S, class = decltype(std::declval<const S&>()._buffer)>
+void In(const S& from, std::vector<T>& to) {
   to.assign(from._buffer, from._buffer + from._length);
 }
 inline void In(char* const& from, std::string& to) { to = from ? from : ""; }
@@ -76,6 +56,12 @@ inline void In(char* const& from, std::string& to) { to = from ? from : ""; }
 #define COPLAN_CONVERTERS(Type)                                                                        \
   void ToVendor(const wire::Type& src, coplan_msg_##Type& dst) { COPLAN_FIELDS_##Type(COPLAN_TO_CYC) } \
   void FromVendor(const coplan_msg_##Type& src, wire::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_FROM_CYC) }
+COPLAN_ALL_TYPES(COPLAN_CONVERTERS)
+#undef COPLAN_CONVERTERS
+// The same fields in ROS 2's types (--naming ros2; ros2/coplan_msgs).
+#define COPLAN_CONVERTERS(Type)                                                                                     \
+  void ToVendor(const wire::Type& src, coplan_msgs_msg_dds__##Type##_& dst) { COPLAN_FIELDS_##Type(COPLAN_TO_CYC) } \
+  void FromVendor(const coplan_msgs_msg_dds__##Type##_& src, wire::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_FROM_CYC) }
 COPLAN_ALL_TYPES(COPLAN_CONVERTERS)
 #undef COPLAN_CONVERTERS
 
@@ -115,13 +101,19 @@ KindOps MakeOps(const dds_topic_descriptor_t* desc) {
   return ops;
 }
 
-const KindOps& Ops(wire::TopicKind k) {
+// The types of each naming (qos.hpp): coplan's (idl/coplan.idl) and ROS 2's (coplan_msgs.idl).
+const KindOps& Ops(Naming n, wire::TopicKind k) {
   static const KindOps ops[wire::kTopicKinds] = {
 #define COPLAN_OPS(Type) MakeOps<wire::Type, coplan_msg_##Type>(&coplan_msg_##Type##_desc),
       COPLAN_ALL_TYPES(COPLAN_OPS)
 #undef COPLAN_OPS
   };
-  return ops[static_cast<int>(k)];
+  static const KindOps ros2[wire::kTopicKinds] = {
+#define COPLAN_OPS(Type) MakeOps<wire::Type, coplan_msgs_msg_dds__##Type##_>(&coplan_msgs_msg_dds__##Type##__desc),
+      COPLAN_ALL_TYPES(COPLAN_OPS)
+#undef COPLAN_OPS
+  };
+  return (n == Naming::kRos2 ? ros2 : ops)[static_cast<int>(k)];
 }
 
 dds_qos_t* MakeQos(const TopicQos& t, bool writer) {
@@ -144,6 +136,7 @@ dds_qos_t* MakeQos(const TopicQos& t, bool writer) {
 
 struct Callbacks {
   wire::TopicKind kind;
+  const KindOps* ops = nullptr;
   SampleCallback sample;
   std::function<void()> match;
   std::atomic<int> matched{0};
@@ -176,7 +169,7 @@ void OnData(dds_entity_t r, void* arg) {
   std::lock_guard<std::mutex> g(cb->drain);
   static const std::vector<std::string> kNone;
   const bool named = SenderNamed(cb->kind);
-  Ops(cb->kind).take_all(r, [&](const void* p, dds_instance_handle_t ih) {
+  cb->ops->take_all(r, [&](const void* p, dds_instance_handle_t ih) {
     if (!named) return cb->sample(p, kNone);
     auto it = cb->writers.find(ih);
     if (it == cb->writers.end()) {
@@ -201,9 +194,9 @@ void OnPubMatched(dds_entity_t, const dds_publication_matched_status_t s, void* 
 
 class CycWriter : public WriterImpl {
  public:
-  CycWriter(dds_entity_t w, std::unique_ptr<Callbacks> cb, wire::TopicKind k) : w_(w), cb_(std::move(cb)), kind_(k) {}
+  CycWriter(dds_entity_t w, std::unique_ptr<Callbacks> cb) : w_(w), cb_(std::move(cb)) {}
   ~CycWriter() override { dds_delete(w_); }
-  bool Write(const void* s) override { return Ops(kind_).write(w_, s) == DDS_RETCODE_OK; }
+  bool Write(const void* s) override { return cb_->ops->write(w_, s) == DDS_RETCODE_OK; }
   int Matched() override { return cb_->matched; }
   bool WaitForAcks(std::chrono::milliseconds t) override {
     return dds_wait_for_acks(w_, DDS_MSECS(t.count())) == DDS_RETCODE_OK;
@@ -212,7 +205,6 @@ class CycWriter : public WriterImpl {
  private:
   dds_entity_t w_;
   std::unique_ptr<Callbacks> cb_;
-  wire::TopicKind kind_;
 };
 
 class CycReader : public ReaderImpl {
@@ -285,7 +277,7 @@ std::string Config(const TransportOptions& o) {
 
 class CycloneBackend : public Backend {
  public:
-  explicit CycloneBackend(const TransportOptions& o) {
+  explicit CycloneBackend(const TransportOptions& o) : o_(o) {
     const std::string cfg = Config(o);
     domain_ = dds_create_domain(static_cast<dds_domainid_t>(o.domain_id), cfg.c_str());
     if (domain_ < 0 && domain_ != DDS_RETCODE_PRECONDITION_NOT_MET)
@@ -304,10 +296,8 @@ class CycloneBackend : public Backend {
     std::lock_guard<std::mutex> g(m_);
     auto it = topics_.find(k);
     if (it != topics_.end()) return it->second;
-    const dds_entity_t t = dds_create_topic(pp_, Ops(k).desc, wire::TopicName(k), nullptr, nullptr);
-    if (t < 0)
-      throw TransportError(std::string("Cyclone DDS: cannot create topic ") + wire::TopicName(k) + ": " +
-                           dds_strretcode(t));
+    const dds_entity_t t = dds_create_topic(pp_, Ops(o_.naming, k).desc, o_.TopicOf(k).c_str(), nullptr, nullptr);
+    if (t < 0) throw TransportError("Cyclone DDS: cannot create topic " + o_.TopicOf(k) + ": " + dds_strretcode(t));
     topics_[k] = t;
     return t;
   }
@@ -339,17 +329,18 @@ class CycloneBackend : public Backend {
                                            std::function<void()> on_match) override {
     auto cb = std::make_unique<Callbacks>();
     cb->kind = k;
+    cb->ops = &Ops(o_.naming, k);
     cb->match = std::move(on_match);
-    dds_qos_t* q = MakeQos(QosFor(k), true);
+    dds_qos_t* q = MakeQos(o_.naming == Naming::kRos2 ? KeylessQos(QosFor(k), true) : QosFor(k), true);
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_publication_matched(l, OnPubMatched);
     const dds_entity_t w = dds_create_writer(ParentFor(partitions, true), TopicFor(k), q, l);
     dds_delete_listener(l);
     dds_delete_qos(q);
     if (w < 0)
-      throw TransportError(std::string("Cyclone DDS: cannot create writer on ") + wire::TopicName(k) +
-                           InPartitions(partitions) + ": " + dds_strretcode(w));
-    return std::make_unique<CycWriter>(w, std::move(cb), k);
+      throw TransportError("Cyclone DDS: cannot create writer on " + o_.TopicOf(k) + InPartitions(partitions) + ": " +
+                           dds_strretcode(w));
+    return std::make_unique<CycWriter>(w, std::move(cb));
   }
 
   std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
@@ -357,9 +348,11 @@ class CycloneBackend : public Backend {
                                            bool best_effort) override {
     auto cb = std::make_unique<Callbacks>();
     cb->kind = k;
+    cb->ops = &Ops(o_.naming, k);
     cb->sample = std::move(on_sample);
     cb->match = std::move(on_match);
-    dds_qos_t* q = MakeQos(best_effort ? WatcherQosFor(k) : QosFor(k), false);
+    const TopicQos q0 = best_effort ? WatcherQosFor(k) : QosFor(k);
+    dds_qos_t* q = MakeQos(o_.naming == Naming::kRos2 ? KeylessQos(q0, false) : q0, false);
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_data_available(l, OnData);
     dds_lset_subscription_matched(l, OnSubMatched);
@@ -367,8 +360,8 @@ class CycloneBackend : public Backend {
     dds_delete_listener(l);
     dds_delete_qos(q);
     if (r < 0)
-      throw TransportError(std::string("Cyclone DDS: cannot create reader on ") + wire::TopicName(k) +
-                           InPartitions(partitions) + ": " + dds_strretcode(r));
+      throw TransportError("Cyclone DDS: cannot create reader on " + o_.TopicOf(k) + InPartitions(partitions) + ": " +
+                           dds_strretcode(r));
     return std::make_unique<CycReader>(r, std::move(cb));
   }
 
@@ -391,6 +384,7 @@ class CycloneBackend : public Backend {
   }
 
  private:
+  const TransportOptions o_;
   dds_entity_t domain_ = 0, pp_ = 0, pub_reader_ = 0, sub_reader_ = 0;
   std::mutex m_;
   std::map<wire::TopicKind, dds_entity_t> topics_;

@@ -26,6 +26,7 @@
 #include "coplan/transport.hpp"
 
 #include "coplanPubSubTypes.h"
+#include "coplan_msgsPubSubTypes.h"
 
 namespace coplan {
 namespace {
@@ -65,13 +66,20 @@ KindOps MakeOps() {
   return ops;
 }
 
-const KindOps& Ops(wire::TopicKind k) {
+// The types of each naming (qos.hpp): coplan's (idl/coplan.idl) and ROS 2's (coplan_msgs.idl).
+const KindOps& Ops(Naming n, wire::TopicKind k) {
   static const KindOps ops[wire::kTopicKinds] = {
 #define COPLAN_OPS(Type) MakeOps<wire::Type, coplan::msg::Type, coplan::msg::Type##PubSubType>(),
       COPLAN_ALL_TYPES(COPLAN_OPS)
 #undef COPLAN_OPS
   };
-  return ops[static_cast<int>(k)];
+  static const KindOps ros2[wire::kTopicKinds] = {
+#define COPLAN_OPS(Type) \
+  MakeOps<wire::Type, coplan_msgs::msg::dds_::Type##_, coplan_msgs::msg::dds_::Type##_PubSubType>(),
+      COPLAN_ALL_TYPES(COPLAN_OPS)
+#undef COPLAN_OPS
+  };
+  return (n == Naming::kRos2 ? ros2 : ops)[static_cast<int>(k)];
 }
 
 // ---- listeners -------------------------------------------------------------------------------
@@ -136,8 +144,9 @@ class ParticipantListener : public fdds::DomainParticipantListener {
 
 class ReaderListener : public fdds::DataReaderListener {
  public:
-  ReaderListener(wire::TopicKind k, SampleCallback s, std::function<void()> m, ParticipantListener* writers)
-      : kind_(k), sample_(std::move(s)), match_(std::move(m)), writers_(SenderNamed(k) ? writers : nullptr) {}
+  ReaderListener(const KindOps& ops, wire::TopicKind k, SampleCallback s, std::function<void()> m,
+                 ParticipantListener* writers)
+      : ops_(ops), sample_(std::move(s)), match_(std::move(m)), writers_(SenderNamed(k) ? writers : nullptr) {}
   void on_data_available(fdds::DataReader* r) override { Drain(r); }
   // Called by the listener and by Poll. Neither ever blocks on drain_: Fast DDS calls
   // on_data_available with the reader's own lock held and take() acquires that lock, so a
@@ -150,7 +159,7 @@ class ReaderListener : public fdds::DataReaderListener {
       std::unique_lock<std::mutex> g(drain_, std::try_to_lock);
       if (!g.owns_lock()) return;
       while (pending_.exchange(false))
-        Ops(kind_).take_all(r, [this](const void* p, const frtps::GUID_t& g) {
+        ops_.take_all(r, [this](const void* p, const frtps::GUID_t& g) {
           static const std::vector<std::string> kNone;
           if (!writers_) return sample_(p, kNone);
           const auto parts = writers_->PartitionsOf(g);
@@ -167,7 +176,7 @@ class ReaderListener : public fdds::DataReaderListener {
  private:
   std::mutex drain_;
   std::atomic<bool> pending_{false};
-  wire::TopicKind kind_;
+  const KindOps& ops_;
   SampleCallback sample_;
   std::function<void()> match_;
   ParticipantListener* writers_;  // the participant's, for the kinds that name their sender
@@ -187,13 +196,13 @@ void ApplyCommon(const TopicQos& t, Q& q) {
 
 class FastWriter : public WriterImpl {
  public:
-  FastWriter(fdds::Publisher* pub, fdds::DataWriter* w, std::unique_ptr<WriterListener> l, wire::TopicKind k)
-      : pub_(pub), w_(w), l_(std::move(l)), kind_(k) {}
+  FastWriter(fdds::Publisher* pub, fdds::DataWriter* w, std::unique_ptr<WriterListener> l, const KindOps& ops)
+      : pub_(pub), w_(w), l_(std::move(l)), ops_(ops) {}
   ~FastWriter() override {
     w_->set_listener(nullptr);
     pub_->delete_datawriter(w_);
   }
-  bool Write(const void* s) override { return Ops(kind_).write(w_, s); }
+  bool Write(const void* s) override { return ops_.write(w_, s); }
   int Matched() override { return l_->matched_; }
   bool WaitForAcks(std::chrono::milliseconds t) override {
     const auto ms = t.count();
@@ -206,7 +215,7 @@ class FastWriter : public WriterImpl {
   fdds::Publisher* pub_;
   fdds::DataWriter* w_;
   std::unique_ptr<WriterListener> l_;
-  wire::TopicKind kind_;
+  const KindOps& ops_;
 };
 
 class FastReader : public ReaderImpl {
@@ -261,7 +270,7 @@ void ServerDiscovery(const TransportOptions& o, fdds::DomainParticipantQos& pq) 
 
 class FastBackend : public Backend {
  public:
-  explicit FastBackend(const TransportOptions& o) {
+  explicit FastBackend(const TransportOptions& o) : o_(o) {
     fdds::DomainParticipantQos pq;
     pq.name(o.name);
     pq.transport().use_builtin_transports = false;  // no SHM: it leaves files behind when killed
@@ -315,10 +324,10 @@ class FastBackend : public Backend {
     std::lock_guard<std::mutex> g(m_);
     auto it = topics_.find(k);
     if (it != topics_.end()) return it->second;
-    fdds::TypeSupport ts = Ops(k).make_type();
+    fdds::TypeSupport ts = Ops(o_.naming, k).make_type();
     ts.register_type(p_);
-    fdds::Topic* t = p_->create_topic(wire::TopicName(k), ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    if (!t) throw TransportError(std::string("Fast DDS: cannot create topic ") + wire::TopicName(k));
+    fdds::Topic* t = p_->create_topic(o_.TopicOf(k), ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw TransportError("Fast DDS: cannot create topic " + o_.TopicOf(k));
     topics_[k] = t;
     return t;
   }
@@ -351,7 +360,7 @@ class FastBackend : public Backend {
 
   std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, const std::vector<std::string>& partitions,
                                            std::function<void()> on_match) override {
-    const TopicQos& t = QosFor(k);
+    const TopicQos t = o_.naming == Naming::kRos2 ? KeylessQos(QosFor(k), true) : QosFor(k);
     fdds::Publisher* pub = PublisherFor(partitions);
     fdds::DataWriterQos q = pub->get_default_datawriter_qos();
     ApplyCommon(t, q);
@@ -363,34 +372,33 @@ class FastBackend : public Backend {
     if (t.large) q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
     auto l = std::make_unique<WriterListener>(std::move(on_match));
     fdds::DataWriter* w = pub->create_datawriter(TopicFor(k), q, l.get(), fdds::StatusMask::publication_matched());
-    if (!w)
-      throw TransportError(std::string("Fast DDS: cannot create writer on ") + wire::TopicName(k) +
-                           InPartitions(partitions));
+    if (!w) throw TransportError("Fast DDS: cannot create writer on " + o_.TopicOf(k) + InPartitions(partitions));
     listener_->Register(w->guid(), partitions);  // its own readers' samples from it find it too
-    return std::make_unique<FastWriter>(pub, w, std::move(l), k);
+    return std::make_unique<FastWriter>(pub, w, std::move(l), Ops(o_.naming, k));
   }
 
   std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
                                            SampleCallback on_sample, std::function<void()> on_match,
                                            bool best_effort) override {
-    const TopicQos t = best_effort ? WatcherQosFor(k) : QosFor(k);
+    const TopicQos q0 = best_effort ? WatcherQosFor(k) : QosFor(k);
+    const TopicQos t = o_.naming == Naming::kRos2 ? KeylessQos(q0, false) : q0;
     fdds::Subscriber* sub = SubscriberFor(partitions);
     fdds::DataReaderQos q = sub->get_default_datareader_qos();
     ApplyCommon(t, q);
     q.type_consistency().representation.m_value.clear();
     q.type_consistency().representation.m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
-    auto l = std::make_unique<ReaderListener>(k, std::move(on_sample), std::move(on_match), listener_.get());
+    auto l = std::make_unique<ReaderListener>(Ops(o_.naming, k), k, std::move(on_sample), std::move(on_match),
+                                              listener_.get());
     fdds::DataReader* r = sub->create_datareader(
         TopicFor(k), q, l.get(), fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
-    if (!r)
-      throw TransportError(std::string("Fast DDS: cannot create reader on ") + wire::TopicName(k) +
-                           InPartitions(partitions));
+    if (!r) throw TransportError("Fast DDS: cannot create reader on " + o_.TopicOf(k) + InPartitions(partitions));
     return std::make_unique<FastReader>(sub, r, std::move(l));
   }
 
   std::vector<DiscoveredTopic> Topics() override { return listener_->Topics(); }
 
  private:
+  const TransportOptions o_;
   std::unique_ptr<ParticipantListener> listener_;
   fdds::DomainParticipant* p_ = nullptr;
   fdds::Publisher* pub_ = nullptr;

@@ -53,7 +53,17 @@ bool TransportOptions::IsValid(std::string* error) const {
     return fail("a discovery server is a Fast DDS participant (Cyclone DDS has none: its server mode is peer lists)");
   if (discovery.index_limit < 1 || discovery.index_limit > 119)
     return fail("participant index limit " + std::to_string(discovery.index_limit) + " out of range [1, 119]");
+  if (naming == Naming::kRos2) {
+    const std::string why = Ros2NamespaceProblem(ros2_namespace);
+    if (!why.empty()) return fail("ROS 2 " + why);
+  } else if (!ros2_namespace.empty()) {
+    return fail("a ROS 2 namespace ('" + ros2_namespace + "') with coplan naming (it names ROS 2 topics only)");
+  }
   return true;
+}
+
+std::string TransportOptions::TopicOf(wire::TopicKind k) const {
+  return naming == Naming::kRos2 ? Ros2TopicName(k, ros2_namespace) : std::string(wire::TopicName(k));
 }
 
 Participant::Participant(const TransportOptions& o) : o_(o) {
@@ -78,14 +88,15 @@ void Participant::SetStepWindow(const StepWindow& w, std::function<int()> clock)
 }
 
 std::vector<std::string> Participant::WriterPartitions(wire::TopicKind k, const std::vector<std::string>& asked) const {
-  if (!asked.empty() || !SenderNamed(k) || sender_ < 0) return asked;
-  return {AgentPartition(sender_)};
+  if (!asked.empty() || !SenderNamed(k) || sender_ < 0) return WithDefaultPartition(asked, o_.naming);
+  return WithDefaultPartition({AgentPartition(sender_)}, o_.naming);
 }
 
 std::vector<std::string> Participant::ReaderPartitions(wire::TopicKind k, const std::vector<std::string>& asked) const {
-  if (!asked.empty() || !SenderNamed(k)) return asked;
+  if (!asked.empty() || !SenderNamed(k)) return WithDefaultPartition(asked, o_.naming);
   // The mission's agents (SetInbound), else as many as coplan-topic lists.
-  return inbound_ && inbound_->agents > 0 ? AgentPartitions(inbound_->agents) : ListedAgentPartitions();
+  return WithDefaultPartition(
+      inbound_ && inbound_->agents > 0 ? AgentPartitions(inbound_->agents) : ListedAgentPartitions(), o_.naming);
 }
 
 void Participant::LogRefused(const std::string& who, const char* topic, const std::string& why, long long n) {

@@ -1,5 +1,8 @@
 #include "coplan/qos.hpp"
 
+#include <cctype>
+#include <cstring>
+
 namespace coplan {
 
 const TopicQos& QosFor(wire::TopicKind k) {
@@ -31,21 +34,25 @@ const TopicQos& QosFor(wire::TopicKind k) {
   // steps, so a newer one replaces an older one unread (and a late agent gets every agent's
   // latest); one a step per agent is little load. ReplicaHistory: the same, large (a mission's
   // readings: 40 bytes each, 370 KB for team16's whole mission).
-  //                      reliable transient depth instances per-inst large
+  //
+  // Writer instances (what a keyless topic's writer keeps, KeylessQos): one but for the fusion's
+  // CenterEstimate and the mapper's Parameters and MapProbe (one per formation) and a planner's
+  // Waypoint (one per agent of its formation); bounded here by kMaxFormations.
+  //                      reliable transient depth instances per-inst large writer-instances
   static const TopicQos table[wire::kTopicKinds] = {
-      /* Measurement    */ {true, true, 16, 128, 16, false},
-      /* AgentStatus    */ {true, true, 1, 128, 1, false},
-      /* CenterEstimate */ {true, true, 8, 128, 8, false},
-      /* Parameters     */ {true, true, 1, 128, 1, false},
-      /* MapProbe       */ {true, true, 8, 128, 8, false},
-      /* FieldMap       */ {true, true, 2, 32, 2, true},
-      /* Waypoint       */ {true, true, 8, 128, 8, false},
-      /* ConsensusMsg   */ {false, false, 32, 128, 32, false},
-      /* SensorReading  */ {true, false, 8, 128, 8, false},
-      /* Pose           */ {false, false, 4, 128, 4, false},
-      /* MotionGoal     */ {true, true, 1, 128, 1, false},
-      /* ReplicaDigest  */ {true, true, 1, 128, 1, false},
-      /* ReplicaHistory */ {true, true, 1, 128, 1, true},
+      /* Measurement    */ {true, true, 16, 128, 16, false, 1},
+      /* AgentStatus    */ {true, true, 1, 128, 1, false, 1},
+      /* CenterEstimate */ {true, true, 8, 128, 8, false, kMaxFormations},
+      /* Parameters     */ {true, true, 1, 128, 1, false, kMaxFormations},
+      /* MapProbe       */ {true, true, 8, 128, 8, false, kMaxFormations},
+      /* FieldMap       */ {true, true, 2, 32, 2, true, 1},
+      /* Waypoint       */ {true, true, 8, 128, 8, false, kMaxFormations},
+      /* ConsensusMsg   */ {false, false, 32, 128, 32, false, 1},
+      /* SensorReading  */ {true, false, 8, 128, 8, false, 1},
+      /* Pose           */ {false, false, 4, 128, 4, false, 1},
+      /* MotionGoal     */ {true, true, 1, 128, 1, false, 1},
+      /* ReplicaDigest  */ {true, true, 1, 128, 1, false, 1},
+      /* ReplicaHistory */ {true, true, 1, 128, 1, true, 1},
   };
   return table[static_cast<int>(k)];
 }
@@ -97,6 +104,71 @@ std::string InPartitions(const std::vector<std::string>& partitions) {
   std::string s = " in partition " + partitions.front();
   if (partitions.size() > 1) s += " (and " + std::to_string(partitions.size() - 1) + " more)";
   return s;
+}
+
+bool ParseNaming(const std::string& s, Naming* n) {
+  if (s == "coplan") *n = Naming::kCoplan;
+  else if (s == "ros2") *n = Naming::kRos2;
+  else return false;
+  return true;
+}
+
+std::string Ros2NamespaceProblem(const std::string& ns) {
+  if (ns.empty()) return "";
+  size_t start = 0;
+  for (;;) {
+    const size_t end = ns.find('/', start);
+    const std::string tok = ns.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (tok.empty()) return "namespace '" + ns + "': an empty name between slashes (or a leading or trailing '/')";
+    if (std::isdigit(static_cast<unsigned char>(tok[0])))
+      return "namespace '" + ns + "': '" + tok + "' starts with a digit (ROS 2 names may not)";
+    for (char c : tok)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_')
+        return "namespace '" + ns + "': '" + std::string(1, c) + "' is not a letter, digit or '_'";
+    if (tok.find("__") != std::string::npos) return "namespace '" + ns + "': '__' (ROS 2 reserves it)";
+    if (end == std::string::npos) return "";
+    start = end + 1;
+  }
+}
+
+namespace {
+// "FieldMap" -> "field_map".
+std::string Snake(const std::string& type) {
+  std::string s;
+  for (char c : type) {
+    if (std::isupper(static_cast<unsigned char>(c))) {
+      if (!s.empty()) s += '_';
+      s += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    } else {
+      s += c;
+    }
+  }
+  return s;
+}
+}  // namespace
+
+std::string Ros2TopicName(wire::TopicKind k, const std::string& ns) {
+  const std::string type = wire::TopicName(k) + std::strlen("coplan/");
+  return "rt/" + (ns.empty() ? std::string() : ns + "/") + "coplan/" + Snake(type);
+}
+
+std::string Ros2TypeName(wire::TopicKind k) {
+  return "coplan_msgs::msg::dds_::" + std::string(wire::TopicName(k) + std::strlen("coplan/")) + "_";
+}
+
+TopicQos KeylessQos(const TopicQos& q, bool writer) {
+  TopicQos t = q;
+  t.depth = q.depth * (writer ? q.writer_instances : q.max_instances);
+  t.max_instances = 1;
+  t.max_samples_per_instance = t.depth;
+  return t;
+}
+
+std::vector<std::string> WithDefaultPartition(const std::vector<std::string>& partitions, Naming n) {
+  if (n != Naming::kRos2 || partitions.empty()) return partitions;
+  std::vector<std::string> p = partitions;
+  p.push_back("");
+  return p;
 }
 
 TopicQos WatcherQosFor(wire::TopicKind k) {

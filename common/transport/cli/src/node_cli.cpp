@@ -33,6 +33,13 @@ void AddTransportOptions(CLI::App& app, TransportCli* t) {
                  "(the most participants a host runs, minus one)")
       ->check(CLI::Range(1, 119))
       ->capture_default_str();
+  app.add_option("--naming", t->naming,
+                 "topic and type names on the wire (transport.naming): coplan (coplan/Measurement, keyed) or ros2 "
+                 "(rt/coplan/measurement, coplan_msgs::msg::dds_::Measurement_, keyless: ROS 2 nodes see the mission)")
+      ->check(CLI::IsMember({"coplan", "ros2"}))
+      ->capture_default_str();
+  app.add_option("--ros2-namespace", t->ros2_namespace,
+                 "with --naming ros2: the mission's topics go under this ROS 2 namespace (rt/NS/coplan/...)");
 }
 
 TransportOptions ToTransportOptions(const TransportCli& t, const std::string& name) {
@@ -45,9 +52,15 @@ TransportOptions ToTransportOptions(const TransportCli& t, const std::string& na
   o.discovery.mode = t.discovery == "server" ? Discovery::kServer : Discovery::kSimple;
   o.discovery.server_host = t.discovery_host;
   o.discovery.index_limit = t.discovery_index_limit;
+  if (!ParseNaming(t.naming, &o.naming)) throw InputError("--naming: unknown naming '" + t.naming + "' (coplan, ros2)");
+  o.ros2_namespace = t.ros2_namespace;
   std::string why;
   if (!o.IsValid(&why)) throw InputError("transport options: " + why);
   if (!t.security.empty()) {
+    if (o.naming == Naming::kRos2)
+      throw InputError(
+          "--naming ros2 with --security: the mission's permissions (make-pki.sh) grant coplan's topics and "
+          "partitions, not ROS 2's; secure missions use --naming coplan");
     if (t.domain > 230)
       throw InputError("--domain " + std::to_string(t.domain) +
                        ": with --security at most 230 (the mission's grants cover domains 0..230)");

@@ -9,6 +9,7 @@
 #include "coplan/messages.hpp"
 
 #include "coplan.h"
+#include "coplan_msgs.h"
 
 namespace coplan {
 namespace fast {
@@ -32,6 +33,16 @@ inline void Copy(const std::string& from, std::string& to) { to = from; }
 #define COPLAN_CONVERTERS(Type)                                                                                \
   inline void ToVendor(const wire::Type& src, coplan::msg::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_TO_FAST) } \
   inline void FromVendor(const coplan::msg::Type& src, wire::Type& dst) { COPLAN_FIELDS_##Type(COPLAN_FROM_FAST) }
+COPLAN_ALL_TYPES(COPLAN_CONVERTERS)
+#undef COPLAN_CONVERTERS
+// The same fields in ROS 2's types (--naming ros2; ros2/coplan_msgs).
+#define COPLAN_CONVERTERS(Type)                                                         \
+  inline void ToVendor(const wire::Type& src, coplan_msgs::msg::dds_::Type##_& dst) {   \
+    COPLAN_FIELDS_##Type(COPLAN_TO_FAST)                                                \
+  }                                                                                     \
+  inline void FromVendor(const coplan_msgs::msg::dds_::Type##_& src, wire::Type& dst) { \
+    COPLAN_FIELDS_##Type(COPLAN_FROM_FAST)                                              \
+  }
 COPLAN_ALL_TYPES(COPLAN_CONVERTERS)
 #undef COPLAN_CONVERTERS
 #undef COPLAN_FROM_FAST

@@ -13,12 +13,32 @@ struct TopicQos {
   int depth = 8;                 // KEEP_LAST depth per instance
   int max_instances = 128;       // keyed topics: >= 64 agents with headroom
   int max_samples_per_instance = 8;
-  bool large = false;  // ~1 MiB samples: asynchronous publishing, short heartbeat
+  bool large = false;        // ~1 MiB samples: asynchronous publishing, short heartbeat
+  int writer_instances = 1;  // the most instances one writer writes (a keyless topic's history, KeylessQos)
 };
 
 const TopicQos& QosFor(wire::TopicKind k);
 // A watcher's reader of kind k: best effort and volatile, the rest as QosFor(k).
 TopicQos WatcherQosFor(wire::TopicKind k);
+
+// Topic and type names on the wire (--naming; docs/DEPLOYING.md, "ROS 2"):
+//  kCoplan: coplan/<Type>, types coplan::msg::<Type>, keyed as idl/coplan.idl says;
+//  kRos2: ROS 2's conventions, so that ROS 2 nodes see the mission's topics: rt/[<ns>/]coplan/<type
+//  in snake_case>, types coplan_msgs::msg::dds_::<Type>_ (ros2/coplan_msgs, made from the IDL),
+//  keyless, XCDR1; every endpoint in a partition also in the default one (a ROS 2 node has none).
+enum class Naming { kCoplan, kRos2 };
+bool ParseNaming(const std::string& s, Naming* n);
+// Empty when ns is a ROS 2 namespace coplan accepts ("" or tokens of [A-Za-z0-9_], each starting
+// with a letter or '_', no "__", joined by '/', no leading or trailing '/'); else why not.
+std::string Ros2NamespaceProblem(const std::string& ns);
+// "rt/coplan/measurement", "rt/<ns>/coplan/field_map", ...
+std::string Ros2TopicName(wire::TopicKind k, const std::string& ns);
+// The ROS 2 type's DDS name: "coplan_msgs::msg::dds_::Measurement_".
+std::string Ros2TypeName(wire::TopicKind k);
+// The QoS of kind k on a keyless topic (kRos2): one instance, so the history a keyed topic keeps
+// per instance is kept for all: depth x the instances one writer writes (writer) or x the topic's
+// instances (reader: nothing is overwritten before it is taken).
+TopicQos KeylessQos(const TopicQos& q, bool writer);
 
 // Partitions. A Waypoint travels in its formation's partition only: the planner of formation F
 // writes in FormationPartition(F), F's agents read there, so a planner cannot address another
@@ -52,6 +72,9 @@ std::vector<std::string> AgentPartitionsOf(const std::vector<int>& agents);
 std::string WhyNotFromSender(int sender, const std::vector<std::string>& writer_partitions, int trusted_relayer);
 // " in partition NAME" (the first, and how many more) for an endpoint's error message; "" for none.
 std::string InPartitions(const std::vector<std::string>& partitions);
+// kRos2: a partitioned endpoint's partitions with the default partition ("") added, so that ROS 2
+// nodes (no partition) read what it writes and write what it reads; unchanged for kCoplan.
+std::vector<std::string> WithDefaultPartition(const std::vector<std::string>& partitions, Naming n);
 
 // Shared transport sizing for both vendors.
 constexpr int kSocketBufferBytes = 8 * 1024 * 1024;  // asked for; the OS may cap (net.core.rmem_max)

@@ -77,6 +77,10 @@ struct TransportOptions {
   std::string name = "coplan";  // participant name (shows in discovery tools)
   SecurityOptions security;
   DiscoveryOptions discovery;
+  Naming naming = Naming::kCoplan;  // topic and type names on the wire (qos.hpp)
+  std::string ros2_namespace;       // kRos2: topics rt/<ns>/coplan/...; "" = none
+  // The DDS topic of kind k under this naming.
+  std::string TopicOf(wire::TopicKind k) const;
   bool IsValid(std::string* error) const;
 };
 

@@ -1,4 +1,4 @@
-// DDS options shared by every coplan process: --dds, --domain, --interface, --peer.
+// DDS options shared by every coplan process: --dds, --domain, --interface, --peer, --naming, ...
 #pragma once
 #include <string>
 #include <vector>
@@ -18,6 +18,8 @@ struct TransportCli {
   std::string discovery = "simple";          // --discovery simple | server (DiscoveryOptions)
   std::string discovery_host = "127.0.0.1";  // --discovery-host: where Fast DDS's discovery servers listen
   int discovery_index_limit = 119;           // --discovery-index-limit: Cyclone's participant indices probed
+  std::string naming = "coplan";             // --naming coplan | ros2 (transport.naming; qos.hpp, Naming)
+  std::string ros2_namespace;                // --ros2-namespace NS: topics rt/NS/coplan/... (with --naming ros2)
 };
 
 // Registers the options on app (validated by CLI11: bad value -> exit 2 naming the option).
