@@ -35,6 +35,13 @@ add_custom_command(OUTPUT ${ROS2_IDL}
   DEPENDS ${ROS2_MSG_FILES} ${PROJECT_SOURCE_DIR}/tools/ros2_msgs.py
   COMMENT "coplan_msgs.idl from ros2/coplan_msgs/msg")
 add_custom_target(coplan_ros2_idl DEPENDS ${ROS2_IDL})
+# Each message's ROS 2 type hash (RIHS01), announced in the endpoints' USER_DATA (qos.cpp).
+set(ROS2_HASHES ${CMAKE_CURRENT_BINARY_DIR}/ros2_hash/coplan_msgs_type_hash.inc)
+add_custom_command(OUTPUT ${ROS2_HASHES}
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/ros2_msgs.py --type-hashes ${ROS2_HASHES}
+  DEPENDS ${ROS2_MSG_FILES} ${PROJECT_SOURCE_DIR}/tools/ros2_msgs.py
+  COMMENT "coplan_msgs_type_hash.inc from ros2/coplan_msgs/msg")
+add_custom_target(coplan_ros2_type_hash DEPENDS ${ROS2_HASHES})
 set(FAST_ROS2_OUT ${CMAKE_CURRENT_BINARY_DIR}/fast_ros2)
 set(FAST_ROS2_GEN ${FAST_ROS2_OUT}/coplan_msgs.cxx ${FAST_ROS2_OUT}/coplan_msgs.h
   ${FAST_ROS2_OUT}/coplan_msgsPubSubTypes.cxx ${FAST_ROS2_OUT}/coplan_msgsPubSubTypes.h)

@@ -140,6 +140,8 @@ endforeach()
 # The ROS 2 package's messages are what idl/coplan.idl gives (tools/ros2_msgs.py).
 add_test(NAME Ros2.MsgFilesAreMadeFromTheIdl COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/ros2_msgs.py --check)
 set_tests_properties(Ros2.MsgFilesAreMadeFromTheIdl PROPERTIES LABELS "core;ros2")
+add_test(NAME Ros2.TypeHashIsRos2s COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros2/type_hash_test.py)
+set_tests_properties(Ros2.TypeHashIsRos2s PROPERTIES LABELS "core;ros2")
 # --naming ros2: a live mission read and steered by a client written from ROS 2's conventions
 # only (a C program on the DDS IDL ROS 2 makes of coplan_msgs, built with idlc), on each vendor.
 add_executable(coplan_ros2_client ros2/ros2_client.c)

@@ -3,12 +3,14 @@
   tools/ros2_msgs.py            (re)write ros2/coplan_msgs/msg/*.msg
   tools/ros2_msgs.py --check    exit 1 naming each file that is missing, stale or not made from the IDL
   tools/ros2_msgs.py --dds-idl OUT   write the DDS IDL that ROS 2 makes of the package's .msg files
+  tools/ros2_msgs.py --type-hashes OUT   write each message's ROS 2 type hash (RIHS01) as a C++ table
+  tools/ros2_msgs.py --type-hash TYPE    print one message's type hash
 
 Each @final struct of module coplan::msg becomes msg/<Type>.msg: its fields in the IDL's order with
 the ROS 2 types of the same wire layout (int32 -> int32, double -> float64, boolean -> bool,
 sequence<T> -> T[], T name[N] -> T[N]); the IDL's comments come along as '#' comments. A key
 (@key) has no ROS 2 equivalent and is dropped (ROS 2 topics are keyless); the field stays."""
-import argparse, os, re, sys
+import argparse, hashlib, json, os, re, sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 IDL = os.path.join(ROOT, "idl", "coplan.idl")
@@ -98,17 +100,58 @@ def dds_struct(name, text, where):
     return out + ["    };"]
 
 
-def dds_idl(msg_dir):
+# ROS 2's field type ids (type_description_interfaces/msg/FieldType.msg); an array adds 48, an
+# unbounded sequence 144.
+FIELD_TYPE_IDS = {"uint8": 3, "int32": 6, "uint32": 7, "int64": 8, "uint64": 9, "float32": 10, "float64": 11,
+                  "bool": 15, "string": 17}
+ARRAY_OFFSET, SEQUENCE_OFFSET = 48, 144
+
+
+def type_hash(name, text, where, package="coplan_msgs"):
+    """RIHS01_<hex> of <package>/msg/<name>, from its .msg text (primitive fields only)."""
+    fields = []
+    for n, raw in enumerate(text.splitlines(), 1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        m = MSG_FIELD.match(line)
+        if not m or m.group(1) not in FIELD_TYPE_IDS:
+            raise IdlError(f"{where}:{n}: not a field of a known ROS 2 primitive type: {line!r}")
+        array, size = m.group(2), m.group(3)
+        tid = FIELD_TYPE_IDS[m.group(1)] + (0 if not array else ARRAY_OFFSET if size else SEQUENCE_OFFSET)
+        fields.append({"name": m.group(4), "type": {"type_id": tid, "capacity": int(size) if size else 0,
+                                                    "string_capacity": 0, "nested_type_name": ""}})
+    desc = {"type_description": {"type_name": f"{package}/msg/{name}", "fields": fields},
+            "referenced_type_descriptions": []}
+    text = json.dumps(desc, ensure_ascii=True, allow_nan=False, indent=None, separators=(", ", ": "))
+    return "RIHS01_" + hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def msg_texts(msg_dir):
+    """[(name, path, text)] of the .msg files, by name."""
     names = sorted(fn[:-4] for fn in os.listdir(msg_dir) if fn.endswith(".msg"))
     if not names:
         raise IdlError(f"{msg_dir}: no .msg file")
-    out = ["// Made by tools/ros2_msgs.py --dds-idl from ros2/coplan_msgs/msg/*.msg (do not edit): the DDS",
-           "// types ROS 2 gives the package coplan_msgs (rosidl_generator_dds_idl's layout).",
-           "module coplan_msgs {", "  module msg {", "  module dds_ {"]
+    out = []
     for name in names:
         path = os.path.join(msg_dir, name + ".msg")
         with open(path) as f:
-            out += dds_struct(name, f.read(), path)
+            out.append((name, path, f.read()))
+    return out
+
+
+def type_hash_table(msg_dir):
+    rows = [f'    {{"{name}", "{type_hash(name, text, path)}"}},' for name, path, text in msg_texts(msg_dir)]
+    return "\n".join(["// Made by tools/ros2_msgs.py --type-hashes from ros2/coplan_msgs/msg/*.msg (do not edit): each",
+                      "// message's ROS 2 type hash (RIHS01), {type, hash}, by type.", *rows]) + "\n"
+
+
+def dds_idl(msg_dir):
+    out = ["// Made by tools/ros2_msgs.py --dds-idl from ros2/coplan_msgs/msg/*.msg (do not edit): the DDS",
+           "// types ROS 2 gives the package coplan_msgs (rosidl_generator_dds_idl's layout).",
+           "module coplan_msgs {", "  module msg {", "  module dds_ {"]
+    for name, path, text in msg_texts(msg_dir):
+        out += dds_struct(name, text, path)
     return "\n".join(out + ["  };", "  };", "};"]) + "\n"
 
 
@@ -116,17 +159,26 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="compare, write nothing")
     ap.add_argument("--dds-idl", metavar="OUT", help="write the DDS IDL of the package's .msg files to OUT")
-    ap.add_argument("--msg-dir", default=MSG_DIR, help="the .msg files (--dds-idl; default: the package's)")
+    ap.add_argument("--type-hashes", metavar="OUT", help="write the messages' type hashes to OUT (C++ rows)")
+    ap.add_argument("--type-hash", metavar="TYPE", help="print the type hash of message TYPE")
+    ap.add_argument("--msg-dir", default=MSG_DIR, help="the .msg files (default: the package's)")
     a = ap.parse_args()
-    if a.dds_idl:
-        try:
-            text = dds_idl(a.msg_dir)
-            os.makedirs(os.path.dirname(os.path.abspath(a.dds_idl)), exist_ok=True)
-            with open(a.dds_idl, "w") as f:
-                f.write(text)
-        except (OSError, IdlError) as e:
-            sys.exit(f"ros2_msgs: {e}")
-        return
+    try:
+        if a.type_hash:
+            path = os.path.join(a.msg_dir, a.type_hash + ".msg")
+            with open(path) as f:
+                print(type_hash(a.type_hash, f.read(), path))
+            return
+        for out, make in ((a.dds_idl, dds_idl), (a.type_hashes, type_hash_table)):
+            if out:
+                text = make(a.msg_dir)
+                os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+                with open(out, "w") as f:
+                    f.write(text)
+        if a.dds_idl or a.type_hashes:
+            return
+    except (OSError, IdlError) as e:
+        sys.exit(f"ros2_msgs: {e}")
     try:
         with open(IDL) as f:
             structs = parse(f.read())

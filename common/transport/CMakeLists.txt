@@ -3,6 +3,9 @@ find_package(nlohmann_json REQUIRED)
 add_library(coplan_transport_base STATIC src/qos.cpp)
 target_include_directories(coplan_transport_base PUBLIC include)
 target_link_libraries(coplan_transport_base PUBLIC coplan_wire)
+# The ROS 2 type hashes of --naming ros2 (idl/CMakeLists.txt makes them from ros2/coplan_msgs).
+target_include_directories(coplan_transport_base PRIVATE ${PROJECT_BINARY_DIR}/idl/ros2_hash)
+add_dependencies(coplan_transport_base coplan_ros2_type_hash)
 coplan_layer(coplan_transport_base 22)
 
 # Each backend compiles against its own generated headers (both vendors' are named coplan.h and

@@ -1,6 +1,7 @@
 // Interop matrix: every IDL type, all four vendor directions, field-by-field equality; keyed
 // types with 32 live instances; a 512x512 FieldMap (1 MiB) delivered intact 20 times in a row.
 // Each test process runs in its own network namespace (netns_run.sh), loopback only.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <limits>
@@ -221,6 +222,62 @@ TEST_P(Interop, WaypointsStayInTheirFormationsPartition) {
   EXPECT_EQ(seen, 2);
   ASSERT_TRUE(w1->WaitForAcks(kSampleTimeout));
   EXPECT_FALSE(r0->Take(&got, 200ms)) << "formation 0's reader got another formation's waypoint: " << ToJson(got);
+}
+
+// --naming ros2 (qos.hpp): the mission's topics and types as ROS 2 names them, keyless, seen by
+// a ROS 2-named participant of the other vendor (in a namespace too), not by a coplan-named one.
+TEST_P(Interop, Ros2NamingNamesTopicsAndTypesAsRos2Does) {
+  const Direction d = GetParam();
+  const int domain = 50 + static_cast<int>(d.writer) * 2 + static_cast<int>(d.reader);
+  TransportOptions ow = Opt(d.writer, domain), orr = Opt(d.reader, domain), oc = Opt(d.reader, domain);
+  ow.naming = orr.naming = Naming::kRos2;
+  ow.ros2_namespace = orr.ros2_namespace = "lab/team_a";
+  Participant pw(ow), pr(orr), pc(oc);
+  auto reader = pr.CreateReader<wire::Measurement>();
+  auto coplan_named = pc.CreateReader<wire::Measurement>();
+  pw.SetSender(3);
+  auto writer = pw.CreateWriter<wire::Measurement>();  // in coplan.agent.3 and the default partition
+  ASSERT_TRUE(writer->WaitForMatched(1, kMatchTimeout));
+  ASSERT_TRUE(reader->WaitForMatched(1, kMatchTimeout));
+  const wire::Measurement m = MakeSample<wire::Measurement>(7);
+  ASSERT_TRUE(writer->Write(m));
+  wire::Measurement got;
+  ASSERT_TRUE(reader->Take(&got, kSampleTimeout));
+  EXPECT_TRUE(got == m) << ToJson(got);
+  const DiscoveredTopic want{"rt/lab/team_a/coplan/measurement", "coplan_msgs::msg::dds_::Measurement_"};
+  const auto topics = pr.Topics();
+  EXPECT_NE(std::find(topics.begin(), topics.end(), want), topics.end())
+      << "the reader's participant did not discover " << want.topic << " of type " << want.type;
+  ASSERT_TRUE(writer->WaitForAcks(kSampleTimeout));
+  EXPECT_EQ(writer->Matched(), 1) << "a coplan-named reader matched a ROS 2-named writer";
+  EXPECT_FALSE(coplan_named->Take(&got, 200ms));
+}
+
+TEST(TransportOptions, Ros2NamesAndNamespaces) {
+  EXPECT_EQ(Ros2TopicName(wire::TopicKind::kMeasurement, ""), "rt/coplan/measurement");
+  EXPECT_EQ(Ros2TopicName(wire::TopicKind::kFieldMap, "lab"), "rt/lab/coplan/field_map");
+  EXPECT_EQ(Ros2TopicName(wire::TopicKind::kCenterEstimate, "a/b_1"), "rt/a/b_1/coplan/center_estimate");
+  EXPECT_EQ(Ros2TypeName(wire::TopicKind::kWaypoint), "coplan_msgs::msg::dds_::Waypoint_");
+  for (const char* bad : {"/lab", "lab/", "a//b", "1lab", "la-b", "a__b", "la b"})
+    EXPECT_NE(Ros2NamespaceProblem(bad), "") << bad;
+  for (const char* good : {"", "lab", "_lab/team_a", "r2d2"}) EXPECT_EQ(Ros2NamespaceProblem(good), "") << good;
+  TransportOptions o;
+  o.ros2_namespace = "lab";
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why)) << "a namespace with coplan naming";
+  o.naming = Naming::kRos2;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.ros2_namespace = "1lab";
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("1lab"), std::string::npos) << why;
+  // A keyless topic keeps for all what a keyed one keeps per instance.
+  const TopicQos m = QosFor(wire::TopicKind::kMeasurement), w = KeylessQos(m, true), r = KeylessQos(m, false);
+  EXPECT_EQ(w.depth, m.depth * m.writer_instances);
+  EXPECT_EQ(r.depth, m.depth * m.max_instances);
+  EXPECT_EQ(r.max_instances, 1);
+  EXPECT_EQ(WithDefaultPartition({"coplan.agent.1"}, Naming::kRos2), (std::vector<std::string>{"coplan.agent.1", ""}));
+  EXPECT_TRUE(WithDefaultPartition({}, Naming::kRos2).empty());
+  EXPECT_EQ(WithDefaultPartition({"x"}, Naming::kCoplan), std::vector<std::string>{"x"});
 }
 
 TEST(TransportOptions, RefusesBadDomainAndAddresses) {

@@ -4,8 +4,10 @@
  * rt/coplan/<name>, its data XCDR1, its partitions none (a ROS 2 node's). Nothing of coplan's
  * code is linked in.
  *
- *   coplan_ros2_client DOMAIN AGENT
+ *   coplan_ros2_client DOMAIN AGENT TYPEHASH
  *
+ * Checks that the mission's writer of rt/coplan/measurement announces TYPEHASH (RIHS01_..., the
+ * hash ROS 2 gives coplan_msgs/msg/Measurement) in its USER_DATA as ROS 2 does ("typehash=...;").
  * Reads agent AGENT's readings on rt/coplan/measurement and the planner's waypoints on
  * rt/coplan/waypoint; then publishes waypoints of its own for that agent on rt/coplan/waypoint
  * (reliable, transient-local: what the mission's readers ask for), holding it at the place of its
@@ -67,6 +69,30 @@ static int take(dds_entity_t ws, dds_entity_t r, void* out, size_t size, int (*k
 }
 
 static int of_agent(const void* s, int agent);
+
+/* Every writer matched to r announces "typehash=<hash>;" in its USER_DATA. */
+static int announces(dds_entity_t r, const char* hash) {
+  char want[128];
+  snprintf(want, sizeof want, "typehash=%s;", hash);
+  dds_instance_handle_t writers[64];
+  const dds_return_t n = dds_get_matched_publications(r, writers, 64);
+  if (n <= 0) return !fail("no writer of rt/coplan/measurement is matched");
+  for (dds_return_t i = 0; i < n; ++i) {
+    dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(r, writers[i]);
+    void* data = NULL;
+    size_t size = 0;
+    const int ok =
+        e && e->qos && dds_qget_userdata(e->qos, &data, &size) && size == strlen(want) && memcmp(data, want, size) == 0;
+    if (!ok)
+      fprintf(stderr, "coplan_ros2_client: a writer of rt/coplan/measurement announces '%.*s', not '%s'\n", (int)size,
+              data ? (const char*)data : "", want);
+    dds_free(data);
+    if (e) dds_builtintopic_free_endpoint(e);
+    if (!ok) return 0;
+  }
+  fprintf(stderr, "coplan_ros2_client: its %d writers of rt/coplan/measurement announce %s\n", (int)n, want);
+  return 1;
+}
 /* Takes a queued reading of the agent into *out without waiting; 0 when none is queued. */
 static int latest(dds_entity_t r, coplan_msgs_msg_dds__Measurement_* out, int agent) {
   for (;;) {
@@ -90,7 +116,7 @@ static int wp_of_agent(const void* s, int agent) {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 3) return fail("usage: coplan_ros2_client DOMAIN AGENT");
+  if (argc != 4) return fail("usage: coplan_ros2_client DOMAIN AGENT TYPEHASH");
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const int agent = atoi(argv[2]);
   const dds_entity_t dom = dds_create_domain(domain, kConfig);
@@ -119,6 +145,7 @@ int main(int argc, char** argv) {
     return fail("no waypoint of the planner for the agent on rt/coplan/waypoint");
   coplan_msgs_msg_dds__Measurement_ m;
   if (!take(ws, rm, &m, sizeof m, of_agent, agent)) return fail("no reading of the agent on rt/coplan/measurement");
+  if (!announces(rm, argv[3])) return 1;
   /* The newest queued: the mission went on while this client waited for the planner. */
   for (coplan_msgs_msg_dds__Measurement_ newer; latest(rm, &newer, agent);) m = newer;
   /* The agents' waypoint readers (the mission's: reliable, transient-local) match this writer. */

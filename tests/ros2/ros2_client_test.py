@@ -7,7 +7,7 @@ conventions only (tests/ros2/ros2_client.c; CTest label `ros2`).
 Runs default.json in real time (rate 10, 80 steps) with `--naming ros2` on VENDOR, inside the
 network namespace CTest gives it (tests/dds/netns_run.sh), and the client beside it: the client
 must read agent 0's readings on rt/coplan/measurement, the planner's waypoints on
-rt/coplan/waypoint, and hold the agent where it tells it (its own waypoints, which the agent must
+rt/coplan/waypoint, find the writers announcing ROS 2's type hash, and hold the agent where it tells it (its own waypoints, which the agent must
 follow). The mission must end as usual (exit 0, a summary)."""
 import json
 import os
@@ -16,6 +16,12 @@ import sys
 
 BIN, CLIENT, SRC, OUT = (os.path.abspath(a) for a in sys.argv[1:5])
 VENDOR = sys.argv[5]
+# The type hash ROS 2 gives coplan_msgs/msg/Measurement (tools/ros2_msgs.py, checked against ROS 2's
+# own hashes by Ros2.TypeHashIsRos2s): what the mission's writers must announce.
+sys.path.insert(0, os.path.join(SRC, "tools"))
+import ros2_msgs  # noqa: E402
+with open(os.path.join(ros2_msgs.MSG_DIR, "Measurement.msg")) as f:
+    HASH = ros2_msgs.type_hash("Measurement", f.read(), "Measurement.msg")
 SCENARIO = os.path.join(SRC, "deploy", "scenarios", "default.json")
 DOMAIN = 7  # the namespace is the test's own: any domain will do
 AGENT = 0
@@ -33,7 +39,7 @@ def main():
          "--set", "runtime.rate=10", "--set", "time.steps=80"],
         stdout=subprocess.DEVNULL, stderr=open(os.path.join(out, "launch.log"), "w"), env=env)
     try:
-        client = subprocess.run([CLIENT, str(DOMAIN), str(AGENT)], stderr=subprocess.PIPE, text=True,
+        client = subprocess.run([CLIENT, str(DOMAIN), str(AGENT), HASH], stderr=subprocess.PIPE, text=True,
                                 timeout=TIMEOUT_S)
         sys.stderr.write(client.stderr)
         rc = mission.wait(timeout=TIMEOUT_S)

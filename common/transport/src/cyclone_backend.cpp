@@ -116,8 +116,10 @@ const KindOps& Ops(Naming n, wire::TopicKind k) {
   return (n == Naming::kRos2 ? ros2 : ops)[static_cast<int>(k)];
 }
 
-dds_qos_t* MakeQos(const TopicQos& t, bool writer) {
+// user_data: the endpoint's USER_DATA (ROS 2 naming: its type hash, qos.hpp); empty for none.
+dds_qos_t* MakeQos(const TopicQos& t, bool writer, const std::string& user_data) {
   dds_qos_t* q = dds_create_qos();
+  if (!user_data.empty()) dds_qset_userdata(q, user_data.data(), user_data.size());
   dds_qset_reliability(q, t.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_SECS(10));
   dds_qset_durability(q, t.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, t.depth);
@@ -331,7 +333,7 @@ class CycloneBackend : public Backend {
     cb->kind = k;
     cb->ops = &Ops(o_.naming, k);
     cb->match = std::move(on_match);
-    dds_qos_t* q = MakeQos(o_.naming == Naming::kRos2 ? KeylessQos(QosFor(k), true) : QosFor(k), true);
+    dds_qos_t* q = MakeQos(o_.naming == Naming::kRos2 ? KeylessQos(QosFor(k), true) : QosFor(k), true, UserData(k));
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_publication_matched(l, OnPubMatched);
     const dds_entity_t w = dds_create_writer(ParentFor(partitions, true), TopicFor(k), q, l);
@@ -352,7 +354,7 @@ class CycloneBackend : public Backend {
     cb->sample = std::move(on_sample);
     cb->match = std::move(on_match);
     const TopicQos q0 = best_effort ? WatcherQosFor(k) : QosFor(k);
-    dds_qos_t* q = MakeQos(o_.naming == Naming::kRos2 ? KeylessQos(q0, false) : q0, false);
+    dds_qos_t* q = MakeQos(o_.naming == Naming::kRos2 ? KeylessQos(q0, false) : q0, false, UserData(k));
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_data_available(l, OnData);
     dds_lset_subscription_matched(l, OnSubMatched);
@@ -364,6 +366,8 @@ class CycloneBackend : public Backend {
                            dds_strretcode(r));
     return std::make_unique<CycReader>(r, std::move(cb));
   }
+
+  std::string UserData(wire::TopicKind k) const { return o_.naming == Naming::kRos2 ? Ros2UserData(k) : ""; }
 
   std::vector<DiscoveredTopic> Topics() override {
     std::lock_guard<std::mutex> g(m_);

@@ -370,6 +370,7 @@ class FastBackend : public Backend {
     q.reliable_writer_qos().times.heartbeatPeriod =
         eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(hb_ms) * 1000000u);
     if (t.large) q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+    SetRos2UserData(k, q);
     auto l = std::make_unique<WriterListener>(std::move(on_match));
     fdds::DataWriter* w = pub->create_datawriter(TopicFor(k), q, l.get(), fdds::StatusMask::publication_matched());
     if (!w) throw TransportError("Fast DDS: cannot create writer on " + o_.TopicOf(k) + InPartitions(partitions));
@@ -387,6 +388,7 @@ class FastBackend : public Backend {
     ApplyCommon(t, q);
     q.type_consistency().representation.m_value.clear();
     q.type_consistency().representation.m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
+    SetRos2UserData(k, q);
     auto l = std::make_unique<ReaderListener>(Ops(o_.naming, k), k, std::move(on_sample), std::move(on_match),
                                               listener_.get());
     fdds::DataReader* r = sub->create_datareader(
@@ -398,6 +400,13 @@ class FastBackend : public Backend {
   std::vector<DiscoveredTopic> Topics() override { return listener_->Topics(); }
 
  private:
+  // ROS 2 naming: the type hash ROS 2 tools read from an endpoint's USER_DATA (qos.hpp).
+  template <class Q>
+  void SetRos2UserData(wire::TopicKind k, Q& q) const {
+    if (o_.naming != Naming::kRos2) return;
+    const std::string u = Ros2UserData(k);
+    q.user_data().setValue(std::vector<eprosima::fastrtps::rtps::octet>(u.begin(), u.end()));
+  }
   const TransportOptions o_;
   std::unique_ptr<ParticipantListener> listener_;
   fdds::DomainParticipant* p_ = nullptr;

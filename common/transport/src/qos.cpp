@@ -156,6 +156,20 @@ std::string Ros2TypeName(wire::TopicKind k) {
   return "coplan_msgs::msg::dds_::" + std::string(wire::TopicName(k) + std::strlen("coplan/")) + "_";
 }
 
+std::string Ros2UserData(wire::TopicKind k) {
+  struct Row {
+    const char* type;
+    const char* hash;
+  };
+  static const Row rows[] = {
+#include "coplan_msgs_type_hash.inc"
+  };
+  const std::string type = wire::TopicName(k) + std::strlen("coplan/");
+  for (const Row& r : rows)
+    if (type == r.type) return std::string("typehash=") + r.hash + ";";
+  return "";  // a kind without a message in coplan_msgs: Ros2.MsgFilesAreMadeFromTheIdl fails first
+}
+
 TopicQos KeylessQos(const TopicQos& q, bool writer) {
   TopicQos t = q;
   t.depth = q.depth * (writer ? q.writer_instances : q.max_instances);

@@ -35,6 +35,10 @@ std::string Ros2NamespaceProblem(const std::string& ns);
 std::string Ros2TopicName(wire::TopicKind k, const std::string& ns);
 // The ROS 2 type's DDS name: "coplan_msgs::msg::dds_::Measurement_".
 std::string Ros2TypeName(wire::TopicKind k);
+// What a ROS 2 endpoint (Iron on) announces of its type in USER_DATA: "typehash=RIHS01_<hex>;",
+// the hash of ros2/coplan_msgs's message (tools/ros2_msgs.py --type-hashes). Without it ROS 2
+// matches but its tools show the type hash as invalid.
+std::string Ros2UserData(wire::TopicKind k);
 // The QoS of kind k on a keyless topic (kRos2): one instance, so the history a keyed topic keeps
 // per instance is kept for all: depth x the instances one writer writes (writer) or x the topic's
 // instances (reader: nothing is overwritten before it is taken).
