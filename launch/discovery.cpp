@@ -41,16 +41,18 @@ void PlanDiscovery(const std::vector<Child>& processes, const std::map<std::stri
 }
 
 std::vector<std::string> DiscoveryArgs(const LaunchArgs& a) {
-  if (a.discovery != "server") return {};
-  return {"--discovery",
-          "server",
-          "--discovery-host",
-          a.discovery_host,
-          "--discovery-index-limit",
-          std::to_string(a.discovery_index_limit)};
+  std::vector<std::string> v;
+  if (a.naming != "coplan") v.insert(v.end(), {"--naming", a.naming});
+  if (!a.ros2_namespace.empty()) v.insert(v.end(), {"--ros2-namespace", a.ros2_namespace});
+  if (a.discovery != "server") return v;
+  v.insert(v.end(), {"--discovery", "server", "--discovery-host", a.discovery_host, "--discovery-index-limit",
+                     std::to_string(a.discovery_index_limit)});
+  return v;
 }
 
 void ApplyDiscovery(const LaunchArgs& a, TransportCli* t) {
+  t->naming = a.naming;
+  t->ros2_namespace = a.ros2_namespace;
   if (a.discovery != "server") return;
   t->discovery = a.discovery;
   t->discovery_host = a.discovery_host;

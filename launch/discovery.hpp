@@ -22,8 +22,8 @@ struct LaunchArgs;
 // server with --dds mixed (a Fast DDS client sees only what its servers know, and a Cyclone
 // participant does not speak to them).
 void PlanDiscovery(const std::vector<Child>& processes, const std::map<std::string, Host>& hosts, LaunchArgs* a);
-// The transport options of discovery for a process (none for simple discovery), as arguments
-// and into the launcher's own participant's options.
+// The transport options of discovery (none for simple discovery) and naming (none for coplan's)
+// for a process, as arguments and into the launcher's own participant's options.
 std::vector<std::string> DiscoveryArgs(const LaunchArgs& a);
 void ApplyDiscovery(const LaunchArgs& a, TransportCli* t);
 

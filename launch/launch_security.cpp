@@ -34,4 +34,13 @@ void CheckSecurity(const LaunchArgs& a, const std::vector<Child>& ps) {
   }
 }
 
+void CheckNaming(const LaunchArgs& a) {
+  if (a.naming == "ros2" && !a.security.empty())
+    throw InputError("--naming ros2 with --security " + a.security +
+                     ": the mission's permissions (make-pki.sh) grant coplan's topics and partitions, not ROS 2's; "
+                     "secure missions use --naming coplan");
+  if (!a.ros2_namespace.empty() && a.naming != "ros2")
+    throw InputError("--ros2-namespace " + a.ros2_namespace + " without --naming ros2 (it names ROS 2 topics only)");
+}
+
 }  // namespace coplan

@@ -136,8 +136,6 @@ std::vector<std::string> Launcher::DdsArgs(Role role, int index) const {
                                 std::to_string(a_.domain)};
   if (!a_.security.empty()) v.insert(v.end(), {"--security", a_.security});
   for (const auto& d : DiscoveryArgs(a_)) v.push_back(d);
-  if (a_.naming != "coplan") v.insert(v.end(), {"--naming", a_.naming});
-  if (!a_.ros2_namespace.empty()) v.insert(v.end(), {"--ros2-namespace", a_.ros2_namespace});
   if (!hosts_.empty()) {  // bind to this host's address; every other host is a unicast discovery peer
     const std::string self = hosts_.at(HostKey(role, index)).address;
     v.insert(v.end(), {"--interface", self});
@@ -226,8 +224,6 @@ void Launcher::StartAll() {
     t.dds = agent_vendor_;
     t.domain = a_.domain;
     t.security = a_.security;
-    t.naming = a_.naming;
-    t.ros2_namespace = a_.ros2_namespace;
     ApplyDiscovery(a_, &t);
     watch_ = std::make_unique<Participant>(ToTransportOptions(t, "coplan-launch"));
     status_ = watch_->CreateReader<wire::AgentStatus>();
@@ -483,14 +479,8 @@ int RunLaunch(const LaunchArgs& given) {
     netns_fds = OpenNamespaces(a.netns_file, hosts);
   }
   if (a.security.empty()) a.security = sc.runtime().security();  // --security wins over runtime.security
+  CheckNaming(a);
   CheckSecurity(a, processes);
-  if (a.naming == "ros2" && !a.security.empty())
-    throw InputError("--naming ros2 with --security" +
-                     std::string(sc.runtime().security().empty() ? "" : " (runtime.security)") +
-                     ": the mission's permissions (make-pki.sh) grant coplan's topics and partitions, not ROS 2's; "
-                     "secure missions use --naming coplan");
-  if (!a.ros2_namespace.empty() && a.naming != "ros2")
-    throw InputError("--ros2-namespace " + a.ros2_namespace + " without --naming ros2 (it names ROS 2 topics only)");
   PlanDiscovery(processes, hosts, &a);
   std::filesystem::create_directories(a.out);
   signal(SIGINT, OnLaunchSignal);  // a signal while the truth is written: no process started, the file removed
