@@ -60,3 +60,26 @@ coplan_layer(coplan_idl_ros2_fast 15)
 idlc_generate(TARGET coplan_idl_ros2_cyclone_gen FILES ${ROS2_IDL})
 add_library(coplan_idl_ros2_cyclone INTERFACE)
 target_link_libraries(coplan_idl_ros2_cyclone INTERFACE coplan_idl_ros2_cyclone_gen CycloneDDS::ddsc)
+
+# The ROS 2 standard messages (ros2_std.idl: nav_msgs/Odometry, geometry_msgs/Twist,
+# olfaction_msgs/GasSensor, nav_msgs/OccupancyGrid and what they hold), for the robots' ROS 2
+# seams and the map for ROS 2 tools, compiled by both vendors' generators.
+set(STD_IDL ${CMAKE_CURRENT_SOURCE_DIR}/ros2_std.idl)
+set(FAST_STD_OUT ${CMAKE_CURRENT_BINARY_DIR}/fast_std)
+set(FAST_STD_GEN ${FAST_STD_OUT}/ros2_std.cxx ${FAST_STD_OUT}/ros2_std.h
+  ${FAST_STD_OUT}/ros2_stdPubSubTypes.cxx ${FAST_STD_OUT}/ros2_stdPubSubTypes.h)
+add_custom_command(OUTPUT ${FAST_STD_GEN}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${FAST_STD_OUT}
+  COMMAND ${FASTDDSGEN} -replace -d ${FAST_STD_OUT} ${STD_IDL} > ${FAST_STD_OUT}/fastddsgen.log 2>&1
+  DEPENDS ${STD_IDL}
+  COMMENT "fastddsgen ros2_std.idl")
+add_library(coplan_idl_std_fast STATIC ${FAST_STD_GEN})
+target_include_directories(coplan_idl_std_fast PUBLIC ${FAST_STD_OUT})
+target_link_libraries(coplan_idl_std_fast PUBLIC fastcdr fastrtps)
+set_target_properties(coplan_idl_std_fast PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(coplan_idl_std_fast PRIVATE -w)
+coplan_layer(coplan_idl_std_fast 15)
+
+idlc_generate(TARGET coplan_idl_std_cyclone_gen FILES ${STD_IDL})
+add_library(coplan_idl_std_cyclone INTERFACE)
+target_link_libraries(coplan_idl_std_cyclone INTERFACE coplan_idl_std_cyclone_gen CycloneDDS::ddsc)

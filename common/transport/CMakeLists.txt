@@ -13,11 +13,11 @@ coplan_layer(coplan_transport_base 22)
 add_library(coplan_transport_fast STATIC src/fast_backend.cpp)
 # fast/: the plain <-> generated conversions (the backend's, and the CDR codec test's).
 target_include_directories(coplan_transport_fast PUBLIC fast)
-target_link_libraries(coplan_transport_fast PUBLIC coplan_transport_base coplan_idl_fast coplan_idl_ros2_fast)
+target_link_libraries(coplan_transport_fast PUBLIC coplan_transport_base coplan_idl_fast coplan_idl_ros2_fast coplan_idl_std_fast)
 coplan_layer(coplan_transport_fast 24)
 
 add_library(coplan_transport_cyclone STATIC src/cyclone_backend.cpp)
-target_link_libraries(coplan_transport_cyclone PUBLIC coplan_transport_base PRIVATE coplan_idl_cyclone coplan_idl_ros2_cyclone)
+target_link_libraries(coplan_transport_cyclone PUBLIC coplan_transport_base PRIVATE coplan_idl_cyclone coplan_idl_ros2_cyclone coplan_idl_std_cyclone)
 coplan_layer(coplan_transport_cyclone 24)
 # Debian's libddsc0debian installs the DDS Security plugins outside the loader's path.
 find_path(COPLAN_CYCLONE_SECURITY_LIBDIR libdds_security_auth.so PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian

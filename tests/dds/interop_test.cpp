@@ -253,6 +253,58 @@ TEST_P(Interop, Ros2NamingNamesTopicsAndTypesAsRos2Does) {
   EXPECT_FALSE(coplan_named->Take(&got, 200ms));
 }
 
+// The ROS 2 standard messages (ros2_std.hpp) on ROS 2 topics, every field across the vendors. The
+// readers are best effort (ROS 2's sensor-data subscribers): a sample is written until one arrives.
+template <class T>
+void StdRoundTrip(Participant& pw, Participant& pr, const std::string& topic, const T& sent) {
+  auto reader = pr.CreateStdReader<T>(topic);
+  auto writer = pw.CreateStdWriter<T>(topic);
+  ASSERT_TRUE(writer->WaitForMatched(1, kMatchTimeout)) << topic;
+  ASSERT_TRUE(reader->WaitForMatched(1, kMatchTimeout)) << topic;
+  T got;
+  const auto deadline = std::chrono::steady_clock::now() + kSampleTimeout;
+  bool arrived = false;
+  while (!arrived && std::chrono::steady_clock::now() < deadline) {
+    ASSERT_TRUE(writer->Write(sent));
+    arrived = reader->Take(&got, 200ms);
+  }
+  ASSERT_TRUE(arrived) << topic << ": nothing arrived";
+  EXPECT_TRUE(got == sent) << topic << " arrived changed";
+}
+
+TEST_P(Interop, Ros2StandardMessages) {
+  const Direction d = GetParam();
+  const int domain = 60 + static_cast<int>(d.writer) * 2 + static_cast<int>(d.reader);
+  Participant pw(Opt(d.writer, domain)), pr(Opt(d.reader, domain));
+  wire::Odometry o;
+  o.stamp = wire::ToRos2Time(1798171136969321714LL);
+  o.frame_id = "robot_3/odom";
+  o.child_frame_id = "robot_3/base_link";
+  o.pose = {1.25, -0.5, 0.0, 0.0, 0.0, 0.3826834323650898, 0.9238795325112867};
+  for (int i = 0; i < 36; ++i) o.pose_covariance[static_cast<size_t>(i)] = i * 1e-4;
+  o.vx = 0.05;
+  o.wz = -0.25;
+  o.twist_covariance[35] = 0.01;
+  StdRoundTrip(pw, pr, wire::Ros2Topic("robot_3", "odom"), o);
+  StdRoundTrip(pw, pr, wire::Ros2Topic("robot_3", "cmd_vel"), wire::Twist{0.04, 0, 0, 0, 0, 0.7});
+  wire::GasSensor g;
+  g.stamp = {17, 500};
+  g.frame_id = "robot_3/k30";
+  g.raw = 412.5;
+  g.raw_units = wire::kGasUnitsPpm;
+  g.calib_b = -1;
+  StdRoundTrip(pw, pr, wire::Ros2Topic("robot_3", "gas_sensor"), g);
+  wire::OccupancyGrid m;
+  m.frame_id = "map";
+  m.resolution = 0.05f;
+  m.width = 3;
+  m.height = 2;
+  m.origin.x = -1;
+  m.data = {-1, 0, 1, 50, 99, 100};
+  StdRoundTrip(pw, pr, wire::Ros2Topic("", "coplan/map"), m);
+  EXPECT_EQ(wire::FromRos2Time(o.stamp), 1798171136969321714LL);
+}
+
 TEST(TransportOptions, Ros2NamesAndNamespaces) {
   EXPECT_EQ(Ros2TopicName(wire::TopicKind::kMeasurement, ""), "rt/coplan/measurement");
   EXPECT_EQ(Ros2TopicName(wire::TopicKind::kFieldMap, "lab"), "rt/lab/coplan/field_map");

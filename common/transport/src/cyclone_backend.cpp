@@ -14,6 +14,7 @@
 
 #include "coplan.h"
 #include "coplan_msgs.h"
+#include "cyclone_std.hpp"
 
 namespace coplan {
 namespace {
@@ -72,6 +73,9 @@ struct KindOps {
   std::function<void(dds_entity_t, const std::function<void(const void*, dds_instance_handle_t)>&)> take_all;
 };
 
+using cyclone_std::FromVendor;
+using cyclone_std::ToVendor;
+
 template <class Plain, class Vendor>
 KindOps MakeOps(const dds_topic_descriptor_t* desc) {
   KindOps ops;
@@ -117,6 +121,17 @@ const KindOps& Ops(Naming n, wire::TopicKind k) {
 }
 
 // user_data: the endpoint's USER_DATA (ROS 2 naming: its type hash, qos.hpp); empty for none.
+// The ROS 2 standard messages (ros2_std.hpp), by StdKind.
+const KindOps& StdOps(wire::StdKind k) {
+  static const KindOps ops[wire::kStdKinds] = {
+      MakeOps<wire::Odometry, nav_msgs_msg_dds__Odometry_>(&nav_msgs_msg_dds__Odometry__desc),
+      MakeOps<wire::Twist, geometry_msgs_msg_dds__Twist_>(&geometry_msgs_msg_dds__Twist__desc),
+      MakeOps<wire::GasSensor, olfaction_msgs_msg_dds__GasSensor_>(&olfaction_msgs_msg_dds__GasSensor__desc),
+      MakeOps<wire::OccupancyGrid, nav_msgs_msg_dds__OccupancyGrid_>(&nav_msgs_msg_dds__OccupancyGrid__desc),
+  };
+  return ops[static_cast<int>(k)];
+}
+
 dds_qos_t* MakeQos(const TopicQos& t, bool writer, const std::string& user_data) {
   dds_qos_t* q = dds_create_qos();
   if (!user_data.empty()) dds_qset_userdata(q, user_data.data(), user_data.size());
@@ -137,7 +152,7 @@ dds_qos_t* MakeQos(const TopicQos& t, bool writer, const std::string& user_data)
 }
 
 struct Callbacks {
-  wire::TopicKind kind;
+  bool named = false;  // a kind whose samples name their sender (SenderNamed): its writers' partitions are told
   const KindOps* ops = nullptr;
   SampleCallback sample;
   std::function<void()> match;
@@ -170,7 +185,7 @@ void OnData(dds_entity_t r, void* arg) {
   auto* cb = static_cast<Callbacks*>(arg);
   std::lock_guard<std::mutex> g(cb->drain);
   static const std::vector<std::string> kNone;
-  const bool named = SenderNamed(cb->kind);
+  const bool named = cb->named;
   cb->ops->take_all(r, [&](const void* p, dds_instance_handle_t ih) {
     if (!named) return cb->sample(p, kNone);
     auto it = cb->writers.find(ih);
@@ -330,7 +345,7 @@ class CycloneBackend : public Backend {
   std::unique_ptr<WriterImpl> CreateWriter(wire::TopicKind k, const std::vector<std::string>& partitions,
                                            std::function<void()> on_match) override {
     auto cb = std::make_unique<Callbacks>();
-    cb->kind = k;
+    cb->named = SenderNamed(k);
     cb->ops = &Ops(o_.naming, k);
     cb->match = std::move(on_match);
     dds_qos_t* q = MakeQos(o_.naming == Naming::kRos2 ? KeylessQos(QosFor(k), true) : QosFor(k), true, UserData(k));
@@ -349,7 +364,7 @@ class CycloneBackend : public Backend {
                                            SampleCallback on_sample, std::function<void()> on_match,
                                            bool best_effort) override {
     auto cb = std::make_unique<Callbacks>();
-    cb->kind = k;
+    cb->named = SenderNamed(k);
     cb->ops = &Ops(o_.naming, k);
     cb->sample = std::move(on_sample);
     cb->match = std::move(on_match);
@@ -365,6 +380,48 @@ class CycloneBackend : public Backend {
       throw TransportError("Cyclone DDS: cannot create reader on " + o_.TopicOf(k) + InPartitions(partitions) + ": " +
                            dds_strretcode(r));
     return std::make_unique<CycReader>(r, std::move(cb));
+  }
+
+  std::unique_ptr<WriterImpl> CreateStdWriter(wire::StdKind k, const std::string& topic, bool latched,
+                                              std::function<void()> on_match) override {
+    auto cb = std::make_unique<Callbacks>();
+    cb->ops = &StdOps(k);
+    cb->match = std::move(on_match);
+    dds_qos_t* q = MakeQos(StdQos(true, latched), true, "");
+    dds_listener_t* l = dds_create_listener(cb.get());
+    dds_lset_publication_matched(l, OnPubMatched);
+    const dds_entity_t w = dds_create_writer(pp_, StdTopicFor(k, topic), q, l);
+    dds_delete_listener(l);
+    dds_delete_qos(q);
+    if (w < 0) throw TransportError("Cyclone DDS: cannot create writer on " + topic + ": " + dds_strretcode(w));
+    return std::make_unique<CycWriter>(w, std::move(cb));
+  }
+
+  std::unique_ptr<ReaderImpl> CreateStdReader(wire::StdKind k, const std::string& topic, SampleCallback on_sample,
+                                              std::function<void()> on_match) override {
+    auto cb = std::make_unique<Callbacks>();
+    cb->ops = &StdOps(k);
+    cb->sample = std::move(on_sample);
+    cb->match = std::move(on_match);
+    dds_qos_t* q = MakeQos(StdQos(false, false), false, "");
+    dds_listener_t* l = dds_create_listener(cb.get());
+    dds_lset_data_available(l, OnData);
+    dds_lset_subscription_matched(l, OnSubMatched);
+    const dds_entity_t r = dds_create_reader(pp_, StdTopicFor(k, topic), q, l);
+    dds_delete_listener(l);
+    dds_delete_qos(q);
+    if (r < 0) throw TransportError("Cyclone DDS: cannot create reader on " + topic + ": " + dds_strretcode(r));
+    return std::make_unique<CycReader>(r, std::move(cb));
+  }
+
+  dds_entity_t StdTopicFor(wire::StdKind k, const std::string& name) {
+    std::lock_guard<std::mutex> g(m_);
+    auto it = std_topics_.find(name);
+    if (it != std_topics_.end()) return it->second;
+    const dds_entity_t t = dds_create_topic(pp_, StdOps(k).desc, name.c_str(), nullptr, nullptr);
+    if (t < 0) throw TransportError("Cyclone DDS: cannot create topic " + name + ": " + dds_strretcode(t));
+    std_topics_[name] = t;
+    return t;
   }
 
   std::string UserData(wire::TopicKind k) const { return o_.naming == Naming::kRos2 ? Ros2UserData(k) : ""; }
@@ -392,6 +449,7 @@ class CycloneBackend : public Backend {
   dds_entity_t domain_ = 0, pp_ = 0, pub_reader_ = 0, sub_reader_ = 0;
   std::mutex m_;
   std::map<wire::TopicKind, dds_entity_t> topics_;
+  std::map<std::string, dds_entity_t> std_topics_;
   std::map<std::vector<std::string>, dds_entity_t> pubs_, subs_;
   std::set<std::pair<std::string, std::string>> seen_;
 };

@@ -23,10 +23,12 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include "coplan/fast_convert.hpp"
+#include "coplan/fast_std_convert.hpp"
 #include "coplan/transport.hpp"
 
 #include "coplanPubSubTypes.h"
 #include "coplan_msgsPubSubTypes.h"
+#include "ros2_stdPubSubTypes.h"
 
 namespace coplan {
 namespace {
@@ -80,6 +82,18 @@ const KindOps& Ops(Naming n, wire::TopicKind k) {
 #undef COPLAN_OPS
   };
   return (n == Naming::kRos2 ? ros2 : ops)[static_cast<int>(k)];
+}
+
+// The ROS 2 standard messages (ros2_std.hpp), by StdKind.
+const KindOps& StdOps(wire::StdKind k) {
+  using namespace fast::ros2;
+  static const KindOps ops[wire::kStdKinds] = {
+      MakeOps<wire::Odometry, nm::Odometry_, nm::Odometry_PubSubType>(),
+      MakeOps<wire::Twist, gm::Twist_, gm::Twist_PubSubType>(),
+      MakeOps<wire::GasSensor, om::GasSensor_, om::GasSensor_PubSubType>(),
+      MakeOps<wire::OccupancyGrid, nm::OccupancyGrid_, nm::OccupancyGrid_PubSubType>(),
+  };
+  return ops[static_cast<int>(k)];
 }
 
 // ---- listeners -------------------------------------------------------------------------------
@@ -144,9 +158,9 @@ class ParticipantListener : public fdds::DomainParticipantListener {
 
 class ReaderListener : public fdds::DataReaderListener {
  public:
-  ReaderListener(const KindOps& ops, wire::TopicKind k, SampleCallback s, std::function<void()> m,
-                 ParticipantListener* writers)
-      : ops_(ops), sample_(std::move(s)), match_(std::move(m)), writers_(SenderNamed(k) ? writers : nullptr) {}
+  // writers: the participant's, for the kinds that name their sender (null for the others).
+  ReaderListener(const KindOps& ops, SampleCallback s, std::function<void()> m, ParticipantListener* writers)
+      : ops_(ops), sample_(std::move(s)), match_(std::move(m)), writers_(writers) {}
   void on_data_available(fdds::DataReader* r) override { Drain(r); }
   // Called by the listener and by Poll. Neither ever blocks on drain_: Fast DDS calls
   // on_data_available with the reader's own lock held and take() acquires that lock, so a
@@ -332,6 +346,18 @@ class FastBackend : public Backend {
     return t;
   }
 
+  fdds::Topic* StdTopicFor(wire::StdKind k, const std::string& name) {
+    std::lock_guard<std::mutex> g(m_);
+    auto it = std_topics_.find(name);
+    if (it != std_topics_.end()) return it->second;
+    fdds::TypeSupport ts = StdOps(k).make_type();
+    ts.register_type(p_);
+    fdds::Topic* t = p_->create_topic(name, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw TransportError("Fast DDS: cannot create topic " + name + " of type " + ts.get_type_name());
+    std_topics_[name] = t;
+    return t;
+  }
+
   // The publisher (subscriber) of a set of partitions, created once per set (the partition is a
   // publisher and subscriber QoS; DDS Security checks a writer's against its grant).
   template <class Entity, class Qos, class Make>
@@ -389,12 +415,41 @@ class FastBackend : public Backend {
     q.type_consistency().representation.m_value.clear();
     q.type_consistency().representation.m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
     SetRos2UserData(k, q);
-    auto l = std::make_unique<ReaderListener>(Ops(o_.naming, k), k, std::move(on_sample), std::move(on_match),
-                                              listener_.get());
+    auto l = std::make_unique<ReaderListener>(Ops(o_.naming, k), std::move(on_sample), std::move(on_match),
+                                              SenderNamed(k) ? listener_.get() : nullptr);
     fdds::DataReader* r = sub->create_datareader(
         TopicFor(k), q, l.get(), fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
     if (!r) throw TransportError("Fast DDS: cannot create reader on " + o_.TopicOf(k) + InPartitions(partitions));
     return std::make_unique<FastReader>(sub, r, std::move(l));
+  }
+
+  std::unique_ptr<WriterImpl> CreateStdWriter(wire::StdKind k, const std::string& topic, bool latched,
+                                              std::function<void()> on_match) override {
+    const TopicQos t = StdQos(true, latched);
+    fdds::DataWriterQos q = pub_->get_default_datawriter_qos();
+    ApplyCommon(t, q);
+    q.representation().m_value.clear();
+    q.representation().m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
+    auto l = std::make_unique<WriterListener>(std::move(on_match));
+    fdds::DataWriter* w =
+        pub_->create_datawriter(StdTopicFor(k, topic), q, l.get(), fdds::StatusMask::publication_matched());
+    if (!w) throw TransportError("Fast DDS: cannot create writer on " + topic);
+    return std::make_unique<FastWriter>(pub_, w, std::move(l), StdOps(k));
+  }
+
+  std::unique_ptr<ReaderImpl> CreateStdReader(wire::StdKind k, const std::string& topic, SampleCallback on_sample,
+                                              std::function<void()> on_match) override {
+    const TopicQos t = StdQos(false, false);
+    fdds::DataReaderQos q = sub_->get_default_datareader_qos();
+    ApplyCommon(t, q);
+    q.type_consistency().representation.m_value.clear();
+    q.type_consistency().representation.m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
+    auto l = std::make_unique<ReaderListener>(StdOps(k), std::move(on_sample), std::move(on_match), nullptr);
+    fdds::DataReader* r =
+        sub_->create_datareader(StdTopicFor(k, topic), q, l.get(),
+                                fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
+    if (!r) throw TransportError("Fast DDS: cannot create reader on " + topic);
+    return std::make_unique<FastReader>(sub_, r, std::move(l));
   }
 
   std::vector<DiscoveredTopic> Topics() override { return listener_->Topics(); }
@@ -414,6 +469,7 @@ class FastBackend : public Backend {
   fdds::Subscriber* sub_ = nullptr;
   std::mutex m_;
   std::map<wire::TopicKind, fdds::Topic*> topics_;
+  std::map<std::string, fdds::Topic*> std_topics_;
   std::map<std::vector<std::string>, fdds::Publisher*> pubs_;
   std::map<std::vector<std::string>, fdds::Subscriber*> subs_;
 };

@@ -178,6 +178,17 @@ TopicQos KeylessQos(const TopicQos& q, bool writer) {
   return t;
 }
 
+TopicQos StdQos(bool writer, bool latched) {
+  TopicQos q;
+  q.reliable = writer;
+  q.transient_local = latched;
+  q.depth = latched ? 1 : 10;
+  q.max_instances = 1;
+  q.max_samples_per_instance = q.depth;
+  q.large = latched;
+  return q;
+}
+
 std::vector<std::string> WithDefaultPartition(const std::vector<std::string>& partitions, Naming n) {
   if (n != Naming::kRos2 || partitions.empty()) return partitions;
   std::vector<std::string> p = partitions;

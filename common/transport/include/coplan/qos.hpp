@@ -43,6 +43,11 @@ std::string Ros2UserData(wire::TopicKind k);
 // per instance is kept for all: depth x the instances one writer writes (writer) or x the topic's
 // instances (reader: nothing is overwritten before it is taken).
 TopicQos KeylessQos(const TopicQos& q, bool writer);
+// The ROS 2 standard messages' QoS (ros2_std.hpp): ROS 2's defaults (keep last 10, volatile) with
+// a writer reliable (it matches reliable and best-effort subscribers) and a reader best effort (it
+// matches reliable and best-effort publishers: many robots publish odometry best effort);
+// latched: reliable, transient-local, depth 1 (a map, as ROS 2 map publishers do).
+TopicQos StdQos(bool writer, bool latched);
 
 // Partitions. A Waypoint travels in its formation's partition only: the planner of formation F
 // writes in FormationPartition(F), F's agents read there, so a planner cannot address another

@@ -18,6 +18,7 @@
 #include "coplan/inbound.hpp"
 #include "coplan/messages.hpp"
 #include "coplan/qos.hpp"
+#include "coplan/ros2_std.hpp"
 
 namespace coplan {
 
@@ -123,6 +124,12 @@ class Backend {
   virtual std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
                                                    SampleCallback on_sample, std::function<void()> on_match,
                                                    bool best_effort = false) = 0;
+  // The ROS 2 standard messages (ros2_std.hpp) on a ROS 2 topic (rt/...), in the default
+  // partition, keyless, XCDR1, with StdQos: on_sample receives the plain struct of kind k.
+  virtual std::unique_ptr<WriterImpl> CreateStdWriter(wire::StdKind k, const std::string& topic, bool latched,
+                                                      std::function<void()> on_match) = 0;
+  virtual std::unique_ptr<ReaderImpl> CreateStdReader(wire::StdKind k, const std::string& topic,
+                                                      SampleCallback on_sample, std::function<void()> on_match) = 0;
   virtual std::vector<DiscoveredTopic> Topics() = 0;
 };
 
@@ -377,6 +384,42 @@ class Participant {
           st->signal.Notify();
         },
         [match] { match->Notify(); }, best_effort));
+    return reader;
+  }
+
+  // A ROS 2 standard message's writer or reader on a ROS 2 topic (wire::Ros2Topic; Backend's
+  // CreateStdWriter). latched: transient-local, depth 1 (a map, as ROS 2 map publishers do).
+  template <class T>
+  std::unique_ptr<Writer<T>> CreateStdWriter(const std::string& topic, bool latched = false) {
+    auto match = std::make_shared<Signal>();
+    auto impl = backend_->CreateStdWriter(wire::StdTraits<T>::kind, topic, latched, [match] { match->Notify(); });
+    return std::make_unique<Writer<T>>(std::move(impl), match);
+  }
+  template <class T>
+  std::unique_ptr<Reader<T>> CreateStdReader(const std::string& topic, std::function<void(const T&)> cb = nullptr,
+                                             size_t max_queue = 256) {
+    auto st = std::make_shared<typename Reader<T>::State>();
+    st->cb = std::move(cb);
+    st->max_queue = max_queue;
+    auto match = std::make_shared<Signal>();
+    auto reader = std::make_unique<Reader<T>>(st, match);
+    reader->Attach(backend_->CreateStdReader(
+        wire::StdTraits<T>::kind, topic,
+        [st](const void* p, const std::vector<std::string>&) {
+          const T& s = *static_cast<const T*>(p);
+          if (st->cb) st->cb(s);
+          if (st->max_queue == 0) return;
+          {
+            std::lock_guard<std::mutex> g(st->signal.mutex());
+            if (st->queue.size() >= st->max_queue) {
+              st->queue.pop_front();
+              ++st->dropped;
+            }
+            st->queue.push_back(s);
+          }
+          st->signal.Notify();
+        },
+        [match] { match->Notify(); }));
     return reader;
   }
 
