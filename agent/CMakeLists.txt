@@ -1,4 +1,4 @@
-coplan_core_library(coplan_agent_core core/src/sensor.cpp core/src/k30.cpp core/src/sample_align.cpp)
+coplan_core_library(coplan_agent_core core/src/sensor.cpp core/src/k30.cpp core/src/sample_align.cpp core/src/tracking.cpp)
 target_include_directories(coplan_agent_core PUBLIC core/include)
 target_link_libraries(coplan_agent_core PUBLIC coplan_common_core)
 coplan_layer(coplan_agent_core 50)
@@ -6,7 +6,7 @@ coplan_layer(coplan_agent_core 50)
 # The role's options from a scenario.
 add_library(coplan_agent_config STATIC config/src/agent_config.cpp)
 target_include_directories(coplan_agent_config PUBLIC config/include)
-target_link_libraries(coplan_agent_config PUBLIC coplan_agent_core coplan_config)
+target_link_libraries(coplan_agent_config PUBLIC coplan_agent_core coplan_config coplan_wire)
 coplan_layer(coplan_agent_config 60)
 
 # An agent in consensus mode is its formation's fusion and, when the planner is lost, its planner;

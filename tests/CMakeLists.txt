@@ -28,7 +28,7 @@ coplan_test(fusion_core_test SOURCES core/kf_test.cpp core/rls_test.cpp core/con
 coplan_test(mapper_core_test SOURCES core/observer_test.cpp core/ensemble_test.cpp core/source_model_test.cpp core/identifier_test.cpp
             core/outage_log_test.cpp core/levenberg_marquardt_test.cpp LIBS coplan_mapper_core LABELS core)
 coplan_test(planner_core_test SOURCES core/planner_test.cpp LIBS coplan_planner_core LABELS core)
-coplan_test(agent_core_test SOURCES core/k30_test.cpp core/sample_align_test.cpp LIBS coplan_agent_core LABELS core)
+coplan_test(agent_core_test SOURCES core/k30_test.cpp core/sample_align_test.cpp core/tracking_test.cpp LIBS coplan_agent_core LABELS core)
 coplan_test(robot_core_test SOURCES core/unicycle_test.cpp LIBS coplan_robot_core LABELS core)
 coplan_test(mission_layout_test SOURCES core/step_budget_test.cpp core/peer_watch_test.cpp LIBS coplan_mission_layout
             LABELS core)

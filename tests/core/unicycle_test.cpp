@@ -68,5 +68,32 @@ TEST(Unicycle, ANewerGoalReplacesTheOneBeingDrivenTo) {
   EXPECT_THROW(Unicycle(UnicycleState{}, UnicycleLimits{0.1, 1, 1, 1, -1}), std::invalid_argument);
 }
 
+TEST(Unicycle, FollowsVelocityCommandsWithinItsLimitsAfterTheLagAndHalts) {
+  Unicycle u(UnicycleState{}, Limits());
+  u.Command(0.0, 0.05, 0.0);
+  u.AdvanceTo(0.999);
+  EXPECT_EQ(u.state().x_m, 0.0);  // not moved during the lag
+  u.AdvanceTo(5.0);
+  EXPECT_NEAR(u.state().speed_m_s, 0.05, kTol);  // reached at 0.2 m/s^2 within 0.25 s
+  EXPECT_NEAR(u.state().y_m, 0.0, kTol);
+  u.Command(5.0, 1.0, 9.0);  // beyond the limits: clamped
+  u.AdvanceTo(6.5);
+  EXPECT_LE(u.state().speed_m_s, Limits().max_speed_m_s + kTol);
+  const double h = u.state().heading_rad;
+  u.AdvanceTo(6.6);
+  EXPECT_NEAR(std::remainder(u.state().heading_rad - h, 2 * M_PI), Limits().max_turn_rad_s * 0.1, 1e-6);
+  u.Command(6.6, -0.1, 0.0);  // no reverse
+  u.AdvanceTo(9.0);
+  EXPECT_NEAR(u.state().speed_m_s, 0.0, kTol);
+  u.Command(9.0, 0.1, 0.0);
+  u.AdvanceTo(12.0);
+  EXPECT_GT(u.state().speed_m_s, 0.09);
+  u.Halt();  // a watchdog: at once, braking at the acceleration limit (0.1 m/s in 0.5 s)
+  u.AdvanceTo(12.49);
+  EXPECT_GT(u.state().speed_m_s, 0.0);
+  u.AdvanceTo(12.6);
+  EXPECT_EQ(u.state().speed_m_s, 0.0);
+}
+
 }  // namespace
 }  // namespace coplan

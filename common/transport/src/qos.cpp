@@ -114,21 +114,8 @@ bool ParseNaming(const std::string& s, Naming* n) {
 }
 
 std::string Ros2NamespaceProblem(const std::string& ns) {
-  if (ns.empty()) return "";
-  size_t start = 0;
-  for (;;) {
-    const size_t end = ns.find('/', start);
-    const std::string tok = ns.substr(start, end == std::string::npos ? std::string::npos : end - start);
-    if (tok.empty()) return "namespace '" + ns + "': an empty name between slashes (or a leading or trailing '/')";
-    if (std::isdigit(static_cast<unsigned char>(tok[0])))
-      return "namespace '" + ns + "': '" + tok + "' starts with a digit (ROS 2 names may not)";
-    for (char c : tok)
-      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_')
-        return "namespace '" + ns + "': '" + std::string(1, c) + "' is not a letter, digit or '_'";
-    if (tok.find("__") != std::string::npos) return "namespace '" + ns + "': '__' (ROS 2 reserves it)";
-    if (end == std::string::npos) return "";
-    start = end + 1;
-  }
+  const std::string why = ns.empty() ? "" : wire::Ros2NameProblem(ns);
+  return why.empty() ? "" : "namespace '" + ns + "': " + why;
 }
 
 namespace {

@@ -1,5 +1,7 @@
 #include "coplan/ros2_std.hpp"
 
+#include <cctype>
+
 namespace coplan {
 namespace wire {
 
@@ -66,6 +68,22 @@ std::string GasUnitsName(uint8_t u) {
       return "UNITS_NOT_VALID";
     default:
       return "units " + std::to_string(u) + " (no GasSensor constant)";
+  }
+}
+
+std::string Ros2NameProblem(const std::string& name) {
+  size_t start = 0;
+  for (;;) {
+    const size_t end = name.find('/', start);
+    const std::string tok = name.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (tok.empty()) return "an empty name between slashes (or a leading or trailing '/')";
+    if (std::isdigit(static_cast<unsigned char>(tok[0]))) return "'" + tok + "' starts with a digit (ROS 2 names may not)";
+    for (char c : tok)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_')
+        return "'" + std::string(1, c) + "' is not a letter, digit or '_'";
+    if (tok.find("__") != std::string::npos) return "'__' (ROS 2 reserves it)";
+    if (end == std::string::npos) return "";
+    start = end + 1;
   }
 }
 

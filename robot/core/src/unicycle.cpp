@@ -21,6 +21,16 @@ void Unicycle::Goal(double t_s, double x_m, double y_m, double speed_limit_m_s) 
   pending_.push_back({t_s + lim_.lag_s, x_m, y_m, std::min(std::max(0.0, speed_limit_m_s), lim_.max_speed_m_s)});
 }
 
+void Unicycle::Command(double t_s, double v_m_s, double w_rad_s) {
+  pending_.push_back({t_s + lim_.lag_s, std::clamp(v_m_s, 0.0, lim_.max_speed_m_s),
+                      std::clamp(w_rad_s, -lim_.max_turn_rad_s, lim_.max_turn_rad_s), 0.0, true});
+}
+
+void Unicycle::Halt() {
+  pending_.clear();
+  has_goal_ = false;
+}
+
 void Unicycle::AdvanceTo(double t_s) {
   while (t_s_ < t_s) {
     // The next goal due before t_s splits the interval: it is acted on from its own instant.
@@ -41,7 +51,10 @@ void Unicycle::AdvanceTo(double t_s) {
 
 void Unicycle::Integrate(double dt) {
   double want_speed = 0, turn = 0;
-  if (has_goal_) {
+  if (has_goal_ && goal_.velocity) {
+    want_speed = goal_.x_m;
+    turn = goal_.y_m;
+  } else if (has_goal_) {
     const double dx = goal_.x_m - s_.x_m, dy = goal_.y_m - s_.y_m, dist = std::hypot(dx, dy);
     if (dist > kArrivedM) {
       const double err = WrapAngle(std::atan2(dy, dx) - s_.heading_rad);

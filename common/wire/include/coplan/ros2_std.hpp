@@ -98,6 +98,9 @@ COPLAN_STD_TRAITS(GasSensor, "olfaction_msgs::msg::dds_::GasSensor_")
 COPLAN_STD_TRAITS(OccupancyGrid, "nav_msgs::msg::dds_::OccupancyGrid_")
 #undef COPLAN_STD_TRAITS
 
+// Empty when name is a ROS 2 name coplan accepts (tokens of [A-Za-z0-9_], each starting with a
+// letter or '_', no "__", joined by '/', no leading or trailing '/'); else why not.
+std::string Ros2NameProblem(const std::string& name);
 // A ROS 2 topic's DDS name: "rt/" + ns + "/" + name ("rt/robot_0/odom"; no namespace: "rt/odom").
 std::string Ros2Topic(const std::string& ns, const std::string& name);
 

@@ -28,6 +28,11 @@ class Unicycle {
   // A goal received at time t_s: drive to (x, y) no faster than speed_limit_m_s, from t_s + lag_s.
   // Goals are acted on in the order received; a newer one replaces the one being driven to.
   void Goal(double t_s, double x_m, double y_m, double speed_limit_m_s);
+  // A velocity command received at time t_s (a geometry_msgs/Twist: forward speed, turn rate),
+  // acted on from t_s + lag_s within the limits (no reverse); it replaces any goal.
+  void Command(double t_s, double v_m_s, double w_rad_s);
+  // Stop now (a watchdog's: no lag): no goal, no command; the robot brakes at its acceleration limit.
+  void Halt();
   // Integrates the motion up to time t_s (no-op when t_s is not after the current time), in
   // sub-steps of at most kMaxDtS.
   void AdvanceTo(double t_s);
@@ -40,6 +45,7 @@ class Unicycle {
  private:
   struct PendingGoal {
     double at_s, x_m, y_m, speed_m_s;
+    bool velocity = false;  // a Command: x_m is its forward speed, y_m its turn rate
   };
   void Integrate(double dt);
   UnicycleState s_;
