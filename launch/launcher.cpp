@@ -159,6 +159,8 @@ std::vector<std::string> Launcher::Command(Role role, int index, bool rejoin) co
   if (role == Role::kAgent && robots_.On(index))  // before the user's --set, which win
     for (const auto& s : AgentRobotSets(robots_, PtyPath(a_.out, index), lo_.ts_s / rate_, k30_baseline_ppm_))
       v.insert(v.end(), {"--set", s});
+  if (role == Role::kRobotSim)
+    for (const auto& s : RobotSimSets(robots_, rate_, lo_.ts_s)) v.insert(v.end(), {"--set", s});
   for (const auto& s : sets_) v.insert(v.end(), {"--set", s});
   if (realtime_) v.insert(v.end(), {"--start-ns", std::to_string(start_ns_)});
   if (observers_.count() + a_.watchers > 0)
@@ -176,10 +178,7 @@ std::vector<std::string> Launcher::Command(Role role, int index, bool rejoin) co
       v.insert(v.end(), {"--share-out", a_.out + "/share_agent_" + std::to_string(index) + ".json"});
     if (lo_.replicated) v.insert(v.end(), {"--out", ReplicaDir(a_.out, index), "--no-figures"});
   } else if (role == Role::kRobotSim) {
-    v.insert(v.end(), {"--id", std::to_string(index)});
-    if (robots_.kind == "k30-pty") v.insert(v.end(), {"--pty", PtyPath(a_.out, index)});
-    if (robots_.k30_faults.count(index))
-      for (const auto& f : robots_.k30_faults.at(index)) v.insert(v.end(), {"--k30-fault", f});
+    for (const auto& x : RobotSimArgs(robots_, a_.out, index)) v.push_back(x);
   } else if (role == Role::kMapper) {
     v.insert(v.end(), {"--out", a_.out});
     if (a_.no_figures) v.push_back("--no-figures");

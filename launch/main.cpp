@@ -82,7 +82,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"shared", "each"}));
   app.add_option(
       "--robots", a.robots,
-      "run agents on robots (realtime): sim (one coplan-robot-sim each), k30-pty (the same, its readings a K30 on a "
+      "run agents on robots (realtime): sim (one coplan-robot-sim each), sim-ros2 (the same on ROS 2's Odometry, "
+      "Twist and GasSensor topics), k30-pty (the same, its readings a K30 on a "
       "pty), "
       "external (a robot stack of yours on coplan/SensorReading, Pose, MotionGoal); :IDS for only those agents");
   app.add_option("--k30-fault", a.k30_faults,

@@ -6,6 +6,8 @@
 
 #include "coplan/process.hpp"
 
+#include "processes.hpp"
+
 namespace coplan {
 
 namespace {
@@ -23,9 +25,9 @@ RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& f
   }
   const size_t colon = spec.find(':');
   p.kind = spec.substr(0, colon);
-  if (p.kind != "sim" && p.kind != "k30-pty" && p.kind != "external")
+  if (p.kind != "sim" && p.kind != "sim-ros2" && p.kind != "k30-pty" && p.kind != "external")
     throw InputError("--robots " + spec + ": unknown kind '" + p.kind +
-                     "' (known: sim, k30-pty, external; optionally :IDS)");
+                     "' (known: sim, sim-ros2, k30-pty, external; optionally :IDS)");
   if (!realtime) throw InputError("--robots " + spec + ": needs --mode realtime (a robot runs on the wall clock)");
   if (colon == std::string::npos) {
     for (int i = 0; i < agents; ++i) p.agents.insert(i);
@@ -62,6 +64,7 @@ RobotPlan ParseRobots(const std::string& spec, const std::vector<std::string>& f
 
 std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& pty, double step_s,
                                         double k30_baseline_ppm) {
+  if (p.kind == "sim-ros2") return {"agent.pose=ros2_odometry", "agent.motion=ros2_twist", "agent.sensor=ros2_gas"};
   std::vector<std::string> v = {"agent.pose=topic", "agent.motion=topic"};
   if (p.kind != "k30-pty") {
     v.push_back("agent.sensor=topic");
@@ -79,6 +82,26 @@ std::vector<std::string> AgentRobotSets(const RobotPlan& p, const std::string& p
            {"agent.sensor=k30", "agent.k30.device=" + pty, "agent.k30.period_s=" + text(step_s / kK30RequestsPerStep),
             "agent.k30.timeout_s=" + text(std::max(kMinK30TimeoutS, step_s)),
             "agent.k30.baseline_ppm=" + text(k30_baseline_ppm)});
+  return v;
+}
+
+std::vector<std::string> RobotSimSets(const RobotPlan& p, double mission_per_wall, double ts_s) {
+  if (p.kind != "sim-ros2") return {};
+  constexpr double kControlHz = 20, kCommandLagS = 0.05;  // of mission time
+  std::ostringstream rate, lag;
+  rate.precision(17);
+  lag.precision(17);
+  rate << kControlHz * mission_per_wall;
+  lag << kCommandLagS / ts_s;
+  return {"robot.pose_rate_hz=" + rate.str(), "robot.lag_steps=" + lag.str()};
+}
+
+std::vector<std::string> RobotSimArgs(const RobotPlan& p, const std::string& out, int id) {
+  std::vector<std::string> v = {"--id", std::to_string(id)};
+  if (p.kind == "k30-pty") v.insert(v.end(), {"--pty", PtyPath(out, id)});
+  if (p.kind == "sim-ros2") v.insert(v.end(), {"--ros2", "--report", out + "/robot_" + std::to_string(id) + ".json"});
+  if (p.k30_faults.count(id))
+    for (const auto& f : p.k30_faults.at(id)) v.insert(v.end(), {"--k30-fault", f});
   return v;
 }
 

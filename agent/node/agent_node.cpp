@@ -354,7 +354,10 @@ int AgentNode::Run(bool rejoin, const AgentOutputs& out) {
     else pos_ = MoveToward(pos_, target_, lo_.agent_speed_m_s, lo_.ts_s);
   }
   if (k30_) PrintK30Counts(id_, *k30_);
-  if (robot_) robot_->PrintCounts();
+  if (robot_) {
+    robot_->Stop();  // ros2_twist: the robot stands still once the mission is over
+    robot_->PrintCounts();
+  }
   if (!out.latency.empty()) WriteLatency(out.latency);
   if (consensus_ && !out.share.empty()) consensus_->WriteSummary(out.share);
   st_.health = wire::kHealthOk;

@@ -20,5 +20,9 @@ int main(int argc, char** argv) {
   app.add_option("--k30-fault", r.k30_faults,
                  "with --pty: crc@STEP (one corrupted reply), silent@STEP:SECONDS (no reply), close@STEP:SECONDS (the "
                  "device gone, then back)");
+  app.add_flag("--ros2", r.ros2,
+               "speak ROS 2's robot topics (agent.ros2): follow geometry_msgs/Twist on cmd_vel (stopping after "
+               "runtime.agent_timeout_s without one), publish nav_msgs/Odometry and olfaction_msgs/GasSensor");
+  app.add_option("--report", r.report, "write how the robot was commanded, and when and why it stopped, to this JSON");
   return coplan::RunNodeMain(app, argc, argv, [&] { return coplan::RunRobotSim(a, r); });
 }

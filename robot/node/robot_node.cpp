@@ -3,18 +3,25 @@
 // controller lag after it arrived; publishes its Pose (with noise) at robot.pose_rate_hz and a
 // SensorReading of the scenario's truth at its true position at the sensor's rate: once per
 // mission step just before the step's start (robot.sensor_rate_hz = 0) or at a rate of its own.
-// With --pty the readings are served as a K30 on a pseudo-terminal instead (k30_pty.hpp).
+// With --pty the readings are served as a K30 on a pseudo-terminal instead (k30_pty.hpp). With
+// --ros2 it is a ROS 2 robot: it follows geometry_msgs/Twist on its cmd_vel (halting after
+// runtime.agent_timeout_s of silence, as a robot base's watchdog does) and publishes
+// nav_msgs/Odometry in its odom frame (agent.ros2.odom_frame) and olfaction_msgs/GasSensor.
 // Rates are of the wall clock (what a robot's drivers do); the robot's motion and the field are
 // in mission time, which runs at runtime.rate times the wall clock.
 #include "robot_node.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
 
+#include <nlohmann/json.hpp>
+
 #include "coplan/agent_config.hpp"
 #include "coplan/random.hpp"
+#include "coplan/ros2_std.hpp"
 #include "coplan/sensor.hpp"
 #include "coplan/truth_file.hpp"
 #include "coplan/unicycle.hpp"
@@ -76,7 +83,11 @@ class RobotSim {
   double MissionTime(Clock::time_point t) const;
   Clock::time_point NextReading(Clock::time_point after) const;
   void TakeGoals(Clock::time_point until);
+  void TakeTwists(Clock::time_point until);
+  void Watchdog();
   void PublishPose(Clock::time_point t);
+  void PublishOdometry(Clock::time_point t);
+  void WriteReport(const std::string& path) const;
   void Read(Clock::time_point t);
   void InjectFaults(int step);
 
@@ -96,6 +107,19 @@ class RobotSim {
   std::unique_ptr<K30Pty> pty_;
   std::vector<K30Fault> faults_;
   long long goals_taken_ = 0, poses_ = 0, readings_ = 0;
+  // --ros2: the topics, the odom frame in the domain, and how it was commanded and stopped.
+  std::unique_ptr<Reader<wire::Twist>> twists_;
+  std::unique_ptr<Writer<wire::Odometry>> odom_;
+  std::unique_ptr<Writer<wire::GasSensor>> gas_;
+  Eigen::Vector2d odom_origin_ = Eigen::Vector2d::Zero();
+  double odom_yaw_ = 0;
+  uint8_t gas_units_ = 0;
+  Clock::time_point last_twist_;
+  bool moving_ = false, halted_ = false;
+  long long twists_taken_ = 0;
+  double last_move_s_ = -1, stopped_s_ = -1, stop_wall_after_last_twist_s_ = -1;  // mission s, wall s
+  std::string stop_reason_ = "none";
+  std::string report_;
 };
 
 RobotSim::RobotSim(const NodeArgs& a, const RobotArgs& r)
@@ -110,6 +134,7 @@ RobotSim::RobotSim(const NodeArgs& a, const RobotArgs& r)
       sensor_(truth_.get(), sensor_options_, AgentSeed(lo_.seed, me_.formation, me_.slot)),
       pose_noise_(AgentSeed(lo_.seed ^ 0x9e3779b97f4a7c15ull, me_.formation, me_.slot)) {
   if (!node_.realtime()) throw InputError("runtime.mode is lockstep: a robot runs on the wall clock (--mode realtime)");
+  report_ = r.report;
   for (const auto& f : r.k30_faults) faults_.push_back(ParseK30Fault(f));
   if (!faults_.empty() && r.pty.empty())
     throw InputError("--k30-fault: needs --pty (the faults are of the K30's byte stream)");
@@ -123,6 +148,19 @@ RobotSim::RobotSim(const NodeArgs& a, const RobotArgs& r)
   start.x_m = p.x();
   start.y_m = p.y();
   robot_.emplace(start, lim);
+  if (r.ros2) {
+    if (!r.pty.empty()) throw InputError("--ros2 with --pty: a ROS 2 robot publishes its readings as GasSensor");
+    const config::Agent& ag = node_.scenario().agent();
+    const Ros2RobotTopics topics = Ros2TopicsOf(ag, id_);
+    if (ag.ros2().odom_frame() == "start") odom_origin_ = p;
+    odom_yaw_ = ag.ros2().odom_yaw_rad();
+    gas_units_ = wire::GasUnitsOf(node_.scenario().output().units());
+    twists_ = node_.dds().CreateStdReader<wire::Twist>(topics.cmd_vel);
+    odom_ = node_.dds().CreateStdWriter<wire::Odometry>(topics.odom);
+    gas_ = node_.dds().CreateStdWriter<wire::GasSensor>(topics.gas);
+    last_twist_ = Clock::now();
+    return;
+  }
   const std::vector<std::string> mine = {AgentPartition(id_)};  // its agent's only (qos.hpp)
   goals_ = node_.dds().CreateReader<wire::MotionGoal>(nullptr, mine);
   pose_ = node_.dds().CreateWriter<wire::Pose>(mine);
@@ -166,7 +204,71 @@ void RobotSim::TakeGoals(Clock::time_point until) {
   }
 }
 
+void RobotSim::TakeTwists(Clock::time_point until) {
+  wire::Twist t;
+  for (;;) {
+    const auto left = until - Clock::now();
+    if (!twists_->Take(&t, std::max(std::chrono::steady_clock::duration::zero(),
+                                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(left))))
+      return;
+    const double now = MissionTime(Clock::now());
+    robot_->AdvanceTo(now);
+    robot_->Command(now, t.vx, t.wz);
+    ++twists_taken_;
+    last_twist_ = Clock::now();
+    halted_ = false;
+    const bool moves = t.vx != 0 || t.wz != 0;
+    if (moves) last_move_s_ = now;
+    if (moving_ && !moves) {
+      stopped_s_ = now;
+      stop_wall_after_last_twist_s_ = 0;
+      stop_reason_ = "zero twist";
+    }
+    moving_ = moves;
+  }
+}
+
+// A robot base's cmd_vel watchdog: no Twist for runtime.agent_timeout_s, and it halts.
+void RobotSim::Watchdog() {
+  const auto silent = Clock::now() - last_twist_;
+  if (halted_ || silent < node_.agent_timeout()) return;
+  halted_ = true;
+  robot_->AdvanceTo(MissionTime(Clock::now()));
+  robot_->Halt();
+  if (moving_) {
+    stopped_s_ = MissionTime(Clock::now());
+    stop_wall_after_last_twist_s_ = std::chrono::duration<double>(silent).count();
+    stop_reason_ = "watchdog";
+  }
+  moving_ = false;
+  std::cerr << "coplan-robot-sim " << id_ << ": no Twist for " << node_.agent_timeout().count()
+            << " ms: halted (its cmd_vel watchdog)\n";
+}
+
+void RobotSim::PublishOdometry(Clock::time_point t) {
+  const UnicycleState& s = robot_->state();
+  const double sd = cfg_.pose_noise_m();
+  // Its odom frame: the domain's, moved to odom_origin_ and turned by odom_yaw_.
+  const double c = std::cos(odom_yaw_), sn = std::sin(odom_yaw_);
+  const Eigen::Vector2d d(s.x_m + sd * pose_noise_.Next() - odom_origin_.x(),
+                          s.y_m + sd * pose_noise_.Next() - odom_origin_.y());
+  wire::Odometry o;
+  o.stamp = wire::ToRos2Time(std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count());
+  o.frame_id = "odom";
+  o.child_frame_id = "base_link";
+  o.pose.x = c * d.x() + sn * d.y();
+  o.pose.y = -sn * d.x() + c * d.y();
+  const double yaw = s.heading_rad - odom_yaw_;
+  o.pose.qz = std::sin(yaw / 2);
+  o.pose.qw = std::cos(yaw / 2);
+  o.pose_covariance[0] = o.pose_covariance[7] = sd * sd;
+  o.vx = s.speed_m_s;
+  odom_->Write(o);
+  ++poses_;
+}
+
 void RobotSim::PublishPose(Clock::time_point t) {
+  if (odom_) return PublishOdometry(t);
   const UnicycleState& s = robot_->state();
   wire::Pose p;
   p.agent_id = id_;
@@ -188,6 +290,16 @@ void RobotSim::Read(Clock::time_point t) {
   ++readings_;
   if (pty_) {
     pty_->SetPpm(v + cfg_.k30_baseline_ppm());
+    return;
+  }
+  if (gas_) {
+    wire::GasSensor g;
+    g.stamp = wire::ToRos2Time(std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count());
+    g.frame_id = "gas_sensor";
+    g.raw = v;
+    g.raw_units = gas_units_;
+    gas_->Write(g);
+    PublishPose(t);
     return;
   }
   wire::SensorReading r;
@@ -219,12 +331,21 @@ void RobotSim::InjectFaults(int step) {
 int RobotSim::Run() {
   const auto pose_period =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg_.pose_rate_hz()));
-  const auto end = node_.At(lo_.steps, 0);
+  // A ROS 2 robot stays up a watchdog's time past the mission's end: its agent's last Twist (zero)
+  // comes then, or its watchdog halts it.
+  const auto end = node_.At(lo_.steps, 0) + (twists_ ? node_.agent_timeout() + pose_period : Clock::duration::zero());
   auto next_pose = Clock::now(), next_read = NextReading(Clock::now());
   node_.EnterMission();
+  last_twist_ = Clock::now();
   while (!StopRequested() && Clock::now() < end) {
     const auto next = std::min(next_pose, next_read);
-    TakeGoals(next);
+    if (twists_) {
+      TakeTwists(next);
+      Watchdog();
+      if (!moving_ && Clock::now() >= node_.At(lo_.steps, 0)) break;  // the mission is over and it stands
+    } else {
+      TakeGoals(next);
+    }
     if (StopRequested()) break;
     robot_->AdvanceTo(MissionTime(next));
     if (next == next_read) {
@@ -236,10 +357,29 @@ int RobotSim::Run() {
       next_pose += pose_period;
     }
   }
-  std::cerr << "coplan-robot-sim " + std::to_string(id_) + ": " + std::to_string(goals_taken_) + " goals, " +
-                   std::to_string(poses_) + " poses, " + std::to_string(readings_) + " readings" +
+  if (!report_.empty()) WriteReport(report_);
+  std::cerr << "coplan-robot-sim " + std::to_string(id_) + ": " + std::to_string(goals_taken_ + twists_taken_) +
+                   (twists_ ? " twists, " : " goals, ") + std::to_string(poses_) + " poses, " +
+                   std::to_string(readings_) + " readings" +
                    (pty_ ? ", " + std::to_string(pty_->requests()) + " K30 requests" : std::string()) + "\n";
   return kExitOk;
+}
+
+void RobotSim::WriteReport(const std::string& path) const {
+  nlohmann::ordered_json j = {{"id", id_},
+                              {"ros2", twists_ != nullptr},
+                              {"commands", goals_taken_ + twists_taken_},
+                              {"mission_end_s", lo_.steps * lo_.ts_s},
+                              {"step_s", lo_.ts_s},
+                              {"agent_timeout_s", node_.agent_timeout().count() / 1000.0},
+                              {"last_move_s", last_move_s_},
+                              {"stopped_s", stopped_s_},
+                              {"stop_reason", stop_reason_},
+                              {"stop_wall_after_last_twist_s", stop_wall_after_last_twist_s_},
+                              {"moving_at_exit", moving_ && !halted_}};
+  std::ofstream f(path);
+  f << j.dump(2) << "\n";
+  if (!f) throw std::runtime_error("--report " + path + ": cannot write");
 }
 
 }  // namespace

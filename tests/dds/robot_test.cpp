@@ -74,6 +74,70 @@ TEST(Robots, SimulatedRobotsMapAsTheSimulatedAgents) {
   ExpectNothingLeft(sc);
 }
 
+// The robot reports of --robots sim-ros2 (coplan-robot-sim --ros2 --report).
+nlohmann::json RobotReport(const std::string& dir, int id) {
+  std::ifstream f(dir + "/robot_" + std::to_string(id) + ".json");
+  EXPECT_TRUE(f.good()) << dir << ": no report of robot " << id;
+  return f.good() ? nlohmann::json::parse(f) : nlohmann::json::object();
+}
+
+// --robots sim-ros2: the same robots on ROS 2's topics (nav_msgs/Odometry and
+// olfaction_msgs/GasSensor in, geometry_msgs/Twist from the agents' tracking controllers out) map
+// as the simulated agents do, and each stands still (a zero Twist) within a step of the end.
+TEST(Robots, Ros2RobotsMapAsTheSimulatedAgentsAndStopWhenTheMissionEnds) {
+  const std::string sc = PrivateScenario("default", "robots_ros2");
+  const std::string dir = ::testing::TempDir() + "/coplan_robots_ros2_run";
+  std::filesystem::remove_all(dir);
+  const auto ref = Reference(sc, dir, kSets);
+  std::string log;
+  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir +
+                         "/robots --robots sim-ros2" + kRealtime + kSets,
+                     &log),
+            0)
+      << log;
+  ExpectNearReference(Summary(dir + "/robots"), ref);
+  for (int id = 0; id < 4; ++id) {
+    const nlohmann::json r = RobotReport(dir + "/robots", id);
+    EXPECT_EQ(r.value("stop_reason", ""), "zero twist") << r.dump();
+    const double end = r.value("mission_end_s", 0.0), step = r.value("step_s", 1.0);
+    EXPECT_LE(std::abs(r.value("stopped_s", -1.0) - end), step) << "robot " << id << " did not stop within a step of "
+                                                                << "the mission's end: " << r.dump();
+    EXPECT_FALSE(r.value("moving_at_exit", true));
+    EXPECT_GE(CountIn(log, "coplan-agent " + std::to_string(id) + ": robot link:", "Twists sent"), kRobotSteps) << log;
+  }
+  ExpectNothingLeft(sc);
+}
+
+// A ROS 2 robot whose agent is killed stops within runtime.agent_timeout_s: its cmd_vel watchdog
+// halts it; the others go on to the end and stop there.
+TEST(Robots, ARos2RobotStopsWithinTheTimeoutOfItsAgentsDeath) {
+  const std::string sc = PrivateScenario("default", "robots_ros2_kill");
+  const std::string dir = ::testing::TempDir() + "/coplan_robots_ros2_kill_run";
+  std::filesystem::remove_all(dir);
+  constexpr double kTimeoutS = 1.0;
+  // The watchdog looks once per pose period (robot.pose_rate_hz 20: 50 ms) and the last Twist came
+  // up to one odometry period (the agent's Twists go with its odometry) before the kill.
+  constexpr double kWatchdogSlackS = 0.2;
+  std::string log;
+  ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir +
+                         " --robots sim-ros2 --kill-agent 1@40" + kRealtime +
+                         " --set time.steps=120 --set runtime.agent_timeout_s=" + std::to_string(kTimeoutS),
+                     &log),
+            0)
+      << log;
+  const nlohmann::json killed = RobotReport(dir, 1);
+  EXPECT_EQ(killed.value("stop_reason", ""), "watchdog") << killed.dump() << "\n" << log;
+  EXPECT_LE(killed.value("stop_wall_after_last_twist_s", 99.0), kTimeoutS + kWatchdogSlackS) << killed.dump();
+  // In mission time: killed at step 40, stopped within the timeout's steps (rate x timeout) after.
+  EXPECT_LT(killed.value("stopped_s", 999.0), 40 + kRobotRate * (kTimeoutS + kWatchdogSlackS))
+      << "robot 1 went on long after its agent was killed at step 40";
+  for (int id : {0, 2, 3}) {
+    const nlohmann::json r = RobotReport(dir, id);
+    EXPECT_LE(std::abs(r.value("stopped_s", -1.0) - r.value("mission_end_s", 0.0)), r.value("step_s", 1.0)) << r.dump();
+  }
+  ExpectNothingLeft(sc);
+}
+
 // --robots k30-pty on three of the four agents (agent 0 simulated: a mixed team): the agents'
 // serial driver reads the robots' K30 byte streams; a corrupted reply, a sensor silent for 5 s and
 // the device closed for 2 s are counted and reported, and the mission goes on to the same map.

@@ -31,13 +31,21 @@ void ValidateAgentKeys(const config::Scenario& s) {
                                {"agent.ros2.gas_topic", r.gas_topic()}})
     if (!wire::Ros2NameProblem(v).empty()) FailKey(key, "'" + v + "': " + wire::Ros2NameProblem(v));
   if (ag.sensor() == "ros2_gas" && wire::GasUnitsOf(s.output().units()) == wire::kGasUnitsNotValid)
-    FailKey("output.units", "'" + s.output().units() +
-                                "' has no olfaction_msgs/GasSensor units constant (agent.sensor = ros2_gas; known: ppm, "
-                                "ppb, V, A, ohm, ppm*m, degC, %RH)");
+    FailKey("output.units",
+            "'" + s.output().units() +
+                "' has no olfaction_msgs/GasSensor units constant (agent.sensor = ros2_gas; known: ppm, "
+                "ppb, V, A, ohm, ppm*m, degC, %RH)");
   // A sensor whose noise reaches its saturation reads its clip level for much of the time.
   if (!(s.sensor().noise_std() < s.sensor().saturation()))
     FailKey("sensor.noise_std", std::to_string(s.sensor().noise_std()) + " is not below sensor.saturation " +
                                     std::to_string(s.sensor().saturation()));
+}
+
+Ros2RobotTopics Ros2TopicsOf(const config::Agent& ag, int id) {
+  std::string ns = ag.ros2().namespace_();
+  for (size_t at; (at = ns.find("{id}")) != std::string::npos;) ns.replace(at, 4, std::to_string(id));
+  return {wire::Ros2Topic(ns, ag.ros2().odom_topic()), wire::Ros2Topic(ns, ag.ros2().cmd_vel_topic()),
+          wire::Ros2Topic(ns, ag.ros2().gas_topic())};
 }
 
 SensorOptions SensorOptionsFor(const config::Scenario& s) {

@@ -3,6 +3,8 @@
 #include <cctype>
 #include <cstring>
 
+#include "coplan/ros2_std.hpp"
+
 namespace coplan {
 
 const TopicQos& QosFor(wire::TopicKind k) {

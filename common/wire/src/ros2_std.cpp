@@ -77,7 +77,8 @@ std::string Ros2NameProblem(const std::string& name) {
     const size_t end = name.find('/', start);
     const std::string tok = name.substr(start, end == std::string::npos ? std::string::npos : end - start);
     if (tok.empty()) return "an empty name between slashes (or a leading or trailing '/')";
-    if (std::isdigit(static_cast<unsigned char>(tok[0]))) return "'" + tok + "' starts with a digit (ROS 2 names may not)";
+    if (std::isdigit(static_cast<unsigned char>(tok[0])))
+      return "'" + tok + "' starts with a digit (ROS 2 names may not)";
     for (char c : tok)
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_')
         return "'" + std::string(1, c) + "' is not a letter, digit or '_'";

@@ -8,10 +8,10 @@
 namespace coplan {
 
 struct TrackingLimits {
-  double max_speed_m_s = 0.05;   // agent.speed_m_s
-  double max_turn_rad_s = 1.0;   // agent.ros2.max_turn_rad_s
+  double max_speed_m_s = 0.05;    // agent.speed_m_s
+  double max_turn_rad_s = 1.0;    // agent.ros2.max_turn_rad_s
   double heading_gain_1_s = 2.0;  // agent.ros2.heading_gain_1_s
-  double horizon_s = 1.0;        // reach the target in this long (a step): speed <= distance / horizon
+  double horizon_s = 1.0;         // reach the target in this long (a step): speed <= distance / horizon
 };
 
 struct TwistCommand {
