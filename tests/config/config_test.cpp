@@ -273,14 +273,29 @@ TEST(Scenario, FieldErrorAndKeepAwakeAreCheckedWithTheirKey) {
 
 // The robot seams: each names its key and why.
 TEST(Scenario, RobotSeamsAreCheckedWithTheirKey) {
-  ExpectConfigError(R"({"agent": {"pose": "gps"}})", "agent.pose: unknown value 'gps' (known: sim, topic)");
+  ExpectConfigError(R"({"agent": {"pose": "gps"}})",
+                    "agent.pose: unknown value 'gps' (known: sim, topic, ros2_odometry)");
   ExpectConfigError(R"({"agent": {"motion": "ros"}})", "agent.motion: unknown value 'ros'");
-  ExpectConfigError(R"({"agent": {"sensor": "mqtt"}})", "agent.sensor: unknown value 'mqtt' (known: sim, topic, k30)");
+  ExpectConfigError(R"({"agent": {"sensor": "mqtt"}})",
+                    "agent.sensor: unknown value 'mqtt' (known: sim, topic, k30, ros2_gas)");
   ExpectConfigError(R"({"runtime": {"mode": "realtime"}, "agent": {"motion": "topic"}})",
                     "agent.motion: topic needs agent.pose = topic");
   ExpectConfigError(R"({"agent": {"sensor": "topic"}})", "agent.sensor: topic needs runtime.mode = realtime");
   ExpectConfigError(R"({"agent": {"max_age_s": 0}})", "agent.max_age_s");
   ExpectConfigError(R"({"robot": {"pose_rate_hz": 0}})", "robot.pose_rate_hz");
+  // The ROS 2 seams: a Twist needs the robot's odometry, real time, ROS 2 names, GasSensor units.
+  ExpectConfigError(R"({"runtime": {"mode": "realtime"}, "agent": {"motion": "ros2_twist", "pose": "topic"}})",
+                    "agent.motion: ros2_twist needs agent.pose = ros2_odometry");
+  ExpectConfigError(R"({"agent": {"pose": "ros2_odometry"}})",
+                    "agent.pose: ros2_odometry needs runtime.mode = realtime");
+  ExpectConfigError(R"({"runtime": {"mode": "realtime"}, "agent": {"ros2": {"namespace": "lab//robot_{id}"}}})",
+                    "agent.ros2.namespace: 'lab//robot_{id}': an empty name");
+  ExpectConfigError(R"({"runtime": {"mode": "realtime"}, "agent": {"ros2": {"odom_topic": "odom-1"}}})",
+                    "agent.ros2.odom_topic: 'odom-1': '-' is not a letter");
+  ExpectConfigError(
+      R"({"runtime": {"mode": "realtime"}, "agent": {"sensor": "ros2_gas"}, "output": {"units": "mg/m3"}})",
+      "output.units: 'mg/m3' has no olfaction_msgs/GasSensor units constant");
+  ExpectConfigError(R"({"agent": {"ros2": {"odom_frame": "map"}}})", "agent.ros2.odom_frame: unknown value 'map'");
   ExpectConfigError(R"({"rls": {"stationary_tolerance_m": -1}})", "rls.stationary_tolerance_m");
 }
 
