@@ -16,6 +16,7 @@
 #include "coplan/outage_log.hpp"
 #include "coplan/realtime_sched.hpp"
 #include "coplan/replica_link.hpp"
+#include "coplan/ros2_map.hpp"
 #include "coplan/run_recorder.hpp"
 #include "coplan/truth_file.hpp"
 
@@ -79,6 +80,11 @@ class MapperNode {
   std::unique_ptr<Writer<wire::MapProbe>> probe_w_;
   std::unique_ptr<Reader<wire::Measurement>> meas_r_;
   std::unique_ptr<Writer<wire::FieldMap>> map_w_;
+  // output.ros2_map_every: the map for ROS 2 tools (ros2_map.hpp), latched.
+  std::unique_ptr<Writer<wire::OccupancyGrid>> grid_w_;
+  std::unique_ptr<Writer<wire::GridMap>> grid_map_w_;
+  void WriteRos2Map(const wire::FieldMap& m);
+  bool ros2_map_said_ = false;
   std::unique_ptr<RunRecorder> rec_;  // opened once the peers are there
   std::vector<Eigen::Vector2d> agent_pos_;
   std::map<int, wire::AgentStatus> last_status_;
@@ -125,6 +131,28 @@ MapperNode::MapperNode(const NodeArgs& a, const std::string& out_dir)
       fusion_rejected_(nf_, 0),
       fusion_conflicts_(nf_, 0) {
   for (int f = 0; f < nf_; ++f) formation_agents_[f] = AgentsOf(lo_, f);
+  if (node_.scenario().output().ros2_map_every() > 0) {
+    const std::string& ns = node_.dds().options().ros2_namespace;
+    grid_w_ = node_.dds().CreateStdWriter<wire::OccupancyGrid>(wire::Ros2Topic(ns, "coplan/map"), true);
+    grid_map_w_ = node_.dds().CreateStdWriter<wire::GridMap>(wire::Ros2Topic(ns, "coplan/grid_map"), true);
+  }
+}
+
+// The map's frame for ROS 2 tools: the domain's (origin at its corner, x east, y north).
+constexpr const char* kRos2MapFrame = "map";
+
+void MapperNode::WriteRos2Map(const wire::FieldMap& m) {
+  wire::OccupancyGrid g;
+  wire::GridMap gm;
+  std::string why;
+  if (!wire::ToOccupancyGrid(m, node_.scenario().output().ros2_map_full_scale(), kRos2MapFrame, &g, &why) ||
+      !wire::ToGridMap(m, kRos2MapFrame, &gm, &why)) {
+    if (!ros2_map_said_) std::cerr << "coplan-mapper: no map for ROS 2 tools (output.ros2_map_every): " << why << "\n";
+    ros2_map_said_ = true;
+    return;
+  }
+  grid_w_->Write(g);
+  grid_map_w_->Write(gm);
 }
 
 void MapperNode::AwaitPeers() {
@@ -294,6 +322,8 @@ int MapperNode::Run(bool figures) {
     WriteRows(k, t, probes, score);
     if (MapDue(k, lo_.steps, node_.scenario().runtime().map_every()))
       map_w_->Write(ToWireMap(mapper_, units, 0, k + 1, node_.Stamp(k + 1)));
+    if (grid_w_ && MapDue(k, lo_.steps, node_.scenario().output().ros2_map_every()))
+      WriteRos2Map(ToWireMap(mapper_, units, 0, k + 1, node_.Stamp(k + 1)));
     const ThetaVec th = mapper_.theta();
     rec_->Progress(k, std::vector<double>(th.data(), th.data() + th.size()), score.rmse_rel);
   }

@@ -302,6 +302,17 @@ TEST_P(Interop, Ros2StandardMessages) {
   m.origin.x = -1;
   m.data = {-1, 0, 1, 50, 99, 100};
   StdRoundTrip(pw, pr, wire::Ros2Topic("", "coplan/map"), m);
+  wire::GridMap gm;
+  gm.frame_id = "map";
+  gm.resolution = 0.05;
+  gm.length_x = 0.15;
+  gm.length_y = 0.1;
+  gm.pose.x = 1.75;
+  gm.layers = {"mean", "std"};
+  gm.data = {wire::Float32MultiArray{{{"column_index", 2, 6}, {"row_index", 3, 3}}, 0, {1, 2, 3, 4, 5, 6}},
+             wire::Float32MultiArray{{{"column_index", 2, 6}, {"row_index", 3, 3}}, 0, {0.5f, 0, 0, 0, 0, 0.25f}}};
+  gm.inner_start_index = 1;
+  StdRoundTrip(pw, pr, wire::Ros2Topic("", "coplan/grid_map"), gm);
   EXPECT_EQ(wire::FromRos2Time(o.stamp), 1798171136969321714LL);
 }
 

@@ -128,6 +128,7 @@ const KindOps& StdOps(wire::StdKind k) {
       MakeOps<wire::Twist, geometry_msgs_msg_dds__Twist_>(&geometry_msgs_msg_dds__Twist__desc),
       MakeOps<wire::GasSensor, olfaction_msgs_msg_dds__GasSensor_>(&olfaction_msgs_msg_dds__GasSensor__desc),
       MakeOps<wire::OccupancyGrid, nav_msgs_msg_dds__OccupancyGrid_>(&nav_msgs_msg_dds__OccupancyGrid__desc),
+      MakeOps<wire::GridMap, grid_map_msgs_msg_dds__GridMap_>(&grid_map_msgs_msg_dds__GridMap__desc),
   };
   return ops[static_cast<int>(k)];
 }

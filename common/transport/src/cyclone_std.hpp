@@ -1,6 +1,9 @@
 // Plain ROS 2 standard messages (ros2_std.hpp) <-> Cyclone DDS's C types of idl/ros2_std.idl.
 // Outgoing samples point into the plain struct (no copies); they live only during dds_write.
 #pragma once
+#include <string>
+#include <vector>
+
 #include "coplan/ros2_std.hpp"
 
 #include "ros2_std.h"
@@ -104,6 +107,74 @@ inline void FromVendor(const nav_msgs_msg_dds__OccupancyGrid_& s, wire::Occupanc
   FromVendor(s.info.origin, d.origin);
   d.data.assign(reinterpret_cast<const int8_t*>(s.data._buffer),
                 reinterpret_cast<const int8_t*>(s.data._buffer) + s.data._length);
+}
+
+// A GridMap's nested sequences point into the plain struct and into these per-thread arrays,
+// valid until the next GridMap is converted on the thread (dds_write serialises before it returns).
+inline void ToVendor(const wire::GridMap& s, grid_map_msgs_msg_dds__GridMap_& d) {
+  thread_local std::vector<char*> layers, basic;
+  thread_local std::vector<std_msgs_msg_dds__Float32MultiArray_> arrays;
+  thread_local std::vector<std::vector<std_msgs_msg_dds__MultiArrayDimension_>> dims;
+  ToVendor(s.stamp, d.header.stamp);
+  d.header.frame_id = Out(s.frame_id);
+  d.info.resolution = s.resolution;
+  d.info.length_x = s.length_x;
+  d.info.length_y = s.length_y;
+  ToVendor(s.pose, d.info.pose);
+  auto strings = [](const std::vector<std::string>& from, std::vector<char*>& ptrs, dds_sequence_string& to) {
+    ptrs.clear();
+    for (const auto& x : from) ptrs.push_back(Out(x));
+    to._buffer = ptrs.data();
+    to._length = to._maximum = static_cast<uint32_t>(ptrs.size());
+    to._release = false;
+  };
+  strings(s.layers, layers, d.layers);
+  strings(s.basic_layers, basic, d.basic_layers);
+  arrays.assign(s.data.size(), std_msgs_msg_dds__Float32MultiArray_{});
+  dims.assign(s.data.size(), {});
+  for (size_t i = 0; i < s.data.size(); ++i) {
+    const wire::Float32MultiArray& a = s.data[i];
+    for (const auto& m : a.dim) dims[i].push_back({Out(m.label), m.size, m.stride});
+    arrays[i].layout.dim._buffer = dims[i].data();
+    arrays[i].layout.dim._length = arrays[i].layout.dim._maximum = static_cast<uint32_t>(dims[i].size());
+    arrays[i].layout.dim._release = false;
+    arrays[i].layout.data_offset = a.data_offset;
+    arrays[i].data._buffer = const_cast<float*>(a.data.data());
+    arrays[i].data._length = arrays[i].data._maximum = static_cast<uint32_t>(a.data.size());
+    arrays[i].data._release = false;
+  }
+  d.data._buffer = arrays.data();
+  d.data._length = d.data._maximum = static_cast<uint32_t>(arrays.size());
+  d.data._release = false;
+  d.outer_start_index = s.outer_start_index;
+  d.inner_start_index = s.inner_start_index;
+}
+inline void FromVendor(const grid_map_msgs_msg_dds__GridMap_& s, wire::GridMap& d) {
+  FromVendor(s.header.stamp, d.stamp);
+  d.frame_id = In(s.header.frame_id);
+  d.resolution = s.info.resolution;
+  d.length_x = s.info.length_x;
+  d.length_y = s.info.length_y;
+  FromVendor(s.info.pose, d.pose);
+  auto strings = [](const dds_sequence_string& from, std::vector<std::string>& to) {
+    to.clear();
+    for (uint32_t i = 0; i < from._length; ++i) to.push_back(In(from._buffer[i]));
+  };
+  strings(s.layers, d.layers);
+  strings(s.basic_layers, d.basic_layers);
+  d.data.resize(s.data._length);
+  for (uint32_t i = 0; i < s.data._length; ++i) {
+    const std_msgs_msg_dds__Float32MultiArray_& a = s.data._buffer[i];
+    wire::Float32MultiArray& o = d.data[i];
+    o.dim.clear();
+    for (uint32_t j = 0; j < a.layout.dim._length; ++j)
+      o.dim.push_back(
+          {In(a.layout.dim._buffer[j].label), a.layout.dim._buffer[j].size, a.layout.dim._buffer[j].stride});
+    o.data_offset = a.layout.data_offset;
+    o.data.assign(a.data._buffer, a.data._buffer + a.data._length);
+  }
+  d.outer_start_index = s.outer_start_index;
+  d.inner_start_index = s.inner_start_index;
 }
 
 }  // namespace cyclone_std

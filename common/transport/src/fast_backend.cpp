@@ -92,6 +92,7 @@ const KindOps& StdOps(wire::StdKind k) {
       MakeOps<wire::Twist, gm::Twist_, gm::Twist_PubSubType>(),
       MakeOps<wire::GasSensor, om::GasSensor_, om::GasSensor_PubSubType>(),
       MakeOps<wire::OccupancyGrid, nm::OccupancyGrid_, nm::OccupancyGrid_PubSubType>(),
+      MakeOps<wire::GridMap, gmm::GridMap_, gmm::GridMap_PubSubType>(),
   };
   return ops[static_cast<int>(k)];
 }

@@ -32,6 +32,12 @@ bool OccupancyGrid::operator==(const OccupancyGrid& o) const {
          width == o.width && height == o.height && origin == o.origin && data == o.data;
 }
 
+bool GridMap::operator==(const GridMap& o) const {
+  return stamp == o.stamp && frame_id == o.frame_id && resolution == o.resolution && length_x == o.length_x &&
+         length_y == o.length_y && pose == o.pose && layers == o.layers && basic_layers == o.basic_layers &&
+         data == o.data && outer_start_index == o.outer_start_index && inner_start_index == o.inner_start_index;
+}
+
 uint8_t GasUnitsOf(const std::string& u) {
   if (u == "ppm") return kGasUnitsPpm;
   if (u == "ppb") return kGasUnitsPpb;

@@ -12,6 +12,7 @@ namespace bi = builtin_interfaces::msg::dds_;
 namespace gm = geometry_msgs::msg::dds_;
 namespace nm = nav_msgs::msg::dds_;
 namespace om = olfaction_msgs::msg::dds_;
+namespace gmm = grid_map_msgs::msg::dds_;
 namespace sm = std_msgs::msg::dds_;
 }  // namespace ros2
 
@@ -121,6 +122,52 @@ inline void FromVendor(const ros2::nm::OccupancyGrid_& s, wire::OccupancyGrid& d
   FromVendor(s.info().origin(), d.origin);
   d.data.resize(s.data().size());
   for (size_t i = 0; i < d.data.size(); ++i) d.data[i] = static_cast<int8_t>(s.data()[i]);
+}
+
+inline void ToVendor(const wire::Float32MultiArray& s, ros2::sm::Float32MultiArray_& d) {
+  d.layout().dim().resize(s.dim.size());
+  for (size_t i = 0; i < s.dim.size(); ++i) {
+    d.layout().dim()[i].label(s.dim[i].label);
+    d.layout().dim()[i].size(s.dim[i].size);
+    d.layout().dim()[i].stride(s.dim[i].stride);
+  }
+  d.layout().data_offset(s.data_offset);
+  d.data(s.data);
+}
+inline void FromVendor(const ros2::sm::Float32MultiArray_& s, wire::Float32MultiArray& d) {
+  d.dim.resize(s.layout().dim().size());
+  for (size_t i = 0; i < d.dim.size(); ++i)
+    d.dim[i] = {s.layout().dim()[i].label(), s.layout().dim()[i].size(), s.layout().dim()[i].stride()};
+  d.data_offset = s.layout().data_offset();
+  d.data = s.data();
+}
+inline void ToVendor(const wire::GridMap& s, ros2::gmm::GridMap_& d) {
+  ToVendor(s.stamp, d.header().stamp());
+  d.header().frame_id(s.frame_id);
+  d.info().resolution(s.resolution);
+  d.info().length_x(s.length_x);
+  d.info().length_y(s.length_y);
+  ToVendor(s.pose, d.info().pose());
+  d.layers(s.layers);
+  d.basic_layers(s.basic_layers);
+  d.data().resize(s.data.size());
+  for (size_t i = 0; i < s.data.size(); ++i) ToVendor(s.data[i], d.data()[i]);
+  d.outer_start_index(s.outer_start_index);
+  d.inner_start_index(s.inner_start_index);
+}
+inline void FromVendor(const ros2::gmm::GridMap_& s, wire::GridMap& d) {
+  FromVendor(s.header().stamp(), d.stamp);
+  d.frame_id = s.header().frame_id();
+  d.resolution = s.info().resolution();
+  d.length_x = s.info().length_x();
+  d.length_y = s.info().length_y();
+  FromVendor(s.info().pose(), d.pose);
+  d.layers = s.layers();
+  d.basic_layers = s.basic_layers();
+  d.data.resize(s.data().size());
+  for (size_t i = 0; i < d.data.size(); ++i) FromVendor(s.data()[i], d.data[i]);
+  d.outer_start_index = s.outer_start_index();
+  d.inner_start_index = s.inner_start_index();
 }
 
 }  // namespace fast

@@ -82,8 +82,36 @@ struct OccupancyGrid {
   bool operator==(const OccupancyGrid& o) const;
 };
 
-enum class StdKind { kOdometry, kTwist, kGasSensor, kOccupancyGrid };
-constexpr int kStdKinds = 4;
+// grid_map_msgs/GridMap (ANYbotics grid_map, ROS 2): named layers, each a column-major
+// float matrix (std_msgs/Float32MultiArray) over cells of `resolution` m, the map's centre at pose.
+struct MultiArrayDimension {  // std_msgs/MultiArrayDimension
+  std::string label;
+  uint32_t size = 0, stride = 0;
+  bool operator==(const MultiArrayDimension& o) const {
+    return label == o.label && size == o.size && stride == o.stride;
+  }
+};
+struct Float32MultiArray {  // std_msgs/Float32MultiArray
+  std::vector<MultiArrayDimension> dim;
+  uint32_t data_offset = 0;
+  std::vector<float> data;
+  bool operator==(const Float32MultiArray& o) const {
+    return dim == o.dim && data_offset == o.data_offset && data == o.data;
+  }
+};
+struct GridMap {
+  Ros2Time stamp;
+  std::string frame_id;
+  double resolution = 0, length_x = 0, length_y = 0;
+  Ros2Pose pose;
+  std::vector<std::string> layers, basic_layers;
+  std::vector<Float32MultiArray> data;
+  uint16_t outer_start_index = 0, inner_start_index = 0;
+  bool operator==(const GridMap& o) const;
+};
+
+enum class StdKind { kOdometry, kTwist, kGasSensor, kOccupancyGrid, kGridMap };
+constexpr int kStdKinds = 5;
 template <class T>
 struct StdTraits;
 #define COPLAN_STD_TRAITS(Type, Name)                 \
@@ -96,6 +124,7 @@ COPLAN_STD_TRAITS(Odometry, "nav_msgs::msg::dds_::Odometry_")
 COPLAN_STD_TRAITS(Twist, "geometry_msgs::msg::dds_::Twist_")
 COPLAN_STD_TRAITS(GasSensor, "olfaction_msgs::msg::dds_::GasSensor_")
 COPLAN_STD_TRAITS(OccupancyGrid, "nav_msgs::msg::dds_::OccupancyGrid_")
+COPLAN_STD_TRAITS(GridMap, "grid_map_msgs::msg::dds_::GridMap_")
 #undef COPLAN_STD_TRAITS
 
 // Empty when name is a ROS 2 name coplan accepts (tokens of [A-Za-z0-9_], each starting with a
