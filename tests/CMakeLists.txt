@@ -145,7 +145,7 @@ set_tests_properties(Ros2.TypeHashIsRos2s PROPERTIES LABELS "core;ros2")
 # --naming ros2: a live mission read and steered by a client written from ROS 2's conventions
 # only (a C program on the DDS IDL ROS 2 makes of coplan_msgs, built with idlc), on each vendor.
 add_executable(coplan_ros2_client ros2/ros2_client.c)
-target_link_libraries(coplan_ros2_client PRIVATE coplan_idl_ros2_cyclone m)
+target_link_libraries(coplan_ros2_client PRIVATE coplan_idl_ros2_cyclone coplan_idl_std_cyclone m)
 foreach(vendor fast cyclone mixed)
   add_test(NAME Ros2.AClientOfRos2ConventionsReadsAndSteersAMission_${vendor}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dds/netns_run.sh /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros2/ros2_client_test.py

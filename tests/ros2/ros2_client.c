@@ -12,7 +12,10 @@
  * rt/coplan/waypoint; then publishes waypoints of its own for that agent on rt/coplan/waypoint
  * (reliable, transient-local: what the mission's readers ask for), holding it at the place of its
  * last reading for kHeld steps, and checks that the agent's readings of the last kChecked of those
- * steps are taken there: the mission obeyed. Exit 0 then; 1 with a sentence on stderr otherwise. */
+ * steps are taken there: the mission obeyed. Then reads the map as ROS 2 map tools do
+ * (transient-local): a nav_msgs/OccupancyGrid on rt/coplan/map (values -1..100, width x height
+ * cells) and a grid_map_msgs/GridMap on rt/coplan/grid_map (a "mean" layer of as many cells).
+ * Exit 0 then; 1 with a sentence on stderr otherwise. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,6 +24,7 @@
 #include <dds/dds.h>
 
 #include "coplan_msgs.h"
+#include "ros2_std.h"
 
 enum { kHeld = 12, kChecked = 4, kLead = 3 };
 static const double kAt = 1e-9; /* m: the agent is where it was told (MoveToward lands on a reachable target) */
@@ -115,6 +119,58 @@ static int wp_of_agent(const void* s, int agent) {
   return ((const coplan_msgs_msg_dds__Waypoint_*)s)->agent_id == agent;
 }
 
+/* The latched maps for ROS 2 tools: their sizes agree and the occupancy values are ROS 2's. */
+static int read_maps(dds_entity_t pp, dds_entity_t ws) {
+  const dds_entity_t to = dds_create_topic(pp, &nav_msgs_msg_dds__OccupancyGrid__desc, "rt/coplan/map", NULL, NULL);
+  const dds_entity_t tg = dds_create_topic(pp, &grid_map_msgs_msg_dds__GridMap__desc, "rt/coplan/grid_map", NULL, NULL);
+  dds_qos_t* latched = ros2_qos(DDS_DURABILITY_TRANSIENT_LOCAL);
+  const dds_entity_t ro = dds_create_reader(pp, to, latched, NULL), rg = dds_create_reader(pp, tg, latched, NULL);
+  dds_delete_qos(latched);
+  if (ro < 0 || rg < 0) return fail("cannot create the map readers");
+  dds_waitset_attach(ws, dds_create_readcondition(ro, DDS_ANY_STATE), 0);
+  dds_waitset_attach(ws, dds_create_readcondition(rg, DDS_ANY_STATE), 0);
+  void* samples[1] = {NULL};
+  dds_sample_info_t info;
+  int ok = 0;
+  for (const dds_time_t until = dds_time() + kTimeout; !ok && dds_time() < until;) {
+    if (dds_take(ro, samples, &info, 1, 1) > 0) {
+      const nav_msgs_msg_dds__OccupancyGrid_* g = samples[0];
+      int in_range = 1, positive = 0;
+      for (uint32_t i = 0; i < g->data._length; ++i) {
+        const int v = (int8_t)g->data._buffer[i];
+        in_range = in_range && v >= -1 && v <= 100;
+        positive += v > 0;
+      }
+      ok = info.valid_data && g->data._length == g->info.width * g->info.height && g->info.width > 0 && in_range &&
+           positive > 0 && g->info.resolution > 0;
+      fprintf(stderr, "coplan_ros2_client: rt/coplan/map: a %u x %u OccupancyGrid of %.4f m cells, %d cells above 0\n",
+              g->info.width, g->info.height, g->info.resolution, positive);
+      dds_return_loan(ro, samples, 1);
+      if (!ok) return fail("the OccupancyGrid is not what ROS 2 map tools read");
+    } else {
+      dds_waitset_wait(ws, NULL, 0, DDS_MSECS(100));
+    }
+  }
+  if (!ok) return fail("no OccupancyGrid on rt/coplan/map");
+  ok = 0;
+  for (const dds_time_t until = dds_time() + kTimeout; !ok && dds_time() < until;) {
+    if (dds_take(rg, samples, &info, 1, 1) > 0) {
+      const grid_map_msgs_msg_dds__GridMap_* g = samples[0];
+      const double cells = (g->info.length_x / g->info.resolution) * (g->info.length_y / g->info.resolution);
+      ok = info.valid_data && g->layers._length >= 1 && strcmp(g->layers._buffer[0], "mean") == 0 &&
+           g->data._length == g->layers._length && fabs(g->data._buffer[0].data._length - cells) < 0.5;
+      fprintf(stderr, "coplan_ros2_client: rt/coplan/grid_map: a GridMap of %u layers, the first '%s' of %u cells\n",
+              g->layers._length, g->layers._length ? g->layers._buffer[0] : "",
+              g->data._length ? g->data._buffer[0].data._length : 0);
+      dds_return_loan(rg, samples, 1);
+      if (!ok) return fail("the GridMap is not what grid_map's tools read");
+    } else {
+      dds_waitset_wait(ws, NULL, 0, DDS_MSECS(100));
+    }
+  }
+  return ok ? 1 : fail("no GridMap on rt/coplan/grid_map");
+}
+
 int main(int argc, char** argv) {
   if (argc != 4) return fail("usage: coplan_ros2_client DOMAIN AGENT TYPEHASH");
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
@@ -189,6 +245,7 @@ int main(int argc, char** argv) {
   if (checked < kChecked) return fail("the agent's readings of the held steps did not all arrive");
   fprintf(stderr, "coplan_ros2_client: the agent held where it was told for steps %d..%d: the mission obeyed\n",
           last - kChecked + 1, last);
+  if (!read_maps(pp, ws)) return 1;
   dds_delete(pp);
   dds_delete(dom);
   return 0;

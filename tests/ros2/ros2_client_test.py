@@ -7,8 +7,9 @@ conventions only (tests/ros2/ros2_client.c; CTest label `ros2`).
 Runs default.json in real time (rate 10, 80 steps) with `--naming ros2` on VENDOR, inside the
 network namespace CTest gives it (tests/dds/netns_run.sh), and the client beside it: the client
 must read agent 0's readings on rt/coplan/measurement, the planner's waypoints on
-rt/coplan/waypoint, find the writers announcing ROS 2's type hash, and hold the agent where it tells it (its own waypoints, which the agent must
-follow). The mission must end as usual (exit 0, a summary)."""
+rt/coplan/waypoint, find the writers announcing ROS 2's type hash, hold the agent where it tells it (its own waypoints, which the agent must
+follow), then read the map as ROS 2 map tools do (OccupancyGrid and GridMap, latched;
+output.ros2_map_every = 10). The mission must end as usual (exit 0, a summary)."""
 import json
 import os
 import subprocess
@@ -36,7 +37,7 @@ def main():
     mission = subprocess.Popen(
         [os.path.join(BIN, "coplan-launch"), "--config", SCENARIO, "--out", out, "--mode", "realtime",
          "--dds", VENDOR, "--domain", str(DOMAIN), "--naming", "ros2", "--no-figures",
-         "--set", "runtime.rate=10", "--set", "time.steps=80"],
+         "--set", "runtime.rate=10", "--set", "time.steps=80", "--set", "output.ros2_map_every=10"],
         stdout=subprocess.DEVNULL, stderr=open(os.path.join(out, "launch.log"), "w"), env=env)
     try:
         client = subprocess.run([CLIENT, str(DOMAIN), str(AGENT), HASH], stderr=subprocess.PIPE, text=True,
