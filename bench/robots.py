@@ -2,7 +2,7 @@
 """Robots in the loop: what a team on robots maps against the same team simulated.
   bench/robots.py [--seeds 1-5] [--estimators paper,ensemble] [--kinds sim,k30-pty] [--vendors fast,cyclone]
                   [--steps 575] [--rate 20] [--out FILE]
-  bench/robots.py --check FILE [--seed 1]
+  bench/robots.py --check FILE [--seed 1] [--check-kind sim]
 
 Per scenario seed (deploy/scenarios/default.json with seed = S: the sensor noise and the robots'
 pose noise), estimator, robot kind and vendor: coplan-sim (lockstep, the simulated agents) and
@@ -13,7 +13,7 @@ relative to the simulated run's, the final relative map RMSE of both, and the in
 measurements (the mapper's count, ensemble only). Per estimator, kind and vendor: the median,
 90th percentile and worst |D err| and final_rel difference over the seeds.
 --check: robots out of the box: on the given seed, every estimator's run on
---robots sim, on every vendor, has D-hat within 10 % of the simulated agents' and a final
+--robots sim (or --check-kind: sim-ros2, ROS 2's robot topics), on every vendor, has D-hat within 10 % of the simulated agents' and a final
 relative RMSE within 0.1 of theirs; exit 1 naming the run otherwise."""
 import argparse, json, os, subprocess, sys, tempfile
 from _lib import BIN, NETNS, ROOT, pct, write_json
@@ -24,12 +24,12 @@ VARIANTS = {"paper": [], "ensemble": ["--set", "estimator.kind=ensemble"]}
 D_BOUND, MAP_BOUND = 0.10, 0.1  # robots out of the box: D-hat within 10 %, the final map within 0.1, of the simulated agents'
 
 
-def check(path, seed):
+def check(path, seed, kind="sim"):
     with open(path) as f:
         doc = json.load(f)
     bad = 0
     for key, rows in doc["runs"].items():
-        if not key.split("/")[1] == "sim":
+        if not key.split("/")[1] == kind:
             continue
         for r in rows:
             if r["seed"] != seed:
@@ -67,9 +67,10 @@ def main():
     ap.add_argument("--out", default="-")
     ap.add_argument("--check", metavar="FILE", help="check a result of this script (robots out of the box); run nothing")
     ap.add_argument("--seed", type=int, default=1, help="with --check: the seed checked (default.json's own: 1)")
+    ap.add_argument("--check-kind", default="sim", help="with --check: the robot kind checked (sim, sim-ros2)")
     a = ap.parse_args()
     if a.check:
-        sys.exit(check(a.check, a.seed))
+        sys.exit(check(a.check, a.seed, a.check_kind))
     doc = {"scenario": "default", "steps": a.steps, "rate": a.rate, "runs": {}, "stats": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for est in a.estimators.split(","):

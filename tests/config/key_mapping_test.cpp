@@ -135,6 +135,8 @@ std::vector<Row> Rows() {
       ElsewhereWith("agent.motion", {"runtime.mode=realtime", "agent.pose=topic", "agent.motion=topic"},
                     "coplan-agent (RobotLink)"),
       Elsewhere("agent.max_age_s", "0.25", "coplan-agent (RobotLink)"),
+      Elsewhere("output.ros2_map_every", "5", "coplan-mapper (the map for ROS 2 tools)"),
+      Elsewhere("output.ros2_map_full_scale", "500", "coplan-mapper (ToOccupancyGrid's full scale)"),
       Elsewhere("agent.ros2.namespace", "lab/robot_{id}", "coplan-agent (RobotLink), coplan-robot-sim (Ros2TopicsOf)"),
       Elsewhere("agent.ros2.odom_topic", "odometry/filtered", "coplan-agent (RobotLink), coplan-robot-sim"),
       Elsewhere("agent.ros2.cmd_vel_topic", "diff_drive/cmd_vel", "coplan-agent (RobotLink), coplan-robot-sim"),
