@@ -604,7 +604,7 @@ if lh:
         head("policy", "p50", "p90", "p99", "p99.9", "max")
         for pol, st in floor["policies"].items():
             w(f"| {pol} | {st['p50']} | {st['p90']} | {st['p99']} | {st['p99.9']} | {st['max']} |")
-ROBOT_RUNS = ("robots.json", "robots_rate5.json")
+ROBOT_RUNS = ("robots.json", "robots_rate5.json", "robots_ros2.json")
 robs = [load_optional(name) for name in ROBOT_RUNS]
 if any(robs):
     section("Robots in the loop (`bench/robots.py`)")
@@ -624,7 +624,10 @@ if any(robs):
     w("run (with the K30 driver -40 % to +15 %); all rows taken gave -32 %, and the readings' noise raised by the position's (R + s^2 |grad z|^2) changed nothing")
     w("(5 seeds: median 18.8 % against 18.1 %). The ensemble, which assimilates each reading where it was taken, matches.")
     w("The identifiability test the robots needed (`SnapshotSeparatesZ`, docs/NOTES.md) leaves simulated formations as")
-    w("they were.\n")
+    w("they were. `sim-ros2`: the same robots on ROS 2's topics (Odometry in, Twist from the agents' tracking controller")
+    w("out, GasSensor in; a 20 Hz control loop with 50 ms lag in mission time): the controller reaches each target within")
+    w("a quarter step and stops there, so the formation holds still between steps and the paper's D-hat is 8-12 % low")
+    w("instead of 20-26 %.\n")
     for rob in robs:
         if not rob:
             continue
