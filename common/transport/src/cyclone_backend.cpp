@@ -369,7 +369,7 @@ class CycloneBackend : public Backend {
     cb->ops = &Ops(o_.naming, k);
     cb->sample = std::move(on_sample);
     cb->match = std::move(on_match);
-    const TopicQos q0 = best_effort ? WatcherQosFor(k) : QosFor(k);
+    const TopicQos q0 = ReaderQos(best_effort ? WatcherQosFor(k) : QosFor(k));
     dds_qos_t* q = MakeQos(o_.naming == Naming::kRos2 ? KeylessQos(q0, false) : q0, false, UserData(k));
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_data_available(l, OnData);

@@ -408,7 +408,7 @@ class FastBackend : public Backend {
   std::unique_ptr<ReaderImpl> CreateReader(wire::TopicKind k, const std::vector<std::string>& partitions,
                                            SampleCallback on_sample, std::function<void()> on_match,
                                            bool best_effort) override {
-    const TopicQos q0 = best_effort ? WatcherQosFor(k) : QosFor(k);
+    const TopicQos q0 = ReaderQos(best_effort ? WatcherQosFor(k) : QosFor(k));
     const TopicQos t = o_.naming == Naming::kRos2 ? KeylessQos(q0, false) : q0;
     fdds::Subscriber* sub = SubscriberFor(partitions);
     fdds::DataReaderQos q = sub->get_default_datareader_qos();

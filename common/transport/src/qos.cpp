@@ -7,6 +7,10 @@
 
 namespace coplan {
 
+namespace {
+constexpr int kMeasurementReaderDepth = 4096;  // > the flood's 2,500 per agent
+}  // namespace
+
 const TopicQos& QosFor(wire::TopicKind k) {
   // Every topic is reliable and transient-local: a reader that matches a writer while a burst is
   // in flight still gets the whole burst (a volatile Cyclone reader that syncs on the writer's
@@ -30,7 +34,11 @@ const TopicQos& QosFor(wire::TopicKind k) {
   //
   // Measurement keeps 16 samples per agent (the step window's `behind`): a replicated agent's
   // reading lost on a link is repaired by the reliability protocol for as long as a late reading
-  // still counts (ReplicaLink::kWindow).
+  // still counts (ReplicaLink::kWindow). Its readers keep 4096 per agent until taken: a flood in an
+  // agent's instance (10,000 readings from a participant writing in the agents' partitions, which
+  // needs no identity without security: Flood.*) arrives faster than a reader's listener refuses
+  // it, and with 16 a genuine reading not yet taken was replaced by the flood's (seen once in 4
+  // runs of Flood.*fast_plain under a 2-core suite: the trace moved at the flood's step).
   //
   // ReplicaDigest: reliable, transient-local, depth 1: each carries the sender's whole window of
   // steps, so a newer one replaces an older one unread (and a late agent gets every agent's
@@ -42,7 +50,7 @@ const TopicQos& QosFor(wire::TopicKind k) {
   // Waypoint (one per agent of its formation); bounded here by kMaxFormations.
   //                      reliable transient depth instances per-inst large writer-instances
   static const TopicQos table[wire::kTopicKinds] = {
-      /* Measurement    */ {true, true, 16, 128, 16, false, 1},
+      /* Measurement    */ {true, true, 16, 128, 16, false, 1, kMeasurementReaderDepth},
       /* AgentStatus    */ {true, true, 1, 128, 1, false, 1},
       /* CenterEstimate */ {true, true, 8, 128, 8, false, kMaxFormations},
       /* Parameters     */ {true, true, 1, 128, 1, false, kMaxFormations},
@@ -183,6 +191,12 @@ std::vector<std::string> WithDefaultPartition(const std::vector<std::string>& pa
   std::vector<std::string> p = partitions;
   p.push_back("");
   return p;
+}
+
+TopicQos ReaderQos(const TopicQos& q) {
+  TopicQos r = q;
+  if (q.reader_depth > q.depth) r.depth = r.max_samples_per_instance = q.reader_depth;
+  return r;
 }
 
 TopicQos WatcherQosFor(wire::TopicKind k) {

@@ -15,9 +15,13 @@ struct TopicQos {
   int max_samples_per_instance = 8;
   bool large = false;        // ~1 MiB samples: asynchronous publishing, short heartbeat
   int writer_instances = 1;  // the most instances one writer writes (a keyless topic's history, KeylessQos)
+  int reader_depth = 0;      // > depth: a reader keeps this many per instance (ReaderQos)
 };
 
 const TopicQos& QosFor(wire::TopicKind k);
+// A reader's QoS of q: its history per instance reader_depth when that is deeper (a burst buffer:
+// the samples a reader has not yet taken are not replaced by newer ones of the same instance).
+TopicQos ReaderQos(const TopicQos& q);
 // A watcher's reader of kind k: best effort and volatile, the rest as QosFor(k).
 TopicQos WatcherQosFor(wire::TopicKind k);
 
