@@ -5,24 +5,30 @@ find_package(fastrtps REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(COPLAN_IDL ${CMAKE_CURRENT_SOURCE_DIR}/coplan.idl)
-set(FAST_OUT ${CMAKE_CURRENT_BINARY_DIR}/fast)
-set(FAST_GEN ${FAST_OUT}/coplan.cxx ${FAST_OUT}/coplan.h ${FAST_OUT}/coplanPubSubTypes.cxx ${FAST_OUT}/coplanPubSubTypes.h)
-add_custom_command(OUTPUT ${FAST_GEN}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${FAST_OUT}
-  COMMAND ${FASTDDSGEN} -replace -d ${FAST_OUT} ${COPLAN_IDL} > ${FAST_OUT}/fastddsgen.log 2>&1
-  DEPENDS ${COPLAN_IDL}
-  COMMENT "fastddsgen coplan.idl")
-add_library(coplan_idl_fast STATIC ${FAST_GEN})
-target_include_directories(coplan_idl_fast PUBLIC ${FAST_OUT})
-target_link_libraries(coplan_idl_fast PUBLIC fastcdr fastrtps)
-set_target_properties(coplan_idl_fast PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_compile_options(coplan_idl_fast PRIVATE -w)
-coplan_layer(coplan_idl_fast 15)
+# coplan_idl_targets(FAST CYCLONE IDL FAST_DIR): the IDL's code for both vendors, as two
+# libraries: FAST (fastddsgen's, into FAST_DIR) and CYCLONE (idlc's, into this binary dir; an
+# interface library whose sources compile into its users).
+function(coplan_idl_targets fast cyclone idl fast_dir)
+  get_filename_component(stem ${idl} NAME_WE)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/${fast_dir})
+  set(gen ${out}/${stem}.cxx ${out}/${stem}.h ${out}/${stem}PubSubTypes.cxx ${out}/${stem}PubSubTypes.h)
+  add_custom_command(OUTPUT ${gen}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
+    COMMAND ${FASTDDSGEN} -replace -d ${out} ${idl} > ${out}/fastddsgen.log 2>&1
+    DEPENDS ${idl}
+    COMMENT "fastddsgen ${stem}.idl")
+  add_library(${fast} STATIC ${gen})
+  target_include_directories(${fast} PUBLIC ${out})
+  target_link_libraries(${fast} PUBLIC fastcdr fastrtps)
+  set_target_properties(${fast} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(${fast} PRIVATE -w)
+  coplan_layer(${fast} 15)
+  idlc_generate(TARGET ${cyclone}_gen FILES ${idl})
+  add_library(${cyclone} INTERFACE)
+  target_link_libraries(${cyclone} INTERFACE ${cyclone}_gen CycloneDDS::ddsc)
+endfunction()
 
-idlc_generate(TARGET coplan_idl_cyclone_gen FILES ${COPLAN_IDL})  # into this binary dir
-add_library(coplan_idl_cyclone INTERFACE)
-target_link_libraries(coplan_idl_cyclone INTERFACE coplan_idl_cyclone_gen CycloneDDS::ddsc)
+coplan_idl_targets(coplan_idl_fast coplan_idl_cyclone ${CMAKE_CURRENT_SOURCE_DIR}/coplan.idl fast)
 
 # --naming ros2 (transport.hpp, Naming): the DDS types ROS 2 gives ros2/coplan_msgs, made from its
 # .msg files (themselves made from coplan.idl by tools/ros2_msgs.py) and compiled by both vendors'
@@ -42,44 +48,9 @@ add_custom_command(OUTPUT ${ROS2_HASHES}
   DEPENDS ${ROS2_MSG_FILES} ${PROJECT_SOURCE_DIR}/tools/ros2_msgs.py
   COMMENT "coplan_msgs_type_hash.inc from ros2/coplan_msgs/msg")
 add_custom_target(coplan_ros2_type_hash DEPENDS ${ROS2_HASHES})
-set(FAST_ROS2_OUT ${CMAKE_CURRENT_BINARY_DIR}/fast_ros2)
-set(FAST_ROS2_GEN ${FAST_ROS2_OUT}/coplan_msgs.cxx ${FAST_ROS2_OUT}/coplan_msgs.h
-  ${FAST_ROS2_OUT}/coplan_msgsPubSubTypes.cxx ${FAST_ROS2_OUT}/coplan_msgsPubSubTypes.h)
-add_custom_command(OUTPUT ${FAST_ROS2_GEN}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${FAST_ROS2_OUT}
-  COMMAND ${FASTDDSGEN} -replace -d ${FAST_ROS2_OUT} ${ROS2_IDL} > ${FAST_ROS2_OUT}/fastddsgen.log 2>&1
-  DEPENDS ${ROS2_IDL}
-  COMMENT "fastddsgen coplan_msgs.idl")
-add_library(coplan_idl_ros2_fast STATIC ${FAST_ROS2_GEN})
-target_include_directories(coplan_idl_ros2_fast PUBLIC ${FAST_ROS2_OUT})
-target_link_libraries(coplan_idl_ros2_fast PUBLIC fastcdr fastrtps)
-set_target_properties(coplan_idl_ros2_fast PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_compile_options(coplan_idl_ros2_fast PRIVATE -w)
-coplan_layer(coplan_idl_ros2_fast 15)
-
-idlc_generate(TARGET coplan_idl_ros2_cyclone_gen FILES ${ROS2_IDL})
-add_library(coplan_idl_ros2_cyclone INTERFACE)
-target_link_libraries(coplan_idl_ros2_cyclone INTERFACE coplan_idl_ros2_cyclone_gen CycloneDDS::ddsc)
+coplan_idl_targets(coplan_idl_ros2_fast coplan_idl_ros2_cyclone ${ROS2_IDL} fast_ros2)
 
 # The ROS 2 standard messages (ros2_std.idl: nav_msgs/Odometry, geometry_msgs/Twist,
 # olfaction_msgs/GasSensor, nav_msgs/OccupancyGrid and what they hold), for the robots' ROS 2
 # seams and the map for ROS 2 tools, compiled by both vendors' generators.
-set(STD_IDL ${CMAKE_CURRENT_SOURCE_DIR}/ros2_std.idl)
-set(FAST_STD_OUT ${CMAKE_CURRENT_BINARY_DIR}/fast_std)
-set(FAST_STD_GEN ${FAST_STD_OUT}/ros2_std.cxx ${FAST_STD_OUT}/ros2_std.h
-  ${FAST_STD_OUT}/ros2_stdPubSubTypes.cxx ${FAST_STD_OUT}/ros2_stdPubSubTypes.h)
-add_custom_command(OUTPUT ${FAST_STD_GEN}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${FAST_STD_OUT}
-  COMMAND ${FASTDDSGEN} -replace -d ${FAST_STD_OUT} ${STD_IDL} > ${FAST_STD_OUT}/fastddsgen.log 2>&1
-  DEPENDS ${STD_IDL}
-  COMMENT "fastddsgen ros2_std.idl")
-add_library(coplan_idl_std_fast STATIC ${FAST_STD_GEN})
-target_include_directories(coplan_idl_std_fast PUBLIC ${FAST_STD_OUT})
-target_link_libraries(coplan_idl_std_fast PUBLIC fastcdr fastrtps)
-set_target_properties(coplan_idl_std_fast PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_compile_options(coplan_idl_std_fast PRIVATE -w)
-coplan_layer(coplan_idl_std_fast 15)
-
-idlc_generate(TARGET coplan_idl_std_cyclone_gen FILES ${STD_IDL})
-add_library(coplan_idl_std_cyclone INTERFACE)
-target_link_libraries(coplan_idl_std_cyclone INTERFACE coplan_idl_std_cyclone_gen CycloneDDS::ddsc)
+coplan_idl_targets(coplan_idl_std_fast coplan_idl_std_cyclone ${CMAKE_CURRENT_SOURCE_DIR}/ros2_std.idl fast_std)

@@ -212,6 +212,20 @@ class Reader {
     std::function<void(const T&)> cb;
     std::function<bool(const T&)> mine;  // CountRefusedFor
     long long refused_mine = 0;
+    // An admitted sample: to cb, then queued (the oldest dropped and counted beyond max_queue).
+    void Deliver(const T& s) {
+      if (cb) cb(s);
+      if (max_queue == 0) return;
+      {
+        std::lock_guard<std::mutex> g(signal.mutex());
+        if (queue.size() >= max_queue) {
+          queue.pop_front();
+          ++dropped;
+        }
+        queue.push_back(s);
+      }
+      signal.Notify();
+    }
   };
   Reader(std::shared_ptr<State> st, std::shared_ptr<Signal> match) : st_(std::move(st)), match_(std::move(match)) {}
   void Attach(std::unique_ptr<ReaderImpl> impl) { impl_ = std::move(impl); }
@@ -371,17 +385,7 @@ class Participant {
               return;
             }
           }
-          if (st->cb) st->cb(s);
-          if (st->max_queue == 0) return;
-          {
-            std::lock_guard<std::mutex> g(st->signal.mutex());
-            if (st->queue.size() >= st->max_queue) {
-              st->queue.pop_front();
-              ++st->dropped;
-            }
-            st->queue.push_back(s);
-          }
-          st->signal.Notify();
+          st->Deliver(s);
         },
         [match] { match->Notify(); }, best_effort));
     return reader;
@@ -405,20 +409,7 @@ class Participant {
     auto reader = std::make_unique<Reader<T>>(st, match);
     reader->Attach(backend_->CreateStdReader(
         wire::StdTraits<T>::kind, topic,
-        [st](const void* p, const std::vector<std::string>&) {
-          const T& s = *static_cast<const T*>(p);
-          if (st->cb) st->cb(s);
-          if (st->max_queue == 0) return;
-          {
-            std::lock_guard<std::mutex> g(st->signal.mutex());
-            if (st->queue.size() >= st->max_queue) {
-              st->queue.pop_front();
-              ++st->dropped;
-            }
-            st->queue.push_back(s);
-          }
-          st->signal.Notify();
-        },
+        [st](const void* p, const std::vector<std::string>&) { st->Deliver(*static_cast<const T*>(p)); },
         [match] { match->Notify(); }));
     return reader;
   }
