@@ -60,9 +60,9 @@ inline void FromVendor(const nav_msgs_msg_dds__Odometry_& s, wire::Odometry& d) 
   d.wz = t.wz;
   std::copy(s.twist.covariance, s.twist.covariance + 36, d.twist_covariance.begin());
 }
-inline void ToVendor(const wire::GasSensor& s, olfaction_msgs_msg_dds__GasSensor_& d) {
-  ToVendor(s.stamp, d.header.stamp);
-  d.header.frame_id = Out(s.frame_id);
+// GasSensor's fields past its header, which the C type names as the plain struct does.
+template <class A, class B>
+void CopyGasFields(const A& s, B& d) {
   d.technology = s.technology;
   d.manufacturer = s.manufacturer;
   d.mpn = s.mpn;
@@ -72,17 +72,15 @@ inline void ToVendor(const wire::GasSensor& s, olfaction_msgs_msg_dds__GasSensor
   d.calib_a = s.calib_a;
   d.calib_b = s.calib_b;
 }
+inline void ToVendor(const wire::GasSensor& s, olfaction_msgs_msg_dds__GasSensor_& d) {
+  ToVendor(s.stamp, d.header.stamp);
+  d.header.frame_id = Out(s.frame_id);
+  CopyGasFields(s, d);
+}
 inline void FromVendor(const olfaction_msgs_msg_dds__GasSensor_& s, wire::GasSensor& d) {
   FromVendor(s.header.stamp, d.stamp);
   d.frame_id = In(s.header.frame_id);
-  d.technology = s.technology;
-  d.manufacturer = s.manufacturer;
-  d.mpn = s.mpn;
-  d.raw = s.raw;
-  d.raw_units = s.raw_units;
-  d.raw_air = s.raw_air;
-  d.calib_a = s.calib_a;
-  d.calib_b = s.calib_b;
+  CopyGasFields(s, d);
 }
 inline void ToVendor(const wire::OccupancyGrid& s, nav_msgs_msg_dds__OccupancyGrid_& d) {
   ToVendor(s.stamp, d.header.stamp);
