@@ -228,10 +228,13 @@ void RobotSim::TakeTwists(Clock::time_point until) {
   }
 }
 
-// A robot base's cmd_vel watchdog: no Twist for runtime.agent_timeout_s, and it halts.
+// A robot base's cmd_vel watchdog: it halts within runtime.agent_timeout_s of the last Twist. It
+// fires at kWatchdogShare of it: the rest is room for a late wake-up of this process.
+constexpr double kWatchdogShare = 0.75;
+
 void RobotSim::Watchdog() {
   const auto silent = Clock::now() - last_twist_;
-  if (halted_ || silent < node_.agent_timeout()) return;
+  if (halted_ || silent < kWatchdogShare * node_.agent_timeout()) return;
   halted_ = true;
   robot_->AdvanceTo(MissionTime(Clock::now()));
   robot_->Halt();
@@ -241,7 +244,8 @@ void RobotSim::Watchdog() {
     stop_reason_ = "watchdog";
   }
   moving_ = false;
-  std::cerr << "coplan-robot-sim " << id_ << ": no Twist for " << node_.agent_timeout().count()
+  std::cerr << "coplan-robot-sim " << id_ << ": no Twist for "
+            << std::chrono::duration_cast<std::chrono::milliseconds>(silent).count()
             << " ms: halted (its cmd_vel watchdog)\n";
 }
 

@@ -115,9 +115,8 @@ TEST(Robots, ARos2RobotStopsWithinTheTimeoutOfItsAgentsDeath) {
   const std::string dir = ::testing::TempDir() + "/coplan_robots_ros2_kill_run";
   std::filesystem::remove_all(dir);
   constexpr double kTimeoutS = 1.0;
-  // The watchdog looks once per pose period (robot.pose_rate_hz 20: 50 ms) and the last Twist came
-  // up to one odometry period (the agent's Twists go with its odometry) before the kill.
-  constexpr double kWatchdogSlackS = 0.2;
+  // The acceptance's bound: the robot halts within the timeout of its agent's last Twist (its
+  // watchdog fires at 3/4 of it, leaving the rest for a late wake-up under load).
   std::string log;
   ASSERT_EQ(ShellOut(kBin + "coplan-launch --no-figures --config " + sc + " --out " + dir +
                          " --robots sim-ros2 --kill-agent 1@40" + kRealtime +
@@ -127,9 +126,9 @@ TEST(Robots, ARos2RobotStopsWithinTheTimeoutOfItsAgentsDeath) {
       << log;
   const nlohmann::json killed = RobotReport(dir, 1);
   EXPECT_EQ(killed.value("stop_reason", ""), "watchdog") << killed.dump() << "\n" << log;
-  EXPECT_LE(killed.value("stop_wall_after_last_twist_s", 99.0), kTimeoutS + kWatchdogSlackS) << killed.dump();
+  EXPECT_LE(killed.value("stop_wall_after_last_twist_s", 99.0), kTimeoutS) << killed.dump();
   // In mission time: killed at step 40, stopped within the timeout's steps (rate x timeout) after.
-  EXPECT_LT(killed.value("stopped_s", 999.0), 40 + kRobotRate * (kTimeoutS + kWatchdogSlackS))
+  EXPECT_LT(killed.value("stopped_s", 999.0), 40 + kRobotRate * kTimeoutS)
       << "robot 1 went on long after its agent was killed at step 40";
   for (int id : {0, 2, 3}) {
     const nlohmann::json r = RobotReport(dir, id);
