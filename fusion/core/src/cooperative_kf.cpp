@@ -153,18 +153,29 @@ void CooperativeKf::Predict(const Eigen::Vector2d& new_center) {
   smoother_.Predicted(steps_, F, x_, P_);
 }
 
-GateOutcome CooperativeKf::Judge(const Eigen::Vector2d& d, double reading) const {
+double CooperativeKf::ReadingVariance(const Eigen::Vector2d& d, double position_std) const {
+  const double r = noise_variance();
+  if (!(position_std > 0) || !d.allFinite()) return r;
+  // (3') a reading taken at p_i and reported at p_i + n_i, n_i ~ N(0, s^2 I) per axis: to first
+  // order c(p_i) = c(p_i + n_i) - grad c . n_i, so the position error adds s^2 |grad c|^2 to the
+  // reading's variance, the gradient that of the prior's quadratic at the reading's offset.
+  using namespace kf_state;
+  const Eigen::Vector2d g(x_(kZx) + x_(kHxx) * d.x() + x_(kHxy) * d.y(), x_(kZy) + x_(kHxy) * d.x() + x_(kHyy) * d.y());
+  const double extra = position_std * position_std * g.squaredNorm();
+  return std::isfinite(extra) ? r + extra : r;
+}
+
+GateOutcome CooperativeKf::Judge(const Eigen::Vector2d& d, double reading, double variance) const {
   if (!d.allFinite() || !std::isfinite(reading)) return GateOutcome::kUnusable;
   if (!(o_.gate_sigma > 0) || steps_ == 0) return GateOutcome::kPass;
   const Eigen::Matrix<double, 1, kStates> h = ObservationRow(d);
   const double nu = reading - h.dot(x_);
-  const double s = h.dot(P_ * h.transpose()) + o_.sensor_noise_std * o_.sensor_noise_std;
+  const double s = h.dot(P_ * h.transpose()) + variance;
   return nu * nu <= o_.gate_sigma * o_.gate_sigma * s ? GateOutcome::kPass : GateOutcome::kFail;
 }
 
-void CooperativeKf::UpdateScalar(const Eigen::Vector2d& d, double reading) {
+void CooperativeKf::UpdateScalar(const Eigen::Vector2d& d, double reading, double R) {
   const Eigen::Matrix<double, 1, kStates> h = ObservationRow(d);  // (3)
-  const double R = o_.sensor_noise_std * o_.sensor_noise_std;
   const double nu = reading - h.dot(x_);
   const VecX Ph = P_ * h.transpose();
   const double s = h.dot(Ph) + R;  // (4)
@@ -218,7 +229,8 @@ void CooperativeKf::Publish(const Eigen::Vector2d& center) {
   smoothed_valid_ = smoother_.Smooth(steps_, &smoothed_);
 }
 
-void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) {
+void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings,
+                         const std::vector<double>& position_std) {
   // r_c^k = mean of the agents' positions (all reported positions, finite ones only).
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   int nc = 0;
@@ -252,9 +264,12 @@ void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const st
   // the prior (GateOverridden).
   const size_t n = std::min(positions.size(), readings.size());
   gate_.assign(n, GateOutcome::kPass);
+  variance_.assign(n, noise_variance());
   int fails = 0, usable = 0;
   for (size_t i = 0; i < n; ++i) {
-    gate_[i] = Judge(positions[i] - c, readings[i]);
+    // Each reading's variance from the prior, before any of this step's readings moved it.
+    if (i < position_std.size()) variance_[i] = ReadingVariance(positions[i] - c, position_std[i]);
+    gate_[i] = Judge(positions[i] - c, readings[i], variance_[i]);
     if (gate_[i] == GateOutcome::kUnusable) {
       ++status_.rejected_nonfinite;
       continue;
@@ -271,7 +286,7 @@ void CooperativeKf::Step(const std::vector<Eigen::Vector2d>& positions, const st
       ++status_.rejected_gate;
       continue;
     }
-    UpdateScalar(positions[i] - c, readings[i]);
+    UpdateScalar(positions[i] - c, readings[i], variance_[i]);
   }
   // Numerical fault: reset rather than publish garbage.
   bool ok = x_.allFinite() && P_.allFinite();
@@ -309,7 +324,7 @@ CooperativeKf::InformationStep::InformationStep(CooperativeKf* kf, const Eigen::
 }
 
 GateOutcome CooperativeKf::InformationStep::Gate(const Eigen::Vector2d& position, double reading) const {
-  return kf_->Judge(position - kf_->center_, reading);
+  return kf_->Judge(position - kf_->center_, reading, kf_->noise_variance());
 }
 
 void CooperativeKf::InformationStep::Apply(const VecX& mean, const MatX& omega, const VecX& q, int readings_used) {

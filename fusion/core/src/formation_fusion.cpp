@@ -22,7 +22,7 @@ double CentreStd(const std::vector<Eigen::Vector2d>& positions, const std::vecto
 
 void FormationFusion::Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings,
                            const std::vector<double>& position_std) {
-  kf_.Step(positions, readings);
+  kf_.Step(positions, readings, position_std);
   const size_t n = centre_std_.size();
   const int k = kf_.estimate().step;
   if (!position_std.empty() && k >= 0)

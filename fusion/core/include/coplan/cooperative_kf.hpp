@@ -17,6 +17,7 @@
 //   (2) P = F P F' + Q   (random walks on H, z_t, g_t; truncation noise on z, g)
 // Update with the N readings of step k (eq. 21), one scalar at a time:
 //   (3) h = [1, d_x, d_y, d_x^2/2, d_x d_y, d_y^2/2, 0, 0, 0], d = r_i^k - r_c^k
+//   (3') R = sigma^2 + s_i^2 |grad z at d|^2 for a position reported with a std s_i (robots)
 //   (4) s = h P h' + R;  Mahalanobis gate nu^2/s <= gate^2 against the prior, else the reading
 //       is left out (unless most readings fail: then the prior is wrong and all are used)
 //   (5) K = P h' / s;  x += K nu;  P = (I - K h) P (I - K h)' + K R K'  (Joseph form)
@@ -118,8 +119,10 @@ class CooperativeKf {
   // Throws std::invalid_argument when o is not valid (CooperativeKfOptions::IsValid).
   explicit CooperativeKf(const CooperativeKfOptions& o);
   // One step: positions r_i^k (m) and readings p_i (units). Non-finite readings/positions are
-  // skipped and counted. Never throws.
-  void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings);
+  // skipped and counted. position_std: each position's reported 1-sigma per axis (a robot's
+  // pose), m; empty or 0: exact (ReadingVariance). Never throws.
+  void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings,
+            const std::vector<double>& position_std = {});
   const CenterEstimate& estimate() const { return est_; }
   // Smoothed pair of steps (j-1, j), j = steps() - L, as a CenterEstimate at r_c^j; valid when
   // smoothed_valid(). With L = 0, step j is filtered and j-1 smoothed by one step.
@@ -171,8 +174,11 @@ class CooperativeKf {
   // The snapshot geometry of this step (for identifiable()): every finite reading at offset d,
   // used or gated out (the rule is about which agents report, not about outliers).
   void AddSnapshotGeometry(const Eigen::Vector2d& d);
-  GateOutcome Judge(const Eigen::Vector2d& d, double reading) const;
-  void UpdateScalar(const Eigen::Vector2d& d, double reading);
+  // The variance of a reading at offset d whose position has a std of position_std per axis:
+  // the sensor's, plus the position error through the prior's gradient there ((3')).
+  double ReadingVariance(const Eigen::Vector2d& d, double position_std) const;
+  GateOutcome Judge(const Eigen::Vector2d& d, double reading, double variance) const;
+  void UpdateScalar(const Eigen::Vector2d& d, double reading, double variance);
   void Publish(const Eigen::Vector2d& center);
   CenterEstimate MakeEstimate(const Eigen::Vector2d& center, const VecX& x, const MatX& P, int step,
                               double shift_m) const;
@@ -192,6 +198,7 @@ class CooperativeKf {
   Eigen::Matrix<double, 6, 6> snapshot_info_ = Eigen::Matrix<double, 6, 6>::Zero();  // this step's sum h h'
   int unseparated_run_ = 0;        // consecutive steps whose readings left z confounded with lap z
   std::vector<GateOutcome> gate_;  // per reading of this step (capacity reused)
+  std::vector<double> variance_;   // per reading of this step: its variance (ReadingVariance)
 };
 
 }  // namespace coplan
