@@ -91,6 +91,61 @@ TEST(CooperativeKf, StaticFormationRecoversValueLaplacianAndTimeDerivative) {
   EXPECT_EQ(kf.status().rejected_gate, 0);
 }
 
+// Robots report their positions with an error (the pose's std): on a steep field a reading's
+// error through the gradient, not the sensor's noise, dominates. With the position std given,
+// the filter's reported std of z covers its error (normalised RMS near 1) and the gate keeps the
+// readings; without it, the filter claims the sensor's precision and is wrong by many sigmas.
+TEST(CooperativeKf, APositionStdEntersEachReadingsVarianceThroughTheGradient) {
+  constexpr double kPosStdM = 0.01;  // robot.pose_noise_m
+  Quadratic f;
+  f.gx = 5000;  // a reading 1 cm off: 50 units, against 1 unit of sensor noise
+  const Eigen::Vector2d c(0.1, 0.2);
+  auto normalised_rms = [&](bool given, long long* gated) {
+    double sum = 0;
+    int n = 0;
+    *gated = 0;
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+      CooperativeKfOptions o;
+      o.sensor_noise_std = 1.0;
+      CooperativeKf kf(o);
+      GaussianStream noise(seed), pose(seed + 100);
+      for (int k = 0; k < 300; ++k) {
+        std::vector<Eigen::Vector2d> pos;
+        std::vector<double> rd;
+        const double a = 0.1 * k;  // spinning, so that one formation of four separates gradient and Hessian
+        for (const auto& d : Triangle(0.3)) {
+          const Eigen::Vector2d r =
+              c + Eigen::Vector2d(std::cos(a) * d.x() - std::sin(a) * d.y(), std::sin(a) * d.x() + std::cos(a) * d.y());
+          rd.push_back(f(r, k) + noise.Next());
+          pos.push_back(r + kPosStdM * Eigen::Vector2d(pose.Next(), pose.Next()));
+        }
+        kf.Step(pos, rd, given ? std::vector<double>(4, kPosStdM) : std::vector<double>{});
+        // The estimate's value at its own (reported) centre against the truth there, every 25
+        // steps after a warm-up (samples far enough apart to be nearly independent).
+        const CenterEstimate& e = kf.estimate();
+        if (k >= 50 && k % 25 == 0) {
+          const double err = e.q_now(0) - f(e.center, k);
+          sum += err * err / e.cov(0, 0);
+          ++n;
+        }
+      }
+      *gated += kf.status().rejected_gate;
+    }
+    return std::sqrt(sum / n);
+  };
+  long long gated_given = 0, gated_not = 0;
+  const double with_std = normalised_rms(true, &gated_given), without = normalised_rms(false, &gated_not);
+  // 44 samples give the RMS to about +-11 %; the first-order variance leaves out the curvature
+  // term (s^2 |H| / 2, 0.05 units here): consistent within a factor of 1.6.
+  RecordProperty("normalised_rms_given", std::to_string(with_std));
+  RecordProperty("normalised_rms_not_given", std::to_string(without));
+  EXPECT_GT(with_std, 1 / 1.6);
+  EXPECT_LT(with_std, 1.6);
+  EXPECT_GT(without, 5.0);
+  EXPECT_EQ(gated_given, 0);
+  EXPECT_GT(gated_not, 100);
+}
+
 TEST(CooperativeKf, MovingSpinningFormationAlsoRecoversTheGradient) {
   CooperativeKfOptions o;
   o.sensor_noise_std = 0.5;
