@@ -604,7 +604,7 @@ if lh:
         head("policy", "p50", "p90", "p99", "p99.9", "max")
         for pol, st in floor["policies"].items():
             w(f"| {pol} | {st['p50']} | {st['p90']} | {st['p99']} | {st['p99.9']} | {st['max']} |")
-ROBOT_RUNS = ("robots.json", "robots_rate5.json", "robots_ros2.json")
+ROBOT_RUNS = ("robots.json", "robots_rate5.json", "robots_rate5_dwell.json", "robots_ros2.json")
 robs = [load_optional(name) for name in ROBOT_RUNS]
 if any(robs):
     section("Robots in the loop (`bench/robots.py`)")
@@ -627,11 +627,22 @@ if any(robs):
     w("they were. `sim-ros2`: the same robots on ROS 2's topics (Odometry in, Twist from the agents' tracking controller")
     w("out, GasSensor in; a 20 Hz control loop with 50 ms lag in mission time): the controller reaches each target within")
     w("a quarter step and stops there, so the formation holds still between steps and the paper's D-hat is 8-12 % low")
-    w("instead of 20-26 %.\n")
-    for rob in robs:
+    w("instead of 20-26 %.")
+    w("Since 2026-12-25 the dwell holds a robot formation where it was sent until a step's shift is within half the")
+    w("smallest step (before, a hold sent a robot that lags back to where it was measured mid-move; `Planner::Dwells`),")
+    w("and the filter keeps the position's variance in each reading's (R + s^2 |grad z|^2; its z std then covers its error:")
+    w("normalised RMS 0.77 against 19 without, `CooperativeKf.APositionStdEntersEachReadingsVarianceThroughTheGradient`).")
+    w("Without pose noise at rate 20 the robots now hold still exactly (84 held rows of 574: shifts 0, 0 after each 2 cm")
+    w("move) and D-hat is 15 % low. With the default 1 cm pose noise, rate 5, seed 1 (robots_rate5_dwell.json below): -21 %")
+    w("and -24 %. What is left is the pose noise itself, reproduced without DDS: coplan-sim with each reported position")
+    w("off by N(0, s^2) per axis (an experiment, not shipped), seeds 1-12, D-hat's mean against the noise-free runs'")
+    w("0.00432: s = 2 mm 0.00434, 5 mm 0.00395 (-9 %), 1 cm 0.00377 (-13 %); the same noise on the centre only 0.00406,")
+    w("on the formation's shape only 0.00385. A perturbed path alone (the planner's input off by 5 mm) moves seed 1 by")
+    w("-15 % and the 12-seed mean by -2 %: one seed's D-hat is a draw of about +-15 %.\n")
+    for name, rob in zip(ROBOT_RUNS, robs):
         if not rob:
             continue
-        w(f"{rob['steps']} steps at rate {rob['rate']:g}:\n")
+        w(f"{rob['steps']} steps at rate {rob['rate']:g} (bench/results/{name}):\n")
         head('estimator / robots / vendor', 'runs (failed)', 'D error vs simulated (abs): median / p90 / worst', 'final_rel - simulated: median / p90 / worst')
         for key, st in rob["stats"].items():
             d, m = st["abs_d_err_rel"], st["final_rel_minus_simulated"]
