@@ -116,22 +116,19 @@ TEST(Planner, KeepsTheFormationInsideTheDomainAndDwellsWhenAsked) {
     }
     EXPECT_TRUE((s.next_center.array() >= p.lower().array() - 1e-12).all());
     EXPECT_TRUE((s.next_center.array() <= p.upper().array() + 1e-12).all());
-    in.shift_m = (s.next_center - in.center).norm();  // agents that arrive at once, as the filter reports them
     in.center = s.next_center;
   }
 }
 
-// Robots act on a waypoint a step late and need more than a step to reach it. The dwell holds
-// the formation where it was sent (not where it was measured on its way, which would call it
-// back) until a step's shift says it has settled, so that two readings in a row are taken still;
-// a formation that never settles moves after kMaxDwellHolds holds.
-TEST(Planner, DwellHoldsALaggingFormationWhereItWasSentUntilItSettles) {
+// Robots act on a waypoint a step late and need more than a step to reach it: when the dwell
+// holds them they are measured on their way. The hold keeps the formation where the last move
+// sent it; a hold at the measured centre called such a robot back to where it was mid-move, so
+// that it never stood still. A formation measured at its waypoint holds where it is measured.
+TEST(Planner, DwellHoldsALaggingFormationWhereItWasSent) {
   PlannerOptions o = Options(MotionLaw::kAscend);
   o.dwell = true;
   o.min_step_m = 0.02;
   o.max_step_m = 0.045;
-  const double tol = SettledTolerance(o);
-  EXPECT_DOUBLE_EQ(tol, 0.01);
   Planner p(o);
   PlannerInput in;
   in.center = Eigen::Vector2d(1.0, 1.0);
@@ -139,54 +136,23 @@ TEST(Planner, DwellHoldsALaggingFormationWhereItWasSentUntilItSettles) {
   in.z_hat = 1e3;
   // The robots: a waypoint planned at step k is started at k + 1 and reached at k + 3, halfway at k + 2.
   Eigen::Vector2d at = in.center, from = at, to = at;
-  int started = -1, moves = 0, still_pairs = 0;
-  Eigen::Vector2d last_reading = at;
-  for (int k = 0; k < 60; ++k) {
-    const Eigen::Vector2d prev = at;
+  int started = -1, holds_on_the_way = 0;
+  for (int k = 0; k < 40; ++k) {
     if (started >= 0 && k == started + 1) at = 0.5 * (from + to);
     if (started >= 0 && k >= started + 2) at = to;
-    in.shift_m = (at - prev).norm();
     in.center = at;
-    if (k > 0 && in.shift_m == 0 && (at - last_reading).norm() == 0 && started >= 0 && at == to) ++still_pairs;
-    last_reading = at;
     const PlannerStep s = p.Plan(in);
-    if ((s.next_center - to).norm() > 1e-12) {  // a move
-      ++moves;
-      // Only once the formation has arrived and held still for a step.
-      EXPECT_EQ(at, to) << "step " << k;
-      EXPECT_LE(in.shift_m, tol) << "step " << k;
+    if (k % 2 == 0) {  // a hold
+      EXPECT_EQ(s.next_center, (at - to).norm() > kAtTargetM ? to : at) << "step " << k;
+      holds_on_the_way += (at - to).norm() > kAtTargetM;
+    } else {  // a move: from where the formation is measured
+      EXPECT_NEAR((s.next_center - at).norm(), o.max_step_m, 1e-12) << "step " << k;
       from = at;
       to = s.next_center;
       started = k + 1;
-    } else if (started >= 0 && at != to) {
-      EXPECT_EQ(s.next_center, to) << "step " << k << ": a formation on its way is held where it was sent";
     }
   }
-  // A move every 4 steps (started, halfway, arrived, settled), each followed by a still pair.
-  EXPECT_GE(moves, 60 / 4 - 1);
-  EXPECT_GE(still_pairs, moves - 1);
-  // Never settling (a shift beyond the tolerance every step): a move after kMaxDwellHolds holds.
-  Planner q(o);
-  in.center = Eigen::Vector2d(1.0, 1.0);
-  in.shift_m = 0;
-  Eigen::Vector2d sent = in.center;
-  int holds = 0, gaps = 0;
-  for (int k = 0; k < 40; ++k) {
-    const PlannerStep s = q.Plan(in);
-    const bool moved = (s.next_center - in.center).norm() > 2 * tol;  // a hold is within tol of it, a move 4.5 cm off
-    EXPECT_TRUE(moved || k == 0 || (s.next_center - sent).norm() < 1e-12) << "step " << k << ": held where sent";
-    sent = s.next_center;
-    in.center = sent + ((k % 2) ? 1.0 : -1.0) * Eigen::Vector2d(tol, 0.0);  // jitter about it, 2 tol a step
-    in.shift_m = 2 * tol;
-    if (moved) {
-      if (gaps > 0) EXPECT_EQ(holds, kMaxDwellHolds) << "step " << k;
-      ++gaps;
-      holds = 0;
-    } else {
-      ++holds;
-    }
-  }
-  EXPECT_GE(gaps, 40 / (kMaxDwellHolds + 1) - 1);
+  EXPECT_GE(holds_on_the_way, 40 / 2 - 1);  // every hold after the first move met the robots on their way
 }
 
 TEST(Planner, LawnmowerMovesAtTheStepLimitAndSweepsTheDomain) {

@@ -115,44 +115,18 @@ PlannerStep Planner::Info(const PlannerInput& in) {
   return out;
 }
 
-double SettledTolerance(const PlannerOptions& o) { return std::max(1e-9, 0.5 * o.min_step_m); }
-
-// Holds (true) on the first call, on the call after a move, and until the formation, seen
-// moving since the move was planned, has settled (a step's shift within SettledTolerance), at most kMaxDwellHolds
-// times in a row. Simulated agents arrive within the step, so they move every other call, as
-// the paper's dwell; a robot that acts on a waypoint a step late and needs more than a step to
-// get there is held until its readings are taken still.
-bool Planner::Dwells(const PlannerInput& in) {
-  const double tol = SettledTolerance(o_);
-  // Seen moving: a step's shift, or the centre away from where the move started (a robot whose
-  // arrival spreads over steps of shifts each within the tolerance).
-  if (in.shift_m > tol || (has_target_ && (in.center - start_).norm() > tol)) seen_moving_ = true;
-  const bool first = calls_++ == 0;
-  const bool settled = seen_moving_ && in.shift_m <= tol;
-  return first || holds_ == 0 || (!settled && holds_ < kMaxDwellHolds);
-}
-
 PlannerStep Planner::Plan(const PlannerInput& in) {
-  if (o_.dwell) {
-    if (Dwells(in)) {
-      if (!has_target_ && in.center.allFinite()) {  // the first hold: sent to where it stands
-        has_target_ = true;
-        start_ = target_ = in.center;
-      }
-      PlannerStep hold;
-      hold.next_center = has_target_ && (in.center - target_).norm() > kAtTargetM ? target_ : in.center;
-      ++holds_;
-      return hold;
-    }
-    holds_ = 0;
+  if (o_.dwell && (calls_++ % 2) == 0) {
+    // Held where it was sent: a robot that acts on a waypoint late is still on its way when it is
+    // measured, and a hold at the measured centre would call it back there. A formation measured
+    // at its waypoint (simulated agents: the same point to rounding) holds where it is measured.
+    PlannerStep hold;
+    hold.next_center = has_target_ && (in.center - target_).norm() > kAtTargetM ? target_ : in.center;
+    return hold;
   }
   PlannerStep out = Move(in);
-  if (o_.dwell) {
-    has_target_ = true;
-    start_ = in.center;
-    target_ = out.next_center;
-    seen_moving_ = (out.next_center - in.center).norm() <= SettledTolerance(o_);  // a move too short to see
-  }
+  has_target_ = true;
+  target_ = out.next_center;
   return out;
 }
 

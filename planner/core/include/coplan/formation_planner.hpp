@@ -16,7 +16,6 @@ inline PlannerInput ToPlannerInput(const CenterEstimate& e, double z_bar, const 
   in.grad_hat = e.q_now.segment<2>(1);
   in.z_bar = z_bar;
   in.grad_bar = grad_bar;
-  in.shift_m = e.shift_m;
   return in;
 }
 

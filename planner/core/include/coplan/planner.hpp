@@ -5,10 +5,8 @@
 // The step is clamped to max_step; when it is shorter than min_step the formation does not
 // stall: it climbs the estimated field gradient (toward signal) or keeps its last heading.
 // The centre is kept inside the domain shrunk by the formation radius and a margin.
-// With dwell, the formation holds still after each move until it has settled where it was sent
-// (the law is not evaluated then): simulated agents arrive at once and move every other step;
-// robots, which lag and take longer than a step to arrive, hold for as long as they need
-// (Planner::Plan).
+// With dwell, every other call holds the centre still where the last move sent it (the law is
+// not evaluated then).
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -37,9 +35,8 @@ struct PlannerOptions {
   double margin_m = 0.1;                // kept from the boundary, beyond the formation radius
   double formation_radius_m = 0.3;      // largest slot offset norm
   double lawnmower_spacing_m = 0.5;     // lane spacing of the lawnmower baseline
-  // Hold the formation still after each move until it has settled (sense, then move): gives the
-  // identifier rows where z(r_c, k) - z(r_c, k-1) needs no gradient estimate. At least halves
-  // the mean speed.
+  // Hold the formation still every other step (sense, then move): gives the identifier rows
+  // where z(r_c, k) - z(r_c, k-1) needs no gradient estimate. Halves the mean speed.
   bool dwell = true;
   double random_walk_turn_rad = 0.6;  // std of the heading change per step (random walk)
   double info_reach_m = 1.0;          // info: distance discount length of the target search
@@ -55,7 +52,6 @@ struct PlannerInput {
   Eigen::Vector2d grad_bar = Eigen::Vector2d::Zero();
   bool has_info_target = false;  // kInfo: where to go next
   Eigen::Vector2d info_target = Eigen::Vector2d::Zero();
-  double shift_m = 0;  // |r_c^k - r_c^{k-1}| (CenterEstimate::shift_m): has the formation settled?
 };
 
 struct PlannerStep {
@@ -78,7 +74,6 @@ class Planner {
   PlannerStep Lawnmower(const PlannerInput& in);
   PlannerStep RandomWalk(const PlannerInput& in);
   PlannerStep Info(const PlannerInput& in);
-  bool Dwells(const PlannerInput& in);
   PlannerStep Move(const PlannerInput& in);
   PlannerOptions o_;
   Eigen::Vector2d heading_ = Eigen::Vector2d(1.0, 0.0);
@@ -86,27 +81,12 @@ class Planner {
   std::vector<Eigen::Vector2d> path_;
   size_t leg_ = 0;
   long long calls_ = 0;
-  // Dwell state: where the last move started and where it sent the formation, whether the
-  // formation was seen moving since, and the holds since.
+  // Where the last move sent the formation (the dwell holds it there).
   bool has_target_ = false;
-  Eigen::Vector2d start_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d target_ = Eigen::Vector2d::Zero();
-  bool seen_moving_ = true;
-  int holds_ = 0;
   std::mt19937_64 rng_;
 };
 
-// Dwell: a formation has settled when its centre moved at most this far in the last step. Half
-// the never-stall floor (planner.min_step_m, 2 cm by default), so that no planned move is taken
-// for a settled step; for robots, about 1.4 sigmas of a held centre's shift under 1 cm of pose
-// noise per axis (robot.pose_noise_m), passed on 63 % of the held steps. Never below the
-// identifier's own default (rls.stationary_tolerance_m): simulated agents' held steps shift by
-// rounding only.
-double SettledTolerance(const PlannerOptions& o);
-// Dwell: after this many holds a formation that has not settled moves anyway (poses noisier
-// than the tolerance must not stall a mission): robots at 1 cm of pose noise settle within it
-// in 98 % of the moves (bench/robots.py), simulated agents after one hold.
-constexpr int kMaxDwellHolds = 6;
 // A formation measured within this of where it was sent holds where it is measured (simulated
 // agents: the same point to rounding); one farther off (robots on their way) holds where it was
 // sent, so that a robot that lags is not called back to where it was measured mid-move.
