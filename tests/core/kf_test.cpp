@@ -135,7 +135,7 @@ TEST(CooperativeKf, APositionStdEntersEachReadingsVarianceThroughTheGradient) {
   };
   long long gated_given = 0, gated_not = 0;
   const double with_std = normalised_rms(true, &gated_given), without = normalised_rms(false, &gated_not);
-  // 44 samples give the RMS to about +-11 %; the first-order variance leaves out the curvature
+  // 40 samples give the RMS to about +-11 %; the first-order variance leaves out the curvature
   // term (s^2 |H| / 2, 0.05 units here): consistent within a factor of 1.6.
   RecordProperty("normalised_rms_given", std::to_string(with_std));
   RecordProperty("normalised_rms_not_given", std::to_string(without));

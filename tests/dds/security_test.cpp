@@ -346,7 +346,11 @@ TEST(Defence, RogueSamplesAreRefusedAndCountedWithoutSecurity) {
   EXPECT_NE(out2.find("coplan/Measurement sample (step 1: stale, more than 16 steps before"), std::string::npos)
       << "the replayed reading was not refused as stale: " << out2;
   const auto c = Summary(base + "/conflict");
-  const auto clean = Summary(base + "/clean");
+  // The clean run of the same length (coplan-sim: the lockstep run's equal): D-hat at 2500 steps
+  // is 15 % below its 900 steps' value, so the 2500-step clean run above is no reference here.
+  ASSERT_EQ(
+      Shell(kBin + "coplan-sim --no-figures --config " + sc + " --set time.steps=900 --out " + base + "/clean900"), 0);
+  const auto clean = Summary(base + "/clean900");
   EXPECT_GE(c["fusion_conflicting_readings"].get<double>(), 1) << c.dump() << "\n" << out2;
   EXPECT_GE(c["fusion_refused_Measurement"].get<double>(), 2) << c.dump();  // the 1e300 and the stale one
   const double d = c["theta"]["lap"]["estimate"].get<double>(), d0 = clean["theta"]["lap"]["estimate"].get<double>();
