@@ -1,5 +1,5 @@
 coplan_core_library(coplan_fusion_core core/src/cooperative_kf.cpp core/src/fixed_lag_smoother.cpp core/src/rls.cpp
-                    core/src/consensus_fusion.cpp core/src/formation_fusion.cpp)
+                    core/src/consensus_fusion.cpp core/src/formation_fusion.cpp core/src/formation_shape.cpp)
 target_include_directories(coplan_fusion_core PUBLIC core/include)
 target_link_libraries(coplan_fusion_core PUBLIC coplan_common_core coplan_mission_layout)
 coplan_layer(coplan_fusion_core 50)

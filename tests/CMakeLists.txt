@@ -23,7 +23,7 @@ endfunction()
 # Unit tests, one binary per module (its pure core and nothing above it).
 coplan_test(common_core_test SOURCES core/terms_test.cpp core/spline_test.cpp core/field_source_test.cpp core/exact_field_test.cpp core/percentile_test.cpp core/fisher_test.cpp
             LIBS coplan_common_core LABELS core)
-coplan_test(fusion_core_test SOURCES core/kf_test.cpp core/rls_test.cpp core/consensus_test.cpp
+coplan_test(fusion_core_test SOURCES core/kf_test.cpp core/rls_test.cpp core/consensus_test.cpp core/shape_test.cpp
             LIBS coplan_fusion_core coplan_agent_core LABELS core)
 coplan_test(mapper_core_test SOURCES core/observer_test.cpp core/ensemble_test.cpp core/source_model_test.cpp core/identifier_test.cpp
             core/outage_log_test.cpp core/levenberg_marquardt_test.cpp LIBS coplan_mapper_core LABELS core)

@@ -83,7 +83,8 @@ FusionNode::FusionNode(const NodeArgs& a, int formation)
       formation_(CheckedFormation(lo_, formation)),
       ids_(AgentsOf(lo_, formation)),
       terms_(TermList(node_.scenario())),
-      fusion_(KfOptionsFor(node_.scenario()), lo_.terms, RlsOptionsFor(node_.scenario())),
+      fusion_(KfOptionsFor(node_.scenario()), lo_.terms, RlsOptionsFor(node_.scenario()),
+              lo_.formations[static_cast<size_t>(formation_)].spin_rad_per_step),
       // The formation's agents' readings and statuses only (their partitions, qos.hpp).
       meas_(node_.dds().CreateReader<wire::Measurement>(nullptr, AgentPartitionsOf(ids_))),
       status_(node_.dds().CreateReader<wire::AgentStatus>(nullptr, AgentPartitionsOf(ids_))),

@@ -26,6 +26,7 @@ CooperativeKfOptions MapKf(const config::Scenario& s) {
   kf.q_gt = fu.q_gt();
   kf.gate_sigma = fu.gate_sigma();
   kf.smoother_lag = fu.smoother_lag();
+  kf.shape_q_m = fu.shape_q_m();
   kf.init_std_z = fu.init_std_z();
   kf.init_std_grad = fu.init_std_grad();
   kf.init_std_hess = fu.init_std_hess();

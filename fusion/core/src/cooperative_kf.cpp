@@ -36,6 +36,7 @@ bool CooperativeKfOptions::IsValid(std::string* error) const {
   if (!(q_z >= 0 && q_grad >= 0 && q_hess >= 0 && q_grad_rel >= 0 && q_hess_rel >= 0 && q_zt >= 0 && q_zt_rel >= 0 &&
         q_gt >= 0))
     return Invalid(error, "process noise values must be >= 0");
+  if (!(shape_q_m >= 0 && std::isfinite(shape_q_m))) return Invalid(error, "shape_q_m must be finite and >= 0");
   if (!(init_std_z > 0 && init_std_grad > 0 && init_std_hess > 0 && init_std_zt > 0 && init_std_gt > 0))
     return Invalid(error, "initial std values must be > 0");
   return true;

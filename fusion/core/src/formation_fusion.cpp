@@ -1,5 +1,6 @@
 #include "coplan/formation_fusion.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace coplan {
@@ -22,7 +23,13 @@ double CentreStd(const std::vector<Eigen::Vector2d>& positions, const std::vecto
 
 void FormationFusion::Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings,
                            const std::vector<double>& position_std) {
-  kf_.Step(positions, readings, position_std);
+  const bool reported = std::any_of(position_std.begin(), position_std.end(), [](double s) { return s > 0; });
+  if (reported && shape_.on()) {
+    shape_.Apply(positions, position_std, &shaped_, &shaped_std_);
+    kf_.Step(shaped_, readings, shaped_std_);
+  } else {
+    kf_.Step(positions, readings, position_std);
+  }
   const size_t n = centre_std_.size();
   const int k = kf_.estimate().step;
   if (!position_std.empty() && k >= 0)

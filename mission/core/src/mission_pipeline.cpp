@@ -18,7 +18,7 @@ MissionPipeline::MissionPipeline(const LoopOptions& o) : o_(RequireValid(o)), ma
       if (!CommGraph::Parse(o.graph, static_cast<int>(fs.offsets.size()), &g, &why)) throw std::invalid_argument(why);
       fusion_.push_back(std::make_unique<ConsensusFusion>(o.kf, o.terms, o.rls, g, o.consensus_iterations, fs.offsets));
     } else {
-      fusion_.push_back(std::make_unique<FormationFusion>(o.kf, o.terms, o.rls));
+      fusion_.push_back(std::make_unique<FormationFusion>(o.kf, o.terms, o.rls, fs.spin_rad_per_step));
     }
     planner_.push_back(std::make_unique<FormationPlanner>(ForFormation(o.planner, o.seed, static_cast<int>(f)),
                                                           fs.offsets, fs.start_center, fs.spin_rad_per_step));

@@ -65,6 +65,9 @@ struct CooperativeKfOptions {
   double init_std_zt = 50.0, init_std_gt = 200.0;
   double gate_sigma = 5.0;  // Mahalanobis gate on each innovation (sigmas); <= 0 disables
   int smoother_lag = 10;    // L, steps of fixed-lag smoothing for the identifier (0 = off)
+  // Not the filter's own: FormationFusion's ShapeFilter (formation_shape.hpp), the random walk
+  // of an agent's offset per step when its position comes with a std (0 = off).
+  double shape_q_m = 0.001;
   bool IsValid(std::string* error) const;
 };
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "coplan/cooperative_kf.hpp"
+#include "coplan/formation_shape.hpp"
 #include "coplan/rls.hpp"
 
 namespace coplan {
@@ -27,13 +28,20 @@ class FusionStage {
 
 class FormationFusion : public FusionStage {
  public:
-  FormationFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls)
-      : kf_(kf), rls_(terms, rls), ts_s_(kf.ts_s), centre_std_(static_cast<size_t>(kf.smoother_lag) + 2, {-1, 0.0}) {}
+  // spin_rad_per_step: the formation's pattern's (FormationSpec), for the shape filter.
+  FormationFusion(const CooperativeKfOptions& kf, const std::vector<Term>& terms, const RlsOptions& rls,
+                  double spin_rad_per_step = 0.0)
+      : kf_(kf),
+        shape_(kf.shape_q_m, spin_rad_per_step),
+        rls_(terms, rls),
+        ts_s_(kf.ts_s),
+        centre_std_(static_cast<size_t>(kf.smoother_lag) + 2, {-1, 0.0}) {}
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings) override {
     Step(positions, readings, {});
   }
   // position_std: each position's reported 1-sigma (a robot's pose), m; empty: all exact. The
-  // identifier's held-still test then allows the centre's shift its noise (kHeldStillSigmas).
+  // formation's shape is then filtered (ShapeFilter) before the filter takes the positions, and
+  // the identifier's held-still test allows the centre's shift its noise (kHeldStillSigmas).
   void Step(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& readings,
             const std::vector<double>& position_std);
 
@@ -49,6 +57,9 @@ class FormationFusion : public FusionStage {
 
  private:
   CooperativeKf kf_;
+  ShapeFilter shape_;
+  std::vector<Eigen::Vector2d> shaped_;  // this step's positions and stds after shape_ (capacity reused)
+  std::vector<double> shaped_std_;
   Rls rls_;
   double ts_s_;
   // The centre's per-axis std of the last smoother_lag + 2 filter steps, at step % size: (step, std).
