@@ -604,7 +604,7 @@ if lh:
         head("policy", "p50", "p90", "p99", "p99.9", "max")
         for pol, st in floor["policies"].items():
             w(f"| {pol} | {st['p50']} | {st['p90']} | {st['p99']} | {st['p99.9']} | {st['max']} |")
-ROBOT_RUNS = ("robots.json", "robots_rate5.json", "robots_rate5_dwell.json", "robots_ros2.json")
+ROBOT_RUNS = ("robots.json", "robots_rate5.json", "robots_rate5_dwell.json", "robots_rate5_shape.json", "robots_ros2.json")
 robs = [load_optional(name) for name in ROBOT_RUNS]
 if any(robs):
     section("Robots in the loop (`bench/robots.py`)")
@@ -631,25 +631,35 @@ if any(robs):
     w("Since 2026-12-25 a hold keeps the formation where the last move sent it (before, a hold sent a robot that lags")
     w("back to where it was measured mid-move; simulated agents are unchanged to the bit), and the filter keeps the")
     w("position's variance in each reading's (R + s^2 |grad z|^2; its z std then covers its error: normalised RMS 0.77")
-    w("against 19 without, `CooperativeKf.APositionStdEntersEachReadingsVarianceThroughTheGradient`). The paper's D-hat")
-    w("on robots stays low (robots_rate5_dwell.json and robots_ros2.json below; run to run the same seed moves 3-4 %).")
-    w("What is left is the pose noise itself, reproduced without DDS: coplan-sim with each reported position off by")
-    w("N(0, s^2) per axis (an experiment, not shipped), seeds 1-12, D-hat's mean against the noise-free runs' 0.00432:")
-    w("s = 2 mm 0.00434, 5 mm 0.00395 (-9 %), 1 cm 0.00377 (-13 %); the same noise on the centre only 0.00406, on the")
-    w("formation's shape only 0.00385; on the same path (the noise-free run's positions replayed, 8 seeds) 0.00444")
-    w("against 0.00383. A perturbed path alone (the planner's input off by 5 mm) moves seed 1 by -15 % and")
-    w("the 12-seed mean by -2 %: one seed's D-hat is a draw of about +-15 %. Holding robots until they settled (a step's")
-    w("shift within half `planner.min_step_m`) was tried and not kept: under 1 cm of pose noise its extra holds cost")
-    w("D-hat (sim-ros2 fast, seeds 1-4: median -13.8 % against -8.7 %).\n")
+    w("against 19 without, `CooperativeKf.APositionStdEntersEachReadingsVarianceThroughTheGradient`): robots_rate5_dwell.json.")
+    w("Then the pose noise itself, reproduced without DDS: coplan-sim with each reported position off by N(0, s^2) per")
+    w("axis (an experiment, not shipped) on the same path (the noise-free run's positions replayed, seeds 1-8), D-hat's")
+    w("mean 0.00444 noise-free and 0.00384 at 1 cm, most of it from the noise across the ring's radii (docs/NOTES.md,")
+    w("\"Robots and the paper's D-hat\"). Since then each agent's offset from the centre is filtered (`fusion.shape_q_m`,")
+    w("a random walk of 1 mm a step) before the filter takes it: the same path gives 0.00420")
+    w("(`ShapeFilter.KeepsPoseNoiseOutOfTheFiltersLaplacian`: lap-hat's RMS error 346 -> 252, bias -109 -> -66, on a")
+    w("quadratic field). On robots (robots_rate5_shape.json, robots_ros2.json below) the paper's D-hat is less low but")
+    w("still a wide draw: seed 1 at rate 5, two runs per vendor, +4.4 and -12.1 % (Fast DDS), -3.8 and -20.0 % (Cyclone")
+    w("DDS), against -24.6 and -18.2 % before; sim-ros2 seeds 1-4 median -9.4 % (Fast) and -5.7 % (Cyclone) against")
+    w("-8.7 % (Fast, seeds 1-4) before; five more runs of seed 1 gave -0.2, +3.2 (Fast), -13.9, -5.8, -9.0 % (Cyclone).")
+    w("A real-time run is not repeatable (its path follows the timing), and the paper's D-hat follows the path: a 5 mm")
+    w("perturbation of the planner's input moves seed 1 by -15 % on simulated agents, its own reported std there is 7.6 %,")
+    w("and sim-ros2 robots with exact poses (`robot.pose_noise_m=0`) gave on seeds 1, 3, 4 D-hat -0.13 (std 0.44: the mapper")
+    w("says it is not told from zero), +23 % and -26 % off. So a single run within 10 % of the simulated agents' is about")
+    w("an even draw for the paper's pipeline; the ensemble was within 1.3 % on every run.")
+    w("Holding robots until they settled (a step's shift within half `planner.min_step_m`) was tried and not kept:")
+    w("under 1 cm of pose noise its extra holds cost D-hat (sim-ros2 fast, seeds 1-4: median -13.8 % against -8.7 %).\n")
     for name, rob in zip(ROBOT_RUNS, robs):
         if not rob:
             continue
         w(f"{rob['steps']} steps at rate {rob['rate']:g} (bench/results/{name}):\n")
-        head('estimator / robots / vendor', 'runs (failed)', 'D error vs simulated (abs): median / p90 / worst', 'final_rel - simulated: median / p90 / worst')
+        head('estimator / robots / vendor', 'runs (failed)', 'D error vs simulated (abs): median / p90 / worst', 'D error: each run',
+             'final_rel - simulated: median / p90 / worst')
         for key, st in rob["stats"].items():
             d, m = st["abs_d_err_rel"], st["final_rel_minus_simulated"]
+            each = ", ".join(f"{100 * r['d_err_rel']:+.1f}" for r in rob["runs"][key] if "failed" not in r)
             w(f"| {key} | {st['runs']} ({st['failed']}) | {100 * d['median']:.1f} % / {100 * d['p90']:.1f} % / {100 * d['worst']:.1f} % | "
-              f"{m['median']:+.3f} / {m['p90']:+.3f} / {m['worst']:+.3f} |")
+              f"{each} % | {m['median']:+.3f} / {m['p90']:+.3f} / {m['worst']:+.3f} |")
         w("")
 # The recording: the scenario's settings were chosen over seeds 17..48 (co2_lab_tuned.json); the
 # other files were run after the choice, with and without the field's model error.

@@ -3,6 +3,7 @@
   bench/robots.py [--seeds 1-5] [--estimators paper,ensemble] [--kinds sim,k30-pty] [--vendors fast,cyclone]
                   [--steps 575] [--rate 20] [--out FILE]
   bench/robots.py --check FILE [--seed 1] [--check-kind sim]
+  bench/robots.py --merge FILE [FILE ...] --out FILE
 
 Per scenario seed (deploy/scenarios/default.json with seed = S: the sensor noise and the robots'
 pose noise), estimator, robot kind and vendor: coplan-sim (lockstep, the simulated agents) and
@@ -11,10 +12,15 @@ coplan-launch --mode realtime --robots KIND --dds VENDOR in its own network name
 pose's covariance; a controller lag of one step) and no other setting. Per run: D-hat's error
 relative to the simulated run's, the final relative map RMSE of both, and the invalid
 measurements (the mapper's count, ensemble only). Per estimator, kind and vendor: the median,
-90th percentile and worst |D err| and final_rel difference over the seeds.
+90th percentile and worst |D err| and final_rel difference over the seeds, and the median signed
+D err (the robots' bias).
 --check: robots out of the box: on the given seed, every estimator's run on
 --robots sim (or --check-kind: sim-ros2, ROS 2's robot topics), on every vendor, has D-hat within 10 % of the simulated agents' and a final
-relative RMSE within 0.1 of theirs; exit 1 naming the run otherwise."""
+relative RMSE within 0.1 of theirs (every run of it, when --merge put repeated runs of the seed
+together); exit 1 naming the run otherwise.
+--merge: the runs of several results (the same steps and rate) in one, the statistics over all.
+A real-time run of one seed is not repeatable (its path depends on timing): docs/NOTES.md, "Robots
+and the paper's D-hat"."""
 import argparse, json, os, subprocess, sys, tempfile
 from _lib import BIN, NETNS, ROOT, pct, write_json
 
@@ -68,7 +74,10 @@ def main():
     ap.add_argument("--check", metavar="FILE", help="check a result of this script (robots out of the box); run nothing")
     ap.add_argument("--seed", type=int, default=1, help="with --check: the seed checked (default.json's own: 1)")
     ap.add_argument("--check-kind", default="sim", help="with --check: the robot kind checked (sim, sim-ros2)")
+    ap.add_argument("--merge", nargs="+", metavar="FILE", help="write the runs of these results as one (to --out); run nothing")
     a = ap.parse_args()
+    if a.merge:
+        return merge(a.merge, a.out)
     if a.check:
         sys.exit(check(a.check, a.seed, a.check_kind))
     doc = {"scenario": "default", "steps": a.steps, "rate": a.rate, "runs": {}, "stats": {}}
@@ -98,6 +107,12 @@ def main():
                     doc["runs"].setdefault(key, []).append(row)
                     print(f"{key} seed {s}: D-hat {d:.5f} (simulated {d_ref:.5f}, {100 * row['d_err_rel']:+.1f} %), final_rel "
                           f"{row['final_rel']:.3f} ({row['final_rel_simulated']:.3f})", file=sys.stderr)
+    add_stats(doc)
+    write_json(doc, a.out)
+
+
+def add_stats(doc):
+    doc["stats"] = {}
     for key, rows in doc["runs"].items():
         ok = [r for r in rows if "failed" not in r]
         if not ok:
@@ -106,8 +121,24 @@ def main():
         m = [r["final_rel"] - r["final_rel_simulated"] for r in ok]
         doc["stats"][key] = {"runs": len(rows), "failed": len(rows) - len(ok),
                              "abs_d_err_rel": {"median": pct(d, 50), "p90": pct(d, 90), "worst": max(d)},
+                             "d_err_rel_median": pct([r["d_err_rel"] for r in ok], 50),
                              "final_rel_minus_simulated": {"median": pct(m, 50), "p90": pct(m, 90), "worst": max(m)}}
-    write_json(doc, a.out)
+
+
+def merge(paths, out):
+    """One result of several runs of this script with the same steps and rate (runs of a seed repeated)."""
+    doc = None
+    for path in paths:
+        with open(path) as f:
+            d = json.load(f)
+        if doc is None:
+            doc = {"scenario": d["scenario"], "steps": d["steps"], "rate": d["rate"], "runs": {}, "stats": {}}
+        elif (d["steps"], d["rate"]) != (doc["steps"], doc["rate"]):
+            sys.exit(f"{path}: {d['steps']} steps at rate {d['rate']}, not {doc['steps']} at {doc['rate']} as the first file")
+        for key, rows in d["runs"].items():
+            doc["runs"].setdefault(key, []).extend(rows)
+    add_stats(doc)
+    write_json(doc, out)
 
 
 if __name__ == "__main__":

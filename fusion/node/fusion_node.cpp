@@ -174,7 +174,8 @@ void FusionNode::Collect(int k) {
       std::cerr << "coplan-fusion " << formation_ << ": warning: agent " << m.agent_id
                 << " is on a robot (its pose has a std of " << m.pos_std_m
                 << " m): the paper's identifier takes the steps where the formation held still, which robots seldom "
-                   "do; on simulated robots its D-hat came out 9-26 % low (up to 40 % off with K30 readings). "
+                   "do, and a robot run's path is a draw its D-hat follows: on simulated robots it came out 20 % low to 4 % "
+                   "high on one seed (up to 40 % off with K30 readings). "
                    "estimator.kind=ensemble matched the "
                    "simulated agents within 2 % (docs/BENCHMARKS.md, \"Robots in the loop\")\n";
     }
