@@ -510,6 +510,18 @@ if sht:
         e, sh = m["median"]["each"], m["median"]["shared"]
         w(f"| {v} | {e['steps_per_s']:.0f} | {sh['steps_per_s']:.0f} | {m['steps_per_s_ratio']:.2f}x | {e['run_wall_s']:.2f} | "
           f"{sh['run_wall_s']:.2f} | {e['machine_cpu_s']:.1f} | {sh['machine_cpu_s']:.1f} |")
+def team_table(doc):
+    head('scenario / vendor', 'lockstep = coplan-sim (worst rel. diff)', 'lockstep wall (s)', 'readings / waypoints missed', 'agents lost',
+         'latency p50 / p99 / max (ms)', 'CPU all (s)', 'per process: CPU max (s), RSS max (MiB) by role')
+    for key, row in doc["runs"].items():
+        l, r = row["lockstep"], row["realtime"]
+        roles = "; ".join(f"{k} {v['cpu_s_max']:.1f} s, {v['max_rss_mib_max']:.0f}" for k, v in sorted(r["roles"].items()))
+        msgs = f"; consensus messages {r['consensus_messages_missed']} of {r['consensus_messages_expected']}" if "consensus_messages_expected" in r else ""
+        w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | {r['missing_readings']:g} / {r['agent_missed_waypoints']:g}{msgs} | "
+          f"{r['lost_agents']:g} | {r['latency_p50_ms_median']:.2f} / {r['latency_p99_ms_max']:.2f} / {r['latency_max_ms']:.1f} | "
+          f"{r['cpu_s_total']:.1f} | {roles} |")
+
+
 t16 = load_optional("team16.json")
 if t16:
     section("Teams of 16 over DDS (`bench/team16.py`)")
@@ -521,15 +533,13 @@ if t16:
     w("(median of their p50, worst of their p99 and max), the CPU of all processes, and per role the largest CPU and")
     w("peak resident memory of one process (resident memory counts the shared truth file's pages, 177 MiB at most, which")
     w("every process shares).\n")
-    head('scenario / vendor', 'lockstep = coplan-sim (worst rel. diff)', 'lockstep wall (s)', 'readings / waypoints missed', 'agents lost',
-         'latency p50 / p99 / max (ms)', 'CPU all (s)', 'per process: CPU max (s), RSS max (MiB) by role')
-    for key, row in t16["runs"].items():
-        l, r = row["lockstep"], row["realtime"]
-        roles = "; ".join(f"{k} {v['cpu_s_max']:.1f} s, {v['max_rss_mib_max']:.0f}" for k, v in sorted(r["roles"].items()))
-        msgs = f"; consensus messages {r['consensus_messages_missed']} of {r['consensus_messages_expected']}" if "consensus_messages_expected" in r else ""
-        w(f"| {key} | yes ({l['worst_trace_rel_difference']:.0e}) | {l['run_wall_s']:.1f} | {r['missing_readings']:g} / {r['agent_missed_waypoints']:g}{msgs} | "
-          f"{r['lost_agents']:g} | {r['latency_p50_ms_median']:.2f} / {r['latency_p99_ms_max']:.2f} / {r['latency_max_ms']:.1f} | "
-          f"{r['cpu_s_total']:.1f} | {roles} |")
+    team_table(t16)
+t64 = load_optional("team64.json")
+if t64:
+    w(f"\nteam64.json (16 formations of 4, one map, 97 processes: 64 agents, 16 fusions, 16 planners, the mapper), the")
+    w(f"same measurements with `--discovery {t64.get('discovery', 'simple')}`, realtime at rate {t64['rate']:g}, one host (not yet the")
+    w("8 rehearsal hosts the issue asks for: docs/SCALING.md, \"Not done here\"):\n")
+    team_table(t64)
 END = "end to end (agent's reading -> its waypoint)"
 lh = load_optional("latency_hops.json")
 if lh:

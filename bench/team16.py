@@ -1,9 +1,11 @@
 #!/usr/bin/python3
-"""Teams of 16 over DDS on this machine.
-  bench/team16.py [--vendors fast,cyclone] [--scenarios team16,team16_consensus] [--rate 5] [--out FILE]
+"""Teams of 16 (and 64) over DDS on this machine.
+  bench/team16.py [--vendors fast,cyclone] [--scenarios team16,team16_consensus] [--rate 5]
+                  [--discovery simple|server] [--out FILE]
 
 Per vendor and scenario (deploy/scenarios/team16.json: 4 formations of 4 agents, one map, 25
-processes; team16_consensus.json: the same with one consensus share per agent and no fusion), in
+processes; team16_consensus.json: the same with one consensus share per agent and no fusion;
+team64.json: 16 formations of 4, 97 processes), every launch with --discovery MODE, in
 its own network namespace (tests/dds/netns_run.sh; as root):
   - lockstep over DDS against coplan-sim: every trace value within 1e-9 (relative, at least 1) of
     coplan-sim's (the rule of the equivalence tests); the script fails if not;
@@ -19,8 +21,11 @@ TRACE_REL_TOL = 1e-9  # the equivalence tests' rule (tests/run_test_util.hpp kTr
 COUNTERS = ["missing_readings", "missing_estimates", "missing_parameters", "agent_missed_waypoints", "lost_agents"]
 
 
+DISCOVERY = []  # --discovery MODE for every launch (main)
+
+
 def launch(config, vendor, out, *extra):
-    cmd = [NETNS, os.path.join(BIN, "coplan-launch"), "--config", config, "--dds", vendor, "--out", out, "--no-figures"] + list(extra)
+    cmd = [NETNS, os.path.join(BIN, "coplan-launch"), "--config", config, "--dds", vendor, "--out", out, "--no-figures"] + DISCOVERY + list(extra)
     t0 = time.monotonic()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return time.monotonic() - t0
@@ -84,9 +89,11 @@ def main():
     ap.add_argument("--vendors", default="fast,cyclone")
     ap.add_argument("--scenarios", default="team16,team16_consensus")
     ap.add_argument("--rate", type=float, default=5)
+    ap.add_argument("--discovery", default="simple", choices=["simple", "server"], help="every launch's --discovery")
     ap.add_argument("--out", default="-")
     a = ap.parse_args()
-    doc = {"rate": a.rate, "runs": {}}
+    DISCOVERY[:] = ["--discovery", a.discovery]
+    doc = {"rate": a.rate, "discovery": a.discovery, "runs": {}}
     if a.out != "-" and os.path.exists(a.out):  # rows of other scenarios or vendors are kept
         with open(a.out) as f:
             doc["runs"] = json.load(f).get("runs", {})

@@ -45,7 +45,9 @@ class Launcher {
   std::vector<std::string> Command(Role role, int index, bool rejoin) const;
   // The DDS options of a process: its vendor, the domain, security, and on a rehearsal host its
   // interface and every other host as a discovery peer.
-  std::vector<std::string> DdsArgs(Role role, int index) const;
+  // own: the process's own participant (its index in the discovery topology); else a watcher's on
+  // that process's host (the lowest free index, every index probed).
+  std::vector<std::string> DdsArgs(Role role, int index, bool own = true) const;
   int NetnsFd(Role role, int index) const;
   void StartAll();
   void InjectFaults();
@@ -123,19 +125,19 @@ Launcher::Launcher(const LaunchArgs& a, const std::vector<std::string>& sets, co
       hosts_(std::move(hosts)),
       netns_fds_(std::move(netns_fds)),
       children_(Processes(lo, robots_, a.recorder)),
-      observers_(a, realtime_, DdsArgs(WatcherHost(children_).first, WatcherHost(children_).second),
+      observers_(a, realtime_, DdsArgs(WatcherHost(children_).first, WatcherHost(children_).second, false),
                  NetnsFd(WatcherHost(children_).first, WatcherHost(children_).second)) {}
 
 Launcher::~Launcher() {
   for (const auto& [name, fd] : netns_fds_) close(fd);
 }
 
-std::vector<std::string> Launcher::DdsArgs(Role role, int index) const {
+std::vector<std::string> Launcher::DdsArgs(Role role, int index, bool own) const {
   // A robot talks to its agent: the agent's vendor.
   std::vector<std::string> v = {"--dds", AgentSide(role) ? agent_vendor_ : core_vendor_, "--domain",
                                 std::to_string(a_.domain)};
   if (!a_.security.empty()) v.insert(v.end(), {"--security", a_.security});
-  for (const auto& d : DiscoveryArgs(a_)) v.push_back(d);
+  for (const auto& d : DiscoveryArgs(a_, own ? HostKey(role, index) : "")) v.push_back(d);
   if (!hosts_.empty()) {  // bind to this host's address; every other host is a unicast discovery peer
     const std::string self = hosts_.at(HostKey(role, index)).address;
     v.insert(v.end(), {"--interface", self});
@@ -480,7 +482,7 @@ int RunLaunch(const LaunchArgs& given) {
   if (a.security.empty()) a.security = sc.runtime().security();  // --security wins over runtime.security
   CheckNaming(a);
   CheckSecurity(a, processes);
-  PlanDiscovery(processes, hosts, &a);
+  PlanDiscovery(processes, hosts, lo, &a);
   std::filesystem::create_directories(a.out);
   signal(SIGINT, OnLaunchSignal);  // a signal while the truth is written: no process started, the file removed
   signal(SIGTERM, OnLaunchSignal);

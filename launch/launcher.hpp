@@ -38,6 +38,10 @@ struct LaunchArgs {
   std::string discovery = "simple";     // --discovery simple | server (discovery.hpp)
   std::string discovery_host;           // set by RunLaunch (PlanDiscovery), not options
   int discovery_index_limit = 119;
+  // Cyclone DDS with --discovery server (PlanDiscovery): each process's participant index and the
+  // ADDRESS:INDEX of the processes it exchanges data with, by HostKey; empty: every index probed.
+  std::map<std::string, int> discovery_index;
+  std::map<std::string, std::vector<std::string>> discovery_peers;
   std::string naming = "coplan";  // --naming coplan | ros2: every process's (transport.naming; qos.hpp, Naming)
   std::string ros2_namespace;     // --ros2-namespace NS (with --naming ros2)
 };

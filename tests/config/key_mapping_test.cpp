@@ -200,6 +200,7 @@ std::vector<Row> Rows() {
       Maps("fusion.init_std_z", "150", F(o.kf.init_std_z), "150"),
       Maps("fusion.init_std_grad", "1500", F(o.kf.init_std_grad), "1500"),
       Maps("fusion.init_std_hess", "15000", F(o.kf.init_std_hess), "15000"),
+      Maps("fusion.shape_q_m", "0.004", F(o.kf.shape_q_m), "0.004"),
       MapsWith(
           "fusion.graph", {"fusion.mode=consensus", "fusion.graph=ring"}, [](const LoopOptions& o) { return o.graph; },
           "ring"),

@@ -64,6 +64,10 @@ INSTANTIATE_TEST_SUITE_P(
         // the scaling discovery (Fast DDS: two discovery servers; Cyclone: unicast to the peers' indices)
         Case{"default", "fast", "", "discovery_server", " --discovery server"},
         Case{"default", "cyclone", "", "discovery_server", " --discovery server"},
+        // Cyclone's topology (each process finds only those it exchanges data with): across
+        // formations, and with consensus shares (which write to every planner)
+        Case{"two_formations", "cyclone", "", "discovery_server", " --discovery server"},
+        Case{"default", "cyclone", kConsensusRing3, "consensus_discovery_server", " --discovery server"},
         // ROS 2 naming (rt/coplan/..., coplan_msgs types, keyless): the same trace, bit for bit.
         Case{"default", "fast", "", "ros2_naming", " --naming ros2"},
         Case{"default", "cyclone", "", "ros2_naming", " --naming ros2"},

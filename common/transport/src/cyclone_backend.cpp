@@ -260,11 +260,21 @@ std::string Config(const TransportOptions& o) {
   // by Debian asserts in its statistics module when it sends user data to a multicast
   // locator a Cyclone reader advertises: seen as an abort of a Fast writer in mixed runs.)
   x << "</Interfaces><AllowMulticast>" << (unicast ? "false" : "spdp") << "</AllowMulticast></General>";
-  x << "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>"
-    << (unicast ? o.discovery.index_limit : 119) << "</MaxAutoParticipantIndex><Peers>";
-  const std::vector<std::string> peers =
-      o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
-  for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";
+  x << "<Discovery><ParticipantIndex>";
+  if (unicast && o.discovery.participant_index >= 0) x << o.discovery.participant_index;
+  else x << "auto";
+  x << "</ParticipantIndex><MaxAutoParticipantIndex>" << (unicast ? o.discovery.index_limit : 119)
+    << "</MaxAutoParticipantIndex><Peers>";
+  if (unicast && !o.discovery.index_peers.empty()) {
+    // The mission's topology: a participant and the ones it exchanges data with find each other,
+    // others never (a newcomer that probes every index, a tool, is answered by all: respond_to_spdp).
+    for (const auto& p : o.discovery.index_peers)
+      x << "<Peer address=\"" << p.address << ":" << CycloneDiscoveryPort(o.domain_id, p.index) << "\"/>";
+  } else {
+    const std::vector<std::string> peers =
+        o.peers.empty() && o.interfaces.empty() ? std::vector<std::string>{"127.0.0.1"} : o.peers;
+    for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";
+  }
   x << "</Peers>";
   // Unicast only: a participant announces itself to every index of every peer, and those that
   // hear it answer; it repeats the announcement every kUnicastSpdpIntervalMs (Cyclone's own: 30 s).

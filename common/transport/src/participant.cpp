@@ -31,6 +31,7 @@ bool ParseVendor(const std::string& s, Vendor* v) {
 const char* VendorName(Vendor v) { return v == Vendor::kFast ? "fast" : "cyclone"; }
 
 int DiscoveryServerPort(int domain, int server) { return 11811 + 4 * domain + server; }
+int CycloneDiscoveryPort(int domain, int index) { return 7400 + 250 * domain + 10 + 2 * index; }
 
 bool TransportOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -53,6 +54,15 @@ bool TransportOptions::IsValid(std::string* error) const {
     return fail("a discovery server is a Fast DDS participant (Cyclone DDS has none: its server mode is peer lists)");
   if (discovery.index_limit < 1 || discovery.index_limit > 119)
     return fail("participant index limit " + std::to_string(discovery.index_limit) + " out of range [1, 119]");
+  const bool topology = discovery.participant_index >= 0 || !discovery.index_peers.empty();
+  if (topology && (vendor != Vendor::kCyclone || discovery.mode != Discovery::kServer))
+    return fail("participant indices and index peers are Cyclone DDS's server mode (peer lists)");
+  if (discovery.participant_index > 119) return fail("participant index out of range [0, 119]");
+  for (const auto& p : discovery.index_peers) {
+    if (inet_pton(AF_INET, p.address.c_str(), &a) != 1)
+      return fail("index peer '" + p.address + "' is not an IPv4 address");
+    if (p.index < 0 || p.index > 119) return fail("index peer " + p.address + ": index out of range [0, 119]");
+  }
   if (naming == Naming::kRos2) {
     const std::string why = Ros2NamespaceProblem(ros2_namespace);
     if (!why.empty()) return fail("ROS 2 " + why);

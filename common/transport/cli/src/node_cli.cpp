@@ -33,6 +33,14 @@ void AddTransportOptions(CLI::App& app, TransportCli* t) {
                  "(the most participants a host runs, minus one)")
       ->check(CLI::Range(1, 119))
       ->capture_default_str();
+  app.add_option("--discovery-index", t->discovery_index,
+                 "with --discovery server on Cyclone DDS: this participant's participant index (coplan-launch gives "
+                 "each process one; default: the lowest free)")
+      ->check(CLI::Range(0, 119));
+  app.add_option("--discovery-peer", t->discovery_peers,
+                 "with --discovery server on Cyclone DDS: ADDRESS:INDEX of a participant to announce this one to "
+                 "(repeatable; coplan-launch gives each process those it exchanges data with); default: every index "
+                 "on every peer");
   app.add_option("--naming", t->naming,
                  "topic and type names on the wire (transport.naming): coplan (coplan/Measurement, keyed) or ros2 "
                  "(rt/coplan/measurement, coplan_msgs::msg::dds_::Measurement_, keyless: ROS 2 nodes see the mission)")
@@ -52,6 +60,16 @@ TransportOptions ToTransportOptions(const TransportCli& t, const std::string& na
   o.discovery.mode = t.discovery == "server" ? Discovery::kServer : Discovery::kSimple;
   o.discovery.server_host = t.discovery_host;
   o.discovery.index_limit = t.discovery_index_limit;
+  o.discovery.participant_index = t.discovery_index;
+  for (const auto& p : t.discovery_peers) {
+    const size_t colon = p.rfind(':');
+    char* end = nullptr;
+    const long index = colon == std::string::npos ? -1 : std::strtol(p.c_str() + colon + 1, &end, 10);
+    if (colon == std::string::npos || colon + 1 == p.size() || *end != '\0' || index < 0 || index > 119)
+      throw InputError("--discovery-peer '" + p +
+                       "': expected ADDRESS:INDEX, an IPv4 address and a participant index 0-119");
+    o.discovery.index_peers.push_back({p.substr(0, colon), static_cast<int>(index)});
+  }
   if (!ParseNaming(t.naming, &o.naming)) throw InputError("--naming: unknown naming '" + t.naming + "' (coplan, ros2)");
   o.ros2_namespace = t.ros2_namespace;
   std::string why;

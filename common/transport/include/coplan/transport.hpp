@@ -55,14 +55,27 @@ std::string SecurityProblem(const SecurityOptions& s);
 //  kServer: Fast DDS participants are clients of two discovery servers, a primary and a backup
 //  (coplan-discovery, which coplan-launch starts), and send their discovery to them only; Cyclone
 //  DDS ones send theirs to the peers only, no multicast, probing participant indices
-//  0..index_limit on each (Cyclone has no server).
+//  0..index_limit on each, or, as coplan-launch sets them, to the participants they exchange
+//  data with, each at its own index (index_peers; Cyclone has no server).
 enum class Discovery { kSimple, kServer };
 struct DiscoveryOptions {
   Discovery mode = Discovery::kSimple;
   std::string server_host = "127.0.0.1";  // Fast DDS: the IPv4 address both servers listen on
   int server_id = -1;                     // >= 0: this participant is discovery server 0 or 1 (Fast DDS)
   int index_limit = 119;                  // Cyclone: the highest participant index probed per peer
+  // Cyclone, server mode, a mission's topology (coplan-launch: the processes a process exchanges
+  // data with): this participant's own index, and the participants it announces itself to, each
+  // at its index on its host. Empty: every index up to index_limit on every peer.
+  int participant_index = -1;  // -1: the lowest free one
+  struct IndexPeer {
+    std::string address;  // IPv4
+    int index = 0;
+  };
+  std::vector<IndexPeer> index_peers;
 };
+// The unicast discovery port of Cyclone DDS participant `index` on domain `domain` (the DDSI
+// defaults: 7400 + 250 domain + 10 + 2 index).
+int CycloneDiscoveryPort(int domain, int index);
 constexpr int kDiscoveryServers = 2;  // a primary and a backup
 // The UDP port discovery server `server` listens on for domain `domain`: Fast DDS's default
 // server port (11811) plus 4 per domain, so missions on different domains never share one.

@@ -18,6 +18,8 @@ struct TransportCli {
   std::string discovery = "simple";          // --discovery simple | server (DiscoveryOptions)
   std::string discovery_host = "127.0.0.1";  // --discovery-host: where Fast DDS's discovery servers listen
   int discovery_index_limit = 119;           // --discovery-index-limit: Cyclone's participant indices probed
+  int discovery_index = -1;                  // --discovery-index: Cyclone's fixed participant index (-1: auto)
+  std::vector<std::string> discovery_peers;  // --discovery-peer ADDRESS:INDEX (repeatable): Cyclone's topology
   std::string naming = "coplan";             // --naming coplan | ros2 (transport.naming; qos.hpp, Naming)
   std::string ros2_namespace;                // --ros2-namespace NS: topics rt/NS/coplan/... (with --naming ros2)
 };
