@@ -184,7 +184,10 @@ if disc_rows:
     w("97), vendor and `--discovery` mode, on one host in a network namespace of its own with only loopback: from the")
     w("launch to the first row of the trace (every process found its peers and step 0 ran), the time and what loopback")
     w("carried (`/proc/net/dev`, transmitted: discovery, and step 0's few samples). Medians over the runs that")
-    w("completed; a run that failed says why.\n")
+    w("completed; a run that failed says why. Cyclone's server mode gives each process a participant index and, as its")
+    w("only peers, the processes it exchanges data with (since 2026-12-25; before, every index of every peer: 64 agents")
+    w("79 s and 1349 MB). Fast DDS at 64 agents: every process found its peers but step 0 did not end within the limit")
+    w("(docs/SCALING.md; on 2026-12-24's build it started in 26.6 s with the servers, 30.6 s without).\n")
     simple = {(r["agents"], r["vendor"]): r for r in disc_rows if r["discovery"] == "simple"}
     head("agents", "vendor", "discovery", "completed", "start-up median (s)", "start-up traffic (MB)", "packets",
          "traffic vs simple", "failures")
