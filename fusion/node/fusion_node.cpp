@@ -171,13 +171,14 @@ void FusionNode::Collect(int k) {
     pos_std_[i] = m.pos_std_m;
     if (m.pos_std_m > 0 && !said_robots_ && lo_.estimator == EstimatorKind::kPaper) {
       said_robots_ = true;  // measured on coplan-robot-sim: docs/BENCHMARKS.md, "Robots in the loop"
-      std::cerr << "coplan-fusion " << formation_ << ": warning: agent " << m.agent_id
-                << " is on a robot (its pose has a std of " << m.pos_std_m
-                << " m): the paper's identifier takes the steps where the formation held still, which robots seldom "
-                   "do, and a robot run's path is a draw its D-hat follows: on simulated robots it came out 20 % low to 4 % "
-                   "high on one seed (up to 40 % off with K30 readings). "
-                   "estimator.kind=ensemble matched the "
-                   "simulated agents within 2 % (docs/BENCHMARKS.md, \"Robots in the loop\")\n";
+      std::cerr
+          << "coplan-fusion " << formation_ << ": warning: agent " << m.agent_id
+          << " is on a robot (its pose has a std of " << m.pos_std_m
+          << " m): the paper's identifier takes the steps where the formation held still, which robots seldom "
+             "do, and a robot run's path is a draw its D-hat follows: on simulated robots it came out 20 % low to 4 % "
+             "high on one seed (up to 40 % off with K30 readings). "
+             "estimator.kind=ensemble matched the "
+             "simulated agents within 2 % (docs/BENCHMARKS.md, \"Robots in the loop\")\n";
     }
     if (m.valid) val_[i] = m.value;
   }
