@@ -186,7 +186,7 @@ if disc_rows:
     w("carried (`/proc/net/dev`, transmitted: discovery, and step 0's few samples). Medians over the runs that")
     w("completed; a run that failed says why. Cyclone's server mode gives each process a participant index and, as its")
     w("only peers, the processes it exchanges data with (since 2026-12-25; before, every index of every peer: 64 agents")
-    w("79 s and 1349 MB). Fast DDS at 64 agents: step 0 did not end within the limit, the cost of the Measurement readers'")
+    w("79 s and 1349 MB). Fast DDS at 64 agents: step 0 did not end within the limit, most likely the Measurement readers'")
     w("4096-sample history per agent (with 16 the same build started in 27.0 s with the servers; docs/SCALING.md; on")
     w("2026-12-24's build 26.6 s with the servers, 30.6 s without).\n")
     simple = {(r["agents"], r["vendor"]): r for r in disc_rows if r["discovery"] == "simple"}
