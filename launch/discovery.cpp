@@ -16,9 +16,6 @@ namespace {
 // Participants beyond the mission's on a host: the launcher's own watcher, coplan-foxglove,
 // coplan-topic record and a user's tool or two.
 constexpr int kSpareParticipants = 6;
-}  // namespace
-
-namespace {
 
 // The formation a process serves (-1: the mapper, all of them).
 int FormationOf(const Child& c, const std::vector<AgentRef>& agents) {

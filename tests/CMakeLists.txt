@@ -119,6 +119,7 @@ coplan_test(alloc_test SOURCES core/alloc_test.cpp LIBS coplan_sim_core LABELS c
 
 # Wire conversions of the node library (no DDS opened).
 coplan_test(node_wire_test SOURCES node/wire_test.cpp LIBS coplan_fusion_wire coplan_agent_core LABELS core)
+coplan_test(discovery_options_test SOURCES core/discovery_options_test.cpp LIBS coplan_node_cli LABELS core)
 coplan_test(wire_types_test SOURCES node/wire_types_test.cpp node/ros2_map_test.cpp LIBS coplan_wire LABELS core)
 coplan_test(cdr_vendor_test SOURCES dds/cdr_vendor_test.cpp LIBS coplan_wire coplan_transport_fast LABELS core)
 coplan_test(viewer_view_test SOURCES viewer/view_test.cpp LIBS coplan_viewer_protocol nlohmann_json::nlohmann_json LABELS core)
